@@ -1,0 +1,33 @@
+#pragma once
+// glTF 2.0 sampler evaluation. Before the first key and after the last the value is clamped. At a key time
+// the key's own value is returned exactly. LINEAR rotations slerp on the short arc; CUBICSPLINE is the
+// component-wise Hermite spline with tangents scaled by the key interval, rotations normalized after.
+#include <cstddef>
+
+#include "retime/track.hpp"
+
+namespace retime {
+
+// Writes track.components floats. Random access: binary search for the key interval.
+void evaluate(const Track& track, double t, float* out);
+void evaluate(const Track& track, double t, double* out);
+
+// For sweeps with non-decreasing t: remembers the interval, so a sweep costs O(keys + samples).
+// Going backwards still works (it searches again), it just is not cheap.
+class Cursor {
+public:
+    explicit Cursor(const Track& track) : track_(&track) {}
+    void evaluate(double t, double* out);
+    void evaluate(double t, float* out);
+    // The index k of the interval [times[k], times[k+1]) holding t (clamped to the key range).
+    std::size_t seek(double t);
+
+private:
+    const Track* track_;
+    std::size_t key_ = 0;
+};
+
+// Derivative with respect to time of a CUBICSPLINE track's component-wise spline at t (un-normalized).
+void cubicDerivative(const Track& track, double t, double* out);
+
+}  // namespace retime

@@ -1,0 +1,52 @@
+#pragma once
+// Retiming (speed, target duration, trim) and resampling onto a frame grid. Pure math on the track model.
+//
+// Time model: a clip's source time s and output time t are related by s = shift + t * speed. Trim keeps the
+// source range [trimStart, trimEnd]; by default the kept range moves to start at 0 (shift = trimStart),
+// `keepTrimTimes` keeps the source times instead. With a frame rate the output keys of each channel are the
+// grid times k / rate strictly inside the channel's own output range plus that range's exact first and last
+// times, so durations never change; without one the source keys are kept (times mapped, cut at the trim).
+#include <optional>
+
+#include "retime/rate.hpp"
+#include "retime/track.hpp"
+
+namespace retime {
+
+struct RetimeOptions {
+    std::optional<FrameRate> rate;
+    std::optional<double> speed;     // 2 plays twice as fast; exclusive with duration
+    std::optional<double> duration;  // seconds the clip's (trimmed) length should last
+    std::optional<double> trimStart; // source seconds; open side = the clip's own start / end
+    std::optional<double> trimEnd;
+    bool keepTrimTimes = false;
+};
+
+struct TimeMap {
+    double shift = 0.0;
+    double speed = 1.0;
+    double toSource(double t) const { return shift + t * speed; }
+    double toOutput(double s) const { return (s - shift) / speed; }
+};
+
+// What one clip's retime resolves to: the mapping and the kept source range.
+struct RetimePlan {
+    TimeMap map;
+    double sourceStart = 0.0;  // kept source range, inside the clip's range
+    double sourceEnd = 0.0;
+    std::optional<FrameRate> rate;
+};
+
+// Throws std::invalid_argument (message fit for the user) when speed/duration are not positive and
+// finite, when both are given, or when the trim range is empty or misses the clip.
+RetimePlan planRetime(const Clip& clip, const RetimeOptions& options);
+
+// The track over the plan's range. STEP stays STEP; with a rate LINEAR and CUBICSPLINE become LINEAR,
+// without one the interpolation is kept (CUBICSPLINE tangents rescaled for the new timing, split exactly
+// at trim points). Rotation values come out unit length; hemispheres are not touched here.
+Track retimeTrack(const Track& source, const RetimePlan& plan);
+
+// The output key times of one channel on a frame grid, as float32 like the file will hold them.
+std::vector<float> frameGrid(double outStart, double outEnd, const FrameRate& rate);
+
+}  // namespace retime

@@ -1,0 +1,55 @@
+#pragma once
+// Quaternion helpers on GLM double types. glTF stores (x, y, z, w); glm::dquat's constructor takes
+// (w, x, y, z): fromXYZW/toXYZW are the only places that order is spelled out.
+#include <array>
+#include <glm/gtc/quaternion.hpp>
+#include <glm/mat3x3.hpp>
+#include <glm/mat4x4.hpp>
+#include <glm/vec3.hpp>
+
+namespace retime {
+
+using Quat = glm::dquat;
+
+Quat fromXYZW(const float* xyzw);
+Quat fromXYZW(double x, double y, double z, double w);
+void toXYZW(const Quat& q, float* xyzw);
+
+// Spherical linear interpolation along the shorter arc, exact (trigonometric). Falls back to normalized
+// lerp only below kNlerpAngle, where the two differ by less than 1e-12 rad.
+Quat slerp(const Quat& a, const Quat& b, double u);
+constexpr double kNlerpAngle = 1e-4;  // radians between a and b (after taking the short way)
+
+// Angle in radians of the rotation taking a to b, in [0, pi]; q and -q count as the same rotation.
+double angleBetween(const Quat& a, const Quat& b);
+
+// Rotation matrices. fromMatrix picks the largest of trace and diagonal (Shepperd), so it holds at 180
+// degrees about any axis, and first re-orthonormalizes the input (polar decomposition), so slightly
+// skewed or scaled matrices give the nearest rotation. Throws std::invalid_argument on det <= 0.
+glm::dmat3 toMatrix3(const Quat& q);
+glm::dmat4 toMatrix4(const Quat& q);
+Quat fromMatrix(const glm::dmat3& m);
+Quat fromMatrix(const glm::dmat4& m);  // upper 3x3; translation ignored
+
+// Axis-angle with angle in [0, pi] (q is taken with w >= 0); for angles below 1e-12 the axis is +X.
+struct AxisAngle {
+    glm::dvec3 axis{1.0, 0.0, 0.0};
+    double angle = 0.0;  // radians
+};
+AxisAngle toAxisAngle(const Quat& q);
+Quat fromAxisAngle(const glm::dvec3& axis, double angle);
+
+// Tait-Bryan angles. Order XYZ means intrinsic rotations about X, then the new Y, then the newest Z:
+// R = Rx(a0) * Ry(a1) * Rz(a2), the same as extrinsic Z, Y, X. The middle angle is in [-pi/2, pi/2], the
+// others in (-pi, pi]. At gimbal lock (|middle| within 1e-7 rad of pi/2, where only a0 +- a2 is defined)
+// `gimbalLock` is set and the third angle is chosen 0, so the first carries the whole free rotation.
+enum class EulerOrder { XYZ, XZY, YXZ, YZX, ZXY, ZYX };
+struct Euler {
+    std::array<double, 3> angles{};  // radians, in the order's axis order
+    bool gimbalLock = false;
+};
+Euler toEuler(const Quat& q, EulerOrder order);
+Quat fromEuler(const std::array<double, 3>& angles, EulerOrder order);
+const char* toString(EulerOrder);
+
+}  // namespace retime

@@ -1,0 +1,140 @@
+#include "retime/evaluate.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "retime/rotation.hpp"
+
+namespace retime {
+namespace {
+
+constexpr int kMaxComponents = 64;  // stack scratch; larger (many morph targets) falls back to the heap
+
+// Index k of the interval [times[k], times[k+1]) holding t; t past the ends is clamped by the caller.
+std::size_t findInterval(const std::vector<float>& times, double t) {
+    auto it = std::upper_bound(times.begin(), times.end(), t, [](double v, float key) { return v < double(key); });
+    std::size_t k = std::size_t(it - times.begin());
+    return k == 0 ? 0 : k - 1;
+}
+
+void copyKey(const Track& tr, std::size_t key, double* out) {
+    const float* v = tr.value(key);
+    for (int c = 0; c < tr.components; ++c) out[c] = v[c];
+}
+
+void normalize4(double* q) {
+    double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    if (n > 0.0)
+        for (int c = 0; c < 4; ++c) q[c] /= n;
+}
+
+// Evaluate inside interval k (times[k] <= t <= times[k+1]) or clamp outside the key range.
+void evaluateAt(const Track& tr, std::size_t k, double t, double* out) {
+    const std::size_t n = tr.keyCount();
+    if (n == 0) {
+        std::fill(out, out + tr.components, 0.0);
+        return;
+    }
+    if (t <= double(tr.times[0])) return copyKey(tr, 0, out);
+    if (t >= double(tr.times[n - 1])) return copyKey(tr, n - 1, out);
+    const double t0 = tr.times[k], t1 = tr.times[k + 1];
+    if (t == t0 || tr.interpolation == Interpolation::Step) return copyKey(tr, k, out);
+    const double td = t1 - t0;
+    const double u = (t - t0) / td;
+    const int nc = tr.components;
+    if (tr.interpolation == Interpolation::Linear) {
+        const float* a = tr.value(k);
+        const float* b = tr.value(k + 1);
+        if (tr.rotation && nc == 4) {
+            Quat q = slerp(fromXYZW(a), fromXYZW(b), u);
+            out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
+        } else {
+            for (int c = 0; c < nc; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
+        }
+        return;
+    }
+    // CUBICSPLINE: elements per key are (in-tangent a, value v, out-tangent b).
+    const float* v0 = tr.values.data() + (3 * k + 1) * nc;
+    const float* b0 = tr.values.data() + (3 * k + 2) * nc;
+    const float* a1 = tr.values.data() + (3 * (k + 1)) * nc;
+    const float* v1 = tr.values.data() + (3 * (k + 1) + 1) * nc;
+    const double u2 = u * u, u3 = u2 * u;
+    const double h00 = 2 * u3 - 3 * u2 + 1, h10 = u3 - 2 * u2 + u, h01 = -2 * u3 + 3 * u2, h11 = u3 - u2;
+    for (int c = 0; c < nc; ++c)
+        out[c] = h00 * v0[c] + h10 * td * b0[c] + h01 * v1[c] + h11 * td * a1[c];
+    if (tr.rotation && nc == 4) normalize4(out);
+}
+
+template <class F>
+void withScratch(int n, F&& f) {
+    if (n <= kMaxComponents) {
+        double tmp[kMaxComponents];
+        f(tmp);
+    } else {
+        std::vector<double> tmp(static_cast<std::size_t>(n));
+        f(tmp.data());
+    }
+}
+
+}  // namespace
+
+void evaluate(const Track& tr, double t, double* out) {
+    evaluateAt(tr, tr.keyCount() > 1 ? findInterval(tr.times, t) : 0, t, out);
+}
+
+void evaluate(const Track& tr, double t, float* out) {
+    withScratch(tr.components, [&](double* tmp) {
+        evaluate(tr, t, tmp);
+        for (int c = 0; c < tr.components; ++c) out[c] = float(tmp[c]);
+    });
+}
+
+std::size_t Cursor::seek(double t) {
+    const std::vector<float>& times = track_->times;
+    const std::size_t n = times.size();
+    if (n < 2) return key_ = 0;
+    if (key_ >= n - 1 || t < double(times[key_])) {
+        key_ = findInterval(times, t);
+    } else {
+        // Forward walk; a long jump (downsampling by a large factor) switches to binary search.
+        std::size_t steps = 0;
+        while (key_ + 2 < n && t >= double(times[key_ + 1])) {
+            ++key_;
+            if (++steps == 16) {
+                key_ = findInterval(times, t);
+                break;
+            }
+        }
+    }
+    return key_ = std::min(key_, n - 2);
+}
+
+void Cursor::evaluate(double t, double* out) { evaluateAt(*track_, seek(t), t, out); }
+
+void Cursor::evaluate(double t, float* out) {
+    withScratch(track_->components, [&](double* tmp) {
+        evaluate(t, tmp);
+        for (int c = 0; c < track_->components; ++c) out[c] = float(tmp[c]);
+    });
+}
+
+void cubicDerivative(const Track& tr, double t, double* out) {
+    const int nc = tr.components;
+    std::fill(out, out + nc, 0.0);
+    const std::size_t n = tr.keyCount();
+    if (n < 2 || tr.interpolation != Interpolation::CubicSpline) return;
+    std::size_t k = findInterval(tr.times, t);
+    if (k >= n - 1) k = n - 2;
+    const double t0 = tr.times[k], t1 = tr.times[k + 1], td = t1 - t0;
+    const double u = std::clamp((t - t0) / td, 0.0, 1.0);
+    const float* v0 = tr.values.data() + (3 * k + 1) * nc;
+    const float* b0 = tr.values.data() + (3 * k + 2) * nc;
+    const float* a1 = tr.values.data() + (3 * (k + 1)) * nc;
+    const float* v1 = tr.values.data() + (3 * (k + 1) + 1) * nc;
+    const double u2 = u * u;
+    // d/du of the Hermite basis, divided by td for d/dt.
+    const double d00 = 6 * u2 - 6 * u, d10 = 3 * u2 - 4 * u + 1, d01 = -6 * u2 + 6 * u, d11 = 3 * u2 - 2 * u;
+    for (int c = 0; c < nc; ++c) out[c] = (d00 * v0[c] + d01 * v1[c]) / td + d10 * b0[c] + d11 * a1[c];
+}
+
+}  // namespace retime

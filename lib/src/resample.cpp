@@ -1,0 +1,190 @@
+#include "retime/resample.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "retime/evaluate.hpp"
+#include "retime/rotation.hpp"
+
+namespace retime {
+
+static bool positiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
+
+RetimePlan planRetime(const Clip& clip, const RetimeOptions& o) {
+    if (o.speed && o.duration) throw std::invalid_argument("--speed and --duration exclude each other");
+    if (o.speed && !positiveFinite(*o.speed)) throw std::invalid_argument("speed must be a positive number");
+    if (o.duration && !positiveFinite(*o.duration))
+        throw std::invalid_argument("duration must be a positive number of seconds");
+    RetimePlan plan;
+    plan.rate = o.rate;
+    const double start = clip.startTime(), end = clip.endTime();
+    double a = o.trimStart.value_or(start), b = o.trimEnd.value_or(end);
+    if (o.trimStart || o.trimEnd) {
+        if (!std::isfinite(a) || !std::isfinite(b) || !(a < b))
+            throw std::invalid_argument("trim range is empty");
+        if (!(a < end) || !(b > start))
+            throw std::invalid_argument("trim range " + std::to_string(a) + ":" + std::to_string(b) +
+                                        " lies outside the clip (" + std::to_string(start) + " to " +
+                                        std::to_string(end) + " s)");
+        a = std::max(a, start);
+        b = std::min(b, end);
+    }
+    plan.sourceStart = a;
+    plan.sourceEnd = b;
+    plan.map.shift = (o.trimStart && !o.keepTrimTimes) ? a : 0.0;
+    if (o.speed) plan.map.speed = *o.speed;
+    if (o.duration) plan.map.speed = b > a ? (b - a) / *o.duration : 1.0;
+    return plan;
+}
+
+std::vector<float> frameGrid(double outStart, double outEnd, const FrameRate& rate) {
+    std::vector<float> times;
+    const float first = float(outStart), last = float(outEnd);
+    times.push_back(first);
+    if (last > first) {
+        // Grid points closer than 1e-4 frame to an end would make a sliver interval: the end key stands in.
+        const double tol = 1e-4 * rate.frameTime(1);
+        std::int64_t k = std::int64_t(std::floor(outStart * rate.fps())) - 1;
+        for (;; ++k) {
+            double t = rate.frameTime(k);
+            if (t <= outStart + tol) continue;
+            if (t >= outEnd - tol) break;
+            float f = float(t);
+            if (f > times.back() && f < last) times.push_back(f);
+        }
+        times.push_back(last);
+    }
+    return times;
+}
+
+namespace {
+
+// The source range this track covers inside the plan, and its ends on the output timeline.
+struct Span {
+    double lo, hi;  // source time
+    float outLo, outHi;
+};
+
+Span spanOf(const Track& src, const RetimePlan& plan) {
+    Span s;
+    s.lo = std::clamp(src.startTime(), plan.sourceStart, plan.sourceEnd);
+    s.hi = std::clamp(src.endTime(), plan.sourceStart, plan.sourceEnd);
+    s.outLo = float(plan.map.toOutput(s.lo));
+    s.outHi = float(plan.map.toOutput(s.hi));
+    return s;
+}
+
+// Source time of an output key: exact at the ends, otherwise mapped from the float time the file holds.
+double sourceTimeOf(float outTime, const Span& span, const TimeMap& map) {
+    if (outTime == span.outLo) return span.lo;
+    if (outTime == span.outHi) return span.hi;
+    return map.toSource(double(outTime));
+}
+
+Track emptyLike(const Track& src, Interpolation interp) {
+    Track out;
+    out.node = src.node;
+    out.path = src.path;
+    out.pointer = src.pointer;
+    out.components = src.components;
+    out.rotation = src.rotation;
+    out.sourceSampler = src.sourceSampler;
+    out.interpolation = interp;
+    return out;
+}
+
+void finishValue(const Track& tr, double* v, float* out) {
+    if (tr.rotation && tr.components == 4) {
+        double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
+        if (n > 0.0)
+            for (int c = 0; c < 4; ++c) v[c] /= n;
+    }
+    for (int c = 0; c < tr.components; ++c) out[c] = float(v[c]);
+}
+
+Track sampleOnGrid(const Track& src, const RetimePlan& plan, const Span& span) {
+    Track out = emptyLike(src, src.interpolation == Interpolation::Step ? Interpolation::Step : Interpolation::Linear);
+    out.times = frameGrid(span.outLo, span.outHi, *plan.rate);
+    if (out.times.size() == 1 && span.hi > span.lo) out.times.push_back(span.outHi);  // sub-float range
+    const int nc = src.components;
+    out.values.resize(out.times.size() * std::size_t(nc));
+    Cursor cursor(src);
+    std::vector<double> v(static_cast<std::size_t>(nc));
+    for (std::size_t i = 0; i < out.times.size(); ++i) {
+        cursor.evaluate(sourceTimeOf(out.times[i], span, plan.map), v.data());
+        finishValue(src, v.data(), out.values.data() + i * std::size_t(nc));
+    }
+    return out;
+}
+
+// Keeps the source keys inside the span, mapped; adds exact keys at cut points.
+Track keepKeys(const Track& src, const RetimePlan& plan, const Span& span) {
+    Track out = emptyLike(src, src.interpolation);
+    const int nc = src.components;
+    const bool cubic = src.interpolation == Interpolation::CubicSpline;
+    const std::size_t stride = std::size_t(nc) * (cubic ? 3 : 1);
+    std::vector<double> v(static_cast<std::size_t>(nc)), d(static_cast<std::size_t>(nc));
+    const double speed = plan.map.speed;
+
+    // Copies source key k, its tangents rescaled: d/dt' = speed * d/dt.
+    auto pushKey = [&](std::size_t k, float outTime) {
+        out.times.push_back(outTime);
+        const float* p = src.values.data() + k * stride;
+        out.values.insert(out.values.end(), p, p + stride);
+        if (cubic && speed != 1.0)
+            for (std::size_t e = out.values.size() - stride, i = 0; i < std::size_t(nc); ++i)
+                out.values[e + i] *= float(speed), out.values[e + 2 * nc + i] *= float(speed);
+    };
+    auto pushCut = [&](double srcTime, float outTime) {
+        auto it = std::lower_bound(src.times.begin(), src.times.end(), srcTime,
+                                   [](float key, double t) { return double(key) < t; });
+        if (it != src.times.end() && double(*it) == srcTime) return pushKey(std::size_t(it - src.times.begin()), outTime);
+        if (it == src.times.begin()) return pushKey(0, outTime);  // clamped: outside the track's own keys
+        if (it == src.times.end()) return pushKey(src.keyCount() - 1, outTime);
+        out.times.push_back(outTime);
+        std::size_t at = out.values.size();
+        out.values.resize(at + stride);
+        evaluate(src, srcTime, v.data());
+        if (!cubic) return finishValue(src, v.data(), out.values.data() + at);
+        // A split Hermite segment stays exact with tangents equal to the spline's derivative at the cut and
+        // the raw (un-normalized) spline value as the key, so both pieces trace the original curve.
+        cubicDerivative(src, srcTime, d.data());
+        const std::size_t k = std::size_t(it - src.times.begin()) - 1;  // srcTime is strictly inside [k, k+1]
+        const double t0 = src.times[k], td = double(src.times[k + 1]) - t0;
+        const double u = (srcTime - t0) / td, u2 = u * u, u3 = u2 * u;
+        const float* v0 = src.value(k);
+        const float* v1 = src.value(k + 1);
+        const float* b0 = src.values.data() + (3 * k + 2) * nc;
+        const float* a1 = src.values.data() + (3 * (k + 1)) * nc;
+        float* dst = out.values.data() + at;
+        for (int c = 0; c < nc; ++c) {
+            double raw = (2 * u3 - 3 * u2 + 1) * v0[c] + (u3 - 2 * u2 + u) * td * b0[c] +
+                         (-2 * u3 + 3 * u2) * v1[c] + (u3 - u2) * td * a1[c];
+            dst[c] = float(d[c] * speed);
+            dst[nc + c] = float(raw);
+            dst[2 * nc + c] = float(d[c] * speed);
+        }
+    };
+
+    pushCut(span.lo, span.outLo);
+    for (std::size_t k = 0; k < src.keyCount(); ++k) {
+        double t = src.times[k];
+        if (!(t > span.lo && t < span.hi)) continue;
+        float ot = float(plan.map.toOutput(t));
+        if (ot > out.times.back() && ot < span.outHi) pushKey(k, ot);
+    }
+    if (span.outHi > out.times.back()) pushCut(span.hi, span.outHi);
+    return out;
+}
+
+}  // namespace
+
+Track retimeTrack(const Track& src, const RetimePlan& plan) {
+    if (src.keyCount() == 0) return emptyLike(src, src.interpolation);
+    Span span = spanOf(src, plan);
+    return plan.rate ? sampleOnGrid(src, plan, span) : keepKeys(src, plan, span);
+}
+
+}  // namespace retime
