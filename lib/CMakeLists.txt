@@ -8,7 +8,16 @@ add_library(retime STATIC
   src/resample.cpp
   src/hemisphere.cpp
   src/deviation.cpp
+  src/gltf_read.cpp
+  src/decode.cpp
+  src/encode.cpp
+  src/gltf_write.cpp
+  src/pipeline.cpp
+  src/report.cpp
+  src/batch.cpp
 )
 target_include_directories(retime PUBLIC include)
-target_link_libraries(retime PUBLIC glm::glm)
+target_include_directories(retime SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIRS})
+# tinygltf is compiled into gltf_read.cpp (see there); only Draco is linked.
+target_link_libraries(retime PUBLIC glm::glm nlohmann_json::nlohmann_json PRIVATE draco::draco Threads::Threads)
 target_compile_options(retime PRIVATE -Wall -Wextra)

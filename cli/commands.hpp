@@ -1,0 +1,41 @@
+#pragma once
+// Subcommands: each registers its options on the app and returns the function that runs it.
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "retime/batch.hpp"
+#include "retime/report.hpp"
+
+namespace cli {
+
+using Runner = std::function<int()>;
+
+// Options every file-processing subcommand shares: inputs, output, batch and reporting.
+struct CommonOptions {
+    std::vector<std::string> inputs;
+    std::string output;
+    bool inPlace = false;
+    int jobs = 0;
+    bool keepGoing = false;
+    bool quiet = false;
+    std::string format;
+    std::string report;
+};
+
+void addCommonOptions(CLI::App& cmd, CommonOptions& o);
+
+// Plans the batch, runs it, prints errors/summary/progress, writes the report; returns the exit code.
+int runFiles(const std::string& command, const CommonOptions& common, const retime::JobOptions& job,
+             const retime::Json& optionsForReport);
+
+Runner addConvert(CLI::App& app);
+Runner addResample(CLI::App& app);
+
+// "gltf-retime: error: PATH: message" (PATH left out when empty).
+void printError(const std::string& path, const std::string& message);
+
+}  // namespace cli

@@ -1,0 +1,18 @@
+#include "commands.hpp"
+
+namespace cli {
+
+Runner addConvert(CLI::App& app) {
+    CLI::App* cmd = app.add_subcommand(
+        "convert", "Rewrite glTF <-> GLB with animation values unchanged; animation data becomes tightly packed FLOAT");
+    auto common = std::make_shared<CommonOptions>();
+    addCommonOptions(*cmd, *common);
+    return [common] {
+        retime::JobOptions job;
+        job.inPlace = common->inPlace;
+        retime::Json opts = {{"output", common->output}, {"inPlace", common->inPlace}};
+        return runFiles("convert", *common, job, opts);
+    };
+}
+
+}  // namespace cli

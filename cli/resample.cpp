@@ -1,0 +1,91 @@
+#include <cmath>
+
+#include "commands.hpp"
+#include "retime/error.hpp"
+
+namespace cli {
+
+namespace {
+
+std::optional<double> parseSeconds(const std::string& s) {
+    if (s.empty()) return std::nullopt;
+    std::size_t used = 0;
+    double v = std::stod(s, &used);
+    if (used != s.size() || !std::isfinite(v)) throw std::invalid_argument(s);
+    return v;
+}
+
+}  // namespace
+
+Runner addResample(CLI::App& app) {
+    CLI::App* cmd = app.add_subcommand("resample", "Retime animations: new frame rate, speed, duration, trim");
+    struct Options {
+        CommonOptions common;
+        std::string fps, trim;
+        std::optional<double> speed, duration, maxError;
+        bool keepTrimTimes = false;
+        std::vector<std::string> animations;
+    };
+    auto o = std::make_shared<Options>();
+    addCommonOptions(*cmd, o->common);
+    cmd->add_option("--fps", o->fps, "output frame rate: 30, 29.97, 24000/1001, ...");
+    cmd->add_option("--speed", o->speed, "playback speed factor (2 = twice as fast)");
+    cmd->add_option("--duration", o->duration, "make each selected animation last SECONDS");
+    cmd->add_option("--trim", o->trim, "keep source range START:END in seconds (either side may be empty)");
+    cmd->add_flag("--keep-trim-times", o->keepTrimTimes, "with --trim, keep source times instead of starting at 0");
+    cmd->add_option("--animation", o->animations, "only this animation (name or index); repeatable");
+    cmd->add_option("--max-error", o->maxError, "fail (exit 3, nothing written) if a rotation deviates more (degrees)");
+    cmd->get_option("--speed")->excludes(cmd->get_option("--duration"));
+
+    return [o] {
+        using retime::Error;
+        using retime::ExitCode;
+        retime::JobOptions job;
+        job.inPlace = o->common.inPlace;
+        job.retime = true;
+        job.animations = o->animations;
+        retime::RetimeOptions& t = job.timing;
+        if (o->fps.empty() && !o->speed && !o->duration && o->trim.empty())
+            throw Error(ExitCode::Usage, "", "resample needs at least one of --fps, --speed, --duration, --trim");
+        if (!o->fps.empty()) {
+            t.rate = retime::parseFrameRate(o->fps);
+            if (!t.rate) throw Error(ExitCode::Usage, "", "--fps '" + o->fps + "' is not a positive rate (try 30, 29.97, 30000/1001)");
+        }
+        if (o->speed && !(*o->speed > 0 && std::isfinite(*o->speed)))
+            throw Error(ExitCode::Usage, "", "--speed must be a positive number");
+        if (o->duration && !(*o->duration > 0 && std::isfinite(*o->duration)))
+            throw Error(ExitCode::Usage, "", "--duration must be a positive number of seconds");
+        if (o->maxError && !(*o->maxError >= 0 && std::isfinite(*o->maxError)))
+            throw Error(ExitCode::Usage, "", "--max-error must be a non-negative number of degrees");
+        t.speed = o->speed;
+        t.duration = o->duration;
+        t.keepTrimTimes = o->keepTrimTimes;
+        if (!o->trim.empty()) {
+            auto colon = o->trim.find(':');
+            try {
+                if (colon == std::string::npos) throw std::invalid_argument(o->trim);
+                t.trimStart = parseSeconds(o->trim.substr(0, colon));
+                t.trimEnd = parseSeconds(o->trim.substr(colon + 1));
+            } catch (const std::exception&) {
+                throw Error(ExitCode::Usage, "", "--trim '" + o->trim + "' is not START:END in seconds");
+            }
+            if (!t.trimStart && !t.trimEnd) throw Error(ExitCode::Usage, "", "--trim needs START, END or both");
+            if (t.trimStart && t.trimEnd && !(*t.trimStart < *t.trimEnd))
+                throw Error(ExitCode::Usage, "", "--trim range '" + o->trim + "' is empty");
+        }
+        job.maxErrorDegrees = o->maxError;
+        job.measure = !o->common.report.empty() || o->maxError.has_value();
+
+        retime::Json opts = retime::Json::object();
+        if (t.rate) opts["fps"] = t.rate->toString();
+        if (t.speed) opts["speed"] = *t.speed;
+        if (t.duration) opts["duration"] = *t.duration;
+        if (!o->trim.empty()) opts["trim"] = o->trim, opts["keepTrimTimes"] = o->keepTrimTimes;
+        if (!o->animations.empty()) opts["animations"] = o->animations;
+        if (o->maxError) opts["maxError"] = *o->maxError;
+        opts["inPlace"] = o->common.inPlace;
+        return runFiles("resample", o->common, job, opts);
+    };
+}
+
+}  // namespace cli

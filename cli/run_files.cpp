@@ -1,0 +1,127 @@
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <iostream>
+
+#include "commands.hpp"
+
+namespace cli {
+
+namespace fs = std::filesystem;
+using retime::ExitCode;
+
+void printError(const std::string& path, const std::string& message) {
+    std::string line = "gltf-retime: error: " + (path.empty() ? "" : path + ": ") + message;
+    for (char& c : line)
+        if (c == '\n' || c == '\r') c = ' ';
+    std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
+    cmd.add_option("inputs", o.inputs, "glTF files (.gltf/.glb) or directories (searched recursively)")->required();
+    cmd.add_option("-o,--output", o.output, "output file; with several inputs or a directory, an output directory");
+    cmd.add_flag("--in-place", o.inPlace, "rewrite each input file (atomically) instead of writing -o");
+    cmd.add_option("-j,--jobs", o.jobs, "files processed in parallel (default: one per core)")->check(CLI::PositiveNumber);
+    cmd.add_flag("--keep-going", o.keepGoing, "a failing file does not stop the others");
+    cmd.add_flag("-q,--quiet", o.quiet, "print nothing but errors");
+    cmd.add_option("--format", o.format, "output format in directory mode (default: as the input)")
+        ->check(CLI::IsMember({"gltf", "glb"}));
+    cmd.add_option("--report", o.report, "write a JSON report to FILE, or to stdout with '-'");
+}
+
+namespace {
+
+std::string clock(double seconds) {
+    char b[32];
+    int s = int(seconds + 0.5);
+    std::snprintf(b, sizeof b, "%02d:%02d", s / 60, s % 60);
+    return b;
+}
+
+// A one-line bar redrawn in place; only used when stderr is a terminal.
+struct ProgressBar {
+    std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+    void draw(const retime::Progress& p) {
+        double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const int width = 24;
+        int filled = p.total ? int(width * p.done / p.total) : width;
+        std::string bar(std::size_t(filled), '#');
+        bar.resize(width, '.');
+        std::string eta = p.done ? clock(elapsed / double(p.done) * double(p.total - p.done)) : "--:--";
+        std::string name = fs::path(p.current).filename().string();
+        if (name.size() > 30) name = name.substr(0, 27) + "...";
+        std::fprintf(stderr, "\r\033[K[%s] %zu/%zu %s %s ETA %s", bar.c_str(), p.done, p.total, name.c_str(),
+                     clock(elapsed).c_str(), eta.c_str());
+        std::fflush(stderr);
+    }
+    void finish() { std::fprintf(stderr, "\r\033[K"); }
+};
+
+}  // namespace
+
+int runFiles(const std::string& command, const CommonOptions& c, const retime::JobOptions& job,
+             const retime::Json& optionsForReport) {
+    std::vector<fs::path> inputs(c.inputs.begin(), c.inputs.end());
+    std::optional<fs::path> output;
+    if (!c.output.empty()) output = fs::path(c.output);
+    std::optional<retime::FileFormat> format;
+    if (c.format == "glb") format = retime::FileFormat::Glb;
+    if (c.format == "gltf") format = retime::FileFormat::Gltf;
+    if (!c.report.empty() && c.report != "-" && !c.inPlace) {
+        for (const fs::path& in : inputs)
+            if (retime::samePath(in, c.report))
+                throw retime::Error(ExitCode::Usage, c.report, "the report would overwrite an input");
+    }
+    std::vector<retime::BatchItem> items = retime::planBatch(inputs, output, c.inPlace, format);
+
+    const bool bar = !c.quiet && items.size() > 1 && ::isatty(STDERR_FILENO);
+    ProgressBar progress;
+    std::vector<retime::ItemResult> results = retime::runBatch(
+        items, job, c.jobs, c.keepGoing, bar ? std::function<void(const retime::Progress&)>([&](const retime::Progress& p) { progress.draw(p); })
+                                             : std::function<void(const retime::Progress&)>());
+    if (bar) progress.finish();
+
+    int exitCode = 0;
+    std::vector<retime::Json> files;
+    std::size_t failed = 0, written = 0;
+    for (std::size_t i = 0; i < results.size(); ++i) {
+        const retime::ItemResult& r = results[i];
+        retime::Json f = r.report ? retime::fileReportJson(*r.report) : retime::Json::object();
+        if (!r.report) {
+            f["input"] = items[i].input.string();
+            f["output"] = items[i].output.string();
+        }
+        if (r.skipped) f["status"] = "skipped";
+        if (r.error) {
+            ++failed;
+            if (r.error->code != ExitCode::ErrorGate) f["status"] = "failed";
+            f["error"] = r.error->what();
+            printError(r.error->path, r.error->what());
+            if (!exitCode) exitCode = int(r.error->code);
+        } else if (r.report) {
+            ++written;
+            if (!c.quiet && c.report.empty()) std::cerr << retime::summary(*r.report);
+        }
+        files.push_back(std::move(f));
+    }
+    if (!c.quiet && items.size() > 1)
+        std::fprintf(stderr, "%zu of %zu files written, %zu failed\n", written, items.size(), failed);
+    if (!c.report.empty()) {
+        retime::RunInfo info{RETIME_VERSION, command, optionsForReport};
+        std::string text = retime::runReportJson(info, files).dump(2) + "\n";
+        if (c.report == "-") {
+            std::cout << text;
+        } else {
+            std::ofstream out(c.report, std::ios::binary);
+            if (!out || !(out << text)) {
+                printError(c.report, "cannot write the report");
+                if (!exitCode) exitCode = int(ExitCode::OutputFailed);
+            }
+        }
+    }
+    return exitCode;
+}
+
+}  // namespace cli

@@ -1,0 +1,67 @@
+#pragma once
+// One file through the whole pipeline: read -> decode -> retime/resample -> align -> measure -> encode ->
+// write. The CLI's subcommands are option mapping around this.
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "retime/deviation.hpp"
+#include "retime/resample.hpp"
+#include "retime/track.hpp"
+
+namespace retime {
+
+struct JobOptions {
+    bool retime = false;                   // false: convert (keys kept as they are, hemispheres aligned)
+    RetimeOptions timing;
+    std::vector<std::string> animations;   // names or indices; empty = all
+    bool measure = false;                  // compute deviations (the report and --max-error need them)
+    std::optional<double> maxErrorDegrees; // fail the file when a rotation strays further
+    bool inPlace = false;                  // allow output == input
+};
+
+struct ChannelReport {
+    int channel = 0;
+    int node = -1;
+    std::string nodeName;
+    TargetPath path = TargetPath::Translation;
+    std::string pointer;
+    Interpolation interpolationIn = Interpolation::Linear, interpolationOut = Interpolation::Linear;
+    std::size_t keysIn = 0, keysOut = 0;
+    double startIn = 0, endIn = 0, startOut = 0, endOut = 0;
+    int flipsFixed = 0;
+    std::optional<Deviation> deviation;
+    bool exceedsMaxError = false;
+    const char* unit() const;  // of the deviation
+};
+
+struct AnimationReport {
+    int index = 0;
+    std::string name;
+    bool selected = false;
+    std::vector<ChannelReport> channels;
+};
+
+struct FileReport {
+    std::string input, output;
+    std::vector<AnimationReport> animations;
+    bool written = false;
+    bool maxErrorExceeded = false;
+};
+
+// Throws retime::Error: BadInput for the input, Usage for options that do not fit this file (unknown
+// animation, trim outside a clip), ErrorGate when a rotation deviation passes maxErrorDegrees (the
+// report is attached: nothing is written), OutputFailed for the output.
+FileReport processFile(const std::filesystem::path& input, const std::filesystem::path& output, const JobOptions& options);
+
+// The file report as ErrorGate carries it.
+struct GateError : std::runtime_error {
+    GateError(std::string msg, FileReport r) : std::runtime_error(std::move(msg)), report(std::move(r)) {}
+    FileReport report;
+};
+
+// True when both name the same file (or would, for a path not yet created).
+bool samePath(const std::filesystem::path& a, const std::filesystem::path& b);
+
+}  // namespace retime

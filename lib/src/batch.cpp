@@ -1,0 +1,127 @@
+#include "retime/batch.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <mutex>
+#include <thread>
+
+namespace retime {
+
+namespace fs = std::filesystem;
+
+static bool isGltfFile(const fs::path& p) { return formatOf(p).has_value(); }
+
+std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std::optional<fs::path>& output,
+                                 bool inPlace, std::optional<FileFormat> format) {
+    if (inputs.empty()) throw Error(ExitCode::Usage, "", "no input files");
+    if (inPlace && output) throw Error(ExitCode::Usage, output->string(), "--in-place and -o exclude each other");
+    if (!inPlace && !output) throw Error(ExitCode::Usage, "", "an output is required: -o OUTPUT (or --in-place)");
+    if (inPlace && format) throw Error(ExitCode::Usage, "", "--format cannot change files in place");
+
+    struct Found {
+        fs::path file, relative;
+    };
+    std::vector<Found> found;
+    bool single = inputs.size() == 1;
+    for (const fs::path& in : inputs) {
+        std::error_code ec;
+        if (fs::is_directory(in, ec)) {
+            single = false;
+            std::vector<Found> here;
+            for (auto it = fs::recursive_directory_iterator(in, fs::directory_options::skip_permission_denied, ec);
+                 !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+                if (it->is_regular_file(ec) && isGltfFile(it->path()))
+                    here.push_back({it->path(), fs::relative(it->path(), in, ec)});
+            if (ec) throw Error(ExitCode::BadInput, in.string(), "cannot list directory: " + ec.message());
+            std::sort(here.begin(), here.end(), [](const Found& a, const Found& b) { return a.relative < b.relative; });
+            found.insert(found.end(), here.begin(), here.end());
+        } else if (fs::exists(in, ec)) {
+            found.push_back({in, in.filename()});
+        } else {
+            throw Error(ExitCode::BadInput, in.string(), "no such file");
+        }
+    }
+    std::vector<BatchItem> items;
+    for (const Found& f : found) {
+        BatchItem item{f.file, f.file};
+        if (!inPlace) {
+            if (single) {
+                item.output = *output;
+            } else {
+                item.output = *output / f.relative;
+                if (format) item.output.replace_extension(*format == FileFormat::Glb ? ".glb" : ".gltf");
+            }
+        }
+        items.push_back(std::move(item));
+    }
+    if (!single && !inPlace) {
+        std::error_code ec;
+        if (fs::exists(*output, ec) && !fs::is_directory(*output, ec))
+            throw Error(ExitCode::Usage, output->string(), "with several inputs -o must name a directory");
+        // Two inputs must not write the same output.
+        std::vector<fs::path> outs;
+        for (const BatchItem& i : items) outs.push_back(i.output.lexically_normal());
+        std::sort(outs.begin(), outs.end());
+        if (auto d = std::adjacent_find(outs.begin(), outs.end()); d != outs.end())
+            throw Error(ExitCode::Usage, d->string(), "two inputs would be written to this same output");
+    }
+    return items;
+}
+
+std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobOptions& options, int jobs,
+                                 bool keepGoing, const std::function<void(const Progress&)>& onProgress) {
+    std::vector<ItemResult> results(items.size());
+    if (jobs < 1) jobs = int(std::max(1u, std::thread::hardware_concurrency()));
+    jobs = int(std::min<std::size_t>(std::size_t(jobs), std::max<std::size_t>(items.size(), 1)));
+    std::atomic<std::size_t> next{0};
+    std::atomic<bool> stop{false};
+    std::mutex lock;
+    Progress progress;
+    progress.total = items.size();
+
+    auto worker = [&] {
+        for (;;) {
+            std::size_t i = next++;
+            if (i >= items.size()) return;
+            if (stop) {
+                results[i].skipped = true;
+                continue;
+            }
+            if (onProgress) {
+                std::lock_guard<std::mutex> g(lock);
+                progress.current = items[i].input.string();
+                onProgress(progress);
+            }
+            ItemResult& r = results[i];
+            try {
+                r.report = processFile(items[i].input, items[i].output, options);
+            } catch (const GateError& e) {
+                r.report = e.report;
+                r.error = Error(ExitCode::ErrorGate, items[i].input.string(), e.what());
+            } catch (const Error& e) {
+                r.error = e;
+            } catch (const std::bad_alloc&) {
+                r.error = Error(ExitCode::Internal, items[i].input.string(), "out of memory");
+            } catch (const std::exception& e) {
+                r.error = Error(ExitCode::Internal, items[i].input.string(), std::string("internal error: ") + e.what());
+            }
+            if (r.error && !keepGoing) stop = true;
+            if (onProgress) {
+                std::lock_guard<std::mutex> g(lock);
+                ++progress.done;
+                progress.current = items[i].input.string();
+                onProgress(progress);
+            }
+        }
+    };
+    if (jobs == 1) {
+        worker();
+    } else {
+        std::vector<std::thread> pool;
+        for (int t = 0; t < jobs; ++t) pool.emplace_back(worker);
+        for (std::thread& t : pool) t.join();
+    }
+    return results;
+}
+
+}  // namespace retime

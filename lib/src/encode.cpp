@@ -1,0 +1,328 @@
+#include "retime/encode.hpp"
+
+#include <cstring>
+#include <functional>
+#include <map>
+#include <tuple>
+#include <set>
+#include <stdexcept>
+#include <string_view>
+#include <unordered_map>
+
+namespace retime {
+namespace {
+
+using RefVisitor = std::function<void(Json& ref)>;
+
+Json* member(Json& j, const char* key) {
+    if (!j.is_object()) return nullptr;
+    auto it = j.find(key);
+    return it == j.end() ? nullptr : &*it;
+}
+
+template <class F>
+void forEachIn(Json& j, const char* key, F&& f) {
+    if (Json* arr = member(j, key); arr && arr->is_array())
+        for (Json& e : *arr) f(e);
+}
+
+void visitValues(Json* obj, const RefVisitor& f) {
+    if (obj && obj->is_object())
+        for (auto& [k, v] : obj->items()) f(v);
+}
+
+// Every place an accessor index can stand, except animation samplers (the caller decides about those).
+void forEachNonAnimationAccessorRef(Json& doc, const RefVisitor& f) {
+    forEachIn(doc, "meshes", [&](Json& mesh) {
+        forEachIn(mesh, "primitives", [&](Json& prim) {
+            visitValues(member(prim, "attributes"), f);
+            if (Json* i = member(prim, "indices")) f(*i);
+            forEachIn(prim, "targets", [&](Json& t) { visitValues(&t, f); });
+        });
+    });
+    forEachIn(doc, "skins", [&](Json& skin) {
+        if (Json* m = member(skin, "inverseBindMatrices")) f(*m);
+    });
+    forEachIn(doc, "nodes", [&](Json& node) {
+        if (Json* ext = member(node, "extensions"))
+            if (Json* inst = member(*ext, "EXT_mesh_gpu_instancing")) visitValues(member(*inst, "attributes"), f);
+    });
+}
+
+void forEachSamplerAccessorRef(Json& anim, const RefVisitor& f) {
+    forEachIn(anim, "samplers", [&](Json& s) {
+        if (Json* i = member(s, "input")) f(*i);
+        if (Json* o = member(s, "output")) f(*o);
+    });
+}
+
+// bufferView references: accessors (and their sparse parts), images, and a "bufferView" key anywhere
+// inside extension JSON (KHR_draco_mesh_compression and the like).
+void visitExtensionViews(Json& j, bool inExtension, const RefVisitor& f) {
+    if (j.is_object()) {
+        for (auto& [k, v] : j.items()) {
+            if (inExtension && k == "bufferView" && v.is_number_integer()) f(v);
+            else visitExtensionViews(v, inExtension || k == "extensions", f);
+        }
+    } else if (j.is_array()) {
+        for (Json& e : j) visitExtensionViews(e, inExtension, f);
+    }
+}
+
+void forEachBufferViewRef(Json& doc, const RefVisitor& f) {
+    forEachIn(doc, "accessors", [&](Json& a) {
+        if (Json* v = member(a, "bufferView")) f(*v);
+        if (Json* sp = member(a, "sparse")) {
+            if (Json* i = member(*sp, "indices"); i && member(*i, "bufferView")) f((*i)["bufferView"]);
+            if (Json* v = member(*sp, "values"); v && member(*v, "bufferView")) f((*v)["bufferView"]);
+        }
+    });
+    forEachIn(doc, "images", [&](Json& img) {
+        if (Json* v = member(img, "bufferView")) f(*v);
+    });
+    visitExtensionViews(doc, false, f);
+}
+
+int indexOf(const Json& ref) { return ref.is_number_integer() ? ref.get<int>() : -1; }
+
+// Drops the entries marked in `remove` and places `added` in the freed slots first (so that indices of
+// kept entries move as little as possible), appending what does not fit. Returns old -> new (-1 removed)
+// and where each added entry landed.
+struct Renumbering {
+    std::vector<int> oldToNew;
+    std::vector<int> addedAt;
+};
+
+Renumbering replaceEntries(Json& arr, const std::vector<bool>& remove, std::vector<Json> added) {
+    Renumbering r;
+    std::vector<std::size_t> slots;
+    for (std::size_t i = 0; i < remove.size(); ++i)
+        if (remove[i]) slots.push_back(i);
+    std::size_t filled = std::min(slots.size(), added.size());
+    std::vector<bool> drop(arr.size(), false);
+    for (std::size_t i = 0; i < slots.size(); ++i) {
+        if (i < filled) arr[slots[i]] = std::move(added[i]);
+        else drop[slots[i]] = true;
+    }
+    Json kept = Json::array();
+    r.oldToNew.assign(arr.size(), -1);
+    for (std::size_t i = 0; i < arr.size(); ++i) {
+        if (drop[i]) continue;
+        r.oldToNew[i] = int(kept.size());
+        kept.push_back(std::move(arr[i]));
+    }
+    for (std::size_t i = 0; i < filled; ++i) r.addedAt.push_back(r.oldToNew[slots[i]]);
+    for (std::size_t i = filled; i < added.size(); ++i) {
+        r.addedAt.push_back(int(kept.size()));
+        kept.push_back(std::move(added[i]));
+    }
+    // The filled slots were replaced, not kept: their old entries are gone.
+    for (std::size_t i = 0; i < filled; ++i) r.oldToNew[slots[i]] = -1;
+    arr = std::move(kept);
+    return r;
+}
+
+void renumber(Json& ref, const std::vector<int>& oldToNew) {
+    int i = indexOf(ref);
+    if (i >= 0 && std::size_t(i) < oldToNew.size() && oldToNew[std::size_t(i)] >= 0) ref = oldToNew[std::size_t(i)];
+}
+
+const char* typeName(int components) {
+    switch (components) {
+        case 1: return "SCALAR";
+        case 2: return "VEC2";
+        case 3: return "VEC3";
+        case 4: return "VEC4";
+        case 16: return "MAT4";
+    }
+    return nullptr;
+}
+
+// The new animation data: one blob of floats, accessors over it, equal arrays stored once.
+struct Packer {
+    std::vector<std::uint8_t> blob;
+    std::vector<Json> accessors;
+    std::unordered_multimap<std::uint64_t, std::size_t> seen;  // content hash -> accessor
+    std::vector<std::pair<std::size_t, std::size_t>> ranges;   // accessor -> (offset, bytes)
+
+    static std::uint64_t hash(const std::uint8_t* p, std::size_t n, std::uint64_t salt) {
+        std::uint64_t h = 1469598103934665603ull ^ salt;  // FNV-1a
+        for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
+        return h;
+    }
+
+    // Returns the accessor's position in `accessors`.
+    std::size_t add(const std::vector<float>& values, int components, bool withMinMax) {
+        const auto* p = reinterpret_cast<const std::uint8_t*>(values.data());
+        const std::size_t n = values.size() * 4;
+        const std::uint64_t h = hash(p, n, std::uint64_t(components) * 2 + (withMinMax ? 1 : 0));
+        auto [lo, hi] = seen.equal_range(h);
+        for (auto it = lo; it != hi; ++it) {
+            auto [off, bytes] = ranges[it->second];
+            if (bytes == n && accessors[it->second]["type"] == typeName(components) &&
+                accessors[it->second].contains("min") == withMinMax && std::memcmp(blob.data() + off, p, n) == 0)
+                return it->second;
+        }
+        const char* type = typeName(components);
+        if (!type) {
+            // Weights and pointer targets of other widths are stored as scalars, count = values.
+            type = "SCALAR";
+            components = 1;
+        }
+        Json a = Json::object();
+        a["bufferView"] = 0;  // fixed up once the bufferView's index is known
+        a["byteOffset"] = blob.size();
+        a["componentType"] = 5126;
+        a["count"] = values.size() / std::size_t(components);
+        a["type"] = type;
+        if (withMinMax && !values.empty()) {
+            float mn = values.front(), mx = values.front();
+            for (float v : values) mn = std::min(mn, v), mx = std::max(mx, v);
+            a["min"] = Json::array({double(mn)});
+            a["max"] = Json::array({double(mx)});
+        }
+        ranges.emplace_back(blob.size(), n);
+        blob.insert(blob.end(), p, p + n);
+        accessors.push_back(std::move(a));
+        seen.emplace(h, accessors.size() - 1);
+        return accessors.size() - 1;
+    }
+};
+
+}  // namespace
+
+void encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
+    Json& j = doc.json;
+    if (clips.empty()) return;
+    std::set<std::size_t> replaced;
+    for (const Clip& c : clips) {
+        if (c.sourceIndex < 0 || !j.contains("animations") || std::size_t(c.sourceIndex) >= j["animations"].size())
+            throw std::logic_error("clip does not name an animation of this document");
+        if (j["animations"][std::size_t(c.sourceIndex)]["channels"].size() != c.tracks.size())
+            throw std::logic_error("clip tracks do not match the animation's channels");
+        replaced.insert(std::size_t(c.sourceIndex));
+    }
+    Json& animations = j["animations"];
+    std::map<std::string, bool> had;
+    for (const char* key : {"bufferViews", "accessors", "buffers"}) had[key] = j.contains(key);
+    const std::size_t accessorCount = j.contains("accessors") ? j["accessors"].size() : 0;
+    const std::size_t viewCount = j.contains("bufferViews") ? j["bufferViews"].size() : 0;
+
+    // Accessors used by the replaced samplers and by nothing else go.
+    std::vector<bool> usedElsewhere(accessorCount, false), usedByReplaced(accessorCount, false);
+    auto mark = [&](std::vector<bool>& v) {
+        return [&v](Json& ref) {
+            int i = indexOf(ref);
+            if (i >= 0 && std::size_t(i) < v.size()) v[std::size_t(i)] = true;
+        };
+    };
+    forEachNonAnimationAccessorRef(j, mark(usedElsewhere));
+    for (std::size_t a = 0; a < animations.size(); ++a)
+        forEachSamplerAccessorRef(animations[a], mark(replaced.count(a) ? usedByReplaced : usedElsewhere));
+    std::vector<bool> removeAccessor(accessorCount);
+    for (std::size_t i = 0; i < accessorCount; ++i) removeAccessor[i] = usedByReplaced[i] && !usedElsewhere[i];
+
+    // bufferViews that only removed accessors read go too (views unused before stay as they were).
+    std::vector<bool> viewUsedByRemoved(viewCount, false), viewUsedElsewhere(viewCount, false);
+    {
+        std::size_t ai = 0;
+        forEachIn(j, "accessors", [&](Json& a) {
+            std::vector<bool>& target = removeAccessor[ai++] ? viewUsedByRemoved : viewUsedElsewhere;
+            auto markView = mark(target);
+            if (Json* v = member(a, "bufferView")) markView(*v);
+            if (Json* sp = member(a, "sparse")) {
+                if (Json* i = member(*sp, "indices"); i && member(*i, "bufferView")) markView((*i)["bufferView"]);
+                if (Json* v = member(*sp, "values"); v && member(*v, "bufferView")) markView((*v)["bufferView"]);
+            }
+        });
+        forEachIn(j, "images", [&](Json& img) {
+            if (Json* v = member(img, "bufferView")) mark(viewUsedElsewhere)(*v);
+        });
+        visitExtensionViews(j, false, mark(viewUsedElsewhere));
+    }
+    std::vector<bool> removeView(viewCount);
+    for (std::size_t i = 0; i < viewCount; ++i) removeView[i] = viewUsedByRemoved[i] && !viewUsedElsewhere[i];
+
+    // Encode the tracks; samplers are rebuilt per replaced animation.
+    Packer packer;
+    struct SamplerKey {
+        std::size_t input, output;
+        Interpolation interp;
+        int source;
+        bool operator<(const SamplerKey& o) const {
+            return std::tie(input, output, interp, source) < std::tie(o.input, o.output, o.interp, o.source);
+        }
+    };
+    std::vector<std::vector<std::pair<SamplerKey, Json>>> newSamplers(animations.size());
+    std::vector<std::vector<std::size_t>> channelSampler(animations.size());
+    for (const Clip& c : clips) {
+        const std::size_t ai = std::size_t(c.sourceIndex);
+        std::map<SamplerKey, std::size_t> index;
+        for (const Track& t : c.tracks) {
+            // weights are SCALAR whatever the number of morph targets
+            const int width = t.path == TargetPath::Weights ? 1 : t.components;
+            SamplerKey key{packer.add(t.times, 1, true), packer.add(t.values, width, false), t.interpolation,
+                           t.sourceSampler};
+            auto [it, inserted] = index.emplace(key, newSamplers[ai].size());
+            if (inserted) {
+                Json s = Json::object();
+                const Json& old = animations[ai]["samplers"];
+                if (t.sourceSampler >= 0 && std::size_t(t.sourceSampler) < old.size()) s = old[std::size_t(t.sourceSampler)];
+                s["input"] = key.input;
+                s["output"] = key.output;
+                s["interpolation"] = toString(t.interpolation);
+                newSamplers[ai].emplace_back(key, std::move(s));
+            }
+            channelSampler[ai].push_back(it->second);
+        }
+    }
+
+    // Place the new accessors, renumber every reference to kept ones.
+    if (!j.contains("accessors")) j["accessors"] = Json::array();
+    Renumbering acc = replaceEntries(j["accessors"], removeAccessor, packer.accessors);
+    forEachNonAnimationAccessorRef(j, [&](Json& ref) { renumber(ref, acc.oldToNew); });
+    for (std::size_t a = 0; a < animations.size(); ++a) {
+        Json& anim = animations[a];
+        if (!replaced.count(a)) {
+            forEachSamplerAccessorRef(anim, [&](Json& ref) { renumber(ref, acc.oldToNew); });
+            continue;
+        }
+        Json samplers = Json::array();
+        for (auto& [key, s] : newSamplers[a]) {
+            s["input"] = acc.addedAt[key.input];
+            s["output"] = acc.addedAt[key.output];
+            samplers.push_back(std::move(s));
+        }
+        anim["samplers"] = std::move(samplers);
+        for (std::size_t c = 0; c < anim["channels"].size(); ++c) anim["channels"][c]["sampler"] = channelSampler[a][c];
+    }
+
+    // The new data becomes a buffer of its own with one bufferView; the writer lays buffers out anew.
+    if (!j.contains("bufferViews")) j["bufferViews"] = Json::array();
+    if (!j.contains("buffers")) j["buffers"] = Json::array();
+    std::vector<Json> addedViews;
+    if (!packer.blob.empty()) {
+        Json view = Json::object();
+        view["buffer"] = j["buffers"].size();
+        view["byteLength"] = packer.blob.size();
+        addedViews.push_back(std::move(view));
+        Json buffer = Json::object();
+        buffer["byteLength"] = packer.blob.size();
+        j["buffers"].push_back(std::move(buffer));
+        doc.buffers.push_back(std::move(packer.blob));
+    }
+    Renumbering views = replaceEntries(j["bufferViews"], removeView, std::move(addedViews));
+    std::vector<bool> isNew(j["accessors"].size(), false);
+    for (int at : acc.addedAt) isNew[std::size_t(at)] = true;
+    // References to kept views are renumbered, then the new accessors are pointed at the new view (their
+    // placeholder index must not go through the renumbering).
+    forEachBufferViewRef(j, [&](Json& ref) { renumber(ref, views.oldToNew); });
+    std::size_t ai = 0;
+    forEachIn(j, "accessors", [&](Json& a) {
+        if (isNew[ai++]) a["bufferView"] = views.addedAt.at(0);
+    });
+    for (const char* key : {"bufferViews", "accessors", "buffers"})
+        if (j[key].empty() && !had[key]) j.erase(key);
+}
+
+}  // namespace retime

@@ -1,0 +1,303 @@
+#include "retime/gltf_write.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <unistd.h>
+
+#include "retime/error.hpp"
+#include "uri.hpp"
+
+namespace retime {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct OutputError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+std::string lower(std::string s) {
+    for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
+    return s;
+}
+
+// A byte range of the output buffer: borrowed from the document or owned (embedded images).
+struct Segment {
+    std::size_t offset;
+    const std::uint8_t* data;
+    std::size_t size;
+};
+
+struct Layout {
+    std::vector<Segment> segments;
+    std::vector<std::vector<std::uint8_t>> owned;
+    std::size_t size = 0;
+
+    std::size_t place(const std::uint8_t* data, std::size_t n) {
+        size = (size + 3) & ~std::size_t(3);
+        std::size_t at = size;
+        segments.push_back({at, data, n});
+        size += n;
+        return at;
+    }
+};
+
+std::string mimeFor(const fs::path& p) {
+    std::string ext = lower(p.extension().string());
+    if (ext == ".png") return "image/png";
+    if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
+    if (ext == ".webp") return "image/webp";
+    if (ext == ".ktx2") return "image/ktx2";
+    return "application/octet-stream";
+}
+
+std::vector<std::uint8_t> slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    if (!in) throw OutputError("cannot read image " + p.string());
+    return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), {});
+}
+
+std::string encodeUri(const std::string& s) {
+    static const char* hex = "0123456789ABCDEF";
+    std::string out;
+    for (unsigned char c : s) {
+        if (std::isalnum(c) || std::strchr("-._~/!$&'()*+,;=:@", c)) out += char(c);
+        else out += '%', out += hex[c >> 4], out += hex[c & 15];
+    }
+    return out;
+}
+
+// Temporary files beside their destination, renamed into place only when everything is written.
+class Transaction {
+public:
+    ~Transaction() {
+        std::error_code ec;
+        for (auto& [tmp, dst] : pending_) fs::remove(tmp, ec);
+    }
+    std::ofstream open(const fs::path& dst, fs::path* tmpOut) {
+        static std::atomic<unsigned> counter{0};
+        fs::path tmp = dst.parent_path() / ("." + dst.filename().string() + ".tmp" + std::to_string(::getpid()) + "-" +
+                                            std::to_string(counter++));
+        pending_.emplace_back(tmp, dst);
+        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+        if (!out) throw OutputError("cannot create " + tmp.string() + ": " + std::strerror(errno));
+        *tmpOut = tmp;
+        return out;
+    }
+    void close(std::ofstream& out, const fs::path& tmp) {
+        out.close();
+        if (!out) throw OutputError("write failed for " + tmp.string() + ": " + std::strerror(errno));
+    }
+    void commit() {
+        for (auto& [tmp, dst] : pending_) {
+            std::error_code ec;
+            fs::rename(tmp, dst, ec);
+            if (ec) throw OutputError("cannot rename into " + dst.string() + ": " + ec.message());
+        }
+        pending_.clear();
+    }
+
+private:
+    std::vector<std::pair<fs::path, fs::path>> pending_;
+};
+
+void writeSegments(std::ostream& out, const Layout& layout, std::size_t paddedSize) {
+    static const char zeros[4] = {0, 0, 0, 0};
+    std::size_t at = 0;
+    for (const Segment& s : layout.segments) {
+        if (s.offset > at) out.write(zeros, std::streamsize(s.offset - at));
+        out.write(reinterpret_cast<const char*>(s.data), std::streamsize(s.size));
+        at = s.offset + s.size;
+    }
+    if (paddedSize > at) out.write(zeros, std::streamsize(paddedSize - at));
+}
+
+void put32(std::ostream& out, std::uint32_t v) {
+    char b[4] = {char(v), char(v >> 8), char(v >> 16), char(v >> 24)};
+    out.write(b, 4);
+}
+
+// The document's own buffer layout, written as it is.
+void writeKeepingLayout(const Document& doc, const fs::path& path, FileFormat format) {
+    const Json& j = doc.json;
+    const fs::path outDir = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+    Transaction tx;
+    fs::path tmp;
+    const std::size_t buffers = j.contains("buffers") ? j["buffers"].size() : 0;
+    for (std::size_t i = 0; i < buffers; ++i) {
+        const Json& b = j["buffers"][i];
+        if (!b.contains("uri")) {
+            if (format != FileFormat::Glb || i != 0) throw OutputError("buffers[" + std::to_string(i) + "] has no uri");
+            continue;
+        }
+        std::string uri = b["uri"];
+        if (isDataUri(uri)) continue;
+        std::ofstream out = tx.open(outDir / fs::u8path(decodeUri(uri)), &tmp);
+        out.write(reinterpret_cast<const char*>(doc.buffers.at(i).data()), std::streamsize(doc.buffers[i].size()));
+        tx.close(out, tmp);
+    }
+    std::ofstream out = tx.open(path, &tmp);
+    if (format == FileFormat::Glb) {
+        std::string text = j.dump(-1, ' ', false, Json::error_handler_t::replace);
+        const bool bin = buffers > 0 && !j["buffers"][0].contains("uri");
+        const std::size_t binSize = bin ? doc.buffers.at(0).size() : 0;
+        std::size_t jsonLen = (text.size() + 3) & ~std::size_t(3), binLen = (binSize + 3) & ~std::size_t(3);
+        put32(out, 0x46546C67), put32(out, 2), put32(out, std::uint32_t(12 + 8 + jsonLen + (bin ? 8 + binLen : 0)));
+        put32(out, std::uint32_t(jsonLen)), put32(out, 0x4E4F534A);
+        out << text << std::string(jsonLen - text.size(), ' ');
+        if (bin) {
+            put32(out, std::uint32_t(binLen)), put32(out, 0x004E4942);
+            out.write(reinterpret_cast<const char*>(doc.buffers[0].data()), std::streamsize(binSize));
+            out << std::string(binLen - binSize, '\0');
+        }
+    } else {
+        out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
+    }
+    tx.close(out, tmp);
+    tx.commit();
+}
+
+void write(const Document& doc, const fs::path& path, FileFormat format) {
+    Json j = doc.json;
+    Layout layout;
+    const fs::path outDir = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+
+    // bufferViews, in order, into one buffer; views with the same source range stay shared.
+    std::map<std::tuple<std::size_t, std::size_t, std::size_t>, std::size_t> placed;
+    if (j.contains("bufferViews")) {
+        for (Json& bv : j["bufferViews"]) {
+            std::size_t b = bv["buffer"], off = bv.value("byteOffset", std::size_t(0)), len = bv["byteLength"];
+            if (b >= doc.buffers.size() || off + len > doc.buffers[b].size())
+                throw std::logic_error("bufferView outside its buffer at write time");
+            auto key = std::make_tuple(b, off, len);
+            auto it = placed.find(key);
+            std::size_t at = it != placed.end() ? it->second : layout.place(doc.buffers[b].data() + off, len);
+            placed.emplace(key, at);
+            bv["buffer"] = 0;
+            if (at != 0 || bv.contains("byteOffset")) bv["byteOffset"] = at;
+        }
+    }
+
+    // External images: embedded in a .glb, copied beside a .gltf written elsewhere.
+    std::vector<std::pair<fs::path, fs::path>> imageCopies;
+    const bool sameDir = [&] {
+        std::error_code ec;
+        return fs::equivalent(doc.baseDir.empty() ? fs::path(".") : doc.baseDir, outDir, ec);
+    }();
+    if (j.contains("images")) {
+        for (std::size_t i = 0; i < j["images"].size(); ++i) {
+            Json& img = j["images"][i];
+            if (!img.contains("uri") || !img["uri"].is_string()) continue;
+            std::string uri = img["uri"];
+            if (isDataUri(uri) || uri.find("://") != std::string::npos) continue;
+            fs::path src = doc.baseDir / fs::u8path(decodeUri(uri));
+            std::error_code ec;
+            if (!fs::is_regular_file(src, ec))
+                throw Error(ExitCode::BadInput, src.string(), "image file of images[" + std::to_string(i) + "] is missing");
+            if (format == FileFormat::Glb) {
+                layout.owned.push_back(slurp(src));
+                const auto& bytes = layout.owned.back();
+                if (!j.contains("bufferViews")) j["bufferViews"] = Json::array();
+                Json view = Json::object();
+                view["buffer"] = 0;
+                view["byteOffset"] = layout.place(bytes.data(), bytes.size());
+                view["byteLength"] = bytes.size();
+                j["bufferViews"].push_back(std::move(view));
+                Json embedded = Json::object();
+                for (auto& [k, v] : img.items()) {
+                    if (k == "uri") {
+                        embedded["bufferView"] = j["bufferViews"].size() - 1;
+                        embedded["mimeType"] = img.value("mimeType", mimeFor(src));
+                    } else if (k != "mimeType") {
+                        embedded[k] = v;
+                    }
+                }
+                img = std::move(embedded);
+            } else if (!sameDir) {
+                imageCopies.emplace_back(src, outDir / fs::u8path(decodeUri(uri)));
+            }
+        }
+    }
+
+    // One buffer keeps the first buffer's own properties (name, extras, extensions).
+    Json buffer = j.contains("buffers") && !j["buffers"].empty() ? j["buffers"][0] : Json::object();
+    buffer.erase("uri");
+    buffer["byteLength"] = layout.size;
+    const std::string binName = path.stem().string() + ".bin";
+    if (layout.size == 0) {
+        j.erase("buffers");
+    } else {
+        if (format == FileFormat::Gltf) {
+            Json ordered = Json::object();
+            ordered["uri"] = encodeUri(binName);
+            for (auto& [k, v] : buffer.items()) ordered[k] = v;
+            buffer = std::move(ordered);
+        }
+        j["buffers"] = Json::array({buffer});
+    }
+
+    Transaction tx;
+    fs::path tmp;
+    if (format == FileFormat::Glb) {
+        std::string text = j.dump(-1, ' ', false, Json::error_handler_t::replace);
+        std::size_t jsonLen = (text.size() + 3) & ~std::size_t(3), binLen = (layout.size + 3) & ~std::size_t(3);
+        std::size_t total = 12 + 8 + jsonLen + (layout.size ? 8 + binLen : 0);
+        if (total > 0xFFFFFFFFu) throw OutputError("output exceeds the 4 GiB GLB limit");
+        std::ofstream out = tx.open(path, &tmp);
+        put32(out, 0x46546C67), put32(out, 2), put32(out, std::uint32_t(total));
+        put32(out, std::uint32_t(jsonLen)), put32(out, 0x4E4F534A);
+        out << text << std::string(jsonLen - text.size(), ' ');
+        if (layout.size) {
+            put32(out, std::uint32_t(binLen)), put32(out, 0x004E4942);
+            writeSegments(out, layout, binLen);
+        }
+        tx.close(out, tmp);
+    } else {
+        if (layout.size) {
+            std::ofstream bin = tx.open(outDir / binName, &tmp);
+            writeSegments(bin, layout, layout.size);
+            tx.close(bin, tmp);
+        }
+        for (auto& [src, dst] : imageCopies) {
+            std::error_code ec;
+            fs::create_directories(dst.parent_path(), ec);
+            std::vector<std::uint8_t> bytes = slurp(src);
+            std::ofstream img = tx.open(dst, &tmp);
+            img.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
+            tx.close(img, tmp);
+        }
+        std::ofstream out = tx.open(path, &tmp);
+        out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
+        tx.close(out, tmp);
+    }
+    tx.commit();
+}
+
+}  // namespace
+
+std::optional<FileFormat> formatOf(const fs::path& path) {
+    std::string ext = lower(path.extension().string());
+    if (ext == ".gltf") return FileFormat::Gltf;
+    if (ext == ".glb") return FileFormat::Glb;
+    return std::nullopt;
+}
+
+void writeDocument(const Document& doc, const fs::path& path, const WriteOptions& options) {
+    auto format = formatOf(path);
+    if (!format) throw Error(ExitCode::Usage, path.string(), "output must end in .gltf or .glb");
+    try {
+        std::error_code ec;
+        if (!path.parent_path().empty()) fs::create_directories(path.parent_path(), ec);
+        if (options.keepLayout) writeKeepingLayout(doc, path, *format);
+        else write(doc, path, *format);
+    } catch (const OutputError& e) {
+        throw Error(ExitCode::OutputFailed, path.string(), e.what());
+    } catch (const fs::filesystem_error& e) {
+        throw Error(ExitCode::OutputFailed, path.string(), e.what());
+    }
+}
+
+}  // namespace retime
