@@ -1,6 +1,11 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The Khronos glTF-Validator, pinned by validator/package-lock.json and installed by a fixture test.
+set(VALIDATOR_DIR ${CMAKE_CURRENT_SOURCE_DIR}/validator)
+add_test(NAME validator_install COMMAND bash ${VALIDATOR_DIR}/install.sh)
+set_tests_properties(validator_install PROPERTIES FIXTURES_SETUP validator)
+
 add_executable(retime_tests
   test_rotation.cpp
   test_evaluate.cpp
@@ -8,3 +13,14 @@ add_executable(retime_tests
 )
 target_link_libraries(retime_tests PRIVATE retime GTest::gtest_main)
 gtest_discover_tests(retime_tests DISCOVERY_TIMEOUT 60)
+
+add_executable(retime_file_tests support.cpp test_io.cpp test_cli.cpp test_resample_files.cpp)
+target_link_libraries(retime_file_tests PRIVATE retime GTest::gtest_main)
+target_compile_definitions(retime_file_tests PRIVATE
+  RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
+  RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"
+  RETIME_GENERATOR_PATH="$<TARGET_FILE:generate_samples>"
+  RETIME_VALIDATOR_SCRIPT="${VALIDATOR_DIR}/validate.js"
+  RETIME_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
+add_dependencies(retime_file_tests gltf-retime generate_samples)
+gtest_discover_tests(retime_file_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED validator)

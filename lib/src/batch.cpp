@@ -33,6 +33,7 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
                 if (it->is_regular_file(ec) && isGltfFile(it->path()))
                     here.push_back({it->path(), fs::relative(it->path(), in, ec)});
             if (ec) throw Error(ExitCode::BadInput, in.string(), "cannot list directory: " + ec.message());
+            if (here.empty()) throw Error(ExitCode::BadInput, in.string(), "is a directory with no .gltf or .glb files in it");
             std::sort(here.begin(), here.end(), [](const Found& a, const Found& b) { return a.relative < b.relative; });
             found.insert(found.end(), here.begin(), here.end());
         } else if (fs::exists(in, ec)) {

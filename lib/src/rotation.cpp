@@ -24,8 +24,9 @@ static Quat normalized(const Quat& q) {
     return n > 0.0 ? Quat(q.w / n, q.x / n, q.y / n, q.z / n) : Quat(1.0, 0.0, 0.0, 0.0);
 }
 
-Quat slerp(const Quat& a, const Quat& bIn, double u) {
-    Quat b = bIn;
+Quat slerp(const Quat& aIn, const Quat& bIn, double u) {
+    // Decoded normalized-integer keys are only nearly unit: interpolate the rotations they stand for.
+    Quat a = normalized(aIn), b = normalized(bIn);
     double d = dot4(a, b);
     if (d < 0.0) {
         b = -b;
@@ -46,7 +47,8 @@ Quat slerp(const Quat& a, const Quat& bIn, double u) {
     return Quat(wa * a.w + wb * b.w, wa * a.x + wb * b.x, wa * a.y + wb * b.y, wa * a.z + wb * b.z);
 }
 
-double angleBetween(const Quat& a, const Quat& b) {
+double angleBetween(const Quat& aIn, const Quat& bIn) {
+    Quat a = normalized(aIn), b = normalized(bIn);
     Quat bb = dot4(a, b) < 0.0 ? -b : b;
     Quat diff = a - bb, sum = a + bb;
     return 4.0 * std::atan2(std::sqrt(dot4(diff, diff)), std::sqrt(dot4(sum, sum)));

@@ -15,12 +15,13 @@ Quat fromXYZW(const float* xyzw);
 Quat fromXYZW(double x, double y, double z, double w);
 void toXYZW(const Quat& q, float* xyzw);
 
-// Spherical linear interpolation along the shorter arc, exact (trigonometric). Falls back to normalized
+// Spherical linear interpolation along the shorter arc, exact (trigonometric), of the normalized inputs. Falls back to normalized
 // lerp only below kNlerpAngle, where the two differ by less than 1e-12 rad.
 Quat slerp(const Quat& a, const Quat& b, double u);
 constexpr double kNlerpAngle = 1e-4;  // radians between a and b (after taking the short way)
 
 // Angle in radians of the rotation taking a to b, in [0, pi]; q and -q count as the same rotation.
+// Inputs are normalized first.
 double angleBetween(const Quat& a, const Quat& b);
 
 // Rotation matrices. fromMatrix picks the largest of trace and diagonal (Shepperd), so it holds at 180

@@ -1,0 +1,53 @@
+#pragma once
+// Shared by the file-level and CLI suites: temp folders, running the executable, the Khronos validator,
+// and the fidelity comparison between a source file and a rewritten one.
+#include <filesystem>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "retime/document.hpp"
+#include "retime/gltf_read.hpp"
+
+namespace support {
+
+namespace fs = std::filesystem;
+
+fs::path samplesDir();
+fs::path toolPath();
+// A fresh empty folder under the build tree for one test.
+fs::path freshDir(const std::string& name);
+
+struct ToolRun {
+    int exitCode = -1;
+    std::string out, err;
+};
+// Runs gltf-retime with the given arguments (each shell-quoted).
+ToolRun runTool(const std::vector<std::string>& args);
+
+// Runs the pinned Khronos glTF-Validator; true when no file has an error (codes in `allowed` excepted).
+// `report` receives the validator's output.
+bool validate(const std::vector<fs::path>& files, std::string* report, const std::vector<std::string>& allowed = {});
+
+// Every sample file with the validator errors it is allowed (only strided.glb has one).
+struct Sample {
+    fs::path path;
+    std::vector<std::string> allowedErrors;
+};
+std::vector<Sample> samples();
+inline void PrintTo(const Sample& s, std::ostream* os) { *os << s.path.filename().string(); }
+
+std::vector<std::uint8_t> readBytes(const fs::path& p);
+
+// Bytes of bufferView `v` of a loaded document.
+std::vector<std::uint8_t> viewBytes(const retime::Document& doc, std::size_t v);
+
+// Non-empty strings describe each violation of the fidelity rule between source and output:
+// non-animation JSON, non-animation accessor bytes, image bytes, extension-referenced bufferViews,
+// buffer layout (no orphaned bytes). Animation values are compared separately.
+std::vector<std::string> fidelityViolations(const retime::Asset& source, const retime::Asset& output);
+
+// Animation tracks equal: times exactly, values exactly (rotations up to the sign of each key).
+std::vector<std::string> animationDifferences(const retime::Asset& source, const retime::Asset& output);
+
+}  // namespace support

@@ -1,0 +1,182 @@
+// The executable: bad input and bad options give one line on stderr, a documented exit code, no output.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "retime/document.hpp"
+#include "support.hpp"
+
+using namespace support;
+using retime::Json;
+
+namespace {
+
+void writeText(const fs::path& p, const std::string& s) {
+    fs::create_directories(p.parent_path());
+    std::ofstream(p, std::ios::binary) << s;
+}
+
+void writeBytesTo(const fs::path& p, const std::vector<std::uint8_t>& b) {
+    fs::create_directories(p.parent_path());
+    std::ofstream(p, std::ios::binary).write(reinterpret_cast<const char*>(b.data()), std::streamsize(b.size()));
+}
+
+Json readJson(const fs::path& p) { return Json::parse(std::ifstream(p)); }
+
+std::size_t lines(const std::string& s) { return std::size_t(std::count(s.begin(), s.end(), '\n')); }
+
+// arm.gltf with a change to its JSON, written beside a copy of its .bin and image.
+fs::path brokenArm(const fs::path& dir, const std::function<void(Json&)>& edit, bool withBin = true) {
+    fs::create_directories(dir);
+    if (withBin) fs::copy_file(samplesDir() / "arm.bin", dir / "arm.bin", fs::copy_options::overwrite_existing);
+    fs::copy_file(samplesDir() / "arm_albedo.png", dir / "arm_albedo.png", fs::copy_options::overwrite_existing);
+    Json j = readJson(samplesDir() / "arm.gltf");
+    edit(j);
+    writeText(dir / "arm.gltf", j.dump(2));
+    return dir / "arm.gltf";
+}
+
+struct BadCase {
+    std::string name;
+    std::function<fs::path(const fs::path&)> make;  // returns the input path
+    std::string expect;                            // a word the message must contain
+};
+
+void PrintTo(const BadCase& c, std::ostream* os) { *os << c.name; }
+
+std::vector<BadCase> badCases() {
+    return {
+        {"missing_file", [](const fs::path& d) { return d / "nope.glb"; }, "no such file"},
+        {"directory", [](const fs::path& d) { fs::create_directories(d / "dir.gltf"); return d / "dir.gltf"; }, "directory"},
+        {"not_gltf", [](const fs::path& d) { writeText(d / "x.gltf", "hello, not a model\n"); return d / "x.gltf"; }, "not a glTF"},
+        {"png_renamed", [](const fs::path& d) { writeBytesTo(d / "x.glb", readBytes(samplesDir() / "arm_albedo.png")); return d / "x.glb"; }, "not a glTF"},
+        {"json_syntax", [](const fs::path& d) { writeText(d / "x.gltf", "{\"asset\": {\"version\": \"2.0\"},"); return d / "x.gltf"; }, "JSON syntax error"},
+        {"no_asset", [](const fs::path& d) { writeText(d / "x.gltf", "{\"nodes\": []}"); return d / "x.gltf"; }, "asset.version"},
+        {"truncated_glb", [](const fs::path& d) {
+             auto b = readBytes(samplesDir() / "multi_clip.glb");
+             b.resize(b.size() / 2);
+             writeBytesTo(d / "x.glb", b);
+             return d / "x.glb";
+         }, "truncated GLB"},
+        {"corrupt_glb_chunk", [](const fs::path& d) {
+             auto b = readBytes(samplesDir() / "multi_clip.glb");
+             b[16] = 'X';
+             writeBytesTo(d / "x.glb", b);
+             return d / "x.glb";
+         }, "corrupt GLB"},
+        {"missing_bin", [](const fs::path& d) { return brokenArm(d, [](Json&) {}, false); }, "missing buffer file 'arm.bin'"},
+        {"accessor_out_of_bounds", [](const fs::path& d) {
+             return brokenArm(d, [](Json& j) { j["accessors"][0]["count"] = 100000; });
+         }, "accessor 0 reads past the end of bufferView"},
+        {"bufferview_out_of_bounds", [](const fs::path& d) {
+             return brokenArm(d, [](Json& j) { j["bufferViews"][2]["byteLength"] = 1000000; });
+         }, "bufferView 2"},
+        {"sampler_count_mismatch", [](const fs::path& d) {
+             return brokenArm(d, [](Json& j) {
+                 std::size_t out = j["animations"][0]["samplers"][0]["output"];
+                 j["accessors"][out]["count"] = 100;
+             });
+         }, "elements for 121 keys"},
+        {"meshopt_required", [](const fs::path& d) {
+             return brokenArm(d, [](Json& j) {
+                 j["extensionsUsed"] = {"EXT_meshopt_compression"};
+                 j["extensionsRequired"] = {"EXT_meshopt_compression"};
+             });
+         }, "EXT_meshopt_compression"},
+    };
+}
+
+class BadInput : public ::testing::TestWithParam<BadCase> {};
+
+TEST_P(BadInput, OneLineExitFourNoOutput) {
+    const BadCase& c = GetParam();
+    fs::path dir = freshDir("bad-" + c.name);
+    fs::path input = c.make(dir / "in");
+    for (const std::vector<std::string>& extra : std::vector<std::vector<std::string>>{{"convert"}, {"resample", "--fps", "30"}}) {
+        fs::path outDir = dir / "out";
+        fs::create_directories(outDir);
+        std::vector<std::string> args = extra;
+        args.insert(args.end(), {input.string(), "-o", (outDir / "result.glb").string()});
+        ToolRun r = runTool(args);
+        EXPECT_EQ(r.exitCode, 4) << r.err;
+        EXPECT_EQ(lines(r.err), 1u) << r.err;
+        EXPECT_NE(r.err.find(input.string()), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find(c.expect), std::string::npos) << r.err;
+        EXPECT_EQ(r.out, "");
+        EXPECT_TRUE(fs::is_empty(outDir)) << "something was written for " << c.name;
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Cases, BadInput, ::testing::ValuesIn(badCases()), [](const auto& i) { return i.param.name; });
+
+TEST(Cli, NeverOverwritesTheInputUnlessAsked) {
+    fs::path dir = freshDir("inplace");
+    fs::copy_file(samplesDir() / "multi_clip.glb", dir / "m.glb");
+    auto before = readBytes(dir / "m.glb");
+    ToolRun r = runTool({"resample", (dir / "m.glb").string(), "-o", (dir / "m.glb").string(), "--fps", "30"});
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_EQ(lines(r.err), 1u);
+    EXPECT_EQ(readBytes(dir / "m.glb"), before);
+    r = runTool({"resample", (dir / "m.glb").string(), "--in-place", "--fps", "30", "-q"});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_NE(readBytes(dir / "m.glb"), before);
+    std::size_t files = 0;
+    for (auto& e : fs::directory_iterator(dir)) ++files, (void)e;
+    EXPECT_EQ(files, 1u);  // no temporary left behind
+    std::string report;
+    EXPECT_TRUE(validate({dir / "m.glb"}, &report)) << report;
+}
+
+TEST(Cli, BadOptionsExitTwoAndWriteNothing) {
+    fs::path dir = freshDir("badopts");
+    std::string in = (samplesDir() / "arm.gltf").string(), out = (dir / "o.glb").string();
+    std::vector<std::vector<std::string>> cases = {
+        {"resample", in, "-o", out},                                  // nothing to do
+        {"resample", in, "-o", out, "--fps", "0"},
+        {"resample", in, "-o", out, "--fps", "-24"},
+        {"resample", in, "-o", out, "--fps", "fast"},
+        {"resample", in, "-o", out, "--speed", "0"},
+        {"resample", in, "-o", out, "--speed", "-1"},
+        {"resample", in, "-o", out, "--speed", "2", "--duration", "3"},
+        {"resample", in, "-o", out, "--trim", "5:9"},                 // outside the 2 s clip
+        {"resample", in, "-o", out, "--trim", "1:1"},
+        {"resample", in, "-o", out, "--trim", "nonsense"},
+        {"resample", in, "-o", out, "--fps", "30", "--animation", "nope"},
+        {"resample", in, "-o", out, "--fps", "30", "--animation", "7"},
+        {"resample", in, "-o", (dir / "o.txt").string(), "--fps", "30"},
+        {"resample", in, "--fps", "30"},                              // no output
+        {"convert", in, "-o", out, "--bogus"},
+        {"frobnicate"},
+    };
+    for (const auto& args : cases) {
+        ToolRun r = runTool(args);
+        std::string shown;
+        for (const auto& a : args) shown += a + " ";
+        EXPECT_EQ(r.exitCode, 2) << shown << "\n" << r.err;
+        EXPECT_EQ(lines(r.err), 1u) << shown << "\n" << r.err;
+        EXPECT_TRUE(fs::is_empty(dir)) << shown;
+    }
+}
+
+TEST(Cli, HelpAndVersion) {
+    ToolRun r = runTool({"--version"});
+    EXPECT_EQ(r.exitCode, 0);
+    EXPECT_NE(r.out.find("gltf-retime"), std::string::npos);
+    for (auto args : std::vector<std::vector<std::string>>{{"--help"}, {"resample", "--help"}, {"convert", "--help"}}) {
+        r = runTool(args);
+        EXPECT_EQ(r.exitCode, 0);
+        EXPECT_NE(r.out.find("Usage"), std::string::npos) << r.out;
+    }
+    EXPECT_NE(runTool({"resample", "--help"}).out.find("--max-error"), std::string::npos);
+}
+
+TEST(Cli, SummaryOnStderrNothingOnStdout) {
+    fs::path dir = freshDir("summary");
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "30"});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.out, "");
+    EXPECT_NE(r.err.find("wrote"), std::string::npos);
+    EXPECT_NE(r.err.find((dir / "a.glb").string()), std::string::npos);
+}
+
+}  // namespace

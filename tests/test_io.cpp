@@ -1,0 +1,167 @@
+// Load/save: round trips of every sample in all four format combinations, with the fidelity rule and
+// the animation values asserted, and every written file validated.
+#include <gtest/gtest.h>
+
+#include "retime/decode.hpp"
+#include "retime/gltf_read.hpp"
+#include "support.hpp"
+
+using namespace support;
+
+namespace {
+
+std::string joined(const std::vector<std::string>& v) {
+    std::string s;
+    for (const auto& x : v) s += "\n  " + x;
+    return s;
+}
+
+class RoundTrip : public ::testing::TestWithParam<Sample> {};
+
+TEST_P(RoundTrip, AllFormatCombinationsKeepEverything) {
+    const Sample& sample = GetParam();
+    const std::string stem = sample.path.stem().string();
+    fs::path dir = freshDir("roundtrip-" + stem);
+    retime::Asset source = retime::readAsset(sample.path);
+
+    // The sample in both formats as inputs: itself, and its conversion to the other format.
+    const bool isGlb = sample.path.extension() == ".glb";
+    fs::path other = dir / "in" / (stem + (isGlb ? ".gltf" : ".glb"));
+    ToolRun r = runTool({"convert", sample.path.string(), "-o", other.string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    std::vector<fs::path> written{other};
+    for (const fs::path& input : {sample.path, other}) {
+        for (const char* ext : {".gltf", ".glb"}) {
+            fs::path out = dir / (input.extension().string().substr(1) + "-to-" + std::string(ext + 1)) / (stem + ext);
+            ToolRun c = runTool({"convert", input.string(), "-o", out.string(), "--quiet"});
+            ASSERT_EQ(c.exitCode, 0) << c.err;
+            EXPECT_EQ(c.err, "");
+            retime::Asset result = retime::readAsset(out);
+            EXPECT_EQ(fidelityViolations(source, result), std::vector<std::string>{}) << input << " -> " << out;
+            EXPECT_EQ(animationDifferences(source, result), std::vector<std::string>{}) << input << " -> " << out;
+            // Storage is normalized: tight FLOAT, no stride, inputs with min/max.
+            for (const auto& anim : result.document.json["animations"])
+                for (const auto& s : anim["samplers"])
+                    for (const char* k : {"input", "output"}) {
+                        const auto& a = result.document.json["accessors"][s[k].get<std::size_t>()];
+                        EXPECT_EQ(a["componentType"], 5126);
+                        EXPECT_FALSE(result.document.json["bufferViews"][a["bufferView"].get<std::size_t>()].contains("byteStride"));
+                        if (std::string(k) == "input") EXPECT_TRUE(a.contains("min") && a.contains("max"));
+                    }
+            written.push_back(out);
+        }
+    }
+    std::string report;
+    EXPECT_TRUE(validate(written, &report)) << report;
+}
+
+INSTANTIATE_TEST_SUITE_P(Samples, RoundTrip, ::testing::ValuesIn(samples()),
+                         [](const auto& info) { return info.param.path.stem().string(); });
+
+TEST(Samples, PassTheValidator) {
+    for (const Sample& s : samples()) {
+        std::string report;
+        EXPECT_TRUE(validate({s.path}, &report, s.allowedErrors)) << report;
+    }
+}
+
+TEST(Samples, StridedSampleReallyHasItsOneError) {
+    std::string report;
+    EXPECT_FALSE(validate({samplesDir() / "strided.glb"}, &report)) << report;
+}
+
+TEST(Samples, RegenerateByteIdentically) {
+    fs::path dir = freshDir("regenerated");
+    std::string cmd = std::string("'") + RETIME_GENERATOR_PATH + "' '" + dir.string() + "'";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    std::size_t files = 0;
+    for (const auto& e : fs::directory_iterator(dir)) {
+        ++files;
+        EXPECT_EQ(readBytes(e.path()), readBytes(samplesDir() / e.path().filename()))
+            << e.path().filename() << " differs from the committed copy: run `cmake --build build --target samples`";
+    }
+    EXPECT_GE(files, 7u);
+}
+
+TEST(Decode, NormalizedIntegersUseTheSpecFormulas) {
+    retime::Asset a = retime::readAsset(samplesDir() / "quantized.gltf");
+    const auto& shorts = a.clips[0].tracks[0];
+    const auto& bytes = a.clips[0].tracks[1];
+    // Re-derive from raw bytes: c / 32767 and c / 127, clamped at -1.
+    auto raw = [&](const retime::Track& t, int elemSize) {
+        int out = a.document.json["animations"][0]["samplers"][t.sourceSampler]["output"];
+        return std::make_pair(viewBytes(a.document, a.document.json["accessors"][std::size_t(out)]["bufferView"]), elemSize);
+    };
+    auto [sb, ss] = raw(shorts, 2);
+    for (std::size_t i = 0; i < shorts.values.size(); ++i) {
+        std::int16_t c;
+        std::memcpy(&c, sb.data() + i * 2, 2);
+        EXPECT_EQ(shorts.values[i], std::max(c / 32767.0f, -1.0f));
+    }
+    auto [bb, bs] = raw(bytes, 1);
+    for (std::size_t i = 0; i < bytes.values.size(); ++i)
+        EXPECT_EQ(bytes.values[i], std::max(std::int8_t(bb[i]) / 127.0f, -1.0f));
+    (void)ss, (void)bs;
+    // Sparse: base (0, 1, 0) with keys 2, 5 and 9 substituted.
+    const auto& sparse = a.clips[0].tracks[2];
+    EXPECT_EQ(sparse.values[2 * 3 + 0], 0.5f);
+    EXPECT_EQ(sparse.values[5 * 3 + 2], 0.25f);
+    EXPECT_EQ(sparse.values[9 * 3 + 2], 3.0f);
+    EXPECT_EQ(sparse.values[3 * 3 + 1], 1.0f);
+}
+
+TEST(Decode, StridedAccessorsReadTheirOwnElements) {
+    retime::Asset a = retime::readAsset(samplesDir() / "strided.glb");
+    const auto& tr = a.clips[0].tracks[0];
+    ASSERT_EQ(tr.keyCount(), 26u);
+    for (std::size_t k = 0; k < 26; ++k) {
+        EXPECT_EQ(tr.times[k], float(double(k) / 25));
+        EXPECT_EQ(tr.values[k * 3 + 2], 0.5f);
+        EXPECT_EQ(tr.values[k * 3 + 1], tr.times[k]);
+    }
+}
+
+TEST(Convert, IsDeterministic) {
+    fs::path dir = freshDir("determinism");
+    for (const Sample& s : samples()) {
+        for (const char* ext : {".glb", ".gltf"}) {
+            fs::path a = dir / "a" / (s.path.stem().string() + ext), b = dir / "b" / (s.path.stem().string() + ext);
+            ASSERT_EQ(runTool({"convert", s.path.string(), "-o", a.string(), "-q"}).exitCode, 0);
+            ASSERT_EQ(runTool({"convert", s.path.string(), "-o", b.string(), "-q"}).exitCode, 0);
+            EXPECT_EQ(readBytes(a), readBytes(b)) << a;
+        }
+    }
+}
+
+TEST(Convert, ExternalImagesAreCopiedOrEmbeddedByteExact) {
+    fs::path dir = freshDir("images");
+    auto png = readBytes(samplesDir() / "arm_albedo.png");
+    ASSERT_EQ(runTool({"convert", (samplesDir() / "arm.gltf").string(), "-o", (dir / "elsewhere" / "arm.gltf").string()}).exitCode, 0);
+    EXPECT_EQ(readBytes(dir / "elsewhere" / "arm_albedo.png"), png);
+    ASSERT_EQ(runTool({"convert", (samplesDir() / "arm.gltf").string(), "-o", (dir / "arm.glb").string()}).exitCode, 0);
+    EXPECT_FALSE(fs::exists(dir / "arm_albedo.png"));  // embedded, not copied
+    retime::Asset glb = retime::readAsset(dir / "arm.glb");
+    const auto& img = glb.document.json["images"][0];
+    ASSERT_TRUE(img.contains("bufferView"));
+    EXPECT_EQ(img["mimeType"], "image/png");
+    EXPECT_EQ(viewBytes(glb.document, img["bufferView"]), png);
+    // And back out of the GLB: the image stays in the .bin, still byte-exact.
+    ASSERT_EQ(runTool({"convert", (dir / "arm.glb").string(), "-o", (dir / "back" / "arm.gltf").string()}).exitCode, 0);
+    retime::Asset back = retime::readAsset(dir / "back" / "arm.gltf");
+    EXPECT_EQ(viewBytes(back.document, back.document.json["images"][0]["bufferView"]), png);
+}
+
+TEST(Convert, DracoPassesThroughCompressed) {
+    fs::path dir = freshDir("draco");
+    retime::Asset src = retime::readAsset(samplesDir() / "draco_arm.glb");
+    ASSERT_EQ(runTool({"convert", (samplesDir() / "draco_arm.glb").string(), "-o", (dir / "d.glb").string()}).exitCode, 0);
+    retime::Asset out = retime::readAsset(dir / "d.glb");
+    auto view = [](const retime::Asset& a) {
+        return a.document.json["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["bufferView"].get<std::size_t>();
+    };
+    EXPECT_EQ(viewBytes(src.document, view(src)), viewBytes(out.document, view(out)));
+    // The file does not grow by a decoded mesh.
+    EXPECT_LE(fs::file_size(dir / "d.glb"), fs::file_size(samplesDir() / "draco_arm.glb") + 64);
+}
+
+}  // namespace
