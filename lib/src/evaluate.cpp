@@ -28,8 +28,13 @@ void normalize4(double* q) {
         for (int c = 0; c < 4; ++c) q[c] /= n;
 }
 
+struct ArcCache {
+    std::size_t* key;
+    SlerpArc* arc;
+};
+
 // Evaluate inside interval k (times[k] <= t <= times[k+1]) or clamp outside the key range.
-void evaluateAt(const Track& tr, std::size_t k, double t, double* out) {
+void evaluateAt(const Track& tr, std::size_t k, double t, double* out, ArcCache cache = {nullptr, nullptr}) {
     const std::size_t n = tr.keyCount();
     if (n == 0) {
         std::fill(out, out + tr.components, 0.0);
@@ -46,7 +51,13 @@ void evaluateAt(const Track& tr, std::size_t k, double t, double* out) {
         const float* a = tr.value(k);
         const float* b = tr.value(k + 1);
         if (tr.rotation && nc == 4) {
-            Quat q = slerp(fromXYZW(a), fromXYZW(b), u);
+            Quat q;
+            if (cache.key) {
+                if (*cache.key != k) *cache.arc = SlerpArc(fromXYZW(a), fromXYZW(b)), *cache.key = k;
+                q = cache.arc->at(u);
+            } else {
+                q = slerp(fromXYZW(a), fromXYZW(b), u);
+            }
             out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
         } else {
             for (int c = 0; c < nc; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
@@ -109,7 +120,7 @@ std::size_t Cursor::seek(double t) {
     return key_ = std::min(key_, n - 2);
 }
 
-void Cursor::evaluate(double t, double* out) { evaluateAt(*track_, seek(t), t, out); }
+void Cursor::evaluate(double t, double* out) { evaluateAt(*track_, seek(t), t, out, {&arcKey_, &arc_}); }
 
 void Cursor::evaluate(double t, float* out) {
     withScratch(track_->components, [&](double* tmp) {

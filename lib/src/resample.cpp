@@ -97,9 +97,12 @@ Track emptyLike(const Track& src, Interpolation interp) {
 
 void finishValue(const Track& tr, double* v, float* out) {
     if (tr.rotation && tr.components == 4) {
-        double n = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3]);
-        if (n > 0.0)
-            for (int c = 0; c < 4; ++c) v[c] /= n;
+        // Slerp results are unit to double precision already; raw keys (quantized ones) may not be.
+        double n2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3];
+        if (std::abs(n2 - 1.0) > 1e-12 && n2 > 0.0) {
+            double inv = 1.0 / std::sqrt(n2);
+            for (int c = 0; c < 4; ++c) v[c] *= inv;
+        }
     }
     for (int c = 0; c < tr.components; ++c) out[c] = float(v[c]);
 }

@@ -20,32 +20,41 @@ void toXYZW(const Quat& q, float* out) {
 static double dot4(const Quat& a, const Quat& b) { return a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w; }
 
 static Quat normalized(const Quat& q) {
-    double n = std::sqrt(dot4(q, q));
-    return n > 0.0 ? Quat(q.w / n, q.x / n, q.y / n, q.z / n) : Quat(1.0, 0.0, 0.0, 0.0);
+    double n2 = dot4(q, q);
+    if (n2 == 1.0) return q;
+    if (!(n2 > 0.0)) return Quat(1.0, 0.0, 0.0, 0.0);
+    double inv = 1.0 / std::sqrt(n2);
+    return Quat(q.w * inv, q.x * inv, q.y * inv, q.z * inv);
 }
 
-Quat slerp(const Quat& aIn, const Quat& bIn, double u) {
+SlerpArc::SlerpArc(const Quat& aIn, const Quat& bIn) {
     // Decoded normalized-integer keys are only nearly unit: interpolate the rotations they stand for.
-    Quat a = normalized(aIn), b = normalized(bIn);
-    double d = dot4(a, b);
-    if (d < 0.0) {
-        b = -b;
-        d = -d;
-    }
-    // Half the angle between the rotations, from atan2 of |a-b| and |a+b|: accurate at both ends of the
-    // range, where acos(d) loses digits near d = 1.
+    a = normalized(aIn);
+    b = normalized(bIn);
+    if (dot4(a, b) < 0.0) b = -b;
+    // From |a-b| = 2 sin(theta/2) and |a+b| = 2 cos(theta/2): the angle, its sine and cosine stay
+    // accurate at both ends of the range, where acos(dot) or sqrt(1 - dot^2) lose digits.
     Quat diff = a - b, sum = a + b;
-    double half = std::atan2(std::sqrt(dot4(diff, diff)), std::sqrt(dot4(sum, sum)));
-    double theta = 2.0 * half;  // angle between the unit 4-vectors a and b
-    if (theta < kNlerpAngle) {
-        // Max deviation of nlerp from slerp is about theta^3 / 62: < 1.7e-14 rad here.
-        return normalized(a * (1.0 - u) + b * u);
-    }
-    double s = std::sin(theta);
-    double wa = std::sin((1.0 - u) * theta) / s;
-    double wb = std::sin(u * theta) / s;
+    double d = std::sqrt(dot4(diff, diff)), s = std::sqrt(dot4(sum, sum));
+    // b is on a's side, so theta <= pi/2 and theta/2 <= pi/4, where asin is well conditioned (and cheaper
+    // than atan2).
+    theta = 2.0 * std::asin(std::min(1.0, 0.5 * d));
+    sinTheta = 0.5 * d * s;
+    cosTheta = 0.25 * (s * s - d * d);
+    // Max deviation of nlerp from slerp is about theta^3 / 62: < 1.7e-14 rad below kNlerpAngle.
+    nlerp = theta < kNlerpAngle;
+}
+
+Quat SlerpArc::at(double u) const {
+    if (nlerp) return normalized(a * (1.0 - u) + b * u);
+    // sin((1-u) theta) = sin(theta) cos(u theta) - cos(theta) sin(u theta): one sincos per sample.
+    double su = std::sin(u * theta), cu = std::cos(u * theta);
+    double wb = su / sinTheta;
+    double wa = cu - cosTheta * wb;
     return Quat(wa * a.w + wb * b.w, wa * a.x + wb * b.x, wa * a.y + wb * b.y, wa * a.z + wb * b.z);
 }
+
+Quat slerp(const Quat& a, const Quat& b, double u) { return SlerpArc(a, b).at(u); }
 
 double angleBetween(const Quat& aIn, const Quat& bIn) {
     Quat a = normalized(aIn), b = normalized(bIn);

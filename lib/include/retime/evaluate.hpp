@@ -4,6 +4,7 @@
 // component-wise Hermite spline with tangents scaled by the key interval, rotations normalized after.
 #include <cstddef>
 
+#include "retime/rotation.hpp"
 #include "retime/track.hpp"
 
 namespace retime {
@@ -25,6 +26,9 @@ public:
 private:
     const Track* track_;
     std::size_t key_ = 0;
+    // The slerp arc of the last rotation interval used: upsampling evaluates it many times.
+    std::size_t arcKey_ = std::size_t(-1);
+    SlerpArc arc_;
 };
 
 // Derivative with respect to time of a CUBICSPLINE track's component-wise spline at t (un-normalized).

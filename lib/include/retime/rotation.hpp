@@ -20,6 +20,17 @@ void toXYZW(const Quat& q, float* xyzw);
 Quat slerp(const Quat& a, const Quat& b, double u);
 constexpr double kNlerpAngle = 1e-4;  // radians between a and b (after taking the short way)
 
+// The same slerp with the arc's angle computed once, for many samples between one pair of keys.
+struct SlerpArc {
+    SlerpArc() = default;
+    SlerpArc(const Quat& a, const Quat& b);
+    Quat at(double u) const;
+
+    Quat a{1, 0, 0, 0}, b{1, 0, 0, 0};  // normalized, b on a's side
+    double theta = 0, sinTheta = 0, cosTheta = 1;
+    bool nlerp = true;
+};
+
 // Angle in radians of the rotation taking a to b, in [0, pi]; q and -q count as the same rotation.
 // Inputs are normalized first.
 double angleBetween(const Quat& a, const Quat& b);

@@ -1,0 +1,91 @@
+// Micro-benchmarks of the track engine: slerp, and resampling throughput in output keys per second.
+#include <benchmark/benchmark.h>
+
+#include <random>
+
+#include "retime/evaluate.hpp"
+#include "retime/hemisphere.hpp"
+#include "retime/resample.hpp"
+#include "retime/rotation.hpp"
+
+using namespace retime;
+
+namespace {
+
+Quat randomQuat(std::mt19937& rng) {
+    std::normal_distribution<double> n;
+    return glm::normalize(Quat(n(rng), n(rng), n(rng), n(rng)));
+}
+
+void BM_Slerp(benchmark::State& state) {
+    std::mt19937 rng(1);
+    std::vector<Quat> qs;
+    for (int i = 0; i < 1024; ++i) qs.push_back(randomQuat(rng));
+    std::size_t i = 0;
+    for (auto _ : state) {
+        Quat r = slerp(qs[i & 1023], qs[(i + 1) & 1023], 0.37);
+        benchmark::DoNotOptimize(r);
+        ++i;
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()));
+}
+BENCHMARK(BM_Slerp);
+
+// A smoothly turning rotation track at `fps` for 60 s, resampled to `target` fps.
+Track rotationTrack(int fps) {
+    Track t;
+    t.path = TargetPath::Rotation;
+    t.rotation = true;
+    t.components = 4;
+    const int keys = 60 * fps + 1;
+    for (int k = 0; k < keys; ++k) {
+        double s = double(k) / fps;
+        t.times.push_back(float(s));
+        float v[4];
+        toXYZW(fromAxisAngle(glm::normalize(glm::dvec3(0.3, 1, 0.2)), 3.5 * std::sin(s)), v);
+        t.values.insert(t.values.end(), v, v + 4);
+    }
+    return t;
+}
+
+void BM_ResampleRotation(benchmark::State& state) {
+    Track src = rotationTrack(int(state.range(0)));
+    Clip clip;
+    clip.tracks = {src};
+    RetimeOptions o;
+    o.rate = FrameRate{state.range(1), 1};
+    RetimePlan plan = planRetime(clip, o);
+    std::size_t keys = 0;
+    for (auto _ : state) {
+        Track out = retimeTrack(src, plan);
+        alignHemispheres(out);
+        keys += out.keyCount();
+        benchmark::DoNotOptimize(out.values.data());
+    }
+    state.SetItemsProcessed(std::int64_t(keys));
+    state.SetLabel("output rotation keys/s; " + std::to_string(state.range(0)) + " -> " + std::to_string(state.range(1)) + " fps");
+}
+BENCHMARK(BM_ResampleRotation)->Args({120, 30})->Args({60, 60})->Args({30, 120})->Args({24, 30})->Unit(benchmark::kMillisecond);
+
+void BM_ResampleTranslation(benchmark::State& state) {
+    Track t;
+    t.components = 3;
+    for (int k = 0; k <= 60 * 120; ++k) t.times.push_back(float(k / 120.0)), t.values.insert(t.values.end(), {float(k), 1.0f, 2.0f});
+    Clip clip;
+    clip.tracks = {t};
+    RetimeOptions o;
+    o.rate = FrameRate{30, 1};
+    RetimePlan plan = planRetime(clip, o);
+    std::size_t keys = 0;
+    for (auto _ : state) {
+        Track out = retimeTrack(t, plan);
+        keys += out.keyCount();
+        benchmark::DoNotOptimize(out.values.data());
+    }
+    state.SetItemsProcessed(std::int64_t(keys));
+}
+BENCHMARK(BM_ResampleTranslation)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
