@@ -1,1 +1,45 @@
+#!/usr/bin/env bash
+# Whole-process benchmark of `gltf-retime resample --fps 30` on generated animation-heavy files, next to
+# a plain copy of the same file measured in the same run. Prints wall time (median of RUNS), peak RSS,
+# output keys per second, and ratios; then batch throughput of 20 files with -j 1 and -j 2.
+# Usage: run_file_bench.sh GLTF_RETIME MAKE_BIG_ANIMATION WORKDIR [RUNS=9]
+set -euo pipefail
+tool=$1 gen=$2 work=$3 runs=${4:-9}
+mkdir -p "$work"
+now() { date +%s%N; }
 
+# median wall seconds of a command run $runs times, after one warm-up run
+median_wall() {
+  "$@" >/dev/null 2>&1
+  local times=() t0 t1
+  for ((i = 0; i < runs; ++i)); do
+    t0=$(now); "$@" >/dev/null 2>&1; t1=$(now)
+    times+=("$(( (t1 - t0) / 1000 ))")
+  done
+  printf '%s\n' "${times[@]}" | sort -n | awk '{a[NR]=$1} END {printf "%.1f", a[int((NR+1)/2)]/1000}'
+}
+peak_kb() { /usr/bin/time -f '%M' "$@" 2>&1 >/dev/null | tail -1; }
+
+printf '%-8s %9s %9s %9s %8s %10s %10s %9s %12s\n' scale "file MB" "copy ms" "run ms" "run/copy" "peak MB" "peak/file" "keys out" "keys/s"
+for scale in 1 4 16; do
+  joints=$((100 * scale))
+  f="$work/big_x$scale.glb"
+  [[ -f $f ]] || "$gen" "$f" "$joints" 60 120 >/dev/null
+  size=$(stat -c %s "$f")
+  cat "$f" >/dev/null
+  copy=$(median_wall cp "$f" "$work/copy.glb")
+  run=$(median_wall "$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 -q)
+  peak=$(peak_kb "$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 -q)
+  keys=$("$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 2>&1 | sed -n 's/.* -> \([0-9]*\) keys.*/\1/p')
+  awk -v s="$scale" -v size="$size" -v c="$copy" -v r="$run" -v p="$peak" -v k="$keys" 'BEGIN {
+    printf "x%-7s %9.1f %9.1f %9.1f %8.2f %10.1f %10.2f %9d %12.3g\n", s, size/1e6, c, r, r/c, p/1024, p*1024/size, k, k/(r/1000) }'
+done
+rm -f "$work/copy.glb"
+
+# Batch: 20 copies of the base file, -j 1 against -j 2.
+mkdir -p "$work/batch"
+for i in $(seq -w 1 20); do [[ -f $work/batch/f$i.glb ]] || cp "$work/big_x1.glb" "$work/batch/f$i.glb"; done
+runs=3
+j1=$(median_wall "$tool" resample "$work/batch" -o "$work/batch_out" --fps 30 -q -j 1)
+j2=$(median_wall "$tool" resample "$work/batch" -o "$work/batch_out" --fps 30 -q -j 2)
+awk -v a="$j1" -v b="$j2" 'BEGIN { printf "batch of 20: -j 1 %.0f ms, -j 2 %.0f ms, throughput ratio %.2f\n", a, b, a/b }'

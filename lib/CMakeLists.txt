@@ -11,6 +11,7 @@ add_library(retime STATIC
   src/gltf_read.cpp
   src/decode.cpp
   src/encode.cpp
+  src/refs.cpp
   src/gltf_write.cpp
   src/pipeline.cpp
   src/report.cpp

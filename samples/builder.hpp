@@ -91,7 +91,7 @@ struct Builder {
             jb = std::move(ordered);
         }
         doc.json = json;
-        doc.buffers = buffers;
+        for (auto& b : buffers) doc.buffers.emplace_back(b);
         return doc;
     }
 };

@@ -156,15 +156,29 @@ void checkReferences(const Document& doc) {
 }
 
 std::vector<float> readAccessor(const Document& doc, int accessorIndex, int* componentsOut) {
-    const Json& accessors = doc.json.contains("accessors") ? doc.json["accessors"] : Json::array();
-    if (accessorIndex < 0 || std::size_t(accessorIndex) >= accessors.size())
+    if (accessorIndex < 0 || std::size_t(accessorIndex) >= count(doc.json, "accessors"))
         throw InputError("accessor " + std::to_string(accessorIndex) + " does not exist");
-    const Json& a = accessors[std::size_t(accessorIndex)];
+    const Json& a = doc.json["accessors"][std::size_t(accessorIndex)];
     std::string where = name("accessor", std::size_t(accessorIndex));
     AccessorInfo info = infoOf(a, where);
     if (componentsOut) *componentsOut = info.components;
     const std::size_t nc = std::size_t(info.components), cs = std::size_t(componentSize(info.componentType));
-    std::vector<float> out(info.count * nc, 0.0f);
+    std::vector<float> out;
+    if (a.contains("bufferView") && info.componentType == kFloat && !a.contains("sparse")) {
+        // The common case: tightly packed floats, one copy.
+        std::size_t vi = index(a, "bufferView", count(doc.json, "bufferViews"), where, "bufferView");
+        View v = viewOf(doc, vi);
+        const std::uint64_t off = uintOr(a, "byteOffset", 0, where);
+        if (v.stride == 0 || v.stride == nc * 4) {
+            checkRange(v, off, info.count, nc * 4, nc * 4, where, vi);
+            const float* p = reinterpret_cast<const float*>(v.data + off);
+            if (reinterpret_cast<std::uintptr_t>(p) % alignof(float) == 0) {
+                out.assign(p, p + info.count * nc);
+                return out;
+            }
+        }
+    }
+    out.assign(info.count * nc, 0.0f);
     if (a.contains("bufferView")) {
         std::size_t vi = index(a, "bufferView", count(doc.json, "bufferViews"), where, "bufferView");
         View v = viewOf(doc, vi);
@@ -209,73 +223,95 @@ SamplerAccessors samplerAccessors(const Document& doc, int animation, int sample
     return {s.value("input", -1), s.value("output", -1)};
 }
 
+std::size_t animationCount(const Document& doc) { return count(doc.json, "animations"); }
+
+std::size_t channelCount(const Document& doc, std::size_t animation) {
+    return count(doc.json["animations"][animation], "channels");
+}
+
+std::string animationName(const Document& doc, std::size_t animation) {
+    return doc.json["animations"][animation].value("name", std::string());
+}
+
+Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci) {
+    static const std::regex nodeRotation("^/nodes/([0-9]+)/rotation$");
+    const Json& anim = doc.json["animations"][ai];
+    std::string where = name("animation", ai);
+    const std::size_t samplers = count(anim, "samplers");
+    const Json& ch = anim["channels"][ci];
+    std::string cw = where + " channel " + std::to_string(ci);
+    Track t;
+    std::size_t si = index(ch, "sampler", samplers, cw, "sampler");
+    const Json& s = anim["samplers"][si];
+    std::string sw = where + " sampler " + std::to_string(si);
+    t.sourceSampler = int(si);
+    const Json& target = at(ch, "target", cw);
+    const Json& pathJson = at(target, "path", cw + ".target");
+    if (!pathJson.is_string()) throw InputError(cw + ".target.path is not a string");
+    std::string path = pathJson.get<std::string>();
+    t.node = target.value("node", -1);
+    if (path == "translation") t.path = TargetPath::Translation, t.components = 3;
+    else if (path == "rotation") t.path = TargetPath::Rotation, t.components = 4, t.rotation = true;
+    else if (path == "scale") t.path = TargetPath::Scale, t.components = 3;
+    else if (path == "weights") t.path = TargetPath::Weights, t.components = 0;
+    else if (path == "pointer") {
+        t.path = TargetPath::Pointer, t.components = 0;
+        auto ext = target.find("extensions");
+        if (ext == target.end() || !ext->contains("KHR_animation_pointer"))
+            throw InputError(cw + " targets a pointer without KHR_animation_pointer");
+        t.pointer = (*ext)["KHR_animation_pointer"].value("pointer", std::string());
+        std::smatch m;
+        if (std::regex_match(t.pointer, m, nodeRotation)) t.rotation = true, t.node = std::stoi(m[1]);
+    } else throw InputError(cw + " has unknown target path '" + path + "'");
+    std::string interp = s.value("interpolation", std::string("LINEAR"));
+    if (interp == "LINEAR") t.interpolation = Interpolation::Linear;
+    else if (interp == "STEP") t.interpolation = Interpolation::Step;
+    else if (interp == "CUBICSPLINE") t.interpolation = Interpolation::CubicSpline;
+    else throw InputError(sw + " has unknown interpolation '" + interp + "'");
+
+    int inComponents = 0, outComponents = 0;
+    t.times = readAccessor(doc, s.value("input", -1), &inComponents);
+    if (inComponents != 1) throw InputError(sw + " input is not SCALAR");
+    t.values = readAccessor(doc, s.value("output", -1), &outComponents);
+    const std::size_t keys = t.times.size(), perKey = t.interpolation == Interpolation::CubicSpline ? 3 : 1;
+    if (keys == 0) throw InputError(sw + " has no keys");
+    if (t.components == 0) {
+        // weights / pointer: the width follows from the counts
+        if (t.values.size() % (keys * perKey))
+            throw InputError(sw + ": output has " + std::to_string(t.values.size()) + " floats, not a multiple of " +
+                             std::to_string(keys * perKey) + " (keys" + (perKey == 3 ? " x 3" : "") + ")");
+        t.components = int(t.values.size() / (keys * perKey));
+        if (t.path == TargetPath::Pointer && t.components != outComponents)
+            throw InputError(sw + ": output has " + std::to_string(t.values.size() / std::size_t(outComponents)) +
+                             " elements for " + std::to_string(keys) + " keys");
+    } else if (outComponents != t.components || t.values.size() != keys * perKey * std::size_t(t.components)) {
+        throw InputError(sw + ": output has " + std::to_string(t.values.size() / std::size_t(std::max(outComponents, 1))) +
+                         " elements for " + std::to_string(keys) + " keys" + (perKey == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
+    }
+    for (std::size_t k = 0; k < keys; ++k) {
+        if (!std::isfinite(t.times[k])) throw InputError(sw + " input has a non-finite time");
+        if (k && t.times[k] < t.times[k - 1]) throw InputError(sw + " input times decrease at key " + std::to_string(k));
+    }
+    return t;
+}
+
+std::pair<double, double> channelTimeRange(const Document& doc, std::size_t ai, std::size_t ci) {
+    const Json& anim = doc.json["animations"][ai];
+    std::string cw = name("animation", ai) + " channel " + std::to_string(ci);
+    std::size_t si = index(anim["channels"][ci], "sampler", count(anim, "samplers"), cw, "sampler");
+    int input = anim["samplers"][si].value("input", -1);
+    std::vector<float> times = readAccessor(doc, input);  // small next to the outputs; a shared grid is cheap
+    if (times.empty()) throw InputError(name("animation", ai) + " sampler " + std::to_string(si) + " has no keys");
+    return {times.front(), times.back()};
+}
+
 std::vector<Clip> decodeAnimations(const Document& doc) {
     std::vector<Clip> clips;
-    const Json& j = doc.json;
-    static const std::regex nodeRotation("^/nodes/([0-9]+)/rotation$");
-    for (std::size_t ai = 0; ai < count(j, "animations"); ++ai) {
-        const Json& anim = j["animations"][ai];
-        std::string where = name("animation", ai);
+    for (std::size_t ai = 0; ai < animationCount(doc); ++ai) {
         Clip clip;
         clip.sourceIndex = int(ai);
-        clip.name = anim.value("name", std::string());
-        const std::size_t samplers = count(anim, "samplers");
-        const std::size_t channels = count(anim, "channels");
-        for (std::size_t ci = 0; ci < channels; ++ci) {
-            const Json& ch = anim["channels"][ci];
-            std::string cw = where + " channel " + std::to_string(ci);
-            Track t;
-            std::size_t si = index(ch, "sampler", samplers, cw, "sampler");
-            const Json& s = anim["samplers"][si];
-            std::string sw = where + " sampler " + std::to_string(si);
-            t.sourceSampler = int(si);
-            const Json& target = at(ch, "target", cw);
-            std::string path = at(target, "path", cw + ".target").get<std::string>();
-            t.node = target.value("node", -1);
-            if (path == "translation") t.path = TargetPath::Translation, t.components = 3;
-            else if (path == "rotation") t.path = TargetPath::Rotation, t.components = 4, t.rotation = true;
-            else if (path == "scale") t.path = TargetPath::Scale, t.components = 3;
-            else if (path == "weights") t.path = TargetPath::Weights, t.components = 0;
-            else if (path == "pointer") {
-                t.path = TargetPath::Pointer, t.components = 0;
-                auto ext = target.find("extensions");
-                if (ext == target.end() || !ext->contains("KHR_animation_pointer"))
-                    throw InputError(cw + " targets a pointer without KHR_animation_pointer");
-                t.pointer = (*ext)["KHR_animation_pointer"].value("pointer", std::string());
-                std::smatch m;
-                if (std::regex_match(t.pointer, m, nodeRotation)) t.rotation = true, t.node = std::stoi(m[1]);
-            } else throw InputError(cw + " has unknown target path '" + path + "'");
-            std::string interp = s.value("interpolation", std::string("LINEAR"));
-            if (interp == "LINEAR") t.interpolation = Interpolation::Linear;
-            else if (interp == "STEP") t.interpolation = Interpolation::Step;
-            else if (interp == "CUBICSPLINE") t.interpolation = Interpolation::CubicSpline;
-            else throw InputError(sw + " has unknown interpolation '" + interp + "'");
-
-            int inComponents = 0, outComponents = 0;
-            t.times = readAccessor(doc, s.value("input", -1), &inComponents);
-            if (inComponents != 1) throw InputError(sw + " input is not SCALAR");
-            t.values = readAccessor(doc, s.value("output", -1), &outComponents);
-            const std::size_t keys = t.times.size(), perKey = t.interpolation == Interpolation::CubicSpline ? 3 : 1;
-            if (keys == 0) throw InputError(sw + " has no keys");
-            if (t.components == 0) {
-                // weights / pointer: the width follows from the counts
-                if (t.values.size() % (keys * perKey))
-                    throw InputError(sw + ": output has " + std::to_string(t.values.size()) + " floats, not a multiple of " +
-                                     std::to_string(keys * perKey) + " (keys" + (perKey == 3 ? " x 3" : "") + ")");
-                t.components = int(t.values.size() / (keys * perKey));
-                if (t.path == TargetPath::Pointer && t.components != outComponents)
-                    throw InputError(sw + ": output has " + std::to_string(t.values.size() / std::size_t(outComponents)) +
-                                     " elements for " + std::to_string(keys) + " keys");
-            } else if (outComponents != t.components || t.values.size() != keys * perKey * std::size_t(t.components)) {
-                throw InputError(sw + ": output has " + std::to_string(t.values.size() / std::size_t(std::max(outComponents, 1))) +
-                                 " elements for " + std::to_string(keys) + " keys" + (perKey == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
-            }
-            for (std::size_t k = 0; k < keys; ++k) {
-                if (!std::isfinite(t.times[k])) throw InputError(sw + " input has a non-finite time");
-                if (k && t.times[k] < t.times[k - 1]) throw InputError(sw + " input times decrease at key " + std::to_string(k));
-            }
-            clip.tracks.push_back(std::move(t));
-        }
+        clip.name = animationName(doc, ai);
+        for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) clip.tracks.push_back(decodeChannel(doc, ai, ci));
         clips.push_back(std::move(clip));
     }
     return clips;

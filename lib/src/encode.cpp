@@ -1,5 +1,7 @@
 #include "retime/encode.hpp"
 
+#include "refs.hpp"
+
 #include <cstring>
 #include <functional>
 #include <map>
@@ -12,78 +14,6 @@
 namespace retime {
 namespace {
 
-using RefVisitor = std::function<void(Json& ref)>;
-
-Json* member(Json& j, const char* key) {
-    if (!j.is_object()) return nullptr;
-    auto it = j.find(key);
-    return it == j.end() ? nullptr : &*it;
-}
-
-template <class F>
-void forEachIn(Json& j, const char* key, F&& f) {
-    if (Json* arr = member(j, key); arr && arr->is_array())
-        for (Json& e : *arr) f(e);
-}
-
-void visitValues(Json* obj, const RefVisitor& f) {
-    if (obj && obj->is_object())
-        for (auto& [k, v] : obj->items()) f(v);
-}
-
-// Every place an accessor index can stand, except animation samplers (the caller decides about those).
-void forEachNonAnimationAccessorRef(Json& doc, const RefVisitor& f) {
-    forEachIn(doc, "meshes", [&](Json& mesh) {
-        forEachIn(mesh, "primitives", [&](Json& prim) {
-            visitValues(member(prim, "attributes"), f);
-            if (Json* i = member(prim, "indices")) f(*i);
-            forEachIn(prim, "targets", [&](Json& t) { visitValues(&t, f); });
-        });
-    });
-    forEachIn(doc, "skins", [&](Json& skin) {
-        if (Json* m = member(skin, "inverseBindMatrices")) f(*m);
-    });
-    forEachIn(doc, "nodes", [&](Json& node) {
-        if (Json* ext = member(node, "extensions"))
-            if (Json* inst = member(*ext, "EXT_mesh_gpu_instancing")) visitValues(member(*inst, "attributes"), f);
-    });
-}
-
-void forEachSamplerAccessorRef(Json& anim, const RefVisitor& f) {
-    forEachIn(anim, "samplers", [&](Json& s) {
-        if (Json* i = member(s, "input")) f(*i);
-        if (Json* o = member(s, "output")) f(*o);
-    });
-}
-
-// bufferView references: accessors (and their sparse parts), images, and a "bufferView" key anywhere
-// inside extension JSON (KHR_draco_mesh_compression and the like).
-void visitExtensionViews(Json& j, bool inExtension, const RefVisitor& f) {
-    if (j.is_object()) {
-        for (auto& [k, v] : j.items()) {
-            if (inExtension && k == "bufferView" && v.is_number_integer()) f(v);
-            else visitExtensionViews(v, inExtension || k == "extensions", f);
-        }
-    } else if (j.is_array()) {
-        for (Json& e : j) visitExtensionViews(e, inExtension, f);
-    }
-}
-
-void forEachBufferViewRef(Json& doc, const RefVisitor& f) {
-    forEachIn(doc, "accessors", [&](Json& a) {
-        if (Json* v = member(a, "bufferView")) f(*v);
-        if (Json* sp = member(a, "sparse")) {
-            if (Json* i = member(*sp, "indices"); i && member(*i, "bufferView")) f((*i)["bufferView"]);
-            if (Json* v = member(*sp, "values"); v && member(*v, "bufferView")) f((*v)["bufferView"]);
-        }
-    });
-    forEachIn(doc, "images", [&](Json& img) {
-        if (Json* v = member(img, "bufferView")) f(*v);
-    });
-    visitExtensionViews(doc, false, f);
-}
-
-int indexOf(const Json& ref) { return ref.is_number_integer() ? ref.get<int>() : -1; }
 
 // Drops the entries marked in `remove` and places `added` in the freed slots first (so that indices of
 // kept entries move as little as possible), appending what does not fit. Returns old -> new (-1 removed)
@@ -205,43 +135,11 @@ void encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
     Json& animations = j["animations"];
     std::map<std::string, bool> had;
     for (const char* key : {"bufferViews", "accessors", "buffers"}) had[key] = j.contains(key);
-    const std::size_t accessorCount = j.contains("accessors") ? j["accessors"].size() : 0;
-    const std::size_t viewCount = j.contains("bufferViews") ? j["bufferViews"].size() : 0;
 
-    // Accessors used by the replaced samplers and by nothing else go.
-    std::vector<bool> usedElsewhere(accessorCount, false), usedByReplaced(accessorCount, false);
-    auto mark = [&](std::vector<bool>& v) {
-        return [&v](Json& ref) {
-            int i = indexOf(ref);
-            if (i >= 0 && std::size_t(i) < v.size()) v[std::size_t(i)] = true;
-        };
-    };
-    forEachNonAnimationAccessorRef(j, mark(usedElsewhere));
-    for (std::size_t a = 0; a < animations.size(); ++a)
-        forEachSamplerAccessorRef(animations[a], mark(replaced.count(a) ? usedByReplaced : usedElsewhere));
-    std::vector<bool> removeAccessor(accessorCount);
-    for (std::size_t i = 0; i < accessorCount; ++i) removeAccessor[i] = usedByReplaced[i] && !usedElsewhere[i];
-
-    // bufferViews that only removed accessors read go too (views unused before stay as they were).
-    std::vector<bool> viewUsedByRemoved(viewCount, false), viewUsedElsewhere(viewCount, false);
-    {
-        std::size_t ai = 0;
-        forEachIn(j, "accessors", [&](Json& a) {
-            std::vector<bool>& target = removeAccessor[ai++] ? viewUsedByRemoved : viewUsedElsewhere;
-            auto markView = mark(target);
-            if (Json* v = member(a, "bufferView")) markView(*v);
-            if (Json* sp = member(a, "sparse")) {
-                if (Json* i = member(*sp, "indices"); i && member(*i, "bufferView")) markView((*i)["bufferView"]);
-                if (Json* v = member(*sp, "values"); v && member(*v, "bufferView")) markView((*v)["bufferView"]);
-            }
-        });
-        forEachIn(j, "images", [&](Json& img) {
-            if (Json* v = member(img, "bufferView")) mark(viewUsedElsewhere)(*v);
-        });
-        visitExtensionViews(j, false, mark(viewUsedElsewhere));
-    }
-    std::vector<bool> removeView(viewCount);
-    for (std::size_t i = 0; i < viewCount; ++i) removeView[i] = viewUsedByRemoved[i] && !viewUsedElsewhere[i];
+    // Accessors used by the replaced samplers and by nothing else go, with the bufferViews only they read.
+    AnimationOnly dropped = animationOnly(j, replaced);
+    const std::vector<bool>& removeAccessor = dropped.accessors;
+    const std::vector<bool>& removeView = dropped.views;
 
     // Encode the tracks; samplers are rebuilt per replaced animation.
     Packer packer;
@@ -309,7 +207,7 @@ void encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
         Json buffer = Json::object();
         buffer["byteLength"] = packer.blob.size();
         j["buffers"].push_back(std::move(buffer));
-        doc.buffers.push_back(std::move(packer.blob));
+        doc.buffers.emplace_back(std::move(packer.blob));
     }
     Renumbering views = replaceEntries(j["bufferViews"], removeView, std::move(addedViews));
     std::vector<bool> isNew(j["accessors"].size(), false);

@@ -2,6 +2,13 @@
 // libtinygltf.so because that build decodes images (re-encoding them on save) and lacks Draco: here it
 // is built with Draco decoding and without stb_image, and an image callback that keeps nothing, so image
 // bytes are never decoded. tinygltf only checks and loads; the writer patches our own copy of the JSON.
+// POSIX headers first: included after tinygltf (and the Draco headers it pulls in) their declarations
+// end up with hidden visibility.
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
 #define TINYGLTF_IMPLEMENTATION
 #define TINYGLTF_NO_STB_IMAGE
 #define TINYGLTF_NO_STB_IMAGE_WRITE
@@ -12,10 +19,13 @@
 #include "retime/gltf_read.hpp"
 
 #include <cstring>
-#include <fstream>
+#include <memory>
+#include <set>
 
 #include "retime/decode.hpp"
 #include "retime/error.hpp"
+#include "refs.hpp"
+#include "trace.hpp"
 #include "uri.hpp"
 
 namespace retime {
@@ -27,20 +37,40 @@ constexpr std::uint32_t kGlbMagic = 0x46546C67, kJsonChunk = 0x4E4F534A, kBinChu
 
 std::uint32_t le32(const std::uint8_t* p) { return std::uint32_t(p[0]) | p[1] << 8 | p[2] << 16 | std::uint32_t(p[3]) << 24; }
 
-std::vector<std::uint8_t> readFile(const fs::path& path) {
+// The file's bytes, mapped read-only: large inputs are never copied into the heap.
+struct MappedFile {
+    const std::uint8_t* data = nullptr;
+    std::size_t size = 0;
+    ~MappedFile() {
+        if (data) ::munmap(const_cast<std::uint8_t*>(data), size);
+    }
+};
+
+std::shared_ptr<const MappedFile> mapFile(const fs::path& path) {
     std::error_code ec;
     auto status = fs::status(path, ec);
     if (ec || !fs::exists(status)) throw InputError("no such file");
     if (fs::is_directory(status)) throw InputError("is a directory, not a glTF file");
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw InputError(std::string("cannot open: ") + std::strerror(errno));
-    in.seekg(0, std::ios::end);
-    auto size = in.tellg();
-    if (size < 0) throw InputError("cannot read");
-    in.seekg(0);
-    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(size));
-    if (size > 0 && !in.read(reinterpret_cast<char*>(bytes.data()), size)) throw InputError("cannot read");
-    return bytes;
+    int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw InputError(std::string("cannot open: ") + std::strerror(errno));
+    struct stat st;
+    if (::fstat(fd, &st) != 0) {
+        ::close(fd);
+        throw InputError(std::string("cannot read: ") + std::strerror(errno));
+    }
+    auto file = std::make_shared<MappedFile>();
+    if (st.st_size > 0) {
+        void* p = ::mmap(nullptr, std::size_t(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+        if (p == MAP_FAILED) {
+            int e = errno;
+            ::close(fd);
+            throw InputError(std::string("cannot read: ") + std::strerror(e));
+        }
+        file->data = static_cast<const std::uint8_t*>(p);
+        file->size = std::size_t(st.st_size);
+    }
+    ::close(fd);
+    return file;
 }
 
 struct GlbChunks {
@@ -50,16 +80,17 @@ struct GlbChunks {
     std::size_t binSize = 0;
 };
 
-GlbChunks splitGlb(const std::vector<std::uint8_t>& b) {
-    if (b.size() < 20) throw InputError("truncated GLB: " + std::to_string(b.size()) + " bytes, not even a header");
+GlbChunks splitGlb(const MappedFile& f) {
+    const std::uint8_t* b = f.data;
+    if (f.size < 20) throw InputError("truncated GLB: " + std::to_string(f.size) + " bytes, not even a header");
     std::uint32_t version = le32(&b[4]), length = le32(&b[8]);
     if (version != 2) throw InputError("unsupported GLB version " + std::to_string(version));
-    if (length > b.size())
+    if (length > f.size)
         throw InputError("truncated GLB: header says " + std::to_string(length) + " bytes, file has " +
-                         std::to_string(b.size()));
-    if (length < b.size())
+                         std::to_string(f.size));
+    if (length < f.size)
         throw InputError("corrupt GLB: header says " + std::to_string(length) + " bytes, file has " +
-                         std::to_string(b.size()));
+                         std::to_string(f.size));
     GlbChunks c;
     std::size_t jsonLen = le32(&b[12]);
     if (le32(&b[16]) != kJsonChunk) throw InputError("corrupt GLB: first chunk is not JSON");
@@ -103,34 +134,55 @@ void checkTopLevel(const Json& j) {
                                      ", whose compressed bufferViews gltf-retime cannot decode or rewrite");
 }
 
-// Buffer files are checked here so a missing .bin gets a plain message rather than tinygltf's.
-void checkBufferSources(const Json& j, const fs::path& baseDir, bool glb, std::size_t binSize) {
+// Every buffer's bytes: the GLB BIN chunk and external files borrowed from their mappings, data: URIs
+// decoded. Missing files and short buffers are reported here in plain words.
+std::vector<Bytes> loadBuffers(const Json& j, const fs::path& baseDir, const std::shared_ptr<const MappedFile>& file,
+                               const GlbChunks* glb) {
+    std::vector<Bytes> out;
     auto it = j.find("buffers");
-    if (it == j.end()) return;
+    if (it == j.end()) return out;
     if (!it->is_array()) throw InputError("buffers is not an array");
     for (std::size_t i = 0; i < it->size(); ++i) {
         const Json& b = (*it)[i];
         std::string where = "buffers[" + std::to_string(i) + "]";
         if (!b.is_object() || !b.contains("byteLength") || !b["byteLength"].is_number_unsigned())
             throw InputError(where + " has no valid byteLength");
-        std::uint64_t len = b["byteLength"];
+        std::size_t len = b["byteLength"];
         if (!b.contains("uri")) {
             if (!glb || i != 0) throw InputError(where + " has no uri");
-            if (binSize < len)
-                throw InputError("GLB BIN chunk (" + std::to_string(binSize) + " bytes) is shorter than " + where +
+            if (glb->binSize < len)
+                throw InputError("GLB BIN chunk (" + std::to_string(glb->binSize) + " bytes) is shorter than " + where +
                                  ".byteLength " + std::to_string(len));
+            out.emplace_back(file, glb->bin, len);
             continue;
         }
+        if (!b["uri"].is_string()) throw InputError(where + ".uri is not a string");
         std::string uri = b["uri"];
-        if (isDataUri(uri)) continue;
+        if (isDataUri(uri)) {
+            std::vector<std::uint8_t> bytes;
+            if (!decodeDataUri(uri, &bytes)) throw InputError(where + " has a malformed data: URI");
+            if (bytes.size() < len)
+                throw InputError(where + " data: URI holds " + std::to_string(bytes.size()) + " bytes, fewer than its byteLength " +
+                                 std::to_string(len));
+            bytes.resize(len);
+            out.emplace_back(std::move(bytes));
+            continue;
+        }
         fs::path p = baseDir / fs::u8path(decodeUri(uri));
         std::error_code ec;
         if (!fs::is_regular_file(p, ec)) throw InputError("missing buffer file '" + uri + "' (" + where + ")");
-        auto size = fs::file_size(p, ec);
-        if (ec || size < len)
+        std::shared_ptr<const MappedFile> external;
+        try {
+            external = mapFile(p);
+        } catch (const InputError& e) {
+            throw InputError("buffer file '" + uri + "': " + e.what());
+        }
+        if (external->size < len)
             throw InputError("buffer file '" + uri + "' is shorter than " + where + ".byteLength (" +
-                             std::to_string(size) + " < " + std::to_string(len) + ")");
+                             std::to_string(external->size) + " < " + std::to_string(len) + ")");
+        out.emplace_back(external, external->data, len);
     }
+    return out;
 }
 
 bool keepNoImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
@@ -143,20 +195,8 @@ std::string firstLine(const std::string& s) {
     return s.substr(start, s.find('\n', start) - start);
 }
 
-// tinygltf 2.7 refuses channels without target.node (KHR_animation_pointer). Animations are decoded from
-// our own JSON anyway, so tinygltf gets a copy without them when that happens.
-bool needsAnimationFreeCopy(const Json& j) {
-    auto anims = j.find("animations");
-    if (anims == j.end() || !anims->is_array()) return false;
-    for (const Json& a : *anims)
-        if (a.is_object() && a.contains("channels") && a["channels"].is_array())
-            for (const Json& c : a["channels"])
-                if (!c.is_object() || !c.contains("target") || !c["target"].is_object() || !c["target"].contains("node"))
-                    return true;
-    return false;
-}
-
 std::vector<std::uint8_t> glbWith(const std::string& json, const GlbChunks& c) {
+    // (json, bin) as a GLB image in memory
     std::size_t jsonLen = (json.size() + 3) & ~std::size_t(3), binLen = (c.binSize + 3) & ~std::size_t(3);
     std::size_t total = 12 + 8 + jsonLen + (c.bin ? 8 + binLen : 0);
     std::vector<std::uint8_t> out(total, 0);
@@ -171,71 +211,83 @@ std::vector<std::uint8_t> glbWith(const std::string& json, const GlbChunks& c) {
     return out;
 }
 
-Document loadDocument(const fs::path& path) {
-    std::vector<std::uint8_t> bytes = readFile(path);
-    Document doc;
-    doc.baseDir = path.parent_path();
-    const bool glb = bytes.size() >= 4 && le32(bytes.data()) == kGlbMagic;
-    GlbChunks chunks;
-    if (glb) {
-        chunks = splitGlb(bytes);
-        doc.json = parseJson(chunks.json, chunks.jsonSize);
-    } else {
-        std::size_t i = 0;
-        if (bytes.size() >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3;
-        while (i < bytes.size() && std::isspace(bytes[i])) ++i;
-        if (i == bytes.size() || bytes[i] != '{') throw InputError("not a glTF file (neither GLB nor JSON)");
-        doc.json = parseJson(bytes.data(), bytes.size());
+// tinygltf checks the structure of everything that is not animation and decodes Draco (so a corrupt
+// compressed mesh is caught). It gets that part only: a GLB in memory whose JSON has no animations and
+// stands placeholders in for the accessors and bufferViews only animations use, and whose BIN holds just
+// the bufferViews something else uses. Its cost then follows the non-animation data, not the file size,
+// and tinygltf 2.7's refusal of channels without target.node (KHR_animation_pointer) never comes up.
+void checkWithTinygltf(const Document& doc) {
+    Json j = doc.json;
+    std::set<std::size_t> all;
+    for (std::size_t a = 0; j.contains("animations") && a < j["animations"].size(); ++a) all.insert(a);
+    AnimationOnly only = animationOnly(j, all);
+    j.erase("animations");
+    std::vector<std::uint8_t> bin(4, 0);  // placeholders read these 4 bytes
+    for (std::size_t v = 0; j.contains("bufferViews") && v < j["bufferViews"].size(); ++v) {
+        Json& bv = j["bufferViews"][v];
+        if (only.views[v]) {
+            bv = Json{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 4}};
+            continue;
+        }
+        std::size_t b = bv.value("buffer", std::size_t(0)), off = bv.value("byteOffset", std::size_t(0));
+        std::size_t len = bv.value("byteLength", std::size_t(0));
+        while (bin.size() % 4) bin.push_back(0);
+        bv["buffer"] = 0;
+        bv["byteOffset"] = bin.size();
+        bin.insert(bin.end(), doc.buffers[b].data() + off, doc.buffers[b].data() + off + len);
     }
-    checkTopLevel(doc.json);
-    checkBufferSources(doc.json, doc.baseDir, glb, chunks.binSize);
+    for (std::size_t a = 0; j.contains("accessors") && a < j["accessors"].size(); ++a)
+        if (only.accessors[a]) j["accessors"][a] = Json{{"componentType", 5126}, {"count", 1}, {"type", "SCALAR"}};
+    while (bin.size() % 4) bin.push_back(0);
+    if (j.contains("buffers") || !bin.empty()) j["buffers"] = Json::array({Json{{"byteLength", bin.size()}}});
+    // Images by URI are not loaded (TINYGLTF_NO_EXTERNAL_IMAGE); embedded ones reach keepNoImage.
+    GlbChunks chunks;
+    chunks.bin = bin.data();
+    chunks.binSize = bin.size();
+    std::vector<std::uint8_t> glb = glbWith(j.dump(), chunks);
 
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(keepNoImage, nullptr);
     loader.SetStoreOriginalJSONForExtrasAndExtensions(false);
     tinygltf::Model model;
     std::string err, warn;
-    const std::string base = doc.baseDir.string();
-    std::vector<std::uint8_t> copy;
-    std::string jsonCopy;
-    if (needsAnimationFreeCopy(doc.json)) {
-        Json stripped = doc.json;
-        stripped.erase("animations");
-        jsonCopy = stripped.dump();
-        if (glb) copy = glbWith(jsonCopy, chunks);
-    }
-    bool ok;
+    if (!loader.LoadBinaryFromMemory(&model, &err, &warn, glb.data(), unsigned(glb.size()), doc.baseDir.string()))
+        throw InputError(firstLine(err));
+}
+
+Document loadDocument(const fs::path& path) {
+    StageTimer timer;
+    std::shared_ptr<const MappedFile> file = mapFile(path);
+    timer.lap("map file");
+    Document doc;
+    doc.baseDir = path.parent_path();
+    const bool glb = file->size >= 4 && le32(file->data) == kGlbMagic;
+    GlbChunks chunks;
     if (glb) {
-        const std::vector<std::uint8_t>& src = copy.empty() ? bytes : copy;
-        ok = loader.LoadBinaryFromMemory(&model, &err, &warn, src.data(), unsigned(src.size()), base);
+        chunks = splitGlb(*file);
+        doc.json = parseJson(chunks.json, chunks.jsonSize);
     } else {
-        const char* text = jsonCopy.empty() ? reinterpret_cast<const char*>(bytes.data()) : jsonCopy.data();
-        std::size_t size = jsonCopy.empty() ? bytes.size() : jsonCopy.size();
-        ok = loader.LoadASCIIFromString(&model, &err, &warn, text, unsigned(size), base);
+        std::size_t i = 0;
+        const std::uint8_t* bytes = file->data;
+        if (file->size >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3;
+        while (i < file->size && std::isspace(bytes[i])) ++i;
+        if (i == file->size || bytes[i] != '{') throw InputError("not a glTF file (neither GLB nor JSON)");
+        doc.json = parseJson(bytes, file->size);
     }
-    if (!ok) throw InputError(firstLine(err));
-    bytes = {};  // the buffers live on in the model; drop the file before decoding
-    copy = {};
-    std::size_t count = doc.json.contains("buffers") ? doc.json["buffers"].size() : 0;
-    if (model.buffers.size() < count) throw InputError("tinygltf loaded fewer buffers than the file declares");
-    doc.buffers.resize(count);
-    for (std::size_t i = 0; i < count; ++i) {
-        doc.buffers[i] = std::move(model.buffers[i].data);
-        std::size_t declared = doc.json["buffers"][i]["byteLength"];
-        doc.buffers[i].resize(declared);  // GLB padding past byteLength is not part of the buffer
-    }
+    timer.lap("parse json");
+    checkTopLevel(doc.json);
+    doc.buffers = loadBuffers(doc.json, doc.baseDir, file, glb ? &chunks : nullptr);
+    checkReferences(doc);
+    timer.lap("buffers");
+    checkWithTinygltf(doc);
+    timer.lap("tinygltf");
     return doc;
 }
 
-}  // namespace
-
-Asset readAsset(const fs::path& path) {
+template <class F>
+auto reportingFile(const fs::path& path, F&& f) {
     try {
-        Asset a;
-        a.document = loadDocument(path);
-        checkReferences(a.document);
-        a.clips = decodeAnimations(a.document);
-        return a;
+        return f();
     } catch (const InputError& e) {
         throw Error(ExitCode::BadInput, path.string(), e.what());
     } catch (const Json::exception& e) {
@@ -243,6 +295,21 @@ Asset readAsset(const fs::path& path) {
     } catch (const std::bad_alloc&) {
         throw Error(ExitCode::BadInput, path.string(), "out of memory while loading");
     }
+}
+
+}  // namespace
+
+Document readDocument(const fs::path& path) {
+    return reportingFile(path, [&] { return loadDocument(path); });
+}
+
+Asset readAsset(const fs::path& path) {
+    return reportingFile(path, [&] {
+        Asset a;
+        a.document = loadDocument(path);
+        a.clips = decodeAnimations(a.document);
+        return a;
+    });
 }
 
 }  // namespace retime

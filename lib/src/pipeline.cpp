@@ -5,11 +5,13 @@
 #include <set>
 #include <stdexcept>
 
+#include "retime/decode.hpp"
 #include "retime/encode.hpp"
 #include "retime/error.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
 #include "retime/hemisphere.hpp"
+#include "trace.hpp"
 
 namespace retime {
 
@@ -30,27 +32,27 @@ bool samePath(const fs::path& a, const fs::path& b) {
 
 namespace {
 
-std::set<std::size_t> selectAnimations(const std::vector<Clip>& clips, const std::vector<std::string>& wanted,
+std::set<std::size_t> selectAnimations(const std::vector<std::string>& names, const std::vector<std::string>& wanted,
                                        const std::string& file) {
     std::set<std::size_t> chosen;
     if (wanted.empty()) {
-        for (std::size_t i = 0; i < clips.size(); ++i) chosen.insert(i);
+        for (std::size_t i = 0; i < names.size(); ++i) chosen.insert(i);
         return chosen;
     }
     for (const std::string& w : wanted) {
-        auto byName = std::find_if(clips.begin(), clips.end(), [&](const Clip& c) { return c.name == w; });
-        if (byName != clips.end()) {
-            chosen.insert(std::size_t(byName - clips.begin()));
+        auto byName = std::find(names.begin(), names.end(), w);
+        if (byName != names.end()) {
+            chosen.insert(std::size_t(byName - names.begin()));
             continue;
         }
         std::size_t index = 0;
         auto [p, ec] = std::from_chars(w.data(), w.data() + w.size(), index);
-        if (ec == std::errc() && p == w.data() + w.size() && index < clips.size()) {
+        if (ec == std::errc() && p == w.data() + w.size() && index < names.size()) {
             chosen.insert(index);
             continue;
         }
         throw Error(ExitCode::Usage, file,
-                    "no animation named or numbered '" + w + "' (the file has " + std::to_string(clips.size()) + ")");
+                    "no animation named or numbered '" + w + "' (the file has " + std::to_string(names.size()) + ")");
     }
     return chosen;
 }
@@ -70,74 +72,88 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
         throw Error(ExitCode::Usage, output.string(), "output is the input file; pass --in-place to overwrite it");
     if (!formatOf(output)) throw Error(ExitCode::Usage, output.string(), "output must end in .gltf or .glb");
 
-    Asset asset = readAsset(input);
-    std::set<std::size_t> chosen = selectAnimations(asset.clips, o.animations, input.string());
+    Document doc = readDocument(input);
+    std::vector<std::string> names;
+    for (std::size_t ai = 0; ai < animationCount(doc); ++ai) names.push_back(animationName(doc, ai));
+    std::set<std::size_t> chosen = selectAnimations(names, o.animations, input.string());
 
+    StageTimer timer;
     std::vector<Clip> outClips;
     double worst = 0.0;
-    for (std::size_t ai = 0; ai < asset.clips.size(); ++ai) {
-        Clip& clip = asset.clips[ai];
-        AnimationReport ar;
-        ar.index = int(ai);
-        ar.name = clip.name;
-        ar.selected = chosen.count(ai) > 0;
-        if (!ar.selected) {
-            report.animations.push_back(std::move(ar));
-            continue;
-        }
-        RetimePlan plan;
-        if (o.retime) {
-            try {
-                plan = planRetime(clip, o.timing);
-            } catch (const std::invalid_argument& e) {
-                throw Error(ExitCode::Usage, input.string(),
-                            "animation " + std::to_string(ai) + (clip.name.empty() ? "" : " '" + clip.name + "'") + ": " + e.what());
+    try {
+        for (std::size_t ai = 0; ai < names.size(); ++ai) {
+            AnimationReport ar;
+            ar.index = int(ai);
+            ar.name = names[ai];
+            ar.selected = chosen.count(ai) > 0;
+            if (!ar.selected) {
+                report.animations.push_back(std::move(ar));
+                continue;
             }
-        }
-        Clip out;
-        out.name = clip.name;
-        out.sourceIndex = clip.sourceIndex;
-        for (std::size_t ci = 0; ci < clip.tracks.size(); ++ci) {
-            Track& src = clip.tracks[ci];
-            Track t = o.retime ? retimeTrack(src, plan) : src;
-            ChannelReport cr;
-            cr.channel = int(ci);
-            cr.node = src.node;
-            cr.nodeName = nodeName(asset.document, src.node);
-            cr.path = src.path;
-            cr.pointer = src.pointer;
-            cr.interpolationIn = src.interpolation;
-            cr.interpolationOut = t.interpolation;
-            cr.keysIn = src.keyCount();
-            cr.keysOut = t.keyCount();
-            cr.startIn = src.startTime(), cr.endIn = src.endTime();
-            cr.startOut = t.startTime(), cr.endOut = t.endTime();
-            cr.flipsFixed = alignHemispheres(t);
-            if (o.measure) {
-                cr.deviation = measureDeviation(src, t, plan.map);
-                if (src.rotation) {
-                    worst = std::max(worst, cr.deviation->max);
-                    cr.exceedsMaxError = o.maxErrorDegrees && cr.deviation->max > *o.maxErrorDegrees;
-                    report.maxErrorExceeded |= cr.exceedsMaxError;
+            const std::size_t channels = channelCount(doc, ai);
+            RetimePlan plan;
+            if (o.retime) {
+                double start = 0.0, end = 0.0;
+                for (std::size_t ci = 0; ci < channels; ++ci) {
+                    auto [s, e] = channelTimeRange(doc, ai, ci);
+                    start = ci ? std::min(start, s) : s;
+                    end = ci ? std::max(end, e) : e;
+                }
+                try {
+                    plan = planRetime(start, end, o.timing);
+                } catch (const std::invalid_argument& e) {
+                    throw Error(ExitCode::Usage, input.string(),
+                                "animation " + std::to_string(ai) + (names[ai].empty() ? "" : " '" + names[ai] + "'") + ": " + e.what());
                 }
             }
-            src.values = {};  // keep peak memory near one copy of the animation data
-            src.times = {};
-            ar.channels.push_back(std::move(cr));
-            out.tracks.push_back(std::move(t));
+            Clip out;
+            out.name = names[ai];
+            out.sourceIndex = int(ai);
+            // One source track in memory at a time: decode, retime, align, measure, drop.
+            for (std::size_t ci = 0; ci < channels; ++ci) {
+                Track src = decodeChannel(doc, ai, ci);
+                Track t = o.retime ? retimeTrack(src, plan) : src;
+                ChannelReport cr;
+                cr.channel = int(ci);
+                cr.node = src.node;
+                cr.nodeName = nodeName(doc, src.node);
+                cr.path = src.path;
+                cr.pointer = src.pointer;
+                cr.interpolationIn = src.interpolation;
+                cr.interpolationOut = t.interpolation;
+                cr.keysIn = src.keyCount();
+                cr.keysOut = t.keyCount();
+                cr.startIn = src.startTime(), cr.endIn = src.endTime();
+                cr.startOut = t.startTime(), cr.endOut = t.endTime();
+                cr.flipsFixed = alignHemispheres(t);
+                if (o.measure) {
+                    cr.deviation = measureDeviation(src, t, plan.map);
+                    if (src.rotation) {
+                        worst = std::max(worst, cr.deviation->max);
+                        cr.exceedsMaxError = o.maxErrorDegrees && cr.deviation->max > *o.maxErrorDegrees;
+                        report.maxErrorExceeded |= cr.exceedsMaxError;
+                    }
+                }
+                ar.channels.push_back(std::move(cr));
+                out.tracks.push_back(std::move(t));
+            }
+            report.animations.push_back(std::move(ar));
+            outClips.push_back(std::move(out));
         }
-        report.animations.push_back(std::move(ar));
-        outClips.push_back(std::move(out));
+    } catch (const InputError& e) {
+        throw Error(ExitCode::BadInput, input.string(), e.what());
     }
     if (report.maxErrorExceeded) {
         throw GateError("rotation deviation " + std::to_string(worst) + " degrees exceeds --max-error " +
                             std::to_string(*o.maxErrorDegrees),
                         std::move(report));
     }
-    asset.clips.clear();
-    encodeAnimations(asset.document, outClips);
+    timer.lap("retime");
+    encodeAnimations(doc, outClips);
+    timer.lap("encode");
     outClips.clear();
-    writeDocument(asset.document, output);
+    writeDocument(doc, output);
+    timer.lap("write");
     report.written = true;
     return report;
 }

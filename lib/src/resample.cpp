@@ -12,14 +12,15 @@ namespace retime {
 
 static bool positiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
 
-RetimePlan planRetime(const Clip& clip, const RetimeOptions& o) {
+RetimePlan planRetime(const Clip& clip, const RetimeOptions& o) { return planRetime(clip.startTime(), clip.endTime(), o); }
+
+RetimePlan planRetime(double start, double end, const RetimeOptions& o) {
     if (o.speed && o.duration) throw std::invalid_argument("--speed and --duration exclude each other");
     if (o.speed && !positiveFinite(*o.speed)) throw std::invalid_argument("speed must be a positive number");
     if (o.duration && !positiveFinite(*o.duration))
         throw std::invalid_argument("duration must be a positive number of seconds");
     RetimePlan plan;
     plan.rate = o.rate;
-    const double start = clip.startTime(), end = clip.endTime();
     double a = o.trimStart.value_or(start), b = o.trimEnd.value_or(end);
     if (o.trimStart || o.trimEnd) {
         if (!std::isfinite(a) || !std::isfinite(b) || !(a < b))

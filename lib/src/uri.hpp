@@ -1,6 +1,8 @@
 #pragma once
 // URI helpers for relative glTF references (internal).
+#include <cstdint>
 #include <string>
+#include <vector>
 
 namespace retime {
 
@@ -20,6 +22,43 @@ inline std::string decodeUri(const std::string& uri) {
         }
     }
     return out;
+}
+
+// data:[<media type>][;base64],<data>. False when malformed.
+inline bool decodeDataUri(const std::string& uri, std::vector<std::uint8_t>* out) {
+    auto comma = uri.find(',');
+    if (uri.rfind("data:", 0) != 0 || comma == std::string::npos) return false;
+    std::string meta = uri.substr(5, comma - 5), data = uri.substr(comma + 1);
+    out->clear();
+    if (meta.size() < 7 || meta.compare(meta.size() - 7, 7, ";base64") != 0) {
+        std::string text = decodeUri(data);
+        out->assign(text.begin(), text.end());
+        return true;
+    }
+    auto value = [](char c) -> int {
+        if (c >= 'A' && c <= 'Z') return c - 'A';
+        if (c >= 'a' && c <= 'z') return c - 'a' + 26;
+        if (c >= '0' && c <= '9') return c - '0' + 52;
+        if (c == '+' || c == '-') return 62;
+        if (c == '/' || c == '_') return 63;
+        return -1;
+    };
+    out->reserve(data.size() / 4 * 3);
+    std::uint32_t acc = 0;
+    int bits = 0;
+    for (char c : data) {
+        if (c == '=') break;
+        if (c == '\n' || c == '\r' || c == ' ') continue;
+        int v = value(c);
+        if (v < 0) return false;
+        acc = (acc << 6) | std::uint32_t(v);
+        bits += 6;
+        if (bits >= 8) {
+            bits -= 8;
+            out->push_back(std::uint8_t(acc >> bits));
+        }
+    }
+    return true;
 }
 
 }  // namespace retime

@@ -1,6 +1,8 @@
 #pragma once
 // Accessors to tracks. Reads FLOAT and the normalized integer types with the spec's decoding
 // (max(c / 127, -1), c / 255, max(c / 32767, -1), c / 65535), sparse accessors and strided bufferViews.
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "retime/document.hpp"
@@ -18,6 +20,13 @@ std::vector<float> readAccessor(const Document& doc, int accessor, int* componen
 
 // Every animation of the document, one Track per channel. Throws InputError on malformed samplers.
 std::vector<Clip> decodeAnimations(const Document& doc);
+
+// The same a channel at a time, so a pipeline can hold one source track in memory at once.
+std::size_t animationCount(const Document& doc);
+std::size_t channelCount(const Document& doc, std::size_t animation);
+std::string animationName(const Document& doc, std::size_t animation);
+Track decodeChannel(const Document& doc, std::size_t animation, std::size_t channel);
+std::pair<double, double> channelTimeRange(const Document& doc, std::size_t animation, std::size_t channel);
 
 // The accessor indices each channel's sampler reads.
 struct SamplerAccessors {

@@ -2,6 +2,7 @@
 // A glTF file as the writer patches it: the source JSON with its key order, and the bytes of each buffer.
 #include <cstdint>
 #include <filesystem>
+#include <memory>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -10,10 +11,35 @@ namespace retime {
 
 using Json = nlohmann::ordered_json;
 
+// Read-only bytes of one buffer: owned, or borrowed from something `owner` keeps alive (the mapped
+// input file), so loading a large GLB copies none of its data.
+class Bytes {
+public:
+    Bytes() = default;
+    explicit Bytes(std::vector<std::uint8_t> v) {
+        auto owned = std::make_shared<std::vector<std::uint8_t>>(std::move(v));
+        data_ = owned->data();
+        size_ = owned->size();
+        owner_ = std::move(owned);
+    }
+    Bytes(std::shared_ptr<const void> owner, const std::uint8_t* data, std::size_t size)
+        : owner_(std::move(owner)), data_(data), size_(size) {}
+
+    const std::uint8_t* data() const { return data_; }
+    std::size_t size() const { return size_; }
+    const std::uint8_t* begin() const { return data_; }
+    const std::uint8_t* end() const { return data_ + size_; }
+
+private:
+    std::shared_ptr<const void> owner_;
+    const std::uint8_t* data_ = nullptr;
+    std::size_t size_ = 0;
+};
+
 struct Document {
     Json json;
-    std::vector<std::vector<std::uint8_t>> buffers;  // one per json["buffers"] entry, resolved (GLB, file, data:)
-    std::filesystem::path baseDir;                   // where relative image URIs resolve
+    std::vector<Bytes> buffers;     // one per json["buffers"] entry, resolved (GLB chunk, file, data:)
+    std::filesystem::path baseDir;  // where relative image URIs resolve
 };
 
 }  // namespace retime

@@ -1,6 +1,7 @@
 #pragma once
-// Loading: the only stage besides gltf_write that knows files. tinygltf reads and checks the asset (with
-// Draco decoding compiled in, images left undecoded); the Document keeps the source JSON and buffer bytes.
+// Loading: the only stage besides gltf_write that knows files. The file is mapped, its JSON parsed into
+// the Document with its buffers (borrowed from the mapping, not copied), every reference bounds-checked,
+// and tinygltf (Draco decoding compiled in, images never decoded) checks the non-animation structure.
 #include <filesystem>
 #include <vector>
 
@@ -13,6 +14,9 @@ struct Asset {
     Document document;
     std::vector<Clip> clips;  // every animation, decoded
 };
+
+// The document alone; animations are decoded later (decode.hpp), one channel at a time if need be.
+Document readDocument(const std::filesystem::path& path);
 
 // Throws retime::Error (ExitCode::BadInput, naming the file) for anything it cannot load faithfully:
 // missing or unreadable file, not glTF, JSON syntax error, truncated or corrupt GLB, missing buffer file,

@@ -40,6 +40,7 @@ struct RetimePlan {
 // Throws std::invalid_argument (message fit for the user) when speed/duration are not positive and
 // finite, when both are given, or when the trim range is empty or misses the clip.
 RetimePlan planRetime(const Clip& clip, const RetimeOptions& options);
+RetimePlan planRetime(double clipStart, double clipEnd, const RetimeOptions& options);
 
 // The track over the plan's range. STEP stays STEP; with a rate LINEAR and CUBICSPLINE become LINEAR,
 // without one the interpolation is kept (CUBICSPLINE tangents rescaled for the new timing, split exactly
