@@ -300,7 +300,26 @@ std::pair<double, double> channelTimeRange(const Document& doc, std::size_t ai, 
     std::string cw = name("animation", ai) + " channel " + std::to_string(ci);
     std::size_t si = index(anim["channels"][ci], "sampler", count(anim, "samplers"), cw, "sampler");
     int input = anim["samplers"][si].value("input", -1);
-    std::vector<float> times = readAccessor(doc, input);  // small next to the outputs; a shared grid is cheap
+    // Tightly packed float times (the norm): read the two ends in place.
+    if (input >= 0 && std::size_t(input) < count(doc.json, "accessors")) {
+        const Json& a = doc.json["accessors"][std::size_t(input)];
+        if (a.value("componentType", 0) == kFloat && a.value("type", "") == "SCALAR" && a.contains("bufferView") &&
+            !a.contains("sparse")) {
+            std::string where = name("accessor", std::size_t(input));
+            std::size_t vi = index(a, "bufferView", count(doc.json, "bufferViews"), where, "bufferView");
+            View v = viewOf(doc, vi);
+            std::size_t n = uintOr(a, "count", 0, where), stride = v.stride ? v.stride : 4;
+            std::uint64_t off = uintOr(a, "byteOffset", 0, where);
+            checkRange(v, off, n, 4, stride, where, vi);
+            if (n > 0) {
+                float first, last;
+                std::memcpy(&first, v.data + off, 4);
+                std::memcpy(&last, v.data + off + stride * (n - 1), 4);
+                return {first, last};
+            }
+        }
+    }
+    std::vector<float> times = readAccessor(doc, input);
     if (times.empty()) throw InputError(name("animation", ai) + " sampler " + std::to_string(si) + " has no keys");
     return {times.front(), times.back()};
 }

@@ -75,10 +75,18 @@ struct Packer {
     std::unordered_multimap<std::uint64_t, std::size_t> seen;  // content hash -> accessor
     std::vector<std::pair<std::size_t, std::size_t>> ranges;   // accessor -> (offset, bytes)
 
+    // Word-at-a-time multiplicative hash; collisions only cost a memcmp.
     static std::uint64_t hash(const std::uint8_t* p, std::size_t n, std::uint64_t salt) {
-        std::uint64_t h = 1469598103934665603ull ^ salt;  // FNV-1a
-        for (std::size_t i = 0; i < n; ++i) h = (h ^ p[i]) * 1099511628211ull;
-        return h;
+        std::uint64_t h = 0x9E3779B97F4A7C15ull ^ (salt * 0xFF51AFD7ED558CCDull) ^ n;
+        std::size_t i = 0;
+        for (; i + 8 <= n; i += 8) {
+            std::uint64_t w;
+            std::memcpy(&w, p + i, 8);
+            h = (h ^ w) * 0xC2B2AE3D27D4EB4Full;
+            h ^= h >> 29;
+        }
+        for (; i < n; ++i) h = (h ^ p[i]) * 0x100000001B3ull;
+        return h ^ (h >> 32);
     }
 
     // Returns the accessor's position in `accessors`.
@@ -143,6 +151,10 @@ void encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
 
     // Encode the tracks; samplers are rebuilt per replaced animation.
     Packer packer;
+    std::size_t total = 0;
+    for (const Clip& c : clips)
+        for (const Track& t : c.tracks) total += (t.times.size() + t.values.size()) * 4;
+    packer.blob.reserve(total);
     struct SamplerKey {
         std::size_t input, output;
         Interpolation interp;
