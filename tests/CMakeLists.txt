@@ -14,7 +14,7 @@ add_executable(retime_tests
 target_link_libraries(retime_tests PRIVATE retime GTest::gtest_main)
 gtest_discover_tests(retime_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(retime_file_tests support.cpp test_io.cpp test_cli.cpp test_resample_files.cpp)
+add_executable(retime_file_tests support.cpp test_io.cpp test_cli.cpp test_resample_files.cpp test_batch.cpp)
 target_link_libraries(retime_file_tests PRIVATE retime GTest::gtest_main)
 target_compile_definitions(retime_file_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"

@@ -1,6 +1,9 @@
 // The executable: bad input and bad options give one line on stderr, a documented exit code, no output.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+#include <unistd.h>
+
 #include <fstream>
 
 #include "retime/document.hpp"
@@ -48,6 +51,11 @@ std::vector<BadCase> badCases() {
     return {
         {"missing_file", [](const fs::path& d) { return d / "nope.glb"; }, "no such file"},
         {"directory", [](const fs::path& d) { fs::create_directories(d / "dir.gltf"); return d / "dir.gltf"; }, "directory"},
+        {"fifo", [](const fs::path& d) {
+             fs::create_directories(d);
+             ::mkfifo((d / "pipe.glb").c_str(), 0600);
+             return d / "pipe.glb";
+         }, "not a regular file"},
         {"not_gltf", [](const fs::path& d) { writeText(d / "x.gltf", "hello, not a model\n"); return d / "x.gltf"; }, "not a glTF"},
         {"png_renamed", [](const fs::path& d) { writeBytesTo(d / "x.glb", readBytes(samplesDir() / "arm_albedo.png")); return d / "x.glb"; }, "not a glTF"},
         {"json_syntax", [](const fs::path& d) { writeText(d / "x.gltf", "{\"asset\": {\"version\": \"2.0\"},"); return d / "x.gltf"; }, "JSON syntax error"},
@@ -108,6 +116,17 @@ TEST_P(BadInput, OneLineExitFourNoOutput) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Cases, BadInput, ::testing::ValuesIn(badCases()), [](const auto& i) { return i.param.name; });
+
+TEST(Cli, UnreadableFile) {
+    if (::geteuid() == 0) GTEST_SKIP() << "root reads files whatever their mode";
+    fs::path dir = freshDir("unreadable");
+    fs::copy_file(samplesDir() / "multi_clip.glb", dir / "m.glb");
+    fs::permissions(dir / "m.glb", fs::perms::none);
+    ToolRun r = runTool({"convert", (dir / "m.glb").string(), "-o", (dir / "out.glb").string()});
+    EXPECT_EQ(r.exitCode, 4);
+    EXPECT_NE(r.err.find("cannot open"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out.glb"));
+}
 
 TEST(Cli, NeverOverwritesTheInputUnlessAsked) {
     fs::path dir = freshDir("inplace");

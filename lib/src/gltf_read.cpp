@@ -51,6 +51,7 @@ std::shared_ptr<const MappedFile> mapFile(const fs::path& path) {
     auto status = fs::status(path, ec);
     if (ec || !fs::exists(status)) throw InputError("no such file");
     if (fs::is_directory(status)) throw InputError("is a directory, not a glTF file");
+    if (!fs::is_regular_file(status)) throw InputError("is not a regular file");
     int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) throw InputError(std::string("cannot open: ") + std::strerror(errno));
     struct stat st;

@@ -1,0 +1,160 @@
+// Several files at once: directory recursion, mirrored layout, parallel jobs, --keep-going, reports,
+// determinism whatever -j is, and the progress bar only on a terminal.
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <map>
+
+#include "retime/document.hpp"
+#include "support.hpp"
+
+using namespace support;
+using retime::Json;
+
+namespace {
+
+// A tree of inputs: sub/arm.gltf (+ .bin, .png), sub/deeper/draco_arm.glb, multi_clip.glb, pointer.gltf.
+fs::path makeTree(const fs::path& root) {
+    fs::create_directories(root / "sub" / "deeper");
+    for (const char* f : {"arm.gltf", "arm.bin", "arm_albedo.png"}) fs::copy_file(samplesDir() / f, root / "sub" / f);
+    fs::copy_file(samplesDir() / "draco_arm.glb", root / "sub" / "deeper" / "draco_arm.glb");
+    fs::copy_file(samplesDir() / "multi_clip.glb", root / "multi_clip.glb");
+    for (const char* f : {"pointer.gltf", "pointer.bin"}) fs::copy_file(samplesDir() / f, root / f);
+    std::ofstream(root / "notes.txt") << "not a model";
+    return root;
+}
+
+std::map<std::string, std::vector<std::uint8_t>> filesUnder(const fs::path& root) {
+    std::map<std::string, std::vector<std::uint8_t>> files;
+    for (const auto& e : fs::recursive_directory_iterator(root))
+        if (e.is_regular_file()) files[fs::relative(e.path(), root).string()] = readBytes(e.path());
+    return files;
+}
+
+TEST(Batch, DirectoriesAreMirroredAndEveryOutputValidates) {
+    fs::path dir = freshDir("batch-tree");
+    fs::path in = makeTree(dir / "in");
+    ToolRun r = runTool({"resample", in.string(), "-o", (dir / "out").string(), "--fps", "30", "-j", "2"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.err.find('\r'), std::string::npos);  // not a terminal: no progress bar
+    EXPECT_NE(r.err.find("4 of 4 files written"), std::string::npos) << r.err;
+    std::vector<fs::path> outs = {dir / "out/sub/arm.gltf", dir / "out/sub/deeper/draco_arm.glb", dir / "out/multi_clip.glb",
+                                  dir / "out/pointer.gltf"};
+    for (const fs::path& p : outs) EXPECT_TRUE(fs::exists(p)) << p;
+    EXPECT_TRUE(fs::exists(dir / "out/sub/arm_albedo.png"));  // image copied beside the .gltf
+    EXPECT_FALSE(fs::exists(dir / "out/notes.txt"));
+    std::string report;
+    EXPECT_TRUE(validate(outs, &report)) << report;
+
+    r = runTool({"convert", in.string(), "-o", (dir / "glb").string(), "--format", "glb", "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    for (const char* p : {"glb/sub/arm.glb", "glb/sub/deeper/draco_arm.glb", "glb/multi_clip.glb", "glb/pointer.glb"})
+        EXPECT_TRUE(fs::exists(dir / p)) << p;
+}
+
+TEST(Batch, OutputsAreIdenticalWhateverTheJobCount) {
+    fs::path dir = freshDir("batch-determinism");
+    fs::path in = makeTree(dir / "in");
+    std::vector<std::map<std::string, std::vector<std::uint8_t>>> results;
+    std::vector<std::string> reports;
+    for (const char* jobs : {"1", "2", "2", "1"}) {
+        fs::path out = dir / ("out" + std::to_string(results.size()));
+        fs::path rep = dir / ("report" + std::to_string(results.size()) + ".json");
+        ToolRun r = runTool({"resample", in.string(), "-o", out.string(), "--fps", "24", "-j", jobs, "--report", rep.string()});
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        results.push_back(filesUnder(out));
+        Json j = Json::parse(std::ifstream(rep));
+        for (Json& f : j["files"]) f.erase("output");  // the only thing that names the output folder
+        reports.push_back(j.dump());
+    }
+    for (std::size_t i = 1; i < results.size(); ++i) {
+        EXPECT_EQ(results[i], results[0]) << "run " << i;
+        EXPECT_EQ(reports[i], reports[0]) << "run " << i;
+    }
+    EXPECT_EQ(results[0].size(), 7u);  // 4 models + 2 .bin + 1 image
+}
+
+TEST(Batch, KeepGoingAndStopOnFirstFailure) {
+    fs::path dir = freshDir("batch-failures");
+    fs::path in = makeTree(dir / "in");
+    std::ofstream(in / "a_broken.glb") << "glTF but not really";  // sorts first
+    fs::path rep = dir / "report.json";
+    ToolRun r = runTool({"resample", in.string(), "-o", (dir / "kept").string(), "--fps", "30", "--keep-going", "-j", "2",
+                         "--report", rep.string()});
+    EXPECT_EQ(r.exitCode, 4);
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 2) << r.err;  // one error line + the count line
+    EXPECT_NE(r.err.find("a_broken.glb"), std::string::npos);
+    EXPECT_TRUE(fs::exists(dir / "kept/multi_clip.glb"));
+    EXPECT_TRUE(fs::exists(dir / "kept/sub/arm.gltf"));
+    EXPECT_FALSE(fs::exists(dir / "kept/a_broken.glb"));
+    Json j = Json::parse(std::ifstream(rep));
+    ASSERT_EQ(j["files"].size(), 5u);
+    EXPECT_EQ(j["files"][0]["status"], "failed");
+    EXPECT_NE(j["files"][0]["error"].get<std::string>().find("GLB"), std::string::npos);
+    for (std::size_t i = 1; i < 5; ++i) EXPECT_EQ(j["files"][i]["status"], "written") << i;
+
+    // Without --keep-going (one job, so the order is fixed) the failure stops the rest.
+    r = runTool({"resample", in.string(), "-o", (dir / "stopped").string(), "--fps", "30", "-j", "1", "--report", rep.string()});
+    EXPECT_EQ(r.exitCode, 4);
+    EXPECT_FALSE(fs::exists(dir / "stopped/multi_clip.glb"));
+    j = Json::parse(std::ifstream(rep));
+    EXPECT_EQ(j["files"][0]["status"], "failed");
+    for (std::size_t i = 1; i < 5; ++i) EXPECT_EQ(j["files"][i]["status"], "skipped") << i;
+}
+
+TEST(Batch, InPlaceRewritesEveryInput) {
+    fs::path dir = freshDir("batch-inplace");
+    fs::path in = makeTree(dir / "in");
+    auto before = filesUnder(in);
+    ToolRun r = runTool({"resample", in.string(), "--in-place", "--fps", "20", "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    auto after = filesUnder(in);
+    EXPECT_EQ(before.size(), after.size());  // nothing added (no temporaries), nothing lost
+    for (const char* f : {"multi_clip.glb", "sub/arm.gltf", "sub/deeper/draco_arm.glb", "pointer.gltf"})
+        EXPECT_NE(before[f], after[f]) << f;
+    EXPECT_EQ(before["sub/arm_albedo.png"], after["sub/arm_albedo.png"]);
+    std::string report;
+    EXPECT_TRUE(validate({in / "multi_clip.glb", in / "sub/arm.gltf", in / "sub/deeper/draco_arm.glb", in / "pointer.gltf"}, &report))
+        << report;
+}
+
+TEST(Batch, CollidingOutputsAndFileOutputAreRefused) {
+    fs::path dir = freshDir("batch-collide");
+    fs::create_directories(dir / "a");
+    fs::create_directories(dir / "b");
+    fs::copy_file(samplesDir() / "multi_clip.glb", dir / "a/m.glb");
+    fs::copy_file(samplesDir() / "multi_clip.glb", dir / "b/m.glb");
+    ToolRun r = runTool({"convert", (dir / "a/m.glb").string(), (dir / "b/m.glb").string(), "-o", (dir / "out").string()});
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out"));
+    std::ofstream(dir / "file.glb") << "x";
+    r = runTool({"convert", (dir / "a").string(), "-o", (dir / "file.glb").string()});
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+}
+
+TEST(Batch, ProgressBarOnlyOnATerminal) {
+    if (std::system("command -v script >/dev/null 2>&1") != 0) GTEST_SKIP() << "script(1) not available";
+    fs::path dir = freshDir("batch-tty");
+    fs::path in = makeTree(dir / "in");
+    fs::path log = dir / "tty.log";
+    std::string cmd = "script -qec \"'" + toolPath().string() + "' resample '" + in.string() + "' -o '" + (dir / "out").string() +
+                      "' --fps 30 -j 1\" '" + log.string() + "' >/dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    std::string text;
+    {
+        auto bytes = readBytes(log);
+        text.assign(bytes.begin(), bytes.end());
+    }
+    EXPECT_NE(text.find("ETA"), std::string::npos) << text;
+    EXPECT_NE(text.find("4/4"), std::string::npos) << text;
+    // --quiet silences it even on a terminal.
+    cmd = "script -qec \"'" + toolPath().string() + "' resample '" + in.string() + "' -o '" + (dir / "out2").string() +
+          "' --fps 30 -q\" '" + log.string() + "' >/dev/null 2>&1";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    auto quiet = readBytes(log);
+    std::string q(quiet.begin(), quiet.end());
+    EXPECT_EQ(q.find("ETA"), std::string::npos) << q;
+}
+
+}  // namespace
