@@ -41,9 +41,7 @@ TEST(Evaluate, LinearRotationSlerpsShortWayAcrossSignFlip) {
 }
 
 TEST(Evaluate, KeyTimesReturnKeysExactly) {
-    std::mt19937 rng(1);
-    std::vector<Quat> qs;
-    for (int i = 0; i < 50; ++i) qs.push_back(randomQuat(rng));
+    std::vector<Quat> qs = randomQuats(50, 1);
     Track t = rotationTrack(frameTimes(50, 60), qs);
     Cursor c(t);
     float v[4];
@@ -96,9 +94,7 @@ TEST(Evaluate, CubicRotationIsNormalized) {
 }
 
 TEST(Cursor, SweepMatchesRandomAccess) {
-    std::mt19937 rng(2);
-    std::vector<Quat> qs;
-    for (int i = 0; i < 200; ++i) qs.push_back(randomQuat(rng));
+    std::vector<Quat> qs = randomQuats(200, 2);
     Track t = rotationTrack(frameTimes(200, 30), qs);
     Cursor c(t);
     for (int i = -10; i < 8000; ++i) {

@@ -85,9 +85,7 @@ TEST(Resample, ConstantAngularSpeedReproducedToFloatPrecision) {
 }
 
 TEST(Resample, MatchesSpecEvaluationAtEveryOutputKey) {
-    std::mt19937 rng(21);
-    std::vector<Quat> qs;
-    for (int i = 0; i < 90; ++i) qs.push_back(randomQuat(rng));
+    std::vector<Quat> qs = randomQuats(90, 21);
     Track src = rotationTrack(frameTimes(90, 60, 0.37), qs);
     Track out = resampled(src, "24");
     for (std::size_t k = 0; k < out.keyCount(); ++k) {

@@ -44,6 +44,13 @@ inline Quat randomQuat(std::mt19937& rng) {
     return glm::normalize(q);
 }
 
+inline std::vector<Quat> randomQuats(std::size_t n, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::vector<Quat> qs;
+    for (std::size_t i = 0; i < n; ++i) qs.push_back(randomQuat(rng));
+    return qs;
+}
+
 inline double degrees(double rad) { return rad * 180.0 / M_PI; }
 
 // Frame times k / fps as float, as a 60 fps exporter would write them.
