@@ -21,4 +21,5 @@ target_include_directories(retime PUBLIC include)
 target_include_directories(retime SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIRS})
 # tinygltf is compiled into gltf_read.cpp (see there); only Draco is linked.
 target_link_libraries(retime PUBLIC glm::glm nlohmann_json::nlohmann_json PRIVATE draco::draco Threads::Threads)
-target_compile_options(retime PRIVATE -Wall -Wextra)
+# -Wrestrict: GCC 12 false positives inside std::string
+target_compile_options(retime PRIVATE -Wall -Wextra $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)

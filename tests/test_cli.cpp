@@ -146,6 +146,20 @@ TEST(Cli, NeverOverwritesTheInputUnlessAsked) {
     EXPECT_TRUE(validate({dir / "m.glb"}, &report)) << report;
 }
 
+TEST(Cli, NeverOverwritesTheInputsBufferFile) {
+    // quantized.gltf reads quantized.bin: writing pointer-free "quantized.gltf" elsewhere is fine, but an
+    // output named so that its .bin is the input's .bin is refused.
+    fs::path dir = freshDir("sidecar");
+    for (const char* f : {"quantized.gltf", "quantized.bin"}) fs::copy_file(samplesDir() / f, dir / f);
+    fs::rename(dir / "quantized.gltf", dir / "source.gltf");
+    auto before = readBytes(dir / "quantized.bin");
+    ToolRun r = runTool({"convert", (dir / "source.gltf").string(), "-o", (dir / "quantized.gltf").string()});
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    EXPECT_NE(r.err.find("quantized.bin"), std::string::npos) << r.err;
+    EXPECT_EQ(readBytes(dir / "quantized.bin"), before);
+    EXPECT_FALSE(fs::exists(dir / "quantized.gltf"));
+}
+
 TEST(Cli, BadOptionsExitTwoAndWriteNothing) {
     fs::path dir = freshDir("badopts");
     std::string in = (samplesDir() / "arm.gltf").string(), out = (dir / "o.glb").string();

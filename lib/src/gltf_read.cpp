@@ -300,6 +300,20 @@ auto reportingFile(const fs::path& path, F&& f) {
 
 }  // namespace
 
+std::vector<fs::path> referencedFiles(const Document& doc) {
+    std::vector<fs::path> files;
+    for (const char* key : {"buffers", "images"}) {
+        auto it = doc.json.find(key);
+        if (it == doc.json.end() || !it->is_array()) continue;
+        for (const Json& e : *it)
+            if (e.is_object() && e.contains("uri") && e["uri"].is_string()) {
+                std::string uri = e["uri"];
+                if (!isDataUri(uri) && uri.find("://") == std::string::npos) files.push_back(doc.baseDir / fs::u8path(decodeUri(uri)));
+            }
+    }
+    return files;
+}
+
 Document readDocument(const fs::path& path) {
     return reportingFile(path, [&] { return loadDocument(path); });
 }

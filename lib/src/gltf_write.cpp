@@ -120,10 +120,36 @@ void put32(std::ostream& out, std::uint32_t v) {
     out.write(b, 4);
 }
 
+bool sameDirectory(const Document& doc, const fs::path& outDir) {
+    std::error_code ec;
+    return fs::equivalent(doc.baseDir.empty() ? fs::path(".") : doc.baseDir, outDir, ec);
+}
+
+fs::path outputDir(const fs::path& path) { return path.parent_path().empty() ? fs::path(".") : path.parent_path(); }
+
+// External image files of a document: (images index, source path, URI as a relative path).
+struct ImageFile {
+    std::size_t index;
+    fs::path source, relative;
+};
+std::vector<ImageFile> externalImages(const Document& doc) {
+    std::vector<ImageFile> out;
+    if (!doc.json.contains("images")) return out;
+    for (std::size_t i = 0; i < doc.json["images"].size(); ++i) {
+        const Json& img = doc.json["images"][i];
+        if (!img.contains("uri") || !img["uri"].is_string()) continue;
+        std::string uri = img["uri"];
+        if (isDataUri(uri) || uri.find("://") != std::string::npos) continue;
+        fs::path rel = fs::u8path(decodeUri(uri));
+        out.push_back({i, doc.baseDir / rel, rel});
+    }
+    return out;
+}
+
 // The document's own buffer layout, written as it is.
 void writeKeepingLayout(const Document& doc, const fs::path& path, FileFormat format) {
     const Json& j = doc.json;
-    const fs::path outDir = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+    const fs::path outDir = outputDir(path);
     Transaction tx;
     fs::path tmp;
     const std::size_t buffers = j.contains("buffers") ? j["buffers"].size() : 0;
@@ -163,7 +189,7 @@ void writeKeepingLayout(const Document& doc, const fs::path& path, FileFormat fo
 void write(const Document& doc, const fs::path& path, FileFormat format) {
     Json j = doc.json;
     Layout layout;
-    const fs::path outDir = path.parent_path().empty() ? fs::path(".") : path.parent_path();
+    const fs::path outDir = outputDir(path);
 
     // bufferViews, in order, into one buffer; views with the same source range stay shared.
     std::map<std::tuple<std::size_t, std::size_t, std::size_t>, std::size_t> placed;
@@ -183,42 +209,33 @@ void write(const Document& doc, const fs::path& path, FileFormat format) {
 
     // External images: embedded in a .glb, copied beside a .gltf written elsewhere.
     std::vector<std::pair<fs::path, fs::path>> imageCopies;
-    const bool sameDir = [&] {
+    const bool sameDir = sameDirectory(doc, outDir);
+    for (const ImageFile& f : externalImages(doc)) {
         std::error_code ec;
-        return fs::equivalent(doc.baseDir.empty() ? fs::path(".") : doc.baseDir, outDir, ec);
-    }();
-    if (j.contains("images")) {
-        for (std::size_t i = 0; i < j["images"].size(); ++i) {
-            Json& img = j["images"][i];
-            if (!img.contains("uri") || !img["uri"].is_string()) continue;
-            std::string uri = img["uri"];
-            if (isDataUri(uri) || uri.find("://") != std::string::npos) continue;
-            fs::path src = doc.baseDir / fs::u8path(decodeUri(uri));
-            std::error_code ec;
-            if (!fs::is_regular_file(src, ec))
-                throw Error(ExitCode::BadInput, src.string(), "image file of images[" + std::to_string(i) + "] is missing");
-            if (format == FileFormat::Glb) {
-                layout.owned.push_back(slurp(src));
-                const auto& bytes = layout.owned.back();
-                if (!j.contains("bufferViews")) j["bufferViews"] = Json::array();
-                Json view = Json::object();
-                view["buffer"] = 0;
-                view["byteOffset"] = layout.place(bytes.data(), bytes.size());
-                view["byteLength"] = bytes.size();
-                j["bufferViews"].push_back(std::move(view));
-                Json embedded = Json::object();
-                for (auto& [k, v] : img.items()) {
-                    if (k == "uri") {
-                        embedded["bufferView"] = j["bufferViews"].size() - 1;
-                        embedded["mimeType"] = img.value("mimeType", mimeFor(src));
-                    } else if (k != "mimeType") {
-                        embedded[k] = v;
-                    }
+        if (!fs::is_regular_file(f.source, ec))
+            throw Error(ExitCode::BadInput, f.source.string(), "image file of images[" + std::to_string(f.index) + "] is missing");
+        Json& img = j["images"][f.index];
+        if (format == FileFormat::Glb) {
+            layout.owned.push_back(slurp(f.source));
+            const auto& bytes = layout.owned.back();
+            if (!j.contains("bufferViews")) j["bufferViews"] = Json::array();
+            Json view = Json::object();
+            view["buffer"] = 0;
+            view["byteOffset"] = layout.place(bytes.data(), bytes.size());
+            view["byteLength"] = bytes.size();
+            j["bufferViews"].push_back(std::move(view));
+            Json embedded = Json::object();  // same keys in the same order, uri -> bufferView + mimeType
+            for (auto& [k, v] : img.items()) {
+                if (k == "uri") {
+                    embedded["bufferView"] = j["bufferViews"].size() - 1;
+                    embedded["mimeType"] = img.value("mimeType", mimeFor(f.source));
+                } else if (k != "mimeType") {
+                    embedded[k] = v;
                 }
-                img = std::move(embedded);
-            } else if (!sameDir) {
-                imageCopies.emplace_back(src, outDir / fs::u8path(decodeUri(uri)));
             }
+            img = std::move(embedded);
+        } else if (!sameDir) {
+            imageCopies.emplace_back(f.source, outDir / f.relative);
         }
     }
 
@@ -283,6 +300,15 @@ std::optional<FileFormat> formatOf(const fs::path& path) {
     if (ext == ".gltf") return FileFormat::Gltf;
     if (ext == ".glb") return FileFormat::Glb;
     return std::nullopt;
+}
+
+std::vector<fs::path> outputFiles(const Document& doc, const fs::path& path) {
+    std::vector<fs::path> files{path};
+    if (formatOf(path) != FileFormat::Gltf) return files;
+    files.push_back(outputDir(path) / (path.stem().string() + ".bin"));
+    if (!sameDirectory(doc, outputDir(path)))
+        for (const ImageFile& f : externalImages(doc)) files.push_back(outputDir(path) / f.relative);
+    return files;
 }
 
 void writeDocument(const Document& doc, const fs::path& path, const WriteOptions& options) {

@@ -73,6 +73,15 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
     if (!formatOf(output)) throw Error(ExitCode::Usage, output.string(), "output must end in .gltf or .glb");
 
     Document doc = readDocument(input);
+    if (!o.inPlace) {
+        // A .gltf's .bin or copied images must not land on a file the input reads either.
+        std::vector<fs::path> inputs = referencedFiles(doc);
+        inputs.push_back(input);
+        for (const fs::path& out : outputFiles(doc, output))
+            for (const fs::path& in : inputs)
+                if (samePath(in, out))
+                    throw Error(ExitCode::Usage, out.string(), "writing it would overwrite a file of the input; pass --in-place to allow that");
+    }
     std::vector<std::string> names;
     for (std::size_t ai = 0; ai < animationCount(doc); ++ai) names.push_back(animationName(doc, ai));
     std::set<std::size_t> chosen = selectAnimations(names, o.animations, input.string());

@@ -18,6 +18,9 @@ struct Asset {
 // The document alone; animations are decoded later (decode.hpp), one channel at a time if need be.
 Document readDocument(const std::filesystem::path& path);
 
+// The files a document reads besides itself: external buffers and images referenced by URI.
+std::vector<std::filesystem::path> referencedFiles(const Document& doc);
+
 // Throws retime::Error (ExitCode::BadInput, naming the file) for anything it cannot load faithfully:
 // missing or unreadable file, not glTF, JSON syntax error, truncated or corrupt GLB, missing buffer file,
 // out-of-bounds accessor or bufferView, sampler count mismatch, EXT_meshopt_compression.

@@ -5,6 +5,7 @@
 // images next to it when it lives elsewhere. Files appear only on success (temporary name, then rename).
 #include <filesystem>
 #include <optional>
+#include <vector>
 
 #include "retime/document.hpp"
 
@@ -21,6 +22,10 @@ struct WriteOptions {
     // particular layout; the tool itself always packs.
     bool keepLayout = false;
 };
+
+// Every file writeDocument(doc, path) would create or replace: the file itself, a .gltf's .bin, and the
+// images it would copy beside a .gltf written elsewhere.
+std::vector<std::filesystem::path> outputFiles(const Document& doc, const std::filesystem::path& path);
 
 // Throws retime::Error (ExitCode::OutputFailed, naming the file), leaving no output behind.
 void writeDocument(const Document& doc, const std::filesystem::path& path, const WriteOptions& options = {});
