@@ -2,20 +2,8 @@
 // libtinygltf.so because that build decodes images (re-encoding them on save) and lacks Draco: here it
 // is built with Draco decoding and without stb_image, and an image callback that keeps nothing, so image
 // bytes are never decoded. tinygltf only checks and loads; the writer patches our own copy of the JSON.
-// POSIX headers first: included after tinygltf (and the Draco headers it pulls in) their declarations
-// end up with hidden visibility.
-#include <fcntl.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
-#define TINYGLTF_IMPLEMENTATION
-#define TINYGLTF_NO_STB_IMAGE
-#define TINYGLTF_NO_STB_IMAGE_WRITE
-#define TINYGLTF_NO_EXTERNAL_IMAGE
-#define TINYGLTF_ENABLE_DRACO
-#include <tiny_gltf.h>
-
+// Everything else first: tiny_gltf.h includes nlohmann/json.hpp (and what it pulls in) under
+// `#pragma GCC visibility push(hidden)`, which would otherwise give those declarations hidden visibility.
 #include "retime/gltf_read.hpp"
 
 #include <cstring>
@@ -27,6 +15,18 @@
 #include "refs.hpp"
 #include "trace.hpp"
 #include "uri.hpp"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#define TINYGLTF_IMPLEMENTATION
+#define TINYGLTF_NO_STB_IMAGE
+#define TINYGLTF_NO_STB_IMAGE_WRITE
+#define TINYGLTF_NO_EXTERNAL_IMAGE
+#define TINYGLTF_ENABLE_DRACO
+#include <tiny_gltf.h>
 
 namespace retime {
 namespace {
