@@ -39,6 +39,18 @@ fs::path brokenArm(const fs::path& dir, const std::function<void(Json&)>& edit, 
     return dir / "arm.gltf";
 }
 
+// draco_arm.glb as .gltf + .bin, with a change to its JSON.
+fs::path brokenDraco(const fs::path& dir, const std::function<void(Json&)>& edit) {
+    fs::create_directories(dir);
+    EXPECT_EQ(runTool({"convert", (samplesDir() / "draco_arm.glb").string(), "-o", (dir / "d.gltf").string(), "-q"}).exitCode, 0);
+    Json j = readJson(dir / "d.gltf");
+    edit(j);
+    writeText(dir / "d.gltf", j.dump(2));
+    return dir / "d.gltf";
+}
+
+Json& dracoExtension(Json& j) { return j["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]; }
+
 struct BadCase {
     std::string name;
     std::function<fs::path(const fs::path&)> make;  // returns the input path
@@ -85,6 +97,22 @@ std::vector<BadCase> badCases() {
                  j["accessors"][out]["count"] = 100;
              });
          }, "elements for 121 keys"},
+        {"draco_bufferview_missing", [](const fs::path& d) {
+             return brokenDraco(d, [](Json& j) { dracoExtension(j)["bufferView"] = 99; });
+         }, "bufferView 99"},
+        {"draco_attribute_missing", [](const fs::path& d) {
+             return brokenDraco(d, [](Json& j) { dracoExtension(j)["attributes"]["POSITION"] = 42; });
+         }, "Draco attribute 42"},
+        {"draco_data_corrupt", [](const fs::path& d) {
+             fs::path p = brokenDraco(d, [](Json&) {});
+             auto bin = readBytes(d / "d.bin");
+             for (std::size_t i = 0; i < 64 && i < bin.size(); ++i) bin[i] ^= 0x5A;
+             writeBytesTo(d / "d.bin", bin);
+             return p;
+         }, "cannot decode the compressed mesh"},
+        {"primitive_accessor_missing", [](const fs::path& d) {
+             return brokenArm(d, [](Json& j) { j["meshes"][0]["primitives"][0]["indices"] = 500; });
+         }, "accessor 500"},
         {"meshopt_required", [](const fs::path& d) {
              return brokenArm(d, [](Json& j) {
                  j["extensionsUsed"] = {"EXT_meshopt_compression"};

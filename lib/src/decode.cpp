@@ -144,6 +144,20 @@ void checkAccessor(const Document& doc, std::size_t i) {
     }
 }
 
+// "bufferView" indices inside extension JSON (KHR_draco_mesh_compression and the like).
+void checkExtensionViews(const Json& j, bool inExtension, std::size_t views, const std::string& where) {
+    if (j.is_object()) {
+        for (auto& [k, v] : j.items()) {
+            if (inExtension && k == "bufferView" &&
+                (!v.is_number_integer() || v.get<std::int64_t>() < 0 || std::size_t(v.get<std::int64_t>()) >= views))
+                throw InputError(where + "/" + k + " refers to bufferView " + v.dump() + ", which does not exist");
+            checkExtensionViews(v, inExtension || k == "extensions", views, where + "/" + k);
+        }
+    } else if (j.is_array()) {
+        for (std::size_t i = 0; i < j.size(); ++i) checkExtensionViews(j[i], inExtension, views, where + "/" + std::to_string(i));
+    }
+}
+
 }  // namespace
 
 void checkReferences(const Document& doc) {
@@ -153,6 +167,27 @@ void checkReferences(const Document& doc) {
     for (std::size_t i = 0; i < count(j, "images"); ++i)
         if (j["images"][i].contains("bufferView"))
             index(j["images"][i], "bufferView", count(j, "bufferViews"), name("image", i), "bufferView");
+    checkExtensionViews(j, false, count(j, "bufferViews"), "");
+    // Accessor indices of mesh primitives (tinygltf's Draco decoding indexes with them unchecked).
+    const std::size_t accessors = count(j, "accessors");
+    auto checkAccessorRef = [&](const Json& v, const std::string& where) {
+        if (!v.is_number_integer() || v.get<std::int64_t>() < 0 || std::size_t(v.get<std::int64_t>()) >= accessors)
+            throw InputError(where + " refers to accessor " + v.dump() + ", which does not exist");
+    };
+    for (std::size_t m = 0; m < count(j, "meshes"); ++m) {
+        const Json& mesh = j["meshes"][m];
+        for (std::size_t p = 0; p < count(mesh, "primitives"); ++p) {
+            const Json& prim = mesh["primitives"][p];
+            std::string where = "mesh " + std::to_string(m) + " primitive " + std::to_string(p);
+            if (!prim.is_object()) throw InputError(where + " is not an object");
+            if (auto it = prim.find("attributes"); it != prim.end() && it->is_object())
+                for (auto& [k, v] : it->items()) checkAccessorRef(v, where + " attribute " + k);
+            if (auto it = prim.find("indices"); it != prim.end()) checkAccessorRef(*it, where + " indices");
+            for (std::size_t t = 0; t < count(prim, "targets"); ++t)
+                if (prim["targets"][t].is_object())
+                    for (auto& [k, v] : prim["targets"][t].items()) checkAccessorRef(v, where + " target " + k);
+        }
+    }
 }
 
 std::vector<float> readAccessor(const Document& doc, int accessorIndex, int* componentsOut) {

@@ -140,9 +140,14 @@ void encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
             throw std::logic_error("clip tracks do not match the animation's channels");
         replaced.insert(std::size_t(c.sourceIndex));
     }
-    Json& animations = j["animations"];
+    // ordered_json keeps its keys in a vector: adding one moves the others, so every key this function
+    // adds is added before any reference into the document is taken.
     std::map<std::string, bool> had;
-    for (const char* key : {"bufferViews", "accessors", "buffers"}) had[key] = j.contains(key);
+    for (const char* key : {"bufferViews", "accessors", "buffers"}) {
+        had[key] = j.contains(key);
+        if (!had[key]) j[key] = Json::array();
+    }
+    Json& animations = j["animations"];
 
     // Accessors used by the replaced samplers and by nothing else go, with the bufferViews only they read.
     AnimationOnly dropped = animationOnly(j, replaced);
@@ -188,7 +193,6 @@ void encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
     }
 
     // Place the new accessors, renumber every reference to kept ones.
-    if (!j.contains("accessors")) j["accessors"] = Json::array();
     Renumbering acc = replaceEntries(j["accessors"], removeAccessor, packer.accessors);
     forEachNonAnimationAccessorRef(j, [&](Json& ref) { renumber(ref, acc.oldToNew); });
     for (std::size_t a = 0; a < animations.size(); ++a) {
@@ -208,8 +212,6 @@ void encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
     }
 
     // The new data becomes a buffer of its own with one bufferView; the writer lays buffers out anew.
-    if (!j.contains("bufferViews")) j["bufferViews"] = Json::array();
-    if (!j.contains("buffers")) j["buffers"] = Json::array();
     std::vector<Json> addedViews;
     if (!packer.blob.empty()) {
         Json view = Json::object();

@@ -217,7 +217,45 @@ std::vector<std::uint8_t> glbWith(const std::string& json, const GlbChunks& c) {
 // stands placeholders in for the accessors and bufferViews only animations use, and whose BIN holds just
 // the bufferViews something else uses. Its cost then follows the non-animation data, not the file size,
 // and tinygltf 2.7's refusal of channels without target.node (KHR_animation_pointer) never comes up.
+// tinygltf 2.7 trusts the Draco extension's attribute ids (a missing one is a null dereference), so each
+// compressed mesh is decoded once here first and its ids looked up.
+void checkDracoPrimitives(const Document& doc) {
+    const Json& j = doc.json;
+    if (!j.contains("meshes") || !j["meshes"].is_array()) return;
+    for (std::size_t m = 0; m < j["meshes"].size(); ++m) {
+        const Json& mesh = j["meshes"][m];
+        if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
+        for (std::size_t p = 0; p < mesh["primitives"].size(); ++p) {
+            const Json& prim = mesh["primitives"][p];
+            if (!prim.is_object() || !prim.contains("extensions") || !prim["extensions"].is_object()) continue;
+            auto ext = prim["extensions"].find("KHR_draco_mesh_compression");
+            if (ext == prim["extensions"].end()) continue;
+            std::string where = "mesh " + std::to_string(m) + " primitive " + std::to_string(p) + " KHR_draco_mesh_compression";
+            if (!ext->is_object() || !ext->contains("bufferView") || !(*ext)["bufferView"].is_number_unsigned())
+                throw InputError(where + " has no bufferView");
+            const Json& bv = j["bufferViews"][(*ext)["bufferView"].get<std::size_t>()];
+            const Bytes& buf = doc.buffers[bv.value("buffer", std::size_t(0))];
+            draco::DecoderBuffer input;
+            input.Init(reinterpret_cast<const char*>(buf.data()) + bv.value("byteOffset", std::size_t(0)),
+                       bv.value("byteLength", std::size_t(0)));
+            draco::Decoder decoder;
+            auto decoded = decoder.DecodeMeshFromBuffer(&input);
+            if (!decoded.ok()) throw InputError(where + ": cannot decode the compressed mesh: " + decoded.status().error_msg_string());
+            const auto& dmesh = decoded.value();
+            if (!ext->contains("attributes") || !(*ext)["attributes"].is_object()) throw InputError(where + " has no attributes");
+            for (auto& [name, id] : (*ext)["attributes"].items()) {
+                if (!prim.contains("attributes") || !prim["attributes"].contains(name))
+                    throw InputError(where + " compresses attribute " + name + ", which the primitive does not have");
+                if (!id.is_number_integer() || !dmesh->GetAttributeByUniqueId(id.get<int>()))
+                    throw InputError(where + " attribute " + name + " refers to Draco attribute " + id.dump() +
+                                     ", which the compressed mesh does not have");
+            }
+        }
+    }
+}
+
 void checkWithTinygltf(const Document& doc) {
+    checkDracoPrimitives(doc);
     Json j = doc.json;
     std::set<std::size_t> all;
     for (std::size_t a = 0; j.contains("animations") && a < j["animations"].size(); ++a) all.insert(a);

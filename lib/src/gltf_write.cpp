@@ -210,7 +210,10 @@ void write(const Document& doc, const fs::path& path, FileFormat format) {
     // External images: embedded in a .glb, copied beside a .gltf written elsewhere.
     std::vector<std::pair<fs::path, fs::path>> imageCopies;
     const bool sameDir = sameDirectory(doc, outDir);
-    for (const ImageFile& f : externalImages(doc)) {
+    const std::vector<ImageFile> images = externalImages(doc);
+    // Added before references into j are taken: ordered_json moves its values when a key is added.
+    if (format == FileFormat::Glb && !images.empty() && !j.contains("bufferViews")) j["bufferViews"] = Json::array();
+    for (const ImageFile& f : images) {
         std::error_code ec;
         if (!fs::is_regular_file(f.source, ec))
             throw Error(ExitCode::BadInput, f.source.string(), "image file of images[" + std::to_string(f.index) + "] is missing");
@@ -218,7 +221,6 @@ void write(const Document& doc, const fs::path& path, FileFormat format) {
         if (format == FileFormat::Glb) {
             layout.owned.push_back(slurp(f.source));
             const auto& bytes = layout.owned.back();
-            if (!j.contains("bufferViews")) j["bufferViews"] = Json::array();
             Json view = Json::object();
             view["buffer"] = 0;
             view["byteOffset"] = layout.place(bytes.data(), bytes.size());
