@@ -119,6 +119,15 @@ TEST(Batch, InPlaceRewritesEveryInput) {
         << report;
 }
 
+TEST(Batch, OneFileIntoAnExistingDirectory) {
+    fs::path dir = freshDir("batch-onefile");
+    fs::create_directories(dir / "out");
+    ToolRun r = runTool({"convert", (samplesDir() / "multi_clip.glb").string(), "-o", (dir / "out").string(), "--format", "gltf", "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(fs::exists(dir / "out/multi_clip.gltf"));
+    EXPECT_TRUE(fs::exists(dir / "out/multi_clip.bin"));
+}
+
 TEST(Batch, CollidingOutputsAndFileOutputAreRefused) {
     fs::path dir = freshDir("batch-collide");
     fs::create_directories(dir / "a");

@@ -46,9 +46,10 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
     for (const Found& f : found) {
         BatchItem item{f.file, f.file};
         if (!inPlace) {
-            if (single) {
+            std::error_code ec;
+            if (single && !fs::is_directory(*output, ec)) {
                 item.output = *output;
-            } else {
+            } else {  // an output directory (also for one file, when -o names an existing directory)
                 item.output = *output / f.relative;
                 if (format) item.output.replace_extension(*format == FileFormat::Glb ? ".glb" : ".gltf");
             }

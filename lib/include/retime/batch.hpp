@@ -17,7 +17,8 @@ struct BatchItem {
     std::filesystem::path input, output;
 };
 
-// One input file: `output` is the output file (required unless inPlace). Several inputs or a directory:
+// One input file: `output` is the output file (required unless inPlace), or an existing directory to
+// write it into. Several inputs or a directory:
 // `output` is a directory, each file lands at its path relative to the directory it was found under
 // (a file named directly lands at the top), with its own extension unless `format` says otherwise.
 // Throws Error(Usage) for contradictory or missing options, Error(BadInput) for inputs that do not exist.
