@@ -62,6 +62,39 @@ std::string nodeName(const Document& doc, int node) {
     return doc.json["nodes"][std::size_t(node)].value("name", std::string());
 }
 
+// The plan for one animation: its range over every channel, then the options applied to it.
+RetimePlan planFor(const Document& doc, std::size_t ai, const RetimeOptions& timing, const fs::path& input) {
+    double start = 0.0, end = 0.0;
+    for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) {
+        auto [s, e] = channelTimeRange(doc, ai, ci);
+        start = ci ? std::min(start, s) : s;
+        end = ci ? std::max(end, e) : e;
+    }
+    try {
+        return planRetime(start, end, timing);
+    } catch (const std::invalid_argument& e) {
+        std::string name = animationName(doc, ai);
+        throw Error(ExitCode::Usage, input.string(),
+                    "animation " + std::to_string(ai) + (name.empty() ? "" : " '" + name + "'") + ": " + e.what());
+    }
+}
+
+ChannelReport describe(const Document& doc, const Track& src, const Track& out, int channel) {
+    ChannelReport cr;
+    cr.channel = channel;
+    cr.node = src.node;
+    cr.nodeName = nodeName(doc, src.node);
+    cr.path = src.path;
+    cr.pointer = src.pointer;
+    cr.interpolationIn = src.interpolation;
+    cr.interpolationOut = out.interpolation;
+    cr.keysIn = src.keyCount();
+    cr.keysOut = out.keyCount();
+    cr.startIn = src.startTime(), cr.endIn = src.endTime();
+    cr.startOut = out.startTime(), cr.endOut = out.endTime();
+    return cr;
+}
+
 }  // namespace
 
 FileReport processFile(const fs::path& input, const fs::path& output, const JobOptions& o) {
@@ -99,41 +132,15 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
                 report.animations.push_back(std::move(ar));
                 continue;
             }
-            const std::size_t channels = channelCount(doc, ai);
-            RetimePlan plan;
-            if (o.retime) {
-                double start = 0.0, end = 0.0;
-                for (std::size_t ci = 0; ci < channels; ++ci) {
-                    auto [s, e] = channelTimeRange(doc, ai, ci);
-                    start = ci ? std::min(start, s) : s;
-                    end = ci ? std::max(end, e) : e;
-                }
-                try {
-                    plan = planRetime(start, end, o.timing);
-                } catch (const std::invalid_argument& e) {
-                    throw Error(ExitCode::Usage, input.string(),
-                                "animation " + std::to_string(ai) + (names[ai].empty() ? "" : " '" + names[ai] + "'") + ": " + e.what());
-                }
-            }
+            RetimePlan plan = o.retime ? planFor(doc, ai, o.timing, input) : RetimePlan{};
             Clip out;
             out.name = names[ai];
             out.sourceIndex = int(ai);
             // One source track in memory at a time: decode, retime, align, measure, drop.
-            for (std::size_t ci = 0; ci < channels; ++ci) {
+            for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) {
                 Track src = decodeChannel(doc, ai, ci);
                 Track t = o.retime ? retimeTrack(src, plan) : src;
-                ChannelReport cr;
-                cr.channel = int(ci);
-                cr.node = src.node;
-                cr.nodeName = nodeName(doc, src.node);
-                cr.path = src.path;
-                cr.pointer = src.pointer;
-                cr.interpolationIn = src.interpolation;
-                cr.interpolationOut = t.interpolation;
-                cr.keysIn = src.keyCount();
-                cr.keysOut = t.keyCount();
-                cr.startIn = src.startTime(), cr.endIn = src.endTime();
-                cr.startOut = t.startTime(), cr.endOut = t.endTime();
+                ChannelReport cr = describe(doc, src, t, int(ci));
                 cr.flipsFixed = alignHemispheres(t);
                 if (o.measure) {
                     cr.deviation = measureDeviation(src, t, plan.map);
