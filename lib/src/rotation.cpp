@@ -23,7 +23,10 @@ static Quat normalized(const Quat& q) {
     double n2 = dot4(q, q);
     if (n2 == 1.0) return q;
     if (!(n2 > 0.0)) return Quat(1.0, 0.0, 0.0, 0.0);
-    double inv = 1.0 / std::sqrt(n2);
+    // Keys stored as float32 are unit to ~1e-7: there 1/sqrt(1+e) = 1 - e/2 + 3e^2/8 is exact to ~1e-21,
+    // and cheaper than a square root and a division on the hot path.
+    double e = n2 - 1.0;
+    double inv = std::abs(e) < 1e-6 ? 1.0 - 0.5 * e + 0.375 * e * e : 1.0 / std::sqrt(n2);
     return Quat(q.w * inv, q.x * inv, q.y * inv, q.z * inv);
 }
 
