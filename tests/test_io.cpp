@@ -2,6 +2,9 @@
 // the animation values asserted, and every written file validated.
 #include <gtest/gtest.h>
 
+#include <cstring>
+#include <fstream>
+
 #include "retime/decode.hpp"
 #include "retime/gltf_read.hpp"
 #include "support.hpp"
@@ -119,6 +122,30 @@ TEST(Decode, StridedAccessorsReadTheirOwnElements) {
         EXPECT_EQ(tr.values[k * 3 + 2], 0.5f);
         EXPECT_EQ(tr.values[k * 3 + 1], tr.times[k]);
     }
+}
+
+TEST(Decode, GlbJsonChunkPaddedWithNulsLoads) {
+    // Some exporters pad the JSON chunk with NULs rather than spaces.
+    auto b = readBytes(samplesDir() / "multi_clip.glb");
+    std::uint32_t jsonLen;
+    std::memcpy(&jsonLen, &b[12], 4);
+    std::string json(b.begin() + 20, b.begin() + 20 + jsonLen);
+    while (!json.empty() && json.back() == ' ') json.pop_back();
+    std::vector<std::uint8_t> out(b.begin(), b.begin() + 20);
+    out.insert(out.end(), json.begin(), json.end());
+    out.insert(out.end(), 4 + (4 - json.size() % 4) % 4, 0);
+    std::uint32_t newLen = std::uint32_t(out.size() - 20);
+    std::memcpy(&out[12], &newLen, 4);
+    out.insert(out.end(), b.begin() + 20 + jsonLen, b.end());
+    std::uint32_t total = std::uint32_t(out.size());
+    std::memcpy(&out[8], &total, 4);
+    fs::path dir = freshDir("nulpad");
+    {
+        std::ofstream f(dir / "m.glb", std::ios::binary);
+        f.write(reinterpret_cast<const char*>(out.data()), std::streamsize(out.size()));
+    }
+    retime::Asset a = retime::readAsset(dir / "m.glb");
+    EXPECT_EQ(a.clips.size(), 3u);
 }
 
 TEST(Convert, IsDeterministic) {

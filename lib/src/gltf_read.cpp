@@ -111,6 +111,7 @@ GlbChunks splitGlb(const MappedFile& f) {
 
 Json parseJson(const std::uint8_t* p, std::size_t n) {
     if (n >= 3 && p[0] == 0xEF && p[1] == 0xBB && p[2] == 0xBF) p += 3, n -= 3;  // UTF-8 BOM
+    while (n > 0 && p[n - 1] == 0) --n;  // some writers pad the GLB JSON chunk with NULs instead of spaces
     try {
         return Json::parse(p, p + n);
     } catch (const Json::parse_error& e) {
