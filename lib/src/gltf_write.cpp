@@ -120,6 +120,21 @@ void put32(std::ostream& out, std::uint32_t v) {
     out.write(b, 4);
 }
 
+// A GLB: header, the JSON chunk padded with spaces, and the BIN chunk (when `bin` has bytes) padded with zeros.
+void writeGlb(std::ostream& out, const Json& j, const Layout& bin) {
+    std::string text = j.dump(-1, ' ', false, Json::error_handler_t::replace);
+    std::size_t jsonLen = (text.size() + 3) & ~std::size_t(3), binLen = (bin.size + 3) & ~std::size_t(3);
+    std::size_t total = 12 + 8 + jsonLen + (bin.size ? 8 + binLen : 0);
+    if (total > 0xFFFFFFFFu) throw OutputError("output exceeds the 4 GiB GLB limit");
+    put32(out, 0x46546C67), put32(out, 2), put32(out, std::uint32_t(total));
+    put32(out, std::uint32_t(jsonLen)), put32(out, 0x4E4F534A);
+    out << text << std::string(jsonLen - text.size(), ' ');
+    if (bin.size) {
+        put32(out, std::uint32_t(binLen)), put32(out, 0x004E4942);
+        writeSegments(out, bin, binLen);
+    }
+}
+
 bool sameDirectory(const Document& doc, const fs::path& outDir) {
     std::error_code ec;
     return fs::equivalent(doc.baseDir.empty() ? fs::path(".") : doc.baseDir, outDir, ec);
@@ -167,18 +182,9 @@ void writeKeepingLayout(const Document& doc, const fs::path& path, FileFormat fo
     }
     std::ofstream out = tx.open(path, &tmp);
     if (format == FileFormat::Glb) {
-        std::string text = j.dump(-1, ' ', false, Json::error_handler_t::replace);
-        const bool bin = buffers > 0 && !j["buffers"][0].contains("uri");
-        const std::size_t binSize = bin ? doc.buffers.at(0).size() : 0;
-        std::size_t jsonLen = (text.size() + 3) & ~std::size_t(3), binLen = (binSize + 3) & ~std::size_t(3);
-        put32(out, 0x46546C67), put32(out, 2), put32(out, std::uint32_t(12 + 8 + jsonLen + (bin ? 8 + binLen : 0)));
-        put32(out, std::uint32_t(jsonLen)), put32(out, 0x4E4F534A);
-        out << text << std::string(jsonLen - text.size(), ' ');
-        if (bin) {
-            put32(out, std::uint32_t(binLen)), put32(out, 0x004E4942);
-            out.write(reinterpret_cast<const char*>(doc.buffers[0].data()), std::streamsize(binSize));
-            out << std::string(binLen - binSize, '\0');
-        }
+        Layout bin;
+        if (buffers > 0 && !j["buffers"][0].contains("uri")) bin.place(doc.buffers.at(0).data(), doc.buffers[0].size());
+        writeGlb(out, j, bin);
     } else {
         out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
     }
@@ -261,18 +267,8 @@ void write(const Document& doc, const fs::path& path, FileFormat format) {
     Transaction tx;
     fs::path tmp;
     if (format == FileFormat::Glb) {
-        std::string text = j.dump(-1, ' ', false, Json::error_handler_t::replace);
-        std::size_t jsonLen = (text.size() + 3) & ~std::size_t(3), binLen = (layout.size + 3) & ~std::size_t(3);
-        std::size_t total = 12 + 8 + jsonLen + (layout.size ? 8 + binLen : 0);
-        if (total > 0xFFFFFFFFu) throw OutputError("output exceeds the 4 GiB GLB limit");
         std::ofstream out = tx.open(path, &tmp);
-        put32(out, 0x46546C67), put32(out, 2), put32(out, std::uint32_t(total));
-        put32(out, std::uint32_t(jsonLen)), put32(out, 0x4E4F534A);
-        out << text << std::string(jsonLen - text.size(), ' ');
-        if (layout.size) {
-            put32(out, std::uint32_t(binLen)), put32(out, 0x004E4942);
-            writeSegments(out, layout, binLen);
-        }
+        writeGlb(out, j, layout);
         tx.close(out, tmp);
     } else {
         if (layout.size) {
