@@ -49,8 +49,12 @@ TEST(Batch, DirectoriesAreMirroredAndEveryOutputValidates) {
     r = runTool({"convert", in.string(), "-o", (dir / "glb").string(), "--format", "glb", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(r.err, "");
-    for (const char* p : {"glb/sub/arm.glb", "glb/sub/deeper/draco_arm.glb", "glb/multi_clip.glb", "glb/pointer.glb"})
+    std::vector<fs::path> glbs;
+    for (const char* p : {"glb/sub/arm.glb", "glb/sub/deeper/draco_arm.glb", "glb/multi_clip.glb", "glb/pointer.glb"}) {
         EXPECT_TRUE(fs::exists(dir / p)) << p;
+        glbs.push_back(dir / p);
+    }
+    EXPECT_TRUE(validate(glbs, &report)) << report;
 }
 
 TEST(Batch, OutputsAreIdenticalWhateverTheJobCount) {
@@ -73,6 +77,9 @@ TEST(Batch, OutputsAreIdenticalWhateverTheJobCount) {
         EXPECT_EQ(reports[i], reports[0]) << "run " << i;
     }
     EXPECT_EQ(results[0].size(), 7u);  // 4 models + 2 .bin + 1 image
+    std::string report;
+    EXPECT_TRUE(validate({dir / "out0/sub/arm.gltf", dir / "out0/sub/deeper/draco_arm.glb", dir / "out0/multi_clip.glb",
+                          dir / "out0/pointer.gltf"}, &report)) << report;
 }
 
 TEST(Batch, KeepGoingAndStopOnFirstFailure) {
@@ -93,6 +100,9 @@ TEST(Batch, KeepGoingAndStopOnFirstFailure) {
     EXPECT_EQ(j["files"][0]["status"], "failed");
     EXPECT_NE(j["files"][0]["error"].get<std::string>().find("GLB"), std::string::npos);
     for (std::size_t i = 1; i < 5; ++i) EXPECT_EQ(j["files"][i]["status"], "written") << i;
+    std::string validation;
+    EXPECT_TRUE(validate({dir / "kept/sub/arm.gltf", dir / "kept/sub/deeper/draco_arm.glb", dir / "kept/multi_clip.glb",
+                          dir / "kept/pointer.gltf"}, &validation)) << validation;
 
     // Without --keep-going (one job, so the order is fixed) the failure stops the rest.
     r = runTool({"resample", in.string(), "-o", (dir / "stopped").string(), "--fps", "30", "-j", "1", "--report", rep.string()});
@@ -126,6 +136,8 @@ TEST(Batch, OneFileIntoAnExistingDirectory) {
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(fs::exists(dir / "out/multi_clip.gltf"));
     EXPECT_TRUE(fs::exists(dir / "out/multi_clip.bin"));
+    std::string report;
+    EXPECT_TRUE(validate({dir / "out/multi_clip.gltf"}, &report)) << report;
 }
 
 TEST(Batch, CollidingOutputsAndFileOutputAreRefused) {
@@ -164,6 +176,9 @@ TEST(Batch, ProgressBarOnlyOnATerminal) {
     auto quiet = readBytes(log);
     std::string q(quiet.begin(), quiet.end());
     EXPECT_EQ(q.find("ETA"), std::string::npos) << q;
+    std::string report;
+    EXPECT_TRUE(validate({dir / "out/multi_clip.glb", dir / "out/sub/arm.gltf", dir / "out2/pointer.gltf",
+                          dir / "out2/sub/deeper/draco_arm.glb"}, &report)) << report;
 }
 
 }  // namespace

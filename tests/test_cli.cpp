@@ -238,6 +238,8 @@ TEST(Cli, SummaryOnStderrNothingOnStdout) {
     EXPECT_EQ(r.out, "");
     EXPECT_NE(r.err.find("wrote"), std::string::npos);
     EXPECT_NE(r.err.find((dir / "a.glb").string()), std::string::npos);
+    std::string report;
+    EXPECT_TRUE(validate({dir / "a.glb"}, &report)) << report;
 }
 
 }  // namespace

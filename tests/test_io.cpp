@@ -150,14 +150,18 @@ TEST(Decode, GlbJsonChunkPaddedWithNulsLoads) {
 
 TEST(Convert, IsDeterministic) {
     fs::path dir = freshDir("determinism");
+    std::vector<fs::path> written;
     for (const Sample& s : samples()) {
         for (const char* ext : {".glb", ".gltf"}) {
             fs::path a = dir / "a" / (s.path.stem().string() + ext), b = dir / "b" / (s.path.stem().string() + ext);
             ASSERT_EQ(runTool({"convert", s.path.string(), "-o", a.string(), "-q"}).exitCode, 0);
             ASSERT_EQ(runTool({"convert", s.path.string(), "-o", b.string(), "-q"}).exitCode, 0);
             EXPECT_EQ(readBytes(a), readBytes(b)) << a;
+            written.push_back(a);
         }
     }
+    std::string report;
+    EXPECT_TRUE(validate(written, &report)) << report;
 }
 
 TEST(Convert, ExternalImagesAreCopiedOrEmbeddedByteExact) {
@@ -176,6 +180,8 @@ TEST(Convert, ExternalImagesAreCopiedOrEmbeddedByteExact) {
     ASSERT_EQ(runTool({"convert", (dir / "arm.glb").string(), "-o", (dir / "back" / "arm.gltf").string()}).exitCode, 0);
     retime::Asset back = retime::readAsset(dir / "back" / "arm.gltf");
     EXPECT_EQ(viewBytes(back.document, back.document.json["images"][0]["bufferView"]), png);
+    std::string report;
+    EXPECT_TRUE(validate({dir / "elsewhere" / "arm.gltf", dir / "arm.glb", dir / "back" / "arm.gltf"}, &report)) << report;
 }
 
 TEST(Convert, DracoPassesThroughCompressed) {
@@ -189,6 +195,8 @@ TEST(Convert, DracoPassesThroughCompressed) {
     EXPECT_EQ(viewBytes(src.document, view(src)), viewBytes(out.document, view(out)));
     // The file does not grow by a decoded mesh.
     EXPECT_LE(fs::file_size(dir / "d.glb"), fs::file_size(samplesDir() / "draco_arm.glb") + 64);
+    std::string report;
+    EXPECT_TRUE(validate({dir / "d.glb"}, &report)) << report;
 }
 
 }  // namespace

@@ -294,6 +294,8 @@ TEST(Report, DeviationsMatchAnIndependentEvaluation) {
         if (s.rotation) worstRotation = std::max(worstRotation, c["maxDeviation"]["value"].get<double>());
     }
     EXPECT_DOUBLE_EQ(f["totals"]["maxDeviation"]["degrees"].get<double>(), worstRotation);
+    std::string validation;
+    EXPECT_TRUE(validate({dir / "a.glb"}, &validation)) << validation;
 }
 
 TEST(Report, MaxErrorGateExitsThreeAndWritesNothing) {
@@ -311,6 +313,8 @@ TEST(Report, MaxErrorGateExitsThreeAndWritesNothing) {
     r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", out.string(), "--fps", "60", "--max-error", "0.001", "-q"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(fs::exists(out));
+    std::string validation;
+    EXPECT_TRUE(validate({out}, &validation)) << validation;
 }
 
 }  // namespace
