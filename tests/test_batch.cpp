@@ -160,7 +160,7 @@ TEST(Batch, ProgressBarOnlyOnATerminal) {
     fs::path in = makeTree(dir / "in");
     fs::path log = dir / "tty.log";
     std::string cmd = "script -qec \"'" + toolPath().string() + "' resample '" + in.string() + "' -o '" + (dir / "out").string() +
-                      "' --fps 30 -j 1\" '" + log.string() + "' >/dev/null 2>&1";
+                      "' --fps 30 -j 1\" '" + log.string() + "' </dev/null >/dev/null 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
     std::string text;
     {
@@ -171,7 +171,7 @@ TEST(Batch, ProgressBarOnlyOnATerminal) {
     EXPECT_NE(text.find("4/4"), std::string::npos) << text;
     // --quiet silences it even on a terminal.
     cmd = "script -qec \"'" + toolPath().string() + "' resample '" + in.string() + "' -o '" + (dir / "out2").string() +
-          "' --fps 30 -q\" '" + log.string() + "' >/dev/null 2>&1";
+          "' --fps 30 -q\" '" + log.string() + "' </dev/null >/dev/null 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
     auto quiet = readBytes(log);
     std::string q(quiet.begin(), quiet.end());
