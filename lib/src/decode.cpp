@@ -221,13 +221,9 @@ std::vector<float> readAccessor(const Document& doc, int accessorIndex, int* com
         const std::uint64_t off = uintOr(a, "byteOffset", 0, where);
         checkRange(v, off, info.count, nc * cs, stride, where, vi);
         const std::uint8_t* p = v.data + off;
-        if (info.componentType == kFloat && stride == nc * 4) {
-            if (!out.empty()) std::memcpy(out.data(), p, out.size() * 4);
-        } else {
-            for (std::size_t e = 0; e < info.count; ++e)
-                for (std::size_t c = 0; c < nc; ++c)
-                    out[e * nc + c] = decodeComponent(p + e * stride + c * cs, info.componentType, info.normalized);
-        }
+        for (std::size_t e = 0; e < info.count; ++e)
+            for (std::size_t c = 0; c < nc; ++c)
+                out[e * nc + c] = decodeComponent(p + e * stride + c * cs, info.componentType, info.normalized);
     }
     if (auto sp = a.find("sparse"); sp != a.end()) {
         checkAccessor(doc, std::size_t(accessorIndex));

@@ -108,7 +108,7 @@ struct Packer {
             components = 1;
         }
         Json a = Json::object();
-        a["bufferView"] = 0;  // fixed up once the bufferView's index is known
+        a["bufferView"] = 0;  // set once the new bufferView's index is known
         a["byteOffset"] = blob.size();
         a["componentType"] = 5126;
         a["count"] = values.size() / std::size_t(components);
@@ -226,8 +226,8 @@ void encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
     Renumbering views = replaceEntries(j["bufferViews"], removeView, std::move(addedViews));
     std::vector<bool> isNew(j["accessors"].size(), false);
     for (int at : acc.addedAt) isNew[std::size_t(at)] = true;
-    // References to kept views are renumbered, then the new accessors are pointed at the new view (their
-    // placeholder index must not go through the renumbering).
+    // References to kept views are renumbered, then the new accessors are pointed at the new view (the
+    // index they were created with is not an old one and must not go through the renumbering).
     forEachBufferViewRef(j, [&](Json& ref) { renumber(ref, views.oldToNew); });
     std::size_t ai = 0;
     forEachIn(j, "accessors", [&](Json& a) {

@@ -215,7 +215,7 @@ std::vector<std::uint8_t> glbWith(const std::string& json, const GlbChunks& c) {
 
 // tinygltf checks the structure of everything that is not animation and decodes Draco (so a corrupt
 // compressed mesh is caught). It gets that part only: a GLB in memory whose JSON has no animations and
-// stands placeholders in for the accessors and bufferViews only animations use, and whose BIN holds just
+// has stand-ins for the accessors and bufferViews only animations use, and whose BIN holds just
 // the bufferViews something else uses. Its cost then follows the non-animation data, not the file size,
 // and tinygltf 2.7's refusal of channels without target.node (KHR_animation_pointer) never comes up.
 // tinygltf 2.7 trusts the Draco extension's attribute ids (a missing one is a null dereference), so each
@@ -262,7 +262,7 @@ void checkWithTinygltf(const Document& doc) {
     for (std::size_t a = 0; j.contains("animations") && a < j["animations"].size(); ++a) all.insert(a);
     AnimationOnly only = animationOnly(j, all);
     j.erase("animations");
-    std::vector<std::uint8_t> bin(4, 0);  // placeholders read these 4 bytes
+    std::vector<std::uint8_t> bin(4, 0);  // stand-ins read these 4 bytes
     for (std::size_t v = 0; j.contains("bufferViews") && v < j["bufferViews"].size(); ++v) {
         Json& bv = j["bufferViews"][v];
         if (only.views[v]) {
