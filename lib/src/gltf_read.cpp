@@ -197,8 +197,8 @@ std::string firstLine(const std::string& s) {
     return s.substr(start, s.find('\n', start) - start);
 }
 
+// A GLB image in memory, for tinygltf's LoadBinaryFromMemory.
 std::vector<std::uint8_t> glbWith(const std::string& json, const GlbChunks& c) {
-    // (json, bin) as a GLB image in memory
     std::size_t jsonLen = (json.size() + 3) & ~std::size_t(3), binLen = (c.binSize + 3) & ~std::size_t(3);
     std::size_t total = 12 + 8 + jsonLen + (c.bin ? 8 + binLen : 0);
     std::vector<std::uint8_t> out(total, 0);
