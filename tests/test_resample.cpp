@@ -185,6 +185,26 @@ TEST(Retime, DurationAndTrim) {
     EXPECT_THROW(planFor(src, both), std::invalid_argument);
 }
 
+TEST(Retime, ChannelOutsideTheTrimHoldsItsPose) {
+    // Clip range is 0..3 (the long channel); the short one ends at 1.5, before the kept range 2..3.
+    Track shortOne = vectorTrack(TargetPath::Translation, 1, {0.5f, 1.5f}, {1, 7});
+    Track longOne = vectorTrack(TargetPath::Translation, 1, {0.f, 3.f}, {0, 3});
+    Clip clip;
+    clip.tracks = {shortOne, longOne};
+    RetimeOptions o;
+    o.trimStart = 2.0;
+    o.trimEnd = 3.0;
+    o.rate = parseFrameRate("10");
+    RetimePlan plan = planRetime(clip, o);
+    Track held = retimeTrack(shortOne, plan);
+    EXPECT_EQ(held.times, std::vector<float>{0.f});
+    EXPECT_EQ(held.values, std::vector<float>{7.f});
+    Track kept = retimeTrack(longOne, plan);
+    EXPECT_EQ(kept.keyCount(), 11u);
+    EXPECT_FLOAT_EQ(kept.values.front(), 2.f);
+    EXPECT_FLOAT_EQ(kept.values.back(), 3.f);
+}
+
 TEST(Retime, CubicSplineTrimSplitsExactly) {
     Track src = vectorTrack(TargetPath::Translation, 1, {0.f, 1.f, 3.f},
                             {0, 0, 2, -1, 1, 0.5f, 3, 0, 0}, Interpolation::CubicSpline);
