@@ -124,6 +124,7 @@ TEST(Batch, InPlaceRewritesEveryInput) {
     for (const char* f : {"multi_clip.glb", "sub/arm.gltf", "sub/deeper/draco_arm.glb", "pointer.gltf"})
         EXPECT_NE(before[f], after[f]) << f;
     EXPECT_EQ(before["sub/arm_albedo.png"], after["sub/arm_albedo.png"]);
+    EXPECT_NE(before["sub/arm.bin"], after["sub/arm.bin"]);  // its own buffer file was rewritten, not orphaned
     std::string report;
     EXPECT_TRUE(validate({in / "multi_clip.glb", in / "sub/arm.gltf", in / "sub/deeper/draco_arm.glb", in / "pointer.gltf"}, &report))
         << report;

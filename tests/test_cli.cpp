@@ -188,6 +188,20 @@ TEST(Cli, NeverOverwritesTheInputsBufferFile) {
     EXPECT_FALSE(fs::exists(dir / "quantized.gltf"));
 }
 
+TEST(Cli, InPlaceGltfRewritesItsOwnBufferFile) {
+    fs::path dir = freshDir("inplace-gltf");
+    for (const char* f : {"quantized.gltf", "quantized.bin"}) fs::copy_file(samplesDir() / f, dir / f);
+    fs::rename(dir / "quantized.gltf", dir / "scene.gltf");  // still reads quantized.bin
+    auto before = readBytes(dir / "quantized.bin");
+    ToolRun r = runTool({"resample", (dir / "scene.gltf").string(), "--in-place", "--fps", "24", "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "scene.bin"));
+    EXPECT_NE(readBytes(dir / "quantized.bin"), before);
+    EXPECT_EQ(readJson(dir / "scene.gltf")["buffers"][0]["uri"], "quantized.bin");
+    std::string report;
+    EXPECT_TRUE(validate({dir / "scene.gltf"}, &report)) << report;
+}
+
 TEST(Cli, BadOptionsExitTwoAndWriteNothing) {
     fs::path dir = freshDir("badopts");
     std::string in = (samplesDir() / "arm.gltf").string(), out = (dir / "o.glb").string();

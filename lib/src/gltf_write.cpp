@@ -192,7 +192,7 @@ void writeKeepingLayout(const Document& doc, const fs::path& path, FileFormat fo
     tx.commit();
 }
 
-void write(const Document& doc, const fs::path& path, FileFormat format) {
+void write(const Document& doc, const fs::path& path, FileFormat format, const std::string& binPath) {
     Json j = doc.json;
     Layout layout;
     const fs::path outDir = outputDir(path);
@@ -251,7 +251,7 @@ void write(const Document& doc, const fs::path& path, FileFormat format) {
     Json buffer = j.contains("buffers") && !j["buffers"].empty() ? j["buffers"][0] : Json::object();
     buffer.erase("uri");
     buffer["byteLength"] = layout.size;
-    const std::string binName = path.stem().string() + ".bin";
+    const std::string binName = binPath.empty() ? path.stem().string() + ".bin" : binPath;
     if (layout.size == 0) {
         j.erase("buffers");
     } else {
@@ -316,7 +316,7 @@ void writeDocument(const Document& doc, const fs::path& path, const WriteOptions
         std::error_code ec;
         if (!path.parent_path().empty()) fs::create_directories(path.parent_path(), ec);
         if (options.keepLayout) writeKeepingLayout(doc, path, *format);
-        else write(doc, path, *format);
+        else write(doc, path, *format, options.binPath);
     } catch (const OutputError& e) {
         throw Error(ExitCode::OutputFailed, path.string(), e.what());
     } catch (const fs::filesystem_error& e) {

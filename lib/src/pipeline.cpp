@@ -12,6 +12,7 @@
 #include "retime/gltf_write.hpp"
 #include "retime/hemisphere.hpp"
 #include "trace.hpp"
+#include "uri.hpp"
 
 namespace retime {
 
@@ -115,6 +116,15 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
                 if (samePath(in, out))
                     throw Error(ExitCode::Usage, out.string(), "writing it would overwrite a file of the input; pass --in-place to allow that");
     }
+    WriteOptions write;
+    if (o.inPlace && formatOf(output) == FileFormat::Gltf && samePath(input, output)) {
+        // Rewriting a .gltf in place: its one external buffer file is replaced rather than orphaned.
+        auto buffers = doc.json.find("buffers");
+        if (buffers != doc.json.end() && buffers->is_array() && buffers->size() == 1 && (*buffers)[0].contains("uri")) {
+            std::string uri = (*buffers)[0]["uri"];
+            if (!isDataUri(uri)) write.binPath = decodeUri(uri);
+        }
+    }
     std::vector<std::string> names;
     for (std::size_t ai = 0; ai < animationCount(doc); ++ai) names.push_back(animationName(doc, ai));
     std::set<std::size_t> chosen = selectAnimations(names, o.animations, input.string());
@@ -168,7 +178,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
     encodeAnimations(doc, outClips);
     timer.lap("encode");
     outClips.clear();
-    writeDocument(doc, output);
+    writeDocument(doc, output, write);
     timer.lap("write");
     report.written = true;
     return report;

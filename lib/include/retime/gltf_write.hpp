@@ -21,6 +21,9 @@ struct WriteOptions {
     // other URIs written as files) instead of packing them into one. For generators that need a
     // particular layout; the tool itself always packs.
     bool keepLayout = false;
+    // The .bin beside a .gltf, as a path relative to it; empty: "<output name>.bin". In-place rewrites
+    // pass the input's own buffer file so that it is replaced rather than orphaned.
+    std::string binPath;
 };
 
 // Every file writeDocument(doc, path) would create or replace: the file itself, a .gltf's .bin, and the
