@@ -110,8 +110,7 @@ void finishValue(const Track& tr, double* v, float* out) {
 
 Track sampleOnGrid(const Track& src, const RetimePlan& plan, const Span& span) {
     Track out = emptyLike(src, src.interpolation == Interpolation::Step ? Interpolation::Step : Interpolation::Linear);
-    out.times = frameGrid(span.outLo, span.outHi, *plan.rate);
-    if (out.times.size() == 1 && span.hi > span.lo) out.times.push_back(span.outHi);  // sub-float range
+    out.times = frameGrid(span.outLo, span.outHi, *plan.rate);  // one key when the range collapses in float
     const int nc = src.components;
     out.values.resize(out.times.size() * std::size_t(nc));
     Cursor cursor(src);
