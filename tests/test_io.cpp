@@ -184,6 +184,25 @@ TEST(Convert, ExternalImagesAreCopiedOrEmbeddedByteExact) {
     EXPECT_TRUE(validate({dir / "elsewhere" / "arm.gltf", dir / "arm.glb", dir / "back" / "arm.gltf"}, &report)) << report;
 }
 
+TEST(Convert, SharedTextureFolderIsNotCopiedOntoItself) {
+    // a/model.gltf uses ../textures/arm_albedo.png; writing to the sibling b/ resolves to the same image.
+    fs::path dir = freshDir("shared-textures");
+    fs::create_directories(dir / "a");
+    fs::create_directories(dir / "textures");
+    fs::copy_file(samplesDir() / "arm.bin", dir / "a" / "arm.bin");
+    fs::copy_file(samplesDir() / "arm_albedo.png", dir / "textures" / "arm_albedo.png");
+    retime::Json j = retime::Json::parse(std::ifstream(samplesDir() / "arm.gltf"));
+    j["images"][0]["uri"] = "../textures/arm_albedo.png";
+    std::ofstream(dir / "a" / "arm.gltf") << j.dump(2);
+    ToolRun r = runTool({"resample", (dir / "a" / "arm.gltf").string(), "-o", (dir / "b" / "arm.gltf").string(), "--fps", "30", "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    std::string report;
+    EXPECT_TRUE(validate({dir / "b" / "arm.gltf"}, &report)) << report;
+    std::size_t files = 0;
+    for (auto& e : fs::directory_iterator(dir / "textures")) ++files, (void)e;
+    EXPECT_EQ(files, 1u);
+}
+
 TEST(Convert, DracoPassesThroughCompressed) {
     fs::path dir = freshDir("draco");
     retime::Asset src = retime::readAsset(samplesDir() / "draco_arm.glb");

@@ -19,6 +19,16 @@ struct OutputError : std::runtime_error {
     using std::runtime_error::runtime_error;
 };
 
+}  // namespace
+
+bool samePath(const fs::path& a, const fs::path& b) {
+    std::error_code ec;
+    if (fs::exists(a, ec) && fs::exists(b, ec)) return fs::equivalent(a, b, ec);
+    return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
+}
+
+namespace {
+
 std::string lower(std::string s) {
     for (char& c : s) c = char(std::tolower(static_cast<unsigned char>(c)));
     return s;
@@ -243,7 +253,9 @@ void write(const Document& doc, const fs::path& path, FileFormat format, const s
             }
             img = std::move(embedded);
         } else if (!sameDir) {
-            imageCopies.emplace_back(f.source, outDir / f.relative);
+            // A relative URI reaching out of the folder ("../textures/a.png") may already resolve to the
+            // source file from the new place too: nothing to copy then.
+            if (!samePath(f.source, outDir / f.relative)) imageCopies.emplace_back(f.source, outDir / f.relative);
         }
     }
 
@@ -305,7 +317,8 @@ std::vector<fs::path> outputFiles(const Document& doc, const fs::path& path) {
     if (formatOf(path) != FileFormat::Gltf) return files;
     files.push_back(outputDir(path) / (path.stem().string() + ".bin"));
     if (!sameDirectory(doc, outputDir(path)))
-        for (const ImageFile& f : externalImages(doc)) files.push_back(outputDir(path) / f.relative);
+        for (const ImageFile& f : externalImages(doc))
+            if (!samePath(f.source, outputDir(path) / f.relative)) files.push_back(outputDir(path) / f.relative);
     return files;
 }
 

@@ -13,6 +13,9 @@ namespace retime {
 
 enum class FileFormat { Gltf, Glb };
 
+// True when both name the same file (or would, for paths not created yet).
+bool samePath(const std::filesystem::path& a, const std::filesystem::path& b);
+
 // From the extension (.gltf / .glb, any case); nothing for anything else.
 std::optional<FileFormat> formatOf(const std::filesystem::path& path);
 

@@ -61,7 +61,5 @@ struct GateError : std::runtime_error {
     FileReport report;
 };
 
-// True when both name the same file (or would, for a path not yet created).
-bool samePath(const std::filesystem::path& a, const std::filesystem::path& b);
 
 }  // namespace retime
