@@ -216,6 +216,7 @@ void encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
     if (!packer.blob.empty()) {
         Json view = Json::object();
         view["buffer"] = j["buffers"].size();
+        view["byteOffset"] = 0;  // the writer places it
         view["byteLength"] = packer.blob.size();
         addedViews.push_back(std::move(view));
         Json buffer = Json::object();
