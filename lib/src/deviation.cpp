@@ -8,14 +8,22 @@
 
 namespace retime {
 
-static double difference(const Track& tr, const double* s, const double* o) {
+namespace {
+
+// Per-sample work is a monotone score of the difference; only the worst one becomes an angle or a
+// distance at the end (the grid has many samples, the trigonometry is needed once).
+double score(const Track& tr, const double* s, const double* o) {
     const int n = tr.components;
     if (tr.rotation && n == 4) {
-        Quat a = fromXYZW(s[0], s[1], s[2], s[3]), b = fromXYZW(o[0], o[1], o[2], o[3]);
-        double la = std::sqrt(glm::dot(a, a)), lb = std::sqrt(glm::dot(b, b));
-        if (la > 0) a = a / la;
-        if (lb > 0) b = b / lb;
-        return angleBetween(a, b) * 180.0 / M_PI;
+        // Squared chord between the unit quaternions on the same side: angle = 4 asin(chord / 2).
+        double ns = s[0] * s[0] + s[1] * s[1] + s[2] * s[2] + s[3] * s[3];
+        double no = o[0] * o[0] + o[1] * o[1] + o[2] * o[2] + o[3] * o[3];
+        double is = ns > 0 ? 1.0 / std::sqrt(ns) : 0.0, io = no > 0 ? 1.0 / std::sqrt(no) : 0.0;
+        double dot = (s[0] * o[0] + s[1] * o[1] + s[2] * o[2] + s[3] * o[3]) * is * io;
+        if (dot < 0) io = -io;
+        double chord2 = 0;
+        for (int c = 0; c < 4; ++c) chord2 += (s[c] * is - o[c] * io) * (s[c] * is - o[c] * io);
+        return chord2;
     }
     double worst = 0.0;
     switch (tr.path) {
@@ -28,9 +36,18 @@ static double difference(const Track& tr, const double* s, const double* o) {
             return worst;
         default:
             for (int c = 0; c < n; ++c) worst += (o[c] - s[c]) * (o[c] - s[c]);
-            return std::sqrt(worst);
+            return worst;  // squared distance
     }
 }
+
+double fromScore(const Track& tr, double score) {
+    if (tr.rotation && tr.components == 4)
+        return 4.0 * std::asin(std::min(1.0, 0.5 * std::sqrt(score))) * 180.0 / M_PI;
+    if (tr.path == TargetPath::Scale || tr.path == TargetPath::Weights) return score;
+    return std::sqrt(score);
+}
+
+}  // namespace
 
 Deviation measureDeviation(const Track& source, const Track& output, const TimeMap& map, int subdivisions) {
     Deviation dev;
@@ -40,12 +57,13 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
     const std::size_t nc = std::size_t(source.components);
     std::vector<double> s(nc), o(nc);
     Cursor srcCursor(source), outCursor(output);
+    double worst = 0.0;
 
     auto sample = [&](double t) {  // t on the output timeline
         srcCursor.evaluate(std::clamp(map.toSource(t), srcLo, srcHi), s.data());
         outCursor.evaluate(t, o.data());
-        double d = difference(source, s.data(), o.data());
-        if (d > dev.max) dev.max = d, dev.atTime = t;
+        double d = score(source, s.data(), o.data());
+        if (d > worst) worst = d, dev.atTime = t;
     };
 
     // Merge the two key sequences on the output timeline, and sample each gap between merged points.
@@ -66,6 +84,7 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
         sample(next);
         prev = next;
     }
+    dev.max = fromScore(source, worst);
     return dev;
 }
 
