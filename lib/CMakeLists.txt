@@ -12,6 +12,7 @@ add_library(retime STATIC
   src/decode.cpp
   src/encode.cpp
   src/refs.cpp
+  src/glb.cpp
   src/gltf_write.cpp
   src/pipeline.cpp
   src/report.cpp

@@ -1,5 +1,7 @@
 #include "retime/decode.hpp"
 
+#include "refs.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -144,18 +146,17 @@ void checkAccessor(const Document& doc, std::size_t i) {
     }
 }
 
-// "bufferView" indices inside extension JSON (KHR_draco_mesh_compression and the like).
-void checkExtensionViews(const Json& j, bool inExtension, std::size_t views, const std::string& where) {
-    if (j.is_object()) {
-        for (auto& [k, v] : j.items()) {
-            if (inExtension && k == "bufferView" &&
-                (!v.is_number_integer() || v.get<std::int64_t>() < 0 || std::size_t(v.get<std::int64_t>()) >= views))
-                throw InputError(where + "/" + k + " refers to bufferView " + v.dump() + ", which does not exist");
-            checkExtensionViews(v, inExtension || k == "extensions", views, where + "/" + k);
-        }
-    } else if (j.is_array()) {
-        for (std::size_t i = 0; i < j.size(); ++i) checkExtensionViews(j[i], inExtension, views, where + "/" + std::to_string(i));
-    }
+// The common case, tightly packed aligned floats without sparse parts: the data where it lies, or null.
+const float* floatsInPlace(const Document& doc, const Json& a, const AccessorInfo& info, const std::string& where) {
+    if (!a.contains("bufferView") || info.componentType != kFloat || a.contains("sparse")) return nullptr;
+    const std::size_t nc = std::size_t(info.components);
+    std::size_t vi = index(a, "bufferView", count(doc.json, "bufferViews"), where, "bufferView");
+    View v = viewOf(doc, vi);
+    if (v.stride != 0 && v.stride != nc * 4) return nullptr;
+    const std::uint64_t off = uintOr(a, "byteOffset", 0, where);
+    checkRange(v, off, info.count, nc * 4, nc * 4, where, vi);
+    const float* p = reinterpret_cast<const float*>(v.data + off);
+    return reinterpret_cast<std::uintptr_t>(p) % alignof(float) == 0 ? p : nullptr;
 }
 
 }  // namespace
@@ -167,27 +168,17 @@ void checkReferences(const Document& doc) {
     for (std::size_t i = 0; i < count(j, "images"); ++i)
         if (j["images"][i].contains("bufferView"))
             index(j["images"][i], "bufferView", count(j, "bufferViews"), name("image", i), "bufferView");
-    checkExtensionViews(j, false, count(j, "bufferViews"), "");
-    // Accessor indices of mesh primitives (tinygltf's Draco decoding indexes with them unchecked).
-    const std::size_t accessors = count(j, "accessors");
-    auto checkAccessorRef = [&](const Json& v, const std::string& where) {
-        if (!v.is_number_integer() || v.get<std::int64_t>() < 0 || std::size_t(v.get<std::int64_t>()) >= accessors)
-            throw InputError(where + " refers to accessor " + v.dump() + ", which does not exist");
+    // Extension bufferViews (Draco) and every non-animation accessor reference; tinygltf's Draco
+    // decoding indexes with these unchecked.
+    const std::size_t views = count(j, "bufferViews"), accessors = count(j, "accessors");
+    auto checkIndex = [](std::size_t limit, const char* kind) {
+        return [limit, kind](const Json& v) {
+            if (!v.is_number_integer() || v.get<std::int64_t>() < 0 || std::size_t(v.get<std::int64_t>()) >= limit)
+                throw InputError(std::string("a reference to ") + kind + " " + v.dump() + ", which does not exist");
+        };
     };
-    for (std::size_t m = 0; m < count(j, "meshes"); ++m) {
-        const Json& mesh = j["meshes"][m];
-        for (std::size_t p = 0; p < count(mesh, "primitives"); ++p) {
-            const Json& prim = mesh["primitives"][p];
-            std::string where = "mesh " + std::to_string(m) + " primitive " + std::to_string(p);
-            if (!prim.is_object()) throw InputError(where + " is not an object");
-            if (auto it = prim.find("attributes"); it != prim.end() && it->is_object())
-                for (auto& [k, v] : it->items()) checkAccessorRef(v, where + " attribute " + k);
-            if (auto it = prim.find("indices"); it != prim.end()) checkAccessorRef(*it, where + " indices");
-            for (std::size_t t = 0; t < count(prim, "targets"); ++t)
-                if (prim["targets"][t].is_object())
-                    for (auto& [k, v] : prim["targets"][t].items()) checkAccessorRef(v, where + " target " + k);
-        }
-    }
+    forEachExtensionViewRef(j, checkIndex(views, "bufferView"));
+    forEachNonAnimationAccessorRef(j, checkIndex(accessors, "accessor"));
 }
 
 std::vector<float> readAccessor(const Document& doc, int accessorIndex, int* componentsOut) {
@@ -199,19 +190,9 @@ std::vector<float> readAccessor(const Document& doc, int accessorIndex, int* com
     if (componentsOut) *componentsOut = info.components;
     const std::size_t nc = std::size_t(info.components), cs = std::size_t(componentSize(info.componentType));
     std::vector<float> out;
-    if (a.contains("bufferView") && info.componentType == kFloat && !a.contains("sparse")) {
-        // The common case: tightly packed floats, one copy.
-        std::size_t vi = index(a, "bufferView", count(doc.json, "bufferViews"), where, "bufferView");
-        View v = viewOf(doc, vi);
-        const std::uint64_t off = uintOr(a, "byteOffset", 0, where);
-        if (v.stride == 0 || v.stride == nc * 4) {
-            checkRange(v, off, info.count, nc * 4, nc * 4, where, vi);
-            const float* p = reinterpret_cast<const float*>(v.data + off);
-            if (reinterpret_cast<std::uintptr_t>(p) % alignof(float) == 0) {
-                out.assign(p, p + info.count * nc);
-                return out;
-            }
-        }
+    if (const float* p = floatsInPlace(doc, a, info, where)) {
+        out.assign(p, p + info.count * nc);
+        return out;
     }
     out.assign(info.count * nc, 0.0f);
     if (a.contains("bufferView")) {
@@ -334,21 +315,10 @@ std::pair<double, double> channelTimeRange(const Document& doc, std::size_t ai, 
     // Tightly packed float times (the norm): read the two ends in place.
     if (input >= 0 && std::size_t(input) < count(doc.json, "accessors")) {
         const Json& a = doc.json["accessors"][std::size_t(input)];
-        if (a.value("componentType", 0) == kFloat && a.value("type", "") == "SCALAR" && a.contains("bufferView") &&
-            !a.contains("sparse")) {
-            std::string where = name("accessor", std::size_t(input));
-            std::size_t vi = index(a, "bufferView", count(doc.json, "bufferViews"), where, "bufferView");
-            View v = viewOf(doc, vi);
-            std::size_t n = uintOr(a, "count", 0, where), stride = v.stride ? v.stride : 4;
-            std::uint64_t off = uintOr(a, "byteOffset", 0, where);
-            checkRange(v, off, n, 4, stride, where, vi);
-            if (n > 0) {
-                float first, last;
-                std::memcpy(&first, v.data + off, 4);
-                std::memcpy(&last, v.data + off + stride * (n - 1), 4);
-                return {first, last};
-            }
-        }
+        std::string where = name("accessor", std::size_t(input));
+        AccessorInfo info = infoOf(a, where);
+        if (const float* p = info.components == 1 && info.count > 0 ? floatsInPlace(doc, a, info, where) : nullptr)
+            return {p[0], p[info.count - 1]};
     }
     std::vector<float> times = readAccessor(doc, input);
     if (times.empty()) throw InputError(name("animation", ai) + " sampler " + std::to_string(si) + " has no keys");

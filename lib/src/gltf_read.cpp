@@ -9,9 +9,11 @@
 #include <cstring>
 #include <memory>
 #include <set>
+#include <sstream>
 
 #include "retime/decode.hpp"
 #include "retime/error.hpp"
+#include "glb.hpp"
 #include "refs.hpp"
 #include "trace.hpp"
 #include "uri.hpp"
@@ -33,7 +35,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::uint32_t kGlbMagic = 0x46546C67, kJsonChunk = 0x4E4F534A, kBinChunk = 0x004E4942;
 
 std::uint32_t le32(const std::uint8_t* p) { return std::uint32_t(p[0]) | p[1] << 8 | p[2] << 16 | std::uint32_t(p[3]) << 24; }
 
@@ -197,22 +198,6 @@ std::string firstLine(const std::string& s) {
     return s.substr(start, s.find('\n', start) - start);
 }
 
-// A GLB image in memory, for tinygltf's LoadBinaryFromMemory.
-std::vector<std::uint8_t> glbWith(const std::string& json, const GlbChunks& c) {
-    std::size_t jsonLen = (json.size() + 3) & ~std::size_t(3), binLen = (c.binSize + 3) & ~std::size_t(3);
-    std::size_t total = 12 + 8 + jsonLen + (c.bin ? 8 + binLen : 0);
-    std::vector<std::uint8_t> out(total, 0);
-    auto put = [&](std::size_t at, std::uint32_t v) { std::memcpy(&out[at], &v, 4); };
-    put(0, kGlbMagic), put(4, 2), put(8, std::uint32_t(total)), put(12, std::uint32_t(jsonLen)), put(16, kJsonChunk);
-    std::memcpy(&out[20], json.data(), json.size());
-    std::memset(&out[20 + json.size()], ' ', jsonLen - json.size());
-    if (c.bin) {
-        put(20 + jsonLen, std::uint32_t(binLen)), put(24 + jsonLen, kBinChunk);
-        std::memcpy(&out[28 + jsonLen], c.bin, c.binSize);
-    }
-    return out;
-}
-
 // tinygltf checks the structure of everything that is not animation and decodes Draco (so a corrupt
 // compressed mesh is caught). It gets that part only: a GLB in memory whose JSON has no animations and
 // has stand-ins for the accessors and bufferViews only animations use, and whose BIN holds just
@@ -262,7 +247,9 @@ void checkWithTinygltf(const Document& doc) {
     for (std::size_t a = 0; j.contains("animations") && a < j["animations"].size(); ++a) all.insert(a);
     AnimationOnly only = animationOnly(j, all);
     j.erase("animations");
-    std::vector<std::uint8_t> bin(4, 0);  // stand-ins read these 4 bytes
+    static const std::uint8_t zeros[4] = {0, 0, 0, 0};
+    BinLayout bin;
+    bin.place(zeros, 4);  // what the stand-in bufferViews cover
     for (std::size_t v = 0; j.contains("bufferViews") && v < j["bufferViews"].size(); ++v) {
         Json& bv = j["bufferViews"][v];
         if (only.views[v]) {
@@ -270,28 +257,24 @@ void checkWithTinygltf(const Document& doc) {
             continue;
         }
         std::size_t b = bv.value("buffer", std::size_t(0)), off = bv.value("byteOffset", std::size_t(0));
-        std::size_t len = bv.value("byteLength", std::size_t(0));
-        while (bin.size() % 4) bin.push_back(0);
         bv["buffer"] = 0;
-        bv["byteOffset"] = bin.size();
-        bin.insert(bin.end(), doc.buffers[b].data() + off, doc.buffers[b].data() + off + len);
+        bv["byteOffset"] = bin.place(doc.buffers[b].data() + off, bv.value("byteLength", std::size_t(0)));
     }
     for (std::size_t a = 0; j.contains("accessors") && a < j["accessors"].size(); ++a)
         if (only.accessors[a]) j["accessors"][a] = Json{{"componentType", 5126}, {"count", 1}, {"type", "SCALAR"}};
-    while (bin.size() % 4) bin.push_back(0);
-    if (j.contains("buffers") || !bin.empty()) j["buffers"] = Json::array({Json{{"byteLength", bin.size()}}});
+    j["buffers"] = Json::array({Json{{"byteLength", align4(bin.size)}}});
     // Images by URI are not loaded (TINYGLTF_NO_EXTERNAL_IMAGE); embedded ones reach keepNoImage.
-    GlbChunks chunks;
-    chunks.bin = bin.data();
-    chunks.binSize = bin.size();
-    std::vector<std::uint8_t> glb = glbWith(j.dump(), chunks);
+    std::ostringstream glbStream;
+    writeGlb(glbStream, j.dump(), bin);
+    const std::string glb = glbStream.str();
 
     tinygltf::TinyGLTF loader;
     loader.SetImageLoader(keepNoImage, nullptr);
     loader.SetStoreOriginalJSONForExtrasAndExtensions(false);
     tinygltf::Model model;
     std::string err, warn;
-    if (!loader.LoadBinaryFromMemory(&model, &err, &warn, glb.data(), unsigned(glb.size()), doc.baseDir.string()))
+    if (!loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(glb.data()),
+                                     unsigned(glb.size()), doc.baseDir.string()))
         throw InputError(firstLine(err));
 }
 

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "retime/error.hpp"
+#include "glb.hpp"
 #include "uri.hpp"
 
 namespace retime {
@@ -34,25 +35,9 @@ std::string lower(std::string s) {
     return s;
 }
 
-// A byte range of the output buffer: borrowed from the document or owned (embedded images).
-struct Segment {
-    std::size_t offset;
-    const std::uint8_t* data;
-    std::size_t size;
-};
-
-struct Layout {
-    std::vector<Segment> segments;
+// The output buffer: ranges borrowed from the document, plus the bytes of embedded images it owns.
+struct Layout : BinLayout {
     std::vector<std::vector<std::uint8_t>> owned;
-    std::size_t size = 0;
-
-    std::size_t place(const std::uint8_t* data, std::size_t n) {
-        size = (size + 3) & ~std::size_t(3);
-        std::size_t at = size;
-        segments.push_back({at, data, n});
-        size += n;
-        return at;
-    }
 };
 
 std::string mimeFor(const fs::path& p) {
@@ -114,34 +99,11 @@ private:
     std::vector<std::pair<fs::path, fs::path>> pending_;
 };
 
-void writeSegments(std::ostream& out, const Layout& layout, std::size_t paddedSize) {
-    static const char zeros[4] = {0, 0, 0, 0};
-    std::size_t at = 0;
-    for (const Segment& s : layout.segments) {
-        if (s.offset > at) out.write(zeros, std::streamsize(s.offset - at));
-        out.write(reinterpret_cast<const char*>(s.data), std::streamsize(s.size));
-        at = s.offset + s.size;
-    }
-    if (paddedSize > at) out.write(zeros, std::streamsize(paddedSize - at));
-}
-
-void put32(std::ostream& out, std::uint32_t v) {
-    char b[4] = {char(v), char(v >> 8), char(v >> 16), char(v >> 24)};
-    out.write(b, 4);
-}
-
-// A GLB: header, the JSON chunk padded with spaces, and the BIN chunk (when `bin` has bytes) padded with zeros.
-void writeGlb(std::ostream& out, const Json& j, const Layout& bin) {
-    std::string text = j.dump(-1, ' ', false, Json::error_handler_t::replace);
-    std::size_t jsonLen = (text.size() + 3) & ~std::size_t(3), binLen = (bin.size + 3) & ~std::size_t(3);
-    std::size_t total = 12 + 8 + jsonLen + (bin.size ? 8 + binLen : 0);
-    if (total > 0xFFFFFFFFu) throw OutputError("output exceeds the 4 GiB GLB limit");
-    put32(out, 0x46546C67), put32(out, 2), put32(out, std::uint32_t(total));
-    put32(out, std::uint32_t(jsonLen)), put32(out, 0x4E4F534A);
-    out << text << std::string(jsonLen - text.size(), ' ');
-    if (bin.size) {
-        put32(out, std::uint32_t(binLen)), put32(out, 0x004E4942);
-        writeSegments(out, bin, binLen);
+void writeGlb(std::ostream& out, const Json& j, const BinLayout& bin) {
+    try {
+        writeGlb(out, j.dump(-1, ' ', false, Json::error_handler_t::replace), bin);
+    } catch (const std::length_error& e) {
+        throw OutputError(e.what());
     }
 }
 
@@ -192,7 +154,7 @@ void writeKeepingLayout(const Document& doc, const fs::path& path, FileFormat fo
     }
     std::ofstream out = tx.open(path, &tmp);
     if (format == FileFormat::Glb) {
-        Layout bin;
+        BinLayout bin;
         if (buffers > 0 && !j["buffers"][0].contains("uri")) bin.place(doc.buffers.at(0).data(), doc.buffers[0].size());
         writeGlb(out, j, bin);
     } else {

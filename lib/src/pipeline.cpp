@@ -102,9 +102,9 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
 
     Document doc = readDocument(input);
     if (!o.inPlace) {
-        // A .gltf's .bin or copied images must not land on a file the input reads either.
-        std::vector<fs::path> inputs = referencedFiles(doc);
-        inputs.push_back(input);
+        // The input itself was checked above; a .gltf's .bin or copied images must not land on a file
+        // the input reads either.
+        const std::vector<fs::path> inputs = referencedFiles(doc);
         for (const fs::path& out : outputFiles(doc, output))
             for (const fs::path& in : inputs)
                 if (samePath(in, out))

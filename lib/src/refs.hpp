@@ -1,31 +1,93 @@
 #pragma once
-// Where glTF JSON refers to accessors and bufferViews (internal): shared by the encoder, which
-// renumbers them, and the loader, which hands tinygltf the non-animation part of a file.
-#include <functional>
+// Where glTF JSON refers to accessors and bufferViews (internal). Templates over Json and const Json:
+// the loader checks the references, the encoder renumbers them, and the loader's tinygltf copy drops
+// the animation-only ones, all through the same list of places.
 #include <set>
+#include <type_traits>
 #include <vector>
 
 #include "retime/document.hpp"
 
 namespace retime {
 
-using RefVisitor = std::function<void(Json& ref)>;
-
-Json* member(Json& j, const char* key);
-
-template <class F>
-void forEachIn(Json& j, const char* key, F&& f) {
-    if (Json* arr = member(j, key); arr && arr->is_array())
-        for (Json& e : *arr) f(e);
+template <class J>
+J* member(J& j, const char* key) {
+    if (!j.is_object()) return nullptr;
+    auto it = j.find(key);
+    return it == j.end() ? nullptr : &*it;
 }
 
-// Every place an accessor index can stand, except animation samplers.
-void forEachNonAnimationAccessorRef(Json& doc, const RefVisitor& f);
-void forEachSamplerAccessorRef(Json& animation, const RefVisitor& f);
-// bufferView references: accessors (and their sparse parts), images, and a "bufferView" key anywhere
-// inside extension JSON (KHR_draco_mesh_compression and the like).
-void forEachBufferViewRef(Json& doc, const RefVisitor& f);
-void visitExtensionViews(Json& j, bool inExtension, const RefVisitor& f);
+template <class J, class F>
+void forEachIn(J& j, const char* key, F&& f) {
+    if (J* arr = member(j, key); arr && arr->is_array())
+        for (J& e : *arr) f(e);
+}
+
+template <class J, class F>
+void forEachValue(J* obj, F&& f) {
+    if (obj && obj->is_object())
+        for (auto& [k, v] : obj->items()) f(v);
+}
+
+// Every place an accessor index can stand, except animation samplers (the caller decides about those).
+template <class J, class F>
+void forEachNonAnimationAccessorRef(J& doc, F&& f) {
+    forEachIn(doc, "meshes", [&](J& mesh) {
+        forEachIn(mesh, "primitives", [&](J& prim) {
+            forEachValue(member(prim, "attributes"), f);
+            if (J* i = member(prim, "indices")) f(*i);
+            forEachIn(prim, "targets", [&](J& t) { forEachValue(&t, f); });
+        });
+    });
+    forEachIn(doc, "skins", [&](J& skin) {
+        if (J* m = member(skin, "inverseBindMatrices")) f(*m);
+    });
+    forEachIn(doc, "nodes", [&](J& node) {
+        if (J* ext = member(node, "extensions"))
+            if (J* inst = member(*ext, "EXT_mesh_gpu_instancing")) forEachValue(member(*inst, "attributes"), f);
+    });
+}
+
+template <class J, class F>
+void forEachSamplerAccessorRef(J& animation, F&& f) {
+    forEachIn(animation, "samplers", [&](J& s) {
+        if (J* i = member(s, "input")) f(*i);
+        if (J* o = member(s, "output")) f(*o);
+    });
+}
+
+// The bufferViews one accessor reads: its own and those of its sparse parts.
+template <class J, class F>
+void forEachViewOfAccessor(J& accessor, F&& f) {
+    if (J* v = member(accessor, "bufferView")) f(*v);
+    if (J* sp = member(accessor, "sparse"))
+        for (const char* part : {"indices", "values"})
+            if (J* p = member(*sp, part))
+                if (J* v = member(*p, "bufferView")) f(*v);
+}
+
+// A "bufferView" key anywhere inside extension JSON (KHR_draco_mesh_compression and the like).
+template <class J, class F>
+void forEachExtensionViewRef(J& j, F&& f, bool inExtension = false) {
+    if (j.is_object()) {
+        for (auto& [k, v] : j.items()) {
+            if (inExtension && k == "bufferView") f(v);
+            else forEachExtensionViewRef(v, f, inExtension || k == "extensions");
+        }
+    } else if (j.is_array()) {
+        for (J& e : j) forEachExtensionViewRef(e, f, inExtension);
+    }
+}
+
+// Every bufferView reference: accessors (and their sparse parts), images, extensions.
+template <class J, class F>
+void forEachBufferViewRef(J& doc, F&& f) {
+    forEachIn(doc, "accessors", [&](J& a) { forEachViewOfAccessor(a, f); });
+    forEachIn(doc, "images", [&](J& img) {
+        if (J* v = member(img, "bufferView")) f(*v);
+    });
+    forEachExtensionViewRef(doc, f);
+}
 
 int indexOf(const Json& ref);  // -1 unless an integer
 
@@ -33,6 +95,6 @@ int indexOf(const Json& ref);  // -1 unless an integer
 struct AnimationOnly {
     std::vector<bool> accessors, views;
 };
-AnimationOnly animationOnly(Json& doc, const std::set<std::size_t>& animations);
+AnimationOnly animationOnly(const Json& doc, const std::set<std::size_t>& animations);
 
 }  // namespace retime

@@ -1,0 +1,36 @@
+#include "glb.hpp"
+
+#include <stdexcept>
+
+namespace retime {
+
+static void put32(std::ostream& out, std::uint32_t v) {
+    char b[4] = {char(v), char(v >> 8), char(v >> 16), char(v >> 24)};
+    out.write(b, 4);
+}
+
+void writeSegments(std::ostream& out, const BinLayout& bin, std::size_t paddedSize) {
+    static const char zeros[4] = {0, 0, 0, 0};
+    std::size_t at = 0;
+    for (const BinLayout::Segment& s : bin.segments) {
+        if (s.offset > at) out.write(zeros, std::streamsize(s.offset - at));
+        out.write(reinterpret_cast<const char*>(s.data), std::streamsize(s.size));
+        at = s.offset + s.size;
+    }
+    if (paddedSize > at) out.write(zeros, std::streamsize(paddedSize - at));
+}
+
+void writeGlb(std::ostream& out, const std::string& json, const BinLayout& bin) {
+    std::size_t jsonLen = align4(json.size()), binLen = align4(bin.size);
+    std::size_t total = 12 + 8 + jsonLen + (bin.size ? 8 + binLen : 0);
+    if (total > 0xFFFFFFFFu) throw std::length_error("output exceeds the 4 GiB GLB limit");
+    put32(out, kGlbMagic), put32(out, 2), put32(out, std::uint32_t(total));
+    put32(out, std::uint32_t(jsonLen)), put32(out, kJsonChunk);
+    out << json << std::string(jsonLen - json.size(), ' ');
+    if (bin.size) {
+        put32(out, std::uint32_t(binLen)), put32(out, kBinChunk);
+        writeSegments(out, bin, binLen);
+    }
+}
+
+}  // namespace retime

@@ -1,0 +1,40 @@
+#pragma once
+// The GLB container (internal): chunk constants, and one writer used for output files and for the
+// in-memory GLB handed to tinygltf.
+#include <cstdint>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace retime {
+
+constexpr std::uint32_t kGlbMagic = 0x46546C67, kJsonChunk = 0x4E4F534A, kBinChunk = 0x004E4942;
+
+inline std::size_t align4(std::size_t n) { return (n + 3) & ~std::size_t(3); }
+
+// A BIN chunk (or .bin file) as byte ranges laid out back to back, each 4-byte aligned; nothing is copied.
+struct BinLayout {
+    struct Segment {
+        std::size_t offset;
+        const std::uint8_t* data;
+        std::size_t size;
+    };
+    std::vector<Segment> segments;
+    std::size_t size = 0;
+
+    std::size_t place(const std::uint8_t* data, std::size_t n) {
+        size = align4(size);
+        segments.push_back({size, data, n});
+        size += n;
+        return segments.back().offset;
+    }
+};
+
+// The segments with zero bytes between them, then zeros up to paddedSize.
+void writeSegments(std::ostream& out, const BinLayout& bin, std::size_t paddedSize);
+
+// Header, JSON chunk padded with spaces, BIN chunk (when bin has bytes) padded with zeros.
+// Throws std::length_error past the format's 4 GiB.
+void writeGlb(std::ostream& out, const std::string& json, const BinLayout& bin);
+
+}  // namespace retime
