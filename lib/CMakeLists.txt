@@ -10,6 +10,7 @@ add_library(retime STATIC
   src/deviation.cpp
   src/gltf_read.cpp
   src/decode.cpp
+  src/json_check.cpp
   src/encode.cpp
   src/refs.cpp
   src/glb.cpp

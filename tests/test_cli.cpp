@@ -112,7 +112,7 @@ std::vector<BadCase> badCases() {
          }, "cannot decode the compressed mesh"},
         {"primitive_accessor_missing", [](const fs::path& d) {
              return brokenArm(d, [](Json& j) { j["meshes"][0]["primitives"][0]["indices"] = 500; });
-         }, "accessor 500"},
+         }, "/meshes/0/primitives/0/indices: refers to accessors[500]"},
         {"meshopt_required", [](const fs::path& d) {
              return brokenArm(d, [](Json& j) {
                  j["extensionsUsed"] = {"EXT_meshopt_compression"};

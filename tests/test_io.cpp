@@ -90,21 +90,32 @@ TEST(Decode, NormalizedIntegersUseTheSpecFormulas) {
     retime::Asset a = retime::readAsset(samplesDir() / "quantized.gltf");
     const auto& shorts = a.clips[0].tracks[0];
     const auto& bytes = a.clips[0].tracks[1];
-    // Re-derive from raw bytes: c / 32767 and c / 127, clamped at -1.
-    auto raw = [&](const retime::Track& t, int elemSize) {
+    // Accessors: re-derived from raw bytes, c / 32767 and c / 127, clamped at -1. Tracks: the same
+    // quaternions normalized (the decoded values are not unit length).
+    auto check = [&](const retime::Track& t, int elemSize) {
         int out = a.document.json["animations"][0]["samplers"][t.sourceSampler]["output"];
-        return std::make_pair(viewBytes(a.document, a.document.json["accessors"][std::size_t(out)]["bufferView"]), elemSize);
+        std::vector<std::uint8_t> raw = viewBytes(a.document, a.document.json["accessors"][std::size_t(out)]["bufferView"]);
+        std::vector<float> decoded = retime::readAccessor(a.document, out);
+        ASSERT_EQ(decoded.size(), t.values.size());
+        for (std::size_t i = 0; i < decoded.size(); ++i) {
+            float expect;
+            if (elemSize == 2) {
+                std::int16_t c;
+                std::memcpy(&c, raw.data() + i * 2, 2);
+                expect = std::max(c / 32767.0f, -1.0f);
+            } else {
+                expect = std::max(std::int8_t(raw[i]) / 127.0f, -1.0f);
+            }
+            EXPECT_EQ(decoded[i], expect);
+        }
+        for (std::size_t k = 0; k < t.keyCount(); ++k) {
+            const float* d = &decoded[4 * k];
+            double n = std::sqrt(double(d[0]) * d[0] + double(d[1]) * d[1] + double(d[2]) * d[2] + double(d[3]) * d[3]);
+            for (int c = 0; c < 4; ++c) EXPECT_NEAR(t.values[4 * k + std::size_t(c)], d[c] / n, 3e-7);
+        }
     };
-    auto [sb, ss] = raw(shorts, 2);
-    for (std::size_t i = 0; i < shorts.values.size(); ++i) {
-        std::int16_t c;
-        std::memcpy(&c, sb.data() + i * 2, 2);
-        EXPECT_EQ(shorts.values[i], std::max(c / 32767.0f, -1.0f));
-    }
-    auto [bb, bs] = raw(bytes, 1);
-    for (std::size_t i = 0; i < bytes.values.size(); ++i)
-        EXPECT_EQ(bytes.values[i], std::max(std::int8_t(bb[i]) / 127.0f, -1.0f));
-    (void)ss, (void)bs;
+    check(shorts, 2);
+    check(bytes, 1);
     // Sparse: base (0, 1, 0) with keys 2, 5 and 9 substituted.
     const auto& sparse = a.clips[0].tracks[2];
     EXPECT_EQ(sparse.values[2 * 3 + 0], 0.5f);

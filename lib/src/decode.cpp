@@ -1,5 +1,6 @@
 #include "retime/decode.hpp"
 
+#include "checked.hpp"
 #include "refs.hpp"
 
 #include <algorithm>
@@ -22,6 +23,18 @@ int componentSize(int type) {
     }
 }
 
+const char* componentName(int type) {
+    switch (type) {
+        case kByte: return "BYTE";
+        case kUByte: return "UNSIGNED_BYTE";
+        case kShort: return "SHORT";
+        case kUShort: return "UNSIGNED_SHORT";
+        case kUInt: return "UNSIGNED_INT";
+        case kFloat: return "FLOAT";
+        default: return "an unknown component type";
+    }
+}
+
 int typeComponents(const std::string& type) {
     if (type == "SCALAR") return 1;
     if (type == "VEC2") return 2;
@@ -35,47 +48,46 @@ int typeComponents(const std::string& type) {
 
 std::string name(const char* kind, std::size_t i) { return std::string(kind) + " " + std::to_string(i); }
 
-const Json& at(const Json& j, const char* key, const std::string& where) {
-    auto it = j.find(key);
-    if (it == j.end()) throw InputError(where + " has no " + key);
-    return *it;
-}
-
-std::size_t index(const Json& j, const char* key, std::size_t limit, const std::string& where, const char* kind) {
-    const Json& v = at(j, key, where);
-    if (!v.is_number_integer() || v.get<std::int64_t>() < 0 || std::size_t(v.get<std::int64_t>()) >= limit)
-        throw InputError(where + " refers to " + kind + " " + v.dump() + ", which does not exist");
-    return v.get<std::size_t>();
-}
-
+// checkStructure (json_check) has run: the properties read here have their spec types and indices
+// are in range; what is checked here is what the types alone cannot say.
 std::size_t count(const Json& j, const char* key) {
     auto it = j.find(key);
     return it != j.end() && it->is_array() ? it->size() : 0;
 }
 
-std::uint64_t uintOr(const Json& j, const char* key, std::uint64_t dflt, const std::string& where) {
+std::uint64_t uintOr(const Json& j, const char* key, std::uint64_t dflt) {
     auto it = j.find(key);
-    if (it == j.end()) return dflt;
-    if (!it->is_number_unsigned()) throw InputError(where + "." + key + " is not a non-negative integer");
-    return it->get<std::uint64_t>();
+    return it == j.end() || !it->is_number_unsigned() ? dflt : it->get<std::uint64_t>();
+}
+
+std::size_t indexIn(const Json& j, const char* key, std::size_t limit, const std::string& where, const char* kind) {
+    auto it = j.find(key);
+    if (it == j.end()) throw InputError(where + " has no " + key);
+    if (!it->is_number_unsigned() || it->get<std::uint64_t>() >= limit)
+        throw InputError(where + " refers to " + kind + " " + it->dump() + ", which does not exist");
+    return std::size_t(it->get<std::uint64_t>());
 }
 
 struct View {
     const std::uint8_t* data;
-    std::size_t length;
-    std::size_t stride;  // 0 = tightly packed
+    std::uint64_t length;
+    std::uint64_t stride;  // 0 = tightly packed
 };
 
 View viewOf(const Document& doc, std::size_t v) {
     const Json& bv = doc.json["bufferViews"][v];
     std::string where = name("bufferView", v);
-    std::size_t buffer = index(bv, "buffer", doc.buffers.size(), where, "buffer");
-    std::uint64_t off = uintOr(bv, "byteOffset", 0, where), len = uintOr(bv, "byteLength", 0, where);
-    if (off + len > doc.buffers[buffer].size())
-        throw InputError(where + " (bytes " + std::to_string(off) + " to " + std::to_string(off + len) +
+    std::size_t buffer = indexIn(bv, "buffer", doc.buffers.size(), where, "buffer");
+    if (buffer < doc.bufferUnavailable.size() && !doc.bufferUnavailable[buffer].empty())
+        throw InputError(where + " lies in buffer " + std::to_string(buffer) + ", which has no data: " +
+                         doc.bufferUnavailable[buffer]);
+    const std::uint64_t off = uintOr(bv, "byteOffset", 0), len = uintOr(bv, "byteLength", 0);
+    const auto end = checkedAdd(off, len);
+    if (!end || *end > doc.buffers[buffer].size())
+        throw InputError(where + " (" + std::to_string(len) + " bytes at offset " + std::to_string(off) +
                          ") runs past the end of buffer " + std::to_string(buffer) + " (" +
                          std::to_string(doc.buffers[buffer].size()) + " bytes)");
-    return {doc.buffers[buffer].data() + off, std::size_t(len), std::size_t(uintOr(bv, "byteStride", 0, where))};
+    return {doc.buffers[buffer].data() + off, len, uintOr(bv, "byteStride", 0)};
 }
 
 float decodeComponent(const std::uint8_t* p, int type, bool normalized) {
@@ -91,138 +103,127 @@ float decodeComponent(const std::uint8_t* p, int type, bool normalized) {
 }
 
 struct AccessorInfo {
-    int componentType, components;
-    std::size_t count;
-    bool normalized;
+    int componentType = 0, components = 0;
+    std::uint64_t count = 0;
+    bool normalized = false;
+    std::uint64_t elementSize() const { return std::uint64_t(componentSize(componentType)) * std::uint64_t(components); }
 };
 
-AccessorInfo infoOf(const Json& a, const std::string& where) {
+// Nothing when the type or component type is not one the spec knows: an unused accessor may carry
+// them (the validator only warns), a used one is refused where it is used.
+std::optional<AccessorInfo> tryInfoOf(const Json& a) {
     AccessorInfo info;
-    const Json& ct = at(a, "componentType", where);
-    info.componentType = ct.is_number_integer() ? ct.get<int>() : 0;
-    if (componentSize(info.componentType) == 0) throw InputError(where + " has an invalid componentType");
-    const Json& type = at(a, "type", where);
-    info.components = type.is_string() ? typeComponents(type.get<std::string>()) : 0;
-    if (info.components == 0) throw InputError(where + " has an invalid type");
-    info.count = uintOr(a, "count", 0, where);
-    info.normalized = a.value("normalized", false);
+    info.componentType = int(uintOr(a, "componentType", 0));
+    const auto type = a.find("type");
+    info.components = type != a.end() && type->is_string() ? typeComponents(type->get<std::string>()) : 0;
+    if (componentSize(info.componentType) == 0 || info.components == 0) return std::nullopt;
+    info.count = uintOr(a, "count", 0);
+    auto n = a.find("normalized");
+    info.normalized = n != a.end() && n->is_boolean() && n->get<bool>();
     return info;
 }
 
-// Checks that `count` elements of `elemSize` bytes, `stride` apart from `offset`, fit in the view.
-void checkRange(const View& v, std::uint64_t offset, std::size_t count, std::size_t elemSize, std::size_t stride,
-                const std::string& where, std::size_t viewIndex) {
-    if (count == 0) return;
-    std::uint64_t need = offset + std::uint64_t(stride) * (count - 1) + elemSize;
-    if (need > v.length)
-        throw InputError(where + " reads past the end of bufferView " + std::to_string(viewIndex) + " (needs " +
-                         std::to_string(need) + " bytes, has " + std::to_string(v.length) + ")");
+AccessorInfo infoOf(const Json& a, const std::string& where) {
+    auto info = tryInfoOf(a);
+    if (!info) {
+        if (componentSize(int(uintOr(a, "componentType", 0))) == 0) throw InputError(where + " has an invalid componentType");
+        throw InputError(where + " has an invalid type");
+    }
+    return *info;
 }
 
-void checkAccessor(const Document& doc, std::size_t i) {
+// Checks that `count` elements of `elemSize` bytes, `stride` apart from `offset`, fit in the view.
+void checkRange(const View& v, std::uint64_t offset, std::uint64_t count, std::uint64_t elemSize, std::uint64_t stride,
+                const std::string& where, std::size_t viewIndex) {
+    if (count == 0) return;
+    if (stride < elemSize)
+        throw InputError(where + ": bufferView " + std::to_string(viewIndex) + " byteStride " + std::to_string(stride) +
+                         " is smaller than the element size " + std::to_string(elemSize));
+    const auto need = elementsEnd(offset, count, stride, elemSize);
+    if (!need || *need > v.length)
+        throw InputError(where + " reads past the end of bufferView " + std::to_string(viewIndex) + " (" +
+                         std::to_string(count) + " elements of " + std::to_string(elemSize) + " bytes, stride " +
+                         std::to_string(stride) + ", from offset " + std::to_string(offset) + "; the view has " +
+                         std::to_string(v.length) + " bytes)");
+}
+
+void checkAccessor(const Document& doc, std::size_t i, const AccessorInfo& info) {
     const Json& a = doc.json["accessors"][i];
     std::string where = name("accessor", i);
-    AccessorInfo info = infoOf(a, where);
     const std::size_t views = count(doc.json, "bufferViews");
-    std::size_t elemSize = std::size_t(componentSize(info.componentType)) * std::size_t(info.components);
+    const std::uint64_t elemSize = info.elementSize();
     if (a.contains("bufferView")) {
-        std::size_t v = index(a, "bufferView", views, where, "bufferView");
+        std::size_t v = indexIn(a, "bufferView", views, where, "bufferView");
         View view = viewOf(doc, v);
-        checkRange(view, uintOr(a, "byteOffset", 0, where), info.count, elemSize,
-                   view.stride ? view.stride : elemSize, where, v);
+        checkRange(view, uintOr(a, "byteOffset", 0), info.count, elemSize, view.stride ? view.stride : elemSize, where, v);
+    } else if (info.count > kMaxElementsWithoutData) {
+        throw InputError(where + " has no bufferView and a count of " + std::to_string(info.count) +
+                         " zero elements, more than the " + std::to_string(kMaxElementsWithoutData) + " gltf-retime allows");
     }
     if (auto sp = a.find("sparse"); sp != a.end()) {
-        std::size_t n = uintOr(*sp, "count", 0, where + ".sparse");
+        const std::uint64_t n = uintOr(*sp, "count", 0);
         if (n > info.count) throw InputError(where + ".sparse.count exceeds the accessor's count");
-        const Json& idx = at(*sp, "indices", where + ".sparse");
-        const Json& val = at(*sp, "values", where + ".sparse");
-        std::size_t iv = index(idx, "bufferView", views, where + ".sparse.indices", "bufferView");
-        std::size_t vv = index(val, "bufferView", views, where + ".sparse.values", "bufferView");
-        int it = idx.value("componentType", 0);
+        const Json& idx = (*sp)["indices"];
+        const Json& val = (*sp)["values"];
+        std::size_t iv = indexIn(idx, "bufferView", views, where + ".sparse.indices", "bufferView");
+        std::size_t vv = indexIn(val, "bufferView", views, where + ".sparse.values", "bufferView");
+        int it = int(uintOr(idx, "componentType", 0));
         if (it != kUByte && it != kUShort && it != kUInt) throw InputError(where + ".sparse.indices has an invalid componentType");
-        checkRange(viewOf(doc, iv), uintOr(idx, "byteOffset", 0, where), n, std::size_t(componentSize(it)),
-                   std::size_t(componentSize(it)), where + ".sparse.indices", iv);
-        checkRange(viewOf(doc, vv), uintOr(val, "byteOffset", 0, where), n, elemSize, elemSize, where + ".sparse.values", vv);
+        const std::uint64_t is = std::uint64_t(componentSize(it));
+        checkRange(viewOf(doc, iv), uintOr(idx, "byteOffset", 0), n, is, is, where + ".sparse.indices", iv);
+        checkRange(viewOf(doc, vv), uintOr(val, "byteOffset", 0), n, elemSize, elemSize, where + ".sparse.values", vv);
     }
 }
 
 // The common case, tightly packed aligned floats without sparse parts: the data where it lies, or null.
 const float* floatsInPlace(const Document& doc, const Json& a, const AccessorInfo& info, const std::string& where) {
     if (!a.contains("bufferView") || info.componentType != kFloat || a.contains("sparse")) return nullptr;
-    const std::size_t nc = std::size_t(info.components);
-    std::size_t vi = index(a, "bufferView", count(doc.json, "bufferViews"), where, "bufferView");
+    const std::uint64_t nc = std::uint64_t(info.components);
+    std::size_t vi = indexIn(a, "bufferView", count(doc.json, "bufferViews"), where, "bufferView");
     View v = viewOf(doc, vi);
     if (v.stride != 0 && v.stride != nc * 4) return nullptr;
-    const std::uint64_t off = uintOr(a, "byteOffset", 0, where);
-    checkRange(v, off, info.count, nc * 4, nc * 4, where, vi);
+    const std::uint64_t off = uintOr(a, "byteOffset", 0);
+    checkRange(v, off, info.count, nc * 4, nc * 4, where, vi);  // before the pointer is formed
     const float* p = reinterpret_cast<const float*>(v.data + off);
     return reinterpret_cast<std::uintptr_t>(p) % alignof(float) == 0 ? p : nullptr;
 }
 
-}  // namespace
-
-void checkReferences(const Document& doc) {
-    const Json& j = doc.json;
-    for (std::size_t v = 0; v < count(j, "bufferViews"); ++v) viewOf(doc, v);
-    for (std::size_t a = 0; a < count(j, "accessors"); ++a) checkAccessor(doc, a);
-    for (std::size_t i = 0; i < count(j, "images"); ++i)
-        if (j["images"][i].contains("bufferView"))
-            index(j["images"][i], "bufferView", count(j, "bufferViews"), name("image", i), "bufferView");
-    // Extension bufferViews (Draco) and every non-animation accessor reference; tinygltf's Draco
-    // decoding indexes with these unchecked.
-    const std::size_t views = count(j, "bufferViews"), accessors = count(j, "accessors");
-    auto checkIndex = [](std::size_t limit, const char* kind) {
-        return [limit, kind](const Json& v) {
-            if (!v.is_number_integer() || v.get<std::int64_t>() < 0 || std::size_t(v.get<std::int64_t>()) >= limit)
-                throw InputError(std::string("a reference to ") + kind + " " + v.dump() + ", which does not exist");
-        };
-    };
-    forEachExtensionViewRef(j, checkIndex(views, "bufferView"));
-    forEachNonAnimationAccessorRef(j, checkIndex(accessors, "accessor"));
-}
-
-std::vector<float> readAccessor(const Document& doc, int accessorIndex, int* componentsOut) {
-    if (accessorIndex < 0 || std::size_t(accessorIndex) >= count(doc.json, "accessors"))
-        throw InputError("accessor " + std::to_string(accessorIndex) + " does not exist");
-    const Json& a = doc.json["accessors"][std::size_t(accessorIndex)];
-    std::string where = name("accessor", std::size_t(accessorIndex));
-    AccessorInfo info = infoOf(a, where);
-    if (componentsOut) *componentsOut = info.components;
+std::vector<float> readAccessorChecked(const Document& doc, std::size_t accessorIndex, const AccessorInfo& info,
+                                       const std::string& where) {
+    const Json& a = doc.json["accessors"][accessorIndex];
+    checkAccessor(doc, accessorIndex, info);  // every size below is bounded by a view length (or the zeros limit)
     const std::size_t nc = std::size_t(info.components), cs = std::size_t(componentSize(info.componentType));
+    const std::size_t n = std::size_t(info.count);
     std::vector<float> out;
     if (const float* p = floatsInPlace(doc, a, info, where)) {
-        out.assign(p, p + info.count * nc);
+        out.assign(p, p + n * nc);
         return out;
     }
-    out.assign(info.count * nc, 0.0f);
+    out.assign(n * nc, 0.0f);
     if (a.contains("bufferView")) {
-        std::size_t vi = index(a, "bufferView", count(doc.json, "bufferViews"), where, "bufferView");
-        View v = viewOf(doc, vi);
-        const std::size_t stride = v.stride ? v.stride : nc * cs;
-        const std::uint64_t off = uintOr(a, "byteOffset", 0, where);
-        checkRange(v, off, info.count, nc * cs, stride, where, vi);
-        const std::uint8_t* p = v.data + off;
-        for (std::size_t e = 0; e < info.count; ++e)
+        View v = viewOf(doc, std::size_t(a["bufferView"].get<std::uint64_t>()));
+        const std::size_t stride = std::size_t(v.stride ? v.stride : nc * cs);
+        const std::uint8_t* p = v.data + uintOr(a, "byteOffset", 0);
+        for (std::size_t e = 0; e < n; ++e)
             for (std::size_t c = 0; c < nc; ++c)
                 out[e * nc + c] = decodeComponent(p + e * stride + c * cs, info.componentType, info.normalized);
     }
     if (auto sp = a.find("sparse"); sp != a.end()) {
-        checkAccessor(doc, std::size_t(accessorIndex));
-        std::size_t n = sp->value("count", std::size_t(0));
+        const std::size_t m = std::size_t(uintOr(*sp, "count", 0));
         const Json& idx = (*sp)["indices"];
         const Json& val = (*sp)["values"];
-        View iv = viewOf(doc, idx["bufferView"].get<std::size_t>());
-        View vv = viewOf(doc, val["bufferView"].get<std::size_t>());
-        int it = idx.value("componentType", 0);
-        std::size_t is = std::size_t(componentSize(it));
-        const std::uint8_t* ip = iv.data + idx.value("byteOffset", std::size_t(0));
-        const std::uint8_t* vp = vv.data + val.value("byteOffset", std::size_t(0));
-        for (std::size_t s = 0; s < n; ++s) {
+        View iv = viewOf(doc, std::size_t(idx["bufferView"].get<std::uint64_t>()));
+        View vv = viewOf(doc, std::size_t(val["bufferView"].get<std::uint64_t>()));
+        const int it = int(uintOr(idx, "componentType", 0));
+        const std::size_t is = std::size_t(componentSize(it));
+        const std::uint8_t* ip = iv.data + uintOr(idx, "byteOffset", 0);
+        const std::uint8_t* vp = vv.data + uintOr(val, "byteOffset", 0);
+        for (std::size_t s = 0; s < m; ++s) {
             std::uint32_t target = 0;
             if (is == 1) target = ip[s];
             else if (is == 2) { std::uint16_t t; std::memcpy(&t, ip + 2 * s, 2); target = t; }
             else std::memcpy(&target, ip + 4 * s, 4);
-            if (target >= info.count) throw InputError(where + ".sparse has index " + std::to_string(target) + " past count");
+            if (target >= n) throw InputError(where + ".sparse has index " + std::to_string(target) + " past count");
             for (std::size_t c = 0; c < nc; ++c)
                 out[target * nc + c] = decodeComponent(vp + (s * nc + c) * cs, info.componentType, info.normalized);
         }
@@ -230,9 +231,198 @@ std::vector<float> readAccessor(const Document& doc, int accessorIndex, int* com
     return out;
 }
 
+// --- channels -------------------------------------------------------------------------------------
+
+struct ChannelJson {
+    const Json* channel;
+    const Json* sampler;
+    std::size_t samplerIndex;
+    std::string where;  // "animation 0 'walk' channel 3"
+};
+
+ChannelJson channelJson(const Document& doc, std::size_t ai, std::size_t ci) {
+    const Json& anim = doc.json["animations"][ai];
+    std::string name = anim.contains("name") && anim["name"].is_string() ? anim["name"].get<std::string>() : "";
+    ChannelJson c;
+    c.where = "animation " + std::to_string(ai) + (name.empty() ? "" : " '" + name + "'") + " channel " + std::to_string(ci);
+    c.channel = &anim["channels"][ci];
+    c.samplerIndex = indexIn(*c.channel, "sampler", count(anim, "samplers"), c.where, "sampler");
+    c.sampler = &anim["samplers"][c.samplerIndex];
+    return c;
+}
+
+// The accessor types the spec allows for each target path.
+void checkAccessorKinds(const Track& t, const AccessorInfo& in, const AccessorInfo& out, const std::string& cw) {
+    if (in.componentType != kFloat || in.components != 1)
+        throw InputError(cw + ": sampler input must be FLOAT SCALAR times, not " + componentName(in.componentType) +
+                         (in.components == 1 ? "" : " with " + std::to_string(in.components) + " components"));
+    auto fail = [&](const char* allowed) {
+        throw InputError(cw + ": " + toString(t.path) + " output stored as " + (out.normalized ? "normalized " : "") +
+                         componentName(out.componentType) + " " + std::to_string(out.components) +
+                         "-component elements; the spec allows " + allowed);
+    };
+    const bool normalizedInt = out.normalized && out.componentType != kUInt && out.componentType != kFloat;
+    switch (t.path) {
+        case TargetPath::Translation:
+        case TargetPath::Scale:
+            if (out.componentType != kFloat || out.components != 3) fail("FLOAT VEC3");
+            break;
+        case TargetPath::Rotation:
+            if ((out.componentType != kFloat && !normalizedInt) || out.components != 4)
+                fail("FLOAT or normalized BYTE, UNSIGNED_BYTE, SHORT, UNSIGNED_SHORT VEC4");
+            break;
+        case TargetPath::Weights:
+            if ((out.componentType != kFloat && !normalizedInt) || out.components != 1)
+                fail("FLOAT or normalized BYTE, UNSIGNED_BYTE, SHORT, UNSIGNED_SHORT SCALAR");
+            break;
+        case TargetPath::Pointer:
+            if (t.rotation && ((out.componentType != kFloat && !normalizedInt) || out.components != 4))
+                fail("FLOAT or normalized integer VEC4 for a rotation");
+            break;
+    }
+}
+
+std::string timeText(double t) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.9g", t);
+    return b;
+}
+
+// Times: finite, >= 0, never decreasing. A key that repeats the previous key's time is dropped: a
+// player shows the later key from that instant on, and glTF wants strictly increasing times.
+void checkTimes(Track& t, const std::string& cw, Repairs& r) {
+    const std::size_t n = t.keyCount();
+    for (std::size_t k = 0; k < n; ++k) {
+        const float s = t.times[k];
+        if (!std::isfinite(s)) throw InputError(cw + ": key " + std::to_string(k) + " has a non-finite time");
+        if (s < 0) throw InputError(cw + ": key " + std::to_string(k) + " has the negative time " + timeText(s));
+        if (k && s < t.times[k - 1])
+            throw InputError(cw + ": key times decrease at key " + std::to_string(k) + " (" + timeText(t.times[k - 1]) +
+                             " then " + timeText(s) + ")");
+    }
+    std::size_t kept = 0;
+    const std::size_t stride = std::size_t(t.components) * std::size_t(t.elementsPerKey());
+    for (std::size_t k = 0; k < n; ++k) {
+        if (k + 1 < n && t.times[k + 1] == t.times[k]) {
+            ++r.duplicateTimes;
+            continue;
+        }
+        if (kept != k) {
+            t.times[kept] = t.times[k];
+            std::copy_n(t.values.begin() + std::ptrdiff_t(k * stride), stride, t.values.begin() + std::ptrdiff_t(kept * stride));
+        }
+        ++kept;
+    }
+    t.times.resize(kept);
+    t.values.resize(kept * stride);
+}
+
+// Values: finite everywhere, rotations of non-zero length and normalized. Invalid keys are refused,
+// or with `repair` replaced by the nearest valid key before them (after them for leading ones).
+void checkValues(Track& t, const std::string& cw, const DecodeOptions& o, Repairs& r) {
+    const std::size_t n = t.keyCount(), nc = std::size_t(t.components);
+    const bool cubic = t.interpolation == Interpolation::CubicSpline;
+    const bool quat = t.rotation && nc == 4;
+    std::vector<char> bad(n, 0);
+    std::size_t firstBad = n;
+    std::string why;
+    for (std::size_t k = 0; k < n; ++k) {
+        float* v = t.value(k);
+        bool ok = true;
+        for (std::size_t c = 0; c < nc; ++c) ok = ok && std::isfinite(v[c]);
+        if (!ok && why.empty()) why = "a non-finite value";
+        if (ok && quat) {
+            const double n2 = double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(v[3]) * v[3];
+            if (n2 < 1e-12) {
+                ok = false;
+                if (why.empty()) why = "a zero-length rotation";
+            }
+        }
+        if (cubic) {
+            // Tangents: non-finite ones become 0 under repair.
+            for (int side : {-1, 1}) {
+                float* tan = v + side * int(nc);
+                for (std::size_t c = 0; c < nc; ++c)
+                    if (!std::isfinite(tan[c])) {
+                        if (!o.repair)
+                            throw InputError(cw + ": key " + std::to_string(k) + " at " + timeText(t.times[k]) +
+                                             " s has a non-finite tangent (pass --repair to replace it by 0)");
+                        tan[c] = 0.0f, ++r.invalidValues;
+                    }
+            }
+        }
+        if (!ok) {
+            bad[k] = 1;
+            if (firstBad == n) firstBad = k;
+        }
+    }
+    if (firstBad < n) {
+        if (!o.repair)
+            throw InputError(cw + ": key " + std::to_string(firstBad) + " at " + timeText(t.times[firstBad]) + " s has " + why +
+                             " (pass --repair to replace invalid keys by their neighbours)");
+        std::size_t valid = n;
+        for (std::size_t k = 0; k < n && valid == n; ++k)
+            if (!bad[k]) valid = k;
+        if (valid == n) throw InputError(cw + ": every key has " + why + "; nothing to repair it from");
+        for (std::size_t k = 0; k < n; ++k) {
+            if (!bad[k]) {
+                valid = k;
+                continue;
+            }
+            std::copy_n(t.value(valid), nc, t.value(k));
+            ++r.invalidValues;
+        }
+    }
+    if (!quat) return;
+    for (std::size_t k = 0; k < n; ++k) {
+        float* v = t.value(k);
+        const double n2 = double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(v[3]) * v[3];
+        // float32 rounding of a unit quaternion keeps its squared length within ~2.4e-7 of 1; anything further was stored non-unit
+        // (or quantized) and is normalized, as every runtime does before use.
+        if (std::abs(n2 - 1.0) <= 5e-7) continue;
+        const double inv = 1.0 / std::sqrt(n2);
+        for (std::size_t c = 0; c < 4; ++c) v[c] = float(v[c] * inv);
+        if (cubic)
+            for (int side : {-1, 1})
+                for (std::size_t c = 0; c < 4; ++c) v[side * 4 + int(c)] = float(v[side * 4 + int(c)] * inv);
+        ++r.normalizedRotations;
+    }
+}
+
+}  // namespace
+
+void checkReferences(const Document& doc) {
+    const Json& j = doc.json;
+    for (std::size_t v = 0; v < count(j, "bufferViews"); ++v) viewOf(doc, v);
+    for (std::size_t a = 0; a < count(j, "accessors"); ++a)
+        if (auto info = tryInfoOf(j["accessors"][a])) checkAccessor(doc, a, *info);
+    // Extension bufferViews (Draco) and every non-animation accessor reference; tinygltf's Draco
+    // decoding indexes with these unchecked.
+    const std::size_t views = count(j, "bufferViews"), accessors = count(j, "accessors");
+    auto checkIndex = [](std::size_t limit, const char* kind) {
+        return [limit, kind](const Json& v) {
+            if (!v.is_number_unsigned() || v.get<std::uint64_t>() >= limit)
+                throw InputError(std::string("a reference to ") + kind + " " + v.dump() + ", which does not exist");
+        };
+    };
+    forEachExtensionViewRef(j, checkIndex(views, "bufferView"));
+    forEachNonAnimationAccessorRef(j, checkIndex(accessors, "accessor"));
+    // Accessors that meshes, skins and instancing read must be ones the spec defines.
+    forEachNonAnimationAccessorRef(j, [&](const Json& v) { infoOf(j["accessors"][v.get<std::size_t>()], name("accessor", v.get<std::size_t>())); });
+}
+
+std::vector<float> readAccessor(const Document& doc, int accessorIndex, int* componentsOut) {
+    if (accessorIndex < 0 || std::size_t(accessorIndex) >= count(doc.json, "accessors"))
+        throw InputError("accessor " + std::to_string(accessorIndex) + " does not exist");
+    const std::string where = name("accessor", std::size_t(accessorIndex));
+    AccessorInfo info = infoOf(doc.json["accessors"][std::size_t(accessorIndex)], where);
+    if (componentsOut) *componentsOut = info.components;
+    return readAccessorChecked(doc, std::size_t(accessorIndex), info, where);
+}
+
 SamplerAccessors samplerAccessors(const Document& doc, int animation, int sampler) {
     const Json& s = doc.json["animations"][std::size_t(animation)]["samplers"][std::size_t(sampler)];
-    return {s.value("input", -1), s.value("output", -1)};
+    return {int(uintOr(s, "input", std::uint64_t(-1))), int(uintOr(s, "output", std::uint64_t(-1)))};
 }
 
 std::size_t animationCount(const Document& doc) { return count(doc.json, "animations"); }
@@ -242,96 +432,117 @@ std::size_t channelCount(const Document& doc, std::size_t animation) {
 }
 
 std::string animationName(const Document& doc, std::size_t animation) {
-    return doc.json["animations"][animation].value("name", std::string());
+    const Json& a = doc.json["animations"][animation];
+    auto it = a.find("name");
+    return it != a.end() && it->is_string() ? it->get<std::string>() : std::string();
 }
 
-Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci) {
-    static const std::regex nodeRotation("^/nodes/([0-9]+)/rotation$");
-    const Json& anim = doc.json["animations"][ai];
-    std::string where = name("animation", ai);
-    const std::size_t samplers = count(anim, "samplers");
-    const Json& ch = anim["channels"][ci];
-    std::string cw = where + " channel " + std::to_string(ci);
+Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const DecodeOptions& options, Repairs* repairs) {
+    static const std::regex nodeRotation("^/nodes/([0-9]{1,9})/rotation$");
+    ChannelJson cj = channelJson(doc, ai, ci);
+    const std::string& cw = cj.where;
+    const Json& s = *cj.sampler;
     Track t;
-    std::size_t si = index(ch, "sampler", samplers, cw, "sampler");
-    const Json& s = anim["samplers"][si];
-    std::string sw = where + " sampler " + std::to_string(si);
-    t.sourceSampler = int(si);
-    const Json& target = at(ch, "target", cw);
-    const Json& pathJson = at(target, "path", cw + ".target");
-    if (!pathJson.is_string()) throw InputError(cw + ".target.path is not a string");
-    std::string path = pathJson.get<std::string>();
-    t.node = target.value("node", -1);
+    t.sourceSampler = int(cj.samplerIndex);
+    const Json& target = (*cj.channel)["target"];
+    const std::string path = target["path"].get<std::string>();
+    t.node = int(uintOr(target, "node", std::uint64_t(-1)));
+    if (!target.contains("node")) t.node = -1;
     if (path == "translation") t.path = TargetPath::Translation, t.components = 3;
     else if (path == "rotation") t.path = TargetPath::Rotation, t.components = 4, t.rotation = true;
     else if (path == "scale") t.path = TargetPath::Scale, t.components = 3;
     else if (path == "weights") t.path = TargetPath::Weights, t.components = 0;
-    else if (path == "pointer") {
+    else {
+        // KHR_animation_pointer, and paths this tool does not know (an extension's): plain values whose
+        // width comes from the output accessor, interpolated as the sampler says, target JSON kept.
         t.path = TargetPath::Pointer, t.components = 0;
-        auto ext = target.find("extensions");
-        if (ext == target.end() || !ext->contains("KHR_animation_pointer"))
-            throw InputError(cw + " targets a pointer without KHR_animation_pointer");
-        t.pointer = (*ext)["KHR_animation_pointer"].value("pointer", std::string());
+        if (path == "pointer")
+            if (auto ext = target.find("extensions"); ext != target.end() && ext->contains("KHR_animation_pointer"))
+                t.pointer = (*ext)["KHR_animation_pointer"]["pointer"].get<std::string>();
         std::smatch m;
-        if (std::regex_match(t.pointer, m, nodeRotation)) t.rotation = true, t.node = std::stoi(m[1]);
-    } else throw InputError(cw + " has unknown target path '" + path + "'");
-    std::string interp = s.value("interpolation", std::string("LINEAR"));
+        if (std::regex_match(t.pointer, m, nodeRotation)) {
+            t.node = std::stoi(m[1]);
+            if (std::size_t(t.node) >= count(doc.json, "nodes"))
+                throw InputError(cw + ": pointer " + t.pointer + " names a node the file does not have");
+            t.rotation = true;
+        }
+    }
+    if (t.node >= 0 && std::size_t(t.node) >= count(doc.json, "nodes"))
+        throw InputError(cw + " targets node " + std::to_string(t.node) + ", which does not exist");
+    const std::string interp = s.contains("interpolation") ? s["interpolation"].get<std::string>() : "LINEAR";
     if (interp == "LINEAR") t.interpolation = Interpolation::Linear;
     else if (interp == "STEP") t.interpolation = Interpolation::Step;
     else if (interp == "CUBICSPLINE") t.interpolation = Interpolation::CubicSpline;
-    else throw InputError(sw + " has unknown interpolation '" + interp + "'");
+    else throw InputError(cw + " has unknown interpolation '" + interp + "'");
 
-    int inComponents = 0, outComponents = 0;
-    t.times = readAccessor(doc, s.value("input", -1), &inComponents);
-    if (inComponents != 1) throw InputError(sw + " input is not SCALAR");
-    t.values = readAccessor(doc, s.value("output", -1), &outComponents);
-    const std::size_t keys = t.times.size(), perKey = t.interpolation == Interpolation::CubicSpline ? 3 : 1;
-    if (keys == 0) throw InputError(sw + " has no keys");
-    if (t.components == 0) {
-        // weights / pointer: the width follows from the counts
-        if (t.values.size() % (keys * perKey))
-            throw InputError(sw + ": output has " + std::to_string(t.values.size()) + " floats, not a multiple of " +
+    const std::size_t inIndex = std::size_t(s["input"].get<std::uint64_t>()), outIndex = std::size_t(s["output"].get<std::uint64_t>());
+    const AccessorInfo in = infoOf(doc.json["accessors"][inIndex], name("accessor", inIndex));
+    const AccessorInfo out = infoOf(doc.json["accessors"][outIndex], name("accessor", outIndex));
+    checkAccessorKinds(t, in, out, cw);
+    // Bounds first, in overflow-free 64 bits: after this every count is bounded by a view's length.
+    checkAccessor(doc, inIndex, in);
+    checkAccessor(doc, outIndex, out);
+    const std::uint64_t keys = in.count, perKey = t.interpolation == Interpolation::CubicSpline ? 3 : 1;
+    if (keys == 0) throw InputError(cw + ": its sampler has no keys");
+    if (t.path == TargetPath::Weights) {
+        // one SCALAR per morph target per element
+        if (out.count == 0 || out.count % (keys * perKey) != 0)
+            throw InputError(cw + ": output has " + std::to_string(out.count) + " elements, not a multiple of " +
                              std::to_string(keys * perKey) + " (keys" + (perKey == 3 ? " x 3" : "") + ")");
-        t.components = int(t.values.size() / (keys * perKey));
-        if (t.path == TargetPath::Pointer && t.components != outComponents)
-            throw InputError(sw + ": output has " + std::to_string(t.values.size() / std::size_t(outComponents)) +
-                             " elements for " + std::to_string(keys) + " keys");
-    } else if (outComponents != t.components || t.values.size() != keys * perKey * std::size_t(t.components)) {
-        throw InputError(sw + ": output has " + std::to_string(t.values.size() / std::size_t(std::max(outComponents, 1))) +
-                         " elements for " + std::to_string(keys) + " keys" + (perKey == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
+        const std::uint64_t targets = out.count / (keys * perKey);
+        if (targets > (1u << 16)) throw InputError(cw + ": " + std::to_string(targets) + " morph target weights per key");
+        t.components = int(targets);
+    } else {
+        if (t.components == 0) t.components = out.components;
+        if (out.count != keys * perKey)
+            throw InputError(cw + ": output has " + std::to_string(out.count) + " elements for " + std::to_string(keys) + " keys" +
+                             (perKey == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
     }
-    for (std::size_t k = 0; k < keys; ++k) {
-        if (!std::isfinite(t.times[k])) throw InputError(sw + " input has a non-finite time");
-        if (k && t.times[k] < t.times[k - 1]) throw InputError(sw + " input times decrease at key " + std::to_string(k));
-    }
+    t.times = readAccessorChecked(doc, inIndex, in, name("accessor", inIndex));
+    t.values = readAccessorChecked(doc, outIndex, out, name("accessor", outIndex));
+
+    std::string described = cw + " (" + (t.node >= 0 ? "node " + std::to_string(t.node) + " " : "") +
+                            (t.pointer.empty() ? path : t.pointer) + ")";
+    Repairs r;
+    checkTimes(t, described, r);
+    checkValues(t, described, options, r);
+    if (repairs) *repairs = r;
     return t;
 }
 
-std::pair<double, double> channelTimeRange(const Document& doc, std::size_t ai, std::size_t ci) {
-    const Json& anim = doc.json["animations"][ai];
-    std::string cw = name("animation", ai) + " channel " + std::to_string(ci);
-    std::size_t si = index(anim["channels"][ci], "sampler", count(anim, "samplers"), cw, "sampler");
-    int input = anim["samplers"][si].value("input", -1);
-    // Tightly packed float times (the norm): read the two ends in place.
-    if (input >= 0 && std::size_t(input) < count(doc.json, "accessors")) {
-        const Json& a = doc.json["accessors"][std::size_t(input)];
-        std::string where = name("accessor", std::size_t(input));
-        AccessorInfo info = infoOf(a, where);
-        if (const float* p = info.components == 1 && info.count > 0 ? floatsInPlace(doc, a, info, where) : nullptr)
-            return {p[0], p[info.count - 1]};
-    }
-    std::vector<float> times = readAccessor(doc, input);
-    if (times.empty()) throw InputError(name("animation", ai) + " sampler " + std::to_string(si) + " has no keys");
-    return {times.front(), times.back()};
+std::size_t channelKeyCount(const Document& doc, std::size_t ai, std::size_t ci) {
+    ChannelJson cj = channelJson(doc, ai, ci);
+    const std::size_t input = std::size_t((*cj.sampler)["input"].get<std::uint64_t>());
+    return std::size_t(uintOr(doc.json["accessors"][input], "count", 0));
 }
 
-std::vector<Clip> decodeAnimations(const Document& doc) {
+std::pair<double, double> channelTimeRange(const Document& doc, std::size_t ai, std::size_t ci) {
+    ChannelJson cj = channelJson(doc, ai, ci);
+    const std::size_t input = std::size_t((*cj.sampler)["input"].get<std::uint64_t>());
+    const std::string where = name("accessor", input);
+    const AccessorInfo info = infoOf(doc.json["accessors"][input], where);
+    if (info.count == 0) throw InputError(cj.where + ": its sampler has no keys");
+    if (info.componentType == kFloat && info.components == 1) {
+        const Json& a = doc.json["accessors"][input];
+        if (a.contains("bufferView")) checkAccessor(doc, input, info);
+        // Tightly packed float times (the norm): read the two ends in place.
+        if (const float* p = floatsInPlace(doc, a, info, where)) {
+            double lo = p[0], hi = p[info.count - 1];
+            if (std::isfinite(lo) && std::isfinite(hi) && lo >= 0 && hi >= lo) return {lo, hi};
+        }
+    }
+    // Anything else: decode the channel, which checks every rule and names what breaks one.
+    Track t = decodeChannel(doc, ai, ci);
+    return {t.startTime(), t.endTime()};
+}
+
+std::vector<Clip> decodeAnimations(const Document& doc, const DecodeOptions& options) {
     std::vector<Clip> clips;
     for (std::size_t ai = 0; ai < animationCount(doc); ++ai) {
         Clip clip;
         clip.sourceIndex = int(ai);
         clip.name = animationName(doc, ai);
-        for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) clip.tracks.push_back(decodeChannel(doc, ai, ci));
+        for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) clip.tracks.push_back(decodeChannel(doc, ai, ci, options));
         clips.push_back(std::move(clip));
     }
     return clips;

@@ -63,6 +63,8 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
         srcCursor.evaluate(std::clamp(map.toSource(t), srcLo, srcHi), s.data());
         outCursor.evaluate(t, o.data());
         double d = score(source, s.data(), o.data());
+        // A NaN must never compare as small: it counts as the worst possible difference.
+        if (std::isnan(d)) d = INFINITY;
         if (d > worst) worst = d, dev.atTime = t;
     };
 

@@ -14,12 +14,12 @@
 #include "retime/decode.hpp"
 #include "retime/error.hpp"
 #include "glb.hpp"
+#include "json_check.hpp"
 #include "refs.hpp"
 #include "trace.hpp"
 #include "uri.hpp"
 
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -38,16 +38,15 @@ namespace fs = std::filesystem;
 
 std::uint32_t le32(const std::uint8_t* p) { return std::uint32_t(p[0]) | p[1] << 8 | p[2] << 16 | std::uint32_t(p[3]) << 24; }
 
-// The file's bytes, mapped read-only: large inputs are never copied into the heap.
-struct MappedFile {
+// The file's bytes, read into memory. Read rather than mapped: a file truncated while mapped would kill
+// the process with SIGBUS; read, the change is seen and reported.
+struct FileBytes {
+    std::unique_ptr<std::uint8_t[]> bytes;
     const std::uint8_t* data = nullptr;
     std::size_t size = 0;
-    ~MappedFile() {
-        if (data) ::munmap(const_cast<std::uint8_t*>(data), size);
-    }
 };
 
-std::shared_ptr<const MappedFile> mapFile(const fs::path& path) {
+std::shared_ptr<const FileBytes> readFileBytes(const fs::path& path) {
     std::error_code ec;
     auto status = fs::status(path, ec);
     if (ec || !fs::exists(status)) throw InputError("no such file");
@@ -55,23 +54,34 @@ std::shared_ptr<const MappedFile> mapFile(const fs::path& path) {
     if (!fs::is_regular_file(status)) throw InputError("is not a regular file");
     int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) throw InputError(std::string("cannot open: ") + std::strerror(errno));
-    struct stat st;
-    if (::fstat(fd, &st) != 0) {
-        ::close(fd);
-        throw InputError(std::string("cannot read: ") + std::strerror(errno));
-    }
-    auto file = std::make_shared<MappedFile>();
-    if (st.st_size > 0) {
-        void* p = ::mmap(nullptr, std::size_t(st.st_size), PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
-        if (p == MAP_FAILED) {
-            int e = errno;
-            ::close(fd);
-            throw InputError(std::string("cannot read: ") + std::strerror(e));
+    struct Closer {
+        int fd;
+        ~Closer() { ::close(fd); }
+    } closer{fd};
+    struct stat before;
+    if (::fstat(fd, &before) != 0) throw InputError(std::string("cannot read: ") + std::strerror(errno));
+    if (!S_ISREG(before.st_mode)) throw InputError("is not a regular file");
+    auto file = std::make_shared<FileBytes>();
+    const std::size_t size = std::size_t(before.st_size);
+    if (size > 0) {
+        file->bytes.reset(new (std::nothrow) std::uint8_t[size]);
+        if (!file->bytes) throw InputError("file of " + std::to_string(size) + " bytes does not fit in memory");
+        std::size_t got = 0;
+        while (got < size) {
+            ssize_t n = ::read(fd, file->bytes.get() + got, size - got);
+            if (n < 0 && errno == EINTR) continue;
+            if (n < 0) throw InputError(std::string("cannot read: ") + std::strerror(errno));
+            if (n == 0) break;
+            got += std::size_t(n);
         }
-        file->data = static_cast<const std::uint8_t*>(p);
-        file->size = std::size_t(st.st_size);
+        struct stat after;
+        if (got != size || ::fstat(fd, &after) != 0 || after.st_size != before.st_size ||
+            after.st_mtim.tv_sec != before.st_mtim.tv_sec || after.st_mtim.tv_nsec != before.st_mtim.tv_nsec)
+            throw InputError("input changed while being read (" + std::to_string(size) + " bytes when opened, " +
+                             std::to_string(got) + " read)");
+        file->data = file->bytes.get();
+        file->size = size;
     }
-    ::close(fd);
     return file;
 }
 
@@ -82,7 +92,7 @@ struct GlbChunks {
     std::size_t binSize = 0;
 };
 
-GlbChunks splitGlb(const MappedFile& f) {
+GlbChunks splitGlb(const FileBytes& f) {
     const std::uint8_t* b = f.data;
     if (f.size < 20) throw InputError("truncated GLB: " + std::to_string(f.size) + " bytes, not even a header");
     std::uint32_t version = le32(&b[4]), length = le32(&b[8]);
@@ -90,20 +100,19 @@ GlbChunks splitGlb(const MappedFile& f) {
     if (length > f.size)
         throw InputError("truncated GLB: header says " + std::to_string(length) + " bytes, file has " +
                          std::to_string(f.size));
-    if (length < f.size)
-        throw InputError("corrupt GLB: header says " + std::to_string(length) + " bytes, file has " +
-                         std::to_string(f.size));
+    if (length < 20) throw InputError("corrupt GLB: header says " + std::to_string(length) + " bytes");
+    // Bytes after the length the header gives are not part of the GLB (the validator only warns): ignored.
     GlbChunks c;
-    std::size_t jsonLen = le32(&b[12]);
+    std::uint64_t jsonLen = le32(&b[12]);
     if (le32(&b[16]) != kJsonChunk) throw InputError("corrupt GLB: first chunk is not JSON");
     if (20 + jsonLen > length) throw InputError("truncated GLB: JSON chunk runs past the end of the file");
     c.json = &b[20];
     c.jsonSize = jsonLen;
-    std::size_t at = 20 + jsonLen;
+    std::uint64_t at = 20 + jsonLen;
     if (at % 4) throw InputError("corrupt GLB: JSON chunk length is not a multiple of 4");
     if (at < length) {
         if (at + 8 > length) throw InputError("truncated GLB: chunk header cut off");
-        std::size_t binLen = le32(&b[at]);
+        std::uint64_t binLen = le32(&b[at]);
         if (at + 8 + binLen > length) throw InputError("truncated GLB: BIN chunk runs past the end of the file");
         if (le32(&b[at + 4]) == kBinChunk) c.bin = &b[at + 8], c.binSize = binLen;
     }
@@ -137,29 +146,31 @@ void checkTopLevel(const Json& j) {
                                      ", whose compressed bufferViews gltf-retime cannot decode or rewrite");
 }
 
-// Every buffer's bytes: the GLB BIN chunk and external files borrowed from their mappings, data: URIs
-// decoded. Missing files and short buffers are reported here in plain words.
-std::vector<Bytes> loadBuffers(const Json& j, const fs::path& baseDir, const std::shared_ptr<const MappedFile>& file,
-                               const GlbChunks* glb) {
-    std::vector<Bytes> out;
+// Every buffer's bytes: the GLB BIN chunk and external files borrowed from the read file, data: URIs
+// decoded. A buffer without bytes to read (a GLB placeholder without uri, a remote URI) is recorded as
+// unavailable, which is only an error once a bufferView in it is read. Missing files and short
+// buffers are reported here in plain words.
+void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, const GlbChunks* glb) {
+    const Json& j = doc.json;
     auto it = j.find("buffers");
-    if (it == j.end()) return out;
-    if (!it->is_array()) throw InputError("buffers is not an array");
+    if (it == j.end()) return;
     for (std::size_t i = 0; i < it->size(); ++i) {
         const Json& b = (*it)[i];
         std::string where = "buffers[" + std::to_string(i) + "]";
-        if (!b.is_object() || !b.contains("byteLength") || !b["byteLength"].is_number_unsigned())
-            throw InputError(where + " has no valid byteLength");
-        std::size_t len = b["byteLength"];
+        const std::uint64_t len = b["byteLength"].get<std::uint64_t>();
+        doc.bufferUnavailable.emplace_back();
         if (!b.contains("uri")) {
-            if (!glb || i != 0) throw InputError(where + " has no uri");
+            if (!glb || i != 0) {
+                doc.buffers.emplace_back();
+                doc.bufferUnavailable.back() = where + " has no uri" + (glb ? " (a GLB placeholder)" : "");
+                continue;
+            }
             if (glb->binSize < len)
                 throw InputError("GLB BIN chunk (" + std::to_string(glb->binSize) + " bytes) is shorter than " + where +
                                  ".byteLength " + std::to_string(len));
-            out.emplace_back(file, glb->bin, len);
+            doc.buffers.emplace_back(file, glb->bin, std::size_t(len));
             continue;
         }
-        if (!b["uri"].is_string()) throw InputError(where + ".uri is not a string");
         std::string uri = b["uri"];
         if (isDataUri(uri)) {
             std::vector<std::uint8_t> bytes;
@@ -167,25 +178,29 @@ std::vector<Bytes> loadBuffers(const Json& j, const fs::path& baseDir, const std
             if (bytes.size() < len)
                 throw InputError(where + " data: URI holds " + std::to_string(bytes.size()) + " bytes, fewer than its byteLength " +
                                  std::to_string(len));
-            bytes.resize(len);
-            out.emplace_back(std::move(bytes));
+            bytes.resize(std::size_t(len));
+            doc.buffers.emplace_back(std::move(bytes));
             continue;
         }
-        fs::path p = baseDir / fs::u8path(decodeUri(uri));
+        if (uri.find("://") != std::string::npos) {
+            doc.buffers.emplace_back();
+            doc.bufferUnavailable.back() = where + " is remote ('" + uri + "'); gltf-retime reads local files only";
+            continue;
+        }
+        fs::path p = doc.baseDir / fs::u8path(decodeUri(uri));
         std::error_code ec;
         if (!fs::is_regular_file(p, ec)) throw InputError("missing buffer file '" + uri + "' (" + where + ")");
-        std::shared_ptr<const MappedFile> external;
+        std::shared_ptr<const FileBytes> external;
         try {
-            external = mapFile(p);
+            external = readFileBytes(p);
         } catch (const InputError& e) {
             throw InputError("buffer file '" + uri + "': " + e.what());
         }
         if (external->size < len)
             throw InputError("buffer file '" + uri + "' is shorter than " + where + ".byteLength (" +
                              std::to_string(external->size) + " < " + std::to_string(len) + ")");
-        out.emplace_back(external, external->data, len);
+        doc.buffers.emplace_back(external, external->data, std::size_t(len));
     }
-    return out;
 }
 
 bool keepNoImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
@@ -250,22 +265,47 @@ void checkWithTinygltf(const Document& doc) {
     static const std::uint8_t zeros[4] = {0, 0, 0, 0};
     BinLayout bin;
     bin.place(zeros, 4);  // what the stand-in bufferViews cover
-    for (std::size_t v = 0; j.contains("bufferViews") && v < j["bufferViews"].size(); ++v) {
+    const Json standInView = Json{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 4}};
+    if (!j.contains("bufferViews")) j["bufferViews"] = Json::array();
+    for (std::size_t v = 0; v < j["bufferViews"].size(); ++v) {
         Json& bv = j["bufferViews"][v];
         if (only.views[v]) {
-            bv = Json{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 4}};
+            bv = standInView;
             continue;
         }
-        std::size_t b = bv.value("buffer", std::size_t(0)), off = bv.value("byteOffset", std::size_t(0));
+        const std::size_t b = bv["buffer"].get<std::size_t>(), off = bv.value("byteOffset", std::size_t(0));
         bv["buffer"] = 0;
-        bv["byteOffset"] = bin.place(doc.buffers[b].data() + off, bv.value("byteLength", std::size_t(0)));
+        bv["byteOffset"] = bin.place(doc.buffers[b].data() + off, bv["byteLength"].get<std::size_t>());
     }
-    for (std::size_t a = 0; j.contains("accessors") && a < j["accessors"].size(); ++a)
-        if (only.accessors[a]) j["accessors"][a] = Json{{"componentType", 5126}, {"count", 1}, {"type", "SCALAR"}};
+    // tinygltf only needs the accessors meshes, skins and instancing read; the others (animation data,
+    // unused ones, which may even carry a type the spec does not know) become stand-ins. Accessors
+    // without a bufferView are all zeros in glTF, which tinygltf 2.7 refuses for mesh attributes: those
+    // outside Draco primitives get a stand-in view.
+    std::vector<bool> used(j.contains("accessors") ? j["accessors"].size() : 0, false), draco(used.size(), false);
+    forEachNonAnimationAccessorRef(j, [&](const Json& ref) { used[ref.get<std::size_t>()] = true; });
+    forEachIn(j, "meshes", [&](const Json& mesh) {
+        forEachIn(mesh, "primitives", [&](const Json& prim) {
+            const Json* ext = member(prim, "extensions");
+            if (!ext || !member(*ext, "KHR_draco_mesh_compression")) return;
+            forEachValue(member(prim, "attributes"), [&](const Json& ref) { draco[ref.get<std::size_t>()] = true; });
+            if (const Json* i = member(prim, "indices")) draco[i->get<std::size_t>()] = true;
+        });
+    });
+    const std::size_t standInIndex = j["bufferViews"].size();
+    j["bufferViews"].push_back(standInView);
+    for (std::size_t a = 0; a < used.size(); ++a) {
+        Json& acc = j["accessors"][a];
+        if (!used[a]) acc = Json{{"componentType", 5126}, {"count", 1}, {"type", "SCALAR"}};
+        else if (!acc.contains("bufferView") && !draco[a]) acc["bufferView"] = standInIndex, acc.erase("byteOffset");
+    }
     j["buffers"] = Json::array({Json{{"byteLength", align4(bin.size)}}});
     // Images by URI are not loaded (TINYGLTF_NO_EXTERNAL_IMAGE); embedded ones reach keepNoImage.
     std::ostringstream glbStream;
-    writeGlb(glbStream, j.dump(), bin);
+    try {
+        writeGlb(glbStream, j.dump(), bin);
+    } catch (const std::length_error& e) {
+        throw InputError(std::string("the non-animation part is too large to check: ") + e.what());
+    }
     const std::string glb = glbStream.str();
 
     tinygltf::TinyGLTF loader;
@@ -280,8 +320,8 @@ void checkWithTinygltf(const Document& doc) {
 
 Document loadDocument(const fs::path& path) {
     StageTimer timer;
-    std::shared_ptr<const MappedFile> file = mapFile(path);
-    timer.lap("map file");
+    std::shared_ptr<const FileBytes> file = readFileBytes(path);
+    timer.lap("read file");
     Document doc;
     doc.baseDir = path.parent_path();
     const bool glb = file->size >= 4 && le32(file->data) == kGlbMagic;
@@ -299,7 +339,8 @@ Document loadDocument(const fs::path& path) {
     }
     timer.lap("parse json");
     checkTopLevel(doc.json);
-    doc.buffers = loadBuffers(doc.json, doc.baseDir, file, glb ? &chunks : nullptr);
+    checkStructure(doc.json);
+    loadBuffers(doc, file, glb ? &chunks : nullptr);
     checkReferences(doc);
     timer.lap("buffers");
     checkWithTinygltf(doc);

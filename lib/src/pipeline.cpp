@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <charconv>
+#include <cmath>
+#include <cstdio>
 #include <set>
 #include <stdexcept>
 
@@ -74,6 +76,34 @@ RetimePlan planFor(const Document& doc, std::size_t ai, const RetimeOptions& tim
     }
 }
 
+// The output's size, estimated from the plan before any work: a request that would write absurdly many
+// keys (huge times, rates or durations) is refused with the estimate instead of running until killed.
+void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, const JobOptions& o, const fs::path& input) {
+    double total = 0.0;
+    for (std::size_t ai : chosen) {
+        RetimePlan plan = o.retime ? planFor(doc, ai, o.timing, input) : RetimePlan{};
+        for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) {
+            auto [s, e] = channelTimeRange(doc, ai, ci);
+            if (!o.retime) plan.sourceStart = s, plan.sourceEnd = e;
+            double keys = estimateOutputKeys(s, e, channelKeyCount(doc, ai, ci), plan);
+            if (!std::isfinite(keys)) {
+                std::string name = animationName(doc, ai);
+                throw Error(ExitCode::Usage, input.string(),
+                            "animation " + std::to_string(ai) + (name.empty() ? "" : " '" + name + "'") +
+                                ": the output times would not fit in float32 (at most 3.4e38 seconds)");
+            }
+            total += keys;
+        }
+    }
+    if (total > double(o.maxKeys)) {
+        char estimate[64];
+        std::snprintf(estimate, sizeof estimate, "%.3g", total);
+        throw Error(ExitCode::Usage, input.string(),
+                    std::string("the output would hold about ") + estimate + " keys, more than --max-keys " +
+                        std::to_string(o.maxKeys) + " (raise it if that is really wanted)");
+    }
+}
+
 ChannelReport describe(const Document& doc, const Track& src, const Track& out, int channel) {
     ChannelReport cr;
     cr.channel = channel;
@@ -126,7 +156,9 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
     StageTimer timer;
     std::vector<Clip> outClips;
     double worst = 0.0;
+    const DecodeOptions decodeOptions{o.repair};
     try {
+        checkOutputSize(doc, chosen, o, input);
         for (std::size_t ai = 0; ai < names.size(); ++ai) {
             AnimationReport ar;
             ar.index = int(ai);
@@ -142,9 +174,11 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
             out.sourceIndex = int(ai);
             // One source track in memory at a time: decode, retime, align, measure, drop.
             for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) {
-                Track src = decodeChannel(doc, ai, ci);
+                Repairs repairs;
+                Track src = decodeChannel(doc, ai, ci, decodeOptions, &repairs);
                 Track t = o.retime ? retimeTrack(src, plan) : src;
                 ChannelReport cr = describe(doc, src, t, int(ci));
+                cr.repairs = repairs;
                 cr.flipsFixed = alignHemispheres(t);
                 if (o.measure) {
                     cr.deviation = measureDeviation(src, t, plan.map);
@@ -162,6 +196,10 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
         }
     } catch (const InputError& e) {
         throw Error(ExitCode::BadInput, input.string(), e.what());
+    } catch (const Json::exception& e) {
+        throw Error(ExitCode::BadInput, input.string(), std::string("malformed glTF: ") + e.what());
+    } catch (const std::invalid_argument& e) {
+        throw Error(ExitCode::Usage, input.string(), e.what());
     }
     if (report.maxErrorExceeded) {
         throw GateError("rotation deviation " + std::to_string(worst) + " degrees exceeds --max-error " +

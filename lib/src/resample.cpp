@@ -40,7 +40,19 @@ RetimePlan planRetime(double start, double end, const RetimeOptions& o) {
     return plan;
 }
 
+double estimateOutputKeys(double start, double end, std::size_t sourceKeys, const RetimePlan& plan) {
+    const double lo = std::clamp(start, plan.sourceStart, plan.sourceEnd), hi = std::clamp(end, plan.sourceStart, plan.sourceEnd);
+    const double outLo = plan.map.toOutput(lo), outHi = plan.map.toOutput(hi);
+    constexpr double kFloatMax = 3.4028234663852886e38;
+    if (!std::isfinite(outLo) || !std::isfinite(outHi) || std::abs(outLo) > kFloatMax || std::abs(outHi) > kFloatMax)
+        return INFINITY;
+    if (!plan.rate) return double(sourceKeys) + 2.0;  // source keys plus the two cut points
+    return (outHi - outLo) * plan.rate->fps() + 3.0;
+}
+
 std::vector<float> frameGrid(double outStart, double outEnd, const FrameRate& rate) {
+    if (!(std::abs(outEnd * rate.fps()) < 4503599627370496.0) || !(std::abs(outStart * rate.fps()) < 4503599627370496.0))
+        throw std::invalid_argument("output times reach frame numbers beyond 2^52, where they are no longer exact");
     std::vector<float> times;
     const float first = float(outStart), last = float(outEnd);
     times.push_back(first);

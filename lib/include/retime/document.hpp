@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -39,6 +40,9 @@ private:
 struct Document {
     Json json;
     std::vector<Bytes> buffers;     // one per json["buffers"] entry, resolved (GLB chunk, file, data:)
+    // Per buffer, why it has no bytes (a GLB placeholder without uri, a remote http: URI); empty when it
+    // has them. Such a buffer is fine until something reads a bufferView in it.
+    std::vector<std::string> bufferUnavailable;
     std::filesystem::path baseDir;  // where relative image URIs resolve
 };
 

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "retime/decode.hpp"
 #include "retime/deviation.hpp"
 #include "retime/resample.hpp"
 #include "retime/track.hpp"
@@ -19,6 +20,10 @@ struct JobOptions {
     bool measure = false;                  // compute deviations (the report and --max-error need them)
     std::optional<double> maxErrorDegrees; // fail the file when a rotation strays further
     bool inPlace = false;                  // allow output == input
+    bool repair = false;                   // replace invalid keys instead of refusing the file (decode.hpp)
+    // Refuse (Usage) a job whose output would hold more keys than this, estimated before any work.
+    std::uint64_t maxKeys = kDefaultMaxKeys;
+    static constexpr std::uint64_t kDefaultMaxKeys = 50'000'000;
 };
 
 struct ChannelReport {
@@ -31,6 +36,7 @@ struct ChannelReport {
     std::size_t keysIn = 0, keysOut = 0;
     double startIn = 0, endIn = 0, startOut = 0, endOut = 0;
     int flipsFixed = 0;
+    Repairs repairs;
     std::optional<Deviation> deviation;
     bool exceedsMaxError = false;
     const char* unit() const;  // of the deviation

@@ -48,6 +48,12 @@ RetimePlan planRetime(double clipStart, double clipEnd, const RetimeOptions& opt
 Track retimeTrack(const Track& source, const RetimePlan& plan);
 
 // The output key times of one channel on a frame grid, as float32 like the file will hold them.
+// Throws std::invalid_argument when frame numbers there would not be exact in double (|t * rate| >= 2^52).
 std::vector<float> frameGrid(double outStart, double outEnd, const FrameRate& rate);
+
+// An upper bound on the keys retimeTrack writes for a channel with `sourceKeys` keys over source times
+// [start, end], computed before any work so that absurd requests can be refused. Infinite when the
+// output times would not fit float32.
+double estimateOutputKeys(double start, double end, std::size_t sourceKeys, const RetimePlan& plan);
 
 }  // namespace retime

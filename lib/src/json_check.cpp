@@ -1,0 +1,250 @@
+#include "json_check.hpp"
+
+#include <functional>
+#include <string>
+
+#include "retime/error.hpp"
+
+namespace retime {
+
+const char* jsonTypeName(const Json& j) {
+    switch (j.type()) {
+        case Json::value_t::null: return "null";
+        case Json::value_t::object: return "an object";
+        case Json::value_t::array: return "an array";
+        case Json::value_t::string: return "a string";
+        case Json::value_t::boolean: return "a boolean";
+        case Json::value_t::number_integer: return j.get<std::int64_t>() < 0 ? "a negative number" : "an integer";
+        case Json::value_t::number_unsigned: return "an integer";
+        case Json::value_t::number_float: return "a fractional number";
+        default: return "an unsupported value";
+    }
+}
+
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) { throw InputError(path + ": " + what); }
+
+[[noreturn]] void wrongType(const std::string& path, const char* expected, const Json& got) {
+    fail(path, std::string("expected ") + expected + ", got " + jsonTypeName(got));
+}
+
+std::size_t arraySize(const Json& root, const char* key) {
+    auto it = root.find(key);
+    return it != root.end() && it->is_array() ? it->size() : 0;
+}
+
+struct Checker {
+    const Json& root;
+
+    void object(const Json& j, const std::string& path) {
+        if (!j.is_object()) wrongType(path, "an object", j);
+    }
+
+    const Json* find(const Json& obj, const char* key) {
+        auto it = obj.find(key);
+        return it == obj.end() ? nullptr : &*it;
+    }
+
+    // An optional array whose elements are checked by `each`.
+    void array(const Json& obj, const char* key, const std::string& path,
+               const std::function<void(const Json&, const std::string&)>& each = {}) {
+        const Json* a = find(obj, key);
+        if (!a) return;
+        const std::string p = path + "/" + key;
+        if (!a->is_array()) wrongType(p, "an array", *a);
+        if (each)
+            for (std::size_t i = 0; i < a->size(); ++i) each((*a)[i], p + "/" + std::to_string(i));
+    }
+
+    void uint(const Json& obj, const char* key, const std::string& path, bool required = false) {
+        const Json* v = find(obj, key);
+        if (!v) {
+            if (required) fail(path, std::string("has no ") + key);
+            return;
+        }
+        if (!v->is_number_unsigned()) wrongType(path + "/" + key, "a non-negative integer", *v);
+    }
+
+    void indexValue(const Json& v, const std::string& path, const char* target) {
+        if (!v.is_number_unsigned()) wrongType(path, "an index (a non-negative integer)", v);
+        const std::size_t limit = arraySize(root, target);
+        if (v.get<std::uint64_t>() >= limit)
+            fail(path, std::string("refers to ") + target + "[" + v.dump() + "], but the file has " +
+                           std::to_string(limit));
+    }
+
+    void index(const Json& obj, const char* key, const std::string& path, const char* target, bool required = false) {
+        const Json* v = find(obj, key);
+        if (!v) {
+            if (required) fail(path, std::string("has no ") + key);
+            return;
+        }
+        indexValue(*v, path + "/" + key, target);
+    }
+
+    void string(const Json& obj, const char* key, const std::string& path, bool required = false) {
+        const Json* v = find(obj, key);
+        if (!v) {
+            if (required) fail(path, std::string("has no ") + key);
+            return;
+        }
+        if (!v->is_string()) wrongType(path + "/" + key, "a string", *v);
+    }
+
+    void boolean(const Json& obj, const char* key, const std::string& path) {
+        if (const Json* v = find(obj, key); v && !v->is_boolean()) wrongType(path + "/" + key, "a boolean", *v);
+    }
+
+    void objectMember(const Json& obj, const char* key, const std::string& path) {
+        if (const Json* v = find(obj, key); v) object(*v, path + "/" + key);
+    }
+
+    void numbers(const Json& obj, const char* key, const std::string& path, std::size_t size = 0) {
+        const Json* v = find(obj, key);
+        if (!v) return;
+        const std::string p = path + "/" + key;
+        if (!v->is_array()) wrongType(p, "an array of numbers", *v);
+        if (size && v->size() != size) fail(p, "expected " + std::to_string(size) + " numbers, got " + std::to_string(v->size()));
+        for (std::size_t i = 0; i < v->size(); ++i)
+            if (!(*v)[i].is_number()) wrongType(p + "/" + std::to_string(i), "a number", (*v)[i]);
+    }
+
+    // An object whose values are all indices into `target` (mesh attributes, morph targets).
+    void indexMap(const Json& obj, const char* key, const std::string& path, const char* target) {
+        const Json* m = find(obj, key);
+        if (!m) return;
+        const std::string p = path + "/" + key;
+        object(*m, p);
+        for (auto& [k, v] : m->items()) indexValue(v, p + "/" + k, target);
+    }
+
+    void run() {
+        object(root, "");
+        array(root, "extensionsUsed", "", [&](const Json& e, const std::string& p) { if (!e.is_string()) wrongType(p, "a string", e); });
+        array(root, "extensionsRequired", "", [&](const Json& e, const std::string& p) { if (!e.is_string()) wrongType(p, "a string", e); });
+        array(root, "buffers", "", [&](const Json& b, const std::string& p) {
+            object(b, p);
+            string(b, "uri", p);
+            uint(b, "byteLength", p, true);
+        });
+        array(root, "bufferViews", "", [&](const Json& v, const std::string& p) {
+            object(v, p);
+            index(v, "buffer", p, "buffers", true);
+            uint(v, "byteOffset", p);
+            uint(v, "byteLength", p, true);
+            uint(v, "byteStride", p);
+        });
+        array(root, "accessors", "", [&](const Json& a, const std::string& p) {
+            object(a, p);
+            index(a, "bufferView", p, "bufferViews");
+            uint(a, "byteOffset", p);
+            uint(a, "componentType", p, true);
+            boolean(a, "normalized", p);
+            uint(a, "count", p, true);
+            string(a, "type", p, true);
+            numbers(a, "min", p);
+            numbers(a, "max", p);
+            if (const Json* sp = find(a, "sparse")) {
+                const std::string s = p + "/sparse";
+                object(*sp, s);
+                uint(*sp, "count", s, true);
+                for (const char* part : {"indices", "values"}) {
+                    const Json* q = find(*sp, part);
+                    if (!q) fail(s, std::string("has no ") + part);
+                    object(*q, s + "/" + part);
+                    index(*q, "bufferView", s + "/" + part, "bufferViews", true);
+                    uint(*q, "byteOffset", s + "/" + part);
+                }
+                uint((*sp)["indices"], "componentType", s + "/indices", true);
+            }
+        });
+        array(root, "images", "", [&](const Json& img, const std::string& p) {
+            object(img, p);
+            string(img, "uri", p);
+            string(img, "mimeType", p);
+            index(img, "bufferView", p, "bufferViews");
+        });
+        array(root, "meshes", "", [&](const Json& m, const std::string& p) {
+            object(m, p);
+            numbers(m, "weights", p);
+            array(m, "primitives", p, [&](const Json& prim, const std::string& pp) {
+                object(prim, pp);
+                indexMap(prim, "attributes", pp, "accessors");
+                index(prim, "indices", pp, "accessors");
+                array(prim, "targets", pp, [&](const Json& t, const std::string& tp) {
+                    object(t, tp);
+                    for (auto& [k, v] : t.items()) indexValue(v, tp + "/" + k, "accessors");
+                });
+                objectMember(prim, "extensions", pp);
+            });
+        });
+        array(root, "nodes", "", [&](const Json& n, const std::string& p) {
+            object(n, p);
+            string(n, "name", p);
+            array(n, "children", p, [&](const Json& c, const std::string& cp) { indexValue(c, cp, "nodes"); });
+            index(n, "mesh", p, "meshes");
+            index(n, "skin", p, "skins");
+            numbers(n, "translation", p, 3);
+            numbers(n, "rotation", p, 4);
+            numbers(n, "scale", p, 3);
+            numbers(n, "matrix", p, 16);
+            numbers(n, "weights", p);
+            objectMember(n, "extensions", p);
+        });
+        array(root, "skins", "", [&](const Json& s, const std::string& p) {
+            object(s, p);
+            string(s, "name", p);
+            index(s, "inverseBindMatrices", p, "accessors");
+            index(s, "skeleton", p, "nodes");
+            if (!find(s, "joints")) fail(p, "has no joints");
+            array(s, "joints", p, [&](const Json& j, const std::string& jp) { indexValue(j, jp, "nodes"); });
+        });
+        array(root, "scenes", "", [&](const Json& s, const std::string& p) {
+            object(s, p);
+            array(s, "nodes", p, [&](const Json& n, const std::string& np) { indexValue(n, np, "nodes"); });
+        });
+        index(root, "scene", "", "scenes");
+        array(root, "animations", "", [&](const Json& a, const std::string& p) { animation(a, p); });
+    }
+
+    void animation(const Json& a, const std::string& p) {
+        object(a, p);
+        string(a, "name", p);
+        if (!find(a, "channels")) fail(p, "has no channels");
+        if (!find(a, "samplers")) fail(p, "has no samplers");
+        array(a, "samplers", p, [&](const Json& s, const std::string& sp) {
+            object(s, sp);
+            index(s, "input", sp, "accessors", true);
+            index(s, "output", sp, "accessors", true);
+            string(s, "interpolation", sp);
+        });
+        const std::size_t samplers = a["samplers"].size();
+        array(a, "channels", p, [&](const Json& c, const std::string& cp) {
+            object(c, cp);
+            const Json* s = find(c, "sampler");
+            if (!s) fail(cp, "has no sampler");
+            if (!s->is_number_unsigned()) wrongType(cp + "/sampler", "an index (a non-negative integer)", *s);
+            if (s->get<std::uint64_t>() >= samplers)
+                fail(cp + "/sampler", "refers to sampler " + s->dump() + ", but the animation has " + std::to_string(samplers));
+            const Json* t = find(c, "target");
+            if (!t) fail(cp, "has no target");
+            const std::string tp = cp + "/target";
+            object(*t, tp);
+            index(*t, "node", tp, "nodes");
+            string(*t, "path", tp, true);
+            objectMember(*t, "extensions", tp);
+            if (const Json* ext = find(*t, "extensions"))
+                if (const Json* ptr = find(*ext, "KHR_animation_pointer")) {
+                    object(*ptr, tp + "/extensions/KHR_animation_pointer");
+                    string(*ptr, "pointer", tp + "/extensions/KHR_animation_pointer", true);
+                }
+        });
+    }
+};
+
+}  // namespace
+
+void checkStructure(const Json& gltf) { Checker{gltf}.run(); }
+
+}  // namespace retime
