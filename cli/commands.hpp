@@ -24,13 +24,15 @@ struct CommonOptions {
     bool quiet = false;
     std::string format;
     std::string report;
+    bool repair = false;
+    std::uint64_t maxKeys = retime::JobOptions::kDefaultMaxKeys;
 };
 
 void addCommonOptions(CLI::App& cmd, CommonOptions& o);
 
 // Plans the batch, runs it, prints errors/summary/progress, writes the report; returns the exit code.
-int runFiles(const std::string& command, const CommonOptions& common, const retime::JobOptions& job,
-             const retime::Json& optionsForReport);
+int runFiles(const std::string& command, const CommonOptions& common, retime::JobOptions job,
+             retime::Json optionsForReport);
 
 Runner addConvert(CLI::App& app);
 Runner addResample(CLI::App& app);

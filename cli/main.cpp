@@ -3,6 +3,7 @@
 
 #include "commands.hpp"
 #include "retime/error.hpp"
+#include "retime/gltf_write.hpp"
 
 int main(int argc, char** argv) {
     CLI::App app{"gltf-retime: resample glTF 2.0 animations at a new frame rate with exact slerp and\n"
@@ -11,6 +12,7 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     cli::Runner convert = cli::addConvert(app);
     cli::Runner resample = cli::addResample(app);
+    retime::installTempFileCleanup();
     try {
         app.parse(argc, argv);
     } catch (const CLI::CallForHelp& e) {

@@ -29,6 +29,9 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_option("--format", o.format, "output format in directory mode (default: as the input)")
         ->check(CLI::IsMember({"gltf", "glb"}));
     cmd.add_option("--report", o.report, "write a JSON report to FILE, or to stdout with '-'");
+    cmd.add_flag("--repair", o.repair,
+                 "replace non-finite keys and zero-length rotations by their neighbours instead of refusing the file");
+    cmd.add_option("--max-keys", o.maxKeys, "refuse a job whose output would hold more keys than this (default 50000000)");
 }
 
 namespace {
@@ -61,8 +64,12 @@ struct ProgressBar {
 
 }  // namespace
 
-int runFiles(const std::string& command, const CommonOptions& c, const retime::JobOptions& job,
-             const retime::Json& optionsForReport) {
+int runFiles(const std::string& command, const CommonOptions& c, retime::JobOptions job,
+             retime::Json optionsForReport) {
+    job.repair = c.repair;
+    job.maxKeys = c.maxKeys;
+    if (c.repair) optionsForReport["repair"] = true;
+    if (c.maxKeys != retime::JobOptions::kDefaultMaxKeys) optionsForReport["maxKeys"] = c.maxKeys;
     std::vector<fs::path> inputs(c.inputs.begin(), c.inputs.end());
     std::optional<fs::path> output;
     if (!c.output.empty()) output = fs::path(c.output);
@@ -114,9 +121,10 @@ int runFiles(const std::string& command, const CommonOptions& c, const retime::J
         if (c.report == "-") {
             std::cout << text;
         } else {
-            std::ofstream out(c.report, std::ios::binary);
-            if (!out || !(out << text)) {
-                printError(c.report, "cannot write the report");
+            try {
+                retime::writeFileAtomically(c.report, text.data(), text.size());
+            } catch (const retime::Error& e) {
+                printError(c.report, std::string("cannot write the report: ") + e.what());
                 if (!exitCode) exitCode = int(ExitCode::OutputFailed);
             }
         }

@@ -15,6 +15,7 @@ add_library(retime STATIC
   src/refs.cpp
   src/glb.cpp
   src/gltf_write.cpp
+  src/output_files.cpp
   src/pipeline.cpp
   src/report.cpp
   src/batch.cpp

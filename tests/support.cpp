@@ -79,6 +79,11 @@ std::vector<std::uint8_t> readBytes(const fs::path& p) {
     return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), {});
 }
 
+fs::path bufferFileOf(const fs::path& gltf) {
+    Json j = Json::parse(std::ifstream(gltf));
+    return gltf.parent_path() / j["buffers"][0]["uri"].get<std::string>();
+}
+
 std::vector<std::uint8_t> viewBytes(const retime::Document& doc, std::size_t v) {
     const Json& bv = doc.json["bufferViews"][v];
     const auto& buf = doc.buffers[bv["buffer"].get<std::size_t>()];

@@ -39,6 +39,9 @@ inline void PrintTo(const Sample& s, std::ostream* os) { *os << s.path.filename(
 
 std::vector<std::uint8_t> readBytes(const fs::path& p);
 
+// The buffer file a written .gltf refers to (its buffers[0].uri, resolved beside it).
+fs::path bufferFileOf(const fs::path& gltf);
+
 // Bytes of bufferView `v` of a loaded document.
 std::vector<std::uint8_t> viewBytes(const retime::Document& doc, std::size_t v);
 

@@ -136,7 +136,8 @@ TEST(Batch, OneFileIntoAnExistingDirectory) {
     ToolRun r = runTool({"convert", (samplesDir() / "multi_clip.glb").string(), "-o", (dir / "out").string(), "--format", "gltf", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(fs::exists(dir / "out/multi_clip.gltf"));
-    EXPECT_TRUE(fs::exists(dir / "out/multi_clip.bin"));
+    EXPECT_TRUE(fs::exists(bufferFileOf(dir / "out/multi_clip.gltf")));
+    EXPECT_EQ(bufferFileOf(dir / "out/multi_clip.gltf").parent_path(), dir / "out");
     std::string report;
     EXPECT_TRUE(validate({dir / "out/multi_clip.gltf"}, &report)) << report;
 }

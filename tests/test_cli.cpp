@@ -105,9 +105,9 @@ std::vector<BadCase> badCases() {
          }, "Draco attribute 42"},
         {"draco_data_corrupt", [](const fs::path& d) {
              fs::path p = brokenDraco(d, [](Json&) {});
-             auto bin = readBytes(d / "d.bin");
+             auto bin = readBytes(bufferFileOf(p));
              for (std::size_t i = 0; i < 64 && i < bin.size(); ++i) bin[i] ^= 0x5A;
-             writeBytesTo(d / "d.bin", bin);
+             writeBytesTo(bufferFileOf(p), bin);
              return p;
          }, "cannot decode the compressed mesh"},
         {"primitive_accessor_missing", [](const fs::path& d) {
@@ -175,29 +175,39 @@ TEST(Cli, NeverOverwritesTheInputUnlessAsked) {
 }
 
 TEST(Cli, NeverOverwritesTheInputsBufferFile) {
-    // quantized.gltf reads quantized.bin: writing pointer-free "quantized.gltf" elsewhere is fine, but an
-    // output named so that its .bin is the input's .bin is refused.
+    // quantized.gltf reads quantized.bin. Writing another "quantized.gltf" beside it leaves that .bin
+    // alone: the new file's buffer is named after its content.
     fs::path dir = freshDir("sidecar");
     for (const char* f : {"quantized.gltf", "quantized.bin"}) fs::copy_file(samplesDir() / f, dir / f);
     fs::rename(dir / "quantized.gltf", dir / "source.gltf");
     auto before = readBytes(dir / "quantized.bin");
-    ToolRun r = runTool({"convert", (dir / "source.gltf").string(), "-o", (dir / "quantized.gltf").string()});
-    EXPECT_EQ(r.exitCode, 2) << r.err;
-    EXPECT_NE(r.err.find("quantized.bin"), std::string::npos) << r.err;
+    ToolRun r = runTool({"convert", (dir / "source.gltf").string(), "-o", (dir / "quantized.gltf").string(), "-q"});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(readBytes(dir / "quantized.bin"), before);
-    EXPECT_FALSE(fs::exists(dir / "quantized.gltf"));
+    EXPECT_NE(bufferFileOf(dir / "quantized.gltf"), dir / "quantized.bin");
+    std::string report;
+    EXPECT_TRUE(validate({dir / "quantized.gltf", dir / "source.gltf"}, &report)) << report;
+    // Rewriting that output again does not remove the .bin the source still reads.
+    r = runTool({"resample", (dir / "source.gltf").string(), "-o", (dir / "quantized.gltf").string(), "--fps", "24", "-q"});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(readBytes(dir / "quantized.bin"), before);
+    EXPECT_TRUE(validate({dir / "quantized.gltf", dir / "source.gltf"}, &report)) << report;
 }
 
-TEST(Cli, InPlaceGltfRewritesItsOwnBufferFile) {
+TEST(Cli, InPlaceGltfReplacesItsOwnBufferFile) {
     fs::path dir = freshDir("inplace-gltf");
     for (const char* f : {"quantized.gltf", "quantized.bin"}) fs::copy_file(samplesDir() / f, dir / f);
     fs::rename(dir / "quantized.gltf", dir / "scene.gltf");  // still reads quantized.bin
-    auto before = readBytes(dir / "quantized.bin");
     ToolRun r = runTool({"resample", (dir / "scene.gltf").string(), "--in-place", "--fps", "24", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
-    EXPECT_FALSE(fs::exists(dir / "scene.bin"));
-    EXPECT_NE(readBytes(dir / "quantized.bin"), before);
-    EXPECT_EQ(readJson(dir / "scene.gltf")["buffers"][0]["uri"], "quantized.bin");
+    // The old buffer, which nothing else names, is gone; the new one sits beside the .gltf; nothing else.
+    EXPECT_FALSE(fs::exists(dir / "quantized.bin"));
+    std::vector<fs::path> files;
+    for (auto& e : fs::directory_iterator(dir)) files.push_back(e.path().filename());
+    std::sort(files.begin(), files.end());
+    ASSERT_EQ(files.size(), 2u);
+    EXPECT_EQ(files[1], "scene.gltf");
+    EXPECT_EQ(dir / files[0], bufferFileOf(dir / "scene.gltf"));
     std::string report;
     EXPECT_TRUE(validate({dir / "scene.gltf"}, &report)) << report;
 }

@@ -55,7 +55,18 @@ TEST(FrameRate, ParsesIntegersDecimalsRatiosAndNtsc) {
     EXPECT_EQ(r("12.5")->den, 2);
     EXPECT_EQ(r("60.0")->num, 60);
     EXPECT_EQ(r("60.0")->den, 1);
-    for (const char* bad : {"0", "-24", "abc", "", "24fps", "1/0", "0/5", "2.", "1e3"}) EXPECT_FALSE(r(bad)) << bad;
+    // Exponents parse like any number, exactly.
+    EXPECT_EQ(r("1e6")->num, 1000000);
+    EXPECT_EQ(r("1e6")->den, 1);
+    EXPECT_EQ(r("2.5E1")->num, 25);
+    EXPECT_EQ(r("3e-1")->num, 3);
+    EXPECT_EQ(r("3e-1")->den, 10);
+    EXPECT_EQ(r("1000000000.999999999")->num, 1000000000999999999);
+    EXPECT_EQ(r("1000000000.999999999")->den, 1000000000);
+    EXPECT_EQ(r("9223372036854775807")->num, 9223372036854775807);
+    for (const char* bad : {"0", "-24", "abc", "", "24fps", "1/0", "0/5", ".", "1e", "1e+", "1e400", "1e-30",
+                            "99999999999999999999", "1.5.2", "e5", "0e5"})
+        EXPECT_FALSE(r(bad)) << bad;
 }
 
 TEST(FrameGrid, KeepsExactEndsAndUsesIntegerFrames) {

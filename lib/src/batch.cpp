@@ -30,8 +30,10 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
             std::vector<Found> here;
             for (auto it = fs::recursive_directory_iterator(in, fs::directory_options::skip_permission_denied, ec);
                  !ec && it != fs::recursive_directory_iterator(); it.increment(ec))
+                // The path as listed under the directory, never a symlink's target: fs::relative would
+                // resolve links and could point the output outside -o.
                 if (it->is_regular_file(ec) && isGltfFile(it->path()))
-                    here.push_back({it->path(), fs::relative(it->path(), in, ec)});
+                    here.push_back({it->path(), it->path().lexically_relative(in)});
             if (ec) throw Error(ExitCode::BadInput, in.string(), "cannot list directory: " + ec.message());
             if (here.empty()) throw Error(ExitCode::BadInput, in.string(), "is a directory with no .gltf or .glb files in it");
             std::sort(here.begin(), here.end(), [](const Found& a, const Found& b) { return a.relative < b.relative; });
@@ -45,7 +47,12 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
     std::vector<BatchItem> items;
     for (const Found& f : found) {
         BatchItem item{f.file, f.file};
-        if (!inPlace) {
+        if (inPlace) {
+            // A symlinked input: its target is rewritten and the link stays a link.
+            std::error_code ec;
+            fs::path target = fs::canonical(f.file, ec);
+            if (!ec) item.output = target;
+        } else {
             std::error_code ec;
             if (single && !fs::is_directory(*output, ec)) {
                 item.output = *output;
@@ -60,6 +67,15 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
         std::error_code ec;
         if (fs::exists(*output, ec) && !fs::is_directory(*output, ec))
             throw Error(ExitCode::Usage, output->string(), "with several inputs -o must name a directory");
+        // No output may land outside -o, lexically or through a symlinked folder inside it.
+        const fs::path root = fs::weakly_canonical(*output, ec);
+        for (const BatchItem& i : items) {
+            const fs::path rel = i.output.lexically_normal().lexically_relative(output->lexically_normal());
+            const fs::path real = fs::weakly_canonical(i.output.parent_path(), ec).lexically_relative(root);
+            auto escapes = [](const fs::path& r) { return r.empty() || *r.begin() == ".."; };
+            if (escapes(rel) || escapes(real.empty() ? fs::path(".") : real))
+                throw Error(ExitCode::Usage, i.output.string(), "this output would land outside " + output->string());
+        }
         // Two inputs must not write the same output.
         std::vector<fs::path> outs;
         for (const BatchItem& i : items) outs.push_back(i.output.lexically_normal());
@@ -106,6 +122,8 @@ std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobO
                 r.error = Error(ExitCode::Internal, items[i].input.string(), "out of memory");
             } catch (const std::exception& e) {
                 r.error = Error(ExitCode::Internal, items[i].input.string(), std::string("internal error: ") + e.what());
+            } catch (...) {
+                r.error = Error(ExitCode::Internal, items[i].input.string(), "internal error: unknown exception");
             }
             if (r.error && !keepGoing) stop = true;
             if (onProgress) {

@@ -9,16 +9,14 @@
 
 #include "retime/error.hpp"
 #include "glb.hpp"
+#include "output_files.hpp"
+#include "retime/gltf_read.hpp"
 #include "uri.hpp"
 
 namespace retime {
 namespace {
 
 namespace fs = std::filesystem;
-
-struct OutputError : std::runtime_error {
-    using std::runtime_error::runtime_error;
-};
 
 }  // namespace
 
@@ -65,40 +63,6 @@ std::string encodeUri(const std::string& s) {
     return out;
 }
 
-// Temporary files beside their destination, renamed into place only when everything is written.
-class Transaction {
-public:
-    ~Transaction() {
-        std::error_code ec;
-        for (auto& [tmp, dst] : pending_) fs::remove(tmp, ec);
-    }
-    std::ofstream open(const fs::path& dst, fs::path* tmpOut) {
-        static std::atomic<unsigned> counter{0};
-        fs::path tmp = dst.parent_path() / ("." + dst.filename().string() + ".tmp" + std::to_string(::getpid()) + "-" +
-                                            std::to_string(counter++));
-        pending_.emplace_back(tmp, dst);
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        if (!out) throw OutputError("cannot create " + tmp.string() + ": " + std::strerror(errno));
-        *tmpOut = tmp;
-        return out;
-    }
-    void close(std::ofstream& out, const fs::path& tmp) {
-        out.close();
-        if (!out) throw OutputError("write failed for " + tmp.string() + ": " + std::strerror(errno));
-    }
-    void commit() {
-        for (auto& [tmp, dst] : pending_) {
-            std::error_code ec;
-            fs::rename(tmp, dst, ec);
-            if (ec) throw OutputError("cannot rename into " + dst.string() + ": " + ec.message());
-        }
-        pending_.clear();
-    }
-
-private:
-    std::vector<std::pair<fs::path, fs::path>> pending_;
-};
-
 void writeGlb(std::ostream& out, const Json& j, const BinLayout& bin) {
     try {
         writeGlb(out, j.dump(-1, ' ', false, Json::error_handler_t::replace), bin);
@@ -137,8 +101,7 @@ std::vector<ImageFile> externalImages(const Document& doc) {
 void writeKeepingLayout(const Document& doc, const fs::path& path, FileFormat format) {
     const Json& j = doc.json;
     const fs::path outDir = outputDir(path);
-    Transaction tx;
-    fs::path tmp;
+    OutputSet set;
     const std::size_t buffers = j.contains("buffers") ? j["buffers"].size() : 0;
     for (std::size_t i = 0; i < buffers; ++i) {
         const Json& b = j["buffers"][i];
@@ -148,11 +111,9 @@ void writeKeepingLayout(const Document& doc, const fs::path& path, FileFormat fo
         }
         std::string uri = b["uri"];
         if (isDataUri(uri)) continue;
-        std::ofstream out = tx.open(outDir / fs::u8path(decodeUri(uri)), &tmp);
-        out.write(reinterpret_cast<const char*>(doc.buffers.at(i).data()), std::streamsize(doc.buffers[i].size()));
-        tx.close(out, tmp);
+        set.write(outDir / fs::u8path(decodeUri(uri)), doc.buffers.at(i).data(), doc.buffers[i].size());
     }
-    std::ofstream out = tx.open(path, &tmp);
+    std::ofstream out = set.create(path);
     if (format == FileFormat::Glb) {
         BinLayout bin;
         if (buffers > 0 && !j["buffers"][0].contains("uri")) bin.place(doc.buffers.at(0).data(), doc.buffers[0].size());
@@ -160,11 +121,62 @@ void writeKeepingLayout(const Document& doc, const fs::path& path, FileFormat fo
     } else {
         out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
     }
-    tx.close(out, tmp);
-    tx.commit();
+    set.finish(out);
+    set.commit(path);
 }
 
-void write(const Document& doc, const fs::path& path, FileFormat format, const std::string& binPath) {
+// 64 bits of the buffer's content, for its file name: equal bytes, equal name (so reruns are stable);
+// different bytes, a different name (so a .gltf and its buffer switch together).
+std::uint64_t contentHash(const BinLayout& bin) {
+    std::uint64_t h = 0xcbf29ce484222325ull ^ bin.size;
+    for (const BinLayout::Segment& seg : bin.segments) {
+        h = (h ^ seg.offset) * 0x100000001B3ull;
+        std::size_t i = 0;
+        for (; i + 8 <= seg.size; i += 8) {
+            std::uint64_t w;
+            std::memcpy(&w, seg.data + i, 8);
+            h = (h ^ w) * 0xC2B2AE3D27D4EB4Full;
+            h ^= h >> 29;
+        }
+        for (; i < seg.size; ++i) h = (h ^ seg.data[i]) * 0x100000001B3ull;
+    }
+    return h ^ (h >> 32);
+}
+
+// Local buffer files a .gltf on disk refers to, resolved against its folder (nothing if it cannot be read).
+std::vector<fs::path> bufferFilesOf(const fs::path& gltf) {
+    std::vector<fs::path> files;
+    std::ifstream in(gltf, std::ios::binary);
+    if (!in) return files;
+    try {
+        Json j = Json::parse(in);
+        if (j.contains("buffers") && j["buffers"].is_array())
+            for (const Json& b : j["buffers"])
+                if (b.is_object() && b.contains("uri") && b["uri"].is_string()) {
+                    std::string uri = b["uri"];
+                    if (!isDataUri(uri) && uri.find("://") == std::string::npos)
+                        files.push_back(outputDir(gltf) / fs::u8path(decodeUri(uri)));
+                }
+    } catch (const std::exception&) {
+    }
+    return files;
+}
+
+// True when some .gltf in `file`'s folder other than `except` names it. Conservative: a mention of the
+// file name in the text counts.
+bool mentionedBySibling(const fs::path& file, const fs::path& except) {
+    const std::string name = file.filename().string(), encoded = encodeUri(name);
+    std::error_code ec;
+    for (auto it = fs::directory_iterator(outputDir(file), ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+        if (lower(it->path().extension().string()) != ".gltf" || samePath(it->path(), except)) continue;
+        std::ifstream in(it->path(), std::ios::binary);
+        std::string text((std::istreambuf_iterator<char>(in)), {});
+        if (text.find(name) != std::string::npos || text.find(encoded) != std::string::npos) return true;
+    }
+    return false;
+}
+
+void write(const Document& doc, const fs::path& path, FileFormat format, bool replacesSource) {
     Json j = doc.json;
     Layout layout;
     const fs::path outDir = outputDir(path);
@@ -225,7 +237,9 @@ void write(const Document& doc, const fs::path& path, FileFormat format, const s
     Json buffer = j.contains("buffers") && !j["buffers"].empty() ? j["buffers"][0] : Json::object();
     buffer.erase("uri");
     buffer["byteLength"] = layout.size;
-    const std::string binName = binPath.empty() ? path.stem().string() + ".bin" : binPath;
+    char hash[17];
+    std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(contentHash(layout)));
+    const std::string binName = path.stem().string() + "." + hash + ".bin";
     if (layout.size == 0) {
         j.erase("buffers");
     } else {
@@ -238,31 +252,48 @@ void write(const Document& doc, const fs::path& path, FileFormat format, const s
         j["buffers"] = Json::array({buffer});
     }
 
-    Transaction tx;
-    fs::path tmp;
+    OutputSet set;
     if (format == FileFormat::Glb) {
-        std::ofstream out = tx.open(path, &tmp);
+        std::ofstream out = set.create(path);
         writeGlb(out, j, layout);
-        tx.close(out, tmp);
-    } else {
-        if (layout.size) {
-            std::ofstream bin = tx.open(outDir / binName, &tmp);
-            writeSegments(bin, layout, layout.size);
-            tx.close(bin, tmp);
-        }
-        for (auto& [src, dst] : imageCopies) {
-            std::error_code ec;
-            fs::create_directories(dst.parent_path(), ec);
-            std::vector<std::uint8_t> bytes = slurp(src);
-            std::ofstream img = tx.open(dst, &tmp);
-            img.write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size()));
-            tx.close(img, tmp);
-        }
-        std::ofstream out = tx.open(path, &tmp);
-        out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
-        tx.close(out, tmp);
+        set.finish(out);
+        set.commit(path);
+        return;
     }
-    tx.commit();
+    const fs::path binPath = outDir / binName;
+    if (layout.size) {
+        std::ofstream bin = set.create(binPath);
+        writeSegments(bin, layout, layout.size);
+        set.finish(bin);
+    }
+    for (auto& [src, dst] : imageCopies) {
+        std::error_code ec;
+        fs::create_directories(dst.parent_path(), ec);
+        std::vector<std::uint8_t> bytes = slurp(src);
+        if (fs::is_regular_file(dst, ec) && slurp(dst) == bytes) continue;  // already there
+        set.write(dst, bytes.data(), bytes.size());
+    }
+    {
+        std::ofstream out = set.create(path);
+        out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
+        set.finish(out);
+    }
+    // The buffer files the replaced .gltf referred to go once the new one is in place, unless the new
+    // one still uses them, another .gltf beside them names them, or the source reads them and is not
+    // the file being replaced.
+    std::vector<fs::path> oldBuffers;
+    const std::vector<fs::path> sourceFiles = replacesSource ? std::vector<fs::path>{} : referencedFiles(doc);
+    set.commit(
+        path, [&] { oldBuffers = bufferFilesOf(path); },
+        [&] {
+            for (const fs::path& old : oldBuffers) {
+                if (samePath(old, binPath)) continue;
+                bool keep = mentionedBySibling(old, path);
+                for (const fs::path& s : sourceFiles) keep = keep || samePath(old, s);
+                std::error_code ec;
+                if (!keep) fs::remove(old, ec);
+            }
+        });
 }
 
 }  // namespace
@@ -277,7 +308,6 @@ std::optional<FileFormat> formatOf(const fs::path& path) {
 std::vector<fs::path> outputFiles(const Document& doc, const fs::path& path) {
     std::vector<fs::path> files{path};
     if (formatOf(path) != FileFormat::Gltf) return files;
-    files.push_back(outputDir(path) / (path.stem().string() + ".bin"));
     if (!sameDirectory(doc, outputDir(path)))
         for (const ImageFile& f : externalImages(doc))
             if (!samePath(f.source, outputDir(path) / f.relative)) files.push_back(outputDir(path) / f.relative);
@@ -291,7 +321,7 @@ void writeDocument(const Document& doc, const fs::path& path, const WriteOptions
         std::error_code ec;
         if (!path.parent_path().empty()) fs::create_directories(path.parent_path(), ec);
         if (options.keepLayout) writeKeepingLayout(doc, path, *format);
-        else write(doc, path, *format, options.binPath);
+        else write(doc, path, *format, options.replacesSource);
     } catch (const OutputError& e) {
         throw Error(ExitCode::OutputFailed, path.string(), e.what());
     } catch (const fs::filesystem_error& e) {

@@ -141,14 +141,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
                     throw Error(ExitCode::Usage, out.string(), "writing it would overwrite a file of the input; pass --in-place to allow that");
     }
     WriteOptions write;
-    if (o.inPlace && formatOf(output) == FileFormat::Gltf && samePath(input, output)) {
-        // Rewriting a .gltf in place: its one external buffer file is replaced rather than orphaned.
-        auto buffers = doc.json.find("buffers");
-        if (buffers != doc.json.end() && buffers->is_array() && buffers->size() == 1 && (*buffers)[0].contains("uri")) {
-            std::string uri = (*buffers)[0]["uri"];
-            if (!isDataUri(uri)) write.binPath = decodeUri(uri);
-        }
-    }
+    write.replacesSource = o.inPlace && samePath(input, output);
     std::vector<std::string> names;
     for (std::size_t ai = 0; ai < animationCount(doc); ++ai) names.push_back(animationName(doc, ai));
     std::set<std::size_t> chosen = selectAnimations(names, o.animations, input.string());

@@ -1,0 +1,187 @@
+#include "output_files.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <cerrno>
+#include <climits>
+#include <cstring>
+
+#include "retime/error.hpp"
+#include "retime/gltf_write.hpp"
+
+namespace retime {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+// Temporaries a signal handler may remove: fixed storage, no allocation, only atomics and unlink(2),
+// which are async-signal-safe. A set that finds no free slot still works; only a signal then leaves its
+// temporary for the next run to clean.
+constexpr int kSlots = 256;
+char gPaths[kSlots][PATH_MAX];
+std::atomic<int> gState[kSlots];  // 0 free, 1 being filled, 2 holds a live temporary
+
+int claimSlot(const fs::path& p) {
+    const std::string s = p.string();
+    if (s.size() >= PATH_MAX) return -1;
+    for (int i = 0; i < kSlots; ++i) {
+        int expected = 0;
+        if (gState[i].compare_exchange_strong(expected, 1)) {
+            std::memcpy(gPaths[i], s.c_str(), s.size() + 1);
+            gState[i].store(2);
+            return i;
+        }
+    }
+    return -1;
+}
+
+void releaseSlot(int slot) {
+    if (slot >= 0) gState[slot].store(0);
+}
+
+extern "C" void removeTemporariesAndDie(int sig) {
+    for (int i = 0; i < kSlots; ++i)
+        if (gState[i].load() == 2) ::unlink(gPaths[i]);
+    ::signal(sig, SIG_DFL);
+    ::raise(sig);
+}
+
+const std::string kTag = ".gltf-retime-";
+
+fs::path temporaryFor(const fs::path& destination) {
+    static std::atomic<unsigned> counter{0};
+    std::string base = destination.filename().string();
+    if (base.size() > 180) base.resize(180);  // stay under NAME_MAX with the tag added
+    return destination.parent_path() /
+           ("." + base + kTag + std::to_string(::getpid()) + "-" + std::to_string(counter++) + ".tmp");
+}
+
+// The pid in a temporary's name, or 0 when the name is not one of ours.
+long temporaryPid(const std::string& name) {
+    if (name.size() < kTag.size() + 6 || name[0] != '.' || name.compare(name.size() - 4, 4, ".tmp") != 0) return 0;
+    const std::size_t tag = name.rfind(kTag);
+    if (tag == std::string::npos) return 0;
+    std::size_t i = tag + kTag.size();
+    long pid = 0;
+    std::size_t digits = 0;
+    for (; i < name.size() && std::isdigit(static_cast<unsigned char>(name[i])); ++i, ++digits) pid = pid * 10 + (name[i] - '0');
+    if (!digits || i >= name.size() || name[i] != '-' || digits > 9) return 0;
+    for (++i; i < name.size() - 4; ++i)
+        if (!std::isdigit(static_cast<unsigned char>(name[i]))) return 0;
+    return pid;
+}
+
+// An exclusive flock(2) on a folder, held for the lifetime of the object.
+class FolderLock {
+public:
+    explicit FolderLock(const fs::path& dir) {
+        fd_ = ::open(dir.empty() ? "." : dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+        if (fd_ < 0) throw OutputError("cannot open folder " + dir.string() + ": " + std::strerror(errno));
+        while (::flock(fd_, LOCK_EX) != 0) {
+            if (errno == EINTR) continue;
+            int e = errno;
+            ::close(fd_);
+            throw OutputError("cannot lock folder " + dir.string() + ": " + std::strerror(e));
+        }
+    }
+    ~FolderLock() { ::close(fd_); }  // closing releases the lock
+
+private:
+    int fd_ = -1;
+};
+
+}  // namespace
+
+void installTempFileCleanup() {
+    struct sigaction sa;
+    std::memset(&sa, 0, sizeof sa);
+    sa.sa_handler = removeTemporariesAndDie;
+    sigemptyset(&sa.sa_mask);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &sa, nullptr);
+}
+
+std::size_t removeStaleTemporaries(const fs::path& dir) {
+    std::size_t removed = 0;
+    std::error_code ec;
+    for (auto it = fs::directory_iterator(dir.empty() ? fs::path(".") : dir, ec); !ec && it != fs::directory_iterator();
+         it.increment(ec)) {
+        const long pid = temporaryPid(it->path().filename().string());
+        if (pid <= 0 || pid == ::getpid()) continue;
+        if (::kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue;  // that process may still be writing
+        std::error_code rec;
+        if (it->is_regular_file(rec) && fs::remove(it->path(), rec)) ++removed;
+    }
+    return removed;
+}
+
+OutputSet::~OutputSet() {
+    for (Pending& p : pending_) {
+        std::error_code ec;
+        fs::remove(p.temp, ec);
+        releaseSlot(p.slot);
+    }
+}
+
+std::ofstream OutputSet::create(const fs::path& destination) {
+    fs::path temp = temporaryFor(destination);
+    pending_.push_back({temp, destination, claimSlot(temp)});
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out) throw OutputError("cannot create " + temp.string() + ": " + std::strerror(errno));
+    return out;
+}
+
+void OutputSet::finish(std::ofstream& out) {
+    out.flush();
+    const int e = errno;
+    out.close();
+    if (!out) throw OutputError("write failed for " + pending_.back().temp.string() + ": " + std::strerror(e ? e : EIO));
+}
+
+void OutputSet::write(const fs::path& destination, const void* data, std::size_t size) {
+    std::ofstream out = create(destination);
+    out.write(static_cast<const char*>(data), std::streamsize(size));
+    finish(out);
+}
+
+void OutputSet::commit(const fs::path& primary, const std::function<void()>& beforeRename,
+                       const std::function<void()>& afterRename) {
+    FolderLock lock(primary.parent_path());
+    if (beforeRename) beforeRename();
+    auto renameOne = [](Pending& p) {
+        std::error_code ec;
+        fs::rename(p.temp, p.destination, ec);
+        if (ec) throw OutputError("cannot rename into " + p.destination.string() + ": " + ec.message());
+        releaseSlot(p.slot);
+        p.slot = -1;
+    };
+    Pending* last = nullptr;
+    for (Pending& p : pending_) {
+        if (p.destination == primary) last = &p;
+        else renameOne(p);
+    }
+    if (last) renameOne(*last);
+    pending_.clear();
+    if (afterRename) afterRename();
+    removeStaleTemporaries(primary.parent_path());
+}
+
+void writeFileAtomically(const fs::path& path, const void* data, std::size_t size) {
+    try {
+        std::error_code ec;
+        if (!path.parent_path().empty()) fs::create_directories(path.parent_path(), ec);
+        OutputSet set;
+        set.write(path, data, size);
+        set.commit(path);
+    } catch (const OutputError& e) {
+        throw Error(ExitCode::OutputFailed, path.string(), e.what());
+    } catch (const fs::filesystem_error& e) {
+        throw Error(ExitCode::OutputFailed, path.string(), e.what());
+    }
+}
+
+}  // namespace retime

@@ -1,0 +1,50 @@
+#pragma once
+// Files that appear together or not at all (internal). Each file is written under a temporary name
+// beside its destination (".NAME.gltf-retime-PID-N.tmp"), and commit() renames them into place with the
+// primary file (the .gltf or .glb) last, while holding an exclusive lock on the folder so that
+// concurrent writers of the same folder commit one after the other. A killed process leaves only
+// temporaries, which a later commit in that folder removes once their process is gone; SIGINT, SIGTERM
+// and SIGHUP remove them at once (installTempFileCleanup).
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace retime {
+
+struct OutputError : std::runtime_error {
+    using std::runtime_error::runtime_error;
+};
+
+class OutputSet {
+public:
+    OutputSet() = default;
+    OutputSet(const OutputSet&) = delete;
+    OutputSet& operator=(const OutputSet&) = delete;
+    ~OutputSet();  // removes the temporaries of an uncommitted set
+
+    // A stream onto a fresh temporary file for `destination`; close it with finish().
+    std::ofstream create(const std::filesystem::path& destination);
+    void finish(std::ofstream& out);
+    // Writes bytes to a temporary for `destination` in one go.
+    void write(const std::filesystem::path& destination, const void* data, std::size_t size);
+
+    // Renames every file into place, `primary` (one of the destinations) last. `beforeRename` runs
+    // under the folder lock just before the renames, `afterRename` just after (both may be empty): the
+    // writer uses them to learn what the replaced file referenced and to remove what it no longer does.
+    void commit(const std::filesystem::path& primary, const std::function<void()>& beforeRename = {},
+                const std::function<void()>& afterRename = {});
+
+private:
+    struct Pending {
+        std::filesystem::path temp, destination;
+        int slot;
+    };
+    std::vector<Pending> pending_;
+};
+
+// Removes leftover temporaries in `dir` whose process no longer runs. Returns how many.
+std::size_t removeStaleTemporaries(const std::filesystem::path& dir);
+
+}  // namespace retime
