@@ -14,13 +14,31 @@ add_executable(retime_tests
 target_link_libraries(retime_tests PRIVATE retime GTest::gtest_main)
 gtest_discover_tests(retime_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(retime_file_tests support.cpp test_io.cpp test_cli.cpp test_resample_files.cpp test_batch.cpp)
+# LD_PRELOAD fault injection for the safety tests (kills at renames, full disk, signals, truncation).
+add_library(fault_shim MODULE fault/fault_shim.c)
+set_target_properties(fault_shim PROPERTIES LANGUAGE C)
+target_link_libraries(fault_shim PRIVATE dl)
+
+add_executable(retime_file_tests support.cpp hostile.cpp test_io.cpp test_cli.cpp test_resample_files.cpp test_batch.cpp
+  test_safety.cpp test_hostile.cpp)
 target_link_libraries(retime_file_tests PRIVATE retime GTest::gtest_main)
 target_compile_definitions(retime_file_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"
   RETIME_GENERATOR_PATH="$<TARGET_FILE:generate_samples>"
   RETIME_VALIDATOR_SCRIPT="${VALIDATOR_DIR}/validate.js"
-  RETIME_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp")
-add_dependencies(retime_file_tests gltf-retime generate_samples)
+  RETIME_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+  RETIME_FAULT_SHIM="$<TARGET_FILE:fault_shim>")
+add_dependencies(retime_file_tests gltf-retime generate_samples fault_shim)
+
+# Writes every hostile input into a folder (fuzzing seeds, manual checks).
+add_executable(make_hostile make_hostile.cpp hostile.cpp support.cpp)
+target_link_libraries(make_hostile PRIVATE retime)
+target_compile_definitions(make_hostile PRIVATE
+  RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
+  RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"
+  RETIME_GENERATOR_PATH="$<TARGET_FILE:generate_samples>"
+  RETIME_VALIDATOR_SCRIPT="${VALIDATOR_DIR}/validate.js"
+  RETIME_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+  RETIME_FAULT_SHIM="$<TARGET_FILE:fault_shim>")
 gtest_discover_tests(retime_file_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED validator)

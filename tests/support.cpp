@@ -34,12 +34,16 @@ static std::string slurpText(const fs::path& p) {
     return ss.str();
 }
 
-ToolRun runTool(const std::vector<std::string>& args) {
+std::string faultShim() { return std::string("LD_PRELOAD=") + RETIME_FAULT_SHIM; }
+
+ToolRun runTool(const std::vector<std::string>& args, const std::vector<std::string>& env) {
     static int counter = 0;
     fs::path dir = fs::path(RETIME_TEST_TMP) / "runs";
     fs::create_directories(dir);
     std::string base = (dir / (std::to_string(::getpid()) + "-" + std::to_string(counter++))).string();
-    std::string cmd = quote(toolPath().string());
+    std::string cmd;
+    for (const std::string& e : env) cmd += e.substr(0, e.find('=') + 1) + quote(e.substr(e.find('=') + 1)) + " ";
+    cmd += quote(toolPath().string());
     for (const std::string& a : args) cmd += " " + quote(a);
     cmd += " >" + quote(base + ".out") + " 2>" + quote(base + ".err") + " </dev/null";
     int status = std::system(cmd.c_str());

@@ -22,8 +22,12 @@ struct ToolRun {
     int exitCode = -1;
     std::string out, err;
 };
-// Runs gltf-retime with the given arguments (each shell-quoted).
-ToolRun runTool(const std::vector<std::string>& args);
+// Runs gltf-retime with the given arguments (each shell-quoted) and extra environment ("NAME=value").
+ToolRun runTool(const std::vector<std::string>& args, const std::vector<std::string>& env = {});
+// The fault-injection shim (tests/fault/fault_shim.c) as an LD_PRELOAD environment entry.
+std::string faultShim();
+// The exit status of a process killed by SIGKILL, as runTool (through the shell) reports it.
+constexpr int kKilledBySignal = 128 + 9;
 
 // Runs the pinned Khronos glTF-Validator; true when no file has an error (codes in `allowed` excepted).
 // `report` receives the validator's output.

@@ -162,20 +162,6 @@ std::vector<fs::path> bufferFilesOf(const fs::path& gltf) {
     return files;
 }
 
-// True when some .gltf in `file`'s folder other than `except` names it. Conservative: a mention of the
-// file name in the text counts.
-bool mentionedBySibling(const fs::path& file, const fs::path& except) {
-    const std::string name = file.filename().string(), encoded = encodeUri(name);
-    std::error_code ec;
-    for (auto it = fs::directory_iterator(outputDir(file), ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
-        if (lower(it->path().extension().string()) != ".gltf" || samePath(it->path(), except)) continue;
-        std::ifstream in(it->path(), std::ios::binary);
-        std::string text((std::istreambuf_iterator<char>(in)), {});
-        if (text.find(name) != std::string::npos || text.find(encoded) != std::string::npos) return true;
-    }
-    return false;
-}
-
 void write(const Document& doc, const fs::path& path, FileFormat format, bool replacesSource) {
     Json j = doc.json;
     Layout layout;
@@ -278,22 +264,28 @@ void write(const Document& doc, const fs::path& path, FileFormat format, bool re
         out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
         set.finish(out);
     }
-    // The buffer files the replaced .gltf referred to go once the new one is in place, unless the new
-    // one still uses them, another .gltf beside them names them, or the source reads them and is not
-    // the file being replaced.
-    std::vector<fs::path> oldBuffers;
+    // The buffer files the replaced .gltf referred to go once the new one is in place, unless a .gltf
+    // beside them still names them or the source reads them and is not the file being replaced. So do
+    // buffer files this tool named for this output earlier ("<name>.<16 hex>.bin") and that a kill left.
     const std::vector<fs::path> sourceFiles = replacesSource ? std::vector<fs::path>{} : referencedFiles(doc);
-    set.commit(
-        path, [&] { oldBuffers = bufferFilesOf(path); },
-        [&] {
-            for (const fs::path& old : oldBuffers) {
-                if (samePath(old, binPath)) continue;
-                bool keep = mentionedBySibling(old, path);
-                for (const fs::path& s : sourceFiles) keep = keep || samePath(old, s);
-                std::error_code ec;
-                if (!keep) fs::remove(old, ec);
-            }
-        });
+    set.commit(path, [&] {
+        std::vector<fs::path> old = bufferFilesOf(path), obsolete;
+        std::error_code ec;
+        const std::string prefix = path.stem().string() + ".";
+        for (auto it = fs::directory_iterator(outDir, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+            const std::string name = it->path().filename().string();
+            if (name.size() == prefix.size() + 20 && name.compare(0, prefix.size(), prefix) == 0 &&
+                name.compare(name.size() - 4, 4, ".bin") == 0 &&
+                name.find_first_not_of("0123456789abcdef", prefix.size()) == name.size() - 4)
+                old.push_back(it->path());
+        }
+        for (const fs::path& f : old) {
+            bool keep = samePath(f, binPath) || !samePath(f.parent_path().empty() ? "." : f.parent_path(), outDir);
+            for (const fs::path& s : sourceFiles) keep = keep || samePath(f, s);
+            if (!keep) obsolete.push_back(f);
+        }
+        return obsolete;
+    });
 }
 
 }  // namespace

@@ -95,7 +95,53 @@ private:
     int fd_ = -1;
 };
 
+const char kMarkerHeader[] = "gltf-retime pending removals\n";
+
+std::string encodeName(const std::string& s) {
+    static const char* hex = "0123456789ABCDEF";
+    std::string out;
+    for (unsigned char c : s) {
+        if (std::isalnum(c) || std::strchr("-._~/!$&'()*+,;=:@", c)) out += char(c);
+        else out += '%', out += hex[c >> 4], out += hex[c & 15];
+    }
+    return out;
+}
+
+void removeUnreferenced(const std::vector<fs::path>& files) {
+    for (const fs::path& f : files) {
+        std::error_code ec;
+        if (fs::is_regular_file(f, ec) && !namedByAGltf(f)) fs::remove(f, ec);
+    }
+}
+
+// A stale marker: its pending removals, under the same rule; false when `p` is not a marker.
+bool finishMarker(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::string line;
+    if (!std::getline(in, line) || line + "\n" != kMarkerHeader) return false;
+    std::vector<fs::path> files;
+    while (std::getline(in, line))
+        if (!line.empty() && line.find('/') == std::string::npos) files.push_back(p.parent_path() / line);
+    removeUnreferenced(files);
+    return true;
+}
+
 }  // namespace
+
+bool namedByAGltf(const fs::path& file) {
+    const std::string name = file.filename().string(), encoded = encodeName(name);
+    std::error_code ec;
+    const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
+    for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
+        std::string ext = it->path().extension().string();
+        for (char& c : ext) c = char(std::tolower(static_cast<unsigned char>(c)));
+        if (ext != ".gltf") continue;
+        std::ifstream in(it->path(), std::ios::binary);
+        std::string text((std::istreambuf_iterator<char>(in)), {});
+        if (text.find(name) != std::string::npos || text.find(encoded) != std::string::npos) return true;
+    }
+    return false;
+}
 
 void installTempFileCleanup() {
     struct sigaction sa;
@@ -114,7 +160,9 @@ std::size_t removeStaleTemporaries(const fs::path& dir) {
         if (pid <= 0 || pid == ::getpid()) continue;
         if (::kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue;  // that process may still be writing
         std::error_code rec;
-        if (it->is_regular_file(rec) && fs::remove(it->path(), rec)) ++removed;
+        if (!it->is_regular_file(rec)) continue;
+        finishMarker(it->path());
+        if (fs::remove(it->path(), rec)) ++removed;
     }
     return removed;
 }
@@ -148,10 +196,26 @@ void OutputSet::write(const fs::path& destination, const void* data, std::size_t
     finish(out);
 }
 
-void OutputSet::commit(const fs::path& primary, const std::function<void()>& beforeRename,
-                       const std::function<void()>& afterRename) {
-    FolderLock lock(primary.parent_path());
-    if (beforeRename) beforeRename();
+void OutputSet::commit(const fs::path& primary, const std::function<std::vector<fs::path>()>& obsolete) {
+    const fs::path dir = primary.parent_path();
+    FolderLock lock(dir);
+    std::vector<fs::path> old = obsolete ? obsolete() : std::vector<fs::path>{};
+    fs::path marker;
+    int markerSlot = -1;
+    if (!old.empty()) {
+        marker = temporaryFor(primary);
+        markerSlot = claimSlot(marker);
+        std::ofstream m(marker, std::ios::binary | std::ios::trunc);
+        m << kMarkerHeader;
+        for (const fs::path& f : old) m << f.filename().string() << "\n";
+        m.close();
+        if (!m) {
+            std::error_code ec;
+            fs::remove(marker, ec);
+            releaseSlot(markerSlot);
+            throw OutputError("cannot write " + marker.string() + ": " + std::strerror(errno));
+        }
+    }
     auto renameOne = [](Pending& p) {
         std::error_code ec;
         fs::rename(p.temp, p.destination, ec);
@@ -159,15 +223,26 @@ void OutputSet::commit(const fs::path& primary, const std::function<void()>& bef
         releaseSlot(p.slot);
         p.slot = -1;
     };
-    Pending* last = nullptr;
-    for (Pending& p : pending_) {
-        if (p.destination == primary) last = &p;
-        else renameOne(p);
+    try {
+        Pending* last = nullptr;
+        for (Pending& p : pending_) {
+            if (p.destination == primary) last = &p;
+            else renameOne(p);
+        }
+        if (last) renameOne(*last);
+    } catch (...) {
+        std::error_code ec;
+        if (!marker.empty()) fs::remove(marker, ec), releaseSlot(markerSlot);
+        throw;
     }
-    if (last) renameOne(*last);
     pending_.clear();
-    if (afterRename) afterRename();
-    removeStaleTemporaries(primary.parent_path());
+    if (!marker.empty()) {
+        removeUnreferenced(old);
+        std::error_code ec;
+        fs::remove(marker, ec);
+        releaseSlot(markerSlot);
+    }
+    removeStaleTemporaries(dir);
 }
 
 void writeFileAtomically(const fs::path& path, const void* data, std::size_t size) {

@@ -30,11 +30,13 @@ public:
     // Writes bytes to a temporary for `destination` in one go.
     void write(const std::filesystem::path& destination, const void* data, std::size_t size);
 
-    // Renames every file into place, `primary` (one of the destinations) last. `beforeRename` runs
-    // under the folder lock just before the renames, `afterRename` just after (both may be empty): the
-    // writer uses them to learn what the replaced file referenced and to remove what it no longer does.
-    void commit(const std::filesystem::path& primary, const std::function<void()>& beforeRename = {},
-                const std::function<void()>& afterRename = {});
+    // Renames every file into place, `primary` (one of the destinations) last, under the folder lock.
+    // `obsolete`, called under the lock before the renames, names files in the primary's folder that the
+    // replaced set used (a .gltf's old buffer files): after the renames each is removed unless a .gltf
+    // in the folder still names it. The list is first written to a marker temporary, so that a kill
+    // before the removal leaves it to the next run in the folder, which applies the same rule.
+    void commit(const std::filesystem::path& primary,
+                const std::function<std::vector<std::filesystem::path>()>& obsolete = {});
 
 private:
     struct Pending {
@@ -44,7 +46,11 @@ private:
     std::vector<Pending> pending_;
 };
 
-// Removes leftover temporaries in `dir` whose process no longer runs. Returns how many.
+// Removes leftover temporaries in `dir` whose process no longer runs (finishing their pending removals).
+// Returns how many.
 std::size_t removeStaleTemporaries(const std::filesystem::path& dir);
+
+// True when a .gltf in `file`'s folder names it (by file name in its text: conservative).
+bool namedByAGltf(const std::filesystem::path& file);
 
 }  // namespace retime

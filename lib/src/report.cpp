@@ -48,6 +48,9 @@ Json channelJson(const ChannelReport& c) {
     jc["start"] = {{"in", number(c.startIn)}, {"out", number(c.startOut)}};
     jc["end"] = {{"in", number(c.endIn)}, {"out", number(c.endOut)}};
     jc["hemisphereFlipsFixed"] = c.flipsFixed;
+    if (c.repairs.any())
+        jc["repairs"] = {{"duplicateTimes", c.repairs.duplicateTimes}, {"invalidValues", c.repairs.invalidValues},
+                         {"normalizedRotations", c.repairs.normalizedRotations}};
     if (c.deviation)
         jc["maxDeviation"] = {{"value", number(c.deviation->max)}, {"unit", c.unit()}, {"atTime", number(c.deviation->atTime)}};
     if (c.exceedsMaxError) jc["exceedsMaxError"] = true;

@@ -1,0 +1,110 @@
+// Fault injection for the safety tests, loaded with LD_PRELOAD into the gltf-retime process. Each fault
+// is switched on by an environment variable:
+//   RETIME_FAULT_KILL_BEFORE_RENAME=N  SIGKILL instead of performing the N-th rename(2)
+//   RETIME_FAULT_KILL_AFTER_RENAME=N   SIGKILL right after the N-th rename(2)
+//   RETIME_FAULT_ENOSPC_PATH=TEXT      write(2)/writev(2) to a file whose path contains TEXT fail with
+//   RETIME_FAULT_ENOSPC_AFTER=BYTES    ENOSPC once BYTES (default 0) have been written to such files
+//   RETIME_FAULT_SIGNAL_ON_WRITE=N:SIG raise SIG at the N-th write to a temporary (".tmp") file
+//   RETIME_FAULT_TRUNCATE_ON_READ=TEXT the first read(2) of a file whose path contains TEXT first
+//                                      truncates that file to half its size
+#define _GNU_SOURCE
+#include <dlfcn.h>
+#include <errno.h>
+#include <signal.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/uio.h>
+#include <unistd.h>
+
+static atomic_int renames, tmpWrites, truncated;
+static atomic_long enospcBytes;
+
+static long envLong(const char* name, long dflt) {
+    const char* v = getenv(name);
+    return v && *v ? atol(v) : dflt;
+}
+
+static int fdPathContains(int fd, const char* text) {
+    char link[64], target[4096];
+    snprintf(link, sizeof link, "/proc/self/fd/%d", fd);
+    ssize_t n = readlink(link, target, sizeof target - 1);
+    if (n <= 0) return 0;
+    target[n] = 0;
+    return strstr(target, text) != NULL;
+}
+
+static int fdPath(int fd, char* out, size_t size) {
+    char link[64];
+    snprintf(link, sizeof link, "/proc/self/fd/%d", fd);
+    ssize_t n = readlink(link, out, size - 1);
+    if (n <= 0) return 0;
+    out[n] = 0;
+    return 1;
+}
+
+int rename(const char* from, const char* to) {
+    static int (*real)(const char*, const char*);
+    if (!real) real = (int (*)(const char*, const char*))dlsym(RTLD_NEXT, "rename");
+    int n = atomic_fetch_add(&renames, 1) + 1;
+    if (envLong("RETIME_FAULT_KILL_BEFORE_RENAME", 0) == n) raise(SIGKILL);
+    int r = real(from, to);
+    if (envLong("RETIME_FAULT_KILL_AFTER_RENAME", 0) == n) raise(SIGKILL);
+    return r;
+}
+
+// 1 when this write must fail with ENOSPC; raises the configured signal at the chosen write.
+static int writeFault(int fd, size_t size) {
+    const char* sig = getenv("RETIME_FAULT_SIGNAL_ON_WRITE");
+    if (sig && *sig && fdPathContains(fd, ".tmp")) {
+        int at = atoi(sig), signo = 0;
+        const char* colon = strchr(sig, ':');
+        if (colon) signo = atoi(colon + 1);
+        if (atomic_fetch_add(&tmpWrites, 1) + 1 == at && signo) raise(signo);
+    }
+    const char* full = getenv("RETIME_FAULT_ENOSPC_PATH");
+    if (full && *full && fdPathContains(fd, full)) {
+        long budget = envLong("RETIME_FAULT_ENOSPC_AFTER", 0);
+        if (atomic_fetch_add(&enospcBytes, (long)size) + (long)size > budget) return 1;
+    }
+    return 0;
+}
+
+ssize_t write(int fd, const void* buf, size_t size) {
+    static ssize_t (*real)(int, const void*, size_t);
+    if (!real) real = (ssize_t (*)(int, const void*, size_t))dlsym(RTLD_NEXT, "write");
+    if (fd > 2 && writeFault(fd, size)) {
+        errno = ENOSPC;
+        return -1;
+    }
+    return real(fd, buf, size);
+}
+
+ssize_t writev(int fd, const struct iovec* iov, int count) {
+    static ssize_t (*real)(int, const struct iovec*, int);
+    if (!real) real = (ssize_t (*)(int, const struct iovec*, int))dlsym(RTLD_NEXT, "writev");
+    size_t size = 0;
+    for (int i = 0; i < count; ++i) size += iov[i].iov_len;
+    if (fd > 2 && writeFault(fd, size)) {
+        errno = ENOSPC;
+        return -1;
+    }
+    return real(fd, iov, count);
+}
+
+ssize_t read(int fd, void* buf, size_t size) {
+    static ssize_t (*real)(int, void*, size_t);
+    if (!real) real = (ssize_t (*)(int, void*, size_t))dlsym(RTLD_NEXT, "read");
+    const char* text = getenv("RETIME_FAULT_TRUNCATE_ON_READ");
+    char path[4096];
+    if (text && *text && fd > 2 && !atomic_load(&truncated) && fdPath(fd, path, sizeof path) && strstr(path, text)) {
+        struct stat st;
+        if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 1) {
+            atomic_store(&truncated, 1);
+            truncate(path, st.st_size / 2);
+        }
+    }
+    return real(fd, buf, size);
+}
