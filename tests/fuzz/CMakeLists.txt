@@ -1,4 +1,5 @@
 add_executable(fuzz_read fuzz_read.cpp)
+set_target_properties(fuzz_read PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 target_compile_options(fuzz_read PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(fuzz_read PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_read PRIVATE retime)
