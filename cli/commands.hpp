@@ -25,6 +25,7 @@ struct CommonOptions {
     std::string format;
     std::string report;
     bool repair = false;
+    bool noMeasure = false;
     std::uint64_t maxKeys = retime::JobOptions::kDefaultMaxKeys;
 };
 

@@ -23,6 +23,7 @@ Runner addResample(CLI::App& app) {
         CommonOptions common;
         std::string fps, trim;
         std::optional<double> speed, duration, maxError;
+        std::string maxVertexError;
         bool keepTrimTimes = false;
         std::vector<std::string> animations;
     };
@@ -35,6 +36,8 @@ Runner addResample(CLI::App& app) {
     cmd->add_flag("--keep-trim-times", o->keepTrimTimes, "with --trim, keep source times instead of starting at 0");
     cmd->add_option("--animation", o->animations, "only this animation (name or index); repeatable");
     cmd->add_option("--max-error", o->maxError, "fail (exit 3, nothing written) if a rotation deviates more (degrees)");
+    cmd->add_option("--max-vertex-error", o->maxVertexError,
+                    "fail (exit 3, nothing written) if a skinned vertex moves further: VALUE scene units, or VALUE% of the skin's size");
     cmd->get_option("--speed")->excludes(cmd->get_option("--duration"));
 
     return [o] {
@@ -74,7 +77,20 @@ Runner addResample(CLI::App& app) {
                 throw Error(ExitCode::Usage, "", "--trim range '" + o->trim + "' is empty");
         }
         job.maxErrorDegrees = o->maxError;
-        job.measure = !o->common.report.empty() || o->maxError.has_value();
+        if (!o->maxVertexError.empty()) {
+            std::string v = o->maxVertexError;
+            job.maxVertexRelative = v.back() == '%';
+            if (job.maxVertexRelative) v.pop_back();
+            std::size_t used = 0;
+            double value = -1;
+            try {
+                value = std::stod(v, &used);
+            } catch (const std::exception&) {
+            }
+            if (used != v.size() || !(value >= 0) || !std::isfinite(value))
+                throw Error(ExitCode::Usage, "", "--max-vertex-error '" + o->maxVertexError + "' is not a distance or a percentage (0.01, 0.5%)");
+            job.maxVertexError = job.maxVertexRelative ? value / 100.0 : value;
+        }
 
         retime::Json opts = retime::Json::object();
         if (t.rate) opts["fps"] = t.rate->toString();
@@ -83,6 +99,7 @@ Runner addResample(CLI::App& app) {
         if (!o->trim.empty()) opts["trim"] = o->trim, opts["keepTrimTimes"] = o->keepTrimTimes;
         if (!o->animations.empty()) opts["animations"] = o->animations;
         if (o->maxError) opts["maxError"] = *o->maxError;
+        if (!o->maxVertexError.empty()) opts["maxVertexError"] = o->maxVertexError;
         opts["inPlace"] = o->common.inPlace;
         return runFiles("resample", o->common, job, opts);
     };

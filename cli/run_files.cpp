@@ -29,6 +29,7 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_option("--format", o.format, "output format in directory mode (default: as the input)")
         ->check(CLI::IsMember({"gltf", "glb"}));
     cmd.add_option("--report", o.report, "write a JSON report to FILE, or to stdout with '-'");
+    cmd.add_flag("--no-measure", o.noMeasure, "skip the deviation figures (faster; the report then has none)");
     cmd.add_flag("--repair", o.repair,
                  "replace non-finite keys and zero-length rotations by their neighbours instead of refusing the file");
     cmd.add_option("--max-keys", o.maxKeys, "refuse a job whose output would hold more keys than this (default 50000000)");
@@ -67,6 +68,12 @@ struct ProgressBar {
 int runFiles(const std::string& command, const CommonOptions& c, retime::JobOptions job,
              retime::Json optionsForReport) {
     job.repair = c.repair;
+    if (c.noMeasure) {
+        if (job.maxErrorDegrees || job.maxVertexError)
+            throw retime::Error(ExitCode::Usage, "", "--no-measure leaves --max-error and --max-vertex-error nothing to check");
+        job.measure = false;
+        optionsForReport["measure"] = false;
+    }
     job.maxKeys = c.maxKeys;
     if (c.repair) optionsForReport["repair"] = true;
     if (c.maxKeys != retime::JobOptions::kDefaultMaxKeys) optionsForReport["maxKeys"] = c.maxKeys;
@@ -109,7 +116,7 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
             if (!exitCode) exitCode = int(r.error->code);
         } else if (r.report) {
             ++written;
-            if (!c.quiet && c.report.empty()) std::cerr << retime::summary(*r.report);
+            if (!c.quiet) std::cerr << retime::summary(*r.report);
         }
         files.push_back(std::move(f));
     }

@@ -8,6 +8,9 @@ add_library(retime STATIC
   src/resample.cpp
   src/hemisphere.cpp
   src/deviation.cpp
+  src/pose.cpp
+  src/skin.cpp
+  src/pose_deviation.cpp
   src/gltf_read.cpp
   src/decode.cpp
   src/json_check.cpp

@@ -506,6 +506,61 @@ void pointer(const fs::path& dir) {
     retime::writeDocument(b.finish("pointer.bin"), dir / "pointer.gltf", {true});
 }
 
+// Splines and steps at the shapes that once fooled the error figures: a slow CUBICSPLINE rotation (keys
+// every 0.42 s, so a trim cuts inside segments), a CUBICSPLINE rotation whose stored keys alternate sign
+// with tangents taken from the stored components (the spline swings near the origin between keys), and a
+// STEP rotation keyed every 0.1 s (a trim shifts its key times onto float32 rounding edges).
+void splines(const fs::path& dir) {
+    Builder b;
+    for (const char* name : {"cubic_slow", "cubic_flip", "stepper"}) b.push("nodes", {{"name", name}});
+    b.json["scenes"] = {{{"nodes", {0, 1, 2}}}};
+    b.json["scene"] = 0;
+    Json anim = newAnimation("splines");
+    // Hermite tangents as an exporter computes them: central differences of the stored components.
+    auto cubicKeys = [](const std::vector<float>& t, const std::vector<Quat>& q) {
+        std::vector<float> out;
+        const std::size_t n = t.size();
+        for (std::size_t k = 0; k < n; ++k) {
+            float cur[4], prev[4], next[4];
+            retime::toXYZW(q[k], cur);
+            retime::toXYZW(q[k ? k - 1 : k], prev);
+            retime::toXYZW(q[k + 1 < n ? k + 1 : k], next);
+            const double dt = double(t[k + 1 < n ? k + 1 : k]) - double(t[k ? k - 1 : k]);
+            float tan[4];
+            for (int c = 0; c < 4; ++c) tan[c] = dt > 0 ? float((next[c] - prev[c]) / dt) : 0.0f;
+            out.insert(out.end(), tan, tan + 4);
+            out.insert(out.end(), cur, cur + 4);
+            out.insert(out.end(), tan, tan + 4);
+        }
+        return out;
+    };
+    {
+        std::vector<float> t = {0.0f, 0.42f, 0.84f, 1.26f, 1.68f, 2.1f};
+        std::vector<double> deg = {0, 40, 95, 130, 150, 180};
+        std::vector<Quat> q;
+        for (double d : deg) q.push_back(axisAngle(0.3, 1, 0.2, d));
+        channel(b, anim, 0, "rotation", b.floats(t, "SCALAR", true), b.floats(cubicKeys(t, q), "VEC4"), "CUBICSPLINE");
+    }
+    {
+        std::vector<float> t;
+        std::vector<Quat> q;
+        for (int k = 0; k <= 7; ++k) {
+            t.push_back(float(0.3 * k));
+            Quat r = axisAngle(1, 0, 0, 30.0 * k);
+            q.push_back(k % 2 ? -r : r);
+        }
+        channel(b, anim, 1, "rotation", b.floats(t, "SCALAR", true), b.floats(cubicKeys(t, q), "VEC4"), "CUBICSPLINE");
+    }
+    {
+        std::vector<float> t = frameTimes(22, 10);
+        std::vector<float> v;
+        for (std::size_t k = 0; k < t.size(); ++k) pushQuat(v, axisAngle(0, 0, 1, 10.0 * double(k)));
+        channel(b, anim, 2, "rotation", b.floats(t, "SCALAR", true), b.floats(v, "VEC4"), "STEP");
+    }
+    b.push("animations", std::move(anim));
+    retime::writeDocument(b.finish("splines.bin"), dir / "splines.gltf", {true});
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -523,6 +578,7 @@ int main(int argc, char** argv) {
         strided(dir);
         multiClip(dir);
         pointer(dir);
+        splines(dir);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "generate_samples: %s\n", e.what());
         return 1;

@@ -90,7 +90,10 @@ TEST(Batch, KeepGoingAndStopOnFirstFailure) {
     ToolRun r = runTool({"resample", in.string(), "-o", (dir / "kept").string(), "--fps", "30", "--keep-going", "-j", "2",
                          "--report", rep.string()});
     EXPECT_EQ(r.exitCode, 4);
-    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 2) << r.err;  // one error line + the count line
+    std::size_t errorLines = 0;
+    for (std::size_t at = r.err.find("error:"); at != std::string::npos; at = r.err.find("error:", at + 1)) ++errorLines;
+    EXPECT_EQ(errorLines, 1u) << r.err;  // one error line; the summaries stay with --report
+    EXPECT_NE(r.err.find("written, 1 failed"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("a_broken.glb"), std::string::npos);
     EXPECT_TRUE(fs::exists(dir / "kept/multi_clip.glb"));
     EXPECT_TRUE(fs::exists(dir / "kept/sub/arm.gltf"));

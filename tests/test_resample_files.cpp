@@ -265,7 +265,7 @@ TEST(Report, DeviationsMatchAnIndependentEvaluation) {
     ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "20",
                      "--report", report.string()});
     ASSERT_EQ(r.exitCode, 0) << r.err;
-    EXPECT_EQ(r.err, "");  // with --report, no summary
+    EXPECT_NE(r.err.find("max rotation deviation"), std::string::npos) << r.err;  // the summary stays with --report
     retime::Asset out = retime::readAsset(dir / "a.glb");
     Json j = Json::parse(std::ifstream(report));
     EXPECT_EQ(j["tool"], "gltf-retime");

@@ -2,91 +2,434 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <vector>
 
-#include "retime/evaluate.hpp"
 #include "retime/rotation.hpp"
 
 namespace retime {
 
 namespace {
 
-// Per-sample work is a monotone score of the difference; only the worst one becomes an angle or a
-// distance at the end (the grid has many samples, the trigonometry is needed once).
-double score(const Track& tr, const double* s, const double* o) {
-    const int n = tr.components;
-    if (tr.rotation && n == 4) {
-        // Squared chord between the unit quaternions on the same side: angle = 4 asin(chord / 2).
-        double ns = s[0] * s[0] + s[1] * s[1] + s[2] * s[2] + s[3] * s[3];
-        double no = o[0] * o[0] + o[1] * o[1] + o[2] * o[2] + o[3] * o[3];
-        double is = ns > 0 ? 1.0 / std::sqrt(ns) : 0.0, io = no > 0 ? 1.0 / std::sqrt(no) : 0.0;
-        double dot = (s[0] * o[0] + s[1] * o[1] + s[2] * o[2] + s[3] * o[3]) * is * io;
-        if (dot < 0) io = -io;
-        double chord2 = 0;
-        for (int c = 0; c < 4; ++c) chord2 += (s[c] * is - o[c] * io) * (s[c] * is - o[c] * io);
-        return chord2;
-    }
-    double worst = 0.0;
-    switch (tr.path) {
-        case TargetPath::Scale:
-            for (int c = 0; c < n; ++c)
-                worst = std::max(worst, std::abs(s[c]) > 1e-12 ? std::abs(o[c] / s[c] - 1.0) : std::abs(o[c] - s[c]));
-            return worst;
-        case TargetPath::Weights:
-            for (int c = 0; c < n; ++c) worst = std::max(worst, std::abs(o[c] - s[c]));
-            return worst;
-        default:
-            for (int c = 0; c < n; ++c) worst += (o[c] - s[c]) * (o[c] - s[c]);
-            return worst;  // squared distance
-    }
+enum class Metric { Chord, Distance, MaxAbs, Ratio };
+
+Metric metricOf(const Track& t) {
+    if (t.rotation && t.components == 4) return Metric::Chord;
+    if (t.path == TargetPath::Scale) return Metric::Ratio;
+    if (t.path == TargetPath::Weights) return Metric::MaxAbs;
+    return Metric::Distance;
 }
 
-double fromScore(const Track& tr, double score) {
-    if (tr.rotation && tr.components == 4)
-        return 4.0 * std::asin(std::min(1.0, 0.5 * std::sqrt(score))) * 180.0 / M_PI;
-    if (tr.path == TargetPath::Scale || tr.path == TargetPath::Weights) return score;
-    return std::sqrt(score);
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// One curve as seen from the output timeline: track time s = shift + speed * t, clamped to [lo, hi].
+// Values and bounds are given per key interval k ([times[k], times[k+1]]; a one-key track has one
+// interval, a constant): what a gap needs, since inside a gap each curve stays in one interval.
+class Side {
+public:
+    Side(const Track& tr, double shift, double speed, double lo, double hi)
+        : tr_(tr), shift_(shift), speed_(speed), lo_(lo), hi_(hi), nc_(std::size_t(tr.components)),
+          quat_(tr.rotation && tr.components == 4), dlo_(nc_), dhi_(nc_), vlo_(nc_), vhi_(nc_), scratch_(nc_) {}
+
+    std::size_t keys() const { return tr_.keyCount(); }
+    std::size_t components() const { return nc_; }
+    double trackTime(double t) const { return std::clamp(shift_ + speed_ * t, lo_, hi_); }
+    double keyTime(std::size_t k) const { return tr_.times[k]; }
+    // The interval starting at key k (the last one for the last key).
+    std::size_t intervalFrom(std::size_t k) const { return keys() < 2 ? 0 : std::min(k, keys() - 2); }
+    std::size_t intervalAt(double s) const {
+        if (keys() < 2) return 0;
+        auto it = std::upper_bound(tr_.times.begin(), tr_.times.end(), s, [](double v, float key) { return v < double(key); });
+        std::size_t k = std::size_t(it - tr_.times.begin());
+        return intervalFrom(k == 0 ? 0 : k - 1);
+    }
+
+    // The value at output time t, inside interval k (clamped to it, so a time a rounding beyond the
+    // interval's end gives the end's value as a player at that key would show it).
+    void value(std::size_t k, double t, double* out) {
+        const double s = trackTime(t);
+        if (keys() < 2) return key(0, out);
+        const double t0 = tr_.times[k], t1 = tr_.times[k + 1];
+        if (s <= t0 || tr_.interpolation == Interpolation::Step) return key(k, out);
+        if (s >= t1) return key(k + 1, out);
+        // Adjacent gaps ask for the same interior point (their shared end): computed once.
+        if (k == cacheK_ && s == cacheS_) {
+            std::copy(cache_.begin(), cache_.end(), out);
+            return;
+        }
+        interior(k, s, t0, t1, out);
+        cacheK_ = k, cacheS_ = s;
+        cache_.assign(out, out + nc_);
+    }
+
+    void interior(std::size_t k, double s, double t0, double t1, double* out) {
+        const double u = (s - t0) / (t1 - t0);
+        if (tr_.interpolation == Interpolation::Linear) {
+            if (quat_) {
+                Quat q = arcFor(k).at(u);
+                out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
+                return;
+            }
+            const float* a = tr_.value(k);
+            const float* b = tr_.value(k + 1);
+            for (std::size_t c = 0; c < nc_; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
+            return;
+        }
+        const double td = t1 - t0, u2 = u * u, u3 = u2 * u;
+        const double h00 = 2 * u3 - 3 * u2 + 1, h10 = u3 - 2 * u2 + u, h01 = -2 * u3 + 3 * u2, h11 = u3 - u2;
+        const float* v0 = tr_.value(k);
+        const float* b0 = v0 + nc_;
+        const float* a1 = tr_.value(k + 1) - nc_;
+        const float* v1 = tr_.value(k + 1);
+        for (std::size_t c = 0; c < nc_; ++c) out[c] = h00 * v0[c] + h10 * td * b0[c] + h01 * v1[c] + h11 * td * a1[c];
+        if (quat_) normalize(out);
+    }
+
+    // Bounds over interval k, per output second: the derivative's range per component (dlo, dhi), the
+    // value's range per component (vlo, vhi) and, for rotations, the world angular velocity (for slerp
+    // arcs, which turn at a constant rate about a fixed world axis) or a bound on its length.
+    void prepare(std::size_t k) {
+        if (k == prepared_) return;
+        prepared_ = k;
+        omegaExact_ = true;
+        omega_ = glm::dvec3(0.0);
+        omegaMax_ = 0.0;
+        if (keys() < 2 || tr_.interpolation == Interpolation::Step) {
+            const float* v = tr_.value(keys() < 2 ? 0 : k);
+            for (std::size_t c = 0; c < nc_; ++c) dlo_[c] = dhi_[c] = 0.0, vlo_[c] = vhi_[c] = v[c];
+            return;
+        }
+        const double td = double(tr_.times[k + 1]) - double(tr_.times[k]);
+        const float* v0 = tr_.value(k);
+        const float* v1 = tr_.value(k + 1);
+        if (tr_.interpolation == Interpolation::Linear) {
+            for (std::size_t c = 0; c < nc_; ++c) {
+                dlo_[c] = dhi_[c] = (double(v1[c]) - double(v0[c])) / td * speed_;
+                vlo_[c] = std::min(v0[c], v1[c]), vhi_[c] = std::max(v0[c], v1[c]);
+            }
+            if (quat_) {
+                const SlerpArc& arc = arcFor(k);
+                const Quat r = arc.b * glm::conjugate(arc.a);  // b = r a: r turns about a world axis
+                const glm::dvec3 v(r.x, r.y, r.z);
+                const double sinTheta = glm::length(v);
+                const double rate = 2.0 * speed_ / td;
+                omega_ = sinTheta > 1e-300 ? v * (arc.theta / sinTheta * rate) : v * rate;
+                omegaMax_ = glm::length(omega_);
+            }
+            return;
+        }
+        prepareCubic(k, tr_.times[k], tr_.times[k + 1]);
+    }
+
+    bool cubic() const { return keys() >= 2 && tr_.interpolation == Interpolation::CubicSpline; }
+
+    // CUBICSPLINE bounds over track times [s0, s1] inside interval k: the Bezier control points of that
+    // piece of the Hermite segment bound its values (convex hull) and its derivative, 3 (P[i+1] - P[i]),
+    // by the same property one degree down. Smaller pieces give tighter bounds, so refinement recomputes
+    // them per piece.
+    void prepareCubic(std::size_t k, double s0, double s1) {
+        prepared_ = std::size_t(-1);  // the interval-wide bounds are no longer the ones held
+        omegaExact_ = false;
+        const double t0 = tr_.times[k], td = double(tr_.times[k + 1]) - t0;
+        const double u0 = std::clamp((s0 - t0) / td, 0.0, 1.0), u1 = std::clamp((s1 - t0) / td, 0.0, 1.0);
+        const double span = u1 - u0;
+        const float* v0 = tr_.value(k);
+        const float* b0 = v0 + nc_;
+        const float* v1 = tr_.value(k + 1);
+        const float* a1 = v1 - nc_;
+        auto basis = [](double u, double* h, double* d) {
+            const double u2 = u * u, u3 = u2 * u;
+            h[0] = 2 * u3 - 3 * u2 + 1, h[1] = u3 - 2 * u2 + u, h[2] = -2 * u3 + 3 * u2, h[3] = u3 - u2;
+            d[0] = 6 * u2 - 6 * u, d[1] = 3 * u2 - 4 * u + 1, d[2] = -6 * u2 + 6 * u, d[3] = 3 * u2 - 2 * u;
+        };
+        double h0[4], d0[4], h1[4], d1[4];
+        basis(u0, h0, d0);
+        basis(u1, h1, d1);
+        double dmax2 = 0.0, dots[4] = {0, 0, 0, 0}, nmid = 0.0;
+        const double perSecond = span > 0 ? speed_ / (span * td) : 0.0;
+        for (std::size_t c = 0; c < nc_; ++c) {
+            const double w[4] = {v0[c], td * b0[c], v1[c], td * a1[c]};
+            const double f0 = h0[0] * w[0] + h0[1] * w[1] + h0[2] * w[2] + h0[3] * w[3];
+            const double f1 = h1[0] * w[0] + h1[1] * w[1] + h1[2] * w[2] + h1[3] * w[3];
+            const double g0 = d0[0] * w[0] + d0[1] * w[1] + d0[2] * w[2] + d0[3] * w[3];
+            const double g1 = d1[0] * w[0] + d1[1] * w[1] + d1[2] * w[2] + d1[3] * w[3];
+            const double p[4] = {f0, f0 + span / 3.0 * g0, f1 - span / 3.0 * g1, f1};
+            vlo_[c] = std::min({p[0], p[1], p[2], p[3]}), vhi_[c] = std::max({p[0], p[1], p[2], p[3]});
+            double d[3];
+            for (int i = 0; i < 3; ++i) d[i] = 3.0 * (p[i + 1] - p[i]) * perSecond;
+            dlo_[c] = std::min({d[0], d[1], d[2]}), dhi_[c] = std::max({d[0], d[1], d[2]});
+            const double m = std::max(std::abs(dlo_[c]), std::abs(dhi_[c]));
+            dmax2 += m * m;
+            const double mid = p[0] + p[3];
+            for (int i = 0; i < 4; ++i) dots[i] += p[i] * mid;
+            nmid += mid * mid;
+        }
+        if (quat_) {
+            // |d/dt (f / |f|)| <= |f'| / |f|, and |f| >= min_i <P_i, n> for the unit n between the ends;
+            // the rotation turns twice as fast as the unit quaternion moves.
+            const double minProjection = nmid > 0 ? std::min({dots[0], dots[1], dots[2], dots[3]}) / std::sqrt(nmid) : 0.0;
+            omegaMax_ = minProjection > 1e-9 ? 2.0 * std::sqrt(dmax2) / minProjection : kInf;
+        }
+    }
+
+    const std::vector<double>& dlo() const { return dlo_; }
+    const std::vector<double>& dhi() const { return dhi_; }
+    const std::vector<double>& vlo() const { return vlo_; }
+    const std::vector<double>& vhi() const { return vhi_; }
+    bool omegaExact() const { return omegaExact_; }
+    const glm::dvec3& omega() const { return omega_; }
+    double omegaMax() const { return omegaMax_; }
+
+private:
+    void key(std::size_t k, double* out) const {
+        const float* v = tr_.value(k);
+        for (std::size_t c = 0; c < nc_; ++c) out[c] = v[c];
+        if (quat_) normalize(out);
+    }
+    static void normalize(double* q) {
+        const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+        if (n > 0)
+            for (int c = 0; c < 4; ++c) q[c] /= n;
+    }
+    const SlerpArc& arcFor(std::size_t k) {
+        if (arcKey_ != k) arc_ = SlerpArc(fromXYZW(tr_.value(k)), fromXYZW(tr_.value(k + 1))), arcKey_ = k;
+        return arc_;
+    }
+
+    const Track& tr_;
+    double shift_, speed_, lo_, hi_;
+    std::size_t nc_;
+    bool quat_;
+    std::size_t arcKey_ = std::size_t(-1), prepared_ = std::size_t(-1);
+    SlerpArc arc_;
+    bool omegaExact_ = true;
+    glm::dvec3 omega_{0.0};
+    double omegaMax_ = 0.0;
+    std::vector<double> dlo_, dhi_, vlo_, vhi_, scratch_, cache_;
+    std::size_t cacheK_ = std::size_t(-1);
+    double cacheS_ = 0.0;
+};
+
+// The difference between two values in the metric's monotone score (chord length for rotations).
+double score(Metric m, std::size_t n, const double* s, const double* o) {
+    switch (m) {
+        case Metric::Chord: {
+            double dot = s[0] * o[0] + s[1] * o[1] + s[2] * o[2] + s[3] * o[3];
+            double sign = dot < 0 ? -1.0 : 1.0, c2 = 0.0;
+            for (int c = 0; c < 4; ++c) c2 += (s[c] - sign * o[c]) * (s[c] - sign * o[c]);
+            return std::sqrt(c2);
+        }
+        case Metric::Distance: {
+            double d2 = 0.0;
+            for (std::size_t c = 0; c < n; ++c) d2 += (o[c] - s[c]) * (o[c] - s[c]);
+            return std::sqrt(d2);
+        }
+        case Metric::MaxAbs: {
+            double w = 0.0;
+            for (std::size_t c = 0; c < n; ++c) w = std::max(w, std::abs(o[c] - s[c]));
+            return w;
+        }
+        case Metric::Ratio: {
+            double w = 0.0;
+            for (std::size_t c = 0; c < n; ++c)
+                w = std::max(w, std::abs(s[c]) > 1e-12 ? std::abs(o[c] / s[c] - 1.0) : std::abs(o[c] - s[c]));
+            return w;
+        }
+    }
+    return 0.0;
 }
+
+double fromScore(Metric m, double score) {
+    if (m == Metric::Chord) return 4.0 * std::asin(std::min(1.0, 0.5 * score)) * 180.0 / M_PI;
+    return score;
+}
+
+// Largest |d/dt score| inside a gap where the two sides are in the intervals they were prepared for.
+// `scoreBound` is an upper bound of the score on the gap (used by the rotation bound, which grows with
+// the angle between the two).
+double lipschitz(Metric m, const Side& s, const Side& o, double scoreBound, double width) {
+    const std::size_t n = s.components();
+    auto diffBound = [&](std::size_t c) {
+        return std::max(std::abs(s.dhi()[c] - o.dlo()[c]), std::abs(s.dlo()[c] - o.dhi()[c]));
+    };
+    switch (m) {
+        case Metric::Chord: {
+            // chord = 2 sin(e / 4) for the angle e between the rotations, so |chord'| <= |e'| / 2; and
+            // |e'| <= |w_s - R(d) w_o| <= |w_s - w_o| + |w_o| e for the world angular velocities w.
+            const double loose = s.omegaMax() + o.omegaMax();
+            if (!s.omegaExact() || !o.omegaExact()) return 0.5 * loose;
+            const double rel = glm::length(s.omega() - o.omega()), wo = o.omegaMax();
+            const double c = std::min(scoreBound, std::sqrt(2.0));
+            const double angle = 2.0 * c + 0.25 * c * c * c;  // >= 4 asin(c / 2) on [0, sqrt 2]
+            // The angle itself grows inside the gap by at most |e'| * width / 2 beyond the ends' bound.
+            const double denom = 1.0 - wo * width * 0.5;
+            const double tight = denom > 0.1 ? (rel + wo * angle) / denom : kInf;
+            return 0.5 * std::min(loose, tight);
+        }
+        case Metric::Distance: {
+            double l2 = 0.0;
+            for (std::size_t c = 0; c < n; ++c) l2 += diffBound(c) * diffBound(c);
+            return std::sqrt(l2);
+        }
+        case Metric::MaxAbs: {
+            double l = 0.0;
+            for (std::size_t c = 0; c < n; ++c) l = std::max(l, diffBound(c));
+            return l;
+        }
+        case Metric::Ratio: {
+            // r = o / s - 1: r' = (o' - s') / s - r s' / s, so |r'| <= (|o' - s'| + R |s'|) / |s| with R the
+            // bound on |r| in the gap, itself at most the ends' bound plus |r'| width / 2. Where s may come
+            // near 0 the score switches to |o - s|: no bound, the gap is sampled instead.
+            double l = 0.0;
+            for (std::size_t c = 0; c < n; ++c) {
+                if (s.vlo()[c] <= 1e-12 && s.vhi()[c] >= -1e-12) return kInf;
+                const double smin = std::min(std::abs(s.vlo()[c]), std::abs(s.vhi()[c]));
+                const double dsm = std::max(std::abs(s.dlo()[c]), std::abs(s.dhi()[c]));
+                const double denom = 1.0 - dsm * width / (2.0 * smin);
+                if (denom < 0.1) return kInf;
+                l = std::max(l, (diffBound(c) + scoreBound * dsm) / smin / denom);
+            }
+            return l;
+        }
+    }
+    return kInf;
+}
+
+struct Gap {
+    double a, b, ea, eb, lipschitz;
+    std::size_t ks, ko;
+};
 
 }  // namespace
 
-Deviation measureDeviation(const Track& source, const Track& output, const TimeMap& map, int subdivisions) {
+Deviation measureDeviation(const Track& source, const Track& output, const TimeMap& map) {
     Deviation dev;
     if (output.keyCount() == 0 || source.keyCount() == 0) return dev;
+    const Metric metric = metricOf(source);
     const double outLo = output.startTime(), outHi = output.endTime();
     const double srcLo = map.toSource(outLo), srcHi = map.toSource(outHi);
+    Side src(source, map.shift, map.speed, std::min(srcLo, srcHi), std::max(srcLo, srcHi));
+    Side out(output, 0.0, 1.0, outLo, outHi);
     const std::size_t nc = std::size_t(source.components);
-    std::vector<double> s(nc), o(nc);
-    Cursor srcCursor(source), outCursor(output);
-    double worst = 0.0;
+    std::vector<double> sv(nc), ov(nc);
 
-    auto sample = [&](double t) {  // t on the output timeline
-        srcCursor.evaluate(std::clamp(map.toSource(t), srcLo, srcHi), s.data());
-        outCursor.evaluate(t, o.data());
-        double d = score(source, s.data(), o.data());
-        // A NaN must never compare as small: it counts as the worst possible difference.
-        if (std::isnan(d)) d = INFINITY;
-        if (d > worst) worst = d, dev.atTime = t;
+    double best = 0.0;  // the largest score seen
+    auto consider = [&](double e, double t) {
+        if (std::isnan(e)) e = kInf;  // a NaN never compares as small
+        if (e > best) best = e, dev.atTime = t;
+    };
+    auto eval = [&](std::size_t ks, std::size_t ko, double t) {
+        src.value(ks, t, sv.data());
+        out.value(ko, t, ov.data());
+        return score(metric, nc, sv.data(), ov.data());
+    };
+    auto tolerance = [&]() {
+        const double absolute = metric == Metric::Chord ? 0.5 * 1e-4 * M_PI / 180.0 : 1e-9;
+        return std::max(absolute, 5e-4 * best);
     };
 
-    // Merge the two key sequences on the output timeline, and sample each gap between merged points.
-    std::size_t i = 0, j = 0;
-    while (i < source.keyCount() && double(source.times[i]) < srcLo) ++i;
+    // Bisection of one gap, most promising part first, until no part of it can hold a larger score than
+    // `best` plus the tolerance (or, as a guard against a useless bound, a budget of evaluations is spent).
+    std::vector<Gap> heap;
+    auto bound = [](const Gap& h) { return 0.5 * (h.ea + h.eb) + 0.5 * h.lipschitz * (h.b - h.a); };
+    auto lower = [&](const Gap& x, const Gap& y) { return bound(x) < bound(y); };
+    const bool cubicSides = source.interpolation == Interpolation::CubicSpline || output.interpolation == Interpolation::CubicSpline;
+    // The bound of a gap (or a piece of one): splines get bounds for exactly that piece.
+    auto bounds = [&](Gap& h) {
+        if (src.cubic()) src.prepareCubic(h.ks, src.trackTime(h.a), src.trackTime(h.b));
+        else src.prepare(h.ks);
+        if (out.cubic()) out.prepareCubic(h.ko, h.a, h.b);
+        else out.prepare(h.ko);
+        h.lipschitz = lipschitz(metric, src, out, std::max(h.ea, h.eb), h.b - h.a);
+    };
+    auto refine = [&](const Gap& g) {
+        src.prepare(g.ks);
+        out.prepare(g.ko);
+        heap.assign(1, g);
+        for (int budget = 4096; !heap.empty() && budget > 0; --budget) {
+            std::pop_heap(heap.begin(), heap.end(), lower);
+            Gap h = heap.back();
+            heap.pop_back();
+            if (bound(h) <= best + tolerance()) break;  // the best part cannot win: neither can the rest
+            const double width = h.b - h.a;
+            if (!(width > 1e-9 * std::max(1.0, std::abs(h.b)))) continue;
+            const double m = 0.5 * (h.a + h.b);
+            const double em = eval(h.ks, h.ko, m);
+            consider(em, m);
+            Gap left{h.a, m, h.ea, em, h.lipschitz, h.ks, h.ko}, right{m, h.b, em, h.eb, h.lipschitz, h.ks, h.ko};
+            if (cubicSides) bounds(left), bounds(right);
+            for (const Gap& child : {left, right}) {
+                heap.push_back(child);
+                std::push_heap(heap.begin(), heap.end(), lower);
+            }
+        }
+    };
+
+    // Gaps that may hold the maximum are kept until the scan has seen the ends of every gap, then refined;
+    // past a cap they are refined on the spot.
+    std::vector<Gap> candidates;
+    constexpr std::size_t kCandidateCap = 1 << 14;
+    auto flush = [&]() {
+        std::sort(candidates.begin(), candidates.end(), [](const Gap& x, const Gap& y) {
+            return std::max(x.ea, x.eb) + x.lipschitz * (x.b - x.a) > std::max(y.ea, y.eb) + y.lipschitz * (y.b - y.a);
+        });
+        std::vector<Gap> work;
+        work.swap(candidates);
+        for (const Gap& g : work) refine(g);
+    };
+    auto gap = [&](double a, double b, std::size_t ks, std::size_t ko) {
+        src.prepare(ks);
+        out.prepare(ko);
+        const double ea = eval(ks, ko, a), eb = eval(ks, ko, b);
+        consider(ea, a);
+        consider(eb, b);
+        if (!(b > a)) return;
+        Gap g{a, b, ea, eb, 0.0, ks, ko};
+        const double ends = std::max(ea, eb);
+        g.lipschitz = lipschitz(metric, src, out, ends, b - a);
+        if (cubicSides && (src.cubic() || out.cubic())) bounds(g);  // bounds for exactly this gap
+        if (!std::isfinite(g.lipschitz) && !cubicSides) {
+            // No bound here (a spline passing near the origin, a scale through 0): a fine sampling.
+            for (int k = 1; k < 16; ++k) {
+                const double t = a + (b - a) * k / 16.0;
+                consider(eval(ks, ko, t), t);
+            }
+            return;
+        }
+        if (std::isfinite(g.lipschitz) && 0.5 * (ea + eb) + 0.5 * g.lipschitz * (b - a) <= best + tolerance()) return;
+        candidates.push_back(g);
+        if (candidates.size() >= kCandidateCap) flush();
+    };
+
+    // Merge the key times of both sides on the output timeline. Key times closer than the float32
+    // resolution of the times count as one instant: both sides change interval there together.
+    const std::size_t ns = source.keyCount(), no = output.keyCount();
+    auto ulp = [](double t) {
+        const float f = float(std::abs(t));
+        return double(std::nextafter(f, INFINITY)) - double(f);
+    };
+    const double speed = std::abs(map.speed) > 0 ? std::abs(map.speed) : 1.0;
+    std::size_t ks = src.intervalAt(src.trackTime(outLo)), ko = 0;
+    std::size_t i = 0, j = 1;
+    while (i < ns && double(source.times[i]) <= src.trackTime(outLo)) ++i;
     double prev = outLo;
-    sample(prev);
-    while (true) {
-        double nextSrc = i < source.keyCount() && double(source.times[i]) <= srcHi ? map.toOutput(source.times[i]) : INFINITY;
-        double nextOut = j < output.keyCount() ? double(output.times[j]) : INFINITY;
-        double next = std::min(nextSrc, nextOut);
-        if (!std::isfinite(next)) break;
-        if (nextSrc == next) ++i;
-        if (nextOut == next) ++j;
-        next = std::clamp(next, outLo, outHi);
-        if (next <= prev) continue;
-        for (int k = 1; k <= subdivisions; ++k) sample(prev + (next - prev) * k / (subdivisions + 1));
-        sample(next);
+    for (;;) {
+        const double tS = i < ns && double(source.times[i]) < std::max(srcLo, srcHi) ? map.toOutput(source.times[i]) : kInf;
+        const double tO = j < no ? double(output.times[j]) : kInf;
+        double next = std::min(tS, tO);
+        const bool last = !(next < outHi);
+        if (last) next = outHi;
+        const double eps = 4.0 * (ulp(next) + ulp(map.toSource(next)) / speed);
+        const bool advanceS = std::abs(tS - next) <= eps, advanceO = std::abs(tO - next) <= eps;
+        gap(prev, next, ks, ko);
+        if (last) break;
+        if (advanceS) ks = src.intervalFrom(i++);
+        if (advanceO) ko = out.intervalFrom(j++);
+        if (!advanceS && !advanceO) break;  // cannot happen; guards against a stuck loop
         prev = next;
     }
-    dev.max = fromScore(source, worst);
+    flush();
+    dev.max = fromScore(metric, best);
     return dev;
 }
 

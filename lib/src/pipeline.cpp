@@ -10,6 +10,7 @@
 #include "retime/decode.hpp"
 #include "retime/encode.hpp"
 #include "retime/error.hpp"
+#include "retime/format.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
 #include "retime/hemisphere.hpp"
@@ -104,6 +105,82 @@ void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, c
     }
 }
 
+bool exceeds(double value, double reference, const JobOptions& o) {
+    const double limit = o.maxVertexRelative ? *o.maxVertexError * reference : *o.maxVertexError;
+    return !(value <= limit);
+}
+
+void checkVertexGate(AnimationReport& ar, const JobOptions& o) {
+    ar.skinExceeds.assign(ar.pose->skins.size(), false);
+    ar.nodeExceeds.assign(ar.pose->nodes.size(), false);
+    if (!o.maxVertexError) return;
+    for (std::size_t i = 0; i < ar.pose->skins.size(); ++i)
+        ar.skinExceeds[i] = exceeds(ar.pose->skins[i].max, ar.pose->skins[i].diagonal, o);
+    for (std::size_t i = 0; i < ar.pose->nodes.size(); ++i)
+        ar.nodeExceeds[i] = exceeds(ar.pose->nodes[i].shell, 2.0 * ar.pose->nodes[i].shellDistance, o);
+}
+
+std::string animationLabel(const AnimationReport& a) {
+    return "animation " + std::to_string(a.index) + (a.name.empty() ? "" : " '" + a.name + "'");
+}
+
+std::string nodeLabel(int node, const std::string& name) {
+    return "node " + std::to_string(node) + (name.empty() ? "" : " '" + name + "'");
+}
+
+// One line naming the worst offender of each gate and how many exceed.
+std::string gateMessage(const FileReport& r, const JobOptions& o) {
+    std::string out;
+    if (r.maxErrorExceeded) {
+        const AnimationReport* wa = nullptr;
+        const ChannelReport* wc = nullptr;
+        std::size_t count = 0;
+        for (const AnimationReport& a : r.animations)
+            for (const ChannelReport& c : a.channels)
+                if (c.exceedsMaxError) {
+                    ++count;
+                    if (!wc || !(c.deviation->max <= wc->deviation->max)) wa = &a, wc = &c;
+                }
+        out = "rotation deviation " + formatNumber(wc->deviation->max) + " degrees exceeds --max-error " +
+              formatNumber(*o.maxErrorDegrees) + ": " + animationLabel(*wa) + ", " + nodeLabel(wc->node, wc->nodeName) + " " +
+              (wc->pointer.empty() ? toString(wc->path) : wc->pointer) + " at " + formatNumber(wc->deviation->atTime) + " s" +
+              (count > 1 ? " (" + std::to_string(count) + " channels exceed)" : "");
+    }
+    if (r.maxVertexErrorExceeded) {
+        std::string worst;
+        double worstValue = -1;
+        std::size_t count = 0;
+        for (const AnimationReport& a : r.animations) {
+            if (!a.pose) continue;
+            for (std::size_t i = 0; i < a.pose->skins.size(); ++i) {
+                if (!a.skinExceeds[i]) continue;
+                ++count;
+                const SkinDeviation& d = a.pose->skins[i];
+                if (d.max > worstValue)
+                    worstValue = d.max,
+                    worst = "vertex deviation " + formatNumber(d.max) + " units (" + formatNumber(100.0 * d.relative()) +
+                            " % of the skin's size) exceeds --max-vertex-error " + formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
+                            (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + ", skin " + std::to_string(d.skin) +
+                            (d.name.empty() ? "" : " '" + d.name + "'") + ", vertex " + std::to_string(d.vertex) + " (joint " +
+                            std::to_string(d.joint) + ") at " + formatNumber(d.atTime) + " s";
+            }
+            for (std::size_t i = 0; i < a.pose->nodes.size(); ++i) {
+                if (!a.nodeExceeds[i]) continue;
+                ++count;
+                const NodeDeviation& d = a.pose->nodes[i];
+                if (d.shell > worstValue)
+                    worstValue = d.shell,
+                    worst = "displacement " + formatNumber(d.shell) + " units at " + formatNumber(d.shellDistance) +
+                            " from the origin of " + nodeLabel(d.node, d.name) + " exceeds --max-vertex-error " +
+                            formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
+                            (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + " at " + formatNumber(d.atTime) + " s";
+            }
+        }
+        out += (out.empty() ? "" : "; ") + worst + (count > 1 ? " (" + std::to_string(count) + " skins or nodes exceed)" : "");
+    }
+    return out;
+}
+
 ChannelReport describe(const Document& doc, const Track& src, const Track& out, int channel) {
     ChannelReport cr;
     cr.channel = channel;
@@ -148,8 +225,11 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
 
     StageTimer timer;
     std::vector<Clip> outClips;
-    double worst = 0.0;
     const DecodeOptions decodeOptions{o.repair};
+    // What whole-pose measuring needs, built on first use (Draco meshes are decoded only then).
+    std::optional<Rig> rig;
+    std::optional<Skins> skins;
+    std::vector<double> shells;
     try {
         checkOutputSize(doc, chosen, o, input);
         for (std::size_t ai = 0; ai < names.size(); ++ai) {
@@ -161,11 +241,12 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
                 report.animations.push_back(std::move(ar));
                 continue;
             }
-            RetimePlan plan = o.retime ? planFor(doc, ai, o.timing, input) : RetimePlan{};
+            // Convert plays the source as it is: the identity plan over the clip's range.
+            RetimePlan plan = planFor(doc, ai, o.retime ? o.timing : RetimeOptions{}, input);
             Clip out;
             out.name = names[ai];
             out.sourceIndex = int(ai);
-            // One source track in memory at a time: decode, retime, align, measure, drop.
+            std::vector<Track> sources;
             for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) {
                 Repairs repairs;
                 Track src = decodeChannel(doc, ai, ci, decodeOptions, &repairs);
@@ -175,14 +256,26 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
                 cr.flipsFixed = alignHemispheres(t);
                 if (o.measure) {
                     cr.deviation = measureDeviation(src, t, plan.map);
-                    if (src.rotation) {
-                        worst = std::max(worst, cr.deviation->max);
-                        cr.exceedsMaxError = o.maxErrorDegrees && cr.deviation->max > *o.maxErrorDegrees;
-                        report.maxErrorExceeded |= cr.exceedsMaxError;
-                    }
+                    cr.exceedsMaxError = src.rotation && o.maxErrorDegrees && !(cr.deviation->max <= *o.maxErrorDegrees);
+                    report.maxErrorExceeded |= cr.exceedsMaxError;
                 }
                 ar.channels.push_back(std::move(cr));
                 out.tracks.push_back(std::move(t));
+                if (o.measure) sources.push_back(std::move(src));
+            }
+            if (o.measure) {
+                if (!rig) {
+                    rig = rigOf(doc);
+                    skins = decodeSkins(doc);
+                    for (const RestNode& n : rig->nodes) shells.push_back(std::max(1.0, meshRadius(doc, n.mesh)));
+                }
+                std::vector<const Track*> s, t;
+                for (const Track& x : sources) s.push_back(&x);
+                for (const Track& x : out.tracks) t.push_back(&x);
+                ar.pose = measurePoseDeviation(*rig, *skins, shells, s, t, plan);
+                checkVertexGate(ar, o);
+                report.maxVertexErrorExceeded |= std::find(ar.skinExceeds.begin(), ar.skinExceeds.end(), true) != ar.skinExceeds.end() ||
+                                                 std::find(ar.nodeExceeds.begin(), ar.nodeExceeds.end(), true) != ar.nodeExceeds.end();
             }
             report.animations.push_back(std::move(ar));
             outClips.push_back(std::move(out));
@@ -194,10 +287,9 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
     } catch (const std::invalid_argument& e) {
         throw Error(ExitCode::Usage, input.string(), e.what());
     }
-    if (report.maxErrorExceeded) {
-        throw GateError("rotation deviation " + std::to_string(worst) + " degrees exceeds --max-error " +
-                            std::to_string(*o.maxErrorDegrees),
-                        std::move(report));
+    if (report.maxErrorExceeded || report.maxVertexErrorExceeded) {
+        std::string message = gateMessage(report, o);
+        throw GateError(std::move(message), std::move(report));
     }
     timer.lap("retime");
     encodeAnimations(doc, outClips);

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <map>
 
+#include "retime/format.hpp"
+
 namespace retime {
 
 static Json number(double v) { return std::isfinite(v) ? Json(v) : Json(nullptr); }
@@ -36,6 +38,55 @@ struct Totals {
     }
 };
 
+// The worst skin and the worst prop of an animation or a file.
+struct PoseTotals {
+    const SkinDeviation* skin = nullptr;
+    const NodeDeviation* node = nullptr;
+    void add(const AnimationReport& a) {
+        if (!a.pose) return;
+        for (const SkinDeviation& d : a.pose->skins)
+            if (!skin || d.max > skin->max) skin = &d;
+        for (const NodeDeviation& d : a.pose->nodes)
+            if (!node || d.shell > node->shell) node = &d;
+    }
+    void add(const PoseTotals& t) {
+        if (t.skin && (!skin || t.skin->max > skin->max)) skin = t.skin;
+        if (t.node && (!node || t.node->shell > node->shell)) node = t.node;
+    }
+    void into(Json& j) const {
+        if (skin)
+            j["maxVertexDeviation"] = {{"value", number(skin->max)}, {"unit", "units"}, {"relative", number(skin->relative())},
+                                       {"skin", skin->skin}, {"atTime", number(skin->atTime)}};
+        if (node)
+            j["maxNodeDisplacement"] = {{"shell", number(node->shell)}, {"origin", number(node->origin)}, {"unit", "units"},
+                                        {"node", node->node}, {"atTime", number(node->atTime)}};
+    }
+};
+
+Json poseJson(const AnimationReport& a, Json& ja) {
+    Json skins = Json::array(), nodes = Json::array();
+    for (std::size_t i = 0; i < a.pose->skins.size(); ++i) {
+        const SkinDeviation& d = a.pose->skins[i];
+        Json j = {{"skin", d.skin}, {"name", d.name}, {"node", d.node},
+                  {"maxDisplacement", {{"value", number(d.max)}, {"unit", "units"}, {"relative", number(d.relative())},
+                                       {"diagonal", number(d.diagonal)}, {"atTime", number(d.atTime)}, {"vertex", d.vertex},
+                                       {"joint", d.joint}}}};
+        if (i < a.skinExceeds.size() && a.skinExceeds[i]) j["exceedsMaxVertexError"] = true;
+        skins.push_back(std::move(j));
+    }
+    for (std::size_t i = 0; i < a.pose->nodes.size(); ++i) {
+        const NodeDeviation& d = a.pose->nodes[i];
+        Json j = {{"node", d.node}, {"nodeName", d.name},
+                  {"maxDisplacement", {{"origin", number(d.origin)}, {"shell", number(d.shell)}, {"shellDistance", number(d.shellDistance)},
+                                       {"unit", "units"}, {"atTime", number(d.atTime)}}}};
+        if (i < a.nodeExceeds.size() && a.nodeExceeds[i]) j["exceedsMaxVertexError"] = true;
+        nodes.push_back(std::move(j));
+    }
+    ja["skins"] = std::move(skins);
+    ja["props"] = std::move(nodes);
+    return ja;
+}
+
 Json channelJson(const ChannelReport& c) {
     Json jc = Json::object();
     jc["channel"] = c.channel;
@@ -63,9 +114,11 @@ Json fileReportJson(const FileReport& r) {
     Json f = Json::object();
     f["input"] = r.input;
     f["output"] = r.output;
-    f["status"] = r.written ? "written" : r.maxErrorExceeded ? "max-error-exceeded" : "not-written";
+    f["status"] = r.written ? "written" : r.maxErrorExceeded ? "max-error-exceeded"
+                : r.maxVertexErrorExceeded ? "max-vertex-error-exceeded" : "not-written";
     Json anims = Json::array();
     Totals fileTotals;
+    PoseTotals filePose;
     for (const AnimationReport& a : r.animations) {
         Json ja = {{"index", a.index}, {"name", a.name}, {"selected", a.selected}};
         Json channels = Json::array();
@@ -75,12 +128,20 @@ Json fileReportJson(const FileReport& r) {
             totals.add(c);
         }
         ja["channels"] = std::move(channels);
-        ja["totals"] = totals.json();
+        if (a.pose) poseJson(a, ja);
+        Json jt = totals.json();
+        PoseTotals pose;
+        pose.add(a);
+        pose.into(jt);
+        ja["totals"] = std::move(jt);
         fileTotals.add(totals);
+        filePose.add(pose);
         anims.push_back(std::move(ja));
     }
     f["animations"] = std::move(anims);
-    f["totals"] = fileTotals.json();
+    Json ft = fileTotals.json();
+    filePose.into(ft);
+    f["totals"] = std::move(ft);
     return f;
 }
 
@@ -96,20 +157,54 @@ Json runReportJson(const RunInfo& info, const std::vector<Json>& files) {
 
 std::string summary(const FileReport& r) {
     Totals t;
+    Repairs repairs;
     std::size_t selected = 0;
+    const AnimationReport* worstAnimation = nullptr;
+    const ChannelReport* worst = nullptr;
+    PoseTotals pose;
+    const AnimationReport* skinAnimation = nullptr;
     for (const AnimationReport& a : r.animations) {
         selected += a.selected;
-        for (const ChannelReport& c : a.channels) t.add(c);
+        for (const ChannelReport& c : a.channels) {
+            t.add(c);
+            repairs += c.repairs;
+            if (c.deviation && std::string(c.unit()) == "degrees" && (!worst || c.deviation->max > worst->deviation->max))
+                worst = &c, worstAnimation = &a;
+        }
+        const SkinDeviation* before = pose.skin;
+        pose.add(a);
+        if (pose.skin != before) skinAnimation = &a;
     }
-    char line[512];
-    std::snprintf(line, sizeof line, "%s: %zu of %zu animations, %zu channels, %zu -> %zu keys, %d hemisphere flips fixed",
-                  r.input.c_str(), selected, r.animations.size(), t.channels, t.keysIn, t.keysOut, t.flips);
-    std::string s = line;
-    if (auto it = t.worst.find("degrees"); it != t.worst.end()) {
-        std::snprintf(line, sizeof line, ", max rotation deviation %.3g deg", it->second);
-        s += line;
+    std::string s = r.input + ": " + std::to_string(selected) + " of " + std::to_string(r.animations.size()) + " animations, " +
+                    std::to_string(t.channels) + " channels, " + std::to_string(t.keysIn) + " -> " + std::to_string(t.keysOut) +
+                    " keys, " + std::to_string(t.flips) + " hemisphere flips fixed\n";
+    std::string figures;
+    if (worst && worst->deviation)
+        figures = "max rotation deviation " + formatNumber(worst->deviation->max, 3) + " deg (" +
+                  (worstAnimation->name.empty() ? "animation " + std::to_string(worstAnimation->index) : "'" + worstAnimation->name + "'") +
+                  ", " + (worst->nodeName.empty() ? "node " + std::to_string(worst->node) : worst->nodeName) + " " +
+                  (worst->pointer.empty() ? toString(worst->path) : worst->pointer) + ")";
+    if (pose.skin)
+        figures += (figures.empty() ? "" : "; ") + std::string("max vertex deviation ") + formatNumber(pose.skin->max, 3) + " units (" +
+                   formatNumber(100.0 * pose.skin->relative(), 3) + " % of skin " +
+                   (pose.skin->name.empty() ? std::to_string(pose.skin->skin) : "'" + pose.skin->name + "'") + ", " +
+                   (skinAnimation->name.empty() ? "animation " + std::to_string(skinAnimation->index) : "'" + skinAnimation->name + "'") + ")";
+    else if (pose.node)
+        figures += (figures.empty() ? "" : "; ") + std::string("max node displacement ") + formatNumber(pose.node->shell, 3) +
+                   " units at " + formatNumber(pose.node->shellDistance, 3) + " from " +
+                   (pose.node->name.empty() ? "node " + std::to_string(pose.node->node) : pose.node->name);
+    if (!figures.empty()) s += "  " + figures + "\n";
+    if (repairs.any()) {
+        std::string list;
+        auto item = [&](std::size_t n, const char* what) {
+            if (n) list += (list.empty() ? "" : ", ") + std::to_string(n) + " " + what;
+        };
+        item(repairs.duplicateTimes, "keys with a repeated time dropped");
+        item(repairs.invalidValues, "invalid values replaced");
+        item(repairs.normalizedRotations, "rotation keys normalized");
+        s += "  repaired: " + list + "\n";
     }
-    s += r.written ? "\n  wrote " + r.output + "\n" : "\n  nothing written\n";
+    s += r.written ? "  wrote " + r.output + "\n" : "  nothing written\n";
     return s;
 }
 

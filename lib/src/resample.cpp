@@ -134,6 +134,36 @@ Track sampleOnGrid(const Track& src, const RetimePlan& plan, const Span& span) {
     return out;
 }
 
+// A CUBICSPLINE rotation cut inside a segment has a non-unit spline value at the cut, which glTF does not
+// allow as a key. Each segment with such an end is replaced by the spline of s(t) f(t), with s linear from
+// 1/|f| at one end to 1/|f| at the other: the same direction everywhere (players normalize), unit values
+// at the keys. The Hermite data of s f at an end: value s f, tangent s' f + s f'. Only the cut segments
+// change; the cubic fit of the quartic s f differs from it by what the deviation report then measures.
+void normalizeCubicCuts(Track& t) {
+    const std::size_t n = t.keyCount();
+    std::vector<double> sigma(n, 1.0);
+    bool any = false;
+    for (std::size_t k = 0; k < n; ++k) {
+        const float* v = t.value(k);
+        const double len = std::sqrt(double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(v[3]) * v[3]);
+        if (len > 0 && std::abs(len - 1.0) > 1e-7) sigma[k] = 1.0 / len, any = true;
+    }
+    if (!any) return;
+    std::vector<float> v = t.values;  // the original Hermite data, read while t.values is rewritten
+    auto at = [&](std::size_t k, int element, int c) { return double(v[(3 * k + std::size_t(element)) * 4 + std::size_t(c)]); };
+    for (std::size_t k = 0; k + 1 < n; ++k) {
+        if (sigma[k] == 1.0 && sigma[k + 1] == 1.0) continue;
+        const double slope = (sigma[k + 1] - sigma[k]) / (double(t.times[k + 1]) - double(t.times[k]));
+        for (int c = 0; c < 4; ++c) {
+            t.values[(3 * k + 2) * 4 + std::size_t(c)] = float(slope * at(k, 1, c) + sigma[k] * at(k, 2, c));
+            t.values[(3 * (k + 1)) * 4 + std::size_t(c)] = float(slope * at(k + 1, 1, c) + sigma[k + 1] * at(k + 1, 0, c));
+        }
+    }
+    for (std::size_t k = 0; k < n; ++k)
+        if (sigma[k] != 1.0)
+            for (int c = 0; c < 4; ++c) t.values[(3 * k + 1) * 4 + std::size_t(c)] = float(sigma[k] * at(k, 1, c));
+}
+
 // Keeps the source keys inside the span, mapped; adds exact keys at cut points.
 Track keepKeys(const Track& src, const RetimePlan& plan, const Span& span) {
     Track out = emptyLike(src, src.interpolation);
@@ -191,6 +221,7 @@ Track keepKeys(const Track& src, const RetimePlan& plan, const Span& span) {
         if (ot > out.times.back() && ot < span.outHi) pushKey(k, ot);
     }
     if (span.outHi > out.times.back()) pushCut(span.hi, span.outHi);
+    if (cubic && src.rotation && nc == 4) normalizeCubicCuts(out);
     return out;
 }
 

@@ -48,10 +48,21 @@ SlerpArc::SlerpArc(const Quat& aIn, const Quat& bIn) {
     nlerp = theta < kNlerpAngle;
 }
 
+// sin and cos of |x| <= 0.5 by their Taylor series, to double precision (the next terms are below
+// 1e-17): cheaper than the library calls, and keys of animation curves are rarely more than that apart.
+static inline void smallSinCos(double x, double* s, double* c) {
+    const double x2 = x * x;
+    *s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 + x2 * (1.0 / 6227020800.0)))))));
+    *c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 + x2 * (1.0 / 479001600.0 + x2 * (-1.0 / 87178291200.0)))))));
+}
+
 Quat SlerpArc::at(double u) const {
     if (nlerp) return normalized(a * (1.0 - u) + b * u);
     // sin((1-u) theta) = sin(theta) cos(u theta) - cos(theta) sin(u theta): one sincos per sample.
-    double su = std::sin(u * theta), cu = std::cos(u * theta);
+    const double x = u * theta;
+    double su, cu;
+    if (std::abs(x) <= 0.5) smallSinCos(x, &su, &cu);
+    else su = std::sin(x), cu = std::cos(x);
     double wb = su / sinTheta;
     double wa = cu - cosTheta * wb;
     return Quat(wa * a.w + wb * b.w, wa * a.x + wb * b.x, wa * a.y + wb * b.y, wa * a.z + wb * b.z);

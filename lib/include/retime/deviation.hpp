@@ -1,6 +1,12 @@
 #pragma once
-// How far an output curve strays from its source, measured on a dense grid.
+// How far an output curve strays from its source: the maximum over time, found exactly (to a stated
+// tolerance), not sampled.
+#include <string>
+#include <vector>
+
+#include "retime/pose.hpp"
 #include "retime/resample.hpp"
+#include "retime/skin.hpp"
 #include "retime/track.hpp"
 
 namespace retime {
@@ -10,11 +16,54 @@ namespace retime {
 // where the source component is ~0), weights absolute (max component difference).
 struct Deviation {
     double max = 0.0;
-    double atTime = 0.0;  // output time of the worst sample
+    double atTime = 0.0;  // output time of the worst point
 };
 
-// The grid: every source key time inside the plan's range and every output key time (both on the output
-// timeline), plus `subdivisions` evenly spaced points inside each gap between them. Linear in keys.
-Deviation measureDeviation(const Track& source, const Track& output, const TimeMap& map, int subdivisions = 3);
+// Method: the merged key times of both curves (source keys mapped to the output timeline, output keys)
+// split time into gaps inside which each curve is one segment. A Lipschitz bound on the difference is
+// derived per gap from the two segments (for two slerp arcs from their constant world angular velocities,
+// for splines from the Bernstein hulls of their derivatives), so a gap whose bound cannot beat the
+// largest difference seen is skipped, and the others are bisected until it cannot. The reported maximum
+// is never below the true one by more than the tolerance: 1e-4 degrees or 0.05 % for rotations, 0.05 %
+// (at least 1e-9) otherwise. Where both curves step (STEP) at times that differ by less than the float32
+// resolution of the key times, they are compared as a player sees them: as stepping together.
+Deviation measureDeviation(const Track& source, const Track& output, const TimeMap& map);
+
+// --- whole-pose figures (skins and props) ------------------------------------------------------------
+
+// A skin's largest vertex displacement between the source and the output pose, in scene units.
+struct SkinDeviation {
+    int skin = -1, node = -1;  // the skin, and the mesh node it deforms
+    std::string name;          // the skin's name
+    double max = 0.0;
+    double diagonal = 0.0;     // of the mesh's rest bounding box; max / diagonal is the relative figure
+    double atTime = 0.0;
+    std::size_t vertex = 0;    // over the mesh's primitives, in order
+    int joint = -1;            // node of the joint weighing most on that vertex
+    double relative() const { return diagonal > 0 ? max / diagonal : 0.0; }
+};
+
+// An animated node outside any skin (a prop, a camera): world displacement of its origin and of the six
+// points at `shellDistance` along its local axes (the larger of 1 and its mesh's radius).
+struct NodeDeviation {
+    int node = -1;
+    std::string name;
+    double origin = 0.0, shell = 0.0, shellDistance = 1.0;
+    double atTime = 0.0;  // of the worst shell displacement
+};
+
+struct PoseDeviation {
+    std::vector<SkinDeviation> skins;  // skins the animation moves
+    std::vector<NodeDeviation> nodes;  // nodes it animates that are not joints of a skin
+};
+
+// Plays every channel of one animation, source (at plan.map.toSource(t), clamped to the plan's source
+// range) against output, over the rig. Time grid: every source and output key time of the animation,
+// then golden-section refinement in the gaps beside each figure's worst time. A joint whose worst
+// possible contribution at a time (its matrix difference times the reach of its vertices) cannot beat
+// the skin's figure so far is not skinned there. `shellDistance` is per node.
+PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
+                                   const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
+                                   const RetimePlan& plan);
 
 }  // namespace retime

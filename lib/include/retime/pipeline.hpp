@@ -17,8 +17,12 @@ struct JobOptions {
     bool retime = false;                   // false: convert (keys kept as they are, hemispheres aligned)
     RetimeOptions timing;
     std::vector<std::string> animations;   // names or indices; empty = all
-    bool measure = false;                  // compute deviations (the report and --max-error need them)
+    bool measure = true;                   // compute deviations (the report and the gates need them)
     std::optional<double> maxErrorDegrees; // fail the file when a rotation strays further
+    // Fail the file when a skin's vertex (or a prop's shell point) moves further: in scene units, or with
+    // `maxVertexRelative` as a fraction of the skin's rest diagonal (of a prop's shell diameter).
+    std::optional<double> maxVertexError;
+    bool maxVertexRelative = false;
     bool inPlace = false;                  // allow output == input
     bool repair = false;                   // replace invalid keys instead of refusing the file (decode.hpp)
     // Refuse (Usage) a job whose output would hold more keys than this, estimated before any work.
@@ -47,18 +51,22 @@ struct AnimationReport {
     std::string name;
     bool selected = false;
     std::vector<ChannelReport> channels;
+    std::optional<PoseDeviation> pose;  // skins and props, when measured
+    std::vector<bool> skinExceeds, nodeExceeds;  // against maxVertexError, per pose entry
 };
 
 struct FileReport {
     std::string input, output;
     std::vector<AnimationReport> animations;
     bool written = false;
-    bool maxErrorExceeded = false;
+    bool maxErrorExceeded = false;        // a rotation channel passed maxErrorDegrees
+    bool maxVertexErrorExceeded = false;  // a skin or prop passed maxVertexError
 };
 
 // Throws retime::Error: BadInput for the input, Usage for options that do not fit this file (unknown
-// animation, trim outside a clip), ErrorGate when a rotation deviation passes maxErrorDegrees (the
-// report is attached: nothing is written), OutputFailed for the output.
+// animation, trim outside a clip), OutputFailed for the output; GateError when a deviation passes
+// maxErrorDegrees or maxVertexError (the report is attached: nothing is written), its message naming
+// the worst channel or skin and how many exceed.
 FileReport processFile(const std::filesystem::path& input, const std::filesystem::path& output, const JobOptions& options);
 
 // The file report as ErrorGate carries it.

@@ -1,0 +1,76 @@
+#pragma once
+// A whole animation played at a time: each node's local transform from the animation's channels over its
+// rest TRS (or matrix), then forward kinematics over the hierarchy.
+#include <optional>
+#include <vector>
+
+#include "retime/document.hpp"
+#include "retime/evaluate.hpp"
+#include "retime/resample.hpp"
+#include "retime/rotation.hpp"
+#include "retime/track.hpp"
+
+namespace retime {
+
+struct RestNode {
+    glm::dvec3 translation{0.0}, scale{1.0};
+    Quat rotation{1.0, 0.0, 0.0, 0.0};
+    std::optional<glm::dmat4> matrix;  // a node given by a matrix (spec: never animated)
+    int parent = -1;
+    int mesh = -1, skin = -1;
+    std::vector<double> weights;       // morph weights (node's, else its mesh's)
+    std::string name;
+};
+
+// The node hierarchy at rest. `order` lists every node reachable from a root, parents first.
+struct Rig {
+    std::vector<RestNode> nodes;
+    std::vector<int> order;
+};
+
+// Throws InputError for a hierarchy glTF forbids (a node with two parents, a cycle).
+Rig rigOf(const Document& doc);
+
+// The node and property a track animates, also through KHR_animation_pointer ("/nodes/3/translation").
+// Nothing for tracks that do not move a node (materials, unknown paths).
+struct NodeTarget {
+    int node = -1;
+    TargetPath path = TargetPath::Translation;
+};
+std::optional<NodeTarget> nodeTarget(const Track& track);
+
+// Plays a set of tracks over a rig: evaluate(t) then world(n). `map` takes the player's time to the
+// tracks' time, clamped to [lo, hi] (a source played on the output timeline); the identity by default.
+// Non-decreasing times are cheap (cursors); any order works.
+class PosePlayer {
+public:
+    PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map = {},
+               double lo = -1e300, double hi = 1e300);
+    void evaluate(double t);
+    const glm::dmat4& world(int node) const { return world_[std::size_t(node)]; }
+    // Morph weights of a node at the last evaluate(): animated ones, else the rest ones.
+    const std::vector<double>& weights(int node) const { return weights_[std::size_t(node)]; }
+    // Nodes some track moves (directly; descendants move with them).
+    const std::vector<bool>& animated() const { return animated_; }
+
+private:
+    const Rig& rig_;
+    struct Channel {
+        Cursor cursor;
+        NodeTarget target;
+        int components;
+    };
+    std::vector<Channel> channels_;
+    TimeMap map_;
+    double lo_, hi_;
+    std::vector<glm::dvec3> translation_, scale_;
+    std::vector<Quat> rotation_;
+    std::vector<std::vector<double>> weights_;
+    std::vector<glm::dmat4> world_;
+    std::vector<bool> animated_;
+    std::vector<double> scratch_;
+};
+
+glm::dmat4 composeTRS(const glm::dvec3& t, const Quat& r, const glm::dvec3& s);
+
+}  // namespace retime

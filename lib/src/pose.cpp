@@ -1,0 +1,140 @@
+#include "retime/pose.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <regex>
+
+#include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtx/matrix_decompose.hpp>
+
+#include "retime/error.hpp"
+
+namespace retime {
+
+namespace {
+
+glm::dvec3 vec3(const Json& a, glm::dvec3 dflt) {
+    if (!a.is_array() || a.size() != 3) return dflt;
+    return {a[0].get<double>(), a[1].get<double>(), a[2].get<double>()};
+}
+
+}  // namespace
+
+glm::dmat4 composeTRS(const glm::dvec3& t, const Quat& r, const glm::dvec3& s) {
+    glm::dmat4 m(toMatrix3(r));
+    for (int c = 0; c < 3; ++c) m[c] *= s[c];
+    m[3] = glm::dvec4(t, 1.0);
+    return m;
+}
+
+Rig rigOf(const Document& doc) {
+    Rig rig;
+    const Json& j = doc.json;
+    const std::size_t n = j.contains("nodes") ? j["nodes"].size() : 0;
+    rig.nodes.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const Json& node = j["nodes"][i];
+        RestNode& r = rig.nodes[i];
+        r.name = node.value("name", std::string());
+        r.mesh = node.contains("mesh") ? node["mesh"].get<int>() : -1;
+        r.skin = node.contains("skin") ? node["skin"].get<int>() : -1;
+        if (node.contains("matrix")) {
+            glm::dmat4 m;
+            for (int k = 0; k < 16; ++k) m[k / 4][k % 4] = node["matrix"][std::size_t(k)].get<double>();
+            r.matrix = m;
+            // Channels may not target such a node, but a file that does still plays: from its parts.
+            glm::dvec3 skew;
+            glm::dvec4 perspective;
+            glm::dquat q;
+            if (glm::decompose(m, r.scale, q, r.translation, skew, perspective)) r.rotation = q;
+        } else {
+            r.translation = vec3(node.value("translation", Json()), glm::dvec3(0.0));
+            r.scale = vec3(node.value("scale", Json()), glm::dvec3(1.0));
+            if (node.contains("rotation")) {
+                const Json& q = node["rotation"];
+                r.rotation = glm::normalize(fromXYZW(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>()));
+            }
+        }
+        const Json* w = node.contains("weights") ? &node["weights"] : nullptr;
+        if (!w && r.mesh >= 0 && j["meshes"][std::size_t(r.mesh)].contains("weights")) w = &j["meshes"][std::size_t(r.mesh)]["weights"];
+        if (w)
+            for (const Json& v : *w) r.weights.push_back(v.get<double>());
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        const Json& node = j["nodes"][i];
+        if (!node.contains("children")) continue;
+        for (const Json& c : node["children"]) {
+            const std::size_t child = c.get<std::size_t>();
+            if (rig.nodes[child].parent >= 0 || child == i)
+                throw InputError("node " + std::to_string(child) + " has more than one parent, which glTF forbids");
+            rig.nodes[child].parent = int(i);
+        }
+    }
+    // Parents first: walk down from the roots; a node never reached sits on a cycle.
+    std::vector<std::vector<int>> children(n);
+    for (std::size_t i = 0; i < n; ++i)
+        if (rig.nodes[i].parent >= 0) children[std::size_t(rig.nodes[i].parent)].push_back(int(i));
+    for (std::size_t i = 0; i < n; ++i)
+        if (rig.nodes[i].parent < 0) rig.order.push_back(int(i));
+    for (std::size_t at = 0; at < rig.order.size(); ++at)
+        for (int c : children[std::size_t(rig.order[at])]) rig.order.push_back(c);
+    if (rig.order.size() != n) throw InputError("the node hierarchy has a cycle, which glTF forbids");
+    return rig;
+}
+
+std::optional<NodeTarget> nodeTarget(const Track& t) {
+    if (t.path != TargetPath::Pointer) {
+        if (t.node < 0) return std::nullopt;
+        return NodeTarget{t.node, t.path};
+    }
+    static const std::regex pointer("^/nodes/([0-9]{1,9})/(translation|rotation|scale|weights)$");
+    std::smatch m;
+    if (!std::regex_match(t.pointer, m, pointer)) return std::nullopt;
+    const std::string p = m[2];
+    TargetPath path = p == "translation" ? TargetPath::Translation : p == "rotation" ? TargetPath::Rotation
+                      : p == "scale" ? TargetPath::Scale : TargetPath::Weights;
+    return NodeTarget{std::stoi(m[1]), path};
+}
+
+PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map, double lo, double hi)
+    : rig_(rig), map_(map), lo_(lo), hi_(hi) {
+    const std::size_t n = rig.nodes.size();
+    translation_.resize(n), scale_.resize(n), rotation_.resize(n), weights_.resize(n), world_.resize(n);
+    animated_.assign(n, false);
+    for (const Track* t : tracks) {
+        auto target = nodeTarget(*t);
+        if (!target || target->node < 0 || std::size_t(target->node) >= n || t->keyCount() == 0) continue;
+        if ((target->path == TargetPath::Translation || target->path == TargetPath::Scale) && t->components != 3) continue;
+        if (target->path == TargetPath::Rotation && t->components != 4) continue;
+        channels_.push_back({Cursor(*t), *target, t->components});
+        animated_[std::size_t(target->node)] = true;
+    }
+}
+
+void PosePlayer::evaluate(double tOut) {
+    const double t = std::clamp(map_.toSource(tOut), lo_, hi_);
+    for (std::size_t i = 0; i < rig_.nodes.size(); ++i) {
+        const RestNode& r = rig_.nodes[i];
+        translation_[i] = r.translation, rotation_[i] = r.rotation, scale_[i] = r.scale;
+        weights_[i] = r.weights;
+    }
+    for (Channel& c : channels_) {
+        scratch_.resize(std::size_t(c.components));
+        c.cursor.evaluate(t, scratch_.data());
+        const std::size_t node = std::size_t(c.target.node);
+        switch (c.target.path) {
+            case TargetPath::Translation: translation_[node] = {scratch_[0], scratch_[1], scratch_[2]}; break;
+            case TargetPath::Scale: scale_[node] = {scratch_[0], scratch_[1], scratch_[2]}; break;
+            case TargetPath::Rotation: rotation_[node] = fromXYZW(scratch_[0], scratch_[1], scratch_[2], scratch_[3]); break;
+            default: weights_[node].assign(scratch_.begin(), scratch_.end()); break;
+        }
+    }
+    for (int i : rig_.order) {
+        const std::size_t k = std::size_t(i);
+        const RestNode& r = rig_.nodes[k];
+        glm::dmat4 local = r.matrix && !animated_[k] ? *r.matrix : composeTRS(translation_[k], rotation_[k], scale_[k]);
+        world_[k] = r.parent >= 0 ? world_[std::size_t(r.parent)] * local : local;
+    }
+}
+
+}  // namespace retime

@@ -1,0 +1,259 @@
+// The whole-pose half of deviation.hpp: skins (vertex displacement after linear blend skinning) and
+// props (node origin and shell points), source pose against output pose over time.
+#include <algorithm>
+#include <cmath>
+
+#include "retime/deviation.hpp"
+
+namespace retime {
+
+namespace {
+
+// Per skinned mesh what the pruning bound needs: for each joint the farthest reach of the vertices it
+// moves (in joint space: |inverseBind * p|), the largest weight sum, and the morph targets' reach.
+struct SkinReach {
+    std::vector<double> jointReach;
+    double weightSum = 0.0;
+    std::vector<double> targetReach;
+};
+
+SkinReach reachOf(const SkinnedMesh& m, const Skin& s) {
+    SkinReach r;
+    r.jointReach.assign(s.joints.size(), 0.0);
+    r.targetReach.assign(m.targets.size(), 0.0);
+    for (std::size_t v = 0; v < m.positions.size(); ++v) {
+        double sum = 0.0;
+        glm::dvec3 p = m.positions[v];
+        double morphReach = 0.0;
+        for (std::size_t t = 0; t < m.targets.size(); ++t) {
+            const double len = glm::length(m.targets[t][v]);
+            r.targetReach[t] = std::max(r.targetReach[t], len);
+            morphReach += len;
+        }
+        for (int i = 0; i < m.influences; ++i) {
+            const double w = m.weights[v][std::size_t(i)];
+            if (w == 0.0) continue;
+            sum += std::abs(w);
+            const std::size_t j = m.joints[v][std::size_t(i)];
+            // every morphed position lies within morphReach of p
+            const double reach = glm::length(glm::dvec3(s.inverseBind[j] * glm::dvec4(p, 1.0))) + morphReach * 4.0;
+            r.jointReach[j] = std::max(r.jointReach[j], reach);
+        }
+        r.weightSum = std::max(r.weightSum, sum);
+    }
+    return r;
+}
+
+double frobenius3(const glm::dmat4& m) {
+    double f = 0.0;
+    for (int c = 0; c < 3; ++c)
+        for (int k = 0; k < 3; ++k) f += m[c][k] * m[c][k];
+    return std::sqrt(f);
+}
+
+struct Scene {
+    const Rig& rig;
+    const Skins& skins;
+    PosePlayer src, out;
+    std::vector<std::size_t> skinIndex;   // meshes the animation moves
+    std::vector<int> propNodes;
+    std::vector<SkinReach> reach;
+    std::vector<glm::dmat4> js, jo;       // joint matrices, scratch
+    std::vector<double> noWeights;
+
+    void at(double t) {
+        src.evaluate(t);
+        out.evaluate(t);
+    }
+    void jointMatrices(const Skin& s) {
+        js.resize(s.joints.size()), jo.resize(s.joints.size());
+        for (std::size_t i = 0; i < s.joints.size(); ++i) {
+            js[i] = src.world(s.joints[i]) * s.inverseBind[i];
+            jo[i] = out.world(s.joints[i]) * s.inverseBind[i];
+        }
+    }
+    // Upper bound on any vertex's displacement at the current time.
+    double skinBound(std::size_t which) {
+        const SkinnedMesh& m = skins.meshes[skinIndex[which]];
+        const SkinReach& r = reach[which];
+        double worst = 0.0;
+        for (std::size_t j = 0; j < js.size(); ++j) {
+            if (r.jointReach[j] == 0.0) continue;
+            const glm::dmat4 d = js[j] - jo[j];
+            worst = std::max(worst, frobenius3(d) * r.jointReach[j] + glm::length(glm::dvec3(d[3])));
+        }
+        double morph = 0.0;
+        const std::vector<double>& ws = src.weights(m.node);
+        const std::vector<double>& wo = out.weights(m.node);
+        double joMax = 0.0;
+        for (const glm::dmat4& j : jo) joMax = std::max(joMax, frobenius3(j));
+        for (std::size_t t = 0; t < m.targets.size(); ++t) {
+            const double a = t < ws.size() ? ws[t] : 0.0, b = t < wo.size() ? wo[t] : 0.0;
+            morph += std::abs(a - b) * r.targetReach[t];
+        }
+        return r.weightSum * (worst + joMax * morph);
+    }
+    // The exact largest displacement (and where) at the current time, joint matrices prepared.
+    double skinExact(std::size_t which, std::size_t* vertex) {
+        const SkinnedMesh& m = skins.meshes[skinIndex[which]];
+        const std::vector<double>& ws = src.weights(m.node);
+        const std::vector<double>& wo = out.weights(m.node);
+        double best = -1.0;
+        for (std::size_t v = 0; v < m.positions.size(); ++v) {
+            const double d = glm::length(skinVertex(m, v, js, ws) - skinVertex(m, v, jo, wo));
+            if (d > best) best = d, *vertex = v;
+        }
+        return std::max(best, 0.0);
+    }
+    void prop(int node, double r, double* origin, double* shell) {
+        const glm::dmat4 d = src.world(node) - out.world(node);
+        const glm::dvec3 dt(d[3]);
+        *origin = glm::length(dt);
+        double s = 0.0;
+        for (int axis = 0; axis < 3; ++axis) {
+            const glm::dvec3 col(d[axis]);
+            s = std::max({s, glm::length(dt + r * col), glm::length(dt - r * col)});
+        }
+        *shell = s;
+    }
+};
+
+// Golden-section search for the largest f on [a, b] (f is evaluated at up to `iterations` + 2 points);
+// returns the best point found, and its value through `value`.
+template <class F>
+double goldenMax(double a, double b, int iterations, F&& f, double* value) {
+    const double g = 0.5 * (std::sqrt(5.0) - 1.0);
+    double x1 = b - g * (b - a), x2 = a + g * (b - a);
+    double f1 = f(x1), f2 = f(x2);
+    for (int i = 0; i < iterations; ++i) {
+        if (f1 < f2) a = x1, x1 = x2, f1 = f2, x2 = a + g * (b - a), f2 = f(x2);
+        else b = x2, x2 = x1, f2 = f1, x1 = b - g * (b - a), f1 = f(x1);
+    }
+    *value = std::max(f1, f2);
+    return f1 >= f2 ? x1 : x2;
+}
+
+}  // namespace
+
+PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
+                                   const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
+                                   const RetimePlan& plan) {
+    PoseDeviation result;
+    Scene sc{rig, skins, PosePlayer(rig, sources, plan.map, plan.sourceStart, plan.sourceEnd), PosePlayer(rig, outputs), {}, {}, {}, {}, {}, {}};
+    const std::size_t n = rig.nodes.size();
+    // What the animation moves: animated nodes and their descendants.
+    std::vector<bool> direct(n, false), moved(n, false);
+    for (std::size_t i = 0; i < n; ++i) direct[i] = sc.src.animated()[i] || sc.out.animated()[i];
+    for (int i : rig.order) {
+        const std::size_t k = std::size_t(i);
+        moved[k] = direct[k] || (rig.nodes[k].parent >= 0 && moved[std::size_t(rig.nodes[k].parent)]);
+    }
+    std::vector<bool> joint(n, false);
+    for (const Skin& s : skins.skins)
+        for (int j : s.joints) joint[std::size_t(j)] = true;
+    for (std::size_t m = 0; m < skins.meshes.size(); ++m) {
+        const SkinnedMesh& mesh = skins.meshes[m];
+        bool affected = direct[std::size_t(mesh.node)];  // its morph weights
+        for (int j : skins.skins[std::size_t(mesh.skin)].joints) affected = affected || moved[std::size_t(j)];
+        if (!affected) continue;
+        sc.skinIndex.push_back(m);
+        sc.reach.push_back(reachOf(mesh, skins.skins[std::size_t(mesh.skin)]));
+        SkinDeviation d;
+        d.skin = mesh.skin, d.node = mesh.node, d.name = skins.skins[std::size_t(mesh.skin)].name, d.diagonal = mesh.diagonal;
+        result.skins.push_back(d);
+    }
+    for (std::size_t i = 0; i < n; ++i)
+        if (direct[i] && !joint[i]) {
+            sc.propNodes.push_back(int(i));
+            NodeDeviation d;
+            d.node = int(i), d.name = rig.nodes[i].name, d.shellDistance = shellDistance[i];
+            result.nodes.push_back(d);
+        }
+    if (result.skins.empty() && result.nodes.empty()) return result;
+
+    // Time grid: every key time of both sides, on the output timeline.
+    std::vector<double> times;
+    double lo = 1e300, hi = -1e300;
+    for (const Track* t : outputs)
+        if (t->keyCount()) lo = std::min(lo, t->startTime()), hi = std::max(hi, t->endTime());
+    if (lo > hi) return result;
+    for (const Track* t : outputs) times.insert(times.end(), t->times.begin(), t->times.end());
+    for (const Track* t : sources)
+        for (float s : t->times) {
+            const double o = plan.map.toOutput(s);
+            if (o > lo && o < hi) times.push_back(o);
+        }
+    std::sort(times.begin(), times.end());
+    times.erase(std::unique(times.begin(), times.end(), [](double a, double b) { return b - a <= 1e-9 * std::max(1.0, std::abs(b)); }),
+                times.end());
+
+    std::vector<std::size_t> skinBestAt(result.skins.size(), 0), propBestAt(result.nodes.size(), 0);
+    auto skinAt = [&](std::size_t w, bool prune, std::size_t* vertex) {
+        sc.jointMatrices(skins.skins[std::size_t(skins.meshes[sc.skinIndex[w]].skin)]);
+        const SkinDeviation& d = result.skins[w];
+        if (prune && sc.skinBound(w) <= d.max * (1.0 + 1e-6) + 1e-12) return -1.0;
+        return sc.skinExact(w, vertex);
+    };
+    for (std::size_t ti = 0; ti < times.size(); ++ti) {
+        const double t = times[ti];
+        sc.at(t);
+        for (std::size_t w = 0; w < result.skins.size(); ++w) {
+            std::size_t vertex = 0;
+            const double v = skinAt(w, true, &vertex);
+            SkinDeviation& d = result.skins[w];
+            if (v > d.max || ti == 0) d.max = std::max(v, 0.0), d.atTime = t, d.vertex = vertex, skinBestAt[w] = ti;
+        }
+        for (std::size_t p = 0; p < result.nodes.size(); ++p) {
+            NodeDeviation& d = result.nodes[p];
+            double origin, shell;
+            sc.prop(d.node, d.shellDistance, &origin, &shell);
+            d.origin = std::max(d.origin, origin);
+            if (shell > d.shell || ti == 0) d.shell = shell, d.atTime = t, propBestAt[p] = ti;
+        }
+    }
+    // Refinement beside each figure's worst grid time.
+    auto around = [&](std::size_t ti, auto&& f, double* bestValue, double* bestTime) {
+        for (int side : {-1, 1}) {
+            const std::size_t other = side < 0 ? (ti ? ti - 1 : ti) : std::min(ti + 1, times.size() - 1);
+            if (other == ti) continue;
+            double v;
+            const double t = goldenMax(std::min(times[ti], times[other]), std::max(times[ti], times[other]), 24, f, &v);
+            if (v > *bestValue) *bestValue = v, *bestTime = t;
+        }
+    };
+    for (std::size_t w = 0; w < result.skins.size(); ++w) {
+        SkinDeviation& d = result.skins[w];
+        std::size_t vertex = d.vertex;
+        double bestTime = d.atTime, bestValue = d.max;
+        around(skinBestAt[w], [&](double t) { sc.at(t); return skinAt(w, false, &vertex); }, &bestValue, &bestTime);
+        if (bestValue > d.max) {
+            d.max = bestValue, d.atTime = bestTime;
+            sc.at(bestTime);
+            skinAt(w, false, &d.vertex);
+        }
+        const SkinnedMesh& m = skins.meshes[sc.skinIndex[w]];
+        int heaviest = 0;
+        for (int i = 1; i < m.influences; ++i)
+            if (m.weights[d.vertex][std::size_t(i)] > m.weights[d.vertex][std::size_t(heaviest)]) heaviest = i;
+        d.joint = skins.skins[std::size_t(m.skin)].joints[m.joints[d.vertex][std::size_t(heaviest)]];
+    }
+    // Props: the eight worst, which are the ones a reader looks at (the others keep their grid maxima).
+    std::vector<std::size_t> order(result.nodes.size());
+    for (std::size_t p = 0; p < order.size(); ++p) order[p] = p;
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return result.nodes[a].shell > result.nodes[b].shell; });
+    for (std::size_t k = 0; k < order.size() && k < 8; ++k) {
+        NodeDeviation& d = result.nodes[order[k]];
+        double bestTime = d.atTime, bestValue = d.shell;
+        around(propBestAt[order[k]], [&](double t) {
+            sc.at(t);
+            double origin, shell;
+            sc.prop(d.node, d.shellDistance, &origin, &shell);
+            d.origin = std::max(d.origin, origin);
+            return shell;
+        }, &bestValue, &bestTime);
+        d.shell = bestValue, d.atTime = bestTime;
+    }
+    return result;
+}
+
+}  // namespace retime

@@ -1,0 +1,206 @@
+#include "retime/skin.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include <draco/compression/decode.h>
+
+#include "retime/decode.hpp"
+#include "retime/error.hpp"
+
+namespace retime {
+
+namespace {
+
+// One attribute of a primitive as floats, `width` per vertex: from its accessor, or from the Draco mesh
+// when the primitive is compressed and the extension maps the attribute.
+struct PrimitiveSource {
+    const Json* prim = nullptr;
+    const Json* draco = nullptr;  // the KHR_draco_mesh_compression object, if any
+    std::unique_ptr<draco::Mesh> mesh;
+};
+
+double normalizedValue(double raw, int componentType) {
+    switch (componentType) {
+        case 5120: return std::max(raw / 127.0, -1.0);
+        case 5121: return raw / 255.0;
+        case 5122: return std::max(raw / 32767.0, -1.0);
+        case 5123: return raw / 65535.0;
+        default: return raw;
+    }
+}
+
+std::vector<float> attribute(const Document& doc, const PrimitiveSource& p, const std::string& name, std::size_t count,
+                             int width, const std::string& where) {
+    const Json& attrs = (*p.prim)["attributes"];
+    if (!attrs.contains(name)) return {};
+    const int accessor = attrs[name].get<int>();
+    if (p.mesh && (*p.draco)["attributes"].contains(name)) {
+        const int id = (*p.draco)["attributes"][name].get<int>();
+        const draco::PointAttribute* a = p.mesh->GetAttributeByUniqueId(std::uint32_t(id));
+        if (!a) throw InputError(where + ": Draco attribute " + std::to_string(id) + " of " + name + " is missing");
+        if (p.mesh->num_points() != count)
+            throw InputError(where + ": the Draco mesh has " + std::to_string(p.mesh->num_points()) + " points, the accessor " +
+                             std::to_string(count));
+        const Json& acc = doc.json["accessors"][std::size_t(accessor)];
+        const bool normalize = acc.value("normalized", false) && !a->normalized();
+        const int componentType = acc["componentType"].get<int>();
+        std::vector<float> out(count * std::size_t(width), 0.0f);
+        std::vector<double> v(std::size_t(std::max<int>(width, a->num_components())));
+        for (std::size_t i = 0; i < count; ++i) {
+            if (!a->ConvertValue<double>(a->mapped_index(draco::PointIndex(std::uint32_t(i))), std::int8_t(a->num_components()), v.data()))
+                throw InputError(where + ": cannot read Draco attribute " + name);
+            for (int c = 0; c < width && c < a->num_components(); ++c)
+                out[i * std::size_t(width) + std::size_t(c)] = float(normalize ? normalizedValue(v[std::size_t(c)], componentType) : v[std::size_t(c)]);
+        }
+        return out;
+    }
+    int components = 0;
+    std::vector<float> v = readAccessor(doc, accessor, &components);
+    if (components != width || v.size() != count * std::size_t(width))
+        throw InputError(where + ": " + name + " has " + std::to_string(components) + " components or a count that differs from POSITION");
+    return v;
+}
+
+void decodeDraco(const Document& doc, PrimitiveSource& p, const std::string& where) {
+    auto ext = (*p.prim).find("extensions");
+    if (ext == p.prim->end() || !ext->contains("KHR_draco_mesh_compression")) return;
+    p.draco = &(*ext)["KHR_draco_mesh_compression"];
+    const Json& bv = doc.json["bufferViews"][(*p.draco)["bufferView"].get<std::size_t>()];
+    const Bytes& buf = doc.buffers[bv["buffer"].get<std::size_t>()];
+    draco::DecoderBuffer input;
+    input.Init(reinterpret_cast<const char*>(buf.data()) + bv.value("byteOffset", std::size_t(0)), bv["byteLength"].get<std::size_t>());
+    draco::Decoder decoder;
+    auto decoded = decoder.DecodeMeshFromBuffer(&input);
+    if (!decoded.ok()) throw InputError(where + ": cannot decode the compressed mesh: " + decoded.status().error_msg_string());
+    p.mesh = std::move(decoded).value();
+}
+
+}  // namespace
+
+Skins decodeSkins(const Document& doc) {
+    Skins out;
+    const Json& j = doc.json;
+    if (j.contains("skins"))
+        for (std::size_t s = 0; s < j["skins"].size(); ++s) {
+            const Json& js = j["skins"][s];
+            Skin skin;
+            skin.name = js.value("name", std::string());
+            for (const Json& n : js["joints"]) skin.joints.push_back(n.get<int>());
+            skin.inverseBind.assign(skin.joints.size(), glm::dmat4(1.0));
+            if (js.contains("inverseBindMatrices")) {
+                int components = 0;
+                std::vector<float> m = readAccessor(doc, js["inverseBindMatrices"].get<int>(), &components);
+                if (components != 16 || m.size() < skin.joints.size() * 16)
+                    throw InputError("skin " + std::to_string(s) + ": inverseBindMatrices has fewer MAT4 than joints");
+                for (std::size_t k = 0; k < skin.joints.size(); ++k)
+                    for (int e = 0; e < 16; ++e) skin.inverseBind[k][e / 4][e % 4] = m[k * 16 + std::size_t(e)];
+            }
+            out.skins.push_back(std::move(skin));
+        }
+    if (!j.contains("nodes")) return out;
+    for (std::size_t n = 0; n < j["nodes"].size(); ++n) {
+        const Json& node = j["nodes"][n];
+        if (!node.contains("mesh") || !node.contains("skin")) continue;
+        SkinnedMesh sm;
+        sm.node = int(n);
+        sm.mesh = node["mesh"].get<int>();
+        sm.skin = node["skin"].get<int>();
+        const std::size_t jointCount = out.skins[std::size_t(sm.skin)].joints.size();
+        const Json& mesh = j["meshes"][std::size_t(sm.mesh)];
+        const std::string meshWhere = "mesh " + std::to_string(sm.mesh);
+        for (std::size_t pi = 0; pi < mesh["primitives"].size(); ++pi) {
+            PrimitiveSource p;
+            p.prim = &mesh["primitives"][pi];
+            const std::string where = meshWhere + " primitive " + std::to_string(pi);
+            const Json& attrs = (*p.prim)["attributes"];
+            if (!attrs.contains("POSITION")) continue;
+            decodeDraco(doc, p, where);
+            const std::size_t count = j["accessors"][attrs["POSITION"].get<std::size_t>()]["count"].get<std::size_t>();
+            std::vector<float> pos = attribute(doc, p, "POSITION", count, 3, where);
+            std::vector<float> j0 = attribute(doc, p, "JOINTS_0", count, 4, where), w0 = attribute(doc, p, "WEIGHTS_0", count, 4, where);
+            std::vector<float> j1 = attribute(doc, p, "JOINTS_1", count, 4, where), w1 = attribute(doc, p, "WEIGHTS_1", count, 4, where);
+            if (!j1.empty() && !w1.empty()) sm.influences = 8;
+            const std::size_t base = sm.positions.size();
+            for (std::size_t v = 0; v < count; ++v) {
+                glm::dvec3 q(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
+                if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+                    throw InputError(where + ": POSITION " + std::to_string(v) + " is not finite");
+                sm.positions.push_back(q);
+                std::array<std::uint16_t, 8> jv{};
+                std::array<float, 8> wv{};
+                for (int c = 0; c < 8; ++c) {
+                    const std::vector<float>& js = c < 4 ? j0 : j1;
+                    const std::vector<float>& ws = c < 4 ? w0 : w1;
+                    if (js.empty() || ws.empty()) continue;
+                    const float jf = js[4 * v + std::size_t(c % 4)], wf = ws[4 * v + std::size_t(c % 4)];
+                    if (!std::isfinite(wf)) throw InputError(where + ": WEIGHTS of vertex " + std::to_string(v) + " are not finite");
+                    if (wf != 0.0f && !(jf >= 0 && std::size_t(jf) < jointCount))
+                        throw InputError(where + ": vertex " + std::to_string(v) + " names joint " + std::to_string(jf) +
+                                         ", but the skin has " + std::to_string(jointCount));
+                    jv[std::size_t(c)] = std::uint16_t(jf >= 0 && std::size_t(jf) < jointCount ? jf : 0);
+                    wv[std::size_t(c)] = wf;
+                }
+                sm.joints.push_back(jv);
+                sm.weights.push_back(wv);
+            }
+            // Morph targets: POSITION displacements (primitives of a mesh have the same number of them).
+            if (p.prim->contains("targets")) {
+                const Json& targets = (*p.prim)["targets"];
+                if (sm.targets.size() < targets.size()) sm.targets.resize(targets.size(), std::vector<glm::dvec3>(base, glm::dvec3(0.0)));
+                for (std::size_t t = 0; t < sm.targets.size(); ++t) {
+                    std::vector<glm::dvec3>& dst = sm.targets[t];
+                    dst.resize(base, glm::dvec3(0.0));
+                    if (t < targets.size() && targets[t].contains("POSITION")) {
+                        int components = 0;
+                        std::vector<float> d = readAccessor(doc, targets[t]["POSITION"].get<int>(), &components);
+                        if (components != 3 || d.size() != count * 3) throw InputError(where + ": morph target " + std::to_string(t) + " has the wrong count");
+                        for (std::size_t v = 0; v < count; ++v) dst.emplace_back(d[3 * v], d[3 * v + 1], d[3 * v + 2]);
+                    } else {
+                        dst.resize(base + count, glm::dvec3(0.0));
+                    }
+                }
+            } else {
+                for (auto& dst : sm.targets) dst.resize(base + count, glm::dvec3(0.0));
+            }
+        }
+        if (sm.positions.empty()) continue;
+        glm::dvec3 lo = sm.positions[0], hi = sm.positions[0];
+        for (const glm::dvec3& q : sm.positions) lo = glm::min(lo, q), hi = glm::max(hi, q);
+        sm.diagonal = glm::length(hi - lo);
+        out.meshes.push_back(std::move(sm));
+    }
+    return out;
+}
+
+glm::dvec3 skinVertex(const SkinnedMesh& m, std::size_t v, const std::vector<glm::dmat4>& joints, const std::vector<double>& morph) {
+    glm::dvec3 p = m.positions[v];
+    for (std::size_t t = 0; t < m.targets.size() && t < morph.size(); ++t)
+        if (morph[t] != 0.0) p += morph[t] * m.targets[t][v];
+    const glm::dvec4 h(p, 1.0);
+    glm::dvec3 out(0.0);
+    for (int i = 0; i < m.influences; ++i) {
+        const float w = m.weights[v][std::size_t(i)];
+        if (w != 0.0f) out += double(w) * glm::dvec3(joints[m.joints[v][std::size_t(i)]] * h);
+    }
+    return out;
+}
+
+double meshRadius(const Document& doc, int mesh) {
+    double r = 0.0;
+    if (mesh < 0) return r;
+    for (const Json& prim : doc.json["meshes"][std::size_t(mesh)]["primitives"]) {
+        if (!prim["attributes"].contains("POSITION")) continue;
+        const Json& a = doc.json["accessors"][prim["attributes"]["POSITION"].get<std::size_t>()];
+        if (!a.contains("min") || !a.contains("max") || a["min"].size() < 3 || a["max"].size() < 3) continue;
+        for (int corner = 0; corner < 8; ++corner) {
+            glm::dvec3 c;
+            for (int k = 0; k < 3; ++k) c[k] = (corner >> k & 1 ? a["max"] : a["min"])[std::size_t(k)].get<double>();
+            r = std::max(r, glm::length(c));
+        }
+    }
+    return r;
+}
+
+}  // namespace retime
