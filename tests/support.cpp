@@ -71,11 +71,43 @@ bool validate(const std::vector<fs::path>& files, std::string* report, const std
     return WIFEXITED(status) && WEXITSTATUS(status) == 0;
 }
 
+Json validationCodes(const std::vector<fs::path>& files) {
+    std::string cmd = "node " + quote(RETIME_VALIDATOR_SCRIPT) + " --json";
+    for (const fs::path& f : files) cmd += " " + quote(f.string());
+    FILE* p = ::popen(cmd.c_str(), "r");
+    if (!p) return Json::object();
+    char buf[4096];
+    std::string out;
+    while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+    ::pclose(p);
+    try {
+        return Json::parse(out);
+    } catch (const std::exception&) {
+        return Json::object();
+    }
+}
+
+std::vector<std::string> newValidationIssues(const Json& codes, const fs::path& input, const fs::path& output) {
+    std::vector<std::string> added;
+    const std::string in = input.string(), out = output.string();
+    if (!codes.contains(out)) return {"no validation result for " + out};
+    auto had = [&](const char* kind, const std::string& code) {
+        return codes.contains(in) && codes[in][kind].contains(code);
+    };
+    for (auto& [code, n] : codes[out]["errors"].items())
+        if (!had("errors", code)) added.push_back("error " + code);
+    for (auto& [code, n] : codes[out]["warnings"].items())
+        if ((code.rfind("ANIMATION_", 0) == 0 || code.rfind("ACCESSOR_ANIMATION_", 0) == 0) && !had("warnings", code))
+            added.push_back("warning " + code);
+    return added;
+}
+
 std::vector<Sample> samples() {
     return {{samplesDir() / "arm.gltf", {}},           {samplesDir() / "draco_arm.glb", {}},
             {samplesDir() / "interpolation.gltf", {}}, {samplesDir() / "quantized.gltf", {}},
             {samplesDir() / "strided.glb", {"ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE"}},
-            {samplesDir() / "multi_clip.glb", {}},     {samplesDir() / "pointer.gltf", {}}};
+            {samplesDir() / "multi_clip.glb", {}},     {samplesDir() / "pointer.gltf", {}},
+            {samplesDir() / "splines.gltf", {}}};
 }
 
 std::vector<std::uint8_t> readBytes(const fs::path& p) {

@@ -33,6 +33,13 @@ constexpr int kKilledBySignal = 128 + 9;
 // `report` receives the validator's output.
 bool validate(const std::vector<fs::path>& files, std::string* report, const std::vector<std::string>& allowed = {});
 
+// The validator's error and warning codes (with counts) of each file: {file: {errors: {}, warnings: {}}}.
+retime::Json validationCodes(const std::vector<fs::path>& files);
+
+// Errors, and warnings about animation data (codes starting ANIMATION_ or ACCESSOR_ANIMATION_), that
+// `output` has and `input` had not: what the tool must never add.
+std::vector<std::string> newValidationIssues(const retime::Json& codes, const fs::path& input, const fs::path& output);
+
 // Every sample file with the validator errors it is allowed (only strided.glb has one).
 struct Sample {
     fs::path path;
