@@ -289,7 +289,7 @@ TEST(Report, DeviationsMatchAnIndependentEvaluation) {
         if (s.path != retime::TargetPath::Scale) {
             double mine = independentDeviation(s, o), theirs = c["maxDeviation"]["value"];
             EXPECT_NEAR(theirs, mine, 1e-4 * std::max(1.0, mine)) << "channel " << t;
-            EXPECT_GT(theirs, 0.0);
+            if (mine > 1e-3) EXPECT_GT(theirs, 0.0);  // below the tolerance (1e-4 deg) a figure may be 0
         }
         if (s.rotation) worstRotation = std::max(worstRotation, c["maxDeviation"]["value"].get<double>());
     }

@@ -108,12 +108,16 @@ public:
                 vlo_[c] = std::min(v0[c], v1[c]), vhi_[c] = std::max(v0[c], v1[c]);
             }
             if (quat_) {
-                const SlerpArc& arc = arcFor(k);
-                const Quat r = arc.b * glm::conjugate(arc.a);  // b = r a: r turns about a world axis
+                // r = b conj(a) turns a into b about a fixed world axis: the arc's angular velocity is
+                // axis * 2 theta / td, with sin(theta) = |vec(r)|. (Keys are unit to float precision.)
+                const Quat a = fromXYZW(v0);
+                Quat b = fromXYZW(v1);
+                if (a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w < 0) b = -b;
+                const Quat r = b * glm::conjugate(a);
                 const glm::dvec3 v(r.x, r.y, r.z);
                 const double sinTheta = glm::length(v);
                 const double rate = 2.0 * speed_ / td;
-                omega_ = sinTheta > 1e-300 ? v * (arc.theta / sinTheta * rate) : v * rate;
+                omega_ = sinTheta > 1e-300 ? v * (asinSmall(std::min(1.0, sinTheta)) / sinTheta * rate) : v * rate;
                 omegaMax_ = glm::length(omega_);
             }
             return;
@@ -312,6 +316,7 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
     Side out(output, 0.0, 1.0, outLo, outHi);
     const std::size_t nc = std::size_t(source.components);
     std::vector<double> sv(nc), ov(nc);
+    const bool cubicSides = src.cubic() || out.cubic();
 
     double best = 0.0;  // the largest score seen
     auto consider = [&](double e, double t) {
@@ -327,24 +332,21 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
         const double absolute = metric == Metric::Chord ? 0.5 * 1e-4 * M_PI / 180.0 : 1e-9;
         return std::max(absolute, 5e-4 * best);
     };
-
-    // Bisection of one gap, most promising part first, until no part of it can hold a larger score than
-    // `best` plus the tolerance (or, as a guard against a useless bound, a budget of evaluations is spent).
-    std::vector<Gap> heap;
     auto bound = [](const Gap& h) { return 0.5 * (h.ea + h.eb) + 0.5 * h.lipschitz * (h.b - h.a); };
-    auto lower = [&](const Gap& x, const Gap& y) { return bound(x) < bound(y); };
-    const bool cubicSides = source.interpolation == Interpolation::CubicSpline || output.interpolation == Interpolation::CubicSpline;
-    // The bound of a gap (or a piece of one): splines get bounds for exactly that piece.
-    auto bounds = [&](Gap& h) {
+    // The Lipschitz bound of a gap (or a piece of one): splines get bounds for exactly that piece.
+    auto setBound = [&](Gap& h) {
         if (src.cubic()) src.prepareCubic(h.ks, src.trackTime(h.a), src.trackTime(h.b));
         else src.prepare(h.ks);
         if (out.cubic()) out.prepareCubic(h.ko, h.a, h.b);
         else out.prepare(h.ko);
         h.lipschitz = lipschitz(metric, src, out, std::max(h.ea, h.eb), h.b - h.a);
     };
+
+    // Bisection of one gap, most promising part first, until no part of it can hold a larger score than
+    // `best` plus the tolerance (or, as a guard against a useless bound, a budget of evaluations is spent).
+    std::vector<Gap> heap;
+    auto lower = [&](const Gap& x, const Gap& y) { return bound(x) < bound(y); };
     auto refine = [&](const Gap& g) {
-        src.prepare(g.ks);
-        out.prepare(g.ko);
         heap.assign(1, g);
         for (int budget = 4096; !heap.empty() && budget > 0; --budget) {
             std::pop_heap(heap.begin(), heap.end(), lower);
@@ -357,78 +359,100 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
             const double em = eval(h.ks, h.ko, m);
             consider(em, m);
             Gap left{h.a, m, h.ea, em, h.lipschitz, h.ks, h.ko}, right{m, h.b, em, h.eb, h.lipschitz, h.ks, h.ko};
-            if (cubicSides) bounds(left), bounds(right);
+            if (cubicSides) setBound(left), setBound(right);
             for (const Gap& child : {left, right}) {
                 heap.push_back(child);
                 std::push_heap(heap.begin(), heap.end(), lower);
             }
         }
     };
-
-    // Gaps that may hold the maximum are kept until the scan has seen the ends of every gap, then refined;
-    // past a cap they are refined on the spot.
-    std::vector<Gap> candidates;
-    constexpr std::size_t kCandidateCap = 1 << 14;
-    auto flush = [&]() {
-        std::sort(candidates.begin(), candidates.end(), [](const Gap& x, const Gap& y) {
-            return std::max(x.ea, x.eb) + x.lipschitz * (x.b - x.a) > std::max(y.ea, y.eb) + y.lipschitz * (y.b - y.a);
-        });
-        std::vector<Gap> work;
-        work.swap(candidates);
-        for (const Gap& g : work) refine(g);
-    };
-    auto gap = [&](double a, double b, std::size_t ks, std::size_t ko) {
-        src.prepare(ks);
-        out.prepare(ko);
-        const double ea = eval(ks, ko, a), eb = eval(ks, ko, b);
-        consider(ea, a);
+    // A gap: both curves in one interval each. Its ends are scored (`ea` known, when given); it is
+    // refined at once unless its bound shows it cannot hold a larger score.
+    auto gap = [&](double a, double b, std::size_t ks, std::size_t ko, double ea) {
+        if (std::isnan(ea)) ea = eval(ks, ko, a), consider(ea, a);
+        const double eb = eval(ks, ko, b);
         consider(eb, b);
-        if (!(b > a)) return;
+        if (!(b > a)) return eb;
         Gap g{a, b, ea, eb, 0.0, ks, ko};
-        const double ends = std::max(ea, eb);
-        g.lipschitz = lipschitz(metric, src, out, ends, b - a);
-        if (cubicSides && (src.cubic() || out.cubic())) bounds(g);  // bounds for exactly this gap
+        setBound(g);
         if (!std::isfinite(g.lipschitz) && !cubicSides) {
-            // No bound here (a spline passing near the origin, a scale through 0): a fine sampling.
+            // No bound here (a scale passing through 0): a fine sampling.
             for (int k = 1; k < 16; ++k) {
                 const double t = a + (b - a) * k / 16.0;
                 consider(eval(ks, ko, t), t);
             }
-            return;
+            return eb;
         }
-        if (std::isfinite(g.lipschitz) && 0.5 * (ea + eb) + 0.5 * g.lipschitz * (b - a) <= best + tolerance()) return;
-        candidates.push_back(g);
-        if (candidates.size() >= kCandidateCap) flush();
+        if (!std::isfinite(g.lipschitz) || bound(g) > best + tolerance()) refine(g);
+        return eb;
     };
 
-    // Merge the key times of both sides on the output timeline. Key times closer than the float32
-    // resolution of the times count as one instant: both sides change interval there together.
-    const std::size_t ns = source.keyCount(), no = output.keyCount();
+    // Key times closer than the float32 resolution of the times count as one instant: a source key that
+    // close to an output key changes interval together with it (as a player sees two steps there).
     auto ulp = [](double t) {
         const float f = float(std::abs(t));
         return double(std::nextafter(f, INFINITY)) - double(f);
     };
     const double speed = std::abs(map.speed) > 0 ? std::abs(map.speed) : 1.0;
-    std::size_t ks = src.intervalAt(src.trackTime(outLo)), ko = 0;
-    std::size_t i = 0, j = 1;
-    while (i < ns && double(source.times[i]) <= src.trackTime(outLo)) ++i;
-    double prev = outLo;
-    for (;;) {
-        const double tS = i < ns && double(source.times[i]) < std::max(srcLo, srcHi) ? map.toOutput(source.times[i]) : kInf;
-        const double tO = j < no ? double(output.times[j]) : kInf;
-        double next = std::min(tS, tO);
-        const bool last = !(next < outHi);
-        if (last) next = outHi;
-        const double eps = 4.0 * (ulp(next) + ulp(map.toSource(next)) / speed);
-        const bool advanceS = std::abs(tS - next) <= eps, advanceO = std::abs(tO - next) <= eps;
-        gap(prev, next, ks, ko);
-        if (last) break;
-        if (advanceS) ks = src.intervalFrom(i++);
-        if (advanceO) ko = out.intervalFrom(j++);
-        if (!advanceS && !advanceO) break;  // cannot happen; guards against a stuck loop
-        prev = next;
+    auto eps = [&](double t) { return 4.0 * (ulp(t) + ulp(map.toSource(t)) / speed); };
+    // The source interval just after (side > 0) or just before (side < 0) output time t.
+    auto sourceInterval = [&](double t, int side) { return src.intervalAt(src.trackTime(t + side * eps(t))); };
+
+    // Blocks: the output's intervals, inside which only source keys split time. Pass 1 bounds each block
+    // from its two ends and the Lipschitz bounds of the source intervals it spans; pass 2 sweeps the
+    // blocks that may hold the maximum, most promising first, gap by gap.
+    struct Block {
+        double a, b, ea, eb, ub;
+        std::size_t ko, ksFirst, ksLast;
+    };
+    std::vector<Block> blocks;
+    const std::size_t no = output.keyCount();
+    const std::size_t nblocks = no > 1 ? no - 1 : 1;
+    blocks.reserve(nblocks);
+    for (std::size_t j = 0; j < nblocks; ++j) {
+        Block bl;
+        bl.ko = j;
+        bl.a = no > 1 ? double(output.times[j]) : outLo;
+        bl.b = no > 1 ? double(output.times[j + 1]) : outHi;
+        // Output keys closer than the time resolution step together: the block between them is no time.
+        if (no > 1 && !(bl.b - bl.a > eps(bl.b))) continue;
+        bl.ksFirst = sourceInterval(bl.a, +1);
+        bl.ksLast = std::max(bl.ksFirst, sourceInterval(bl.b, -1));
+        bl.ea = eval(bl.ksFirst, j, bl.a);
+        bl.eb = eval(bl.ksLast, j, bl.b);
+        consider(bl.ea, bl.a);
+        consider(bl.eb, bl.b);
+        double l = 0.0;
+        const double ends = std::max(bl.ea, bl.eb), width = bl.b - bl.a;
+        if (out.cubic()) out.prepareCubic(j, bl.a, bl.b);
+        else out.prepare(j);
+        for (std::size_t k = bl.ksFirst; k <= bl.ksLast && std::isfinite(l); ++k) {
+            if (src.cubic()) src.prepareCubic(k, src.trackTime(bl.a), src.trackTime(bl.b));
+            else src.prepare(k);
+            l = std::max(l, lipschitz(metric, src, out, ends, width));
+        }
+        bl.ub = std::isfinite(l) ? 0.5 * (bl.ea + bl.eb) + 0.5 * l * width : kInf;
+        blocks.push_back(bl);
     }
-    flush();
+    std::sort(blocks.begin(), blocks.end(), [](const Block& x, const Block& y) { return x.ub > y.ub; });
+    for (const Block& bl : blocks) {
+        if (bl.ub <= best + tolerance()) break;  // sorted: no later block can win either
+        // Source keys strictly inside the block (those within eps of its ends belong to the ends) split it.
+        // A gap's end is the next gap's start: its score carries over unless the source steps there.
+        const bool steps = source.interpolation == Interpolation::Step;
+        std::size_t ks = bl.ksFirst;
+        double prev = bl.a, ePrev = bl.ea;
+        for (std::size_t i = ks + 1; i <= bl.ksLast; ++i) {
+            const double t = map.toOutput(source.times[i]);
+            if (!(t < bl.b - eps(bl.b))) break;
+            if (!(t > bl.a + eps(bl.a))) continue;
+            const double eb = gap(prev, t, ks, bl.ko, ePrev);
+            ePrev = steps ? NAN : eb;
+            prev = t;
+            ks = src.intervalFrom(i);
+        }
+        gap(prev, bl.b, bl.ksLast, bl.ko, ePrev);
+    }
     dev.max = fromScore(metric, best);
     return dev;
 }

@@ -116,7 +116,7 @@ void PosePlayer::evaluate(double tOut) {
     for (std::size_t i = 0; i < rig_.nodes.size(); ++i) {
         const RestNode& r = rig_.nodes[i];
         translation_[i] = r.translation, rotation_[i] = r.rotation, scale_[i] = r.scale;
-        weights_[i] = r.weights;
+        if (weights_[i].size() != r.weights.size() || (!r.weights.empty() && weights_[i] != r.weights)) weights_[i] = r.weights;
     }
     for (Channel& c : channels_) {
         scratch_.resize(std::size_t(c.components));

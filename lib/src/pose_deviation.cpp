@@ -2,6 +2,7 @@
 // props (node origin and shell points), source pose against output pose over time.
 #include <algorithm>
 #include <cmath>
+#include <iterator>
 
 #include "retime/deviation.hpp"
 
@@ -171,21 +172,31 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
         }
     if (result.skins.empty() && result.nodes.empty()) return result;
 
-    // Time grid: every key time of both sides, on the output timeline.
-    std::vector<double> times;
+    // Time grid: every key time of both sides, on the output timeline. Channels of one animation mostly
+    // share their time grids: each distinct grid is merged in once.
     double lo = 1e300, hi = -1e300;
     for (const Track* t : outputs)
         if (t->keyCount()) lo = std::min(lo, t->startTime()), hi = std::max(hi, t->endTime());
     if (lo > hi) return result;
-    for (const Track* t : outputs) times.insert(times.end(), t->times.begin(), t->times.end());
-    for (const Track* t : sources)
-        for (float s : t->times) {
-            const double o = plan.map.toOutput(s);
-            if (o > lo && o < hi) times.push_back(o);
+    std::vector<double> times, grid, merged;
+    const std::vector<float>* last = nullptr;
+    auto add = [&](const std::vector<float>& keys, bool source) {
+        if (last && *last == keys) return;
+        last = &keys;
+        grid.clear();
+        for (float s : keys) {
+            const double o = source ? plan.map.toOutput(s) : double(s);
+            if (o >= lo && o <= hi) grid.push_back(o);
         }
-    std::sort(times.begin(), times.end());
-    times.erase(std::unique(times.begin(), times.end(), [](double a, double b) { return b - a <= 1e-9 * std::max(1.0, std::abs(b)); }),
-                times.end());
+        merged.clear();
+        std::merge(times.begin(), times.end(), grid.begin(), grid.end(), std::back_inserter(merged));
+        merged.erase(std::unique(merged.begin(), merged.end(), [](double a, double b) { return b - a <= 1e-9 * std::max(1.0, std::abs(b)); }),
+                     merged.end());
+        times.swap(merged);
+    };
+    for (const Track* t : outputs) add(t->times, false);
+    last = nullptr;
+    for (const Track* t : sources) add(t->times, true);
 
     std::vector<std::size_t> skinBestAt(result.skins.size(), 0), propBestAt(result.nodes.size(), 0);
     auto skinAt = [&](std::size_t w, bool prune, std::size_t* vertex) {

@@ -30,6 +30,13 @@ static Quat normalized(const Quat& q) {
     return Quat(q.w * inv, q.x * inv, q.y * inv, q.z * inv);
 }
 
+double asinSmall(double x) {
+    if (std::abs(x) > 0.125) return std::asin(x);
+    // Taylor series; the first term left out is below 4e-17 relative at |x| = 0.125.
+    const double x2 = x * x;
+    return x * (1.0 + x2 * (1.0 / 6 + x2 * (3.0 / 40 + x2 * (5.0 / 112 + x2 * (35.0 / 1152 + x2 * (63.0 / 2816 + x2 * (231.0 / 13312 + x2 * (143.0 / 10240))))))));
+}
+
 SlerpArc::SlerpArc(const Quat& aIn, const Quat& bIn) {
     // Decoded normalized-integer keys are only nearly unit: interpolate the rotations they stand for.
     a = normalized(aIn);
@@ -41,7 +48,7 @@ SlerpArc::SlerpArc(const Quat& aIn, const Quat& bIn) {
     double d = std::sqrt(dot4(diff, diff)), s = std::sqrt(dot4(sum, sum));
     // b is on a's side, so theta <= pi/2 and theta/2 <= pi/4, where asin is well conditioned (and cheaper
     // than atan2).
-    theta = 2.0 * std::asin(std::min(1.0, 0.5 * d));
+    theta = 2.0 * asinSmall(std::min(1.0, 0.5 * d));
     sinTheta = 0.5 * d * s;
     cosTheta = 0.25 * (s * s - d * d);
     // Max deviation of nlerp from slerp is about theta^3 / 62: < 1.7e-14 rad below kNlerpAngle.

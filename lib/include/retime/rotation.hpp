@@ -31,6 +31,9 @@ struct SlerpArc {
     bool nlerp = true;
 };
 
+// asin, by its Taylor series for |x| <= 0.125 (exact to double precision there, and cheaper).
+double asinSmall(double x);
+
 // Angle in radians of the rotation taking a to b, in [0, pi]; q and -q count as the same rotation.
 // Inputs are normalized first.
 double angleBetween(const Quat& a, const Quat& b);
