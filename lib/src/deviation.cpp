@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <limits>
 #include <vector>
 
@@ -29,7 +31,7 @@ class Side {
 public:
     Side(const Track& tr, double shift, double speed, double lo, double hi)
         : tr_(tr), shift_(shift), speed_(speed), lo_(lo), hi_(hi), nc_(std::size_t(tr.components)),
-          quat_(tr.rotation && tr.components == 4), dlo_(nc_), dhi_(nc_), vlo_(nc_), vhi_(nc_), scratch_(nc_) {}
+          quat_(tr.rotation && tr.components == 4), dlo_(nc_), dhi_(nc_), vlo_(nc_), vhi_(nc_), scratch_(nc_), cache_(nc_) {}
 
     std::size_t keys() const { return tr_.keyCount(); }
     std::size_t components() const { return nc_; }
@@ -37,9 +39,12 @@ public:
     double keyTime(std::size_t k) const { return tr_.times[k]; }
     // The interval starting at key k (the last one for the last key).
     std::size_t intervalFrom(std::size_t k) const { return keys() < 2 ? 0 : std::min(k, keys() - 2); }
-    std::size_t intervalAt(double s) const {
+    // The interval holding track time s: [t_k, t_k+1) from the right (`left` false), (t_k, t_k+1] from
+    // the left, so that a time on a key belongs to the interval after it, or before it.
+    std::size_t intervalAt(double s, bool left = false) const {
         if (keys() < 2) return 0;
-        auto it = std::upper_bound(tr_.times.begin(), tr_.times.end(), s, [](double v, float key) { return v < double(key); });
+        auto it = left ? std::lower_bound(tr_.times.begin(), tr_.times.end(), s, [](float key, double v) { return double(key) < v; })
+                       : std::upper_bound(tr_.times.begin(), tr_.times.end(), s, [](double v, float key) { return v < double(key); });
         std::size_t k = std::size_t(it - tr_.times.begin());
         return intervalFrom(k == 0 ? 0 : k - 1);
     }
@@ -54,12 +59,12 @@ public:
         if (s >= t1) return key(k + 1, out);
         // Adjacent gaps ask for the same interior point (their shared end): computed once.
         if (k == cacheK_ && s == cacheS_) {
-            std::copy(cache_.begin(), cache_.end(), out);
+            for (std::size_t c = 0; c < nc_; ++c) out[c] = cache_[c];
             return;
         }
         interior(k, s, t0, t1, out);
         cacheK_ = k, cacheS_ = s;
-        cache_.assign(out, out + nc_);
+        for (std::size_t c = 0; c < nc_; ++c) cache_[c] = out[c];
     }
 
     void interior(std::size_t k, double s, double t0, double t1, double* out) {
@@ -126,6 +131,24 @@ public:
     }
 
     bool cubic() const { return keys() >= 2 && tr_.interpolation == Interpolation::CubicSpline; }
+
+    // |angular velocity| of a rotation's interval k per output second (0 for STEP and constants): all the
+    // endpoint bound of straight rotation gaps needs.
+    double turnRate(std::size_t k) {
+        if (k == rateKey_) return rate_;
+        rateKey_ = k;
+        rate_ = 0.0;
+        if (keys() < 2 || tr_.interpolation != Interpolation::Linear) return rate_;
+        const float* a = tr_.value(k);
+        const float* b = tr_.value(k + 1);
+        double dot = 0.0;
+        for (int c = 0; c < 4; ++c) dot += double(a[c]) * b[c];
+        // |vec(b conj(a))|^2 = |a|^2 |b|^2 - dot^2 = sin^2(theta) for unit keys
+        const double s2 = std::max(0.0, (1.0 + 1e-6) - dot * dot);
+        const double td = double(tr_.times[k + 1]) - double(tr_.times[k]);
+        rate_ = 2.0 * asinSmall(std::min(1.0, std::sqrt(s2))) / td * speed_;
+        return rate_;
+    }
 
     // CUBICSPLINE bounds over track times [s0, s1] inside interval k: the Bezier control points of that
     // piece of the Hermite segment bound its values (convex hull) and its derivative, 3 (P[i+1] - P[i]),
@@ -209,6 +232,8 @@ private:
     bool omegaExact_ = true;
     glm::dvec3 omega_{0.0};
     double omegaMax_ = 0.0;
+    std::size_t rateKey_ = std::size_t(-1);
+    double rate_ = 0.0;
     std::vector<double> dlo_, dhi_, vlo_, vhi_, scratch_, cache_;
     std::size_t cacheK_ = std::size_t(-1);
     double cacheS_ = 0.0;
@@ -299,8 +324,11 @@ double lipschitz(Metric m, const Side& s, const Side& o, double scoreBound, doub
     return kInf;
 }
 
+// A stretch of time inside which each curve stays in one interval. Its bound on the score is either the
+// Lipschitz tent over its ends, or, where both curves are straight (LINEAR or constant) and `curvature`
+// is set (>= 0), max(ea, eb) / sqrt(1 - curvature * width^2) (see setBound in measureDeviation).
 struct Gap {
-    double a, b, ea, eb, lipschitz;
+    double a, b, ea, eb, lipschitz, curvature;
     std::size_t ks, ko;
 };
 
@@ -332,9 +360,33 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
         const double absolute = metric == Metric::Chord ? 0.5 * 1e-4 * M_PI / 180.0 : 1e-9;
         return std::max(absolute, 5e-4 * best);
     };
-    auto bound = [](const Gap& h) { return 0.5 * (h.ea + h.eb) + 0.5 * h.lipschitz * (h.b - h.a); };
-    // The Lipschitz bound of a gap (or a piece of one): splines get bounds for exactly that piece.
+    auto bound = [](const Gap& h) {
+        const double w = h.b - h.a;
+        if (h.curvature >= 0) {
+            const double e = std::max(h.ea, h.eb), q = 1.0 - h.curvature * w * w;
+            return q > 0.5 ? e / std::sqrt(q) : kInf;
+        }
+        return 0.5 * (h.ea + h.eb) + 0.5 * h.lipschitz * w;
+    };
+    // A gap's bound. Two straight curves: values peak at the gap's ends (curvature 0, exact); rotations
+    // turning at constant rates w_s and w_o peak there but for a second-order term: with f = <s, o> =
+    // 1 - chord^2 / 2 one finds f'' <= (|w_s|^2 + |w_o|^2) c^2 / 8 for the largest chord c on the gap, so
+    // f stays above its chord less that times width^2 / 8, and c <= max(ca, cb) / sqrt(1 - (|w_s|^2 +
+    // |w_o|^2) width^2 / 32) (`curvature` holds the (...) / 32). Splines: the Lipschitz tent, with
+    // bounds for exactly that piece.
     auto setBound = [&](Gap& h) {
+        h.curvature = -1.0;
+        if (!cubicSides) {
+            if (metric != Metric::Chord) {
+                h.curvature = 0.0;
+                return;
+            }
+            const double ws = src.turnRate(h.ks), wo = out.turnRate(h.ko);
+            if (std::max(h.ea, h.eb) < 1.0) {
+                h.curvature = (ws * ws + wo * wo) / 32.0 * (1.0 + 1e-6);
+                return;
+            }
+        }
         if (src.cubic()) src.prepareCubic(h.ks, src.trackTime(h.a), src.trackTime(h.b));
         else src.prepare(h.ks);
         if (out.cubic()) out.prepareCubic(h.ko, h.a, h.b);
@@ -358,7 +410,8 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
             const double m = 0.5 * (h.a + h.b);
             const double em = eval(h.ks, h.ko, m);
             consider(em, m);
-            Gap left{h.a, m, h.ea, em, h.lipschitz, h.ks, h.ko}, right{m, h.b, em, h.eb, h.lipschitz, h.ks, h.ko};
+            Gap left = h, right = h;
+            left.b = m, left.eb = em, right.a = m, right.ea = em;
             if (cubicSides) setBound(left), setBound(right);
             for (const Gap& child : {left, right}) {
                 heap.push_back(child);
@@ -367,15 +420,15 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
         }
     };
     // A gap: both curves in one interval each. Its ends are scored (`ea` known, when given); it is
-    // refined at once unless its bound shows it cannot hold a larger score.
+    // refined unless its bound shows it cannot hold a larger score. Returns the score at b.
     auto gap = [&](double a, double b, std::size_t ks, std::size_t ko, double ea) {
         if (std::isnan(ea)) ea = eval(ks, ko, a), consider(ea, a);
         const double eb = eval(ks, ko, b);
         consider(eb, b);
         if (!(b > a)) return eb;
-        Gap g{a, b, ea, eb, 0.0, ks, ko};
+        Gap g{a, b, ea, eb, 0.0, -1.0, ks, ko};
         setBound(g);
-        if (!std::isfinite(g.lipschitz) && !cubicSides) {
+        if (g.curvature < 0 && !std::isfinite(g.lipschitz) && !cubicSides) {
             // No bound here (a scale passing through 0): a fine sampling.
             for (int k = 1; k < 16; ++k) {
                 const double t = a + (b - a) * k / 16.0;
@@ -383,75 +436,52 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
             }
             return eb;
         }
-        if (!std::isfinite(g.lipschitz) || bound(g) > best + tolerance()) refine(g);
+        if (!(bound(g) <= best + tolerance())) refine(g);
         return eb;
     };
 
     // Key times closer than the float32 resolution of the times count as one instant: a source key that
     // close to an output key changes interval together with it (as a player sees two steps there).
+    // Only where a curve steps does this matter: continuous curves are compared at the exact times.
     auto ulp = [](double t) {
-        const float f = float(std::abs(t));
-        return double(std::nextafter(f, INFINITY)) - double(f);
+        float f = float(std::abs(t));
+        std::uint32_t bits;
+        std::memcpy(&bits, &f, 4);
+        ++bits;
+        float next;
+        std::memcpy(&next, &bits, 4);
+        return double(next) - double(f);
     };
     const double speed = std::abs(map.speed) > 0 ? std::abs(map.speed) : 1.0;
-    auto eps = [&](double t) { return 4.0 * (ulp(t) + ulp(map.toSource(t)) / speed); };
+    const bool stepping = source.interpolation == Interpolation::Step || output.interpolation == Interpolation::Step;
+    auto eps = [&](double t) { return stepping ? 4.0 * (ulp(t) + ulp(map.toSource(t)) / speed) : 0.0; };
     // The source interval just after (side > 0) or just before (side < 0) output time t.
-    auto sourceInterval = [&](double t, int side) { return src.intervalAt(src.trackTime(t + side * eps(t))); };
+    auto sourceInterval = [&](double t, int side) { return src.intervalAt(src.trackTime(t + side * eps(t)), side < 0); };
 
-    // Blocks: the output's intervals, inside which only source keys split time. Pass 1 bounds each block
-    // from its two ends and the Lipschitz bounds of the source intervals it spans; pass 2 sweeps the
-    // blocks that may hold the maximum, most promising first, gap by gap.
-    struct Block {
-        double a, b, ea, eb, ub;
-        std::size_t ko, ksFirst, ksLast;
-    };
-    std::vector<Block> blocks;
+    // Blocks: the output's intervals, inside which only source keys split time.
     const std::size_t no = output.keyCount();
     const std::size_t nblocks = no > 1 ? no - 1 : 1;
-    blocks.reserve(nblocks);
+    const bool steps = source.interpolation == Interpolation::Step;
     for (std::size_t j = 0; j < nblocks; ++j) {
-        Block bl;
-        bl.ko = j;
-        bl.a = no > 1 ? double(output.times[j]) : outLo;
-        bl.b = no > 1 ? double(output.times[j + 1]) : outHi;
+        const double a = no > 1 ? double(output.times[j]) : outLo;
+        const double b = no > 1 ? double(output.times[j + 1]) : outHi;
         // Output keys closer than the time resolution step together: the block between them is no time.
-        if (no > 1 && !(bl.b - bl.a > eps(bl.b))) continue;
-        bl.ksFirst = sourceInterval(bl.a, +1);
-        bl.ksLast = std::max(bl.ksFirst, sourceInterval(bl.b, -1));
-        bl.ea = eval(bl.ksFirst, j, bl.a);
-        bl.eb = eval(bl.ksLast, j, bl.b);
-        consider(bl.ea, bl.a);
-        consider(bl.eb, bl.b);
-        double l = 0.0;
-        const double ends = std::max(bl.ea, bl.eb), width = bl.b - bl.a;
-        if (out.cubic()) out.prepareCubic(j, bl.a, bl.b);
-        else out.prepare(j);
-        for (std::size_t k = bl.ksFirst; k <= bl.ksLast && std::isfinite(l); ++k) {
-            if (src.cubic()) src.prepareCubic(k, src.trackTime(bl.a), src.trackTime(bl.b));
-            else src.prepare(k);
-            l = std::max(l, lipschitz(metric, src, out, ends, width));
-        }
-        bl.ub = std::isfinite(l) ? 0.5 * (bl.ea + bl.eb) + 0.5 * l * width : kInf;
-        blocks.push_back(bl);
-    }
-    std::sort(blocks.begin(), blocks.end(), [](const Block& x, const Block& y) { return x.ub > y.ub; });
-    for (const Block& bl : blocks) {
-        if (bl.ub <= best + tolerance()) break;  // sorted: no later block can win either
+        if (no > 1 && !(b - a > eps(b))) continue;
+        const std::size_t ksFirst = sourceInterval(a, +1), ksLast = std::max(ksFirst, sourceInterval(b, -1));
         // Source keys strictly inside the block (those within eps of its ends belong to the ends) split it.
         // A gap's end is the next gap's start: its score carries over unless the source steps there.
-        const bool steps = source.interpolation == Interpolation::Step;
-        std::size_t ks = bl.ksFirst;
-        double prev = bl.a, ePrev = bl.ea;
-        for (std::size_t i = ks + 1; i <= bl.ksLast; ++i) {
+        std::size_t ks = ksFirst;
+        double prev = a, ePrev = NAN;
+        for (std::size_t i = ks + 1; i <= ksLast; ++i) {
             const double t = map.toOutput(source.times[i]);
-            if (!(t < bl.b - eps(bl.b))) break;
-            if (!(t > bl.a + eps(bl.a))) continue;
-            const double eb = gap(prev, t, ks, bl.ko, ePrev);
+            if (!(t < b - eps(b))) break;
+            if (!(t > a + eps(a))) continue;
+            const double eb = gap(prev, t, ks, j, ePrev);
             ePrev = steps ? NAN : eb;
             prev = t;
             ks = src.intervalFrom(i);
         }
-        gap(prev, bl.b, bl.ksLast, bl.ko, ePrev);
+        gap(prev, b, ksLast, j, ePrev);
     }
     dev.max = fromScore(metric, best);
     return dev;
