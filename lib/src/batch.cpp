@@ -90,7 +90,11 @@ std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobO
                                  bool keepGoing, const std::function<void(const Progress&)>& onProgress) {
     std::vector<ItemResult> results(items.size());
     if (jobs < 1) jobs = int(std::max(1u, std::thread::hardware_concurrency()));
+    const int requested = jobs;
     jobs = int(std::min<std::size_t>(std::size_t(jobs), std::max<std::size_t>(items.size(), 1)));
+    // Threads left over when there are fewer files than jobs work inside each file.
+    JobOptions perFile = options;
+    perFile.threads = std::max(1, requested / jobs);
     std::atomic<std::size_t> next{0};
     std::atomic<bool> stop{false};
     std::mutex lock;
@@ -112,7 +116,7 @@ std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobO
             }
             ItemResult& r = results[i];
             try {
-                r.report = processFile(items[i].input, items[i].output, options);
+                r.report = processFile(items[i].input, items[i].output, perFile);
             } catch (const GateError& e) {
                 r.report = e.report;
                 r.error = Error(ExitCode::ErrorGate, items[i].input.string(), e.what());

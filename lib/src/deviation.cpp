@@ -41,8 +41,21 @@ public:
     std::size_t intervalFrom(std::size_t k) const { return keys() < 2 ? 0 : std::min(k, keys() - 2); }
     // The interval holding track time s: [t_k, t_k+1) from the right (`left` false), (t_k, t_k+1] from
     // the left, so that a time on a key belongs to the interval after it, or before it.
-    std::size_t intervalAt(double s, bool left = false) const {
+    std::size_t intervalAt(double s, bool left = false) {
         if (keys() < 2) return 0;
+        // Sweeps go forward: walk from the last answer, searching only on a long jump or going back.
+        const std::vector<float>& t = tr_.times;
+        std::size_t k = walk_;
+        auto inside = [&](std::size_t i) {
+            return left ? (double(t[i]) < s && s <= double(t[i + 1])) : (double(t[i]) <= s && s < double(t[i + 1]));
+        };
+        for (int steps = 0; steps < 8 && k + 1 < t.size(); ++steps, ++k)
+            if (inside(k)) return walk_ = k;
+        walk_ = search(s, left);
+        return walk_;
+    }
+
+    std::size_t search(double s, bool left) const {
         auto it = left ? std::lower_bound(tr_.times.begin(), tr_.times.end(), s, [](float key, double v) { return double(key) < v; })
                        : std::upper_bound(tr_.times.begin(), tr_.times.end(), s, [](double v, float key) { return v < double(key); });
         std::size_t k = std::size_t(it - tr_.times.begin());
@@ -232,7 +245,7 @@ private:
     bool omegaExact_ = true;
     glm::dvec3 omega_{0.0};
     double omegaMax_ = 0.0;
-    std::size_t rateKey_ = std::size_t(-1);
+    std::size_t rateKey_ = std::size_t(-1), walk_ = 0;
     double rate_ = 0.0;
     std::vector<double> dlo_, dhi_, vlo_, vhi_, scratch_, cache_;
     std::size_t cacheK_ = std::size_t(-1);

@@ -14,6 +14,7 @@
 #include "retime/decode.hpp"
 #include "retime/error.hpp"
 #include "glb.hpp"
+#include "page_buffer.hpp"
 #include "json_check.hpp"
 #include "refs.hpp"
 #include "trace.hpp"
@@ -41,7 +42,7 @@ std::uint32_t le32(const std::uint8_t* p) { return std::uint32_t(p[0]) | p[1] <<
 // The file's bytes, read into memory. Read rather than mapped: a file truncated while mapped would kill
 // the process with SIGBUS; read, the change is seen and reported.
 struct FileBytes {
-    std::unique_ptr<std::uint8_t[]> bytes;
+    PageBuffer bytes;
     const std::uint8_t* data = nullptr;
     std::size_t size = 0;
 };
@@ -64,11 +65,14 @@ std::shared_ptr<const FileBytes> readFileBytes(const fs::path& path) {
     auto file = std::make_shared<FileBytes>();
     const std::size_t size = std::size_t(before.st_size);
     if (size > 0) {
-        file->bytes.reset(new (std::nothrow) std::uint8_t[size]);
-        if (!file->bytes) throw InputError("file of " + std::to_string(size) + " bytes does not fit in memory");
+        try {
+            file->bytes = PageBuffer(size);
+        } catch (const std::bad_alloc&) {
+            throw InputError("file of " + std::to_string(size) + " bytes does not fit in memory");
+        }
         std::size_t got = 0;
         while (got < size) {
-            ssize_t n = ::read(fd, file->bytes.get() + got, size - got);
+            ssize_t n = ::read(fd, file->bytes.data() + got, size - got);
             if (n < 0 && errno == EINTR) continue;
             if (n < 0) throw InputError(std::string("cannot read: ") + std::strerror(errno));
             if (n == 0) break;
@@ -79,7 +83,7 @@ std::shared_ptr<const FileBytes> readFileBytes(const fs::path& path) {
             after.st_mtim.tv_sec != before.st_mtim.tv_sec || after.st_mtim.tv_nsec != before.st_mtim.tv_nsec)
             throw InputError("input changed while being read (" + std::to_string(size) + " bytes when opened, " +
                              std::to_string(got) + " read)");
-        file->data = file->bytes.get();
+        file->data = file->bytes.data();
         file->size = size;
     }
     return file;

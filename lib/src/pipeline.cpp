@@ -14,6 +14,7 @@
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
 #include "retime/hemisphere.hpp"
+#include "parallel.hpp"
 #include "trace.hpp"
 #include "uri.hpp"
 
@@ -246,8 +247,13 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
             Clip out;
             out.name = names[ai];
             out.sourceIndex = int(ai);
-            std::vector<Track> sources;
-            for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) {
+            // Channels are independent: decoded, retimed, aligned and measured in parallel, each into its
+            // own slot, so nothing depends on the thread count.
+            const std::size_t nch = channelCount(doc, ai);
+            std::vector<Track> sources(nch);
+            out.tracks.resize(nch);
+            ar.channels.resize(nch);
+            parallelFor(nch, o.threads, [&](std::size_t ci) {
                 Repairs repairs;
                 Track src = decodeChannel(doc, ai, ci, decodeOptions, &repairs);
                 Track t = o.retime ? retimeTrack(src, plan) : src;
@@ -257,12 +263,13 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
                 if (o.measure) {
                     cr.deviation = measureDeviation(src, t, plan.map);
                     cr.exceedsMaxError = src.rotation && o.maxErrorDegrees && !(cr.deviation->max <= *o.maxErrorDegrees);
-                    report.maxErrorExceeded |= cr.exceedsMaxError;
                 }
-                ar.channels.push_back(std::move(cr));
-                out.tracks.push_back(std::move(t));
-                if (o.measure) sources.push_back(std::move(src));
-            }
+                ar.channels[ci] = std::move(cr);
+                out.tracks[ci] = std::move(t);
+                if (o.measure) sources[ci] = std::move(src);
+            });
+            for (const ChannelReport& cr : ar.channels) report.maxErrorExceeded |= cr.exceedsMaxError;
+            timer.lap("channels");
             if (o.measure) {
                 if (!rig) {
                     rig = rigOf(doc);
@@ -272,8 +279,9 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
                 std::vector<const Track*> s, t;
                 for (const Track& x : sources) s.push_back(&x);
                 for (const Track& x : out.tracks) t.push_back(&x);
-                ar.pose = measurePoseDeviation(*rig, *skins, shells, s, t, plan);
+                ar.pose = measurePoseDeviation(*rig, *skins, shells, s, t, plan, o.threads);
                 checkVertexGate(ar, o);
+                timer.lap("pose");
                 report.maxVertexErrorExceeded |= std::find(ar.skinExceeds.begin(), ar.skinExceeds.end(), true) != ar.skinExceeds.end() ||
                                                  std::find(ar.nodeExceeds.begin(), ar.nodeExceeds.end(), true) != ar.nodeExceeds.end();
             }
@@ -291,7 +299,6 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
         std::string message = gateMessage(report, o);
         throw GateError(std::move(message), std::move(report));
     }
-    timer.lap("retime");
     encodeAnimations(doc, outClips);
     timer.lap("encode");
     outClips.clear();

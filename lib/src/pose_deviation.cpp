@@ -5,10 +5,13 @@
 #include <iterator>
 
 #include "retime/deviation.hpp"
+#include "parallel.hpp"
 
 namespace retime {
 
 namespace {
+
+constexpr double kNoPrune = 1e300;
 
 // Per skinned mesh what the pruning bound needs: for each joint the farthest reach of the vertices it
 // moves (in joint space: |inverseBind * p|), the largest weight sum, and the morph targets' reach.
@@ -138,7 +141,7 @@ double goldenMax(double a, double b, int iterations, F&& f, double* value) {
 
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
-                                   const RetimePlan& plan) {
+                                   const RetimePlan& plan, int threads) {
     PoseDeviation result;
     Scene sc{rig, skins, PosePlayer(rig, sources, plan.map, plan.sourceStart, plan.sourceEnd), PosePlayer(rig, outputs), {}, {}, {}, {}, {}, {}};
     const std::size_t n = rig.nodes.size();
@@ -198,30 +201,71 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
     last = nullptr;
     for (const Track* t : sources) add(t->times, true);
 
-    std::vector<std::size_t> skinBestAt(result.skins.size(), 0), propBestAt(result.nodes.size(), 0);
-    auto skinAt = [&](std::size_t w, bool prune, std::size_t* vertex) {
-        sc.jointMatrices(skins.skins[std::size_t(skins.meshes[sc.skinIndex[w]].skin)]);
-        const SkinDeviation& d = result.skins[w];
-        if (prune && sc.skinBound(w) <= d.max * (1.0 + 1e-6) + 1e-12) return -1.0;
-        return sc.skinExact(w, vertex);
+    // The grid in chunks, each swept by its own pair of players; merged in chunk order keeping the
+    // earliest of equal maxima, so the figures do not depend on the thread count. A time is not skinned
+    // only when its bound is strictly below the chunk's figure so far: such a time cannot hold the
+    // maximum of the whole grid either.
+    struct Best {
+        double value = -1.0, time = 0.0, origin = 0.0;
+        std::size_t at = 0, vertex = 0;
     };
-    for (std::size_t ti = 0; ti < times.size(); ++ti) {
-        const double t = times[ti];
-        sc.at(t);
+    struct Chunk {
+        std::vector<Best> skins, props;
+    };
+    const std::size_t chunkCount = std::min<std::size_t>(times.size(), std::size_t(std::max(threads, 1)) * 4);
+    std::vector<Chunk> chunks(chunkCount);
+    auto skinAt = [&](Scene& scene, std::size_t w, double prune, std::size_t* vertex) {
+        scene.jointMatrices(skins.skins[std::size_t(skins.meshes[scene.skinIndex[w]].skin)]);
+        if (scene.skinBound(w) * (1.0 + 1e-9) < prune) return -1.0;
+        return scene.skinExact(w, vertex);
+    };
+    auto makeScene = [&]() {
+        Scene scene{rig, skins, PosePlayer(rig, sources, plan.map, plan.sourceStart, plan.sourceEnd), PosePlayer(rig, outputs), sc.skinIndex,
+                    sc.propNodes, sc.reach, {}, {}, {}};
+        return scene;
+    };
+    parallelFor(chunkCount, threads, [&](std::size_t c) {
+        Scene scene = makeScene();
+        Chunk& ch = chunks[c];
+        ch.skins.assign(result.skins.size(), Best{});
+        ch.props.assign(result.nodes.size(), Best{});
+        const std::size_t begin = times.size() * c / chunkCount, end = times.size() * (c + 1) / chunkCount;
+        for (std::size_t ti = begin; ti < end; ++ti) {
+            const double t = times[ti];
+            scene.at(t);
+            for (std::size_t w = 0; w < result.skins.size(); ++w) {
+                std::size_t vertex = 0;
+                Best& b = ch.skins[w];
+                const double v = skinAt(scene, w, b.value, &vertex);
+                if (v > b.value) b.value = v, b.time = t, b.at = ti, b.vertex = vertex;
+            }
+            for (std::size_t p = 0; p < result.nodes.size(); ++p) {
+                double origin, shell;
+                scene.prop(result.nodes[p].node, result.nodes[p].shellDistance, &origin, &shell);
+                Best& b = ch.props[p];
+                b.origin = std::max(b.origin, origin);
+                if (shell > b.value) b.value = shell, b.time = t, b.at = ti;
+            }
+        }
+    });
+    std::vector<std::size_t> skinBestAt(result.skins.size(), 0), propBestAt(result.nodes.size(), 0);
+    for (SkinDeviation& d : result.skins) d.max = -1.0, d.atTime = times[0];
+    for (NodeDeviation& d : result.nodes) d.shell = -1.0, d.atTime = times[0];
+    for (const Chunk& ch : chunks) {
         for (std::size_t w = 0; w < result.skins.size(); ++w) {
-            std::size_t vertex = 0;
-            const double v = skinAt(w, true, &vertex);
             SkinDeviation& d = result.skins[w];
-            if (v > d.max || ti == 0) d.max = std::max(v, 0.0), d.atTime = t, d.vertex = vertex, skinBestAt[w] = ti;
+            const Best& b = ch.skins[w];
+            if (b.value > d.max) d.max = b.value, d.atTime = b.time, d.vertex = b.vertex, skinBestAt[w] = b.at;
         }
         for (std::size_t p = 0; p < result.nodes.size(); ++p) {
             NodeDeviation& d = result.nodes[p];
-            double origin, shell;
-            sc.prop(d.node, d.shellDistance, &origin, &shell);
-            d.origin = std::max(d.origin, origin);
-            if (shell > d.shell || ti == 0) d.shell = shell, d.atTime = t, propBestAt[p] = ti;
+            const Best& b = ch.props[p];
+            d.origin = std::max(d.origin, b.origin);
+            if (b.value > d.shell) d.shell = b.value, d.atTime = b.time, propBestAt[p] = b.at;
         }
     }
+    for (SkinDeviation& d : result.skins) d.max = std::max(d.max, 0.0);
+    for (NodeDeviation& d : result.nodes) d.shell = std::max(d.shell, 0.0);
     // Refinement beside each figure's worst grid time.
     auto around = [&](std::size_t ti, auto&& f, double* bestValue, double* bestTime) {
         for (int side : {-1, 1}) {
@@ -236,11 +280,11 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
         SkinDeviation& d = result.skins[w];
         std::size_t vertex = d.vertex;
         double bestTime = d.atTime, bestValue = d.max;
-        around(skinBestAt[w], [&](double t) { sc.at(t); return skinAt(w, false, &vertex); }, &bestValue, &bestTime);
+        around(skinBestAt[w], [&](double t) { sc.at(t); return skinAt(sc, w, -kNoPrune, &vertex); }, &bestValue, &bestTime);
         if (bestValue > d.max) {
             d.max = bestValue, d.atTime = bestTime;
             sc.at(bestTime);
-            skinAt(w, false, &d.vertex);
+            skinAt(sc, w, -kNoPrune, &d.vertex);
         }
         const SkinnedMesh& m = skins.meshes[sc.skinIndex[w]];
         int heaviest = 0;

@@ -61,9 +61,10 @@ struct PoseDeviation {
 // range) against output, over the rig. Time grid: every source and output key time of the animation,
 // then golden-section refinement in the gaps beside each figure's worst time. A joint whose worst
 // possible contribution at a time (its matrix difference times the reach of its vertices) cannot beat
-// the skin's figure so far is not skinned there. `shellDistance` is per node.
+// the skin's figure so far is not skinned there. `shellDistance` is per node. `threads` split the time
+// grid; the figures do not depend on it.
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
-                                   const RetimePlan& plan);
+                                   const RetimePlan& plan, int threads = 1);
 
 }  // namespace retime

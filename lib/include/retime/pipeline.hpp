@@ -25,6 +25,7 @@ struct JobOptions {
     bool maxVertexRelative = false;
     bool inPlace = false;                  // allow output == input
     bool repair = false;                   // replace invalid keys instead of refusing the file (decode.hpp)
+    int threads = 1;                       // inside the file (channels, measuring); results do not depend on it
     // Refuse (Usage) a job whose output would hold more keys than this, estimated before any work.
     std::uint64_t maxKeys = kDefaultMaxKeys;
     static constexpr std::uint64_t kDefaultMaxKeys = 50'000'000;
