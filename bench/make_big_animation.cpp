@@ -1,9 +1,11 @@
 // Writes a large animation-heavy GLB for the benchmarks (generated at run time, never committed):
 // JOINTS joints in chains of 10 under a skin, SECONDS of translation/rotation/scale keys at FPS on one
 // shared time grid, rotations swinging past 180 degrees, odd joints stored with alternating signs.
-// Usage: make_big_animation OUT.glb [JOINTS=100] [SECONDS=60] [FPS=120]
+// Usage: make_big_animation OUT.glb [JOINTS=100] [SECONDS=60] [FPS=120] [VERTICES_PER_JOINT=4]
+// (a skinned "character" for the measuring benchmark: 50 joints, 10 s at 30 fps, 60 vertices per joint.)
 #include <cmath>
 #include <cstdio>
+#include <algorithm>
 #include <cstdlib>
 #include <string>
 
@@ -21,22 +23,32 @@ int main(int argc, char** argv) {
     const int joints = argc > 2 ? std::atoi(argv[2]) : 100;
     const double seconds = argc > 3 ? std::atof(argv[3]) : 60.0;
     const int fps = argc > 4 ? std::atoi(argv[4]) : 120;
+    const int perJoint = std::max(4, argc > 5 ? std::atoi(argv[5]) : 4) / 2 * 2;
     const std::size_t keys = std::size_t(std::llround(seconds * fps)) + 1;
 
     Builder b;
     b.buffers[0].reserve(std::size_t(joints) * keys * 40 + keys * 4 + 4096);
-    // A quad per joint, each vertex bound to its joint.
+    // A strip of quads per joint; vertices in the lower quarter of a joint blend with the joint below it.
     std::vector<float> pos, weights;
     std::vector<std::uint16_t> jointIds, idx;
+    const int rows = perJoint / 2;
     for (int j = 0; j < joints; ++j) {
         float x = float(j / 10), y = float(j % 10);
-        for (int v = 0; v < 4; ++v) {
-            pos.insert(pos.end(), {x + (v & 1 ? 0.4f : 0.0f), y + (v & 2 ? 0.9f : 0.0f), 0.0f});
-            jointIds.insert(jointIds.end(), {std::uint16_t(j), 0, 0, 0});
-            weights.insert(weights.end(), {1.0f, 0.0f, 0.0f, 0.0f});
+        const std::uint16_t first = std::uint16_t(pos.size() / 3);
+        for (int r = 0; r < rows; ++r) {
+            const float h = rows > 1 ? float(r) / float(rows - 1) * 0.9f : 0.0f;
+            for (int side = 0; side < 2; ++side) {
+                pos.insert(pos.end(), {x + (side ? 0.4f : 0.0f), y + h, 0.0f});
+                const bool blend = j % 10 != 0 && h < 0.25f;
+                const float w = blend ? 0.5f + 2.0f * h : 1.0f;
+                jointIds.insert(jointIds.end(), {std::uint16_t(j), std::uint16_t(blend ? j - 1 : 0), 0, 0});
+                weights.insert(weights.end(), {w, blend ? 1.0f - w : 0.0f, 0.0f, 0.0f});
+            }
         }
-        std::uint16_t o = std::uint16_t(4 * j);
-        idx.insert(idx.end(), {o, std::uint16_t(o + 1), std::uint16_t(o + 3), o, std::uint16_t(o + 3), std::uint16_t(o + 2)});
+        for (int r = 0; r + 1 < rows; ++r) {
+            std::uint16_t o = std::uint16_t(first + 2 * r);
+            idx.insert(idx.end(), {o, std::uint16_t(o + 1), std::uint16_t(o + 3), o, std::uint16_t(o + 3), std::uint16_t(o + 2)});
+        }
     }
     int p = b.floats(pos, "VEC3", true, kArrayBuffer);
     int ja = b.accessor(b.view(jointIds.data(), jointIds.size() * 2, kArrayBuffer), 0, kUShort, jointIds.size() / 4, "VEC4");

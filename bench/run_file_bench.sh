@@ -36,6 +36,18 @@ for scale in 1 4 16; do
 done
 rm -f "$work/copy.glb"
 
+# What measuring costs (it is on by default): the run against the run with --no-measure, on the base file
+# and on a skinned character (50 joints, 3000 vertices, 10 s at 30 fps, resampled to 24 fps).
+char="$work/character.glb"
+[[ -f $char ]] || "$gen" "$char" 50 10 30 60 >/dev/null
+for case in "$work/big_x1.glb 30" "$char 24"; do
+  set -- $case
+  with=$(median_wall "$tool" resample "$1" -o "$work/measured.glb" --fps "$2" -q)
+  without=$(median_wall "$tool" resample "$1" -o "$work/measured.glb" --fps "$2" -q --no-measure)
+  awk -v f="$(basename "$1")" -v a="$with" -v b="$without" 'BEGIN { printf "measuring %-16s %8.1f ms, --no-measure %8.1f ms, ratio %.2f\n", f, a, b, a/b }'
+done
+rm -f "$work/measured.glb"
+
 # Batch: 20 copies of the base file, -j 1 against -j 2.
 mkdir -p "$work/batch"
 for i in $(seq -w 1 20); do [[ -f $work/batch/f$i.glb ]] || cp "$work/big_x1.glb" "$work/batch/f$i.glb"; done
