@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(gltf-retime VERSION 0.1.0 LANGUAGES C CXX)
+project(gltf-retime VERSION 0.2.0 LANGUAGES C CXX)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -9,9 +9,11 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
-option(RETIME_BUILD_TESTS "Build the GoogleTest suites and end-to-end tests" ON)
-option(RETIME_BUILD_BENCH "Build the Google Benchmark programs" ON)
+# The quick start builds the tool alone; tests and benchmarks are switched on by the test command.
+option(RETIME_BUILD_TESTS "Build the GoogleTest suites, end-to-end tests and the sample generator" OFF)
+option(RETIME_BUILD_BENCH "Build the Google Benchmark programs" OFF)
 option(RETIME_BUILD_FUZZ "Build the libFuzzer harness (clang; pass -fsanitize=address,undefined in CMAKE_CXX_FLAGS)" OFF)
+option(RETIME_BUILD_DOCS "Generate the man page from --help with help2man (when it is installed)" ON)
 
 find_package(TinyGLTF REQUIRED)
 find_package(draco REQUIRED)
@@ -19,10 +21,13 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
+include(GNUInstallDirs)
 
 add_subdirectory(lib)
 add_subdirectory(cli)
-add_subdirectory(samples)
+if(RETIME_BUILD_TESTS OR RETIME_BUILD_BENCH)
+  add_subdirectory(samples)
+endif()
 if(RETIME_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
@@ -33,3 +38,18 @@ endif()
 if(RETIME_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# --- install: the tool, its man page and bash completion, the library with a CMake package ----------
+include(CMakePackageConfigHelpers)
+install(TARGETS gltf-retime RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS retime EXPORT retimeTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY lib/include/retime DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT retimeTargets NAMESPACE retime:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/retime)
+configure_package_config_file(cmake/retimeConfig.cmake.in ${CMAKE_BINARY_DIR}/retimeConfig.cmake
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/retime)
+write_basic_package_version_file(${CMAKE_BINARY_DIR}/retimeConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_BINARY_DIR}/retimeConfig.cmake ${CMAKE_BINARY_DIR}/retimeConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/retime)
+install(FILES cli/completion/gltf-retime.bash RENAME gltf-retime DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions)
+install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/gltf-retime)

@@ -23,7 +23,7 @@ add_library(retime STATIC
   src/report.cpp
   src/batch.cpp
 )
-target_include_directories(retime PUBLIC include)
+target_include_directories(retime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_include_directories(retime SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIRS})
 # tinygltf is compiled into gltf_read.cpp (see there); only Draco is linked.
 target_link_libraries(retime PUBLIC glm::glm nlohmann_json::nlohmann_json PRIVATE draco::draco Threads::Threads)

@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
-# Installs the Debian 12 packages gltf-retime builds and tests with. Idempotent: when every package is
+# Installs the Debian 12 packages gltf-retime needs: to build and run the tool by default, and with
+# --tests also what the test suite, benchmarks and sanitizer pass use. Idempotent: when every package is
 # already present it returns without touching apt, so repeated runs cost a dpkg query.
 set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config
-  libtinygltf-dev libdraco-dev libglm-dev nlohmann-json3-dev libcli11-dev
-  libgtest-dev libgmock-dev libbenchmark-dev time nodejs npm clang libclang-rt-14-dev)
+  libtinygltf-dev libdraco-dev libglm-dev nlohmann-json3-dev libcli11-dev help2man)
+if [[ ${1:-} == --tests ]]; then
+  packages+=(libgtest-dev libgmock-dev libbenchmark-dev time nodejs npm clang libclang-rt-14-dev chromium)
+fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")

@@ -42,3 +42,8 @@ target_compile_definitions(make_hostile PRIVATE
   RETIME_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
   RETIME_FAULT_SHIM="$<TARGET_FILE:fault_shim>")
 gtest_discover_tests(retime_file_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED validator)
+
+# The installed package: a consumer project built against `cmake --install` into a temporary prefix.
+add_test(NAME install_and_consume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${CMAKE_BINARY_DIR}
+         ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/samples/arm.gltf)
+set_tests_properties(install_and_consume PROPERTIES PASS_REGULAR_EXPRESSION "written 1, worst rotation deviation")

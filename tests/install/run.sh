@@ -1,0 +1,18 @@
+#!/usr/bin/env bash
+# Installs the build into a temporary prefix, then configures, builds and runs a tiny consumer project
+# against it with find_package(retime CONFIG REQUIRED). Also checks the man page and completion landed.
+# Usage: run.sh BUILD_DIR SOURCE_DIR SAMPLE
+set -euo pipefail
+build=$1 source=$2 sample=$3
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cmake --install "$build" --prefix "$work/prefix" >/dev/null
+test -x "$work/prefix/bin/gltf-retime"
+test -f "$work/prefix/share/bash-completion/completions/gltf-retime"
+test -f "$work/prefix/share/man/man1/gltf-retime.1"
+test -f "$work/prefix/include/retime/pipeline.hpp"
+"$work/prefix/bin/gltf-retime" --version
+cmake -S "$source/tests/install/consumer" -B "$work/consumer" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
+cmake --build "$work/consumer" >/dev/null
+"$work/consumer/consumer" "$sample" "$work/out.glb"
+test -s "$work/out.glb"
