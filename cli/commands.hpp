@@ -20,6 +20,7 @@ struct CommonOptions {
     std::string output;
     bool inPlace = false;
     int jobs = 0;
+    CLI::Option* jobsOption = nullptr;  // to tell "-j 0" from no -j
     bool keepGoing = false;
     bool quiet = false;
     std::string format;

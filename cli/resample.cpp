@@ -34,7 +34,8 @@ Runner addResample(CLI::App& app) {
     cmd->add_option("--duration", o->duration, "make each selected animation last SECONDS");
     cmd->add_option("--trim", o->trim, "keep source range START:END in seconds (either side may be empty)");
     cmd->add_flag("--keep-trim-times", o->keepTrimTimes, "with --trim, keep source times instead of starting at 0");
-    cmd->add_option("--animation", o->animations, "only this animation (name or index); repeatable");
+    // One value per occurrence: a repeatable option must not swallow the input path after it.
+    cmd->add_option("--animation", o->animations, "only this animation (name or index); repeatable")->expected(1)->allow_extra_args(false)->take_all();
     cmd->add_option("--max-error", o->maxError, "fail (exit 3, nothing written) if a rotation deviates more (degrees)");
     cmd->add_option("--max-vertex-error", o->maxVertexError,
                     "fail (exit 3, nothing written) if a skinned vertex moves further: VALUE scene units, or VALUE% of the skin's size");
@@ -63,6 +64,7 @@ Runner addResample(CLI::App& app) {
         t.speed = o->speed;
         t.duration = o->duration;
         t.keepTrimTimes = o->keepTrimTimes;
+        if (o->keepTrimTimes && o->trim.empty()) throw Error(ExitCode::Usage, "", "--keep-trim-times only applies with --trim");
         if (!o->trim.empty()) {
             auto colon = o->trim.find(':');
             try {

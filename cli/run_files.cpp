@@ -23,7 +23,7 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_option("inputs", o.inputs, "glTF files (.gltf/.glb) or directories (searched recursively)")->required();
     cmd.add_option("-o,--output", o.output, "output file; with several inputs or a directory, an output directory");
     cmd.add_flag("--in-place", o.inPlace, "rewrite each input file (atomically) instead of writing -o");
-    cmd.add_option("-j,--jobs", o.jobs, "files processed in parallel (default: one per core)")->check(CLI::PositiveNumber);
+    o.jobsOption = cmd.add_option("-j,--jobs", o.jobs, "files processed in parallel, or threads for one file (default: one per core)");
     cmd.add_flag("--keep-going", o.keepGoing, "a failing file does not stop the others");
     cmd.add_flag("-q,--quiet", o.quiet, "print nothing but errors");
     cmd.add_option("--format", o.format, "output format in directory mode (default: as the input)")
@@ -67,6 +67,7 @@ struct ProgressBar {
 
 int runFiles(const std::string& command, const CommonOptions& c, retime::JobOptions job,
              retime::Json optionsForReport) {
+    if (c.jobsOption && c.jobsOption->count() && c.jobs < 1) throw retime::Error(ExitCode::Usage, "", "-j must be 1 or more");
     job.repair = c.repair;
     if (c.noMeasure) {
         if (job.maxErrorDegrees || job.maxVertexError)
@@ -88,6 +89,27 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
             if (retime::samePath(in, c.report))
                 throw retime::Error(ExitCode::Usage, c.report, "the report would overwrite an input");
     }
+    const bool toStdout = c.output == "-";
+    // Options that would otherwise be silently ignored.
+    bool directoryOutput = inputs.size() > 1;
+    for (const fs::path& in : inputs) {
+        std::error_code ec;
+        directoryOutput = directoryOutput || fs::is_directory(in, ec);
+    }
+    if (output && !toStdout) {
+        std::error_code ec;
+        const bool trailingSlash = !c.output.empty() && c.output.back() == '/';
+        if (trailingSlash || fs::is_directory(*output, ec)) directoryOutput = true;
+        if (inputs.size() > 1 && retime::formatOf(*output) && !fs::is_directory(*output, ec))
+            throw retime::Error(ExitCode::Usage, c.output,
+                                "with several inputs -o names a folder, not a " + output->extension().string() + " file");
+        if (trailingSlash) output = fs::path(c.output) / "";
+    }
+    if (toStdout && c.report == "-") throw retime::Error(ExitCode::Usage, "", "-o - and --report - cannot both use standard output");
+    if (toStdout) job.outputFormat = c.format == "gltf" ? retime::FileFormat::Gltf : retime::FileFormat::Glb;
+    if (!c.format.empty() && !directoryOutput && !c.inPlace && !toStdout)
+        throw retime::Error(ExitCode::Usage, "",
+                            "--format chooses the format of files written into a folder; for one file, give -o the extension (.gltf or .glb)");
     std::vector<retime::BatchItem> items = retime::planBatch(inputs, output, c.inPlace, format);
 
     const bool bar = !c.quiet && items.size() > 1 && ::isatty(STDERR_FILENO);
@@ -99,7 +121,7 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
 
     int exitCode = 0;
     std::vector<retime::Json> files;
-    std::size_t failed = 0, written = 0;
+    std::size_t failed = 0, written = 0, skipped = 0;
     for (std::size_t i = 0; i < results.size(); ++i) {
         const retime::ItemResult& r = results[i];
         retime::Json f = r.report ? retime::fileReportJson(*r.report) : retime::Json::object();
@@ -107,7 +129,7 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
             f["input"] = items[i].input.string();
             f["output"] = items[i].output.string();
         }
-        if (r.skipped) f["status"] = "skipped";
+        if (r.skipped) f["status"] = "skipped", ++skipped;
         if (r.error) {
             ++failed;
             if (r.error->code != ExitCode::ErrorGate) f["status"] = "failed";
@@ -121,7 +143,8 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
         files.push_back(std::move(f));
     }
     if (!c.quiet && items.size() > 1)
-        std::fprintf(stderr, "%zu of %zu files written, %zu failed\n", written, items.size(), failed);
+        std::fprintf(stderr, "%zu of %zu files written, %zu failed%s\n", written, items.size(), failed,
+                     skipped ? (", " + std::to_string(skipped) + " skipped after the first failure (--keep-going goes on)").c_str() : "");
     if (!c.report.empty()) {
         retime::RunInfo info{RETIME_VERSION, command, optionsForReport};
         std::string text = retime::runReportJson(info, files).dump(2) + "\n";

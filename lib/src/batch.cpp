@@ -18,6 +18,20 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
     if (!inPlace && !output) throw Error(ExitCode::Usage, "", "an output is required: -o OUTPUT (or --in-place)");
     if (inPlace && format) throw Error(ExitCode::Usage, "", "--format cannot change files in place");
 
+    // Standard input and output ("-"): one file in, one file out, no folders.
+    const bool fromStdin = std::find(inputs.begin(), inputs.end(), fs::path("-")) != inputs.end();
+    const bool toStdout = output && *output == "-";
+    if ((fromStdin || toStdout) && inputs.size() > 1)
+        throw Error(ExitCode::Usage, "", "'-' (standard input or output) takes exactly one input file");
+    if (fromStdin && inPlace) throw Error(ExitCode::Usage, "", "--in-place cannot rewrite standard input");
+    if (fromStdin || toStdout) {
+        std::error_code ec;
+        if (!fromStdin && fs::is_directory(inputs[0], ec))
+            throw Error(ExitCode::Usage, inputs[0].string(), "-o - (standard output) takes one file, not a folder");
+        if (fromStdin && !output) throw Error(ExitCode::Usage, "", "an output is required: -o OUTPUT (or -o - for standard output)");
+        if (!fromStdin && !fs::exists(inputs[0], ec)) throw Error(ExitCode::BadInput, inputs[0].string(), "no such file");
+        return {BatchItem{inputs[0], *output}};
+    }
     struct Found {
         fs::path file, relative;
     };

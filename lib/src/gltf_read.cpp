@@ -47,7 +47,29 @@ struct FileBytes {
     std::size_t size = 0;
 };
 
+// Standard input ("-"), read to its end.
+std::shared_ptr<const FileBytes> readStdin() {
+    std::vector<std::uint8_t> bytes;
+    std::uint8_t chunk[1 << 16];
+    for (;;) {
+        const ssize_t n = ::read(STDIN_FILENO, chunk, sizeof chunk);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) throw InputError(std::string("cannot read standard input: ") + std::strerror(errno));
+        if (n == 0) break;
+        bytes.insert(bytes.end(), chunk, chunk + n);
+    }
+    auto file = std::make_shared<FileBytes>();
+    if (!bytes.empty()) {
+        file->bytes = PageBuffer(bytes.size());
+        std::memcpy(file->bytes.data(), bytes.data(), bytes.size());
+        file->data = file->bytes.data();
+        file->size = bytes.size();
+    }
+    return file;
+}
+
 std::shared_ptr<const FileBytes> readFileBytes(const fs::path& path) {
+    if (path == "-") return readStdin();
     std::error_code ec;
     auto status = fs::status(path, ec);
     if (ec || !fs::exists(status)) throw InputError("no such file");
@@ -354,14 +376,15 @@ Document loadDocument(const fs::path& path) {
 
 template <class F>
 auto reportingFile(const fs::path& path, F&& f) {
+    const std::string name = path == "-" ? "<stdin>" : path.string();
     try {
         return f();
     } catch (const InputError& e) {
-        throw Error(ExitCode::BadInput, path.string(), e.what());
+        throw Error(ExitCode::BadInput, name, e.what());
     } catch (const Json::exception& e) {
-        throw Error(ExitCode::BadInput, path.string(), std::string("malformed glTF: ") + e.what());
+        throw Error(ExitCode::BadInput, name, std::string("malformed glTF: ") + e.what());
     } catch (const std::bad_alloc&) {
-        throw Error(ExitCode::BadInput, path.string(), "out of memory while loading");
+        throw Error(ExitCode::BadInput, name, "out of memory while loading");
     }
 }
 

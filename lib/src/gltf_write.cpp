@@ -5,6 +5,7 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <sstream>
 #include <unistd.h>
 
 #include "retime/error.hpp"
@@ -162,10 +163,23 @@ std::vector<fs::path> bufferFilesOf(const fs::path& gltf) {
     return files;
 }
 
+// Everything to standard output, once complete: a GLB, or a .gltf with its buffer and images embedded as
+// data: URIs, so that the stream is one self-contained file.
+void writeStdout(const std::string& bytes) {
+    std::size_t done = 0;
+    while (done < bytes.size()) {
+        const ssize_t n = ::write(STDOUT_FILENO, bytes.data() + done, bytes.size() - done);
+        if (n < 0 && errno == EINTR) continue;
+        if (n <= 0) throw OutputError(std::string("cannot write to standard output: ") + std::strerror(errno));
+        done += std::size_t(n);
+    }
+}
+
 void write(const Document& doc, const fs::path& path, FileFormat format, bool replacesSource) {
     Json j = doc.json;
     Layout layout;
-    const fs::path outDir = outputDir(path);
+    const bool toStdout = path == "-";
+    const fs::path outDir = toStdout ? fs::path(".") : outputDir(path);
 
     // bufferViews, in order, into one buffer; views with the same source range stay shared.
     std::map<std::tuple<std::size_t, std::size_t, std::size_t>, std::size_t> placed;
@@ -212,6 +226,9 @@ void write(const Document& doc, const fs::path& path, FileFormat format, bool re
                 }
             }
             img = std::move(embedded);
+        } else if (toStdout) {
+            const std::vector<std::uint8_t> bytes = slurp(f.source);
+            img["uri"] = "data:" + img.value("mimeType", mimeFor(f.source)) + ";base64," + encodeBase64(bytes.data(), bytes.size());
         } else if (!sameDir) {
             // A relative URI reaching out of the folder ("../textures/a.png") may already resolve to the
             // source file from the new place too: nothing to copy then.
@@ -238,6 +255,26 @@ void write(const Document& doc, const fs::path& path, FileFormat format, bool re
         j["buffers"] = Json::array({buffer});
     }
 
+    if (toStdout) {
+        std::ostringstream out;
+        if (format == FileFormat::Glb) {
+            writeGlb(out, j, layout);
+        } else {
+            if (layout.size) {
+                std::ostringstream bin;
+                writeSegments(bin, layout, layout.size);
+                const std::string b = bin.str();
+                Json ordered = Json::object();
+                ordered["uri"] = "data:application/octet-stream;base64," + encodeBase64(reinterpret_cast<const std::uint8_t*>(b.data()), b.size());
+                for (auto& [k, v] : j["buffers"][0].items())
+                    if (k != "uri") ordered[k] = v;
+                j["buffers"][0] = std::move(ordered);
+            }
+            out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
+        }
+        writeStdout(out.str());
+        return;
+    }
     OutputSet set;
     if (format == FileFormat::Glb) {
         std::ofstream out = set.create(path);
@@ -307,11 +344,11 @@ std::vector<fs::path> outputFiles(const Document& doc, const fs::path& path) {
 }
 
 void writeDocument(const Document& doc, const fs::path& path, const WriteOptions& options) {
-    auto format = formatOf(path);
+    auto format = path == "-" ? std::optional<FileFormat>(options.format.value_or(FileFormat::Glb)) : formatOf(path);
     if (!format) throw Error(ExitCode::Usage, path.string(), "output must end in .gltf or .glb");
     try {
         std::error_code ec;
-        if (!path.parent_path().empty()) fs::create_directories(path.parent_path(), ec);
+        if (path != "-" && !path.parent_path().empty()) fs::create_directories(path.parent_path(), ec);
         if (options.keepLayout) writeKeepingLayout(doc, path, *format);
         else write(doc, path, *format, options.replacesSource);
     } catch (const OutputError& e) {

@@ -50,8 +50,19 @@ std::set<std::size_t> selectAnimations(const std::vector<std::string>& names, co
             chosen.insert(index);
             continue;
         }
+        // Name the animations there are, and the one meant when only the case differs.
+        std::string list, folded;
+        auto lower = [](std::string x) {
+            for (char& c : x) c = char(std::tolower(static_cast<unsigned char>(c)));
+            return x;
+        };
+        for (std::size_t i = 0; i < names.size(); ++i) {
+            list += (i ? ", " : "") + std::to_string(i) + (names[i].empty() ? "" : " '" + names[i] + "'");
+            if (folded.empty() && lower(names[i]) == lower(w)) folded = names[i];
+        }
         throw Error(ExitCode::Usage, file,
-                    "no animation named or numbered '" + w + "' (the file has " + std::to_string(names.size()) + ")");
+                    "no animation named or numbered '" + w + "'" + (folded.empty() ? "" : "; did you mean '" + folded + "'?") +
+                        " (the file has " + (names.empty() ? std::string("none") : list) + ")");
     }
     return chosen;
 }
@@ -81,6 +92,27 @@ RetimePlan planFor(const Document& doc, std::size_t ai, const RetimeOptions& tim
 // The output's size, estimated from the plan before any work: a request that would write absurdly many
 // keys (huge times, rates or durations) is refused with the estimate instead of running until killed.
 void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, const JobOptions& o, const fs::path& input) {
+    if (o.retime && (o.timing.trimStart || o.timing.trimEnd)) {
+        // A trim that leaves nothing of some clips: name them all, and the way out.
+        std::string missed, kept;
+        for (std::size_t ai : chosen) {
+            double start = 0, end = 0;
+            for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) {
+                auto [s, e] = channelTimeRange(doc, ai, ci);
+                start = ci ? std::min(start, s) : s, end = ci ? std::max(end, e) : e;
+            }
+            const double a = o.timing.trimStart.value_or(start), b = o.timing.trimEnd.value_or(end);
+            const std::string name = animationName(doc, ai);
+            const std::string label = std::to_string(ai) + (name.empty() ? "" : " '" + name + "'");
+            if (a < end && b > start && a < b) kept += " --animation " + (name.empty() ? std::to_string(ai) : name);
+            else missed += (missed.empty() ? "" : ", ") + label + " (" + formatNumber(start) + " to " + formatNumber(end) + " s)";
+        }
+        if (!missed.empty())
+            throw Error(ExitCode::Usage, input.string(),
+                        "--trim " + (o.timing.trimStart ? formatNumber(*o.timing.trimStart) : std::string()) + ":" + (o.timing.trimEnd ? formatNumber(*o.timing.trimEnd) : std::string()) +
+                            " leaves nothing of animation " + missed +
+                            (kept.empty() ? "" : "; to retime only the others, name them:" + kept));
+    }
     double total = 0.0;
     for (std::size_t ai : chosen) {
         RetimePlan plan = o.retime ? planFor(doc, ai, o.timing, input) : RetimePlan{};
@@ -202,14 +234,15 @@ ChannelReport describe(const Document& doc, const Track& src, const Track& out, 
 
 FileReport processFile(const fs::path& input, const fs::path& output, const JobOptions& o) {
     FileReport report;
-    report.input = input.string();
-    report.output = output.string();
-    if (!o.inPlace && samePath(input, output))
+    report.input = input == "-" ? "<stdin>" : input.string();
+    report.output = output == "-" ? "<stdout>" : output.string();
+    const bool toStdout = output == "-";
+    if (!toStdout && input != "-" && !o.inPlace && samePath(input, output))
         throw Error(ExitCode::Usage, output.string(), "output is the input file; pass --in-place to overwrite it");
-    if (!formatOf(output)) throw Error(ExitCode::Usage, output.string(), "output must end in .gltf or .glb");
+    if (!toStdout && !formatOf(output)) throw Error(ExitCode::Usage, output.string(), "output must end in .gltf or .glb");
 
     Document doc = readDocument(input);
-    if (!o.inPlace) {
+    if (!o.inPlace && !toStdout) {
         // The input itself was checked above; a .gltf's .bin or copied images must not land on a file
         // the input reads either.
         const std::vector<fs::path> inputs = referencedFiles(doc);
@@ -220,6 +253,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
     }
     WriteOptions write;
     write.replacesSource = o.inPlace && samePath(input, output);
+    write.format = o.outputFormat;
     std::vector<std::string> names;
     for (std::size_t ai = 0; ai < animationCount(doc); ++ai) names.push_back(animationName(doc, ai));
     std::set<std::size_t> chosen = selectAnimations(names, o.animations, input.string());

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "retime/evaluate.hpp"
+#include "retime/format.hpp"
 #include "retime/rotation.hpp"
 
 namespace retime {
@@ -26,9 +27,8 @@ RetimePlan planRetime(double start, double end, const RetimeOptions& o) {
         if (!std::isfinite(a) || !std::isfinite(b) || !(a < b))
             throw std::invalid_argument("trim range is empty");
         if (!(a < end) || !(b > start))
-            throw std::invalid_argument("trim range " + std::to_string(a) + ":" + std::to_string(b) +
-                                        " lies outside the clip (" + std::to_string(start) + " to " +
-                                        std::to_string(end) + " s)");
+            throw std::invalid_argument("trim range " + formatNumber(a) + ":" + formatNumber(b) + " lies outside the clip (" +
+                                        formatNumber(start) + " to " + formatNumber(end) + " s)");
         a = std::max(a, start);
         b = std::min(b, end);
     }

@@ -28,6 +28,8 @@ struct WriteOptions {
     // of the old set and are removed once nothing in their folder refers to them. Otherwise a file the
     // source reads is never removed or changed.
     bool replacesSource = false;
+    // For the path "-" (standard output), which has no extension: the format, GLB by default.
+    std::optional<FileFormat> format;
 };
 
 // Every file writeDocument(doc, path) would create or replace besides its buffer file: the file itself
@@ -35,6 +37,8 @@ struct WriteOptions {
 // its content, "<name>.<16 hex digits>.bin", so it never replaces another file's bytes.)
 std::vector<std::filesystem::path> outputFiles(const Document& doc, const std::filesystem::path& path);
 
+// The path "-" writes to standard output, once the whole file is ready: a GLB, or a .gltf with its buffer
+// and images embedded as data: URIs.
 // Throws retime::Error (ExitCode::OutputFailed, naming the file), leaving no output behind. Guarantees:
 // after a kill at any instant the destination holds the complete old set of files or the complete new
 // one (a .gltf is renamed into place after its new buffer file, which has a fresh name; the buffer

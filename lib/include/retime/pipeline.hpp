@@ -8,6 +8,7 @@
 
 #include "retime/decode.hpp"
 #include "retime/deviation.hpp"
+#include "retime/gltf_write.hpp"
 #include "retime/resample.hpp"
 #include "retime/track.hpp"
 
@@ -24,6 +25,7 @@ struct JobOptions {
     std::optional<double> maxVertexError;
     bool maxVertexRelative = false;
     bool inPlace = false;                  // allow output == input
+    std::optional<FileFormat> outputFormat;  // for the output "-" (standard output); GLB by default
     bool repair = false;                   // replace invalid keys instead of refusing the file (decode.hpp)
     int threads = 1;                       // inside the file (channels, measuring); results do not depend on it
     // Refuse (Usage) a job whose output would hold more keys than this, estimated before any work.
