@@ -27,6 +27,8 @@ struct CommonOptions {
     std::string report;
     bool repair = false;
     bool noMeasure = false;
+    std::string shard, manifest;
+    bool skipUnchanged = false;
     std::uint64_t maxKeys = retime::JobOptions::kDefaultMaxKeys;
 };
 

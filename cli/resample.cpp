@@ -19,6 +19,10 @@ std::optional<double> parseSeconds(const std::string& s) {
 
 Runner addResample(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("resample", "Retime animations: new frame rate, speed, duration, trim");
+    cmd->footer("Examples:\n"
+                "  gltf-retime resample walk.glb -o walk_30.glb --fps 30\n"
+                "  gltf-retime resample assets/ -o out/ --fps 30000/1001 --max-error 0.5 --report report.json\n"
+                "  gltf-retime resample hero.gltf -o hero_cut.glb --trim 1.5:4 --speed 2 --animation Run");
     struct Options {
         CommonOptions common;
         std::string fps, trim;

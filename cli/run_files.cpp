@@ -4,6 +4,10 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
+#include <map>
+#include <sstream>
+
+#include "retime/manifest.hpp"
 
 #include "commands.hpp"
 
@@ -29,6 +33,9 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_option("--format", o.format, "output format in directory mode (default: as the input)")
         ->check(CLI::IsMember({"gltf", "glb"}));
     cmd.add_option("--report", o.report, "write a JSON report to FILE, or to stdout with '-'");
+    cmd.add_option("--shard", o.shard, "only part I of N (0-based) of the sorted input list: --shard 0/4 .. 3/4");
+    cmd.add_option("--manifest", o.manifest, "write one JSON line per file: input, SHA-256, options, outputs, status");
+    cmd.add_flag("--skip-unchanged", o.skipUnchanged, "with --manifest: skip files whose input, options and outputs are as recorded");
     cmd.add_flag("--no-measure", o.noMeasure, "skip the deviation figures (faster; the report then has none)");
     cmd.add_flag("--repair", o.repair,
                  "replace non-finite keys and zero-length rotations by their neighbours instead of refusing the file");
@@ -111,17 +118,54 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
         throw retime::Error(ExitCode::Usage, "",
                             "--format chooses the format of files written into a folder; for one file, give -o the extension (.gltf or .glb)");
     std::vector<retime::BatchItem> items = retime::planBatch(inputs, output, c.inPlace, format);
+    if (!c.shard.empty()) {
+        std::size_t index = 0, count = 0;
+        char slash = 0;
+        std::istringstream in(c.shard);
+        if (!(in >> index >> slash >> count) || slash != '/' || !in.eof() || count == 0 || index >= count)
+            throw retime::Error(ExitCode::Usage, "", "--shard '" + c.shard + "' is not I/N with 0 <= I < N (0/4 to 3/4)");
+        if (toStdout || (inputs.size() == 1 && inputs[0] == "-")) throw retime::Error(ExitCode::Usage, "", "--shard splits a list of files, not a stream");
+        items = retime::shardOf(items, index, count);
+        optionsForReport["shard"] = c.shard;
+    }
+    if (c.skipUnchanged && c.manifest.empty()) throw retime::Error(ExitCode::Usage, "", "--skip-unchanged needs --manifest FILE (the previous run's record)");
+    if (!c.manifest.empty() && (toStdout || (inputs.size() == 1 && inputs[0] == "-")))
+        throw retime::Error(ExitCode::Usage, "", "--manifest records files, not standard input or output");
 
-    const bool bar = !c.quiet && items.size() > 1 && ::isatty(STDERR_FILENO);
+    // The manifest's view of each file: what the options were and what the input is; with
+    // --skip-unchanged, files whose input, options and outputs are all as last recorded are left alone.
+    const retime::Json manifestOptions = {{"tool", std::string("gltf-retime ") + RETIME_VERSION}, {"command", command}, {"options", optionsForReport}};
+    std::vector<std::string> inputHashes(items.size());
+    std::vector<bool> unchanged(items.size(), false);
+    std::map<std::string, retime::ManifestEntry> previous;
+    if (!c.manifest.empty()) {
+        if (c.skipUnchanged) previous = retime::readManifest(c.manifest);
+        for (std::size_t i = 0; i < items.size(); ++i) {
+            inputHashes[i] = retime::inputHash(items[i].input).value_or("");
+            auto it = previous.find(items[i].input.string());
+            unchanged[i] = it != previous.end() && !inputHashes[i].empty() && !it->second.outputs.empty() &&
+                           it->second.outputs[0].first == items[i].output.string() &&
+                           retime::unchanged(it->second, inputHashes[i], manifestOptions);
+        }
+    }
+    std::vector<retime::BatchItem> work;
+    for (std::size_t i = 0; i < items.size(); ++i)
+        if (!unchanged[i]) work.push_back(items[i]);
+
+    const bool bar = !c.quiet && work.size() > 1 && ::isatty(STDERR_FILENO);
     ProgressBar progress;
-    std::vector<retime::ItemResult> results = retime::runBatch(
-        items, job, c.jobs, c.keepGoing, bar ? std::function<void(const retime::Progress&)>([&](const retime::Progress& p) { progress.draw(p); })
-                                             : std::function<void(const retime::Progress&)>());
+    std::vector<retime::ItemResult> done = retime::runBatch(
+        work, job, c.jobs, c.keepGoing, bar ? std::function<void(const retime::Progress&)>([&](const retime::Progress& p) { progress.draw(p); })
+                                            : std::function<void(const retime::Progress&)>());
     if (bar) progress.finish();
+    std::vector<retime::ItemResult> results(items.size());
+    for (std::size_t i = 0, w = 0; i < items.size(); ++i)
+        if (!unchanged[i]) results[i] = std::move(done[w++]);
 
     int exitCode = 0;
     std::vector<retime::Json> files;
-    std::size_t failed = 0, written = 0, skipped = 0;
+    std::size_t failed = 0, written = 0, skipped = 0, same = 0;
+    std::vector<retime::ManifestEntry> entries;
     for (std::size_t i = 0; i < results.size(); ++i) {
         const retime::ItemResult& r = results[i];
         retime::Json f = r.report ? retime::fileReportJson(*r.report) : retime::Json::object();
@@ -129,7 +173,18 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
             f["input"] = items[i].input.string();
             f["output"] = items[i].output.string();
         }
+        if (unchanged[i]) f["status"] = "unchanged", ++same;
         if (r.skipped) f["status"] = "skipped", ++skipped;
+        if (!c.manifest.empty()) {
+            retime::ManifestEntry e;
+            e.input = items[i].input.string();
+            e.inputSha256 = inputHashes[i];
+            e.options = manifestOptions;
+            e.status = f.value("status", std::string(r.error ? "failed" : "written"));
+            if (unchanged[i]) e.outputs = previous[e.input].outputs;
+            else if (r.report && r.report->written) e.outputs = retime::outputHashes(items[i].output);
+            entries.push_back(std::move(e));
+        }
         if (r.error) {
             ++failed;
             if (r.error->code != ExitCode::ErrorGate) f["status"] = "failed";
@@ -142,9 +197,18 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
         }
         files.push_back(std::move(f));
     }
-    if (!c.quiet && items.size() > 1)
-        std::fprintf(stderr, "%zu of %zu files written, %zu failed%s\n", written, items.size(), failed,
+    if (!c.quiet && (items.size() > 1 || same))
+        std::fprintf(stderr, "%zu of %zu files written, %zu failed%s%s\n", written, items.size(), failed,
+                     same ? (", " + std::to_string(same) + " unchanged since the manifest").c_str() : "",
                      skipped ? (", " + std::to_string(skipped) + " skipped after the first failure (--keep-going goes on)").c_str() : "");
+    if (!c.manifest.empty()) {
+        try {
+            retime::writeManifest(c.manifest, entries);
+        } catch (const retime::Error& e) {
+            printError(c.manifest, std::string("cannot write the manifest: ") + e.what());
+            if (!exitCode) exitCode = int(ExitCode::OutputFailed);
+        }
+    }
     if (!c.report.empty()) {
         retime::RunInfo info{RETIME_VERSION, command, optionsForReport};
         std::string text = retime::runReportJson(info, files).dump(2) + "\n";

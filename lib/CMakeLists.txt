@@ -22,6 +22,7 @@ add_library(retime STATIC
   src/pipeline.cpp
   src/report.cpp
   src/batch.cpp
+  src/manifest.cpp
 )
 target_include_directories(retime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_include_directories(retime SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIRS})

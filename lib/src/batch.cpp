@@ -68,7 +68,8 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
             if (!ec) item.output = target;
         } else {
             std::error_code ec;
-            if (single && !fs::is_directory(*output, ec)) {
+            // A trailing slash names a folder, existing or not.
+            if (single && !fs::is_directory(*output, ec) && output->has_filename()) {
                 item.output = *output;
             } else {  // an output directory (also for one file, when -o names an existing directory)
                 item.output = *output / f.relative;
@@ -98,6 +99,18 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
             throw Error(ExitCode::Usage, d->string(), "two inputs would be written to this same output");
     }
     return items;
+}
+
+std::vector<BatchItem> shardOf(const std::vector<BatchItem>& items, std::size_t index, std::size_t count) {
+    std::vector<std::size_t> order(items.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return items[a].input.string() < items[b].input.string(); });
+    std::vector<bool> mine(items.size(), false);
+    for (std::size_t rank = 0; rank < order.size(); ++rank) mine[order[rank]] = rank % count == index;
+    std::vector<BatchItem> out;
+    for (std::size_t i = 0; i < items.size(); ++i)
+        if (mine[i]) out.push_back(items[i]);
+    return out;
 }
 
 std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobOptions& options, int jobs,

@@ -26,6 +26,10 @@ std::vector<BatchItem> planBatch(const std::vector<std::filesystem::path>& input
                                  const std::optional<std::filesystem::path>& output, bool inPlace,
                                  std::optional<FileFormat> format);
 
+// Part `index` of `count` of the items: every count-th one in the order of their input paths, so that
+// the parts of a list are disjoint, cover it, and do not depend on the order the inputs were named in.
+std::vector<BatchItem> shardOf(const std::vector<BatchItem>& items, std::size_t index, std::size_t count);
+
 struct ItemResult {
     std::optional<FileReport> report;  // also set when the max-error gate stopped the write
     std::optional<Error> error;
