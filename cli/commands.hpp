@@ -29,6 +29,11 @@ struct CommonOptions {
     bool noMeasure = false;
     std::string shard, manifest;
     bool skipUnchanged = false;
+    // compact output
+    bool reduce = false, dropRest = false;
+    std::optional<double> rotationTolerance, translationTolerance, scaleTolerance, weightsTolerance;
+    std::string vertexTolerance;
+    int quantize = 0;
     std::uint64_t maxKeys = retime::JobOptions::kDefaultMaxKeys;
 };
 

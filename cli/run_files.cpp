@@ -1,6 +1,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iostream>
@@ -36,6 +37,15 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_option("--shard", o.shard, "only part I of N (0-based) of the sorted input list: --shard 0/4 .. 3/4");
     cmd.add_option("--manifest", o.manifest, "write one JSON line per file: input, SHA-256, options, outputs, status");
     cmd.add_flag("--skip-unchanged", o.skipUnchanged, "with --manifest: skip files whose input, options and outputs are as recorded");
+    cmd.add_flag("--reduce", o.reduce, "drop keys while the curve stays within the tolerances below (on the frame grid with --fps)");
+    cmd.add_option("--rotation-tolerance", o.rotationTolerance, "reduction tolerance for rotations, degrees (default 0.01)");
+    cmd.add_option("--translation-tolerance", o.translationTolerance,
+                   "for translations, scene units (default 1e-5 of the scene's bounding-box diagonal, at least 1e-6)");
+    cmd.add_option("--scale-tolerance", o.scaleTolerance, "for scale, a ratio (default 1e-5)");
+    cmd.add_option("--weights-tolerance", o.weightsTolerance, "for morph weights, absolute (default 1e-4)");
+    cmd.add_option("--vertex-tolerance", o.vertexTolerance, "bound reduction by skinned-vertex motion instead: VALUE units or VALUE% of the skin");
+    cmd.add_flag("--drop-rest-channels", o.dropRest, "remove constant channels that hold their node's rest value");
+    cmd.add_option("--quantize-rotations", o.quantize, "store rotations as normalized 16- or 8-bit integers")->check(CLI::IsMember({16, 8}));
     cmd.add_flag("--no-measure", o.noMeasure, "skip the deviation figures (faster; the report then has none)");
     cmd.add_flag("--repair", o.repair,
                  "replace non-finite keys and zero-length rotations by their neighbours instead of refusing the file");
@@ -76,6 +86,41 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
              retime::Json optionsForReport) {
     if (c.jobsOption && c.jobsOption->count() && c.jobs < 1) throw retime::Error(ExitCode::Usage, "", "-j must be 1 or more");
     job.repair = c.repair;
+    retime::ReduceOptions& r = job.reduce;
+    auto tolerance = [&](const std::optional<double>& v, const char* name, double* into) {
+        if (!v) return;
+        if (!(*v >= 0) || !std::isfinite(*v)) throw retime::Error(ExitCode::Usage, "", std::string(name) + " must be a non-negative number");
+        *into = *v;
+        r.enabled = true;
+        optionsForReport[name + 2] = *v;
+    };
+    tolerance(c.rotationTolerance, "--rotation-tolerance", &r.tolerances.rotationDegrees);
+    tolerance(c.translationTolerance, "--translation-tolerance", &r.tolerances.translation);
+    tolerance(c.scaleTolerance, "--scale-tolerance", &r.tolerances.scale);
+    tolerance(c.weightsTolerance, "--weights-tolerance", &r.tolerances.weights);
+    r.translationGiven = c.translationTolerance.has_value();
+    if (!c.vertexTolerance.empty()) {
+        std::string v = c.vertexTolerance;
+        r.vertexRelative = v.back() == '%';
+        if (r.vertexRelative) v.pop_back();
+        std::size_t used = 0;
+        double value = -1;
+        try {
+            value = std::stod(v, &used);
+        } catch (const std::exception&) {
+        }
+        if (used != v.size() || !(value > 0) || !std::isfinite(value))
+            throw retime::Error(ExitCode::Usage, "", "--vertex-tolerance '" + c.vertexTolerance + "' is not a distance or a percentage (0.001, 0.1%)");
+        r.vertexTolerance = r.vertexRelative ? value / 100.0 : value;
+        r.enabled = true;
+        optionsForReport["vertex-tolerance"] = c.vertexTolerance;
+    }
+    if (c.reduce || c.dropRest) r.enabled = true;
+    r.dropRestChannels = c.dropRest;
+    r.quantizeBits = c.quantize;
+    if (r.enabled) optionsForReport["reduce"] = true;
+    if (c.dropRest) optionsForReport["dropRestChannels"] = true;
+    if (c.quantize) optionsForReport["quantizeRotations"] = c.quantize;
     if (c.noMeasure) {
         if (job.maxErrorDegrees || job.maxVertexError)
             throw retime::Error(ExitCode::Usage, "", "--no-measure leaves --max-error and --max-vertex-error nothing to check");

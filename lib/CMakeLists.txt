@@ -7,6 +7,8 @@ add_library(retime STATIC
   src/rate.cpp
   src/resample.cpp
   src/hemisphere.cpp
+  src/reduce.cpp
+  src/quantize.cpp
   src/deviation.cpp
   src/pose.cpp
   src/skin.cpp

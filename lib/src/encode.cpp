@@ -2,6 +2,7 @@
 
 #include "refs.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <functional>
 #include <map>
@@ -89,16 +90,38 @@ struct Packer {
         return h ^ (h >> 32);
     }
 
-    // Returns the accessor's position in `accessors`.
-    std::size_t add(const std::vector<float>& values, int components, bool withMinMax) {
-        const auto* p = reinterpret_cast<const std::uint8_t*>(values.data());
-        const std::size_t n = values.size() * 4;
-        const std::uint64_t h = hash(p, n, std::uint64_t(components) * 2 + (withMinMax ? 1 : 0));
+    // Returns the accessor's position in `accessors`. Floats are stored as FLOAT, or (rotations) as
+    // normalized SHORT or BYTE when `storage` says so; every accessor starts 4-byte aligned.
+    std::size_t add(const std::vector<float>& values, int components, bool withMinMax, ValueStorage storage = ValueStorage::Float) {
+        std::vector<std::uint8_t> ints;
+        int componentType = 5126;
+        const std::uint8_t* p = reinterpret_cast<const std::uint8_t*>(values.data());
+        std::size_t n = values.size() * 4;
+        if (storage != ValueStorage::Float) {
+            // The values are what a reader decodes from the integers (quantize.hpp): c = round(v * scale).
+            const bool shorts = storage == ValueStorage::Short;
+            const double scale = shorts ? 32767.0 : 127.0;
+            componentType = shorts ? 5122 : 5120;
+            ints.resize(values.size() * (shorts ? 2 : 1));
+            for (std::size_t i = 0; i < values.size(); ++i) {
+                const long c = std::lround(double(values[i]) * scale);
+                if (shorts) {
+                    const std::int16_t v = std::int16_t(c);
+                    std::memcpy(&ints[2 * i], &v, 2);
+                } else {
+                    ints[i] = std::uint8_t(std::int8_t(c));
+                }
+            }
+            p = ints.data();
+            n = ints.size();
+        }
+        const std::uint64_t h = hash(p, n, std::uint64_t(components) * 4 + (withMinMax ? 1 : 0) + std::uint64_t(componentType) * 64);
         auto [lo, hi] = seen.equal_range(h);
         for (auto it = lo; it != hi; ++it) {
             auto [off, bytes] = ranges[it->second];
-            if (bytes == n && accessors[it->second]["type"] == typeName(components) &&
-                accessors[it->second].contains("min") == withMinMax && std::memcmp(blob.data() + off, p, n) == 0)
+            const Json& a = accessors[it->second];
+            if (bytes == n && a["type"] == typeName(components) && a["componentType"] == componentType &&
+                a.contains("min") == withMinMax && std::memcmp(blob.data() + off, p, n) == 0)
                 return it->second;
         }
         const char* type = typeName(components);
@@ -107,10 +130,12 @@ struct Packer {
             type = "SCALAR";
             components = 1;
         }
+        while (blob.size() % 4) blob.push_back(0);
         Json a = Json::object();
         a["bufferView"] = 0;  // set once the new bufferView's index is known
         a["byteOffset"] = blob.size();
-        a["componentType"] = 5126;
+        a["componentType"] = componentType;
+        if (componentType != 5126) a["normalized"] = true;
         a["count"] = values.size() / std::size_t(components);
         a["type"] = type;
         if (withMinMax && !values.empty()) {
@@ -129,9 +154,9 @@ struct Packer {
 
 }  // namespace
 
-void encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
+std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
     Json& j = doc.json;
-    if (clips.empty()) return;
+    if (clips.empty()) return 0;
     std::set<std::size_t> replaced;
     for (const Clip& c : clips) {
         if (c.sourceIndex < 0 || !j.contains("animations") || std::size_t(c.sourceIndex) >= j["animations"].size())
@@ -174,9 +199,13 @@ void encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
         const std::size_t ai = std::size_t(c.sourceIndex);
         std::map<SamplerKey, std::size_t> index;
         for (const Track& t : c.tracks) {
+            if (t.dropped) {
+                channelSampler[ai].push_back(std::size_t(-1));
+                continue;
+            }
             // weights are SCALAR whatever the number of morph targets
             const int width = t.path == TargetPath::Weights ? 1 : t.components;
-            SamplerKey key{packer.add(t.times, 1, true), packer.add(t.values, width, false), t.interpolation,
+            SamplerKey key{packer.add(t.times, 1, true), packer.add(t.values, width, false, t.storage), t.interpolation,
                            t.sourceSampler};
             auto [it, inserted] = index.emplace(key, newSamplers[ai].size());
             if (inserted) {
@@ -208,11 +237,21 @@ void encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
             samplers.push_back(std::move(s));
         }
         anim["samplers"] = std::move(samplers);
-        for (std::size_t c = 0; c < anim["channels"].size(); ++c) anim["channels"][c]["sampler"] = channelSampler[a][c];
+        // Dropped channels go; the others keep their JSON (targets, extensions, extras).
+        Json channels = Json::array();
+        for (std::size_t c = 0; c < anim["channels"].size(); ++c) {
+            if (channelSampler[a][c] == std::size_t(-1)) continue;
+            Json ch = std::move(anim["channels"][c]);
+            ch["sampler"] = channelSampler[a][c];
+            channels.push_back(std::move(ch));
+        }
+        anim["channels"] = std::move(channels);
     }
 
     // The new data becomes a buffer of its own with one bufferView; the writer lays buffers out anew.
     std::vector<Json> addedViews;
+    while (packer.blob.size() % 4) packer.blob.push_back(0);
+    const std::size_t written = packer.blob.size();
     if (!packer.blob.empty()) {
         Json view = Json::object();
         view["buffer"] = j["buffers"].size();
@@ -236,6 +275,7 @@ void encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
     });
     for (const char* key : {"bufferViews", "accessors", "buffers"})
         if (j[key].empty() && !had[key]) j.erase(key);
+    return written;
 }
 
 }  // namespace retime

@@ -96,6 +96,9 @@ Json channelJson(const ChannelReport& c) {
     if (!c.pointer.empty()) jc["pointer"] = c.pointer;
     jc["interpolation"] = {{"in", toString(c.interpolationIn)}, {"out", toString(c.interpolationOut)}};
     jc["keys"] = {{"in", c.keysIn}, {"out", c.keysOut}};
+    if (c.keysUnreduced != c.keysOut || c.constant || c.dropped) jc["keys"]["unreduced"] = c.keysUnreduced;
+    if (c.constant) jc["constant"] = true;
+    if (c.dropped) jc["dropped"] = true;
     jc["start"] = {{"in", number(c.startIn)}, {"out", number(c.startOut)}};
     jc["end"] = {{"in", number(c.endIn)}, {"out", number(c.endOut)}};
     jc["hemisphereFlipsFixed"] = c.flipsFixed;
@@ -104,6 +107,8 @@ Json channelJson(const ChannelReport& c) {
                          {"normalizedRotations", c.repairs.normalizedRotations}};
     if (c.deviation)
         jc["maxDeviation"] = {{"value", number(c.deviation->max)}, {"unit", c.unit()}, {"atTime", number(c.deviation->atTime)}};
+    if (c.reductionDeviation)
+        jc["reductionDeviation"] = {{"value", number(c.reductionDeviation->max)}, {"unit", c.unit()}, {"atTime", number(c.reductionDeviation->atTime)}};
     if (c.exceedsMaxError) jc["exceedsMaxError"] = true;
     return jc;
 }
@@ -139,6 +144,7 @@ Json fileReportJson(const FileReport& r) {
         anims.push_back(std::move(ja));
     }
     f["animations"] = std::move(anims);
+    if (r.written || r.animationBytesOut) f["animationBytes"] = {{"in", r.animationBytesIn}, {"out", r.animationBytesOut}};
     Json ft = fileTotals.json();
     filePose.into(ft);
     f["totals"] = std::move(ft);
@@ -194,6 +200,13 @@ std::string summary(const FileReport& r) {
                    " units at " + formatNumber(pose.node->shellDistance, 3) + " from " +
                    (pose.node->name.empty() ? "node " + std::to_string(pose.node->node) : pose.node->name);
     if (!figures.empty()) s += "  " + figures + "\n";
+    if (r.animationBytesIn && r.animationBytesOut && r.animationBytesOut != r.animationBytesIn) {
+        std::size_t constants = 0, dropped = 0;
+        for (const AnimationReport& a : r.animations)
+            for (const ChannelReport& c : a.channels) constants += c.constant, dropped += c.dropped;
+        s += "  animation data " + formatBytes(double(r.animationBytesIn)) + " -> " + formatBytes(double(r.animationBytesOut)) +
+             (constants ? ", " + std::to_string(constants) + " constant channels" + (dropped ? " (" + std::to_string(dropped) + " dropped)" : "") : "") + "\n";
+    }
     if (repairs.any()) {
         std::string list;
         auto item = [&](std::size_t n, const char* what) {

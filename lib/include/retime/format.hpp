@@ -12,4 +12,11 @@ inline std::string formatNumber(double v, int significant = 6) {
     return b;
 }
 
+// Byte counts for people: "812 B", "41 KB", "5.64 MB" (powers of 1024).
+inline std::string formatBytes(double bytes) {
+    if (bytes < 1024) return formatNumber(bytes, 4) + " B";
+    if (bytes < 1024.0 * 1024.0) return formatNumber(bytes / 1024.0, 3) + " KB";
+    return formatNumber(bytes / (1024.0 * 1024.0), 3) + " MB";
+}
+
 }  // namespace retime

@@ -9,10 +9,22 @@
 #include "retime/decode.hpp"
 #include "retime/deviation.hpp"
 #include "retime/gltf_write.hpp"
+#include "retime/reduce.hpp"
 #include "retime/resample.hpp"
 #include "retime/track.hpp"
 
 namespace retime {
+
+// Compact output (reduce.hpp, quantize.hpp): off unless `enabled` or `quantizeBits` is set.
+struct ReduceOptions {
+    bool enabled = false;
+    Tolerances tolerances;
+    bool translationGiven = false;          // else 1e-5 of the scene's bounding-box diagonal, at least 1e-6
+    std::optional<double> vertexTolerance;  // bound by skinned-vertex deviation instead (units, or a fraction)
+    bool vertexRelative = false;            // vertexTolerance is a fraction of each skin's rest diagonal
+    bool dropRestChannels = false;          // remove constant channels equal to their node's rest value
+    int quantizeBits = 0;                   // 16 or 8: rotations as normalized SHORT or BYTE
+};
 
 struct JobOptions {
     bool retime = false;                   // false: convert (keys kept as they are, hemispheres aligned)
@@ -26,6 +38,7 @@ struct JobOptions {
     bool maxVertexRelative = false;
     bool inPlace = false;                  // allow output == input
     std::optional<FileFormat> outputFormat;  // for the output "-" (standard output); GLB by default
+    ReduceOptions reduce;
     bool repair = false;                   // replace invalid keys instead of refusing the file (decode.hpp)
     int threads = 1;                       // inside the file (channels, measuring); results do not depend on it
     // Refuse (Usage) a job whose output would hold more keys than this, estimated before any work.
@@ -41,6 +54,9 @@ struct ChannelReport {
     std::string pointer;
     Interpolation interpolationIn = Interpolation::Linear, interpolationOut = Interpolation::Linear;
     std::size_t keysIn = 0, keysOut = 0;
+    std::size_t keysUnreduced = 0;        // after resampling, before reduction (= keysOut without --reduce)
+    bool constant = false, dropped = false;
+    std::optional<Deviation> reductionDeviation;  // output against the unreduced output (with --reduce)
     double startIn = 0, endIn = 0, startOut = 0, endOut = 0;
     int flipsFixed = 0;
     Repairs repairs;
@@ -62,6 +78,7 @@ struct FileReport {
     std::string input, output;
     std::vector<AnimationReport> animations;
     bool written = false;
+    std::size_t animationBytesIn = 0, animationBytesOut = 0;  // accessors the replaced samplers read / the new ones
     bool maxErrorExceeded = false;        // a rotation channel passed maxErrorDegrees
     bool maxVertexErrorExceeded = false;  // a skin or prop passed maxVertexError
 };

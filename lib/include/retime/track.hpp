@@ -7,6 +7,8 @@
 namespace retime {
 
 enum class Interpolation { Step, Linear, CubicSpline };
+// How an output's values are to be stored: float32, or normalized SHORT / BYTE (rotations, quantize.hpp).
+enum class ValueStorage { Float, Short, Byte };
 enum class TargetPath { Translation, Rotation, Scale, Weights, Pointer };
 
 const char* toString(Interpolation);
@@ -23,6 +25,8 @@ struct Track {
     int components = 3;
     bool rotation = false;    // unit quaternions (a node rotation, directly or by pointer): slerp, hemispheres
     int sourceSampler = -1;   // the sampler it was decoded from, so the writer can keep that sampler's extras
+    ValueStorage storage = ValueStorage::Float;
+    bool dropped = false;     // the writer removes this channel (a constant channel equal to the rest pose)
     std::vector<float> times;
     std::vector<float> values;
 

@@ -1,0 +1,18 @@
+#pragma once
+// Rotations stored as normalized integers (core glTF 2.0: SHORT or BYTE, normalized), with their error.
+#include "retime/track.hpp"
+
+namespace retime {
+
+// Rounds each rotation key (LINEAR or STEP) to `bits` 16 (SHORT) or 8 (BYTE) normalized components: of
+// the 16 ways to round the four components down or up, the one whose quaternion, normalized, is nearest
+// to the key (the nearest to unit length among equals). The track then holds the values a reader decodes
+// (c / 32767 or c / 127) and says how it is to be stored. Returns the largest angle in degrees between a
+// key and its rounded form.
+double quantizeRotations(Track& track, int bits);
+
+// The largest angle (degrees) that rounding a unit quaternion to `bits` can cost, for any key: what a
+// rotation tolerance must leave room for.
+double quantizationBound(int bits);
+
+}  // namespace retime

@@ -1,0 +1,76 @@
+#include "retime/quantize.hpp"
+
+#include <cmath>
+
+#include "retime/rotation.hpp"
+
+namespace retime {
+
+double quantizationBound(int bits) {
+    // Each component moves by at most half a step, 0.5 / scale: the quaternion by at most sqrt(4) of that,
+    // and the rotation angle is at most twice the quaternion's (4D) angle, which is below the chord / (1 -
+    // the chord) for small chords: a safe, slightly pessimistic bound.
+    const double scale = bits == 8 ? 127.0 : 32767.0;
+    const double chord = 2.0 * 0.5 / scale;
+    return 2.0 * 2.0 * std::asin(std::min(1.0, chord / 2.0)) * 180.0 / M_PI * 1.01;
+}
+
+namespace {
+
+// Readers (and the Khronos validator) accept a quantized rotation whose length is within 0.00769 of 1:
+// a margin below that.
+constexpr double kUnitSlack = 0.006;
+
+struct Rounded {
+    float c[4];
+    double angle = 1e300, lengthError = 1e300;
+};
+
+// The best of the given per-component choices: unit enough first, then nearest in angle, then nearest
+// to unit length.
+template <class Choices>
+Rounded best(const Quat& q, double scale, int perComponent, Choices&& choice) {
+    Rounded out;
+    int combos = 1;
+    for (int i = 0; i < 4; ++i) combos *= perComponent;
+    for (int mask = 0; mask < combos; ++mask) {
+        Rounded r;
+        double len2 = 0.0;
+        for (int i = 0, m = mask; i < 4; ++i, m /= perComponent) {
+            const double clamped = std::max(-scale, std::min(scale, choice(i, m % perComponent)));
+            r.c[i] = std::max(float(clamped) / float(scale), -1.0f);  // exactly what a reader decodes
+            len2 += double(r.c[i]) * r.c[i];
+        }
+        if (len2 == 0.0) continue;
+        r.lengthError = std::abs(std::sqrt(len2) - 1.0);
+        r.angle = angleBetween(q, fromXYZW(r.c));
+        const bool unit = r.lengthError <= kUnitSlack, bestUnit = out.lengthError <= kUnitSlack;
+        if ((unit && !bestUnit) || (unit == bestUnit && (r.angle < out.angle - 1e-15 ||
+                                                         (std::abs(r.angle - out.angle) <= 1e-15 && r.lengthError < out.lengthError))))
+            out = r;
+    }
+    return out;
+}
+
+}  // namespace
+
+double quantizeRotations(Track& t, int bits) {
+    if (!(t.rotation && t.components == 4) || t.interpolation == Interpolation::CubicSpline) return 0.0;
+    const double scale = bits == 8 ? 127.0 : 32767.0;
+    double worst = 0.0;
+    for (std::size_t k = 0; k < t.keyCount(); ++k) {
+        float* v = t.value(k);
+        const Quat q = glm::normalize(fromXYZW(v));
+        const double in[4] = {q.x * scale, q.y * scale, q.z * scale, q.w * scale};
+        // each component rounded down or up; if none of those 16 is unit enough, one step further too
+        Rounded r = best(q, scale, 2, [&](int i, int up) { return up ? std::ceil(in[i]) : std::floor(in[i]); });
+        if (r.lengthError > kUnitSlack)
+            r = best(q, scale, 4, [&](int i, int step) { return std::floor(in[i]) + double(step - 1); });
+        std::copy(r.c, r.c + 4, v);
+        worst = std::max(worst, r.angle * 180.0 / M_PI);
+    }
+    t.storage = bits == 8 ? ValueStorage::Byte : ValueStorage::Short;
+    return worst;
+}
+
+}  // namespace retime
