@@ -464,8 +464,9 @@ void compact(const Document& doc, const Rig& rig, std::optional<Skins>& skins, c
         for (Track& t : tracks) alignHemispheres(t);
     }
     if (r.quantizeBits)
-        for (Track& t : tracks)
-            if (!t.dropped) quantizeRotations(t, r.quantizeBits);
+        parallelFor(tracks.size(), o.threads, [&](std::size_t i) {
+            if (!tracks[i].dropped) quantizeRotations(tracks[i], r.quantizeBits);
+        });
 }
 
 // Bytes of the accessors the selected animations' samplers read now (before they are replaced).

@@ -23,8 +23,13 @@ constexpr double kUnitSlack = 0.006;
 
 struct Rounded {
     float c[4];
-    double angle = 1e300, lengthError = 1e300;
+    double angle = 1e300, lengthError = 1e300;  // `angle` is the chord to the key: monotone in the angle
 };
+
+double chordTo(const Quat& q, const float* c, double len) {
+    const double d0 = c[0] / len - q.x, d1 = c[1] / len - q.y, d2 = c[2] / len - q.z, d3 = c[3] / len - q.w;
+    return std::sqrt(d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3);
+}
 
 // The best of the given per-component choices: unit enough first, then nearest in angle, then nearest
 // to unit length.
@@ -42,8 +47,9 @@ Rounded best(const Quat& q, double scale, int perComponent, Choices&& choice) {
             len2 += double(r.c[i]) * r.c[i];
         }
         if (len2 == 0.0) continue;
-        r.lengthError = std::abs(std::sqrt(len2) - 1.0);
-        r.angle = angleBetween(q, fromXYZW(r.c));
+        const double len = std::sqrt(len2);
+        r.lengthError = std::abs(len - 1.0);
+        r.angle = chordTo(q, r.c, len);
         const bool unit = r.lengthError <= kUnitSlack, bestUnit = out.lengthError <= kUnitSlack;
         if ((unit && !bestUnit) || (unit == bestUnit && (r.angle < out.angle - 1e-15 ||
                                                          (std::abs(r.angle - out.angle) <= 1e-15 && r.lengthError < out.lengthError))))
@@ -62,12 +68,18 @@ double quantizeRotations(Track& t, int bits) {
         float* v = t.value(k);
         const Quat q = glm::normalize(fromXYZW(v));
         const double in[4] = {q.x * scale, q.y * scale, q.z * scale, q.w * scale};
-        // each component rounded down or up; if none of those 16 is unit enough, one step further too
-        Rounded r = best(q, scale, 2, [&](int i, int up) { return up ? std::ceil(in[i]) : std::floor(in[i]); });
-        if (r.lengthError > kUnitSlack)
-            r = best(q, scale, 4, [&](int i, int step) { return std::floor(in[i]) + double(step - 1); });
+        // 16 bits: the nearest integers are unit to 1e-4 and within half a step, which no other choice
+        // improves by more than rounding noise. 8 bits: each component rounded down or up, and if none of
+        // those 16 is unit enough, one step further too.
+        Rounded r = best(q, scale, 1, [&](int i, int) { return std::round(in[i]); });
+        if (bits == 8) {
+            r = best(q, scale, 2, [&](int i, int up) { return up ? std::ceil(in[i]) : std::floor(in[i]); });
+            if (r.lengthError > kUnitSlack)
+                r = best(q, scale, 4, [&](int i, int step) { return std::floor(in[i]) + double(step - 1); });
+        }
         std::copy(r.c, r.c + 4, v);
-        worst = std::max(worst, r.angle * 180.0 / M_PI);
+        // chord c between unit quaternions on one side: the rotation angle is 4 asin(c / 2)
+        worst = std::max(worst, 4.0 * std::asin(std::min(1.0, r.angle / 2.0)) * 180.0 / M_PI);
     }
     t.storage = bits == 8 ? ValueStorage::Byte : ValueStorage::Short;
     return worst;
