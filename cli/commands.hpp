@@ -9,6 +9,7 @@
 
 #include "retime/batch.hpp"
 #include "retime/report.hpp"
+#include "retime/rotation.hpp"
 
 namespace cli {
 
@@ -45,6 +46,9 @@ int runFiles(const std::string& command, const CommonOptions& common, retime::Jo
 
 Runner addConvert(CLI::App& app);
 Runner addResample(CLI::App& app);
+Runner addInspect(CLI::App& app);
+
+retime::EulerOrder parseEulerOrder(const std::string& name);  // Usage error for anything else
 
 // "gltf-retime: error: PATH: message" (PATH left out when empty).
 void printError(const std::string& path, const std::string& message);

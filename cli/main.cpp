@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
     std::map<std::string, cli::Runner> commands;
     commands["convert"] = cli::addConvert(app);
     commands["resample"] = cli::addResample(app);
+    commands["inspect"] = cli::addInspect(app);
     std::vector<std::string> names;
     for (auto& [name, run] : commands) names.push_back(name);
     retime::installTempFileCleanup();

@@ -24,6 +24,7 @@ add_library(retime STATIC
   src/pipeline.cpp
   src/report.cpp
   src/batch.cpp
+  src/inspect.cpp
   src/manifest.cpp
 )
 target_include_directories(retime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

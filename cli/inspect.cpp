@@ -1,0 +1,124 @@
+// `gltf-retime inspect`: facts about files before retiming them, as tables or JSON.
+#include <iostream>
+
+#include "commands.hpp"
+#include "retime/error.hpp"
+#include "retime/format.hpp"
+#include "retime/gltf_read.hpp"
+#include "retime/inspect.hpp"
+#include "table.hpp"
+
+namespace cli {
+
+namespace {
+
+using retime::formatNumber;
+
+std::string rateText(const retime::RateEstimate& r) {
+    if (r.rate) return r.rate->toString();
+    return r.medianStep > 0 ? "irregular (median step " + formatNumber(r.medianStep, 4) + " s)" : "-";
+}
+
+std::string text(const std::string& file, const retime::DocumentFacts& f, bool channels, bool bold) {
+    std::string out = (bold ? "\033[1m" + file + "\033[0m" : file) + "\n";
+    if (f.animations.empty()) out += "  no animations\n";
+    else {
+        out += "  animations\n";
+        TextTable t({"#", "name", "channels", "samplers", "keys", "start", "end", "duration", "interpolation", "rate"});
+        for (const auto& a : f.animations) {
+            std::string interp;
+            for (auto i : a.interpolations) interp += (interp.empty() ? "" : ",") + std::string(retime::toString(i));
+            t.add({std::to_string(a.index), a.name.empty() ? "-" : a.name, std::to_string(a.channels), std::to_string(a.samplers),
+                   std::to_string(a.keys), formatNumber(a.start), formatNumber(a.end), formatNumber(a.end - a.start), interp, rateText(a.rate)});
+        }
+        out += t.str("    ", bold);
+    }
+    if (channels)
+        for (const auto& a : f.animations) {
+            out += "  channels of animation " + std::to_string(a.index) + (a.name.empty() ? "" : " '" + a.name + "'") + "\n";
+            TextTable t({"#", "node", "path", "interpolation", "keys", "start", "end", "rate", "flips", "constant", "peak deg/s"});
+            for (const auto& c : a.channelFacts)
+                t.add({std::to_string(c.channel), c.node < 0 ? "-" : std::to_string(c.node) + (c.nodeName.empty() ? "" : " " + c.nodeName), c.path,
+                       retime::toString(c.interpolation), std::to_string(c.keys), formatNumber(c.start), formatNumber(c.end), rateText(c.rate),
+                       std::to_string(c.flips), c.constant ? "yes" : "no",
+                       c.path == "rotation" || c.path.ends_with("/rotation") ? formatNumber(c.peakDegreesPerSecond, 4) : "-"});
+            out += t.str("    ", bold);
+        }
+    if (!f.skins.empty()) {
+        out += "  skins\n";
+        TextTable t({"#", "name", "joints", "root", "animations"});
+        for (const auto& s : f.skins) {
+            std::string anims;
+            for (int a : s.animations) anims += (anims.empty() ? "" : ",") + std::to_string(a);
+            t.add({std::to_string(s.index), s.name.empty() ? "-" : s.name, std::to_string(s.joints), s.root < 0 ? "-" : std::to_string(s.root),
+                   anims.empty() ? "none" : anims});
+        }
+        out += t.str("    ", bold);
+    }
+    if (!f.warnings.empty()) {
+        out += "  warnings\n";
+        for (const std::string& w : f.warnings) out += "    - " + w + "\n";
+    }
+    return out;
+}
+
+}  // namespace
+
+Runner addInspect(CLI::App& app) {
+    CLI::App* cmd = app.add_subcommand("inspect", "Show a file's animations, rates, skins, channels and quirks");
+    cmd->footer("Examples:\n"
+                "  gltf-retime inspect walk.glb\n"
+                "  gltf-retime inspect hero.gltf --channels --euler ZXY\n"
+                "  gltf-retime inspect assets/*.glb --json > facts.json");
+    struct Options {
+        std::vector<std::string> inputs;
+        bool channels = false, json = false;
+        std::string euler = "XYZ";
+        double gimbal = 1.0;
+    };
+    auto o = std::make_shared<Options>();
+    cmd->add_option("inputs", o->inputs, "glTF files (.gltf/.glb)")->required();
+    cmd->add_flag("--channels", o->channels, "one row per channel");
+    cmd->add_flag("--json", o->json, "JSON for machines (see the README)");
+    cmd->add_option("--euler", o->euler, "order for the gimbal-lock check: XYZ, XZY, YXZ, YZX, ZXY, ZYX (default XYZ)");
+    cmd->add_option("--gimbal-threshold", o->gimbal, "degrees from +-90 of the middle angle that count as gimbal lock (default 1)");
+    return [o] {
+        retime::InspectOptions options;
+        options.euler = parseEulerOrder(o->euler);
+        options.gimbalThresholdDegrees = o->gimbal;
+        retime::Json all = retime::Json::array();
+        int exitCode = 0;
+        for (const std::string& in : o->inputs) {
+            try {
+                retime::Document doc = retime::readDocument(in);
+                retime::DocumentFacts facts;
+                try {
+                    facts = retime::inspectDocument(doc, options);
+                } catch (const retime::InputError& e) {
+                    throw retime::Error(retime::ExitCode::BadInput, in, e.what());
+                }
+                if (o->json) {
+                    retime::Json j = retime::toJson(facts, o->channels);
+                    j["file"] = in;
+                    all.push_back(std::move(j));
+                } else {
+                    std::cout << text(in, facts, o->channels, colour(stdout));
+                }
+            } catch (const retime::Error& e) {
+                printError(e.path, e.what());
+                if (!exitCode) exitCode = int(e.code);
+            }
+        }
+        if (o->json) std::cout << (all.size() == 1 && o->inputs.size() == 1 ? all[0] : all).dump(2) << "\n";
+        return exitCode;
+    };
+}
+
+retime::EulerOrder parseEulerOrder(const std::string& name) {
+    for (retime::EulerOrder e : {retime::EulerOrder::XYZ, retime::EulerOrder::XZY, retime::EulerOrder::YXZ, retime::EulerOrder::YZX,
+                                 retime::EulerOrder::ZXY, retime::EulerOrder::ZYX})
+        if (name == retime::toString(e)) return e;
+    throw retime::Error(retime::ExitCode::Usage, "", "'" + name + "' is not an Euler order (XYZ, XZY, YXZ, YZX, ZXY, ZYX)");
+}
+
+}  // namespace cli

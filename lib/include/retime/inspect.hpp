@@ -1,0 +1,80 @@
+#pragma once
+// Facts about a document before retiming it: animations, their ranges and source frame rates, skins,
+// per-channel figures, and the quirks worth a warning. Plain data; the CLI prints it as a table or JSON.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "retime/document.hpp"
+#include "retime/rate.hpp"
+#include "retime/rotation.hpp"
+#include "retime/track.hpp"
+
+namespace retime {
+
+// The frame rate key times sit on: the coarsest common rate R (24, 25, 30, 30000/1001, 60, ...) with every
+// time within float32 rounding of a multiple of 1/R; or none ("irregular"), with the median step.
+struct RateEstimate {
+    std::optional<FrameRate> rate;
+    double medianStep = 0.0;  // seconds between consecutive keys (0 for a single key)
+};
+RateEstimate estimateRate(const std::vector<float>& times);
+
+struct ChannelFacts {
+    int channel = 0;
+    int node = -1;
+    std::string nodeName;
+    std::string path;  // translation, rotation, scale, weights, or the pointer
+    Interpolation interpolation = Interpolation::Linear;
+    std::size_t keys = 0;
+    double start = 0, end = 0;
+    RateEstimate rate;
+    int flips = 0;                   // consecutive rotation keys in opposite hemispheres
+    bool constant = false;           // every key equals the first (exactly, as stored)
+    double peakDegreesPerSecond = 0; // rotations: the fastest turn between consecutive keys
+    std::size_t nonUnit = 0;         // rotation keys not of unit length (as stored)
+    std::size_t gimbal = 0;          // rotation keys within the gimbal threshold in the chosen Euler order
+    bool strided = false;            // an accessor of its sampler has a byteStride
+};
+
+struct AnimationFacts {
+    int index = 0;
+    std::string name;
+    std::size_t channels = 0, samplers = 0, keys = 0;
+    double start = 0, end = 0;
+    std::vector<Interpolation> interpolations;  // used, in STEP, LINEAR, CUBICSPLINE order
+    RateEstimate rate;                          // over every key time of the animation
+    std::vector<ChannelFacts> channelFacts;
+};
+
+struct SkinFacts {
+    int index = 0;
+    std::string name;
+    std::size_t joints = 0;
+    int root = -1;                   // skeleton, else the joints' common root
+    std::vector<int> animations;     // that animate one of its joints
+};
+
+struct DocumentFacts {
+    std::vector<AnimationFacts> animations;
+    std::vector<SkinFacts> skins;
+    std::vector<std::string> warnings;
+};
+
+struct InspectOptions {
+    EulerOrder euler = EulerOrder::XYZ;
+    double gimbalThresholdDegrees = 1.0;  // |middle angle| within this of 90 degrees
+};
+
+// Throws InputError for animation data that does not decode (as decode.hpp).
+DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options = {});
+
+}  // namespace retime
+
+namespace retime {
+
+// The facts as JSON (the `inspect --json` format, README "inspect"). Rates are "30", "30000/1001", or null
+// with a median step for irregular keys.
+Json toJson(const DocumentFacts& facts, bool channels);
+
+}  // namespace retime

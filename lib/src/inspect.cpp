@@ -1,0 +1,230 @@
+#include "retime/inspect.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "retime/decode.hpp"
+#include "retime/format.hpp"
+#include "retime/hemisphere.hpp"
+#include "retime/pose.hpp"
+
+namespace retime {
+
+namespace {
+
+// Frame rates a key grid is commonly on, coarsest first (NTSC ones as exact ratios).
+const std::vector<FrameRate>& commonRates() {
+    static const std::vector<FrameRate> rates = {
+        {1, 1},   {2, 1},   {4, 1},   {5, 1},          {6, 1},   {8, 1},   {10, 1},         {12, 1},  {15, 1},
+        {16, 1},  {20, 1},  {24000, 1001}, {24, 1},    {25, 1},  {30000, 1001}, {30, 1},  {48, 1},  {50, 1},
+        {60000, 1001}, {60, 1}, {72, 1}, {90, 1},      {96, 1},  {100, 1}, {120000, 1001}, {120, 1}, {144, 1}, {240, 1}};
+    return rates;
+}
+
+bool onGrid(const std::vector<float>& times, const FrameRate& r) {
+    const double fps = r.fps();
+    for (float t : times) {
+        const double f = double(t) * fps;
+        const double ulp = double(std::nextafter(std::abs(t), INFINITY)) - double(std::abs(t));
+        if (std::abs(f - std::round(f)) > fps * (2.0 * ulp + 1e-7)) return false;
+    }
+    return true;
+}
+
+std::string describePath(const Track& t) { return t.pointer.empty() ? toString(t.path) : t.pointer; }
+
+std::string label(int index, const std::string& name, const char* kind) {
+    return std::string(kind) + " " + std::to_string(index) + (name.empty() ? "" : " '" + name + "'");
+}
+
+}  // namespace
+
+RateEstimate estimateRate(const std::vector<float>& times) {
+    RateEstimate e;
+    if (times.size() >= 2) {
+        std::vector<double> steps;
+        for (std::size_t k = 1; k < times.size(); ++k) steps.push_back(double(times[k]) - double(times[k - 1]));
+        std::nth_element(steps.begin(), steps.begin() + std::ptrdiff_t(steps.size() / 2), steps.end());
+        e.medianStep = steps[steps.size() / 2];
+    }
+    if (times.size() < 2) return e;
+    for (const FrameRate& r : commonRates())
+        if (onGrid(times, r)) {
+            e.rate = r;
+            break;
+        }
+    return e;
+}
+
+DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options) {
+    DocumentFacts facts;
+    const Json& j = doc.json;
+    const Rig rig = rigOf(doc);
+    std::vector<std::set<int>> animatedNodes;
+    for (std::size_t ai = 0; ai < animationCount(doc); ++ai) {
+        AnimationFacts a;
+        a.index = int(ai);
+        a.name = animationName(doc, ai);
+        a.channels = channelCount(doc, ai);
+        a.samplers = j["animations"][ai]["samplers"].size();
+        std::set<Interpolation> interpolations;
+        std::vector<float> allTimes;
+        std::set<int> nodes;
+        std::size_t nonUnit = 0, flips = 0, flipChannels = 0, strided = 0, cubicRotations = 0, gimbal = 0;
+        std::set<std::pair<double, double>> ranges;
+        std::string gimbalNodes;
+        for (std::size_t ci = 0; ci < a.channels; ++ci) {
+            Repairs repairs;
+            const Track t = decodeChannel(doc, ai, ci, {}, &repairs);
+            ChannelFacts c;
+            c.channel = int(ci);
+            c.node = t.node;
+            if (t.node >= 0 && std::size_t(t.node) < rig.nodes.size()) c.nodeName = rig.nodes[std::size_t(t.node)].name, nodes.insert(t.node);
+            c.path = describePath(t);
+            c.interpolation = t.interpolation;
+            c.keys = t.keyCount();
+            c.start = t.startTime(), c.end = t.endTime();
+            c.rate = estimateRate(t.times);
+            c.nonUnit = repairs.normalizedRotations;
+            c.flips = countHemisphereFlips(t);
+            c.constant = true;
+            for (std::size_t k = 1; k < t.keyCount() && c.constant; ++k)
+                c.constant = std::equal(t.value(k), t.value(k) + t.components, t.value(0));
+            if (t.rotation && t.components == 4) {
+                for (std::size_t k = 0; k < t.keyCount(); ++k) {
+                    const Quat q = glm::normalize(fromXYZW(t.value(k)));
+                    const double middle = toEuler(q, options.euler).angles[1] * 180.0 / M_PI;
+                    if (std::abs(std::abs(middle) - 90.0) <= options.gimbalThresholdDegrees) ++c.gimbal;
+                    if (k == 0) continue;
+                    const double dt = double(t.times[k]) - double(t.times[k - 1]);
+                    if (dt > 0)
+                        c.peakDegreesPerSecond = std::max(c.peakDegreesPerSecond, angleBetween(fromXYZW(t.value(k - 1)), q) * 180.0 / M_PI / dt);
+                }
+                if (t.interpolation == Interpolation::CubicSpline) ++cubicRotations;
+            }
+            const SamplerAccessors sa = samplerAccessors(doc, int(ai), t.sourceSampler);
+            for (int acc : {sa.input, sa.output}) {
+                const Json& accessor = j["accessors"][std::size_t(acc)];
+                if (accessor.contains("bufferView") && j["bufferViews"][accessor["bufferView"].get<std::size_t>()].contains("byteStride"))
+                    c.strided = true;
+            }
+            interpolations.insert(t.interpolation);
+            allTimes.insert(allTimes.end(), t.times.begin(), t.times.end());
+            a.keys += t.keyCount();
+            a.start = ci ? std::min(a.start, c.start) : c.start;
+            a.end = ci ? std::max(a.end, c.end) : c.end;
+            ranges.insert({c.start, c.end});
+            nonUnit += c.nonUnit, flips += std::size_t(c.flips), flipChannels += c.flips > 0, strided += c.strided, gimbal += c.gimbal;
+            if (c.gimbal && gimbalNodes.size() < 80) gimbalNodes += (gimbalNodes.empty() ? "" : ", ") + (c.nodeName.empty() ? std::to_string(c.node) : c.nodeName);
+            a.channelFacts.push_back(std::move(c));
+        }
+        for (Interpolation i : {Interpolation::Step, Interpolation::Linear, Interpolation::CubicSpline})
+            if (interpolations.count(i)) a.interpolations.push_back(i);
+        std::sort(allTimes.begin(), allTimes.end());
+        allTimes.erase(std::unique(allTimes.begin(), allTimes.end()), allTimes.end());
+        a.rate = estimateRate(allTimes);
+        const std::string who = label(a.index, a.name, "animation");
+        if (nonUnit) facts.warnings.push_back(who + ": " + std::to_string(nonUnit) + " rotation keys are not of unit length as stored");
+        if (flips)
+            facts.warnings.push_back(who + ": " + std::to_string(flips) + " consecutive rotation keys in opposite hemispheres (in " +
+                                     std::to_string(flipChannels) + " channels)");
+        if (ranges.size() > 1) {
+            std::string list;
+            for (auto [s, e] : ranges) {
+                if (list.size() > 100) {
+                    list += ", ...";
+                    break;
+                }
+                list += (list.empty() ? "" : ", ") + formatNumber(s) + " to " + formatNumber(e) + " s";
+            }
+            facts.warnings.push_back(who + ": its channels cover different ranges (" + list + ")");
+        }
+        if (a.channels && a.start != 0.0) facts.warnings.push_back(who + " starts at " + formatNumber(a.start) + " s, not 0");
+        if (strided) facts.warnings.push_back(who + ": " + std::to_string(strided) + " channels read accessors with a byteStride (the spec forbids it for animation data)");
+        if (cubicRotations)
+            facts.warnings.push_back(who + ": " + std::to_string(cubicRotations) +
+                                     " CUBICSPLINE rotation channels (their signs cannot be aligned; --fps makes them LINEAR)");
+        if (gimbal)
+            facts.warnings.push_back(who + ": " + std::to_string(gimbal) + " rotation keys within " + formatNumber(options.gimbalThresholdDegrees) +
+                                     " degrees of gimbal lock in " + toString(options.euler) + " (" + gimbalNodes + ")");
+        animatedNodes.push_back(nodes);
+        facts.animations.push_back(std::move(a));
+    }
+    if (j.contains("skins"))
+        for (std::size_t s = 0; s < j["skins"].size(); ++s) {
+            const Json& js = j["skins"][s];
+            SkinFacts f;
+            f.index = int(s);
+            f.name = js.value("name", std::string());
+            std::set<int> joints;
+            for (const Json& n : js["joints"]) joints.insert(n.get<int>());
+            f.joints = joints.size();
+            if (js.contains("skeleton")) f.root = js["skeleton"].get<int>();
+            else
+                for (int n : joints)
+                    if (rig.nodes[std::size_t(n)].parent < 0 || !joints.count(rig.nodes[std::size_t(n)].parent)) {
+                        f.root = f.root < 0 ? n : (f.root == n ? n : -2);
+                    }
+            if (f.root == -2) f.root = -1;  // several: no single root
+            for (std::size_t ai = 0; ai < animatedNodes.size(); ++ai)
+                for (int n : animatedNodes[ai])
+                    if (joints.count(n)) {
+                        f.animations.push_back(int(ai));
+                        break;
+                    }
+            facts.skins.push_back(std::move(f));
+        }
+    return facts;
+}
+
+}  // namespace retime
+
+namespace retime {
+
+namespace {
+
+Json rateJson(const RateEstimate& r) {
+    return {{"fps", r.rate ? Json(r.rate->toString()) : Json(nullptr)}, {"medianStep", r.medianStep}};
+}
+
+}  // namespace
+
+Json toJson(const DocumentFacts& f, bool channels) {
+    Json anims = Json::array();
+    for (const AnimationFacts& a : f.animations) {
+        Json interp = Json::array();
+        for (Interpolation i : a.interpolations) interp.push_back(toString(i));
+        Json ja = {{"index", a.index},   {"name", a.name}, {"channels", a.channels},     {"samplers", a.samplers},
+                   {"keys", a.keys},     {"start", a.start}, {"end", a.end},         {"duration", a.end - a.start},
+                   {"interpolations", interp}, {"rate", rateJson(a.rate)}};
+        if (channels) {
+            Json rows = Json::array();
+            for (const ChannelFacts& c : a.channelFacts)
+                rows.push_back({{"channel", c.channel},
+                                {"node", c.node >= 0 ? Json(c.node) : Json(nullptr)},
+                                {"nodeName", c.nodeName},
+                                {"path", c.path},
+                                {"interpolation", toString(c.interpolation)},
+                                {"keys", c.keys},
+                                {"start", c.start},
+                                {"end", c.end},
+                                {"rate", rateJson(c.rate)},
+                                {"hemisphereFlips", c.flips},
+                                {"constant", c.constant},
+                                {"peakDegreesPerSecond", c.peakDegreesPerSecond},
+                                {"nonUnitKeys", c.nonUnit},
+                                {"gimbalKeys", c.gimbal},
+                                {"byteStride", c.strided}});
+            ja["channelList"] = std::move(rows);
+        }
+        anims.push_back(std::move(ja));
+    }
+    Json skins = Json::array();
+    for (const SkinFacts& s : f.skins)
+        skins.push_back({{"index", s.index}, {"name", s.name}, {"joints", s.joints}, {"root", s.root >= 0 ? Json(s.root) : Json(nullptr)},
+                         {"animations", s.animations}});
+    return {{"animations", anims}, {"skins", skins}, {"warnings", f.warnings}};
+}
+
+}  // namespace retime
