@@ -47,6 +47,7 @@ int runFiles(const std::string& command, const CommonOptions& common, retime::Jo
 Runner addConvert(CLI::App& app);
 Runner addResample(CLI::App& app);
 Runner addInspect(CLI::App& app);
+Runner addTracks(CLI::App& app);
 
 retime::EulerOrder parseEulerOrder(const std::string& name);  // Usage error for anything else
 

@@ -44,6 +44,7 @@ int main(int argc, char** argv) {
     commands["convert"] = cli::addConvert(app);
     commands["resample"] = cli::addResample(app);
     commands["inspect"] = cli::addInspect(app);
+    commands["tracks"] = cli::addTracks(app);
     std::vector<std::string> names;
     for (auto& [name, run] : commands) names.push_back(name);
     retime::installTempFileCleanup();

@@ -15,6 +15,8 @@
 namespace retime {
 namespace {
 
+const Json& animations_(const Json& j, const Clip& c) { return j["animations"][std::size_t(c.sourceIndex)]; }
+
 
 // Drops the entries marked in `remove` and places `added` in the freed slots first (so that indices of
 // kept entries move as little as possible), appending what does not fit. Returns old -> new (-1 removed)
@@ -174,8 +176,16 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
     }
     Json& animations = j["animations"];
 
-    // Accessors used by the replaced samplers and by nothing else go, with the bufferViews only they read.
-    AnimationOnly dropped = animationOnly(j, replaced);
+    // Accessors used by the replaced samplers and by nothing else go, with the bufferViews only they read;
+    // channels written back as stored keep theirs.
+    std::set<std::size_t> kept;
+    for (const Clip& c : clips)
+        for (const Track& t : c.tracks)
+            if (t.keepSource && !t.dropped) {
+                const Json& s = animations_(j, c)["samplers"][std::size_t(t.sourceSampler)];
+                kept.insert(s["input"].get<std::size_t>()), kept.insert(s["output"].get<std::size_t>());
+            }
+    AnimationOnly dropped = animationOnly(j, replaced, kept);
     const std::vector<bool>& removeAccessor = dropped.accessors;
     const std::vector<bool>& removeView = dropped.views;
 
@@ -186,11 +196,12 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
         for (const Track& t : c.tracks) total += (t.times.size() + t.values.size()) * 4;
     packer.blob.reserve(total);
     struct SamplerKey {
-        std::size_t input, output;
+        std::size_t input, output;  // new accessors, or with `stored` the document's own
         Interpolation interp;
         int source;
+        bool stored = false;
         bool operator<(const SamplerKey& o) const {
-            return std::tie(input, output, interp, source) < std::tie(o.input, o.output, o.interp, o.source);
+            return std::tie(stored, input, output, interp, source) < std::tie(o.stored, o.input, o.output, o.interp, o.source);
         }
     };
     std::vector<std::vector<std::pair<SamplerKey, Json>>> newSamplers(animations.size());
@@ -205,8 +216,13 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
             }
             // weights are SCALAR whatever the number of morph targets
             const int width = t.path == TargetPath::Weights ? 1 : t.components;
-            SamplerKey key{packer.add(t.times, 1, true), packer.add(t.values, width, false, t.storage), t.interpolation,
-                           t.sourceSampler};
+            SamplerKey key;
+            if (t.keepSource) {
+                const Json& old = animations[ai]["samplers"][std::size_t(t.sourceSampler)];
+                key = SamplerKey{old["input"].get<std::size_t>(), old["output"].get<std::size_t>(), t.interpolation, t.sourceSampler, true};
+            } else {
+                key = SamplerKey{packer.add(t.times, 1, true), packer.add(t.values, width, false, t.storage), t.interpolation, t.sourceSampler};
+            }
             auto [it, inserted] = index.emplace(key, newSamplers[ai].size());
             if (inserted) {
                 Json s = Json::object();
@@ -214,7 +230,7 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
                 if (t.sourceSampler >= 0 && std::size_t(t.sourceSampler) < old.size()) s = old[std::size_t(t.sourceSampler)];
                 s["input"] = key.input;
                 s["output"] = key.output;
-                s["interpolation"] = toString(t.interpolation);
+                if (!key.stored) s["interpolation"] = toString(t.interpolation);
                 newSamplers[ai].emplace_back(key, std::move(s));
             }
             channelSampler[ai].push_back(it->second);
@@ -232,8 +248,8 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
         }
         Json samplers = Json::array();
         for (auto& [key, s] : newSamplers[a]) {
-            s["input"] = acc.addedAt[key.input];
-            s["output"] = acc.addedAt[key.output];
+            s["input"] = key.stored ? acc.oldToNew[key.input] : acc.addedAt[key.input];
+            s["output"] = key.stored ? acc.oldToNew[key.output] : acc.addedAt[key.output];
             samplers.push_back(std::move(s));
         }
         anim["samplers"] = std::move(samplers);

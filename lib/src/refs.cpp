@@ -4,7 +4,7 @@ namespace retime {
 
 int indexOf(const Json& ref) { return ref.is_number_integer() ? ref.get<int>() : -1; }
 
-AnimationOnly animationOnly(const Json& j, const std::set<std::size_t>& animations) {
+AnimationOnly animationOnly(const Json& j, const std::set<std::size_t>& animations, const std::set<std::size_t>& keep) {
     const std::size_t accessorCount = j.contains("accessors") ? j["accessors"].size() : 0;
     const std::size_t viewCount = j.contains("bufferViews") ? j["bufferViews"].size() : 0;
     auto mark = [](std::vector<bool>& v) {
@@ -20,7 +20,7 @@ AnimationOnly animationOnly(const Json& j, const std::set<std::size_t>& animatio
             forEachSamplerAccessorRef(j["animations"][a], mark(animations.count(a) ? usedByThem : usedElsewhere));
     AnimationOnly r;
     r.accessors.resize(accessorCount);
-    for (std::size_t i = 0; i < accessorCount; ++i) r.accessors[i] = usedByThem[i] && !usedElsewhere[i];
+    for (std::size_t i = 0; i < accessorCount; ++i) r.accessors[i] = usedByThem[i] && !usedElsewhere[i] && !keep.count(i);
 
     // bufferViews that only those accessors read (views unused to begin with are not theirs).
     std::vector<bool> viewUsedByThem(viewCount, false), viewUsedElsewhere(viewCount, false);

@@ -95,6 +95,7 @@ int indexOf(const Json& ref);  // -1 unless an integer
 struct AnimationOnly {
     std::vector<bool> accessors, views;
 };
-AnimationOnly animationOnly(const Json& doc, const std::set<std::size_t>& animations);
+// `keep` lists accessors that stay although those animations read them (channels written back as stored).
+AnimationOnly animationOnly(const Json& doc, const std::set<std::size_t>& animations, const std::set<std::size_t>& keep = {});
 
 }  // namespace retime

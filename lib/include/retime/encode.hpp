@@ -11,7 +11,8 @@
 namespace retime {
 
 // Each clip replaces animations[clip.sourceIndex]; its tracks are that animation's channels, in order.
-// Tracks marked `dropped` lose their channel; rotation values with ValueStorage Short or Byte are stored
+// Tracks marked `dropped` lose their channel; those marked `keepSource` keep their sampler and its
+// accessors byte for byte (renumbered only); rotation values with ValueStorage Short or Byte are stored
 // as normalized integers. Returns the bytes of animation data written (the new accessors' blob).
 std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips);
 

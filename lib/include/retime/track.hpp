@@ -27,6 +27,7 @@ struct Track {
     int sourceSampler = -1;   // the sampler it was decoded from, so the writer can keep that sampler's extras
     ValueStorage storage = ValueStorage::Float;
     bool dropped = false;     // the writer removes this channel (a constant channel equal to the rest pose)
+    bool keepSource = false;  // the writer keeps this channel's sampler and accessors exactly as stored
     std::vector<float> times;
     std::vector<float> values;
 
