@@ -35,6 +35,7 @@ struct CommonOptions {
     std::optional<double> rotationTolerance, translationTolerance, scaleTolerance, weightsTolerance;
     std::string vertexTolerance;
     int quantize = 0;
+    std::string reportHtml;  // resample: the plot page of what was done
     std::uint64_t maxKeys = retime::JobOptions::kDefaultMaxKeys;
 };
 
@@ -48,6 +49,7 @@ Runner addConvert(CLI::App& app);
 Runner addResample(CLI::App& app);
 Runner addInspect(CLI::App& app);
 Runner addTracks(CLI::App& app);
+Runner addPlot(CLI::App& app);
 
 retime::EulerOrder parseEulerOrder(const std::string& name);  // Usage error for anything else
 

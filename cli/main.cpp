@@ -45,6 +45,7 @@ int main(int argc, char** argv) {
     commands["resample"] = cli::addResample(app);
     commands["inspect"] = cli::addInspect(app);
     commands["tracks"] = cli::addTracks(app);
+    commands["plot"] = cli::addPlot(app);
     std::vector<std::string> names;
     for (auto& [name, run] : commands) names.push_back(name);
     retime::installTempFileCleanup();

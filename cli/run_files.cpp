@@ -9,6 +9,8 @@
 #include <sstream>
 
 #include "retime/manifest.hpp"
+#include "retime/plot.hpp"
+#include "retime/gltf_read.hpp"
 
 #include "commands.hpp"
 
@@ -246,6 +248,24 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
         std::fprintf(stderr, "%zu of %zu files written, %zu failed%s%s\n", written, items.size(), failed,
                      same ? (", " + std::to_string(same) + " unchanged since the manifest").c_str() : "",
                      skipped ? (", " + std::to_string(skipped) + " skipped after the first failure (--keep-going goes on)").c_str() : "");
+    if (!c.reportHtml.empty()) {
+        // The page of what was done: every written file's rotations, output over source.
+        std::vector<retime::PageSection> sections;
+        try {
+            for (std::size_t i = 0; i < results.size(); ++i) {
+                if (!results[i].report || !results[i].report->written) continue;
+                retime::Document src = retime::readDocument(items[i].input), out = retime::readDocument(items[i].output);
+                retime::PlotOptions po;
+                sections.push_back({items[i].input.string() + " -> " + items[i].output.string(), retime::inspectDocument(src),
+                                    retime::plotPanels(src, &out, job.retime ? &job.timing : nullptr, po)});
+            }
+            const std::string page = retime::plotHtml("gltf-retime " + command, sections);
+            retime::writeFileAtomically(c.reportHtml, page.data(), page.size());
+        } catch (const std::exception& e) {
+            printError(c.reportHtml, std::string("cannot write the HTML report: ") + e.what());
+            if (!exitCode) exitCode = int(ExitCode::OutputFailed);
+        }
+    }
     if (!c.manifest.empty()) {
         try {
             retime::writeManifest(c.manifest, entries);

@@ -26,6 +26,7 @@ add_library(retime STATIC
   src/batch.cpp
   src/inspect.cpp
   src/table.cpp
+  src/plot.cpp
   src/manifest.cpp
 )
 target_include_directories(retime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)

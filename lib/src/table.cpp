@@ -134,6 +134,33 @@ Quat rotationOf(const std::vector<double>& v, const TableFormat& f, const std::s
     return q / n;
 }
 
+// The float32 quaternion whose rotation is nearest to q: round, then, when that is not within 1e-7
+// degrees, look one and then two float steps around each component. A key exported from float32 comes
+// back as the very floats it was (their direction is exactly the exported rotation).
+void nearestFloatRotation(const Quat& q, float* out) {
+    const double target[4] = {q.x, q.y, q.z, q.w};
+    float base[4];
+    for (int i = 0; i < 4; ++i) base[i] = float(target[i]);
+    auto error = [&](const float* c) { return angleBetween(q, fromXYZW(c)); };
+    std::copy(base, base + 4, out);
+    double best = error(out);
+    for (int reach = 1; reach <= 2 && best > 1e-7 / kDeg; ++reach) {
+        const int side = 2 * reach + 1;
+        int combos = 1;
+        for (int i = 0; i < 4; ++i) combos *= side;
+        for (int m = 0; m < combos; ++m) {
+            float c[4];
+            for (int i = 0, r = m; i < 4; ++i, r /= side) {
+                c[i] = base[i];
+                for (int step = r % side - reach; step > 0; --step) c[i] = std::nextafter(c[i], INFINITY);
+                for (int step = r % side - reach; step < 0; ++step) c[i] = std::nextafter(c[i], -INFINITY);
+            }
+            const double e = error(c);
+            if (e < best) best = e, std::copy(c, c + 4, out);
+        }
+    }
+}
+
 }  // namespace
 
 std::optional<TableFormat> parseRepresentation(const std::string& text) {
@@ -393,7 +420,7 @@ Track importChannel(const TableChannel& ch, const TableFormat& format, const Tra
         t.times.push_back(time);
         if (t.rotation) {
             float q[4];
-            toXYZW(rotationOf(r.values, format, where + " row " + std::to_string(k + 1)), q);
+            nearestFloatRotation(rotationOf(r.values, format, where + " row " + std::to_string(k + 1)), q);
             t.values.insert(t.values.end(), q, q + 4);
         } else {
             for (double v : r.values) t.values.push_back(float(v));

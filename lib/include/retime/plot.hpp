@@ -1,0 +1,41 @@
+#pragma once
+// Pictures of rotation curves: SVG panels (Euler angles unwrapped, or quaternion components, against time,
+// with key markers), optionally an output's curves over its source's with a strip of the angle between
+// them; and a self-contained HTML page of panels and the `inspect` facts, for CI artifacts.
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "retime/document.hpp"
+#include "retime/inspect.hpp"
+#include "retime/resample.hpp"
+#include "retime/table.hpp"
+
+namespace retime {
+
+struct PlotOptions {
+    TableFormat as{Representation::Euler, EulerOrder::XYZ, true};  // euler:ORDER (degrees) or quat
+    std::optional<std::string> animation;                          // name or index; empty = all
+    std::vector<std::string> nodes;                                // names or indices; empty = all
+};
+
+// One panel per selected rotation channel of `doc`; with `compare`, that file's matching channels are
+// drawn over them (dashed) and a strip below shows the angle between the two, its largest value marked
+// (measured as deviation.hpp measures). `timing` maps the source's time to the compared file's, as a
+// resample with those options did (identity when absent). Throws Error(Usage) for an animation or node
+// that does not exist; InputError when `compare` lacks a channel the source has.
+std::vector<std::string> plotPanels(const Document& doc, const Document* compare, const RetimeOptions* timing, const PlotOptions& options);
+
+// The panels as one SVG document (stacked).
+std::string plotSvg(const std::vector<std::string>& panels);
+
+// One self-contained HTML page: a section per file with its facts (tables) and panels. Each panel sits in
+// an element of class "plot"; the body carries data-plots with their number.
+struct PageSection {
+    std::string title;
+    DocumentFacts facts;
+    std::vector<std::string> panels;
+};
+std::string plotHtml(const std::string& title, const std::vector<PageSection>& sections);
+
+}  // namespace retime

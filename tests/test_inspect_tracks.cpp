@@ -1,0 +1,334 @@
+// Looking inside files and moving curves in and out: inspect, tracks export/import, plot, and the HTML
+// page checked as a person sees it (headless Chromium).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <sstream>
+
+#include "retime/gltf_read.hpp"
+#include "retime/inspect.hpp"
+#include "retime/table.hpp"
+#include "support.hpp"
+
+using namespace support;
+using retime::Json;
+using retime::Track;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+}
+
+std::size_t lines(const std::string& s) { return std::size_t(std::count(s.begin(), s.end(), '\n')); }
+
+// A small XML well-formedness check for the SVGs we write: every tag closed in order, attributes quoted,
+// no stray '&' or '<' in text.
+bool wellFormedXml(const std::string& x, std::string* why) {
+    std::vector<std::string> open;
+    std::size_t i = 0;
+    while (i < x.size()) {
+        if (x[i] == '&') {
+            const std::size_t semi = x.find(';', i);
+            if (semi == std::string::npos || semi - i > 8) return *why = "a bare & at " + std::to_string(i), false;
+            i = semi + 1;
+            continue;
+        }
+        if (x[i] != '<') {
+            ++i;
+            continue;
+        }
+        const std::size_t end = x.find('>', i);
+        if (end == std::string::npos) return *why = "an unclosed tag", false;
+        std::string tag = x.substr(i + 1, end - i - 1);
+        i = end + 1;
+        if (tag.rfind("?", 0) == 0 || tag.rfind("!", 0) == 0) continue;
+        if (std::count(tag.begin(), tag.end(), '"') % 2) return *why = "unbalanced quotes in <" + tag + ">", false;
+        if (tag[0] == '/') {
+            const std::string name = tag.substr(1);
+            if (open.empty() || open.back() != name) return *why = "</" + name + "> closes " + (open.empty() ? "nothing" : open.back()), false;
+            open.pop_back();
+        } else if (tag.back() != '/') {
+            open.push_back(tag.substr(0, tag.find_first_of(" \n")));
+        }
+    }
+    if (!open.empty()) return *why = "<" + open.back() + "> never closed", false;
+    return true;
+}
+
+TEST(Inspect, EverySampleAsTableAndJson) {
+    for (const Sample& s : samples()) {
+        ToolRun t = runTool({"inspect", s.path.string(), "--channels"});
+        EXPECT_EQ(t.exitCode, 0) << s.path << t.err;
+        EXPECT_NE(t.out.find("animations"), std::string::npos) << t.out;
+        EXPECT_EQ(t.out.find('\033'), std::string::npos) << "no colour when stdout is not a terminal";
+        ToolRun j = runTool({"inspect", s.path.string(), "--json", "--channels"});
+        ASSERT_EQ(j.exitCode, 0) << j.err;
+        Json facts = Json::parse(j.out);
+        EXPECT_EQ(facts["file"], s.path.string());
+        EXPECT_FALSE(facts["animations"].empty());
+        EXPECT_TRUE(facts["animations"][0].contains("channelList"));
+    }
+}
+
+TEST(Inspect, RatesRangesSkinsAndWarnings) {
+    auto facts = [](const char* sample) { return Json::parse(runTool({"inspect", (samplesDir() / sample).string(), "--json", "--channels"}).out); };
+    Json arm = facts("arm.gltf");
+    EXPECT_EQ(arm["animations"][0]["rate"]["fps"], "60");
+    EXPECT_EQ(arm["animations"][0]["duration"], 2.0);
+    EXPECT_EQ(arm["skins"][0]["name"], "arm_skin");
+    EXPECT_EQ(arm["skins"][0]["joints"], 4);
+    EXPECT_EQ(arm["skins"][0]["animations"], Json::array({0}));
+    EXPECT_EQ(arm["animations"][0]["channelList"][1]["hemisphereFlips"], 120);
+    EXPECT_NEAR(arm["animations"][0]["channelList"][1]["peakDegreesPerSecond"].get<double>(), 135.0, 0.5);  // 270 degrees in 2 s
+    Json multi = facts("multi_clip.glb");
+    EXPECT_EQ(multi["animations"][0]["rate"]["fps"], "30");
+    EXPECT_EQ(multi["animations"][1]["rate"]["fps"], "60");
+    std::string warnings = multi["warnings"].dump();
+    EXPECT_NE(warnings.find("its channels cover different ranges"), std::string::npos) << warnings;
+    EXPECT_NE(warnings.find("'late_start' starts at 1.25 s, not 0"), std::string::npos) << warnings;
+    EXPECT_NE(facts("strided.glb")["warnings"].dump().find("byteStride"), std::string::npos);
+    EXPECT_NE(facts("quantized.gltf")["warnings"].dump().find("not of unit length"), std::string::npos);
+    Json interp = facts("interpolation.gltf");
+    EXPECT_EQ(interp["animations"][0]["rate"]["fps"], "20");  // 0, 0.25, 0.6, 1, 1.5 s: every one on the 1/20 s grid
+    EXPECT_NEAR(interp["animations"][0]["rate"]["medianStep"].get<double>(), 0.4, 1e-6);
+    EXPECT_NE(interp["warnings"].dump().find("CUBICSPLINE rotation"), std::string::npos);
+    // Gimbal lock in the chosen order: the arm's elbow turns about Y through 90 degrees.
+    Json zyx = Json::parse(runTool({"inspect", (samplesDir() / "arm.gltf").string(), "--json", "--euler", "ZYX"}).out);
+    EXPECT_NE(zyx["warnings"].dump().find("gimbal lock in ZYX"), std::string::npos) << zyx["warnings"].dump();
+    ToolRun bad = runTool({"inspect", "/no/such.glb"});
+    EXPECT_EQ(bad.exitCode, 4);
+    EXPECT_EQ(lines(bad.err), 1u);
+}
+
+TEST(Inspect, EstimatedRates) {
+    auto grid = [](int n, double fps, double start = 0) {
+        std::vector<float> t;
+        for (int k = 0; k < n; ++k) t.push_back(float(start + k / fps));
+        return t;
+    };
+    EXPECT_EQ(retime::estimateRate(grid(100, 24)).rate->toString(), "24");
+    EXPECT_EQ(retime::estimateRate(grid(100, 30000.0 / 1001)).rate->toString(), "30000/1001");
+    EXPECT_EQ(retime::estimateRate(grid(100, 60, 1.25)).rate->toString(), "60");
+    EXPECT_EQ(retime::estimateRate(grid(3600, 30)).rate->toString(), "30");  // two minutes: float32 times still on the grid
+    std::vector<float> odd = {0.0f, 0.1234567f, 0.33f, 0.4f};
+    EXPECT_FALSE(retime::estimateRate(odd).rate);
+}
+
+// --- conversions -------------------------------------------------------------------------------------------
+
+Track single(const retime::Quat& q) {
+    Track t;
+    t.node = 0, t.path = retime::TargetPath::Rotation, t.components = 4, t.rotation = true;
+    t.times = {0.0f};
+    float v[4];
+    retime::toXYZW(q, v);
+    t.values.assign(v, v + 4);
+    return t;
+}
+
+TEST(Tables, QuarterTurnsAboutEachAxisInEveryOrder) {
+    using retime::EulerOrder;
+    for (EulerOrder order : {EulerOrder::XYZ, EulerOrder::XZY, EulerOrder::YXZ, EulerOrder::YZX, EulerOrder::ZXY, EulerOrder::ZYX}) {
+        const std::string axes = retime::toString(order);
+        for (int axis = 0; axis < 3; ++axis) {
+            glm::dvec3 a(0.0);
+            a[axis] = 1.0;
+            const retime::Quat q = retime::fromAxisAngle(a, M_PI / 2);
+            retime::ExportOptions o;
+            o.format = {retime::Representation::Euler, order, true};
+            const retime::TableChannel ch = retime::exportTrack(single(q), o);
+            // the angle sits in the column of that axis
+            const std::size_t column = axes.find(char('X' + axis));
+            for (std::size_t c = 0; c < 3; ++c) EXPECT_NEAR(ch.rows[0].values[c], c == column ? 90.0 : 0.0, 1e-9) << axes << " axis " << axis;
+            // a quarter turn about the middle axis is gimbal lock
+            EXPECT_EQ(ch.rows[0].gimbal, column == 1) << axes << " axis " << axis;
+            const Track back = retime::importChannel(ch, o.format, single(q));
+            EXPECT_LT(retime::angleBetween(retime::fromXYZW(back.value(0)), q) * 180 / M_PI, 1e-9);
+        }
+    }
+}
+
+TEST(Tables, HalfTurnsAndGimbalLockSurviveEveryRepresentation) {
+    std::vector<retime::Quat> poses = {retime::fromAxisAngle({1, 0, 0}, M_PI), retime::fromAxisAngle({0, 1, 0}, M_PI),
+                                       retime::fromAxisAngle({1, 1, 0}, M_PI), retime::fromEuler({0.3, M_PI / 2, -0.7}, retime::EulerOrder::XYZ),
+                                       retime::fromEuler({1.0, -M_PI / 2, 0.2}, retime::EulerOrder::ZXY)};
+    for (const char* rep : {"quat", "euler:XYZ", "euler:ZXY", "euler:YZX", "axis-angle", "matrix"})
+        for (bool degrees : {true, false})
+            for (const retime::Quat& q : poses) {
+                retime::ExportOptions o;
+                o.format = *retime::parseRepresentation(rep);
+                o.format.degrees = degrees;
+                retime::Table table{o.format, {retime::exportTrack(single(q), o)}};
+                table.channels[0].node = "0", table.channels[0].animation = "0";
+                for (bool json : {false, true}) {
+                    const retime::Table read = retime::readTable(json ? retime::writeJson(table) : retime::writeCsv(table), json);
+                    const Track back = retime::importChannel(read.channels[0], read.format, single(q));
+                    EXPECT_LT(retime::angleBetween(retime::fromXYZW(back.value(0)), q) * 180 / M_PI, 1e-6) << rep;
+                }
+            }
+}
+
+TEST(Tables, EulerCurvesAreUnwrapped) {
+    // A steady turn about Z through 700 degrees: the exported angle keeps climbing, never jumps by 360.
+    std::vector<retime::Quat> q;
+    Track t;
+    t.node = 0, t.path = retime::TargetPath::Rotation, t.components = 4, t.rotation = true;
+    for (int k = 0; k <= 70; ++k) {
+        t.times.push_back(float(k / 10.0));
+        float v[4];
+        retime::toXYZW(retime::fromAxisAngle({0, 0, 1}, k * 10.0 * M_PI / 180), v);
+        t.values.insert(t.values.end(), v, v + 4);
+    }
+    retime::ExportOptions o;
+    o.format = {retime::Representation::Euler, retime::EulerOrder::XYZ, true};
+    const retime::TableChannel ch = retime::exportTrack(t, o);
+    for (std::size_t k = 1; k < ch.rows.size(); ++k) EXPECT_NEAR(ch.rows[k].values[2] - ch.rows[k - 1].values[2], 10.0, 1e-5) << k;  // float32 keys
+    EXPECT_NEAR(ch.rows.back().values[2], 700.0, 1e-4);
+}
+
+// --- export then import through the tool, on the samples ----------------------------------------------------
+
+TEST(Tables, ExportThenImportGivesBackTheRotations) {
+    fs::path dir = freshDir("tables-roundtrip");
+    for (const char* sample : {"arm.gltf", "multi_clip.glb", "quantized.gltf", "strided.glb", "pointer.gltf", "splines.gltf", "draco_arm.glb"}) {
+        const fs::path in = samplesDir() / sample;
+        retime::Asset src = retime::readAsset(in);
+        for (const char* rep : {"quat", "euler:XYZ", "euler:XZY", "euler:YXZ", "euler:YZX", "euler:ZXY", "euler:ZYX", "axis-angle", "matrix"})
+            for (const char* ext : {"csv", "json"}) {
+                const fs::path table = dir / (std::string(sample) + "." + std::string(rep).replace(std::string(rep).find(':') == std::string::npos ? 0 : std::string(rep).find(':'), std::string(rep).find(':') == std::string::npos ? 0 : 1, "-") + "." + ext);
+                ToolRun r = runTool({"tracks", "export", in.string(), "--as", rep, "-o", table.string()});
+                ASSERT_EQ(r.exitCode, 0) << sample << " " << rep << r.err;
+                const fs::path out = dir / (std::string("back.") + (std::string(sample).ends_with(".glb") ? "glb" : "gltf"));
+                r = runTool({"tracks", "import", in.string(), "--from", table.string(), "-o", out.string()});
+                ASSERT_EQ(r.exitCode, 0) << sample << " " << rep << r.err;
+                retime::Asset back = retime::readAsset(out);
+                for (std::size_t a = 0; a < src.clips.size(); ++a)
+                    for (std::size_t c = 0; c < src.clips[a].tracks.size(); ++c) {
+                        const Track &s = src.clips[a].tracks[c], &b = back.clips[a].tracks[c];
+                        if (!s.rotation) {
+                            EXPECT_EQ(s.values, b.values) << "channels not in the table are unchanged";
+                            continue;
+                        }
+                        ASSERT_EQ(s.times, b.times) << sample << " " << rep;
+                        for (std::size_t k = 0; k < s.keyCount(); ++k)
+                            EXPECT_LT(retime::angleBetween(retime::fromXYZW(s.value(k)), retime::fromXYZW(b.value(k))) * 180 / M_PI, 1e-6)
+                                << sample << " " << rep << " channel " << c << " key " << k;
+                    }
+            }
+        std::string report;
+        EXPECT_TRUE(validate({dir / (std::string("back.") + (std::string(sample).ends_with(".glb") ? "glb" : "gltf"))}, &report,
+                             std::string(sample) == "strided.glb" ? std::vector<std::string>{"ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE"} : std::vector<std::string>{}))
+            << report;
+    }
+}
+
+TEST(Tables, ChannelsNotInTheTableStayByteForByte) {
+    fs::path dir = freshDir("tables-untouched");
+    const fs::path in = samplesDir() / "quantized.gltf", table = dir / "t.csv", out = dir / "q.gltf";
+    ASSERT_EQ(runTool({"tracks", "export", in.string(), "--node", "short_rotation", "-o", table.string()}).exitCode, 0);
+    ASSERT_EQ(runTool({"tracks", "import", in.string(), "--from", table.string(), "-o", out.string()}).exitCode, 0);
+    retime::Asset a = retime::readAsset(in), b = retime::readAsset(out);
+    // the int8 rotation channel and the sparse translation keep their stored accessors exactly
+    for (int c : {1, 2}) {
+        const Json& sa = a.document.json["animations"][0]["samplers"][std::size_t(c)];
+        const Json& sb = b.document.json["animations"][0]["samplers"][std::size_t(c)];
+        const Json& oa = a.document.json["accessors"][sa["output"].get<std::size_t>()];
+        const Json& ob = b.document.json["accessors"][sb["output"].get<std::size_t>()];
+        EXPECT_EQ(oa, ob) << c;
+        EXPECT_EQ(viewBytes(a.document, oa["bufferView"]), viewBytes(b.document, ob["bufferView"])) << c;
+    }
+}
+
+TEST(Tables, BadTablesAreRefusedAndNothingIsWritten) {
+    fs::path dir = freshDir("tables-bad");
+    const std::string arm = (samplesDir() / "arm.gltf").string();
+    auto attempt = [&](const std::string& text, const std::string& expect, int code = 4) {
+        std::ofstream(dir / "t.csv") << text;
+        ToolRun r = runTool({"tracks", "import", arm, "--from", (dir / "t.csv").string(), "-o", (dir / "out.glb").string()});
+        EXPECT_EQ(r.exitCode, code) << r.err;
+        EXPECT_EQ(lines(r.err), 1u) << r.err;
+        EXPECT_NE(r.err.find(expect), std::string::npos) << "expected: " << expect << "\ngot: " << r.err;
+        EXPECT_FALSE(fs::exists(dir / "out.glb"));
+    };
+    attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,nobody,rotation,0,0,0,1\n", "node 'nobody'");
+    attempt("time,animation,node,path,qx,qy,qz,qw\n0,dance,elbow,rotation,0,0,0,1\n", "animation 'dance'");
+    attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,elbow,rotation,0,0,1\n", "line 2: 7 fields, the header has 8");
+    attempt("time,animation,node,path,qx,qy,qw\n0,twist,elbow,rotation,0,0,1\n", "are not those of quat");
+    attempt("time,animation,node,path,qx,qy,qz,qw\nsoon,twist,elbow,rotation,0,0,0,1\n", "'soon' is not a finite number");
+    attempt("time,animation,node,path,qx,qy,qz,qw\n1,twist,elbow,rotation,0,0,0,1\n0.5,twist,elbow,rotation,0,0,0,1\n", "does not increase");
+    attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,elbow,rotation,0,0,0,0\n", "not a rotation");
+    attempt("time,animation,node,path,x,y,z\n0,twist,elbow,scale,1,1,1\n", "has no scale channel for node 'elbow'");
+    ToolRun r = runTool({"tracks", "export", arm, "--node", "nobody"});
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_NE(r.err.find("no node 'nobody' (the file has arm_mesh, shoulder, elbow, wrist, hand)"), std::string::npos) << r.err;
+}
+
+// --- plots -----------------------------------------------------------------------------------------------
+
+TEST(Plot, EverySampleDrawsWellFormedSvg) {
+    fs::path dir = freshDir("plot-svg");
+    for (const Sample& s : samples()) {
+        const fs::path svg = dir / (s.path.stem().string() + ".svg");
+        ToolRun r = runTool({"plot", s.path.string(), "-o", svg.string()});
+        ASSERT_EQ(r.exitCode, 0) << s.path << r.err;
+        std::string why;
+        EXPECT_TRUE(wellFormedXml(slurp(svg), &why)) << svg << ": " << why;
+        r = runTool({"plot", s.path.string(), "--compare", s.path.string(), "--as", "quat", "-o", (dir / "c.svg").string()});
+        ASSERT_EQ(r.exitCode, 0) << s.path << r.err;
+        EXPECT_TRUE(wellFormedXml(slurp(dir / "c.svg"), &why)) << why;
+    }
+}
+
+// Headless Chromium (Debian's package, installed by the dependency script with --tests) renders the page.
+std::string chromium(const std::vector<std::string>& args, const fs::path& page) {
+    std::string cmd = "chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking "
+                      "--disable-component-update --disable-sync --user-data-dir='" + (page.parent_path() / "chromium-profile").string() + "'";
+    for (const std::string& a : args) cmd += " " + a;
+    cmd += " 'file://" + page.string() + "' 2>/dev/null";
+    FILE* p = ::popen(cmd.c_str(), "r");
+    std::string out;
+    char buf[4096];
+    while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) out.append(buf, n);
+    ::pclose(p);
+    return out;
+}
+
+TEST(Plot, TheHtmlPageLooksRightInABrowser) {
+    if (std::system("command -v chromium >/dev/null 2>&1") != 0) GTEST_FAIL() << "chromium is not installed (scripts/install-deps.sh --tests)";
+    fs::path dir = freshDir("plot-browser");
+    const fs::path page = dir / "report.html";
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), (samplesDir() / "multi_clip.glb").string(), "-o", (dir / "out").string(),
+                         "--fps", "10", "--report-html", page.string(), "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string dom = chromium({"--dump-dom"}, page);
+    std::size_t plots = 0;
+    for (std::size_t at = dom.find("class=\"plot\""); at != std::string::npos; at = dom.find("class=\"plot\"", at + 1)) ++plots;
+    EXPECT_EQ(plots, 7u) << "4 rotation channels of the arm, one in each of the three clips";
+    EXPECT_NE(dom.find("data-plots=\"7\""), std::string::npos);
+    EXPECT_EQ(dom.find("parsererror"), std::string::npos);
+    chromium({"--screenshot='" + (dir / "shot.png").string() + "'", "--window-size=1000,1600"}, page);
+    ASSERT_TRUE(fs::exists(dir / "shot.png"));
+    FILE* p = ::popen(("node '" + (fs::path(RETIME_SAMPLES_DIR).parent_path() / "tests/browser/png_stats.js").string() + "' '" +
+                       (dir / "shot.png").string() + "'").c_str(), "r");
+    char buf[256] = {};
+    std::fread(buf, 1, sizeof buf - 1, p);
+    ::pclose(p);
+    std::size_t pixels = 0, nonWhite = 0, colours = 0;
+    ASSERT_EQ(std::sscanf(buf, "pixels=%zu nonWhite=%zu distinctColours=%zu", &pixels, &nonWhite, &colours), 3) << buf;
+    EXPECT_GT(nonWhite, pixels / 50) << "the screenshot is (nearly) blank";
+    EXPECT_GT(colours, 20u) << "curves in several colours, text, axes";
+}
+
+TEST(Plot, UnknownSelectionsAreErrors) {
+    ToolRun r = runTool({"plot", (samplesDir() / "arm.gltf").string(), "--node", "tail", "-o", "/tmp/never.svg"});
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    EXPECT_NE(r.err.find("no node 'tail'"), std::string::npos) << r.err;
+    r = runTool({"plot", (samplesDir() / "arm.gltf").string(), "-o", "/tmp/never.png"});
+    EXPECT_EQ(r.exitCode, 2);
+}
+
+}  // namespace
