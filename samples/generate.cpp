@@ -539,7 +539,10 @@ void splines(const fs::path& dir) {
         std::vector<double> deg = {0, 40, 95, 130, 150, 180};
         std::vector<Quat> q;
         for (double d : deg) q.push_back(axisAngle(0.3, 1, 0.2, d));
-        channel(b, anim, 0, "rotation", b.floats(t, "SCALAR", true), b.floats(cubicKeys(t, q), "VEC4"), "CUBICSPLINE");
+        // one call per statement: the order of a call's arguments is the compiler's choice, the bytes must not be
+        const int input = b.floats(t, "SCALAR", true);
+        const int output = b.floats(cubicKeys(t, q), "VEC4");
+        channel(b, anim, 0, "rotation", input, output, "CUBICSPLINE");
     }
     {
         std::vector<float> t;
@@ -549,13 +552,17 @@ void splines(const fs::path& dir) {
             Quat r = axisAngle(1, 0, 0, 30.0 * k);
             q.push_back(k % 2 ? -r : r);
         }
-        channel(b, anim, 1, "rotation", b.floats(t, "SCALAR", true), b.floats(cubicKeys(t, q), "VEC4"), "CUBICSPLINE");
+        const int input = b.floats(t, "SCALAR", true);
+        const int output = b.floats(cubicKeys(t, q), "VEC4");
+        channel(b, anim, 1, "rotation", input, output, "CUBICSPLINE");
     }
     {
         std::vector<float> t = frameTimes(22, 10);
         std::vector<float> v;
         for (std::size_t k = 0; k < t.size(); ++k) pushQuat(v, axisAngle(0, 0, 1, 10.0 * double(k)));
-        channel(b, anim, 2, "rotation", b.floats(t, "SCALAR", true), b.floats(v, "VEC4"), "STEP");
+        const int input = b.floats(t, "SCALAR", true);
+        const int output = b.floats(v, "VEC4");
+        channel(b, anim, 2, "rotation", input, output, "STEP");
     }
     b.push("animations", std::move(anim));
     retime::writeDocument(b.finish("splines.bin"), dir / "splines.gltf", {true});

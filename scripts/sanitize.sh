@@ -14,7 +14,8 @@ cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=cl
 cmake --build "$build"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:verify_asan_link_order=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-ctest --test-dir "$build" --output-on-failure -j2
+# the installed-package test builds a consumer without the sanitizer flags: covered by the main run
+ctest --test-dir "$build" --output-on-failure -j2 -E install_and_consume
 corpus=$(mktemp -d)
 trap 'rm -rf "$corpus"' EXIT
 "$build/bin/make_hostile" "$corpus/hostile" >/dev/null
