@@ -10,6 +10,7 @@
 #include <set>
 
 #include "retime/gltf_read.hpp"
+#include "retime/gltf_write.hpp"
 #include "support.hpp"
 
 using namespace support;
@@ -192,6 +193,31 @@ TEST(Safety, InputTruncatedWhileReadIsReported) {
     EXPECT_EQ(r.exitCode, 4) << r.err;
     EXPECT_NE(r.err.find("input changed while being read"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "out.glb"));
+}
+
+TEST(Safety, InputShrinkingWhileMappedIsReported) {
+    // The input is mapped; truncated under the run while the output is written from it, the pages vanish
+    // (SIGBUS): still a one-line error, exit 4, and no temporaries left.
+    fs::path dir = freshDir("shrunk-while-mapped");
+    // draco_arm.glb with 4 MB more in its BIN chunk (an unused bufferView), so the writer reads the mapping
+    // long after it starts writing.
+    {
+        retime::Document doc = retime::readDocument(samplesDir() / "draco_arm.glb");
+        std::vector<std::uint8_t> bin(doc.buffers[0].begin(), doc.buffers[0].end());
+        const std::size_t extra = 4u << 20;
+        doc.json["bufferViews"].push_back({{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", extra}});
+        for (std::size_t i = 0; i < extra; ++i) bin.push_back(std::uint8_t(i * 7));
+        doc.json["buffers"][0]["byteLength"] = bin.size();
+        doc.buffers[0] = retime::Bytes(bin);
+        retime::writeDocument(doc, dir / "d.glb", {true});
+    }
+    fs::create_directories(dir / "out");
+    ToolRun r = runTool({"convert", (dir / "d.glb").string(), "-o", (dir / "out" / "o.glb").string()},
+                        {faultShim(), "RETIME_FAULT_TRUNCATE_ON_WRITE=" + (dir / "d.glb").string()});
+    EXPECT_EQ(r.exitCode, 4) << r.err;
+    EXPECT_NE(r.err.find("input changed while being read"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("d.glb"), std::string::npos) << r.err;
+    EXPECT_TRUE(fs::is_empty(dir / "out"));
 }
 
 }  // namespace

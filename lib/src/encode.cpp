@@ -1,5 +1,6 @@
 #include "retime/encode.hpp"
 
+#include "page_buffer.hpp"
 #include "refs.hpp"
 
 #include <cmath>
@@ -71,9 +72,34 @@ const char* typeName(int components) {
     return nullptr;
 }
 
+// The output's animation bytes, in one block of huge-page memory sized up front (page faults, not the
+// copying, are what a large output costs on some machines); growing past the estimate moves to a larger block.
+struct Blob {
+    std::shared_ptr<PageBuffer> buffer = std::make_shared<PageBuffer>();
+    std::size_t used = 0;
+    void reserve(std::size_t n) {
+        if (n <= buffer->size()) return;
+        auto bigger = std::make_shared<PageBuffer>(n);
+        if (used) std::memcpy(bigger->data(), buffer->data(), used);
+        buffer = std::move(bigger);
+    }
+    void append(const std::uint8_t* p, std::size_t n) {
+        if (used + n > buffer->size()) reserve(std::max(used + n, 2 * buffer->size()));
+        if (n) std::memcpy(buffer->data() + used, p, n);
+        used += n;
+    }
+    void pad4() {
+        static const std::uint8_t zeros[4] = {0, 0, 0, 0};
+        append(zeros, (4 - used % 4) % 4);
+    }
+    std::size_t size() const { return used; }
+    bool empty() const { return used == 0; }
+    const std::uint8_t* data() const { return buffer->data(); }
+};
+
 // The new animation data: one blob of floats, accessors over it, equal arrays stored once.
 struct Packer {
-    std::vector<std::uint8_t> blob;
+    Blob blob;
     std::vector<Json> accessors;
     std::unordered_multimap<std::uint64_t, std::size_t> seen;  // content hash -> accessor
     std::vector<std::pair<std::size_t, std::size_t>> ranges;   // accessor -> (offset, bytes)
@@ -132,7 +158,7 @@ struct Packer {
             type = "SCALAR";
             components = 1;
         }
-        while (blob.size() % 4) blob.push_back(0);
+        blob.pad4();
         Json a = Json::object();
         a["bufferView"] = 0;  // set once the new bufferView's index is known
         a["byteOffset"] = blob.size();
@@ -147,7 +173,7 @@ struct Packer {
             a["max"] = Json::array({double(mx)});
         }
         ranges.emplace_back(blob.size(), n);
-        blob.insert(blob.end(), p, p + n);
+        blob.append(p, n);
         accessors.push_back(std::move(a));
         seen.emplace(h, accessors.size() - 1);
         return accessors.size() - 1;
@@ -194,7 +220,7 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
     std::size_t total = 0;
     for (const Clip& c : clips)
         for (const Track& t : c.tracks) total += (t.times.size() + t.values.size()) * 4;
-    packer.blob.reserve(total);
+    packer.blob.reserve(total + 16 * clips.size() + 4096);
     struct SamplerKey {
         std::size_t input, output;  // new accessors, or with `stored` the document's own
         Interpolation interp;
@@ -266,7 +292,7 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
 
     // The new data becomes a buffer of its own with one bufferView; the writer lays buffers out anew.
     std::vector<Json> addedViews;
-    while (packer.blob.size() % 4) packer.blob.push_back(0);
+    packer.blob.pad4();
     const std::size_t written = packer.blob.size();
     if (!packer.blob.empty()) {
         Json view = Json::object();
@@ -277,7 +303,8 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
         Json buffer = Json::object();
         buffer["byteLength"] = packer.blob.size();
         j["buffers"].push_back(std::move(buffer));
-        doc.buffers.emplace_back(std::move(packer.blob));
+        const std::uint8_t* data = packer.blob.data();
+        doc.buffers.emplace_back(packer.blob.buffer, data, packer.blob.size());
     }
     Renumbering views = replaceEntries(j["bufferViews"], removeView, std::move(addedViews));
     std::vector<bool> isNew(j["accessors"].size(), false);

@@ -14,6 +14,7 @@
 #include "retime/decode.hpp"
 #include "retime/error.hpp"
 #include "glb.hpp"
+#include "output_files.hpp"
 #include "page_buffer.hpp"
 #include "json_check.hpp"
 #include "refs.hpp"
@@ -21,6 +22,7 @@
 #include "uri.hpp"
 
 #include <fcntl.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -39,12 +41,24 @@ namespace fs = std::filesystem;
 
 std::uint32_t le32(const std::uint8_t* p) { return std::uint32_t(p[0]) | p[1] << 8 | p[2] << 16 | std::uint32_t(p[3]) << 24; }
 
-// The file's bytes, read into memory. Read rather than mapped: a file truncated while mapped would kill
-// the process with SIGBUS; read, the change is seen and reported.
+// The file's bytes: mapped (populated at once, so the pages arrive in one call instead of a fault each,
+// and nothing is zeroed or copied), or for standard input read into memory. A file truncated while it is
+// mapped raises SIGBUS when a vanished page is touched; the handler installTempFileCleanup() installs
+// turns that into the one-line error and exit 4 (input changed while being read), naming the file.
 struct FileBytes {
-    PageBuffer bytes;
+    PageBuffer bytes;  // standard input
+    void* mapped = nullptr;
+    std::size_t mappedSize = 0;
+    int watch = -1;
     const std::uint8_t* data = nullptr;
     std::size_t size = 0;
+    FileBytes() = default;
+    FileBytes(const FileBytes&) = delete;
+    FileBytes& operator=(const FileBytes&) = delete;
+    ~FileBytes() {
+        if (mapped) ::munmap(mapped, mappedSize);
+        unwatchInput(watch);
+    }
 };
 
 // Standard input ("-"), read to its end.
@@ -87,25 +101,17 @@ std::shared_ptr<const FileBytes> readFileBytes(const fs::path& path) {
     auto file = std::make_shared<FileBytes>();
     const std::size_t size = std::size_t(before.st_size);
     if (size > 0) {
-        try {
-            file->bytes = PageBuffer(size);
-        } catch (const std::bad_alloc&) {
-            throw InputError("file of " + std::to_string(size) + " bytes does not fit in memory");
-        }
-        std::size_t got = 0;
-        while (got < size) {
-            ssize_t n = ::read(fd, file->bytes.data() + got, size - got);
-            if (n < 0 && errno == EINTR) continue;
-            if (n < 0) throw InputError(std::string("cannot read: ") + std::strerror(errno));
-            if (n == 0) break;
-            got += std::size_t(n);
-        }
+        void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+        if (p == MAP_FAILED) throw InputError(std::string("cannot read: ") + std::strerror(errno));
+        file->mapped = p, file->mappedSize = size;
+        file->watch = watchInput(path);
+        ::madvise(p, size, MADV_SEQUENTIAL);
         struct stat after;
-        if (got != size || ::fstat(fd, &after) != 0 || after.st_size != before.st_size ||
-            after.st_mtim.tv_sec != before.st_mtim.tv_sec || after.st_mtim.tv_nsec != before.st_mtim.tv_nsec)
+        if (::fstat(fd, &after) != 0 || after.st_size != before.st_size || after.st_mtim.tv_sec != before.st_mtim.tv_sec ||
+            after.st_mtim.tv_nsec != before.st_mtim.tv_nsec)
             throw InputError("input changed while being read (" + std::to_string(size) + " bytes when opened, " +
-                             std::to_string(got) + " read)");
-        file->data = file->bytes.data();
+                             std::to_string(after.st_size) + " now)");
+        file->data = static_cast<const std::uint8_t*>(p);
         file->size = size;
     }
     return file;

@@ -351,6 +351,9 @@ void writeDocument(const Document& doc, const fs::path& path, const WriteOptions
         if (path != "-" && !path.parent_path().empty()) fs::create_directories(path.parent_path(), ec);
         if (options.keepLayout) writeKeepingLayout(doc, path, *format);
         else write(doc, path, *format, options.replacesSource);
+    } catch (const InputChanged& e) {
+        const std::string input = watchedInput();
+        throw Error(ExitCode::BadInput, input.empty() ? path.string() : input, e.what());
     } catch (const OutputError& e) {
         throw Error(ExitCode::OutputFailed, path.string(), e.what());
     } catch (const fs::filesystem_error& e) {

@@ -44,6 +44,36 @@ void releaseSlot(int slot) {
     if (slot >= 0) gState[slot].store(0);
 }
 
+// Mapped inputs, for SIGBUS (a mapped input truncated under us).
+constexpr int kInputSlots = 64;
+char gInputs[kInputSlots][PATH_MAX];
+std::atomic<int> gInputState[kInputSlots];
+
+void writeAll(const char* s) {
+    std::size_t n = std::strlen(s);
+    while (n) {
+        const ssize_t w = ::write(STDERR_FILENO, s, n);
+        if (w <= 0) return;
+        s += w, n -= std::size_t(w);
+    }
+}
+
+extern "C" void inputVanished(int) {
+    // Async-signal-safe only: fixed buffers, write(2), unlink(2), _exit(2).
+    const char* name = "an input file";
+    for (int i = 0; i < kInputSlots; ++i)
+        if (gInputState[i].load() == 2) {
+            name = gInputs[i];
+            break;
+        }
+    writeAll("gltf-retime: error: ");
+    writeAll(name);
+    writeAll(": input changed while being read (the file shrank while it was mapped)\n");
+    for (int i = 0; i < kSlots; ++i)
+        if (gState[i].load() == 2) ::unlink(gPaths[i]);
+    ::_exit(4);
+}
+
 extern "C" void removeTemporariesAndDie(int sig) {
     for (int i = 0; i < kSlots; ++i)
         if (gState[i].load() == 2) ::unlink(gPaths[i]);
@@ -149,6 +179,32 @@ void installTempFileCleanup() {
     sa.sa_handler = removeTemporariesAndDie;
     sigemptyset(&sa.sa_mask);
     for (int sig : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(sig, &sa, nullptr);
+    sa.sa_handler = inputVanished;
+    ::sigaction(SIGBUS, &sa, nullptr);
+}
+
+int watchInput(const fs::path& input) {
+    const std::string s = input.string();
+    if (s.size() >= PATH_MAX) return -1;
+    for (int i = 0; i < kInputSlots; ++i) {
+        int expected = 0;
+        if (gInputState[i].compare_exchange_strong(expected, 1)) {
+            std::memcpy(gInputs[i], s.c_str(), s.size() + 1);
+            gInputState[i].store(2);
+            return i;
+        }
+    }
+    return -1;
+}
+
+void unwatchInput(int slot) {
+    if (slot >= 0) gInputState[slot].store(0);
+}
+
+std::string watchedInput() {
+    for (int i = 0; i < kInputSlots; ++i)
+        if (gInputState[i].load() == 2) return gInputs[i];
+    return "";
 }
 
 std::size_t removeStaleTemporaries(const fs::path& dir) {
@@ -184,10 +240,16 @@ std::ofstream OutputSet::create(const fs::path& destination) {
 }
 
 void OutputSet::finish(std::ofstream& out) {
+    // A stream that failed earlier made no system call since: errno still says why.
+    int e = out ? 0 : errno;
     out.flush();
-    const int e = errno;
+    if (!e && !out) e = errno;
     out.close();
-    if (!out) throw OutputError("write failed for " + pending_.back().temp.string() + ": " + std::strerror(e ? e : EIO));
+    if (!e && !out) e = errno;
+    if (!out) {
+        if (e == EFAULT) throw InputChanged("input changed while being read (the file shrank while it was mapped)");
+        throw OutputError("write failed for " + pending_.back().temp.string() + ": " + std::strerror(e ? e : EIO));
+    }
 }
 
 void OutputSet::write(const fs::path& destination, const void* data, std::size_t size) {

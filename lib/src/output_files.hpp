@@ -50,6 +50,19 @@ private:
 // Returns how many.
 std::size_t removeStaleTemporaries(const std::filesystem::path& dir);
 
+// Inputs that are mapped, for the SIGBUS handler's message: watchInput returns a slot (-1 when none is
+// free), unwatchInput(-1) does nothing.
+int watchInput(const std::filesystem::path& input);
+void unwatchInput(int slot);
+// A mapped input, for messages ("" when none): a write that fails with EFAULT read from a page that
+// vanished, which only a mapped input can make happen.
+std::string watchedInput();
+
+// The output could not be written because an input changed under the run (see watchedInput).
+struct InputChanged : OutputError {
+    using OutputError::OutputError;
+};
+
 // True when a .gltf in `file`'s folder names it (by file name in its text: conservative).
 bool namedByAGltf(const std::filesystem::path& file);
 

@@ -5,8 +5,10 @@
 //   RETIME_FAULT_ENOSPC_PATH=TEXT      write(2)/writev(2) to a file whose path contains TEXT fail with
 //   RETIME_FAULT_ENOSPC_AFTER=BYTES    ENOSPC once BYTES (default 0) have been written to such files
 //   RETIME_FAULT_SIGNAL_ON_WRITE=N:SIG raise SIG at the N-th write to a temporary (".tmp") file
-//   RETIME_FAULT_TRUNCATE_ON_READ=TEXT the first read(2) of a file whose path contains TEXT first
-//                                      truncates that file to half its size
+//   RETIME_FAULT_TRUNCATE_ON_WRITE=PATH at the first write to a temporary (".tmp") file, truncate PATH to
+//                                      a tenth of its size (a mapped input shrinking mid-run)
+//   RETIME_FAULT_TRUNCATE_ON_READ=TEXT the first read(2) or mmap(2) of a file whose path contains TEXT
+//                                      truncates that file to half its size (after mapping it)
 #define _GNU_SOURCE
 #include <dlfcn.h>
 #include <errno.h>
@@ -15,6 +17,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 #include <sys/uio.h>
 #include <unistd.h>
@@ -56,7 +59,15 @@ int rename(const char* from, const char* to) {
 }
 
 // 1 when this write must fail with ENOSPC; raises the configured signal at the chosen write.
+static atomic_int shrunk;
+
 static int writeFault(int fd, size_t size) {
+    const char* shrink = getenv("RETIME_FAULT_TRUNCATE_ON_WRITE");
+    if (shrink && *shrink && !atomic_load(&shrunk) && fdPathContains(fd, ".tmp")) {
+        struct stat st;
+        atomic_store(&shrunk, 1);
+        if (stat(shrink, &st) == 0) truncate(shrink, st.st_size / 10);
+    }
     const char* sig = getenv("RETIME_FAULT_SIGNAL_ON_WRITE");
     if (sig && *sig && fdPathContains(fd, ".tmp")) {
         int at = atoi(sig), signo = 0;
@@ -107,4 +118,20 @@ ssize_t read(int fd, void* buf, size_t size) {
         }
     }
     return real(fd, buf, size);
+}
+
+void* mmap(void* addr, size_t length, int prot, int flags, int fd, off_t offset) {
+    static void* (*real)(void*, size_t, int, int, int, off_t);
+    if (!real) real = (void* (*)(void*, size_t, int, int, int, off_t))dlsym(RTLD_NEXT, "mmap");
+    void* p = real(addr, length, prot, flags, fd, offset);
+    const char* text = getenv("RETIME_FAULT_TRUNCATE_ON_READ");
+    char path[4096];
+    if (p != MAP_FAILED && text && *text && fd > 2 && !atomic_load(&truncated) && fdPath(fd, path, sizeof path) && strstr(path, text)) {
+        struct stat st;
+        if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 1) {
+            atomic_store(&truncated, 1);
+            truncate(path, st.st_size / 2);
+        }
+    }
+    return p;
 }
