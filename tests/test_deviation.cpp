@@ -349,6 +349,46 @@ TEST(SkinDeviation, DracoAndPlainMeshesGiveTheSameFigure) {
     EXPECT_NEAR(a.skins[0].atTime, b.skins[0].atTime, 1e-9);
 }
 
+// The pruning bound must hold whatever the inverse binds do: here the mesh is in centimetres (inverse
+// binds scale by 0.01, with an offset) and the error grows over the clip, so a bound that counted the
+// inverse bind wrongly would skip the later, larger displacements. Reference: every vertex skinned at
+// 2001 times, through the same players.
+TEST(SkinDeviation, PruningHoldsForScaledInverseBinds) {
+    TwoBone arm;
+    const glm::dmat4 cm = glm::scale(glm::dmat4(1.0), glm::dvec3(0.01));
+    arm.skins.skins[0].inverseBind = {cm, glm::translate(glm::dmat4(1.0), glm::dvec3(0, -1, 0)) * cm};
+    arm.skins.meshes[0].positions = {{0, 200, 0}, {30, 150, 0}, {0, 100, 0}};
+    arm.skins.meshes[0].joints = {{0, 0, 0, 0, 0, 0, 0, 0}, {1, 0, 0, 0, 0, 0, 0, 0}, {0, 0, 0, 0, 0, 0, 0, 0}};
+    arm.skins.meshes[0].weights = {{1, 0, 0, 0, 0, 0, 0, 0}, {1, 0, 0, 0, 0, 0, 0, 0}, {1, 0, 0, 0, 0, 0, 0, 0}};
+    std::vector<float> times;
+    std::vector<double> degrees;
+    for (int k = 0; k <= 40; ++k) times.push_back(float(k / 40.0)), degrees.push_back(40.0 * k / 40.0 + 6.0 * std::sin(k * 0.9));
+    Track src = rotationZ(1, times, degrees), out = rotationZ(1, {0, 1}, {0, 0});
+    retime::RetimePlan plan;
+    plan.sourceStart = 0, plan.sourceEnd = 1;
+    for (int threads : {1, 2}) {
+        auto d = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1, 1}, {&src}, {&out}, plan, threads);
+        ASSERT_EQ(d.skins.size(), 1u);
+        retime::PosePlayer ps(arm.rig, {&src}), po(arm.rig, {&out});
+        const retime::Skin& skin = arm.skins.skins[0];
+        double reference = 0.0;
+        for (int i = 0; i <= 2000; ++i) {
+            const double t = i / 2000.0;
+            ps.evaluate(t), po.evaluate(t);
+            std::vector<glm::dmat4> js, jo;
+            for (std::size_t j = 0; j < skin.joints.size(); ++j) {
+                js.push_back(ps.world(skin.joints[j]) * skin.inverseBind[j]);
+                jo.push_back(po.world(skin.joints[j]) * skin.inverseBind[j]);
+            }
+            for (std::size_t v = 0; v < 3; ++v)
+                reference = std::max(reference, glm::length(retime::skinVertex(arm.skins.meshes[0], v, js, {}) - retime::skinVertex(arm.skins.meshes[0], v, jo, {})));
+        }
+        EXPECT_GT(reference, 0.5);
+        EXPECT_GE(d.skins[0].max, reference - 1e-9) << threads << " threads";
+        EXPECT_LE(d.skins[0].max, reference * (1 + 1e-6)) << threads << " threads";
+    }
+}
+
 TEST(SkinDeviation, MorphWeightsCount) {
     TwoBone arm;
     arm.skins.meshes[0].targets = {{{1, 0, 0}, {0, 0, 0}}};  // target 0 moves the tip 1 along +X

@@ -20,6 +20,17 @@ glm::dvec3 vec3(const Json& a, glm::dvec3 dflt) {
 
 }  // namespace
 
+// Both matrices with bottom row (0, 0, 0, 1), as every TRS node is: the product's 3x4 part, without the
+// multiplications by the known zeros (the pose players' hot path).
+static glm::dmat4 affineProduct(const glm::dmat4& a, const glm::dmat4& b) {
+    glm::dmat4 m(1.0);
+    for (int c = 0; c < 4; ++c) {
+        const glm::dvec3 col = glm::dvec3(a[0]) * b[c][0] + glm::dvec3(a[1]) * b[c][1] + glm::dvec3(a[2]) * b[c][2];
+        m[c] = glm::dvec4(c == 3 ? col + glm::dvec3(a[3]) : col, c == 3 ? 1.0 : 0.0);
+    }
+    return m;
+}
+
 glm::dmat4 composeTRS(const glm::dvec3& t, const Quat& r, const glm::dvec3& s) {
     glm::dmat4 m(toMatrix3(r));
     for (int c = 0; c < 3; ++c) m[c] *= s[c];
@@ -101,6 +112,10 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
     const std::size_t n = rig.nodes.size();
     translation_.resize(n), scale_.resize(n), rotation_.resize(n), weights_.resize(n), world_.resize(n);
     animated_.assign(n, false);
+    // A node matrix glTF calls TRS-decomposable has bottom row (0, 0, 0, 1); a file that breaks that still
+    // plays, by full products.
+    for (const RestNode& r : rig.nodes)
+        if (r.matrix && ((*r.matrix)[0][3] != 0.0 || (*r.matrix)[1][3] != 0.0 || (*r.matrix)[2][3] != 0.0 || (*r.matrix)[3][3] != 1.0)) affine_ = false;
     for (const Track* t : tracks) {
         auto target = nodeTarget(*t);
         if (!target || target->node < 0 || std::size_t(target->node) >= n || t->keyCount() == 0) continue;
@@ -132,8 +147,10 @@ void PosePlayer::evaluate(double tOut) {
     for (int i : rig_.order) {
         const std::size_t k = std::size_t(i);
         const RestNode& r = rig_.nodes[k];
-        glm::dmat4 local = r.matrix && !animated_[k] ? *r.matrix : composeTRS(translation_[k], rotation_[k], scale_[k]);
-        world_[k] = r.parent >= 0 ? world_[std::size_t(r.parent)] * local : local;
+        const glm::dmat4 local = r.matrix && !animated_[k] ? *r.matrix : composeTRS(translation_[k], rotation_[k], scale_[k]);
+        if (r.parent < 0) world_[k] = local;
+        else if (affine_) world_[k] = affineProduct(world_[std::size_t(r.parent)], local);
+        else world_[k] = world_[std::size_t(r.parent)] * local;
     }
 }
 

@@ -11,37 +11,33 @@ namespace retime {
 
 namespace {
 
-constexpr double kNoPrune = 1e300;
-
-// Per skinned mesh what the pruning bound needs: for each joint the farthest reach of the vertices it
-// moves (in joint space: |inverseBind * p|), the largest weight sum, and the morph targets' reach.
+// Per skinned mesh what the pruning bound needs, per joint: the farthest reach of the (unmorphed)
+// vertices it moves in its own space, |inverseBind * p|, and the size of its inverse bind's 3x3 part
+// (how far a morph offset reaches there); the largest weight sum; each morph target's longest offset.
 struct SkinReach {
-    std::vector<double> jointReach;
+    std::vector<double> jointReach, jointScale;
     double weightSum = 0.0;
     std::vector<double> targetReach;
 };
 
+double frobenius3(const glm::dmat4& m);
+
 SkinReach reachOf(const SkinnedMesh& m, const Skin& s) {
     SkinReach r;
     r.jointReach.assign(s.joints.size(), 0.0);
+    r.jointScale.assign(s.joints.size(), 0.0);
     r.targetReach.assign(m.targets.size(), 0.0);
+    for (std::size_t j = 0; j < s.joints.size(); ++j) r.jointScale[j] = frobenius3(s.inverseBind[j]);
     for (std::size_t v = 0; v < m.positions.size(); ++v) {
         double sum = 0.0;
-        glm::dvec3 p = m.positions[v];
-        double morphReach = 0.0;
-        for (std::size_t t = 0; t < m.targets.size(); ++t) {
-            const double len = glm::length(m.targets[t][v]);
-            r.targetReach[t] = std::max(r.targetReach[t], len);
-            morphReach += len;
-        }
+        const glm::dvec4 p(m.positions[v], 1.0);
+        for (std::size_t t = 0; t < m.targets.size(); ++t) r.targetReach[t] = std::max(r.targetReach[t], glm::length(m.targets[t][v]));
         for (int i = 0; i < m.influences; ++i) {
             const double w = m.weights[v][std::size_t(i)];
             if (w == 0.0) continue;
             sum += std::abs(w);
             const std::size_t j = m.joints[v][std::size_t(i)];
-            // every morphed position lies within morphReach of p
-            const double reach = glm::length(glm::dvec3(s.inverseBind[j] * glm::dvec4(p, 1.0))) + morphReach * 4.0;
-            r.jointReach[j] = std::max(r.jointReach[j], reach);
+            r.jointReach[j] = std::max(r.jointReach[j], glm::length(glm::dvec3(s.inverseBind[j] * p)));
         }
         r.weightSum = std::max(r.weightSum, sum);
     }
@@ -69,42 +65,66 @@ struct Scene {
         src.evaluate(t);
         out.evaluate(t);
     }
-    void jointMatrices(const Skin& s) {
-        js.resize(s.joints.size()), jo.resize(s.joints.size());
-        for (std::size_t i = 0; i < s.joints.size(); ++i) {
-            js[i] = src.world(s.joints[i]) * s.inverseBind[i];
-            jo[i] = out.world(s.joints[i]) * s.inverseBind[i];
-        }
-    }
-    // Upper bound on any vertex's displacement at the current time.
-    double skinBound(std::size_t which) {
-        const SkinnedMesh& m = skins.meshes[skinIndex[which]];
-        const SkinReach& r = reach[which];
-        double worst = 0.0;
-        for (std::size_t j = 0; j < js.size(); ++j) {
-            if (r.jointReach[j] == 0.0) continue;
-            const glm::dmat4 d = js[j] - jo[j];
-            worst = std::max(worst, frobenius3(d) * r.jointReach[j] + glm::length(glm::dvec3(d[3])));
-        }
-        double morph = 0.0;
+    // Exact skinning needs, per joint, the difference of the two joint matrices (W_s - W_o) * inverseBind
+    // when both poses morph alike, else both joint matrices.
+    bool sameMorph(const SkinnedMesh& m) const {
         const std::vector<double>& ws = src.weights(m.node);
         const std::vector<double>& wo = out.weights(m.node);
-        double joMax = 0.0;
-        for (const glm::dmat4& j : jo) joMax = std::max(joMax, frobenius3(j));
-        for (std::size_t t = 0; t < m.targets.size(); ++t) {
-            const double a = t < ws.size() ? ws[t] : 0.0, b = t < wo.size() ? wo[t] : 0.0;
-            morph += std::abs(a - b) * r.targetReach[t];
-        }
-        return r.weightSum * (worst + joMax * morph);
+        for (std::size_t t = 0; t < m.targets.size(); ++t)
+            if ((t < ws.size() ? ws[t] : 0.0) != (t < wo.size() ? wo[t] : 0.0)) return false;
+        return true;
     }
-    // The exact largest displacement (and where) at the current time, joint matrices prepared.
+    void jointMatrices(const Skin& s, bool difference) {
+        js.resize(s.joints.size()), jo.resize(s.joints.size());
+        for (std::size_t i = 0; i < s.joints.size(); ++i) {
+            if (difference) {
+                js[i] = (src.world(s.joints[i]) - out.world(s.joints[i])) * s.inverseBind[i];
+            } else {
+                js[i] = src.world(s.joints[i]) * s.inverseBind[i];
+                jo[i] = out.world(s.joints[i]) * s.inverseBind[i];
+            }
+        }
+    }
+    // Upper bound on any vertex's displacement at the current time. A vertex moves by the weighted sum
+    // over its joints of (W_s - W_o) inverseBind p_s + W_o inverseBind (p_s - p_o), p_s and p_o its two
+    // morphed positions: per joint, |W_s - W_o| (its reach, widened by the morph offsets, through the
+    // inverse bind) plus the translation difference, plus the joint matrix times the morph difference.
+    double skinBound(std::size_t which) {
+        const SkinnedMesh& m = skins.meshes[skinIndex[which]];
+        const Skin& s = skins.skins[std::size_t(m.skin)];
+        const SkinReach& r = reach[which];
+        double morphed = 0.0, morphDiff = 0.0;
+        if (!m.targets.empty()) {
+            const std::vector<double>& ws = src.weights(m.node);
+            const std::vector<double>& wo = out.weights(m.node);
+            for (std::size_t t = 0; t < m.targets.size(); ++t) {
+                const double a = t < ws.size() ? ws[t] : 0.0, b = t < wo.size() ? wo[t] : 0.0;
+                morphed += std::abs(a) * r.targetReach[t];
+                morphDiff += std::abs(a - b) * r.targetReach[t];
+            }
+        }
+        double worst = 0.0;
+        for (std::size_t j = 0; j < s.joints.size(); ++j) {
+            if (r.jointReach[j] == 0.0 && r.jointScale[j] * morphed == 0.0) continue;
+            const glm::dmat4& ws = src.world(s.joints[j]);
+            const glm::dmat4& wo = out.world(s.joints[j]);
+            const glm::dmat4 d = ws - wo;
+            double e = frobenius3(d) * (r.jointReach[j] + r.jointScale[j] * morphed) + glm::length(glm::dvec3(d[3]));
+            if (morphDiff > 0.0) e += frobenius3(wo * s.inverseBind[j]) * morphDiff;
+            worst = std::max(worst, e);
+        }
+        return r.weightSum * worst;
+    }
+    // The exact largest displacement (and where) at the current time.
     double skinExact(std::size_t which, std::size_t* vertex) {
         const SkinnedMesh& m = skins.meshes[skinIndex[which]];
+        const bool same = sameMorph(m);
+        jointMatrices(skins.skins[std::size_t(m.skin)], same);
         const std::vector<double>& ws = src.weights(m.node);
         const std::vector<double>& wo = out.weights(m.node);
         double best = -1.0;
         for (std::size_t v = 0; v < m.positions.size(); ++v) {
-            const double d = glm::length(skinVertex(m, v, js, ws) - skinVertex(m, v, jo, wo));
+            const double d = same ? glm::length(skinVertex(m, v, js, ws)) : glm::length(skinVertex(m, v, js, ws) - skinVertex(m, v, jo, wo));
             if (d > best) best = d, *vertex = v;
         }
         return std::max(best, 0.0);
@@ -201,24 +221,18 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
     last = nullptr;
     for (const Track* t : sources) add(t->times, true);
 
-    // The grid in chunks, each swept by its own pair of players; merged in chunk order keeping the
-    // earliest of equal maxima, so the figures do not depend on the thread count. A time is not skinned
-    // only when its bound is strictly below the chunk's figure so far: such a time cannot hold the
-    // maximum of the whole grid either.
+    // Props are cheap to measure exactly: at every grid time. Skins are measured in two passes: their
+    // bound at every grid time, then exact skinning at the times in order of falling bound, until the
+    // bound falls below the largest displacement found (branch and bound: most times are never skinned).
+    // The grid is swept in chunks, each by its own pair of players; chunk results are merged in chunk
+    // order keeping the earliest of equal maxima, so the figures do not depend on the thread count.
     struct Best {
         double value = -1.0, time = 0.0, origin = 0.0;
-        std::size_t at = 0, vertex = 0;
-    };
-    struct Chunk {
-        std::vector<Best> skins, props;
+        std::size_t at = 0;
     };
     const std::size_t chunkCount = std::min<std::size_t>(times.size(), std::size_t(std::max(threads, 1)) * 4);
-    std::vector<Chunk> chunks(chunkCount);
-    auto skinAt = [&](Scene& scene, std::size_t w, double prune, std::size_t* vertex) {
-        scene.jointMatrices(skins.skins[std::size_t(skins.meshes[scene.skinIndex[w]].skin)]);
-        if (scene.skinBound(w) * (1.0 + 1e-9) < prune) return -1.0;
-        return scene.skinExact(w, vertex);
-    };
+    std::vector<std::vector<Best>> chunkProps(chunkCount);
+    std::vector<std::vector<double>> bounds(result.skins.size(), std::vector<double>(times.size()));
     auto makeScene = [&]() {
         Scene scene{rig, skins, PosePlayer(rig, sources, plan.map, plan.sourceStart, plan.sourceEnd), PosePlayer(rig, outputs), sc.skinIndex,
                     sc.propNodes, sc.reach, {}, {}, {}};
@@ -226,44 +240,55 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
     };
     parallelFor(chunkCount, threads, [&](std::size_t c) {
         Scene scene = makeScene();
-        Chunk& ch = chunks[c];
-        ch.skins.assign(result.skins.size(), Best{});
-        ch.props.assign(result.nodes.size(), Best{});
+        std::vector<Best>& props = chunkProps[c];
+        props.assign(result.nodes.size(), Best{});
         const std::size_t begin = times.size() * c / chunkCount, end = times.size() * (c + 1) / chunkCount;
         for (std::size_t ti = begin; ti < end; ++ti) {
             const double t = times[ti];
             scene.at(t);
-            for (std::size_t w = 0; w < result.skins.size(); ++w) {
-                std::size_t vertex = 0;
-                Best& b = ch.skins[w];
-                const double v = skinAt(scene, w, b.value, &vertex);
-                if (v > b.value) b.value = v, b.time = t, b.at = ti, b.vertex = vertex;
-            }
+            for (std::size_t w = 0; w < result.skins.size(); ++w) bounds[w][ti] = scene.skinBound(w) * (1.0 + 1e-9);
             for (std::size_t p = 0; p < result.nodes.size(); ++p) {
                 double origin, shell;
                 scene.prop(result.nodes[p].node, result.nodes[p].shellDistance, &origin, &shell);
-                Best& b = ch.props[p];
+                Best& b = props[p];
                 b.origin = std::max(b.origin, origin);
                 if (shell > b.value) b.value = shell, b.time = t, b.at = ti;
             }
         }
     });
+    auto skinAt = [&](Scene& scene, std::size_t w, std::size_t* vertex) { return scene.skinExact(w, vertex); };
     std::vector<std::size_t> skinBestAt(result.skins.size(), 0), propBestAt(result.nodes.size(), 0);
-    for (SkinDeviation& d : result.skins) d.max = -1.0, d.atTime = times[0];
-    for (NodeDeviation& d : result.nodes) d.shell = -1.0, d.atTime = times[0];
-    for (const Chunk& ch : chunks) {
-        for (std::size_t w = 0; w < result.skins.size(); ++w) {
-            SkinDeviation& d = result.skins[w];
-            const Best& b = ch.skins[w];
-            if (b.value > d.max) d.max = b.value, d.atTime = b.time, d.vertex = b.vertex, skinBestAt[w] = b.at;
+    for (std::size_t w = 0; w < result.skins.size(); ++w) {
+        SkinDeviation& d = result.skins[w];
+        const std::vector<double>& bound = bounds[w];
+        d.max = -1.0, d.atTime = times[0];
+        std::size_t bestAt = 0;
+        auto exactAt = [&](std::size_t ti) {
+            sc.at(times[ti]);
+            std::size_t vertex = 0;
+            const double v = skinAt(sc, w, &vertex);
+            if (v > d.max || (v == d.max && ti < bestAt)) d.max = v, d.atTime = times[ti], d.vertex = vertex, bestAt = ti;
+        };
+        // The largest bound's time first: its figure prunes the candidates before they are sorted.
+        exactAt(std::size_t(std::max_element(bound.begin(), bound.end()) - bound.begin()));
+        std::vector<std::size_t> candidates;
+        for (std::size_t ti = 0; ti < times.size(); ++ti)
+            if (!(bound[ti] < d.max)) candidates.push_back(ti);
+        std::sort(candidates.begin(), candidates.end(), [&](std::size_t a, std::size_t b) { return bound[a] > bound[b] || (bound[a] == bound[b] && a < b); });
+        for (std::size_t ti : candidates) {
+            if (bound[ti] < d.max) break;
+            exactAt(ti);
         }
+        skinBestAt[w] = bestAt;
+    }
+    for (NodeDeviation& d : result.nodes) d.shell = -1.0, d.atTime = times[0];
+    for (const std::vector<Best>& props : chunkProps)
         for (std::size_t p = 0; p < result.nodes.size(); ++p) {
             NodeDeviation& d = result.nodes[p];
-            const Best& b = ch.props[p];
+            const Best& b = props[p];
             d.origin = std::max(d.origin, b.origin);
             if (b.value > d.shell) d.shell = b.value, d.atTime = b.time, propBestAt[p] = b.at;
         }
-    }
     for (SkinDeviation& d : result.skins) d.max = std::max(d.max, 0.0);
     for (NodeDeviation& d : result.nodes) d.shell = std::max(d.shell, 0.0);
     // Refinement beside each figure's worst grid time.
@@ -280,11 +305,11 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
         SkinDeviation& d = result.skins[w];
         std::size_t vertex = d.vertex;
         double bestTime = d.atTime, bestValue = d.max;
-        around(skinBestAt[w], [&](double t) { sc.at(t); return skinAt(sc, w, -kNoPrune, &vertex); }, &bestValue, &bestTime);
+        around(skinBestAt[w], [&](double t) { sc.at(t); return skinAt(sc, w, &vertex); }, &bestValue, &bestTime);
         if (bestValue > d.max) {
             d.max = bestValue, d.atTime = bestTime;
             sc.at(bestTime);
-            skinAt(sc, w, -kNoPrune, &d.vertex);
+            skinAt(sc, w, &d.vertex);
         }
         const SkinnedMesh& m = skins.meshes[sc.skinIndex[w]];
         int heaviest = 0;

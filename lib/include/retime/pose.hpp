@@ -68,6 +68,7 @@ private:
     std::vector<std::vector<double>> weights_;
     std::vector<glm::dmat4> world_;
     std::vector<bool> animated_;
+    bool affine_ = true;
     std::vector<double> scratch_;
 };
 
