@@ -3,6 +3,7 @@
 
 #include <random>
 
+#include "retime/deviation.hpp"
 #include "retime/evaluate.hpp"
 #include "retime/hemisphere.hpp"
 #include "retime/resample.hpp"
@@ -66,6 +67,25 @@ void BM_ResampleRotation(benchmark::State& state) {
     state.SetLabel("output rotation keys/s; " + std::to_string(state.range(0)) + " -> " + std::to_string(state.range(1)) + " fps");
 }
 BENCHMARK(BM_ResampleRotation)->Args({120, 30})->Args({60, 60})->Args({30, 120})->Args({24, 30})->Unit(benchmark::kMillisecond);
+
+// The exact deviation of a 120 fps rotation track resampled to 30 fps, in source keys per second (each
+// source key splits an output interval: the work grows with them).
+void BM_MeasureRotation(benchmark::State& state) {
+    Track src = rotationTrack(120);
+    Clip clip;
+    clip.tracks = {src};
+    RetimeOptions o;
+    o.rate = FrameRate{30, 1};
+    RetimePlan plan = planRetime(clip, o);
+    Track out = retimeTrack(src, plan);
+    for (auto _ : state) {
+        Deviation d = measureDeviation(src, out, plan.map);
+        benchmark::DoNotOptimize(d.max);
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations() * src.keyCount()));
+    state.SetLabel("source rotation keys/s; 120 -> 30 fps");
+}
+BENCHMARK(BM_MeasureRotation)->Unit(benchmark::kMillisecond);
 
 void BM_ResampleTranslation(benchmark::State& state) {
     Track t;

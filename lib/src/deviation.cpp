@@ -227,9 +227,12 @@ private:
         if (quat_) normalize(out);
     }
     static void normalize(double* q) {
-        const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-        if (n > 0)
-            for (int c = 0; c < 4; ++c) q[c] /= n;
+        const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+        // Stored keys are unit to float precision: there 1/sqrt(1+e) = 1 - e/2 + 3e^2/8 to ~1e-21,
+        // without the square root and division of the general case (every source key passes here).
+        const double e = n2 - 1.0;
+        const double inv = std::abs(e) < 1e-6 ? 1.0 - 0.5 * e + 0.375 * e * e : n2 > 0 ? 1.0 / std::sqrt(n2) : 1.0;
+        for (int c = 0; c < 4; ++c) q[c] *= inv;
     }
     const SlerpArc& arcFor(std::size_t k) {
         if (arcKey_ != k) arc_ = SlerpArc(fromXYZW(tr_.value(k)), fromXYZW(tr_.value(k + 1))), arcKey_ = k;
@@ -381,6 +384,15 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
         }
         return 0.5 * (h.ea + h.eb) + 0.5 * h.lipschitz * w;
     };
+    // Whether a gap's bound cannot beat `limit`, most often decided without the bound's square root:
+    // 1 / sqrt(1 - y) <= 1 + y for 0 <= y <= 1/2.
+    auto cannotBeat = [&](const Gap& h, double limit) {
+        if (h.curvature >= 0) {
+            const double w = h.b - h.a, y = h.curvature * w * w;
+            if (y <= 0.5 && std::max(h.ea, h.eb) * (1.0 + y) <= limit) return true;
+        }
+        return bound(h) <= limit;
+    };
     // A gap's bound. Two straight curves: values peak at the gap's ends (curvature 0, exact); rotations
     // turning at constant rates w_s and w_o peak there but for a second-order term: with f = <s, o> =
     // 1 - chord^2 / 2 one finds f'' <= (|w_s|^2 + |w_o|^2) c^2 / 8 for the largest chord c on the gap, so
@@ -449,7 +461,7 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
             }
             return eb;
         }
-        if (!(bound(g) <= best + tolerance())) refine(g);
+        if (!cannotBeat(g, best + tolerance())) refine(g);
         return eb;
     };
 

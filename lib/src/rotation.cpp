@@ -53,6 +53,7 @@ SlerpArc::SlerpArc(const Quat& aIn, const Quat& bIn) {
     cosTheta = 0.25 * (s * s - d * d);
     // Max deviation of nlerp from slerp is about theta^3 / 62: < 1.7e-14 rad below kNlerpAngle.
     nlerp = theta < kNlerpAngle;
+    inverseSinTheta = nlerp ? 0.0 : 1.0 / sinTheta;  // one division per arc, not per sample
 }
 
 // sin and cos of |x| <= 0.5 by their Taylor series, to double precision (the next terms are below
@@ -70,7 +71,7 @@ Quat SlerpArc::at(double u) const {
     double su, cu;
     if (std::abs(x) <= 0.5) smallSinCos(x, &su, &cu);
     else su = std::sin(x), cu = std::cos(x);
-    double wb = su / sinTheta;
+    double wb = su * inverseSinTheta;
     double wa = cu - cosTheta * wb;
     return Quat(wa * a.w + wb * b.w, wa * a.x + wb * b.x, wa * a.y + wb * b.y, wa * a.z + wb * b.z);
 }

@@ -27,7 +27,7 @@ struct SlerpArc {
     Quat at(double u) const;
 
     Quat a{1, 0, 0, 0}, b{1, 0, 0, 0};  // normalized, b on a's side
-    double theta = 0, sinTheta = 0, cosTheta = 1;
+    double theta = 0, sinTheta = 0, cosTheta = 1, inverseSinTheta = 0;
     bool nlerp = true;
 };
 
