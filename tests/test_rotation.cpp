@@ -54,14 +54,37 @@ TEST(Slerp, StepsOf179And181Degrees) {
 TEST(Slerp, IdenticalAndNearlyIdenticalKeys) {
     Quat a = fromAxisAngle(glm::normalize(glm::dvec3(1, 1, 0)), 1.0);
     for (double u : {0.0, 0.25, 1.0}) EXPECT_LT(angleRef(slerp(a, a, u), a), 1e-15);
-    // Just below and above the nlerp switch, compare with the analytic rotation.
+    // Tiny arcs, and just below and above the switch from the series to trigonometry (a turn of twice
+    // acos(1 - kSeriesReach)), compared with the analytic rotation.
     glm::dvec3 axis(0, 1, 0);
-    for (double angle : {kNlerpAngle * 0.99, kNlerpAngle * 1.01, 1e-9}) {
+    const double turn = 2.0 * std::acos(1.0 - kSeriesReach);
+    for (double angle : {1e-9, 1e-4, turn * 0.999, turn * 1.001, 2.5}) {
         Quat b = fromAxisAngle(axis, 1.0 + angle);
         Quat c = fromAxisAngle(axis, 1.0);
         for (double u : {0.2, 0.5, 0.77})
-            EXPECT_LT(angleRef(slerp(c, b, u), fromAxisAngle(axis, 1.0 + u * angle)), 1e-12) << angle << " " << u;
+            EXPECT_LT(angleRef(slerp(c, b, u), fromAxisAngle(axis, 1.0 + u * angle)), 2e-15) << angle << " " << u;
     }
+}
+
+// Against slerp in long double from its definition, over arcs from 1e-8 rad to a half turn on both
+// sides of the series' reach: the two evaluation paths are exact to double precision.
+TEST(Slerp, MatchesLongDoubleDefinitionOnEveryArcWidth) {
+    std::mt19937 rng(11);
+    double worst = 0.0;
+    for (int i = 0; i < 400; ++i) {
+        const double turn = std::pow(10.0, -8.0 + 8.5 * (i / 399.0)) ;  // 1e-8 .. ~3.16 rad
+        if (turn >= M_PI) continue;
+        const Quat a = randomQuat(rng);
+        const glm::dvec3 axis = glm::normalize(glm::dvec3(randomQuat(rng).x, randomQuat(rng).y, randomQuat(rng).z));
+        const Quat b = fromAxisAngle(axis, turn) * a;
+        for (double u : {0.0, 0.1, 0.37, 0.5, 0.83, 1.0}) {
+            long double th = (long double)turn / 2, s = std::sin(th);
+            long double wa = std::sin((1 - u) * th) / s, wb = std::sin(u * th) / s;
+            Quat ref(double(wa * a.w + wb * b.w), double(wa * a.x + wb * b.x), double(wa * a.y + wb * b.y), double(wa * a.z + wb * b.z));
+            worst = std::max(worst, angleRef(slerp(a, b, u), ref));
+        }
+    }
+    EXPECT_LT(worst, 4e-15);
 }
 
 TEST(Slerp, EndpointsExact) {

@@ -68,7 +68,7 @@ public:
             if (std::abs(dot) < 1e-6) return false;  // half a turn: a runtime could go either way
             if (dot < 0) b = -b;
             const SlerpArc arc(a, b);
-            const double wo = 2.0 * arc.theta / span;
+            const double wo = 2.0 * arc.angle() / span;
             double prev = 0.0;  // the segment meets the track exactly at key i
             for (std::size_t m = i + 1; m <= j; ++m) {
                 double e = 0.0;

@@ -42,37 +42,64 @@ SlerpArc::SlerpArc(const Quat& aIn, const Quat& bIn) {
     a = normalized(aIn);
     b = normalized(bIn);
     if (dot4(a, b) < 0.0) b = -b;
-    // From |a-b| = 2 sin(theta/2) and |a+b| = 2 cos(theta/2): the angle, its sine and cosine stay
-    // accurate at both ends of the range, where acos(dot) or sqrt(1 - dot^2) lose digits.
-    Quat diff = a - b, sum = a + b;
-    double d = std::sqrt(dot4(diff, diff)), s = std::sqrt(dot4(sum, sum));
-    // b is on a's side, so theta <= pi/2 and theta/2 <= pi/4, where asin is well conditioned (and cheaper
-    // than atan2).
-    theta = 2.0 * asinSmall(std::min(1.0, 0.5 * d));
+    cosTheta = std::min(1.0, dot4(a, b));
+    series = 1.0 - cosTheta <= kSeriesReach;
+    if (series) return;
+    theta = angle();
+    // From |a-b| = 2 sin(theta/2) and |a+b| = 2 cos(theta/2): sine and cosine stay accurate at both ends
+    // of the range, where sqrt(1 - dot^2) loses digits.
+    const Quat diff = a - b, sum = a + b;
+    const double d = std::sqrt(dot4(diff, diff)), s = std::sqrt(dot4(sum, sum));
     sinTheta = 0.5 * d * s;
     cosTheta = 0.25 * (s * s - d * d);
-    // Max deviation of nlerp from slerp is about theta^3 / 62: < 1.7e-14 rad below kNlerpAngle.
-    nlerp = theta < kNlerpAngle;
-    inverseSinTheta = nlerp ? 0.0 : 1.0 / sinTheta;  // one division per arc, not per sample
+    inverseSinTheta = 1.0 / sinTheta;  // one division per arc, not per sample
+}
+
+double SlerpArc::angle() const {
+    // b is on a's side, so theta <= pi/2 and theta/2 <= pi/4, where asin is well conditioned (and cheaper
+    // than atan2); |a-b| = 2 sin(theta/2) keeps small angles accurate, where acos(dot) would not.
+    const Quat diff = a - b;
+    return 2.0 * asinSmall(std::min(1.0, 0.5 * std::sqrt(dot4(diff, diff))));
 }
 
 // sin and cos of |x| <= 0.5 by their Taylor series, to double precision (the next terms are below
-// 1e-17): cheaper than the library calls, and keys of animation curves are rarely more than that apart.
+// 1e-17): cheaper than the library calls.
 static inline void smallSinCos(double x, double* s, double* c) {
     const double x2 = x * x;
     *s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 + x2 * (1.0 / 6227020800.0)))))));
     *c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 + x2 * (1.0 / 479001600.0 + x2 * (-1.0 / 87178291200.0)))))));
 }
 
+// sin(t theta) / sin(theta) as a power series in d = cos(theta) - 1: t * sum_i c_i, c_0 = 1,
+// c_i = c_(i-1) d (t^2 - i^2) / (i (2i + 1)). For t in [0, 1] the factor's size is below i / (2i + 1), so
+// with |d| <= kSeriesReach the terms after the eighth add less than 3e-17 relative. Exact at the ends:
+// t = 0 gives 0, t = 1 gives 1 (every c_i, i >= 1, is 0).
+static inline double sinRatio(double t, double d) {
+    static constexpr double inv[9] = {0, 1.0 / 3, 1.0 / 10, 1.0 / 21, 1.0 / 36, 1.0 / 55, 1.0 / 78, 1.0 / 105, 1.0 / 136};
+    const double t2 = t * t;
+    double x[9];
+    for (int i = 1; i <= 8; ++i) x[i] = d * (t2 - double(i * i)) * inv[i];
+    // The prefix products and their sum as trees, not chains (every term is >= 0, so the order of the
+    // additions costs no accuracy): the latency of a few products rather than of eight.
+    const double p2 = x[1] * x[2], x34 = x[3] * x[4], x56 = x[5] * x[6], x78 = x[7] * x[8];
+    const double p3 = p2 * x[3], p4 = p2 * x34, p5 = p4 * x[5], p6 = p4 * x56, p7 = p6 * x[7], p8 = p6 * x78;
+    return t * (((1.0 + x[1]) + (p2 + p3)) + ((p4 + p5) + (p6 + p7)) + p8);
+}
+
 Quat SlerpArc::at(double u) const {
-    if (nlerp) return normalized(a * (1.0 - u) + b * u);
-    // sin((1-u) theta) = sin(theta) cos(u theta) - cos(theta) sin(u theta): one sincos per sample.
-    const double x = u * theta;
-    double su, cu;
-    if (std::abs(x) <= 0.5) smallSinCos(x, &su, &cu);
-    else su = std::sin(x), cu = std::cos(x);
-    double wb = su * inverseSinTheta;
-    double wa = cu - cosTheta * wb;
+    double wa, wb;
+    if (series) {
+        const double d = cosTheta - 1.0;
+        wa = sinRatio(1.0 - u, d), wb = sinRatio(u, d);
+    } else {
+        // sin((1-u) theta) = sin(theta) cos(u theta) - cos(theta) sin(u theta): one sincos per sample.
+        const double x = u * theta;
+        double su, cu;
+        if (std::abs(x) <= 0.5) smallSinCos(x, &su, &cu);
+        else su = std::sin(x), cu = std::cos(x);
+        wb = su * inverseSinTheta;
+        wa = cu - cosTheta * wb;
+    }
     return Quat(wa * a.w + wb * b.w, wa * a.x + wb * b.x, wa * a.y + wb * b.y, wa * a.z + wb * b.z);
 }
 

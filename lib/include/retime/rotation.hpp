@@ -15,20 +15,25 @@ Quat fromXYZW(const float* xyzw);
 Quat fromXYZW(double x, double y, double z, double w);
 void toXYZW(const Quat& q, float* xyzw);
 
-// Spherical linear interpolation along the shorter arc, exact (trigonometric), of the normalized inputs. Falls back to normalized
-// lerp only below kNlerpAngle, where the two differ by less than 1e-12 rad.
+// Spherical linear interpolation along the shorter arc, of the normalized inputs, exact to double
+// precision: trigonometric for wide arcs, and for arcs with 1 - cos(theta) <= kSeriesReach (theta about
+// 11.5 degrees, a turn of 23 degrees between the keys) by a series in cos(theta) that needs neither
+// trigonometry nor division.
 Quat slerp(const Quat& a, const Quat& b, double u);
-constexpr double kNlerpAngle = 1e-4;  // radians between a and b (after taking the short way)
+constexpr double kSeriesReach = 0.02;
 
-// The same slerp with the arc's angle computed once, for many samples between one pair of keys.
+// The same slerp with the arc's set-up done once, for many samples between one pair of keys.
 struct SlerpArc {
     SlerpArc() = default;
     SlerpArc(const Quat& a, const Quat& b);
     Quat at(double u) const;
+    double angle() const;  // theta: half the turn from a to b, in [0, pi/2]
 
     Quat a{1, 0, 0, 0}, b{1, 0, 0, 0};  // normalized, b on a's side
-    double theta = 0, sinTheta = 0, cosTheta = 1, inverseSinTheta = 0;
-    bool nlerp = true;
+    double cosTheta = 1;
+    // wide arcs only:
+    double theta = 0, sinTheta = 0, inverseSinTheta = 0;
+    bool series = true;
 };
 
 // asin, by its Taylor series for |x| <= 0.125 (exact to double precision there, and cheaper).
