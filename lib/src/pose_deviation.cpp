@@ -221,36 +221,57 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
     last = nullptr;
     for (const Track* t : sources) add(t->times, true);
 
-    // Props are cheap to measure exactly: at every grid time. Skins are measured in two passes: their
-    // bound at every grid time, then exact skinning at the times in order of falling bound, until the
-    // bound falls below the largest displacement found (branch and bound: most times are never skinned).
-    // The grid is swept in chunks, each by its own pair of players; chunk results are merged in chunk
-    // order keeping the earliest of equal maxima, so the figures do not depend on the thread count.
+    // Props are cheap to measure exactly: at every grid time. A skin is skinned exactly only at times
+    // where its bound reaches the largest displacement known: found so far in the chunk, or the seed, the
+    // largest at 64 times spread over the grid (so a chunk does not skin every time while its own figure
+    // is still small). The maximum always reaches both, so it is never skipped. The grid is swept in
+    // chunks, each by its own pair of players; chunk results are merged in chunk order keeping the
+    // earliest of equal maxima, so the figures do not depend on the thread count.
     struct Best {
         double value = -1.0, time = 0.0, origin = 0.0;
-        std::size_t at = 0;
+        std::size_t at = 0, vertex = 0;
     };
-    const std::size_t chunkCount = std::min<std::size_t>(times.size(), std::size_t(std::max(threads, 1)) * 4);
-    std::vector<std::vector<Best>> chunkProps(chunkCount);
-    std::vector<std::vector<double>> bounds(result.skins.size(), std::vector<double>(times.size()));
     auto makeScene = [&]() {
         Scene scene{rig, skins, PosePlayer(rig, sources, plan.map, plan.sourceStart, plan.sourceEnd), PosePlayer(rig, outputs), sc.skinIndex,
                     sc.propNodes, sc.reach, {}, {}, {}};
         return scene;
     };
+    const std::size_t seeds = std::min<std::size_t>(times.size(), 64);
+    std::vector<std::vector<double>> seedValues(seeds, std::vector<double>(result.skins.size()));
+    parallelFor(seeds, threads, [&](std::size_t i) {
+        Scene scene = makeScene();
+        scene.at(times[(times.size() - 1) * i / std::max<std::size_t>(seeds - 1, 1)]);
+        std::size_t vertex = 0;
+        for (std::size_t w = 0; w < result.skins.size(); ++w) seedValues[i][w] = scene.skinExact(w, &vertex);
+    });
+    std::vector<double> seed(result.skins.size(), -1.0);
+    for (const std::vector<double>& v : seedValues)
+        for (std::size_t w = 0; w < seed.size(); ++w) seed[w] = std::max(seed[w], v[w]);
+    const std::size_t chunkCount = std::min<std::size_t>(times.size(), std::size_t(std::max(threads, 1)) * 4);
+    struct Chunk {
+        std::vector<Best> skins, props;
+    };
+    std::vector<Chunk> chunks(chunkCount);
     parallelFor(chunkCount, threads, [&](std::size_t c) {
         Scene scene = makeScene();
-        std::vector<Best>& props = chunkProps[c];
-        props.assign(result.nodes.size(), Best{});
+        Chunk& ch = chunks[c];
+        ch.skins.assign(result.skins.size(), Best{});
+        ch.props.assign(result.nodes.size(), Best{});
         const std::size_t begin = times.size() * c / chunkCount, end = times.size() * (c + 1) / chunkCount;
         for (std::size_t ti = begin; ti < end; ++ti) {
             const double t = times[ti];
             scene.at(t);
-            for (std::size_t w = 0; w < result.skins.size(); ++w) bounds[w][ti] = scene.skinBound(w) * (1.0 + 1e-9);
+            for (std::size_t w = 0; w < result.skins.size(); ++w) {
+                Best& b = ch.skins[w];
+                if (scene.skinBound(w) * (1.0 + 1e-9) < std::max(b.value, seed[w])) continue;
+                std::size_t vertex = 0;
+                const double v = scene.skinExact(w, &vertex);
+                if (v > b.value) b.value = v, b.time = t, b.at = ti, b.vertex = vertex;
+            }
             for (std::size_t p = 0; p < result.nodes.size(); ++p) {
                 double origin, shell;
                 scene.prop(result.nodes[p].node, result.nodes[p].shellDistance, &origin, &shell);
-                Best& b = props[p];
+                Best& b = ch.props[p];
                 b.origin = std::max(b.origin, origin);
                 if (shell > b.value) b.value = shell, b.time = t, b.at = ti;
             }
@@ -258,37 +279,21 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
     });
     auto skinAt = [&](Scene& scene, std::size_t w, std::size_t* vertex) { return scene.skinExact(w, vertex); };
     std::vector<std::size_t> skinBestAt(result.skins.size(), 0), propBestAt(result.nodes.size(), 0);
-    for (std::size_t w = 0; w < result.skins.size(); ++w) {
-        SkinDeviation& d = result.skins[w];
-        const std::vector<double>& bound = bounds[w];
-        d.max = -1.0, d.atTime = times[0];
-        std::size_t bestAt = 0;
-        auto exactAt = [&](std::size_t ti) {
-            sc.at(times[ti]);
-            std::size_t vertex = 0;
-            const double v = skinAt(sc, w, &vertex);
-            if (v > d.max || (v == d.max && ti < bestAt)) d.max = v, d.atTime = times[ti], d.vertex = vertex, bestAt = ti;
-        };
-        // The largest bound's time first: its figure prunes the candidates before they are sorted.
-        exactAt(std::size_t(std::max_element(bound.begin(), bound.end()) - bound.begin()));
-        std::vector<std::size_t> candidates;
-        for (std::size_t ti = 0; ti < times.size(); ++ti)
-            if (!(bound[ti] < d.max)) candidates.push_back(ti);
-        std::sort(candidates.begin(), candidates.end(), [&](std::size_t a, std::size_t b) { return bound[a] > bound[b] || (bound[a] == bound[b] && a < b); });
-        for (std::size_t ti : candidates) {
-            if (bound[ti] < d.max) break;
-            exactAt(ti);
-        }
-        skinBestAt[w] = bestAt;
-    }
+    for (SkinDeviation& d : result.skins) d.max = -1.0, d.atTime = times[0];
     for (NodeDeviation& d : result.nodes) d.shell = -1.0, d.atTime = times[0];
-    for (const std::vector<Best>& props : chunkProps)
+    for (const Chunk& ch : chunks) {
+        for (std::size_t w = 0; w < result.skins.size(); ++w) {
+            SkinDeviation& d = result.skins[w];
+            const Best& b = ch.skins[w];
+            if (b.value > d.max) d.max = b.value, d.atTime = b.time, d.vertex = b.vertex, skinBestAt[w] = b.at;
+        }
         for (std::size_t p = 0; p < result.nodes.size(); ++p) {
             NodeDeviation& d = result.nodes[p];
-            const Best& b = props[p];
+            const Best& b = ch.props[p];
             d.origin = std::max(d.origin, b.origin);
             if (b.value > d.shell) d.shell = b.value, d.atTime = b.time, propBestAt[p] = b.at;
         }
+    }
     for (SkinDeviation& d : result.skins) d.max = std::max(d.max, 0.0);
     for (NodeDeviation& d : result.nodes) d.shell = std::max(d.shell, 0.0);
     // Refinement beside each figure's worst grid time.
