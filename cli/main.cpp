@@ -5,6 +5,7 @@
 #include "commands.hpp"
 #include "retime/error.hpp"
 #include "retime/gltf_write.hpp"
+#include "retime/memory.hpp"
 #include "suggest.hpp"
 
 namespace {
@@ -35,6 +36,7 @@ std::string unknownOption(const CLI::App& sub, int argc, char** argv, int from) 
 }  // namespace
 
 int main(int argc, char** argv) {
+    retime::preferHugePages();
     CLI::App app{"gltf-retime: resample glTF 2.0 animations at a new frame rate with exact slerp and\n"
                  "hemisphere-aligned rotations, leaving everything else in the file untouched."};
     app.set_version_flag("--version", std::string("gltf-retime ") + RETIME_VERSION);

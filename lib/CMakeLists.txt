@@ -28,6 +28,7 @@ add_library(retime STATIC
   src/table.cpp
   src/plot.cpp
   src/manifest.cpp
+  src/memory.cpp
 )
 target_include_directories(retime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_include_directories(retime SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIRS})

@@ -5,6 +5,8 @@
 #include <mutex>
 #include <thread>
 
+#include "memory_internal.hpp"
+
 namespace retime {
 
 namespace fs = std::filesystem;
@@ -129,6 +131,7 @@ std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobO
     progress.total = items.size();
 
     auto worker = [&] {
+        adviseThreadHeap();
         for (;;) {
             std::size_t i = next++;
             if (i >= items.size()) return;

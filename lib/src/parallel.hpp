@@ -10,6 +10,8 @@
 #include <thread>
 #include <vector>
 
+#include "memory_internal.hpp"
+
 namespace retime {
 
 template <class F>
@@ -25,6 +27,7 @@ void parallelFor(std::size_t n, int threads, F&& f) {
     std::size_t failedAt = n;
     std::exception_ptr error;
     auto worker = [&] {
+        adviseThreadHeap();
         for (std::size_t i; !failed && (i = next++) < n;) {
             try {
                 f(i);
