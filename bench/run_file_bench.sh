@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Whole-process benchmark of `gltf-retime resample --fps 30` on generated animation-heavy files, next to
-# a plain copy of the same file measured in the same run. Prints wall time (median of RUNS), peak RSS,
-# output keys per second, and ratios; then batch throughput of 20 files with -j 1 and -j 2.
+# a plain copy and a plain read of the same file measured in the same run. Prints wall time (median of
+# RUNS), peak RSS, output keys per second, and ratios; then what measuring costs, and batch throughput
+# of 20 files with -j 1 and -j 2.
 # Usage: run_file_bench.sh GLTF_RETIME MAKE_BIG_ANIMATION WORKDIR [RUNS=9]
 set -euo pipefail
 tool=$1 gen=$2 work=$3 runs=${4:-9}
@@ -20,19 +21,24 @@ median_wall() {
 }
 peak_kb() { /usr/bin/time -f '%M' "$@" 2>&1 >/dev/null | tail -1; }
 
-printf '%-8s %9s %9s %9s %8s %10s %10s %9s %12s\n' scale "file MB" "copy ms" "run ms" "run/copy" "peak MB" "peak/file" "keys out" "keys/s"
+# Per scale: the read floor (cat to /dev/null) and a copy, the default run (which measures its error)
+# and the run with --no-measure, each as a ratio to the copy; peak RSS of both against the file size.
+printf '%-6s %8s %8s %8s %9s %8s %8s %11s %8s %10s %13s %9s %10s\n' scale "file MB" "cat ms" "copy ms" "run ms" "run/copy" "run/cat" "no-meas ms" "nm/copy" "peak/file" "nm peak/file" "keys out" "keys/s nm"
 for scale in 1 4 16; do
   joints=$((100 * scale))
   f="$work/big_x$scale.glb"
   [[ -f $f ]] || "$gen" "$f" "$joints" 60 120 >/dev/null
   size=$(stat -c %s "$f")
   cat "$f" >/dev/null
+  readfloor=$(median_wall cat "$f")  # median_wall sends output to /dev/null
   copy=$(median_wall cp "$f" "$work/copy.glb")
   run=$(median_wall "$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 -q)
+  nm=$(median_wall "$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 -q --no-measure)
   peak=$(peak_kb "$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 -q)
+  nmpeak=$(peak_kb "$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 -q --no-measure)
   keys=$("$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 2>&1 | sed -n 's/.* -> \([0-9]*\) keys.*/\1/p')
-  awk -v s="$scale" -v size="$size" -v c="$copy" -v r="$run" -v p="$peak" -v k="$keys" 'BEGIN {
-    printf "x%-7s %9.1f %9.1f %9.1f %8.2f %10.1f %10.2f %9d %12.3g\n", s, size/1e6, c, r, r/c, p/1024, p*1024/size, k, k/(r/1000) }'
+  awk -v s="$scale" -v size="$size" -v cf="$readfloor" -v c="$copy" -v r="$run" -v n="$nm" -v p="$peak" -v np="$nmpeak" -v k="$keys" 'BEGIN {
+    printf "x%-5s %8.1f %8.1f %8.1f %9.1f %8.2f %8.2f %11.1f %8.2f %10.2f %13.2f %9d %10.3g\n", s, size/1e6, cf, c, r, r/c, r/cf, n, n/c, p*1024/size, np*1024/size, k, k/(n/1000) }'
 done
 rm -f "$work/copy.glb"
 
