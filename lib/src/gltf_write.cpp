@@ -54,16 +54,6 @@ std::vector<std::uint8_t> slurp(const fs::path& p) {
     return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), {});
 }
 
-std::string encodeUri(const std::string& s) {
-    static const char* hex = "0123456789ABCDEF";
-    std::string out;
-    for (unsigned char c : s) {
-        if (std::isalnum(c) || std::strchr("-._~/!$&'()*+,;=:@", c)) out += char(c);
-        else out += '%', out += hex[c >> 4], out += hex[c & 15];
-    }
-    return out;
-}
-
 void writeGlb(std::ostream& out, const Json& j, const BinLayout& bin) {
     try {
         writeGlb(out, j.dump(-1, ' ', false, Json::error_handler_t::replace), bin);

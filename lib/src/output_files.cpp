@@ -12,6 +12,7 @@
 
 #include "retime/error.hpp"
 #include "retime/gltf_write.hpp"
+#include "uri.hpp"
 
 namespace retime {
 
@@ -127,15 +128,6 @@ private:
 
 const char kMarkerHeader[] = "gltf-retime pending removals\n";
 
-std::string encodeName(const std::string& s) {
-    static const char* hex = "0123456789ABCDEF";
-    std::string out;
-    for (unsigned char c : s) {
-        if (std::isalnum(c) || std::strchr("-._~/!$&'()*+,;=:@", c)) out += char(c);
-        else out += '%', out += hex[c >> 4], out += hex[c & 15];
-    }
-    return out;
-}
 
 void removeUnreferenced(const std::vector<fs::path>& files) {
     for (const fs::path& f : files) {
@@ -159,7 +151,7 @@ bool finishMarker(const fs::path& p) {
 }  // namespace
 
 bool namedByAGltf(const fs::path& file) {
-    const std::string name = file.filename().string(), encoded = encodeName(name);
+    const std::string name = file.filename().string(), encoded = encodeUri(name);
     std::error_code ec;
     const fs::path dir = file.parent_path().empty() ? fs::path(".") : file.parent_path();
     for (auto it = fs::directory_iterator(dir, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {

@@ -1,12 +1,26 @@
 #pragma once
 // URI helpers for relative glTF references (internal).
+#include <cctype>
 #include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
 namespace retime {
 
 inline bool isDataUri(const std::string& uri) { return uri.rfind("data:", 0) == 0; }
+
+// Percent-encoding of a path string into a relative URI reference (unreserved and sub-delimiter
+// characters, '/', ':' and '@' stay as they are).
+inline std::string encodeUri(const std::string& s) {
+    static const char* hex = "0123456789ABCDEF";
+    std::string out;
+    for (unsigned char c : s) {
+        if (std::isalnum(c) || std::strchr("-._~/!$&'()*+,;=:@", c)) out += char(c);
+        else out += '%', out += hex[c >> 4], out += hex[c & 15];
+    }
+    return out;
+}
 
 // Percent-decoding of a relative URI reference into a path string.
 inline std::string decodeUri(const std::string& uri) {
