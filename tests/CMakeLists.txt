@@ -22,7 +22,7 @@ target_link_libraries(fault_shim PRIVATE dl)
 
 add_executable(retime_file_tests support.cpp hostile.cpp test_io.cpp test_cli.cpp test_resample_files.cpp test_batch.cpp
   test_safety.cpp test_hostile.cpp test_deviation.cpp test_cli_scripting.cpp test_reduce_files.cpp test_inspect_tracks.cpp)
-target_link_libraries(retime_file_tests PRIVATE retime GTest::gtest_main)
+target_link_libraries(retime_file_tests PRIVATE retime draco::draco GTest::gtest_main)
 target_compile_definitions(retime_file_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"
@@ -34,7 +34,7 @@ add_dependencies(retime_file_tests gltf-retime generate_samples fault_shim)
 
 # Writes every hostile input into a folder (fuzzing seeds, manual checks).
 add_executable(make_hostile make_hostile.cpp hostile.cpp support.cpp)
-target_link_libraries(make_hostile PRIVATE retime)
+target_link_libraries(make_hostile PRIVATE retime draco::draco)
 target_compile_definitions(make_hostile PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"

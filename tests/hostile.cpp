@@ -6,6 +6,9 @@
 #include <fstream>
 #include <limits>
 
+#include <draco/compression/encode.h>
+#include <draco/mesh/mesh.h>
+
 #include "retime/document.hpp"
 
 namespace support {
@@ -150,6 +153,38 @@ std::function<fs::path(const fs::path&)> withKey(std::size_t key, std::array<flo
     };
 }
 
+// The rotation clip's node with a Draco-compressed triangle whose POSITION has `components` values per
+// point (the accessor says VEC3) and whose indices accessor has `indexType`.
+std::function<fs::path(const fs::path&)> dracoTriangle(int components, int indexType) {
+    return [=](const fs::path& dir) {
+        Mini m = rotationClip({0.0f, 0.5f, 1.0f});
+        draco::Mesh mesh;
+        mesh.set_num_points(3);
+        draco::GeometryAttribute ga;
+        ga.Init(draco::GeometryAttribute::POSITION, nullptr, std::int8_t(components), draco::DT_FLOAT32, false,
+                draco::DataTypeLength(draco::DT_FLOAT32) * components, 0);
+        const int id = mesh.AddAttribute(ga, true, 3);
+        for (std::uint32_t p = 0; p < 3; ++p) {
+            std::vector<float> v(std::size_t(components), 0.0f);
+            v[0] = float(p & 1), v[1] = float(p >> 1);
+            mesh.attribute(id)->SetAttributeValue(draco::AttributeValueIndex(p), v.data());
+        }
+        mesh.AddFace({draco::PointIndex(0), draco::PointIndex(1), draco::PointIndex(2)});
+        draco::Encoder encoder;
+        encoder.SetEncodingMethod(draco::MESH_SEQUENTIAL_ENCODING);
+        draco::EncoderBuffer encoded;
+        if (!encoder.EncodeMeshToBuffer(mesh, &encoded).ok()) throw std::runtime_error("draco encoding failed");
+        const int view = m.view(encoded.data(), encoded.size());
+        const int pos = m.push("accessors", {{"componentType", kFloat}, {"count", 3}, {"type", "VEC3"}, {"min", {0, 0, 0}}, {"max", {1, 1, 0}}});
+        const int idx = m.push("accessors", {{"componentType", indexType}, {"count", 3}, {"type", "SCALAR"}});
+        m.push("meshes", {{"primitives", {{{"attributes", {{"POSITION", pos}}}, {"indices", idx},
+                                          {"extensions", {{"KHR_draco_mesh_compression", {{"bufferView", view}, {"attributes", {{"POSITION", id}}}}}}}}}}});
+        m.j["nodes"][0]["mesh"] = 0;
+        m.j["extensionsUsed"] = m.j["extensionsRequired"] = {"KHR_draco_mesh_compression"};
+        return save(m, dir, "in", Storage::Glb);
+    };
+}
+
 const std::vector<float> kSixtySeconds = {0.0f, 20.0f, 40.0f, 60.0f};
 
 HostileCase timing(const std::string& name, std::vector<float> times, std::vector<std::string> options) {
@@ -228,6 +263,15 @@ std::vector<HostileCase> hostileCases() {
         {"byte_length_float", edited([](Json& j) { j["bufferViews"][0]["byteLength"] = 12.5; }), {"convert"}, 4,
          "/bufferViews/0/byteLength: expected a non-negative integer, got a fractional number"},
         // --- files the validator accepts must work, and come out valid
+        {"primitive_without_attributes", edited([](Json& j) {
+             j["meshes"] = {{{"primitives", {{{"mode", 4}}}}}};
+             j["nodes"][0]["mesh"] = 0;
+         }), {"resample", "--fps", "30"}, 4, "/meshes/0/primitives/0: has no attributes"},
+        {"draco_triangle_valid", dracoTriangle(3, 5123), {"resample", "--fps", "30"}, 0, "", true},
+        {"draco_position_five_components", dracoTriangle(5, 5123), {"resample", "--fps", "30"}, 4,
+         "attribute POSITION has 5 components in the compressed mesh, its accessor is VEC3"},
+        {"draco_indices_float", dracoTriangle(3, kFloat), {"resample", "--fps", "30"}, 4,
+         "the indices accessor has componentType 5126"},
         {"glb_placeholder_buffer", [](const fs::path& dir) {
              Mini m = rotationClip({0.0f, 1.0f});
              m.j["buffers"] = {{{"byteLength", 16}}};  // buffer 1: no uri, no data (after the BIN chunk's buffer 0)

@@ -35,17 +35,6 @@ const char* componentName(int type) {
     }
 }
 
-int typeComponents(const std::string& type) {
-    if (type == "SCALAR") return 1;
-    if (type == "VEC2") return 2;
-    if (type == "VEC3") return 3;
-    if (type == "VEC4") return 4;
-    if (type == "MAT2") return 4;
-    if (type == "MAT3") return 9;
-    if (type == "MAT4") return 16;
-    return 0;
-}
-
 std::string name(const char* kind, std::size_t i) { return std::string(kind) + " " + std::to_string(i); }
 
 // checkStructure (json_check) has run: the properties read here have their spec types and indices
@@ -390,6 +379,17 @@ void checkValues(Track& t, const std::string& cw, const DecodeOptions& o, Repair
 }
 
 }  // namespace
+
+int typeComponents(const std::string& type) {
+    if (type == "SCALAR") return 1;
+    if (type == "VEC2") return 2;
+    if (type == "VEC3") return 3;
+    if (type == "VEC4") return 4;
+    if (type == "MAT2") return 4;
+    if (type == "MAT3") return 9;
+    if (type == "MAT4") return 16;
+    return 0;
+}
 
 void checkReferences(const Document& doc) {
     const Json& j = doc.json;

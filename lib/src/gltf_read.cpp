@@ -250,38 +250,49 @@ std::string firstLine(const std::string& s) {
 // has stand-ins for the accessors and bufferViews only animations use, and whose BIN holds just
 // the bufferViews something else uses. Its cost then follows the non-animation data, not the file size,
 // and tinygltf 2.7's refusal of channels without target.node (KHR_animation_pointer) never comes up.
-// tinygltf 2.7 trusts the Draco extension's attribute ids (a missing one is a null dereference), so each
-// compressed mesh is decoded once here first and its ids looked up.
+// tinygltf 2.7 trusts the Draco extension: a missing attribute id is a null dereference, an attribute
+// of more than four components overruns a four-value stack array, and an index accessor of another
+// component size copies past its three-index array. So each compressed mesh is decoded once here first
+// and checked against what the primitive's accessors say (which the extension requires anyway).
 void checkDracoPrimitives(const Document& doc) {
     const Json& j = doc.json;
-    if (!j.contains("meshes") || !j["meshes"].is_array()) return;
+    if (!j.contains("meshes")) return;
     for (std::size_t m = 0; m < j["meshes"].size(); ++m) {
         const Json& mesh = j["meshes"][m];
-        if (!mesh.is_object() || !mesh.contains("primitives") || !mesh["primitives"].is_array()) continue;
         for (std::size_t p = 0; p < mesh["primitives"].size(); ++p) {
             const Json& prim = mesh["primitives"][p];
-            if (!prim.is_object() || !prim.contains("extensions") || !prim["extensions"].is_object()) continue;
-            auto ext = prim["extensions"].find("KHR_draco_mesh_compression");
-            if (ext == prim["extensions"].end()) continue;
-            std::string where = "mesh " + std::to_string(m) + " primitive " + std::to_string(p) + " KHR_draco_mesh_compression";
-            if (!ext->is_object() || !ext->contains("bufferView") || !(*ext)["bufferView"].is_number_unsigned())
-                throw InputError(where + " has no bufferView");
+            const Json* exts = member(prim, "extensions");
+            const Json* ext = exts ? member(*exts, "KHR_draco_mesh_compression") : nullptr;
+            if (!ext) continue;
+            const std::string where = "mesh " + std::to_string(m) + " primitive " + std::to_string(p) + " KHR_draco_mesh_compression";
             const Json& bv = j["bufferViews"][(*ext)["bufferView"].get<std::size_t>()];
-            const Bytes& buf = doc.buffers[bv.value("buffer", std::size_t(0))];
+            const Bytes& buf = doc.buffers[bv["buffer"].get<std::size_t>()];
             draco::DecoderBuffer input;
             input.Init(reinterpret_cast<const char*>(buf.data()) + bv.value("byteOffset", std::size_t(0)),
-                       bv.value("byteLength", std::size_t(0)));
+                       bv["byteLength"].get<std::size_t>());
             draco::Decoder decoder;
             auto decoded = decoder.DecodeMeshFromBuffer(&input);
             if (!decoded.ok()) throw InputError(where + ": cannot decode the compressed mesh: " + decoded.status().error_msg_string());
             const auto& dmesh = decoded.value();
-            if (!ext->contains("attributes") || !(*ext)["attributes"].is_object()) throw InputError(where + " has no attributes");
             for (auto& [name, id] : (*ext)["attributes"].items()) {
-                if (!prim.contains("attributes") || !prim["attributes"].contains(name))
+                if (!prim["attributes"].contains(name))
                     throw InputError(where + " compresses attribute " + name + ", which the primitive does not have");
-                if (!id.is_number_integer() || !dmesh->GetAttributeByUniqueId(id.get<int>()))
+                const draco::PointAttribute* a = id.get<std::uint64_t>() <= 0x7fffffffu ? dmesh->GetAttributeByUniqueId(id.get<std::uint32_t>()) : nullptr;
+                if (!a)
                     throw InputError(where + " attribute " + name + " refers to Draco attribute " + id.dump() +
                                      ", which the compressed mesh does not have");
+                const Json& acc = j["accessors"][prim["attributes"][name].get<std::size_t>()];
+                const int components = typeComponents(acc["type"].get<std::string>());
+                if (components < 1 || components > 4 || a->num_components() != components)
+                    throw InputError(where + " attribute " + name + " has " + std::to_string(a->num_components()) +
+                                     " components in the compressed mesh, its accessor is " + acc["type"].get<std::string>());
+            }
+            if (const Json* indices = member(prim, "indices")) {
+                const int type = j["accessors"][indices->get<std::size_t>()]["componentType"].get<int>();
+                if (type != 5121 && type != 5123 && type != 5125)
+                    throw InputError(where + ": the indices accessor has componentType " + std::to_string(type) +
+                                     ", not UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+                if (dmesh->num_faces() == 0) throw InputError(where + ": the compressed mesh has no faces for its indices");
             }
         }
     }

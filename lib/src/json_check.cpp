@@ -7,6 +7,12 @@
 
 namespace retime {
 
+namespace detail {
+void jsonAssertFailed(const char* condition) {
+    throw InputError(std::string("malformed glTF: a member the file must have is missing (") + condition + ")");
+}
+}  // namespace detail
+
 const char* jsonTypeName(const Json& j) {
     switch (j.type()) {
         case Json::value_t::null: return "null";
@@ -48,9 +54,12 @@ struct Checker {
 
     // An optional array whose elements are checked by `each`.
     void array(const Json& obj, const char* key, const std::string& path,
-               const std::function<void(const Json&, const std::string&)>& each = {}) {
+               const std::function<void(const Json&, const std::string&)>& each = {}, bool required = false) {
         const Json* a = find(obj, key);
-        if (!a) return;
+        if (!a) {
+            if (required) fail(path, std::string("has no ") + key);
+            return;
+        }
         const std::string p = path + "/" + key;
         if (!a->is_array()) wrongType(p, "an array", *a);
         if (each)
@@ -111,9 +120,12 @@ struct Checker {
     }
 
     // An object whose values are all indices into `target` (mesh attributes, morph targets).
-    void indexMap(const Json& obj, const char* key, const std::string& path, const char* target) {
+    void indexMap(const Json& obj, const char* key, const std::string& path, const char* target, bool required = false) {
         const Json* m = find(obj, key);
-        if (!m) return;
+        if (!m) {
+            if (required) fail(path, std::string("has no ") + key);
+            return;
+        }
         const std::string p = path + "/" + key;
         object(*m, p);
         for (auto& [k, v] : m->items()) indexValue(v, p + "/" + k, target);
@@ -170,14 +182,25 @@ struct Checker {
             numbers(m, "weights", p);
             array(m, "primitives", p, [&](const Json& prim, const std::string& pp) {
                 object(prim, pp);
-                indexMap(prim, "attributes", pp, "accessors");
+                indexMap(prim, "attributes", pp, "accessors", true);
                 index(prim, "indices", pp, "accessors");
                 array(prim, "targets", pp, [&](const Json& t, const std::string& tp) {
                     object(t, tp);
                     for (auto& [k, v] : t.items()) indexValue(v, tp + "/" + k, "accessors");
                 });
                 objectMember(prim, "extensions", pp);
-            });
+                if (const Json* ext = find(prim, "extensions"))
+                    if (const Json* draco = find(*ext, "KHR_draco_mesh_compression")) {
+                        const std::string dp = pp + "/extensions/KHR_draco_mesh_compression";
+                        object(*draco, dp);
+                        index(*draco, "bufferView", dp, "bufferViews", true);
+                        const Json* ids = find(*draco, "attributes");
+                        if (!ids) fail(dp, "has no attributes");
+                        object(*ids, dp + "/attributes");
+                        for (auto& [k, v] : ids->items())
+                            if (!v.is_number_unsigned()) wrongType(dp + "/attributes/" + k, "a Draco attribute id", v);
+                    }
+            }, true);
         });
         array(root, "nodes", "", [&](const Json& n, const std::string& p) {
             object(n, p);

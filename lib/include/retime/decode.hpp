@@ -19,6 +19,9 @@ namespace retime {
 // materialized, so a hostile count cannot exhaust memory.
 constexpr std::uint64_t kMaxElementsWithoutData = std::uint64_t(1) << 26;
 
+// Components per element of an accessor type: SCALAR 1, VEC2..4, MAT2 4, MAT3 9, MAT4 16; 0 if unknown.
+int typeComponents(const std::string& type);
+
 // Bounds of every bufferView and accessor (sparse parts included) against the buffers they read, and
 // the indices that point at them. Throws InputError naming the first offender.
 void checkReferences(const Document& doc);
