@@ -36,3 +36,7 @@ target_include_directories(retime SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIRS})
 target_link_libraries(retime PUBLIC glm::glm nlohmann_json::nlohmann_json PRIVATE draco::draco Threads::Threads)
 # -Wrestrict: GCC 12 false positives inside std::string
 target_compile_options(retime PRIVATE -Wall -Wextra $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
+if(RETIME_BUILD_FUZZ)
+  # Coverage feedback for libFuzzer: without it the harness mutates blind through the library.
+  target_compile_options(retime PRIVATE -fsanitize=fuzzer-no-link)
+endif()

@@ -22,6 +22,16 @@ trap 'rm -rf "$corpus"' EXIT
 mkdir -p "$corpus/seeds"
 cp samples/*.glb samples/*.gltf "$corpus/seeds/"
 cp "$corpus/hostile/seeds/"* "$corpus/seeds/"
-"$build/bin/fuzz_read" -max_total_time="$seconds" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
-  -print_final_stats=1 "$corpus/seeds" 2>&1 | tail -n 15
+# A crashing input is kept outside the temporary folder, and the sanitizer's report is printed whole
+# (the final statistics alone do not say what broke).
+artifacts=${RETIME_FUZZ_ARTIFACTS:-/tmp/retime-fuzz-artifacts}
+mkdir -p "$artifacts"
+if ! "$build/bin/fuzz_read" -max_total_time="$seconds" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
+  -print_final_stats=1 -artifact_prefix="$artifacts/" "$corpus/seeds" >"$corpus/fuzz.log" 2>&1; then
+  grep -m1 -A60 -E "ERROR: |runtime error: |ALARM|out-of-memory" "$corpus/fuzz.log" || tail -n 60 "$corpus/fuzz.log"
+  grep -E "Test unit written to" "$corpus/fuzz.log" || true
+  echo "sanitize: the fuzzer found a failing input (kept in $artifacts)" >&2
+  exit 1
+fi
+tail -n 8 "$corpus/fuzz.log"
 echo "sanitize: tests and ${seconds}s of fuzzing passed"

@@ -136,10 +136,10 @@ Skins decodeSkins(const Document& doc) {
                     if (js.empty() || ws.empty()) continue;
                     const float jf = js[4 * v + std::size_t(c % 4)], wf = ws[4 * v + std::size_t(c % 4)];
                     if (!std::isfinite(wf)) throw InputError(where + ": WEIGHTS of vertex " + std::to_string(v) + " are not finite");
-                    if (wf != 0.0f && !(jf >= 0 && std::size_t(jf) < jointCount))
+                    if (wf != 0.0f && !(jf >= 0 && double(jf) < double(jointCount)))
                         throw InputError(where + ": vertex " + std::to_string(v) + " names joint " + std::to_string(jf) +
                                          ", but the skin has " + std::to_string(jointCount));
-                    jv[std::size_t(c)] = std::uint16_t(jf >= 0 && std::size_t(jf) < jointCount ? jf : 0);
+                    jv[std::size_t(c)] = std::uint16_t(jf >= 0 && double(jf) < double(jointCount) ? jf : 0);
                     wv[std::size_t(c)] = wf;
                 }
                 sm.joints.push_back(jv);
