@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The sanitizer pass CI runs after the test suite: a clang build with AddressSanitizer and
-# UndefinedBehaviorSanitizer, the whole test suite against it, then a short libFuzzer run of the full
-# pipeline seeded with the samples and the hostile inputs. Usage: scripts/sanitize.sh [FUZZ_SECONDS]
+# UndefinedBehaviorSanitizer, the whole test suite against it, then short libFuzzer runs of the full
+# pipeline (seeded with the samples and the hostile inputs) and of table import. Usage: scripts/sanitize.sh [FUZZ_SECONDS]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 seconds=${1:-60}
@@ -19,19 +19,28 @@ ctest --test-dir "$build" --output-on-failure -j2 -E install_and_consume
 corpus=$(mktemp -d)
 trap 'rm -rf "$corpus"' EXIT
 "$build/bin/make_hostile" "$corpus/hostile" >/dev/null
-mkdir -p "$corpus/seeds"
+mkdir -p "$corpus/seeds" "$corpus/tables"
 cp samples/*.glb samples/*.gltf "$corpus/seeds/"
 cp "$corpus/hostile/seeds/"* "$corpus/seeds/"
+for as in quat euler:ZXY axis-angle matrix; do
+  for ext in csv json; do
+    "$build/bin/gltf-retime" tracks export samples/arm.gltf --as "$as" --path all -o "$corpus/tables/${as/:/_}.$ext" 2>/dev/null
+  done
+done
 # A crashing input is kept outside the temporary folder, and the sanitizer's report is printed whole
 # (the final statistics alone do not say what broke).
 artifacts=${RETIME_FUZZ_ARTIFACTS:-/tmp/retime-fuzz-artifacts}
 mkdir -p "$artifacts"
-if ! "$build/bin/fuzz_read" -max_total_time="$seconds" -max_len=65536 -timeout=10 -rss_limit_mb=2048 \
-  -print_final_stats=1 -artifact_prefix="$artifacts/" "$corpus/seeds" >"$corpus/fuzz.log" 2>&1; then
-  grep -m1 -A60 -E "ERROR: |runtime error: |ALARM|out-of-memory" "$corpus/fuzz.log" || tail -n 60 "$corpus/fuzz.log"
-  grep -E "Test unit written to" "$corpus/fuzz.log" || true
-  echo "sanitize: the fuzzer found a failing input (kept in $artifacts)" >&2
-  exit 1
-fi
-tail -n 8 "$corpus/fuzz.log"
-echo "sanitize: tests and ${seconds}s of fuzzing passed"
+fuzz() {  # HARNESS SECONDS MAX_LEN SEEDS
+  if ! "$build/bin/$1" -max_total_time="$2" -max_len="$3" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
+    -artifact_prefix="$artifacts/" "$4" >"$corpus/$1.log" 2>&1; then
+    grep -m1 -A60 -E "ERROR: |runtime error: |ALARM|out-of-memory" "$corpus/$1.log" || tail -n 60 "$corpus/$1.log"
+    grep -E "Test unit written to" "$corpus/$1.log" || true
+    echo "sanitize: $1 found a failing input (kept in $artifacts)" >&2
+    exit 1
+  fi
+  tail -n 8 "$corpus/$1.log"
+}
+fuzz fuzz_read "$seconds" 65536 "$corpus/seeds"
+fuzz fuzz_table "$(( (seconds + 2) / 3 ))" 16384 "$corpus/tables"
+echo "sanitize: tests and $(( seconds + (seconds + 2) / 3 ))s of fuzzing (files, then tables) passed"

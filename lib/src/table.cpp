@@ -308,7 +308,7 @@ Table readTable(const std::string& text, bool json) {
         Json j;
         try {
             j = Json::parse(text);
-        } catch (const Json::parse_error& e) {
+        } catch (const Json::exception& e) {
             throw InputError(std::string("JSON syntax error: ") + e.what());
         }
         try {
