@@ -246,9 +246,9 @@ TEST(Tables, ChannelsNotInTheTableStayByteForByte) {
 TEST(Tables, BadTablesAreRefusedAndNothingIsWritten) {
     fs::path dir = freshDir("tables-bad");
     const std::string arm = (samplesDir() / "arm.gltf").string();
-    auto attempt = [&](const std::string& text, const std::string& expect, int code = 4) {
-        std::ofstream(dir / "t.csv") << text;
-        ToolRun r = runTool({"tracks", "import", arm, "--from", (dir / "t.csv").string(), "-o", (dir / "out.glb").string()});
+    auto attempt = [&](const std::string& text, const std::string& expect, int code = 4, const char* name = "t.csv") {
+        std::ofstream(dir / name) << text;
+        ToolRun r = runTool({"tracks", "import", arm, "--from", (dir / name).string(), "-o", (dir / "out.glb").string()});
         EXPECT_EQ(r.exitCode, code) << r.err;
         EXPECT_EQ(lines(r.err), 1u) << r.err;
         EXPECT_NE(r.err.find(expect), std::string::npos) << "expected: " << expect << "\ngot: " << r.err;
@@ -262,6 +262,9 @@ TEST(Tables, BadTablesAreRefusedAndNothingIsWritten) {
     attempt("time,animation,node,path,qx,qy,qz,qw\n1,twist,elbow,rotation,0,0,0,1\n0.5,twist,elbow,rotation,0,0,0,1\n", "does not increase");
     attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,elbow,rotation,0,0,0,0\n", "not a rotation");
     attempt("time,animation,node,path,x,y,z\n0,twist,elbow,scale,1,1,1\n", "has no scale channel for node 'elbow'");
+    // found by fuzz_table: a number too large for a double was an uncaught parser exception (exit 1)
+    attempt(R"({"format": "quat", "channels": [{"animation": "twist", "node": "elbow", "path": "rotation",
+                "times": [1e999], "values": [[0, 0, 0, 1]]}]})", "malformed JSON: ", 4, "t.json");
     ToolRun r = runTool({"tracks", "export", arm, "--node", "nobody"});
     EXPECT_EQ(r.exitCode, 2);
     EXPECT_NE(r.err.find("no node 'nobody' (the file has arm_mesh, shoulder, elbow, wrist, hand)"), std::string::npos) << r.err;

@@ -156,7 +156,7 @@ Json parseJson(const std::uint8_t* p, std::size_t n) {
     while (n > 0 && p[n - 1] == 0) --n;  // some writers pad the GLB JSON chunk with NULs instead of spaces
     try {
         return Json::parse(p, p + n);
-    } catch (const Json::parse_error& e) {
+    } catch (const Json::exception& e) {
         std::string what = e.what();
         if (auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
         throw InputError("JSON syntax error: " + what);

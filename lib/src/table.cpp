@@ -309,7 +309,7 @@ Table readTable(const std::string& text, bool json) {
         try {
             j = Json::parse(text);
         } catch (const Json::exception& e) {
-            throw InputError(std::string("JSON syntax error: ") + e.what());
+            throw InputError(std::string("malformed JSON: ") + e.what());
         }
         try {
             auto f = parseRepresentation(j.at("format").get<std::string>());
