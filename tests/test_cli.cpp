@@ -99,7 +99,7 @@ std::vector<BadCase> badCases() {
          }, "elements for 121 keys"},
         {"draco_bufferview_missing", [](const fs::path& d) {
              return brokenDraco(d, [](Json& j) { dracoExtension(j)["bufferView"] = 99; });
-         }, "bufferView 99"},
+         }, "KHR_draco_mesh_compression/bufferView: refers to bufferViews[99]"},
         {"draco_attribute_missing", [](const fs::path& d) {
              return brokenDraco(d, [](Json& j) { dracoExtension(j)["attributes"]["POSITION"] = 42; });
          }, "Draco attribute 42"},
