@@ -108,6 +108,46 @@ TEST(Resample, MatchesSpecEvaluationAtEveryOutputKey) {
     }
 }
 
+// resample.cpp samples LINEAR rotations in a loop of its own; it must give exactly what the generic
+// evaluator gives (Cursor, then the finishing norm check), for narrow and wide arcs, every kind of rate,
+// speed and trim, and tracks starting after the clip does.
+TEST(Resample, LinearRotationLoopMatchesTheGenericEvaluatorBitForBit) {
+    std::vector<Track> sources = {rotationTrack(frameTimes(90, 24, 0.0), randomQuats(90, 5)),
+                                  spinning(24, 61, 3.0, true, 0.4), spinning(120, 300, 0.7, false, 0.0),
+                                  rotationTrack({0.5f}, {Quat(1, 0, 0, 0)})};
+    Track wide = vectorTrack(TargetPath::Translation, 1, {0.0f, 3.1f}, {0, 1});  // the clip's range
+    int compared = 0;
+    for (const Track& src : sources)
+        for (const char* rate : {"24", "30", "30000/1001", "120", "7", "1000"})
+            for (int variant = 0; variant < 4; ++variant) {
+                RetimeOptions o;
+                o.rate = parseFrameRate(rate);
+                if (variant & 1) o.speed = 0.37;
+                if (variant & 2) o.trimStart = 0.61, o.trimEnd = 2.2;
+                Clip clip;
+                clip.tracks = {src, wide};
+                const RetimePlan plan = planRetime(clip, o);
+                const Track out = retimeTrack(src, plan);
+                const double lo = std::clamp(src.startTime(), plan.sourceStart, plan.sourceEnd);
+                const double hi = std::clamp(src.endTime(), plan.sourceStart, plan.sourceEnd);
+                const float outLo = float(plan.map.toOutput(lo)), outHi = float(plan.map.toOutput(hi));
+                Cursor cursor(src);
+                for (std::size_t i = 0; i < out.keyCount(); ++i) {
+                    const float tOut = out.times[i];
+                    double v[4];
+                    cursor.evaluate(tOut == outLo ? lo : tOut == outHi ? hi : plan.map.toSource(double(tOut)), v);
+                    const double n2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3];
+                    if (std::abs(n2 - 1.0) > 1e-12 && n2 > 0.0) {
+                        const double inv = 1.0 / std::sqrt(n2);
+                        for (double& c : v) c *= inv;
+                    }
+                    for (int c = 0; c < 4; ++c) ASSERT_EQ(out.value(i)[c], float(v[c])) << rate << " variant " << variant << " key " << i;
+                    ++compared;
+                }
+            }
+    EXPECT_GT(compared, 10000);
+}
+
 TEST(Resample, SourceRateReproducesSourceKeys) {
     std::mt19937 rng(4);
     for (int trial = 0; trial < 20; ++trial) {

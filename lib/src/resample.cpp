@@ -120,11 +120,62 @@ void finishValue(const Track& tr, double* v, float* out) {
     for (int c = 0; c < tr.components; ++c) out[c] = float(v[c]);
 }
 
+// LINEAR rotations, the hot loop of resampling: the values Cursor and finishValue give (a test holds
+// them bit-identical) without the generic evaluator's dispatch per key, and without the norm check on
+// slerp results, which are unit to double precision already; copied keys still go through finishValue.
+void sampleLinearRotations(const Track& src, const RetimePlan& plan, const Span& span, Track& out) {
+    const std::size_t n = src.keyCount();
+    const float* times = src.times.data();
+    const double first = times[0], last = times[n - 1];
+    float* dst = out.values.data();
+    auto copyKey = [&](std::size_t key) {
+        const float* v = src.value(key);
+        double d[4] = {v[0], v[1], v[2], v[3]};
+        finishValue(src, d, dst);
+    };
+    std::size_t k = 0, arcKey = std::size_t(-1);
+    SlerpArc arc;
+    for (std::size_t i = 0; i < out.times.size(); ++i, dst += 4) {
+        const double t = sourceTimeOf(out.times[i], span, plan.map);
+        if (t <= first) {
+            copyKey(0);
+            continue;
+        }
+        if (t >= last) {
+            copyKey(n - 1);
+            continue;
+        }
+        // first < t < last, so an interval holds t; the grid only moves forward, except after a trim
+        // whose span starts inside the track, where a binary search finds the first interval.
+        if (t < double(times[k])) k = 0;
+        std::size_t steps = 0;
+        while (double(times[k + 1]) <= t) {
+            ++k;
+            if (++steps == 16) {
+                k = std::size_t(std::upper_bound(times + k, times + n, t, [](double v, float key) { return v < double(key); }) - times) - 1;
+                break;
+            }
+        }
+        const double t0 = times[k];
+        if (t == t0) {
+            copyKey(k);
+            continue;
+        }
+        if (arcKey != k) arc = SlerpArc(fromXYZW(src.value(k)), fromXYZW(src.value(k + 1))), arcKey = k;
+        const Quat q = arc.at((t - t0) / (double(times[k + 1]) - t0));
+        dst[0] = float(q.x), dst[1] = float(q.y), dst[2] = float(q.z), dst[3] = float(q.w);
+    }
+}
+
 Track sampleOnGrid(const Track& src, const RetimePlan& plan, const Span& span) {
     Track out = emptyLike(src, src.interpolation == Interpolation::Step ? Interpolation::Step : Interpolation::Linear);
     out.times = frameGrid(span.outLo, span.outHi, *plan.rate);  // one key when the range collapses in float
     const int nc = src.components;
     out.values.resize(out.times.size() * std::size_t(nc));
+    if (src.rotation && nc == 4 && src.interpolation == Interpolation::Linear) {
+        sampleLinearRotations(src, plan, span, out);
+        return out;
+    }
     Cursor cursor(src);
     std::vector<double> v(static_cast<std::size_t>(nc));
     for (std::size_t i = 0; i < out.times.size(); ++i) {

@@ -73,24 +73,26 @@ static inline void smallSinCos(double x, double* s, double* c) {
 // sin(t theta) / sin(theta) as a power series in d = cos(theta) - 1: t * sum_i c_i, c_0 = 1,
 // c_i = c_(i-1) d (t^2 - i^2) / (i (2i + 1)). For t in [0, 1] the factor's size is below i / (2i + 1), so
 // with |d| <= kSeriesReach the terms after the eighth add less than 3e-17 relative. Exact at the ends:
-// t = 0 gives 0, t = 1 gives 1 (every c_i, i >= 1, is 0).
-static inline double sinRatio(double t, double d) {
+// t = 0 gives 0, t = 1 gives 1 (every c_i, i >= 1, is 0). A slerp needs it at t = 1 - u and t = u: both
+// at once, in the two lanes of a vector (the same operations in the same order as one at a time).
+typedef double Pair __attribute__((vector_size(16)));
+static inline Pair sinRatios(Pair t, double d) {
     static constexpr double inv[9] = {0, 1.0 / 3, 1.0 / 10, 1.0 / 21, 1.0 / 36, 1.0 / 55, 1.0 / 78, 1.0 / 105, 1.0 / 136};
-    const double t2 = t * t;
-    double x[9];
+    const Pair t2 = t * t;
+    Pair x[9];
     for (int i = 1; i <= 8; ++i) x[i] = d * (t2 - double(i * i)) * inv[i];
     // The prefix products and their sum as trees, not chains (every term is >= 0, so the order of the
     // additions costs no accuracy): the latency of a few products rather than of eight.
-    const double p2 = x[1] * x[2], x34 = x[3] * x[4], x56 = x[5] * x[6], x78 = x[7] * x[8];
-    const double p3 = p2 * x[3], p4 = p2 * x34, p5 = p4 * x[5], p6 = p4 * x56, p7 = p6 * x[7], p8 = p6 * x78;
+    const Pair p2 = x[1] * x[2], x34 = x[3] * x[4], x56 = x[5] * x[6], x78 = x[7] * x[8];
+    const Pair p3 = p2 * x[3], p4 = p2 * x34, p5 = p4 * x[5], p6 = p4 * x56, p7 = p6 * x[7], p8 = p6 * x78;
     return t * (((1.0 + x[1]) + (p2 + p3)) + ((p4 + p5) + (p6 + p7)) + p8);
 }
 
 Quat SlerpArc::at(double u) const {
     double wa, wb;
     if (series) {
-        const double d = cosTheta - 1.0;
-        wa = sinRatio(1.0 - u, d), wb = sinRatio(u, d);
+        const Pair w = sinRatios(Pair{1.0 - u, u}, cosTheta - 1.0);
+        wa = w[0], wb = w[1];
     } else {
         // sin((1-u) theta) = sin(theta) cos(u theta) - cos(theta) sin(u theta): one sincos per sample.
         const double x = u * theta;
