@@ -389,6 +389,32 @@ TEST(SkinDeviation, PruningHoldsForScaledInverseBinds) {
     }
 }
 
+// The deviation sweep plays blocks of grid times (prepare, then pose); each pose must be exactly the one
+// evaluate() gives at that time, also for a source player with a time map and clamping.
+TEST(PosePlayer, PreparedBlocksEqualOneTimeAtATime) {
+    TwoBone arm;
+    std::vector<float> times;
+    std::vector<double> degrees;
+    for (int k = 0; k <= 30; ++k) times.push_back(float(0.2 + k / 24.0)), degrees.push_back(50.0 * std::sin(k * 0.7));
+    Track a = rotationZ(0, times, degrees), b = rotationZ(1, times, degrees);
+    retime::TimeMap map;
+    map.shift = 0.1, map.speed = 1.3;
+    retime::PosePlayer block(arm.rig, {&a, &b}, map, 0.25, 1.2), single(arm.rig, {&a, &b}, map, 0.25, 1.2);
+    std::vector<double> grid;
+    for (int i = 0; i <= 100; ++i) grid.push_back(i / 90.0);
+    for (std::size_t begin = 0; begin < grid.size(); begin += 7) {
+        const std::size_t n = std::min<std::size_t>(7, grid.size() - begin);
+        block.prepare(&grid[begin], n);
+        for (std::size_t j = 0; j < n; ++j) {
+            block.pose(j);
+            single.evaluate(grid[begin + j]);
+            for (int node = 0; node < int(arm.rig.nodes.size()); ++node)
+                for (int c = 0; c < 4; ++c)
+                    for (int r = 0; r < 4; ++r) ASSERT_EQ(block.world(node)[c][r], single.world(node)[c][r]) << grid[begin + j];
+        }
+    }
+}
+
 TEST(SkinDeviation, MorphWeightsCount) {
     TwoBone arm;
     arm.skins.meshes[0].targets = {{{1, 0, 0}, {0, 0, 0}}};  // target 0 moves the tip 1 along +X

@@ -121,27 +121,40 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
         if (!target || target->node < 0 || std::size_t(target->node) >= n || t->keyCount() == 0) continue;
         if ((target->path == TargetPath::Translation || target->path == TargetPath::Scale) && t->components != 3) continue;
         if (target->path == TargetPath::Rotation && t->components != 4) continue;
-        channels_.push_back({Cursor(*t), *target, t->components});
+        channels_.push_back({Cursor(*t), *target, t->components, width_});
+        width_ += std::size_t(t->components);
         animated_[std::size_t(target->node)] = true;
     }
 }
 
 void PosePlayer::evaluate(double tOut) {
-    const double t = std::clamp(map_.toSource(tOut), lo_, hi_);
+    prepare(&tOut, 1);
+    pose(0);
+}
+
+void PosePlayer::prepare(const double* times, std::size_t count) {
+    count_ = count;
+    block_.resize(width_ * count);
+    for (Channel& c : channels_) {
+        double* v = block_.data() + c.offset * count;
+        for (std::size_t j = 0; j < count; ++j, v += c.components) c.cursor.evaluate(std::clamp(map_.toSource(times[j]), lo_, hi_), v);
+    }
+}
+
+void PosePlayer::pose(std::size_t j) {
     for (std::size_t i = 0; i < rig_.nodes.size(); ++i) {
         const RestNode& r = rig_.nodes[i];
         translation_[i] = r.translation, rotation_[i] = r.rotation, scale_[i] = r.scale;
         if (weights_[i].size() != r.weights.size() || (!r.weights.empty() && weights_[i] != r.weights)) weights_[i] = r.weights;
     }
-    for (Channel& c : channels_) {
-        scratch_.resize(std::size_t(c.components));
-        c.cursor.evaluate(t, scratch_.data());
+    for (const Channel& c : channels_) {
+        const double* v = block_.data() + c.offset * count_ + j * std::size_t(c.components);
         const std::size_t node = std::size_t(c.target.node);
         switch (c.target.path) {
-            case TargetPath::Translation: translation_[node] = {scratch_[0], scratch_[1], scratch_[2]}; break;
-            case TargetPath::Scale: scale_[node] = {scratch_[0], scratch_[1], scratch_[2]}; break;
-            case TargetPath::Rotation: rotation_[node] = fromXYZW(scratch_[0], scratch_[1], scratch_[2], scratch_[3]); break;
-            default: weights_[node].assign(scratch_.begin(), scratch_.end()); break;
+            case TargetPath::Translation: translation_[node] = {v[0], v[1], v[2]}; break;
+            case TargetPath::Scale: scale_[node] = {v[0], v[1], v[2]}; break;
+            case TargetPath::Rotation: rotation_[node] = fromXYZW(v[0], v[1], v[2], v[3]); break;
+            default: weights_[node].assign(v, v + c.components); break;
         }
     }
     for (int i : rig_.order) {

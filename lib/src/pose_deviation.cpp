@@ -258,9 +258,17 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
         ch.skins.assign(result.skins.size(), Best{});
         ch.props.assign(result.nodes.size(), Best{});
         const std::size_t begin = times.size() * c / chunkCount, end = times.size() * (c + 1) / chunkCount;
+        constexpr std::size_t kBlock = 32;  // grid times each channel is evaluated for in one pass
         for (std::size_t ti = begin; ti < end; ++ti) {
             const double t = times[ti];
-            scene.at(t);
+            const std::size_t j = (ti - begin) % kBlock;
+            if (j == 0) {
+                const std::size_t n = std::min(kBlock, end - ti);
+                scene.src.prepare(&times[ti], n);
+                scene.out.prepare(&times[ti], n);
+            }
+            scene.src.pose(j);
+            scene.out.pose(j);
             for (std::size_t w = 0; w < result.skins.size(); ++w) {
                 Best& b = ch.skins[w];
                 if (scene.skinBound(w) * (1.0 + 1e-9) < std::max(b.value, seed[w])) continue;

@@ -41,12 +41,17 @@ std::optional<NodeTarget> nodeTarget(const Track& track);
 
 // Plays a set of tracks over a rig: evaluate(t) then world(n). `map` takes the player's time to the
 // tracks' time, clamped to [lo, hi] (a source played on the output timeline); the identity by default.
-// Non-decreasing times are cheap (cursors); any order works.
+// Non-decreasing times are cheap (cursors); any order works. For a sweep, prepare(times, n) evaluates
+// every channel at n times, one channel after the other, so each track's keys are read in one pass
+// rather than one cache miss per channel and time; pose(j) then sets up the j-th of them. The world
+// matrices are the same as evaluate(times[j]) gives.
 class PosePlayer {
 public:
     PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map = {},
                double lo = -1e300, double hi = 1e300);
     void evaluate(double t);
+    void prepare(const double* times, std::size_t count);
+    void pose(std::size_t j);
     const glm::dmat4& world(int node) const { return world_[std::size_t(node)]; }
     // Morph weights of a node at the last evaluate(): animated ones, else the rest ones.
     const std::vector<double>& weights(int node) const { return weights_[std::size_t(node)]; }
@@ -59,6 +64,7 @@ private:
         Cursor cursor;
         NodeTarget target;
         int components;
+        std::size_t offset;  // of its values in a prepared block, in doubles per prepared time
     };
     std::vector<Channel> channels_;
     TimeMap map_;
@@ -69,7 +75,8 @@ private:
     std::vector<glm::dmat4> world_;
     std::vector<bool> animated_;
     bool affine_ = true;
-    std::vector<double> scratch_;
+    std::vector<double> block_;  // channel c's value at prepared time j: block_[c.offset * count_ + j * components]
+    std::size_t width_ = 0, count_ = 0;
 };
 
 glm::dmat4 composeTRS(const glm::dvec3& t, const Quat& r, const glm::dvec3& s);
