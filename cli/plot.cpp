@@ -49,8 +49,14 @@ Runner addPlot(CLI::App& app) {
         } catch (const retime::Error& e) {
             throw retime::Error(e.code, o->input, e.what());
         }
-        const std::string text = ext == "svg" ? retime::plotSvg(panels)
-                                              : retime::plotHtml("gltf-retime plot: " + o->input, {{o->input + (o->compare.empty() ? "" : " against " + o->compare), facts, panels}});
+        std::string text;
+        if (ext == "svg") {
+            text = retime::plotSvg(panels);
+        } else {
+            std::string label = o->input;
+            if (!o->compare.empty()) label += " against " + o->compare;
+            text = retime::plotHtml("gltf-retime plot: " + o->input, {{label, facts, panels}});
+        }
         retime::writeFileAtomically(o->output, text.data(), text.size());
         return 0;
     };
