@@ -133,7 +133,8 @@ void sampleLinearRotations(const Track& src, const RetimePlan& plan, const Span&
         double d[4] = {v[0], v[1], v[2], v[3]};
         finishValue(src, d, dst);
     };
-    std::size_t k = 0, arcKey = std::size_t(-1);
+    Cursor cursor(src);
+    std::size_t arcKey = std::size_t(-1);
     SlerpArc arc;
     for (std::size_t i = 0; i < out.times.size(); ++i, dst += 4) {
         const double t = sourceTimeOf(out.times[i], span, plan.map);
@@ -145,17 +146,7 @@ void sampleLinearRotations(const Track& src, const RetimePlan& plan, const Span&
             copyKey(n - 1);
             continue;
         }
-        // first < t < last, so an interval holds t; the grid only moves forward, except after a trim
-        // whose span starts inside the track, where a binary search finds the first interval.
-        if (t < double(times[k])) k = 0;
-        std::size_t steps = 0;
-        while (double(times[k + 1]) <= t) {
-            ++k;
-            if (++steps == 16) {
-                k = std::size_t(std::upper_bound(times + k, times + n, t, [](double v, float key) { return v < double(key); }) - times) - 1;
-                break;
-            }
-        }
+        const std::size_t k = cursor.seek(t);  // first < t < last: times[k] <= t < times[k + 1]
         const double t0 = times[k];
         if (t == t0) {
             copyKey(k);
