@@ -52,7 +52,7 @@ struct Checker {
         return it == obj.end() ? nullptr : &*it;
     }
 
-    // An optional array whose elements are checked by `each`.
+    // An array (optional unless `required`) whose elements are checked by `each`.
     void array(const Json& obj, const char* key, const std::string& path,
                const std::function<void(const Json&, const std::string&)>& each = {}, bool required = false) {
         const Json* a = find(obj, key);
