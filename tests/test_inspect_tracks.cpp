@@ -5,6 +5,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "retime/error.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/inspect.hpp"
 #include "retime/table.hpp"
@@ -241,6 +242,28 @@ TEST(Tables, ChannelsNotInTheTableStayByteForByte) {
         EXPECT_EQ(oa, ob) << c;
         EXPECT_EQ(viewBytes(a.document, oa["bufferView"]), viewBytes(b.document, ob["bufferView"])) << c;
     }
+}
+
+// Found by the fuzzer: sampling a clip of absurd length at a rate ran into frameGrid's refusal as an
+// uncaught std::invalid_argument; a long enough clip would instead have filled memory with rows.
+TEST(Tables, SamplingAnAbsurdClipIsRefusedUpFront) {
+    auto attempt = [](std::vector<float> times, const std::string& expect) {
+        Track t;
+        t.path = retime::TargetPath::Rotation, t.rotation = true, t.components = 4, t.node = 0;
+        t.times = times;
+        for (std::size_t k = 0; k < times.size(); ++k) t.values.insert(t.values.end(), {0.0f, 0.0f, 0.0f, 1.0f});
+        retime::ExportOptions o;
+        o.at = retime::FrameRate{25, 1};
+        try {
+            retime::exportTrack(t, o);
+            ADD_FAILURE() << "no error for " << expect;
+        } catch (const retime::Error& e) {
+            EXPECT_EQ(e.code, retime::ExitCode::Usage);
+            EXPECT_NE(std::string(e.what()).find(expect), std::string::npos) << e.what();
+        }
+    };
+    attempt({0.0f, 1e9f}, "sampling at 25 fps would make about 2.5e+10 rows, more than the limit of 50000000");
+    attempt({1e15f, 1e15f + 128.0f}, "sampling at 25 fps: output times reach frame numbers beyond 2^52");
 }
 
 TEST(Tables, BadTablesAreRefusedAndNothingIsWritten) {

@@ -4,9 +4,11 @@
 #include <cmath>
 #include <map>
 #include <sstream>
+#include <stdexcept>
 
 #include "retime/error.hpp"
 #include "retime/evaluate.hpp"
+#include "retime/format.hpp"
 #include "retime/hemisphere.hpp"
 #include "retime/resample.hpp"
 
@@ -202,11 +204,33 @@ std::vector<std::string> rotationColumns(const TableFormat& f) {
     return {};
 }
 
+namespace {
+
+// Rows a channel gives: its keys, or its frames at the export rate (+2 for the exact ends).
+double rowsOf(const Track& t, const ExportOptions& o) {
+    if (!o.at || !t.keyCount()) return double(t.keyCount());
+    return std::floor((t.endTime() - t.startTime()) * o.at->fps()) + 2.0;
+}
+
+[[noreturn]] void tooManyRows(double rows, const ExportOptions& o) {
+    throw Error(ExitCode::Usage, "", "sampling at " + o.at->toString() + " fps would make about " + formatNumber(rows) +
+                                         " rows, more than the limit of " + std::to_string(o.maxRows));
+}
+
+}  // namespace
+
 TableChannel exportTrack(const Track& t, const ExportOptions& o) {
+    const double rows = rowsOf(t, o);
+    if (!(rows <= double(o.maxRows))) tooManyRows(rows, o);
     TableChannel ch;
     ch.path = t.path == TargetPath::Pointer && t.rotation ? TargetPath::Rotation : t.path;
     ch.interpolation = t.interpolation == Interpolation::Step ? Interpolation::Step : Interpolation::Linear;
-    std::vector<float> times = o.at && t.keyCount() ? frameGrid(t.startTime(), t.endTime(), *o.at) : t.times;
+    std::vector<float> times = t.times;
+    if (o.at && t.keyCount()) try {
+            times = frameGrid(t.startTime(), t.endTime(), *o.at);
+        } catch (const std::invalid_argument& e) {  // frame numbers beyond 2^52
+            throw Error(ExitCode::Usage, "", std::string("sampling at ") + o.at->toString() + " fps: " + e.what());
+        }
     const bool quat = t.rotation && t.components == 4;
     const double unit = o.format.degrees ? kDeg : 1.0;
     std::vector<double> v(std::size_t(t.components));
@@ -502,6 +526,7 @@ Table exportTable(const Document& doc, const TableSelection& sel, const ExportOp
         if (i < 0) throw Error(ExitCode::Usage, "", "no node '" + n + "' (the file has " + listOf(nodeLabels) + ")");
         chosenNodes.push_back(i);
     }
+    double total = 0.0;
     for (std::size_t a : chosenAnims)
         for (std::size_t c = 0; c < channelCount(doc, a); ++c) {
             const Track t = decodeChannel(doc, a, c);
@@ -510,6 +535,8 @@ Table exportTable(const Document& doc, const TableSelection& sel, const ExportOp
             if (path == TargetPath::Rotation && !t.rotation) continue;
             if (!chosenNodes.empty() && std::find(chosenNodes.begin(), chosenNodes.end(), t.node) == chosenNodes.end()) continue;
             if (t.node < 0) continue;
+            total += rowsOf(t, options);
+            if (!(total <= double(options.maxRows))) tooManyRows(total, options);
             TableChannel ch = exportTrack(t, options);
             ch.animation = animLabels[a];
             ch.node = nodeLabels[std::size_t(t.node)];

@@ -2,6 +2,7 @@
 // Tracks as tables, for people and other tools: rotations in a chosen representation (quaternion, Euler
 // angles in one of six orders, axis-angle, matrix), translations and scales as x, y, z; written and read
 // as CSV or JSON whose header says the representation, so a table goes back in as it came out.
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <vector>
@@ -51,6 +52,9 @@ struct ExportOptions {
     TableFormat format;
     std::optional<FrameRate> at;         // sample at this rate instead of the channel's own keys
     double gimbalThresholdDegrees = 1.0;
+    // Refuse (Error, Usage) a table of more rows than this, estimated before any is made: sampling a
+    // clip of absurd length at a rate must not run out of memory (the same default as --max-keys).
+    std::uint64_t maxRows = 50'000'000;
 };
 
 // One channel's rows. Euler angles are continuous: each row takes, of the two angle triples that give
