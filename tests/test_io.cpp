@@ -2,11 +2,15 @@
 // the animation values asserted, and every written file validated.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 
+#include "../samples/builder.hpp"
 #include "retime/decode.hpp"
 #include "retime/gltf_read.hpp"
+#include "retime/gltf_write.hpp"
 #include "support.hpp"
 
 using namespace support;
@@ -58,11 +62,11 @@ TEST_P(RoundTrip, AllFormatCombinationsKeepEverything) {
     EXPECT_TRUE(validate(written, &report)) << report;
 }
 
-INSTANTIATE_TEST_SUITE_P(Samples, RoundTrip, ::testing::ValuesIn(samples()),
+INSTANTIATE_TEST_SUITE_P(Samples, RoundTrip, ::testing::ValuesIn(support::samples()),
                          [](const auto& info) { return info.param.path.stem().string(); });
 
 TEST(Samples, PassTheValidator) {
-    for (const Sample& s : samples()) {
+    for (const Sample& s : support::samples()) {
         std::string report;
         EXPECT_TRUE(validate({s.path}, &report, s.allowedErrors)) << report;
     }
@@ -159,10 +163,52 @@ TEST(Decode, GlbJsonChunkPaddedWithNulsLoads) {
     EXPECT_EQ(a.clips.size(), 3u);
 }
 
+long residentKilobytes() {
+    std::ifstream status("/proc/self/status");
+    std::string line;
+    while (std::getline(status, line))
+        if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+    return -1;
+}
+
+TEST(Decode, ReleasedAccessorsLeaveMemoryAndReadTheSameAgain) {
+    // One rotation channel of 250,000 keys: 4 MB of values and 1 MB of times in the GLB's mapped BIN chunk.
+    samples::Builder b;
+    b.push("nodes", {{"name", "joint"}});
+    b.json["scenes"] = {{{"nodes", {0}}}};
+    std::vector<float> times, quats;
+    for (int k = 0; k < 250000; ++k) {
+        times.push_back(float(k / 120.0));
+        const double a = std::sin(k * 0.001);
+        quats.insert(quats.end(), {float(std::sin(a / 2)), 0.0f, 0.0f, float(std::cos(a / 2))});
+    }
+    const int in = b.floats(times, "SCALAR", true), out = b.floats(quats, "VEC4");
+    b.push("animations", {{"samplers", {{{"input", in}, {"output", out}}}}, {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}});
+    const fs::path file = freshDir("release") / "long.glb";
+    retime::writeDocument(b.finish(""), file, {true});
+
+    const retime::Document doc = retime::readDocument(file);
+    const retime::Track first = retime::decodeChannel(doc, 0, 0);
+    const long before = residentKilobytes();
+    retime::releaseAccessor(doc, in);
+    retime::releaseAccessor(doc, out);
+    const long after = residentKilobytes();
+    EXPECT_GT(before - after, 4000) << "resident " << before << " kB before the release, " << after << " kB after";
+    const retime::Track again = retime::decodeChannel(doc, 0, 0);
+    EXPECT_EQ(first.times, again.times);
+    EXPECT_EQ(first.values, again.values);
+    EXPECT_EQ(again.values, quats);
+
+    // Bytes the document owns (standard input, data: URIs) stay: releasing them would read as zeros.
+    const retime::Bytes owned(std::vector<std::uint8_t>(std::size_t(1) << 22, 7));
+    owned.release(0, owned.size());
+    EXPECT_EQ(std::count(owned.begin(), owned.end(), 7), std::ptrdiff_t(owned.size()));
+}
+
 TEST(Convert, IsDeterministic) {
     fs::path dir = freshDir("determinism");
     std::vector<fs::path> written;
-    for (const Sample& s : samples()) {
+    for (const Sample& s : support::samples()) {
         for (const char* ext : {".glb", ".gltf"}) {
             fs::path a = dir / "a" / (s.path.stem().string() + ext), b = dir / "b" / (s.path.stem().string() + ext);
             ASSERT_EQ(runTool({"convert", s.path.string(), "-o", a.string(), "-q"}).exitCode, 0);

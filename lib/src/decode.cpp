@@ -425,6 +425,24 @@ SamplerAccessors samplerAccessors(const Document& doc, int animation, int sample
     return {int(uintOr(s, "input", std::uint64_t(-1))), int(uintOr(s, "output", std::uint64_t(-1)))};
 }
 
+void releaseAccessor(const Document& doc, int accessor) {
+    if (accessor < 0 || std::size_t(accessor) >= count(doc.json, "accessors")) return;
+    const Json& a = doc.json["accessors"][std::size_t(accessor)];
+    const std::optional<AccessorInfo> info = tryInfoOf(a);
+    if (!info || info->count == 0 || !a.contains("bufferView")) return;
+    try {
+        const std::size_t vi = indexIn(a, "bufferView", count(doc.json, "bufferViews"), "", "bufferView");
+        const Json& bv = doc.json["bufferViews"][vi];
+        const std::size_t buffer = indexIn(bv, "buffer", doc.buffers.size(), "", "buffer");
+        const std::uint64_t stride = uintOr(bv, "byteStride", 0);
+        const auto start = checkedAdd(uintOr(bv, "byteOffset", 0), uintOr(a, "byteOffset", 0));
+        const auto end = start ? elementsEnd(*start, info->count, stride ? stride : info->elementSize(), info->elementSize()) : std::nullopt;
+        if (end && *end <= doc.buffers[buffer].size()) doc.buffers[buffer].release(std::size_t(*start), std::size_t(*end - *start));
+    } catch (const InputError&) {
+        // not a readable accessor: nothing of it is resident
+    }
+}
+
 std::size_t animationCount(const Document& doc) { return count(doc.json, "animations"); }
 
 std::size_t channelCount(const Document& doc, std::size_t animation) {

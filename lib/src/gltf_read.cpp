@@ -6,6 +6,7 @@
 // `#pragma GCC visibility push(hidden)`, which would otherwise give those declarations hidden visibility.
 #include "retime/gltf_read.hpp"
 
+#include <algorithm>
 #include <cstring>
 #include <memory>
 #include <set>
@@ -200,7 +201,7 @@ void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, co
             if (glb->binSize < len)
                 throw InputError("GLB BIN chunk (" + std::to_string(glb->binSize) + " bytes) is shorter than " + where +
                                  ".byteLength " + std::to_string(len));
-            doc.buffers.emplace_back(file, glb->bin, std::size_t(len));
+            doc.buffers.emplace_back(file, glb->bin, std::size_t(len), file->mapped != nullptr);
             continue;
         }
         std::string uri = b["uri"];
@@ -231,7 +232,7 @@ void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, co
         if (external->size < len)
             throw InputError("buffer file '" + uri + "' is shorter than " + where + ".byteLength (" +
                              std::to_string(external->size) + " < " + std::to_string(len) + ")");
-        doc.buffers.emplace_back(external, external->data, std::size_t(len));
+        doc.buffers.emplace_back(external, external->data, std::size_t(len), external->mapped != nullptr);
     }
 }
 
@@ -406,6 +407,16 @@ auto reportingFile(const fs::path& path, F&& f) {
 }
 
 }  // namespace
+
+void Bytes::release(std::size_t offset, std::size_t length) const {
+    if (!fileMapped_ || offset >= size_) return;
+    length = std::min(length, size_ - offset);
+    static const std::uintptr_t page = std::uintptr_t(::sysconf(_SC_PAGESIZE));
+    const std::uintptr_t from = reinterpret_cast<std::uintptr_t>(data_ + offset), to = from + length;
+    const std::uintptr_t first = (from + page - 1) / page * page, last = to / page * page;
+    // A private read-only file mapping has no pages of its own to lose: MADV_DONTNEED only unmaps them.
+    if (last > first) ::madvise(reinterpret_cast<void*>(first), last - first, MADV_DONTNEED);
+}
 
 std::vector<fs::path> referencedFiles(const Document& doc) {
     std::vector<fs::path> files;

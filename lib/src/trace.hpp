@@ -1,8 +1,10 @@
 #pragma once
-// Stage timings on stderr when RETIME_TRACE is set: for profiling the pipeline, off otherwise.
+// Stage timings on stderr when RETIME_TRACE is set, with the resident set after each stage and its peak so
+// far: for profiling the pipeline, off otherwise.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 
 namespace retime {
 
@@ -12,8 +14,18 @@ public:
     void lap(const char* stage) {
         if (!on_) return;
         auto now = std::chrono::steady_clock::now();
-        std::fprintf(stderr, "[trace] %-10s %8.2f ms\n", stage, std::chrono::duration<double, std::milli>(now - last_).count());
-        last_ = now;
+        long rss = 0, peak = 0;
+        if (std::FILE* f = std::fopen("/proc/self/status", "r")) {
+            char line[256];
+            while (std::fgets(line, sizeof line, f)) {
+                if (!std::strncmp(line, "VmRSS:", 6)) rss = std::atol(line + 6);
+                if (!std::strncmp(line, "VmHWM:", 6)) peak = std::atol(line + 6);
+            }
+            std::fclose(f);
+        }
+        std::fprintf(stderr, "[trace] %-10s %8.2f ms  rss %7.1f MB  peak %7.1f MB\n", stage,
+                     std::chrono::duration<double, std::milli>(now - last_).count(), rss / 1024.0, peak / 1024.0);
+        last_ = std::chrono::steady_clock::now();
     }
 
 private:

@@ -32,18 +32,26 @@ public:
         size_ = owned->size();
         owner_ = std::move(owned);
     }
-    Bytes(std::shared_ptr<const void> owner, const std::uint8_t* data, std::size_t size)
-        : owner_(std::move(owner)), data_(data), size_(size) {}
+    // `fileMapped`: the bytes are a read-only mapping of a file, whose pages release() may let go.
+    Bytes(std::shared_ptr<const void> owner, const std::uint8_t* data, std::size_t size, bool fileMapped = false)
+        : owner_(std::move(owner)), data_(data), size_(size), fileMapped_(fileMapped) {}
 
     const std::uint8_t* data() const { return data_; }
     std::size_t size() const { return size_; }
     const std::uint8_t* begin() const { return data_; }
     const std::uint8_t* end() const { return data_ + size_; }
 
+    // A hint that [offset, offset + length) will not be read again soon. For a mapped file, the whole
+    // pages inside the range leave the process's resident set; a later read faults them back in from
+    // the page cache, so the hint changes how much memory a run holds, never what it reads. Owned bytes
+    // are left alone.
+    void release(std::size_t offset, std::size_t length) const;
+
 private:
     std::shared_ptr<const void> owner_;
     const std::uint8_t* data_ = nullptr;
     std::size_t size_ = 0;
+    bool fileMapped_ = false;
 };
 
 struct Document {
