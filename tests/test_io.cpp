@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 
@@ -163,16 +164,22 @@ TEST(Decode, GlbJsonChunkPaddedWithNulsLoads) {
     EXPECT_EQ(a.clips.size(), 3u);
 }
 
-long residentKilobytes() {
-    std::ifstream status("/proc/self/status");
+// Resident kilobytes of the mapping that holds `p` (from /proc/self/smaps), or -1.
+long residentKilobytesOfMapping(const void* p) {
+    std::ifstream smaps("/proc/self/smaps");
     std::string line;
-    while (std::getline(status, line))
-        if (line.rfind("VmRSS:", 0) == 0) return std::stol(line.substr(6));
+    bool inside = false;
+    const auto at = reinterpret_cast<std::uintptr_t>(p);
+    while (std::getline(smaps, line)) {
+        std::uintptr_t from = 0, to = 0;
+        if (std::sscanf(line.c_str(), "%lx-%lx ", &from, &to) == 2 && line.find(':') > line.find(' ')) inside = from <= at && at < to;
+        else if (inside && line.rfind("Rss:", 0) == 0) return std::stol(line.substr(4));
+    }
     return -1;
 }
 
-TEST(Decode, ReleasedAccessorsLeaveMemoryAndReadTheSameAgain) {
-    // One rotation channel of 250,000 keys: 4 MB of values and 1 MB of times in the GLB's mapped BIN chunk.
+TEST(Decode, AnimationDataIsCopiedWithoutMappingItIn) {
+    // One rotation channel of 250,000 keys: 4 MB of values and 1 MB of times in the GLB's BIN chunk.
     samples::Builder b;
     b.push("nodes", {{"name", "joint"}});
     b.json["scenes"] = {{{"nodes", {0}}}};
@@ -184,25 +191,27 @@ TEST(Decode, ReleasedAccessorsLeaveMemoryAndReadTheSameAgain) {
     }
     const int in = b.floats(times, "SCALAR", true), out = b.floats(quats, "VEC4");
     b.push("animations", {{"samplers", {{{"input", in}, {"output", out}}}}, {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}});
-    const fs::path file = freshDir("release") / "long.glb";
+    const fs::path file = freshDir("unmapped") / "long.glb";
     retime::writeDocument(b.finish(""), file, {true});
 
     const retime::Document doc = retime::readDocument(file);
-    const retime::Track first = retime::decodeChannel(doc, 0, 0);
-    const long before = residentKilobytes();
-    retime::releaseAccessor(doc, in);
-    retime::releaseAccessor(doc, out);
-    const long after = residentKilobytes();
-    EXPECT_GT(before - after, 4000) << "resident " << before << " kB before the release, " << after << " kB after";
-    const retime::Track again = retime::decodeChannel(doc, 0, 0);
-    EXPECT_EQ(first.times, again.times);
-    EXPECT_EQ(first.values, again.values);
-    EXPECT_EQ(again.values, quats);
+    const long loaded = residentKilobytesOfMapping(doc.buffers[0].data());
+    const retime::Track t = retime::decodeChannel(doc, 0, 0);
+    EXPECT_EQ(t.values, quats);
+    EXPECT_EQ(t.times.size(), times.size());
+    // The JSON and the ends of the time accessor are read through the mapping (the kernel may map a
+    // large folio around them); the 5 MB of keys are not.
+    const long decoded = residentKilobytesOfMapping(doc.buffers[0].data());
+    EXPECT_GE(loaded, 0);
+    EXPECT_LE(decoded, loaded + 64) << "kB of the input mapped in by decoding, " << loaded << " before";
+    EXPECT_LT(decoded, 2500) << "kB of the input mapped in";
 
-    // Bytes the document owns (standard input, data: URIs) stay: releasing them would read as zeros.
-    const retime::Bytes owned(std::vector<std::uint8_t>(std::size_t(1) << 22, 7));
-    owned.release(0, owned.size());
-    EXPECT_EQ(std::count(owned.begin(), owned.end(), 7), std::ptrdiff_t(owned.size()));
+    // A copy of owned bytes (standard input, data: URIs) is a plain copy.
+    const retime::Bytes owned(std::vector<std::uint8_t>(std::size_t(1) << 20, 7));
+    std::vector<std::uint8_t> copied(owned.size() - 10);
+    owned.copy(10, copied.size(), copied.data());
+    EXPECT_EQ(std::count(copied.begin(), copied.end(), 7), std::ptrdiff_t(copied.size()));
+    EXPECT_THROW(owned.copy(10, owned.size(), copied.data()), std::logic_error);
 }
 
 TEST(Convert, IsDeterministic) {

@@ -58,7 +58,8 @@ std::size_t indexIn(const Json& j, const char* key, std::size_t limit, const std
 }
 
 struct View {
-    const std::uint8_t* data;
+    const Bytes* bytes;
+    std::uint64_t offset;  // in the buffer
     std::uint64_t length;
     std::uint64_t stride;  // 0 = tightly packed
 };
@@ -76,7 +77,7 @@ View viewOf(const Document& doc, std::size_t v) {
         throw InputError(where + " (" + std::to_string(len) + " bytes at offset " + std::to_string(off) +
                          ") runs past the end of buffer " + std::to_string(buffer) + " (" +
                          std::to_string(doc.buffers[buffer].size()) + " bytes)");
-    return {doc.buffers[buffer].data() + off, len, uintOr(bv, "byteStride", 0)};
+    return {&doc.buffers[buffer], off, len, uintOr(bv, "byteStride", 0)};
 }
 
 float decodeComponent(const std::uint8_t* p, int type, bool normalized) {
@@ -164,17 +165,25 @@ void checkAccessor(const Document& doc, std::size_t i, const AccessorInfo& info)
     }
 }
 
-// The common case, tightly packed aligned floats without sparse parts: the data where it lies, or null.
-const float* floatsInPlace(const Document& doc, const Json& a, const AccessorInfo& info, const std::string& where) {
-    if (!a.contains("bufferView") || info.componentType != kFloat || a.contains("sparse")) return nullptr;
+// The common case, tightly packed floats without sparse parts: where they lie in their buffer.
+std::optional<std::pair<const Bytes*, std::uint64_t>> packedFloats(const Document& doc, const Json& a, const AccessorInfo& info,
+                                                                 const std::string& where) {
+    if (!a.contains("bufferView") || info.componentType != kFloat || a.contains("sparse")) return std::nullopt;
     const std::uint64_t nc = std::uint64_t(info.components);
     std::size_t vi = indexIn(a, "bufferView", count(doc.json, "bufferViews"), where, "bufferView");
     View v = viewOf(doc, vi);
-    if (v.stride != 0 && v.stride != nc * 4) return nullptr;
+    if (v.stride != 0 && v.stride != nc * 4) return std::nullopt;
     const std::uint64_t off = uintOr(a, "byteOffset", 0);
-    checkRange(v, off, info.count, nc * 4, nc * 4, where, vi);  // before the pointer is formed
-    const float* p = reinterpret_cast<const float*>(v.data + off);
-    return reinterpret_cast<std::uintptr_t>(p) % alignof(float) == 0 ? p : nullptr;
+    checkRange(v, off, info.count, nc * 4, nc * 4, where, vi);
+    return std::make_pair(v.bytes, v.offset + off);
+}
+
+// `n` elements of `elementSize` bytes every `stride` bytes from `at`: copied out of the buffer (a range
+// checkRange has bounded), so the decoders below read plain memory.
+std::vector<std::uint8_t> elementBytes(const View& v, std::uint64_t at, std::size_t n, std::size_t elementSize, std::size_t stride) {
+    std::vector<std::uint8_t> bytes(n ? (n - 1) * stride + elementSize : 0);
+    v.bytes->copy(std::size_t(v.offset + at), bytes.size(), bytes.data());
+    return bytes;
 }
 
 std::vector<float> readAccessorChecked(const Document& doc, std::size_t accessorIndex, const AccessorInfo& info,
@@ -184,15 +193,17 @@ std::vector<float> readAccessorChecked(const Document& doc, std::size_t accessor
     const std::size_t nc = std::size_t(info.components), cs = std::size_t(componentSize(info.componentType));
     const std::size_t n = std::size_t(info.count);
     std::vector<float> out;
-    if (const float* p = floatsInPlace(doc, a, info, where)) {
-        out.assign(p, p + n * nc);
+    if (auto packed = packedFloats(doc, a, info, where)) {
+        out.resize(n * nc);
+        packed->first->copy(std::size_t(packed->second), out.size() * sizeof(float), out.data());
         return out;
     }
     out.assign(n * nc, 0.0f);
     if (a.contains("bufferView")) {
         View v = viewOf(doc, std::size_t(a["bufferView"].get<std::uint64_t>()));
         const std::size_t stride = std::size_t(v.stride ? v.stride : nc * cs);
-        const std::uint8_t* p = v.data + uintOr(a, "byteOffset", 0);
+        const std::vector<std::uint8_t> bytes = elementBytes(v, uintOr(a, "byteOffset", 0), n, nc * cs, stride);
+        const std::uint8_t* p = bytes.data();
         for (std::size_t e = 0; e < n; ++e)
             for (std::size_t c = 0; c < nc; ++c)
                 out[e * nc + c] = decodeComponent(p + e * stride + c * cs, info.componentType, info.normalized);
@@ -205,8 +216,9 @@ std::vector<float> readAccessorChecked(const Document& doc, std::size_t accessor
         View vv = viewOf(doc, std::size_t(val["bufferView"].get<std::uint64_t>()));
         const int it = int(uintOr(idx, "componentType", 0));
         const std::size_t is = std::size_t(componentSize(it));
-        const std::uint8_t* ip = iv.data + uintOr(idx, "byteOffset", 0);
-        const std::uint8_t* vp = vv.data + uintOr(val, "byteOffset", 0);
+        const std::vector<std::uint8_t> indices = elementBytes(iv, uintOr(idx, "byteOffset", 0), m, is, is);
+        const std::vector<std::uint8_t> values = elementBytes(vv, uintOr(val, "byteOffset", 0), m, nc * cs, nc * cs);
+        const std::uint8_t *ip = indices.data(), *vp = values.data();
         for (std::size_t s = 0; s < m; ++s) {
             std::uint32_t target = 0;
             if (is == 1) target = ip[s];
@@ -425,24 +437,6 @@ SamplerAccessors samplerAccessors(const Document& doc, int animation, int sample
     return {int(uintOr(s, "input", std::uint64_t(-1))), int(uintOr(s, "output", std::uint64_t(-1)))};
 }
 
-void releaseAccessor(const Document& doc, int accessor) {
-    if (accessor < 0 || std::size_t(accessor) >= count(doc.json, "accessors")) return;
-    const Json& a = doc.json["accessors"][std::size_t(accessor)];
-    const std::optional<AccessorInfo> info = tryInfoOf(a);
-    if (!info || info->count == 0 || !a.contains("bufferView")) return;
-    try {
-        const std::size_t vi = indexIn(a, "bufferView", count(doc.json, "bufferViews"), "", "bufferView");
-        const Json& bv = doc.json["bufferViews"][vi];
-        const std::size_t buffer = indexIn(bv, "buffer", doc.buffers.size(), "", "buffer");
-        const std::uint64_t stride = uintOr(bv, "byteStride", 0);
-        const auto start = checkedAdd(uintOr(bv, "byteOffset", 0), uintOr(a, "byteOffset", 0));
-        const auto end = start ? elementsEnd(*start, info->count, stride ? stride : info->elementSize(), info->elementSize()) : std::nullopt;
-        if (end && *end <= doc.buffers[buffer].size()) doc.buffers[buffer].release(std::size_t(*start), std::size_t(*end - *start));
-    } catch (const InputError&) {
-        // not a readable accessor: nothing of it is resident
-    }
-}
-
 std::size_t animationCount(const Document& doc) { return count(doc.json, "animations"); }
 
 std::size_t channelCount(const Document& doc, std::size_t animation) {
@@ -544,8 +538,11 @@ std::pair<double, double> channelTimeRange(const Document& doc, std::size_t ai, 
         const Json& a = doc.json["accessors"][input];
         if (a.contains("bufferView")) checkAccessor(doc, input, info);
         // Tightly packed float times (the norm): read the two ends in place.
-        if (const float* p = floatsInPlace(doc, a, info, where)) {
-            double lo = p[0], hi = p[info.count - 1];
+        if (auto packed = packedFloats(doc, a, info, where)) {
+            float first, last;
+            packed->first->copy(std::size_t(packed->second), 4, &first);
+            packed->first->copy(std::size_t(packed->second + (info.count - 1) * 4), 4, &last);
+            const double lo = first, hi = last;
             if (std::isfinite(lo) && std::isfinite(hi) && lo >= 0 && hi >= lo) return {lo, hi};
         }
     }

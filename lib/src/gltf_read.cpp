@@ -7,7 +7,9 @@
 #include "retime/gltf_read.hpp"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
+#include <stdexcept>
 #include <memory>
 #include <set>
 #include <sstream>
@@ -42,14 +44,16 @@ namespace fs = std::filesystem;
 
 std::uint32_t le32(const std::uint8_t* p) { return std::uint32_t(p[0]) | p[1] << 8 | p[2] << 16 | std::uint32_t(p[3]) << 24; }
 
-// The file's bytes: mapped (populated at once, so the pages arrive in one call instead of a fault each,
-// and nothing is zeroed or copied), or for standard input read into memory. A file truncated while it is
+// The file's bytes: mapped, or for standard input read into memory. Pages of the mapping arrive as they
+// are touched (the JSON, meshes, images); the bulk of animation data is read with pread (Bytes::copy),
+// so it is never mapped in and never counts towards the process's memory. A file truncated while it is
 // mapped raises SIGBUS when a vanished page is touched; the handler installTempFileCleanup() installs
 // turns that into the one-line error and exit 4 (input changed while being read), naming the file.
 struct FileBytes {
     PageBuffer bytes;  // standard input
     void* mapped = nullptr;
     std::size_t mappedSize = 0;
+    int fd = -1;       // of the mapped file, for pread
     int watch = -1;
     const std::uint8_t* data = nullptr;
     std::size_t size = 0;
@@ -58,6 +62,7 @@ struct FileBytes {
     FileBytes& operator=(const FileBytes&) = delete;
     ~FileBytes() {
         if (mapped) ::munmap(mapped, mappedSize);
+        if (fd >= 0) ::close(fd);
         unwatchInput(watch);
     }
 };
@@ -92,17 +97,14 @@ std::shared_ptr<const FileBytes> readFileBytes(const fs::path& path) {
     if (!fs::is_regular_file(status)) throw InputError("is not a regular file");
     int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0) throw InputError(std::string("cannot open: ") + std::strerror(errno));
-    struct Closer {
-        int fd;
-        ~Closer() { ::close(fd); }
-    } closer{fd};
+    auto file = std::make_shared<FileBytes>();
+    file->fd = fd;
     struct stat before;
     if (::fstat(fd, &before) != 0) throw InputError(std::string("cannot read: ") + std::strerror(errno));
     if (!S_ISREG(before.st_mode)) throw InputError("is not a regular file");
-    auto file = std::make_shared<FileBytes>();
     const std::size_t size = std::size_t(before.st_size);
     if (size > 0) {
-        void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd, 0);
+        void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
         if (p == MAP_FAILED) throw InputError(std::string("cannot read: ") + std::strerror(errno));
         file->mapped = p, file->mappedSize = size;
         file->watch = watchInput(path);
@@ -201,7 +203,7 @@ void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, co
             if (glb->binSize < len)
                 throw InputError("GLB BIN chunk (" + std::to_string(glb->binSize) + " bytes) is shorter than " + where +
                                  ".byteLength " + std::to_string(len));
-            doc.buffers.emplace_back(file, glb->bin, std::size_t(len), file->mapped != nullptr);
+            doc.buffers.emplace_back(file, glb->bin, std::size_t(len), file->fd, std::uint64_t(glb->bin - file->data));
             continue;
         }
         std::string uri = b["uri"];
@@ -232,7 +234,7 @@ void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, co
         if (external->size < len)
             throw InputError("buffer file '" + uri + "' is shorter than " + where + ".byteLength (" +
                              std::to_string(external->size) + " < " + std::to_string(len) + ")");
-        doc.buffers.emplace_back(external, external->data, std::size_t(len), external->mapped != nullptr);
+        doc.buffers.emplace_back(external, external->data, std::size_t(len), external->fd, 0);
     }
 }
 
@@ -408,14 +410,24 @@ auto reportingFile(const fs::path& path, F&& f) {
 
 }  // namespace
 
-void Bytes::release(std::size_t offset, std::size_t length) const {
-    if (!fileMapped_ || offset >= size_) return;
-    length = std::min(length, size_ - offset);
-    static const std::uintptr_t page = std::uintptr_t(::sysconf(_SC_PAGESIZE));
-    const std::uintptr_t from = reinterpret_cast<std::uintptr_t>(data_ + offset), to = from + length;
-    const std::uintptr_t first = (from + page - 1) / page * page, last = to / page * page;
-    // A private read-only file mapping has no pages of its own to lose: MADV_DONTNEED only unmaps them.
-    if (last > first) ::madvise(reinterpret_cast<void*>(first), last - first, MADV_DONTNEED);
+// Below a few pages the mapping is cheaper than a system call.
+constexpr std::size_t kPreadFrom = 16384;
+
+void Bytes::copy(std::size_t offset, std::size_t length, void* to) const {
+    if (offset > size_ || length > size_ - offset) throw std::logic_error("Bytes::copy outside the bytes");
+    if (file_ < 0 || length < kPreadFrom) {
+        if (length) std::memcpy(to, data_ + offset, length);
+        return;
+    }
+    auto* out = static_cast<std::uint8_t*>(to);
+    std::size_t done = 0;
+    while (done < length) {
+        const ssize_t n = ::pread(file_, out + done, length - done, off_t(fileOffset_ + offset + done));
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) throw InputError(std::string("cannot read: ") + std::strerror(errno));
+        if (n == 0) throw InputError("input changed while being read (it ended before byte " + std::to_string(fileOffset_ + offset + length) + ")");
+        done += std::size_t(n);
+    }
 }
 
 std::vector<fs::path> referencedFiles(const Document& doc) {

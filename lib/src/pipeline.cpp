@@ -548,8 +548,6 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
             parallelFor(nch, o.threads, [&](std::size_t ci) {
                 Repairs repairs;
                 Track src = decodeChannel(doc, ai, ci, decodeOptions, &repairs);
-                // The values are read once; the key times may be shared by other channels, so they go below.
-                releaseAccessor(doc, samplerAccessors(doc, int(ai), src.sourceSampler).output);
                 Track t = o.retime ? retimeTrack(src, plan) : src;
                 ChannelReport cr = describe(doc, src, t, int(ci));
                 cr.repairs = repairs;
@@ -558,8 +556,6 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
                 out.tracks[ci] = std::move(t);
                 if (o.measure) sources[ci] = std::move(src);
             });
-            // What stays resident of the input is then about what the writer copies (meshes, images).
-            for (std::size_t ci = 0; ci < nch; ++ci) releaseAccessor(doc, samplerAccessors(doc, int(ai), out.tracks[ci].sourceSampler).input);
             // Compact output: reduce, collapse constants, share a grid, quantize. The unreduced tracks stay
             // to measure what reduction itself cost.
             std::vector<Track> unreduced;

@@ -66,8 +66,4 @@ struct SamplerAccessors {
 };
 SamplerAccessors samplerAccessors(const Document& doc, int animation, int sampler);
 
-// The accessor's elements will not be read again soon (its channel is decoded): the pages of a mapped
-// input that hold them may leave the resident set (Bytes::release). Reading them later still works.
-void releaseAccessor(const Document& doc, int accessor);
-
 }  // namespace retime

@@ -32,26 +32,27 @@ public:
         size_ = owned->size();
         owner_ = std::move(owned);
     }
-    // `fileMapped`: the bytes are a read-only mapping of a file, whose pages release() may let go.
-    Bytes(std::shared_ptr<const void> owner, const std::uint8_t* data, std::size_t size, bool fileMapped = false)
-        : owner_(std::move(owner)), data_(data), size_(size), fileMapped_(fileMapped) {}
+    // `file`: the bytes are a mapping of that open file (kept open by `owner`) from `fileOffset` on.
+    Bytes(std::shared_ptr<const void> owner, const std::uint8_t* data, std::size_t size, int file = -1, std::uint64_t fileOffset = 0)
+        : owner_(std::move(owner)), data_(data), size_(size), file_(file), fileOffset_(fileOffset) {}
 
     const std::uint8_t* data() const { return data_; }
     std::size_t size() const { return size_; }
     const std::uint8_t* begin() const { return data_; }
     const std::uint8_t* end() const { return data_ + size_; }
 
-    // A hint that [offset, offset + length) will not be read again soon. For a mapped file, the whole
-    // pages inside the range leave the process's resident set; a later read faults them back in from
-    // the page cache, so the hint changes how much memory a run holds, never what it reads. Owned bytes
-    // are left alone.
-    void release(std::size_t offset, std::size_t length) const;
+    // Copies [offset, offset + length), which must lie inside, to `to`. Large ranges of a mapped file are
+    // read with pread: the kernel copies them from its page cache, so the process never maps those pages
+    // nor holds them (on virtual machines that trap page-table updates, a mapped page's first touch costs
+    // more than copying it). Throws InputError when the file has shrunk under the run.
+    void copy(std::size_t offset, std::size_t length, void* to) const;
 
 private:
     std::shared_ptr<const void> owner_;
     const std::uint8_t* data_ = nullptr;
     std::size_t size_ = 0;
-    bool fileMapped_ = false;
+    int file_ = -1;
+    std::uint64_t fileOffset_ = 0;
 };
 
 struct Document {
