@@ -9,6 +9,7 @@
 //                                      a tenth of its size (a mapped input shrinking mid-run)
 //   RETIME_FAULT_TRUNCATE_ON_READ=TEXT the first read(2) or mmap(2) of a file whose path contains TEXT
 //                                      truncates that file to half its size (after mapping it)
+//   RETIME_FAULT_TRUNCATE_ON_PREAD=TEXT the same at the first pread(2) of such a file (before reading)
 #define _GNU_SOURCE
 #include <dlfcn.h>
 #include <errno.h>
@@ -105,10 +106,10 @@ ssize_t writev(int fd, const struct iovec* iov, int count) {
     return real(fd, iov, count);
 }
 
-ssize_t read(int fd, void* buf, size_t size) {
-    static ssize_t (*real)(int, void*, size_t);
-    if (!real) real = (ssize_t (*)(int, void*, size_t))dlsym(RTLD_NEXT, "read");
-    const char* text = getenv("RETIME_FAULT_TRUNCATE_ON_READ");
+// Truncates the file behind `fd` to half its size, once per process, if its path contains the text the
+// environment variable `name` holds.
+static void truncateOnce(int fd, const char* name) {
+    const char* text = getenv(name);
     char path[4096];
     if (text && *text && fd > 2 && !atomic_load(&truncated) && fdPath(fd, path, sizeof path) && strstr(path, text)) {
         struct stat st;
@@ -117,21 +118,28 @@ ssize_t read(int fd, void* buf, size_t size) {
             truncate(path, st.st_size / 2);
         }
     }
+}
+
+ssize_t read(int fd, void* buf, size_t size) {
+    static ssize_t (*real)(int, void*, size_t);
+    if (!real) real = (ssize_t (*)(int, void*, size_t))dlsym(RTLD_NEXT, "read");
+    truncateOnce(fd, "RETIME_FAULT_TRUNCATE_ON_READ");
     return real(fd, buf, size);
 }
+
+ssize_t pread64(int fd, void* buf, size_t size, off_t offset) {
+    static ssize_t (*real)(int, void*, size_t, off_t);
+    if (!real) real = (ssize_t (*)(int, void*, size_t, off_t))dlsym(RTLD_NEXT, "pread64");
+    truncateOnce(fd, "RETIME_FAULT_TRUNCATE_ON_PREAD");
+    return real(fd, buf, size, offset);
+}
+
+ssize_t pread(int fd, void* buf, size_t size, off_t offset) { return pread64(fd, buf, size, offset); }
 
 void* mmap(void* addr, size_t length, int prot, int flags, int fd, off_t offset) {
     static void* (*real)(void*, size_t, int, int, int, off_t);
     if (!real) real = (void* (*)(void*, size_t, int, int, int, off_t))dlsym(RTLD_NEXT, "mmap");
     void* p = real(addr, length, prot, flags, fd, offset);
-    const char* text = getenv("RETIME_FAULT_TRUNCATE_ON_READ");
-    char path[4096];
-    if (p != MAP_FAILED && text && *text && fd > 2 && !atomic_load(&truncated) && fdPath(fd, path, sizeof path) && strstr(path, text)) {
-        struct stat st;
-        if (fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && st.st_size > 1) {
-            atomic_store(&truncated, 1);
-            truncate(path, st.st_size / 2);
-        }
-    }
+    if (p != MAP_FAILED) truncateOnce(fd, "RETIME_FAULT_TRUNCATE_ON_READ");
     return p;
 }
