@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "retime/rotation.hpp"
+#include "slerp_inline.hpp"
 
 namespace retime {
 
@@ -84,7 +85,7 @@ public:
         const double u = (s - t0) / (t1 - t0);
         if (tr_.interpolation == Interpolation::Linear) {
             if (quat_) {
-                Quat q = arcFor(k).at(u);
+                Quat q = slerp_inline::slerpAt(arcFor(k), u);
                 out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
                 return;
             }
@@ -235,7 +236,7 @@ private:
         for (int c = 0; c < 4; ++c) q[c] *= inv;
     }
     const SlerpArc& arcFor(std::size_t k) {
-        if (arcKey_ != k) arc_ = SlerpArc(fromXYZW(tr_.value(k)), fromXYZW(tr_.value(k + 1))), arcKey_ = k;
+        if (arcKey_ != k) arc_ = slerp_inline::arcBetween(fromXYZW(tr_.value(k)), fromXYZW(tr_.value(k + 1))), arcKey_ = k;
         return arc_;
     }
 

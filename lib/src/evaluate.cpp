@@ -100,7 +100,7 @@ void evaluate(const Track& tr, double t, float* out) {
     });
 }
 
-std::size_t Cursor::seek(double t) {
+std::size_t Cursor::seekFar(double t) {
     const std::vector<float>& times = track_->times;
     const std::size_t n = times.size();
     if (n < 2) return key_ = 0;

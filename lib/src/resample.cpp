@@ -8,6 +8,7 @@
 #include "retime/evaluate.hpp"
 #include "retime/format.hpp"
 #include "retime/rotation.hpp"
+#include "slerp_inline.hpp"
 
 namespace retime {
 
@@ -54,6 +55,8 @@ std::vector<float> frameGrid(double outStart, double outEnd, const FrameRate& ra
     if (!(std::abs(outEnd * rate.fps()) < 4503599627370496.0) || !(std::abs(outStart * rate.fps()) < 4503599627370496.0))
         throw std::invalid_argument("output times reach frame numbers beyond 2^52, where they are no longer exact");
     std::vector<float> times;
+    // Room for the whole grid up front (within reason: a huge request is refused by its caller's key limit).
+    times.reserve(std::size_t(std::clamp((outEnd - outStart) * rate.fps() + 3.0, 1.0, double(1 << 22))));
     const float first = float(outStart), last = float(outEnd);
     times.push_back(first);
     if (last > first) {
@@ -113,7 +116,7 @@ void finishValue(const Track& tr, double* v, float* out) {
         // Slerp results are unit to double precision already; raw keys (quantized ones) may not be.
         double n2 = v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3];
         if (std::abs(n2 - 1.0) > 1e-12 && n2 > 0.0) {
-            double inv = 1.0 / std::sqrt(n2);
+            const double inv = slerp_inline::inverseNorm(n2);
             for (int c = 0; c < 4; ++c) v[c] *= inv;
         }
     }
@@ -152,8 +155,8 @@ void sampleLinearRotations(const Track& src, const RetimePlan& plan, const Span&
             copyKey(k);
             continue;
         }
-        if (arcKey != k) arc = SlerpArc(fromXYZW(src.value(k)), fromXYZW(src.value(k + 1))), arcKey = k;
-        const Quat q = arc.at((t - t0) / (double(times[k + 1]) - t0));
+        if (arcKey != k) arc = slerp_inline::arcBetween(fromXYZW(src.value(k)), fromXYZW(src.value(k + 1))), arcKey = k;
+        const Quat q = slerp_inline::slerpAt(arc, (t - t0) / (double(times[k + 1]) - t0));
         dst[0] = float(q.x), dst[1] = float(q.y), dst[2] = float(q.z), dst[3] = float(q.w);
     }
 }

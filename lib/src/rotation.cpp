@@ -6,29 +6,11 @@
 
 #include <glm/gtc/matrix_inverse.hpp>
 
+#include "slerp_inline.hpp"
+
 namespace retime {
 
-Quat fromXYZW(const float* q) { return Quat(q[3], q[0], q[1], q[2]); }
-Quat fromXYZW(double x, double y, double z, double w) { return Quat(w, x, y, z); }
-void toXYZW(const Quat& q, float* out) {
-    out[0] = float(q.x);
-    out[1] = float(q.y);
-    out[2] = float(q.z);
-    out[3] = float(q.w);
-}
-
-static double dot4(const Quat& a, const Quat& b) { return a.x * b.x + a.y * b.y + a.z * b.z + a.w * b.w; }
-
-static Quat normalized(const Quat& q) {
-    double n2 = dot4(q, q);
-    if (n2 == 1.0) return q;
-    if (!(n2 > 0.0)) return Quat(1.0, 0.0, 0.0, 0.0);
-    // Keys stored as float32 are unit to ~1e-7: there 1/sqrt(1+e) = 1 - e/2 + 3e^2/8 is exact to ~1e-21,
-    // and cheaper than a square root and a division on the hot path.
-    double e = n2 - 1.0;
-    double inv = std::abs(e) < 1e-6 ? 1.0 - 0.5 * e + 0.375 * e * e : 1.0 / std::sqrt(n2);
-    return Quat(q.w * inv, q.x * inv, q.y * inv, q.z * inv);
-}
+using namespace slerp_inline;
 
 double asinSmall(double x) {
     if (std::abs(x) > 0.125) return std::asin(x);
@@ -37,23 +19,7 @@ double asinSmall(double x) {
     return x * (1.0 + x2 * (1.0 / 6 + x2 * (3.0 / 40 + x2 * (5.0 / 112 + x2 * (35.0 / 1152 + x2 * (63.0 / 2816 + x2 * (231.0 / 13312 + x2 * (143.0 / 10240))))))));
 }
 
-SlerpArc::SlerpArc(const Quat& aIn, const Quat& bIn) {
-    // Decoded normalized-integer keys are only nearly unit: interpolate the rotations they stand for.
-    a = normalized(aIn);
-    b = normalized(bIn);
-    if (dot4(a, b) < 0.0) b = -b;
-    cosTheta = std::min(1.0, dot4(a, b));
-    series = 1.0 - cosTheta <= kSeriesReach;
-    if (series) return;
-    theta = angle();
-    // From |a-b| = 2 sin(theta/2) and |a+b| = 2 cos(theta/2): sine and cosine stay accurate at both ends
-    // of the range, where sqrt(1 - dot^2) loses digits.
-    const Quat diff = a - b, sum = a + b;
-    const double d = std::sqrt(dot4(diff, diff)), s = std::sqrt(dot4(sum, sum));
-    sinTheta = 0.5 * d * s;
-    cosTheta = 0.25 * (s * s - d * d);
-    inverseSinTheta = 1.0 / sinTheta;  // one division per arc, not per sample
-}
+SlerpArc::SlerpArc(const Quat& aIn, const Quat& bIn) { *this = arcBetween(aIn, bIn); }
 
 double SlerpArc::angle() const {
     // b is on a's side, so theta <= pi/2 and theta/2 <= pi/4, where asin is well conditioned (and cheaper
@@ -62,48 +28,7 @@ double SlerpArc::angle() const {
     return 2.0 * asinSmall(std::min(1.0, 0.5 * std::sqrt(dot4(diff, diff))));
 }
 
-// sin and cos of |x| <= 0.5 by their Taylor series, to double precision (the next terms are below
-// 1e-17): cheaper than the library calls.
-static inline void smallSinCos(double x, double* s, double* c) {
-    const double x2 = x * x;
-    *s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 + x2 * (1.0 / 6227020800.0)))))));
-    *c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 + x2 * (1.0 / 479001600.0 + x2 * (-1.0 / 87178291200.0)))))));
-}
-
-// sin(t theta) / sin(theta) as a power series in d = cos(theta) - 1: t * sum_i c_i, c_0 = 1,
-// c_i = c_(i-1) d (t^2 - i^2) / (i (2i + 1)). For t in [0, 1] the factor's size is below i / (2i + 1), so
-// with |d| <= kSeriesReach the terms after the eighth add less than 3e-17 relative. Exact at the ends:
-// t = 0 gives 0, t = 1 gives 1 (every c_i, i >= 1, is 0). A slerp needs it at t = 1 - u and t = u: both
-// at once, in the two lanes of a vector (the same operations in the same order as one at a time).
-typedef double Pair __attribute__((vector_size(16)));
-static inline Pair sinRatios(Pair t, double d) {
-    static constexpr double inv[9] = {0, 1.0 / 3, 1.0 / 10, 1.0 / 21, 1.0 / 36, 1.0 / 55, 1.0 / 78, 1.0 / 105, 1.0 / 136};
-    const Pair t2 = t * t;
-    Pair x[9];
-    for (int i = 1; i <= 8; ++i) x[i] = d * (t2 - double(i * i)) * inv[i];
-    // The prefix products and their sum as trees, not chains (every term is >= 0, so the order of the
-    // additions costs no accuracy): the latency of a few products rather than of eight.
-    const Pair p2 = x[1] * x[2], x34 = x[3] * x[4], x56 = x[5] * x[6], x78 = x[7] * x[8];
-    const Pair p3 = p2 * x[3], p4 = p2 * x34, p5 = p4 * x[5], p6 = p4 * x56, p7 = p6 * x[7], p8 = p6 * x78;
-    return t * (((1.0 + x[1]) + (p2 + p3)) + ((p4 + p5) + (p6 + p7)) + p8);
-}
-
-Quat SlerpArc::at(double u) const {
-    double wa, wb;
-    if (series) {
-        const Pair w = sinRatios(Pair{1.0 - u, u}, cosTheta - 1.0);
-        wa = w[0], wb = w[1];
-    } else {
-        // sin((1-u) theta) = sin(theta) cos(u theta) - cos(theta) sin(u theta): one sincos per sample.
-        const double x = u * theta;
-        double su, cu;
-        if (std::abs(x) <= 0.5) smallSinCos(x, &su, &cu);
-        else su = std::sin(x), cu = std::cos(x);
-        wb = su * inverseSinTheta;
-        wa = cu - cosTheta * wb;
-    }
-    return Quat(wa * a.w + wb * b.w, wa * a.x + wb * b.x, wa * a.y + wb * b.y, wa * a.z + wb * b.z);
-}
+Quat SlerpArc::at(double u) const { return slerpAt(*this, u); }
 
 Quat slerp(const Quat& a, const Quat& b, double u) { return SlerpArc(a, b).at(u); }
 

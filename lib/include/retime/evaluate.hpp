@@ -20,10 +20,19 @@ public:
     explicit Cursor(const Track& track) : track_(&track) {}
     void evaluate(double t, double* out);
     void evaluate(double t, float* out);
-    // The index k of the interval [times[k], times[k+1]) holding t (clamped to the key range).
-    std::size_t seek(double t);
+    // The index k of the interval [times[k], times[k+1]) holding t (clamped to the key range). Inline for
+    // the sweeps' common case, t in the same interval as before or the next one.
+    std::size_t seek(double t) {
+        const float* times = track_->times.data();
+        const std::size_t n = track_->times.size();
+        if (key_ + 3 < n && double(times[key_]) <= t && t < double(times[key_ + 2]))
+            return t < double(times[key_ + 1]) ? key_ : ++key_;
+        return seekFar(t);
+    }
 
 private:
+    std::size_t seekFar(double t);
+
     const Track* track_;
     std::size_t key_ = 0;
     // The slerp arc of the last rotation interval used: upsampling evaluates it many times.
