@@ -67,12 +67,16 @@ TEST(Slerp, IdenticalAndNearlyIdenticalKeys) {
 }
 
 // Against slerp in long double from its definition, over arcs from 1e-8 rad to a half turn on both
-// sides of the series' reach: the two evaluation paths are exact to double precision.
+// sides of the series' reach, and on the widest arcs each series length serves (1 - cos(theta) just
+// below 5e-4, 5e-3 and kSeriesReach): the evaluation paths are exact to double precision.
 TEST(Slerp, MatchesLongDoubleDefinitionOnEveryArcWidth) {
     std::mt19937 rng(11);
     double worst = 0.0;
-    for (int i = 0; i < 400; ++i) {
-        const double turn = std::pow(10.0, -8.0 + 8.5 * (i / 399.0)) ;  // 1e-8 .. ~3.16 rad
+    std::vector<double> turns;
+    for (int i = 0; i < 400; ++i) turns.push_back(std::pow(10.0, -8.0 + 8.5 * (i / 399.0)));  // 1e-8 .. ~3.16 rad
+    for (double reach : {5e-4, 5e-3, kSeriesReach})
+        for (double f : {1.0 - 1e-9, 1.0 + 1e-9}) turns.push_back(2.0 * std::acos(1.0 - reach) * f);
+    for (const double turn : turns) {
         if (turn >= M_PI) continue;
         const Quat a = randomQuat(rng);
         const glm::dvec3 axis = glm::normalize(glm::dvec3(randomQuat(rng).x, randomQuat(rng).y, randomQuat(rng).z));
