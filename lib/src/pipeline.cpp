@@ -232,6 +232,12 @@ ChannelReport describe(const Document& doc, const Track& src, const Track& out, 
     return cr;
 }
 
+// The channel's deviation from its source, and whether it passes --max-error.
+void measureChannel(ChannelReport& cr, const Track& source, const Track& output, const RetimePlan& plan, const JobOptions& o) {
+    cr.deviation = measureDeviation(source, output, plan.map);
+    cr.exceedsMaxError = source.rotation && o.maxErrorDegrees && !(cr.deviation->max <= *o.maxErrorDegrees);
+}
+
 // --- compact output ---------------------------------------------------------------------------------
 
 // The diagonal of the scene's bounding box at rest: mesh POSITION bounds placed by their nodes' rest world
@@ -545,6 +551,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
             std::vector<Track> sources(nch);
             out.tracks.resize(nch);
             ar.channels.resize(nch);
+            const bool compacting = o.reduce.enabled || o.reduce.quantizeBits;
             parallelFor(nch, o.threads, [&](std::size_t ci) {
                 Repairs repairs;
                 Track src = decodeChannel(doc, ai, ci, decodeOptions, &repairs);
@@ -552,6 +559,8 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
                 ChannelReport cr = describe(doc, src, t, int(ci));
                 cr.repairs = repairs;
                 cr.flipsFixed = alignHemispheres(t);
+                // Without compacting, this is the output: measured while both curves are still in cache.
+                if (o.measure && !compacting) measureChannel(cr, src, t, plan, o);
                 ar.channels[ci] = std::move(cr);
                 out.tracks[ci] = std::move(t);
                 if (o.measure) sources[ci] = std::move(src);
@@ -559,30 +568,27 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
             // Compact output: reduce, collapse constants, share a grid, quantize. The unreduced tracks stay
             // to measure what reduction itself cost.
             std::vector<Track> unreduced;
-            if (o.reduce.enabled || o.reduce.quantizeBits) {
+            if (compacting) {
                 if (!rig) rig = rigOf(doc);
                 unreduced = out.tracks;
                 compact(doc, *rig, skins, unreduced, out.tracks, ar.channels, o);
             }
-            if (o.measure)
+            if (o.measure && compacting)
                 parallelFor(nch, o.threads, [&](std::size_t ci) {
                     ChannelReport& cr = ar.channels[ci];
                     const Track& t = out.tracks[ci];
-                    cr.keysOut = t.dropped ? 0 : t.keyCount();
                     if (t.dropped) {
                         // the rest value plays instead: measured as a one-key channel holding it
                         Track held = unreduced[ci];
                         held.times = {held.times.front()};
                         held.values = restValue(rig->nodes[std::size_t(held.node)], held);
-                        cr.deviation = measureDeviation(sources[ci], held, plan.map);
+                        measureChannel(cr, sources[ci], held, plan, o);
                     } else {
-                        cr.deviation = measureDeviation(sources[ci], t, plan.map);
+                        measureChannel(cr, sources[ci], t, plan, o);
+                        cr.reductionDeviation = measureDeviation(unreduced[ci], t, TimeMap{});
                     }
-                    if (!unreduced.empty() && !t.dropped) cr.reductionDeviation = measureDeviation(unreduced[ci], t, TimeMap{});
-                    cr.exceedsMaxError = sources[ci].rotation && o.maxErrorDegrees && !(cr.deviation->max <= *o.maxErrorDegrees);
                 });
-            else
-                for (std::size_t ci = 0; ci < nch; ++ci) ar.channels[ci].keysOut = out.tracks[ci].dropped ? 0 : out.tracks[ci].keyCount();
+            for (std::size_t ci = 0; ci < nch; ++ci) ar.channels[ci].keysOut = out.tracks[ci].dropped ? 0 : out.tracks[ci].keyCount();
             for (const ChannelReport& cr : ar.channels) report.maxErrorExceeded |= cr.exceedsMaxError;
             timer.lap("channels");
             if (o.measure) {
