@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <regex>
 #include <string>
 
@@ -293,6 +294,12 @@ std::string timeText(double t) {
 // player shows the later key from that instant on, and glTF wants strictly increasing times.
 void checkTimes(Track& t, const std::string& cw, Repairs& r) {
     const std::size_t n = t.keyCount();
+    // The common case first, in one branch-free pass: all finite, >= 0 and strictly increasing, so
+    // there is nothing to report and no repeat to drop.
+    const float* times = t.times.data();
+    bool plain = n == 0 || (times[0] >= 0.0f && times[0] <= std::numeric_limits<float>::max());
+    for (std::size_t k = 1; k < n; ++k) plain &= (times[k] > times[k - 1]) & (times[k] <= std::numeric_limits<float>::max());
+    if (plain) return;
     for (std::size_t k = 0; k < n; ++k) {
         const float s = t.times[k];
         if (!std::isfinite(s)) throw InputError(cw + ": key " + std::to_string(k) + " has a non-finite time");
@@ -320,10 +327,31 @@ void checkTimes(Track& t, const std::string& cw, Repairs& r) {
 
 // Values: finite everywhere, rotations of non-zero length and normalized. Invalid keys are refused,
 // or with `repair` replaced by the nearest valid key before them (after them for leading ones).
+// The common case, in passes compilers vectorize: every float finite (tangents too) and every rotation
+// unit to float precision, so checkValues has nothing to refuse, repair or normalize.
+bool plainValues(const Track& t, bool quat) {
+    bool finite = true;
+    for (const float x : t.values) {
+        std::uint32_t bits;
+        std::memcpy(&bits, &x, 4);
+        finite &= (bits & 0x7f800000u) != 0x7f800000u;
+    }
+    if (!finite || !quat) return finite;
+    bool unit = true;
+    const std::size_t n = t.keyCount(), stride = 4 * std::size_t(t.elementsPerKey());
+    const float* v = t.keyCount() ? t.value(0) : nullptr;
+    for (std::size_t k = 0; k < n; ++k, v += stride) {
+        const double n2 = double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(v[3]) * v[3];
+        unit &= std::abs(n2 - 1.0) <= 5e-7;
+    }
+    return unit;
+}
+
 void checkValues(Track& t, const std::string& cw, const DecodeOptions& o, Repairs& r) {
     const std::size_t n = t.keyCount(), nc = std::size_t(t.components);
     const bool cubic = t.interpolation == Interpolation::CubicSpline;
     const bool quat = t.rotation && nc == 4;
+    if (plainValues(t, quat)) return;
     std::vector<char> bad(n, 0);
     std::size_t firstBad = n;
     std::string why;
