@@ -6,11 +6,16 @@
 #include <cstdlib>
 #include <cstring>
 
+#include <sys/resource.h>
+
 namespace retime {
 
 class StageTimer {
 public:
-    StageTimer() : on_(std::getenv("RETIME_TRACE") != nullptr), last_(std::chrono::steady_clock::now()) {}
+    StageTimer() : on_(std::getenv("RETIME_TRACE") != nullptr), last_(std::chrono::steady_clock::now()) {
+        if (on_) faults_ = faults();
+    }
+    // The stage's wall time and page faults (this machine's costliest event), the resident set after it.
     void lap(const char* stage) {
         if (!on_) return;
         auto now = std::chrono::steady_clock::now();
@@ -23,13 +28,22 @@ public:
             }
             std::fclose(f);
         }
-        std::fprintf(stderr, "[trace] %-10s %8.2f ms  rss %7.1f MB  peak %7.1f MB\n", stage,
-                     std::chrono::duration<double, std::milli>(now - last_).count(), rss / 1024.0, peak / 1024.0);
+        const long f = faults();
+        std::fprintf(stderr, "[trace] %-10s %8.2f ms  rss %7.1f MB  peak %7.1f MB  page faults %6ld\n", stage,
+                     std::chrono::duration<double, std::milli>(now - last_).count(), rss / 1024.0, peak / 1024.0, f - faults_);
+        faults_ = f;
         last_ = std::chrono::steady_clock::now();
     }
 
 private:
+    static long faults() {
+        struct rusage usage;
+        getrusage(RUSAGE_SELF, &usage);
+        return usage.ru_minflt + usage.ru_majflt;
+    }
+
     bool on_;
+    long faults_ = 0;
     std::chrono::steady_clock::time_point last_;
 };
 
