@@ -131,10 +131,11 @@ void sampleLinearRotations(const Track& src, const RetimePlan& plan, const Span&
     const float* times = src.times.data();
     const double first = times[0], last = times[n - 1];
     float* dst = out.values.data();
-    auto copyKey = [&](std::size_t key) {
+    auto copyKey = [&](std::size_t key) {  // finishValue for a rotation, spelled out
         const float* v = src.value(key);
-        double d[4] = {v[0], v[1], v[2], v[3]};
-        finishValue(src, d, dst);
+        const double n2 = double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(v[3]) * v[3];
+        const double inv = std::abs(n2 - 1.0) > 1e-12 && n2 > 0.0 ? slerp_inline::inverseNorm(n2) : 1.0;
+        for (int c = 0; c < 4; ++c) dst[c] = inv == 1.0 ? v[c] : float(double(v[c]) * inv);
     };
     Cursor cursor(src);
     std::size_t arcKey = std::size_t(-1);
