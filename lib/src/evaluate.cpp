@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "retime/rotation.hpp"
+#include "slerp_inline.hpp"
 
 namespace retime {
 namespace {
@@ -53,10 +54,10 @@ void evaluateAt(const Track& tr, std::size_t k, double t, double* out, ArcCache 
         if (tr.rotation && nc == 4) {
             Quat q;
             if (cache.key) {
-                if (*cache.key != k) *cache.arc = SlerpArc(fromXYZW(a), fromXYZW(b)), *cache.key = k;
-                q = cache.arc->at(u);
+                if (*cache.key != k) *cache.arc = slerp_inline::arcBetween(fromXYZW(a), fromXYZW(b)), *cache.key = k;
+                q = slerp_inline::slerpAt(*cache.arc, u);
             } else {
-                q = slerp(fromXYZW(a), fromXYZW(b), u);
+                q = slerp_inline::slerpAt(slerp_inline::arcBetween(fromXYZW(a), fromXYZW(b)), u);
             }
             out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
         } else {
