@@ -1,5 +1,8 @@
 #include "support.hpp"
 
+#include "../samples/builder.hpp"
+#include "retime/gltf_write.hpp"
+
 #include <sys/wait.h>
 
 #include <cstdio>
@@ -252,6 +255,22 @@ std::vector<std::string> animationDifferences(const retime::Asset& src, const re
         }
     }
     return v;
+}
+
+void writeLongRotation(const fs::path& path, int keys, std::vector<float>* quatsOut) {
+    samples::Builder b;
+    b.push("nodes", {{"name", "joint"}});
+    b.json["scenes"] = {{{"nodes", {0}}}};
+    std::vector<float> times, quats;
+    for (int k = 0; k < keys; ++k) {
+        times.push_back(float(k / 120.0));
+        const double a = std::sin(k * 0.001);
+        quats.insert(quats.end(), {float(std::sin(a / 2)), 0.0f, 0.0f, float(std::cos(a / 2))});
+    }
+    const int in = b.floats(times, "SCALAR", true), out = b.floats(quats, "VEC4");
+    b.push("animations", {{"samplers", {{{"input", in}, {"output", out}}}}, {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}});
+    retime::writeDocument(b.finish(""), path, {true});
+    if (quatsOut) *quatsOut = std::move(quats);
 }
 
 }  // namespace support

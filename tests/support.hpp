@@ -50,6 +50,10 @@ inline void PrintTo(const Sample& s, std::ostream* os) { *os << s.path.filename(
 
 std::vector<std::uint8_t> readBytes(const fs::path& p);
 
+// A GLB at `path` with one node and one LINEAR rotation channel of `keys` keys at 120 fps (a smooth swing
+// about X), its values returned in `quats` when given: long enough for its accessors to span many pages.
+void writeLongRotation(const fs::path& path, int keys, std::vector<float>* quats = nullptr);
+
 // The buffer file a written .gltf refers to (its buffers[0].uri, resolved beside it).
 fs::path bufferFileOf(const fs::path& gltf);
 

@@ -8,7 +8,6 @@
 #include <cstring>
 #include <fstream>
 
-#include "../samples/builder.hpp"
 #include "retime/decode.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
@@ -180,25 +179,15 @@ long residentKilobytesOfMapping(const void* p) {
 
 TEST(Decode, AnimationDataIsCopiedWithoutMappingItIn) {
     // One rotation channel of 250,000 keys: 4 MB of values and 1 MB of times in the GLB's BIN chunk.
-    samples::Builder b;
-    b.push("nodes", {{"name", "joint"}});
-    b.json["scenes"] = {{{"nodes", {0}}}};
-    std::vector<float> times, quats;
-    for (int k = 0; k < 250000; ++k) {
-        times.push_back(float(k / 120.0));
-        const double a = std::sin(k * 0.001);
-        quats.insert(quats.end(), {float(std::sin(a / 2)), 0.0f, 0.0f, float(std::cos(a / 2))});
-    }
-    const int in = b.floats(times, "SCALAR", true), out = b.floats(quats, "VEC4");
-    b.push("animations", {{"samplers", {{{"input", in}, {"output", out}}}}, {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}});
     const fs::path file = freshDir("unmapped") / "long.glb";
-    retime::writeDocument(b.finish(""), file, {true});
+    std::vector<float> quats;
+    writeLongRotation(file, 250000, &quats);
 
     const retime::Document doc = retime::readDocument(file);
     const long loaded = residentKilobytesOfMapping(doc.buffers[0].data());
     const retime::Track t = retime::decodeChannel(doc, 0, 0);
     EXPECT_EQ(t.values, quats);
-    EXPECT_EQ(t.times.size(), times.size());
+    EXPECT_EQ(t.times.size(), 250000u);
     // The JSON and the ends of the time accessor are read through the mapping (the kernel may map a
     // large folio around them); the 5 MB of keys are not.
     const long decoded = residentKilobytesOfMapping(doc.buffers[0].data());

@@ -9,9 +9,6 @@
 #include <fstream>
 #include <set>
 
-#include <cmath>
-
-#include "../samples/builder.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
 #include "support.hpp"
@@ -201,17 +198,7 @@ TEST(Safety, InputTruncatedWhileReadIsReported) {
 TEST(Safety, InputTruncatedBeforeItsKeysAreReadIsReported) {
     // Animation data is read with pread (not through the mapping): cut short, it is the same error.
     fs::path dir = freshDir("truncated-before-pread");
-    samples::Builder b;
-    b.push("nodes", {{"name", "joint"}});
-    b.json["scenes"] = {{{"nodes", {0}}}};
-    std::vector<float> times, quats;
-    for (int k = 0; k < 20000; ++k) {
-        times.push_back(float(k / 120.0));
-        quats.insert(quats.end(), {float(std::sin(k * 0.0005)), 0.0f, 0.0f, float(std::cos(k * 0.0005))});
-    }
-    const int in = b.floats(times, "SCALAR", true), out = b.floats(quats, "VEC4");
-    b.push("animations", {{"samplers", {{{"input", in}, {"output", out}}}}, {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}});
-    retime::writeDocument(b.finish(""), dir / "long.glb", {true});
+    writeLongRotation(dir / "long.glb", 20000);
     ToolRun r = runTool({"resample", (dir / "long.glb").string(), "-o", (dir / "out.glb").string(), "--fps", "24"},
                         {faultShim(), "RETIME_FAULT_TRUNCATE_ON_PREAD=long.glb"});
     EXPECT_EQ(r.exitCode, 4) << r.err;
