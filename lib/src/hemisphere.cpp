@@ -22,11 +22,12 @@ int alignHemispheres(Track& t) {
     if (!alignable(t)) return 0;
     int flips = 0;
     bool negate = false;  // whether source key k is being negated
+    float* cur = t.values.data();  // alignable tracks hold 4 floats a key
     for (std::size_t k = 1; k < t.keyCount(); ++k) {
         // Compare source signs: key k-1 as stored before any change, so a run of alternating keys counts
         // each discontinuity once.
-        const float* prev = t.value(k - 1);
-        float* cur = t.value(k);
+        const float* prev = cur;
+        cur += 4;
         double d = dot4(prev, cur) * (negate ? -1.0 : 1.0);
         if (d < 0.0) ++flips, negate = !negate;
         if (negate)
