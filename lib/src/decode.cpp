@@ -325,8 +325,6 @@ void checkTimes(Track& t, const std::string& cw, Repairs& r) {
     t.values.resize(kept * stride);
 }
 
-// Values: finite everywhere, rotations of non-zero length and normalized. Invalid keys are refused,
-// or with `repair` replaced by the nearest valid key before them (after them for leading ones).
 // The common case, in passes compilers vectorize: every float finite (tangents too) and every rotation
 // unit to float precision, so checkValues has nothing to refuse, repair or normalize.
 bool plainValues(const Track& t, bool quat) {
@@ -347,6 +345,8 @@ bool plainValues(const Track& t, bool quat) {
     return unit;
 }
 
+// Values: finite everywhere, rotations of non-zero length and normalized. Invalid keys are refused,
+// or with `repair` replaced by the nearest valid key before them (after them for leading ones).
 void checkValues(Track& t, const std::string& cw, const DecodeOptions& o, Repairs& r) {
     const std::size_t n = t.keyCount(), nc = std::size_t(t.components);
     const bool cubic = t.interpolation == Interpolation::CubicSpline;
