@@ -20,35 +20,45 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Temporaries a signal handler may remove: fixed storage, no allocation, only atomics and unlink(2),
-// which are async-signal-safe. A set that finds no free slot still works; only a signal then leaves its
-// temporary for the next run to clean.
-constexpr int kSlots = 256;
-char gPaths[kSlots][PATH_MAX];
-std::atomic<int> gState[kSlots];  // 0 free, 1 being filled, 2 holds a live temporary
+// Paths a signal handler may read: fixed storage, no allocation, only atomics, so that the handler can
+// use them with async-signal-safe calls alone. A table that finds no free slot still works; only a
+// signal then goes without that path.
+template <int N>
+struct PathSlots {
+    char paths[N][PATH_MAX];
+    std::atomic<int> state[N];  // 0 free, 1 being filled, 2 holds a path
 
-int claimSlot(const fs::path& p) {
-    const std::string s = p.string();
-    if (s.size() >= PATH_MAX) return -1;
-    for (int i = 0; i < kSlots; ++i) {
-        int expected = 0;
-        if (gState[i].compare_exchange_strong(expected, 1)) {
-            std::memcpy(gPaths[i], s.c_str(), s.size() + 1);
-            gState[i].store(2);
-            return i;
+    int claim(const fs::path& p) {
+        const std::string s = p.string();
+        if (s.size() >= PATH_MAX) return -1;
+        for (int i = 0; i < N; ++i) {
+            int expected = 0;
+            if (state[i].compare_exchange_strong(expected, 1)) {
+                std::memcpy(paths[i], s.c_str(), s.size() + 1);
+                state[i].store(2);
+                return i;
+            }
         }
+        return -1;
     }
-    return -1;
-}
+    void release(int slot) {
+        if (slot >= 0) state[slot].store(0);
+    }
+    // Calls f(path) for each held path; async-signal-safe when f is.
+    template <class F>
+    void forEach(F&& f) {
+        for (int i = 0; i < N; ++i)
+            if (state[i].load() == 2) f(static_cast<const char*>(paths[i]));
+    }
+};
 
-void releaseSlot(int slot) {
-    if (slot >= 0) gState[slot].store(0);
-}
+// Live temporaries (removed on a signal; the next run cleans up after a SIGKILL), and mapped inputs
+// (named when SIGBUS says one was truncated under us).
+PathSlots<256> gTemporaries;
+PathSlots<64> gInputs;
 
-// Mapped inputs, for SIGBUS (a mapped input truncated under us).
-constexpr int kInputSlots = 64;
-char gInputs[kInputSlots][PATH_MAX];
-std::atomic<int> gInputState[kInputSlots];
+int claimSlot(const fs::path& p) { return gTemporaries.claim(p); }
+void releaseSlot(int slot) { gTemporaries.release(slot); }
 
 void writeAll(const char* s) {
     std::size_t n = std::strlen(s);
@@ -61,23 +71,19 @@ void writeAll(const char* s) {
 
 extern "C" void inputVanished(int) {
     // Async-signal-safe only: fixed buffers, write(2), unlink(2), _exit(2).
-    const char* name = "an input file";
-    for (int i = 0; i < kInputSlots; ++i)
-        if (gInputState[i].load() == 2) {
-            name = gInputs[i];
-            break;
-        }
+    const char* name = nullptr;
+    gInputs.forEach([&](const char* p) {
+        if (!name) name = p;
+    });
     writeAll("gltf-retime: error: ");
-    writeAll(name);
+    writeAll(name ? name : "an input file");
     writeAll(": input changed while being read (the file shrank while it was mapped)\n");
-    for (int i = 0; i < kSlots; ++i)
-        if (gState[i].load() == 2) ::unlink(gPaths[i]);
+    gTemporaries.forEach([](const char* p) { ::unlink(p); });
     ::_exit(4);
 }
 
 extern "C" void removeTemporariesAndDie(int sig) {
-    for (int i = 0; i < kSlots; ++i)
-        if (gState[i].load() == 2) ::unlink(gPaths[i]);
+    gTemporaries.forEach([](const char* p) { ::unlink(p); });
     ::signal(sig, SIG_DFL);
     ::raise(sig);
 }
@@ -175,28 +181,16 @@ void installTempFileCleanup() {
     ::sigaction(SIGBUS, &sa, nullptr);
 }
 
-int watchInput(const fs::path& input) {
-    const std::string s = input.string();
-    if (s.size() >= PATH_MAX) return -1;
-    for (int i = 0; i < kInputSlots; ++i) {
-        int expected = 0;
-        if (gInputState[i].compare_exchange_strong(expected, 1)) {
-            std::memcpy(gInputs[i], s.c_str(), s.size() + 1);
-            gInputState[i].store(2);
-            return i;
-        }
-    }
-    return -1;
-}
+int watchInput(const fs::path& input) { return gInputs.claim(input); }
 
-void unwatchInput(int slot) {
-    if (slot >= 0) gInputState[slot].store(0);
-}
+void unwatchInput(int slot) { gInputs.release(slot); }
 
 std::string watchedInput() {
-    for (int i = 0; i < kInputSlots; ++i)
-        if (gInputState[i].load() == 2) return gInputs[i];
-    return "";
+    std::string name;
+    gInputs.forEach([&](const char* p) {
+        if (name.empty()) name = p;
+    });
+    return name;
 }
 
 std::size_t removeStaleTemporaries(const fs::path& dir) {
