@@ -229,10 +229,8 @@ private:
     }
     static void normalize(double* q) {
         const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
-        // Stored keys are unit to float precision: there 1/sqrt(1+e) = 1 - e/2 + 3e^2/8 to ~1e-21,
-        // without the square root and division of the general case (every source key passes here).
-        const double e = n2 - 1.0;
-        const double inv = std::abs(e) < 1e-6 ? 1.0 - 0.5 * e + 0.375 * e * e : n2 > 0 ? 1.0 / std::sqrt(n2) : 1.0;
+        // every source key passes here: inverseNorm avoids the square root for keys unit to float precision
+        const double inv = n2 > 0 ? slerp_inline::inverseNorm(n2) : 1.0;
         for (int c = 0; c < 4; ++c) q[c] *= inv;
     }
     const SlerpArc& arcFor(std::size_t k) {

@@ -50,6 +50,12 @@ struct PathSlots {
         for (int i = 0; i < N; ++i)
             if (state[i].load() == 2) f(static_cast<const char*>(paths[i]));
     }
+    // The first held path, or null.
+    const char* first() {
+        for (int i = 0; i < N; ++i)
+            if (state[i].load() == 2) return paths[i];
+        return nullptr;
+    }
 };
 
 // Live temporaries (removed on a signal; the next run cleans up after a SIGKILL), and mapped inputs
@@ -71,10 +77,7 @@ void writeAll(const char* s) {
 
 extern "C" void inputVanished(int) {
     // Async-signal-safe only: fixed buffers, write(2), unlink(2), _exit(2).
-    const char* name = nullptr;
-    gInputs.forEach([&](const char* p) {
-        if (!name) name = p;
-    });
+    const char* name = gInputs.first();
     writeAll("gltf-retime: error: ");
     writeAll(name ? name : "an input file");
     writeAll(": input changed while being read (the file shrank while it was mapped)\n");
@@ -186,11 +189,8 @@ int watchInput(const fs::path& input) { return gInputs.claim(input); }
 void unwatchInput(int slot) { gInputs.release(slot); }
 
 std::string watchedInput() {
-    std::string name;
-    gInputs.forEach([&](const char* p) {
-        if (name.empty()) name = p;
-    });
-    return name;
+    const char* name = gInputs.first();
+    return name ? name : "";
 }
 
 std::size_t removeStaleTemporaries(const fs::path& dir) {
