@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
+#include <memory>
 #include <fstream>
 #include <functional>
 
@@ -412,6 +414,72 @@ TEST(PosePlayer, PreparedBlocksEqualOneTimeAtATime) {
                 for (int c = 0; c < 4; ++c)
                     for (int r = 0; r < 4; ++r) ASSERT_EQ(block.world(node)[c][r], single.world(node)[c][r]) << grid[begin + j];
         }
+    }
+}
+
+// A stored channel (read from the file a window of keys at a time) plays exactly as the decoded track:
+// in sweeps of blocks, at single times going back and forth, and beyond both ends; and the pose figures
+// from stored sources equal those from decoded ones.
+TEST(PosePlayer, StoredChannelsPlayAsTheirDecodedTracks) {
+    TwoBone arm;
+    std::vector<float> times;
+    std::vector<double> degrees;
+    for (int k = 0; k < 3000; ++k) times.push_back(float(0.5 + k / 120.0)), degrees.push_back(70.0 * std::sin(k * 0.01) + 5.0 * std::sin(k * 0.37));
+    Track rot = rotationZ(1, times, degrees);
+    Track move;
+    move.node = 2, move.path = retime::TargetPath::Translation, move.components = 3, move.interpolation = retime::Interpolation::CubicSpline;
+    for (std::size_t k = 0; k < 1000; ++k) {
+        move.times.push_back(float(0.3 + k / 40.0));
+        for (int e = 0; e < 9; ++e) move.values.push_back(float(std::sin(0.05 * double(k) + e)));
+    }
+    auto bytesOf = [](const Track& t) {
+        std::vector<std::uint8_t> b(t.values.size() * 4);
+        std::memcpy(b.data(), t.values.data(), b.size());
+        return retime::Bytes(std::move(b));
+    };
+    const retime::Bytes rotBytes = bytesOf(rot), moveBytes = bytesOf(move);
+    Track rotDesc = rot, moveDesc = move;
+    rotDesc.times.clear(), rotDesc.values.clear(), moveDesc.times.clear(), moveDesc.values.clear();
+    const std::vector<retime::StoredChannel> stored = {
+        {&rotDesc, std::make_shared<const std::vector<float>>(rot.times), {&rotBytes, 0, 4, rot.keyCount()}},
+        {&moveDesc, std::make_shared<const std::vector<float>>(move.times), {&moveBytes, 0, 9, move.keyCount()}}};
+    retime::TimeMap map;
+    map.shift = 0.2, map.speed = 1.1;
+    retime::PosePlayer held(arm.rig, {&rot, &move}, map, 0.1, 30.0), read(arm.rig, {}, map, 0.1, 30.0, stored);
+    auto same = [&](double t) {
+        for (int node = 0; node < int(arm.rig.nodes.size()); ++node)
+            for (int c = 0; c < 4; ++c)
+                for (int r = 0; r < 4; ++r) ASSERT_EQ(read.world(node)[c][r], held.world(node)[c][r]) << "at " << t;
+    };
+    std::vector<double> grid;
+    for (int i = 0; i <= 6000; ++i) grid.push_back(-1.0 + i / 200.0);
+    for (std::size_t begin = 0; begin < grid.size(); begin += 32) {
+        const std::size_t n = std::min<std::size_t>(32, grid.size() - begin);
+        held.prepare(&grid[begin], n), read.prepare(&grid[begin], n);
+        for (std::size_t j = 0; j < n; ++j) {
+            held.pose(j), read.pose(j);
+            same(grid[begin + j]);
+        }
+    }
+    for (int i = 0; i < 2000; ++i) {
+        const double t = -2.0 + 34.0 * std::fmod(i * 0.618034, 1.0);
+        held.evaluate(t), read.evaluate(t);
+        same(t);
+        held.evaluate(double(times[std::size_t(i)])), read.evaluate(double(times[std::size_t(i)]));
+        same(times[std::size_t(i)]);
+    }
+    retime::RetimePlan plan;
+    plan.map = map, plan.sourceStart = 0.1, plan.sourceEnd = 30.0;
+    Track out = rotationZ(1, {0, 10, 27}, {0, 40, -30});
+    for (int threads : {1, 2}) {
+        const retime::PoseDeviation a = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1, 1}, {&rot, &move}, {&out}, plan, threads);
+        const retime::PoseDeviation b = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1, 1}, {}, {&out}, plan, threads, stored);
+        ASSERT_EQ(a.skins.size(), 1u);
+        ASSERT_EQ(b.skins.size(), 1u);
+        EXPECT_GT(a.skins[0].max, 0.1);
+        EXPECT_EQ(a.skins[0].max, b.skins[0].max);
+        EXPECT_EQ(a.skins[0].atTime, b.skins[0].atTime);
+        EXPECT_EQ(a.skins[0].vertex, b.skins[0].vertex);
     }
 }
 

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <limits>
 #include <regex>
+#include <stdexcept>
 #include <string>
 
 namespace retime {
@@ -548,6 +549,25 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
     checkValues(t, described, options, r);
     if (repairs) *repairs = r;
     return t;
+}
+
+std::optional<StoredValues> storedValues(const Document& doc, std::size_t ai, std::size_t ci, const Track& decoded) {
+    ChannelJson cj = channelJson(doc, ai, ci);
+    const std::size_t outIndex = std::size_t((*cj.sampler)["output"].get<std::uint64_t>());
+    const std::string where = name("accessor", outIndex);
+    const Json& a = doc.json["accessors"][outIndex];
+    const AccessorInfo info = infoOf(a, where);
+    const std::size_t keys = decoded.keyCount();
+    if (keys == 0 || info.count * std::uint64_t(info.components) != decoded.values.size() || decoded.values.size() % keys) return std::nullopt;
+    checkAccessor(doc, outIndex, info);
+    const auto packed = packedFloats(doc, a, info, where);
+    if (!packed) return std::nullopt;
+    return StoredValues{packed->first, packed->second, decoded.values.size() / keys, keys};
+}
+
+void StoredValues::read(std::size_t first, std::size_t count, float* to) const {
+    if (first > keys || count > keys - first) throw std::logic_error("StoredValues::read outside the keys");
+    bytes->reread(std::size_t(offset + first * floatsPerKey * 4), count * floatsPerKey * 4, to);
 }
 
 std::size_t channelKeyCount(const Document& doc, std::size_t ai, std::size_t ci) {

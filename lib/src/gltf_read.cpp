@@ -413,9 +413,9 @@ auto reportingFile(const fs::path& path, F&& f) {
 // Below a few pages the mapping is cheaper than a system call.
 constexpr std::size_t kPreadFrom = 16384;
 
-void Bytes::copy(std::size_t offset, std::size_t length, void* to) const {
+void Bytes::copy(std::size_t offset, std::size_t length, void* to, bool alwaysPread) const {
     if (offset > size_ || length > size_ - offset) throw std::logic_error("Bytes::copy outside the bytes");
-    if (file_ < 0 || length < kPreadFrom) {
+    if (file_ < 0 || (length < kPreadFrom && !alwaysPread)) {
         if (length) std::memcpy(to, data_ + offset, length);
         return;
     }

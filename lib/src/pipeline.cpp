@@ -4,6 +4,9 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <set>
 #include <stdexcept>
 
@@ -237,6 +240,51 @@ void measureChannel(ChannelReport& cr, const Track& source, const Track& output,
     cr.deviation = measureDeviation(source, output, plan.map);
     cr.exceedsMaxError = source.rotation && o.maxErrorDegrees && !(cr.deviation->max <= *o.maxErrorDegrees);
 }
+
+// The sources the pose pass plays. A channel that decoding left as stored is read again from the file a
+// window of keys at a time, its times held once per sampler input; the others stay decoded. Holding every
+// decoded source through the pass would hold as much memory as the file has animation data.
+class PoseSources {
+public:
+    explicit PoseSources(std::size_t channels) : tracks_(channels), values_(channels), times_(channels) {}
+    // From the channel pass, on any thread. `streamable`: nothing needs the decoded keys later.
+    void keep(const Document& doc, std::size_t ai, std::size_t ci, Track&& source, bool streamable) {
+        if (streamable)
+            if (std::optional<StoredValues> v = storedValues(doc, ai, ci, source)) {
+                const int input = samplerAccessors(doc, int(ai), source.sourceSampler).input;
+                {
+                    std::lock_guard<std::mutex> g(lock_);
+                    // Channels of one input decode it to the same floats: whichever comes first is kept.
+                    std::shared_ptr<const std::vector<float>>& shared = byInput_[input];
+                    if (!shared) shared = std::make_shared<const std::vector<float>>(std::move(source.times));
+                    times_[ci] = shared;
+                }
+                values_[ci] = v;
+                source.times = std::vector<float>(), source.values = std::vector<float>();  // freed, not just emptied
+            }
+        tracks_[ci] = std::move(source);
+    }
+    const Track& decoded(std::size_t ci) const { return tracks_[ci]; }
+    std::vector<const Track*> held() const {
+        std::vector<const Track*> out;
+        for (std::size_t ci = 0; ci < tracks_.size(); ++ci)
+            if (!values_[ci]) out.push_back(&tracks_[ci]);
+        return out;
+    }
+    std::vector<StoredChannel> stored() const {
+        std::vector<StoredChannel> out;
+        for (std::size_t ci = 0; ci < tracks_.size(); ++ci)
+            if (values_[ci]) out.push_back({&tracks_[ci], times_[ci], *values_[ci]});
+        return out;
+    }
+
+private:
+    std::vector<Track> tracks_;  // decoded, or what a stored channel animates (no keys)
+    std::vector<std::optional<StoredValues>> values_;
+    std::vector<std::shared_ptr<const std::vector<float>>> times_;
+    std::mutex lock_;
+    std::map<int, std::shared_ptr<const std::vector<float>>> byInput_;
+};
 
 // --- compact output ---------------------------------------------------------------------------------
 
@@ -548,7 +596,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
             // Channels are independent: decoded, retimed, aligned and measured in parallel, each into its
             // own slot, so nothing depends on the thread count.
             const std::size_t nch = channelCount(doc, ai);
-            std::vector<Track> sources(nch);
+            PoseSources sources(o.measure ? nch : 0);
             out.tracks.resize(nch);
             ar.channels.resize(nch);
             const bool compacting = o.reduce.enabled || o.reduce.quantizeBits;
@@ -563,7 +611,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
                 if (o.measure && !compacting) measureChannel(cr, src, t, plan, o);
                 ar.channels[ci] = std::move(cr);
                 out.tracks[ci] = std::move(t);
-                if (o.measure) sources[ci] = std::move(src);
+                if (o.measure) sources.keep(doc, ai, ci, std::move(src), !compacting && !repairs.any());
             });
             // Compact output: reduce, collapse constants, share a grid, quantize. The unreduced tracks stay
             // to measure what reduction itself cost.
@@ -582,9 +630,9 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
                         Track held = unreduced[ci];
                         held.times = {held.times.front()};
                         held.values = restValue(rig->nodes[std::size_t(held.node)], held);
-                        measureChannel(cr, sources[ci], held, plan, o);
+                        measureChannel(cr, sources.decoded(ci), held, plan, o);
                     } else {
-                        measureChannel(cr, sources[ci], t, plan, o);
+                        measureChannel(cr, sources.decoded(ci), t, plan, o);
                         cr.reductionDeviation = measureDeviation(unreduced[ci], t, TimeMap{});
                     }
                 });
@@ -596,11 +644,10 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
                 if (!skins) skins = decodeSkins(doc);
                 if (shells.empty())
                     for (const RestNode& n : rig->nodes) shells.push_back(std::max(1.0, meshRadius(doc, n.mesh)));
-                std::vector<const Track*> s, t;
-                for (const Track& x : sources) s.push_back(&x);
+                std::vector<const Track*> t;
                 for (const Track& x : out.tracks)
                     if (!x.dropped) t.push_back(&x);
-                ar.pose = measurePoseDeviation(*rig, *skins, shells, s, t, plan, o.threads);
+                ar.pose = measurePoseDeviation(*rig, *skins, shells, sources.held(), t, plan, o.threads, sources.stored());
                 checkVertexGate(ar, o);
                 timer.lap("pose");
                 report.maxVertexErrorExceeded |= std::find(ar.skinExceeds.begin(), ar.skinExceeds.end(), true) != ar.skinExceeds.end() ||

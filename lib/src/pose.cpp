@@ -107,7 +107,8 @@ std::optional<NodeTarget> nodeTarget(const Track& t) {
     return NodeTarget{std::stoi(m[1]), path};
 }
 
-PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map, double lo, double hi)
+PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map, double lo, double hi,
+                       const std::vector<StoredChannel>& stored)
     : rig_(rig), map_(map), lo_(lo), hi_(hi) {
     const std::size_t n = rig.nodes.size();
     translation_.resize(n), scale_.resize(n), rotation_.resize(n), weights_.resize(n), world_.resize(n);
@@ -116,15 +117,47 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
     // plays, by full products.
     for (const RestNode& r : rig.nodes)
         if (r.matrix && ((*r.matrix)[0][3] != 0.0 || (*r.matrix)[1][3] != 0.0 || (*r.matrix)[2][3] != 0.0 || (*r.matrix)[3][3] != 1.0)) affine_ = false;
-    for (const Track* t : tracks) {
-        auto target = nodeTarget(*t);
-        if (!target || target->node < 0 || std::size_t(target->node) >= n || t->keyCount() == 0) continue;
-        if ((target->path == TargetPath::Translation || target->path == TargetPath::Scale) && t->components != 3) continue;
-        if (target->path == TargetPath::Rotation && t->components != 4) continue;
-        channels_.push_back({Cursor(*t), *target, t->components, width_});
-        width_ += std::size_t(t->components);
+    auto add = [&](const Track& t, std::size_t keys, const StoredChannel* from) {
+        auto target = nodeTarget(t);
+        if (!target || target->node < 0 || std::size_t(target->node) >= n || keys == 0) return;
+        if ((target->path == TargetPath::Translation || target->path == TargetPath::Scale) && t.components != 3) return;
+        if (target->path == TargetPath::Rotation && t.components != 4) return;
+        std::unique_ptr<Window> window;
+        if (from) {
+            window = std::make_unique<Window>(Window{from, t, 0});
+            window->keys.times.clear(), window->keys.values.clear();
+        }
+        const Track& played = window ? window->keys : t;
+        channels_.push_back({Cursor(played), *target, t.components, width_, std::move(window)});
+        width_ += std::size_t(t.components);
         animated_[std::size_t(target->node)] = true;
-    }
+    };
+    for (const Track* t : tracks) add(*t, t->keyCount(), nullptr);
+    for (const StoredChannel& s : stored) add(*s.description, s.times->size(), &s);
+}
+
+// The window's keys bracket every track time in [s0, s1] (and include the first or last key where
+// those lie beyond the ends), so the cursor finds the interval, values and clamping of the whole
+// track: a player holding the window evaluates exactly as one holding every key. `ahead` more keys
+// are read past s1 for the times to come.
+void PosePlayer::cover(Channel& c, double s0, double s1, std::size_t ahead) {
+    Window& w = *c.window;
+    const std::vector<float>& times = *w.stored->times;
+    const std::size_t n = times.size();
+    auto interval = [&](double s) {  // the last key at or before s, or key 0
+        const auto it = std::upper_bound(times.begin(), times.end(), s, [](double v, float key) { return v < double(key); });
+        return it == times.begin() ? std::size_t(0) : std::size_t(it - times.begin()) - 1;
+    };
+    const std::size_t first = interval(s0), last = std::min(n - 1, interval(s1) + 1);
+    const std::size_t held = w.keys.keyCount();
+    if (held && w.first <= first && last < w.first + held) return;
+    // Two keys behind as well: a refinement searches on both sides of a time.
+    const std::size_t from = first >= 2 ? first - 2 : 0, to = std::min(n, std::max(last + 1, first + ahead));
+    w.keys.times.assign(times.begin() + std::ptrdiff_t(from), times.begin() + std::ptrdiff_t(to));
+    w.keys.values.resize((to - from) * w.stored->values.floatsPerKey);
+    w.stored->values.read(from, to - from, w.keys.values.data());
+    w.first = from;
+    c.cursor = Cursor(w.keys);
 }
 
 void PosePlayer::evaluate(double tOut) {
@@ -135,6 +168,15 @@ void PosePlayer::evaluate(double tOut) {
 void PosePlayer::prepare(const double* times, std::size_t count) {
     count_ = count;
     block_.resize(width_ * count);
+    double s0 = 1e300, s1 = -1e300;
+    for (std::size_t j = 0; j < count; ++j) {
+        const double s = std::clamp(map_.toSource(times[j]), lo_, hi_);
+        s0 = std::min(s0, s), s1 = std::max(s1, s);
+    }
+    // A sweep's block reads a few hundred keys at once, a single time (a refinement) a few.
+    const std::size_t ahead = count > 1 ? kWindowKeys : 4;
+    for (Channel& c : channels_)
+        if (c.window) cover(c, s0, s1, ahead);
     for (Channel& c : channels_) {
         double* v = block_.data() + c.offset * count;
         for (std::size_t j = 0; j < count; ++j, v += c.components) c.cursor.evaluate(std::clamp(map_.toSource(times[j]), lo_, hi_), v);

@@ -1,6 +1,7 @@
 // The whole-pose half of deviation.hpp: skins (vertex displacement after linear blend skinning) and
 // props (node origin and shell points), source pose against output pose over time.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <iterator>
 
@@ -161,9 +162,10 @@ double goldenMax(double a, double b, int iterations, F&& f, double* value) {
 
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
-                                   const RetimePlan& plan, int threads) {
+                                   const RetimePlan& plan, int threads, const std::vector<StoredChannel>& storedSources) {
     PoseDeviation result;
-    Scene sc{rig, skins, PosePlayer(rig, sources, plan.map, plan.sourceStart, plan.sourceEnd), PosePlayer(rig, outputs), {}, {}, {}, {}, {}, {}};
+    auto sourcePlayer = [&] { return PosePlayer(rig, sources, plan.map, plan.sourceStart, plan.sourceEnd, storedSources); };
+    Scene sc{rig, skins, sourcePlayer(), PosePlayer(rig, outputs), {}, {}, {}, {}, {}, {}};
     const std::size_t n = rig.nodes.size();
     // What the animation moves: animated nodes and their descendants.
     std::vector<bool> direct(n, false), moved(n, false);
@@ -220,33 +222,27 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
     for (const Track* t : outputs) add(t->times, false);
     last = nullptr;
     for (const Track* t : sources) add(t->times, true);
+    for (const StoredChannel& c : storedSources) add(*c.times, true);
 
     // Props are cheap to measure exactly: at every grid time. A skin is skinned exactly only at times
-    // where its bound reaches the largest displacement known: found so far in the chunk, or the seed, the
-    // largest at 64 times spread over the grid (so a chunk does not skin every time while its own figure
-    // is still small). The maximum always reaches both, so it is never skipped. The grid is swept in
-    // chunks, each by its own pair of players; chunk results are merged in chunk order keeping the
-    // earliest of equal maxima, so the figures do not depend on the thread count.
+    // where its bound reaches the largest displacement known, found so far in any chunk. The maximum
+    // always reaches it, so it is never skipped: what is skipped depends on timing, the figures do not.
+    // The grid is swept in chunks, each by its own pair of players; chunk results are merged in chunk
+    // order keeping the earliest of equal maxima, so the figures do not depend on the thread count.
     struct Best {
         double value = -1.0, time = 0.0, origin = 0.0;
         std::size_t at = 0, vertex = 0;
     };
     auto makeScene = [&]() {
-        Scene scene{rig, skins, PosePlayer(rig, sources, plan.map, plan.sourceStart, plan.sourceEnd), PosePlayer(rig, outputs), sc.skinIndex,
-                    sc.propNodes, sc.reach, {}, {}, {}};
+        Scene scene{rig, skins, sourcePlayer(), PosePlayer(rig, outputs), sc.skinIndex, sc.propNodes, sc.reach, {}, {}, {}};
         return scene;
     };
-    const std::size_t seeds = std::min<std::size_t>(times.size(), 64);
-    std::vector<std::vector<double>> seedValues(seeds, std::vector<double>(result.skins.size()));
-    parallelFor(seeds, threads, [&](std::size_t i) {
-        Scene scene = makeScene();
-        scene.at(times[(times.size() - 1) * i / std::max<std::size_t>(seeds - 1, 1)]);
-        std::size_t vertex = 0;
-        for (std::size_t w = 0; w < result.skins.size(); ++w) seedValues[i][w] = scene.skinExact(w, &vertex);
-    });
-    std::vector<double> seed(result.skins.size(), -1.0);
-    for (const std::vector<double>& v : seedValues)
-        for (std::size_t w = 0; w < seed.size(); ++w) seed[w] = std::max(seed[w], v[w]);
+    std::vector<std::atomic<double>> known(result.skins.size());
+    for (std::atomic<double>& k : known) k.store(-1.0, std::memory_order_relaxed);
+    auto raise = [](std::atomic<double>& k, double v) {
+        for (double seen = k.load(std::memory_order_relaxed); v > seen && !k.compare_exchange_weak(seen, v, std::memory_order_relaxed);) {
+        }
+    };
     const std::size_t chunkCount = std::min<std::size_t>(times.size(), std::size_t(std::max(threads, 1)) * 4);
     struct Chunk {
         std::vector<Best> skins, props;
@@ -271,10 +267,10 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
             scene.out.pose(j);
             for (std::size_t w = 0; w < result.skins.size(); ++w) {
                 Best& b = ch.skins[w];
-                if (scene.skinBound(w) * (1.0 + 1e-9) < std::max(b.value, seed[w])) continue;
+                if (scene.skinBound(w) * (1.0 + 1e-9) < std::max(b.value, known[w].load(std::memory_order_relaxed))) continue;
                 std::size_t vertex = 0;
                 const double v = scene.skinExact(w, &vertex);
-                if (v > b.value) b.value = v, b.time = t, b.at = ti, b.vertex = vertex;
+                if (v > b.value) b.value = v, b.time = t, b.at = ti, b.vertex = vertex, raise(known[w], v);
             }
             for (std::size_t p = 0; p < result.nodes.size(); ++p) {
                 double origin, shell;

@@ -5,6 +5,7 @@
 // memory reserved; channels are held to the spec's rules (accessor types per path, times >= 0 and
 // increasing, finite values, non-zero rotations) so nothing invalid reaches the math or the output.
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -59,6 +60,21 @@ Track decodeChannel(const Document& doc, std::size_t animation, std::size_t chan
 // The first and last key times, without decoding the rest when the times are plain floats.
 std::pair<double, double> channelTimeRange(const Document& doc, std::size_t animation, std::size_t channel);
 std::size_t channelKeyCount(const Document& doc, std::size_t animation, std::size_t channel);
+
+// Where a channel's values lie when they are stored as tightly packed FLOATs (no sparse part, no stride
+// between elements), so that a pass that cannot hold every decoded channel reads a window of keys again:
+// the same floats decodeChannel gave, when it repaired nothing.
+struct StoredValues {
+    const Bytes* bytes = nullptr;
+    std::uint64_t offset = 0;  // of key 0's first float in `bytes`
+    std::size_t floatsPerKey = 0, keys = 0;
+    // Keys [first, first + count) to `to` (count * floatsPerKey floats), through pread for a mapped file.
+    // Throws InputError when the file has shrunk under the run.
+    void read(std::size_t first, std::size_t count, float* to) const;
+};
+// Nothing for other storage, or when `decoded` (the channel as decodeChannel gave it) is not the stored
+// keys one for one (decoding dropped repeated times).
+std::optional<StoredValues> storedValues(const Document& doc, std::size_t animation, std::size_t channel, const Track& decoded);
 
 // The accessor indices each channel's sampler reads.
 struct SamplerAccessors {

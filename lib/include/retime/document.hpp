@@ -45,9 +45,14 @@ public:
     // read with pread: the kernel copies them from its page cache, so the process never maps those pages
     // nor holds them (on virtual machines that trap page-table updates, a mapped page's first touch costs
     // more than copying it). Throws InputError when the file has shrunk under the run.
-    void copy(std::size_t offset, std::size_t length, void* to) const;
+    void copy(std::size_t offset, std::size_t length, void* to) const { copy(offset, length, to, false); }
+    // The same, through pread at any length: for bytes read a second time a window at a time, whose pages
+    // should stay out of the process as the first read kept them.
+    void reread(std::size_t offset, std::size_t length, void* to) const { copy(offset, length, to, true); }
 
 private:
+    void copy(std::size_t offset, std::size_t length, void* to, bool alwaysPread) const;
+
     std::shared_ptr<const void> owner_;
     const std::uint8_t* data_ = nullptr;
     std::size_t size_ = 0;

@@ -1,9 +1,11 @@
 #pragma once
 // A whole animation played at a time: each node's local transform from the animation's channels over its
 // rest TRS (or matrix), then forward kinematics over the hierarchy.
+#include <memory>
 #include <optional>
 #include <vector>
 
+#include "retime/decode.hpp"
 #include "retime/document.hpp"
 #include "retime/evaluate.hpp"
 #include "retime/resample.hpp"
@@ -39,16 +41,27 @@ struct NodeTarget {
 };
 std::optional<NodeTarget> nodeTarget(const Track& track);
 
+// A channel played from the file a window of keys at a time instead of held decoded (a long clip's
+// sources are as large as the file): what it animates (a Track without keys), its key times (shared by
+// the channels of one sampler input) and where its values lie.
+struct StoredChannel {
+    const Track* description = nullptr;
+    std::shared_ptr<const std::vector<float>> times;
+    StoredValues values;
+};
+
 // Plays a set of tracks over a rig: evaluate(t) then world(n). `map` takes the player's time to the
 // tracks' time, clamped to [lo, hi] (a source played on the output timeline); the identity by default.
 // Non-decreasing times are cheap (cursors); any order works. For a sweep, prepare(times, n) evaluates
 // every channel at n times, one channel after the other, so each track's keys are read in one pass
 // rather than one cache miss per channel and time; pose(j) then sets up the j-th of them. The world
-// matrices are the same as evaluate(times[j]) gives.
+// matrices are the same as evaluate(times[j]) gives. `stored` channels play as the tracks they were
+// decoded to: each holds the keys around the times asked for, and a sweep's block reads the next few
+// hundred at once.
 class PosePlayer {
 public:
     PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map = {},
-               double lo = -1e300, double hi = 1e300);
+               double lo = -1e300, double hi = 1e300, const std::vector<StoredChannel>& stored = {});
     void evaluate(double t);
     void prepare(const double* times, std::size_t count);
     void pose(std::size_t j);
@@ -59,13 +72,22 @@ public:
     const std::vector<bool>& animated() const { return animated_; }
 
 private:
-    const Rig& rig_;
+    // The keys of a stored channel held now: [first, first + keys.keyCount()) of its times.
+    struct Window {
+        const StoredChannel* stored;
+        Track keys;
+        std::size_t first = 0;
+    };
     struct Channel {
         Cursor cursor;
         NodeTarget target;
         int components;
         std::size_t offset;  // of its values in a prepared block, in doubles per prepared time
+        std::unique_ptr<Window> window;  // stored channels: the cursor plays window->keys
     };
+    void cover(Channel& c, double s0, double s1, std::size_t ahead);
+
+    const Rig& rig_;
     std::vector<Channel> channels_;
     TimeMap map_;
     double lo_, hi_;
@@ -77,6 +99,7 @@ private:
     bool affine_ = true;
     std::vector<double> block_;  // channel c's value at prepared time j: block_[c.offset * count_ + j * components]
     std::size_t width_ = 0, count_ = 0;
+    static constexpr std::size_t kWindowKeys = 512;  // keys a sweep block reads at once per stored channel
 };
 
 glm::dmat4 composeTRS(const glm::dvec3& t, const Quat& r, const glm::dvec3& s);
