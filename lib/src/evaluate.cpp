@@ -123,6 +123,45 @@ std::size_t Cursor::seekFar(double t) {
 
 void Cursor::evaluate(double t, double* out) { evaluateAt(*track_, seek(t), t, out, {&arcKey_, &arc_}); }
 
+void Cursor::evaluate(const double* t, std::size_t count, double* out) {
+    const Track& tr = *track_;
+    const std::size_t n = tr.keyCount(), nc = std::size_t(tr.components);
+    if (n < 2 || tr.interpolation != Interpolation::Linear || (nc != 3 && nc != 4) || (nc == 4) != tr.rotation) {
+        for (std::size_t j = 0; j < count; ++j) evaluateAt(tr, seek(t[j]), t[j], out + j * nc, {&arcKey_, &arc_});
+        return;
+    }
+    // LINEAR rotations and vectors, evaluateAt's steps in its order.
+    const double first = tr.times[0], last = tr.times[n - 1];
+    for (std::size_t j = 0; j < count; ++j, out += nc) {
+        const double s = t[j];
+        if (s <= first) {
+            copyKey(tr, 0, out);
+            continue;
+        }
+        if (s >= last) {
+            copyKey(tr, n - 1, out);
+            continue;
+        }
+        const std::size_t k = seek(s);
+        const double t0 = tr.times[k], t1 = tr.times[k + 1];
+        if (s == t0) {
+            copyKey(tr, k, out);
+            continue;
+        }
+        const double td = t1 - t0;
+        const double u = (s - t0) / td;
+        const float* a = tr.value(k);
+        const float* b = tr.value(k + 1);
+        if (nc == 4) {
+            if (arcKey_ != k) arc_ = slerp_inline::arcBetween(fromXYZW(a), fromXYZW(b)), arcKey_ = k;
+            const Quat q = slerp_inline::slerpAt(arc_, u);
+            out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
+        } else {
+            for (int c = 0; c < 3; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
+        }
+    }
+}
+
 void Cursor::evaluate(double t, float* out) {
     withScratch(track_->components, [&](double* tmp) {
         evaluate(t, tmp);

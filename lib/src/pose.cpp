@@ -168,19 +168,19 @@ void PosePlayer::evaluate(double tOut) {
 void PosePlayer::prepare(const double* times, std::size_t count) {
     count_ = count;
     block_.resize(width_ * count);
+    // The tracks' times, the same for every channel.
+    sourceTimes_.resize(count);
     double s0 = 1e300, s1 = -1e300;
     for (std::size_t j = 0; j < count; ++j) {
         const double s = std::clamp(map_.toSource(times[j]), lo_, hi_);
+        sourceTimes_[j] = s;
         s0 = std::min(s0, s), s1 = std::max(s1, s);
     }
     // A sweep's block reads a few hundred keys at once, a single time (a refinement) a few.
     const std::size_t ahead = count > 1 ? kWindowKeys : 4;
     for (Channel& c : channels_)
         if (c.window) cover(c, s0, s1, ahead);
-    for (Channel& c : channels_) {
-        double* v = block_.data() + c.offset * count;
-        for (std::size_t j = 0; j < count; ++j, v += c.components) c.cursor.evaluate(std::clamp(map_.toSource(times[j]), lo_, hi_), v);
-    }
+    for (Channel& c : channels_) c.cursor.evaluate(sourceTimes_.data(), count, block_.data() + c.offset * count);
 }
 
 void PosePlayer::pose(std::size_t j) {

@@ -20,6 +20,9 @@ public:
     explicit Cursor(const Track& track) : track_(&track) {}
     void evaluate(double t, double* out);
     void evaluate(double t, float* out);
+    // At `count` times (cheapest non-decreasing): components values per time, one after the other, those
+    // of evaluate(t) one at a time, with the dispatch on interpolation done once.
+    void evaluate(const double* t, std::size_t count, double* out);
     // The index k of the interval [times[k], times[k+1]) holding t (clamped to the key range). Inline for
     // the sweeps' common case, t in the same interval as before or the next one.
     std::size_t seek(double t) {

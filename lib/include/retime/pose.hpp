@@ -98,6 +98,7 @@ private:
     std::vector<bool> animated_;
     bool affine_ = true;
     std::vector<double> block_;  // channel c's value at prepared time j: block_[c.offset * count_ + j * components]
+    std::vector<double> sourceTimes_;  // of the prepared times
     std::size_t width_ = 0, count_ = 0;
     static constexpr std::size_t kWindowKeys = 512;  // keys a sweep block reads at once per stored channel
 };
