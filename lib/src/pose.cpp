@@ -144,13 +144,14 @@ void PosePlayer::cover(Channel& c, double s0, double s1, std::size_t ahead) {
     Window& w = *c.window;
     const std::vector<float>& times = *w.stored->times;
     const std::size_t n = times.size();
+    const std::size_t held = w.keys.keyCount();
+    // Held already: the window starts at or before s0's key and ends after s1 (or at the last key).
+    if (held && (w.first == 0 || double(times[w.first]) <= s0) && (w.first + held == n || s1 < double(times[w.first + held - 1]))) return;
     auto interval = [&](double s) {  // the last key at or before s, or key 0
         const auto it = std::upper_bound(times.begin(), times.end(), s, [](double v, float key) { return v < double(key); });
         return it == times.begin() ? std::size_t(0) : std::size_t(it - times.begin()) - 1;
     };
     const std::size_t first = interval(s0), last = std::min(n - 1, interval(s1) + 1);
-    const std::size_t held = w.keys.keyCount();
-    if (held && w.first <= first && last < w.first + held) return;
     // Two keys behind as well: a refinement searches on both sides of a time.
     const std::size_t from = first >= 2 ? first - 2 : 0, to = std::min(n, std::max(last + 1, first + ahead));
     w.keys.times.assign(times.begin() + std::ptrdiff_t(from), times.begin() + std::ptrdiff_t(to));
