@@ -164,6 +164,23 @@ public:
         return rate_;
     }
 
+    // An upper bound of turnRate(k)^2 without its square root and arcsine (asin x <= x pi / 2 on [0, 1]):
+    // enough to show most gaps cannot hold a new maximum.
+    double turnRateSquaredAbove(std::size_t k) {
+        if (k == rateBoundKey_) return rateBound_;
+        rateBoundKey_ = k;
+        rateBound_ = 0.0;
+        if (keys() < 2 || tr_.interpolation != Interpolation::Linear) return rateBound_;
+        const float* a = tr_.value(k);
+        const float* b = tr_.value(k + 1);
+        double dot = 0.0;
+        for (int c = 0; c < 4; ++c) dot += double(a[c]) * b[c];
+        const double s2 = std::min(1.0, std::max(0.0, (1.0 + 1e-6) - dot * dot));
+        const double perSecond = speed_ / (double(tr_.times[k + 1]) - double(tr_.times[k]));
+        rateBound_ = M_PI * M_PI * s2 * perSecond * perSecond * (1.0 + 1e-12);
+        return rateBound_;
+    }
+
     // CUBICSPLINE bounds over track times [s0, s1] inside interval k: the Bezier control points of that
     // piece of the Hermite segment bound its values (convex hull) and its derivative, 3 (P[i+1] - P[i]),
     // by the same property one degree down. Smaller pieces give tighter bounds, so refinement recomputes
@@ -247,8 +264,8 @@ private:
     bool omegaExact_ = true;
     glm::dvec3 omega_{0.0};
     double omegaMax_ = 0.0;
-    std::size_t rateKey_ = std::size_t(-1), walk_ = 0;
-    double rate_ = 0.0;
+    std::size_t rateKey_ = std::size_t(-1), rateBoundKey_ = std::size_t(-1), walk_ = 0;
+    double rate_ = 0.0, rateBound_ = 0.0;
     std::vector<double> dlo_, dhi_, vlo_, vhi_, scratch_, cache_;
     std::size_t cacheK_ = std::size_t(-1);
     double cacheS_ = 0.0;
@@ -360,6 +377,7 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
     const std::size_t nc = std::size_t(source.components);
     std::vector<double> sv(nc), ov(nc);
     const bool cubicSides = src.cubic() || out.cubic();
+    const bool straightChord = !cubicSides && metric == Metric::Chord;
 
     double best = 0.0;  // the largest score seen
     auto consider = [&](double e, double t) {
@@ -450,6 +468,13 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
         const double eb = eval(ks, ko, b);
         consider(eb, b);
         if (!(b > a)) return eb;
+        // Two straight rotations: first the curvature bound from an upper bound of the source's turn rate.
+        // Where even that shows the gap cannot hold a larger score, so would the exact one (below).
+        if (straightChord && std::max(ea, eb) < 1.0) {
+            const double wo = out.turnRate(ko), w = b - a;
+            const double y = (src.turnRateSquaredAbove(ks) + wo * wo) / 32.0 * (1.0 + 1e-6) * w * w;
+            if (y <= 0.5 && std::max(ea, eb) * (1.0 + y) <= best + tolerance()) return eb;
+        }
         Gap g{a, b, ea, eb, 0.0, -1.0, ks, ko};
         setBound(g);
         if (g.curvature < 0 && !std::isfinite(g.lipschitz) && !cubicSides) {
