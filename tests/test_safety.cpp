@@ -207,6 +207,24 @@ TEST(Safety, InputTruncatedBeforeItsKeysAreReadIsReported) {
     EXPECT_FALSE(fs::exists(dir / "out.glb"));
 }
 
+TEST(Safety, InputTruncatedBeforeThePosePassReadsItAgainIsReported) {
+    // Measuring plays the sources again from the file, a window of keys at a time: cut short after
+    // decoding (the channel's two reads), that is the same error, and nothing is written.
+    fs::path dir = freshDir("truncated-before-pose");
+    writeLongRotation(dir / "long.glb", 20000);
+    ToolRun r = runTool({"resample", (dir / "long.glb").string(), "-o", (dir / "out.glb").string(), "--fps", "24"},
+                        {faultShim(), "RETIME_FAULT_TRUNCATE_ON_PREAD=long.glb", "RETIME_FAULT_PREAD_NUMBER=3"});
+    EXPECT_EQ(r.exitCode, 4) << r.err;
+    EXPECT_NE(r.err.find("input changed while being read"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("long.glb"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out.glb"));
+    // Without measuring nothing reads it a third time.
+    writeLongRotation(dir / "long.glb", 20000);
+    r = runTool({"resample", (dir / "long.glb").string(), "-o", (dir / "out.glb").string(), "--fps", "24", "--no-measure"},
+                {faultShim(), "RETIME_FAULT_TRUNCATE_ON_PREAD=long.glb", "RETIME_FAULT_PREAD_NUMBER=3"});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+}
+
 TEST(Safety, InputShrinkingWhileMappedIsReported) {
     // The input is mapped; truncated under the run while the output is written from it, the pages vanish
     // (SIGBUS): still a one-line error, exit 4, and no temporaries left.

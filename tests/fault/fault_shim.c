@@ -9,7 +9,8 @@
 //                                      a tenth of its size (a mapped input shrinking mid-run)
 //   RETIME_FAULT_TRUNCATE_ON_READ=TEXT the first read(2) or mmap(2) of a file whose path contains TEXT
 //                                      truncates that file to half its size (after mapping it)
-//   RETIME_FAULT_TRUNCATE_ON_PREAD=TEXT the same at the first pread(2) of such a file (before reading)
+//   RETIME_FAULT_TRUNCATE_ON_PREAD=TEXT the same at the first pread(2) of such a file (before reading),
+//   RETIME_FAULT_PREAD_NUMBER=N          or at its N-th pread (a later pass reading the file again)
 #define _GNU_SOURCE
 #include <dlfcn.h>
 #include <errno.h>
@@ -130,7 +131,10 @@ ssize_t read(int fd, void* buf, size_t size) {
 ssize_t pread64(int fd, void* buf, size_t size, off_t offset) {
     static ssize_t (*real)(int, void*, size_t, off_t);
     if (!real) real = (ssize_t (*)(int, void*, size_t, off_t))dlsym(RTLD_NEXT, "pread64");
-    truncateOnce(fd, "RETIME_FAULT_TRUNCATE_ON_PREAD");
+    static atomic_long preads;
+    const char* text = getenv("RETIME_FAULT_TRUNCATE_ON_PREAD");
+    if (text && *text && fd > 2 && fdPathContains(fd, text) && atomic_fetch_add(&preads, 1) + 1 >= envLong("RETIME_FAULT_PREAD_NUMBER", 1))
+        truncateOnce(fd, "RETIME_FAULT_TRUNCATE_ON_PREAD");
     return real(fd, buf, size, offset);
 }
 
