@@ -87,6 +87,30 @@ void BM_MeasureRotation(benchmark::State& state) {
 }
 BENCHMARK(BM_MeasureRotation)->Unit(benchmark::kMillisecond);
 
+// The same for a translation track (straight segments: the maximum lies at key times).
+void BM_MeasureTranslation(benchmark::State& state) {
+    Track src;
+    src.components = 3;
+    for (int k = 0; k <= 60 * 120; ++k) {
+        const double s = k / 120.0;
+        src.times.push_back(float(s));
+        src.values.insert(src.values.end(), {float(std::sin(s)), float(0.5 * std::cos(2 * s)), float(s)});
+    }
+    Clip clip;
+    clip.tracks = {src};
+    RetimeOptions o;
+    o.rate = FrameRate{30, 1};
+    RetimePlan plan = planRetime(clip, o);
+    Track out = retimeTrack(src, plan);
+    for (auto _ : state) {
+        Deviation d = measureDeviation(src, out, plan.map);
+        benchmark::DoNotOptimize(d.max);
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations() * src.keyCount()));
+    state.SetLabel("source translation keys/s; 120 -> 30 fps");
+}
+BENCHMARK(BM_MeasureTranslation)->Unit(benchmark::kMillisecond);
+
 void BM_ResampleTranslation(benchmark::State& state) {
     Track t;
     t.components = 3;

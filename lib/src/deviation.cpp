@@ -81,6 +81,20 @@ public:
         for (std::size_t c = 0; c < nc_; ++c) cache_[c] = out[c];
     }
 
+    // value() for a LINEAR (or one-key) curve of plain values, without its cache of interior points
+    // (which only saves recomputing the same bits): the straight sweep's inner loop.
+    void straightValue(std::size_t k, double t, double* out) const {
+        const double s = trackTime(t);
+        if (keys() < 2) return key(0, out);
+        const double t0 = tr_.times[k], t1 = tr_.times[k + 1];
+        if (s <= t0) return key(k, out);
+        if (s >= t1) return key(k + 1, out);
+        const double u = (s - t0) / (t1 - t0);
+        const float* a = tr_.value(k);
+        const float* b = tr_.value(k + 1);
+        for (std::size_t c = 0; c < nc_; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
+    }
+
     void interior(std::size_t k, double s, double t0, double t1, double* out) {
         const double u = (s - t0) / (t1 - t0);
         if (tr_.interpolation == Interpolation::Linear) {
@@ -510,6 +524,44 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
     // Blocks: the output's intervals, inside which only source keys split time.
     const std::size_t no = output.keyCount();
     const std::size_t nblocks = no > 1 ? no - 1 : 1;
+
+    // Two straight curves (LINEAR or constant) in a metric that peaks at a gap's ends on them (distance,
+    // largest component, ratio; not rotations): no gap can be refined, so the sweep below reduces to
+    // scoring the gap ends. Here they are scored in its order, at its intervals, without its bookkeeping:
+    // the same figure and time. (A NaN score, which finite keys never give, takes the sweep below.)
+    if (!cubicSides && metric != Metric::Chord && !stepping) {
+        bool finite = true;
+        auto point = [&](std::size_t ks, std::size_t ko, double t) {
+            src.straightValue(ks, t, sv.data());
+            out.straightValue(ko, t, ov.data());
+            const double e = score(metric, nc, sv.data(), ov.data());
+            finite &= !std::isnan(e);
+            consider(e, t);
+        };
+        for (std::size_t j = 0; j < nblocks; ++j) {
+            const double a = no > 1 ? double(output.times[j]) : outLo;
+            const double b = no > 1 ? double(output.times[j + 1]) : outHi;
+            if (no > 1 && !(b > a)) continue;
+            const std::size_t ksFirst = sourceInterval(a, +1), ksLast = std::max(ksFirst, sourceInterval(b, -1));
+            std::size_t ks = ksFirst;
+            bool scoredA = false;
+            for (std::size_t i = ks + 1; i <= ksLast; ++i) {
+                const double t = map.toOutput(source.times[i]);
+                if (!(t < b)) break;
+                if (!(t > a)) continue;
+                if (!scoredA) point(ks, j, a), scoredA = true;
+                point(ks, j, t);
+                ks = src.intervalFrom(i);
+            }
+            if (!scoredA) point(ksLast, j, a);
+            point(ksLast, j, b);
+        }
+        if (finite) {
+            dev.max = fromScore(metric, best);
+            return dev;
+        }
+        best = 0.0, dev = Deviation{};
+    }
     const bool steps = source.interpolation == Interpolation::Step;
     for (std::size_t j = 0; j < nblocks; ++j) {
         const double a = no > 1 ? double(output.times[j]) : outLo;
