@@ -8,6 +8,7 @@
 #include <glm/gtx/matrix_decompose.hpp>
 
 #include "retime/error.hpp"
+#include "slerp_inline.hpp"
 
 namespace retime {
 
@@ -31,12 +32,14 @@ static glm::dmat4 affineProduct(const glm::dmat4& a, const glm::dmat4& b) {
     return m;
 }
 
-glm::dmat4 composeTRS(const glm::dvec3& t, const Quat& r, const glm::dvec3& s) {
-    glm::dmat4 m(toMatrix3(r));
+static inline glm::dmat4 composeInline(const glm::dvec3& t, const Quat& r, const glm::dvec3& s) {
+    glm::dmat4 m(slerp_inline::rotationMatrix(r));
     for (int c = 0; c < 3; ++c) m[c] *= s[c];
     m[3] = glm::dvec4(t, 1.0);
     return m;
 }
+
+glm::dmat4 composeTRS(const glm::dvec3& t, const Quat& r, const glm::dvec3& s) { return composeInline(t, r, s); }
 
 Rig rigOf(const Document& doc) {
     Rig rig;
@@ -111,7 +114,8 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
                        const std::vector<StoredChannel>& stored)
     : rig_(rig), map_(map), lo_(lo), hi_(hi) {
     const std::size_t n = rig.nodes.size();
-    translation_.resize(n), scale_.resize(n), rotation_.resize(n), weights_.resize(n), world_.resize(n);
+    world_.resize(n);
+    for (const RestNode& r : rig.nodes) weights_.push_back(r.weights);  // what plays without weight channels
     animated_.assign(n, false);
     // A node matrix glTF calls TRS-decomposable has bottom row (0, 0, 0, 1); a file that breaks that still
     // plays, by full products.
@@ -134,6 +138,15 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
     };
     for (const Track* t : tracks) add(*t, t->keyCount(), nullptr);
     for (const StoredChannel& s : stored) add(*s.description, s.times->size(), &s);
+    // Which channel moves each node's T, R and S: of two on one property, the later one, as when each
+    // wrote its value in turn.
+    trs_.assign(n, {-1, -1, -1});
+    for (std::size_t c = 0; c < channels_.size(); ++c) {
+        const NodeTarget& t = channels_[c].target;
+        const int slot = t.path == TargetPath::Translation ? 0 : t.path == TargetPath::Rotation ? 1 : t.path == TargetPath::Scale ? 2 : -1;
+        if (slot >= 0) trs_[std::size_t(t.node)][std::size_t(slot)] = int(c);
+        else hasOthers_ = true;
+    }
 }
 
 // The window's keys bracket every track time in [s0, s1] (and include the first or last key where
@@ -185,25 +198,44 @@ void PosePlayer::prepare(const double* times, std::size_t count) {
 }
 
 void PosePlayer::pose(std::size_t j) {
-    for (std::size_t i = 0; i < rig_.nodes.size(); ++i) {
-        const RestNode& r = rig_.nodes[i];
-        translation_[i] = r.translation, rotation_[i] = r.rotation, scale_[i] = r.scale;
-        if (weights_[i].size() != r.weights.size() || (!r.weights.empty() && weights_[i] != r.weights)) weights_[i] = r.weights;
-    }
-    for (const Channel& c : channels_) {
-        const double* v = block_.data() + c.offset * count_ + j * std::size_t(c.components);
-        const std::size_t node = std::size_t(c.target.node);
-        switch (c.target.path) {
-            case TargetPath::Translation: translation_[node] = {v[0], v[1], v[2]}; break;
-            case TargetPath::Scale: scale_[node] = {v[0], v[1], v[2]}; break;
-            case TargetPath::Rotation: rotation_[node] = fromXYZW(v[0], v[1], v[2], v[3]); break;
-            default: weights_[node].assign(v, v + c.components); break;
+    const double* block = block_.data();
+    auto at = [&](int c) { return block + channels_[std::size_t(c)].offset * count_ + j * std::size_t(channels_[std::size_t(c)].components); };
+    if (hasOthers_) {
+        for (std::size_t i = 0; i < rig_.nodes.size(); ++i) {
+            const RestNode& r = rig_.nodes[i];
+            if (weights_[i].size() != r.weights.size() || (!r.weights.empty() && weights_[i] != r.weights)) weights_[i] = r.weights;
+        }
+        for (const Channel& c : channels_) {
+            const TargetPath p = c.target.path;
+            if (p == TargetPath::Translation || p == TargetPath::Rotation || p == TargetPath::Scale) continue;
+            const double* v = block + c.offset * count_ + j * std::size_t(c.components);
+            weights_[std::size_t(c.target.node)].assign(v, v + c.components);
         }
     }
     for (int i : rig_.order) {
         const std::size_t k = std::size_t(i);
         const RestNode& r = rig_.nodes[k];
-        const glm::dmat4 local = r.matrix && !animated_[k] ? *r.matrix : composeTRS(translation_[k], rotation_[k], scale_[k]);
+        glm::dmat4 local;
+        if (r.matrix && !animated_[k]) {
+            local = *r.matrix;
+        } else {
+            const std::array<int, 3>& from = trs_[k];
+            glm::dvec3 t = r.translation, s = r.scale;
+            Quat q = r.rotation;
+            if (from[0] >= 0) {
+                const double* v = at(from[0]);
+                t = {v[0], v[1], v[2]};
+            }
+            if (from[1] >= 0) {
+                const double* v = at(from[1]);
+                q = fromXYZW(v[0], v[1], v[2], v[3]);
+            }
+            if (from[2] >= 0) {
+                const double* v = at(from[2]);
+                s = {v[0], v[1], v[2]};
+            }
+            local = composeInline(t, q, s);
+        }
         if (r.parent < 0) world_[k] = local;
         else if (affine_) world_[k] = affineProduct(world_[std::size_t(r.parent)], local);
         else world_[k] = world_[std::size_t(r.parent)] * local;

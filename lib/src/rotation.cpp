@@ -39,21 +39,7 @@ double angleBetween(const Quat& aIn, const Quat& bIn) {
     return 4.0 * std::atan2(std::sqrt(dot4(diff, diff)), std::sqrt(dot4(sum, sum)));
 }
 
-glm::dmat3 toMatrix3(const Quat& qIn) {
-    Quat q = normalized(qIn);
-    double x = q.x, y = q.y, z = q.z, w = q.w;
-    glm::dmat3 m;  // column-major: m[column][row]
-    m[0][0] = 1 - 2 * (y * y + z * z);
-    m[0][1] = 2 * (x * y + z * w);
-    m[0][2] = 2 * (x * z - y * w);
-    m[1][0] = 2 * (x * y - z * w);
-    m[1][1] = 1 - 2 * (x * x + z * z);
-    m[1][2] = 2 * (y * z + x * w);
-    m[2][0] = 2 * (x * z + y * w);
-    m[2][1] = 2 * (y * z - x * w);
-    m[2][2] = 1 - 2 * (x * x + y * y);
-    return m;
-}
+glm::dmat3 toMatrix3(const Quat& q) { return rotationMatrix(q); }
 
 glm::dmat4 toMatrix4(const Quat& q) { return glm::dmat4(toMatrix3(q)); }
 

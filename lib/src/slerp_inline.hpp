@@ -106,4 +106,22 @@ inline Quat slerpAt(const SlerpArc& arc, double u) {
     return Quat(wa * arc.a.w + wb * arc.b.w, wa * arc.a.x + wb * arc.b.x, wa * arc.a.y + wb * arc.b.y, wa * arc.a.z + wb * arc.b.z);
 }
 
+// The rotation matrix of a quaternion, normalized first (rotation.hpp's toMatrix3 is this; the pose
+// players call it per node and time).
+inline glm::dmat3 rotationMatrix(const Quat& qIn) {
+    const Quat q = normalized(qIn);
+    const double x = q.x, y = q.y, z = q.z, w = q.w;
+    glm::dmat3 m;  // column-major: m[column][row]
+    m[0][0] = 1 - 2 * (y * y + z * z);
+    m[0][1] = 2 * (x * y + z * w);
+    m[0][2] = 2 * (x * z - y * w);
+    m[1][0] = 2 * (x * y - z * w);
+    m[1][1] = 1 - 2 * (x * x + z * z);
+    m[1][2] = 2 * (y * z + x * w);
+    m[2][0] = 2 * (x * z + y * w);
+    m[2][1] = 2 * (y * z - x * w);
+    m[2][2] = 1 - 2 * (x * x + y * y);
+    return m;
+}
+
 }  // namespace retime::slerp_inline

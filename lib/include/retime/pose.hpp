@@ -1,6 +1,7 @@
 #pragma once
 // A whole animation played at a time: each node's local transform from the animation's channels over its
 // rest TRS (or matrix), then forward kinematics over the hierarchy.
+#include <array>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -91,8 +92,8 @@ private:
     std::vector<Channel> channels_;
     TimeMap map_;
     double lo_, hi_;
-    std::vector<glm::dvec3> translation_, scale_;
-    std::vector<Quat> rotation_;
+    std::vector<std::array<int, 3>> trs_;  // per node, the channel of its translation, rotation and scale, or -1
+    bool hasOthers_ = false;              // channels of morph weights (or other node properties)
     std::vector<std::vector<double>> weights_;
     std::vector<glm::dmat4> world_;
     std::vector<bool> animated_;
