@@ -177,6 +177,30 @@ long residentKilobytesOfMapping(const void* p) {
     return -1;
 }
 
+// Channels sharing a sampler input read its times once (TimesCache): every channel of every sample decodes
+// to the same keys and repairs with the cache as without, and the cache holds each plain input once.
+TEST(Decode, SharedTimesDecodeAsWithoutTheCache) {
+    for (const auto& entry : fs::directory_iterator(samplesDir())) {
+        const std::string ext = entry.path().extension().string();
+        if (ext != ".gltf" && ext != ".glb") continue;
+        const retime::Document doc = retime::readDocument(entry.path());
+        for (std::size_t a = 0; a < retime::animationCount(doc); ++a) {
+            retime::TimesCache cache;
+            for (std::size_t c = 0; c < retime::channelCount(doc, a); ++c) {
+                retime::Repairs plain, cached;
+                const retime::Track t = retime::decodeChannel(doc, a, c, {}, &plain);
+                const retime::Track u = retime::decodeChannel(doc, a, c, {}, &cached, &cache);
+                EXPECT_EQ(t.times, u.times) << entry.path() << " channel " << c;
+                EXPECT_EQ(t.values, u.values) << entry.path() << " channel " << c;
+                EXPECT_EQ(plain.duplicateTimes, cached.duplicateTimes);
+                const auto input = std::size_t(retime::samplerAccessors(doc, int(a), t.sourceSampler).input);
+                ASSERT_NE(cache.find(input), nullptr) << entry.path() << " channel " << c;
+                EXPECT_EQ(*cache.find(input), t.times);
+            }
+        }
+    }
+}
+
 TEST(Decode, AnimationDataIsCopiedWithoutMappingItIn) {
     // One rotation channel of 250,000 keys: 4 MB of values and 1 MB of times in the GLB's BIN chunk.
     const fs::path file = freshDir("unmapped") / "long.glb";

@@ -293,14 +293,19 @@ std::string timeText(double t) {
 
 // Times: finite, >= 0, never decreasing. A key that repeats the previous key's time is dropped: a
 // player shows the later key from that instant on, and glTF wants strictly increasing times.
-void checkTimes(Track& t, const std::string& cw, Repairs& r) {
-    const std::size_t n = t.keyCount();
-    // The common case first, in one branch-free pass: all finite, >= 0 and strictly increasing, so
-    // there is nothing to report and no repeat to drop.
-    const float* times = t.times.data();
+// The common case, in one branch-free pass: all finite, >= 0 and strictly increasing, so there is
+// nothing to report and no repeat to drop.
+bool plainTimes(const std::vector<float>& t) {
+    const std::size_t n = t.size();
+    const float* times = t.data();
     bool plain = n == 0 || (times[0] >= 0.0f && times[0] <= std::numeric_limits<float>::max());
     for (std::size_t k = 1; k < n; ++k) plain &= (times[k] > times[k - 1]) & (times[k] <= std::numeric_limits<float>::max());
-    if (plain) return;
+    return plain;
+}
+
+void checkTimes(Track& t, const std::string& cw, Repairs& r) {
+    const std::size_t n = t.keyCount();
+    if (plainTimes(t.times)) return;
     for (std::size_t k = 0; k < n; ++k) {
         const float s = t.times[k];
         if (!std::isfinite(s)) throw InputError(cw + ": key " + std::to_string(k) + " has a non-finite time");
@@ -478,7 +483,14 @@ std::string animationName(const Document& doc, std::size_t animation) {
     return it != a.end() && it->is_string() ? it->get<std::string>() : std::string();
 }
 
-Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const DecodeOptions& options, Repairs* repairs) {
+std::shared_ptr<const std::vector<float>> TimesCache::find(std::size_t accessor) {
+    std::lock_guard<std::mutex> g(lock);
+    auto it = byAccessor.find(accessor);
+    return it == byAccessor.end() ? nullptr : it->second;
+}
+
+Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const DecodeOptions& options, Repairs* repairs,
+                    TimesCache* timesCache) {
     static const std::regex nodeRotation("^/nodes/([0-9]{1,9})/rotation$");
     ChannelJson cj = channelJson(doc, ai, ci);
     const std::string& cw = cj.where;
@@ -539,13 +551,29 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
             throw InputError(cw + ": output has " + std::to_string(out.count) + " elements for " + std::to_string(keys) + " keys" +
                              (perKey == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
     }
-    t.times = readAccessorChecked(doc, inIndex, in, name("accessor", inIndex));
+    bool timesPlain = false;
+    if (timesCache) {
+        // The first channel of an input reads it (the others wait for it); plain times are kept.
+        std::lock_guard<std::mutex> g(timesCache->lock);
+        auto [it, added] = timesCache->byAccessor.try_emplace(inIndex);
+        if (added) {
+            t.times = readAccessorChecked(doc, inIndex, in, name("accessor", inIndex));
+            if (plainTimes(t.times)) it->second = std::make_shared<const std::vector<float>>(t.times);
+        } else if (it->second) {
+            t.times = *it->second;
+        } else {
+            t.times = readAccessorChecked(doc, inIndex, in, name("accessor", inIndex));
+        }
+        timesPlain = it->second != nullptr;
+    } else {
+        t.times = readAccessorChecked(doc, inIndex, in, name("accessor", inIndex));
+    }
     t.values = readAccessorChecked(doc, outIndex, out, name("accessor", outIndex));
 
     std::string described = cw + " (" + (t.node >= 0 ? "node " + std::to_string(t.node) + " " : "") +
                             (t.pointer.empty() ? path : t.pointer) + ")";
     Repairs r;
-    checkTimes(t, described, r);
+    if (!timesPlain) checkTimes(t, described, r);
     checkValues(t, described, options, r);
     if (repairs) *repairs = r;
     return t;

@@ -4,9 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <memory>
-#include <mutex>
 #include <set>
 #include <stdexcept>
 
@@ -242,26 +240,20 @@ void measureChannel(ChannelReport& cr, const Track& source, const Track& output,
 }
 
 // The sources the pose pass plays. A channel that decoding left as stored is read again from the file a
-// window of keys at a time, its times held once per sampler input; the others stay decoded. Holding every
-// decoded source through the pass would hold as much memory as the file has animation data.
+// window of keys at a time, its times those the decoder keeps once per sampler input; the others stay
+// decoded. Holding every decoded source through the pass would hold as much memory as the file has
+// animation data.
 class PoseSources {
 public:
     explicit PoseSources(std::size_t channels) : tracks_(channels), values_(channels), times_(channels) {}
     // From the channel pass, on any thread. `streamable`: nothing needs the decoded keys later.
-    void keep(const Document& doc, std::size_t ai, std::size_t ci, Track&& source, bool streamable) {
+    void keep(const Document& doc, std::size_t ai, std::size_t ci, Track&& source, bool streamable, TimesCache& cache) {
         if (streamable)
-            if (std::optional<StoredValues> v = storedValues(doc, ai, ci, source)) {
-                const int input = samplerAccessors(doc, int(ai), source.sourceSampler).input;
-                {
-                    std::lock_guard<std::mutex> g(lock_);
-                    // Channels of one input decode it to the same floats: whichever comes first is kept.
-                    std::shared_ptr<const std::vector<float>>& shared = byInput_[input];
-                    if (!shared) shared = std::make_shared<const std::vector<float>>(std::move(source.times));
-                    times_[ci] = shared;
+            if (std::optional<StoredValues> v = storedValues(doc, ai, ci, source))
+                if ((times_[ci] = cache.find(std::size_t(samplerAccessors(doc, int(ai), source.sourceSampler).input)))) {
+                    values_[ci] = v;
+                    source.times = std::vector<float>(), source.values = std::vector<float>();  // freed, not just emptied
                 }
-                values_[ci] = v;
-                source.times = std::vector<float>(), source.values = std::vector<float>();  // freed, not just emptied
-            }
         tracks_[ci] = std::move(source);
     }
     const Track& decoded(std::size_t ci) const { return tracks_[ci]; }
@@ -282,8 +274,6 @@ private:
     std::vector<Track> tracks_;  // decoded, or what a stored channel animates (no keys)
     std::vector<std::optional<StoredValues>> values_;
     std::vector<std::shared_ptr<const std::vector<float>>> times_;
-    std::mutex lock_;
-    std::map<int, std::shared_ptr<const std::vector<float>>> byInput_;
 };
 
 // --- compact output ---------------------------------------------------------------------------------
@@ -597,12 +587,13 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
             // own slot, so nothing depends on the thread count.
             const std::size_t nch = channelCount(doc, ai);
             PoseSources sources(o.measure ? nch : 0);
+            TimesCache times;
             out.tracks.resize(nch);
             ar.channels.resize(nch);
             const bool compacting = o.reduce.enabled || o.reduce.quantizeBits;
             parallelFor(nch, o.threads, [&](std::size_t ci) {
                 Repairs repairs;
-                Track src = decodeChannel(doc, ai, ci, decodeOptions, &repairs);
+                Track src = decodeChannel(doc, ai, ci, decodeOptions, &repairs, &times);
                 Track t = o.retime ? retimeTrack(src, plan) : src;
                 ChannelReport cr = describe(doc, src, t, int(ci));
                 cr.repairs = repairs;
@@ -611,7 +602,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
                 if (o.measure && !compacting) measureChannel(cr, src, t, plan, o);
                 ar.channels[ci] = std::move(cr);
                 out.tracks[ci] = std::move(t);
-                if (o.measure) sources.keep(doc, ai, ci, std::move(src), !compacting && !repairs.any());
+                if (o.measure) sources.keep(doc, ai, ci, std::move(src), !compacting && !repairs.any(), times);
             });
             // Compact output: reduce, collapse constants, share a grid, quantize. The unreduced tracks stay
             // to measure what reduction itself cost.

@@ -5,6 +5,9 @@
 // memory reserved; channels are held to the spec's rules (accessor types per path, times >= 0 and
 // increasing, finite values, non-zero rotations) so nothing invalid reaches the math or the output.
 #include <cstdint>
+#include <map>
+#include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
@@ -55,8 +58,17 @@ std::vector<Clip> decodeAnimations(const Document& doc, const DecodeOptions& opt
 std::size_t animationCount(const Document& doc);
 std::size_t channelCount(const Document& doc, std::size_t animation);
 std::string animationName(const Document& doc, std::size_t animation);
+// Key times read once per sampler input accessor for the channels that share it (most channels of an
+// animation do), when they are plain (finite, >= 0, strictly increasing): decodeChannel copies them
+// instead of reading and checking them again. Shared by threads.
+struct TimesCache {
+    std::mutex lock;
+    std::map<std::size_t, std::shared_ptr<const std::vector<float>>> byAccessor;  // null: not plain
+    // The plain times of that accessor, once a channel has read them; null otherwise.
+    std::shared_ptr<const std::vector<float>> find(std::size_t accessor);
+};
 Track decodeChannel(const Document& doc, std::size_t animation, std::size_t channel, const DecodeOptions& options = {},
-                    Repairs* repairs = nullptr);
+                    Repairs* repairs = nullptr, TimesCache* times = nullptr);
 // The first and last key times, without decoding the rest when the times are plain floats.
 std::pair<double, double> channelTimeRange(const Document& doc, std::size_t animation, std::size_t channel);
 std::size_t channelKeyCount(const Document& doc, std::size_t animation, std::size_t channel);
