@@ -215,7 +215,9 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
     std::vector<retime::ManifestEntry> entries;
     for (std::size_t i = 0; i < results.size(); ++i) {
         const retime::ItemResult& r = results[i];
-        retime::Json f = r.report ? retime::fileReportJson(*r.report) : retime::Json::object();
+        // The file's full report only goes to --report: without one it is not built (for a file of a few
+        // hundred channels that costs milliseconds).
+        retime::Json f = r.report && !c.report.empty() ? retime::fileReportJson(*r.report) : retime::Json::object();
         if (!r.report) {
             f["input"] = items[i].input.string();
             f["output"] = items[i].output.string();
