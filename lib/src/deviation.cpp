@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 #include <vector>
 
 #include "retime/rotation.hpp"
@@ -286,30 +287,35 @@ private:
 };
 
 // The difference between two values in the metric's monotone score (chord length for rotations).
+template <Metric M>
+inline double scoreIn(std::size_t n, const double* s, const double* o) {
+    if constexpr (M == Metric::Chord) {
+        double dot = s[0] * o[0] + s[1] * o[1] + s[2] * o[2] + s[3] * o[3];
+        double sign = dot < 0 ? -1.0 : 1.0, c2 = 0.0;
+        for (int c = 0; c < 4; ++c) c2 += (s[c] - sign * o[c]) * (s[c] - sign * o[c]);
+        return std::sqrt(c2);
+    } else if constexpr (M == Metric::Distance) {
+        double d2 = 0.0;
+        for (std::size_t c = 0; c < n; ++c) d2 += (o[c] - s[c]) * (o[c] - s[c]);
+        return std::sqrt(d2);
+    } else if constexpr (M == Metric::MaxAbs) {
+        double w = 0.0;
+        for (std::size_t c = 0; c < n; ++c) w = std::max(w, std::abs(o[c] - s[c]));
+        return w;
+    } else {
+        double w = 0.0;
+        for (std::size_t c = 0; c < n; ++c)
+            w = std::max(w, std::abs(s[c]) > 1e-12 ? std::abs(o[c] / s[c] - 1.0) : std::abs(o[c] - s[c]));
+        return w;
+    }
+}
+
 double score(Metric m, std::size_t n, const double* s, const double* o) {
     switch (m) {
-        case Metric::Chord: {
-            double dot = s[0] * o[0] + s[1] * o[1] + s[2] * o[2] + s[3] * o[3];
-            double sign = dot < 0 ? -1.0 : 1.0, c2 = 0.0;
-            for (int c = 0; c < 4; ++c) c2 += (s[c] - sign * o[c]) * (s[c] - sign * o[c]);
-            return std::sqrt(c2);
-        }
-        case Metric::Distance: {
-            double d2 = 0.0;
-            for (std::size_t c = 0; c < n; ++c) d2 += (o[c] - s[c]) * (o[c] - s[c]);
-            return std::sqrt(d2);
-        }
-        case Metric::MaxAbs: {
-            double w = 0.0;
-            for (std::size_t c = 0; c < n; ++c) w = std::max(w, std::abs(o[c] - s[c]));
-            return w;
-        }
-        case Metric::Ratio: {
-            double w = 0.0;
-            for (std::size_t c = 0; c < n; ++c)
-                w = std::max(w, std::abs(s[c]) > 1e-12 ? std::abs(o[c] / s[c] - 1.0) : std::abs(o[c] - s[c]));
-            return w;
-        }
+        case Metric::Chord: return scoreIn<Metric::Chord>(n, s, o);
+        case Metric::Distance: return scoreIn<Metric::Distance>(n, s, o);
+        case Metric::MaxAbs: return scoreIn<Metric::MaxAbs>(n, s, o);
+        case Metric::Ratio: return scoreIn<Metric::Ratio>(n, s, o);
     }
     return 0.0;
 }
@@ -531,31 +537,46 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
     // the same figure and time. (A NaN score, which finite keys never give, takes the sweep below.)
     if (!cubicSides && metric != Metric::Chord && !stepping) {
         bool finite = true;
-        auto point = [&](std::size_t ks, std::size_t ko, double t) {
-            src.straightValue(ks, t, sv.data());
-            out.straightValue(ko, t, ov.data());
-            const double e = score(metric, nc, sv.data(), ov.data());
-            finite &= !std::isnan(e);
-            consider(e, t);
-        };
-        for (std::size_t j = 0; j < nblocks; ++j) {
-            const double a = no > 1 ? double(output.times[j]) : outLo;
-            const double b = no > 1 ? double(output.times[j + 1]) : outHi;
-            if (no > 1 && !(b > a)) continue;
-            const std::size_t ksFirst = sourceInterval(a, +1), ksLast = std::max(ksFirst, sourceInterval(b, -1));
-            std::size_t ks = ksFirst;
-            bool scoredA = false;
-            for (std::size_t i = ks + 1; i <= ksLast; ++i) {
-                const double t = map.toOutput(source.times[i]);
-                if (!(t < b)) break;
-                if (!(t > a)) continue;
-                if (!scoredA) point(ks, j, a), scoredA = true;
-                point(ks, j, t);
-                ks = src.intervalFrom(i);
+        auto sweep = [&](auto metricTag) {
+            constexpr Metric kMetric = decltype(metricTag)::value;
+            double largestSquare = 0.0;  // distance: the largest squared distance so far, whose root is `best`
+            auto point = [&](std::size_t ks, std::size_t ko, double t) {
+                src.straightValue(ks, t, sv.data());
+                out.straightValue(ko, t, ov.data());
+                if constexpr (kMetric == Metric::Distance) {
+                    // The root is monotone: a square no larger than the largest one's cannot raise `best`,
+                    // so only a larger one (or a NaN) is rooted and considered.
+                    double d2 = 0.0;
+                    for (std::size_t c = 0; c < nc; ++c) d2 += (ov[c] - sv[c]) * (ov[c] - sv[c]);
+                    if (d2 <= largestSquare) return;
+                    largestSquare = d2;
+                }
+                const double e = scoreIn<kMetric>(nc, sv.data(), ov.data());
+                finite &= !std::isnan(e);
+                consider(e, t);
+            };
+            for (std::size_t j = 0; j < nblocks; ++j) {
+                const double a = no > 1 ? double(output.times[j]) : outLo;
+                const double b = no > 1 ? double(output.times[j + 1]) : outHi;
+                if (no > 1 && !(b > a)) continue;
+                const std::size_t ksFirst = sourceInterval(a, +1), ksLast = std::max(ksFirst, sourceInterval(b, -1));
+                std::size_t ks = ksFirst;
+                bool scoredA = false;
+                for (std::size_t i = ks + 1; i <= ksLast; ++i) {
+                    const double t = map.toOutput(source.times[i]);
+                    if (!(t < b)) break;
+                    if (!(t > a)) continue;
+                    if (!scoredA) point(ks, j, a), scoredA = true;
+                    point(ks, j, t);
+                    ks = src.intervalFrom(i);
+                }
+                if (!scoredA) point(ksLast, j, a);
+                point(ksLast, j, b);
             }
-            if (!scoredA) point(ksLast, j, a);
-            point(ksLast, j, b);
-        }
+        };
+        if (metric == Metric::Distance) sweep(std::integral_constant<Metric, Metric::Distance>{});
+        else if (metric == Metric::MaxAbs) sweep(std::integral_constant<Metric, Metric::MaxAbs>{});
+        else sweep(std::integral_constant<Metric, Metric::Ratio>{});
         if (finite) {
             dev.max = fromScore(metric, best);
             return dev;
