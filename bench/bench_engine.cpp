@@ -68,10 +68,9 @@ void BM_ResampleRotation(benchmark::State& state) {
 }
 BENCHMARK(BM_ResampleRotation)->Args({120, 30})->Args({60, 60})->Args({30, 120})->Args({24, 30})->Unit(benchmark::kMillisecond);
 
-// The exact deviation of a 120 fps rotation track resampled to 30 fps, in source keys per second (each
-// source key splits an output interval: the work grows with them).
-void BM_MeasureRotation(benchmark::State& state) {
-    Track src = rotationTrack(120);
+// The exact deviation of a 120 fps track resampled to 30 fps, in source keys per second (each source key
+// splits an output interval: the work grows with them).
+void measureAt30(benchmark::State& state, const Track& src, const char* label) {
     Clip clip;
     clip.tracks = {src};
     RetimeOptions o;
@@ -83,11 +82,13 @@ void BM_MeasureRotation(benchmark::State& state) {
         benchmark::DoNotOptimize(d.max);
     }
     state.SetItemsProcessed(std::int64_t(state.iterations() * src.keyCount()));
-    state.SetLabel("source rotation keys/s; 120 -> 30 fps");
+    state.SetLabel(label);
 }
+
+void BM_MeasureRotation(benchmark::State& state) { measureAt30(state, rotationTrack(120), "source rotation keys/s; 120 -> 30 fps"); }
 BENCHMARK(BM_MeasureRotation)->Unit(benchmark::kMillisecond);
 
-// The same for a translation track (straight segments: the maximum lies at key times).
+// A translation track: straight segments, whose differences peak at key times.
 void BM_MeasureTranslation(benchmark::State& state) {
     Track src;
     src.components = 3;
@@ -96,18 +97,7 @@ void BM_MeasureTranslation(benchmark::State& state) {
         src.times.push_back(float(s));
         src.values.insert(src.values.end(), {float(std::sin(s)), float(0.5 * std::cos(2 * s)), float(s)});
     }
-    Clip clip;
-    clip.tracks = {src};
-    RetimeOptions o;
-    o.rate = FrameRate{30, 1};
-    RetimePlan plan = planRetime(clip, o);
-    Track out = retimeTrack(src, plan);
-    for (auto _ : state) {
-        Deviation d = measureDeviation(src, out, plan.map);
-        benchmark::DoNotOptimize(d.max);
-    }
-    state.SetItemsProcessed(std::int64_t(state.iterations() * src.keyCount()));
-    state.SetLabel("source translation keys/s; 120 -> 30 fps");
+    measureAt30(state, src, "source translation keys/s; 120 -> 30 fps");
 }
 BENCHMARK(BM_MeasureTranslation)->Unit(benchmark::kMillisecond);
 

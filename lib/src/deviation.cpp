@@ -161,39 +161,38 @@ public:
 
     bool cubic() const { return keys() >= 2 && tr_.interpolation == Interpolation::CubicSpline; }
 
-    // |angular velocity| of a rotation's interval k per output second (0 for STEP and constants): all the
-    // endpoint bound of straight rotation gaps needs.
-    double turnRate(std::size_t k) {
-        if (k == rateKey_) return rate_;
-        rateKey_ = k;
-        rate_ = 0.0;
-        if (keys() < 2 || tr_.interpolation != Interpolation::Linear) return rate_;
+    // sin^2 of half the turn over LINEAR rotation interval k: |vec(b conj(a))|^2 = |a|^2 |b|^2 - dot^2 for
+    // unit keys (widened for float keys), and the interval's length.
+    double sinSquared(std::size_t k, double* td) const {
         const float* a = tr_.value(k);
         const float* b = tr_.value(k + 1);
         double dot = 0.0;
         for (int c = 0; c < 4; ++c) dot += double(a[c]) * b[c];
-        // |vec(b conj(a))|^2 = |a|^2 |b|^2 - dot^2 = sin^2(theta) for unit keys
-        const double s2 = std::max(0.0, (1.0 + 1e-6) - dot * dot);
-        const double td = double(tr_.times[k + 1]) - double(tr_.times[k]);
-        rate_ = 2.0 * asinSmall(std::min(1.0, std::sqrt(s2))) / td * speed_;
-        return rate_;
+        *td = double(tr_.times[k + 1]) - double(tr_.times[k]);
+        return std::max(0.0, (1.0 + 1e-6) - dot * dot);
+    }
+
+    // |angular velocity| of a rotation's interval k per output second (0 for STEP and constants): all the
+    // endpoint bound of straight rotation gaps needs.
+    double turnRate(std::size_t k) {
+        return rate_.get(k, [&] {
+            if (keys() < 2 || tr_.interpolation != Interpolation::Linear) return 0.0;
+            double td;
+            const double s2 = sinSquared(k, &td);
+            return 2.0 * asinSmall(std::min(1.0, std::sqrt(s2))) / td * speed_;
+        });
     }
 
     // An upper bound of turnRate(k)^2 without its square root and arcsine (asin x <= x pi / 2 on [0, 1]):
     // enough to show most gaps cannot hold a new maximum.
     double turnRateSquaredAbove(std::size_t k) {
-        if (k == rateBoundKey_) return rateBound_;
-        rateBoundKey_ = k;
-        rateBound_ = 0.0;
-        if (keys() < 2 || tr_.interpolation != Interpolation::Linear) return rateBound_;
-        const float* a = tr_.value(k);
-        const float* b = tr_.value(k + 1);
-        double dot = 0.0;
-        for (int c = 0; c < 4; ++c) dot += double(a[c]) * b[c];
-        const double s2 = std::min(1.0, std::max(0.0, (1.0 + 1e-6) - dot * dot));
-        const double perSecond = speed_ / (double(tr_.times[k + 1]) - double(tr_.times[k]));
-        rateBound_ = M_PI * M_PI * s2 * perSecond * perSecond * (1.0 + 1e-12);
-        return rateBound_;
+        return rateBound_.get(k, [&] {
+            if (keys() < 2 || tr_.interpolation != Interpolation::Linear) return 0.0;
+            double td;
+            const double s2 = std::min(1.0, sinSquared(k, &td));
+            const double perSecond = speed_ / td;
+            return M_PI * M_PI * s2 * perSecond * perSecond * (1.0 + 1e-12);
+        });
     }
 
     // CUBICSPLINE bounds over track times [s0, s1] inside interval k: the Bezier control points of that
@@ -279,8 +278,18 @@ private:
     bool omegaExact_ = true;
     glm::dvec3 omega_{0.0};
     double omegaMax_ = 0.0;
-    std::size_t rateKey_ = std::size_t(-1), rateBoundKey_ = std::size_t(-1), walk_ = 0;
-    double rate_ = 0.0, rateBound_ = 0.0;
+    // A value of the last interval asked for (sweeps ask for the same one in a row).
+    struct LastInterval {
+        std::size_t key = std::size_t(-1);
+        double value = 0.0;
+        template <class F>
+        double get(std::size_t k, F&& compute) {
+            if (k != key) key = k, value = compute();
+            return value;
+        }
+    };
+    LastInterval rate_, rateBound_;
+    std::size_t walk_ = 0;
     std::vector<double> dlo_, dhi_, vlo_, vhi_, scratch_, cache_;
     std::size_t cacheK_ = std::size_t(-1);
     double cacheS_ = 0.0;
