@@ -7,15 +7,16 @@
 set -euo pipefail
 tool=$1 gen=$2 work=$3 runs=${4:-9}
 mkdir -p "$work"
-now() { date +%s%N; }
 
-# median wall seconds of a command run $runs times, after one warm-up run
+# median wall milliseconds of a command run $runs times, after one warm-up run. The clock is bash's own
+# (EPOCHREALTIME, microseconds): a `date` process per reading would add its start-up, a few ms here, to
+# every figure and flatter the ratios to the fast copy.
 median_wall() {
   "$@" >/dev/null 2>&1
   local times=() t0 t1
   for ((i = 0; i < runs; ++i)); do
-    t0=$(now); "$@" >/dev/null 2>&1; t1=$(now)
-    times+=("$(( (t1 - t0) / 1000 ))")
+    t0=${EPOCHREALTIME/[.,]/}; "$@" >/dev/null 2>&1; t1=${EPOCHREALTIME/[.,]/}
+    times+=("$((t1 - t0))")
   done
   printf '%s\n' "${times[@]}" | sort -n | awk '{a[NR]=$1} END {printf "%.1f", a[int((NR+1)/2)]/1000}'
 }
