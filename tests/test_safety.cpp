@@ -195,33 +195,35 @@ TEST(Safety, InputTruncatedWhileReadIsReported) {
     EXPECT_FALSE(fs::exists(dir / "out.glb"));
 }
 
-TEST(Safety, InputTruncatedBeforeItsKeysAreReadIsReported) {
-    // Animation data is read with pread (not through the mapping): cut short, it is the same error.
-    fs::path dir = freshDir("truncated-before-pread");
+// A 20,000-key rotation in dir/long.glb resampled to dir/out.glb at 24 fps, the fault shim cutting the
+// input to half its size before its `preadNumber`-th pread.
+ToolRun resampleCutBeforePread(const fs::path& dir, int preadNumber, const std::vector<std::string>& extra = {}) {
     writeLongRotation(dir / "long.glb", 20000);
-    ToolRun r = runTool({"resample", (dir / "long.glb").string(), "-o", (dir / "out.glb").string(), "--fps", "24"},
-                        {faultShim(), "RETIME_FAULT_TRUNCATE_ON_PREAD=long.glb"});
+    std::vector<std::string> args = {"resample", (dir / "long.glb").string(), "-o", (dir / "out.glb").string(), "--fps", "24"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return runTool(args, {faultShim(), "RETIME_FAULT_TRUNCATE_ON_PREAD=long.glb", "RETIME_FAULT_PREAD_NUMBER=" + std::to_string(preadNumber)});
+}
+
+void expectInputChangedReported(const ToolRun& r, const fs::path& dir) {
     EXPECT_EQ(r.exitCode, 4) << r.err;
     EXPECT_NE(r.err.find("input changed while being read"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("long.glb"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "out.glb"));
 }
 
+TEST(Safety, InputTruncatedBeforeItsKeysAreReadIsReported) {
+    // Animation data is read with pread (not through the mapping): cut short, it is the same error.
+    const fs::path dir = freshDir("truncated-before-pread");
+    expectInputChangedReported(resampleCutBeforePread(dir, 1), dir);
+}
+
 TEST(Safety, InputTruncatedBeforeThePosePassReadsItAgainIsReported) {
     // Measuring plays the sources again from the file, a window of keys at a time: cut short after
     // decoding (the channel's two reads), that is the same error, and nothing is written.
-    fs::path dir = freshDir("truncated-before-pose");
-    writeLongRotation(dir / "long.glb", 20000);
-    ToolRun r = runTool({"resample", (dir / "long.glb").string(), "-o", (dir / "out.glb").string(), "--fps", "24"},
-                        {faultShim(), "RETIME_FAULT_TRUNCATE_ON_PREAD=long.glb", "RETIME_FAULT_PREAD_NUMBER=3"});
-    EXPECT_EQ(r.exitCode, 4) << r.err;
-    EXPECT_NE(r.err.find("input changed while being read"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("long.glb"), std::string::npos) << r.err;
-    EXPECT_FALSE(fs::exists(dir / "out.glb"));
+    const fs::path dir = freshDir("truncated-before-pose");
+    expectInputChangedReported(resampleCutBeforePread(dir, 3), dir);
     // Without measuring nothing reads it a third time.
-    writeLongRotation(dir / "long.glb", 20000);
-    r = runTool({"resample", (dir / "long.glb").string(), "-o", (dir / "out.glb").string(), "--fps", "24", "--no-measure"},
-                {faultShim(), "RETIME_FAULT_TRUNCATE_ON_PREAD=long.glb", "RETIME_FAULT_PREAD_NUMBER=3"});
+    const ToolRun r = resampleCutBeforePread(dir, 3, {"--no-measure"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
 }
 
