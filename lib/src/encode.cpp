@@ -104,18 +104,31 @@ struct Packer {
     std::unordered_multimap<std::uint64_t, std::size_t> seen;  // content hash -> accessor
     std::vector<std::pair<std::size_t, std::size_t>> ranges;   // accessor -> (offset, bytes)
 
-    // Word-at-a-time multiplicative hash; collisions only cost a memcmp.
+    // Word-at-a-time multiplicative hash in four independent lanes (one lane is a chain of multiplies,
+    // which made hashing most of the encoder's time); collisions only cost a memcmp.
     static std::uint64_t hash(const std::uint8_t* p, std::size_t n, std::uint64_t salt) {
-        std::uint64_t h = 0x9E3779B97F4A7C15ull ^ (salt * 0xFF51AFD7ED558CCDull) ^ n;
+        constexpr std::uint64_t kMul = 0xC2B2AE3D27D4EB4Full;
+        std::uint64_t h[4] = {0x9E3779B97F4A7C15ull ^ (salt * 0xFF51AFD7ED558CCDull) ^ n, 0x6A09E667F3BCC908ull, 0xBB67AE8584CAA73Bull,
+                              0x3C6EF372FE94F82Bull};
+        auto mix = [](std::uint64_t x, std::uint64_t w) {
+            x = (x ^ w) * kMul;
+            return x ^ (x >> 29);
+        };
         std::size_t i = 0;
+        for (; i + 32 <= n; i += 32)
+            for (int l = 0; l < 4; ++l) {
+                std::uint64_t w;
+                std::memcpy(&w, p + i + 8 * std::size_t(l), 8);
+                h[l] = mix(h[l], w);
+            }
         for (; i + 8 <= n; i += 8) {
             std::uint64_t w;
             std::memcpy(&w, p + i, 8);
-            h = (h ^ w) * 0xC2B2AE3D27D4EB4Full;
-            h ^= h >> 29;
+            h[0] = mix(h[0], w);
         }
-        for (; i < n; ++i) h = (h ^ p[i]) * 0x100000001B3ull;
-        return h ^ (h >> 32);
+        for (; i < n; ++i) h[1] = (h[1] ^ p[i]) * 0x100000001B3ull;
+        const std::uint64_t x = mix(mix(mix(h[0], h[1]), h[2]), h[3]);
+        return x ^ (x >> 32);
     }
 
     // Returns the accessor's position in `accessors`. Floats are stored as FLOAT, or (rotations) as
