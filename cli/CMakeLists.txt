@@ -2,6 +2,14 @@ add_executable(gltf-retime main.cpp run_files.cpp convert.cpp resample.cpp inspe
 target_link_libraries(gltf-retime PRIVATE retime CLI11::CLI11)
 target_compile_definitions(gltf-retime PRIVATE RETIME_VERSION="${PROJECT_VERSION}")
 target_compile_options(gltf-retime PRIVATE -Wall -Wextra)
+# The C++ runtime linked in: loading and relocating libstdc++.so is about 1.7 ms of every run on the
+# machines we measure (a run that fails at once takes 9 ms dynamic, 7.2 static), a tenth of copying
+# a 29 MB file. libc stays shared, so LD_PRELOAD (the safety tests' fault shim) still reaches every
+# system call. Sanitizer builds keep the shared runtime, which their interceptors expect.
+option(RETIME_STATIC_CXX_RUNTIME "Link libstdc++ and libgcc into gltf-retime statically" ON)
+if(RETIME_STATIC_CXX_RUNTIME AND NOT CMAKE_CXX_FLAGS MATCHES "-fsanitize")
+  target_link_options(gltf-retime PRIVATE -static-libstdc++ -static-libgcc)
+endif()
 
 # The man page, generated from --help (and each subcommand's --help) by Debian's help2man.
 find_program(HELP2MAN help2man)

@@ -391,6 +391,35 @@ TEST(SkinDeviation, PruningHoldsForScaledInverseBinds) {
     }
 }
 
+// A vertex at its joint's very origin (|inverseBind * p| = 0) still moves with that joint's translation:
+// the pruning bound must count the joint. Here the first grid times find a small figure (the shoulder
+// turns 1 degree at t = 0.1), and the large one comes late (the elbow slides 0.5 at t = 0.8), away from
+// the refinement around the early maximum.
+TEST(SkinDeviation, PruningCountsAVertexAtItsJointsOrigin) {
+    TwoBone arm;
+    arm.skins.meshes[0].joints = {{0, 0, 0, 0, 0, 0, 0, 0}, {1, 0, 0, 0, 0, 0, 0, 0}};  // the elbow vertex on "lower"
+    std::vector<float> grid;
+    std::vector<double> still;
+    for (int k = 0; k <= 10; ++k) grid.push_back(float(k / 10.0)), still.push_back(0.0);
+    Track turn = rotationZ(1, {0, 0.1f, 0.2f, 1}, {0, 1, 0, 0}), straight = rotationZ(1, grid, still);
+    Track slide, rest;
+    slide.node = rest.node = 2;
+    slide.path = rest.path = retime::TargetPath::Translation;
+    slide.times = {0, 0.8f, 1};
+    slide.values = {0, 1, 0, 0.5f, 1, 0, 0, 1, 0};
+    rest.times = grid;
+    for (std::size_t k = 0; k < grid.size(); ++k) rest.values.insert(rest.values.end(), {0, 1, 0});
+    retime::RetimePlan plan;
+    plan.sourceStart = 0, plan.sourceEnd = 1;
+    for (int threads : {1, 2}) {
+        const retime::PoseDeviation d = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1, 1}, {&turn, &slide}, {&straight, &rest}, plan, threads);
+        ASSERT_EQ(d.skins.size(), 1u);
+        EXPECT_NEAR(d.skins[0].max, 0.5, 1e-7) << threads << " threads";
+        EXPECT_EQ(d.skins[0].vertex, 1u);
+        EXPECT_NEAR(d.skins[0].atTime, 0.8, 1e-6);
+    }
+}
+
 // The deviation sweep plays blocks of grid times (prepare, then pose); each pose must be exactly the one
 // evaluate() gives at that time, also for a source player with a time map and clamping.
 TEST(PosePlayer, PreparedBlocksEqualOneTimeAtATime) {

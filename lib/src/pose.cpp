@@ -114,7 +114,7 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
                        const std::vector<StoredChannel>& stored)
     : rig_(rig), map_(map), lo_(lo), hi_(hi) {
     const std::size_t n = rig.nodes.size();
-    world_.resize(n);
+    local_.resize(n), world_.resize(n);
     for (const RestNode& r : rig.nodes) weights_.push_back(r.weights);  // what plays without weight channels
     animated_.assign(n, false);
     // A node matrix glTF calls TRS-decomposable has bottom row (0, 0, 0, 1); a file that breaks that still
@@ -146,6 +146,11 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
         const int slot = t.path == TargetPath::Translation ? 0 : t.path == TargetPath::Rotation ? 1 : t.path == TargetPath::Scale ? 2 : -1;
         if (slot >= 0) trs_[std::size_t(t.node)][std::size_t(slot)] = int(c);
         else hasOthers_ = true;
+    }
+    // What nothing animates stays at rest: composed once.
+    for (std::size_t k = 0; k < n; ++k) {
+        const RestNode& r = rig.nodes[k];
+        if (!animated_[k]) local_[k] = r.matrix ? *r.matrix : composeInline(r.translation, r.rotation, r.scale);
     }
 }
 
@@ -214,31 +219,32 @@ void PosePlayer::pose(std::size_t j) {
     }
     for (int i : rig_.order) {
         const std::size_t k = std::size_t(i);
+        if (!animated_[k]) continue;
         const RestNode& r = rig_.nodes[k];
-        glm::dmat4 local;
-        if (r.matrix && !animated_[k]) {
-            local = *r.matrix;
-        } else {
-            const std::array<int, 3>& from = trs_[k];
-            glm::dvec3 t = r.translation, s = r.scale;
-            Quat q = r.rotation;
-            if (from[0] >= 0) {
-                const double* v = at(from[0]);
-                t = {v[0], v[1], v[2]};
-            }
-            if (from[1] >= 0) {
-                const double* v = at(from[1]);
-                q = fromXYZW(v[0], v[1], v[2], v[3]);
-            }
-            if (from[2] >= 0) {
-                const double* v = at(from[2]);
-                s = {v[0], v[1], v[2]};
-            }
-            local = composeInline(t, q, s);
+        const std::array<int, 3>& from = trs_[k];
+        glm::dvec3 t = r.translation, s = r.scale;
+        Quat q = r.rotation;
+        if (from[0] >= 0) {
+            const double* v = at(from[0]);
+            t = {v[0], v[1], v[2]};
         }
-        if (r.parent < 0) world_[k] = local;
-        else if (affine_) world_[k] = affineProduct(world_[std::size_t(r.parent)], local);
-        else world_[k] = world_[std::size_t(r.parent)] * local;
+        if (from[1] >= 0) {
+            const double* v = at(from[1]);
+            q = fromXYZW(v[0], v[1], v[2], v[3]);
+        }
+        if (from[2] >= 0) {
+            const double* v = at(from[2]);
+            s = {v[0], v[1], v[2]};
+        }
+        local_[k] = composeInline(t, q, s);
+    }
+    for (int i : rig_.order) {
+        const std::size_t k = std::size_t(i);
+        const glm::dmat4& local = local_[k];
+        const int parent = rig_.nodes[k].parent;
+        if (parent < 0) world_[k] = local;
+        else if (affine_) world_[k] = affineProduct(world_[std::size_t(parent)], local);
+        else world_[k] = world_[std::size_t(parent)] * local;
     }
 }
 

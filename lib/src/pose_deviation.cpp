@@ -13,8 +13,9 @@ namespace retime {
 namespace {
 
 // Per skinned mesh what the pruning bound needs, per joint: the farthest reach of the (unmorphed)
-// vertices it moves in its own space, |inverseBind * p|, and the size of its inverse bind's 3x3 part
-// (how far a morph offset reaches there); the largest weight sum; each morph target's longest offset.
+// vertices it moves in its own space, |inverseBind * p| (-1 where it moves none: a vertex at the
+// joint's origin still moves with its translation), and the size of its inverse bind's 3x3 part (how
+// far a morph offset reaches there); the largest weight sum; each morph target's longest offset.
 struct SkinReach {
     std::vector<double> jointReach, jointScale;
     double weightSum = 0.0;
@@ -25,7 +26,7 @@ double frobenius3(const glm::dmat4& m);
 
 SkinReach reachOf(const SkinnedMesh& m, const Skin& s) {
     SkinReach r;
-    r.jointReach.assign(s.joints.size(), 0.0);
+    r.jointReach.assign(s.joints.size(), -1.0);  // no vertex weighted to it
     r.jointScale.assign(s.joints.size(), 0.0);
     r.targetReach.assign(m.targets.size(), 0.0);
     for (std::size_t j = 0; j < s.joints.size(); ++j) r.jointScale[j] = frobenius3(s.inverseBind[j]);
@@ -106,7 +107,7 @@ struct Scene {
         }
         double worst = 0.0;
         for (std::size_t j = 0; j < s.joints.size(); ++j) {
-            if (r.jointReach[j] == 0.0 && r.jointScale[j] * morphed == 0.0) continue;
+            if (r.jointReach[j] < 0.0) continue;  // moves no vertex
             const glm::dmat4& ws = src.world(s.joints[j]);
             const glm::dmat4& wo = out.world(s.joints[j]);
             const glm::dmat4 d = ws - wo;

@@ -95,7 +95,7 @@ private:
     std::vector<std::array<int, 3>> trs_;  // per node, the channel of its translation, rotation and scale, or -1
     bool hasOthers_ = false;              // channels of morph weights (or other node properties)
     std::vector<std::vector<double>> weights_;
-    std::vector<glm::dmat4> world_;
+    std::vector<glm::dmat4> local_, world_;  // local_ of a node nothing animates: its rest transform
     std::vector<bool> animated_;
     bool affine_ = true;
     std::vector<double> block_;  // channel c's value at prepared time j: block_[c.offset * count_ + j * components]
