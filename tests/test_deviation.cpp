@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstring>
 #include <memory>
+#include <random>
 #include <fstream>
 #include <functional>
 
@@ -417,6 +418,120 @@ TEST(SkinDeviation, PruningCountsAVertexAtItsJointsOrigin) {
         EXPECT_NEAR(d.skins[0].max, 0.5, 1e-7) << threads << " threads";
         EXPECT_EQ(d.skins[0].vertex, 1u);
         EXPECT_NEAR(d.skins[0].atTime, 0.8, 1e-6);
+    }
+}
+
+// Pruning never skips the maximum: on random rigs (chains and branches, scaled inverse binds, vertices
+// on up to eight joints, some at a joint's very origin, morph targets with animated weights, every
+// path animated), the reported figure is at least the exact displacement at every grid time, found
+// by skinning every vertex there, and no more than a fine sweep finds (the refinement between grid
+// times can only come closer to the true maximum).
+TEST(SkinDeviation, PruningNeverSkipsTheMaximumOnRandomRigs) {
+    std::mt19937 rng(20261214);
+    auto uniform = [&](double a, double b) { return std::uniform_real_distribution<double>(a, b)(rng); };
+    auto pick = [&](int n) { return int(std::uniform_int_distribution<int>(0, n - 1)(rng)); };
+    for (int trial = 0; trial < 60; ++trial) {
+        const int joints = 2 + pick(5);
+        retime::Rig rig;
+        rig.nodes.resize(std::size_t(joints) + 1);  // node 0: the mesh, 1..joints: the joints
+        rig.order.push_back(0);
+        retime::Skin skin;
+        for (int j = 1; j <= joints; ++j) {
+            retime::RestNode& n = rig.nodes[std::size_t(j)];
+            n.parent = j == 1 ? -1 : 1 + pick(j - 1);
+            n.translation = {uniform(-1, 1), uniform(0.5, 2), uniform(-1, 1)};
+            n.scale = glm::dvec3(uniform(0.5, 2));
+            rig.order.push_back(j);
+            skin.joints.push_back(j);
+            skin.inverseBind.push_back(glm::scale(glm::translate(glm::dmat4(1.0), glm::dvec3(0, -uniform(0, 3), 0)), glm::dvec3(uniform(0.01, 1))));
+        }
+        retime::Skins skins;
+        skins.skins.push_back(skin);
+        retime::SkinnedMesh m;
+        m.node = 0, m.skin = 0, m.influences = 8, m.diagonal = 1.0;
+        const bool morph = trial % 3 == 0;
+        const std::size_t vertices = 3 + std::size_t(pick(9));
+        if (morph) m.targets.resize(2);
+        for (std::size_t v = 0; v < vertices; ++v) {
+            std::array<std::uint16_t, 8> jv{};
+            std::array<float, 8> wv{};
+            // Joints of odd index move only such vertices.
+            const bool atOrigin = v % 3 == 0;
+            const int used = atOrigin ? 1 : 1 + pick(8);
+            for (int i = 0; i < used; ++i) {
+                const int j = atOrigin ? 1 + 2 * pick(joints / 2) : 2 * pick((joints + 1) / 2);
+                jv[std::size_t(i)] = std::uint16_t(j), wv[std::size_t(i)] = float(uniform(0, 1));
+            }
+            const retime::Skin& s = skins.skins[0];
+            // A third of the vertices sit at the origin of their only joint (|inverseBind * p| = 0).
+            const glm::dvec3 p = atOrigin ? glm::dvec3(glm::inverse(s.inverseBind[jv[0]]) * glm::dvec4(0, 0, 0, 1))
+                                            : glm::dvec3(uniform(-3, 3), uniform(-3, 3), uniform(-3, 3));
+            m.positions.push_back(p), m.joints.push_back(jv), m.weights.push_back(wv);
+            for (auto& target : m.targets) target.push_back({uniform(-0.5, 0.5), uniform(-0.5, 0.5), uniform(-0.5, 0.5)});
+        }
+        skins.meshes.push_back(m);
+        // Sources with keys every 0.1 on [0, 1]; outputs with keys every 0.25 (other values).
+        std::vector<Track> src, out;
+        auto add = [&](std::vector<Track>& to, int node, retime::TargetPath path, double step, double amplitude) {
+            Track t;
+            t.node = node, t.path = path;
+            t.components = path == retime::TargetPath::Rotation ? 4 : path == retime::TargetPath::Weights ? 2 : 3;
+            t.rotation = path == retime::TargetPath::Rotation;
+            for (int k = 0; k * step <= 1.0 + 1e-9; ++k) {
+                t.times.push_back(float(k * step));
+                if (t.rotation) {
+                    float q[4];
+                    retime::toXYZW(retime::fromAxisAngle(glm::normalize(glm::dvec3(uniform(-1, 1), uniform(-1, 1), uniform(0.1, 1))), amplitude * uniform(-1, 1)), q);
+                    t.values.insert(t.values.end(), q, q + 4);
+                } else {
+                    const retime::RestNode& r = rig.nodes[std::size_t(node)];
+                    for (int c = 0; c < t.components; ++c)
+                        t.values.push_back(float(path == retime::TargetPath::Translation ? r.translation[c] + amplitude * uniform(-1, 1)
+                                                 : path == retime::TargetPath::Scale   ? r.scale[c] * (1 + 0.3 * amplitude * uniform(-1, 1))
+                                                                                       : uniform(0, 1)));
+                }
+            }
+            to.push_back(std::move(t));
+        };
+        for (int j = 1; j <= joints; ++j) {
+            const double size = trial % 2 ? 0.05 : 0.5;  // small and large errors
+            for (auto path : {retime::TargetPath::Rotation, retime::TargetPath::Translation, retime::TargetPath::Scale}) {
+                if (pick(3) == 0) continue;  // not every joint animates every path
+                add(src, j, path, 0.1, size), add(out, j, path, 0.25, size);
+            }
+        }
+        if (morph) add(src, 0, retime::TargetPath::Weights, 0.1, 1), add(out, 0, retime::TargetPath::Weights, 0.25, 1);
+        if (src.empty()) continue;
+        std::vector<const Track*> sp, op;
+        for (const Track& t : src) sp.push_back(&t);
+        for (const Track& t : out) op.push_back(&t);
+        retime::RetimePlan plan;
+        plan.sourceStart = 0, plan.sourceEnd = 1;
+        // The exact largest displacement at a time, every vertex skinned.
+        retime::PosePlayer ps(rig, sp), po(rig, op);
+        auto exact = [&](double t) {
+            ps.evaluate(t), po.evaluate(t);
+            std::vector<glm::dmat4> js, jo;
+            for (std::size_t j = 0; j < skin.joints.size(); ++j) {
+                js.push_back(ps.world(skin.joints[j]) * skin.inverseBind[j]);
+                jo.push_back(po.world(skin.joints[j]) * skin.inverseBind[j]);
+            }
+            double worst = 0.0;
+            for (std::size_t v = 0; v < vertices; ++v)
+                worst = std::max(worst, glm::length(retime::skinVertex(m, v, js, ps.weights(0)) - retime::skinVertex(m, v, jo, po.weights(0))));
+            return worst;
+        };
+        double grid = 0.0, sweep = 0.0;
+        for (const auto* side : {&src, &out})
+            for (const Track& t : *side)
+                for (float k : t.times) grid = std::max(grid, exact(k));  // every key time of both sides
+        for (int i = 0; i <= 4000; ++i) sweep = std::max(sweep, exact(i / 4000.0));
+        for (int threads : {1, 2}) {
+            const retime::PoseDeviation d = retime::measurePoseDeviation(rig, skins, std::vector<double>(rig.nodes.size(), 1.0), sp, op, plan, threads);
+            ASSERT_EQ(d.skins.size(), 1u);
+            EXPECT_GE(d.skins[0].max, grid * (1 - 1e-12)) << "trial " << trial << ", " << threads << " threads";
+            EXPECT_LE(d.skins[0].max, std::max(sweep, grid) * (1 + 1e-3) + 1e-12) << "trial " << trial << ", " << threads << " threads";
+        }
     }
 }
 
