@@ -34,6 +34,28 @@ struct ArcCache {
     SlerpArc* arc;
 };
 
+// LINEAR inside interval k, times[k] < t < times[k+1]: slerp on the short arc for rotations (the arc
+// of the last interval kept in `cache`), component-wise otherwise.
+inline void linearInside(const Track& tr, std::size_t k, double t, double* out, ArcCache cache) {
+    const double t0 = tr.times[k], t1 = tr.times[k + 1];
+    const double td = t1 - t0;
+    const double u = (t - t0) / td;
+    const float* a = tr.value(k);
+    const float* b = tr.value(k + 1);
+    if (tr.rotation && tr.components == 4) {
+        Quat q;
+        if (cache.key) {
+            if (*cache.key != k) *cache.arc = slerp_inline::arcBetween(fromXYZW(a), fromXYZW(b)), *cache.key = k;
+            q = slerp_inline::slerpAt(*cache.arc, u);
+        } else {
+            q = slerp_inline::slerpAt(slerp_inline::arcBetween(fromXYZW(a), fromXYZW(b)), u);
+        }
+        out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
+    } else {
+        for (int c = 0; c < tr.components; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
+    }
+}
+
 // Evaluate inside interval k (times[k] <= t <= times[k+1]) or clamp outside the key range.
 void evaluateAt(const Track& tr, std::size_t k, double t, double* out, ArcCache cache = {nullptr, nullptr}) {
     const std::size_t n = tr.keyCount();
@@ -45,26 +67,10 @@ void evaluateAt(const Track& tr, std::size_t k, double t, double* out, ArcCache 
     if (t >= double(tr.times[n - 1])) return copyKey(tr, n - 1, out);
     const double t0 = tr.times[k], t1 = tr.times[k + 1];
     if (t == t0 || tr.interpolation == Interpolation::Step) return copyKey(tr, k, out);
+    if (tr.interpolation == Interpolation::Linear) return linearInside(tr, k, t, out, cache);
     const double td = t1 - t0;
     const double u = (t - t0) / td;
     const int nc = tr.components;
-    if (tr.interpolation == Interpolation::Linear) {
-        const float* a = tr.value(k);
-        const float* b = tr.value(k + 1);
-        if (tr.rotation && nc == 4) {
-            Quat q;
-            if (cache.key) {
-                if (*cache.key != k) *cache.arc = slerp_inline::arcBetween(fromXYZW(a), fromXYZW(b)), *cache.key = k;
-                q = slerp_inline::slerpAt(*cache.arc, u);
-            } else {
-                q = slerp_inline::slerpAt(slerp_inline::arcBetween(fromXYZW(a), fromXYZW(b)), u);
-            }
-            out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
-        } else {
-            for (int c = 0; c < nc; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
-        }
-        return;
-    }
     // CUBICSPLINE: elements per key are (in-tangent a, value v, out-tangent b).
     const float* v0 = tr.values.data() + (3 * k + 1) * nc;
     const float* b0 = tr.values.data() + (3 * k + 2) * nc;
@@ -130,7 +136,7 @@ void Cursor::evaluate(const double* t, std::size_t count, double* out) {
         for (std::size_t j = 0; j < count; ++j) evaluateAt(tr, seek(t[j]), t[j], out + j * nc, {&arcKey_, &arc_});
         return;
     }
-    // LINEAR rotations and vectors, evaluateAt's steps in its order.
+    // LINEAR rotations and vectors: evaluateAt's steps in its order, the dispatch on interpolation once.
     const double first = tr.times[0], last = tr.times[n - 1];
     for (std::size_t j = 0; j < count; ++j, out += nc) {
         const double s = t[j];
@@ -143,22 +149,8 @@ void Cursor::evaluate(const double* t, std::size_t count, double* out) {
             continue;
         }
         const std::size_t k = seek(s);
-        const double t0 = tr.times[k], t1 = tr.times[k + 1];
-        if (s == t0) {
-            copyKey(tr, k, out);
-            continue;
-        }
-        const double td = t1 - t0;
-        const double u = (s - t0) / td;
-        const float* a = tr.value(k);
-        const float* b = tr.value(k + 1);
-        if (nc == 4) {
-            if (arcKey_ != k) arc_ = slerp_inline::arcBetween(fromXYZW(a), fromXYZW(b)), arcKey_ = k;
-            const Quat q = slerp_inline::slerpAt(arc_, u);
-            out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
-        } else {
-            for (int c = 0; c < 3; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
-        }
+        if (s == double(tr.times[k])) copyKey(tr, k, out);
+        else linearInside(tr, k, s, out, {&arcKey_, &arc_});
     }
 }
 
