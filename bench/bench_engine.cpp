@@ -6,6 +6,7 @@
 #include "retime/deviation.hpp"
 #include "retime/evaluate.hpp"
 #include "retime/hemisphere.hpp"
+#include "retime/pose.hpp"
 #include "retime/resample.hpp"
 #include "retime/rotation.hpp"
 
@@ -119,6 +120,60 @@ void BM_ResampleTranslation(benchmark::State& state) {
     state.SetItemsProcessed(std::int64_t(keys));
 }
 BENCHMARK(BM_ResampleTranslation)->Unit(benchmark::kMillisecond);
+
+// The pose pass's inner loop: a 100-joint rig (ten chains of ten, as in the file benchmark) with every
+// joint's translation, rotation and scale keyed at 120 fps for 10 s, played in blocks of 32 key times
+// as the skin measure does. Nodes posed per second (channel evaluation and forward kinematics).
+void BM_PoseSweep(benchmark::State& state) {
+    Rig rig;
+    rig.nodes.resize(100);
+    for (int i = 0; i < 100; ++i) {
+        rig.nodes[std::size_t(i)].parent = i % 10 ? i - 1 : -1;
+        rig.nodes[std::size_t(i)].translation = {0.0, 0.1, 0.0};
+    }
+    for (int chain = 0; chain < 10; ++chain)
+        for (int i = 0; i < 10; ++i) rig.order.push_back(chain * 10 + i);
+    std::vector<Track> tracks;
+    const int keys = 10 * 120 + 1;
+    for (int j = 0; j < 100; ++j)
+        for (TargetPath path : {TargetPath::Translation, TargetPath::Rotation, TargetPath::Scale}) {
+            Track t;
+            t.node = j, t.path = path;
+            t.rotation = path == TargetPath::Rotation;
+            t.components = t.rotation ? 4 : 3;
+            for (int k = 0; k < keys; ++k) {
+                const double s = double(k) / 120, phase = 0.1 * j;
+                t.times.push_back(float(s));
+                if (t.rotation) {
+                    float v[4];
+                    toXYZW(fromAxisAngle(glm::normalize(glm::dvec3(0.3, 1, 0.2 + 0.01 * j)), 0.8 * std::sin(s + phase)), v);
+                    t.values.insert(t.values.end(), v, v + 4);
+                } else {
+                    const double base = path == TargetPath::Scale ? 1.0 : 0.1;
+                    t.values.insert(t.values.end(), {float(base + 0.01 * std::sin(2 * s + phase)), float(base), float(base + 0.01 * std::cos(s))});
+                }
+            }
+            tracks.push_back(std::move(t));
+        }
+    std::vector<const Track*> played;
+    for (const Track& t : tracks) played.push_back(&t);
+    std::vector<double> times;
+    for (int k = 0; k < keys; ++k) times.push_back(double(tracks[0].times[std::size_t(k)]));
+    PosePlayer player(rig, played);
+    for (auto _ : state) {
+        for (std::size_t at = 0; at < times.size(); at += 32) {
+            const std::size_t n = std::min<std::size_t>(32, times.size() - at);
+            player.prepare(&times[at], n);
+            for (std::size_t j = 0; j < n; ++j) {
+                player.pose(j);
+                benchmark::DoNotOptimize(player.world(99)[3][0]);
+            }
+        }
+    }
+    state.SetItemsProcessed(std::int64_t(state.iterations()) * std::int64_t(times.size()) * 100);
+    state.SetLabel("nodes posed/s; 100 joints, T, R and S keyed at 120 fps");
+}
+BENCHMARK(BM_PoseSweep)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

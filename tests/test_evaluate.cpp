@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "retime/evaluate.hpp"
 #include "test_util.hpp"
 
@@ -107,6 +110,37 @@ TEST(Cursor, SweepMatchesRandomAccess) {
     c.evaluate(0.5, back);
     evaluate(t, 0.5, ref);
     EXPECT_EQ(back[0], ref[0]);
+}
+
+// The block evaluation the pose players use (one loop per component count) gives what evaluate() gives
+// one time at a time, bit for bit: at key times, inside intervals, before the first key and after the
+// last, for rotations, vectors, and the interpolations it hands to the generic path, in order and not.
+TEST(Cursor, BlockEvaluationMatchesOneTimeAtATime) {
+    std::vector<Quat> qs = randomQuats(40, 3);
+    const std::vector<float> times = frameTimes(40, 24);
+    std::vector<float> values;
+    for (int k = 0; k < 40; ++k) values.insert(values.end(), {float(k), float(std::sin(k)), float(k * k) / 7.0f});
+    std::vector<Track> tracks = {rotationTrack(times, qs), vectorTrack(TargetPath::Translation, 3, times, values),
+                                 vectorTrack(TargetPath::Translation, 3, times, values, Interpolation::Step)};
+    std::vector<double> at;
+    for (float k : times) at.push_back(double(k));
+    for (int i = -5; i < 1800; ++i) at.push_back(i / 1000.0);
+    std::sort(at.begin(), at.end());
+    std::vector<double> shuffled = at;
+    std::reverse(shuffled.begin(), shuffled.end());
+    for (const Track& t : tracks)
+        for (const std::vector<double>* ts : {&at, &shuffled}) {
+            const std::size_t nc = std::size_t(t.components);
+            Cursor block(t);
+            std::vector<double> got(ts->size() * nc);
+            for (std::size_t from = 0; from < ts->size(); from += 32)
+                block.evaluate(ts->data() + from, std::min<std::size_t>(32, ts->size() - from), got.data() + from * nc);
+            for (std::size_t j = 0; j < ts->size(); ++j) {
+                double expect[4];
+                evaluate(t, (*ts)[j], expect);
+                for (std::size_t c = 0; c < nc; ++c) ASSERT_EQ(got[j * nc + c], expect[c]) << "time " << (*ts)[j] << " component " << c;
+            }
+        }
 }
 
 }  // namespace

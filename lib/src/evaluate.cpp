@@ -129,6 +129,33 @@ std::size_t Cursor::seekFar(double t) {
 
 void Cursor::evaluate(double t, double* out) { evaluateAt(*track_, seek(t), t, out, {&arcKey_, &arc_}); }
 
+// LINEAR rotations (NC 4) and vectors (NC 3): evaluateAt's steps in its order, the dispatch on
+// interpolation and component count once per call.
+template <int NC>
+void Cursor::evaluateLinear(const double* t, std::size_t count, double* out) {
+    const Track& tr = *track_;
+    const std::size_t n = tr.keyCount();
+    const double first = tr.times[0], last = tr.times[n - 1];
+    auto copy = [&](std::size_t key) {
+        const float* v = tr.value(key);
+        for (int c = 0; c < NC; ++c) out[c] = v[c];
+    };
+    for (std::size_t j = 0; j < count; ++j, out += NC) {
+        const double s = t[j];
+        if (s <= first) {
+            copy(0);
+            continue;
+        }
+        if (s >= last) {
+            copy(n - 1);
+            continue;
+        }
+        const std::size_t k = seek(s);
+        if (s == double(tr.times[k])) copy(k);
+        else linearInside(tr, k, s, out, {&arcKey_, &arc_});
+    }
+}
+
 void Cursor::evaluate(const double* t, std::size_t count, double* out) {
     const Track& tr = *track_;
     const std::size_t n = tr.keyCount(), nc = std::size_t(tr.components);
@@ -136,22 +163,8 @@ void Cursor::evaluate(const double* t, std::size_t count, double* out) {
         for (std::size_t j = 0; j < count; ++j) evaluateAt(tr, seek(t[j]), t[j], out + j * nc, {&arcKey_, &arc_});
         return;
     }
-    // LINEAR rotations and vectors: evaluateAt's steps in its order, the dispatch on interpolation once.
-    const double first = tr.times[0], last = tr.times[n - 1];
-    for (std::size_t j = 0; j < count; ++j, out += nc) {
-        const double s = t[j];
-        if (s <= first) {
-            copyKey(tr, 0, out);
-            continue;
-        }
-        if (s >= last) {
-            copyKey(tr, n - 1, out);
-            continue;
-        }
-        const std::size_t k = seek(s);
-        if (s == double(tr.times[k])) copyKey(tr, k, out);
-        else linearInside(tr, k, s, out, {&arcKey_, &arc_});
-    }
+    if (nc == 4) evaluateLinear<4>(t, count, out);
+    else evaluateLinear<3>(t, count, out);
 }
 
 void Cursor::evaluate(double t, float* out) {

@@ -22,14 +22,19 @@ glm::dvec3 vec3(const Json& a, glm::dvec3 dflt) {
 }  // namespace
 
 // Both matrices with bottom row (0, 0, 0, 1), as every TRS node is: the product's 3x4 part, without the
-// multiplications by the known zeros (the pose players' hot path).
-static glm::dmat4 affineProduct(const glm::dmat4& a, const glm::dmat4& b) {
-    glm::dmat4 m(1.0);
+// multiplications by the known zeros (the pose players' hot path). Rows x and y of a column go together
+// in the two lanes of a vector: the same operations in the same order as one at a time, half the
+// instructions. `m` is neither `a` nor `b`.
+static inline void affineProduct(const glm::dmat4& a, const glm::dmat4& b, glm::dmat4& m) {
+    typedef double Pair __attribute__((vector_size(16)));
+    const Pair a0{a[0][0], a[0][1]}, a1{a[1][0], a[1][1]}, a2{a[2][0], a[2][1]};
     for (int c = 0; c < 4; ++c) {
-        const glm::dvec3 col = glm::dvec3(a[0]) * b[c][0] + glm::dvec3(a[1]) * b[c][1] + glm::dvec3(a[2]) * b[c][2];
-        m[c] = glm::dvec4(c == 3 ? col + glm::dvec3(a[3]) : col, c == 3 ? 1.0 : 0.0);
+        const double b0 = b[c][0], b1 = b[c][1], b2 = b[c][2];
+        Pair xy = a0 * b0 + a1 * b1 + a2 * b2;
+        double z = a[0][2] * b0 + a[1][2] * b1 + a[2][2] * b2;
+        if (c == 3) xy += Pair{a[3][0], a[3][1]}, z += a[3][2];
+        m[c] = glm::dvec4(xy[0], xy[1], z, c == 3 ? 1.0 : 0.0);
     }
-    return m;
 }
 
 static inline glm::dmat4 composeInline(const glm::dvec3& t, const Quat& r, const glm::dvec3& s) {
@@ -217,34 +222,35 @@ void PosePlayer::pose(std::size_t j) {
             weights_[std::size_t(c.target.node)].assign(v, v + c.components);
         }
     }
+    // Parents first, so each node's parent is posed when it is: local and world in one pass.
+    glm::dmat4 composed;
     for (int i : rig_.order) {
         const std::size_t k = std::size_t(i);
-        if (!animated_[k]) continue;
-        const RestNode& r = rig_.nodes[k];
-        const std::array<int, 3>& from = trs_[k];
-        glm::dvec3 t = r.translation, s = r.scale;
-        Quat q = r.rotation;
-        if (from[0] >= 0) {
-            const double* v = at(from[0]);
-            t = {v[0], v[1], v[2]};
+        const glm::dmat4* local = &local_[k];
+        if (animated_[k]) {
+            const RestNode& r = rig_.nodes[k];
+            const std::array<int, 3>& from = trs_[k];
+            glm::dvec3 t = r.translation, s = r.scale;
+            Quat q = r.rotation;
+            if (from[0] >= 0) {
+                const double* v = at(from[0]);
+                t = {v[0], v[1], v[2]};
+            }
+            if (from[1] >= 0) {
+                const double* v = at(from[1]);
+                q = fromXYZW(v[0], v[1], v[2], v[3]);
+            }
+            if (from[2] >= 0) {
+                const double* v = at(from[2]);
+                s = {v[0], v[1], v[2]};
+            }
+            composed = composeInline(t, q, s);
+            local = &composed;
         }
-        if (from[1] >= 0) {
-            const double* v = at(from[1]);
-            q = fromXYZW(v[0], v[1], v[2], v[3]);
-        }
-        if (from[2] >= 0) {
-            const double* v = at(from[2]);
-            s = {v[0], v[1], v[2]};
-        }
-        local_[k] = composeInline(t, q, s);
-    }
-    for (int i : rig_.order) {
-        const std::size_t k = std::size_t(i);
-        const glm::dmat4& local = local_[k];
         const int parent = rig_.nodes[k].parent;
-        if (parent < 0) world_[k] = local;
-        else if (affine_) world_[k] = affineProduct(world_[std::size_t(parent)], local);
-        else world_[k] = world_[std::size_t(parent)] * local;
+        if (parent < 0) world_[k] = *local;
+        else if (affine_) affineProduct(world_[std::size_t(parent)], *local, world_[k]);
+        else world_[k] = world_[std::size_t(parent)] * *local;
     }
 }
 

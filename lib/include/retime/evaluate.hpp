@@ -35,6 +35,8 @@ public:
 
 private:
     std::size_t seekFar(double t);
+    template <int NC>
+    void evaluateLinear(const double* t, std::size_t count, double* out);
 
     const Track* track_;
     std::size_t key_ = 0;
