@@ -33,7 +33,7 @@ class Side {
 public:
     Side(const Track& tr, double shift, double speed, double lo, double hi)
         : tr_(tr), shift_(shift), speed_(speed), lo_(lo), hi_(hi), nc_(std::size_t(tr.components)),
-          quat_(tr.rotation && tr.components == 4), dlo_(nc_), dhi_(nc_), vlo_(nc_), vhi_(nc_), scratch_(nc_), cache_(nc_) {}
+          quat_(tr.rotation && tr.components == 4), dlo_(nc_), dhi_(nc_), vlo_(nc_), vhi_(nc_) {}
 
     std::size_t keys() const { return tr_.keyCount(); }
     std::size_t components() const { return nc_; }
@@ -72,28 +72,28 @@ public:
         const double t0 = tr_.times[k], t1 = tr_.times[k + 1];
         if (s <= t0 || tr_.interpolation == Interpolation::Step) return key(k, out);
         if (s >= t1) return key(k + 1, out);
-        // Adjacent gaps ask for the same interior point (their shared end): computed once.
-        if (k == cacheK_ && s == cacheS_) {
-            for (std::size_t c = 0; c < nc_; ++c) out[c] = cache_[c];
-            return;
-        }
         interior(k, s, t0, t1, out);
-        cacheK_ = k, cacheS_ = s;
-        for (std::size_t c = 0; c < nc_; ++c) cache_[c] = out[c];
     }
 
-    // value() for a LINEAR (or one-key) curve of plain values, without its cache of interior points
-    // (which only saves recomputing the same bits): the straight sweep's inner loop.
+    // value() for a LINEAR (or one-key) curve of plain values: the straight sweep's inner loop, with NC
+    // components (NC 0: as many as the track has).
+    template <std::size_t NC = 0>
     void straightValue(std::size_t k, double t, double* out) const {
+        const std::size_t nc = NC ? NC : nc_;
         const double s = trackTime(t);
-        if (keys() < 2) return key(0, out);
-        const double t0 = tr_.times[k], t1 = tr_.times[k + 1];
-        if (s <= t0) return key(k, out);
-        if (s >= t1) return key(k + 1, out);
-        const double u = (s - t0) / (t1 - t0);
-        const float* a = tr_.value(k);
-        const float* b = tr_.value(k + 1);
-        for (std::size_t c = 0; c < nc_; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
+        const float* a;
+        if (keys() < 2) a = tr_.value(0);
+        else if (s <= double(tr_.times[k])) a = tr_.value(k);
+        else if (s >= double(tr_.times[k + 1])) a = tr_.value(k + 1);
+        else {
+            const double t0 = tr_.times[k], t1 = tr_.times[k + 1];
+            const double u = (s - t0) / (t1 - t0);
+            const float* b = tr_.value(k + 1);
+            a = tr_.value(k);
+            for (std::size_t c = 0; c < nc; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
+            return;
+        }
+        for (std::size_t c = 0; c < nc; ++c) out[c] = a[c];
     }
 
     void interior(std::size_t k, double s, double t0, double t1, double* out) {
@@ -290,9 +290,7 @@ private:
     };
     LastInterval rate_, rateBound_;
     std::size_t walk_ = 0;
-    std::vector<double> dlo_, dhi_, vlo_, vhi_, scratch_, cache_;
-    std::size_t cacheK_ = std::size_t(-1);
-    double cacheS_ = 0.0;
+    std::vector<double> dlo_, dhi_, vlo_, vhi_;
 };
 
 // The difference between two values in the metric's monotone score (chord length for rotations).
@@ -416,7 +414,7 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
     auto eval = [&](std::size_t ks, std::size_t ko, double t) {
         src.value(ks, t, sv.data());
         out.value(ko, t, ov.data());
-        return score(metric, nc, sv.data(), ov.data());
+        return straightChord ? scoreIn<Metric::Chord>(4, sv.data(), ov.data()) : score(metric, nc, sv.data(), ov.data());
     };
     auto tolerance = [&]() {
         const double absolute = metric == Metric::Chord ? 0.5 * 1e-4 * M_PI / 180.0 : 1e-9;
@@ -546,21 +544,26 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
     // the same figure and time. (A NaN score, which finite keys never give, takes the sweep below.)
     if (!cubicSides && metric != Metric::Chord && !stepping) {
         bool finite = true;
-        auto sweep = [&](auto metricTag) {
+        auto sweep = [&](auto metricTag, auto componentsTag) {
             constexpr Metric kMetric = decltype(metricTag)::value;
+            constexpr std::size_t kNC = decltype(componentsTag)::value;  // 0: nc
             double largestSquare = 0.0;  // distance: the largest squared distance so far, whose root is `best`
             auto point = [&](std::size_t ks, std::size_t ko, double t) {
-                src.straightValue(ks, t, sv.data());
-                out.straightValue(ko, t, ov.data());
+                double fixedS[kNC ? kNC : 1], fixedO[kNC ? kNC : 1];
+                double* sp = kNC ? fixedS : sv.data();
+                double* op = kNC ? fixedO : ov.data();
+                const std::size_t n = kNC ? kNC : nc;
+                src.straightValue<kNC>(ks, t, sp);
+                out.straightValue<kNC>(ko, t, op);
                 if constexpr (kMetric == Metric::Distance) {
                     // The root is monotone: a square no larger than the largest one's cannot raise `best`,
                     // so only a larger one (or a NaN) is rooted and considered.
                     double d2 = 0.0;
-                    for (std::size_t c = 0; c < nc; ++c) d2 += (ov[c] - sv[c]) * (ov[c] - sv[c]);
+                    for (std::size_t c = 0; c < n; ++c) d2 += (op[c] - sp[c]) * (op[c] - sp[c]);
                     if (d2 <= largestSquare) return;
                     largestSquare = d2;
                 }
-                const double e = scoreIn<kMetric>(nc, sv.data(), ov.data());
+                const double e = scoreIn<kMetric>(n, sp, op);
                 finite &= !std::isnan(e);
                 consider(e, t);
             };
@@ -583,9 +586,14 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
                 point(ksLast, j, b);
             }
         };
-        if (metric == Metric::Distance) sweep(std::integral_constant<Metric, Metric::Distance>{});
-        else if (metric == Metric::MaxAbs) sweep(std::integral_constant<Metric, Metric::MaxAbs>{});
-        else sweep(std::integral_constant<Metric, Metric::Ratio>{});
+        // Translations and scales have three components: their loops unrolled.
+        using Three = std::integral_constant<std::size_t, 3>;
+        using Any = std::integral_constant<std::size_t, 0>;
+        if (metric == Metric::Distance && nc == 3) sweep(std::integral_constant<Metric, Metric::Distance>{}, Three{});
+        else if (metric == Metric::Distance) sweep(std::integral_constant<Metric, Metric::Distance>{}, Any{});
+        else if (metric == Metric::MaxAbs) sweep(std::integral_constant<Metric, Metric::MaxAbs>{}, Any{});
+        else if (nc == 3) sweep(std::integral_constant<Metric, Metric::Ratio>{}, Three{});
+        else sweep(std::integral_constant<Metric, Metric::Ratio>{}, Any{});
         if (finite) {
             dev.max = fromScore(metric, best);
             return dev;
