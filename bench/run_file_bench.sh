@@ -8,18 +8,27 @@ set -euo pipefail
 tool=$1 gen=$2 work=$3 runs=${4:-9}
 mkdir -p "$work"
 
-# median wall milliseconds of a command run $runs times, after one warm-up run. The clock is bash's own
-# (EPOCHREALTIME, microseconds): a `date` process per reading would add its start-up, a few ms here, to
-# every figure and flatter the ratios to the fast copy.
-median_wall() {
-  "$@" >/dev/null 2>&1
-  local times=() t0 t1
+# Median wall milliseconds of each command (a string, run by eval), all run in turn $runs times after one
+# warm-up round: interleaved, so that a host whose speed drifts over a minute (a shared VM's does) slows
+# them alike and their ratios hold. The clock is bash's own (EPOCHREALTIME, microseconds): a `date`
+# process per reading would add its start-up, a few ms here, to every figure and flatter the ratios to
+# the fast copy. Output goes to /dev/null.
+medians() {
+  local -a times=()
+  local i c t0 t1
+  for c in "$@"; do eval "$c" >/dev/null 2>&1; done
   for ((i = 0; i < runs; ++i)); do
-    t0=${EPOCHREALTIME/[.,]/}; "$@" >/dev/null 2>&1; t1=${EPOCHREALTIME/[.,]/}
-    times+=("$((t1 - t0))")
+    for ((c = 1; c <= $#; ++c)); do
+      t0=${EPOCHREALTIME/[.,]/}; eval "${!c}" >/dev/null 2>&1; t1=${EPOCHREALTIME/[.,]/}
+      times[c]+="$((t1 - t0)) "
+    done
   done
-  printf '%s\n' "${times[@]}" | sort -n | awk '{a[NR]=$1} END {printf "%.1f", a[int((NR+1)/2)]/1000}'
+  for ((c = 1; c <= $#; ++c)); do
+    printf '%s\n' ${times[c]} | sort -n | awk '{a[NR]=$1} END {printf "%.1f ", a[int((NR+1)/2)]/1000}'
+  done
+  echo  # read, which takes the figures, fails on a last line without its newline
 }
+q() { printf '%q' "$1"; }
 peak_kb() { /usr/bin/time -f '%M' "$@" 2>&1 >/dev/null | tail -1; }
 
 # Per scale: the read floor (cat to /dev/null) and a copy, the default run (which measures its error)
@@ -31,10 +40,8 @@ for scale in 1 4 16; do
   [[ -f $f ]] || "$gen" "$f" "$joints" 60 120 >/dev/null
   size=$(stat -c %s "$f")
   cat "$f" >/dev/null
-  readfloor=$(median_wall cat "$f")  # median_wall sends output to /dev/null
-  copy=$(median_wall cp "$f" "$work/copy.glb")
-  run=$(median_wall "$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 -q)
-  nm=$(median_wall "$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 -q --no-measure)
+  out="$(q "$tool") resample $(q "$f") -o $(q "$work/out_x$scale.glb") --fps 30 -q"
+  read -r readfloor copy run nm < <(medians "cat $(q "$f")" "cp $(q "$f") $(q "$work/copy.glb")" "$out" "$out --no-measure")
   peak=$(peak_kb "$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 -q)
   nmpeak=$(peak_kb "$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 -q --no-measure)
   keys=$("$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 2>&1 | sed -n 's/.* -> \([0-9]*\) keys.*/\1/p')
@@ -49,8 +56,8 @@ char="$work/character.glb"
 [[ -f $char ]] || "$gen" "$char" 50 10 30 60 >/dev/null
 for case in "$work/big_x1.glb 30" "$char 24"; do
   set -- $case
-  with=$(median_wall "$tool" resample "$1" -o "$work/measured.glb" --fps "$2" -q)
-  without=$(median_wall "$tool" resample "$1" -o "$work/measured.glb" --fps "$2" -q --no-measure)
+  cmd="$(q "$tool") resample $(q "$1") -o $(q "$work/measured.glb") --fps $(q "$2") -q"
+  read -r with without < <(medians "$cmd" "$cmd --no-measure")
   awk -v f="$(basename "$1")" -v a="$with" -v b="$without" 'BEGIN { printf "measuring %-16s %8.1f ms, --no-measure %8.1f ms, ratio %.2f\n", f, a, b, a/b }'
 done
 rm -f "$work/measured.glb"
@@ -59,6 +66,6 @@ rm -f "$work/measured.glb"
 mkdir -p "$work/batch"
 for i in $(seq -w 1 20); do [[ -f $work/batch/f$i.glb ]] || cp "$work/big_x1.glb" "$work/batch/f$i.glb"; done
 runs=3
-j1=$(median_wall "$tool" resample "$work/batch" -o "$work/batch_out" --fps 30 -q -j 1)
-j2=$(median_wall "$tool" resample "$work/batch" -o "$work/batch_out" --fps 30 -q -j 2)
+cmd="$(q "$tool") resample $(q "$work/batch") -o $(q "$work/batch_out") --fps 30 -q"
+read -r j1 j2 < <(medians "$cmd -j 1" "$cmd -j 2")
 awk -v a="$j1" -v b="$j2" 'BEGIN { printf "batch of 20: -j 1 %.0f ms, -j 2 %.0f ms, throughput ratio %.2f\n", a, b, a/b }'
