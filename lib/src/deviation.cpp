@@ -567,13 +567,17 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
                 finite &= !std::isnan(e);
                 consider(e, t);
             };
+            bool carried = false;  // the block's start was scored as the end of the block before
             for (std::size_t j = 0; j < nblocks; ++j) {
                 const double a = no > 1 ? double(output.times[j]) : outLo;
                 const double b = no > 1 ? double(output.times[j + 1]) : outHi;
-                if (no > 1 && !(b > a)) continue;
+                if (no > 1 && !(b > a)) {
+                    carried = false;
+                    continue;
+                }
                 const std::size_t ksFirst = sourceInterval(a, +1), ksLast = std::max(ksFirst, sourceInterval(b, -1));
                 std::size_t ks = ksFirst;
-                bool scoredA = false;
+                bool scoredA = carried;
                 for (std::size_t i = ks + 1; i <= ksLast; ++i) {
                     const double t = map.toOutput(source.times[i]);
                     if (!(t < b)) break;
@@ -584,6 +588,7 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
                 }
                 if (!scoredA) point(ksLast, j, a);
                 point(ksLast, j, b);
+                carried = true;
             }
         };
         // Translations and scales have three components: their loops unrolled.
@@ -601,16 +606,23 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
         best = 0.0, dev = Deviation{};
     }
     const bool steps = source.interpolation == Interpolation::Step;
+    // Where neither curve steps, a block's start is the block before's end, scored there: both curves give
+    // the same values at that time from either side (the output its key, the source its key or the same
+    // interior point), so the score carries over.
+    double blockEnd = NAN;
     for (std::size_t j = 0; j < nblocks; ++j) {
         const double a = no > 1 ? double(output.times[j]) : outLo;
         const double b = no > 1 ? double(output.times[j + 1]) : outHi;
         // Output keys closer than the time resolution step together: the block between them is no time.
-        if (no > 1 && !(b - a > eps(b))) continue;
+        if (no > 1 && !(b - a > eps(b))) {
+            blockEnd = NAN;
+            continue;
+        }
         const std::size_t ksFirst = sourceInterval(a, +1), ksLast = std::max(ksFirst, sourceInterval(b, -1));
         // Source keys strictly inside the block (those within eps of its ends belong to the ends) split it.
         // A gap's end is the next gap's start: its score carries over unless the source steps there.
         std::size_t ks = ksFirst;
-        double prev = a, ePrev = NAN;
+        double prev = a, ePrev = stepping ? NAN : blockEnd;
         for (std::size_t i = ks + 1; i <= ksLast; ++i) {
             const double t = map.toOutput(source.times[i]);
             if (!(t < b - eps(b))) break;
@@ -620,7 +632,7 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
             prev = t;
             ks = src.intervalFrom(i);
         }
-        gap(prev, b, ksLast, j, ePrev);
+        blockEnd = gap(prev, b, ksLast, j, ePrev);
     }
     dev.max = fromScore(metric, best);
     return dev;
