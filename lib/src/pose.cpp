@@ -145,12 +145,16 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
     for (const StoredChannel& s : stored) add(*s.description, s.times->size(), &s);
     // Which channel moves each node's T, R and S: of two on one property, the later one, as when each
     // wrote its value in turn.
-    trs_.assign(n, {-1, -1, -1});
+    std::vector<std::array<int, 3>> trs(n, {-1, -1, -1});
     for (std::size_t c = 0; c < channels_.size(); ++c) {
         const NodeTarget& t = channels_[c].target;
         const int slot = t.path == TargetPath::Translation ? 0 : t.path == TargetPath::Rotation ? 1 : t.path == TargetPath::Scale ? 2 : -1;
-        if (slot >= 0) trs_[std::size_t(t.node)][std::size_t(slot)] = int(c);
+        if (slot >= 0) trs[std::size_t(t.node)][std::size_t(slot)] = int(c);
         else hasOthers_ = true;
+    }
+    for (int i : rig.order) {
+        const std::size_t k = std::size_t(i);
+        steps_.push_back({k, rig.nodes[k].parent, animated_[k], trs[k], {0, 0, 0}});
     }
     // What nothing animates stays at rest: composed once.
     for (std::size_t k = 0; k < n; ++k) {
@@ -205,11 +209,13 @@ void PosePlayer::prepare(const double* times, std::size_t count) {
     for (Channel& c : channels_)
         if (c.window) cover(c, s0, s1, ahead);
     for (Channel& c : channels_) c.cursor.evaluate(sourceTimes_.data(), count, block_.data() + c.offset * count);
+    for (Step& st : steps_)
+        for (int p = 0; p < 3; ++p)
+            if (st.channel[std::size_t(p)] >= 0) st.at[std::size_t(p)] = channels_[std::size_t(st.channel[std::size_t(p)])].offset * count;
 }
 
 void PosePlayer::pose(std::size_t j) {
     const double* block = block_.data();
-    auto at = [&](int c) { return block + channels_[std::size_t(c)].offset * count_ + j * std::size_t(channels_[std::size_t(c)].components); };
     if (hasOthers_) {
         for (std::size_t i = 0; i < rig_.nodes.size(); ++i) {
             const RestNode& r = rig_.nodes[i];
@@ -224,33 +230,30 @@ void PosePlayer::pose(std::size_t j) {
     }
     // Parents first, so each node's parent is posed when it is: local and world in one pass.
     glm::dmat4 composed;
-    for (int i : rig_.order) {
-        const std::size_t k = std::size_t(i);
-        const glm::dmat4* local = &local_[k];
-        if (animated_[k]) {
-            const RestNode& r = rig_.nodes[k];
-            const std::array<int, 3>& from = trs_[k];
+    for (const Step& st : steps_) {
+        const glm::dmat4* local = &local_[st.node];
+        if (st.animated) {
+            const RestNode& r = rig_.nodes[st.node];
             glm::dvec3 t = r.translation, s = r.scale;
             Quat q = r.rotation;
-            if (from[0] >= 0) {
-                const double* v = at(from[0]);
+            if (st.channel[0] >= 0) {
+                const double* v = block + st.at[0] + j * 3;
                 t = {v[0], v[1], v[2]};
             }
-            if (from[1] >= 0) {
-                const double* v = at(from[1]);
+            if (st.channel[1] >= 0) {
+                const double* v = block + st.at[1] + j * 4;
                 q = fromXYZW(v[0], v[1], v[2], v[3]);
             }
-            if (from[2] >= 0) {
-                const double* v = at(from[2]);
+            if (st.channel[2] >= 0) {
+                const double* v = block + st.at[2] + j * 3;
                 s = {v[0], v[1], v[2]};
             }
             composed = composeInline(t, q, s);
             local = &composed;
         }
-        const int parent = rig_.nodes[k].parent;
-        if (parent < 0) world_[k] = *local;
-        else if (affine_) affineProduct(world_[std::size_t(parent)], *local, world_[k]);
-        else world_[k] = world_[std::size_t(parent)] * *local;
+        if (st.parent < 0) world_[st.node] = *local;
+        else if (affine_) affineProduct(world_[std::size_t(st.parent)], *local, world_[st.node]);
+        else world_[st.node] = world_[std::size_t(st.parent)] * *local;
     }
 }
 

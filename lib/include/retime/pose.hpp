@@ -92,7 +92,16 @@ private:
     std::vector<Channel> channels_;
     TimeMap map_;
     double lo_, hi_;
-    std::vector<std::array<int, 3>> trs_;  // per node, the channel of its translation, rotation and scale, or -1
+    // The nodes in rig order, parents first, with what pose() needs of each: the channel of its
+    // translation, rotation and scale (or -1), and where their values start in a prepared block.
+    struct Step {
+        std::size_t node;
+        int parent;
+        bool animated;
+        std::array<int, 3> channel;
+        std::array<std::size_t, 3> at;
+    };
+    std::vector<Step> steps_;
     bool hasOthers_ = false;              // channels of morph weights (or other node properties)
     std::vector<std::vector<double>> weights_;
     std::vector<glm::dmat4> local_, world_;  // local_ of a node nothing animates: its rest transform
