@@ -21,20 +21,35 @@ glm::dvec3 vec3(const Json& a, glm::dvec3 dflt) {
 
 }  // namespace
 
-// Both matrices with bottom row (0, 0, 0, 1), as every TRS node is: the product's 3x4 part, without the
-// multiplications by the known zeros (the pose players' hot path). Rows x and y of a column go together
-// in the two lanes of a vector: the same operations in the same order as one at a time, half the
-// instructions. `m` is neither `a` nor `b`.
-static inline void affineProduct(const glm::dmat4& a, const glm::dmat4& b, glm::dmat4& m) {
+// a * b for matrices with bottom row (0, 0, 0, 1), as every TRS node's is: the product's 3x4 part,
+// without the multiplications by the known zeros (the pose players' hot path), b's column c (rows 0-2)
+// given by column(c, out). Rows x and y go together in the two lanes of a vector: the same operations in
+// the same order as one at a time, half the instructions. `m` is not `a`.
+template <class Column>
+static inline void affineColumns(const glm::dmat4& a, Column&& column, glm::dmat4& m) {
     typedef double Pair __attribute__((vector_size(16)));
     const Pair a0{a[0][0], a[0][1]}, a1{a[1][0], a[1][1]}, a2{a[2][0], a[2][1]};
     for (int c = 0; c < 4; ++c) {
-        const double b0 = b[c][0], b1 = b[c][1], b2 = b[c][2];
-        Pair xy = a0 * b0 + a1 * b1 + a2 * b2;
-        double z = a[0][2] * b0 + a[1][2] * b1 + a[2][2] * b2;
+        double b[3];
+        column(c, b);
+        Pair xy = a0 * b[0] + a1 * b[1] + a2 * b[2];
+        double z = a[0][2] * b[0] + a[1][2] * b[1] + a[2][2] * b[2];
         if (c == 3) xy += Pair{a[3][0], a[3][1]}, z += a[3][2];
         m[c] = glm::dvec4(xy[0], xy[1], z, c == 3 ? 1.0 : 0.0);
     }
+}
+
+static inline void affineProduct(const glm::dmat4& a, const glm::dmat4& b, glm::dmat4& m) {
+    affineColumns(a, [&](int c, double* v) { v[0] = b[c][0], v[1] = b[c][1], v[2] = b[c][2]; }, m);
+}
+
+// affineProduct(a, composeInline(t, r, s), m) without forming the local matrix: its columns are made as
+// the product takes them.
+static inline void composeUnder(const glm::dmat4& a, const glm::dvec3& t, const Quat& r, const glm::dvec3& s, glm::dmat4& m) {
+    const glm::dmat3 rotation = slerp_inline::rotationMatrix(r);
+    affineColumns(a, [&](int c, double* v) {
+        for (int k = 0; k < 3; ++k) v[k] = c < 3 ? rotation[c][k] * s[c] : t[k];
+    }, m);
 }
 
 static inline glm::dmat4 composeInline(const glm::dvec3& t, const Quat& r, const glm::dvec3& s) {
@@ -247,6 +262,10 @@ void PosePlayer::pose(std::size_t j) {
             if (st.channel[2] >= 0) {
                 const double* v = block + st.at[2] + j * 3;
                 s = {v[0], v[1], v[2]};
+            }
+            if (st.parent >= 0 && affine_) {  // the common case: a child TRS node
+                composeUnder(world_[std::size_t(st.parent)], t, q, s, world_[st.node]);
+                continue;
             }
             composed = composeInline(t, q, s);
             local = &composed;
