@@ -171,11 +171,15 @@ Track sampleOnGrid(const Track& src, const RetimePlan& plan, const Span& span) {
         sampleLinearRotations(src, plan, span, out);
         return out;
     }
+    // A block of keys at a time: the cursor's block evaluation dispatches on interpolation once.
+    constexpr std::size_t kBlock = 256;
     Cursor cursor(src);
-    std::vector<double> v(static_cast<std::size_t>(nc));
-    for (std::size_t i = 0; i < out.times.size(); ++i) {
-        cursor.evaluate(sourceTimeOf(out.times[i], span, plan.map), v.data());
-        finishValue(src, v.data(), out.values.data() + i * std::size_t(nc));
+    std::vector<double> at(kBlock), v(kBlock * std::size_t(nc));
+    for (std::size_t first = 0; first < out.times.size(); first += kBlock) {
+        const std::size_t m = std::min(kBlock, out.times.size() - first);
+        for (std::size_t j = 0; j < m; ++j) at[j] = sourceTimeOf(out.times[first + j], span, plan.map);
+        cursor.evaluate(at.data(), m, v.data());
+        for (std::size_t j = 0; j < m; ++j) finishValue(src, v.data() + j * std::size_t(nc), out.values.data() + (first + j) * std::size_t(nc));
     }
     return out;
 }
