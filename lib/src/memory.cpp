@@ -16,10 +16,15 @@ namespace retime {
 namespace {
 
 std::atomic<bool> preferred{false};
+// Set on a worker thread whose malloc arena is its own: one marked heap of kThreadHeap, which a large
+// buffer could overflow into unmarked ones.
+thread_local bool ownArena = false;
 std::uintptr_t mainHeapEnd = 0;
 constexpr std::uintptr_t kHuge = std::uintptr_t(2) << 20;
 // glibc gives each extra malloc arena one heap of this size, aligned to it (64-bit builds).
 constexpr std::uintptr_t kThreadHeap = std::uintptr_t(64) << 20;
+// Larger allocations get mappings of their own, which nothing marks.
+constexpr int kMmapThreshold = 32 << 20;
 
 }  // namespace
 
@@ -29,7 +34,7 @@ void preferHugePages() {
     // main arena's first growth from here 1 GiB, marked at once. Thread arenas are marked by their
     // threads (adviseThreadHeap).
     const std::size_t first = std::size_t(1) << 30, later = std::size_t(64) << 20;
-    if (!mallopt(M_TRIM_THRESHOLD, INT_MAX) || !mallopt(M_MMAP_THRESHOLD, 32 << 20) || !mallopt(M_TOP_PAD, int(first))) return;
+    if (!mallopt(M_TRIM_THRESHOLD, INT_MAX) || !mallopt(M_MMAP_THRESHOLD, kMmapThreshold) || !mallopt(M_TOP_PAD, int(first))) return;
     // More than the heap's top holds, so that the heap grows now.
     void* block = std::malloc(std::size_t(4) << 20);
     mallopt(M_TOP_PAD, int(later));
@@ -50,8 +55,13 @@ void adviseThreadHeap() {
     const auto at = reinterpret_cast<std::uintptr_t>(probe);
     // A worker on the main arena was covered above; one on its own arena: that arena's heap. Should
     // glibc lay heaps out otherwise, the advice lands on nothing or on other anonymous memory, harmless.
-    if (at >= mainHeapEnd) madvise(reinterpret_cast<void*>(at & ~(kThreadHeap - 1)), kThreadHeap, MADV_HUGEPAGE);
+    ownArena = at >= mainHeapEnd;
+    if (ownArena) madvise(reinterpret_cast<void*>(at & ~(kThreadHeap - 1)), kThreadHeap, MADV_HUGEPAGE);
     std::free(probe);
+}
+
+bool heapServesHugePages(std::size_t size) {
+    return preferred.load(std::memory_order_relaxed) && size < (ownArena ? std::size_t(kThreadHeap / 8) : std::size_t(kMmapThreshold));
 }
 
 }  // namespace retime

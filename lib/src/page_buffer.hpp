@@ -1,7 +1,9 @@
 #pragma once
 // Large byte buffers (internal): anonymous memory asking the kernel for transparent huge pages, because
 // on machines where a page fault is expensive, faulting in a 30 MB input 4 KiB at a time costs more
-// than reading it. Small buffers come from the heap.
+// than reading it. Small buffers come from the heap, and so do large ones where the heap already asks for
+// huge pages (preferHugePages): there the memory a run freed earlier (a parse, a check) is used again,
+// which a fresh mapping never is.
 #include <sys/mman.h>
 
 #include <cstdint>
@@ -9,13 +11,15 @@
 #include <new>
 #include <utility>
 
+#include "memory_internal.hpp"
+
 namespace retime {
 
 class PageBuffer {
 public:
     PageBuffer() = default;
     explicit PageBuffer(std::size_t size) : size_(size) {
-        if (size >= kHuge) {
+        if (size >= kHuge && !heapServesHugePages(size)) {
             const std::size_t mapped = (size + kHuge - 1) / kHuge * kHuge;
             void* p = ::mmap(nullptr, mapped, PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
             if (p == MAP_FAILED) throw std::bad_alloc();
