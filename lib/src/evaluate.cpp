@@ -34,34 +34,28 @@ struct ArcCache {
     SlerpArc* arc;
 };
 
-// LINEAR vectors inside interval k, times[k] < t < times[k+1]: component-wise, NC components (0: the
-// track's count).
+// LINEAR inside interval k, times[k] < t < times[k+1]: slerp on the short arc for rotations (the arc
+// of the last interval kept in `cache`), component-wise otherwise. NC 3: a vector of three components,
+// known at compile time (the block loop's), else 0.
 template <int NC = 0>
-inline void lerpInside(const Track& tr, std::size_t k, double t, double* out) {
+inline void linearInside(const Track& tr, std::size_t k, double t, double* out, ArcCache cache) {
     const double t0 = tr.times[k], t1 = tr.times[k + 1];
     const double u = (t - t0) / (t1 - t0);
     const float* a = tr.value(k);
     const float* b = tr.value(k + 1);
+    if (NC != 3 && tr.rotation && tr.components == 4) {
+        Quat q;
+        if (cache.key) {
+            if (*cache.key != k) *cache.arc = slerp_inline::arcBetween(fromXYZW(a), fromXYZW(b)), *cache.key = k;
+            q = slerp_inline::slerpAt(*cache.arc, u);
+        } else {
+            q = slerp_inline::slerpAt(slerp_inline::arcBetween(fromXYZW(a), fromXYZW(b)), u);
+        }
+        out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
+        return;
+    }
     const int nc = NC ? NC : tr.components;
     for (int c = 0; c < nc; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
-}
-
-// LINEAR inside interval k, times[k] < t < times[k+1]: slerp on the short arc for rotations (the arc
-// of the last interval kept in `cache`), component-wise otherwise.
-inline void linearInside(const Track& tr, std::size_t k, double t, double* out, ArcCache cache) {
-    if (!(tr.rotation && tr.components == 4)) return lerpInside(tr, k, t, out);
-    const double t0 = tr.times[k], t1 = tr.times[k + 1];
-    const double u = (t - t0) / (t1 - t0);
-    const float* a = tr.value(k);
-    const float* b = tr.value(k + 1);
-    Quat q;
-    if (cache.key) {
-        if (*cache.key != k) *cache.arc = slerp_inline::arcBetween(fromXYZW(a), fromXYZW(b)), *cache.key = k;
-        q = slerp_inline::slerpAt(*cache.arc, u);
-    } else {
-        q = slerp_inline::slerpAt(slerp_inline::arcBetween(fromXYZW(a), fromXYZW(b)), u);
-    }
-    out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
 }
 
 // Evaluate inside interval k (times[k] <= t <= times[k+1]) or clamp outside the key range.
@@ -159,13 +153,8 @@ void Cursor::evaluateLinear(const double* t, std::size_t count, double* out) {
             continue;
         }
         const std::size_t k = seek(s);
-        if (s == double(tr.times[k])) {
-            copy(k);
-        } else if constexpr (NC == 3) {
-            lerpInside<3>(tr, k, s, out);
-        } else {
-            linearInside(tr, k, s, out, {&arcKey_, &arc_});
-        }
+        if (s == double(tr.times[k])) copy(k);
+        else linearInside<NC == 3 ? 3 : 0>(tr, k, s, out, {&arcKey_, &arc_});
     }
 }
 
