@@ -21,6 +21,7 @@ add_library(retime STATIC
   src/glb.cpp
   src/gltf_write.cpp
   src/output_files.cpp
+  src/resources.cpp
   src/pipeline.cpp
   src/report.cpp
   src/batch.cpp

@@ -123,14 +123,24 @@ TEST(Batch, InPlaceRewritesEveryInput) {
     ToolRun r = runTool({"resample", in.string(), "--in-place", "--fps", "20", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     auto after = filesUnder(in);
-    EXPECT_EQ(before.size(), after.size());  // nothing added (no temporaries), nothing lost
+    // Each .gltf gained its content-named buffer file; nothing was lost and no temporary is left.
+    EXPECT_EQ(after.size(), before.size() + 2);
     for (const char* f : {"multi_clip.glb", "sub/arm.gltf", "sub/deeper/draco_arm.glb", "pointer.gltf"})
         EXPECT_NE(before[f], after[f]) << f;
     EXPECT_EQ(before["sub/arm_albedo.png"], after["sub/arm_albedo.png"]);
-    EXPECT_NE(before["sub/arm.bin"], after["sub/arm.bin"]);  // its own buffer file was rewritten, not orphaned
+    // The exporter's buffer files are not the tool's own: they stay as they were.
+    EXPECT_EQ(before["sub/arm.bin"], after["sub/arm.bin"]);
+    EXPECT_EQ(before["pointer.bin"], after["pointer.bin"]);
     std::string report;
     EXPECT_TRUE(validate({in / "multi_clip.glb", in / "sub/arm.gltf", in / "sub/deeper/draco_arm.glb", in / "pointer.gltf"}, &report))
         << report;
+    // Rewritten again, each .gltf's buffer from the first run (the tool's own, named by nothing now) goes.
+    const fs::path firstBuffer = bufferFileOf(in / "sub/arm.gltf");
+    r = runTool({"resample", in.string(), "--in-place", "--fps", "15", "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(filesUnder(in).size(), before.size() + 2);
+    EXPECT_FALSE(fs::exists(firstBuffer));
+    EXPECT_TRUE(validate({in / "sub/arm.gltf", in / "pointer.gltf"}, &report)) << report;
 }
 
 TEST(Batch, OneFileIntoAnExistingDirectory) {

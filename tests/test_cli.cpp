@@ -1,6 +1,8 @@
 // The executable: bad input and bad options give one line on stderr, a documented exit code, no output.
 #include <gtest/gtest.h>
 
+#include <set>
+
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -194,20 +196,28 @@ TEST(Cli, NeverOverwritesTheInputsBufferFile) {
     EXPECT_TRUE(validate({dir / "quantized.gltf", dir / "source.gltf"}, &report)) << report;
 }
 
-TEST(Cli, InPlaceGltfReplacesItsOwnBufferFile) {
+TEST(Cli, InPlaceGltfKeepsForeignBuffersAndReplacesItsOwn) {
     fs::path dir = freshDir("inplace-gltf");
     for (const char* f : {"quantized.gltf", "quantized.bin"}) fs::copy_file(samplesDir() / f, dir / f);
     fs::rename(dir / "quantized.gltf", dir / "scene.gltf");  // still reads quantized.bin
+    const std::vector<std::uint8_t> exporters = readBytes(dir / "quantized.bin");
     ToolRun r = runTool({"resample", (dir / "scene.gltf").string(), "--in-place", "--fps", "24", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
-    // The old buffer, which nothing else names, is gone; the new one sits beside the .gltf; nothing else.
-    EXPECT_FALSE(fs::exists(dir / "quantized.bin"));
-    std::vector<fs::path> files;
-    for (auto& e : fs::directory_iterator(dir)) files.push_back(e.path().filename());
-    std::sort(files.begin(), files.end());
-    ASSERT_EQ(files.size(), 2u);
-    EXPECT_EQ(files[1], "scene.gltf");
-    EXPECT_EQ(dir / files[0], bufferFileOf(dir / "scene.gltf"));
+    auto names = [&] {
+        std::set<std::string> files;
+        for (auto& e : fs::directory_iterator(dir)) files.insert(e.path().filename().string());
+        return files;
+    };
+    // The exporter's buffer is not a file the tool wrote: it stays, byte for byte, beside the new one.
+    const fs::path first = bufferFileOf(dir / "scene.gltf");
+    EXPECT_EQ(names(), (std::set<std::string>{"scene.gltf", "quantized.bin", first.filename().string()}));
+    EXPECT_EQ(readBytes(dir / "quantized.bin"), exporters);
+    // Rewritten again, the tool's own buffer from the first run, which nothing names now, is replaced.
+    r = runTool({"resample", (dir / "scene.gltf").string(), "--in-place", "--fps", "12", "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const fs::path second = bufferFileOf(dir / "scene.gltf");
+    EXPECT_NE(first, second);
+    EXPECT_EQ(names(), (std::set<std::string>{"scene.gltf", "quantized.bin", second.filename().string()}));
     std::string report;
     EXPECT_TRUE(validate({dir / "scene.gltf"}, &report)) << report;
 }

@@ -63,7 +63,8 @@ TEST(Safety, KillAtAnyRenameLeavesTheOldOrTheNewSet) {
             ASSERT_EQ(r.exitCode, 0) << r.err;
             EXPECT_FALSE(hasTemporaries(dir));
             EXPECT_EQ(keysOf(arm), kNewKeys);
-            EXPECT_EQ(namesIn(dir), (std::set<std::string>{"arm.gltf", bufferFileOf(arm).filename().string(), "arm_albedo.png"}));
+            // The exporter's arm.bin is not the tool's: it stays; a buffer file of the killed run's goes.
+            EXPECT_EQ(namesIn(dir), (std::set<std::string>{"arm.gltf", "arm.bin", bufferFileOf(arm).filename().string(), "arm_albedo.png"}));
         }
     }
 }

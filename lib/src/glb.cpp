@@ -1,6 +1,10 @@
 #include "glb.hpp"
 
+#include <algorithm>
 #include <stdexcept>
+
+#define XXH_INLINE_ALL
+#include <xxhash.h>
 
 namespace retime {
 
@@ -18,6 +22,23 @@ void writeSegments(std::ostream& out, const BinLayout& bin, std::size_t paddedSi
         at = s.offset + s.size;
     }
     if (paddedSize > at) out.write(zeros, std::streamsize(paddedSize - at));
+}
+
+std::uint64_t contentHash(const BinLayout& bin, std::size_t paddedSize) {
+    static const char zeros[64] = {};
+    XXH3_state_t state;
+    XXH3_64bits_reset(&state);
+    auto pad = [&](std::size_t n) {
+        for (std::size_t k; n; n -= k) XXH3_64bits_update(&state, zeros, k = std::min(n, sizeof zeros));
+    };
+    std::size_t at = 0;
+    for (const BinLayout::Segment& s : bin.segments) {
+        if (s.offset > at) pad(s.offset - at);
+        XXH3_64bits_update(&state, s.data, s.size);
+        at = s.offset + s.size;
+    }
+    if (paddedSize > at) pad(paddedSize - at);
+    return XXH3_64bits_digest(&state);
 }
 
 void writeGlb(std::ostream& out, const std::string& json, const BinLayout& bin) {

@@ -33,6 +33,9 @@ struct BinLayout {
 // The segments with zero bytes between them, then zeros up to paddedSize.
 void writeSegments(std::ostream& out, const BinLayout& bin, std::size_t paddedSize);
 
+// XXH3-64 of exactly the bytes writeSegments writes: what names a .gltf's buffer file.
+std::uint64_t contentHash(const BinLayout& bin, std::size_t paddedSize);
+
 // Header, JSON chunk padded with spaces, BIN chunk (when bin has bytes) padded with zeros.
 // Throws std::length_error past the format's 4 GiB.
 void writeGlb(std::ostream& out, const std::string& json, const BinLayout& bin);

@@ -21,6 +21,7 @@
 #include "page_buffer.hpp"
 #include "json_check.hpp"
 #include "refs.hpp"
+#include "resources.hpp"
 #include "trace.hpp"
 #include "uri.hpp"
 
@@ -88,36 +89,38 @@ std::shared_ptr<const FileBytes> readStdin() {
     return file;
 }
 
-std::shared_ptr<const FileBytes> readFileBytes(const fs::path& path) {
-    if (path == "-") return readStdin();
-    std::error_code ec;
-    auto status = fs::status(path, ec);
-    if (ec || !fs::exists(status)) throw InputError("no such file");
-    if (fs::is_directory(status)) throw InputError("is a directory, not a glTF file");
-    if (!fs::is_regular_file(status)) throw InputError("is not a regular file");
-    int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-    if (fd < 0) throw InputError(std::string("cannot open: ") + std::strerror(errno));
+// An opened file, mapped. The mapping is private and read-only; `watch` names it for the SIGBUS handler.
+std::shared_ptr<const FileBytes> mapFile(OpenedFile opened, const fs::path& name) {
     auto file = std::make_shared<FileBytes>();
-    file->fd = fd;
-    struct stat before;
-    if (::fstat(fd, &before) != 0) throw InputError(std::string("cannot read: ") + std::strerror(errno));
-    if (!S_ISREG(before.st_mode)) throw InputError("is not a regular file");
-    const std::size_t size = std::size_t(before.st_size);
+    const std::size_t size = std::size_t(opened.size());
+    if (opened.size() > SIZE_MAX) throw InputError("is too large to map");
+    file->fd = opened.release();
     if (size > 0) {
-        void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, fd, 0);
+        void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, file->fd, 0);
         if (p == MAP_FAILED) throw InputError(std::string("cannot read: ") + std::strerror(errno));
         file->mapped = p, file->mappedSize = size;
-        file->watch = watchInput(path);
+        file->watch = watchInput(name);
         ::madvise(p, size, MADV_SEQUENTIAL);
         struct stat after;
-        if (::fstat(fd, &after) != 0 || after.st_size != before.st_size || after.st_mtim.tv_sec != before.st_mtim.tv_sec ||
-            after.st_mtim.tv_nsec != before.st_mtim.tv_nsec)
+        if (::fstat(file->fd, &after) != 0 || std::size_t(after.st_size) != size)
             throw InputError("input changed while being read (" + std::to_string(size) + " bytes when opened, " +
                              std::to_string(after.st_size) + " now)");
         file->data = static_cast<const std::uint8_t*>(p);
         file->size = size;
     }
     return file;
+}
+
+std::shared_ptr<const FileBytes> readFileBytes(const fs::path& path) {
+    if (path == "-") return readStdin();
+    OpenedFile opened;
+    try {
+        opened = openRegularFile(path);
+    } catch (const InputError& e) {
+        if (std::string(e.what()) == "is a directory") throw InputError("is a directory, not a glTF file");
+        throw;
+    }
+    return mapFile(std::move(opened), path);
 }
 
 struct GlbChunks {
@@ -152,18 +155,6 @@ GlbChunks splitGlb(const FileBytes& f) {
         if (le32(&b[at + 4]) == kBinChunk) c.bin = &b[at + 8], c.binSize = binLen;
     }
     return c;
-}
-
-Json parseJson(const std::uint8_t* p, std::size_t n) {
-    if (n >= 3 && p[0] == 0xEF && p[1] == 0xBB && p[2] == 0xBF) p += 3, n -= 3;  // UTF-8 BOM
-    while (n > 0 && p[n - 1] == 0) --n;  // some writers pad the GLB JSON chunk with NULs instead of spaces
-    try {
-        return Json::parse(p, p + n);
-    } catch (const Json::exception& e) {
-        std::string what = e.what();
-        if (auto pos = what.find("] "); pos != std::string::npos) what = what.substr(pos + 2);
-        throw InputError("JSON syntax error: " + what);
-    }
 }
 
 void checkTopLevel(const Json& j) {
@@ -217,20 +208,14 @@ void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, co
             doc.buffers.emplace_back(std::move(bytes));
             continue;
         }
-        if (uri.find("://") != std::string::npos) {
+        if (isRemoteUri(uri)) {
             doc.buffers.emplace_back();
             doc.bufferUnavailable.back() = where + " is remote ('" + uri + "'); gltf-retime reads local files only";
             continue;
         }
-        fs::path p = doc.baseDir / fs::u8path(decodeUri(uri));
-        std::error_code ec;
-        if (!fs::is_regular_file(p, ec)) throw InputError("missing buffer file '" + uri + "' (" + where + ")");
-        std::shared_ptr<const FileBytes> external;
-        try {
-            external = readFileBytes(p);
-        } catch (const InputError& e) {
-            throw InputError("buffer file '" + uri + "': " + e.what());
-        }
+        OpenedFile opened = doc.roots->open(uri, where);
+        const fs::path resolved = opened.path();
+        std::shared_ptr<const FileBytes> external = mapFile(std::move(opened), resolved);
         if (external->size < len)
             throw InputError("buffer file '" + uri + "' is shorter than " + where + ".byteLength (" +
                              std::to_string(external->size) + " < " + std::to_string(len) + ")");
@@ -364,12 +349,14 @@ void checkWithTinygltf(const Document& doc) {
         throw InputError(firstLine(err));
 }
 
-Document loadDocument(const fs::path& path) {
+Document loadDocument(const fs::path& path, const ReadBoundary& boundary) {
     StageTimer timer;
     std::shared_ptr<const FileBytes> file = readFileBytes(path);
     timer.lap("read file");
     Document doc;
-    doc.baseDir = path.parent_path();
+    doc.roots = std::make_shared<const ReadRoots>(path == "-" ? fs::path(".") : path.parent_path(), boundary);
+    doc.baseDir = doc.roots->base();
+    doc.source = path;
     const bool glb = file->size >= 4 && le32(file->data) == kGlbMagic;
     GlbChunks chunks;
     if (glb) {
@@ -432,26 +419,24 @@ void Bytes::copy(std::size_t offset, std::size_t length, void* to, bool alwaysPr
 
 std::vector<fs::path> referencedFiles(const Document& doc) {
     std::vector<fs::path> files;
-    for (const char* key : {"buffers", "images"}) {
-        auto it = doc.json.find(key);
-        if (it == doc.json.end() || !it->is_array()) continue;
-        for (const Json& e : *it)
-            if (e.is_object() && e.contains("uri") && e["uri"].is_string()) {
-                std::string uri = e["uri"];
-                if (!isDataUri(uri) && uri.find("://") == std::string::npos) files.push_back(doc.baseDir / fs::u8path(decodeUri(uri)));
-            }
+    for (const ResourceRef& r : uriResources(doc.json)) {
+        if (isRemoteUri(r.uri)) continue;
+        try {
+            files.push_back(doc.roots->target(r.uri));
+        } catch (const InputError&) {
+        }
     }
     return files;
 }
 
-Document readDocument(const fs::path& path) {
-    return reportingFile(path, [&] { return loadDocument(path); });
+Document readDocument(const fs::path& path, const ReadBoundary& boundary) {
+    return reportingFile(path, [&] { return loadDocument(path, boundary); });
 }
 
-Asset readAsset(const fs::path& path) {
+Asset readAsset(const fs::path& path, const ReadBoundary& boundary) {
     return reportingFile(path, [&] {
         Asset a;
-        a.document = loadDocument(path);
+        a.document = loadDocument(path, boundary);
         a.clips = decodeAnimations(a.document);
         return a;
     });

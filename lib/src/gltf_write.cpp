@@ -1,17 +1,20 @@
 #include "retime/gltf_write.hpp"
 
-#include <algorithm>
-#include <atomic>
-#include <cstring>
-#include <fstream>
-#include <map>
-#include <sstream>
+#include <sys/mman.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <map>
+#include <sstream>
+
 #include "retime/error.hpp"
-#include "glb.hpp"
-#include "output_files.hpp"
 #include "retime/gltf_read.hpp"
+#include "glb.hpp"
+#include "json_check.hpp"
+#include "output_files.hpp"
+#include "resources.hpp"
 #include "uri.hpp"
 
 namespace retime {
@@ -34,10 +37,6 @@ std::string lower(std::string s) {
     return s;
 }
 
-// The output buffer: ranges borrowed from the document, plus the bytes of embedded images it owns.
-struct Layout : BinLayout {
-    std::vector<std::vector<std::uint8_t>> owned;
-};
 
 std::string mimeFor(const fs::path& p) {
     std::string ext = lower(p.extension().string());
@@ -48,12 +47,6 @@ std::string mimeFor(const fs::path& p) {
     return "application/octet-stream";
 }
 
-std::vector<std::uint8_t> slurp(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    if (!in) throw OutputError("cannot read image " + p.string());
-    return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), {});
-}
-
 void writeGlb(std::ostream& out, const Json& j, const BinLayout& bin) {
     try {
         writeGlb(out, j.dump(-1, ' ', false, Json::error_handler_t::replace), bin);
@@ -62,92 +55,125 @@ void writeGlb(std::ostream& out, const Json& j, const BinLayout& bin) {
     }
 }
 
+fs::path outputDir(const fs::path& path) { return path.parent_path().empty() ? fs::path(".") : path.parent_path(); }
+
+fs::path absoluteNormal(const fs::path& p) {
+    std::error_code ec;
+    const fs::path a = fs::absolute(p, ec);
+    return (ec ? p : a).lexically_normal();
+}
+
 bool sameDirectory(const Document& doc, const fs::path& outDir) {
     std::error_code ec;
     return fs::equivalent(doc.baseDir.empty() ? fs::path(".") : doc.baseDir, outDir, ec);
 }
 
-fs::path outputDir(const fs::path& path) { return path.parent_path().empty() ? fs::path(".") : path.parent_path(); }
+std::shared_ptr<const ReadRoots> rootsOf(const Document& doc) {
+    return doc.roots ? doc.roots : std::make_shared<const ReadRoots>(doc.baseDir, ReadBoundary{});
+}
 
-// External image files of a document: (images index, source path, URI as a relative path).
+// External image files of a document: the image, its URI, the file it names and the URI as a relative
+// path (for a copy beside an output elsewhere); `problem` when the URI names no local file.
 struct ImageFile {
     std::size_t index;
+    std::string uri;
     fs::path source, relative;
+    std::string problem;
+    std::string where() const { return "images[" + std::to_string(index) + "]"; }
 };
-std::vector<ImageFile> externalImages(const Document& doc) {
+std::vector<ImageFile> externalImages(const Document& doc, const ReadRoots& roots) {
     std::vector<ImageFile> out;
-    if (!doc.json.contains("images")) return out;
-    for (std::size_t i = 0; i < doc.json["images"].size(); ++i) {
-        const Json& img = doc.json["images"][i];
-        if (!img.contains("uri") || !img["uri"].is_string()) continue;
-        std::string uri = img["uri"];
-        if (isDataUri(uri) || uri.find("://") != std::string::npos) continue;
-        fs::path rel = fs::u8path(decodeUri(uri));
-        out.push_back({i, doc.baseDir / rel, rel});
+    for (const ResourceRef& r : uriResources(doc.json)) {
+        if (r.buffer || isRemoteUri(r.uri)) continue;
+        ImageFile f{r.index, r.uri, {}, fs::path(decodeUri(r.uri)).lexically_normal(), {}};
+        try {
+            f.source = roots.target(r.uri);
+        } catch (const InputError& e) {
+            f.problem = e.what();
+        }
+        out.push_back(std::move(f));
     }
     return out;
 }
 
-// The document's own buffer layout, written as it is.
-void writeKeepingLayout(const Document& doc, const fs::path& path, FileFormat format) {
-    const Json& j = doc.json;
-    const fs::path outDir = outputDir(path);
-    OutputSet set;
-    const std::size_t buffers = j.contains("buffers") ? j["buffers"].size() : 0;
-    for (std::size_t i = 0; i < buffers; ++i) {
-        const Json& b = j["buffers"][i];
-        if (!b.contains("uri")) {
-            if (format != FileFormat::Glb || i != 0) throw OutputError("buffers[" + std::to_string(i) + "] has no uri");
-            continue;
-        }
-        std::string uri = b["uri"];
-        if (isDataUri(uri)) continue;
-        set.write(outDir / fs::u8path(decodeUri(uri)), doc.buffers.at(i).data(), doc.buffers[i].size());
+// A resource read whole for embedding: mapped, not copied onto the heap.
+struct Mapping {
+    void* data = nullptr;
+    std::size_t size = 0;
+    int watch = -1;
+    explicit Mapping(const OpenedFile& f) : size(std::size_t(f.size())) {
+        if (size == 0) return;
+        data = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, f.fd(), 0);
+        if (data == MAP_FAILED) data = nullptr, throw InputError(f.path().string() + ": cannot read: " + std::strerror(errno));
+        watch = watchInput(f.path());
     }
-    std::ofstream out = set.create(path);
-    if (format == FileFormat::Glb) {
-        BinLayout bin;
-        if (buffers > 0 && !j["buffers"][0].contains("uri")) bin.place(doc.buffers.at(0).data(), doc.buffers[0].size());
-        writeGlb(out, j, bin);
-    } else {
-        out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
+    Mapping(const Mapping&) = delete;
+    Mapping& operator=(const Mapping&) = delete;
+    ~Mapping() {
+        if (data) ::munmap(data, size);
+        unwatchInput(watch);
     }
-    set.finish(out);
-    set.commit(path);
+    const std::uint8_t* bytes() const { return static_cast<const std::uint8_t*>(data); }
+};
+
+// The output buffer: ranges borrowed from the document, plus the images it maps for embedding.
+struct Layout : BinLayout {
+    std::vector<std::unique_ptr<Mapping>> mapped;
+};
+
+const Mapping& mapImage(Layout& layout, const ReadRoots& roots, const ImageFile& f) {
+    if (!f.problem.empty()) throw InputError(f.where() + " uri " + f.problem);
+    OpenedFile opened = roots.open(f.uri, f.where());
+    layout.mapped.push_back(std::make_unique<Mapping>(opened));
+    return *layout.mapped.back();
 }
 
-// 64 bits of the buffer's content, for its file name: equal bytes, equal name (so reruns are stable);
-// different bytes, a different name (so a .gltf and its buffer switch together).
-std::uint64_t contentHash(const BinLayout& bin) {
-    std::uint64_t h = 0xcbf29ce484222325ull ^ bin.size;
-    for (const BinLayout::Segment& seg : bin.segments) {
-        h = (h ^ seg.offset) * 0x100000001B3ull;
-        std::size_t i = 0;
-        for (; i + 8 <= seg.size; i += 8) {
-            std::uint64_t w;
-            std::memcpy(&w, seg.data + i, 8);
-            h = (h ^ w) * 0xC2B2AE3D27D4EB4Full;
-            h ^= h >> 29;
-        }
-        for (; i < seg.size; ++i) h = (h ^ seg.data[i]) * 0x100000001B3ull;
+// Why `dst`, where a resource would be copied, may not be written: it is a file this run (or its batch)
+// writes or reads, or has the name of the tool's own temporaries and buffer files. "" when it may.
+std::string reservedBy(const fs::path& dst, const fs::path& output, const OutputClaims* claims) {
+    const fs::path d = absoluteNormal(dst), out = absoluteNormal(output);
+    const std::string name = d.filename().string();
+    if (d == out || samePath(d, out)) return "the output itself";
+    if (d.parent_path() == out.parent_path() && isToolBufferName(name, out.stem().string())) return "the output's own buffer file";
+    if (isToolTemporaryName(name)) return "a name of the tool's temporary files";
+    if (claims) {
+        if (claims->files.count(d)) return "a file another input of this run reads or writes";
+        for (const auto& [dir, stem] : claims->bufferStems)
+            if (d.parent_path() == dir && isToolBufferName(name, stem)) return "the buffer file of another output of this run";
     }
-    return h ^ (h >> 32);
+    return "";
+}
+
+bool sameBytes(const OpenedFile& a, const fs::path& existing) {
+    OpenedFile b;
+    try {
+        b = openRegularFile(existing, true);
+    } catch (const InputError&) {
+        return false;
+    }
+    if (a.size() != b.size()) return false;
+    std::vector<std::uint8_t> chunk(1 << 16);
+    std::uint64_t at = 0;
+    bool same = true;
+    a.stream([&](const std::uint8_t* p, std::size_t n) {
+        if (!same) return;
+        b.readAt(at, chunk.data(), n);
+        same = std::memcmp(p, chunk.data(), n) == 0;
+        at += n;
+    });
+    return same;
 }
 
 // Local buffer files a .gltf on disk refers to, resolved against its folder (nothing if it cannot be read).
 std::vector<fs::path> bufferFilesOf(const fs::path& gltf) {
     std::vector<fs::path> files;
-    std::ifstream in(gltf, std::ios::binary);
-    if (!in) return files;
     try {
-        Json j = Json::parse(in);
-        if (j.contains("buffers") && j["buffers"].is_array())
-            for (const Json& b : j["buffers"])
-                if (b.is_object() && b.contains("uri") && b["uri"].is_string()) {
-                    std::string uri = b["uri"];
-                    if (!isDataUri(uri) && uri.find("://") == std::string::npos)
-                        files.push_back(outputDir(gltf) / fs::u8path(decodeUri(uri)));
-                }
+        OpenedFile f = openRegularFile(gltf);
+        if (f.size() > (std::uint64_t(1) << 30)) return files;
+        std::string text(std::size_t(f.size()), '\0');
+        f.readAt(0, text.data(), text.size());
+        for (const ResourceRef& r : uriResources(parseJson(text)))
+            if (r.buffer && !isRemoteUri(r.uri)) files.push_back(outputDir(gltf) / fs::path(decodeUri(r.uri)));
     } catch (const std::exception&) {
     }
     return files;
@@ -165,11 +191,43 @@ void writeStdout(const std::string& bytes) {
     }
 }
 
-void write(const Document& doc, const fs::path& path, FileFormat format, bool replacesSource) {
+// The document's own buffer layout, written as it is: for generators that need a particular layout.
+std::vector<fs::path> writeKeepingLayout(const Document& doc, const fs::path& path, FileFormat format) {
+    const Json& j = doc.json;
+    const fs::path outDir = outputDir(path);
+    OutputSet set;
+    const std::size_t buffers = j.contains("buffers") ? j["buffers"].size() : 0;
+    for (std::size_t i = 0; i < buffers; ++i) {
+        const Json& b = j["buffers"][i];
+        if (!b.contains("uri")) {
+            if (format != FileFormat::Glb || i != 0) throw OutputError("buffers[" + std::to_string(i) + "] has no uri");
+            continue;
+        }
+        std::string uri = b["uri"];
+        if (isDataUri(uri)) continue;
+        set.write(outDir / fs::u8path(decodeUri(uri)), doc.buffers.at(i).data(), doc.buffers[i].size());
+    }
+    std::ostream& out = set.create(path);
+    if (format == FileFormat::Glb) {
+        BinLayout bin;
+        if (buffers > 0 && !j["buffers"][0].contains("uri")) bin.place(doc.buffers.at(0).data(), doc.buffers[0].size());
+        writeGlb(out, j, bin);
+    } else {
+        out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
+    }
+    set.finish(out);
+    set.commit(path);
+    return set.committed();
+}
+
+std::vector<fs::path> write(const Document& doc, const fs::path& path, FileFormat format, const WriteOptions& options) {
     Json j = doc.json;
     Layout layout;
     const bool toStdout = path == "-";
     const fs::path outDir = toStdout ? fs::path(".") : outputDir(path);
+    const std::shared_ptr<const ReadRoots> roots = rootsOf(doc);
+    // A .gltf that holds its buffer and images as data: URIs.
+    const bool selfContained = format == FileFormat::Gltf && (toStdout || options.embedResources);
 
     // bufferViews, in order, into one buffer; views with the same source range stay shared.
     std::map<std::tuple<std::size_t, std::size_t, std::size_t>, std::size_t> placed;
@@ -187,42 +245,52 @@ void write(const Document& doc, const fs::path& path, FileFormat format, bool re
         }
     }
 
-    // External images: embedded in a .glb, copied beside a .gltf written elsewhere.
-    std::vector<std::pair<fs::path, fs::path>> imageCopies;
-    const bool sameDir = sameDirectory(doc, outDir);
-    const std::vector<ImageFile> images = externalImages(doc);
+    // External images: embedded in a .glb or a self-contained .gltf, copied beside a .gltf written
+    // elsewhere. Every byte of them is read through the boundary (ReadRoots), and every copy lands
+    // inside the output's folder under a name no other file of the run has.
+    struct Copy {
+        const ImageFile* image;
+        fs::path destination;
+    };
+    std::vector<Copy> copies;
+    const bool sameDir = !toStdout && sameDirectory(doc, outDir);
+    const std::vector<ImageFile> images = externalImages(doc, *roots);
     // Added before references into j are taken: ordered_json moves its values when a key is added.
     if (format == FileFormat::Glb && !images.empty() && !j.contains("bufferViews")) j["bufferViews"] = Json::array();
     for (const ImageFile& f : images) {
-        std::error_code ec;
-        if (!fs::is_regular_file(f.source, ec))
-            throw Error(ExitCode::BadInput, f.source.string(), "image file of images[" + std::to_string(f.index) + "] is missing");
         Json& img = j["images"][f.index];
         if (format == FileFormat::Glb) {
-            layout.owned.push_back(slurp(f.source));
-            const auto& bytes = layout.owned.back();
+            const Mapping& m = mapImage(layout, *roots, f);
             Json view = Json::object();
             view["buffer"] = 0;
-            view["byteOffset"] = layout.place(bytes.data(), bytes.size());
-            view["byteLength"] = bytes.size();
+            view["byteOffset"] = layout.place(m.bytes(), m.size);
+            view["byteLength"] = m.size;
             j["bufferViews"].push_back(std::move(view));
             Json embedded = Json::object();  // same keys in the same order, uri -> bufferView + mimeType
             for (auto& [k, v] : img.items()) {
                 if (k == "uri") {
                     embedded["bufferView"] = j["bufferViews"].size() - 1;
-                    embedded["mimeType"] = img.value("mimeType", mimeFor(f.source));
+                    embedded["mimeType"] = img.value("mimeType", mimeFor(f.relative));
                 } else if (k != "mimeType") {
                     embedded[k] = v;
                 }
             }
             img = std::move(embedded);
-        } else if (toStdout) {
-            const std::vector<std::uint8_t> bytes = slurp(f.source);
-            img["uri"] = "data:" + img.value("mimeType", mimeFor(f.source)) + ";base64," + encodeBase64(bytes.data(), bytes.size());
+        } else if (selfContained) {
+            const Mapping& m = mapImage(layout, *roots, f);
+            img["uri"] = "data:" + img.value("mimeType", mimeFor(f.relative)) + ";base64," + encodeBase64(m.bytes(), m.size);
         } else if (!sameDir) {
+            if (!f.problem.empty()) throw InputError(f.where() + " uri " + f.problem);
+            const fs::path dst = (outDir / f.relative).lexically_normal();
             // A relative URI reaching out of the folder ("../textures/a.png") may already resolve to the
-            // source file from the new place too: nothing to copy then.
-            if (!samePath(f.source, outDir / f.relative)) imageCopies.emplace_back(f.source, outDir / f.relative);
+            // source file from the new place too: nothing to copy or read then.
+            if (samePath(f.source, dst)) continue;
+            if (f.relative.is_absolute() || f.relative.empty() || *f.relative.begin() == "..")
+                throw InputError(f.where() + " uri '" + f.uri + "' would be copied outside the output folder " + outDir.string() +
+                                 "; write a .glb or embed the images instead");
+            if (const std::string why = reservedBy(dst, path, options.claims.get()); !why.empty())
+                throw InputError(f.where() + " uri '" + f.uri + "' would be copied to " + dst.string() + ", which is " + why);
+            copies.push_back({&f, dst});
         }
     }
 
@@ -230,15 +298,20 @@ void write(const Document& doc, const fs::path& path, FileFormat format, bool re
     Json buffer = j.contains("buffers") && !j["buffers"].empty() ? j["buffers"][0] : Json::object();
     buffer.erase("uri");
     buffer["byteLength"] = layout.size;
-    char hash[17];
-    std::snprintf(hash, sizeof hash, "%016llx", static_cast<unsigned long long>(contentHash(layout)));
-    const std::string binName = path.stem().string() + "." + hash + ".bin";
+    const std::string binName = toolBufferName(path.stem().string(), contentHash(layout, layout.size));
     if (layout.size == 0) {
         j.erase("buffers");
     } else {
         if (format == FileFormat::Gltf) {
             Json ordered = Json::object();
-            ordered["uri"] = encodeUri(binName);
+            if (selfContained) {
+                std::ostringstream bin;
+                writeSegments(bin, layout, layout.size);
+                const std::string b = bin.str();
+                ordered["uri"] = "data:application/octet-stream;base64," + encodeBase64(reinterpret_cast<const std::uint8_t*>(b.data()), b.size());
+            } else {
+                ordered["uri"] = encodeUri(binName);
+            }
             for (auto& [k, v] : buffer.items()) ordered[k] = v;
             buffer = std::move(ordered);
         }
@@ -247,72 +320,54 @@ void write(const Document& doc, const fs::path& path, FileFormat format, bool re
 
     if (toStdout) {
         std::ostringstream out;
-        if (format == FileFormat::Glb) {
-            writeGlb(out, j, layout);
-        } else {
-            if (layout.size) {
-                std::ostringstream bin;
-                writeSegments(bin, layout, layout.size);
-                const std::string b = bin.str();
-                Json ordered = Json::object();
-                ordered["uri"] = "data:application/octet-stream;base64," + encodeBase64(reinterpret_cast<const std::uint8_t*>(b.data()), b.size());
-                for (auto& [k, v] : j["buffers"][0].items())
-                    if (k != "uri") ordered[k] = v;
-                j["buffers"][0] = std::move(ordered);
-            }
-            out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
-        }
+        if (format == FileFormat::Glb) writeGlb(out, j, layout);
+        else out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
         writeStdout(out.str());
-        return;
+        return {};
     }
     OutputSet set;
-    if (format == FileFormat::Glb) {
-        std::ofstream out = set.create(path);
-        writeGlb(out, j, layout);
+    if (format == FileFormat::Glb || selfContained) {
+        std::ostream& out = set.create(path);
+        if (format == FileFormat::Glb) writeGlb(out, j, layout);
+        else out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
         set.finish(out);
         set.commit(path);
-        return;
+        return set.committed();
     }
     const fs::path binPath = outDir / binName;
     if (layout.size) {
-        std::ofstream bin = set.create(binPath);
+        std::ostream& bin = set.create(binPath);
         writeSegments(bin, layout, layout.size);
         set.finish(bin);
     }
-    for (auto& [src, dst] : imageCopies) {
-        std::error_code ec;
-        fs::create_directories(dst.parent_path(), ec);
-        std::vector<std::uint8_t> bytes = slurp(src);
-        if (fs::is_regular_file(dst, ec) && slurp(dst) == bytes) continue;  // already there
-        set.write(dst, bytes.data(), bytes.size());
+    for (const Copy& c : copies) {
+        const OpenedFile source = roots->open(c.image->uri, c.image->where());
+        if (sameBytes(source, c.destination)) continue;  // already there
+        std::ostream& out = set.create(c.destination, &outDir);
+        source.stream([&](const std::uint8_t* p, std::size_t n) { out.write(reinterpret_cast<const char*>(p), std::streamsize(n)); });
+        set.finish(out);
     }
     {
-        std::ofstream out = set.create(path);
+        std::ostream& out = set.create(path);
         out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
         set.finish(out);
     }
-    // The buffer files the replaced .gltf referred to go once the new one is in place, unless a .gltf
-    // beside them still names them or the source reads them and is not the file being replaced. So do
-    // buffer files this tool named for this output earlier ("<name>.<16 hex>.bin") and that a kill left.
-    const std::vector<fs::path> sourceFiles = replacesSource ? std::vector<fs::path>{} : referencedFiles(doc);
+    // The buffer files the replaced .gltf referred to go once the new one is in place, unless a glTF
+    // beside them still names them, the source reads them and is not the file being replaced, or they
+    // are not the tool's own (output_files.hpp). So do buffer files this tool named for this output
+    // earlier and that a kill left.
+    const std::vector<fs::path> sourceFiles = options.replacesSource ? std::vector<fs::path>{} : referencedFiles(doc);
     set.commit(path, [&] {
         std::vector<fs::path> old = bufferFilesOf(path), obsolete;
-        std::error_code ec;
-        const std::string prefix = path.stem().string() + ".";
-        for (auto it = fs::directory_iterator(outDir, ec); !ec && it != fs::directory_iterator(); it.increment(ec)) {
-            const std::string name = it->path().filename().string();
-            if (name.size() == prefix.size() + 20 && name.compare(0, prefix.size(), prefix) == 0 &&
-                name.compare(name.size() - 4, 4, ".bin") == 0 &&
-                name.find_first_not_of("0123456789abcdef", prefix.size()) == name.size() - 4)
-                old.push_back(it->path());
-        }
+        for (const std::string& name : toolBufferNamesIn(outDir, path.stem().string())) old.push_back(outDir / name);
         for (const fs::path& f : old) {
-            bool keep = samePath(f, binPath) || !samePath(f.parent_path().empty() ? "." : f.parent_path(), outDir);
+            bool keep = samePath(f, binPath);
             for (const fs::path& s : sourceFiles) keep = keep || samePath(f, s);
             if (!keep) obsolete.push_back(f);
         }
         return obsolete;
     });
+    return set.committed();
 }
 
 }  // namespace
@@ -328,22 +383,24 @@ std::vector<fs::path> outputFiles(const Document& doc, const fs::path& path) {
     std::vector<fs::path> files{path};
     if (formatOf(path) != FileFormat::Gltf) return files;
     if (!sameDirectory(doc, outputDir(path)))
-        for (const ImageFile& f : externalImages(doc))
-            if (!samePath(f.source, outputDir(path) / f.relative)) files.push_back(outputDir(path) / f.relative);
+        for (const ImageFile& f : externalImages(doc, *rootsOf(doc)))
+            if (f.problem.empty() && !samePath(f.source, outputDir(path) / f.relative)) files.push_back(outputDir(path) / f.relative);
     return files;
 }
 
-void writeDocument(const Document& doc, const fs::path& path, const WriteOptions& options) {
+std::vector<fs::path> writeDocument(const Document& doc, const fs::path& path, const WriteOptions& options) {
     auto format = path == "-" ? std::optional<FileFormat>(options.format.value_or(FileFormat::Glb)) : formatOf(path);
     if (!format) throw Error(ExitCode::Usage, path.string(), "output must end in .gltf or .glb");
     try {
         std::error_code ec;
         if (path != "-" && !path.parent_path().empty()) fs::create_directories(path.parent_path(), ec);
-        if (options.keepLayout) writeKeepingLayout(doc, path, *format);
-        else write(doc, path, *format, options.replacesSource);
+        if (options.keepLayout) return writeKeepingLayout(doc, path, *format);
+        return write(doc, path, *format, options);
     } catch (const InputChanged& e) {
         const std::string input = watchedInput();
         throw Error(ExitCode::BadInput, input.empty() ? path.string() : input, e.what());
+    } catch (const InputError& e) {
+        throw Error(ExitCode::BadInput, doc.source.empty() ? path.string() : doc.source.string(), e.what());
     } catch (const OutputError& e) {
         throw Error(ExitCode::OutputFailed, path.string(), e.what());
     } catch (const fs::filesystem_error& e) {

@@ -9,6 +9,16 @@ namespace retime {
 
 void checkStructure(const Json& gltf);
 
+// Arrays and objects may nest this deep in any JSON the tool reads (glTF, manifests, tables): deeper
+// nesting is refused before parsing, so that no walk over the parsed value (the serializer, the
+// extension-reference walk) can run out of stack.
+constexpr std::size_t kMaxJsonDepth = 512;
+
+// Parses JSON text (a UTF-8 byte-order mark and trailing NULs of a GLB chunk allowed), refusing nesting
+// past kMaxJsonDepth. Throws InputError ("JSON syntax error: ...").
+Json parseJson(const std::uint8_t* text, std::size_t size);
+inline Json parseJson(const std::string& text) { return parseJson(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()); }
+
 // The JSON pointer's value type in words ("a string", "an object", ...), for messages.
 const char* jsonTypeName(const Json& j);
 

@@ -543,7 +543,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
         throw Error(ExitCode::Usage, output.string(), "output is the input file; pass --in-place to overwrite it");
     if (!toStdout && !formatOf(output)) throw Error(ExitCode::Usage, output.string(), "output must end in .gltf or .glb");
 
-    Document doc = readDocument(input);
+    Document doc = readDocument(input, o.read);
     if (!o.inPlace && !toStdout) {
         // The input itself was checked above; a .gltf's .bin or copied images must not land on a file
         // the input reads either.
@@ -556,6 +556,8 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
     WriteOptions write;
     write.replacesSource = o.inPlace && samePath(input, output);
     write.format = o.outputFormat;
+    write.embedResources = o.embedResources;
+    write.claims = o.claims;
     std::vector<std::string> names;
     for (std::size_t ai = 0; ai < animationCount(doc); ++ai) names.push_back(animationName(doc, ai));
     std::set<std::size_t> chosen = selectAnimations(names, o.animations, input.string());
@@ -662,7 +664,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
     report.animationBytesOut = encodeAnimations(doc, outClips);
     timer.lap("encode");
     outClips.clear();
-    writeDocument(doc, output, write);
+    report.writtenFiles = writeDocument(doc, output, write);
     timer.lap("write");
     report.written = true;
     return report;

@@ -1,7 +1,7 @@
 // Fault injection for the safety tests, loaded with LD_PRELOAD into the gltf-retime process. Each fault
 // is switched on by an environment variable:
-//   RETIME_FAULT_KILL_BEFORE_RENAME=N  SIGKILL instead of performing the N-th rename(2)
-//   RETIME_FAULT_KILL_AFTER_RENAME=N   SIGKILL right after the N-th rename(2)
+//   RETIME_FAULT_KILL_BEFORE_RENAME=N  SIGKILL instead of performing the N-th rename(2) or renameat(2)
+//   RETIME_FAULT_KILL_AFTER_RENAME=N   SIGKILL right after the N-th rename(2) or renameat(2)
 //   RETIME_FAULT_ENOSPC_PATH=TEXT      write(2)/writev(2) to a file whose path contains TEXT fail with
 //   RETIME_FAULT_ENOSPC_AFTER=BYTES    ENOSPC once BYTES (default 0) have been written to such files
 //   RETIME_FAULT_SIGNAL_ON_WRITE=N:SIG raise SIG at the N-th write to a temporary (".tmp") file
@@ -56,6 +56,16 @@ int rename(const char* from, const char* to) {
     int n = atomic_fetch_add(&renames, 1) + 1;
     if (envLong("RETIME_FAULT_KILL_BEFORE_RENAME", 0) == n) raise(SIGKILL);
     int r = real(from, to);
+    if (envLong("RETIME_FAULT_KILL_AFTER_RENAME", 0) == n) raise(SIGKILL);
+    return r;
+}
+
+int renameat(int fromDir, const char* from, int toDir, const char* to) {
+    static int (*real)(int, const char*, int, const char*);
+    if (!real) real = (int (*)(int, const char*, int, const char*))dlsym(RTLD_NEXT, "renameat");
+    int n = atomic_fetch_add(&renames, 1) + 1;
+    if (envLong("RETIME_FAULT_KILL_BEFORE_RENAME", 0) == n) raise(SIGKILL);
+    int r = real(fromDir, from, toDir, to);
     if (envLong("RETIME_FAULT_KILL_AFTER_RENAME", 0) == n) raise(SIGKILL);
     return r;
 }

@@ -60,13 +60,17 @@ private:
     std::uint64_t fileOffset_ = 0;
 };
 
+class ReadRoots;  // where its resources may be read from (internal)
+
 struct Document {
     Json json;
     std::vector<Bytes> buffers;     // one per json["buffers"] entry, resolved (GLB chunk, file, data:)
     // Per buffer, why it has no bytes (a GLB placeholder without uri, a remote http: URI); empty when it
     // has them. Such a buffer is fine until something reads a bufferView in it.
     std::vector<std::string> bufferUnavailable;
-    std::filesystem::path baseDir;  // where relative image URIs resolve
+    std::filesystem::path source;   // the file as named ("-" for standard input); empty when built
+    std::filesystem::path baseDir;  // where relative URIs resolve: the file's folder, resolved
+    std::shared_ptr<const ReadRoots> roots;
 };
 
 }  // namespace retime

@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <vector>
 
+#include "retime/boundary.hpp"
 #include "retime/document.hpp"
 #include "retime/track.hpp"
 
@@ -16,14 +17,16 @@ struct Asset {
 };
 
 // The document alone; animations are decoded later (decode.hpp), one channel at a time if need be.
-Document readDocument(const std::filesystem::path& path);
+// Resources (external buffers) are read only inside `boundary` (boundary.hpp).
+Document readDocument(const std::filesystem::path& path, const ReadBoundary& boundary = {});
 
-// The files a document reads besides itself: external buffers and images referenced by URI.
+// The files a document names besides itself (external buffers and images, by URI; remote ones left
+// out), resolved as the boundary resolves them; whether they may be read is the boundary's call.
 std::vector<std::filesystem::path> referencedFiles(const Document& doc);
 
 // Throws retime::Error (ExitCode::BadInput, naming the file) for anything it cannot load faithfully:
 // missing or unreadable file, not glTF, JSON syntax error, truncated or corrupt GLB, missing buffer file,
 // out-of-bounds accessor or bufferView, sampler count mismatch, EXT_meshopt_compression.
-Asset readAsset(const std::filesystem::path& path);
+Asset readAsset(const std::filesystem::path& path, const ReadBoundary& boundary = {});
 
 }  // namespace retime

@@ -4,7 +4,11 @@
 // chunk and embeds external images as bufferViews; .gltf writes <name>.bin beside it and copies external
 // images next to it when it lives elsewhere. Files appear only on success (temporary name, then rename).
 #include <filesystem>
+#include <memory>
 #include <optional>
+#include <set>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include "retime/document.hpp"
@@ -19,6 +23,13 @@ bool samePath(const std::filesystem::path& a, const std::filesystem::path& b);
 // From the extension (.gltf / .glb, any case); nothing for anything else.
 std::optional<FileFormat> formatOf(const std::filesystem::path& path);
 
+// What the other files of a batch read and write, so that no copied resource of one file lands on
+// another's: paths absolute and lexically normal.
+struct OutputClaims {
+    std::set<std::filesystem::path> files;  // every input and output of the batch
+    std::set<std::pair<std::filesystem::path, std::string>> bufferStems;  // (folder, stem) of .gltf outputs
+};
+
 struct WriteOptions {
     // Write the buffers as the document lays them out (buffer 0 as the GLB BIN chunk, data: URIs kept,
     // other URIs written as files) instead of packing them into one. For generators that need a
@@ -30,22 +41,32 @@ struct WriteOptions {
     bool replacesSource = false;
     // For the path "-" (standard output), which has no extension: the format, GLB by default.
     std::optional<FileFormat> format;
+    // A .gltf holds its buffer and images as data: URIs (one self-contained file) instead of files
+    // beside it. (A .glb always embeds them.)
+    bool embedResources = false;
+    // The batch this output belongs to, if any.
+    std::shared_ptr<const OutputClaims> claims;
 };
 
 // Every file writeDocument(doc, path) would create or replace besides its buffer file: the file itself
 // and the images it would copy beside a .gltf written elsewhere. (A .gltf's buffer file is named after
-// its content, "<name>.<16 hex digits>.bin", so it never replaces another file's bytes.)
+// its content, "<name>.<16 hex digits of its XXH3-64>.bin", so it never replaces another file's bytes.)
 std::vector<std::filesystem::path> outputFiles(const Document& doc, const std::filesystem::path& path);
 
 // The path "-" writes to standard output, once the whole file is ready: a GLB, or a .gltf with its buffer
 // and images embedded as data: URIs.
+// Images are read through the document's read boundary (boundary.hpp); one that would be copied outside
+// the output's folder, or onto a name the run itself writes (the output, its buffer, a temporary, another
+// file of the batch), is refused (ExitCode::BadInput) before anything is written.
+// Returns the files written (none for standard output).
 // Throws retime::Error (ExitCode::OutputFailed, naming the file), leaving no output behind. Guarantees:
 // after a kill at any instant the destination holds the complete old set of files or the complete new
 // one (a .gltf is renamed into place after its new buffer file, which has a fresh name; the buffer
-// file it replaces is removed afterwards); writers of one folder commit one at a time (flock on the
+// file it replaces is removed afterwards if the tool wrote it and nothing names it); files and folders
+// are fsync'd before and after the renames; writers of one folder commit one at a time (flock on the
 // folder); temporaries are removed on failure, on SIGINT/SIGTERM/SIGHUP once installTempFileCleanup()
 // ran, and otherwise by the next commit in that folder once their process is gone.
-void writeDocument(const Document& doc, const std::filesystem::path& path, const WriteOptions& options = {});
+std::vector<std::filesystem::path> writeDocument(const Document& doc, const std::filesystem::path& path, const WriteOptions& options = {});
 
 // Any file, with the same temporary-then-rename guarantee (reports, manifests).
 void writeFileAtomically(const std::filesystem::path& path, const void* data, std::size_t size);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "retime/boundary.hpp"
 #include "retime/decode.hpp"
 #include "retime/deviation.hpp"
 #include "retime/gltf_write.hpp"
@@ -37,6 +38,9 @@ struct JobOptions {
     std::optional<double> maxVertexError;
     bool maxVertexRelative = false;
     bool inPlace = false;                  // allow output == input
+    ReadBoundary read;                     // where resources may be read from (boundary.hpp)
+    bool embedResources = false;           // a .gltf output holds its buffer and images as data: URIs
+    std::shared_ptr<const OutputClaims> claims;  // the other files of the batch (set by runBatch)
     std::optional<FileFormat> outputFormat;  // for the output "-" (standard output); GLB by default
     ReduceOptions reduce;
     bool repair = false;                   // replace invalid keys instead of refusing the file (decode.hpp)
@@ -76,6 +80,7 @@ struct AnimationReport {
 
 struct FileReport {
     std::string input, output;
+    std::vector<std::filesystem::path> writtenFiles;  // every file written: the output, its buffer, copied images
     std::vector<AnimationReport> animations;
     bool written = false;
     std::size_t animationBytesIn = 0, animationBytesOut = 0;  // accessors the replaced samplers read / the new ones
