@@ -10,6 +10,7 @@
 #include "retime/batch.hpp"
 #include "retime/report.hpp"
 #include "retime/rotation.hpp"
+#include "boundary_options.hpp"
 
 namespace cli {
 
@@ -37,6 +38,8 @@ struct CommonOptions {
     int quantize = 0;
     std::string reportHtml;  // resample: the plot page of what was done
     std::uint64_t maxKeys = retime::JobOptions::kDefaultMaxKeys;
+    BoundaryOptions boundary;
+    bool embedResources = false;
 };
 
 void addCommonOptions(CLI::App& cmd, CommonOptions& o);

@@ -75,6 +75,7 @@ Runner addInspect(CLI::App& app) {
         bool channels = false, json = false;
         std::string euler = "XYZ";
         double gimbal = 1.0;
+        BoundaryOptions boundary;
     };
     auto o = std::make_shared<Options>();
     cmd->add_option("inputs", o->inputs, "glTF files (.gltf/.glb)")->required();
@@ -82,7 +83,9 @@ Runner addInspect(CLI::App& app) {
     cmd->add_flag("--json", o->json, "JSON for machines (see the README)");
     cmd->add_option("--euler", o->euler, "order for the gimbal-lock check: XYZ, XZY, YXZ, YZX, ZXY, ZYX (default XYZ)");
     cmd->add_option("--gimbal-threshold", o->gimbal, "degrees from +-90 of the middle angle that count as gimbal lock (default 1)");
+    addBoundaryOptions(*cmd, o->boundary);
     return [o] {
+        const retime::ReadBoundary boundary = boundaryFrom(o->boundary);
         retime::InspectOptions options;
         options.euler = parseEulerOrder(o->euler);
         options.gimbalThresholdDegrees = o->gimbal;
@@ -90,7 +93,7 @@ Runner addInspect(CLI::App& app) {
         int exitCode = 0;
         for (const std::string& in : o->inputs) {
             try {
-                retime::Document doc = retime::readDocument(in);
+                retime::Document doc = retime::readDocument(in, boundary);
                 retime::DocumentFacts facts;
                 try {
                     facts = retime::inspectDocument(doc, options);

@@ -52,6 +52,9 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_flag("--repair", o.repair,
                  "replace non-finite keys and zero-length rotations by their neighbours instead of refusing the file");
     cmd.add_option("--max-keys", o.maxKeys, "refuse a job whose output would hold more keys than this (default 50000000)");
+    cmd.add_flag("--embed-resources", o.embedResources,
+                 "a .gltf output holds its buffer and images as data: URIs instead of files beside it");
+    addBoundaryOptions(cmd, o.boundary);
 }
 
 namespace {
@@ -130,6 +133,9 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
         optionsForReport["measure"] = false;
     }
     job.maxKeys = c.maxKeys;
+    job.read = boundaryFrom(c.boundary);
+    job.embedResources = c.embedResources;
+    if (c.embedResources) optionsForReport["embedResources"] = true;
     if (c.repair) optionsForReport["repair"] = true;
     if (c.maxKeys != retime::JobOptions::kDefaultMaxKeys) optionsForReport["maxKeys"] = c.maxKeys;
     std::vector<fs::path> inputs(c.inputs.begin(), c.inputs.end());
@@ -188,7 +194,7 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
     if (!c.manifest.empty()) {
         if (c.skipUnchanged) previous = retime::readManifest(c.manifest);
         for (std::size_t i = 0; i < items.size(); ++i) {
-            inputHashes[i] = retime::inputHash(items[i].input).value_or("");
+            inputHashes[i] = retime::inputHash(items[i].input, job.read).value_or("");
             auto it = previous.find(items[i].input.string());
             unchanged[i] = it != previous.end() && !inputHashes[i].empty() && !it->second.outputs.empty() &&
                            it->second.outputs[0].first == items[i].output.string() &&
@@ -231,7 +237,10 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
             e.options = manifestOptions;
             e.status = f.value("status", std::string(r.error ? "failed" : "written"));
             if (unchanged[i]) e.outputs = previous[e.input].outputs;
-            else if (r.report && r.report->written) e.outputs = retime::outputHashes(items[i].output);
+            else if (r.report && r.report->written) {
+                e.outputs = retime::outputHashes(r.report->writtenFiles);
+                e.outputSha256 = retime::inputHash(items[i].output, job.read).value_or("");
+            }
             entries.push_back(std::move(e));
         }
         if (r.error) {
@@ -256,7 +265,7 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
         try {
             for (std::size_t i = 0; i < results.size(); ++i) {
                 if (!results[i].report || !results[i].report->written) continue;
-                retime::Document src = retime::readDocument(items[i].input), out = retime::readDocument(items[i].output);
+                retime::Document src = retime::readDocument(items[i].input, job.read), out = retime::readDocument(items[i].output, job.read);
                 retime::PlotOptions po;
                 sections.push_back({items[i].input.string() + " -> " + items[i].output.string(), retime::inspectDocument(src),
                                     retime::plotPanels(src, &out, job.retime ? &job.timing : nullptr, po)});

@@ -1,11 +1,17 @@
 #include "retime/batch.hpp"
 
 #include <algorithm>
+#include <cstring>
+#include <map>
 #include <atomic>
 #include <mutex>
 #include <thread>
 
+#include "retime/gltf_read.hpp"
 #include "memory_internal.hpp"
+#include "output_files.hpp"
+#include "resources.hpp"
+#include "uri.hpp"
 
 namespace retime {
 
@@ -115,15 +121,103 @@ std::vector<BatchItem> shardOf(const std::vector<BatchItem>& items, std::size_t 
     return out;
 }
 
+namespace {
+
+fs::path absoluteNormal(const fs::path& p) {
+    std::error_code ec;
+    const fs::path a = fs::absolute(p, ec);
+    return (ec ? p : a).lexically_normal();
+}
+
+// Every input and output of the batch: what no copied image of another file may land on.
+std::shared_ptr<const OutputClaims> claimsOf(const std::vector<BatchItem>& items) {
+    auto claims = std::make_shared<OutputClaims>();
+    for (const BatchItem& i : items) {
+        if (i.input != "-") claims->files.insert(absoluteNormal(i.input));
+        if (i.output == "-") continue;
+        const fs::path out = absoluteNormal(i.output);
+        claims->files.insert(out);
+        if (formatOf(out) == FileFormat::Gltf) claims->bufferStems.insert({out.parent_path(), out.stem().string()});
+    }
+    return claims;
+}
+
+bool sameContent(const ReadRoots& a, const std::string& uriA, const ReadRoots& b, const std::string& uriB) {
+    try {
+        const OpenedFile x = a.open(uriA, "images"), y = b.open(uriB, "images");
+        if (x.sameFileAs(y)) return true;
+        if (x.size() != y.size()) return false;
+        std::vector<std::uint8_t> chunk(1 << 16);
+        std::uint64_t at = 0;
+        bool same = true;
+        x.stream([&](const std::uint8_t* p, std::size_t n) {
+            if (!same) return;
+            y.readAt(at, chunk.data(), n);
+            same = std::memcmp(p, chunk.data(), n) == 0;
+            at += n;
+        });
+        return same;
+    } catch (const std::exception&) {
+        return false;
+    }
+}
+
+// Before anything is written: two files whose outputs would copy different images to the same place.
+// The later one in input order fails (exit 4), whatever the job count, so the outcome is the same on
+// every run.
+std::vector<std::optional<Error>> copyConflicts(const std::vector<BatchItem>& items, const JobOptions& o) {
+    std::vector<std::optional<Error>> errors(items.size());
+    if (o.embedResources || items.size() < 2) return errors;
+    struct Claim {
+        std::size_t item;
+        std::shared_ptr<const ReadRoots> roots;
+        std::string uri;
+    };
+    std::map<fs::path, Claim> copies;
+    for (std::size_t i = 0; i < items.size(); ++i) {
+        const BatchItem& it = items[i];
+        if (it.input == "-" || it.output == "-" || formatOf(it.output) != FileFormat::Gltf) continue;
+        Document doc;
+        try {
+            doc = readDocumentJson(it.input, o.read);
+        } catch (const std::exception&) {
+            continue;  // processFile says what is wrong with it
+        }
+        const fs::path outDir = it.output.parent_path().empty() ? fs::path(".") : it.output.parent_path();
+        for (const ResourceRef& r : uriResources(doc.json)) {
+            if (r.buffer || isRemoteUri(r.uri)) continue;
+            const fs::path rel = fs::path(decodeUri(r.uri)).lexically_normal();
+            if (rel.empty() || rel.is_absolute() || *rel.begin() == "..") continue;  // the writer refuses those itself
+            const std::vector<fs::path> planned = outputFiles(doc, it.output);
+            const fs::path dst = absoluteNormal(outDir / rel);
+            if (std::find_if(planned.begin() + 1, planned.end(), [&](const fs::path& p) { return absoluteNormal(p) == dst; }) == planned.end())
+                continue;
+            auto [at, fresh] = copies.emplace(dst, Claim{i, doc.roots, r.uri});
+            if (fresh || at->second.item == i || sameContent(*at->second.roots, at->second.uri, *doc.roots, r.uri)) continue;
+            errors[i] = Error(ExitCode::BadInput, it.input.string(),
+                              r.where() + " uri '" + r.uri + "' would be copied to " + dst.string() + ", where the output of " +
+                                  items[at->second.item].input.string() + " puts a different image");
+            break;
+        }
+    }
+    return errors;
+}
+
+}  // namespace
+
 std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobOptions& options, int jobs,
                                  bool keepGoing, const std::function<void(const Progress&)>& onProgress) {
     std::vector<ItemResult> results(items.size());
+    // Old buffer files are removed once per folder at the end, not folder-wide checks per file.
+    DeferredRemovals removals;
+    const std::vector<std::optional<Error>> conflicts = copyConflicts(items, options);
     if (jobs < 1) jobs = int(std::max(1u, std::thread::hardware_concurrency()));
     const int requested = jobs;
     jobs = int(std::min<std::size_t>(std::size_t(jobs), std::max<std::size_t>(items.size(), 1)));
     // Threads left over when there are fewer files than jobs work inside each file.
     JobOptions perFile = options;
     perFile.threads = std::max(1, requested / jobs);
+    perFile.claims = claimsOf(items);
     std::atomic<std::size_t> next{0};
     std::atomic<bool> stop{false};
     std::mutex lock;
@@ -146,6 +240,7 @@ std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobO
             }
             ItemResult& r = results[i];
             try {
+                if (conflicts[i]) throw *conflicts[i];
                 r.report = processFile(items[i].input, items[i].output, perFile);
             } catch (const GateError& e) {
                 r.report = e.report;

@@ -349,27 +349,34 @@ void checkWithTinygltf(const Document& doc) {
         throw InputError(firstLine(err));
 }
 
-Document loadDocument(const fs::path& path, const ReadBoundary& boundary) {
-    StageTimer timer;
-    std::shared_ptr<const FileBytes> file = readFileBytes(path);
-    timer.lap("read file");
+// The JSON of a GLB or .gltf, and where a GLB's chunks lie.
+Document parseDocument(const fs::path& path, const FileBytes& file, const ReadBoundary& boundary, GlbChunks* chunks, bool* glb) {
     Document doc;
     doc.roots = std::make_shared<const ReadRoots>(path == "-" ? fs::path(".") : path.parent_path(), boundary);
     doc.baseDir = doc.roots->base();
     doc.source = path;
-    const bool glb = file->size >= 4 && le32(file->data) == kGlbMagic;
-    GlbChunks chunks;
-    if (glb) {
-        chunks = splitGlb(*file);
-        doc.json = parseJson(chunks.json, chunks.jsonSize);
+    *glb = file.size >= 4 && le32(file.data) == kGlbMagic;
+    if (*glb) {
+        *chunks = splitGlb(file);
+        doc.json = parseJson(chunks->json, chunks->jsonSize);
     } else {
         std::size_t i = 0;
-        const std::uint8_t* bytes = file->data;
-        if (file->size >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3;
-        while (i < file->size && std::isspace(bytes[i])) ++i;
-        if (i == file->size || bytes[i] != '{') throw InputError("not a glTF file (neither GLB nor JSON)");
-        doc.json = parseJson(bytes, file->size);
+        const std::uint8_t* bytes = file.data;
+        if (file.size >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3;
+        while (i < file.size && std::isspace(bytes[i])) ++i;
+        if (i == file.size || bytes[i] != '{') throw InputError("not a glTF file (neither GLB nor JSON)");
+        doc.json = parseJson(bytes, file.size);
     }
+    return doc;
+}
+
+Document loadDocument(const fs::path& path, const ReadBoundary& boundary) {
+    StageTimer timer;
+    std::shared_ptr<const FileBytes> file = readFileBytes(path);
+    timer.lap("read file");
+    GlbChunks chunks;
+    bool glb = false;
+    Document doc = parseDocument(path, *file, boundary, &chunks, &glb);
     timer.lap("parse json");
     checkTopLevel(doc.json);
     checkStructure(doc.json);
@@ -431,6 +438,15 @@ std::vector<fs::path> referencedFiles(const Document& doc) {
 
 Document readDocument(const fs::path& path, const ReadBoundary& boundary) {
     return reportingFile(path, [&] { return loadDocument(path, boundary); });
+}
+
+Document readDocumentJson(const fs::path& path, const ReadBoundary& boundary) {
+    return reportingFile(path, [&] {
+        std::shared_ptr<const FileBytes> file = readFileBytes(path);
+        GlbChunks chunks;
+        bool glb = false;
+        return parseDocument(path, *file, boundary, &chunks, &glb);
+    });
 }
 
 Asset readAsset(const fs::path& path, const ReadBoundary& boundary) {

@@ -688,9 +688,13 @@ void OutputSet::commit(const fs::path& primary, const std::function<std::vector<
         p.temp.clear();
         committed_.push_back(p.destination);
     };
+    const std::size_t before = committed_.size();
     for (auto& p : pending_)
         if (p.get() != last) renameOne(*p);
-    if (last) renameOne(*last);
+    if (last) {
+        renameOne(*last);
+        std::rotate(committed_.begin() + std::ptrdiff_t(before), committed_.end() - 1, committed_.end());  // primary first
+    }
     // The renames reach the disk with their folders: "old or new" across a power cut too.
     std::set<std::pair<dev_t, ino_t>> synced;
     for (auto& p : pending_) {

@@ -47,7 +47,7 @@ public:
     void commit(const std::filesystem::path& primary,
                 const std::function<std::vector<std::filesystem::path>()>& obsolete = {});
 
-    // The destinations committed so far, in commit order.
+    // The destinations committed so far: each commit's primary first, then the files it committed with.
     const std::vector<std::filesystem::path>& committed() const { return committed_; }
 
 private:

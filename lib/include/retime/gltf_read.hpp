@@ -20,6 +20,9 @@ struct Asset {
 // Resources (external buffers) are read only inside `boundary` (boundary.hpp).
 Document readDocument(const std::filesystem::path& path, const ReadBoundary& boundary = {});
 
+// The JSON alone (no buffers read, nothing checked beyond its syntax): for planning a batch's files.
+Document readDocumentJson(const std::filesystem::path& path, const ReadBoundary& boundary = {});
+
 // The files a document names besides itself (external buffers and images, by URI; remote ones left
 // out), resolved as the boundary resolves them; whether they may be read is the boundary's call.
 std::vector<std::filesystem::path> referencedFiles(const Document& doc);

@@ -8,16 +8,14 @@
 #include <string>
 #include <vector>
 
+#include "retime/boundary.hpp"
 #include "retime/document.hpp"
 
 namespace retime {
 
-std::string sha256Hex(const void* data, std::size_t size);
-// Of a file's bytes; nothing when it cannot be read.
+std::string sha256Hex(const void* data, std::size_t size);  // SHA-256 from libcrypto
+// Of a regular file's bytes; nothing when it cannot be read or is not a regular file.
 std::optional<std::string> sha256File(const std::filesystem::path& path);
-
-// The files a glTF reads besides itself (external buffers and images), found from its JSON alone.
-std::vector<std::filesystem::path> filesReadBy(const std::filesystem::path& gltf);
 
 struct ManifestEntry {
     std::string input;
@@ -25,12 +23,14 @@ struct ManifestEntry {
     Json options;             // the tool's version and the options that shape the output
     std::vector<std::pair<std::string, std::string>> outputs;  // path, SHA-256: the file and what it reads
     std::string status;       // written, failed, max-error-exceeded, skipped, unchanged
+    std::string outputSha256;  // the output hashed as inputSha256 hashes an input (so an in-place rerun is known)
 };
 
-// The input's combined hash (input, then the files it reads); nothing when something cannot be read.
-std::optional<std::string> inputHash(const std::filesystem::path& input);
-// Every file written for an output (the file, its buffer, copied images) with its SHA-256.
-std::vector<std::pair<std::string, std::string>> outputHashes(const std::filesystem::path& output);
+// The input's combined hash (input, then the files it reads, through `boundary` as the run reads them);
+// nothing when something cannot be read.
+std::optional<std::string> inputHash(const std::filesystem::path& input, const ReadBoundary& boundary = {});
+// Each file written (FileReport::writtenFiles) with its SHA-256.
+std::vector<std::pair<std::string, std::string>> outputHashes(const std::vector<std::filesystem::path>& written);
 
 Json toJson(const ManifestEntry& e);
 // By input path. A missing file is an empty manifest; a malformed line is skipped.
@@ -38,8 +38,8 @@ std::map<std::string, ManifestEntry> readManifest(const std::filesystem::path& p
 // One JSON line per entry, written atomically.
 void writeManifest(const std::filesystem::path& path, const std::vector<ManifestEntry>& entries);
 
-// True when `previous` recorded this input hash and these options, and every output it recorded still
-// has its recorded hash: the file can be skipped.
+// True when `previous` recorded this input hash (or wrote a file with this hash in place) and these
+// options, and every output it recorded still has its recorded hash: the file can be skipped.
 bool unchanged(const ManifestEntry& previous, const std::string& inputSha256, const Json& options);
 
 }  // namespace retime

@@ -1,0 +1,22 @@
+#pragma once
+// The read boundary's options (--allow-root, --max-resource-bytes), shared by every command that reads
+// glTF files.
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include "retime/boundary.hpp"
+
+namespace cli {
+
+struct BoundaryOptions {
+    std::vector<std::string> allowRoots;
+    std::string maxResourceBytes;
+};
+
+void addBoundaryOptions(CLI::App& cmd, BoundaryOptions& o);
+// Checked: each root an existing folder, the size a byte count ("2G", "512M", "100000"). Usage error otherwise.
+retime::ReadBoundary boundaryFrom(const BoundaryOptions& o);
+
+}  // namespace cli
