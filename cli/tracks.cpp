@@ -38,11 +38,12 @@ Runner addTracks(CLI::App& app) {
     cmd->footer("Examples:\n"
                 "  gltf-retime tracks export walk.glb --as euler:ZXY -o walk.csv\n"
                 "  gltf-retime tracks export walk.glb --node elbow --at 30 --format json -o -\n"
-                "  gltf-retime tracks import walk.glb --from walk.csv -o walk_edited.glb");
+                "  gltf-retime tracks import walk.glb --from walk.csv -o walk_edited.glb\n"
+                "  gltf-retime tracks import walk.glb --from elbow.json --replace -o walk_edited.glb");
     struct Options {
         std::string input, output = "-", as = "quat", format, at = "keys", from, animation, path = "rotation";
         std::vector<std::string> nodes;
-        bool degrees = false, radians = false;
+        bool degrees = false, radians = false, replace = false;
         double gimbal = 1.0;
     };
     auto o = std::make_shared<Options>();
@@ -63,6 +64,9 @@ Runner addTracks(CLI::App& app) {
     im->add_option("--from", o->from, "the table (.csv or .json)")->required();
     im->add_option("-o,--output", o->output, "the glTF file to write")->required();
     im->add_option("--as", o->as, "the representation the table must hold (its header says; checked when given)");
+    im->add_flag("--replace", o->replace,
+                 "each channel in the table becomes exactly its rows (default: the rows replace the keys at their times and add the "
+                 "others, every other key stays)");
     return [o, ex, im] {
         if (ex->parsed()) {
             if (o->degrees && o->radians) throw Error(ExitCode::Usage, "", "--degrees and --radians exclude each other");
@@ -116,12 +120,16 @@ Runner addTracks(CLI::App& app) {
                 throw Error(ExitCode::Usage, o->from, "the table holds " + retime::toString(table.format) + ", not " + o->as);
             if (retime::samePath(o->input, o->output)) throw Error(ExitCode::Usage, o->output, "output is the input file");
             retime::Document doc = retime::readDocument(o->input);
+            retime::ImportSummary summary;
             try {
-                retime::applyTable(doc, table);
+                summary = retime::applyTable(doc, table, o->replace ? retime::ImportMode::Replace : retime::ImportMode::Merge);
             } catch (const retime::InputError& e) {
                 throw Error(ExitCode::BadInput, o->from, e.what());
+            } catch (const Error& e) {
+                throw Error(e.code, e.path.empty() ? o->input : e.path, e.what());
             }
             retime::writeDocument(doc, o->output);
+            std::cerr << retime::summaryLine(summary) << "\n";
             return 0;
         }
         return int(ExitCode::Usage);

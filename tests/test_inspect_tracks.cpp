@@ -204,7 +204,10 @@ TEST(Tables, ExportThenImportGivesBackTheRotations) {
                 ToolRun r = runTool({"tracks", "export", in.string(), "--as", rep, "-o", table.string()});
                 ASSERT_EQ(r.exitCode, 0) << sample << " " << rep << r.err;
                 const fs::path out = dir / (std::string("back.") + (std::string(sample).ends_with(".glb") ? "glb" : "gltf"));
-                r = runTool({"tracks", "import", in.string(), "--from", table.string(), "-o", out.string()});
+                // splines.gltf's rotations are CUBICSPLINE: a table (no tangents) goes back in only as their replacement
+                std::vector<std::string> args = {"tracks", "import", in.string(), "--from", table.string(), "-o", out.string()};
+                if (std::string(sample) == "splines.gltf") args.push_back("--replace");
+                r = runTool(args);
                 ASSERT_EQ(r.exitCode, 0) << sample << " " << rep << r.err;
                 retime::Asset back = retime::readAsset(out);
                 for (std::size_t a = 0; a < src.clips.size(); ++a)

@@ -109,14 +109,75 @@ std::optional<TableFormat> formatOfColumns(const std::vector<std::string>& cols)
     return std::nullopt;
 }
 
-Quat rotationOf(const std::vector<double>& v, const TableFormat& f, const std::string& where) {
+// Doubles at or beyond this round to infinity in float32: FLT_MAX plus half its ulp, where the tie goes
+// to the even neighbour, which is 2^128. Checked in double so that no conversion ever overflows.
+constexpr double kFloatOverflow = 0x1.ffffffp127;
+
+bool fitsFloat(double v) { return std::abs(v) < kFloatOverflow; }
+
+// A float32 quaternion of unit length keeps its squared length within ~2.4e-7 of 1 (decode's threshold
+// too): further than that the row was not unit length and is repaired by normalizing.
+constexpr double kUnitSquaredTolerance = 5e-7;
+
+std::string channelName(const TableChannel& ch) { return ch.animation + "/" + ch.node + "/" + toString(ch.path); }
+
+// Where a row's time or values are in the table: its CSV line, its JSON path, or (a table built in code)
+// its channel and row number.
+std::string rowWhere(const TableChannel& ch, std::size_t k, const char* jsonArray) {
+    if (ch.rows[k].line) return "line " + std::to_string(ch.rows[k].line);
+    if (!ch.where.empty() && ch.where[0] == '/') return ch.where + "/" + jsonArray + "/" + std::to_string(k);
+    return "channel " + channelName(ch) + " row " + std::to_string(k + 1);
+}
+
+std::string valueWhere(const TableChannel& ch, std::size_t k, std::size_t i, const TableFormat& f) {
+    const std::string column = ch.path == TargetPath::Rotation ? rotationColumns(f)[i] : std::string(1, char('x' + i));
+    if (ch.rows[k].line) return rowWhere(ch, k, "values") + " " + column;
+    if (!ch.where.empty() && ch.where[0] == '/') return rowWhere(ch, k, "values") + "/" + std::to_string(i) + " (" + column + ")";
+    return rowWhere(ch, k, "values") + " " + column;
+}
+
+// The row's time as the file will store it, refused when no file can: negative, beyond float32, or not
+// after the row before once both are float32 (two keys at one time, or out of order).
+float checkedTime(const TableChannel& ch, std::size_t k) {
+    const double t = ch.rows[k].time;
+    auto fail = [&](const std::string& why) { return InputError(rowWhere(ch, k, "times") + ": time " + number(t) + " " + why); };
+    if (!std::isfinite(t)) throw fail("is not a finite number");
+    if (t < 0) throw fail("is negative");
+    if (!fitsFloat(t)) throw fail("is beyond float32's range (glTF stores times as float32)");
+    const float f = float(t) + 0.0f;  // + 0.0f: no -0 in a file
+    if (k) {
+        const double before = ch.rows[k - 1].time;
+        if (!(t > before)) throw fail("does not increase (the row before is at " + number(before) + ")");
+        if (fitsFloat(before) && !(f > float(before)))
+            throw fail("is the same float32 time as the row before's " + number(before) + " (glTF stores times as float32)");
+    }
+    return f;
+}
+
+// Every value of the row within float32's range: translations and scales are stored as float32, and
+// a rotation component or angle that large has no meaning a file could keep.
+void checkValues(const TableChannel& ch, std::size_t k, const TableFormat& f) {
+    const std::vector<double>& v = ch.rows[k].values;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        if (!std::isfinite(v[i])) throw InputError(valueWhere(ch, k, i, f) + ": " + number(v[i]) + " is not a finite number");
+        if (!fitsFloat(v[i])) throw InputError(valueWhere(ch, k, i, f) + ": " + number(v[i]) + " is beyond float32's range");
+    }
+}
+
+// The row's rotation as a unit quaternion; `nonUnit` tells whether a quaternion row had to be
+// normalized. Values are within float32's range (checkValues) but angles, axes and matrices can still
+// give a non-finite or zero result, which is refused rather than stored.
+Quat rotationOf(const TableChannel& ch, std::size_t k, const TableFormat& f, bool* nonUnit) {
+    const std::vector<double>& v = ch.rows[k].values;
+    auto where = [&] { return rowWhere(ch, k, "values"); };
     const double unit = f.degrees ? 1.0 / kDeg : 1.0;
     Quat q(1.0, 0.0, 0.0, 0.0);
     switch (f.representation) {
         case Representation::Quaternion: q = fromXYZW(v[0], v[1], v[2], v[3]); break;
         case Representation::Euler: q = fromEuler({v[0] * unit, v[1] * unit, v[2] * unit}, f.order); break;
         case Representation::AxisAngle:
-            if (v[0] == 0 && v[1] == 0 && v[2] == 0 && v[3] != 0) throw InputError(where + ": an axis of length 0");
+            // fromAxisAngle takes an axis whose length underflows for no turn at all
+            if (!(glm::length(glm::dvec3(v[0], v[1], v[2])) > 0) && v[3] != 0) throw InputError(where() + ": an axis of length 0");
             q = fromAxisAngle({v[0], v[1], v[2]}, v[3] * unit);
             break;
         case Representation::Matrix: {
@@ -126,14 +187,25 @@ Quat rotationOf(const std::vector<double>& v, const TableFormat& f, const std::s
             try {
                 q = fromMatrix(m);
             } catch (const std::invalid_argument& e) {
-                throw InputError(where + ": " + e.what());
+                throw InputError(where() + ": " + e.what());
             }
             break;
         }
     }
-    const double n = std::sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w);
-    if (!(n > 1e-9)) throw InputError(where + ": not a rotation (length " + number(n) + ")");
+    const double n2 = q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w;
+    const double n = std::sqrt(n2);
+    if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.w) || !std::isfinite(n))
+        throw InputError(where() + ": not a rotation (its quaternion is not finite)");
+    if (!(n > 1e-9)) throw InputError(where() + ": not a rotation (length " + number(n) + ")");
+    if (nonUnit) *nonUnit = f.representation == Representation::Quaternion && std::abs(n2 - 1.0) > kUnitSquaredTolerance;
     return q / n;
+}
+
+// What readTable checks of each row once it is read, so a table that reads is one that imports.
+void checkRow(const TableChannel& ch, std::size_t k, const TableFormat& f) {
+    checkedTime(ch, k);
+    checkValues(ch, k, f);
+    if (ch.path == TargetPath::Rotation) rotationOf(ch, k, f, nullptr);
 }
 
 // The float32 quaternion whose rotation is nearest to q: round, then, when that is not within 1e-7
@@ -341,25 +413,39 @@ Table readTable(const std::string& text, bool json) {
             t.format = *f;
             t.format.degrees = j.value("units", std::string("degrees")) != "radians";
             const Json& chans = j.at("channels");
+            if (!chans.is_array()) throw InputError("/channels: not an array");
             for (std::size_t i = 0; i < chans.size(); ++i) {
                 const std::string where = "/channels/" + std::to_string(i);
-                const Json& c = chans[i];
                 TableChannel ch;
-                ch.animation = c.contains("animation") ? (c["animation"].is_string() ? c["animation"].get<std::string>() : c["animation"].dump()) : "0";
-                ch.node = c.at("node").is_string() ? c["node"].get<std::string>() : c["node"].dump();
-                ch.path = parsePath(c.at("path").get<std::string>(), where);
-                ch.interpolation = parseInterpolation(c.value("interpolation", std::string("LINEAR")), where);
-                const std::size_t width = ch.path == TargetPath::Rotation ? rotationColumns(t.format).size() : 3;
-                const Json& times = c.at("times");
-                const Json& values = c.at("values");
-                if (times.size() != values.size()) throw InputError(where + ": " + std::to_string(times.size()) + " times but " + std::to_string(values.size()) + " values");
-                for (std::size_t k = 0; k < times.size(); ++k) {
-                    TableRow r;
-                    r.time = times[k].get<double>();
-                    if (!values[k].is_array() || values[k].size() != width)
-                        throw InputError(where + "/values/" + std::to_string(k) + ": expected " + std::to_string(width) + " numbers");
-                    for (const Json& v : values[k]) r.values.push_back(v.get<double>());
-                    ch.rows.push_back(std::move(r));
+                ch.where = where;
+                try {
+                    const Json& c = chans[i];
+                    ch.animation = c.contains("animation") ? (c["animation"].is_string() ? c["animation"].get<std::string>() : c["animation"].dump()) : "0";
+                    ch.node = c.at("node").is_string() ? c["node"].get<std::string>() : c["node"].dump();
+                    ch.path = parsePath(c.at("path").get<std::string>(), where);
+                    ch.interpolationStated = c.contains("interpolation");
+                    ch.interpolation = parseInterpolation(c.value("interpolation", std::string("LINEAR")), where);
+                    const std::size_t width = ch.path == TargetPath::Rotation ? rotationColumns(t.format).size() : 3;
+                    const Json& times = c.at("times");
+                    const Json& values = c.at("values");
+                    if (!times.is_array() || !values.is_array()) throw InputError(where + ": times and values must be arrays");
+                    if (times.size() != values.size()) throw InputError(where + ": " + std::to_string(times.size()) + " times but " + std::to_string(values.size()) + " values");
+                    for (std::size_t k = 0; k < times.size(); ++k) {
+                        TableRow r;
+                        if (!times[k].is_number()) throw InputError(where + "/times/" + std::to_string(k) + ": not a number");
+                        r.time = times[k].get<double>();
+                        if (!values[k].is_array() || values[k].size() != width)
+                            throw InputError(where + "/values/" + std::to_string(k) + ": expected " + std::to_string(width) + " numbers");
+                        for (std::size_t n = 0; n < width; ++n) {
+                            if (!values[k][n].is_number())
+                                throw InputError(where + "/values/" + std::to_string(k) + "/" + std::to_string(n) + ": not a number");
+                            r.values.push_back(values[k][n].get<double>());
+                        }
+                        ch.rows.push_back(std::move(r));
+                        checkRow(ch, k, t.format);
+                    }
+                } catch (const Json::exception& e) {
+                    throw InputError(where + ": malformed channel: " + e.what());
                 }
                 t.channels.push_back(std::move(ch));
             }
@@ -406,17 +492,21 @@ Table readTable(const std::string& text, bool json) {
         const std::string anim = col.count("animation") ? f[col["animation"]] : "0";
         const std::string node = f[col["node"]];
         const TargetPath path = parsePath(f[col["path"]], where);
-        const Interpolation interp = parseInterpolation(col.count("interpolation") ? f[col["interpolation"]] : "", where);
+        const std::string interpText = col.count("interpolation") ? f[col["interpolation"]] : "";
+        const Interpolation interp = parseInterpolation(interpText, where);
         if (t.channels.empty() || t.channels.back().animation != anim || t.channels.back().node != node || t.channels.back().path != path) {
             TableChannel ch;
             ch.animation = anim, ch.node = node, ch.path = path, ch.interpolation = interp;
+            ch.interpolationStated = !interpText.empty();
+            ch.where = where;
             t.channels.push_back(std::move(ch));
         }
         TableChannel& ch = t.channels.back();
-        if (ch.interpolation != interp) throw InputError(where + ": the interpolation changes inside a channel");
+        if (ch.interpolation != interp || ch.interpolationStated != !interpText.empty())
+            throw InputError(where + ": the interpolation changes inside a channel");
         TableRow r;
+        r.line = lineNo;
         r.time = parseNumber(f[col["time"]], where + " time");
-        if (!ch.rows.empty() && !(r.time > ch.rows.back().time)) throw InputError(where + ": time " + f[col["time"]] + " does not increase");
         if (path == TargetPath::Rotation) {
             if (rot.empty()) throw InputError(where + ": a rotation row, but the header has no rotation columns");
             for (const std::string& c : rot) r.values.push_back(parseNumber(f[col[c]], where + " " + c));
@@ -425,34 +515,85 @@ Table readTable(const std::string& text, bool json) {
             for (const char* c : {"x", "y", "z"}) r.values.push_back(parseNumber(f[col[c]], where + " " + c));
         }
         ch.rows.push_back(std::move(r));
+        checkRow(ch, ch.rows.size() - 1, t.format);
     }
     return t;
 }
 
-Track importChannel(const TableChannel& ch, const TableFormat& format, const Track& kind) {
+Track importChannel(const TableChannel& ch, const TableFormat& format, const Track& kind, std::size_t* normalized) {
     Track t;
     t.node = kind.node, t.path = kind.path, t.pointer = kind.pointer, t.rotation = kind.rotation;
     t.components = kind.components, t.sourceSampler = kind.sourceSampler;
-    t.interpolation = ch.interpolation;
-    const std::string where = "channel " + ch.animation + "/" + ch.node + "/" + toString(ch.path);
+    t.interpolation = ch.interpolationStated ? ch.interpolation : kind.interpolation == Interpolation::Step ? Interpolation::Step : Interpolation::Linear;
+    const std::size_t width = t.rotation ? rotationColumns(format).size() : std::size_t(t.components);
+    t.times.reserve(ch.rows.size());
+    t.values.reserve(ch.rows.size() * std::size_t(t.components));
+    std::size_t repaired = 0;
     for (std::size_t k = 0; k < ch.rows.size(); ++k) {
-        const TableRow& r = ch.rows[k];
-        const float time = float(r.time);
-        if (!(time >= 0)) throw InputError(where + " row " + std::to_string(k + 1) + ": negative time");
-        if (!t.times.empty() && !(time > t.times.back()))
-            throw InputError(where + " row " + std::to_string(k + 1) + ": times closer than float32 can tell apart");
-        t.times.push_back(time);
+        if (ch.rows[k].values.size() != width)
+            throw InputError(rowWhere(ch, k, "values") + ": " + std::to_string(ch.rows[k].values.size()) + " values, not " + std::to_string(width));
+        t.times.push_back(checkedTime(ch, k));
+        checkValues(ch, k, format);
         if (t.rotation) {
+            bool nonUnit = false;
             float q[4];
-            nearestFloatRotation(rotationOf(r.values, format, where + " row " + std::to_string(k + 1)), q);
+            nearestFloatRotation(rotationOf(ch, k, format, &nonUnit), q);
+            repaired += nonUnit;
             t.values.insert(t.values.end(), q, q + 4);
         } else {
-            for (double v : r.values) t.values.push_back(float(v));
+            for (double v : ch.rows[k].values) t.values.push_back(float(v));
         }
     }
-    if (t.times.empty()) throw InputError(where + ": no rows");
+    if (t.times.empty()) throw InputError((ch.where.empty() ? "channel " + channelName(ch) : ch.where) + ": no rows");
     alignHemispheres(t);
+    if (normalized) *normalized = repaired;
     return t;
+}
+
+Track mergeChannel(const TableChannel& ch, const TableFormat& format, const Track& existing, ImportMode mode, ChannelImport* stats) {
+    const std::string where = (ch.where.empty() ? "" : ch.where + ": ") + "channel " + channelName(ch);
+    if (mode == ImportMode::Merge && existing.interpolation == Interpolation::CubicSpline)
+        throw InputError(where + " is CUBICSPLINE in the file, and a table has no tangents to merge its rows with"
+                                 " (--replace makes the channel exactly the table's rows)");
+    if (mode == ImportMode::Merge && ch.interpolationStated && ch.interpolation != existing.interpolation)
+        throw InputError(where + " is " + toString(existing.interpolation) + " in the file but " + toString(ch.interpolation) +
+                         " in the table: merging would change the curve between the keys the table leaves out"
+                         " (--replace makes the channel exactly the table's rows)");
+    ChannelImport s;
+    s.animation = ch.animation, s.node = ch.node, s.path = ch.path;
+    Track rows = importChannel(ch, format, existing, &s.normalized);
+    // Both key lists are strictly increasing float32 times: one walk pairs the equal ones.
+    const std::size_t width = std::size_t(rows.components);
+    Track merged = rows;
+    if (mode == ImportMode::Merge) merged.times.clear(), merged.values.clear();
+    std::size_t i = 0, k = 0;
+    const std::size_t n = existing.keyCount(), m = rows.keyCount();
+    while (i < n || k < m) {
+        const bool fromFile = k == m || (i < n && existing.times[i] < rows.times[k]);
+        const bool same = i < n && k < m && existing.times[i] == rows.times[k];
+        if (fromFile) {
+            if (mode == ImportMode::Merge) {
+                merged.times.push_back(existing.times[i]);
+                merged.values.insert(merged.values.end(), existing.value(i), existing.value(i) + width);
+                ++s.kept;
+            } else {
+                ++s.removed;
+            }
+            ++i;
+            continue;
+        }
+        ++(same ? s.replaced : s.added);
+        if (mode == ImportMode::Merge) {
+            merged.times.push_back(rows.times[k]);
+            merged.values.insert(merged.values.end(), rows.value(k), rows.value(k) + width);
+        }
+        i += same;
+        ++k;
+    }
+    // The rows were aligned among themselves; next to kept keys they may sit in the other hemisphere.
+    if (mode == ImportMode::Merge) alignHemispheres(merged);
+    if (stats) *stats = s;
+    return merged;
 }
 
 }  // namespace retime
@@ -545,41 +686,70 @@ Table exportTable(const Document& doc, const TableSelection& sel, const ExportOp
     return table;
 }
 
-void applyTable(Document& doc, const Table& table) {
+ImportSummary applyTable(Document& doc, const Table& table, ImportMode mode) {
     const std::vector<std::string> anims = animationNames(doc), nodes = nodeNames(doc);
     std::map<std::size_t, Clip> clips;
-    std::map<std::pair<std::size_t, std::size_t>, bool> replaced;
+    std::map<std::pair<std::size_t, std::size_t>, bool> imported;
+    ImportSummary summary;
     for (const TableChannel& ch : table.channels) {
+        const std::string where = ch.where.empty() ? "" : ch.where + ": ";
         const int a = resolve(ch.animation, anims);
-        if (a < 0) throw InputError("the table names animation '" + ch.animation + "', which the file does not have (it has " + listOf(labels(anims)) + ")");
+        if (a < 0)
+            throw InputError(where + "the table names animation '" + ch.animation + "', which the file does not have (it has " + listOf(labels(anims)) + ")");
         const int n = resolve(ch.node, nodes);
-        if (n < 0) throw InputError("the table names node '" + ch.node + "', which the file does not have");
+        if (n < 0) throw InputError(where + "the table names node '" + ch.node + "', which the file does not have");
         Clip& clip = clips[std::size_t(a)];
         if (clip.tracks.empty()) {
             clip.sourceIndex = a;
             clip.name = anims[std::size_t(a)];
-            for (std::size_t c = 0; c < channelCount(doc, std::size_t(a)); ++c) {
-                Track t = decodeChannel(doc, std::size_t(a), c);
-                t.keepSource = true;
-                clip.tracks.push_back(std::move(t));
-            }
+            // A channel that does not decode is the document's fault, not the table's: an Error, which
+            // the caller names by the document's file rather than the table's.
+            for (std::size_t c = 0; c < channelCount(doc, std::size_t(a)); ++c) try {
+                    Track t = decodeChannel(doc, std::size_t(a), c);
+                    t.keepSource = true;
+                    clip.tracks.push_back(std::move(t));
+                } catch (const InputError& e) {
+                    throw Error(ExitCode::BadInput, "", e.what());
+                }
         }
         bool found = false;
         for (std::size_t c = 0; c < clip.tracks.size(); ++c) {
             Track& t = clip.tracks[c];
             if (t.node != n || tablePath(t) != ch.path || (ch.path == TargetPath::Rotation && !t.rotation)) continue;
-            if (replaced[{std::size_t(a), c}]) throw InputError("the table holds channel " + ch.animation + "/" + ch.node + "/" + toString(ch.path) + " twice");
-            t = importChannel(ch, table.format, t);
-            replaced[{std::size_t(a), c}] = true;
+            if (imported[{std::size_t(a), c}]) throw InputError(where + "the table holds channel " + ch.animation + "/" + ch.node + "/" + toString(ch.path) + " twice");
+            ChannelImport stats;
+            t = mergeChannel(ch, table.format, t, mode, &stats);
+            summary.channels.push_back(std::move(stats));
+            imported[{std::size_t(a), c}] = true;
             found = true;
             break;
         }
         if (!found)
-            throw InputError("animation '" + ch.animation + "' has no " + std::string(toString(ch.path)) + " channel for node '" + ch.node + "'");
+            throw InputError(where + "animation '" + ch.animation + "' has no " + std::string(toString(ch.path)) + " channel for node '" + ch.node + "'");
     }
     std::vector<Clip> list;
     for (auto& [a, c] : clips) list.push_back(std::move(c));
     encodeAnimations(doc, list);
+    return summary;
+}
+
+ChannelImport ImportSummary::total() const {
+    ChannelImport t;
+    for (const ChannelImport& c : channels) {
+        t.replaced += c.replaced, t.added += c.added, t.kept += c.kept, t.removed += c.removed;
+        t.normalized += c.normalized;
+    }
+    return t;
+}
+
+std::string summaryLine(const ImportSummary& summary) {
+    auto count = [](std::size_t n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); };
+    const ChannelImport t = summary.total();
+    std::string line = "imported " + count(summary.channels.size(), "channel", "channels") + ": " + count(t.replaced, "key", "keys") +
+                       " replaced, " + std::to_string(t.added) + " added, " + std::to_string(t.kept) + " kept";
+    if (t.removed) line += ", " + std::to_string(t.removed) + " removed";
+    if (t.normalized) line += "; " + count(t.normalized, "quaternion row", "quaternion rows") + " normalized";
+    return line;
 }
 
 }  // namespace retime

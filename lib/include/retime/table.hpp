@@ -32,7 +32,8 @@ std::vector<std::string> rotationColumns(const TableFormat& f);
 struct TableRow {
     double time = 0.0;
     std::vector<double> values;
-    bool gimbal = false;  // Euler: the middle angle within the threshold of +-90 degrees
+    bool gimbal = false;    // Euler: the middle angle within the threshold of +-90 degrees
+    std::size_t line = 0;   // the CSV line it was read from (0: not from CSV), for errors found later
 };
 
 struct TableChannel {
@@ -40,6 +41,10 @@ struct TableChannel {
     std::string node;       // likewise
     TargetPath path = TargetPath::Rotation;
     Interpolation interpolation = Interpolation::Linear;  // LINEAR or STEP
+    // False when the table left the interpolation out (no column, an empty cell, no JSON key): importing
+    // then keeps the channel's own rather than imposing LINEAR on a STEP channel.
+    bool interpolationStated = true;
+    std::string where;      // where it was read from, for errors: "line 7" (its first CSV row) or "/channels/2"
     std::vector<TableRow> rows;
 };
 
@@ -64,14 +69,44 @@ TableChannel exportTrack(const Track& track, const ExportOptions& options);
 
 std::string writeCsv(const Table& table);
 std::string writeJson(const Table& table);
-// Throws InputError naming the line (CSV) or the JSON path for anything malformed: unknown columns,
-// a wrong number of values, a time that is not a number or not increasing within a channel.
+// Throws InputError naming the line (CSV) or the JSON path for anything malformed or that no glTF file
+// can hold: unknown columns, a wrong number of values, a value that is not a number; a time that is
+// negative, beyond float32's range, or not increasing within a channel once rounded to float32 (what
+// the file stores); a value beyond float32's range; a rotation row that is no rotation (a zero or
+// non-finite quaternion, a singular matrix, angles whose quaternion is not finite).
 Table readTable(const std::string& text, bool json);
 
 // The rows of a channel as a track of `kind` (rotations converted to unit quaternions: matrices by the
 // largest-diagonal branch after re-orthonormalizing, Euler angles in the table's order; hemispheres
-// aligned). Throws InputError for a row that is no rotation (a singular matrix, a zero quaternion).
-Track importChannel(const TableChannel& channel, const TableFormat& format, const Track& kind);
+// aligned), with the table's interpolation. Checks every row as readTable does (a table may be built in
+// code) and throws InputError naming the row. `normalized`, when given, receives the number of quaternion
+// rows whose length was not 1 beyond float32 rounding (normalized here: counted as repaired).
+Track importChannel(const TableChannel& channel, const TableFormat& format, const Track& kind, std::size_t* normalized = nullptr);
+
+// What importing did to one channel. Keys are matched by float32 time, as the file stores them.
+struct ChannelImport {
+    std::string animation, node;  // as the table names them
+    TargetPath path = TargetPath::Rotation;
+    std::size_t replaced = 0;     // keys at a row's time, now holding the row's value
+    std::size_t added = 0;        // rows at times the channel had no key at
+    std::size_t kept = 0;         // keys no row touched (merge only)
+    std::size_t removed = 0;      // keys no row touched, gone (--replace only)
+    std::size_t normalized = 0;   // quaternion rows not of unit length, normalized
+};
+
+enum class ImportMode {
+    Merge,    // the rows replace the keys at their times and add the others; every other key stays
+    Replace,  // the channel becomes exactly the table's rows
+};
+
+// The channel `existing` with the table's rows imported by `mode`: merged in time order (hemispheres
+// re-aligned over the whole channel, so a kept key may change sign, never rotation), or in its place.
+// Merging keeps the channel's interpolation: it throws InputError for a CUBICSPLINE channel (a table has
+// no tangents) and for a stated interpolation that differs from the channel's (the keys not in the
+// table would change their curve). Replacing takes the table's interpolation (the channel's own when the
+// table states none, LINEAR for a CUBICSPLINE channel). The result is stored as float32.
+Track mergeChannel(const TableChannel& channel, const TableFormat& format, const Track& existing, ImportMode mode,
+                   ChannelImport* stats = nullptr);
 
 }  // namespace retime
 
@@ -88,9 +123,20 @@ struct TableSelection {
 // does not exist, naming the ones that do.
 Table exportTable(const Document& doc, const TableSelection& selection, const ExportOptions& options);
 
-// Writes each table channel back into the matching channel (animation + node + path) of the document,
-// converted and hemisphere-aligned; every other channel keeps its sampler and accessors byte for byte.
-// Throws InputError when the table names an animation, node or channel the document does not have.
-void applyTable(Document& doc, const Table& table);
+struct ImportSummary {
+    std::vector<ChannelImport> channels;  // in table order
+    ChannelImport total() const;          // the counts added up (names empty)
+};
+
+// Writes each table channel into the matching channel (animation + node + path) of the document by
+// mergeChannel; every other channel keeps its sampler and accessors byte for byte. Throws InputError,
+// naming where in the table, when it names an animation, node or channel the document does not have or
+// one channel twice, or when mergeChannel refuses; Error (BadInput, no path) when a channel of the
+// document itself does not decode. The document is unchanged by either.
+ImportSummary applyTable(Document& doc, const Table& table, ImportMode mode = ImportMode::Merge);
+
+// "imported 2 channels: 1 key replaced, 0 added, 1742 kept" (", N removed" and "; N quaternion rows
+// normalized" when there are any).
+std::string summaryLine(const ImportSummary& summary);
 
 }  // namespace retime
