@@ -5,9 +5,13 @@
 // writes nothing, and the floats that come out.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <charconv>
+#include <cmath>
 #include <cstring>
 #include <fstream>
+#include <stdexcept>
 
 #include "../samples/builder.hpp"
 #include "retime/gltf_read.hpp"
