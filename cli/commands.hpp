@@ -59,4 +59,8 @@ retime::EulerOrder parseEulerOrder(const std::string& name);  // Usage error for
 // "gltf-retime: error: PATH: message" (PATH left out when empty).
 void printError(const std::string& path, const std::string& message);
 
+// Flushes standard output: a write that failed (a full disk, a closed pipe) is an error naming it,
+// exit 5 unless the run already failed otherwise. Returns the exit code.
+int finishStdout(int code);
+
 }  // namespace cli

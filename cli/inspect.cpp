@@ -2,6 +2,7 @@
 #include <iostream>
 
 #include "commands.hpp"
+#include "retime/json_text.hpp"
 #include "retime/error.hpp"
 #include "retime/format.hpp"
 #include "retime/gltf_read.hpp"
@@ -112,7 +113,7 @@ Runner addInspect(CLI::App& app) {
                 if (!exitCode) exitCode = int(e.code);
             }
         }
-        if (o->json) std::cout << (all.size() == 1 && o->inputs.size() == 1 ? all[0] : all).dump(2) << "\n";
+        if (o->json) std::cout << retime::dumpJson(all.size() == 1 && o->inputs.size() == 1 ? all[0] : all, 2) << "\n";
         return exitCode;
     };
 }

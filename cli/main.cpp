@@ -94,14 +94,15 @@ int main(int argc, char** argv) {
         cli::printError("", message + " (see gltf-retime help " + (argc >= 2 ? std::string(argv[1]) : "") + ")");
         return int(retime::ExitCode::Usage);
     }
+    int code = int(retime::ExitCode::Usage);
     try {
-        for (CLI::App* sub : app.get_subcommands()) return commands.at(sub->get_name())();
+        for (CLI::App* sub : app.get_subcommands()) code = commands.at(sub->get_name())();
     } catch (const retime::Error& e) {
         cli::printError(e.path, e.what());
-        return int(e.code);
+        code = int(e.code);
     } catch (const std::exception& e) {
         cli::printError("", std::string("internal error: ") + e.what());
-        return int(retime::ExitCode::Internal);
+        code = int(retime::ExitCode::Internal);
     }
-    return int(retime::ExitCode::Usage);
+    return cli::finishStdout(code);
 }

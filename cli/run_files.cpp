@@ -1,6 +1,8 @@
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -8,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "retime/json_text.hpp"
 #include "retime/manifest.hpp"
 #include "retime/plot.hpp"
 #include "retime/gltf_read.hpp"
@@ -24,6 +27,16 @@ void printError(const std::string& path, const std::string& message) {
     for (char& c : line)
         if (c == '\n' || c == '\r') c = ' ';
     std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+int finishStdout(int code) {
+    errno = 0;
+    std::cout.flush();
+    const bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout);
+    if (!failed) return code;
+    const int e = errno;
+    printError("<stdout>", std::string("write failed: ") + std::strerror(e ? e : EIO));
+    return code ? code : int(ExitCode::OutputFailed);
 }
 
 void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
@@ -287,7 +300,7 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
     }
     if (!c.report.empty()) {
         retime::RunInfo info{RETIME_VERSION, command, optionsForReport};
-        std::string text = retime::runReportJson(info, files).dump(2) + "\n";
+        std::string text = retime::dumpJson(retime::runReportJson(info, files), 2) + "\n";
         if (c.report == "-") {
             std::cout << text;
         } else {

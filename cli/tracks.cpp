@@ -45,6 +45,7 @@ Runner addTracks(CLI::App& app) {
         std::vector<std::string> nodes;
         bool degrees = false, radians = false, replace = false;
         double gimbal = 1.0;
+        BoundaryOptions boundary;
     };
     auto o = std::make_shared<Options>();
     CLI::App* ex = cmd->add_subcommand("export", "Write a file's tracks as a table");
@@ -59,7 +60,9 @@ Runner addTracks(CLI::App& app) {
     ex->add_option("--format", o->format, "csv or json (default: from -o's extension, else csv)")->check(CLI::IsMember({"csv", "json"}));
     ex->add_option("--at", o->at, "keys (default: the source keys) or a frame rate to sample at");
     ex->add_option("--gimbal-threshold", o->gimbal, "Euler rows within this many degrees of +-90 (middle angle) are flagged (default 1)");
+    addBoundaryOptions(*ex, o->boundary);
     CLI::App* im = cmd->add_subcommand("import", "Write a table's tracks back into a file");
+    addBoundaryOptions(*im, o->boundary);
     im->add_option("input", o->input, "glTF file")->required();
     im->add_option("--from", o->from, "the table (.csv or .json)")->required();
     im->add_option("-o,--output", o->output, "the glTF file to write")->required();
@@ -88,7 +91,7 @@ Runner addTracks(CLI::App& app) {
             const std::string format = !o->format.empty() ? o->format : extensionOf(o->output) == "json" ? "json" : "csv";
             if (o->output != "-" && extensionOf(o->output) != format)
                 throw Error(ExitCode::Usage, o->output, "the table is " + format + " but the file is named ." + extensionOf(o->output));
-            retime::Document doc = retime::readDocument(o->input);
+            retime::Document doc = retime::readDocument(o->input, boundaryFrom(o->boundary));
             retime::Table table;
             try {
                 table = retime::exportTable(doc, sel, options);
@@ -119,7 +122,7 @@ Runner addTracks(CLI::App& app) {
             if (im->get_option("--as")->count() && retime::toString(formatFrom(o->as, !table.format.degrees)) != retime::toString(table.format))
                 throw Error(ExitCode::Usage, o->from, "the table holds " + retime::toString(table.format) + ", not " + o->as);
             if (retime::samePath(o->input, o->output)) throw Error(ExitCode::Usage, o->output, "output is the input file");
-            retime::Document doc = retime::readDocument(o->input);
+            retime::Document doc = retime::readDocument(o->input, boundaryFrom(o->boundary));
             retime::ImportSummary summary;
             try {
                 summary = retime::applyTable(doc, table, o->replace ? retime::ImportMode::Replace : retime::ImportMode::Merge);

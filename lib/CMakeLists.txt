@@ -22,6 +22,7 @@ add_library(retime STATIC
   src/gltf_write.cpp
   src/output_files.cpp
   src/resources.cpp
+  src/json_text.cpp
   src/pipeline.cpp
   src/report.cpp
   src/batch.cpp

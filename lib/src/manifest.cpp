@@ -7,6 +7,7 @@
 
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
+#include "retime/json_text.hpp"
 #include "json_check.hpp"
 #include "resources.hpp"
 
@@ -98,7 +99,7 @@ std::map<std::string, ManifestEntry> readManifest(const fs::path& path) {
     std::string line;
     while (std::getline(in, line)) {
         try {
-            Json j = parseJson(line);
+            Json j = parseJsonText(line);
             ManifestEntry e;
             e.input = j.at("input").get<std::string>();
             e.inputSha256 = j.at("inputSha256").get<std::string>();
@@ -115,7 +116,7 @@ std::map<std::string, ManifestEntry> readManifest(const fs::path& path) {
 
 void writeManifest(const fs::path& path, const std::vector<ManifestEntry>& entries) {
     std::string text;
-    for (const ManifestEntry& e : entries) text += toJson(e).dump() + "\n";
+    for (const ManifestEntry& e : entries) text += dumpJson(toJson(e)) + "\n";
     writeFileAtomically(path, text.data(), text.size());
 }
 

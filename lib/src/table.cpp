@@ -9,6 +9,7 @@
 #include "retime/error.hpp"
 #include "retime/evaluate.hpp"
 #include "retime/format.hpp"
+#include "json_check.hpp"
 #include "retime/hemisphere.hpp"
 #include "retime/resample.hpp"
 
@@ -403,8 +404,8 @@ Table readTable(const std::string& text, bool json) {
     if (json) {
         Json j;
         try {
-            j = Json::parse(text);
-        } catch (const Json::exception& e) {
+            j = parseJson(text);  // nesting capped like every JSON the tool reads
+        } catch (const InputError& e) {
             throw InputError(std::string("malformed JSON: ") + e.what());
         }
         try {
