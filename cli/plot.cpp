@@ -17,6 +17,7 @@ Runner addPlot(CLI::App& app) {
     struct Options {
         std::string input, compare, animation, as = "euler:XYZ", output;
         std::vector<std::string> nodes;
+        std::size_t maxPanels = 200;
     };
     auto o = std::make_shared<Options>();
     cmd->add_option("input", o->input, "glTF file")->required();
@@ -25,6 +26,7 @@ Runner addPlot(CLI::App& app) {
     cmd->add_option("--animation", o->animation, "only this animation (name or index)");
     cmd->add_option("--node", o->nodes, "only this node (name or index); repeatable")->expected(1)->allow_extra_args(false)->take_all();
     cmd->add_option("--as", o->as, "euler:ORDER (default euler:XYZ, degrees) or quat");
+    cmd->add_option("--max-panels", o->maxPanels, "refuse a selection that would draw more panels than this (default 200)");
     return [o] {
         retime::PlotOptions options;
         auto f = retime::parseRepresentation(o->as);
@@ -33,10 +35,24 @@ Runner addPlot(CLI::App& app) {
         options.as = *f;
         if (!o->animation.empty()) options.animation = o->animation;
         options.nodes = o->nodes;
+        if (o->maxPanels == 0) throw retime::Error(retime::ExitCode::Usage, "", "--max-panels must be at least 1");
+        options.maxPanels = o->maxPanels;
         const std::string ext = o->output.size() > 5 && o->output.substr(o->output.size() - 5) == ".html" ? "html"
                                 : o->output.size() > 4 && o->output.substr(o->output.size() - 4) == ".svg" ? "svg" : "";
         if (ext.empty()) throw retime::Error(retime::ExitCode::Usage, o->output, "the plot must be a .svg or .html file");
         retime::Document doc = retime::readDocument(o->input);
+        // Refused before the compared file is read or a panel drawn: the selection is known from the
+        // channel list.
+        try {
+            const retime::PlotSelection selection = retime::selectPlot(doc, options);
+            if (selection.panels == 0)
+                throw retime::Error(retime::ExitCode::Usage, "", "nothing to plot: " + selection.found + "; plot draws rotation channels" +
+                                                                     (options.nodes.empty() ? "" : " of the selected nodes"));
+        } catch (const retime::InputError& e) {
+            throw retime::Error(retime::ExitCode::BadInput, o->input, e.what());
+        } catch (const retime::Error& e) {
+            throw retime::Error(e.code, o->input, e.what());
+        }
         std::optional<retime::Document> other;
         if (!o->compare.empty()) other = retime::readDocument(o->compare);
         std::vector<std::string> panels;

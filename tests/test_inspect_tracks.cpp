@@ -2,12 +2,18 @@
 // page checked as a person sees it (headless Chromium).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <fstream>
+#include <regex>
 #include <sstream>
+
+#include "../samples/builder.hpp"
 
 #include "retime/error.hpp"
 #include "retime/gltf_read.hpp"
+#include "retime/gltf_write.hpp"
 #include "retime/inspect.hpp"
+#include "retime/plot.hpp"
 #include "retime/table.hpp"
 #include "support.hpp"
 
@@ -61,7 +67,7 @@ bool wellFormedXml(const std::string& x, std::string* why) {
 }
 
 TEST(Inspect, EverySampleAsTableAndJson) {
-    for (const Sample& s : samples()) {
+    for (const Sample& s : support::samples()) {
         ToolRun t = runTool({"inspect", s.path.string(), "--channels"});
         EXPECT_EQ(t.exitCode, 0) << s.path << t.err;
         EXPECT_NE(t.out.find("animations"), std::string::npos) << t.out;
@@ -297,7 +303,7 @@ TEST(Tables, BadTablesAreRefusedAndNothingIsWritten) {
 
 TEST(Plot, EverySampleDrawsWellFormedSvg) {
     fs::path dir = freshDir("plot-svg");
-    for (const Sample& s : samples()) {
+    for (const Sample& s : support::samples()) {
         const fs::path svg = dir / (s.path.stem().string() + ".svg");
         ToolRun r = runTool({"plot", s.path.string(), "-o", svg.string()});
         ASSERT_EQ(r.exitCode, 0) << s.path << r.err;
@@ -355,6 +361,224 @@ TEST(Plot, UnknownSelectionsAreErrors) {
     EXPECT_NE(r.err.find("no node 'tail'"), std::string::npos) << r.err;
     r = runTool({"plot", (samplesDir() / "arm.gltf").string(), "-o", "/tmp/never.png"});
     EXPECT_EQ(r.exitCode, 2);
+}
+
+// A .gltf beside its .bin: `channels` nodes, each with a rotation channel, all sharing one two-key
+// sampler (a few KB of JSON per hundred channels); with `nan`, its values are not numbers, which
+// decoding refuses.
+fs::path writeManyRotations(const fs::path& dir, int channels, bool nan = false) {
+    samples::Builder b;
+    Json scene = Json::array(), chans = Json::array();
+    for (int n = 0; n < channels; ++n) {
+        b.push("nodes", {{"name", "bone" + std::to_string(n)}});
+        scene.push_back(n);
+        chans.push_back({{"sampler", 0}, {"target", {{"node", n}, {"path", "rotation"}}}});
+    }
+    b.json["scenes"] = {{{"nodes", scene}}};
+    const float h = float(std::sqrt(0.5));
+    const int in = b.floats({0.0f, 1.0f}, "SCALAR", true), out = b.floats({0, 0, 0, 1, nan ? std::nanf("") : h, 0, 0, h}, "VEC4");
+    b.push("animations", {{"name", "crowd"}, {"samplers", {{{"input", in}, {"output", out}}}}, {"channels", chans}});
+    const fs::path gltf = dir / "many.gltf";
+    retime::Document doc = b.finish("many.bin");
+    std::ofstream(gltf) << doc.json.dump();
+    std::ofstream(dir / "many.bin", std::ios::binary).write(reinterpret_cast<const char*>(doc.buffers[0].data()), std::streamsize(doc.buffers[0].size()));
+    return gltf;
+}
+
+std::size_t occurrences(const std::string& text, const std::string& what) {
+    std::size_t n = 0;
+    for (std::size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
+    return n;
+}
+
+TEST(Plot, MorePanelsThanTheCapAreRefusedBeforeAnyIsDrawn) {
+    fs::path dir = freshDir("plot-many");
+    const fs::path many = writeManyRotations(dir, 300);
+    EXPECT_LT(fs::file_size(many), 40000u);
+    for (const char* name : {"p.svg", "p.html"}) {
+        ToolRun r = runTool({"plot", many.string(), "-o", (dir / name).string()});
+        EXPECT_EQ(r.exitCode, 2) << r.err;
+        EXPECT_NE(r.err.find("error: " + many.string() + ": the selection has 300 panels, more than --max-panels 200; narrow it with "
+                             "--animation/--node or raise --max-panels"), std::string::npos) << r.err;
+        EXPECT_EQ(lines(r.err), 1u) << r.err;
+        EXPECT_FALSE(fs::exists(dir / name));
+    }
+    ToolRun r = runTool({"plot", many.string(), "--max-panels", "299", "-o", (dir / "p.svg").string()});
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_NE(r.err.find("has 300 panels, more than --max-panels 299"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "p.svg"));
+    r = runTool({"plot", many.string(), "--max-panels", "0", "-o", (dir / "p.svg").string()});
+    EXPECT_EQ(r.exitCode, 2);
+    EXPECT_NE(r.err.find("--max-panels must be at least 1"), std::string::npos) << r.err;
+
+    r = runTool({"plot", many.string(), "--max-panels", "300", "-o", (dir / "p.svg").string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string svg = slurp(dir / "p.svg");
+    EXPECT_EQ(occurrences(svg, "<g transform="), 300u);
+    std::string why;
+    EXPECT_TRUE(wellFormedXml(svg, &why)) << why;
+    // narrowed instead of raised
+    r = runTool({"plot", many.string(), "--node", "bone7", "--node", "12", "-o", (dir / "two.svg").string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(occurrences(slurp(dir / "two.svg"), "<g transform="), 2u);
+
+    // The library draws what it is asked for unless told a cap; resample's report page sets none.
+    const retime::Document doc = retime::readDocument(many);
+    retime::PlotOptions capped;
+    capped.maxPanels = 10;
+    try {
+        retime::plotPanels(doc, nullptr, nullptr, capped);
+        ADD_FAILURE() << "10 panels allowed, 300 drawn";
+    } catch (const retime::Error& e) {
+        EXPECT_EQ(e.code, retime::ExitCode::Usage);
+        EXPECT_NE(std::string(e.what()).find("300 panels, more than --max-panels 10"), std::string::npos) << e.what();
+    }
+    EXPECT_EQ(retime::selectPlot(doc, {}).panels, 300u);
+    EXPECT_EQ(retime::plotPanels(doc, nullptr, nullptr, {}).size(), 300u);
+    r = runTool({"resample", many.string(), "--fps", "10", "-o", (dir / "out.gltf").string(), "--report-html", (dir / "report.html").string(), "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_NE(slurp(dir / "report.html").find("data-plots=\"300\""), std::string::npos);
+
+    // Counted from the channel list: the refusal comes before any key is decoded, so a file whose keys
+    // decoding refuses is still refused for its size (a plot that decoded first would say exit 4).
+    fs::path bad = freshDir("plot-many-nan");
+    const fs::path undecodable = writeManyRotations(bad, 300, true);
+    r = runTool({"plot", undecodable.string(), "-o", (bad / "p.svg").string()});
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    EXPECT_NE(r.err.find("the selection has 300 panels"), std::string::npos) << r.err;
+    r = runTool({"plot", undecodable.string(), "--node", "3", "-o", (bad / "p.svg").string()});
+    EXPECT_EQ(r.exitCode, 4) << r.err;
+    EXPECT_NE(r.err.find("non-finite"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(bad / "p.svg"));
+}
+
+// One node swinging gently about X at 120 keys a second, and at `spikeKey` (if any) turned `spikeDeg`
+// further: the one key the picture must not lose among a million.
+fs::path writeSwing(const fs::path& path, int keys, int spikeKey, double spikeDeg, std::vector<float>* quats) {
+    samples::Builder b;
+    b.push("nodes", {{"name", "joint"}});
+    b.json["scenes"] = {{{"nodes", {0}}}};
+    std::vector<float> times;
+    quats->clear();
+    for (int k = 0; k < keys; ++k) {
+        times.push_back(float(k / 120.0));
+        const double a = 0.1 * std::sin(k * 0.001) + (k == spikeKey ? spikeDeg * M_PI / 180 : 0.0);
+        quats->insert(quats->end(), {float(std::sin(a / 2)), 0.0f, 0.0f, float(std::cos(a / 2))});
+    }
+    const int in = b.floats(times, "SCALAR", true), out = b.floats(*quats, "VEC4");
+    b.push("animations", {{"samplers", {{{"input", in}, {"output", out}}}}, {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}});
+    retime::writeDocument(b.finish(""), path, {true});
+    return path;
+}
+
+struct Polyline {
+    std::vector<std::pair<double, double>> points;
+    std::pair<double, double> highest() const {  // the smallest y: the top of the picture
+        return *std::min_element(points.begin(), points.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+    }
+};
+
+std::vector<Polyline> polylines(const std::string& svg, const std::string& cls) {
+    std::vector<Polyline> all;
+    const std::regex line("class=\"" + cls + "\"[^>]*points=\"([^\"]*)\"");
+    for (auto it = std::sregex_iterator(svg.begin(), svg.end(), line); it != std::sregex_iterator(); ++it) {
+        Polyline p;
+        std::istringstream in((*it)[1].str());
+        double x, y;
+        char comma;
+        while (in >> x >> comma >> y) p.points.push_back({x, y});
+        all.push_back(std::move(p));
+    }
+    return all;
+}
+
+TEST(Plot, AMillionKeysAreDrawnAtThePanelsResolution) {
+    fs::path dir = freshDir("plot-million");
+    constexpr int kKeys = 1000000, kSpike = 654321;
+    constexpr double kSpikeDeg = 12.5;  // above the swing's whole range (2 x 5.73 degrees)
+    std::vector<float> plain, spiked;
+    const fs::path source = writeSwing(dir / "swing.glb", kKeys, -1, 0, &plain);
+    const fs::path output = writeSwing(dir / "spiked.glb", kKeys, kSpike, kSpikeDeg, &spiked);
+    // The panel spans the keys' times over 810 pixel columns from x = 70.
+    const double end = double(float((kKeys - 1) / 120.0)), spikeTime = double(float(kSpike / 120.0));
+    const double spikeX = 70 + spikeTime / end * 810;
+    // Budget: a panel, whatever its keys, at most 1 MB; a drawn curve at most three points per column.
+    constexpr std::size_t kPanelBudget = 1 << 20, kPointsPerCurve = 3 * 810;
+
+    ToolRun r = runTool({"plot", output.string(), "-o", (dir / "alone.svg").string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string alone = slurp(dir / "alone.svg");
+    EXPECT_LT(alone.size(), kPanelBudget);
+    std::string why;
+    EXPECT_TRUE(wellFormedXml(alone, &why)) << why;
+    const std::vector<Polyline> curves = polylines(alone, "curve");
+    ASSERT_EQ(curves.size(), 3u);
+    for (const Polyline& c : curves) EXPECT_LE(c.points.size(), kPointsPerCurve);
+    // the X angle's highest point is the spike's key, which evenly spaced samples would step over
+    EXPECT_NEAR(curves[0].highest().first, spikeX, 0.01);
+    EXPECT_LE(occurrences(alone, "class=\"key\""), 3u * 810);
+    EXPECT_NE(alone.find("1000000 keys, a marker per pixel column"), std::string::npos);
+
+    r = runTool({"plot", source.string(), "--compare", output.string(), "-o", (dir / "compare.svg").string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string compare = slurp(dir / "compare.svg");
+    EXPECT_LT(compare.size(), kPanelBudget);
+    EXPECT_TRUE(wellFormedXml(compare, &why)) << why;
+    // The true maximum: the angle between the two files' quaternions at the spike, as stored (floats).
+    const float* a = &plain[std::size_t(kSpike) * 4];
+    const float* b = &spiked[std::size_t(kSpike) * 4];
+    const double dot = double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2] + double(a[3]) * b[3];
+    const double norms = std::sqrt((double(a[0]) * a[0] + double(a[3]) * a[3]) * (double(b[0]) * b[0] + double(b[3]) * b[3]));
+    const double trueMax = 2 * std::acos(std::min(1.0, std::abs(dot) / norms)) * 180 / M_PI;
+    ASSERT_NEAR(trueMax, kSpikeDeg, 1e-3);
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(compare, m, std::regex("max ([0-9.e+-]+) deg at ([0-9.e+-]+) s")));
+    EXPECT_NEAR(std::stod(m[1]), trueMax, 1e-3);
+    EXPECT_NEAR(std::stod(m[2]), spikeTime, 0.5);
+    // the strip's drawn curve peaks exactly at its marker, the marker at the spike
+    const std::vector<Polyline> strip = polylines(compare, "difference");
+    ASSERT_EQ(strip.size(), 1u);
+    EXPECT_LE(strip[0].points.size(), kPointsPerCurve);
+    ASSERT_TRUE(std::regex_search(compare, m, std::regex("class=\"worst\" cx=\"([0-9.]+)\" cy=\"([0-9.]+)\"")));
+    EXPECT_EQ(strip[0].highest().first, std::stod(m[1]));
+    EXPECT_EQ(strip[0].highest().second, std::stod(m[2]));
+    EXPECT_NEAR(std::stod(m[1]), spikeX, 0.01);
+    EXPECT_EQ(polylines(compare, "curve").size(), 6u);
+}
+
+TEST(Plot, NothingToDrawIsRefusedAndNothingWritten) {
+    fs::path dir = freshDir("plot-nothing");
+    samples::Builder b;
+    b.push("meshes", {{"primitives", Json::array()}, {"weights", {0.0, 0.0}}});
+    b.push("nodes", {{"name", "face"}, {"mesh", 0}});
+    b.json["scenes"] = {{{"nodes", {0}}}};
+    const int in = b.floats({0.0f, 1.0f}, "SCALAR", true), out = b.floats({0, 0, 1, 0.5f}, "SCALAR");
+    b.push("animations", {{"name", "morph"}, {"samplers", {{{"input", in}, {"output", out}}}},
+                          {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}}}});
+    const fs::path morph = dir / "morph.gltf";
+    retime::writeDocument(b.finish("morph.bin"), morph, {true});
+    for (const char* name : {"p.svg", "p.html"}) {
+        ToolRun r = runTool({"plot", morph.string(), "-o", (dir / name).string()});
+        EXPECT_EQ(r.exitCode, 2) << r.err;
+        EXPECT_NE(r.err.find("error: " + morph.string() + ": nothing to plot: animation 0 'morph' has 1 channel (weights); plot draws rotation "
+                             "channels"), std::string::npos) << r.err;
+        EXPECT_EQ(lines(r.err), 1u) << r.err;
+        EXPECT_FALSE(fs::exists(dir / name));
+    }
+    // a file without animations, and a node selection that misses every rotation
+    samples::Builder still;
+    still.push("nodes", {{"name", "rock"}});
+    still.json["scenes"] = {{{"nodes", {0}}}};
+    const fs::path rock = dir / "rock.glb";
+    retime::writeDocument(still.finish(""), rock, {true});
+    ToolRun r = runTool({"plot", rock.string(), "-o", (dir / "p.svg").string()});
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    EXPECT_NE(r.err.find("nothing to plot: the file has no animations; plot draws rotation channels"), std::string::npos) << r.err;
+    r = runTool({"plot", (samplesDir() / "arm.gltf").string(), "--node", "arm_mesh", "-o", (dir / "p.svg").string()});
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    EXPECT_NE(r.err.find("nothing to plot: animation 0 'twist' has 6 channels (4 rotation, 1 translation, 1 scale), none of them on node 0 "
+                         "'arm_mesh'; plot draws rotation channels of the selected nodes"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "p.svg"));
 }
 
 }  // namespace

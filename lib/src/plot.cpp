@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
+#include <optional>
+#include <regex>
 
 #include "retime/decode.hpp"
 #include "retime/deviation.hpp"
@@ -63,16 +66,11 @@ std::vector<double> components(const Quat& qIn, const TableFormat& f, const std:
     return {a[0] * kDeg, a[1] * kDeg, a[2] * kDeg};
 }
 
-Quat valueAt(const Track& t, double s) {
+Quat valueAt(Cursor& c, double s) {
     double v[4];
-    evaluate(t, s, v);
+    c.evaluate(s, v);
     return glm::normalize(fromXYZW(v[0], v[1], v[2], v[3]));
 }
-
-struct Series {
-    std::vector<double> times;
-    std::vector<std::vector<double>> values;  // per sample, the components
-};
 
 std::vector<std::string> names(const TableFormat& f) {
     if (f.representation == Representation::Euler) {
@@ -82,19 +80,88 @@ std::vector<std::string> names(const TableFormat& f) {
     return {"qx", "qy", "qz", "qw"};
 }
 
-std::string panel(const std::string& title, const TableFormat& f, const Series& src, const std::vector<double>& keyTimes,
-                  const std::vector<std::vector<double>>& keyValues, const Series* out, const Series* diff, const Deviation* worst) {
-    const double W = 900, left = 70, right = 20, top = 30, H = 170, stripTop = top + H + 30, stripH = 60;
-    const double height = diff ? stripTop + stripH + 30 : top + H + 30;
-    double t0 = src.times.empty() ? 0 : src.times.front(), t1 = src.times.empty() ? 1 : src.times.back();
-    if (!(t1 > t0)) t1 = t0 + 1;
+// Panel geometry, shared by the drawing and by the decimation that must match its pixel columns.
+constexpr double kWidth = 900, kLeft = 70, kRight = 20, kTop = 30, kHeight = 170, kStripGap = 30, kStripHeight = 60;
+constexpr int kColumns = int(kWidth - kLeft - kRight);
+// Evenly spaced samples between keys: sparse keys still get smooth curves (slerped components and Euler
+// angles bend between keys); dense keys bring their own samples.
+constexpr int kGridSamples = 600;
+
+struct Point {
+    double t, v;
+};
+
+// The pixel column of the plot area that time `t` falls in, on a panel spanning [t0, t1].
+int pixelColumn(double t, double t0, double t1) { return std::clamp(int(std::floor((t - t0) / (t1 - t0) * kColumns)), 0, kColumns - 1); }
+
+// One curve reduced to what a polyline across the panel's pixel columns can show: per column its lowest and
+// highest sample, in time order, plus a pinned point that must be drawn where it is (the strip's measured
+// maximum, so the curve passes through its marker). Samples arrive in time order, so one column is open
+// at a time and a curve of any length costs at most three points a column.
+class ColumnCurve {
+public:
+    ColumnCurve(double t0, double t1) : t0_(t0), t1_(t1) {}
+
+    void add(double t, double v) {
+        const int c = pixelColumn(t, t0_, t1_);
+        if (c != open_) flush(), open_ = c, min_ = max_ = {t, v};
+        if (v < min_.v) min_ = {t, v};
+        if (v > max_.v) max_ = {t, v};
+        lo_ = std::min(lo_, v), hi_ = std::max(hi_, v);
+    }
+    void pin(double t, double v) {
+        add(t, v);
+        pinned_ = {t, v}, hasPin_ = true;
+    }
+    const std::vector<Point>& points() {
+        flush();
+        return points_;
+    }
+    double lo() const { return lo_; }
+    double hi() const { return hi_; }
+
+private:
+    void flush() {
+        if (open_ < 0) return;
+        Point kept[3] = {min_, max_, pinned_};
+        const int n = hasPin_ ? 3 : 2;
+        std::sort(kept, kept + n, [](const Point& a, const Point& b) { return a.t < b.t; });
+        for (int i = 0; i < n; ++i)
+            if (points_.empty() || points_.back().t != kept[i].t || points_.back().v != kept[i].v) points_.push_back(kept[i]);
+        open_ = -1, hasPin_ = false;
+    }
+
+    double t0_, t1_;
+    int open_ = -1;
+    Point min_{}, max_{}, pinned_{};
+    bool hasPin_ = false;
+    double lo_ = 1e300, hi_ = -1e300;
+    std::vector<Point> points_;
+};
+
+struct Marker {
+    double t;
+    std::vector<double> values;
+};
+
+// What one panel draws, already reduced to its pixels.
+struct Drawing {
+    double t0 = 0, t1 = 1;
+    std::vector<ColumnCurve> source, output;  // per component; output only when comparing
+    std::optional<ColumnCurve> difference;    // the angle between them, degrees
+    std::vector<Marker> markers;
+    std::size_t keys = 0;                     // of the drawn file's channel
+    bool thinned = false;                     // markers for some of those keys only
+};
+
+std::string panel(const std::string& title, const TableFormat& f, Drawing& d, const Deviation* worst) {
+    const double W = kWidth, left = kLeft, right = kRight, top = kTop, H = kHeight, stripTop = top + H + kStripGap, stripH = kStripHeight;
+    const bool strip = d.difference && worst;
+    const double height = strip ? stripTop + stripH + 30 : top + H + 30;
+    const double t0 = d.t0, t1 = d.t1;
     double lo = 1e300, hi = -1e300;
-    auto range = [&](const Series& s) {
-        for (const auto& v : s.values)
-            for (double x : v) lo = std::min(lo, x), hi = std::max(hi, x);
-    };
-    range(src);
-    if (out) range(*out);
+    for (const ColumnCurve& c : d.source) lo = std::min(lo, c.lo()), hi = std::max(hi, c.hi());
+    for (const ColumnCurve& c : d.output) lo = std::min(lo, c.lo()), hi = std::max(hi, c.hi());
     if (!(hi > lo)) lo -= 1, hi += 1;
     const double pad = 0.05 * (hi - lo);
     lo -= pad, hi += pad;
@@ -117,36 +184,37 @@ std::string panel(const std::string& title, const TableFormat& f, const Series& 
         s += "<text x=\"" + num(X(t)) + "\" y=\"" + num(top + H + 14) + "\" text-anchor=\"middle\">" + esc(formatNumber(t, 4)) + " s</text>\n";
     }
     const std::vector<std::string> n = names(f);
-    auto polyline = [&](const Series& ser, std::size_t c, const char* extra) {
+    auto polyline = [&](ColumnCurve& curve, const char* cls, const std::string& stroke, const char* extra, auto&& y) {
         std::string pts;
-        for (std::size_t k = 0; k < ser.times.size(); ++k) pts += num(X(ser.times[k])) + "," + num(Y(ser.values[k][c])) + " ";
-        return "<polyline class=\"curve\" fill=\"none\" stroke=\"" + std::string(kColours[c % 4]) + "\" stroke-width=\"1.5\" " + extra +
-               " points=\"" + pts + "\"/>\n";
+        for (const Point& p : curve.points()) pts += num(X(p.t)) + "," + num(y(p.v)) + " ";
+        return "<polyline class=\"" + std::string(cls) + "\" fill=\"none\" stroke=\"" + stroke + "\" " + extra + " points=\"" + pts + "\"/>\n";
     };
     for (std::size_t c = 0; c < n.size(); ++c) {
-        s += polyline(src, c, "");
-        if (out) s += polyline(*out, c, "stroke-dasharray=\"5,3\" opacity=\"0.9\"");
-        for (std::size_t k = 0; k < keyTimes.size() && keyTimes.size() <= 400; ++k)
-            s += "<circle class=\"key\" cx=\"" + num(X(keyTimes[k])) + "\" cy=\"" + num(Y(keyValues[k][c])) + "\" r=\"2\" fill=\"" + kColours[c % 4] + "\"/>\n";
+        s += polyline(d.source[c], "curve", kColours[c % 4], "stroke-width=\"1.5\"", Y);
+        if (!d.output.empty()) s += polyline(d.output[c], "curve", kColours[c % 4], "stroke-width=\"1.5\" stroke-dasharray=\"5,3\" opacity=\"0.9\"", Y);
+        for (const Marker& m : d.markers)
+            s += "<circle class=\"key\" cx=\"" + num(X(m.t)) + "\" cy=\"" + num(Y(m.values[c])) + "\" r=\"2\" fill=\"" + kColours[c % 4] + "\"/>\n";
         s += "<text x=\"" + num(W - right - 40 * double(n.size() - c)) + "\" y=\"18\" fill=\"" + kColours[c % 4] + "\">" + esc(n[c]) + "</text>\n";
     }
+    if (d.thinned)
+        s += "<text class=\"thinned\" x=\"" + num(W - right) + "\" y=\"" + num(top + H + 26) + "\" text-anchor=\"end\" fill=\"#666\">" +
+             std::to_string(d.keys) + " keys, a marker per pixel column</text>\n";
     s += "<text x=\"12\" y=\"" + num(top + H / 2) + "\" transform=\"rotate(-90 12 " + num(top + H / 2) + ")\" text-anchor=\"middle\">" +
          (f.representation == Representation::Euler ? "degrees" : "component") + "</text>\n";
-    if (diff && worst) {
-        double dmax = std::max(worst->max, 1e-9);
-        for (const auto& v : diff->values) dmax = std::max(dmax, v[0]);
+    if (strip) {
+        const double dmax = std::max({worst->max, 1e-9, d.difference->hi()});
         auto YD = [&](double v) { return stripTop + stripH - v / dmax * stripH; };
         s += "<rect x=\"" + num(left) + "\" y=\"" + num(stripTop) + "\" width=\"" + num(W - left - right) + "\" height=\"" + num(stripH) +
              "\" fill=\"#fafafa\" stroke=\"#888\"/>\n";
-        std::string pts;
-        for (std::size_t k = 0; k < diff->times.size(); ++k) pts += num(X(diff->times[k])) + "," + num(YD(diff->values[k][0])) + " ";
-        s += "<polyline class=\"difference\" fill=\"none\" stroke=\"#444\" stroke-width=\"1.2\" points=\"" + pts + "\"/>\n";
+        s += polyline(*d.difference, "difference", "#444", "stroke-width=\"1.2\"", YD);
         s += "<circle class=\"worst\" cx=\"" + num(X(worst->atTime)) + "\" cy=\"" + num(YD(worst->max)) + "\" r=\"4\" fill=\"#d62728\"/>\n";
         s += "<text x=\"" + num(left) + "\" y=\"" + num(stripTop - 6) + "\">angle between output and source, max " +
              esc(formatNumber(worst->max, 4)) + " deg at " + esc(formatNumber(worst->atTime, 4)) + " s</text>\n";
         s += "<text x=\"" + num(left - 6) + "\" y=\"" + num(stripTop + 4) + "\" text-anchor=\"end\">" + esc(formatNumber(dmax, 3)) + "</text>\n";
     }
     s += "</svg>\n";
+    // Kept until the document is assembled, so a panel holds its size, not its string's doubling growth.
+    s.shrink_to_fit();
     return s;
 }
 
@@ -158,100 +226,244 @@ int resolve(const std::string& label, const std::vector<std::string>& names) {
     return ec == std::errc() && p == label.data() + label.size() && index < names.size() ? int(index) : -1;
 }
 
-}  // namespace
+// A channel's target as decodeChannel reads it, from the JSON alone: the node of a rotation (a plain
+// rotation with a node, or a KHR_animation_pointer to /nodes/N/rotation), else -1 and the kind in `kind`.
+int rotationNode(const Json& channel, std::string* kind) {
+    const Json& target = channel["target"];
+    const std::string path = target["path"].get<std::string>();
+    if (path == "rotation") {
+        *kind = "rotation";
+        return target.contains("node") ? int(target["node"].get<std::uint64_t>()) : -1;
+    }
+    if (path == "translation" || path == "scale" || path == "weights") return *kind = path, -1;
+    // an extension's own path: its name is the file's text, not ours to put in a one-line message
+    *kind = path == "pointer" ? "pointer" : "other";
+    if (path != "pointer") return -1;
+    auto ext = target.find("extensions");
+    if (ext == target.end() || !ext->contains("KHR_animation_pointer")) return -1;
+    const std::string pointer = (*ext)["KHR_animation_pointer"]["pointer"].get<std::string>();
+    static const std::regex nodeRotation("^/nodes/([0-9]{1,9})/rotation$");
+    std::smatch m;
+    if (!std::regex_match(pointer, m, nodeRotation)) return -1;
+    *kind = "rotation";
+    return std::stoi(m[1]);
+}
 
-std::vector<std::string> plotPanels(const Document& doc, const Document* compare, const RetimeOptions* timing, const PlotOptions& o) {
-    std::vector<std::string> panels;
-    std::vector<std::string> animNames, nodeNames;
-    for (std::size_t a = 0; a < animationCount(doc); ++a) animNames.push_back(animationName(doc, a));
-    if (doc.json.contains("nodes"))
-        for (const Json& n : doc.json["nodes"]) nodeNames.push_back(n.value("name", std::string()));
+struct Chosen {
+    std::size_t animation, channel;
+};
+
+struct Names {
+    std::vector<std::string> animations, nodes;
+    explicit Names(const Document& doc) {
+        for (std::size_t a = 0; a < animationCount(doc); ++a) animations.push_back(animationName(doc, a));
+        if (doc.json.contains("nodes"))
+            for (const Json& n : doc.json["nodes"]) nodes.push_back(n.value("name", std::string()));
+    }
+    std::string animation(std::size_t a) const {
+        return "animation " + std::to_string(a) + (animations[a].empty() ? "" : " '" + animations[a] + "'");
+    }
+    std::string node(int i) const {
+        const bool named = i >= 0 && std::size_t(i) < nodes.size() && !nodes[std::size_t(i)].empty();
+        return "node " + std::to_string(i) + (named ? " '" + nodes[std::size_t(i)] + "'" : "");
+    }
+};
+
+PlotSelection select(const Document& doc, const PlotOptions& o, const Names& names, std::vector<Chosen>* chosen) {
     std::vector<std::size_t> anims;
     if (o.animation) {
-        const int a = resolve(*o.animation, animNames);
+        const int a = resolve(*o.animation, names.animations);
         if (a < 0) throw Error(ExitCode::Usage, "", "no animation '" + *o.animation + "'");
         anims.push_back(std::size_t(a));
     } else {
-        for (std::size_t a = 0; a < animNames.size(); ++a) anims.push_back(a);
+        for (std::size_t a = 0; a < names.animations.size(); ++a) anims.push_back(a);
     }
     std::vector<int> nodes;
     for (const std::string& n : o.nodes) {
-        const int i = resolve(n, nodeNames);
+        const int i = resolve(n, names.nodes);
         if (i < 0) throw Error(ExitCode::Usage, "", "no node '" + n + "'");
         nodes.push_back(i);
     }
-    for (std::size_t a : anims) {
-        std::vector<Track> src;
-        for (std::size_t c = 0; c < channelCount(doc, a); ++c) src.push_back(decodeChannel(doc, a, c));
-        Clip clip;
-        clip.tracks = src;
-        const TimeMap map = timing ? planRetime(clip, *timing).map : TimeMap{};
-        for (std::size_t c = 0; c < src.size(); ++c) {
-            const Track& t = src[c];
-            if (!(t.rotation && t.components == 4) || t.node < 0) continue;
-            if (!nodes.empty() && std::find(nodes.begin(), nodes.end(), t.node) == nodes.end()) continue;
-            std::optional<Track> other;
-            if (compare) {
-                if (a >= animationCount(*compare) || c >= channelCount(*compare, a))
-                    throw InputError("the compared file has no channel " + std::to_string(c) + " in animation " + std::to_string(a));
-                other = decodeChannel(*compare, a, c);
-                if (other->node != t.node || !other->rotation)
-                    throw InputError("channel " + std::to_string(c) + " of animation " + std::to_string(a) + " targets another node in the compared file");
-            }
-            // On the output's timeline when comparing (source times mapped), else the source's.
-            const double lo = other ? other->startTime() : t.startTime(), hi = other ? other->endTime() : t.endTime();
-            const double slo = other ? map.toSource(lo) : lo, shi = other ? map.toSource(hi) : hi;
-            const int samples = hi > lo ? 600 : 1;
-            Series s, out, diff;
-            for (int i = 0; i < samples; ++i) {
-                const double x = samples > 1 ? lo + (hi - lo) * i / (samples - 1) : lo;
-                const double sx = other ? std::clamp(map.toSource(x), std::min(slo, shi), std::max(slo, shi)) : x;
-                const Quat qs = valueAt(t, sx);
-                s.times.push_back(x);
-                s.values.push_back(components(qs, o.as, s.values.empty() ? nullptr : &s.values.back()));
-                if (other) {
-                    const Quat qo = valueAt(*other, x);
-                    out.times.push_back(x);
-                    // the output's angles continuous with the source's at the same time, so the curves overlap
-                    out.values.push_back(components(qo, o.as, &s.values.back()));
-                    diff.times.push_back(x);
-                    diff.values.push_back({angleBetween(qs, qo) * kDeg});
-                }
-            }
-            // key markers: the drawn file's own keys (the output's when comparing)
-            const Track& keyed = other ? *other : t;
-            std::vector<double> keyTimes;
-            std::vector<std::vector<double>> keyValues;
-            for (std::size_t k = 0; k < keyed.keyCount(); ++k) {
-                const double x = keyed.times[k];
-                keyTimes.push_back(x);
-                // nearest curve sample as the continuity reference
-                const std::size_t near = samples > 1 ? std::size_t(std::lround((x - lo) / (hi - lo) * (samples - 1))) : 0;
-                keyValues.push_back(components(valueAt(keyed, x), o.as, &(other ? out : s).values[std::min<std::size_t>(near, std::size_t(samples - 1))]));
-            }
-            std::string title = "animation " + std::to_string(a) + (animNames[a].empty() ? "" : " '" + animNames[a] + "'") + " - node " +
-                                std::to_string(t.node) + (nodeNames[std::size_t(t.node)].empty() ? "" : " '" + nodeNames[std::size_t(t.node)] + "'") +
-                                " rotation (" + toString(o.as) + ")";
-            Deviation worst;
-            if (other) worst = measureDeviation(t, *other, map);
-            panels.push_back(panel(title, o.as, s, keyTimes, keyValues, other ? &out : nullptr, other ? &diff : nullptr, other ? &worst : nullptr));
+    PlotSelection sel;
+    // Shown for the first few animations only: the message stays one readable line for any file.
+    constexpr std::size_t kDescribed = 4;
+    for (std::size_t index = 0; index < anims.size(); ++index) {
+        const std::size_t a = anims[index];
+        const Json& channels = doc.json["animations"][a]["channels"];
+        std::vector<std::pair<std::string, std::size_t>> kinds;  // in order of first appearance
+        std::size_t rotations = 0;
+        for (std::size_t c = 0; c < channels.size(); ++c) {
+            std::string kind;
+            const int node = rotationNode(channels[c], &kind);
+            auto k = std::find_if(kinds.begin(), kinds.end(), [&](const auto& e) { return e.first == kind; });
+            if (k == kinds.end()) kinds.push_back({kind, 1});
+            else ++k->second;
+            if (node < 0) continue;
+            ++rotations;
+            if (!nodes.empty() && std::find(nodes.begin(), nodes.end(), node) == nodes.end()) continue;
+            ++sel.panels;
+            if (chosen) chosen->push_back({a, c});
         }
+        if (index == kDescribed) sel.found += ", and " + std::to_string(anims.size() - kDescribed) + " more animations";
+        if (index >= kDescribed) continue;
+        std::string line = names.animation(a) + " has " + std::to_string(channels.size()) + (channels.size() == 1 ? " channel" : " channels");
+        if (kinds.size() == 1) line += channels.size() == 1 ? " (" + kinds[0].first + ")" : " (all " + kinds[0].first + ")";
+        else if (!kinds.empty()) {
+            std::string list;
+            for (const auto& [kind, count] : kinds) list += (list.empty() ? "" : ", ") + std::to_string(count) + " " + kind;
+            line += " (" + list + ")";
+        }
+        if (!nodes.empty() && rotations) {
+            std::string on;
+            for (int n : nodes) on += (on.empty() ? "" : ", ") + names.node(n);
+            line += ", none of them on " + on;
+        }
+        sel.found += (sel.found.empty() ? "" : ", ") + line;
+    }
+    if (anims.empty()) sel.found = "the file has no animations";
+    if (sel.panels > o.maxPanels)
+        throw Error(ExitCode::Usage, "", "the selection has " + std::to_string(sel.panels) + " panels, more than --max-panels " +
+                                             std::to_string(o.maxPanels) + "; narrow it with --animation/--node or raise --max-panels");
+    return sel;
+}
+
+// Samples one channel across its panel, on the output's timeline when comparing (source times mapped),
+// else the source's: evenly spaced times merged with every key time of both curves, so no key's value
+// falls between samples, each reduced to the panel's pixel columns as it is made.
+Drawing sample(const Track& t, const Track* other, const TimeMap& map, const TableFormat& as, const Deviation* worst) {
+    const double lo = other ? other->startTime() : t.startTime(), hi = other ? other->endTime() : t.endTime();
+    const double slo = other ? map.toSource(lo) : lo, shi = other ? map.toSource(hi) : hi;
+    Drawing d;
+    d.t0 = lo, d.t1 = hi > lo ? hi : lo + 1;
+    const std::size_t nc = as.representation == Representation::Euler ? 3 : 4;
+    for (std::size_t c = 0; c < nc; ++c) {
+        d.source.emplace_back(d.t0, d.t1);
+        if (other) d.output.emplace_back(d.t0, d.t1);
+    }
+    if (other) d.difference.emplace(d.t0, d.t1);
+    const Track& keyed = other ? *other : t;
+    d.keys = keyed.keyCount();
+    d.thinned = d.keys > std::size_t(kColumns);
+    const int samples = hi > lo ? kGridSamples : 1;
+
+    // The merged times: the grid, the drawn file's keys, the source's keys when comparing, the worst time.
+    std::size_t grid = 0, key = 0, sourceKey = 0;
+    bool worstDone = !worst;
+    const double worstAt = worst ? std::clamp(worst->atTime, lo, hi) : 0;
+    auto gridTime = [&](std::size_t i) { return samples > 1 ? lo + (hi - lo) * double(i) / (samples - 1) : lo; };
+    auto sourceKeyTime = [&](std::size_t k) { return map.toOutput(t.times[k]); };
+    // source keys before the compared range are not drawn
+    if (other)
+        while (sourceKey < t.keyCount() && sourceKeyTime(sourceKey) < lo) ++sourceKey;
+
+    Cursor sourceCursor(t), otherCursor(other ? *other : t);
+    std::vector<double> sv, ov;
+    int lastMarkerColumn = -1;
+    for (;;) {
+        double x = std::numeric_limits<double>::infinity();
+        if (grid < std::size_t(samples)) x = std::min(x, gridTime(grid));
+        if (key < keyed.keyCount()) x = std::min(x, double(keyed.times[key]));
+        if (other && sourceKey < t.keyCount() && sourceKeyTime(sourceKey) <= hi) x = std::min(x, sourceKeyTime(sourceKey));
+        if (!worstDone) x = std::min(x, worstAt);
+        if (x == std::numeric_limits<double>::infinity()) break;
+        bool atKey = false, atWorst = false;
+        while (grid < std::size_t(samples) && gridTime(grid) == x) ++grid;
+        while (key < keyed.keyCount() && double(keyed.times[key]) == x) ++key, atKey = true;
+        while (other && sourceKey < t.keyCount() && sourceKeyTime(sourceKey) == x) ++sourceKey;
+        if (!worstDone && worstAt == x) worstDone = atWorst = true;
+
+        const double sx = other ? std::clamp(map.toSource(x), std::min(slo, shi), std::max(slo, shi)) : x;
+        const Quat qs = valueAt(sourceCursor, sx);
+        sv = components(qs, as, sv.empty() ? nullptr : &sv);
+        for (std::size_t c = 0; c < nc; ++c) d.source[c].add(x, sv[c]);
+        if (other) {
+            const Quat qo = valueAt(otherCursor, x);
+            // the output's angles continuous with the source's at the same time, so the curves overlap
+            ov = components(qo, as, &sv);
+            for (std::size_t c = 0; c < nc; ++c) d.output[c].add(x, ov[c]);
+            if (atWorst) d.difference->pin(x, worst->max);
+            else d.difference->add(x, angleBetween(qs, qo) * kDeg);
+        }
+        if (atKey) {
+            const int column = pixelColumn(x, d.t0, d.t1);
+            if (!d.thinned || column != lastMarkerColumn) d.markers.push_back({x, other ? ov : sv}), lastMarkerColumn = column;
+        }
+    }
+    return d;
+}
+
+}  // namespace
+
+PlotSelection selectPlot(const Document& doc, const PlotOptions& options) { return select(doc, options, Names(doc), nullptr); }
+
+std::vector<std::string> plotPanels(const Document& doc, const Document* compare, const RetimeOptions* timing, const PlotOptions& o) {
+    const Names names(doc);
+    std::vector<Chosen> chosen;
+    select(doc, o, names, &chosen);
+    std::vector<std::string> panels;
+    panels.reserve(chosen.size());
+    std::size_t mapped = std::size_t(-1);
+    TimeMap map;
+    for (const Chosen& ch : chosen) {
+        const std::size_t a = ch.animation, c = ch.channel;
+        if (timing && a != mapped) {
+            // the clip's range over all its channels, as the resample that made the compared file saw it
+            double start = 0, end = 0;
+            for (std::size_t k = 0; k < channelCount(doc, a); ++k) {
+                const auto [s, e] = channelTimeRange(doc, a, k);
+                start = k ? std::min(start, s) : s, end = k ? std::max(end, e) : e;
+            }
+            map = planRetime(start, end, *timing).map;
+            mapped = a;
+        }
+        const Track t = decodeChannel(doc, a, c);
+        std::optional<Track> other;
+        if (compare) {
+            if (a >= animationCount(*compare) || c >= channelCount(*compare, a))
+                throw InputError("the compared file has no channel " + std::to_string(c) + " in animation " + std::to_string(a));
+            other = decodeChannel(*compare, a, c);
+            if (other->node != t.node || !other->rotation)
+                throw InputError("channel " + std::to_string(c) + " of animation " + std::to_string(a) + " targets another node in the compared file");
+        }
+        const TimeMap used = other ? map : TimeMap{};
+        Deviation worst;
+        if (other) worst = measureDeviation(t, *other, used);
+        Drawing d = sample(t, other ? &*other : nullptr, used, o.as, other ? &worst : nullptr);
+        const std::string title = names.animation(a) + " - " + names.node(t.node) + " rotation (" + toString(o.as) + ")";
+        panels.push_back(panel(title, o.as, d, other ? &worst : nullptr));
     }
     return panels;
 }
 
 std::string plotSvg(const std::vector<std::string>& panels) {
-    double y = 0, width = 900;
-    std::string body;
+    const double width = 900;
+    // each panel's height from its own header
+    std::vector<double> heights;
+    double total = 0;
+    std::size_t size = 0;
     for (const std::string& p : panels) {
-        // each panel's height from its own header
         const auto h = p.find("height=\"");
-        const double ph = h == std::string::npos ? 230 : std::atof(p.c_str() + h + 8);
-        body += "<g transform=\"translate(0," + num(y) + ")\">\n" + p.substr(p.find('\n') + 1, p.rfind("</svg>") - p.find('\n') - 1) + "</g>\n";
-        y += ph;
+        heights.push_back(h == std::string::npos ? 230 : std::atof(p.c_str() + h + 8));
+        total += heights.back();
+        size += p.size() + 64;
     }
-    return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(width) + "\" height=\"" + num(std::max(y, 1.0)) +
-           "\" viewBox=\"0 0 " + num(width) + " " + num(std::max(y, 1.0)) + "\" font-family=\"sans-serif\" font-size=\"11\">\n" + body + "</svg>\n";
+    const std::string height = num(std::max(total, 1.0));
+    std::string svg = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(width) +
+                      "\" height=\"" + height + "\" viewBox=\"0 0 " + num(width) + " " + height + "\" font-family=\"sans-serif\" font-size=\"11\">\n";
+    // Sized once: with thousands of panels, a growing string (or a body copied into the document) would
+    // hold the picture two or three times over at the peak.
+    svg.reserve(svg.size() + size + 16);
+    double y = 0;
+    for (std::size_t i = 0; i < panels.size(); ++i) {
+        const std::string& p = panels[i];
+        const std::size_t from = p.find('\n') + 1, to = p.rfind("</svg>");
+        svg += "<g transform=\"translate(0," + num(y) + ")\">\n";
+        svg.append(p, from, to - from);
+        svg += "</g>\n";
+        y += heights[i];
+    }
+    svg += "</svg>\n";
+    return svg;
 }
 
 std::string plotHtml(const std::string& title, const std::vector<PageSection>& sections) {
