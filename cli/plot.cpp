@@ -18,6 +18,7 @@ Runner addPlot(CLI::App& app) {
         std::string input, compare, animation, as = "euler:XYZ", output;
         std::vector<std::string> nodes;
         std::size_t maxPanels = 200;
+        BoundaryOptions boundary;
     };
     auto o = std::make_shared<Options>();
     cmd->add_option("input", o->input, "glTF file")->required();
@@ -27,6 +28,7 @@ Runner addPlot(CLI::App& app) {
     cmd->add_option("--node", o->nodes, "only this node (name or index); repeatable")->expected(1)->allow_extra_args(false)->take_all();
     cmd->add_option("--as", o->as, "euler:ORDER (default euler:XYZ, degrees) or quat");
     cmd->add_option("--max-panels", o->maxPanels, "refuse a selection that would draw more panels than this (default 200)");
+    addBoundaryOptions(*cmd, o->boundary);
     return [o] {
         retime::PlotOptions options;
         auto f = retime::parseRepresentation(o->as);
@@ -40,7 +42,7 @@ Runner addPlot(CLI::App& app) {
         const std::string ext = o->output.size() > 5 && o->output.substr(o->output.size() - 5) == ".html" ? "html"
                                 : o->output.size() > 4 && o->output.substr(o->output.size() - 4) == ".svg" ? "svg" : "";
         if (ext.empty()) throw retime::Error(retime::ExitCode::Usage, o->output, "the plot must be a .svg or .html file");
-        retime::Document doc = retime::readDocument(o->input);
+        retime::Document doc = retime::readDocument(o->input, boundaryFrom(o->boundary));
         // Refused before the compared file is read or a panel drawn: the selection is known from the
         // channel list.
         try {
@@ -54,7 +56,7 @@ Runner addPlot(CLI::App& app) {
             throw retime::Error(e.code, o->input, e.what());
         }
         std::optional<retime::Document> other;
-        if (!o->compare.empty()) other = retime::readDocument(o->compare);
+        if (!o->compare.empty()) other = retime::readDocument(o->compare, boundaryFrom(o->boundary));
         std::vector<std::string> panels;
         retime::DocumentFacts facts;
         try {
