@@ -61,6 +61,8 @@ void printError(const std::string& path, const std::string& message);
 
 // Flushes standard output: a write that failed (a full disk, a closed pipe) is an error naming it,
 // exit 5 unless the run already failed otherwise. Returns the exit code.
+// captureStdout() first, at start-up.
+void captureStdout();
 int finishStdout(int code);
 
 }  // namespace cli

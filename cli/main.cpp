@@ -37,6 +37,7 @@ std::string unknownOption(const CLI::App& sub, int argc, char** argv, int from) 
 
 int main(int argc, char** argv) {
     retime::preferHugePages();
+    cli::captureStdout();
     CLI::App app{"gltf-retime: resample glTF 2.0 animations at a new frame rate with exact slerp and\n"
                  "hemisphere-aligned rotations, leaving everything else in the file untouched."};
     app.set_version_flag("--version", std::string("gltf-retime ") + RETIME_VERSION);

@@ -10,6 +10,7 @@
 #include <map>
 #include <sstream>
 
+#include "retime/fd_stream.hpp"
 #include "retime/json_text.hpp"
 #include "retime/manifest.hpp"
 #include "retime/plot.hpp"
@@ -29,13 +30,21 @@ void printError(const std::string& path, const std::string& message) {
     std::fprintf(stderr, "%s\n", line.c_str());
 }
 
+namespace {
+// Standard output through a buffer of our own, which keeps the errno of a failed write.
+retime::FdStreamBuf& stdoutBuffer() {
+    static retime::FdStreamBuf* b = new retime::FdStreamBuf(STDOUT_FILENO);
+    return *b;
+}
+}  // namespace
+
+void captureStdout() { std::cout.rdbuf(&stdoutBuffer()); }
+
 int finishStdout(int code) {
-    errno = 0;
     std::cout.flush();
-    const bool failed = !std::cout || std::fflush(stdout) != 0 || std::ferror(stdout);
-    if (!failed) return code;
-    const int e = errno;
-    printError("<stdout>", std::string("write failed: ") + std::strerror(e ? e : EIO));
+    const int e = stdoutBuffer().error() ? stdoutBuffer().error() : std::cout ? 0 : EIO;
+    if (!e) return code;
+    printError("<stdout>", std::string("write failed: ") + std::strerror(e));
     return code ? code : int(ExitCode::OutputFailed);
 }
 

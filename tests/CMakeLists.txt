@@ -21,7 +21,7 @@ set_target_properties(fault_shim PROPERTIES LANGUAGE C)
 target_link_libraries(fault_shim PRIVATE dl)
 
 add_executable(retime_file_tests support.cpp hostile.cpp test_io.cpp test_cli.cpp test_resample_files.cpp test_batch.cpp
-  test_safety.cpp test_hostile.cpp test_deviation.cpp test_cli_scripting.cpp test_reduce_files.cpp test_inspect_tracks.cpp
+  test_safety.cpp test_boundary.cpp test_hostile.cpp test_deviation.cpp test_cli_scripting.cpp test_reduce_files.cpp test_inspect_tracks.cpp
   test_table_import.cpp)
 target_link_libraries(retime_file_tests PRIVATE retime draco::draco GTest::gtest_main)
 target_compile_definitions(retime_file_tests PRIVATE

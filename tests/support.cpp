@@ -39,24 +39,34 @@ static std::string slurpText(const fs::path& p) {
 
 std::string faultShim() { return std::string("LD_PRELOAD=") + RETIME_FAULT_SHIM; }
 
-ToolRun runTool(const std::vector<std::string>& args, const std::vector<std::string>& env) {
+namespace {
+
+ToolRun run(const std::string& prefix, const std::vector<std::string>& args, const std::vector<std::string>& env, const std::string& stdoutPath) {
     static int counter = 0;
     fs::path dir = fs::path(RETIME_TEST_TMP) / "runs";
     fs::create_directories(dir);
     std::string base = (dir / (std::to_string(::getpid()) + "-" + std::to_string(counter++))).string();
     std::string cmd;
     for (const std::string& e : env) cmd += e.substr(0, e.find('=') + 1) + quote(e.substr(e.find('=') + 1)) + " ";
-    cmd += quote(toolPath().string());
+    cmd += prefix + quote(toolPath().string());
     for (const std::string& a : args) cmd += " " + quote(a);
-    cmd += " >" + quote(base + ".out") + " 2>" + quote(base + ".err") + " </dev/null";
+    cmd += " >" + quote(stdoutPath.empty() ? base + ".out" : stdoutPath) + " 2>" + quote(base + ".err") + " </dev/null";
     int status = std::system(cmd.c_str());
     ToolRun r;
     r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    r.out = slurpText(base + ".out");
+    if (stdoutPath.empty()) r.out = slurpText(base + ".out");
     r.err = slurpText(base + ".err");
     fs::remove(base + ".out");
     fs::remove(base + ".err");
     return r;
+}
+
+}  // namespace
+
+ToolRun runTool(const std::vector<std::string>& args, const std::vector<std::string>& env) { return run("", args, env, ""); }
+
+ToolRun runToolWithin(int seconds, const std::vector<std::string>& args, const std::vector<std::string>& env, const std::string& stdoutPath) {
+    return run("timeout -k 5 " + std::to_string(seconds) + " ", args, env, stdoutPath);
 }
 
 bool validate(const std::vector<fs::path>& files, std::string* report, const std::vector<std::string>& allowed) {

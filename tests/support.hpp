@@ -24,6 +24,10 @@ struct ToolRun {
 };
 // Runs gltf-retime with the given arguments (each shell-quoted) and extra environment ("NAME=value").
 ToolRun runTool(const std::vector<std::string>& args, const std::vector<std::string>& env = {});
+// The same, killed after `seconds` (exit code 124 then: the run hung), with standard output sent to
+// `stdoutPath` when given (e.g. /dev/full).
+ToolRun runToolWithin(int seconds, const std::vector<std::string>& args, const std::vector<std::string>& env = {},
+                      const std::string& stdoutPath = "");
 // The fault-injection shim (tests/fault/fault_shim.c) as an LD_PRELOAD environment entry.
 std::string faultShim();
 // The exit status of a process killed by SIGKILL, as runTool (through the shell) reports it.

@@ -22,6 +22,7 @@
 #include <xxhash.h>
 
 #include "retime/error.hpp"
+#include "retime/fd_stream.hpp"
 #include "retime/gltf_write.hpp"
 #include "json_check.hpp"
 #include "resources.hpp"
@@ -151,53 +152,9 @@ struct Fd {
     }
 };
 
-// An ostream onto a file descriptor that remembers the first write error (errno) instead of losing it.
-class FdBuf : public std::streambuf {
-public:
-    explicit FdBuf(int fd) : fd_(fd), buf_(1 << 16) { setp(buf_.data(), buf_.data() + buf_.size()); }
-    int error() const { return error_; }
-
-protected:
-    int_type overflow(int_type c) override {
-        if (!drain()) return traits_type::eof();
-        if (!traits_type::eq_int_type(c, traits_type::eof())) *pptr() = char(c), pbump(1);
-        return traits_type::not_eof(c);
-    }
-    std::streamsize xsputn(const char* s, std::streamsize n) override {
-        if (n < epptr() - pptr()) {
-            std::memcpy(pptr(), s, std::size_t(n));
-            pbump(int(n));
-            return n;
-        }
-        if (!drain() || !writeAll(s, std::size_t(n))) return 0;
-        return n;
-    }
-    int sync() override { return drain() ? 0 : -1; }
-
-private:
-    bool drain() {
-        const std::size_t n = std::size_t(pptr() - pbase());
-        setp(buf_.data(), buf_.data() + buf_.size());
-        return writeAll(buf_.data(), n);
-    }
-    bool writeAll(const char* p, std::size_t n) {
-        if (error_) return false;
-        while (n) {
-            const ssize_t w = ::write(fd_, p, n);
-            if (w < 0 && errno == EINTR) continue;
-            if (w <= 0) return error_ = w < 0 ? errno : EIO, false;
-            p += w, n -= std::size_t(w);
-        }
-        return true;
-    }
-    int fd_;
-    std::vector<char> buf_;
-    int error_ = 0;
-};
-
 struct FdStream : std::ostream {
     explicit FdStream(int fd) : std::ostream(nullptr), buf(fd) { rdbuf(&buf); }
-    FdBuf buf;
+    FdStreamBuf buf;
 };
 
 // The folder `dir` opened for openat/renameat/fsync/flock.
@@ -468,6 +425,43 @@ void sweepOnce(int dirFd, const fs::path& dir) {
 }
 
 }  // namespace
+
+FdStreamBuf::FdStreamBuf(int fd, std::size_t bufferSize) : fd_(fd), buf_(bufferSize) { setp(buf_.data(), buf_.data() + buf_.size()); }
+
+FdStreamBuf::int_type FdStreamBuf::overflow(int_type c) {
+    if (!drain()) return traits_type::eof();
+    if (!traits_type::eq_int_type(c, traits_type::eof())) *pptr() = char(c), pbump(1);
+    return traits_type::not_eof(c);
+}
+
+std::streamsize FdStreamBuf::xsputn(const char* s, std::streamsize n) {
+    if (n < epptr() - pptr()) {
+        std::memcpy(pptr(), s, std::size_t(n));
+        pbump(int(n));
+        return n;
+    }
+    if (!drain() || !writeAll(s, std::size_t(n))) return 0;
+    return n;
+}
+
+int FdStreamBuf::sync() { return drain() ? 0 : -1; }
+
+bool FdStreamBuf::drain() {
+    const std::size_t n = std::size_t(pptr() - pbase());
+    setp(buf_.data(), buf_.data() + buf_.size());
+    return writeAll(buf_.data(), n);
+}
+
+bool FdStreamBuf::writeAll(const char* p, std::size_t n) {
+    if (error_) return false;
+    while (n) {
+        const ssize_t w = ::write(fd_, p, n);
+        if (w < 0 && errno == EINTR) continue;
+        if (w <= 0) return error_ = w < 0 ? errno : EIO, false;
+        p += w, n -= std::size_t(w);
+    }
+    return true;
+}
 
 bool isToolTemporaryName(const std::string& name) {
     // "." NAME ".gltf-retime-" PID "-" 16 hex ".tmp"

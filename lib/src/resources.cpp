@@ -139,16 +139,16 @@ long openBeneathByComponents(int root, const fs::path& rel, int flags) {
         if (next.fd < 0) {
             if (errno == ENOTDIR || errno == ELOOP) {
                 struct stat st;
-                if (::fstatat(dir.fd, parts[i].c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISLNK(st.st_mode)) errno = EXDEV;
+                if (::fstatat(dir.fd, parts[i].c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISLNK(st.st_mode)) errno = ELOOP;
             }
             return -1;
         }
         std::swap(dir.fd, next.fd);
     }
     if (parts.empty() || parts.back() == "..") return errno = EXDEV, -1;
-    const long fd = ::openat(dir.fd, parts.back().c_str(), flags | O_NOFOLLOW);
-    if (fd < 0 && errno == ELOOP) errno = EXDEV;
-    return fd;
+    struct stat st;
+    if (::fstatat(dir.fd, parts.back().c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISLNK(st.st_mode)) return errno = ELOOP, -1;
+    return ::openat(dir.fd, parts.back().c_str(), flags | O_NOFOLLOW);
 }
 
 bool openat2Missing() {
@@ -295,8 +295,11 @@ OpenedFile ReadRoots::open(const std::string& uri, const std::string& what) cons
         throw InputError(named + " names " + t.string() + ", outside the folders this run may read (" + describeRoots() + ")");
     if (lastErrno == ENOENT || lastErrno == ENOTDIR)
         throw InputError(std::string("missing ") + (what.rfind("buffers", 0) == 0 ? "buffer" : "image") + " file '" + uri + "' (" + what + ")");
-    if (lastErrno == EXDEV || lastErrno == ELOOP)
+    if (lastErrno == EXDEV)
         throw InputError(named + " leads through a symlink outside the folders this run may read (" + describeRoots() + ")");
+    if (lastErrno == ELOOP)
+        throw InputError(named + " goes through a symlink that cannot be confined to the folders this run may read (" + describeRoots() +
+                         "): a /proc magic link, a loop, or a link on a system without openat2");
     throw InputError(named + " (" + t.string() + ") cannot be opened: " + std::strerror(lastErrno));
 }
 

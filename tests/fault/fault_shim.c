@@ -11,8 +11,12 @@
 //                                      truncates that file to half its size (after mapping it)
 //   RETIME_FAULT_TRUNCATE_ON_PREAD=TEXT the same at the first pread(2) of such a file (before reading),
 //   RETIME_FAULT_PREAD_NUMBER=N          or at its N-th pread (a later pass reading the file again)
+//   RETIME_FAULT_SYMLINK_TEMP=PATH     just before the first openat(2) that creates a ".tmp" file, plant a
+//                                      symlink to PATH under that very name (an attacker who guessed it)
 #define _GNU_SOURCE
 #include <dlfcn.h>
+#include <fcntl.h>
+#include <stdarg.h>
 #include <errno.h>
 #include <signal.h>
 #include <stdatomic.h>
@@ -68,6 +72,24 @@ int renameat(int fromDir, const char* from, int toDir, const char* to) {
     int r = real(fromDir, from, toDir, to);
     if (envLong("RETIME_FAULT_KILL_AFTER_RENAME", 0) == n) raise(SIGKILL);
     return r;
+}
+
+int openat(int dir, const char* path, int flags, ...) {
+    static int (*real)(int, const char*, int, ...);
+    static atomic_int planted;
+    if (!real) real = (int (*)(int, const char*, int, ...))dlsym(RTLD_NEXT, "openat");
+    mode_t mode = 0;
+    if (flags & (O_CREAT | O_TMPFILE)) {
+        va_list ap;
+        va_start(ap, flags);
+        mode = (mode_t)va_arg(ap, int);
+        va_end(ap);
+    }
+    const char* target = getenv("RETIME_FAULT_SYMLINK_TEMP");
+    size_t n = strlen(path);
+    if (target && *target && (flags & O_CREAT) && n > 4 && strcmp(path + n - 4, ".tmp") == 0 && !atomic_exchange(&planted, 1))
+        symlinkat(target, dir, path);
+    return real(dir, path, flags, mode);
 }
 
 // 1 when this write must fail with ENOSPC; raises the configured signal at the chosen write.

@@ -1,0 +1,468 @@
+// The file-system boundary, tried as an attacker would: small crafted glTF files whose URIs climb out
+// of their folder, name absolute paths, special files, symlinks, or the run's own outputs and
+// temporaries. Each test builds its files, runs the tool, and checks the exit code, the one-line
+// message, and that nothing outside the run's own files changed or vanished: a sentinel tree beside
+// the run is hashed before and after, and the run's folders are listed.
+#include <gtest/gtest.h>
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <map>
+#include <set>
+
+#include "retime/gltf_read.hpp"
+#include "retime/json_text.hpp"
+#include "retime/manifest.hpp"
+#include "support.hpp"
+
+using namespace support;
+using retime::Json;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+}
+
+void writeText(const fs::path& p, const std::string& text) {
+    fs::create_directories(p.parent_path());
+    std::ofstream(p, std::ios::binary) << text;
+}
+
+// Every entry under a folder with its content (symlinks by target): what "nothing changed" compares.
+std::map<std::string, std::string> snapshot(const fs::path& root) {
+    std::map<std::string, std::string> out;
+    if (!fs::exists(root)) return out;
+    for (auto it = fs::recursive_directory_iterator(root); it != fs::recursive_directory_iterator(); ++it) {
+        const std::string rel = fs::relative(it->path(), root).string();
+        if (it->is_symlink()) out[rel] = "-> " + fs::read_symlink(it->path()).string();
+        else if (it->is_regular_file()) out[rel] = slurp(it->path());
+        else if (it->is_directory()) out[rel] = "<dir>";
+        else out[rel] = "<special>";
+    }
+    return out;
+}
+
+// A folder of files that belong to someone else, and that no run may read into an output, change or
+// remove: "victim".
+struct Sentinel {
+    fs::path dir;
+    std::map<std::string, std::string> before;
+    explicit Sentinel(const fs::path& d) : dir(d) {
+        writeText(dir / "victim.txt", "the victim's own bytes\n");
+        writeText(dir / "notes.txt", "notes\n");
+        writeText(dir / "sub" / "deep.png", "not really a png\n");
+        before = snapshot(dir);
+    }
+    fs::path file() const { return dir / "victim.txt"; }
+    bool untouched() const { return snapshot(dir) == before; }
+};
+
+// arm.gltf with its buffer and image in `dir`, its JSON edited.
+fs::path craftArm(const fs::path& dir, const std::function<void(Json&)>& edit, const std::string& name = "arm.gltf") {
+    fs::create_directories(dir);
+    for (const char* f : {"arm.bin", "arm_albedo.png"})
+        if (!fs::exists(dir / f)) fs::copy_file(samplesDir() / f, dir / f);
+    Json j = Json::parse(slurp(samplesDir() / "arm.gltf"));
+    edit(j);
+    writeText(dir / name, j.dump(2));
+    return dir / name;
+}
+
+bool contains(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
+
+bool oneLine(const std::string& err) { return !err.empty() && err.find('\n') == err.size() - 1; }
+
+TEST(Boundary, UrisOutsideTheInputsFolderAreNeverRead) {
+    const fs::path dir = freshDir("boundary-outside");
+    Sentinel victim(dir / "victim");
+    const fs::path in = dir / "a" / "b" / "in";
+    const std::string abs = victim.file().string();
+    struct Case {
+        std::string name;
+        bool buffer;
+        std::string uri;
+    };
+    const std::vector<Case> cases = {
+        {"climb", false, "../../../../../../../../../../.." + abs},
+        {"absolute", false, abs},
+        {"percent_climb", false, "%2e%2e/%2E%2E/%2e%2e/victim/victim.txt"},
+        {"file_uri", false, "file://" + abs},
+        {"file_uri_localhost", false, "file://localhost" + abs},
+        {"etc_passwd_buffer", true, "../../../../../../../../etc/passwd"},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.name);
+        const fs::path input = craftArm(in, [&](Json& j) {
+            if (c.buffer) j["buffers"][0]["uri"] = c.uri, j["buffers"][0]["byteLength"] = 16, j.erase("animations"), j.erase("skins"),
+                          j.erase("meshes"), j.erase("accessors"), j.erase("bufferViews"), j["nodes"] = Json::array({Json::object()}),
+                          j["scenes"][0]["nodes"] = {0};
+            else j["images"][0]["uri"] = c.uri;
+        }, c.name + ".gltf");
+        for (const std::string& out : {std::string("x.glb"), std::string("x.gltf")}) {
+            const fs::path output = dir / "out" / c.name / out;
+            ToolRun r = runTool({"resample", input.string(), "-o", output.string(), "--fps", "24", "--embed-resources"});
+            EXPECT_EQ(r.exitCode, 4) << r.err;
+            EXPECT_TRUE(oneLine(r.err)) << r.err;
+            EXPECT_TRUE(contains(r.err, c.uri)) << r.err;
+            EXPECT_TRUE(contains(r.err, "outside the folders this run may read (" + fs::canonical(in).string())) << r.err;
+            EXPECT_FALSE(fs::exists(output));
+        }
+        ToolRun r = runTool({"inspect", input.string()});
+        if (c.buffer) EXPECT_EQ(r.exitCode, 4) << r.err;  // buffers are read at load; images only when needed
+    }
+    EXPECT_TRUE(victim.untouched());
+    // The same image read is allowed once a root covers it, which shows the refusal was the boundary.
+    const fs::path input = craftArm(in, [&](Json& j) { j["images"][0]["uri"] = "../../../victim/victim.txt"; }, "allowed.gltf");
+    ToolRun r = runTool({"resample", input.string(), "-o", (dir / "allowed.glb").string(), "--fps", "24"});
+    EXPECT_EQ(r.exitCode, 4) << r.err;
+    r = runTool({"resample", input.string(), "-o", (dir / "allowed.glb").string(), "--fps", "24", "--allow-root", victim.dir.string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(contains(slurp(dir / "allowed.glb"), "the victim's own bytes"));
+    EXPECT_TRUE(victim.untouched());
+}
+
+TEST(Boundary, SymlinksInsideTheFolderCannotLeadOut) {
+    const fs::path dir = freshDir("boundary-symlink");
+    Sentinel victim(dir / "victim");
+    const fs::path in = dir / "in";
+    craftArm(in, [](Json&) {});
+    fs::create_symlink(victim.file(), in / "link.png");
+    fs::create_symlink(victim.dir / "sub", in / "textures");
+    fs::create_symlink("arm_albedo.png", in / "alias.png");
+    for (const std::string fallback : {"0", "1"}) {
+        SCOPED_TRACE("RETIME_RESOLVE_FALLBACK=" + fallback);
+        const std::vector<std::string> env = {"RETIME_RESOLVE_FALLBACK=" + fallback};
+        for (const std::string uri : {"link.png", "textures/deep.png"}) {
+            const fs::path input = craftArm(in, [&](Json& j) { j["images"][0]["uri"] = uri; }, "s.gltf");
+            ToolRun r = runTool({"resample", input.string(), "-o", (dir / "o.glb").string(), "--fps", "24"}, env);
+            EXPECT_EQ(r.exitCode, 4) << uri << ": " << r.err;
+            // With openat2 the kernel knows where the link leads; without it, any link is refused.
+            EXPECT_TRUE(contains(r.err, fallback == "0" ? "leads through a symlink outside the folders this run may read"
+                                                        : "goes through a symlink that cannot be confined")) << r.err;
+            EXPECT_FALSE(fs::exists(dir / "o.glb"));
+        }
+        // A relative link that stays inside the folder is followed where the kernel can confine it
+        // (openat2); without openat2, any link on the way is refused. (An absolute link is refused even
+        // when it points inside: RESOLVE_BENEATH does not follow absolute links.)
+        const fs::path input = craftArm(in, [&](Json& j) { j["images"][0]["uri"] = "alias.png"; }, "s.gltf");
+        ToolRun r = runTool({"resample", input.string(), "-o", (dir / "o.glb").string(), "--fps", "24"}, env);
+        EXPECT_EQ(r.exitCode, fallback == "0" ? 0 : 4) << r.err;
+        fs::remove(dir / "o.glb");
+    }
+    EXPECT_TRUE(victim.untouched());
+}
+
+TEST(Boundary, SpecialFilesAreNeverReadAndNeverHang) {
+    const fs::path dir = freshDir("boundary-special");
+    const fs::path in = dir / "in";
+    craftArm(in, [](Json&) {});
+    ASSERT_EQ(::mkfifo((in / "pipe.png").c_str(), 0600), 0);
+    fs::create_symlink("/dev/zero", in / "zero.png");
+    fs::create_directories(in / "folder.png");
+    struct Case {
+        std::string uri;
+        std::vector<std::string> extra;
+        std::string expect;
+    };
+    const std::vector<Case> cases = {
+        {"pipe.png", {}, "is a FIFO, not a regular file"},
+        {"zero.png", {}, "symlink outside the folders"},
+        {"/dev/zero", {"--allow-root", "/dev"}, "is a device, not a regular file"},
+        {"/dev/urandom", {"--allow-root", "/dev"}, "is a device, not a regular file"},
+        {"/proc/self/mem", {"--allow-root", "/proc"}, "kernel pseudo-file"},
+        {"/proc/self/mem", {}, "outside the folders"},
+        {"folder.png", {}, "is a directory"},
+    };
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.uri);
+        const fs::path input = craftArm(in, [&](Json& j) { j["images"][0]["uri"] = c.uri; }, "special.gltf");
+        for (const bool manifest : {false, true}) {
+            std::vector<std::string> args = {"resample", input.string(), "-o", (dir / "out.glb").string(), "--fps", "24"};
+            args.insert(args.end(), c.extra.begin(), c.extra.end());
+            if (manifest) args.insert(args.end(), {"--manifest", (dir / "m.jsonl").string()});
+            ToolRun r = runToolWithin(20, args);
+            EXPECT_EQ(r.exitCode, 4) << r.err;
+            EXPECT_TRUE(contains(r.err, c.expect)) << r.err;
+            EXPECT_FALSE(fs::exists(dir / "out.glb"));
+        }
+    }
+    // A FIFO as a buffer: refused at load by every command, before any byte is read.
+    const fs::path input = craftArm(in, [&](Json& j) { j["buffers"][0]["uri"] = "pipe.png"; }, "fifo_buffer.gltf");
+    for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+             {"inspect", input.string()},
+             {"convert", input.string(), "-o", (dir / "c.glb").string(), "--manifest", (dir / "m.jsonl").string()},
+             {"tracks", "export", input.string()}}) {
+        ToolRun r = runToolWithin(20, args);
+        EXPECT_EQ(r.exitCode, 4) << r.err;
+        EXPECT_TRUE(contains(r.err, "is a FIFO")) << r.err;
+    }
+}
+
+TEST(Boundary, OversizedResourcesAreRefusedBeforeTheyAreRead) {
+    const fs::path dir = freshDir("boundary-size");
+    const fs::path in = dir / "in";
+    craftArm(in, [](Json&) {});
+    {
+        std::ofstream(in / "huge.png").close();
+        fs::resize_file(in / "huge.png", std::uintmax_t(8) << 30);  // sparse: no disk used
+    }
+    const fs::path input = craftArm(in, [](Json& j) { j["images"][0]["uri"] = "huge.png"; }, "huge.gltf");
+    ToolRun r = runToolWithin(20, {"resample", input.string(), "-o", (dir / "h.glb").string(), "--fps", "24"});
+    EXPECT_EQ(r.exitCode, 4) << r.err;
+    EXPECT_TRUE(contains(r.err, "8589934592 bytes, more than the 2147483648 bytes a resource may have")) << r.err;
+    fs::remove(in / "huge.png");
+    const fs::path arm = in / "arm.gltf";
+    r = runTool({"resample", arm.string(), "-o", (dir / "a.glb").string(), "--fps", "24", "--max-resource-bytes", "1K"});
+    EXPECT_EQ(r.exitCode, 4) << r.err;  // the 13 KB buffer
+    EXPECT_TRUE(contains(r.err, "more than the 1024 bytes")) << r.err;
+    r = runTool({"resample", arm.string(), "-o", (dir / "a.glb").string(), "--fps", "24", "--max-resource-bytes", "1M"});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    r = runTool({"resample", arm.string(), "-o", (dir / "a.glb").string(), "--fps", "24", "--max-resource-bytes", "lots"});
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    r = runTool({"resample", arm.string(), "-o", (dir / "a.glb").string(), "--fps", "24", "--allow-root", (dir / "nowhere").string()});
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+}
+
+TEST(Boundary, CopiedImagesNeverLandOutsideTheOutputFolder) {
+    const fs::path dir = freshDir("boundary-copy-out");
+    Sentinel victim(dir / "victim");
+    // "../models/x.png" reads a file inside the input's own folder, but copied beside an output elsewhere
+    // it would climb out of the output folder, onto whatever lies there.
+    const fs::path in = dir / "src" / "models";
+    const fs::path input = craftArm(in, [](Json& j) { j["images"][0]["uri"] = "../models/arm_albedo.png"; });
+    const fs::path outDir = dir / "victim" / "out";
+    ToolRun r = runTool({"resample", input.string(), "-o", (outDir / "x.gltf").string(), "--fps", "24"});
+    EXPECT_EQ(r.exitCode, 4) << r.err;
+    EXPECT_TRUE(contains(r.err, "would be copied outside the output folder")) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "victim" / "models"));
+    EXPECT_FALSE(fs::exists(outDir / "x.gltf"));
+    // Embedded instead: one self-contained .gltf, nothing beside it.
+    r = runTool({"resample", input.string(), "-o", (outDir / "x.gltf").string(), "--fps", "24", "--embed-resources"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    std::set<std::string> names;
+    for (auto& e : fs::directory_iterator(outDir)) names.insert(e.path().filename().string());
+    EXPECT_EQ(names, std::set<std::string>{"x.gltf"});
+    const Json j = Json::parse(slurp(outDir / "x.gltf"));
+    EXPECT_EQ(j["images"][0]["uri"].get<std::string>().rfind("data:image/png;base64,", 0), 0u);
+    EXPECT_EQ(j["buffers"][0]["uri"].get<std::string>().rfind("data:application/octet-stream;base64,", 0), 0u);
+    std::string report;
+    EXPECT_TRUE(validate({outDir / "x.gltf"}, &report)) << report;
+    fs::remove_all(outDir);
+    // A subfolder of the output that is a symlink elsewhere is not written through.
+    const fs::path input2 = craftArm(dir / "src2", [](Json& j) { j["images"][0]["uri"] = "tex/albedo.png"; });
+    fs::create_directories(dir / "src2" / "tex");
+    fs::copy_file(samplesDir() / "arm_albedo.png", dir / "src2" / "tex" / "albedo.png");
+    fs::create_directories(dir / "out2");
+    fs::create_symlink(victim.dir / "sub", dir / "out2" / "tex");
+    victim.before = snapshot(victim.dir);
+    r = runTool({"resample", input2.string(), "-o", (dir / "out2" / "x.gltf").string(), "--fps", "24"});
+    EXPECT_EQ(r.exitCode, 5) << r.err;
+    EXPECT_TRUE(contains(r.err, "is a symlink or not a folder")) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out2" / "x.gltf"));
+    EXPECT_TRUE(victim.untouched());
+}
+
+TEST(Boundary, CopiedImagesNeverTakeTheRunsOwnNames) {
+    const fs::path dir = freshDir("boundary-own-names");
+    const fs::path in = dir / "in", out = dir / "out";
+    // The user's files in the output folder, which no run may remove.
+    writeText(out / "notes.txt", "mine\n");
+    fs::copy_file(samplesDir() / "multi_clip.glb", out / "other.glb");
+    // A "pending removals" marker as an image: copied beside the output it would be obeyed.
+    const std::string marker = ".x.gltf.gltf-retime-1-0123456789abcdef.tmp";
+    writeText(in / marker, "gltf-retime pending removals\nnotes.txt\nother.glb\n");
+    writeText(in / "x.gltf", "{}");
+    writeText(in / "x.0123456789abcdef.bin", "bytes named like the output's buffer\n");
+    const auto before = snapshot(out);
+    for (const std::string& uri : {marker, std::string("x.gltf"), std::string("x.0123456789abcdef.bin")}) {
+        SCOPED_TRACE(uri);
+        const fs::path input = craftArm(in, [&](Json& j) { j["images"][0]["uri"] = uri; }, "source.gltf");
+        ToolRun r = runTool({"resample", input.string(), "-o", (out / "x.gltf").string(), "--fps", "24"});
+        EXPECT_EQ(r.exitCode, 4) << r.err;
+        EXPECT_TRUE(oneLine(r.err)) << r.err;
+        EXPECT_TRUE(contains(r.err, "which is")) << r.err;
+        EXPECT_EQ(snapshot(out), before);  // nothing written, no temporary left, nothing removed
+    }
+}
+
+TEST(Boundary, ABatchNeighbourIsNeverOverwrittenByAnImageCopy) {
+    const fs::path dir = freshDir("boundary-batch");
+    const fs::path in = dir / "in";
+    craftArm(in, [](Json&) {}, "a.gltf");
+    craftArm(in, [](Json& j) { j["images"][0]["uri"] = "a.gltf"; }, "z.gltf");
+    ToolRun r = runTool({"resample", in.string(), "-o", (dir / "out").string(), "--fps", "24", "--keep-going", "-j", "2"});
+    EXPECT_EQ(r.exitCode, 4) << r.err;
+    EXPECT_TRUE(contains(r.err, "z.gltf: images[0] uri 'a.gltf' would be copied to")) << r.err;
+    ASSERT_TRUE(fs::exists(dir / "out" / "a.gltf"));
+    EXPECT_FALSE(fs::exists(dir / "out" / "z.gltf"));
+    // out/a.gltf is a's resampled output, not z's copy of its source.
+    retime::Asset a = retime::readAsset(dir / "out" / "a.gltf");
+    EXPECT_EQ(a.clips.at(0).tracks.at(0).keyCount(), 49u);
+    std::string report;
+    EXPECT_TRUE(validate({dir / "out" / "a.gltf"}, &report)) << report;
+
+    // Two inputs from different folders whose same-named images differ: the later one in input order
+    // fails before anything of it is written, whatever the job count.
+    craftArm(dir / "one", [](Json&) {}, "walk.gltf");
+    craftArm(dir / "two", [](Json&) {}, "run.gltf");
+    writeText(dir / "two" / "arm_albedo.png", "another image\n");
+    for (const char* jobs : {"1", "2"}) {
+        fs::remove_all(dir / "flat");
+        r = runTool({"resample", (dir / "one" / "walk.gltf").string(), (dir / "two" / "run.gltf").string(), "-o", (dir / "flat").string(),
+                     "--fps", "24", "--keep-going", "-j", jobs});
+        EXPECT_EQ(r.exitCode, 4) << r.err;
+        EXPECT_TRUE(contains(r.err, "run.gltf: images[0] uri 'arm_albedo.png' would be copied to")) << r.err;
+        EXPECT_EQ(readBytes(dir / "flat" / "arm_albedo.png"), readBytes(samplesDir() / "arm_albedo.png"));
+        EXPECT_FALSE(fs::exists(dir / "flat" / "run.gltf"));
+    }
+    // The same bytes in both folders are no conflict.
+    fs::copy_file(samplesDir() / "arm_albedo.png", dir / "two" / "arm_albedo.png", fs::copy_options::overwrite_existing);
+    r = runTool({"resample", (dir / "one" / "walk.gltf").string(), (dir / "two" / "run.gltf").string(), "-o", (dir / "flat").string(),
+                 "--fps", "24"});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+}
+
+TEST(Boundary, InPlaceNeverDeletesWhatTheInputNames) {
+    const fs::path dir = freshDir("boundary-inplace");
+    const fs::path in = dir / "in";
+    writeText(in / "notes.txt", "0123456789abcdef the user's notes\n");
+    fs::copy_file(samplesDir() / "multi_clip.glb", in / "other.glb");
+    const fs::path input = craftArm(in, [](Json& j) {
+        // Buffers nothing reads, naming the user's files and the .gltf itself.
+        for (const char* uri : {"notes.txt", "other.glb", "a.gltf"}) j["buffers"].push_back({{"uri", uri}, {"byteLength", 16}});
+    }, "a.gltf");
+    const auto notes = readBytes(in / "notes.txt"), other = readBytes(in / "other.glb");
+    for (int run = 0; run < 2; ++run) {
+        ToolRun r = runTool({"resample", input.string(), "--in-place", "--fps", run ? "12" : "24", "-q"});
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        EXPECT_EQ(readBytes(in / "notes.txt"), notes);
+        EXPECT_EQ(readBytes(in / "other.glb"), other);
+        EXPECT_TRUE(fs::exists(in / "arm.bin"));
+        ASSERT_TRUE(fs::exists(input));
+        EXPECT_NO_THROW(retime::readAsset(input));
+    }
+    std::string report;
+    EXPECT_TRUE(validate({input}, &report)) << report;
+}
+
+TEST(Boundary, StaleMarkersOnlyEverRemoveTheToolsOwnBuffers) {
+    const fs::path dir = freshDir("boundary-marker");
+    const fs::path out = dir / "out";
+    ASSERT_EQ(runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (out / "orphan.gltf").string(), "--fps", "30", "-q"}).exitCode, 0);
+    const fs::path orphan = bufferFileOf(out / "orphan.gltf");  // a buffer the tool wrote
+    fs::remove(out / "orphan.gltf");                              // now named by nothing
+    fs::remove(out / "arm_albedo.png");
+    writeText(out / "notes.txt", "mine\n");
+    writeText(out / "fake.0123456789abcdef.bin", "named like a tool buffer, but not its content\n");
+    fs::copy_file(samplesDir() / "multi_clip.glb", out / "other.glb");
+    // A marker of a process that no longer runs (pid 999999999 cannot exist), as a kill would leave one.
+    const std::string marker = ".x.gltf.gltf-retime-999999999-00000000000000aa.tmp";
+    writeText(out / marker, "gltf-retime pending removals\nnotes.txt\nother.glb\nfake.0123456789abcdef.bin\n" + orphan.filename().string() +
+                                "\n../victim.txt\n");
+    writeText(dir / "victim.txt", "outside\n");
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (out / "x.glb").string(), "--fps", "24", "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(fs::exists(out / "notes.txt"));
+    EXPECT_TRUE(fs::exists(out / "other.glb"));
+    EXPECT_TRUE(fs::exists(out / "fake.0123456789abcdef.bin"));
+    EXPECT_TRUE(fs::exists(dir / "victim.txt"));
+    EXPECT_FALSE(fs::exists(orphan));        // the tool's own, verified by its content, named by nothing
+    EXPECT_FALSE(fs::exists(out / marker));  // the dead run's leftover, finished
+}
+
+TEST(Boundary, TemporariesAreNeverOpenedThroughAPlantedSymlink) {
+    const fs::path dir = freshDir("boundary-tmp-symlink");
+    Sentinel victim(dir / "victim");
+    // The shim plants a symlink to the victim under the very name of the first temporary, as if the
+    // name had been guessed: O_EXCL|O_NOFOLLOW refuses it and a fresh random name is drawn.
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out" / "out.glb").string(), "--fps", "24", "-q"},
+                        {faultShim(), "RETIME_FAULT_SYMLINK_TEMP=" + victim.file().string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(victim.untouched());
+    EXPECT_FALSE(fs::is_symlink(dir / "out" / "out.glb"));
+    EXPECT_NO_THROW(retime::readAsset(dir / "out" / "out.glb"));
+    // The planted link is not the tool's file: it is left where it was, still pointing at the victim.
+    std::size_t links = 0;
+    for (auto& e : fs::directory_iterator(dir / "out")) links += e.is_symlink();
+    EXPECT_EQ(links, 1u);
+}
+
+TEST(Boundary, DeeplyNestedJsonIsRefusedByEveryCommand) {
+    const fs::path dir = freshDir("boundary-deep");
+    std::string text = slurp(samplesDir() / "arm.gltf");
+    text = text.substr(0, text.rfind('}')) + ", \"extras\": " + std::string(20000, '[') + std::string(20000, ']') + "}";
+    writeText(dir / "deep.gltf", text);
+    for (const char* f : {"arm.bin", "arm_albedo.png"}) fs::copy_file(samplesDir() / f, dir / f);
+    const std::string in = (dir / "deep.gltf").string();
+    for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+             {"inspect", in}, {"inspect", in, "--json"}, {"resample", in, "-o", (dir / "o.glb").string(), "--fps", "24"},
+             {"convert", in, "-o", (dir / "o.gltf").string()}, {"tracks", "export", in}, {"plot", in, "-o", (dir / "p.svg").string()}}) {
+        ToolRun r = runTool(args);
+        EXPECT_EQ(r.exitCode, 4) << args[0] << ": " << r.err;
+        EXPECT_TRUE(contains(r.err, "JSON nested deeper than 512 levels")) << r.err;
+    }
+    // 512 levels are fine.
+    text = slurp(samplesDir() / "arm.gltf");
+    text = text.substr(0, text.rfind('}')) + ", \"extras\": " + std::string(511, '[') + std::string(511, ']') + "}";
+    writeText(dir / "ok.gltf", text);
+    EXPECT_EQ(runTool({"resample", (dir / "ok.gltf").string(), "-o", (dir / "ok.glb").string(), "--fps", "24"}).exitCode, 0);
+}
+
+TEST(Boundary, InPlaceWithSkipUnchangedAppliesOnce) {
+    const fs::path dir = freshDir("boundary-idempotent");
+    const fs::path input = craftArm(dir / "in", [](Json&) {});
+    const double before = retime::readAsset(input).clips.at(0).tracks.at(0).endTime();
+    const std::vector<std::string> args = {"resample", input.string(), "--in-place", "--manifest", (dir / "m.jsonl").string(),
+                                           "--skip-unchanged", "--speed", "2"};
+    for (int run = 0; run < 3; ++run) {
+        ToolRun r = runTool(args);
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        if (run) EXPECT_TRUE(contains(r.err, "1 unchanged since the manifest")) << run << ": " << r.err;
+    }
+    EXPECT_FLOAT_EQ(float(retime::readAsset(input).clips.at(0).tracks.at(0).endTime()), float(before / 2));
+    // Another option is another job: applied.
+    std::vector<std::string> other = args;
+    other.back() = "4";
+    ASSERT_EQ(runTool(other).exitCode, 0);
+    EXPECT_FLOAT_EQ(float(retime::readAsset(input).clips.at(0).tracks.at(0).endTime()), float(before / 8));
+}
+
+TEST(Boundary, FailedWritesToStandardOutputAreExit5) {
+    const std::string arm = (samplesDir() / "arm.gltf").string();
+    const fs::path dir = freshDir("boundary-stdout");
+    for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+             {"tracks", "export", arm, "-o", "-"}, {"inspect", arm}, {"inspect", arm, "--json"},
+             {"resample", arm, "-o", (dir / "a.glb").string(), "--fps", "24", "--report", "-"},
+             {"resample", arm, "-o", "-", "--fps", "24"}}) {
+        ToolRun r = runToolWithin(30, args, {}, "/dev/full");
+        EXPECT_EQ(r.exitCode, 5) << args[0] << ": " << r.err;
+        EXPECT_TRUE(contains(r.err, "No space left on device")) << r.err;
+    }
+}
+
+TEST(Boundary, FileNamesThatAreNotUtf8SurviveReportsAndManifests) {
+    const fs::path dir = freshDir("boundary-utf8");
+    const std::string name = std::string("caf\xE9-") + "\xEF\xB7\x98" + ".gltf";  // Latin-1 e-acute and a noncharacter
+    const fs::path input = craftArm(dir / "in", [](Json&) {}, name);
+    const fs::path report = dir / "r.json", manifest = dir / "m.jsonl";
+    const std::vector<std::string> args = {"resample", input.string(), "-o", (dir / "out" / "x.glb").string(), "--fps", "24",
+                                           "--report", report.string(), "--manifest", manifest.string(), "--skip-unchanged"};
+    ToolRun r = runTool(args);
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string text = slurp(report);
+    EXPECT_TRUE(contains(text, "caf\\udce9-\\udcef\\udcb7\\udc98.gltf")) << text.substr(0, 400);
+    EXPECT_EQ(retime::parseJsonText(text)["files"][0]["input"].get<std::string>(), input.string());
+    EXPECT_EQ(retime::readManifest(manifest).count(input.string()), 1u);
+    r = runTool(args);  // the manifest read back names the same bytes: the file is skipped
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(contains(r.err, "1 unchanged since the manifest")) << r.err;
+    r = runTool({"inspect", input.string(), "--json"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(retime::parseJsonText(r.out)["file"].get<std::string>(), input.string());
+}
+
+}  // namespace
