@@ -31,9 +31,9 @@ done
 # (the final statistics alone do not say what broke).
 artifacts=${RETIME_FUZZ_ARTIFACTS:-/tmp/retime-fuzz-artifacts}
 mkdir -p "$artifacts"
-fuzz() {  # HARNESS SECONDS MAX_LEN SEEDS
+fuzz() {  # HARNESS SECONDS MAX_LEN SEEDS [LIBFUZZER OPTIONS]
   if ! "$build/bin/$1" -max_total_time="$2" -max_len="$3" -timeout=10 -rss_limit_mb=2048 -print_final_stats=1 \
-    -artifact_prefix="$artifacts/" "$4" >"$corpus/$1.log" 2>&1; then
+    -artifact_prefix="$artifacts/" "${@:5}" "$4" >"$corpus/$1.log" 2>&1; then
     grep -m1 -A60 -E "ERROR: |runtime error: |ALARM|out-of-memory" "$corpus/$1.log" || tail -n 60 "$corpus/$1.log"
     grep -E "Test unit written to" "$corpus/$1.log" || true
     echo "sanitize: $1 found a failing input (kept in $artifacts)" >&2
@@ -43,4 +43,14 @@ fuzz() {  # HARNESS SECONDS MAX_LEN SEEDS
 }
 fuzz fuzz_read "$seconds" 65536 "$corpus/seeds"
 fuzz fuzz_table "$(( (seconds + 2) / 3 ))" 16384 "$corpus/tables"
-echo "sanitize: tests and $(( seconds + (seconds + 2) / 3 ))s of fuzzing (files, then tables) passed"
+# URIs: seeded with the attacks the boundary tests make, the dictionary adding their pieces.
+mkdir -p "$corpus/uris"
+i=0
+for u in "../../outside/secret.png" "%2e%2e/%2e%2e/outside/secret.png" "file:///etc/passwd" "/proc/self/mem" "fifo.png" \
+         "link_out.png" "dir_out/secret.png" "../out/out.gltf" "out.0123456789abcdef.bin" ".out.gltf.gltf-retime-1-0123456789abcdef.tmp" \
+         "notes.txt" "link_in.png"; do
+  for mode in 0 1 2 3 4 5; do printf "\\x$(printf %02x $mode)%s" "$u" >"$corpus/uris/$i-$mode"; done
+  i=$((i + 1))
+done
+fuzz fuzz_uri "$(( (seconds + 2) / 3 ))" 512 "$corpus/uris" -dict=tests/fuzz/uri.dict
+echo "sanitize: tests and $(( seconds + 2 * ((seconds + 2) / 3) ))s of fuzzing (files, tables, then URIs) passed"
