@@ -10,7 +10,7 @@ _gltf_retime() {
     return
   fi
   local common="-o --output --in-place -j --jobs --keep-going -q --quiet --format --report --repair --max-keys
-    --no-measure --shard --manifest --skip-unchanged --help"
+    --no-measure --shard --manifest --skip-unchanged --embed-resources --allow-root --max-resource-bytes --help"
   local opts
   case $sub in
     resample) opts="$common --fps --speed --duration --trim --keep-trim-times --animation --max-error --max-vertex-error
@@ -18,9 +18,10 @@ _gltf_retime() {
       --drop-rest-channels --quantize-rotations --report-html" ;;
     convert) opts="$common --reduce --rotation-tolerance --translation-tolerance --scale-tolerance --weights-tolerance
       --vertex-tolerance --drop-rest-channels --quantize-rotations" ;;
-    inspect) opts="--channels --json --euler --help" ;;
-    tracks) opts="export import -o --animation --node --path --as --degrees --radians --format --at --gimbal-threshold --from --help" ;;
-    plot) opts="-o --compare --animation --node --as --help" ;;
+    inspect) opts="--channels --json --euler --gimbal-threshold --allow-root --max-resource-bytes --help" ;;
+    tracks) opts="export import -o --animation --node --path --as --degrees --radians --format --at --gimbal-threshold --from --replace
+      --allow-root --max-resource-bytes --help" ;;
+    plot) opts="-o --compare --animation --node --as --max-panels --allow-root --max-resource-bytes --help" ;;
     help) COMPREPLY=($(compgen -W "$subs" -- "$cur")); return ;;
   esac
   case $prev in
@@ -29,7 +30,8 @@ _gltf_retime() {
     --as) COMPREPLY=($(compgen -W "quat euler:XYZ euler:XZY euler:YXZ euler:YZX euler:ZXY euler:ZYX axis-angle matrix" -- "$cur")); return ;;
     --euler) COMPREPLY=($(compgen -W "XYZ XZY YXZ YZX ZXY ZYX" -- "$cur")); return ;;
     --quantize-rotations) COMPREPLY=($(compgen -W "16 8" -- "$cur")); return ;;
-    --fps|--speed|--duration|--trim|--max-error|--max-vertex-error|-j|--jobs|--max-keys|--shard|--animation|--node) return ;;
+    --allow-root) compopt -o dirnames 2>/dev/null; COMPREPLY=($(compgen -d -- "$cur")); return ;;
+    --fps|--speed|--duration|--trim|--max-error|--max-vertex-error|-j|--jobs|--max-keys|--shard|--animation|--node|--max-panels|--max-resource-bytes) return ;;
   esac
   if [[ $cur == -* ]]; then
     COMPREPLY=($(compgen -W "$opts" -- "$cur"))
