@@ -23,6 +23,7 @@ add_library(retime STATIC
   src/output_files.cpp
   src/resources.cpp
   src/json_text.cpp
+  src/compact.cpp
   src/pipeline.cpp
   src/report.cpp
   src/batch.cpp

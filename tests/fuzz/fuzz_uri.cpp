@@ -53,7 +53,7 @@ struct Sandbox {
         fs::create_symlink(outside, in / "dir_out");
         fs::create_symlink("arm_albedo.png", in / "link_in.png");
         for (auto& e : fs::directory_iterator(in))
-            if (e.is_regular_file(std::error_code()) && !e.is_symlink()) base[e.path().filename().string()] = slurp(e.path());
+            if (!e.is_symlink() && e.is_regular_file()) base[e.path().filename().string()] = slurp(e.path());
         gltf = slurp(fs::path(RETIME_SAMPLES_DIR) / "arm.gltf");
     }
 

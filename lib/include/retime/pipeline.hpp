@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "retime/boundary.hpp"
+#include "retime/compact.hpp"
 #include "retime/decode.hpp"
 #include "retime/deviation.hpp"
 #include "retime/gltf_write.hpp"
@@ -15,17 +16,6 @@
 #include "retime/track.hpp"
 
 namespace retime {
-
-// Compact output (reduce.hpp, quantize.hpp): off unless `enabled` or `quantizeBits` is set.
-struct ReduceOptions {
-    bool enabled = false;
-    Tolerances tolerances;
-    bool translationGiven = false;          // else 1e-5 of the scene's bounding-box diagonal, at least 1e-6
-    std::optional<double> vertexTolerance;  // bound by skinned-vertex deviation instead (units, or a fraction)
-    bool vertexRelative = false;            // vertexTolerance is a fraction of each skin's rest diagonal
-    bool dropRestChannels = false;          // remove constant channels equal to their node's rest value
-    int quantizeBits = 0;                   // 16 or 8: rotations as normalized SHORT or BYTE
-};
 
 struct JobOptions {
     bool retime = false;                   // false: convert (keys kept as they are, hemispheres aligned)

@@ -1,0 +1,151 @@
+// The compact-output stage on plain tracks and a hand-made rig: no file, no CLI.
+#include <gtest/gtest.h>
+
+#include "retime/compact.hpp"
+#include "retime/deviation.hpp"
+#include "retime/error.hpp"
+#include "retime/hemisphere.hpp"
+#include "test_util.hpp"
+
+using namespace retime;
+using namespace retime::test;
+
+namespace {
+
+Quat aboutY(double degrees) { return fromAxisAngle({0, 1, 0}, degrees * M_PI / 180); }
+
+// Two nodes at rest: node 0 at the origin, node 1 one unit up, both unrotated and unit-scaled.
+Rig twoNodes() {
+    Rig rig;
+    rig.nodes.resize(2);
+    rig.nodes[1].parent = 0;
+    rig.nodes[1].translation = {0, 1, 0};
+    rig.order = {0, 1};
+    return rig;
+}
+
+std::vector<float> repeat(std::vector<float> value, int times) {
+    std::vector<float> out;
+    for (int i = 0; i < times; ++i) out.insert(out.end(), value.begin(), value.end());
+    return out;
+}
+
+TEST(Compact, ReducesWithinEachTolerance) {
+    const Rig rig = twoNodes();
+    std::vector<Quat> q;
+    for (int k = 0; k <= 60; ++k) q.push_back(aboutY(90 * std::sin(k / 60.0 * M_PI)));
+    std::vector<float> tv;
+    for (int k = 0; k <= 60; ++k) tv.insert(tv.end(), {float(0.1 * std::sin(k * 0.2)), 1.0f, 0.0f});
+    std::vector<Track> unreduced = {rotationTrack(frameTimes(61, 30), q), vectorTrack(TargetPath::Translation, 3, frameTimes(61, 30), tv)};
+    unreduced[1].node = 1;
+    ReduceOptions o;
+    o.enabled = true;
+    o.translationGiven = true;
+    o.tolerances.translation = 1e-3;
+    std::vector<Track> out;
+    const std::vector<ChannelCompaction> done = compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 0.0});
+    ASSERT_EQ(out.size(), 2u);
+    EXPECT_FALSE(done[0].constant || done[1].constant);
+    for (std::size_t i = 0; i < 2; ++i) {
+        EXPECT_LT(out[i].keyCount(), unreduced[i].keyCount());
+        EXPECT_EQ(out[i].times.front(), unreduced[i].times.front());  // the ends never move
+        EXPECT_EQ(out[i].times.back(), unreduced[i].times.back());
+        EXPECT_LE(measureDeviation(unreduced[i], out[i], TimeMap{}).max, i ? 1e-3 * 1.0005 : 0.01 * 1.0005);
+    }
+}
+
+TEST(Compact, ConstantChannelsCollapseAndRestChannelsGo) {
+    const Rig rig = twoNodes();
+    const std::vector<float> times = frameTimes(31, 30);
+    std::vector<Quat> swing;
+    for (int k = 0; k <= 30; ++k) swing.push_back(aboutY(k));
+    std::vector<Track> unreduced = {
+        rotationTrack(times, swing),                                                   // moves: kept
+        vectorTrack(TargetPath::Translation, 3, times, repeat({0, 1, 0}, 31)),        // node 1 at rest: dropped
+        vectorTrack(TargetPath::Scale, 3, times, repeat({2, 2, 2}, 31)),              // constant, not rest: one key
+    };
+    unreduced[1].node = 1;
+    unreduced[2].node = 1;
+    for (const bool dropRest : {false, true}) {
+        ReduceOptions o;
+        o.enabled = true;
+        o.dropRestChannels = dropRest;
+        std::vector<Track> out;
+        const std::vector<ChannelCompaction> done = compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 2.0});
+        EXPECT_FALSE(done[0].constant);
+        EXPECT_TRUE(done[1].constant && done[2].constant);
+        EXPECT_EQ(done[1].dropped, dropRest);
+        EXPECT_EQ(out[1].dropped, dropRest);
+        EXPECT_FALSE(done[2].dropped);
+        // The clip's range is kept by the moving channel, so the constant ones need one key each.
+        EXPECT_EQ(out[2].keyCount(), 1u);
+        EXPECT_EQ(out[2].values, (std::vector<float>{2, 2, 2}));
+        if (!dropRest) EXPECT_EQ(out[1].keyCount(), 1u);
+    }
+    // A constant channel that alone reaches the clip's end keeps its ends: no duration changes.
+    std::vector<Track> alone = {vectorTrack(TargetPath::Scale, 3, times, repeat({2, 2, 2}, 31))};
+    ReduceOptions o;
+    o.enabled = true;
+    o.dropRestChannels = true;
+    std::vector<Track> out;
+    compactTracks(alone, out, o, CompactScene{&rig, nullptr, 2.0});
+    EXPECT_EQ(out[0].times, (std::vector<float>{times.front(), times.back()}));
+    EXPECT_FALSE(out[0].dropped);  // an animation keeps at least one channel
+}
+
+TEST(Compact, DefaultTranslationToleranceScalesWithTheScene) {
+    const Rig rig = twoNodes();
+    std::vector<float> tv;
+    for (int k = 0; k <= 60; ++k) tv.insert(tv.end(), {float(0.001 * std::sin(k * 0.3)), 0.0f, 0.0f});
+    const std::vector<Track> unreduced = {vectorTrack(TargetPath::Translation, 3, frameTimes(61, 30), tv)};
+    ReduceOptions o;
+    o.enabled = true;
+    std::vector<Track> small, large;
+    compactTracks(unreduced, small, o, CompactScene{&rig, nullptr, 1.0});     // tolerance 1e-5: the wiggle stays
+    compactTracks(unreduced, large, o, CompactScene{&rig, nullptr, 1000.0});  // tolerance 1e-2: it is noise
+    EXPECT_GT(small[0].keyCount(), 10u);
+    EXPECT_LE(large[0].keyCount(), 2u);
+}
+
+TEST(Compact, QuantizationIsRoundingWithinItsBound) {
+    const Rig rig = twoNodes();
+    std::vector<Quat> q;
+    for (int k = 0; k <= 20; ++k) q.push_back(aboutY(7.3 * k));
+    const std::vector<Track> unreduced = {rotationTrack(frameTimes(21, 30), q)};
+    ReduceOptions o;
+    o.quantizeBits = 16;
+    std::vector<Track> out;
+    compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 1.0});
+    EXPECT_EQ(out[0].storage, ValueStorage::Short);
+    EXPECT_EQ(out[0].keyCount(), unreduced[0].keyCount());  // quantizing alone drops no key
+    EXPECT_LE(measureDeviation(unreduced[0], out[0], TimeMap{}).max, 0.0035);
+    // 8 bits cannot honour the default 0.01 degrees: refused, naming both figures.
+    o.enabled = true;
+    o.quantizeBits = 8;
+    try {
+        compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 1.0});
+        ADD_FAILURE() << "8-bit rotations within 0.01 degrees were accepted";
+    } catch (const Error& e) {
+        EXPECT_EQ(e.code, ExitCode::Usage);
+        EXPECT_NE(std::string(e.what()).find("more than the rotation tolerance 0.01"), std::string::npos) << e.what();
+    }
+}
+
+TEST(Compact, ReducedRotationsStayInOneHemisphere) {
+    const Rig rig = twoNodes();
+    std::vector<Quat> q;
+    for (int k = 0; k <= 90; ++k) q.push_back(aboutY(4.0 * k) * (k % 2 ? -1.0 : 1.0));  // sign flips every key
+    std::vector<Track> unreduced = {rotationTrack(frameTimes(91, 30), q)};
+    alignHemispheres(unreduced[0]);
+    ReduceOptions o;
+    o.enabled = true;
+    std::vector<Track> out;
+    compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 1.0});
+    for (std::size_t k = 1; k < out[0].keyCount(); ++k) {
+        const float* a = out[0].value(k - 1);
+        const float* b = out[0].value(k);
+        EXPECT_GE(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3], 0.0f) << k;
+    }
+}
+
+}  // namespace
