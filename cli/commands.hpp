@@ -56,8 +56,12 @@ Runner addPlot(CLI::App& app);
 
 retime::EulerOrder parseEulerOrder(const std::string& name);  // Usage error for anything else
 
-// "gltf-retime: error: PATH: message" (PATH left out when empty).
+// "gltf-retime: error: PATH: message" (PATH left out when empty), option names in flags (inFlags).
 void printError(const std::string& path, const std::string& message);
+// A library message with its `optionName`s as the flags that set them.
+std::string inFlags(const std::string& message);
+// Prints the error; returns its exit code. The one place an error becomes an exit code.
+int fail(const retime::Error& e);
 
 // Flushes standard output: a write that failed (a full disk, a closed pipe) is an error naming it,
 // exit 5 unless the run already failed otherwise. Returns the exit code.

@@ -109,8 +109,8 @@ Runner addInspect(CLI::App& app) {
                     std::cout << text(in, facts, o->channels, colour(stdout));
                 }
             } catch (const retime::Error& e) {
-                printError(e.path, e.what());
-                if (!exitCode) exitCode = int(e.code);
+                const int code = fail(e);
+                if (!exitCode) exitCode = code;
             }
         }
         if (o->json) std::cout << retime::dumpJson(all.size() == 1 && o->inputs.size() == 1 ? all[0] : all, 2) << "\n";

@@ -99,8 +99,7 @@ int main(int argc, char** argv) {
     try {
         for (CLI::App* sub : app.get_subcommands()) code = commands.at(sub->get_name())();
     } catch (const retime::Error& e) {
-        cli::printError(e.path, e.what());
-        code = int(e.code);
+        code = cli::fail(e);
     } catch (const std::exception& e) {
         cli::printError("", std::string("internal error: ") + e.what());
         code = int(retime::ExitCode::Internal);

@@ -23,13 +23,6 @@ namespace cli {
 namespace fs = std::filesystem;
 using retime::ExitCode;
 
-void printError(const std::string& path, const std::string& message) {
-    std::string line = "gltf-retime: error: " + (path.empty() ? "" : path + ": ") + message;
-    for (char& c : line)
-        if (c == '\n' || c == '\r') c = ' ';
-    std::fprintf(stderr, "%s\n", line.c_str());
-}
-
 namespace {
 // Standard output through a buffer of our own, which keeps the errno of a failed write.
 retime::FdStreamBuf& stdoutBuffer() {
@@ -268,9 +261,9 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
         if (r.error) {
             ++failed;
             if (r.error->code != ExitCode::ErrorGate) f["status"] = "failed";
-            f["error"] = r.error->what();
-            printError(r.error->path, r.error->what());
-            if (!exitCode) exitCode = int(r.error->code);
+            f["error"] = inFlags(r.error->what());
+            const int code = fail(*r.error);
+            if (!exitCode) exitCode = code;
         } else if (r.report) {
             ++written;
             if (!c.quiet) std::cerr << retime::summary(*r.report);

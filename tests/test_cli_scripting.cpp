@@ -55,7 +55,7 @@ TEST(Scripting, AnimationAndTrimMistakesNameWhatIsThere) {
                 "no animation named or numbered 'WAVE'; did you mean 'wave'? (the file has 0 'idle', 1 'wave', 2 'late_start')");
     expectUsage({"resample", m, "-o", "/tmp/x.glb", "--trim", "2.9:"},
                 "--trim 2.9: leaves nothing of animation 0 'idle' (0 to 2 s), 2 'late_start' (1.25 to 2.75 s); to retime only the "
-                "others, name them: --animation wave");
+                "others, select them in --animation: wave");
 }
 
 TEST(Scripting, OptionsThatWouldBeIgnoredAreRefused) {

@@ -127,7 +127,7 @@ TEST(Compact, QuantizationIsRoundingWithinItsBound) {
         ADD_FAILURE() << "8-bit rotations within 0.01 degrees were accepted";
     } catch (const Error& e) {
         EXPECT_EQ(e.code, ExitCode::Usage);
-        EXPECT_NE(std::string(e.what()).find("more than the rotation tolerance 0.01"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("more than `reduce.tolerances.rotationDegrees` 0.01"), std::string::npos) << e.what();
     }
 }
 

@@ -226,14 +226,14 @@ TEST(Retime, DurationAndTrim) {
     RetimeOptions bad;
     bad.trimStart = 5.0;
     bad.trimEnd = 6.0;
-    EXPECT_THROW(planFor(src, bad), std::invalid_argument);
+    EXPECT_THROW(planFor(src, bad), retime::Error);
     bad.trimStart = 2.0;
     bad.trimEnd = 2.0;
-    EXPECT_THROW(planFor(src, bad), std::invalid_argument);
+    EXPECT_THROW(planFor(src, bad), retime::Error);
     RetimeOptions both;
     both.speed = 2;
     both.duration = 2;
-    EXPECT_THROW(planFor(src, both), std::invalid_argument);
+    EXPECT_THROW(planFor(src, both), retime::Error);
 }
 
 TEST(Retime, ChannelOutsideTheTrimHoldsItsPose) {

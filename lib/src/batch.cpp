@@ -22,21 +22,21 @@ static bool isGltfFile(const fs::path& p) { return formatOf(p).has_value(); }
 std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std::optional<fs::path>& output,
                                  bool inPlace, std::optional<FileFormat> format) {
     if (inputs.empty()) throw Error(ExitCode::Usage, "", "no input files");
-    if (inPlace && output) throw Error(ExitCode::Usage, output->string(), "--in-place and -o exclude each other");
-    if (!inPlace && !output) throw Error(ExitCode::Usage, "", "an output is required: -o OUTPUT (or --in-place)");
-    if (inPlace && format) throw Error(ExitCode::Usage, "", "--format cannot change files in place");
+    if (inPlace && output) throw Error(ExitCode::Usage, output->string(), "`inPlace` and `output` exclude each other");
+    if (!inPlace && !output) throw Error(ExitCode::Usage, "", "an output is required: `output` (or `inPlace`)");
+    if (inPlace && format) throw Error(ExitCode::Usage, "", "`format` cannot change files in place");
 
     // Standard input and output ("-"): one file in, one file out, no folders.
     const bool fromStdin = std::find(inputs.begin(), inputs.end(), fs::path("-")) != inputs.end();
     const bool toStdout = output && *output == "-";
     if ((fromStdin || toStdout) && inputs.size() > 1)
         throw Error(ExitCode::Usage, "", "'-' (standard input or output) takes exactly one input file");
-    if (fromStdin && inPlace) throw Error(ExitCode::Usage, "", "--in-place cannot rewrite standard input");
+    if (fromStdin && inPlace) throw Error(ExitCode::Usage, "", "`inPlace` cannot rewrite standard input");
     if (fromStdin || toStdout) {
         std::error_code ec;
         if (!fromStdin && fs::is_directory(inputs[0], ec))
-            throw Error(ExitCode::Usage, inputs[0].string(), "-o - (standard output) takes one file, not a folder");
-        if (fromStdin && !output) throw Error(ExitCode::Usage, "", "an output is required: -o OUTPUT (or -o - for standard output)");
+            throw Error(ExitCode::Usage, inputs[0].string(), "`output` - (standard output) takes one file, not a folder");
+        if (fromStdin && !output) throw Error(ExitCode::Usage, "", "an output is required: `output` (- for standard output)");
         if (!fromStdin && !fs::exists(inputs[0], ec)) throw Error(ExitCode::BadInput, inputs[0].string(), "no such file");
         return {BatchItem{inputs[0], *output}};
     }
@@ -244,7 +244,7 @@ std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobO
                 r.report = processFile(items[i].input, items[i].output, perFile);
             } catch (const GateError& e) {
                 r.report = e.report;
-                r.error = Error(ExitCode::ErrorGate, items[i].input.string(), e.what());
+                r.error = Error(e.code, items[i].input.string(), e.what());
             } catch (const Error& e) {
                 r.error = e;
             } catch (const std::bad_alloc&) {

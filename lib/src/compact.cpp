@@ -231,8 +231,8 @@ std::vector<ChannelCompaction> compactTracks(const std::vector<Track>& unreduced
     if (!r.translationGiven) base.translation = std::max(1e-6, 1e-5 * scene.diagonal);
     if (r.enabled && r.quantizeBits && quantization > base.rotationDegrees)
         throw Error(ExitCode::Usage, "", std::to_string(r.quantizeBits) + "-bit rotations alone can move a rotation by " + formatNumber(quantization, 3) +
-                                             " degrees, more than the rotation tolerance " + formatNumber(base.rotationDegrees) +
-                                             "; raise the tolerance or use 16 bits");
+                                             " degrees, more than `reduce.tolerances.rotationDegrees` " + formatNumber(base.rotationDegrees) +
+                                             "; raise it or store 16 bits (`reduce.quantizeBits`)");
     std::optional<Reach> reach;
     double vertex = 0.0;
     const bool byVertex = r.enabled && r.vertexTolerance && scene.skins;

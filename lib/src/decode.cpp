@@ -381,7 +381,7 @@ void checkValues(Track& t, const std::string& cw, const DecodeOptions& o, Repair
                     if (!std::isfinite(tan[c])) {
                         if (!o.repair)
                             throw InputError(cw + ": key " + std::to_string(k) + " at " + timeText(t.times[k]) +
-                                             " s has a non-finite tangent (pass --repair to replace it by 0)");
+                                             " s has a non-finite tangent (`repair` replaces it by 0)");
                         tan[c] = 0.0f, ++r.invalidValues;
                     }
             }
@@ -394,7 +394,7 @@ void checkValues(Track& t, const std::string& cw, const DecodeOptions& o, Repair
     if (firstBad < n) {
         if (!o.repair)
             throw InputError(cw + ": key " + std::to_string(firstBad) + " at " + timeText(t.times[firstBad]) + " s has " + why +
-                             " (pass --repair to replace invalid keys by their neighbours)");
+                             " (`repair` replaces invalid keys by their neighbours)");
         std::size_t valid = n;
         for (std::size_t k = 0; k < n && valid == n; ++k)
             if (!bad[k]) valid = k;

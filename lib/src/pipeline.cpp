@@ -85,7 +85,7 @@ RetimePlan planFor(const Document& doc, std::size_t ai, const RetimeOptions& tim
     }
     try {
         return planRetime(start, end, timing);
-    } catch (const std::invalid_argument& e) {
+    } catch (const Error& e) {
         std::string name = animationName(doc, ai);
         throw Error(ExitCode::Usage, input.string(),
                     "animation " + std::to_string(ai) + (name.empty() ? "" : " '" + name + "'") + ": " + e.what());
@@ -107,14 +107,14 @@ void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, c
             const double a = o.timing.trimStart.value_or(start), b = o.timing.trimEnd.value_or(end);
             const std::string name = animationName(doc, ai);
             const std::string label = std::to_string(ai) + (name.empty() ? "" : " '" + name + "'");
-            if (a < end && b > start && a < b) kept += " --animation " + (name.empty() ? std::to_string(ai) : name);
+            if (a < end && b > start && a < b) kept += (kept.empty() ? " " : ", ") + (name.empty() ? std::to_string(ai) : name);
             else missed += (missed.empty() ? "" : ", ") + label + " (" + formatNumber(start) + " to " + formatNumber(end) + " s)";
         }
         if (!missed.empty())
             throw Error(ExitCode::Usage, input.string(),
-                        "--trim " + (o.timing.trimStart ? formatNumber(*o.timing.trimStart) : std::string()) + ":" + (o.timing.trimEnd ? formatNumber(*o.timing.trimEnd) : std::string()) +
+                        "`timing.trim` " + (o.timing.trimStart ? formatNumber(*o.timing.trimStart) : std::string()) + ":" + (o.timing.trimEnd ? formatNumber(*o.timing.trimEnd) : std::string()) +
                             " leaves nothing of animation " + missed +
-                            (kept.empty() ? "" : "; to retime only the others, name them:" + kept));
+                            (kept.empty() ? "" : "; to retime only the others, select them in `animations`:" + kept));
     }
     double total = 0.0;
     for (std::size_t ai : chosen) {
@@ -136,7 +136,7 @@ void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, c
         char estimate[64];
         std::snprintf(estimate, sizeof estimate, "%.3g", total);
         throw Error(ExitCode::Usage, input.string(),
-                    std::string("the output would hold about ") + estimate + " keys, more than --max-keys " +
+                    std::string("the output would hold about ") + estimate + " keys, more than `maxKeys` " +
                         std::to_string(o.maxKeys) + " (raise it if that is really wanted)");
     }
 }
@@ -177,7 +177,7 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
                     ++count;
                     if (!wc || !(c.deviation->max <= wc->deviation->max)) wa = &a, wc = &c;
                 }
-        out = "rotation deviation " + formatNumber(wc->deviation->max) + " degrees exceeds --max-error " +
+        out = "rotation deviation " + formatNumber(wc->deviation->max) + " degrees exceeds `maxErrorDegrees` " +
               formatNumber(*o.maxErrorDegrees) + ": " + animationLabel(*wa) + ", " + nodeLabel(wc->node, wc->nodeName) + " " +
               (wc->pointer.empty() ? toString(wc->path) : wc->pointer) + " at " + formatNumber(wc->deviation->atTime) + " s" +
               (count > 1 ? " (" + std::to_string(count) + " channels exceed)" : "");
@@ -195,7 +195,7 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
                 if (d.max > worstValue)
                     worstValue = d.max,
                     worst = "vertex deviation " + formatNumber(d.max) + " units (" + formatNumber(100.0 * d.relative()) +
-                            " % of the skin's size) exceeds --max-vertex-error " + formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
+                            " % of the skin's size) exceeds `maxVertexError` " + formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
                             (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + ", skin " + std::to_string(d.skin) +
                             (d.name.empty() ? "" : " '" + d.name + "'") + ", vertex " + std::to_string(d.vertex) + " (joint " +
                             std::to_string(d.joint) + ") at " + formatNumber(d.atTime) + " s";
@@ -207,7 +207,7 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
                 if (d.shell > worstValue)
                     worstValue = d.shell,
                     worst = "displacement " + formatNumber(d.shell) + " units at " + formatNumber(d.shellDistance) +
-                            " from the origin of " + nodeLabel(d.node, d.name) + " exceeds --max-vertex-error " +
+                            " from the origin of " + nodeLabel(d.node, d.name) + " exceeds `maxVertexError` " +
                             formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
                             (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + " at " + formatNumber(d.atTime) + " s";
             }
@@ -304,7 +304,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
     report.output = output == "-" ? "<stdout>" : output.string();
     const bool toStdout = output == "-";
     if (!toStdout && input != "-" && !o.inPlace && samePath(input, output))
-        throw Error(ExitCode::Usage, output.string(), "output is the input file; pass --in-place to overwrite it");
+        throw Error(ExitCode::Usage, output.string(), "output is the input file; `inPlace` allows overwriting it");
     if (!toStdout && !formatOf(output)) throw Error(ExitCode::Usage, output.string(), "output must end in .gltf or .glb");
 
     Document doc = readDocument(input, o.read);
@@ -315,7 +315,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
         for (const fs::path& out : outputFiles(doc, output))
             for (const fs::path& in : inputs)
                 if (samePath(in, out))
-                    throw Error(ExitCode::Usage, out.string(), "writing it would overwrite a file of the input; pass --in-place to allow that");
+                    throw Error(ExitCode::Usage, out.string(), "writing it would overwrite a file of the input; `inPlace` allows that");
     }
     WriteOptions write;
     write.replacesSource = o.inPlace && samePath(input, output);
@@ -420,8 +420,9 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
         throw Error(ExitCode::BadInput, input.string(), e.what());
     } catch (const Json::exception& e) {
         throw Error(ExitCode::BadInput, input.string(), std::string("malformed glTF: ") + e.what());
-    } catch (const std::invalid_argument& e) {
-        throw Error(ExitCode::Usage, input.string(), e.what());
+    } catch (const Error& e) {
+        if (!e.path.empty()) throw;
+        throw Error(e.code, input.string(), e.what());  // a stage's error, about this file
     }
     if (report.maxErrorExceeded || report.maxVertexErrorExceeded) {
         std::string message = gateMessage(report, o);

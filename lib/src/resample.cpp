@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "retime/error.hpp"
 #include "retime/evaluate.hpp"
 #include "retime/format.hpp"
 #include "retime/rotation.hpp"
@@ -17,18 +18,18 @@ static bool positiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
 RetimePlan planRetime(const Clip& clip, const RetimeOptions& o) { return planRetime(clip.startTime(), clip.endTime(), o); }
 
 RetimePlan planRetime(double start, double end, const RetimeOptions& o) {
-    if (o.speed && o.duration) throw std::invalid_argument("--speed and --duration exclude each other");
-    if (o.speed && !positiveFinite(*o.speed)) throw std::invalid_argument("speed must be a positive number");
+    if (o.speed && o.duration) throw Error(ExitCode::Usage, "", "`timing.speed` and `timing.duration` exclude each other");
+    if (o.speed && !positiveFinite(*o.speed)) throw Error(ExitCode::Usage, "", "speed must be a positive number");
     if (o.duration && !positiveFinite(*o.duration))
-        throw std::invalid_argument("duration must be a positive number of seconds");
+        throw Error(ExitCode::Usage, "", "duration must be a positive number of seconds");
     RetimePlan plan;
     plan.rate = o.rate;
     double a = o.trimStart.value_or(start), b = o.trimEnd.value_or(end);
     if (o.trimStart || o.trimEnd) {
         if (!std::isfinite(a) || !std::isfinite(b) || !(a < b))
-            throw std::invalid_argument("trim range is empty");
+            throw Error(ExitCode::Usage, "", "trim range is empty");
         if (!(a < end) || !(b > start))
-            throw std::invalid_argument("trim range " + formatNumber(a) + ":" + formatNumber(b) + " lies outside the clip (" +
+            throw Error(ExitCode::Usage, "", "trim range " + formatNumber(a) + ":" + formatNumber(b) + " lies outside the clip (" +
                                         formatNumber(start) + " to " + formatNumber(end) + " s)");
         a = std::max(a, start);
         b = std::min(b, end);
@@ -53,7 +54,7 @@ double estimateOutputKeys(double start, double end, std::size_t sourceKeys, cons
 
 std::vector<float> frameGrid(double outStart, double outEnd, const FrameRate& rate) {
     if (!(std::abs(outEnd * rate.fps()) < 4503599627370496.0) || !(std::abs(outStart * rate.fps()) < 4503599627370496.0))
-        throw std::invalid_argument("output times reach frame numbers beyond 2^52, where they are no longer exact");
+        throw Error(ExitCode::Usage, "", "output times reach frame numbers beyond 2^52, where they are no longer exact");
     std::vector<float> times;
     // Room for the whole grid up front (within reason: a huge request is refused by its caller's key limit).
     times.reserve(std::size_t(std::clamp((outEnd - outStart) * rate.fps() + 3.0, 1.0, double(1 << 22))));

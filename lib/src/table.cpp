@@ -301,7 +301,7 @@ TableChannel exportTrack(const Track& t, const ExportOptions& o) {
     std::vector<float> times = t.times;
     if (o.at && t.keyCount()) try {
             times = frameGrid(t.startTime(), t.endTime(), *o.at);
-        } catch (const std::invalid_argument& e) {  // frame numbers beyond 2^52
+        } catch (const Error& e) {  // frame numbers beyond 2^52
             throw Error(ExitCode::Usage, "", std::string("sampling at ") + o.at->toString() + " fps: " + e.what());
         }
     const bool quat = t.rotation && t.components == 4;
@@ -555,11 +555,11 @@ Track mergeChannel(const TableChannel& ch, const TableFormat& format, const Trac
     const std::string where = (ch.where.empty() ? "" : ch.where + ": ") + "channel " + channelName(ch);
     if (mode == ImportMode::Merge && existing.interpolation == Interpolation::CubicSpline)
         throw InputError(where + " is CUBICSPLINE in the file, and a table has no tangents to merge its rows with"
-                                 " (--replace makes the channel exactly the table's rows)");
+                                 " (`replace` makes the channel exactly the table's rows)");
     if (mode == ImportMode::Merge && ch.interpolationStated && ch.interpolation != existing.interpolation)
         throw InputError(where + " is " + toString(existing.interpolation) + " in the file but " + toString(ch.interpolation) +
                          " in the table: merging would change the curve between the keys the table leaves out"
-                         " (--replace makes the channel exactly the table's rows)");
+                         " (`replace` makes the channel exactly the table's rows)");
     ChannelImport s;
     s.animation = ch.animation, s.node = ch.node, s.path = ch.path;
     Track rows = importChannel(ch, format, existing, &s.normalized);

@@ -63,8 +63,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     try {
         retime::processFile(input, output, job);
         retime::readAsset(output);  // what was written must load again
-    } catch (const retime::Error&) {
-    } catch (const retime::GateError&) {
+    } catch (const retime::Error&) {  // GateError included
     }
     std::error_code ec;
     fs::remove(input, ec);

@@ -107,8 +107,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const fs::path output = target == 0 ? box.out / "out.gltf" : target == 1 ? box.out / "out.glb" : box.in / "source.gltf";
     try {
         retime::processFile(box.in / "source.gltf", output, job);
-    } catch (const retime::Error&) {
-    } catch (const retime::GateError&) {
+    } catch (const retime::Error&) {  // GateError included
     }
     // Findings.
     if (box.outsideNow() != outsideBefore) std::abort();

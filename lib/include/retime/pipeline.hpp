@@ -84,9 +84,9 @@ struct FileReport {
 // the worst channel or skin and how many exceed.
 FileReport processFile(const std::filesystem::path& input, const std::filesystem::path& output, const JobOptions& options);
 
-// The file report as ErrorGate carries it.
-struct GateError : std::runtime_error {
-    GateError(std::string msg, FileReport r) : std::runtime_error(std::move(msg)), report(std::move(r)) {}
+// A gate failed (ExitCode::ErrorGate): the report says what was measured, and nothing was written.
+struct GateError : Error {
+    GateError(const std::string& msg, FileReport r) : Error(ExitCode::ErrorGate, r.input, msg), report(std::move(r)) {}
     FileReport report;
 };
 

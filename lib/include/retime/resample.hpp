@@ -37,7 +37,7 @@ struct RetimePlan {
     std::optional<FrameRate> rate;
 };
 
-// Throws std::invalid_argument (message fit for the user) when speed/duration are not positive and
+// Throws Error(Usage) (message fit for the user) when speed/duration are not positive and
 // finite, when both are given, or when the trim range is empty or misses the clip.
 RetimePlan planRetime(const Clip& clip, const RetimeOptions& options);
 RetimePlan planRetime(double clipStart, double clipEnd, const RetimeOptions& options);
@@ -48,7 +48,7 @@ RetimePlan planRetime(double clipStart, double clipEnd, const RetimeOptions& opt
 Track retimeTrack(const Track& source, const RetimePlan& plan);
 
 // The output key times of one channel on a frame grid, as float32 like the file will hold them.
-// Throws std::invalid_argument when frame numbers there would not be exact in double (|t * rate| >= 2^52).
+// Throws Error(Usage) when frame numbers there would not be exact in double (|t * rate| >= 2^52).
 std::vector<float> frameGrid(double outStart, double outEnd, const FrameRate& rate);
 
 // An upper bound on the keys retimeTrack writes for a channel with `sourceKeys` keys over source times

@@ -1,0 +1,72 @@
+// How the library's errors reach a person at a terminal: one line each, the library's names of options
+// (`maxErrorDegrees`, written in backticks) turned into the flags that set them, and the exit code the
+// error's kind says.
+#include <cstdio>
+#include <map>
+
+#include "commands.hpp"
+
+namespace cli {
+
+namespace {
+
+// JobOptions (and the other option structs) field names as the library's messages spell them, and the
+// command-line flag that sets each.
+const std::map<std::string, std::string>& flags() {
+    static const std::map<std::string, std::string> m = {
+        {"animations", "--animation"},
+        {"animation", "--animation"},
+        {"nodes", "--node"},
+        {"embedResources", "--embed-resources"},
+        {"format", "--format"},
+        {"inPlace", "--in-place"},
+        {"maxErrorDegrees", "--max-error"},
+        {"maxKeys", "--max-keys"},
+        {"maxPanels", "--max-panels"},
+        {"maxVertexError", "--max-vertex-error"},
+        {"output", "-o"},
+        {"read.allowRoots", "--allow-root"},
+        {"read.maxResourceBytes", "--max-resource-bytes"},
+        {"reduce.quantizeBits", "--quantize-rotations"},
+        {"reduce.tolerances.rotationDegrees", "--rotation-tolerance"},
+        {"repair", "--repair"},
+        {"replace", "--replace"},
+        {"timing.duration", "--duration"},
+        {"timing.rate", "--fps"},
+        {"timing.speed", "--speed"},
+        {"timing.trim", "--trim"},
+    };
+    return m;
+}
+
+}  // namespace
+
+std::string inFlags(const std::string& message) {
+    std::string out;
+    for (std::size_t i = 0; i < message.size(); ++i) {
+        const std::size_t close = message[i] == '`' ? message.find('`', i + 1) : std::string::npos;
+        if (close == std::string::npos) {
+            out += message[i];
+            continue;
+        }
+        const std::string name = message.substr(i + 1, close - i - 1);
+        auto it = flags().find(name);
+        out += it != flags().end() ? it->second : name;
+        i = close;
+    }
+    return out;
+}
+
+void printError(const std::string& path, const std::string& message) {
+    std::string line = "gltf-retime: error: " + (path.empty() ? "" : path + ": ") + inFlags(message);
+    for (char& c : line)
+        if (c == '\n' || c == '\r') c = ' ';
+    std::fprintf(stderr, "%s\n", line.c_str());
+}
+
+int fail(const retime::Error& e) {
+    printError(e.path, e.what());
+    return int(e.code);
+}
+
+}  // namespace cli
