@@ -220,10 +220,12 @@ std::vector<fs::path> writeKeepingLayout(const Document& doc, const fs::path& pa
     return set.committed();
 }
 
-std::vector<fs::path> write(const Document& doc, const fs::path& path, FileFormat format, const WriteOptions& options) {
+// `memory`: the whole file into that string instead of any file (what "-" writes, not sent anywhere).
+std::vector<fs::path> write(const Document& doc, const fs::path& path, FileFormat format, const WriteOptions& options,
+                            std::string* memory = nullptr) {
     Json j = doc.json;
     Layout layout;
-    const bool toStdout = path == "-";
+    const bool toStdout = path == "-" || memory;
     const fs::path outDir = toStdout ? fs::path(".") : outputDir(path);
     const std::shared_ptr<const ReadRoots> roots = rootsOf(doc);
     // A .gltf that holds its buffer and images as data: URIs.
@@ -322,7 +324,8 @@ std::vector<fs::path> write(const Document& doc, const fs::path& path, FileForma
         std::ostringstream out;
         if (format == FileFormat::Glb) writeGlb(out, j, layout);
         else out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
-        writeStdout(out.str());
+        if (memory) *memory = std::move(out).str();
+        else writeStdout(out.str());
         return {};
     }
     OutputSet set;
@@ -386,6 +389,12 @@ std::vector<fs::path> outputFiles(const Document& doc, const fs::path& path) {
         for (const ImageFile& f : externalImages(doc, *rootsOf(doc)))
             if (f.problem.empty() && !samePath(f.source, outputDir(path) / f.relative)) files.push_back(outputDir(path) / f.relative);
     return files;
+}
+
+std::string glbBytes(const Document& doc) {
+    std::string bytes;
+    write(doc, "-", FileFormat::Glb, WriteOptions{}, &bytes);
+    return bytes;
 }
 
 std::vector<fs::path> writeDocument(const Document& doc, const fs::path& path, const WriteOptions& options) {

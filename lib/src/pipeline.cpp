@@ -656,11 +656,12 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
     } catch (const std::invalid_argument& e) {
         throw Error(ExitCode::Usage, input.string(), e.what());
     }
+    report.animationBytesIn = animationBytes(doc, chosen);
     if (report.maxErrorExceeded || report.maxVertexErrorExceeded) {
         std::string message = gateMessage(report, o);
+        if (o.keepOutputOnGate) report.gateOutput = std::make_shared<const std::vector<Clip>>(std::move(outClips));
         throw GateError(std::move(message), std::move(report));
     }
-    report.animationBytesIn = animationBytes(doc, chosen);
     report.animationBytesOut = encodeAnimations(doc, outClips);
     timer.lap("encode");
     outClips.clear();

@@ -12,12 +12,12 @@
 #include "retime/error.hpp"
 #include "retime/evaluate.hpp"
 #include "retime/format.hpp"
+#include "plot_curves.hpp"
 
 namespace retime {
 
 namespace {
 
-constexpr double kDeg = 180.0 / M_PI;
 const char* kColours[] = {"#d62728", "#2ca02c", "#1f77b4", "#9467bd"};
 
 std::string esc(const std::string& s) {
@@ -41,31 +41,6 @@ std::string num(double v) {
     return b;
 }
 
-double wrapNear(double a, double ref) { return a + 2 * M_PI * std::round((ref - a) / (2 * M_PI)); }
-
-// A rotation's components as the plot shows them; Euler triples continuous with `previous` (when given).
-std::vector<double> components(const Quat& qIn, const TableFormat& f, const std::vector<double>* previous) {
-    Quat q = qIn;
-    if (f.representation != Representation::Euler) {
-        if (previous && previous->size() == 4 && q.x * (*previous)[0] + q.y * (*previous)[1] + q.z * (*previous)[2] + q.w * (*previous)[3] < 0) q = -q;
-        return {q.x, q.y, q.z, q.w};
-    }
-    const Euler e = toEuler(q, f.order);
-    std::array<double, 3> a = e.angles;
-    if (previous && previous->size() == 3) {
-        std::array<double, 3> p{(*previous)[0] / kDeg, (*previous)[1] / kDeg, (*previous)[2] / kDeg};
-        std::array<double, 3> b = {a[0] + M_PI, M_PI - a[1], a[2] + M_PI};
-        double da = 0, db = 0;
-        for (int i = 0; i < 3; ++i) {
-            a[std::size_t(i)] = wrapNear(a[std::size_t(i)], p[std::size_t(i)]);
-            b[std::size_t(i)] = wrapNear(b[std::size_t(i)], p[std::size_t(i)]);
-            da += std::abs(a[std::size_t(i)] - p[std::size_t(i)]), db += std::abs(b[std::size_t(i)] - p[std::size_t(i)]);
-        }
-        if (db < da) a = b;
-    }
-    return {a[0] * kDeg, a[1] * kDeg, a[2] * kDeg};
-}
-
 Quat valueAt(Cursor& c, double s) {
     double v[4];
     c.evaluate(s, v);
@@ -86,58 +61,6 @@ constexpr int kColumns = int(kWidth - kLeft - kRight);
 // Evenly spaced samples between keys: sparse keys still get smooth curves (slerped components and Euler
 // angles bend between keys); dense keys bring their own samples.
 constexpr int kGridSamples = 600;
-
-struct Point {
-    double t, v;
-};
-
-// The pixel column of the plot area that time `t` falls in, on a panel spanning [t0, t1].
-int pixelColumn(double t, double t0, double t1) { return std::clamp(int(std::floor((t - t0) / (t1 - t0) * kColumns)), 0, kColumns - 1); }
-
-// One curve reduced to what a polyline across the panel's pixel columns can show: per column its lowest and
-// highest sample, in time order, plus a pinned point that must be drawn where it is (the strip's measured
-// maximum, so the curve passes through its marker). Samples arrive in time order, so one column is open
-// at a time and a curve of any length costs at most three points a column.
-class ColumnCurve {
-public:
-    ColumnCurve(double t0, double t1) : t0_(t0), t1_(t1) {}
-
-    void add(double t, double v) {
-        const int c = pixelColumn(t, t0_, t1_);
-        if (c != open_) flush(), open_ = c, min_ = max_ = {t, v};
-        if (v < min_.v) min_ = {t, v};
-        if (v > max_.v) max_ = {t, v};
-        lo_ = std::min(lo_, v), hi_ = std::max(hi_, v);
-    }
-    void pin(double t, double v) {
-        add(t, v);
-        pinned_ = {t, v}, hasPin_ = true;
-    }
-    const std::vector<Point>& points() {
-        flush();
-        return points_;
-    }
-    double lo() const { return lo_; }
-    double hi() const { return hi_; }
-
-private:
-    void flush() {
-        if (open_ < 0) return;
-        Point kept[3] = {min_, max_, pinned_};
-        const int n = hasPin_ ? 3 : 2;
-        std::sort(kept, kept + n, [](const Point& a, const Point& b) { return a.t < b.t; });
-        for (int i = 0; i < n; ++i)
-            if (points_.empty() || points_.back().t != kept[i].t || points_.back().v != kept[i].v) points_.push_back(kept[i]);
-        open_ = -1, hasPin_ = false;
-    }
-
-    double t0_, t1_;
-    int open_ = -1;
-    Point min_{}, max_{}, pinned_{};
-    bool hasPin_ = false;
-    double lo_ = 1e300, hi_ = -1e300;
-    std::vector<Point> points_;
-};
 
 struct Marker {
     double t;
@@ -337,10 +260,10 @@ Drawing sample(const Track& t, const Track* other, const TimeMap& map, const Tab
     d.t0 = lo, d.t1 = hi > lo ? hi : lo + 1;
     const std::size_t nc = as.representation == Representation::Euler ? 3 : 4;
     for (std::size_t c = 0; c < nc; ++c) {
-        d.source.emplace_back(d.t0, d.t1);
-        if (other) d.output.emplace_back(d.t0, d.t1);
+        d.source.emplace_back(d.t0, d.t1, kColumns);
+        if (other) d.output.emplace_back(d.t0, d.t1, kColumns);
     }
-    if (other) d.difference.emplace(d.t0, d.t1);
+    if (other) d.difference.emplace(d.t0, d.t1, kColumns);
     const Track& keyed = other ? *other : t;
     d.keys = keyed.keyCount();
     d.thinned = d.keys > std::size_t(kColumns);
@@ -385,7 +308,7 @@ Drawing sample(const Track& t, const Track* other, const TimeMap& map, const Tab
             else d.difference->add(x, angleBetween(qs, qo) * kDeg);
         }
         if (atKey) {
-            const int column = pixelColumn(x, d.t0, d.t1);
+            const int column = pixelColumn(x, d.t0, d.t1, kColumns);
             if (!d.thinned || column != lastMarkerColumn) d.markers.push_back({x, other ? ov : sv}), lastMarkerColumn = column;
         }
     }

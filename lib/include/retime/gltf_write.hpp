@@ -68,6 +68,10 @@ std::vector<std::filesystem::path> outputFiles(const Document& doc, const std::f
 // ran, and otherwise by the next commit in that folder once their process is gone.
 std::vector<std::filesystem::path> writeDocument(const Document& doc, const std::filesystem::path& path, const WriteOptions& options = {});
 
+// The document as one self-contained GLB (buffers packed, external images embedded), in memory: what
+// `writeDocument(doc, "-")` would send, for pages that embed a file. Throws as writeDocument does.
+std::string glbBytes(const Document& doc);
+
 // Any file, with the same temporary-then-rename guarantee (reports, manifests).
 void writeFileAtomically(const std::filesystem::path& path, const void* data, std::size_t size);
 

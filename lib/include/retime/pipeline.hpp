@@ -2,6 +2,7 @@
 // One file through the whole pipeline: read -> decode -> retime/resample -> align -> measure -> encode ->
 // write. The CLI's subcommands are option mapping around this.
 #include <filesystem>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,6 +48,9 @@ struct JobOptions {
     int threads = 1;                       // inside the file (channels, measuring); results do not depend on it
     // Refuse (Usage) a job whose output would hold more keys than this, estimated before any work.
     std::uint64_t maxKeys = kDefaultMaxKeys;
+    // When a gate stops the write, hand the output curves back in FileReport::gateOutput, so that a
+    // report page can show what would have been written (they are dropped otherwise).
+    bool keepOutputOnGate = false;
     static constexpr std::uint64_t kDefaultMaxKeys = 50'000'000;
 };
 
@@ -86,6 +90,9 @@ struct FileReport {
     std::size_t animationBytesIn = 0, animationBytesOut = 0;  // accessors the replaced samplers read / the new ones
     bool maxErrorExceeded = false;        // a rotation channel passed maxErrorDegrees
     bool maxVertexErrorExceeded = false;  // a skin or prop passed maxVertexError
+    // The selected animations as they would have been written, when a gate stopped the write and
+    // JobOptions::keepOutputOnGate asked for them (encodeAnimations takes them as they are).
+    std::shared_ptr<const std::vector<Clip>> gateOutput;
 };
 
 // Throws retime::Error: BadInput for the input, Usage for options that do not fit this file (unknown
