@@ -1,4 +1,4 @@
-add_executable(gltf-retime main.cpp run_files.cpp boundary_options.cpp convert.cpp resample.cpp inspect.cpp tracks.cpp plot.cpp)
+add_executable(gltf-retime main.cpp run_files.cpp boundary_options.cpp convert.cpp resample.cpp inspect.cpp tracks.cpp plot.cpp preview.cpp)
 target_link_libraries(gltf-retime PRIVATE retime CLI11::CLI11)
 target_compile_definitions(gltf-retime PRIVATE RETIME_VERSION="${PROJECT_VERSION}")
 target_compile_options(gltf-retime PRIVATE -Wall -Wextra)

@@ -36,7 +36,9 @@ struct CommonOptions {
     std::optional<double> rotationTolerance, translationTolerance, scaleTolerance, weightsTolerance;
     std::string vertexTolerance;
     int quantize = 0;
-    std::string reportHtml;  // resample: the plot page of what was done
+    std::string reportHtml;  // the page of the run (report_page.hpp)
+    std::string reportAs;    // its rotation panels: euler:ORDER or angle
+    bool reportPreview = false;
     std::uint64_t maxKeys = retime::JobOptions::kDefaultMaxKeys;
     BoundaryOptions boundary;
     bool embedResources = false;
@@ -53,6 +55,7 @@ Runner addResample(CLI::App& app);
 Runner addInspect(CLI::App& app);
 Runner addTracks(CLI::App& app);
 Runner addPlot(CLI::App& app);
+Runner addPreview(CLI::App& app);
 
 retime::EulerOrder parseEulerOrder(const std::string& name);  // Usage error for anything else
 

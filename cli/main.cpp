@@ -48,6 +48,7 @@ int main(int argc, char** argv) {
     commands["inspect"] = cli::addInspect(app);
     commands["tracks"] = cli::addTracks(app);
     commands["plot"] = cli::addPlot(app);
+    commands["preview"] = cli::addPreview(app);
     std::vector<std::string> names;
     for (auto& [name, run] : commands) names.push_back(name);
     retime::installTempFileCleanup();

@@ -41,7 +41,6 @@ Runner addResample(CLI::App& app) {
     // One value per occurrence: a repeatable option must not swallow the input path after it.
     cmd->add_option("--animation", o->animations, "only this animation (name or index); repeatable")->expected(1)->allow_extra_args(false)->take_all();
     cmd->add_option("--max-error", o->maxError, "fail (exit 3, nothing written) if a rotation deviates more (degrees)");
-    cmd->add_option("--report-html", o->common.reportHtml, "also write a self-contained HTML page of the rotations before and after");
     cmd->add_option("--max-vertex-error", o->maxVertexError,
                     "fail (exit 3, nothing written) if a skinned vertex moves further: VALUE scene units, or VALUE% of the skin's size");
     cmd->get_option("--speed")->excludes(cmd->get_option("--duration"));

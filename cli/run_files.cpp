@@ -12,7 +12,7 @@
 
 #include "retime/json_text.hpp"
 #include "retime/manifest.hpp"
-#include "retime/plot.hpp"
+#include "retime/report_page.hpp"
 #include "retime/gltf_read.hpp"
 
 #include "commands.hpp"
@@ -65,6 +65,11 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_flag("--repair", o.repair,
                  "replace non-finite keys and zero-length rotations by their neighbours instead of refusing the file");
     cmd.add_option("--max-keys", o.maxKeys, "refuse a job whose output would hold more keys than this (default 50000000)");
+    cmd.add_option("--report-html", o.reportHtml,
+                   "write an HTML page of the run to FILE: the verdict, what changed, the worst channels, a panel per channel "
+                   "(written when a gate fails too)");
+    cmd.add_option("--report-as", o.reportAs, "rotation panels of --report-html: euler:ORDER (default euler:XYZ) or angle (to the source)");
+    cmd.add_flag("--preview", o.reportPreview, "with --report-html: a 3D player per file (source and output side by side)");
     cmd.add_flag("--embed-resources", o.embedResources,
                  "a .gltf output holds its buffer and images as data: URIs instead of files beside it");
     addBoundaryOptions(cmd, o.boundary);
@@ -183,6 +188,9 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
     if (!c.format.empty() && !directoryOutput && !c.inPlace && !toStdout)
         throw retime::Error(ExitCode::Usage, "",
                             "--format chooses the format of files written into a folder; for one file, give -o the extension (.gltf or .glb)");
+    if ((c.reportPreview || !c.reportAs.empty()) && c.reportHtml.empty())
+        throw retime::Error(ExitCode::Usage, "", std::string(c.reportPreview ? "--preview" : "--report-as") + " shapes the --report-html page; give --report-html FILE");
+    job.keepOutputOnGate = !c.reportHtml.empty();
     std::vector<retime::BatchItem> items = retime::planBatch(inputs, output, c.inPlace, format);
     if (!c.shard.empty()) {
         std::size_t index = 0, count = 0;
@@ -273,21 +281,40 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
                      same ? (", " + std::to_string(same) + " unchanged since the manifest").c_str() : "",
                      skipped ? (", " + std::to_string(skipped) + " skipped after the first failure (--keep-going goes on)").c_str() : "");
     if (!c.reportHtml.empty()) {
-        // The page of what was done: every written file's rotations, output over source.
-        std::vector<retime::PageSection> sections;
-        try {
-            for (std::size_t i = 0; i < results.size(); ++i) {
-                if (!results[i].report || !results[i].report->written) continue;
-                retime::Document src = retime::readDocument(items[i].input, job.read), out = retime::readDocument(items[i].output, job.read);
-                retime::PlotOptions po;
-                sections.push_back({items[i].input.string() + " -> " + items[i].output.string(), retime::inspectDocument(src),
-                                    retime::plotPanels(src, &out, job.retime ? &job.timing : nullptr, po)});
+        // The page is written whenever a file got as far as being measured, a gate failure included.
+        std::vector<retime::ReportPageFile> pageFiles;
+        bool measured = false;
+        for (std::size_t i = 0; i < results.size(); ++i) {
+            const retime::ItemResult& r = results[i];
+            retime::ReportPageFile f{items[i].input, items[i].output, r.report ? &*r.report : nullptr, r.error ? r.error->what() : "",
+                                     r.error && r.error->code == ExitCode::ErrorGate};
+            measured = measured || f.report;
+            pageFiles.push_back(std::move(f));
+        }
+        if (measured) {
+            try {
+                retime::ReportPageOptions po;
+                po.title = "gltf-retime " + command;
+                po.job = &job;
+                po.preview = c.reportPreview;
+                if (c.reportAs == "angle") {
+                    po.rotationAngle = true;
+                } else if (!c.reportAs.empty()) {
+                    auto f = retime::parseRepresentation(c.reportAs);
+                    if (!f || f->representation != retime::Representation::Euler)
+                        throw retime::Error(ExitCode::Usage, "", "--report-as '" + c.reportAs + "' is not euler:ORDER or angle");
+                    po.rotations = *f;
+                }
+                const std::string page = retime::reportPage(pageFiles, po);
+                retime::writeFileAtomically(c.reportHtml, page.data(), page.size());
+            } catch (const retime::Error& e) {
+                if (e.code == ExitCode::Usage) throw;
+                printError(c.reportHtml, std::string("cannot write the HTML report: ") + e.what());
+                if (!exitCode) exitCode = int(ExitCode::OutputFailed);
+            } catch (const std::exception& e) {
+                printError(c.reportHtml, std::string("cannot write the HTML report: ") + e.what());
+                if (!exitCode) exitCode = int(ExitCode::OutputFailed);
             }
-            const std::string page = retime::plotHtml("gltf-retime " + command, sections);
-            retime::writeFileAtomically(c.reportHtml, page.data(), page.size());
-        } catch (const std::exception& e) {
-            printError(c.reportHtml, std::string("cannot write the HTML report: ") + e.what());
-            if (!exitCode) exitCode = int(ExitCode::OutputFailed);
         }
     }
     if (!c.manifest.empty()) {

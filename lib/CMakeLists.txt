@@ -29,9 +29,25 @@ add_library(retime STATIC
   src/inspect.cpp
   src/table.cpp
   src/plot.cpp
+  src/report_page.cpp
+  src/preview.cpp
   src/manifest.cpp
   src/memory.cpp
 )
+# The preview player (viewer/): three.js, GLTFLoader and the Draco decoder from npm, pinned by the lock file,
+# bundled by esbuild into a generated source, so the tool carries its player and needs no file at run time.
+find_program(NODE_EXECUTABLE node REQUIRED)
+find_program(NPM_EXECUTABLE npm REQUIRED)
+set(RETIME_VIEWER_DIR ${PROJECT_SOURCE_DIR}/viewer)
+set(RETIME_VIEWER_BUILD ${CMAKE_BINARY_DIR}/viewer)
+set(RETIME_PLAYER_SOURCE ${RETIME_VIEWER_BUILD}/player_bundle.cpp)
+add_custom_command(
+  OUTPUT ${RETIME_PLAYER_SOURCE}
+  COMMAND ${NODE_EXECUTABLE} ${RETIME_VIEWER_DIR}/build.js ${RETIME_VIEWER_BUILD} ${RETIME_PLAYER_SOURCE}
+  DEPENDS ${RETIME_VIEWER_DIR}/build.js ${RETIME_VIEWER_DIR}/src/player.js ${RETIME_VIEWER_DIR}/package.json ${RETIME_VIEWER_DIR}/package-lock.json
+  COMMENT "Bundling the preview player (npm ci from viewer/package-lock.json, then esbuild)"
+  VERBATIM)
+target_sources(retime PRIVATE ${RETIME_PLAYER_SOURCE})
 target_include_directories(retime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_include_directories(retime SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIRS})
 # tinygltf is compiled into gltf_read.cpp (see there); only Draco is linked.
