@@ -4,7 +4,7 @@
 set -euo pipefail
 tool=$1 out=$2
 {
-  for sub in resample convert inspect tracks plot; do
+  for sub in resample convert inspect tracks plot preview; do
     "$tool" "$sub" --help >/dev/null 2>&1 || continue
     echo "[${sub^^}]"
     "$tool" "$sub" --help 2>&1 | sed 's/^/ /; s/\\/\\\\/g'

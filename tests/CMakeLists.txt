@@ -45,6 +45,12 @@ target_compile_definitions(make_hostile PRIVATE
   RETIME_FAULT_SHIM="$<TARGET_FILE:fault_shim>")
 gtest_discover_tests(retime_file_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED validator)
 
+# Report pages and the preview player in headless Chromium (puppeteer-core pinned by browser/package-lock.json);
+# skipped, saying why, when Chromium is not installed.
+add_test(NAME browser_pages COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run.sh $<TARGET_FILE:gltf-retime> ${PROJECT_SOURCE_DIR}/samples
+         ${CMAKE_CURRENT_BINARY_DIR}/tmp/browser-pages)
+set_tests_properties(browser_pages PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 PASS_REGULAR_EXPRESSION "[0-9]+ passed, 0 failed")
+
 # The installed package: a consumer project built against `cmake --install` into a temporary prefix.
 add_test(NAME install_and_consume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${CMAKE_BINARY_DIR}
          ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/samples/arm.gltf)

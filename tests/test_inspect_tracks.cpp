@@ -342,8 +342,8 @@ TEST(Plot, TheHtmlPageLooksRightInABrowser) {
     const std::string dom = chromium({"--dump-dom"}, page);
     std::size_t plots = 0;
     for (std::size_t at = dom.find("class=\"plot\""); at != std::string::npos; at = dom.find("class=\"plot\"", at + 1)) ++plots;
-    EXPECT_EQ(plots, 7u) << "4 rotation channels of the arm, one in each of the three clips";
-    EXPECT_NE(dom.find("data-plots=\"7\""), std::string::npos);
+    EXPECT_EQ(plots, 12u) << "every channel: the arm's 6 (4 rotations, a translation, a scale), and 2 in each of the three clips";
+    EXPECT_NE(dom.find("data-plots=\"12\""), std::string::npos);
     EXPECT_EQ(dom.find("parsererror"), std::string::npos);
     chromium({"--screenshot='" + (dir / "shot.png").string() + "'", "--window-size=1000,1600"}, page);
     ASSERT_TRUE(fs::exists(dir / "shot.png"));

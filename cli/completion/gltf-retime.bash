@@ -4,29 +4,31 @@ _gltf_retime() {
   cur=${COMP_WORDS[COMP_CWORD]}
   prev=${COMP_WORDS[COMP_CWORD-1]}
   sub=${COMP_WORDS[1]}
-  local subs="resample convert inspect tracks plot help"
+  local subs="resample convert inspect tracks plot preview help"
   if ((COMP_CWORD == 1)); then
     COMPREPLY=($(compgen -W "$subs --help --version" -- "$cur"))
     return
   fi
   local common="-o --output --in-place -j --jobs --keep-going -q --quiet --format --report --repair --max-keys
-    --no-measure --shard --manifest --skip-unchanged --help"
+    --no-measure --shard --manifest --skip-unchanged --report-html --report-as --preview --help"
   local opts
   case $sub in
     resample) opts="$common --fps --speed --duration --trim --keep-trim-times --animation --max-error --max-vertex-error
       --reduce --rotation-tolerance --translation-tolerance --scale-tolerance --weights-tolerance --vertex-tolerance
-      --drop-rest-channels --quantize-rotations --report-html" ;;
+      --drop-rest-channels --quantize-rotations" ;;
     convert) opts="$common --reduce --rotation-tolerance --translation-tolerance --scale-tolerance --weights-tolerance
       --vertex-tolerance --drop-rest-channels --quantize-rotations" ;;
     inspect) opts="--channels --json --euler --help" ;;
     tracks) opts="export import -o --animation --node --path --as --degrees --radians --format --at --gimbal-threshold --from --help" ;;
     plot) opts="-o --compare --animation --node --as --help" ;;
+    preview) opts="-o --compare --help" ;;
     help) COMPREPLY=($(compgen -W "$subs" -- "$cur")); return ;;
   esac
   case $prev in
     --format) COMPREPLY=($(compgen -W "gltf glb csv json" -- "$cur")); return ;;
     --path) COMPREPLY=($(compgen -W "rotation translation scale all" -- "$cur")); return ;;
     --as) COMPREPLY=($(compgen -W "quat euler:XYZ euler:XZY euler:YXZ euler:YZX euler:ZXY euler:ZYX axis-angle matrix" -- "$cur")); return ;;
+    --report-as) COMPREPLY=($(compgen -W "angle euler:XYZ euler:XZY euler:YXZ euler:YZX euler:ZXY euler:ZYX" -- "$cur")); return ;;
     --euler) COMPREPLY=($(compgen -W "XYZ XZY YXZ YZX ZXY ZYX" -- "$cur")); return ;;
     --quantize-rotations) COMPREPLY=($(compgen -W "16 8" -- "$cur")); return ;;
     --fps|--speed|--duration|--trim|--max-error|--max-vertex-error|-j|--jobs|--max-keys|--shard|--animation|--node) return ;;

@@ -508,7 +508,7 @@ const char* kScript =
     "if(e&&e.tagName==='DETAILS'){e.open=true;e.scrollIntoView();}}window.addEventListener('hashchange',open);open();"
     // sortable tables: click a header; numbers sort by data-v
     "document.querySelectorAll('table.sortable th').forEach(function(th,i){th.addEventListener('click',function(){"
-    "var tb=th.closest('table').tBodies[0],rows=Array.prototype.slice.call(tb.rows),d=th.dataset.dir==='asc'?-1:1;th.dataset.dir=d>0?'asc':'desc';"
+    "var tb=th.closest('table').tBodies[0],rows=Array.prototype.slice.call(tb.rows),d=th.dataset.dir==='desc'?1:-1;th.dataset.dir=d<0?'desc':'asc';"
     "rows.sort(function(a,b){var x=a.cells[i],y=b.cells[i],p=parseFloat(x.dataset.v),q=parseFloat(y.dataset.v);"
     "if(!isNaN(p)&&!isNaN(q))return d*(p-q);return d*x.textContent.localeCompare(y.textContent);});"
     "rows.forEach(function(r){tb.appendChild(r);});});});})();</script>\n";

@@ -12,6 +12,11 @@ test -f "$work/prefix/share/bash-completion/completions/gltf-retime"
 test -f "$work/prefix/share/man/man1/gltf-retime.1"
 test -f "$work/prefix/include/retime/pipeline.hpp"
 "$work/prefix/bin/gltf-retime" --version
+# The preview player is compiled into the installed tool: its page is whole with nothing beside it.
+"$work/prefix/bin/gltf-retime" preview "$sample" -o "$work/preview.html"
+grep -q 'class="retime-player"' "$work/preview.html"
+grep -q 'gltf-retime preview player. Bundled: three.js' "$work/preview.html"
+test -f "$work/prefix/share/doc/gltf-retime/three.js-LICENSE"
 cmake -S "$source/tests/install/consumer" -B "$work/consumer" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
 cmake --build "$work/consumer" >/dev/null
 "$work/consumer/consumer" "$sample" "$work/out.glb"

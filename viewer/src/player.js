@@ -227,8 +227,15 @@ async function mount(root) {
   if (box.isEmpty()) box.set(new THREE.Vector3(-1, -1, -1), new THREE.Vector3(1, 1, 1));
   const size = box.getSize(new THREE.Vector3()).length() || 1, centre = box.getCenter(new THREE.Vector3());
   const camera = new THREE.PerspectiveCamera(35, 1, size / 100, size * 100);
-  camera.position.copy(centre).add(new THREE.Vector3(0.55, 0.35, 1).normalize().multiplyScalar(size * 1.7));
-  camera.lookAt(centre);
+  const direction = new THREE.Vector3(0.55, 0.35, 1).normalize();
+  // Far enough that the source's bounding sphere fits the narrower of the two fields of view.
+  function placeCamera(aspect) {
+    camera.aspect = aspect;
+    const vertical = THREE.MathUtils.degToRad(camera.fov), horizontal = 2 * Math.atan(Math.tan(vertical / 2) * aspect);
+    camera.position.copy(centre).addScaledVector(direction, (size / 2 / Math.sin(Math.min(vertical, horizontal) / 2)) * 1.05);
+    camera.lookAt(centre);
+    camera.updateProjectionMatrix();
+  }
   const markers = scenes.map((s) => {
     const m = new THREE.Mesh(new THREE.SphereGeometry(size / 90, 12, 8), markerMaterial);
     m.renderOrder = 10;
@@ -287,8 +294,7 @@ async function mount(root) {
     renderer.setScissorTest(true);
     renderer.setClearColor(0xf4f4f4, 1);
     const split = compare && !overlay.checked;
-    camera.aspect = split ? w / 2 / h : w / h;
-    camera.updateProjectionMatrix();
+    placeCamera(split ? w / 2 / h : w / h);
     renderer.autoClear = false;
     renderer.setViewport(0, 0, w, h);
     renderer.setScissor(0, 0, w, h);
