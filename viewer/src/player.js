@@ -222,8 +222,14 @@ async function mount(root) {
   const markerMaterial = new THREE.MeshBasicMaterial({ color: 0xff00aa, depthTest: false, transparent: true });
   const overlayMaterial = new THREE.MeshBasicMaterial({ color: 0xff7f0e, wireframe: true, transparent: true, opacity: 0.6 });
 
-  pose(source, 0, 0);
-  const box = new THREE.Box3().setFromObject(source.scene, true);
+  // Framed on everywhere the source goes: its bounds at a few times of every clip.
+  const box = new THREE.Box3();
+  const clipsToFrame = Math.max(1, source.clips.length);
+  for (let c = 0; c < clipsToFrame; ++c)
+    for (let k = 0; k <= 4; ++k) {
+      pose(source, c, source.clips[c] ? (source.clips[c].duration * k) / 4 : 0);
+      box.union(new THREE.Box3().setFromObject(source.scene, true));
+    }
   if (box.isEmpty()) box.set(new THREE.Vector3(-1, -1, -1), new THREE.Vector3(1, 1, 1));
   const size = box.getSize(new THREE.Vector3()).length() || 1, centre = box.getCenter(new THREE.Vector3());
   const camera = new THREE.PerspectiveCamera(35, 1, size / 100, size * 100);
@@ -232,7 +238,7 @@ async function mount(root) {
   function placeCamera(aspect) {
     camera.aspect = aspect;
     const vertical = THREE.MathUtils.degToRad(camera.fov), horizontal = 2 * Math.atan(Math.tan(vertical / 2) * aspect);
-    camera.position.copy(centre).addScaledVector(direction, (size / 2 / Math.sin(Math.min(vertical, horizontal) / 2)) * 1.05);
+    camera.position.copy(centre).addScaledVector(direction, (size / 2 / Math.sin(Math.min(vertical, horizontal) / 2)) * 1.1);
     camera.lookAt(centre);
     camera.updateProjectionMatrix();
   }
