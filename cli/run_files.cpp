@@ -190,6 +190,11 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
                             "--format chooses the format of files written into a folder; for one file, give -o the extension (.gltf or .glb)");
     if ((c.reportPreview || !c.reportAs.empty()) && c.reportHtml.empty())
         throw retime::Error(ExitCode::Usage, "", std::string(c.reportPreview ? "--preview" : "--report-as") + " shapes the --report-html page; give --report-html FILE");
+    if (!c.reportAs.empty() && c.reportAs != "angle") {
+        auto f = retime::parseRepresentation(c.reportAs);
+        if (!f || f->representation != retime::Representation::Euler)
+            throw retime::Error(ExitCode::Usage, "", "--report-as '" + c.reportAs + "' is not euler:ORDER or angle");
+    }
     job.keepOutputOnGate = !c.reportHtml.empty();
     std::vector<retime::BatchItem> items = retime::planBatch(inputs, output, c.inPlace, format);
     if (!c.shard.empty()) {
@@ -300,15 +305,11 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
                 if (c.reportAs == "angle") {
                     po.rotationAngle = true;
                 } else if (!c.reportAs.empty()) {
-                    auto f = retime::parseRepresentation(c.reportAs);
-                    if (!f || f->representation != retime::Representation::Euler)
-                        throw retime::Error(ExitCode::Usage, "", "--report-as '" + c.reportAs + "' is not euler:ORDER or angle");
-                    po.rotations = *f;
+                    po.rotations = *retime::parseRepresentation(c.reportAs);  // checked before the run
                 }
                 const std::string page = retime::reportPage(pageFiles, po);
                 retime::writeFileAtomically(c.reportHtml, page.data(), page.size());
             } catch (const retime::Error& e) {
-                if (e.code == ExitCode::Usage) throw;
                 printError(c.reportHtml, std::string("cannot write the HTML report: ") + e.what());
                 if (!exitCode) exitCode = int(ExitCode::OutputFailed);
             } catch (const std::exception& e) {
