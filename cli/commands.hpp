@@ -63,6 +63,7 @@ retime::EulerOrder parseEulerOrder(const std::string& name);  // Usage error for
 void printError(const std::string& path, const std::string& message);
 // A library message with its `optionName`s as the flags that set them.
 std::string inFlags(const std::string& message);
+std::string flagOf(const std::string& field);  // "maxErrorDegrees" -> "--max-error"
 // Prints the error; returns its exit code. The one place an error becomes an exit code.
 int fail(const retime::Error& e);
 

@@ -41,21 +41,12 @@ const std::map<std::string, std::string>& flags() {
 
 }  // namespace
 
-std::string inFlags(const std::string& message) {
-    std::string out;
-    for (std::size_t i = 0; i < message.size(); ++i) {
-        const std::size_t close = message[i] == '`' ? message.find('`', i + 1) : std::string::npos;
-        if (close == std::string::npos) {
-            out += message[i];
-            continue;
-        }
-        const std::string name = message.substr(i + 1, close - i - 1);
-        auto it = flags().find(name);
-        out += it != flags().end() ? it->second : name;
-        i = close;
-    }
-    return out;
+std::string flagOf(const std::string& field) {
+    auto it = flags().find(field);
+    return it != flags().end() ? it->second : field;
 }
+
+std::string inFlags(const std::string& message) { return retime::withOptionNames(message, flagOf); }
 
 void printError(const std::string& path, const std::string& message) {
     std::string line = "gltf-retime: error: " + (path.empty() ? "" : path + ": ") + inFlags(message);

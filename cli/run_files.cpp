@@ -302,6 +302,7 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
             try {
                 retime::ReportPageOptions po;
                 po.title = "gltf-retime " + command;
+                po.optionName = flagOf;
                 po.job = &job;
                 po.preview = c.reportPreview;
                 if (c.reportAs == "angle") {

@@ -1,6 +1,7 @@
 get_target_property(TINYGLTF_INCLUDE_DIRS TinyGLTF::TinyGLTF INTERFACE_INCLUDE_DIRECTORIES)
 
 add_library(retime STATIC
+  src/error.cpp
   src/track.cpp
   src/rotation.cpp
   src/evaluate.cpp

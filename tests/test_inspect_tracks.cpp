@@ -434,7 +434,7 @@ TEST(Plot, MorePanelsThanTheCapAreRefusedBeforeAnyIsDrawn) {
         ADD_FAILURE() << "10 panels allowed, 300 drawn";
     } catch (const retime::Error& e) {
         EXPECT_EQ(e.code, retime::ExitCode::Usage);
-        EXPECT_NE(std::string(e.what()).find("300 panels, more than --max-panels 10"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("300 panels, more than `maxPanels` 10"), std::string::npos) << e.what();
     }
     EXPECT_EQ(retime::selectPlot(doc, {}).panels, 300u);
     EXPECT_EQ(retime::plotPanels(doc, nullptr, nullptr, {}).size(), 300u);

@@ -245,8 +245,8 @@ PlotSelection select(const Document& doc, const PlotOptions& o, const Names& nam
     }
     if (anims.empty()) sel.found = "the file has no animations";
     if (sel.panels > o.maxPanels)
-        throw Error(ExitCode::Usage, "", "the selection has " + std::to_string(sel.panels) + " panels, more than --max-panels " +
-                                             std::to_string(o.maxPanels) + "; narrow it with --animation/--node or raise --max-panels");
+        throw Error(ExitCode::Usage, "", "the selection has " + std::to_string(sel.panels) + " panels, more than `maxPanels` " +
+                                             std::to_string(o.maxPanels) + "; narrow it with `animation`/`nodes` or raise `maxPanels`");
     return sel;
 }
 

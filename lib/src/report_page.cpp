@@ -553,9 +553,9 @@ std::string reportPage(const std::vector<ReportPageFile>& files, const ReportPag
     const JobOptions* job = o.job;
     const bool gates = job && (job->maxErrorDegrees || job->maxVertexError);
     std::string gateText;
-    if (job && job->maxErrorDegrees) gateText += "--max-error " + fmt(*job->maxErrorDegrees) + " degrees";
+    if (job && job->maxErrorDegrees) gateText += o.optionName("maxErrorDegrees") + " " + fmt(*job->maxErrorDegrees) + " degrees";
     if (job && job->maxVertexError)
-        gateText += (gateText.empty() ? "" : ", ") + std::string("--max-vertex-error ") +
+        gateText += (gateText.empty() ? "" : ", ") + o.optionName("maxVertexError") + " " +
                     (job->maxVertexRelative ? fmt(100.0 * *job->maxVertexError) + " % of the skin" : fmt(*job->maxVertexError) + " units");
     std::string verdict;
     if (failed) {
@@ -564,12 +564,12 @@ std::string reportPage(const std::vector<ReportPageFile>& files, const ReportPag
                   ":</p><ul>";
         for (std::size_t i = 0; i < files.size(); ++i)
             if (!files[i].error.empty())
-                verdict += "<li><a href=\"#file-" + std::to_string(i) + "\">" + esc(files[i].input.string()) + "</a>: " + esc(files[i].error) + "</li>";
+                verdict += "<li><a href=\"#file-" + std::to_string(i) + "\">" + esc(files[i].input.string()) + "</a>: " + esc(withOptionNames(files[i].error, o.optionName)) + "</li>";
         verdict += "</ul></section>\n";
     } else if (gates) {
         verdict = "<section id=\"verdict\" class=\"verdict pass\"><h2>Passed</h2><p>Every file is within " + esc(gateText) + ".</p></section>\n";
     } else {
-        verdict = "<section id=\"verdict\" class=\"verdict nogate\"><h2>Written, no gate set</h2><p>No --max-error or --max-vertex-error was given; "
+        verdict = "<section id=\"verdict\" class=\"verdict nogate\"><h2>Written, no gate set</h2><p>No " + esc(o.optionName("maxErrorDegrees")) + " or " + esc(o.optionName("maxVertexError")) + " was given; "
                   "the largest deviations are below.</p></section>\n";
     }
     body += verdict;
@@ -598,13 +598,13 @@ std::string reportPage(const std::vector<ReportPageFile>& files, const ReportPag
     if (ranked.empty()) {
         body += "<p>No rotation channel was measured.</p>\n";
     } else {
-        body += "<p>Rotation channels by their largest angle to the source (what --max-error gates). Each links to its panel.</p>\n"
+        body += "<p>Rotation channels by their largest angle to the source (what " + esc(o.optionName("maxErrorDegrees")) + " gates). Each links to its panel.</p>\n"
                 "<table class=\"worst\"><thead><tr><th>#</th><th>channel</th><th>max deviation</th><th>at (output time)</th><th>file</th></tr></thead><tbody>\n";
         for (std::size_t k = 0; k < ranked.size(); ++k) {
             const Ranked& r = ranked[k];
             body += "<tr><td class=\"n\">" + std::to_string(k + 1) + "</td><td><a class=\"channel-link\" href=\"#" + r.id + "\">" +
                     esc(animationLabel(*r.animation) + ", " + channelLabel(*r.channel)) + "</a></td><td class=\"n\">" + fmt(r.channel->deviation->max) +
-                    " deg" + (r.channel->exceedsMaxError ? " (over --max-error)" : "") + "</td><td class=\"n\">" + fmt(r.channel->deviation->atTime) +
+                    " deg" + (r.channel->exceedsMaxError ? " (over " + esc(o.optionName("maxErrorDegrees")) + ")" : "") + "</td><td class=\"n\">" + fmt(r.channel->deviation->atTime) +
                     " s</td><td>" + esc(files[r.file].input.string()) + "</td></tr>\n";
         }
         body += "</tbody></table>\n";
@@ -617,7 +617,7 @@ std::string reportPage(const std::vector<ReportPageFile>& files, const ReportPag
     for (std::size_t i = 0; i < files.size(); ++i) {
         const ReportPageFile& f = files[i];
         body += "<section class=\"file\" id=\"file-" + std::to_string(i) + "\"><h2>" + esc(f.input.string()) + " &rarr; " + esc(f.output.string()) + "</h2>\n";
-        if (!f.error.empty()) body += "<p class=\"status-fail\">" + esc(f.error) + "</p>\n";
+        if (!f.error.empty()) body += "<p class=\"status-fail\">" + esc(withOptionNames(f.error, o.optionName)) + "</p>\n";
         if (!f.report) {
             body += "<p>Nothing was measured for this file.</p></section>\n";
             continue;
@@ -677,7 +677,7 @@ std::string reportPage(const std::vector<ReportPageFile>& files, const ReportPag
                     "<th>vertex</th><th>joint</th></tr></thead><tbody>";
             for (const SkinRow& s : skins)
                 body += "<tr><td>" + std::to_string(s.d->skin) + (s.d->name.empty() ? "" : " '" + esc(s.d->name) + "'") + "</td><td class=\"n\">" + fmt(s.d->max) +
-                        " units" + (s.exceeds ? " (over --max-vertex-error)" : "") + "</td><td class=\"n\">" + fmt(100 * s.d->relative()) + " % of " +
+                        " units" + (s.exceeds ? " (over " + esc(o.optionName("maxVertexError")) + ")" : "") + "</td><td class=\"n\">" + fmt(100 * s.d->relative()) + " % of " +
                         fmt(s.d->diagonal) + "</td><td class=\"n\">" + fmt(s.d->atTime) + " s</td><td>" + esc(animationLabel(*s.a)) + "</td><td class=\"n\">" +
                         std::to_string(s.d->vertex) + "</td><td>" + (s.d->joint >= 0 ? "node " + std::to_string(s.d->joint) : "") + "</td></tr>";
             body += "</tbody></table>\n";
@@ -734,7 +734,7 @@ std::string reportPage(const std::vector<ReportPageFile>& files, const ReportPag
                 std::string summary = esc(channelLabel(c)) + " <small>(" + toString(c.interpolationIn) + ", " + std::to_string(c.keysIn) + " &rarr; " +
                                       std::to_string(c.keysOut) + " keys";
                 if (c.deviation) summary += ", max " + fmt(c.deviation->max) + " " + unitShort(ch.unit) + " at " + fmt(c.deviation->atTime) + " s";
-                if (c.exceedsMaxError) summary += ", over --max-error";
+                if (c.exceedsMaxError) summary += ", over " + esc(o.optionName("maxErrorDegrees"));
                 summary += ")</small>";
                 body += "<details class=\"channel\" id=\"" + ch.id + "\"" + (open ? " open" : "") + "><summary>" + summary + "</summary>";
                 if (!ch.note.empty()) body += "<p>" + esc(ch.note) + "</p>";

@@ -1,5 +1,8 @@
 #pragma once
-// Failures the tool reports to its user, each with the exit code the CLI returns for it.
+// Failures the tool reports to its user, each with the exit code the CLI returns for it. Messages name
+// the option that would change the outcome by its field in the option structs, in backticks
+// (`maxErrorDegrees`, `repair`); a front end shows its own name for it (withOptionNames).
+#include <functional>
 #include <stdexcept>
 #include <string>
 
@@ -20,6 +23,9 @@ struct Error : std::runtime_error {
     ExitCode code;
     std::string path;  // the file the problem is about; may be empty
 };
+
+// `text` with each `field` replaced by name(field).
+std::string withOptionNames(const std::string& text, const std::function<std::string(const std::string&)>& name);
 
 // Thrown by the pure decoding stages; the I/O layer adds the file name.
 struct InputError : std::runtime_error {

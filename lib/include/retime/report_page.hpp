@@ -5,6 +5,7 @@
 // Every figure it prints is the FileReport's: the curves are drawn from the files, the numbers are not
 // measured again.
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ struct ReportPageFile {
 
 struct ReportPageOptions {
     std::string title;
+    // How the page names an option (a field of JobOptions, such as "maxErrorDegrees"); a command line
+    // gives its flags. Messages' `field`s are shown the same way.
+    std::function<std::string(const std::string&)> optionName = [](const std::string& field) { return field; };
     const JobOptions* job = nullptr;  // timing, gates, read boundary, repair: as the run had them
     // Rotation panels: Euler angles in this order (unwrapped), or with `rotationAngle` the angle between
     // output and source alone.
