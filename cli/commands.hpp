@@ -47,8 +47,7 @@ struct CommonOptions {
 void addCommonOptions(CLI::App& cmd, CommonOptions& o);
 
 // Plans the batch, runs it, prints errors/summary/progress, writes the report; returns the exit code.
-int runFiles(const std::string& command, const CommonOptions& common, retime::JobOptions job,
-             retime::Json optionsForReport);
+int runFiles(const std::string& command, const CommonOptions& common, retime::JobOptions job);
 
 Runner addConvert(CLI::App& app);
 Runner addResample(CLI::App& app);

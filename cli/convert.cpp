@@ -13,8 +13,7 @@ Runner addConvert(CLI::App& app) {
     return [common] {
         retime::JobOptions job;
         job.inPlace = common->inPlace;
-        retime::Json opts = {{"output", common->output}, {"inPlace", common->inPlace}};
-        return runFiles("convert", *common, job, opts);
+        return runFiles("convert", *common, job);
     };
 }
 

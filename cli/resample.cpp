@@ -98,16 +98,7 @@ Runner addResample(CLI::App& app) {
             job.maxVertexError = job.maxVertexRelative ? value / 100.0 : value;
         }
 
-        retime::Json opts = retime::Json::object();
-        if (t.rate) opts["fps"] = t.rate->toString();
-        if (t.speed) opts["speed"] = *t.speed;
-        if (t.duration) opts["duration"] = *t.duration;
-        if (!o->trim.empty()) opts["trim"] = o->trim, opts["keepTrimTimes"] = o->keepTrimTimes;
-        if (!o->animations.empty()) opts["animations"] = o->animations;
-        if (o->maxError) opts["maxError"] = *o->maxError;
-        if (!o->maxVertexError.empty()) opts["maxVertexError"] = o->maxVertexError;
-        opts["inPlace"] = o->common.inPlace;
-        return runFiles("resample", o->common, job, opts);
+        return runFiles("resample", o->common, job);
     };
 }
 

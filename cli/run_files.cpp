@@ -107,22 +107,25 @@ struct ProgressBar {
 
 }  // namespace
 
-int runFiles(const std::string& command, const CommonOptions& c, retime::JobOptions job,
-             retime::Json optionsForReport) {
+namespace {
+
+double nonNegative(const std::optional<double>& v, const char* flag) {
+    if (!(*v >= 0) || !std::isfinite(*v)) throw retime::Error(ExitCode::Usage, "", std::string(flag) + " must be a non-negative number");
+    return *v;
+}
+
+// The options every file command shares, into the job: compact output, measuring, limits, the boundary.
+void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
     if (c.jobsOption && c.jobsOption->count() && c.jobs < 1) throw retime::Error(ExitCode::Usage, "", "-j must be 1 or more");
     job.repair = c.repair;
     retime::ReduceOptions& r = job.reduce;
-    auto tolerance = [&](const std::optional<double>& v, const char* name, double* into) {
-        if (!v) return;
-        if (!(*v >= 0) || !std::isfinite(*v)) throw retime::Error(ExitCode::Usage, "", std::string(name) + " must be a non-negative number");
-        *into = *v;
-        r.enabled = true;
-        optionsForReport[name + 2] = *v;
-    };
-    tolerance(c.rotationTolerance, "--rotation-tolerance", &r.tolerances.rotationDegrees);
-    tolerance(c.translationTolerance, "--translation-tolerance", &r.tolerances.translation);
-    tolerance(c.scaleTolerance, "--scale-tolerance", &r.tolerances.scale);
-    tolerance(c.weightsTolerance, "--weights-tolerance", &r.tolerances.weights);
+    const std::pair<const std::optional<double>*, std::pair<const char*, double*>> tolerances[] = {
+        {&c.rotationTolerance, {"--rotation-tolerance", &r.tolerances.rotationDegrees}},
+        {&c.translationTolerance, {"--translation-tolerance", &r.tolerances.translation}},
+        {&c.scaleTolerance, {"--scale-tolerance", &r.tolerances.scale}},
+        {&c.weightsTolerance, {"--weights-tolerance", &r.tolerances.weights}}};
+    for (const auto& [value, target] : tolerances)
+        if (*value) *target.second = nonNegative(*value, target.first), r.enabled = true;
     r.translationGiven = c.translationTolerance.has_value();
     if (!c.vertexTolerance.empty()) {
         std::string v = c.vertexTolerance;
@@ -138,39 +141,35 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
             throw retime::Error(ExitCode::Usage, "", "--vertex-tolerance '" + c.vertexTolerance + "' is not a distance or a percentage (0.001, 0.1%)");
         r.vertexTolerance = r.vertexRelative ? value / 100.0 : value;
         r.enabled = true;
-        optionsForReport["vertex-tolerance"] = c.vertexTolerance;
     }
     if (c.reduce || c.dropRest) r.enabled = true;
     r.dropRestChannels = c.dropRest;
     r.quantizeBits = c.quantize;
-    if (r.enabled) optionsForReport["reduce"] = true;
-    if (c.dropRest) optionsForReport["dropRestChannels"] = true;
-    if (c.quantize) optionsForReport["quantizeRotations"] = c.quantize;
     if (c.noMeasure) {
         if (job.maxErrorDegrees || job.maxVertexError)
             throw retime::Error(ExitCode::Usage, "", "--no-measure leaves --max-error and --max-vertex-error nothing to check");
         job.measure = false;
-        optionsForReport["measure"] = false;
     }
     job.maxKeys = c.maxKeys;
     job.read = boundaryFrom(c.boundary);
     job.embedResources = c.embedResources;
-    if (c.embedResources) optionsForReport["embedResources"] = true;
-    if (c.repair) optionsForReport["repair"] = true;
-    if (c.maxKeys != retime::JobOptions::kDefaultMaxKeys) optionsForReport["maxKeys"] = c.maxKeys;
+    job.keepOutputOnGate = !c.reportHtml.empty();
+}
+
+bool fromStdin(const CommonOptions& c) { return c.inputs.size() == 1 && c.inputs[0] == "-"; }
+
+// Options that make no sense together, or would be silently ignored, are refused; then the files.
+std::vector<retime::BatchItem> planFiles(const CommonOptions& c, retime::JobOptions& job) {
     std::vector<fs::path> inputs(c.inputs.begin(), c.inputs.end());
     std::optional<fs::path> output;
     if (!c.output.empty()) output = fs::path(c.output);
     std::optional<retime::FileFormat> format;
     if (c.format == "glb") format = retime::FileFormat::Glb;
     if (c.format == "gltf") format = retime::FileFormat::Gltf;
-    if (!c.report.empty() && c.report != "-" && !c.inPlace) {
+    if (!c.report.empty() && c.report != "-" && !c.inPlace)
         for (const fs::path& in : inputs)
-            if (retime::samePath(in, c.report))
-                throw retime::Error(ExitCode::Usage, c.report, "the report would overwrite an input");
-    }
+            if (retime::samePath(in, c.report)) throw retime::Error(ExitCode::Usage, c.report, "the report would overwrite an input");
     const bool toStdout = c.output == "-";
-    // Options that would otherwise be silently ignored.
     bool directoryOutput = inputs.size() > 1;
     for (const fs::path& in : inputs) {
         std::error_code ec;
@@ -178,11 +177,10 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
     }
     if (output && !toStdout) {
         std::error_code ec;
-        const bool trailingSlash = !c.output.empty() && c.output.back() == '/';
+        const bool trailingSlash = c.output.back() == '/';
         if (trailingSlash || fs::is_directory(*output, ec)) directoryOutput = true;
         if (inputs.size() > 1 && retime::formatOf(*output) && !fs::is_directory(*output, ec))
-            throw retime::Error(ExitCode::Usage, c.output,
-                                "with several inputs -o names a folder, not a " + output->extension().string() + " file");
+            throw retime::Error(ExitCode::Usage, c.output, "with several inputs -o names a folder, not a " + output->extension().string() + " file");
         if (trailingSlash) output = fs::path(c.output) / "";
     }
     if (toStdout && c.report == "-") throw retime::Error(ExitCode::Usage, "", "-o - and --report - cannot both use standard output");
@@ -197,7 +195,6 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
         if (!f || f->representation != retime::Representation::Euler)
             throw retime::Error(ExitCode::Usage, "", "--report-as '" + c.reportAs + "' is not euler:ORDER or angle");
     }
-    job.keepOutputOnGate = !c.reportHtml.empty();
     std::vector<retime::BatchItem> items = retime::planBatch(inputs, output, c.inPlace, format);
     if (!c.shard.empty()) {
         std::size_t index = 0, count = 0;
@@ -205,145 +202,168 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
         std::istringstream in(c.shard);
         if (!(in >> index >> slash >> count) || slash != '/' || !in.eof() || count == 0 || index >= count)
             throw retime::Error(ExitCode::Usage, "", "--shard '" + c.shard + "' is not I/N with 0 <= I < N (0/4 to 3/4)");
-        if (toStdout || (inputs.size() == 1 && inputs[0] == "-")) throw retime::Error(ExitCode::Usage, "", "--shard splits a list of files, not a stream");
+        if (toStdout || fromStdin(c)) throw retime::Error(ExitCode::Usage, "", "--shard splits a list of files, not a stream");
         items = retime::shardOf(items, index, count);
-        optionsForReport["shard"] = c.shard;
     }
     if (c.skipUnchanged && c.manifest.empty()) throw retime::Error(ExitCode::Usage, "", "--skip-unchanged needs --manifest FILE (the previous run's record)");
-    if (!c.manifest.empty() && (toStdout || (inputs.size() == 1 && inputs[0] == "-")))
+    if (!c.manifest.empty() && (toStdout || fromStdin(c)))
         throw retime::Error(ExitCode::Usage, "", "--manifest records files, not standard input or output");
+    return items;
+}
 
-    // The manifest's view of each file: what the options were and what the input is; with
-    // --skip-unchanged, files whose input, options and outputs are all as last recorded are left alone.
-    const retime::Json manifestOptions = {{"tool", std::string("gltf-retime ") + RETIME_VERSION}, {"command", command}, {"options", optionsForReport}};
-    std::vector<std::string> inputHashes(items.size());
-    std::vector<bool> unchanged(items.size(), false);
+// The manifest's view of each file: its options and input hash; with --skip-unchanged, the files whose
+// input, options and outputs are all as last recorded, which are left alone.
+struct ManifestView {
+    retime::Json options;
+    std::vector<std::string> inputHashes;
+    std::vector<bool> unchanged;
     std::map<std::string, retime::ManifestEntry> previous;
-    if (!c.manifest.empty()) {
-        if (c.skipUnchanged) previous = retime::readManifest(c.manifest);
-        for (std::size_t i = 0; i < items.size(); ++i) {
-            inputHashes[i] = retime::inputHash(items[i].input, job.read).value_or("");
-            auto it = previous.find(items[i].input.string());
-            unchanged[i] = it != previous.end() && !inputHashes[i].empty() && !it->second.outputs.empty() &&
-                           it->second.outputs[0].first == items[i].output.string() &&
-                           retime::unchanged(it->second, inputHashes[i], manifestOptions);
-        }
+};
+
+ManifestView viewOfManifest(const CommonOptions& c, const std::string& command, const retime::JobOptions& job,
+                            const std::vector<retime::BatchItem>& items) {
+    ManifestView m;
+    m.options = {{"tool", std::string("gltf-retime ") + RETIME_VERSION}, {"command", command}, {"options", retime::jobKey(job)}};
+    m.inputHashes.resize(items.size());
+    m.unchanged.assign(items.size(), false);
+    if (c.manifest.empty()) return m;
+    if (c.skipUnchanged) m.previous = retime::readManifest(c.manifest);
+    for (std::size_t i = 0; i < items.size(); ++i) {
+        m.inputHashes[i] = retime::inputHash(items[i].input, job.read).value_or("");
+        auto it = m.previous.find(items[i].input.string());
+        m.unchanged[i] = it != m.previous.end() && !m.inputHashes[i].empty() && !it->second.outputs.empty() &&
+                         it->second.outputs[0].first == items[i].output.string() && retime::unchanged(it->second, m.inputHashes[i], m.options);
     }
+    return m;
+}
+
+// The batch, less the unchanged files, with a progress bar on a terminal; results in input order.
+std::vector<retime::ItemResult> runItems(const CommonOptions& c, const retime::JobOptions& job, const std::vector<retime::BatchItem>& items,
+                                         const std::vector<bool>& unchanged) {
     std::vector<retime::BatchItem> work;
     for (std::size_t i = 0; i < items.size(); ++i)
         if (!unchanged[i]) work.push_back(items[i]);
-
     const bool bar = !c.quiet && work.size() > 1 && ::isatty(STDERR_FILENO);
     ProgressBar progress;
-    std::vector<retime::ItemResult> done = retime::runBatch(
-        work, job, c.jobs, c.keepGoing, bar ? std::function<void(const retime::Progress&)>([&](const retime::Progress& p) { progress.draw(p); })
-                                            : std::function<void(const retime::Progress&)>());
+    std::function<void(const retime::Progress&)> onProgress;
+    if (bar) onProgress = [&](const retime::Progress& p) { progress.draw(p); };
+    std::vector<retime::ItemResult> done = retime::runBatch(work, job, c.jobs, c.keepGoing, onProgress);
     if (bar) progress.finish();
     std::vector<retime::ItemResult> results(items.size());
     for (std::size_t i = 0, w = 0; i < items.size(); ++i)
         if (!unchanged[i]) results[i] = std::move(done[w++]);
+    return results;
+}
 
+// Per file: its entry of the JSON report and of the manifest, its error or summary on stderr.
+struct Outcome {
     int exitCode = 0;
     std::vector<retime::Json> files;
-    std::size_t failed = 0, written = 0, skipped = 0, same = 0;
     std::vector<retime::ManifestEntry> entries;
+};
+
+Outcome collect(const CommonOptions& c, const retime::JobOptions& job, const std::vector<retime::BatchItem>& items,
+                const std::vector<retime::ItemResult>& results, const ManifestView& m) {
+    Outcome out;
+    std::size_t failed = 0, written = 0, skipped = 0, same = 0;
     for (std::size_t i = 0; i < results.size(); ++i) {
         const retime::ItemResult& r = results[i];
         // The file's full report only goes to --report: without one it is not built (for a file of a few
         // hundred channels that costs milliseconds).
         retime::Json f = r.report && !c.report.empty() ? retime::fileReportJson(*r.report) : retime::Json::object();
-        if (!r.report) {
-            f["input"] = items[i].input.string();
-            f["output"] = items[i].output.string();
-        }
-        if (unchanged[i]) f["status"] = "unchanged", ++same;
+        if (!r.report) f["input"] = items[i].input.string(), f["output"] = items[i].output.string();
+        if (m.unchanged[i]) f["status"] = "unchanged", ++same;
         if (r.skipped) f["status"] = "skipped", ++skipped;
         if (!c.manifest.empty()) {
             retime::ManifestEntry e;
             e.input = items[i].input.string();
-            e.inputSha256 = inputHashes[i];
-            e.options = manifestOptions;
+            e.inputSha256 = m.inputHashes[i];
+            e.options = m.options;
             e.status = f.value("status", std::string(r.error ? "failed" : "written"));
-            if (unchanged[i]) e.outputs = previous[e.input].outputs;
-            else if (r.report && r.report->written) {
+            if (m.unchanged[i]) {
+                e.outputs = m.previous.at(e.input).outputs;
+                e.outputSha256 = m.previous.at(e.input).outputSha256;
+            } else if (r.report && r.report->written) {
                 e.outputs = retime::outputHashes(r.report->writtenFiles);
                 e.outputSha256 = retime::inputHash(items[i].output, job.read).value_or("");
             }
-            entries.push_back(std::move(e));
+            out.entries.push_back(std::move(e));
         }
         if (r.error) {
             ++failed;
             if (r.error->code != ExitCode::ErrorGate) f["status"] = "failed";
             f["error"] = inFlags(r.error->what());
             const int code = fail(*r.error);
-            if (!exitCode) exitCode = code;
+            if (!out.exitCode) out.exitCode = code;
         } else if (r.report) {
             ++written;
             if (!c.quiet) std::cerr << retime::summary(*r.report);
         }
-        files.push_back(std::move(f));
+        out.files.push_back(std::move(f));
     }
     if (!c.quiet && (items.size() > 1 || same))
         std::fprintf(stderr, "%zu of %zu files written, %zu failed%s%s\n", written, items.size(), failed,
                      same ? (", " + std::to_string(same) + " unchanged since the manifest").c_str() : "",
                      skipped ? (", " + std::to_string(skipped) + " skipped after the first failure (--keep-going goes on)").c_str() : "");
-    if (!c.reportHtml.empty()) {
-        // The page is written whenever a file got as far as being measured, a gate failure included.
-        std::vector<retime::ReportPageFile> pageFiles;
-        bool measured = false;
-        for (std::size_t i = 0; i < results.size(); ++i) {
-            const retime::ItemResult& r = results[i];
-            retime::ReportPageFile f{items[i].input, items[i].output, r.report ? &*r.report : nullptr, r.error ? r.error->what() : "",
-                                     r.error && r.error->code == ExitCode::ErrorGate};
-            measured = measured || f.report;
-            pageFiles.push_back(std::move(f));
-        }
-        if (measured) {
-            try {
-                retime::ReportPageOptions po;
-                po.title = "gltf-retime " + command;
-                po.optionName = flagOf;
-                po.job = &job;
-                po.preview = c.reportPreview;
-                if (c.reportAs == "angle") {
-                    po.rotationAngle = true;
-                } else if (!c.reportAs.empty()) {
-                    po.rotations = *retime::parseRepresentation(c.reportAs);  // checked before the run
-                }
-                const std::string page = retime::reportPage(pageFiles, po);
-                retime::writeFileAtomically(c.reportHtml, page.data(), page.size());
-            } catch (const retime::Error& e) {
-                printError(c.reportHtml, std::string("cannot write the HTML report: ") + e.what());
-                if (!exitCode) exitCode = int(ExitCode::OutputFailed);
-            } catch (const std::exception& e) {
-                printError(c.reportHtml, std::string("cannot write the HTML report: ") + e.what());
-                if (!exitCode) exitCode = int(ExitCode::OutputFailed);
-            }
-        }
+    return out;
+}
+
+// Writes one of the run's own records (page, manifest, report); a failure is exit 5 unless the run
+// already failed otherwise.
+template <class F>
+void writeRecord(const std::string& path, const char* what, int& exitCode, F&& write) {
+    try {
+        write();
+    } catch (const std::exception& e) {
+        printError(path, std::string("cannot write the ") + what + ": " + e.what());
+        if (!exitCode) exitCode = int(ExitCode::OutputFailed);
     }
-    if (!c.manifest.empty()) {
-        try {
-            retime::writeManifest(c.manifest, entries);
-        } catch (const retime::Error& e) {
-            printError(c.manifest, std::string("cannot write the manifest: ") + e.what());
-            if (!exitCode) exitCode = int(ExitCode::OutputFailed);
-        }
+}
+
+// The page is written whenever a file got as far as being measured, a gate failure included.
+void writeReportPage(const CommonOptions& c, const std::string& command, const retime::JobOptions& job,
+                     const std::vector<retime::BatchItem>& items, const std::vector<retime::ItemResult>& results, int& exitCode) {
+    std::vector<retime::ReportPageFile> pageFiles;
+    bool measured = false;
+    for (std::size_t i = 0; i < results.size(); ++i) {
+        const retime::ItemResult& r = results[i];
+        pageFiles.push_back({items[i].input, items[i].output, r.report ? &*r.report : nullptr, r.error ? r.error->what() : "",
+                             r.error && r.error->code == ExitCode::ErrorGate});
+        measured = measured || r.report;
     }
+    if (!measured) return;
+    writeRecord(c.reportHtml, "HTML report", exitCode, [&] {
+        retime::ReportPageOptions po;
+        po.title = "gltf-retime " + command;
+        po.optionName = flagOf;
+        po.job = &job;
+        po.preview = c.reportPreview;
+        if (c.reportAs == "angle") po.rotationAngle = true;
+        else if (!c.reportAs.empty()) po.rotations = *retime::parseRepresentation(c.reportAs);  // checked before the run
+        const std::string page = retime::reportPage(pageFiles, po);
+        retime::writeFileAtomically(c.reportHtml, page.data(), page.size());
+    });
+}
+
+}  // namespace
+
+int runFiles(const std::string& command, const CommonOptions& c, retime::JobOptions job) {
+    applyCommonOptions(c, job);
+    const std::vector<retime::BatchItem> items = planFiles(c, job);
+    const ManifestView manifest = viewOfManifest(c, command, job, items);
+    const std::vector<retime::ItemResult> results = runItems(c, job, items, manifest.unchanged);
+    Outcome out = collect(c, job, items, results, manifest);
+    if (!c.reportHtml.empty()) writeReportPage(c, command, job, items, results, out.exitCode);
+    if (!c.manifest.empty())
+        writeRecord(c.manifest, "manifest", out.exitCode, [&] { retime::writeManifest(c.manifest, out.entries); });
     if (!c.report.empty()) {
-        retime::RunInfo info{RETIME_VERSION, command, optionsForReport};
-        std::string text = retime::dumpJson(retime::runReportJson(info, files), 2) + "\n";
-        if (c.report == "-") {
-            std::cout << text;
-        } else {
-            try {
-                retime::writeFileAtomically(c.report, text.data(), text.size());
-            } catch (const retime::Error& e) {
-                printError(c.report, std::string("cannot write the report: ") + e.what());
-                if (!exitCode) exitCode = int(ExitCode::OutputFailed);
-            }
-        }
+        retime::Json options = retime::jobKey(job);
+        if (!c.shard.empty()) options["shard"] = c.shard;
+        const std::string text = retime::dumpJson(retime::runReportJson({RETIME_VERSION, command, options}, out.files), 2) + "\n";
+        if (c.report == "-") std::cout << text;
+        else writeRecord(c.report, "report", out.exitCode, [&] { retime::writeFileAtomically(c.report, text.data(), text.size()); });
     }
-    return exitCode;
+    return out.exitCode;
 }
 
 }  // namespace cli

@@ -12,6 +12,7 @@ add_executable(retime_tests
   test_resample.cpp
   test_reduce.cpp
   test_compact.cpp
+  test_job_key.cpp
 )
 target_link_libraries(retime_tests PRIVATE retime GTest::gtest_main)
 gtest_discover_tests(retime_tests DISCOVERY_TIMEOUT 60)

@@ -85,6 +85,57 @@ std::vector<std::pair<std::string, std::string>> outputHashes(const std::vector<
     return out;
 }
 
+namespace {
+
+Json optional(const std::optional<double>& v) { return v ? Json(*v) : Json(nullptr); }
+
+}  // namespace
+
+Json jobKey(const JobOptions& o) {
+    // A new field changes a size below: add it to the key (or say here why it cannot change a result),
+    // then the size.
+    static_assert(sizeof(JobOptions) == 336 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 72 &&
+                      sizeof(ReadBoundary) == 32 && sizeof(Tolerances) == 32,
+                  "an option was added: give it to jobKey");
+    const RetimeOptions& t = o.timing;
+    const ReduceOptions& r = o.reduce;
+    Json roots = Json::array();
+    for (const fs::path& p : o.read.allowRoots) roots.push_back(p.string());
+    return {
+        {"retime", o.retime},
+        {"fps", t.rate ? Json(t.rate->toString()) : Json(nullptr)},
+        {"speed", optional(t.speed)},
+        {"duration", optional(t.duration)},
+        {"trimStart", optional(t.trimStart)},
+        {"trimEnd", optional(t.trimEnd)},
+        {"keepTrimTimes", t.keepTrimTimes},
+        {"animations", o.animations},
+        {"measure", o.measure},
+        {"maxErrorDegrees", optional(o.maxErrorDegrees)},
+        {"maxVertexError", optional(o.maxVertexError)},
+        {"maxVertexRelative", o.maxVertexRelative},
+        {"inPlace", o.inPlace},
+        {"allowRoots", roots},
+        {"maxResourceBytes", o.read.maxResourceBytes},
+        {"embedResources", o.embedResources},
+        {"outputFormat", o.outputFormat ? Json(*o.outputFormat == FileFormat::Glb ? "glb" : "gltf") : Json(nullptr)},
+        {"reduce",
+         {{"enabled", r.enabled},
+          {"rotationTolerance", r.tolerances.rotationDegrees},
+          {"translationTolerance", r.translationGiven ? Json(r.tolerances.translation) : Json(nullptr)},
+          {"scaleTolerance", r.tolerances.scale},
+          {"weightsTolerance", r.tolerances.weights},
+          {"vertexTolerance", optional(r.vertexTolerance)},
+          {"vertexRelative", r.vertexRelative},
+          {"dropRestChannels", r.dropRestChannels},
+          {"quantizeBits", r.quantizeBits}}},
+        {"repair", o.repair},
+        {"maxKeys", o.maxKeys},
+        // threads: results do not depend on it; claims: the batch's bookkeeping, not this file's job;
+        // keepOutputOnGate: what the report page may show, not what is written.
+    };
+}
+
 Json toJson(const ManifestEntry& e) {
     Json outputs = Json::array();
     for (auto& [path, sha] : e.outputs) outputs.push_back({{"path", path}, {"sha256", sha}});

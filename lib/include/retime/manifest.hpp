@@ -10,6 +10,7 @@
 
 #include "retime/boundary.hpp"
 #include "retime/document.hpp"
+#include "retime/pipeline.hpp"
 
 namespace retime {
 
@@ -37,6 +38,12 @@ Json toJson(const ManifestEntry& e);
 std::map<std::string, ManifestEntry> readManifest(const std::filesystem::path& path);
 // One JSON line per entry, written atomically.
 void writeManifest(const std::filesystem::path& path, const std::vector<ManifestEntry>& entries);
+
+// Everything in `job` that shapes what a file's run writes or reports, as JSON: the manifest's key
+// for skipping unchanged files, and the report's record of the options. Every option of JobOptions
+// passes through it (a build fails when one is added without being looked at here); the ones that
+// cannot change a result (threads, the batch's claims) are left out on purpose.
+Json jobKey(const JobOptions& job);
 
 // True when `previous` recorded this input hash (or wrote a file with this hash in place) and these
 // options, and every output it recorded still has its recorded hash: the file can be skipped.
