@@ -2,6 +2,7 @@ find_package(benchmark REQUIRED)
 
 add_executable(bench_engine bench_engine.cpp)
 target_link_libraries(bench_engine PRIVATE retime benchmark::benchmark)
+target_include_directories(bench_engine PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)  # the pose player is internal
 
 add_executable(make_big_animation make_big_animation.cpp)
 target_link_libraries(make_big_animation PRIVATE retime)

@@ -26,6 +26,8 @@ add_executable(retime_file_tests support.cpp hostile.cpp test_io.cpp test_cli.cp
   test_safety.cpp test_boundary.cpp test_hostile.cpp test_deviation.cpp test_cli_scripting.cpp test_reduce_files.cpp test_inspect_tracks.cpp
   test_table_import.cpp)
 target_link_libraries(retime_file_tests PRIVATE retime draco::draco GTest::gtest_main)
+# White-box tests of the pose player and the shared-times cache, which are internal to the library.
+target_include_directories(retime_file_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
 target_compile_definitions(retime_file_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"

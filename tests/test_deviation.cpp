@@ -18,6 +18,7 @@
 #include "retime/pipeline.hpp"
 #include "retime/pose.hpp"
 #include "retime/skin.hpp"
+#include "pose_player.hpp"
 #include "support.hpp"
 
 using namespace support;

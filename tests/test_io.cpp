@@ -11,6 +11,7 @@
 #include "retime/decode.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
+#include "pose_player.hpp"
 #include "support.hpp"
 
 using namespace support;

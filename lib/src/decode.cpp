@@ -1,6 +1,7 @@
 #include "retime/decode.hpp"
 
 #include "checked.hpp"
+#include "pose_player.hpp"
 #include "refs.hpp"
 
 #include <algorithm>
@@ -487,6 +488,10 @@ std::shared_ptr<const std::vector<float>> TimesCache::find(std::size_t accessor)
     std::lock_guard<std::mutex> g(lock);
     auto it = byAccessor.find(accessor);
     return it == byAccessor.end() ? nullptr : it->second;
+}
+
+Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const DecodeOptions& options, Repairs* repairs) {
+    return decodeChannel(doc, ai, ci, options, repairs, nullptr);
 }
 
 Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const DecodeOptions& options, Repairs* repairs,

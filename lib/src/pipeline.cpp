@@ -18,6 +18,7 @@
 #include "retime/hemisphere.hpp"
 #include "retime/quantize.hpp"
 #include "parallel.hpp"
+#include "pose_player.hpp"
 #include "trace.hpp"
 #include "uri.hpp"
 

@@ -8,6 +8,7 @@
 #include <glm/gtx/matrix_decompose.hpp>
 
 #include "retime/error.hpp"
+#include "pose_player.hpp"
 #include "slerp_inline.hpp"
 
 namespace retime {

@@ -7,6 +7,7 @@
 
 #include "retime/deviation.hpp"
 #include "parallel.hpp"
+#include "pose_player.hpp"
 
 namespace retime {
 
@@ -160,6 +161,12 @@ double goldenMax(double a, double b, int iterations, F&& f, double* value) {
 }
 
 }  // namespace
+
+PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
+                                   const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
+                                   const RetimePlan& plan, int threads) {
+    return measurePoseDeviation(rig, skins, shellDistance, sources, outputs, plan, threads, {});
+}
 
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,

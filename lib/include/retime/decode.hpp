@@ -5,9 +5,6 @@
 // memory reserved; channels are held to the spec's rules (accessor types per path, times >= 0 and
 // increasing, finite values, non-zero rotations) so nothing invalid reaches the math or the output.
 #include <cstdint>
-#include <map>
-#include <memory>
-#include <mutex>
 #include <optional>
 #include <string>
 #include <utility>
@@ -58,35 +55,12 @@ std::vector<Clip> decodeAnimations(const Document& doc, const DecodeOptions& opt
 std::size_t animationCount(const Document& doc);
 std::size_t channelCount(const Document& doc, std::size_t animation);
 std::string animationName(const Document& doc, std::size_t animation);
-// Key times read once per sampler input accessor for the channels that share it (most channels of an
-// animation do), when they are plain (finite, >= 0, strictly increasing): decodeChannel copies them
-// instead of reading and checking them again. Shared by threads.
-struct TimesCache {
-    std::mutex lock;
-    std::map<std::size_t, std::shared_ptr<const std::vector<float>>> byAccessor;  // null: not plain
-    // The plain times of that accessor, once a channel has read them; null otherwise.
-    std::shared_ptr<const std::vector<float>> find(std::size_t accessor);
-};
 Track decodeChannel(const Document& doc, std::size_t animation, std::size_t channel, const DecodeOptions& options = {},
-                    Repairs* repairs = nullptr, TimesCache* times = nullptr);
+                    Repairs* repairs = nullptr);
 // The first and last key times, without decoding the rest when the times are plain floats.
 std::pair<double, double> channelTimeRange(const Document& doc, std::size_t animation, std::size_t channel);
 std::size_t channelKeyCount(const Document& doc, std::size_t animation, std::size_t channel);
 
-// Where a channel's values lie when they are stored as tightly packed FLOATs (no sparse part, no stride
-// between elements), so that a pass that cannot hold every decoded channel reads a window of keys again:
-// the same floats decodeChannel gave, when it repaired nothing.
-struct StoredValues {
-    const Bytes* bytes = nullptr;
-    std::uint64_t offset = 0;  // of key 0's first float in `bytes`
-    std::size_t floatsPerKey = 0, keys = 0;
-    // Keys [first, first + count) to `to` (count * floatsPerKey floats), through pread for a mapped file.
-    // Throws InputError when the file has shrunk under the run.
-    void read(std::size_t first, std::size_t count, float* to) const;
-};
-// Nothing for other storage, or when `decoded` (the channel as decodeChannel gave it) is not the stored
-// keys one for one (decoding dropped repeated times).
-std::optional<StoredValues> storedValues(const Document& doc, std::size_t animation, std::size_t channel, const Track& decoded);
 
 // The accessor indices each channel's sampler reads.
 struct SamplerAccessors {

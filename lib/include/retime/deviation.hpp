@@ -62,10 +62,9 @@ struct PoseDeviation {
 // then golden-section refinement in the gaps beside each figure's worst time. A joint whose worst
 // possible contribution at a time (its matrix difference times the reach of its vertices) cannot beat
 // the skin's figure so far is not skinned there. `shellDistance` is per node. `threads` split the time
-// grid; the figures do not depend on it. `storedSources` are more source channels, read from the file a
-// window of keys at a time (pose.hpp).
+// grid; the figures do not depend on it.
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
-                                   const RetimePlan& plan, int threads = 1, const std::vector<StoredChannel>& storedSources = {});
+                                   const RetimePlan& plan, int threads = 1);
 
 }  // namespace retime
