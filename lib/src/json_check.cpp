@@ -1,5 +1,6 @@
 #include "json_check.hpp"
 
+#include <cmath>
 #include <functional>
 #include <string>
 
@@ -40,16 +41,28 @@ std::size_t arraySize(const Json& root, const char* key) {
     return it != root.end() && it->is_array() ? it->size() : 0;
 }
 
+// A number the spec wants as an integer may be written with a fraction part of zero ("byteLength":
+// 4.0; the validator accepts it). Such a value becomes the integer it is, in place, so every later
+// `get<std::size_t>()` reads it exactly and the written file carries it as an integer; a float with a
+// fraction, or beyond 2^53 where doubles stop being exact, stays what it is and fails the check.
+void integral(Json& v) {
+    if (!v.is_number_float()) return;
+    const double d = v.get<double>();
+    if (std::isfinite(d) && d >= 0 && d <= 9007199254740992.0 && std::floor(d) == d) v = std::uint64_t(d);
+}
+
 struct Checker {
-    const Json& root;
+    Json& root;
 
     void object(const Json& j, const std::string& path) {
         if (!j.is_object()) wrongType(path, "an object", j);
     }
 
-    const Json* find(const Json& obj, const char* key) {
-        auto it = obj.find(key);
-        return it == obj.end() ? nullptr : &*it;
+    // Non-const: the integer checks below normalize what they look at (integral()).
+    Json* find(const Json& obj, const char* key) {
+        Json& o = const_cast<Json&>(obj);
+        auto it = o.find(key);
+        return it == o.end() ? nullptr : &*it;
     }
 
     // An array (optional unless `required`) whose elements are checked by `each`.
@@ -67,15 +80,18 @@ struct Checker {
     }
 
     void uint(const Json& obj, const char* key, const std::string& path, bool required = false) {
-        const Json* v = find(obj, key);
+        Json* v = find(obj, key);
         if (!v) {
             if (required) fail(path, std::string("has no ") + key);
             return;
         }
+        integral(*v);
         if (!v->is_number_unsigned()) wrongType(path + "/" + key, "a non-negative integer", *v);
     }
 
-    void indexValue(const Json& v, const std::string& path, const char* target) {
+    void indexValue(const Json& cv, const std::string& path, const char* target) {
+        Json& v = const_cast<Json&>(cv);
+        integral(v);
         if (!v.is_number_unsigned()) wrongType(path, "an index (a non-negative integer)", v);
         const std::size_t limit = arraySize(root, target);
         if (v.get<std::uint64_t>() >= limit)
@@ -139,6 +155,13 @@ struct Checker {
             object(b, p);
             string(b, "uri", p);
             uint(b, "byteLength", p, true);
+            objectMember(b, "extensions", p);
+            if (const Json* ext = find(b, "extensions"))
+                for (const char* name : {"EXT_meshopt_compression", "KHR_meshopt_compression"})
+                    if (const Json* m = find(*ext, name)) {
+                        object(*m, p + "/extensions/" + name);
+                        boolean(*m, "fallback", p + "/extensions/" + name);
+                    }
         });
         array(root, "bufferViews", "", [&](const Json& v, const std::string& p) {
             object(v, p);
@@ -146,6 +169,20 @@ struct Checker {
             uint(v, "byteOffset", p);
             uint(v, "byteLength", p, true);
             uint(v, "byteStride", p);
+            objectMember(v, "extensions", p);
+            if (const Json* ext = find(v, "extensions"))
+                for (const char* name : {"EXT_meshopt_compression", "KHR_meshopt_compression"})
+                    if (const Json* m = find(*ext, name)) {
+                        const std::string mp = p + "/extensions/" + name;
+                        object(*m, mp);
+                        index(*m, "buffer", mp, "buffers", true);
+                        uint(*m, "byteOffset", mp);
+                        uint(*m, "byteLength", mp, true);
+                        uint(*m, "byteStride", mp, true);
+                        uint(*m, "count", mp, true);
+                        string(*m, "mode", mp, true);
+                        string(*m, "filter", mp);
+                    }
         });
         array(root, "accessors", "", [&](const Json& a, const std::string& p) {
             object(a, p);
@@ -198,7 +235,7 @@ struct Checker {
                         if (!ids) fail(dp, "has no attributes");
                         object(*ids, dp + "/attributes");
                         for (auto& [k, v] : ids->items())
-                            if (!v.is_number_unsigned()) wrongType(dp + "/attributes/" + k, "a Draco attribute id", v);
+                            if (integral(const_cast<Json&>(v)); !v.is_number_unsigned()) wrongType(dp + "/attributes/" + k, "a Draco attribute id", v);
                     }
             }, true);
         });
@@ -245,8 +282,9 @@ struct Checker {
         const std::size_t samplers = a["samplers"].size();
         array(a, "channels", p, [&](const Json& c, const std::string& cp) {
             object(c, cp);
-            const Json* s = find(c, "sampler");
+            Json* s = find(c, "sampler");
             if (!s) fail(cp, "has no sampler");
+            integral(*s);
             if (!s->is_number_unsigned()) wrongType(cp + "/sampler", "an index (a non-negative integer)", *s);
             if (s->get<std::uint64_t>() >= samplers)
                 fail(cp + "/sampler", "refers to sampler " + s->dump() + ", but the animation has " + std::to_string(samplers));
@@ -268,7 +306,7 @@ struct Checker {
 
 }  // namespace
 
-void checkStructure(const Json& gltf) { Checker{gltf}.run(); }
+void checkStructure(Json& gltf) { Checker{gltf}.run(); }
 
 Json parseJson(const std::uint8_t* p, std::size_t n) {
     if (n >= 3 && p[0] == 0xEF && p[1] == 0xBB && p[2] == 0xBF) p += 3, n -= 3;  // UTF-8 BOM

@@ -7,7 +7,8 @@
 
 namespace retime {
 
-void checkStructure(const Json& gltf);
+// Integers written with a zero fraction (4.0) where the spec wants an integer become integers in place.
+void checkStructure(Json& gltf);
 
 // Arrays and objects may nest this deep in any JSON the tool reads (glTF, manifests, tables): deeper
 // nesting is refused before parsing, so that no walk over the parsed value (the serializer, the
