@@ -57,7 +57,7 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
                 if (it->is_regular_file(ec) && isGltfFile(it->path()))
                     here.push_back({it->path(), it->path().lexically_relative(in)});
             if (ec) throw Error(ExitCode::BadInput, in.string(), "cannot list directory: " + ec.message());
-            if (here.empty()) throw Error(ExitCode::BadInput, in.string(), "is a directory with no .gltf or .glb files in it");
+            if (here.empty()) throw Error(ExitCode::BadInput, in.string(), "is a directory with no .gltf, .glb, .vrm or .vrma files in it");
             std::sort(here.begin(), here.end(), [](const Found& a, const Found& b) { return a.relative < b.relative; });
             found.insert(found.end(), here.begin(), here.end());
         } else if (fs::exists(in, ec)) {
@@ -81,7 +81,8 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
                 item.output = *output;
             } else {  // an output directory (also for one file, when -o names an existing directory)
                 item.output = *output / f.relative;
-                if (format) item.output.replace_extension(*format == FileFormat::Glb ? ".glb" : ".gltf");
+                // A .vrm or .vrma is a GLB already: --format glb keeps its name.
+                if (format && formatOf(item.output) != *format) item.output.replace_extension(*format == FileFormat::Glb ? ".glb" : ".gltf");
             }
         }
         items.push_back(std::move(item));

@@ -13,6 +13,8 @@
 #include "retime/gltf_read.hpp"
 #include "glb.hpp"
 #include "json_check.hpp"
+#include "meshopt.hpp"
+#include "refs.hpp"
 #include "output_files.hpp"
 #include "resources.hpp"
 #include "uri.hpp"
@@ -179,6 +181,29 @@ std::vector<fs::path> bufferFilesOf(const fs::path& gltf) {
     return files;
 }
 
+// An EXT_/KHR_meshopt_compression that no bufferView uses any more (the animation views the run
+// rewrote were the compressed ones) leaves extensionsUsed and extensionsRequired.
+void pruneMeshoptExtensions(Json& j) {
+    for (const char* name : {"EXT_meshopt_compression", "KHR_meshopt_compression"}) {
+        bool used = false;
+        forEachIn(j, "bufferViews", [&](const Json& bv) {
+            const Json* ext = member(bv, "extensions");
+            used = used || (ext && member(*ext, name));
+        });
+        if (used) continue;
+        for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+            auto it = j.find(key);
+            if (it == j.end() || !it->is_array()) continue;
+            Json kept = Json::array();
+            for (const Json& e : *it)
+                if (e != name) kept.push_back(e);
+            if (kept.size() == it->size()) continue;
+            if (kept.empty()) j.erase(key);
+            else *it = std::move(kept);
+        }
+    }
+}
+
 // Everything to standard output, once complete: a GLB, or a .gltf with its buffer and images embedded as
 // data: URIs, so that the stream is one self-contained file.
 void writeStdout(const std::string& bytes) {
@@ -231,15 +256,39 @@ std::vector<fs::path> write(const Document& doc, const fs::path& path, FileForma
 
     // bufferViews, in order, into one buffer; views with the same source range stay shared.
     std::map<std::tuple<std::size_t, std::size_t, std::size_t>, std::size_t> placed;
+    auto place = [&](std::size_t b, std::size_t off, std::size_t len) {
+        if (b >= doc.buffers.size() || off > doc.buffers[b].size() || len > doc.buffers[b].size() - off)
+            throw std::logic_error("bufferView outside its buffer at write time");
+        auto key = std::make_tuple(b, off, len);
+        auto it = placed.find(key);
+        std::size_t at = it != placed.end() ? it->second : layout.place(doc.buffers[b].data() + off, len);
+        placed.emplace(key, at);
+        return at;
+    };
+    // A buffer without bytes to write (a meshopt fallback, whose views were decoded at load; a buffer
+    // without uri or a remote one whose views nothing read) stays a buffer of its own, its JSON as it
+    // was and its views at their offsets in it; the data buffer comes first.
+    const std::size_t sourceBuffers = j.contains("buffers") ? j["buffers"].size() : 0;
+    auto dataless = [&](std::size_t b) {
+        return b < sourceBuffers && ((b < doc.bufferDecoded.size() && doc.bufferDecoded[b]) ||
+                                     (b < doc.bufferUnavailable.size() && !doc.bufferUnavailable[b].empty()));
+    };
+    std::vector<std::pair<std::size_t, std::size_t>> carriedViews;  // (view, source buffer)
     if (j.contains("bufferViews")) {
-        for (Json& bv : j["bufferViews"]) {
-            std::size_t b = bv["buffer"], off = bv.value("byteOffset", std::size_t(0)), len = bv["byteLength"];
-            if (b >= doc.buffers.size() || off + len > doc.buffers[b].size())
-                throw std::logic_error("bufferView outside its buffer at write time");
-            auto key = std::make_tuple(b, off, len);
-            auto it = placed.find(key);
-            std::size_t at = it != placed.end() ? it->second : layout.place(doc.buffers[b].data() + off, len);
-            placed.emplace(key, at);
+        for (std::size_t v = 0; v < j["bufferViews"].size(); ++v) {
+            Json& bv = j["bufferViews"][v];
+            // Compressed views keep their compressed bytes as stored.
+            if (Json* m = meshoptOf(bv)) {
+                const std::size_t at = place((*m)["buffer"].get<std::size_t>(), m->value("byteOffset", std::size_t(0)), (*m)["byteLength"].get<std::size_t>());
+                (*m)["buffer"] = 0;
+                if (at != 0 || m->contains("byteOffset")) (*m)["byteOffset"] = at;
+            }
+            const std::size_t b = bv["buffer"];
+            if (dataless(b)) {
+                carriedViews.emplace_back(v, b);
+                continue;
+            }
+            const std::size_t at = place(b, bv.value("byteOffset", std::size_t(0)), bv["byteLength"].get<std::size_t>());
             bv["buffer"] = 0;
             if (at != 0 || bv.contains("byteOffset")) bv["byteOffset"] = at;
         }
@@ -294,13 +343,29 @@ std::vector<fs::path> write(const Document& doc, const fs::path& path, FileForma
         }
     }
 
-    // One buffer keeps the first buffer's own properties (name, extras, extensions).
-    Json buffer = j.contains("buffers") && !j["buffers"].empty() ? j["buffers"][0] : Json::object();
+    // One buffer keeps the first data buffer's own properties (name, extras, extensions).
+    Json buffer = Json::object();
+    for (std::size_t b = 0; b < sourceBuffers; ++b)
+        if (!dataless(b)) {
+            buffer = j["buffers"][b];
+            break;
+        }
     buffer.erase("uri");
+    std::map<std::size_t, std::size_t> carriedAt;  // source buffer -> output index
+    Json carried = Json::array();
+    for (const auto& [v, b] : carriedViews) carriedAt.emplace(b, 0);
+    std::size_t next = layout.size ? 1 : 0;
+    for (auto& [b, at] : carriedAt) {  // in source order
+        at = next++;
+        carried.push_back(j["buffers"][b]);
+    }
+    for (const auto& [v, b] : carriedViews) j["bufferViews"][v]["buffer"] = carriedAt[b];
+    pruneMeshoptExtensions(j);
     buffer["byteLength"] = layout.size;
     const std::string binName = toolBufferName(path.stem().string(), contentHash(layout, layout.size));
     if (layout.size == 0) {
         j.erase("buffers");
+        if (!carried.empty()) j["buffers"] = std::move(carried);
     } else {
         if (format == FileFormat::Gltf) {
             Json ordered = Json::object();
@@ -316,6 +381,7 @@ std::vector<fs::path> write(const Document& doc, const fs::path& path, FileForma
             buffer = std::move(ordered);
         }
         j["buffers"] = Json::array({buffer});
+        for (Json& c : carried) j["buffers"].push_back(std::move(c));
     }
 
     if (toStdout) {
@@ -375,7 +441,8 @@ std::vector<fs::path> write(const Document& doc, const fs::path& path, FileForma
 std::optional<FileFormat> formatOf(const fs::path& path) {
     std::string ext = lower(path.extension().string());
     if (ext == ".gltf") return FileFormat::Gltf;
-    if (ext == ".glb") return FileFormat::Glb;
+    // VRM models (.vrm) and VRM animations (.vrma) are GLB files under their own names.
+    if (ext == ".glb" || ext == ".vrm" || ext == ".vrma") return FileFormat::Glb;
     return std::nullopt;
 }
 
@@ -390,7 +457,7 @@ std::vector<fs::path> outputFiles(const Document& doc, const fs::path& path) {
 
 std::vector<fs::path> writeDocument(const Document& doc, const fs::path& path, const WriteOptions& options) {
     auto format = path == "-" ? std::optional<FileFormat>(options.format.value_or(FileFormat::Glb)) : formatOf(path);
-    if (!format) throw Error(ExitCode::Usage, path.string(), "output must end in .gltf or .glb");
+    if (!format) throw Error(ExitCode::Usage, path.string(), "output must end in .gltf, .glb, .vrm or .vrma");
     try {
         std::error_code ec;
         if (path != "-" && !path.parent_path().empty()) fs::create_directories(path.parent_path(), ec);

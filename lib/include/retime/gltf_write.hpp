@@ -20,7 +20,7 @@ enum class FileFormat { Gltf, Glb };
 // True when both name the same file (or would, for paths not created yet).
 bool samePath(const std::filesystem::path& a, const std::filesystem::path& b);
 
-// From the extension (.gltf / .glb, any case); nothing for anything else.
+// From the extension (.gltf; .glb, .vrm and .vrma are GLB; any case); nothing for anything else.
 std::optional<FileFormat> formatOf(const std::filesystem::path& path);
 
 // What the other files of a batch read and write, so that no copied resource of one file lands on
