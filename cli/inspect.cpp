@@ -15,10 +15,7 @@ namespace {
 
 using retime::formatNumber;
 
-std::string rateText(const retime::RateEstimate& r) {
-    if (r.rate) return r.rate->toString();
-    return r.medianStep > 0 ? "irregular (median step " + formatNumber(r.medianStep, 4) + " s)" : "-";
-}
+std::string rateText(const retime::RateEstimate& r) { return retime::describeRate(r); }
 
 std::string text(const std::string& file, const retime::DocumentFacts& f, bool channels, bool bold) {
     std::string out = (bold ? "\033[1m" + file + "\033[0m" : file) + "\n";

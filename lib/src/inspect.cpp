@@ -8,6 +8,7 @@
 #include "retime/format.hpp"
 #include "retime/hemisphere.hpp"
 #include "retime/pose.hpp"
+#include "pointer_targets.hpp"
 
 namespace retime {
 
@@ -22,14 +23,15 @@ const std::vector<FrameRate>& commonRates() {
     return rates;
 }
 
-bool onGrid(const std::vector<float>& times, const FrameRate& r) {
-    const double fps = r.fps();
-    for (float t : times) {
-        const double f = double(t) * fps;
-        const double ulp = double(std::nextafter(std::abs(t), INFINITY)) - double(std::abs(t));
-        if (std::abs(f - std::round(f)) > fps * (2.0 * ulp + 1e-7)) return false;
-    }
-    return true;
+// A key counts as on the grid within 1e-4 of a frame period: exporters write k / fps through float
+// arithmetic of their own (CesiumMan's 24 fps keys are off by a few 1e-6 s), and beyond that, within what
+// float32 rounding of the time itself allows (a two-minute clip's keys at 240 fps).
+constexpr double kGridTolerance = 1e-4;
+
+bool onGrid(float t, double fps) {
+    const double f = double(t) * fps;
+    const double ulp = double(std::nextafter(std::abs(t), INFINITY)) - double(std::abs(t));
+    return std::abs(f - std::round(f)) <= kGridTolerance + fps * 2.0 * ulp;
 }
 
 std::string describePath(const Track& t) { return t.pointer.empty() ? toString(t.path) : t.pointer; }
@@ -41,6 +43,12 @@ std::string label(int index, const std::string& name, const char* kind) {
 }  // namespace
 
 RateEstimate estimateRate(const std::vector<float>& times) {
+    std::vector<float> ends;
+    if (!times.empty()) ends = {times.front(), times.back()};
+    return estimateRate(times, ends);
+}
+
+RateEstimate estimateRate(const std::vector<float>& times, const std::vector<float>& ends) {
     RateEstimate e;
     if (times.size() >= 2) {
         std::vector<double> steps;
@@ -49,12 +57,43 @@ RateEstimate estimateRate(const std::vector<float>& times) {
         e.medianStep = steps[steps.size() / 2];
     }
     if (times.size() < 2) return e;
-    for (const FrameRate& r : commonRates())
-        if (onGrid(times, r)) {
-            e.rate = r;
-            break;
+    std::vector<float> sortedEnds = ends;
+    std::sort(sortedEnds.begin(), sortedEnds.end());
+    auto isEnd = [&](float t) { return std::binary_search(sortedEnds.begin(), sortedEnds.end(), t); };
+    for (const FrameRate& r : commonRates()) {
+        const double fps = r.fps();
+        std::size_t off = 0, offEnds = 0, onInterior = 0;
+        bool lastOff = false, fits = true;
+        for (std::size_t k = 0; k < times.size() && fits; ++k) {
+            if (onGrid(times[k], fps)) {
+                onInterior += !isEnd(times[k]);
+                continue;
+            }
+            ++off;
+            if (!isEnd(times[k])) fits = false;
+            ++offEnds;
+            lastOff = lastOff || k + 1 == times.size();
         }
+        if (!fits) continue;
+        // Ends off the grid (each channel's exact first and last time, as resampled output has them) are
+        // told apart from a finer grid by the keys between them: at least three of those on this grid
+        // (with fewer, any coarse rate would do).
+        if (off && onInterior < 3) continue;
+        e.rate = r;
+        e.endsOffGrid = offEnds;
+        e.lastKeyOffGrid = lastOff;
+        break;
+    }
     return e;
+}
+
+std::string describeRate(const RateEstimate& r) {
+    if (!r.rate) return r.medianStep > 0 ? "irregular (median step " + formatNumber(r.medianStep, 4) + " s)" : "-";
+    std::string s = r.rate->toString();
+    if (r.endsOffGrid == 0) return s;
+    s += " fps, ";
+    if (r.endsOffGrid == 1 && r.lastKeyOffGrid) return s + "last key at the clip's end";
+    return s + std::to_string(r.endsOffGrid) + " channel ends off the grid";
 }
 
 DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options) {
@@ -69,7 +108,8 @@ DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options
         a.channels = channelCount(doc, ai);
         a.samplers = j["animations"][ai]["samplers"].size();
         std::set<Interpolation> interpolations;
-        std::vector<float> allTimes;
+        std::vector<float> allTimes, channelEnds;
+        std::vector<std::string> unknownTargets;
         std::set<int> nodes;
         std::size_t nonUnit = 0, flips = 0, flipChannels = 0, strided = 0, cubicRotations = 0, gimbal = 0;
         std::set<std::pair<double, double>> ranges;
@@ -109,8 +149,11 @@ DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options
                 if (accessor.contains("bufferView") && j["bufferViews"][accessor["bufferView"].get<std::size_t>()].contains("byteStride"))
                     c.strided = true;
             }
+            if (t.path == TargetPath::Pointer && !matchPointer(t.pointer))
+                unknownTargets.push_back(t.pointer.empty() ? "channel " + std::to_string(ci) : t.pointer);
             interpolations.insert(t.interpolation);
             allTimes.insert(allTimes.end(), t.times.begin(), t.times.end());
+            if (!t.times.empty()) channelEnds.push_back(t.times.front()), channelEnds.push_back(t.times.back());
             a.keys += t.keyCount();
             a.start = ci ? std::min(a.start, c.start) : c.start;
             a.end = ci ? std::max(a.end, c.end) : c.end;
@@ -123,7 +166,7 @@ DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options
             if (interpolations.count(i)) a.interpolations.push_back(i);
         std::sort(allTimes.begin(), allTimes.end());
         allTimes.erase(std::unique(allTimes.begin(), allTimes.end()), allTimes.end());
-        a.rate = estimateRate(allTimes);
+        a.rate = estimateRate(allTimes, channelEnds);
         const std::string who = label(a.index, a.name, "animation");
         if (nonUnit) facts.warnings.push_back(who + ": " + std::to_string(nonUnit) + " rotation keys are not of unit length as stored");
         if (flips)
@@ -145,6 +188,14 @@ DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options
         if (cubicRotations)
             facts.warnings.push_back(who + ": " + std::to_string(cubicRotations) +
                                      " CUBICSPLINE rotation channels (their signs cannot be aligned; --fps makes them LINEAR)");
+        if (!unknownTargets.empty()) {
+            std::string list;
+            for (std::size_t i = 0; i < unknownTargets.size() && i < 5; ++i) list += (i ? ", " : "") + unknownTargets[i];
+            if (unknownTargets.size() > 5) list += ", ...";
+            facts.warnings.push_back(who + ": " + std::to_string(unknownTargets.size()) +
+                                     " channels animate properties that are not animatable glTF properties gltf-retime knows (" + list +
+                                     "); convert keeps them as stored, resample retimes their values one by one");
+        }
         if (gimbal)
             facts.warnings.push_back(who + ": " + std::to_string(gimbal) + " rotation keys within " + formatNumber(options.gimbalThresholdDegrees) +
                                      " degrees of gimbal lock in " + toString(options.euler) + " (" + gimbalNodes + ")");
@@ -185,7 +236,7 @@ namespace retime {
 namespace {
 
 Json rateJson(const RateEstimate& r) {
-    return {{"fps", r.rate ? Json(r.rate->toString()) : Json(nullptr)}, {"medianStep", r.medianStep}};
+    return {{"fps", r.rate ? Json(r.rate->toString()) : Json(nullptr)}, {"medianStep", r.medianStep}, {"endsOffGrid", r.endsOffGrid}};
 }
 
 }  // namespace

@@ -13,12 +13,20 @@
 namespace retime {
 
 // The frame rate key times sit on: the coarsest common rate R (24, 25, 30, 30000/1001, 60, ...) with every
-// time within float32 rounding of a multiple of 1/R; or none ("irregular"), with the median step.
+// time within 1e-4 of a frame period (or float32 rounding, if more) of a multiple of 1/R; or none
+// ("irregular"), with the median step. Keys listed in `ends` (each channel's first and last time) may
+// lie off the grid, as resampled output's exact clip ends do, when at least three other keys are on it.
 struct RateEstimate {
     std::optional<FrameRate> rate;
-    double medianStep = 0.0;  // seconds between consecutive keys (0 for a single key)
+    double medianStep = 0.0;     // seconds between consecutive keys (0 for a single key)
+    std::size_t endsOffGrid = 0; // of the `ends` keys, those off the grid of `rate`
+    bool lastKeyOffGrid = false; // the last key is one of them
 };
+// `ends`: the first and last of `times`.
 RateEstimate estimateRate(const std::vector<float>& times);
+RateEstimate estimateRate(const std::vector<float>& times, const std::vector<float>& ends);
+// "30", "30000/1001", "30 fps, last key at the clip's end", "irregular (median step 0.0417 s)", "-".
+std::string describeRate(const RateEstimate& r);
 
 struct ChannelFacts {
     int channel = 0;
