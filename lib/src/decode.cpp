@@ -1,6 +1,7 @@
 #include "retime/decode.hpp"
 
 #include "checked.hpp"
+#include "pointer_targets.hpp"
 #include "refs.hpp"
 
 #include <algorithm>
@@ -58,6 +59,13 @@ std::size_t indexIn(const Json& j, const char* key, std::size_t limit, const std
         throw InputError(where + " refers to " + kind + " " + it->dump() + ", which does not exist");
     return std::size_t(it->get<std::uint64_t>());
 }
+
+// A pointer channel's target: the table's entry (none for pointers it does not list) and, for a
+// weights array, the morph target count that gives its width.
+struct PointerValues {
+    const PointerTarget* target = nullptr;
+    std::uint64_t weightsPerKey = 0;
+};
 
 struct View {
     const Bytes* bytes;
@@ -437,11 +445,29 @@ int typeComponents(const std::string& type) {
     return 0;
 }
 
+bool viewReadable(const Document& doc, std::size_t v) {
+    const Json& views = doc.json["bufferViews"];
+    if (v >= views.size()) return false;
+    const std::uint64_t b = uintOr(views[v], "buffer", std::uint64_t(-1));
+    return b < doc.buffers.size() && (b >= doc.bufferUnavailable.size() || doc.bufferUnavailable[std::size_t(b)].empty());
+}
+
+std::pair<const std::uint8_t*, std::size_t> bufferViewBytes(const Document& doc, std::size_t v) {
+    if (v >= count(doc.json, "bufferViews")) throw InputError("bufferView " + std::to_string(v) + " does not exist");
+    const View view = viewOf(doc, v);
+    return {view.bytes->data() + view.offset, std::size_t(view.length)};
+}
+
 void checkReferences(const Document& doc) {
     const Json& j = doc.json;
-    for (std::size_t v = 0; v < count(j, "bufferViews"); ++v) viewOf(doc, v);
-    for (std::size_t a = 0; a < count(j, "accessors"); ++a)
-        if (auto info = tryInfoOf(j["accessors"][a])) checkAccessor(doc, a, *info);
+    // Views in a buffer without data are checked where something reads them.
+    for (std::size_t v = 0; v < count(j, "bufferViews"); ++v)
+        if (viewReadable(doc, v)) viewOf(doc, v);
+    for (std::size_t a = 0; a < count(j, "accessors"); ++a) {
+        bool readable = true;
+        forEachViewOfAccessor(j["accessors"][a], [&](const Json& v) { readable = readable && viewReadable(doc, std::size_t(v.get<std::uint64_t>())); });
+        if (auto info = tryInfoOf(j["accessors"][a]); info && readable) checkAccessor(doc, a, *info);
+    }
     // Extension bufferViews (Draco) and every non-animation accessor reference; tinygltf's Draco
     // decoding indexes with these unchecked.
     const std::size_t views = count(j, "bufferViews"), accessors = count(j, "accessors");
@@ -489,9 +515,62 @@ std::shared_ptr<const std::vector<float>> TimesCache::find(std::size_t accessor)
     return it == byAccessor.end() ? nullptr : it->second;
 }
 
+namespace {
+
+// Morph targets of a mesh: its primitives all have the same number (the spec requires it).
+std::size_t morphTargets(const Json& mesh) {
+    const Json* prims = member(mesh, "primitives");
+    if (!prims || !prims->is_array() || prims->empty()) return 0;
+    const Json* targets = member((*prims)[0], "targets");
+    return targets && targets->is_array() ? targets->size() : 0;
+}
+
+// What a KHR_animation_pointer channel's pointer names (pointer_targets.hpp), checked against the file:
+// the object it points into exists, and a weights array's width is its mesh's morph target count.
+// Pointers the table does not list are kept as stored (the writer copies their sampler and accessors).
+std::optional<PointerValues> pointerValues(const Document& doc, Track& t, const std::string& cw) {
+    PointerValues p;
+    const auto match = matchPointer(t.pointer);
+    if (!match) {
+        t.keepSource = true;
+        return p;
+    }
+    p.target = match->target;
+    const std::string_view pattern = match->target->pattern;
+    // The array the first {} indexes ("/materials", "/extensions/KHR_lights_punctual/lights").
+    const std::string array(pattern.substr(0, pattern.find("/{}")));
+    const Json::json_pointer at(array);
+    const Json* items = doc.json.contains(at) ? &doc.json[at] : nullptr;
+    const std::size_t index = match->indices.at(0);
+    if (!items || !items->is_array() || index >= items->size())
+        throw InputError(cw + ": pointer " + t.pointer + " names " + array.substr(array.rfind('/') + 1) + " " + std::to_string(index) +
+                         ", which the file does not have");
+    t.rotation = match->target->kind == ValueKind::Quaternion;
+    // A node rotation by pointer is measured and aligned as the node's rotation channel is.
+    if (t.rotation && array == "/nodes") t.node = int(index);
+    if (match->target->components == 0) {
+        const Json* mesh = nullptr;
+        if (array == "/meshes") mesh = &(*items)[index];
+        else if (const Json* m = member((*items)[index], "mesh"); m && m->is_number_unsigned() && m->get<std::size_t>() < count(doc.json, "meshes"))
+            mesh = &doc.json["meshes"][m->get<std::size_t>()];
+        if (!mesh) throw InputError(cw + ": pointer " + t.pointer + " animates the weights of a node without a mesh");
+        p.weightsPerKey = morphTargets(*mesh);
+        if (p.weightsPerKey == 0) throw InputError(cw + ": pointer " + t.pointer + " animates the weights of a mesh without morph targets");
+    } else if (match->indices.size() > 1 && pattern.ends_with("/weights/{}")) {
+        const Json* mesh = array == "/meshes" ? &(*items)[index] : nullptr;
+        if (!mesh)
+            if (const Json* m = member((*items)[index], "mesh"); m && m->is_number_unsigned() && m->get<std::size_t>() < count(doc.json, "meshes"))
+                mesh = &doc.json["meshes"][m->get<std::size_t>()];
+        if (!mesh || match->indices[1] >= morphTargets(*mesh))
+            throw InputError(cw + ": pointer " + t.pointer + " names a morph target weight the mesh does not have");
+    }
+    return p;
+}
+
+}  // namespace
+
 Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const DecodeOptions& options, Repairs* repairs,
                     TimesCache* timesCache) {
-    static const std::regex nodeRotation("^/nodes/([0-9]{1,9})/rotation$");
     ChannelJson cj = channelJson(doc, ai, ci);
     const std::string& cw = cj.where;
     const Json& s = *cj.sampler;
@@ -499,6 +578,7 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
     t.sourceSampler = int(cj.samplerIndex);
     const Json& target = (*cj.channel)["target"];
     const std::string path = target["path"].get<std::string>();
+    std::optional<PointerValues> pointed;
     t.node = int(uintOr(target, "node", std::uint64_t(-1)));
     if (!target.contains("node")) t.node = -1;
     if (path == "translation") t.path = TargetPath::Translation, t.components = 3;
@@ -512,13 +592,7 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
         if (path == "pointer")
             if (auto ext = target.find("extensions"); ext != target.end() && ext->contains("KHR_animation_pointer"))
                 t.pointer = (*ext)["KHR_animation_pointer"]["pointer"].get<std::string>();
-        std::smatch m;
-        if (std::regex_match(t.pointer, m, nodeRotation)) {
-            t.node = std::stoi(m[1]);
-            if (std::size_t(t.node) >= count(doc.json, "nodes"))
-                throw InputError(cw + ": pointer " + t.pointer + " names a node the file does not have");
-            t.rotation = true;
-        }
+        pointed = pointerValues(doc, t, cw);
     }
     if (t.node >= 0 && std::size_t(t.node) >= count(doc.json, "nodes"))
         throw InputError(cw + " targets node " + std::to_string(t.node) + ", which does not exist");
@@ -537,7 +611,26 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
     checkAccessor(doc, outIndex, out);
     const std::uint64_t keys = in.count, perKey = t.interpolation == Interpolation::CubicSpline ? 3 : 1;
     if (keys == 0) throw InputError(cw + ": its sampler has no keys");
-    if (t.path == TargetPath::Weights) {
+    if (pointed && pointed->weightsPerKey) {
+        // a weights array by pointer: SCALAR, one element per morph target per key, as for core weights
+        if (out.components != 1)
+            throw InputError(cw + ": pointer " + t.pointer + " is a weights array; its output accessor must be SCALAR, not " +
+                             std::to_string(out.components) + "-component");
+        const auto need = checkedMul(keys * perKey, pointed->weightsPerKey);
+        if (!need || out.count != *need)
+            throw InputError(cw + ": output has " + std::to_string(out.count) + " elements for " + std::to_string(keys) + " keys of " +
+                             std::to_string(pointed->weightsPerKey) + " morph target weights" + (perKey == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
+        t.components = int(pointed->weightsPerKey);
+    } else if (pointed && pointed->target) {
+        if (out.components != pointed->target->components)
+            throw InputError(cw + ": pointer " + t.pointer + " holds " + std::to_string(pointed->target->components) +
+                             " values a key (" + toString(pointed->target->kind) + "), its output accessor has " +
+                             std::to_string(out.components) + "-component elements");
+        t.components = out.components;
+        if (out.count != keys * perKey)
+            throw InputError(cw + ": output has " + std::to_string(out.count) + " elements for " + std::to_string(keys) + " keys" +
+                             (perKey == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
+    } else if (t.path == TargetPath::Weights) {
         // one SCALAR per morph target per element
         if (out.count == 0 || out.count % (keys * perKey) != 0)
             throw InputError(cw + ": output has " + std::to_string(out.count) + " elements, not a multiple of " +

@@ -1,6 +1,7 @@
 #include "retime/encode.hpp"
 
 #include "page_buffer.hpp"
+#include "pointer_targets.hpp"
 #include "refs.hpp"
 
 #include <cmath>
@@ -254,7 +255,7 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
                 continue;
             }
             // weights are SCALAR whatever the number of morph targets
-            const int width = t.path == TargetPath::Weights ? 1 : t.components;
+            const int width = t.path == TargetPath::Weights || isWeightsArray(t.pointer) ? 1 : t.components;
             SamplerKey key;
             if (t.keepSource) {
                 const Json& old = animations[ai]["samplers"][std::size_t(t.sourceSampler)];

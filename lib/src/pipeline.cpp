@@ -17,6 +17,7 @@
 #include "retime/hemisphere.hpp"
 #include "retime/quantize.hpp"
 #include "parallel.hpp"
+#include "pointer_targets.hpp"
 #include "trace.hpp"
 #include "uri.hpp"
 
@@ -25,7 +26,7 @@ namespace retime {
 namespace fs = std::filesystem;
 
 const char* ChannelReport::unit() const {
-    if (path == TargetPath::Rotation || (path == TargetPath::Pointer && pointer.ends_with("/rotation"))) return "degrees";
+    if (path == TargetPath::Rotation || path == TargetPath::Pointer) return path == TargetPath::Pointer ? pointerDeviationUnit(pointer) : "degrees";
     if (path == TargetPath::Scale) return "ratio";
     if (path == TargetPath::Weights) return "absolute";
     return "units";

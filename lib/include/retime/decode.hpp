@@ -30,6 +30,11 @@ int typeComponents(const std::string& type);
 // the indices that point at them. Throws InputError naming the first offender.
 void checkReferences(const Document& doc);
 
+// Whether bufferView `v` has bytes to read: its buffer has data (read, or decoded from meshopt views).
+bool viewReadable(const Document& doc, std::size_t v);
+// The bytes of bufferView `v`, bounds-checked; throws InputError naming why a view has none.
+std::pair<const std::uint8_t*, std::size_t> bufferViewBytes(const Document& doc, std::size_t v);
+
 // `components` floats per element, `count` elements. Throws InputError on any out-of-bounds reference.
 std::vector<float> readAccessor(const Document& doc, int accessor, int* components = nullptr);
 
