@@ -17,6 +17,7 @@ option(RETIME_BUILD_DOCS "Generate the man page from --help with help2man (when 
 
 find_package(TinyGLTF REQUIRED)
 find_package(draco REQUIRED)
+find_package(meshoptimizer REQUIRED)  # EXT_/KHR_meshopt_compression decoding (Debian: libmeshoptimizer-dev)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)

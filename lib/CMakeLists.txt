@@ -16,6 +16,8 @@ add_library(retime STATIC
   src/gltf_read.cpp
   src/decode.cpp
   src/json_check.cpp
+  src/meshopt.cpp
+  src/pointer_targets.cpp
   src/encode.cpp
   src/refs.cpp
   src/glb.cpp
@@ -35,7 +37,7 @@ add_library(retime STATIC
 target_include_directories(retime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_include_directories(retime SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIRS})
 # tinygltf is compiled into gltf_read.cpp (see there); only Draco is linked.
-target_link_libraries(retime PUBLIC glm::glm nlohmann_json::nlohmann_json PRIVATE draco::draco_static Threads::Threads OpenSSL::Crypto)
+target_link_libraries(retime PUBLIC glm::glm nlohmann_json::nlohmann_json PRIVATE draco::draco_static meshoptimizer::meshoptimizer Threads::Threads OpenSSL::Crypto)
 # -Wrestrict: GCC 12 false positives inside std::string
 target_compile_options(retime PRIVATE -Wall -Wextra $<$<CXX_COMPILER_ID:GNU>:-Wno-restrict>)
 if(RETIME_BUILD_FUZZ)

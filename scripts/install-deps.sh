@@ -4,9 +4,9 @@
 # already present it returns without touching apt, so repeated runs cost a dpkg query.
 set -euo pipefail
 packages=(build-essential cmake ninja-build pkg-config
-  libtinygltf-dev libdraco-dev libglm-dev nlohmann-json3-dev libcli11-dev libxxhash-dev libssl-dev help2man)
+  libtinygltf-dev libdraco-dev libmeshoptimizer-dev libglm-dev nlohmann-json3-dev libcli11-dev libxxhash-dev libssl-dev help2man)
 if [[ ${1:-} == --tests ]]; then
-  packages+=(libgtest-dev libgmock-dev libbenchmark-dev time nodejs npm clang libclang-rt-14-dev chromium)
+  packages+=(libgtest-dev libgmock-dev libbenchmark-dev time nodejs npm clang libclang-rt-14-dev chromium blender python3-numpy)
 fi
 missing=()
 for p in "${packages[@]}"; do

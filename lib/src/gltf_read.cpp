@@ -20,6 +20,7 @@
 #include "output_files.hpp"
 #include "page_buffer.hpp"
 #include "json_check.hpp"
+#include "meshopt.hpp"
 #include "refs.hpp"
 #include "resources.hpp"
 #include "trace.hpp"
@@ -164,12 +165,6 @@ void checkTopLevel(const Json& j) {
         throw InputError("not a glTF file: no asset.version");
     std::string version = (*asset)["version"];
     if (version.rfind("2.", 0) != 0) throw InputError("unsupported glTF version " + version + " (need 2.x)");
-    for (const char* key : {"extensionsUsed", "extensionsRequired"})
-        if (auto it = j.find(key); it != j.end() && it->is_array())
-            for (const Json& e : *it)
-                if (e == "EXT_meshopt_compression" || e == "KHR_meshopt_compression")
-                    throw InputError("uses " + e.get<std::string>() +
-                                     ", whose compressed bufferViews gltf-retime cannot decode or rewrite");
 }
 
 // Every buffer's bytes: the GLB BIN chunk and external files borrowed from the read file, data: URIs
@@ -253,11 +248,11 @@ void checkDracoPrimitives(const Document& doc) {
             const Json* ext = exts ? member(*exts, "KHR_draco_mesh_compression") : nullptr;
             if (!ext) continue;
             const std::string where = "mesh " + std::to_string(m) + " primitive " + std::to_string(p) + " KHR_draco_mesh_compression";
-            const Json& bv = j["bufferViews"][(*ext)["bufferView"].get<std::size_t>()];
-            const Bytes& buf = doc.buffers[bv["buffer"].get<std::size_t>()];
+            const std::size_t view = (*ext)["bufferView"].get<std::size_t>();
+            if (!viewReadable(doc, view)) continue;  // only an error where something reads it (skin.cpp)
+            const auto [data, length] = bufferViewBytes(doc, view);
             draco::DecoderBuffer input;
-            input.Init(reinterpret_cast<const char*>(buf.data()) + bv.value("byteOffset", std::size_t(0)),
-                       bv["byteLength"].get<std::size_t>());
+            input.Init(reinterpret_cast<const char*>(data), length);
             draco::Decoder decoder;
             auto decoded = decoder.DecodeMeshFromBuffer(&input);
             if (!decoded.ok()) throw InputError(where + ": cannot decode the compressed mesh: " + decoded.status().error_msg_string());
@@ -293,17 +288,22 @@ void checkWithTinygltf(const Document& doc) {
     for (std::size_t a = 0; j.contains("animations") && a < j["animations"].size(); ++a) all.insert(a);
     AnimationOnly only = animationOnly(j, all);
     j.erase("animations");
-    static const std::uint8_t zeros[4] = {0, 0, 0, 0};
+    static const std::uint8_t zeros[64] = {};
     BinLayout bin;
-    bin.place(zeros, 4);  // what the stand-in bufferViews cover
-    const Json standInView = Json{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", 4}};
+    bin.place(zeros, sizeof zeros);  // what the stand-in bufferViews cover: one element of any accessor type
+    const Json standInView = Json{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", sizeof zeros}};
     if (!j.contains("bufferViews")) j["bufferViews"] = Json::array();
+    // Views without data (in a buffer without uri, or a remote one) are only an error where the tool reads
+    // them; tinygltf gets stand-ins for them and for the accessors and Draco primitives that read them.
+    std::vector<bool> unreadable(j["bufferViews"].size(), false);
     for (std::size_t v = 0; v < j["bufferViews"].size(); ++v) {
         Json& bv = j["bufferViews"][v];
-        if (only.views[v]) {
+        if (only.views[v] || !viewReadable(doc, v)) {
+            unreadable[v] = !only.views[v];
             bv = standInView;
             continue;
         }
+        bv.erase("extensions");  // EXT_/KHR_meshopt_compression: the bytes placed below are the decoded ones
         const std::size_t b = bv["buffer"].get<std::size_t>(), off = bv.value("byteOffset", std::size_t(0));
         bv["buffer"] = 0;
         bv["byteOffset"] = bin.place(doc.buffers[b].data() + off, bv["byteLength"].get<std::size_t>());
@@ -314,19 +314,28 @@ void checkWithTinygltf(const Document& doc) {
     // outside Draco primitives get a stand-in view.
     std::vector<bool> used(j.contains("accessors") ? j["accessors"].size() : 0, false), draco(used.size(), false);
     forEachNonAnimationAccessorRef(j, [&](const Json& ref) { used[ref.get<std::size_t>()] = true; });
-    forEachIn(j, "meshes", [&](const Json& mesh) {
-        forEachIn(mesh, "primitives", [&](const Json& prim) {
-            const Json* ext = member(prim, "extensions");
-            if (!ext || !member(*ext, "KHR_draco_mesh_compression")) return;
-            forEachValue(member(prim, "attributes"), [&](const Json& ref) { draco[ref.get<std::size_t>()] = true; });
-            if (const Json* i = member(prim, "indices")) draco[i->get<std::size_t>()] = true;
+    std::vector<bool> lost(used.size(), false);  // read from a view without data
+    forEachIn(j, "accessors", [&, a = std::size_t(0)](const Json& acc) mutable {
+        forEachViewOfAccessor(acc, [&](const Json& v) { lost[a] = lost[a] || unreadable[v.get<std::size_t>()]; });
+        ++a;
+    });
+    forEachIn(j, "meshes", [&](Json& mesh) {
+        forEachIn(mesh, "primitives", [&](Json& prim) {
+            Json* ext = member(prim, "extensions");
+            const Json* dracoExt = ext ? member(*ext, "KHR_draco_mesh_compression") : nullptr;
+            if (!dracoExt) return;
+            const bool readable = !unreadable[(*dracoExt)["bufferView"].get<std::size_t>()];
+            forEachValue(member(prim, "attributes"), [&](const Json& ref) { (readable ? draco : lost)[ref.get<std::size_t>()] = true; });
+            if (const Json* i = member(prim, "indices")) (readable ? draco : lost)[i->get<std::size_t>()] = true;
+            if (!readable) ext->erase("KHR_draco_mesh_compression");
         });
     });
     const std::size_t standInIndex = j["bufferViews"].size();
     j["bufferViews"].push_back(standInView);
     for (std::size_t a = 0; a < used.size(); ++a) {
         Json& acc = j["accessors"][a];
-        if (!used[a]) acc = Json{{"componentType", 5126}, {"count", 1}, {"type", "SCALAR"}};
+        if (lost[a]) acc = Json{{"componentType", 5126}, {"count", 1}, {"type", acc["type"]}, {"bufferView", standInIndex}};
+        else if (!used[a]) acc = Json{{"componentType", 5126}, {"count", 1}, {"type", "SCALAR"}};
         else if (!acc.contains("bufferView") && !draco[a]) acc["bufferView"] = standInIndex, acc.erase("byteOffset");
     }
     j["buffers"] = Json::array({Json{{"byteLength", align4(bin.size)}}});
@@ -381,6 +390,7 @@ Document loadDocument(const fs::path& path, const ReadBoundary& boundary) {
     checkTopLevel(doc.json);
     checkStructure(doc.json);
     loadBuffers(doc, file, glb ? &chunks : nullptr);
+    decodeMeshoptViews(doc);
     checkReferences(doc);
     timer.lap("buffers");
     checkWithTinygltf(doc);

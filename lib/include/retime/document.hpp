@@ -68,6 +68,9 @@ struct Document {
     // Per buffer, why it has no bytes (a GLB placeholder without uri, a remote http: URI); empty when it
     // has them. Such a buffer is fine until something reads a bufferView in it.
     std::vector<std::string> bufferUnavailable;
+    // Per buffer, whether its bytes were decoded from EXT_/KHR_meshopt_compression views rather than read
+    // (a fallback buffer without data): readable like any other, never written out.
+    std::vector<bool> bufferDecoded;
     std::filesystem::path source;   // the file as named ("-" for standard input); empty when built
     std::filesystem::path baseDir;  // where relative URIs resolve: the file's folder, resolved
     std::shared_ptr<const ReadRoots> roots;
