@@ -8,6 +8,7 @@
 
 #include "retime/decode.hpp"
 #include "retime/error.hpp"
+#include "retime/pose.hpp"
 
 namespace retime {
 
@@ -67,14 +68,47 @@ void decodeDraco(const Document& doc, PrimitiveSource& p, const std::string& whe
     auto ext = (*p.prim).find("extensions");
     if (ext == p.prim->end() || !ext->contains("KHR_draco_mesh_compression")) return;
     p.draco = &(*ext)["KHR_draco_mesh_compression"];
-    const Json& bv = doc.json["bufferViews"][(*p.draco)["bufferView"].get<std::size_t>()];
-    const Bytes& buf = doc.buffers[bv["buffer"].get<std::size_t>()];
+    const auto [data, length] = bufferViewBytes(doc, (*p.draco)["bufferView"].get<std::size_t>());
     draco::DecoderBuffer input;
-    input.Init(reinterpret_cast<const char*>(buf.data()) + bv.value("byteOffset", std::size_t(0)), bv["byteLength"].get<std::size_t>());
+    input.Init(reinterpret_cast<const char*>(data), length);
     draco::Decoder decoder;
     auto decoded = decoder.DecodeMeshFromBuffer(&input);
     if (!decoded.ok()) throw InputError(where + ": cannot decode the compressed mesh: " + decoded.status().error_msg_string());
     p.mesh = std::move(decoded).value();
+}
+
+// Every node's world matrix at rest, parents before children.
+std::vector<glm::dmat4> restWorld(const Rig& rig) {
+    std::vector<glm::dmat4> world(rig.nodes.size(), glm::dmat4(1.0));
+    for (int i : rig.order) {
+        const RestNode& n = rig.nodes[std::size_t(i)];
+        const glm::dmat4 local = n.matrix ? *n.matrix : composeTRS(n.translation, n.rotation, n.scale);
+        world[std::size_t(i)] = n.parent >= 0 ? world[std::size_t(n.parent)] * local : local;
+    }
+    return world;
+}
+
+// The diagonal of the mesh's bounding box as it stands at rest, in scene units: each vertex skinned with
+// its joints' rest world matrices times their inverse binds. Stored positions alone can be in any space
+// the inverse binds undo: KHR_mesh_quantization files (gltfpack) keep integer positions and fold their
+// dequantization into the inverse binds, so the stored box of a 1.9 m character spans some 20,000 units.
+// Vertices without weight have no place at rest and are left out; with none left, the stored box.
+double bindDiagonal(const SkinnedMesh& m, const Skin& skin, const std::vector<glm::dmat4>& world) {
+    std::vector<glm::dmat4> joints(skin.joints.size(), glm::dmat4(1.0));
+    for (std::size_t k = 0; k < skin.joints.size(); ++k) joints[k] = world[std::size_t(skin.joints[k])] * skin.inverseBind[k];
+    glm::dvec3 lo(INFINITY), hi(-INFINITY);
+    for (std::size_t v = 0; v < m.positions.size(); ++v) {
+        double total = 0.0;
+        for (int i = 0; i < m.influences; ++i) total += double(m.weights[v][std::size_t(i)]);
+        if (!(total > 0.0)) continue;
+        const glm::dvec3 p = skinVertex(m, v, joints, {});
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.z)) continue;
+        lo = glm::min(lo, p), hi = glm::max(hi, p);
+    }
+    if (lo.x <= hi.x) return glm::length(hi - lo);
+    lo = hi = m.positions[0];
+    for (const glm::dvec3& q : m.positions) lo = glm::min(lo, q), hi = glm::max(hi, q);
+    return glm::length(hi - lo);
 }
 
 }  // namespace
@@ -166,10 +200,12 @@ Skins decodeSkins(const Document& doc) {
             }
         }
         if (sm.positions.empty()) continue;
-        glm::dvec3 lo = sm.positions[0], hi = sm.positions[0];
-        for (const glm::dvec3& q : sm.positions) lo = glm::min(lo, q), hi = glm::max(hi, q);
-        sm.diagonal = glm::length(hi - lo);
         out.meshes.push_back(std::move(sm));
+    }
+    if (!out.meshes.empty()) {
+        const Rig rig = rigOf(doc);
+        const std::vector<glm::dmat4> world = restWorld(rig);
+        for (SkinnedMesh& sm : out.meshes) sm.diagonal = bindDiagonal(sm, out.skins[std::size_t(sm.skin)], world);
     }
     return out;
 }
@@ -194,9 +230,15 @@ double meshRadius(const Document& doc, int mesh) {
         if (!prim["attributes"].contains("POSITION")) continue;
         const Json& a = doc.json["accessors"][prim["attributes"]["POSITION"].get<std::size_t>()];
         if (!a.contains("min") || !a.contains("max") || a["min"].size() < 3 || a["max"].size() < 3) continue;
+        // min and max hold the stored integers even for a normalized accessor (KHR_mesh_quantization).
+        const bool normalized = a.value("normalized", false);
+        const int componentType = a.value("componentType", 5126);
         for (int corner = 0; corner < 8; ++corner) {
             glm::dvec3 c;
-            for (int k = 0; k < 3; ++k) c[k] = (corner >> k & 1 ? a["max"] : a["min"])[std::size_t(k)].get<double>();
+            for (int k = 0; k < 3; ++k) {
+                const double raw = (corner >> k & 1 ? a["max"] : a["min"])[std::size_t(k)].get<double>();
+                c[k] = normalized ? normalizedValue(raw, componentType) : raw;
+            }
             r = std::max(r, glm::length(c));
         }
     }
