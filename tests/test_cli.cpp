@@ -51,6 +51,24 @@ fs::path brokenDraco(const fs::path& dir, const std::function<void(Json&)>& edit
     return dir / "d.gltf";
 }
 
+// arm.gltf's POSITION view made an EXT_meshopt_compression view: its view moves into a fallback buffer
+// without data and the extension points at the plain floats in arm.bin, which are no meshopt stream.
+Json& makeMeshopt(Json& j) {
+    j["extensionsUsed"] = {"EXT_meshopt_compression"};
+    j["extensionsRequired"] = {"EXT_meshopt_compression"};
+    j["buffers"].push_back({{"byteLength", 432}, {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}});
+    Json& v = j["bufferViews"][0];
+    v["buffer"] = 1;
+    v["byteStride"] = 12;
+    v["extensions"]["EXT_meshopt_compression"] = {{"buffer", 0},  {"byteOffset", 0},        {"byteLength", 432},
+                                                  {"byteStride", 12}, {"mode", "ATTRIBUTES"}, {"count", 36}};
+    return v["extensions"]["EXT_meshopt_compression"];
+}
+
+fs::path meshoptArm(const fs::path& dir, const std::function<void(Json&)>& edit) {
+    return brokenArm(dir, [&](Json& j) { edit(makeMeshopt(j)); });
+}
+
 Json& dracoExtension(Json& j) { return j["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]; }
 
 struct BadCase {
@@ -115,12 +133,22 @@ std::vector<BadCase> badCases() {
         {"primitive_accessor_missing", [](const fs::path& d) {
              return brokenArm(d, [](Json& j) { j["meshes"][0]["primitives"][0]["indices"] = 500; });
          }, "/meshes/0/primitives/0/indices: refers to accessors[500]"},
-        {"meshopt_required", [](const fs::path& d) {
+        {"meshopt_corrupt", [](const fs::path& d) { return meshoptArm(d, [](Json&) {}); }, "cannot decode its ATTRIBUTES data"},
+        {"meshopt_mode", [](const fs::path& d) { return meshoptArm(d, [](Json& m) { m["mode"] = "STRIPS"; }); }, "unknown mode 'STRIPS'"},
+        {"meshopt_stride", [](const fs::path& d) {
+             return meshoptArm(d, [](Json& m) { m["byteStride"] = 6, m["count"] = 72; });
+         }, "byteStride that is a multiple of 4"},
+        {"meshopt_filter", [](const fs::path& d) { return meshoptArm(d, [](Json& m) { m["filter"] = "QUATERNION"; }); }, "filter QUATERNION with byteStride 12"},
+        {"meshopt_count", [](const fs::path& d) { return meshoptArm(d, [](Json& m) { m["count"] = 1u << 30; }); }, "is more than the view's byteLength"},
+        {"meshopt_source_outside", [](const fs::path& d) {
+             return meshoptArm(d, [](Json& m) { m["byteOffset"] = 13000; });
+         }, "runs past the end of buffer 0"},
+        {"meshopt_fallback_huge", [](const fs::path& d) {
              return brokenArm(d, [](Json& j) {
-                 j["extensionsUsed"] = {"EXT_meshopt_compression"};
-                 j["extensionsRequired"] = {"EXT_meshopt_compression"};
+                 makeMeshopt(j);
+                 j["buffers"][1]["byteLength"] = std::uint64_t(1) << 50;
              });
-         }, "EXT_meshopt_compression"},
+         }, "cannot be decoded from the 432 compressed bytes"},
     };
 }
 

@@ -63,7 +63,7 @@ RateEstimate estimateRate(const std::vector<float>& times, const std::vector<flo
     for (const FrameRate& r : commonRates()) {
         const double fps = r.fps();
         std::size_t off = 0, offEnds = 0, onInterior = 0;
-        bool lastOff = false, fits = true;
+        bool firstOff = false, lastOff = false, fits = true;
         for (std::size_t k = 0; k < times.size() && fits; ++k) {
             if (onGrid(times[k], fps)) {
                 onInterior += !isEnd(times[k]);
@@ -72,6 +72,7 @@ RateEstimate estimateRate(const std::vector<float>& times, const std::vector<flo
             ++off;
             if (!isEnd(times[k])) fits = false;
             ++offEnds;
+            firstOff = firstOff || k == 0;
             lastOff = lastOff || k + 1 == times.size();
         }
         if (!fits) continue;
@@ -81,6 +82,7 @@ RateEstimate estimateRate(const std::vector<float>& times, const std::vector<flo
         if (off && onInterior < 3) continue;
         e.rate = r;
         e.endsOffGrid = offEnds;
+        e.firstKeyOffGrid = firstOff;
         e.lastKeyOffGrid = lastOff;
         break;
     }
@@ -93,6 +95,8 @@ std::string describeRate(const RateEstimate& r) {
     if (r.endsOffGrid == 0) return s;
     s += " fps, ";
     if (r.endsOffGrid == 1 && r.lastKeyOffGrid) return s + "last key at the clip's end";
+    if (r.endsOffGrid == 1 && r.firstKeyOffGrid) return s + "first key at the clip's start";
+    if (r.endsOffGrid == 2 && r.firstKeyOffGrid && r.lastKeyOffGrid) return s + "first and last keys at the clip's ends";
     return s + std::to_string(r.endsOffGrid) + " channel ends off the grid";
 }
 

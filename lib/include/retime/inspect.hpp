@@ -20,7 +20,7 @@ struct RateEstimate {
     std::optional<FrameRate> rate;
     double medianStep = 0.0;     // seconds between consecutive keys (0 for a single key)
     std::size_t endsOffGrid = 0; // of the `ends` keys, those off the grid of `rate`
-    bool lastKeyOffGrid = false; // the last key is one of them
+    bool firstKeyOffGrid = false, lastKeyOffGrid = false;  // the first, the last key is one of them
 };
 // `ends`: the first and last of `times`.
 RateEstimate estimateRate(const std::vector<float>& times);
