@@ -20,10 +20,16 @@ add_library(fault_shim MODULE fault/fault_shim.c)
 set_target_properties(fault_shim PROPERTIES LANGUAGE C)
 target_link_libraries(fault_shim PRIVATE dl)
 
+# The real-exporter corpus (corpus/build.sh): Blender, three.js, gltfpack and glTF-Transform outputs,
+# built once per test run by a fixture test, its tools pinned and its files' hashes checked.
+set(CORPUS_DIR ${CMAKE_CURRENT_BINARY_DIR}/corpus)
+add_test(NAME corpus_build COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/corpus/build.sh ${CORPUS_DIR})
+set_tests_properties(corpus_build PROPERTIES FIXTURES_SETUP corpus TIMEOUT 600)
+
 add_executable(retime_file_tests support.cpp hostile.cpp test_io.cpp test_cli.cpp test_resample_files.cpp test_batch.cpp
   test_safety.cpp test_hostile.cpp test_deviation.cpp test_cli_scripting.cpp test_reduce_files.cpp test_inspect_tracks.cpp
-  test_table_import.cpp)
-target_link_libraries(retime_file_tests PRIVATE retime draco::draco GTest::gtest_main)
+  test_table_import.cpp test_formats.cpp)
+target_link_libraries(retime_file_tests PRIVATE retime draco::draco meshoptimizer::meshoptimizer GTest::gtest_main)
 target_compile_definitions(retime_file_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"
@@ -44,6 +50,19 @@ target_compile_definitions(make_hostile PRIVATE
   RETIME_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
   RETIME_FAULT_SHIM="$<TARGET_FILE:fault_shim>")
 gtest_discover_tests(retime_file_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED validator)
+
+# The corpus tests: an executable of their own, so that only they wait for the corpus to be built.
+add_executable(retime_real_tests support.cpp test_real_files.cpp)
+target_link_libraries(retime_real_tests PRIVATE retime draco::draco GTest::gtest_main)
+target_compile_definitions(retime_real_tests PRIVATE
+  RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
+  RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"
+  RETIME_VALIDATOR_SCRIPT="${VALIDATOR_DIR}/validate.js"
+  RETIME_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+  RETIME_FAULT_SHIM="$<TARGET_FILE:fault_shim>"
+  RETIME_CORPUS_DIR="${CORPUS_DIR}")
+add_dependencies(retime_real_tests gltf-retime fault_shim)
+gtest_discover_tests(retime_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED "validator;corpus")
 
 # The installed package: a consumer project built against `cmake --install` into a temporary prefix.
 add_test(NAME install_and_consume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${CMAKE_BINARY_DIR}

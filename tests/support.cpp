@@ -164,6 +164,17 @@ void collectExtensionViews(const Json& j, bool inExt, std::vector<std::pair<std:
     }
 }
 
+bool isFallback(const Json& buffer) {
+    return buffer.contains("extensions") &&
+           (buffer["extensions"].contains("EXT_meshopt_compression") || buffer["extensions"].contains("KHR_meshopt_compression"));
+}
+
+std::vector<std::uint8_t> compressedBytes(const retime::Document& d, const Json& ext) {
+    const auto& buf = d.buffers[ext["buffer"].get<std::size_t>()];
+    const std::size_t off = ext.value("byteOffset", std::size_t(0)), len = ext["byteLength"];
+    return std::vector<std::uint8_t>(buf.begin() + std::ptrdiff_t(off), buf.begin() + std::ptrdiff_t(off + len));
+}
+
 }  // namespace
 
 std::vector<std::string> fidelityViolations(const retime::Asset& src, const retime::Asset& out) {
@@ -205,11 +216,42 @@ std::vector<std::string> fidelityViolations(const retime::Asset& src, const reti
         else if (viewBytes(src.document, ea[i].second) != viewBytes(out.document, eb[i].second))
             v.push_back("extension bufferView bytes differ at " + ea[i].first);
     }
-    // Layout: one buffer, views inside it, no overlap, gaps only for 4-byte alignment.
+    // Compressed views (EXT_/KHR_meshopt_compression) that no animation reads stay compressed, their
+    // compressed bytes as they were.
+    for (std::size_t i = 0; a.contains("accessors") && i < a["accessors"].size(); ++i) {
+        if (animA.count(i) || !a["accessors"][i].contains("bufferView") || i >= b["accessors"].size()) continue;
+        const Json& va = a["bufferViews"][a["accessors"][i]["bufferView"].get<std::size_t>()];
+        const Json& vb = b["bufferViews"][b["accessors"][i]["bufferView"].get<std::size_t>()];
+        for (const char* ext : {"EXT_meshopt_compression", "KHR_meshopt_compression"}) {
+            if (!va.contains("extensions") || !va["extensions"].contains(ext)) continue;
+            if (!vb.contains("extensions") || !vb["extensions"].contains(ext)) {
+                v.push_back("accessor " + std::to_string(i) + " lost its " + ext);
+                continue;
+            }
+            Json x = va["extensions"][ext], y = vb["extensions"][ext];
+            if (compressedBytes(src.document, x) != compressedBytes(out.document, y)) v.push_back("accessor " + std::to_string(i) + " compressed bytes differ");
+            for (Json* e : {&x, &y}) e->erase("buffer"), e->erase("byteOffset");
+            if (x != y) v.push_back("accessor " + std::to_string(i) + " " + ext + " JSON differs");
+        }
+    }
+    // Layout: one buffer with data, views inside it, no overlap, gaps only for 4-byte alignment. Buffers
+    // without data (a meshopt fallback) hold only views whose bytes are compressed in the data buffer.
     if (b.contains("bufferViews")) {
-        if (!b.contains("buffers") || b["buffers"].size() != 1) v.push_back("output should have exactly one buffer");
+        std::size_t withData = 0;
+        for (std::size_t i = 0; b.contains("buffers") && i < b["buffers"].size(); ++i) withData += !isFallback(b["buffers"][i]);
+        if (withData != 1 || isFallback(b["buffers"][0])) v.push_back("output should have exactly one buffer with data, the first");
         std::vector<std::pair<std::size_t, std::size_t>> ranges;
-        for (const Json& bv : b["bufferViews"]) ranges.emplace_back(bv.value("byteOffset", std::size_t(0)), bv["byteLength"].get<std::size_t>());
+        for (const Json& bv : b["bufferViews"]) {
+            const Json* m = nullptr;
+            for (const char* ext : {"EXT_meshopt_compression", "KHR_meshopt_compression"})
+                if (bv.contains("extensions") && bv["extensions"].contains(ext)) m = &bv["extensions"][ext];
+            if (m) ranges.emplace_back(m->value("byteOffset", std::size_t(0)), (*m)["byteLength"].get<std::size_t>());
+            if (bv["buffer"].get<std::size_t>() != 0) {
+                if (!m) v.push_back("a bufferView without compressed data lies outside the data buffer");
+                continue;
+            }
+            ranges.emplace_back(bv.value("byteOffset", std::size_t(0)), bv["byteLength"].get<std::size_t>());
+        }
         std::sort(ranges.begin(), ranges.end());
         std::size_t end = 0;
         for (auto [off, len] : ranges) {
