@@ -24,7 +24,7 @@ target_link_libraries(fault_shim PRIVATE dl)
 # built once per test run by a fixture test, its tools pinned and its files' hashes checked.
 set(CORPUS_DIR ${CMAKE_CURRENT_BINARY_DIR}/corpus)
 add_test(NAME corpus_build COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/corpus/build.sh ${CORPUS_DIR})
-set_tests_properties(corpus_build PROPERTIES FIXTURES_SETUP corpus TIMEOUT 600)
+set_tests_properties(corpus_build PROPERTIES FIXTURES_SETUP corpus FIXTURES_REQUIRED validator TIMEOUT 600)
 
 add_executable(retime_file_tests support.cpp hostile.cpp test_io.cpp test_cli.cpp test_resample_files.cpp test_batch.cpp
   test_safety.cpp test_hostile.cpp test_deviation.cpp test_cli_scripting.cpp test_reduce_files.cpp test_inspect_tracks.cpp
@@ -62,7 +62,8 @@ target_compile_definitions(retime_real_tests PRIVATE
   RETIME_FAULT_SHIM="$<TARGET_FILE:fault_shim>"
   RETIME_CORPUS_DIR="${CORPUS_DIR}")
 add_dependencies(retime_real_tests gltf-retime fault_shim)
-gtest_discover_tests(retime_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED "validator;corpus")
+# corpus_build requires the validator fixture, so these get both.
+gtest_discover_tests(retime_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED corpus)
 
 # The installed package: a consumer project built against `cmake --install` into a temporary prefix.
 add_test(NAME install_and_consume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${CMAKE_BINARY_DIR}

@@ -2,6 +2,7 @@
 
 #include "../samples/builder.hpp"
 #include "retime/gltf_write.hpp"
+#include "../lib/src/refs.hpp"
 
 #include <sys/wait.h>
 
@@ -180,25 +181,37 @@ std::vector<std::uint8_t> compressedBytes(const retime::Document& d, const Json&
 std::vector<std::string> fidelityViolations(const retime::Asset& src, const retime::Asset& out) {
     std::vector<std::string> v;
     const Json &a = src.document.json, &b = out.document.json;
+    // Everything but animation is kept; accessor indices may move (the encoder drops the accessors
+    // replaced animations read, and those after them shift down), so meshes, skins and nodes are compared
+    // with their accessor references blanked, and the accessors they name pairwise in reference order.
+    auto blanked = [](Json j) {
+        retime::forEachNonAnimationAccessorRef(j, [](Json& ref) { ref = 0; });
+        return j;
+    };
+    const Json na = blanked(a), nb = blanked(b);
     for (const char* key : {"asset", "scene", "scenes", "nodes", "meshes", "materials", "textures", "samplers", "skins",
                             "cameras", "extensionsUsed", "extensionsRequired", "extensions", "extras"}) {
-        Json x = a.contains(key) ? a[key] : Json(), y = b.contains(key) ? b[key] : Json();
+        Json x = na.contains(key) ? na[key] : Json(), y = nb.contains(key) ? nb[key] : Json();
         if (x != y) v.push_back(std::string(key) + " differ");
     }
-    // Accessors not used by animations: same index, same JSON but for the bufferView index, same bytes.
-    std::set<std::size_t> animA = animationAccessors(a);
-    for (std::size_t i = 0; a.contains("accessors") && i < a["accessors"].size(); ++i) {
-        if (animA.count(i)) continue;
-        if (!b.contains("accessors") || i >= b["accessors"].size()) {
-            v.push_back("accessor " + std::to_string(i) + " missing");
+    std::vector<std::size_t> refsA, refsB;
+    retime::forEachNonAnimationAccessorRef(a, [&](const Json& r) { refsA.push_back(r.get<std::size_t>()); });
+    retime::forEachNonAnimationAccessorRef(b, [&](const Json& r) { refsB.push_back(r.get<std::size_t>()); });
+    if (refsA.size() != refsB.size()) v.push_back("accessor references differ in number");
+    std::vector<std::pair<std::size_t, std::size_t>> pairs;
+    for (std::size_t k = 0; k < std::min(refsA.size(), refsB.size()); ++k) pairs.emplace_back(refsA[k], refsB[k]);
+    for (const auto& [i, o] : pairs) {
+        const std::string name = "accessor " + std::to_string(i);
+        if (!b.contains("accessors") || o >= b["accessors"].size()) {
+            v.push_back(name + " missing");
             continue;
         }
-        Json x = a["accessors"][i], y = b["accessors"][i];
+        Json x = a["accessors"][i], y = b["accessors"][o];
         bool hasView = x.contains("bufferView");
         x.erase("bufferView"), y.erase("bufferView");
-        if (x != y) v.push_back("accessor " + std::to_string(i) + " JSON differs");
-        if (hasView && accessorViewBytes(src.document, a["accessors"][i]) != accessorViewBytes(out.document, b["accessors"][i]))
-            v.push_back("accessor " + std::to_string(i) + " bytes differ");
+        if (x != y) v.push_back(name + " JSON differs");
+        if (hasView && accessorViewBytes(src.document, a["accessors"][i]) != accessorViewBytes(out.document, b["accessors"][o]))
+            v.push_back(name + " bytes differ");
     }
     // Images: every property but where the bytes live, and the bytes.
     for (std::size_t i = 0; a.contains("images") && i < a["images"].size(); ++i) {
@@ -218,10 +231,10 @@ std::vector<std::string> fidelityViolations(const retime::Asset& src, const reti
     }
     // Compressed views (EXT_/KHR_meshopt_compression) that no animation reads stay compressed, their
     // compressed bytes as they were.
-    for (std::size_t i = 0; a.contains("accessors") && i < a["accessors"].size(); ++i) {
-        if (animA.count(i) || !a["accessors"][i].contains("bufferView") || i >= b["accessors"].size()) continue;
+    for (const auto& [i, o] : pairs) {
+        if (!a["accessors"][i].contains("bufferView") || o >= b["accessors"].size() || !b["accessors"][o].contains("bufferView")) continue;
         const Json& va = a["bufferViews"][a["accessors"][i]["bufferView"].get<std::size_t>()];
-        const Json& vb = b["bufferViews"][b["accessors"][i]["bufferView"].get<std::size_t>()];
+        const Json& vb = b["bufferViews"][b["accessors"][o]["bufferView"].get<std::size_t>()];
         for (const char* ext : {"EXT_meshopt_compression", "KHR_meshopt_compression"}) {
             if (!va.contains("extensions") || !va["extensions"].contains(ext)) continue;
             if (!vb.contains("extensions") || !vb["extensions"].contains(ext)) {
