@@ -360,6 +360,9 @@ std::vector<fs::path> write(const Document& doc, const fs::path& path, FileForma
         carried.push_back(j["buffers"][b]);
     }
     for (const auto& [v, b] : carriedViews) j["bufferViews"][v]["buffer"] = carriedAt[b];
+    forEachBufferRef(j, [&](const Json& ref) {
+        if (!ref.is_number_integer() || ref.get<std::int64_t>() < 0 || ref.get<std::uint64_t>() >= next) throw std::logic_error("buffer reference left unplaced at write time");
+    });
     pruneMeshoptExtensions(j);
     buffer["byteLength"] = layout.size;
     const std::string binName = toolBufferName(path.stem().string(), contentHash(layout, layout.size));

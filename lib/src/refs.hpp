@@ -89,6 +89,21 @@ void forEachBufferViewRef(J& doc, F&& f) {
     forEachExtensionViewRef(doc, f);
 }
 
+// Every buffer index: each bufferView's own and, in a bufferView's EXT_/KHR_meshopt_compression object,
+// the buffer that holds its compressed bytes (the view's own buffer is then the fallback). Extension
+// JSON at bufferView level holds no bufferView index, so forEachExtensionViewRef has nothing to renumber
+// there; these buffer indices are the writer's to set when it lays buffers out anew.
+template <class J, class F>
+void forEachBufferRef(J& doc, F&& f) {
+    forEachIn(doc, "bufferViews", [&](J& view) {
+        if (J* b = member(view, "buffer")) f(*b);
+        if (J* ext = member(view, "extensions"))
+            for (const char* name : {"EXT_meshopt_compression", "KHR_meshopt_compression"})
+                if (J* m = member(*ext, name))
+                    if (J* b = member(*m, "buffer")) f(*b);
+    });
+}
+
 int indexOf(const Json& ref);  // -1 unless an integer
 
 // Accessors used by the given animations' samplers and nothing else, and the bufferViews only those read.
