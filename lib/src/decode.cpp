@@ -446,8 +446,8 @@ int typeComponents(const std::string& type) {
 }
 
 bool viewReadable(const Document& doc, std::size_t v) {
+    if (v >= count(doc.json, "bufferViews")) return false;
     const Json& views = doc.json["bufferViews"];
-    if (v >= views.size()) return false;
     const std::uint64_t b = uintOr(views[v], "buffer", std::uint64_t(-1));
     return b < doc.buffers.size() && (b >= doc.bufferUnavailable.size() || doc.bufferUnavailable[std::size_t(b)].empty());
 }
