@@ -22,6 +22,11 @@ trap 'rm -rf "$corpus"' EXIT
 mkdir -p "$corpus/seeds" "$corpus/tables"
 cp samples/*.glb samples/*.gltf "$corpus/seeds/"
 cp "$corpus/hostile/seeds/"* "$corpus/seeds/"
+# Real optimizers' output, as the suite's corpus fixture built it: meshopt-compressed and quantized files,
+# so the fuzzer starts inside the meshopt decoder and the quantized readers.
+for f in gltfpack_arm gltfpack_c_arm gltfpack_cc_arm transform_meshopt_arm transform_quantize_arm; do
+  cp "$build/tests/corpus/$f.glb" "$corpus/seeds/" 2>/dev/null || true
+done
 for as in quat euler:ZXY axis-angle matrix; do
   for ext in csv json; do
     "$build/bin/gltf-retime" tracks export samples/arm.gltf --as "$as" --path all -o "$corpus/tables/${as/:/_}.$ext" 2>/dev/null

@@ -208,7 +208,7 @@ TEST(Meshopt, EveryModeAndFilterDecodesAndIsWrittenBackAsStored) {
     // any more, and it leaves extensionsUsed and extensionsRequired with the fallback buffer.
     Json a = j;
     a.erase("meshes");
-    a["nodes"] = {Json::object()};
+    a["nodes"] = Json::array({Json::object()});
     a["bufferViews"] = {j["bufferViews"][7], j["bufferViews"][8]};
     a["accessors"] = {j["accessors"][7], j["accessors"][8]};
     a["accessors"][0]["bufferView"] = 0, a["accessors"][1]["bufferView"] = 1;

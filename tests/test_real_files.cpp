@@ -123,7 +123,8 @@ TEST_P(RealFile, EveryCommandGivesAValidFaithfulResult) {
             // Our own output's rate is found again, its exact clip ends off the grid or not.
             r = runTool({"inspect", out.string(), "--json"});
             ASSERT_EQ(r.exitCode, 0) << r.err;
-            for (const Json& a : Json::parse(r.out)["animations"])
+            const Json outFacts = Json::parse(r.out);
+            for (const Json& a : outFacts["animations"])
                 EXPECT_EQ(a["rate"]["fps"], retime::parseFrameRate(fps)->toString()) << fps << (reduce ? " --reduce " : " ") << a.dump();
         }
     r = runTool({"tracks", "export", input.string(), "-o", (dir / "tracks.csv").string()});
