@@ -22,10 +22,16 @@ add_library(fault_shim MODULE fault/fault_shim.c)
 set_target_properties(fault_shim PROPERTIES LANGUAGE C)
 target_link_libraries(fault_shim PRIVATE dl)
 
+# The real-exporter corpus (corpus/build.sh): Blender, three.js, gltfpack and glTF-Transform outputs,
+# built once per test run by a fixture test, its tools pinned and its files' hashes checked.
+set(CORPUS_DIR ${CMAKE_CURRENT_BINARY_DIR}/corpus)
+add_test(NAME corpus_build COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/corpus/build.sh ${CORPUS_DIR})
+set_tests_properties(corpus_build PROPERTIES FIXTURES_SETUP corpus FIXTURES_REQUIRED validator TIMEOUT 600)
+
 add_executable(retime_file_tests support.cpp hostile.cpp test_io.cpp test_cli.cpp test_resample_files.cpp test_batch.cpp
   test_safety.cpp test_boundary.cpp test_hostile.cpp test_deviation.cpp test_cli_scripting.cpp test_reduce_files.cpp test_inspect_tracks.cpp
-  test_table_import.cpp)
-target_link_libraries(retime_file_tests PRIVATE retime draco::draco GTest::gtest_main)
+  test_table_import.cpp test_formats.cpp)
+target_link_libraries(retime_file_tests PRIVATE retime draco::draco meshoptimizer::meshoptimizer GTest::gtest_main)
 # White-box tests of the pose player and the shared-times cache, which are internal to the library.
 target_include_directories(retime_file_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
 target_compile_definitions(retime_file_tests PRIVATE
@@ -54,6 +60,19 @@ gtest_discover_tests(retime_file_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_
 add_test(NAME browser_pages COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run.sh $<TARGET_FILE:gltf-retime> ${PROJECT_SOURCE_DIR}/samples
          ${CMAKE_CURRENT_BINARY_DIR}/tmp/browser-pages)
 set_tests_properties(browser_pages PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 PASS_REGULAR_EXPRESSION "[0-9]+ passed, 0 failed")
+# The corpus tests: an executable of their own, so that only they wait for the corpus to be built.
+add_executable(retime_real_tests support.cpp test_real_files.cpp)
+target_link_libraries(retime_real_tests PRIVATE retime draco::draco GTest::gtest_main)
+target_compile_definitions(retime_real_tests PRIVATE
+  RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
+  RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"
+  RETIME_VALIDATOR_SCRIPT="${VALIDATOR_DIR}/validate.js"
+  RETIME_TEST_TMP="${CMAKE_CURRENT_BINARY_DIR}/tmp"
+  RETIME_FAULT_SHIM="$<TARGET_FILE:fault_shim>"
+  RETIME_CORPUS_DIR="${CORPUS_DIR}")
+add_dependencies(retime_real_tests gltf-retime fault_shim)
+# corpus_build requires the validator fixture, so these get both.
+gtest_discover_tests(retime_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED corpus)
 
 # The installed package: a consumer project built against `cmake --install` into a temporary prefix.
 add_test(NAME install_and_consume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${CMAKE_BINARY_DIR}

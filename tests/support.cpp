@@ -2,6 +2,7 @@
 
 #include "../samples/builder.hpp"
 #include "retime/gltf_write.hpp"
+#include "../lib/src/refs.hpp"
 
 #include <sys/wait.h>
 
@@ -174,30 +175,53 @@ void collectExtensionViews(const Json& j, bool inExt, std::vector<std::pair<std:
     }
 }
 
+bool isFallback(const Json& buffer) {
+    return buffer.contains("extensions") &&
+           (buffer["extensions"].contains("EXT_meshopt_compression") || buffer["extensions"].contains("KHR_meshopt_compression"));
+}
+
+std::vector<std::uint8_t> compressedBytes(const retime::Document& d, const Json& ext) {
+    const auto& buf = d.buffers[ext["buffer"].get<std::size_t>()];
+    const std::size_t off = ext.value("byteOffset", std::size_t(0)), len = ext["byteLength"];
+    return std::vector<std::uint8_t>(buf.begin() + std::ptrdiff_t(off), buf.begin() + std::ptrdiff_t(off + len));
+}
+
 }  // namespace
 
 std::vector<std::string> fidelityViolations(const retime::Asset& src, const retime::Asset& out) {
     std::vector<std::string> v;
     const Json &a = src.document.json, &b = out.document.json;
+    // Everything but animation is kept; accessor indices may move (the encoder drops the accessors
+    // replaced animations read, and those after them shift down), so meshes, skins and nodes are compared
+    // with their accessor references blanked, and the accessors they name pairwise in reference order.
+    auto blanked = [](Json j) {
+        retime::forEachNonAnimationAccessorRef(j, [](Json& ref) { ref = 0; });
+        return j;
+    };
+    const Json na = blanked(a), nb = blanked(b);
     for (const char* key : {"asset", "scene", "scenes", "nodes", "meshes", "materials", "textures", "samplers", "skins",
                             "cameras", "extensionsUsed", "extensionsRequired", "extensions", "extras"}) {
-        Json x = a.contains(key) ? a[key] : Json(), y = b.contains(key) ? b[key] : Json();
+        Json x = na.contains(key) ? na[key] : Json(), y = nb.contains(key) ? nb[key] : Json();
         if (x != y) v.push_back(std::string(key) + " differ");
     }
-    // Accessors not used by animations: same index, same JSON but for the bufferView index, same bytes.
-    std::set<std::size_t> animA = animationAccessors(a);
-    for (std::size_t i = 0; a.contains("accessors") && i < a["accessors"].size(); ++i) {
-        if (animA.count(i)) continue;
-        if (!b.contains("accessors") || i >= b["accessors"].size()) {
-            v.push_back("accessor " + std::to_string(i) + " missing");
+    std::vector<std::size_t> refsA, refsB;
+    retime::forEachNonAnimationAccessorRef(a, [&](const Json& r) { refsA.push_back(r.get<std::size_t>()); });
+    retime::forEachNonAnimationAccessorRef(b, [&](const Json& r) { refsB.push_back(r.get<std::size_t>()); });
+    if (refsA.size() != refsB.size()) v.push_back("accessor references differ in number");
+    std::vector<std::pair<std::size_t, std::size_t>> pairs;
+    for (std::size_t k = 0; k < std::min(refsA.size(), refsB.size()); ++k) pairs.emplace_back(refsA[k], refsB[k]);
+    for (const auto& [i, o] : pairs) {
+        const std::string name = "accessor " + std::to_string(i);
+        if (!b.contains("accessors") || o >= b["accessors"].size()) {
+            v.push_back(name + " missing");
             continue;
         }
-        Json x = a["accessors"][i], y = b["accessors"][i];
+        Json x = a["accessors"][i], y = b["accessors"][o];
         bool hasView = x.contains("bufferView");
         x.erase("bufferView"), y.erase("bufferView");
-        if (x != y) v.push_back("accessor " + std::to_string(i) + " JSON differs");
-        if (hasView && accessorViewBytes(src.document, a["accessors"][i]) != accessorViewBytes(out.document, b["accessors"][i]))
-            v.push_back("accessor " + std::to_string(i) + " bytes differ");
+        if (x != y) v.push_back(name + " JSON differs");
+        if (hasView && accessorViewBytes(src.document, a["accessors"][i]) != accessorViewBytes(out.document, b["accessors"][o]))
+            v.push_back(name + " bytes differ");
     }
     // Images: every property but where the bytes live, and the bytes.
     for (std::size_t i = 0; a.contains("images") && i < a["images"].size(); ++i) {
@@ -215,11 +239,42 @@ std::vector<std::string> fidelityViolations(const retime::Asset& src, const reti
         else if (viewBytes(src.document, ea[i].second) != viewBytes(out.document, eb[i].second))
             v.push_back("extension bufferView bytes differ at " + ea[i].first);
     }
-    // Layout: one buffer, views inside it, no overlap, gaps only for 4-byte alignment.
+    // Compressed views (EXT_/KHR_meshopt_compression) that no animation reads stay compressed, their
+    // compressed bytes as they were.
+    for (const auto& [i, o] : pairs) {
+        if (!a["accessors"][i].contains("bufferView") || o >= b["accessors"].size() || !b["accessors"][o].contains("bufferView")) continue;
+        const Json& va = a["bufferViews"][a["accessors"][i]["bufferView"].get<std::size_t>()];
+        const Json& vb = b["bufferViews"][b["accessors"][o]["bufferView"].get<std::size_t>()];
+        for (const char* ext : {"EXT_meshopt_compression", "KHR_meshopt_compression"}) {
+            if (!va.contains("extensions") || !va["extensions"].contains(ext)) continue;
+            if (!vb.contains("extensions") || !vb["extensions"].contains(ext)) {
+                v.push_back("accessor " + std::to_string(i) + " lost its " + ext);
+                continue;
+            }
+            Json x = va["extensions"][ext], y = vb["extensions"][ext];
+            if (compressedBytes(src.document, x) != compressedBytes(out.document, y)) v.push_back("accessor " + std::to_string(i) + " compressed bytes differ");
+            for (Json* e : {&x, &y}) e->erase("buffer"), e->erase("byteOffset");
+            if (x != y) v.push_back("accessor " + std::to_string(i) + " " + ext + " JSON differs");
+        }
+    }
+    // Layout: one buffer with data, views inside it, no overlap, gaps only for 4-byte alignment. Buffers
+    // without data (a meshopt fallback) hold only views whose bytes are compressed in the data buffer.
     if (b.contains("bufferViews")) {
-        if (!b.contains("buffers") || b["buffers"].size() != 1) v.push_back("output should have exactly one buffer");
+        std::size_t withData = 0;
+        for (std::size_t i = 0; b.contains("buffers") && i < b["buffers"].size(); ++i) withData += !isFallback(b["buffers"][i]);
+        if (withData != 1 || isFallback(b["buffers"][0])) v.push_back("output should have exactly one buffer with data, the first");
         std::vector<std::pair<std::size_t, std::size_t>> ranges;
-        for (const Json& bv : b["bufferViews"]) ranges.emplace_back(bv.value("byteOffset", std::size_t(0)), bv["byteLength"].get<std::size_t>());
+        for (const Json& bv : b["bufferViews"]) {
+            const Json* m = nullptr;
+            for (const char* ext : {"EXT_meshopt_compression", "KHR_meshopt_compression"})
+                if (bv.contains("extensions") && bv["extensions"].contains(ext)) m = &bv["extensions"][ext];
+            if (m) ranges.emplace_back(m->value("byteOffset", std::size_t(0)), (*m)["byteLength"].get<std::size_t>());
+            if (bv["buffer"].get<std::size_t>() != 0) {
+                if (!m) v.push_back("a bufferView without compressed data lies outside the data buffer");
+                continue;
+            }
+            ranges.emplace_back(bv.value("byteOffset", std::size_t(0)), bv["byteLength"].get<std::size_t>());
+        }
         std::sort(ranges.begin(), ranges.end());
         std::size_t end = 0;
         for (auto [off, len] : ranges) {
