@@ -8,6 +8,7 @@ add_library(retime STATIC
   src/rate.cpp
   src/resample.cpp
   src/hemisphere.cpp
+  src/metric.cpp
   src/reduce.cpp
   src/quantize.cpp
   src/deviation.cpp

@@ -8,21 +8,13 @@
 #include <type_traits>
 #include <vector>
 
+#include "retime/metric.hpp"
 #include "retime/rotation.hpp"
 #include "slerp_inline.hpp"
 
 namespace retime {
 
 namespace {
-
-enum class Metric { Chord, Distance, MaxAbs, Ratio };
-
-Metric metricOf(const Track& t) {
-    if (t.rotation && t.components == 4) return Metric::Chord;
-    if (t.path == TargetPath::Scale) return Metric::Ratio;
-    if (t.path == TargetPath::Weights) return Metric::MaxAbs;
-    return Metric::Distance;
-}
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
@@ -293,45 +285,6 @@ private:
     std::vector<double> dlo_, dhi_, vlo_, vhi_;
 };
 
-// The difference between two values in the metric's monotone score (chord length for rotations).
-template <Metric M>
-inline double scoreIn(std::size_t n, const double* s, const double* o) {
-    if constexpr (M == Metric::Chord) {
-        double dot = s[0] * o[0] + s[1] * o[1] + s[2] * o[2] + s[3] * o[3];
-        double sign = dot < 0 ? -1.0 : 1.0, c2 = 0.0;
-        for (int c = 0; c < 4; ++c) c2 += (s[c] - sign * o[c]) * (s[c] - sign * o[c]);
-        return std::sqrt(c2);
-    } else if constexpr (M == Metric::Distance) {
-        double d2 = 0.0;
-        for (std::size_t c = 0; c < n; ++c) d2 += (o[c] - s[c]) * (o[c] - s[c]);
-        return std::sqrt(d2);
-    } else if constexpr (M == Metric::MaxAbs) {
-        double w = 0.0;
-        for (std::size_t c = 0; c < n; ++c) w = std::max(w, std::abs(o[c] - s[c]));
-        return w;
-    } else {
-        double w = 0.0;
-        for (std::size_t c = 0; c < n; ++c)
-            w = std::max(w, std::abs(s[c]) > 1e-12 ? std::abs(o[c] / s[c] - 1.0) : std::abs(o[c] - s[c]));
-        return w;
-    }
-}
-
-double score(Metric m, std::size_t n, const double* s, const double* o) {
-    switch (m) {
-        case Metric::Chord: return scoreIn<Metric::Chord>(n, s, o);
-        case Metric::Distance: return scoreIn<Metric::Distance>(n, s, o);
-        case Metric::MaxAbs: return scoreIn<Metric::MaxAbs>(n, s, o);
-        case Metric::Ratio: return scoreIn<Metric::Ratio>(n, s, o);
-    }
-    return 0.0;
-}
-
-double fromScore(Metric m, double score) {
-    if (m == Metric::Chord) return 4.0 * std::asin(std::min(1.0, 0.5 * score)) * 180.0 / M_PI;
-    return score;
-}
-
 // Largest |d/dt score| inside a gap where the two sides are in the intervals they were prepared for.
 // `scoreBound` is an upper bound of the score on the gap (used by the rotation bound, which grows with
 // the angle between the two).
@@ -396,7 +349,7 @@ struct Gap {
 Deviation measureDeviation(const Track& source, const Track& output, const TimeMap& map) {
     Deviation dev;
     if (output.keyCount() == 0 || source.keyCount() == 0) return dev;
-    const Metric metric = metricOf(source);
+    const Metric metric = metricOf(source).metric;
     const double outLo = output.startTime(), outHi = output.endTime();
     const double srcLo = map.toSource(outLo), srcHi = map.toSource(outHi);
     Side src(source, map.shift, map.speed, std::min(srcLo, srcHi), std::max(srcLo, srcHi));
@@ -414,7 +367,7 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
     auto eval = [&](std::size_t ks, std::size_t ko, double t) {
         src.value(ks, t, sv.data());
         out.value(ko, t, ov.data());
-        return straightChord ? scoreIn<Metric::Chord>(4, sv.data(), ov.data()) : score(metric, nc, sv.data(), ov.data());
+        return straightChord ? scoreOf<Metric::Chord>(4, sv.data(), ov.data()) : score(metric, nc, sv.data(), ov.data());
     };
     auto tolerance = [&]() {
         const double absolute = metric == Metric::Chord ? 0.5 * 1e-4 * M_PI / 180.0 : 1e-9;
@@ -563,7 +516,7 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
                     if (d2 <= largestSquare) return;
                     largestSquare = d2;
                 }
-                const double e = scoreIn<kMetric>(n, sp, op);
+                const double e = scoreOf<kMetric>(n, sp, op);
                 finite &= !std::isnan(e);
                 consider(e, t);
             };

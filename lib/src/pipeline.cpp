@@ -18,7 +18,6 @@
 #include "retime/hemisphere.hpp"
 #include "retime/quantize.hpp"
 #include "parallel.hpp"
-#include "pointer_targets.hpp"
 #include "pose_player.hpp"
 #include "trace.hpp"
 #include "uri.hpp"
@@ -27,12 +26,7 @@ namespace retime {
 
 namespace fs = std::filesystem;
 
-const char* ChannelReport::unit() const {
-    if (path == TargetPath::Rotation || path == TargetPath::Pointer) return path == TargetPath::Pointer ? pointerDeviationUnit(pointer) : "degrees";
-    if (path == TargetPath::Scale) return "ratio";
-    if (path == TargetPath::Weights) return "absolute";
-    return "units";
-}
+ChannelMetric ChannelReport::metric() const { return metricOf(path, pointer, path == TargetPath::Rotation); }
 
 namespace {
 
@@ -177,9 +171,9 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
             for (const ChannelReport& c : a.channels)
                 if (c.exceedsMaxError) {
                     ++count;
-                    if (!wc || !(c.deviation->max <= wc->deviation->max)) wa = &a, wc = &c;
+                    if (!wc || !(c.deviation->max * c.metric().degreesPerUnit <= wc->deviation->max * wc->metric().degreesPerUnit)) wa = &a, wc = &c;
                 }
-        out = "rotation deviation " + formatNumber(wc->deviation->max) + " degrees exceeds `maxErrorDegrees` " +
+        out = "rotation deviation " + formatNumber(wc->deviation->max * wc->metric().degreesPerUnit) + " degrees exceeds `maxErrorDegrees` " +
               formatNumber(*o.maxErrorDegrees) + ": " + animationLabel(*wa) + ", " + nodeLabel(wc->node, wc->nodeName) + " " +
               (wc->pointer.empty() ? toString(wc->path) : wc->pointer) + " at " + formatNumber(wc->deviation->atTime) + " s" +
               (count > 1 ? " (" + std::to_string(count) + " channels exceed)" : "");
@@ -239,7 +233,8 @@ ChannelReport describe(const Document& doc, const Track& src, const Track& out, 
 // The channel's deviation from its source, and whether it passes --max-error.
 void measureChannel(ChannelReport& cr, const Track& source, const Track& output, const RetimePlan& plan, const JobOptions& o) {
     cr.deviation = measureDeviation(source, output, plan.map);
-    cr.exceedsMaxError = source.rotation && o.maxErrorDegrees && !(cr.deviation->max <= *o.maxErrorDegrees);
+    const ChannelMetric m = metricOf(source);
+    cr.exceedsMaxError = m.angle() && o.maxErrorDegrees && !(cr.deviation->max * m.degreesPerUnit <= *o.maxErrorDegrees);
 }
 
 // The sources the pose pass plays. A channel that decoding left as stored is read again from the file a

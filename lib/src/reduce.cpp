@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "retime/metric.hpp"
 #include "retime/rotation.hpp"
 
 namespace retime {
@@ -21,25 +22,21 @@ double chord(const Quat& a, const Quat& b) {
     return std::sqrt(d.x * d.x + d.y * d.y + d.z * d.z + d.w * d.w);
 }
 
-double vectorDifference(const Track& t, const double* a, const float* b) {
-    const int n = t.components;
-    double w = 0.0;
-    for (int c = 0; c < n; ++c) {
-        const double d = double(b[c]) - a[c];
-        if (t.path == TargetPath::Scale) w = std::max(w, std::abs(b[c]) > 1e-12 ? std::abs(a[c] / b[c] - 1.0) : std::abs(d));
-        else if (t.path == TargetPath::Weights) w = std::max(w, std::abs(d));
-        else w += d * d;
-    }
-    return t.path == TargetPath::Scale || t.path == TargetPath::Weights ? w : std::sqrt(w);
+// How far `value` is from the track's key `key`, in the channel's metric (the key is the reference).
+double differenceToKey(const ChannelMetric& m, std::size_t n, const double* value, const float* key) {
+    double k[16];
+    for (std::size_t c = 0; c < n && c < 16; ++c) k[c] = key[c];
+    return score(m.metric, n, k, value);
 }
 
 Quat unit(const Quat& q) { return glm::normalize(q); }
 
 class Reducer {
 public:
-    Reducer(const Track& t, double tolerance) : t_(t), n_(t.keyCount()), nc_(std::size_t(t.components)), quat_(isQuat(t)) {
+    Reducer(const Track& t, double tolerance)
+        : t_(t), metric_(metricOf(t)), n_(t.keyCount()), nc_(std::size_t(t.components)), quat_(isQuat(t)) {
         if (quat_) {
-            tolerance_ = 2.0 * std::sin(tolerance * M_PI / 180.0 / 4.0);  // degrees -> chord
+            tolerance_ = chordOfDegrees(tolerance);
             keys_.resize(n_);
             for (std::size_t k = 0; k < n_; ++k) keys_[k] = unit(keyQuat(t, k));
             // turn rate of each of the track's own arcs, for the bound between keys
@@ -90,7 +87,7 @@ public:
         for (std::size_t m = i + 1; m < j; ++m) {
             const double u = (double(t_.times[m]) - ti) / span;
             for (std::size_t c = 0; c < nc_; ++c) scratch_[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
-            if (!(vectorDifference(t_, scratch_.data(), t_.value(m)) <= tolerance_)) return false;
+            if (!(differenceToKey(metric_, nc_, scratch_.data(), t_.value(m)) <= tolerance_)) return false;
         }
         return true;
     }
@@ -129,10 +126,11 @@ private:
     double difference(const float* held, std::size_t m) {
         if (quat_) return chord(unit(fromXYZW(held)), keys_[m]);
         for (std::size_t c = 0; c < nc_; ++c) scratch_[c] = held[c];
-        return vectorDifference(t_, scratch_.data(), t_.value(m));
+        return differenceToKey(metric_, nc_, scratch_.data(), t_.value(m));
     }
 
     const Track& t_;
+    ChannelMetric metric_;
     std::size_t n_, nc_;
     bool quat_;
     double tolerance_ = 0.0;
@@ -143,18 +141,20 @@ private:
 }  // namespace
 
 double Tolerances::of(const Track& t) const {
-    if (isQuat(t)) return rotationDegrees;
-    switch (t.path) {
-        case TargetPath::Scale: return scale;
-        case TargetPath::Weights: return weights;
-        default: return translation;
+    switch (metricOf(t).tolerance) {
+        case ToleranceKind::Rotation: return rotationDegrees;
+        case ToleranceKind::Radians: return rotationDegrees / kDegreesPerRadian;
+        case ToleranceKind::Scale: return scale;
+        case ToleranceKind::Weights: return weights;
+        case ToleranceKind::Translation: return translation;
     }
+    return translation;
 }
 
 double valueDifference(const Track& t, const float* a, const float* b) {
-    if (isQuat(t)) return angleBetween(fromXYZW(a), fromXYZW(b)) * 180.0 / M_PI;
+    if (isQuat(t)) return angleBetween(fromXYZW(a), fromXYZW(b)) * kDegreesPerRadian;
     std::vector<double> x(a, a + t.components);
-    return vectorDifference(t, x.data(), b);
+    return differenceToKey(metricOf(t), std::size_t(t.components), x.data(), b);
 }
 
 bool isConstant(const Track& t, double tolerance) {

@@ -12,6 +12,7 @@
 #include "retime/decode.hpp"
 #include "retime/deviation.hpp"
 #include "retime/gltf_write.hpp"
+#include "retime/metric.hpp"
 #include "retime/reduce.hpp"
 #include "retime/resample.hpp"
 #include "retime/track.hpp"
@@ -60,7 +61,8 @@ struct ChannelReport {
     Repairs repairs;
     std::optional<Deviation> deviation;
     bool exceedsMaxError = false;
-    const char* unit() const;  // of the deviation
+    ChannelMetric metric() const;  // what its deviation means (metric.hpp)
+    const char* unit() const { return metric().unit; }
 };
 
 struct AnimationReport {

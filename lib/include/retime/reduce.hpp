@@ -5,8 +5,9 @@
 
 namespace retime {
 
-// Tolerances in the report's units, by path: rotation degrees (angle between rotations), translation and
-// pointer values scene units (distance), scale a ratio (|reduced / kept - 1|), weights absolute.
+// Tolerances in the report's units, by the channel's metric (metric.hpp): rotation degrees (angle between
+// rotations; pointer angles in radians take it converted), translation and pointer places scene units
+// (distance), scale a ratio (|reduced / kept - 1|), weights (and pointer colours and factors) absolute.
 struct Tolerances {
     double rotationDegrees = 0.01;
     double translation = 1e-5;  // the pipeline's default is 1e-5 of the scene's bounding-box diagonal
@@ -26,7 +27,7 @@ Track reduceTrack(const Track& track, double tolerance);
 // True when every key is within `tolerance` of the first: the channel holds one value.
 bool isConstant(const Track& track, double tolerance);
 
-// The difference of two values of a track's kind, in its tolerance's unit.
+// The difference of two values of a track's kind, in its tolerance's unit (b is the reference).
 double valueDifference(const Track& track, const float* a, const float* b);
 
 }  // namespace retime
