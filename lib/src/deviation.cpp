@@ -10,6 +10,7 @@
 
 #include "retime/metric.hpp"
 #include "retime/rotation.hpp"
+#include "kernels.hpp"
 #include "slerp_inline.hpp"
 
 namespace retime {
@@ -77,37 +78,14 @@ public:
         if (keys() < 2) a = tr_.value(0);
         else if (s <= double(tr_.times[k])) a = tr_.value(k);
         else if (s >= double(tr_.times[k + 1])) a = tr_.value(k + 1);
-        else {
-            const double t0 = tr_.times[k], t1 = tr_.times[k + 1];
-            const double u = (s - t0) / (t1 - t0);
-            const float* b = tr_.value(k + 1);
-            a = tr_.value(k);
-            for (std::size_t c = 0; c < nc; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
-            return;
-        }
+        else return kernels::linearInside<NC == 3 ? 3 : 0>(tr_, k, s, out);
         for (std::size_t c = 0; c < nc; ++c) out[c] = a[c];
     }
 
     void interior(std::size_t k, double s, double t0, double t1, double* out) {
-        const double u = (s - t0) / (t1 - t0);
-        if (tr_.interpolation == Interpolation::Linear) {
-            if (quat_) {
-                Quat q = slerp_inline::slerpAt(arcFor(k), u);
-                out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
-                return;
-            }
-            const float* a = tr_.value(k);
-            const float* b = tr_.value(k + 1);
-            for (std::size_t c = 0; c < nc_; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
-            return;
-        }
-        const double td = t1 - t0, u2 = u * u, u3 = u2 * u;
-        const double h00 = 2 * u3 - 3 * u2 + 1, h10 = u3 - 2 * u2 + u, h01 = -2 * u3 + 3 * u2, h11 = u3 - u2;
-        const float* v0 = tr_.value(k);
-        const float* b0 = v0 + nc_;
-        const float* a1 = tr_.value(k + 1) - nc_;
-        const float* v1 = tr_.value(k + 1);
-        for (std::size_t c = 0; c < nc_; ++c) out[c] = h00 * v0[c] + h10 * td * b0[c] + h01 * v1[c] + h11 * td * a1[c];
+        if (tr_.interpolation == Interpolation::Linear) return kernels::linearInside(tr_, k, s, out, {&arcKey_, &arc_});
+        const kernels::CubicSegment seg = kernels::cubicSegment(tr_, k);
+        kernels::hermiteValue(nc_, (s - t0) / (t1 - t0), t1 - t0, seg.v0, seg.b0, seg.a1, seg.v1, out);
         if (quat_) normalize(out);
     }
 
@@ -201,11 +179,7 @@ public:
         const float* b0 = v0 + nc_;
         const float* v1 = tr_.value(k + 1);
         const float* a1 = v1 - nc_;
-        auto basis = [](double u, double* h, double* d) {
-            const double u2 = u * u, u3 = u2 * u;
-            h[0] = 2 * u3 - 3 * u2 + 1, h[1] = u3 - 2 * u2 + u, h[2] = -2 * u3 + 3 * u2, h[3] = u3 - u2;
-            d[0] = 6 * u2 - 6 * u, d[1] = 3 * u2 - 4 * u + 1, d[2] = -6 * u2 + 6 * u, d[3] = 3 * u2 - 2 * u;
-        };
+        auto basis = [](double u, double* h, double* d) { kernels::hermiteBasis(u, h), kernels::hermiteBasisDerivative(u, d); };
         double h0[4], d0[4], h1[4], d1[4];
         basis(u0, h0, d0);
         basis(u1, h1, d1);

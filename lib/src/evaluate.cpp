@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "retime/rotation.hpp"
+#include "kernels.hpp"
 #include "slerp_inline.hpp"
 
 namespace retime {
@@ -29,34 +30,8 @@ void normalize4(double* q) {
         for (int c = 0; c < 4; ++c) q[c] /= n;
 }
 
-struct ArcCache {
-    std::size_t* key;
-    SlerpArc* arc;
-};
-
-// LINEAR inside interval k, times[k] < t < times[k+1]: slerp on the short arc for rotations (the arc
-// of the last interval kept in `cache`), component-wise otherwise. NC 3: a vector of three components,
-// known at compile time (the block loop's), else 0.
-template <int NC = 0>
-inline void linearInside(const Track& tr, std::size_t k, double t, double* out, ArcCache cache) {
-    const double t0 = tr.times[k], t1 = tr.times[k + 1];
-    const double u = (t - t0) / (t1 - t0);
-    const float* a = tr.value(k);
-    const float* b = tr.value(k + 1);
-    if (NC != 3 && tr.rotation && tr.components == 4) {
-        Quat q;
-        if (cache.key) {
-            if (*cache.key != k) *cache.arc = slerp_inline::arcBetween(fromXYZW(a), fromXYZW(b)), *cache.key = k;
-            q = slerp_inline::slerpAt(*cache.arc, u);
-        } else {
-            q = slerp_inline::slerpAt(slerp_inline::arcBetween(fromXYZW(a), fromXYZW(b)), u);
-        }
-        out[0] = q.x, out[1] = q.y, out[2] = q.z, out[3] = q.w;
-        return;
-    }
-    const int nc = NC ? NC : tr.components;
-    for (int c = 0; c < nc; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
-}
+using kernels::ArcCache;
+using kernels::linearInside;
 
 // Evaluate inside interval k (times[k] <= t <= times[k+1]) or clamp outside the key range.
 void evaluateAt(const Track& tr, std::size_t k, double t, double* out, ArcCache cache = {nullptr, nullptr}) {
@@ -71,18 +46,9 @@ void evaluateAt(const Track& tr, std::size_t k, double t, double* out, ArcCache 
     if (t == t0 || tr.interpolation == Interpolation::Step) return copyKey(tr, k, out);
     if (tr.interpolation == Interpolation::Linear) return linearInside(tr, k, t, out, cache);
     const double td = t1 - t0;
-    const double u = (t - t0) / td;
-    const int nc = tr.components;
-    // CUBICSPLINE: elements per key are (in-tangent a, value v, out-tangent b).
-    const float* v0 = tr.values.data() + (3 * k + 1) * nc;
-    const float* b0 = tr.values.data() + (3 * k + 2) * nc;
-    const float* a1 = tr.values.data() + (3 * (k + 1)) * nc;
-    const float* v1 = tr.values.data() + (3 * (k + 1) + 1) * nc;
-    const double u2 = u * u, u3 = u2 * u;
-    const double h00 = 2 * u3 - 3 * u2 + 1, h10 = u3 - 2 * u2 + u, h01 = -2 * u3 + 3 * u2, h11 = u3 - u2;
-    for (int c = 0; c < nc; ++c)
-        out[c] = h00 * v0[c] + h10 * td * b0[c] + h01 * v1[c] + h11 * td * a1[c];
-    if (tr.rotation && nc == 4) normalize4(out);
+    const kernels::CubicSegment seg = kernels::cubicSegment(tr, k);
+    kernels::hermiteValue(std::size_t(tr.components), (t - t0) / td, td, seg.v0, seg.b0, seg.a1, seg.v1, out);
+    if (tr.rotation && tr.components == 4) normalize4(out);
 }
 
 template <class F>
@@ -185,14 +151,10 @@ void cubicDerivative(const Track& tr, double t, double* out) {
     if (k >= n - 1) k = n - 2;
     const double t0 = tr.times[k], t1 = tr.times[k + 1], td = t1 - t0;
     const double u = std::clamp((t - t0) / td, 0.0, 1.0);
-    const float* v0 = tr.values.data() + (3 * k + 1) * nc;
-    const float* b0 = tr.values.data() + (3 * k + 2) * nc;
-    const float* a1 = tr.values.data() + (3 * (k + 1)) * nc;
-    const float* v1 = tr.values.data() + (3 * (k + 1) + 1) * nc;
-    const double u2 = u * u;
-    // d/du of the Hermite basis, divided by td for d/dt.
-    const double d00 = 6 * u2 - 6 * u, d10 = 3 * u2 - 4 * u + 1, d01 = -6 * u2 + 6 * u, d11 = 3 * u2 - 2 * u;
-    for (int c = 0; c < nc; ++c) out[c] = (d00 * v0[c] + d01 * v1[c]) / td + d10 * b0[c] + d11 * a1[c];
+    const kernels::CubicSegment seg = kernels::cubicSegment(tr, k);
+    double d[4];  // d/du of the basis; divided by td for d/dt
+    kernels::hermiteBasisDerivative(u, d);
+    for (int c = 0; c < nc; ++c) out[c] = (d[0] * seg.v0[c] + d[2] * seg.v1[c]) / td + d[1] * seg.b0[c] + d[3] * seg.a1[c];
 }
 
 }  // namespace retime

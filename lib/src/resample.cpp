@@ -9,6 +9,7 @@
 #include "retime/evaluate.hpp"
 #include "retime/format.hpp"
 #include "retime/rotation.hpp"
+#include "kernels.hpp"
 #include "slerp_inline.hpp"
 
 namespace retime {
@@ -157,9 +158,9 @@ void sampleLinearRotations(const Track& src, const RetimePlan& plan, const Span&
             copyKey(k);
             continue;
         }
-        if (arcKey != k) arc = slerp_inline::arcBetween(fromXYZW(src.value(k)), fromXYZW(src.value(k + 1))), arcKey = k;
-        const Quat q = slerp_inline::slerpAt(arc, (t - t0) / (double(times[k + 1]) - t0));
-        dst[0] = float(q.x), dst[1] = float(q.y), dst[2] = float(q.z), dst[3] = float(q.w);
+        double q[4];
+        kernels::linearInside(src, k, t, q, {&arcKey, &arc});
+        dst[0] = float(q[0]), dst[1] = float(q[1]), dst[2] = float(q[2]), dst[3] = float(q[3]);
     }
 }
 
@@ -249,17 +250,12 @@ Track keepKeys(const Track& src, const RetimePlan& plan, const Span& span) {
         cubicDerivative(src, srcTime, d.data());
         const std::size_t k = std::size_t(it - src.times.begin()) - 1;  // srcTime is strictly inside [k, k+1]
         const double t0 = src.times[k], td = double(src.times[k + 1]) - t0;
-        const double u = (srcTime - t0) / td, u2 = u * u, u3 = u2 * u;
-        const float* v0 = src.value(k);
-        const float* v1 = src.value(k + 1);
-        const float* b0 = src.values.data() + (3 * k + 2) * nc;
-        const float* a1 = src.values.data() + (3 * (k + 1)) * nc;
+        const kernels::CubicSegment seg = kernels::cubicSegment(src, k);
+        kernels::hermiteValue(std::size_t(nc), (srcTime - t0) / td, td, seg.v0, seg.b0, seg.a1, seg.v1, v.data());  // the raw spline value
         float* dst = out.values.data() + at;
         for (int c = 0; c < nc; ++c) {
-            double raw = (2 * u3 - 3 * u2 + 1) * v0[c] + (u3 - 2 * u2 + u) * td * b0[c] +
-                         (-2 * u3 + 3 * u2) * v1[c] + (u3 - u2) * td * a1[c];
             dst[c] = float(d[c] * speed);
-            dst[nc + c] = float(raw);
+            dst[nc + c] = float(v[std::size_t(c)]);
             dst[2 * nc + c] = float(d[c] * speed);
         }
     };
