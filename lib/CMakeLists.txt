@@ -28,6 +28,9 @@ add_library(retime STATIC
   src/resources.cpp
   src/json_text.cpp
   src/compact.cpp
+  src/preflight.cpp
+  src/gates.cpp
+  src/measure.cpp
   src/pipeline.cpp
   src/report.cpp
   src/batch.cpp

@@ -1,0 +1,94 @@
+#include "gates.hpp"
+
+#include <algorithm>
+
+#include "retime/format.hpp"
+
+namespace retime {
+
+namespace {
+
+bool exceeds(double value, double reference, const JobOptions& o) {
+    const double limit = o.maxVertexRelative ? *o.maxVertexError * reference : *o.maxVertexError;
+    return !(value <= limit);
+}
+
+
+std::string animationLabel(const AnimationReport& a) {
+    return "animation " + std::to_string(a.index) + (a.name.empty() ? "" : " '" + a.name + "'");
+}
+
+std::string nodeLabel(int node, const std::string& name) {
+    return "node " + std::to_string(node) + (name.empty() ? "" : " '" + name + "'");
+}
+
+}  // namespace
+
+void checkVertexGate(AnimationReport& ar, const JobOptions& o) {
+    ar.skinExceeds.assign(ar.pose->skins.size(), false);
+    ar.nodeExceeds.assign(ar.pose->nodes.size(), false);
+    if (!o.maxVertexError) return;
+    for (std::size_t i = 0; i < ar.pose->skins.size(); ++i)
+        ar.skinExceeds[i] = exceeds(ar.pose->skins[i].max, ar.pose->skins[i].diagonal, o);
+    for (std::size_t i = 0; i < ar.pose->nodes.size(); ++i)
+        ar.nodeExceeds[i] = exceeds(ar.pose->nodes[i].shell, 2.0 * ar.pose->nodes[i].shellDistance, o);
+}
+
+std::string gateMessage(const FileReport& r, const JobOptions& o) {
+    std::string out;
+    if (r.maxErrorExceeded) {
+        const AnimationReport* wa = nullptr;
+        const ChannelReport* wc = nullptr;
+        std::size_t count = 0;
+        for (const AnimationReport& a : r.animations)
+            for (const ChannelReport& c : a.channels)
+                if (c.exceedsMaxError) {
+                    ++count;
+                    if (!wc || !(c.deviation->max * c.metric().degreesPerUnit <= wc->deviation->max * wc->metric().degreesPerUnit)) wa = &a, wc = &c;
+                }
+        out = "rotation deviation " + formatNumber(wc->deviation->max * wc->metric().degreesPerUnit) + " degrees exceeds `maxErrorDegrees` " +
+              formatNumber(*o.maxErrorDegrees) + ": " + animationLabel(*wa) + ", " + nodeLabel(wc->node, wc->nodeName) + " " +
+              (wc->pointer.empty() ? toString(wc->path) : wc->pointer) + " at " + formatNumber(wc->deviation->atTime) + " s" +
+              (count > 1 ? " (" + std::to_string(count) + " channels exceed)" : "");
+    }
+    if (r.maxVertexErrorExceeded) {
+        std::string worst;
+        double worstValue = -1;
+        std::size_t count = 0;
+        for (const AnimationReport& a : r.animations) {
+            if (!a.pose) continue;
+            for (std::size_t i = 0; i < a.pose->skins.size(); ++i) {
+                if (!a.skinExceeds[i]) continue;
+                ++count;
+                const SkinDeviation& d = a.pose->skins[i];
+                if (d.max > worstValue)
+                    worstValue = d.max,
+                    worst = "vertex deviation " + formatNumber(d.max) + " units (" + formatNumber(100.0 * d.relative()) +
+                            " % of the skin's size) exceeds `maxVertexError` " + formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
+                            (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + ", skin " + std::to_string(d.skin) +
+                            (d.name.empty() ? "" : " '" + d.name + "'") + ", vertex " + std::to_string(d.vertex) + " (joint " +
+                            std::to_string(d.joint) + ") at " + formatNumber(d.atTime) + " s";
+            }
+            for (std::size_t i = 0; i < a.pose->nodes.size(); ++i) {
+                if (!a.nodeExceeds[i]) continue;
+                ++count;
+                const NodeDeviation& d = a.pose->nodes[i];
+                if (d.shell > worstValue)
+                    worstValue = d.shell,
+                    worst = "displacement " + formatNumber(d.shell) + " units at " + formatNumber(d.shellDistance) +
+                            " from the origin of " + nodeLabel(d.node, d.name) + " exceeds `maxVertexError` " +
+                            formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
+                            (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + " at " + formatNumber(d.atTime) + " s";
+            }
+        }
+        out += (out.empty() ? "" : "; ") + worst + (count > 1 ? " (" + std::to_string(count) + " skins or nodes exceed)" : "");
+    }
+    return out;
+}
+
+void applyRotationGate(ChannelReport& cr, const JobOptions& o) {
+    const ChannelMetric m = cr.metric();
+    cr.exceedsMaxError = m.angle() && o.maxErrorDegrees && cr.deviation && !(cr.deviation->max * m.degreesPerUnit <= *o.maxErrorDegrees);
+}
+
+}  // namespace retime
