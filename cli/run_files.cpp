@@ -119,14 +119,18 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
     if (c.jobsOption && c.jobsOption->count() && c.jobs < 1) throw retime::Error(ExitCode::Usage, "", "-j must be 1 or more");
     job.repair = c.repair;
     retime::ReduceOptions& r = job.reduce;
-    const std::pair<const std::optional<double>*, std::pair<const char*, double*>> tolerances[] = {
-        {&c.rotationTolerance, {"--rotation-tolerance", &r.tolerances.rotationDegrees}},
-        {&c.translationTolerance, {"--translation-tolerance", &r.tolerances.translation}},
-        {&c.scaleTolerance, {"--scale-tolerance", &r.tolerances.scale}},
-        {&c.weightsTolerance, {"--weights-tolerance", &r.tolerances.weights}}};
-    for (const auto& [value, target] : tolerances)
-        if (*value) *target.second = nonNegative(*value, target.first), r.enabled = true;
-    r.translationGiven = c.translationTolerance.has_value();
+    struct Given {
+        const std::optional<double>* value;
+        const char* flag;
+        double* into;
+        bool* given;
+    };
+    const Given tolerances[] = {{&c.rotationTolerance, "--rotation-tolerance", &r.tolerances.rotationDegrees, &r.given.rotation},
+                                {&c.translationTolerance, "--translation-tolerance", &r.tolerances.translation, &r.given.translation},
+                                {&c.scaleTolerance, "--scale-tolerance", &r.tolerances.scale, &r.given.scale},
+                                {&c.weightsTolerance, "--weights-tolerance", &r.tolerances.weights, &r.given.weights}};
+    for (const Given& g : tolerances)
+        if (*g.value) *g.into = nonNegative(*g.value, g.flag), *g.given = true, r.enabled = true;
     if (!c.vertexTolerance.empty()) {
         std::string v = c.vertexTolerance;
         r.vertexRelative = v.back() == '%';

@@ -40,10 +40,10 @@ TEST(Compact, ReducesWithinEachTolerance) {
     unreduced[1].node = 1;
     ReduceOptions o;
     o.enabled = true;
-    o.translationGiven = true;
+    o.given.translation = true;
     o.tolerances.translation = 1e-3;
     std::vector<Track> out;
-    const std::vector<ChannelCompaction> done = compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 0.0});
+    const std::vector<ChannelCompaction> done = compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 0.0}).channels;
     ASSERT_EQ(out.size(), 2u);
     EXPECT_FALSE(done[0].constant || done[1].constant);
     for (std::size_t i = 0; i < 2; ++i) {
@@ -71,7 +71,7 @@ TEST(Compact, ConstantChannelsCollapseAndRestChannelsGo) {
         o.enabled = true;
         o.dropRestChannels = dropRest;
         std::vector<Track> out;
-        const std::vector<ChannelCompaction> done = compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 2.0});
+        const std::vector<ChannelCompaction> done = compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 2.0}).channels;
         EXPECT_FALSE(done[0].constant);
         EXPECT_TRUE(done[1].constant && done[2].constant);
         EXPECT_EQ(done[1].dropped, dropRest);
@@ -119,16 +119,14 @@ TEST(Compact, QuantizationIsRoundingWithinItsBound) {
     EXPECT_EQ(out[0].storage, ValueStorage::Short);
     EXPECT_EQ(out[0].keyCount(), unreduced[0].keyCount());  // quantizing alone drops no key
     EXPECT_LE(measureDeviation(unreduced[0], out[0], TimeMap{}).max, 0.0035);
-    // 8 bits cannot honour the default 0.01 degrees: refused, naming both figures.
+    // 8 bits cannot honour the default 0.01 degrees: the stage quantizes all the same (no key left to
+    // drop), and the figure it leaves is what the tolerance gate (the pipeline's) refuses.
     o.enabled = true;
     o.quantizeBits = 8;
-    try {
-        compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 1.0});
-        ADD_FAILURE() << "8-bit rotations within 0.01 degrees were accepted";
-    } catch (const Error& e) {
-        EXPECT_EQ(e.code, ExitCode::Usage);
-        EXPECT_NE(std::string(e.what()).find("more than `reduce.tolerances.rotationDegrees` 0.01"), std::string::npos) << e.what();
-    }
+    compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 1.0});
+    EXPECT_EQ(out[0].storage, ValueStorage::Byte);
+    EXPECT_EQ(out[0].keyCount(), unreduced[0].keyCount());
+    EXPECT_GT(measureDeviation(unreduced[0], out[0], TimeMap{}).max, 0.01);
 }
 
 TEST(Compact, ReducedRotationsStayInOneHemisphere) {

@@ -127,8 +127,11 @@ TEST(Compact, EightBitsNeedARoomyTolerance) {
     fs::path dir = freshDir("compact-8bit");
     ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "30", "--reduce",
                          "--quantize-rotations", "8"});
-    EXPECT_EQ(r.exitCode, 2);
-    EXPECT_NE(r.err.find("more than --rotation-tolerance 0.01"), std::string::npos) << r.err;
+    // checked on the final output: a gate (exit 3) naming the tolerance, and no output
+    EXPECT_EQ(r.exitCode, 3) << r.err;
+    EXPECT_NE(r.err.find("past --rotation-tolerance"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("quantized to 8 bits"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "a.glb"));
     r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "30", "--rotation-tolerance", "1",
                  "--quantize-rotations", "8", "-q"});
     EXPECT_EQ(r.exitCode, 0) << r.err;

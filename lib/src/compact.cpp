@@ -8,6 +8,7 @@
 #include "retime/evaluate.hpp"
 #include "retime/format.hpp"
 #include "retime/hemisphere.hpp"
+#include "retime/metric.hpp"
 #include "retime/quantize.hpp"
 #include "parallel.hpp"
 
@@ -130,20 +131,29 @@ void shareGridIfCheaper(std::vector<Track>& tracks) {
     }
 }
 
-// The tolerance of each track: the options' by kind, or from the vertex tolerance per node (a rotation
-// of a node whose vertices reach r moves them by up to r * angle; the budget is split over the joints
-// that can add up along a chain). Rotations leave room for quantization.
-std::vector<double> tolerancesFor(const std::vector<Track>& tracks, const Tolerances& base, const Reach* reach, double vertex,
-                                  double quantization) {
+double worldScaleOf(const Track& t, const std::vector<double>& worldScales) {
+    return t.node >= 0 && std::size_t(t.node) < worldScales.size() ? worldScales[std::size_t(t.node)] : 1.0;
+}
+
+// The tolerance of each track, in its own units: the options' by kind, or from the vertex tolerance per
+// node (a rotation of a node whose vertices reach r moves them by up to r * angle; the budget is split
+// over the joints that can add up along a chain). `floor`: the kinds' tolerances stay the least a
+// channel gets (the default vertex bound). Translations are world tolerances over the node's world
+// scale. Rotations leave room for quantization.
+std::vector<double> tolerancesFor(const std::vector<Track>& tracks, const Tolerances& base, const std::vector<double>& worldScales,
+                                  const Reach* reach, double vertex, bool floor, double quantization) {
     std::vector<double> tol(tracks.size());
     for (std::size_t i = 0; i < tracks.size(); ++i) {
         const Track& t = tracks[i];
-        tol[i] = base.of(t);
+        const double own = channelTolerance(t, base, worldScales);
+        tol[i] = own;
         if (reach && t.node >= 0 && std::size_t(t.node) < reach->distance.size() && t.path != TargetPath::Weights) {
             const double r = reach->distance[std::size_t(t.node)], share = vertex / double(reach->depth);
-            if (t.rotation) tol[i] = r > 0 ? share / r * 180.0 / M_PI : base.of(t);
-            else if (t.path == TargetPath::Scale) tol[i] = r > 0 ? share / r : base.of(t);
-            else if (t.path == TargetPath::Translation) tol[i] = share;
+            double fromVertex = own;
+            if (t.rotation) fromVertex = r > 0 ? share / r * 180.0 / M_PI : own;
+            else if (t.path == TargetPath::Scale) fromVertex = r > 0 ? share / r : own;
+            else if (t.path == TargetPath::Translation) fromVertex = share / worldScaleOf(t, worldScales);
+            tol[i] = floor ? std::max(own, fromVertex) : fromVertex;
         }
         if (t.rotation && quantization > 0) tol[i] = std::max(0.0, tol[i] - quantization);
     }
@@ -157,19 +167,15 @@ double vertexDistance(const ReduceOptions& r, const Skins& skins) {
     return r.vertexRelative ? *r.vertexTolerance * (smallest < 1e300 ? smallest : 1.0) : *r.vertexTolerance;
 }
 
-// Every skin within the vertex tolerance when `reduced` plays instead of `unreduced`.
-bool withinVertexTolerance(const std::vector<Track>& unreduced, const std::vector<Track>& reduced, const ReduceOptions& r,
-                           const CompactScene& scene, double vertex, int threads) {
+// How far each skin's vertices stray when `reduced` plays instead of `unreduced`.
+PoseDeviation vertexDeviation(const std::vector<Track>& unreduced, const std::vector<Track>& reduced, const CompactScene& scene, int threads) {
     std::vector<const Track*> a, b;
     for (const Track& t : unreduced) a.push_back(&t);
-    for (const Track& t : reduced) b.push_back(&t);
+    for (const Track& t : reduced)
+        if (!t.dropped) b.push_back(&t);
     RetimePlan identity;
     identity.sourceStart = -1e300, identity.sourceEnd = 1e300;
-    const PoseDeviation d =
-        measurePoseDeviation(*scene.rig, *scene.skins, std::vector<double>(scene.rig->nodes.size(), 1.0), a, b, identity, threads);
-    for (const SkinDeviation& s : d.skins)
-        if (!(s.max <= (r.vertexRelative ? *r.vertexTolerance * s.diagonal : vertex))) return false;
-    return true;
+    return measurePoseDeviation(*scene.rig, *scene.skins, std::vector<double>(scene.rig->nodes.size(), 1.0), a, b, identity, threads);
 }
 
 }  // namespace
@@ -222,45 +228,64 @@ std::vector<float> restValue(const RestNode& n, const Track& t) {
     }
 }
 
-std::vector<ChannelCompaction> compactTracks(const std::vector<Track>& unreduced, std::vector<Track>& tracks, const ReduceOptions& r,
-                                             const CompactScene& scene, int threads) {
-    std::vector<ChannelCompaction> result(unreduced.size());
+double channelTolerance(const Track& t, const Tolerances& tolerances, const std::vector<double>& worldScales) {
+    const double own = tolerances.of(t);
+    if (metricOf(t).tolerance != ToleranceKind::Translation) return own;
+    const double scale = worldScaleOf(t, worldScales);
+    return scale > 0 ? own / scale : own;
+}
+
+CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Track>& tracks, const ReduceOptions& r,
+                            const CompactScene& scene, int threads) {
+    CompactResult result;
     tracks.resize(unreduced.size());
     const double quantization = r.quantizeBits ? quantizationBound(r.quantizeBits) : 0.0;
     Tolerances base = r.tolerances;
-    if (!r.translationGiven) base.translation = std::max(1e-6, 1e-5 * scene.diagonal);
-    if (r.enabled && r.quantizeBits && quantization > base.rotationDegrees)
-        throw Error(ExitCode::Usage, "", std::to_string(r.quantizeBits) + "-bit rotations alone can move a rotation by " + formatNumber(quantization, 3) +
-                                             " degrees, more than `reduce.tolerances.rotationDegrees` " + formatNumber(base.rotationDegrees) +
-                                             "; raise it or store 16 bits (`reduce.quantizeBits`)");
+    if (!r.given.translation) base.translation = std::max(1e-6, 1e-5 * scene.diagonal);
+    // The vertices bound the reduction when asked to, and by default when no tolerance was given.
+    result.vertexGiven = r.enabled && r.vertexTolerance.has_value();
+    const bool byVertex = r.enabled && scene.skins && !scene.skins->meshes.empty() && (r.vertexTolerance || !r.given.any());
     std::optional<Reach> reach;
+    ReduceOptions bound = r;
+    if (byVertex && !r.vertexTolerance) bound.vertexTolerance = kDefaultVertexTolerance, bound.vertexRelative = true;
     double vertex = 0.0;
-    const bool byVertex = r.enabled && r.vertexTolerance && scene.skins;
     if (byVertex) {
         reach = reachOf(*scene.rig, *scene.skins);
-        vertex = vertexDistance(r, *scene.skins);
+        vertex = vertexDistance(bound, *scene.skins);
     }
-    std::vector<double> tol = tolerancesFor(unreduced, base, reach ? &*reach : nullptr, vertex, quantization);
-    // With a vertex tolerance, the reduced pose is played against the unreduced one and the tolerances
-    // halved until every skin is within it (five tries; the report says what it measured).
+    std::vector<double> tol = tolerancesFor(unreduced, base, scene.worldScales, reach ? &*reach : nullptr, vertex, !r.vertexTolerance,
+                                            r.enabled ? quantization : 0.0);
+    // Reduce, collapse constants, share a grid, quantize; with a vertex bound, the result is played
+    // against the unreduced pose (quantization included) and the tolerances halved until every skin is
+    // within it (five tries; what it measured is returned).
     for (int round = 0;; ++round) {
+        result.channels.assign(unreduced.size(), ChannelCompaction{});
         parallelFor(tracks.size(), threads, [&](std::size_t i) {
             Track t = r.enabled ? reduceTrack(unreduced[i], tol[i]) : unreduced[i];
             alignHemispheres(t);
             tracks[i] = std::move(t);
         });
-        if (!byVertex || round == 4 || withinVertexTolerance(unreduced, tracks, r, scene, vertex, threads)) break;
+        if (r.enabled) {
+            collapseConstants(tracks, tol, *scene.rig, r.dropRestChannels, result.channels);
+            shareGridIfCheaper(tracks);
+            for (Track& t : tracks) alignHemispheres(t);
+        }
+        if (r.quantizeBits)
+            parallelFor(tracks.size(), threads, [&](std::size_t i) {
+                if (!tracks[i].dropped) quantizeRotations(tracks[i], r.quantizeBits);
+            });
+        if (!byVertex) break;
+        const PoseDeviation d = vertexDeviation(unreduced, tracks, scene, threads);
+        result.skins.clear();
+        bool within = true;
+        for (const SkinDeviation& s : d.skins) {
+            const double limit = bound.vertexRelative ? *bound.vertexTolerance * s.diagonal : vertex;
+            result.skins.push_back({s, limit});
+            within = within && s.max <= limit;
+        }
+        if (within || round == 4) break;
         for (double& x : tol) x *= 0.5;
     }
-    if (r.enabled) {
-        collapseConstants(tracks, tol, *scene.rig, r.dropRestChannels, result);
-        shareGridIfCheaper(tracks);
-        for (Track& t : tracks) alignHemispheres(t);
-    }
-    if (r.quantizeBits)
-        parallelFor(tracks.size(), threads, [&](std::size_t i) {
-            if (!tracks[i].dropped) quantizeRotations(tracks[i], r.quantizeBits);
-        });
     return result;
 }
 

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "retime/compact.hpp"
 #include "retime/format.hpp"
 
 namespace retime {
@@ -51,6 +52,37 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
               (wc->pointer.empty() ? toString(wc->path) : wc->pointer) + " at " + formatNumber(wc->deviation->atTime) + " s" +
               (count > 1 ? " (" + std::to_string(count) + " channels exceed)" : "");
     }
+    if (r.toleranceExceeded) {
+        // The worst channel past its tolerance, relative to it, and the worst skin past its vertex bound.
+        const AnimationReport* wa = nullptr;
+        const ChannelReport* wc = nullptr;
+        std::size_t count = 0;
+        for (const AnimationReport& a : r.animations)
+            for (const ChannelReport& c : a.channels)
+                if (c.exceedsTolerance && (++count, !wc || c.reductionDeviation->max * c.worldScale > wc->reductionDeviation->max * wc->worldScale))
+                    wa = &a, wc = &c;
+        static const char* field[] = {"reduce.tolerances.rotationDegrees", "reduce.tolerances.translation", "reduce.tolerances.scale",
+                                      "reduce.tolerances.weights", "reduce.tolerances.rotationDegrees"};
+        if (wc)
+            out += (out.empty() ? "" : "; ") + std::string("compacted ") + (wc->pointer.empty() ? toString(wc->path) : wc->pointer) + " deviates " +
+                   formatNumber(wc->reductionDeviation->max * wc->worldScale) + " " + wc->unit() + " from the unreduced output, past `" +
+                   field[int(wc->metric().tolerance)] + "`" + (o.reduce.quantizeBits ? " (quantized to " + std::to_string(o.reduce.quantizeBits) + " bits)" : "") +
+                   ": " + animationLabel(*wa) + ", " + nodeLabel(wc->node, wc->nodeName) + " at " + formatNumber(wc->reductionDeviation->atTime) + " s" +
+                   (count > 1 ? " (" + std::to_string(count) + " channels exceed)" : "");
+        for (const AnimationReport& a : r.animations) {
+            if (!a.vertexToleranceExceeded) continue;
+            for (const CompactResult::Skin& s : a.compaction)
+                if (!(s.deviation.max <= s.limit * (1.0 + 1e-9))) {
+                    out += (out.empty() ? "" : "; ") + std::string("compacted vertex deviation ") + formatNumber(s.deviation.max) +
+                           " units exceeds `reduce.vertexTolerance` (" + formatNumber(s.limit) + " units for skin " + std::to_string(s.deviation.skin) +
+                           (s.deviation.name.empty() ? "" : " '" + s.deviation.name + "'") + ")" +
+                           (o.reduce.quantizeBits ? " with rotations quantized to " + std::to_string(o.reduce.quantizeBits) + " bits" : "") + ": " +
+                           animationLabel(a) + ", vertex " + std::to_string(s.deviation.vertex) + " at " + formatNumber(s.deviation.atTime) + " s";
+                    break;
+                }
+            break;
+        }
+    }
     if (r.maxVertexErrorExceeded) {
         std::string worst;
         double worstValue = -1;
@@ -84,6 +116,28 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
         out += (out.empty() ? "" : "; ") + worst + (count > 1 ? " (" + std::to_string(count) + " skins or nodes exceed)" : "");
     }
     return out;
+}
+
+void checkToleranceGate(ChannelReport& cr, const Track& unreduced, const JobOptions& o, const std::vector<double>& worldScales) {
+    const ReduceOptions& r = o.reduce;
+    if (!r.enabled || !cr.reductionDeviation) return;
+    // Rotations that are quantized are held to their tolerance, given or not: quantizing must fit in it.
+    bool given = false;
+    switch (cr.metric().tolerance) {
+        case ToleranceKind::Rotation:
+        case ToleranceKind::Radians: given = r.given.rotation || r.quantizeBits; break;
+        case ToleranceKind::Translation: given = r.given.translation; break;
+        case ToleranceKind::Scale: given = r.given.scale; break;
+        case ToleranceKind::Weights: given = r.given.weights; break;
+    }
+    if (!given || r.vertexTolerance) return;  // a vertex tolerance stands in for the channel ones
+    const double limit = channelTolerance(unreduced, r.tolerances, worldScales);
+    cr.exceedsTolerance = !(cr.reductionDeviation->max <= limit * (1.0 + 1e-9));
+}
+
+void checkVertexToleranceGate(AnimationReport& ar, const CompactResult& done) {
+    if (!done.vertexGiven) return;
+    for (const CompactResult::Skin& s : done.skins) ar.vertexToleranceExceeded |= !(s.deviation.max <= s.limit * (1.0 + 1e-9));
 }
 
 void applyRotationGate(ChannelReport& cr, const JobOptions& o) {

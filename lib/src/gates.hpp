@@ -8,6 +8,10 @@
 namespace retime {
 
 void applyRotationGate(ChannelReport& channel, const JobOptions& o);
+// Compacted output against the tolerances given (compact.hpp): a channel's reduction deviation, a skin's
+// compacted vertex deviation.
+void checkToleranceGate(ChannelReport& channel, const Track& unreduced, const JobOptions& o, const std::vector<double>& worldScales);
+void checkVertexToleranceGate(AnimationReport& animation, const CompactResult& compaction);
 void checkVertexGate(AnimationReport& animation, const JobOptions& o);
 std::string gateMessage(const FileReport& report, const JobOptions& o);
 

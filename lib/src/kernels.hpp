@@ -3,6 +3,7 @@
 // is a slerp on the short arc for rotations (slerp_inline.hpp) and a component-wise lerp otherwise;
 // CUBICSPLINE is the cubic Hermite segment. evaluate (and its cursor), resample and the deviation
 // measure all call these, so every stage computes the same value with the same bits.
+#include <cmath>
 #include <cstddef>
 
 #include "retime/rotation.hpp"
@@ -38,6 +39,37 @@ inline void linearInside(const Track& tr, std::size_t k, double t, double* out, 
     }
     const int nc = NC ? NC : tr.components;
     for (int c = 0; c < nc; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
+}
+
+// A LINEAR rotation between keys as stored (decoded normalized integers, not quite unit length), played
+// as a player that does not renormalize plays it (three.js's Quaternion.slerpFlat, which the glTF
+// loaders of the web use): the slerp weights are computed from the keys' dot product as if they were
+// unit and applied to the keys as they are, and only a step too small to slerp (1 - dot^2 at most 2^-52)
+// is a lerp, normalized. At u = 0 and u = 1 the keys themselves. The result is not unit length either;
+// a rotation matrix made from it without normalizing (rotationMatrixAsStored) is what such a player draws.
+inline void slerpAsStored(const float* a, const float* b, double u, double* out) {
+    const double x0 = a[0], y0 = a[1], z0 = a[2], w0 = a[3], x1 = b[0], y1 = b[1], z1 = b[2], w1 = b[3];
+    if (u == 0 || (x0 == x1 && y0 == y1 && z0 == z1 && w0 == w1)) {
+        out[0] = x0, out[1] = y0, out[2] = z0, out[3] = w0;
+        return;
+    }
+    if (u == 1) {
+        out[0] = x1, out[1] = y1, out[2] = z1, out[3] = w1;
+        return;
+    }
+    double s = 1 - u, t = u;
+    const double cosine = x0 * x1 + y0 * y1 + z0 * z1 + w0 * w1, dir = cosine >= 0 ? 1 : -1, sqrSin = 1 - cosine * cosine;
+    if (sqrSin > 2.220446049250313e-16) {
+        const double sine = std::sqrt(sqrSin), len = std::atan2(sine, cosine * dir);
+        s = std::sin(s * len) / sine;
+        t = std::sin(t * len) / sine;
+    }
+    const double tDir = t * dir;
+    out[0] = x0 * s + x1 * tDir, out[1] = y0 * s + y1 * tDir, out[2] = z0 * s + z1 * tDir, out[3] = w0 * s + w1 * tDir;
+    if (s == 1 - t) {
+        const double f = 1 / std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3]);
+        for (int c = 0; c < 4; ++c) out[c] *= f;
+    }
 }
 
 // The cubic Hermite basis of CUBICSPLINE at u in [0, 1]: the weights of the segment's start value v0, its

@@ -79,14 +79,18 @@ void resampleChannels(const Document& doc, std::size_t ai, const RetimePlan& pla
 
 // Compact output (compact.hpp), then each channel measured against its source and against the
 // unreduced output (what reduction itself cost).
-void compactChannels(const Document& doc, const RetimePlan& plan, const JobOptions& o, MeasureScene& scene, Clip& out,
-                     AnimationReport& ar, const PoseSources& sources) {
+void compactChannels(const Document& doc, const RetimePlan& plan, const JobOptions& o, MeasureScene& scene, const std::vector<double>& worldScales,
+                     Clip& out, AnimationReport& ar, const PoseSources& sources) {
     const std::vector<Track> unreduced = std::move(out.tracks);
     const Rig& rig = scene.rig();
-    const Skins* skins = o.reduce.enabled && o.reduce.vertexTolerance ? &scene.skins() : nullptr;
-    const CompactScene cs{&rig, skins, o.reduce.translationGiven ? 0.0 : sceneDiagonal(doc, rig)};
-    const std::vector<ChannelCompaction> done = compactTracks(unreduced, out.tracks, o.reduce, cs, o.threads);
-    for (std::size_t ci = 0; ci < done.size(); ++ci) ar.channels[ci].constant = done[ci].constant, ar.channels[ci].dropped = done[ci].dropped;
+    // The vertices bound the reduction when asked to, and when no tolerance was given (compact.hpp).
+    const bool byVertex = o.reduce.enabled && (o.reduce.vertexTolerance || !o.reduce.given.any());
+    const CompactScene cs{&rig, byVertex ? &scene.skins() : nullptr, o.reduce.given.translation ? 0.0 : sceneDiagonal(doc, rig), worldScales};
+    const CompactResult done = compactTracks(unreduced, out.tracks, o.reduce, cs, o.threads);
+    for (std::size_t ci = 0; ci < done.channels.size(); ++ci)
+        ar.channels[ci].constant = done.channels[ci].constant, ar.channels[ci].dropped = done.channels[ci].dropped;
+    ar.compaction = done.skins;
+    checkVertexToleranceGate(ar, done);
     if (!o.measure) return;
     parallelFor(out.tracks.size(), o.threads, [&](std::size_t ci) {
         ChannelReport& cr = ar.channels[ci];
@@ -94,6 +98,7 @@ void compactChannels(const Document& doc, const RetimePlan& plan, const JobOptio
         if (!t.dropped) {
             measureChannel(cr, sources.decoded(ci), t, plan, o);
             cr.reductionDeviation = measureDeviation(unreduced[ci], t, TimeMap{});
+            checkToleranceGate(cr, unreduced[ci], o, worldScales);
             return;
         }
         // the rest value plays instead: measured as a one-key channel holding it
@@ -126,7 +131,18 @@ Clip processAnimation(const Document& doc, std::size_t ai, const JobOptions& o, 
     out.sourceIndex = int(ai);
     PoseSources sources(o.measure ? channelCount(doc, ai) : 0);
     resampleChannels(doc, ai, plan, o, out, ar, sources);
-    if (o.reduce.active()) compactChannels(doc, plan, o, scene, out, ar, sources);
+    // Translations are measured in their own units; what a parent's scale makes of them in the scene's
+    // is what tolerances and the report speak of.
+    std::vector<double> worldScales;
+    if (o.measure || o.reduce.active()) {
+        std::vector<const Track*> played;
+        for (const Track& t : out.tracks) played.push_back(&t);
+        worldScales = largestParentScales(scene.rig(), played);
+        for (std::size_t ci = 0; ci < out.tracks.size(); ++ci)
+            if (out.tracks[ci].node >= 0 && std::size_t(out.tracks[ci].node) < worldScales.size() && ar.channels[ci].metric().tolerance == ToleranceKind::Translation)
+                ar.channels[ci].worldScale = worldScales[std::size_t(out.tracks[ci].node)];
+    }
+    if (o.reduce.active()) compactChannels(doc, plan, o, scene, worldScales, out, ar, sources);
     for (std::size_t ci = 0; ci < out.tracks.size(); ++ci) ar.channels[ci].keysOut = out.tracks[ci].dropped ? 0 : out.tracks[ci].keyCount();
     timer.lap("channels");
     if (o.measure) measurePose(plan, o, scene, out, ar, sources);
@@ -147,7 +163,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
     if (output != "-" && !formatOf(output)) throw Error(ExitCode::Usage, output.string(), "output must end in .gltf or .glb");
 
     Document doc = readDocument(input, o.read);
-    checkOutputPaths(doc, input, output, o);
+    checkOutputPaths(doc, output, o);
     std::vector<std::string> names;
     for (std::size_t ai = 0; ai < animationCount(doc); ++ai) names.push_back(animationName(doc, ai));
     const std::set<std::size_t> chosen = selectAnimations(names, o.animations, input.string());
@@ -162,7 +178,8 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
             ar.selected = chosen.count(ai) > 0;
             if (!ar.selected) continue;
             outClips.push_back(processAnimation(doc, ai, o, input, scene, ar));
-            for (const ChannelReport& cr : ar.channels) report.maxErrorExceeded |= cr.exceedsMaxError;
+            for (const ChannelReport& cr : ar.channels) report.maxErrorExceeded |= cr.exceedsMaxError, report.toleranceExceeded |= cr.exceedsTolerance;
+            report.toleranceExceeded |= ar.vertexToleranceExceeded;
             report.maxVertexErrorExceeded |= anyOf(ar.skinExceeds) || anyOf(ar.nodeExceeds);
         }
     } catch (const InputError& e) {
@@ -174,7 +191,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
         throw Error(e.code, input.string(), e.what());  // a stage's error, about this file
     }
     report.animationBytesIn = animationBytes(doc, chosen);
-    if (report.maxErrorExceeded || report.maxVertexErrorExceeded) {
+    if (report.maxErrorExceeded || report.maxVertexErrorExceeded || report.toleranceExceeded) {
         std::string message = gateMessage(report, o);
         if (o.keepOutputOnGate) report.gateOutput = std::make_shared<const std::vector<Clip>>(std::move(outClips));
         throw GateError(std::move(message), std::move(report));

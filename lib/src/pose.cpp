@@ -8,6 +8,7 @@
 #include <glm/gtx/matrix_decompose.hpp>
 
 #include "retime/error.hpp"
+#include "kernels.hpp"
 #include "pose_player.hpp"
 #include "slerp_inline.hpp"
 
@@ -46,15 +47,16 @@ static inline void affineProduct(const glm::dmat4& a, const glm::dmat4& b, glm::
 
 // affineProduct(a, composeInline(t, r, s), m) without forming the local matrix: its columns are made as
 // the product takes them.
-static inline void composeUnder(const glm::dmat4& a, const glm::dvec3& t, const Quat& r, const glm::dvec3& s, glm::dmat4& m) {
-    const glm::dmat3 rotation = slerp_inline::rotationMatrix(r);
+static inline void composeUnder(const glm::dmat4& a, const glm::dvec3& t, const Quat& r, const glm::dvec3& s, glm::dmat4& m,
+                                bool asStored = false) {
+    const glm::dmat3 rotation = asStored ? slerp_inline::rotationMatrixAsStored(r) : slerp_inline::rotationMatrix(r);
     affineColumns(a, [&](int c, double* v) {
         for (int k = 0; k < 3; ++k) v[k] = c < 3 ? rotation[c][k] * s[c] : t[k];
     }, m);
 }
 
-static inline glm::dmat4 composeInline(const glm::dvec3& t, const Quat& r, const glm::dvec3& s) {
-    glm::dmat4 m(slerp_inline::rotationMatrix(r));
+static inline glm::dmat4 composeInline(const glm::dvec3& t, const Quat& r, const glm::dvec3& s, bool asStored = false) {
+    glm::dmat4 m(asStored ? slerp_inline::rotationMatrixAsStored(r) : slerp_inline::rotationMatrix(r));
     for (int c = 0; c < 3; ++c) m[c] *= s[c];
     m[3] = glm::dvec4(t, 1.0);
     return m;
@@ -153,7 +155,8 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
             window->keys.times.clear(), window->keys.values.clear();
         }
         const Track& played = window ? window->keys : t;
-        channels_.push_back({Cursor(played), *target, t.components, width_, std::move(window)});
+        const bool asStored = !window && target->path == TargetPath::Rotation && t.storage != ValueStorage::Float;
+        channels_.push_back({Cursor(played), *target, t.components, width_, std::move(window), asStored ? &t : nullptr});
         width_ += std::size_t(t.components);
         animated_[std::size_t(target->node)] = true;
     };
@@ -170,7 +173,8 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
     }
     for (int i : rig.order) {
         const std::size_t k = std::size_t(i);
-        steps_.push_back({k, rig.nodes[k].parent, animated_[k], trs[k], {0, 0, 0}});
+        const bool asStored = trs[k][1] >= 0 && channels_[std::size_t(trs[k][1])].asStored;
+        steps_.push_back({k, rig.nodes[k].parent, animated_[k], trs[k], {0, 0, 0}, asStored});
     }
     // What nothing animates stays at rest: composed once.
     for (std::size_t k = 0; k < n; ++k) {
@@ -224,10 +228,33 @@ void PosePlayer::prepare(const double* times, std::size_t count) {
     const std::size_t ahead = count > 1 ? kWindowKeys : 4;
     for (Channel& c : channels_)
         if (c.window) cover(c, s0, s1, ahead);
-    for (Channel& c : channels_) c.cursor.evaluate(sourceTimes_.data(), count, block_.data() + c.offset * count);
+    for (Channel& c : channels_) {
+        if (c.asStored) evaluateAsStored(c, count, block_.data() + c.offset * count);
+        else c.cursor.evaluate(sourceTimes_.data(), count, block_.data() + c.offset * count);
+    }
     for (Step& st : steps_)
         for (int p = 0; p < 3; ++p)
             if (st.channel[std::size_t(p)] >= 0) st.at[std::size_t(p)] = channels_[std::size_t(st.channel[std::size_t(p)])].offset * count;
+}
+
+void PosePlayer::evaluateAsStored(Channel& c, std::size_t count, double* out) {
+    const Track& tr = *c.asStored;
+    const std::size_t n = tr.keyCount();
+    auto copy = [&](std::size_t key, double* to) {
+        const float* v = tr.value(key);
+        for (int i = 0; i < 4; ++i) to[i] = v[i];
+    };
+    for (std::size_t j = 0; j < count; ++j, out += 4) {
+        const double s = sourceTimes_[j];
+        if (n < 2 || s <= double(tr.times[0])) copy(0, out);
+        else if (s >= double(tr.times[n - 1])) copy(n - 1, out);
+        else {
+            const std::size_t k = c.cursor.seek(s);
+            const double t0 = tr.times[k], t1 = tr.times[k + 1];
+            if (tr.interpolation == Interpolation::Step || s == t0) copy(k, out);
+            else kernels::slerpAsStored(tr.value(k), tr.value(k + 1), (s - t0) / (t1 - t0), out);
+        }
+    }
 }
 
 void PosePlayer::pose(std::size_t j) {
@@ -265,16 +292,39 @@ void PosePlayer::pose(std::size_t j) {
                 s = {v[0], v[1], v[2]};
             }
             if (st.parent >= 0 && affine_) {  // the common case: a child TRS node
-                composeUnder(world_[std::size_t(st.parent)], t, q, s, world_[st.node]);
+                composeUnder(world_[std::size_t(st.parent)], t, q, s, world_[st.node], st.rotationAsStored);
                 continue;
             }
-            composed = composeInline(t, q, s);
+            composed = composeInline(t, q, s, st.rotationAsStored);
             local = &composed;
         }
         if (st.parent < 0) world_[st.node] = *local;
         else if (affine_) affineProduct(world_[std::size_t(st.parent)], *local, world_[st.node]);
         else world_[st.node] = world_[std::size_t(st.parent)] * *local;
     }
+}
+
+std::vector<double> largestParentScales(const Rig& rig, const std::vector<const Track*>& tracks) {
+    const std::size_t n = rig.nodes.size();
+    std::vector<double> own(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const glm::dvec3& s = rig.nodes[i].scale;
+        own[i] = std::max({std::abs(s.x), std::abs(s.y), std::abs(s.z)});
+    }
+    for (const Track* t : tracks) {
+        const auto target = nodeTarget(*t);
+        if (!target || target->path != TargetPath::Scale || target->node < 0 || std::size_t(target->node) >= n || t->components != 3) continue;
+        double largest = 0.0;
+        for (std::size_t k = 0; k < t->keyCount(); ++k)
+            for (int c = 0; c < 3; ++c) largest = std::max(largest, double(std::abs(t->value(k)[c])));
+        own[std::size_t(target->node)] = largest;  // the animated scale replaces the rest one
+    }
+    std::vector<double> world(n, 1.0);
+    for (int i : rig.order) {
+        const int parent = rig.nodes[std::size_t(i)].parent;
+        if (parent >= 0) world[std::size_t(i)] = world[std::size_t(parent)] * own[std::size_t(parent)];
+    }
+    return world;
 }
 
 }  // namespace retime

@@ -85,7 +85,11 @@ private:
         int components;
         std::size_t offset;  // of its values in a prepared block, in doubles per prepared time
         std::unique_ptr<Window> window;  // stored channels: the cursor plays window->keys
+        // Rotations stored as normalized integers are played as a player that does not renormalize
+        // plays them (kernels::slerpAsStored, rotationMatrixAsStored): what the figures must bound.
+        const Track* asStored = nullptr;
     };
+    void evaluateAsStored(Channel& c, std::size_t count, double* out);
     void cover(Channel& c, double s0, double s1, std::size_t ahead);
 
     const Rig& rig_;
@@ -100,6 +104,7 @@ private:
         bool animated;
         std::array<int, 3> channel;
         std::array<std::size_t, 3> at;
+        bool rotationAsStored;
     };
     std::vector<Step> steps_;
     bool hasOthers_ = false;              // channels of morph weights (or other node properties)

@@ -116,7 +116,7 @@ void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, c
     }
 }
 
-void checkOutputPaths(const Document& doc, const fs::path& input, const fs::path& output, const JobOptions& o) {
+void checkOutputPaths(const Document& doc, const fs::path& output, const JobOptions& o) {
     if (o.inPlace || output == "-") return;
     // The input itself was checked before it was read; a .gltf's .bin or copied images must not land on
     // a file the input reads either.

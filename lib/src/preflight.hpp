@@ -22,7 +22,7 @@ RetimePlan planFor(const Document& doc, std::size_t animation, const RetimeOptio
 void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, const JobOptions& o, const std::filesystem::path& input);
 
 // Error(Usage) when a file the output writes (its buffer, copied images) is one the input reads.
-void checkOutputPaths(const Document& doc, const std::filesystem::path& input, const std::filesystem::path& output, const JobOptions& o);
+void checkOutputPaths(const Document& doc, const std::filesystem::path& output, const JobOptions& o);
 
 // Bytes of the accessors the selected animations' samplers read now (before they are replaced).
 std::size_t animationBytes(const Document& doc, const std::set<std::size_t>& chosen);

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "retime/metric.hpp"
 #include "retime/rotation.hpp"
 
 namespace retime {
@@ -58,6 +59,30 @@ Rounded best(const Quat& q, double scale, int perComponent, Choices&& choice) {
     return out;
 }
 
+// 16 bits: of the 16 ways to round each component down or up, the one nearest to unit length among
+// those within `maxChord` of the key (rounding to nearest always is). A player that does not renormalize
+// draws a key of length L as (1 - L^2) I + L^2 R, so length error is vertex error there; the angle bound
+// stays the one rounding to nearest gives.
+Rounded nearestToUnit(const Quat& q, const double* in, double scale, double maxChord) {
+    Rounded out;
+    for (int mask = 0; mask < 16; ++mask) {
+        Rounded r;
+        double len2 = 0.0;
+        for (int i = 0; i < 4; ++i) {
+            const double c = std::max(-scale, std::min(scale, mask >> i & 1 ? std::ceil(in[i]) : std::floor(in[i])));
+            r.c[i] = std::max(float(c) / float(scale), -1.0f);  // exactly what a reader decodes
+            len2 += double(r.c[i]) * r.c[i];
+        }
+        if (len2 == 0.0) continue;
+        const double len = std::sqrt(len2);
+        r.lengthError = std::abs(len - 1.0);
+        r.angle = chordTo(q, r.c, len);
+        if (r.angle > maxChord) continue;
+        if (r.lengthError < out.lengthError || (r.lengthError == out.lengthError && r.angle < out.angle)) out = r;
+    }
+    return out;
+}
+
 }  // namespace
 
 double quantizeRotations(Track& t, int bits) {
@@ -68,11 +93,13 @@ double quantizeRotations(Track& t, int bits) {
         float* v = t.value(k);
         const Quat q = glm::normalize(fromXYZW(v));
         const double in[4] = {q.x * scale, q.y * scale, q.z * scale, q.w * scale};
-        // 16 bits: the nearest integers are unit to 1e-4 and within half a step, which no other choice
-        // improves by more than rounding noise. 8 bits: each component rounded down or up, and if none of
-        // those 16 is unit enough, one step further too.
-        Rounded r = best(q, scale, 1, [&](int i, int) { return std::round(in[i]); });
-        if (bits == 8) {
+        // 8 bits: each component rounded down or up, and if none of those 16 is unit enough (the
+        // validator's slack), one step further too; the nearest in angle among those.
+        Rounded r;
+        if (bits == 16) {
+            const Rounded nearest = best(q, scale, 1, [&](int i, int) { return std::round(in[i]); });
+            r = nearestToUnit(q, in, scale, std::max(nearest.angle, chordOfDegrees(quantizationBound(16))));
+        } else {
             r = best(q, scale, 2, [&](int i, int up) { return up ? std::ceil(in[i]) : std::floor(in[i]); });
             if (r.lengthError > kUnitSlack)
                 r = best(q, scale, 4, [&](int i, int step) { return std::floor(in[i]) + double(step - 1); });

@@ -21,7 +21,7 @@ struct Totals {
 
     void add(const ChannelReport& c) {
         ++channels, keysIn += c.keysIn, keysOut += c.keysOut, flips += c.flipsFixed;
-        if (c.deviation) worst[c.unit()] = std::max(worst[c.unit()], c.deviation->max);
+        if (c.deviation) worst[c.unit()] = std::max(worst[c.unit()], c.deviation->max * c.worldScale);
     }
     void add(const Totals& t) {
         channels += t.channels, keysIn += t.keysIn, keysOut += t.keysOut, flips += t.flips;
@@ -105,11 +105,17 @@ Json channelJson(const ChannelReport& c) {
     if (c.repairs.any())
         jc["repairs"] = {{"duplicateTimes", c.repairs.duplicateTimes}, {"invalidValues", c.repairs.invalidValues},
                          {"normalizedRotations", c.repairs.normalizedRotations}};
-    if (c.deviation)
-        jc["maxDeviation"] = {{"value", number(c.deviation->max)}, {"unit", c.unit()}, {"atTime", number(c.deviation->atTime)}};
-    if (c.reductionDeviation)
-        jc["reductionDeviation"] = {{"value", number(c.reductionDeviation->max)}, {"unit", c.unit()}, {"atTime", number(c.reductionDeviation->atTime)}};
+    // Translations in the scene's units (at most the parent's largest scale times the local figure),
+    // with the local figure beside them where a parent scales.
+    auto figure = [&](const Deviation& d) {
+        Json j = {{"value", number(d.max * c.worldScale)}, {"unit", c.unit()}, {"atTime", number(d.atTime)}};
+        if (c.worldScale != 1.0) j["localValue"] = number(d.max), j["worldScale"] = number(c.worldScale);
+        return j;
+    };
+    if (c.deviation) jc["maxDeviation"] = figure(*c.deviation);
+    if (c.reductionDeviation) jc["reductionDeviation"] = figure(*c.reductionDeviation);
     if (c.exceedsMaxError) jc["exceedsMaxError"] = true;
+    if (c.exceedsTolerance) jc["exceedsTolerance"] = true;
     return jc;
 }
 
@@ -120,7 +126,7 @@ Json fileReportJson(const FileReport& r) {
     f["input"] = r.input;
     f["output"] = r.output;
     f["status"] = r.written ? "written" : r.maxErrorExceeded ? "max-error-exceeded"
-                : r.maxVertexErrorExceeded ? "max-vertex-error-exceeded" : "not-written";
+                : r.maxVertexErrorExceeded ? "max-vertex-error-exceeded" : r.toleranceExceeded ? "tolerance-exceeded" : "not-written";
     Json anims = Json::array();
     Totals fileTotals;
     PoseTotals filePose;
@@ -134,6 +140,15 @@ Json fileReportJson(const FileReport& r) {
         }
         ja["channels"] = std::move(channels);
         if (a.pose) poseJson(a, ja);
+        if (!a.compaction.empty()) {
+            // The compacted pose against the unreduced one, per skin: what the vertex bound held it to.
+            Json bound = Json::array();
+            for (const CompactResult::Skin& s : a.compaction)
+                bound.push_back({{"skin", s.deviation.skin}, {"value", number(s.deviation.max)}, {"limit", number(s.limit)}, {"unit", "units"},
+                                 {"atTime", number(s.deviation.atTime)}, {"vertex", s.deviation.vertex}});
+            ja["compactionVertexDeviation"] = std::move(bound);
+            if (a.vertexToleranceExceeded) ja["exceedsVertexTolerance"] = true;
+        }
         Json jt = totals.json();
         PoseTotals pose;
         pose.add(a);

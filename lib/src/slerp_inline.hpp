@@ -108,8 +108,9 @@ inline Quat slerpAt(const SlerpArc& arc, double u) {
 
 // The rotation matrix of a quaternion, normalized first (rotation.hpp's toMatrix3 is this; the pose
 // players call it per node and time).
-inline glm::dmat3 rotationMatrix(const Quat& qIn) {
-    const Quat q = normalized(qIn);
+// The rotation matrix of q taken as it is (the textbook formula, which assumes unit length): for a q of
+// length L it is (1 - L^2) I + L^2 R, what a player that does not renormalize draws.
+inline glm::dmat3 rotationMatrixAsStored(const Quat& q) {
     const double x = q.x, y = q.y, z = q.z, w = q.w;
     glm::dmat3 m;  // column-major: m[column][row]
     m[0][0] = 1 - 2 * (y * y + z * z);
@@ -123,5 +124,7 @@ inline glm::dmat3 rotationMatrix(const Quat& qIn) {
     m[2][2] = 1 - 2 * (x * x + y * y);
     return m;
 }
+
+inline glm::dmat3 rotationMatrix(const Quat& q) { return rotationMatrixAsStored(normalized(q)); }
 
 }  // namespace retime::slerp_inline

@@ -9,6 +9,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -23,7 +24,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const char kSecret[] = "SECRET-7f3a9c-never-in-an-output";
+// Control bytes inside: a JSON writer always escapes them, so the secret can reach a written file only as
+// bytes read from the secret file, never as a name the fuzzer put in the URI and the output kept.
+const char kSecretText[] = "\x01\x02SECRET-7f3a9c\x03never-in-an-output\x04";
+const std::string kSecret(kSecretText, sizeof kSecretText - 1);
 
 std::string slurp(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
@@ -109,13 +113,16 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         retime::processFile(box.in / "source.gltf", output, job);
     } catch (const retime::Error&) {  // GateError included
     }
-    // Findings.
+    // Findings. A data: URI carries its own bytes (they may be the secret's, and may be embedded): it reads
+    // no file, so only the other findings apply to it.
+    bool selfContained = uri.size() >= 5;
+    for (std::size_t i = 0; selfContained && i < 5; ++i) selfContained = std::tolower(static_cast<unsigned char>(uri[i])) == "data:"[i];
     if (box.outsideNow() != outsideBefore) std::abort();
     for (const fs::path& dir : {box.in, box.out})
         for (auto& e : fs::directory_iterator(dir)) {
             std::error_code ec;
             if (e.is_symlink(ec) || !e.is_regular_file(ec)) continue;
-            if (slurp(e.path()).find(kSecret) != std::string::npos) std::abort();
+            if (!selfContained && slurp(e.path()).find(kSecret) != std::string::npos) std::abort();
         }
     for (auto& [name, bytes] : box.base)
         if (slurp(box.in / name) != bytes) std::abort();

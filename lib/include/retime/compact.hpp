@@ -7,6 +7,7 @@
 #include <optional>
 #include <vector>
 
+#include "retime/deviation.hpp"
 #include "retime/document.hpp"
 #include "retime/pose.hpp"
 #include "retime/reduce.hpp"
@@ -15,11 +16,20 @@
 
 namespace retime {
 
-// Off unless `enabled` or `quantizeBits` is set.
+// Off unless `enabled` or `quantizeBits` is set. Tolerances are in world units (a translation under a
+// scaled parent gets the share of it that the parent's largest scale over the clip leaves). Reduction
+// without any tolerance given, on a file with skins, is bound by the vertices: kDefaultVertexTolerance
+// of each skin's rest diagonal, with the channel tolerances as a floor.
 struct ReduceOptions {
     bool enabled = false;
     Tolerances tolerances;
-    bool translationGiven = false;          // else 1e-5 of the scene's bounding-box diagonal, at least 1e-6
+    // Which tolerances were asked for: those are checked on the final output (quantized and all), a
+    // figure past one failing the file (a gate). The others are defaults (translation: 1e-5 of the
+    // scene's bounding-box diagonal, at least 1e-6).
+    struct Given {
+        bool rotation = false, translation = false, scale = false, weights = false;
+        bool any() const { return rotation || translation || scale || weights; }
+    } given;
     std::optional<double> vertexTolerance;  // bound by skinned-vertex deviation instead (units, or a fraction)
     bool vertexRelative = false;            // vertexTolerance is a fraction of each skin's rest diagonal
     bool dropRestChannels = false;          // remove constant channels equal to their node's rest value
@@ -27,11 +37,14 @@ struct ReduceOptions {
     bool active() const { return enabled || quantizeBits; }
 };
 
+constexpr double kDefaultVertexTolerance = 1e-4;  // of each skin's rest diagonal
+
 // What the stage needs of the file besides the tracks.
 struct CompactScene {
     const Rig* rig = nullptr;       // rest values (constant and rest channels), the hierarchy
-    const Skins* skins = nullptr;   // with a vertex tolerance: the meshes whose vertices bound it
+    const Skins* skins = nullptr;   // the meshes whose vertices bound the reduction (a vertex tolerance, or none given)
     double diagonal = 0.0;          // of the scene at rest: the default translation tolerance's scale
+    std::vector<double> worldScales;  // per node, largestParentScales (pose.hpp); empty: 1 everywhere
 };
 
 // Per channel, what compaction made of it.
@@ -40,10 +53,26 @@ struct ChannelCompaction {
     bool dropped = false;   // constant at its node's rest value and removed (dropRestChannels)
 };
 
+struct CompactResult {
+    std::vector<ChannelCompaction> channels;
+    // With a vertex bound (given, or the default one): each skin's largest vertex deviation of the
+    // compacted pose (quantized, played as a player that does not renormalize plays it) from the
+    // unreduced one, against the bound's distance for that skin.
+    struct Skin {
+        SkinDeviation deviation;
+        double limit = 0.0;
+    };
+    std::vector<Skin> skins;
+    bool vertexGiven = false;  // the bound was asked for: a skin past it fails the file
+};
+
 // `unreduced` (the output as resampled, hemisphere-aligned) compacted into `tracks`, one per channel.
-// Throws Error(Usage) when quantization alone would exceed the rotation tolerance.
-std::vector<ChannelCompaction> compactTracks(const std::vector<Track>& unreduced, std::vector<Track>& tracks, const ReduceOptions& options,
-                                             const CompactScene& scene, int threads = 1);
+CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Track>& tracks, const ReduceOptions& options,
+                            const CompactScene& scene, int threads = 1);
+
+// A tolerance in force for a channel, in its own (local) units: the kind's, a translation's divided by
+// its node's world scale.
+double channelTolerance(const Track& track, const Tolerances& tolerances, const std::vector<double>& worldScales);
 
 // The diagonal of the scene's bounding box at rest: mesh POSITION bounds placed by their nodes' rest
 // world matrices (node origins when there are no meshes).

@@ -61,6 +61,10 @@ struct ChannelReport {
     Repairs repairs;
     std::optional<Deviation> deviation;
     bool exceedsMaxError = false;
+    bool exceedsTolerance = false;        // its reductionDeviation is past a tolerance given (ReduceOptions::given)
+    // A translation's node's largest parent scale over the clip: deviations are measured in the
+    // channel's local units, and at most this times that in the scene's.
+    double worldScale = 1.0;
     ChannelMetric metric() const;  // what its deviation means (metric.hpp)
     const char* unit() const { return metric().unit; }
 };
@@ -72,6 +76,10 @@ struct AnimationReport {
     std::vector<ChannelReport> channels;
     std::optional<PoseDeviation> pose;  // skins and props, when measured
     std::vector<bool> skinExceeds, nodeExceeds;  // against maxVertexError, per pose entry
+    // With a vertex bound on compaction: each skin's compacted pose against the unreduced one, and its
+    // limit; `vertexToleranceExceeded` when a given bound was not met.
+    std::vector<CompactResult::Skin> compaction;
+    bool vertexToleranceExceeded = false;
 };
 
 struct FileReport {
@@ -82,6 +90,7 @@ struct FileReport {
     std::size_t animationBytesIn = 0, animationBytesOut = 0;  // accessors the replaced samplers read / the new ones
     bool maxErrorExceeded = false;        // a rotation channel passed maxErrorDegrees
     bool maxVertexErrorExceeded = false;  // a skin or prop passed maxVertexError
+    bool toleranceExceeded = false;       // compacted output past a tolerance given (ReduceOptions)
     // The selected animations as they would have been written, when a gate stopped the write and
     // JobOptions::keepOutputOnGate asked for them (encodeAnimations takes them as they are).
     std::shared_ptr<const std::vector<Clip>> gateOutput;

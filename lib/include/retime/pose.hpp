@@ -44,6 +44,12 @@ std::optional<NodeTarget> nodeTarget(const Track& track);
 
 
 
+// Per node, the largest factor by which its parents can scale its translation over the clip: the product,
+// over its ancestors, of each one's largest scale component (at rest, or the largest an animated scale
+// reaches in `tracks`). What turns a world tolerance into a local one, and a local deviation into (at
+// most) a world one.
+std::vector<double> largestParentScales(const Rig& rig, const std::vector<const Track*>& tracks);
+
 glm::dmat4 composeTRS(const glm::dvec3& t, const Quat& r, const glm::dvec3& s);
 
 }  // namespace retime
