@@ -5,6 +5,8 @@
 #include <fstream>
 
 #include "../samples/builder.hpp"
+#include "retime/deviation.hpp"
+#include "retime/format.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
 #include "retime/quantize.hpp"
@@ -139,6 +141,97 @@ TEST(Compact, EightBitsNeedARoomyTolerance) {
     EXPECT_TRUE(validate({dir / "a.glb"}, &report)) << report;
     retime::Asset a = retime::readAsset(dir / "a.glb");
     EXPECT_EQ(a.document.json["accessors"][a.document.json["animations"][0]["samplers"][0]["output"].get<std::size_t>()]["componentType"], 5120);
+}
+
+// A centimetre scene brought to metres the other way round: the root scaled 200, the hips translating by
+// local amounts that are centimetres in the world.
+fs::path scaledRootFile(const fs::path& dir) {
+    samples::Builder b;
+    b.push("nodes", {{"name", "root"}, {"scale", {200.0, 200.0, 200.0}}, {"children", {1}}});
+    b.push("nodes", {{"name", "hips"}});
+    b.json["scenes"] = {{{"nodes", {0}}}};
+    b.json["scene"] = 0;
+    std::vector<float> t, tv;
+    for (int k = 0; k <= 48; ++k) {
+        t.push_back(float(k / 24.0));
+        tv.insert(tv.end(), {float(1e-4 * std::sin(k * 0.7)), float(5e-3 + 2e-5 * std::cos(k * 0.3)), 0.0f});
+    }
+    Json anim = {{"name", "sway"}, {"channels", Json::array()}, {"samplers", Json::array()}};
+    anim["samplers"].push_back({{"input", b.floats(t, "SCALAR", true)}, {"output", b.floats(tv, "VEC3")}});
+    anim["channels"].push_back({{"sampler", 0}, {"target", {{"node", 1}, {"path", "translation"}}}});
+    b.push("animations", anim);
+    retime::writeDocument(b.finish(""), dir / "scaled_root.glb", {true});
+    return dir / "scaled_root.glb";
+}
+
+TEST(Compact, TranslationTolerancesAreInWorldUnits) {
+    fs::path dir = freshDir("compact-world");
+    const fs::path in = scaledRootFile(dir);
+    // 0.001 world units is 5e-6 local: the 1e-4 local sway (0.02 in the world) must stay
+    ToolRun r = runTool({"convert", in.string(), "-o", (dir / "a.glb").string(), "--reduce", "--translation-tolerance", "0.001", "--report", "-", "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const Json ch = Json::parse(r.out)["files"][0]["animations"][0]["channels"][0];
+    EXPECT_GT(retime::readAsset(dir / "a.glb").clips[0].tracks[0].keyCount(), 10u);
+    const double world = ch["reductionDeviation"]["value"].get<double>();
+    EXPECT_LE(world, 0.001 * (1 + 1e-9)) << ch.dump();
+    EXPECT_GT(world, 0.0);
+    // the figure is in world units, the local one beside it
+    EXPECT_EQ(ch["reductionDeviation"]["worldScale"].get<double>(), 200.0);
+    EXPECT_NEAR(ch["reductionDeviation"]["localValue"].get<double>() * 200.0, world, world * 1e-6);
+    // checked independently: the output's local translation within 0.001 / 200 of the source's
+    retime::Asset src = retime::readAsset(in), out = retime::readAsset(dir / "a.glb");
+    EXPECT_LE(retime::measureDeviation(src.clips[0].tracks[0], out.clips[0].tracks[0], retime::TimeMap{}).max * 200.0, 0.001 * (1 + 1e-6));
+    // a tolerance of 0.05 world units lets the 0.02 sway go: the channel holds still
+    r = runTool({"convert", in.string(), "-o", (dir / "b.glb").string(), "--reduce", "--translation-tolerance", "0.05", "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_LE(retime::readAsset(dir / "b.glb").clips[0].tracks[0].keyCount(), 2u);
+    std::string report;
+    EXPECT_TRUE(validate({dir / "a.glb", dir / "b.glb"}, &report)) << report;
+}
+
+TEST(Compact, AGivenToleranceIsAGateOnTheFinalOutput) {
+    fs::path dir = freshDir("compact-gate");
+    // 16-bit rotations alone round by up to quantizationBound(16) degrees: a tolerance below that fails
+    const std::string tight = retime::formatNumber(retime::quantizationBound(16) / 20);
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "30", "--reduce",
+                         "--rotation-tolerance", tight, "--quantize-rotations", "16"});
+    EXPECT_EQ(r.exitCode, 3) << r.err;
+    EXPECT_NE(r.err.find("past --rotation-tolerance"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "a.glb"));
+    // a vertex tolerance far below what 16 bits give, the same: exit 3, no output
+    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "b.glb").string(), "--fps", "30", "--vertex-tolerance",
+                 "1e-9", "--quantize-rotations", "16"});
+    EXPECT_EQ(r.exitCode, 3) << r.err;
+    EXPECT_NE(r.err.find("exceeds --vertex-tolerance"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "b.glb"));
+}
+
+// Reduction never makes the output bigger, and a larger tolerance never makes it bigger either.
+TEST_P(Compact, BytesNeverGrowWithTheTolerance) {
+    const fs::path input = GetParam().path;
+    fs::path dir = freshDir("compact-ladder-" + input.stem().string());
+    auto bytes = [&](std::vector<std::string> options) {
+        std::vector<std::string> args = {"resample", input.string(), "-o", (dir / "o.glb").string(), "--fps", "30", "--report", "-", "-q"};
+        args.insert(args.end(), options.begin(), options.end());
+        ToolRun r = runTool(args);
+        EXPECT_EQ(r.exitCode, 0) << r.err;
+        return r.exitCode ? std::size_t(0) : Json::parse(r.out)["files"][0]["animationBytes"]["out"].get<std::size_t>();
+    };
+    const std::size_t plain = bytes({});
+    std::size_t last = plain;
+    for (const char* degrees : {"0.001", "0.01", "0.1", "1", "10"}) {
+        const std::size_t b = bytes({"--reduce", "--rotation-tolerance", degrees, "--translation-tolerance", degrees, "--scale-tolerance",
+                                     degrees, "--weights-tolerance", degrees});
+        EXPECT_LE(b, last) << "tolerance " << degrees;
+        last = b;
+    }
+    std::size_t lastQuantized = bytes({"--quantize-rotations", "16"});
+    EXPECT_LE(lastQuantized, plain);
+    for (const char* degrees : {"0.01", "0.1", "1", "10"}) {
+        const std::size_t b = bytes({"--reduce", "--quantize-rotations", "16", "--rotation-tolerance", degrees});
+        EXPECT_LE(b, lastQuantized) << "16 bits, rotation tolerance " << degrees;
+        lastQuantized = b;
+    }
 }
 
 TEST(Compact, VertexToleranceBoundsTheSkin) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 
 #include "retime/deviation.hpp"
 #include "retime/error.hpp"
@@ -93,41 +94,152 @@ void collapseConstants(std::vector<Track>& tracks, const std::vector<double>& to
     }
 }
 
-// Per animation, one time grid for every channel when that takes fewer bytes than each channel's own
-// (equal grids are stored once either way). Inserting keys on a LINEAR or STEP curve does not change it.
-void shareGridIfCheaper(std::vector<Track>& tracks) {
-    std::vector<std::size_t> members;
-    for (std::size_t i = 0; i < tracks.size(); ++i)
-        if (!tracks[i].dropped && tracks[i].keyCount() > 1 && tracks[i].interpolation != Interpolation::CubicSpline) members.push_back(i);
-    if (members.size() < 2) return;
+// What a key of a track costs in the output's binary data once stored as `bits` (rotations; 0: floats).
+// Elements are padded to 4 bytes, as glTF asks of vertex-attribute-like accessors.
+std::size_t valueBytesPerKey(const Track& t, int bits) {
+    const std::size_t nc = std::size_t(t.components) * std::size_t(t.elementsPerKey());
+    if (!t.rotation || bits == 0) return nc * 4;
+    return (nc * std::size_t(bits / 8) + 3) / 4 * 4;
+}
+
+// A times accessor's JSON (with its min and max) is about this many bytes: what one more grid costs
+// besides its floats.
+constexpr std::size_t kTimesAccessorBytes = 112;
+
+bool storesOwnGrid(const Track& t) { return !t.dropped && !t.keepSource && t.keyCount() > 0; }
+
+// The bytes an animation's tracks take as the encoder lays them out: each distinct times array once,
+// with its accessor, and every kept track's values.
+std::size_t layoutBytes(const std::vector<Track>& tracks, int bits) {
     std::vector<const std::vector<float>*> grids;
-    std::size_t own = 0;
-    std::vector<float> all;
-    for (std::size_t i : members) {
-        const Track& t = tracks[i];
+    std::size_t bytes = 0;
+    for (const Track& t : tracks) {
+        if (!storesOwnGrid(t)) continue;
+        bytes += t.keyCount() * valueBytesPerKey(t, bits);
         bool seen = false;
         for (const auto* g : grids) seen = seen || *g == t.times;
-        if (!seen) grids.push_back(&t.times), own += t.keyCount() * 4;
-        own += t.values.size() * 4;
-        all.insert(all.end(), t.times.begin(), t.times.end());
+        if (!seen) grids.push_back(&t.times), bytes += t.keyCount() * 4 + kTimesAccessorBytes;
     }
+    return bytes;
+}
+
+// Reduction keeps each channel's own subset of the grid, so each would get its own times accessor.
+// Channels whose kept sets are alike share one instead: the union of their sets, the channel's curve
+// evaluated at the times it did not keep (on a LINEAR or STEP curve an inserted key changes nothing).
+// Greedy, cheapest merge first, while a merge saves bytes; each group's cost is its union's times plus
+// every member's values at them. The pairwise search is bounded (a file with very many distinct grids
+// gets the all-or-nothing choice between one shared grid and each its own).
+void shareTimeGrids(std::vector<Track>& tracks, int bits) {
+    std::vector<std::size_t> members;
+    for (std::size_t i = 0; i < tracks.size(); ++i)
+        if (storesOwnGrid(tracks[i]) && tracks[i].keyCount() > 1 && tracks[i].interpolation != Interpolation::CubicSpline) members.push_back(i);
+    if (members.size() < 2) return;
+    std::vector<float> all;
+    for (std::size_t i : members) all.insert(all.end(), tracks[i].times.begin(), tracks[i].times.end());
     std::sort(all.begin(), all.end());
     all.erase(std::unique(all.begin(), all.end()), all.end());
-    std::size_t shared = all.size() * 4;
-    for (std::size_t i : members) shared += all.size() * std::size_t(tracks[i].components) * 4;
-    if (shared >= own) return;
+    const std::size_t words = (all.size() + 63) / 64;
+    struct Group {
+        std::vector<std::uint64_t> keys;  // bit k: all[k] is a time of this group
+        std::size_t count = 0;            // its popcount
+        std::size_t valueBytes = 0;       // per key, over the members
+        std::vector<std::size_t> tracks;
+        bool live = true;
+        float first = 0, last = 0;  // only groups over the same range merge: a channel's ends stay its own
+    };
+    std::vector<Group> groups;
     for (std::size_t i : members) {
-        Track& t = tracks[i];
-        Track g = t;
-        g.times = all;
-        g.values.resize(all.size() * std::size_t(t.components));
-        Cursor cursor(t);
-        std::vector<double> v(std::size_t(t.components));
-        for (std::size_t k = 0; k < all.size(); ++k) {
-            cursor.evaluate(all[k], v.data());
-            for (int c = 0; c < t.components; ++c) g.values[k * std::size_t(t.components) + std::size_t(c)] = float(v[std::size_t(c)]);
+        const Track& t = tracks[i];
+        Group* same = nullptr;
+        for (Group& g : groups)
+            if (tracks[g.tracks.front()].times == t.times) same = &g;
+        if (!same) {
+            groups.push_back(Group{std::vector<std::uint64_t>(words, 0), t.keyCount(), 0, {}, true, t.times.front(), t.times.back()});
+            same = &groups.back();
+            for (float time : t.times) {
+                const std::size_t k = std::size_t(std::lower_bound(all.begin(), all.end(), time) - all.begin());
+                same->keys[k / 64] |= std::uint64_t(1) << (k % 64);
+            }
         }
-        t = std::move(g);
+        same->tracks.push_back(i);
+        same->valueBytes += valueBytesPerKey(t, bits);
+    }
+    auto unionCount = [&](const Group& a, const Group& b) {
+        std::size_t n = 0;
+        for (std::size_t w = 0; w < words; ++w) n += std::size_t(__builtin_popcountll(a.keys[w] | b.keys[w]));
+        return n;
+    };
+    // bytes saved by merging (negative: it would cost)
+    auto saving = [&](const Group& a, const Group& b) {
+        if (a.first != b.first || a.last != b.last) return 0.0;
+        const double before = double(a.count * (4 + a.valueBytes) + b.count * (4 + b.valueBytes) + 2 * kTimesAccessorBytes);
+        const double after = double(unionCount(a, b) * (4 + a.valueBytes + b.valueBytes) + kTimesAccessorBytes);
+        return before - after;
+    };
+    auto merge = [&](Group& into, Group& from) {
+        for (std::size_t w = 0; w < words; ++w) into.keys[w] |= from.keys[w];
+        into.count = unionCount(into, into);
+        into.valueBytes += from.valueBytes;
+        into.tracks.insert(into.tracks.end(), from.tracks.begin(), from.tracks.end());
+        from.live = false;
+    };
+    const double pairWork = double(groups.size()) * double(groups.size()) * double(words);
+    if (groups.size() > 1 && pairWork <= 4e8) {
+        // each group's best partner, kept up to date as groups merge
+        std::vector<std::pair<double, std::size_t>> best(groups.size(), {0.0, 0});
+        auto findBest = [&](std::size_t g) {
+            best[g] = {0.0, g};
+            for (std::size_t h = 0; h < groups.size(); ++h)
+                if (h != g && groups[h].live) {
+                    const double s = saving(groups[g], groups[h]);
+                    if (s > best[g].first) best[g] = {s, h};
+                }
+        };
+        for (std::size_t g = 0; g < groups.size(); ++g) findBest(g);
+        for (;;) {
+            std::size_t g = groups.size();
+            for (std::size_t i = 0; i < groups.size(); ++i)
+                if (groups[i].live && best[i].first > 0 && (g == groups.size() || best[i].first > best[g].first)) g = i;
+            if (g == groups.size()) break;
+            const std::size_t h = best[g].second;
+            merge(groups[g], groups[h]);
+            findBest(g);
+            for (std::size_t i = 0; i < groups.size(); ++i) {
+                if (!groups[i].live || i == g) continue;
+                if (best[i].second == g || best[i].second == h) findBest(i);
+                else if (const double s = saving(groups[i], groups[g]); s > best[i].first) best[i] = {s, g};
+            }
+        }
+    } else {
+        Group one = groups.front();
+        one.live = true;
+        double own = 0.0;
+        for (const Group& g : groups) own += double(g.count * (4 + g.valueBytes) + kTimesAccessorBytes);
+        for (std::size_t i = 1; i < groups.size(); ++i)
+            if (groups[i].first == one.first && groups[i].last == one.last) merge(one, groups[i]);
+            else own -= double(groups[i].count * (4 + groups[i].valueBytes) + kTimesAccessorBytes);
+        if (double(one.count * (4 + one.valueBytes) + kTimesAccessorBytes) >= own) return;
+        groups.front() = std::move(one);
+    }
+    for (const Group& g : groups) {
+        if (!g.live || g.tracks.size() < 2) continue;
+        std::vector<float> times;
+        for (std::size_t k = 0; k < all.size(); ++k)
+            if (g.keys[k / 64] >> (k % 64) & 1) times.push_back(all[k]);
+        for (std::size_t i : g.tracks) {
+            Track& t = tracks[i];
+            if (t.times == times) continue;
+            Track shared = t;
+            shared.times = times;
+            shared.values.resize(times.size() * std::size_t(t.components));
+            Cursor cursor(t);
+            std::vector<double> v(std::size_t(t.components));
+            for (std::size_t k = 0; k < times.size(); ++k) {
+                cursor.evaluate(times[k], v.data());
+                for (int c = 0; c < t.components; ++c) shared.values[k * std::size_t(t.components) + std::size_t(c)] = float(v[std::size_t(c)]);
+            }
+            t = std::move(shared);
+        }
     }
 }
 
@@ -267,7 +379,14 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
         });
         if (r.enabled) {
             collapseConstants(tracks, tol, *scene.rig, r.dropRestChannels, result.channels);
-            shareGridIfCheaper(tracks);
+            shareTimeGrids(tracks, r.quantizeBits);
+            // Reduction must never make the output bigger: the clip's unreduced layout (one grid, its
+            // constant channels collapsed alike) when that is no larger.
+            std::vector<Track> plain = unreduced;
+            std::vector<ChannelCompaction> plainChannels(unreduced.size());
+            collapseConstants(plain, tol, *scene.rig, r.dropRestChannels, plainChannels);
+            if (layoutBytes(plain, r.quantizeBits) <= layoutBytes(tracks, r.quantizeBits))
+                tracks = std::move(plain), result.channels = std::move(plainChannels);
             for (Track& t : tracks) alignHemispheres(t);
         }
         if (r.quantizeBits)
