@@ -245,18 +245,17 @@ std::vector<fs::path> writeKeepingLayout(const Document& doc, const fs::path& pa
     return set.committed();
 }
 
-// `memory`: the whole file into that string instead of any file (what "-" writes, not sent anywhere).
-std::vector<fs::path> write(const Document& doc, const fs::path& path, FileFormat format, const WriteOptions& options,
-                            std::string* memory = nullptr) {
-    Json j = doc.json;
-    Layout layout;
-    const bool toStdout = path == "-" || memory;
-    const fs::path outDir = toStdout ? fs::path(".") : outputDir(path);
-    const std::shared_ptr<const ReadRoots> roots = rootsOf(doc);
-    // A .gltf that holds its buffer and images as data: URIs.
-    const bool selfContained = format == FileFormat::Gltf && (toStdout || options.embedResources);
+// A buffer without bytes to write (a meshopt fallback, whose views were decoded at load; a buffer without
+// uri or a remote one whose views nothing read) stays a buffer of its own, its JSON as it was and its
+// views at their offsets in it; the data buffer comes first.
+bool isDataless(const Document& doc, std::size_t b, std::size_t sourceBuffers) {
+    return b < sourceBuffers && ((b < doc.bufferDecoded.size() && doc.bufferDecoded[b]) ||
+                                 (b < doc.bufferUnavailable.size() && !doc.bufferUnavailable[b].empty()));
+}
 
-    // bufferViews, in order, into one buffer; views with the same source range stay shared.
+// bufferViews, in order, into the one output buffer; views with the same source range stay shared.
+// Returns the views left on dataless buffers, with their source buffer.
+std::vector<std::pair<std::size_t, std::size_t>> placeBufferViews(const Document& doc, Json& j, Layout& layout) {
     std::map<std::tuple<std::size_t, std::size_t, std::size_t>, std::size_t> placed;
     auto place = [&](std::size_t b, std::size_t off, std::size_t len) {
         if (b >= doc.buffers.size() || off > doc.buffers[b].size() || len > doc.buffers[b].size() - off)
@@ -267,51 +266,56 @@ std::vector<fs::path> write(const Document& doc, const fs::path& path, FileForma
         placed.emplace(key, at);
         return at;
     };
-    // A buffer without bytes to write (a meshopt fallback, whose views were decoded at load; a buffer
-    // without uri or a remote one whose views nothing read) stays a buffer of its own, its JSON as it
-    // was and its views at their offsets in it; the data buffer comes first.
     const std::size_t sourceBuffers = j.contains("buffers") ? j["buffers"].size() : 0;
-    auto dataless = [&](std::size_t b) {
-        return b < sourceBuffers && ((b < doc.bufferDecoded.size() && doc.bufferDecoded[b]) ||
-                                     (b < doc.bufferUnavailable.size() && !doc.bufferUnavailable[b].empty()));
-    };
-    std::vector<std::pair<std::size_t, std::size_t>> carriedViews;  // (view, source buffer)
-    if (j.contains("bufferViews")) {
-        for (std::size_t v = 0; v < j["bufferViews"].size(); ++v) {
-            Json& bv = j["bufferViews"][v];
-            // Compressed views keep their compressed bytes as stored.
-            if (Json* m = meshoptOf(bv)) {
-                const std::size_t at = place((*m)["buffer"].get<std::size_t>(), m->value("byteOffset", std::size_t(0)), (*m)["byteLength"].get<std::size_t>());
-                (*m)["buffer"] = 0;
-                if (at != 0 || m->contains("byteOffset")) (*m)["byteOffset"] = at;
-            }
-            const std::size_t b = bv["buffer"];
-            if (dataless(b)) {
-                carriedViews.emplace_back(v, b);
-                continue;
-            }
-            const std::size_t at = place(b, bv.value("byteOffset", std::size_t(0)), bv["byteLength"].get<std::size_t>());
-            bv["buffer"] = 0;
-            if (at != 0 || bv.contains("byteOffset")) bv["byteOffset"] = at;
+    std::vector<std::pair<std::size_t, std::size_t>> carriedViews;
+    if (!j.contains("bufferViews")) return carriedViews;
+    for (std::size_t v = 0; v < j["bufferViews"].size(); ++v) {
+        Json& bv = j["bufferViews"][v];
+        // Compressed views keep their compressed bytes as stored.
+        if (Json* m = meshoptOf(bv)) {
+            const std::size_t at = place((*m)["buffer"].get<std::size_t>(), m->value("byteOffset", std::size_t(0)), (*m)["byteLength"].get<std::size_t>());
+            (*m)["buffer"] = 0;
+            if (at != 0 || m->contains("byteOffset")) (*m)["byteOffset"] = at;
         }
+        const std::size_t b = bv["buffer"];
+        if (isDataless(doc, b, sourceBuffers)) {
+            carriedViews.emplace_back(v, b);
+            continue;
+        }
+        const std::size_t at = place(b, bv.value("byteOffset", std::size_t(0)), bv["byteLength"].get<std::size_t>());
+        bv["buffer"] = 0;
+        if (at != 0 || bv.contains("byteOffset")) bv["byteOffset"] = at;
     }
+    return carriedViews;
+}
 
-    // External images: embedded in a .glb or a self-contained .gltf, copied beside a .gltf written
-    // elsewhere. Every byte of them is read through the boundary (ReadRoots), and every copy lands
-    // inside the output's folder under a name no other file of the run has.
-    struct Copy {
-        const ImageFile* image;
-        fs::path destination;
-    };
+// Where an external image goes when the .gltf is written to another folder.
+struct Copy {
+    const ImageFile* image;
+    fs::path destination;
+};
+
+// How the output is being written, as the image and buffer steps need to know it.
+struct Target {
+    fs::path path, outDir;
+    FileFormat format;
+    bool toStdout = false;
+    bool selfContained = false;  // a .gltf holding its buffer and images as data: URIs
+};
+
+// External images: embedded in a .glb or a self-contained .gltf, copied beside a .gltf written elsewhere.
+// Every byte of them is read through the boundary (ReadRoots), and every copy lands inside the output's
+// folder under a name no other file of the run has. Returns the copies to make.
+std::vector<Copy> placeImages(const Document& doc, const std::vector<ImageFile>& images, const ReadRoots& roots, const Target& to,
+                              const WriteOptions& options, Json& j, Layout& layout) {
     std::vector<Copy> copies;
-    const bool sameDir = !toStdout && sameDirectory(doc, outDir);
-    const std::vector<ImageFile> images = externalImages(doc, *roots);
+    const bool sameDir = !to.toStdout && sameDirectory(doc, to.outDir);
     // Added before references into j are taken: ordered_json moves its values when a key is added.
-    if (format == FileFormat::Glb && !images.empty() && !j.contains("bufferViews")) j["bufferViews"] = Json::array();
+    if (to.format == FileFormat::Glb && !images.empty() && !j.contains("bufferViews")) j["bufferViews"] = Json::array();
     for (const ImageFile& f : images) {
         Json& img = j["images"][f.index];
-        if (format == FileFormat::Glb) {
-            const Mapping& m = mapImage(layout, *roots, f);
+        if (to.format == FileFormat::Glb) {
+            const Mapping& m = mapImage(layout, roots, f);
             Json view = Json::object();
             view["buffer"] = 0;
             view["byteOffset"] = layout.place(m.bytes(), m.size);
@@ -327,28 +331,34 @@ std::vector<fs::path> write(const Document& doc, const fs::path& path, FileForma
                 }
             }
             img = std::move(embedded);
-        } else if (selfContained) {
-            const Mapping& m = mapImage(layout, *roots, f);
+        } else if (to.selfContained) {
+            const Mapping& m = mapImage(layout, roots, f);
             img["uri"] = "data:" + img.value("mimeType", mimeFor(f.relative)) + ";base64," + encodeBase64(m.bytes(), m.size);
         } else if (!sameDir) {
             if (!f.problem.empty()) throw InputError(f.where() + " uri " + f.problem);
-            const fs::path dst = (outDir / f.relative).lexically_normal();
+            const fs::path dst = (to.outDir / f.relative).lexically_normal();
             // A relative URI reaching out of the folder ("../textures/a.png") may already resolve to the
             // source file from the new place too: nothing to copy or read then.
             if (samePath(f.source, dst)) continue;
             if (f.relative.is_absolute() || f.relative.empty() || *f.relative.begin() == "..")
-                throw InputError(f.where() + " uri '" + f.uri + "' would be copied outside the output folder " + outDir.string() +
+                throw InputError(f.where() + " uri '" + f.uri + "' would be copied outside the output folder " + to.outDir.string() +
                                  "; write a .glb or embed the images instead");
-            if (const std::string why = reservedBy(dst, path, options.claims.get()); !why.empty())
+            if (const std::string why = reservedBy(dst, to.path, options.claims.get()); !why.empty())
                 throw InputError(f.where() + " uri '" + f.uri + "' would be copied to " + dst.string() + ", which is " + why);
             copies.push_back({&f, dst});
         }
     }
+    return copies;
+}
 
-    // One buffer keeps the first data buffer's own properties (name, extras, extensions).
+// The buffers list: one data buffer (keeping the first data buffer's own properties: name, extras,
+// extensions) named `binName` or embedded, then the dataless buffers the carried views stay on.
+void assembleBuffers(const Document& doc, const Target& to, const Layout& layout,
+                     const std::vector<std::pair<std::size_t, std::size_t>>& carriedViews, const std::string& binName, Json& j) {
+    const std::size_t sourceBuffers = j.contains("buffers") ? j["buffers"].size() : 0;
     Json buffer = Json::object();
     for (std::size_t b = 0; b < sourceBuffers; ++b)
-        if (!dataless(b)) {
+        if (!isDataless(doc, b, sourceBuffers)) {
             buffer = j["buffers"][b];
             break;
         }
@@ -367,71 +377,58 @@ std::vector<fs::path> write(const Document& doc, const fs::path& path, FileForma
     });
     pruneMeshoptExtensions(j);
     buffer["byteLength"] = layout.size;
-    const std::string binName = toolBufferName(path.stem().string(), contentHash(layout, layout.size));
     if (layout.size == 0) {
         j.erase("buffers");
         if (!carried.empty()) j["buffers"] = std::move(carried);
-    } else {
-        if (format == FileFormat::Gltf) {
-            Json ordered = Json::object();
-            if (selfContained) {
-                std::ostringstream bin;
-                writeSegments(bin, layout, layout.size);
-                const std::string b = bin.str();
-                ordered["uri"] = "data:application/octet-stream;base64," + encodeBase64(reinterpret_cast<const std::uint8_t*>(b.data()), b.size());
-            } else {
-                ordered["uri"] = encodeUri(binName);
-            }
-            for (auto& [k, v] : buffer.items()) ordered[k] = v;
-            buffer = std::move(ordered);
+        return;
+    }
+    if (to.format == FileFormat::Gltf) {
+        Json ordered = Json::object();
+        if (to.selfContained) {
+            std::ostringstream bin;
+            writeSegments(bin, layout, layout.size);
+            const std::string b = bin.str();
+            ordered["uri"] = "data:application/octet-stream;base64," + encodeBase64(reinterpret_cast<const std::uint8_t*>(b.data()), b.size());
+        } else {
+            ordered["uri"] = encodeUri(binName);
         }
-        j["buffers"] = Json::array({buffer});
-        for (Json& c : carried) j["buffers"].push_back(std::move(c));
+        for (auto& [k, v] : buffer.items()) ordered[k] = v;
+        buffer = std::move(ordered);
     }
+    j["buffers"] = Json::array({buffer});
+    for (Json& c : carried) j["buffers"].push_back(std::move(c));
+}
 
-    if (toStdout) {
-        std::ostringstream out;
-        if (format == FileFormat::Glb) writeGlb(out, j, layout);
-        else out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
-        if (memory) *memory = std::move(out).str();
-        else writeStdout(out.str());
-        return {};
-    }
+// A .gltf with its buffer file and image copies, all old-or-new: written beside their final names,
+// committed together. The buffer files the replaced .gltf referred to go once the new one is in place,
+// unless a glTF beside them still names them, the source reads them and is not the file being replaced,
+// or they are not the tool's own (output_files.hpp). So do buffer files this tool named for this output
+// earlier and that a kill left.
+std::vector<fs::path> commitGltfFiles(const Document& doc, const Target& to, const Json& j, const Layout& layout, const std::string& binName,
+                                      const std::vector<Copy>& copies, const ReadRoots& roots, const WriteOptions& options) {
     OutputSet set;
-    if (format == FileFormat::Glb || selfContained) {
-        std::ostream& out = set.create(path);
-        if (format == FileFormat::Glb) writeGlb(out, j, layout);
-        else out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
-        set.finish(out);
-        set.commit(path);
-        return set.committed();
-    }
-    const fs::path binPath = outDir / binName;
+    const fs::path binPath = to.outDir / binName;
     if (layout.size) {
         std::ostream& bin = set.create(binPath);
         writeSegments(bin, layout, layout.size);
         set.finish(bin);
     }
     for (const Copy& c : copies) {
-        const OpenedFile source = roots->open(c.image->uri, c.image->where());
+        const OpenedFile source = roots.open(c.image->uri, c.image->where());
         if (sameBytes(source, c.destination)) continue;  // already there
-        std::ostream& out = set.create(c.destination, &outDir);
+        std::ostream& out = set.create(c.destination, &to.outDir);
         source.stream([&](const std::uint8_t* p, std::size_t n) { out.write(reinterpret_cast<const char*>(p), std::streamsize(n)); });
         set.finish(out);
     }
     {
-        std::ostream& out = set.create(path);
+        std::ostream& out = set.create(to.path);
         out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
         set.finish(out);
     }
-    // The buffer files the replaced .gltf referred to go once the new one is in place, unless a glTF
-    // beside them still names them, the source reads them and is not the file being replaced, or they
-    // are not the tool's own (output_files.hpp). So do buffer files this tool named for this output
-    // earlier and that a kill left.
     const std::vector<fs::path> sourceFiles = options.replacesSource ? std::vector<fs::path>{} : referencedFiles(doc);
-    set.commit(path, [&] {
-        std::vector<fs::path> old = bufferFilesOf(path), obsolete;
-        for (const std::string& name : toolBufferNamesIn(outDir, path.stem().string())) old.push_back(outDir / name);
+    set.commit(to.path, [&] {
+        std::vector<fs::path> old = bufferFilesOf(to.path), obsolete;
+        for (const std::string& name : toolBufferNamesIn(to.outDir, to.path.stem().string())) old.push_back(to.outDir / name);
         for (const fs::path& f : old) {
             bool keep = samePath(f, binPath);
             for (const fs::path& s : sourceFiles) keep = keep || samePath(f, s);
@@ -440,6 +437,44 @@ std::vector<fs::path> write(const Document& doc, const fs::path& path, FileForma
         return obsolete;
     });
     return set.committed();
+}
+
+// `memory`: the whole file into that string instead of any file (what "-" writes, not sent anywhere).
+std::vector<fs::path> write(const Document& doc, const fs::path& path, FileFormat format, const WriteOptions& options,
+                            std::string* memory = nullptr) {
+    Target to;
+    to.path = path, to.format = format;
+    to.toStdout = path == "-" || memory;
+    to.outDir = to.toStdout ? fs::path(".") : outputDir(path);
+    to.selfContained = format == FileFormat::Gltf && (to.toStdout || options.embedResources);
+    const std::shared_ptr<const ReadRoots> roots = rootsOf(doc);
+
+    Json j = doc.json;
+    Layout layout;
+    const auto carriedViews = placeBufferViews(doc, j, layout);
+    const std::vector<ImageFile> images = externalImages(doc, *roots);
+    const std::vector<Copy> copies = placeImages(doc, images, *roots, to, options, j, layout);
+    const std::string binName = toolBufferName(path.stem().string(), contentHash(layout, layout.size));
+    assembleBuffers(doc, to, layout, carriedViews, binName, j);
+
+    if (to.toStdout) {
+        std::ostringstream out;
+        if (format == FileFormat::Glb) writeGlb(out, j, layout);
+        else out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
+        if (memory) *memory = std::move(out).str();
+        else writeStdout(out.str());
+        return {};
+    }
+    if (format == FileFormat::Glb || to.selfContained) {
+        OutputSet set;
+        std::ostream& out = set.create(path);
+        if (format == FileFormat::Glb) writeGlb(out, j, layout);
+        else out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
+        set.finish(out);
+        set.commit(path);
+        return set.committed();
+    }
+    return commitGltfFiles(doc, to, j, layout, binName, copies, *roots, options);
 }
 
 }  // namespace
