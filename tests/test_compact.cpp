@@ -147,3 +147,24 @@ TEST(Compact, ReducedRotationsStayInOneHemisphere) {
 }
 
 }  // namespace
+
+namespace {
+
+// A mesh stored as KHR_mesh_quantization does: normalized SHORT positions, min and max the stored integers.
+TEST(Compact, SceneDiagonalReadsQuantizedPositionsAsTheirValues) {
+    Document doc;
+    doc.json = Json::parse(R"({
+        "asset": {"version": "2.0"},
+        "nodes": [{"mesh": 0, "scale": [2, 2, 2]}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": [{"componentType": 5122, "normalized": true, "count": 2, "type": "VEC3",
+                       "min": [-32767, -32767, -32767], "max": [32767, 32767, 32767]}]
+    })");
+    const Rig rig = rigOf(doc);
+    // the box is [-1, 1] on each axis in the mesh's units, scaled 2 by its node: 4 a side
+    EXPECT_NEAR(sceneDiagonal(doc, rig), 4.0 * std::sqrt(3.0), 1e-12);
+    doc.json["accessors"][0].erase("normalized");  // plain integers are what they say
+    EXPECT_NEAR(sceneDiagonal(doc, rig), 4.0 * 32767 * std::sqrt(3.0), 1e-6);
+}
+
+}  // namespace

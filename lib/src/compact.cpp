@@ -293,7 +293,8 @@ PoseDeviation vertexDeviation(const std::vector<Track>& unreduced, const std::ve
 }  // namespace
 
 // The diagonal of the scene's bounding box at rest: mesh POSITION bounds placed by their nodes' rest world
-// matrices (node origins when there are no meshes). The default translation tolerance scales with it.
+// matrices (node origins when there are no meshes; quantized positions as the values they stand for).
+// The default translation tolerance scales with it.
 double sceneDiagonal(const Document& doc, const Rig& rig) {
     std::vector<glm::dmat4> world(rig.nodes.size(), glm::dmat4(1.0));
     for (int i : rig.order) {
@@ -305,18 +306,7 @@ double sceneDiagonal(const Document& doc, const Rig& rig) {
     auto add = [&](const glm::dvec3& p) { lo = glm::min(lo, p), hi = glm::max(hi, p); };
     for (std::size_t i = 0; i < rig.nodes.size(); ++i) {
         add(glm::dvec3(world[i][3]));
-        const int mesh = rig.nodes[i].mesh;
-        if (mesh < 0) continue;
-        for (const Json& prim : doc.json["meshes"][std::size_t(mesh)]["primitives"]) {
-            if (!prim["attributes"].contains("POSITION")) continue;
-            const Json& a = doc.json["accessors"][prim["attributes"]["POSITION"].get<std::size_t>()];
-            if (!a.contains("min") || !a.contains("max") || a["min"].size() < 3 || a["max"].size() < 3) continue;
-            for (int corner = 0; corner < 8; ++corner) {
-                glm::dvec4 c(0, 0, 0, 1);
-                for (int k = 0; k < 3; ++k) c[k] = (corner >> k & 1 ? a["max"] : a["min"])[std::size_t(k)].get<double>();
-                add(glm::dvec3(world[i] * c));
-            }
-        }
+        for (const glm::dvec3& c : positionCorners(doc, rig.nodes[i].mesh)) add(glm::dvec3(world[i] * glm::dvec4(c, 1.0)));
     }
     return lo.x <= hi.x ? glm::length(hi - lo) : 0.0;
 }

@@ -223,9 +223,9 @@ glm::dvec3 skinVertex(const SkinnedMesh& m, std::size_t v, const std::vector<glm
     return out;
 }
 
-double meshRadius(const Document& doc, int mesh) {
-    double r = 0.0;
-    if (mesh < 0) return r;
+std::vector<glm::dvec3> positionCorners(const Document& doc, int mesh) {
+    std::vector<glm::dvec3> corners;
+    if (mesh < 0) return corners;
     for (const Json& prim : doc.json["meshes"][std::size_t(mesh)]["primitives"]) {
         if (!prim["attributes"].contains("POSITION")) continue;
         const Json& a = doc.json["accessors"][prim["attributes"]["POSITION"].get<std::size_t>()];
@@ -239,9 +239,15 @@ double meshRadius(const Document& doc, int mesh) {
                 const double raw = (corner >> k & 1 ? a["max"] : a["min"])[std::size_t(k)].get<double>();
                 c[k] = normalized ? normalizedValue(raw, componentType) : raw;
             }
-            r = std::max(r, glm::length(c));
+            corners.push_back(c);
         }
     }
+    return corners;
+}
+
+double meshRadius(const Document& doc, int mesh) {
+    double r = 0.0;
+    for (const glm::dvec3& c : positionCorners(doc, mesh)) r = std::max(r, glm::length(c));
     return r;
 }
 

@@ -46,4 +46,8 @@ glm::dvec3 skinVertex(const SkinnedMesh& mesh, std::size_t v, const std::vector<
 // decoding): the shell radius used for props. 0 when the mesh has no positions.
 double meshRadius(const Document& doc, int mesh);
 
+// The eight corners of each primitive's POSITION min/max box, in the mesh's own units (a normalized
+// accessor's stored integers turned into the values they stand for, as KHR_mesh_quantization stores them).
+std::vector<glm::dvec3> positionCorners(const Document& doc, int mesh);
+
 }  // namespace retime
