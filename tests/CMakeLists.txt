@@ -13,6 +13,9 @@ add_executable(retime_tests
   test_reduce.cpp
   test_compact.cpp
   test_job_key.cpp
+  test_metric.cpp
+  test_quantize.cpp
+  test_table.cpp
 )
 target_link_libraries(retime_tests PRIVATE retime GTest::gtest_main)
 gtest_discover_tests(retime_tests DISCOVERY_TIMEOUT 60)
