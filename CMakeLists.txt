@@ -22,7 +22,21 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(Threads REQUIRED)
-find_package(OpenSSL REQUIRED COMPONENTS Crypto)  # SHA-256 for manifests
+# SHA-256 for manifests, from libcrypto.a: the shared libcrypto.so.3 is 4.7 MB with some 21000
+# relocations, which the loader processed at the start of every run (about 2 ms, a tenth of copying the
+# 29 MB benchmark file) for one hash that only --manifest computes. The installed package still finds
+# whichever libcrypto the consuming project's FindOpenSSL picks. Debian's libssl-dev ships libcrypto.a;
+# -DRETIME_STATIC_CRYPTO=OFF links the shared one.
+option(RETIME_STATIC_CRYPTO "Link libcrypto statically" ON)
+if(RETIME_STATIC_CRYPTO)
+  set(OPENSSL_USE_STATIC_LIBS TRUE)
+  # a build directory configured before this found the shared library and cached it
+  if(OPENSSL_CRYPTO_LIBRARY MATCHES "[.]so")
+    unset(OPENSSL_CRYPTO_LIBRARY CACHE)
+    unset(OPENSSL_SSL_LIBRARY CACHE)
+  endif()
+endif()
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 include(GNUInstallDirs)
 
 add_subdirectory(lib)
