@@ -343,12 +343,17 @@ void checkTimes(Track& t, const std::string& cw, Repairs& r) {
 // The common case, in passes compilers vectorize: every float finite (tangents too) and every rotation
 // unit to float precision, so checkValues has nothing to refuse, repair or normalize.
 bool plainValues(const Track& t, bool quat) {
-    bool finite = true;
-    for (const float x : t.values) {
+    // A float is not finite when its exponent bits are all ones: adding one to that exponent carries
+    // into the sign bit, and only then. Or-ed over the values as plain integers, a loop compilers
+    // vectorize (a bool folded with &= was compiled one float at a time: 5% of a --no-measure run).
+    std::uint32_t carries = 0;
+    const float* x = t.values.data();
+    for (std::size_t i = 0, n = t.values.size(); i < n; ++i) {
         std::uint32_t bits;
-        std::memcpy(&bits, &x, 4);
-        finite &= (bits & 0x7f800000u) != 0x7f800000u;
+        std::memcpy(&bits, x + i, 4);
+        carries |= (bits & 0x7f800000u) + 0x00800000u;
     }
+    const bool finite = (carries & 0x80000000u) == 0;
     if (!finite || !quat) return finite;
     bool unit = true;
     const std::size_t n = t.keyCount(), stride = 4 * std::size_t(t.elementsPerKey());
