@@ -125,6 +125,50 @@ void finishValue(const Track& tr, double* v, float* out) {
     for (int c = 0; c < tr.components; ++c) out[c] = float(v[c]);
 }
 
+// The interval [times[k], times[k+1]) holding t, first < t < last, walked forward from the previous
+// sample's k (sweeps go forward; a step back searches). Cursor::seek finds the same k (the last key at or
+// before t, times strictly increasing), but its out-of-line walk was a call per sample when downsampling,
+// a tenth of a --no-measure run at 120 -> 30 fps.
+inline std::size_t forwardInterval(const float* times, std::size_t n, std::size_t k, double t) {
+    if (t < double(times[k]))
+        k = std::size_t(std::upper_bound(times, times + n, t, [](double v, float key) { return v < double(key); }) - times) - 1;
+    while (k + 2 < n && t >= double(times[k + 1])) ++k;
+    return k;
+}
+
+// LINEAR vectors of three (translations, scales): Cursor::evaluate's values through finishValue (a
+// copied key as stored, a lerp in double rounded to float) without its block buffer and calls.
+void sampleLinearVectors(const Track& src, const RetimePlan& plan, const Span& span, Track& out) {
+    const std::size_t n = src.keyCount();
+    const float* times = src.times.data();
+    const double first = times[0], last = times[n - 1];
+    float* dst = out.values.data();
+    auto copyKey = [&](std::size_t key) {
+        const float* v = src.value(key);
+        dst[0] = v[0], dst[1] = v[1], dst[2] = v[2];
+    };
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < out.times.size(); ++i, dst += 3) {
+        const double t = sourceTimeOf(out.times[i], span, plan.map);
+        if (t <= first) {
+            copyKey(0);
+            continue;
+        }
+        if (t >= last) {
+            copyKey(n - 1);
+            continue;
+        }
+        k = forwardInterval(times, n, k, t);
+        if (t == double(times[k])) {
+            copyKey(k);
+            continue;
+        }
+        double v[3];
+        kernels::linearInside<3>(src, k, t, v);
+        dst[0] = float(v[0]), dst[1] = float(v[1]), dst[2] = float(v[2]);
+    }
+}
+
 // LINEAR rotations, the hot loop of resampling: the values Cursor and finishValue give (a test holds
 // them bit-identical) without the generic evaluator's dispatch per key, and without the norm check on
 // slerp results, which are unit to double precision already; copied keys still go through finishValue.
@@ -139,8 +183,7 @@ void sampleLinearRotations(const Track& src, const RetimePlan& plan, const Span&
         const double inv = std::abs(n2 - 1.0) > 1e-12 && n2 > 0.0 ? slerp_inline::inverseNorm(n2) : 1.0;
         for (int c = 0; c < 4; ++c) dst[c] = inv == 1.0 ? v[c] : float(double(v[c]) * inv);
     };
-    Cursor cursor(src);
-    std::size_t arcKey = std::size_t(-1);
+    std::size_t arcKey = std::size_t(-1), k = 0;
     SlerpArc arc;
     for (std::size_t i = 0; i < out.times.size(); ++i, dst += 4) {
         const double t = sourceTimeOf(out.times[i], span, plan.map);
@@ -152,25 +195,48 @@ void sampleLinearRotations(const Track& src, const RetimePlan& plan, const Span&
             copyKey(n - 1);
             continue;
         }
-        const std::size_t k = cursor.seek(t);  // first < t < last: times[k] <= t < times[k + 1]
+        k = forwardInterval(times, n, k, t);  // first < t < last: times[k] <= t < times[k + 1]
         const double t0 = times[k];
         if (t == t0) {
             copyKey(k);
             continue;
         }
-        double q[4];
+        double q[4] = {};  // written whole (a rotation track), which the compiler cannot see
         kernels::linearInside(src, k, t, q, {&arcKey, &arc});
         dst[0] = float(q[0]), dst[1] = float(q[1]), dst[2] = float(q[2]), dst[3] = float(q[3]);
     }
 }
 
+// frameGrid(lo, hi, rate), made once per thread for a run of channels that share it: the channels of a
+// clip mostly span the same range, and remaking the grid for each was a twentieth of a --no-measure run.
+// A copy of the same floats, so nothing depends on which thread resampled which channel.
+const std::vector<float>& sharedGrid(float lo, float hi, const FrameRate& rate) {
+    struct Last {
+        bool made = false;
+        float lo = 0, hi = 0;
+        FrameRate rate;
+        std::vector<float> times;
+    };
+    static thread_local Last last;
+    if (!last.made || last.lo != lo || last.hi != hi || last.rate.num != rate.num || last.rate.den != rate.den) {
+        last.made = false;  // stays so if frameGrid throws
+        last.times = frameGrid(lo, hi, rate);
+        last.lo = lo, last.hi = hi, last.rate = rate, last.made = true;
+    }
+    return last.times;
+}
+
 Track sampleOnGrid(const Track& src, const RetimePlan& plan, const Span& span) {
     Track out = emptyLike(src, src.interpolation == Interpolation::Step ? Interpolation::Step : Interpolation::Linear);
-    out.times = frameGrid(span.outLo, span.outHi, *plan.rate);  // one key when the range collapses in float
+    out.times = sharedGrid(span.outLo, span.outHi, *plan.rate);  // one key when the range collapses in float
     const int nc = src.components;
     out.values.resize(out.times.size() * std::size_t(nc));
     if (src.rotation && nc == 4 && src.interpolation == Interpolation::Linear) {
         sampleLinearRotations(src, plan, span, out);
+        return out;
+    }
+    if (!src.rotation && nc == 3 && src.interpolation == Interpolation::Linear && src.keyCount() >= 2) {
+        sampleLinearVectors(src, plan, span, out);
         return out;
     }
     // A block of keys at a time: the cursor's block evaluation dispatches on interpolation once.
