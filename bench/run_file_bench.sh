@@ -3,9 +3,14 @@
 # a plain copy and a plain read of the same file measured in the same run. Prints wall time (median of
 # RUNS), peak RSS, output keys per second, and ratios; then what measuring costs, and batch throughput
 # of 20 files with -j 1 and -j 2.
+# Then the issue-25 ratios on their own lines: each run against the copy and the measuring run against
+# --no-measure per scale, how the 4x and 16x runs grow over the 1x run (linear is 4 and 16), and the
+# default run against gltfpack -af 30 on the 1x file (the corpus's pinned gltfpack, installed on first
+# use; GLTFPACK=path overrides it).
 # Usage: run_file_bench.sh GLTF_RETIME MAKE_BIG_ANIMATION WORKDIR [RUNS=9]
 set -euo pipefail
 tool=$1 gen=$2 work=$3 runs=${4:-9}
+here=$(cd "$(dirname "$0")/.." && pwd)
 mkdir -p "$work"
 
 # Median wall milliseconds of each command (a string, run by eval), all run in turn $runs times after one
@@ -33,6 +38,7 @@ peak_kb() { /usr/bin/time -f '%M' "$@" 2>&1 >/dev/null | tail -1; }
 
 # Per scale: the read floor (cat to /dev/null) and a copy, the default run (which measures its error)
 # and the run with --no-measure, each as a ratio to the copy; peak RSS of both against the file size.
+declare -A runms nmms copyms
 printf '%-6s %8s %8s %8s %9s %8s %8s %11s %8s %10s %13s %9s %10s\n' scale "file MB" "cat ms" "copy ms" "run ms" "run/copy" "run/cat" "no-meas ms" "nm/copy" "peak/file" "nm peak/file" "keys out" "keys/s nm"
 for scale in 1 4 16; do
   joints=$((100 * scale))
@@ -42,6 +48,7 @@ for scale in 1 4 16; do
   cat "$f" >/dev/null
   out="$(q "$tool") resample $(q "$f") -o $(q "$work/out_x$scale.glb") --fps 30 -q"
   read -r readfloor copy run nm < <(medians "cat $(q "$f")" "cp $(q "$f") $(q "$work/copy.glb")" "$out" "$out --no-measure")
+  runms[$scale]=$run nmms[$scale]=$nm copyms[$scale]=$copy
   peak=$(peak_kb "$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 -q)
   nmpeak=$(peak_kb "$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 -q --no-measure)
   keys=$("$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 2>&1 | sed -n 's/.* -> \([0-9]*\) keys.*/\1/p')
@@ -49,6 +56,27 @@ for scale in 1 4 16; do
     printf "x%-5s %8.1f %8.1f %8.1f %9.1f %8.2f %8.2f %11.1f %8.2f %10.2f %13.2f %9d %10.3g\n", s, size/1e6, cf, c, r, r/c, r/cf, n, n/c, p*1024/size, np*1024/size, k, k/(n/1000) }'
 done
 rm -f "$work/copy.glb"
+
+# The issue's targets, one ratio a line (each from the interleaved medians above).
+for scale in 1 4 16; do
+  awk -v s="$scale" -v c="${copyms[$scale]}" -v r="${runms[$scale]}" -v n="${nmms[$scale]}" 'BEGIN {
+    printf "x%-3s --no-measure / cp %6.2f (target <= 2)   run / cp %6.2f   run / --no-measure %6.2f (target <= 2)\n", s, n/c, r/c, r/n }'
+done
+awk -v r1="${runms[1]}" -v r4="${runms[4]}" -v r16="${runms[16]}" -v n1="${nmms[1]}" -v n4="${nmms[4]}" -v n16="${nmms[16]}" 'BEGIN {
+  printf "growth over x1: run x4 %.2f, x16 %.2f (target <= 16.5); --no-measure x4 %.2f, x16 %.2f\n", r4/r1, r16/r1, n4/n1, n16/n1 }'
+
+# gltfpack -af 30 (resampling animations at 30 fps) on the 1x file against the default run.
+gltfpack=${GLTFPACK:-$here/tests/corpus/node_modules/.bin/gltfpack}
+if [[ ! -x $gltfpack && -z ${GLTFPACK:-} ]]; then bash "$here/tests/corpus/install.sh" >/dev/null 2>&1 || true; fi
+if [[ -x $gltfpack ]]; then
+  f="$work/big_x1.glb"
+  out="$(q "$tool") resample $(q "$f") -o $(q "$work/out_x1.glb") --fps 30 -q"
+  read -r gp run < <(medians "$(q "$gltfpack") -i $(q "$f") -o $(q "$work/gltfpack_x1.glb") -af 30" "$out")
+  awk -v g="$gp" -v r="$run" 'BEGIN { printf "gltfpack -af 30 %.1f ms, run %.1f ms: run is %.2fx faster (target >= 3)\n", g, r, g/r }'
+  rm -f "$work/gltfpack_x1.glb"
+else
+  echo "gltfpack: not installed (tests/corpus/install.sh), no ratio"
+fi
 
 # What measuring costs (it is on by default): the run against the run with --no-measure, on the base file
 # and on a skinned character (50 joints, 3000 vertices, 10 s at 30 fps, resampled to 24 fps).
