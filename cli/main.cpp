@@ -6,7 +6,7 @@
 #include "retime/error.hpp"
 #include "retime/gltf_write.hpp"
 #include "retime/memory.hpp"
-#include "suggest.hpp"
+#include "retime/suggest.hpp"
 
 namespace {
 
@@ -28,7 +28,7 @@ std::string unknownOption(const CLI::App& sub, int argc, char** argv, int from) 
         if (a.size() < 2 || a[0] != '-' || a == "-") continue;
         const std::string name = a.substr(0, a.find('='));
         if (std::find(known.begin(), known.end(), name) == known.end())
-            return "unknown option '" + name + "' for " + sub.get_name() + cli::didYouMean(name, known);
+            return "unknown option '" + name + "' for " + sub.get_name() + retime::didYouMean(name, known);
     }
     return "";
 }
@@ -62,15 +62,15 @@ int main(int argc, char** argv) {
             if (argc == 2) return std::cout << app.help(), 0;
             const std::string what = argv[2];
             if (commands.count(what)) return std::cout << app.get_subcommand(what)->help(), 0;
-            cli::printError("", "unknown command '" + what + "'" + cli::didYouMean(what, names));
+            cli::printError("", "unknown command '" + what + "'" + retime::didYouMean(what, names));
             return int(retime::ExitCode::Usage);
         }
         if (first[0] != '-' && !commands.count(first)) {
-            cli::printError("", "unknown command '" + first + "'" + cli::didYouMean(first, names) + " (see --help)");
+            cli::printError("", "unknown command '" + first + "'" + retime::didYouMean(first, names) + " (see --help)");
             return int(retime::ExitCode::Usage);
         }
         if (first[0] == '-' && first != "--help" && first != "-h" && first != "--version") {
-            cli::printError("", "unknown option '" + first + "'" + cli::didYouMean(first, {"--help", "--version"}) +
+            cli::printError("", "unknown option '" + first + "'" + retime::didYouMean(first, {"--help", "--version"}) +
                                     "; a command comes first: " + [&] {
                                         std::string list;
                                         for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;

@@ -28,6 +28,7 @@ add_library(retime STATIC
   src/resources.cpp
   src/json_text.cpp
   src/compact.cpp
+  src/lookup.cpp
   src/preflight.cpp
   src/gates.cpp
   src/measure.cpp

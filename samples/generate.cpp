@@ -10,6 +10,7 @@
 #include <draco/compression/encode.h>
 #include <draco/mesh/mesh.h>
 
+#include "base64.hpp"
 #include "builder.hpp"
 #include "retime/gltf_write.hpp"
 #include "retime/rotation.hpp"
@@ -111,18 +112,6 @@ std::vector<std::uint8_t> png(int w, int h, const std::function<std::array<std::
     chunk("IDAT", z);
     chunk("IEND", {});
     return out;
-}
-
-std::string base64(const std::vector<std::uint8_t>& d) {
-    static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string s;
-    for (std::size_t i = 0; i < d.size(); i += 3) {
-        std::uint32_t v = std::uint32_t(d[i]) << 16 | (i + 1 < d.size() ? d[i + 1] << 8 : 0) | (i + 2 < d.size() ? d[i + 2] : 0);
-        s += t[v >> 18 & 63], s += t[v >> 12 & 63];
-        s += i + 1 < d.size() ? t[v >> 6 & 63] : '=';
-        s += i + 2 < d.size() ? t[v & 63] : '=';
-    }
-    return s;
 }
 
 void writeBytes(const fs::path& p, const std::vector<std::uint8_t>& bytes) {
@@ -342,7 +331,7 @@ void interpolation(const fs::path& dir) {
     channel(b, anim, 5, "weights", in, b.floats(cubic(W, 2), "SCALAR"), "CUBICSPLINE");
     b.push("animations", std::move(anim));
     b.buffers[0].resize((b.buffers[0].size() + 3) & ~std::size_t(3), 0);
-    retime::Document doc = b.finish("data:application/octet-stream;base64," + base64(b.buffers[0]));
+    retime::Document doc = b.finish("data:application/octet-stream;base64," + retime::encodeBase64(b.buffers[0]));
     retime::writeDocument(doc, dir / "interpolation.gltf", {true});
 }
 
@@ -473,7 +462,7 @@ void multiClip(const fs::path& dir) {
     }
     b.json["buffers"] = Json::array({Json::object(), Json::object()});
     while (b.buffers[1].size() % 4) b.buffers[1].push_back(0);
-    b.json["buffers"][1]["uri"] = "data:application/octet-stream;base64," + base64(b.buffers[1]);
+    b.json["buffers"][1]["uri"] = "data:application/octet-stream;base64," + retime::encodeBase64(b.buffers[1]);
     retime::writeDocument(b.finish(""), dir / "multi_clip.glb", {true});
 }
 

@@ -13,8 +13,12 @@ add_executable(retime_tests
   test_reduce.cpp
   test_compact.cpp
   test_job_key.cpp
+  test_lookup.cpp
+  test_base64.cpp
 )
 target_link_libraries(retime_tests PRIVATE retime GTest::gtest_main)
+# The lookup, base64 and Euler unwrapping tests are white-box: those are internal to the library.
+target_include_directories(retime_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
 gtest_discover_tests(retime_tests DISCOVERY_TIMEOUT 60)
 
 # LD_PRELOAD fault injection for the safety tests (kills at renames, full disk, signals, truncation).
@@ -32,7 +36,8 @@ add_executable(retime_file_tests support.cpp hostile.cpp test_io.cpp test_cli.cp
   test_safety.cpp test_boundary.cpp test_hostile.cpp test_deviation.cpp test_cli_scripting.cpp test_reduce_files.cpp test_inspect_tracks.cpp
   test_table_import.cpp test_formats.cpp)
 target_link_libraries(retime_file_tests PRIVATE retime draco::draco meshoptimizer::meshoptimizer GTest::gtest_main)
-# White-box tests of the pose player and the shared-times cache, which are internal to the library.
+# White-box tests of the pose player and the shared-times cache, which are internal to the library, and
+# hostile.cpp's data: URIs, written with the library's internal base64 encoder.
 target_include_directories(retime_file_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
 target_compile_definitions(retime_file_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
@@ -46,6 +51,8 @@ add_dependencies(retime_file_tests gltf-retime generate_samples fault_shim)
 # Writes every hostile input into a folder (fuzzing seeds, manual checks).
 add_executable(make_hostile make_hostile.cpp hostile.cpp support.cpp)
 target_link_libraries(make_hostile PRIVATE retime draco::draco)
+# hostile.cpp writes data: URIs with the library's internal base64 encoder.
+target_include_directories(make_hostile PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
 target_compile_definitions(make_hostile PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"

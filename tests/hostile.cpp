@@ -9,6 +9,7 @@
 #include <draco/compression/encode.h>
 #include <draco/mesh/mesh.h>
 
+#include "base64.hpp"
 #include "retime/document.hpp"
 
 namespace support {
@@ -83,18 +84,6 @@ Mini rotationClip(const std::vector<float>& times) {
 
 enum class Storage { External, DataUri, Glb };
 
-std::string base64(const std::vector<std::uint8_t>& d) {
-    static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string s;
-    for (std::size_t i = 0; i < d.size(); i += 3) {
-        std::uint32_t v = std::uint32_t(d[i]) << 16 | (i + 1 < d.size() ? d[i + 1] << 8 : 0) | (i + 2 < d.size() ? d[i + 2] : 0);
-        s += t[v >> 18 & 63], s += t[v >> 12 & 63];
-        s += i + 1 < d.size() ? t[v >> 6 & 63] : '=';
-        s += i + 2 < d.size() ? t[v & 63] : '=';
-    }
-    return s;
-}
-
 void put32(std::string& s, std::uint32_t v) {
     for (int i = 0; i < 4; ++i) s += char(v >> (8 * i));
 }
@@ -107,7 +96,7 @@ fs::path save(Mini m, const fs::path& dir, const std::string& stem, Storage stor
         buffer["uri"] = stem + ".bin";
         std::ofstream(dir / (stem + ".bin"), std::ios::binary).write(reinterpret_cast<const char*>(m.bin.data()), std::streamsize(m.bin.size()));
     } else if (storage == Storage::DataUri) {
-        buffer["uri"] = "data:application/octet-stream;base64," + base64(m.bin);
+        buffer["uri"] = "data:application/octet-stream;base64," + retime::encodeBase64(m.bin);
     }
     if (!m.bin.empty() || m.j.contains("bufferViews")) {
         if (!m.j.contains("buffers")) m.j["buffers"] = Json::array();

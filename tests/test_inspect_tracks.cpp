@@ -287,7 +287,9 @@ TEST(Tables, BadTablesAreRefusedAndNothingIsWritten) {
         EXPECT_FALSE(fs::exists(dir / "out.glb"));
     };
     attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,nobody,rotation,0,0,0,1\n", "node 'nobody'");
-    attempt("time,animation,node,path,qx,qy,qz,qw\n0,dance,elbow,rotation,0,0,0,1\n", "animation 'dance'");
+    attempt("time,animation,node,path,qx,qy,qz,qw\n0,dance,elbow,rotation,0,0,0,1\n", "line 2: no animation named or numbered 'dance' (the file has 0 'twist')");
+    attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,Elbow,rotation,0,0,0,1\n",
+            "line 2: no node named or numbered 'Elbow'; did you mean 'elbow'? (the file has 0 'arm_mesh', 1 'shoulder', 2 'elbow', 3 'wrist', 4 'hand')");
     attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,elbow,rotation,0,0,1\n", "line 2: 7 fields, the header has 8");
     attempt("time,animation,node,path,qx,qy,qw\n0,twist,elbow,rotation,0,0,1\n", "are not those of quat");
     attempt("time,animation,node,path,qx,qy,qz,qw\nsoon,twist,elbow,rotation,0,0,0,1\n", "'soon' is not a finite number");
@@ -299,7 +301,9 @@ TEST(Tables, BadTablesAreRefusedAndNothingIsWritten) {
                 "times": [1e999], "values": [[0, 0, 0, 1]]}]})", "malformed JSON: ", 4, "t.json");
     ToolRun r = runTool({"tracks", "export", arm, "--node", "nobody"});
     EXPECT_EQ(r.exitCode, 2);
-    EXPECT_NE(r.err.find("no node 'nobody' (the file has arm_mesh, shoulder, elbow, wrist, hand)"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("no node named or numbered 'nobody' (the file has 0 'arm_mesh', 1 'shoulder', 2 'elbow', 3 'wrist', 4 'hand')"),
+              std::string::npos)
+        << r.err;
 }
 
 // --- plots -----------------------------------------------------------------------------------------------
@@ -361,7 +365,12 @@ TEST(Plot, TheHtmlPageLooksRightInABrowser) {
 TEST(Plot, UnknownSelectionsAreErrors) {
     ToolRun r = runTool({"plot", (samplesDir() / "arm.gltf").string(), "--node", "tail", "-o", "/tmp/never.svg"});
     EXPECT_EQ(r.exitCode, 2) << r.err;
-    EXPECT_NE(r.err.find("no node 'tail'"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("no node named or numbered 'tail' (the file has 0 'arm_mesh', 1 'shoulder', 2 'elbow', 3 'wrist', 4 'hand')"),
+              std::string::npos)
+        << r.err;
+    r = runTool({"plot", (samplesDir() / "multi_clip.glb").string(), "--animation", "idel", "-o", "/tmp/never.svg"});
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    EXPECT_NE(r.err.find("no animation named or numbered 'idel'; did you mean 'idle'?"), std::string::npos) << r.err;
     r = runTool({"plot", (samplesDir() / "arm.gltf").string(), "-o", "/tmp/never.png"});
     EXPECT_EQ(r.exitCode, 2);
 }

@@ -2,6 +2,7 @@
 
 #include <random>
 
+#include "euler_unwrap.hpp"
 #include "retime/rotation.hpp"
 #include "test_util.hpp"
 
@@ -198,6 +199,67 @@ TEST(Euler, GimbalLockPoses) {
                 EXPECT_NEAR(e.angles[1], mid, 1e-6);
                 EXPECT_LT(angleRef(q, fromEuler(e.angles, order)), 1e-6) << toString(order) << " " << first;
             }
+}
+
+// A rotation sampled along a path, each triple taken nearest the one before, as a table's rows are.
+std::vector<std::array<double, 3>> unwrapped(const std::vector<Quat>& path, EulerOrder order) {
+    std::vector<std::array<double, 3>> rows;
+    for (const Quat& q : path) {
+        const Euler e = toEuler(q, order);
+        rows.push_back(rows.empty() ? e.angles : nearestEuler(q, e, order, rows.back()));
+    }
+    return rows;
+}
+
+TEST(EulerUnwrap, TurnsPastAHalfTurnWithoutJumping) {
+    for (EulerOrder order : kOrders) {
+        // three whole turns about the first axis, then the last, in small steps
+        std::vector<Quat> path;
+        for (int k = 0; k <= 600; ++k) path.push_back(fromEuler({k * 0.0314159, 0.2, 0.1}, order));
+        for (int k = 0; k <= 600; ++k) path.push_back(fromEuler({600 * 0.0314159, 0.2, 0.1 - k * 0.0314159}, order));
+        const auto rows = unwrapped(path, order);
+        for (std::size_t k = 0; k < rows.size(); ++k) {
+            EXPECT_LT(angleRef(path[k], fromEuler(rows[k], order)), 1e-9) << toString(order) << " row " << k;
+            if (k)
+                for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(rows[k][i] - rows[k - 1][i]), 0.04) << toString(order) << " row " << k;
+        }
+        EXPECT_NEAR(rows[600][0], 600 * 0.0314159, 1e-9) << "the first angle counts its turns";
+        EXPECT_NEAR(rows.back()[2], 0.1 - 600 * 0.0314159, 1e-9);
+    }
+}
+
+TEST(EulerUnwrap, GoesThroughTheMiddleAnglesQuarterTurn) {
+    // The middle angle past 90 degrees: toEuler folds it back and turns the others by half a turn; the
+    // unwrapped rows keep going.
+    for (EulerOrder order : kOrders) {
+        std::vector<Quat> path;
+        for (int k = 0; k <= 200; ++k) path.push_back(fromEuler({0.3, 1.0 + k * 0.0052, -0.4}, order));
+        const auto rows = unwrapped(path, order);
+        for (std::size_t k = 0; k < rows.size(); ++k) {
+            // near the quarter turn toEuler's own triple is within 1e-7 of the rotation
+            EXPECT_LT(angleRef(path[k], fromEuler(rows[k], order)), 1e-6) << toString(order) << " row " << k;
+            if (k)
+                for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(rows[k][i] - rows[k - 1][i]), 0.02) << toString(order) << " row " << k;
+        }
+        EXPECT_NEAR(rows.back()[1], 1.0 + 200 * 0.0052, 1e-9);
+    }
+}
+
+TEST(EulerUnwrap, KeepsToEulersTripleOnATieAndAtGimbalLock) {
+    // (0, 0, 0) and (pi, pi, pi) are equally far from (pi/2, pi/2, pi/2): rounding must not pick the other
+    const Quat identity(1, 0, 0, 0);
+    const auto tie = nearestEuler(identity, toEuler(identity, EulerOrder::XYZ), EulerOrder::XYZ, {M_PI / 2, M_PI / 2, M_PI / 2});
+    for (double a : tie) EXPECT_NEAR(a, 0.0, 1e-15);
+    // within 1e-7 of gimbal lock toEuler's triple is not exactly the rotation, and neither is its twin:
+    // the rows stay on toEuler's, even beside a reference at the twin
+    for (EulerOrder order : kOrders) {
+        const Quat q = fromEuler({0.4, M_PI / 2 - 3e-8, 0.9}, order);
+        const Euler e = toEuler(q, order);
+        ASSERT_TRUE(e.gimbalLock);
+        const std::array<double, 3> twin = {e.angles[0] + M_PI, M_PI - e.angles[1], e.angles[2] + M_PI};
+        const auto got = nearestEuler(q, e, order, twin);
+        for (int i = 0; i < 3; ++i) EXPECT_NEAR(std::remainder(got[i] - e.angles[i], 2 * M_PI), 0.0, 1e-12) << toString(order);
+    }
 }
 
 TEST(Order, GltfXYZWAgainstGlmWXYZ) {

@@ -100,136 +100,174 @@ std::string describeRate(const RateEstimate& r) {
     return s + std::to_string(r.endsOffGrid) + " channel ends off the grid";
 }
 
+namespace {
+
+// A rotation channel's keys in the chosen Euler order and their speed: the gimbal count and the peak
+// turn rate, which say where a table or a plot of this channel in Euler angles will be hard to read.
+void measureRotationKeys(const Track& t, const InspectOptions& options, ChannelFacts& c) {
+    for (std::size_t k = 0; k < t.keyCount(); ++k) {
+        const Quat q = glm::normalize(fromXYZW(t.value(k)));
+        const double middle = toEuler(q, options.euler).angles[1] * 180.0 / M_PI;
+        if (std::abs(std::abs(middle) - 90.0) <= options.gimbalThresholdDegrees) ++c.gimbal;
+        if (k == 0) continue;
+        const double dt = double(t.times[k]) - double(t.times[k - 1]);
+        if (dt > 0) c.peakDegreesPerSecond = std::max(c.peakDegreesPerSecond, angleBetween(fromXYZW(t.value(k - 1)), q) * 180.0 / M_PI / dt);
+    }
+}
+
+// Whether the channel's sampler reads an accessor whose view has a byteStride, which the spec forbids
+// for animation data but which readers accept (so it is a warning, not an error).
+bool readsStridedView(const Document& doc, std::size_t ai, const Track& t) {
+    const Json& j = doc.json;
+    const SamplerAccessors sa = samplerAccessors(doc, int(ai), t.sourceSampler);
+    for (int acc : {sa.input, sa.output}) {
+        const Json& accessor = j["accessors"][std::size_t(acc)];
+        if (accessor.contains("bufferView") && j["bufferViews"][accessor["bufferView"].get<std::size_t>()].contains("byteStride")) return true;
+    }
+    return false;
+}
+
+ChannelFacts channelFacts(const Document& doc, std::size_t ai, std::size_t ci, const Track& t, const Repairs& repairs, const Rig& rig,
+                          const InspectOptions& options) {
+    ChannelFacts c;
+    c.channel = int(ci);
+    c.node = t.node;
+    if (t.node >= 0 && std::size_t(t.node) < rig.nodes.size()) c.nodeName = rig.nodes[std::size_t(t.node)].name;
+    c.path = describePath(t);
+    c.interpolation = t.interpolation;
+    c.keys = t.keyCount();
+    c.start = t.startTime(), c.end = t.endTime();
+    c.rate = estimateRate(t.times);
+    c.nonUnit = repairs.normalizedRotations;
+    c.flips = countHemisphereFlips(t);
+    c.constant = true;
+    for (std::size_t k = 1; k < t.keyCount() && c.constant; ++k) c.constant = std::equal(t.value(k), t.value(k) + t.components, t.value(0));
+    if (t.rotation && t.components == 4) measureRotationKeys(t, options, c);
+    c.strided = readsStridedView(doc, ai, t);
+    return c;
+}
+
+// What an animation's channels add up to: its own row's figures, and what its warnings count and list.
+struct Tally {
+    std::set<Interpolation> interpolations;
+    std::vector<float> allTimes, channelEnds;
+    std::vector<std::string> unknownTargets;
+    std::set<int> nodes;
+    std::size_t nonUnit = 0, flips = 0, flipChannels = 0, strided = 0, cubicRotations = 0, gimbal = 0;
+    std::set<std::pair<double, double>> ranges;
+    std::string gimbalNodes;
+
+    void add(const Track& t, const ChannelFacts& c, std::size_t ci) {
+        if (t.rotation && t.components == 4 && t.interpolation == Interpolation::CubicSpline) ++cubicRotations;
+        if (t.path == TargetPath::Pointer && !matchPointer(t.pointer)) unknownTargets.push_back(t.pointer.empty() ? "channel " + std::to_string(ci) : t.pointer);
+        interpolations.insert(t.interpolation);
+        allTimes.insert(allTimes.end(), t.times.begin(), t.times.end());
+        if (!t.times.empty()) channelEnds.push_back(t.times.front()), channelEnds.push_back(t.times.back());
+        ranges.insert({c.start, c.end});
+        nonUnit += c.nonUnit, flips += std::size_t(c.flips), flipChannels += c.flips > 0, strided += c.strided, gimbal += c.gimbal;
+        // the list is for a one-line warning: a few nodes say where to look
+        if (c.gimbal && gimbalNodes.size() < 80) gimbalNodes += (gimbalNodes.empty() ? "" : ", ") + (c.nodeName.empty() ? std::to_string(c.node) : c.nodeName);
+    }
+};
+
+// The warnings an animation's tally calls for, each one line naming the animation.
+void warnAbout(const AnimationFacts& a, const Tally& t, const InspectOptions& options, std::vector<std::string>& warnings) {
+    const std::string who = label(a.index, a.name, "animation");
+    if (t.nonUnit) warnings.push_back(who + ": " + std::to_string(t.nonUnit) + " rotation keys are not of unit length as stored");
+    if (t.flips)
+        warnings.push_back(who + ": " + std::to_string(t.flips) + " consecutive rotation keys in opposite hemispheres (in " +
+                           std::to_string(t.flipChannels) + " channels)");
+    if (t.ranges.size() > 1) {
+        std::string list;
+        for (auto [s, e] : t.ranges) {
+            if (list.size() > 100) {
+                list += ", ...";
+                break;
+            }
+            list += (list.empty() ? "" : ", ") + formatNumber(s) + " to " + formatNumber(e) + " s";
+        }
+        warnings.push_back(who + ": its channels cover different ranges (" + list + ")");
+    }
+    if (a.channels && a.start != 0.0) warnings.push_back(who + " starts at " + formatNumber(a.start) + " s, not 0");
+    if (t.strided) warnings.push_back(who + ": " + std::to_string(t.strided) + " channels read accessors with a byteStride (the spec forbids it for animation data)");
+    if (t.cubicRotations)
+        warnings.push_back(who + ": " + std::to_string(t.cubicRotations) + " CUBICSPLINE rotation channels (their signs cannot be aligned; --fps makes them LINEAR)");
+    if (!t.unknownTargets.empty()) {
+        std::string list;
+        for (std::size_t i = 0; i < t.unknownTargets.size() && i < 5; ++i) list += (i ? ", " : "") + t.unknownTargets[i];
+        if (t.unknownTargets.size() > 5) list += ", ...";
+        warnings.push_back(who + ": " + std::to_string(t.unknownTargets.size()) +
+                           " channels animate properties that are not animatable glTF properties gltf-retime knows (" + list +
+                           "); convert keeps them as stored, resample retimes their values one by one");
+    }
+    if (t.gimbal)
+        warnings.push_back(who + ": " + std::to_string(t.gimbal) + " rotation keys within " + formatNumber(options.gimbalThresholdDegrees) +
+                           " degrees of gimbal lock in " + toString(options.euler) + " (" + t.gimbalNodes + ")");
+}
+
+// One animation's facts and warnings; `nodes` gets the nodes it animates, for the skins' rows.
+AnimationFacts animationFacts(const Document& doc, std::size_t ai, const Rig& rig, const InspectOptions& options, std::vector<std::string>& warnings,
+                              std::set<int>& nodes) {
+    AnimationFacts a;
+    a.index = int(ai);
+    a.name = animationName(doc, ai);
+    a.channels = channelCount(doc, ai);
+    a.samplers = doc.json["animations"][ai]["samplers"].size();
+    Tally tally;
+    for (std::size_t ci = 0; ci < a.channels; ++ci) {
+        Repairs repairs;
+        const Track t = decodeChannel(doc, ai, ci, {}, &repairs);
+        ChannelFacts c = channelFacts(doc, ai, ci, t, repairs, rig, options);
+        if (t.node >= 0 && std::size_t(t.node) < rig.nodes.size()) nodes.insert(t.node);
+        tally.add(t, c, ci);
+        a.keys += t.keyCount();
+        a.start = ci ? std::min(a.start, c.start) : c.start;
+        a.end = ci ? std::max(a.end, c.end) : c.end;
+        a.channelFacts.push_back(std::move(c));
+    }
+    for (Interpolation i : {Interpolation::Step, Interpolation::Linear, Interpolation::CubicSpline})
+        if (tally.interpolations.count(i)) a.interpolations.push_back(i);
+    std::sort(tally.allTimes.begin(), tally.allTimes.end());
+    tally.allTimes.erase(std::unique(tally.allTimes.begin(), tally.allTimes.end()), tally.allTimes.end());
+    a.rate = estimateRate(tally.allTimes, tally.channelEnds);
+    warnAbout(a, tally, options, warnings);
+    return a;
+}
+
+// A skin's row: its joints, its root (the skeleton, else the one joint whose parent is not a joint), and
+// the animations that move it.
+SkinFacts skinFacts(const Json& js, std::size_t index, const Rig& rig, const std::vector<std::set<int>>& animatedNodes) {
+    SkinFacts f;
+    f.index = int(index);
+    f.name = js.value("name", std::string());
+    std::set<int> joints;
+    for (const Json& n : js["joints"]) joints.insert(n.get<int>());
+    f.joints = joints.size();
+    if (js.contains("skeleton")) f.root = js["skeleton"].get<int>();
+    else
+        for (int n : joints)
+            if (rig.nodes[std::size_t(n)].parent < 0 || !joints.count(rig.nodes[std::size_t(n)].parent)) {
+                f.root = f.root < 0 ? n : (f.root == n ? n : -2);
+            }
+    if (f.root == -2) f.root = -1;  // several: no single root
+    for (std::size_t ai = 0; ai < animatedNodes.size(); ++ai)
+        for (int n : animatedNodes[ai])
+            if (joints.count(n)) {
+                f.animations.push_back(int(ai));
+                break;
+            }
+    return f;
+}
+
+}  // namespace
+
 DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options) {
     DocumentFacts facts;
-    const Json& j = doc.json;
     const Rig rig = rigOf(doc);
-    std::vector<std::set<int>> animatedNodes;
-    for (std::size_t ai = 0; ai < animationCount(doc); ++ai) {
-        AnimationFacts a;
-        a.index = int(ai);
-        a.name = animationName(doc, ai);
-        a.channels = channelCount(doc, ai);
-        a.samplers = j["animations"][ai]["samplers"].size();
-        std::set<Interpolation> interpolations;
-        std::vector<float> allTimes, channelEnds;
-        std::vector<std::string> unknownTargets;
-        std::set<int> nodes;
-        std::size_t nonUnit = 0, flips = 0, flipChannels = 0, strided = 0, cubicRotations = 0, gimbal = 0;
-        std::set<std::pair<double, double>> ranges;
-        std::string gimbalNodes;
-        for (std::size_t ci = 0; ci < a.channels; ++ci) {
-            Repairs repairs;
-            const Track t = decodeChannel(doc, ai, ci, {}, &repairs);
-            ChannelFacts c;
-            c.channel = int(ci);
-            c.node = t.node;
-            if (t.node >= 0 && std::size_t(t.node) < rig.nodes.size()) c.nodeName = rig.nodes[std::size_t(t.node)].name, nodes.insert(t.node);
-            c.path = describePath(t);
-            c.interpolation = t.interpolation;
-            c.keys = t.keyCount();
-            c.start = t.startTime(), c.end = t.endTime();
-            c.rate = estimateRate(t.times);
-            c.nonUnit = repairs.normalizedRotations;
-            c.flips = countHemisphereFlips(t);
-            c.constant = true;
-            for (std::size_t k = 1; k < t.keyCount() && c.constant; ++k)
-                c.constant = std::equal(t.value(k), t.value(k) + t.components, t.value(0));
-            if (t.rotation && t.components == 4) {
-                for (std::size_t k = 0; k < t.keyCount(); ++k) {
-                    const Quat q = glm::normalize(fromXYZW(t.value(k)));
-                    const double middle = toEuler(q, options.euler).angles[1] * 180.0 / M_PI;
-                    if (std::abs(std::abs(middle) - 90.0) <= options.gimbalThresholdDegrees) ++c.gimbal;
-                    if (k == 0) continue;
-                    const double dt = double(t.times[k]) - double(t.times[k - 1]);
-                    if (dt > 0)
-                        c.peakDegreesPerSecond = std::max(c.peakDegreesPerSecond, angleBetween(fromXYZW(t.value(k - 1)), q) * 180.0 / M_PI / dt);
-                }
-                if (t.interpolation == Interpolation::CubicSpline) ++cubicRotations;
-            }
-            const SamplerAccessors sa = samplerAccessors(doc, int(ai), t.sourceSampler);
-            for (int acc : {sa.input, sa.output}) {
-                const Json& accessor = j["accessors"][std::size_t(acc)];
-                if (accessor.contains("bufferView") && j["bufferViews"][accessor["bufferView"].get<std::size_t>()].contains("byteStride"))
-                    c.strided = true;
-            }
-            if (t.path == TargetPath::Pointer && !matchPointer(t.pointer))
-                unknownTargets.push_back(t.pointer.empty() ? "channel " + std::to_string(ci) : t.pointer);
-            interpolations.insert(t.interpolation);
-            allTimes.insert(allTimes.end(), t.times.begin(), t.times.end());
-            if (!t.times.empty()) channelEnds.push_back(t.times.front()), channelEnds.push_back(t.times.back());
-            a.keys += t.keyCount();
-            a.start = ci ? std::min(a.start, c.start) : c.start;
-            a.end = ci ? std::max(a.end, c.end) : c.end;
-            ranges.insert({c.start, c.end});
-            nonUnit += c.nonUnit, flips += std::size_t(c.flips), flipChannels += c.flips > 0, strided += c.strided, gimbal += c.gimbal;
-            if (c.gimbal && gimbalNodes.size() < 80) gimbalNodes += (gimbalNodes.empty() ? "" : ", ") + (c.nodeName.empty() ? std::to_string(c.node) : c.nodeName);
-            a.channelFacts.push_back(std::move(c));
-        }
-        for (Interpolation i : {Interpolation::Step, Interpolation::Linear, Interpolation::CubicSpline})
-            if (interpolations.count(i)) a.interpolations.push_back(i);
-        std::sort(allTimes.begin(), allTimes.end());
-        allTimes.erase(std::unique(allTimes.begin(), allTimes.end()), allTimes.end());
-        a.rate = estimateRate(allTimes, channelEnds);
-        const std::string who = label(a.index, a.name, "animation");
-        if (nonUnit) facts.warnings.push_back(who + ": " + std::to_string(nonUnit) + " rotation keys are not of unit length as stored");
-        if (flips)
-            facts.warnings.push_back(who + ": " + std::to_string(flips) + " consecutive rotation keys in opposite hemispheres (in " +
-                                     std::to_string(flipChannels) + " channels)");
-        if (ranges.size() > 1) {
-            std::string list;
-            for (auto [s, e] : ranges) {
-                if (list.size() > 100) {
-                    list += ", ...";
-                    break;
-                }
-                list += (list.empty() ? "" : ", ") + formatNumber(s) + " to " + formatNumber(e) + " s";
-            }
-            facts.warnings.push_back(who + ": its channels cover different ranges (" + list + ")");
-        }
-        if (a.channels && a.start != 0.0) facts.warnings.push_back(who + " starts at " + formatNumber(a.start) + " s, not 0");
-        if (strided) facts.warnings.push_back(who + ": " + std::to_string(strided) + " channels read accessors with a byteStride (the spec forbids it for animation data)");
-        if (cubicRotations)
-            facts.warnings.push_back(who + ": " + std::to_string(cubicRotations) +
-                                     " CUBICSPLINE rotation channels (their signs cannot be aligned; --fps makes them LINEAR)");
-        if (!unknownTargets.empty()) {
-            std::string list;
-            for (std::size_t i = 0; i < unknownTargets.size() && i < 5; ++i) list += (i ? ", " : "") + unknownTargets[i];
-            if (unknownTargets.size() > 5) list += ", ...";
-            facts.warnings.push_back(who + ": " + std::to_string(unknownTargets.size()) +
-                                     " channels animate properties that are not animatable glTF properties gltf-retime knows (" + list +
-                                     "); convert keeps them as stored, resample retimes their values one by one");
-        }
-        if (gimbal)
-            facts.warnings.push_back(who + ": " + std::to_string(gimbal) + " rotation keys within " + formatNumber(options.gimbalThresholdDegrees) +
-                                     " degrees of gimbal lock in " + toString(options.euler) + " (" + gimbalNodes + ")");
-        animatedNodes.push_back(nodes);
-        facts.animations.push_back(std::move(a));
-    }
-    if (j.contains("skins"))
-        for (std::size_t s = 0; s < j["skins"].size(); ++s) {
-            const Json& js = j["skins"][s];
-            SkinFacts f;
-            f.index = int(s);
-            f.name = js.value("name", std::string());
-            std::set<int> joints;
-            for (const Json& n : js["joints"]) joints.insert(n.get<int>());
-            f.joints = joints.size();
-            if (js.contains("skeleton")) f.root = js["skeleton"].get<int>();
-            else
-                for (int n : joints)
-                    if (rig.nodes[std::size_t(n)].parent < 0 || !joints.count(rig.nodes[std::size_t(n)].parent)) {
-                        f.root = f.root < 0 ? n : (f.root == n ? n : -2);
-                    }
-            if (f.root == -2) f.root = -1;  // several: no single root
-            for (std::size_t ai = 0; ai < animatedNodes.size(); ++ai)
-                for (int n : animatedNodes[ai])
-                    if (joints.count(n)) {
-                        f.animations.push_back(int(ai));
-                        break;
-                    }
-            facts.skins.push_back(std::move(f));
-        }
+    std::vector<std::set<int>> animatedNodes(animationCount(doc));
+    for (std::size_t ai = 0; ai < animationCount(doc); ++ai) facts.animations.push_back(animationFacts(doc, ai, rig, options, facts.warnings, animatedNodes[ai]));
+    if (doc.json.contains("skins"))
+        for (std::size_t s = 0; s < doc.json["skins"].size(); ++s) facts.skins.push_back(skinFacts(doc.json["skins"][s], s, rig, animatedNodes));
     return facts;
 }
 

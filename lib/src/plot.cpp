@@ -1,7 +1,6 @@
 #include "retime/plot.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -12,6 +11,7 @@
 #include "retime/error.hpp"
 #include "retime/evaluate.hpp"
 #include "retime/format.hpp"
+#include "lookup.hpp"
 #include "plot_curves.hpp"
 
 namespace retime {
@@ -77,76 +77,100 @@ struct Drawing {
     bool thinned = false;                     // markers for some of those keys only
 };
 
-std::string panel(const std::string& title, const TableFormat& f, Drawing& d, const Deviation* worst) {
-    const double W = kWidth, left = kLeft, right = kRight, top = kTop, H = kHeight, stripTop = top + H + kStripGap, stripH = kStripHeight;
-    const bool strip = d.difference && worst;
-    const double height = strip ? stripTop + stripH + 30 : top + H + 30;
-    const double t0 = d.t0, t1 = d.t1;
+// Where a panel's parts sit and how times and values map to them: the value range padded by 5% so no
+// curve runs along the frame.
+struct Frame {
+    double t0 = 0, t1 = 1, lo = 0, hi = 1;
+    bool strip = false;
+    double stripTop = kTop + kHeight + kStripGap, height = kTop + kHeight + 30;
+
+    double X(double t) const { return kLeft + (t - t0) / (t1 - t0) * (kWidth - kLeft - kRight); }
+    double Y(double v) const { return kTop + (hi - v) / (hi - lo) * kHeight; }
+};
+
+Frame frameOf(const Drawing& d, const Deviation* worst) {
+    Frame f;
+    f.t0 = d.t0, f.t1 = d.t1;
+    f.strip = d.difference && worst;
+    if (f.strip) f.height = f.stripTop + kStripHeight + 30;
     double lo = 1e300, hi = -1e300;
     for (const ColumnCurve& c : d.source) lo = std::min(lo, c.lo()), hi = std::max(hi, c.hi());
     for (const ColumnCurve& c : d.output) lo = std::min(lo, c.lo()), hi = std::max(hi, c.hi());
     if (!(hi > lo)) lo -= 1, hi += 1;
     const double pad = 0.05 * (hi - lo);
-    lo -= pad, hi += pad;
-    auto X = [&](double t) { return left + (t - t0) / (t1 - t0) * (W - left - right); };
-    auto Y = [&](double v) { return top + (hi - v) / (hi - lo) * H; };
-    std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"panel\" width=\"" + num(W) + "\" height=\"" + num(height) +
-                    "\" viewBox=\"0 0 " + num(W) + " " + num(height) + "\" font-family=\"sans-serif\" font-size=\"11\">\n";
-    s += "<rect x=\"0\" y=\"0\" width=\"" + num(W) + "\" height=\"" + num(height) + "\" fill=\"white\"/>\n";
-    s += "<text x=\"" + num(left) + "\" y=\"18\" font-size=\"13\" font-weight=\"bold\">" + esc(title) + "</text>\n";
-    // axes, grid and ticks
-    s += "<rect x=\"" + num(left) + "\" y=\"" + num(top) + "\" width=\"" + num(W - left - right) + "\" height=\"" + num(H) +
+    f.lo = lo - pad, f.hi = hi + pad;
+    return f;
+}
+
+// A curve as the polyline of its pixel-column points, its values placed by `y`.
+template <class Place>
+std::string polyline(const Frame& fr, ColumnCurve& curve, const char* cls, const std::string& stroke, const char* extra, Place&& y) {
+    std::string pts;
+    for (const Point& p : curve.points()) pts += num(fr.X(p.t)) + "," + num(y(p.v)) + " ";
+    return "<polyline class=\"" + std::string(cls) + "\" fill=\"none\" stroke=\"" + stroke + "\" " + extra + " points=\"" + pts + "\"/>\n";
+}
+
+// The frame, five value ticks with their grid lines, and six time ticks.
+void axesSvg(std::string& s, const Frame& fr) {
+    s += "<rect x=\"" + num(kLeft) + "\" y=\"" + num(kTop) + "\" width=\"" + num(kWidth - kLeft - kRight) + "\" height=\"" + num(kHeight) +
          "\" fill=\"none\" stroke=\"#888\"/>\n";
     for (int i = 0; i <= 4; ++i) {
-        const double v = lo + (hi - lo) * i / 4.0, y = Y(v);
-        s += "<line x1=\"" + num(left) + "\" y1=\"" + num(y) + "\" x2=\"" + num(W - right) + "\" y2=\"" + num(y) + "\" stroke=\"#eee\"/>\n";
-        s += "<text x=\"" + num(left - 6) + "\" y=\"" + num(y + 4) + "\" text-anchor=\"end\">" + esc(formatNumber(v, 4)) + "</text>\n";
+        const double v = fr.lo + (fr.hi - fr.lo) * i / 4.0, y = fr.Y(v);
+        s += "<line x1=\"" + num(kLeft) + "\" y1=\"" + num(y) + "\" x2=\"" + num(kWidth - kRight) + "\" y2=\"" + num(y) + "\" stroke=\"#eee\"/>\n";
+        s += "<text x=\"" + num(kLeft - 6) + "\" y=\"" + num(y + 4) + "\" text-anchor=\"end\">" + esc(formatNumber(v, 4)) + "</text>\n";
     }
     for (int i = 0; i <= 5; ++i) {
-        const double t = t0 + (t1 - t0) * i / 5.0;
-        s += "<text x=\"" + num(X(t)) + "\" y=\"" + num(top + H + 14) + "\" text-anchor=\"middle\">" + esc(formatNumber(t, 4)) + " s</text>\n";
+        const double t = fr.t0 + (fr.t1 - fr.t0) * i / 5.0;
+        s += "<text x=\"" + num(fr.X(t)) + "\" y=\"" + num(kTop + kHeight + 14) + "\" text-anchor=\"middle\">" + esc(formatNumber(t, 4)) + " s</text>\n";
     }
+}
+
+// Per component: the source's curve, the output's (dashed) when comparing, the key markers and the
+// component's name in its colour; then the note on thinned markers and the value axis's name.
+void curvesSvg(std::string& s, const Frame& fr, const TableFormat& f, Drawing& d) {
     const std::vector<std::string> n = names(f);
-    auto polyline = [&](ColumnCurve& curve, const char* cls, const std::string& stroke, const char* extra, auto&& y) {
-        std::string pts;
-        for (const Point& p : curve.points()) pts += num(X(p.t)) + "," + num(y(p.v)) + " ";
-        return "<polyline class=\"" + std::string(cls) + "\" fill=\"none\" stroke=\"" + stroke + "\" " + extra + " points=\"" + pts + "\"/>\n";
-    };
+    auto Y = [&](double v) { return fr.Y(v); };
     for (std::size_t c = 0; c < n.size(); ++c) {
-        s += polyline(d.source[c], "curve", kColours[c % 4], "stroke-width=\"1.5\"", Y);
-        if (!d.output.empty()) s += polyline(d.output[c], "curve", kColours[c % 4], "stroke-width=\"1.5\" stroke-dasharray=\"5,3\" opacity=\"0.9\"", Y);
+        s += polyline(fr, d.source[c], "curve", kColours[c % 4], "stroke-width=\"1.5\"", Y);
+        if (!d.output.empty()) s += polyline(fr, d.output[c], "curve", kColours[c % 4], "stroke-width=\"1.5\" stroke-dasharray=\"5,3\" opacity=\"0.9\"", Y);
         for (const Marker& m : d.markers)
-            s += "<circle class=\"key\" cx=\"" + num(X(m.t)) + "\" cy=\"" + num(Y(m.values[c])) + "\" r=\"2\" fill=\"" + kColours[c % 4] + "\"/>\n";
-        s += "<text x=\"" + num(W - right - 40 * double(n.size() - c)) + "\" y=\"18\" fill=\"" + kColours[c % 4] + "\">" + esc(n[c]) + "</text>\n";
+            s += "<circle class=\"key\" cx=\"" + num(fr.X(m.t)) + "\" cy=\"" + num(fr.Y(m.values[c])) + "\" r=\"2\" fill=\"" + kColours[c % 4] + "\"/>\n";
+        s += "<text x=\"" + num(kWidth - kRight - 40 * double(n.size() - c)) + "\" y=\"18\" fill=\"" + kColours[c % 4] + "\">" + esc(n[c]) + "</text>\n";
     }
     if (d.thinned)
-        s += "<text class=\"thinned\" x=\"" + num(W - right) + "\" y=\"" + num(top + H + 26) + "\" text-anchor=\"end\" fill=\"#666\">" +
+        s += "<text class=\"thinned\" x=\"" + num(kWidth - kRight) + "\" y=\"" + num(kTop + kHeight + 26) + "\" text-anchor=\"end\" fill=\"#666\">" +
              std::to_string(d.keys) + " keys, a marker per pixel column</text>\n";
-    s += "<text x=\"12\" y=\"" + num(top + H / 2) + "\" transform=\"rotate(-90 12 " + num(top + H / 2) + ")\" text-anchor=\"middle\">" +
+    s += "<text x=\"12\" y=\"" + num(kTop + kHeight / 2) + "\" transform=\"rotate(-90 12 " + num(kTop + kHeight / 2) + ")\" text-anchor=\"middle\">" +
          (f.representation == Representation::Euler ? "degrees" : "component") + "</text>\n";
-    if (strip) {
-        const double dmax = std::max({worst->max, 1e-9, d.difference->hi()});
-        auto YD = [&](double v) { return stripTop + stripH - v / dmax * stripH; };
-        s += "<rect x=\"" + num(left) + "\" y=\"" + num(stripTop) + "\" width=\"" + num(W - left - right) + "\" height=\"" + num(stripH) +
-             "\" fill=\"#fafafa\" stroke=\"#888\"/>\n";
-        s += polyline(*d.difference, "difference", "#444", "stroke-width=\"1.2\"", YD);
-        s += "<circle class=\"worst\" cx=\"" + num(X(worst->atTime)) + "\" cy=\"" + num(YD(worst->max)) + "\" r=\"4\" fill=\"#d62728\"/>\n";
-        s += "<text x=\"" + num(left) + "\" y=\"" + num(stripTop - 6) + "\">angle between output and source, max " +
-             esc(formatNumber(worst->max, 4)) + " deg at " + esc(formatNumber(worst->atTime, 4)) + " s</text>\n";
-        s += "<text x=\"" + num(left - 6) + "\" y=\"" + num(stripTop + 4) + "\" text-anchor=\"end\">" + esc(formatNumber(dmax, 3)) + "</text>\n";
-    }
+}
+
+// The strip under the curves: the angle between output and source over time, scaled to its largest
+// value (at least the reported worst, which is marked).
+void stripSvg(std::string& s, const Frame& fr, Drawing& d, const Deviation& worst) {
+    const double dmax = std::max({worst.max, 1e-9, d.difference->hi()});
+    auto YD = [&](double v) { return fr.stripTop + kStripHeight - v / dmax * kStripHeight; };
+    s += "<rect x=\"" + num(kLeft) + "\" y=\"" + num(fr.stripTop) + "\" width=\"" + num(kWidth - kLeft - kRight) + "\" height=\"" + num(kStripHeight) +
+         "\" fill=\"#fafafa\" stroke=\"#888\"/>\n";
+    s += polyline(fr, *d.difference, "difference", "#444", "stroke-width=\"1.2\"", YD);
+    s += "<circle class=\"worst\" cx=\"" + num(fr.X(worst.atTime)) + "\" cy=\"" + num(YD(worst.max)) + "\" r=\"4\" fill=\"#d62728\"/>\n";
+    s += "<text x=\"" + num(kLeft) + "\" y=\"" + num(fr.stripTop - 6) + "\">angle between output and source, max " + esc(formatNumber(worst.max, 4)) +
+         " deg at " + esc(formatNumber(worst.atTime, 4)) + " s</text>\n";
+    s += "<text x=\"" + num(kLeft - 6) + "\" y=\"" + num(fr.stripTop + 4) + "\" text-anchor=\"end\">" + esc(formatNumber(dmax, 3)) + "</text>\n";
+}
+
+std::string panel(const std::string& title, const TableFormat& f, Drawing& d, const Deviation* worst) {
+    const Frame fr = frameOf(d, worst);
+    std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"panel\" width=\"" + num(kWidth) + "\" height=\"" + num(fr.height) +
+                    "\" viewBox=\"0 0 " + num(kWidth) + " " + num(fr.height) + "\" font-family=\"sans-serif\" font-size=\"11\">\n";
+    s += "<rect x=\"0\" y=\"0\" width=\"" + num(kWidth) + "\" height=\"" + num(fr.height) + "\" fill=\"white\"/>\n";
+    s += "<text x=\"" + num(kLeft) + "\" y=\"18\" font-size=\"13\" font-weight=\"bold\">" + esc(title) + "</text>\n";
+    axesSvg(s, fr);
+    curvesSvg(s, fr, f, d);
+    if (fr.strip) stripSvg(s, fr, d, *worst);
     s += "</svg>\n";
     // Kept until the document is assembled, so a panel holds its size, not its string's doubling growth.
     s.shrink_to_fit();
     return s;
-}
-
-int resolve(const std::string& label, const std::vector<std::string>& names) {
-    for (std::size_t i = 0; i < names.size(); ++i)
-        if (names[i] == label) return int(i);
-    std::size_t index = 0;
-    auto [p, ec] = std::from_chars(label.data(), label.data() + label.size(), index);
-    return ec == std::errc() && p == label.data() + label.size() && index < names.size() ? int(index) : -1;
 }
 
 // A channel's target as decodeChannel reads it, from the JSON alone: the node of a rotation (a plain
@@ -195,18 +219,12 @@ struct Names {
 PlotSelection select(const Document& doc, const PlotOptions& o, const Names& names, std::vector<Chosen>* chosen) {
     std::vector<std::size_t> anims;
     if (o.animation) {
-        const int a = resolve(*o.animation, names.animations);
-        if (a < 0) throw Error(ExitCode::Usage, "", "no animation '" + *o.animation + "'");
-        anims.push_back(std::size_t(a));
+        anims.push_back(lookupEntry("animation", *o.animation, names.animations));
     } else {
         for (std::size_t a = 0; a < names.animations.size(); ++a) anims.push_back(a);
     }
     std::vector<int> nodes;
-    for (const std::string& n : o.nodes) {
-        const int i = resolve(n, names.nodes);
-        if (i < 0) throw Error(ExitCode::Usage, "", "no node '" + n + "'");
-        nodes.push_back(i);
-    }
+    for (const std::string& n : o.nodes) nodes.push_back(int(lookupEntry("node", n, names.nodes)));
     PlotSelection sel;
     // Shown for the first few animations only: the message stays one readable line for any file.
     constexpr std::size_t kDescribed = 4;

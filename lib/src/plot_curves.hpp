@@ -8,16 +8,15 @@
 
 #include "retime/rotation.hpp"
 #include "retime/table.hpp"
+#include "euler_unwrap.hpp"
 
 namespace retime {
 
 constexpr double kDeg = 180.0 / M_PI;
 
-inline double wrapNear(double a, double ref) { return a + 2 * M_PI * std::round((ref - a) / (2 * M_PI)); }
-
-// A rotation's components as a plot shows them; Euler triples continuous with `previous` (when given),
-// choosing between the two triples of one rotation the one nearer the previous, so a curve never jumps
-// by 360 degrees or flips through gimbal.
+// A rotation's components as a plot shows them, continuous with `previous` (when given): quaternions on
+// its side, Euler angles (degrees) by nearestEuler, as `tracks export` writes them, so a curve never
+// jumps by 360 degrees or flips through gimbal.
 inline std::vector<double> components(const Quat& qIn, const TableFormat& f, const std::vector<double>* previous) {
     Quat q = qIn;
     if (f.representation != Representation::Euler) {
@@ -26,17 +25,7 @@ inline std::vector<double> components(const Quat& qIn, const TableFormat& f, con
     }
     const Euler e = toEuler(q, f.order);
     std::array<double, 3> a = e.angles;
-    if (previous && previous->size() == 3) {
-        std::array<double, 3> p{(*previous)[0] / kDeg, (*previous)[1] / kDeg, (*previous)[2] / kDeg};
-        std::array<double, 3> b = {a[0] + M_PI, M_PI - a[1], a[2] + M_PI};
-        double da = 0, db = 0;
-        for (std::size_t i = 0; i < 3; ++i) {
-            a[i] = wrapNear(a[i], p[i]);
-            b[i] = wrapNear(b[i], p[i]);
-            da += std::abs(a[i] - p[i]), db += std::abs(b[i] - p[i]);
-        }
-        if (db < da) a = b;
-    }
+    if (previous && previous->size() == 3) a = nearestEuler(q, e, f.order, {(*previous)[0] / kDeg, (*previous)[1] / kDeg, (*previous)[2] / kDeg});
     return {a[0] * kDeg, a[1] * kDeg, a[2] * kDeg};
 }
 

@@ -1,7 +1,6 @@
 #include "preflight.hpp"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 
@@ -9,6 +8,7 @@
 #include "retime/error.hpp"
 #include "retime/format.hpp"
 #include "retime/gltf_read.hpp"
+#include "lookup.hpp"
 
 namespace retime {
 
@@ -21,32 +21,7 @@ std::set<std::size_t> selectAnimations(const std::vector<std::string>& names, co
         for (std::size_t i = 0; i < names.size(); ++i) chosen.insert(i);
         return chosen;
     }
-    for (const std::string& w : wanted) {
-        auto byName = std::find(names.begin(), names.end(), w);
-        if (byName != names.end()) {
-            chosen.insert(std::size_t(byName - names.begin()));
-            continue;
-        }
-        std::size_t index = 0;
-        auto [p, ec] = std::from_chars(w.data(), w.data() + w.size(), index);
-        if (ec == std::errc() && p == w.data() + w.size() && index < names.size()) {
-            chosen.insert(index);
-            continue;
-        }
-        // Name the animations there are, and the one meant when only the case differs.
-        std::string list, folded;
-        auto lower = [](std::string x) {
-            for (char& c : x) c = char(std::tolower(static_cast<unsigned char>(c)));
-            return x;
-        };
-        for (std::size_t i = 0; i < names.size(); ++i) {
-            list += (i ? ", " : "") + std::to_string(i) + (names[i].empty() ? "" : " '" + names[i] + "'");
-            if (folded.empty() && lower(names[i]) == lower(w)) folded = names[i];
-        }
-        throw Error(ExitCode::Usage, file,
-                    "no animation named or numbered '" + w + "'" + (folded.empty() ? "" : "; did you mean '" + folded + "'?") +
-                        " (the file has " + (names.empty() ? std::string("none") : list) + ")");
-    }
+    for (const std::string& w : wanted) chosen.insert(lookupEntry("animation", w, names, file));
     return chosen;
 }
 
@@ -61,9 +36,7 @@ RetimePlan planFor(const Document& doc, std::size_t ai, const RetimeOptions& tim
     try {
         return planRetime(start, end, timing);
     } catch (const Error& e) {
-        std::string name = animationName(doc, ai);
-        throw Error(ExitCode::Usage, input.string(),
-                    "animation " + std::to_string(ai) + (name.empty() ? "" : " '" + name + "'") + ": " + e.what());
+        throw Error(ExitCode::Usage, input.string(), "animation " + describeEntry(ai, animationName(doc, ai)) + ": " + e.what());
     }
 }
 
@@ -73,6 +46,10 @@ void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, c
     if (o.retime && (o.timing.trimStart || o.timing.trimEnd)) {
         // A trim that leaves nothing of some clips: name them all, and the way out.
         std::string missed, kept;
+        std::vector<std::string> names;
+        for (std::size_t ai = 0; ai < animationCount(doc); ++ai) names.push_back(animationName(doc, ai));
+        // what `animations` takes back: a name another clip shares would select neither
+        const std::vector<std::string> labels = entryLabels(names);
         for (std::size_t ai : chosen) {
             double start = 0, end = 0;
             for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) {
@@ -80,10 +57,8 @@ void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, c
                 start = ci ? std::min(start, s) : s, end = ci ? std::max(end, e) : e;
             }
             const double a = o.timing.trimStart.value_or(start), b = o.timing.trimEnd.value_or(end);
-            const std::string name = animationName(doc, ai);
-            const std::string label = std::to_string(ai) + (name.empty() ? "" : " '" + name + "'");
-            if (a < end && b > start && a < b) kept += (kept.empty() ? " " : ", ") + (name.empty() ? std::to_string(ai) : name);
-            else missed += (missed.empty() ? "" : ", ") + label + " (" + formatNumber(start) + " to " + formatNumber(end) + " s)";
+            if (a < end && b > start && a < b) kept += (kept.empty() ? " " : ", ") + (labels[ai].empty() ? describeEntry(ai, names[ai]) : labels[ai]);
+            else missed += (missed.empty() ? "" : ", ") + describeEntry(ai, names[ai]) + " (" + formatNumber(start) + " to " + formatNumber(end) + " s)";
         }
         if (!missed.empty())
             throw Error(ExitCode::Usage, input.string(),
@@ -99,10 +74,8 @@ void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, c
             if (!o.retime) plan.sourceStart = s, plan.sourceEnd = e;
             double keys = estimateOutputKeys(s, e, channelKeyCount(doc, ai, ci), plan);
             if (!std::isfinite(keys)) {
-                std::string name = animationName(doc, ai);
                 throw Error(ExitCode::Usage, input.string(),
-                            "animation " + std::to_string(ai) + (name.empty() ? "" : " '" + name + "'") +
-                                ": the output times would not fit in float32 (at most 3.4e38 seconds)");
+                            "animation " + describeEntry(ai, animationName(doc, ai)) + ": the output times would not fit in float32 (at most 3.4e38 seconds)");
             }
             total += keys;
         }

@@ -6,6 +6,7 @@
 
 #include <glm/gtc/matrix_inverse.hpp>
 
+#include "euler_unwrap.hpp"
 #include "slerp_inline.hpp"
 
 namespace retime {
@@ -168,6 +169,26 @@ Euler toEuler(const Quat& q, EulerOrder order) {
 Quat fromEuler(const std::array<double, 3>& angles, EulerOrder order) {
     Axes ax = axesOf(order);
     return axisQuat(ax.i, angles[0]) * axisQuat(ax.j, angles[1]) * axisQuat(ax.k, angles[2]);
+}
+
+namespace {
+
+double wrapNear(double angle, double reference) { return angle + 2.0 * M_PI * std::round((reference - angle) / (2.0 * M_PI)); }
+
+}  // namespace
+
+std::array<double, 3> nearestEuler(const Quat& q, const Euler& e, EulerOrder order, const std::array<double, 3>& reference) {
+    std::array<double, 3> a = e.angles;
+    std::array<double, 3> b = {a[0] + M_PI, M_PI - a[1], a[2] + M_PI};
+    double da = 0, db = 0;
+    for (std::size_t i = 0; i < 3; ++i) {
+        a[i] = wrapNear(a[i], reference[i]);
+        b[i] = wrapNear(b[i], reference[i]);
+        da += std::abs(a[i] - reference[i]);
+        db += std::abs(b[i] - reference[i]);
+    }
+    if (db < da - 1e-12 && angleBetween(fromEuler(b, order), q) < 1e-9) return b;
+    return a;
 }
 
 }  // namespace retime

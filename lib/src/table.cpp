@@ -9,9 +9,11 @@
 #include "retime/error.hpp"
 #include "retime/evaluate.hpp"
 #include "retime/format.hpp"
+#include "euler_unwrap.hpp"
 #include "json_check.hpp"
 #include "retime/hemisphere.hpp"
 #include "retime/resample.hpp"
+#include "lookup.hpp"
 
 namespace retime {
 
@@ -33,10 +35,6 @@ std::string timeText(double t) {
     char b[32];
     auto [p, ec] = std::to_chars(b, b + sizeof b, float(t));
     return ec == std::errc() ? std::string(b, p) : number(t);
-}
-
-double wrapNear(double angle, double reference) {
-    return angle + 2.0 * M_PI * std::round((reference - angle) / (2.0 * M_PI));
 }
 
 bool isVector(TargetPath p) { return p == TargetPath::Translation || p == TargetPath::Scale; }
@@ -327,19 +325,7 @@ TableChannel exportTrack(const Track& t, const ExportOptions& o) {
             case Representation::Euler: {
                 const Euler e = toEuler(q, o.format.order);
                 row.gimbal = std::abs(std::abs(e.angles[1]) * kDeg - 90.0) <= o.gimbalThresholdDegrees;
-                std::array<double, 3> a = e.angles;
-                if (k) {
-                    // the other triple of the same rotation: (a0 + pi, pi - a1, a2 + pi)
-                    std::array<double, 3> b = {a[0] + M_PI, M_PI - a[1], a[2] + M_PI};
-                    double da = 0, db = 0;
-                    for (int i = 0; i < 3; ++i) {
-                        a[std::size_t(i)] = wrapNear(a[std::size_t(i)], previousEuler[std::size_t(i)]);
-                        b[std::size_t(i)] = wrapNear(b[std::size_t(i)], previousEuler[std::size_t(i)]);
-                        da += std::abs(a[std::size_t(i)] - previousEuler[std::size_t(i)]);
-                        db += std::abs(b[std::size_t(i)] - previousEuler[std::size_t(i)]);
-                    }
-                    if (db < da - 1e-12 && angleBetween(fromEuler(b, o.format.order), q) < 1e-9) a = b;
-                }
+                const std::array<double, 3> a = k ? nearestEuler(q, e, o.format.order, previousEuler) : e.angles;
                 previousEuler = a;
                 row.values = {a[0] * unit, a[1] * unit, a[2] * unit};
                 break;
@@ -399,127 +385,163 @@ std::string writeJson(const Table& table) {
     return Json{{"format", toString(table.format)}, {"units", table.format.degrees ? "degrees" : "radians"}, {"channels", channels}}.dump(1) + "\n";
 }
 
-Table readTable(const std::string& text, bool json) {
-    Table t;
-    if (json) {
-        Json j;
-        try {
-            j = parseJson(text);  // nesting capped like every JSON the tool reads
-        } catch (const InputError& e) {
-            throw InputError(std::string("malformed JSON: ") + e.what());
-        }
-        try {
-            auto f = parseRepresentation(j.at("format").get<std::string>());
-            if (!f) throw InputError("/format: '" + j["format"].get<std::string>() + "' is not quat, euler:ORDER, axis-angle or matrix");
-            t.format = *f;
-            t.format.degrees = j.value("units", std::string("degrees")) != "radians";
-            const Json& chans = j.at("channels");
-            if (!chans.is_array()) throw InputError("/channels: not an array");
-            for (std::size_t i = 0; i < chans.size(); ++i) {
-                const std::string where = "/channels/" + std::to_string(i);
-                TableChannel ch;
-                ch.where = where;
-                try {
-                    const Json& c = chans[i];
-                    ch.animation = c.contains("animation") ? (c["animation"].is_string() ? c["animation"].get<std::string>() : c["animation"].dump()) : "0";
-                    ch.node = c.at("node").is_string() ? c["node"].get<std::string>() : c["node"].dump();
-                    ch.path = parsePath(c.at("path").get<std::string>(), where);
-                    ch.interpolationStated = c.contains("interpolation");
-                    ch.interpolation = parseInterpolation(c.value("interpolation", std::string("LINEAR")), where);
-                    const std::size_t width = ch.path == TargetPath::Rotation ? rotationColumns(t.format).size() : 3;
-                    const Json& times = c.at("times");
-                    const Json& values = c.at("values");
-                    if (!times.is_array() || !values.is_array()) throw InputError(where + ": times and values must be arrays");
-                    if (times.size() != values.size()) throw InputError(where + ": " + std::to_string(times.size()) + " times but " + std::to_string(values.size()) + " values");
-                    for (std::size_t k = 0; k < times.size(); ++k) {
-                        TableRow r;
-                        if (!times[k].is_number()) throw InputError(where + "/times/" + std::to_string(k) + ": not a number");
-                        r.time = times[k].get<double>();
-                        if (!values[k].is_array() || values[k].size() != width)
-                            throw InputError(where + "/values/" + std::to_string(k) + ": expected " + std::to_string(width) + " numbers");
-                        for (std::size_t n = 0; n < width; ++n) {
-                            if (!values[k][n].is_number())
-                                throw InputError(where + "/values/" + std::to_string(k) + "/" + std::to_string(n) + ": not a number");
-                            r.values.push_back(values[k][n].get<double>());
-                        }
-                        ch.rows.push_back(std::move(r));
-                        checkRow(ch, k, t.format);
-                    }
-                } catch (const Json::exception& e) {
-                    throw InputError(where + ": malformed channel: " + e.what());
-                }
-                t.channels.push_back(std::move(ch));
-            }
-        } catch (const Json::exception& e) {
-            throw InputError(std::string("malformed table: ") + e.what());
-        }
-        return t;
-    }
-    std::istringstream in(text);
-    std::string line;
-    std::size_t lineNo = 0;
-    std::vector<std::string> header;
-    while (header.empty() && std::getline(in, line)) {
-        ++lineNo;
-        if (line.find_first_not_of(" \r") != std::string::npos) header = csvSplit(line, lineNo);
-    }
-    if (header.empty()) throw InputError("the table is empty");
-    std::map<std::string, std::size_t> col;
-    for (std::size_t i = 0; i < header.size(); ++i) col[header[i]] = i;
-    for (const char* required : {"time", "node", "path"})
-        if (!col.count(required)) throw InputError("line 1: no '" + std::string(required) + "' column");
-    // The rotation columns are what is left between the known ones: they must name one format.
-    std::vector<std::string> rot;
-    for (const std::string& h : header)
-        if (h != "time" && h != "animation" && h != "node" && h != "path" && h != "interpolation" && h != "x" && h != "y" && h != "z" && h != "gimbal")
-            rot.push_back(h);
-    if (!rot.empty()) {
-        auto f = formatOfColumns(rot);
-        if (!f) {
-            std::string list;
-            for (const std::string& r : rot) list += (list.empty() ? "" : ",") + r;
-            throw InputError("line 1: columns " + list + " are not those of quat, euler:ORDER (X_deg,Y_deg,Z_deg), axis-angle or matrix");
-        }
-        t.format = *f;
-    }
-    const bool hasXYZ = col.count("x") && col.count("y") && col.count("z");
-    while (std::getline(in, line)) {
-        ++lineNo;
-        if (line.find_first_not_of(" \r") == std::string::npos) continue;
-        const std::string where = "line " + std::to_string(lineNo);
-        const std::vector<std::string> f = csvSplit(line, lineNo);
-        if (f.size() != header.size())
-            throw InputError(where + ": " + std::to_string(f.size()) + " fields, the header has " + std::to_string(header.size()));
-        const std::string anim = col.count("animation") ? f[col["animation"]] : "0";
-        const std::string node = f[col["node"]];
-        const TargetPath path = parsePath(f[col["path"]], where);
-        const std::string interpText = col.count("interpolation") ? f[col["interpolation"]] : "";
-        const Interpolation interp = parseInterpolation(interpText, where);
-        if (t.channels.empty() || t.channels.back().animation != anim || t.channels.back().node != node || t.channels.back().path != path) {
-            TableChannel ch;
-            ch.animation = anim, ch.node = node, ch.path = path, ch.interpolation = interp;
-            ch.interpolationStated = !interpText.empty();
-            ch.where = where;
-            t.channels.push_back(std::move(ch));
-        }
-        TableChannel& ch = t.channels.back();
-        if (ch.interpolation != interp || ch.interpolationStated != !interpText.empty())
-            throw InputError(where + ": the interpolation changes inside a channel");
+namespace {
+
+// One channel of a JSON table, its rows checked as they are read (checkRow), so that an error names the
+// first row at fault by its JSON path.
+TableChannel readJsonChannel(const Json& c, const std::string& where, const TableFormat& format) {
+    TableChannel ch;
+    ch.where = where;
+    // names and numbers alike: a node may be given as 3 or as "3"
+    ch.animation = c.contains("animation") ? (c["animation"].is_string() ? c["animation"].get<std::string>() : c["animation"].dump()) : "0";
+    ch.node = c.at("node").is_string() ? c["node"].get<std::string>() : c["node"].dump();
+    ch.path = parsePath(c.at("path").get<std::string>(), where);
+    ch.interpolationStated = c.contains("interpolation");
+    ch.interpolation = parseInterpolation(c.value("interpolation", std::string("LINEAR")), where);
+    const std::size_t width = ch.path == TargetPath::Rotation ? rotationColumns(format).size() : 3;
+    const Json& times = c.at("times");
+    const Json& values = c.at("values");
+    if (!times.is_array() || !values.is_array()) throw InputError(where + ": times and values must be arrays");
+    if (times.size() != values.size()) throw InputError(where + ": " + std::to_string(times.size()) + " times but " + std::to_string(values.size()) + " values");
+    for (std::size_t k = 0; k < times.size(); ++k) {
         TableRow r;
-        r.line = lineNo;
-        r.time = parseNumber(f[col["time"]], where + " time");
-        if (path == TargetPath::Rotation) {
-            if (rot.empty()) throw InputError(where + ": a rotation row, but the header has no rotation columns");
-            for (const std::string& c : rot) r.values.push_back(parseNumber(f[col[c]], where + " " + c));
-        } else {
-            if (!hasXYZ) throw InputError(where + ": a " + std::string(toString(path)) + " row, but the header has no x,y,z columns");
-            for (const char* c : {"x", "y", "z"}) r.values.push_back(parseNumber(f[col[c]], where + " " + c));
+        if (!times[k].is_number()) throw InputError(where + "/times/" + std::to_string(k) + ": not a number");
+        r.time = times[k].get<double>();
+        if (!values[k].is_array() || values[k].size() != width)
+            throw InputError(where + "/values/" + std::to_string(k) + ": expected " + std::to_string(width) + " numbers");
+        for (std::size_t n = 0; n < width; ++n) {
+            if (!values[k][n].is_number()) throw InputError(where + "/values/" + std::to_string(k) + "/" + std::to_string(n) + ": not a number");
+            r.values.push_back(values[k][n].get<double>());
         }
         ch.rows.push_back(std::move(r));
-        checkRow(ch, ch.rows.size() - 1, t.format);
+        checkRow(ch, k, format);
+    }
+    return ch;
+}
+
+Table readJsonTable(const std::string& text) {
+    Table t;
+    Json j;
+    try {
+        j = parseJson(text);  // nesting capped like every JSON the tool reads
+    } catch (const InputError& e) {
+        throw InputError(std::string("malformed JSON: ") + e.what());
+    }
+    // nlohmann's own exceptions (a missing key, a string where a number goes) become one line naming
+    // the channel they are in, or the table when they are outside any
+    try {
+        auto f = parseRepresentation(j.at("format").get<std::string>());
+        if (!f) throw InputError("/format: '" + j["format"].get<std::string>() + "' is not quat, euler:ORDER, axis-angle or matrix");
+        t.format = *f;
+        t.format.degrees = j.value("units", std::string("degrees")) != "radians";
+        const Json& chans = j.at("channels");
+        if (!chans.is_array()) throw InputError("/channels: not an array");
+        for (std::size_t i = 0; i < chans.size(); ++i) {
+            const std::string where = "/channels/" + std::to_string(i);
+            try {
+                t.channels.push_back(readJsonChannel(chans[i], where, t.format));
+            } catch (const Json::exception& e) {
+                throw InputError(where + ": malformed channel: " + e.what());
+            }
+        }
+    } catch (const Json::exception& e) {
+        throw InputError(std::string("malformed table: ") + e.what());
     }
     return t;
 }
+
+// A CSV table's header: where each column is, and the rotation format its rotation columns name.
+struct CsvHeader {
+    std::vector<std::string> fields;
+    std::map<std::string, std::size_t> column;
+    std::vector<std::string> rotation;  // the rotation columns, in the header's order
+    bool hasXYZ = false;
+
+    std::size_t operator[](const std::string& name) const { return column.at(name); }
+    bool has(const std::string& name) const { return column.count(name) != 0; }
+};
+
+// Reads up to the first line that is not blank, which must be the header; sets the table's format from it.
+CsvHeader readCsvHeader(std::istream& in, std::size_t& lineNo, TableFormat& format) {
+    CsvHeader h;
+    std::string line;
+    while (h.fields.empty() && std::getline(in, line)) {
+        ++lineNo;
+        if (line.find_first_not_of(" \r") != std::string::npos) h.fields = csvSplit(line, lineNo);
+    }
+    if (h.fields.empty()) throw InputError("the table is empty");
+    for (std::size_t i = 0; i < h.fields.size(); ++i) h.column[h.fields[i]] = i;
+    for (const char* required : {"time", "node", "path"})
+        if (!h.has(required)) throw InputError("line 1: no '" + std::string(required) + "' column");
+    // The rotation columns are what is left between the known ones: they must name one format.
+    for (const std::string& name : h.fields)
+        if (name != "time" && name != "animation" && name != "node" && name != "path" && name != "interpolation" && name != "x" && name != "y" &&
+            name != "z" && name != "gimbal")
+            h.rotation.push_back(name);
+    if (!h.rotation.empty()) {
+        auto f = formatOfColumns(h.rotation);
+        if (!f) {
+            std::string list;
+            for (const std::string& r : h.rotation) list += (list.empty() ? "" : ",") + r;
+            throw InputError("line 1: columns " + list + " are not those of quat, euler:ORDER (X_deg,Y_deg,Z_deg), axis-angle or matrix");
+        }
+        format = *f;
+    }
+    h.hasXYZ = h.has("x") && h.has("y") && h.has("z");
+    return h;
+}
+
+// One data line: a row of the channel it names, which starts a new channel unless it continues the last
+// one (a table's channels are runs of consecutive lines).
+void readCsvRow(const std::vector<std::string>& f, const CsvHeader& h, std::size_t lineNo, Table& t) {
+    const std::string where = "line " + std::to_string(lineNo);
+    if (f.size() != h.fields.size())
+        throw InputError(where + ": " + std::to_string(f.size()) + " fields, the header has " + std::to_string(h.fields.size()));
+    const std::string anim = h.has("animation") ? f[h["animation"]] : "0";
+    const std::string node = f[h["node"]];
+    const TargetPath path = parsePath(f[h["path"]], where);
+    const std::string interpText = h.has("interpolation") ? f[h["interpolation"]] : "";
+    const Interpolation interp = parseInterpolation(interpText, where);
+    if (t.channels.empty() || t.channels.back().animation != anim || t.channels.back().node != node || t.channels.back().path != path) {
+        TableChannel ch;
+        ch.animation = anim, ch.node = node, ch.path = path, ch.interpolation = interp;
+        ch.interpolationStated = !interpText.empty();
+        ch.where = where;
+        t.channels.push_back(std::move(ch));
+    }
+    TableChannel& ch = t.channels.back();
+    if (ch.interpolation != interp || ch.interpolationStated != !interpText.empty()) throw InputError(where + ": the interpolation changes inside a channel");
+    TableRow r;
+    r.line = lineNo;
+    r.time = parseNumber(f[h["time"]], where + " time");
+    if (path == TargetPath::Rotation) {
+        if (h.rotation.empty()) throw InputError(where + ": a rotation row, but the header has no rotation columns");
+        for (const std::string& c : h.rotation) r.values.push_back(parseNumber(f[h[c]], where + " " + c));
+    } else {
+        if (!h.hasXYZ) throw InputError(where + ": a " + std::string(toString(path)) + " row, but the header has no x,y,z columns");
+        for (const char* c : {"x", "y", "z"}) r.values.push_back(parseNumber(f[h[c]], where + " " + c));
+    }
+    ch.rows.push_back(std::move(r));
+    checkRow(ch, ch.rows.size() - 1, t.format);
+}
+
+Table readCsvTable(const std::string& text) {
+    Table t;
+    std::istringstream in(text);
+    std::size_t lineNo = 0;
+    const CsvHeader header = readCsvHeader(in, lineNo, t.format);
+    std::string line;
+    while (std::getline(in, line)) {
+        ++lineNo;
+        if (line.find_first_not_of(" \r") == std::string::npos) continue;
+        readCsvRow(csvSplit(line, lineNo), header, lineNo, t);
+    }
+    return t;
+}
+
+}  // namespace
+
+Table readTable(const std::string& text, bool json) { return json ? readJsonTable(text) : readCsvTable(text); }
 
 Track importChannel(const TableChannel& ch, const TableFormat& format, const Track& kind, std::size_t* normalized) {
     Track t;
@@ -606,16 +628,6 @@ namespace retime {
 
 namespace {
 
-// The label a table uses: the name when it is there and unique, else the index.
-std::vector<std::string> labels(const std::vector<std::string>& names) {
-    std::vector<std::string> out(names.size());
-    for (std::size_t i = 0; i < names.size(); ++i) {
-        const bool unique = !names[i].empty() && std::count(names.begin(), names.end(), names[i]) == 1;
-        out[i] = unique ? names[i] : std::to_string(i);
-    }
-    return out;
-}
-
 std::vector<std::string> nodeNames(const Document& doc) {
     std::vector<std::string> n;
     if (doc.json.contains("nodes"))
@@ -629,20 +641,13 @@ std::vector<std::string> animationNames(const Document& doc) {
     return n;
 }
 
-// The index a label (name or number) stands for, or -1.
-int resolve(const std::string& label, const std::vector<std::string>& names) {
-    for (std::size_t i = 0; i < names.size(); ++i)
-        if (names[i] == label) return int(i);
-    std::size_t index = 0;
-    auto [p, ec] = std::from_chars(label.data(), label.data() + label.size(), index);
-    if (ec == std::errc() && p == label.data() + label.size() && index < names.size()) return int(index);
-    return -1;
-}
-
-std::string listOf(const std::vector<std::string>& labels) {
-    std::string s;
-    for (std::size_t i = 0; i < labels.size() && i < 20; ++i) s += (i ? ", " : "") + labels[i];
-    return labels.size() > 20 ? s + ", ..." : s.empty() ? "none" : s;
+// The label the table writes for an entry: refused, rather than written, when it would import onto
+// another entry.
+const std::string& labelOf(const std::vector<std::string>& labels, const std::vector<std::string>& names, std::size_t i, const char* kind) {
+    if (labels[i].empty())
+        throw InputError(std::string(kind) + " " + describeEntry(i, names[i]) + " has no name of its own, and its number is another " + kind +
+                         "'s name: a table could not tell the two apart");
+    return labels[i];
 }
 
 TargetPath tablePath(const Track& t) { return t.path == TargetPath::Pointer && t.rotation ? TargetPath::Rotation : t.path; }
@@ -652,22 +657,16 @@ TargetPath tablePath(const Track& t) { return t.path == TargetPath::Pointer && t
 Table exportTable(const Document& doc, const TableSelection& sel, const ExportOptions& options) {
     Table table;
     table.format = options.format;
-    const std::vector<std::string> anims = animationNames(doc), animLabels = labels(anims);
-    const std::vector<std::string> nodes = nodeNames(doc), nodeLabels = labels(nodes);
+    const std::vector<std::string> anims = animationNames(doc), animLabels = entryLabels(anims);
+    const std::vector<std::string> nodes = nodeNames(doc), nodeLabels = entryLabels(nodes);
     std::vector<std::size_t> chosenAnims;
     if (sel.animation) {
-        const int a = resolve(*sel.animation, anims);
-        if (a < 0) throw Error(ExitCode::Usage, "", "no animation '" + *sel.animation + "' (the file has " + listOf(animLabels) + ")");
-        chosenAnims.push_back(std::size_t(a));
+        chosenAnims.push_back(lookupEntry("animation", *sel.animation, anims));
     } else {
         for (std::size_t a = 0; a < anims.size(); ++a) chosenAnims.push_back(a);
     }
     std::vector<int> chosenNodes;
-    for (const std::string& n : sel.nodes) {
-        const int i = resolve(n, nodes);
-        if (i < 0) throw Error(ExitCode::Usage, "", "no node '" + n + "' (the file has " + listOf(nodeLabels) + ")");
-        chosenNodes.push_back(i);
-    }
+    for (const std::string& n : sel.nodes) chosenNodes.push_back(int(lookupEntry("node", n, nodes)));
     double total = 0.0;
     for (std::size_t a : chosenAnims)
         for (std::size_t c = 0; c < channelCount(doc, a); ++c) {
@@ -680,8 +679,8 @@ Table exportTable(const Document& doc, const TableSelection& sel, const ExportOp
             total += rowsOf(t, options);
             if (!(total <= double(options.maxRows))) tooManyRows(total, options);
             TableChannel ch = exportTrack(t, options);
-            ch.animation = animLabels[a];
-            ch.node = nodeLabels[std::size_t(t.node)];
+            ch.animation = labelOf(animLabels, anims, a, "animation");
+            ch.node = labelOf(nodeLabels, nodes, std::size_t(t.node), "node");
             table.channels.push_back(std::move(ch));
         }
     return table;
@@ -694,11 +693,11 @@ ImportSummary applyTable(Document& doc, const Table& table, ImportMode mode) {
     ImportSummary summary;
     for (const TableChannel& ch : table.channels) {
         const std::string where = ch.where.empty() ? "" : ch.where + ": ";
-        const int a = resolve(ch.animation, anims);
-        if (a < 0)
-            throw InputError(where + "the table names animation '" + ch.animation + "', which the file does not have (it has " + listOf(labels(anims)) + ")");
-        const int n = resolve(ch.node, nodes);
-        if (n < 0) throw InputError(where + "the table names node '" + ch.node + "', which the file does not have");
+        // The table's fault, not the options': bad input, named by the table's line or JSON path.
+        const std::optional<std::size_t> animation = findEntry(ch.animation, anims), node = findEntry(ch.node, nodes);
+        if (!animation) throw InputError(where + noSuchEntry("animation", ch.animation, anims));
+        if (!node) throw InputError(where + noSuchEntry("node", ch.node, nodes));
+        const int a = int(*animation), n = int(*node);
         Clip& clip = clips[std::size_t(a)];
         if (clip.tracks.empty()) {
             clip.sourceIndex = a;

@@ -1,10 +1,13 @@
 #pragma once
-// URI helpers for relative glTF references (internal).
+// URI helpers for relative glTF references and data: URIs (internal).
 #include <cctype>
 #include <cstdint>
 #include <cstring>
 #include <string>
+#include <string_view>
 #include <vector>
+
+#include "base64.hpp"
 
 namespace retime {
 
@@ -42,50 +45,16 @@ inline std::string decodeUri(const std::string& uri) {
 inline bool decodeDataUri(const std::string& uri, std::vector<std::uint8_t>* out) {
     auto comma = uri.find(',');
     if (uri.rfind("data:", 0) != 0 || comma == std::string::npos) return false;
-    std::string meta = uri.substr(5, comma - 5), data = uri.substr(comma + 1);
+    const std::string meta = uri.substr(5, comma - 5);
+    // a view: a buffer's URI can be hundreds of megabytes, not to be copied before it is decoded
+    const std::string_view data = std::string_view(uri).substr(comma + 1);
     out->clear();
     if (meta.size() < 7 || meta.compare(meta.size() - 7, 7, ";base64") != 0) {
-        std::string text = decodeUri(data);
+        std::string text = decodeUri(std::string(data));
         out->assign(text.begin(), text.end());
         return true;
     }
-    auto value = [](char c) -> int {
-        if (c >= 'A' && c <= 'Z') return c - 'A';
-        if (c >= 'a' && c <= 'z') return c - 'a' + 26;
-        if (c >= '0' && c <= '9') return c - '0' + 52;
-        if (c == '+' || c == '-') return 62;
-        if (c == '/' || c == '_') return 63;
-        return -1;
-    };
-    out->reserve(data.size() / 4 * 3);
-    std::uint32_t acc = 0;
-    int bits = 0;
-    for (char c : data) {
-        if (c == '=') break;
-        if (c == '\n' || c == '\r' || c == ' ') continue;
-        int v = value(c);
-        if (v < 0) return false;
-        acc = (acc << 6) | std::uint32_t(v);
-        bits += 6;
-        if (bits >= 8) {
-            bits -= 8;
-            out->push_back(std::uint8_t(acc >> bits));
-        }
-    }
-    return true;
-}
-
-inline std::string encodeBase64(const std::uint8_t* d, std::size_t n) {
-    static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    std::string s;
-    s.reserve((n + 2) / 3 * 4);
-    for (std::size_t i = 0; i < n; i += 3) {
-        const std::uint32_t v = std::uint32_t(d[i]) << 16 | (i + 1 < n ? std::uint32_t(d[i + 1]) << 8 : 0) | (i + 2 < n ? d[i + 2] : 0);
-        s += t[v >> 18 & 63], s += t[v >> 12 & 63];
-        s += i + 1 < n ? t[v >> 6 & 63] : '=';
-        s += i + 2 < n ? t[v & 63] : '=';
-    }
-    return s;
+    return decodeBase64(data, out);
 }
 
 }  // namespace retime
