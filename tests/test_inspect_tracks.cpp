@@ -286,7 +286,8 @@ TEST(Tables, BadTablesAreRefusedAndNothingIsWritten) {
         EXPECT_NE(r.err.find(expect), std::string::npos) << "expected: " << expect << "\ngot: " << r.err;
         EXPECT_FALSE(fs::exists(dir / "out.glb"));
     };
-    attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,nobody,rotation,0,0,0,1\n", "node 'nobody'");
+    attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,nobody,rotation,0,0,0,1\n",
+            "line 2: no node named or numbered 'nobody' (the file has 0 'arm_mesh', 1 'shoulder', 2 'elbow', 3 'wrist', 4 'hand')");
     attempt("time,animation,node,path,qx,qy,qz,qw\n0,dance,elbow,rotation,0,0,0,1\n", "line 2: no animation named or numbered 'dance' (the file has 0 'twist')");
     attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,Elbow,rotation,0,0,0,1\n",
             "line 2: no node named or numbered 'Elbow'; did you mean 'elbow'? (the file has 0 'arm_mesh', 1 'shoulder', 2 'elbow', 3 'wrist', 4 'hand')");
