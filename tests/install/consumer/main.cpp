@@ -3,8 +3,11 @@
 
 #include "retime/pipeline.hpp"
 
+std::size_t animationsIn(const char* path);  // nlohmann_first.cpp
+
 int main(int argc, char** argv) {
     if (argc != 3) return 2;
+    if (animationsIn(argv[1]) == 0) return std::puts("no animations read"), 1;
     retime::JobOptions job;
     job.retime = true;
     job.timing.rate = retime::parseFrameRate("30");
