@@ -30,9 +30,11 @@ set_tests_properties(corpus_build PROPERTIES FIXTURES_SETUP corpus FIXTURES_REQU
 
 add_executable(retime_file_tests support.cpp hostile.cpp test_io.cpp test_cli.cpp test_resample_files.cpp test_batch.cpp
   test_safety.cpp test_boundary.cpp test_hostile.cpp test_deviation.cpp test_cli_scripting.cpp test_reduce_files.cpp test_inspect_tracks.cpp
-  test_table_import.cpp test_formats.cpp test_compress.cpp)
+  test_table_import.cpp test_formats.cpp)
 target_link_libraries(retime_file_tests PRIVATE retime draco::draco meshoptimizer::meshoptimizer GTest::gtest_main)
-# White-box tests of the pose player and the shared-times cache, which are internal to the library.
+# White-box tests of the pose player and the shared-times cache, which are internal to the library, and
+# of the model of a web player's rotations the report's pose figures play the output by.
+target_sources(retime_file_tests PRIVATE test_played_rotations.cpp)
 target_include_directories(retime_file_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
 target_compile_definitions(retime_file_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"

@@ -617,7 +617,9 @@ TEST(PosePlayer, StoredChannelsPlayAsTheirDecodedTracks) {
     plan.map = map, plan.sourceStart = 0.1, plan.sourceEnd = 30.0;
     Track out = rotationZ(1, {0, 10, 27}, {0, 40, -30});
     for (int threads : {1, 2}) {
-        const retime::PoseDeviation a = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1, 1}, {&rot, &move}, {&out}, plan, threads);
+        // (the report's model, which the stored overload plays by unless told otherwise)
+        const retime::PoseDeviation a =
+            retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1, 1}, {&rot, &move}, {&out}, plan, threads, {}, retime::PoseModel::Played);
         const retime::PoseDeviation b = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1, 1}, {}, {&out}, plan, threads, stored);
         ASSERT_EQ(a.skins.size(), 1u);
         ASSERT_EQ(b.skins.size(), 1u);

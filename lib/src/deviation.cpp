@@ -24,9 +24,14 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 // interval, a constant): what a gap needs, since inside a gap each curve stays in one interval.
 class Side {
 public:
-    Side(const Track& tr, double shift, double speed, double lo, double hi)
+    // `player`: a LINEAR rotation interpolated as three.js does (kernels::slerpFlat on the stored keys),
+    // its direction compared (see measureDeviation).
+    Side(const Track& tr, double shift, double speed, double lo, double hi, bool player = false)
         : tr_(tr), shift_(shift), speed_(speed), lo_(lo), hi_(hi), nc_(std::size_t(tr.components)),
-          quat_(tr.rotation && tr.components == 4), dlo_(nc_), dhi_(nc_), vlo_(nc_), vhi_(nc_) {}
+          quat_(tr.rotation && tr.components == 4), player_(player && quat_ && tr.interpolation == Interpolation::Linear),
+          dlo_(nc_), dhi_(nc_), vlo_(nc_), vhi_(nc_) {}
+
+    bool player() const { return player_; }
 
     std::size_t keys() const { return tr_.keyCount(); }
     std::size_t components() const { return nc_; }
@@ -83,6 +88,10 @@ public:
     }
 
     void interior(std::size_t k, double s, double t0, double t1, double* out) {
+        if (player_) {
+            kernels::slerpFlat(tr_.value(k), tr_.value(k + 1), (s - t0) / (t1 - t0), out);
+            return normalize(out);
+        }
         if (tr_.interpolation == Interpolation::Linear) return kernels::linearInside(tr_, k, s, out, {&arcKey_, &arc_});
         const kernels::CubicSegment seg = kernels::cubicSegment(tr_, k);
         kernels::hermiteValue(nc_, (s - t0) / (t1 - t0), t1 - t0, seg.v0, seg.b0, seg.a1, seg.v1, out);
@@ -123,6 +132,7 @@ public:
                 const double rate = 2.0 * speed_ / td;
                 omega_ = sinTheta > 1e-300 ? v * (asinSmall(std::min(1.0, sinTheta)) / sinTheta * rate) : v * rate;
                 omegaMax_ = glm::length(omega_);
+                if (player_) omegaExact_ = false, omegaMax_ = 2.0 * playerSpeed(v0, v1) * speed_ / td * (1.0 + 1e-9);
             }
             return;
         }
@@ -219,6 +229,25 @@ public:
     double omegaMax() const { return omegaMax_; }
 
 private:
+    // An upper bound, per unit of u, of how fast the direction of slerpFlat(a, b, u) turns (the
+    // quaternion's; the rotation turns twice as fast): |d/du (q / |q|)| <= |q'| / |q|. With a.b = cos(theta)
+    // and |a|^2 = 1 + alpha, |b|^2 = 1 + beta, the slerp weights w give |q|^2 = 1 + alpha wa^2 + beta wb^2
+    // and |q'|^2 = theta^2 + alpha wa'^2 + beta wb'^2, where wa, wb <= 1 and wa'^2 + wb'^2 <= 2 (theta /
+    // sin theta)^2. A lerp moves by |b - a| per unit u, at a length of at least sqrt(min(|a|^2, |b|^2, a.b)).
+    static double playerSpeed(const float* a, const float* b) {
+        if (a[0] == b[0] && a[1] == b[1] && a[2] == b[2] && a[3] == b[3]) return 0.0;
+        double na = 0.0, nb = 0.0, dot = 0.0, diff = 0.0;
+        for (int c = 0; c < 4; ++c) na += double(a[c]) * a[c], nb += double(b[c]) * b[c], dot += double(a[c]) * b[c];
+        const double sign = dot < 0 ? -1.0 : 1.0;
+        for (int c = 0; c < 4; ++c) diff += (double(a[c]) - sign * b[c]) * (double(a[c]) - sign * b[c]);
+        dot = std::abs(dot);
+        if (dot < kernels::kPlayerLerpFrom) {
+            const double theta = std::acos(dot), ratio = theta / std::sin(theta);
+            const double grow = std::max({na - 1.0, nb - 1.0, 0.0}), shrink = std::min({na - 1.0, nb - 1.0, 0.0});
+            return std::sqrt((theta * theta + 2.0 * grow * ratio * ratio) / (1.0 + shrink));
+        }
+        return std::sqrt(diff / std::min({na, nb, dot}));
+    }
     void key(std::size_t k, double* out) const {
         const float* v = tr_.value(k);
         for (std::size_t c = 0; c < nc_; ++c) out[c] = v[c];
@@ -238,7 +267,7 @@ private:
     const Track& tr_;
     double shift_, speed_, lo_, hi_;
     std::size_t nc_;
-    bool quat_;
+    bool quat_, player_;
     std::size_t arcKey_ = std::size_t(-1), prepared_ = std::size_t(-1);
     SlerpArc arc_;
     bool omegaExact_ = true;
@@ -327,11 +356,20 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
     const double outLo = output.startTime(), outHi = output.endTime();
     const double srcLo = map.toSource(outLo), srcHi = map.toSource(outHi);
     Side src(source, map.shift, map.speed, std::min(srcLo, srcHi), std::max(srcLo, srcHi));
-    Side out(output, 0.0, 1.0, outLo, outHi);
+    // What the figure compares: the source as authored (rotations: the exact slerp of its normalized keys)
+    // with the output as played. A rotation's figure is the angle between the two rotations' directions;
+    // for an output stored as normalized integers the output's direction is the one three.js plays
+    // (slerpFlat on the dequantized keys, whose lengths differ: up to hundredths of a degree for 8-bit
+    // keys), with a Lipschitz bound from playerSpeed, as its turn rate is not constant. Float keys are
+    // unit to float precision, and there slerpFlat's direction (a normalized lerp below 3.6 degrees per
+    // interval) is within 5.9e-5 degrees of the exact slerp's: below the figure's 1e-4 degree resolution,
+    // so float outputs keep the exact arcs and their tighter, faster bounds.
+    Side out(output, 0.0, 1.0, outLo, outHi, output.storage != ValueStorage::Float);
     const std::size_t nc = std::size_t(source.components);
     std::vector<double> sv(nc), ov(nc);
     const bool cubicSides = src.cubic() || out.cubic();
     const bool straightChord = !cubicSides && metric == Metric::Chord;
+    const bool arcs = straightChord && !out.player();  // two constant-rate arcs: the curvature bound holds
 
     double best = 0.0;  // the largest score seen
     auto consider = [&](double e, double t) {
@@ -377,8 +415,8 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
                 h.curvature = 0.0;
                 return;
             }
-            const double ws = src.turnRate(h.ks), wo = out.turnRate(h.ko);
-            if (std::max(h.ea, h.eb) < 1.0) {
+            if (arcs && std::max(h.ea, h.eb) < 1.0) {
+                const double ws = src.turnRate(h.ks), wo = out.turnRate(h.ko);
                 h.curvature = (ws * ws + wo * wo) / 32.0 * (1.0 + 1e-6);
                 return;
             }
@@ -424,7 +462,7 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
         if (!(b > a)) return eb;
         // Two straight rotations: first the curvature bound from an upper bound of the source's turn rate.
         // Where even that shows the gap cannot hold a larger score, so would the exact one (below).
-        if (straightChord && std::max(ea, eb) < 1.0) {
+        if (arcs && std::max(ea, eb) < 1.0) {
             const double wo = out.turnRate(ko), w = b - a;
             const double y = (src.turnRateSquaredAbove(ks) + wo * wo) / 32.0 * (1.0 + 1e-6) * w * w;
             if (y <= 0.5 && std::max(ea, eb) * (1.0 + y) <= best + tolerance()) return eb;

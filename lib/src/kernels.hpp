@@ -41,35 +41,49 @@ inline void linearInside(const Track& tr, std::size_t k, double t, double* out, 
     for (int c = 0; c < nc; ++c) out[c] = double(a[c]) + (double(b[c]) - double(a[c])) * u;
 }
 
-// A LINEAR rotation between keys as stored (decoded normalized integers, not quite unit length), played
-// as a player that does not renormalize plays it (three.js's Quaternion.slerpFlat, which the glTF
-// loaders of the web use): the slerp weights are computed from the keys' dot product as if they were
-// unit and applied to the keys as they are, and only a step too small to slerp (1 - dot^2 at most 2^-52)
-// is a lerp, normalized. At u = 0 and u = 1 the keys themselves. The result is not unit length either;
-// a rotation matrix made from it without normalizing (rotationMatrixAsStored) is what such a player draws.
-inline void slerpAsStored(const float* a, const float* b, double u, double* out) {
-    const double x0 = a[0], y0 = a[1], z0 = a[2], w0 = a[3], x1 = b[0], y1 = b[1], z1 = b[2], w1 = b[3];
-    if (u == 0 || (x0 == x1 && y0 == y1 && z0 == z1 && w0 == w1)) {
+// A LINEAR rotation between two keys as a web player interpolates them: three.js's
+// Quaternion.slerpFlat (the interpolant of its AnimationMixer, which the web's glTF loaders use), on the
+// keys as stored (float32, or decoded normalized integers, neither quite unit length), step for step in
+// its order of operations. Bitwise-equal keys give key a; otherwise b is negated when the dot product is
+// negative, and a dot below `lerpFrom` slerps with theta = acos(dot) and the weights sin((1-u) theta) /
+// sin(theta), sin(u theta) / sin(theta) applied to the keys as they are (not normalized: a key of length L
+// keeps about that length), while a dot at or above it lerps and normalizes. three's threshold is 0.9995
+// (kPlayerLerpFrom); kLerpOnlyUnslerpable lerps only where 1 - dot^2 is below 2^-52, where no slerp can be
+// computed (the compaction check's model, kept so that outputs do not change). u = 0 and u = 1 are not
+// special: at u = 0 a slerp gives a exactly (weights 1 and 0), a lerp gives a normalized. The result is
+// not unit length either; rotationMatrixAsStored of it is what such a player draws.
+constexpr double kPlayerLerpFrom = 0.9995;
+constexpr double kLerpOnlyUnslerpable = 0.99999999999999989;  // 1 - 2^-53: 1 - dot^2 <= 2^-52 at and above it
+inline void slerpFlat(const float* a, const float* b, double u, double* out, double lerpFrom = kPlayerLerpFrom) {
+    double x0 = a[0], y0 = a[1], z0 = a[2], w0 = a[3];
+    double x1 = b[0], y1 = b[1], z1 = b[2], w1 = b[3];
+    if (w0 == w1 && x0 == x1 && y0 == y1 && z0 == z1) {
         out[0] = x0, out[1] = y0, out[2] = z0, out[3] = w0;
         return;
     }
-    if (u == 1) {
-        out[0] = x1, out[1] = y1, out[2] = z1, out[3] = w1;
+    double dot = x0 * x1 + y0 * y1 + z0 * z1 + w0 * w1;
+    if (dot < 0) x1 = -x1, y1 = -y1, z1 = -z1, w1 = -w1, dot = -dot;
+    double s = 1 - u, t = u;
+    if (dot < lerpFrom) {
+        const double theta = std::acos(dot), sine = std::sin(theta);
+        s = std::sin(s * theta) / sine;
+        t = std::sin(t * theta) / sine;
+        out[0] = x0 * s + x1 * t, out[1] = y0 * s + y1 * t, out[2] = z0 * s + z1 * t, out[3] = w0 * s + w1 * t;
         return;
     }
-    double s = 1 - u, t = u;
-    const double cosine = x0 * x1 + y0 * y1 + z0 * z1 + w0 * w1, dir = cosine >= 0 ? 1 : -1, sqrSin = 1 - cosine * cosine;
-    if (sqrSin > 2.220446049250313e-16) {
-        const double sine = std::sqrt(sqrSin), len = std::atan2(sine, cosine * dir);
-        s = std::sin(s * len) / sine;
-        t = std::sin(t * len) / sine;
-    }
-    const double tDir = t * dir;
-    out[0] = x0 * s + x1 * tDir, out[1] = y0 * s + y1 * tDir, out[2] = z0 * s + z1 * tDir, out[3] = w0 * s + w1 * tDir;
-    if (s == 1 - t) {
-        const double f = 1 / std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3]);
-        for (int c = 0; c < 4; ++c) out[c] *= f;
-    }
+    x0 = x0 * s + x1 * t, y0 = y0 * s + y1 * t, z0 = z0 * s + z1 * t, w0 = w0 * s + w1 * t;
+    const double f = 1 / std::sqrt(x0 * x0 + y0 * y0 + z0 * z0 + w0 * w0);
+    out[0] = x0 * f, out[1] = y0 * f, out[2] = z0 * f, out[3] = w0 * f;
+}
+
+// Whether slerpFlat returns interval (a, b)'s end keys as they are (true: a slerp, or equal keys) or
+// normalized (false: a lerp). A key between intervals of the two kinds plays differently from its two
+// sides; so do the first and last keys of a lerp interval, since outside its keys a player holds the end
+// key as stored.
+inline bool slerpFlatKeepsKeys(const float* a, const float* b, double lerpFrom = kPlayerLerpFrom) {
+    if (a[3] == b[3] && a[0] == b[0] && a[1] == b[1] && a[2] == b[2]) return true;
+    const double dot = double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2] + double(a[3]) * b[3];
+    return std::abs(dot) < lerpFrom;
 }
 
 // The cubic Hermite basis of CUBICSPLINE at u in [0, 1]: the weights of the segment's start value v0, its

@@ -134,7 +134,7 @@ std::optional<NodeTarget> nodeTarget(const Track& t) {
 }
 
 PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map, double lo, double hi,
-                       const std::vector<StoredChannel>& stored)
+                       const std::vector<StoredChannel>& stored, RotationPlayback rotations)
     : rig_(rig), map_(map), lo_(lo), hi_(hi) {
     const std::size_t n = rig.nodes.size();
     local_.resize(n), world_.resize(n);
@@ -155,8 +155,12 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
             window->keys.times.clear(), window->keys.values.clear();
         }
         const Track& played = window ? window->keys : t;
-        const bool asStored = !window && target->path == TargetPath::Rotation && t.storage != ValueStorage::Float;
-        channels_.push_back({Cursor(played), *target, t.components, width_, std::move(window), asStored ? &t : nullptr});
+        const bool rotation = target->path == TargetPath::Rotation;
+        const bool player = rotation && rotations == RotationPlayback::Player;
+        const bool asStored = player || (rotations == RotationPlayback::QuantizedAsStored && !window && rotation && t.storage != ValueStorage::Float);
+        // (a window's keys live as long as the channel: the Window is held by pointer)
+        const Track* storedKeys = asStored ? (window ? &window->keys : &t) : nullptr;
+        channels_.push_back({Cursor(played), *target, t.components, width_, std::move(window), storedKeys, player});
         width_ += std::size_t(t.components);
         animated_[std::size_t(target->node)] = true;
     };
@@ -246,15 +250,92 @@ void PosePlayer::evaluateAsStored(Channel& c, std::size_t count, double* out) {
     };
     for (std::size_t j = 0; j < count; ++j, out += 4) {
         const double s = sourceTimes_[j];
-        if (n < 2 || s <= double(tr.times[0])) copy(0, out);
+        if (!c.player) {
+            // The compaction check's model: keys as they are at and outside the key times.
+            if (n < 2 || s <= double(tr.times[0])) copy(0, out);
+            else if (s >= double(tr.times[n - 1])) copy(n - 1, out);
+            else {
+                const std::size_t k = c.cursor.seek(s);
+                const double t0 = tr.times[k], t1 = tr.times[k + 1];
+                if (tr.interpolation == Interpolation::Step || s == t0) copy(k, out);
+                else kernels::slerpFlat(tr.value(k), tr.value(k + 1), (s - t0) / (t1 - t0), out, kernels::kLerpOnlyUnslerpable);
+            }
+            continue;
+        }
+        // three.js's interpolant: before the first key and from the last key on, the end key as stored;
+        // otherwise the interval [t_k, t_k+1) holding s, interpolated even at u = 0 (where a lerp
+        // normalizes the key). STEP holds its key as stored; CUBICSPLINE (GLTFLoader's interpolant) is
+        // the Hermite segment, normalized.
+        if (n < 2 || s < double(tr.times[0])) copy(0, out);
         else if (s >= double(tr.times[n - 1])) copy(n - 1, out);
         else {
             const std::size_t k = c.cursor.seek(s);
-            const double t0 = tr.times[k], t1 = tr.times[k + 1];
-            if (tr.interpolation == Interpolation::Step || s == t0) copy(k, out);
-            else kernels::slerpAsStored(tr.value(k), tr.value(k + 1), (s - t0) / (t1 - t0), out);
+            const double t0 = tr.times[k], t1 = tr.times[k + 1], u = (s - t0) / (t1 - t0);
+            if (tr.interpolation == Interpolation::Step) copy(k, out);
+            else if (tr.interpolation == Interpolation::Linear) kernels::slerpFlat(tr.value(k), tr.value(k + 1), u, out);
+            else {
+                const kernels::CubicSegment seg = kernels::cubicSegment(tr, k);
+                kernels::hermiteValue(4, u, t1 - t0, seg.v0, seg.b0, seg.a1, seg.v1, out);
+                const double f = 1 / std::sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2] + out[3] * out[3]);
+                for (int i = 0; i < 4; ++i) out[i] *= f;
+            }
         }
     }
+}
+
+std::vector<double> PosePlayer::lerpPeakTimes(double lo, double hi) const {
+    std::vector<double> out;
+    const double offset = 1.0 / std::sqrt(12.0);
+    for (const Channel& c : channels_) {
+        if (!c.player || c.window) continue;
+        const Track& tr = *c.asStored;
+        if (tr.keyCount() < 2 || tr.interpolation != Interpolation::Linear) continue;
+        for (std::size_t k = 0; k + 1 < tr.keyCount(); ++k) {
+            const float* a = tr.value(k);
+            const float* b = tr.value(k + 1);
+            if (kernels::slerpFlatKeepsKeys(a, b)) continue;
+            const double dot = std::abs(double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2] + double(a[3]) * b[3]);
+            if (dot >= 1.0 - 2e-10) continue;  // theta below 2e-5
+            const double t0 = tr.times[k], t1 = tr.times[k + 1];
+            for (double u : {0.5 - offset, 0.5 + offset}) {
+                const double t = t0 + u * (t1 - t0);
+                if (t > lo && t < hi) out.push_back(t);
+            }
+        }
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+std::vector<double> PosePlayer::oneSidedKeyTimes(double lo, double hi) const {
+    std::vector<double> out;
+    for (const Channel& c : channels_) {
+        if (!c.player || c.window) continue;  // (windows hold sources, which play as authored)
+        const Track& tr = *c.asStored;
+        const std::size_t n = tr.keyCount();
+        if (n < 2 || tr.interpolation == Interpolation::Step) continue;
+        const bool linear = tr.interpolation == Interpolation::Linear;
+        // Whether key k's value as stored is what normalizing gives: then both sides agree anyway.
+        auto unit = [&](std::size_t k) {
+            double q[4];
+            const float* v = tr.value(k);
+            for (int i = 0; i < 4; ++i) q[i] = v[i];
+            const double f = 1 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+            return q[0] * f == q[0] && q[1] * f == q[1] && q[2] * f == q[2] && q[3] * f == q[3];
+        };
+        // Per interval, whether it plays its end keys as stored; outside the keys a player holds them so.
+        bool before = true;
+        for (std::size_t k = 0; k < n; ++k) {
+            const bool after = k + 1 == n ? true : linear ? kernels::slerpFlatKeepsKeys(tr.value(k), tr.value(k + 1)) : false;
+            const double t = tr.times[k];
+            if (before != after && t > lo && t <= hi && !unit(k)) out.push_back(t);
+            before = after;
+        }
+    }
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
 }
 
 void PosePlayer::pose(std::size_t j) {

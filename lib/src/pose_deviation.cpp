@@ -165,15 +165,22 @@ double goldenMax(double a, double b, int iterations, F&& f, double* value) {
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
                                    const RetimePlan& plan, int threads) {
-    return measurePoseDeviation(rig, skins, shellDistance, sources, outputs, plan, threads, {});
+    return measurePoseDeviation(rig, skins, shellDistance, sources, outputs, plan, threads, {}, PoseModel::Compaction);
 }
 
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
-                                   const RetimePlan& plan, int threads, const std::vector<StoredChannel>& storedSources) {
+                                   const RetimePlan& plan, int threads, const std::vector<StoredChannel>& storedSources,
+                                   PoseModel model) {
     PoseDeviation result;
-    auto sourcePlayer = [&] { return PosePlayer(rig, sources, plan.map, plan.sourceStart, plan.sourceEnd, storedSources); };
-    Scene sc{rig, skins, sourcePlayer(), PosePlayer(rig, outputs), {}, {}, {}, {}, {}, {}};
+    // PoseModel (pose_player.hpp): the source as authored against the output as three.js plays it (the
+    // report's figures), or the compaction check's model on both.
+    const bool played = model == PoseModel::Played;
+    const RotationPlayback sourceRotations = played ? RotationPlayback::Authored : RotationPlayback::QuantizedAsStored;
+    const RotationPlayback outputRotations = played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored;
+    auto sourcePlayer = [&] { return PosePlayer(rig, sources, plan.map, plan.sourceStart, plan.sourceEnd, storedSources, sourceRotations); };
+    auto outputPlayer = [&] { return PosePlayer(rig, outputs, {}, -1e300, 1e300, {}, outputRotations); };
+    Scene sc{rig, skins, sourcePlayer(), outputPlayer(), {}, {}, {}, {}, {}, {}};
     const std::size_t n = rig.nodes.size();
     // What the animation moves: animated nodes and their descendants.
     std::vector<bool> direct(n, false), moved(n, false);
@@ -231,6 +238,28 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
     last = nullptr;
     for (const Track* t : sources) add(t->times, true);
     for (const StoredChannel& c : storedSources) add(*c.times, true);
+    // Where the output plays one value just before a key and another at it (PosePlayer::oneSidedKeyTimes),
+    // the grid holds the time just before the key as well: the value a player shows up to the key. The
+    // source is continuous there, or steps at its own key times, which the grid holds.
+    // The output's own key times are kept as they are, too: merging them with source times less than
+    // 1e-9 apart above may have kept the source's, which is on the key's other side. And inside lerped
+    // intervals, where the lerp strays farthest from the slerp (PosePlayer::lerpPeakTimes): with the
+    // same keys on both sides, the whole figure is there.
+    if (played) {
+        grid = sc.out.lerpPeakTimes(lo, hi);
+        for (double t : sc.out.oneSidedKeyTimes(lo, hi)) grid.push_back(std::nextafter(t, -1e300));
+        last = nullptr;
+        for (const Track* t : outputs) {
+            if (last && *last == t->times) continue;
+            last = &t->times;
+            for (float s : t->times) grid.push_back(double(s));
+        }
+        std::sort(grid.begin(), grid.end());
+        merged.clear();
+        std::merge(times.begin(), times.end(), grid.begin(), grid.end(), std::back_inserter(merged));
+        merged.erase(std::unique(merged.begin(), merged.end()), merged.end());
+        times.swap(merged);
+    }
 
     // Props are cheap to measure exactly: at every grid time. A skin is skinned exactly only at times
     // where its bound reaches the largest displacement known, found so far in any chunk. The maximum
@@ -242,7 +271,7 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
         std::size_t at = 0, vertex = 0;
     };
     auto makeScene = [&]() {
-        Scene scene{rig, skins, sourcePlayer(), PosePlayer(rig, outputs), sc.skinIndex, sc.propNodes, sc.reach, {}, {}, {}};
+        Scene scene{rig, skins, sourcePlayer(), outputPlayer(), sc.skinIndex, sc.propNodes, sc.reach, {}, {}, {}};
         return scene;
     };
     std::vector<std::atomic<double>> known(result.skins.size());

@@ -27,13 +27,20 @@
 //   each vertex's four weights by their sum (L1) and writes them back into the attribute (re-quantized for
 //   normalized integer weights); the shader uses all four as they then are, JOINTS_1/WEIGHTS_1 are not read.
 // - Morph targets (relative in glTF): p + sum_k influence_k * target_k, with the played influences.
-// All of that is three's JavaScript, in double precision, and is what this plays by default. The GPU
+// All of that is three's JavaScript, in double precision, and is what this plays of the SECOND file.
+// The FIRST file (the source) plays as its author specified it, by default: glTF defines a LINEAR rotation
+// as the spherical linear interpolation of unit quaternions, so its rotation keys are normalized and
+// slerped exactly (on the short arc), and every rotation it plays (STEP keys, CUBICSPLINE ends) is
+// normalized: the reference the tool's report measures from. Then the figure is how far what three.js
+// shows of the output strays from the source as authored, which is what the report must bound.
+// --source-as-three plays the first file through three's own interpolants as well (three against three). The GPU
 // then gets float32 inputs (bone matrices, model matrix, influences; attributes are float32 already) and
 // computes in float32: --float32 rounds those inputs as the upload does (the arithmetic stays double), which
 // moves a vertex by about 2^-24 of its distance from the origin per rounding: each skin's `extent` (its
 // farthest vertex from the origin) gives the scale of that.
 //
 // Usage: play.mjs --modules DIR FIRST SECOND [--speed S] [--shift T] [--hz 240] [--bones-by-name] [--float32]
+//                [--source-as-three]
 //   DIR: a node_modules folder holding three (and draco3dgltf for Draco files).
 //   The second file plays on its own timeline; the first at shift + time * speed (the tool's source time).
 //   --bones-by-name: skin the first file's meshes with the joint world matrices of the second file's nodes
@@ -43,12 +50,12 @@ import path from 'node:path';
 import { pathToFileURL } from 'node:url';
 
 function usage(msg) {
-  console.error(`play.mjs: ${msg}\nusage: play.mjs --modules DIR FIRST SECOND [--speed S] [--shift T] [--hz HZ] [--bones-by-name] [--float32]`);
+  console.error(`play.mjs: ${msg}\nusage: play.mjs --modules DIR FIRST SECOND [--speed S] [--shift T] [--hz HZ] [--bones-by-name] [--float32] [--source-as-three]`);
   process.exit(2);
 }
 
 const args = process.argv.slice(2);
-const opt = { speed: 1, shift: 0, hz: 240, byName: false, float32: false, modules: '', files: [] };
+const opt = { speed: 1, shift: 0, hz: 240, byName: false, float32: false, sourceAsThree: false, modules: '', files: [] };
 for (let i = 0; i < args.length; ++i) {
   const a = args[i];
   if (a === '--speed') opt.speed = Number(args[++i]);
@@ -57,6 +64,7 @@ for (let i = 0; i < args.length; ++i) {
   else if (a === '--modules') opt.modules = args[++i];
   else if (a === '--bones-by-name') opt.byName = true;
   else if (a === '--float32') opt.float32 = true;
+  else if (a === '--source-as-three') opt.sourceAsThree = true;
   else if (a.startsWith('--')) usage(`unknown option ${a}`);
   else opt.files.push(a);
 }
@@ -299,6 +307,48 @@ function flips(clip) {
   return n;
 }
 
+// The first file's rotations as authored: each quaternion track's interpolant (three's, kept for its
+// interval search and its clamping at the ends) slerps the normalized keys exactly in LINEAR intervals,
+// and whatever it returns (a STEP key, a key at or beyond the ends, a CUBICSPLINE value) is normalized.
+// The mixer gives the interpolant its own Float64Array to write to, so nothing is rounded to float32.
+function normalize4(r) {
+  const n = Math.hypot(r[0], r[1], r[2], r[3]);
+  if (n > 0) for (let c = 0; c < 4; ++c) r[c] /= n;
+}
+function exactSlerp(result, v, i0, i1, u) {
+  const a = [v[i0], v[i0 + 1], v[i0 + 2], v[i0 + 3]], b = [v[i1], v[i1 + 1], v[i1 + 2], v[i1 + 3]];
+  normalize4(a), normalize4(b);
+  if (a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3] < 0) for (let c = 0; c < 4; ++c) b[c] = -b[c];
+  // the angle from |a - b| and |a + b|, accurate at both ends of the range (acos is not near dot 1)
+  const d = Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2], a[3] - b[3]), s = Math.hypot(a[0] + b[0], a[1] + b[1], a[2] + b[2], a[3] + b[3]);
+  const theta = 2 * Math.atan2(d, s), sin = Math.sin(theta);
+  const wa = sin > 1e-300 ? Math.sin((1 - u) * theta) / sin : 1 - u, wb = sin > 1e-300 ? Math.sin(u * theta) / sin : u;
+  for (let c = 0; c < 4; ++c) result[c] = wa * a[c] + wb * b[c];
+  normalize4(result);
+}
+function playAsAuthored(clip) {
+  for (const track of clip.tracks) {
+    if (!(track instanceof THREE.QuaternionKeyframeTrack)) continue;
+    const make = track.createInterpolant, linear = make === track.InterpolantFactoryMethodLinear;
+    track.createInterpolant = function (result) {
+      const interpolant = make.call(this, result);
+      if (linear)
+        interpolant.interpolate_ = function (i1, t0, t, t1) {
+          exactSlerp(this.resultBuffer, this.sampleValues, (i1 - 1) * 4, i1 * 4, (t - t0) / (t1 - t0));
+          return this.resultBuffer;
+        };
+      const evaluate = interpolant.evaluate;
+      interpolant.evaluate = function (t) {
+        const r = evaluate.call(this, t);
+        normalize4(r);
+        return r;
+      };
+      return interpolant;
+    };
+    if (make.isInterpolantFactoryMethodGLTFCubicSpline) track.createInterpolant.isInterpolantFactoryMethodGLTFCubicSpline = true;
+  }
+}
+
 function clipRange(clip) {
   let start = Infinity, end = -Infinity;
   for (const t of clip.tracks) if (t.times.length) start = Math.min(start, t.times[0]), end = Math.max(end, t.times[t.times.length - 1]);
@@ -306,8 +356,9 @@ function clipRange(clip) {
 }
 
 const [first, second] = [await load(opt.files[0]), await load(opt.files[1])];
+if (!opt.sourceAsThree) for (const clip of first.clips) playAsAuthored(clip);
 const result = { three: threeVersion, first: opt.files[0], second: opt.files[1], speed: opt.speed, shift: opt.shift, hz: opt.hz,
-  bonesByName: opt.byName, float32: opt.float32, animations: [] };
+  bonesByName: opt.byName, float32: opt.float32, sourceAsThree: opt.sourceAsThree, animations: [] };
 const count = opt.byName ? first.clips.length : Math.min(first.clips.length, second.clips.length);
 for (let a = 0; a < count; ++a) {
   const clipA = first.clips[a];
