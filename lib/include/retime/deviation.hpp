@@ -26,7 +26,11 @@ struct Deviation {
 // largest difference seen is skipped, and the others are bisected until it cannot. The reported maximum
 // is never below the true one by more than the tolerance: 1e-4 degrees or 0.05 % for rotations, 0.05 %
 // (at least 1e-9) otherwise. Where both curves step (STEP) at times that differ by less than the float32
-// resolution of the key times, they are compared as a player sees them: as stepping together.
+// resolution of the key times, they are compared as a player sees them: as stepping together. The source
+// plays as authored (rotations: the exact slerp of its normalized keys); an output rotation stored as
+// normalized integers plays as three.js interpolates it (Quaternion.slerpFlat on the dequantized keys),
+// its direction compared; float outputs by the exact slerp, within 5.9e-5 degrees of slerpFlat's (see
+// measureDeviation in deviation.cpp).
 Deviation measureDeviation(const Track& source, const Track& output, const TimeMap& map);
 
 // --- whole-pose figures (skins and props) ------------------------------------------------------------
@@ -58,7 +62,10 @@ struct PoseDeviation {
 };
 
 // Plays every channel of one animation, source (at plan.map.toSource(t), clamped to the plan's source
-// range) against output, over the rig. Time grid: every source and output key time of the animation,
+// range) against output, over the rig. This overload plays both by the compaction check's model; the
+// report's figures come from the internal one (lib/src/pose_player.hpp), by PoseModel::Played: the source
+// as authored against the output as three.js plays it, which is the meaning of the report's vertex and
+// prop figures. Time grid: every source and output key time of the animation,
 // then golden-section refinement in the gaps beside each figure's worst time. A joint whose worst
 // possible contribution at a time (its matrix difference times the reach of its vertices) cannot beat
 // the skin's figure so far is not skinned there. `shellDistance` is per node. `threads` split the time
