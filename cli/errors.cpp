@@ -27,6 +27,7 @@ const std::map<std::string, std::string>& flags() {
         {"output", "-o"},
         {"read.allowRoots", "--allow-root"},
         {"read.maxResourceBytes", "--max-resource-bytes"},
+        {"reduce.enabled", "--reduce"},
         {"reduce.quantizeBits", "--quantize-rotations"},
         {"reduce.tolerances.rotationDegrees", "--rotation-tolerance"},
         {"reduce.tolerances.scale", "--scale-tolerance"},

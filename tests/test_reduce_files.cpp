@@ -129,9 +129,10 @@ TEST(Compact, EightBitsNeedARoomyTolerance) {
     fs::path dir = freshDir("compact-8bit");
     ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "30", "--reduce",
                          "--quantize-rotations", "8"});
-    // checked on the final output: a gate (exit 3) naming the tolerance, and no output
+    // checked on the final output: a gate (exit 3) naming the bound, and no output. The arm is skinned, so
+    // plain --reduce is bound by its vertices, which 8-bit rotations move too far.
     EXPECT_EQ(r.exitCode, 3) << r.err;
-    EXPECT_NE(r.err.find("past --rotation-tolerance"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("exceeds the default vertex bound of --reduce"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("quantized to 8 bits"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "a.glb"));
     r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "30", "--rotation-tolerance", "1",

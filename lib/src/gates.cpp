@@ -74,7 +74,8 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
             for (const CompactResult::Skin& s : a.compaction)
                 if (!(s.deviation.max <= s.limit * (1.0 + 1e-9))) {
                     out += (out.empty() ? "" : "; ") + std::string("compacted vertex deviation ") + formatNumber(s.deviation.max) +
-                           " units exceeds `reduce.vertexTolerance` (" + formatNumber(s.limit) + " units for skin " + std::to_string(s.deviation.skin) +
+                           " units exceeds " + (o.reduce.vertexTolerance ? std::string("`reduce.vertexTolerance`") : std::string("the default vertex bound of `reduce.enabled`")) +
+                           " (" + formatNumber(s.limit) + " units for skin " + std::to_string(s.deviation.skin) +
                            (s.deviation.name.empty() ? "" : " '" + s.deviation.name + "'") + ")" +
                            (o.reduce.quantizeBits ? " with rotations quantized to " + std::to_string(o.reduce.quantizeBits) + " bits" : "") + ": " +
                            animationLabel(a) + ", vertex " + std::to_string(s.deviation.vertex) + " at " + formatNumber(s.deviation.atTime) + " s";
@@ -118,9 +119,13 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
     return out;
 }
 
-void checkToleranceGate(ChannelReport& cr, const Track& unreduced, const JobOptions& o, const std::vector<double>& worldScales) {
+void checkToleranceGate(ChannelReport& cr, const Track& unreduced, const JobOptions& o, const std::vector<double>& worldScales,
+                        const CompactResult& done) {
     const ReduceOptions& r = o.reduce;
     if (!r.enabled || !cr.reductionDeviation) return;
+    // Where the vertices bound the reduction (a vertex tolerance, or the default bound of a skinned file),
+    // the channels' tolerances are only a floor: the skins are checked instead (checkVertexToleranceGate).
+    if (!done.skins.empty()) return;
     // Rotations that are quantized are held to their tolerance, given or not: quantizing must fit in it.
     bool given = false;
     switch (cr.metric().tolerance) {
@@ -135,8 +140,10 @@ void checkToleranceGate(ChannelReport& cr, const Track& unreduced, const JobOpti
     cr.exceedsTolerance = !(cr.reductionDeviation->max <= limit * (1.0 + 1e-9));
 }
 
-void checkVertexToleranceGate(AnimationReport& ar, const CompactResult& done) {
-    if (!done.vertexGiven) return;
+void checkVertexToleranceGate(AnimationReport& ar, const CompactResult& done, const JobOptions& o) {
+    // A given bound always; the default one when rotations are quantized (quantizing must fit in it, as
+    // it must fit in a rotation tolerance).
+    if (!done.vertexGiven && !o.reduce.quantizeBits) return;
     for (const CompactResult::Skin& s : done.skins) ar.vertexToleranceExceeded |= !(s.deviation.max <= s.limit * (1.0 + 1e-9));
 }
 

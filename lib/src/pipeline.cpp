@@ -90,7 +90,7 @@ void compactChannels(const Document& doc, const RetimePlan& plan, const JobOptio
     for (std::size_t ci = 0; ci < done.channels.size(); ++ci)
         ar.channels[ci].constant = done.channels[ci].constant, ar.channels[ci].dropped = done.channels[ci].dropped;
     ar.compaction = done.skins;
-    checkVertexToleranceGate(ar, done);
+    checkVertexToleranceGate(ar, done, o);
     if (!o.measure) return;
     parallelFor(out.tracks.size(), o.threads, [&](std::size_t ci) {
         ChannelReport& cr = ar.channels[ci];
@@ -98,7 +98,7 @@ void compactChannels(const Document& doc, const RetimePlan& plan, const JobOptio
         if (!t.dropped) {
             measureChannel(cr, sources.decoded(ci), t, plan, o);
             cr.reductionDeviation = measureDeviation(unreduced[ci], t, TimeMap{});
-            checkToleranceGate(cr, unreduced[ci], o, worldScales);
+            checkToleranceGate(cr, unreduced[ci], o, worldScales, done);
             return;
         }
         // the rest value plays instead: measured as a one-key channel holding it
