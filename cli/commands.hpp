@@ -36,6 +36,7 @@ struct CommonOptions {
     std::optional<double> rotationTolerance, translationTolerance, scaleTolerance, weightsTolerance;
     std::string vertexTolerance;
     int quantize = 0;
+    std::string compress = "none";  // none | meshopt
     std::string reportHtml;  // the page of the run (report_page.hpp)
     std::string reportAs;    // its rotation panels: euler:ORDER or angle
     bool reportPreview = false;

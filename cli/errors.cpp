@@ -17,6 +17,7 @@ const std::map<std::string, std::string>& flags() {
         {"animations", "--animation"},
         {"animation", "--animation"},
         {"nodes", "--node"},
+        {"compression", "--compress"},
         {"embedResources", "--embed-resources"},
         {"format", "--format"},
         {"inPlace", "--in-place"},

@@ -63,6 +63,10 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_option("--vertex-tolerance", o.vertexTolerance, "bound reduction by skinned-vertex motion instead: VALUE units or VALUE% of the skin");
     cmd.add_flag("--drop-rest-channels", o.dropRest, "remove constant channels that hold their node's rest value");
     cmd.add_option("--quantize-rotations", o.quantize, "store rotations as normalized 16- or 8-bit integers")->check(CLI::IsMember({16, 8}));
+    cmd.add_option("--compress", o.compress,
+                   "meshopt: write the new animation data with EXT_meshopt_compression (QUATERNION and EXPONENTIAL filters; "
+                   "the figures measure the decoded values); none (default): plain accessors")
+        ->check(CLI::IsMember({"none", "meshopt"}));
     cmd.add_flag("--no-measure", o.noMeasure, "skip the deviation figures (faster; the report then has none)");
     cmd.add_flag("--repair", o.repair,
                  "replace non-finite keys and zero-length rotations by their neighbours instead of refusing the file");
@@ -149,6 +153,7 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
     if (c.reduce || c.dropRest) r.enabled = true;
     r.dropRestChannels = c.dropRest;
     r.quantizeBits = c.quantize;
+    job.compression = c.compress == "meshopt" ? retime::Compression::Meshopt : retime::Compression::None;
     if (c.noMeasure) {
         if (job.maxErrorDegrees || job.maxVertexError)
             throw retime::Error(ExitCode::Usage, "", "--no-measure leaves --max-error and --max-vertex-error nothing to check");

@@ -19,6 +19,7 @@ add_library(retime STATIC
   src/decode.cpp
   src/json_check.cpp
   src/meshopt.cpp
+  src/meshopt_encode.cpp
   src/pointer_targets.cpp
   src/encode.cpp
   src/refs.cpp

@@ -15,9 +15,9 @@ _gltf_retime() {
   case $sub in
     resample) opts="$common --fps --speed --duration --trim --keep-trim-times --animation --max-error --max-vertex-error
       --reduce --rotation-tolerance --translation-tolerance --scale-tolerance --weights-tolerance --vertex-tolerance
-      --drop-rest-channels --quantize-rotations" ;;
+      --drop-rest-channels --quantize-rotations --compress" ;;
     convert) opts="$common --reduce --rotation-tolerance --translation-tolerance --scale-tolerance --weights-tolerance
-      --vertex-tolerance --drop-rest-channels --quantize-rotations" ;;
+      --vertex-tolerance --drop-rest-channels --quantize-rotations --compress" ;;
     inspect) opts="--channels --json --euler --gimbal-threshold --allow-root --max-resource-bytes --help" ;;
     tracks) opts="export import -o --animation --node --path --as --degrees --radians --format --at --gimbal-threshold --from --replace
       --allow-root --max-resource-bytes --help" ;;
@@ -32,6 +32,7 @@ _gltf_retime() {
     --report-as) COMPREPLY=($(compgen -W "angle euler:XYZ euler:XZY euler:YXZ euler:YZX euler:ZXY euler:ZYX" -- "$cur")); return ;;
     --euler) COMPREPLY=($(compgen -W "XYZ XZY YXZ YZX ZXY ZYX" -- "$cur")); return ;;
     --quantize-rotations) COMPREPLY=($(compgen -W "16 8" -- "$cur")); return ;;
+    --compress) COMPREPLY=($(compgen -W "none meshopt" -- "$cur")); return ;;
     --allow-root) compopt -o dirnames 2>/dev/null; COMPREPLY=($(compgen -d -- "$cur")); return ;;
     --fps|--speed|--duration|--trim|--max-error|--max-vertex-error|-j|--jobs|--max-keys|--shard|--animation|--node|--max-panels|--max-resource-bytes) return ;;
   esac

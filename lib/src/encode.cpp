@@ -1,5 +1,6 @@
 #include "retime/encode.hpp"
 
+#include "meshopt_encode.hpp"
 #include "page_buffer.hpp"
 #include "pointer_targets.hpp"
 #include "refs.hpp"
@@ -7,7 +8,9 @@
 #include <cmath>
 #include <cstring>
 #include <functional>
+#include <algorithm>
 #include <map>
+#include <optional>
 #include <tuple>
 #include <set>
 #include <stdexcept>
@@ -98,12 +101,40 @@ struct Blob {
     const std::uint8_t* data() const { return buffer->data(); }
 };
 
-// The new animation data: one blob of floats, accessors over it, equal arrays stored once.
+// What the compressed writer stores in one bufferView: elements of one size, through one filter at one
+// precision; times apart from values.
+struct GroupKey {
+    bool times = false;
+    std::size_t stride = 0;
+    MeshoptFilter filter = MeshoptFilter::None;
+    int bits = 0;
+    bool operator<(const GroupKey& o) const {  // times first
+        return std::make_tuple(!times, stride, filter, bits) < std::make_tuple(!o.times, o.stride, o.filter, o.bits);
+    }
+};
+
+// The new animation data: one blob of floats (compressed: one per group), accessors over it, equal arrays
+// stored once.
 struct Packer {
-    Blob blob;
+    explicit Packer(bool grouped) : grouped(grouped), blobs(grouped ? 0 : 1), groups(grouped ? 0 : 1) {}
+    bool grouped;             // EXT_meshopt_compression: a blob per group, in the order groups were made
+    std::vector<Blob> blobs;
+    std::vector<GroupKey> groups;
+    std::map<GroupKey, std::size_t> groupIndex;
     std::vector<Json> accessors;
+    std::vector<std::size_t> groupOf;                          // accessor -> its blob
     std::unordered_multimap<std::uint64_t, std::size_t> seen;  // content hash -> accessor
     std::vector<std::pair<std::size_t, std::size_t>> ranges;   // accessor -> (offset, bytes)
+
+    std::size_t blobFor(const GroupKey& key) {
+        if (!grouped) return 0;
+        auto [it, inserted] = groupIndex.emplace(key, blobs.size());
+        if (inserted) {
+            blobs.emplace_back();
+            groups.push_back(key);
+        }
+        return it->second;
+    }
 
     // Word-at-a-time multiplicative hash in four independent lanes (one lane is a chain of multiplies,
     // which made hashing most of the encoder's time); collisions only cost a memcmp.
@@ -134,7 +165,8 @@ struct Packer {
 
     // Returns the accessor's position in `accessors`. Floats are stored as FLOAT, or (rotations) as
     // normalized SHORT or BYTE when `storage` says so; every accessor starts 4-byte aligned.
-    std::size_t add(const std::vector<float>& values, int components, bool withMinMax, ValueStorage storage = ValueStorage::Float) {
+    std::size_t add(const std::vector<float>& values, int components, bool withMinMax, ValueStorage storage = ValueStorage::Float,
+                    MeshoptFilter filter = MeshoptFilter::None, int bits = 0) {
         std::vector<std::uint8_t> ints;
         int componentType = 5126;
         const std::uint8_t* p = reinterpret_cast<const std::uint8_t*>(values.data());
@@ -157,22 +189,26 @@ struct Packer {
             p = ints.data();
             n = ints.size();
         }
-        const std::uint64_t h = hash(p, n, std::uint64_t(components) * 4 + (withMinMax ? 1 : 0) + std::uint64_t(componentType) * 64);
+        const char* type = typeName(components);
+        const int width = type ? components : 1;  // weights and pointer targets of other widths: scalars, count = values
+        const std::size_t elementBytes = std::size_t(width) * (componentType == 5126 ? 4 : componentType == 5122 ? 2 : 1);
+        const std::size_t g = blobFor(GroupKey{withMinMax, elementBytes, filter, filter == MeshoptFilter::None ? 0 : bits});
+        Blob& blob = blobs[g];
+        const std::uint64_t h = hash(p, n, std::uint64_t(components) * 4 + (withMinMax ? 1 : 0) + std::uint64_t(componentType) * 64 +
+                                               (grouped ? std::uint64_t(g + 1) << 40 : 0));
         auto [lo, hi] = seen.equal_range(h);
         for (auto it = lo; it != hi; ++it) {
             auto [off, bytes] = ranges[it->second];
             const Json& a = accessors[it->second];
-            if (bytes == n && a["type"] == typeName(components) && a["componentType"] == componentType &&
-                a.contains("min") == withMinMax && std::memcmp(blob.data() + off, p, n) == 0)
+            if (bytes == n && groupOf[it->second] == g && a["type"] == typeName(components) && a["componentType"] == componentType &&
+                a.contains("min") == withMinMax && std::memcmp(blobs[g].data() + off, p, n) == 0)
                 return it->second;
         }
-        const char* type = typeName(components);
         if (!type) {
-            // Weights and pointer targets of other widths are stored as scalars, count = values.
             type = "SCALAR";
             components = 1;
         }
-        blob.pad4();
+        if (!grouped) blob.pad4();  // a group holds whole elements of a multiple of 4 bytes
         Json a = Json::object();
         a["bufferView"] = 0;  // set once the new bufferView's index is known
         a["byteOffset"] = blob.size();
@@ -189,6 +225,7 @@ struct Packer {
         ranges.emplace_back(blob.size(), n);
         blob.append(p, n);
         accessors.push_back(std::move(a));
+        groupOf.push_back(g);
         seen.emplace(h, accessors.size() - 1);
         return accessors.size() - 1;
     }
@@ -196,7 +233,7 @@ struct Packer {
 
 }  // namespace
 
-std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
+std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, const EncodeOptions& options) {
     Json& j = doc.json;
     if (clips.empty()) return 0;
     std::set<std::size_t> replaced;
@@ -210,9 +247,10 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
     // ordered_json keeps its keys in a vector: adding one moves the others, so every key this function
     // adds is added before any reference into the document is taken.
     std::map<std::string, bool> had;
-    for (const char* key : {"bufferViews", "accessors", "buffers"}) {
+    const bool compress = options.compression == Compression::Meshopt;
+    for (const char* key : {"bufferViews", "accessors", "buffers", "extensionsUsed", "extensionsRequired"}) {
         had[key] = j.contains(key);
-        if (!had[key]) j[key] = Json::array();
+        if (!had[key] && (compress || key[0] != 'e')) j[key] = Json::array();
     }
     Json& animations = j["animations"];
 
@@ -230,11 +268,11 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
     const std::vector<bool>& removeView = dropped.views;
 
     // Encode the tracks; samplers are rebuilt per replaced animation.
-    Packer packer;
+    Packer packer(compress);
     std::size_t total = 0;
     for (const Clip& c : clips)
         for (const Track& t : c.tracks) total += (t.times.size() + t.values.size()) * 4;
-    packer.blob.reserve(total + 16 * clips.size() + 4096);
+    if (!compress) packer.blobs[0].reserve(total + 16 * clips.size() + 4096);
     struct SamplerKey {
         std::size_t input, output;  // new accessors, or with `stored` the document's own
         Interpolation interp;
@@ -261,7 +299,13 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
                 const Json& old = animations[ai]["samplers"][std::size_t(t.sourceSampler)];
                 key = SamplerKey{old["input"].get<std::size_t>(), old["output"].get<std::size_t>(), t.interpolation, t.sourceSampler, true};
             } else {
-                key = SamplerKey{packer.add(t.times, 1, true), packer.add(t.values, width, false, t.storage), t.interpolation, t.sourceSampler};
+                // Compressed, through the track's filter; a track no stage gave one gets it here (after
+                // measuring, which then saw the values before the filter's rounding).
+                std::optional<Track> filtered;
+                if (compress && t.meshoptFilter == MeshoptFilter::None) applyMeshoptFilter(filtered.emplace(t));
+                const Track& f = filtered ? *filtered : t;
+                key = SamplerKey{packer.add(f.times, 1, true), packer.add(f.values, width, false, f.storage, f.meshoptFilter, f.meshoptBits),
+                                 f.interpolation, f.sourceSampler};
             }
             auto [it, inserted] = index.emplace(key, newSamplers[ai].size());
             if (inserted) {
@@ -305,33 +349,87 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips) {
     }
 
     // The new data becomes a buffer of its own with one bufferView; the writer lays buffers out anew.
+    // Compressed: a bufferView per group in a fallback buffer without data, its compressed stream in a
+    // new data buffer.
     std::vector<Json> addedViews;
-    packer.blob.pad4();
-    const std::size_t written = packer.blob.size();
-    if (!packer.blob.empty()) {
-        Json view = Json::object();
-        view["buffer"] = j["buffers"].size();
-        view["byteOffset"] = 0;  // the writer places it
-        view["byteLength"] = packer.blob.size();
-        addedViews.push_back(std::move(view));
-        Json buffer = Json::object();
-        buffer["byteLength"] = packer.blob.size();
-        j["buffers"].push_back(std::move(buffer));
-        const std::uint8_t* data = packer.blob.data();
-        doc.buffers.emplace_back(packer.blob.buffer, data, packer.blob.size());
+    std::size_t written = 0;
+    if (!compress) {
+        Blob& blob = packer.blobs[0];
+        blob.pad4();
+        written = blob.size();
+        if (!blob.empty()) {
+            Json view = Json::object();
+            view["buffer"] = j["buffers"].size();
+            view["byteOffset"] = 0;  // the writer places it
+            view["byteLength"] = blob.size();
+            addedViews.push_back(std::move(view));
+            Json buffer = Json::object();
+            buffer["byteLength"] = blob.size();
+            j["buffers"].push_back(std::move(buffer));
+            const std::uint8_t* data = blob.data();
+            doc.buffers.emplace_back(blob.buffer, data, blob.size());
+        }
+    } else if (!packer.accessors.empty()) {
+        const std::size_t dataBuffer = j["buffers"].size(), fallback = dataBuffer + 1;
+        Blob compressed, plain;
+        for (std::size_t g = 0; g < packer.blobs.size(); ++g) {
+            const Blob& b = packer.blobs[g];
+            const GroupKey& k = packer.groups[g];
+            const std::size_t count = b.size() / k.stride;
+            const std::vector<std::uint8_t> filtered = meshoptFilterEncode(k.filter, k.bits, b.data(), count, k.stride);
+            const std::vector<std::uint8_t> stream = meshoptEncodeAttributes(filtered.data(), b.data(), count, k.stride, k.filter);
+            compressed.pad4();
+            Json m = Json::object();
+            m["buffer"] = dataBuffer;
+            m["byteOffset"] = compressed.size();
+            m["byteLength"] = stream.size();
+            m["byteStride"] = k.stride;
+            m["mode"] = "ATTRIBUTES";
+            if (k.filter != MeshoptFilter::None) m["filter"] = meshoptFilterName(k.filter);
+            m["count"] = count;
+            compressed.append(stream.data(), stream.size());
+            Json view = Json::object();
+            view["buffer"] = fallback;
+            view["byteOffset"] = plain.size();
+            view["byteLength"] = b.size();
+            view["extensions"] = Json::object();
+            view["extensions"]["EXT_meshopt_compression"] = std::move(m);
+            plain.append(b.data(), b.size());
+            addedViews.push_back(std::move(view));
+        }
+        compressed.pad4();
+        written = compressed.size();
+        Json data = Json::object();
+        data["byteLength"] = compressed.size();
+        j["buffers"].push_back(std::move(data));
+        Json placeholder = Json::object();
+        placeholder["byteLength"] = plain.size();
+        placeholder["extensions"] = {{"EXT_meshopt_compression", {{"fallback", true}}}};
+        j["buffers"].push_back(std::move(placeholder));
+        doc.buffers.emplace_back(compressed.buffer, compressed.data(), compressed.size());
+        // The decoded bytes stay readable in memory; the writer never writes a decoded buffer.
+        doc.buffers.emplace_back(plain.buffer, plain.data(), plain.size());
+        doc.bufferUnavailable.resize(doc.buffers.size());
+        doc.bufferDecoded.resize(doc.buffers.size(), false);
+        doc.bufferDecoded[fallback] = true;
+        for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+            Json& list = j[key];
+            if (std::find(list.begin(), list.end(), "EXT_meshopt_compression") == list.end()) list.push_back("EXT_meshopt_compression");
+        }
     }
     Renumbering views = replaceEntries(j["bufferViews"], removeView, std::move(addedViews));
-    std::vector<bool> isNew(j["accessors"].size(), false);
-    for (int at : acc.addedAt) isNew[std::size_t(at)] = true;
-    // References to kept views are renumbered, then the new accessors are pointed at the new view (the
-    // index they were created with is not an old one and must not go through the renumbering).
+    std::vector<int> groupOfNew(j["accessors"].size(), -1);
+    for (std::size_t i = 0; i < acc.addedAt.size(); ++i) groupOfNew[std::size_t(acc.addedAt[i])] = int(packer.groupOf[i]);
+    // References to kept views are renumbered, then the new accessors are pointed at the new views (the
+    // indices they were created with are not old ones and must not go through the renumbering).
     forEachBufferViewRef(j, [&](Json& ref) { renumber(ref, views.oldToNew); });
     std::size_t ai = 0;
     forEachIn(j, "accessors", [&](Json& a) {
-        if (isNew[ai++]) a["bufferView"] = views.addedAt.at(0);
+        const int g = groupOfNew[ai++];
+        if (g >= 0) a["bufferView"] = views.addedAt.at(std::size_t(g));
     });
-    for (const char* key : {"bufferViews", "accessors", "buffers"})
-        if (j[key].empty() && !had[key]) j.erase(key);
+    for (const char* key : {"bufferViews", "accessors", "buffers", "extensionsUsed", "extensionsRequired"})
+        if (j.contains(key) && j[key].empty() && !had[key]) j.erase(key);
     return written;
 }
 

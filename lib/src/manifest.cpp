@@ -94,7 +94,7 @@ Json optional(const std::optional<double>& v) { return v ? Json(*v) : Json(nullp
 Json jobKey(const JobOptions& o) {
     // A new field changes a size below: add it to the key (or say here why it cannot change a result),
     // then the size.
-    static_assert(sizeof(JobOptions) == 336 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 72 &&
+    static_assert(sizeof(JobOptions) == 344 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 72 &&
                       sizeof(ReadBoundary) == 32 && sizeof(Tolerances) == 32,
                   "an option was added: give it to jobKey");
     const RetimeOptions& t = o.timing;
@@ -133,6 +133,7 @@ Json jobKey(const JobOptions& o) {
           {"vertexRelative", r.vertexRelative},
           {"dropRestChannels", r.dropRestChannels},
           {"quantizeBits", r.quantizeBits}}},
+        {"compress", o.compression == Compression::Meshopt ? "meshopt" : "none"},
         {"repair", o.repair},
         {"maxKeys", o.maxKeys},
         // threads: results do not depend on it; claims: the batch's bookkeeping, not this file's job;

@@ -10,10 +10,26 @@
 
 namespace retime {
 
+// How the new animation data is stored: plain accessors, or EXT_meshopt_compression bufferViews.
+enum class Compression { None, Meshopt };
+
+struct EncodeOptions {
+    Compression compression = Compression::None;
+};
+
 // Each clip replaces animations[clip.sourceIndex]; its tracks are that animation's channels, in order.
 // Tracks marked `dropped` lose their channel; those marked `keepSource` keep their sampler and its
 // accessors byte for byte (renumbered only); rotation values with ValueStorage Short or Byte are stored
-// as normalized integers. Returns the bytes of animation data written (the new accessors' blob).
-std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips);
+// as normalized integers. Returns the bytes of animation data written (the new accessors' blob; compressed,
+// the compressed streams).
+//
+// With Compression::Meshopt the new accessors lie in bufferViews of EXT_meshopt_compression (ATTRIBUTES
+// mode, vertex codec version 0), one per kind of element (times; values by byte size, filter and bits),
+// whose compressed streams make one new buffer and whose decoded bytes lie in a fallback buffer without
+// data (`extensions.EXT_meshopt_compression.fallback`), so the extension is added to extensionsUsed and
+// extensionsRequired. Tracks are stored through the filter applyMeshoptFilter (lib/src/meshopt_encode.hpp)
+// gave them; one it has not seen is given its filter here first, after whatever measured it. Each stream
+// is decoded again before it is kept: one that does not give back the values is Error(Internal).
+std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, const EncodeOptions& options = {});
 
 }  // namespace retime

@@ -10,6 +10,9 @@ enum class Interpolation { Step, Linear, CubicSpline };
 // How an output's values are to be stored: float32, or normalized SHORT / BYTE (rotations, quantize.hpp).
 enum class ValueStorage { Float, Short, Byte };
 enum class TargetPath { Translation, Rotation, Scale, Weights, Pointer };
+// The EXT_meshopt_compression filter a track's values are stored through (meshopt_encode.hpp): its values
+// are then exactly what a reader decodes, so measuring them measures what plays.
+enum class MeshoptFilter { None, Quaternion, Exponential };
 
 const char* toString(Interpolation);
 const char* toString(TargetPath);
@@ -28,6 +31,10 @@ struct Track {
     ValueStorage storage = ValueStorage::Float;
     bool dropped = false;     // the writer removes this channel (a constant channel equal to the rest pose)
     bool keepSource = false;  // the writer keeps this channel's sampler and accessors exactly as stored
+    // Set by applyMeshoptFilter: the compressed writer stores the values through this filter at these bits
+    // (None: as they are, losslessly).
+    MeshoptFilter meshoptFilter = MeshoptFilter::None;
+    int meshoptBits = 0;
     std::vector<float> times;
     std::vector<float> values;
 

@@ -1,0 +1,50 @@
+#pragma once
+// EXT_meshopt_compression on the writing side (internal): the filters' rounding applied to a track, so
+// that what is measured is what a reader decodes, and the ATTRIBUTES streams the compressed writer stores.
+//
+// The QUATERNION filter keeps three components of each key at `bits` bits and rebuilds the fourth, the
+// largest, as positive: a decoded key is q or -q, whichever has its largest component >= 0. A channel
+// whose aligned keys change the sign of their largest component would decode with hemisphere flips, so
+// such a channel is stored without the filter instead (normalized SHORT, or as it was). Decoding writes
+// 16-bit normalized integers, so a filtered rotation's values are SHORT values (c / 32767) and, like
+// every quantized rotation, not exactly unit length. The EXPONENTIAL filter stores each element (a
+// vector's components share one exponent) with a `bits`-bit signed mantissa; it decodes exactly to
+// m * 2^e, floats again.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "retime/track.hpp"
+
+namespace retime {
+
+struct MeshoptFilterBits {
+    int rotation = 16;   // QUATERNION: 4..16 bits per stored component (8 for rotations quantized to BYTE)
+    int mantissa = 20;   // EXPONENTIAL: 1..23 mantissa bits (translations, scales, morph weights)
+};
+
+// Replaces the track's values by what EXT_meshopt_compression's filter for them decodes to and records
+// the filter in the track (meshoptFilter, meshoptBits; a filtered rotation's storage becomes Short), so
+// that measuring the track measures what a reader plays. Rotations (LINEAR and STEP): QUATERNION, unless
+// the decoded keys would flip hemispheres (then 16-bit SHORT without a filter when that keeps every
+// dot(q[k-1], q[k]) >= 0, else the values as they are); translations, scales and weights: EXPONENTIAL;
+// times, CUBICSPLINE rotations and other pointer targets: no filter (stored losslessly). Values become a
+// fixed point of encode-then-decode, so the writer encodes them again to the same bytes; a channel where
+// that does not hold is stored without the filter. Dropped and kept-as-stored tracks are left alone.
+// Calling it again changes nothing. Returns the filter chosen.
+MeshoptFilter applyMeshoptFilter(Track& track, const MeshoptFilterBits& bits = {});
+
+// The filter's encoded form of `count` decoded elements of `stride` bytes (what the ATTRIBUTES codec
+// compresses). Throws Error(Internal) when it does not decode back to exactly `decoded`.
+std::vector<std::uint8_t> meshoptFilterEncode(MeshoptFilter filter, int bits, const std::uint8_t* decoded, std::size_t count,
+                                              std::size_t stride);
+
+// One ATTRIBUTES stream (vertex codec version 0, which every decoder reads) of `count` elements of
+// `stride` bytes, checked by decoding it again (and the filter after it) against `decoded`: a stream
+// that does not give those bytes back is Error(Internal).
+std::vector<std::uint8_t> meshoptEncodeAttributes(const std::uint8_t* filtered, const std::uint8_t* decoded, std::size_t count,
+                                                  std::size_t stride, MeshoptFilter filter);
+
+const char* meshoptFilterName(MeshoptFilter filter);  // "NONE", "QUATERNION", "EXPONENTIAL"
+
+}  // namespace retime
