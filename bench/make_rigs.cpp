@@ -3,7 +3,10 @@
 //   walk.glb      a 24 fps walk cycle, 19 joints x T/R/S = 57 channels of which 37 hold one value
 //                 (bone offsets and unit scales), rotations swinging as legs and arms do, 2 s
 //   quadruped.glb three 24 fps clips (walk, trot, idle) on 21 joints x T/R/S = 63 channels
-// Usage: make_rigs OUTPUT_DIR
+// With --skinned, the same rigs with a skinned mesh (a square tube of 12 vertices along each bone, its
+// far ring blended with the next joint, and a ring around each leaf joint), as skinned_walk.glb and
+// skinned_quadruped.glb instead: what a player shows of them can then be measured per vertex.
+// Usage: make_rigs OUTPUT_DIR [--skinned]
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -53,6 +56,66 @@ void addClip(Builder& b, const std::vector<Joint>& joints, const char* name, dou
     b.push("animations", std::move(anim));
 }
 
+// A skinned mesh over the rig: per bone (joint -> child) three rings of four vertices at 10, 50 and 90 %
+// of its length, weighted to the joint (the far ring 70/30 with the child), and per leaf joint a ring
+// around it. Inverse binds from the rest pose (translations only).
+void skinMesh(Builder& b, const std::vector<Joint>& joints) {
+    std::vector<glm::dvec3> world(joints.size());
+    for (std::size_t j = 0; j < joints.size(); ++j) world[j] = joints[j].offset + (joints[j].parent >= 0 ? world[std::size_t(joints[j].parent)] : glm::dvec3(0.0));
+    std::vector<float> pos, weights;
+    std::vector<std::uint16_t> ids, idx;
+    auto ring = [&](glm::dvec3 centre, glm::dvec3 axis, int j0, int j1, float w0) {
+        glm::dvec3 u = glm::normalize(glm::cross(axis, std::abs(axis.y) < 0.9 ? glm::dvec3(0, 1, 0) : glm::dvec3(1, 0, 0)));
+        const glm::dvec3 v = glm::normalize(glm::cross(axis, u));
+        const double r = 0.03;
+        const std::uint16_t first = std::uint16_t(pos.size() / 3);
+        for (int k = 0; k < 4; ++k) {
+            const double a = k * M_PI / 2;
+            const glm::dvec3 p = centre + r * (std::cos(a) * u + std::sin(a) * v);
+            pos.insert(pos.end(), {float(p.x), float(p.y), float(p.z)});
+            ids.insert(ids.end(), {std::uint16_t(j0), std::uint16_t(w0 < 1.0f ? j1 : 0), 0, 0});
+            weights.insert(weights.end(), {w0, 1.0f - w0, 0.0f, 0.0f});
+        }
+        return first;
+    };
+    for (std::size_t c = 0; c < joints.size(); ++c) {
+        const int p = joints[c].parent;
+        if (p < 0) continue;
+        const glm::dvec3 a = world[std::size_t(p)], d = world[c] - a;
+        if (glm::length(d) < 1e-9) continue;
+        const glm::dvec3 axis = glm::normalize(d);
+        std::uint16_t r0 = ring(a + 0.1 * d, axis, p, int(c), 1.0f), r1 = ring(a + 0.5 * d, axis, p, int(c), 1.0f);
+        std::uint16_t r2 = ring(a + 0.9 * d, axis, p, int(c), 0.7f);
+        for (auto [x, y] : {std::pair{r0, r1}, {r1, r2}})
+            for (int k = 0; k < 4; ++k) {
+                const std::uint16_t a0 = std::uint16_t(x + k), a1 = std::uint16_t(x + (k + 1) % 4), b0 = std::uint16_t(y + k), b1 = std::uint16_t(y + (k + 1) % 4);
+                idx.insert(idx.end(), {a0, a1, b1, a0, b1, b0});
+            }
+    }
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+        bool leaf = true;
+        for (const Joint& c : joints) leaf = leaf && c.parent != int(j);
+        if (!leaf) continue;
+        const std::uint16_t r = ring(world[j] + glm::dvec3(0, 0, 0.05), glm::dvec3(0, 0, 1), int(j), int(j), 1.0f);
+        idx.insert(idx.end(), {r, std::uint16_t(r + 1), std::uint16_t(r + 2), r, std::uint16_t(r + 2), std::uint16_t(r + 3)});
+    }
+    const int pa = b.floats(pos, "VEC3", true, kArrayBuffer);
+    const int ja = b.accessor(b.view(ids.data(), ids.size() * 2, kArrayBuffer), 0, kUShort, ids.size() / 4, "VEC4");
+    const int wa = b.floats(weights, "VEC4", false, kArrayBuffer);
+    const int ia = b.accessor(b.view(idx.data(), idx.size() * 2, kElementArrayBuffer), 0, kUShort, idx.size(), "SCALAR");
+    b.push("meshes", {{"name", "body"}, {"primitives", {{{"attributes", {{"POSITION", pa}, {"JOINTS_0", ja}, {"WEIGHTS_0", wa}}}, {"indices", ia}}}}});
+    std::vector<float> ibm;
+    Json list = Json::array();
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+        const float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -float(world[j].x), -float(world[j].y), -float(world[j].z), 1};
+        ibm.insert(ibm.end(), m, m + 16);
+        list.push_back(int(j));
+    }
+    b.push("skins", {{"name", "body"}, {"joints", list}, {"inverseBindMatrices", b.floats(ibm, "MAT4")}});
+    const int node = b.push("nodes", {{"name", "body"}, {"mesh", 0}, {"skin", 0}});
+    b.json["scenes"][0]["nodes"].push_back(node);
+}
+
 void rig(Builder& b, const std::vector<Joint>& joints) {
     for (std::size_t j = 0; j < joints.size(); ++j) {
         Json node = {{"name", joints[j].name}, {"translation", {joints[j].offset.x, joints[j].offset.y, joints[j].offset.z}}};
@@ -73,8 +136,9 @@ retime::Quat swing(double x, double y, double z, double degrees) {
 }  // namespace
 
 int main(int argc, char** argv) {
-    if (argc != 2) {
-        std::fprintf(stderr, "usage: %s OUTPUT_DIR\n", argv[0]);
+    const bool skinned = argc == 3 && std::string(argv[2]) == "--skinned";
+    if (argc != 2 && !skinned) {
+        std::fprintf(stderr, "usage: %s OUTPUT_DIR [--skinned]\n", argv[0]);
         return 2;
     }
     const fs::path dir = argv[1];
@@ -88,6 +152,7 @@ int main(int argc, char** argv) {
             {"r_knee", 15, {0, -0.45, 0}},   {"r_ankle", 16, {0, -0.45, 0}}, {"r_toe", 17, {0, -0.05, 0.12}}};
         Builder b;
         rig(b, j);
+        if (skinned) skinMesh(b, j);
         const double w = 2 * M_PI;  // one stride a second
         addClip(b, j, "walk", 2.0,
                 [&](std::size_t k, double t) {
@@ -103,7 +168,7 @@ int main(int argc, char** argv) {
                     return swing(0, 0, 1, 2 * std::sin(2 * phase + double(k)));
                 },
                 [&](double t) { return glm::dvec3(0, 1 + 0.03 * std::cos(2 * w * t), 0.8 * t); });
-        retime::writeDocument(b.finish(""), dir / "walk.glb", {true});
+        retime::writeDocument(b.finish(""), dir / (skinned ? "skinned_walk.glb" : "walk.glb"), {true});
     }
     {
         std::vector<Joint> j = {{"root", -1, {0, 0.8, 0}}, {"spine", 0, {0, 0, 0.3}}, {"neck", 1, {0, 0.1, 0.3}}, {"head", 2, {0, 0.1, 0.2}},
@@ -116,6 +181,7 @@ int main(int argc, char** argv) {
             }
         Builder b;
         rig(b, j);
+        if (skinned) skinMesh(b, j);
         auto gait = [&](double rate, double amplitude) {
             return [&, rate, amplitude](std::size_t k, double t) {
                 if (k < 5) return swing(0, 1, 0.3, amplitude * 0.1 * std::sin(rate * t + double(k)));
@@ -126,7 +192,7 @@ int main(int argc, char** argv) {
         addClip(b, j, "walk", 1.5, gait(2 * M_PI / 1.5, 25), [](double t) { return glm::dvec3(0, 0.8, 0.6 * t); });
         addClip(b, j, "trot", 1.0, gait(2 * M_PI, 35), [](double t) { return glm::dvec3(0, 0.8 + 0.02 * std::sin(4 * M_PI * t), 1.4 * t); });
         addClip(b, j, "idle", 2.0, gait(M_PI / 2, 3), [](double) { return glm::dvec3(0, 0.8, 0); });
-        retime::writeDocument(b.finish(""), dir / "quadruped.glb", {true});
+        retime::writeDocument(b.finish(""), dir / (skinned ? "skinned_quadruped.glb" : "quadruped.glb"), {true});
     }
     return 0;
 }

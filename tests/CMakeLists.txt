@@ -30,7 +30,7 @@ set_tests_properties(corpus_build PROPERTIES FIXTURES_SETUP corpus FIXTURES_REQU
 
 add_executable(retime_file_tests support.cpp hostile.cpp test_io.cpp test_cli.cpp test_resample_files.cpp test_batch.cpp
   test_safety.cpp test_boundary.cpp test_hostile.cpp test_deviation.cpp test_cli_scripting.cpp test_reduce_files.cpp test_inspect_tracks.cpp
-  test_table_import.cpp test_formats.cpp)
+  test_table_import.cpp test_formats.cpp test_compress.cpp)
 target_link_libraries(retime_file_tests PRIVATE retime draco::draco meshoptimizer::meshoptimizer GTest::gtest_main)
 # White-box tests of the pose player and the shared-times cache, which are internal to the library.
 target_include_directories(retime_file_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
@@ -73,6 +73,18 @@ target_compile_definitions(retime_real_tests PRIVATE
 add_dependencies(retime_real_tests gltf-retime fault_shim)
 # corpus_build requires the validator fixture, so these get both.
 gtest_discover_tests(retime_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED corpus)
+
+# What three.js plays against what the report says (threejs/run.mjs): the tool on the skinned samples,
+# generated rigs and the corpus at several option sets, each output played by three's GLTFLoader and
+# AnimationMixer in Node.js (three from the preview player's pinned node_modules) and skinned as its shader
+# does; the report's per-skin vertex maximum must not be below it. Cases known to fail today are listed in
+# threejs/expected_failures.txt. The generated rigs come from the benchmark's generators.
+if(RETIME_BUILD_BENCH)
+  add_test(NAME threejs_playback COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/threejs/run.mjs $<TARGET_FILE:gltf-retime> ${PROJECT_SOURCE_DIR}/samples
+           $<TARGET_FILE:make_rigs> $<TARGET_FILE:make_big_animation> ${CMAKE_BINARY_DIR}/viewer/node_modules ${VALIDATOR_DIR}/validate.js
+           ${CMAKE_CURRENT_BINARY_DIR}/tmp/threejs ${CORPUS_DIR})
+  set_tests_properties(threejs_playback PROPERTIES FIXTURES_REQUIRED corpus TIMEOUT 900)
+endif()
 
 # The installed package: a consumer project built against `cmake --install` into a temporary prefix.
 add_test(NAME install_and_consume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${CMAKE_BINARY_DIR}
