@@ -151,7 +151,11 @@ TEST(Compress, RotationsPastAQuarterTurnKeepTheirHemispheres) {
     }
     retime::Track q = t;
     EXPECT_EQ(retime::applyMeshoptFilter(q), retime::MeshoptFilter::Exponential);
+    EXPECT_EQ(q.meshoptBits, 13);
     EXPECT_EQ(int(q.storage), int(retime::ValueStorage::Float));
+    retime::Track twice = q;
+    EXPECT_EQ(retime::applyMeshoptFilter(twice), retime::MeshoptFilter::Exponential);
+    EXPECT_TRUE(sameBits(twice.values, q.values));
     for (std::size_t k = 1; k < q.keyCount(); ++k) {
         const float *a = q.value(k - 1), *b = q.value(k);
         EXPECT_GE(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3], 0.0f) << k;

@@ -118,12 +118,15 @@ MeshoptFilter applyMeshoptFilter(Track& t, const MeshoptFilterBits& bits) {
     const bool weights = t.path == TargetPath::Weights || isWeightsArray(t.pointer);
     if (t.rotation && t.components == 4) {
         if (t.interpolation == Interpolation::CubicSpline) return t.meshoptFilter;  // tangents are not unit
-        // Again: at the bits it was given (its storage is Short by now).
+        // Rotations quantized to SHORT or BYTE (--quantize-rotations) at those 16 or 8 bits, float ones at
+        // `bits.rotation`; again, at the bits it was given (its storage is Short by now).
         const int b = t.meshoptFilter == MeshoptFilter::Quaternion ? t.meshoptBits
-                      : t.storage == ValueStorage::Byte            ? std::clamp(std::min(bits.rotation, 8), 4, 16)
+                      : t.storage == ValueStorage::Byte            ? 8
+                      : t.storage == ValueStorage::Short           ? 16
                                                                    : std::clamp(bits.rotation, 4, 16);
         std::vector<float> v = t.values;
-        if (roundValues(MeshoptFilter::Quaternion, b, v, 4) && nearEnough(MeshoptFilter::Quaternion, b, t.values, v, 4) && aligned(t, v)) {
+        if (t.meshoptFilter != MeshoptFilter::Exponential && roundValues(MeshoptFilter::Quaternion, b, v, 4) &&
+            nearEnough(MeshoptFilter::Quaternion, b, t.values, v, 4) && aligned(t, v)) {
             t.values = std::move(v);
             t.storage = ValueStorage::Short;
             t.meshoptFilter = MeshoptFilter::Quaternion;

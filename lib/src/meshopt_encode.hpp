@@ -4,12 +4,13 @@
 //
 // The QUATERNION filter keeps three components of each key at `bits` bits and rebuilds the fourth, the
 // largest, as positive: a decoded key is q or -q, whichever has its largest component >= 0. A channel
-// whose aligned keys change the sign of their largest component would decode with hemisphere flips, so
-// such a channel is stored without the filter instead (normalized SHORT, or as it was). Decoding writes
-// 16-bit normalized integers, so a filtered rotation's values are SHORT values (c / 32767) and, like
-// every quantized rotation, not exactly unit length. The EXPONENTIAL filter stores each element (a
-// vector's components share one exponent) with a `bits`-bit signed mantissa; it decodes exactly to
-// m * 2^e, floats again.
+// whose aligned keys change the sign of their largest component (a joint swinging past 90 degrees from
+// where its largest component was) would decode with hemisphere flips, so such a channel goes through the
+// EXPONENTIAL filter instead, which keeps signs. QUATERNION decodes to 16-bit normalized integers, so a
+// filtered rotation's values are SHORT values (c / 32767) and, like every quantized rotation, not exactly
+// unit length (by up to 3e-5). The EXPONENTIAL filter stores each element with a `bits`-bit signed
+// mantissa and one exponent for the element's components (meshoptimizer 0.18 takes the largest frexp
+// exponent among them, 0 for a zero component); it decodes exactly to m * 2^e, floats again.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -18,20 +19,23 @@
 
 namespace retime {
 
+// The defaults are gltfpack's (-ar 12, -at 16, -as 16): a rotation key within 0.056 degrees, a translation
+// or scale component within 2^-16 of its vector's largest power of two.
 struct MeshoptFilterBits {
-    int rotation = 16;   // QUATERNION: 4..16 bits per stored component (8 for rotations quantized to BYTE)
-    int mantissa = 20;   // EXPONENTIAL: 1..23 mantissa bits (translations, scales, morph weights)
+    int rotation = 12;   // QUATERNION: 4..16 bits per stored component, for float rotations (SHORT: 16, BYTE: 8)
+    int mantissa = 16;   // EXPONENTIAL: 1..23 mantissa bits (translations, scales, morph weights)
 };
 
 // Replaces the track's values by what EXT_meshopt_compression's filter for them decodes to and records
-// the filter in the track (meshoptFilter, meshoptBits; a filtered rotation's storage becomes Short), so
-// that measuring the track measures what a reader plays. Rotations (LINEAR and STEP): QUATERNION, unless
-// the decoded keys would flip hemispheres (then 16-bit SHORT without a filter when that keeps every
-// dot(q[k-1], q[k]) >= 0, else the values as they are); translations, scales and weights: EXPONENTIAL;
-// times, CUBICSPLINE rotations and other pointer targets: no filter (stored losslessly). Values become a
-// fixed point of encode-then-decode, so the writer encodes them again to the same bytes; a channel where
-// that does not hold is stored without the filter. Dropped and kept-as-stored tracks are left alone.
-// Calling it again changes nothing. Returns the filter chosen.
+// the filter in the track (meshoptFilter, meshoptBits; a QUATERNION rotation's storage becomes Short, an
+// EXPONENTIAL one's Float), so that measuring the track measures what a reader plays. Rotations (LINEAR
+// and STEP): QUATERNION, unless the decoded keys would flip hemispheres; then EXPONENTIAL with one bit
+// more (about as fine a step), when that keeps every dot(q[k-1], q[k]) >= 0; else as they are.
+// Translations, scales and weights: EXPONENTIAL. Times, CUBICSPLINE rotations and other pointer targets:
+// no filter (stored losslessly). Values become a fixed point of encode-then-decode, so the writer encodes
+// them again to the same bytes; a channel where that does not hold (or where a value would move further
+// than the filter's precision, as one outside its exponent range would) is stored without the filter.
+// Dropped and kept-as-stored tracks are left alone; calling it again changes nothing. Returns the filter.
 MeshoptFilter applyMeshoptFilter(Track& track, const MeshoptFilterBits& bits = {});
 
 // The filter's encoded form of `count` decoded elements of `stride` bytes (what the ATTRIBUTES codec
