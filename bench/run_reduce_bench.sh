@@ -3,7 +3,8 @@
 # 100-joint file: animation bytes of the source, of `resample --fps 30` and of `resample --fps 30 --reduce
 # --quantize-rotations 16` (default tolerances), bytes per output key, the ratio to the unreduced output,
 # the largest rotation deviation against the unreduced output, and what reducing costs in time.
-# gltfpack's figures are the ones measured on the public files (the issue's table), for reference.
+# gltfpack's figures are the ones measured on the public files (the issue's table), for reference. Then
+# the compressed class against gltfpack and glTF-Transform on what three.js plays (below).
 # Usage: run_reduce_bench.sh GLTF_RETIME MAKE_RIGS MAKE_BIG_ANIMATION WORKDIR
 set -euo pipefail
 tool=$1 rigs=$2 big=$3 work=$4
@@ -33,3 +34,66 @@ for entry in "walk.glb:10.3 KB" "quadruped.glb:27.0 KB" "big_x1.glb:5.77 MB"; do
 done
 rm -f "$work/conv.glb" "$work/plain.glb" "$work/small.glb"
 echo "(reduce ms: the reduced run / the plain run, both with --no-measure)"
+
+# The compressed class against the optimizers, on what three.js plays: per input (the walk and the
+# quadruped with their skinned meshes, an 8-joint leg, the 100-joint file), the animation bytes (bufferViews
+# the animations' accessors use; a compressed view's stream) and the largest vertex displacement three.js
+# plays against the source (tests/threejs/play.mjs; other tools' outputs with the source's meshes skinned by
+# their joints, --bones-by-name, since they rebuild meshes), the decoded rotation keys' hemisphere flips, and
+# for our runs the time of a run with --no-measure. "matched" reduces with the vertex tolerance set to
+# gltfpack -cc's three.js figure on that input, the same error budget.
+# Needs three.js (THREE_MODULES, default the build's viewer/node_modules) and the corpus tools (CORPUS_TOOLS,
+# default tests/corpus/node_modules/.bin, installed by tests/corpus/install.sh); without them it stops here.
+here=$(cd "$(dirname "$0")/.." && pwd)
+modules=${THREE_MODULES:-$(cd "$(dirname "$tool")/.." && pwd)/viewer/node_modules}
+tools=${CORPUS_TOOLS:-$here/tests/corpus/node_modules/.bin}
+if [[ ! -d $modules/three || ! -x $tools/gltfpack || ! -x $tools/gltf-transform ]]; then
+  echo "(no three.js in $modules or no gltfpack/gltf-transform in $tools: the comparison with the optimizers is left out)"
+  exit 0
+fi
+"$rigs" "$work" --skinned >/dev/null
+[[ -f $work/leg8.glb ]] || "$big" "$work/leg8.glb" 8 10 60 16 >/dev/null
+animationBytes() {  # GLB -> bytes of the bufferViews its animations' accessors use (compressed: the stream)
+  node -e "
+const b=require('fs').readFileSync(process.argv[1]);const n=b.readUInt32LE(12);const j=JSON.parse(b.subarray(20,20+n).toString());
+const views=new Set();for(const a of j.animations||[])for(const s of a.samplers)for(const i of [s.input,s.output]){const v=j.accessors[i].bufferView;if(v!==undefined)views.add(v);}
+let t=0;for(const v of views){const bv=j.bufferViews[v];const m=bv.extensions&&(bv.extensions.EXT_meshopt_compression||bv.extensions.KHR_meshopt_compression);t+=m?m.byteLength:bv.byteLength;}
+console.log(t)" "$1"
+}
+played() {  # SOURCE OUTPUT [--bones-by-name] -> "largest displacement, flips"
+  node "$here/tests/threejs/play.mjs" --modules "$modules" "$@" | node -e "let s='';process.stdin.on('data',d=>s+=d).on('end',()=>{const r=JSON.parse(s);
+let m=0,f=0;for(const a of r.animations){f+=a.flips.second;for(const k of a.skins)m=Math.max(m,k.maxDisplacement);}console.log(m.toExponential(3)+' '+f)})"
+}
+ms() { local t0 t1; t0=$(now); "$tool" "$@" --no-measure -q; t1=$(now); echo $(((t1 - t0) / 1000000)); }
+row() {  # NAME FILE SOURCE [MS] [--bones-by-name]
+  local name=$1 file=$2 src=$3 time=${4:-} by=${5:-}
+  read -r err flips < <(played "$src" "$file" $by)
+  printf '  %-34s %11s %11s %6s %9s\n' "$name" "$(animationBytes "$file")" "$err" "$flips" "$time"
+  last_err=$err
+}
+echo
+printf '  %-34s %11s %11s %6s %9s\n' "" "anim bytes" "three.js" "flips" "ms"
+for f in skinned_walk.glb skinned_quadruped.glb leg8.glb big_x1.glb; do
+  in=$work/$f o=$work/cmp
+  mkdir -p "$o"
+  echo "$f (source: $(animationBytes "$in") bytes)"
+  "$tools/gltfpack" -i "$in" -o "$o/gp_kn.glb" -af 30 -kn >/dev/null
+  "$tools/gltfpack" -i "$in" -o "$o/gp_cc.glb" -af 30 -kn -cc >/dev/null
+  "$tools/gltf-transform" resample "$in" "$o/gt_resample.glb" >/dev/null
+  "$tools/gltf-transform" meshopt "$in" "$o/gt_meshopt.glb" >/dev/null
+  plain=$(ms resample "$in" -o "$o/plain.glb" --fps 30)
+  row "ours --fps 30" "$o/plain.glb" "$in" "$plain"
+  row "ours --reduce" "$o/r.glb" "$in" "$(ms resample "$in" -o "$o/r.glb" --fps 30 --reduce)"
+  row "ours --reduce -q16" "$o/rq.glb" "$in" "$(ms resample "$in" -o "$o/rq.glb" --fps 30 --reduce --quantize-rotations 16)"
+  row "ours --compress meshopt" "$o/c.glb" "$in" "$(ms resample "$in" -o "$o/c.glb" --fps 30 --compress meshopt)"
+  row "ours --reduce --compress meshopt" "$o/rc.glb" "$in" "$(ms resample "$in" -o "$o/rc.glb" --fps 30 --reduce --compress meshopt)"
+  row "gltfpack -af 30 -kn" "$o/gp_kn.glb" "$in" "" --bones-by-name
+  row "gltfpack -af 30 -kn -cc" "$o/gp_cc.glb" "$in" "" --bones-by-name
+  gp=$last_err
+  row "ours matched: --vertex-tolerance $gp" "$o/m.glb" "$in" \
+    "$(ms resample "$in" -o "$o/m.glb" --fps 30 --reduce --compress meshopt --vertex-tolerance "$gp")"
+  row "gltf-transform resample" "$o/gt_resample.glb" "$in" "" --bones-by-name
+  row "gltf-transform meshopt" "$o/gt_meshopt.glb" "$in" "" --bones-by-name
+  rm -rf "$o"
+done
+echo "(three.js: the largest vertex displacement, scene units; ms: one run with --no-measure, against the plain run's)"

@@ -153,7 +153,7 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
     if (c.reduce || c.dropRest) r.enabled = true;
     r.dropRestChannels = c.dropRest;
     r.quantizeBits = c.quantize;
-    job.compression = c.compress == "meshopt" ? retime::Compression::Meshopt : retime::Compression::None;
+    r.compression = c.compress == "meshopt" ? retime::Compression::Meshopt : retime::Compression::None;
     if (c.noMeasure) {
         if (job.maxErrorDegrees || job.maxVertexError)
             throw retime::Error(ExitCode::Usage, "", "--no-measure leaves --max-error and --max-vertex-error nothing to check");

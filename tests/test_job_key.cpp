@@ -43,7 +43,7 @@ TEST(JobKey, EveryOptionThatShapesTheOutputChangesTheKey) {
         {"vertexRelative", [](JobOptions& o) { o.reduce.vertexRelative = true; }},
         {"dropRestChannels", [](JobOptions& o) { o.reduce.dropRestChannels = true; }},
         {"quantizeBits", [](JobOptions& o) { o.reduce.quantizeBits = 16; }},
-        {"compression", [](JobOptions& o) { o.compression = Compression::Meshopt; }},
+        {"compression", [](JobOptions& o) { o.reduce.compression = Compression::Meshopt; }},
         {"repair", [](JobOptions& o) { o.repair = true; }},
         {"maxKeys", [](JobOptions& o) { o.maxKeys = 1000; }},
     };

@@ -10,6 +10,7 @@
 #include "retime/hemisphere.hpp"
 #include "retime/metric.hpp"
 #include "retime/quantize.hpp"
+#include "meshopt_encode.hpp"
 #include "parallel.hpp"
 
 namespace retime {
@@ -178,6 +179,27 @@ PoseDeviation vertexDeviation(const std::vector<Track>& unreduced, const std::ve
     return measurePoseDeviation(*scene.rig, *scene.skins, std::vector<double>(scene.rig->nodes.size(), 1.0), a, b, identity, threads);
 }
 
+// Compressed and reducing, the share of a channel's tolerance its filter's rounding may use (what it
+// moves a key, meshopt_encode.hpp); the reduction gets the rest. The rounding moves each key on its own,
+// and an interpolated value by no more than its keys, so the two add up to at most the tolerance.
+constexpr double kFilterShare = 0.5;
+
+bool filtered(const Track& t, const ReduceOptions& r) {
+    return r.compression == Compression::Meshopt && meshoptFilterApplies(t) && !(t.rotation && r.quantizeBits);
+}
+
+double reductionTolerance(const Track& t, const ReduceOptions& r, double tolerance) {
+    return r.enabled && filtered(t, r) ? (1.0 - kFilterShare) * tolerance : tolerance;
+}
+
+// The values a reader of the compressed file decodes: reducing, at the fewest bits within the filter's
+// share of the channel's tolerance; otherwise at gltfpack's precision.
+void decodeAsStored(Track& t, const ReduceOptions& r, double tolerance) {
+    if (!filtered(t, r)) return;
+    if (r.enabled) applyMeshoptFilterWithin(t, kFilterShare * tolerance);
+    else applyMeshoptFilter(t);
+}
+
 }  // namespace
 
 // The diagonal of the scene's bounding box at rest: mesh POSITION bounds placed by their nodes' rest world
@@ -255,18 +277,21 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
     }
     std::vector<double> tol = tolerancesFor(unreduced, base, scene.worldScales, reach ? &*reach : nullptr, vertex, !r.vertexTolerance,
                                             r.enabled ? quantization : 0.0);
-    // Reduce, collapse constants, share a grid, quantize; with a vertex bound, the result is played
-    // against the unreduced pose (quantization included) and the tolerances halved until every skin is
-    // within it (five tries; what it measured is returned).
+    // Reduce, collapse constants, share a grid, quantize, round to what the compressed file decodes;
+    // with a vertex bound, the result is played against the unreduced pose (quantization and filters
+    // included) and the tolerances halved until every skin is within it (five tries; what it measured is
+    // returned).
     for (int round = 0;; ++round) {
         result.channels.assign(unreduced.size(), ChannelCompaction{});
+        std::vector<double> keyTol(tol.size());
+        for (std::size_t i = 0; i < tol.size(); ++i) keyTol[i] = reductionTolerance(unreduced[i], r, tol[i]);
         parallelFor(tracks.size(), threads, [&](std::size_t i) {
-            Track t = r.enabled ? reduceTrack(unreduced[i], tol[i]) : unreduced[i];
+            Track t = r.enabled ? reduceTrack(unreduced[i], keyTol[i]) : unreduced[i];
             alignHemispheres(t);
             tracks[i] = std::move(t);
         });
         if (r.enabled) {
-            collapseConstants(tracks, tol, *scene.rig, r.dropRestChannels, result.channels);
+            collapseConstants(tracks, keyTol, *scene.rig, r.dropRestChannels, result.channels);
             shareGridIfCheaper(tracks);
             for (Track& t : tracks) alignHemispheres(t);
         }
@@ -274,6 +299,8 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
             parallelFor(tracks.size(), threads, [&](std::size_t i) {
                 if (!tracks[i].dropped) quantizeRotations(tracks[i], r.quantizeBits);
             });
+        if (r.compression != Compression::None)
+            parallelFor(tracks.size(), threads, [&](std::size_t i) { decodeAsStored(tracks[i], r, tol[i]); });
         if (!byVertex) break;
         const PoseDeviation d = vertexDeviation(unreduced, tracks, scene, threads);
         result.skins.clear();

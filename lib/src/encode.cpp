@@ -5,17 +5,19 @@
 #include "pointer_targets.hpp"
 #include "refs.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <functional>
-#include <algorithm>
 #include <map>
-#include <optional>
 #include <tuple>
 #include <set>
 #include <stdexcept>
 #include <string_view>
 #include <unordered_map>
+
+#define XXH_INLINE_ALL
+#include <xxhash.h>
 
 namespace retime {
 namespace {
@@ -136,32 +138,8 @@ struct Packer {
         return it->second;
     }
 
-    // Word-at-a-time multiplicative hash in four independent lanes (one lane is a chain of multiplies,
-    // which made hashing most of the encoder's time); collisions only cost a memcmp.
-    static std::uint64_t hash(const std::uint8_t* p, std::size_t n, std::uint64_t salt) {
-        constexpr std::uint64_t kMul = 0xC2B2AE3D27D4EB4Full;
-        std::uint64_t h[4] = {0x9E3779B97F4A7C15ull ^ (salt * 0xFF51AFD7ED558CCDull) ^ n, 0x6A09E667F3BCC908ull, 0xBB67AE8584CAA73Bull,
-                              0x3C6EF372FE94F82Bull};
-        auto mix = [](std::uint64_t x, std::uint64_t w) {
-            x = (x ^ w) * kMul;
-            return x ^ (x >> 29);
-        };
-        std::size_t i = 0;
-        for (; i + 32 <= n; i += 32)
-            for (int l = 0; l < 4; ++l) {
-                std::uint64_t w;
-                std::memcpy(&w, p + i + 8 * std::size_t(l), 8);
-                h[l] = mix(h[l], w);
-            }
-        for (; i + 8 <= n; i += 8) {
-            std::uint64_t w;
-            std::memcpy(&w, p + i, 8);
-            h[0] = mix(h[0], w);
-        }
-        for (; i < n; ++i) h[1] = (h[1] ^ p[i]) * 0x100000001B3ull;
-        const std::uint64_t x = mix(mix(mix(h[0], h[1]), h[2]), h[3]);
-        return x ^ (x >> 32);
-    }
+    // Collisions only cost a memcmp; the salt keeps arrays of other shapes apart.
+    static std::uint64_t hash(const std::uint8_t* p, std::size_t n, std::uint64_t salt) { return XXH3_64bits_withSeed(p, n, salt); }
 
     // Returns the accessor's position in `accessors`. Floats are stored as FLOAT, or (rotations) as
     // normalized SHORT or BYTE when `storage` says so; every accessor starts 4-byte aligned.
@@ -299,13 +277,10 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, cons
                 const Json& old = animations[ai]["samplers"][std::size_t(t.sourceSampler)];
                 key = SamplerKey{old["input"].get<std::size_t>(), old["output"].get<std::size_t>(), t.interpolation, t.sourceSampler, true};
             } else {
-                // Compressed, through the track's filter; a track no stage gave one gets it here (after
-                // measuring, which then saw the values before the filter's rounding).
-                std::optional<Track> filtered;
-                if (compress && t.meshoptFilter == MeshoptFilter::None) applyMeshoptFilter(filtered.emplace(t));
-                const Track& f = filtered ? *filtered : t;
-                key = SamplerKey{packer.add(f.times, 1, true), packer.add(f.values, width, false, f.storage, f.meshoptFilter, f.meshoptBits),
-                                 f.interpolation, f.sourceSampler};
+                // Compressed, through the filter the compact stage rounded the track to (what was measured)
+                const MeshoptFilter filter = compress ? t.meshoptFilter : MeshoptFilter::None;
+                key = SamplerKey{packer.add(t.times, 1, true), packer.add(t.values, width, false, t.storage, filter, t.meshoptBits),
+                                 t.interpolation, t.sourceSampler};
             }
             auto [it, inserted] = index.emplace(key, newSamplers[ai].size());
             if (inserted) {

@@ -94,14 +94,14 @@ Json optional(const std::optional<double>& v) { return v ? Json(*v) : Json(nullp
 Json jobKey(const JobOptions& o) {
     // A new field changes a size below: add it to the key (or say here why it cannot change a result),
     // then the size.
-    static_assert(sizeof(JobOptions) == 344 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 72 &&
+    static_assert(sizeof(JobOptions) == 344 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
                       sizeof(ReadBoundary) == 32 && sizeof(Tolerances) == 32,
                   "an option was added: give it to jobKey");
     const RetimeOptions& t = o.timing;
     const ReduceOptions& r = o.reduce;
     Json roots = Json::array();
     for (const fs::path& p : o.read.allowRoots) roots.push_back(p.string());
-    return {
+    Json key = {
         {"retime", o.retime},
         {"fps", t.rate ? Json(t.rate->toString()) : Json(nullptr)},
         {"speed", optional(t.speed)},
@@ -133,12 +133,14 @@ Json jobKey(const JobOptions& o) {
           {"vertexRelative", r.vertexRelative},
           {"dropRestChannels", r.dropRestChannels},
           {"quantizeBits", r.quantizeBits}}},
-        {"compress", o.compression == Compression::Meshopt ? "meshopt" : "none"},
         {"repair", o.repair},
         {"maxKeys", o.maxKeys},
         // threads: results do not depend on it; claims: the batch's bookkeeping, not this file's job;
         // keepOutputOnGate: what the report page may show, not what is written.
     };
+    // Only when on: the keys of runs without it (manifests written before, reports) stay as they were.
+    if (r.compression == Compression::Meshopt) key["compress"] = "meshopt";
+    return key;
 }
 
 Json toJson(const ManifestEntry& e) {

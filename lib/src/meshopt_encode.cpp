@@ -9,12 +9,19 @@
 
 #include "pointer_targets.hpp"
 #include "retime/error.hpp"
+#include "retime/metric.hpp"
+#include "retime/reduce.hpp"
 
 namespace retime {
 
 namespace {
 
 constexpr int kMaxRounds = 8;  // encode-then-decode rounds before a value must be a fixed point
+
+// The chord of meshoptRotationBound: half a step of the three stored components (scaled by sqrt(2)),
+// the 16-bit output's rounding of four, and what the rounds to a fixed point add (a quarter step more
+// covers meshoptimizer 0.18's worst case over random unit keys at every bit count).
+double quaternionChord(int bits) { return 1.25 / double((1 << (bits - 1)) - 1) + 2.0 / 32767.0; }
 
 // What a reader decodes from a normalized SHORT (decode.cpp does the same).
 float fromShort(std::int16_t c) { return std::max(float(c) / 32767.0f, -1.0f); }
@@ -59,12 +66,19 @@ bool roundValues(MeshoptFilter filter, int bits, std::vector<float>& values, int
 bool nearEnough(MeshoptFilter filter, int bits, const std::vector<float>& in, const std::vector<float>& out, int width) {
     for (std::size_t at = 0; at + std::size_t(width) <= in.size(); at += std::size_t(width)) {
         if (filter == MeshoptFilter::Quaternion) {
-            // q or -q, each component within two steps of the filter (plus the 16-bit output's rounding)
-            double dot = 0.0;
-            for (int i = 0; i < 4; ++i) dot += double(in[at + std::size_t(i)]) * out[at + std::size_t(i)];
-            const double s = dot < 0.0 ? -1.0 : 1.0, step = 1.0 / double((1 << (bits - 1)) - 1);
-            for (int i = 0; i < 4; ++i)
-                if (!(std::abs(s * in[at + std::size_t(i)] - out[at + std::size_t(i)]) <= 2.0 * step + 1e-4)) return false;
+            // q or -q, within the bound's chord of the key (the decoded key renormalized, as the angle is)
+            double dot = 0.0, len = 0.0;
+            for (int i = 0; i < 4; ++i) {
+                dot += double(in[at + std::size_t(i)]) * out[at + std::size_t(i)];
+                len += double(out[at + std::size_t(i)]) * out[at + std::size_t(i)];
+            }
+            const double s = dot < 0.0 ? -1.0 : 1.0, inv = len > 0.0 ? 1.0 / std::sqrt(len) : 0.0;
+            double chord = 0.0;
+            for (int i = 0; i < 4; ++i) {
+                const double d = double(in[at + std::size_t(i)]) - s * inv * out[at + std::size_t(i)];
+                chord += d * d;
+            }
+            if (!(std::sqrt(chord) <= quaternionChord(bits))) return false;
         } else {
             // The elements' components share the largest frexp exponent among them (0 for a zero
             // component, in meshoptimizer 0.18), and the mantissa has `bits` bits: half a step of error;
@@ -98,8 +112,61 @@ bool aligned(const Track& t, const std::vector<float>& values) {
     return true;
 }
 
+// Every key within kUnitSlack of unit length, as readers and the validator want rotations.
+bool unitEnough(const std::vector<float>& values) {
+    constexpr double kUnitSlack = 0.006;  // quantize.cpp's margin below the validator's 0.00769
+    for (std::size_t at = 0; at + 4 <= values.size(); at += 4) {
+        const double len = std::sqrt(double(values[at]) * values[at] + double(values[at + 1]) * values[at + 1] +
+                                     double(values[at + 2]) * values[at + 2] + double(values[at + 3]) * values[at + 3]);
+        if (!(std::abs(len - 1.0) <= kUnitSlack)) return false;
+    }
+    return true;
+}
+
 [[noreturn]] void internal(const std::string& what) {
     throw Error(ExitCode::Internal, "", "EXT_meshopt_compression data written by this tool " + what + " (a bug in gltf-retime)");
+}
+
+enum class Kind { None, Rotation, Vector, Scalar };
+
+Kind kindOf(const Track& t) {
+    if (t.dropped || t.keepSource || t.values.empty() || !finite(t.values)) return Kind::None;
+    if (t.rotation && t.components == 4)  // tangents are not unit; quantized keys stay the integers they are
+        return t.interpolation == Interpolation::CubicSpline || t.storage != ValueStorage::Float ? Kind::None : Kind::Rotation;
+    if (!t.rotation && (t.path == TargetPath::Translation || t.path == TargetPath::Scale) && t.components == 3) return Kind::Vector;
+    if (t.path == TargetPath::Weights || isWeightsArray(t.pointer)) return Kind::Scalar;
+    return Kind::None;
+}
+
+// The track's values through `filter` at `bits`, when every key reaches a fixed point near enough its
+// value (and rotations keep their hemispheres); else false and the track as it was.
+bool filterAt(Track& t, Kind kind, MeshoptFilter filter, int bits) {
+    const int width = kind == Kind::Rotation ? 4 : kind == Kind::Vector ? 3 : 1;
+    std::vector<float> v = t.values;
+    if (!roundValues(filter, bits, v, width) || !nearEnough(filter, bits, t.values, v, width)) return false;
+    if (kind == Kind::Rotation && (!aligned(t, v) || !unitEnough(v))) return false;
+    t.values = std::move(v);
+    t.meshoptFilter = filter;
+    t.meshoptBits = bits;
+    if (kind == Kind::Rotation) t.storage = filter == MeshoptFilter::Quaternion ? ValueStorage::Short : ValueStorage::Float;
+    return true;
+}
+
+// The filters and bit counts to try, coarsest first: each keeps keys at least as near as the one before.
+// Rotations: QUATERNION, then EXPONENTIAL from 17 bits (finer than the QUATERNION filter's 16-bit output);
+// those whose keys QUATERNION would flip, EXPONENTIAL only.
+std::vector<std::pair<MeshoptFilter, int>> ladder(Kind kind, bool quaternion) {
+    std::vector<std::pair<MeshoptFilter, int>> out;
+    if (quaternion)
+        for (int b = 4; b <= 16; ++b) out.emplace_back(MeshoptFilter::Quaternion, b);
+    for (int b = quaternion ? 17 : kind == Kind::Rotation ? 5 : 1; b <= 23; ++b) out.emplace_back(MeshoptFilter::Exponential, b);
+    return out;
+}
+
+double largestMove(const Track& before, const Track& after) {
+    double worst = 0.0;
+    for (std::size_t k = 0; k < before.keyCount(); ++k) worst = std::max(worst, valueDifference(before, before.value(k), after.value(k)));
+    return worst;
 }
 
 }  // namespace
@@ -113,50 +180,46 @@ const char* meshoptFilterName(MeshoptFilter filter) {
     return "NONE";
 }
 
+bool meshoptFilterApplies(const Track& t) { return kindOf(t) != Kind::None; }
+
+double meshoptRotationBound(int bits) { return degreesOfChord(quaternionChord(bits)); }
+
 MeshoptFilter applyMeshoptFilter(Track& t, const MeshoptFilterBits& bits) {
-    if (t.dropped || t.keepSource || t.values.empty() || !finite(t.values)) return t.meshoptFilter;
-    const bool weights = t.path == TargetPath::Weights || isWeightsArray(t.pointer);
-    if (t.rotation && t.components == 4) {
-        if (t.interpolation == Interpolation::CubicSpline) return t.meshoptFilter;  // tangents are not unit
-        // Rotations quantized to SHORT or BYTE (--quantize-rotations) at those 16 or 8 bits, float ones at
-        // `bits.rotation`; again, at the bits it was given (its storage is Short by now).
-        const int b = t.meshoptFilter == MeshoptFilter::Quaternion ? t.meshoptBits
-                      : t.storage == ValueStorage::Byte            ? 8
-                      : t.storage == ValueStorage::Short           ? 16
-                                                                   : std::clamp(bits.rotation, 4, 16);
-        std::vector<float> v = t.values;
-        if (t.meshoptFilter != MeshoptFilter::Exponential && roundValues(MeshoptFilter::Quaternion, b, v, 4) &&
-            nearEnough(MeshoptFilter::Quaternion, b, t.values, v, 4) && aligned(t, v)) {
-            t.values = std::move(v);
-            t.storage = ValueStorage::Short;
-            t.meshoptFilter = MeshoptFilter::Quaternion;
-            t.meshoptBits = b;
-            return t.meshoptFilter;
-        }
+    const Kind kind = kindOf(t);
+    if (kind == Kind::None || t.meshoptFilter != MeshoptFilter::None) return t.meshoptFilter;  // again: as it is
+    if (kind == Kind::Rotation) {
+        const int b = std::clamp(bits.rotation, 4, 16);
         // Keys whose largest component changes sign: the EXPONENTIAL filter keeps signs (a shared exponent
-        // and a mantissa of one bit more than the QUATERNION filter's, about as fine a step), floats again.
-        const int e = t.meshoptFilter == MeshoptFilter::Exponential ? t.meshoptBits : std::clamp(b + 1, 2, 23);
-        v = t.values;
-        if (roundValues(MeshoptFilter::Exponential, e, v, 4) && nearEnough(MeshoptFilter::Exponential, e, t.values, v, 4) && aligned(t, v)) {
-            t.values = std::move(v);
-            t.storage = ValueStorage::Float;
-            t.meshoptFilter = MeshoptFilter::Exponential;
-            t.meshoptBits = e;
-            return t.meshoptFilter;
-        }
-        t.meshoptFilter = MeshoptFilter::None, t.meshoptBits = 0;  // as they are
-        return t.meshoptFilter;
+        // and a mantissa of one bit more than the QUATERNION filter's, about as fine a step).
+        if (!filterAt(t, kind, MeshoptFilter::Quaternion, b)) filterAt(t, kind, MeshoptFilter::Exponential, b + 1);
+    } else {
+        filterAt(t, kind, MeshoptFilter::Exponential, std::clamp(bits.mantissa, 1, 23));
     }
-    const bool vectors = !t.rotation && (t.path == TargetPath::Translation || t.path == TargetPath::Scale) && t.components == 3;
-    if (!vectors && !weights) return t.meshoptFilter;
-    const int width = vectors ? 3 : 1;
-    const int b = t.meshoptFilter == MeshoptFilter::Exponential ? t.meshoptBits : std::clamp(bits.mantissa, 1, 23);
-    std::vector<float> v = t.values;
-    if (!roundValues(MeshoptFilter::Exponential, b, v, width) || !nearEnough(MeshoptFilter::Exponential, b, t.values, v, width))
-        return t.meshoptFilter;
-    t.values = std::move(v);
-    t.meshoptFilter = MeshoptFilter::Exponential;
-    t.meshoptBits = b;
+    return t.meshoptFilter;
+}
+
+MeshoptFilter applyMeshoptFilterWithin(Track& t, double budget) {
+    const Kind kind = kindOf(t);
+    if (kind == Kind::None || t.meshoptFilter != MeshoptFilter::None) return t.meshoptFilter;
+    Track probe = t;
+    const bool quaternion = kind == Kind::Rotation && filterAt(probe, kind, MeshoptFilter::Quaternion, 16);
+    const std::vector<std::pair<MeshoptFilter, int>> steps = ladder(kind, quaternion);
+    auto attempt = [&](std::size_t i, Track& into) {
+        into = t;
+        return filterAt(into, kind, steps[i].first, steps[i].second) && largestMove(t, into) <= budget;
+    };
+    // The fewest bits that fit, by bisection (the moves shrink with the bits; where rounding makes them
+    // not quite monotone, the step found still fits, perhaps a bit or so above the fewest).
+    Track best, trial;
+    std::size_t hi = steps.size() - 1;
+    if (!attempt(hi, best)) return t.meshoptFilter;  // as they are
+    std::size_t lo = 0;
+    while (lo < hi) {
+        const std::size_t mid = (lo + hi) / 2;
+        if (attempt(mid, trial)) hi = mid, best = std::move(trial);
+        else lo = mid + 1;
+    }
+    t = std::move(best);
     return t.meshoptFilter;
 }
 

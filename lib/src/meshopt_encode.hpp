@@ -19,24 +19,40 @@
 
 namespace retime {
 
-// The defaults are gltfpack's (-ar 12, -at 16, -as 16): a rotation key within 0.056 degrees, a translation
+// The defaults are gltfpack's (-ar 12, -at 16, -as 16): a rotation key within 0.08 degrees, a translation
 // or scale component within 2^-16 of its vector's largest power of two.
 struct MeshoptFilterBits {
-    int rotation = 12;   // QUATERNION: 4..16 bits per stored component, for float rotations (SHORT: 16, BYTE: 8)
+    int rotation = 12;   // QUATERNION: 4..16 bits per stored component (EXPONENTIAL rotations: one more)
     int mantissa = 16;   // EXPONENTIAL: 1..23 mantissa bits (translations, scales, morph weights)
 };
 
 // Replaces the track's values by what EXT_meshopt_compression's filter for them decodes to and records
 // the filter in the track (meshoptFilter, meshoptBits; a QUATERNION rotation's storage becomes Short, an
-// EXPONENTIAL one's Float), so that measuring the track measures what a reader plays. Rotations (LINEAR
-// and STEP): QUATERNION, unless the decoded keys would flip hemispheres; then EXPONENTIAL with one bit
-// more (about as fine a step), when that keeps every dot(q[k-1], q[k]) >= 0; else as they are.
-// Translations, scales and weights: EXPONENTIAL. Times, CUBICSPLINE rotations and other pointer targets:
-// no filter (stored losslessly). Values become a fixed point of encode-then-decode, so the writer encodes
-// them again to the same bytes; a channel where that does not hold (or where a value would move further
-// than the filter's precision, as one outside its exponent range would) is stored without the filter.
-// Dropped and kept-as-stored tracks are left alone; calling it again changes nothing. Returns the filter.
+// EXPONENTIAL one's Float), so that measuring the track measures what a reader plays. Float rotations
+// (LINEAR and STEP): QUATERNION, unless the decoded keys would flip hemispheres; then EXPONENTIAL with one
+// bit more (about as fine a step), when that keeps every dot(q[k-1], q[k]) >= 0; else as they are.
+// Translations, scales and weights: EXPONENTIAL. Times, rotations already quantized to SHORT or BYTE
+// (stored as those integers), CUBICSPLINE rotations and other pointer targets: no filter (stored
+// losslessly). Values become a fixed point of encode-then-decode, so the writer encodes them again to the
+// same bytes; a channel where that does not hold, or where a key would move further than the filter's
+// precision (meshoptRotationBound; an exponent out of range), is stored without the filter. Dropped and
+// kept-as-stored tracks are left alone; calling it again changes nothing. Returns the filter.
 MeshoptFilter applyMeshoptFilter(Track& track, const MeshoptFilterBits& bits = {});
+
+// The same with the fewest bits (QUATERNION 4..16, then EXPONENTIAL up to 23 mantissa bits for rotations;
+// EXPONENTIAL 1..23 for the others) at which no key moves further than `budget` in the channel's metric
+// (reduce.hpp's valueDifference: degrees, units, ratio...). Where none does, the values stay as they are
+// (no filter, stored losslessly). Since each key is filtered on its own, a track made of some of another's
+// keys moves no further than that track did.
+MeshoptFilter applyMeshoptFilterWithin(Track& track, double budget);
+
+// Whether the compressed writer stores this track through a filter at all (applyMeshoptFilter's kinds).
+bool meshoptFilterApplies(const Track& track);
+
+// The furthest a rotation key moves through the QUATERNION filter at `bits`, in degrees (its three
+// components' rounding, the 16-bit output's and the rounds to a fixed point): applyMeshoptFilter keeps no
+// key that moved further.
+double meshoptRotationBound(int bits);
 
 // The filter's encoded form of `count` decoded elements of `stride` bytes (what the ATTRIBUTES codec
 // compresses). Throws Error(Internal) when it does not decode back to exactly `decoded`.

@@ -197,7 +197,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
         throw GateError(std::move(message), std::move(report));
     }
     StageTimer timer;
-    report.animationBytesOut = encodeAnimations(doc, outClips, EncodeOptions{o.compression});
+    report.animationBytesOut = encodeAnimations(doc, outClips, EncodeOptions{o.reduce.compression});
     timer.lap("encode");
     outClips.clear();
     WriteOptions write;

@@ -9,6 +9,7 @@
 
 #include "retime/deviation.hpp"
 #include "retime/document.hpp"
+#include "retime/encode.hpp"
 #include "retime/pose.hpp"
 #include "retime/reduce.hpp"
 #include "retime/skin.hpp"
@@ -16,10 +17,10 @@
 
 namespace retime {
 
-// Off unless `enabled` or `quantizeBits` is set. Tolerances are in world units (a translation under a
-// scaled parent gets the share of it that the parent's largest scale over the clip leaves). Reduction
-// without any tolerance given, on a file with skins, is bound by the vertices: kDefaultVertexTolerance
-// of each skin's rest diagonal, with the channel tolerances as a floor.
+// Off unless `enabled`, `quantizeBits` or `compression` is set. Tolerances are in world units (a
+// translation under a scaled parent gets the share of it that the parent's largest scale over the clip
+// leaves). Reduction without any tolerance given, on a file with skins, is bound by the vertices:
+// kDefaultVertexTolerance of each skin's rest diagonal, with the channel tolerances as a floor.
 struct ReduceOptions {
     bool enabled = false;
     Tolerances tolerances;
@@ -34,7 +35,13 @@ struct ReduceOptions {
     bool vertexRelative = false;            // vertexTolerance is a fraction of each skin's rest diagonal
     bool dropRestChannels = false;          // remove constant channels equal to their node's rest value
     int quantizeBits = 0;                   // 16 or 8: rotations as normalized SHORT or BYTE
-    bool active() const { return enabled || quantizeBits; }
+    // Meshopt: the values become what EXT_meshopt_compression's filters decode (meshopt_encode.hpp), so
+    // that the vertex bound, the gates and the report see what a reader plays; the encoder stores them
+    // through those filters. Reducing, each channel's tolerance is shared between the keys' reduction and
+    // the filter's rounding (the fewest bits within its share); otherwise gltfpack's precision.
+    // Quantized rotations are stored as the integers they are.
+    Compression compression = Compression::None;
+    bool active() const { return enabled || quantizeBits || compression != Compression::None; }
 };
 
 constexpr double kDefaultVertexTolerance = 1e-4;  // of each skin's rest diagonal

@@ -27,9 +27,10 @@ struct EncodeOptions {
 // mode, vertex codec version 0), one per kind of element (times; values by byte size, filter and bits),
 // whose compressed streams make one new buffer and whose decoded bytes lie in a fallback buffer without
 // data (`extensions.EXT_meshopt_compression.fallback`), so the extension is added to extensionsUsed and
-// extensionsRequired. Tracks are stored through the filter applyMeshoptFilter (lib/src/meshopt_encode.hpp)
-// gave them; one it has not seen is given its filter here first, after whatever measured it. Each stream
-// is decoded again before it is kept: one that does not give back the values is Error(Internal).
+// extensionsRequired. Tracks are stored through the filter the compact stage rounded them to
+// (ReduceOptions::compression, lib/src/meshopt_encode.hpp), so a reader decodes exactly the values that
+// were measured; a track without one is stored losslessly. Each stream is decoded again before it is
+// kept: one that does not give back the values is Error(Internal).
 std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, const EncodeOptions& options = {});
 
 }  // namespace retime

@@ -11,7 +11,6 @@
 #include "retime/compact.hpp"
 #include "retime/decode.hpp"
 #include "retime/deviation.hpp"
-#include "retime/encode.hpp"
 #include "retime/gltf_write.hpp"
 #include "retime/metric.hpp"
 #include "retime/reduce.hpp"
@@ -36,9 +35,6 @@ struct JobOptions {
     std::shared_ptr<const OutputClaims> claims;  // the other files of the batch (set by runBatch)
     std::optional<FileFormat> outputFormat;  // for the output "-" (standard output); GLB by default
     ReduceOptions reduce;
-    // Meshopt: the new animation data in EXT_meshopt_compression bufferViews (encode.hpp), rotations
-    // through the QUATERNION filter and translations, scales and weights through EXPONENTIAL.
-    Compression compression = Compression::None;
     bool repair = false;                   // replace invalid keys instead of refusing the file (decode.hpp)
     int threads = 1;                       // inside the file (channels, measuring); results do not depend on it
     // Refuse (Usage) a job whose output would hold more keys than this, estimated before any work.
