@@ -68,11 +68,11 @@ ms() { local t0 t1; t0=$(now); "$tool" "$@" --no-measure -q; t1=$(now); echo $((
 row() {  # NAME FILE SOURCE [MS] [--bones-by-name]
   local name=$1 file=$2 src=$3 time=${4:-} by=${5:-}
   read -r err flips < <(played "$src" "$file" $by)
-  printf '  %-34s %11s %11s %6s %9s\n' "$name" "$(animationBytes "$file")" "$err" "$flips" "$time"
+  printf '  %-44s %11s %11s %6s %9s\n' "$name" "$(animationBytes "$file")" "$err" "$flips" "$time"
   last_err=$err
 }
 echo
-printf '  %-34s %11s %11s %6s %9s\n' "" "anim bytes" "three.js" "flips" "ms"
+printf '  %-44s %11s %11s %6s %9s\n' "" "anim bytes" "three.js" "flips" "ms"
 for f in skinned_walk.glb skinned_quadruped.glb leg8.glb big_x1.glb; do
   in=$work/$f o=$work/cmp
   mkdir -p "$o"
