@@ -32,6 +32,23 @@ double chordTo(const Quat& q, const float* c, double len) {
     return std::sqrt(d0 * d0 + d1 * d1 + d2 * d2 + d3 * d3);
 }
 
+// One way of rounding the key: `component(i)` is component i's integer before clamping. False when the
+// rounded quaternion is zero (no rotation).
+template <class Component>
+bool roundWith(const Quat& q, double scale, Component&& component, Rounded& r) {
+    double len2 = 0.0;
+    for (int i = 0; i < 4; ++i) {
+        const double clamped = std::max(-scale, std::min(scale, component(i)));
+        r.c[i] = std::max(float(clamped) / float(scale), -1.0f);  // exactly what a reader decodes
+        len2 += double(r.c[i]) * r.c[i];
+    }
+    if (len2 == 0.0) return false;
+    const double len = std::sqrt(len2);
+    r.lengthError = std::abs(len - 1.0);
+    r.angle = chordTo(q, r.c, len);
+    return true;
+}
+
 // The best of the given per-component choices: unit enough first, then nearest in angle, then nearest
 // to unit length.
 template <class Choices>
@@ -41,16 +58,9 @@ Rounded best(const Quat& q, double scale, int perComponent, Choices&& choice) {
     for (int i = 0; i < 4; ++i) combos *= perComponent;
     for (int mask = 0; mask < combos; ++mask) {
         Rounded r;
-        double len2 = 0.0;
-        for (int i = 0, m = mask; i < 4; ++i, m /= perComponent) {
-            const double clamped = std::max(-scale, std::min(scale, choice(i, m % perComponent)));
-            r.c[i] = std::max(float(clamped) / float(scale), -1.0f);  // exactly what a reader decodes
-            len2 += double(r.c[i]) * r.c[i];
-        }
-        if (len2 == 0.0) continue;
-        const double len = std::sqrt(len2);
-        r.lengthError = std::abs(len - 1.0);
-        r.angle = chordTo(q, r.c, len);
+        int digits[4];
+        for (int i = 0, m = mask; i < 4; ++i, m /= perComponent) digits[i] = m % perComponent;
+        if (!roundWith(q, scale, [&](int i) { return choice(i, digits[i]); }, r)) continue;
         const bool unit = r.lengthError <= kUnitSlack, bestUnit = out.lengthError <= kUnitSlack;
         if ((unit && !bestUnit) || (unit == bestUnit && (r.angle < out.angle - 1e-15 ||
                                                          (std::abs(r.angle - out.angle) <= 1e-15 && r.lengthError < out.lengthError))))
@@ -67,16 +77,7 @@ Rounded nearestToUnit(const Quat& q, const double* in, double scale, double maxC
     Rounded out;
     for (int mask = 0; mask < 16; ++mask) {
         Rounded r;
-        double len2 = 0.0;
-        for (int i = 0; i < 4; ++i) {
-            const double c = std::max(-scale, std::min(scale, mask >> i & 1 ? std::ceil(in[i]) : std::floor(in[i])));
-            r.c[i] = std::max(float(c) / float(scale), -1.0f);  // exactly what a reader decodes
-            len2 += double(r.c[i]) * r.c[i];
-        }
-        if (len2 == 0.0) continue;
-        const double len = std::sqrt(len2);
-        r.lengthError = std::abs(len - 1.0);
-        r.angle = chordTo(q, r.c, len);
+        if (!roundWith(q, scale, [&](int i) { return mask >> i & 1 ? std::ceil(in[i]) : std::floor(in[i]); }, r)) continue;
         if (r.angle > maxChord) continue;
         if (r.lengthError < out.lengthError || (r.lengthError == out.lengthError && r.angle < out.angle)) out = r;
     }
