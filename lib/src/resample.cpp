@@ -136,75 +136,69 @@ inline std::size_t forwardInterval(const float* times, std::size_t n, std::size_
     return k;
 }
 
-// LINEAR vectors of three (translations, scales): Cursor::evaluate's values through finishValue (a
-// copied key as stored, a lerp in double rounded to float) without its block buffer and calls.
-void sampleLinearVectors(const Track& src, const RetimePlan& plan, const Span& span, Track& out) {
+// The walk both LINEAR sweeps share: each output time to its source time; before the first key, from the
+// last key on and at a key, that key copied; inside an interval, `inside` evaluates it.
+template <int N, class CopyKey, class Inside>
+void sweepLinear(const Track& src, const RetimePlan& plan, const Span& span, Track& out, CopyKey&& copyKey, Inside&& inside) {
     const std::size_t n = src.keyCount();
     const float* times = src.times.data();
     const double first = times[0], last = times[n - 1];
     float* dst = out.values.data();
-    auto copyKey = [&](std::size_t key) {
-        const float* v = src.value(key);
-        dst[0] = v[0], dst[1] = v[1], dst[2] = v[2];
-    };
     std::size_t k = 0;
-    for (std::size_t i = 0; i < out.times.size(); ++i, dst += 3) {
+    for (std::size_t i = 0; i < out.times.size(); ++i, dst += N) {
         const double t = sourceTimeOf(out.times[i], span, plan.map);
         if (t <= first) {
-            copyKey(0);
+            copyKey(0, dst);
             continue;
         }
         if (t >= last) {
-            copyKey(n - 1);
+            copyKey(n - 1, dst);
             continue;
         }
-        k = forwardInterval(times, n, k, t);
+        k = forwardInterval(times, n, k, t);  // first < t < last: times[k] <= t < times[k + 1]
         if (t == double(times[k])) {
-            copyKey(k);
+            copyKey(k, dst);
             continue;
         }
-        double v[3];
-        kernels::linearInside<3>(src, k, t, v);
-        dst[0] = float(v[0]), dst[1] = float(v[1]), dst[2] = float(v[2]);
+        inside(k, t, dst);
     }
+}
+
+// LINEAR vectors of three (translations, scales): Cursor::evaluate's values through finishValue (a
+// copied key as stored, a lerp in double rounded to float) without its block buffer and calls.
+void sampleLinearVectors(const Track& src, const RetimePlan& plan, const Span& span, Track& out) {
+    sweepLinear<3>(
+        src, plan, span, out,
+        [&](std::size_t key, float* dst) {
+            const float* v = src.value(key);
+            dst[0] = v[0], dst[1] = v[1], dst[2] = v[2];
+        },
+        [&](std::size_t k, double t, float* dst) {
+            double v[3];
+            kernels::linearInside<3>(src, k, t, v);
+            dst[0] = float(v[0]), dst[1] = float(v[1]), dst[2] = float(v[2]);
+        });
 }
 
 // LINEAR rotations, the hot loop of resampling: the values Cursor and finishValue give (a test holds
 // them bit-identical) without the generic evaluator's dispatch per key, and without the norm check on
 // slerp results, which are unit to double precision already; copied keys still go through finishValue.
 void sampleLinearRotations(const Track& src, const RetimePlan& plan, const Span& span, Track& out) {
-    const std::size_t n = src.keyCount();
-    const float* times = src.times.data();
-    const double first = times[0], last = times[n - 1];
-    float* dst = out.values.data();
-    auto copyKey = [&](std::size_t key) {  // finishValue for a rotation, spelled out
-        const float* v = src.value(key);
-        const double n2 = double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(v[3]) * v[3];
-        const double inv = std::abs(n2 - 1.0) > 1e-12 && n2 > 0.0 ? slerp_inline::inverseNorm(n2) : 1.0;
-        for (int c = 0; c < 4; ++c) dst[c] = inv == 1.0 ? v[c] : float(double(v[c]) * inv);
-    };
-    std::size_t arcKey = std::size_t(-1), k = 0;
+    std::size_t arcKey = std::size_t(-1);
     SlerpArc arc;
-    for (std::size_t i = 0; i < out.times.size(); ++i, dst += 4) {
-        const double t = sourceTimeOf(out.times[i], span, plan.map);
-        if (t <= first) {
-            copyKey(0);
-            continue;
-        }
-        if (t >= last) {
-            copyKey(n - 1);
-            continue;
-        }
-        k = forwardInterval(times, n, k, t);  // first < t < last: times[k] <= t < times[k + 1]
-        const double t0 = times[k];
-        if (t == t0) {
-            copyKey(k);
-            continue;
-        }
-        double q[4] = {};  // written whole (a rotation track), which the compiler cannot see
-        kernels::linearInside(src, k, t, q, {&arcKey, &arc});
-        dst[0] = float(q[0]), dst[1] = float(q[1]), dst[2] = float(q[2]), dst[3] = float(q[3]);
-    }
+    sweepLinear<4>(
+        src, plan, span, out,
+        [&](std::size_t key, float* dst) {  // finishValue for a rotation, spelled out
+            const float* v = src.value(key);
+            const double n2 = double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(v[3]) * v[3];
+            const double inv = std::abs(n2 - 1.0) > 1e-12 && n2 > 0.0 ? slerp_inline::inverseNorm(n2) : 1.0;
+            for (int c = 0; c < 4; ++c) dst[c] = inv == 1.0 ? v[c] : float(double(v[c]) * inv);
+        },
+        [&](std::size_t k, double t, float* dst) {
+            double q[4] = {};  // written whole (a rotation track), which the compiler cannot see
+            kernels::linearInside(src, k, t, q, {&arcKey, &arc});
+            dst[0] = float(q[0]), dst[1] = float(q[1]), dst[2] = float(q[2]), dst[3] = float(q[3]);
+        });
 }
 
 // frameGrid(lo, hi, rate), made once per thread for a run of channels that share it: the channels of a
