@@ -25,7 +25,7 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 class Side {
 public:
     // `player`: a LINEAR rotation interpolated as three.js does (kernels::slerpFlat on the stored keys),
-    // its direction compared (see measureDeviation).
+    // its direction compared (see DeviationSearch::out).
     Side(const Track& tr, double shift, double speed, double lo, double hi, bool player = false)
         : tr_(tr), shift_(shift), speed_(speed), lo_(lo), hi_(hi), nc_(std::size_t(tr.components)),
           quat_(tr.rotation && tr.components == 4), player_(player && quat_ && tr.interpolation == Interpolation::Linear),
@@ -341,74 +341,95 @@ double lipschitz(Metric m, const Side& s, const Side& o, double scoreBound, doub
 
 // A stretch of time inside which each curve stays in one interval. Its bound on the score is either the
 // Lipschitz tent over its ends, or, where both curves are straight (LINEAR or constant) and `curvature`
-// is set (>= 0), max(ea, eb) / sqrt(1 - curvature * width^2) (see setBound in measureDeviation).
+// is set (>= 0), max(ea, eb) / sqrt(1 - curvature * width^2) (see DeviationSearch::setBound).
 struct Gap {
     double a, b, ea, eb, lipschitz, curvature;
     std::size_t ks, ko;
 };
 
-}  // namespace
+// The search for the largest score between a source curve and its output (see measureDeviation): the two
+// sides, the largest score so far and its time, and the steps the two sweeps share (scoring a time,
+// bounding a gap, bisecting it). One object rather than one body so that each step has a name and a
+// length a reader can check; the steps share the running maximum, which is what makes pruning work.
+struct DeviationSearch {
+    DeviationSearch(const Track& s, const Track& o, const TimeMap& m)
+        : source(s), output(o), map(m), metric(metricOf(s).metric), outLo(o.startTime()), outHi(o.endTime()),
+          src(sourceSide(s, m, outLo, outHi)), out(o, 0.0, 1.0, outLo, outHi, o.storage != ValueStorage::Float),
+          nc(std::size_t(s.components)), sv(nc), ov(nc), cubicSides(src.cubic() || out.cubic()),
+          straightChord(!cubicSides && metric == Metric::Chord), arcs(straightChord && !out.player()),
+          speed(std::abs(m.speed) > 0 ? std::abs(m.speed) : 1.0),
+          stepping(s.interpolation == Interpolation::Step || o.interpolation == Interpolation::Step), no(o.keyCount()),
+          nblocks(no > 1 ? no - 1 : 1) {}
 
-Deviation measureDeviation(const Track& source, const Track& output, const TimeMap& map) {
-    Deviation dev;
-    if (output.keyCount() == 0 || source.keyCount() == 0) return dev;
-    const Metric metric = metricOf(source).metric;
-    const double outLo = output.startTime(), outHi = output.endTime();
-    const double srcLo = map.toSource(outLo), srcHi = map.toSource(outHi);
-    Side src(source, map.shift, map.speed, std::min(srcLo, srcHi), std::max(srcLo, srcHi));
-    // What the figure compares: the source as authored (rotations: the exact slerp of its normalized keys)
-    // with the output as played. A rotation's figure is the angle between the two rotations' directions;
-    // for an output stored as normalized integers the output's direction is the one three.js plays
-    // (slerpFlat on the dequantized keys, whose lengths differ: up to hundredths of a degree for 8-bit
-    // keys), with a Lipschitz bound from playerSpeed, as its turn rate is not constant. Float keys are
-    // unit to float precision, and there slerpFlat's direction (a normalized lerp below 3.6 degrees per
-    // interval) is within 5.9e-5 degrees of the exact slerp's: below the figure's 1e-4 degree resolution,
-    // so float outputs keep the exact arcs and their tighter, faster bounds.
-    Side out(output, 0.0, 1.0, outLo, outHi, output.storage != ValueStorage::Float);
-    const std::size_t nc = std::size_t(source.components);
-    std::vector<double> sv(nc), ov(nc);
-    const bool cubicSides = src.cubic() || out.cubic();
-    const bool straightChord = !cubicSides && metric == Metric::Chord;
-    const bool arcs = straightChord && !out.player();  // two constant-rate arcs: the curvature bound holds
+    // The source as seen from the output timeline, clamped to the source range the output's span maps to.
+    static Side sourceSide(const Track& source, const TimeMap& map, double outLo, double outHi) {
+        const double srcLo = map.toSource(outLo), srcHi = map.toSource(outHi);
+        return Side(source, map.shift, map.speed, std::min(srcLo, srcHi), std::max(srcLo, srcHi));
+    }
 
-    double best = 0.0;  // the largest score seen
-    auto consider = [&](double e, double t) {
+    // Two straight curves (LINEAR or constant) in a metric that peaks at a gap's ends on them (distance,
+    // largest component, ratio; not rotations) take the shortcut of scoreStraightEnds: the same figure and
+    // time. (A NaN score, which finite keys never give, takes the full sweep after all.)
+    Deviation run() {
+        if (!cubicSides && metric != Metric::Chord && !stepping) {
+            if (scoreStraightEnds()) {
+                dev.max = fromScore(metric, best);
+                return dev;
+            }
+            best = 0.0, dev = Deviation{};
+        }
+        sweepBlocks();
+        dev.max = fromScore(metric, best);
+        return dev;
+    }
+
+    // Keeps the largest score and its time: the first of equal maxima, as the sweeps go forward in time.
+    void consider(double e, double t) {
         if (std::isnan(e)) e = kInf;  // a NaN never compares as small
         if (e > best) best = e, dev.atTime = t;
-    };
-    auto eval = [&](std::size_t ks, std::size_t ko, double t) {
+    }
+
+    // The score at output time t, the source in interval ks and the output in ko.
+    double eval(std::size_t ks, std::size_t ko, double t) {
         src.value(ks, t, sv.data());
         out.value(ko, t, ov.data());
         return straightChord ? scoreOf<Metric::Chord>(4, sv.data(), ov.data()) : score(metric, nc, sv.data(), ov.data());
-    };
-    auto tolerance = [&]() {
+    }
+
+    // How far above the best score a gap's bound may stay and still be left unrefined: the figure's
+    // resolution (1e-4 degrees for rotations), or 0.05 % of the best.
+    double tolerance() const {
         const double absolute = metric == Metric::Chord ? 0.5 * 1e-4 * M_PI / 180.0 : 1e-9;
         return std::max(absolute, 5e-4 * best);
-    };
-    auto bound = [](const Gap& h) {
+    }
+
+    // The largest score a gap can hold, from the bound setBound chose for it.
+    static double bound(const Gap& h) {
         const double w = h.b - h.a;
         if (h.curvature >= 0) {
             const double e = std::max(h.ea, h.eb), q = 1.0 - h.curvature * w * w;
             return q > 0.5 ? e / std::sqrt(q) : kInf;
         }
         return 0.5 * (h.ea + h.eb) + 0.5 * h.lipschitz * w;
-    };
+    }
+
     // Whether a gap's bound cannot beat `limit`, most often decided without the bound's square root:
     // 1 / sqrt(1 - y) <= 1 + y for 0 <= y <= 1/2.
-    auto cannotBeat = [&](const Gap& h, double limit) {
+    static bool cannotBeat(const Gap& h, double limit) {
         if (h.curvature >= 0) {
             const double w = h.b - h.a, y = h.curvature * w * w;
             if (y <= 0.5 && std::max(h.ea, h.eb) * (1.0 + y) <= limit) return true;
         }
         return bound(h) <= limit;
-    };
+    }
+
     // A gap's bound. Two straight curves: values peak at the gap's ends (curvature 0, exact); rotations
     // turning at constant rates w_s and w_o peak there but for a second-order term: with f = <s, o> =
     // 1 - chord^2 / 2 one finds f'' <= (|w_s|^2 + |w_o|^2) c^2 / 8 for the largest chord c on the gap, so
     // f stays above its chord less that times width^2 / 8, and c <= max(ca, cb) / sqrt(1 - (|w_s|^2 +
     // |w_o|^2) width^2 / 32) (`curvature` holds the (...) / 32). Splines: the Lipschitz tent, with
     // bounds for exactly that piece.
-    auto setBound = [&](Gap& h) {
+    void setBound(Gap& h) {
         h.curvature = -1.0;
         if (!cubicSides) {
             if (metric != Metric::Chord) {
@@ -426,13 +447,12 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
         if (out.cubic()) out.prepareCubic(h.ko, h.a, h.b);
         else out.prepare(h.ko);
         h.lipschitz = lipschitz(metric, src, out, std::max(h.ea, h.eb), h.b - h.a);
-    };
+    }
 
     // Bisection of one gap, most promising part first, until no part of it can hold a larger score than
     // `best` plus the tolerance (or, as a guard against a useless bound, a budget of evaluations is spent).
-    std::vector<Gap> heap;
-    auto lower = [&](const Gap& x, const Gap& y) { return bound(x) < bound(y); };
-    auto refine = [&](const Gap& g) {
+    void refine(const Gap& g) {
+        auto lower = [](const Gap& x, const Gap& y) { return bound(x) < bound(y); };
         heap.assign(1, g);
         for (int budget = 4096; !heap.empty() && budget > 0; --budget) {
             std::pop_heap(heap.begin(), heap.end(), lower);
@@ -452,10 +472,11 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
                 std::push_heap(heap.begin(), heap.end(), lower);
             }
         }
-    };
+    }
+
     // A gap: both curves in one interval each. Its ends are scored (`ea` known, when given); it is
     // refined unless its bound shows it cannot hold a larger score. Returns the score at b.
-    auto gap = [&](double a, double b, std::size_t ks, std::size_t ko, double ea) {
+    double gap(double a, double b, std::size_t ks, std::size_t ko, double ea) {
         if (std::isnan(ea)) ea = eval(ks, ko, a), consider(ea, a);
         const double eb = eval(ks, ko, b);
         consider(eb, b);
@@ -479,12 +500,12 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
         }
         if (!cannotBeat(g, best + tolerance())) refine(g);
         return eb;
-    };
+    }
 
     // Key times closer than the float32 resolution of the times count as one instant: a source key that
     // close to an output key changes interval together with it (as a player sees two steps there).
     // Only where a curve steps does this matter: continuous curves are compared at the exact times.
-    auto ulp = [](double t) {
+    static double ulp(double t) {
         float f = float(std::abs(t));
         std::uint32_t bits;
         std::memcpy(&bits, &f, 4);
@@ -492,115 +513,142 @@ Deviation measureDeviation(const Track& source, const Track& output, const TimeM
         float next;
         std::memcpy(&next, &bits, 4);
         return double(next) - double(f);
-    };
-    const double speed = std::abs(map.speed) > 0 ? std::abs(map.speed) : 1.0;
-    const bool stepping = source.interpolation == Interpolation::Step || output.interpolation == Interpolation::Step;
-    auto eps = [&](double t) { return stepping ? 4.0 * (ulp(t) + ulp(map.toSource(t)) / speed) : 0.0; };
-    // The source interval just after (side > 0) or just before (side < 0) output time t.
-    auto sourceInterval = [&](double t, int side) { return src.intervalAt(src.trackTime(t + side * eps(t)), side < 0); };
-
-    // Blocks: the output's intervals, inside which only source keys split time.
-    const std::size_t no = output.keyCount();
-    const std::size_t nblocks = no > 1 ? no - 1 : 1;
-
-    // Two straight curves (LINEAR or constant) in a metric that peaks at a gap's ends on them (distance,
-    // largest component, ratio; not rotations): no gap can be refined, so the sweep below reduces to
-    // scoring the gap ends. Here they are scored in its order, at its intervals, without its bookkeeping:
-    // the same figure and time. (A NaN score, which finite keys never give, takes the sweep below.)
-    if (!cubicSides && metric != Metric::Chord && !stepping) {
-        bool finite = true;
-        auto sweep = [&](auto metricTag, auto componentsTag) {
-            constexpr Metric kMetric = decltype(metricTag)::value;
-            constexpr std::size_t kNC = decltype(componentsTag)::value;  // 0: nc
-            double largestSquare = 0.0;  // distance: the largest squared distance so far, whose root is `best`
-            auto point = [&](std::size_t ks, std::size_t ko, double t) {
-                double fixedS[kNC ? kNC : 1], fixedO[kNC ? kNC : 1];
-                double* sp = kNC ? fixedS : sv.data();
-                double* op = kNC ? fixedO : ov.data();
-                const std::size_t n = kNC ? kNC : nc;
-                src.straightValue<kNC>(ks, t, sp);
-                out.straightValue<kNC>(ko, t, op);
-                if constexpr (kMetric == Metric::Distance) {
-                    // The root is monotone: a square no larger than the largest one's cannot raise `best`,
-                    // so only a larger one (or a NaN) is rooted and considered.
-                    double d2 = 0.0;
-                    for (std::size_t c = 0; c < n; ++c) d2 += (op[c] - sp[c]) * (op[c] - sp[c]);
-                    if (d2 <= largestSquare) return;
-                    largestSquare = d2;
-                }
-                const double e = scoreOf<kMetric>(n, sp, op);
-                finite &= !std::isnan(e);
-                consider(e, t);
-            };
-            bool carried = false;  // the block's start was scored as the end of the block before
-            for (std::size_t j = 0; j < nblocks; ++j) {
-                const double a = no > 1 ? double(output.times[j]) : outLo;
-                const double b = no > 1 ? double(output.times[j + 1]) : outHi;
-                if (no > 1 && !(b > a)) {
-                    carried = false;
-                    continue;
-                }
-                const std::size_t ksFirst = sourceInterval(a, +1), ksLast = std::max(ksFirst, sourceInterval(b, -1));
-                std::size_t ks = ksFirst;
-                bool scoredA = carried;
-                for (std::size_t i = ks + 1; i <= ksLast; ++i) {
-                    const double t = map.toOutput(source.times[i]);
-                    if (!(t < b)) break;
-                    if (!(t > a)) continue;
-                    if (!scoredA) point(ks, j, a), scoredA = true;
-                    point(ks, j, t);
-                    ks = src.intervalFrom(i);
-                }
-                if (!scoredA) point(ksLast, j, a);
-                point(ksLast, j, b);
-                carried = true;
-            }
-        };
-        // Translations and scales have three components: their loops unrolled.
-        using Three = std::integral_constant<std::size_t, 3>;
-        using Any = std::integral_constant<std::size_t, 0>;
-        if (metric == Metric::Distance && nc == 3) sweep(std::integral_constant<Metric, Metric::Distance>{}, Three{});
-        else if (metric == Metric::Distance) sweep(std::integral_constant<Metric, Metric::Distance>{}, Any{});
-        else if (metric == Metric::MaxAbs) sweep(std::integral_constant<Metric, Metric::MaxAbs>{}, Any{});
-        else if (nc == 3) sweep(std::integral_constant<Metric, Metric::Ratio>{}, Three{});
-        else sweep(std::integral_constant<Metric, Metric::Ratio>{}, Any{});
-        if (finite) {
-            dev.max = fromScore(metric, best);
-            return dev;
-        }
-        best = 0.0, dev = Deviation{};
     }
-    const bool steps = source.interpolation == Interpolation::Step;
+    double eps(double t) const { return stepping ? 4.0 * (ulp(t) + ulp(map.toSource(t)) / speed) : 0.0; }
+    // The source interval just after (side > 0) or just before (side < 0) output time t.
+    std::size_t sourceInterval(double t, int side) { return src.intervalAt(src.trackTime(t + side * eps(t)), side < 0); }
+
+    // Two straight curves in a metric that peaks at a gap's ends on them: no gap can be refined, so the
+    // sweep of sweepBlocks reduces to scoring the gap ends. Here they are scored in its order, at its
+    // intervals, without its bookkeeping. Returns false where a score was NaN (the full sweep decides).
+    bool scoreStraightEnds() {
+        // Translations and scales have three components: their loops unrolled.
+        if (metric == Metric::Distance && nc == 3) return scoreStraightEndsOf<Metric::Distance, 3>();
+        if (metric == Metric::Distance) return scoreStraightEndsOf<Metric::Distance, 0>();
+        if (metric == Metric::MaxAbs) return scoreStraightEndsOf<Metric::MaxAbs, 0>();
+        if (nc == 3) return scoreStraightEndsOf<Metric::Ratio, 3>();
+        return scoreStraightEndsOf<Metric::Ratio, 0>();
+    }
+
+    // scoreStraightEnds for one metric, with kNC components (0: nc), the metric and width known to the
+    // compiler as this is the inner loop of most channels.
+    template <Metric kMetric, std::size_t kNC>
+    bool scoreStraightEndsOf() {
+        bool finite = true;
+        double largestSquare = 0.0;  // distance: the largest squared distance so far, whose root is `best`
+        auto point = [&](std::size_t ks, std::size_t ko, double t) {
+            double fixedS[kNC ? kNC : 1], fixedO[kNC ? kNC : 1];
+            double* sp = kNC ? fixedS : sv.data();
+            double* op = kNC ? fixedO : ov.data();
+            const std::size_t n = kNC ? kNC : nc;
+            src.straightValue<kNC>(ks, t, sp);
+            out.straightValue<kNC>(ko, t, op);
+            if constexpr (kMetric == Metric::Distance) {
+                // The root is monotone: a square no larger than the largest one's cannot raise `best`,
+                // so only a larger one (or a NaN) is rooted and considered.
+                double d2 = 0.0;
+                for (std::size_t c = 0; c < n; ++c) d2 += (op[c] - sp[c]) * (op[c] - sp[c]);
+                if (d2 <= largestSquare) return;
+                largestSquare = d2;
+            }
+            const double e = scoreOf<kMetric>(n, sp, op);
+            finite &= !std::isnan(e);
+            consider(e, t);
+        };
+        bool carried = false;  // the block's start was scored as the end of the block before
+        for (std::size_t j = 0; j < nblocks; ++j) {
+            const double a = no > 1 ? double(output.times[j]) : outLo;
+            const double b = no > 1 ? double(output.times[j + 1]) : outHi;
+            if (no > 1 && !(b > a)) {
+                carried = false;
+                continue;
+            }
+            const std::size_t ksFirst = sourceInterval(a, +1), ksLast = std::max(ksFirst, sourceInterval(b, -1));
+            std::size_t ks = ksFirst;
+            bool scoredA = carried;
+            for (std::size_t i = ks + 1; i <= ksLast; ++i) {
+                const double t = map.toOutput(source.times[i]);
+                if (!(t < b)) break;
+                if (!(t > a)) continue;
+                if (!scoredA) point(ks, j, a), scoredA = true;
+                point(ks, j, t);
+                ks = src.intervalFrom(i);
+            }
+            if (!scoredA) point(ksLast, j, a);
+            point(ksLast, j, b);
+            carried = true;
+        }
+        return finite;
+    }
+
+    // The full sweep: blocks (the output's intervals), split into gaps by the source keys inside them.
     // Where neither curve steps, a block's start is the block before's end, scored there: both curves give
     // the same values at that time from either side (the output its key, the source its key or the same
     // interior point), so the score carries over.
-    double blockEnd = NAN;
-    for (std::size_t j = 0; j < nblocks; ++j) {
-        const double a = no > 1 ? double(output.times[j]) : outLo;
-        const double b = no > 1 ? double(output.times[j + 1]) : outHi;
-        // Output keys closer than the time resolution step together: the block between them is no time.
-        if (no > 1 && !(b - a > eps(b))) {
-            blockEnd = NAN;
-            continue;
+    void sweepBlocks() {
+        const bool steps = source.interpolation == Interpolation::Step;
+        double blockEnd = NAN;
+        for (std::size_t j = 0; j < nblocks; ++j) {
+            const double a = no > 1 ? double(output.times[j]) : outLo;
+            const double b = no > 1 ? double(output.times[j + 1]) : outHi;
+            // Output keys closer than the time resolution step together: the block between them is no time.
+            if (no > 1 && !(b - a > eps(b))) {
+                blockEnd = NAN;
+                continue;
+            }
+            const std::size_t ksFirst = sourceInterval(a, +1), ksLast = std::max(ksFirst, sourceInterval(b, -1));
+            // Source keys strictly inside the block (those within eps of its ends belong to the ends) split it.
+            // A gap's end is the next gap's start: its score carries over unless the source steps there.
+            std::size_t ks = ksFirst;
+            double prev = a, ePrev = stepping ? NAN : blockEnd;
+            for (std::size_t i = ks + 1; i <= ksLast; ++i) {
+                const double t = map.toOutput(source.times[i]);
+                if (!(t < b - eps(b))) break;
+                if (!(t > a + eps(a))) continue;
+                const double eb = gap(prev, t, ks, j, ePrev);
+                ePrev = steps ? NAN : eb;
+                prev = t;
+                ks = src.intervalFrom(i);
+            }
+            blockEnd = gap(prev, b, ksLast, j, ePrev);
         }
-        const std::size_t ksFirst = sourceInterval(a, +1), ksLast = std::max(ksFirst, sourceInterval(b, -1));
-        // Source keys strictly inside the block (those within eps of its ends belong to the ends) split it.
-        // A gap's end is the next gap's start: its score carries over unless the source steps there.
-        std::size_t ks = ksFirst;
-        double prev = a, ePrev = stepping ? NAN : blockEnd;
-        for (std::size_t i = ks + 1; i <= ksLast; ++i) {
-            const double t = map.toOutput(source.times[i]);
-            if (!(t < b - eps(b))) break;
-            if (!(t > a + eps(a))) continue;
-            const double eb = gap(prev, t, ks, j, ePrev);
-            ePrev = steps ? NAN : eb;
-            prev = t;
-            ks = src.intervalFrom(i);
-        }
-        blockEnd = gap(prev, b, ksLast, j, ePrev);
     }
-    dev.max = fromScore(metric, best);
-    return dev;
+
+    const Track& source;
+    const Track& output;
+    const TimeMap& map;
+    const Metric metric;
+    const double outLo, outHi;
+    Side src;
+    // What the figure compares: the source as authored (rotations: the exact slerp of its normalized keys)
+    // with the output as played. A rotation's figure is the angle between the two rotations' directions;
+    // for an output stored as normalized integers the output's direction is the one three.js plays
+    // (slerpFlat on the dequantized keys, whose lengths differ: up to hundredths of a degree for 8-bit
+    // keys), with a Lipschitz bound from playerSpeed, as its turn rate is not constant. Float keys are
+    // unit to float precision, and there slerpFlat's direction (a normalized lerp below 3.6 degrees per
+    // interval) is within 5.9e-5 degrees of the exact slerp's: below the figure's 1e-4 degree resolution,
+    // so float outputs keep the exact arcs and their tighter, faster bounds.
+    Side out;
+    const std::size_t nc;
+    std::vector<double> sv, ov;  // the two values at a time, scratch
+    const bool cubicSides;
+    const bool straightChord;
+    const bool arcs;  // two constant-rate arcs: the curvature bound holds
+    const double speed;
+    const bool stepping;
+    // Blocks: the output's intervals, inside which only source keys split time.
+    const std::size_t no;
+    const std::size_t nblocks;
+    double best = 0.0;  // the largest score seen
+    Deviation dev;
+    std::vector<Gap> heap;  // refine's gaps, kept for the next gap's refinement
+};
+
+}  // namespace
+
+Deviation measureDeviation(const Track& source, const Track& output, const TimeMap& map) {
+    if (output.keyCount() == 0 || source.keyCount() == 0) return Deviation{};
+    return DeviationSearch(source, output, map).run();
 }
 
 }  // namespace retime
