@@ -160,29 +160,29 @@ double goldenMax(double a, double b, int iterations, F&& f, double* value) {
     return f1 >= f2 ? x1 : x2;
 }
 
-}  // namespace
+// The two players of one measurement, made alike for the whole-grid pass and for each chunk's own pair:
+// the source by the plan's time map over its range, the output on its own timeline.
+struct Players {
+    const Rig& rig;
+    const std::vector<const Track*>& sources;
+    const std::vector<const Track*>& outputs;
+    const RetimePlan& plan;
+    const std::vector<StoredChannel>& storedSources;
+    RotationPlayback sourceRotations, outputRotations;
 
-PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
-                                   const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
-                                   const RetimePlan& plan, int threads) {
-    return measurePoseDeviation(rig, skins, shellDistance, sources, outputs, plan, threads, {}, PoseModel::Compaction);
-}
+    PosePlayer source() const {
+        return PosePlayer(rig, sources, plan.map, plan.sourceStart, plan.sourceEnd, storedSources, sourceRotations);
+    }
+    PosePlayer output() const { return PosePlayer(rig, outputs, {}, -1e300, 1e300, {}, outputRotations); }
+};
 
-PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
-                                   const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
-                                   const RetimePlan& plan, int threads, const std::vector<StoredChannel>& storedSources,
-                                   PoseModel model) {
-    PoseDeviation result;
-    // PoseModel (pose_player.hpp): the source as authored against the output as three.js plays it (the
-    // report's figures), or the compaction check's model on both.
-    const bool played = model == PoseModel::Played;
-    const RotationPlayback sourceRotations = played ? RotationPlayback::Authored : RotationPlayback::QuantizedAsStored;
-    const RotationPlayback outputRotations = played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored;
-    auto sourcePlayer = [&] { return PosePlayer(rig, sources, plan.map, plan.sourceStart, plan.sourceEnd, storedSources, sourceRotations); };
-    auto outputPlayer = [&] { return PosePlayer(rig, outputs, {}, -1e300, 1e300, {}, outputRotations); };
-    Scene sc{rig, skins, sourcePlayer(), outputPlayer(), {}, {}, {}, {}, {}, {}};
+// What the animation moves: animated nodes and their descendants. Only what it moves can deviate: the
+// skins it reaches (through a joint, or the mesh's own morph weights) go into the scene and the report,
+// as do the animated nodes outside any skin (props); the rest is left out of both.
+void selectMeasured(Scene& sc, const std::vector<double>& shellDistance, PoseDeviation& result) {
+    const Rig& rig = sc.rig;
+    const Skins& skins = sc.skins;
     const std::size_t n = rig.nodes.size();
-    // What the animation moves: animated nodes and their descendants.
     std::vector<bool> direct(n, false), moved(n, false);
     for (std::size_t i = 0; i < n; ++i) direct[i] = sc.src.animated()[i] || sc.out.animated()[i];
     for (int i : rig.order) {
@@ -210,22 +210,24 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
             d.node = int(i), d.name = rig.nodes[i].name, d.shellDistance = shellDistance[i];
             result.nodes.push_back(d);
         }
-    if (result.skins.empty() && result.nodes.empty()) return result;
+}
 
-    // Time grid: every key time of both sides, on the output timeline. Channels of one animation mostly
-    // share their time grids: each distinct grid is merged in once.
-    double lo = 1e300, hi = -1e300;
-    for (const Track* t : outputs)
-        if (t->keyCount()) lo = std::min(lo, t->startTime()), hi = std::max(hi, t->endTime());
-    if (lo > hi) return result;
+// The time grid: every key time of both sides, on the output timeline, inside the output's span [lo, hi].
+// Channels of one animation mostly share their time grids: each distinct grid is merged in once.
+struct TimeGrid {
+    double lo, hi;
+    const TimeMap& map;
     std::vector<double> times, grid, merged;
-    const std::vector<float>* last = nullptr;
-    auto add = [&](const std::vector<float>& keys, bool source) {
+    const std::vector<float>* last = nullptr;  // the key times merged in last
+
+    // Merges in one channel's key times (a source's mapped to the output timeline); times closer than
+    // 1e-9 (relative) count as one.
+    void add(const std::vector<float>& keys, bool source) {
         if (last && *last == keys) return;
         last = &keys;
         grid.clear();
         for (float s : keys) {
-            const double o = source ? plan.map.toOutput(s) : double(s);
+            const double o = source ? map.toOutput(s) : double(s);
             if (o >= lo && o <= hi) grid.push_back(o);
         }
         merged.clear();
@@ -233,21 +235,18 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
         merged.erase(std::unique(merged.begin(), merged.end(), [](double a, double b) { return b - a <= 1e-9 * std::max(1.0, std::abs(b)); }),
                      merged.end());
         times.swap(merged);
-    };
-    for (const Track* t : outputs) add(t->times, false);
-    last = nullptr;
-    for (const Track* t : sources) add(t->times, true);
-    for (const StoredChannel& c : storedSources) add(*c.times, true);
+    }
+
     // Where the output plays one value just before a key and another at it (PosePlayer::oneSidedKeyTimes),
     // the grid holds the time just before the key as well: the value a player shows up to the key. The
     // source is continuous there, or steps at its own key times, which the grid holds.
     // The output's own key times are kept as they are, too: merging them with source times less than
-    // 1e-9 apart above may have kept the source's, which is on the key's other side. And inside lerped
+    // 1e-9 apart in add() may have kept the source's, which is on the key's other side. And inside lerped
     // intervals, where the lerp strays farthest from the slerp (PosePlayer::lerpPeakTimes): with the
     // same keys on both sides, the whole figure is there.
-    if (played) {
-        grid = sc.out.lerpPeakTimes(lo, hi);
-        for (double t : sc.out.oneSidedKeyTimes(lo, hi)) grid.push_back(std::nextafter(t, -1e300));
+    void addPlayedTimes(const PosePlayer& out, const std::vector<const Track*>& outputs) {
+        grid = out.lerpPeakTimes(lo, hi);
+        for (double t : out.oneSidedKeyTimes(lo, hi)) grid.push_back(std::nextafter(t, -1e300));
         last = nullptr;
         for (const Track* t : outputs) {
             if (last && *last == t->times) continue;
@@ -260,40 +259,74 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
         merged.erase(std::unique(merged.begin(), merged.end()), merged.end());
         times.swap(merged);
     }
+};
 
-    // Props are cheap to measure exactly: at every grid time. A skin is skinned exactly only at times
-    // where its bound reaches the largest displacement known, found so far in any chunk. The maximum
-    // always reaches it, so it is never skipped: what is skipped depends on timing, the figures do not.
-    // The grid is swept in chunks, each by its own pair of players; chunk results are merged in chunk
-    // order keeping the earliest of equal maxima, so the figures do not depend on the thread count.
-    struct Best {
-        double value = -1.0, time = 0.0, origin = 0.0;
-        std::size_t at = 0, vertex = 0;
-    };
-    auto makeScene = [&]() {
-        Scene scene{rig, skins, sourcePlayer(), outputPlayer(), sc.skinIndex, sc.propNodes, sc.reach, {}, {}, {}};
-        return scene;
-    };
+// The grid over [lo, hi] for both sides' channels; by the played model with the output player's
+// one-sided key times and lerp peaks too.
+std::vector<double> timeGrid(double lo, double hi, const Players& players, const PosePlayer& out, bool played) {
+    TimeGrid g{lo, hi, players.plan.map, {}, {}, {}};
+    for (const Track* t : players.outputs) g.add(t->times, false);
+    g.last = nullptr;
+    for (const Track* t : players.sources) g.add(t->times, true);
+    for (const StoredChannel& c : players.storedSources) g.add(*c.times, true);
+    if (played) g.addPlayedTimes(out, players.outputs);
+    return std::move(g.times);
+}
+
+// A figure's largest value in one chunk of the grid, the time and grid index of it (the first of equal
+// ones) and, for a skin, the vertex; for a prop, its origin's largest displacement.
+struct Best {
+    double value = -1.0, time = 0.0, origin = 0.0;
+    std::size_t at = 0, vertex = 0;
+};
+struct Chunk {
+    std::vector<Best> skins, props;
+};
+
+// Raises a skin's shared "largest known" figure to v: a lock-free maximum, so chunks on other threads
+// skip skinning at times whose bound cannot reach it.
+void raiseKnown(std::atomic<double>& k, double v) {
+    for (double seen = k.load(std::memory_order_relaxed); v > seen && !k.compare_exchange_weak(seen, v, std::memory_order_relaxed);) {
+    }
+}
+
+// One grid time of a chunk: props are cheap to measure exactly, at every grid time. A skin is skinned
+// exactly only where its bound reaches the largest displacement known, found so far in any chunk. The
+// maximum always reaches it, so it is never skipped: what is skipped depends on timing, the figures do not.
+void measureGridTime(Scene& scene, Chunk& ch, std::vector<std::atomic<double>>& known, const PoseDeviation& result, std::size_t ti,
+                     double t) {
+    for (std::size_t w = 0; w < result.skins.size(); ++w) {
+        Best& b = ch.skins[w];
+        if (scene.skinBound(w) * (1.0 + 1e-9) < std::max(b.value, known[w].load(std::memory_order_relaxed))) continue;
+        std::size_t vertex = 0;
+        const double v = scene.skinExact(w, &vertex);
+        if (v > b.value) b.value = v, b.time = t, b.at = ti, b.vertex = vertex, raiseKnown(known[w], v);
+    }
+    for (std::size_t p = 0; p < result.nodes.size(); ++p) {
+        double origin, shell;
+        scene.prop(result.nodes[p].node, result.nodes[p].shellDistance, &origin, &shell);
+        Best& b = ch.props[p];
+        b.origin = std::max(b.origin, origin);
+        if (shell > b.value) b.value = shell, b.time = t, b.at = ti;
+    }
+}
+
+// The grid is swept in chunks, each by its own pair of players (a player's cursors are its own), the
+// channels evaluated for a block of grid times in one pass.
+std::vector<Chunk> sweepChunks(const Scene& sc, const Players& players, const std::vector<double>& times, const PoseDeviation& result,
+                               int threads) {
     std::vector<std::atomic<double>> known(result.skins.size());
     for (std::atomic<double>& k : known) k.store(-1.0, std::memory_order_relaxed);
-    auto raise = [](std::atomic<double>& k, double v) {
-        for (double seen = k.load(std::memory_order_relaxed); v > seen && !k.compare_exchange_weak(seen, v, std::memory_order_relaxed);) {
-        }
-    };
     const std::size_t chunkCount = std::min<std::size_t>(times.size(), std::size_t(std::max(threads, 1)) * 4);
-    struct Chunk {
-        std::vector<Best> skins, props;
-    };
     std::vector<Chunk> chunks(chunkCount);
     parallelFor(chunkCount, threads, [&](std::size_t c) {
-        Scene scene = makeScene();
+        Scene scene{sc.rig, sc.skins, players.source(), players.output(), sc.skinIndex, sc.propNodes, sc.reach, {}, {}, {}};
         Chunk& ch = chunks[c];
         ch.skins.assign(result.skins.size(), Best{});
         ch.props.assign(result.nodes.size(), Best{});
         const std::size_t begin = times.size() * c / chunkCount, end = times.size() * (c + 1) / chunkCount;
         constexpr std::size_t kBlock = 32;  // grid times each channel is evaluated for in one pass
         for (std::size_t ti = begin; ti < end; ++ti) {
-            const double t = times[ti];
             const std::size_t j = (ti - begin) % kBlock;
             if (j == 0) {
                 const std::size_t n = std::min(kBlock, end - ti);
@@ -302,75 +335,82 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
             }
             scene.src.pose(j);
             scene.out.pose(j);
-            for (std::size_t w = 0; w < result.skins.size(); ++w) {
-                Best& b = ch.skins[w];
-                if (scene.skinBound(w) * (1.0 + 1e-9) < std::max(b.value, known[w].load(std::memory_order_relaxed))) continue;
-                std::size_t vertex = 0;
-                const double v = scene.skinExact(w, &vertex);
-                if (v > b.value) b.value = v, b.time = t, b.at = ti, b.vertex = vertex, raise(known[w], v);
-            }
-            for (std::size_t p = 0; p < result.nodes.size(); ++p) {
-                double origin, shell;
-                scene.prop(result.nodes[p].node, result.nodes[p].shellDistance, &origin, &shell);
-                Best& b = ch.props[p];
-                b.origin = std::max(b.origin, origin);
-                if (shell > b.value) b.value = shell, b.time = t, b.at = ti;
-            }
+            measureGridTime(scene, ch, known, result, ti, times[ti]);
         }
     });
-    auto skinAt = [&](Scene& scene, std::size_t w, std::size_t* vertex) { return scene.skinExact(w, vertex); };
-    std::vector<std::size_t> skinBestAt(result.skins.size(), 0), propBestAt(result.nodes.size(), 0);
+    return chunks;
+}
+
+// Chunk results are merged in chunk order keeping the earliest of equal maxima, so the figures do not
+// depend on the thread count. Returns, per skin and per prop, the grid index of its worst time.
+struct WorstAt {
+    std::vector<std::size_t> skins, props;
+};
+WorstAt mergeChunks(const std::vector<Chunk>& chunks, const std::vector<double>& times, PoseDeviation& result) {
+    WorstAt at{std::vector<std::size_t>(result.skins.size(), 0), std::vector<std::size_t>(result.nodes.size(), 0)};
     for (SkinDeviation& d : result.skins) d.max = -1.0, d.atTime = times[0];
     for (NodeDeviation& d : result.nodes) d.shell = -1.0, d.atTime = times[0];
     for (const Chunk& ch : chunks) {
         for (std::size_t w = 0; w < result.skins.size(); ++w) {
             SkinDeviation& d = result.skins[w];
             const Best& b = ch.skins[w];
-            if (b.value > d.max) d.max = b.value, d.atTime = b.time, d.vertex = b.vertex, skinBestAt[w] = b.at;
+            if (b.value > d.max) d.max = b.value, d.atTime = b.time, d.vertex = b.vertex, at.skins[w] = b.at;
         }
         for (std::size_t p = 0; p < result.nodes.size(); ++p) {
             NodeDeviation& d = result.nodes[p];
             const Best& b = ch.props[p];
             d.origin = std::max(d.origin, b.origin);
-            if (b.value > d.shell) d.shell = b.value, d.atTime = b.time, propBestAt[p] = b.at;
+            if (b.value > d.shell) d.shell = b.value, d.atTime = b.time, at.props[p] = b.at;
         }
     }
     for (SkinDeviation& d : result.skins) d.max = std::max(d.max, 0.0);
     for (NodeDeviation& d : result.nodes) d.shell = std::max(d.shell, 0.0);
-    // Refinement beside each figure's worst grid time.
-    auto around = [&](std::size_t ti, auto&& f, double* bestValue, double* bestTime) {
-        for (int side : {-1, 1}) {
-            const std::size_t other = side < 0 ? (ti ? ti - 1 : ti) : std::min(ti + 1, times.size() - 1);
-            if (other == ti) continue;
-            double v;
-            const double t = goldenMax(std::min(times[ti], times[other]), std::max(times[ti], times[other]), 24, f, &v);
-            if (v > *bestValue) *bestValue = v, *bestTime = t;
-        }
-    };
+    return at;
+}
+
+// The grid only samples: the worst of a figure may lie between grid times. Golden-section search on the
+// two grid gaps beside its worst grid time ti raises it (and moves its time) where it finds more.
+template <class F>
+void refineBeside(const std::vector<double>& times, std::size_t ti, F&& f, double* bestValue, double* bestTime) {
+    for (int side : {-1, 1}) {
+        const std::size_t other = side < 0 ? (ti ? ti - 1 : ti) : std::min(ti + 1, times.size() - 1);
+        if (other == ti) continue;
+        double v;
+        const double t = goldenMax(std::min(times[ti], times[other]), std::max(times[ti], times[other]), 24, f, &v);
+        if (v > *bestValue) *bestValue = v, *bestTime = t;
+    }
+}
+
+// Every skin's figure refined beside its worst grid time; then the joint weighing most on its worst
+// vertex, which names where to look.
+void refineSkins(Scene& sc, const std::vector<double>& times, const std::vector<std::size_t>& worstAt, PoseDeviation& result) {
     for (std::size_t w = 0; w < result.skins.size(); ++w) {
         SkinDeviation& d = result.skins[w];
         std::size_t vertex = d.vertex;
         double bestTime = d.atTime, bestValue = d.max;
-        around(skinBestAt[w], [&](double t) { sc.at(t); return skinAt(sc, w, &vertex); }, &bestValue, &bestTime);
+        refineBeside(times, worstAt[w], [&](double t) { sc.at(t); return sc.skinExact(w, &vertex); }, &bestValue, &bestTime);
         if (bestValue > d.max) {
             d.max = bestValue, d.atTime = bestTime;
             sc.at(bestTime);
-            skinAt(sc, w, &d.vertex);
+            sc.skinExact(w, &d.vertex);
         }
-        const SkinnedMesh& m = skins.meshes[sc.skinIndex[w]];
+        const SkinnedMesh& m = sc.skins.meshes[sc.skinIndex[w]];
         int heaviest = 0;
         for (int i = 1; i < m.influences; ++i)
             if (m.weights[d.vertex][std::size_t(i)] > m.weights[d.vertex][std::size_t(heaviest)]) heaviest = i;
-        d.joint = skins.skins[std::size_t(m.skin)].joints[m.joints[d.vertex][std::size_t(heaviest)]];
+        d.joint = sc.skins.skins[std::size_t(m.skin)].joints[m.joints[d.vertex][std::size_t(heaviest)]];
     }
-    // Props: the eight worst, which are the ones a reader looks at (the others keep their grid maxima).
+}
+
+// Props: the eight worst refined, which are the ones a reader looks at (the others keep their grid maxima).
+void refineProps(Scene& sc, const std::vector<double>& times, const std::vector<std::size_t>& worstAt, PoseDeviation& result) {
     std::vector<std::size_t> order(result.nodes.size());
     for (std::size_t p = 0; p < order.size(); ++p) order[p] = p;
     std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return result.nodes[a].shell > result.nodes[b].shell; });
     for (std::size_t k = 0; k < order.size() && k < 8; ++k) {
         NodeDeviation& d = result.nodes[order[k]];
         double bestTime = d.atTime, bestValue = d.shell;
-        around(propBestAt[order[k]], [&](double t) {
+        refineBeside(times, worstAt[order[k]], [&](double t) {
             sc.at(t);
             double origin, shell;
             sc.prop(d.node, d.shellDistance, &origin, &shell);
@@ -379,6 +419,42 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
         }, &bestValue, &bestTime);
         d.shell = bestValue, d.atTime = bestTime;
     }
+}
+
+}  // namespace
+
+PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
+                                   const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
+                                   const RetimePlan& plan, int threads) {
+    return measurePoseDeviation(rig, skins, shellDistance, sources, outputs, plan, threads, {}, PoseModel::Compaction);
+}
+
+PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
+                                   const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
+                                   const RetimePlan& plan, int threads, const std::vector<StoredChannel>& storedSources,
+                                   PoseModel model) {
+    PoseDeviation result;
+    // PoseModel (pose_player.hpp): the source as authored against the output as three.js plays it (the
+    // report's figures), or the compaction check's model on both.
+    const bool played = model == PoseModel::Played;
+    const Players players{rig,
+                          sources,
+                          outputs,
+                          plan,
+                          storedSources,
+                          played ? RotationPlayback::Authored : RotationPlayback::QuantizedAsStored,
+                          played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored};
+    Scene sc{rig, skins, players.source(), players.output(), {}, {}, {}, {}, {}, {}};
+    selectMeasured(sc, shellDistance, result);
+    if (result.skins.empty() && result.nodes.empty()) return result;
+    double lo = 1e300, hi = -1e300;  // the output's span
+    for (const Track* t : outputs)
+        if (t->keyCount()) lo = std::min(lo, t->startTime()), hi = std::max(hi, t->endTime());
+    if (lo > hi) return result;
+    const std::vector<double> times = timeGrid(lo, hi, players, sc.out, played);
+    const WorstAt worst = mergeChunks(sweepChunks(sc, players, times, result, threads), times, result);
+    refineSkins(sc, times, worst.skins, result);
+    refineProps(sc, times, worst.props, result);
     return result;
 }
 
