@@ -209,11 +209,9 @@ struct Packer {
     }
 };
 
-}  // namespace
-
-std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, const EncodeOptions& options) {
-    Json& j = doc.json;
-    if (clips.empty()) return 0;
+// Which animations the clips replace. A clip that names no animation of the document, or whose tracks
+// are not that animation's channels one for one, is the caller's error: found before anything changes.
+std::set<std::size_t> replacedAnimations(Json& j, const std::vector<Clip>& clips) {
     std::set<std::size_t> replaced;
     for (const Clip& c : clips) {
         if (c.sourceIndex < 0 || !j.contains("animations") || std::size_t(c.sourceIndex) >= j["animations"].size())
@@ -222,18 +220,24 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, cons
             throw std::logic_error("clip tracks do not match the animation's channels");
         replaced.insert(std::size_t(c.sourceIndex));
     }
-    // ordered_json keeps its keys in a vector: adding one moves the others, so every key this function
-    // adds is added before any reference into the document is taken.
+    return replaced;
+}
+
+// The top-level arrays the encoder may add to (the extension lists only when compressing), added where
+// missing; returns which were there, so that those added and left empty go again at the end.
+// ordered_json keeps its keys in a vector: adding one moves the others, so every key the encoder adds is
+// added here, before any reference into the document is taken.
+std::map<std::string, bool> addMissingArrays(Json& j, bool compress) {
     std::map<std::string, bool> had;
-    const bool compress = options.compression == Compression::Meshopt;
     for (const char* key : {"bufferViews", "accessors", "buffers", "extensionsUsed", "extensionsRequired"}) {
         had[key] = j.contains(key);
         if (!had[key] && (compress || key[0] != 'e')) j[key] = Json::array();
     }
-    Json& animations = j["animations"];
+    return had;
+}
 
-    // Accessors used by the replaced samplers and by nothing else go, with the bufferViews only they read;
-    // channels written back as stored keep theirs.
+// The accessors of channels written back as stored: they stay although the replaced animations read them.
+std::set<std::size_t> keptSourceAccessors(const Json& j, const std::vector<Clip>& clips) {
     std::set<std::size_t> kept;
     for (const Clip& c : clips)
         for (const Track& t : c.tracks)
@@ -241,48 +245,66 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, cons
                 const Json& s = animations_(j, c)["samplers"][std::size_t(t.sourceSampler)];
                 kept.insert(s["input"].get<std::size_t>()), kept.insert(s["output"].get<std::size_t>());
             }
-    AnimationOnly dropped = animationOnly(j, replaced, kept);
-    const std::vector<bool>& removeAccessor = dropped.accessors;
-    const std::vector<bool>& removeView = dropped.views;
+    return kept;
+}
 
-    // Encode the tracks; samplers are rebuilt per replaced animation.
-    Packer packer(compress);
+// The plain blob sized up front for every track's floats and the accessors' padding: one block, no moves.
+void reservePlainBlob(Blob& blob, const std::vector<Clip>& clips) {
     std::size_t total = 0;
     for (const Clip& c : clips)
         for (const Track& t : c.tracks) total += (t.times.size() + t.values.size()) * 4;
-    if (!compress) packer.blobs[0].reserve(total + 16 * clips.size() + 4096);
-    struct SamplerKey {
-        std::size_t input, output;  // new accessors, or with `stored` the document's own
-        Interpolation interp;
-        int source;
-        bool stored = false;
-        bool operator<(const SamplerKey& o) const {
-            return std::tie(stored, input, output, interp, source) < std::tie(o.stored, o.input, o.output, o.interp, o.source);
-        }
-    };
-    std::vector<std::vector<std::pair<SamplerKey, Json>>> newSamplers(animations.size());
-    std::vector<std::vector<std::size_t>> channelSampler(animations.size());
+    blob.reserve(total + 16 * clips.size() + 4096);
+}
+
+// A sampler of a replaced animation: its two accessors (new ones, or with `stored` the document's own),
+// interpolation and the sampler it replaces. Channels with equal keys share one sampler.
+struct SamplerKey {
+    std::size_t input, output;  // new accessors, or with `stored` the document's own
+    Interpolation interp;
+    int source;
+    bool stored = false;
+    bool operator<(const SamplerKey& o) const {
+        return std::tie(stored, input, output, interp, source) < std::tie(o.stored, o.input, o.output, o.interp, o.source);
+    }
+};
+
+// Per replaced animation its new samplers (each with the JSON it starts from), and per channel the
+// index of its sampler (-1: the channel is dropped).
+struct NewSamplers {
+    std::vector<std::vector<std::pair<SamplerKey, Json>>> samplers;
+    std::vector<std::vector<std::size_t>> ofChannel;
+};
+
+// A track's sampler: the stored one's accessors (keepSource), or the track's times and values packed
+// as new accessors.
+SamplerKey samplerKeyOf(const Track& t, Json& animation, Packer& packer, bool compress) {
+    // weights are SCALAR whatever the number of morph targets
+    const int width = t.path == TargetPath::Weights || isWeightsArray(t.pointer) ? 1 : t.components;
+    if (t.keepSource) {
+        const Json& old = animation["samplers"][std::size_t(t.sourceSampler)];
+        return SamplerKey{old["input"].get<std::size_t>(), old["output"].get<std::size_t>(), t.interpolation, t.sourceSampler, true};
+    }
+    // Compressed, through the filter the compact stage rounded the track to (what was measured)
+    const MeshoptFilter filter = compress ? t.meshoptFilter : MeshoptFilter::None;
+    return SamplerKey{packer.add(t.times, 1, true), packer.add(t.values, width, false, t.storage, filter, t.meshoptBits), t.interpolation,
+                      t.sourceSampler};
+}
+
+// Encodes the tracks: samplers are rebuilt per replaced animation, each new one from the JSON of the
+// sampler it replaces (so its extensions and extras stay).
+NewSamplers encodeTracks(Json& animations, const std::vector<Clip>& clips, Packer& packer, bool compress) {
+    NewSamplers ns{std::vector<std::vector<std::pair<SamplerKey, Json>>>(animations.size()),
+                   std::vector<std::vector<std::size_t>>(animations.size())};
     for (const Clip& c : clips) {
         const std::size_t ai = std::size_t(c.sourceIndex);
         std::map<SamplerKey, std::size_t> index;
         for (const Track& t : c.tracks) {
             if (t.dropped) {
-                channelSampler[ai].push_back(std::size_t(-1));
+                ns.ofChannel[ai].push_back(std::size_t(-1));
                 continue;
             }
-            // weights are SCALAR whatever the number of morph targets
-            const int width = t.path == TargetPath::Weights || isWeightsArray(t.pointer) ? 1 : t.components;
-            SamplerKey key;
-            if (t.keepSource) {
-                const Json& old = animations[ai]["samplers"][std::size_t(t.sourceSampler)];
-                key = SamplerKey{old["input"].get<std::size_t>(), old["output"].get<std::size_t>(), t.interpolation, t.sourceSampler, true};
-            } else {
-                // Compressed, through the filter the compact stage rounded the track to (what was measured)
-                const MeshoptFilter filter = compress ? t.meshoptFilter : MeshoptFilter::None;
-                key = SamplerKey{packer.add(t.times, 1, true), packer.add(t.values, width, false, t.storage, filter, t.meshoptBits),
-                                 t.interpolation, t.sourceSampler};
-            }
-            auto [it, inserted] = index.emplace(key, newSamplers[ai].size());
+            const SamplerKey key = samplerKeyOf(t, animations[ai], packer, compress);
+            auto [it, inserted] = index.emplace(key, ns.samplers[ai].size());
             if (inserted) {
                 Json s = Json::object();
                 const Json& old = animations[ai]["samplers"];
@@ -290,15 +312,18 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, cons
                 s["input"] = key.input;
                 s["output"] = key.output;
                 if (!key.stored) s["interpolation"] = toString(t.interpolation);
-                newSamplers[ai].emplace_back(key, std::move(s));
+                ns.samplers[ai].emplace_back(key, std::move(s));
             }
-            channelSampler[ai].push_back(it->second);
+            ns.ofChannel[ai].push_back(it->second);
         }
     }
+    return ns;
+}
 
-    // Place the new accessors, renumber every reference to kept ones.
-    Renumbering acc = replaceEntries(j["accessors"], removeAccessor, packer.accessors);
-    forEachNonAnimationAccessorRef(j, [&](Json& ref) { renumber(ref, acc.oldToNew); });
+// The accessor references of the animations, once the new accessors have their places: kept animations'
+// samplers renumbered; replaced ones get their new samplers, and their channels (less the dropped ones,
+// the others keeping their JSON: targets, extensions, extras) point at them.
+void rewriteAnimations(Json& animations, const std::set<std::size_t>& replaced, const Renumbering& acc, NewSamplers& ns) {
     for (std::size_t a = 0; a < animations.size(); ++a) {
         Json& anim = animations[a];
         if (!replaced.count(a)) {
@@ -306,105 +331,150 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, cons
             continue;
         }
         Json samplers = Json::array();
-        for (auto& [key, s] : newSamplers[a]) {
+        for (auto& [key, s] : ns.samplers[a]) {
             s["input"] = key.stored ? acc.oldToNew[key.input] : acc.addedAt[key.input];
             s["output"] = key.stored ? acc.oldToNew[key.output] : acc.addedAt[key.output];
             samplers.push_back(std::move(s));
         }
         anim["samplers"] = std::move(samplers);
-        // Dropped channels go; the others keep their JSON (targets, extensions, extras).
         Json channels = Json::array();
         for (std::size_t c = 0; c < anim["channels"].size(); ++c) {
-            if (channelSampler[a][c] == std::size_t(-1)) continue;
+            if (ns.ofChannel[a][c] == std::size_t(-1)) continue;
             Json ch = std::move(anim["channels"][c]);
-            ch["sampler"] = channelSampler[a][c];
+            ch["sampler"] = ns.ofChannel[a][c];
             channels.push_back(std::move(ch));
         }
         anim["channels"] = std::move(channels);
     }
+}
 
-    // The new data becomes a buffer of its own with one bufferView; the writer lays buffers out anew.
-    // Compressed: a bufferView per group in a fallback buffer without data, its compressed stream in a
-    // new data buffer.
-    std::vector<Json> addedViews;
-    std::size_t written = 0;
-    if (!compress) {
-        Blob& blob = packer.blobs[0];
-        blob.pad4();
-        written = blob.size();
-        if (!blob.empty()) {
-            Json view = Json::object();
-            view["buffer"] = j["buffers"].size();
-            view["byteOffset"] = 0;  // the writer places it
-            view["byteLength"] = blob.size();
-            addedViews.push_back(std::move(view));
-            Json buffer = Json::object();
-            buffer["byteLength"] = blob.size();
-            j["buffers"].push_back(std::move(buffer));
-            const std::uint8_t* data = blob.data();
-            doc.buffers.emplace_back(blob.buffer, data, blob.size());
-        }
-    } else if (!packer.accessors.empty()) {
-        const std::size_t dataBuffer = j["buffers"].size(), fallback = dataBuffer + 1;
-        Blob compressed, plain;
-        for (std::size_t g = 0; g < packer.blobs.size(); ++g) {
-            const Blob& b = packer.blobs[g];
-            const GroupKey& k = packer.groups[g];
-            const std::size_t count = b.size() / k.stride;
-            const std::vector<std::uint8_t> filtered = meshoptFilterEncode(k.filter, k.bits, b.data(), count, k.stride);
-            const std::vector<std::uint8_t> stream = meshoptEncodeAttributes(filtered.data(), b.data(), count, k.stride, k.filter);
-            compressed.pad4();
-            Json m = Json::object();
-            m["buffer"] = dataBuffer;
-            m["byteOffset"] = compressed.size();
-            m["byteLength"] = stream.size();
-            m["byteStride"] = k.stride;
-            m["mode"] = "ATTRIBUTES";
-            if (k.filter != MeshoptFilter::None) m["filter"] = meshoptFilterName(k.filter);
-            m["count"] = count;
-            compressed.append(stream.data(), stream.size());
-            Json view = Json::object();
-            view["buffer"] = fallback;
-            view["byteOffset"] = plain.size();
-            view["byteLength"] = b.size();
-            view["extensions"] = Json::object();
-            view["extensions"]["EXT_meshopt_compression"] = std::move(m);
-            plain.append(b.data(), b.size());
-            addedViews.push_back(std::move(view));
-        }
-        compressed.pad4();
-        written = compressed.size();
-        Json data = Json::object();
-        data["byteLength"] = compressed.size();
-        j["buffers"].push_back(std::move(data));
-        Json placeholder = Json::object();
-        placeholder["byteLength"] = plain.size();
-        placeholder["extensions"] = {{"EXT_meshopt_compression", {{"fallback", true}}}};
-        j["buffers"].push_back(std::move(placeholder));
-        doc.buffers.emplace_back(compressed.buffer, compressed.data(), compressed.size());
-        // The decoded bytes stay readable in memory; the writer never writes a decoded buffer.
-        doc.buffers.emplace_back(plain.buffer, plain.data(), plain.size());
-        doc.bufferUnavailable.resize(doc.buffers.size());
-        doc.bufferDecoded.resize(doc.buffers.size(), false);
-        doc.bufferDecoded[fallback] = true;
-        for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
-            Json& list = j[key];
-            if (std::find(list.begin(), list.end(), "EXT_meshopt_compression") == list.end()) list.push_back("EXT_meshopt_compression");
-        }
+// Uncompressed, the new data becomes a buffer of its own with one bufferView (appended to `addedViews`);
+// the writer lays buffers out anew. Returns the bytes written.
+std::size_t addPlainBuffer(Document& doc, Json& j, Blob& blob, std::vector<Json>& addedViews) {
+    blob.pad4();
+    const std::size_t written = blob.size();
+    if (!blob.empty()) {
+        Json view = Json::object();
+        view["buffer"] = j["buffers"].size();
+        view["byteOffset"] = 0;  // the writer places it
+        view["byteLength"] = blob.size();
+        addedViews.push_back(std::move(view));
+        Json buffer = Json::object();
+        buffer["byteLength"] = blob.size();
+        j["buffers"].push_back(std::move(buffer));
+        const std::uint8_t* data = blob.data();
+        doc.buffers.emplace_back(blob.buffer, data, blob.size());
     }
+    return written;
+}
+
+// One group's bufferView, compressed: its stream appended to `compressed` (data buffer `dataBuffer`),
+// its decoded bytes to `plain` (the fallback buffer without data, `fallback`), which the view covers.
+Json compressGroup(const Blob& b, const GroupKey& k, std::size_t dataBuffer, std::size_t fallback, Blob& compressed, Blob& plain) {
+    const std::size_t count = b.size() / k.stride;
+    const std::vector<std::uint8_t> filtered = meshoptFilterEncode(k.filter, k.bits, b.data(), count, k.stride);
+    const std::vector<std::uint8_t> stream = meshoptEncodeAttributes(filtered.data(), b.data(), count, k.stride, k.filter);
+    compressed.pad4();
+    Json m = Json::object();
+    m["buffer"] = dataBuffer;
+    m["byteOffset"] = compressed.size();
+    m["byteLength"] = stream.size();
+    m["byteStride"] = k.stride;
+    m["mode"] = "ATTRIBUTES";
+    if (k.filter != MeshoptFilter::None) m["filter"] = meshoptFilterName(k.filter);
+    m["count"] = count;
+    compressed.append(stream.data(), stream.size());
+    Json view = Json::object();
+    view["buffer"] = fallback;
+    view["byteOffset"] = plain.size();
+    view["byteLength"] = b.size();
+    view["extensions"] = Json::object();
+    view["extensions"]["EXT_meshopt_compression"] = std::move(m);
+    plain.append(b.data(), b.size());
+    return view;
+}
+
+// Compressed: a bufferView per group (appended to `addedViews`) in a fallback buffer without data, its
+// compressed stream in a new data buffer; the extension becomes used and required. Returns the bytes
+// of the compressed streams.
+std::size_t addCompressedBuffers(Document& doc, Json& j, const Packer& packer, std::vector<Json>& addedViews) {
+    const std::size_t dataBuffer = j["buffers"].size(), fallback = dataBuffer + 1;
+    Blob compressed, plain;
+    for (std::size_t g = 0; g < packer.blobs.size(); ++g)
+        addedViews.push_back(compressGroup(packer.blobs[g], packer.groups[g], dataBuffer, fallback, compressed, plain));
+    compressed.pad4();
+    const std::size_t written = compressed.size();
+    Json data = Json::object();
+    data["byteLength"] = compressed.size();
+    j["buffers"].push_back(std::move(data));
+    Json placeholder = Json::object();
+    placeholder["byteLength"] = plain.size();
+    placeholder["extensions"] = {{"EXT_meshopt_compression", {{"fallback", true}}}};
+    j["buffers"].push_back(std::move(placeholder));
+    doc.buffers.emplace_back(compressed.buffer, compressed.data(), compressed.size());
+    // The decoded bytes stay readable in memory; the writer never writes a decoded buffer.
+    doc.buffers.emplace_back(plain.buffer, plain.data(), plain.size());
+    doc.bufferUnavailable.resize(doc.buffers.size());
+    doc.bufferDecoded.resize(doc.buffers.size(), false);
+    doc.bufferDecoded[fallback] = true;
+    for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+        Json& list = j[key];
+        if (std::find(list.begin(), list.end(), "EXT_meshopt_compression") == list.end()) list.push_back("EXT_meshopt_compression");
+    }
+    return written;
+}
+
+// The new bufferViews take their places. References to kept views are renumbered, then the new
+// accessors are pointed at the new views (the indices they were created with are not old ones and must
+// not go through the renumbering).
+void placeNewViews(Json& j, const std::vector<bool>& removeView, std::vector<Json> addedViews, const Renumbering& acc,
+                   const Packer& packer) {
     Renumbering views = replaceEntries(j["bufferViews"], removeView, std::move(addedViews));
     std::vector<int> groupOfNew(j["accessors"].size(), -1);
     for (std::size_t i = 0; i < acc.addedAt.size(); ++i) groupOfNew[std::size_t(acc.addedAt[i])] = int(packer.groupOf[i]);
-    // References to kept views are renumbered, then the new accessors are pointed at the new views (the
-    // indices they were created with are not old ones and must not go through the renumbering).
     forEachBufferViewRef(j, [&](Json& ref) { renumber(ref, views.oldToNew); });
     std::size_t ai = 0;
     forEachIn(j, "accessors", [&](Json& a) {
         const int g = groupOfNew[ai++];
         if (g >= 0) a["bufferView"] = views.addedAt.at(std::size_t(g));
     });
+}
+
+// The arrays addMissingArrays added and nothing filled go again: the document gains no empty arrays.
+void dropAddedEmptyArrays(Json& j, const std::map<std::string, bool>& had) {
     for (const char* key : {"bufferViews", "accessors", "buffers", "extensionsUsed", "extensionsRequired"})
-        if (j.contains(key) && j[key].empty() && !had[key]) j.erase(key);
+        if (j.contains(key) && j[key].empty() && !had.at(key)) j.erase(key);
+}
+
+}  // namespace
+
+std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, const EncodeOptions& options) {
+    Json& j = doc.json;
+    if (clips.empty()) return 0;
+    const std::set<std::size_t> replaced = replacedAnimations(j, clips);
+    const bool compress = options.compression == Compression::Meshopt;
+    const std::map<std::string, bool> had = addMissingArrays(j, compress);
+    Json& animations = j["animations"];
+
+    // Accessors used by the replaced samplers and by nothing else go, with the bufferViews only they read;
+    // channels written back as stored keep theirs.
+    const AnimationOnly dropped = animationOnly(j, replaced, keptSourceAccessors(j, clips));
+
+    Packer packer(compress);
+    if (!compress) reservePlainBlob(packer.blobs[0], clips);
+    NewSamplers samplers = encodeTracks(animations, clips, packer, compress);
+
+    // Place the new accessors, renumber every reference to kept ones.
+    const Renumbering acc = replaceEntries(j["accessors"], dropped.accessors, packer.accessors);
+    forEachNonAnimationAccessorRef(j, [&](Json& ref) { renumber(ref, acc.oldToNew); });
+    rewriteAnimations(animations, replaced, acc, samplers);
+
+    std::vector<Json> addedViews;
+    std::size_t written = 0;
+    if (!compress) written = addPlainBuffer(doc, j, packer.blobs[0], addedViews);
+    else if (!packer.accessors.empty()) written = addCompressedBuffers(doc, j, packer, addedViews);
+    placeNewViews(j, dropped.views, std::move(addedViews), acc, packer);
+    dropAddedEmptyArrays(j, had);
     return written;
 }
 
