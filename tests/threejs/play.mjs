@@ -48,6 +48,8 @@
 import fs from 'node:fs';
 import path from 'node:path';
 import { pathToFileURL } from 'node:url';
+// The Draco-to-geometry step the preview player uses too (it imports nothing itself).
+import { decodeDracoGeometry } from '../../viewer/src/draco_geometry.mjs';
 
 function usage(msg) {
   console.error(`play.mjs: ${msg}\nusage: play.mjs --modules DIR FIRST SECOND [--speed S] [--shift T] [--hz HZ] [--bones-by-name] [--float32] [--source-as-three]`);
@@ -109,36 +111,7 @@ async function draco() {
 const dracoLoader = {
   preload() { return this; },
   decodeDracoFile(buffer, callback, attributeIDs, attributeTypes, colorSpace, onError = () => {}) {
-    return draco().then((d) => {
-      const types = { Float32Array: d.DT_FLOAT32, Int8Array: d.DT_INT8, Int16Array: d.DT_INT16, Int32Array: d.DT_INT32,
-        Uint8Array: d.DT_UINT8, Uint16Array: d.DT_UINT16, Uint32Array: d.DT_UINT32 };
-      const arrays = { Float32Array, Int8Array, Int16Array, Int32Array, Uint8Array, Uint16Array, Uint32Array };
-      const decoder = new d.Decoder(), mesh = new d.Mesh();
-      try {
-        const data = new Int8Array(buffer);
-        const status = decoder.DecodeArrayToMesh(data, data.byteLength, mesh);
-        if (!status.ok() || mesh.ptr === 0) throw new Error('Draco: ' + status.error_msg());
-        const geometry = new THREE.BufferGeometry();
-        const n = mesh.num_faces() * 3;
-        let ptr = d._malloc(n * 4);
-        decoder.GetTrianglesUInt32Array(mesh, n * 4, ptr);
-        geometry.setIndex(new THREE.BufferAttribute(new Uint32Array(d.HEAPU32.buffer, ptr, n).slice(), 1));
-        d._free(ptr);
-        for (const name of Object.keys(attributeIDs || {})) {
-          const attribute = decoder.GetAttributeByUniqueId(mesh, attributeIDs[name]);
-          const Type = arrays[(attributeTypes || {})[name]] || Float32Array;
-          const width = attribute.num_components(), count = mesh.num_points() * width, bytes = count * Type.BYTES_PER_ELEMENT;
-          ptr = d._malloc(bytes);
-          decoder.GetAttributeDataArrayForAllPoints(mesh, attribute, types[Type.name], bytes, ptr);
-          geometry.setAttribute(name, new THREE.BufferAttribute(new Type(d.HEAPU8.buffer, ptr, count).slice(), width));
-          d._free(ptr);
-        }
-        callback(geometry);
-      } finally {
-        d.destroy(mesh);
-        d.destroy(decoder);
-      }
-    }).catch(onError);
+    return draco().then((d) => callback(decodeDracoGeometry(THREE, d, buffer, attributeIDs, attributeTypes))).catch(onError);
   },
 };
 
