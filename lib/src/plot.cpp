@@ -1,5 +1,7 @@
 #include "retime/plot.hpp"
 
+#include "html_escape.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -20,20 +22,7 @@ namespace {
 
 const char* kColours[] = {"#d62728", "#2ca02c", "#1f77b4", "#9467bd"};
 
-std::string esc(const std::string& s) {
-    std::string o;
-    for (char c : s) {
-        switch (c) {
-            case '&': o += "&amp;"; break;
-            case '<': o += "&lt;"; break;
-            case '>': o += "&gt;"; break;
-            case '"': o += "&quot;"; break;
-            case '\'': o += "&#39;"; break;
-            default: o += c;
-        }
-    }
-    return o;
-}
+std::string esc(const std::string& s) { return escapeHtml(s); }
 
 std::string num(double v) {
     char b[32];

@@ -1,5 +1,7 @@
 #include "retime/preview.hpp"
 
+#include "html_escape.hpp"
+
 #include <cmath>
 
 #include "retime/gltf_write.hpp"
@@ -9,19 +11,7 @@ namespace retime {
 
 namespace {
 
-std::string esc(const std::string& s) {
-    std::string o;
-    for (char c : s) {
-        switch (c) {
-            case '&': o += "&amp;"; break;
-            case '<': o += "&lt;"; break;
-            case '>': o += "&gt;"; break;
-            case '"': o += "&quot;"; break;
-            default: o += c;
-        }
-    }
-    return o;
-}
+std::string esc(const std::string& s) { return escapeHtml(s); }
 
 // JSON inside a <script> element: '<' escaped, so no "</script" or "<!--" can end it early.
 std::string scriptSafe(const Json& j) {

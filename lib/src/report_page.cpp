@@ -1,5 +1,7 @@
 #include "retime/report_page.hpp"
 
+#include "html_escape.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,21 +21,7 @@ namespace retime {
 
 namespace {
 
-std::string esc(const std::string& s) {
-    std::string o;
-    o.reserve(s.size());
-    for (char c : s) {
-        switch (c) {
-            case '&': o += "&amp;"; break;
-            case '<': o += "&lt;"; break;
-            case '>': o += "&gt;"; break;
-            case '"': o += "&quot;"; break;
-            case '\'': o += "&#39;"; break;
-            default: o += c;
-        }
-    }
-    return o;
-}
+std::string esc(const std::string& s) { return escapeHtml(s); }
 
 std::string fmt(double v, int digits = 4) { return formatNumber(std::abs(v) < 1e-300 ? 0.0 : v, digits); }
 
