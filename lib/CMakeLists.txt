@@ -54,7 +54,7 @@ set(RETIME_PLAYER_SOURCE ${RETIME_VIEWER_BUILD}/player_bundle.cpp)
 add_custom_command(
   OUTPUT ${RETIME_PLAYER_SOURCE}
   COMMAND ${NODE_EXECUTABLE} ${RETIME_VIEWER_DIR}/build.js ${RETIME_VIEWER_BUILD} ${RETIME_PLAYER_SOURCE}
-  DEPENDS ${RETIME_VIEWER_DIR}/build.js ${RETIME_VIEWER_DIR}/src/player.js ${RETIME_VIEWER_DIR}/src/draco_geometry.mjs ${RETIME_VIEWER_DIR}/package.json ${RETIME_VIEWER_DIR}/package-lock.json
+  DEPENDS ${RETIME_VIEWER_DIR}/build.js ${RETIME_VIEWER_DIR}/src/player.js ${RETIME_VIEWER_DIR}/src/draco_geometry.mjs ${RETIME_VIEWER_DIR}/src/skinned_meshes.mjs ${RETIME_VIEWER_DIR}/package.json ${RETIME_VIEWER_DIR}/package-lock.json
   COMMENT "Bundling the preview player (npm ci from viewer/package-lock.json, then esbuild)"
   VERBATIM)
 target_sources(retime PRIVATE ${RETIME_PLAYER_SOURCE})

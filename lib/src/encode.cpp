@@ -407,10 +407,10 @@ std::size_t addCompressedBuffers(Document& doc, Json& j, const Packer& packer, s
     Json data = Json::object();
     data["byteLength"] = compressed.size();
     j["buffers"].push_back(std::move(data));
-    Json placeholder = Json::object();
-    placeholder["byteLength"] = plain.size();
-    placeholder["extensions"] = {{"EXT_meshopt_compression", {{"fallback", true}}}};
-    j["buffers"].push_back(std::move(placeholder));
+    Json fallbackBuffer = Json::object();
+    fallbackBuffer["byteLength"] = plain.size();
+    fallbackBuffer["extensions"] = {{"EXT_meshopt_compression", {{"fallback", true}}}};
+    j["buffers"].push_back(std::move(fallbackBuffer));
     doc.buffers.emplace_back(compressed.buffer, compressed.data(), compressed.size());
     // The decoded bytes stay readable in memory; the writer never writes a decoded buffer.
     doc.buffers.emplace_back(plain.buffer, plain.data(), plain.size());

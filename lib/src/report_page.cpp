@@ -88,12 +88,12 @@ std::vector<Pixel> simplify(const std::vector<Pixel>& p, double tolerance) {
     std::vector<bool> keep(p.size(), false);
     keep.front() = keep.back() = true;
     for (std::size_t i = 0; i < p.size(); ++i) keep[i] = keep[i] || p[i].keep;
-    std::vector<std::pair<std::size_t, std::size_t>> todo;
+    std::vector<std::pair<std::size_t, std::size_t>> pending;
     for (std::size_t a = 0, b = 1; b < p.size(); ++b)
-        if (keep[b]) todo.push_back({a, b}), a = b;
-    while (!todo.empty()) {
-        const auto [a, b] = todo.back();
-        todo.pop_back();
+        if (keep[b]) pending.push_back({a, b}), a = b;
+    while (!pending.empty()) {
+        const auto [a, b] = pending.back();
+        pending.pop_back();
         if (b <= a + 1) continue;
         const double dx = p[b].x - p[a].x, dy = p[b].y - p[a].y, len = std::hypot(dx, dy);
         double worst = -1;
@@ -102,7 +102,7 @@ std::vector<Pixel> simplify(const std::vector<Pixel>& p, double tolerance) {
             const double d = len > 0 ? std::abs(dy * (p[i].x - p[a].x) - dx * (p[i].y - p[a].y)) / len : std::hypot(p[i].x - p[a].x, p[i].y - p[a].y);
             if (d > worst) worst = d, at = i;
         }
-        if (worst > tolerance) keep[at] = true, todo.push_back({a, at}), todo.push_back({at, b});
+        if (worst > tolerance) keep[at] = true, pending.push_back({a, at}), pending.push_back({at, b});
     }
     std::vector<Pixel> out;
     for (std::size_t i = 0; i < p.size(); ++i)

@@ -50,6 +50,7 @@ import path from 'node:path';
 import { pathToFileURL } from 'node:url';
 // The Draco-to-geometry step the preview player uses too (it imports nothing itself).
 import { decodeDracoGeometry } from '../../viewer/src/draco_geometry.mjs';
+import { skinnedMeshesBySkin } from '../../viewer/src/skinned_meshes.mjs';
 
 function usage(msg) {
   console.error(`play.mjs: ${msg}\nusage: play.mjs --modules DIR FIRST SECOND [--speed S] [--shift T] [--hz HZ] [--bones-by-name] [--float32] [--source-as-three]`);
@@ -167,16 +168,7 @@ async function load(file) {
   scene.updateMatrixWorld(true);
   // The skinned meshes of each glTF skin, in traversal order (the order of the mesh's primitives):
   // vertices are numbered over them as the tool's report numbers a skin's vertices.
-  const skins = new Map();
-  scene.traverse((object) => {
-    if (!object.isSkinnedMesh) return;
-    let node = object, assoc;
-    while (node && !((assoc = gltf.parser.associations.get(node)) && assoc.nodes !== undefined)) node = node.parent;
-    const nodeIndex = assoc ? assoc.nodes : -1;
-    const skin = nodeIndex >= 0 && gltf.parser.json.nodes[nodeIndex].skin !== undefined ? gltf.parser.json.nodes[nodeIndex].skin : -1;
-    if (!skins.has(skin)) skins.set(skin, { skin, name: skin >= 0 ? gltf.parser.json.skins[skin].name || '' : '', meshes: [] });
-    skins.get(skin).meshes.push(object);
-  });
+  const skins = skinnedMeshesBySkin(gltf, scene);
   const byName = new Map();
   scene.traverse((o) => {
     if (!o.name) return;

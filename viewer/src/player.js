@@ -8,6 +8,7 @@ import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import createDecoderModule from 'draco3dgltf/draco_decoder_gltf_nodejs.js';
 import dracoWasm from 'draco3dgltf/draco_decoder_gltf.wasm';
 import { decodeDracoGeometry } from './draco_geometry.mjs';
+import { skinnedMeshesBySkin } from './skinned_meshes.mjs';
 
 function bytesOf(base64) {
   const text = atob(base64);
@@ -57,16 +58,7 @@ async function loadAsset(base64) {
   });
   // The skinned meshes by glTF skin, each with where its vertices start among its mesh's primitives
   // (how the report numbers a skin's vertices).
-  const skins = new Map();
-  scene.traverse((object) => {
-    if (!object.isSkinnedMesh) return;
-    let node = object, assoc;
-    while (node && !((assoc = gltf.parser.associations.get(node)) && assoc.nodes !== undefined)) node = node.parent;
-    const nodeIndex = assoc ? assoc.nodes : -1;
-    const skin = nodeIndex >= 0 && gltf.parser.json.nodes[nodeIndex].skin !== undefined ? gltf.parser.json.nodes[nodeIndex].skin : -1;
-    if (!skins.has(skin)) skins.set(skin, { skin, name: skin >= 0 ? gltf.parser.json.skins[skin].name || '' : '', meshes: [] });
-    skins.get(skin).meshes.push(object);
-  });
+  const skins = skinnedMeshesBySkin(gltf, scene);
   for (const s of skins.values()) {
     let first = 0;
     s.firstVertex = s.meshes.map((m) => { const at = first; first += m.geometry.attributes.position.count; return at; });
