@@ -10,7 +10,7 @@ flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-fr
 cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DCMAKE_MODULE_LINKER_FLAGS="" \
-  -DRETIME_BUILD_TESTS=ON -DRETIME_BUILD_BENCH=OFF -DRETIME_BUILD_FUZZ=ON >/dev/null
+  -DRETIME_BUILD_TESTS=ON -DRETIME_BUILD_BENCH=OFF -DRETIME_BUILD_FUZZ=ON -DRETIME_CHECK_JSON_LOOKUPS=OFF >/dev/null
 cmake --build "$build"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:verify_asan_link_order=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1

@@ -24,6 +24,12 @@ target_link_libraries(retime_tests PRIVATE retime GTest::gtest_main)
 target_include_directories(retime_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
 gtest_discover_tests(retime_tests DISCOVERY_TIMEOUT 60)
 
+# A static check, so the sanitizer build (scripts/sanitize.sh) leaves it to the main one.
+option(RETIME_CHECK_JSON_LOOKUPS "Compile lib/ and cli/ once more to check they make no const nlohmann key lookup" ON)
+if(RETIME_CHECK_JSON_LOOKUPS)
+  include(${CMAKE_CURRENT_SOURCE_DIR}/json_lookups/json_lookups.cmake)
+endif()
+
 # LD_PRELOAD fault injection for the safety tests (kills at renames, full disk, signals, truncation).
 add_library(fault_shim MODULE fault/fault_shim.c)
 set_target_properties(fault_shim PROPERTIES LANGUAGE C)

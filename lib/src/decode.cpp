@@ -1,6 +1,8 @@
 #include "retime/decode.hpp"
 
 #include "checked.hpp"
+#include "component_type.hpp"
+#include "json_check.hpp"
 #include "pose_player.hpp"
 #include "pointer_targets.hpp"
 #include "refs.hpp"
@@ -15,17 +17,6 @@
 
 namespace retime {
 namespace {
-
-constexpr int kByte = 5120, kUByte = 5121, kShort = 5122, kUShort = 5123, kUInt = 5125, kFloat = 5126;
-
-int componentSize(int type) {
-    switch (type) {
-        case kByte: case kUByte: return 1;
-        case kShort: case kUShort: return 2;
-        case kUInt: case kFloat: return 4;
-        default: return 0;
-    }
-}
 
 const char* componentName(int type) {
     switch (type) {
@@ -76,7 +67,7 @@ struct View {
 };
 
 View viewOf(const Document& doc, std::size_t v) {
-    const Json& bv = doc.json["bufferViews"][v];
+    const Json& bv = required(doc.json, "bufferViews")[v];
     std::string where = name("bufferView", v);
     std::size_t buffer = indexIn(bv, "buffer", doc.buffers.size(), where, "buffer");
     if (buffer < doc.bufferUnavailable.size() && !doc.bufferUnavailable[buffer].empty())
@@ -94,11 +85,11 @@ View viewOf(const Document& doc, std::size_t v) {
 float decodeComponent(const std::uint8_t* p, int type, bool normalized) {
     switch (type) {
         case kFloat: { float f; std::memcpy(&f, p, 4); return f; }
-        case kByte: { std::int8_t c; std::memcpy(&c, p, 1); return normalized ? std::max(c / 127.0f, -1.0f) : float(c); }
-        case kUByte: return normalized ? p[0] / 255.0f : float(p[0]);
-        case kShort: { std::int16_t c; std::memcpy(&c, p, 2); return normalized ? std::max(c / 32767.0f, -1.0f) : float(c); }
-        case kUShort: { std::uint16_t c; std::memcpy(&c, p, 2); return normalized ? c / 65535.0f : float(c); }
-        case kUInt: { std::uint32_t c; std::memcpy(&c, p, 4); return normalized ? float(c / 4294967295.0) : float(c); }
+        case kByte: { std::int8_t c; std::memcpy(&c, p, 1); return normalized ? normalizedValue(float(c), type) : float(c); }
+        case kUByte: return normalized ? normalizedValue(float(p[0]), type) : float(p[0]);
+        case kShort: { std::int16_t c; std::memcpy(&c, p, 2); return normalized ? normalizedValue(float(c), type) : float(c); }
+        case kUShort: { std::uint16_t c; std::memcpy(&c, p, 2); return normalized ? normalizedValue(float(c), type) : float(c); }
+        case kUInt: { std::uint32_t c; std::memcpy(&c, p, 4); return normalized ? float(normalizedValue(double(c), type)) : float(c); }
     }
     return 0.0f;
 }
@@ -149,7 +140,7 @@ void checkRange(const View& v, std::uint64_t offset, std::uint64_t count, std::u
 }
 
 void checkAccessor(const Document& doc, std::size_t i, const AccessorInfo& info) {
-    const Json& a = doc.json["accessors"][i];
+    const Json& a = required(doc.json, "accessors")[i];
     std::string where = name("accessor", i);
     const std::size_t views = count(doc.json, "bufferViews");
     const std::uint64_t elemSize = info.elementSize();
@@ -164,8 +155,8 @@ void checkAccessor(const Document& doc, std::size_t i, const AccessorInfo& info)
     if (auto sp = a.find("sparse"); sp != a.end()) {
         const std::uint64_t n = uintOr(*sp, "count", 0);
         if (n > info.count) throw InputError(where + ".sparse.count exceeds the accessor's count");
-        const Json& idx = (*sp)["indices"];
-        const Json& val = (*sp)["values"];
+        const Json& idx = required(*sp, "indices");
+        const Json& val = required(*sp, "values");
         std::size_t iv = indexIn(idx, "bufferView", views, where + ".sparse.indices", "bufferView");
         std::size_t vv = indexIn(val, "bufferView", views, where + ".sparse.values", "bufferView");
         int it = int(uintOr(idx, "componentType", 0));
@@ -199,7 +190,7 @@ std::vector<std::uint8_t> elementBytes(const View& v, std::uint64_t at, std::siz
 
 std::vector<float> readAccessorChecked(const Document& doc, std::size_t accessorIndex, const AccessorInfo& info,
                                        const std::string& where) {
-    const Json& a = doc.json["accessors"][accessorIndex];
+    const Json& a = required(doc.json, "accessors")[accessorIndex];
     checkAccessor(doc, accessorIndex, info);  // every size below is bounded by a view length (or the zeros limit)
     const std::size_t nc = std::size_t(info.components), cs = std::size_t(componentSize(info.componentType));
     const std::size_t n = std::size_t(info.count);
@@ -211,7 +202,7 @@ std::vector<float> readAccessorChecked(const Document& doc, std::size_t accessor
     }
     out.assign(n * nc, 0.0f);
     if (a.contains("bufferView")) {
-        View v = viewOf(doc, std::size_t(a["bufferView"].get<std::uint64_t>()));
+        View v = viewOf(doc, std::size_t(required(a, "bufferView").get<std::uint64_t>()));
         const std::size_t stride = std::size_t(v.stride ? v.stride : nc * cs);
         const std::vector<std::uint8_t> bytes = elementBytes(v, uintOr(a, "byteOffset", 0), n, nc * cs, stride);
         const std::uint8_t* p = bytes.data();
@@ -221,10 +212,10 @@ std::vector<float> readAccessorChecked(const Document& doc, std::size_t accessor
     }
     if (auto sp = a.find("sparse"); sp != a.end()) {
         const std::size_t m = std::size_t(uintOr(*sp, "count", 0));
-        const Json& idx = (*sp)["indices"];
-        const Json& val = (*sp)["values"];
-        View iv = viewOf(doc, std::size_t(idx["bufferView"].get<std::uint64_t>()));
-        View vv = viewOf(doc, std::size_t(val["bufferView"].get<std::uint64_t>()));
+        const Json& idx = required(*sp, "indices");
+        const Json& val = required(*sp, "values");
+        View iv = viewOf(doc, std::size_t(required(idx, "bufferView").get<std::uint64_t>()));
+        View vv = viewOf(doc, std::size_t(required(val, "bufferView").get<std::uint64_t>()));
         const int it = int(uintOr(idx, "componentType", 0));
         const std::size_t is = std::size_t(componentSize(it));
         const std::vector<std::uint8_t> indices = elementBytes(iv, uintOr(idx, "byteOffset", 0), m, is, is);
@@ -253,13 +244,13 @@ struct ChannelJson {
 };
 
 ChannelJson channelJson(const Document& doc, std::size_t ai, std::size_t ci) {
-    const Json& anim = doc.json["animations"][ai];
-    std::string name = anim.contains("name") && anim["name"].is_string() ? anim["name"].get<std::string>() : "";
+    const Json& anim = required(doc.json, "animations")[ai];
+    std::string name = anim.contains("name") && required(anim, "name").is_string() ? required(anim, "name").get<std::string>() : "";
     ChannelJson c;
     c.where = "animation " + std::to_string(ai) + (name.empty() ? "" : " '" + name + "'") + " channel " + std::to_string(ci);
-    c.channel = &anim["channels"][ci];
+    c.channel = &required(anim, "channels")[ci];
     c.samplerIndex = indexIn(*c.channel, "sampler", count(anim, "samplers"), c.where, "sampler");
-    c.sampler = &anim["samplers"][c.samplerIndex];
+    c.sampler = &required(anim, "samplers")[c.samplerIndex];
     return c;
 }
 
@@ -453,7 +444,7 @@ int typeComponents(const std::string& type) {
 
 bool viewReadable(const Document& doc, std::size_t v) {
     if (v >= count(doc.json, "bufferViews")) return false;
-    const Json& views = doc.json["bufferViews"];
+    const Json& views = required(doc.json, "bufferViews");
     const std::uint64_t b = uintOr(views[v], "buffer", std::uint64_t(-1));
     return b < doc.buffers.size() && (b >= doc.bufferUnavailable.size() || doc.bufferUnavailable[std::size_t(b)].empty());
 }
@@ -471,8 +462,8 @@ void checkReferences(const Document& doc) {
         if (viewReadable(doc, v)) viewOf(doc, v);
     for (std::size_t a = 0; a < count(j, "accessors"); ++a) {
         bool readable = true;
-        forEachViewOfAccessor(j["accessors"][a], [&](const Json& v) { readable = readable && viewReadable(doc, std::size_t(v.get<std::uint64_t>())); });
-        if (auto info = tryInfoOf(j["accessors"][a]); info && readable) checkAccessor(doc, a, *info);
+        forEachViewOfAccessor(required(j, "accessors")[a], [&](const Json& v) { readable = readable && viewReadable(doc, std::size_t(v.get<std::uint64_t>())); });
+        if (auto info = tryInfoOf(required(j, "accessors")[a]); info && readable) checkAccessor(doc, a, *info);
     }
     // Extension bufferViews (Draco) and every non-animation accessor reference; tinygltf's Draco
     // decoding indexes with these unchecked.
@@ -486,31 +477,31 @@ void checkReferences(const Document& doc) {
     forEachExtensionViewRef(j, checkIndex(views, "bufferView"));
     forEachNonAnimationAccessorRef(j, checkIndex(accessors, "accessor"));
     // Accessors that meshes, skins and instancing read must be ones the spec defines.
-    forEachNonAnimationAccessorRef(j, [&](const Json& v) { infoOf(j["accessors"][v.get<std::size_t>()], name("accessor", v.get<std::size_t>())); });
+    forEachNonAnimationAccessorRef(j, [&](const Json& v) { infoOf(required(j, "accessors")[v.get<std::size_t>()], name("accessor", v.get<std::size_t>())); });
 }
 
 std::vector<float> readAccessor(const Document& doc, int accessorIndex, int* componentsOut) {
     if (accessorIndex < 0 || std::size_t(accessorIndex) >= count(doc.json, "accessors"))
         throw InputError("accessor " + std::to_string(accessorIndex) + " does not exist");
     const std::string where = name("accessor", std::size_t(accessorIndex));
-    AccessorInfo info = infoOf(doc.json["accessors"][std::size_t(accessorIndex)], where);
+    AccessorInfo info = infoOf(required(doc.json, "accessors")[std::size_t(accessorIndex)], where);
     if (componentsOut) *componentsOut = info.components;
     return readAccessorChecked(doc, std::size_t(accessorIndex), info, where);
 }
 
 SamplerAccessors samplerAccessors(const Document& doc, int animation, int sampler) {
-    const Json& s = doc.json["animations"][std::size_t(animation)]["samplers"][std::size_t(sampler)];
+    const Json& s = required(required(doc.json, "animations")[std::size_t(animation)], "samplers")[std::size_t(sampler)];
     return {int(uintOr(s, "input", std::uint64_t(-1))), int(uintOr(s, "output", std::uint64_t(-1)))};
 }
 
 std::size_t animationCount(const Document& doc) { return count(doc.json, "animations"); }
 
 std::size_t channelCount(const Document& doc, std::size_t animation) {
-    return count(doc.json["animations"][animation], "channels");
+    return count(required(doc.json, "animations")[animation], "channels");
 }
 
 std::string animationName(const Document& doc, std::size_t animation) {
-    const Json& a = doc.json["animations"][animation];
+    const Json& a = required(doc.json, "animations")[animation];
     auto it = a.find("name");
     return it != a.end() && it->is_string() ? it->get<std::string>() : std::string();
 }
@@ -562,7 +553,7 @@ std::optional<PointerValues> pointerValues(const Document& doc, Track& t, const 
         const Json* mesh = nullptr;
         if (array == "/meshes") mesh = &(*items)[index];
         else if (const Json* m = member((*items)[index], "mesh"); m && m->is_number_unsigned() && m->get<std::size_t>() < count(doc.json, "meshes"))
-            mesh = &doc.json["meshes"][m->get<std::size_t>()];
+            mesh = &required(doc.json, "meshes")[m->get<std::size_t>()];
         if (!mesh) throw InputError(cw + ": pointer " + t.pointer + " animates the weights of a node without a mesh");
         p.weightsPerKey = morphTargets(*mesh);
         if (p.weightsPerKey == 0) throw InputError(cw + ": pointer " + t.pointer + " animates the weights of a mesh without morph targets");
@@ -570,7 +561,7 @@ std::optional<PointerValues> pointerValues(const Document& doc, Track& t, const 
         const Json* mesh = array == "/meshes" ? &(*items)[index] : nullptr;
         if (!mesh)
             if (const Json* m = member((*items)[index], "mesh"); m && m->is_number_unsigned() && m->get<std::size_t>() < count(doc.json, "meshes"))
-                mesh = &doc.json["meshes"][m->get<std::size_t>()];
+                mesh = &required(doc.json, "meshes")[m->get<std::size_t>()];
         if (!mesh || match->indices[1] >= morphTargets(*mesh))
             throw InputError(cw + ": pointer " + t.pointer + " names a morph target weight the mesh does not have");
     }
@@ -586,8 +577,8 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
     const Json& s = *cj.sampler;
     Track t;
     t.sourceSampler = int(cj.samplerIndex);
-    const Json& target = (*cj.channel)["target"];
-    const std::string path = target["path"].get<std::string>();
+    const Json& target = required(*cj.channel, "target");
+    const std::string path = required(target, "path").get<std::string>();
     std::optional<PointerValues> pointed;
     t.node = int(uintOr(target, "node", std::uint64_t(-1)));
     if (!target.contains("node")) t.node = -1;
@@ -601,20 +592,20 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
         t.path = TargetPath::Pointer, t.components = 0;
         if (path == "pointer")
             if (auto ext = target.find("extensions"); ext != target.end() && ext->contains("KHR_animation_pointer"))
-                t.pointer = (*ext)["KHR_animation_pointer"]["pointer"].get<std::string>();
+                t.pointer = required(required(*ext, "KHR_animation_pointer"), "pointer").get<std::string>();
         pointed = pointerValues(doc, t, cw);
     }
     if (t.node >= 0 && std::size_t(t.node) >= count(doc.json, "nodes"))
         throw InputError(cw + " targets node " + std::to_string(t.node) + ", which does not exist");
-    const std::string interp = s.contains("interpolation") ? s["interpolation"].get<std::string>() : "LINEAR";
+    const std::string interp = s.contains("interpolation") ? required(s, "interpolation").get<std::string>() : "LINEAR";
     if (interp == "LINEAR") t.interpolation = Interpolation::Linear;
     else if (interp == "STEP") t.interpolation = Interpolation::Step;
     else if (interp == "CUBICSPLINE") t.interpolation = Interpolation::CubicSpline;
     else throw InputError(cw + " has unknown interpolation '" + interp + "'");
 
-    const std::size_t inIndex = std::size_t(s["input"].get<std::uint64_t>()), outIndex = std::size_t(s["output"].get<std::uint64_t>());
-    const AccessorInfo in = infoOf(doc.json["accessors"][inIndex], name("accessor", inIndex));
-    const AccessorInfo out = infoOf(doc.json["accessors"][outIndex], name("accessor", outIndex));
+    const std::size_t inIndex = std::size_t(required(s, "input").get<std::uint64_t>()), outIndex = std::size_t(required(s, "output").get<std::uint64_t>());
+    const AccessorInfo in = infoOf(required(doc.json, "accessors")[inIndex], name("accessor", inIndex));
+    const AccessorInfo out = infoOf(required(doc.json, "accessors")[outIndex], name("accessor", outIndex));
     checkAccessorKinds(t, in, out, cw);
     // Bounds first, in overflow-free 64 bits: after this every count is bounded by a view's length.
     checkAccessor(doc, inIndex, in);
@@ -684,9 +675,9 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
 
 std::optional<StoredValues> storedValues(const Document& doc, std::size_t ai, std::size_t ci, const Track& decoded) {
     ChannelJson cj = channelJson(doc, ai, ci);
-    const std::size_t outIndex = std::size_t((*cj.sampler)["output"].get<std::uint64_t>());
+    const std::size_t outIndex = std::size_t(required(*cj.sampler, "output").get<std::uint64_t>());
     const std::string where = name("accessor", outIndex);
-    const Json& a = doc.json["accessors"][outIndex];
+    const Json& a = required(doc.json, "accessors")[outIndex];
     const AccessorInfo info = infoOf(a, where);
     const std::size_t keys = decoded.keyCount();
     if (keys == 0 || info.count * std::uint64_t(info.components) != decoded.values.size() || decoded.values.size() % keys) return std::nullopt;
@@ -703,18 +694,18 @@ void StoredValues::read(std::size_t first, std::size_t count, float* to) const {
 
 std::size_t channelKeyCount(const Document& doc, std::size_t ai, std::size_t ci) {
     ChannelJson cj = channelJson(doc, ai, ci);
-    const std::size_t input = std::size_t((*cj.sampler)["input"].get<std::uint64_t>());
-    return std::size_t(uintOr(doc.json["accessors"][input], "count", 0));
+    const std::size_t input = std::size_t(required(*cj.sampler, "input").get<std::uint64_t>());
+    return std::size_t(uintOr(required(doc.json, "accessors")[input], "count", 0));
 }
 
 std::pair<double, double> channelTimeRange(const Document& doc, std::size_t ai, std::size_t ci) {
     ChannelJson cj = channelJson(doc, ai, ci);
-    const std::size_t input = std::size_t((*cj.sampler)["input"].get<std::uint64_t>());
+    const std::size_t input = std::size_t(required(*cj.sampler, "input").get<std::uint64_t>());
     const std::string where = name("accessor", input);
-    const AccessorInfo info = infoOf(doc.json["accessors"][input], where);
+    const AccessorInfo info = infoOf(required(doc.json, "accessors")[input], where);
     if (info.count == 0) throw InputError(cj.where + ": its sampler has no keys");
     if (info.componentType == kFloat && info.components == 1) {
-        const Json& a = doc.json["accessors"][input];
+        const Json& a = required(doc.json, "accessors")[input];
         if (a.contains("bufferView")) checkAccessor(doc, input, info);
         // Tightly packed float times (the norm): read the two ends in place.
         if (auto packed = packedFloats(doc, a, info, where)) {

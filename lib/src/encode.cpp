@@ -1,5 +1,7 @@
 #include "retime/encode.hpp"
 
+#include "component_type.hpp"
+#include "json_check.hpp"
 #include "meshopt_encode.hpp"
 #include "page_buffer.hpp"
 #include "pointer_targets.hpp"
@@ -22,7 +24,7 @@
 namespace retime {
 namespace {
 
-const Json& animations_(const Json& j, const Clip& c) { return j["animations"][std::size_t(c.sourceIndex)]; }
+const Json& animations_(const Json& j, const Clip& c) { return required(j, "animations")[std::size_t(c.sourceIndex)]; }
 
 
 // Drops the entries marked in `remove` and places `added` in the freed slots first (so that indices of
@@ -146,14 +148,14 @@ struct Packer {
     std::size_t add(const std::vector<float>& values, int components, bool withMinMax, ValueStorage storage = ValueStorage::Float,
                     MeshoptFilter filter = MeshoptFilter::None, int bits = 0) {
         std::vector<std::uint8_t> ints;
-        int componentType = 5126;
+        int componentType = kFloat;
         const std::uint8_t* p = reinterpret_cast<const std::uint8_t*>(values.data());
         std::size_t n = values.size() * 4;
         if (storage != ValueStorage::Float) {
             // The values are what a reader decodes from the integers (quantize.hpp): c = round(v * scale).
             const bool shorts = storage == ValueStorage::Short;
             const double scale = shorts ? 32767.0 : 127.0;
-            componentType = shorts ? 5122 : 5120;
+            componentType = shorts ? kShort : kByte;
             ints.resize(values.size() * (shorts ? 2 : 1));
             for (std::size_t i = 0; i < values.size(); ++i) {
                 const long c = std::lround(double(values[i]) * scale);
@@ -169,7 +171,7 @@ struct Packer {
         }
         const char* type = typeName(components);
         const int width = type ? components : 1;  // weights and pointer targets of other widths: scalars, count = values
-        const std::size_t elementBytes = std::size_t(width) * (componentType == 5126 ? 4 : componentType == 5122 ? 2 : 1);
+        const std::size_t elementBytes = std::size_t(width) * std::size_t(componentSize(componentType));
         const std::size_t g = blobFor(GroupKey{withMinMax, elementBytes, filter, filter == MeshoptFilter::None ? 0 : bits});
         Blob& blob = blobs[g];
         const std::uint64_t h = hash(p, n, std::uint64_t(components) * 4 + (withMinMax ? 1 : 0) + std::uint64_t(componentType) * 64 +
@@ -178,7 +180,7 @@ struct Packer {
         for (auto it = lo; it != hi; ++it) {
             auto [off, bytes] = ranges[it->second];
             const Json& a = accessors[it->second];
-            if (bytes == n && groupOf[it->second] == g && a["type"] == typeName(components) && a["componentType"] == componentType &&
+            if (bytes == n && groupOf[it->second] == g && required(a, "type") == typeName(components) && required(a, "componentType") == componentType &&
                 a.contains("min") == withMinMax && std::memcmp(blobs[g].data() + off, p, n) == 0)
                 return it->second;
         }
@@ -191,7 +193,7 @@ struct Packer {
         a["bufferView"] = 0;  // set once the new bufferView's index is known
         a["byteOffset"] = blob.size();
         a["componentType"] = componentType;
-        if (componentType != 5126) a["normalized"] = true;
+        if (componentType != kFloat) a["normalized"] = true;
         a["count"] = values.size() / std::size_t(components);
         a["type"] = type;
         if (withMinMax && !values.empty()) {
@@ -242,8 +244,8 @@ std::set<std::size_t> keptSourceAccessors(const Json& j, const std::vector<Clip>
     for (const Clip& c : clips)
         for (const Track& t : c.tracks)
             if (t.keepSource && !t.dropped) {
-                const Json& s = animations_(j, c)["samplers"][std::size_t(t.sourceSampler)];
-                kept.insert(s["input"].get<std::size_t>()), kept.insert(s["output"].get<std::size_t>());
+                const Json& s = required(animations_(j, c), "samplers")[std::size_t(t.sourceSampler)];
+                kept.insert(required(s, "input").get<std::size_t>()), kept.insert(required(s, "output").get<std::size_t>());
             }
     return kept;
 }
@@ -282,7 +284,7 @@ SamplerKey samplerKeyOf(const Track& t, Json& animation, Packer& packer, bool co
     const int width = t.path == TargetPath::Weights || isWeightsArray(t.pointer) ? 1 : t.components;
     if (t.keepSource) {
         const Json& old = animation["samplers"][std::size_t(t.sourceSampler)];
-        return SamplerKey{old["input"].get<std::size_t>(), old["output"].get<std::size_t>(), t.interpolation, t.sourceSampler, true};
+        return SamplerKey{required(old, "input").get<std::size_t>(), required(old, "output").get<std::size_t>(), t.interpolation, t.sourceSampler, true};
     }
     // Compressed, through the filter the compact stage rounded the track to (what was measured)
     const MeshoptFilter filter = compress ? t.meshoptFilter : MeshoptFilter::None;

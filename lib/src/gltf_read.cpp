@@ -161,9 +161,9 @@ GlbChunks splitGlb(const FileBytes& f) {
 void checkTopLevel(const Json& j) {
     if (!j.is_object()) throw InputError("not a glTF file: the JSON is not an object");
     auto asset = j.find("asset");
-    if (asset == j.end() || !asset->is_object() || !asset->contains("version") || !(*asset)["version"].is_string())
+    if (asset == j.end() || !asset->is_object() || !asset->contains("version") || !required(*asset, "version").is_string())
         throw InputError("not a glTF file: no asset.version");
-    std::string version = (*asset)["version"];
+    std::string version = required(*asset, "version");
     if (version.rfind("2.", 0) != 0) throw InputError("unsupported glTF version " + version + " (need 2.x)");
 }
 
@@ -178,7 +178,7 @@ void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, co
     for (std::size_t i = 0; i < it->size(); ++i) {
         const Json& b = (*it)[i];
         std::string where = "buffers[" + std::to_string(i) + "]";
-        const std::uint64_t len = b["byteLength"].get<std::uint64_t>();
+        const std::uint64_t len = required(b, "byteLength").get<std::uint64_t>();
         doc.bufferUnavailable.emplace_back();
         if (!b.contains("uri")) {
             if (!glb || i != 0) {
@@ -192,7 +192,7 @@ void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, co
             doc.buffers.emplace_back(file, glb->bin, std::size_t(len), file->fd, std::uint64_t(glb->bin - file->data));
             continue;
         }
-        std::string uri = b["uri"];
+        std::string uri = required(b, "uri");
         if (isDataUri(uri)) {
             std::vector<std::uint8_t> bytes;
             if (!decodeDataUri(uri, &bytes)) throw InputError(where + " has a malformed data: URI");
@@ -240,15 +240,15 @@ std::string firstLine(const std::string& s) {
 void checkDracoPrimitives(const Document& doc) {
     const Json& j = doc.json;
     if (!j.contains("meshes")) return;
-    for (std::size_t m = 0; m < j["meshes"].size(); ++m) {
-        const Json& mesh = j["meshes"][m];
-        for (std::size_t p = 0; p < mesh["primitives"].size(); ++p) {
-            const Json& prim = mesh["primitives"][p];
+    for (std::size_t m = 0; m < required(j, "meshes").size(); ++m) {
+        const Json& mesh = required(j, "meshes")[m];
+        for (std::size_t p = 0; p < required(mesh, "primitives").size(); ++p) {
+            const Json& prim = required(mesh, "primitives")[p];
             const Json* exts = member(prim, "extensions");
             const Json* ext = exts ? member(*exts, "KHR_draco_mesh_compression") : nullptr;
             if (!ext) continue;
             const std::string where = "mesh " + std::to_string(m) + " primitive " + std::to_string(p) + " KHR_draco_mesh_compression";
-            const std::size_t view = (*ext)["bufferView"].get<std::size_t>();
+            const std::size_t view = required(*ext, "bufferView").get<std::size_t>();
             if (!viewReadable(doc, view)) continue;  // only an error where something reads it (skin.cpp)
             const auto [data, length] = bufferViewBytes(doc, view);
             draco::DecoderBuffer input;
@@ -257,21 +257,21 @@ void checkDracoPrimitives(const Document& doc) {
             auto decoded = decoder.DecodeMeshFromBuffer(&input);
             if (!decoded.ok()) throw InputError(where + ": cannot decode the compressed mesh: " + decoded.status().error_msg_string());
             const auto& dmesh = decoded.value();
-            for (auto& [name, id] : (*ext)["attributes"].items()) {
-                if (!prim["attributes"].contains(name))
+            for (auto& [name, id] : required(*ext, "attributes").items()) {
+                if (!required(prim, "attributes").contains(name))
                     throw InputError(where + " compresses attribute " + name + ", which the primitive does not have");
                 const draco::PointAttribute* a = id.get<std::uint64_t>() <= 0x7fffffffu ? dmesh->GetAttributeByUniqueId(id.get<std::uint32_t>()) : nullptr;
                 if (!a)
                     throw InputError(where + " attribute " + name + " refers to Draco attribute " + id.dump() +
                                      ", which the compressed mesh does not have");
-                const Json& acc = j["accessors"][prim["attributes"][name].get<std::size_t>()];
-                const int components = typeComponents(acc["type"].get<std::string>());
+                const Json& acc = required(j, "accessors")[required(required(prim, "attributes"), name).get<std::size_t>()];
+                const int components = typeComponents(required(acc, "type").get<std::string>());
                 if (components < 1 || components > 4 || a->num_components() != components)
                     throw InputError(where + " attribute " + name + " has " + std::to_string(a->num_components()) +
-                                     " components in the compressed mesh, its accessor is " + acc["type"].get<std::string>());
+                                     " components in the compressed mesh, its accessor is " + required(acc, "type").get<std::string>());
             }
             if (const Json* indices = member(prim, "indices")) {
-                const int type = j["accessors"][indices->get<std::size_t>()]["componentType"].get<int>();
+                const int type = required(required(j, "accessors")[indices->get<std::size_t>()], "componentType").get<int>();
                 if (type != 5121 && type != 5123 && type != 5125)
                     throw InputError(where + ": the indices accessor has componentType " + std::to_string(type) +
                                      ", not UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
@@ -324,7 +324,7 @@ void checkWithTinygltf(const Document& doc) {
             Json* ext = member(prim, "extensions");
             const Json* dracoExt = ext ? member(*ext, "KHR_draco_mesh_compression") : nullptr;
             if (!dracoExt) return;
-            const bool readable = !unreadable[(*dracoExt)["bufferView"].get<std::size_t>()];
+            const bool readable = !unreadable[required(*dracoExt, "bufferView").get<std::size_t>()];
             forEachValue(member(prim, "attributes"), [&](const Json& ref) { (readable ? draco : lost)[ref.get<std::size_t>()] = true; });
             if (const Json* i = member(prim, "indices")) (readable ? draco : lost)[i->get<std::size_t>()] = true;
             if (!readable) ext->erase("KHR_draco_mesh_compression");

@@ -221,21 +221,21 @@ std::vector<fs::path> writeKeepingLayout(const Document& doc, const fs::path& pa
     const Json& j = doc.json;
     const fs::path outDir = outputDir(path);
     OutputSet set;
-    const std::size_t buffers = j.contains("buffers") ? j["buffers"].size() : 0;
+    const std::size_t buffers = j.contains("buffers") ? required(j, "buffers").size() : 0;
     for (std::size_t i = 0; i < buffers; ++i) {
-        const Json& b = j["buffers"][i];
+        const Json& b = required(j, "buffers")[i];
         if (!b.contains("uri")) {
             if (format != FileFormat::Glb || i != 0) throw OutputError("buffers[" + std::to_string(i) + "] has no uri");
             continue;
         }
-        std::string uri = b["uri"];
+        std::string uri = required(b, "uri");
         if (isDataUri(uri)) continue;
         set.write(outDir / fs::u8path(decodeUri(uri)), doc.buffers.at(i).data(), doc.buffers[i].size());
     }
     std::ostream& out = set.create(path);
     if (format == FileFormat::Glb) {
         BinLayout bin;
-        if (buffers > 0 && !j["buffers"][0].contains("uri")) bin.place(doc.buffers.at(0).data(), doc.buffers[0].size());
+        if (buffers > 0 && !required(j, "buffers")[0].contains("uri")) bin.place(doc.buffers.at(0).data(), doc.buffers[0].size());
         writeGlb(out, j, bin);
     } else {
         out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';

@@ -8,6 +8,7 @@
 #include "retime/format.hpp"
 #include "retime/hemisphere.hpp"
 #include "retime/pose.hpp"
+#include "json_check.hpp"
 #include "pointer_targets.hpp"
 
 namespace retime {
@@ -121,8 +122,8 @@ bool readsStridedView(const Document& doc, std::size_t ai, const Track& t) {
     const Json& j = doc.json;
     const SamplerAccessors sa = samplerAccessors(doc, int(ai), t.sourceSampler);
     for (int acc : {sa.input, sa.output}) {
-        const Json& accessor = j["accessors"][std::size_t(acc)];
-        if (accessor.contains("bufferView") && j["bufferViews"][accessor["bufferView"].get<std::size_t>()].contains("byteStride")) return true;
+        const Json& accessor = required(j, "accessors")[std::size_t(acc)];
+        if (accessor.contains("bufferView") && required(j, "bufferViews")[required(accessor, "bufferView").get<std::size_t>()].contains("byteStride")) return true;
     }
     return false;
 }
@@ -212,7 +213,7 @@ AnimationFacts animationFacts(const Document& doc, std::size_t ai, const Rig& ri
     a.index = int(ai);
     a.name = animationName(doc, ai);
     a.channels = channelCount(doc, ai);
-    a.samplers = doc.json["animations"][ai]["samplers"].size();
+    a.samplers = required(required(doc.json, "animations")[ai], "samplers").size();
     Tally tally;
     for (std::size_t ci = 0; ci < a.channels; ++ci) {
         Repairs repairs;
@@ -241,9 +242,9 @@ SkinFacts skinFacts(const Json& js, std::size_t index, const Rig& rig, const std
     f.index = int(index);
     f.name = js.value("name", std::string());
     std::set<int> joints;
-    for (const Json& n : js["joints"]) joints.insert(n.get<int>());
+    for (const Json& n : required(js, "joints")) joints.insert(n.get<int>());
     f.joints = joints.size();
-    if (js.contains("skeleton")) f.root = js["skeleton"].get<int>();
+    if (js.contains("skeleton")) f.root = required(js, "skeleton").get<int>();
     else
         for (int n : joints)
             if (rig.nodes[std::size_t(n)].parent < 0 || !joints.count(rig.nodes[std::size_t(n)].parent)) {
@@ -267,7 +268,7 @@ DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options
     std::vector<std::set<int>> animatedNodes(animationCount(doc));
     for (std::size_t ai = 0; ai < animationCount(doc); ++ai) facts.animations.push_back(animationFacts(doc, ai, rig, options, facts.warnings, animatedNodes[ai]));
     if (doc.json.contains("skins"))
-        for (std::size_t s = 0; s < doc.json["skins"].size(); ++s) facts.skins.push_back(skinFacts(doc.json["skins"][s], s, rig, animatedNodes));
+        for (std::size_t s = 0; s < required(doc.json, "skins").size(); ++s) facts.skins.push_back(skinFacts(required(doc.json, "skins")[s], s, rig, animatedNodes));
     return facts;
 }
 

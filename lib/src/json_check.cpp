@@ -8,11 +8,12 @@
 
 namespace retime {
 
-namespace detail {
-void jsonAssertFailed(const char* condition) {
-    throw InputError(std::string("malformed glTF: a member the file must have is missing (") + condition + ")");
+const Json& required(const Json& object, const std::string& key) {
+    if (!object.is_object()) throw InputError("malformed glTF: expected an object holding \"" + key + "\", got " + jsonTypeName(object));
+    auto it = object.find(key);
+    if (it == object.end()) throw InputError("malformed glTF: the member \"" + key + "\" is missing");
+    return *it;
 }
-}  // namespace detail
 
 const char* jsonTypeName(const Json& j) {
     switch (j.type()) {
@@ -205,7 +206,7 @@ struct Checker {
                     index(*q, "bufferView", s + "/" + part, "bufferViews", true);
                     uint(*q, "byteOffset", s + "/" + part);
                 }
-                uint((*sp)["indices"], "componentType", s + "/indices", true);
+                uint(required(*sp, "indices"), "componentType", s + "/indices", true);
             }
         });
         array(root, "images", "", [&](const Json& img, const std::string& p) {
@@ -279,7 +280,7 @@ struct Checker {
             index(s, "output", sp, "accessors", true);
             string(s, "interpolation", sp);
         });
-        const std::size_t samplers = a["samplers"].size();
+        const std::size_t samplers = required(a, "samplers").size();
         array(a, "channels", p, [&](const Json& c, const std::string& cp) {
             object(c, cp);
             Json* s = find(c, "sampler");

@@ -20,6 +20,13 @@ constexpr std::size_t kMaxJsonDepth = 512;
 Json parseJson(const std::uint8_t* text, std::size_t size);
 inline Json parseJson(const std::string& text) { return parseJson(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()); }
 
+// `object`'s member `key`, which the structure check made sure is there. nlohmann's const operator[] leaves
+// a missing member undefined (an assert only debug builds check), so the library reads members through this:
+// a gap in the structure check becomes an InputError naming the member, and no header of ours has to change
+// what nlohmann's headers mean (a JSON_ASSERT defined differently in two translation units breaks the ODR).
+// A test compiles lib/ and cli/ against a copy of nlohmann's header whose const key lookups are deprecated.
+const Json& required(const Json& object, const std::string& key);
+
 // The JSON pointer's value type in words ("a string", "an object", ...), for messages.
 const char* jsonTypeName(const Json& j);
 

@@ -7,6 +7,7 @@
 #include <meshoptimizer.h>
 
 #include "checked.hpp"
+#include "json_check.hpp"
 #include "retime/error.hpp"
 
 namespace retime {
@@ -27,7 +28,7 @@ J* compression(J& view) {
 
 std::string extensionName(const Json& view) {
     for (const char* name : kExtensions)
-        if (view["extensions"].contains(name)) return name;
+        if (required(view, "extensions").contains(name)) return name;
     return "";
 }
 
@@ -48,9 +49,9 @@ constexpr std::uint64_t kMaxExpansion = 64;
 
 // Decodes view `v` (compression object `m`) into `out` at the view's own offset.
 void decodeView(const Document& doc, std::size_t v, const Json& m, std::vector<std::uint8_t>& out) {
-    const Json& view = doc.json["bufferViews"][v];
+    const Json& view = required(doc.json, "bufferViews")[v];
     const std::string where = "bufferView " + std::to_string(v) + " " + extensionName(view);
-    const std::size_t source = std::size_t(m["buffer"].get<std::uint64_t>());
+    const std::size_t source = std::size_t(required(m, "buffer").get<std::uint64_t>());
     if (source >= doc.buffers.size()) throw InputError(where + " refers to a buffer that does not exist");
     if (source < doc.bufferUnavailable.size() && !doc.bufferUnavailable[source].empty())
         throw InputError(where + ": its compressed data lies in buffer " + std::to_string(source) + ", which has no data: " +
@@ -62,8 +63,8 @@ void decodeView(const Document& doc, std::size_t v, const Json& m, std::vector<s
         throw InputError(where + ": its compressed data (" + std::to_string(length) + " bytes at offset " + std::to_string(offset) +
                          ") runs past the end of buffer " + std::to_string(source) + " (" + std::to_string(src.size()) + " bytes)");
     const std::uint64_t stride = uintOr(m, "byteStride", 0), count = uintOr(m, "count", 0);
-    const std::string mode = m["mode"].get<std::string>();
-    const std::string filter = m.contains("filter") ? m["filter"].get<std::string>() : "NONE";
+    const std::string mode = required(m, "mode").get<std::string>();
+    const std::string filter = m.contains("filter") ? required(m, "filter").get<std::string>() : "NONE";
     const auto size = checkedMul(count, stride);
     const std::uint64_t viewOffset = uintOr(view, "byteOffset", 0), viewLength = uintOr(view, "byteLength", 0);
     const auto viewEnd = checkedAdd(viewOffset, viewLength);
@@ -116,7 +117,7 @@ void decodeMeshoptViews(Document& doc) {
     const Json& j = doc.json;
     doc.bufferDecoded.assign(doc.buffers.size(), false);
     if (!j.contains("bufferViews")) return;
-    const Json& views = j["bufferViews"];
+    const Json& views = required(j, "bufferViews");
     // Per buffer without data, the compressed views to decode into it; a buffer with data of its own (a
     // real fallback) is read as stored.
     std::map<std::size_t, std::vector<std::size_t>> into;
@@ -124,7 +125,7 @@ void decodeMeshoptViews(Document& doc) {
     for (std::size_t v = 0; v < views.size(); ++v) {
         const Json* m = meshoptOf(views[v]);
         if (!m) continue;
-        const std::size_t b = std::size_t(views[v]["buffer"].get<std::uint64_t>());
+        const std::size_t b = std::size_t(required(views[v], "buffer").get<std::uint64_t>());
         if (b >= doc.bufferUnavailable.size() || doc.bufferUnavailable[b].empty()) continue;
         into[b].push_back(v);
         const auto sum = checkedAdd(compressedBytes[b], uintOr(*m, "byteLength", 0));
@@ -133,10 +134,10 @@ void decodeMeshoptViews(Document& doc) {
     }
     for (const auto& [b, list] : into) {
         for (std::size_t v = 0; v < views.size(); ++v)
-            if (!meshoptOf(views[v]) && views[v]["buffer"].get<std::uint64_t>() == b)
+            if (!meshoptOf(views[v]) && required(views[v], "buffer").get<std::uint64_t>() == b)
                 throw InputError("bufferView " + std::to_string(v) + " lies in buffer " + std::to_string(b) +
                                  ", which holds no data but what compressed views decode into it, and is not compressed");
-        const std::uint64_t length = j["buffers"][b]["byteLength"].get<std::uint64_t>();
+        const std::uint64_t length = required(required(j, "buffers")[b], "byteLength").get<std::uint64_t>();
         const auto bound = checkedMul(compressedBytes[b], kMaxExpansion);
         if (!bound || length > *bound + 1024 * list.size())
             throw InputError("buffers[" + std::to_string(b) + "] (byteLength " + std::to_string(length) + ", no data) cannot be decoded from the " +

@@ -7,6 +7,7 @@
 
 #include <meshoptimizer.h>
 
+#include "component_type.hpp"
 #include "pointer_targets.hpp"
 #include "retime/error.hpp"
 #include "retime/metric.hpp"
@@ -23,16 +24,13 @@ constexpr int kMaxRounds = 8;  // encode-then-decode rounds before a value must 
 // covers meshoptimizer 0.18's worst case over random unit keys at every bit count).
 double quaternionChord(int bits) { return 1.25 / double((1 << (bits - 1)) - 1) + 2.0 / 32767.0; }
 
-// What a reader decodes from a normalized SHORT (decode.cpp does the same).
-float fromShort(std::int16_t c) { return std::max(float(c) / 32767.0f, -1.0f); }
-
 // One element through the filter and back: `in` -> `out` (`width` floats; 4 for QUATERNION).
 void roundTrip(MeshoptFilter filter, int bits, const float* in, float* out, int width) {
     if (filter == MeshoptFilter::Quaternion) {
         std::int16_t e[4];
         meshopt_encodeFilterQuat(e, 1, 8, bits, in);
         meshopt_decodeFilterQuat(e, 1, 8);
-        for (int i = 0; i < 4; ++i) out[i] = fromShort(e[i]);
+        for (int i = 0; i < 4; ++i) out[i] = normalizedValue(float(e[i]), kShort);
     } else {
         std::uint32_t e[64];
         meshopt_encodeFilterExp(e, 1, std::size_t(width) * 4, bits, in);
@@ -236,7 +234,7 @@ std::vector<std::uint8_t> meshoptFilterEncode(MeshoptFilter filter, int bits, co
         for (std::size_t i = 0; i < floats.size(); ++i) {
             std::int16_t c;
             std::memcpy(&c, decoded + 2 * i, 2);
-            floats[i] = fromShort(c);
+            floats[i] = normalizedValue(float(c), kShort);
         }
         meshopt_encodeFilterQuat(out.data(), count, stride, bits, floats.data());
     } else {

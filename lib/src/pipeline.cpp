@@ -12,6 +12,7 @@
 #include "retime/gltf_write.hpp"
 #include "retime/hemisphere.hpp"
 #include "gates.hpp"
+#include "json_check.hpp"
 #include "measure.hpp"
 #include "parallel.hpp"
 #include "pose_player.hpp"
@@ -27,8 +28,8 @@ ChannelMetric ChannelReport::metric() const { return metricOf(path, pointer, pat
 namespace {
 
 std::string nodeName(const Document& doc, int node) {
-    if (node < 0 || !doc.json.contains("nodes") || std::size_t(node) >= doc.json["nodes"].size()) return "";
-    return doc.json["nodes"][std::size_t(node)].value("name", std::string());
+    if (node < 0 || !doc.json.contains("nodes") || std::size_t(node) >= required(doc.json, "nodes").size()) return "";
+    return required(doc.json, "nodes")[std::size_t(node)].value("name", std::string());
 }
 
 ChannelReport describe(const Document& doc, const Track& src, const Track& out, int channel) {

@@ -13,6 +13,7 @@
 #include "retime/error.hpp"
 #include "retime/evaluate.hpp"
 #include "retime/format.hpp"
+#include "json_check.hpp"
 #include "lookup.hpp"
 #include "plot_curves.hpp"
 
@@ -165,11 +166,11 @@ std::string panel(const std::string& title, const TableFormat& f, Drawing& d, co
 // A channel's target as decodeChannel reads it, from the JSON alone: the node of a rotation (a plain
 // rotation with a node, or a KHR_animation_pointer to /nodes/N/rotation), else -1 and the kind in `kind`.
 int rotationNode(const Json& channel, std::string* kind) {
-    const Json& target = channel["target"];
-    const std::string path = target["path"].get<std::string>();
+    const Json& target = required(channel, "target");
+    const std::string path = required(target, "path").get<std::string>();
     if (path == "rotation") {
         *kind = "rotation";
-        return target.contains("node") ? int(target["node"].get<std::uint64_t>()) : -1;
+        return target.contains("node") ? int(required(target, "node").get<std::uint64_t>()) : -1;
     }
     if (path == "translation" || path == "scale" || path == "weights") return *kind = path, -1;
     // an extension's own path: its name is the file's text, not ours to put in a one-line message
@@ -177,7 +178,7 @@ int rotationNode(const Json& channel, std::string* kind) {
     if (path != "pointer") return -1;
     auto ext = target.find("extensions");
     if (ext == target.end() || !ext->contains("KHR_animation_pointer")) return -1;
-    const std::string pointer = (*ext)["KHR_animation_pointer"]["pointer"].get<std::string>();
+    const std::string pointer = required(required(*ext, "KHR_animation_pointer"), "pointer").get<std::string>();
     static const std::regex nodeRotation("^/nodes/([0-9]{1,9})/rotation$");
     std::smatch m;
     if (!std::regex_match(pointer, m, nodeRotation)) return -1;
@@ -194,7 +195,7 @@ struct Names {
     explicit Names(const Document& doc) {
         for (std::size_t a = 0; a < animationCount(doc); ++a) animations.push_back(animationName(doc, a));
         if (doc.json.contains("nodes"))
-            for (const Json& n : doc.json["nodes"]) nodes.push_back(n.value("name", std::string()));
+            for (const Json& n : required(doc.json, "nodes")) nodes.push_back(n.value("name", std::string()));
     }
     std::string animation(std::size_t a) const {
         return "animation " + std::to_string(a) + (animations[a].empty() ? "" : " '" + animations[a] + "'");
@@ -219,7 +220,7 @@ PlotSelection select(const Document& doc, const PlotOptions& o, const Names& nam
     constexpr std::size_t kDescribed = 4;
     for (std::size_t index = 0; index < anims.size(); ++index) {
         const std::size_t a = anims[index];
-        const Json& channels = doc.json["animations"][a]["channels"];
+        const Json& channels = required(required(doc.json, "animations")[a], "channels");
         std::vector<std::pair<std::string, std::size_t>> kinds;  // in order of first appearance
         std::size_t rotations = 0;
         for (std::size_t c = 0; c < channels.size(); ++c) {

@@ -8,6 +8,7 @@
 #include <glm/gtx/matrix_decompose.hpp>
 
 #include "retime/error.hpp"
+#include "json_check.hpp"
 #include "kernels.hpp"
 #include "pose_player.hpp"
 #include "slerp_inline.hpp"
@@ -67,17 +68,17 @@ glm::dmat4 composeTRS(const glm::dvec3& t, const Quat& r, const glm::dvec3& s) {
 Rig rigOf(const Document& doc) {
     Rig rig;
     const Json& j = doc.json;
-    const std::size_t n = j.contains("nodes") ? j["nodes"].size() : 0;
+    const std::size_t n = j.contains("nodes") ? required(j, "nodes").size() : 0;
     rig.nodes.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
-        const Json& node = j["nodes"][i];
+        const Json& node = required(j, "nodes")[i];
         RestNode& r = rig.nodes[i];
         r.name = node.value("name", std::string());
-        r.mesh = node.contains("mesh") ? node["mesh"].get<int>() : -1;
-        r.skin = node.contains("skin") ? node["skin"].get<int>() : -1;
+        r.mesh = node.contains("mesh") ? required(node, "mesh").get<int>() : -1;
+        r.skin = node.contains("skin") ? required(node, "skin").get<int>() : -1;
         if (node.contains("matrix")) {
             glm::dmat4 m;
-            for (int k = 0; k < 16; ++k) m[k / 4][k % 4] = node["matrix"][std::size_t(k)].get<double>();
+            for (int k = 0; k < 16; ++k) m[k / 4][k % 4] = required(node, "matrix")[std::size_t(k)].get<double>();
             r.matrix = m;
             // Channels may not target such a node, but a file that does still plays: from its parts.
             glm::dvec3 skew;
@@ -88,19 +89,19 @@ Rig rigOf(const Document& doc) {
             r.translation = vec3(node.value("translation", Json()), glm::dvec3(0.0));
             r.scale = vec3(node.value("scale", Json()), glm::dvec3(1.0));
             if (node.contains("rotation")) {
-                const Json& q = node["rotation"];
+                const Json& q = required(node, "rotation");
                 r.rotation = glm::normalize(fromXYZW(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>()));
             }
         }
-        const Json* w = node.contains("weights") ? &node["weights"] : nullptr;
-        if (!w && r.mesh >= 0 && j["meshes"][std::size_t(r.mesh)].contains("weights")) w = &j["meshes"][std::size_t(r.mesh)]["weights"];
+        const Json* w = node.contains("weights") ? &required(node, "weights") : nullptr;
+        if (!w && r.mesh >= 0 && required(j, "meshes")[std::size_t(r.mesh)].contains("weights")) w = &required(required(j, "meshes")[std::size_t(r.mesh)], "weights");
         if (w)
             for (const Json& v : *w) r.weights.push_back(v.get<double>());
     }
     for (std::size_t i = 0; i < n; ++i) {
-        const Json& node = j["nodes"][i];
+        const Json& node = required(j, "nodes")[i];
         if (!node.contains("children")) continue;
-        for (const Json& c : node["children"]) {
+        for (const Json& c : required(node, "children")) {
             const std::size_t child = c.get<std::size_t>();
             if (rig.nodes[child].parent >= 0 || child == i)
                 throw InputError("node " + std::to_string(child) + " has more than one parent, which glTF forbids");

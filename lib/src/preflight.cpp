@@ -8,6 +8,8 @@
 #include "retime/error.hpp"
 #include "retime/format.hpp"
 #include "retime/gltf_read.hpp"
+#include "component_type.hpp"
+#include "json_check.hpp"
 #include "lookup.hpp"
 
 namespace retime {
@@ -104,17 +106,17 @@ void checkOutputPaths(const Document& doc, const fs::path& output, const JobOpti
 std::size_t animationBytes(const Document& doc, const std::set<std::size_t>& chosen) {
     std::set<std::size_t> accessors;
     for (std::size_t ai : chosen) {
-        const Json& anim = doc.json["animations"][ai];
-        for (const Json& s : anim["samplers"]) accessors.insert(s["input"].get<std::size_t>()), accessors.insert(s["output"].get<std::size_t>());
+        const Json& anim = required(doc.json, "animations")[ai];
+        for (const Json& s : required(anim, "samplers")) accessors.insert(required(s, "input").get<std::size_t>()), accessors.insert(required(s, "output").get<std::size_t>());
     }
     std::size_t bytes = 0;
     for (std::size_t a : accessors) {
-        const Json& acc = doc.json["accessors"][a];
-        const int ct = acc["componentType"].get<int>();
-        const std::size_t size = ct == 5126 || ct == 5125 ? 4 : ct == 5122 || ct == 5123 ? 2 : 1;
-        const std::string type = acc["type"].get<std::string>();
+        const Json& acc = required(doc.json, "accessors")[a];
+        const int ct = required(acc, "componentType").get<int>();
+        const std::size_t size = std::size_t(componentSize(ct));
+        const std::string type = required(acc, "type").get<std::string>();
         const std::size_t comps = type == "SCALAR" ? 1 : type == "VEC2" ? 2 : type == "VEC3" ? 3 : type == "VEC4" ? 4 : 16;
-        bytes += acc["count"].get<std::size_t>() * size * comps;
+        bytes += required(acc, "count").get<std::size_t>() * size * comps;
     }
     return bytes;
 }

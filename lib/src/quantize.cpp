@@ -4,6 +4,7 @@
 
 #include "retime/metric.hpp"
 #include "retime/rotation.hpp"
+#include "component_type.hpp"
 
 namespace retime {
 
@@ -39,7 +40,7 @@ bool roundWith(const Quat& q, double scale, Component&& component, Rounded& r) {
     double len2 = 0.0;
     for (int i = 0; i < 4; ++i) {
         const double clamped = std::max(-scale, std::min(scale, component(i)));
-        r.c[i] = std::max(float(clamped) / float(scale), -1.0f);  // exactly what a reader decodes
+        r.c[i] = normalizedValue(float(clamped), scale == 127.0 ? kByte : kShort);  // exactly what a reader decodes
         len2 += double(r.c[i]) * r.c[i];
     }
     if (len2 == 0.0) return false;

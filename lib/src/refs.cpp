@@ -1,12 +1,14 @@
 #include "refs.hpp"
 
+#include "json_check.hpp"
+
 namespace retime {
 
 int indexOf(const Json& ref) { return ref.is_number_integer() ? ref.get<int>() : -1; }
 
 AnimationOnly animationOnly(const Json& j, const std::set<std::size_t>& animations, const std::set<std::size_t>& keep) {
-    const std::size_t accessorCount = j.contains("accessors") ? j["accessors"].size() : 0;
-    const std::size_t viewCount = j.contains("bufferViews") ? j["bufferViews"].size() : 0;
+    const std::size_t accessorCount = j.contains("accessors") ? required(j, "accessors").size() : 0;
+    const std::size_t viewCount = j.contains("bufferViews") ? required(j, "bufferViews").size() : 0;
     auto mark = [](std::vector<bool>& v) {
         return [&v](const Json& ref) {
             int i = indexOf(ref);
@@ -16,8 +18,8 @@ AnimationOnly animationOnly(const Json& j, const std::set<std::size_t>& animatio
     std::vector<bool> usedElsewhere(accessorCount, false), usedByThem(accessorCount, false);
     forEachNonAnimationAccessorRef(j, mark(usedElsewhere));
     if (j.contains("animations"))
-        for (std::size_t a = 0; a < j["animations"].size(); ++a)
-            forEachSamplerAccessorRef(j["animations"][a], mark(animations.count(a) ? usedByThem : usedElsewhere));
+        for (std::size_t a = 0; a < required(j, "animations").size(); ++a)
+            forEachSamplerAccessorRef(required(j, "animations")[a], mark(animations.count(a) ? usedByThem : usedElsewhere));
     AnimationOnly r;
     r.accessors.resize(accessorCount);
     for (std::size_t i = 0; i < accessorCount; ++i) r.accessors[i] = usedByThem[i] && !usedElsewhere[i] && !keep.count(i);

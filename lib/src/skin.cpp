@@ -9,6 +9,8 @@
 #include "retime/decode.hpp"
 #include "retime/error.hpp"
 #include "retime/pose.hpp"
+#include "component_type.hpp"
+#include "json_check.hpp"
 
 namespace retime {
 
@@ -22,31 +24,21 @@ struct PrimitiveSource {
     std::unique_ptr<draco::Mesh> mesh;
 };
 
-double normalizedValue(double raw, int componentType) {
-    switch (componentType) {
-        case 5120: return std::max(raw / 127.0, -1.0);
-        case 5121: return raw / 255.0;
-        case 5122: return std::max(raw / 32767.0, -1.0);
-        case 5123: return raw / 65535.0;
-        default: return raw;
-    }
-}
-
 std::vector<float> attribute(const Document& doc, const PrimitiveSource& p, const std::string& name, std::size_t count,
                              int width, const std::string& where) {
-    const Json& attrs = (*p.prim)["attributes"];
+    const Json& attrs = required(*p.prim, "attributes");
     if (!attrs.contains(name)) return {};
-    const int accessor = attrs[name].get<int>();
-    if (p.mesh && (*p.draco)["attributes"].contains(name)) {
-        const int id = (*p.draco)["attributes"][name].get<int>();
+    const int accessor = required(attrs, name).get<int>();
+    if (p.mesh && required(*p.draco, "attributes").contains(name)) {
+        const int id = required(required(*p.draco, "attributes"), name).get<int>();
         const draco::PointAttribute* a = p.mesh->GetAttributeByUniqueId(std::uint32_t(id));
         if (!a) throw InputError(where + ": Draco attribute " + std::to_string(id) + " of " + name + " is missing");
         if (p.mesh->num_points() != count)
             throw InputError(where + ": the Draco mesh has " + std::to_string(p.mesh->num_points()) + " points, the accessor " +
                              std::to_string(count));
-        const Json& acc = doc.json["accessors"][std::size_t(accessor)];
+        const Json& acc = required(doc.json, "accessors")[std::size_t(accessor)];
         const bool normalize = acc.value("normalized", false) && !a->normalized();
-        const int componentType = acc["componentType"].get<int>();
+        const int componentType = required(acc, "componentType").get<int>();
         std::vector<float> out(count * std::size_t(width), 0.0f);
         std::vector<double> v(std::size_t(std::max<int>(width, a->num_components())));
         for (std::size_t i = 0; i < count; ++i) {
@@ -67,8 +59,8 @@ std::vector<float> attribute(const Document& doc, const PrimitiveSource& p, cons
 void decodeDraco(const Document& doc, PrimitiveSource& p, const std::string& where) {
     auto ext = (*p.prim).find("extensions");
     if (ext == p.prim->end() || !ext->contains("KHR_draco_mesh_compression")) return;
-    p.draco = &(*ext)["KHR_draco_mesh_compression"];
-    const auto [data, length] = bufferViewBytes(doc, (*p.draco)["bufferView"].get<std::size_t>());
+    p.draco = &required(*ext, "KHR_draco_mesh_compression");
+    const auto [data, length] = bufferViewBytes(doc, required(*p.draco, "bufferView").get<std::size_t>());
     draco::DecoderBuffer input;
     input.Init(reinterpret_cast<const char*>(data), length);
     draco::Decoder decoder;
@@ -117,15 +109,15 @@ Skins decodeSkins(const Document& doc) {
     Skins out;
     const Json& j = doc.json;
     if (j.contains("skins"))
-        for (std::size_t s = 0; s < j["skins"].size(); ++s) {
-            const Json& js = j["skins"][s];
+        for (std::size_t s = 0; s < required(j, "skins").size(); ++s) {
+            const Json& js = required(j, "skins")[s];
             Skin skin;
             skin.name = js.value("name", std::string());
-            for (const Json& n : js["joints"]) skin.joints.push_back(n.get<int>());
+            for (const Json& n : required(js, "joints")) skin.joints.push_back(n.get<int>());
             skin.inverseBind.assign(skin.joints.size(), glm::dmat4(1.0));
             if (js.contains("inverseBindMatrices")) {
                 int components = 0;
-                std::vector<float> m = readAccessor(doc, js["inverseBindMatrices"].get<int>(), &components);
+                std::vector<float> m = readAccessor(doc, required(js, "inverseBindMatrices").get<int>(), &components);
                 if (components != 16 || m.size() < skin.joints.size() * 16)
                     throw InputError("skin " + std::to_string(s) + ": inverseBindMatrices has fewer MAT4 than joints");
                 for (std::size_t k = 0; k < skin.joints.size(); ++k)
@@ -134,24 +126,24 @@ Skins decodeSkins(const Document& doc) {
             out.skins.push_back(std::move(skin));
         }
     if (!j.contains("nodes")) return out;
-    for (std::size_t n = 0; n < j["nodes"].size(); ++n) {
-        const Json& node = j["nodes"][n];
+    for (std::size_t n = 0; n < required(j, "nodes").size(); ++n) {
+        const Json& node = required(j, "nodes")[n];
         if (!node.contains("mesh") || !node.contains("skin")) continue;
         SkinnedMesh sm;
         sm.node = int(n);
-        sm.mesh = node["mesh"].get<int>();
-        sm.skin = node["skin"].get<int>();
+        sm.mesh = required(node, "mesh").get<int>();
+        sm.skin = required(node, "skin").get<int>();
         const std::size_t jointCount = out.skins[std::size_t(sm.skin)].joints.size();
-        const Json& mesh = j["meshes"][std::size_t(sm.mesh)];
+        const Json& mesh = required(j, "meshes")[std::size_t(sm.mesh)];
         const std::string meshWhere = "mesh " + std::to_string(sm.mesh);
-        for (std::size_t pi = 0; pi < mesh["primitives"].size(); ++pi) {
+        for (std::size_t pi = 0; pi < required(mesh, "primitives").size(); ++pi) {
             PrimitiveSource p;
-            p.prim = &mesh["primitives"][pi];
+            p.prim = &required(mesh, "primitives")[pi];
             const std::string where = meshWhere + " primitive " + std::to_string(pi);
-            const Json& attrs = (*p.prim)["attributes"];
+            const Json& attrs = required(*p.prim, "attributes");
             if (!attrs.contains("POSITION")) continue;
             decodeDraco(doc, p, where);
-            const std::size_t count = j["accessors"][attrs["POSITION"].get<std::size_t>()]["count"].get<std::size_t>();
+            const std::size_t count = required(required(j, "accessors")[required(attrs, "POSITION").get<std::size_t>()], "count").get<std::size_t>();
             std::vector<float> pos = attribute(doc, p, "POSITION", count, 3, where);
             std::vector<float> j0 = attribute(doc, p, "JOINTS_0", count, 4, where), w0 = attribute(doc, p, "WEIGHTS_0", count, 4, where);
             std::vector<float> j1 = attribute(doc, p, "JOINTS_1", count, 4, where), w1 = attribute(doc, p, "WEIGHTS_1", count, 4, where);
@@ -181,14 +173,14 @@ Skins decodeSkins(const Document& doc) {
             }
             // Morph targets: POSITION displacements (primitives of a mesh have the same number of them).
             if (p.prim->contains("targets")) {
-                const Json& targets = (*p.prim)["targets"];
+                const Json& targets = required(*p.prim, "targets");
                 if (sm.targets.size() < targets.size()) sm.targets.resize(targets.size(), std::vector<glm::dvec3>(base, glm::dvec3(0.0)));
                 for (std::size_t t = 0; t < sm.targets.size(); ++t) {
                     std::vector<glm::dvec3>& dst = sm.targets[t];
                     dst.resize(base, glm::dvec3(0.0));
                     if (t < targets.size() && targets[t].contains("POSITION")) {
                         int components = 0;
-                        std::vector<float> d = readAccessor(doc, targets[t]["POSITION"].get<int>(), &components);
+                        std::vector<float> d = readAccessor(doc, required(targets[t], "POSITION").get<int>(), &components);
                         if (components != 3 || d.size() != count * 3) throw InputError(where + ": morph target " + std::to_string(t) + " has the wrong count");
                         for (std::size_t v = 0; v < count; ++v) dst.emplace_back(d[3 * v], d[3 * v + 1], d[3 * v + 2]);
                     } else {
@@ -226,17 +218,17 @@ glm::dvec3 skinVertex(const SkinnedMesh& m, std::size_t v, const std::vector<glm
 std::vector<glm::dvec3> positionCorners(const Document& doc, int mesh) {
     std::vector<glm::dvec3> corners;
     if (mesh < 0) return corners;
-    for (const Json& prim : doc.json["meshes"][std::size_t(mesh)]["primitives"]) {
-        if (!prim["attributes"].contains("POSITION")) continue;
-        const Json& a = doc.json["accessors"][prim["attributes"]["POSITION"].get<std::size_t>()];
-        if (!a.contains("min") || !a.contains("max") || a["min"].size() < 3 || a["max"].size() < 3) continue;
+    for (const Json& prim : required(required(doc.json, "meshes")[std::size_t(mesh)], "primitives")) {
+        if (!required(prim, "attributes").contains("POSITION")) continue;
+        const Json& a = required(doc.json, "accessors")[required(required(prim, "attributes"), "POSITION").get<std::size_t>()];
+        if (!a.contains("min") || !a.contains("max") || required(a, "min").size() < 3 || required(a, "max").size() < 3) continue;
         // min and max hold the stored integers even for a normalized accessor (KHR_mesh_quantization).
         const bool normalized = a.value("normalized", false);
-        const int componentType = a.value("componentType", 5126);
+        const int componentType = a.value("componentType", kFloat);
         for (int corner = 0; corner < 8; ++corner) {
             glm::dvec3 c;
             for (int k = 0; k < 3; ++k) {
-                const double raw = (corner >> k & 1 ? a["max"] : a["min"])[std::size_t(k)].get<double>();
+                const double raw = (corner >> k & 1 ? required(a, "max") : required(a, "min"))[std::size_t(k)].get<double>();
                 c[k] = normalized ? normalizedValue(raw, componentType) : raw;
             }
             corners.push_back(c);

@@ -393,8 +393,8 @@ TableChannel readJsonChannel(const Json& c, const std::string& where, const Tabl
     TableChannel ch;
     ch.where = where;
     // names and numbers alike: a node may be given as 3 or as "3"
-    ch.animation = c.contains("animation") ? (c["animation"].is_string() ? c["animation"].get<std::string>() : c["animation"].dump()) : "0";
-    ch.node = c.at("node").is_string() ? c["node"].get<std::string>() : c["node"].dump();
+    ch.animation = c.contains("animation") ? (required(c, "animation").is_string() ? required(c, "animation").get<std::string>() : required(c, "animation").dump()) : "0";
+    ch.node = c.at("node").is_string() ? required(c, "node").get<std::string>() : required(c, "node").dump();
     ch.path = parsePath(c.at("path").get<std::string>(), where);
     ch.interpolationStated = c.contains("interpolation");
     ch.interpolation = parseInterpolation(c.value("interpolation", std::string("LINEAR")), where);
@@ -631,7 +631,7 @@ namespace {
 std::vector<std::string> nodeNames(const Document& doc) {
     std::vector<std::string> n;
     if (doc.json.contains("nodes"))
-        for (const Json& node : doc.json["nodes"]) n.push_back(node.value("name", std::string()));
+        for (const Json& node : required(doc.json, "nodes")) n.push_back(node.value("name", std::string()));
     return n;
 }
 

@@ -6,15 +6,6 @@
 #include <string>
 #include <vector>
 
-// nlohmann::json leaves a const lookup of a missing member undefined (an assert that only debug builds
-// check). Here every build reports it as bad input, so a gap in the structure checks stays an error
-// message instead of a read out of bounds.
-#ifndef JSON_ASSERT
-namespace retime::detail {
-[[noreturn]] void jsonAssertFailed(const char* condition);
-}
-#define JSON_ASSERT(x) ((x) ? static_cast<void>(0) : ::retime::detail::jsonAssertFailed(#x))
-#endif
 #include <nlohmann/json.hpp>
 
 namespace retime {
