@@ -18,6 +18,7 @@ add_executable(retime_tests
   test_table.cpp
   test_lookup.cpp
   test_base64.cpp
+  test_json_members.cpp
 )
 target_link_libraries(retime_tests PRIVATE retime GTest::gtest_main)
 # The lookup, base64 and Euler unwrapping tests are white-box: those are internal to the library.
