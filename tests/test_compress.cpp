@@ -135,9 +135,14 @@ TEST(Compress, RoundTripGivesTheFilteredValuesWithoutFlips) {
                         EXPECT_EQ(view["byteLength"].get<std::size_t>(), (*m)["count"].get<std::size_t>() * (*m)["byteStride"].get<std::size_t>()) << where;
                         EXPECT_FALSE(view.contains("byteStride")) << where;
                     }
-                    const Json& view = j["bufferViews"][j["accessors"][std::size_t(s.output)]["bufferView"].get<std::size_t>()];
-                    EXPECT_TRUE(fixedPointOfItsFilter(f, viewBytes(out.document, j["accessors"][std::size_t(s.output)]["bufferView"].get<std::size_t>()),
-                                                      (*meshoptOfAccessor(j, s.output))["byteStride"].get<std::size_t>()))
+                    // each accessor at its own bits: a view holds accessors of one filter at any precision
+                    const Json& acc = j["accessors"][std::size_t(s.output)];
+                    const Json& view = j["bufferViews"][acc["bufferView"].get<std::size_t>()];
+                    const std::size_t stride = (*meshoptOfAccessor(j, s.output))["byteStride"].get<std::size_t>();
+                    const std::vector<std::uint8_t> all = viewBytes(out.document, acc["bufferView"].get<std::size_t>());
+                    const std::size_t from = acc.value("byteOffset", std::size_t(0)), length = acc["count"].get<std::size_t>() * stride;
+                    ASSERT_LE(from + length, all.size()) << where;
+                    EXPECT_TRUE(fixedPointOfItsFilter(f, std::vector<std::uint8_t>(all.begin() + std::ptrdiff_t(from), all.begin() + std::ptrdiff_t(from + length)), stride))
                         << where << " (" << retime::meshoptFilterName(f) << ", " << view.dump() << ")";
                     if (got.rotation && got.interpolation != retime::Interpolation::CubicSpline)
                         for (std::size_t k = 1; k < got.keyCount(); ++k) {

@@ -392,24 +392,40 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
             alignHemispheres(t);
             tracks[i] = std::move(t);
         });
+        // Quantize, round to what the compressed file decodes.
+        auto asStored = [&](std::vector<Track>& ts) {
+            if (r.quantizeBits)
+                parallelFor(ts.size(), threads, [&](std::size_t i) {
+                    if (!ts[i].dropped) quantizeRotations(ts[i], r.quantizeBits);
+                });
+            if (r.compression != Compression::None)
+                parallelFor(ts.size(), threads, [&](std::size_t i) { decodeAsStored(ts[i], r, tol[i]); });
+        };
         if (r.enabled) {
             collapseConstants(tracks, keyTol, *scene.rig, r.dropRestChannels, result.channels);
             shareTimeGrids(tracks, r.quantizeBits);
             // Reduction must never make the output bigger: the clip's unreduced layout (one grid, its
-            // constant channels collapsed alike) when that is no larger.
+            // constant channels collapsed alike) when that is no larger. Compressed, sizes are what the
+            // codec makes of each layout as stored: keys spaced evenly on one grid can cost less than
+            // fewer keys on grids of their own.
             std::vector<Track> plain = unreduced;
             std::vector<ChannelCompaction> plainChannels(unreduced.size());
             collapseConstants(plain, keyTol, *scene.rig, r.dropRestChannels, plainChannels);
-            if (layoutBytes(plain, r.quantizeBits) <= layoutBytes(tracks, r.quantizeBits))
-                tracks = std::move(plain), result.channels = std::move(plainChannels);
             for (Track& t : tracks) alignHemispheres(t);
+            for (Track& t : plain) alignHemispheres(t);
+            bool usePlain = false;
+            if (r.compression == Compression::Meshopt) {
+                asStored(tracks);
+                asStored(plain);
+                usePlain = compressedBytes(plain) <= compressedBytes(tracks);
+            } else {
+                usePlain = layoutBytes(plain, r.quantizeBits) <= layoutBytes(tracks, r.quantizeBits);
+                asStored(usePlain ? plain : tracks);
+            }
+            if (usePlain) tracks = std::move(plain), result.channels = std::move(plainChannels);
+        } else {
+            asStored(tracks);
         }
-        if (r.quantizeBits)
-            parallelFor(tracks.size(), threads, [&](std::size_t i) {
-                if (!tracks[i].dropped) quantizeRotations(tracks[i], r.quantizeBits);
-            });
-        if (r.compression != Compression::None)
-            parallelFor(tracks.size(), threads, [&](std::size_t i) { decodeAsStored(tracks[i], r, tol[i]); });
         if (!byVertex) break;
         const PoseDeviation d = vertexDeviation(unreduced, tracks, scene, threads);
         result.skins.clear();

@@ -105,15 +105,16 @@ struct Blob {
     const std::uint8_t* data() const { return buffer->data(); }
 };
 
-// What the compressed writer stores in one bufferView: elements of one size, through one filter at one
-// precision; times apart from values.
+// What the compressed writer stores in one bufferView: elements of one size through one filter; times
+// apart from values. Both filters' encoded elements carry their own precision (QUATERNION its scale in the
+// fourth component, EXPONENTIAL each component's exponent), so accessors rounded at different bits share a
+// view: each is encoded at its own, and a file gets a view per filter rather than per bit count.
 struct GroupKey {
     bool times = false;
     std::size_t stride = 0;
     MeshoptFilter filter = MeshoptFilter::None;
-    int bits = 0;
     bool operator<(const GroupKey& o) const {  // times first
-        return std::make_tuple(!times, stride, filter, bits) < std::make_tuple(!o.times, o.stride, o.filter, o.bits);
+        return std::make_tuple(!times, stride, filter) < std::make_tuple(!o.times, o.stride, o.filter);
     }
 };
 
@@ -129,6 +130,7 @@ struct Packer {
     std::vector<std::size_t> groupOf;                          // accessor -> its blob
     std::unordered_multimap<std::uint64_t, std::size_t> seen;  // content hash -> accessor
     std::vector<std::pair<std::size_t, std::size_t>> ranges;   // accessor -> (offset, bytes)
+    std::vector<int> filterBits;                               // accessor -> the bits its filter encodes it at
 
     std::size_t blobFor(const GroupKey& key) {
         if (!grouped) return 0;
@@ -172,7 +174,7 @@ struct Packer {
         const char* type = typeName(components);
         const int width = type ? components : 1;  // weights and pointer targets of other widths: scalars, count = values
         const std::size_t elementBytes = std::size_t(width) * std::size_t(componentSize(componentType));
-        const std::size_t g = blobFor(GroupKey{withMinMax, elementBytes, filter, filter == MeshoptFilter::None ? 0 : bits});
+        const std::size_t g = blobFor(GroupKey{withMinMax, elementBytes, filter});
         Blob& blob = blobs[g];
         const std::uint64_t h = hash(p, n, std::uint64_t(components) * 4 + (withMinMax ? 1 : 0) + std::uint64_t(componentType) * 64 +
                                                (grouped ? std::uint64_t(g + 1) << 40 : 0));
@@ -203,6 +205,7 @@ struct Packer {
             a["max"] = Json::array({double(mx)});
         }
         ranges.emplace_back(blob.size(), n);
+        filterBits.push_back(filter == MeshoptFilter::None ? 0 : bits);
         blob.append(p, n);
         accessors.push_back(std::move(a));
         groupOf.push_back(g);
@@ -277,19 +280,25 @@ struct NewSamplers {
     std::vector<std::vector<std::size_t>> ofChannel;
 };
 
+// A track's times and values as new accessors (their positions in the packer's list).
+std::pair<std::size_t, std::size_t> packTrack(const Track& t, Packer& packer, bool compress) {
+    // weights are SCALAR whatever the number of morph targets
+    const int width = t.path == TargetPath::Weights || isWeightsArray(t.pointer) ? 1 : t.components;
+    // Compressed, through the filter the compact stage rounded the track to (what was measured)
+    const MeshoptFilter filter = compress ? t.meshoptFilter : MeshoptFilter::None;
+    const std::size_t input = packer.add(t.times, 1, true);
+    return {input, packer.add(t.values, width, false, t.storage, filter, t.meshoptBits)};
+}
+
 // A track's sampler: the stored one's accessors (keepSource), or the track's times and values packed
 // as new accessors.
 SamplerKey samplerKeyOf(const Track& t, Json& animation, Packer& packer, bool compress) {
-    // weights are SCALAR whatever the number of morph targets
-    const int width = t.path == TargetPath::Weights || isWeightsArray(t.pointer) ? 1 : t.components;
     if (t.keepSource) {
         const Json& old = animation["samplers"][std::size_t(t.sourceSampler)];
         return SamplerKey{required(old, "input").get<std::size_t>(), required(old, "output").get<std::size_t>(), t.interpolation, t.sourceSampler, true};
     }
-    // Compressed, through the filter the compact stage rounded the track to (what was measured)
-    const MeshoptFilter filter = compress ? t.meshoptFilter : MeshoptFilter::None;
-    return SamplerKey{packer.add(t.times, 1, true), packer.add(t.values, width, false, t.storage, filter, t.meshoptBits), t.interpolation,
-                      t.sourceSampler};
+    const auto [input, output] = packTrack(t, packer, compress);
+    return SamplerKey{input, output, t.interpolation, t.sourceSampler};
 }
 
 // Encodes the tracks: samplers are rebuilt per replaced animation, each new one from the JSON of the
@@ -372,9 +381,18 @@ std::size_t addPlainBuffer(Document& doc, Json& j, Blob& blob, std::vector<Json>
 
 // One group's bufferView, compressed: its stream appended to `compressed` (data buffer `dataBuffer`),
 // its decoded bytes to `plain` (the fallback buffer without data, `fallback`), which the view covers.
-Json compressGroup(const Blob& b, const GroupKey& k, std::size_t dataBuffer, std::size_t fallback, Blob& compressed, Blob& plain) {
+Json compressGroup(const Packer& packer, std::size_t g, std::size_t dataBuffer, std::size_t fallback, Blob& compressed, Blob& plain) {
+    const Blob& b = packer.blobs[g];
+    const GroupKey& k = packer.groups[g];
     const std::size_t count = b.size() / k.stride;
-    const std::vector<std::uint8_t> filtered = meshoptFilterEncode(k.filter, k.bits, b.data(), count, k.stride);
+    // each accessor through the filter at its own bits
+    std::vector<std::uint8_t> filtered(b.size());
+    for (std::size_t a = 0; a < packer.accessors.size(); ++a) {
+        if (packer.groupOf[a] != g) continue;
+        const auto [offset, bytes] = packer.ranges[a];
+        const std::vector<std::uint8_t> part = meshoptFilterEncode(k.filter, packer.filterBits[a], b.data() + offset, bytes / k.stride, k.stride);
+        if (!part.empty()) std::memcpy(filtered.data() + offset, part.data(), part.size());
+    }
     const std::vector<std::uint8_t> stream = meshoptEncodeAttributes(filtered.data(), b.data(), count, k.stride, k.filter);
     compressed.pad4();
     Json m = Json::object();
@@ -403,7 +421,7 @@ std::size_t addCompressedBuffers(Document& doc, Json& j, const Packer& packer, s
     const std::size_t dataBuffer = j["buffers"].size(), fallback = dataBuffer + 1;
     Blob compressed, plain;
     for (std::size_t g = 0; g < packer.blobs.size(); ++g)
-        addedViews.push_back(compressGroup(packer.blobs[g], packer.groups[g], dataBuffer, fallback, compressed, plain));
+        addedViews.push_back(compressGroup(packer, g, dataBuffer, fallback, compressed, plain));
     compressed.pad4();
     const std::size_t written = compressed.size();
     Json data = Json::object();
@@ -449,6 +467,17 @@ void dropAddedEmptyArrays(Json& j, const std::map<std::string, bool>& had) {
 }
 
 }  // namespace
+
+std::size_t compressedBytes(const std::vector<Track>& tracks) {
+    Packer packer(true);
+    for (const Track& t : tracks)
+        if (!t.dropped && !t.keepSource) packTrack(t, packer, true);
+    std::size_t bytes = 0;
+    for (const Json& a : packer.accessors) bytes += a.dump().size();
+    Blob compressed, plain;
+    for (std::size_t g = 0; g < packer.blobs.size(); ++g) bytes += compressGroup(packer, g, 0, 1, compressed, plain).dump().size();
+    return bytes + compressed.size();
+}
 
 std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, const EncodeOptions& options) {
     Json& j = doc.json;

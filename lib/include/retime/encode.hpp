@@ -33,4 +33,9 @@ struct EncodeOptions {
 // kept: one that does not give back the values is Error(Internal).
 std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, const EncodeOptions& options = {});
 
+// The bytes one clip's tracks take with Compression::Meshopt: the streams encodeAnimations would write for
+// them alone (grouped, filtered and deduplicated as it does) and their accessors' JSON. What the compact
+// stage weighs one layout of a clip against another by.
+std::size_t compressedBytes(const std::vector<Track>& tracks);
+
 }  // namespace retime
