@@ -24,7 +24,7 @@ struct EncodeOptions {
 // the compressed streams).
 //
 // With Compression::Meshopt the new accessors lie in bufferViews of EXT_meshopt_compression (ATTRIBUTES
-// mode, vertex codec version 0), one per kind of element (times; values by byte size, filter and bits),
+// mode, vertex codec version 0), one per kind of element (times; values by byte size and filter; each accessor at its bits),
 // whose compressed streams make one new buffer and whose decoded bytes lie in a fallback buffer without
 // data (`extensions.EXT_meshopt_compression.fallback`), so the extension is added to extensionsUsed and
 // extensionsRequired. Tracks are stored through the filter the compact stage rounded them to
