@@ -168,3 +168,52 @@ TEST(Compact, SceneDiagonalReadsQuantizedPositionsAsTheirValues) {
 }
 
 }  // namespace
+
+// A deep chain (80 joints, a vertex at each) swinging a little at every joint: 16-bit rounding alone moves
+// the tip past 1e-4 of the diagonal, so the default bound comes on top of what that rounding costs (16 bits
+// fit the default rotation tolerance); 8 bits, which fit no default, must fit the bound itself.
+TEST(Compact, TheDefaultVertexBoundComesOnTopOfSixteenBitRounding) {
+    constexpr int kJoints = 80;
+    Rig rig;
+    rig.nodes.resize(kJoints);
+    Skins skins;
+    skins.skins.resize(1);
+    SkinnedMesh mesh;
+    mesh.node = 0, mesh.skin = 0, mesh.mesh = 0;
+    std::vector<Track> unreduced;
+    for (int i = 0; i < kJoints; ++i) {
+        rig.nodes[std::size_t(i)].parent = i - 1;
+        rig.nodes[std::size_t(i)].translation = {0, i ? 0.1 : 0.0, 0};
+        rig.order.push_back(i);
+        skins.skins[0].joints.push_back(i);
+        skins.skins[0].inverseBind.push_back(glm::translate(glm::dmat4(1.0), glm::dvec3(0, -0.1 * i, 0)));
+        mesh.positions.push_back({0.05, 0.1 * i, 0});
+        mesh.joints.push_back({std::uint16_t(i), 0, 0, 0, 0, 0, 0, 0});
+        mesh.weights.push_back({1, 0, 0, 0, 0, 0, 0, 0});
+        std::vector<Quat> q;
+        for (int k = 0; k <= 60; ++k) q.push_back(fromAxisAngle({0, 0, 1}, 0.035 * std::sin(k / 30.0 + i)));
+        unreduced.push_back(rotationTrack(frameTimes(61, 30), q));
+        unreduced.back().node = i;
+    }
+    mesh.diagonal = glm::length(mesh.positions.back() - mesh.positions.front());
+    skins.meshes.push_back(mesh);
+    const double bound = kDefaultVertexTolerance * mesh.diagonal;
+    for (const int bits : {16, 8}) {
+        ReduceOptions o;
+        o.enabled = true;
+        o.quantizeBits = bits;
+        std::vector<Track> out;
+        const CompactResult done = compactTracks(unreduced, out, o, CompactScene{&rig, &skins, mesh.diagonal});
+        ASSERT_EQ(done.skins.size(), 1u);
+        const CompactResult::Skin& s = done.skins[0];
+        if (bits == 16) {
+            // the limit is the bound plus what the rounding alone moves, which here passes the bound
+            EXPECT_GT(s.limit - bound, bound);
+            EXPECT_LE(s.deviation.max, s.limit);
+            EXPECT_LT(out[0].keyCount(), unreduced[0].keyCount()) << "reduction still gets the bound";
+        } else {
+            EXPECT_DOUBLE_EQ(s.limit, bound);
+            EXPECT_GT(s.deviation.max, s.limit);  // the gate refuses it (exit 3 in the CLI)
+        }
+    }
+}

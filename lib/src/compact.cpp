@@ -312,6 +312,21 @@ void decodeAsStored(Track& t, const ReduceOptions& r, double tolerance) {
     else applyMeshoptFilter(t);
 }
 
+// The default vertex bound with rotations quantized: per skin, how far quantizing the unreduced output
+// alone moves the vertices, which the bound then comes on top of (the error is the tolerance plus the
+// quantization's). Only when the quantization fits the rotation tolerance, as 16 bits fit the default 0.01
+// degrees: on a deep chain their rounding alone can pass 1e-4 of the diagonal, while 8 bits, which fit no
+// default, must fit the bound itself. A given vertex tolerance is a bound on everything; nothing is added.
+std::vector<double> quantizationFloor(const std::vector<Track>& unreduced, const ReduceOptions& r, const CompactScene& scene,
+                                      double quantization, bool byVertex, int threads) {
+    if (!byVertex || r.vertexTolerance || !r.quantizeBits || quantization > r.tolerances.rotationDegrees) return {};
+    std::vector<Track> quantized = unreduced;
+    parallelFor(quantized.size(), threads, [&](std::size_t i) { quantizeRotations(quantized[i], r.quantizeBits); });
+    std::vector<double> floor;
+    for (const SkinDeviation& s : vertexDeviation(unreduced, quantized, scene, threads).skins) floor.push_back(s.max);
+    return floor;
+}
+
 }  // namespace
 
 // The diagonal of the scene's bounding box at rest: mesh POSITION bounds placed by their nodes' rest world
@@ -377,6 +392,7 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
         reach = reachOf(*scene.rig, *scene.skins);
         vertex = vertexDistance(bound, *scene.skins);
     }
+    const std::vector<double> quantizationCost = quantizationFloor(unreduced, r, scene, quantization, byVertex, threads);
     std::vector<double> tol = tolerancesFor(unreduced, base, scene.worldScales, reach ? &*reach : nullptr, vertex, !r.vertexTolerance,
                                             r.enabled ? quantization : 0.0);
     // Reduce, collapse constants, share a grid, quantize, round to what the compressed file decodes;
@@ -430,8 +446,9 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
         const PoseDeviation d = vertexDeviation(unreduced, tracks, scene, threads);
         result.skins.clear();
         bool within = true;
-        for (const SkinDeviation& s : d.skins) {
-            const double limit = bound.vertexRelative ? *bound.vertexTolerance * s.diagonal : vertex;
+        for (std::size_t k = 0; k < d.skins.size(); ++k) {
+            const SkinDeviation& s = d.skins[k];
+            const double limit = (bound.vertexRelative ? *bound.vertexTolerance * s.diagonal : vertex) + (k < quantizationCost.size() ? quantizationCost[k] : 0.0);
             result.skins.push_back({s, limit});
             within = within && s.max <= limit;
         }

@@ -142,7 +142,8 @@ void checkToleranceGate(ChannelReport& cr, const Track& unreduced, const JobOpti
 
 void checkVertexToleranceGate(AnimationReport& ar, const CompactResult& done, const JobOptions& o) {
     // A given bound always; the default one when rotations are quantized (quantizing must fit in it, as
-    // it must fit in a rotation tolerance).
+    // it must fit in a rotation tolerance; with 16 bits its limit already includes the rounding's own
+    // cost, compact.cpp's quantizationFloor).
     if (!done.vertexGiven && !o.reduce.quantizeBits) return;
     for (const CompactResult::Skin& s : done.skins) ar.vertexToleranceExceeded |= !(s.deviation.max <= s.limit * (1.0 + 1e-9));
 }

@@ -20,7 +20,8 @@ namespace retime {
 // Off unless `enabled`, `quantizeBits` or `compression` is set. Tolerances are in world units (a
 // translation under a scaled parent gets the share of it that the parent's largest scale over the clip
 // leaves). Reduction without any tolerance given, on a file with skins, is bound by the vertices:
-// kDefaultVertexTolerance of each skin's rest diagonal, with the channel tolerances as a floor.
+// kDefaultVertexTolerance of each skin's rest diagonal, with the channel tolerances as a floor; with
+// rotations quantized at bits that fit the rotation tolerance (16), on top of what the rounding alone moves.
 struct ReduceOptions {
     bool enabled = false;
     Tolerances tolerances;
