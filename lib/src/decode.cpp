@@ -34,11 +34,6 @@ std::string name(const char* kind, std::size_t i) { return std::string(kind) + "
 
 // checkStructure (json_check) has run: the properties read here have their spec types and indices
 // are in range; what is checked here is what the types alone cannot say.
-std::size_t count(const Json& j, const char* key) {
-    auto it = j.find(key);
-    return it != j.end() && it->is_array() ? it->size() : 0;
-}
-
 std::uint64_t uintOr(const Json& j, const char* key, std::uint64_t dflt) {
     auto it = j.find(key);
     return it == j.end() || !it->is_number_unsigned() ? dflt : it->get<std::uint64_t>();
@@ -142,7 +137,7 @@ void checkRange(const View& v, std::uint64_t offset, std::uint64_t count, std::u
 void checkAccessor(const Document& doc, std::size_t i, const AccessorInfo& info) {
     const Json& a = required(doc.json, "accessors")[i];
     std::string where = name("accessor", i);
-    const std::size_t views = count(doc.json, "bufferViews");
+    const std::size_t views = arraySize(doc.json, "bufferViews");
     const std::uint64_t elemSize = info.elementSize();
     if (a.contains("bufferView")) {
         std::size_t v = indexIn(a, "bufferView", views, where, "bufferView");
@@ -172,7 +167,7 @@ std::optional<std::pair<const Bytes*, std::uint64_t>> packedFloats(const Documen
                                                                  const std::string& where) {
     if (!a.contains("bufferView") || info.componentType != kFloat || a.contains("sparse")) return std::nullopt;
     const std::uint64_t nc = std::uint64_t(info.components);
-    std::size_t vi = indexIn(a, "bufferView", count(doc.json, "bufferViews"), where, "bufferView");
+    std::size_t vi = indexIn(a, "bufferView", arraySize(doc.json, "bufferViews"), where, "bufferView");
     View v = viewOf(doc, vi);
     if (v.stride != 0 && v.stride != nc * 4) return std::nullopt;
     const std::uint64_t off = uintOr(a, "byteOffset", 0);
@@ -249,7 +244,7 @@ ChannelJson channelJson(const Document& doc, std::size_t ai, std::size_t ci) {
     ChannelJson c;
     c.where = "animation " + std::to_string(ai) + (name.empty() ? "" : " '" + name + "'") + " channel " + std::to_string(ci);
     c.channel = &required(anim, "channels")[ci];
-    c.samplerIndex = indexIn(*c.channel, "sampler", count(anim, "samplers"), c.where, "sampler");
+    c.samplerIndex = indexIn(*c.channel, "sampler", arraySize(anim, "samplers"), c.where, "sampler");
     c.sampler = &required(anim, "samplers")[c.samplerIndex];
     return c;
 }
@@ -443,14 +438,14 @@ int typeComponents(const std::string& type) {
 }
 
 bool viewReadable(const Document& doc, std::size_t v) {
-    if (v >= count(doc.json, "bufferViews")) return false;
+    if (v >= arraySize(doc.json, "bufferViews")) return false;
     const Json& views = required(doc.json, "bufferViews");
     const std::uint64_t b = uintOr(views[v], "buffer", std::uint64_t(-1));
     return b < doc.buffers.size() && (b >= doc.bufferUnavailable.size() || doc.bufferUnavailable[std::size_t(b)].empty());
 }
 
 std::pair<const std::uint8_t*, std::size_t> bufferViewBytes(const Document& doc, std::size_t v) {
-    if (v >= count(doc.json, "bufferViews")) throw InputError("bufferView " + std::to_string(v) + " does not exist");
+    if (v >= arraySize(doc.json, "bufferViews")) throw InputError("bufferView " + std::to_string(v) + " does not exist");
     const View view = viewOf(doc, v);
     return {view.bytes->data() + view.offset, std::size_t(view.length)};
 }
@@ -458,16 +453,16 @@ std::pair<const std::uint8_t*, std::size_t> bufferViewBytes(const Document& doc,
 void checkReferences(const Document& doc) {
     const Json& j = doc.json;
     // Views in a buffer without data are checked where something reads them.
-    for (std::size_t v = 0; v < count(j, "bufferViews"); ++v)
+    for (std::size_t v = 0; v < arraySize(j, "bufferViews"); ++v)
         if (viewReadable(doc, v)) viewOf(doc, v);
-    for (std::size_t a = 0; a < count(j, "accessors"); ++a) {
+    for (std::size_t a = 0; a < arraySize(j, "accessors"); ++a) {
         bool readable = true;
         forEachViewOfAccessor(required(j, "accessors")[a], [&](const Json& v) { readable = readable && viewReadable(doc, std::size_t(v.get<std::uint64_t>())); });
         if (auto info = tryInfoOf(required(j, "accessors")[a]); info && readable) checkAccessor(doc, a, *info);
     }
     // Extension bufferViews (Draco) and every non-animation accessor reference; tinygltf's Draco
     // decoding indexes with these unchecked.
-    const std::size_t views = count(j, "bufferViews"), accessors = count(j, "accessors");
+    const std::size_t views = arraySize(j, "bufferViews"), accessors = arraySize(j, "accessors");
     auto checkIndex = [](std::size_t limit, const char* kind) {
         return [limit, kind](const Json& v) {
             if (!v.is_number_unsigned() || v.get<std::uint64_t>() >= limit)
@@ -481,7 +476,7 @@ void checkReferences(const Document& doc) {
 }
 
 std::vector<float> readAccessor(const Document& doc, int accessorIndex, int* componentsOut) {
-    if (accessorIndex < 0 || std::size_t(accessorIndex) >= count(doc.json, "accessors"))
+    if (accessorIndex < 0 || std::size_t(accessorIndex) >= arraySize(doc.json, "accessors"))
         throw InputError("accessor " + std::to_string(accessorIndex) + " does not exist");
     const std::string where = name("accessor", std::size_t(accessorIndex));
     AccessorInfo info = infoOf(required(doc.json, "accessors")[std::size_t(accessorIndex)], where);
@@ -494,10 +489,10 @@ SamplerAccessors samplerAccessors(const Document& doc, int animation, int sample
     return {int(uintOr(s, "input", std::uint64_t(-1))), int(uintOr(s, "output", std::uint64_t(-1)))};
 }
 
-std::size_t animationCount(const Document& doc) { return count(doc.json, "animations"); }
+std::size_t animationCount(const Document& doc) { return arraySize(doc.json, "animations"); }
 
 std::size_t channelCount(const Document& doc, std::size_t animation) {
-    return count(required(doc.json, "animations")[animation], "channels");
+    return arraySize(required(doc.json, "animations")[animation], "channels");
 }
 
 std::string animationName(const Document& doc, std::size_t animation) {
@@ -552,7 +547,7 @@ std::optional<PointerValues> pointerValues(const Document& doc, Track& t, const 
     if (match->target->components == 0) {
         const Json* mesh = nullptr;
         if (array == "/meshes") mesh = &(*items)[index];
-        else if (const Json* m = member((*items)[index], "mesh"); m && m->is_number_unsigned() && m->get<std::size_t>() < count(doc.json, "meshes"))
+        else if (const Json* m = member((*items)[index], "mesh"); m && m->is_number_unsigned() && m->get<std::size_t>() < arraySize(doc.json, "meshes"))
             mesh = &required(doc.json, "meshes")[m->get<std::size_t>()];
         if (!mesh) throw InputError(cw + ": pointer " + t.pointer + " animates the weights of a node without a mesh");
         p.weightsPerKey = morphTargets(*mesh);
@@ -560,7 +555,7 @@ std::optional<PointerValues> pointerValues(const Document& doc, Track& t, const 
     } else if (match->indices.size() > 1 && pattern.ends_with("/weights/{}")) {
         const Json* mesh = array == "/meshes" ? &(*items)[index] : nullptr;
         if (!mesh)
-            if (const Json* m = member((*items)[index], "mesh"); m && m->is_number_unsigned() && m->get<std::size_t>() < count(doc.json, "meshes"))
+            if (const Json* m = member((*items)[index], "mesh"); m && m->is_number_unsigned() && m->get<std::size_t>() < arraySize(doc.json, "meshes"))
                 mesh = &required(doc.json, "meshes")[m->get<std::size_t>()];
         if (!mesh || match->indices[1] >= morphTargets(*mesh))
             throw InputError(cw + ": pointer " + t.pointer + " names a morph target weight the mesh does not have");
@@ -595,9 +590,9 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
                 t.pointer = required(required(*ext, "KHR_animation_pointer"), "pointer").get<std::string>();
         pointed = pointerValues(doc, t, cw);
     }
-    if (t.node >= 0 && std::size_t(t.node) >= count(doc.json, "nodes"))
+    if (t.node >= 0 && std::size_t(t.node) >= arraySize(doc.json, "nodes"))
         throw InputError(cw + " targets node " + std::to_string(t.node) + ", which does not exist");
-    const std::string interp = s.contains("interpolation") ? required(s, "interpolation").get<std::string>() : "LINEAR";
+    const std::string interp = s.value("interpolation", std::string("LINEAR"));
     if (interp == "LINEAR") t.interpolation = Interpolation::Linear;
     else if (interp == "STEP") t.interpolation = Interpolation::Step;
     else if (interp == "CUBICSPLINE") t.interpolation = Interpolation::CubicSpline;

@@ -221,7 +221,7 @@ std::vector<fs::path> writeKeepingLayout(const Document& doc, const fs::path& pa
     const Json& j = doc.json;
     const fs::path outDir = outputDir(path);
     OutputSet set;
-    const std::size_t buffers = j.contains("buffers") ? required(j, "buffers").size() : 0;
+    const std::size_t buffers = arraySize(j, "buffers");
     for (std::size_t i = 0; i < buffers; ++i) {
         const Json& b = required(j, "buffers")[i];
         if (!b.contains("uri")) {

@@ -8,6 +8,11 @@
 
 namespace retime {
 
+std::size_t arraySize(const Json& root, const char* key) {
+    auto it = root.find(key);
+    return it != root.end() && it->is_array() ? it->size() : 0;
+}
+
 const Json& required(const Json& object, const std::string& key) {
     if (!object.is_object()) throw InputError("malformed glTF: expected an object holding \"" + key + "\", got " + jsonTypeName(object));
     auto it = object.find(key);
@@ -37,10 +42,6 @@ namespace {
     fail(path, std::string("expected ") + expected + ", got " + jsonTypeName(got));
 }
 
-std::size_t arraySize(const Json& root, const char* key) {
-    auto it = root.find(key);
-    return it != root.end() && it->is_array() ? it->size() : 0;
-}
 
 // A number the spec wants as an integer may be written with a fraction part of zero ("byteLength":
 // 4.0; the validator accepts it). Such a value becomes the integer it is, in place, so every later

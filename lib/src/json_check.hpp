@@ -27,6 +27,9 @@ inline Json parseJson(const std::string& text) { return parseJson(reinterpret_ca
 // A test compiles lib/ and cli/ against a copy of nlohmann's header whose const key lookups are deprecated.
 const Json& required(const Json& object, const std::string& key);
 
+// How many elements the array member `key` has; 0 when it is missing (or, unchecked, not an array).
+std::size_t arraySize(const Json& object, const char* key);
+
 // The JSON pointer's value type in words ("a string", "an object", ...), for messages.
 const char* jsonTypeName(const Json& j);
 

@@ -64,7 +64,7 @@ void decodeView(const Document& doc, std::size_t v, const Json& m, std::vector<s
                          ") runs past the end of buffer " + std::to_string(source) + " (" + std::to_string(src.size()) + " bytes)");
     const std::uint64_t stride = uintOr(m, "byteStride", 0), count = uintOr(m, "count", 0);
     const std::string mode = required(m, "mode").get<std::string>();
-    const std::string filter = m.contains("filter") ? required(m, "filter").get<std::string>() : "NONE";
+    const std::string filter = m.value("filter", std::string("NONE"));
     const auto size = checkedMul(count, stride);
     const std::uint64_t viewOffset = uintOr(view, "byteOffset", 0), viewLength = uintOr(view, "byteLength", 0);
     const auto viewEnd = checkedAdd(viewOffset, viewLength);

@@ -28,7 +28,7 @@ ChannelMetric ChannelReport::metric() const { return metricOf(path, pointer, pat
 namespace {
 
 std::string nodeName(const Document& doc, int node) {
-    if (node < 0 || !doc.json.contains("nodes") || std::size_t(node) >= required(doc.json, "nodes").size()) return "";
+    if (node < 0 || std::size_t(node) >= arraySize(doc.json, "nodes")) return "";
     return required(doc.json, "nodes")[std::size_t(node)].value("name", std::string());
 }
 

@@ -68,14 +68,14 @@ glm::dmat4 composeTRS(const glm::dvec3& t, const Quat& r, const glm::dvec3& s) {
 Rig rigOf(const Document& doc) {
     Rig rig;
     const Json& j = doc.json;
-    const std::size_t n = j.contains("nodes") ? required(j, "nodes").size() : 0;
+    const std::size_t n = arraySize(j, "nodes");
     rig.nodes.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         const Json& node = required(j, "nodes")[i];
         RestNode& r = rig.nodes[i];
         r.name = node.value("name", std::string());
-        r.mesh = node.contains("mesh") ? required(node, "mesh").get<int>() : -1;
-        r.skin = node.contains("skin") ? required(node, "skin").get<int>() : -1;
+        r.mesh = node.value("mesh", -1);
+        r.skin = node.value("skin", -1);
         if (node.contains("matrix")) {
             glm::dmat4 m;
             for (int k = 0; k < 16; ++k) m[k / 4][k % 4] = required(node, "matrix")[std::size_t(k)].get<double>();

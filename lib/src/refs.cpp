@@ -7,8 +7,8 @@ namespace retime {
 int indexOf(const Json& ref) { return ref.is_number_integer() ? ref.get<int>() : -1; }
 
 AnimationOnly animationOnly(const Json& j, const std::set<std::size_t>& animations, const std::set<std::size_t>& keep) {
-    const std::size_t accessorCount = j.contains("accessors") ? required(j, "accessors").size() : 0;
-    const std::size_t viewCount = j.contains("bufferViews") ? required(j, "bufferViews").size() : 0;
+    const std::size_t accessorCount = arraySize(j, "accessors");
+    const std::size_t viewCount = arraySize(j, "bufferViews");
     auto mark = [](std::vector<bool>& v) {
         return [&v](const Json& ref) {
             int i = indexOf(ref);
