@@ -284,39 +284,73 @@ void PosePlayer::evaluateAsStored(Channel& c, std::size_t count, double* out) {
     }
 }
 
+namespace {
+
+// Channels of one clip mostly share their key times (a resampled clip has one grid): per distinct times
+// array, which of its keys (or intervals) some channel marks, so that each time is made once rather than
+// once per channel and then sorted out again.
+struct MarksByTimes {
+    struct Group {
+        const std::vector<float>* times;
+        std::vector<char> marked;
+    };
+    std::vector<Group> groups;
+    std::vector<char>& of(const std::vector<float>& times) {
+        for (Group& g : groups)
+            if (g.times == &times || *g.times == times) return g.marked;
+        groups.push_back({&times, std::vector<char>(times.size(), 0)});
+        return groups.back().marked;
+    }
+};
+
+void sortUnique(std::vector<double>& v) {
+    std::sort(v.begin(), v.end());
+    v.erase(std::unique(v.begin(), v.end()), v.end());
+}
+
+}  // namespace
+
 std::vector<double> PosePlayer::lerpPeakTimes(double lo, double hi) const {
-    std::vector<double> out;
-    const double offset = 1.0 / std::sqrt(12.0);
+    MarksByTimes intervals;  // marked[k]: interval [t_k, t_k+1) is lerped somewhere
     for (const Channel& c : channels_) {
         if (!c.player || c.window) continue;
         const Track& tr = *c.asStored;
         if (tr.keyCount() < 2 || tr.interpolation != Interpolation::Linear) continue;
+        std::vector<char>& lerped = intervals.of(tr.times);
         for (std::size_t k = 0; k + 1 < tr.keyCount(); ++k) {
+            if (lerped[k]) continue;
             const float* a = tr.value(k);
             const float* b = tr.value(k + 1);
             if (kernels::slerpFlatKeepsKeys(a, b)) continue;
             const double dot = std::abs(double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2] + double(a[3]) * b[3]);
             if (dot >= 1.0 - 2e-10) continue;  // theta below 2e-5
-            const double t0 = tr.times[k], t1 = tr.times[k + 1];
+            lerped[k] = 1;
+        }
+    }
+    std::vector<double> out;
+    const double offset = 1.0 / std::sqrt(12.0);
+    for (const MarksByTimes::Group& g : intervals.groups)
+        for (std::size_t k = 0; k + 1 < g.times->size(); ++k) {
+            if (!g.marked[k]) continue;
+            const double t0 = (*g.times)[k], t1 = (*g.times)[k + 1];
             for (double u : {0.5 - offset, 0.5 + offset}) {
                 const double t = t0 + u * (t1 - t0);
                 if (t > lo && t < hi) out.push_back(t);
             }
         }
-    }
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
+    sortUnique(out);
     return out;
 }
 
 std::vector<double> PosePlayer::oneSidedKeyTimes(double lo, double hi) const {
-    std::vector<double> out;
+    MarksByTimes keys;  // marked[k]: some channel plays key k one-sided
     for (const Channel& c : channels_) {
         if (!c.player || c.window) continue;  // (windows hold sources, which play as authored)
         const Track& tr = *c.asStored;
         const std::size_t n = tr.keyCount();
         if (n < 2 || tr.interpolation == Interpolation::Step) continue;
         const bool linear = tr.interpolation == Interpolation::Linear;
+        std::vector<char>& oneSided = keys.of(tr.times);
         // Whether key k's value as stored is what normalizing gives: then both sides agree anyway.
         auto unit = [&](std::size_t k) {
             double q[4];
@@ -329,13 +363,17 @@ std::vector<double> PosePlayer::oneSidedKeyTimes(double lo, double hi) const {
         bool before = true;
         for (std::size_t k = 0; k < n; ++k) {
             const bool after = k + 1 == n ? true : linear ? kernels::slerpFlatKeepsKeys(tr.value(k), tr.value(k + 1)) : false;
-            const double t = tr.times[k];
-            if (before != after && t > lo && t <= hi && !unit(k)) out.push_back(t);
+            if (before != after && !oneSided[k] && !unit(k)) oneSided[k] = 1;
             before = after;
         }
     }
-    std::sort(out.begin(), out.end());
-    out.erase(std::unique(out.begin(), out.end()), out.end());
+    std::vector<double> out;
+    for (const MarksByTimes::Group& g : keys.groups)
+        for (std::size_t k = 0; k < g.times->size(); ++k) {
+            const double t = (*g.times)[k];
+            if (g.marked[k] && t > lo && t <= hi) out.push_back(t);
+        }
+    sortUnique(out);
     return out;
 }
 
