@@ -4,6 +4,8 @@
 #include <atomic>
 #include <cmath>
 #include <iterator>
+#include <memory>
+#include <mutex>
 
 #include "retime/deviation.hpp"
 #include "parallel.hpp"
@@ -319,8 +321,19 @@ std::vector<Chunk> sweepChunks(const Scene& sc, const Players& players, const st
     for (std::atomic<double>& k : known) k.store(-1.0, std::memory_order_relaxed);
     const std::size_t chunkCount = std::min<std::size_t>(times.size(), std::size_t(std::max(threads, 1)) * 4);
     std::vector<Chunk> chunks(chunkCount);
+    // A pair of players is costly to make (a window of keys per stored channel, read on first use): a
+    // pair serves one chunk after another, on whichever thread takes it. What the pair was left at
+    // changes no value (PosePlayer plays any order of times), only what it reads again.
+    std::mutex poolLock;
+    std::vector<std::unique_ptr<Scene>> pool;
     parallelFor(chunkCount, threads, [&](std::size_t c) {
-        Scene scene{sc.rig, sc.skins, players.source(), players.output(), sc.skinIndex, sc.propNodes, sc.reach, {}, {}, {}};
+        std::unique_ptr<Scene> held;
+        {
+            std::lock_guard<std::mutex> g(poolLock);
+            if (!pool.empty()) held = std::move(pool.back()), pool.pop_back();
+        }
+        if (!held) held.reset(new Scene{sc.rig, sc.skins, players.source(), players.output(), sc.skinIndex, sc.propNodes, sc.reach, {}, {}, {}});
+        Scene& scene = *held;
         Chunk& ch = chunks[c];
         ch.skins.assign(result.skins.size(), Best{});
         ch.props.assign(result.nodes.size(), Best{});
@@ -337,6 +350,8 @@ std::vector<Chunk> sweepChunks(const Scene& sc, const Players& players, const st
             scene.out.pose(j);
             measureGridTime(scene, ch, known, result, ti, times[ti]);
         }
+        std::lock_guard<std::mutex> g(poolLock);
+        pool.push_back(std::move(held));
     });
     return chunks;
 }
