@@ -143,4 +143,46 @@ TEST(Cursor, BlockEvaluationMatchesOneTimeAtATime) {
         }
 }
 
+// Tracks with the same key times play a block by the KeyIntervals one cursor found (the pose players'
+// channels sharing a sampler input or an output grid): bit for bit what each gives finding them itself,
+// at key times, inside intervals, before the first key, on it, on the last and after it, for rotations
+// and vectors, in order and not; a Step track or a single key does not play by intervals.
+TEST(Cursor, SharedIntervalsMatchEachTracksOwnSearch) {
+    const std::vector<float> times = frameTimes(40, 24);
+    std::vector<float> values, other;
+    for (int k = 0; k < 40; ++k) {
+        values.insert(values.end(), {float(k), float(std::sin(k)), float(k * k) / 7.0f});
+        other.insert(other.end(), {float(std::cos(k)), -float(k), 0.5f});
+    }
+    std::vector<Track> tracks = {rotationTrack(times, randomQuats(40, 3)), rotationTrack(times, randomQuats(40, 4)),
+                                 vectorTrack(TargetPath::Translation, 3, times, values), vectorTrack(TargetPath::Scale, 3, times, other)};
+    std::vector<double> at;
+    for (float k : times) at.push_back(double(k));
+    for (int i = -5; i < 1800; ++i) at.push_back(i / 1000.0);
+    at.push_back(double(times.back()));
+    std::sort(at.begin(), at.end());
+    std::vector<double> shuffled = at;
+    std::reverse(shuffled.begin(), shuffled.end());
+    for (const std::vector<double>* ts : {&at, &shuffled}) {
+        Cursor finder(tracks[2]);
+        std::vector<Cursor> players;
+        for (const Track& t : tracks) players.emplace_back(t);
+        KeyIntervals iv;
+        for (std::size_t from = 0; from < ts->size(); from += 32) {
+            const std::size_t n = std::min<std::size_t>(32, ts->size() - from);
+            finder.findIntervals(ts->data() + from, n, iv);
+            for (std::size_t i = 0; i < tracks.size(); ++i) {
+                ASSERT_TRUE(players[i].playsIntervals());
+                const std::size_t nc = std::size_t(tracks[i].components);
+                std::vector<double> shared(n * nc), own(n * nc);
+                players[i].evaluate(iv, n, shared.data());
+                Cursor(tracks[i]).evaluate(ts->data() + from, n, own.data());
+                for (std::size_t k = 0; k < n * nc; ++k) ASSERT_EQ(shared[k], own[k]) << "track " << i << " time " << (*ts)[from + k / nc];
+            }
+        }
+    }
+    EXPECT_FALSE(Cursor(vectorTrack(TargetPath::Translation, 3, times, values, Interpolation::Step)).playsIntervals());
+    EXPECT_FALSE(Cursor(vectorTrack(TargetPath::Translation, 3, {1.0f}, {1, 2, 3})).playsIntervals());
+}
+
 }  // namespace

@@ -32,6 +32,7 @@ void normalize4(double* q) {
 
 using kernels::ArcCache;
 using kernels::linearInside;
+using kernels::linearInsideAt;
 
 // Evaluate inside interval k (times[k] <= t <= times[k+1]) or clamp outside the key range.
 void evaluateAt(const Track& tr, std::size_t k, double t, double* out, ArcCache cache = {nullptr, nullptr}) {
@@ -122,6 +123,59 @@ void Cursor::evaluateLinear(const double* t, std::size_t count, double* out) {
         if (s == double(tr.times[k])) copy(k);
         else linearInside<NC == 3 ? 3 : 0>(tr, k, s, out, {&arcKey_, &arc_});
     }
+}
+
+bool Cursor::playsIntervals() const {
+    const Track& tr = *track_;
+    const std::size_t n = tr.keyCount(), nc = std::size_t(tr.components);
+    return n >= 2 && tr.interpolation == Interpolation::Linear && (nc == 3 || nc == 4) && (nc == 4) == tr.rotation &&
+           double(tr.times[0]) < double(tr.times[n - 1]);
+}
+
+void Cursor::findIntervals(const double* t, std::size_t count, KeyIntervals& out) {
+    const Track& tr = *track_;
+    const double first = tr.times.front(), last = tr.times.back();
+    out.where.resize(count), out.key.resize(count), out.u.resize(count);
+    for (std::size_t j = 0; j < count; ++j) {
+        const double s = t[j];
+        out.key[j] = 0, out.u[j] = 0.0;
+        if (s < first) {
+            out.where[j] = KeyIntervals::Before;
+        } else if (s >= last) {
+            out.where[j] = KeyIntervals::AtOrAfterLast;
+        } else {
+            const std::size_t k = seek(s);
+            const double t0 = tr.times[k], t1 = tr.times[k + 1];
+            out.key[j] = k;
+            out.where[j] = s == t0 ? KeyIntervals::AtKey : KeyIntervals::Inside;
+            out.u[j] = (s - t0) / (t1 - t0);
+        }
+    }
+}
+
+// evaluateLinear's cases by where each time lies: before the first key or on it (first < last, so a time
+// at or after the last is after the first), at or after the last, on a key, inside.
+template <int NC>
+void Cursor::evaluateLinear(const KeyIntervals& iv, std::size_t count, double* out) {
+    const Track& tr = *track_;
+    const std::size_t n = tr.keyCount();
+    auto copy = [&](std::size_t key) {
+        const float* v = tr.value(key);
+        for (int c = 0; c < NC; ++c) out[c] = v[c];
+    };
+    for (std::size_t j = 0; j < count; ++j, out += NC) {
+        switch (iv.where[j]) {
+            case KeyIntervals::Before: copy(0); break;
+            case KeyIntervals::AtOrAfterLast: copy(n - 1); break;
+            case KeyIntervals::AtKey: copy(iv.key[j]); break;
+            case KeyIntervals::Inside: linearInsideAt<NC == 3 ? 3 : 0>(tr, iv.key[j], iv.u[j], out, {&arcKey_, &arc_}); break;
+        }
+    }
+}
+
+void Cursor::evaluate(const KeyIntervals& intervals, std::size_t count, double* out) {
+    if (track_->components == 4) evaluateLinear<4>(intervals, count, out);
+    else evaluateLinear<3>(intervals, count, out);
 }
 
 void Cursor::evaluate(const double* t, std::size_t count, double* out) {

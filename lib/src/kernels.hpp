@@ -21,9 +21,18 @@ struct ArcCache {
 // LINEAR inside interval k, times[k] < t < times[k+1]. NC 3: a vector of three components, known at
 // compile time (block loops), else 0 (quaternions of a rotation track, or any width).
 template <int NC = 0>
+inline void linearInsideAt(const Track& tr, std::size_t k, double u, double* out, ArcCache cache = {});
+
+template <int NC = 0>
 inline void linearInside(const Track& tr, std::size_t k, double t, double* out, ArcCache cache = {}) {
     const double t0 = tr.times[k], t1 = tr.times[k + 1];
-    const double u = (t - t0) / (t1 - t0);
+    linearInsideAt<NC>(tr, k, (t - t0) / (t1 - t0), out, cache);
+}
+
+// The same at the interval's fraction u = (t - t_k) / (t_k+1 - t_k), found once for every track with
+// these key times (KeyIntervals in evaluate.hpp).
+template <int NC>
+inline void linearInsideAt(const Track& tr, std::size_t k, double u, double* out, ArcCache cache) {
     const float* a = tr.value(k);
     const float* b = tr.value(k + 1);
     if (NC != 3 && tr.rotation && tr.components == 4) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <regex>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -161,12 +162,13 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
         const bool asStored = player || (rotations == RotationPlayback::QuantizedAsStored && !window && rotation && t.storage != ValueStorage::Float);
         // (a window's keys live as long as the channel: the Window is held by pointer)
         const Track* storedKeys = asStored ? (window ? &window->keys : &t) : nullptr;
-        channels_.push_back({Cursor(played), *target, t.components, width_, std::move(window), storedKeys, player});
+        channels_.push_back({Cursor(played), *target, t.components, width_, std::move(window), storedKeys, player, &played});
         width_ += std::size_t(t.components);
         animated_[std::size_t(target->node)] = true;
     };
     for (const Track* t : tracks) add(*t, t->keyCount(), nullptr);
     for (const StoredChannel& s : stored) add(*s.description, s.times->size(), &s);
+    groupByTimes();
     // Which channel moves each node's T, R and S: of two on one property, the later one, as when each
     // wrote its value in turn.
     std::vector<std::array<int, 3>> trs(n, {-1, -1, -1});
@@ -213,6 +215,41 @@ void PosePlayer::cover(Channel& c, double s0, double s1, std::size_t ahead) {
     c.cursor = Cursor(w.keys);
 }
 
+namespace {
+
+// Whether two tracks have the same key times, bit for bit.
+bool sameTimes(const Track& a, const Track& b) {
+    return a.times.size() == b.times.size() && std::memcmp(a.times.data(), b.times.data(), a.times.size() * sizeof(float)) == 0;
+}
+
+constexpr std::size_t kTimeGroupsCompared = 4;  // distinct key times a channel is compared with
+
+}  // namespace
+
+bool PosePlayer::playsIntervals(const Channel& c) const {
+    if (!c.asStored) return c.cursor.playsIntervals();
+    const Track& tr = *c.asStored;
+    return c.player && tr.interpolation == Interpolation::Linear && tr.keyCount() >= 2 && double(tr.times.front()) < double(tr.times.back());
+}
+
+// The channels held decoded, by their key times (a window's change as it moves: prepare groups those).
+void PosePlayer::groupByTimes() {
+    sameTimes_.assign(channels_.size(), -1);
+    intervals_.resize(channels_.size());
+    std::vector<std::size_t> firsts;
+    for (std::size_t i = 0; i < channels_.size(); ++i) {
+        const Channel& c = channels_[i];
+        if (c.window || !playsIntervals(c)) continue;
+        sameTimes_[i] = int(i);
+        for (std::size_t g = firsts.size(); g-- > 0 && firsts.size() - g <= kTimeGroupsCompared;)
+            if (sameTimes(*channels_[firsts[g]].played, *c.played)) {
+                sameTimes_[i] = int(firsts[g]);
+                break;
+            }
+        if (sameTimes_[i] == int(i)) firsts.push_back(i);
+    }
+}
+
 void PosePlayer::evaluate(double tOut) {
     prepare(&tOut, 1);
     pose(0);
@@ -231,11 +268,42 @@ void PosePlayer::prepare(const double* times, std::size_t count) {
     }
     // A sweep's block reads a few hundred keys at once, a single time (a refinement) a few.
     const std::size_t ahead = count > 1 ? kWindowKeys : 4;
-    for (Channel& c : channels_)
-        if (c.window) cover(c, s0, s1, ahead);
-    for (Channel& c : channels_) {
-        if (c.asStored) evaluateAsStored(c, count, block_.data() + c.offset * count);
-        else c.cursor.evaluate(sourceTimes_.data(), count, block_.data() + c.offset * count);
+    // Windows with the same key times (those of one sampler input, read over the same keys) play by
+    // one KeyIntervals, as do the channels held decoded that groupByTimes found alike.
+    struct WindowGroup {
+        const std::vector<float>* times;
+        std::size_t first, keys, channel;
+    };
+    std::array<WindowGroup, kTimeGroupsCompared> windowGroups;
+    std::size_t windowGroupCount = 0;
+    for (std::size_t i = 0; i < channels_.size(); ++i) {
+        Channel& c = channels_[i];
+        if (!c.window) continue;
+        cover(c, s0, s1, ahead);
+        sameTimes_[i] = -1;
+        if (!playsIntervals(c)) continue;
+        const WindowGroup mine{c.window->stored->times.get(), c.window->first, c.window->keys.keyCount(), i};
+        for (std::size_t g = 0; g < windowGroupCount && sameTimes_[i] < 0; ++g)
+            if (windowGroups[g].times == mine.times && windowGroups[g].first == mine.first && windowGroups[g].keys == mine.keys)
+                sameTimes_[i] = int(windowGroups[g].channel);
+        if (sameTimes_[i] >= 0) continue;
+        sameTimes_[i] = int(i);
+        windowGroups[windowGroupCount < kTimeGroupsCompared ? windowGroupCount++ : kTimeGroupsCompared - 1] = mine;
+    }
+    for (std::size_t i = 0; i < channels_.size(); ++i)
+        if (sameTimes_[i] == int(i)) channels_[i].cursor.findIntervals(sourceTimes_.data(), count, intervals_[i]);
+    for (std::size_t i = 0; i < channels_.size(); ++i) {
+        Channel& c = channels_[i];
+        double* out = block_.data() + c.offset * count;
+        if (sameTimes_[i] >= 0) {
+            const KeyIntervals& iv = intervals_[std::size_t(sameTimes_[i])];
+            if (c.asStored) evaluateAsStored(c, iv, count, out);
+            else c.cursor.evaluate(iv, count, out);
+        } else if (c.asStored) {
+            evaluateAsStored(c, count, out);
+        } else {
+            c.cursor.evaluate(sourceTimes_.data(), count, out);
+        }
     }
     for (Step& st : steps_)
         for (int p = 0; p < 3; ++p)
@@ -281,6 +349,22 @@ void PosePlayer::evaluateAsStored(Channel& c, std::size_t count, double* out) {
                 for (int i = 0; i < 4; ++i) out[i] *= f;
             }
         }
+    }
+}
+
+// evaluateAsStored by three.js's interval rules (a LINEAR rotation, playsIntervals) at the times whose
+// intervals `iv` holds: the end keys as stored outside the keys, slerpFlat inside and on a key.
+void PosePlayer::evaluateAsStored(Channel& c, const KeyIntervals& iv, std::size_t count, double* out) {
+    const Track& tr = *c.asStored;
+    const std::size_t n = tr.keyCount();
+    auto copy = [&](std::size_t key, double* to) {
+        const float* v = tr.value(key);
+        for (int i = 0; i < 4; ++i) to[i] = v[i];
+    };
+    for (std::size_t j = 0; j < count; ++j, out += 4) {
+        if (iv.where[j] == KeyIntervals::Before) copy(0, out);
+        else if (iv.where[j] == KeyIntervals::AtOrAfterLast) copy(n - 1, out);
+        else kernels::slerpFlat(tr.value(iv.key[j]), tr.value(iv.key[j] + 1), iv.u[j], out);
     }
 }
 

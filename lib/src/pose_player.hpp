@@ -112,8 +112,16 @@ private:
         // compaction model's (keys copied at key times, lerp only where no slerp can be computed).
         const Track* asStored = nullptr;
         bool player = false;
+        const Track* played = nullptr;  // what the cursor plays
     };
     void evaluateAsStored(Channel& c, std::size_t count, double* out);
+    void evaluateAsStored(Channel& c, const KeyIntervals& intervals, std::size_t count, double* out);
+    bool playsIntervals(const Channel& c) const;
+    void groupByTimes();
+    // Per channel, the channel whose KeyIntervals it plays by (the first with the same key times; -1:
+    // none, it finds its own): for channels held decoded, set once; for windows, at each prepare.
+    std::vector<int> sameTimes_;
+    std::vector<KeyIntervals> intervals_;  // of the channels others play by
     void cover(Channel& c, double s0, double s1, std::size_t ahead);
 
     const Rig& rig_;

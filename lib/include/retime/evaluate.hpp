@@ -3,6 +3,7 @@
 // the key's own value is returned exactly. LINEAR rotations slerp on the short arc; CUBICSPLINE is the
 // component-wise Hermite spline with tangents scaled by the key interval, rotations normalized after.
 #include <cstddef>
+#include <vector>
 
 #include "retime/rotation.hpp"
 #include "retime/track.hpp"
@@ -13,11 +14,30 @@ namespace retime {
 void evaluate(const Track& track, double t, float* out);
 void evaluate(const Track& track, double t, double* out);
 
+// Where a block of times falls among one track's keys: before the first key, at or after the last, on
+// key `key`, or inside interval `key` at fraction `u` (as (t - t_k) / (t_k+1 - t_k)). Found once by one
+// cursor, they serve every track with the same key times (most channels of a clip share one sampler
+// input, or one output grid), which then skips the search and the division.
+struct KeyIntervals {
+    enum Where : unsigned char { Before, AtOrAfterLast, AtKey, Inside };
+    std::vector<Where> where;
+    std::vector<std::size_t> key;
+    std::vector<double> u;
+};
+
 // For sweeps with non-decreasing t: remembers the interval, so a sweep costs O(keys + samples).
 // Going backwards still works (it searches again), it just is not cheap.
 class Cursor {
 public:
     explicit Cursor(const Track& track) : track_(&track) {}
+    // Whether evaluate(intervals, ...) plays this track: LINEAR, of three components or a rotation's
+    // four, with at least two keys and the first before the last.
+    bool playsIntervals() const;
+    // The intervals of `count` times (at least two keys, the first before the last).
+    void findIntervals(const double* t, std::size_t count, KeyIntervals& out);
+    // evaluate(t, count, out) where `intervals` are those of t in a track with this track's key times
+    // (playsIntervals()): the same values, bit for bit.
+    void evaluate(const KeyIntervals& intervals, std::size_t count, double* out);
     void evaluate(double t, double* out);
     void evaluate(double t, float* out);
     // At `count` times (cheapest non-decreasing): components values per time, one after the other, those
@@ -37,6 +57,8 @@ private:
     std::size_t seekFar(double t);
     template <int NC>
     void evaluateLinear(const double* t, std::size_t count, double* out);
+    template <int NC>
+    void evaluateLinear(const KeyIntervals& intervals, std::size_t count, double* out);
 
     const Track* track_;
     std::size_t key_ = 0;
