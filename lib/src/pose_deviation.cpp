@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstring>
 #include <iterator>
 #include <memory>
 #include <mutex>
@@ -214,6 +215,11 @@ void selectMeasured(Scene& sc, const std::vector<double>& shellDistance, PoseDev
         }
 }
 
+// Whether two channels' key times are the same array or equal bit for bit (equal times merge alike).
+bool sameKeyTimes(const std::vector<float>* a, const std::vector<float>& b) {
+    return a && (a == &b || (a->size() == b.size() && std::memcmp(a->data(), b.data(), b.size() * sizeof(float)) == 0));
+}
+
 // The time grid: every key time of both sides, on the output timeline, inside the output's span [lo, hi].
 // Channels of one animation mostly share their time grids: each distinct grid is merged in once.
 struct TimeGrid {
@@ -225,7 +231,7 @@ struct TimeGrid {
     // Merges in one channel's key times (a source's mapped to the output timeline); times closer than
     // 1e-9 (relative) count as one.
     void add(const std::vector<float>& keys, bool source) {
-        if (last && *last == keys) return;
+        if (sameKeyTimes(last, keys)) return;
         last = &keys;
         grid.clear();
         for (float s : keys) {
@@ -251,7 +257,7 @@ struct TimeGrid {
         for (double t : out.oneSidedKeyTimes(lo, hi)) grid.push_back(std::nextafter(t, -1e300));
         last = nullptr;
         for (const Track* t : outputs) {
-            if (last && *last == t->times) continue;
+            if (sameKeyTimes(last, t->times)) continue;
             last = &t->times;
             for (float s : t->times) grid.push_back(double(s));
         }
