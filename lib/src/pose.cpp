@@ -480,20 +480,26 @@ void PosePlayer::pose(std::size_t j) {
     for (const Step& st : steps_) {
         const glm::dmat4* local = &local_[st.node];
         if (st.animated) {
-            const RestNode& r = rig_.nodes[st.node];
-            glm::dvec3 t = r.translation, s = r.scale;
-            Quat q = r.rotation;
+            // The rest parts only where no channel sets them: a big rig's rest nodes are far in memory.
+            glm::dvec3 t, s;
+            Quat q;
             if (st.channel[0] >= 0) {
                 const double* v = block + st.at[0] + j * 3;
                 t = {v[0], v[1], v[2]};
+            } else {
+                t = rig_.nodes[st.node].translation;
             }
             if (st.channel[1] >= 0) {
                 const double* v = block + st.at[1] + j * 4;
                 q = fromXYZW(v[0], v[1], v[2], v[3]);
+            } else {
+                q = rig_.nodes[st.node].rotation;
             }
             if (st.channel[2] >= 0) {
                 const double* v = block + st.at[2] + j * 3;
                 s = {v[0], v[1], v[2]};
+            } else {
+                s = rig_.nodes[st.node].scale;
             }
             if (st.parent >= 0 && affine_) {  // the common case: a child TRS node
                 composeUnder(world_[std::size_t(st.parent)], t, q, s, world_[st.node], st.rotationAsStored);
