@@ -66,6 +66,7 @@ struct Scene {
     std::vector<SkinReach> reach;
     std::vector<glm::dmat4> js, jo;       // joint matrices, scratch
     std::vector<double> noWeights;
+    std::vector<double> jointTerms;       // skinBound's per joint, scratch
 
     void at(double t) {
         src.evaluate(t);
@@ -95,7 +96,9 @@ struct Scene {
     // over its joints of (W_s - W_o) inverseBind p_s + W_o inverseBind (p_s - p_o), p_s and p_o its two
     // morphed positions: per joint, |W_s - W_o| (its reach, widened by the morph offsets, through the
     // inverse bind) plus the translation difference, plus the joint matrix times the morph difference.
-    double skinBound(std::size_t which) {
+    // `perJoint` (when given) gets each joint's term of the bound, what any vertex it moves can move
+    // with it (by weight): skinExact skips the vertices whose terms cannot reach a figure.
+    double skinBound(std::size_t which, std::vector<double>* perJoint = nullptr) {
         const SkinnedMesh& m = skins.meshes[skinIndex[which]];
         const Skin& s = skins.skins[std::size_t(m.skin)];
         const SkinReach& r = reach[which];
@@ -110,6 +113,7 @@ struct Scene {
             }
         }
         double worst = 0.0;
+        if (perJoint) perJoint->assign(s.joints.size(), 0.0);
         for (std::size_t j = 0; j < s.joints.size(); ++j) {
             if (r.jointReach[j] < 0.0) continue;  // moves no vertex
             const glm::dmat4& ws = src.world(s.joints[j]);
@@ -118,18 +122,31 @@ struct Scene {
             double e = frobenius3(d) * (r.jointReach[j] + r.jointScale[j] * morphed) + glm::length(glm::dvec3(d[3]));
             if (morphDiff > 0.0) e += frobenius3(wo * s.inverseBind[j]) * morphDiff;
             worst = std::max(worst, e);
+            if (perJoint) (*perJoint)[j] = e;
         }
         return r.weightSum * worst;
     }
     // The exact largest displacement (and where) at the current time.
-    double skinExact(std::size_t which, std::size_t* vertex) {
+    // With `perJoint` (skinBound's terms at this time) and a mesh without morph targets, a vertex whose
+    // weighted terms cannot reach `atLeast` is not skinned: the result is exact wherever it reaches
+    // `atLeast`, and below it otherwise (where the sweep needs no more).
+    double skinExact(std::size_t which, std::size_t* vertex, const std::vector<double>* perJoint = nullptr, double atLeast = 0.0) {
         const SkinnedMesh& m = skins.meshes[skinIndex[which]];
         const bool same = sameMorph(m);
         jointMatrices(skins.skins[std::size_t(m.skin)], same);
         const std::vector<double>& ws = src.weights(m.node);
         const std::vector<double>& wo = out.weights(m.node);
+        const bool prune = perJoint && atLeast > 0.0 && m.targets.empty();
         double best = -1.0;
         for (std::size_t v = 0; v < m.positions.size(); ++v) {
+            if (prune) {
+                double reach = 0.0;  // |sum of w (W_s - W_o) inverseBind p| <= sum of |w| times the joint's term
+                for (int i = 0; i < m.influences; ++i) {
+                    const float w = m.weights[v][std::size_t(i)];
+                    if (w != 0.0f) reach += std::abs(double(w)) * (*perJoint)[m.joints[v][std::size_t(i)]];
+                }
+                if (reach * (1.0 + 1e-9) < atLeast) continue;
+            }
             const double d = same ? glm::length(skinVertex(m, v, js, ws)) : glm::length(skinVertex(m, v, js, ws) - skinVertex(m, v, jo, wo));
             if (d > best) best = d, *vertex = v;
         }
@@ -305,9 +322,10 @@ void measureGridTime(Scene& scene, Chunk& ch, std::vector<std::atomic<double>>& 
                      double t) {
     for (std::size_t w = 0; w < result.skins.size(); ++w) {
         Best& b = ch.skins[w];
-        if (scene.skinBound(w) * (1.0 + 1e-9) < std::max(b.value, known[w].load(std::memory_order_relaxed))) continue;
+        const double toBeat = std::max(b.value, known[w].load(std::memory_order_relaxed));
+        if (scene.skinBound(w, &scene.jointTerms) * (1.0 + 1e-9) < toBeat) continue;
         std::size_t vertex = 0;
-        const double v = scene.skinExact(w, &vertex);
+        const double v = scene.skinExact(w, &vertex, &scene.jointTerms, toBeat);
         if (v > b.value) b.value = v, b.time = t, b.at = ti, b.vertex = vertex, raiseKnown(known[w], v);
     }
     for (std::size_t p = 0; p < result.nodes.size(); ++p) {
@@ -338,7 +356,7 @@ std::vector<Chunk> sweepChunks(const Scene& sc, const Players& players, const st
             std::lock_guard<std::mutex> g(poolLock);
             if (!pool.empty()) held = std::move(pool.back()), pool.pop_back();
         }
-        if (!held) held.reset(new Scene{sc.rig, sc.skins, players.source(), players.output(), sc.skinIndex, sc.propNodes, sc.reach, {}, {}, {}});
+        if (!held) held.reset(new Scene{sc.rig, sc.skins, players.source(), players.output(), sc.skinIndex, sc.propNodes, sc.reach, {}, {}, {}, {}});
         Scene& scene = *held;
         Chunk& ch = chunks[c];
         ch.skins.assign(result.skins.size(), Best{});
@@ -465,7 +483,7 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
                           storedSources,
                           played ? RotationPlayback::Authored : RotationPlayback::QuantizedAsStored,
                           played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored};
-    Scene sc{rig, skins, players.source(), players.output(), {}, {}, {}, {}, {}, {}};
+    Scene sc{rig, skins, players.source(), players.output(), {}, {}, {}, {}, {}, {}, {}};
     selectMeasured(sc, shellDistance, result);
     if (result.skins.empty() && result.nodes.empty()) return result;
     double lo = 1e300, hi = -1e300;  // the output's span
