@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstring>
 #include <iterator>
 #include <memory>
@@ -20,10 +21,13 @@ namespace {
 // vertices it moves in its own space, |inverseBind * p| (-1 where it moves none: a vertex at the
 // joint's origin still moves with its translation), and the size of its inverse bind's 3x3 part (how
 // far a morph offset reaches there); the largest weight sum; each morph target's longest offset.
+// And, per joint, the vertices it moves (a nonzero weight): [jointVertexStart[j], jointVertexStart[j+1])
+// of jointVertices, in vertex order.
 struct SkinReach {
     std::vector<double> jointReach, jointScale;
     double weightSum = 0.0;
     std::vector<double> targetReach;
+    std::vector<std::uint32_t> jointVertexStart, jointVertices;
 };
 
 double frobenius3(const glm::dmat4& m);
@@ -47,6 +51,16 @@ SkinReach reachOf(const SkinnedMesh& m, const Skin& s) {
         }
         r.weightSum = std::max(r.weightSum, sum);
     }
+    r.jointVertexStart.assign(s.joints.size() + 1, 0);
+    for (std::size_t v = 0; v < m.positions.size(); ++v)
+        for (int i = 0; i < m.influences; ++i)
+            if (m.weights[v][std::size_t(i)] != 0.0f) ++r.jointVertexStart[m.joints[v][std::size_t(i)] + 1u];
+    for (std::size_t j = 0; j < s.joints.size(); ++j) r.jointVertexStart[j + 1] += r.jointVertexStart[j];
+    r.jointVertices.resize(r.jointVertexStart.back());
+    std::vector<std::uint32_t> next(r.jointVertexStart.begin(), r.jointVertexStart.end() - 1);
+    for (std::size_t v = 0; v < m.positions.size(); ++v)
+        for (int i = 0; i < m.influences; ++i)
+            if (m.weights[v][std::size_t(i)] != 0.0f) r.jointVertices[next[m.joints[v][std::size_t(i)]]++] = std::uint32_t(v);
     return r;
 }
 
@@ -67,6 +81,8 @@ struct Scene {
     std::vector<glm::dmat4> js, jo;       // joint matrices, scratch
     std::vector<double> noWeights;
     std::vector<double> jointTerms;       // skinBound's per joint, scratch
+    std::vector<std::uint32_t> stamp, candidates;  // skinExact's vertices to skin, scratch
+    std::uint32_t stampNow = 0;
 
     void at(double t) {
         src.evaluate(t);
@@ -126,6 +142,14 @@ struct Scene {
         }
         return r.weightSum * worst;
     }
+    template <int kInfluences>
+    static double reachOf(const SkinnedMesh& m, std::size_t v, const std::vector<double>& perJoint) {
+        const std::array<float, 8>& w = m.weights[v];
+        const std::array<std::uint16_t, 8>& j = m.joints[v];
+        double reach = 0.0;
+        for (int i = 0; i < kInfluences; ++i) reach += std::abs(double(w[std::size_t(i)])) * perJoint[j[std::size_t(i)]];
+        return reach;
+    }
     // The exact largest displacement (and where) at the current time.
     // With `perJoint` (skinBound's terms at this time) and a mesh without morph targets, a vertex whose
     // weighted terms cannot reach `atLeast` is not skinned: the result is exact wherever it reaches
@@ -136,20 +160,36 @@ struct Scene {
         jointMatrices(skins.skins[std::size_t(m.skin)], same);
         const std::vector<double>& ws = src.weights(m.node);
         const std::vector<double>& wo = out.weights(m.node);
-        const bool prune = perJoint && atLeast > 0.0 && m.targets.empty();
+        const bool prune = perJoint && atLeast > 0.0 && m.targets.empty() && m.positions.size() < std::size_t(UINT32_MAX);
         double best = -1.0;
-        for (std::size_t v = 0; v < m.positions.size(); ++v) {
-            if (prune) {
-                double reach = 0.0;  // |sum of w (W_s - W_o) inverseBind p| <= sum of |w| times the joint's term
-                for (int i = 0; i < m.influences; ++i) {
-                    const float w = m.weights[v][std::size_t(i)];
-                    if (w != 0.0f) reach += std::abs(double(w)) * (*perJoint)[m.joints[v][std::size_t(i)]];
-                }
-                if (reach * (1.0 + 1e-9) < atLeast) continue;
-            }
+        auto consider = [&](std::size_t v) {
             const double d = same ? glm::length(skinVertex(m, v, js, ws)) : glm::length(skinVertex(m, v, js, ws) - skinVertex(m, v, jo, wo));
             if (d > best) best = d, *vertex = v;
+        };
+        if (!prune) {
+            for (std::size_t v = 0; v < m.positions.size(); ++v) consider(v);
+            return std::max(best, 0.0);
         }
+        // A vertex moves by at most the sum of |w| times its joints' terms, at most the largest weight sum
+        // times its largest term: only the vertices of joints whose term reaches atLeast / weightSum (with
+        // room for rounding) can reach atLeast. Those are taken in vertex order, each checked by its own sum
+        // (branch-free: a zero weight adds nothing, its joint index being in range as decodeSkins makes it;
+        // a NaN term makes the sum NaN, which skips nothing), so the first of equal maxima stays first.
+        const SkinReach& r = reach[which];
+        candidates.clear();
+        if (stamp.size() < m.positions.size()) stamp.assign(m.positions.size(), 0);
+        if (++stampNow == 0) std::fill(stamp.begin(), stamp.end(), 0), stampNow = 1;
+        const double hot = atLeast / (r.weightSum * (1.0 + 1e-6));
+        for (std::size_t j = 0; j + 1 < r.jointVertexStart.size(); ++j) {
+            if (!((*perJoint)[j] >= hot)) continue;
+            for (std::uint32_t k = r.jointVertexStart[j]; k < r.jointVertexStart[j + 1]; ++k) {
+                const std::uint32_t v = r.jointVertices[k];
+                if (stamp[v] != stampNow) stamp[v] = stampNow, candidates.push_back(v);
+            }
+        }
+        std::sort(candidates.begin(), candidates.end());
+        for (std::uint32_t v : candidates)
+            if (!((m.influences == 4 ? reachOf<4>(m, v, *perJoint) : reachOf<8>(m, v, *perJoint)) * (1.0 + 1e-9) < atLeast)) consider(v);
         return std::max(best, 0.0);
     }
     void prop(int node, double r, double* origin, double* shell) {
@@ -356,7 +396,7 @@ std::vector<Chunk> sweepChunks(const Scene& sc, const Players& players, const st
             std::lock_guard<std::mutex> g(poolLock);
             if (!pool.empty()) held = std::move(pool.back()), pool.pop_back();
         }
-        if (!held) held.reset(new Scene{sc.rig, sc.skins, players.source(), players.output(), sc.skinIndex, sc.propNodes, sc.reach, {}, {}, {}, {}});
+        if (!held) held.reset(new Scene{sc.rig, sc.skins, players.source(), players.output(), sc.skinIndex, sc.propNodes, sc.reach, {}, {}, {}, {}, {}, {}, 0});
         Scene& scene = *held;
         Chunk& ch = chunks[c];
         ch.skins.assign(result.skins.size(), Best{});
@@ -483,7 +523,7 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
                           storedSources,
                           played ? RotationPlayback::Authored : RotationPlayback::QuantizedAsStored,
                           played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored};
-    Scene sc{rig, skins, players.source(), players.output(), {}, {}, {}, {}, {}, {}, {}};
+    Scene sc{rig, skins, players.source(), players.output(), {}, {}, {}, {}, {}, {}, {}, {}, {}, 0};
     selectMeasured(sc, shellDistance, result);
     if (result.skins.empty() && result.nodes.empty()) return result;
     double lo = 1e300, hi = -1e300;  // the output's span
