@@ -377,26 +377,46 @@ void measureGridTime(Scene& scene, Chunk& ch, std::vector<std::atomic<double>>& 
     }
 }
 
+// Pairs of players for the tasks of one measurement (sweep chunks, refinements). A pair is costly to
+// make (a window of keys per stored channel, read on first use), so each serves one task after another,
+// on whichever thread takes it. What a pair was left at changes no value (PosePlayer plays any order of
+// times), only what it reads again.
+class ScenePool {
+public:
+    ScenePool(const Scene& model, const Players& players) : model_(model), players_(players) {}
+    std::unique_ptr<Scene> take() {
+        {
+            std::lock_guard<std::mutex> g(lock_);
+            if (!free_.empty()) {
+                std::unique_ptr<Scene> s = std::move(free_.back());
+                free_.pop_back();
+                return s;
+            }
+        }
+        return std::unique_ptr<Scene>(new Scene{model_.rig, model_.skins, players_.source(), players_.output(), model_.skinIndex,
+                                                model_.propNodes, model_.reach, {}, {}, {}, {}, {}, {}, 0});
+    }
+    void give(std::unique_ptr<Scene> s) {
+        std::lock_guard<std::mutex> g(lock_);
+        free_.push_back(std::move(s));
+    }
+
+private:
+    const Scene& model_;
+    const Players& players_;
+    std::mutex lock_;
+    std::vector<std::unique_ptr<Scene>> free_;
+};
+
 // The grid is swept in chunks, each by its own pair of players (a player's cursors are its own), the
 // channels evaluated for a block of grid times in one pass.
-std::vector<Chunk> sweepChunks(const Scene& sc, const Players& players, const std::vector<double>& times, const PoseDeviation& result,
-                               int threads) {
+std::vector<Chunk> sweepChunks(ScenePool& pool, const std::vector<double>& times, const PoseDeviation& result, int threads) {
     std::vector<std::atomic<double>> known(result.skins.size());
     for (std::atomic<double>& k : known) k.store(-1.0, std::memory_order_relaxed);
     const std::size_t chunkCount = std::min<std::size_t>(times.size(), std::size_t(std::max(threads, 1)) * 4);
     std::vector<Chunk> chunks(chunkCount);
-    // A pair of players is costly to make (a window of keys per stored channel, read on first use): a
-    // pair serves one chunk after another, on whichever thread takes it. What the pair was left at
-    // changes no value (PosePlayer plays any order of times), only what it reads again.
-    std::mutex poolLock;
-    std::vector<std::unique_ptr<Scene>> pool;
     parallelFor(chunkCount, threads, [&](std::size_t c) {
-        std::unique_ptr<Scene> held;
-        {
-            std::lock_guard<std::mutex> g(poolLock);
-            if (!pool.empty()) held = std::move(pool.back()), pool.pop_back();
-        }
-        if (!held) held.reset(new Scene{sc.rig, sc.skins, players.source(), players.output(), sc.skinIndex, sc.propNodes, sc.reach, {}, {}, {}, {}, {}, {}, 0});
+        std::unique_ptr<Scene> held = pool.take();
         Scene& scene = *held;
         Chunk& ch = chunks[c];
         ch.skins.assign(result.skins.size(), Best{});
@@ -414,8 +434,7 @@ std::vector<Chunk> sweepChunks(const Scene& sc, const Players& players, const st
             scene.out.pose(j);
             measureGridTime(scene, ch, known, result, ti, times[ti]);
         }
-        std::lock_guard<std::mutex> g(poolLock);
-        pool.push_back(std::move(held));
+        pool.give(std::move(held));
     });
     return chunks;
 }
@@ -460,14 +479,33 @@ void refineBeside(const std::vector<double>& times, std::size_t ti, F&& f, doubl
     }
 }
 
-// Every skin's figure refined beside its worst grid time; then the joint weighing most on its worst
-// vertex, which names where to look.
-void refineSkins(Scene& sc, const std::vector<double>& times, const std::vector<std::size_t>& worstAt, PoseDeviation& result) {
+// Every skin's figure refined beside its worst grid time, as refineBeside does (the gap before it, then
+// the one after), the gaps searched at once, each by a pair of players from the pool; then the joint
+// weighing most on its worst vertex, which names where to look.
+void refineSkins(Scene& sc, ScenePool& pool, const std::vector<double>& times, const std::vector<std::size_t>& worstAt, PoseDeviation& result,
+                 int threads) {
+    struct Found {
+        bool searched = false;
+        double value = 0.0, time = 0.0;
+    };
+    std::vector<Found> found(result.skins.size() * 2);  // per skin, the gap before and the gap after
+    parallelFor(found.size(), threads, [&](std::size_t task) {
+        const std::size_t w = task / 2, ti = worstAt[w];
+        const std::size_t other = task % 2 == 0 ? (ti ? ti - 1 : ti) : std::min(ti + 1, times.size() - 1);
+        if (other == ti) return;
+        std::unique_ptr<Scene> scene = pool.take();
+        std::size_t vertex = 0;
+        Found& f = found[task];
+        f.time = goldenMax(std::min(times[ti], times[other]), std::max(times[ti], times[other]), 24,
+                           [&](double t) { scene->at(t); return scene->skinExact(w, &vertex); }, &f.value);
+        f.searched = true;
+        pool.give(std::move(scene));
+    });
     for (std::size_t w = 0; w < result.skins.size(); ++w) {
         SkinDeviation& d = result.skins[w];
-        std::size_t vertex = d.vertex;
         double bestTime = d.atTime, bestValue = d.max;
-        refineBeside(times, worstAt[w], [&](double t) { sc.at(t); return sc.skinExact(w, &vertex); }, &bestValue, &bestTime);
+        for (const Found& f : {found[2 * w], found[2 * w + 1]})
+            if (f.searched && f.value > bestValue) bestValue = f.value, bestTime = f.time;
         if (bestValue > d.max) {
             d.max = bestValue, d.atTime = bestTime;
             sc.at(bestTime);
@@ -531,8 +569,9 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
         if (t->keyCount()) lo = std::min(lo, t->startTime()), hi = std::max(hi, t->endTime());
     if (lo > hi) return result;
     const std::vector<double> times = timeGrid(lo, hi, players, sc.out, played);
-    const WorstAt worst = mergeChunks(sweepChunks(sc, players, times, result, threads), times, result);
-    refineSkins(sc, times, worst.skins, result);
+    ScenePool pool(sc, players);
+    const WorstAt worst = mergeChunks(sweepChunks(pool, times, result, threads), times, result);
+    refineSkins(sc, pool, times, worst.skins, result, threads);
     refineProps(sc, times, worst.props, result);
     return result;
 }
