@@ -181,7 +181,10 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
     for (int i : rig.order) {
         const std::size_t k = std::size_t(i);
         const bool asStored = trs[k][1] >= 0 && channels_[std::size_t(trs[k][1])].asStored;
-        steps_.push_back({k, rig.nodes[k].parent, animated_[k], trs[k], {0, 0, 0}, asStored});
+        std::array<std::size_t, 3> at{0, 0, 0};
+        for (std::size_t p = 0; p < 3; ++p)
+            if (trs[k][p] >= 0) at[p] = channels_[std::size_t(trs[k][p])].offset;
+        steps_.push_back({k, rig.nodes[k].parent, animated_[k], trs[k], at, asStored});
     }
     // What nothing animates stays at rest: composed once.
     for (std::size_t k = 0; k < n; ++k) {
@@ -276,26 +279,27 @@ void PosePlayer::prepare(const double* times, std::size_t count) {
     };
     std::array<WindowGroup, kTimeGroupsCompared> windowGroups;
     std::size_t windowGroupCount = 0;
+    // One pass over the channels (a big rig's are far in memory): a group's first channel comes before the
+    // others, so its intervals are found when they need them.
     for (std::size_t i = 0; i < channels_.size(); ++i) {
         Channel& c = channels_[i];
-        if (!c.window) continue;
-        cover(c, s0, s1, ahead);
-        sameTimes_[i] = -1;
-        if (!playsIntervals(c)) continue;
-        const WindowGroup mine{c.window->stored->times.get(), c.window->first, c.window->keys.keyCount(), i};
-        for (std::size_t g = 0; g < windowGroupCount && sameTimes_[i] < 0; ++g)
-            if (windowGroups[g].times == mine.times && windowGroups[g].first == mine.first && windowGroups[g].keys == mine.keys)
-                sameTimes_[i] = int(windowGroups[g].channel);
-        if (sameTimes_[i] >= 0) continue;
-        sameTimes_[i] = int(i);
-        windowGroups[windowGroupCount < kTimeGroupsCompared ? windowGroupCount++ : kTimeGroupsCompared - 1] = mine;
-    }
-    for (std::size_t i = 0; i < channels_.size(); ++i)
-        if (sameTimes_[i] == int(i)) channels_[i].cursor.findIntervals(sourceTimes_.data(), count, intervals_[i]);
-    for (std::size_t i = 0; i < channels_.size(); ++i) {
-        Channel& c = channels_[i];
+        if (c.window) {
+            cover(c, s0, s1, ahead);
+            sameTimes_[i] = -1;
+            if (playsIntervals(c)) {
+                const WindowGroup mine{c.window->stored->times.get(), c.window->first, c.window->keys.keyCount(), i};
+                for (std::size_t g = 0; g < windowGroupCount && sameTimes_[i] < 0; ++g)
+                    if (windowGroups[g].times == mine.times && windowGroups[g].first == mine.first && windowGroups[g].keys == mine.keys)
+                        sameTimes_[i] = int(windowGroups[g].channel);
+                if (sameTimes_[i] < 0) {
+                    sameTimes_[i] = int(i);
+                    windowGroups[windowGroupCount < kTimeGroupsCompared ? windowGroupCount++ : kTimeGroupsCompared - 1] = mine;
+                }
+            }
+        }
         double* out = block_.data() + c.offset * count;
         if (sameTimes_[i] >= 0) {
+            if (sameTimes_[i] == int(i)) c.cursor.findIntervals(sourceTimes_.data(), count, intervals_[i]);
             const KeyIntervals& iv = intervals_[std::size_t(sameTimes_[i])];
             if (c.asStored) evaluateAsStored(c, iv, count, out);
             else c.cursor.evaluate(iv, count, out);
@@ -305,9 +309,6 @@ void PosePlayer::prepare(const double* times, std::size_t count) {
             c.cursor.evaluate(sourceTimes_.data(), count, out);
         }
     }
-    for (Step& st : steps_)
-        for (int p = 0; p < 3; ++p)
-            if (st.channel[std::size_t(p)] >= 0) st.at[std::size_t(p)] = channels_[std::size_t(st.channel[std::size_t(p)])].offset * count;
 }
 
 void PosePlayer::evaluateAsStored(Channel& c, std::size_t count, double* out) {
@@ -484,19 +485,19 @@ void PosePlayer::pose(std::size_t j) {
             glm::dvec3 t, s;
             Quat q;
             if (st.channel[0] >= 0) {
-                const double* v = block + st.at[0] + j * 3;
+                const double* v = block + st.at[0] * count_ + j * 3;
                 t = {v[0], v[1], v[2]};
             } else {
                 t = rig_.nodes[st.node].translation;
             }
             if (st.channel[1] >= 0) {
-                const double* v = block + st.at[1] + j * 4;
+                const double* v = block + st.at[1] * count_ + j * 4;
                 q = fromXYZW(v[0], v[1], v[2], v[3]);
             } else {
                 q = rig_.nodes[st.node].rotation;
             }
             if (st.channel[2] >= 0) {
-                const double* v = block + st.at[2] + j * 3;
+                const double* v = block + st.at[2] * count_ + j * 3;
                 s = {v[0], v[1], v[2]};
             } else {
                 s = rig_.nodes[st.node].scale;

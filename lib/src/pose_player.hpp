@@ -129,7 +129,8 @@ private:
     TimeMap map_;
     double lo_, hi_;
     // The nodes in rig order, parents first, with what pose() needs of each: the channel of its
-    // translation, rotation and scale (or -1), and where their values start in a prepared block.
+    // translation, rotation and scale (or -1), and where their values start in a prepared block (in
+    // doubles per prepared time: the channels' offsets).
     struct Step {
         std::size_t node;
         int parent;
