@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "retime/rotation.hpp"
 #include "kernels.hpp"
@@ -134,6 +135,8 @@ bool Cursor::playsIntervals() const {
 
 void Cursor::findIntervals(const double* t, std::size_t count, KeyIntervals& out) {
     const Track& tr = *track_;
+    if (tr.keyCount() < 2 || !(double(tr.times.front()) < double(tr.times.back())))
+        throw std::logic_error("Cursor::findIntervals needs two keys, the first before the last");
     const double first = tr.times.front(), last = tr.times.back();
     out.where.resize(count), out.key.resize(count), out.u.resize(count);
     for (std::size_t j = 0; j < count; ++j) {
@@ -174,6 +177,9 @@ void Cursor::evaluateLinear(const KeyIntervals& iv, std::size_t count, double* o
 }
 
 void Cursor::evaluate(const KeyIntervals& intervals, std::size_t count, double* out) {
+    // (playsIntervals() is the caller's to check once: it reads both end times, far in memory in a big sweep)
+    if (intervals.where.size() < count || (track_->components != 3 && track_->components != 4))
+        throw std::logic_error("Cursor::evaluate: the track does not play by these intervals");
     if (track_->components == 4) evaluateLinear<4>(intervals, count, out);
     else evaluateLinear<3>(intervals, count, out);
 }
