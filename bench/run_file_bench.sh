@@ -17,17 +17,28 @@ mkdir -p "$work"
 # warm-up round: interleaved, so that a host whose speed drifts over a minute (a shared VM's does) slows
 # them alike and their ratios hold. The clock is bash's own (EPOCHREALTIME, microseconds): a `date`
 # process per reading would add its start-up, a few ms here, to every figure and flatter the ratios to
-# the fast copy. Output goes to /dev/null.
+# the fast copy. Output goes to /dev/null. The median CPU milliseconds (user + system, from bash's `time`)
+# of each go to $work/cpu_medians in the same order: on a host whose neighbours come and go, CPU time drifts
+# less than wall time, so a change is judged by both.
+TIMEFORMAT='%3U %3S'
 medians() {
-  local -a times=()
-  local i c t0 t1
+  local -a times=() cpus=()
+  local i c t0 t1 user sys
   for c in "$@"; do eval "$c" >/dev/null 2>&1; done
   for ((i = 0; i < runs; ++i)); do
     for ((c = 1; c <= $#; ++c)); do
-      t0=${EPOCHREALTIME/[.,]/}; eval "${!c}" >/dev/null 2>&1; t1=${EPOCHREALTIME/[.,]/}
+      t0=${EPOCHREALTIME/[.,]/}; { time eval "${!c}" >/dev/null 2>&1; } 2>"$work/.cpu"; t1=${EPOCHREALTIME/[.,]/}
       times[c]+="$((t1 - t0)) "
+      read -r user sys <"$work/.cpu"
+      cpus[c]+="$(awk -v u="$user" -v s="$sys" 'BEGIN { printf "%.0f", (u + s) * 1e6 }') "
     done
   done
+  # (the CPU file first: the caller reads it once the wall figures' line has come)
+  for ((c = 1; c <= $#; ++c)); do
+    printf '%s\n' ${cpus[c]} | sort -n | awk '{a[NR]=$1} END {printf "%.1f ", a[int((NR+1)/2)]/1000}'
+  done >"$work/cpu_medians"
+  echo >>"$work/cpu_medians"
+  rm -f "$work/.cpu"
   for ((c = 1; c <= $#; ++c)); do
     printf '%s\n' ${times[c]} | sort -n | awk '{a[NR]=$1} END {printf "%.1f ", a[int((NR+1)/2)]/1000}'
   done
@@ -38,7 +49,7 @@ peak_kb() { /usr/bin/time -f '%M' "$@" 2>&1 >/dev/null | tail -1; }
 
 # Per scale: the read floor (cat to /dev/null) and a copy, the default run (which measures its error)
 # and the run with --no-measure, each as a ratio to the copy; peak RSS of both against the file size.
-declare -A runms nmms copyms
+declare -A runms nmms copyms runcpu nmcpu
 printf '%-6s %8s %8s %8s %9s %8s %8s %11s %8s %10s %13s %9s %10s\n' scale "file MB" "cat ms" "copy ms" "run ms" "run/copy" "run/cat" "no-meas ms" "nm/copy" "peak/file" "nm peak/file" "keys out" "keys/s nm"
 for scale in 1 4 16; do
   joints=$((100 * scale))
@@ -49,6 +60,7 @@ for scale in 1 4 16; do
   out="$(q "$tool") resample $(q "$f") -o $(q "$work/out_x$scale.glb") --fps 30 -q"
   read -r readfloor copy run nm < <(medians "cat $(q "$f")" "cp $(q "$f") $(q "$work/copy.glb")" "$out" "$out --no-measure")
   runms[$scale]=$run nmms[$scale]=$nm copyms[$scale]=$copy
+  read -r _ _ runcpu[$scale] nmcpu[$scale] <"$work/cpu_medians"
   peak=$(peak_kb "$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 -q)
   nmpeak=$(peak_kb "$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 -q --no-measure)
   keys=$("$tool" resample "$f" -o "$work/out_x$scale.glb" --fps 30 2>&1 | sed -n 's/.* -> \([0-9]*\) keys.*/\1/p')
@@ -64,6 +76,12 @@ for scale in 1 4 16; do
 done
 awk -v r1="${runms[1]}" -v r4="${runms[4]}" -v r16="${runms[16]}" -v n1="${nmms[1]}" -v n4="${nmms[4]}" -v n16="${nmms[16]}" 'BEGIN {
   printf "growth over x1: run x4 %.2f, x16 %.2f (target <= 16.5); --no-measure x4 %.2f, x16 %.2f\n", r4/r1, r16/r1, n4/n1, n16/n1 }'
+# The same in CPU time (user + system of both cores): what the work costs, whatever the neighbours do.
+for scale in 1 4 16; do
+  awk -v s="$scale" -v r="${runcpu[$scale]}" -v n="${nmcpu[$scale]}" 'BEGIN {
+    printf "x%-3s cpu: run %8.1f ms, --no-measure %7.1f ms, run / --no-measure %6.2f\n", s, r, n, r/n }'
+done
+awk -v r1="${runcpu[1]}" -v r16="${runcpu[16]}" 'BEGIN { printf "cpu growth over x1: run x16 %.2f\n", r16/r1 }'
 
 # gltfpack -af 30 (resampling animations at 30 fps) on the 1x file against the default run.
 gltfpack=${GLTFPACK:-$here/tests/corpus/node_modules/.bin/gltfpack}
