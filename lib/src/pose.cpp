@@ -311,13 +311,20 @@ void PosePlayer::prepare(const double* times, std::size_t count) {
     }
 }
 
+namespace {
+
+// A rotation key as stored, to doubles.
+void copyKey4(const Track& tr, std::size_t key, double* to) {
+    const float* v = tr.value(key);
+    for (int i = 0; i < 4; ++i) to[i] = v[i];
+}
+
+}  // namespace
+
 void PosePlayer::evaluateAsStored(Channel& c, std::size_t count, double* out) {
     const Track& tr = *c.asStored;
     const std::size_t n = tr.keyCount();
-    auto copy = [&](std::size_t key, double* to) {
-        const float* v = tr.value(key);
-        for (int i = 0; i < 4; ++i) to[i] = v[i];
-    };
+    auto copy = [&](std::size_t key, double* to) { copyKey4(tr, key, to); };
     for (std::size_t j = 0; j < count; ++j, out += 4) {
         const double s = sourceTimes_[j];
         if (!c.player) {
@@ -358,10 +365,7 @@ void PosePlayer::evaluateAsStored(Channel& c, std::size_t count, double* out) {
 void PosePlayer::evaluateAsStored(Channel& c, const KeyIntervals& iv, std::size_t count, double* out) {
     const Track& tr = *c.asStored;
     const std::size_t n = tr.keyCount();
-    auto copy = [&](std::size_t key, double* to) {
-        const float* v = tr.value(key);
-        for (int i = 0; i < 4; ++i) to[i] = v[i];
-    };
+    auto copy = [&](std::size_t key, double* to) { copyKey4(tr, key, to); };
     for (std::size_t j = 0; j < count; ++j, out += 4) {
         if (iv.where[j] == KeyIntervals::Before) copy(0, out);
         else if (iv.where[j] == KeyIntervals::AtOrAfterLast) copy(n - 1, out);
