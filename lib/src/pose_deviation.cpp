@@ -22,7 +22,7 @@ namespace {
 // joint's origin still moves with its translation), and the size of its inverse bind's 3x3 part (how
 // far a morph offset reaches there); the largest weight sum; each morph target's longest offset.
 // And, per joint, the vertices it moves (a nonzero weight): [jointVertexStart[j], jointVertexStart[j+1])
-// of jointVertices, in vertex order.
+// of jointVertices, in vertex order (none for a mesh too big for 32-bit indices).
 struct SkinReach {
     std::vector<double> jointReach, jointScale;
     double weightSum = 0.0;
@@ -51,6 +51,7 @@ SkinReach reachOf(const SkinnedMesh& m, const Skin& s) {
         }
         r.weightSum = std::max(r.weightSum, sum);
     }
+    if (m.positions.size() > std::size_t(UINT32_MAX) / 8) return r;  // (no vertex lists: every vertex is skinned)
     r.jointVertexStart.assign(s.joints.size() + 1, 0);
     for (std::size_t v = 0; v < m.positions.size(); ++v)
         for (int i = 0; i < m.influences; ++i)
@@ -142,8 +143,9 @@ struct Scene {
         }
         return r.weightSum * worst;
     }
+    // Vertex v's bound from skinBound's terms: the sum over its influences of |w| times the joint's term.
     template <int kInfluences>
-    static double reachOf(const SkinnedMesh& m, std::size_t v, const std::vector<double>& perJoint) {
+    static double weightedTerms(const SkinnedMesh& m, std::size_t v, const std::vector<double>& perJoint) {
         const std::array<float, 8>& w = m.weights[v];
         const std::array<std::uint16_t, 8>& j = m.joints[v];
         double reach = 0.0;
@@ -160,7 +162,7 @@ struct Scene {
         jointMatrices(skins.skins[std::size_t(m.skin)], same);
         const std::vector<double>& ws = src.weights(m.node);
         const std::vector<double>& wo = out.weights(m.node);
-        const bool prune = perJoint && atLeast > 0.0 && m.targets.empty() && m.positions.size() < std::size_t(UINT32_MAX);
+        const bool prune = perJoint && atLeast > 0.0 && m.targets.empty() && !reach[which].jointVertexStart.empty();
         double best = -1.0;
         auto consider = [&](std::size_t v) {
             const double d = same ? glm::length(skinVertex(m, v, js, ws)) : glm::length(skinVertex(m, v, js, ws) - skinVertex(m, v, jo, wo));
@@ -189,7 +191,7 @@ struct Scene {
         }
         std::sort(candidates.begin(), candidates.end());
         for (std::uint32_t v : candidates)
-            if (!((m.influences == 4 ? reachOf<4>(m, v, *perJoint) : reachOf<8>(m, v, *perJoint)) * (1.0 + 1e-9) < atLeast)) consider(v);
+            if (!((m.influences == 4 ? weightedTerms<4>(m, v, *perJoint) : weightedTerms<8>(m, v, *perJoint)) * (1.0 + 1e-9) < atLeast)) consider(v);
         return std::max(best, 0.0);
     }
     void prop(int node, double r, double* origin, double* shell) {
