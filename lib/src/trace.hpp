@@ -13,9 +13,9 @@ namespace retime {
 class StageTimer {
 public:
     StageTimer() : on_(std::getenv("RETIME_TRACE") != nullptr), last_(std::chrono::steady_clock::now()) {
-        if (on_) faults_ = faults();
+        if (on_) faults_ = faults(), cpu_ = cpuMs();
     }
-    // The stage's wall time and page faults (this machine's costliest event), the resident set after it.
+    // The stage's wall time, CPU time (user + system, all threads: over the wall time, how parallel it ran), page faults (this machine's costliest event), the resident set after it.
     void lap(const char* stage) {
         if (!on_) return;
         auto now = std::chrono::steady_clock::now();
@@ -29,9 +29,10 @@ public:
             std::fclose(f);
         }
         const long f = faults();
-        std::fprintf(stderr, "[trace] %-10s %8.2f ms  rss %7.1f MB  peak %7.1f MB  page faults %6ld\n", stage,
-                     std::chrono::duration<double, std::milli>(now - last_).count(), rss / 1024.0, peak / 1024.0, f - faults_);
-        faults_ = f;
+        const double cpu = cpuMs();
+        std::fprintf(stderr, "[trace] %-10s %8.2f ms  cpu %8.2f ms  rss %7.1f MB  peak %7.1f MB  page faults %6ld\n", stage,
+                     std::chrono::duration<double, std::milli>(now - last_).count(), cpu - cpu_, rss / 1024.0, peak / 1024.0, f - faults_);
+        faults_ = f, cpu_ = cpu;
         last_ = std::chrono::steady_clock::now();
     }
 
@@ -42,8 +43,16 @@ private:
         return usage.ru_minflt + usage.ru_majflt;
     }
 
+    static double cpuMs() {
+        struct rusage usage;
+        getrusage(RUSAGE_SELF, &usage);
+        auto ms = [](const timeval& t) { return double(t.tv_sec) * 1e3 + double(t.tv_usec) * 1e-3; };
+        return ms(usage.ru_utime) + ms(usage.ru_stime);
+    }
+
     bool on_;
     long faults_ = 0;
+    double cpu_ = 0.0;
     std::chrono::steady_clock::time_point last_;
 };
 
