@@ -100,6 +100,9 @@ private:
         const StoredChannel* stored;
         Track keys;
         std::size_t first = 0;
+        // playsIntervals of the keys held, found as they are read: a sweep asks at every block, and the
+        // answer lies in the keys' own allocation, one more cache miss per channel and block in a big rig.
+        bool intervals = false;
     };
     struct Channel {
         Cursor cursor;
@@ -122,6 +125,9 @@ private:
     // none, it finds its own): for channels held decoded, set once; for windows, at each prepare.
     std::vector<int> sameTimes_;
     std::vector<KeyIntervals> intervals_;  // of the channels others play by
+    // Per channel, its keys where the last prepared block ended, where the next one starts: fetched into
+    // the cache a few channels ahead, as in a big rig each channel's keys are a cache miss away.
+    std::vector<const float*> nextKeys_;
     void cover(Channel& c, double s0, double s1, std::size_t ahead);
 
     const Rig& rig_;

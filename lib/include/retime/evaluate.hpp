@@ -52,6 +52,8 @@ public:
             return t < double(times[key_ + 1]) ? key_ : ++key_;
         return seekFar(t);
     }
+    // The interval the last seek found.
+    std::size_t key() const { return key_; }
 
 private:
     std::size_t seekFar(double t);
