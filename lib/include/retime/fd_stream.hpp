@@ -1,6 +1,7 @@
 #pragma once
 // A std::streambuf onto a file descriptor that keeps the errno of the first failed write, so that a
 // full disk or a closed pipe is reported with its cause (an ostream only knows that it failed).
+#include <cstdint>
 #include <streambuf>
 #include <vector>
 
@@ -22,6 +23,7 @@ private:
     int fd_;
     std::vector<char> buf_;
     int error_ = 0;
+    std::uint64_t written_ = 0, writingBack_ = 0;  // bytes written; the first not yet sent to writeback
 };
 
 }  // namespace retime
