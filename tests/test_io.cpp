@@ -228,6 +228,37 @@ TEST(Decode, AnimationDataIsCopiedWithoutMappingItIn) {
     EXPECT_THROW(owned.copy(10, owned.size(), copied.data()), std::logic_error);
 }
 
+// The encoder's new buffer is pieces over the tracks' arrays: read in runs by the writer, joined (zeros
+// between) for anything that wants it whole, copied out of either way alike.
+TEST(Bytes, PiecesReadAsRunsAndJoinedWithZerosBetween) {
+    auto owner = std::make_shared<std::vector<std::vector<std::uint8_t>>>();
+    owner->push_back({1, 2, 3, 4, 5});
+    owner->push_back({6, 7, 8, 9});
+    const retime::Bytes b(owner, {{0, (*owner)[0].data(), 5}, {8, (*owner)[1].data(), 4}}, 14);
+    EXPECT_EQ(b.size(), 14u);
+    const std::vector<std::uint8_t> whole(b.begin(), b.end());
+    EXPECT_EQ(whole, (std::vector<std::uint8_t>{1, 2, 3, 4, 5, 0, 0, 0, 6, 7, 8, 9, 0, 0}));
+    const std::vector<retime::Bytes::Run> runs = b.runs(3, 7);  // bytes 3..9: the end of one piece, the start of the next
+    ASSERT_EQ(runs.size(), 2u);
+    EXPECT_EQ(runs[0].at, 0u);
+    EXPECT_EQ(runs[0].size, 2u);
+    EXPECT_EQ(runs[0].data, (*owner)[0].data() + 3);
+    EXPECT_EQ(runs[1].at, 5u);
+    EXPECT_EQ(runs[1].size, 2u);
+    EXPECT_EQ(runs[1].data, (*owner)[1].data());
+    EXPECT_TRUE(b.runs(5, 3).empty());  // only zeros
+    EXPECT_EQ(b.runs(12, 2).size(), 0u);
+    EXPECT_THROW(b.runs(10, 5), std::logic_error);
+    std::uint8_t out[6];
+    b.copy(4, 6, out);
+    EXPECT_EQ(std::vector<std::uint8_t>(out, out + 6), (std::vector<std::uint8_t>{5, 0, 0, 0, 6, 7}));
+    EXPECT_THROW(retime::Bytes(owner, {{0, (*owner)[0].data(), 5}, {4, (*owner)[1].data(), 4}}, 14), std::logic_error);  // overlapping
+    // Held in one block, one run.
+    const retime::Bytes plain(std::vector<std::uint8_t>{9, 8, 7});
+    ASSERT_EQ(plain.runs(1, 2).size(), 1u);
+    EXPECT_EQ(plain.runs(1, 2)[0].data, plain.data() + 1);
+}
+
 TEST(Convert, IsDeterministic) {
     fs::path dir = freshDir("determinism");
     std::vector<fs::path> written;

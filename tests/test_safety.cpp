@@ -168,6 +168,32 @@ TEST(Safety, LeftoversOfAKilledRunAreCleanedByTheNext) {
     EXPECT_FALSE(hasTemporaries(dir / "out"));
 }
 
+// Writes cut short (a signal, a nearly full disk) are resumed where they stopped: the same files, byte
+// for byte, whether a write takes everything or 777 bytes at a time (the GLB's pieces go by writev, the
+// .gltf's JSON and its buffer file by write and writev).
+TEST(Safety, ShortWritesGiveTheSameFiles) {
+    const fs::path dir = freshDir("short-writes");
+    for (const char* input : {"multi_clip.glb", "arm.gltf", "quantized.gltf"})
+        for (const char* ext : {"glb", "gltf"}) {
+            const std::string name = std::string("out.") + ext;
+            const fs::path whole = dir / "whole" / input, cut = dir / "cut" / input;
+            fs::create_directories(whole), fs::create_directories(cut);
+            ToolRun r = runTool({"resample", (samplesDir() / input).string(), "-o", (whole / name).string(), "--fps", "24", "-q"});
+            ASSERT_EQ(r.exitCode, 0) << r.err;
+            r = runTool({"resample", (samplesDir() / input).string(), "-o", (cut / name).string(), "--fps", "24", "-q"},
+                        {faultShim(), "RETIME_FAULT_SHORT_WRITES=777"});
+            ASSERT_EQ(r.exitCode, 0) << r.err;
+            std::size_t files = 0;
+            for (const fs::directory_entry& e : fs::directory_iterator(whole)) {
+                ++files;
+                ASSERT_TRUE(fs::exists(cut / e.path().filename())) << input << " " << e.path().filename();
+                EXPECT_EQ(readBytes(e.path()), readBytes(cut / e.path().filename())) << input << " " << e.path().filename();
+            }
+            EXPECT_EQ(files, std::size_t(std::distance(fs::directory_iterator(cut), fs::directory_iterator())));
+            fs::remove_all(whole), fs::remove_all(cut);
+        }
+}
+
 TEST(Safety, FullDiskLeavesNothingBehind) {
     fs::path dir = freshDir("full-disk");
     fs::path arm = copyArm(dir / "in");

@@ -80,28 +80,58 @@ const char* typeName(int components) {
     return nullptr;
 }
 
-// The output's animation bytes, in one block of huge-page memory sized up front (page faults, not the
-// copying, are what a large output costs on some machines); growing past the estimate moves to a larger block.
+// What the pieces of a plain output buffer point into: the clips' arrays and the integers of quantized
+// rotations, kept as long as the document holds the buffer.
+struct PieceOwner {
+    std::vector<Clip> clips;
+    std::vector<std::vector<std::uint8_t>> ints;  // (moving a vector keeps its bytes where they are)
+};
+
+// The output's animation bytes. Uncompressed (`pieced`), pieces over the arrays that hold them, written
+// from there: a copy into a new block would cost its page faults (on some machines more than the writing)
+// and as much memory again as the tracks. Compressed, one block of huge-page memory per group, sized up
+// front; growing past the estimate moves to a larger block.
 struct Blob {
+    explicit Blob(bool pieced = false) : pieced(pieced) {}
+    bool pieced;
     std::shared_ptr<PageBuffer> buffer = std::make_shared<PageBuffer>();
+    std::vector<Bytes::Piece> pieces;
     std::size_t used = 0;
     void reserve(std::size_t n) {
-        if (n <= buffer->size()) return;
+        if (pieced || n <= buffer->size()) return;
         auto bigger = std::make_shared<PageBuffer>(n);
         if (used) std::memcpy(bigger->data(), buffer->data(), used);
         buffer = std::move(bigger);
     }
+    // Pieced, `p` must stay where it is as long as the buffer is used.
     void append(const std::uint8_t* p, std::size_t n) {
+        if (pieced) {
+            if (n) pieces.push_back({used, p, n});
+            used += n;
+            return;
+        }
         if (used + n > buffer->size()) reserve(std::max(used + n, 2 * buffer->size()));
         if (n) std::memcpy(buffer->data() + used, p, n);
         used += n;
     }
     void pad4() {
+        if (pieced) {
+            used = (used + 3) & ~std::size_t(3);  // zeros between pieces
+            return;
+        }
         static const std::uint8_t zeros[4] = {0, 0, 0, 0};
         append(zeros, (4 - used % 4) % 4);
     }
     std::size_t size() const { return used; }
     bool empty() const { return used == 0; }
+    // The bytes appended at `offset` (the start of an append).
+    const std::uint8_t* at(std::size_t offset) const {
+        if (!pieced) return buffer->data() + offset;
+        auto it = std::lower_bound(pieces.begin(), pieces.end(), offset, [](const Bytes::Piece& p, std::size_t o) { return p.offset < o; });
+        if (it == pieces.end() || it->offset != offset) throw std::logic_error("Blob::at: no piece starts there");
+        return it->data;
+    }
+    // (compressed groups only)
     const std::uint8_t* data() const { return buffer->data(); }
 };
 
@@ -121,8 +151,13 @@ struct GroupKey {
 // The new animation data: one blob of floats (compressed: one per group), accessors over it, equal arrays
 // stored once.
 struct Packer {
-    explicit Packer(bool grouped) : grouped(grouped), blobs(grouped ? 0 : 1), groups(grouped ? 0 : 1) {}
+    // Uncompressed with `owner`, the blob is pieces over the owner's arrays (and the integers it keeps there).
+    explicit Packer(bool grouped, std::shared_ptr<PieceOwner> owner = nullptr)
+        : grouped(grouped), owner(std::move(owner)), groups(grouped ? 0 : 1) {
+        if (!grouped) blobs.emplace_back(this->owner != nullptr);
+    }
     bool grouped;             // EXT_meshopt_compression: a blob per group, in the order groups were made
+    std::shared_ptr<PieceOwner> owner;
     std::vector<Blob> blobs;
     std::vector<GroupKey> groups;
     std::map<GroupKey, std::size_t> groupIndex;
@@ -183,7 +218,7 @@ struct Packer {
             auto [off, bytes] = ranges[it->second];
             const Json& a = accessors[it->second];
             if (bytes == n && groupOf[it->second] == g && required(a, "type") == typeName(components) && required(a, "componentType") == componentType &&
-                a.contains("min") == withMinMax && std::memcmp(blobs[g].data() + off, p, n) == 0)
+                a.contains("min") == withMinMax && (n == 0 || std::memcmp(blobs[g].at(off), p, n) == 0))
                 return it->second;
         }
         if (!type) {
@@ -206,6 +241,10 @@ struct Packer {
         }
         ranges.emplace_back(blob.size(), n);
         filterBits.push_back(filter == MeshoptFilter::None ? 0 : bits);
+        if (blob.pieced && !ints.empty()) {
+            owner->ints.push_back(std::move(ints));
+            p = owner->ints.back().data();
+        }
         blob.append(p, n);
         accessors.push_back(std::move(a));
         groupOf.push_back(g);
@@ -251,14 +290,6 @@ std::set<std::size_t> keptSourceAccessors(const Json& j, const std::vector<Clip>
                 kept.insert(required(s, "input").get<std::size_t>()), kept.insert(required(s, "output").get<std::size_t>());
             }
     return kept;
-}
-
-// The plain blob sized up front for every track's floats and the accessors' padding: one block, no moves.
-void reservePlainBlob(Blob& blob, const std::vector<Clip>& clips) {
-    std::size_t total = 0;
-    for (const Clip& c : clips)
-        for (const Track& t : c.tracks) total += (t.times.size() + t.values.size()) * 4;
-    blob.reserve(total + 16 * clips.size() + 4096);
 }
 
 // A sampler of a replaced animation: its two accessors (new ones, or with `stored` the document's own),
@@ -361,7 +392,7 @@ void rewriteAnimations(Json& animations, const std::set<std::size_t>& replaced, 
 
 // Uncompressed, the new data becomes a buffer of its own with one bufferView (appended to `addedViews`);
 // the writer lays buffers out anew. Returns the bytes written.
-std::size_t addPlainBuffer(Document& doc, Json& j, Blob& blob, std::vector<Json>& addedViews) {
+std::size_t addPlainBuffer(Document& doc, Json& j, Blob& blob, const std::shared_ptr<PieceOwner>& owner, std::vector<Json>& addedViews) {
     blob.pad4();
     const std::size_t written = blob.size();
     if (!blob.empty()) {
@@ -373,8 +404,7 @@ std::size_t addPlainBuffer(Document& doc, Json& j, Blob& blob, std::vector<Json>
         Json buffer = Json::object();
         buffer["byteLength"] = blob.size();
         j["buffers"].push_back(std::move(buffer));
-        const std::uint8_t* data = blob.data();
-        doc.buffers.emplace_back(blob.buffer, data, blob.size());
+        doc.buffers.emplace_back(owner, std::move(blob.pieces), blob.size());
     }
     return written;
 }
@@ -479,11 +509,15 @@ std::size_t compressedBytes(const std::vector<Track>& tracks) {
     return bytes + compressed.size();
 }
 
-std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, const EncodeOptions& options) {
+std::size_t encodeAnimations(Document& doc, std::vector<Clip> given, const EncodeOptions& options) {
     Json& j = doc.json;
-    if (clips.empty()) return 0;
-    const std::set<std::size_t> replaced = replacedAnimations(j, clips);
+    if (given.empty()) return 0;
     const bool compress = options.compression == Compression::Meshopt;
+    // Uncompressed, the new buffer is pieces over the tracks' own arrays: the clips move into what keeps them.
+    auto owner = std::make_shared<PieceOwner>();
+    owner->clips = std::move(given);
+    const std::vector<Clip>& clips = owner->clips;
+    const std::set<std::size_t> replaced = replacedAnimations(j, clips);
     const std::map<std::string, bool> had = addMissingArrays(j, compress);
     Json& animations = j["animations"];
 
@@ -491,8 +525,7 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, cons
     // channels written back as stored keep theirs.
     const AnimationOnly dropped = animationOnly(j, replaced, keptSourceAccessors(j, clips));
 
-    Packer packer(compress);
-    if (!compress) reservePlainBlob(packer.blobs[0], clips);
+    Packer packer(compress, compress ? nullptr : owner);
     NewSamplers samplers = encodeTracks(animations, clips, packer, compress);
 
     // Place the new accessors, renumber every reference to kept ones.
@@ -502,7 +535,7 @@ std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, cons
 
     std::vector<Json> addedViews;
     std::size_t written = 0;
-    if (!compress) written = addPlainBuffer(doc, j, packer.blobs[0], addedViews);
+    if (!compress) written = addPlainBuffer(doc, j, packer.blobs[0], owner, addedViews);
     else if (!packer.accessors.empty()) written = addCompressedBuffers(doc, j, packer, addedViews);
     placeNewViews(j, dropped.views, std::move(addedViews), acc, packer);
     dropAddedEmptyArrays(j, had);

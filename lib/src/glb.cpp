@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "retime/fd_stream.hpp"
+
 #define XXH_INLINE_ALL
 #include <xxhash.h>
 
@@ -15,6 +17,24 @@ static void put32(std::ostream& out, std::uint32_t v) {
 
 void writeSegments(std::ostream& out, const BinLayout& bin, std::size_t paddedSize) {
     static const char zeros[4] = {0, 0, 0, 0};
+    if (auto* fd = dynamic_cast<FdStreamBuf*>(out.rdbuf())) {
+        // A file: the segments (a buffer's pieces, thousands of them) go to the kernel as they lie.
+        static const char gap[4096] = {};
+        std::vector<FdStreamBuf::Run> runs;
+        runs.reserve(2 * bin.segments.size() + 1);
+        std::size_t at = 0;
+        auto pad = [&](std::size_t n) {
+            for (std::size_t k; n; n -= k) runs.push_back({gap, k = std::min(n, sizeof gap)});
+        };
+        for (const BinLayout::Segment& s : bin.segments) {
+            if (s.offset > at) pad(s.offset - at);
+            runs.push_back({s.data, s.size});
+            at = s.offset + s.size;
+        }
+        if (paddedSize > at) pad(paddedSize - at);
+        if (!fd->putRuns(runs)) out.setstate(std::ios::badbit);
+        return;
+    }
     std::size_t at = 0;
     for (const BinLayout::Segment& s : bin.segments) {
         if (s.offset > at) out.write(zeros, std::streamsize(s.offset - at));

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "retime/document.hpp"
+
 namespace retime {
 
 constexpr std::uint32_t kGlbMagic = 0x46546C67, kJsonChunk = 0x4E4F534A, kBinChunk = 0x004E4942;
@@ -27,6 +29,13 @@ struct BinLayout {
         segments.push_back({size, data, n});
         size += n;
         return segments.back().offset;
+    }
+    // `length` bytes given as runs at their places in them (Bytes::runs), zeros between.
+    std::size_t place(const std::vector<Bytes::Run>& runs, std::size_t length) {
+        const std::size_t start = align4(size);
+        for (const Bytes::Run& r : runs) segments.push_back({start + r.at, r.data, r.size});
+        size = start + length;
+        return start;
     }
 };
 

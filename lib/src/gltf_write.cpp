@@ -235,7 +235,7 @@ std::vector<fs::path> writeKeepingLayout(const Document& doc, const fs::path& pa
     std::ostream& out = set.create(path);
     if (format == FileFormat::Glb) {
         BinLayout bin;
-        if (buffers > 0 && !required(j, "buffers")[0].contains("uri")) bin.place(doc.buffers.at(0).data(), doc.buffers[0].size());
+        if (buffers > 0 && !required(j, "buffers")[0].contains("uri")) bin.place(doc.buffers.at(0).runs(0, doc.buffers[0].size()), doc.buffers[0].size());
         writeGlb(out, j, bin);
     } else {
         out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
@@ -262,7 +262,8 @@ std::vector<std::pair<std::size_t, std::size_t>> placeBufferViews(const Document
             throw std::logic_error("bufferView outside its buffer at write time");
         auto key = std::make_tuple(b, off, len);
         auto it = placed.find(key);
-        std::size_t at = it != placed.end() ? it->second : layout.place(doc.buffers[b].data() + off, len);
+        const Bytes& bytes = doc.buffers[b];
+        std::size_t at = it != placed.end() ? it->second : layout.place(bytes.runs(off, len), len);
         placed.emplace(key, at);
         return at;
     };

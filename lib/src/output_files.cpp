@@ -6,6 +6,7 @@
 #include <sys/file.h>
 #include <sys/random.h>
 #include <sys/stat.h>
+#include <sys/uio.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -458,6 +459,14 @@ bool FdStreamBuf::drain() {
 // writeback to start (a pipe, a file system without it) the call fails and changes nothing.
 constexpr std::size_t kWritebackStep = std::size_t(4) << 20;
 
+void FdStreamBuf::wrote(std::size_t n) {
+    written_ += std::uint64_t(n);
+    if (written_ - writingBack_ >= kWritebackStep) {
+        ::sync_file_range(fd_, off64_t(writingBack_), off64_t(written_ - writingBack_), SYNC_FILE_RANGE_WRITE);
+        writingBack_ = written_;
+    }
+}
+
 bool FdStreamBuf::writeAll(const char* p, std::size_t n) {
     if (error_) return false;
     while (n) {
@@ -465,10 +474,34 @@ bool FdStreamBuf::writeAll(const char* p, std::size_t n) {
         if (w < 0 && errno == EINTR) continue;
         if (w <= 0) return error_ = w < 0 ? errno : EIO, false;
         p += w, n -= std::size_t(w);
-        written_ += std::uint64_t(w);
-        if (written_ - writingBack_ >= kWritebackStep) {
-            ::sync_file_range(fd_, off64_t(writingBack_), off64_t(written_ - writingBack_), SYNC_FILE_RANGE_WRITE);
-            writingBack_ = written_;
+        wrote(std::size_t(w));
+    }
+    return true;
+}
+
+bool FdStreamBuf::putRuns(const std::vector<Run>& runs) {
+    if (!drain()) return false;
+    constexpr std::size_t kBatch = 1024;  // IOV_MAX on Linux
+    std::vector<iovec> batch;
+    for (std::size_t first = 0; first < runs.size(); first += kBatch) {
+        batch.clear();
+        std::size_t bytes = 0;
+        for (std::size_t i = first; i < std::min(runs.size(), first + kBatch); ++i)
+            if (runs[i].size) batch.push_back({const_cast<void*>(runs[i].data), runs[i].size}), bytes += runs[i].size;
+        // A short write (a signal, a nearly full disk) resumes where it stopped.
+        iovec* at = batch.data();
+        std::size_t left = batch.size();
+        while (bytes) {
+            const ssize_t w = ::writev(fd_, at, int(left));
+            if (w < 0 && errno == EINTR) continue;
+            if (w <= 0) return error_ = w < 0 ? errno : EIO, false;
+            bytes -= std::size_t(w);
+            wrote(std::size_t(w));
+            for (std::size_t done = std::size_t(w); done;) {
+                const std::size_t k = std::min(done, at->iov_len);
+                at->iov_base = static_cast<char*>(at->iov_base) + k, at->iov_len -= k, done -= k;
+                if (at->iov_len == 0) ++at, --left;
+            }
         }
     }
     return true;

@@ -198,9 +198,9 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
         throw GateError(std::move(message), std::move(report));
     }
     StageTimer timer;
-    report.animationBytesOut = encodeAnimations(doc, outClips, EncodeOptions{o.reduce.compression});
+    // (the document's new buffer holds the clips' tracks from here, to the writing)
+    report.animationBytesOut = encodeAnimations(doc, std::move(outClips), EncodeOptions{o.reduce.compression});
     timer.lap("encode");
-    outClips.clear();
     WriteOptions write;
     write.replacesSource = o.inPlace && samePath(input, output);
     write.format = o.outputFormat;

@@ -729,7 +729,7 @@ ImportSummary applyTable(Document& doc, const Table& table, ImportMode mode) {
     }
     std::vector<Clip> list;
     for (auto& [a, c] : clips) list.push_back(std::move(c));
-    encodeAnimations(doc, list);
+    encodeAnimations(doc, std::move(list));
     return summary;
 }
 

@@ -5,6 +5,8 @@
 //   RETIME_FAULT_ENOSPC_PATH=TEXT      write(2)/writev(2) to a file whose path contains TEXT fail with
 //   RETIME_FAULT_ENOSPC_AFTER=BYTES    ENOSPC once BYTES (default 0) have been written to such files
 //   RETIME_FAULT_SIGNAL_ON_WRITE=N:SIG raise SIG at the N-th write to a temporary (".tmp") file
+//   RETIME_FAULT_SHORT_WRITES=N        write(2)/writev(2) to a temporary (".tmp") file write at most N bytes
+//                                      a call (as a signal or a nearly full disk may cut a write short)
 //   RETIME_FAULT_TRUNCATE_ON_WRITE=PATH at the first write to a temporary (".tmp") file, truncate PATH to
 //                                      a tenth of its size (a mapped input shrinking mid-run)
 //   RETIME_FAULT_TRUNCATE_ON_READ=TEXT the first read(2) or mmap(2) of a file whose path contains TEXT
@@ -117,6 +119,12 @@ static int writeFault(int fd, size_t size) {
     return 0;
 }
 
+// RETIME_FAULT_SHORT_WRITES's limit for a write to `fd` (0: none).
+static size_t shortWriteLimit(int fd) {
+    const long n = envLong("RETIME_FAULT_SHORT_WRITES", 0);
+    return n > 0 && fd > 2 && fdPathContains(fd, ".tmp") ? (size_t)n : 0;
+}
+
 ssize_t write(int fd, const void* buf, size_t size) {
     static ssize_t (*real)(int, const void*, size_t);
     if (!real) real = (ssize_t (*)(int, const void*, size_t))dlsym(RTLD_NEXT, "write");
@@ -124,6 +132,8 @@ ssize_t write(int fd, const void* buf, size_t size) {
         errno = ENOSPC;
         return -1;
     }
+    const size_t limit = shortWriteLimit(fd);
+    if (limit && size > limit) size = limit;
     return real(fd, buf, size);
 }
 
@@ -135,6 +145,18 @@ ssize_t writev(int fd, const struct iovec* iov, int count) {
     if (fd > 2 && writeFault(fd, size)) {
         errno = ENOSPC;
         return -1;
+    }
+    const size_t limit = shortWriteLimit(fd);
+    if (limit && size > limit && count > 0) {
+        // the first `limit` bytes of the list, the last element cut
+        struct iovec cut[64];
+        int n = 0;
+        for (size_t left = limit; n < count && n < 64 && left; ++n) {
+            cut[n] = iov[n];
+            if (cut[n].iov_len > left) cut[n].iov_len = left;
+            left -= cut[n].iov_len;
+        }
+        return real(fd, cut, n);
     }
     return real(fd, iov, count);
 }

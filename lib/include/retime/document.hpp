@@ -27,10 +27,30 @@ public:
     Bytes(std::shared_ptr<const void> owner, const std::uint8_t* data, std::size_t size, int file = -1, std::uint64_t fileOffset = 0)
         : owner_(std::move(owner)), data_(data), size_(size), file_(file), fileOffset_(fileOffset) {}
 
-    const std::uint8_t* data() const { return data_; }
+    // Pieces at their offsets in `size` bytes, zeros between, each kept alive by `owner`: the encoder's
+    // new animation buffer, made of the tracks' own arrays, which the writer writes as they are.
+    struct Piece {
+        std::size_t offset;
+        const std::uint8_t* data;
+        std::size_t size;
+    };
+    Bytes(std::shared_ptr<const void> owner, std::vector<Piece> pieces, std::size_t size);
+
+    // Pieced bytes are joined into one block the first time something asks for them whole (the report
+    // page decoding an output in memory); the writer takes them as runs instead.
+    const std::uint8_t* data() const { return pieces_ ? joined() : data_; }
     std::size_t size() const { return size_; }
-    const std::uint8_t* begin() const { return data_; }
-    const std::uint8_t* end() const { return data_ + size_; }
+    const std::uint8_t* begin() const { return data(); }
+    const std::uint8_t* end() const { return data() + size_; }
+
+    // [offset, offset + length), which must lie inside, as the runs of bytes it is made of, in order:
+    // `at` from the range's start; the zeros between pieces are left out. One run for bytes in one block.
+    struct Run {
+        std::size_t at;
+        const std::uint8_t* data;
+        std::size_t size;
+    };
+    std::vector<Run> runs(std::size_t offset, std::size_t length) const;
 
     // Copies [offset, offset + length), which must lie inside, to `to`. Large ranges of a mapped file are
     // read with pread: the kernel copies them from its page cache, so the process never maps those pages
@@ -43,7 +63,10 @@ public:
 
 private:
     void copy(std::size_t offset, std::size_t length, void* to, bool alwaysPread) const;
+    struct Pieces;
+    const std::uint8_t* joined() const;
 
+    std::shared_ptr<const Pieces> pieces_;
     std::shared_ptr<const void> owner_;
     const std::uint8_t* data_ = nullptr;
     std::size_t size_ = 0;

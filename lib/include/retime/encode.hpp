@@ -31,7 +31,10 @@ struct EncodeOptions {
 // (ReduceOptions::compression, lib/src/meshopt_encode.hpp), so a reader decodes exactly the values that
 // were measured; a track without one is stored losslessly. Each stream is decoded again before it is
 // kept: one that does not give back the values is Error(Internal).
-std::size_t encodeAnimations(Document& doc, const std::vector<Clip>& clips, const EncodeOptions& options = {});
+//
+// The clips are taken (moved in by a caller done with them, else copied): uncompressed, the new buffer is
+// made of their tracks' own arrays, written out from there rather than copied into a block of its own.
+std::size_t encodeAnimations(Document& doc, std::vector<Clip> clips, const EncodeOptions& options = {});
 
 // The bytes one clip's tracks take with Compression::Meshopt: the streams encodeAnimations would write for
 // them alone (grouped, filtered and deduplicated as it does) and their accessors' JSON. What the compact

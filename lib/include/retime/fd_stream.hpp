@@ -12,6 +12,14 @@ public:
     explicit FdStreamBuf(int fd, std::size_t bufferSize = 1 << 16);
     int error() const { return error_; }  // 0, or the errno of the first failure
 
+    // Runs of bytes (a buffer's pieces), after what is buffered: handed to the kernel a thousand at a
+    // time (writev), not copied through the buffer. False once a write has failed.
+    struct Run {
+        const void* data;
+        std::size_t size;
+    };
+    bool putRuns(const std::vector<Run>& runs);
+
 protected:
     int_type overflow(int_type c) override;
     std::streamsize xsputn(const char* s, std::streamsize n) override;
@@ -20,6 +28,7 @@ protected:
 private:
     bool drain();
     bool writeAll(const char* p, std::size_t n);
+    void wrote(std::size_t n);
     int fd_;
     std::vector<char> buf_;
     int error_ = 0;
