@@ -181,7 +181,8 @@ struct Packer {
     static std::uint64_t hash(const std::uint8_t* p, std::size_t n, std::uint64_t salt) { return XXH3_64bits_withSeed(p, n, salt); }
 
     // Returns the accessor's position in `accessors`. Floats are stored as FLOAT, or (rotations) as
-    // normalized SHORT or BYTE when `storage` says so; every accessor starts 4-byte aligned.
+    // normalized SHORT or BYTE when `storage` says so; every accessor starts 4-byte aligned. With a pieced
+    // blob, `values` must be an array the owner keeps (a track of its clips).
     std::size_t add(const std::vector<float>& values, int components, bool withMinMax, ValueStorage storage = ValueStorage::Float,
                     MeshoptFilter filter = MeshoptFilter::None, int bits = 0) {
         std::vector<std::uint8_t> ints;
