@@ -4,7 +4,7 @@
 #include <random>
 
 #include "retime/deviation.hpp"
-#include "pose_player.hpp"
+#include "measure/pose_player.hpp"
 #include "retime/evaluate.hpp"
 #include "retime/hemisphere.hpp"
 #include "retime/pose.hpp"

@@ -1,48 +1,57 @@
 get_target_property(TINYGLTF_INCLUDE_DIRS TinyGLTF::TinyGLTF INTERFACE_INCLUDE_DIRECTORIES)
 
 add_library(retime STATIC
-  src/error.cpp
-  src/track.cpp
-  src/rotation.cpp
-  src/evaluate.cpp
-  src/rate.cpp
-  src/resample.cpp
-  src/hemisphere.cpp
-  src/metric.cpp
-  src/reduce.cpp
-  src/quantize.cpp
-  src/deviation.cpp
-  src/pose.cpp
-  src/skin.cpp
-  src/pose_deviation.cpp
-  src/gltf_read.cpp
-  src/decode.cpp
-  src/json_check.cpp
-  src/meshopt.cpp
-  src/meshopt_encode.cpp
-  src/pointer_targets.cpp
-  src/encode.cpp
-  src/refs.cpp
-  src/glb.cpp
-  src/gltf_write.cpp
-  src/output_files.cpp
-  src/resources.cpp
-  src/json_text.cpp
-  src/compact.cpp
-  src/lookup.cpp
-  src/preflight.cpp
-  src/gates.cpp
-  src/measure.cpp
-  src/pipeline.cpp
-  src/report.cpp
-  src/batch.cpp
-  src/inspect.cpp
-  src/table.cpp
-  src/plot.cpp
-  src/report_page.cpp
-  src/preview.cpp
-  src/manifest.cpp
-  src/memory.cpp
+  # core
+  src/core/error.cpp
+  src/core/track.cpp
+  src/core/rotation.cpp
+  src/core/evaluate.cpp
+  src/core/rate.cpp
+  src/core/metric.cpp
+  src/core/pointer_targets.cpp
+  src/core/lookup.cpp
+  src/core/memory.cpp
+  src/core/json_parse.cpp
+  # boundary
+  src/boundary/output_files.cpp
+  src/boundary/resources.cpp
+  # read
+  src/read/gltf_read.cpp
+  src/read/decode.cpp
+  src/read/json_check.cpp
+  src/read/meshopt.cpp
+  src/read/refs.cpp
+  src/read/glb.cpp
+  src/read/json_text.cpp
+  # measure
+  src/measure/deviation.cpp
+  src/measure/pose.cpp
+  src/measure/skin.cpp
+  src/measure/pose_deviation.cpp
+  src/measure/measure.cpp
+  # transform
+  src/transform/resample.cpp
+  src/transform/hemisphere.cpp
+  src/transform/reduce.cpp
+  src/transform/quantize.cpp
+  src/transform/meshopt_encode.cpp
+  src/transform/compact.cpp
+  # write
+  src/write/encode.cpp
+  src/write/gltf_write.cpp
+  # run
+  src/run/preflight.cpp
+  src/run/gates.cpp
+  src/run/pipeline.cpp
+  src/run/batch.cpp
+  src/run/manifest.cpp
+  # report
+  src/report/report.cpp
+  src/report/inspect.cpp
+  src/report/table.cpp
+  src/report/plot.cpp
+  src/report/report_page.cpp
+  src/report/preview.cpp
 )
 # The preview player (viewer/): three.js, GLTFLoader and the Draco decoder from npm, pinned by the lock file,
 # bundled by esbuild into a generated source, so the tool carries its player and needs no file at run time.
@@ -59,6 +68,7 @@ add_custom_command(
   VERBATIM)
 target_sources(retime PRIVATE ${RETIME_PLAYER_SOURCE})
 target_include_directories(retime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_include_directories(retime PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(retime SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIRS})
 # tinygltf is compiled into gltf_read.cpp (see there); only Draco is linked.
 target_link_libraries(retime PUBLIC glm::glm nlohmann_json::nlohmann_json PRIVATE draco::draco_static meshoptimizer::meshoptimizer Threads::Threads OpenSSL::Crypto)

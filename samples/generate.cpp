@@ -10,7 +10,7 @@
 #include <draco/compression/encode.h>
 #include <draco/mesh/mesh.h>
 
-#include "base64.hpp"
+#include "boundary/base64.hpp"
 #include "builder.hpp"
 #include "retime/gltf_write.hpp"
 #include "retime/rotation.hpp"

@@ -1,5 +1,8 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
+# The suites share tests/support (file builders, hostile inputs, CLI helpers); the white-box ones also
+# reach the library's internal headers (lib/src/<stage>/), named with their stage folder.
+include_directories(${CMAKE_CURRENT_SOURCE_DIR}/support ${PROJECT_SOURCE_DIR}/lib/src)
 
 # The Khronos glTF-Validator, pinned by validator/package-lock.json and installed by a fixture test.
 set(VALIDATOR_DIR ${CMAKE_CURRENT_SOURCE_DIR}/validator)
@@ -7,23 +10,26 @@ add_test(NAME validator_install COMMAND bash ${VALIDATOR_DIR}/install.sh)
 set_tests_properties(validator_install PROPERTIES FIXTURES_SETUP validator)
 
 add_executable(retime_tests
-  test_rotation.cpp
-  test_evaluate.cpp
-  test_resample.cpp
-  test_reduce.cpp
-  test_compact.cpp
-  test_job_key.cpp
-  test_metric.cpp
-  test_quantize.cpp
-  test_table.cpp
-  test_lookup.cpp
-  test_base64.cpp
-  test_json_members.cpp
+  unit/core/test_rotation.cpp
+  unit/core/test_evaluate.cpp
+  unit/transform/test_resample.cpp
+  unit/transform/test_reduce.cpp
+  unit/transform/test_compact.cpp
+  unit/run/test_job_key.cpp
+  unit/core/test_metric.cpp
+  unit/transform/test_quantize.cpp
+  unit/report/test_table.cpp
+  unit/core/test_lookup.cpp
+  unit/boundary/test_base64.cpp
+  unit/read/test_json_members.cpp
 )
 target_link_libraries(retime_tests PRIVATE retime GTest::gtest_main)
-# The lookup, base64 and Euler unwrapping tests are white-box: those are internal to the library.
-target_include_directories(retime_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
 gtest_discover_tests(retime_tests DISCOVERY_TIMEOUT 60)
+
+# Includes point down the stage order (core -> boundary -> read -> measure -> transform -> write -> run ->
+# report -> cli): no file includes a header of a later stage.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME layers COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
 
 # A static check, so the sanitizer build (scripts/sanitize.sh) leaves it to the main one.
 option(RETIME_CHECK_JSON_LOOKUPS "Compile lib/ and cli/ once more to check they make no const nlohmann key lookup" ON)
@@ -42,15 +48,14 @@ set(CORPUS_DIR ${CMAKE_CURRENT_BINARY_DIR}/corpus)
 add_test(NAME corpus_build COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/corpus/build.sh ${CORPUS_DIR})
 set_tests_properties(corpus_build PROPERTIES FIXTURES_SETUP corpus FIXTURES_REQUIRED validator TIMEOUT 600)
 
-add_executable(retime_file_tests support.cpp hostile.cpp test_io.cpp test_cli.cpp test_resample_files.cpp test_batch.cpp
-  test_safety.cpp test_boundary.cpp test_hostile.cpp test_deviation.cpp test_cli_scripting.cpp test_reduce_files.cpp test_inspect_tracks.cpp
-  test_table_import.cpp test_formats.cpp test_compress.cpp)
+add_executable(retime_file_tests support/support.cpp support/hostile.cpp files/test_io.cpp files/test_cli.cpp files/test_resample_files.cpp files/test_batch.cpp
+  files/test_safety.cpp files/test_boundary.cpp files/test_hostile.cpp unit/measure/test_deviation.cpp files/test_cli_scripting.cpp files/test_reduce_files.cpp files/test_inspect_tracks.cpp
+  files/test_table_import.cpp files/test_formats.cpp unit/transform/test_compress.cpp)
 target_link_libraries(retime_file_tests PRIVATE retime draco::draco meshoptimizer::meshoptimizer GTest::gtest_main)
 # White-box tests of the pose player and the shared-times cache, which are internal to the library, and
-# hostile.cpp's data: URIs (written with the library's internal base64 encoder), and the model of a web
+# support/hostile.cpp's data: URIs (written with the library's internal base64 encoder), and the model of a web
 # player's rotations the report's pose figures play the output by.
-target_sources(retime_file_tests PRIVATE test_played_rotations.cpp)
-target_include_directories(retime_file_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
+target_sources(retime_file_tests PRIVATE unit/measure/test_played_rotations.cpp)
 target_compile_definitions(retime_file_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"
@@ -61,10 +66,8 @@ target_compile_definitions(retime_file_tests PRIVATE
 add_dependencies(retime_file_tests gltf-retime generate_samples fault_shim)
 
 # Writes every hostile input into a folder (fuzzing seeds, manual checks).
-add_executable(make_hostile make_hostile.cpp hostile.cpp support.cpp)
+add_executable(make_hostile support/make_hostile.cpp support/hostile.cpp support/support.cpp)
 target_link_libraries(make_hostile PRIVATE retime draco::draco)
-# hostile.cpp writes data: URIs with the library's internal base64 encoder.
-target_include_directories(make_hostile PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
 target_compile_definitions(make_hostile PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"
@@ -80,7 +83,7 @@ add_test(NAME browser_pages COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/browser/run
          ${CMAKE_CURRENT_BINARY_DIR}/tmp/browser-pages)
 set_tests_properties(browser_pages PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 600 PASS_REGULAR_EXPRESSION "[0-9]+ passed, 0 failed")
 # The corpus tests: an executable of their own, so that only they wait for the corpus to be built.
-add_executable(retime_real_tests support.cpp test_real_files.cpp)
+add_executable(retime_real_tests support/support.cpp files/test_real_files.cpp)
 target_link_libraries(retime_real_tests PRIVATE retime draco::draco GTest::gtest_main)
 target_compile_definitions(retime_real_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"

@@ -1,5 +1,5 @@
 # The library never looks a member up with nlohmann's const operator[], whose missing-key case is an assert
-# that release builds drop (reading past the map); it calls `required` (lib/src/json_check.hpp) instead, so no
+# that release builds drop (reading past the map); it calls `required` (lib/src/read/json_check.hpp) instead, so no
 # header of ours needs to redefine JSON_ASSERT. Checked by compiling every source of lib/ and cli/ against a
 # copy of nlohmann/json.hpp, generated here, whose const key lookups are deprecated, with that warning an
 # error; and by a probe that such a lookup does fail there (so the check can fail).

@@ -1,8 +1,9 @@
 #pragma once
-// The run's file-system boundary for what a glTF names by URI. A crafted asset must not make the tool
-// read outside the folders the run was given, nor read anything but regular files: a resource URI is
-// resolved against the referring file's folder and opened beneath one of the read roots (that folder,
-// plus any the caller allows), with symlinks followed only where the kernel keeps them beneath the root.
+// The run's file-system boundary. Reads: a crafted asset must not make the tool read outside the folders
+// the run was given, nor read anything but regular files: a resource URI is resolved against the
+// referring file's folder and opened beneath one of the read roots (that folder, plus any the caller
+// allows), with symlinks followed only where the kernel keeps them beneath the root. Writes: files
+// appear whole or not at all (writeDocument in gltf_write.hpp, and writeFileAtomically below).
 #include <cstdint>
 #include <filesystem>
 #include <string>
@@ -17,5 +18,16 @@ struct ReadBoundary {
     // A resource (buffer or image file) larger than this is refused before it is read.
     std::uint64_t maxResourceBytes = std::uint64_t(2) << 30;
 };
+
+// True when both name the same file (or would, for paths not created yet).
+bool samePath(const std::filesystem::path& a, const std::filesystem::path& b);
+
+// Any file, with the same temporary-then-rename guarantee (reports, manifests) as writeDocument gives
+// (gltf_write.hpp).
+void writeFileAtomically(const std::filesystem::path& path, const void* data, std::size_t size);
+
+// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove this process's temporaries, then die by
+// the signal as before. For programs (the CLI); a library user with its own handlers may skip it.
+void installTempFileCleanup();
 
 }  // namespace retime

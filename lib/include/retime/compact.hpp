@@ -4,12 +4,13 @@
 // hemispheres re-aligned, constant channels collapsed to one key (or dropped where they hold their node's
 // rest value), one time grid shared where that is smaller, rotations quantized. The stage ACL calls
 // "compress a clip"; the pipeline only hands it the tracks and records what it did.
+#include <cstddef>
+#include <functional>
 #include <optional>
 #include <vector>
 
 #include "retime/deviation.hpp"
 #include "retime/document.hpp"
-#include "retime/encode.hpp"
 #include "retime/pose.hpp"
 #include "retime/reduce.hpp"
 #include "retime/skin.hpp"
@@ -53,6 +54,10 @@ struct CompactScene {
     const Skins* skins = nullptr;   // the meshes whose vertices bound the reduction (a vertex tolerance, or none given)
     double diagonal = 0.0;          // of the scene at rest: the default translation tolerance's scale
     std::vector<double> worldScales;  // per node, largestParentScales (pose.hpp); empty: 1 everywhere
+    // The bytes a layout of one clip's tracks takes as the writer stores it compressed (encode.hpp's
+    // compressedBytes, handed down by the caller since the writer is a later stage): reducing with
+    // Compression::Meshopt, the clip's layouts are weighed by it. Required there.
+    std::function<std::size_t(const std::vector<Track>&)> compressedBytes;
 };
 
 // Per channel, what compaction made of it.

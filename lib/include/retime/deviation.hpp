@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "retime/pose.hpp"
-#include "retime/resample.hpp"
+#include "retime/timing.hpp"
 #include "retime/skin.hpp"
 #include "retime/track.hpp"
 
@@ -63,7 +63,7 @@ struct PoseDeviation {
 
 // Plays every channel of one animation, source (at plan.map.toSource(t), clamped to the plan's source
 // range) against output, over the rig. This overload plays both by the compaction check's model; the
-// report's figures come from the internal one (lib/src/pose_player.hpp), by PoseModel::Played: the source
+// report's figures come from the internal one (lib/src/measure/pose_player.hpp), by PoseModel::Played: the source
 // as authored against the output as three.js plays it, which is the meaning of the report's vertex and
 // prop figures. Time grid: every source and output key time of the animation,
 // then golden-section refinement in the gaps beside each figure's worst time. A joint whose worst

@@ -10,9 +10,6 @@
 
 namespace retime {
 
-// How the new animation data is stored: plain accessors, or EXT_meshopt_compression bufferViews.
-enum class Compression { None, Meshopt };
-
 struct EncodeOptions {
     Compression compression = Compression::None;
 };
@@ -28,7 +25,7 @@ struct EncodeOptions {
 // whose compressed streams make one new buffer and whose decoded bytes lie in a fallback buffer without
 // data (`extensions.EXT_meshopt_compression.fallback`), so the extension is added to extensionsUsed and
 // extensionsRequired. Tracks are stored through the filter the compact stage rounded them to
-// (ReduceOptions::compression, lib/src/meshopt_encode.hpp), so a reader decodes exactly the values that
+// (ReduceOptions::compression, lib/src/transform/meshopt_encode.hpp), so a reader decodes exactly the values that
 // were measured; a track without one is stored losslessly. Each stream is decoded again before it is
 // kept: one that does not give back the values is Error(Internal).
 //

@@ -11,14 +11,12 @@
 #include <utility>
 #include <vector>
 
+#include "retime/boundary.hpp"
 #include "retime/document.hpp"
 
 namespace retime {
 
 enum class FileFormat { Gltf, Glb };
-
-// True when both name the same file (or would, for paths not created yet).
-bool samePath(const std::filesystem::path& a, const std::filesystem::path& b);
 
 // From the extension (.gltf; .glb, .vrm and .vrma are GLB; any case); nothing for anything else.
 std::optional<FileFormat> formatOf(const std::filesystem::path& path);
@@ -71,12 +69,5 @@ std::vector<std::filesystem::path> writeDocument(const Document& doc, const std:
 // The document as one self-contained GLB (buffers packed, external images embedded), in memory: what
 // `writeDocument(doc, "-")` would send, for pages that embed a file. Throws as writeDocument does.
 std::string glbBytes(const Document& doc);
-
-// Any file, with the same temporary-then-rename guarantee (reports, manifests).
-void writeFileAtomically(const std::filesystem::path& path, const void* data, std::size_t size);
-
-// Installs handlers for SIGINT, SIGTERM and SIGHUP that remove this process's temporaries, then die by
-// the signal as before. For programs (the CLI); a library user with its own handlers may skip it.
-void installTempFileCleanup();
 
 }  // namespace retime

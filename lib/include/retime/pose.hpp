@@ -1,6 +1,6 @@
 #pragma once
 // The node hierarchy at rest and what a track animates of it; the player that poses it at a time
-// (forward kinematics over the animation's channels) is internal, lib/src/pose_player.hpp.
+// (forward kinematics over the animation's channels) is internal, lib/src/measure/pose_player.hpp.
 #include <array>
 #include <memory>
 #include <optional>
@@ -9,7 +9,7 @@
 #include "retime/decode.hpp"
 #include "retime/document.hpp"
 #include "retime/evaluate.hpp"
-#include "retime/resample.hpp"
+#include "retime/timing.hpp"
 #include "retime/rotation.hpp"
 #include "retime/track.hpp"
 

@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "retime/rate.hpp"
+#include "retime/timing.hpp"
 #include "retime/track.hpp"
 
 namespace retime {
@@ -20,21 +21,6 @@ struct RetimeOptions {
     std::optional<double> trimStart; // source seconds; open side = the clip's own start / end
     std::optional<double> trimEnd;
     bool keepTrimTimes = false;
-};
-
-struct TimeMap {
-    double shift = 0.0;
-    double speed = 1.0;
-    double toSource(double t) const { return shift + t * speed; }
-    double toOutput(double s) const { return (s - shift) / speed; }
-};
-
-// What one clip's retime resolves to: the mapping and the kept source range.
-struct RetimePlan {
-    TimeMap map;
-    double sourceStart = 0.0;  // kept source range, inside the clip's range
-    double sourceEnd = 0.0;
-    std::optional<FrameRate> rate;
 };
 
 // Throws Error(Usage) (message fit for the user) when speed/duration are not positive and

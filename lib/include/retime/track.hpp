@@ -13,6 +13,9 @@ enum class TargetPath { Translation, Rotation, Scale, Weights, Pointer };
 // The EXT_meshopt_compression filter a track's values are stored through (meshopt_encode.hpp): its values
 // are then exactly what a reader decodes, so measuring them measures what plays.
 enum class MeshoptFilter { None, Quaternion, Exponential };
+// How a file's new animation data is stored (encode.hpp): plain accessors, or EXT_meshopt_compression
+// bufferViews.
+enum class Compression { None, Meshopt };
 
 const char* toString(Interpolation);
 const char* toString(TargetPath);

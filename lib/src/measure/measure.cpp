@@ -1,0 +1,23 @@
+#include "measure/measure.hpp"
+
+#include <algorithm>
+
+namespace retime {
+
+const Rig& MeasureScene::rig() {
+    if (!rig_) rig_ = rigOf(doc_);
+    return *rig_;
+}
+
+const Skins& MeasureScene::skins() {
+    if (!skins_) skins_ = decodeSkins(doc_);
+    return *skins_;
+}
+
+const std::vector<double>& MeasureScene::shells() {
+    if (shells_.empty())
+        for (const RestNode& n : rig().nodes) shells_.push_back(std::max(1.0, meshRadius(doc_, n.mesh)));
+    return shells_;
+}
+
+}  // namespace retime

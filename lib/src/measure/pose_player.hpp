@@ -1,0 +1,147 @@
+#pragma once
+// Playing channels over a rig (internal): the pose pass's player, which can read channels from the
+// file a window of keys at a time instead of holding them decoded (read/stored_channels.hpp).
+#include <map>
+#include <memory>
+#include <mutex>
+
+#include "read/stored_channels.hpp"
+#include "retime/decode.hpp"
+#include "retime/deviation.hpp"
+#include "retime/evaluate.hpp"
+#include "retime/pose.hpp"
+
+namespace retime {
+
+// Plays a set of tracks over a rig: evaluate(t) then world(n). `map` takes the player's time to the
+// tracks' time, clamped to [lo, hi] (a source played on the output timeline); the identity by default.
+// Non-decreasing times are cheap (cursors); any order works. For a sweep, prepare(times, n) evaluates
+// every channel at n times, one channel after the other, so each track's keys are read in one pass
+// rather than one cache miss per channel and time; pose(j) then sets up the j-th of them. The world
+// matrices are the same as evaluate(times[j]) gives. `stored` channels play as the tracks they were
+// decoded to: each holds the keys around the times asked for, and a sweep's block reads the next few
+// hundred at once.
+//
+// `rotations` says how rotation channels play (PoseModel below names the pairs the pose figures use): Authored, as glTF defines them (keys normalized, exact slerp, unit rotations); Player, as three.js
+// plays them (kernels::slerpFlat on the stored values, the matrix made from the quaternion as it is, the
+// stored key outside the keys and at STEP); QuantizedAsStored, Authored but for rotations stored as
+// normalized integers, which play as stored with a slerp wherever one can be computed (the compaction
+// check's model, unchanged so that what it decides does not change).
+enum class RotationPlayback { Authored, Player, QuantizedAsStored };
+
+class PosePlayer {
+public:
+    PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map = {},
+               double lo = -1e300, double hi = 1e300, const std::vector<StoredChannel>& stored = {},
+               RotationPlayback rotations = RotationPlayback::QuantizedAsStored);
+    void evaluate(double t);
+    void prepare(const double* times, std::size_t count);
+    void pose(std::size_t j);
+    const glm::dmat4& world(int node) const { return world_[std::size_t(node)]; }
+    // Morph weights of a node at the last evaluate(): animated ones, else the rest ones.
+    const std::vector<double>& weights(int node) const { return weights_[std::size_t(node)]; }
+    // Nodes some track moves (directly; descendants move with them).
+    const std::vector<bool>& animated() const { return animated_; }
+    // Times (on the player's timeline, inside [lo, hi]) of keys where a rotation plays one value just
+    // before the key and another at it, by RotationPlayback::Player: a key between a slerped and a lerped
+    // interval (stored there, normalized here), the first and last keys of lerped or CUBICSPLINE
+    // intervals (held as stored outside the keys). A player shows both: the figures look on both sides.
+    // STEP keys are left out: there the left side is the key before, which the sweep reaches inside the
+    // interval. Sorted, without repeats.
+    std::vector<double> oneSidedKeyTimes(double lo, double hi) const;
+    // Times (inside [lo, hi]) where a lerped rotation interval (RotationPlayback::Player) strays farthest
+    // from the exact slerp of its keys: for an arc of quaternion angle theta the normalized lerp's angle
+    // runs ahead of the slerp's by theta^3 u (1 - u) (1 - 2u) / 6 to leading order, largest at u = 1/2 -+
+    // 1/sqrt(12), where the sweep looks (key times alone would not see it: the lerp is exact there).
+    // Intervals whose largest difference is below 1e-16 (theta under 2e-5) are left out. Sorted, unique.
+    std::vector<double> lerpPeakTimes(double lo, double hi) const;
+
+private:
+    // The keys of a stored channel held now: [first, first + keys.keyCount()) of its times.
+    struct Window {
+        const StoredChannel* stored;
+        Track keys;
+        std::size_t first = 0;
+        // playsIntervals of the keys held, found as they are read: a sweep asks at every block, and the
+        // answer lies in the keys' own allocation, one more cache miss per channel and block in a big rig.
+        bool intervals = false;
+    };
+    struct Channel {
+        Cursor cursor;
+        NodeTarget target;
+        int components;
+        std::size_t offset;  // of its values in a prepared block, in doubles per prepared time
+        std::unique_ptr<Window> window;  // stored channels: the cursor plays window->keys
+        // Rotations played on their stored values (RotationPlayback Player, and QuantizedAsStored's
+        // quantized ones): the keys, and whether three.js's interval rules apply (Player) or the
+        // compaction model's (keys copied at key times, lerp only where no slerp can be computed).
+        const Track* asStored = nullptr;
+        bool player = false;
+        const Track* played = nullptr;  // what the cursor plays
+    };
+    void evaluateAsStored(Channel& c, std::size_t count, double* out);
+    void evaluateAsStored(Channel& c, const KeyIntervals& intervals, std::size_t count, double* out);
+    bool playsIntervals(const Channel& c) const;
+    void groupByTimes();
+    // Per channel, the channel whose KeyIntervals it plays by (the first with the same key times; -1:
+    // none, it finds its own): for channels held decoded, set once; for windows, at each prepare.
+    std::vector<int> sameTimes_;
+    std::vector<KeyIntervals> intervals_;  // of the channels others play by
+    // Per channel, its keys where the last prepared block ended, where the next one starts: fetched into
+    // the cache a few channels ahead, as in a big rig each channel's keys are a cache miss away.
+    std::vector<const float*> nextKeys_;
+    void cover(Channel& c, double s0, double s1, std::size_t ahead);
+
+    const Rig& rig_;
+    std::vector<Channel> channels_;
+    TimeMap map_;
+    double lo_, hi_;
+    // The nodes in rig order, parents first, with what pose() needs of each: the channel of its
+    // translation, rotation and scale (or -1), and where their values start in a prepared block (in
+    // doubles per prepared time: the channels' offsets).
+    struct Step {
+        std::size_t node;
+        int parent;
+        bool animated;
+        std::array<int, 3> channel;
+        std::array<std::size_t, 3> at;
+        bool rotationAsStored;
+    };
+    std::vector<Step> steps_;
+    bool hasOthers_ = false;              // channels of morph weights (or other node properties)
+    std::vector<std::vector<double>> weights_;
+    std::vector<glm::dmat4> local_, world_;  // local_ of a node nothing animates: its rest transform
+    std::vector<bool> animated_;
+    bool affine_ = true;
+    std::vector<double> block_;  // channel c's value at prepared time j: block_[c.offset * count_ + j * components]
+    std::vector<double> sourceTimes_;  // of the prepared times
+    std::size_t width_ = 0, count_ = 0;
+    static constexpr std::size_t kWindowKeys = 512;  // keys a sweep block reads at once per stored channel
+};
+
+// How the pose figures play the two sides' rotations.
+//   Played: what the report's skin and prop figures mean, and what the vertex gates check. The largest
+//     distance between the source as authored (its rotation keys normalized and slerped exactly on the
+//     short arc, as glTF defines LINEAR; STEP and CUBICSPLINE values normalized) and the output as
+//     three.js plays it: Quaternion.slerpFlat on the stored float32 or dequantized values (below dot
+//     0.9995 a slerp that does not normalize, from it a normalized lerp), the stored key before the
+//     first and from the last key on and at STEP keys, and the joint matrix made from the quaternion as
+//     it is (a key of length L draws (1 - L^2) I + L^2 R). Times are the output's float32 key times, the
+//     source's key times mapped to the output timeline, refinement between them, and the instant before
+//     each key where the output plays one value up to the key and another at it, so a figure is not
+//     below what a player shows at any time. Both sides are played in double precision, as three's
+//     JavaScript does; the GPU's float32 rounding of its inputs is not modelled.
+//   Compaction: the reducer's own check (compact.cpp, through the public measurePoseDeviation):
+//     both sides as authored but for rotations stored as normalized integers, which play as stored, with
+//     a slerp wherever one can be computed. Kept as it was, since what it decides is the output.
+enum class PoseModel { Played, Compaction };
+
+// measurePoseDeviation with more source channels read from the file a window of keys at a time, by
+// `model`: by default the report's, as the report's figures come from here (the public one without
+// stored channels plays by PoseModel::Compaction).
+PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
+                                   const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
+                                   const RetimePlan& plan, int threads, const std::vector<StoredChannel>& storedSources,
+                                   PoseModel model = PoseModel::Played);
+
+}  // namespace retime

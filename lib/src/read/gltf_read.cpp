@@ -1,0 +1,511 @@
+// The one translation unit that compiles tinygltf. Compiled here rather than linked from Debian's
+// libtinygltf.so because that build decodes images (re-encoding them on save) and lacks Draco: here it
+// is built with Draco decoding and without stb_image, and an image callback that keeps nothing, so image
+// bytes are never decoded. tinygltf only checks and loads; the writer patches our own copy of the JSON.
+// Everything else first: tiny_gltf.h includes nlohmann/json.hpp (and what it pulls in) under
+// `#pragma GCC visibility push(hidden)`, which would otherwise give those declarations hidden visibility.
+#include "retime/gltf_read.hpp"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <stdexcept>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <sstream>
+
+#include "retime/decode.hpp"
+#include "retime/error.hpp"
+#include "read/glb.hpp"
+#include "boundary/output_files.hpp"
+#include "boundary/page_buffer.hpp"
+#include "read/json_check.hpp"
+#include "read/meshopt.hpp"
+#include "read/refs.hpp"
+#include "boundary/resources.hpp"
+#include "core/trace.hpp"
+#include "boundary/uri.hpp"
+
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#define TINYGLTF_IMPLEMENTATION
+#define TINYGLTF_NO_STB_IMAGE
+#define TINYGLTF_NO_STB_IMAGE_WRITE
+#define TINYGLTF_NO_EXTERNAL_IMAGE
+#define TINYGLTF_ENABLE_DRACO
+#include <tiny_gltf.h>
+
+namespace retime {
+namespace {
+
+namespace fs = std::filesystem;
+
+
+std::uint32_t le32(const std::uint8_t* p) { return std::uint32_t(p[0]) | p[1] << 8 | p[2] << 16 | std::uint32_t(p[3]) << 24; }
+
+// The file's bytes: mapped, or for standard input read into memory. Pages of the mapping arrive as they
+// are touched (the JSON, meshes, images); the bulk of animation data is read with pread (Bytes::copy),
+// so it is never mapped in and never counts towards the process's memory. A file truncated while it is
+// mapped raises SIGBUS when a vanished page is touched; the handler installTempFileCleanup() installs
+// turns that into the one-line error and exit 4 (input changed while being read), naming the file.
+struct FileBytes {
+    PageBuffer bytes;  // standard input
+    void* mapped = nullptr;
+    std::size_t mappedSize = 0;
+    int fd = -1;       // of the mapped file, for pread
+    int watch = -1;
+    const std::uint8_t* data = nullptr;
+    std::size_t size = 0;
+    FileBytes() = default;
+    FileBytes(const FileBytes&) = delete;
+    FileBytes& operator=(const FileBytes&) = delete;
+    ~FileBytes() {
+        if (mapped) ::munmap(mapped, mappedSize);
+        if (fd >= 0) ::close(fd);
+        unwatchInput(watch);
+    }
+};
+
+// Standard input ("-"), read to its end.
+std::shared_ptr<const FileBytes> readStdin() {
+    std::vector<std::uint8_t> bytes;
+    std::uint8_t chunk[1 << 16];
+    for (;;) {
+        const ssize_t n = ::read(STDIN_FILENO, chunk, sizeof chunk);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) throw InputError(std::string("cannot read standard input: ") + std::strerror(errno));
+        if (n == 0) break;
+        bytes.insert(bytes.end(), chunk, chunk + n);
+    }
+    auto file = std::make_shared<FileBytes>();
+    if (!bytes.empty()) {
+        file->bytes = PageBuffer(bytes.size());
+        std::memcpy(file->bytes.data(), bytes.data(), bytes.size());
+        file->data = file->bytes.data();
+        file->size = bytes.size();
+    }
+    return file;
+}
+
+// An opened file, mapped. The mapping is private and read-only; `watch` names it for the SIGBUS handler.
+std::shared_ptr<const FileBytes> mapFile(OpenedFile opened, const fs::path& name) {
+    auto file = std::make_shared<FileBytes>();
+    const std::size_t size = std::size_t(opened.size());
+    if (opened.size() > SIZE_MAX) throw InputError("is too large to map");
+    file->fd = opened.release();
+    if (size > 0) {
+        void* p = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, file->fd, 0);
+        if (p == MAP_FAILED) throw InputError(std::string("cannot read: ") + std::strerror(errno));
+        file->mapped = p, file->mappedSize = size;
+        file->watch = watchInput(name);
+        ::madvise(p, size, MADV_SEQUENTIAL);
+        struct stat after;
+        if (::fstat(file->fd, &after) != 0 || std::size_t(after.st_size) != size)
+            throw InputError("input changed while being read (" + std::to_string(size) + " bytes when opened, " +
+                             std::to_string(after.st_size) + " now)");
+        file->data = static_cast<const std::uint8_t*>(p);
+        file->size = size;
+    }
+    return file;
+}
+
+std::shared_ptr<const FileBytes> readFileBytes(const fs::path& path) {
+    if (path == "-") return readStdin();
+    OpenedFile opened;
+    try {
+        opened = openRegularFile(path);
+    } catch (const InputError& e) {
+        if (std::string(e.what()) == "is a directory") throw InputError("is a directory, not a glTF file");
+        throw;
+    }
+    return mapFile(std::move(opened), path);
+}
+
+struct GlbChunks {
+    const std::uint8_t* json = nullptr;
+    std::size_t jsonSize = 0;
+    const std::uint8_t* bin = nullptr;
+    std::size_t binSize = 0;
+};
+
+GlbChunks splitGlb(const FileBytes& f) {
+    const std::uint8_t* b = f.data;
+    if (f.size < 20) throw InputError("truncated GLB: " + std::to_string(f.size) + " bytes, not even a header");
+    std::uint32_t version = le32(&b[4]), length = le32(&b[8]);
+    if (version != 2) throw InputError("unsupported GLB version " + std::to_string(version));
+    if (length > f.size)
+        throw InputError("truncated GLB: header says " + std::to_string(length) + " bytes, file has " +
+                         std::to_string(f.size));
+    if (length < 20) throw InputError("corrupt GLB: header says " + std::to_string(length) + " bytes");
+    // Bytes after the length the header gives are not part of the GLB (the validator only warns): ignored.
+    GlbChunks c;
+    std::uint64_t jsonLen = le32(&b[12]);
+    if (le32(&b[16]) != kJsonChunk) throw InputError("corrupt GLB: first chunk is not JSON");
+    if (20 + jsonLen > length) throw InputError("truncated GLB: JSON chunk runs past the end of the file");
+    c.json = &b[20];
+    c.jsonSize = jsonLen;
+    std::uint64_t at = 20 + jsonLen;
+    if (at % 4) throw InputError("corrupt GLB: JSON chunk length is not a multiple of 4");
+    if (at < length) {
+        if (at + 8 > length) throw InputError("truncated GLB: chunk header cut off");
+        std::uint64_t binLen = le32(&b[at]);
+        if (at + 8 + binLen > length) throw InputError("truncated GLB: BIN chunk runs past the end of the file");
+        if (le32(&b[at + 4]) == kBinChunk) c.bin = &b[at + 8], c.binSize = binLen;
+    }
+    return c;
+}
+
+void checkTopLevel(const Json& j) {
+    if (!j.is_object()) throw InputError("not a glTF file: the JSON is not an object");
+    auto asset = j.find("asset");
+    if (asset == j.end() || !asset->is_object() || !asset->contains("version") || !required(*asset, "version").is_string())
+        throw InputError("not a glTF file: no asset.version");
+    std::string version = required(*asset, "version");
+    if (version.rfind("2.", 0) != 0) throw InputError("unsupported glTF version " + version + " (need 2.x)");
+}
+
+// Every buffer's bytes: the GLB BIN chunk and external files borrowed from the read file, data: URIs
+// decoded. A buffer without bytes to read (a GLB placeholder without uri, a remote URI) is recorded as
+// unavailable, which is only an error once a bufferView in it is read. Missing files and short
+// buffers are reported here in plain words.
+void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, const GlbChunks* glb) {
+    const Json& j = doc.json;
+    auto it = j.find("buffers");
+    if (it == j.end()) return;
+    for (std::size_t i = 0; i < it->size(); ++i) {
+        const Json& b = (*it)[i];
+        std::string where = "buffers[" + std::to_string(i) + "]";
+        const std::uint64_t len = required(b, "byteLength").get<std::uint64_t>();
+        doc.bufferUnavailable.emplace_back();
+        if (!b.contains("uri")) {
+            if (!glb || i != 0) {
+                doc.buffers.emplace_back();
+                doc.bufferUnavailable.back() = where + " has no uri" + (glb ? " (a GLB placeholder)" : "");
+                continue;
+            }
+            if (glb->binSize < len)
+                throw InputError("GLB BIN chunk (" + std::to_string(glb->binSize) + " bytes) is shorter than " + where +
+                                 ".byteLength " + std::to_string(len));
+            doc.buffers.emplace_back(file, glb->bin, std::size_t(len), file->fd, std::uint64_t(glb->bin - file->data));
+            continue;
+        }
+        std::string uri = required(b, "uri");
+        if (isDataUri(uri)) {
+            std::vector<std::uint8_t> bytes;
+            if (!decodeDataUri(uri, &bytes)) throw InputError(where + " has a malformed data: URI");
+            if (bytes.size() < len)
+                throw InputError(where + " data: URI holds " + std::to_string(bytes.size()) + " bytes, fewer than its byteLength " +
+                                 std::to_string(len));
+            bytes.resize(std::size_t(len));
+            doc.buffers.emplace_back(std::move(bytes));
+            continue;
+        }
+        if (isRemoteUri(uri)) {
+            doc.buffers.emplace_back();
+            doc.bufferUnavailable.back() = where + " is remote ('" + uri + "'); gltf-retime reads local files only";
+            continue;
+        }
+        OpenedFile opened = doc.roots->open(uri, where);
+        const fs::path resolved = opened.path();
+        std::shared_ptr<const FileBytes> external = mapFile(std::move(opened), resolved);
+        if (external->size < len)
+            throw InputError("buffer file '" + uri + "' is shorter than " + where + ".byteLength (" +
+                             std::to_string(external->size) + " < " + std::to_string(len) + ")");
+        doc.buffers.emplace_back(external, external->data, std::size_t(len), external->fd, 0);
+    }
+}
+
+bool keepNoImage(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) {
+    return true;
+}
+
+std::string firstLine(const std::string& s) {
+    std::size_t start = s.find_first_not_of("\n ");
+    if (start == std::string::npos) return "unknown error";
+    return s.substr(start, s.find('\n', start) - start);
+}
+
+// tinygltf checks the structure of everything that is not animation and decodes Draco (so a corrupt
+// compressed mesh is caught). It gets that part only: a GLB in memory whose JSON has no animations and
+// has stand-ins for the accessors and bufferViews only animations use, and whose BIN holds just
+// the bufferViews something else uses. Its cost then follows the non-animation data, not the file size,
+// and tinygltf 2.7's refusal of channels without target.node (KHR_animation_pointer) never comes up.
+// tinygltf 2.7 trusts the Draco extension: a missing attribute id is a null dereference, an attribute
+// of more than four components overruns a four-value stack array, and an index accessor of another
+// component size copies past its three-index array. So each compressed mesh is decoded once here first
+// and checked against what the primitive's accessors say (which the extension requires anyway).
+void checkDracoPrimitives(const Document& doc) {
+    const Json& j = doc.json;
+    if (!j.contains("meshes")) return;
+    for (std::size_t m = 0; m < required(j, "meshes").size(); ++m) {
+        const Json& mesh = required(j, "meshes")[m];
+        for (std::size_t p = 0; p < required(mesh, "primitives").size(); ++p) {
+            const Json& prim = required(mesh, "primitives")[p];
+            const Json* exts = member(prim, "extensions");
+            const Json* ext = exts ? member(*exts, "KHR_draco_mesh_compression") : nullptr;
+            if (!ext) continue;
+            const std::string where = "mesh " + std::to_string(m) + " primitive " + std::to_string(p) + " KHR_draco_mesh_compression";
+            const std::size_t view = required(*ext, "bufferView").get<std::size_t>();
+            if (!viewReadable(doc, view)) continue;  // only an error where something reads it (skin.cpp)
+            const auto [data, length] = bufferViewBytes(doc, view);
+            draco::DecoderBuffer input;
+            input.Init(reinterpret_cast<const char*>(data), length);
+            draco::Decoder decoder;
+            auto decoded = decoder.DecodeMeshFromBuffer(&input);
+            if (!decoded.ok()) throw InputError(where + ": cannot decode the compressed mesh: " + decoded.status().error_msg_string());
+            const auto& dmesh = decoded.value();
+            for (auto& [name, id] : required(*ext, "attributes").items()) {
+                if (!required(prim, "attributes").contains(name))
+                    throw InputError(where + " compresses attribute " + name + ", which the primitive does not have");
+                const draco::PointAttribute* a = id.get<std::uint64_t>() <= 0x7fffffffu ? dmesh->GetAttributeByUniqueId(id.get<std::uint32_t>()) : nullptr;
+                if (!a)
+                    throw InputError(where + " attribute " + name + " refers to Draco attribute " + id.dump() +
+                                     ", which the compressed mesh does not have");
+                const Json& acc = required(j, "accessors")[required(required(prim, "attributes"), name).get<std::size_t>()];
+                const int components = typeComponents(required(acc, "type").get<std::string>());
+                if (components < 1 || components > 4 || a->num_components() != components)
+                    throw InputError(where + " attribute " + name + " has " + std::to_string(a->num_components()) +
+                                     " components in the compressed mesh, its accessor is " + required(acc, "type").get<std::string>());
+            }
+            if (const Json* indices = member(prim, "indices")) {
+                const int type = required(required(j, "accessors")[indices->get<std::size_t>()], "componentType").get<int>();
+                if (type != 5121 && type != 5123 && type != 5125)
+                    throw InputError(where + ": the indices accessor has componentType " + std::to_string(type) +
+                                     ", not UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
+                if (dmesh->num_faces() == 0) throw InputError(where + ": the compressed mesh has no faces for its indices");
+            }
+        }
+    }
+}
+
+void checkWithTinygltf(const Document& doc) {
+    checkDracoPrimitives(doc);
+    Json j = doc.json;
+    std::set<std::size_t> all;
+    for (std::size_t a = 0; j.contains("animations") && a < j["animations"].size(); ++a) all.insert(a);
+    AnimationOnly only = animationOnly(j, all);
+    j.erase("animations");
+    static const std::uint8_t zeros[64] = {};
+    BinLayout bin;
+    bin.place(zeros, sizeof zeros);  // what the stand-in bufferViews cover: one element of any accessor type
+    const Json standInView = Json{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", sizeof zeros}};
+    if (!j.contains("bufferViews")) j["bufferViews"] = Json::array();
+    // Views without data (in a buffer without uri, or a remote one) are only an error where the tool reads
+    // them; tinygltf gets stand-ins for them and for the accessors and Draco primitives that read them.
+    std::vector<bool> unreadable(j["bufferViews"].size(), false);
+    for (std::size_t v = 0; v < j["bufferViews"].size(); ++v) {
+        Json& bv = j["bufferViews"][v];
+        if (only.views[v] || !viewReadable(doc, v)) {
+            unreadable[v] = !only.views[v];
+            bv = standInView;
+            continue;
+        }
+        bv.erase("extensions");  // EXT_/KHR_meshopt_compression: the bytes placed below are the decoded ones
+        const std::size_t b = bv["buffer"].get<std::size_t>(), off = bv.value("byteOffset", std::size_t(0));
+        bv["buffer"] = 0;
+        bv["byteOffset"] = bin.place(doc.buffers[b].data() + off, bv["byteLength"].get<std::size_t>());
+    }
+    // tinygltf only needs the accessors meshes, skins and instancing read; the others (animation data,
+    // unused ones, which may even carry a type the spec does not know) become stand-ins. Accessors
+    // without a bufferView are all zeros in glTF, which tinygltf 2.7 refuses for mesh attributes: those
+    // outside Draco primitives get a stand-in view.
+    std::vector<bool> used(j.contains("accessors") ? j["accessors"].size() : 0, false), draco(used.size(), false);
+    forEachNonAnimationAccessorRef(j, [&](const Json& ref) { used[ref.get<std::size_t>()] = true; });
+    std::vector<bool> lost(used.size(), false);  // read from a view without data
+    forEachIn(j, "accessors", [&, a = std::size_t(0)](const Json& acc) mutable {
+        forEachViewOfAccessor(acc, [&](const Json& v) { lost[a] = lost[a] || unreadable[v.get<std::size_t>()]; });
+        ++a;
+    });
+    forEachIn(j, "meshes", [&](Json& mesh) {
+        forEachIn(mesh, "primitives", [&](Json& prim) {
+            Json* ext = member(prim, "extensions");
+            const Json* dracoExt = ext ? member(*ext, "KHR_draco_mesh_compression") : nullptr;
+            if (!dracoExt) return;
+            const bool readable = !unreadable[required(*dracoExt, "bufferView").get<std::size_t>()];
+            forEachValue(member(prim, "attributes"), [&](const Json& ref) { (readable ? draco : lost)[ref.get<std::size_t>()] = true; });
+            if (const Json* i = member(prim, "indices")) (readable ? draco : lost)[i->get<std::size_t>()] = true;
+            if (!readable) ext->erase("KHR_draco_mesh_compression");
+        });
+    });
+    const std::size_t standInIndex = j["bufferViews"].size();
+    j["bufferViews"].push_back(standInView);
+    for (std::size_t a = 0; a < used.size(); ++a) {
+        Json& acc = j["accessors"][a];
+        if (lost[a]) acc = Json{{"componentType", 5126}, {"count", 1}, {"type", acc["type"]}, {"bufferView", standInIndex}};
+        else if (!used[a]) acc = Json{{"componentType", 5126}, {"count", 1}, {"type", "SCALAR"}};
+        else if (!acc.contains("bufferView") && !draco[a]) acc["bufferView"] = standInIndex, acc.erase("byteOffset");
+    }
+    j["buffers"] = Json::array({Json{{"byteLength", align4(bin.size)}}});
+    // Images by URI are not loaded (TINYGLTF_NO_EXTERNAL_IMAGE); embedded ones reach keepNoImage.
+    std::ostringstream glbStream;
+    try {
+        writeGlb(glbStream, j.dump(), bin);
+    } catch (const std::length_error& e) {
+        throw InputError(std::string("the non-animation part is too large to check: ") + e.what());
+    }
+    const std::string glb = glbStream.str();
+
+    tinygltf::TinyGLTF loader;
+    loader.SetImageLoader(keepNoImage, nullptr);
+    loader.SetStoreOriginalJSONForExtrasAndExtensions(false);
+    tinygltf::Model model;
+    std::string err, warn;
+    if (!loader.LoadBinaryFromMemory(&model, &err, &warn, reinterpret_cast<const unsigned char*>(glb.data()),
+                                     unsigned(glb.size()), doc.baseDir.string()))
+        throw InputError(firstLine(err));
+}
+
+// The JSON of a GLB or .gltf, and where a GLB's chunks lie.
+Document parseDocument(const fs::path& path, const FileBytes& file, const ReadBoundary& boundary, GlbChunks* chunks, bool* glb) {
+    Document doc;
+    doc.roots = std::make_shared<const ReadRoots>(path == "-" ? fs::path(".") : path.parent_path(), boundary);
+    doc.baseDir = doc.roots->base();
+    doc.source = path;
+    *glb = file.size >= 4 && le32(file.data) == kGlbMagic;
+    if (*glb) {
+        *chunks = splitGlb(file);
+        doc.json = parseJson(chunks->json, chunks->jsonSize);
+    } else {
+        std::size_t i = 0;
+        const std::uint8_t* bytes = file.data;
+        if (file.size >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3;
+        while (i < file.size && std::isspace(bytes[i])) ++i;
+        if (i == file.size || bytes[i] != '{') throw InputError("not a glTF file (neither GLB nor JSON)");
+        doc.json = parseJson(bytes, file.size);
+    }
+    return doc;
+}
+
+Document loadDocument(const fs::path& path, const ReadBoundary& boundary) {
+    StageTimer timer;
+    std::shared_ptr<const FileBytes> file = readFileBytes(path);
+    timer.lap("read file");
+    GlbChunks chunks;
+    bool glb = false;
+    Document doc = parseDocument(path, *file, boundary, &chunks, &glb);
+    timer.lap("parse json");
+    checkTopLevel(doc.json);
+    checkStructure(doc.json);
+    loadBuffers(doc, file, glb ? &chunks : nullptr);
+    decodeMeshoptViews(doc);
+    checkReferences(doc);
+    timer.lap("buffers");
+    checkWithTinygltf(doc);
+    timer.lap("tinygltf");
+    return doc;
+}
+
+template <class F>
+auto reportingFile(const fs::path& path, F&& f) {
+    const std::string name = path == "-" ? "<stdin>" : path.string();
+    try {
+        return f();
+    } catch (const InputError& e) {
+        throw Error(ExitCode::BadInput, name, e.what());
+    } catch (const Json::exception& e) {
+        throw Error(ExitCode::BadInput, name, std::string("malformed glTF: ") + e.what());
+    } catch (const std::bad_alloc&) {
+        throw Error(ExitCode::BadInput, name, "out of memory while loading");
+    }
+}
+
+}  // namespace
+
+// Below a few pages the mapping is cheaper than a system call.
+constexpr std::size_t kPreadFrom = 16384;
+
+struct Bytes::Pieces {
+    std::vector<Piece> list;
+    mutable std::once_flag once;
+    mutable std::vector<std::uint8_t> whole;
+};
+
+Bytes::Bytes(std::shared_ptr<const void> owner, std::vector<Piece> pieces, std::size_t size) : owner_(std::move(owner)), size_(size) {
+    std::size_t end = 0;
+    for (const Piece& p : pieces) {
+        if (p.offset < end || p.size > size || p.offset > size - p.size) throw std::logic_error("Bytes: pieces overlap or lie outside");
+        end = p.offset + p.size;
+    }
+    auto held = std::make_shared<Pieces>();
+    held->list = std::move(pieces);
+    pieces_ = std::move(held);
+}
+
+const std::uint8_t* Bytes::joined() const {
+    const Pieces& p = *pieces_;
+    std::call_once(p.once, [&] {
+        p.whole.assign(size_, 0);
+        for (const Piece& piece : p.list) std::memcpy(p.whole.data() + piece.offset, piece.data, piece.size);
+    });
+    return p.whole.data();
+}
+
+std::vector<Bytes::Run> Bytes::runs(std::size_t offset, std::size_t length) const {
+    if (offset > size_ || length > size_ - offset) throw std::logic_error("Bytes::runs outside the bytes");
+    if (!pieces_) return {Run{0, data_ + offset, length}};
+    std::vector<Run> out;
+    const std::vector<Piece>& list = pieces_->list;
+    auto it = std::upper_bound(list.begin(), list.end(), offset, [](std::size_t o, const Piece& p) { return o < p.offset + p.size; });
+    for (; it != list.end() && it->offset < offset + length; ++it) {
+        const std::size_t from = std::max(offset, it->offset), to = std::min(offset + length, it->offset + it->size);
+        if (from < to) out.push_back(Run{from - offset, it->data + (from - it->offset), to - from});
+    }
+    return out;
+}
+
+void Bytes::copy(std::size_t offset, std::size_t length, void* to, bool alwaysPread) const {
+    if (offset > size_ || length > size_ - offset) throw std::logic_error("Bytes::copy outside the bytes");
+    if (file_ < 0 || (length < kPreadFrom && !alwaysPread)) {
+        if (length) std::memcpy(to, data() + offset, length);
+        return;
+    }
+    auto* out = static_cast<std::uint8_t*>(to);
+    std::size_t done = 0;
+    while (done < length) {
+        const ssize_t n = ::pread(file_, out + done, length - done, off_t(fileOffset_ + offset + done));
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) throw InputError(std::string("cannot read: ") + std::strerror(errno));
+        if (n == 0) throw InputError("input changed while being read (it ended before byte " + std::to_string(fileOffset_ + offset + length) + ")");
+        done += std::size_t(n);
+    }
+}
+
+std::vector<fs::path> referencedFiles(const Document& doc) {
+    std::vector<fs::path> files;
+    for (const ResourceRef& r : uriResources(doc.json)) {
+        if (isRemoteUri(r.uri)) continue;
+        try {
+            files.push_back(doc.roots->target(r.uri));
+        } catch (const InputError&) {
+        }
+    }
+    return files;
+}
+
+Document readDocument(const fs::path& path, const ReadBoundary& boundary) {
+    return reportingFile(path, [&] { return loadDocument(path, boundary); });
+}
+
+Document readDocumentJson(const fs::path& path, const ReadBoundary& boundary) {
+    return reportingFile(path, [&] {
+        std::shared_ptr<const FileBytes> file = readFileBytes(path);
+        GlbChunks chunks;
+        bool glb = false;
+        return parseDocument(path, *file, boundary, &chunks, &glb);
+    });
+}
+
+Asset readAsset(const fs::path& path, const ReadBoundary& boundary) {
+    return reportingFile(path, [&] {
+        Asset a;
+        a.document = loadDocument(path, boundary);
+        a.clips = decodeAnimations(a.document);
+        return a;
+    });
+}
+
+}  // namespace retime

@@ -1,0 +1,324 @@
+#include "retime/inspect.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include "retime/decode.hpp"
+#include "retime/format.hpp"
+#include "retime/hemisphere.hpp"
+#include "retime/pose.hpp"
+#include "read/json_check.hpp"
+#include "core/pointer_targets.hpp"
+
+namespace retime {
+
+namespace {
+
+// Frame rates a key grid is commonly on, coarsest first (NTSC ones as exact ratios).
+const std::vector<FrameRate>& commonRates() {
+    static const std::vector<FrameRate> rates = {
+        {1, 1},   {2, 1},   {4, 1},   {5, 1},          {6, 1},   {8, 1},   {10, 1},         {12, 1},  {15, 1},
+        {16, 1},  {20, 1},  {24000, 1001}, {24, 1},    {25, 1},  {30000, 1001}, {30, 1},  {48, 1},  {50, 1},
+        {60000, 1001}, {60, 1}, {72, 1}, {90, 1},      {96, 1},  {100, 1}, {120000, 1001}, {120, 1}, {144, 1}, {240, 1}};
+    return rates;
+}
+
+// A key counts as on the grid within 1e-4 of a frame period: exporters write k / fps through float
+// arithmetic of their own (CesiumMan's 24 fps keys are off by a few 1e-6 s), and beyond that, within what
+// float32 rounding of the time itself allows (a two-minute clip's keys at 240 fps).
+constexpr double kGridTolerance = 1e-4;
+
+bool onGrid(float t, double fps) {
+    const double f = double(t) * fps;
+    const double ulp = double(std::nextafter(std::abs(t), INFINITY)) - double(std::abs(t));
+    return std::abs(f - std::round(f)) <= kGridTolerance + fps * 2.0 * ulp;
+}
+
+std::string describePath(const Track& t) { return t.pointer.empty() ? toString(t.path) : t.pointer; }
+
+std::string label(int index, const std::string& name, const char* kind) {
+    return std::string(kind) + " " + std::to_string(index) + (name.empty() ? "" : " '" + name + "'");
+}
+
+}  // namespace
+
+RateEstimate estimateRate(const std::vector<float>& times) {
+    std::vector<float> ends;
+    if (!times.empty()) ends = {times.front(), times.back()};
+    return estimateRate(times, ends);
+}
+
+RateEstimate estimateRate(const std::vector<float>& times, const std::vector<float>& ends) {
+    RateEstimate e;
+    if (times.size() >= 2) {
+        std::vector<double> steps;
+        for (std::size_t k = 1; k < times.size(); ++k) steps.push_back(double(times[k]) - double(times[k - 1]));
+        std::nth_element(steps.begin(), steps.begin() + std::ptrdiff_t(steps.size() / 2), steps.end());
+        e.medianStep = steps[steps.size() / 2];
+    }
+    if (times.size() < 2) return e;
+    std::vector<float> sortedEnds = ends;
+    std::sort(sortedEnds.begin(), sortedEnds.end());
+    auto isEnd = [&](float t) { return std::binary_search(sortedEnds.begin(), sortedEnds.end(), t); };
+    for (const FrameRate& r : commonRates()) {
+        const double fps = r.fps();
+        std::size_t off = 0, offEnds = 0, onInterior = 0;
+        bool firstOff = false, lastOff = false, fits = true;
+        for (std::size_t k = 0; k < times.size() && fits; ++k) {
+            if (onGrid(times[k], fps)) {
+                onInterior += !isEnd(times[k]);
+                continue;
+            }
+            ++off;
+            if (!isEnd(times[k])) fits = false;
+            ++offEnds;
+            firstOff = firstOff || k == 0;
+            lastOff = lastOff || k + 1 == times.size();
+        }
+        if (!fits) continue;
+        // Ends off the grid (each channel's exact first and last time, as resampled output has them) are
+        // told apart from a finer grid by the keys between them: at least three of those on this grid
+        // (with fewer, any coarse rate would do).
+        if (off && onInterior < 3) continue;
+        e.rate = r;
+        e.endsOffGrid = offEnds;
+        e.firstKeyOffGrid = firstOff;
+        e.lastKeyOffGrid = lastOff;
+        break;
+    }
+    return e;
+}
+
+std::string describeRate(const RateEstimate& r) {
+    if (!r.rate) return r.medianStep > 0 ? "irregular (median step " + formatNumber(r.medianStep, 4) + " s)" : "-";
+    std::string s = r.rate->toString();
+    if (r.endsOffGrid == 0) return s;
+    s += " fps, ";
+    if (r.endsOffGrid == 1 && r.lastKeyOffGrid) return s + "last key at the clip's end";
+    if (r.endsOffGrid == 1 && r.firstKeyOffGrid) return s + "first key at the clip's start";
+    if (r.endsOffGrid == 2 && r.firstKeyOffGrid && r.lastKeyOffGrid) return s + "first and last keys at the clip's ends";
+    return s + std::to_string(r.endsOffGrid) + " channel ends off the grid";
+}
+
+namespace {
+
+// A rotation channel's keys in the chosen Euler order and their speed: the gimbal count and the peak
+// turn rate, which say where a table or a plot of this channel in Euler angles will be hard to read.
+void measureRotationKeys(const Track& t, const InspectOptions& options, ChannelFacts& c) {
+    for (std::size_t k = 0; k < t.keyCount(); ++k) {
+        const Quat q = glm::normalize(fromXYZW(t.value(k)));
+        const double middle = toEuler(q, options.euler).angles[1] * 180.0 / M_PI;
+        if (std::abs(std::abs(middle) - 90.0) <= options.gimbalThresholdDegrees) ++c.gimbal;
+        if (k == 0) continue;
+        const double dt = double(t.times[k]) - double(t.times[k - 1]);
+        if (dt > 0) c.peakDegreesPerSecond = std::max(c.peakDegreesPerSecond, angleBetween(fromXYZW(t.value(k - 1)), q) * 180.0 / M_PI / dt);
+    }
+}
+
+// Whether the channel's sampler reads an accessor whose view has a byteStride, which the spec forbids
+// for animation data but which readers accept (so it is a warning, not an error).
+bool readsStridedView(const Document& doc, std::size_t ai, const Track& t) {
+    const Json& j = doc.json;
+    const SamplerAccessors sa = samplerAccessors(doc, int(ai), t.sourceSampler);
+    for (int acc : {sa.input, sa.output}) {
+        const Json& accessor = required(j, "accessors")[std::size_t(acc)];
+        if (accessor.contains("bufferView") && required(j, "bufferViews")[required(accessor, "bufferView").get<std::size_t>()].contains("byteStride")) return true;
+    }
+    return false;
+}
+
+ChannelFacts channelFacts(const Document& doc, std::size_t ai, std::size_t ci, const Track& t, const Repairs& repairs, const Rig& rig,
+                          const InspectOptions& options) {
+    ChannelFacts c;
+    c.channel = int(ci);
+    c.node = t.node;
+    if (t.node >= 0 && std::size_t(t.node) < rig.nodes.size()) c.nodeName = rig.nodes[std::size_t(t.node)].name;
+    c.path = describePath(t);
+    c.interpolation = t.interpolation;
+    c.keys = t.keyCount();
+    c.start = t.startTime(), c.end = t.endTime();
+    c.rate = estimateRate(t.times);
+    c.nonUnit = repairs.normalizedRotations;
+    c.flips = countHemisphereFlips(t);
+    c.constant = true;
+    for (std::size_t k = 1; k < t.keyCount() && c.constant; ++k) c.constant = std::equal(t.value(k), t.value(k) + t.components, t.value(0));
+    if (t.rotation && t.components == 4) measureRotationKeys(t, options, c);
+    c.strided = readsStridedView(doc, ai, t);
+    return c;
+}
+
+// What an animation's channels add up to: its own row's figures, and what its warnings count and list.
+struct Tally {
+    std::set<Interpolation> interpolations;
+    std::vector<float> allTimes, channelEnds;
+    std::vector<std::string> unknownTargets;
+    std::set<int> nodes;
+    std::size_t nonUnit = 0, flips = 0, flipChannels = 0, strided = 0, cubicRotations = 0, gimbal = 0;
+    std::set<std::pair<double, double>> ranges;
+    std::string gimbalNodes;
+
+    void add(const Track& t, const ChannelFacts& c, std::size_t ci) {
+        if (t.rotation && t.components == 4 && t.interpolation == Interpolation::CubicSpline) ++cubicRotations;
+        if (t.path == TargetPath::Pointer && !matchPointer(t.pointer)) unknownTargets.push_back(t.pointer.empty() ? "channel " + std::to_string(ci) : t.pointer);
+        interpolations.insert(t.interpolation);
+        allTimes.insert(allTimes.end(), t.times.begin(), t.times.end());
+        if (!t.times.empty()) channelEnds.push_back(t.times.front()), channelEnds.push_back(t.times.back());
+        ranges.insert({c.start, c.end});
+        nonUnit += c.nonUnit, flips += std::size_t(c.flips), flipChannels += c.flips > 0, strided += c.strided, gimbal += c.gimbal;
+        // the list is for a one-line warning: a few nodes say where to look
+        if (c.gimbal && gimbalNodes.size() < 80) gimbalNodes += (gimbalNodes.empty() ? "" : ", ") + (c.nodeName.empty() ? std::to_string(c.node) : c.nodeName);
+    }
+};
+
+// The warnings an animation's tally calls for, each one line naming the animation.
+void warnAbout(const AnimationFacts& a, const Tally& t, const InspectOptions& options, std::vector<std::string>& warnings) {
+    const std::string who = label(a.index, a.name, "animation");
+    if (t.nonUnit) warnings.push_back(who + ": " + std::to_string(t.nonUnit) + " rotation keys are not of unit length as stored");
+    if (t.flips)
+        warnings.push_back(who + ": " + std::to_string(t.flips) + " consecutive rotation keys in opposite hemispheres (in " +
+                           std::to_string(t.flipChannels) + " channels)");
+    if (t.ranges.size() > 1) {
+        std::string list;
+        for (auto [s, e] : t.ranges) {
+            if (list.size() > 100) {
+                list += ", ...";
+                break;
+            }
+            list += (list.empty() ? "" : ", ") + formatNumber(s) + " to " + formatNumber(e) + " s";
+        }
+        warnings.push_back(who + ": its channels cover different ranges (" + list + ")");
+    }
+    if (a.channels && a.start != 0.0) warnings.push_back(who + " starts at " + formatNumber(a.start) + " s, not 0");
+    if (t.strided) warnings.push_back(who + ": " + std::to_string(t.strided) + " channels read accessors with a byteStride (the spec forbids it for animation data)");
+    if (t.cubicRotations)
+        warnings.push_back(who + ": " + std::to_string(t.cubicRotations) + " CUBICSPLINE rotation channels (their signs cannot be aligned; --fps makes them LINEAR)");
+    if (!t.unknownTargets.empty()) {
+        std::string list;
+        for (std::size_t i = 0; i < t.unknownTargets.size() && i < 5; ++i) list += (i ? ", " : "") + t.unknownTargets[i];
+        if (t.unknownTargets.size() > 5) list += ", ...";
+        warnings.push_back(who + ": " + std::to_string(t.unknownTargets.size()) +
+                           " channels animate properties that are not animatable glTF properties gltf-retime knows (" + list +
+                           "); convert keeps them as stored, resample retimes their values one by one");
+    }
+    if (t.gimbal)
+        warnings.push_back(who + ": " + std::to_string(t.gimbal) + " rotation keys within " + formatNumber(options.gimbalThresholdDegrees) +
+                           " degrees of gimbal lock in " + toString(options.euler) + " (" + t.gimbalNodes + ")");
+}
+
+// One animation's facts and warnings; `nodes` gets the nodes it animates, for the skins' rows.
+AnimationFacts animationFacts(const Document& doc, std::size_t ai, const Rig& rig, const InspectOptions& options, std::vector<std::string>& warnings,
+                              std::set<int>& nodes) {
+    AnimationFacts a;
+    a.index = int(ai);
+    a.name = animationName(doc, ai);
+    a.channels = channelCount(doc, ai);
+    a.samplers = required(required(doc.json, "animations")[ai], "samplers").size();
+    Tally tally;
+    for (std::size_t ci = 0; ci < a.channels; ++ci) {
+        Repairs repairs;
+        const Track t = decodeChannel(doc, ai, ci, {}, &repairs);
+        ChannelFacts c = channelFacts(doc, ai, ci, t, repairs, rig, options);
+        if (t.node >= 0 && std::size_t(t.node) < rig.nodes.size()) nodes.insert(t.node);
+        tally.add(t, c, ci);
+        a.keys += t.keyCount();
+        a.start = ci ? std::min(a.start, c.start) : c.start;
+        a.end = ci ? std::max(a.end, c.end) : c.end;
+        a.channelFacts.push_back(std::move(c));
+    }
+    for (Interpolation i : {Interpolation::Step, Interpolation::Linear, Interpolation::CubicSpline})
+        if (tally.interpolations.count(i)) a.interpolations.push_back(i);
+    std::sort(tally.allTimes.begin(), tally.allTimes.end());
+    tally.allTimes.erase(std::unique(tally.allTimes.begin(), tally.allTimes.end()), tally.allTimes.end());
+    a.rate = estimateRate(tally.allTimes, tally.channelEnds);
+    warnAbout(a, tally, options, warnings);
+    return a;
+}
+
+// A skin's row: its joints, its root (the skeleton, else the one joint whose parent is not a joint), and
+// the animations that move it.
+SkinFacts skinFacts(const Json& js, std::size_t index, const Rig& rig, const std::vector<std::set<int>>& animatedNodes) {
+    SkinFacts f;
+    f.index = int(index);
+    f.name = js.value("name", std::string());
+    std::set<int> joints;
+    for (const Json& n : required(js, "joints")) joints.insert(n.get<int>());
+    f.joints = joints.size();
+    if (js.contains("skeleton")) f.root = required(js, "skeleton").get<int>();
+    else
+        for (int n : joints)
+            if (rig.nodes[std::size_t(n)].parent < 0 || !joints.count(rig.nodes[std::size_t(n)].parent)) {
+                f.root = f.root < 0 ? n : (f.root == n ? n : -2);
+            }
+    if (f.root == -2) f.root = -1;  // several: no single root
+    for (std::size_t ai = 0; ai < animatedNodes.size(); ++ai)
+        for (int n : animatedNodes[ai])
+            if (joints.count(n)) {
+                f.animations.push_back(int(ai));
+                break;
+            }
+    return f;
+}
+
+}  // namespace
+
+DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options) {
+    DocumentFacts facts;
+    const Rig rig = rigOf(doc);
+    std::vector<std::set<int>> animatedNodes(animationCount(doc));
+    for (std::size_t ai = 0; ai < animationCount(doc); ++ai) facts.animations.push_back(animationFacts(doc, ai, rig, options, facts.warnings, animatedNodes[ai]));
+    if (doc.json.contains("skins"))
+        for (std::size_t s = 0; s < required(doc.json, "skins").size(); ++s) facts.skins.push_back(skinFacts(required(doc.json, "skins")[s], s, rig, animatedNodes));
+    return facts;
+}
+
+}  // namespace retime
+
+namespace retime {
+
+namespace {
+
+Json rateJson(const RateEstimate& r) {
+    return {{"fps", r.rate ? Json(r.rate->toString()) : Json(nullptr)}, {"medianStep", r.medianStep}, {"endsOffGrid", r.endsOffGrid}};
+}
+
+}  // namespace
+
+Json toJson(const DocumentFacts& f, bool channels) {
+    Json anims = Json::array();
+    for (const AnimationFacts& a : f.animations) {
+        Json interp = Json::array();
+        for (Interpolation i : a.interpolations) interp.push_back(toString(i));
+        Json ja = {{"index", a.index},   {"name", a.name}, {"channels", a.channels},     {"samplers", a.samplers},
+                   {"keys", a.keys},     {"start", a.start}, {"end", a.end},         {"duration", a.end - a.start},
+                   {"interpolations", interp}, {"rate", rateJson(a.rate)}};
+        if (channels) {
+            Json rows = Json::array();
+            for (const ChannelFacts& c : a.channelFacts)
+                rows.push_back({{"channel", c.channel},
+                                {"node", c.node >= 0 ? Json(c.node) : Json(nullptr)},
+                                {"nodeName", c.nodeName},
+                                {"path", c.path},
+                                {"interpolation", toString(c.interpolation)},
+                                {"keys", c.keys},
+                                {"start", c.start},
+                                {"end", c.end},
+                                {"rate", rateJson(c.rate)},
+                                {"hemisphereFlips", c.flips},
+                                {"constant", c.constant},
+                                {"peakDegreesPerSecond", c.peakDegreesPerSecond},
+                                {"nonUnitKeys", c.nonUnit},
+                                {"gimbalKeys", c.gimbal},
+                                {"byteStride", c.strided}});
+            ja["channelList"] = std::move(rows);
+        }
+        anims.push_back(std::move(ja));
+    }
+    Json skins = Json::array();
+    for (const SkinFacts& s : f.skins)
+        skins.push_back({{"index", s.index}, {"name", s.name}, {"joints", s.joints}, {"root", s.root >= 0 ? Json(s.root) : Json(nullptr)},
+                         {"animations", s.animations}});
+    return {{"animations", anims}, {"skins", skins}, {"warnings", f.warnings}};
+}
+
+}  // namespace retime

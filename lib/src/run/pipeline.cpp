@@ -1,0 +1,215 @@
+#include "retime/pipeline.hpp"
+
+#include <algorithm>
+#include <memory>
+#include <set>
+
+#include "retime/compact.hpp"
+#include "retime/decode.hpp"
+#include "retime/encode.hpp"
+#include "retime/error.hpp"
+#include "retime/gltf_read.hpp"
+#include "retime/gltf_write.hpp"
+#include "retime/hemisphere.hpp"
+#include "run/gates.hpp"
+#include "read/json_check.hpp"
+#include "measure/measure.hpp"
+#include "core/parallel.hpp"
+#include "measure/pose_player.hpp"
+#include "run/preflight.hpp"
+#include "core/trace.hpp"
+
+namespace retime {
+
+namespace fs = std::filesystem;
+
+ChannelMetric ChannelReport::metric() const { return metricOf(path, pointer, path == TargetPath::Rotation); }
+
+namespace {
+
+std::string nodeName(const Document& doc, int node) {
+    if (node < 0 || std::size_t(node) >= arraySize(doc.json, "nodes")) return "";
+    return required(doc.json, "nodes")[std::size_t(node)].value("name", std::string());
+}
+
+ChannelReport describe(const Document& doc, const Track& src, const Track& out, int channel) {
+    ChannelReport cr;
+    cr.channel = channel;
+    cr.node = src.node;
+    cr.nodeName = nodeName(doc, src.node);
+    cr.path = src.path;
+    cr.pointer = src.pointer;
+    cr.interpolationIn = src.interpolation;
+    cr.interpolationOut = out.interpolation;
+    cr.keysIn = src.keyCount();
+    cr.keysOut = out.keyCount();
+    cr.keysUnreduced = out.keyCount();
+    cr.startIn = src.startTime(), cr.endIn = src.endTime();
+    cr.startOut = out.startTime(), cr.endOut = out.endTime();
+    return cr;
+}
+
+void measureChannel(ChannelReport& cr, const Track& source, const Track& output, const RetimePlan& plan, const JobOptions& o) {
+    cr.deviation = measureDeviation(source, output, plan.map);
+    applyRotationGate(cr, o);
+}
+
+// Decoded, retimed, aligned (and, when nothing compacts after, measured while both curves are still in
+// cache) one channel at a time, in parallel: each into its own slot, so nothing depends on the thread count.
+void resampleChannels(const Document& doc, std::size_t ai, const RetimePlan& plan, const JobOptions& o, Clip& out, AnimationReport& ar,
+                      PoseSources& sources) {
+    const std::size_t nch = channelCount(doc, ai);
+    const bool compacting = o.reduce.active();
+    const DecodeOptions decodeOptions{o.repair};
+    TimesCache times;
+    out.tracks.resize(nch);
+    ar.channels.resize(nch);
+    parallelFor(nch, o.threads, [&](std::size_t ci) {
+        Repairs repairs;
+        Track src = decodeChannel(doc, ai, ci, decodeOptions, &repairs, &times);
+        Track t = o.retime ? retimeTrack(src, plan) : src;
+        ChannelReport cr = describe(doc, src, t, int(ci));
+        cr.repairs = repairs;
+        cr.flipsFixed = alignHemispheres(t);
+        if (o.measure && !compacting) measureChannel(cr, src, t, plan, o);
+        ar.channels[ci] = std::move(cr);
+        out.tracks[ci] = std::move(t);
+        if (o.measure) sources.keep(doc, ai, ci, std::move(src), !compacting && !repairs.any(), times);
+    });
+}
+
+// Compact output (compact.hpp), then each channel measured against its source and against the
+// unreduced output (what reduction itself cost).
+void compactChannels(const Document& doc, const RetimePlan& plan, const JobOptions& o, MeasureScene& scene, const std::vector<double>& worldScales,
+                     Clip& out, AnimationReport& ar, const PoseSources& sources) {
+    const std::vector<Track> unreduced = std::move(out.tracks);
+    const Rig& rig = scene.rig();
+    // The vertices bound the reduction when asked to, and when no tolerance was given (compact.hpp).
+    const bool byVertex = o.reduce.enabled && (o.reduce.vertexTolerance || !o.reduce.given.any());
+    const CompactScene cs{&rig, byVertex ? &scene.skins() : nullptr, o.reduce.given.translation ? 0.0 : sceneDiagonal(doc, rig), worldScales, compressedBytes};
+    const CompactResult done = compactTracks(unreduced, out.tracks, o.reduce, cs, o.threads);
+    for (std::size_t ci = 0; ci < done.channels.size(); ++ci)
+        ar.channels[ci].constant = done.channels[ci].constant, ar.channels[ci].dropped = done.channels[ci].dropped;
+    ar.compaction = done.skins;
+    checkVertexToleranceGate(ar, done, o);
+    if (!o.measure) return;
+    parallelFor(out.tracks.size(), o.threads, [&](std::size_t ci) {
+        ChannelReport& cr = ar.channels[ci];
+        const Track& t = out.tracks[ci];
+        if (!t.dropped) {
+            measureChannel(cr, sources.decoded(ci), t, plan, o);
+            cr.reductionDeviation = measureDeviation(unreduced[ci], t, TimeMap{});
+            checkToleranceGate(cr, unreduced[ci], o, worldScales, done);
+            return;
+        }
+        // the rest value plays instead: measured as a one-key channel holding it
+        Track held = unreduced[ci];
+        held.times = {held.times.front()};
+        held.values = restValue(rig.nodes[std::size_t(held.node)], held);
+        measureChannel(cr, sources.decoded(ci), held, plan, o);
+    });
+}
+
+// Every channel of the animation played over the rig, source against output: the skins' and props'
+// figures, and the vertex gate.
+void measurePose(const RetimePlan& plan, const JobOptions& o, MeasureScene& scene, const Clip& out, AnimationReport& ar,
+                 const PoseSources& sources) {
+    std::vector<const Track*> played;
+    for (const Track& x : out.tracks)
+        if (!x.dropped) played.push_back(&x);
+    ar.pose = measurePoseDeviation(scene.rig(), scene.skins(), scene.shells(), sources.held(), played, plan, o.threads, sources.stored());
+    checkVertexGate(ar, o);
+}
+
+// One selected animation through the stages: resample, compact, measure.
+Clip processAnimation(const Document& doc, std::size_t ai, const JobOptions& o, const fs::path& input, MeasureScene& scene,
+                      AnimationReport& ar) {
+    StageTimer timer;
+    // Convert plays the source as it is: the identity plan over the clip's range.
+    const RetimePlan plan = planFor(doc, ai, o.retime ? o.timing : RetimeOptions{}, input);
+    Clip out;
+    out.name = ar.name;
+    out.sourceIndex = int(ai);
+    PoseSources sources(o.measure ? channelCount(doc, ai) : 0);
+    resampleChannels(doc, ai, plan, o, out, ar, sources);
+    // Translations are measured in their own units; what a parent's scale makes of them in the scene's
+    // is what tolerances and the report speak of.
+    std::vector<double> worldScales;
+    if (o.measure || o.reduce.active()) {
+        std::vector<const Track*> played;
+        for (const Track& t : out.tracks) played.push_back(&t);
+        worldScales = largestParentScales(scene.rig(), played);
+        for (std::size_t ci = 0; ci < out.tracks.size(); ++ci)
+            if (out.tracks[ci].node >= 0 && std::size_t(out.tracks[ci].node) < worldScales.size() && ar.channels[ci].metric().tolerance == ToleranceKind::Translation)
+                ar.channels[ci].worldScale = worldScales[std::size_t(out.tracks[ci].node)];
+    }
+    if (o.reduce.active()) compactChannels(doc, plan, o, scene, worldScales, out, ar, sources);
+    for (std::size_t ci = 0; ci < out.tracks.size(); ++ci) ar.channels[ci].keysOut = out.tracks[ci].dropped ? 0 : out.tracks[ci].keyCount();
+    timer.lap("channels");
+    if (o.measure) measurePose(plan, o, scene, out, ar, sources);
+    timer.lap("pose");
+    return out;
+}
+
+bool anyOf(const std::vector<bool>& v) { return std::find(v.begin(), v.end(), true) != v.end(); }
+
+}  // namespace
+
+FileReport processFile(const fs::path& input, const fs::path& output, const JobOptions& o) {
+    FileReport report;
+    report.input = input == "-" ? "<stdin>" : input.string();
+    report.output = output == "-" ? "<stdout>" : output.string();
+    if (output != "-" && input != "-" && !o.inPlace && samePath(input, output))
+        throw Error(ExitCode::Usage, output.string(), "output is the input file; `inPlace` allows overwriting it");
+    if (output != "-" && !formatOf(output)) throw Error(ExitCode::Usage, output.string(), "output must end in .gltf or .glb");
+
+    Document doc = readDocument(input, o.read);
+    checkOutputPaths(doc, output, o);
+    std::vector<std::string> names;
+    for (std::size_t ai = 0; ai < animationCount(doc); ++ai) names.push_back(animationName(doc, ai));
+    const std::set<std::size_t> chosen = selectAnimations(names, o.animations, input.string());
+    std::vector<Clip> outClips;
+    MeasureScene scene(doc);
+    try {
+        checkOutputSize(doc, chosen, o, input);
+        for (std::size_t ai = 0; ai < names.size(); ++ai) {
+            AnimationReport& ar = report.animations.emplace_back();
+            ar.index = int(ai);
+            ar.name = names[ai];
+            ar.selected = chosen.count(ai) > 0;
+            if (!ar.selected) continue;
+            outClips.push_back(processAnimation(doc, ai, o, input, scene, ar));
+            for (const ChannelReport& cr : ar.channels) report.maxErrorExceeded |= cr.exceedsMaxError, report.toleranceExceeded |= cr.exceedsTolerance;
+            report.toleranceExceeded |= ar.vertexToleranceExceeded;
+            report.maxVertexErrorExceeded |= anyOf(ar.skinExceeds) || anyOf(ar.nodeExceeds);
+        }
+    } catch (const InputError& e) {
+        throw Error(ExitCode::BadInput, input.string(), e.what());
+    } catch (const Json::exception& e) {
+        throw Error(ExitCode::BadInput, input.string(), std::string("malformed glTF: ") + e.what());
+    } catch (const Error& e) {
+        if (!e.path.empty()) throw;
+        throw Error(e.code, input.string(), e.what());  // a stage's error, about this file
+    }
+    report.animationBytesIn = animationBytes(doc, chosen);
+    if (report.maxErrorExceeded || report.maxVertexErrorExceeded || report.toleranceExceeded) {
+        std::string message = gateMessage(report, o);
+        if (o.keepOutputOnGate) report.gateOutput = std::make_shared<const std::vector<Clip>>(std::move(outClips));
+        throw GateError(std::move(message), std::move(report));
+    }
+    StageTimer timer;
+    // (the document's new buffer holds the clips' tracks from here, to the writing)
+    report.animationBytesOut = encodeAnimations(doc, std::move(outClips), EncodeOptions{o.reduce.compression});
+    timer.lap("encode");
+    WriteOptions write;
+    write.replacesSource = o.inPlace && samePath(input, output);
+    write.format = o.outputFormat;
+    write.embedResources = o.embedResources;
+    write.claims = o.claims;
+    report.writtenFiles = writeDocument(doc, output, write);
+    timer.lap("write");
+    report.written = true;
+    return report;
+}
+
+}  // namespace retime

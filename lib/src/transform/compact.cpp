@@ -1,0 +1,463 @@
+#include "retime/compact.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+
+#include "retime/deviation.hpp"
+#include "retime/error.hpp"
+#include "retime/evaluate.hpp"
+#include "retime/format.hpp"
+#include "retime/hemisphere.hpp"
+#include "retime/metric.hpp"
+#include "retime/quantize.hpp"
+#include "transform/meshopt_encode.hpp"
+#include "core/parallel.hpp"
+
+namespace retime {
+
+namespace {
+
+// How far from each node the vertices it moves reach (bind pose), and how many animated joints stand
+// between a vertex and the root at most: what turns a vertex tolerance into per-node tolerances.
+struct Reach {
+    std::vector<double> distance;
+    int depth = 1;
+};
+
+Reach reachOf(const Rig& rig, const Skins& skins) {
+    Reach r;
+    r.distance.assign(rig.nodes.size(), 0.0);
+    for (const SkinnedMesh& m : skins.meshes) {
+        const Skin& s = skins.skins[std::size_t(m.skin)];
+        std::vector<glm::dvec3> origin(s.joints.size());
+        for (std::size_t j = 0; j < s.joints.size(); ++j) origin[j] = glm::dvec3(glm::inverse(s.inverseBind[j])[3]);
+        for (std::size_t v = 0; v < m.positions.size(); ++v)
+            for (int i = 0; i < m.influences; ++i) {
+                if (m.weights[v][std::size_t(i)] == 0.0f) continue;
+                const std::size_t j = m.joints[v][std::size_t(i)];
+                // the joint and every ancestor that is a joint of this skin move the vertex
+                int depth = 0;
+                for (int n = s.joints[j]; n >= 0; n = rig.nodes[std::size_t(n)].parent) {
+                    auto at = std::find(s.joints.begin(), s.joints.end(), n);
+                    const glm::dvec3 o = at != s.joints.end() ? origin[std::size_t(at - s.joints.begin())] : origin[j];
+                    r.distance[std::size_t(n)] = std::max(r.distance[std::size_t(n)], glm::length(m.positions[v] - o));
+                    ++depth;
+                }
+                r.depth = std::max(r.depth, depth);
+            }
+    }
+    return r;
+}
+
+// Constant channels become one key, or are dropped when they hold their node's rest value and
+// `dropRest`, except where that would change the clip's range: a channel that alone reaches the clip's
+// first or last time keeps its ends. An animation keeps at least one channel.
+void collapseConstants(std::vector<Track>& tracks, const std::vector<double>& tolerance, const Rig& rig, bool dropRest,
+                       std::vector<ChannelCompaction>& reports) {
+    double start = 1e300, end = -1e300;
+    for (const Track& t : tracks)
+        if (t.keyCount()) start = std::min(start, t.startTime()), end = std::max(end, t.endTime());
+    std::vector<bool> constant(tracks.size(), false);
+    for (std::size_t i = 0; i < tracks.size(); ++i) constant[i] = tracks[i].keyCount() > 1 && isConstant(tracks[i], tolerance[i]);
+    auto reachedByOthers = [&](std::size_t self, bool atStart) {
+        for (std::size_t i = 0; i < tracks.size(); ++i) {
+            if (i == self || tracks[i].dropped || tracks[i].keyCount() == 0) continue;  // collapsed ones as they are now
+            if (atStart ? tracks[i].startTime() == start : tracks[i].endTime() == end) return true;
+        }
+        return false;
+    };
+    std::size_t kept = 0;
+    for (const Track& t : tracks) kept += !t.dropped;
+    for (std::size_t i = 0; i < tracks.size(); ++i) {
+        if (!constant[i]) continue;
+        Track& t = tracks[i];
+        reports[i].constant = true;
+        const bool spansStart = t.startTime() == start && !reachedByOthers(i, true);
+        const bool spansEnd = t.endTime() == end && !reachedByOthers(i, false);
+        const std::size_t nc = std::size_t(t.components);
+        const int node = t.node;
+        if (dropRest && !spansStart && !spansEnd && kept > 1 && node >= 0 && std::size_t(node) < rig.nodes.size() &&
+            t.path != TargetPath::Pointer) {
+            const std::vector<float> rest = restValue(rig.nodes[std::size_t(node)], t);
+            if (rest.size() == nc && valueDifference(t, t.value(0), rest.data()) <= tolerance[i]) {
+                t.dropped = true, reports[i].dropped = true, --kept;
+                continue;
+            }
+        }
+        std::vector<float> value(t.value(0), t.value(0) + nc);
+        const float first = t.times.front(), last = t.times.back();
+        if (spansStart && spansEnd) t.times = {first, last};
+        else if (spansEnd) t.times = {last};
+        else t.times = {first};
+        t.values.clear();
+        for (std::size_t k = 0; k < t.times.size(); ++k) t.values.insert(t.values.end(), value.begin(), value.end());
+    }
+}
+
+// What a key of a track costs in the output's binary data once stored as `bits` (rotations; 0: floats).
+// Elements are padded to 4 bytes, as glTF asks of vertex-attribute-like accessors.
+std::size_t valueBytesPerKey(const Track& t, int bits) {
+    const std::size_t nc = std::size_t(t.components) * std::size_t(t.elementsPerKey());
+    if (!t.rotation || bits == 0) return nc * 4;
+    return (nc * std::size_t(bits / 8) + 3) / 4 * 4;
+}
+
+// A times accessor's JSON (with its min and max) is about this many bytes: what one more grid costs
+// besides its floats.
+constexpr std::size_t kTimesAccessorBytes = 112;
+
+bool storesOwnGrid(const Track& t) { return !t.dropped && !t.keepSource && t.keyCount() > 0; }
+
+// The bytes an animation's tracks take as the encoder lays them out: each distinct times array once,
+// with its accessor, and every kept track's values.
+std::size_t layoutBytes(const std::vector<Track>& tracks, int bits) {
+    std::vector<const std::vector<float>*> grids;
+    std::size_t bytes = 0;
+    for (const Track& t : tracks) {
+        if (!storesOwnGrid(t)) continue;
+        bytes += t.keyCount() * valueBytesPerKey(t, bits);
+        bool seen = false;
+        for (const auto* g : grids) seen = seen || *g == t.times;
+        if (!seen) grids.push_back(&t.times), bytes += t.keyCount() * 4 + kTimesAccessorBytes;
+    }
+    return bytes;
+}
+
+// Reduction keeps each channel's own subset of the grid, so each would get its own times accessor.
+// Channels whose kept sets are alike share one instead: the union of their sets, the channel's curve
+// evaluated at the times it did not keep (on a LINEAR or STEP curve an inserted key changes nothing).
+// Greedy, cheapest merge first, while a merge saves bytes; each group's cost is its union's times plus
+// every member's values at them. The pairwise search is bounded (a file with very many distinct grids
+// gets the all-or-nothing choice between one shared grid and each its own).
+void shareTimeGrids(std::vector<Track>& tracks, int bits) {
+    std::vector<std::size_t> members;
+    for (std::size_t i = 0; i < tracks.size(); ++i)
+        if (storesOwnGrid(tracks[i]) && tracks[i].keyCount() > 1 && tracks[i].interpolation != Interpolation::CubicSpline) members.push_back(i);
+    if (members.size() < 2) return;
+    std::vector<float> all;
+    for (std::size_t i : members) all.insert(all.end(), tracks[i].times.begin(), tracks[i].times.end());
+    std::sort(all.begin(), all.end());
+    all.erase(std::unique(all.begin(), all.end()), all.end());
+    const std::size_t words = (all.size() + 63) / 64;
+    struct Group {
+        std::vector<std::uint64_t> keys;  // bit k: all[k] is a time of this group
+        std::size_t count = 0;            // its popcount
+        std::size_t valueBytes = 0;       // per key, over the members
+        std::vector<std::size_t> tracks;
+        bool live = true;
+        float first = 0, last = 0;  // only groups over the same range merge: a channel's ends stay its own
+    };
+    std::vector<Group> groups;
+    for (std::size_t i : members) {
+        const Track& t = tracks[i];
+        Group* same = nullptr;
+        for (Group& g : groups)
+            if (tracks[g.tracks.front()].times == t.times) same = &g;
+        if (!same) {
+            groups.push_back(Group{std::vector<std::uint64_t>(words, 0), t.keyCount(), 0, {}, true, t.times.front(), t.times.back()});
+            same = &groups.back();
+            for (float time : t.times) {
+                const std::size_t k = std::size_t(std::lower_bound(all.begin(), all.end(), time) - all.begin());
+                same->keys[k / 64] |= std::uint64_t(1) << (k % 64);
+            }
+        }
+        same->tracks.push_back(i);
+        same->valueBytes += valueBytesPerKey(t, bits);
+    }
+    auto unionCount = [&](const Group& a, const Group& b) {
+        std::size_t n = 0;
+        for (std::size_t w = 0; w < words; ++w) n += std::size_t(__builtin_popcountll(a.keys[w] | b.keys[w]));
+        return n;
+    };
+    // bytes saved by merging (negative: it would cost)
+    auto saving = [&](const Group& a, const Group& b) {
+        if (a.first != b.first || a.last != b.last) return 0.0;
+        const double before = double(a.count * (4 + a.valueBytes) + b.count * (4 + b.valueBytes) + 2 * kTimesAccessorBytes);
+        const double after = double(unionCount(a, b) * (4 + a.valueBytes + b.valueBytes) + kTimesAccessorBytes);
+        return before - after;
+    };
+    auto merge = [&](Group& into, Group& from) {
+        for (std::size_t w = 0; w < words; ++w) into.keys[w] |= from.keys[w];
+        into.count = unionCount(into, into);
+        into.valueBytes += from.valueBytes;
+        into.tracks.insert(into.tracks.end(), from.tracks.begin(), from.tracks.end());
+        from.live = false;
+    };
+    const double pairWork = double(groups.size()) * double(groups.size()) * double(words);
+    if (groups.size() > 1 && pairWork <= 4e8) {
+        // each group's best partner, kept up to date as groups merge
+        std::vector<std::pair<double, std::size_t>> best(groups.size(), {0.0, 0});
+        auto findBest = [&](std::size_t g) {
+            best[g] = {0.0, g};
+            for (std::size_t h = 0; h < groups.size(); ++h)
+                if (h != g && groups[h].live) {
+                    const double s = saving(groups[g], groups[h]);
+                    if (s > best[g].first) best[g] = {s, h};
+                }
+        };
+        for (std::size_t g = 0; g < groups.size(); ++g) findBest(g);
+        for (;;) {
+            std::size_t g = groups.size();
+            for (std::size_t i = 0; i < groups.size(); ++i)
+                if (groups[i].live && best[i].first > 0 && (g == groups.size() || best[i].first > best[g].first)) g = i;
+            if (g == groups.size()) break;
+            const std::size_t h = best[g].second;
+            merge(groups[g], groups[h]);
+            findBest(g);
+            for (std::size_t i = 0; i < groups.size(); ++i) {
+                if (!groups[i].live || i == g) continue;
+                if (best[i].second == g || best[i].second == h) findBest(i);
+                else if (const double s = saving(groups[i], groups[g]); s > best[i].first) best[i] = {s, g};
+            }
+        }
+    } else {
+        Group one = groups.front();
+        one.live = true;
+        double own = 0.0;
+        for (const Group& g : groups) own += double(g.count * (4 + g.valueBytes) + kTimesAccessorBytes);
+        for (std::size_t i = 1; i < groups.size(); ++i)
+            if (groups[i].first == one.first && groups[i].last == one.last) merge(one, groups[i]);
+            else own -= double(groups[i].count * (4 + groups[i].valueBytes) + kTimesAccessorBytes);
+        if (double(one.count * (4 + one.valueBytes) + kTimesAccessorBytes) >= own) return;
+        groups.front() = std::move(one);
+    }
+    for (const Group& g : groups) {
+        if (!g.live || g.tracks.size() < 2) continue;
+        std::vector<float> times;
+        for (std::size_t k = 0; k < all.size(); ++k)
+            if (g.keys[k / 64] >> (k % 64) & 1) times.push_back(all[k]);
+        for (std::size_t i : g.tracks) {
+            Track& t = tracks[i];
+            if (t.times == times) continue;
+            Track shared = t;
+            shared.times = times;
+            shared.values.resize(times.size() * std::size_t(t.components));
+            Cursor cursor(t);
+            std::vector<double> v(std::size_t(t.components));
+            for (std::size_t k = 0; k < times.size(); ++k) {
+                cursor.evaluate(times[k], v.data());
+                for (int c = 0; c < t.components; ++c) shared.values[k * std::size_t(t.components) + std::size_t(c)] = float(v[std::size_t(c)]);
+            }
+            t = std::move(shared);
+        }
+    }
+}
+
+double worldScaleOf(const Track& t, const std::vector<double>& worldScales) {
+    return t.node >= 0 && std::size_t(t.node) < worldScales.size() ? worldScales[std::size_t(t.node)] : 1.0;
+}
+
+// The tolerance of each track, in its own units: the options' by kind, or from the vertex tolerance per
+// node (a rotation of a node whose vertices reach r moves them by up to r * angle; the budget is split
+// over the joints that can add up along a chain). `floor`: the kinds' tolerances stay the least a
+// channel gets (the default vertex bound). Translations are world tolerances over the node's world
+// scale. Rotations leave room for quantization.
+std::vector<double> tolerancesFor(const std::vector<Track>& tracks, const Tolerances& base, const std::vector<double>& worldScales,
+                                  const Reach* reach, double vertex, bool floor, double quantization) {
+    std::vector<double> tol(tracks.size());
+    for (std::size_t i = 0; i < tracks.size(); ++i) {
+        const Track& t = tracks[i];
+        const double own = channelTolerance(t, base, worldScales);
+        tol[i] = own;
+        if (reach && t.node >= 0 && std::size_t(t.node) < reach->distance.size() && t.path != TargetPath::Weights) {
+            const double r = reach->distance[std::size_t(t.node)], share = vertex / double(reach->depth);
+            double fromVertex = own;
+            if (t.rotation) fromVertex = r > 0 ? share / r * 180.0 / M_PI : own;
+            else if (t.path == TargetPath::Scale) fromVertex = r > 0 ? share / r : own;
+            else if (t.path == TargetPath::Translation) fromVertex = share / worldScaleOf(t, worldScales);
+            tol[i] = floor ? std::max(own, fromVertex) : fromVertex;
+        }
+        if (t.rotation && quantization > 0) tol[i] = std::max(0.0, tol[i] - quantization);
+    }
+    return tol;
+}
+
+// A vertex tolerance as the distance it allows: with a relative one, of the smallest skin.
+double vertexDistance(const ReduceOptions& r, const Skins& skins) {
+    double smallest = 1e300;
+    for (const SkinnedMesh& m : skins.meshes) smallest = std::min(smallest, m.diagonal);
+    return r.vertexRelative ? *r.vertexTolerance * (smallest < 1e300 ? smallest : 1.0) : *r.vertexTolerance;
+}
+
+// How far each skin's vertices stray when `reduced` plays instead of `unreduced`.
+PoseDeviation vertexDeviation(const std::vector<Track>& unreduced, const std::vector<Track>& reduced, const CompactScene& scene, int threads) {
+    std::vector<const Track*> a, b;
+    for (const Track& t : unreduced) a.push_back(&t);
+    for (const Track& t : reduced)
+        if (!t.dropped) b.push_back(&t);
+    RetimePlan identity;
+    identity.sourceStart = -1e300, identity.sourceEnd = 1e300;
+    return measurePoseDeviation(*scene.rig, *scene.skins, std::vector<double>(scene.rig->nodes.size(), 1.0), a, b, identity, threads);
+}
+
+// Compressed and reducing, the share of a channel's tolerance its filter's rounding may use (what it
+// moves a key, meshopt_encode.hpp); the reduction gets the rest. The rounding moves each key on its own,
+// and an interpolated value by no more than its keys, so the two add up to at most the tolerance.
+constexpr double kFilterShare = 0.5;
+
+bool filtered(const Track& t, const ReduceOptions& r) {
+    return r.compression == Compression::Meshopt && meshoptFilterApplies(t) && !(t.rotation && r.quantizeBits);
+}
+
+double reductionTolerance(const Track& t, const ReduceOptions& r, double tolerance) {
+    return r.enabled && filtered(t, r) ? (1.0 - kFilterShare) * tolerance : tolerance;
+}
+
+// The values a reader of the compressed file decodes: reducing, at the fewest bits within the filter's
+// share of the channel's tolerance; otherwise at gltfpack's precision.
+void decodeAsStored(Track& t, const ReduceOptions& r, double tolerance) {
+    if (!filtered(t, r)) return;
+    if (r.enabled) applyMeshoptFilterWithin(t, kFilterShare * tolerance);
+    else applyMeshoptFilter(t);
+}
+
+// The default vertex bound with rotations quantized: per skin, how far quantizing the unreduced output
+// alone moves the vertices, which the bound then comes on top of (the error is the tolerance plus the
+// quantization's). Only when the quantization fits the rotation tolerance, as 16 bits fit the default 0.01
+// degrees: on a deep chain their rounding alone can pass 1e-4 of the diagonal, while 8 bits, which fit no
+// default, must fit the bound itself. A given vertex tolerance is a bound on everything; nothing is added.
+std::vector<double> quantizationFloor(const std::vector<Track>& unreduced, const ReduceOptions& r, const CompactScene& scene,
+                                      double quantization, bool byVertex, int threads) {
+    if (!byVertex || r.vertexTolerance || !r.quantizeBits || quantization > r.tolerances.rotationDegrees) return {};
+    std::vector<Track> quantized = unreduced;
+    parallelFor(quantized.size(), threads, [&](std::size_t i) { quantizeRotations(quantized[i], r.quantizeBits); });
+    std::vector<double> floor;
+    for (const SkinDeviation& s : vertexDeviation(unreduced, quantized, scene, threads).skins) floor.push_back(s.max);
+    return floor;
+}
+
+}  // namespace
+
+// The diagonal of the scene's bounding box at rest: mesh POSITION bounds placed by their nodes' rest world
+// matrices (node origins when there are no meshes; quantized positions as the values they stand for).
+// The default translation tolerance scales with it.
+double sceneDiagonal(const Document& doc, const Rig& rig) {
+    std::vector<glm::dmat4> world(rig.nodes.size(), glm::dmat4(1.0));
+    for (int i : rig.order) {
+        const RestNode& n = rig.nodes[std::size_t(i)];
+        const glm::dmat4 local = n.matrix ? *n.matrix : composeTRS(n.translation, n.rotation, n.scale);
+        world[std::size_t(i)] = n.parent >= 0 ? world[std::size_t(n.parent)] * local : local;
+    }
+    glm::dvec3 lo(1e300), hi(-1e300);
+    auto add = [&](const glm::dvec3& p) { lo = glm::min(lo, p), hi = glm::max(hi, p); };
+    for (std::size_t i = 0; i < rig.nodes.size(); ++i) {
+        add(glm::dvec3(world[i][3]));
+        for (const glm::dvec3& c : positionCorners(doc, rig.nodes[i].mesh)) add(glm::dvec3(world[i] * glm::dvec4(c, 1.0)));
+    }
+    return lo.x <= hi.x ? glm::length(hi - lo) : 0.0;
+}
+
+// The rest value a node's channel of this kind holds when it is not animated.
+std::vector<float> restValue(const RestNode& n, const Track& t) {
+    switch (t.path) {
+        case TargetPath::Translation: return {float(n.translation.x), float(n.translation.y), float(n.translation.z)};
+        case TargetPath::Scale: return {float(n.scale.x), float(n.scale.y), float(n.scale.z)};
+        case TargetPath::Rotation: {
+            float q[4];
+            toXYZW(n.rotation, q);
+            return {q, q + 4};
+        }
+        case TargetPath::Weights: {
+            std::vector<float> w;
+            for (double x : n.weights) w.push_back(float(x));
+            return w;
+        }
+        default: return {};
+    }
+}
+
+double channelTolerance(const Track& t, const Tolerances& tolerances, const std::vector<double>& worldScales) {
+    const double own = tolerances.of(t);
+    if (metricOf(t).tolerance != ToleranceKind::Translation) return own;
+    const double scale = worldScaleOf(t, worldScales);
+    return scale > 0 ? own / scale : own;
+}
+
+CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Track>& tracks, const ReduceOptions& r,
+                            const CompactScene& scene, int threads) {
+    CompactResult result;
+    tracks.resize(unreduced.size());
+    const double quantization = r.quantizeBits ? quantizationBound(r.quantizeBits) : 0.0;
+    Tolerances base = r.tolerances;
+    if (!r.given.translation) base.translation = std::max(1e-6, 1e-5 * scene.diagonal);
+    // The vertices bound the reduction when asked to, and by default when no tolerance was given.
+    result.vertexGiven = r.enabled && r.vertexTolerance.has_value();
+    const bool byVertex = r.enabled && scene.skins && !scene.skins->meshes.empty() && (r.vertexTolerance || !r.given.any());
+    std::optional<Reach> reach;
+    ReduceOptions bound = r;
+    if (byVertex && !r.vertexTolerance) bound.vertexTolerance = kDefaultVertexTolerance, bound.vertexRelative = true;
+    double vertex = 0.0;
+    if (byVertex) {
+        reach = reachOf(*scene.rig, *scene.skins);
+        vertex = vertexDistance(bound, *scene.skins);
+    }
+    const std::vector<double> quantizationCost = quantizationFloor(unreduced, r, scene, quantization, byVertex, threads);
+    std::vector<double> tol = tolerancesFor(unreduced, base, scene.worldScales, reach ? &*reach : nullptr, vertex, !r.vertexTolerance,
+                                            r.enabled ? quantization : 0.0);
+    // Reduce, collapse constants, share a grid, quantize, round to what the compressed file decodes;
+    // with a vertex bound, the result is played against the unreduced pose (quantization and filters
+    // included) and the tolerances halved until every skin is within it (five tries; what it measured is
+    // returned).
+    for (int round = 0;; ++round) {
+        result.channels.assign(unreduced.size(), ChannelCompaction{});
+        std::vector<double> keyTol(tol.size());
+        for (std::size_t i = 0; i < tol.size(); ++i) keyTol[i] = reductionTolerance(unreduced[i], r, tol[i]);
+        parallelFor(tracks.size(), threads, [&](std::size_t i) {
+            Track t = r.enabled ? reduceTrack(unreduced[i], keyTol[i]) : unreduced[i];
+            alignHemispheres(t);
+            tracks[i] = std::move(t);
+        });
+        // Quantize, round to what the compressed file decodes.
+        auto asStored = [&](std::vector<Track>& ts) {
+            if (r.quantizeBits)
+                parallelFor(ts.size(), threads, [&](std::size_t i) {
+                    if (!ts[i].dropped) quantizeRotations(ts[i], r.quantizeBits);
+                });
+            if (r.compression != Compression::None)
+                parallelFor(ts.size(), threads, [&](std::size_t i) { decodeAsStored(ts[i], r, tol[i]); });
+        };
+        if (r.enabled) {
+            collapseConstants(tracks, keyTol, *scene.rig, r.dropRestChannels, result.channels);
+            shareTimeGrids(tracks, r.quantizeBits);
+            // Reduction must never make the output bigger: the clip's unreduced layout (one grid, its
+            // constant channels collapsed alike) when that is no larger. Compressed, sizes are what the
+            // codec makes of each layout as stored: keys spaced evenly on one grid can cost less than
+            // fewer keys on grids of their own.
+            std::vector<Track> plain = unreduced;
+            std::vector<ChannelCompaction> plainChannels(unreduced.size());
+            collapseConstants(plain, keyTol, *scene.rig, r.dropRestChannels, plainChannels);
+            for (Track& t : tracks) alignHemispheres(t);
+            for (Track& t : plain) alignHemispheres(t);
+            bool usePlain = false;
+            if (r.compression == Compression::Meshopt) {
+                asStored(tracks);
+                asStored(plain);
+                if (!scene.compressedBytes) throw std::logic_error("compactTracks: CompactScene::compressedBytes is required to reduce compressed");
+                usePlain = scene.compressedBytes(plain) <= scene.compressedBytes(tracks);
+            } else {
+                usePlain = layoutBytes(plain, r.quantizeBits) <= layoutBytes(tracks, r.quantizeBits);
+                asStored(usePlain ? plain : tracks);
+            }
+            if (usePlain) tracks = std::move(plain), result.channels = std::move(plainChannels);
+        } else {
+            asStored(tracks);
+        }
+        if (!byVertex) break;
+        const PoseDeviation d = vertexDeviation(unreduced, tracks, scene, threads);
+        result.skins.clear();
+        bool within = true;
+        for (std::size_t k = 0; k < d.skins.size(); ++k) {
+            const SkinDeviation& s = d.skins[k];
+            const double limit = (bound.vertexRelative ? *bound.vertexTolerance * s.diagonal : vertex) + (k < quantizationCost.size() ? quantizationCost[k] : 0.0);
+            result.skins.push_back({s, limit});
+            within = within && s.max <= limit;
+        }
+        if (within || round == 4) break;
+        for (double& x : tol) x *= 0.5;
+    }
+    return result;
+}
+
+}  // namespace retime

@@ -1,0 +1,384 @@
+// --compress meshopt: the animation data written through EXT_meshopt_compression, read back by the tool's
+// own reader (meshoptimizer 0.18's decoder); three.js's loader reads the same outputs in threejs/run.mjs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "transform/meshopt_encode.hpp"
+#include "retime/compact.hpp"
+#include "retime/decode.hpp"
+#include "retime/deviation.hpp"
+#include "retime/encode.hpp"
+#include "retime/error.hpp"
+#include "retime/gltf_read.hpp"
+#include "retime/hemisphere.hpp"
+#include "retime/json_text.hpp"
+#include "support.hpp"
+#include "test_util.hpp"
+
+using namespace support;
+using retime::Json;
+
+namespace {
+
+bool sameBits(const std::vector<float>& a, const std::vector<float>& b) {
+    return a.size() == b.size() && (a.empty() || std::memcmp(a.data(), b.data(), a.size() * 4) == 0);
+}
+
+// The channel as the writer had it: decoded for its target and interpolation, its values as stored (a
+// normalized accessor's integers as a reader decodes them, not renormalized) and its storage.
+retime::Track storedTrack(const retime::Document& doc, std::size_t a, std::size_t c) {
+    retime::Track t = retime::decodeChannel(doc, a, c);
+    const retime::SamplerAccessors s = retime::samplerAccessors(doc, int(a), t.sourceSampler);
+    t.times = retime::readAccessor(doc, s.input);
+    t.values = retime::readAccessor(doc, s.output);
+    const Json& acc = doc.json["accessors"][std::size_t(s.output)];
+    const int type = acc["componentType"].get<int>();
+    t.storage = type == 5122 ? retime::ValueStorage::Short : type == 5120 ? retime::ValueStorage::Byte : retime::ValueStorage::Float;
+    return t;
+}
+
+const Json* meshoptOfAccessor(const Json& j, int accessor) {
+    const Json& view = j["bufferViews"][j["accessors"][std::size_t(accessor)]["bufferView"].get<std::size_t>()];
+    if (!view.contains("extensions") || !view["extensions"].contains("EXT_meshopt_compression")) return nullptr;
+    return &view["extensions"]["EXT_meshopt_compression"];
+}
+
+std::vector<std::string> withCompress(std::vector<std::string> args) {
+    args.insert(args.end(), {"--compress", "meshopt"});
+    return args;
+}
+
+// Whether the decoded bytes of a view are what its filter decodes them to at some bit count (what the
+// writer's values must be: a fixed point of encode-then-decode).
+bool fixedPointOfItsFilter(retime::MeshoptFilter filter, const std::vector<std::uint8_t>& bytes, std::size_t stride) {
+    if (filter == retime::MeshoptFilter::None) return true;
+    for (int bits = 1; bits <= 23; ++bits) {
+        if (filter == retime::MeshoptFilter::Quaternion && (bits < 4 || bits > 16)) continue;
+        try {
+            retime::meshoptFilterEncode(filter, bits, bytes.data(), bytes.size() / stride, stride);
+            return true;
+        } catch (const retime::Error&) {
+        }
+    }
+    return false;
+}
+
+retime::MeshoptFilter filterNamed(const std::string& name) {
+    return name == "QUATERNION" ? retime::MeshoptFilter::Quaternion
+           : name == "EXPONENTIAL" ? retime::MeshoptFilter::Exponential
+                                   : retime::MeshoptFilter::None;
+}
+
+}  // namespace
+
+// Every sample at several option sets: each animation accessor in an ATTRIBUTES view of the extension
+// whose decoded size is count x byteStride and whose values are a fixed point of its filter, the decoded
+// rotations have no hemisphere flip, mesh data is as it was, and the validator finds nothing. Without
+// reduction the values are exactly what the plain output's tracks get from applyMeshoptFilter (times
+// exactly as written plain; quantized rotations as the plain output has them).
+TEST(Compress, RoundTripGivesTheFilteredValuesWithoutFlips) {
+    const fs::path dir = freshDir("compress-roundtrip");
+    struct OptionSet {
+        std::vector<std::string> args;
+        bool reduces;
+    };
+    const std::vector<OptionSet> optionSets = {
+        {{"resample", "--fps", "30"}, false},
+        {{"convert"}, false},
+        {{"resample", "--fps", "24", "--quantize-rotations", "16"}, false},
+        {{"resample", "--fps", "30", "--reduce"}, true},
+        {{"resample", "--fps", "30", "--reduce", "--quantize-rotations", "16"}, true},
+        {{"convert", "--quantize-rotations", "8", "--rotation-tolerance", "1"}, true},
+    };
+    std::vector<fs::path> outputs;
+    int n = 0, filtered[3] = {0, 0, 0};
+    for (const Sample& sample : samples()) {
+        for (const auto& [set, reduces] : optionSets) {
+            const std::string what = sample.path.filename().string() + " " + set[0] + (set.size() > 1 ? " " + set[1] : "");
+            const fs::path plain = dir / ("plain" + std::to_string(n) + ".glb"), packed = dir / ("packed" + std::to_string(n) + ".glb");
+            ++n;
+            std::vector<std::string> args = {set[0], sample.path.string(), "-o", plain.string(), "-q"};
+            args.insert(args.end(), set.begin() + 1, set.end());
+            ToolRun r = runTool(args);
+            ASSERT_EQ(r.exitCode, 0) << what << ": " << r.err;
+            args[3] = packed.string();
+            r = runTool(withCompress(args));
+            ASSERT_EQ(r.exitCode, 0) << what << ": " << r.err;
+            outputs.push_back(packed);
+
+            const retime::Asset src = retime::readAsset(sample.path), out = retime::readAsset(packed);
+            const retime::Document p = retime::readDocument(plain);
+            const Json& j = out.document.json;
+            ASSERT_EQ(retime::animationCount(p), retime::animationCount(out.document)) << what;
+            for (std::size_t a = 0; a < retime::animationCount(p); ++a) {
+                ASSERT_EQ(retime::channelCount(p, a), retime::channelCount(out.document, a)) << what;
+                for (std::size_t c = 0; c < retime::channelCount(p, a); ++c) {
+                    const retime::Track got = storedTrack(out.document, a, c);
+                    const retime::SamplerAccessors s = retime::samplerAccessors(out.document, int(a), got.sourceSampler);
+                    const std::string where = what + ": animation " + std::to_string(a) + " channel " + std::to_string(c);
+                    const retime::MeshoptFilter f = filterNamed(meshoptOfAccessor(j, s.output)->value("filter", "NONE"));
+                    ++filtered[int(f)];
+                    if (!reduces) {
+                        retime::Track expect = storedTrack(p, a, c);
+                        EXPECT_EQ(int(retime::applyMeshoptFilter(expect)), int(f)) << where;
+                        EXPECT_TRUE(sameBits(got.times, expect.times)) << where;
+                        EXPECT_TRUE(sameBits(got.values, expect.values)) << where << " (" << retime::meshoptFilterName(f) << ")";
+                        EXPECT_EQ(int(got.storage), int(expect.storage)) << where;
+                    }
+                    for (int accessor : {s.input, s.output}) {
+                        const Json* m = meshoptOfAccessor(j, accessor);
+                        ASSERT_NE(m, nullptr) << where << ": accessor " << accessor << " is not compressed";
+                        EXPECT_EQ((*m)["mode"], "ATTRIBUTES") << where;
+                        EXPECT_EQ((*m)["byteStride"].get<int>() % 4, 0) << where;
+                        const Json& view = j["bufferViews"][j["accessors"][std::size_t(accessor)]["bufferView"].get<std::size_t>()];
+                        EXPECT_EQ(view["byteLength"].get<std::size_t>(), (*m)["count"].get<std::size_t>() * (*m)["byteStride"].get<std::size_t>()) << where;
+                        EXPECT_FALSE(view.contains("byteStride")) << where;
+                    }
+                    // each accessor at its own bits: a view holds accessors of one filter at any precision
+                    const Json& acc = j["accessors"][std::size_t(s.output)];
+                    const Json& view = j["bufferViews"][acc["bufferView"].get<std::size_t>()];
+                    const std::size_t stride = (*meshoptOfAccessor(j, s.output))["byteStride"].get<std::size_t>();
+                    const std::vector<std::uint8_t> all = viewBytes(out.document, acc["bufferView"].get<std::size_t>());
+                    const std::size_t from = acc.value("byteOffset", std::size_t(0)), length = acc["count"].get<std::size_t>() * stride;
+                    ASSERT_LE(from + length, all.size()) << where;
+                    EXPECT_TRUE(fixedPointOfItsFilter(f, std::vector<std::uint8_t>(all.begin() + std::ptrdiff_t(from), all.begin() + std::ptrdiff_t(from + length)), stride))
+                        << where << " (" << retime::meshoptFilterName(f) << ", " << view.dump() << ")";
+                    if (got.rotation && got.interpolation != retime::Interpolation::CubicSpline)
+                        for (std::size_t k = 1; k < got.keyCount(); ++k) {
+                            const float *q0 = got.value(k - 1), *q1 = got.value(k);
+                            EXPECT_GE(double(q0[0]) * q1[0] + double(q0[1]) * q1[1] + double(q0[2]) * q1[2] + double(q0[3]) * q1[3], 0.0)
+                                << where << ": hemisphere flip at key " << k;
+                        }
+                }
+            }
+            // The extension is required (its fallback buffer has no data), and everything else is as the source had it.
+            for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+                ASSERT_TRUE(j.contains(key)) << what;
+                EXPECT_NE(std::find(j[key].begin(), j[key].end(), "EXT_meshopt_compression"), j[key].end()) << what;
+            }
+            bool fallback = false;
+            for (const Json& b : j["buffers"])
+                if (b.contains("extensions") && b["extensions"].contains("EXT_meshopt_compression")) {
+                    EXPECT_TRUE(b["extensions"]["EXT_meshopt_compression"]["fallback"].get<bool>()) << what;
+                    EXPECT_FALSE(b.contains("uri")) << what;
+                    fallback = true;
+                }
+            EXPECT_TRUE(fallback) << what;
+            retime::Asset restored{out.document, out.clips};
+            for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+                if (src.document.json.contains(key)) restored.document.json[key] = src.document.json[key];
+                else restored.document.json.erase(key);
+            }
+            EXPECT_EQ(fidelityViolations(src, restored), std::vector<std::string>{}) << what;
+        }
+    }
+    EXPECT_GT(filtered[int(retime::MeshoptFilter::Quaternion)], 0);
+    EXPECT_GT(filtered[int(retime::MeshoptFilter::Exponential)], 0);
+    std::string report;
+    EXPECT_TRUE(validate(outputs, &report)) << report;
+}
+
+// Rotations whose largest component changes sign would decode with flips through the QUATERNION filter:
+// they go through EXPONENTIAL instead, and still decode without one.
+TEST(Compress, RotationsPastAQuarterTurnKeepTheirHemispheres) {
+    retime::Track t;
+    t.path = retime::TargetPath::Rotation;
+    t.rotation = true;
+    t.components = 4;
+    for (int k = 0; k <= 40; ++k) {
+        const double angle = -3.0 * k / 40.0;  // 0 to -172 degrees about x: w positive, then x negative and largest
+        t.times.push_back(float(k / 30.0));
+        t.values.insert(t.values.end(), {float(std::sin(angle / 2)), 0.0f, 0.0f, float(std::cos(angle / 2))});
+    }
+    retime::Track q = t;
+    EXPECT_EQ(retime::applyMeshoptFilter(q), retime::MeshoptFilter::Exponential);
+    EXPECT_EQ(q.meshoptBits, 13);
+    EXPECT_EQ(int(q.storage), int(retime::ValueStorage::Float));
+    retime::Track twice = q;
+    EXPECT_EQ(retime::applyMeshoptFilter(twice), retime::MeshoptFilter::Exponential);
+    EXPECT_TRUE(sameBits(twice.values, q.values));
+    for (std::size_t k = 1; k < q.keyCount(); ++k) {
+        const float *a = q.value(k - 1), *b = q.value(k);
+        EXPECT_GE(a[0] * b[0] + a[1] * b[1] + a[2] * b[2] + a[3] * b[3], 0.0f) << k;
+    }
+    // A swing that stays on one side keeps the QUATERNION filter; the values are SHORT values now.
+    retime::Track small = t;
+    small.values.resize(4 * 15), small.times.resize(15);  // up to -60 degrees
+    EXPECT_EQ(retime::applyMeshoptFilter(small), retime::MeshoptFilter::Quaternion);
+    EXPECT_EQ(small.meshoptBits, 12);
+    EXPECT_EQ(int(small.storage), int(retime::ValueStorage::Short));
+    for (float v : small.values) EXPECT_EQ(v, std::max(float(std::lround(double(v) * 32767.0)) / 32767.0f, -1.0f));
+    // Again: nothing changes.
+    retime::Track again = small;
+    retime::applyMeshoptFilter(again);
+    EXPECT_TRUE(sameBits(again.values, small.values));
+}
+
+// Data that does not decode to the values it was made from is the tool's own bug: an internal error.
+TEST(Compress, WhatDoesNotDecodeToItsValuesIsAnInternalError) {
+    // Shorts that are no fixed point of the filter (not unit length).
+    const std::int16_t junk[4] = {1000, 2000, 3000, 20000};
+    try {
+        retime::meshoptFilterEncode(retime::MeshoptFilter::Quaternion, 12, reinterpret_cast<const std::uint8_t*>(junk), 1, 8);
+        ADD_FAILURE() << "no error";
+    } catch (const retime::Error& e) {
+        EXPECT_EQ(e.code, retime::ExitCode::Internal);
+        EXPECT_NE(std::string(e.what()).find("EXT_meshopt_compression"), std::string::npos) << e.what();
+    }
+    const std::uint8_t a[8] = {1, 2, 3, 4, 5, 6, 7, 8}, b[8] = {1, 2, 3, 4, 5, 6, 7, 9};
+    try {
+        retime::meshoptEncodeAttributes(a, b, 2, 4, retime::MeshoptFilter::None);
+        ADD_FAILURE() << "no error";
+    } catch (const retime::Error& e) {
+        EXPECT_EQ(e.code, retime::ExitCode::Internal);
+    }
+    EXPECT_EQ(retime::meshoptEncodeAttributes(a, a, 2, 4, retime::MeshoptFilter::None).empty(), false);
+}
+
+// The same bytes on every run and with any number of threads.
+TEST(Compress, OutputIsTheSameAcrossRunsAndThreads) {
+    const fs::path dir = freshDir("compress-deterministic");
+    writeLongRotation(dir / "long.glb", 3000);
+    for (const fs::path& input : {samplesDir() / "multi_clip.glb", samplesDir() / "arm.gltf", dir / "long.glb"}) {
+        std::vector<std::vector<std::uint8_t>> bytes;
+        for (const char* jobs : {"1", "1", "3"}) {
+            const fs::path out = dir / ("o" + std::to_string(bytes.size()) + ".glb");
+            ToolRun r = runTool({"resample", input.string(), "-o", out.string(), "--fps", "30", "--reduce", "--compress", "meshopt", "-j", jobs, "-q"});
+            ASSERT_EQ(r.exitCode, 0) << r.err;
+            bytes.push_back(readBytes(out));
+        }
+        EXPECT_EQ(bytes[0], bytes[1]) << input;
+        EXPECT_EQ(bytes[0], bytes[2]) << input;
+        std::string issues;
+        EXPECT_TRUE(validate({dir / "o0.glb"}, &issues)) << input << ": " << issues;
+    }
+}
+
+TEST(Compress, TheOptionTakesNoneOrMeshopt) {
+    const fs::path dir = freshDir("compress-option");
+    const std::string in = (samplesDir() / "arm.gltf").string();
+    ToolRun r = runTool({"resample", in, "-o", (dir / "a.glb").string(), "--fps", "30", "--compress", "zip"});
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    r = runTool({"convert", in, "-o", (dir / "b.glb").string(), "--compress", "none", "--report", (dir / "b.json").string(), "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const retime::Document plain = retime::readDocument(dir / "b.glb");
+    EXPECT_FALSE(plain.json.contains("extensionsUsed")) << "--compress none writes plain accessors";
+    const std::vector<std::uint8_t> text = readBytes(dir / "b.json");
+    const Json report = retime::parseJsonText(std::string(text.begin(), text.end()));
+    // the options of a run without compression are those of the versions before it (their manifests' keys)
+    EXPECT_FALSE(report["options"].contains("compress")) << report["options"].dump();
+    r = runTool({"convert", in, "-o", (dir / "c.glb").string(), "--compress", "meshopt", "--report", (dir / "c.json").string(), "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::vector<std::uint8_t> packed = readBytes(dir / "c.json");
+    EXPECT_EQ(retime::parseJsonText(std::string(packed.begin(), packed.end()))["options"]["compress"], "meshopt");
+    std::string issues;
+    EXPECT_TRUE(validate({dir / "b.glb", dir / "c.glb"}, &issues)) << issues;
+}
+
+// The report's figures are those of the values a reader decodes: the compact stage rounds the tracks
+// to their filters before anything is measured, and the writer stores exactly those values. Plain
+// compression and compression within tolerances, one of them given (and checked: a gate).
+TEST(Compress, TheReportMeasuresTheDecodedValues) {
+    const fs::path dir = freshDir("compress-report");
+    const std::vector<std::vector<std::string>> optionSets = {
+        {},
+        {"--reduce"},
+        {"--reduce", "--rotation-tolerance", "0.05", "--translation-tolerance", "0.0005"},
+    };
+    std::vector<fs::path> outputs;
+    int n = 0;
+    for (const char* name : {"arm.gltf", "multi_clip.glb"})
+        for (const auto& set : optionSets) {
+            const fs::path in = samplesDir() / name, out = dir / ("o" + std::to_string(n++) + ".glb");
+            std::vector<std::string> args = {"resample", in.string(), "-o", out.string(), "--fps", "30", "--compress", "meshopt", "--report",
+                                             (dir / "r.json").string(), "-q"};
+            args.insert(args.end(), set.begin(), set.end());
+            ToolRun r = runTool(args);
+            ASSERT_EQ(r.exitCode, 0) << name << ": " << r.err;
+            outputs.push_back(out);
+            const std::vector<std::uint8_t> text = readBytes(dir / "r.json");
+            const Json report = retime::parseJsonText(std::string(text.begin(), text.end()));
+            const retime::Document src = retime::readDocument(in), dec = retime::readDocument(out);
+            for (std::size_t a = 0; a < retime::animationCount(src); ++a) {
+                const Json& channels = report["files"][0]["animations"][a]["channels"];
+                for (std::size_t c = 0; c < retime::channelCount(src, a); ++c) {
+                    const retime::Track s = retime::decodeChannel(src, a, c), o = storedTrack(dec, a, c);
+                    // --fps alone keeps the clip's times: the output plays against the source's own
+                    const retime::Deviation d = retime::measureDeviation(s, o, retime::TimeMap{});
+                    const double reported = channels[c]["maxDeviation"]["value"].get<double>();
+                    EXPECT_NEAR(reported, d.max, 1e-9 * std::max(1.0, d.max)) << name << " " << set.size() << ": animation " << a << " channel " << c;
+                }
+            }
+        }
+    std::string report;
+    EXPECT_TRUE(validate(outputs, &report)) << report;
+}
+
+// The compact stage with compression, on plain tracks: every filtered track is a fixed point of its
+// filter (filtering again changes nothing), within its tolerance of the unreduced track with the
+// filter's rounding included, without a hemisphere flip; a looser tolerance takes fewer bits; without
+// reduction, gltfpack's precision.
+TEST(Compress, CompactionRoundsTracksWithinTheirTolerances) {
+    using namespace retime;
+    using namespace retime::test;
+    Rig rig;
+    rig.nodes.resize(1);
+    rig.order = {0};
+    const std::vector<float> times = frameTimes(91, 30);
+    std::vector<Quat> swing, turn;
+    for (int k = 0; k <= 90; ++k) {
+        swing.push_back(fromAxisAngle({0, 1, 0}, 0.6 * std::sin(k / 90.0 * 2 * M_PI)));
+        turn.push_back(fromAxisAngle(glm::normalize(glm::dvec3(1, 0.3, 0)), -3.0 * k / 90.0));  // past a quarter turn
+    }
+    std::vector<float> tv;
+    for (int k = 0; k <= 90; ++k) tv.insert(tv.end(), {float(0.3 * std::sin(k * 0.1)), float(1.0 + 0.05 * k / 90.0), 0.0f});
+    std::vector<Track> unreduced = {rotationTrack(times, swing), rotationTrack(times, turn), vectorTrack(TargetPath::Translation, 3, times, tv)};
+    for (Track& t : unreduced) alignHemispheres(t);
+    int bitsAt[2][3] = {};
+    for (int loose = 0; loose < 2; ++loose) {
+        ReduceOptions o;
+        o.enabled = true;
+        o.compression = Compression::Meshopt;
+        o.given.rotation = o.given.translation = true;
+        o.tolerances.rotationDegrees = loose ? 0.5 : 0.02;
+        o.tolerances.translation = loose ? 1e-3 : 2e-5;
+        std::vector<Track> out;
+        compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 0.0, {}, compressedBytes});
+        ASSERT_EQ(out.size(), 3u);
+        for (std::size_t i = 0; i < out.size(); ++i) {
+            const Track& t = out[i];
+            const std::string where = std::string(loose ? "loose" : "tight") + " track " + std::to_string(i);
+            ASSERT_NE(int(t.meshoptFilter), int(MeshoptFilter::None)) << where;
+            EXPECT_EQ(int(t.meshoptFilter), int(i == 1 ? MeshoptFilter::Exponential : i == 0 ? MeshoptFilter::Quaternion : MeshoptFilter::Exponential))
+                << where;
+            bitsAt[loose][i] = t.meshoptBits;
+            Track again = t;
+            again.meshoptFilter = MeshoptFilter::None;  // as a fresh track: the same filter and bits give the same values
+            Track twice = again;
+            if (t.meshoptFilter == MeshoptFilter::Quaternion) applyMeshoptFilter(twice, MeshoptFilterBits{t.meshoptBits, 16});
+            else if (t.rotation) applyMeshoptFilter(twice, MeshoptFilterBits{t.meshoptBits - 1, 16});
+            else applyMeshoptFilter(twice, MeshoptFilterBits{12, t.meshoptBits});
+            EXPECT_TRUE(sameBits(twice.values, t.values)) << where;
+            const double tolerance = t.rotation ? o.tolerances.rotationDegrees : o.tolerances.translation;
+            EXPECT_LE(measureDeviation(unreduced[i], t, TimeMap{}).max, tolerance * 1.0005) << where;
+            if (loose) EXPECT_LT(t.keyCount(), unreduced[i].keyCount()) << where;
+            if (t.rotation)
+                for (std::size_t k = 1; k < t.keyCount(); ++k) {
+                    const float *a = t.value(k - 1), *b = t.value(k);
+                    EXPECT_GE(double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2] + double(a[3]) * b[3], 0.0) << where << " key " << k;
+                }
+        }
+    }
+    for (int i = 0; i < 3; ++i) EXPECT_LT(bitsAt[1][i], bitsAt[0][i]) << "track " << i;
+    // Not reducing: gltfpack's 12 bits for rotations, 16 for the others' mantissas.
+    ReduceOptions plain;
+    plain.compression = Compression::Meshopt;
+    std::vector<Track> out;
+    compactTracks(unreduced, out, plain, CompactScene{&rig, nullptr, 0.0, {}, compressedBytes});
+    EXPECT_EQ(out[0].meshoptBits, 12);
+    EXPECT_EQ(out[1].meshoptBits, 13);
+    EXPECT_EQ(out[2].meshoptBits, 16);
+    for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(out[i].keyCount(), unreduced[i].keyCount());
+}
