@@ -51,7 +51,8 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_option("--format", o.format, "output format in directory mode (default: as the input)")
         ->check(CLI::IsMember({"gltf", "glb"}));
     cmd.add_option("--report", o.report, "write a JSON report to FILE, or to stdout with '-'");
-    cmd.add_option("--shard", o.shard, "only part I of N (0-based) of the sorted input list: --shard 0/4 .. 3/4");
+    cmd.add_option("--shard", o.shard, "only part I of N (0-based) of the sorted input list: --shard 0/4 .. 3/4; 'auto' takes it from the scheduler "
+                   "(Slurm arrays, GitLab, CircleCI, Buildkite, Kubernetes Indexed Jobs with RETIME_SHARD_COUNT)");
     cmd.add_option("--manifest", o.manifest, "write one JSON line per file: input, SHA-256, options, outputs, status");
     cmd.add_flag("--skip-unchanged", o.skipUnchanged, "with --manifest: skip files whose input, options and outputs are as recorded");
     cmd.add_flag("--reduce", o.reduce, "drop keys while the curve stays within the tolerances below (on the frame grid with --fps)");
@@ -168,7 +169,7 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
 bool fromStdin(const CommonOptions& c) { return c.inputs.size() == 1 && c.inputs[0] == "-"; }
 
 // Options that make no sense together, or would be silently ignored, are refused; then the files.
-std::vector<retime::BatchItem> planFiles(const CommonOptions& c, retime::JobOptions& job) {
+std::vector<retime::BatchItem> planFiles(const CommonOptions& c, retime::JobOptions& job, const std::optional<retime::Shard>& shard) {
     std::vector<fs::path> inputs(c.inputs.begin(), c.inputs.end());
     std::optional<fs::path> output;
     if (!c.output.empty()) output = fs::path(c.output);
@@ -205,14 +206,9 @@ std::vector<retime::BatchItem> planFiles(const CommonOptions& c, retime::JobOpti
             throw retime::Error(ExitCode::Usage, "", "--report-as '" + c.reportAs + "' is not euler:ORDER or angle");
     }
     std::vector<retime::BatchItem> items = retime::planBatch(inputs, output, c.inPlace, format);
-    if (!c.shard.empty()) {
-        std::size_t index = 0, count = 0;
-        char slash = 0;
-        std::istringstream in(c.shard);
-        if (!(in >> index >> slash >> count) || slash != '/' || !in.eof() || count == 0 || index >= count)
-            throw retime::Error(ExitCode::Usage, "", "--shard '" + c.shard + "' is not I/N with 0 <= I < N (0/4 to 3/4)");
+    if (shard) {
         if (toStdout || fromStdin(c)) throw retime::Error(ExitCode::Usage, "", "--shard splits a list of files, not a stream");
-        items = retime::shardOf(items, index, count);
+        items = retime::shardOf(items, shard->index, shard->count);
     }
     if (c.skipUnchanged && c.manifest.empty()) throw retime::Error(ExitCode::Usage, "", "--skip-unchanged needs --manifest FILE (the previous run's record)");
     if (!c.manifest.empty() && (toStdout || fromStdin(c)))
@@ -358,7 +354,9 @@ void writeReportPage(const CommonOptions& c, const std::string& command, const r
 
 int runFiles(const std::string& command, const CommonOptions& c, retime::JobOptions job) {
     applyCommonOptions(c, job);
-    const std::vector<retime::BatchItem> items = planFiles(c, job);
+    std::optional<retime::Shard> shard;
+    if (!c.shard.empty()) shard = c.shard == "auto" ? retime::shardFromEnvironment() : retime::parseShard(c.shard);
+    const std::vector<retime::BatchItem> items = planFiles(c, job, shard);
     const ManifestView manifest = viewOfManifest(c, command, job, items);
     const std::vector<retime::ItemResult> results = runItems(c, job, items, manifest.unchanged);
     Outcome out = collect(c, job, items, results, manifest);
@@ -367,7 +365,9 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
         writeRecord(c.manifest, "manifest", out.exitCode, [&] { retime::writeManifest(c.manifest, out.entries); });
     if (!c.report.empty()) {
         retime::Json options = retime::jobKey(job);
-        if (!c.shard.empty()) options["shard"] = c.shard;
+        if (shard && shard->source.empty()) options["shard"] = c.shard;
+        if (shard && !shard->source.empty())
+            options["shard"] = std::to_string(shard->index) + "/" + std::to_string(shard->count), options["shardFrom"] = shard->source;
         const std::string text = retime::dumpJson(retime::runReportJson({RETIME_VERSION, command, options}, out.files), 2) + "\n";
         if (c.report == "-") std::cout << text;
         else writeRecord(c.report, "report", out.exitCode, [&] { retime::writeFileAtomically(c.report, text.data(), text.size()); });

@@ -44,6 +44,7 @@ add_library(retime STATIC
   src/run/gates.cpp
   src/run/pipeline.cpp
   src/run/batch.cpp
+  src/run/shard.cpp
   src/run/manifest.cpp
   # report
   src/report/report.cpp

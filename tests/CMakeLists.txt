@@ -16,6 +16,7 @@ add_executable(retime_tests
   unit/transform/test_reduce.cpp
   unit/transform/test_compact.cpp
   unit/run/test_job_key.cpp
+  unit/run/test_shard.cpp
   unit/core/test_metric.cpp
   unit/transform/test_quantize.cpp
   unit/report/test_table.cpp

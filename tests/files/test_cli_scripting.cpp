@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <functional>
 #include <map>
 #include <set>
 
@@ -128,6 +129,58 @@ TEST(Scripting, ShardsCoverTheListAndMatchOneRun) {
     EXPECT_EQ(total, 5u);
     EXPECT_EQ(filesUnder(dir / "sharded"), filesUnder(dir / "whole"));
     expectUsage({"resample", in.string(), "-o", (dir / "x").string(), "--fps", "30", "--shard", "3/3"}, "is not I/N");
+}
+
+// Every variable --shard auto reads, empty (which counts as unset), so that a scheduler running this
+// suite leaves its own shard out of these runs; `set` then gives some of them values.
+std::vector<std::string> schedulerEnvironment(const std::map<std::string, std::string>& set) {
+    std::vector<std::string> env;
+    for (const char* name : {"SLURM_ARRAY_TASK_ID", "SLURM_ARRAY_TASK_MIN", "SLURM_ARRAY_TASK_MAX", "SLURM_ARRAY_TASK_COUNT",
+                             "SLURM_ARRAY_TASK_STEP", "CI_NODE_INDEX", "CI_NODE_TOTAL", "CIRCLE_NODE_INDEX", "CIRCLE_NODE_TOTAL",
+                             "BUILDKITE_PARALLEL_JOB", "BUILDKITE_PARALLEL_JOB_COUNT", "JOB_COMPLETION_INDEX", "RETIME_SHARD_COUNT"})
+        env.push_back(std::string(name) + "=" + (set.count(name) ? set.at(name) : ""));
+    return env;
+}
+
+TEST(Scripting, ShardAutoTakesEachSchedulersShardAndTheirUnionIsOneRun) {
+    fs::path dir = freshDir("scripting-shard-auto");
+    fs::path in = makeInputs(dir / "in");
+    ASSERT_EQ(runTool({"resample", in.string(), "-o", (dir / "whole").string(), "--fps", "30", "-q"}).exitCode, 0);
+    const std::map<std::string, std::function<std::map<std::string, std::string>(int)>> schedulers = {
+        {"slurm", [](int t) { return std::map<std::string, std::string>{{"SLURM_ARRAY_TASK_ID", std::to_string(t)}, {"SLURM_ARRAY_TASK_MIN", "0"},
+                                                                          {"SLURM_ARRAY_TASK_MAX", "2"}, {"SLURM_ARRAY_TASK_COUNT", "3"}}; }},
+        {"gitlab", [](int t) { return std::map<std::string, std::string>{{"CI_NODE_INDEX", std::to_string(t + 1)}, {"CI_NODE_TOTAL", "3"}}; }},
+        {"circleci", [](int t) { return std::map<std::string, std::string>{{"CIRCLE_NODE_INDEX", std::to_string(t)}, {"CIRCLE_NODE_TOTAL", "3"}}; }},
+        {"buildkite",
+         [](int t) { return std::map<std::string, std::string>{{"BUILDKITE_PARALLEL_JOB", std::to_string(t)}, {"BUILDKITE_PARALLEL_JOB_COUNT", "3"}}; }},
+        {"kubernetes", [](int t) { return std::map<std::string, std::string>{{"JOB_COMPLETION_INDEX", std::to_string(t)}, {"RETIME_SHARD_COUNT", "3"}}; }},
+    };
+    for (const auto& [name, vars] : schedulers) {
+        const fs::path out = dir / name;
+        std::set<std::string> reported;
+        for (int t = 0; t < 3; ++t) {
+            ToolRun r = runTool({"resample", in.string(), "-o", out.string(), "--fps", "30", "--shard", "auto", "--report", "-", "-q"},
+                                schedulerEnvironment(vars(t)));
+            ASSERT_EQ(r.exitCode, 0) << name << " task " << t << ": " << r.err;
+            const Json j = Json::parse(r.out);
+            EXPECT_EQ(j["options"]["shard"], std::to_string(t) + "/3") << name;
+            EXPECT_FALSE(j["options"]["shardFrom"].get<std::string>().empty()) << name;
+            for (const Json& f : j["files"]) EXPECT_TRUE(reported.insert(f["input"].get<std::string>()).second) << name << ": in two shards";
+        }
+        EXPECT_EQ(reported.size(), 5u) << name;
+        EXPECT_EQ(filesUnder(out), filesUnder(dir / "whole")) << name;
+    }
+    // None set, or two that disagree: a usage error naming the way out, and nothing written.
+    ToolRun none = runTool({"resample", in.string(), "-o", (dir / "none").string(), "--fps", "30", "--shard", "auto"}, schedulerEnvironment({}));
+    EXPECT_EQ(none.exitCode, 2);
+    EXPECT_NE(none.err.find("no scheduler's shard variables"), std::string::npos) << none.err;
+    EXPECT_NE(none.err.find("--shard I/N"), std::string::npos) << none.err;
+    ToolRun two = runTool({"resample", in.string(), "-o", (dir / "two").string(), "--fps", "30", "--shard", "auto"},
+                          schedulerEnvironment({{"CI_NODE_INDEX", "1"}, {"CI_NODE_TOTAL", "3"}, {"CIRCLE_NODE_INDEX", "2"}, {"CIRCLE_NODE_TOTAL", "3"}}));
+    EXPECT_EQ(two.exitCode, 2);
+    EXPECT_NE(two.err.find("schedulers disagree"), std::string::npos) << two.err;
+    EXPECT_FALSE(fs::exists(dir / "none"));
+    EXPECT_FALSE(fs::exists(dir / "two"));
 }
 
 TEST(Scripting, ManifestRecordsAndSkipsWhatIsUnchanged) {

@@ -30,6 +30,28 @@ std::vector<BatchItem> planBatch(const std::vector<std::filesystem::path>& input
 // the parts of a list are disjoint, cover it, and do not depend on the order the inputs were named in.
 std::vector<BatchItem> shardOf(const std::vector<BatchItem>& items, std::size_t index, std::size_t count);
 
+// A shard: part `index` of `count`, and where it came from ("GitLab (CI_NODE_INDEX=2, CI_NODE_TOTAL=4)";
+// empty when given as I/N).
+struct Shard {
+    std::size_t index = 0, count = 1;
+    std::string source;
+};
+
+// "I/N" with 0 <= I < N. Throws Error(Usage) for anything else.
+Shard parseShard(const std::string& text);
+
+// The shard a scheduler handed this process, from its variables (`variable` returns a variable's value,
+// nothing when it is unset; an empty value counts as unset): Slurm job arrays (SLURM_ARRAY_TASK_ID,
+// SLURM_ARRAY_TASK_MIN, SLURM_ARRAY_TASK_MAX, SLURM_ARRAY_TASK_COUNT and SLURM_ARRAY_TASK_STEP, which must
+// describe a range of task IDs), GitLab parallel jobs (CI_NODE_INDEX, 1-based, and CI_NODE_TOTAL), CircleCI
+// (CIRCLE_NODE_INDEX, CIRCLE_NODE_TOTAL), Buildkite (BUILDKITE_PARALLEL_JOB, BUILDKITE_PARALLEL_JOB_COUNT)
+// and Kubernetes Indexed Jobs (JOB_COMPLETION_INDEX, with the count in RETIME_SHARD_COUNT since Kubernetes
+// sets none). Throws Error(Usage) when none is set, when one is set only in part or out of range, or when
+// two schedulers' variables name different shards.
+Shard shardFromEnvironment(const std::function<std::optional<std::string>(const char*)>& variable);
+// The same over this process's environment (getenv).
+Shard shardFromEnvironment();
+
 struct ItemResult {
     std::optional<FileReport> report;  // also set when the max-error gate stopped the write
     std::optional<Error> error;

@@ -110,18 +110,6 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
     return items;
 }
 
-std::vector<BatchItem> shardOf(const std::vector<BatchItem>& items, std::size_t index, std::size_t count) {
-    std::vector<std::size_t> order(items.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return items[a].input.string() < items[b].input.string(); });
-    std::vector<bool> mine(items.size(), false);
-    for (std::size_t rank = 0; rank < order.size(); ++rank) mine[order[rank]] = rank % count == index;
-    std::vector<BatchItem> out;
-    for (std::size_t i = 0; i < items.size(); ++i)
-        if (mine[i]) out.push_back(items[i]);
-    return out;
-}
-
 namespace {
 
 fs::path absoluteNormal(const fs::path& p) {
