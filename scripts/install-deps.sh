@@ -7,7 +7,8 @@ packages=(build-essential cmake ninja-build pkg-config
   libtinygltf-dev libdraco-dev libmeshoptimizer-dev libglm-dev nlohmann-json3-dev libcli11-dev libxxhash-dev libssl-dev help2man
   nodejs npm)  # node and npm bundle the preview player (viewer/) at build time
 if [[ ${1:-} == --tests ]]; then
-  packages+=(libgtest-dev libgmock-dev libbenchmark-dev time clang libclang-rt-14-dev chromium blender python3-numpy)
+  packages+=(libgtest-dev libgmock-dev libbenchmark-dev time clang libclang-rt-14-dev chromium blender python3-numpy
+    slurmctld slurmd slurm-client munge)  # a one-node Slurm cluster runs `--shard auto` (tests/slurm/run.sh)
 fi
 missing=()
 for p in "${packages[@]}"; do

@@ -113,3 +113,9 @@ endif()
 add_test(NAME install_and_consume COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install/run.sh ${CMAKE_BINARY_DIR}
          ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/samples/arm.gltf)
 set_tests_properties(install_and_consume PROPERTIES PASS_REGULAR_EXPRESSION "written 1, worst rotation deviation")
+
+# A real scheduler: a one-node Slurm cluster started by the script (as root) runs a job array of
+# `resample --shard auto`, whose outputs must equal one run's; skipped, saying why, where it cannot start.
+add_test(NAME slurm_shards COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/run.sh $<TARGET_FILE:gltf-retime> ${PROJECT_SOURCE_DIR}/samples
+         ${CMAKE_CURRENT_BINARY_DIR}/tmp/slurm)
+set_tests_properties(slurm_shards PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400 RUN_SERIAL TRUE)
