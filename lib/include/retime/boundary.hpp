@@ -23,7 +23,9 @@ struct ReadBoundary {
 bool samePath(const std::filesystem::path& a, const std::filesystem::path& b);
 
 // Any file, with the same temporary-then-rename guarantee (reports, manifests) as writeDocument gives
-// (gltf_write.hpp).
+// (gltf_write.hpp). A name that exists and is no regular file (a character device, a FIFO, or a symlink
+// to one, or to /proc/self/fd/N) is a stream: opened and written, never replaced; "-" is standard output.
+// Directories, sockets and block devices are refused. Throws Error(ExitCode::OutputFailed, naming the path).
 void writeFileAtomically(const std::filesystem::path& path, const void* data, std::size_t size);
 
 // Installs handlers for SIGINT, SIGTERM and SIGHUP that remove this process's temporaries, then die by

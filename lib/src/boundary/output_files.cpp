@@ -16,6 +16,7 @@
 #include <cstring>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <set>
 #include <streambuf>
 
@@ -749,8 +750,75 @@ bool samePath(const fs::path& a, const fs::path& b) {
     return fs::weakly_canonical(a, ec) == fs::weakly_canonical(b, ec);
 }
 
+namespace {
+
+// Writes all of `data` to a descriptor, through EINTR and short writes.
+void writeAll(int fd, const void* data, std::size_t size) {
+    const char* p = static_cast<const char*>(data);
+    while (size > 0) {
+        const ssize_t n = ::write(fd, p, size);
+        if (n < 0 && errno == EINTR) continue;
+        if (n < 0) throw OutputError(std::string("write failed: ") + std::strerror(errno));
+        p += n, size -= std::size_t(n);
+    }
+}
+
+// A name that leads through a descriptor's name (/proc/self/fd/1, /proc/PID/fd/N, /dev/fd/N, /dev/stdout,
+// /dev/stderr) on its way along symlinks: it means an open stream, even where that is a regular file.
+bool namesADescriptor(fs::path path) {
+    auto isDescriptorName = [](const std::string& s) {
+        return (s.rfind("/proc/", 0) == 0 && s.find("/fd/") != std::string::npos) || s.rfind("/dev/fd/", 0) == 0 || s == "/dev/stdout" ||
+               s == "/dev/stderr";
+    };
+    for (int hop = 0; hop < 40; ++hop) {
+        if (isDescriptorName(path.lexically_normal().string())) return true;
+        std::error_code ec;
+        if (!fs::is_symlink(fs::symlink_status(path, ec))) return false;
+        const fs::path target = fs::read_symlink(path, ec);
+        if (ec) return false;
+        path = target.is_absolute() ? target : path.parent_path() / target;
+    }
+    return false;
+}
+
+// A name that exists and is no regular file, or names a descriptor (above): such a name stands for a
+// stream, which is written, never replaced. Nothing for a new name or a regular file, which are
+// replaced atomically (a symlink to a regular file is replaced itself, its target untouched).
+std::optional<struct stat> streamTarget(const fs::path& path) {
+    struct stat st;
+    if (::stat(path.c_str(), &st) != 0) return std::nullopt;  // a new name (or a dangling symlink: replaced)
+    if (S_ISREG(st.st_mode) && !namesADescriptor(path)) return std::nullopt;
+    return st;
+}
+
+void writeStream(const fs::path& path, const struct stat& st, const void* data, std::size_t size) {
+    if (S_ISDIR(st.st_mode)) throw OutputError("is a directory; give a file name");
+    if (S_ISSOCK(st.st_mode)) throw OutputError("is a socket, which cannot be written as a file; give a file name or '-'");
+    if (S_ISBLK(st.st_mode)) throw OutputError("is a block device, which the tool never writes; give a file name");
+    // A FIFO opens without waiting for a reader (ENXIO then), and the writes block as usual after.
+    // A regular file reached through a descriptor's name (standard output redirected to a file) is
+    // appended to, as writes to that descriptor would be.
+    const int flags = O_WRONLY | O_NOCTTY | O_CLOEXEC | (S_ISFIFO(st.st_mode) ? O_NONBLOCK : 0) | (S_ISREG(st.st_mode) ? O_APPEND : 0);
+    Fd fd(::open(path.c_str(), flags));
+    if (fd.fd < 0)
+        throw OutputError(errno == ENXIO ? std::string("is a FIFO that nothing reads; start its reader first")
+                                         : std::string("cannot open for writing: ") + std::strerror(errno));
+    if (S_ISFIFO(st.st_mode)) ::fcntl(fd.fd, F_SETFL, ::fcntl(fd.fd, F_GETFL) & ~O_NONBLOCK);
+    writeAll(fd.fd, data, size);
+}
+
+}  // namespace
+
 void writeFileAtomically(const fs::path& path, const void* data, std::size_t size) {
     try {
+        if (path == "-") {
+            writeAll(STDOUT_FILENO, data, size);
+            return;
+        }
+        if (const auto st = streamTarget(path)) {
+            writeStream(path, *st, data, size);
+            return;
+        }
         std::error_code ec;
         if (!path.parent_path().empty()) fs::create_directories(path.parent_path(), ec);
         OutputSet set;

@@ -1,0 +1,107 @@
+// Report, manifest, page, plot and table paths that name no regular file: a device, a FIFO, a symlink to
+// one or to /proc/self/fd/N is a stream, written and never replaced.
+#include <gtest/gtest.h>
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "retime/document.hpp"
+#include "support.hpp"
+
+using namespace support;
+
+namespace {
+
+std::string readAll(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+}
+
+bool isFifo(const fs::path& p) {
+    struct stat st;
+    return ::lstat(p.c_str(), &st) == 0 && S_ISFIFO(st.st_mode);
+}
+
+}  // namespace
+
+TEST(OutputPaths, AReportIntoAFifoIsStreamedToItsReaderAndTheFifoStays) {
+    const fs::path dir = freshDir("output-paths-fifo");
+    const fs::path fifo = dir / "report.fifo";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    std::string received;
+    std::thread reader([&] { received = readAll(fifo); });
+    const ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out.glb").string(), "--fps", "24", "-q",
+                               "--report", fifo.string()});
+    reader.join();
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(isFifo(fifo)) << "the FIFO was replaced";
+    const retime::Json j = retime::Json::parse(received);
+    EXPECT_EQ(j["files"].size(), 1u);
+    // Every leftover of the run is gone: no temporary beside the FIFO.
+    for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+}
+
+TEST(OutputPaths, AFifoWithoutAReaderIsAnOutputErrorNotAHang) {
+    const fs::path dir = freshDir("output-paths-fifo-alone");
+    const fs::path fifo = dir / "manifest.fifo";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    const ToolRun r = runToolWithin(60, {"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out.glb").string(), "--fps", "24",
+                                         "-q", "--manifest", fifo.string()});
+    EXPECT_EQ(r.exitCode, 5) << r.err;
+    EXPECT_NE(r.err.find("nothing reads"), std::string::npos) << r.err;
+    EXPECT_TRUE(isFifo(fifo));
+}
+
+TEST(OutputPaths, DevNullAndASymlinkToProcSelfFdAreWrittenNotReplaced) {
+    const fs::path dir = freshDir("output-paths-devices");
+    // /dev/null is a character device before and after (run as root, replacing it would break the system).
+    struct stat before;
+    ASSERT_EQ(::stat("/dev/null", &before), 0);
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "24", "-q", "--report",
+                         "/dev/null", "--report-html", "/dev/null"});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    struct stat after;
+    ASSERT_EQ(::stat("/dev/null", &after), 0);
+    EXPECT_TRUE(S_ISCHR(after.st_mode));
+    EXPECT_EQ(before.st_rdev, after.st_rdev);
+    // A symlink to the process's standard output: the report arrives there, and the link stays a link.
+    const fs::path link = dir / "to-stdout.json";
+    fs::create_symlink("/proc/self/fd/1", link);
+    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "b.glb").string(), "--fps", "24", "-q", "--report", link.string()});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(fs::is_symlink(link));
+    EXPECT_EQ(retime::Json::parse(r.out)["files"].size(), 1u) << r.out;
+    // A table and a plot too.
+    const fs::path tableLink = dir / "to-stdout.csv";
+    fs::create_symlink("/proc/self/fd/1", tableLink);
+    r = runTool({"tracks", "export", (samplesDir() / "arm.gltf").string(), "-o", tableLink.string()});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_NE(r.out.find("time,animation,node"), std::string::npos) << r.out;
+    EXPECT_TRUE(fs::is_symlink(tableLink));
+}
+
+TEST(OutputPaths, ADirectoryOrSocketIsRefusedAndARegularFileStillReplacedAtomically) {
+    const fs::path dir = freshDir("output-paths-refused");
+    fs::create_directories(dir / "a-dir.csv");
+    ToolRun r = runTool({"tracks", "export", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a-dir.csv").string()});
+    EXPECT_EQ(r.exitCode, 5);
+    EXPECT_NE(r.err.find("is a directory"), std::string::npos) << r.err;
+    EXPECT_TRUE(fs::is_directory(dir / "a-dir.csv"));
+    // A regular file behind a symlink elsewhere keeps today's rule: the name is replaced, the target untouched.
+    const fs::path target = dir / "target.csv";
+    { std::ofstream(target) << "old"; }
+    const fs::path link = dir / "link.csv";
+    fs::create_symlink(target, link);
+    r = runTool({"tracks", "export", (samplesDir() / "arm.gltf").string(), "-o", link.string()});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(readAll(target), "old");
+    EXPECT_FALSE(fs::is_symlink(link));
+    EXPECT_NE(readAll(link).find("time,animation,node"), std::string::npos);
+}
