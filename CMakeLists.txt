@@ -69,6 +69,9 @@ install(FILES ${CMAKE_BINARY_DIR}/retimeConfig.cmake ${CMAKE_BINARY_DIR}/retimeC
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/retime)
 install(FILES cli/completion/gltf-retime.bash RENAME gltf-retime DESTINATION ${CMAKE_INSTALL_DATADIR}/bash-completion/completions)
 install(FILES LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/gltf-retime)
+# The documents (commands, safety, compaction, error figures, design, benchmarks) and their pictures; they link
+# only to each other, so they read as installed.
+install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/gltf-retime FILES_MATCHING PATTERN "*.md" PATTERN "*.png")
 # The preview player compiled into the tool carries three.js (MIT) and the Draco decoder (Apache-2.0).
 install(FILES ${CMAKE_BINARY_DIR}/viewer/node_modules/three/LICENSE RENAME three.js-LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/gltf-retime)
 install(FILES /usr/share/common-licenses/Apache-2.0 RENAME draco-LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/gltf-retime OPTIONAL)

@@ -30,6 +30,11 @@ gtest_discover_tests(retime_tests DISCOVERY_TIMEOUT 60)
 # report -> cli): no file includes a header of a later stage.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME layers COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_layers.py ${PROJECT_SOURCE_DIR})
+# README.md and docs/ against the tree (links, paths, design.md's file lists, the README's length) and against the
+# built tool (each example block prints what it shows, every --help option is described, --help lists the exit codes).
+add_test(NAME docs_links COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_docs.py ${PROJECT_SOURCE_DIR})
+add_test(NAME docs_examples COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_docs.py
+         --tool $<TARGET_FILE:gltf-retime> ${PROJECT_SOURCE_DIR})
 
 # A static check, so the sanitizer build (scripts/sanitize.sh) leaves it to the main one.
 option(RETIME_CHECK_JSON_LOOKUPS "Compile lib/ and cli/ once more to check they make no const nlohmann key lookup" ON)
