@@ -143,6 +143,10 @@ def check_design(root, problems):
                 problems.append("docs/design.md: lib/src/%s/%s is not described under '### %s'" % (stage, f, stage))
         for f in sorted(named - set(files)):
             problems.append("docs/design.md: '### %s' names %s, which is not in lib/src/%s/" % (stage, f, stage))
+    # Stage-relative paths (the data-flow block's run/pipeline.cpp) lie under lib/src/.
+    for m in re.finditer(r"(?<![\w./-])((?:%s)/\w+\.(?:cpp|hpp))" % "|".join(STAGES), text):
+        if not os.path.exists(os.path.join(root, "lib/src", m.group(1))):
+            problems.append("docs/design.md: names %s, which is not in lib/src/" % m.group(1))
     words = code_words(root)
     for m in CODE.finditer(FENCE.sub("", text)):
         token = m.group(1)
