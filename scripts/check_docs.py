@@ -143,6 +143,19 @@ def check_design(root, problems):
                 problems.append("docs/design.md: lib/src/%s/%s is not described under '### %s'" % (stage, f, stage))
         for f in sorted(named - set(files)):
             problems.append("docs/design.md: '### %s' names %s, which is not in lib/src/%s/" % (stage, f, stage))
+    # The public headers' table: each header of lib/include/retime/ in the row of its stage, and nothing else.
+    table = text.split("## Public headers", 1)[-1].split("\n## ", 1)[0]
+    listed = {}
+    for m in re.finditer(r"^\| (\w+) \| ([^|]*)\|", table, re.M):
+        for name in re.findall(r"`(\w+)`", m.group(2)):
+            listed[name] = m.group(1)
+    stages_of = layer_stages(root)
+    for name, stage in sorted(stages_of.items()):
+        if listed.get(name) != stage:
+            problems.append("docs/design.md: the public header retime/%s.hpp (%s) is not in the '%s' row of 'Public headers'"
+                            % (name, stage, stage))
+    for name in sorted(set(listed) - set(stages_of)):
+        problems.append("docs/design.md: 'Public headers' lists %s, which is no public header" % name)
     # Stage-relative paths (the data-flow block's run/pipeline.cpp) lie under lib/src/.
     for m in re.finditer(r"(?<![\w./-])((?:%s)/\w+\.(?:cpp|hpp))" % "|".join(STAGES), text):
         if not os.path.exists(os.path.join(root, "lib/src", m.group(1))):
@@ -156,6 +169,20 @@ def check_design(root, problems):
             if part not in words:
                 problems.append("docs/design.md: `%s` does not occur in the code" % token)
                 break
+
+
+def layer_stages(root):
+    """The stage of each public header, as scripts/check_layers.py places them."""
+    sys.path.insert(0, os.path.join(root, "scripts"))
+    import check_layers
+    stages = {}
+    for stage, names in check_layers.PUBLIC.items():
+        for n in names.split():
+            stages[n] = stage
+    for n in os.listdir(os.path.join(root, "lib/include/retime")):
+        if n.endswith(".hpp"):
+            stages.setdefault(n[:-4], "(no stage)")
+    return stages
 
 
 def exit_codes(root):
