@@ -4,7 +4,8 @@
 Without --tool (the ctest test docs_links):
   - README.md is a front door: at most 250 lines;
   - every [text](target) link resolves: the file exists, and a #fragment names a heading of it;
-  - every repository path they mention (lib/..., tests/..., scripts/..., cli/..., retime/NAME.hpp, ...) exists;
+  - every repository path they mention (lib/..., tests/..., scripts/..., cli/..., retime/NAME.hpp, ...) exists,
+    and every test they name (`the test NAME`, `ctest -R NAME`) is one tests/CMakeLists.txt adds;
   - docs/design.md lists each file of each lib/src/<stage>/ under that stage's heading, names no file that is
     not there, and every identifier it writes in backticks occurs in the code;
   - README's usage synopsis is the one in docs/commands.md, its quick-start test command is the line .ci/run
@@ -220,6 +221,15 @@ def check_agreements(root, readme, problems):
             problems.append("%s: the exit-code table has rows %s; retime::ExitCode has %s" % (name, rows, codes))
 
 
+def check_test_names(root, path, text, problems):
+    """`the test NAME` and `ctest -R NAME` name a ctest test of tests/CMakeLists.txt."""
+    tests = set(re.findall(r"add_test\(NAME (\w+)", read(os.path.join(root, "tests/CMakeLists.txt"))))
+    for m in re.finditer(r"\b(?:ctest )?tests? `(\w+)`|`ctest -R (\w+)`", text):
+        name = m.group(1) or m.group(2)
+        if name not in tests:
+            problems.append("%s: names the test %s, which tests/CMakeLists.txt does not add" % (rel(root, path), name))
+
+
 def check_tree(root):
     problems = []
     readme_path = os.path.join(root, "README.md")
@@ -231,6 +241,7 @@ def check_tree(root):
         text = read(path)
         check_links(root, path, text, problems)
         check_paths(root, path, text, problems)
+        check_test_names(root, path, text, problems)
     check_design(root, problems)
     check_agreements(root, readme, problems)
     return problems
