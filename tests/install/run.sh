@@ -18,10 +18,11 @@ grep -q 'class="retime-player"' "$work/preview.html"
 grep -q 'gltf-retime preview player. Bundled: three.js' "$work/preview.html"
 test -f "$work/prefix/share/doc/gltf-retime/three.js-LICENSE"
 # The documents, installed whole (they link only to each other, which scripts/check_docs.py checks), and the
-# man page pointing to them.
+# man page with its EXIT STATUS section, pointing to them.
 for doc in "$source"/docs/*.md "$source"/docs/*.png; do
   cmp -s "$doc" "$work/prefix/share/doc/gltf-retime/$(basename "$doc")" || { echo "not installed: $doc" >&2; exit 1; }
 done
+grep -q '^\.SH "EXIT STATUS"' "$work/prefix/share/man/man1/gltf-retime.1"
 grep -q 'share/doc/gltf-retime' "$work/prefix/share/man/man1/gltf-retime.1"
 cmake -S "$source/tests/install/consumer" -B "$work/consumer" -G Ninja -DCMAKE_PREFIX_PATH="$work/prefix" >/dev/null
 cmake --build "$work/consumer" >/dev/null
