@@ -3,11 +3,13 @@
 
 Without --tool (the ctest test docs_links):
   - README.md is a front door: at most 250 lines;
-  - every [text](target) link resolves: the file exists, and a #fragment names a heading of it;
+  - every [text](target) link resolves: the file exists, and a #fragment names a heading of it; links from
+    docs/ stay in docs/, which is installed alone;
   - every repository path they mention (lib/..., tests/..., scripts/..., cli/..., retime/NAME.hpp, ...) exists,
     and every test they name (`the test NAME`, `ctest -R NAME`) is one tests/CMakeLists.txt adds;
   - docs/design.md lists each file of each lib/src/<stage>/ under that stage's heading, names no file that is
-    not there, and every identifier it writes in backticks occurs in the code;
+    not there, its table of public headers places each header of lib/include/retime/ in the stage
+    scripts/check_layers.py gives it, and every identifier it writes in backticks occurs in the code;
   - README's usage synopsis is the one in docs/commands.md, its quick-start test command is the line .ci/run
     runs, and both exit-code tables have one row per code of retime::ExitCode.
 With --tool GLTF_RETIME (the ctest test docs_examples):
