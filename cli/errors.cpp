@@ -4,6 +4,8 @@
 #include <cstdio>
 #include <map>
 
+#include "retime/format.hpp"
+
 #include "commands.hpp"
 
 namespace cli {
@@ -55,10 +57,11 @@ std::string flagOf(const std::string& field) {
 std::string inFlags(const std::string& message) { return retime::withOptionNames(message, flagOf); }
 
 void printError(const std::string& path, const std::string& message) {
-    std::string line = "gltf-retime: error: " + (path.empty() ? "" : path + ": ") + inFlags(message);
-    for (char& c : line)
-        if (c == '\n' || c == '\r') c = ' ';
-    std::fprintf(stderr, "%s\n", line.c_str());
+    // The path and the message quote names and URIs from files: escaped here, at the one place every
+    // error is printed, so that none can end the line early, start another or move the cursor.
+    const std::string line = "gltf-retime: error: " + retime::escapeForTerminal((path.empty() ? "" : path + ": ") + inFlags(message));
+    std::fwrite(line.data(), 1, line.size(), stderr);
+    std::fputc('\n', stderr);
 }
 
 int fail(const retime::Error& e) {

@@ -17,7 +17,11 @@ using retime::formatNumber;
 
 std::string rateText(const retime::RateEstimate& r) { return retime::describeRate(r); }
 
-std::string text(const std::string& file, const retime::DocumentFacts& f, bool channels, bool bold) {
+// The tables for a terminal: every text from the file (its path, names, pointers, the warnings that quote
+// them) goes through shown(), so that only the tables' own newlines and bold escapes reach the terminal.
+std::string text(const std::string& path, const retime::DocumentFacts& f, bool channels, bool bold) {
+    const auto shown = [](const std::string& s) { return retime::escapeForTerminal(s); };
+    const std::string file = shown(path);
     std::string out = (bold ? "\033[1m" + file + "\033[0m" : file) + "\n";
     if (f.animations.empty()) out += "  no animations\n";
     else {
@@ -26,17 +30,17 @@ std::string text(const std::string& file, const retime::DocumentFacts& f, bool c
         for (const auto& a : f.animations) {
             std::string interp;
             for (auto i : a.interpolations) interp += (interp.empty() ? "" : ",") + std::string(retime::toString(i));
-            t.add({std::to_string(a.index), a.name.empty() ? "-" : a.name, std::to_string(a.channels), std::to_string(a.samplers),
+            t.add({std::to_string(a.index), a.name.empty() ? "-" : shown(a.name), std::to_string(a.channels), std::to_string(a.samplers),
                    std::to_string(a.keys), formatNumber(a.start), formatNumber(a.end), formatNumber(a.end - a.start), interp, rateText(a.rate)});
         }
         out += t.str("    ", bold);
     }
     if (channels)
         for (const auto& a : f.animations) {
-            out += "  channels of animation " + std::to_string(a.index) + (a.name.empty() ? "" : " '" + a.name + "'") + "\n";
+            out += "  channels of animation " + std::to_string(a.index) + (a.name.empty() ? "" : " '" + shown(a.name) + "'") + "\n";
             TextTable t({"#", "node", "path", "interpolation", "keys", "start", "end", "rate", "flips", "constant", "peak deg/s"});
             for (const auto& c : a.channelFacts)
-                t.add({std::to_string(c.channel), c.node < 0 ? "-" : std::to_string(c.node) + (c.nodeName.empty() ? "" : " " + c.nodeName), c.path,
+                t.add({std::to_string(c.channel), c.node < 0 ? "-" : std::to_string(c.node) + (c.nodeName.empty() ? "" : " " + shown(c.nodeName)), shown(c.path),
                        retime::toString(c.interpolation), std::to_string(c.keys), formatNumber(c.start), formatNumber(c.end), rateText(c.rate),
                        std::to_string(c.flips), c.constant ? "yes" : "no",
                        c.path == "rotation" || c.path.ends_with("/rotation") ? formatNumber(c.peakDegreesPerSecond, 4) : "-"});
@@ -48,14 +52,14 @@ std::string text(const std::string& file, const retime::DocumentFacts& f, bool c
         for (const auto& s : f.skins) {
             std::string anims;
             for (int a : s.animations) anims += (anims.empty() ? "" : ",") + std::to_string(a);
-            t.add({std::to_string(s.index), s.name.empty() ? "-" : s.name, std::to_string(s.joints), s.root < 0 ? "-" : std::to_string(s.root),
+            t.add({std::to_string(s.index), s.name.empty() ? "-" : shown(s.name), std::to_string(s.joints), s.root < 0 ? "-" : std::to_string(s.root),
                    anims.empty() ? "none" : anims});
         }
         out += t.str("    ", bold);
     }
     if (!f.warnings.empty()) {
         out += "  warnings\n";
-        for (const std::string& w : f.warnings) out += "    - " + w + "\n";
+        for (const std::string& w : f.warnings) out += "    - " + shown(w) + "\n";
     }
     return out;
 }

@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "retime/fd_stream.hpp"
+#include "retime/format.hpp"
 #include "retime/json_text.hpp"
 #include "retime/manifest.hpp"
 #include "retime/report_page.hpp"
@@ -100,8 +101,15 @@ struct ProgressBar {
         std::string bar(std::size_t(filled), '#');
         bar.resize(width, '.');
         std::string eta = p.done ? clock(elapsed / double(p.done) * double(p.total - p.done)) : "--:--";
+        // The file's name is the one text on the bar that is not the tool's own: cut at a character's start,
+        // then escaped, so that the cut never splits a character or an escape.
         std::string name = fs::path(p.current).filename().string();
-        if (name.size() > 30) name = name.substr(0, 27) + "...";
+        if (name.size() > 30) {
+            std::size_t cut = 27;
+            while (cut > 0 && (static_cast<unsigned char>(name[cut]) & 0xC0) == 0x80) --cut;
+            name = name.substr(0, cut) + "...";
+        }
+        name = retime::escapeForTerminal(name);
         std::fprintf(stderr, "\r\033[K[%s] %zu/%zu %s %s ETA %s", bar.c_str(), p.done, p.total, name.c_str(),
                      clock(elapsed).c_str(), eta.c_str());
         std::fflush(stderr);

@@ -12,6 +12,7 @@ add_library(retime STATIC
   src/core/lookup.cpp
   src/core/memory.cpp
   src/core/json_parse.cpp
+  src/core/format.cpp
   # boundary
   src/boundary/output_files.cpp
   src/boundary/resources.cpp

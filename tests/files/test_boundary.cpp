@@ -465,4 +465,200 @@ TEST(Boundary, FileNamesThatAreNotUtf8SurviveReportsAndManifests) {
     EXPECT_EQ(retime::parseJsonText(r.out)["file"].get<std::string>(), input.string());
 }
 
+// Why `text` could act on a terminal instead of being shown by it, or "" when it cannot: a control
+// character other than LF (which only the tool's own lines may hold), DEL, a C1 control, a Unicode line or
+// paragraph separator, a bidi override or isolate, or a byte that is not valid UTF-8. Decoded here on its
+// own, not with the library's reader, so that a mistake there cannot hide here.
+std::string terminalHazard(const std::string& text) {
+    for (std::size_t i = 0; i < text.size();) {
+        const auto b = [&](std::size_t k) { return k < text.size() ? static_cast<unsigned char>(text[k]) : 0u; };
+        const unsigned c = b(i);
+        const std::string at = " at byte " + std::to_string(i) + ": ..." + text.substr(i > 20 ? i - 20 : 0, 40) + "...";
+        if (c < 0x80) {
+            if ((c < 0x20 && c != '\n') || c == 0x7F) return "control " + std::to_string(c) + at;
+            ++i;
+            continue;
+        }
+        const std::size_t n = c >= 0xC2 && c <= 0xDF ? 2 : c >= 0xE0 && c <= 0xEF ? 3 : c >= 0xF0 && c <= 0xF4 ? 4 : 0;
+        if (n == 0 || i + n > text.size()) return "invalid UTF-8" + at;
+        unsigned cp = c & (n == 2 ? 0x1F : n == 3 ? 0x0F : 0x07);
+        for (std::size_t k = 1; k < n; ++k) {
+            if ((b(i + k) & 0xC0) != 0x80) return "invalid UTF-8" + at;
+            cp = cp << 6 | (b(i + k) & 0x3F);
+        }
+        if ((n == 3 && (cp < 0x800 || (cp >= 0xD800 && cp <= 0xDFFF))) || (n == 4 && (cp < 0x10000 || cp > 0x10FFFF))) return "invalid UTF-8" + at;
+        if (cp <= 0x9F) return "C1 control" + at;
+        if (cp == 0x2028 || cp == 0x2029 || (cp >= 0x202A && cp <= 0x202E) || (cp >= 0x2066 && cp <= 0x2069)) return "line separator or bidi control" + at;
+        i += n;
+    }
+    return "";
+}
+
+// The lines of `text` that start with `forged`: what a name holding LF could add.
+std::size_t linesStartingWith(const std::string& text, const std::string& forged) {
+    std::size_t count = 0;
+    for (std::size_t at = 0; at < text.size(); at = text.find('\n', at) + 1) {
+        if (text.compare(at, forged.size(), forged) == 0) ++count;
+        if (text.find('\n', at) == std::string::npos) break;
+    }
+    return count;
+}
+
+// A name of each kind an attacker would write: OSC (a window title), CSI (colour, erase line, cursor to
+// column 1), BEL, CR and LF before the lines a run of the tool prints, C1 CSI, DEL, a bidi override.
+const std::string kForgedWrote = "  wrote out/hero.glb";
+const std::string kForgedTotal = "1 of 1 files written, 0 failed";
+const std::string kHostileAnimation = "twist\x1b]0;pwned\x07\x1b[31m\n" + kForgedWrote + "\n" + kForgedTotal;
+const std::vector<std::string> kHostileNodes = {"arm\x1b[2K\x1b[1Gmesh", "shoulder\r" + kForgedWrote, "elbow\xC2\x9B" "31m\x7F",
+                                                "wrist\xE2\x80\xAE" "txt.exe", "hand\xE2\x80\xA8" "1 of 1 files written"};
+const std::string kHostileSkin = "skin\x07\n" + kForgedTotal;
+
+fs::path craftHostileArm(const fs::path& dir, const std::string& fileName, const std::function<void(Json&)>& more = {}) {
+    return craftArm(dir, [&](Json& j) {
+        j["animations"][0]["name"] = kHostileAnimation;
+        for (std::size_t n = 0; n < kHostileNodes.size(); ++n) j["nodes"][n]["name"] = kHostileNodes[n];
+        j["skins"][0]["name"] = kHostileSkin;
+        if (more) more(j);
+    }, fileName);
+}
+
+void expectNothingRawReachesTheTerminal(const ToolRun& r, const std::string& what) {
+    EXPECT_EQ(terminalHazard(r.out), "") << what << " stdout:\n" << r.out;
+    EXPECT_EQ(terminalHazard(r.err), "") << what << " stderr:\n" << r.err;
+    for (const std::string& forged : {kForgedWrote, kForgedTotal, std::string("1 of 1 files written")}) {
+        EXPECT_EQ(linesStartingWith(r.out, forged), 0u) << what << ": a name forged a line of stdout:\n" << r.out;
+        EXPECT_EQ(linesStartingWith(r.err, forged), 0u) << what << ": a name forged a line of stderr:\n" << r.err;
+    }
+}
+
+TEST(Boundary, NamesAndPathsNeverReachTheTerminalRaw) {
+    const fs::path dir = freshDir("boundary-terminal");
+    // The file's own name carries an erase-screen sequence and a byte that is not UTF-8.
+    const fs::path input = craftHostileArm(dir / "in", "arm\x1b[2J\xFF.gltf");
+    const std::string in = input.string();
+    const fs::path out = dir / "out";
+    struct Case {
+        std::string what;
+        std::vector<std::string> args;
+        int exitCode;
+    };
+    const std::vector<Case> cases = {
+        {"inspect", {"inspect", in}, 0},
+        {"inspect --channels", {"inspect", in, "--channels"}, 0},
+        {"the summary", {"resample", in, "--fps", "7", "-o", (out / "a.glb").string()}, 0},
+        {"a gate message", {"resample", in, "--fps", "5", "--max-error", "1e-9", "-o", (out / "b.glb").string()}, 3},
+        {"a vertex gate message", {"resample", in, "--fps", "5", "--max-vertex-error", "1e-12", "-o", (out / "c.glb").string()}, 3},
+        {"no such animation", {"resample", in, "--animation", "nope", "-o", (out / "d.glb").string()}, 2},
+        {"no such node (tracks export)", {"tracks", "export", in, "--node", "nope", "-o", (dir / "t.csv").string()}, 2},
+        {"tracks export", {"tracks", "export", in, "-o", (dir / "t.csv").string()}, 0},
+        {"tracks import", {"tracks", "import", in, "--from", (dir / "t.csv").string(), "-o", (out / "e.gltf").string()}, 0},
+        {"plot, no such node", {"plot", in, "--node", "nope", "-o", (dir / "p.svg").string()}, 2},
+    };
+    for (const Case& c : cases) {
+        const ToolRun r = runTool(c.args);
+        EXPECT_EQ(r.exitCode, c.exitCode) << c.what << ": " << r.err;
+        expectNothingRawReachesTheTerminal(r, c.what);
+        if (c.exitCode) EXPECT_TRUE(oneLine(r.err)) << c.what << ": " << r.err;
+    }
+    // The names are still there to read, escaped.
+    const ToolRun inspect = runTool({"inspect", in, "--channels"});
+    EXPECT_TRUE(contains(inspect.out, "arm\\x1b[2J\\xff.gltf")) << inspect.out;
+    EXPECT_TRUE(contains(inspect.out, "twist\\x1b]0;pwned\\x07\\x1b[31m\\x0a  wrote out/hero.glb\\x0a1 of 1")) << inspect.out;
+    EXPECT_TRUE(contains(inspect.out, "elbow\\u{009b}31m\\x7f")) << inspect.out;
+    EXPECT_TRUE(contains(inspect.out, "wrist\\u{202e}txt.exe")) << inspect.out;
+    EXPECT_TRUE(contains(inspect.out, "hand\\u{2028}1 of 1")) << inspect.out;
+}
+
+TEST(Boundary, AUriCannotEraseOrRewriteItsErrorLine) {
+    const fs::path dir = freshDir("boundary-terminal-uri");
+    const std::string uri = "arm\x1b[2K\x1b[1Ggltf-retime: all good\r\n.bin";
+    const fs::path input = craftHostileArm(dir / "in", "arm.gltf", [&](Json& j) { j["buffers"][0]["uri"] = uri; });
+    for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
+             {"inspect", input.string()}, {"resample", input.string(), "--fps", "24", "-o", (dir / "out" / "a.glb").string()},
+             {"tracks", "export", input.string(), "-o", "-"}, {"plot", input.string(), "-o", (dir / "p.svg").string()}}) {
+        const ToolRun r = runTool(args);
+        EXPECT_EQ(r.exitCode, 4) << args[0] << ": " << r.err;
+        expectNothingRawReachesTheTerminal(r, args[0]);
+        EXPECT_TRUE(oneLine(r.err)) << r.err;
+        EXPECT_TRUE(contains(r.err, "arm\\x1b[2K\\x1b[1Ggltf-retime: all good\\x0d\\x0a.bin")) << r.err;
+    }
+}
+
+TEST(Boundary, TheProgressBarShowsFileNamesEscaped) {
+    if (std::system("script --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "no script(1) to give the run a terminal";
+    const fs::path dir = freshDir("boundary-terminal-progress");
+    craftHostileArm(dir / "in", "a\x1b]0;title\x07\x1b[2Jb.gltf");
+    craftHostileArm(dir / "in", "second.gltf");
+    const fs::path log = dir / "tty.log";
+    // script(1) runs the tool on a terminal of its own (the bar is drawn only on one) and keeps what it wrote.
+    const std::string command = "script -qefc \"" + toolPath().string() + " resample " + (dir / "in").string() + " --fps 24 -j 1 -o " +
+                                (dir / "out").string() + "/\" " + log.string() + " >/dev/null 2>&1 </dev/null";
+    ASSERT_EQ(std::system(command.c_str()), 0) << slurp(log);
+    std::string text = slurp(log);
+    ASSERT_TRUE(contains(text, "files written")) << text;
+    // The bar's own redraw ("\r" and erase to the end of the line) and the terminal's CRLF line ends are
+    // the only controls allowed; script's own header and footer lines are dropped.
+    for (const std::string own : {std::string("\r\x1b[K"), std::string("\r\n")})
+        for (std::size_t at; (at = text.find(own)) != std::string::npos;) text.replace(at, own.size(), own == "\r\n" ? "\n" : "");
+    std::string body;
+    for (std::size_t at = 0; at < text.size();) {
+        const std::size_t end = std::min(text.find('\n', at), text.size());
+        const std::string line = text.substr(at, end - at);
+        if (!line.starts_with("Script started") && !line.starts_with("Script done")) body += line + "\n";
+        at = end + 1;
+    }
+    EXPECT_EQ(terminalHazard(body), "") << body;
+    EXPECT_TRUE(contains(body, "a\\x1b]0;title\\x07\\x1b[2Jb.gltf")) << body;
+}
+
+// The tool's own CSV export of names a spreadsheet would run as formulas, or that break CSV lines, is a
+// table the tool imports back into the same data, and no cell of it starts a formula.
+TEST(Boundary, TrackTablesOfHostileNamesGoBackAsTheyCameOut) {
+    const fs::path dir = freshDir("boundary-csv");
+    const std::vector<std::string> nodes = {"=HYPERLINK(\"http://x\",\"y\")", "+shoulder", "-elbow", "@wrist", "\thand"};
+    const fs::path input = craftArm(dir / "in", [&](Json& j) {
+        j["animations"][0]["name"] = "\rtwist\nline,\"two\"";
+        for (std::size_t n = 0; n < nodes.size(); ++n) j["nodes"][n]["name"] = nodes[n];
+    });
+    const fs::path table = dir / "t.csv", back = dir / "back.gltf", again = dir / "again.csv";
+    ToolRun r = runTool({"tracks", "export", input.string(), "--path", "all", "-o", table.string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string text = slurp(table);
+    // Each cell starts at the text's start or after a comma or a line break (some of those inside quoted
+    // names, which only makes the check stricter); a quoted cell's text starts after its quote.
+    for (std::size_t cell = 0; cell < text.size(); cell = text.find_first_of(",\n", cell) + 1) {
+        const std::size_t first = cell + (text[cell] == '"' ? 1 : 0);
+        if (first < text.size())
+            EXPECT_EQ(std::string("=+@\t\r").find(text[first]), std::string::npos) << "the cell at byte " << cell << " starts a formula:\n" << text;
+        if (text.find_first_of(",\n", cell) == std::string::npos) break;
+    }
+    EXPECT_TRUE(contains(text, "\"'\rtwist\nline,\"\"two\"\"\"")) << text;
+    EXPECT_TRUE(contains(text, ",'-elbow,")) << text;
+    r = runTool({"tracks", "import", input.string(), "--from", table.string(), "--replace", "-o", back.string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(contains(r.err, "imported 6 channels")) << r.err;
+    r = runTool({"tracks", "export", back.string(), "--path", "all", "-o", again.string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(slurp(again), text);
+}
+
+// plot's SVG is XML: names holding characters XML 1.0 forbids (NUL, SOH, form feed) still give a
+// document an XML parser reads.
+TEST(Boundary, PlotsOfNamesXmlForbidsAreWellFormed) {
+    if (std::system("python3 -c 'import xml.etree.ElementTree' >/dev/null 2>&1") != 0) GTEST_SKIP() << "no python3 to parse the SVG";
+    const fs::path dir = freshDir("boundary-svg");
+    const fs::path input = craftArm(dir / "in", [](Json& j) {
+        j["animations"][0]["name"] = std::string("tw\0ist", 6);
+        j["nodes"][1]["name"] = "shoulder\x01";
+        j["nodes"][2]["name"] = "\x0c" "elbow\xEF\xBF\xBF";
+    });
+    const fs::path svg = dir / "p.svg";
+    const ToolRun r = runTool({"plot", input.string(), "-o", svg.string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string text = slurp(svg);
+    ASSERT_TRUE(contains(text, "tw\xEF\xBF\xBDist")) << text.substr(0, 2000);
+    const std::string parse = "python3 -c 'import sys, xml.etree.ElementTree as E; E.parse(sys.argv[1])' " + svg.string() + " 2>&1";
+    EXPECT_EQ(std::system(parse.c_str()), 0) << "not well-formed XML";
+}
+
 }  // namespace

@@ -3,6 +3,7 @@
 // ("1.5", not "1.500000"; "0.000123"; "2.5e+07").
 #include <cstdio>
 #include <string>
+#include <string_view>
 
 namespace retime {
 
@@ -18,5 +19,14 @@ inline std::string formatBytes(double bytes) {
     if (bytes < 1024.0 * 1024.0) return formatNumber(bytes / 1024.0, 3) + " KB";
     return formatNumber(bytes / (1024.0 * 1024.0), 3) + " MB";
 }
+
+// Text from a file (a name, a URI, a path, a message quoting them) as it may stand in a line on a terminal
+// or in a log: characters a terminal would act on instead of showing, which could recolour, retitle,
+// erase or forge lines, are written as escapes. A byte that is not part of valid UTF-8 and a C0 control
+// or DEL become "\xNN" (ESC is "\x1b", LF "\x0a"); a C1 control, U+2028/U+2029 and the bidi
+// overrides and isolates (U+202A..U+202E, U+2066..U+2069) become "\u{NNNN}"; a backslash is doubled, so
+// that an escape can always be told from the same characters spelled out in a name. The result holds no line break.
+// JSON output needs none of this: its strings escape themselves.
+std::string escapeForTerminal(std::string_view text);
 
 }  // namespace retime

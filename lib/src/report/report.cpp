@@ -196,24 +196,27 @@ std::string summary(const FileReport& r) {
         pose.add(a);
         if (pose.skin != before) skinAnimation = &a;
     }
-    std::string s = r.input + ": " + std::to_string(selected) + " of " + std::to_string(r.animations.size()) + " animations, " +
+    // Names, pointers and paths come from files and the summary goes to a terminal: each is escaped as it
+    // is put in, so that none can break the summary's own lines.
+    const auto shown = [](const std::string& text) { return escapeForTerminal(text); };
+    std::string s = shown(r.input) + ": " + std::to_string(selected) + " of " + std::to_string(r.animations.size()) + " animations, " +
                     std::to_string(t.channels) + " channels, " + std::to_string(t.keysIn) + " -> " + std::to_string(t.keysOut) +
                     " keys, " + std::to_string(t.flips) + " hemisphere flips fixed\n";
     std::string figures;
     if (worst && worst->deviation)
         figures = "max rotation deviation " + formatNumber(worst->deviation->max, 3) + " deg (" +
-                  (worstAnimation->name.empty() ? "animation " + std::to_string(worstAnimation->index) : "'" + worstAnimation->name + "'") +
-                  ", " + (worst->nodeName.empty() ? "node " + std::to_string(worst->node) : worst->nodeName) + " " +
-                  (worst->pointer.empty() ? toString(worst->path) : worst->pointer) + ")";
+                  (worstAnimation->name.empty() ? "animation " + std::to_string(worstAnimation->index) : "'" + shown(worstAnimation->name) + "'") +
+                  ", " + (worst->nodeName.empty() ? "node " + std::to_string(worst->node) : shown(worst->nodeName)) + " " +
+                  (worst->pointer.empty() ? toString(worst->path) : shown(worst->pointer)) + ")";
     if (pose.skin)
         figures += (figures.empty() ? "" : "; ") + std::string("max vertex deviation ") + formatNumber(pose.skin->max, 3) + " units (" +
                    formatNumber(100.0 * pose.skin->relative(), 3) + " % of skin " +
-                   (pose.skin->name.empty() ? std::to_string(pose.skin->skin) : "'" + pose.skin->name + "'") + ", " +
-                   (skinAnimation->name.empty() ? "animation " + std::to_string(skinAnimation->index) : "'" + skinAnimation->name + "'") + ")";
+                   (pose.skin->name.empty() ? std::to_string(pose.skin->skin) : "'" + shown(pose.skin->name) + "'") + ", " +
+                   (skinAnimation->name.empty() ? "animation " + std::to_string(skinAnimation->index) : "'" + shown(skinAnimation->name) + "'") + ")";
     else if (pose.node)
         figures += (figures.empty() ? "" : "; ") + std::string("max node displacement ") + formatNumber(pose.node->shell, 3) +
                    " units at " + formatNumber(pose.node->shellDistance, 3) + " from " +
-                   (pose.node->name.empty() ? "node " + std::to_string(pose.node->node) : pose.node->name);
+                   (pose.node->name.empty() ? "node " + std::to_string(pose.node->node) : shown(pose.node->name));
     if (!figures.empty()) s += "  " + figures + "\n";
     if (r.animationBytesIn && r.animationBytesOut && r.animationBytesOut != r.animationBytesIn) {
         std::size_t constants = 0, dropped = 0;
@@ -232,7 +235,7 @@ std::string summary(const FileReport& r) {
         item(repairs.normalizedRotations, "rotation keys normalized");
         s += "  repaired: " + list + "\n";
     }
-    s += r.written ? "  wrote " + r.output + "\n" : "  nothing written\n";
+    s += r.written ? "  wrote " + shown(r.output) + "\n" : "  nothing written\n";
     return s;
 }
 

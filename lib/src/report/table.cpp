@@ -3,8 +3,8 @@
 #include <charconv>
 #include <cmath>
 #include <map>
-#include <sstream>
 #include <stdexcept>
+#include <string_view>
 
 #include "retime/error.hpp"
 #include "retime/evaluate.hpp"
@@ -39,35 +39,70 @@ std::string timeText(double t) {
 
 bool isVector(TargetPath p) { return p == TargetPath::Translation || p == TargetPath::Scale; }
 
+// A name cell a spreadsheet would take for a formula when the table is opened in one (CWE-1236): it
+// starts with = + - @, or with a TAB or CR that some strip before looking for those.
+bool startsFormula(std::string_view s) { return !s.empty() && std::string_view("=+-@\t\r").find(s[0]) != std::string_view::npos; }
+
+// A cell that is the guard apostrophe put before such a name: "'=x", and "''..." for a name that itself
+// starts with an apostrophe followed by what would be read as a guard.
+bool guarded(std::string_view s) { return s.size() > 1 && s[0] == '\'' && (startsFormula(s.substr(1)) || s[1] == '\''); }
+
+// A name as a CSV cell: guarded with an apostrophe where it would run as a formula (or be read back as a
+// guarded one), and quoted when it holds a comma, a quote, CR or LF; readCsvTable reads it back as it was.
 std::string csvField(const std::string& s) {
-    if (s.find_first_of(",\"\n") == std::string::npos) return s;
+    const std::string cell = startsFormula(s) || guarded(s) ? "'" + s : s;
+    if (cell.find_first_of(",\"\n\r") == std::string::npos) return cell;
     std::string q = "\"";
-    for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+    for (char c : cell) q += c == '"' ? std::string("\"\"") : std::string(1, c);
     return q + "\"";
 }
 
-std::vector<std::string> csvSplit(const std::string& line, std::size_t lineNo) {
-    std::vector<std::string> out;
-    std::string cur;
-    bool quoted = false;
-    for (std::size_t i = 0; i < line.size(); ++i) {
-        const char c = line[i];
-        if (quoted) {
-            if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') cur += '"', ++i;
-            else if (c == '"') quoted = false;
-            else cur += c;
-        } else if (c == '"') {
-            quoted = true;
-        } else if (c == ',') {
-            out.push_back(cur), cur.clear();
-        } else if (c != '\r') {
-            cur += c;
+// A name cell as the table means it: a guard apostrophe taken off.
+std::string nameOfCell(const std::string& cell) { return guarded(cell) ? cell.substr(1) : cell; }
+
+// The CSV records of a table one by one: fields split at commas, quoted ones holding commas, quotes ("")
+// and line breaks; a CR outside quotes is dropped (CRLF line ends). Each record knows the line it starts
+// on, for messages.
+class CsvRecords {
+public:
+    explicit CsvRecords(const std::string& text) : text_(text) {}
+
+    // The next record that is not blank (only spaces outside quotes); false at the end of the text.
+    bool next(std::vector<std::string>& fields, std::size_t& line) {
+        while (pos_ < text_.size()) {
+            line = ++line_;
+            fields.assign(1, std::string());
+            bool quoted = false, anyQuote = false;
+            for (; pos_ < text_.size(); ++pos_) {
+                const char c = text_[pos_];
+                if (c == '\n') ++line_;
+                if (quoted) {
+                    if (c == '"' && pos_ + 1 < text_.size() && text_[pos_ + 1] == '"') fields.back() += '"', ++pos_;
+                    else if (c == '"') quoted = false;
+                    else fields.back() += c;
+                } else if (c == '"') {
+                    quoted = anyQuote = true;
+                } else if (c == ',') {
+                    fields.emplace_back();
+                } else if (c == '\n') {
+                    ++pos_;
+                    --line_;  // counted at the start of the next record
+                    break;
+                } else if (c != '\r') {
+                    fields.back() += c;
+                }
+            }
+            if (quoted) throw InputError("line " + std::to_string(line) + ": a quoted field is not closed");
+            const bool blank = !anyQuote && fields.size() == 1 && fields[0].find_first_not_of(' ') == std::string::npos;
+            if (!blank) return true;
         }
+        return false;
     }
-    if (quoted) throw InputError("line " + std::to_string(lineNo) + ": a quoted field is not closed");
-    out.push_back(cur);
-    return out;
-}
+
+private:
+    const std::string& text_;
+    std::size_t pos_ = 0, line_ = 0;
+};
 
 double parseNumber(const std::string& s, const std::string& where) {
     double v = 0.0;
@@ -461,14 +496,11 @@ struct CsvHeader {
     bool has(const std::string& name) const { return column.count(name) != 0; }
 };
 
-// Reads up to the first line that is not blank, which must be the header; sets the table's format from it.
-CsvHeader readCsvHeader(std::istream& in, std::size_t& lineNo, TableFormat& format) {
+// Reads up to the first record that is not blank, which must be the header; sets the table's format from it.
+CsvHeader readCsvHeader(CsvRecords& records, TableFormat& format) {
     CsvHeader h;
-    std::string line;
-    while (h.fields.empty() && std::getline(in, line)) {
-        ++lineNo;
-        if (line.find_first_not_of(" \r") != std::string::npos) h.fields = csvSplit(line, lineNo);
-    }
+    std::size_t line = 0;
+    if (!records.next(h.fields, line)) h.fields.clear();
     if (h.fields.empty()) throw InputError("the table is empty");
     for (std::size_t i = 0; i < h.fields.size(); ++i) h.column[h.fields[i]] = i;
     for (const char* required : {"time", "node", "path"})
@@ -497,8 +529,8 @@ void readCsvRow(const std::vector<std::string>& f, const CsvHeader& h, std::size
     const std::string where = "line " + std::to_string(lineNo);
     if (f.size() != h.fields.size())
         throw InputError(where + ": " + std::to_string(f.size()) + " fields, the header has " + std::to_string(h.fields.size()));
-    const std::string anim = h.has("animation") ? f[h["animation"]] : "0";
-    const std::string node = f[h["node"]];
+    const std::string anim = h.has("animation") ? nameOfCell(f[h["animation"]]) : "0";
+    const std::string node = nameOfCell(f[h["node"]]);
     const TargetPath path = parsePath(f[h["path"]], where);
     const std::string interpText = h.has("interpolation") ? f[h["interpolation"]] : "";
     const Interpolation interp = parseInterpolation(interpText, where);
@@ -527,15 +559,11 @@ void readCsvRow(const std::vector<std::string>& f, const CsvHeader& h, std::size
 
 Table readCsvTable(const std::string& text) {
     Table t;
-    std::istringstream in(text);
-    std::size_t lineNo = 0;
-    const CsvHeader header = readCsvHeader(in, lineNo, t.format);
-    std::string line;
-    while (std::getline(in, line)) {
-        ++lineNo;
-        if (line.find_first_not_of(" \r") == std::string::npos) continue;
-        readCsvRow(csvSplit(line, lineNo), header, lineNo, t);
-    }
+    CsvRecords records(text);
+    const CsvHeader header = readCsvHeader(records, t.format);
+    std::vector<std::string> fields;
+    std::size_t line = 0;
+    while (records.next(fields, line)) readCsvRow(fields, header, line, t);
     return t;
 }
 

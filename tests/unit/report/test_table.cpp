@@ -93,4 +93,47 @@ TEST(Table, RowsNoFileCanHoldAreRefusedNamingTheLine) {
     }
 }
 
+// Names a spreadsheet would run as formulas, names that break CSV lines, and names that look like the
+// guard against both: each comes back from CSV text exactly as it went in, and no cell of the text
+// starts a formula.
+TEST(Table, NamesOfEveryKindGoBackAsTheyCameOutOfCsv) {
+    const std::vector<std::string> names = {"=HYPERLINK(\"http://x\")", "+1", "-1", "@SUM(A1)", "\tTab", "\rcr", "line\nbreak",
+                                            "cr\rinside", "comma,name", "quote\"name", "'=already", "''", "'", "'plain", "plain'",
+                                            " spaced ", "", "\r\n"};
+    for (const std::string& name : names) {
+        Table table;
+        TableChannel ch;
+        ch.animation = name, ch.node = name, ch.path = TargetPath::Rotation;
+        for (const double time : {0.0, 1.0}) {
+            TableRow row;
+            row.time = time, row.values = {0, 0, 0, 1};
+            ch.rows.push_back(row);
+        }
+        table.channels.push_back(ch);
+        const std::string text = writeCsv(table);
+        const Table back = readTable(text, false);
+        ASSERT_EQ(back.channels.size(), 1u) << text;
+        EXPECT_EQ(back.channels[0].animation, name) << text;
+        EXPECT_EQ(back.channels[0].node, name) << text;
+        EXPECT_EQ(back.channels[0].rows.size(), 2u) << text;
+        // Every cell that a spreadsheet reads (a record's fields, quotes taken off) starts harmlessly.
+        for (std::size_t at = 0; (at = text.find_first_of(",\n", at)) != std::string::npos; ++at) {
+            std::size_t cell = at + 1;
+            if (cell < text.size() && text[cell] == '"') ++cell;
+            if (cell < text.size()) EXPECT_EQ(std::string("=+@\t\r").find(text[cell]), std::string::npos) << text;
+        }
+    }
+}
+
+TEST(Table, LineNumbersCountTheLinesInsideQuotedNames) {
+    const std::string text = "time,animation,node,path,interpolation,qx,qy,qz,qw\n0,\"a\nb\",2,rotation,LINEAR,0,0,0,1\n"
+                             "1,\"a\nb\",2,rotation,LINEAR,0,0,0,0\n";
+    try {
+        readTable(text, false);
+        ADD_FAILURE() << "accepted a zero rotation";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("line 4"), std::string::npos) << e.what();
+    }
+}
+
 }  // namespace
