@@ -20,6 +20,7 @@ add_executable(retime_tests
   unit/transform/test_quantize.cpp
   unit/report/test_table.cpp
   unit/core/test_lookup.cpp
+  unit/report/test_escapes.cpp
   unit/boundary/test_base64.cpp
   unit/read/test_json_members.cpp
 )
