@@ -15,6 +15,7 @@
 #include "retime/gltf_read.hpp"
 #include "retime/json_text.hpp"
 #include "retime/manifest.hpp"
+#include "retime/table.hpp"
 #include "support.hpp"
 
 using namespace support;
@@ -614,32 +615,60 @@ TEST(Boundary, TheProgressBarShowsFileNamesEscaped) {
 // The tool's own CSV export of names a spreadsheet would run as formulas, or that break CSV lines, is a
 // table the tool imports back into the same data, and no cell of it starts a formula.
 TEST(Boundary, TrackTablesOfHostileNamesGoBackAsTheyCameOut) {
-    const fs::path dir = freshDir("boundary-csv");
-    const std::vector<std::string> nodes = {"=HYPERLINK(\"http://x\",\"y\")", "+shoulder", "-elbow", "@wrist", "\thand"};
-    const fs::path input = craftArm(dir / "in", [&](Json& j) {
-        j["animations"][0]["name"] = "\rtwist\nline,\"two\"";
-        for (std::size_t n = 0; n < nodes.size(); ++n) j["nodes"][n]["name"] = nodes[n];
-    });
-    const fs::path table = dir / "t.csv", back = dir / "back.gltf", again = dir / "again.csv";
-    ToolRun r = runTool({"tracks", "export", input.string(), "--path", "all", "-o", table.string()});
-    ASSERT_EQ(r.exitCode, 0) << r.err;
-    const std::string text = slurp(table);
-    // Each cell starts at the text's start or after a comma or a line break (some of those inside quoted
-    // names, which only makes the check stricter); a quoted cell's text starts after its quote.
-    for (std::size_t cell = 0; cell < text.size(); cell = text.find_first_of(",\n", cell) + 1) {
-        const std::size_t first = cell + (text[cell] == '"' ? 1 : 0);
-        if (first < text.size())
-            EXPECT_EQ(std::string("=+@\t\r").find(text[first]), std::string::npos) << "the cell at byte " << cell << " starts a formula:\n" << text;
-        if (text.find_first_of(",\n", cell) == std::string::npos) break;
+    struct Names {
+        std::string animation;
+        std::vector<std::string> nodes;  // of nodes 1 to 4, the animated ones
+        std::vector<std::string> cells;  // how some of them stand in the CSV text
+    };
+    const std::vector<Names> variants = {
+        {"\rtwist\nline,\"two\"", {"=HYPERLINK(\"http://x\",\"y\")", "+shoulder", "-elbow", "@wrist"},
+         {"\"'\rtwist\nline,\"\"two\"\"\"", ",\"'=HYPERLINK(\"\"http://x\"\",\"\"y\"\")\",", ",'+shoulder,", ",'-elbow,", ",'@wrist,"}},
+        {"\tclip\r\n", {"\thand", "''quoted", "'=guarded", "'"}, {",\"'\tclip\r\n\",", ",'\thand,", ",'''quoted,", ",''=guarded,", ",',"}},
+    };
+    for (const Names& v : variants) {
+        const fs::path dir = freshDir("boundary-csv");
+        const fs::path input = craftArm(dir / "in", [&](Json& j) {
+            j["animations"][0]["name"] = v.animation;
+            for (std::size_t n = 0; n < v.nodes.size(); ++n) j["nodes"][n + 1]["name"] = v.nodes[n];
+        });
+        const fs::path table = dir / "t.csv", back = dir / "back.gltf", again = dir / "again.csv";
+        ToolRun r = runTool({"tracks", "export", input.string(), "--path", "all", "-o", table.string()});
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        const std::string text = slurp(table);
+        // Each cell starts at the text's start or after a comma or a line break (some of those inside
+        // quoted names, which only makes the check stricter); a quoted cell's text starts after its quote.
+        for (std::size_t cell = 0; cell < text.size(); cell = text.find_first_of(",\n", cell) + 1) {
+            const std::size_t first = cell + (text[cell] == '"' ? 1 : 0);
+            if (first < text.size())
+                EXPECT_EQ(std::string("=+@\t\r").find(text[first]), std::string::npos) << "the cell at byte " << cell << " starts a formula:\n" << text;
+            if (text.find_first_of(",\n", cell) == std::string::npos) break;
+        }
+        for (const std::string& cell : v.cells) EXPECT_TRUE(contains(text, cell)) << cell << " in\n" << text;
+        r = runTool({"tracks", "import", input.string(), "--from", table.string(), "--replace", "-o", back.string()});
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        EXPECT_TRUE(contains(r.err, "imported 6 channels")) << r.err;
+        r = runTool({"tracks", "export", back.string(), "--path", "all", "-o", again.string()});
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        // The same channels, names and times; the same rotations (a subnormal component may come back
+        // as 0, the nearest float rotation to the same one).
+        const retime::Table before = retime::readTable(text, false), after = retime::readTable(slurp(again), false);
+        ASSERT_EQ(before.channels.size(), 6u);
+        ASSERT_EQ(after.channels.size(), before.channels.size());
+        std::set<std::string> nodes;
+        for (std::size_t c = 0; c < before.channels.size(); ++c) {
+            const retime::TableChannel &a = before.channels[c], &b = after.channels[c];
+            EXPECT_EQ(a.animation, v.animation);
+            EXPECT_EQ(b.animation, a.animation);
+            EXPECT_EQ(b.node, a.node);
+            nodes.insert(a.node);
+            ASSERT_EQ(b.rows.size(), a.rows.size());
+            for (std::size_t k = 0; k < a.rows.size(); ++k) {
+                EXPECT_EQ(b.rows[k].time, a.rows[k].time);
+                for (std::size_t i = 0; i < a.rows[k].values.size(); ++i) EXPECT_NEAR(b.rows[k].values[i], a.rows[k].values[i], 1e-30);
+            }
+        }
+        EXPECT_EQ(nodes, std::set<std::string>(v.nodes.begin(), v.nodes.end()));
     }
-    EXPECT_TRUE(contains(text, "\"'\rtwist\nline,\"\"two\"\"\"")) << text;
-    EXPECT_TRUE(contains(text, ",'-elbow,")) << text;
-    r = runTool({"tracks", "import", input.string(), "--from", table.string(), "--replace", "-o", back.string()});
-    ASSERT_EQ(r.exitCode, 0) << r.err;
-    EXPECT_TRUE(contains(r.err, "imported 6 channels")) << r.err;
-    r = runTool({"tracks", "export", back.string(), "--path", "all", "-o", again.string()});
-    ASSERT_EQ(r.exitCode, 0) << r.err;
-    EXPECT_EQ(slurp(again), text);
 }
 
 // plot's SVG is XML: names holding characters XML 1.0 forbids (NUL, SOH, form feed) still give a
