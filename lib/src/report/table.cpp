@@ -70,23 +70,21 @@ public:
     // The next record that is not blank (only spaces outside quotes); false at the end of the text.
     bool next(std::vector<std::string>& fields, std::size_t& line) {
         while (pos_ < text_.size()) {
-            line = ++line_;
+            line = ++line_;  // the record's first line; a line break inside quotes adds one more
             fields.assign(1, std::string());
             bool quoted = false, anyQuote = false;
             for (; pos_ < text_.size(); ++pos_) {
                 const char c = text_[pos_];
-                if (c == '\n') ++line_;
                 if (quoted) {
                     if (c == '"' && pos_ + 1 < text_.size() && text_[pos_ + 1] == '"') fields.back() += '"', ++pos_;
                     else if (c == '"') quoted = false;
-                    else fields.back() += c;
+                    else fields.back() += c, line_ += c == '\n';
                 } else if (c == '"') {
                     quoted = anyQuote = true;
                 } else if (c == ',') {
                     fields.emplace_back();
                 } else if (c == '\n') {
                     ++pos_;
-                    --line_;  // counted at the start of the next record
                     break;
                 } else if (c != '\r') {
                     fields.back() += c;
