@@ -17,7 +17,7 @@ PUBLIC = {
     "transform": "compact hemisphere quantize reduce resample",
     "write": "encode gltf_write",
     "run": "batch manifest pipeline",
-    "report": "inspect plot preview report report_page table",
+    "report": "inspect plot preview report report_page retime table",
 }
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 

@@ -2,7 +2,9 @@
 // Loading: the only stage besides gltf_write that knows files. The file is mapped, its JSON parsed into
 // the Document with its buffers (borrowed from the mapping, not copied), every reference bounds-checked,
 // and tinygltf (Draco decoding compiled in, images never decoded) checks the non-animation structure.
+#include <cstddef>
 #include <filesystem>
+#include <span>
 #include <vector>
 
 #include "retime/boundary.hpp"
@@ -19,6 +21,10 @@ struct Asset {
 // The document alone; animations are decoded later (decode.hpp), one channel at a time if need be.
 // Resources (external buffers) are read only inside `boundary` (boundary.hpp).
 Document readDocument(const std::filesystem::path& path, const ReadBoundary& boundary = {});
+// The same from bytes in memory (a GLB, or a .gltf whose buffers are data: URIs), copied once. Relative
+// URIs resolve as they do for standard input: from the current folder, inside the boundary's roots.
+// Errors name the source "<memory>".
+Document readDocument(std::span<const std::byte> bytes, const ReadBoundary& boundary = {});
 
 // The JSON alone (no buffers read, nothing checked beyond its syntax): for planning a batch's files.
 Document readDocumentJson(const std::filesystem::path& path, const ReadBoundary& boundary = {});

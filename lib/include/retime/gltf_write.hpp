@@ -3,6 +3,7 @@
 // (one buffer, no orphaned bytes, views 4-byte aligned, bytes unchanged). .glb puts everything in the BIN
 // chunk and embeds external images as bufferViews; .gltf writes <name>.bin beside it and copies external
 // images next to it when it lives elsewhere. Files appear only on success (temporary name, then rename).
+#include <cstddef>
 #include <filesystem>
 #include <memory>
 #include <optional>
@@ -69,5 +70,7 @@ std::vector<std::filesystem::path> writeDocument(const Document& doc, const std:
 // The document as one self-contained GLB (buffers packed, external images embedded), in memory: what
 // `writeDocument(doc, "-")` would send, for pages that embed a file. Throws as writeDocument does.
 std::string glbBytes(const Document& doc);
+// The same as bytes: what an in-memory caller (run, pipeline.hpp) sends on.
+std::vector<std::byte> writeGlb(const Document& doc);
 
 }  // namespace retime

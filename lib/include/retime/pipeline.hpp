@@ -82,6 +82,16 @@ struct AnimationReport {
     bool vertexToleranceExceeded = false;
 };
 
+// The worst figures and the sizes of a file's run, so that a caller need not walk the channels.
+struct FileTotals {
+    double maxRotationDegrees = 0.0;            // over every rotation channel measured
+    std::optional<double> maxVertexDeviation;   // scene units, over every skin measured
+    std::optional<double> maxNodeDisplacement;  // scene units, over every prop measured (its shell points)
+    std::optional<double> maxWeightDeviation;   // over every morph-weight channel measured
+    std::size_t keysIn = 0, keysOut = 0;        // of the selected animations' channels
+    std::size_t animationBytesIn = 0, animationBytesOut = 0;
+};
+
 struct FileReport {
     std::string input, output;
     std::vector<std::filesystem::path> writtenFiles;  // every file written: the output, its buffer, copied images
@@ -94,6 +104,7 @@ struct FileReport {
     // The selected animations as they would have been written, when a gate stopped the write and
     // JobOptions::keepOutputOnGate asked for them (encodeAnimations takes them as they are).
     std::shared_ptr<const std::vector<Clip>> gateOutput;
+    FileTotals totals() const;
 };
 
 // Throws retime::Error: BadInput for the input, Usage for options that do not fit this file (unknown
@@ -101,6 +112,13 @@ struct FileReport {
 // maxErrorDegrees or maxVertexError (the report is attached: nothing is written), its message naming
 // the worst channel or skin and how many exceed.
 FileReport processFile(const std::filesystem::path& input, const std::filesystem::path& output, const JobOptions& options);
+
+// The same on a document already read (readDocument, from a path or from bytes), in memory: its selected
+// animations are replaced as processFile would write them, and nothing is written (writeDocument or
+// writeGlb does that). The report's `input` is the document's source ("<memory>" for bytes), its
+// `output` empty and `written` false. Throws as processFile does, GateError included (the document is then
+// left as it was read). Options about files (inPlace, claims, embedResources, outputFormat) do not apply.
+FileReport run(Document& doc, const JobOptions& options);
 
 // A gate failed (ExitCode::ErrorGate): the report says what was measured, and nothing was written.
 struct GateError : Error {

@@ -13,6 +13,7 @@
 #include <memory>
 #include <mutex>
 #include <set>
+#include <span>
 #include <sstream>
 
 #include "retime/decode.hpp"
@@ -380,9 +381,21 @@ Document parseDocument(const fs::path& path, const FileBytes& file, const ReadBo
     return doc;
 }
 
-Document loadDocument(const fs::path& path, const ReadBoundary& boundary) {
+// Bytes held in memory, copied once into pages of their own (the document borrows its buffers from them).
+std::shared_ptr<const FileBytes> memoryBytes(std::span<const std::byte> bytes) {
+    auto file = std::make_shared<FileBytes>();
+    if (!bytes.empty()) {
+        file->bytes = PageBuffer(bytes.size());
+        std::memcpy(file->bytes.data(), bytes.data(), bytes.size());
+        file->data = file->bytes.data();
+        file->size = bytes.size();
+    }
+    return file;
+}
+
+Document loadDocument(const fs::path& path, const ReadBoundary& boundary, std::shared_ptr<const FileBytes> file = nullptr) {
     StageTimer timer;
-    std::shared_ptr<const FileBytes> file = readFileBytes(path);
+    if (!file) file = readFileBytes(path);
     timer.lap("read file");
     GlbChunks chunks;
     bool glb = false;
@@ -400,8 +413,8 @@ Document loadDocument(const fs::path& path, const ReadBoundary& boundary) {
 }
 
 template <class F>
-auto reportingFile(const fs::path& path, F&& f) {
-    const std::string name = path == "-" ? "<stdin>" : path.string();
+auto reportingFile(const fs::path& path, F&& f, const char* streamName = "<stdin>") {
+    const std::string name = path == "-" ? streamName : path.string();
     try {
         return f();
     } catch (const InputError& e) {
@@ -488,6 +501,11 @@ std::vector<fs::path> referencedFiles(const Document& doc) {
 
 Document readDocument(const fs::path& path, const ReadBoundary& boundary) {
     return reportingFile(path, [&] { return loadDocument(path, boundary); });
+}
+
+Document readDocument(std::span<const std::byte> bytes, const ReadBoundary& boundary) {
+    // Read as standard input is: "-" names the source, and relative URIs resolve from the current folder.
+    return reportingFile("-", [&] { return loadDocument("-", boundary, memoryBytes(bytes)); }, "<memory>");
 }
 
 Document readDocumentJson(const fs::path& path, const ReadBoundary& boundary) {

@@ -155,16 +155,12 @@ bool anyOf(const std::vector<bool>& v) { return std::find(v.begin(), v.end(), tr
 
 }  // namespace
 
-FileReport processFile(const fs::path& input, const fs::path& output, const JobOptions& o) {
-    FileReport report;
-    report.input = input == "-" ? "<stdin>" : input.string();
-    report.output = output == "-" ? "<stdout>" : output.string();
-    if (output != "-" && input != "-" && !o.inPlace && samePath(input, output))
-        throw Error(ExitCode::Usage, output.string(), "output is the input file; `inPlace` allows overwriting it");
-    if (output != "-" && !formatOf(output)) throw Error(ExitCode::Usage, output.string(), "output must end in .gltf or .glb");
+namespace {
 
-    Document doc = readDocument(input, o.read);
-    checkOutputPaths(doc, output, o);
+// Everything between reading and writing: the selected animations retimed, compacted and measured, the
+// gates checked, and the document's animations replaced by the new ones. `input` names the file in
+// messages.
+void runDocument(Document& doc, const JobOptions& o, const fs::path& input, FileReport& report) {
     std::vector<std::string> names;
     for (std::size_t ai = 0; ai < animationCount(doc); ++ai) names.push_back(animationName(doc, ai));
     const std::set<std::size_t> chosen = selectAnimations(names, o.animations, input.string());
@@ -201,6 +197,50 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
     // (the document's new buffer holds the clips' tracks from here, to the writing)
     report.animationBytesOut = encodeAnimations(doc, std::move(outClips), EncodeOptions{o.reduce.compression});
     timer.lap("encode");
+}
+
+}  // namespace
+
+FileTotals FileReport::totals() const {
+    FileTotals t;
+    auto raise = [](std::optional<double>& to, double v) { to = std::max(to.value_or(v), v); };
+    for (const AnimationReport& a : animations) {
+        if (!a.selected) continue;
+        for (const ChannelReport& c : a.channels) {
+            t.keysIn += c.keysIn, t.keysOut += c.keysOut;
+            if (!c.deviation) continue;
+            if (std::string(c.unit()) == "degrees") t.maxRotationDegrees = std::max(t.maxRotationDegrees, c.deviation->max);
+            if (c.path == TargetPath::Weights) raise(t.maxWeightDeviation, c.deviation->max);
+        }
+        if (a.pose) {
+            for (const SkinDeviation& s : a.pose->skins) raise(t.maxVertexDeviation, s.max);
+            for (const NodeDeviation& n : a.pose->nodes) raise(t.maxNodeDisplacement, n.shell);
+        }
+    }
+    t.animationBytesIn = animationBytesIn, t.animationBytesOut = animationBytesOut;
+    return t;
+}
+
+FileReport run(Document& doc, const JobOptions& o) {
+    FileReport report;
+    const fs::path label = doc.source.empty() || doc.source == "-" ? fs::path("<memory>") : doc.source;
+    report.input = label.string();
+    runDocument(doc, o, label, report);
+    return report;
+}
+
+FileReport processFile(const fs::path& input, const fs::path& output, const JobOptions& o) {
+    FileReport report;
+    report.input = input == "-" ? "<stdin>" : input.string();
+    report.output = output == "-" ? "<stdout>" : output.string();
+    if (output != "-" && input != "-" && !o.inPlace && samePath(input, output))
+        throw Error(ExitCode::Usage, output.string(), "output is the input file; `inPlace` allows overwriting it");
+    if (output != "-" && !formatOf(output)) throw Error(ExitCode::Usage, output.string(), "output must end in .gltf or .glb");
+
+    Document doc = readDocument(input, o.read);
+    checkOutputPaths(doc, output, o);
+    runDocument(doc, o, input, report);
+    StageTimer timer;
     WriteOptions write;
     write.replacesSource = o.inPlace && samePath(input, output);
     write.format = o.outputFormat;

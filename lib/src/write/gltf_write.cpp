@@ -493,6 +493,13 @@ std::string glbBytes(const Document& doc) {
     return bytes;
 }
 
+std::vector<std::byte> writeGlb(const Document& doc) {
+    const std::string bytes = glbBytes(doc);
+    std::vector<std::byte> out(bytes.size());
+    if (!bytes.empty()) std::memcpy(out.data(), bytes.data(), bytes.size());
+    return out;
+}
+
 std::vector<fs::path> writeDocument(const Document& doc, const fs::path& path, const WriteOptions& options) {
     auto format = path == "-" ? std::optional<FileFormat>(options.format.value_or(FileFormat::Glb)) : formatOf(path);
     if (!format) throw Error(ExitCode::Usage, path.string(), "output must end in .gltf, .glb, .vrm or .vrma");
