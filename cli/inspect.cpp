@@ -53,9 +53,10 @@ std::string text(const std::string& file, const retime::DocumentFacts& f, bool c
         }
         out += t.str("    ", bold);
     }
-    if (!f.warnings.empty()) {
+    if (!f.problems.empty()) {
+        // what glTF forbids, then the quirks (f.warnings), in the order found
         out += "  warnings\n";
-        for (const std::string& w : f.warnings) out += "    - " + w + "\n";
+        for (const retime::Problem& p : f.problems) out += "    - " + (p.severity == "error" ? "error: " : std::string()) + inFlags(p.message) + "\n";
     }
     return out;
 }
@@ -91,15 +92,21 @@ Runner addInspect(CLI::App& app) {
         int exitCode = 0;
         for (const std::string& in : o->inputs) {
             try {
-                retime::Document doc = retime::readDocument(in, boundary);
+                // What is wrong with a file that parses is listed, not refused: exit 0.
+                std::vector<retime::Problem> problems;
+                retime::Document doc = retime::readDocument(in, boundary, &problems);
                 retime::DocumentFacts facts;
                 try {
-                    facts = retime::inspectDocument(doc, options);
+                    facts = retime::inspectDocument(doc, options, problems);
                 } catch (const retime::InputError& e) {
                     throw retime::Error(retime::ExitCode::BadInput, in, e.what());
                 }
                 if (o->json) {
                     retime::Json j = retime::toJson(facts, o->channels);
+                    for (retime::Json& p : j["problems"]) {
+                        p["message"] = inFlags(p["message"].get<std::string>());
+                        if (p["fix"].is_string()) p["fix"] = flagOf(p["fix"].get<std::string>());
+                    }
                     j["file"] = in;
                     all.push_back(std::move(j));
                 } else {

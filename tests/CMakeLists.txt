@@ -50,7 +50,7 @@ set_tests_properties(corpus_build PROPERTIES FIXTURES_SETUP corpus FIXTURES_REQU
 
 add_executable(retime_file_tests support/support.cpp support/hostile.cpp files/test_io.cpp files/test_cli.cpp files/test_resample_files.cpp files/test_batch.cpp
   files/test_safety.cpp files/test_boundary.cpp files/test_hostile.cpp unit/measure/test_deviation.cpp files/test_cli_scripting.cpp files/test_reduce_files.cpp files/test_inspect_tracks.cpp
-  files/test_table_import.cpp files/test_formats.cpp unit/transform/test_compress.cpp)
+  files/test_table_import.cpp files/test_formats.cpp unit/transform/test_compress.cpp files/test_repair.cpp)
 target_link_libraries(retime_file_tests PRIVATE retime draco::draco meshoptimizer::meshoptimizer GTest::gtest_main)
 # White-box tests of the pose player and the shared-times cache, which are internal to the library, and
 # support/hostile.cpp's data: URIs (written with the library's internal base64 encoder), and the model of a web

@@ -4,6 +4,7 @@
 // Every offset, stride and count is checked in overflow-free 64-bit arithmetic before a byte is read or
 // memory reserved; channels are held to the spec's rules (accessor types per path, times >= 0 and
 // increasing, finite values, non-zero rotations) so nothing invalid reaches the math or the output.
+#include <algorithm>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -37,8 +38,14 @@ std::vector<float> readAccessor(const Document& doc, int accessor, int* componen
 
 struct DecodeOptions {
     // Replace non-finite values and zero-length rotations by the neighbouring valid key (tangents by
-    // zero) instead of refusing the file.
+    // zero) instead of refusing the file; drop a channel whose key times are not all finite (it comes back
+    // `dropped`, without keys); move a clip that starts before 0 to start at 0 (every channel by `timeShift`).
     bool repair = false;
+    // With `repair`: the seconds added to every key time, its clip's ClipTimes::shift(). Found for the
+    // channel when not given; a caller decoding every channel of a clip finds it once and gives it.
+    std::optional<double> timeShift;
+    // Key times before 0 kept as stored instead of refused: for `inspect`, which lists the clip's problem.
+    bool keepNegativeTimes = false;
 };
 
 // What decoding changed to make a channel playable; all zero for a clean channel.
@@ -46,12 +53,42 @@ struct Repairs {
     std::size_t duplicateTimes = 0;       // keys dropped because they repeat the previous key's time
     std::size_t invalidValues = 0;        // keys replaced (repair only): non-finite or zero-length
     std::size_t normalizedRotations = 0;  // rotation keys that were not unit length (always normalized)
-    bool any() const { return duplicateTimes || invalidValues || normalizedRotations; }
+    std::size_t nonFiniteTimes = 0;       // key times NaN or infinite (repair only: the channel is dropped)
+    std::size_t droppedChannels = 0;      // channels dropped for those (one for such a channel)
+    double timeShift = 0;                 // seconds added to every key time to start the clip at 0 (repair only); summed: the largest
+    bool any() const { return duplicateTimes || invalidValues || normalizedRotations || nonFiniteTimes || droppedChannels || timeShift != 0; }
     Repairs& operator+=(const Repairs& o) {
         duplicateTimes += o.duplicateTimes, invalidValues += o.invalidValues, normalizedRotations += o.normalizedRotations;
+        nonFiniteTimes += o.nonFiniteTimes, droppedChannels += o.droppedChannels, timeShift = std::max(timeShift, o.timeShift);
         return *this;
     }
 };
+
+// Repairs as a run's summary and its report page list them ("3 keys with a repeated time dropped, 2 channels
+// dropped: their key times are not finite"); empty when there are none.
+std::string describeRepairs(const Repairs& r);
+
+// An animation's key times as glTF's rule for them (finite, >= 0) sees them, before a channel is decoded:
+// a clip that starts before 0 (assimp writes FBX takes so) and channels whose times are NaN or infinite (a
+// DirectX .x file without a frame rate). Reads the first and last time of each channel, and all of them
+// only where those break the rule; a NaN between finite ends is found when the channel is decoded.
+struct ClipTimes {
+    std::size_t channels = 0;
+    double start = 0, end = 0;                   // as stored, over the channels whose times are finite
+    std::vector<std::size_t> nonFiniteChannels;  // channels with a time NaN or infinite, in order
+    std::size_t nonFiniteKeys = 0;               // their keys so timed
+    bool broken() const { return start < 0 || !nonFiniteChannels.empty(); }
+    bool nothingLeft() const { return channels > 0 && nonFiniteChannels.size() == channels; }  // with `repair`
+    bool isNonFinite(std::size_t channel) const;
+    double shift() const { return start < 0 ? -start : 0.0; }  // what `repair` adds to every key time
+    // The clip's first and last time as it plays: as stored, or with `repair` as the decoded channels
+    // have them (shifted, in float32).
+    std::pair<double, double> range(bool repair) const {
+        if (!repair || shift() == 0) return {start, end};
+        return {double(float(start + shift())), double(float(end + shift()))};
+    }
+};
+ClipTimes clipTimes(const Document& doc, std::size_t animation);
 
 // Every animation of the document, one Track per channel. Throws InputError on malformed samplers.
 std::vector<Clip> decodeAnimations(const Document& doc, const DecodeOptions& options = {});
@@ -62,8 +99,9 @@ std::size_t channelCount(const Document& doc, std::size_t animation);
 std::string animationName(const Document& doc, std::size_t animation);
 Track decodeChannel(const Document& doc, std::size_t animation, std::size_t channel, const DecodeOptions& options = {},
                     Repairs* repairs = nullptr);
-// The first and last key times, without decoding the rest when the times are plain floats.
-std::pair<double, double> channelTimeRange(const Document& doc, std::size_t animation, std::size_t channel);
+// The first and last key times, without decoding the rest when the times are plain floats; with `repair`,
+// shifted as decodeChannel shifts them ({0, 0} for a channel it drops).
+std::pair<double, double> channelTimeRange(const Document& doc, std::size_t animation, std::size_t channel, const DecodeOptions& options = {});
 std::size_t channelKeyCount(const Document& doc, std::size_t animation, std::size_t channel);
 
 

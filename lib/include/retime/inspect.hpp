@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "retime/document.hpp"
+#include "retime/gltf_read.hpp"
 #include "retime/rate.hpp"
 #include "retime/rotation.hpp"
 #include "retime/track.hpp"
@@ -64,9 +65,12 @@ struct SkinFacts {
 };
 
 struct DocumentFacts {
-    std::vector<AnimationFacts> animations;
+    std::vector<AnimationFacts> animations;  // a channel that does not decode even with `repair` has no row
     std::vector<SkinFacts> skins;
     std::vector<std::string> warnings;
+    // Everything found wrong: what glTF forbids (severity "error": the file's load problems first, then
+    // its animations'), and each of `warnings` as a "warning".
+    std::vector<Problem> problems;
 };
 
 struct InspectOptions {
@@ -74,8 +78,10 @@ struct InspectOptions {
     double gimbalThresholdDegrees = 1.0;  // |middle angle| within this of 90 degrees
 };
 
-// Throws InputError for animation data that does not decode (as decode.hpp).
-DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options = {});
+// Never throws for a channel that does not decode, a clip whose key times are negative or not finite, or
+// a broken node hierarchy: each is a problem (`loadProblems`: what readDocument listed), and the facts are
+// of what can be read (the hierarchy as a player builds it).
+DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options = {}, const std::vector<Problem>& loadProblems = {});
 
 }  // namespace retime
 

@@ -33,6 +33,8 @@ struct Rig {
 
 // Throws InputError for a hierarchy glTF forbids (a node with two parents, a cycle).
 Rig rigOf(const Document& doc);
+// The same, a broken hierarchy built as a player builds it instead (`inspect`, which lists the problem).
+Rig rigOf(const Document& doc, bool tolerateBrokenHierarchy);
 
 // The node and property a track animates, also through KHR_animation_pointer ("/nodes/3/translation").
 // Nothing for tracks that do not move a node (materials, unknown paths).

@@ -10,6 +10,7 @@
 
 #include "retime/error.hpp"
 #include "read/json_check.hpp"
+#include "read/refs.hpp"
 #include "core/kernels.hpp"
 #include "measure/pose_player.hpp"
 #include "core/slerp_inline.hpp"
@@ -66,7 +67,9 @@ static inline glm::dmat4 composeInline(const glm::dvec3& t, const Quat& r, const
 
 glm::dmat4 composeTRS(const glm::dvec3& t, const Quat& r, const glm::dvec3& s) { return composeInline(t, r, s); }
 
-Rig rigOf(const Document& doc) {
+Rig rigOf(const Document& doc) { return rigOf(doc, false); }
+
+Rig rigOf(const Document& doc, bool tolerateBrokenHierarchy) {
     Rig rig;
     const Json& j = doc.json;
     const std::size_t n = arraySize(j, "nodes");
@@ -99,17 +102,14 @@ Rig rigOf(const Document& doc) {
         if (w)
             for (const Json& v : *w) r.weights.push_back(v.get<double>());
     }
-    for (std::size_t i = 0; i < n; ++i) {
-        const Json& node = required(j, "nodes")[i];
-        if (!node.contains("children")) continue;
-        for (const Json& c : required(node, "children")) {
-            const std::size_t child = c.get<std::size_t>();
-            if (rig.nodes[child].parent >= 0 || child == i)
-                throw InputError("node " + std::to_string(child) + " has more than one parent, which glTF forbids");
-            rig.nodes[child].parent = int(i);
-        }
-    }
-    // Parents first: walk down from the roots; a node never reached sits on a cycle.
+    // The one check of the hierarchy (read/refs.hpp), which loading has made already: a rig is only
+    // built over a broken one when asked to, as a player builds it (each node under its first parent, the
+    // lowest-numbered node of a cycle made a root).
+    if (!tolerateBrokenHierarchy)
+        if (const auto problem = nodeHierarchyProblem(j)) throw InputError(problem->message + ", which glTF forbids");
+    const std::vector<int> parents = firstParents(j);
+    for (std::size_t i = 0; i < n; ++i) rig.nodes[i].parent = parents[i];
+    // Parents first: walk down from the roots.
     std::vector<std::vector<int>> children(n);
     for (std::size_t i = 0; i < n; ++i)
         if (rig.nodes[i].parent >= 0) children[std::size_t(rig.nodes[i].parent)].push_back(int(i));
@@ -117,7 +117,6 @@ Rig rigOf(const Document& doc) {
         if (rig.nodes[i].parent < 0) rig.order.push_back(int(i));
     for (std::size_t at = 0; at < rig.order.size(); ++at)
         for (int c : children[std::size_t(rig.order[at])]) rig.order.push_back(c);
-    if (rig.order.size() != n) throw InputError("the node hierarchy has a cycle, which glTF forbids");
     return rig;
 }
 

@@ -1,6 +1,7 @@
 #include "retime/decode.hpp"
 
 #include "core/checked.hpp"
+#include "retime/format.hpp"
 #include "read/component_type.hpp"
 #include "read/json_check.hpp"
 #include "read/stored_channels.hpp"
@@ -298,13 +299,20 @@ bool plainTimes(const std::vector<float>& t) {
     return plain;
 }
 
-void checkTimes(Track& t, const std::string& cw, Repairs& r) {
+std::size_t nonFiniteCount(const std::vector<float>& times) {
+    return std::size_t(std::count_if(times.begin(), times.end(), [](float s) { return !std::isfinite(s); }));
+}
+
+void checkTimes(Track& t, const std::string& cw, bool keepNegative, Repairs& r) {
     const std::size_t n = t.keyCount();
     if (plainTimes(t.times)) return;
     for (std::size_t k = 0; k < n; ++k) {
         const float s = t.times[k];
-        if (!std::isfinite(s)) throw InputError(cw + ": key " + std::to_string(k) + " has a non-finite time");
-        if (s < 0) throw InputError(cw + ": key " + std::to_string(k) + " has the negative time " + timeText(s));
+        if (!std::isfinite(s))
+            throw InputError(cw + ": " + std::to_string(nonFiniteCount(t.times)) + " of its " + std::to_string(n) + " key times are not finite (key " +
+                             std::to_string(k) + " the first); `repair` drops such channels");
+        if (s < 0 && !keepNegative)
+            throw InputError(cw + ": key " + std::to_string(k) + " has the negative time " + timeText(s) + "; `repair` moves the clip to start at 0");
         if (k && s < t.times[k - 1])
             throw InputError(cw + ": key times decrease at key " + std::to_string(k) + " (" + timeText(t.times[k - 1]) +
                              " then " + timeText(s) + ")");
@@ -657,12 +665,33 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
     } else {
         t.times = readAccessorChecked(doc, inIndex, in, name("accessor", inIndex));
     }
+    Repairs r;
+    if (options.repair && !timesPlain) {
+        // Times NaN or infinite say nothing of when the keys play: the channel is left out.
+        r.nonFiniteTimes = nonFiniteCount(t.times);
+        if (r.nonFiniteTimes) {
+            r.droppedChannels = 1;
+            t.times = std::vector<float>();
+            t.dropped = true;
+            if (repairs) *repairs = r;
+            return t;
+        }
+    }
+    if (options.repair) {
+        // The clip moved to start at 0, every channel by the same amount, so they stay in step.
+        const double shift = options.timeShift ? *options.timeShift : clipTimes(doc, ai).shift();
+        if (shift != 0) {
+            for (float& s : t.times) s = float(double(s) + shift);
+            r.timeShift = shift;
+            timesPlain = false;
+            t.keepSource = false;  // its stored times are the unshifted ones
+        }
+    }
     t.values = readAccessorChecked(doc, outIndex, out, name("accessor", outIndex));
 
     std::string described = cw + " (" + (t.node >= 0 ? "node " + std::to_string(t.node) + " " : "") +
                             (t.pointer.empty() ? path : t.pointer) + ")";
-    Repairs r;
-    if (!timesPlain) checkTimes(t, described, r);
+    if (!timesPlain) checkTimes(t, described, options.keepNegativeTimes, r);
     checkValues(t, described, options, r);
     if (repairs) *repairs = r;
     return t;
@@ -693,27 +722,91 @@ std::size_t channelKeyCount(const Document& doc, std::size_t ai, std::size_t ci)
     return std::size_t(uintOr(required(doc.json, "accessors")[input], "count", 0));
 }
 
-std::pair<double, double> channelTimeRange(const Document& doc, std::size_t ai, std::size_t ci) {
+namespace {
+
+// A channel's first and last key times, read in place when they are tightly packed floats; nothing when
+// they are stored otherwise.
+std::optional<std::pair<float, float>> storedTimeEnds(const Document& doc, std::size_t ai, std::size_t ci) {
     ChannelJson cj = channelJson(doc, ai, ci);
     const std::size_t input = std::size_t(required(*cj.sampler, "input").get<std::uint64_t>());
     const std::string where = name("accessor", input);
     const AccessorInfo info = infoOf(required(doc.json, "accessors")[input], where);
     if (info.count == 0) throw InputError(cj.where + ": its sampler has no keys");
-    if (info.componentType == kFloat && info.components == 1) {
-        const Json& a = required(doc.json, "accessors")[input];
-        if (a.contains("bufferView")) checkAccessor(doc, input, info);
-        // Tightly packed float times (the norm): read the two ends in place.
-        if (auto packed = packedFloats(doc, a, info, where)) {
-            float first, last;
-            packed->first->copy(std::size_t(packed->second), 4, &first);
-            packed->first->copy(std::size_t(packed->second + (info.count - 1) * 4), 4, &last);
-            const double lo = first, hi = last;
-            if (std::isfinite(lo) && std::isfinite(hi) && lo >= 0 && hi >= lo) return {lo, hi};
-        }
+    if (info.componentType != kFloat || info.components != 1) return std::nullopt;
+    const Json& a = required(doc.json, "accessors")[input];
+    if (a.contains("bufferView")) checkAccessor(doc, input, info);
+    const auto packed = packedFloats(doc, a, info, where);
+    if (!packed) return std::nullopt;
+    float first, last;
+    packed->first->copy(std::size_t(packed->second), 4, &first);
+    packed->first->copy(std::size_t(packed->second + (info.count - 1) * 4), 4, &last);
+    return std::make_pair(first, last);
+}
+
+bool endsPlain(float first, float last) { return std::isfinite(first) && std::isfinite(last) && first >= 0 && last >= first; }
+
+// A channel's times as stored: read whole (through the accessor's own checks, not the channel's).
+std::vector<float> storedTimes(const Document& doc, std::size_t ai, std::size_t ci) {
+    ChannelJson cj = channelJson(doc, ai, ci);
+    return readAccessor(doc, int(required(*cj.sampler, "input").get<std::uint64_t>()));
+}
+
+}  // namespace
+
+std::pair<double, double> channelTimeRange(const Document& doc, std::size_t ai, std::size_t ci, const DecodeOptions& options) {
+    // Tightly packed float times (the norm): the two ends read in place.
+    if (const auto ends = storedTimeEnds(doc, ai, ci); ends && endsPlain(ends->first, ends->second)) {
+        const double shift = !options.repair ? 0.0 : options.timeShift ? *options.timeShift : clipTimes(doc, ai).shift();
+        if (shift == 0) return {ends->first, ends->second};
+        return {float(double(ends->first) + shift), float(double(ends->second) + shift)};
     }
     // Anything else: decode the channel, which checks every rule and names what breaks one.
-    Track t = decodeChannel(doc, ai, ci);
+    Track t = decodeChannel(doc, ai, ci, options);
     return {t.startTime(), t.endTime()};
+}
+
+ClipTimes clipTimes(const Document& doc, std::size_t ai) {
+    ClipTimes c;
+    c.channels = channelCount(doc, ai);
+    bool any = false;
+    for (std::size_t ci = 0; ci < c.channels; ++ci) {
+        const auto ends = storedTimeEnds(doc, ai, ci);
+        double first, last;
+        if (ends && endsPlain(ends->first, ends->second)) {
+            first = ends->first, last = ends->second;
+        } else {
+            const std::vector<float> times = storedTimes(doc, ai, ci);
+            if (const std::size_t bad = nonFiniteCount(times)) {
+                c.nonFiniteChannels.push_back(ci);
+                c.nonFiniteKeys += bad;
+                continue;
+            }
+            // (times that decrease are refused where the channel is decoded)
+            first = *std::min_element(times.begin(), times.end()), last = *std::max_element(times.begin(), times.end());
+        }
+        c.start = any ? std::min(c.start, first) : first;
+        c.end = any ? std::max(c.end, last) : last;
+        any = true;
+    }
+    return c;
+}
+
+bool ClipTimes::isNonFinite(std::size_t channel) const {
+    return std::binary_search(nonFiniteChannels.begin(), nonFiniteChannels.end(), channel);
+}
+
+std::string describeRepairs(const Repairs& r) {
+    std::string s;
+    auto item = [&](std::size_t n, const std::string& what) {
+        if (n) s += (s.empty() ? "" : ", ") + std::to_string(n) + " " + what;
+    };
+    item(r.duplicateTimes, "keys with a repeated time dropped");
+    item(r.invalidValues, "invalid values replaced");
+    item(r.normalizedRotations, "rotation keys normalized");
+    item(r.droppedChannels, std::string(r.droppedChannels == 1 ? "channel" : "channels") + " dropped: " + std::to_string(r.nonFiniteTimes) +
+                                " key times not finite");
+    if (r.timeShift != 0) s += std::string(s.empty() ? "" : ", ") + "key times moved " + formatNumber(r.timeShift) + " s later so that the clip starts at 0";
+    return s;
 }
 
 std::vector<Clip> decodeAnimations(const Document& doc, const DecodeOptions& options) {

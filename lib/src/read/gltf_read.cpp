@@ -171,51 +171,64 @@ void checkTopLevel(const Json& j) {
 // Every buffer's bytes: the GLB BIN chunk and external files borrowed from the read file, data: URIs
 // decoded. A buffer without bytes to read (a GLB placeholder without uri, a remote URI) is recorded as
 // unavailable, which is only an error once a bufferView in it is read. Missing files and short
-// buffers are reported here in plain words.
-void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, const GlbChunks* glb) {
+// buffers are reported here in plain words; with `problems` (inspect) listed there instead, each such
+// buffer left without bytes.
+void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, const GlbChunks* glb, std::vector<Problem>* problems) {
     const Json& j = doc.json;
     auto it = j.find("buffers");
     if (it == j.end()) return;
     for (std::size_t i = 0; i < it->size(); ++i) {
-        const Json& b = (*it)[i];
-        std::string where = "buffers[" + std::to_string(i) + "]";
-        const std::uint64_t len = required(b, "byteLength").get<std::uint64_t>();
-        doc.bufferUnavailable.emplace_back();
-        if (!b.contains("uri")) {
-            if (!glb || i != 0) {
-                doc.buffers.emplace_back();
-                doc.bufferUnavailable.back() = where + " has no uri" + (glb ? " (a GLB placeholder)" : "");
-                continue;
+        const std::size_t loaded = doc.buffers.size();
+        auto load = [&] {
+            const Json& b = (*it)[i];
+            std::string where = "buffers[" + std::to_string(i) + "]";
+            const std::uint64_t len = required(b, "byteLength").get<std::uint64_t>();
+            doc.bufferUnavailable.emplace_back();
+            if (!b.contains("uri")) {
+                if (!glb || i != 0) {
+                    doc.buffers.emplace_back();
+                    doc.bufferUnavailable.back() = where + " has no uri" + (glb ? " (a GLB placeholder)" : "");
+                    return;
+                }
+                if (glb->binSize < len)
+                    throw InputError("GLB BIN chunk (" + std::to_string(glb->binSize) + " bytes) is shorter than " + where +
+                                     ".byteLength " + std::to_string(len));
+                doc.buffers.emplace_back(file, glb->bin, std::size_t(len), file->fd, std::uint64_t(glb->bin - file->data));
+                return;
             }
-            if (glb->binSize < len)
-                throw InputError("GLB BIN chunk (" + std::to_string(glb->binSize) + " bytes) is shorter than " + where +
-                                 ".byteLength " + std::to_string(len));
-            doc.buffers.emplace_back(file, glb->bin, std::size_t(len), file->fd, std::uint64_t(glb->bin - file->data));
-            continue;
+            std::string uri = required(b, "uri");
+            if (isDataUri(uri)) {
+                std::vector<std::uint8_t> bytes;
+                if (!decodeDataUri(uri, &bytes)) throw InputError(where + " has a malformed data: URI");
+                if (bytes.size() < len)
+                    throw InputError(where + " data: URI holds " + std::to_string(bytes.size()) + " bytes, fewer than its byteLength " +
+                                     std::to_string(len));
+                bytes.resize(std::size_t(len));
+                doc.buffers.emplace_back(std::move(bytes));
+                return;
+            }
+            if (isRemoteUri(uri)) {
+                doc.buffers.emplace_back();
+                doc.bufferUnavailable.back() = where + " is remote ('" + uri + "'); gltf-retime reads local files only";
+                return;
+            }
+            OpenedFile opened = doc.roots->open(uri, where);
+            const fs::path resolved = opened.path();
+            std::shared_ptr<const FileBytes> external = mapFile(std::move(opened), resolved);
+            if (external->size < len)
+                throw InputError("buffer file '" + uri + "' is shorter than " + where + ".byteLength (" +
+                                 std::to_string(external->size) + " < " + std::to_string(len) + ")");
+            doc.buffers.emplace_back(external, external->data, std::size_t(len), external->fd, 0);
+        };
+        try {
+            load();
+        } catch (const InputError& e) {
+            // inspect: the buffer has no bytes, for the reason given, and what reads it says so
+            if (!problems) throw;
+            doc.buffers.resize(loaded), doc.bufferUnavailable.resize(loaded);
+            doc.buffers.emplace_back(), doc.bufferUnavailable.emplace_back(e.what());
+            problems->push_back({"error", "BUFFER_UNREADABLE", "/buffers/" + std::to_string(i), e.what(), ""});
         }
-        std::string uri = required(b, "uri");
-        if (isDataUri(uri)) {
-            std::vector<std::uint8_t> bytes;
-            if (!decodeDataUri(uri, &bytes)) throw InputError(where + " has a malformed data: URI");
-            if (bytes.size() < len)
-                throw InputError(where + " data: URI holds " + std::to_string(bytes.size()) + " bytes, fewer than its byteLength " +
-                                 std::to_string(len));
-            bytes.resize(std::size_t(len));
-            doc.buffers.emplace_back(std::move(bytes));
-            continue;
-        }
-        if (isRemoteUri(uri)) {
-            doc.buffers.emplace_back();
-            doc.bufferUnavailable.back() = where + " is remote ('" + uri + "'); gltf-retime reads local files only";
-            continue;
-        }
-        OpenedFile opened = doc.roots->open(uri, where);
-        const fs::path resolved = opened.path();
-        std::shared_ptr<const FileBytes> external = mapFile(std::move(opened), resolved);
-        if (external->size < len)
-            throw InputError("buffer file '" + uri + "' is shorter than " + where + ".byteLength (" +
-                             std::to_string(external->size) + " < " + std::to_string(len) + ")");
-        doc.buffers.emplace_back(external, external->data, std::size_t(len), external->fd, 0);
     }
 }
 
@@ -380,7 +393,16 @@ Document parseDocument(const fs::path& path, const FileBytes& file, const ReadBo
     return doc;
 }
 
-Document loadDocument(const fs::path& path, const ReadBoundary& boundary) {
+// The hierarchy every command plays: one check, at load, before any command has written anything.
+void checkNodeHierarchy(const Json& j, std::vector<Problem>* problems) {
+    const std::optional<HierarchyProblem> p = nodeHierarchyProblem(j);
+    if (!p) return;
+    if (!problems)
+        throw InputError(p->message + ", which glTF forbids; the file's node hierarchy must be fixed where it was made (which link to drop is not gltf-retime's to guess)");
+    problems->push_back({"error", p->code, p->pointer, p->message + ", which glTF forbids (every other command refuses the file)", ""});
+}
+
+Document loadDocument(const fs::path& path, const ReadBoundary& boundary, std::vector<Problem>* problems = nullptr) {
     StageTimer timer;
     std::shared_ptr<const FileBytes> file = readFileBytes(path);
     timer.lap("read file");
@@ -389,8 +411,35 @@ Document loadDocument(const fs::path& path, const ReadBoundary& boundary) {
     Document doc = parseDocument(path, *file, boundary, &chunks, &glb);
     timer.lap("parse json");
     checkTopLevel(doc.json);
+    if (problems) {
+        // inspect: what parses is answered. A JSON whose shape is wrong gets no further (nothing after it
+        // could trust its types), so its facts are empty; past the shape, each later check's failure is
+        // listed and the load goes on, what it would have refused failing where a channel reads it.
+        try {
+            checkStructure(doc.json);
+        } catch (const InputError& e) {
+            const std::string message = e.what();  // "/animations/0/channels/1/target/node: expected an index, ..."
+            problems->push_back({"error", "GLTF_STRUCTURE", message.starts_with("/") ? message.substr(0, message.find(": ")) : "", message, ""});
+            doc.json = Json{{"asset", doc.json["asset"]}};
+            return doc;
+        }
+        checkNodeHierarchy(doc.json, problems);
+        loadBuffers(doc, file, glb ? &chunks : nullptr, problems);
+        auto listed = [&](const char* code, auto&& check) {
+            try {
+                check();
+            } catch (const InputError& e) {
+                problems->push_back({"error", code, "", e.what(), ""});
+            }
+        };
+        listed("MESHOPT_UNREADABLE", [&] { decodeMeshoptViews(doc); });
+        listed("REFERENCE_INVALID", [&] { checkReferences(doc); });
+        listed("GLTF_INVALID", [&] { checkWithTinygltf(doc); });
+        return doc;
+    }
     checkStructure(doc.json);
-    loadBuffers(doc, file, glb ? &chunks : nullptr);
+    checkNodeHierarchy(doc.json, nullptr);
+    loadBuffers(doc, file, glb ? &chunks : nullptr, nullptr);
     decodeMeshoptViews(doc);
     checkReferences(doc);
     timer.lap("buffers");
@@ -486,8 +535,8 @@ std::vector<fs::path> referencedFiles(const Document& doc) {
     return files;
 }
 
-Document readDocument(const fs::path& path, const ReadBoundary& boundary) {
-    return reportingFile(path, [&] { return loadDocument(path, boundary); });
+Document readDocument(const fs::path& path, const ReadBoundary& boundary, std::vector<Problem>* problems) {
+    return reportingFile(path, [&] { return loadDocument(path, boundary, problems); });
 }
 
 Document readDocumentJson(const fs::path& path, const ReadBoundary& boundary) {

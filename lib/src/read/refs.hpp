@@ -2,7 +2,9 @@
 // Where glTF JSON refers to accessors and bufferViews (internal). Templates over Json and const Json:
 // the loader checks the references, the encoder renumbers them, and the loader's tinygltf copy drops
 // the animation-only ones, all through the same list of places.
+#include <optional>
 #include <set>
+#include <string>
 #include <type_traits>
 #include <vector>
 
@@ -112,5 +114,21 @@ struct AnimationOnly {
 };
 // `keep` lists accessors that stay although those animations read them (channels written back as stored).
 AnimationOnly animationOnly(const Json& doc, const std::set<std::size_t>& animations, const std::set<std::size_t>& keep = {});
+
+// What is wrong with the node hierarchy, when glTF forbids it: a node listed as a child of two nodes (or
+// twice by one), or a cycle of children. The one check every command makes at load (gltf_read.cpp), and
+// the rig's (pose.cpp). `code` is the glTF-Validator's (NODE_PARENT_OVERRIDE, NODE_LOOP), `pointer` the
+// node it is about, `message` names the nodes: "the node hierarchy has a cycle (node 3 'a' -> node 5 'b'
+// -> node 3 'a')", each arrow from a parent to its child.
+struct HierarchyProblem {
+    std::string code, pointer, message;
+};
+std::optional<HierarchyProblem> nodeHierarchyProblem(const Json& doc);
+
+// Per node, its parent (-1 for a root) as a player builds the tree: each node under the first node that
+// lists it; a node on a cycle (and the nodes under it) under nothing but the cycle, so -1 is given to the
+// lowest-numbered node of each cycle to make it a root. For a hierarchy nodeHierarchyProblem finds nothing
+// wrong with, the file's own parents.
+std::vector<int> firstParents(const Json& doc);
 
 }  // namespace retime

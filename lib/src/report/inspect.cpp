@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <set>
 
 #include "retime/decode.hpp"
+#include "retime/error.hpp"
 #include "retime/format.hpp"
 #include "retime/hemisphere.hpp"
 #include "retime/pose.hpp"
@@ -171,12 +173,25 @@ struct Tally {
     }
 };
 
+// Where an inspection's findings go: each warning is also a problem of severity "warning".
+struct Findings {
+    DocumentFacts& facts;
+    void warn(const char* code, const std::string& pointer, const std::string& message, const std::string& fix = "") {
+        facts.warnings.push_back(message);
+        facts.problems.push_back({"warning", code, pointer, message, fix});
+    }
+    void error(const char* code, const std::string& pointer, const std::string& message, const std::string& fix) {
+        facts.problems.push_back({"error", code, pointer, message, fix});
+    }
+};
+
 // The warnings an animation's tally calls for, each one line naming the animation.
-void warnAbout(const AnimationFacts& a, const Tally& t, const InspectOptions& options, std::vector<std::string>& warnings) {
+void warnAbout(const AnimationFacts& a, const Tally& t, const InspectOptions& options, Findings& found) {
     const std::string who = label(a.index, a.name, "animation");
-    if (t.nonUnit) warnings.push_back(who + ": " + std::to_string(t.nonUnit) + " rotation keys are not of unit length as stored");
+    const std::string at = "/animations/" + std::to_string(a.index);
+    if (t.nonUnit) found.warn("ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION", at, who + ": " + std::to_string(t.nonUnit) + " rotation keys are not of unit length as stored");
     if (t.flips)
-        warnings.push_back(who + ": " + std::to_string(t.flips) + " consecutive rotation keys in opposite hemispheres (in " +
+        found.warn("ROTATION_HEMISPHERE_FLIPS", at, who + ": " + std::to_string(t.flips) + " consecutive rotation keys in opposite hemispheres (in " +
                            std::to_string(t.flipChannels) + " channels)");
     if (t.ranges.size() > 1) {
         std::string list;
@@ -187,43 +202,91 @@ void warnAbout(const AnimationFacts& a, const Tally& t, const InspectOptions& op
             }
             list += (list.empty() ? "" : ", ") + formatNumber(s) + " to " + formatNumber(e) + " s";
         }
-        warnings.push_back(who + ": its channels cover different ranges (" + list + ")");
+        found.warn("CHANNEL_RANGES_DIFFER", at, who + ": its channels cover different ranges (" + list + ")");
     }
-    if (a.channels && a.start != 0.0) warnings.push_back(who + " starts at " + formatNumber(a.start) + " s, not 0");
-    if (t.strided) warnings.push_back(who + ": " + std::to_string(t.strided) + " channels read accessors with a byteStride (the spec forbids it for animation data)");
+    if (a.channels && a.start != 0.0) found.warn("ANIMATION_START_NOT_ZERO", at, who + " starts at " + formatNumber(a.start) + " s, not 0");
+    if (t.strided) found.warn("ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE", at, who + ": " + std::to_string(t.strided) + " channels read accessors with a byteStride (the spec forbids it for animation data)");
     if (t.cubicRotations)
-        warnings.push_back(who + ": " + std::to_string(t.cubicRotations) + " CUBICSPLINE rotation channels (their signs cannot be aligned; --fps makes them LINEAR)");
+        found.warn("CUBICSPLINE_ROTATIONS", at, who + ": " + std::to_string(t.cubicRotations) + " CUBICSPLINE rotation channels (their signs cannot be aligned; --fps makes them LINEAR)", "timing.rate");
     if (!t.unknownTargets.empty()) {
         std::string list;
         for (std::size_t i = 0; i < t.unknownTargets.size() && i < 5; ++i) list += (i ? ", " : "") + t.unknownTargets[i];
         if (t.unknownTargets.size() > 5) list += ", ...";
-        warnings.push_back(who + ": " + std::to_string(t.unknownTargets.size()) +
+        found.warn("UNKNOWN_ANIMATION_TARGETS", at, who + ": " + std::to_string(t.unknownTargets.size()) +
                            " channels animate properties that are not animatable glTF properties gltf-retime knows (" + list +
                            "); convert keeps them as stored, resample retimes their values one by one");
     }
     if (t.gimbal)
-        warnings.push_back(who + ": " + std::to_string(t.gimbal) + " rotation keys within " + formatNumber(options.gimbalThresholdDegrees) +
+        found.warn("ROTATION_GIMBAL_LOCK", at, who + ": " + std::to_string(t.gimbal) + " rotation keys within " + formatNumber(options.gimbalThresholdDegrees) +
                            " degrees of gimbal lock in " + toString(options.euler) + " (" + t.gimbalNodes + ")");
 }
 
+// What breaks glTF's rule for an animation's key times (finite, never negative), once for the clip.
+void clipTimeProblems(const AnimationFacts& a, const ClipTimes& times, Findings& found) {
+    const std::string who = label(a.index, a.name, "animation"), at = "/animations/" + std::to_string(a.index);
+    if (times.start < 0)
+        found.error("ACCESSOR_ANIMATION_INPUT_NEGATIVE", at,
+                    who + " starts at " + formatNumber(times.start) + " s; glTF key times are never negative (`repair` moves the clip to start at 0)", "repair");
+    if (times.nonFiniteChannels.empty()) return;
+    std::string list;
+    for (std::size_t i = 0; i < times.nonFiniteChannels.size() && i < 10; ++i) list += (i ? ", " : "") + std::to_string(times.nonFiniteChannels[i]);
+    if (times.nonFiniteChannels.size() > 10) list += ", ...";
+    const std::string what = who + ": " + std::to_string(times.nonFiniteChannels.size()) + " of its " + std::to_string(times.channels) +
+                             " channels have key times that are not finite (" + std::to_string(times.nonFiniteKeys) + " keys; channels " + list + ")";
+    if (times.nothingLeft()) found.error("ACCESSOR_INVALID_FLOAT", at, what + "; no channel is left to play: select the other clips with `animations`", "");
+    else found.error("ACCESSOR_INVALID_FLOAT", at, what + "; `repair` drops those channels", "repair");
+}
+
+// A channel as stored, key times before 0 kept; one that breaks another rule is a problem, and its facts
+// are what `repair` makes of it (none when that cannot).
+std::optional<Track> inspectedChannel(const Document& doc, std::size_t ai, std::size_t ci, Repairs& repairs, Findings& found) {
+    DecodeOptions asStored;
+    asStored.keepNegativeTimes = true;
+    try {
+        return decodeChannel(doc, ai, ci, asStored, &repairs);
+    } catch (const InputError& e) {
+        DecodeOptions repaired = asStored;
+        repaired.repair = true, repaired.timeShift = 0.0;
+        std::optional<Track> t;
+        try {
+            t = decodeChannel(doc, ai, ci, repaired, &repairs);
+        } catch (const InputError&) {
+        }
+        if (t && t->dropped) t.reset();
+        found.error("ANIMATION_CHANNEL_INVALID", "/animations/" + std::to_string(ai) + "/channels/" + std::to_string(ci), e.what(), t ? "repair" : "");
+        return t;
+    }
+}
+
 // One animation's facts and warnings; `nodes` gets the nodes it animates, for the skins' rows.
-AnimationFacts animationFacts(const Document& doc, std::size_t ai, const Rig& rig, const InspectOptions& options, std::vector<std::string>& warnings,
-                              std::set<int>& nodes) {
+AnimationFacts animationFacts(const Document& doc, std::size_t ai, const Rig& rig, const InspectOptions& options, Findings& found, std::set<int>& nodes) {
     AnimationFacts a;
     a.index = int(ai);
     a.name = animationName(doc, ai);
     a.channels = channelCount(doc, ai);
     a.samplers = required(required(doc.json, "animations")[ai], "samplers").size();
+    ClipTimes times;
+    try {
+        times = clipTimes(doc, ai);
+    } catch (const InputError&) {
+        // (an unreadable time accessor is the problem of its channel, found below)
+    }
+    clipTimeProblems(a, times, found);
     Tally tally;
+    bool first = true;
     for (std::size_t ci = 0; ci < a.channels; ++ci) {
+        if (times.isNonFinite(ci)) continue;  // the clip's problem says so
         Repairs repairs;
-        const Track t = decodeChannel(doc, ai, ci, {}, &repairs);
+        const std::optional<Track> decoded = inspectedChannel(doc, ai, ci, repairs, found);
+        if (!decoded) continue;
+        const Track& t = *decoded;
         ChannelFacts c = channelFacts(doc, ai, ci, t, repairs, rig, options);
         if (t.node >= 0 && std::size_t(t.node) < rig.nodes.size()) nodes.insert(t.node);
         tally.add(t, c, ci);
         a.keys += t.keyCount();
-        a.start = ci ? std::min(a.start, c.start) : c.start;
-        a.end = ci ? std::max(a.end, c.end) : c.end;
+        a.start = first ? c.start : std::min(a.start, c.start);
+        a.end = first ? c.end : std::max(a.end, c.end);
+        first = false;
         a.channelFacts.push_back(std::move(c));
     }
     for (Interpolation i : {Interpolation::Step, Interpolation::Linear, Interpolation::CubicSpline})
@@ -231,7 +294,7 @@ AnimationFacts animationFacts(const Document& doc, std::size_t ai, const Rig& ri
     std::sort(tally.allTimes.begin(), tally.allTimes.end());
     tally.allTimes.erase(std::unique(tally.allTimes.begin(), tally.allTimes.end()), tally.allTimes.end());
     a.rate = estimateRate(tally.allTimes, tally.channelEnds);
-    warnAbout(a, tally, options, warnings);
+    warnAbout(a, tally, options, found);
     return a;
 }
 
@@ -262,11 +325,13 @@ SkinFacts skinFacts(const Json& js, std::size_t index, const Rig& rig, const std
 
 }  // namespace
 
-DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options) {
+DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options, const std::vector<Problem>& loadProblems) {
     DocumentFacts facts;
-    const Rig rig = rigOf(doc);
+    facts.problems = loadProblems;
+    Findings found{facts};
+    const Rig rig = rigOf(doc, true);  // a broken hierarchy is one of loadProblems
     std::vector<std::set<int>> animatedNodes(animationCount(doc));
-    for (std::size_t ai = 0; ai < animationCount(doc); ++ai) facts.animations.push_back(animationFacts(doc, ai, rig, options, facts.warnings, animatedNodes[ai]));
+    for (std::size_t ai = 0; ai < animationCount(doc); ++ai) facts.animations.push_back(animationFacts(doc, ai, rig, options, found, animatedNodes[ai]));
     if (doc.json.contains("skins"))
         for (std::size_t s = 0; s < required(doc.json, "skins").size(); ++s) facts.skins.push_back(skinFacts(required(doc.json, "skins")[s], s, rig, animatedNodes));
     return facts;
@@ -318,7 +383,11 @@ Json toJson(const DocumentFacts& f, bool channels) {
     for (const SkinFacts& s : f.skins)
         skins.push_back({{"index", s.index}, {"name", s.name}, {"joints", s.joints}, {"root", s.root >= 0 ? Json(s.root) : Json(nullptr)},
                          {"animations", s.animations}});
-    return {{"animations", anims}, {"skins", skins}, {"warnings", f.warnings}};
+    Json problems = Json::array();
+    for (const Problem& p : f.problems)
+        problems.push_back({{"severity", p.severity}, {"code", p.code}, {"pointer", p.pointer}, {"message", p.message},
+                            {"fix", p.fix.empty() ? Json(nullptr) : Json(p.fix)}});
+    return {{"animations", anims}, {"skins", skins}, {"warnings", f.warnings}, {"problems", problems}};
 }
 
 }  // namespace retime

@@ -105,6 +105,8 @@ Json channelJson(const ChannelReport& c) {
     if (c.repairs.any())
         jc["repairs"] = {{"duplicateTimes", c.repairs.duplicateTimes}, {"invalidValues", c.repairs.invalidValues},
                          {"normalizedRotations", c.repairs.normalizedRotations}};
+    if (c.repairs.droppedChannels) jc["repairs"]["nonFiniteTimes"] = c.repairs.nonFiniteTimes, jc["repairs"]["dropped"] = true;
+    if (c.repairs.timeShift != 0) jc["repairs"]["timeShift"] = number(c.repairs.timeShift);
     // Translations in the scene's units (at most the parent's largest scale times the local figure),
     // with the local figure beside them where a parent scales.
     auto figure = [&](const Deviation& d) {
@@ -222,16 +224,7 @@ std::string summary(const FileReport& r) {
         s += "  animation data " + formatBytes(double(r.animationBytesIn)) + " -> " + formatBytes(double(r.animationBytesOut)) +
              (constants ? ", " + std::to_string(constants) + " constant channels" + (dropped ? " (" + std::to_string(dropped) + " dropped)" : "") : "") + "\n";
     }
-    if (repairs.any()) {
-        std::string list;
-        auto item = [&](std::size_t n, const char* what) {
-            if (n) list += (list.empty() ? "" : ", ") + std::to_string(n) + " " + what;
-        };
-        item(repairs.duplicateTimes, "keys with a repeated time dropped");
-        item(repairs.invalidValues, "invalid values replaced");
-        item(repairs.normalizedRotations, "rotation keys normalized");
-        s += "  repaired: " + list + "\n";
-    }
+    if (repairs.any()) s += "  repaired: " + describeRepairs(repairs) + "\n";
     s += r.written ? "  wrote " + r.output + "\n" : "  nothing written\n";
     return s;
 }

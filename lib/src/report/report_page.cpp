@@ -488,16 +488,7 @@ Totals totalsOf(const FileReport& r) {
     return t;
 }
 
-std::string repairsText(const Repairs& r) {
-    std::string s;
-    auto item = [&](std::size_t n, const char* what) {
-        if (n) s += (s.empty() ? "" : ", ") + std::to_string(n) + " " + what;
-    };
-    item(r.duplicateTimes, "keys with a repeated time dropped");
-    item(r.invalidValues, "invalid values replaced");
-    item(r.normalizedRotations, "rotation keys normalized");
-    return s.empty() ? "none" : s;
-}
+std::string repairsText(const Repairs& r) { return r.any() ? esc(describeRepairs(r)) : "none"; }
 
 // The document the output would be: the written file, or the source with the curves a gate stopped.
 std::optional<Document> outputDocument(const ReportPageFile& f, const ReadBoundary& read, std::size_t* bytesOut) {
@@ -515,11 +506,7 @@ std::optional<Document> outputDocument(const ReportPageFile& f, const ReadBounda
 TimeMap timeMapFor(const Document& src, std::size_t a, const ReportPageOptions& o) {
     if (!o.job || !o.job->retime || channelCount(src, a) == 0) return {};
     // the clip's range over all its channels, as the resample saw it
-    double start = 0, end = 0;
-    for (std::size_t k = 0; k < channelCount(src, a); ++k) {
-        const auto [s, e] = channelTimeRange(src, a, k);
-        start = k ? std::min(start, s) : s, end = k ? std::max(end, e) : e;
-    }
+    const auto [start, end] = clipTimes(src, a).range(o.job->repair);
     return planRetime(start, end, o.job->timing).map;
 }
 
@@ -729,16 +716,20 @@ std::string channelDetails(Channel& ch, const ChannelReport& c, const std::vecto
 // output's channel index is the report's less the dropped ones before it.
 std::string animationPanels(const Document& src, const Document* out, const FileReport& r, std::size_t file, const std::vector<std::string>& openIds,
                             const ReportPageOptions& o, std::size_t& panelCount) {
-    const DecodeOptions decodeOptions{o.job && o.job->repair};
     std::string body;
     for (const AnimationReport& a : r.animations) {
         if (!a.selected) continue;
         const std::size_t ai = std::size_t(a.index);
+        const DecodeOptions decodeOptions{o.job && o.job->repair, clipTimes(src, ai).shift()};
         body += "<h3>" + esc(animationLabel(a)) + "</h3>\n";
         const TimeMap map = timeMapFor(src, ai, o);
         std::size_t dropped = 0;
         for (const ChannelReport& c : a.channels) {
             const std::size_t ci = std::size_t(c.channel);
+            if (c.repairs.droppedChannels) {  // `repair` left it out: its key times are not finite
+                ++dropped;
+                continue;
+            }
             const Track s = decodeChannel(src, ai, ci, decodeOptions);
             std::optional<Track> ot;
             Channel ch;

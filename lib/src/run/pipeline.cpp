@@ -56,17 +56,26 @@ void measureChannel(ChannelReport& cr, const Track& source, const Track& output,
 
 // Decoded, retimed, aligned (and, when nothing compacts after, measured while both curves are still in
 // cache) one channel at a time, in parallel: each into its own slot, so nothing depends on the thread count.
-void resampleChannels(const Document& doc, std::size_t ai, const RetimePlan& plan, const JobOptions& o, Clip& out, AnimationReport& ar,
-                      PoseSources& sources) {
+void resampleChannels(const Document& doc, std::size_t ai, const RetimePlan& plan, const JobOptions& o, const ClipTimes& clipTimes, Clip& out,
+                      AnimationReport& ar, PoseSources& sources) {
     const std::size_t nch = channelCount(doc, ai);
     const bool compacting = o.reduce.active();
-    const DecodeOptions decodeOptions{o.repair};
+    const DecodeOptions decodeOptions{o.repair, clipTimes.shift()};
     TimesCache times;
     out.tracks.resize(nch);
     ar.channels.resize(nch);
     parallelFor(nch, o.threads, [&](std::size_t ci) {
         Repairs repairs;
         Track src = decodeChannel(doc, ai, ci, decodeOptions, &repairs, &times);
+        if (src.dropped) {
+            // `repair` left it out (its key times are not finite): nothing to retime or measure.
+            ChannelReport cr = describe(doc, src, src, int(ci));
+            cr.keysIn = channelKeyCount(doc, ai, ci);
+            cr.repairs = repairs;
+            ar.channels[ci] = std::move(cr);
+            out.tracks[ci] = std::move(src);
+            return;
+        }
         Track t = o.retime ? retimeTrack(src, plan) : src;
         ChannelReport cr = describe(doc, src, t, int(ci));
         cr.repairs = repairs;
@@ -96,6 +105,7 @@ void compactChannels(const Document& doc, const RetimePlan& plan, const JobOptio
     parallelFor(out.tracks.size(), o.threads, [&](std::size_t ci) {
         ChannelReport& cr = ar.channels[ci];
         const Track& t = out.tracks[ci];
+        if (unreduced[ci].keyCount() == 0) return;  // left out by `repair`: nothing plays
         if (!t.dropped) {
             measureChannel(cr, sources.decoded(ci), t, plan, o);
             cr.reductionDeviation = measureDeviation(unreduced[ci], t, TimeMap{});
@@ -122,22 +132,23 @@ void measurePose(const RetimePlan& plan, const JobOptions& o, MeasureScene& scen
 }
 
 // One selected animation through the stages: resample, compact, measure.
-Clip processAnimation(const Document& doc, std::size_t ai, const JobOptions& o, const fs::path& input, MeasureScene& scene,
+Clip processAnimation(const Document& doc, std::size_t ai, const JobOptions& o, const ClipTimes& clipTimes, const fs::path& input, MeasureScene& scene,
                       AnimationReport& ar) {
     StageTimer timer;
     // Convert plays the source as it is: the identity plan over the clip's range.
-    const RetimePlan plan = planFor(doc, ai, o.retime ? o.timing : RetimeOptions{}, input);
+    const RetimePlan plan = planFor(doc, ai, o.retime ? o.timing : RetimeOptions{}, input, o.repair);
     Clip out;
     out.name = ar.name;
     out.sourceIndex = int(ai);
     PoseSources sources(o.measure ? channelCount(doc, ai) : 0);
-    resampleChannels(doc, ai, plan, o, out, ar, sources);
+    resampleChannels(doc, ai, plan, o, clipTimes, out, ar, sources);
     // Translations are measured in their own units; what a parent's scale makes of them in the scene's
     // is what tolerances and the report speak of.
     std::vector<double> worldScales;
     if (o.measure || o.reduce.active()) {
         std::vector<const Track*> played;
-        for (const Track& t : out.tracks) played.push_back(&t);
+        for (const Track& t : out.tracks)
+            if (t.keyCount()) played.push_back(&t);  // (a channel `repair` left out has none)
         worldScales = largestParentScales(scene.rig(), played);
         for (std::size_t ci = 0; ci < out.tracks.size(); ++ci)
             if (out.tracks[ci].node >= 0 && std::size_t(out.tracks[ci].node) < worldScales.size() && ar.channels[ci].metric().tolerance == ToleranceKind::Translation)
@@ -171,6 +182,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
     std::vector<Clip> outClips;
     MeasureScene scene(doc);
     try {
+        const std::vector<ClipTimes> clipTimes = checkClipTimes(doc, chosen, o, input);
         checkOutputSize(doc, chosen, o, input);
         for (std::size_t ai = 0; ai < names.size(); ++ai) {
             AnimationReport& ar = report.animations.emplace_back();
@@ -178,7 +190,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
             ar.name = names[ai];
             ar.selected = chosen.count(ai) > 0;
             if (!ar.selected) continue;
-            outClips.push_back(processAnimation(doc, ai, o, input, scene, ar));
+            outClips.push_back(processAnimation(doc, ai, o, clipTimes[ai], input, scene, ar));
             for (const ChannelReport& cr : ar.channels) report.maxErrorExceeded |= cr.exceedsMaxError, report.toleranceExceeded |= cr.exceedsTolerance;
             report.toleranceExceeded |= ar.vertexToleranceExceeded;
             report.maxVertexErrorExceeded |= anyOf(ar.skinExceeds) || anyOf(ar.nodeExceeds);

@@ -27,14 +27,43 @@ std::set<std::size_t> selectAnimations(const std::vector<std::string>& names, co
     return chosen;
 }
 
-// The plan for one animation: its range over every channel, then the options applied to it.
-RetimePlan planFor(const Document& doc, std::size_t ai, const RetimeOptions& timing, const fs::path& input) {
-    double start = 0.0, end = 0.0;
-    for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) {
-        auto [s, e] = channelTimeRange(doc, ai, ci);
-        start = ci ? std::min(start, s) : s;
-        end = ci ? std::max(end, e) : e;
+std::vector<ClipTimes> checkClipTimes(const Document& doc, const std::set<std::size_t>& chosen, const JobOptions& o, const fs::path& input) {
+    std::vector<ClipTimes> times(animationCount(doc));
+    std::vector<std::string> names;
+    for (std::size_t ai = 0; ai < animationCount(doc); ++ai) names.push_back(animationName(doc, ai));
+    // what `animations` takes back: a name another clip shares would select neither
+    const std::vector<std::string> labels = entryLabels(names);
+    std::string broken, fine;
+    std::size_t brokenCount = 0;
+    for (std::size_t ai : chosen) {
+        times[ai] = clipTimes(doc, ai);
+        const ClipTimes& c = times[ai];
+        if (o.repair && c.nothingLeft())
+            throw Error(ExitCode::BadInput, input.string(),
+                        "animation " + describeEntry(ai, names[ai]) + ": the key times of every channel are not finite, so `repair` leaves nothing of it; " +
+                            "select the other clips with `animations`");
+        if (!c.broken()) {
+            fine += (fine.empty() ? " " : ", ") + (labels[ai].empty() ? describeEntry(ai, names[ai]) : labels[ai]);
+            continue;
+        }
+        std::string what;
+        if (c.start < 0) what = "starts at " + formatNumber(c.start) + " s";
+        if (!c.nonFiniteChannels.empty())
+            what += (what.empty() ? "" : " and ") + std::to_string(c.nonFiniteChannels.size()) + " of its " + std::to_string(c.channels) +
+                    " channels have key times that are not finite (" + std::to_string(c.nonFiniteKeys) + " keys)";
+        broken += (broken.empty() ? "" : "; ") + std::string("animation ") + describeEntry(ai, names[ai]) + " " + what;
+        ++brokenCount;
     }
+    if (brokenCount && !o.repair)
+        throw Error(ExitCode::BadInput, input.string(),
+                    broken + "; glTF key times are finite and never negative. `repair` moves a clip that starts before 0 to start at 0 and drops "
+                             "channels whose times are not finite" +
+                        (fine.empty() ? std::string() : ", or select only the other clips with `animations`:" + fine));
+    return times;
+}
+
+RetimePlan planFor(const Document& doc, std::size_t ai, const RetimeOptions& timing, const fs::path& input, bool repair) {
+    const auto [start, end] = clipTimes(doc, ai).range(repair);
     try {
         return planRetime(start, end, timing);
     } catch (const Error& e) {
@@ -53,11 +82,7 @@ void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, c
         // what `animations` takes back: a name another clip shares would select neither
         const std::vector<std::string> labels = entryLabels(names);
         for (std::size_t ai : chosen) {
-            double start = 0, end = 0;
-            for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) {
-                auto [s, e] = channelTimeRange(doc, ai, ci);
-                start = ci ? std::min(start, s) : s, end = ci ? std::max(end, e) : e;
-            }
+            const auto [start, end] = clipTimes(doc, ai).range(o.repair);
             const double a = o.timing.trimStart.value_or(start), b = o.timing.trimEnd.value_or(end);
             if (a < end && b > start && a < b) kept += (kept.empty() ? " " : ", ") + (labels[ai].empty() ? describeEntry(ai, names[ai]) : labels[ai]);
             else missed += (missed.empty() ? "" : ", ") + describeEntry(ai, names[ai]) + " (" + formatNumber(start) + " to " + formatNumber(end) + " s)";
@@ -70,9 +95,12 @@ void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, c
     }
     double total = 0.0;
     for (std::size_t ai : chosen) {
-        RetimePlan plan = o.retime ? planFor(doc, ai, o.timing, input) : RetimePlan{};
+        RetimePlan plan = o.retime ? planFor(doc, ai, o.timing, input, o.repair) : RetimePlan{};
+        const ClipTimes times = clipTimes(doc, ai);
+        const DecodeOptions decode{o.repair, times.shift()};
         for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) {
-            auto [s, e] = channelTimeRange(doc, ai, ci);
+            if (o.repair && times.isNonFinite(ci)) continue;  // dropped
+            auto [s, e] = channelTimeRange(doc, ai, ci, decode);
             if (!o.retime) plan.sourceStart = s, plan.sourceEnd = e;
             double keys = estimateOutputKeys(s, e, channelKeyCount(doc, ai, ci), plan);
             if (!std::isfinite(keys)) {

@@ -14,8 +14,16 @@ namespace retime {
 // case differs) for one that does not exist. Empty `wanted`: all.
 std::set<std::size_t> selectAnimations(const std::vector<std::string>& names, const std::vector<std::string>& wanted, const std::string& file);
 
-// The plan for one animation: its range over every channel, then the options applied to it.
-RetimePlan planFor(const Document& doc, std::size_t animation, const RetimeOptions& timing, const std::filesystem::path& input);
+// The selected animations' key times (clipTimes), per animation (those not selected left empty), checked
+// against glTF's rule for them: without `repair`, Error(BadInput) naming every selected clip that breaks
+// it and both ways out (`repair`, or `animations` selecting the others); with it, Error(BadInput) for a
+// clip that would have no channel left.
+std::vector<ClipTimes> checkClipTimes(const Document& doc, const std::set<std::size_t>& chosen, const JobOptions& o,
+                                      const std::filesystem::path& input);
+
+// The plan for one animation: its range over every channel (as `repair` leaves it), then the options applied to it.
+RetimePlan planFor(const Document& doc, std::size_t animation, const RetimeOptions& timing, const std::filesystem::path& input,
+                   bool repair = false);
 
 // Error(Usage) for a trim that leaves nothing of a selected clip, times beyond float32, or more keys than
 // the job allows, estimated from the plans before any work.
