@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -164,14 +165,15 @@ TEST(BrokenKeyTimes, TheRefusalNamesEveryBrokenClipAndBothWaysOut) {
         const ToolRun r = runTool(args);
         EXPECT_EQ(r.exitCode, 4) << r.err;
         EXPECT_EQ(lines(r.err), 1u) << r.err;
-        EXPECT_TRUE(has(r.err, "error: " + in.string() + ": animation 0 'take' starts at -0.5 s; animation 1 'ticks' 1 of its 2 channels have key times "
+        EXPECT_TRUE(has(r.err, "error: " + in.string() + ": animation 0 'take' starts at -0.5 s; animation 1 'ticks': 1 of its 2 channels have key times "
                                                         "that are not finite (3 keys)")) << r.err;
         EXPECT_TRUE(has(r.err, "--repair moves a clip that starts before 0 to start at 0 and drops channels whose times are not finite")) << r.err;
-        EXPECT_TRUE(has(r.err, "or select only the other clips with --animation: walk")) << r.err;
+        // convert plays every clip as stored: it has no --animation to offer
+        EXPECT_EQ(has(r.err, "or select only the other clips with --animation: walk"), args[0] == "resample") << r.err;
         EXPECT_FALSE(fs::exists(dir / "c.glb"));
     }
     // the other way out works as it says
-    const ToolRun r = runTool({"convert", in.string(), "--animation", "walk", "-o", (dir / "walk.glb").string(), "-q"});
+    const ToolRun r = runTool({"resample", in.string(), "--fps", "30", "--animation", "walk", "-o", (dir / "walk.glb").string(), "-q"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
 }
 
@@ -235,11 +237,62 @@ TEST(BrokenKeyTimes, RepairMovesTheClipToZeroAndDropsChannelsWithoutTimes) {
 
     // a clip whose every channel has times that say nothing leaves nothing to repair
     const fs::path hopeless = write(clipsFile({{"ticks", {kNaN, kInf}, {kNaN, kInf}}, {"walk", {0, 1}, {0, 1}}}), dir / "hopeless.glb");
-    r = runTool({"convert", hopeless.string(), "--repair", "-o", (dir / "h.glb").string()});
+    r = runTool({"resample", hopeless.string(), "--fps", "30", "--repair", "-o", (dir / "h.glb").string()});
     EXPECT_EQ(r.exitCode, 4) << r.err;
     EXPECT_TRUE(has(r.err, "animation 0 'ticks': the key times of every channel are not finite, so --repair leaves nothing of it; select the other clips with --animation"))
         << r.err;
     EXPECT_FALSE(fs::exists(dir / "h.glb"));
+}
+
+}  // namespace
+
+namespace {
+
+TEST(InspectAnswers, EveryFileItCanParseIsListedNotRefused) {
+    const fs::path dir = freshDir("inspect-answers");
+    auto problemsOf = [](const fs::path& in) {
+        const ToolRun r = runTool({"inspect", in.string(), "--json"});
+        EXPECT_EQ(r.exitCode, 0) << r.err;
+        return r.exitCode == 0 ? Json::parse(r.out)["problems"] : Json::array();
+    };
+    // a buffer file that is not there: the channels reading it say so
+    {
+        samples::Builder b = clipsFile({{"walk", {0, 0.5f, 1}, {0, 0.5f, 1}}});
+        const retime::Document doc = b.finish("gone.bin");
+        std::ofstream(dir / "gone.gltf") << doc.json.dump();
+        const Json problems = problemsOf(dir / "gone.gltf");
+        ASSERT_FALSE(problems.empty());
+        EXPECT_EQ(problems[0]["code"], "BUFFER_UNREADABLE") << problems.dump();
+        EXPECT_EQ(problems[0]["pointer"], "/buffers/0");
+        EXPECT_EQ(runTool({"convert", (dir / "gone.gltf").string(), "-o", (dir / "gone.glb").string()}).exitCode, 4);
+    }
+    // a rotation key that is not a number: --repair is the way out, and says so
+    {
+        samples::Builder b = clipsFile({{"walk", {0, 0.5f, 1}, {0, 0.5f, 1}}});
+        const std::size_t at = b.json["bufferViews"][3]["byteOffset"].get<std::size_t>() + 16;  // key 1 of the arm's rotation
+        std::memcpy(b.buffers[0].data() + at, &kNaN, 4);
+        const Json problems = problemsOf(write(b, dir / "nan.glb"));
+        ASSERT_EQ(problems.size(), 1u) << problems.dump();
+        EXPECT_EQ(problems[0]["code"], "ANIMATION_CHANNEL_INVALID");
+        EXPECT_EQ(problems[0]["pointer"], "/animations/0/channels/1");
+        EXPECT_EQ(problems[0]["fix"], "--repair");
+        EXPECT_TRUE(has(problems[0]["message"].get<std::string>(), "has a non-finite value (--repair replaces")) << problems.dump();
+    }
+    // JSON of the wrong shape: named by its pointer, nothing read past it
+    {
+        samples::Builder b = clipsFile({{"walk", {0, 0.5f, 1}, {0, 0.5f, 1}}});
+        b.json["animations"][0]["channels"][0]["target"]["node"] = "0";
+        const Json problems = problemsOf(write(b, dir / "shape.glb"));
+        ASSERT_EQ(problems.size(), 1u) << problems.dump();
+        EXPECT_EQ(problems[0]["code"], "GLTF_STRUCTURE");
+        EXPECT_EQ(problems[0]["pointer"], "/animations/0/channels/0/target/node");
+    }
+    // bytes that are not glTF at all are still refused, in one line
+    std::ofstream(dir / "cut.gltf") << R"({"asset": {"version": "2.0"}, "nodes": [)";
+    const ToolRun r = runTool({"inspect", (dir / "cut.gltf").string()});
+    EXPECT_EQ(r.exitCode, 4);
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_TRUE(has(r.err, "JSON syntax error")) << r.err;
 }
 
 }  // namespace

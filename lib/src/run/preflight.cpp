@@ -41,24 +41,25 @@ std::vector<ClipTimes> checkClipTimes(const Document& doc, const std::set<std::s
         if (o.repair && c.nothingLeft())
             throw Error(ExitCode::BadInput, input.string(),
                         "animation " + describeEntry(ai, names[ai]) + ": the key times of every channel are not finite, so `repair` leaves nothing of it; " +
-                            "select the other clips with `animations`");
+                            (o.retime ? "select the other clips with `animations`" : "resample can leave it out (select the other clips with `animations`)"));
         if (!c.broken()) {
             fine += (fine.empty() ? " " : ", ") + (labels[ai].empty() ? describeEntry(ai, names[ai]) : labels[ai]);
             continue;
         }
         std::string what;
-        if (c.start < 0) what = "starts at " + formatNumber(c.start) + " s";
+        if (c.start < 0) what = " starts at " + formatNumber(c.start) + " s";
         if (!c.nonFiniteChannels.empty())
-            what += (what.empty() ? "" : " and ") + std::to_string(c.nonFiniteChannels.size()) + " of its " + std::to_string(c.channels) +
+            what += std::string(what.empty() ? ": " : ", and ") + std::to_string(c.nonFiniteChannels.size()) + " of its " + std::to_string(c.channels) +
                     " channels have key times that are not finite (" + std::to_string(c.nonFiniteKeys) + " keys)";
-        broken += (broken.empty() ? "" : "; ") + std::string("animation ") + describeEntry(ai, names[ai]) + " " + what;
+        broken += (broken.empty() ? "" : "; ") + std::string("animation ") + describeEntry(ai, names[ai]) + what;
         ++brokenCount;
     }
     if (brokenCount && !o.repair)
         throw Error(ExitCode::BadInput, input.string(),
                     broken + "; glTF key times are finite and never negative. `repair` moves a clip that starts before 0 to start at 0 and drops "
                              "channels whose times are not finite" +
-                        (fine.empty() ? std::string() : ", or select only the other clips with `animations`:" + fine));
+                        // (convert, which plays every clip as stored, selects none)
+                        (fine.empty() || !o.retime ? std::string() : ", or select only the other clips with `animations`:" + fine));
     return times;
 }
 

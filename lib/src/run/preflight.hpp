@@ -16,7 +16,7 @@ std::set<std::size_t> selectAnimations(const std::vector<std::string>& names, co
 
 // The selected animations' key times (clipTimes), per animation (those not selected left empty), checked
 // against glTF's rule for them: without `repair`, Error(BadInput) naming every selected clip that breaks
-// it and both ways out (`repair`, or `animations` selecting the others); with it, Error(BadInput) for a
+// it and both ways out (`repair`, or when retiming `animations` selecting the others); with it, Error(BadInput) for a
 // clip that would have no channel left.
 std::vector<ClipTimes> checkClipTimes(const Document& doc, const std::set<std::size_t>& chosen, const JobOptions& o,
                                       const std::filesystem::path& input);
