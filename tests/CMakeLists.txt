@@ -22,6 +22,7 @@ add_executable(retime_tests
   unit/core/test_lookup.cpp
   unit/boundary/test_base64.cpp
   unit/read/test_json_members.cpp
+  unit/transform/test_meshopt_units.cpp
 )
 target_link_libraries(retime_tests PRIVATE retime GTest::gtest_main)
 gtest_discover_tests(retime_tests DISCOVERY_TIMEOUT 60)

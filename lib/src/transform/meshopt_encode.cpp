@@ -41,57 +41,154 @@ void roundTrip(MeshoptFilter filter, int bits, const float* in, float* out, int 
 
 bool sameBits(const float* a, const float* b, int n) { return std::memcmp(a, b, std::size_t(n) * 4) == 0; }
 
-// Every element of `values` replaced by a fixed point of the filter's round trip near it; false when
-// some element reaches none within kMaxRounds.
-bool roundValues(MeshoptFilter filter, int bits, std::vector<float>& values, int width) {
+// One element (`width` floats) replaced by a fixed point of the filter's round trip near it; false when
+// it reaches none within kMaxRounds.
+bool fixedPoint(MeshoptFilter filter, int bits, float* element, int width) {
     float cur[64], next[64];
-    for (std::size_t at = 0; at + std::size_t(width) <= values.size(); at += std::size_t(width)) {
-        std::memcpy(cur, &values[at], std::size_t(width) * 4);
-        bool fixed = false;
-        for (int round = 0; round < kMaxRounds && !fixed; ++round) {
-            roundTrip(filter, bits, cur, next, width);
-            fixed = round > 0 && sameBits(cur, next, width);
-            std::memcpy(cur, next, std::size_t(width) * 4);
-        }
-        if (!fixed) return false;
-        std::memcpy(&values[at], cur, std::size_t(width) * 4);
+    std::memcpy(cur, element, std::size_t(width) * 4);
+    bool fixed = false;
+    for (int round = 0; round < kMaxRounds && !fixed; ++round) {
+        roundTrip(filter, bits, cur, next, width);
+        fixed = round > 0 && sameBits(cur, next, width);
+        std::memcpy(cur, next, std::size_t(width) * 4);
     }
+    if (fixed) std::memcpy(element, cur, std::size_t(width) * 4);
+    return fixed;
+}
+
+// Every element of `values` replaced by a fixed point of the filter's round trip near it; false when
+// some element reaches none.
+bool roundValues(MeshoptFilter filter, int bits, std::vector<float>& values, int width) {
+    for (std::size_t at = 0; at + std::size_t(width) <= values.size(); at += std::size_t(width))
+        if (!fixedPoint(filter, bits, &values[at], width)) return false;
     return true;
 }
 
-// Whether each rounded element is as near its original as the filter's precision promises (a value the
-// filter cannot represent, such as an exponent out of its 8 bits, is not).
-bool nearEnough(MeshoptFilter filter, int bits, const std::vector<float>& in, const std::vector<float>& out, int width) {
-    for (std::size_t at = 0; at + std::size_t(width) <= in.size(); at += std::size_t(width)) {
-        if (filter == MeshoptFilter::Quaternion) {
-            // q or -q, within the bound's chord of the key (the decoded key renormalized, as the angle is)
-            double dot = 0.0, len = 0.0;
-            for (int i = 0; i < 4; ++i) {
-                dot += double(in[at + std::size_t(i)]) * out[at + std::size_t(i)];
-                len += double(out[at + std::size_t(i)]) * out[at + std::size_t(i)];
+double lengthOf(const float* q) {
+    return std::sqrt(double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2] + double(q[3]) * q[3]);
+}
+
+// The chord between two keys as rotations: both renormalized, `decoded` or its negation, whichever is
+// nearer (the angle a player turns by, degreesOfChord).
+double rotationChord(const float* key, const float* decoded) {
+    const double a = lengthOf(key), b = lengthOf(decoded);
+    if (!(a > 0.0) || !(b > 0.0)) return 2.0;
+    double dot = 0.0;
+    for (int i = 0; i < 4; ++i) dot += double(key[i]) * decoded[i];
+    const double s = dot < 0.0 ? -1.0 : 1.0;
+    double chord = 0.0;
+    for (int i = 0; i < 4; ++i) {
+        const double d = double(key[i]) / a - s * double(decoded[i]) / b;
+        chord += d * d;
+    }
+    return std::sqrt(chord);
+}
+
+bool unitWithinSlack(const float* q) { return std::abs(lengthOf(q) - 1.0) <= kMeshoptUnitSlack; }
+
+// QUATERNION: the fixed point the filter's rounds reach. Its decoder rebuilds the largest component
+// from the other three and rounds all four to 16 bits, so the key is unit up to that rounding (2.9e-5
+// at worst over random keys at every bit count); the check keeps it so.
+bool quaternionKey(int bits, const float* key, float* out) {
+    std::memcpy(out, key, 16);
+    return fixedPoint(MeshoptFilter::Quaternion, bits, out, 4) && rotationChord(key, out) <= quaternionChord(bits) && unitWithinSlack(out);
+}
+
+// EXPONENTIAL: the element's components share one exponent (the largest frexp exponent among them, as
+// meshoptimizer's encoder picks it), so the decoded key is a point of the grid of step h = 2^exponent,
+// and rounding each component to its nearest point leaves the key off unit length by up to about 2h.
+// Instead the key is a grid point unit within kMeshoptUnitSlack and within `maxChord` of the source: the
+// three smaller components each at their nearest point or up to kMaxSearchSteps steps from it, the
+// largest at the point below or above the value that makes the key unit (or at its own nearest). The
+// neighbourhoods are searched from the nearest outwards (the shell of r steps, r = 0, 1, ...), and in the
+// first shell that holds any, the candidate nearest the source key (Euclidean, on the raw values: a key
+// already on the grid and unit enough is itself) that the filter gives back unchanged is taken (a
+// component reaching 1 raises the exponent, and that grid may not hold the others).
+constexpr int kMaxSearchSteps = 3;
+
+bool exponentialKey(int bits, const float* key, float* out, double maxChord) {
+    int top = -1000;
+    for (int i = 0; i < 4; ++i) {
+        int e = 0;
+        std::frexp(key[i], &e);
+        top = std::max(top, e);
+    }
+    const int exponent = top - (bits - 1);
+    const double step = std::ldexp(1.0, exponent);
+    int largest = 0;
+    for (int i = 1; i < 4; ++i)
+        if (std::abs(key[i]) > std::abs(key[largest])) largest = i;
+    int others[3], n = 0;
+    for (int i = 0; i < 4; ++i)
+        if (i != largest) others[n++] = i;
+    double nearest[4];
+    for (int i = 0; i < 4; ++i) nearest[i] = std::nearbyint(double(key[i]) / step);
+    const double sign = key[largest] < 0.0f ? -1.0 : 1.0;
+    // Steps further than the chord allows cannot give a candidate (a component moved by r steps moves
+    // the key by at least (r - 1/2) h before renormalizing, about as much after).
+    const int reach = std::min(kMaxSearchSteps, int(std::ceil(maxChord / step + 0.5)));
+    struct Candidate {
+        double distance;
+        float q[4];
+    };
+    std::vector<Candidate> found;
+    for (int r = 0; r <= reach; ++r) {
+        found.clear();
+        for (int a = -r; a <= r; ++a)
+            for (int b = -r; b <= r; ++b)
+                for (int c = -r; c <= r; ++c) {
+                    if (std::max({std::abs(a), std::abs(b), std::abs(c)}) != r) continue;  // inner shells were searched
+                    double m[4];
+                    m[others[0]] = nearest[others[0]] + a, m[others[1]] = nearest[others[1]] + b, m[others[2]] = nearest[others[2]] + c;
+                    double rest = 0.0;
+                    for (int i : others) rest += (m[i] * step) * (m[i] * step);
+                    const double ideal = std::sqrt(std::max(0.0, 1.0 - rest)) / step;
+                    const double bigs[3] = {sign * std::floor(ideal), sign * std::ceil(ideal), nearest[largest]};
+                    for (int j = 0; j < 3; ++j) {
+                        if (j == 2 && (bigs[2] == bigs[0] || bigs[2] == bigs[1])) continue;
+                        if (j == 1 && bigs[1] == bigs[0]) continue;
+                        // the length first (exact in doubles: the components are m * h), the few that pass on
+                        const double length = std::sqrt(rest + (bigs[j] * step) * (bigs[j] * step));
+                        if (!(std::abs(length - 1.0) <= kMeshoptUnitSlack)) continue;
+                        m[largest] = bigs[j];
+                        Candidate cand;
+                        for (int i = 0; i < 4; ++i) cand.q[i] = float(std::ldexp(m[i], exponent));  // exact: |m| < 2^24
+                        if (!unitWithinSlack(cand.q) || !(rotationChord(key, cand.q) <= maxChord)) continue;
+                        cand.distance = 0.0;
+                        for (int i = 0; i < 4; ++i) cand.distance += (double(cand.q[i]) - key[i]) * (double(cand.q[i]) - key[i]);
+                        found.push_back(cand);
+                    }
+                }
+        std::stable_sort(found.begin(), found.end(), [](const Candidate& x, const Candidate& y) { return x.distance < y.distance; });
+        for (const Candidate& cand : found) {
+            float back[4];
+            roundTrip(MeshoptFilter::Exponential, bits, cand.q, back, 4);
+            if (sameBits(back, cand.q, 4)) {
+                std::memcpy(out, cand.q, 16);
+                return true;
             }
-            const double s = dot < 0.0 ? -1.0 : 1.0, inv = len > 0.0 ? 1.0 / std::sqrt(len) : 0.0;
-            double chord = 0.0;
-            for (int i = 0; i < 4; ++i) {
-                const double d = double(in[at + std::size_t(i)]) - s * inv * out[at + std::size_t(i)];
-                chord += d * d;
-            }
-            if (!(std::sqrt(chord) <= quaternionChord(bits))) return false;
-        } else {
-            // The elements' components share the largest frexp exponent among them (0 for a zero
-            // component, in meshoptimizer 0.18), and the mantissa has `bits` bits: half a step of error;
-            // when a round raised the exponent (a component rounded up to a power of two), half of the
-            // doubled step on top: within two steps.
-            int largest = -1000;
-            for (int i = 0; i < width; ++i) {
-                int e = 0;
-                std::frexp(in[at + std::size_t(i)], &e);
-                largest = std::max(largest, e);
-            }
-            const double step = std::ldexp(1.0, largest - bits + 2);
-            for (int i = 0; i < width; ++i)
-                if (!(std::abs(double(in[at + std::size_t(i)]) - out[at + std::size_t(i)]) <= step)) return false;
         }
+    }
+    return false;
+}
+
+// Whether each element rounded by the EXPONENTIAL filter (translations, scales, weights) is as near its
+// original as the filter's precision promises (a value the filter cannot represent, such as an exponent
+// out of its 8 bits, is not). The element's components share the largest frexp exponent among them (0
+// for a zero component, in meshoptimizer 0.18), and the mantissa has `bits` bits: half a step of error;
+// when a round raised the exponent (a component rounded up to a power of two), half of the doubled step
+// on top: within two steps.
+bool nearEnough(int bits, const std::vector<float>& in, const std::vector<float>& out, int width) {
+    for (std::size_t at = 0; at + std::size_t(width) <= in.size(); at += std::size_t(width)) {
+        int largest = -1000;
+        for (int i = 0; i < width; ++i) {
+            int e = 0;
+            std::frexp(in[at + std::size_t(i)], &e);
+            largest = std::max(largest, e);
+        }
+        const double step = std::ldexp(1.0, largest - bits + 2);
+        for (int i = 0; i < width; ++i)
+            if (!(std::abs(double(in[at + std::size_t(i)]) - out[at + std::size_t(i)]) <= step)) return false;
     }
     return true;
 }
@@ -106,17 +203,6 @@ bool aligned(const Track& t, const std::vector<float>& values) {
         const float* a = &values[(k - 1) * 4];
         const float* b = &values[k * 4];
         if (double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2] + double(a[3]) * b[3] < 0.0) return false;
-    }
-    return true;
-}
-
-// Every key within kUnitSlack of unit length, as readers and the validator want rotations.
-bool unitEnough(const std::vector<float>& values) {
-    constexpr double kUnitSlack = 0.006;  // quantize.cpp's margin below the validator's 0.00769
-    for (std::size_t at = 0; at + 4 <= values.size(); at += 4) {
-        const double len = std::sqrt(double(values[at]) * values[at] + double(values[at + 1]) * values[at + 1] +
-                                     double(values[at + 2]) * values[at + 2] + double(values[at + 3]) * values[at + 3]);
-        if (!(std::abs(len - 1.0) <= kUnitSlack)) return false;
     }
     return true;
 }
@@ -138,11 +224,18 @@ Kind kindOf(const Track& t) {
 
 // The track's values through `filter` at `bits`, when every key reaches a fixed point near enough its
 // value (and rotations keep their hemispheres); else false and the track as it was.
-bool filterAt(Track& t, Kind kind, MeshoptFilter filter, int bits) {
+// `maxDegrees`: how far an EXPONENTIAL rotation key may move to reach unit length, when more than the
+// filter's own bound (meshoptRotationKey).
+bool filterAt(Track& t, Kind kind, MeshoptFilter filter, int bits, double maxDegrees = 0.0) {
     const int width = kind == Kind::Rotation ? 4 : kind == Kind::Vector ? 3 : 1;
     std::vector<float> v = t.values;
-    if (!roundValues(filter, bits, v, width) || !nearEnough(filter, bits, t.values, v, width)) return false;
-    if (kind == Kind::Rotation && (!aligned(t, v) || !unitEnough(v))) return false;
+    if (kind == Kind::Rotation) {
+        for (std::size_t at = 0; at + 4 <= v.size(); at += 4)
+            if (!meshoptRotationKey(filter, bits, &t.values[at], &v[at], maxDegrees)) return false;
+        if (!aligned(t, v)) return false;
+    } else if (!roundValues(filter, bits, v, width) || !nearEnough(bits, t.values, v, width)) {
+        return false;
+    }
     t.values = std::move(v);
     t.meshoptFilter = filter;
     t.meshoptBits = bits;
@@ -182,14 +275,24 @@ bool meshoptFilterApplies(const Track& t) { return kindOf(t) != Kind::None; }
 
 double meshoptRotationBound(int bits) { return degreesOfChord(quaternionChord(bits)); }
 
+bool meshoptRotationKey(MeshoptFilter filter, int bits, const float* key, float* decoded, double maxDegrees) {
+    if (filter == MeshoptFilter::Quaternion) return bits >= 4 && bits <= 16 && quaternionKey(bits, key, decoded);
+    if (filter != MeshoptFilter::Exponential || bits < 5 || bits > 23) return false;
+    const double bound = quaternionChord(bits - 1);
+    return exponentialKey(bits, key, decoded, maxDegrees > 0.0 ? std::max(bound, chordOfDegrees(maxDegrees)) : bound);
+}
+
 MeshoptFilter applyMeshoptFilter(Track& t, const MeshoptFilterBits& bits) {
     const Kind kind = kindOf(t);
     if (kind == Kind::None || t.meshoptFilter != MeshoptFilter::None) return t.meshoptFilter;  // again: as it is
     if (kind == Kind::Rotation) {
         const int b = std::clamp(bits.rotation, 4, 16);
         // Keys whose largest component changes sign: the EXPONENTIAL filter keeps signs (a shared exponent
-        // and a mantissa of one bit more than the QUATERNION filter's, about as fine a step).
-        if (!filterAt(t, kind, MeshoptFilter::Quaternion, b)) filterAt(t, kind, MeshoptFilter::Exponential, b + 1);
+        // and a mantissa of one bit more than the QUATERNION filter's, about as fine a step), or more bits
+        // where that grid has no point unit enough near some key.
+        if (!filterAt(t, kind, MeshoptFilter::Quaternion, b))
+            for (int e = b + 1; e <= 23 && !filterAt(t, kind, MeshoptFilter::Exponential, e); ++e) {
+            }
     } else {
         filterAt(t, kind, MeshoptFilter::Exponential, std::clamp(bits.mantissa, 1, 23));
     }
@@ -204,7 +307,7 @@ MeshoptFilter applyMeshoptFilterWithin(Track& t, double budget) {
     const std::vector<std::pair<MeshoptFilter, int>> steps = ladder(kind, quaternion);
     auto attempt = [&](std::size_t i, Track& into) {
         into = t;
-        return filterAt(into, kind, steps[i].first, steps[i].second) && largestMove(t, into) <= budget;
+        return filterAt(into, kind, steps[i].first, steps[i].second, budget) && largestMove(t, into) <= budget;
     };
     // The fewest bits that fit, by bisection (the moves shrink with the bits; where rounding makes them
     // not quite monotone, the step found still fits, perhaps a bit or so above the fewest).

@@ -7,10 +7,14 @@
 // whose aligned keys change the sign of their largest component (a joint swinging past 90 degrees from
 // where its largest component was) would decode with hemisphere flips, so such a channel goes through the
 // EXPONENTIAL filter instead, which keeps signs. QUATERNION decodes to 16-bit normalized integers, so a
-// filtered rotation's values are SHORT values (c / 32767) and, like every quantized rotation, not exactly
-// unit length (by up to 3e-5). The EXPONENTIAL filter stores each element with a `bits`-bit signed
-// mantissa and one exponent for the element's components (meshoptimizer 0.18 takes the largest frexp
-// exponent among them, 0 for a zero component); it decodes exactly to m * 2^e, floats again.
+// filtered rotation's values are SHORT values (c / 32767). The EXPONENTIAL filter stores each element
+// with a `bits`-bit signed mantissa and one exponent for the element's components (meshoptimizer 0.18
+// takes the largest frexp exponent among them, 0 for a zero component); it decodes exactly to m * 2^e,
+// floats again. Rounded component by component, an EXPONENTIAL key would be off unit length by up to two
+// steps of its grid (5.6e-3 at 8 bits), and a player that composes the node matrix from the raw
+// quaternion (three.js) scales the node by the square of that length; so a rotation key is instead the
+// grid point nearest it that is unit within kMeshoptUnitSlack (meshoptRotationKey), with more bits where
+// the grid has none near enough. Every rotation key either filter writes decodes unit within that slack.
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -30,7 +34,8 @@ struct MeshoptFilterBits {
 // the filter in the track (meshoptFilter, meshoptBits; a QUATERNION rotation's storage becomes Short, an
 // EXPONENTIAL one's Float), so that measuring the track measures what a reader plays. Float rotations
 // (LINEAR and STEP): QUATERNION, unless the decoded keys would flip hemispheres; then EXPONENTIAL with one
-// bit more (about as fine a step), when that keeps every dot(q[k-1], q[k]) >= 0; else as they are.
+// bit more (about as fine a step), or the fewest more bits at which every key has a grid point unit
+// enough (meshoptRotationKey), when that keeps every dot(q[k-1], q[k]) >= 0; else as they are.
 // Translations, scales and weights: EXPONENTIAL. Times, rotations already quantized to SHORT or BYTE
 // (stored as those integers), CUBICSPLINE rotations and other pointer targets: no filter (stored
 // losslessly). Values become a fixed point of encode-then-decode, so the writer encodes them again to the
@@ -53,6 +58,19 @@ bool meshoptFilterApplies(const Track& track);
 // components' rounding, the 16-bit output's and the rounds to a fixed point): applyMeshoptFilter keeps no
 // key that moved further.
 double meshoptRotationBound(int bits);
+
+// How far off unit length a rotation key written through a filter may decode: what rounding the
+// unit-closest key to 16 bits gives (the QUATERNION filter's output), and the validator's 0.00769 far above.
+constexpr double kMeshoptUnitSlack = 3e-5;
+
+// One rotation key (x, y, z, w) as `filter` at `bits` stores it: `decoded` is what meshoptimizer's
+// decoder gives back, a fixed point of the filter's encode-then-decode, unit within kMeshoptUnitSlack and
+// no further from `key` than the filter's bound: QUATERNION at `bits` (4..16), meshoptRotationBound(bits);
+// EXPONENTIAL at `bits` (5..23), a point of its grid within meshoptRotationBound(bits - 1), or within
+// `maxDegrees` when that is more (a reduction's filter budget: a coarser grid may then do). False where
+// the filter has no such point (a key QUATERNION's rounds do not settle; an EXPONENTIAL grid too coarse
+// to hold a key that unit near this one), `decoded` then unspecified.
+bool meshoptRotationKey(MeshoptFilter filter, int bits, const float* key, float* decoded, double maxDegrees = 0.0);
 
 // The filter's encoded form of `count` decoded elements of `stride` bytes (what the ATTRIBUTES codec
 // compresses). Throws Error(Internal) when it does not decode back to exactly `decoded`.

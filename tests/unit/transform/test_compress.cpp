@@ -15,6 +15,8 @@
 #include "retime/hemisphere.hpp"
 #include "retime/json_text.hpp"
 #include "support.hpp"
+#include "../../samples/builder.hpp"
+#include "retime/gltf_write.hpp"
 #include "test_util.hpp"
 
 using namespace support;
@@ -69,6 +71,74 @@ retime::MeshoptFilter filterNamed(const std::string& name) {
     return name == "QUATERNION" ? retime::MeshoptFilter::Quaternion
            : name == "EXPONENTIAL" ? retime::MeshoptFilter::Exponential
                                    : retime::MeshoptFilter::None;
+}
+
+// A skinned chain of `joints` joints one unit apart along +Y, each turning about an oblique axis of its
+// own through 300 degrees and back over 4 s at 30 fps: every rotation channel's largest component changes
+// sign (w ends largest and negative), so the QUATERNION filter would flip it. A ring of four vertices
+// halfway along each bone, bound to that bone; a small translation wobble on the root.
+void writeTwistingChain(const fs::path& path, int joints) {
+    samples::Builder b;
+    std::vector<float> positions, weights, ibm;
+    std::vector<std::uint8_t> jointIndices;
+    std::vector<std::uint16_t> indices;
+    const float corners[4][2] = {{0.1f, 0.1f}, {-0.1f, 0.1f}, {-0.1f, -0.1f}, {0.1f, -0.1f}};
+    for (int j = 0; j < joints; ++j) {
+        for (const auto& c : corners) {
+            positions.insert(positions.end(), {c[0], float(j) + 0.5f, c[1]});
+            jointIndices.insert(jointIndices.end(), {std::uint8_t(j), 0, 0, 0});
+            weights.insert(weights.end(), {1.0f, 0.0f, 0.0f, 0.0f});
+        }
+        if (j > 0)
+            for (int s = 0; s < 4; ++s) {
+                const std::uint16_t a = std::uint16_t((j - 1) * 4 + s), d = std::uint16_t((j - 1) * 4 + (s + 1) % 4);
+                indices.insert(indices.end(), {a, d, std::uint16_t(d + 4), a, std::uint16_t(d + 4), std::uint16_t(a + 4)});
+            }
+        const float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -float(j), 0, 1};
+        ibm.insert(ibm.end(), m, m + 16);
+    }
+    const int pos = b.floats(positions, "VEC3", true, samples::kArrayBuffer);
+    const int jv = b.view(jointIndices.data(), jointIndices.size(), samples::kArrayBuffer);
+    const int jointsAccessor = b.accessor(jv, 0, samples::kUByte, jointIndices.size() / 4, "VEC4");
+    const int weightsAccessor = b.floats(weights, "VEC4", false, samples::kArrayBuffer);
+    const int iv = b.view(indices.data(), indices.size() * 2, samples::kElementArrayBuffer);
+    const int idx = b.accessor(iv, 0, samples::kUShort, indices.size(), "SCALAR");
+    b.push("meshes", {{"primitives", {{{"attributes", {{"POSITION", pos}, {"JOINTS_0", jointsAccessor}, {"WEIGHTS_0", weightsAccessor}}},
+                                       {"indices", idx}}}}});
+    b.push("nodes", {{"name", "chain_mesh"}, {"mesh", 0}, {"skin", 0}});
+    Json jointList = Json::array();
+    for (int j = 0; j < joints; ++j) {
+        Json node = {{"name", "joint" + std::to_string(j)}};
+        if (j > 0) node["translation"] = {0.0, 1.0, 0.0};
+        if (j + 1 < joints) node["children"] = {j + 2};
+        jointList.push_back(b.push("nodes", std::move(node)));
+    }
+    b.push("skins", {{"inverseBindMatrices", b.floats(ibm, "MAT4")}, {"joints", jointList}, {"skeleton", 1}});
+    b.json["scenes"] = {{{"nodes", {0, 1}}}};
+    b.json["scene"] = 0;
+    std::vector<float> times;
+    for (int k = 0; k <= 120; ++k) times.push_back(float(k / 30.0));
+    const int in = b.floats(times, "SCALAR", true);
+    Json samplers = Json::array(), channels = Json::array();
+    auto channel = [&](int node, const char* path, int output) {
+        channels.push_back({{"sampler", samplers.size()}, {"target", {{"node", node}, {"path", path}}}});
+        samplers.push_back({{"input", in}, {"output", output}});
+    };
+    for (int j = 0; j < joints; ++j) {
+        const glm::dvec3 axis = glm::normalize(glm::dvec3(1.0 + 0.3 * j, 0.7 - 0.2 * j, 0.4 * (j % 3) - 0.5));
+        std::vector<float> quats;
+        for (int k = 0; k <= 120; ++k) {
+            const double s = k / 120.0, angle = (j % 2 ? -1.0 : 1.0) * 5.24 * std::sin(M_PI * s) + 0.03 * std::sin(k * 0.9 + j);
+            const glm::dvec3 v = std::sin(angle / 2) * axis;
+            quats.insert(quats.end(), {float(v.x), float(v.y), float(v.z), float(std::cos(angle / 2))});
+        }
+        channel(jointList[std::size_t(j)].get<int>(), "rotation", b.floats(quats, "VEC4"));
+    }
+    std::vector<float> wobble;
+    for (int k = 0; k <= 120; ++k) wobble.insert(wobble.end(), {0.0f, float(0.02 * std::sin(k * 0.2)), 0.0f});
+    channel(1, "translation", b.floats(wobble, "VEC3"));
+    b.push("animations", {{"name", "twist"}, {"samplers", std::move(samplers)}, {"channels", std::move(channels)}});
+    retime::writeDocument(b.finish(""), path, {true});
 }
 
 }  // namespace
@@ -381,4 +451,52 @@ TEST(Compress, CompactionRoundsTracksWithinTheirTolerances) {
     EXPECT_EQ(out[1].meshoptBits, 13);
     EXPECT_EQ(out[2].meshoptBits, 16);
     for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(out[i].keyCount(), unreduced[i].keyCount());
+}
+
+// No rotation key of a compressed output decodes off unit length by more than kMeshoptUnitSlack (three.js
+// composes the node matrix from the raw quaternion: a longer key scales its node, down the chain). On a
+// skinned chain whose channels change the sign of their largest component (so they go through the
+// EXPONENTIAL filter), converted with and without reduction, at the default bound and at a loose vertex
+// tolerance (where the fewest bits are coarsest), and on the samples; read back by the tool's own reader
+// (meshoptimizer's decoder), each channel without a hemisphere flip.
+TEST(Compress, NoRotationKeyDecodesOffUnitLength) {
+    const fs::path dir = freshDir("compress-unit-keys");
+    writeTwistingChain(dir / "chain.glb", 6);
+    const std::vector<std::vector<std::string>> optionSets = {
+        {"--reduce"}, {}, {"--reduce", "--vertex-tolerance", "1%"}, {"--reduce", "--vertex-tolerance", "0.01%"}};
+    std::vector<fs::path> inputs = {dir / "chain.glb", samplesDir() / "arm.gltf", samplesDir() / "draco_arm.glb", samplesDir() / "multi_clip.glb"};
+    int n = 0, exponential = 0;
+    std::vector<fs::path> outputs;
+    for (const fs::path& in : inputs)
+        for (const auto& set : optionSets) {
+            const fs::path out = dir / ("o" + std::to_string(n++) + ".glb");
+            std::vector<std::string> args = {"convert", in.string(), "-o", out.string(), "-q", "--compress", "meshopt"};
+            args.insert(args.end(), set.begin(), set.end());
+            const ToolRun r = runTool(args);
+            const std::string what = in.filename().string() + (set.empty() ? "" : " " + set[0]) + (set.size() > 2 ? " " + set[2] : "");
+            ASSERT_EQ(r.exitCode, 0) << what << ": " << r.err;
+            outputs.push_back(out);
+            const retime::Document doc = retime::readDocument(out);
+            for (std::size_t a = 0; a < retime::animationCount(doc); ++a)
+                for (std::size_t c = 0; c < retime::channelCount(doc, a); ++c) {
+                    const retime::Track t = storedTrack(doc, a, c);
+                    if (!t.rotation || t.interpolation == retime::Interpolation::CubicSpline) continue;
+                    const retime::SamplerAccessors s = retime::samplerAccessors(doc, int(a), t.sourceSampler);
+                    exponential += meshoptOfAccessor(doc.json, s.output)->value("filter", "NONE") == "EXPONENTIAL";
+                    double worst = 0.0;
+                    for (std::size_t k = 0; k < t.keyCount(); ++k) {
+                        const float* q = t.value(k);
+                        worst = std::max(worst, std::abs(std::sqrt(double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2] + double(q[3]) * q[3]) - 1.0));
+                        if (k > 0) {
+                            const float* p = t.value(k - 1);
+                            EXPECT_GE(double(p[0]) * q[0] + double(p[1]) * q[1] + double(p[2]) * q[2] + double(p[3]) * q[3], 0.0)
+                                << what << ": channel " << c << " flips at key " << k;
+                        }
+                    }
+                    EXPECT_LE(worst, retime::kMeshoptUnitSlack) << what << ": animation " << a << " channel " << c;
+                }
+        }
+    EXPECT_GE(exponential, 6 * int(optionSets.size())) << "the chain's channels go through the EXPONENTIAL filter";
+    std::string report;
+    EXPECT_TRUE(validate(outputs, &report)) << report;
 }
