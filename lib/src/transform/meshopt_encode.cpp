@@ -131,7 +131,9 @@ bool exponentialKey(int bits, const float* key, float* out, double maxChord) {
         double distance;
         float q[4];
     };
+    constexpr double kShortest = 1.0 - kMeshoptUnitSlack, kLongest = 1.0 + kMeshoptUnitSlack;
     std::vector<Candidate> found;
+    found.reserve(64);
     for (int r = 0; r <= reach; ++r) {
         found.clear();
         for (int a = -r; a <= r; ++a)
@@ -148,8 +150,8 @@ bool exponentialKey(int bits, const float* key, float* out, double maxChord) {
                         if (j == 2 && (bigs[2] == bigs[0] || bigs[2] == bigs[1])) continue;
                         if (j == 1 && bigs[1] == bigs[0]) continue;
                         // the length first (exact in doubles: the components are m * h), the few that pass on
-                        const double length = std::sqrt(rest + (bigs[j] * step) * (bigs[j] * step));
-                        if (!(std::abs(length - 1.0) <= kMeshoptUnitSlack)) continue;
+                        const double squared = rest + (bigs[j] * step) * (bigs[j] * step);
+                        if (!(squared >= kShortest * kShortest && squared <= kLongest * kLongest)) continue;
                         m[largest] = bigs[j];
                         Candidate cand;
                         for (int i = 0; i < 4; ++i) cand.q[i] = float(std::ldexp(m[i], exponent));  // exact: |m| < 2^24

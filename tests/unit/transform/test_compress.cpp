@@ -78,7 +78,7 @@ retime::MeshoptFilter filterNamed(const std::string& name) {
 // sign (w ends largest and negative), so the QUATERNION filter would flip it. A ring of four vertices
 // halfway along each bone, bound to that bone; a small translation wobble on the root.
 void writeTwistingChain(const fs::path& path, int joints) {
-    samples::Builder b;
+    ::samples::Builder b;
     std::vector<float> positions, weights, ibm;
     std::vector<std::uint8_t> jointIndices;
     std::vector<std::uint16_t> indices;
@@ -97,12 +97,12 @@ void writeTwistingChain(const fs::path& path, int joints) {
         const float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -float(j), 0, 1};
         ibm.insert(ibm.end(), m, m + 16);
     }
-    const int pos = b.floats(positions, "VEC3", true, samples::kArrayBuffer);
-    const int jv = b.view(jointIndices.data(), jointIndices.size(), samples::kArrayBuffer);
-    const int jointsAccessor = b.accessor(jv, 0, samples::kUByte, jointIndices.size() / 4, "VEC4");
-    const int weightsAccessor = b.floats(weights, "VEC4", false, samples::kArrayBuffer);
-    const int iv = b.view(indices.data(), indices.size() * 2, samples::kElementArrayBuffer);
-    const int idx = b.accessor(iv, 0, samples::kUShort, indices.size(), "SCALAR");
+    const int pos = b.floats(positions, "VEC3", true, ::samples::kArrayBuffer);
+    const int jv = b.view(jointIndices.data(), jointIndices.size(), ::samples::kArrayBuffer);
+    const int jointsAccessor = b.accessor(jv, 0, ::samples::kUByte, jointIndices.size() / 4, "VEC4");
+    const int weightsAccessor = b.floats(weights, "VEC4", false, ::samples::kArrayBuffer);
+    const int iv = b.view(indices.data(), indices.size() * 2, ::samples::kElementArrayBuffer);
+    const int idx = b.accessor(iv, 0, ::samples::kUShort, indices.size(), "SCALAR");
     b.push("meshes", {{"primitives", {{{"attributes", {{"POSITION", pos}, {"JOINTS_0", jointsAccessor}, {"WEIGHTS_0", weightsAccessor}}},
                                        {"indices", idx}}}}});
     b.push("nodes", {{"name", "chain_mesh"}, {"mesh", 0}, {"skin", 0}});
@@ -164,7 +164,7 @@ TEST(Compress, RoundTripGivesTheFilteredValuesWithoutFlips) {
     };
     std::vector<fs::path> outputs;
     int n = 0, filtered[3] = {0, 0, 0};
-    for (const Sample& sample : samples()) {
+    for (const Sample& sample : support::samples()) {
         for (const auto& [set, reduces] : optionSets) {
             const std::string what = sample.path.filename().string() + " " + set[0] + (set.size() > 1 ? " " + set[1] : "");
             const fs::path plain = dir / ("plain" + std::to_string(n) + ".glb"), packed = dir / ("packed" + std::to_string(n) + ".glb");
@@ -264,7 +264,14 @@ TEST(Compress, RotationsPastAQuarterTurnKeepTheirHemispheres) {
     }
     retime::Track q = t;
     EXPECT_EQ(retime::applyMeshoptFilter(q), retime::MeshoptFilter::Exponential);
-    EXPECT_EQ(q.meshoptBits, 13);
+    // From 13 bits, as many more as it takes every key to have a grid point unit within the slack near
+    // it: a rotation about x has two zero components, so its grid holds fewer such points than an oblique one's.
+    EXPECT_GE(q.meshoptBits, 13);
+    EXPECT_LE(q.meshoptBits, 16);
+    for (std::size_t k = 0; k < q.keyCount(); ++k) {
+        const float* v = q.value(k);
+        EXPECT_LE(std::abs(std::sqrt(double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(v[3]) * v[3]) - 1.0), retime::kMeshoptUnitSlack) << k;
+    }
     EXPECT_EQ(int(q.storage), int(retime::ValueStorage::Float));
     retime::Track twice = q;
     EXPECT_EQ(retime::applyMeshoptFilter(twice), retime::MeshoptFilter::Exponential);
@@ -442,13 +449,14 @@ TEST(Compress, CompactionRoundsTracksWithinTheirTolerances) {
         }
     }
     for (int i = 0; i < 3; ++i) EXPECT_LT(bitsAt[1][i], bitsAt[0][i]) << "track " << i;
-    // Not reducing: gltfpack's 12 bits for rotations, 16 for the others' mantissas.
+    // Not reducing: gltfpack's 12 bits for rotations (EXPONENTIAL: from 13), 16 for the others' mantissas.
     ReduceOptions plain;
     plain.compression = Compression::Meshopt;
     std::vector<Track> out;
     compactTracks(unreduced, out, plain, CompactScene{&rig, nullptr, 0.0, {}, compressedBytes});
     EXPECT_EQ(out[0].meshoptBits, 12);
-    EXPECT_EQ(out[1].meshoptBits, 13);
+    EXPECT_GE(out[1].meshoptBits, 13);  // 13, or more where its grid has no point unit enough near a key
+    EXPECT_LE(out[1].meshoptBits, 16);
     EXPECT_EQ(out[2].meshoptBits, 16);
     for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(out[i].keyCount(), unreduced[i].keyCount());
 }
