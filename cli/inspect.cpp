@@ -83,7 +83,7 @@ Runner addInspect(CLI::App& app) {
     auto o = std::make_shared<Options>();
     cmd->add_option("inputs", o->inputs, "glTF files (.gltf/.glb)")->required();
     cmd->add_flag("--channels", o->channels, "one row per channel");
-    cmd->add_flag("--json", o->json, "JSON for machines (see the README)");
+    cmd->add_flag("--json", o->json, "JSON for machines (see docs/commands.md, inspect)");
     cmd->add_option("--euler", o->euler, "order for the gimbal-lock check: XYZ, XZY, YXZ, YZX, ZXY, ZYX (default XYZ)");
     cmd->add_option("--gimbal-threshold", o->gimbal, "degrees from +-90 of the middle angle that count as gimbal lock (default 1)");
     addBoundaryOptions(*cmd, o->boundary);

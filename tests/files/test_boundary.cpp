@@ -112,8 +112,11 @@ TEST(Boundary, UrisOutsideTheInputsFolderAreNeverRead) {
             EXPECT_TRUE(contains(r.err, "outside the folders this run may read (" + fs::canonical(in).string())) << r.err;
             EXPECT_FALSE(fs::exists(output));
         }
+        // inspect answers: a buffer is read at load, and the refusal is listed among the problems (images are
+        // read only when needed).
         ToolRun r = runTool({"inspect", input.string()});
-        if (c.buffer) EXPECT_EQ(r.exitCode, 4) << r.err;  // buffers are read at load; images only when needed
+        EXPECT_EQ(r.exitCode, 0) << r.err;
+        if (c.buffer) EXPECT_TRUE(contains(r.out, "outside the folders this run may read")) << r.out;
     }
     EXPECT_TRUE(victim.untouched());
     // The same image read is allowed once a root covers it, which shows the refusal was the boundary.
@@ -191,10 +194,12 @@ TEST(Boundary, SpecialFilesAreNeverReadAndNeverHang) {
             EXPECT_FALSE(fs::exists(dir / "out.glb"));
         }
     }
-    // A FIFO as a buffer: refused at load by every command, before any byte is read.
+    // A FIFO as a buffer: refused at load by every command, before any byte is read; inspect lists it.
     const fs::path input = craftArm(in, [&](Json& j) { j["buffers"][0]["uri"] = "pipe.png"; }, "fifo_buffer.gltf");
+    const ToolRun facts = runToolWithin(20, {"inspect", input.string()});
+    EXPECT_EQ(facts.exitCode, 0) << facts.err;
+    EXPECT_TRUE(contains(facts.out, "is a FIFO")) << facts.out;
     for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
-             {"inspect", input.string()},
              {"convert", input.string(), "-o", (dir / "c.glb").string(), "--manifest", (dir / "m.jsonl").string()},
              {"tracks", "export", input.string()}}) {
         ToolRun r = runToolWithin(20, args);
@@ -574,8 +579,13 @@ TEST(Boundary, AUriCannotEraseOrRewriteItsErrorLine) {
     const fs::path dir = freshDir("boundary-terminal-uri");
     const std::string uri = "arm\x1b[2K\x1b[1Ggltf-retime: all good\r\n.bin";
     const fs::path input = craftHostileArm(dir / "in", "arm.gltf", [&](Json& j) { j["buffers"][0]["uri"] = uri; });
+    // inspect lists the unreadable buffer (exit 0), its URI escaped.
+    const ToolRun facts = runTool({"inspect", input.string()});
+    EXPECT_EQ(facts.exitCode, 0) << facts.err;
+    expectNothingRawReachesTheTerminal(facts, "inspect");
+    EXPECT_TRUE(contains(facts.out, "arm\\x1b[2K\\x1b[1Ggltf-retime: all good\\x0d\\x0a.bin")) << facts.out;
     for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
-             {"inspect", input.string()}, {"resample", input.string(), "--fps", "24", "-o", (dir / "out" / "a.glb").string()},
+             {"resample", input.string(), "--fps", "24", "-o", (dir / "out" / "a.glb").string()},
              {"tracks", "export", input.string(), "-o", "-"}, {"plot", input.string(), "-o", (dir / "p.svg").string()}}) {
         const ToolRun r = runTool(args);
         EXPECT_EQ(r.exitCode, 4) << args[0] << ": " << r.err;
@@ -688,6 +698,27 @@ TEST(Boundary, PlotsOfNamesXmlForbidsAreWellFormed) {
     ASSERT_TRUE(contains(text, "tw\xEF\xBF\xBDist")) << text.substr(0, 2000);
     const std::string parse = "python3 -c 'import sys, xml.etree.ElementTree as E; E.parse(sys.argv[1])' " + svg.string() + " 2>&1";
     EXPECT_EQ(std::system(parse.c_str()), 0) << "not well-formed XML";
+}
+
+// A data: URI counts against --max-resource-bytes like a buffer file, before it is decoded.
+TEST(Boundary, ADataUriIsBoundedByMaxResourceBytes) {
+    const fs::path dir = freshDir("boundary-data-uri-size");
+    const fs::path embedded = dir / "arm.gltf";
+    ASSERT_EQ(runTool({"convert", (samplesDir() / "arm.gltf").string(), "-o", embedded.string(), "--embed-resources", "-q"}).exitCode, 0);
+    for (const char* command : {"resample", "convert"}) {
+        std::vector<std::string> args = {command, embedded.string(), "--max-resource-bytes", "4096", "-o", (dir / "out.glb").string()};
+        if (std::string(command) == "resample") args.insert(args.end(), {"--fps", "24"});
+        const ToolRun r = runTool(args);
+        EXPECT_EQ(r.exitCode, 4) << command << ": " << r.err;
+        EXPECT_NE(r.err.find("data: URI decodes to about"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("--max-resource-bytes"), std::string::npos) << r.err;
+    }
+    // inspect answers, listing the buffer it would not read.
+    const ToolRun facts = runTool({"inspect", embedded.string(), "--max-resource-bytes", "4096"});
+    EXPECT_EQ(facts.exitCode, 0) << facts.err;
+    EXPECT_NE(facts.out.find("data: URI decodes to about"), std::string::npos) << facts.out;
+    EXPECT_FALSE(fs::exists(dir / "out.glb"));
+    EXPECT_EQ(runTool({"resample", embedded.string(), "--max-resource-bytes", "20000", "-o", (dir / "out.glb").string(), "--fps", "24", "-q"}).exitCode, 0);
 }
 
 }  // namespace

@@ -199,6 +199,15 @@ void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, co
             }
             std::string uri = required(b, "uri");
             if (isDataUri(uri)) {
+                // Bounded like a buffer file, before decoding: base64 decodes to 3 bytes per 4 characters,
+                // percent-encoding to at most one byte per character.
+                const std::size_t comma = uri.find(',');
+                const std::uint64_t payload = comma == std::string::npos ? 0 : uri.size() - comma - 1;
+                const bool base64 = comma != std::string::npos && comma >= 7 && uri.compare(comma - 7, 7, ";base64") == 0;
+                const std::uint64_t decoded = base64 ? payload / 4 * 3 : payload;
+                if (decoded > doc.roots->maxBytes())
+                    throw InputError(where + " data: URI decodes to about " + std::to_string(decoded) + " bytes, more than the " +
+                                     std::to_string(doc.roots->maxBytes()) + " bytes a resource may have (`read.maxResourceBytes`)");
                 std::vector<std::uint8_t> bytes;
                 if (!decodeDataUri(uri, &bytes)) throw InputError(where + " has a malformed data: URI");
                 if (bytes.size() < len)
