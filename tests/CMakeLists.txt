@@ -56,6 +56,7 @@ target_link_libraries(retime_file_tests PRIVATE retime draco::draco meshoptimize
 # support/hostile.cpp's data: URIs (written with the library's internal base64 encoder), and the model of a web
 # player's rotations the report's pose figures play the output by.
 target_sources(retime_file_tests PRIVATE unit/measure/test_played_rotations.cpp)
+target_sources(retime_file_tests PRIVATE unit/measure/test_played_source.cpp)
 target_compile_definitions(retime_file_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"

@@ -39,13 +39,16 @@ struct DecodeOptions {
     // Replace non-finite values and zero-length rotations by the neighbouring valid key (tangents by
     // zero) instead of refusing the file.
     bool repair = false;
+    // Rotation keys off unit length normalized (counted in Repairs::normalizedRotations either way). Off:
+    // the keys as stored, which a player plays (three.js neither normalizes them nor their interpolation).
+    bool normalizeRotations = true;
 };
 
 // What decoding changed to make a channel playable; all zero for a clean channel.
 struct Repairs {
     std::size_t duplicateTimes = 0;       // keys dropped because they repeat the previous key's time
     std::size_t invalidValues = 0;        // keys replaced (repair only): non-finite or zero-length
-    std::size_t normalizedRotations = 0;  // rotation keys that were not unit length (always normalized)
+    std::size_t normalizedRotations = 0;  // rotation keys that were not unit length (normalized unless asked not to)
     bool any() const { return duplicateTimes || invalidValues || normalizedRotations; }
     Repairs& operator+=(const Repairs& o) {
         duplicateTimes += o.duplicateTimes, invalidValues += o.invalidValues, normalizedRotations += o.normalizedRotations;

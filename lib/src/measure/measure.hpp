@@ -13,12 +13,17 @@ namespace retime {
 // The sources the pose pass plays. A channel that decoding left as stored is read again from the file a
 // window of keys at a time, its times those the decoder keeps once per sampler input; the others stay
 // decoded. Holding every decoded source through the pass would hold as much memory as the file has
-// animation data.
+// animation data. A channel whose rotation keys the decoder normalized is played by its keys as stored
+// (`asStored`: decoded again with normalizeRotations off), as a player plays them; its normalized keys
+// (decoded) are what the channel figures measure from, as they measure angles.
 class PoseSources {
 public:
-    explicit PoseSources(std::size_t channels) : tracks_(channels), values_(channels), times_(channels) {}
+    explicit PoseSources(std::size_t channels) : tracks_(channels), asStored_(channels), values_(channels), times_(channels) {}
     // From the channel pass, on any thread. `streamable`: nothing needs the decoded keys later.
-    void keep(const Document& doc, std::size_t ai, std::size_t ci, Track&& source, bool streamable, TimesCache& cache) {
+    void keep(const Document& doc, std::size_t ai, std::size_t ci, Track&& source, bool streamable, TimesCache& cache,
+              std::optional<Track>&& asStored = std::nullopt) {
+        asStored_[ci] = std::move(asStored);
+        if (asStored_[ci]) streamable = false;
         if (streamable)
             if (std::optional<StoredValues> v = storedValues(doc, ai, ci, source))
                 if ((times_[ci] = cache.find(std::size_t(samplerAccessors(doc, int(ai), source.sourceSampler).input)))) {
@@ -31,7 +36,7 @@ public:
     std::vector<const Track*> held() const {
         std::vector<const Track*> out;
         for (std::size_t ci = 0; ci < tracks_.size(); ++ci)
-            if (!values_[ci]) out.push_back(&tracks_[ci]);
+            if (!values_[ci]) out.push_back(asStored_[ci] ? &*asStored_[ci] : &tracks_[ci]);
         return out;
     }
     std::vector<StoredChannel> stored() const {
@@ -43,6 +48,7 @@ public:
 
 private:
     std::vector<Track> tracks_;  // decoded, or what a stored channel animates (no keys)
+    std::vector<std::optional<Track>> asStored_;
     std::vector<std::optional<StoredValues>> values_;
     std::vector<std::shared_ptr<const std::vector<float>>> times_;
 };

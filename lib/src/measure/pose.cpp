@@ -445,7 +445,9 @@ std::vector<double> PosePlayer::lerpPeakTimes(double lo, double hi) const {
 std::vector<double> PosePlayer::oneSidedKeyTimes(double lo, double hi) const {
     MarksByTimes keys;  // marked[k]: some channel plays key k one-sided
     for (const Channel& c : channels_) {
-        if (!c.player || c.window) continue;  // (windows hold sources, which play as authored)
+        // (windows: sources the decoder left as stored, which it does only for keys unit to float precision,
+        // so that a side differs from the other by float rounding)
+        if (!c.player || c.window) continue;
         const Track& tr = *c.asStored;
         const std::size_t n = tr.keyCount();
         if (n < 2 || tr.interpolation == Interpolation::Step) continue;

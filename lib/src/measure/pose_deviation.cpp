@@ -32,7 +32,8 @@ struct SkinReach {
 
 double frobenius3(const glm::dmat4& m);
 
-SkinReach reachOf(const SkinnedMesh& m, const Skin& s) {
+SkinReach reachOf(const SkinnedMesh& m, const Skin& s, SkinWeights which) {
+    const std::vector<std::array<float, 8>>& weights = m.weightsAs(which);
     SkinReach r;
     r.jointReach.assign(s.joints.size(), -1.0);  // no vertex weighted to it
     r.jointScale.assign(s.joints.size(), 0.0);
@@ -43,7 +44,7 @@ SkinReach reachOf(const SkinnedMesh& m, const Skin& s) {
         const glm::dvec4 p(m.positions[v], 1.0);
         for (std::size_t t = 0; t < m.targets.size(); ++t) r.targetReach[t] = std::max(r.targetReach[t], glm::length(m.targets[t][v]));
         for (int i = 0; i < m.influences; ++i) {
-            const double w = m.weights[v][std::size_t(i)];
+            const double w = weights[v][std::size_t(i)];
             if (w == 0.0) continue;
             sum += std::abs(w);
             const std::size_t j = m.joints[v][std::size_t(i)];
@@ -55,13 +56,13 @@ SkinReach reachOf(const SkinnedMesh& m, const Skin& s) {
     r.jointVertexStart.assign(s.joints.size() + 1, 0);
     for (std::size_t v = 0; v < m.positions.size(); ++v)
         for (int i = 0; i < m.influences; ++i)
-            if (m.weights[v][std::size_t(i)] != 0.0f) ++r.jointVertexStart[m.joints[v][std::size_t(i)] + 1u];
+            if (weights[v][std::size_t(i)] != 0.0f) ++r.jointVertexStart[m.joints[v][std::size_t(i)] + 1u];
     for (std::size_t j = 0; j < s.joints.size(); ++j) r.jointVertexStart[j + 1] += r.jointVertexStart[j];
     r.jointVertices.resize(r.jointVertexStart.back());
     std::vector<std::uint32_t> next(r.jointVertexStart.begin(), r.jointVertexStart.end() - 1);
     for (std::size_t v = 0; v < m.positions.size(); ++v)
         for (int i = 0; i < m.influences; ++i)
-            if (m.weights[v][std::size_t(i)] != 0.0f) r.jointVertices[next[m.joints[v][std::size_t(i)]]++] = std::uint32_t(v);
+            if (weights[v][std::size_t(i)] != 0.0f) r.jointVertices[next[m.joints[v][std::size_t(i)]]++] = std::uint32_t(v);
     return r;
 }
 
@@ -75,6 +76,7 @@ double frobenius3(const glm::dmat4& m) {
 struct Scene {
     const Rig& rig;
     const Skins& skins;
+    SkinWeights weights;  // the set skinning uses (PoseModel)
     PosePlayer src, out;
     std::vector<std::size_t> skinIndex;   // meshes the animation moves
     std::vector<int> propNodes;
@@ -145,8 +147,8 @@ struct Scene {
     }
     // Vertex v's bound from skinBound's terms: the sum over its influences of |w| times the joint's term.
     template <int kInfluences>
-    static double weightedTerms(const SkinnedMesh& m, std::size_t v, const std::vector<double>& perJoint) {
-        const std::array<float, 8>& w = m.weights[v];
+    double weightedTerms(const SkinnedMesh& m, std::size_t v, const std::vector<double>& perJoint) const {
+        const std::array<float, 8>& w = m.weightsAs(weights)[v];
         const std::array<std::uint16_t, 8>& j = m.joints[v];
         double reach = 0.0;
         for (int i = 0; i < kInfluences; ++i) reach += std::abs(double(w[std::size_t(i)])) * perJoint[j[std::size_t(i)]];
@@ -165,7 +167,8 @@ struct Scene {
         const bool prune = perJoint && atLeast > 0.0 && m.targets.empty() && !reach[which].jointVertexStart.empty();
         double best = -1.0;
         auto consider = [&](std::size_t v) {
-            const double d = same ? glm::length(skinVertex(m, v, js, ws)) : glm::length(skinVertex(m, v, js, ws) - skinVertex(m, v, jo, wo));
+            const double d = same ? glm::length(skinVertex(m, v, js, ws, weights))
+                                  : glm::length(skinVertex(m, v, js, ws, weights) - skinVertex(m, v, jo, wo, weights));
             if (d > best) best = d, *vertex = v;
         };
         if (!prune) {
@@ -260,7 +263,7 @@ void selectMeasured(Scene& sc, const std::vector<double>& shellDistance, PoseDev
         for (int j : skins.skins[std::size_t(mesh.skin)].joints) affected = affected || moved[std::size_t(j)];
         if (!affected) continue;
         sc.skinIndex.push_back(m);
-        sc.reach.push_back(reachOf(mesh, skins.skins[std::size_t(mesh.skin)]));
+        sc.reach.push_back(reachOf(mesh, skins.skins[std::size_t(mesh.skin)], sc.weights));
         SkinDeviation d;
         d.skin = mesh.skin, d.node = mesh.node, d.name = skins.skins[std::size_t(mesh.skin)].name, d.diagonal = mesh.diagonal;
         result.skins.push_back(d);
@@ -305,15 +308,29 @@ struct TimeGrid {
     }
 
     // Where the output plays one value just before a key and another at it (PosePlayer::oneSidedKeyTimes),
-    // the grid holds the time just before the key as well: the value a player shows up to the key. The
-    // source is continuous there, or steps at its own key times, which the grid holds.
+    // the grid holds the time just before the key as well: the value a player shows up to the key.
     // The output's own key times are kept as they are, too: merging them with source times less than
     // 1e-9 apart in add() may have kept the source's, which is on the key's other side. And inside lerped
-    // intervals, where the lerp strays farthest from the slerp (PosePlayer::lerpPeakTimes): with the
-    // same keys on both sides, the whole figure is there.
-    void addPlayedTimes(const PosePlayer& out, const std::vector<const Track*>& outputs) {
+    // intervals, where the lerp strays farthest from the slerp (PosePlayer::lerpPeakTimes): where the
+    // other side slerps, or keeps to the exact curve as a resampled output does, the figure is there.
+    // The source plays by the same rules on its keys as stored: its one-sided keys and lerp peaks too,
+    // mapped to the output timeline. A source key's two sides are the last output time the source
+    // player maps before the key and the first it maps to the key or after (the map rounds).
+    void addPlayedTimes(const PosePlayer& out, const std::vector<const Track*>& outputs, const PosePlayer& src, const RetimePlan& plan) {
         grid = out.lerpPeakTimes(lo, hi);
         for (double t : out.oneSidedKeyTimes(lo, hi)) grid.push_back(std::nextafter(t, -1e300));
+        const double slo = std::min(plan.sourceStart, plan.sourceEnd), shi = std::max(plan.sourceStart, plan.sourceEnd);
+        auto inside = [&](double t) {
+            if (t >= lo && t <= hi) grid.push_back(t);
+        };
+        for (double s : src.lerpPeakTimes(slo, shi)) inside(map.toOutput(s));
+        for (double s : src.oneSidedKeyTimes(slo, shi)) {
+            double at = map.toOutput(s);
+            for (int step = 0; step < 8 && map.toSource(at) < s; ++step) at = std::nextafter(at, 1e300);
+            for (int step = 0; step < 8 && map.toSource(std::nextafter(at, -1e300)) >= s; ++step) at = std::nextafter(at, -1e300);
+            inside(at);
+            inside(std::nextafter(at, -1e300));
+        }
         last = nullptr;
         for (const Track* t : outputs) {
             if (sameKeyTimes(last, t->times)) continue;
@@ -328,15 +345,15 @@ struct TimeGrid {
     }
 };
 
-// The grid over [lo, hi] for both sides' channels; by the played model with the output player's
-// one-sided key times and lerp peaks too.
-std::vector<double> timeGrid(double lo, double hi, const Players& players, const PosePlayer& out, bool played) {
+// The grid over [lo, hi] for both sides' channels; by the played model with both players' one-sided key
+// times and lerp peaks too.
+std::vector<double> timeGrid(double lo, double hi, const Players& players, const PosePlayer& out, const PosePlayer& src, bool played) {
     TimeGrid g{lo, hi, players.plan.map, {}, {}, {}};
     for (const Track* t : players.outputs) g.add(t->times, false);
     g.last = nullptr;
     for (const Track* t : players.sources) g.add(t->times, true);
     for (const StoredChannel& c : players.storedSources) g.add(*c.times, true);
-    if (played) g.addPlayedTimes(out, players.outputs);
+    if (played) g.addPlayedTimes(out, players.outputs, src, players.plan);
     return std::move(g.times);
 }
 
@@ -395,7 +412,7 @@ public:
                 return s;
             }
         }
-        return std::unique_ptr<Scene>(new Scene{model_.rig, model_.skins, players_.source(), players_.output(), model_.skinIndex,
+        return std::unique_ptr<Scene>(new Scene{model_.rig, model_.skins, model_.weights, players_.source(), players_.output(), model_.skinIndex,
                                                 model_.propNodes, model_.reach, {}, {}, {}, {}, {}, {}, 0});
     }
     void give(std::unique_ptr<Scene> s) {
@@ -514,9 +531,10 @@ void refineSkins(Scene& sc, ScenePool& pool, const std::vector<double>& times, c
             sc.skinExact(w, &d.vertex);
         }
         const SkinnedMesh& m = sc.skins.meshes[sc.skinIndex[w]];
+        const std::array<float, 8>& weights = m.weightsAs(sc.weights)[d.vertex];
         int heaviest = 0;
         for (int i = 1; i < m.influences; ++i)
-            if (m.weights[d.vertex][std::size_t(i)] > m.weights[d.vertex][std::size_t(heaviest)]) heaviest = i;
+            if (weights[std::size_t(i)] > weights[std::size_t(heaviest)]) heaviest = i;
         d.joint = sc.skins.skins[std::size_t(m.skin)].joints[m.joints[d.vertex][std::size_t(heaviest)]];
     }
 }
@@ -553,24 +571,24 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
                                    const RetimePlan& plan, int threads, const std::vector<StoredChannel>& storedSources,
                                    PoseModel model) {
     PoseDeviation result;
-    // PoseModel (pose_player.hpp): the source as authored against the output as three.js plays it (the
-    // report's figures), or the compaction check's model on both.
+    // PoseModel (pose_player.hpp): both sides as three.js plays them, skinned with the weights as it loads
+    // them (the report's figures), or the compaction check's model on both.
     const bool played = model == PoseModel::Played;
     const Players players{rig,
                           sources,
                           outputs,
                           plan,
                           storedSources,
-                          played ? RotationPlayback::Authored : RotationPlayback::QuantizedAsStored,
+                          played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored,
                           played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored};
-    Scene sc{rig, skins, players.source(), players.output(), {}, {}, {}, {}, {}, {}, {}, {}, {}, 0};
+    Scene sc{rig, skins, played ? SkinWeights::Loaded : SkinWeights::Stored, players.source(), players.output(), {}, {}, {}, {}, {}, {}, {}, {}, {}, 0};
     selectMeasured(sc, shellDistance, result);
     if (result.skins.empty() && result.nodes.empty()) return result;
     double lo = 1e300, hi = -1e300;  // the output's span
     for (const Track* t : outputs)
         if (t->keyCount()) lo = std::min(lo, t->startTime()), hi = std::max(hi, t->endTime());
     if (lo > hi) return result;
-    const std::vector<double> times = timeGrid(lo, hi, players, sc.out, played);
+    const std::vector<double> times = timeGrid(lo, hi, players, sc.out, sc.src, played);
     ScenePool pool(sc, players);
     const WorstAt worst = mergeChunks(sweepChunks(pool, times, result, threads), times, result);
     refineSkins(sc, pool, times, worst.skins, result, threads);

@@ -22,7 +22,8 @@ namespace retime {
 // decoded to: each holds the keys around the times asked for, and a sweep's block reads the next few
 // hundred at once.
 //
-// `rotations` says how rotation channels play (PoseModel below names the pairs the pose figures use): Authored, as glTF defines them (keys normalized, exact slerp, unit rotations); Player, as three.js
+// `rotations` says how rotation channels play (PoseModel below names the pairs the pose figures use):
+// Authored, as glTF defines them (keys normalized, exact slerp, unit rotations); Player, as three.js
 // plays them (kernels::slerpFlat on the stored values, the matrix made from the quaternion as it is, the
 // stored key outside the keys and at STEP); QuantizedAsStored, Authored but for rotations stored as
 // normalized integers, which play as stored with a slerp wherever one can be computed (the compaction
@@ -121,19 +122,24 @@ private:
 
 // How the pose figures play the two sides' rotations.
 //   Played: what the report's skin and prop figures mean, and what the vertex gates check. The largest
-//     distance between the source as authored (its rotation keys normalized and slerped exactly on the
-//     short arc, as glTF defines LINEAR; STEP and CUBICSPLINE values normalized) and the output as
-//     three.js plays it: Quaternion.slerpFlat on the stored float32 or dequantized values (below dot
-//     0.9995 a slerp that does not normalize, from it a normalized lerp), the stored key before the
-//     first and from the last key on and at STEP keys, and the joint matrix made from the quaternion as
-//     it is (a key of length L draws (1 - L^2) I + L^2 R). Times are the output's float32 key times, the
-//     source's key times mapped to the output timeline, refinement between them, and the instant before
-//     each key where the output plays one value up to the key and another at it, so a figure is not
-//     below what a player shows at any time. Both sides are played in double precision, as three's
-//     JavaScript does; the GPU's float32 rounding of its inputs is not modelled.
+//     distance between the source and the output, each as three.js plays it: its rotation keys as stored
+//     (float32, or dequantized normalized integers, neither normalized: the decoder is asked to keep a
+//     source's non-unit keys, so that their scaling is in the figure), Quaternion.slerpFlat on them (below
+//     dot 0.9995 a slerp that does not normalize, from it a normalized lerp), the stored key before the
+//     first and from the last key on and at STEP keys, CUBICSPLINE normalized (GLTFLoader's interpolant),
+//     and the joint matrix made from the quaternion as it is (a key of length L draws (1 - L^2) I + L^2 R);
+//     skinned with the weights as GLTFLoader loads them (SkinWeights::Loaded: normalized per vertex).
+//     Times are the output's float32 key times, the source's key times mapped to the output timeline,
+//     refinement between them, the instant before each key where either side plays one value up to the
+//     key and another at it, and the times inside lerped intervals where a lerp strays farthest from the
+//     slerp (for sources read from the file a window at a time, whose keys are unit to float precision,
+//     neither of the last two), so a figure is not below what a player shows at any time. Both sides are
+//     played in double precision, as three's JavaScript does; the GPU's float32 rounding of its inputs is
+//     not modelled.
 //   Compaction: the reducer's own check (compact.cpp, through the public measurePoseDeviation):
 //     both sides as authored but for rotations stored as normalized integers, which play as stored, with
-//     a slerp wherever one can be computed. Kept as it was, since what it decides is the output.
+//     a slerp wherever one can be computed, and the weights as stored. Kept as it was, since what it
+//     decides is the output.
 enum class PoseModel { Played, Compaction };
 
 // measurePoseDeviation with more source channels read from the file a window of keys at a time, by

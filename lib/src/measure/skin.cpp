@@ -69,6 +69,21 @@ void decodeDraco(const Document& doc, PrimitiveSource& p, const std::string& whe
     p.mesh = std::move(decoded).value();
 }
 
+// The integer range N of a normalized weights accessor, which reads c as c / N; 0 for floats (and for
+// integers that are not normalized, which the spec does not allow for weights).
+double weightGrid(const Document& doc, const Json& attrs, const char* name) {
+    if (!attrs.contains(name)) return 0.0;
+    const Json& a = required(doc.json, "accessors")[required(attrs, name).get<std::size_t>()];
+    if (!a.value("normalized", false)) return 0.0;
+    switch (a.value("componentType", kFloat)) {
+        case kUByte: return 255.0;
+        case kUShort: return 65535.0;
+        case kByte: return 127.0;
+        case kShort: return 32767.0;
+        default: return 0.0;
+    }
+}
+
 // Every node's world matrix at rest, parents before children.
 std::vector<glm::dmat4> restWorld(const Rig& rig) {
     std::vector<glm::dmat4> world(rig.nodes.size(), glm::dmat4(1.0));
@@ -148,6 +163,7 @@ Skins decodeSkins(const Document& doc) {
             std::vector<float> j0 = attribute(doc, p, "JOINTS_0", count, 4, where), w0 = attribute(doc, p, "WEIGHTS_0", count, 4, where);
             std::vector<float> j1 = attribute(doc, p, "JOINTS_1", count, 4, where), w1 = attribute(doc, p, "WEIGHTS_1", count, 4, where);
             if (!j1.empty() && !w1.empty()) sm.influences = 8;
+            const std::array<double, 2> grid{weightGrid(doc, attrs, "WEIGHTS_0"), weightGrid(doc, attrs, "WEIGHTS_1")};
             const std::size_t base = sm.positions.size();
             for (std::size_t v = 0; v < count; ++v) {
                 glm::dvec3 q(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
@@ -170,6 +186,9 @@ Skins decodeSkins(const Document& doc) {
                 }
                 sm.joints.push_back(jv);
                 sm.weights.push_back(wv);
+                const std::array<float, 8> loaded = loadedSkinWeights(wv, sm.influences, grid);
+                if (loaded != wv && sm.loadedWeights.empty()) sm.loadedWeights = sm.weights;  // the first that differs
+                if (!sm.loadedWeights.empty()) sm.loadedWeights.back() = loaded;
             }
             // Morph targets: POSITION displacements (primitives of a mesh have the same number of them).
             if (p.prim->contains("targets")) {
@@ -202,14 +221,41 @@ Skins decodeSkins(const Document& doc) {
     return out;
 }
 
-glm::dvec3 skinVertex(const SkinnedMesh& m, std::size_t v, const std::vector<glm::dmat4>& joints, const std::vector<double>& morph) {
+std::array<float, 8> loadedSkinWeights(const std::array<float, 8>& stored, int influences, const std::array<double, 2>& grid) {
+    // The values three's attribute reads (a normalized integer c as c / N in double: the stored float
+    // is that rounded, so c comes back as round(w * N)), summed as Vector4.manhattanLength does.
+    std::array<double, 8> w{};
+    double sum = 0.0;
+    for (int i = 0; i < influences; ++i) {
+        const double n = grid[std::size_t(i / 4)];
+        const double x = stored[std::size_t(i)];
+        w[std::size_t(i)] = n > 0.0 ? std::max(std::floor(x * n + 0.5) / n, -1.0) : x;
+        sum += std::abs(w[std::size_t(i)]);
+    }
+    std::array<float, 8> out{};
+    const double scale = 1.0 / sum;
+    if (std::isinf(scale)) {
+        out[0] = 1.0f;  // "do something reasonable", as three.js puts it
+        return out;
+    }
+    for (int i = 0; i < influences; ++i) {
+        const double n = grid[std::size_t(i / 4)], x = w[std::size_t(i)] * scale;
+        // setXYZW: float32, or Math.round(x * N) into the integer array, read back as / N
+        out[std::size_t(i)] = float(n > 0.0 ? std::max(std::floor(x * n + 0.5) / n, -1.0) : x);
+    }
+    return out;
+}
+
+glm::dvec3 skinVertex(const SkinnedMesh& m, std::size_t v, const std::vector<glm::dmat4>& joints, const std::vector<double>& morph,
+                      SkinWeights which) {
     glm::dvec3 p = m.positions[v];
     for (std::size_t t = 0; t < m.targets.size() && t < morph.size(); ++t)
         if (morph[t] != 0.0) p += morph[t] * m.targets[t][v];
     const glm::dvec4 h(p, 1.0);
     glm::dvec3 out(0.0);
+    const std::array<float, 8>& weights = m.weightsAs(which)[v];
     for (int i = 0; i < m.influences; ++i) {
-        const float w = m.weights[v][std::size_t(i)];
+        const float w = weights[std::size_t(i)];
         if (w != 0.0f) out += double(w) * glm::dvec3(joints[m.joints[v][std::size_t(i)]] * h);
     }
     return out;

@@ -415,12 +415,13 @@ void checkValues(Track& t, const std::string& cw, const DecodeOptions& o, Repair
         // float32 rounding of a unit quaternion keeps its squared length within ~2.4e-7 of 1; anything further was stored non-unit
         // (or quantized) and is normalized, as every runtime does before use.
         if (std::abs(n2 - 1.0) <= 5e-7) continue;
+        ++r.normalizedRotations;
+        if (!o.normalizeRotations) continue;
         const double inv = 1.0 / std::sqrt(n2);
         for (std::size_t c = 0; c < 4; ++c) v[c] = float(v[c] * inv);
         if (cubic)
             for (int side : {-1, 1})
                 for (std::size_t c = 0; c < 4; ++c) v[side * 4 + int(c)] = float(v[side * 4 + int(c)] * inv);
-        ++r.normalizedRotations;
     }
 }
 

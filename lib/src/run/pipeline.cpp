@@ -74,7 +74,14 @@ void resampleChannels(const Document& doc, std::size_t ai, const RetimePlan& pla
         if (o.measure && !compacting) measureChannel(cr, src, t, plan, o);
         ar.channels[ci] = std::move(cr);
         out.tracks[ci] = std::move(t);
-        if (o.measure) sources.keep(doc, ai, ci, std::move(src), !compacting && !repairs.any(), times);
+        // The pose figures play the source as a player does: rotation keys off unit length as stored.
+        std::optional<Track> asStored;
+        if (o.measure && repairs.normalizedRotations) {
+            DecodeOptions stored = decodeOptions;
+            stored.normalizeRotations = false;
+            asStored = decodeChannel(doc, ai, ci, stored, nullptr, &times);
+        }
+        if (o.measure) sources.keep(doc, ai, ci, std::move(src), !compacting && !repairs.any(), times, std::move(asStored));
     });
 }
 
