@@ -31,9 +31,9 @@
 // The FIRST file (the source) plays as its author specified it, by default: glTF defines a LINEAR rotation
 // as the spherical linear interpolation of unit quaternions, so its rotation keys are normalized and
 // slerped exactly (on the short arc), and every rotation it plays (STEP keys, CUBICSPLINE ends) is
-// normalized: the reference the tool's report measures from. Then the figure is how far what three.js
-// shows of the output strays from the source as authored, which is what the report must bound.
-// --source-as-three plays the first file through three's own interpolants as well (three against three). The GPU
+// normalized: how far what three.js shows of the output strays from the source as authored.
+// --source-as-three plays the first file through three's own interpolants as well (three against three):
+// what the tool's report measures (its source plays as three.js plays it), and what run.mjs checks. The GPU
 // then gets float32 inputs (bone matrices, model matrix, influences; attributes are float32 already) and
 // computes in float32: --float32 rounds those inputs as the upload does (the arithmetic stays double), which
 // moves a vertex by about 2^-24 of its distance from the origin per rounding: each skin's `extent` (its

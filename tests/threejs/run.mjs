@@ -2,7 +2,8 @@
 // The report against what three.js plays: runs gltf-retime on the skinned samples, generated rigs and (when
 // built) the real-exporter corpus at several option sets, and for every output compares each animation's
 // per-skin vertex maximum in the --report JSON (files[].animations[].skins[].maxDisplacement.value) with
-// the largest displacement play.mjs measures when three.js plays the source and the output. The report
+// the largest displacement play.mjs measures when three.js plays the source and the output (both through
+// three's own loader and mixer: --source-as-three, the report's model, PoseModel::Played). The report
 // must not be below it:
 //   three <= report * (1 + 1e-6) + 1e-9
 // play.mjs plays three's JavaScript in double precision, as the tool measures, from the same float32
@@ -83,7 +84,7 @@ for (const input of inputs) {
       outputs.push(out);
       const r = JSON.parse(fs.readFileSync(report, 'utf8')).files[0];
       const played = JSON.parse(run('node', [path.join(here, 'play.mjs'), '--modules', modules, input, out, '--speed', String(set.speed || 1),
-        '--shift', String(set.shift || 0)], `play.mjs ${key}`));
+        '--shift', String(set.shift || 0), '--source-as-three'], `play.mjs ${key}`));
       for (const a of played.animations) {
         if (a.flips.second) problems.push(`animation ${a.index}: ${a.flips.second} hemisphere flips in the decoded output`);
         const ra = r.animations.find((x) => x.index === a.index);

@@ -442,7 +442,7 @@ std::vector<double> PosePlayer::lerpPeakTimes(double lo, double hi) const {
     return out;
 }
 
-std::vector<double> PosePlayer::oneSidedKeyTimes(double lo, double hi) const {
+std::vector<double> PosePlayer::oneSidedKeyTimes(double lo, double hi, double unitWithin) const {
     MarksByTimes keys;  // marked[k]: some channel plays key k one-sided
     for (const Channel& c : channels_) {
         // (windows: sources the decoder left as stored, which it does only for keys unit to float precision,
@@ -453,12 +453,15 @@ std::vector<double> PosePlayer::oneSidedKeyTimes(double lo, double hi) const {
         if (n < 2 || tr.interpolation == Interpolation::Step) continue;
         const bool linear = tr.interpolation == Interpolation::Linear;
         std::vector<char>& oneSided = keys.of(tr.times);
-        // Whether key k's value as stored is what normalizing gives: then both sides agree anyway.
+        // Whether key k's value as stored is what normalizing gives (or near enough: unitWithin): then both
+        // sides agree.
         auto unit = [&](std::size_t k) {
             double q[4];
             const float* v = tr.value(k);
             for (int i = 0; i < 4; ++i) q[i] = v[i];
-            const double f = 1 / std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+            const double n2 = q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3];
+            if (std::abs(n2 - 1.0) <= unitWithin) return true;
+            const double f = 1 / std::sqrt(n2);
             return q[0] * f == q[0] && q[1] * f == q[1] && q[2] * f == q[2] && q[3] * f == q[3];
         };
         // Per interval, whether it plays its end keys as stored; outside the keys a player holds them so.

@@ -30,6 +30,10 @@ namespace retime {
 // check's model, unchanged so that what it decides does not change).
 enum class RotationPlayback { Authored, Player, QuantizedAsStored };
 
+// How far from 1 a float32 rotation key's squared length may be for the decoder to leave it as it is:
+// float rounding of a unit quaternion keeps it within about 2.4e-7.
+constexpr double kFloatUnit = 5e-7;
+
 class PosePlayer {
 public:
     PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map = {},
@@ -48,8 +52,9 @@ public:
     // interval (stored there, normalized here), the first and last keys of lerped or CUBICSPLINE
     // intervals (held as stored outside the keys). A player shows both: the figures look on both sides.
     // STEP keys are left out: there the left side is the key before, which the sweep reaches inside the
-    // interval. Sorted, without repeats.
-    std::vector<double> oneSidedKeyTimes(double lo, double hi) const;
+    // interval; so are keys whose squared length is within `unitWithin` of 1 (0: exactly unit, as
+    // normalizing leaves them). Sorted, without repeats.
+    std::vector<double> oneSidedKeyTimes(double lo, double hi, double unitWithin = 0.0) const;
     // Times (inside [lo, hi]) where a lerped rotation interval (RotationPlayback::Player) strays farthest
     // from the exact slerp of its keys: for an arc of quaternion angle theta the normalized lerp's angle
     // runs ahead of the slerp's by theta^3 u (1 - u) (1 - 2u) / 6 to leading order, largest at u = 1/2 -+
@@ -131,9 +136,9 @@ private:
 //     skinned with the weights as GLTFLoader loads them (SkinWeights::Loaded: normalized per vertex).
 //     Times are the output's float32 key times, the source's key times mapped to the output timeline,
 //     refinement between them, the instant before each key where either side plays one value up to the
-//     key and another at it, and the times inside lerped intervals where a lerp strays farthest from the
-//     slerp (for sources read from the file a window at a time, whose keys are unit to float precision,
-//     neither of the last two), so a figure is not below what a player shows at any time. Both sides are
+//     key and another at it (for the source, keys off unit length by more than float rounding), and the
+//     times inside the output's lerped intervals where a lerp strays farthest from the slerp, so a
+//     figure is not below what a player shows at any time. Both sides are
 //     played in double precision, as three's JavaScript does; the GPU's float32 rounding of its inputs is
 //     not modelled.
 //   Compaction: the reducer's own check (compact.cpp, through the public measurePoseDeviation):

@@ -1,6 +1,6 @@
 // The report's model of a web player's rotations (kernels::slerpFlat, RotationPlayback::Player,
-// PoseModel::Played): three.js's Quaternion.slerpFlat against the exact slerp the source plays by, on unit
-// and non-unit keys, and what the pose figures make of it.
+// PoseModel::Played): three.js's Quaternion.slerpFlat against the exact slerp, on unit and non-unit keys,
+// and what the pose figures make of it, on both sides.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -207,7 +207,7 @@ double storedOffset(const std::array<float, 4>& k) {
     return glm::length(drawn(k) * p - drawnNormalized(k) * p);
 }
 
-TEST(PlayedPoseModel, MeasuresTheOutputAsAPlayerDrawsItAgainstTheSourceAsAuthored) {
+TEST(PlayedPoseModel, MeasuresBothSidesAsAPlayerDrawsThem) {
     OneJoint arm;
     // The same rotations on both sides, 40 degrees apart (slerped), stored at length 0.999 in the output:
     // the largest offset is at the key farthest from the identity.
@@ -224,41 +224,86 @@ TEST(PlayedPoseModel, MeasuresTheOutputAsAPlayerDrawsItAgainstTheSourceAsAuthore
     // Float keys equal on both sides: the compaction model slerps both exactly, a zero figure.
     Track same = src;
     EXPECT_EQ(retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&same}, plan, 1).skins[0].max, 0.0);
-    // A quantized source plays as authored (normalized) in the report's model: a source of length-0.999
-    // keys against an output of the same rotations, unit, is a figure of float rounding; the compaction
-    // model plays that source as stored.
+    // A source of length-0.999 keys plays as stored too, in the report's model as in the compaction
+    // model's (for normalized integers there): against an output of the same rotations, unit, the
+    // figure is the keys' own scaling.
     Track quantizedSource = out;
-    const retime::PoseDeviation authored =
+    const retime::PoseDeviation asPlayed =
         retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&quantizedSource}, {&src}, plan, 1, {}, retime::PoseModel::Played);
-    EXPECT_LT(authored.skins[0].max, 1e-6);
+    EXPECT_NEAR(asPlayed.skins[0].max, storedOffset(k1), 1e-6);
     const retime::PoseDeviation asStored = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&quantizedSource}, {&src}, plan, 1);
     EXPECT_NEAR(asStored.skins[0].max, storedOffset(k1), 1e-6);
 }
 
-TEST(PlayedPoseModel, LooksJustBeforeKeysWhereThePlayerJumps) {
+// Keys: the identity, a key of length L, and a unit key 1 degree from it. [0, 1] slerps, so the stored
+// key's offset grows towards key 1; at key 1 the lerp of [1, 2] normalizes it (no offset). The largest
+// offset is the limit just before key 1, which only a look from the left finds exactly. `jumping`: those
+// keys; `smooth`: the same with key 1 normalized (float32), which plays without a jump.
+struct JumpAtKeyOne {
+    Track jumping, smooth;
+    double offset;  // between the two at key 1: what the vertex (1, 0, 0) moves by there
+    JumpAtKeyOne() {
+        const double L = 0.9999;
+        const retime::Quat k2q(0.5, 0.5, 0.5, 0.5);  // w, x, y, z: exactly unit in float32
+        std::array<float, 4> k1, k1unit, k2;
+        const retime::Quat k1q = retime::fromAxisAngle({0, 1, 0}, M_PI / 180) * k2q;
+        retime::toXYZW(retime::Quat(k1q * L), k1.data());
+        retime::toXYZW(k1q, k1unit.data());
+        retime::toXYZW(k2q, k2.data());
+        const std::array<float, 4> k0 = {0, 0, 0, 1};
+        jumping = rotationTrack(1, {0, 1, 2}, {k0, k1, k2});
+        smooth = rotationTrack(1, {0, 1, 2}, {k0, k1unit, k2});
+        EXPECT_FALSE(retime::kernels::slerpFlatKeepsKeys(k1.data(), k2.data()));
+        EXPECT_TRUE(retime::kernels::slerpFlatKeepsKeys(k0.data(), k1.data()));
+        const glm::dvec3 p(1, 0, 0);
+        offset = glm::length(drawn(k1) * p - drawn(k1unit) * p);
+    }
+};
+
+TEST(PlayedPoseModel, LooksJustBeforeKeysWhereTheOutputJumps) {
     OneJoint arm;
-    // Output keys: the identity, a key of length L, and a unit key 1 degree from it. [0, 1] slerps, so
-    // the stored key's offset grows towards key 1; at key 1 the lerp of [1, 2] normalizes it (no offset).
-    // The largest offset is the limit just before key 1, which only a look from the left finds exactly.
-    const double L = 0.9999;
-    const retime::Quat k2q(0.5, 0.5, 0.5, 0.5);  // w, x, y, z: exactly unit in float32
-    std::array<float, 4> k1, k2;
-    retime::toXYZW(retime::Quat(retime::fromAxisAngle({0, 1, 0}, M_PI / 180) * k2q) * L, k1.data());
-    retime::toXYZW(k2q, k2.data());
-    const std::array<float, 4> k0 = {0, 0, 0, 1};
-    Track out = rotationTrack(1, {0, 1, 2}, {k0, k1, k2});
-    out.storage = retime::ValueStorage::Short;
-    Track src = out;
-    src.storage = retime::ValueStorage::Float;  // played as authored either way (the report's model)
-    ASSERT_FALSE(retime::kernels::slerpFlatKeepsKeys(k1.data(), k2.data()));
-    ASSERT_TRUE(retime::kernels::slerpFlatKeepsKeys(k0.data(), k1.data()));
+    JumpAtKeyOne keys;
+    keys.jumping.storage = retime::ValueStorage::Short;
     retime::RetimePlan plan;
     plan.sourceStart = 0, plan.sourceEnd = 2;
-    const retime::PoseDeviation d = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&out}, plan, 1, {}, retime::PoseModel::Played);
+    const retime::PoseDeviation d =
+        retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&keys.smooth}, {&keys.jumping}, plan, 1, {}, retime::PoseModel::Played);
     ASSERT_EQ(d.skins.size(), 1u);
-    EXPECT_GT(storedOffset(k1), 1e-4);
-    EXPECT_NEAR(d.skins[0].max, storedOffset(k1), 1e-12);
+    EXPECT_GT(keys.offset, 1e-4);
+    EXPECT_NEAR(d.skins[0].max, keys.offset, 1e-12);
     EXPECT_EQ(d.skins[0].atTime, std::nextafter(1.0, 0.0));
+    // The same keys on both sides play alike: nothing.
+    EXPECT_EQ(retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&keys.jumping}, {&keys.jumping}, plan, 1, {}, retime::PoseModel::Played)
+                  .skins[0]
+                  .max,
+              0.0);
+}
+
+// The source jumps as the output does: just before its key, on the output's timeline. On the same
+// timeline to rounding; through a time map that does not give the key's time back exactly, as near as
+// the output's float32 key times let the two keys meet.
+TEST(PlayedPoseModel, LooksJustBeforeKeysWhereTheSourceJumps) {
+    OneJoint arm;
+    JumpAtKeyOne keys;
+    struct Case {
+        double speed, shift, tolerance;
+    };
+    for (const Case& c : {Case{1.0, 0.0, 1e-12}, Case{1.3, 0.1, 1e-3 * keys.offset}}) {
+        retime::RetimePlan plan;
+        plan.map.speed = c.speed, plan.map.shift = c.shift;
+        plan.sourceStart = c.shift, plan.sourceEnd = 2;
+        // the output on its own timeline: the smooth keys where the source has them
+        Track out = keys.smooth;
+        for (float& t : out.times) t = float(plan.map.toOutput(t));
+        out.times[0] = 0;
+        const retime::PoseDeviation d =
+            retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&keys.jumping}, {&out}, plan, 1, {}, retime::PoseModel::Played);
+        ASSERT_EQ(d.skins.size(), 1u);
+        SCOPED_TRACE(c.speed);
+        EXPECT_NEAR(d.skins[0].max, keys.offset, c.tolerance);
+        EXPECT_LT(plan.map.toSource(d.skins[0].atTime), 1.0);
+        if (c.speed == 1.0) EXPECT_EQ(d.skins[0].atTime, std::nextafter(1.0, 0.0));
+    }
 }
 
 }  // namespace
