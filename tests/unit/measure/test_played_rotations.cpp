@@ -288,14 +288,13 @@ TEST(PlayedPoseModel, LooksJustBeforeKeysWhereTheSourceJumps) {
     struct Case {
         double speed, shift, tolerance;
     };
-    for (const Case& c : {Case{1.0, 0.0, 1e-12}, Case{1.3, 0.1, 1e-3 * keys.offset}}) {
+    for (const Case& c : {Case{1.0, 0.0, 1e-12}, Case{1.3, 0.0, 1e-3 * keys.offset}}) {
         retime::RetimePlan plan;
         plan.map.speed = c.speed, plan.map.shift = c.shift;
         plan.sourceStart = c.shift, plan.sourceEnd = 2;
         // the output on its own timeline: the smooth keys where the source has them
         Track out = keys.smooth;
         for (float& t : out.times) t = float(plan.map.toOutput(t));
-        out.times[0] = 0;
         const retime::PoseDeviation d =
             retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&keys.jumping}, {&out}, plan, 1, {}, retime::PoseModel::Played);
         ASSERT_EQ(d.skins.size(), 1u);

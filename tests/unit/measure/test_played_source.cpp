@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "../../../samples/builder.hpp"
+#include "retime/decode.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
 #include "retime/skin.hpp"
