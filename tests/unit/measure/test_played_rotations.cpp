@@ -300,8 +300,12 @@ TEST(PlayedPoseModel, LooksJustBeforeKeysWhereTheSourceJumps) {
         ASSERT_EQ(d.skins.size(), 1u);
         SCOPED_TRACE(c.speed);
         EXPECT_NEAR(d.skins[0].max, keys.offset, c.tolerance);
-        EXPECT_LT(plan.map.toSource(d.skins[0].atTime), 1.0);
-        if (c.speed == 1.0) EXPECT_EQ(d.skins[0].atTime, std::nextafter(1.0, 0.0));
+        // the worst time is the last the source player maps before its key (the output's own keys, at
+        // float32 times, map to either side of it)
+        double lastBefore = plan.map.toOutput(1.0);
+        while (plan.map.toSource(lastBefore) >= 1.0) lastBefore = std::nextafter(lastBefore, -1e300);
+        while (plan.map.toSource(std::nextafter(lastBefore, 1e300)) < 1.0) lastBefore = std::nextafter(lastBefore, 1e300);
+        EXPECT_EQ(d.skins[0].atTime, lastBefore);
     }
 }
 
