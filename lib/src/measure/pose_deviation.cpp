@@ -313,13 +313,13 @@ struct TimeGrid {
     // 1e-9 apart in add() may have kept the source's, which is on the key's other side. And inside lerped
     // intervals, where the lerp strays farthest from the slerp (PosePlayer::lerpPeakTimes): where the
     // other side slerps, or keeps to the exact curve as a resampled output does, the figure is there.
-    // The source plays by the same rules on its keys as stored: its one-sided keys too, where its keys are
-    // off unit length by more than float rounding (the others jump by that rounding), mapped to the
-    // output timeline: a source key's two sides are the last output time the source player maps before
-    // the key and the first it maps to the key or after (the map rounds). Its lerp peaks are left out:
-    // the output keeps to the source's curve only at its keys, so the source's lerp is one part of a
-    // figure that sampling between keys finds, and a long clip's sources hold none (windows) while the
-    // peaks of a dense source would double or triple the grid.
+    // The source plays by the same rules on its keys as stored, mapped to the output timeline: its lerp
+    // peaks (an output resampled or reduced keeps to the exact curve of the source's keys, which the
+    // source's lerp strays from most there), and its one-sided keys where its keys are off unit length by
+    // more than float rounding (the others jump by that rounding): a source key's two sides are the last
+    // output time the source player maps before the key and the first it maps to the key or after (the
+    // map rounds). Sources read from the file a window at a time (long clips, nothing compacting) give
+    // neither: their keys are not held, and reading them all again would cost a pass over the file.
     void addPlayedTimes(const PosePlayer& out, const std::vector<const Track*>& outputs, const PosePlayer& src, const RetimePlan& plan) {
         grid = out.lerpPeakTimes(lo, hi);
         for (double t : out.oneSidedKeyTimes(lo, hi)) grid.push_back(std::nextafter(t, -1e300));
@@ -327,6 +327,7 @@ struct TimeGrid {
         auto inside = [&](double t) {
             if (t >= lo && t <= hi) grid.push_back(t);
         };
+        for (double s : src.lerpPeakTimes(slo, shi)) inside(map.toOutput(s));
         for (double s : src.oneSidedKeyTimes(slo, shi, kFloatUnit)) {
             double at = map.toOutput(s);
             for (int step = 0; step < 8 && map.toSource(at) < s; ++step) at = std::nextafter(at, 1e300);
@@ -349,7 +350,7 @@ struct TimeGrid {
 };
 
 // The grid over [lo, hi] for both sides' channels; by the played model with both players' one-sided key
-// times and the output's lerp peaks too.
+// times and lerp peaks too.
 std::vector<double> timeGrid(double lo, double hi, const Players& players, const PosePlayer& out, const PosePlayer& src, bool played) {
     TimeGrid g{lo, hi, players.plan.map, {}, {}, {}};
     for (const Track* t : players.outputs) g.add(t->times, false);

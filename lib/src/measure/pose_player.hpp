@@ -137,8 +137,9 @@ private:
 //     Times are the output's float32 key times, the source's key times mapped to the output timeline,
 //     refinement between them, the instant before each key where either side plays one value up to the
 //     key and another at it (for the source, keys off unit length by more than float rounding), and the
-//     times inside the output's lerped intervals where a lerp strays farthest from the slerp, so a
-//     figure is not below what a player shows at any time. Both sides are
+//     times inside lerped intervals where a lerp strays farthest from the slerp (neither for sources read
+//     from the file a window at a time), so a figure is not below what a player shows at any time. Both
+//     sides are
 //     played in double precision, as three's JavaScript does; the GPU's float32 rounding of its inputs is
 //     not modelled.
 //   Compaction: the reducer's own check (compact.cpp, through the public measurePoseDeviation):
