@@ -46,13 +46,16 @@ struct DecodeOptions {
     std::optional<double> timeShift;
     // Key times before 0 kept as stored instead of refused: for `inspect`, which lists the clip's problem.
     bool keepNegativeTimes = false;
+    // Rotation keys off unit length normalized (counted in Repairs::normalizedRotations either way). Off:
+    // the keys as stored, which a player plays (three.js neither normalizes them nor their interpolation).
+    bool normalizeRotations = true;
 };
 
 // What decoding changed to make a channel playable; all zero for a clean channel.
 struct Repairs {
     std::size_t duplicateTimes = 0;       // keys dropped because they repeat the previous key's time
     std::size_t invalidValues = 0;        // keys replaced (repair only): non-finite or zero-length
-    std::size_t normalizedRotations = 0;  // rotation keys that were not unit length (always normalized)
+    std::size_t normalizedRotations = 0;  // rotation keys that were not unit length (normalized unless asked not to)
     std::size_t nonFiniteTimes = 0;       // key times NaN or infinite (repair only: the channel is dropped)
     std::size_t droppedChannels = 0;      // channels dropped for those (one for such a channel)
     double timeShift = 0;                 // seconds added to every key time to start the clip at 0 (repair only); summed: the largest

@@ -22,12 +22,17 @@ namespace retime {
 // decoded to: each holds the keys around the times asked for, and a sweep's block reads the next few
 // hundred at once.
 //
-// `rotations` says how rotation channels play (PoseModel below names the pairs the pose figures use): Authored, as glTF defines them (keys normalized, exact slerp, unit rotations); Player, as three.js
+// `rotations` says how rotation channels play (PoseModel below names the pairs the pose figures use):
+// Authored, as glTF defines them (keys normalized, exact slerp, unit rotations); Player, as three.js
 // plays them (kernels::slerpFlat on the stored values, the matrix made from the quaternion as it is, the
 // stored key outside the keys and at STEP); QuantizedAsStored, Authored but for rotations stored as
 // normalized integers, which play as stored with a slerp wherever one can be computed (the compaction
 // check's model, unchanged so that what it decides does not change).
 enum class RotationPlayback { Authored, Player, QuantizedAsStored };
+
+// How far from 1 a float32 rotation key's squared length may be for the decoder to leave it as it is:
+// float rounding of a unit quaternion keeps it within about 2.4e-7.
+constexpr double kFloatUnit = 5e-7;
 
 class PosePlayer {
 public:
@@ -47,8 +52,9 @@ public:
     // interval (stored there, normalized here), the first and last keys of lerped or CUBICSPLINE
     // intervals (held as stored outside the keys). A player shows both: the figures look on both sides.
     // STEP keys are left out: there the left side is the key before, which the sweep reaches inside the
-    // interval. Sorted, without repeats.
-    std::vector<double> oneSidedKeyTimes(double lo, double hi) const;
+    // interval; so are keys whose squared length is within `unitWithin` of 1 (0: exactly unit, as
+    // normalizing leaves them). Sorted, without repeats.
+    std::vector<double> oneSidedKeyTimes(double lo, double hi, double unitWithin = 0.0) const;
     // Times (inside [lo, hi]) where a lerped rotation interval (RotationPlayback::Player) strays farthest
     // from the exact slerp of its keys: for an arc of quaternion angle theta the normalized lerp's angle
     // runs ahead of the slerp's by theta^3 u (1 - u) (1 - 2u) / 6 to leading order, largest at u = 1/2 -+
@@ -121,19 +127,25 @@ private:
 
 // How the pose figures play the two sides' rotations.
 //   Played: what the report's skin and prop figures mean, and what the vertex gates check. The largest
-//     distance between the source as authored (its rotation keys normalized and slerped exactly on the
-//     short arc, as glTF defines LINEAR; STEP and CUBICSPLINE values normalized) and the output as
-//     three.js plays it: Quaternion.slerpFlat on the stored float32 or dequantized values (below dot
-//     0.9995 a slerp that does not normalize, from it a normalized lerp), the stored key before the
-//     first and from the last key on and at STEP keys, and the joint matrix made from the quaternion as
-//     it is (a key of length L draws (1 - L^2) I + L^2 R). Times are the output's float32 key times, the
-//     source's key times mapped to the output timeline, refinement between them, and the instant before
-//     each key where the output plays one value up to the key and another at it, so a figure is not
-//     below what a player shows at any time. Both sides are played in double precision, as three's
-//     JavaScript does; the GPU's float32 rounding of its inputs is not modelled.
+//     distance between the source and the output, each as three.js plays it: its rotation keys as stored
+//     (float32, or dequantized normalized integers, neither normalized: the decoder is asked to keep a
+//     source's non-unit keys, so that their scaling is in the figure), Quaternion.slerpFlat on them (below
+//     dot 0.9995 a slerp that does not normalize, from it a normalized lerp), the stored key before the
+//     first and from the last key on and at STEP keys, CUBICSPLINE normalized (GLTFLoader's interpolant),
+//     and the joint matrix made from the quaternion as it is (a key of length L draws (1 - L^2) I + L^2 R);
+//     skinned with the weights as GLTFLoader loads them (SkinWeights::Loaded: normalized per vertex).
+//     Times are the output's float32 key times, the source's key times mapped to the output timeline,
+//     refinement between them, the instant before each key where either side plays one value up to the
+//     key and another at it (for the source, keys off unit length by more than float rounding), and the
+//     times inside lerped intervals where a lerp strays farthest from the slerp (neither for sources read
+//     from the file a window at a time), so a figure is not below what a player shows at any time. Both
+//     sides are
+//     played in double precision, as three's JavaScript does; the GPU's float32 rounding of its inputs is
+//     not modelled.
 //   Compaction: the reducer's own check (compact.cpp, through the public measurePoseDeviation):
 //     both sides as authored but for rotations stored as normalized integers, which play as stored, with
-//     a slerp wherever one can be computed. Kept as it was, since what it decides is the output.
+//     a slerp wherever one can be computed, and the weights as stored. Kept as it was, since what it
+//     decides is the output.
 enum class PoseModel { Played, Compaction };
 
 // measurePoseDeviation with more source channels read from the file a window of keys at a time, by
