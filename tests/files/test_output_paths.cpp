@@ -17,13 +17,6 @@ using namespace support;
 
 namespace {
 
-std::string readAll(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    std::stringstream s;
-    s << in.rdbuf();
-    return s.str();
-}
-
 bool isFifo(const fs::path& p) {
     struct stat st;
     return ::lstat(p.c_str(), &st) == 0 && S_ISFIFO(st.st_mode);
@@ -36,7 +29,7 @@ TEST(OutputPaths, AReportIntoAFifoIsStreamedToItsReaderAndTheFifoStays) {
     const fs::path fifo = dir / "report.fifo";
     ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
     std::string received;
-    std::thread reader([&] { received = readAll(fifo); });
+    std::thread reader([&] { received = slurp(fifo); });
     const ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out.glb").string(), "--fps", "24", "-q",
                                "--report", fifo.string()});
     reader.join();
@@ -101,7 +94,7 @@ TEST(OutputPaths, ADirectoryOrSocketIsRefusedAndARegularFileStillReplacedAtomica
     fs::create_symlink(target, link);
     r = runTool({"tracks", "export", (samplesDir() / "arm.gltf").string(), "-o", link.string()});
     EXPECT_EQ(r.exitCode, 0) << r.err;
-    EXPECT_EQ(readAll(target), "old");
+    EXPECT_EQ(slurp(target), "old");
     EXPECT_FALSE(fs::is_symlink(link));
-    EXPECT_NE(readAll(link).find("time,animation,node"), std::string::npos);
+    EXPECT_NE(slurp(link).find("time,animation,node"), std::string::npos);
 }

@@ -31,7 +31,7 @@ static std::string quote(const std::string& s) {
     return q + "'";
 }
 
-static std::string slurpText(const fs::path& p) {
+std::string slurp(const fs::path& p) {
     std::ifstream in(p, std::ios::binary);
     std::stringstream ss;
     ss << in.rdbuf();
@@ -55,8 +55,8 @@ ToolRun run(const std::string& prefix, const std::vector<std::string>& args, con
     int status = std::system(cmd.c_str());
     ToolRun r;
     r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    if (stdoutPath.empty()) r.out = slurpText(base + ".out");
-    r.err = slurpText(base + ".err");
+    if (stdoutPath.empty()) r.out = slurp(base + ".out");
+    r.err = slurp(base + ".err");
     fs::remove(base + ".out");
     fs::remove(base + ".err");
     return r;

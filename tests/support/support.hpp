@@ -17,6 +17,8 @@ fs::path samplesDir();
 fs::path toolPath();
 // A fresh empty folder under the build tree for one test.
 fs::path freshDir(const std::string& name);
+// A file's bytes as a string (empty when it cannot be read).
+std::string slurp(const fs::path& path);
 
 struct ToolRun {
     int exitCode = -1;

@@ -71,6 +71,18 @@ struct FileBytes {
     }
 };
 
+// Bytes held in memory, copied once into pages of their own (the document borrows its buffers from them).
+std::shared_ptr<const FileBytes> memoryBytes(std::span<const std::byte> bytes) {
+    auto file = std::make_shared<FileBytes>();
+    if (!bytes.empty()) {
+        file->bytes = PageBuffer(bytes.size());
+        std::memcpy(file->bytes.data(), bytes.data(), bytes.size());
+        file->data = file->bytes.data();
+        file->size = bytes.size();
+    }
+    return file;
+}
+
 // Standard input ("-"), read to its end.
 std::shared_ptr<const FileBytes> readStdin() {
     std::vector<std::uint8_t> bytes;
@@ -82,14 +94,7 @@ std::shared_ptr<const FileBytes> readStdin() {
         if (n == 0) break;
         bytes.insert(bytes.end(), chunk, chunk + n);
     }
-    auto file = std::make_shared<FileBytes>();
-    if (!bytes.empty()) {
-        file->bytes = PageBuffer(bytes.size());
-        std::memcpy(file->bytes.data(), bytes.data(), bytes.size());
-        file->data = file->bytes.data();
-        file->size = bytes.size();
-    }
-    return file;
+    return memoryBytes(std::as_bytes(std::span<const std::uint8_t>(bytes)));
 }
 
 // An opened file, mapped. The mapping is private and read-only; `watch` names it for the SIGBUS handler.
@@ -403,17 +408,6 @@ Document parseDocument(const fs::path& path, const FileBytes& file, const ReadBo
     return doc;
 }
 
-// Bytes held in memory, copied once into pages of their own (the document borrows its buffers from them).
-std::shared_ptr<const FileBytes> memoryBytes(std::span<const std::byte> bytes) {
-    auto file = std::make_shared<FileBytes>();
-    if (!bytes.empty()) {
-        file->bytes = PageBuffer(bytes.size());
-        std::memcpy(file->bytes.data(), bytes.data(), bytes.size());
-        file->data = file->bytes.data();
-        file->size = bytes.size();
-    }
-    return file;
-}
 
 // The hierarchy every command plays: one check, at load, before any command has written anything.
 void checkNodeHierarchy(const Json& j, std::vector<Problem>* problems) {

@@ -3,6 +3,7 @@
 #include <vector>
 
 #include "retime/error.hpp"
+#include "core/utf8.hpp"
 #include "read/json_check.hpp"
 
 namespace retime {
@@ -17,22 +18,6 @@ void appendByte(std::string& out, unsigned char b) {
     out += char(0x90 + (b >> 4));  // U+FDD0 + hi: EF B7 (90 + hi)
     out += "\xEF\xB7";
     out += char(0xA0 + (b & 15));  // U+FDE0 + lo: EF B7 (A0 + lo)
-}
-
-// Length of the valid UTF-8 sequence at s[i] (0 when invalid), and its code point.
-std::size_t utf8At(const std::string& s, std::size_t i, char32_t* cp) {
-    const auto u = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
-    const unsigned char c = u(i);
-    if (c < 0x80) return *cp = c, 1;
-    std::size_t n = c >= 0xC2 && c <= 0xDF ? 2 : c >= 0xE0 && c <= 0xEF ? 3 : c >= 0xF0 && c <= 0xF4 ? 4 : 0;
-    if (!n || i + n > s.size()) return 0;
-    char32_t v = c & (n == 2 ? 0x1F : n == 3 ? 0x0F : 0x07);
-    for (std::size_t k = 1; k < n; ++k) {
-        if ((u(i + k) & 0xC0) != 0x80) return 0;
-        v = v << 6 | (u(i + k) & 0x3F);
-    }
-    if ((n == 3 && (v < 0x800 || (v >= 0xD800 && v <= 0xDFFF))) || (n == 4 && (v < 0x10000 || v > 0x10FFFF))) return 0;
-    return *cp = v, n;
 }
 
 std::string toInternal(const std::string& s) {
