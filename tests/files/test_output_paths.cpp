@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -97,4 +98,23 @@ TEST(OutputPaths, ADirectoryOrSocketIsRefusedAndARegularFileStillReplacedAtomica
     EXPECT_EQ(slurp(target), "old");
     EXPECT_FALSE(fs::is_symlink(link));
     EXPECT_NE(slurp(link).find("time,animation,node"), std::string::npos);
+}
+
+// A run in another PID namespace (a container, or a host sharing the folder) writes a temporary whose PID
+// means nothing here: the sweep leaves it while its writer holds the temporary's lock, and removes it once
+// nobody does.
+TEST(OutputPaths, TheStaleTemporarySweepLeavesATemporaryItsWriterStillHolds) {
+    const fs::path dir = freshDir("output-paths-sweep");
+    fs::create_directories(dir / "out");
+    const fs::path temp = dir / "out" / ".hero.glb.gltf-retime-999999999-0123456789abcdef.tmp";  // no such PID here
+    const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    ASSERT_GE(fd, 0);
+    ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out" / "a.glb").string(), "--fps", "24", "-q"});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(fs::exists(temp)) << "a live writer's temporary was swept";
+    ::close(fd);  // the writer is gone
+    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out" / "b.glb").string(), "--fps", "24", "-q"});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_FALSE(fs::exists(temp)) << "a dead writer's temporary was left";
 }

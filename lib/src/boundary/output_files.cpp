@@ -127,6 +127,18 @@ std::string temporaryName(const std::string& destinationName) {
     return "." + base + kTag + std::to_string(::getpid()) + "-" + randomHex() + ".tmp";
 }
 
+// True when a process holds the advisory lock every temporary carries while it is written (OutputSet
+// keeps it until the set is done), in this PID namespace or another (a container writing into the same
+// folder), or on another NFS client (Linux emulates flock with the server's byte-range locks there).
+// A temporary that cannot be opened to ask counts as held.
+bool temporaryHeld(int dirFd, const std::string& name) {
+    const int fd = ::openat(dirFd, name.c_str(), O_RDONLY | O_NOFOLLOW | O_NONBLOCK | O_CLOEXEC | O_NOCTTY);
+    if (fd < 0) return errno != ENOENT;
+    const bool held = ::flock(fd, LOCK_SH | LOCK_NB) != 0;
+    ::close(fd);
+    return held;
+}
+
 // The pid in a temporary's name, or 0 when the name is not one of ours.
 long temporaryPid(const std::string& name) {
     if (!isToolTemporaryName(name)) return 0;
@@ -410,6 +422,7 @@ void sweepOnce(int dirFd, const fs::path& dir) {
         const long pid = temporaryPid(name);
         if (pid <= 0 || pid == ::getpid()) continue;
         if (::kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue;  // that process may still be writing
+        if (temporaryHeld(dirFd, name)) continue;                       // so is one that holds its lock
         stale.push_back(name);
     }
     ::closedir(d);
@@ -599,7 +612,8 @@ std::size_t removeStaleTemporaries(const fs::path& dir) {
     std::vector<std::string> stale;
     while (dirent* e = ::readdir(d)) {
         const long pid = temporaryPid(e->d_name);
-        if (pid > 0 && pid != ::getpid() && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH) stale.push_back(e->d_name);
+        if (pid > 0 && pid != ::getpid() && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH && !temporaryHeld(dirFd.fd, e->d_name))
+            stale.push_back(e->d_name);
     }
     ::closedir(d);
     FolderLock lock(dirFd.fd, dir);
@@ -619,6 +633,7 @@ struct OutputSet::Pending {
     fs::path destination, dir;
     std::string name, temp;
     Fd dirFd, fd;
+    Fd lock;  // the temporary's advisory lock, held from its creation until the set is done (temporaryHeld)
     int slot = -1;
     std::unique_ptr<FdStream> stream;
 
@@ -655,6 +670,13 @@ std::ostream& OutputSet::create(const fs::path& destination, const fs::path* ben
         p->fd.fd = ::openat(p->dirFd.fd, p->temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);
         if (p->fd.fd < 0 && (errno != EEXIST || attempt == 8))
             throw OutputError("cannot create " + (p->dir / p->temp).string() + ": " + std::strerror(errno));
+    }
+    // Locked through a descriptor of its own, which outlives the writing one (finish closes that).
+    p->lock.fd = ::fcntl(p->fd.fd, F_DUPFD_CLOEXEC, 0);
+    if (p->lock.fd < 0 || ::flock(p->lock.fd, LOCK_EX | LOCK_NB) != 0) {
+        const int e = errno;
+        ::unlinkat(p->dirFd.fd, p->temp.c_str(), 0);
+        throw OutputError("cannot lock " + (p->dir / p->temp).string() + ": " + std::strerror(e));
     }
     p->slot = gTemporaries.claim(p->dir / p->temp);
     p->stream = std::make_unique<FdStream>(p->fd.fd);
