@@ -11,6 +11,8 @@
 #include <sstream>
 #include <thread>
 
+#include "boundary/output_files.hpp"
+#include "retime/batch.hpp"
 #include "retime/document.hpp"
 #include "support.hpp"
 
@@ -117,4 +119,42 @@ TEST(OutputPaths, TheStaleTemporarySweepLeavesATemporaryItsWriterStillHolds) {
     r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out" / "b.glb").string(), "--fps", "24", "-q"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
     EXPECT_FALSE(fs::exists(temp)) << "a dead writer's temporary was left";
+}
+
+// A symlink planted inside -o after the batch was planned (here: before the write) is refused, never
+// followed: the output's folders are entered beneath -o without following links.
+TEST(OutputPaths, ASymlinkPlantedInsideTheOutputFolderIsRefusedNotFollowed) {
+    const fs::path dir = freshDir("output-paths-planted");
+    fs::create_directories(dir / "in" / "b");
+    fs::copy_file(samplesDir() / "multi_clip.glb", dir / "in" / "b" / "clip.glb");
+    fs::create_directories(dir / "victim");
+    fs::create_directories(dir / "out");
+    const std::vector<retime::BatchItem> items = retime::planBatch({dir / "in"}, dir / "out", false, std::nullopt);
+    ASSERT_EQ(items.size(), 1u);
+    EXPECT_EQ(items[0].root, dir / "out");
+    fs::create_directory_symlink(dir / "victim", dir / "out" / "b");  // planted between planning and writing
+    const std::vector<retime::ItemResult> results = retime::runBatch(items, retime::JobOptions{}, 1, true);
+    ASSERT_EQ(results.size(), 1u);
+    ASSERT_TRUE(results[0].error.has_value());
+    EXPECT_EQ(results[0].error->code, retime::ExitCode::OutputFailed);
+    EXPECT_NE(std::string(results[0].error->what()).find("symlink"), std::string::npos) << results[0].error->what();
+    EXPECT_TRUE(fs::is_empty(dir / "victim"));
+}
+
+// The files of one output set that share a folder are written through one descriptor of it: a folder
+// swapped between writing the buffer and the .gltf cannot split them.
+TEST(OutputPaths, AFolderFlippedBetweenTwoFilesOfASetCannotSplitThem) {
+    const fs::path dir = freshDir("output-paths-flip");
+    fs::create_directories(dir / "a");
+    fs::create_directories(dir / "b");
+    fs::create_directory_symlink(dir / "a", dir / "out");
+    retime::OutputSet set;
+    set.write(dir / "out" / "x.bin", "bin", 3);
+    fs::remove(dir / "out");
+    fs::create_directory_symlink(dir / "b", dir / "out");  // flipped
+    set.write(dir / "out" / "x.gltf", "{}", 2);
+    set.commit(dir / "out" / "x.gltf");
+    EXPECT_TRUE(fs::exists(dir / "a" / "x.bin"));
+    EXPECT_TRUE(fs::exists(dir / "a" / "x.gltf"));
+    EXPECT_FALSE(fs::exists(dir / "b" / "x.gltf"));
 }

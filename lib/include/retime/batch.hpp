@@ -15,6 +15,9 @@ namespace retime {
 
 struct BatchItem {
     std::filesystem::path input, output;
+    // The output directory the batch writes into (-o), when `output` lies in it: every folder of the
+    // output is entered beneath it without following a symlink, so one planted mid-run is refused.
+    std::filesystem::path root;
 };
 
 // One input file: `output` is the output file (required unless inPlace), or an existing directory to

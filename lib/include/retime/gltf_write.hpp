@@ -27,6 +27,9 @@ std::optional<FileFormat> formatOf(const std::filesystem::path& path);
 struct OutputClaims {
     std::set<std::filesystem::path> files;  // every input and output of the batch
     std::set<std::pair<std::filesystem::path, std::string>> bufferStems;  // (folder, stem) of .gltf outputs
+    // The folder the batch writes into (-o), or empty: every file of an output is created beneath it, its
+    // folders entered one at a time without following a symlink (one planted there mid-run is refused).
+    std::filesystem::path root;
 };
 
 struct WriteOptions {

@@ -665,6 +665,14 @@ std::ostream& OutputSet::create(const fs::path& destination, const fs::path* ben
     } else {
         p->dirFd.fd = openDir(p->dir);
     }
+    // Files of one set in one folder go through one descriptor of it, opened once: a folder swapped
+    // (a symlink flipped) between two creates cannot split a .gltf from its buffer.
+    for (const auto& q : pending_)
+        if (q->dir == p->dir) {
+            const int shared = ::fcntl(q->dirFd.fd, F_DUPFD_CLOEXEC, 0);
+            if (shared >= 0) ::close(p->dirFd.fd), p->dirFd.fd = shared;
+            break;
+        }
     for (int attempt = 0; p->fd.fd < 0; ++attempt) {
         p->temp = temporaryName(p->name);
         p->fd.fd = ::openat(p->dirFd.fd, p->temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_NOFOLLOW | O_CLOEXEC, 0666);

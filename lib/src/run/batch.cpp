@@ -81,6 +81,7 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
                 item.output = *output;
             } else {  // an output directory (also for one file, when -o names an existing directory)
                 item.output = *output / f.relative;
+                item.root = *output;
                 // A .vrm or .vrma is a GLB already: --format glb keeps its name.
                 if (format && formatOf(item.output) != *format) item.output.replace_extension(*format == FileFormat::Glb ? ".glb" : ".gltf");
             }
@@ -121,6 +122,7 @@ fs::path absoluteNormal(const fs::path& p) {
 // Every input and output of the batch: what no copied image of another file may land on.
 std::shared_ptr<const OutputClaims> claimsOf(const std::vector<BatchItem>& items) {
     auto claims = std::make_shared<OutputClaims>();
+    if (!items.empty()) claims->root = items[0].root;
     for (const BatchItem& i : items) {
         if (i.input != "-") claims->files.insert(absoluteNormal(i.input));
         if (i.output == "-") continue;

@@ -206,6 +206,11 @@ void writeStdout(const std::string& bytes) {
     }
 }
 
+// The folder a batch's outputs must stay beneath (OutputClaims::root), or none.
+const fs::path* batchRoot(const WriteOptions& options) {
+    return options.claims && !options.claims->root.empty() ? &options.claims->root : nullptr;
+}
+
 // The document's own buffer layout, written as it is: for generators that need a particular layout.
 std::vector<fs::path> writeKeepingLayout(const Document& doc, const fs::path& path, FileFormat format) {
     const Json& j = doc.json;
@@ -399,20 +404,21 @@ std::vector<fs::path> commitGltfFiles(const Document& doc, const Target& to, con
                                       const std::vector<Copy>& copies, const ReadRoots& roots, const WriteOptions& options) {
     OutputSet set;
     const fs::path binPath = to.outDir / binName;
+    const fs::path* root = batchRoot(options);
     if (layout.size) {
-        std::ostream& bin = set.create(binPath);
+        std::ostream& bin = set.create(binPath, root);
         writeSegments(bin, layout, layout.size);
         set.finish(bin);
     }
     for (const Copy& c : copies) {
         const OpenedFile source = roots.open(c.image->uri, c.image->where());
         if (sameBytes(source, c.destination)) continue;  // already there
-        std::ostream& out = set.create(c.destination, &to.outDir);
+        std::ostream& out = set.create(c.destination, root ? root : &to.outDir);
         source.stream([&](const std::uint8_t* p, std::size_t n) { out.write(reinterpret_cast<const char*>(p), std::streamsize(n)); });
         set.finish(out);
     }
     {
-        std::ostream& out = set.create(to.path);
+        std::ostream& out = set.create(to.path, root);
         out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
         set.finish(out);
     }
@@ -458,7 +464,7 @@ std::vector<fs::path> write(const Document& doc, const fs::path& path, FileForma
     }
     if (format == FileFormat::Glb || to.selfContained) {
         OutputSet set;
-        std::ostream& out = set.create(path);
+        std::ostream& out = set.create(path, batchRoot(options));
         if (format == FileFormat::Glb) writeGlb(out, j, layout);
         else out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
         set.finish(out);
