@@ -8,7 +8,7 @@ packages=(build-essential cmake ninja-build pkg-config
   nodejs npm)  # node and npm bundle the preview player (viewer/) at build time
 if [[ ${1:-} == --tests ]]; then
   packages+=(libgtest-dev libgmock-dev libbenchmark-dev time clang libclang-rt-14-dev chromium blender python3-numpy
-    slurmctld slurmd slurm-client munge)  # a one-node Slurm cluster runs `--shard auto` (tests/slurm/run.sh)
+    slurmctld slurmd slurm-client munge clang-format)  # a one-node Slurm cluster runs `--shard auto` (tests/slurm/run.sh); the format check
 fi
 missing=()
 for p in "${packages[@]}"; do

@@ -39,6 +39,9 @@ add_test(NAME docs_links COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scr
 add_test(NAME docs_examples COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check_docs.py
          --tool $<TARGET_FILE:gltf-retime> ${PROJECT_SOURCE_DIR})
 
+# One formatting rule (.clang-format) over lib/, cli/ and tests/.
+add_test(NAME format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
+
 # A static check, so the sanitizer build (scripts/sanitize.sh) leaves it to the main one.
 option(RETIME_CHECK_JSON_LOOKUPS "Compile lib/ and cli/ once more to check they make no const nlohmann key lookup" ON)
 if(RETIME_CHECK_JSON_LOOKUPS)
