@@ -176,11 +176,15 @@ TEST_P(BadInput, OneLineExitFourNoOutput) {
 INSTANTIATE_TEST_SUITE_P(Cases, BadInput, ::testing::ValuesIn(badCases()), [](const auto& i) { return i.param.name; });
 
 TEST(Cli, UnreadableFile) {
-    if (::geteuid() == 0) GTEST_SKIP() << "root reads files whatever their mode";
     fs::path dir = freshDir("unreadable");
     fs::copy_file(samplesDir() / "multi_clip.glb", dir / "m.glb");
     fs::permissions(dir / "m.glb", fs::perms::none);
-    ToolRun r = runTool({"convert", (dir / "m.glb").string(), "-o", (dir / "out.glb").string()});
+    // Root reads files whatever their mode (CI runs as root): the tool runs as the unprivileged user
+    // nobody then, through setpriv (util-linux).
+    const std::string as = ::geteuid() == 0 ? "setpriv --reuid=65534 --regid=65534 --clear-groups" : "";
+    if (!as.empty() && std::system((as + " test -x '" + toolPath().string() + "' -a -x '" + dir.string() + "'").c_str()) != 0)
+        GTEST_SKIP() << "running as root, and nobody cannot run the tool in its test folder here (setpriv, folder modes)";
+    ToolRun r = runToolUnder(as, {"convert", (dir / "m.glb").string(), "-o", (dir / "out.glb").string()});
     EXPECT_EQ(r.exitCode, 4);
     EXPECT_NE(r.err.find("cannot open"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "out.glb"));

@@ -66,6 +66,8 @@ ToolRun run(const std::string& prefix, const std::vector<std::string>& args, con
 
 ToolRun runTool(const std::vector<std::string>& args, const std::vector<std::string>& env) { return run("", args, env, ""); }
 
+ToolRun runToolUnder(const std::string& prefix, const std::vector<std::string>& args) { return run(prefix + " ", args, {}, ""); }
+
 ToolRun runToolWithin(int seconds, const std::vector<std::string>& args, const std::vector<std::string>& env, const std::string& stdoutPath) {
     return run("timeout -k 5 " + std::to_string(seconds) + " ", args, env, stdoutPath);
 }

@@ -30,6 +30,9 @@ ToolRun runTool(const std::vector<std::string>& args, const std::vector<std::str
 // `stdoutPath` when given (e.g. /dev/full).
 ToolRun runToolWithin(int seconds, const std::vector<std::string>& args, const std::vector<std::string>& env = {},
                       const std::string& stdoutPath = "");
+// The same, the command line prefixed by `prefix` (another program that then runs the tool, such as
+// setpriv to run it as another user).
+ToolRun runToolUnder(const std::string& prefix, const std::vector<std::string>& args);
 // The fault-injection shim (tests/fault/fault_shim.c) as an LD_PRELOAD environment entry.
 std::string faultShim();
 // The exit status of a process killed by SIGKILL, as runTool (through the shell) reports it.
