@@ -10,7 +10,9 @@ namespace cli {
 void addBoundaryOptions(CLI::App& cmd, BoundaryOptions& o) {
     cmd.add_option("--allow-root", o.allowRoots,
                    "a folder besides the input's own that its buffers and images may be read from (repeatable)")
-        ->expected(1)->allow_extra_args(false)->take_all();
+        ->expected(1)
+        ->allow_extra_args(false)
+        ->take_all();
     cmd.add_option("--max-resource-bytes", o.maxResourceBytes,
                    "refuse a buffer or image file larger than this (bytes, or with K, M, G; default 2G)");
 }
@@ -33,7 +35,8 @@ retime::ReadBoundary boundaryFrom(const BoundaryOptions& o) {
         bool ok = digits > 0 && digits <= 12 && shift >= 0;
         if (ok) value = std::stoull(s.substr(0, digits));
         if (!ok || value == 0)
-            throw retime::Error(retime::ExitCode::Usage, "", "--max-resource-bytes '" + s + "' is not a positive byte count (100000, 512M, 2G)");
+            throw retime::Error(retime::ExitCode::Usage, "",
+                                "--max-resource-bytes '" + s + "' is not a positive byte count (100000, 512M, 2G)");
         b.maxResourceBytes = value << shift;
     }
     return b;

@@ -37,8 +37,8 @@ struct CommonOptions {
     std::string vertexTolerance;
     int quantize = 0;
     std::string compress = "none";  // none | meshopt
-    std::string reportHtml;  // the page of the run (report_page.hpp)
-    std::string reportAs;    // its rotation panels: euler:ORDER or angle
+    std::string reportHtml;         // the page of the run (report_page.hpp)
+    std::string reportAs;           // its rotation panels: euler:ORDER or angle
     bool reportPreview = false;
     std::uint64_t maxKeys = retime::JobOptions::kDefaultMaxKeys;
     BoundaryOptions boundary;

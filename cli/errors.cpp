@@ -59,7 +59,8 @@ std::string inFlags(const std::string& message) { return retime::withOptionNames
 void printError(const std::string& path, const std::string& message) {
     // The path and the message quote names and URIs from files: escaped here, at the one place every
     // error is printed, so that none can end the line early, start another or move the cursor.
-    const std::string line = "gltf-retime: error: " + retime::escapeForTerminal((path.empty() ? "" : path + ": ") + inFlags(message));
+    const std::string line =
+        "gltf-retime: error: " + retime::escapeForTerminal((path.empty() ? "" : path + ": ") + inFlags(message));
     std::fwrite(line.data(), 1, line.size(), stderr);
     std::fputc('\n', stderr);
 }

@@ -30,20 +30,25 @@ std::string text(const std::string& path, const retime::DocumentFacts& f, bool c
         for (const auto& a : f.animations) {
             std::string interp;
             for (auto i : a.interpolations) interp += (interp.empty() ? "" : ",") + std::string(retime::toString(i));
-            t.add({std::to_string(a.index), a.name.empty() ? "-" : shown(a.name), std::to_string(a.channels), std::to_string(a.samplers),
-                   std::to_string(a.keys), formatNumber(a.start), formatNumber(a.end), formatNumber(a.end - a.start), interp, rateText(a.rate)});
+            t.add({std::to_string(a.index), a.name.empty() ? "-" : shown(a.name), std::to_string(a.channels),
+                   std::to_string(a.samplers), std::to_string(a.keys), formatNumber(a.start), formatNumber(a.end),
+                   formatNumber(a.end - a.start), interp, rateText(a.rate)});
         }
         out += t.str("    ", bold);
     }
     if (channels)
         for (const auto& a : f.animations) {
-            out += "  channels of animation " + std::to_string(a.index) + (a.name.empty() ? "" : " '" + shown(a.name) + "'") + "\n";
-            TextTable t({"#", "node", "path", "interpolation", "keys", "start", "end", "rate", "flips", "constant", "peak deg/s"});
+            out += "  channels of animation " + std::to_string(a.index) +
+                   (a.name.empty() ? "" : " '" + shown(a.name) + "'") + "\n";
+            TextTable t({"#", "node", "path", "interpolation", "keys", "start", "end", "rate", "flips", "constant",
+                         "peak deg/s"});
             for (const auto& c : a.channelFacts)
-                t.add({std::to_string(c.channel), c.node < 0 ? "-" : std::to_string(c.node) + (c.nodeName.empty() ? "" : " " + shown(c.nodeName)), shown(c.path),
-                       retime::toString(c.interpolation), std::to_string(c.keys), formatNumber(c.start), formatNumber(c.end), rateText(c.rate),
-                       std::to_string(c.flips), c.constant ? "yes" : "no",
-                       c.path == "rotation" || c.path.ends_with("/rotation") ? formatNumber(c.peakDegreesPerSecond, 4) : "-"});
+                t.add({std::to_string(c.channel),
+                       c.node < 0 ? "-" : std::to_string(c.node) + (c.nodeName.empty() ? "" : " " + shown(c.nodeName)),
+                       shown(c.path), retime::toString(c.interpolation), std::to_string(c.keys), formatNumber(c.start),
+                       formatNumber(c.end), rateText(c.rate), std::to_string(c.flips), c.constant ? "yes" : "no",
+                       c.path == "rotation" || c.path.ends_with("/rotation") ? formatNumber(c.peakDegreesPerSecond, 4)
+                                                                             : "-"});
             out += t.str("    ", bold);
         }
     if (!f.skins.empty()) {
@@ -52,15 +57,16 @@ std::string text(const std::string& path, const retime::DocumentFacts& f, bool c
         for (const auto& s : f.skins) {
             std::string anims;
             for (int a : s.animations) anims += (anims.empty() ? "" : ",") + std::to_string(a);
-            t.add({std::to_string(s.index), s.name.empty() ? "-" : shown(s.name), std::to_string(s.joints), s.root < 0 ? "-" : std::to_string(s.root),
-                   anims.empty() ? "none" : anims});
+            t.add({std::to_string(s.index), s.name.empty() ? "-" : shown(s.name), std::to_string(s.joints),
+                   s.root < 0 ? "-" : std::to_string(s.root), anims.empty() ? "none" : anims});
         }
         out += t.str("    ", bold);
     }
     if (!f.problems.empty()) {
         // what glTF forbids, then the quirks (f.warnings), in the order found
         out += "  warnings\n";
-        for (const retime::Problem& p : f.problems) out += "    - " + (p.severity == "error" ? "error: " : std::string()) + shown(inFlags(p.message)) + "\n";
+        for (const retime::Problem& p : f.problems)
+            out += "    - " + (p.severity == "error" ? "error: " : std::string()) + shown(inFlags(p.message)) + "\n";
     }
     return out;
 }
@@ -69,10 +75,11 @@ std::string text(const std::string& path, const retime::DocumentFacts& f, bool c
 
 Runner addInspect(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("inspect", "Show a file's animations, rates, skins, channels and quirks");
-    cmd->footer("Examples:\n"
-                "  gltf-retime inspect walk.glb\n"
-                "  gltf-retime inspect hero.gltf --channels --euler ZXY\n"
-                "  gltf-retime inspect assets/*.glb --json > facts.json");
+    cmd->footer(
+        "Examples:\n"
+        "  gltf-retime inspect walk.glb\n"
+        "  gltf-retime inspect hero.gltf --channels --euler ZXY\n"
+        "  gltf-retime inspect assets/*.glb --json > facts.json");
     struct Options {
         std::vector<std::string> inputs;
         bool channels = false, json = false;
@@ -85,7 +92,8 @@ Runner addInspect(CLI::App& app) {
     cmd->add_flag("--channels", o->channels, "one row per channel");
     cmd->add_flag("--json", o->json, "JSON for machines (see docs/commands.md, inspect)");
     cmd->add_option("--euler", o->euler, "order for the gimbal-lock check: XYZ, XZY, YXZ, YZX, ZXY, ZYX (default XYZ)");
-    cmd->add_option("--gimbal-threshold", o->gimbal, "degrees from +-90 of the middle angle that count as gimbal lock (default 1)");
+    cmd->add_option("--gimbal-threshold", o->gimbal,
+                    "degrees from +-90 of the middle angle that count as gimbal lock (default 1)");
     addBoundaryOptions(*cmd, o->boundary);
     return [o] {
         const retime::ReadBoundary boundary = boundaryFrom(o->boundary);
@@ -127,10 +135,11 @@ Runner addInspect(CLI::App& app) {
 }
 
 retime::EulerOrder parseEulerOrder(const std::string& name) {
-    for (retime::EulerOrder e : {retime::EulerOrder::XYZ, retime::EulerOrder::XZY, retime::EulerOrder::YXZ, retime::EulerOrder::YZX,
-                                 retime::EulerOrder::ZXY, retime::EulerOrder::ZYX})
+    for (retime::EulerOrder e : {retime::EulerOrder::XYZ, retime::EulerOrder::XZY, retime::EulerOrder::YXZ,
+                                 retime::EulerOrder::YZX, retime::EulerOrder::ZXY, retime::EulerOrder::ZYX})
         if (name == retime::toString(e)) return e;
-    throw retime::Error(retime::ExitCode::Usage, "", "'" + name + "' is not an Euler order (XYZ, XZY, YXZ, YZX, ZXY, ZYX)");
+    throw retime::Error(retime::ExitCode::Usage, "",
+                        "'" + name + "' is not an Euler order (XYZ, XZY, YXZ, YZX, ZXY, ZYX)");
 }
 
 }  // namespace cli

@@ -38,27 +38,29 @@ std::string unknownOption(const CLI::App& sub, int argc, char** argv, int from) 
 int main(int argc, char** argv) {
     retime::preferHugePages();
     cli::captureStdout();
-    CLI::App app{"gltf-retime: resample glTF 2.0 animations at a new frame rate with exact slerp and\n"
-                 "hemisphere-aligned rotations, leaving everything else in the file untouched."};
+    CLI::App app{
+        "gltf-retime: resample glTF 2.0 animations at a new frame rate with exact slerp and\n"
+        "hemisphere-aligned rotations, leaving everything else in the file untouched."};
     app.set_version_flag("--version", std::string("gltf-retime ") + RETIME_VERSION);
     app.require_subcommand(1);
     // The exit codes of retime::ExitCode (error.hpp), which cli/man-sections.sh turns into the man page's EXIT
     // STATUS; scripts/check_docs.py checks that every code is listed.
-    app.footer("Run 'gltf-retime help COMMAND' (or COMMAND --help) for a command's options and an example.\n"
-               "\n"
-               "Exit status:\n"
-               "  0  success\n"
-               "  1  internal error (a bug or an unexpected system failure)\n"
-               "  2  bad options: a value that does not parse or cannot apply, an unknown animation, the output being\n"
-               "     the input without --in-place, a job past --max-keys or --max-panels\n"
-               "  3  a gate failed: --max-error, --max-vertex-error or a tolerance given was exceeded; nothing written\n"
-               "  4  bad input: missing, unreadable, not glTF, malformed or corrupt, values the math cannot take\n"
-               "     (unless --repair), a resource outside the read roots\n"
-               "  5  the output could not be written (a failed write, flush, fsync or rename, or standard output)\n"
-               "With several files, the exit code is that of the first failed file in input order.\n"
-               "\n"
-               "Every command and option, the error figures and the safety rules are described in the documents\n"
-               "installed with the tool, share/doc/gltf-retime/ under its prefix (commands.md first).");
+    app.footer(
+        "Run 'gltf-retime help COMMAND' (or COMMAND --help) for a command's options and an example.\n"
+        "\n"
+        "Exit status:\n"
+        "  0  success\n"
+        "  1  internal error (a bug or an unexpected system failure)\n"
+        "  2  bad options: a value that does not parse or cannot apply, an unknown animation, the output being\n"
+        "     the input without --in-place, a job past --max-keys or --max-panels\n"
+        "  3  a gate failed: --max-error, --max-vertex-error or a tolerance given was exceeded; nothing written\n"
+        "  4  bad input: missing, unreadable, not glTF, malformed or corrupt, values the math cannot take\n"
+        "     (unless --repair), a resource outside the read roots\n"
+        "  5  the output could not be written (a failed write, flush, fsync or rename, or standard output)\n"
+        "With several files, the exit code is that of the first failed file in input order.\n"
+        "\n"
+        "Every command and option, the error figures and the safety rules are described in the documents\n"
+        "installed with the tool, share/doc/gltf-retime/ under its prefix (commands.md first).");
     std::map<std::string, cli::Runner> commands;
     commands["convert"] = cli::addConvert(app);
     commands["resample"] = cli::addResample(app);
@@ -86,12 +88,13 @@ int main(int argc, char** argv) {
             return int(retime::ExitCode::Usage);
         }
         if (first[0] == '-' && first != "--help" && first != "-h" && first != "--version") {
-            cli::printError("", "unknown option '" + first + "'" + retime::didYouMean(first, {"--help", "--version"}) +
-                                    "; a command comes first: " + [&] {
-                                        std::string list;
-                                        for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
-                                        return list;
-                                    }());
+            cli::printError(
+                "", "unknown option '" + first + "'" + retime::didYouMean(first, {"--help", "--version"}) +
+                        "; a command comes first: " + [&] {
+                            std::string list;
+                            for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+                            return list;
+                        }());
             return int(retime::ExitCode::Usage);
         }
     }

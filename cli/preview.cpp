@@ -8,20 +8,23 @@
 namespace cli {
 
 Runner addPreview(CLI::App& app) {
-    CLI::App* cmd = app.add_subcommand("preview", "Write an HTML page that plays a file (and, with --compare, its output beside it) in 3D");
-    cmd->footer("The page holds the player (three.js) and both files, so it plays from file:// with no network. Both files\n"
-                "play at the same time (as plot --compare draws them); resample --report-html --preview also maps a\n"
-                "--speed or --trim.\n"
-                "Examples:\n"
-                "  gltf-retime preview walk.glb -o walk.html\n"
-                "  gltf-retime preview walk.glb --compare walk_30.glb -o walk.html");
+    CLI::App* cmd = app.add_subcommand(
+        "preview", "Write an HTML page that plays a file (and, with --compare, its output beside it) in 3D");
+    cmd->footer(
+        "The page holds the player (three.js) and both files, so it plays from file:// with no network. Both files\n"
+        "play at the same time (as plot --compare draws them); resample --report-html --preview also maps a\n"
+        "--speed or --trim.\n"
+        "Examples:\n"
+        "  gltf-retime preview walk.glb -o walk.html\n"
+        "  gltf-retime preview walk.glb --compare walk_30.glb -o walk.html");
     struct Options {
         std::string input, compare, output;
         BoundaryOptions boundary;
     };
     auto o = std::make_shared<Options>();
     cmd->add_option("source", o->input, "glTF file (.gltf/.glb)")->required();
-    cmd->add_option("--compare", o->compare, "its output, played beside it, with the per-skin vertex deviation of each frame");
+    cmd->add_option("--compare", o->compare,
+                    "its output, played beside it, with the per-skin vertex deviation of each frame");
     cmd->add_option("-o,--output", o->output, "PAGE.html")->required();
     addBoundaryOptions(*cmd, o->boundary);
     return [o] {
@@ -32,7 +35,8 @@ Runner addPreview(CLI::App& app) {
         auto add = [&](const std::string& path, const std::string& role) {
             try {
                 const retime::Document doc = retime::readDocument(path, read);
-                data.files.push_back(retime::previewFile(doc, role + ": " + std::filesystem::path(path).filename().string()));
+                data.files.push_back(
+                    retime::previewFile(doc, role + ": " + std::filesystem::path(path).filename().string()));
             } catch (const retime::Error&) {
                 throw;
             } catch (const std::exception& e) {
@@ -41,7 +45,8 @@ Runner addPreview(CLI::App& app) {
         };
         add(o->input, "source");
         if (!o->compare.empty()) add(o->compare, "output");
-        const std::string page = retime::previewPage("gltf-retime preview: " + o->input + (o->compare.empty() ? "" : " against " + o->compare), data);
+        const std::string page = retime::previewPage(
+            "gltf-retime preview: " + o->input + (o->compare.empty() ? "" : " against " + o->compare), data);
         retime::writeFileAtomically(o->output, page.data(), page.size());
         return 0;
     };

@@ -19,10 +19,11 @@ std::optional<double> parseSeconds(const std::string& s) {
 
 Runner addResample(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("resample", "Retime animations: new frame rate, speed, duration, trim");
-    cmd->footer("Examples:\n"
-                "  gltf-retime resample walk.glb -o walk_30.glb --fps 30\n"
-                "  gltf-retime resample assets/ -o out/ --fps 30000/1001 --max-error 0.5 --report report.json\n"
-                "  gltf-retime resample hero.gltf -o hero_cut.glb --trim 1.5:4 --speed 2 --animation Run");
+    cmd->footer(
+        "Examples:\n"
+        "  gltf-retime resample walk.glb -o walk_30.glb --fps 30\n"
+        "  gltf-retime resample assets/ -o out/ --fps 30000/1001 --max-error 0.5 --report report.json\n"
+        "  gltf-retime resample hero.gltf -o hero_cut.glb --trim 1.5:4 --speed 2 --animation Run");
     struct Options {
         CommonOptions common;
         std::string fps, trim;
@@ -39,10 +40,14 @@ Runner addResample(CLI::App& app) {
     cmd->add_option("--trim", o->trim, "keep source range START:END in seconds (either side may be empty)");
     cmd->add_flag("--keep-trim-times", o->keepTrimTimes, "with --trim, keep source times instead of starting at 0");
     // One value per occurrence: a repeatable option must not swallow the input path after it.
-    cmd->add_option("--animation", o->animations, "only this animation (name or index); repeatable")->expected(1)->allow_extra_args(false)->take_all();
+    cmd->add_option("--animation", o->animations, "only this animation (name or index); repeatable")
+        ->expected(1)
+        ->allow_extra_args(false)
+        ->take_all();
     cmd->add_option("--max-error", o->maxError, "fail (exit 3, nothing written) if a rotation deviates more (degrees)");
     cmd->add_option("--max-vertex-error", o->maxVertexError,
-                    "fail (exit 3, nothing written) if a skinned vertex moves further: VALUE scene units, or VALUE% of the skin's size");
+                    "fail (exit 3, nothing written) if a skinned vertex moves further: VALUE scene units, or VALUE% of "
+                    "the skin's size");
     cmd->get_option("--speed")->excludes(cmd->get_option("--duration"));
 
     return [o] {
@@ -57,7 +62,9 @@ Runner addResample(CLI::App& app) {
             throw Error(ExitCode::Usage, "", "resample needs at least one of --fps, --speed, --duration, --trim");
         if (!o->fps.empty()) {
             t.rate = retime::parseFrameRate(o->fps);
-            if (!t.rate) throw Error(ExitCode::Usage, "", "--fps '" + o->fps + "' is not a positive rate (try 30, 29.97, 30000/1001)");
+            if (!t.rate)
+                throw Error(ExitCode::Usage, "",
+                            "--fps '" + o->fps + "' is not a positive rate (try 30, 29.97, 30000/1001)");
         }
         if (o->speed && !(*o->speed > 0 && std::isfinite(*o->speed)))
             throw Error(ExitCode::Usage, "", "--speed must be a positive number");
@@ -68,7 +75,8 @@ Runner addResample(CLI::App& app) {
         t.speed = o->speed;
         t.duration = o->duration;
         t.keepTrimTimes = o->keepTrimTimes;
-        if (o->keepTrimTimes && o->trim.empty()) throw Error(ExitCode::Usage, "", "--keep-trim-times only applies with --trim");
+        if (o->keepTrimTimes && o->trim.empty())
+            throw Error(ExitCode::Usage, "", "--keep-trim-times only applies with --trim");
         if (!o->trim.empty()) {
             auto colon = o->trim.find(':');
             try {
@@ -91,10 +99,11 @@ Runner addResample(CLI::App& app) {
             double value = -1;
             try {
                 value = std::stod(v, &used);
-            } catch (const std::exception&) {
-            }
+            } catch (const std::exception&) {}
             if (used != v.size() || !(value >= 0) || !std::isfinite(value))
-                throw Error(ExitCode::Usage, "", "--max-vertex-error '" + o->maxVertexError + "' is not a distance or a percentage (0.01, 0.5%)");
+                throw Error(
+                    ExitCode::Usage, "",
+                    "--max-vertex-error '" + o->maxVertexError + "' is not a distance or a percentage (0.01, 0.5%)");
             job.maxVertexError = job.maxVertexRelative ? value / 100.0 : value;
         }
 

@@ -46,38 +46,51 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_option("inputs", o.inputs, "glTF files (.gltf/.glb) or directories (searched recursively)")->required();
     cmd.add_option("-o,--output", o.output, "output file; with several inputs or a directory, an output directory");
     cmd.add_flag("--in-place", o.inPlace, "rewrite each input file (atomically) instead of writing -o");
-    o.jobsOption = cmd.add_option("-j,--jobs", o.jobs, "files processed in parallel, or threads for one file (default: one per core)");
+    o.jobsOption = cmd.add_option("-j,--jobs", o.jobs,
+                                  "files processed in parallel, or threads for one file (default: one per core)");
     cmd.add_flag("--keep-going", o.keepGoing, "a failing file does not stop the others");
     cmd.add_flag("-q,--quiet", o.quiet, "print nothing but errors");
     cmd.add_option("--format", o.format, "output format in directory mode (default: as the input)")
         ->check(CLI::IsMember({"gltf", "glb"}));
     cmd.add_option("--report", o.report, "write a JSON report to FILE, or to stdout with '-'");
-    cmd.add_option("--shard", o.shard, "only part I of N (0-based) of the sorted input list: --shard 0/4 .. 3/4; 'auto' takes it from the scheduler "
-                   "(Slurm arrays, GitLab, CircleCI, Buildkite, Kubernetes Indexed Jobs with RETIME_SHARD_COUNT)");
+    cmd.add_option(
+        "--shard", o.shard,
+        "only part I of N (0-based) of the sorted input list: --shard 0/4 .. 3/4; 'auto' takes it from the scheduler "
+        "(Slurm arrays, GitLab, CircleCI, Buildkite, Kubernetes Indexed Jobs with RETIME_SHARD_COUNT)");
     cmd.add_option("--manifest", o.manifest, "write one JSON line per file: input, SHA-256, options, outputs, status");
-    cmd.add_flag("--skip-unchanged", o.skipUnchanged, "with --manifest: skip files whose input, options and outputs are as recorded");
-    cmd.add_flag("--reduce", o.reduce, "drop keys while the curve stays within the tolerances below (on the frame grid with --fps)");
-    cmd.add_option("--rotation-tolerance", o.rotationTolerance, "reduction tolerance for rotations, degrees (default 0.01)");
+    cmd.add_flag("--skip-unchanged", o.skipUnchanged,
+                 "with --manifest: skip files whose input, options and outputs are as recorded");
+    cmd.add_flag("--reduce", o.reduce,
+                 "drop keys while the curve stays within the tolerances below (on the frame grid with --fps)");
+    cmd.add_option("--rotation-tolerance", o.rotationTolerance,
+                   "reduction tolerance for rotations, degrees (default 0.01)");
     cmd.add_option("--translation-tolerance", o.translationTolerance,
                    "for translations, scene units (default 1e-5 of the scene's bounding-box diagonal, at least 1e-6)");
     cmd.add_option("--scale-tolerance", o.scaleTolerance, "for scale, a ratio (default 1e-5)");
     cmd.add_option("--weights-tolerance", o.weightsTolerance, "for morph weights, absolute (default 1e-4)");
-    cmd.add_option("--vertex-tolerance", o.vertexTolerance, "bound reduction by skinned-vertex motion instead: VALUE units or VALUE% of the skin");
+    cmd.add_option("--vertex-tolerance", o.vertexTolerance,
+                   "bound reduction by skinned-vertex motion instead: VALUE units or VALUE% of the skin");
     cmd.add_flag("--drop-rest-channels", o.dropRest, "remove constant channels that hold their node's rest value");
-    cmd.add_option("--quantize-rotations", o.quantize, "store rotations as normalized 16- or 8-bit integers")->check(CLI::IsMember({16, 8}));
-    cmd.add_option("--compress", o.compress,
-                   "meshopt: write the new animation data with EXT_meshopt_compression (QUATERNION and EXPONENTIAL filters; "
-                   "the figures measure the decoded values); none (default): plain accessors")
+    cmd.add_option("--quantize-rotations", o.quantize, "store rotations as normalized 16- or 8-bit integers")
+        ->check(CLI::IsMember({16, 8}));
+    cmd.add_option(
+           "--compress", o.compress,
+           "meshopt: write the new animation data with EXT_meshopt_compression (QUATERNION and EXPONENTIAL filters; "
+           "the figures measure the decoded values); none (default): plain accessors")
         ->check(CLI::IsMember({"none", "meshopt"}));
     cmd.add_flag("--no-measure", o.noMeasure, "skip the deviation figures (faster; the report then has none)");
     cmd.add_flag("--repair", o.repair,
                  "replace non-finite keys and zero-length rotations by their neighbours instead of refusing the file");
-    cmd.add_option("--max-keys", o.maxKeys, "refuse a job whose output would hold more keys than this (default 50000000)");
-    cmd.add_option("--report-html", o.reportHtml,
-                   "write an HTML page of the run to FILE: the verdict, what changed, the worst channels, a panel per channel "
-                   "(written when a gate fails too)");
-    cmd.add_option("--report-as", o.reportAs, "rotation panels of --report-html: euler:ORDER (default euler:XYZ) or angle (to the source)");
-    cmd.add_flag("--preview", o.reportPreview, "with --report-html: a 3D player per file (source and output side by side)");
+    cmd.add_option("--max-keys", o.maxKeys,
+                   "refuse a job whose output would hold more keys than this (default 50000000)");
+    cmd.add_option(
+        "--report-html", o.reportHtml,
+        "write an HTML page of the run to FILE: the verdict, what changed, the worst channels, a panel per channel "
+        "(written when a gate fails too)");
+    cmd.add_option("--report-as", o.reportAs,
+                   "rotation panels of --report-html: euler:ORDER (default euler:XYZ) or angle (to the source)");
+    cmd.add_flag("--preview", o.reportPreview,
+                 "with --report-html: a 3D player per file (source and output side by side)");
     cmd.add_flag("--embed-resources", o.embedResources,
                  "a .gltf output holds its buffer and images as data: URIs instead of files beside it");
     addBoundaryOptions(cmd, o.boundary);
@@ -123,13 +136,15 @@ struct ProgressBar {
 namespace {
 
 double nonNegative(const std::optional<double>& v, const char* flag) {
-    if (!(*v >= 0) || !std::isfinite(*v)) throw retime::Error(ExitCode::Usage, "", std::string(flag) + " must be a non-negative number");
+    if (!(*v >= 0) || !std::isfinite(*v))
+        throw retime::Error(ExitCode::Usage, "", std::string(flag) + " must be a non-negative number");
     return *v;
 }
 
 // The options every file command shares, into the job: compact output, measuring, limits, the boundary.
 void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
-    if (c.jobsOption && c.jobsOption->count() && c.jobs < 1) throw retime::Error(ExitCode::Usage, "", "-j must be 1 or more");
+    if (c.jobsOption && c.jobsOption->count() && c.jobs < 1)
+        throw retime::Error(ExitCode::Usage, "", "-j must be 1 or more");
     job.repair = c.repair;
     retime::ReduceOptions& r = job.reduce;
     struct Given {
@@ -138,10 +153,11 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
         double* into;
         bool* given;
     };
-    const Given tolerances[] = {{&c.rotationTolerance, "--rotation-tolerance", &r.tolerances.rotationDegrees, &r.given.rotation},
-                                {&c.translationTolerance, "--translation-tolerance", &r.tolerances.translation, &r.given.translation},
-                                {&c.scaleTolerance, "--scale-tolerance", &r.tolerances.scale, &r.given.scale},
-                                {&c.weightsTolerance, "--weights-tolerance", &r.tolerances.weights, &r.given.weights}};
+    const Given tolerances[] = {
+        {&c.rotationTolerance, "--rotation-tolerance", &r.tolerances.rotationDegrees, &r.given.rotation},
+        {&c.translationTolerance, "--translation-tolerance", &r.tolerances.translation, &r.given.translation},
+        {&c.scaleTolerance, "--scale-tolerance", &r.tolerances.scale, &r.given.scale},
+        {&c.weightsTolerance, "--weights-tolerance", &r.tolerances.weights, &r.given.weights}};
     for (const Given& g : tolerances)
         if (*g.value) *g.into = nonNegative(*g.value, g.flag), *g.given = true, r.enabled = true;
     if (!c.vertexTolerance.empty()) {
@@ -152,10 +168,11 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
         double value = -1;
         try {
             value = std::stod(v, &used);
-        } catch (const std::exception&) {
-        }
+        } catch (const std::exception&) {}
         if (used != v.size() || !(value > 0) || !std::isfinite(value))
-            throw retime::Error(ExitCode::Usage, "", "--vertex-tolerance '" + c.vertexTolerance + "' is not a distance or a percentage (0.001, 0.1%)");
+            throw retime::Error(
+                ExitCode::Usage, "",
+                "--vertex-tolerance '" + c.vertexTolerance + "' is not a distance or a percentage (0.001, 0.1%)");
         r.vertexTolerance = r.vertexRelative ? value / 100.0 : value;
         r.enabled = true;
     }
@@ -165,7 +182,8 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
     r.compression = c.compress == "meshopt" ? retime::Compression::Meshopt : retime::Compression::None;
     if (c.noMeasure) {
         if (job.maxErrorDegrees || job.maxVertexError)
-            throw retime::Error(ExitCode::Usage, "", "--no-measure leaves --max-error and --max-vertex-error nothing to check");
+            throw retime::Error(ExitCode::Usage, "",
+                                "--no-measure leaves --max-error and --max-vertex-error nothing to check");
         job.measure = false;
     }
     job.maxKeys = c.maxKeys;
@@ -177,7 +195,8 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
 bool fromStdin(const CommonOptions& c) { return c.inputs.size() == 1 && c.inputs[0] == "-"; }
 
 // Options that make no sense together, or would be silently ignored, are refused; then the files.
-std::vector<retime::BatchItem> planFiles(const CommonOptions& c, retime::JobOptions& job, const std::optional<retime::Shard>& shard) {
+std::vector<retime::BatchItem> planFiles(const CommonOptions& c, retime::JobOptions& job,
+                                         const std::optional<retime::Shard>& shard) {
     std::vector<fs::path> inputs(c.inputs.begin(), c.inputs.end());
     std::optional<fs::path> output;
     if (!c.output.empty()) output = fs::path(c.output);
@@ -186,7 +205,8 @@ std::vector<retime::BatchItem> planFiles(const CommonOptions& c, retime::JobOpti
     if (c.format == "gltf") format = retime::FileFormat::Gltf;
     if (!c.report.empty() && c.report != "-" && !c.inPlace)
         for (const fs::path& in : inputs)
-            if (retime::samePath(in, c.report)) throw retime::Error(ExitCode::Usage, c.report, "the report would overwrite an input");
+            if (retime::samePath(in, c.report))
+                throw retime::Error(ExitCode::Usage, c.report, "the report would overwrite an input");
     const bool toStdout = c.output == "-";
     bool directoryOutput = inputs.size() > 1;
     for (const fs::path& in : inputs) {
@@ -198,16 +218,22 @@ std::vector<retime::BatchItem> planFiles(const CommonOptions& c, retime::JobOpti
         const bool trailingSlash = c.output.back() == '/';
         if (trailingSlash || fs::is_directory(*output, ec)) directoryOutput = true;
         if (inputs.size() > 1 && retime::formatOf(*output) && !fs::is_directory(*output, ec))
-            throw retime::Error(ExitCode::Usage, c.output, "with several inputs -o names a folder, not a " + output->extension().string() + " file");
+            throw retime::Error(
+                ExitCode::Usage, c.output,
+                "with several inputs -o names a folder, not a " + output->extension().string() + " file");
         if (trailingSlash) output = fs::path(c.output) / "";
     }
-    if (toStdout && c.report == "-") throw retime::Error(ExitCode::Usage, "", "-o - and --report - cannot both use standard output");
+    if (toStdout && c.report == "-")
+        throw retime::Error(ExitCode::Usage, "", "-o - and --report - cannot both use standard output");
     if (toStdout) job.outputFormat = c.format == "gltf" ? retime::FileFormat::Gltf : retime::FileFormat::Glb;
     if (!c.format.empty() && !directoryOutput && !c.inPlace && !toStdout)
         throw retime::Error(ExitCode::Usage, "",
-                            "--format chooses the format of files written into a folder; for one file, give -o the extension (.gltf or .glb)");
+                            "--format chooses the format of files written into a folder; for one file, give -o the "
+                            "extension (.gltf or .glb)");
     if ((c.reportPreview || !c.reportAs.empty()) && c.reportHtml.empty())
-        throw retime::Error(ExitCode::Usage, "", std::string(c.reportPreview ? "--preview" : "--report-as") + " shapes the --report-html page; give --report-html FILE");
+        throw retime::Error(ExitCode::Usage, "",
+                            std::string(c.reportPreview ? "--preview" : "--report-as") +
+                                " shapes the --report-html page; give --report-html FILE");
     if (!c.reportAs.empty() && c.reportAs != "angle") {
         auto f = retime::parseRepresentation(c.reportAs);
         if (!f || f->representation != retime::Representation::Euler)
@@ -215,10 +241,12 @@ std::vector<retime::BatchItem> planFiles(const CommonOptions& c, retime::JobOpti
     }
     std::vector<retime::BatchItem> items = retime::planBatch(inputs, output, c.inPlace, format);
     if (shard) {
-        if (toStdout || fromStdin(c)) throw retime::Error(ExitCode::Usage, "", "--shard splits a list of files, not a stream");
+        if (toStdout || fromStdin(c))
+            throw retime::Error(ExitCode::Usage, "", "--shard splits a list of files, not a stream");
         items = retime::shardOf(items, shard->index, shard->count);
     }
-    if (c.skipUnchanged && c.manifest.empty()) throw retime::Error(ExitCode::Usage, "", "--skip-unchanged needs --manifest FILE (the previous run's record)");
+    if (c.skipUnchanged && c.manifest.empty())
+        throw retime::Error(ExitCode::Usage, "", "--skip-unchanged needs --manifest FILE (the previous run's record)");
     if (!c.manifest.empty() && (toStdout || fromStdin(c)))
         throw retime::Error(ExitCode::Usage, "", "--manifest records files, not standard input or output");
     return items;
@@ -236,7 +264,8 @@ struct ManifestView {
 ManifestView viewOfManifest(const CommonOptions& c, const std::string& command, const retime::JobOptions& job,
                             const std::vector<retime::BatchItem>& items) {
     ManifestView m;
-    m.options = {{"tool", std::string("gltf-retime ") + RETIME_VERSION}, {"command", command}, {"options", retime::jobKey(job)}};
+    m.options = {
+        {"tool", std::string("gltf-retime ") + RETIME_VERSION}, {"command", command}, {"options", retime::jobKey(job)}};
     m.inputHashes.resize(items.size());
     m.unchanged.assign(items.size(), false);
     if (c.manifest.empty()) return m;
@@ -245,13 +274,15 @@ ManifestView viewOfManifest(const CommonOptions& c, const std::string& command, 
         m.inputHashes[i] = retime::inputHash(items[i].input, job.read).value_or("");
         auto it = m.previous.find(items[i].input.string());
         m.unchanged[i] = it != m.previous.end() && !m.inputHashes[i].empty() && !it->second.outputs.empty() &&
-                         it->second.outputs[0].first == items[i].output.string() && retime::unchanged(it->second, m.inputHashes[i], m.options);
+                         it->second.outputs[0].first == items[i].output.string() &&
+                         retime::unchanged(it->second, m.inputHashes[i], m.options);
     }
     return m;
 }
 
 // The batch, less the unchanged files, with a progress bar on a terminal; results in input order.
-std::vector<retime::ItemResult> runItems(const CommonOptions& c, const retime::JobOptions& job, const std::vector<retime::BatchItem>& items,
+std::vector<retime::ItemResult> runItems(const CommonOptions& c, const retime::JobOptions& job,
+                                         const std::vector<retime::BatchItem>& items,
                                          const std::vector<bool>& unchanged) {
     std::vector<retime::BatchItem> work;
     for (std::size_t i = 0; i < items.size(); ++i)
@@ -315,9 +346,12 @@ Outcome collect(const CommonOptions& c, const retime::JobOptions& job, const std
         out.files.push_back(std::move(f));
     }
     if (!c.quiet && (items.size() > 1 || same))
-        std::fprintf(stderr, "%zu of %zu files written, %zu failed%s%s\n", written, items.size(), failed,
-                     same ? (", " + std::to_string(same) + " unchanged since the manifest").c_str() : "",
-                     skipped ? (", " + std::to_string(skipped) + " skipped after the first failure (--keep-going goes on)").c_str() : "");
+        std::fprintf(
+            stderr, "%zu of %zu files written, %zu failed%s%s\n", written, items.size(), failed,
+            same ? (", " + std::to_string(same) + " unchanged since the manifest").c_str() : "",
+            skipped
+                ? (", " + std::to_string(skipped) + " skipped after the first failure (--keep-going goes on)").c_str()
+                : "");
     return out;
 }
 
@@ -335,13 +369,14 @@ void writeRecord(const std::string& path, const char* what, int& exitCode, F&& w
 
 // The page is written whenever a file got as far as being measured, a gate failure included.
 void writeReportPage(const CommonOptions& c, const std::string& command, const retime::JobOptions& job,
-                     const std::vector<retime::BatchItem>& items, const std::vector<retime::ItemResult>& results, int& exitCode) {
+                     const std::vector<retime::BatchItem>& items, const std::vector<retime::ItemResult>& results,
+                     int& exitCode) {
     std::vector<retime::ReportPageFile> pageFiles;
     bool measured = false;
     for (std::size_t i = 0; i < results.size(); ++i) {
         const retime::ItemResult& r = results[i];
-        pageFiles.push_back({items[i].input, items[i].output, r.report ? &*r.report : nullptr, r.error ? r.error->what() : "",
-                             r.error && r.error->code == ExitCode::ErrorGate});
+        pageFiles.push_back({items[i].input, items[i].output, r.report ? &*r.report : nullptr,
+                             r.error ? r.error->what() : "", r.error && r.error->code == ExitCode::ErrorGate});
         measured = measured || r.report;
     }
     if (!measured) return;
@@ -352,7 +387,8 @@ void writeReportPage(const CommonOptions& c, const std::string& command, const r
         po.job = &job;
         po.preview = c.reportPreview;
         if (c.reportAs == "angle") po.rotationAngle = true;
-        else if (!c.reportAs.empty()) po.rotations = *retime::parseRepresentation(c.reportAs);  // checked before the run
+        else if (!c.reportAs.empty())
+            po.rotations = *retime::parseRepresentation(c.reportAs);  // checked before the run
         const std::string page = retime::reportPage(pageFiles, po);
         retime::writeFileAtomically(c.reportHtml, page.data(), page.size());
     });
@@ -375,10 +411,14 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
         retime::Json options = retime::jobKey(job);
         if (shard && shard->source.empty()) options["shard"] = c.shard;
         if (shard && !shard->source.empty())
-            options["shard"] = std::to_string(shard->index) + "/" + std::to_string(shard->count), options["shardFrom"] = shard->source;
-        const std::string text = retime::dumpJson(retime::runReportJson({RETIME_VERSION, command, options}, out.files), 2) + "\n";
+            options["shard"] = std::to_string(shard->index) + "/" + std::to_string(shard->count),
+            options["shardFrom"] = shard->source;
+        const std::string text =
+            retime::dumpJson(retime::runReportJson({RETIME_VERSION, command, options}, out.files), 2) + "\n";
         if (c.report == "-") std::cout << text;
-        else writeRecord(c.report, "report", out.exitCode, [&] { retime::writeFileAtomically(c.report, text.data(), text.size()); });
+        else
+            writeRecord(c.report, "report", out.exitCode,
+                        [&] { retime::writeFileAtomically(c.report, text.data(), text.size()); });
     }
     return out.exitCode;
 }

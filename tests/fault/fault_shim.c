@@ -89,7 +89,8 @@ int openat(int dir, const char* path, int flags, ...) {
     }
     const char* target = getenv("RETIME_FAULT_SYMLINK_TEMP");
     size_t n = strlen(path);
-    if (target && *target && (flags & O_CREAT) && n > 4 && strcmp(path + n - 4, ".tmp") == 0 && !atomic_exchange(&planted, 1))
+    if (target && *target && (flags & O_CREAT) && n > 4 && strcmp(path + n - 4, ".tmp") == 0 &&
+        !atomic_exchange(&planted, 1))
         symlinkat(target, dir, path);
     return real(dir, path, flags, mode);
 }
@@ -127,7 +128,7 @@ static size_t shortWriteLimit(int fd) {
 
 ssize_t write(int fd, const void* buf, size_t size) {
     static ssize_t (*real)(int, const void*, size_t);
-    if (!real) real = (ssize_t (*)(int, const void*, size_t))dlsym(RTLD_NEXT, "write");
+    if (!real) real = (ssize_t(*)(int, const void*, size_t))dlsym(RTLD_NEXT, "write");
     if (fd > 2 && writeFault(fd, size)) {
         errno = ENOSPC;
         return -1;
@@ -139,7 +140,7 @@ ssize_t write(int fd, const void* buf, size_t size) {
 
 ssize_t writev(int fd, const struct iovec* iov, int count) {
     static ssize_t (*real)(int, const struct iovec*, int);
-    if (!real) real = (ssize_t (*)(int, const struct iovec*, int))dlsym(RTLD_NEXT, "writev");
+    if (!real) real = (ssize_t(*)(int, const struct iovec*, int))dlsym(RTLD_NEXT, "writev");
     size_t size = 0;
     for (int i = 0; i < count; ++i) size += iov[i].iov_len;
     if (fd > 2 && writeFault(fd, size)) {
@@ -177,17 +178,18 @@ static void truncateOnce(int fd, const char* name) {
 
 ssize_t read(int fd, void* buf, size_t size) {
     static ssize_t (*real)(int, void*, size_t);
-    if (!real) real = (ssize_t (*)(int, void*, size_t))dlsym(RTLD_NEXT, "read");
+    if (!real) real = (ssize_t(*)(int, void*, size_t))dlsym(RTLD_NEXT, "read");
     truncateOnce(fd, "RETIME_FAULT_TRUNCATE_ON_READ");
     return real(fd, buf, size);
 }
 
 ssize_t pread64(int fd, void* buf, size_t size, off_t offset) {
     static ssize_t (*real)(int, void*, size_t, off_t);
-    if (!real) real = (ssize_t (*)(int, void*, size_t, off_t))dlsym(RTLD_NEXT, "pread64");
+    if (!real) real = (ssize_t(*)(int, void*, size_t, off_t))dlsym(RTLD_NEXT, "pread64");
     static atomic_long preads;
     const char* text = getenv("RETIME_FAULT_TRUNCATE_ON_PREAD");
-    if (text && *text && fd > 2 && fdPathContains(fd, text) && atomic_fetch_add(&preads, 1) + 1 >= envLong("RETIME_FAULT_PREAD_NUMBER", 1))
+    if (text && *text && fd > 2 && fdPathContains(fd, text) &&
+        atomic_fetch_add(&preads, 1) + 1 >= envLong("RETIME_FAULT_PREAD_NUMBER", 1))
         truncateOnce(fd, "RETIME_FAULT_TRUNCATE_ON_PREAD");
     return real(fd, buf, size, offset);
 }

@@ -38,8 +38,8 @@ TEST(Batch, DirectoriesAreMirroredAndEveryOutputValidates) {
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(r.err.find('\r'), std::string::npos);  // not a terminal: no progress bar
     EXPECT_NE(r.err.find("4 of 4 files written"), std::string::npos) << r.err;
-    std::vector<fs::path> outs = {dir / "out/sub/arm.gltf", dir / "out/sub/deeper/draco_arm.glb", dir / "out/multi_clip.glb",
-                                  dir / "out/pointer.gltf"};
+    std::vector<fs::path> outs = {dir / "out/sub/arm.gltf", dir / "out/sub/deeper/draco_arm.glb",
+                                  dir / "out/multi_clip.glb", dir / "out/pointer.gltf"};
     for (const fs::path& p : outs) EXPECT_TRUE(fs::exists(p)) << p;
     EXPECT_TRUE(fs::exists(dir / "out/sub/arm_albedo.png"));  // image copied beside the .gltf
     EXPECT_FALSE(fs::exists(dir / "out/notes.txt"));
@@ -65,7 +65,8 @@ TEST(Batch, OutputsAreIdenticalWhateverTheJobCount) {
     for (const char* jobs : {"1", "2", "2", "1"}) {
         fs::path out = dir / ("out" + std::to_string(results.size()));
         fs::path rep = dir / ("report" + std::to_string(results.size()) + ".json");
-        ToolRun r = runTool({"resample", in.string(), "-o", out.string(), "--fps", "24", "-j", jobs, "--report", rep.string()});
+        ToolRun r =
+            runTool({"resample", in.string(), "-o", out.string(), "--fps", "24", "-j", jobs, "--report", rep.string()});
         ASSERT_EQ(r.exitCode, 0) << r.err;
         results.push_back(filesUnder(out));
         Json j = Json::parse(std::ifstream(rep));
@@ -79,7 +80,9 @@ TEST(Batch, OutputsAreIdenticalWhateverTheJobCount) {
     EXPECT_EQ(results[0].size(), 7u);  // 4 models + 2 .bin + 1 image
     std::string report;
     EXPECT_TRUE(validate({dir / "out0/sub/arm.gltf", dir / "out0/sub/deeper/draco_arm.glb", dir / "out0/multi_clip.glb",
-                          dir / "out0/pointer.gltf"}, &report)) << report;
+                          dir / "out0/pointer.gltf"},
+                         &report))
+        << report;
 }
 
 TEST(Batch, KeepGoingAndStopOnFirstFailure) {
@@ -87,11 +90,12 @@ TEST(Batch, KeepGoingAndStopOnFirstFailure) {
     fs::path in = makeTree(dir / "in");
     std::ofstream(in / "a_broken.glb") << "glTF but not really";  // sorts first
     fs::path rep = dir / "report.json";
-    ToolRun r = runTool({"resample", in.string(), "-o", (dir / "kept").string(), "--fps", "30", "--keep-going", "-j", "2",
-                         "--report", rep.string()});
+    ToolRun r = runTool({"resample", in.string(), "-o", (dir / "kept").string(), "--fps", "30", "--keep-going", "-j",
+                         "2", "--report", rep.string()});
     EXPECT_EQ(r.exitCode, 4);
     std::size_t errorLines = 0;
-    for (std::size_t at = r.err.find("error:"); at != std::string::npos; at = r.err.find("error:", at + 1)) ++errorLines;
+    for (std::size_t at = r.err.find("error:"); at != std::string::npos; at = r.err.find("error:", at + 1))
+        ++errorLines;
     EXPECT_EQ(errorLines, 1u) << r.err;  // one error line; the summaries stay with --report
     EXPECT_NE(r.err.find("written, 1 failed"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("a_broken.glb"), std::string::npos);
@@ -105,10 +109,13 @@ TEST(Batch, KeepGoingAndStopOnFirstFailure) {
     for (std::size_t i = 1; i < 5; ++i) EXPECT_EQ(j["files"][i]["status"], "written") << i;
     std::string validation;
     EXPECT_TRUE(validate({dir / "kept/sub/arm.gltf", dir / "kept/sub/deeper/draco_arm.glb", dir / "kept/multi_clip.glb",
-                          dir / "kept/pointer.gltf"}, &validation)) << validation;
+                          dir / "kept/pointer.gltf"},
+                         &validation))
+        << validation;
 
     // Without --keep-going (one job, so the order is fixed) the failure stops the rest.
-    r = runTool({"resample", in.string(), "-o", (dir / "stopped").string(), "--fps", "30", "-j", "1", "--report", rep.string()});
+    r = runTool({"resample", in.string(), "-o", (dir / "stopped").string(), "--fps", "30", "-j", "1", "--report",
+                 rep.string()});
     EXPECT_EQ(r.exitCode, 4);
     EXPECT_FALSE(fs::exists(dir / "stopped/multi_clip.glb"));
     j = Json::parse(std::ifstream(rep));
@@ -132,7 +139,8 @@ TEST(Batch, InPlaceRewritesEveryInput) {
     EXPECT_EQ(before["sub/arm.bin"], after["sub/arm.bin"]);
     EXPECT_EQ(before["pointer.bin"], after["pointer.bin"]);
     std::string report;
-    EXPECT_TRUE(validate({in / "multi_clip.glb", in / "sub/arm.gltf", in / "sub/deeper/draco_arm.glb", in / "pointer.gltf"}, &report))
+    EXPECT_TRUE(validate(
+        {in / "multi_clip.glb", in / "sub/arm.gltf", in / "sub/deeper/draco_arm.glb", in / "pointer.gltf"}, &report))
         << report;
     // Rewritten again, each .gltf's buffer from the first run (the tool's own, named by nothing now) goes.
     const fs::path firstBuffer = bufferFileOf(in / "sub/arm.gltf");
@@ -146,7 +154,8 @@ TEST(Batch, InPlaceRewritesEveryInput) {
 TEST(Batch, OneFileIntoAnExistingDirectory) {
     fs::path dir = freshDir("batch-onefile");
     fs::create_directories(dir / "out");
-    ToolRun r = runTool({"convert", (samplesDir() / "multi_clip.glb").string(), "-o", (dir / "out").string(), "--format", "gltf", "-q"});
+    ToolRun r = runTool({"convert", (samplesDir() / "multi_clip.glb").string(), "-o", (dir / "out").string(),
+                         "--format", "gltf", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(fs::exists(dir / "out/multi_clip.gltf"));
     EXPECT_TRUE(fs::exists(bufferFileOf(dir / "out/multi_clip.gltf")));
@@ -161,7 +170,8 @@ TEST(Batch, CollidingOutputsAndFileOutputAreRefused) {
     fs::create_directories(dir / "b");
     fs::copy_file(samplesDir() / "multi_clip.glb", dir / "a/m.glb");
     fs::copy_file(samplesDir() / "multi_clip.glb", dir / "b/m.glb");
-    ToolRun r = runTool({"convert", (dir / "a/m.glb").string(), (dir / "b/m.glb").string(), "-o", (dir / "out").string()});
+    ToolRun r =
+        runTool({"convert", (dir / "a/m.glb").string(), (dir / "b/m.glb").string(), "-o", (dir / "out").string()});
     EXPECT_EQ(r.exitCode, 2) << r.err;
     EXPECT_FALSE(fs::exists(dir / "out"));
     std::ofstream(dir / "file.glb") << "x";
@@ -174,8 +184,8 @@ TEST(Batch, ProgressBarOnlyOnATerminal) {
     fs::path dir = freshDir("batch-tty");
     fs::path in = makeTree(dir / "in");
     fs::path log = dir / "tty.log";
-    std::string cmd = "script -qec \"'" + toolPath().string() + "' resample '" + in.string() + "' -o '" + (dir / "out").string() +
-                      "' --fps 30 -j 1\" '" + log.string() + "' </dev/null >/dev/null 2>&1";
+    std::string cmd = "script -qec \"'" + toolPath().string() + "' resample '" + in.string() + "' -o '" +
+                      (dir / "out").string() + "' --fps 30 -j 1\" '" + log.string() + "' </dev/null >/dev/null 2>&1";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
     std::string text;
     {
@@ -193,7 +203,9 @@ TEST(Batch, ProgressBarOnlyOnATerminal) {
     EXPECT_EQ(q.find("ETA"), std::string::npos) << q;
     std::string report;
     EXPECT_TRUE(validate({dir / "out/multi_clip.glb", dir / "out/sub/arm.gltf", dir / "out2/pointer.gltf",
-                          dir / "out2/sub/deeper/draco_arm.glb"}, &report)) << report;
+                          dir / "out2/sub/deeper/draco_arm.glb"},
+                         &report))
+        << report;
 }
 
 }  // namespace

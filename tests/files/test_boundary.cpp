@@ -97,19 +97,25 @@ TEST(Boundary, UrisOutsideTheInputsFolderAreNeverRead) {
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.name);
-        const fs::path input = craftArm(in, [&](Json& j) {
-            if (c.buffer) j["buffers"][0]["uri"] = c.uri, j["buffers"][0]["byteLength"] = 16, j.erase("animations"), j.erase("skins"),
-                          j.erase("meshes"), j.erase("accessors"), j.erase("bufferViews"), j["nodes"] = Json::array({Json::object()}),
-                          j["scenes"][0]["nodes"] = {0};
-            else j["images"][0]["uri"] = c.uri;
-        }, c.name + ".gltf");
+        const fs::path input = craftArm(
+            in,
+            [&](Json& j) {
+                if (c.buffer)
+                    j["buffers"][0]["uri"] = c.uri, j["buffers"][0]["byteLength"] = 16, j.erase("animations"),
+                    j.erase("skins"), j.erase("meshes"), j.erase("accessors"), j.erase("bufferViews"),
+                    j["nodes"] = Json::array({Json::object()}), j["scenes"][0]["nodes"] = {0};
+                else j["images"][0]["uri"] = c.uri;
+            },
+            c.name + ".gltf");
         for (const std::string& out : {std::string("x.glb"), std::string("x.gltf")}) {
             const fs::path output = dir / "out" / c.name / out;
-            ToolRun r = runTool({"resample", input.string(), "-o", output.string(), "--fps", "24", "--embed-resources"});
+            ToolRun r =
+                runTool({"resample", input.string(), "-o", output.string(), "--fps", "24", "--embed-resources"});
             EXPECT_EQ(r.exitCode, 4) << r.err;
             EXPECT_TRUE(oneLine(r.err)) << r.err;
             EXPECT_TRUE(contains(r.err, c.uri)) << r.err;
-            EXPECT_TRUE(contains(r.err, "outside the folders this run may read (" + fs::canonical(in).string())) << r.err;
+            EXPECT_TRUE(contains(r.err, "outside the folders this run may read (" + fs::canonical(in).string()))
+                << r.err;
             EXPECT_FALSE(fs::exists(output));
         }
         // inspect answers: a buffer is read at load, and the refusal is listed among the problems (images are
@@ -120,10 +126,12 @@ TEST(Boundary, UrisOutsideTheInputsFolderAreNeverRead) {
     }
     EXPECT_TRUE(victim.untouched());
     // The same image read is allowed once a root covers it, which shows the refusal was the boundary.
-    const fs::path input = craftArm(in, [&](Json& j) { j["images"][0]["uri"] = "../../../victim/victim.txt"; }, "allowed.gltf");
+    const fs::path input = craftArm(
+        in, [&](Json& j) { j["images"][0]["uri"] = "../../../victim/victim.txt"; }, "allowed.gltf");
     ToolRun r = runTool({"resample", input.string(), "-o", (dir / "allowed.glb").string(), "--fps", "24"});
     EXPECT_EQ(r.exitCode, 4) << r.err;
-    r = runTool({"resample", input.string(), "-o", (dir / "allowed.glb").string(), "--fps", "24", "--allow-root", victim.dir.string()});
+    r = runTool({"resample", input.string(), "-o", (dir / "allowed.glb").string(), "--fps", "24", "--allow-root",
+                 victim.dir.string()});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(contains(slurp(dir / "allowed.glb"), "the victim's own bytes"));
     EXPECT_TRUE(victim.untouched());
@@ -141,18 +149,22 @@ TEST(Boundary, SymlinksInsideTheFolderCannotLeadOut) {
         SCOPED_TRACE("RETIME_RESOLVE_FALLBACK=" + fallback);
         const std::vector<std::string> env = {"RETIME_RESOLVE_FALLBACK=" + fallback};
         for (const std::string uri : {"link.png", "textures/deep.png"}) {
-            const fs::path input = craftArm(in, [&](Json& j) { j["images"][0]["uri"] = uri; }, "s.gltf");
+            const fs::path input = craftArm(
+                in, [&](Json& j) { j["images"][0]["uri"] = uri; }, "s.gltf");
             ToolRun r = runTool({"resample", input.string(), "-o", (dir / "o.glb").string(), "--fps", "24"}, env);
             EXPECT_EQ(r.exitCode, 4) << uri << ": " << r.err;
             // With openat2 the kernel knows where the link leads; without it, any link is refused.
-            EXPECT_TRUE(contains(r.err, fallback == "0" ? "leads through a symlink outside the folders this run may read"
-                                                        : "goes through a symlink that cannot be confined")) << r.err;
+            EXPECT_TRUE(contains(r.err, fallback == "0"
+                                            ? "leads through a symlink outside the folders this run may read"
+                                            : "goes through a symlink that cannot be confined"))
+                << r.err;
             EXPECT_FALSE(fs::exists(dir / "o.glb"));
         }
         // A relative link that stays inside the folder is followed where the kernel can confine it
         // (openat2); without openat2, any link on the way is refused. (An absolute link is refused even
         // when it points inside: RESOLVE_BENEATH does not follow absolute links.)
-        const fs::path input = craftArm(in, [&](Json& j) { j["images"][0]["uri"] = "alias.png"; }, "s.gltf");
+        const fs::path input = craftArm(
+            in, [&](Json& j) { j["images"][0]["uri"] = "alias.png"; }, "s.gltf");
         ToolRun r = runTool({"resample", input.string(), "-o", (dir / "o.glb").string(), "--fps", "24"}, env);
         EXPECT_EQ(r.exitCode, fallback == "0" ? 0 : 4) << r.err;
         fs::remove(dir / "o.glb");
@@ -183,9 +195,11 @@ TEST(Boundary, SpecialFilesAreNeverReadAndNeverHang) {
     };
     for (const Case& c : cases) {
         SCOPED_TRACE(c.uri);
-        const fs::path input = craftArm(in, [&](Json& j) { j["images"][0]["uri"] = c.uri; }, "special.gltf");
+        const fs::path input = craftArm(
+            in, [&](Json& j) { j["images"][0]["uri"] = c.uri; }, "special.gltf");
         for (const bool manifest : {false, true}) {
-            std::vector<std::string> args = {"resample", input.string(), "-o", (dir / "out.glb").string(), "--fps", "24"};
+            std::vector<std::string> args = {"resample", input.string(), "-o", (dir / "out.glb").string(), "--fps",
+                                             "24"};
             args.insert(args.end(), c.extra.begin(), c.extra.end());
             if (manifest) args.insert(args.end(), {"--manifest", (dir / "m.jsonl").string()});
             ToolRun r = runToolWithin(20, args);
@@ -195,7 +209,8 @@ TEST(Boundary, SpecialFilesAreNeverReadAndNeverHang) {
         }
     }
     // A FIFO as a buffer: refused at load by every command, before any byte is read; inspect lists it.
-    const fs::path input = craftArm(in, [&](Json& j) { j["buffers"][0]["uri"] = "pipe.png"; }, "fifo_buffer.gltf");
+    const fs::path input = craftArm(
+        in, [&](Json& j) { j["buffers"][0]["uri"] = "pipe.png"; }, "fifo_buffer.gltf");
     const ToolRun facts = runToolWithin(20, {"inspect", input.string()});
     EXPECT_EQ(facts.exitCode, 0) << facts.err;
     EXPECT_TRUE(contains(facts.out, "is a FIFO")) << facts.out;
@@ -216,20 +231,25 @@ TEST(Boundary, OversizedResourcesAreRefusedBeforeTheyAreRead) {
         std::ofstream(in / "huge.png").close();
         fs::resize_file(in / "huge.png", std::uintmax_t(8) << 30);  // sparse: no disk used
     }
-    const fs::path input = craftArm(in, [](Json& j) { j["images"][0]["uri"] = "huge.png"; }, "huge.gltf");
+    const fs::path input = craftArm(
+        in, [](Json& j) { j["images"][0]["uri"] = "huge.png"; }, "huge.gltf");
     ToolRun r = runToolWithin(20, {"resample", input.string(), "-o", (dir / "h.glb").string(), "--fps", "24"});
     EXPECT_EQ(r.exitCode, 4) << r.err;
     EXPECT_TRUE(contains(r.err, "8589934592 bytes, more than the 2147483648 bytes a resource may have")) << r.err;
     fs::remove(in / "huge.png");
     const fs::path arm = in / "arm.gltf";
-    r = runTool({"resample", arm.string(), "-o", (dir / "a.glb").string(), "--fps", "24", "--max-resource-bytes", "1K"});
+    r = runTool(
+        {"resample", arm.string(), "-o", (dir / "a.glb").string(), "--fps", "24", "--max-resource-bytes", "1K"});
     EXPECT_EQ(r.exitCode, 4) << r.err;  // the 13 KB buffer
     EXPECT_TRUE(contains(r.err, "more than the 1024 bytes")) << r.err;
-    r = runTool({"resample", arm.string(), "-o", (dir / "a.glb").string(), "--fps", "24", "--max-resource-bytes", "1M"});
+    r = runTool(
+        {"resample", arm.string(), "-o", (dir / "a.glb").string(), "--fps", "24", "--max-resource-bytes", "1M"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
-    r = runTool({"resample", arm.string(), "-o", (dir / "a.glb").string(), "--fps", "24", "--max-resource-bytes", "lots"});
+    r = runTool(
+        {"resample", arm.string(), "-o", (dir / "a.glb").string(), "--fps", "24", "--max-resource-bytes", "lots"});
     EXPECT_EQ(r.exitCode, 2) << r.err;
-    r = runTool({"resample", arm.string(), "-o", (dir / "a.glb").string(), "--fps", "24", "--allow-root", (dir / "nowhere").string()});
+    r = runTool({"resample", arm.string(), "-o", (dir / "a.glb").string(), "--fps", "24", "--allow-root",
+                 (dir / "nowhere").string()});
     EXPECT_EQ(r.exitCode, 2) << r.err;
 }
 
@@ -286,7 +306,8 @@ TEST(Boundary, CopiedImagesNeverTakeTheRunsOwnNames) {
     const auto before = snapshot(out);
     for (const std::string& uri : {marker, std::string("x.gltf"), std::string("x.0123456789abcdef.bin")}) {
         SCOPED_TRACE(uri);
-        const fs::path input = craftArm(in, [&](Json& j) { j["images"][0]["uri"] = uri; }, "source.gltf");
+        const fs::path input = craftArm(
+            in, [&](Json& j) { j["images"][0]["uri"] = uri; }, "source.gltf");
         ToolRun r = runTool({"resample", input.string(), "-o", (out / "x.gltf").string(), "--fps", "24"});
         EXPECT_EQ(r.exitCode, 4) << r.err;
         EXPECT_TRUE(oneLine(r.err)) << r.err;
@@ -298,9 +319,12 @@ TEST(Boundary, CopiedImagesNeverTakeTheRunsOwnNames) {
 TEST(Boundary, ABatchNeighbourIsNeverOverwrittenByAnImageCopy) {
     const fs::path dir = freshDir("boundary-batch");
     const fs::path in = dir / "in";
-    craftArm(in, [](Json&) {}, "a.gltf");
-    craftArm(in, [](Json& j) { j["images"][0]["uri"] = "a.gltf"; }, "z.gltf");
-    ToolRun r = runTool({"resample", in.string(), "-o", (dir / "out").string(), "--fps", "24", "--keep-going", "-j", "2"});
+    craftArm(
+        in, [](Json&) {}, "a.gltf");
+    craftArm(
+        in, [](Json& j) { j["images"][0]["uri"] = "a.gltf"; }, "z.gltf");
+    ToolRun r =
+        runTool({"resample", in.string(), "-o", (dir / "out").string(), "--fps", "24", "--keep-going", "-j", "2"});
     EXPECT_EQ(r.exitCode, 4) << r.err;
     EXPECT_TRUE(contains(r.err, "z.gltf: images[0] uri 'a.gltf' would be copied to")) << r.err;
     ASSERT_TRUE(fs::exists(dir / "out" / "a.gltf"));
@@ -313,22 +337,25 @@ TEST(Boundary, ABatchNeighbourIsNeverOverwrittenByAnImageCopy) {
 
     // Two inputs from different folders whose same-named images differ: the later one in input order
     // fails before anything of it is written, whatever the job count.
-    craftArm(dir / "one", [](Json&) {}, "walk.gltf");
-    craftArm(dir / "two", [](Json&) {}, "run.gltf");
+    craftArm(
+        dir / "one", [](Json&) {}, "walk.gltf");
+    craftArm(
+        dir / "two", [](Json&) {}, "run.gltf");
     writeText(dir / "two" / "arm_albedo.png", "another image\n");
     for (const char* jobs : {"1", "2"}) {
         fs::remove_all(dir / "flat");
-        r = runTool({"resample", (dir / "one" / "walk.gltf").string(), (dir / "two" / "run.gltf").string(), "-o", (dir / "flat").string(),
-                     "--fps", "24", "--keep-going", "-j", jobs});
+        r = runTool({"resample", (dir / "one" / "walk.gltf").string(), (dir / "two" / "run.gltf").string(), "-o",
+                     (dir / "flat").string(), "--fps", "24", "--keep-going", "-j", jobs});
         EXPECT_EQ(r.exitCode, 4) << r.err;
         EXPECT_TRUE(contains(r.err, "run.gltf: images[0] uri 'arm_albedo.png' would be copied to")) << r.err;
         EXPECT_EQ(readBytes(dir / "flat" / "arm_albedo.png"), readBytes(samplesDir() / "arm_albedo.png"));
         EXPECT_FALSE(fs::exists(dir / "flat" / "run.gltf"));
     }
     // The same bytes in both folders are no conflict.
-    fs::copy_file(samplesDir() / "arm_albedo.png", dir / "two" / "arm_albedo.png", fs::copy_options::overwrite_existing);
-    r = runTool({"resample", (dir / "one" / "walk.gltf").string(), (dir / "two" / "run.gltf").string(), "-o", (dir / "flat").string(),
-                 "--fps", "24"});
+    fs::copy_file(samplesDir() / "arm_albedo.png", dir / "two" / "arm_albedo.png",
+                  fs::copy_options::overwrite_existing);
+    r = runTool({"resample", (dir / "one" / "walk.gltf").string(), (dir / "two" / "run.gltf").string(), "-o",
+                 (dir / "flat").string(), "--fps", "24"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
 }
 
@@ -337,10 +364,14 @@ TEST(Boundary, InPlaceNeverDeletesWhatTheInputNames) {
     const fs::path in = dir / "in";
     writeText(in / "notes.txt", "0123456789abcdef the user's notes\n");
     fs::copy_file(samplesDir() / "multi_clip.glb", in / "other.glb");
-    const fs::path input = craftArm(in, [](Json& j) {
-        // Buffers nothing reads, naming the user's files and the .gltf itself.
-        for (const char* uri : {"notes.txt", "other.glb", "a.gltf"}) j["buffers"].push_back({{"uri", uri}, {"byteLength", 16}});
-    }, "a.gltf");
+    const fs::path input = craftArm(
+        in,
+        [](Json& j) {
+            // Buffers nothing reads, naming the user's files and the .gltf itself.
+            for (const char* uri : {"notes.txt", "other.glb", "a.gltf"})
+                j["buffers"].push_back({{"uri", uri}, {"byteLength", 16}});
+        },
+        "a.gltf");
     const auto notes = readBytes(in / "notes.txt"), other = readBytes(in / "other.glb");
     for (int run = 0; run < 2; ++run) {
         ToolRun r = runTool({"resample", input.string(), "--in-place", "--fps", run ? "12" : "24", "-q"});
@@ -358,19 +389,23 @@ TEST(Boundary, InPlaceNeverDeletesWhatTheInputNames) {
 TEST(Boundary, StaleMarkersOnlyEverRemoveTheToolsOwnBuffers) {
     const fs::path dir = freshDir("boundary-marker");
     const fs::path out = dir / "out";
-    ASSERT_EQ(runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (out / "orphan.gltf").string(), "--fps", "30", "-q"}).exitCode, 0);
+    ASSERT_EQ(runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (out / "orphan.gltf").string(), "--fps",
+                       "30", "-q"})
+                  .exitCode,
+              0);
     const fs::path orphan = bufferFileOf(out / "orphan.gltf");  // a buffer the tool wrote
-    fs::remove(out / "orphan.gltf");                              // now named by nothing
+    fs::remove(out / "orphan.gltf");                            // now named by nothing
     fs::remove(out / "arm_albedo.png");
     writeText(out / "notes.txt", "mine\n");
     writeText(out / "fake.0123456789abcdef.bin", "named like a tool buffer, but not its content\n");
     fs::copy_file(samplesDir() / "multi_clip.glb", out / "other.glb");
     // A marker of a process that no longer runs (pid 999999999 cannot exist), as a kill would leave one.
     const std::string marker = ".x.gltf.gltf-retime-999999999-00000000000000aa.tmp";
-    writeText(out / marker, "gltf-retime pending removals\nnotes.txt\nother.glb\nfake.0123456789abcdef.bin\n" + orphan.filename().string() +
-                                "\n../victim.txt\n");
+    writeText(out / marker, "gltf-retime pending removals\nnotes.txt\nother.glb\nfake.0123456789abcdef.bin\n" +
+                                orphan.filename().string() + "\n../victim.txt\n");
     writeText(dir / "victim.txt", "outside\n");
-    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (out / "x.glb").string(), "--fps", "24", "-q"});
+    ToolRun r = runTool(
+        {"resample", (samplesDir() / "arm.gltf").string(), "-o", (out / "x.glb").string(), "--fps", "24", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(fs::exists(out / "notes.txt"));
     EXPECT_TRUE(fs::exists(out / "other.glb"));
@@ -385,7 +420,8 @@ TEST(Boundary, TemporariesAreNeverOpenedThroughAPlantedSymlink) {
     Sentinel victim(dir / "victim");
     // The shim plants a symlink to the victim under the very name of the first temporary, as if the
     // name had been guessed: O_EXCL|O_NOFOLLOW refuses it and a fresh random name is drawn.
-    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out" / "out.glb").string(), "--fps", "24", "-q"},
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out" / "out.glb").string(),
+                         "--fps", "24", "-q"},
                         {faultShim(), "RETIME_FAULT_SYMLINK_TEMP=" + victim.file().string()});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(victim.untouched());
@@ -404,9 +440,13 @@ TEST(Boundary, DeeplyNestedJsonIsRefusedByEveryCommand) {
     writeText(dir / "deep.gltf", text);
     for (const char* f : {"arm.bin", "arm_albedo.png"}) fs::copy_file(samplesDir() / f, dir / f);
     const std::string in = (dir / "deep.gltf").string();
-    for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
-             {"inspect", in}, {"inspect", in, "--json"}, {"resample", in, "-o", (dir / "o.glb").string(), "--fps", "24"},
-             {"convert", in, "-o", (dir / "o.gltf").string()}, {"tracks", "export", in}, {"plot", in, "-o", (dir / "p.svg").string()}}) {
+    for (const std::vector<std::string>& args :
+         std::vector<std::vector<std::string>>{{"inspect", in},
+                                               {"inspect", in, "--json"},
+                                               {"resample", in, "-o", (dir / "o.glb").string(), "--fps", "24"},
+                                               {"convert", in, "-o", (dir / "o.gltf").string()},
+                                               {"tracks", "export", in},
+                                               {"plot", in, "-o", (dir / "p.svg").string()}}) {
         ToolRun r = runTool(args);
         EXPECT_EQ(r.exitCode, 4) << args[0] << ": " << r.err;
         EXPECT_TRUE(contains(r.err, "JSON nested deeper than 512 levels")) << r.err;
@@ -415,15 +455,17 @@ TEST(Boundary, DeeplyNestedJsonIsRefusedByEveryCommand) {
     text = slurp(samplesDir() / "arm.gltf");
     text = text.substr(0, text.rfind('}')) + ", \"extras\": " + std::string(511, '[') + std::string(511, ']') + "}";
     writeText(dir / "ok.gltf", text);
-    EXPECT_EQ(runTool({"resample", (dir / "ok.gltf").string(), "-o", (dir / "ok.glb").string(), "--fps", "24"}).exitCode, 0);
+    EXPECT_EQ(
+        runTool({"resample", (dir / "ok.gltf").string(), "-o", (dir / "ok.glb").string(), "--fps", "24"}).exitCode, 0);
 }
 
 TEST(Boundary, InPlaceWithSkipUnchangedAppliesOnce) {
     const fs::path dir = freshDir("boundary-idempotent");
     const fs::path input = craftArm(dir / "in", [](Json&) {});
     const double before = retime::readAsset(input).clips.at(0).tracks.at(0).endTime();
-    const std::vector<std::string> args = {"resample", input.string(), "--in-place", "--manifest", (dir / "m.jsonl").string(),
-                                           "--skip-unchanged", "--speed", "2"};
+    const std::vector<std::string> args = {
+        "resample",         input.string(), "--in-place", "--manifest", (dir / "m.jsonl").string(),
+        "--skip-unchanged", "--speed",      "2"};
     for (int run = 0; run < 3; ++run) {
         ToolRun r = runTool(args);
         ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -441,7 +483,9 @@ TEST(Boundary, FailedWritesToStandardOutputAreExit5) {
     const std::string arm = (samplesDir() / "arm.gltf").string();
     const fs::path dir = freshDir("boundary-stdout");
     for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
-             {"tracks", "export", arm, "-o", "-"}, {"inspect", arm}, {"inspect", arm, "--json"},
+             {"tracks", "export", arm, "-o", "-"},
+             {"inspect", arm},
+             {"inspect", arm, "--json"},
              {"resample", arm, "-o", (dir / "a.glb").string(), "--fps", "24", "--report", "-"},
              {"resample", arm, "-o", "-", "--fps", "24"}}) {
         ToolRun r = runToolWithin(30, args, {}, "/dev/full");
@@ -453,10 +497,20 @@ TEST(Boundary, FailedWritesToStandardOutputAreExit5) {
 TEST(Boundary, FileNamesThatAreNotUtf8SurviveReportsAndManifests) {
     const fs::path dir = freshDir("boundary-utf8");
     const std::string name = std::string("caf\xE9-") + "\xEF\xB7\x98" + ".gltf";  // Latin-1 e-acute and a noncharacter
-    const fs::path input = craftArm(dir / "in", [](Json&) {}, name);
+    const fs::path input = craftArm(
+        dir / "in", [](Json&) {}, name);
     const fs::path report = dir / "r.json", manifest = dir / "m.jsonl";
-    const std::vector<std::string> args = {"resample", input.string(), "-o", (dir / "out" / "x.glb").string(), "--fps", "24",
-                                           "--report", report.string(), "--manifest", manifest.string(), "--skip-unchanged"};
+    const std::vector<std::string> args = {"resample",
+                                           input.string(),
+                                           "-o",
+                                           (dir / "out" / "x.glb").string(),
+                                           "--fps",
+                                           "24",
+                                           "--report",
+                                           report.string(),
+                                           "--manifest",
+                                           manifest.string(),
+                                           "--skip-unchanged"};
     ToolRun r = runTool(args);
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const std::string text = slurp(report);
@@ -492,9 +546,11 @@ std::string terminalHazard(const std::string& text) {
             if ((b(i + k) & 0xC0) != 0x80) return "invalid UTF-8" + at;
             cp = cp << 6 | (b(i + k) & 0x3F);
         }
-        if ((n == 3 && (cp < 0x800 || (cp >= 0xD800 && cp <= 0xDFFF))) || (n == 4 && (cp < 0x10000 || cp > 0x10FFFF))) return "invalid UTF-8" + at;
+        if ((n == 3 && (cp < 0x800 || (cp >= 0xD800 && cp <= 0xDFFF))) || (n == 4 && (cp < 0x10000 || cp > 0x10FFFF)))
+            return "invalid UTF-8" + at;
         if (cp <= 0x9F) return "C1 control" + at;
-        if (cp == 0x2028 || cp == 0x2029 || (cp >= 0x202A && cp <= 0x202E) || (cp >= 0x2066 && cp <= 0x2069)) return "line separator or bidi control" + at;
+        if (cp == 0x2028 || cp == 0x2029 || (cp >= 0x202A && cp <= 0x202E) || (cp >= 0x2066 && cp <= 0x2069))
+            return "line separator or bidi control" + at;
         i += n;
     }
     return "";
@@ -515,17 +571,26 @@ std::size_t linesStartingWith(const std::string& text, const std::string& forged
 const std::string kForgedWrote = "  wrote out/hero.glb";
 const std::string kForgedTotal = "1 of 1 files written, 0 failed";
 const std::string kHostileAnimation = "twist\x1b]0;pwned\x07\x1b[31m\n" + kForgedWrote + "\n" + kForgedTotal;
-const std::vector<std::string> kHostileNodes = {"arm\x1b[2K\x1b[1Gmesh", "shoulder\r" + kForgedWrote, "elbow\xC2\x9B" "31m\x7F",
-                                                "wrist\xE2\x80\xAE" "txt.exe", "hand\xE2\x80\xA8" "1 of 1 files written"};
+const std::vector<std::string> kHostileNodes = {"arm\x1b[2K\x1b[1Gmesh", "shoulder\r" + kForgedWrote,
+                                                "elbow\xC2\x9B"
+                                                "31m\x7F",
+                                                "wrist\xE2\x80\xAE"
+                                                "txt.exe",
+                                                "hand\xE2\x80\xA8"
+                                                "1 of 1 files written"};
 const std::string kHostileSkin = "skin\x07\n" + kForgedTotal;
 
-fs::path craftHostileArm(const fs::path& dir, const std::string& fileName, const std::function<void(Json&)>& more = {}) {
-    return craftArm(dir, [&](Json& j) {
-        j["animations"][0]["name"] = kHostileAnimation;
-        for (std::size_t n = 0; n < kHostileNodes.size(); ++n) j["nodes"][n]["name"] = kHostileNodes[n];
-        j["skins"][0]["name"] = kHostileSkin;
-        if (more) more(j);
-    }, fileName);
+fs::path craftHostileArm(const fs::path& dir, const std::string& fileName,
+                         const std::function<void(Json&)>& more = {}) {
+    return craftArm(
+        dir,
+        [&](Json& j) {
+            j["animations"][0]["name"] = kHostileAnimation;
+            for (std::size_t n = 0; n < kHostileNodes.size(); ++n) j["nodes"][n]["name"] = kHostileNodes[n];
+            j["skins"][0]["name"] = kHostileSkin;
+            if (more) more(j);
+        },
+        fileName);
 }
 
 void expectNothingRawReachesTheTerminal(const ToolRun& r, const std::string& what) {
@@ -553,11 +618,15 @@ TEST(Boundary, NamesAndPathsNeverReachTheTerminalRaw) {
         {"inspect --channels", {"inspect", in, "--channels"}, 0},
         {"the summary", {"resample", in, "--fps", "7", "-o", (out / "a.glb").string()}, 0},
         {"a gate message", {"resample", in, "--fps", "5", "--max-error", "1e-9", "-o", (out / "b.glb").string()}, 3},
-        {"a vertex gate message", {"resample", in, "--fps", "5", "--max-vertex-error", "1e-12", "-o", (out / "c.glb").string()}, 3},
+        {"a vertex gate message",
+         {"resample", in, "--fps", "5", "--max-vertex-error", "1e-12", "-o", (out / "c.glb").string()},
+         3},
         {"no such animation", {"resample", in, "--animation", "nope", "-o", (out / "d.glb").string()}, 2},
         {"no such node (tracks export)", {"tracks", "export", in, "--node", "nope", "-o", (dir / "t.csv").string()}, 2},
         {"tracks export", {"tracks", "export", in, "-o", (dir / "t.csv").string()}, 0},
-        {"tracks import", {"tracks", "import", in, "--from", (dir / "t.csv").string(), "-o", (out / "e.gltf").string()}, 0},
+        {"tracks import",
+         {"tracks", "import", in, "--from", (dir / "t.csv").string(), "-o", (out / "e.gltf").string()},
+         0},
         {"plot, no such node", {"plot", in, "--node", "nope", "-o", (dir / "p.svg").string()}, 2},
     };
     for (const Case& c : cases) {
@@ -569,7 +638,8 @@ TEST(Boundary, NamesAndPathsNeverReachTheTerminalRaw) {
     // The names are still there to read, escaped.
     const ToolRun inspect = runTool({"inspect", in, "--channels"});
     EXPECT_TRUE(contains(inspect.out, "arm\\x1b[2J\\xff.gltf")) << inspect.out;
-    EXPECT_TRUE(contains(inspect.out, "twist\\x1b]0;pwned\\x07\\x1b[31m\\x0a  wrote out/hero.glb\\x0a1 of 1")) << inspect.out;
+    EXPECT_TRUE(contains(inspect.out, "twist\\x1b]0;pwned\\x07\\x1b[31m\\x0a  wrote out/hero.glb\\x0a1 of 1"))
+        << inspect.out;
     EXPECT_TRUE(contains(inspect.out, "elbow\\u{009b}31m\\x7f")) << inspect.out;
     EXPECT_TRUE(contains(inspect.out, "wrist\\u{202e}txt.exe")) << inspect.out;
     EXPECT_TRUE(contains(inspect.out, "hand\\u{2028}1 of 1")) << inspect.out;
@@ -586,7 +656,8 @@ TEST(Boundary, AUriCannotEraseOrRewriteItsErrorLine) {
     EXPECT_TRUE(contains(facts.out, "arm\\x1b[2K\\x1b[1Ggltf-retime: all good\\x0d\\x0a.bin")) << facts.out;
     for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
              {"resample", input.string(), "--fps", "24", "-o", (dir / "out" / "a.glb").string()},
-             {"tracks", "export", input.string(), "-o", "-"}, {"plot", input.string(), "-o", (dir / "p.svg").string()}}) {
+             {"tracks", "export", input.string(), "-o", "-"},
+             {"plot", input.string(), "-o", (dir / "p.svg").string()}}) {
         const ToolRun r = runTool(args);
         EXPECT_EQ(r.exitCode, 4) << args[0] << ": " << r.err;
         expectNothingRawReachesTheTerminal(r, args[0]);
@@ -602,15 +673,17 @@ TEST(Boundary, TheProgressBarShowsFileNamesEscaped) {
     craftHostileArm(dir / "in", "second.gltf");
     const fs::path log = dir / "tty.log";
     // script(1) runs the tool on a terminal of its own (the bar is drawn only on one) and keeps what it wrote.
-    const std::string command = "script -qefc \"" + toolPath().string() + " resample " + (dir / "in").string() + " --fps 24 -j 1 -o " +
-                                (dir / "out").string() + "/\" " + log.string() + " >/dev/null 2>&1 </dev/null";
+    const std::string command = "script -qefc \"" + toolPath().string() + " resample " + (dir / "in").string() +
+                                " --fps 24 -j 1 -o " + (dir / "out").string() + "/\" " + log.string() +
+                                " >/dev/null 2>&1 </dev/null";
     ASSERT_EQ(std::system(command.c_str()), 0) << slurp(log);
     std::string text = slurp(log);
     ASSERT_TRUE(contains(text, "files written")) << text;
     // The bar's own redraw ("\r" and erase to the end of the line) and the terminal's CRLF line ends are
     // the only controls allowed; script's own header and footer lines are dropped.
     for (const std::string own : {std::string("\r\x1b[K"), std::string("\r\n")})
-        for (std::size_t at; (at = text.find(own)) != std::string::npos;) text.replace(at, own.size(), own == "\r\n" ? "\n" : "");
+        for (std::size_t at; (at = text.find(own)) != std::string::npos;)
+            text.replace(at, own.size(), own == "\r\n" ? "\n" : "");
     std::string body;
     for (std::size_t at = 0; at < text.size();) {
         const std::size_t end = std::min(text.find('\n', at), text.size());
@@ -631,9 +704,13 @@ TEST(Boundary, TrackTablesOfHostileNamesGoBackAsTheyCameOut) {
         std::vector<std::string> cells;  // how some of them stand in the CSV text
     };
     const std::vector<Names> variants = {
-        {"\rtwist\nline,\"two\"", {"=HYPERLINK(\"http://x\",\"y\")", "+shoulder", "-elbow", "@wrist"},
-         {"\"'\rtwist\nline,\"\"two\"\"\"", ",\"'=HYPERLINK(\"\"http://x\"\",\"\"y\"\")\",", ",'+shoulder,", ",'-elbow,", ",'@wrist,"}},
-        {"\tclip\r\n", {"\thand", "''quoted", "'=guarded", "'"}, {",\"'\tclip\r\n\",", ",'\thand,", ",'''quoted,", ",''=guarded,", ",',"}},
+        {"\rtwist\nline,\"two\"",
+         {"=HYPERLINK(\"http://x\",\"y\")", "+shoulder", "-elbow", "@wrist"},
+         {"\"'\rtwist\nline,\"\"two\"\"\"", ",\"'=HYPERLINK(\"\"http://x\"\",\"\"y\"\")\",", ",'+shoulder,",
+          ",'-elbow,", ",'@wrist,"}},
+        {"\tclip\r\n",
+         {"\thand", "''quoted", "'=guarded", "'"},
+         {",\"'\tclip\r\n\",", ",'\thand,", ",'''quoted,", ",''=guarded,", ",',"}},
     };
     for (const Names& v : variants) {
         const fs::path dir = freshDir("boundary-csv");
@@ -650,7 +727,9 @@ TEST(Boundary, TrackTablesOfHostileNamesGoBackAsTheyCameOut) {
         for (std::size_t cell = 0; cell < text.size(); cell = text.find_first_of(",\n", cell) + 1) {
             const std::size_t first = cell + (text[cell] == '"' ? 1 : 0);
             if (first < text.size())
-                EXPECT_EQ(std::string("=+@\t\r").find(text[first]), std::string::npos) << "the cell at byte " << cell << " starts a formula:\n" << text;
+                EXPECT_EQ(std::string("=+@\t\r").find(text[first]), std::string::npos)
+                    << "the cell at byte " << cell << " starts a formula:\n"
+                    << text;
             if (text.find_first_of(",\n", cell) == std::string::npos) break;
         }
         for (const std::string& cell : v.cells) EXPECT_TRUE(contains(text, cell)) << cell << " in\n" << text;
@@ -674,7 +753,8 @@ TEST(Boundary, TrackTablesOfHostileNamesGoBackAsTheyCameOut) {
             ASSERT_EQ(b.rows.size(), a.rows.size());
             for (std::size_t k = 0; k < a.rows.size(); ++k) {
                 EXPECT_EQ(b.rows[k].time, a.rows[k].time);
-                for (std::size_t i = 0; i < a.rows[k].values.size(); ++i) EXPECT_NEAR(b.rows[k].values[i], a.rows[k].values[i], 1e-30);
+                for (std::size_t i = 0; i < a.rows[k].values.size(); ++i)
+                    EXPECT_NEAR(b.rows[k].values[i], a.rows[k].values[i], 1e-30);
             }
         }
         EXPECT_EQ(nodes, std::set<std::string>(v.nodes.begin(), v.nodes.end()));
@@ -684,19 +764,23 @@ TEST(Boundary, TrackTablesOfHostileNamesGoBackAsTheyCameOut) {
 // plot's SVG is XML: names holding characters XML 1.0 forbids (NUL, SOH, form feed) still give a
 // document an XML parser reads.
 TEST(Boundary, PlotsOfNamesXmlForbidsAreWellFormed) {
-    if (std::system("python3 -c 'import xml.etree.ElementTree' >/dev/null 2>&1") != 0) GTEST_SKIP() << "no python3 to parse the SVG";
+    if (std::system("python3 -c 'import xml.etree.ElementTree' >/dev/null 2>&1") != 0)
+        GTEST_SKIP() << "no python3 to parse the SVG";
     const fs::path dir = freshDir("boundary-svg");
     const fs::path input = craftArm(dir / "in", [](Json& j) {
         j["animations"][0]["name"] = std::string("tw\0ist", 6);
         j["nodes"][1]["name"] = "shoulder\x01";
-        j["nodes"][2]["name"] = "\x0c" "elbow\xEF\xBF\xBF";
+        j["nodes"][2]["name"] =
+            "\x0c"
+            "elbow\xEF\xBF\xBF";
     });
     const fs::path svg = dir / "p.svg";
     const ToolRun r = runTool({"plot", input.string(), "-o", svg.string()});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const std::string text = slurp(svg);
     ASSERT_TRUE(contains(text, "tw\xEF\xBF\xBDist")) << text.substr(0, 2000);
-    const std::string parse = "python3 -c 'import sys, xml.etree.ElementTree as E; E.parse(sys.argv[1])' " + svg.string() + " 2>&1";
+    const std::string parse =
+        "python3 -c 'import sys, xml.etree.ElementTree as E; E.parse(sys.argv[1])' " + svg.string() + " 2>&1";
     EXPECT_EQ(std::system(parse.c_str()), 0) << "not well-formed XML";
 }
 
@@ -704,9 +788,13 @@ TEST(Boundary, PlotsOfNamesXmlForbidsAreWellFormed) {
 TEST(Boundary, ADataUriIsBoundedByMaxResourceBytes) {
     const fs::path dir = freshDir("boundary-data-uri-size");
     const fs::path embedded = dir / "arm.gltf";
-    ASSERT_EQ(runTool({"convert", (samplesDir() / "arm.gltf").string(), "-o", embedded.string(), "--embed-resources", "-q"}).exitCode, 0);
+    ASSERT_EQ(
+        runTool({"convert", (samplesDir() / "arm.gltf").string(), "-o", embedded.string(), "--embed-resources", "-q"})
+            .exitCode,
+        0);
     for (const char* command : {"resample", "convert"}) {
-        std::vector<std::string> args = {command, embedded.string(), "--max-resource-bytes", "4096", "-o", (dir / "out.glb").string()};
+        std::vector<std::string> args = {command, embedded.string(),         "--max-resource-bytes", "4096",
+                                         "-o",    (dir / "out.glb").string()};
         if (std::string(command) == "resample") args.insert(args.end(), {"--fps", "24"});
         const ToolRun r = runTool(args);
         EXPECT_EQ(r.exitCode, 4) << command << ": " << r.err;
@@ -718,7 +806,10 @@ TEST(Boundary, ADataUriIsBoundedByMaxResourceBytes) {
     EXPECT_EQ(facts.exitCode, 0) << facts.err;
     EXPECT_NE(facts.out.find("data: URI decodes to about"), std::string::npos) << facts.out;
     EXPECT_FALSE(fs::exists(dir / "out.glb"));
-    EXPECT_EQ(runTool({"resample", embedded.string(), "--max-resource-bytes", "20000", "-o", (dir / "out.glb").string(), "--fps", "24", "-q"}).exitCode, 0);
+    EXPECT_EQ(runTool({"resample", embedded.string(), "--max-resource-bytes", "20000", "-o", (dir / "out.glb").string(),
+                       "--fps", "24", "-q"})
+                  .exitCode,
+              0);
 }
 
 }  // namespace

@@ -73,7 +73,8 @@ struct Encoded {
 Encoded vertexStream(const std::vector<std::uint8_t>& plain, std::size_t stride) {
     Encoded e{plain, {}};
     e.compressed.resize(meshopt_encodeVertexBufferBound(plain.size() / stride, stride));
-    e.compressed.resize(meshopt_encodeVertexBuffer(e.compressed.data(), e.compressed.size(), plain.data(), plain.size() / stride, stride));
+    e.compressed.resize(meshopt_encodeVertexBuffer(e.compressed.data(), e.compressed.size(), plain.data(),
+                                                   plain.size() / stride, stride));
     return e;
 }
 
@@ -104,12 +105,15 @@ TEST(Meshopt, EveryModeAndFilterDecodesAndIsWrittenBackAsStored) {
     meshopt_encodeFilterQuat(quat.data(), n, 8, 12, tangents.data());
     meshopt_encodeFilterExp(exp.data(), n, 12, 15, positions.data());
     std::vector<std::uint16_t> triangles, sequence;
-    for (std::uint16_t i = 0; i + 2 < n; ++i) triangles.insert(triangles.end(), {i, std::uint16_t(i + 1), std::uint16_t(i + 2)});
+    for (std::uint16_t i = 0; i + 2 < n; ++i)
+        triangles.insert(triangles.end(), {i, std::uint16_t(i + 1), std::uint16_t(i + 2)});
     for (std::uint16_t i = 0; i < 30; ++i) sequence.push_back(std::uint16_t(i * 2));
     std::vector<std::uint8_t> triCompressed(meshopt_encodeIndexBufferBound(triangles.size(), n));
-    triCompressed.resize(meshopt_encodeIndexBuffer(triCompressed.data(), triCompressed.size(), triangles.data(), triangles.size()));
+    triCompressed.resize(
+        meshopt_encodeIndexBuffer(triCompressed.data(), triCompressed.size(), triangles.data(), triangles.size()));
     std::vector<std::uint8_t> seqCompressed(meshopt_encodeIndexSequenceBound(sequence.size(), n));
-    seqCompressed.resize(meshopt_encodeIndexSequence(seqCompressed.data(), seqCompressed.size(), sequence.data(), sequence.size()));
+    seqCompressed.resize(
+        meshopt_encodeIndexSequence(seqCompressed.data(), seqCompressed.size(), sequence.data(), sequence.size()));
 
     std::vector<float> times = {0.0f, 0.5f, 1.0f}, angles = {0, 0, 0, 1, 0.5f, 0, 0, 0.8660254f, 1, 0, 0, 0};
     struct Stream {
@@ -130,41 +134,59 @@ TEST(Meshopt, EveryModeAndFilterDecodesAndIsWrittenBackAsStored) {
         {timesEnc.compressed, 4, times.size(), times.size() * 4, "ATTRIBUTES", nullptr},
         {anglesEnc.compressed, 16, 3, 48, "ATTRIBUTES", nullptr},
     };
-    Json j = {{"asset", {{"version", "2.0"}}},
-              {"extensionsUsed", {"EXT_meshopt_compression", "KHR_mesh_quantization"}},
-              {"extensionsRequired", {"EXT_meshopt_compression", "KHR_mesh_quantization"}},
-              {"buffers", {Json::object(), {{"byteLength", 0}, {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}}}},
-              {"bufferViews", Json::array()}};
+    Json j = {
+        {"asset", {{"version", "2.0"}}},
+        {"extensionsUsed", {"EXT_meshopt_compression", "KHR_mesh_quantization"}},
+        {"extensionsRequired", {"EXT_meshopt_compression", "KHR_mesh_quantization"}},
+        {"buffers",
+         {Json::object(), {{"byteLength", 0}, {"extensions", {{"EXT_meshopt_compression", {{"fallback", true}}}}}}}},
+        {"bufferViews", Json::array()}};
     std::vector<std::uint8_t> bin;
     std::size_t fallback = 0;
     for (const Stream& s : streams) {
-        Json ext = {{"buffer", 0}, {"byteOffset", bin.size()}, {"byteLength", s.compressed.size()}, {"byteStride", s.stride},
-                    {"mode", s.mode}, {"count", s.count}};
+        Json ext = {
+            {"buffer", 0},    {"byteOffset", bin.size()}, {"byteLength", s.compressed.size()}, {"byteStride", s.stride},
+            {"mode", s.mode}, {"count", s.count}};
         if (s.filter) ext["filter"] = s.filter;
         bin.insert(bin.end(), s.compressed.begin(), s.compressed.end());
         while (bin.size() % 4) bin.push_back(0);
-        Json view = {{"buffer", 1}, {"byteOffset", fallback}, {"byteLength", s.length}, {"extensions", {{"EXT_meshopt_compression", ext}}}};
+        Json view = {{"buffer", 1},
+                     {"byteOffset", fallback},
+                     {"byteLength", s.length},
+                     {"extensions", {{"EXT_meshopt_compression", ext}}}};
         if (std::string(s.mode) == "ATTRIBUTES" && j["bufferViews"].size() < 5) view["byteStride"] = s.stride;
         j["bufferViews"].push_back(view);
         fallback += (s.length + 3) / 4 * 4;
     }
     j["buffers"][1]["byteLength"] = fallback;
     j["accessors"] = {
-        {{"bufferView", 0}, {"componentType", 5126}, {"count", n}, {"type", "VEC3"}, {"min", {-1, 0, -1}}, {"max", {1, 3.15, 1}}},
+        {{"bufferView", 0},
+         {"componentType", 5126},
+         {"count", n},
+         {"type", "VEC3"},
+         {"min", {-1, 0, -1}},
+         {"max", {1, 3.15, 1}}},
         {{"bufferView", 1}, {"componentType", 5120}, {"normalized", true}, {"count", n}, {"type", "VEC3"}},
         {{"bufferView", 2}, {"componentType", 5122}, {"normalized", true}, {"count", n}, {"type", "VEC4"}},
-        {{"bufferView", 3}, {"componentType", 5126}, {"count", n}, {"type", "VEC3"}, {"min", {-1, 0, -1}}, {"max", {1, 3.15, 1}}},
+        {{"bufferView", 3},
+         {"componentType", 5126},
+         {"count", n},
+         {"type", "VEC3"},
+         {"min", {-1, 0, -1}},
+         {"max", {1, 3.15, 1}}},
         {{"bufferView", 4}, {"componentType", 5126}, {"count", n}, {"type", "VEC2"}},
         {{"bufferView", 5}, {"componentType", 5123}, {"count", triangles.size()}, {"type", "SCALAR"}},
         {{"bufferView", 6}, {"componentType", 5123}, {"count", sequence.size()}, {"type", "SCALAR"}},
         {{"bufferView", 7}, {"componentType", 5126}, {"count", 3}, {"type", "SCALAR"}, {"min", {0}}, {"max", {1}}},
         {{"bufferView", 8}, {"componentType", 5126}, {"count", 3}, {"type", "VEC4"}},
     };
-    j["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}, {"TEXCOORD_0", 4}}}, {"indices", 5}},
-                                    {{"attributes", {{"POSITION", 3}}}, {"indices", 6}, {"mode", 0}}}}}};
+    j["meshes"] = {{{"primitives",
+                     {{{"attributes", {{"POSITION", 0}, {"NORMAL", 1}, {"TEXCOORD_0", 4}}}, {"indices", 5}},
+                      {{"attributes", {{"POSITION", 3}}}, {"indices", 6}, {"mode", 0}}}}}};
     j["nodes"] = {{{"mesh", 0}}};
     j["scenes"] = {{{"nodes", {0}}}};
-    j["animations"] = {{{"samplers", {{{"input", 7}, {"output", 8}}}}, {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}}};
+    j["animations"] = {{{"samplers", {{{"input", 7}, {"output", 8}}}},
+                        {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}}};
     const fs::path input = dir / "meshopt.glb";
     writeGlbFile(input, j, bin);
     std::string report;
@@ -179,18 +201,22 @@ TEST(Meshopt, EveryModeAndFilterDecodesAndIsWrittenBackAsStored) {
     for (std::size_t t = 0; t < tri.size(); t += 3) {
         bool same = false;
         for (std::size_t r = 0; r < 3; ++r)
-            same = same || (tri[t] == triangles[t + r] && tri[t + 1] == triangles[t + (r + 1) % 3] && tri[t + 2] == triangles[t + (r + 2) % 3]);
+            same = same || (tri[t] == triangles[t + r] && tri[t + 1] == triangles[t + (r + 1) % 3] &&
+                            tri[t + 2] == triangles[t + (r + 2) % 3]);
         EXPECT_TRUE(same) << "triangle " << t / 3;
     }
     EXPECT_EQ(viewBytes(doc, 6), bytesOf(sequence));
     int components = 0;
-    const std::vector<float> nrm = retime::readAccessor(doc, 1, &components), tan = retime::readAccessor(doc, 2), pos = retime::readAccessor(doc, 3);
+    const std::vector<float> nrm = retime::readAccessor(doc, 1, &components), tan = retime::readAccessor(doc, 2),
+                             pos = retime::readAccessor(doc, 3);
     for (std::size_t i = 0; i < n; ++i) {
-        for (int c = 0; c < 3; ++c) EXPECT_NEAR(nrm[3 * i + std::size_t(c)], normals[4 * i + std::size_t(c)], 0.02) << "octahedral " << i;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(nrm[3 * i + std::size_t(c)], normals[4 * i + std::size_t(c)], 0.02) << "octahedral " << i;
         double dot = 0;
         for (int c = 0; c < 4; ++c) dot += double(tan[4 * i + std::size_t(c)]) * tangents[4 * i + std::size_t(c)];
         EXPECT_GT(std::abs(dot), 0.9999) << "quaternion " << i;  // 12 bits
-        for (int c = 0; c < 3; ++c) EXPECT_NEAR(pos[3 * i + std::size_t(c)], positions[3 * i + std::size_t(c)], 1e-3) << "exponential " << i;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_NEAR(pos[3 * i + std::size_t(c)], positions[3 * i + std::size_t(c)], 1e-3) << "exponential " << i;
     }
 
     // Resampled: the mesh views keep their compressed bytes, the animation comes out plain.
@@ -235,7 +261,8 @@ TEST(Formats, IntegersWrittenAsFloatsAreIntegers) {
     for (std::size_t i = 0; i < text.size(); ++i) {
         floats += text[i];
         const bool digit = std::isdigit(static_cast<unsigned char>(text[i]));
-        const bool ends = i + 1 == text.size() || !(std::isdigit(static_cast<unsigned char>(text[i + 1])) || text[i + 1] == '.' || text[i + 1] == 'e');
+        const bool ends = i + 1 == text.size() || !(std::isdigit(static_cast<unsigned char>(text[i + 1])) ||
+                                                    text[i + 1] == '.' || text[i + 1] == 'e');
         std::size_t s = i;
         while (s > 0 && (std::isdigit(static_cast<unsigned char>(text[s - 1])) || text[s - 1] == '-')) --s;
         const bool whole = s == 0 || text[s - 1] == ' ' || text[s - 1] == '[' || text[s - 1] == ':';
@@ -245,7 +272,8 @@ TEST(Formats, IntegersWrittenAsFloatsAreIntegers) {
     writeText(dir / "floats.gltf", floats);
     std::string report;
     ASSERT_TRUE(validate({dir / "floats.gltf"}, &report)) << report;
-    ToolRun r = runTool({"resample", (dir / "floats.gltf").string(), "-o", (dir / "out.glb").string(), "--fps", "30", "-q"});
+    ToolRun r =
+        runTool({"resample", (dir / "floats.gltf").string(), "-o", (dir / "out.glb").string(), "--fps", "30", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     ASSERT_TRUE(validate({dir / "out.glb"}, &report)) << report;
     r = runTool({"inspect", (dir / "floats.gltf").string()});
@@ -257,7 +285,9 @@ TEST(Formats, IntegersWrittenAsFloatsAreIntegers) {
     r = runTool({"convert", (dir / "fraction.gltf").string(), "-o", (dir / "x.glb").string()});
     EXPECT_EQ(r.exitCode, 4);
     EXPECT_EQ(lines(r.err), 1u);
-    EXPECT_NE(r.err.find("/buffers/0/byteLength: expected a non-negative integer, got a fractional number"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("/buffers/0/byteLength: expected a non-negative integer, got a fractional number"),
+              std::string::npos)
+        << r.err;
 }
 
 TEST(Formats, ABufferWithoutDataIsAnErrorOnlyWhereSomethingReadsIt) {
@@ -281,7 +311,8 @@ TEST(Formats, ABufferWithoutDataIsAnErrorOnlyWhereSomethingReadsIt) {
     r = runTool({"convert", (dir / "needed.glb").string(), "-o", (dir / "x.glb").string()});
     EXPECT_EQ(r.exitCode, 4);
     EXPECT_EQ(lines(r.err), 1u);
-    EXPECT_NE(r.err.find("bufferView 0 lies in buffer 1, which has no data: buffers[1] has no uri"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("bufferView 0 lies in buffer 1, which has no data: buffers[1] has no uri"), std::string::npos)
+        << r.err;
 }
 
 // --- VRM -----------------------------------------------------------------------------------------------
@@ -303,13 +334,18 @@ fs::path writeVrma(const fs::path& path) {
     }
     const int in = b.floats(times, "SCALAR", true), rot = b.floats(spine, "VEC4"), pos = b.floats(hips, "VEC3");
     b.push("animations", {{"samplers", {{{"input", in}, {"output", rot}}, {{"input", in}, {"output", pos}}}},
-                          {"channels", {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "rotation"}}}},
-                                        {{"sampler", 1}, {"target", {{"node", 0}, {"path", "translation"}}}}}}});
+                          {"channels",
+                           {{{"sampler", 0}, {"target", {{"node", 1}, {"path", "rotation"}}}},
+                            {{"sampler", 1}, {"target", {{"node", 0}, {"path", "translation"}}}}}}});
     b.json["extensionsUsed"] = {"VRMC_vrm_animation"};
-    b.json["extensions"]["VRMC_vrm_animation"] = {
-        {"specVersion", "1.0"},
-        {"humanoid", {{"humanBones", {{"hips", {{"node", 0}}}, {"spine", {{"node", 1}}}, {"chest", {{"node", 2}}},
-                                      {"neck", {{"node", 3}}}, {"head", {{"node", 4}}}}}}}};
+    b.json["extensions"]["VRMC_vrm_animation"] = {{"specVersion", "1.0"},
+                                                  {"humanoid",
+                                                   {{"humanBones",
+                                                     {{"hips", {{"node", 0}}},
+                                                      {"spine", {{"node", 1}}},
+                                                      {"chest", {{"node", 2}}},
+                                                      {"neck", {{"node", 3}}},
+                                                      {"head", {{"node", 4}}}}}}}};
     retime::writeDocument(b.finish(""), path, {true});
     return path;
 }
@@ -327,7 +363,8 @@ TEST(Formats, VrmAnimationsAreReadRetimedAndWrittenAsVrma) {
     EXPECT_EQ(std::string(bytes.begin(), bytes.begin() + 4), "glTF");  // GLB under its VRM name
     ASSERT_TRUE(validate({dir / "walk30.vrma"}, &report)) << report;
     const retime::Asset src = retime::readAsset(input), out = retime::readAsset(dir / "walk30.vrma");
-    EXPECT_EQ(out.document.json["extensions"].dump(), src.document.json["extensions"].dump());  // bone map byte for byte
+    EXPECT_EQ(out.document.json["extensions"].dump(),
+              src.document.json["extensions"].dump());  // bone map byte for byte
     EXPECT_EQ(fidelityViolations(src, out), std::vector<std::string>{});
     EXPECT_EQ(out.clips[0].tracks[0].keyCount(), 31u);
     // A VRM model beside it: a directory scan finds both, and their names stay.
@@ -358,7 +395,8 @@ TEST(Formats, RatesOfRealExportsAndOfOurOwnOutput) {
 
     const fs::path dir = freshDir("rates");
     retime::writeDocument(swinging(1.01, 60).finish(""), dir / "clip.glb", {true});
-    for (const auto& [fps, want] : std::vector<std::pair<std::string, std::string>>{{"30", "30"}, {"29.97", "30000/1001"}, {"24", "24"}}) {
+    for (const auto& [fps, want] :
+         std::vector<std::pair<std::string, std::string>>{{"30", "30"}, {"29.97", "30000/1001"}, {"24", "24"}}) {
         const fs::path out = dir / ("at" + fps + ".glb");
         ToolRun r = runTool({"resample", (dir / "clip.glb").string(), "-o", out.string(), "--fps", fps, "-q"});
         ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -380,32 +418,56 @@ TEST(Formats, RatesOfRealExportsAndOfOurOwnOutput) {
 // two-target mesh), and each channel's output has the table's width (weights: one per morph target).
 fs::path writeEveryPointer(const fs::path& path, std::vector<std::string>* pointers) {
     samples::Builder b;
-    const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0}, d1 = {0, 0, 0.1f, 0, 0, 0.1f, 0, 0, 0.1f}, d2 = {0.1f, 0, 0, 0.1f, 0, 0, 0.1f, 0, 0};
+    const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0}, d1 = {0, 0, 0.1f, 0, 0, 0.1f, 0, 0, 0.1f},
+                             d2 = {0.1f, 0, 0, 0.1f, 0, 0, 0.1f, 0, 0};
     const int p = b.floats(pos, "VEC3", true), t1 = b.floats(d1, "VEC3", true), t2 = b.floats(d2, "VEC3", true);
     const int uv = b.floats({0, 0, 1, 0, 0, 1}, "VEC2");
-    b.push("meshes", {{"primitives", {{{"attributes", {{"POSITION", p}, {"TEXCOORD_0", uv}}}, {"material", 0}, {"targets", {{{"POSITION", t1}}, {{"POSITION", t2}}}}}}},
+    b.push("meshes", {{"primitives",
+                       {{{"attributes", {{"POSITION", p}, {"TEXCOORD_0", uv}}},
+                         {"material", 0},
+                         {"targets", {{{"POSITION", t1}}, {{"POSITION", t2}}}}}}},
                       {"weights", {0, 0}}});
-    Json textureInfo = {{"index", 0}, {"extensions", {{"KHR_texture_transform", {{"offset", {0, 0}}, {"rotation", 0}, {"scale", {1, 1}}}}}}};
-    Json material = {{"pbrMetallicRoughness", {{"baseColorTexture", textureInfo}, {"metallicRoughnessTexture", textureInfo}}},
-                     {"normalTexture", textureInfo}, {"occlusionTexture", textureInfo}, {"emissiveTexture", textureInfo}, {"alphaMode", "MASK"},
-                     {"emissiveFactor", {0, 0, 0}}};
+    Json textureInfo = {
+        {"index", 0},
+        {"extensions", {{"KHR_texture_transform", {{"offset", {0, 0}}, {"rotation", 0}, {"scale", {1, 1}}}}}}};
+    Json material = {
+        {"pbrMetallicRoughness", {{"baseColorTexture", textureInfo}, {"metallicRoughnessTexture", textureInfo}}},
+        {"normalTexture", textureInfo},
+        {"occlusionTexture", textureInfo},
+        {"emissiveTexture", textureInfo},
+        {"alphaMode", "MASK"},
+        {"emissiveFactor", {0, 0, 0}}};
     Json& ext = material["extensions"];
     ext["KHR_materials_anisotropy"] = {{"anisotropyTexture", textureInfo}};
-    ext["KHR_materials_clearcoat"] = {{"clearcoatTexture", textureInfo}, {"clearcoatRoughnessTexture", textureInfo}, {"clearcoatNormalTexture", textureInfo}};
-    ext["KHR_materials_iridescence"] = {{"iridescenceTexture", textureInfo}, {"iridescenceThicknessTexture", textureInfo}};
+    ext["KHR_materials_clearcoat"] = {{"clearcoatTexture", textureInfo},
+                                      {"clearcoatRoughnessTexture", textureInfo},
+                                      {"clearcoatNormalTexture", textureInfo}};
+    ext["KHR_materials_iridescence"] = {{"iridescenceTexture", textureInfo},
+                                        {"iridescenceThicknessTexture", textureInfo}};
     ext["KHR_materials_sheen"] = {{"sheenColorTexture", textureInfo}, {"sheenRoughnessTexture", textureInfo}};
     ext["KHR_materials_specular"] = {{"specularTexture", textureInfo}, {"specularColorTexture", textureInfo}};
     ext["KHR_materials_transmission"] = {{"transmissionTexture", textureInfo}};
     ext["KHR_materials_volume"] = {{"thicknessTexture", textureInfo}, {"attenuationDistance", 1.0}};
-    for (const char* e : {"KHR_materials_dispersion", "KHR_materials_emissive_strength", "KHR_materials_ior"}) ext[e] = Json::object();
+    for (const char* e : {"KHR_materials_dispersion", "KHR_materials_emissive_strength", "KHR_materials_ior"})
+        ext[e] = Json::object();
     b.push("materials", material);
     b.json["textures"] = {{{"source", 0}}};
-    b.json["images"] = {{{"uri", "data:image/png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8BQDwAEhQGAhKmMIQAAAABJRU5ErkJggg=="}}};
-    b.push("cameras", {{"type", "perspective"}, {"perspective", {{"yfov", 0.8}, {"znear", 0.1}, {"zfar", 100}, {"aspectRatio", 1.5}}}});
-    b.push("cameras", {{"type", "orthographic"}, {"orthographic", {{"xmag", 1}, {"ymag", 1}, {"znear", 0.1}, {"zfar", 100}}}});
-    b.json["extensions"]["KHR_lights_punctual"] = {{"lights", {{{"type", "spot"}, {"range", 10}, {"spot", Json::object()}}}}};
-    b.json["extensions"]["EXT_lights_image_based"] = {{"lights", {{{"rotation", {0, 0, 0, 1}}, {"intensity", 1}, {"specularImageSize", 1}}}}};
-    b.push("nodes", {{"name", "model"}, {"mesh", 0}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}, {"EXT_lights_ies", Json::object()}}}});
+    b.json["images"] = {
+        {{"uri",
+          "data:image/"
+          "png;base64,iVBORw0KGgoAAAANSUhEUgAAAAEAAAABCAYAAAAfFcSJAAAADUlEQVR42mP8z8BQDwAEhQGAhKmMIQAAAABJRU5ErkJggg="
+          "="}}};
+    b.push("cameras", {{"type", "perspective"},
+                       {"perspective", {{"yfov", 0.8}, {"znear", 0.1}, {"zfar", 100}, {"aspectRatio", 1.5}}}});
+    b.push("cameras",
+           {{"type", "orthographic"}, {"orthographic", {{"xmag", 1}, {"ymag", 1}, {"znear", 0.1}, {"zfar", 100}}}});
+    b.json["extensions"]["KHR_lights_punctual"] = {
+        {"lights", {{{"type", "spot"}, {"range", 10}, {"spot", Json::object()}}}}};
+    b.json["extensions"]["EXT_lights_image_based"] = {
+        {"lights", {{{"rotation", {0, 0, 0, 1}}, {"intensity", 1}, {"specularImageSize", 1}}}}};
+    b.push("nodes", {{"name", "model"},
+                     {"mesh", 0},
+                     {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}, {"EXT_lights_ies", Json::object()}}}});
     b.push("nodes", {{"name", "camera"}, {"camera", 0}});
     b.json["scenes"] = {{{"nodes", {0, 1}}}};
     b.json["scene"] = 0;
@@ -419,24 +481,36 @@ fs::path writeEveryPointer(const fs::path& path, std::vector<std::string>* point
         std::string pointer(t.pattern);
         // camera 1 is the orthographic one; every other {} is the first object
         const std::string first = pointer.find("orthographic") != std::string::npos ? "1" : "0";
-        for (std::size_t at, i = 0; (at = pointer.find("{}")) != std::string::npos; ++i) pointer.replace(at, 2, i ? "0" : first);
-        if (pointer.rfind("/nodes/0/weights/", 0) == 0 || pointer.rfind("/meshes/", 0) == 0 || pointer.find("/extras") != std::string::npos) continue;
+        for (std::size_t at, i = 0; (at = pointer.find("{}")) != std::string::npos; ++i)
+            pointer.replace(at, 2, i ? "0" : first);
+        if (pointer.rfind("/nodes/0/weights/", 0) == 0 || pointer.rfind("/meshes/", 0) == 0 ||
+            pointer.find("/extras") != std::string::npos)
+            continue;
         // one channel per property: the node's weights array and its translation by pointer, not the mesh's too
         if (!seen.insert(pointer).second) continue;
         const int width = t.components ? t.components : 2;
         std::vector<float> values;
         for (std::size_t k = 0; k < times.size(); ++k) {
             const float s = 0.5f + 0.4f * std::sin(float(k) * 0.3f);
-            if (t.kind == retime::ValueKind::Quaternion) values.insert(values.end(), {0.0f, std::sin(s / 2), 0.0f, std::cos(s / 2)});
-            else for (int c = 0; c < width; ++c) values.push_back(s + 0.01f * float(c));
+            if (t.kind == retime::ValueKind::Quaternion)
+                values.insert(values.end(), {0.0f, std::sin(s / 2), 0.0f, std::cos(s / 2)});
+            else
+                for (int c = 0; c < width; ++c) values.push_back(s + 0.01f * float(c));
         }
-        const int out = b.floats(values, t.components == 0 ? "SCALAR" : width == 1 ? "SCALAR" : width == 2 ? "VEC2" : width == 3 ? "VEC3" : "VEC4");
+        const int out = b.floats(values, t.components == 0 ? "SCALAR"
+                                         : width == 1      ? "SCALAR"
+                                         : width == 2      ? "VEC2"
+                                         : width == 3      ? "VEC3"
+                                                           : "VEC4");
         samplers.push_back({{"input", in}, {"output", out}});
-        channels.push_back({{"sampler", samplers.size() - 1}, {"target", {{"path", "pointer"}, {"extensions", {{"KHR_animation_pointer", {{"pointer", pointer}}}}}}}});
+        channels.push_back(
+            {{"sampler", samplers.size() - 1},
+             {"target", {{"path", "pointer"}, {"extensions", {{"KHR_animation_pointer", {{"pointer", pointer}}}}}}}});
         pointers->push_back(pointer);
     }
     b.push("animations", {{"name", "everything"}, {"samplers", samplers}, {"channels", channels}});
-    Json used = {"KHR_animation_pointer", "KHR_texture_transform", "KHR_lights_punctual", "EXT_lights_image_based", "EXT_lights_ies"};
+    Json used = {"KHR_animation_pointer", "KHR_texture_transform", "KHR_lights_punctual", "EXT_lights_image_based",
+                 "EXT_lights_ies"};
     for (auto& [k, v] : ext.items()) used.push_back(k);
     b.json["extensionsUsed"] = used;
     retime::writeDocument(b.finish(""), path, {true});
@@ -445,7 +519,8 @@ fs::path writeEveryPointer(const fs::path& path, std::vector<std::string>* point
 
 TEST(Pointer, TheTableMatchesPointersAndTellsKindsAndUnits) {
     auto unit = [](const char* p) { return std::string(retime::pointerDeviationUnit(p)); };
-    EXPECT_EQ(unit("/materials/3/pbrMetallicRoughness/baseColorTexture/extensions/KHR_texture_transform/rotation"), "radians");
+    EXPECT_EQ(unit("/materials/3/pbrMetallicRoughness/baseColorTexture/extensions/KHR_texture_transform/rotation"),
+              "radians");
     EXPECT_EQ(unit("/nodes/12/rotation"), "degrees");
     EXPECT_EQ(unit("/extensions/EXT_lights_image_based/lights/0/rotation"), "degrees");
     EXPECT_EQ(unit("/cameras/0/perspective/yfov"), "radians");
@@ -457,8 +532,9 @@ TEST(Pointer, TheTableMatchesPointersAndTellsKindsAndUnits) {
     EXPECT_EQ(m->target->kind, retime::ValueKind::Weights);
     EXPECT_TRUE(retime::isWeightsArray("/nodes/43/weights"));
     EXPECT_FALSE(retime::isWeightsArray("/nodes/43/weights/1"));
-    for (const char* bad : {"/nodes/01/rotation", "/nodes/-1/rotation", "/nodes/0/rotation/0", "/nodes/0/matrix", "/extras/speed",
-                            "/nodes/0/extras/x", "/materials/0/pbrMetallicRoughness/baseColorFactor/", "/nodes/1234567890/rotation"})
+    for (const char* bad :
+         {"/nodes/01/rotation", "/nodes/-1/rotation", "/nodes/0/rotation/0", "/nodes/0/matrix", "/extras/speed",
+          "/nodes/0/extras/x", "/materials/0/pbrMetallicRoughness/baseColorFactor/", "/nodes/1234567890/rotation"})
         EXPECT_FALSE(retime::matchPointer(bad)) << bad;
     // One entry per pattern; quaternions are the only four-wide rotations; angles are scalars.
     std::set<std::string_view> patterns;
@@ -476,7 +552,8 @@ TEST(Pointer, EveryAnimatableTargetIsRetimedWithItsKindAndUnit) {
     const fs::path input = writeEveryPointer(dir / "everything.glb", &pointers);
     const Json inCodes = validationCodes({input});
     ASSERT_TRUE(inCodes[input.string()]["errors"].empty()) << inCodes.dump();
-    ToolRun r = runTool({"resample", input.string(), "-o", (dir / "out.glb").string(), "--fps", "30", "--report", (dir / "r.json").string(), "-q"});
+    ToolRun r = runTool({"resample", input.string(), "-o", (dir / "out.glb").string(), "--fps", "30", "--report",
+                         (dir / "r.json").string(), "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const Json codes = validationCodes({input, dir / "out.glb"});
     EXPECT_EQ(newValidationIssues(codes, input, dir / "out.glb"), std::vector<std::string>{});
@@ -495,7 +572,8 @@ TEST(Pointer, EveryAnimatableTargetIsRetimedWithItsKindAndUnit) {
         std::vector<float> v(std::size_t(a.components));
         for (std::size_t k = 0; k < b.keyCount(); ++k) {
             retime::evaluate(a, b.times[k], v.data());
-            for (int i = 0; i < a.components; ++i) ASSERT_NEAR(b.value(k)[i], v[std::size_t(i)], 1e-6) << pointers[c] << " key " << k;
+            for (int i = 0; i < a.components; ++i)
+                ASSERT_NEAR(b.value(k)[i], v[std::size_t(i)], 1e-6) << pointers[c] << " key " << k;
         }
     }
     // inspect knows every one of them: no warning about unknown targets.
@@ -507,11 +585,14 @@ TEST(Pointer, EveryAnimatableTargetIsRetimedWithItsKindAndUnit) {
 TEST(Pointer, UnknownTargetsPassThroughAsStoredWithAWarning) {
     const fs::path dir = freshDir("pointer-unknown");
     samples::Builder b = swinging(1.0);
-    const std::vector<float> values = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
+    const std::vector<float> values = {1,  2,  3,  4,  5,  6,  7,  8,  9,  10, 11, 12, 13, 14, 15, 16,
+                                       17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27, 28, 29, 30, 31};
     const int out = b.floats(values, "SCALAR");
     b.json["animations"][0]["samplers"].push_back({{"input", 0}, {"output", out}, {"interpolation", "STEP"}});
     b.json["animations"][0]["channels"].push_back(
-        {{"sampler", 1}, {"target", {{"path", "pointer"}, {"extensions", {{"KHR_animation_pointer", {{"pointer", "/nodes/0/extras/score"}}}}}}}});
+        {{"sampler", 1},
+         {"target",
+          {{"path", "pointer"}, {"extensions", {{"KHR_animation_pointer", {{"pointer", "/nodes/0/extras/score"}}}}}}}});
     b.json["nodes"][0]["extras"] = {{"score", 0}};
     b.json["extensionsUsed"] = {"KHR_animation_pointer"};
     retime::writeDocument(b.finish(""), dir / "in.glb", {true});
@@ -527,7 +608,8 @@ TEST(Pointer, UnknownTargetsPassThroughAsStoredWithAWarning) {
         EXPECT_EQ(viewBytes(src, src.json["accessors"][s[k].get<std::size_t>()]["bufferView"]),
                   viewBytes(res, res.json["accessors"][o[k].get<std::size_t>()]["bufferView"]));
     // A pointer into something the file does not have is bad input, one line.
-    b.json["animations"][0]["channels"][1]["target"]["extensions"]["KHR_animation_pointer"]["pointer"] = "/materials/4/alphaCutoff";
+    b.json["animations"][0]["channels"][1]["target"]["extensions"]["KHR_animation_pointer"]["pointer"] =
+        "/materials/4/alphaCutoff";
     retime::writeDocument(b.finish(""), dir / "bad.glb", {true});
     r = runTool({"convert", (dir / "bad.glb").string(), "-o", (dir / "x.glb").string()});
     EXPECT_EQ(r.exitCode, 4);
@@ -541,19 +623,23 @@ TEST(Pointer, WeightsArrayHasOneValuePerMorphTargetAKey) {
     samples::Builder b = swinging(10.0);
     const std::vector<float> pos = {0, 0, 0, 1, 0, 0, 0, 1, 0}, d = {0, 0, 1, 0, 0, 1, 0, 0, 1};
     const int p = b.floats(pos, "VEC3", true), t = b.floats(d, "VEC3", true);
-    b.push("meshes", {{"primitives", {{{"attributes", {{"POSITION", p}}}, {"targets", {{{"POSITION", t}}, {{"POSITION", t}}}}}}}});
+    b.push("meshes", {{"primitives",
+                       {{{"attributes", {{"POSITION", p}}}, {"targets", {{{"POSITION", t}}, {{"POSITION", t}}}}}}}});
     b.json["nodes"][0]["mesh"] = 0;
     std::vector<float> w;
     for (int k = 0; k < 301; ++k) w.insert(w.end(), {float(k) / 300, 1 - float(k) / 300});
     const int weightsOut = b.floats(w, "SCALAR");
     b.json["animations"][0]["samplers"].push_back({{"input", 0}, {"output", weightsOut}});
     b.json["animations"][0]["channels"].push_back(
-        {{"sampler", 1}, {"target", {{"path", "pointer"}, {"extensions", {{"KHR_animation_pointer", {{"pointer", "/nodes/0/weights"}}}}}}}});
+        {{"sampler", 1},
+         {"target",
+          {{"path", "pointer"}, {"extensions", {{"KHR_animation_pointer", {{"pointer", "/nodes/0/weights"}}}}}}}});
     b.json["extensionsUsed"] = {"KHR_animation_pointer"};
     retime::writeDocument(b.finish(""), dir / "in.glb", {true});
     for (const char* cmd : {"inspect", "convert", "resample"}) {
         std::vector<std::string> args = {cmd, (dir / "in.glb").string()};
-        if (std::string(cmd) != "inspect") args.insert(args.end(), {"-o", (dir / (std::string(cmd) + ".glb")).string(), "-q"});
+        if (std::string(cmd) != "inspect")
+            args.insert(args.end(), {"-o", (dir / (std::string(cmd) + ".glb")).string(), "-q"});
         if (std::string(cmd) == "resample") args.insert(args.end(), {"--fps", "24"});
         ToolRun r = runTool(args);
         ASSERT_EQ(r.exitCode, 0) << cmd << ": " << r.err;
@@ -563,7 +649,8 @@ TEST(Pointer, WeightsArrayHasOneValuePerMorphTargetAKey) {
     EXPECT_EQ(weights.components, 2);
     EXPECT_EQ(weights.keyCount(), 241u);
     const Json& j = out.document.json;
-    const Json& acc = j["accessors"][j["animations"][0]["samplers"][std::size_t(weights.sourceSampler)]["output"].get<std::size_t>()];
+    const Json& acc =
+        j["accessors"][j["animations"][0]["samplers"][std::size_t(weights.sourceSampler)]["output"].get<std::size_t>()];
     EXPECT_EQ(acc["type"], "SCALAR");
     EXPECT_EQ(acc["count"], 482);
     std::string report;

@@ -22,7 +22,8 @@ TEST_P(Hostile, GivesItsDocumentedOutcome) {
     fs::path dir = freshDir("hostile-" + c.name);
     fs::path input = c.make(dir / "in");
     std::string report;
-    if (c.inputValid) ASSERT_TRUE(validate({input}, &report)) << "the case's premise: the validator accepts the input\n" << report;
+    if (c.inputValid)
+        ASSERT_TRUE(validate({input}, &report)) << "the case's premise: the validator accepts the input\n" << report;
     fs::path outDir = dir / "out";
     fs::create_directories(outDir);
     std::vector<std::string> args = {c.command[0], input.string(), "-o", (outDir / "result.glb").string()};
@@ -43,7 +44,8 @@ TEST_P(Hostile, GivesItsDocumentedOutcome) {
     EXPECT_NO_THROW(retime::readAsset(outDir / "result.glb"));
 }
 
-INSTANTIATE_TEST_SUITE_P(Cases, Hostile, ::testing::ValuesIn(hostileCases()), [](const auto& i) { return i.param.name; });
+INSTANTIATE_TEST_SUITE_P(Cases, Hostile, ::testing::ValuesIn(hostileCases()),
+                         [](const auto& i) { return i.param.name; });
 
 HostileCase byName(const std::string& name) {
     for (const HostileCase& c : hostileCases())
@@ -98,10 +100,12 @@ TEST(HostileDetail, NonUnitRotationsAreNormalizedByConvert) {
 TEST(HostileDetail, MaxKeysIsAdjustable) {
     fs::path dir = freshDir("hostile-maxkeys");
     fs::path input = byName("fps_1e6_exponent").make(dir / "in");
-    ToolRun r = runTool({"resample", input.string(), "-o", (dir / "out.glb").string(), "--fps", "1000", "--max-keys", "1000"});
+    ToolRun r =
+        runTool({"resample", input.string(), "-o", (dir / "out.glb").string(), "--fps", "1000", "--max-keys", "1000"});
     EXPECT_EQ(r.exitCode, 2);
     EXPECT_NE(r.err.find("about 6e+04 keys, more than --max-keys 1000"), std::string::npos) << r.err;
-    r = runTool({"resample", input.string(), "-o", (dir / "out.glb").string(), "--fps", "1000", "--max-keys", "100000", "-q"});
+    r = runTool(
+        {"resample", input.string(), "-o", (dir / "out.glb").string(), "--fps", "1000", "--max-keys", "100000", "-q"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
 }
 

@@ -49,7 +49,8 @@ bool wellFormedXml(const std::string& x, std::string* why) {
         if (std::count(tag.begin(), tag.end(), '"') % 2) return *why = "unbalanced quotes in <" + tag + ">", false;
         if (tag[0] == '/') {
             const std::string name = tag.substr(1);
-            if (open.empty() || open.back() != name) return *why = "</" + name + "> closes " + (open.empty() ? "nothing" : open.back()), false;
+            if (open.empty() || open.back() != name)
+                return *why = "</" + name + "> closes " + (open.empty() ? "nothing" : open.back()), false;
             open.pop_back();
         } else if (tag.back() != '/') {
             open.push_back(tag.substr(0, tag.find_first_of(" \n")));
@@ -75,7 +76,9 @@ TEST(Inspect, EverySampleAsTableAndJson) {
 }
 
 TEST(Inspect, RatesRangesSkinsAndWarnings) {
-    auto facts = [](const char* sample) { return Json::parse(runTool({"inspect", (samplesDir() / sample).string(), "--json", "--channels"}).out); };
+    auto facts = [](const char* sample) {
+        return Json::parse(runTool({"inspect", (samplesDir() / sample).string(), "--json", "--channels"}).out);
+    };
     Json arm = facts("arm.gltf");
     EXPECT_EQ(arm["animations"][0]["rate"]["fps"], "60");
     EXPECT_EQ(arm["animations"][0]["duration"], 2.0);
@@ -83,7 +86,8 @@ TEST(Inspect, RatesRangesSkinsAndWarnings) {
     EXPECT_EQ(arm["skins"][0]["joints"], 4);
     EXPECT_EQ(arm["skins"][0]["animations"], Json::array({0}));
     EXPECT_EQ(arm["animations"][0]["channelList"][1]["hemisphereFlips"], 120);
-    EXPECT_NEAR(arm["animations"][0]["channelList"][1]["peakDegreesPerSecond"].get<double>(), 135.0, 0.5);  // 270 degrees in 2 s
+    EXPECT_NEAR(arm["animations"][0]["channelList"][1]["peakDegreesPerSecond"].get<double>(), 135.0,
+                0.5);  // 270 degrees in 2 s
     Json multi = facts("multi_clip.glb");
     EXPECT_EQ(multi["animations"][0]["rate"]["fps"], "30");
     EXPECT_EQ(multi["animations"][1]["rate"]["fps"], "60");
@@ -113,7 +117,8 @@ TEST(Inspect, EstimatedRates) {
     EXPECT_EQ(retime::estimateRate(grid(100, 24)).rate->toString(), "24");
     EXPECT_EQ(retime::estimateRate(grid(100, 30000.0 / 1001)).rate->toString(), "30000/1001");
     EXPECT_EQ(retime::estimateRate(grid(100, 60, 1.25)).rate->toString(), "60");
-    EXPECT_EQ(retime::estimateRate(grid(3600, 30)).rate->toString(), "30");  // two minutes: float32 times still on the grid
+    EXPECT_EQ(retime::estimateRate(grid(3600, 30)).rate->toString(),
+              "30");  // two minutes: float32 times still on the grid
     std::vector<float> odd = {0.0f, 0.1234567f, 0.33f, 0.4f};
     EXPECT_FALSE(retime::estimateRate(odd).rate);
 }
@@ -132,7 +137,8 @@ Track single(const retime::Quat& q) {
 
 TEST(Tables, QuarterTurnsAboutEachAxisInEveryOrder) {
     using retime::EulerOrder;
-    for (EulerOrder order : {EulerOrder::XYZ, EulerOrder::XZY, EulerOrder::YXZ, EulerOrder::YZX, EulerOrder::ZXY, EulerOrder::ZYX}) {
+    for (EulerOrder order :
+         {EulerOrder::XYZ, EulerOrder::XZY, EulerOrder::YXZ, EulerOrder::YZX, EulerOrder::ZXY, EulerOrder::ZYX}) {
         const std::string axes = retime::toString(order);
         for (int axis = 0; axis < 3; ++axis) {
             glm::dvec3 a(0.0);
@@ -143,7 +149,8 @@ TEST(Tables, QuarterTurnsAboutEachAxisInEveryOrder) {
             const retime::TableChannel ch = retime::exportTrack(single(q), o);
             // the angle sits in the column of that axis
             const std::size_t column = axes.find(char('X' + axis));
-            for (std::size_t c = 0; c < 3; ++c) EXPECT_NEAR(ch.rows[0].values[c], c == column ? 90.0 : 0.0, 1e-9) << axes << " axis " << axis;
+            for (std::size_t c = 0; c < 3; ++c)
+                EXPECT_NEAR(ch.rows[0].values[c], c == column ? 90.0 : 0.0, 1e-9) << axes << " axis " << axis;
             // a quarter turn about the middle axis is gimbal lock
             EXPECT_EQ(ch.rows[0].gimbal, column == 1) << axes << " axis " << axis;
             const Track back = retime::importChannel(ch, o.format, single(q));
@@ -154,7 +161,8 @@ TEST(Tables, QuarterTurnsAboutEachAxisInEveryOrder) {
 
 TEST(Tables, HalfTurnsAndGimbalLockSurviveEveryRepresentation) {
     std::vector<retime::Quat> poses = {retime::fromAxisAngle({1, 0, 0}, M_PI), retime::fromAxisAngle({0, 1, 0}, M_PI),
-                                       retime::fromAxisAngle({1, 1, 0}, M_PI), retime::fromEuler({0.3, M_PI / 2, -0.7}, retime::EulerOrder::XYZ),
+                                       retime::fromAxisAngle({1, 1, 0}, M_PI),
+                                       retime::fromEuler({0.3, M_PI / 2, -0.7}, retime::EulerOrder::XYZ),
                                        retime::fromEuler({1.0, -M_PI / 2, 0.2}, retime::EulerOrder::ZXY)};
     for (const char* rep : {"quat", "euler:XYZ", "euler:ZXY", "euler:YZX", "axis-angle", "matrix"})
         for (bool degrees : {true, false})
@@ -165,7 +173,8 @@ TEST(Tables, HalfTurnsAndGimbalLockSurviveEveryRepresentation) {
                 retime::Table table{o.format, {retime::exportTrack(single(q), o)}};
                 table.channels[0].node = "0", table.channels[0].animation = "0";
                 for (bool json : {false, true}) {
-                    const retime::Table read = retime::readTable(json ? retime::writeJson(table) : retime::writeCsv(table), json);
+                    const retime::Table read =
+                        retime::readTable(json ? retime::writeJson(table) : retime::writeCsv(table), json);
                     const Track back = retime::importChannel(read.channels[0], read.format, single(q));
                     EXPECT_LT(retime::angleBetween(retime::fromXYZW(back.value(0)), q) * 180 / M_PI, 1e-6) << rep;
                 }
@@ -186,7 +195,8 @@ TEST(Tables, EulerCurvesAreUnwrapped) {
     retime::ExportOptions o;
     o.format = {retime::Representation::Euler, retime::EulerOrder::XYZ, true};
     const retime::TableChannel ch = retime::exportTrack(t, o);
-    for (std::size_t k = 1; k < ch.rows.size(); ++k) EXPECT_NEAR(ch.rows[k].values[2] - ch.rows[k - 1].values[2], 10.0, 1e-5) << k;  // float32 keys
+    for (std::size_t k = 1; k < ch.rows.size(); ++k)
+        EXPECT_NEAR(ch.rows[k].values[2] - ch.rows[k - 1].values[2], 10.0, 1e-5) << k;  // float32 keys
     EXPECT_NEAR(ch.rows.back().values[2], 700.0, 1e-4);
 }
 
@@ -194,17 +204,26 @@ TEST(Tables, EulerCurvesAreUnwrapped) {
 
 TEST(Tables, ExportThenImportGivesBackTheRotations) {
     fs::path dir = freshDir("tables-roundtrip");
-    for (const char* sample : {"arm.gltf", "multi_clip.glb", "quantized.gltf", "strided.glb", "pointer.gltf", "splines.gltf", "draco_arm.glb"}) {
+    for (const char* sample : {"arm.gltf", "multi_clip.glb", "quantized.gltf", "strided.glb", "pointer.gltf",
+                               "splines.gltf", "draco_arm.glb"}) {
         const fs::path in = samplesDir() / sample;
         retime::Asset src = retime::readAsset(in);
-        for (const char* rep : {"quat", "euler:XYZ", "euler:XZY", "euler:YXZ", "euler:YZX", "euler:ZXY", "euler:ZYX", "axis-angle", "matrix"})
+        for (const char* rep : {"quat", "euler:XYZ", "euler:XZY", "euler:YXZ", "euler:YZX", "euler:ZXY", "euler:ZYX",
+                                "axis-angle", "matrix"})
             for (const char* ext : {"csv", "json"}) {
-                const fs::path table = dir / (std::string(sample) + "." + std::string(rep).replace(std::string(rep).find(':') == std::string::npos ? 0 : std::string(rep).find(':'), std::string(rep).find(':') == std::string::npos ? 0 : 1, "-") + "." + ext);
+                const fs::path table =
+                    dir / (std::string(sample) + "." +
+                           std::string(rep).replace(
+                               std::string(rep).find(':') == std::string::npos ? 0 : std::string(rep).find(':'),
+                               std::string(rep).find(':') == std::string::npos ? 0 : 1, "-") +
+                           "." + ext);
                 ToolRun r = runTool({"tracks", "export", in.string(), "--as", rep, "-o", table.string()});
                 ASSERT_EQ(r.exitCode, 0) << sample << " " << rep << r.err;
-                const fs::path out = dir / (std::string("back.") + (std::string(sample).ends_with(".glb") ? "glb" : "gltf"));
+                const fs::path out =
+                    dir / (std::string("back.") + (std::string(sample).ends_with(".glb") ? "glb" : "gltf"));
                 // splines.gltf's rotations are CUBICSPLINE: a table (no tangents) goes back in only as their replacement
-                std::vector<std::string> args = {"tracks", "import", in.string(), "--from", table.string(), "-o", out.string()};
+                std::vector<std::string> args = {"tracks",       "import", in.string(), "--from",
+                                                 table.string(), "-o",     out.string()};
                 if (std::string(sample) == "splines.gltf") args.push_back("--replace");
                 r = runTool(args);
                 ASSERT_EQ(r.exitCode, 0) << sample << " " << rep << r.err;
@@ -218,13 +237,18 @@ TEST(Tables, ExportThenImportGivesBackTheRotations) {
                         }
                         ASSERT_EQ(s.times, b.times) << sample << " " << rep;
                         for (std::size_t k = 0; k < s.keyCount(); ++k)
-                            EXPECT_LT(retime::angleBetween(retime::fromXYZW(s.value(k)), retime::fromXYZW(b.value(k))) * 180 / M_PI, 1e-6)
+                            EXPECT_LT(retime::angleBetween(retime::fromXYZW(s.value(k)), retime::fromXYZW(b.value(k))) *
+                                          180 / M_PI,
+                                      1e-6)
                                 << sample << " " << rep << " channel " << c << " key " << k;
                     }
             }
         std::string report;
-        EXPECT_TRUE(validate({dir / (std::string("back.") + (std::string(sample).ends_with(".glb") ? "glb" : "gltf"))}, &report,
-                             std::string(sample) == "strided.glb" ? std::vector<std::string>{"ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE"} : std::vector<std::string>{}))
+        EXPECT_TRUE(validate({dir / (std::string("back.") + (std::string(sample).ends_with(".glb") ? "glb" : "gltf"))},
+                             &report,
+                             std::string(sample) == "strided.glb"
+                                 ? std::vector<std::string>{"ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE"}
+                                 : std::vector<std::string>{}))
             << report;
     }
 }
@@ -273,29 +297,38 @@ TEST(Tables, BadTablesAreRefusedAndNothingIsWritten) {
     const std::string arm = (samplesDir() / "arm.gltf").string();
     auto attempt = [&](const std::string& text, const std::string& expect, int code = 4, const char* name = "t.csv") {
         std::ofstream(dir / name) << text;
-        ToolRun r = runTool({"tracks", "import", arm, "--from", (dir / name).string(), "-o", (dir / "out.glb").string()});
+        ToolRun r =
+            runTool({"tracks", "import", arm, "--from", (dir / name).string(), "-o", (dir / "out.glb").string()});
         EXPECT_EQ(r.exitCode, code) << r.err;
         EXPECT_EQ(lines(r.err), 1u) << r.err;
         EXPECT_NE(r.err.find(expect), std::string::npos) << "expected: " << expect << "\ngot: " << r.err;
         EXPECT_FALSE(fs::exists(dir / "out.glb"));
     };
     attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,nobody,rotation,0,0,0,1\n",
-            "line 2: no node named or numbered 'nobody' (the file has 0 'arm_mesh', 1 'shoulder', 2 'elbow', 3 'wrist', 4 'hand')");
-    attempt("time,animation,node,path,qx,qy,qz,qw\n0,dance,elbow,rotation,0,0,0,1\n", "line 2: no animation named or numbered 'dance' (the file has 0 'twist')");
+            "line 2: no node named or numbered 'nobody' (the file has 0 'arm_mesh', 1 'shoulder', 2 'elbow', 3 "
+            "'wrist', 4 'hand')");
+    attempt("time,animation,node,path,qx,qy,qz,qw\n0,dance,elbow,rotation,0,0,0,1\n",
+            "line 2: no animation named or numbered 'dance' (the file has 0 'twist')");
     attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,Elbow,rotation,0,0,0,1\n",
-            "line 2: no node named or numbered 'Elbow'; did you mean 'elbow'? (the file has 0 'arm_mesh', 1 'shoulder', 2 'elbow', 3 'wrist', 4 'hand')");
-    attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,elbow,rotation,0,0,1\n", "line 2: 7 fields, the header has 8");
+            "line 2: no node named or numbered 'Elbow'; did you mean 'elbow'? (the file has 0 'arm_mesh', 1 "
+            "'shoulder', 2 'elbow', 3 'wrist', 4 'hand')");
+    attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,elbow,rotation,0,0,1\n",
+            "line 2: 7 fields, the header has 8");
     attempt("time,animation,node,path,qx,qy,qw\n0,twist,elbow,rotation,0,0,1\n", "are not those of quat");
-    attempt("time,animation,node,path,qx,qy,qz,qw\nsoon,twist,elbow,rotation,0,0,0,1\n", "'soon' is not a finite number");
-    attempt("time,animation,node,path,qx,qy,qz,qw\n1,twist,elbow,rotation,0,0,0,1\n0.5,twist,elbow,rotation,0,0,0,1\n", "does not increase");
+    attempt("time,animation,node,path,qx,qy,qz,qw\nsoon,twist,elbow,rotation,0,0,0,1\n",
+            "'soon' is not a finite number");
+    attempt("time,animation,node,path,qx,qy,qz,qw\n1,twist,elbow,rotation,0,0,0,1\n0.5,twist,elbow,rotation,0,0,0,1\n",
+            "does not increase");
     attempt("time,animation,node,path,qx,qy,qz,qw\n0,twist,elbow,rotation,0,0,0,0\n", "not a rotation");
     attempt("time,animation,node,path,x,y,z\n0,twist,elbow,scale,1,1,1\n", "has no scale channel for node 'elbow'");
     // found by fuzz_table: a number too large for a double was an uncaught parser exception (exit 1)
     attempt(R"({"format": "quat", "channels": [{"animation": "twist", "node": "elbow", "path": "rotation",
-                "times": [1e999], "values": [[0, 0, 0, 1]]}]})", "malformed JSON: ", 4, "t.json");
+                "times": [1e999], "values": [[0, 0, 0, 1]]}]})",
+            "malformed JSON: ", 4, "t.json");
     ToolRun r = runTool({"tracks", "export", arm, "--node", "nobody"});
     EXPECT_EQ(r.exitCode, 2);
-    EXPECT_NE(r.err.find("no node named or numbered 'nobody' (the file has 0 'arm_mesh', 1 'shoulder', 2 'elbow', 3 'wrist', 4 'hand')"),
+    EXPECT_NE(r.err.find("no node named or numbered 'nobody' (the file has 0 'arm_mesh', 1 'shoulder', 2 'elbow', 3 "
+                         "'wrist', 4 'hand')"),
               std::string::npos)
         << r.err;
 }
@@ -310,7 +343,8 @@ TEST(Plot, EverySampleDrawsWellFormedSvg) {
         ASSERT_EQ(r.exitCode, 0) << s.path << r.err;
         std::string why;
         EXPECT_TRUE(wellFormedXml(slurp(svg), &why)) << svg << ": " << why;
-        r = runTool({"plot", s.path.string(), "--compare", s.path.string(), "--as", "quat", "-o", (dir / "c.svg").string()});
+        r = runTool(
+            {"plot", s.path.string(), "--compare", s.path.string(), "--as", "quat", "-o", (dir / "c.svg").string()});
         ASSERT_EQ(r.exitCode, 0) << s.path << r.err;
         EXPECT_TRUE(wellFormedXml(slurp(dir / "c.svg"), &why)) << why;
     }
@@ -318,8 +352,10 @@ TEST(Plot, EverySampleDrawsWellFormedSvg) {
 
 // Headless Chromium (Debian's package, installed by the dependency script with --tests) renders the page.
 std::string chromium(const std::vector<std::string>& args, const fs::path& page) {
-    std::string cmd = "chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking "
-                      "--disable-component-update --disable-sync --user-data-dir='" + (page.parent_path() / "chromium-profile").string() + "'";
+    std::string cmd =
+        "chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run --disable-background-networking "
+        "--disable-component-update --disable-sync --user-data-dir='" +
+        (page.parent_path() / "chromium-profile").string() + "'";
     for (const std::string& a : args) cmd += " " + a;
     cmd += " 'file://" + page.string() + "' 2>/dev/null";
     FILE* p = ::popen(cmd.c_str(), "r");
@@ -331,22 +367,27 @@ std::string chromium(const std::vector<std::string>& args, const fs::path& page)
 }
 
 TEST(Plot, TheHtmlPageLooksRightInABrowser) {
-    if (std::system("command -v chromium >/dev/null 2>&1") != 0) GTEST_FAIL() << "chromium is not installed (scripts/install-deps.sh --tests)";
+    if (std::system("command -v chromium >/dev/null 2>&1") != 0)
+        GTEST_FAIL() << "chromium is not installed (scripts/install-deps.sh --tests)";
     fs::path dir = freshDir("plot-browser");
     const fs::path page = dir / "report.html";
-    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), (samplesDir() / "multi_clip.glb").string(), "-o", (dir / "out").string(),
-                         "--fps", "10", "--report-html", page.string(), "-q"});
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), (samplesDir() / "multi_clip.glb").string(),
+                         "-o", (dir / "out").string(), "--fps", "10", "--report-html", page.string(), "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const std::string dom = chromium({"--dump-dom"}, page);
     std::size_t plots = 0;
-    for (std::size_t at = dom.find("class=\"plot\""); at != std::string::npos; at = dom.find("class=\"plot\"", at + 1)) ++plots;
-    EXPECT_EQ(plots, 12u) << "every channel: the arm's 6 (4 rotations, a translation, a scale), and 2 in each of the three clips";
+    for (std::size_t at = dom.find("class=\"plot\""); at != std::string::npos; at = dom.find("class=\"plot\"", at + 1))
+        ++plots;
+    EXPECT_EQ(plots, 12u)
+        << "every channel: the arm's 6 (4 rotations, a translation, a scale), and 2 in each of the three clips";
     EXPECT_NE(dom.find("data-plots=\"12\""), std::string::npos);
     EXPECT_EQ(dom.find("parsererror"), std::string::npos);
     chromium({"--screenshot='" + (dir / "shot.png").string() + "'", "--window-size=1000,1600"}, page);
     ASSERT_TRUE(fs::exists(dir / "shot.png"));
-    FILE* p = ::popen(("node '" + (fs::path(RETIME_SAMPLES_DIR).parent_path() / "tests/browser/png_stats.js").string() + "' '" +
-                       (dir / "shot.png").string() + "'").c_str(), "r");
+    FILE* p = ::popen(("node '" + (fs::path(RETIME_SAMPLES_DIR).parent_path() / "tests/browser/png_stats.js").string() +
+                       "' '" + (dir / "shot.png").string() + "'")
+                          .c_str(),
+                      "r");
     char buf[256] = {};
     std::fread(buf, 1, sizeof buf - 1, p);
     ::pclose(p);
@@ -359,7 +400,8 @@ TEST(Plot, TheHtmlPageLooksRightInABrowser) {
 TEST(Plot, UnknownSelectionsAreErrors) {
     ToolRun r = runTool({"plot", (samplesDir() / "arm.gltf").string(), "--node", "tail", "-o", "/tmp/never.svg"});
     EXPECT_EQ(r.exitCode, 2) << r.err;
-    EXPECT_NE(r.err.find("no node named or numbered 'tail' (the file has 0 'arm_mesh', 1 'shoulder', 2 'elbow', 3 'wrist', 4 'hand')"),
+    EXPECT_NE(r.err.find("no node named or numbered 'tail' (the file has 0 'arm_mesh', 1 'shoulder', 2 'elbow', 3 "
+                         "'wrist', 4 'hand')"),
               std::string::npos)
         << r.err;
     r = runTool({"plot", (samplesDir() / "multi_clip.glb").string(), "--animation", "idel", "-o", "/tmp/never.svg"});
@@ -382,12 +424,14 @@ fs::path writeManyRotations(const fs::path& dir, int channels, bool nan = false)
     }
     b.json["scenes"] = {{{"nodes", scene}}};
     const float h = float(std::sqrt(0.5));
-    const int in = b.floats({0.0f, 1.0f}, "SCALAR", true), out = b.floats({0, 0, 0, 1, nan ? std::nanf("") : h, 0, 0, h}, "VEC4");
+    const int in = b.floats({0.0f, 1.0f}, "SCALAR", true),
+              out = b.floats({0, 0, 0, 1, nan ? std::nanf("") : h, 0, 0, h}, "VEC4");
     b.push("animations", {{"name", "crowd"}, {"samplers", {{{"input", in}, {"output", out}}}}, {"channels", chans}});
     const fs::path gltf = dir / "many.gltf";
     retime::Document doc = b.finish("many.bin");
     std::ofstream(gltf) << doc.json.dump();
-    std::ofstream(dir / "many.bin", std::ios::binary).write(reinterpret_cast<const char*>(doc.buffers[0].data()), std::streamsize(doc.buffers[0].size()));
+    std::ofstream(dir / "many.bin", std::ios::binary)
+        .write(reinterpret_cast<const char*>(doc.buffers[0].data()), std::streamsize(doc.buffers[0].size()));
     return gltf;
 }
 
@@ -404,8 +448,11 @@ TEST(Plot, MorePanelsThanTheCapAreRefusedBeforeAnyIsDrawn) {
     for (const char* name : {"p.svg", "p.html"}) {
         ToolRun r = runTool({"plot", many.string(), "-o", (dir / name).string()});
         EXPECT_EQ(r.exitCode, 2) << r.err;
-        EXPECT_NE(r.err.find("error: " + many.string() + ": the selection has 300 panels, more than --max-panels 200; narrow it with "
-                             "--animation/--node or raise --max-panels"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("error: " + many.string() +
+                             ": the selection has 300 panels, more than --max-panels 200; narrow it with "
+                             "--animation/--node or raise --max-panels"),
+                  std::string::npos)
+            << r.err;
         EXPECT_EQ(lines(r.err), 1u) << r.err;
         EXPECT_FALSE(fs::exists(dir / name));
     }
@@ -441,7 +488,8 @@ TEST(Plot, MorePanelsThanTheCapAreRefusedBeforeAnyIsDrawn) {
     }
     EXPECT_EQ(retime::selectPlot(doc, {}).panels, 300u);
     EXPECT_EQ(retime::plotPanels(doc, nullptr, nullptr, {}).size(), 300u);
-    r = runTool({"resample", many.string(), "--fps", "10", "-o", (dir / "out.gltf").string(), "--report-html", (dir / "report.html").string(), "-q"});
+    r = runTool({"resample", many.string(), "--fps", "10", "-o", (dir / "out.gltf").string(), "--report-html",
+                 (dir / "report.html").string(), "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_NE(slurp(dir / "report.html").find("data-plots=\"300\""), std::string::npos);
 
@@ -472,7 +520,8 @@ fs::path writeSwing(const fs::path& path, int keys, int spikeKey, double spikeDe
         quats->insert(quats->end(), {float(std::sin(a / 2)), 0.0f, 0.0f, float(std::cos(a / 2))});
     }
     const int in = b.floats(times, "SCALAR", true), out = b.floats(*quats, "VEC4");
-    b.push("animations", {{"samplers", {{{"input", in}, {"output", out}}}}, {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}});
+    b.push("animations", {{"samplers", {{{"input", in}, {"output", out}}}},
+                          {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}});
     retime::writeDocument(b.finish(""), path, {true});
     return path;
 }
@@ -480,7 +529,8 @@ fs::path writeSwing(const fs::path& path, int keys, int spikeKey, double spikeDe
 struct Polyline {
     std::vector<std::pair<double, double>> points;
     std::pair<double, double> highest() const {  // the smallest y: the top of the picture
-        return *std::min_element(points.begin(), points.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+        return *std::min_element(points.begin(), points.end(),
+                                 [](const auto& a, const auto& b) { return a.second < b.second; });
     }
 };
 
@@ -534,7 +584,8 @@ TEST(Plot, AMillionKeysAreDrawnAtThePanelsResolution) {
     const float* a = &plain[std::size_t(kSpike) * 4];
     const float* b = &spiked[std::size_t(kSpike) * 4];
     const double dot = double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2] + double(a[3]) * b[3];
-    const double norms = std::sqrt((double(a[0]) * a[0] + double(a[3]) * a[3]) * (double(b[0]) * b[0] + double(b[3]) * b[3]));
+    const double norms =
+        std::sqrt((double(a[0]) * a[0] + double(a[3]) * a[3]) * (double(b[0]) * b[0] + double(b[3]) * b[3]));
     const double trueMax = 2 * std::acos(std::min(1.0, std::abs(dot) / norms)) * 180 / M_PI;
     ASSERT_NEAR(trueMax, kSpikeDeg, 1e-3);
     std::smatch m;
@@ -559,15 +610,19 @@ TEST(Plot, NothingToDrawIsRefusedAndNothingWritten) {
     b.push("nodes", {{"name", "face"}, {"mesh", 0}});
     b.json["scenes"] = {{{"nodes", {0}}}};
     const int in = b.floats({0.0f, 1.0f}, "SCALAR", true), out = b.floats({0, 0, 1, 0.5f}, "SCALAR");
-    b.push("animations", {{"name", "morph"}, {"samplers", {{{"input", in}, {"output", out}}}},
+    b.push("animations", {{"name", "morph"},
+                          {"samplers", {{{"input", in}, {"output", out}}}},
                           {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}}}});
     const fs::path morph = dir / "morph.gltf";
     retime::writeDocument(b.finish("morph.bin"), morph, {true});
     for (const char* name : {"p.svg", "p.html"}) {
         ToolRun r = runTool({"plot", morph.string(), "-o", (dir / name).string()});
         EXPECT_EQ(r.exitCode, 2) << r.err;
-        EXPECT_NE(r.err.find("error: " + morph.string() + ": nothing to plot: animation 0 'morph' has 1 channel (weights); plot draws rotation "
-                             "channels"), std::string::npos) << r.err;
+        EXPECT_NE(r.err.find("error: " + morph.string() +
+                             ": nothing to plot: animation 0 'morph' has 1 channel (weights); plot draws rotation "
+                             "channels"),
+                  std::string::npos)
+            << r.err;
         EXPECT_EQ(lines(r.err), 1u) << r.err;
         EXPECT_FALSE(fs::exists(dir / name));
     }
@@ -579,11 +634,16 @@ TEST(Plot, NothingToDrawIsRefusedAndNothingWritten) {
     retime::writeDocument(still.finish(""), rock, {true});
     ToolRun r = runTool({"plot", rock.string(), "-o", (dir / "p.svg").string()});
     EXPECT_EQ(r.exitCode, 2) << r.err;
-    EXPECT_NE(r.err.find("nothing to plot: the file has no animations; plot draws rotation channels"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("nothing to plot: the file has no animations; plot draws rotation channels"),
+              std::string::npos)
+        << r.err;
     r = runTool({"plot", (samplesDir() / "arm.gltf").string(), "--node", "arm_mesh", "-o", (dir / "p.svg").string()});
     EXPECT_EQ(r.exitCode, 2) << r.err;
-    EXPECT_NE(r.err.find("nothing to plot: animation 0 'twist' has 6 channels (4 rotation, 1 translation, 1 scale), none of them on node 0 "
-                         "'arm_mesh'; plot draws rotation channels of the selected nodes"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("nothing to plot: animation 0 'twist' has 6 channels (4 rotation, 1 translation, 1 scale), "
+                         "none of them on node 0 "
+                         "'arm_mesh'; plot draws rotation channels of the selected nodes"),
+              std::string::npos)
+        << r.err;
     EXPECT_FALSE(fs::exists(dir / "p.svg"));
 }
 

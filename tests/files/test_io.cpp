@@ -53,7 +53,8 @@ TEST_P(RoundTrip, AllFormatCombinationsKeepEverything) {
                     for (const char* k : {"input", "output"}) {
                         const auto& a = result.document.json["accessors"][s[k].get<std::size_t>()];
                         EXPECT_EQ(a["componentType"], 5126);
-                        EXPECT_FALSE(result.document.json["bufferViews"][a["bufferView"].get<std::size_t>()].contains("byteStride"));
+                        EXPECT_FALSE(result.document.json["bufferViews"][a["bufferView"].get<std::size_t>()].contains(
+                            "byteStride"));
                         if (std::string(k) == "input") EXPECT_TRUE(a.contains("min") && a.contains("max"));
                     }
             written.push_back(out);
@@ -99,7 +100,8 @@ TEST(Decode, NormalizedIntegersUseTheSpecFormulas) {
     // quaternions normalized (the decoded values are not unit length).
     auto check = [&](const retime::Track& t, int elemSize) {
         int out = a.document.json["animations"][0]["samplers"][t.sourceSampler]["output"];
-        std::vector<std::uint8_t> raw = viewBytes(a.document, a.document.json["accessors"][std::size_t(out)]["bufferView"]);
+        std::vector<std::uint8_t> raw =
+            viewBytes(a.document, a.document.json["accessors"][std::size_t(out)]["bufferView"]);
         std::vector<float> decoded = retime::readAccessor(a.document, out);
         ASSERT_EQ(decoded.size(), t.values.size());
         for (std::size_t i = 0; i < decoded.size(); ++i) {
@@ -172,7 +174,8 @@ long residentKilobytesOfMapping(const void* p) {
     const auto at = reinterpret_cast<std::uintptr_t>(p);
     while (std::getline(smaps, line)) {
         std::uintptr_t from = 0, to = 0;
-        if (std::sscanf(line.c_str(), "%lx-%lx ", &from, &to) == 2 && line.find(':') > line.find(' ')) inside = from <= at && at < to;
+        if (std::sscanf(line.c_str(), "%lx-%lx ", &from, &to) == 2 && line.find(':') > line.find(' '))
+            inside = from <= at && at < to;
         else if (inside && line.rfind("Rss:", 0) == 0) return std::stol(line.substr(4));
     }
     return -1;
@@ -238,7 +241,8 @@ TEST(Bytes, PiecesReadAsRunsAndJoinedWithZerosBetween) {
     EXPECT_EQ(b.size(), 14u);
     const std::vector<std::uint8_t> whole(b.begin(), b.end());
     EXPECT_EQ(whole, (std::vector<std::uint8_t>{1, 2, 3, 4, 5, 0, 0, 0, 6, 7, 8, 9, 0, 0}));
-    const std::vector<retime::Bytes::Run> runs = b.runs(3, 7);  // bytes 3..9: the end of one piece, the start of the next
+    const std::vector<retime::Bytes::Run> runs =
+        b.runs(3, 7);  // bytes 3..9: the end of one piece, the start of the next
     ASSERT_EQ(runs.size(), 2u);
     EXPECT_EQ(runs[0].at, 0u);
     EXPECT_EQ(runs[0].size, 2u);
@@ -252,7 +256,8 @@ TEST(Bytes, PiecesReadAsRunsAndJoinedWithZerosBetween) {
     std::uint8_t out[6];
     b.copy(4, 6, out);
     EXPECT_EQ(std::vector<std::uint8_t>(out, out + 6), (std::vector<std::uint8_t>{5, 0, 0, 0, 6, 7}));
-    EXPECT_THROW(retime::Bytes(owner, {{0, (*owner)[0].data(), 5}, {4, (*owner)[1].data(), 4}}, 14), std::logic_error);  // overlapping
+    EXPECT_THROW(retime::Bytes(owner, {{0, (*owner)[0].data(), 5}, {4, (*owner)[1].data(), 4}}, 14),
+                 std::logic_error);  // overlapping
     // Held in one block, one run.
     const retime::Bytes plain(std::vector<std::uint8_t>{9, 8, 7});
     ASSERT_EQ(plain.runs(1, 2).size(), 1u);
@@ -278,7 +283,10 @@ TEST(Convert, IsDeterministic) {
 TEST(Convert, ExternalImagesAreCopiedOrEmbeddedByteExact) {
     fs::path dir = freshDir("images");
     auto png = readBytes(samplesDir() / "arm_albedo.png");
-    ASSERT_EQ(runTool({"convert", (samplesDir() / "arm.gltf").string(), "-o", (dir / "elsewhere" / "arm.gltf").string()}).exitCode, 0);
+    ASSERT_EQ(
+        runTool({"convert", (samplesDir() / "arm.gltf").string(), "-o", (dir / "elsewhere" / "arm.gltf").string()})
+            .exitCode,
+        0);
     EXPECT_EQ(readBytes(dir / "elsewhere" / "arm_albedo.png"), png);
     ASSERT_EQ(runTool({"convert", (samplesDir() / "arm.gltf").string(), "-o", (dir / "arm.glb").string()}).exitCode, 0);
     EXPECT_FALSE(fs::exists(dir / "arm_albedo.png"));  // embedded, not copied
@@ -292,7 +300,8 @@ TEST(Convert, ExternalImagesAreCopiedOrEmbeddedByteExact) {
     retime::Asset back = retime::readAsset(dir / "back" / "arm.gltf");
     EXPECT_EQ(viewBytes(back.document, back.document.json["images"][0]["bufferView"]), png);
     std::string report;
-    EXPECT_TRUE(validate({dir / "elsewhere" / "arm.gltf", dir / "arm.glb", dir / "back" / "arm.gltf"}, &report)) << report;
+    EXPECT_TRUE(validate({dir / "elsewhere" / "arm.gltf", dir / "arm.glb", dir / "back" / "arm.gltf"}, &report))
+        << report;
 }
 
 TEST(Convert, SharedTextureFolderIsNotCopiedOntoItself) {
@@ -305,7 +314,8 @@ TEST(Convert, SharedTextureFolderIsNotCopiedOntoItself) {
     retime::Json j = retime::Json::parse(std::ifstream(samplesDir() / "arm.gltf"));
     j["images"][0]["uri"] = "../textures/arm_albedo.png";
     std::ofstream(dir / "a" / "arm.gltf") << j.dump(2);
-    ToolRun r = runTool({"resample", (dir / "a" / "arm.gltf").string(), "-o", (dir / "b" / "arm.gltf").string(), "--fps", "30", "-q"});
+    ToolRun r = runTool(
+        {"resample", (dir / "a" / "arm.gltf").string(), "-o", (dir / "b" / "arm.gltf").string(), "--fps", "30", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     std::string report;
     EXPECT_TRUE(validate({dir / "b" / "arm.gltf"}, &report)) << report;
@@ -317,10 +327,12 @@ TEST(Convert, SharedTextureFolderIsNotCopiedOntoItself) {
 TEST(Convert, DracoPassesThroughCompressed) {
     fs::path dir = freshDir("draco");
     retime::Asset src = retime::readAsset(samplesDir() / "draco_arm.glb");
-    ASSERT_EQ(runTool({"convert", (samplesDir() / "draco_arm.glb").string(), "-o", (dir / "d.glb").string()}).exitCode, 0);
+    ASSERT_EQ(runTool({"convert", (samplesDir() / "draco_arm.glb").string(), "-o", (dir / "d.glb").string()}).exitCode,
+              0);
     retime::Asset out = retime::readAsset(dir / "d.glb");
     auto view = [](const retime::Asset& a) {
-        return a.document.json["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["bufferView"].get<std::size_t>();
+        return a.document.json["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["bufferView"]
+            .get<std::size_t>();
     };
     EXPECT_EQ(viewBytes(src.document, view(src)), viewBytes(out.document, view(out)));
     // The file does not grow by a decoded mesh.

@@ -60,7 +60,10 @@ TEST(MemoryEntry, BytesInAndOutAreWhatProcessFileWrites) {
 TEST(MemoryEntry, ASelfContainedGltfReadsFromBytes) {
     const fs::path dir = freshDir("memory-entry-gltf");
     const fs::path embedded = dir / "arm.gltf";
-    ASSERT_EQ(runTool({"convert", (samplesDir() / "arm.gltf").string(), "-o", embedded.string(), "--embed-resources", "-q"}).exitCode, 0);
+    ASSERT_EQ(
+        runTool({"convert", (samplesDir() / "arm.gltf").string(), "-o", embedded.string(), "--embed-resources", "-q"})
+            .exitCode,
+        0);
     retime::Document doc = retime::readDocument(bytesOf(embedded));
     const retime::FileReport r = retime::run(doc, at24());
     const fs::path out = dir / "arm.glb";

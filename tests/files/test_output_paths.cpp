@@ -33,23 +33,24 @@ TEST(OutputPaths, AReportIntoAFifoIsStreamedToItsReaderAndTheFifoStays) {
     ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
     std::string received;
     std::thread reader([&] { received = slurp(fifo); });
-    const ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out.glb").string(), "--fps", "24", "-q",
-                               "--report", fifo.string()});
+    const ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out.glb").string(),
+                               "--fps", "24", "-q", "--report", fifo.string()});
     reader.join();
     EXPECT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(isFifo(fifo)) << "the FIFO was replaced";
     const retime::Json j = retime::Json::parse(received);
     EXPECT_EQ(j["files"].size(), 1u);
     // Every leftover of the run is gone: no temporary beside the FIFO.
-    for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
+    for (const auto& e : fs::directory_iterator(dir))
+        EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
 
 TEST(OutputPaths, AFifoWithoutAReaderIsAnOutputErrorNotAHang) {
     const fs::path dir = freshDir("output-paths-fifo-alone");
     const fs::path fifo = dir / "manifest.fifo";
     ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-    const ToolRun r = runToolWithin(60, {"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out.glb").string(), "--fps", "24",
-                                         "-q", "--manifest", fifo.string()});
+    const ToolRun r = runToolWithin(60, {"resample", (samplesDir() / "arm.gltf").string(), "-o",
+                                         (dir / "out.glb").string(), "--fps", "24", "-q", "--manifest", fifo.string()});
     EXPECT_EQ(r.exitCode, 5) << r.err;
     EXPECT_NE(r.err.find("nothing reads"), std::string::npos) << r.err;
     EXPECT_TRUE(isFifo(fifo));
@@ -60,8 +61,8 @@ TEST(OutputPaths, DevNullAndASymlinkToProcSelfFdAreWrittenNotReplaced) {
     // /dev/null is a character device before and after (run as root, replacing it would break the system).
     struct stat before;
     ASSERT_EQ(::stat("/dev/null", &before), 0);
-    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "24", "-q", "--report",
-                         "/dev/null", "--report-html", "/dev/null"});
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps",
+                         "24", "-q", "--report", "/dev/null", "--report-html", "/dev/null"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
     struct stat after;
     ASSERT_EQ(::stat("/dev/null", &after), 0);
@@ -70,7 +71,8 @@ TEST(OutputPaths, DevNullAndASymlinkToProcSelfFdAreWrittenNotReplaced) {
     // A symlink to the process's standard output: the report arrives there, and the link stays a link.
     const fs::path link = dir / "to-stdout.json";
     fs::create_symlink("/proc/self/fd/1", link);
-    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "b.glb").string(), "--fps", "24", "-q", "--report", link.string()});
+    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "b.glb").string(), "--fps", "24", "-q",
+                 "--report", link.string()});
     EXPECT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(fs::is_symlink(link));
     EXPECT_EQ(retime::Json::parse(r.out)["files"].size(), 1u) << r.out;
@@ -112,11 +114,13 @@ TEST(OutputPaths, TheStaleTemporarySweepLeavesATemporaryItsWriterStillHolds) {
     const int fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
     ASSERT_GE(fd, 0);
     ASSERT_EQ(::flock(fd, LOCK_EX | LOCK_NB), 0);
-    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out" / "a.glb").string(), "--fps", "24", "-q"});
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out" / "a.glb").string(),
+                         "--fps", "24", "-q"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(fs::exists(temp)) << "a live writer's temporary was swept";
     ::close(fd);  // the writer is gone
-    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out" / "b.glb").string(), "--fps", "24", "-q"});
+    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "out" / "b.glb").string(), "--fps",
+                 "24", "-q"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
     EXPECT_FALSE(fs::exists(temp)) << "a dead writer's temporary was left";
 }

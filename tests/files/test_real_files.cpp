@@ -33,24 +33,31 @@ void PrintTo(const CorpusFile& f, std::ostream* os) { *os << f.name; }
 // Blender writes 24 fps from frame 1 (1/24 s); gltfpack resamples at 30 Hz from that start, which puts
 // every key on a 1/120 s grid; three.js's clips are 30 and 25 fps from 0.
 std::vector<CorpusFile> corpus() {
-    std::vector<CorpusFile> files = {{"blender_character.glb", "24"}, {"blender_character.gltf", "24"}, {"blender_prop.glb", "30"},
-                                     {"three_arm.glb", "30"},         {"three_arm.gltf", "30"},         {"three_prop.glb", "25"}};
+    std::vector<CorpusFile> files = {{"blender_character.glb", "24"}, {"blender_character.gltf", "24"},
+                                     {"blender_prop.glb", "30"},      {"three_arm.glb", "30"},
+                                     {"three_arm.gltf", "30"},        {"three_prop.glb", "25"}};
     for (const char* stem : {"character", "arm"}) {
         const bool blender = std::string(stem) == "character";
-        for (const char* v : {"", "c_", "cc_", "kn_"}) files.push_back({std::string("gltfpack_") + v + stem + ".glb", blender ? "120" : "30"});
+        for (const char* v : {"", "c_", "cc_", "kn_"})
+            files.push_back({std::string("gltfpack_") + v + stem + ".glb", blender ? "120" : "30"});
         for (const char* c : {"meshopt", "quantize", "draco", "resample", "dedup"})
             files.push_back({std::string("transform_") + c + "_" + stem + ".glb", blender ? "24" : "30"});
     }
     return files;
 }
 
-bool madeByBlender(const std::string& name) { return name.rfind("blender_", 0) == 0 || name.find("_character") != std::string::npos; }
+bool madeByBlender(const std::string& name) {
+    return name.rfind("blender_", 0) == 0 || name.find("_character") != std::string::npos;
+}
 
-double angleDeg(const float* a, const float* b) { return retime::angleBetween(retime::fromXYZW(a), retime::fromXYZW(b)) * 180.0 / M_PI; }
+double angleDeg(const float* a, const float* b) {
+    return retime::angleBetween(retime::fromXYZW(a), retime::fromXYZW(b)) * 180.0 / M_PI;
+}
 
 // The output's keys: its ends are the source's, interior keys sit on the frame grid, and every key is
 // the source evaluated at its time (rotations by angle, other values relative to their size).
-void expectResampled(const retime::Asset& src, const retime::Asset& out, const retime::FrameRate& rate, const std::string& where) {
+void expectResampled(const retime::Asset& src, const retime::Asset& out, const retime::FrameRate& rate,
+                     const std::string& where) {
     ASSERT_EQ(src.clips.size(), out.clips.size()) << where;
     for (std::size_t c = 0; c < src.clips.size(); ++c) {
         ASSERT_EQ(src.clips[c].tracks.size(), out.clips[c].tracks.size()) << where;
@@ -62,14 +69,17 @@ void expectResampled(const retime::Asset& src, const retime::Asset& out, const r
             std::vector<float> v(std::size_t(a.components));
             for (std::size_t k = 0; k < b.keyCount(); ++k) {
                 if (k > 0 && k + 1 < b.keyCount()) {
-                    ASSERT_EQ(b.times[k], float(rate.frameTime(std::llround(double(b.times[k]) * rate.fps())))) << at << " key " << k;
+                    ASSERT_EQ(b.times[k], float(rate.frameTime(std::llround(double(b.times[k]) * rate.fps()))))
+                        << at << " key " << k;
                 }
                 retime::evaluate(a, b.times[k], v.data());
                 if (a.rotation) {
                     ASSERT_LT(angleDeg(v.data(), b.value(k)), 2e-5) << at << " key " << k;
                 } else {
                     for (int i = 0; i < a.components; ++i)
-                        ASSERT_NEAR(b.value(k)[i], v[std::size_t(i)], 1e-6 * std::max(1.0f, std::abs(v[std::size_t(i)]))) << at << " key " << k;
+                        ASSERT_NEAR(b.value(k)[i], v[std::size_t(i)],
+                                    1e-6 * std::max(1.0f, std::abs(v[std::size_t(i)])))
+                            << at << " key " << k;
                 }
             }
         }
@@ -83,13 +93,15 @@ TEST_P(RealFile, EveryCommandGivesAValidFaithfulResult) {
     const fs::path input = corpusDir() / f.name;
     if (!fs::exists(input)) {
         if (madeByBlender(f.name) && !blenderInstalled())
-            GTEST_SKIP() << "blender is not installed (scripts/install-deps.sh --tests installs it): " << f.name << " is not made";
+            GTEST_SKIP() << "blender is not installed (scripts/install-deps.sh --tests installs it): " << f.name
+                         << " is not made";
         FAIL() << input << " was not made by tests/corpus/build.sh";
     }
     const fs::path dir = freshDir("real-" + f.name);
     const retime::Json inputCodes = validationCodes({input});
     ASSERT_TRUE(inputCodes.contains(input.string())) << "the validator did not run";
-    ASSERT_TRUE(inputCodes[input.string()]["errors"].empty()) << f.name << " is not validator-clean: " << inputCodes.dump();
+    ASSERT_TRUE(inputCodes[input.string()]["errors"].empty())
+        << f.name << " is not validator-clean: " << inputCodes.dump();
 
     ToolRun r = runTool({"inspect", input.string(), "--channels"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -118,14 +130,16 @@ TEST_P(RealFile, EveryCommandGivesAValidFaithfulResult) {
             ASSERT_EQ(r.exitCode, 0) << fps << (reduce ? " --reduce: " : ": ") << r.err;
             outputs.push_back(out);
             const retime::Asset result = retime::readAsset(out);
-            EXPECT_EQ(fidelityViolations(src, result), std::vector<std::string>{}) << fps << (reduce ? " --reduce" : "");
+            EXPECT_EQ(fidelityViolations(src, result), std::vector<std::string>{})
+                << fps << (reduce ? " --reduce" : "");
             if (!reduce) expectResampled(src, result, *retime::parseFrameRate(fps), f.name + " at " + fps);
             // Our own output's rate is found again, its exact clip ends off the grid or not.
             r = runTool({"inspect", out.string(), "--json"});
             ASSERT_EQ(r.exitCode, 0) << r.err;
             const Json outFacts = Json::parse(r.out);
             for (const Json& a : outFacts["animations"])
-                EXPECT_EQ(a["rate"]["fps"], retime::parseFrameRate(fps)->toString()) << fps << (reduce ? " --reduce " : " ") << a.dump();
+                EXPECT_EQ(a["rate"]["fps"], retime::parseFrameRate(fps)->toString())
+                    << fps << (reduce ? " --reduce " : " ") << a.dump();
         }
     r = runTool({"tracks", "export", input.string(), "-o", (dir / "tracks.csv").string()});
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -137,7 +151,8 @@ TEST_P(RealFile, EveryCommandGivesAValidFaithfulResult) {
     const Json codes = validationCodes(outputs);
     Json all = codes;
     all[input.string()] = inputCodes[input.string()];
-    for (const fs::path& out : outputs) EXPECT_EQ(newValidationIssues(all, input, out), std::vector<std::string>{}) << out;
+    for (const fs::path& out : outputs)
+        EXPECT_EQ(newValidationIssues(all, input, out), std::vector<std::string>{}) << out;
 }
 
 INSTANTIATE_TEST_SUITE_P(Corpus, RealFile, ::testing::ValuesIn(corpus()), [](const auto& i) {
@@ -158,7 +173,8 @@ TEST(RealFiles, QuantizedSkinIsMeasuredInSceneUnits) {
     }
     const fs::path dir = freshDir("real-quantized-skin");
     auto diagonal = [&](const fs::path& in) {
-        ToolRun r = runTool({"resample", in.string(), "-o", (dir / "out.glb").string(), "--fps", "30", "--report", (dir / "r.json").string(), "-q"});
+        ToolRun r = runTool({"resample", in.string(), "-o", (dir / "out.glb").string(), "--fps", "30", "--report",
+                             (dir / "r.json").string(), "-q"});
         EXPECT_EQ(r.exitCode, 0) << r.err;
         const Json report = Json::parse(std::ifstream(dir / "r.json"));
         double d = 0;
@@ -170,7 +186,8 @@ TEST(RealFiles, QuantizedSkinIsMeasuredInSceneUnits) {
     EXPECT_NEAR(want, 1.95, 0.05);  // the 1.9 m character, its arms out
     EXPECT_NEAR(got, want, 0.01 * want);
     // A limit the quantized file passed when its size was some 20,000 "units" now catches its error.
-    ToolRun r = runTool({"resample", packed.string(), "-o", (dir / "gated.glb").string(), "--fps", "24", "--max-vertex-error", "0.001%"});
+    ToolRun r = runTool({"resample", packed.string(), "-o", (dir / "gated.glb").string(), "--fps", "24",
+                         "--max-vertex-error", "0.001%"});
     EXPECT_EQ(r.exitCode, 3) << r.err;
     EXPECT_NE(r.err.find("% of the skin's size"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "gated.glb"));
@@ -187,7 +204,8 @@ TEST(RealFiles, MeshoptMeshesStayCompressedAnimationComesOutPlain) {
     const retime::Asset src = retime::readAsset(input), out = retime::readAsset(dir / "out.glb");
     auto compressed = [](const Json& j) {
         std::size_t n = 0;
-        for (const Json& v : j["bufferViews"]) n += v.contains("extensions") && v["extensions"].contains("EXT_meshopt_compression");
+        for (const Json& v : j["bufferViews"])
+            n += v.contains("extensions") && v["extensions"].contains("EXT_meshopt_compression");
         return n;
     };
     std::set<std::size_t> animationViews;
@@ -197,7 +215,8 @@ TEST(RealFiles, MeshoptMeshesStayCompressedAnimationComesOutPlain) {
                 const Json& acc = out.document.json["accessors"][s[k].get<std::size_t>()];
                 animationViews.insert(acc["bufferView"].get<std::size_t>());
             }
-    for (std::size_t v : animationViews) EXPECT_FALSE(out.document.json["bufferViews"][v].contains("extensions")) << "view " << v;
+    for (std::size_t v : animationViews)
+        EXPECT_FALSE(out.document.json["bufferViews"][v].contains("extensions")) << "view " << v;
     EXPECT_GT(compressed(src.document.json), compressed(out.document.json));  // gltfpack -c compresses animation too
     EXPECT_GT(compressed(out.document.json), 0u);
     EXPECT_NE(out.document.json["extensionsRequired"].dump().find("EXT_meshopt_compression"), std::string::npos);

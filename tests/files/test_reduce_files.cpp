@@ -25,10 +25,11 @@ TEST_P(Compact, ReducedAndQuantizedOutputKeepsItsPromises) {
     fs::path dir = freshDir("compact-" + input.stem().string());
     const fs::path plain = dir / "plain.glb", reduced = dir / "reduced.glb", again = dir / "again.glb";
     ASSERT_EQ(runTool({"resample", input.string(), "-o", plain.string(), "--fps", "30", "-q"}).exitCode, 0);
-    ToolRun r = runTool({"resample", input.string(), "-o", reduced.string(), "--fps", "30", "--reduce", "--quantize-rotations", "16",
-                         "--report", "-", "-q", "-j", "1"});
+    ToolRun r = runTool({"resample", input.string(), "-o", reduced.string(), "--fps", "30", "--reduce",
+                         "--quantize-rotations", "16", "--report", "-", "-q", "-j", "1"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
-    ASSERT_EQ(runTool({"resample", input.string(), "-o", again.string(), "--fps", "30", "--reduce", "--quantize-rotations", "16", "-q", "-j", "2"})
+    ASSERT_EQ(runTool({"resample", input.string(), "-o", again.string(), "--fps", "30", "--reduce",
+                       "--quantize-rotations", "16", "-q", "-j", "2"})
                   .exitCode,
               0);
     EXPECT_EQ(readBytes(reduced), readBytes(again));  // deterministic whatever the thread count
@@ -39,7 +40,8 @@ TEST_P(Compact, ReducedAndQuantizedOutputKeepsItsPromises) {
     EXPECT_EQ(fidelityViolations(src, o), std::vector<std::string>{});  // meshes, Draco, images untouched
     Json report = Json::parse(r.out);
     const Json& file = report["files"][0];
-    EXPECT_LE(file["animationBytes"]["out"].get<std::size_t>(), retime::readAsset(plain).document.buffers.empty() ? 0u : 1u << 30);
+    EXPECT_LE(file["animationBytes"]["out"].get<std::size_t>(),
+              retime::readAsset(plain).document.buffers.empty() ? 0u : 1u << 30);
     ASSERT_EQ(o.clips.size(), p.clips.size());
     const double quantization = retime::quantizationBound(16);
     for (std::size_t a = 0; a < o.clips.size(); ++a) {
@@ -52,18 +54,22 @@ TEST_P(Compact, ReducedAndQuantizedOutputKeepsItsPromises) {
                 EXPECT_EQ(t.times.front(), full.times.front());
                 EXPECT_EQ(t.times.back(), full.times.back());
             }
-            for (float k : t.times) EXPECT_TRUE(std::find(full.times.begin(), full.times.end(), k) != full.times.end()) << k;
+            for (float k : t.times)
+                EXPECT_TRUE(std::find(full.times.begin(), full.times.end(), k) != full.times.end()) << k;
             // within tolerance (plus quantization for rotations) of the unreduced output
             const double tol = t.rotation ? 0.01 : ch["path"] == "scale" ? 1e-5 : ch["path"] == "weights" ? 1e-4 : 1.0;
             if (ch.contains("reductionDeviation") && ch["path"] != "translation" && ch["path"] != "pointer")
-                EXPECT_LE(ch["reductionDeviation"]["value"].get<double>(), tol + (t.rotation ? quantization : 0.0) + 1e-9)
+                EXPECT_LE(ch["reductionDeviation"]["value"].get<double>(),
+                          tol + (t.rotation ? quantization : 0.0) + 1e-9)
                     << "animation " << a << " channel " << c;
-            EXPECT_LE(ch["keys"]["out"].get<std::size_t>(), ch["keys"].value("unreduced", ch["keys"]["out"].get<std::size_t>()));
+            EXPECT_LE(ch["keys"]["out"].get<std::size_t>(),
+                      ch["keys"].value("unreduced", ch["keys"]["out"].get<std::size_t>()));
         }
     }
 }
 
-INSTANTIATE_TEST_SUITE_P(Samples, Compact, ::testing::ValuesIn(support::samples()), [](const auto& i) { return i.param.path.stem().string(); });
+INSTANTIATE_TEST_SUITE_P(Samples, Compact, ::testing::ValuesIn(support::samples()),
+                         [](const auto& i) { return i.param.path.stem().string(); });
 
 // Four nodes: a translation channel holding the rest value, a constant rotation off the rest pose, an
 // animated rotation, and a constant scale that alone reaches the clip's end.
@@ -88,7 +94,8 @@ fs::path constantsFile(const fs::path& dir) {
     Json anim = {{"name", "clip"}, {"channels", Json::array()}, {"samplers", Json::array()}};
     auto channel = [&](int node, const char* path, int input, int output) {
         anim["samplers"].push_back({{"input", input}, {"output", output}});
-        anim["channels"].push_back({{"sampler", anim["samplers"].size() - 1}, {"target", {{"node", node}, {"path", path}}}});
+        anim["channels"].push_back(
+            {{"sampler", anim["samplers"].size() - 1}, {"target", {{"node", node}, {"path", path}}}});
     };
     channel(0, "translation", in, b.floats(tr, "VEC3"));
     channel(1, "rotation", in, b.floats(rh, "VEC4"));
@@ -112,7 +119,8 @@ TEST(Compact, ConstantChannelsCollapseAndRestChannelsGoOnlyWhenAsked) {
     EXPECT_EQ(a.clips[0].tracks[3].times, (std::vector<float>{2.5f}));  // alone it holds the clip's end
     EXPECT_TRUE(Json::parse(r.out)["files"][0]["animations"][0]["channels"][0]["constant"].get<bool>());
 
-    r = runTool({"convert", in.string(), "-o", (dir / "dropped.glb").string(), "--drop-rest-channels", "--report", "-", "-q"});
+    r = runTool(
+        {"convert", in.string(), "-o", (dir / "dropped.glb").string(), "--drop-rest-channels", "--report", "-", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     retime::Asset d = retime::readAsset(dir / "dropped.glb");
     ASSERT_EQ(d.clips[0].tracks.size(), 3u);  // the channel holding the rest translation is gone
@@ -127,21 +135,23 @@ TEST(Compact, ConstantChannelsCollapseAndRestChannelsGoOnlyWhenAsked) {
 
 TEST(Compact, EightBitsNeedARoomyTolerance) {
     fs::path dir = freshDir("compact-8bit");
-    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "30", "--reduce",
-                         "--quantize-rotations", "8"});
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps",
+                         "30", "--reduce", "--quantize-rotations", "8"});
     // checked on the final output: a gate (exit 3) naming the bound, and no output. The arm is skinned, so
     // plain --reduce is bound by its vertices, which 8-bit rotations move too far.
     EXPECT_EQ(r.exitCode, 3) << r.err;
     EXPECT_NE(r.err.find("exceeds the default vertex bound of --reduce"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("quantized to 8 bits"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "a.glb"));
-    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "30", "--rotation-tolerance", "1",
-                 "--quantize-rotations", "8", "-q"});
+    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "30",
+                 "--rotation-tolerance", "1", "--quantize-rotations", "8", "-q"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
     std::string report;
     EXPECT_TRUE(validate({dir / "a.glb"}, &report)) << report;
     retime::Asset a = retime::readAsset(dir / "a.glb");
-    EXPECT_EQ(a.document.json["accessors"][a.document.json["animations"][0]["samplers"][0]["output"].get<std::size_t>()]["componentType"], 5120);
+    EXPECT_EQ(a.document.json["accessors"][a.document.json["animations"][0]["samplers"][0]["output"].get<std::size_t>()]
+                             ["componentType"],
+              5120);
 }
 
 // A centimetre scene brought to metres the other way round: the root scaled 200, the hips translating by
@@ -169,7 +179,8 @@ TEST(Compact, TranslationTolerancesAreInWorldUnits) {
     fs::path dir = freshDir("compact-world");
     const fs::path in = scaledRootFile(dir);
     // 0.001 world units is 5e-6 local: the 1e-4 local sway (0.02 in the world) must stay
-    ToolRun r = runTool({"convert", in.string(), "-o", (dir / "a.glb").string(), "--reduce", "--translation-tolerance", "0.001", "--report", "-", "-q"});
+    ToolRun r = runTool({"convert", in.string(), "-o", (dir / "a.glb").string(), "--reduce", "--translation-tolerance",
+                         "0.001", "--report", "-", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const Json ch = Json::parse(r.out)["files"][0]["animations"][0]["channels"][0];
     EXPECT_GT(retime::readAsset(dir / "a.glb").clips[0].tracks[0].keyCount(), 10u);
@@ -181,9 +192,11 @@ TEST(Compact, TranslationTolerancesAreInWorldUnits) {
     EXPECT_NEAR(ch["reductionDeviation"]["localValue"].get<double>() * 200.0, world, world * 1e-6);
     // checked independently: the output's local translation within 0.001 / 200 of the source's
     retime::Asset src = retime::readAsset(in), out = retime::readAsset(dir / "a.glb");
-    EXPECT_LE(retime::measureDeviation(src.clips[0].tracks[0], out.clips[0].tracks[0], retime::TimeMap{}).max * 200.0, 0.001 * (1 + 1e-6));
+    EXPECT_LE(retime::measureDeviation(src.clips[0].tracks[0], out.clips[0].tracks[0], retime::TimeMap{}).max * 200.0,
+              0.001 * (1 + 1e-6));
     // a tolerance of 0.05 world units lets the 0.02 sway go: the channel holds still
-    r = runTool({"convert", in.string(), "-o", (dir / "b.glb").string(), "--reduce", "--translation-tolerance", "0.05", "-q"});
+    r = runTool(
+        {"convert", in.string(), "-o", (dir / "b.glb").string(), "--reduce", "--translation-tolerance", "0.05", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_LE(retime::readAsset(dir / "b.glb").clips[0].tracks[0].keyCount(), 2u);
     std::string report;
@@ -194,14 +207,14 @@ TEST(Compact, AGivenToleranceIsAGateOnTheFinalOutput) {
     fs::path dir = freshDir("compact-gate");
     // 16-bit rotations alone round by up to quantizationBound(16) degrees: a tolerance below that fails
     const std::string tight = retime::formatNumber(retime::quantizationBound(16) / 20);
-    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "30", "--reduce",
-                         "--rotation-tolerance", tight, "--quantize-rotations", "16"});
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps",
+                         "30", "--reduce", "--rotation-tolerance", tight, "--quantize-rotations", "16"});
     EXPECT_EQ(r.exitCode, 3) << r.err;
     EXPECT_NE(r.err.find("past --rotation-tolerance"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "a.glb"));
     // a vertex tolerance far below what 16 bits give, the same: exit 3, no output
-    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "b.glb").string(), "--fps", "30", "--vertex-tolerance",
-                 "1e-9", "--quantize-rotations", "16"});
+    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "b.glb").string(), "--fps", "30",
+                 "--vertex-tolerance", "1e-9", "--quantize-rotations", "16"});
     EXPECT_EQ(r.exitCode, 3) << r.err;
     EXPECT_NE(r.err.find("exceeds --vertex-tolerance"), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(dir / "b.glb"));
@@ -212,7 +225,8 @@ TEST_P(Compact, BytesNeverGrowWithTheTolerance) {
     const fs::path input = GetParam().path;
     fs::path dir = freshDir("compact-ladder-" + input.stem().string());
     auto bytes = [&](std::vector<std::string> options) {
-        std::vector<std::string> args = {"resample", input.string(), "-o", (dir / "o.glb").string(), "--fps", "30", "--report", "-", "-q"};
+        std::vector<std::string> args = {
+            "resample", input.string(), "-o", (dir / "o.glb").string(), "--fps", "30", "--report", "-", "-q"};
         args.insert(args.end(), options.begin(), options.end());
         ToolRun r = runTool(args);
         EXPECT_EQ(r.exitCode, 0) << r.err;
@@ -221,8 +235,8 @@ TEST_P(Compact, BytesNeverGrowWithTheTolerance) {
     const std::size_t plain = bytes({});
     std::size_t last = plain;
     for (const char* degrees : {"0.001", "0.01", "0.1", "1", "10"}) {
-        const std::size_t b = bytes({"--reduce", "--rotation-tolerance", degrees, "--translation-tolerance", degrees, "--scale-tolerance",
-                                     degrees, "--weights-tolerance", degrees});
+        const std::size_t b = bytes({"--reduce", "--rotation-tolerance", degrees, "--translation-tolerance", degrees,
+                                     "--scale-tolerance", degrees, "--weights-tolerance", degrees});
         EXPECT_LE(b, last) << "tolerance " << degrees;
         last = b;
     }
@@ -237,13 +251,14 @@ TEST_P(Compact, BytesNeverGrowWithTheTolerance) {
 
 TEST(Compact, VertexToleranceBoundsTheSkin) {
     fs::path dir = freshDir("compact-vertex");
-    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "60", "--vertex-tolerance",
-                         "0.002", "--report", "-", "-q"});
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps",
+                         "60", "--vertex-tolerance", "0.002", "--report", "-", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     Json j = Json::parse(r.out);
     // against the source, which the 60 fps grid reproduces: the figure is what reduction cost
     EXPECT_LE(j["files"][0]["animations"][0]["skins"][0]["maxDisplacement"]["value"].get<double>(), 0.002 * 1.001);
-    EXPECT_LT(j["files"][0]["totals"]["keysOut"].get<std::size_t>(), j["files"][0]["totals"]["keysIn"].get<std::size_t>());
+    EXPECT_LT(j["files"][0]["totals"]["keysOut"].get<std::size_t>(),
+              j["files"][0]["totals"]["keysIn"].get<std::size_t>());
 }
 
 }  // namespace

@@ -63,8 +63,9 @@ samples::Builder clipsFile(const std::vector<ClipSpec>& clips) {
         const int ai = times(c.armTimes), ao = b.floats(turns(c.armTimes.size()), "VEC4");
         b.push("animations", {{"name", c.name},
                               {"samplers", {{{"input", hi}, {"output", ho}}, {{"input", ai}, {"output", ao}}}},
-                              {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}},
-                                            {{"sampler", 1}, {"target", {{"node", 1}, {"path", "rotation"}}}}}}});
+                              {"channels",
+                               {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}},
+                                {{"sampler", 1}, {"target", {{"node", 1}, {"path", "rotation"}}}}}}});
     }
     return b;
 }
@@ -81,7 +82,8 @@ std::vector<std::pair<std::vector<std::string>, fs::path>> everyCommand(const fs
     const std::string i = in.string();
     return {{{"convert", i, "-o", (dir / "c.glb").string()}, dir / "c.glb"},
             {{"resample", i, "--fps", "30", "-o", (dir / "r.glb").string()}, dir / "r.glb"},
-            {{"resample", i, "--fps", "30", "-o", (dir / "p.glb").string(), "--report-html", (dir / "p.html").string()}, dir / "p.glb"},
+            {{"resample", i, "--fps", "30", "-o", (dir / "p.glb").string(), "--report-html", (dir / "p.html").string()},
+             dir / "p.glb"},
             {{"tracks", "export", i, "-o", (dir / "t.csv").string()}, dir / "t.csv"},
             {{"plot", i, "-o", (dir / "plot.svg").string()}, dir / "plot.svg"},
             {{"preview", i, "-o", (dir / "view.html").string()}, dir / "view.html"}};
@@ -98,7 +100,9 @@ TEST(BrokenHierarchy, ACycleIsOneRefusalFromEveryCommandBeforeAnythingIsWritten)
         const ToolRun r = runTool(args);
         EXPECT_EQ(r.exitCode, 4) << args[0] << ": " << r.err;
         EXPECT_EQ(lines(r.err), 1u) << r.err;
-        EXPECT_TRUE(has(r.err, "error: " + in.string() + ": the node hierarchy has a cycle (node 1 'arm' -> node 2 'hand' -> node 1 'arm')")) << r.err;
+        EXPECT_TRUE(has(r.err, "error: " + in.string() +
+                                   ": the node hierarchy has a cycle (node 1 'arm' -> node 2 'hand' -> node 1 'arm')"))
+            << r.err;
         EXPECT_TRUE(has(r.err, "the file's node hierarchy must be fixed")) << r.err;
         EXPECT_FALSE(fs::exists(output)) << output;
         EXPECT_FALSE(fs::exists(dir / "p.html"));
@@ -106,7 +110,9 @@ TEST(BrokenHierarchy, ACycleIsOneRefusalFromEveryCommandBeforeAnythingIsWritten)
     // inspect lists it and answers the rest
     ToolRun r = runTool({"inspect", in.string()});
     EXPECT_EQ(r.exitCode, 0) << r.err;
-    EXPECT_TRUE(has(r.out, "    - error: the node hierarchy has a cycle (node 1 'arm' -> node 2 'hand' -> node 1 'arm')")) << r.out;
+    EXPECT_TRUE(
+        has(r.out, "    - error: the node hierarchy has a cycle (node 1 'arm' -> node 2 'hand' -> node 1 'arm')"))
+        << r.out;
     EXPECT_TRUE(has(r.out, "walk")) << r.out;
     r = runTool({"inspect", in.string(), "--json"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -154,19 +160,27 @@ TEST(BrokenKeyTimes, TheRefusalNamesEveryBrokenClipAndBothWaysOut) {
     const fs::path dir = freshDir("repair-times-refused");
     const fs::path in = write(brokenClips(), dir / "in.glb");
     for (const std::vector<std::string>& args : std::vector<std::vector<std::string>>{
-             {"convert", in.string(), "-o", (dir / "c.glb").string()}, {"resample", in.string(), "--fps", "30", "-o", (dir / "c.glb").string()}}) {
+             {"convert", in.string(), "-o", (dir / "c.glb").string()},
+             {"resample", in.string(), "--fps", "30", "-o", (dir / "c.glb").string()}}) {
         const ToolRun r = runTool(args);
         EXPECT_EQ(r.exitCode, 4) << r.err;
         EXPECT_EQ(lines(r.err), 1u) << r.err;
-        EXPECT_TRUE(has(r.err, "error: " + in.string() + ": animation 0 'take' starts at -0.5 s; animation 1 'ticks': 1 of its 2 channels have key times "
-                                                        "that are not finite (3 keys)")) << r.err;
-        EXPECT_TRUE(has(r.err, "--repair moves a clip that starts before 0 to start at 0 and drops channels whose times are not finite")) << r.err;
+        EXPECT_TRUE(has(
+            r.err, "error: " + in.string() +
+                       ": animation 0 'take' starts at -0.5 s; animation 1 'ticks': 1 of its 2 channels have key times "
+                       "that are not finite (3 keys)"))
+            << r.err;
+        EXPECT_TRUE(has(
+            r.err,
+            "--repair moves a clip that starts before 0 to start at 0 and drops channels whose times are not finite"))
+            << r.err;
         // convert plays every clip as stored: it has no --animation to offer
         EXPECT_EQ(has(r.err, "or select only the other clips with --animation: walk"), args[0] == "resample") << r.err;
         EXPECT_FALSE(fs::exists(dir / "c.glb"));
     }
     // the other way out works as it says
-    const ToolRun r = runTool({"resample", in.string(), "--fps", "30", "--animation", "walk", "-o", (dir / "walk.glb").string(), "-q"});
+    const ToolRun r = runTool(
+        {"resample", in.string(), "--fps", "30", "--animation", "walk", "-o", (dir / "walk.glb").string(), "-q"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
 }
 
@@ -175,8 +189,13 @@ TEST(BrokenKeyTimes, InspectListsThemAndAnswers) {
     const fs::path in = write(brokenClips(), dir / "in.glb");
     ToolRun r = runTool({"inspect", in.string()});
     EXPECT_EQ(r.exitCode, 0) << r.err;
-    EXPECT_TRUE(has(r.out, "    - error: animation 0 'take' starts at -0.5 s; glTF key times are never negative (--repair moves the clip to start at 0)")) << r.out;
-    EXPECT_TRUE(has(r.out, "    - error: animation 1 'ticks': 1 of its 2 channels have key times that are not finite (3 keys; channels 0); --repair drops those channels"))
+    EXPECT_TRUE(has(r.out,
+                    "    - error: animation 0 'take' starts at -0.5 s; glTF key times are never negative (--repair "
+                    "moves the clip to start at 0)"))
+        << r.out;
+    EXPECT_TRUE(has(r.out,
+                    "    - error: animation 1 'ticks': 1 of its 2 channels have key times that are not finite (3 keys; "
+                    "channels 0); --repair drops those channels"))
         << r.out;
     r = runTool({"inspect", in.string(), "--json", "--channels"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -195,9 +214,13 @@ TEST(BrokenKeyTimes, InspectListsThemAndAnswers) {
 TEST(BrokenKeyTimes, RepairMovesTheClipToZeroAndDropsChannelsWithoutTimes) {
     const fs::path dir = freshDir("repair-times-repaired");
     const fs::path in = write(brokenClips(), dir / "in.glb");
-    ToolRun r = runTool({"convert", in.string(), "--repair", "-o", (dir / "c.glb").string(), "--report", (dir / "c.json").string()});
+    ToolRun r = runTool(
+        {"convert", in.string(), "--repair", "-o", (dir / "c.glb").string(), "--report", (dir / "c.json").string()});
     ASSERT_EQ(r.exitCode, 0) << r.err;
-    EXPECT_TRUE(has(r.err, "repaired: 1 channel dropped: 3 key times not finite, key times moved 0.5 s later so that the clip starts at 0")) << r.err;
+    EXPECT_TRUE(has(r.err,
+                    "repaired: 1 channel dropped: 3 key times not finite, key times moved 0.5 s later so that the clip "
+                    "starts at 0"))
+        << r.err;
     const retime::Asset out = retime::readAsset(dir / "c.glb");
     ASSERT_EQ(out.clips.size(), 3u);
     // every channel of the clip by the same amount, values untouched
@@ -219,7 +242,8 @@ TEST(BrokenKeyTimes, RepairMovesTheClipToZeroAndDropsChannelsWithoutTimes) {
     EXPECT_TRUE(validate({dir / "c.glb"}, &validation)) << validation;
 
     // resampled, reduced and with the page: the same repairs, the page saying so
-    r = runTool({"resample", in.string(), "--repair", "--fps", "30", "--reduce", "-o", (dir / "r.glb").string(), "--report-html", (dir / "r.html").string()});
+    r = runTool({"resample", in.string(), "--repair", "--fps", "30", "--reduce", "-o", (dir / "r.glb").string(),
+                 "--report-html", (dir / "r.html").string()});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const retime::Asset resampled = retime::readAsset(dir / "r.glb");
     EXPECT_EQ(resampled.clips[0].startTime(), 0.0);
@@ -229,10 +253,13 @@ TEST(BrokenKeyTimes, RepairMovesTheClipToZeroAndDropsChannelsWithoutTimes) {
     EXPECT_TRUE(validate({dir / "r.glb"}, &validation)) << validation;
 
     // a clip whose every channel has times that say nothing leaves nothing to repair
-    const fs::path hopeless = write(clipsFile({{"ticks", {kNaN, kInf}, {kNaN, kInf}}, {"walk", {0, 1}, {0, 1}}}), dir / "hopeless.glb");
+    const fs::path hopeless =
+        write(clipsFile({{"ticks", {kNaN, kInf}, {kNaN, kInf}}, {"walk", {0, 1}, {0, 1}}}), dir / "hopeless.glb");
     r = runTool({"resample", hopeless.string(), "--fps", "30", "--repair", "-o", (dir / "h.glb").string()});
     EXPECT_EQ(r.exitCode, 4) << r.err;
-    EXPECT_TRUE(has(r.err, "animation 0 'ticks': the key times of every channel are not finite, so --repair leaves nothing of it; select the other clips with --animation"))
+    EXPECT_TRUE(has(r.err,
+                    "animation 0 'ticks': the key times of every channel are not finite, so --repair leaves nothing of "
+                    "it; select the other clips with --animation"))
         << r.err;
     EXPECT_FALSE(fs::exists(dir / "h.glb"));
 }
@@ -262,14 +289,16 @@ TEST(InspectAnswers, EveryFileItCanParseIsListedNotRefused) {
     // a rotation key that is not a number: --repair is the way out, and says so
     {
         samples::Builder b = clipsFile({{"walk", {0, 0.5f, 1}, {0, 0.5f, 1}}});
-        const std::size_t at = b.json["bufferViews"][3]["byteOffset"].get<std::size_t>() + 16;  // key 1 of the arm's rotation
+        const std::size_t at =
+            b.json["bufferViews"][3]["byteOffset"].get<std::size_t>() + 16;  // key 1 of the arm's rotation
         std::memcpy(b.buffers[0].data() + at, &kNaN, 4);
         const Json problems = problemsOf(write(b, dir / "nan.glb"));
         ASSERT_EQ(problems.size(), 1u) << problems.dump();
         EXPECT_EQ(problems[0]["code"], "ANIMATION_CHANNEL_INVALID");
         EXPECT_EQ(problems[0]["pointer"], "/animations/0/channels/1");
         EXPECT_EQ(problems[0]["fix"], "--repair");
-        EXPECT_TRUE(has(problems[0]["message"].get<std::string>(), "has a non-finite value (--repair replaces")) << problems.dump();
+        EXPECT_TRUE(has(problems[0]["message"].get<std::string>(), "has a non-finite value (--repair replaces"))
+            << problems.dump();
     }
     // JSON of the wrong shape: named by its pointer, nothing read past it
     {

@@ -45,7 +45,8 @@ void expectMatchesSource(const Track& src, const Track& out, const std::function
             ASSERT_LT(angleDeg(v.data(), o), 2e-5) << where << " key " << k;
         } else {
             for (int c = 0; c < src.components; ++c)
-                ASSERT_NEAR(o[c], v[std::size_t(c)], 1e-6 * std::max(1.0f, std::abs(v[std::size_t(c)]))) << where << " key " << k;
+                ASSERT_NEAR(o[c], v[std::size_t(c)], 1e-6 * std::max(1.0f, std::abs(v[std::size_t(c)])))
+                    << where << " key " << k;
         }
     }
 }
@@ -66,7 +67,8 @@ TEST(Resample, RatesHoldingEverySourceKeyReproduceThem) {
     fs::path dir = freshDir("rs-same");
     retime::Asset src = retime::readAsset(samplesDir() / "arm.gltf");
     for (const char* fps : {"60", "120"}) {
-        retime::Asset out = resample(samplesDir() / "arm.gltf", dir / (std::string("arm") + fps + ".glb"), {"--fps", fps});
+        retime::Asset out =
+            resample(samplesDir() / "arm.gltf", dir / (std::string("arm") + fps + ".glb"), {"--fps", fps});
         expectAligned(out);
         for (std::size_t t = 0; t < src.clips[0].tracks.size(); ++t) {
             const Track &s = src.clips[0].tracks[t], &o = out.clips[0].tracks[t];
@@ -79,9 +81,11 @@ TEST(Resample, RatesHoldingEverySourceKeyReproduceThem) {
                 ASSERT_NE(it, o.times.end()) << "source key " << k << " missing at " << fps;
                 std::size_t ok = std::size_t(it - o.times.begin());
                 if (s.rotation) EXPECT_LT(angleDeg(s.value(k), o.value(ok)), 2e-5);
-                else for (int c = 0; c < 3; ++c) EXPECT_EQ(s.value(k)[c], o.value(ok)[c]);
+                else
+                    for (int c = 0; c < 3; ++c) EXPECT_EQ(s.value(k)[c], o.value(ok)[c]);
             }
-            expectMatchesSource(s, o, [](double x) { return x; }, "arm@" + std::string(fps));
+            expectMatchesSource(
+                s, o, [](double x) { return x; }, "arm@" + std::string(fps));
         }
     }
 }
@@ -94,7 +98,8 @@ void expectReturnsSource(const retime::Clip& s, const retime::Clip& o) {
         for (std::size_t k = 0; k < a.keyCount(); ++k) {
             EXPECT_NEAR(a.times[k], b.times[k], 1e-6) << t;
             if (a.rotation) EXPECT_LT(angleDeg(a.value(k), b.value(k)), 2e-5);
-            else for (int c = 0; c < a.components; ++c) EXPECT_NEAR(a.value(k)[c], b.value(k)[c], 1e-6);
+            else
+                for (int c = 0; c < a.components; ++c) EXPECT_NEAR(a.value(k)[c], b.value(k)[c], 1e-6);
         }
     }
 }
@@ -132,7 +137,8 @@ TEST(Resample, SpeedWithRateAndDuration) {
     retime::Asset out = resample(samplesDir() / "arm.gltf", dir / "a.glb", {"--fps", "30", "--duration", "4"});
     for (std::size_t t = 0; t < src.clips[0].tracks.size(); ++t) {
         EXPECT_EQ(out.clips[0].tracks[t].times.back(), 4.0f);
-        expectMatchesSource(src.clips[0].tracks[t], out.clips[0].tracks[t], [](double x) { return x / 2; }, "duration");
+        expectMatchesSource(
+            src.clips[0].tracks[t], out.clips[0].tracks[t], [](double x) { return x / 2; }, "duration");
     }
 }
 
@@ -144,12 +150,15 @@ TEST(Resample, TrimMatchesTheSourceOnTheKeptRange) {
         const Track& o = out.clips[0].tracks[t];
         EXPECT_EQ(o.times.front(), 0.0f);
         EXPECT_EQ(o.times.back(), 0.75f);
-        expectMatchesSource(src.clips[0].tracks[t], o, [](double x) { return x + 0.5; }, "trim");
+        expectMatchesSource(
+            src.clips[0].tracks[t], o, [](double x) { return x + 0.5; }, "trim");
     }
-    retime::Asset kept = resample(samplesDir() / "arm.gltf", dir / "k.glb", {"--trim", "0.5:1.25", "--keep-trim-times"});
+    retime::Asset kept =
+        resample(samplesDir() / "arm.gltf", dir / "k.glb", {"--trim", "0.5:1.25", "--keep-trim-times"});
     EXPECT_EQ(kept.clips[0].tracks[0].times.front(), 0.5f);
     EXPECT_EQ(kept.clips[0].tracks[0].times.back(), 1.25f);
-    expectMatchesSource(src.clips[0].tracks[0], kept.clips[0].tracks[0], [](double x) { return x; }, "trim keep");
+    expectMatchesSource(
+        src.clips[0].tracks[0], kept.clips[0].tracks[0], [](double x) { return x; }, "trim keep");
 }
 
 TEST(Resample, EveryChannelKindAndSampleValidates) {
@@ -166,13 +175,15 @@ TEST(Resample, EveryChannelKindAndSampleValidates) {
                     const Track &a = src.clips[c].tracks[t], &b = out.clips[c].tracks[t];
                     EXPECT_EQ(b.times.front(), a.times.front());
                     EXPECT_EQ(b.times.back(), a.times.back());
-                    EXPECT_EQ(b.interpolation, a.interpolation == retime::Interpolation::Step ? retime::Interpolation::Step
-                                                                                             : retime::Interpolation::Linear);
+                    EXPECT_EQ(b.interpolation, a.interpolation == retime::Interpolation::Step
+                                                   ? retime::Interpolation::Step
+                                                   : retime::Interpolation::Linear);
                     for (std::size_t k = 1; k + 1 < b.keyCount(); ++k) {  // interior keys sit on frames
                         double f = double(b.times[k]) * rate.fps();
                         EXPECT_EQ(b.times[k], float(rate.frameTime(std::llround(f))));
                     }
-                    expectMatchesSource(a, b, [](double x) { return x; }, s.path.stem().string());
+                    expectMatchesSource(
+                        a, b, [](double x) { return x; }, s.path.stem().string());
                 }
         }
     }
@@ -181,7 +192,8 @@ TEST(Resample, EveryChannelKindAndSampleValidates) {
 TEST(Resample, UnselectedAnimationsStayIdenticalAndGridsShareInputs) {
     fs::path dir = freshDir("rs-select");
     retime::Asset src = retime::readAsset(samplesDir() / "multi_clip.glb");
-    retime::Asset out = resample(samplesDir() / "multi_clip.glb", dir / "m.glb", {"--fps", "60", "--animation", "wave"});
+    retime::Asset out =
+        resample(samplesDir() / "multi_clip.glb", dir / "m.glb", {"--fps", "60", "--animation", "wave"});
     for (std::size_t c : {0u, 2u}) {
         const Json& a = src.document.json["animations"][c];
         const Json& b = out.document.json["animations"][c];
@@ -192,7 +204,8 @@ TEST(Resample, UnselectedAnimationsStayIdenticalAndGridsShareInputs) {
                 const Json& xb = out.document.json["accessors"][b["samplers"][s][k].get<std::size_t>()];
                 EXPECT_EQ(viewBytes(src.document, xa["bufferView"]), viewBytes(out.document, xb["bufferView"]));
             }
-        EXPECT_EQ(animationDifferences(retime::Asset{src.document, {src.clips[c]}}, retime::Asset{out.document, {out.clips[c]}}),
+        EXPECT_EQ(animationDifferences(retime::Asset{src.document, {src.clips[c]}},
+                                       retime::Asset{out.document, {out.clips[c]}}),
                   std::vector<std::string>{});
     }
     // The arm's six channels all span 0..2 s: one shared input accessor after resampling.
@@ -211,15 +224,19 @@ TEST(Resample, AnimationPointerChannels) {
     EXPECT_EQ(out.clips[0].tracks[0].pointer, "/nodes/0/rotation");
     EXPECT_EQ(out.clips[0].tracks[2].interpolation, retime::Interpolation::Step);
     expectAligned(out);
-    for (std::size_t t = 0; t < 4; ++t) expectMatchesSource(src.clips[0].tracks[t], out.clips[0].tracks[t], [](double x) { return x; }, "pointer");
+    for (std::size_t t = 0; t < 4; ++t)
+        expectMatchesSource(
+            src.clips[0].tracks[t], out.clips[0].tracks[t], [](double x) { return x; }, "pointer");
     EXPECT_EQ(out.document.json["animations"][0]["channels"], src.document.json["animations"][0]["channels"]);
 }
 
 // The report's max deviation, re-derived with glm's own slerp (not the library's) on the report's grid.
 double independentDeviation(const Track& s, const Track& o) {
     auto at = [](const Track& t, double time, double* v) {
-        if (t.rotation && t.interpolation == retime::Interpolation::Linear && time > t.times.front() && time < t.times.back()) {
-            std::size_t k = std::size_t(std::upper_bound(t.times.begin(), t.times.end(), float(time)) - t.times.begin());
+        if (t.rotation && t.interpolation == retime::Interpolation::Linear && time > t.times.front() &&
+            time < t.times.back()) {
+            std::size_t k =
+                std::size_t(std::upper_bound(t.times.begin(), t.times.end(), float(time)) - t.times.begin());
             while (k > 0 && double(t.times[k - 1]) > time) --k;
             while (k < t.keyCount() && double(t.times[k]) <= time) ++k;
             const float *a = t.value(k - 1), *b = t.value(k);
@@ -250,7 +267,8 @@ double independentDeviation(const Track& s, const Track& o) {
             double nb = std::sqrt(b[0] * b[0] + b[1] * b[1] + b[2] * b[2] + b[3] * b[3]);
             d = 2 * std::acos(std::min(1.0, dot / (na * nb))) * 180 / M_PI;
         } else {
-            for (int c = 0; c < s.components; ++c) d += (a[std::size_t(c)] - b[std::size_t(c)]) * (a[std::size_t(c)] - b[std::size_t(c)]);
+            for (int c = 0; c < s.components; ++c)
+                d += (a[std::size_t(c)] - b[std::size_t(c)]) * (a[std::size_t(c)] - b[std::size_t(c)]);
             d = std::sqrt(d);
         }
         worst = std::max(worst, d);
@@ -262,8 +280,8 @@ TEST(Report, DeviationsMatchAnIndependentEvaluation) {
     fs::path dir = freshDir("rs-report");
     fs::path report = dir / "report.json";
     retime::Asset src = retime::readAsset(samplesDir() / "arm.gltf");
-    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "20",
-                     "--report", report.string()});
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps",
+                         "20", "--report", report.string()});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_NE(r.err.find("max rotation deviation"), std::string::npos) << r.err;  // the summary stays with --report
     retime::Asset out = retime::readAsset(dir / "a.glb");
@@ -302,7 +320,7 @@ TEST(Report, MaxErrorGateExitsThreeAndWritesNothing) {
     fs::path dir = freshDir("rs-gate");
     fs::path out = dir / "a.glb";
     ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", out.string(), "--fps", "10",
-                     "--max-error", "0.01", "--report", "-"});
+                         "--max-error", "0.01", "--report", "-"});
     EXPECT_EQ(r.exitCode, 3) << r.err;
     EXPECT_FALSE(fs::exists(out));
     Json j = Json::parse(r.out);
@@ -310,7 +328,8 @@ TEST(Report, MaxErrorGateExitsThreeAndWritesNothing) {
     int failing = 0;
     for (const Json& c : j["files"][0]["animations"][0]["channels"]) failing += c.value("exceedsMaxError", false);
     EXPECT_GT(failing, 0);
-    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", out.string(), "--fps", "60", "--max-error", "0.001", "-q"});
+    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", out.string(), "--fps", "60", "--max-error",
+                 "0.001", "-q"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
     EXPECT_TRUE(fs::exists(out));
     std::string validation;

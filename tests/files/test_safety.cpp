@@ -64,7 +64,8 @@ TEST(Safety, KillAtAnyRenameLeavesTheOldOrTheNewSet) {
             EXPECT_FALSE(hasTemporaries(dir));
             EXPECT_EQ(keysOf(arm), kNewKeys);
             // The exporter's arm.bin is not the tool's: it stays; a buffer file of the killed run's goes.
-            EXPECT_EQ(namesIn(dir), (std::set<std::string>{"arm.gltf", "arm.bin", bufferFileOf(arm).filename().string(), "arm_albedo.png"}));
+            EXPECT_EQ(namesIn(dir), (std::set<std::string>{"arm.gltf", "arm.bin", bufferFileOf(arm).filename().string(),
+                                                           "arm_albedo.png"}));
         }
     }
 }
@@ -76,8 +77,8 @@ TEST(Safety, ConcurrentWritersNeverMix) {
     // Eight writers of one output, half at 24 fps and half at 30, all at once.
     std::string cmd = "cd " + dir.string() + " && (";
     for (int i = 0; i < 8; ++i)
-        cmd += toolPath().string() + " resample " + arm.string() + " -o " + out.string() + " --fps " + (i % 2 ? "24" : "30") +
-               " -q & ";
+        cmd += toolPath().string() + " resample " + arm.string() + " -o " + out.string() + " --fps " +
+               (i % 2 ? "24" : "30") + " -q & ";
     cmd += "wait)";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
     const std::size_t keys = keysOf(out);
@@ -86,7 +87,8 @@ TEST(Safety, ConcurrentWritersNeverMix) {
     EXPECT_TRUE(validate({out}, &report)) << report;
     EXPECT_FALSE(hasTemporaries(dir));
     // One .gltf, the one buffer file it names, the image: no other writer's buffer survives.
-    EXPECT_EQ(namesIn(dir / "out"), (std::set<std::string>{"arm.gltf", bufferFileOf(out).filename().string(), "arm_albedo.png"}));
+    EXPECT_EQ(namesIn(dir / "out"),
+              (std::set<std::string>{"arm.gltf", bufferFileOf(out).filename().string(), "arm_albedo.png"}));
 }
 
 TEST(Safety, SymlinkedInputsNeverWriteOutsideTheOutput) {
@@ -178,7 +180,8 @@ TEST(Safety, ShortWritesGiveTheSameFiles) {
             const std::string name = std::string("out.") + ext;
             const fs::path whole = dir / "whole" / input, cut = dir / "cut" / input;
             fs::create_directories(whole), fs::create_directories(cut);
-            ToolRun r = runTool({"resample", (samplesDir() / input).string(), "-o", (whole / name).string(), "--fps", "24", "-q"});
+            ToolRun r = runTool(
+                {"resample", (samplesDir() / input).string(), "-o", (whole / name).string(), "--fps", "24", "-q"});
             ASSERT_EQ(r.exitCode, 0) << r.err;
             r = runTool({"resample", (samplesDir() / input).string(), "-o", (cut / name).string(), "--fps", "24", "-q"},
                         {faultShim(), "RETIME_FAULT_SHORT_WRITES=777"});
@@ -187,7 +190,8 @@ TEST(Safety, ShortWritesGiveTheSameFiles) {
             for (const fs::directory_entry& e : fs::directory_iterator(whole)) {
                 ++files;
                 ASSERT_TRUE(fs::exists(cut / e.path().filename())) << input << " " << e.path().filename();
-                EXPECT_EQ(readBytes(e.path()), readBytes(cut / e.path().filename())) << input << " " << e.path().filename();
+                EXPECT_EQ(readBytes(e.path()), readBytes(cut / e.path().filename()))
+                    << input << " " << e.path().filename();
             }
             EXPECT_EQ(files, std::size_t(std::distance(fs::directory_iterator(cut), fs::directory_iterator())));
             fs::remove_all(whole), fs::remove_all(cut);
@@ -205,7 +209,8 @@ TEST(Safety, FullDiskLeavesNothingBehind) {
     EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
     EXPECT_TRUE(fs::is_empty(dir / "out"));
     // The JSON report: no truncated report under its final name.
-    r = runTool({"resample", arm.string(), "-o", (dir / "a.glb").string(), "--fps", "24", "--report", (dir / "out" / "r.json").string()},
+    r = runTool({"resample", arm.string(), "-o", (dir / "a.glb").string(), "--fps", "24", "--report",
+                 (dir / "out" / "r.json").string()},
                 {faultShim(), "RETIME_FAULT_ENOSPC_PATH=r.json", "RETIME_FAULT_ENOSPC_AFTER=1000"});
     EXPECT_EQ(r.exitCode, 5) << r.err;
     EXPECT_NE(r.err.find("cannot write the report"), std::string::npos) << r.err;
@@ -226,9 +231,11 @@ TEST(Safety, InputTruncatedWhileReadIsReported) {
 // input to half its size before its `preadNumber`-th pread.
 ToolRun resampleCutBeforePread(const fs::path& dir, int preadNumber, const std::vector<std::string>& extra = {}) {
     writeLongRotation(dir / "long.glb", 20000);
-    std::vector<std::string> args = {"resample", (dir / "long.glb").string(), "-o", (dir / "out.glb").string(), "--fps", "24"};
+    std::vector<std::string> args = {"resample", (dir / "long.glb").string(), "-o", (dir / "out.glb").string(), "--fps",
+                                     "24"};
     args.insert(args.end(), extra.begin(), extra.end());
-    return runTool(args, {faultShim(), "RETIME_FAULT_TRUNCATE_ON_PREAD=long.glb", "RETIME_FAULT_PREAD_NUMBER=" + std::to_string(preadNumber)});
+    return runTool(args, {faultShim(), "RETIME_FAULT_TRUNCATE_ON_PREAD=long.glb",
+                          "RETIME_FAULT_PREAD_NUMBER=" + std::to_string(preadNumber)});
 }
 
 void expectInputChangedReported(const ToolRun& r, const fs::path& dir) {

@@ -64,13 +64,23 @@ void writeSource(const fs::path& path) {
     }
     for (float s : {1.0f, 1.2f, 1.0f}) kneeScale.insert(kneeScale.end(), {0, 0, 0, s, 1, 1, 0, 0, 0});
     for (float y : {1.0f, 1.1f, 1.0f}) kneePos.insert(kneePos.end(), {0.0f, y, 0.0f});
-    const int in11 = b.floats(t11, "SCALAR", true), in5 = b.floats(t5, "SCALAR", true), in3 = b.floats(t3, "SCALAR", true);
-    auto sampler = [](int in, int out, const char* interp) { return Json{{"input", in}, {"output", out}, {"interpolation", interp}}; };
-    auto channel = [](int s, int node, const char* path) { return Json{{"sampler", s}, {"target", {{"node", node}, {"path", path}}}}; };
-    b.push("animations", {{"name", "walk"},
-                          {"samplers", {sampler(in11, b.floats(hipRot, "VEC4"), "LINEAR"), sampler(in11, b.floats(hipPos, "VEC3"), "LINEAR"),
-                                        sampler(in5, b.floats(kneeRot, "VEC4"), "STEP"), sampler(in3, b.floats(kneeScale, "VEC3"), "CUBICSPLINE")}},
-                          {"channels", {channel(0, 0, "rotation"), channel(1, 0, "translation"), channel(2, 1, "rotation"), channel(3, 1, "scale")}}});
+    const int in11 = b.floats(t11, "SCALAR", true), in5 = b.floats(t5, "SCALAR", true),
+              in3 = b.floats(t3, "SCALAR", true);
+    auto sampler = [](int in, int out, const char* interp) {
+        return Json{{"input", in}, {"output", out}, {"interpolation", interp}};
+    };
+    auto channel = [](int s, int node, const char* path) {
+        return Json{{"sampler", s}, {"target", {{"node", node}, {"path", path}}}};
+    };
+    b.push(
+        "animations",
+        {{"name", "walk"},
+         {"samplers",
+          {sampler(in11, b.floats(hipRot, "VEC4"), "LINEAR"), sampler(in11, b.floats(hipPos, "VEC3"), "LINEAR"),
+           sampler(in5, b.floats(kneeRot, "VEC4"), "STEP"), sampler(in3, b.floats(kneeScale, "VEC3"), "CUBICSPLINE")}},
+         {"channels",
+          {channel(0, 0, "rotation"), channel(1, 0, "translation"), channel(2, 1, "rotation"),
+           channel(3, 1, "scale")}}});
     b.push("animations", {{"name", "idle"},
                           {"samplers", {sampler(in3, b.floats(kneePos, "VEC3"), "LINEAR")}},
                           {"channels", {channel(0, 1, "translation")}}});
@@ -88,7 +98,9 @@ using P = retime::TargetPath;
 
 struct Fixture {
     fs::path dir, source, out;
-    explicit Fixture(const std::string& name) : dir(freshDir(name)), source(dir / "source.glb"), out(dir / "out.glb") { writeSource(source); }
+    explicit Fixture(const std::string& name) : dir(freshDir(name)), source(dir / "source.glb"), out(dir / "out.glb") {
+        writeSource(source);
+    }
 
     fs::path table(const std::string& body, const std::string& ext) const {
         const fs::path p = dir / ("table." + ext);
@@ -96,7 +108,8 @@ struct Fixture {
         return p;
     }
     ToolRun import(const fs::path& table, std::vector<std::string> extra = {}) const {
-        std::vector<std::string> args = {"tracks", "import", source.string(), "--from", table.string(), "-o", out.string()};
+        std::vector<std::string> args = {"tracks",       "import", source.string(), "--from",
+                                         table.string(), "-o",     out.string()};
         args.insert(args.end(), extra.begin(), extra.end());
         return runTool(args);
     }
@@ -124,13 +137,18 @@ struct Fixture {
 };
 
 // Every sampler of the source but those of the channels listed keeps its accessors and bytes exactly.
-void expectOthersUntouched(const fs::path& source, const fs::path& out, const std::vector<std::pair<std::size_t, std::size_t>>& changed) {
+void expectOthersUntouched(const fs::path& source, const fs::path& out,
+                           const std::vector<std::pair<std::size_t, std::size_t>>& changed) {
     const retime::Asset a = retime::readAsset(source), b = retime::readAsset(out);
     for (std::size_t an = 0; an < a.document.json["animations"].size(); ++an)
         for (std::size_t c = 0; c < a.document.json["animations"][an]["channels"].size(); ++c) {
             if (std::find(changed.begin(), changed.end(), std::make_pair(an, c)) != changed.end()) continue;
-            const Json& sa = a.document.json["animations"][an]["samplers"][a.document.json["animations"][an]["channels"][c]["sampler"].get<std::size_t>()];
-            const Json& sb = b.document.json["animations"][an]["samplers"][b.document.json["animations"][an]["channels"][c]["sampler"].get<std::size_t>()];
+            const Json& sa =
+                a.document.json["animations"][an]["samplers"]
+                               [a.document.json["animations"][an]["channels"][c]["sampler"].get<std::size_t>()];
+            const Json& sb =
+                b.document.json["animations"][an]["samplers"]
+                               [b.document.json["animations"][an]["channels"][c]["sampler"].get<std::size_t>()];
             EXPECT_EQ(sa.value("interpolation", "LINEAR"), sb.value("interpolation", "LINEAR")) << an << "/" << c;
             for (const char* io : {"input", "output"}) {
                 const Json& xa = a.document.json["accessors"][sa[io].get<std::size_t>()];
@@ -138,7 +156,8 @@ void expectOthersUntouched(const fs::path& source, const fs::path& out, const st
                 Json ja = xa, jb = xb;
                 ja.erase("bufferView"), ja.erase("byteOffset"), jb.erase("bufferView"), jb.erase("byteOffset");
                 EXPECT_EQ(ja, jb) << an << "/" << c << " " << io;
-                EXPECT_EQ(viewBytes(a.document, xa["bufferView"]), viewBytes(b.document, xb["bufferView"])) << an << "/" << c << " " << io;
+                EXPECT_EQ(viewBytes(a.document, xa["bufferView"]), viewBytes(b.document, xb["bufferView"]))
+                    << an << "/" << c << " " << io;
             }
         }
 }
@@ -150,7 +169,8 @@ const char* kQuatHeader = "time,animation,node,path,interpolation,qx,qy,qz,qw\n"
 TEST(TableImport, OneEditedRowReplacesItsKeyAndEveryOtherKeyStays) {
     Fixture f("table-import-one-row");
     // 0.30000001 is not the text the exporter writes, but the same float32 time as the key at 0.3
-    const ToolRun r = f.import(f.table(std::string(kQuatHeader) + "0.30000001,walk,hip,rotation,LINEAR,0.5,0.5,0.5,0.5\n", "csv"));
+    const ToolRun r =
+        f.import(f.table(std::string(kQuatHeader) + "0.30000001,walk,hip,rotation,LINEAR,0.5,0.5,0.5,0.5\n", "csv"));
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(r.err, "imported 1 channel: 1 key replaced, 0 added, 10 kept\n");
     f.validated();
@@ -184,9 +204,11 @@ TEST(TableImport, RowsAtNewTimesAreInsertedInOrderJson) {
     ASSERT_EQ(o.keyCount(), 13u);
     auto expectKey = [&](std::size_t k, float time, std::array<float, 3> v) {
         EXPECT_EQ(bits(o.times[k]), bits(time)) << k;
-        for (int c = 0; c < 3; ++c) EXPECT_EQ(bits(o.value(k)[c]), bits(v[std::size_t(c)])) << "key " << k << " component " << c;
+        for (int c = 0; c < 3; ++c)
+            EXPECT_EQ(bits(o.value(k)[c]), bits(v[std::size_t(c)])) << "key " << k << " component " << c;
     };
-    for (std::size_t k = 0; k < 10; ++k) expectKey(k < 4 ? k : k + 1, s.times[k], {s.value(k)[0], s.value(k)[1], s.value(k)[2]});
+    for (std::size_t k = 0; k < 10; ++k)
+        expectKey(k < 4 ? k : k + 1, s.times[k], {s.value(k)[0], s.value(k)[1], s.value(k)[2]});
     expectKey(4, 0.35f, {1.25f, -2.5f, 3.0f});
     expectKey(11, 1.0f, {7.0f, 8.0f, 9.0f});
     expectKey(12, 1.5f, {-0.125f, 0.0f, 1048576.25f});
@@ -202,7 +224,10 @@ TEST(TableImport, RowsAtNewTimesAreInsertedInOrderJson) {
 
 TEST(TableImport, ReplaceMakesTheChannelExactlyTheRows) {
     Fixture f("table-import-replace");
-    const fs::path t = f.table(std::string(kQuatHeader) + "0.3,walk,hip,rotation,LINEAR,0.5,0.5,0.5,0.5\n0.35,walk,hip,rotation,LINEAR,0,0,0,1\n", "csv");
+    const fs::path t =
+        f.table(std::string(kQuatHeader) +
+                    "0.3,walk,hip,rotation,LINEAR,0.5,0.5,0.5,0.5\n0.35,walk,hip,rotation,LINEAR,0,0,0,1\n",
+                "csv");
     ToolRun r = f.import(t, {"--replace"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(r.err, "imported 1 channel: 1 key replaced, 1 added, 0 kept, 10 removed\n");
@@ -224,7 +249,8 @@ TEST(TableImport, ReplaceMakesTheChannelExactlyTheRows) {
 TEST(TableImport, MergedRotationsStayInOneHemisphere) {
     Fixture f("table-import-hemisphere");
     // The row is given in the opposite hemisphere to its neighbours: it is flipped, the others stay.
-    ToolRun r = f.import(f.table(std::string(kQuatHeader) + "0.5,walk,hip,rotation,LINEAR,-0.5,-0.5,-0.5,-0.5\n", "csv"));
+    ToolRun r =
+        f.import(f.table(std::string(kQuatHeader) + "0.5,walk,hip,rotation,LINEAR,-0.5,-0.5,-0.5,-0.5\n", "csv"));
     ASSERT_EQ(r.exitCode, 0) << r.err;
     f.validated();
     const retime::Asset src = retime::readAsset(f.source);
@@ -242,10 +268,13 @@ TEST(TableImport, MergedRotationsStayInOneHemisphere) {
     ASSERT_NE(flipping, nullptr);
     const std::string node = a.document.json["nodes"][std::size_t(flipping->node)]["name"].get<std::string>();
     const std::string anim = a.document.json["animations"][0]["name"].get<std::string>();
-    const fs::path t = f.table(std::string(kQuatHeader) + text(flipping->times[7]) + "," + anim + "," + node + ",rotation,LINEAR,0,0,0,1\n", "csv");
+    const fs::path t = f.table(
+        std::string(kQuatHeader) + text(flipping->times[7]) + "," + anim + "," + node + ",rotation,LINEAR,0,0,0,1\n",
+        "csv");
     r = runTool({"tracks", "import", arm.string(), "--from", t.string(), "-o", f.out.string()});
     ASSERT_EQ(r.exitCode, 0) << r.err;
-    EXPECT_EQ(r.err, "imported 1 channel: 1 key replaced, 0 added, " + std::to_string(flipping->keyCount() - 1) + " kept\n");
+    EXPECT_EQ(r.err,
+              "imported 1 channel: 1 key replaced, 0 added, " + std::to_string(flipping->keyCount() - 1) + " kept\n");
     f.validated();
     const retime::Asset back = retime::readAsset(f.out);
     const Track& m = trackOf(back, 0, flipping->node, P::Rotation);
@@ -256,7 +285,8 @@ TEST(TableImport, MergedRotationsStayInOneHemisphere) {
         // kept: the very floats, or all four negated (the same rotation in the other hemisphere)
         bool same = true, negated = true;
         for (int c = 0; c < 4; ++c)
-            same &= bits(m.value(k)[c]) == bits(flipping->value(k)[c]), negated &= bits(m.value(k)[c]) == bits(-flipping->value(k)[c]);
+            same &= bits(m.value(k)[c]) == bits(flipping->value(k)[c]),
+                negated &= bits(m.value(k)[c]) == bits(-flipping->value(k)[c]);
         EXPECT_TRUE(same || negated) << "key " << k;
     }
 }
@@ -266,8 +296,10 @@ TEST(TableImport, InterpolationsWhenMergingAndReplacing) {
     // A STEP row for the LINEAR hip: merging would make the kept keys step too.
     const std::string step = std::string(kQuatHeader) + "0.3,walk,hip,rotation,STEP,0,0,0,1\n";
     f.refused(step, "csv", "line 2: channel walk/hip/rotation", "is LINEAR in the file but STEP in the table");
-    f.refused(R"({"format": "quat", "channels": [{"animation": "walk", "node": "hip", "path": "rotation", "interpolation": "STEP",
-                 "times": [0.3], "values": [[0, 0, 0, 1]]}]})", "json", "/channels/0: channel walk/hip/rotation", "is LINEAR in the file but STEP");
+    f.refused(
+        R"({"format": "quat", "channels": [{"animation": "walk", "node": "hip", "path": "rotation", "interpolation": "STEP",
+                 "times": [0.3], "values": [[0, 0, 0, 1]]}]})",
+        "json", "/channels/0: channel walk/hip/rotation", "is LINEAR in the file but STEP");
     ToolRun r = f.import(f.table(step, "csv"), {"--replace"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     f.validated();
@@ -287,9 +319,11 @@ TEST(TableImport, InterpolationsWhenMergingAndReplacing) {
 TEST(TableImport, CubicSplineChannelsTakeRowsOnlyWithReplace) {
     Fixture f("table-import-cubic");
     const std::string rows = "time,animation,node,path,interpolation,x,y,z\n0.5,walk,knee,scale,LINEAR,2,2,2\n";
-    f.refused(rows, "csv", "line 2: channel walk/knee/scale", "is CUBICSPLINE in the file, and a table has no tangents");
+    f.refused(rows, "csv", "line 2: channel walk/knee/scale",
+              "is CUBICSPLINE in the file, and a table has no tangents");
     f.refused(R"({"format": "quat", "channels": [{"animation": "walk", "node": "knee", "path": "scale",
-                 "times": [0.5], "values": [[2, 2, 2]]}]})", "json", "/channels/0: channel walk/knee/scale", "is CUBICSPLINE");
+                 "times": [0.5], "values": [[2, 2, 2]]}]})",
+              "json", "/channels/0: channel walk/knee/scale", "is CUBICSPLINE");
     const ToolRun r = f.import(f.table(rows, "csv"), {"--replace"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(r.err, "imported 1 channel: 1 key replaced, 0 added, 0 kept, 2 removed\n");
@@ -306,7 +340,8 @@ TEST(TableImport, NonUnitQuaternionRowsAreNormalizedAndCounted) {
     // (0, 0, 0, 2) is repaired; a length off 1 by float32 rounding alone is not counted.
     const ToolRun r = f.import(f.table(std::string(kQuatHeader) + "0.2,walk,hip,rotation,LINEAR,0,0,0,2\n"
                                                                   "0.4,walk,hip,rotation,LINEAR,0,0,0,1.0000001\n"
-                                                                  "0.6,walk,hip,rotation,LINEAR,0.5,0.5,0.5,0.5\n", "csv"));
+                                                                  "0.6,walk,hip,rotation,LINEAR,0.5,0.5,0.5,0.5\n",
+                                       "csv"));
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(r.err, "imported 1 channel: 3 keys replaced, 0 added, 8 kept; 1 quaternion row normalized\n");
     f.validated();
@@ -321,9 +356,12 @@ TEST(TableImport, BadValuesAreRefusedNamingTheLineOrPath) {
     Fixture f("table-import-bad-values");
     const std::string header = "time,animation,node,path,interpolation,qx,qy,qz,qw,x,y,z\n";
     const std::string good = "0,walk,hip,rotation,LINEAR,0,0,0,1,,,\n";
-    auto csvRot = [&](const std::string& time, const std::string& q) { return header + good + time + ",walk,hip,rotation,LINEAR," + q + ",,,\n"; };
+    auto csvRot = [&](const std::string& time, const std::string& q) {
+        return header + good + time + ",walk,hip,rotation,LINEAR," + q + ",,,\n";
+    };
     auto csvPos = [&](const std::string& time, const std::string& v) {
-        return header + "0,walk,hip,translation,LINEAR,,,,,0,0,0\n" + time + ",walk,hip,translation,LINEAR,,,,," + v + "\n";
+        return header + "0,walk,hip,translation,LINEAR,,,,,0,0,0\n" + time + ",walk,hip,translation,LINEAR,,,,," + v +
+               "\n";
     };
     auto json = [](const char* path, const std::string& times, const std::string& values) {
         return std::string(R"({"format": "quat", "channels": [{"animation": "walk", "node": "hip", "path": ")") + path +
@@ -331,29 +369,36 @@ TEST(TableImport, BadValuesAreRefusedNamingTheLineOrPath) {
     };
     // a time that is infinite in float32, just beyond its range, at the very edge of it
     f.refused(csvRot("1e39", "0,0,0,1"), "csv", "line 3: ", "time 1e+39 is beyond float32's range");
-    f.refused(json("rotation", "[0, 1e39]", "[[0,0,0,1],[0,0,0,1]]"), "json", "/channels/0/times/1: ", "time 1e+39 is beyond float32's range");
+    f.refused(json("rotation", "[0, 1e39]", "[[0,0,0,1],[0,0,0,1]]"), "json",
+              "/channels/0/times/1: ", "time 1e+39 is beyond float32's range");
     f.refused(csvRot("3.41e38", "0,0,0,1"), "csv", "line 3: ", "time 3.41e+38 is beyond float32's range");
-    f.refused(json("rotation", "[0, 3.41e38]", "[[0,0,0,1],[0,0,0,1]]"), "json", "/channels/0/times/1: ", "time 3.41e+38 is beyond");
+    f.refused(json("rotation", "[0, 3.41e38]", "[[0,0,0,1],[0,0,0,1]]"), "json",
+              "/channels/0/times/1: ", "time 3.41e+38 is beyond");
     f.refused(csvRot("3.4028236e38", "0,0,0,1"), "csv", "line 3: ", "is beyond float32's range");  // rounds to 2^128
     // a translation beyond float32
     f.refused(csvPos("1", "0,1e308,0"), "csv", "line 3 y: ", "1e+308 is beyond float32's range");
-    f.refused(json("translation", "[1]", "[[0,1e308,0]]"), "json", "/channels/0/values/0/1 (y): ", "1e+308 is beyond float32's range");
+    f.refused(json("translation", "[1]", "[[0,1e308,0]]"), "json",
+              "/channels/0/values/0/1 (y): ", "1e+308 is beyond float32's range");
     // a quaternion beyond float32 (its length overflowed to infinity and the row became a zero rotation)
     f.refused(csvRot("1", "1e200,0,0,1"), "csv", "line 3 qx: ", "1e+200 is beyond float32's range");
-    f.refused(json("rotation", "[1]", "[[1e200,0,0,1]]"), "json", "/channels/0/values/0/0 (qx): ", "1e+200 is beyond float32's range");
+    f.refused(json("rotation", "[1]", "[[1e200,0,0,1]]"), "json",
+              "/channels/0/values/0/0 (qx): ", "1e+200 is beyond float32's range");
     // a zero-length quaternion
     f.refused(csvRot("1", "0,0,0,0"), "csv", "line 3: ", "not a rotation (length 0)");
-    f.refused(json("rotation", "[0, 1]", "[[0,0,0,1],[0,0,0,0]]"), "json", "/channels/0/values/1: ", "not a rotation (length 0)");
+    f.refused(json("rotation", "[0, 1]", "[[0,0,0,1],[0,0,0,0]]"), "json",
+              "/channels/0/values/1: ", "not a rotation (length 0)");
     // NaN: a CSV field, and JSON, which has no NaN at all
     f.refused(csvRot("nan", "0,0,0,1"), "csv", "line 3 time: ", "'nan' is not a finite number");
     f.refused(csvRot("1", "0,0,NaN,1"), "csv", "line 3 qz: ", "'NaN' is not a finite number");
     f.refused(json("rotation", "[1]", "[[0,0,NaN,1]]"), "json", "malformed JSON: ", "parse error");
     f.refused(json("rotation", "[1]", R"([[0,0,"NaN",1]])"), "json", "/channels/0/values/0/2: ", "not a number");
     // times that float32 cannot tell apart, out of order, negative
-    f.refused(header + "1,walk,hip,rotation,LINEAR,0,0,0,1,,,\n1.00000001,walk,hip,rotation,LINEAR,0,0,0,1,,,\n", "csv", "line 3: ",
-              "time 1.00000001 is the same float32 time as the row before's 1");
-    f.refused(json("rotation", "[0.1, 0.100000001]", "[[0,0,0,1],[0,0,0,1]]"), "json", "/channels/0/times/1: ", "the same float32 time");
-    f.refused(json("rotation", "[0.5, 0.25]", "[[0,0,0,1],[0,0,0,1]]"), "json", "/channels/0/times/1: ", "does not increase");
+    f.refused(header + "1,walk,hip,rotation,LINEAR,0,0,0,1,,,\n1.00000001,walk,hip,rotation,LINEAR,0,0,0,1,,,\n", "csv",
+              "line 3: ", "time 1.00000001 is the same float32 time as the row before's 1");
+    f.refused(json("rotation", "[0.1, 0.100000001]", "[[0,0,0,1],[0,0,0,1]]"), "json",
+              "/channels/0/times/1: ", "the same float32 time");
+    f.refused(json("rotation", "[0.5, 0.25]", "[[0,0,0,1],[0,0,0,1]]"), "json",
+              "/channels/0/times/1: ", "does not increase");
     f.refused(csvRot("-1", "0,0,0,1"), "csv", "line 3: ", "time -1 is negative");
     f.refused(csvRot("0", "0,0,0,1"), "csv", "line 3: ", "time 0 does not increase (the row before is at 0)");
     f.refused(json("rotation", "[-0.5]", "[[0,0,0,1]]"), "json", "/channels/0/times/0: ", "time -0.5 is negative");
@@ -361,13 +406,18 @@ TEST(TableImport, BadValuesAreRefusedNamingTheLineOrPath) {
 
 TEST(TableImport, AnglesWhoseRotationIsNotFiniteAreRefused) {
     Fixture f("table-import-bad-angles");
-    f.refused("time,animation,node,path,X_deg,Y_deg,Z_deg\n0,walk,hip,rotation,1e200,0,0\n", "csv", "line 2 X_deg: ", "1e+200 is beyond float32's range");
+    f.refused("time,animation,node,path,X_deg,Y_deg,Z_deg\n0,walk,hip,rotation,1e200,0,0\n", "csv",
+              "line 2 X_deg: ", "1e+200 is beyond float32's range");
     f.refused(R"({"format": "euler:ZXY", "channels": [{"animation": "walk", "node": "hip", "path": "rotation",
-                 "times": [0], "values": [[0, 1e200, 0]]}]})", "json", "/channels/0/values/0/1 (X_deg): ", "beyond float32's range");
-    f.refused("time,animation,node,path,ax,ay,az,angle_deg\n0,walk,hip,rotation,1e-300,0,0,90\n", "csv", "line 2: ", "an axis of length 0");
-    f.refused("time,animation,node,path,m00,m01,m02,m10,m11,m12,m20,m21,m22\n0,walk,hip,rotation,0,0,0,0,0,0,0,0,0\n", "csv", "line 2: ", "");
+                 "times": [0], "values": [[0, 1e200, 0]]}]})",
+              "json", "/channels/0/values/0/1 (X_deg): ", "beyond float32's range");
+    f.refused("time,animation,node,path,ax,ay,az,angle_deg\n0,walk,hip,rotation,1e-300,0,0,90\n", "csv",
+              "line 2: ", "an axis of length 0");
+    f.refused("time,animation,node,path,m00,m01,m02,m10,m11,m12,m20,m21,m22\n0,walk,hip,rotation,0,0,0,0,0,0,0,0,0\n",
+              "csv", "line 2: ", "");
     // angles far beyond a turn are still a rotation: accepted
-    const ToolRun r = f.import(f.table("time,animation,node,path,X_deg,Y_deg,Z_deg\n0,walk,hip,rotation,3e38,-3e38,1e30\n", "csv"));
+    const ToolRun r =
+        f.import(f.table("time,animation,node,path,X_deg,Y_deg,Z_deg\n0,walk,hip,rotation,3e38,-3e38,1e30\n", "csv"));
     ASSERT_EQ(r.exitCode, 0) << r.err;
     f.validated();
     const Track o = trackOf(retime::readAsset(f.out), 0, kHip, P::Rotation);
@@ -384,8 +434,8 @@ TEST(TableImport, ExportedTablesComeBackAsTheVeryFloats) {
     for (const char* rep : {"quat", "euler:ZXY", "euler:XYZ", "axis-angle", "matrix"})
         for (const char* ext : {"csv", "json"}) {
             const fs::path t = f.dir / (std::string("export.") + ext);
-            ToolRun r = runTool({"tracks", "export", f.source.string(), "--animation", "walk", "--node", "hip", "--node", "knee", "--path", "all",
-                                 "--as", rep, "-o", t.string()});
+            ToolRun r = runTool({"tracks", "export", f.source.string(), "--animation", "walk", "--node", "hip",
+                                 "--node", "knee", "--path", "all", "--as", rep, "-o", t.string()});
             ASSERT_EQ(r.exitCode, 0) << r.err;
             // the knee's scale is CUBICSPLINE: exported as its key values, it only goes back with --replace
             r = f.import(t);
@@ -401,11 +451,13 @@ TEST(TableImport, ExportedTablesComeBackAsTheVeryFloats) {
                 ASSERT_EQ(s.times, b.times) << rep << " channel " << c;
                 for (std::size_t k = 0; k < s.keyCount(); ++k)
                     for (int i = 0; i < s.components; ++i)
-                        EXPECT_EQ(bits(b.value(k)[i]), bits(s.value(k)[i])) << rep << " " << ext << " channel " << c << " key " << k << " component " << i;
+                        EXPECT_EQ(bits(b.value(k)[i]), bits(s.value(k)[i]))
+                            << rep << " " << ext << " channel " << c << " key " << k << " component " << i;
             }
             fs::remove(f.out);
             // merged without the spline channel, the same floats again
-            r = runTool({"tracks", "export", f.source.string(), "--animation", "walk", "--node", "hip", "--path", "all", "--as", rep, "-o", t.string()});
+            r = runTool({"tracks", "export", f.source.string(), "--animation", "walk", "--node", "hip", "--path", "all",
+                         "--as", rep, "-o", t.string()});
             ASSERT_EQ(r.exitCode, 0) << r.err;
             r = f.import(t);
             ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -416,7 +468,8 @@ TEST(TableImport, ExportedTablesComeBackAsTheVeryFloats) {
                 const Track &s = trackOf(src, 0, kHip, path), &m = trackOf(merged, 0, kHip, path);
                 EXPECT_EQ(s.times, m.times);
                 ASSERT_EQ(s.values.size(), m.values.size());
-                for (std::size_t i = 0; i < s.values.size(); ++i) EXPECT_EQ(bits(m.values[i]), bits(s.values[i])) << rep << " " << ext << " value " << i;
+                for (std::size_t i = 0; i < s.values.size(); ++i)
+                    EXPECT_EQ(bits(m.values[i]), bits(s.values[i])) << rep << " " << ext << " value " << i;
             }
             fs::remove(f.out);
         }

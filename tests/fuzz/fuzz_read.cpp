@@ -56,13 +56,13 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
             as.format.order = retime::EulerOrder::ZXY;
             if (size & 8) as.at = retime::FrameRate{25, 1};
             const retime::Table table = retime::exportTable(doc, {}, as);
-            retime::applyTable(doc, retime::readTable(size & 16 ? retime::writeJson(table) : retime::writeCsv(table), size & 16));
+            retime::applyTable(
+                doc, retime::readTable(size & 16 ? retime::writeJson(table) : retime::writeCsv(table), size & 16));
         } catch (const retime::InputError&) {  // animation data that does not decode, as the CLI reports it
-        } catch (const retime::Error&) {
-        }
+        } catch (const retime::Error&) {}
     try {
         retime::processFile(input, output, job);
-        retime::readAsset(output);  // what was written must load again
+        retime::readAsset(output);    // what was written must load again
     } catch (const retime::Error&) {  // GateError included
     }
     std::error_code ec;

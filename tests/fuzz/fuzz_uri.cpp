@@ -38,7 +38,7 @@ void put(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::b
 
 struct Sandbox {
     fs::path root, in, out, outside;
-    std::string gltf;  // the source .gltf text with a placeholder
+    std::string gltf;                         // the source .gltf text with a placeholder
     std::map<std::string, std::string> base;  // in/: name -> bytes of the files the run must keep
 
     Sandbox() {
@@ -63,7 +63,8 @@ struct Sandbox {
 
     std::map<std::string, std::string> outsideNow() const {
         std::map<std::string, std::string> m;
-        for (auto& e : fs::recursive_directory_iterator(root / "outside")) m[e.path().string()] = e.is_regular_file() ? slurp(e.path()) : "";
+        for (auto& e : fs::recursive_directory_iterator(root / "outside"))
+            m[e.path().string()] = e.is_regular_file() ? slurp(e.path()) : "";
         for (auto& e : fs::directory_iterator(root)) m[e.path().string()] = "<entry>";
         for (auto& e : fs::directory_iterator(root / "models")) m[e.path().string()] = "<entry>";
         return m;
@@ -99,7 +100,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
         const std::size_t at = text.find(buffer) + buffer.size();
         text.insert(at, "{\"uri\": " + jsonString(uri) + ", \"byteLength\": 4}, ");
         // the arm's bufferViews name buffer 0: point them at the second entry now
-        for (std::size_t p = 0; (p = text.find("\"buffer\": 0", p)) != std::string::npos; p += 11) text.replace(p, 11, "\"buffer\": 1");
+        for (std::size_t p = 0; (p = text.find("\"buffer\": 0", p)) != std::string::npos; p += 11)
+            text.replace(p, 11, "\"buffer\": 1");
     }
     put(box.in / "source.gltf", text);
     retime::JobOptions job;
@@ -108,7 +110,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     job.measure = false;
     const int target = mode / 2;
     job.inPlace = target == 2;
-    const fs::path output = target == 0 ? box.out / "out.gltf" : target == 1 ? box.out / "out.glb" : box.in / "source.gltf";
+    const fs::path output = target == 0   ? box.out / "out.gltf"
+                            : target == 1 ? box.out / "out.glb"
+                                          : box.in / "source.gltf";
     try {
         retime::processFile(box.in / "source.gltf", output, job);
     } catch (const retime::Error&) {  // GateError included
@@ -116,7 +120,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     // Findings. A data: URI carries its own bytes (they may be the secret's, and may be embedded): it reads
     // no file, so only the other findings apply to it.
     bool selfContained = uri.size() >= 5;
-    for (std::size_t i = 0; selfContained && i < 5; ++i) selfContained = std::tolower(static_cast<unsigned char>(uri[i])) == "data:"[i];
+    for (std::size_t i = 0; selfContained && i < 5; ++i)
+        selfContained = std::tolower(static_cast<unsigned char>(uri[i])) == "data:"[i];
     if (box.outsideNow() != outsideBefore) std::abort();
     for (const fs::path& dir : {box.in, box.out})
         for (auto& e : fs::directory_iterator(dir)) {

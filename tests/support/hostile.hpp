@@ -16,8 +16,8 @@ struct HostileCase {
     std::function<std::filesystem::path(const std::filesystem::path& dir)> make;  // writes the input, returns it
     std::vector<std::string> command;  // subcommand and options; the input and "-o OUT" are added
     int exitCode = 0;
-    std::string message;               // must appear in the one-line error (exit != 0)
-    bool inputValid = false;           // the validator reports no error on the input (checked too)
+    std::string message;      // must appear in the one-line error (exit != 0)
+    bool inputValid = false;  // the validator reports no error on the input (checked too)
 };
 
 std::vector<HostileCase> hostileCases();

@@ -16,7 +16,8 @@ int main(int argc, char** argv) {
         fs::path input = c.make(out / c.name);
         // Seeds are single files: a .gltf with an external .bin is fine too, the harness loads it from here.
         std::error_code ec;
-        fs::copy_file(input, out / "seeds" / (c.name + input.extension().string()), fs::copy_options::overwrite_existing, ec);
+        fs::copy_file(input, out / "seeds" / (c.name + input.extension().string()),
+                      fs::copy_options::overwrite_existing, ec);
     }
     return 0;
 }

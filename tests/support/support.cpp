@@ -42,7 +42,8 @@ std::string faultShim() { return std::string("LD_PRELOAD=") + RETIME_FAULT_SHIM;
 
 namespace {
 
-ToolRun run(const std::string& prefix, const std::vector<std::string>& args, const std::vector<std::string>& env, const std::string& stdoutPath) {
+ToolRun run(const std::string& prefix, const std::vector<std::string>& args, const std::vector<std::string>& env,
+            const std::string& stdoutPath) {
     static int counter = 0;
     fs::path dir = fs::path(RETIME_TEST_TMP) / "runs";
     fs::create_directories(dir);
@@ -64,11 +65,16 @@ ToolRun run(const std::string& prefix, const std::vector<std::string>& args, con
 
 }  // namespace
 
-ToolRun runTool(const std::vector<std::string>& args, const std::vector<std::string>& env) { return run("", args, env, ""); }
+ToolRun runTool(const std::vector<std::string>& args, const std::vector<std::string>& env) {
+    return run("", args, env, "");
+}
 
-ToolRun runToolUnder(const std::string& prefix, const std::vector<std::string>& args) { return run(prefix + " ", args, {}, ""); }
+ToolRun runToolUnder(const std::string& prefix, const std::vector<std::string>& args) {
+    return run(prefix + " ", args, {}, "");
+}
 
-ToolRun runToolWithin(int seconds, const std::vector<std::string>& args, const std::vector<std::string>& env, const std::string& stdoutPath) {
+ToolRun runToolWithin(int seconds, const std::vector<std::string>& args, const std::vector<std::string>& env,
+                      const std::string& stdoutPath) {
     return run("timeout -k 5 " + std::to_string(seconds) + " ", args, env, stdoutPath);
 }
 
@@ -119,10 +125,13 @@ std::vector<std::string> newValidationIssues(const Json& codes, const fs::path& 
 }
 
 std::vector<Sample> samples() {
-    return {{samplesDir() / "arm.gltf", {}},           {samplesDir() / "draco_arm.glb", {}},
-            {samplesDir() / "interpolation.gltf", {}}, {samplesDir() / "quantized.gltf", {}},
+    return {{samplesDir() / "arm.gltf", {}},
+            {samplesDir() / "draco_arm.glb", {}},
+            {samplesDir() / "interpolation.gltf", {}},
+            {samplesDir() / "quantized.gltf", {}},
             {samplesDir() / "strided.glb", {"ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE"}},
-            {samplesDir() / "multi_clip.glb", {}},     {samplesDir() / "pointer.gltf", {}},
+            {samplesDir() / "multi_clip.glb", {}},
+            {samplesDir() / "pointer.gltf", {}},
             {samplesDir() / "splines.gltf", {}}};
 }
 
@@ -149,7 +158,8 @@ std::set<std::size_t> animationAccessors(const Json& j) {
     std::set<std::size_t> s;
     if (j.contains("animations"))
         for (const Json& a : j["animations"])
-            for (const Json& smp : a["samplers"]) s.insert(smp["input"].get<std::size_t>()), s.insert(smp["output"].get<std::size_t>());
+            for (const Json& smp : a["samplers"])
+                s.insert(smp["input"].get<std::size_t>()), s.insert(smp["output"].get<std::size_t>());
     return s;
 }
 
@@ -166,20 +176,22 @@ std::vector<std::uint8_t> imageBytes(const retime::Asset& a, std::size_t i) {
     return readBytes(a.document.baseDir / uri);
 }
 
-void collectExtensionViews(const Json& j, bool inExt, std::vector<std::pair<std::string, std::size_t>>& out, const std::string& path) {
+void collectExtensionViews(const Json& j, bool inExt, std::vector<std::pair<std::string, std::size_t>>& out,
+                           const std::string& path) {
     if (j.is_object()) {
         for (auto& [k, v] : j.items()) {
             if (inExt && k == "bufferView" && v.is_number_integer()) out.emplace_back(path, v.get<std::size_t>());
             else collectExtensionViews(v, inExt || k == "extensions", out, path + "/" + k);
         }
     } else if (j.is_array()) {
-        for (std::size_t i = 0; i < j.size(); ++i) collectExtensionViews(j[i], inExt, out, path + "/" + std::to_string(i));
+        for (std::size_t i = 0; i < j.size(); ++i)
+            collectExtensionViews(j[i], inExt, out, path + "/" + std::to_string(i));
     }
 }
 
 bool isFallback(const Json& buffer) {
-    return buffer.contains("extensions") &&
-           (buffer["extensions"].contains("EXT_meshopt_compression") || buffer["extensions"].contains("KHR_meshopt_compression"));
+    return buffer.contains("extensions") && (buffer["extensions"].contains("EXT_meshopt_compression") ||
+                                             buffer["extensions"].contains("KHR_meshopt_compression"));
 }
 
 std::vector<std::uint8_t> compressedBytes(const retime::Document& d, const Json& ext) {
@@ -222,7 +234,8 @@ std::vector<std::string> fidelityViolations(const retime::Asset& src, const reti
         bool hasView = x.contains("bufferView");
         x.erase("bufferView"), y.erase("bufferView");
         if (x != y) v.push_back(name + " JSON differs");
-        if (hasView && accessorViewBytes(src.document, a["accessors"][i]) != accessorViewBytes(out.document, b["accessors"][o]))
+        if (hasView &&
+            accessorViewBytes(src.document, a["accessors"][i]) != accessorViewBytes(out.document, b["accessors"][o]))
             v.push_back(name + " bytes differ");
     }
     // Images: every property but where the bytes live, and the bytes.
@@ -244,7 +257,9 @@ std::vector<std::string> fidelityViolations(const retime::Asset& src, const reti
     // Compressed views (EXT_/KHR_meshopt_compression) that no animation reads stay compressed, their
     // compressed bytes as they were.
     for (const auto& [i, o] : pairs) {
-        if (!a["accessors"][i].contains("bufferView") || o >= b["accessors"].size() || !b["accessors"][o].contains("bufferView")) continue;
+        if (!a["accessors"][i].contains("bufferView") || o >= b["accessors"].size() ||
+            !b["accessors"][o].contains("bufferView"))
+            continue;
         const Json& va = a["bufferViews"][a["accessors"][i]["bufferView"].get<std::size_t>()];
         const Json& vb = b["bufferViews"][b["accessors"][o]["bufferView"].get<std::size_t>()];
         for (const char* ext : {"EXT_meshopt_compression", "KHR_meshopt_compression"}) {
@@ -254,7 +269,8 @@ std::vector<std::string> fidelityViolations(const retime::Asset& src, const reti
                 continue;
             }
             Json x = va["extensions"][ext], y = vb["extensions"][ext];
-            if (compressedBytes(src.document, x) != compressedBytes(out.document, y)) v.push_back("accessor " + std::to_string(i) + " compressed bytes differ");
+            if (compressedBytes(src.document, x) != compressedBytes(out.document, y))
+                v.push_back("accessor " + std::to_string(i) + " compressed bytes differ");
             for (Json* e : {&x, &y}) e->erase("buffer"), e->erase("byteOffset");
             if (x != y) v.push_back("accessor " + std::to_string(i) + " " + ext + " JSON differs");
         }
@@ -263,8 +279,10 @@ std::vector<std::string> fidelityViolations(const retime::Asset& src, const reti
     // without data (a meshopt fallback) hold only views whose bytes are compressed in the data buffer.
     if (b.contains("bufferViews")) {
         std::size_t withData = 0;
-        for (std::size_t i = 0; b.contains("buffers") && i < b["buffers"].size(); ++i) withData += !isFallback(b["buffers"][i]);
-        if (withData != 1 || isFallback(b["buffers"][0])) v.push_back("output should have exactly one buffer with data, the first");
+        for (std::size_t i = 0; b.contains("buffers") && i < b["buffers"].size(); ++i)
+            withData += !isFallback(b["buffers"][i]);
+        if (withData != 1 || isFallback(b["buffers"][0]))
+            v.push_back("output should have exactly one buffer with data, the first");
         std::vector<std::pair<std::size_t, std::size_t>> ranges;
         for (const Json& bv : b["bufferViews"]) {
             const Json* m = nullptr;
@@ -311,7 +329,9 @@ std::vector<std::string> animationDifferences(const retime::Asset& src, const re
             }
             const std::size_t stride = std::size_t(p.components);
             for (std::size_t e = 0; e < p.values.size(); e += stride) {
-                bool same = std::equal(p.values.begin() + std::ptrdiff_t(e), p.values.begin() + std::ptrdiff_t(e + stride), q.values.begin() + std::ptrdiff_t(e));
+                bool same =
+                    std::equal(p.values.begin() + std::ptrdiff_t(e), p.values.begin() + std::ptrdiff_t(e + stride),
+                               q.values.begin() + std::ptrdiff_t(e));
                 bool negated = p.rotation && p.interpolation != retime::Interpolation::CubicSpline;
                 for (std::size_t i = 0; negated && i < stride; ++i) negated = p.values[e + i] == -q.values[e + i];
                 if (!same && !negated) {
@@ -335,7 +355,8 @@ void writeLongRotation(const fs::path& path, int keys, std::vector<float>* quats
         quats.insert(quats.end(), {float(std::sin(a / 2)), 0.0f, 0.0f, float(std::cos(a / 2))});
     }
     const int in = b.floats(times, "SCALAR", true), out = b.floats(quats, "VEC4");
-    b.push("animations", {{"samplers", {{{"input", in}, {"output", out}}}}, {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}});
+    b.push("animations", {{"samplers", {{{"input", in}, {"output", out}}}},
+                          {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}});
     retime::writeDocument(b.finish(""), path, {true});
     if (quatsOut) *quatsOut = std::move(quats);
 }

@@ -58,7 +58,7 @@ Shard shardFromEnvironment();
 struct ItemResult {
     std::optional<FileReport> report;  // also set when the max-error gate stopped the write
     std::optional<Error> error;
-    bool skipped = false;              // not attempted: an earlier failure stopped the batch
+    bool skipped = false;  // not attempted: an earlier failure stopped the batch
 };
 
 struct Progress {

@@ -50,9 +50,9 @@ constexpr double kDefaultVertexTolerance = 1e-4;  // of each skin's rest diagona
 
 // What the stage needs of the file besides the tracks.
 struct CompactScene {
-    const Rig* rig = nullptr;       // rest values (constant and rest channels), the hierarchy
-    const Skins* skins = nullptr;   // the meshes whose vertices bound the reduction (a vertex tolerance, or none given)
-    double diagonal = 0.0;          // of the scene at rest: the default translation tolerance's scale
+    const Rig* rig = nullptr;      // rest values (constant and rest channels), the hierarchy
+    const Skins* skins = nullptr;  // the meshes whose vertices bound the reduction (a vertex tolerance, or none given)
+    double diagonal = 0.0;         // of the scene at rest: the default translation tolerance's scale
     std::vector<double> worldScales;  // per node, largestParentScales (pose.hpp); empty: 1 everywhere
     // The bytes a layout of one clip's tracks takes as the writer stores it compressed (encode.hpp's
     // compressedBytes, handed down by the caller since the writer is a later stage): reducing with
@@ -80,8 +80,8 @@ struct CompactResult {
 };
 
 // `unreduced` (the output as resampled, hemisphere-aligned) compacted into `tracks`, one per channel.
-CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Track>& tracks, const ReduceOptions& options,
-                            const CompactScene& scene, int threads = 1);
+CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Track>& tracks,
+                            const ReduceOptions& options, const CompactScene& scene, int threads = 1);
 
 // A tolerance in force for a channel, in its own (local) units: the kind's, a translation's divided by
 // its node's world scale.

@@ -58,11 +58,16 @@ struct Repairs {
     std::size_t normalizedRotations = 0;  // rotation keys that were not unit length (normalized unless asked not to)
     std::size_t nonFiniteTimes = 0;       // key times NaN or infinite (repair only: the channel is dropped)
     std::size_t droppedChannels = 0;      // channels dropped for those (one for such a channel)
-    double timeShift = 0;                 // seconds added to every key time to start the clip at 0 (repair only); summed: the largest
-    bool any() const { return duplicateTimes || invalidValues || normalizedRotations || nonFiniteTimes || droppedChannels || timeShift != 0; }
+    double timeShift = 0;  // seconds added to every key time to start the clip at 0 (repair only); summed: the largest
+    bool any() const {
+        return duplicateTimes || invalidValues || normalizedRotations || nonFiniteTimes || droppedChannels ||
+               timeShift != 0;
+    }
     Repairs& operator+=(const Repairs& o) {
-        duplicateTimes += o.duplicateTimes, invalidValues += o.invalidValues, normalizedRotations += o.normalizedRotations;
-        nonFiniteTimes += o.nonFiniteTimes, droppedChannels += o.droppedChannels, timeShift = std::max(timeShift, o.timeShift);
+        duplicateTimes += o.duplicateTimes, invalidValues += o.invalidValues,
+            normalizedRotations += o.normalizedRotations;
+        nonFiniteTimes += o.nonFiniteTimes, droppedChannels += o.droppedChannels,
+            timeShift = std::max(timeShift, o.timeShift);
         return *this;
     }
 };
@@ -104,9 +109,9 @@ Track decodeChannel(const Document& doc, std::size_t animation, std::size_t chan
                     Repairs* repairs = nullptr);
 // The first and last key times, without decoding the rest when the times are plain floats; with `repair`,
 // shifted as decodeChannel shifts them ({0, 0} for a channel it drops).
-std::pair<double, double> channelTimeRange(const Document& doc, std::size_t animation, std::size_t channel, const DecodeOptions& options = {});
+std::pair<double, double> channelTimeRange(const Document& doc, std::size_t animation, std::size_t channel,
+                                           const DecodeOptions& options = {});
 std::size_t channelKeyCount(const Document& doc, std::size_t animation, std::size_t channel);
-
 
 // The accessor indices each channel's sampler reads.
 struct SamplerAccessors {

@@ -40,10 +40,10 @@ struct SkinDeviation {
     int skin = -1, node = -1;  // the skin, and the mesh node it deforms
     std::string name;          // the skin's name
     double max = 0.0;
-    double diagonal = 0.0;     // of the mesh's rest bounding box; max / diagonal is the relative figure
+    double diagonal = 0.0;  // of the mesh's rest bounding box; max / diagonal is the relative figure
     double atTime = 0.0;
-    std::size_t vertex = 0;    // over the mesh's primitives, in order
-    int joint = -1;            // node of the joint weighing most on that vertex
+    std::size_t vertex = 0;  // over the mesh's primitives, in order
+    int joint = -1;          // node of the joint weighing most on that vertex
     double relative() const { return diagonal > 0 ? max / diagonal : 0.0; }
 };
 

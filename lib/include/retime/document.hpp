@@ -24,7 +24,8 @@ public:
         owner_ = std::move(owned);
     }
     // `file`: the bytes are a mapping of that open file (kept open by `owner`) from `fileOffset` on.
-    Bytes(std::shared_ptr<const void> owner, const std::uint8_t* data, std::size_t size, int file = -1, std::uint64_t fileOffset = 0)
+    Bytes(std::shared_ptr<const void> owner, const std::uint8_t* data, std::size_t size, int file = -1,
+          std::uint64_t fileOffset = 0)
         : owner_(std::move(owner)), data_(data), size_(size), file_(file), fileOffset_(fileOffset) {}
 
     // Pieces at their offsets in `size` bytes, zeros between, each kept alive by `owner`: the encoder's
@@ -78,7 +79,7 @@ class ReadRoots;  // where its resources may be read from (internal)
 
 struct Document {
     Json json;
-    std::vector<Bytes> buffers;     // one per json["buffers"] entry, resolved (GLB chunk, file, data:)
+    std::vector<Bytes> buffers;  // one per json["buffers"] entry, resolved (GLB chunk, file, data:)
     // Per buffer, why it has no bytes (a GLB placeholder without uri, a remote http: URI); empty when it
     // has them. Such a buffer is fine until something reads a bufferView in it.
     std::vector<std::string> bufferUnavailable;

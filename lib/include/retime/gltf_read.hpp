@@ -21,18 +21,20 @@ struct Asset {
 
 // Something wrong with a file that can still be read, as `inspect` lists it.
 struct Problem {
-    std::string severity;  // "error": glTF forbids it (the other commands refuse it, or repair it with `fix`); "warning"
-    std::string code;      // the glTF-Validator's code where it has one (NODE_LOOP), else one of gltf-retime's
-    std::string pointer;   // JSON pointer to what it is about: "/nodes/3/children", "/animations/0"
-    std::string message;   // one line, naming what and where
-    std::string fix;       // the option that repairs it, as messages name options (`repair`); empty if none
+    std::string
+        severity;         // "error": glTF forbids it (the other commands refuse it, or repair it with `fix`); "warning"
+    std::string code;     // the glTF-Validator's code where it has one (NODE_LOOP), else one of gltf-retime's
+    std::string pointer;  // JSON pointer to what it is about: "/nodes/3/children", "/animations/0"
+    std::string message;  // one line, naming what and where
+    std::string fix;      // the option that repairs it, as messages name options (`repair`); empty if none
 };
 
 // The document alone; animations are decoded later (decode.hpp), one channel at a time if need be.
 // Resources (external buffers) are read only inside `boundary` (boundary.hpp). A node hierarchy glTF
 // forbids (a cycle, a node with two parents) is refused here, for every command before it has written
 // anything; with `problems` given it is listed there instead, and the document returned.
-Document readDocument(const std::filesystem::path& path, const ReadBoundary& boundary = {}, std::vector<Problem>* problems = nullptr);
+Document readDocument(const std::filesystem::path& path, const ReadBoundary& boundary = {},
+                      std::vector<Problem>* problems = nullptr);
 // The same from bytes in memory (a GLB, or a .gltf whose buffers are data: URIs), copied once. Relative
 // URIs resolve as they do for standard input: from the current folder, inside the boundary's roots.
 // Errors name the source "<memory>".

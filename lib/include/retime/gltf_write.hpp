@@ -25,7 +25,7 @@ std::optional<FileFormat> formatOf(const std::filesystem::path& path);
 // What the other files of a batch read and write, so that no copied resource of one file lands on
 // another's: paths absolute and lexically normal.
 struct OutputClaims {
-    std::set<std::filesystem::path> files;  // every input and output of the batch
+    std::set<std::filesystem::path> files;                                // every input and output of the batch
     std::set<std::pair<std::filesystem::path, std::string>> bufferStems;  // (folder, stem) of .gltf outputs
     // The folder the batch writes into (-o), or empty: every file of an output is created beneath it, its
     // folders entered one at a time without following a symlink (one planted there mid-run is refused).
@@ -68,7 +68,8 @@ std::vector<std::filesystem::path> outputFiles(const Document& doc, const std::f
 // are fsync'd before and after the renames; writers of one folder commit one at a time (flock on the
 // folder); temporaries are removed on failure, on SIGINT/SIGTERM/SIGHUP once installTempFileCleanup()
 // ran, and otherwise by the next commit in that folder once their process is gone.
-std::vector<std::filesystem::path> writeDocument(const Document& doc, const std::filesystem::path& path, const WriteOptions& options = {});
+std::vector<std::filesystem::path> writeDocument(const Document& doc, const std::filesystem::path& path,
+                                                 const WriteOptions& options = {});
 
 // The document as one self-contained GLB (buffers packed, external images embedded), in memory: what
 // `writeDocument(doc, "-")` would send, for pages that embed a file. Throws as writeDocument does.

@@ -19,8 +19,8 @@ namespace retime {
 // lie off the grid, as resampled output's exact clip ends do, when at least three other keys are on it.
 struct RateEstimate {
     std::optional<FrameRate> rate;
-    double medianStep = 0.0;     // seconds between consecutive keys (0 for a single key)
-    std::size_t endsOffGrid = 0; // of the `ends` keys, those off the grid of `rate`
+    double medianStep = 0.0;                               // seconds between consecutive keys (0 for a single key)
+    std::size_t endsOffGrid = 0;                           // of the `ends` keys, those off the grid of `rate`
     bool firstKeyOffGrid = false, lastKeyOffGrid = false;  // the first, the last key is one of them
 };
 // `ends`: the first and last of `times`.
@@ -38,12 +38,12 @@ struct ChannelFacts {
     std::size_t keys = 0;
     double start = 0, end = 0;
     RateEstimate rate;
-    int flips = 0;                   // consecutive rotation keys in opposite hemispheres
-    bool constant = false;           // every key equals the first (exactly, as stored)
-    double peakDegreesPerSecond = 0; // rotations: the fastest turn between consecutive keys
-    std::size_t nonUnit = 0;         // rotation keys not of unit length (as stored)
-    std::size_t gimbal = 0;          // rotation keys within the gimbal threshold in the chosen Euler order
-    bool strided = false;            // an accessor of its sampler has a byteStride
+    int flips = 0;                    // consecutive rotation keys in opposite hemispheres
+    bool constant = false;            // every key equals the first (exactly, as stored)
+    double peakDegreesPerSecond = 0;  // rotations: the fastest turn between consecutive keys
+    std::size_t nonUnit = 0;          // rotation keys not of unit length (as stored)
+    std::size_t gimbal = 0;           // rotation keys within the gimbal threshold in the chosen Euler order
+    bool strided = false;             // an accessor of its sampler has a byteStride
 };
 
 struct AnimationFacts {
@@ -60,8 +60,8 @@ struct SkinFacts {
     int index = 0;
     std::string name;
     std::size_t joints = 0;
-    int root = -1;                   // skeleton, else the joints' common root
-    std::vector<int> animations;     // that animate one of its joints
+    int root = -1;                // skeleton, else the joints' common root
+    std::vector<int> animations;  // that animate one of its joints
 };
 
 struct DocumentFacts {
@@ -81,7 +81,8 @@ struct InspectOptions {
 // Never throws for a channel that does not decode, a clip whose key times are negative or not finite, or
 // a broken node hierarchy: each is a problem (`loadProblems`: what readDocument listed), and the facts are
 // of what can be read (the hierarchy as a player builds it).
-DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options = {}, const std::vector<Problem>& loadProblems = {});
+DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options = {},
+                              const std::vector<Problem>& loadProblems = {});
 
 }  // namespace retime
 

@@ -23,7 +23,7 @@ struct ManifestEntry {
     std::string inputSha256;  // of the input and every file it reads, in order
     Json options;             // the tool's version and the options that shape the output
     std::vector<std::pair<std::string, std::string>> outputs;  // path, SHA-256: the file and what it reads
-    std::string status;       // written, failed, max-error-exceeded, skipped, unchanged
+    std::string status;        // written, failed, max-error-exceeded, skipped, unchanged
     std::string outputSha256;  // the output hashed as inputSha256 hashes an input (so an in-place rerun is known)
 };
 

@@ -23,7 +23,7 @@ enum class ToleranceKind { Rotation, Translation, Scale, Weights, Radians };
 
 struct ChannelMetric {
     Metric metric = Metric::Distance;
-    const char* unit = "units";   // of a difference: "degrees", "units", "ratio", "absolute", "radians", ...
+    const char* unit = "units";  // of a difference: "degrees", "units", "ratio", "absolute", "radians", ...
     ToleranceKind tolerance = ToleranceKind::Translation;
     double degreesPerUnit = 0.0;  // an angle: a difference times this is degrees (what --max-error gates); else 0
     bool angle() const { return degreesPerUnit > 0.0; }
@@ -59,7 +59,8 @@ inline double scoreOf(std::size_t n, const double* a, const double* b) {
         return w;
     } else {
         double w = 0.0;
-        for (std::size_t c = 0; c < n; ++c) w = std::max(w, std::abs(a[c]) > 1e-12 ? std::abs(b[c] / a[c] - 1.0) : std::abs(b[c] - a[c]));
+        for (std::size_t c = 0; c < n; ++c)
+            w = std::max(w, std::abs(a[c]) > 1e-12 ? std::abs(b[c] / a[c] - 1.0) : std::abs(b[c] - a[c]));
         return w;
     }
 }

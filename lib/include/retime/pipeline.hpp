@@ -20,23 +20,23 @@
 namespace retime {
 
 struct JobOptions {
-    bool retime = false;                   // false: convert (keys kept as they are, hemispheres aligned)
+    bool retime = false;  // false: convert (keys kept as they are, hemispheres aligned)
     RetimeOptions timing;
-    std::vector<std::string> animations;   // names or indices; empty = all
-    bool measure = true;                   // compute deviations (the report and the gates need them)
-    std::optional<double> maxErrorDegrees; // fail the file when a rotation strays further
+    std::vector<std::string> animations;    // names or indices; empty = all
+    bool measure = true;                    // compute deviations (the report and the gates need them)
+    std::optional<double> maxErrorDegrees;  // fail the file when a rotation strays further
     // Fail the file when a skin's vertex (or a prop's shell point) moves further: in scene units, or with
     // `maxVertexRelative` as a fraction of the skin's rest diagonal (of a prop's shell diameter).
     std::optional<double> maxVertexError;
     bool maxVertexRelative = false;
-    bool inPlace = false;                  // allow output == input
-    ReadBoundary read;                     // where resources may be read from (boundary.hpp)
-    bool embedResources = false;           // a .gltf output holds its buffer and images as data: URIs
+    bool inPlace = false;                        // allow output == input
+    ReadBoundary read;                           // where resources may be read from (boundary.hpp)
+    bool embedResources = false;                 // a .gltf output holds its buffer and images as data: URIs
     std::shared_ptr<const OutputClaims> claims;  // the other files of the batch (set by runBatch)
-    std::optional<FileFormat> outputFormat;  // for the output "-" (standard output); GLB by default
+    std::optional<FileFormat> outputFormat;      // for the output "-" (standard output); GLB by default
     ReduceOptions reduce;
-    bool repair = false;                   // replace invalid keys instead of refusing the file (decode.hpp)
-    int threads = 1;                       // inside the file (channels, measuring); results do not depend on it
+    bool repair = false;  // replace invalid keys instead of refusing the file (decode.hpp)
+    int threads = 1;      // inside the file (channels, measuring); results do not depend on it
     // Refuse (Usage) a job whose output would hold more keys than this, estimated before any work.
     std::uint64_t maxKeys = kDefaultMaxKeys;
     // When a gate stops the write, hand the output curves back in FileReport::gateOutput, so that a
@@ -53,7 +53,7 @@ struct ChannelReport {
     std::string pointer;
     Interpolation interpolationIn = Interpolation::Linear, interpolationOut = Interpolation::Linear;
     std::size_t keysIn = 0, keysOut = 0;
-    std::size_t keysUnreduced = 0;        // after resampling, before reduction (= keysOut without --reduce)
+    std::size_t keysUnreduced = 0;  // after resampling, before reduction (= keysOut without --reduce)
     bool constant = false, dropped = false;
     std::optional<Deviation> reductionDeviation;  // output against the unreduced output (with --reduce)
     double startIn = 0, endIn = 0, startOut = 0, endOut = 0;
@@ -61,7 +61,7 @@ struct ChannelReport {
     Repairs repairs;
     std::optional<Deviation> deviation;
     bool exceedsMaxError = false;
-    bool exceedsTolerance = false;        // its reductionDeviation is past a tolerance given (ReduceOptions::given)
+    bool exceedsTolerance = false;  // its reductionDeviation is past a tolerance given (ReduceOptions::given)
     // A translation's node's largest parent scale over the clip: deviations are measured in the
     // channel's local units, and at most this times that in the scene's.
     double worldScale = 1.0;
@@ -74,7 +74,7 @@ struct AnimationReport {
     std::string name;
     bool selected = false;
     std::vector<ChannelReport> channels;
-    std::optional<PoseDeviation> pose;  // skins and props, when measured
+    std::optional<PoseDeviation> pose;           // skins and props, when measured
     std::vector<bool> skinExceeds, nodeExceeds;  // against maxVertexError, per pose entry
     // With a vertex bound on compaction: each skin's compacted pose against the unreduced one, and its
     // limit; `vertexToleranceExceeded` when a given bound was not met.
@@ -98,9 +98,9 @@ struct FileReport {
     std::vector<AnimationReport> animations;
     bool written = false;
     std::size_t animationBytesIn = 0, animationBytesOut = 0;  // accessors the replaced samplers read / the new ones
-    bool maxErrorExceeded = false;        // a rotation channel passed maxErrorDegrees
-    bool maxVertexErrorExceeded = false;  // a skin or prop passed maxVertexError
-    bool toleranceExceeded = false;       // compacted output past a tolerance given (ReduceOptions)
+    bool maxErrorExceeded = false;                            // a rotation channel passed maxErrorDegrees
+    bool maxVertexErrorExceeded = false;                      // a skin or prop passed maxVertexError
+    bool toleranceExceeded = false;                           // compacted output past a tolerance given (ReduceOptions)
     // The selected animations as they would have been written, when a gate stopped the write and
     // JobOptions::keepOutputOnGate asked for them (encodeAnimations takes them as they are).
     std::shared_ptr<const std::vector<Clip>> gateOutput;
@@ -111,7 +111,8 @@ struct FileReport {
 // animation, trim outside a clip), OutputFailed for the output; GateError when a deviation passes
 // maxErrorDegrees or maxVertexError (the report is attached: nothing is written), its message naming
 // the worst channel or skin and how many exceed.
-FileReport processFile(const std::filesystem::path& input, const std::filesystem::path& output, const JobOptions& options);
+FileReport processFile(const std::filesystem::path& input, const std::filesystem::path& output,
+                       const JobOptions& options);
 
 // The same on a document already read (readDocument, from a path or from bytes), in memory: its selected
 // animations are replaced as processFile would write them, and nothing is written (writeDocument or
@@ -125,6 +126,5 @@ struct GateError : Error {
     GateError(const std::string& msg, FileReport r) : Error(ExitCode::ErrorGate, r.input, msg), report(std::move(r)) {}
     FileReport report;
 };
-
 
 }  // namespace retime

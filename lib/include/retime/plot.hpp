@@ -42,7 +42,8 @@ PlotSelection selectPlot(const Document& doc, const PlotOptions& options);
 // channel the source has. Each panel's size is bounded whatever the number of keys: a curve keeps, per
 // pixel column, its lowest and highest point (the strip also its measured maximum, where the marker sits),
 // and at most one key marker per pixel column is drawn when the keys are denser than that.
-std::vector<std::string> plotPanels(const Document& doc, const Document* compare, const RetimeOptions* timing, const PlotOptions& options);
+std::vector<std::string> plotPanels(const Document& doc, const Document* compare, const RetimeOptions* timing,
+                                    const PlotOptions& options);
 
 // The panels as one SVG document (stacked).
 std::string plotSvg(const std::vector<std::string>& panels);

@@ -21,7 +21,7 @@ struct RestNode {
     std::optional<glm::dmat4> matrix;  // a node given by a matrix (spec: never animated)
     int parent = -1;
     int mesh = -1, skin = -1;
-    std::vector<double> weights;       // morph weights (node's, else its mesh's)
+    std::vector<double> weights;  // morph weights (node's, else its mesh's)
     std::string name;
 };
 
@@ -43,8 +43,6 @@ struct NodeTarget {
     TargetPath path = TargetPath::Translation;
 };
 std::optional<NodeTarget> nodeTarget(const Track& track);
-
-
 
 // Per node, the largest factor by which its parents can scale its translation over the clip: the product,
 // over its ancestors, of each one's largest scale component (at rest, or the largest an animated scale

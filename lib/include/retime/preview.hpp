@@ -26,10 +26,10 @@ struct PreviewSkin {
 };
 
 struct PreviewData {
-    std::vector<PreviewFile> files;    // the source, then the output (optional)
-    std::vector<TimeMap> maps;         // per animation, output time -> source time (identity when missing)
+    std::vector<PreviewFile> files;  // the source, then the output (optional)
+    std::vector<TimeMap> maps;       // per animation, output time -> source time (identity when missing)
     std::vector<PreviewSkin> skins;
-    int animation = 0;                 // shown first
+    int animation = 0;  // shown first
 };
 
 // The minified player script (three.js, GLTFLoader, the Draco decoder and the player), inlined in pages.

@@ -16,9 +16,9 @@ namespace retime {
 
 struct RetimeOptions {
     std::optional<FrameRate> rate;
-    std::optional<double> speed;     // 2 plays twice as fast; exclusive with duration
-    std::optional<double> duration;  // seconds the clip's (trimmed) length should last
-    std::optional<double> trimStart; // source seconds; open side = the clip's own start / end
+    std::optional<double> speed;      // 2 plays twice as fast; exclusive with duration
+    std::optional<double> duration;   // seconds the clip's (trimmed) length should last
+    std::optional<double> trimStart;  // source seconds; open side = the clip's own start / end
     std::optional<double> trimEnd;
     bool keepTrimTimes = false;
 };

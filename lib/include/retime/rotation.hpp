@@ -13,7 +13,9 @@ using Quat = glm::dquat;
 
 inline Quat fromXYZW(const float* q) { return Quat(q[3], q[0], q[1], q[2]); }
 inline Quat fromXYZW(double x, double y, double z, double w) { return Quat(w, x, y, z); }
-inline void toXYZW(const Quat& q, float* out) { out[0] = float(q.x), out[1] = float(q.y), out[2] = float(q.z), out[3] = float(q.w); }
+inline void toXYZW(const Quat& q, float* out) {
+    out[0] = float(q.x), out[1] = float(q.y), out[2] = float(q.z), out[3] = float(q.w);
+}
 
 // Spherical linear interpolation along the shorter arc, of the normalized inputs, exact to double
 // precision: trigonometric for wide arcs, and for arcs with 1 - cos(theta) <= kSeriesReach (theta about

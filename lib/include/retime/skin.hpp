@@ -24,18 +24,18 @@ struct Skin {
 // One node's skinned mesh, its primitives' vertices one after the other.
 struct SkinnedMesh {
     int node = -1, skin = -1, mesh = -1;
-    int influences = 4;                               // 4 or 8 (JOINTS_1 / WEIGHTS_1 present)
-    std::vector<glm::dvec3> positions;                // bind space
-    std::vector<std::array<std::uint16_t, 8>> joints; // indices into the skin's joints
-    std::vector<std::array<float, 8>> weights;        // as stored (not renormalized)
+    int influences = 4;                                // 4 or 8 (JOINTS_1 / WEIGHTS_1 present)
+    std::vector<glm::dvec3> positions;                 // bind space
+    std::vector<std::array<std::uint16_t, 8>> joints;  // indices into the skin's joints
+    std::vector<std::array<float, 8>> weights;         // as stored (not renormalized)
     // As three.js's GLTFLoader loads them (loadedSkinWeights): empty where every vertex's are the stored
     // ones bit for bit, as for weights that sum to 1 to float precision.
     std::vector<std::array<float, 8>> loadedWeights;
     const std::vector<std::array<float, 8>>& weightsAs(SkinWeights which) const {
         return which == SkinWeights::Loaded && !loadedWeights.empty() ? loadedWeights : weights;
     }
-    std::vector<std::vector<glm::dvec3>> targets;     // POSITION displacement per morph target
-    double diagonal = 0.0;                            // of the rest positions' bounding box
+    std::vector<std::vector<glm::dvec3>> targets;  // POSITION displacement per morph target
+    double diagonal = 0.0;                         // of the rest positions' bounding box
 };
 
 struct Skins {
@@ -53,7 +53,8 @@ Skins decodeSkins(const Document& doc);
 // (round(w * N) / N, N = 255 or 65535); a zero sum (1 / sum infinite) becomes (1, 0, 0, 0). `grid` gives N
 // for weights 0-3 and 4-7 (0: float). three.js reads WEIGHTS_0 only; with WEIGHTS_1 (influences 8) the
 // eight are normalized together, as a loader that reads both would.
-std::array<float, 8> loadedSkinWeights(const std::array<float, 8>& stored, int influences, const std::array<double, 2>& grid);
+std::array<float, 8> loadedSkinWeights(const std::array<float, 8>& stored, int influences,
+                                       const std::array<double, 2>& grid);
 
 // The skinned position of vertex v: morph targets applied with `morphWeights` (missing ones count 0),
 // then sum of weight * jointMatrix * position, with jointMatrices[i] = world(joint i) * inverseBind[i].

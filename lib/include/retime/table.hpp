@@ -32,8 +32,8 @@ std::vector<std::string> rotationColumns(const TableFormat& f);
 struct TableRow {
     double time = 0.0;
     std::vector<double> values;
-    bool gimbal = false;    // Euler: the middle angle within the threshold of +-90 degrees
-    std::size_t line = 0;   // the CSV line it was read from (0: not from CSV), for errors found later
+    bool gimbal = false;   // Euler: the middle angle within the threshold of +-90 degrees
+    std::size_t line = 0;  // the CSV line it was read from (0: not from CSV), for errors found later
 };
 
 struct TableChannel {
@@ -44,7 +44,7 @@ struct TableChannel {
     // False when the table left the interpolation out (no column, an empty cell, no JSON key): importing
     // then keeps the channel's own rather than imposing LINEAR on a STEP channel.
     bool interpolationStated = true;
-    std::string where;      // where it was read from, for errors: "line 7" (its first CSV row) or "/channels/2"
+    std::string where;  // where it was read from, for errors: "line 7" (its first CSV row) or "/channels/2"
     std::vector<TableRow> rows;
 };
 
@@ -55,7 +55,7 @@ struct Table {
 
 struct ExportOptions {
     TableFormat format;
-    std::optional<FrameRate> at;         // sample at this rate instead of the channel's own keys
+    std::optional<FrameRate> at;  // sample at this rate instead of the channel's own keys
     double gimbalThresholdDegrees = 1.0;
     // Refuse (Error, Usage) a table of more rows than this, estimated before any is made: sampling a
     // clip of absurd length at a rate must not run out of memory (the same default as --max-keys).
@@ -81,17 +81,18 @@ Table readTable(const std::string& text, bool json);
 // aligned), with the table's interpolation. Checks every row as readTable does (a table may be built in
 // code) and throws InputError naming the row. `normalized`, when given, receives the number of quaternion
 // rows whose length was not 1 beyond float32 rounding (normalized here: counted as repaired).
-Track importChannel(const TableChannel& channel, const TableFormat& format, const Track& kind, std::size_t* normalized = nullptr);
+Track importChannel(const TableChannel& channel, const TableFormat& format, const Track& kind,
+                    std::size_t* normalized = nullptr);
 
 // What importing did to one channel. Keys are matched by float32 time, as the file stores them.
 struct ChannelImport {
     std::string animation, node;  // as the table names them
     TargetPath path = TargetPath::Rotation;
-    std::size_t replaced = 0;     // keys at a row's time, now holding the row's value
-    std::size_t added = 0;        // rows at times the channel had no key at
-    std::size_t kept = 0;         // keys no row touched (merge only)
-    std::size_t removed = 0;      // keys no row touched, gone (--replace only)
-    std::size_t normalized = 0;   // quaternion rows not of unit length, normalized
+    std::size_t replaced = 0;    // keys at a row's time, now holding the row's value
+    std::size_t added = 0;       // rows at times the channel had no key at
+    std::size_t kept = 0;        // keys no row touched (merge only)
+    std::size_t removed = 0;     // keys no row touched, gone (--replace only)
+    std::size_t normalized = 0;  // quaternion rows not of unit length, normalized
 };
 
 enum class ImportMode {

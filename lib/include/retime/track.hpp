@@ -24,13 +24,13 @@ const char* toString(TargetPath);
 // element; CUBICSPLINE tracks hold (in-tangent, value, out-tangent) per key, so 3 elements a key.
 // Quaternions stay in glTF order (x, y, z, w).
 struct Track {
-    int node = -1;            // target node; -1 for KHR_animation_pointer channels
+    int node = -1;  // target node; -1 for KHR_animation_pointer channels
     TargetPath path = TargetPath::Translation;
-    std::string pointer;      // the KHR_animation_pointer JSON pointer, empty for plain channels
+    std::string pointer;  // the KHR_animation_pointer JSON pointer, empty for plain channels
     Interpolation interpolation = Interpolation::Linear;
     int components = 3;
-    bool rotation = false;    // unit quaternions (a node rotation, directly or by pointer): slerp, hemispheres
-    int sourceSampler = -1;   // the sampler it was decoded from, so the writer can keep that sampler's extras
+    bool rotation = false;   // unit quaternions (a node rotation, directly or by pointer): slerp, hemispheres
+    int sourceSampler = -1;  // the sampler it was decoded from, so the writer can keep that sampler's extras
     ValueStorage storage = ValueStorage::Float;
     bool dropped = false;     // the writer removes this channel (a constant channel equal to the rest pose)
     bool keepSource = false;  // the writer keeps this channel's sampler and accessors exactly as stored
@@ -57,7 +57,7 @@ struct Track {
 // One glTF animation: a track per channel, in channel order.
 struct Clip {
     std::string name;
-    int sourceIndex = -1;     // index of the animation in the file it came from
+    int sourceIndex = -1;  // index of the animation in the file it came from
     std::vector<Track> tracks;
 
     double startTime() const;  // earliest first key over the tracks (0 when there are none)

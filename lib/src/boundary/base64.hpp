@@ -15,7 +15,8 @@ inline std::string encodeBase64(const std::uint8_t* d, std::size_t n) {
     std::string s;
     s.reserve((n + 2) / 3 * 4);
     for (std::size_t i = 0; i < n; i += 3) {
-        const std::uint32_t v = std::uint32_t(d[i]) << 16 | (i + 1 < n ? std::uint32_t(d[i + 1]) << 8 : 0) | (i + 2 < n ? d[i + 2] : 0);
+        const std::uint32_t v =
+            std::uint32_t(d[i]) << 16 | (i + 1 < n ? std::uint32_t(d[i + 1]) << 8 : 0) | (i + 2 < n ? d[i + 2] : 0);
         s += t[v >> 18 & 63], s += t[v >> 12 & 63];
         s += i + 1 < n ? t[v >> 6 & 63] : '=';
         s += i + 2 < n ? t[v & 63] : '=';

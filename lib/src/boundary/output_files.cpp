@@ -191,8 +191,9 @@ int openDirBeneath(const fs::path& base, const fs::path& rel) {
         Fd next(::openat(dir.fd, name.c_str(), O_RDONLY | O_DIRECTORY | O_NOFOLLOW | O_CLOEXEC));
         if (next.fd < 0)
             throw OutputError("'" + name + "' in " + (base / rel).string() +
-                              (errno == ELOOP || errno == ENOTDIR ? " is a symlink or not a folder; the tool does not write through it"
-                                                                  : std::string(": ") + std::strerror(errno)));
+                              (errno == ELOOP || errno == ENOTDIR
+                                   ? " is a symlink or not a folder; the tool does not write through it"
+                                   : std::string(": ") + std::strerror(errno)));
         std::swap(dir.fd, next.fd);
     }
     const int fd = dir.fd;
@@ -272,7 +273,8 @@ void addStrings(const Json& root, std::set<std::string>& names) {
         const Json* j = stack.back();
         stack.pop_back();
         if (j->is_string()) {
-            for (const std::string& s : {j->get_ref<const std::string&>(), decodeUri(j->get_ref<const std::string&>())}) {
+            for (const std::string& s :
+                 {j->get_ref<const std::string&>(), decodeUri(j->get_ref<const std::string&>())}) {
                 names.insert(s);
                 names.insert(fs::path(s).filename().string());
             }
@@ -422,7 +424,7 @@ void sweepOnce(int dirFd, const fs::path& dir) {
         const long pid = temporaryPid(name);
         if (pid <= 0 || pid == ::getpid()) continue;
         if (::kill(pid_t(pid), 0) == 0 || errno != ESRCH) continue;  // that process may still be writing
-        if (temporaryHeld(dirFd, name)) continue;                       // so is one that holds its lock
+        if (temporaryHeld(dirFd, name)) continue;                    // so is one that holds its lock
         stale.push_back(name);
     }
     ::closedir(d);
@@ -441,7 +443,9 @@ void sweepOnce(int dirFd, const fs::path& dir) {
 
 }  // namespace
 
-FdStreamBuf::FdStreamBuf(int fd, std::size_t bufferSize) : fd_(fd), buf_(bufferSize) { setp(buf_.data(), buf_.data() + buf_.size()); }
+FdStreamBuf::FdStreamBuf(int fd, std::size_t bufferSize) : fd_(fd), buf_(bufferSize) {
+    setp(buf_.data(), buf_.data() + buf_.size());
+}
 
 FdStreamBuf::int_type FdStreamBuf::overflow(int_type c) {
     if (!drain()) return traits_type::eof();
@@ -523,16 +527,20 @@ bool FdStreamBuf::putRuns(const std::vector<Run>& runs) {
 
 bool isToolTemporaryName(const std::string& name) {
     // "." NAME ".gltf-retime-" PID "-" 16 hex ".tmp"
-    if (name.size() < 1 + kTag.size() + 1 + 1 + 16 + 4 || name[0] != '.' || name.compare(name.size() - 4, 4, ".tmp") != 0) return false;
+    if (name.size() < 1 + kTag.size() + 1 + 1 + 16 + 4 || name[0] != '.' ||
+        name.compare(name.size() - 4, 4, ".tmp") != 0)
+        return false;
     const std::size_t tag = name.rfind(kTag);
     if (tag == std::string::npos || tag == 0) return false;
     std::size_t i = tag + kTag.size(), digits = 0;
     while (i < name.size() && std::isdigit(static_cast<unsigned char>(name[i]))) ++i, ++digits;
-    return digits >= 1 && digits <= 9 && i < name.size() && name[i] == '-' && i + 1 + 16 + 4 == name.size() && isHex(name, i + 1, 16);
+    return digits >= 1 && digits <= 9 && i < name.size() && name[i] == '-' && i + 1 + 16 + 4 == name.size() &&
+           isHex(name, i + 1, 16);
 }
 
 bool isToolBufferName(const std::string& name, const std::string& stem) {
-    if (name.size() < 22 || name.compare(name.size() - 4, 4, ".bin") != 0 || name[name.size() - 21] != '.') return false;
+    if (name.size() < 22 || name.compare(name.size() - 4, 4, ".bin") != 0 || name[name.size() - 21] != '.')
+        return false;
     if (!isHex(name, name.size() - 20, 16)) return false;
     return stem.empty() ? true : name.size() == stem.size() + 21 && name.compare(0, stem.size(), stem) == 0;
 }
@@ -612,7 +620,8 @@ std::size_t removeStaleTemporaries(const fs::path& dir) {
     std::vector<std::string> stale;
     while (dirent* e = ::readdir(d)) {
         const long pid = temporaryPid(e->d_name);
-        if (pid > 0 && pid != ::getpid() && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH && !temporaryHeld(dirFd.fd, e->d_name))
+        if (pid > 0 && pid != ::getpid() && ::kill(pid_t(pid), 0) != 0 && errno == ESRCH &&
+            !temporaryHeld(dirFd.fd, e->d_name))
             stale.push_back(e->d_name);
     }
     ::closedir(d);
@@ -657,10 +666,12 @@ std::ostream& OutputSet::create(const fs::path& destination, const fs::path* ben
     p->destination = destination;
     p->dir = destination.parent_path();
     p->name = destination.filename().string();
-    if (p->name.empty() || p->name == "." || p->name == "..") throw OutputError("'" + destination.string() + "' names no file");
+    if (p->name.empty() || p->name == "." || p->name == "..")
+        throw OutputError("'" + destination.string() + "' names no file");
     if (beneath) {
         const fs::path rel = p->dir.lexically_normal().lexically_relative(beneath->lexically_normal());
-        if (rel.empty() || *rel.begin() == "..") throw OutputError(destination.string() + " would land outside " + beneath->string());
+        if (rel.empty() || *rel.begin() == "..")
+            throw OutputError(destination.string() + " would land outside " + beneath->string());
         p->dirFd.fd = openDirBeneath(*beneath, rel);
     } else {
         p->dirFd.fd = openDir(p->dir);
@@ -725,7 +736,8 @@ void OutputSet::commit(const fs::path& primary, const std::function<std::vector<
     if (obsolete)
         for (const fs::path& f : obsolete()) {
             const std::string name = f.filename().string();
-            if (isToolBufferName(name) && samePath(f.parent_path().empty() ? fs::path(".") : f.parent_path(), dir.empty() ? fs::path(".") : dir))
+            if (isToolBufferName(name) &&
+                samePath(f.parent_path().empty() ? fs::path(".") : f.parent_path(), dir.empty() ? fs::path(".") : dir))
                 candidates.push_back(name);
         }
     std::string marker;
@@ -762,7 +774,8 @@ void OutputSet::commit(const fs::path& primary, const std::function<std::vector<
         if (p.get() != last) renameOne(*p);
     if (last) {
         renameOne(*last);
-        std::rotate(committed_.begin() + std::ptrdiff_t(before), committed_.end() - 1, committed_.end());  // primary first
+        std::rotate(committed_.begin() + std::ptrdiff_t(before), committed_.end() - 1,
+                    committed_.end());  // primary first
     }
     // The renames reach the disk with their folders: "old or new" across a power cut too.
     std::set<std::pair<dev_t, ino_t>> synced;
@@ -797,8 +810,8 @@ void writeAll(int fd, const void* data, std::size_t size) {
 // /dev/stderr) on its way along symlinks: it means an open stream, even where that is a regular file.
 bool namesADescriptor(fs::path path) {
     auto isDescriptorName = [](const std::string& s) {
-        return (s.rfind("/proc/", 0) == 0 && s.find("/fd/") != std::string::npos) || s.rfind("/dev/fd/", 0) == 0 || s == "/dev/stdout" ||
-               s == "/dev/stderr";
+        return (s.rfind("/proc/", 0) == 0 && s.find("/fd/") != std::string::npos) || s.rfind("/dev/fd/", 0) == 0 ||
+               s == "/dev/stdout" || s == "/dev/stderr";
     };
     for (int hop = 0; hop < 40; ++hop) {
         if (isDescriptorName(path.lexically_normal().string())) return true;
@@ -823,12 +836,14 @@ std::optional<struct stat> streamTarget(const fs::path& path) {
 
 void writeStream(const fs::path& path, const struct stat& st, const void* data, std::size_t size) {
     if (S_ISDIR(st.st_mode)) throw OutputError("is a directory; give a file name");
-    if (S_ISSOCK(st.st_mode)) throw OutputError("is a socket, which cannot be written as a file; give a file name or '-'");
+    if (S_ISSOCK(st.st_mode))
+        throw OutputError("is a socket, which cannot be written as a file; give a file name or '-'");
     if (S_ISBLK(st.st_mode)) throw OutputError("is a block device, which the tool never writes; give a file name");
     // A FIFO opens without waiting for a reader (ENXIO then), and the writes block as usual after.
     // A regular file reached through a descriptor's name (standard output redirected to a file) is
     // appended to, as writes to that descriptor would be.
-    const int flags = O_WRONLY | O_NOCTTY | O_CLOEXEC | (S_ISFIFO(st.st_mode) ? O_NONBLOCK : 0) | (S_ISREG(st.st_mode) ? O_APPEND : 0);
+    const int flags = O_WRONLY | O_NOCTTY | O_CLOEXEC | (S_ISFIFO(st.st_mode) ? O_NONBLOCK : 0) |
+                      (S_ISREG(st.st_mode) ? O_APPEND : 0);
     Fd fd(::open(path.c_str(), flags));
     if (fd.fd < 0)
         throw OutputError(errno == ENXIO ? std::string("is a FIFO that nothing reads; start its reader first")

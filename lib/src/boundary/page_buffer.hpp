@@ -33,7 +33,9 @@ public:
     }
     PageBuffer(const PageBuffer&) = delete;
     PageBuffer& operator=(const PageBuffer&) = delete;
-    PageBuffer(PageBuffer&& o) noexcept : data_(o.data_), size_(o.size_), mapped_(o.mapped_) { o.data_ = nullptr, o.mapped_ = 0; }
+    PageBuffer(PageBuffer&& o) noexcept : data_(o.data_), size_(o.size_), mapped_(o.mapped_) {
+        o.data_ = nullptr, o.mapped_ = 0;
+    }
     PageBuffer& operator=(PageBuffer&& o) noexcept {
         std::swap(data_, o.data_), std::swap(size_, o.size_), std::swap(mapped_, o.mapped_);
         return *this;

@@ -45,7 +45,9 @@ void OpenedFile::readAt(std::uint64_t offset, void* to, std::size_t n) const {
         const ssize_t r = ::pread(fd_, out + done, n - done, off_t(offset + done));
         if (r < 0 && errno == EINTR) continue;
         if (r < 0) throw InputError(path_.string() + ": cannot read: " + std::strerror(errno));
-        if (r == 0) throw InputError(path_.string() + ": input changed while being read (it ended before byte " + std::to_string(offset + n) + ")");
+        if (r == 0)
+            throw InputError(path_.string() + ": input changed while being read (it ended before byte " +
+                             std::to_string(offset + n) + ")");
         done += std::size_t(r);
     }
 }
@@ -58,12 +60,20 @@ bool isPseudoFileSystem(int fd) {
     struct statfs s;
     if (::fstatfs(fd, &s) != 0) return false;
     switch (static_cast<unsigned long>(s.f_type)) {
-        case PROC_SUPER_MAGIC: case SYSFS_MAGIC: case DEBUGFS_MAGIC: case TRACEFS_MAGIC: case SECURITYFS_MAGIC:
-        case CGROUP_SUPER_MAGIC: case CGROUP2_SUPER_MAGIC: case DEVPTS_SUPER_MAGIC: case BPF_FS_MAGIC:
-        case EFIVARFS_MAGIC: case PSTOREFS_MAGIC: case 0x62656570 /* configfs */: case 0x65735543 /* fusectl */:
-            return true;
-        default:
-            return false;
+        case PROC_SUPER_MAGIC:
+        case SYSFS_MAGIC:
+        case DEBUGFS_MAGIC:
+        case TRACEFS_MAGIC:
+        case SECURITYFS_MAGIC:
+        case CGROUP_SUPER_MAGIC:
+        case CGROUP2_SUPER_MAGIC:
+        case DEVPTS_SUPER_MAGIC:
+        case BPF_FS_MAGIC:
+        case EFIVARFS_MAGIC:
+        case PSTOREFS_MAGIC:
+        case 0x62656570 /* configfs */:
+        case 0x65735543 /* fusectl */: return true;
+        default: return false;
     }
 }
 
@@ -139,7 +149,8 @@ long openBeneathByComponents(int root, const fs::path& rel, int flags) {
         if (next.fd < 0) {
             if (errno == ENOTDIR || errno == ELOOP) {
                 struct stat st;
-                if (::fstatat(dir.fd, parts[i].c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISLNK(st.st_mode)) errno = ELOOP;
+                if (::fstatat(dir.fd, parts[i].c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISLNK(st.st_mode))
+                    errno = ELOOP;
             }
             return -1;
         }
@@ -147,7 +158,8 @@ long openBeneathByComponents(int root, const fs::path& rel, int flags) {
     }
     if (parts.empty() || parts.back() == "..") return errno = EXDEV, -1;
     struct stat st;
-    if (::fstatat(dir.fd, parts.back().c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISLNK(st.st_mode)) return errno = ELOOP, -1;
+    if (::fstatat(dir.fd, parts.back().c_str(), &st, AT_SYMLINK_NOFOLLOW) == 0 && S_ISLNK(st.st_mode))
+        return errno = ELOOP, -1;
     return ::openat(dir.fd, parts.back().c_str(), flags | O_NOFOLLOW);
 }
 
@@ -221,7 +233,8 @@ bool isRemoteUri(const std::string& uri) {
     return uri.rfind("//", 0) == 0;  // a network-path reference: another host
 }
 
-ReadRoots::ReadRoots(const fs::path& referringDir, const ReadBoundary& boundary) : maxBytes_(boundary.maxResourceBytes) {
+ReadRoots::ReadRoots(const fs::path& referringDir, const ReadBoundary& boundary)
+    : maxBytes_(boundary.maxResourceBytes) {
     auto resolve = [](const fs::path& dir, const char* what) {
         std::error_code ec;
         fs::path real = fs::canonical(dir.empty() ? fs::path(".") : dir, ec);
@@ -292,14 +305,17 @@ OpenedFile ReadRoots::open(const std::string& uri, const std::string& what) cons
         }
     }
     if (!inside)
-        throw InputError(named + " names " + t.string() + ", outside the folders this run may read (" + describeRoots() + ")");
+        throw InputError(named + " names " + t.string() + ", outside the folders this run may read (" +
+                         describeRoots() + ")");
     if (lastErrno == ENOENT || lastErrno == ENOTDIR)
-        throw InputError(std::string("missing ") + (what.rfind("buffers", 0) == 0 ? "buffer" : "image") + " file '" + uri + "' (" + what + ")");
+        throw InputError(std::string("missing ") + (what.rfind("buffers", 0) == 0 ? "buffer" : "image") + " file '" +
+                         uri + "' (" + what + ")");
     if (lastErrno == EXDEV)
-        throw InputError(named + " leads through a symlink outside the folders this run may read (" + describeRoots() + ")");
+        throw InputError(named + " leads through a symlink outside the folders this run may read (" + describeRoots() +
+                         ")");
     if (lastErrno == ELOOP)
-        throw InputError(named + " goes through a symlink that cannot be confined to the folders this run may read (" + describeRoots() +
-                         "): a /proc magic link, a loop, or a link on a system without openat2");
+        throw InputError(named + " goes through a symlink that cannot be confined to the folders this run may read (" +
+                         describeRoots() + "): a /proc magic link, a loop, or a link on a system without openat2");
     throw InputError(named + " (" + t.string() + ") cannot be opened: " + std::strerror(lastErrno));
 }
 

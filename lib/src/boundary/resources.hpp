@@ -30,7 +30,7 @@ public:
     std::uint64_t size() const { return size_; }
     bool sameFileAs(const OpenedFile& o) const { return dev_ == o.dev_ && ino_ == o.ino_; }
     const std::filesystem::path& path() const { return path_; }  // as resolved, for messages
-    int release();  // the descriptor, which the caller now owns
+    int release();                                               // the descriptor, which the caller now owns
     // Reads the whole file in chunks, calling f(data, n) for each; throws InputError on a read error or
     // when the file shrinks under the run.
     template <class F>

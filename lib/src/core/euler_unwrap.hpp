@@ -14,6 +14,7 @@ namespace retime {
 // 1e-12 rad, so that rounding does not alternate between two equally near ones row by row, and only when
 // it still gives q within 1e-9 rad: near gimbal lock toEuler's triple is itself only within 1e-7 of q
 // (the free angle folded into the first), and the exported rows stay on it there.
-std::array<double, 3> nearestEuler(const Quat& q, const Euler& e, EulerOrder order, const std::array<double, 3>& reference);
+std::array<double, 3> nearestEuler(const Quat& q, const Euler& e, EulerOrder order,
+                                   const std::array<double, 3>& reference);
 
 }  // namespace retime

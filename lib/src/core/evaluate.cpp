@@ -171,7 +171,9 @@ void Cursor::evaluateLinear(const KeyIntervals& iv, std::size_t count, double* o
             case KeyIntervals::Before: copy(0); break;
             case KeyIntervals::AtOrAfterLast: copy(n - 1); break;
             case KeyIntervals::AtKey: copy(iv.key[j]); break;
-            case KeyIntervals::Inside: linearInsideAt<NC == 3 ? 3 : 0>(tr, iv.key[j], iv.u[j], out, {&arcKey_, &arc_}); break;
+            case KeyIntervals::Inside:
+                linearInsideAt<NC == 3 ? 3 : 0>(tr, iv.key[j], iv.u[j], out, {&arcKey_, &arc_});
+                break;
         }
     }
 }
@@ -214,7 +216,8 @@ void cubicDerivative(const Track& tr, double t, double* out) {
     const kernels::CubicSegment seg = kernels::cubicSegment(tr, k);
     double d[4];  // d/du of the basis; divided by td for d/dt
     kernels::hermiteBasisDerivative(u, d);
-    for (int c = 0; c < nc; ++c) out[c] = (d[0] * seg.v0[c] + d[2] * seg.v1[c]) / td + d[1] * seg.b0[c] + d[3] * seg.a1[c];
+    for (int c = 0; c < nc; ++c)
+        out[c] = (d[0] * seg.v0[c] + d[2] * seg.v1[c]) / td + d[1] * seg.b0[c] + d[3] * seg.a1[c];
 }
 
 }  // namespace retime

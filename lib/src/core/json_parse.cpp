@@ -21,7 +21,8 @@ Json parseJson(const std::uint8_t* p, std::size_t n) {
             inString = true;
         } else if (c == '[' || c == '{') {
             if (++depth > kMaxJsonDepth)
-                throw InputError("JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels (at byte " + std::to_string(i) + ")");
+                throw InputError("JSON nested deeper than " + std::to_string(kMaxJsonDepth) + " levels (at byte " +
+                                 std::to_string(i) + ")");
         } else if ((c == ']' || c == '}') && depth) {
             --depth;
         }

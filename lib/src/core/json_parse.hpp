@@ -17,6 +17,8 @@ constexpr std::size_t kMaxJsonDepth = 512;
 // Parses JSON text (a UTF-8 byte-order mark and trailing NULs of a GLB chunk allowed), refusing nesting
 // past kMaxJsonDepth. Throws InputError ("JSON syntax error: ...").
 Json parseJson(const std::uint8_t* text, std::size_t size);
-inline Json parseJson(const std::string& text) { return parseJson(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()); }
+inline Json parseJson(const std::string& text) {
+    return parseJson(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
+}
 
 }  // namespace retime

@@ -109,8 +109,8 @@ inline void hermiteBasisDerivative(double u, double d[4]) {
 
 // The segment's value at u per component, not normalized: v0, b0, a1, v1 point at the key's value, the
 // key's out-tangent, the next key's in-tangent and its value.
-inline void hermiteValue(std::size_t nc, double u, double td, const float* v0, const float* b0, const float* a1, const float* v1,
-                         double* out) {
+inline void hermiteValue(std::size_t nc, double u, double td, const float* v0, const float* b0, const float* a1,
+                         const float* v1, double* out) {
     double h[4];
     hermiteBasis(u, h);
     for (std::size_t c = 0; c < nc; ++c) out[c] = h[0] * v0[c] + h[1] * td * b0[c] + h[2] * v1[c] + h[3] * td * a1[c];

@@ -94,7 +94,8 @@ std::string didYouMean(const std::string& word, const std::vector<std::string>& 
 std::optional<std::size_t> findEntry(const std::string& text, const std::vector<std::string>& names) {
     // An entry without a name is not called "": it has no name to be reached by.
     auto named = text.empty() ? names.end() : std::find(names.begin(), names.end(), text);
-    if (named != names.end() && std::find(named + 1, names.end(), text) == names.end()) return std::size_t(named - names.begin());
+    if (named != names.end() && std::find(named + 1, names.end(), text) == names.end())
+        return std::size_t(named - names.begin());
     const std::optional<std::size_t> index = plainIndex(text);
     if (index && *index < names.size()) return index;
     return std::nullopt;
@@ -119,7 +120,8 @@ std::string noSuchEntry(const std::string& kind, const std::string& text, const 
         std::string which;
         for (std::size_t i = 0, seen = 0; i < names.size(); ++i)
             if (names[i] == text) which += (seen++ ? ", " : "") + std::to_string(i);
-        return kind + " name " + quoted(text) + " is not unique (" + kind + "s " + which + " have it): give the number of the one meant" + has;
+        return kind + " name " + quoted(text) + " is not unique (" + kind + "s " + which +
+               " have it): give the number of the one meant" + has;
     }
     // Suggested from the names findEntry would take: a shared one would only fail again.
     std::vector<std::string> unique;
@@ -128,7 +130,8 @@ std::string noSuchEntry(const std::string& kind, const std::string& text, const 
     return "no " + kind + " named or numbered '" + text + "'" + didYouMean(text, unique) + has;
 }
 
-std::size_t lookupEntry(const std::string& kind, const std::string& text, const std::vector<std::string>& names, const std::string& file) {
+std::size_t lookupEntry(const std::string& kind, const std::string& text, const std::vector<std::string>& names,
+                        const std::string& file) {
     if (auto i = findEntry(text, names)) return *i;
     throw Error(ExitCode::Usage, file, noSuchEntry(kind, text, names));
 }

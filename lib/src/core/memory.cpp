@@ -34,7 +34,9 @@ void preferHugePages() {
     // main arena's first growth from here 1 GiB, marked at once. Thread arenas are marked by their
     // threads (adviseThreadHeap).
     const std::size_t first = std::size_t(1) << 30, later = std::size_t(64) << 20;
-    if (!mallopt(M_TRIM_THRESHOLD, INT_MAX) || !mallopt(M_MMAP_THRESHOLD, kMmapThreshold) || !mallopt(M_TOP_PAD, int(first))) return;
+    if (!mallopt(M_TRIM_THRESHOLD, INT_MAX) || !mallopt(M_MMAP_THRESHOLD, kMmapThreshold) ||
+        !mallopt(M_TOP_PAD, int(first)))
+        return;
     // More than the heap's top holds, so that the heap grows now.
     void* block = std::malloc(std::size_t(4) << 20);
     mallopt(M_TOP_PAD, int(later));
@@ -61,7 +63,8 @@ void adviseThreadHeap() {
 }
 
 bool heapServesHugePages(std::size_t size) {
-    return preferred.load(std::memory_order_relaxed) && size < (ownArena ? std::size_t(kThreadHeap / 8) : std::size_t(kMmapThreshold));
+    return preferred.load(std::memory_order_relaxed) &&
+           size < (ownArena ? std::size_t(kThreadHeap / 8) : std::size_t(kMmapThreshold));
 }
 
 }  // namespace retime

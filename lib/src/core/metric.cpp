@@ -42,8 +42,6 @@ ChannelMetric metricOf(TargetPath path, const std::string& pointer, bool rotatio
     return {Metric::Distance, unit, ToleranceKind::Translation, 0.0};
 }
 
-ChannelMetric metricOf(const Track& t) {
-    return metricOf(t.path, t.pointer, t.rotation && t.components == 4);
-}
+ChannelMetric metricOf(const Track& t) { return metricOf(t.path, t.pointer, t.rotation && t.components == 4); }
 
 }  // namespace retime

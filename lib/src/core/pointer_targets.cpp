@@ -20,7 +20,8 @@ const char* toString(ValueKind kind) {
 namespace {
 
 constexpr ValueKind Pos = ValueKind::Position, Dir = ValueKind::Direction, Col = ValueKind::Colour,
-                    Fac = ValueKind::Factor, Ang = ValueKind::Angle, Quat = ValueKind::Quaternion, W = ValueKind::Weights;
+                    Fac = ValueKind::Factor, Ang = ValueKind::Angle, Quat = ValueKind::Quaternion,
+                    W = ValueKind::Weights;
 
 struct Row {
     const char* pattern;
@@ -114,8 +115,9 @@ struct Table {
         for (const Row& r : kProperties) entries.push_back({r.pattern, r.components, r.kind, r.unit});
         patterns.reserve(std::size(kTextures) * 3);
         for (const char* t : kTextures)
-            for (const char* p : {"/extensions/KHR_texture_transform/offset", "/extensions/KHR_texture_transform/rotation",
-                                  "/extensions/KHR_texture_transform/scale"})
+            for (const char* p :
+                 {"/extensions/KHR_texture_transform/offset", "/extensions/KHR_texture_transform/rotation",
+                  "/extensions/KHR_texture_transform/scale"})
                 patterns.push_back(std::string(t) + p);
         for (std::size_t i = 0; i < patterns.size(); ++i) {
             // offset, rotation, scale in turn: UV offset, radians about the UV origin, UV scale
@@ -138,7 +140,8 @@ bool matches(std::string_view pattern, std::string_view pointer, std::vector<std
     while (p < pattern.size()) {
         if (pattern.compare(p, 2, "{}") == 0) {
             std::size_t digits = 0, value = 0;
-            while (q + digits < pointer.size() && pointer[q + digits] >= '0' && pointer[q + digits] <= '9' && digits < 10)
+            while (q + digits < pointer.size() && pointer[q + digits] >= '0' && pointer[q + digits] <= '9' &&
+                   digits < 10)
                 value = value * 10 + std::size_t(pointer[q + digits] - '0'), ++digits;
             // RFC 6901 array indices: "0" or digits without a leading zero; more than 9 digits is no index a file has
             if (digits == 0 || digits > 9 || (digits > 1 && pointer[q] == '0')) return false;
@@ -171,7 +174,9 @@ bool isWeightsArray(std::string_view pointer) {
     return m && m->target->components == 0;
 }
 
-const char* deviationUnit(const PointerTarget& target) { return target.kind == ValueKind::Quaternion ? "degrees" : target.unit; }
+const char* deviationUnit(const PointerTarget& target) {
+    return target.kind == ValueKind::Quaternion ? "degrees" : target.unit;
+}
 
 const char* pointerDeviationUnit(std::string_view pointer) {
     const auto m = matchPointer(pointer);

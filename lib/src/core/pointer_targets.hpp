@@ -42,7 +42,7 @@ struct PointerTarget {
     std::string_view pattern;  // RFC 6901 pointer with {} for each array index: "/nodes/{}/rotation"
     int components;            // floats per key; 0 for a weights array (the morph target count decides)
     ValueKind kind;
-    const char* unit;          // what one unit of the values means, for reports: "units" (scene), "radians", ...
+    const char* unit;  // what one unit of the values means, for reports: "units" (scene), "radians", ...
 };
 
 // Every entry, in the Object Model's order.

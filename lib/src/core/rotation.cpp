@@ -17,7 +17,12 @@ double asinSmall(double x) {
     if (std::abs(x) > 0.125) return std::asin(x);
     // Taylor series; the first term left out is below 4e-17 relative at |x| = 0.125.
     const double x2 = x * x;
-    return x * (1.0 + x2 * (1.0 / 6 + x2 * (3.0 / 40 + x2 * (5.0 / 112 + x2 * (35.0 / 1152 + x2 * (63.0 / 2816 + x2 * (231.0 / 13312 + x2 * (143.0 / 10240))))))));
+    return x *
+           (1.0 +
+            x2 * (1.0 / 6 +
+                  x2 * (3.0 / 40 +
+                        x2 * (5.0 / 112 +
+                              x2 * (35.0 / 1152 + x2 * (63.0 / 2816 + x2 * (231.0 / 13312 + x2 * (143.0 / 10240))))))));
 }
 
 SlerpArc::SlerpArc(const Quat& aIn, const Quat& bIn) { *this = arcBetween(aIn, bIn); }
@@ -48,8 +53,7 @@ glm::dmat4 toMatrix4(const Quat& q) { return glm::dmat4(toMatrix3(q)); }
 // quadratically for matrices with positive determinant.
 static glm::dmat3 orthonormalize(glm::dmat3 m) {
     double det = glm::determinant(m);
-    if (!(det > 0.0) || !std::isfinite(det))
-        throw std::invalid_argument("matrix is not a rotation (determinant <= 0)");
+    if (!(det > 0.0) || !std::isfinite(det)) throw std::invalid_argument("matrix is not a rotation (determinant <= 0)");
     for (int i = 0; i < 30; ++i) {
         glm::dmat3 next = 0.5 * (m + glm::inverseTranspose(m));
         double change = 0.0;
@@ -173,11 +177,14 @@ Quat fromEuler(const std::array<double, 3>& angles, EulerOrder order) {
 
 namespace {
 
-double wrapNear(double angle, double reference) { return angle + 2.0 * M_PI * std::round((reference - angle) / (2.0 * M_PI)); }
+double wrapNear(double angle, double reference) {
+    return angle + 2.0 * M_PI * std::round((reference - angle) / (2.0 * M_PI));
+}
 
 }  // namespace
 
-std::array<double, 3> nearestEuler(const Quat& q, const Euler& e, EulerOrder order, const std::array<double, 3>& reference) {
+std::array<double, 3> nearestEuler(const Quat& q, const Euler& e, EulerOrder order,
+                                   const std::array<double, 3>& reference) {
     std::array<double, 3> a = e.angles;
     std::array<double, 3> b = {a[0] + M_PI, M_PI - a[1], a[2] + M_PI};
     double da = 0, db = 0;

@@ -30,8 +30,14 @@ inline Quat normalized(const Quat& q) {
 // 1e-17): cheaper than the library calls.
 inline void smallSinCos(double x, double* s, double* c) {
     const double x2 = x * x;
-    *s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 + x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 + x2 * (1.0 / 6227020800.0)))))));
-    *c = 1.0 + x2 * (-0.5 + x2 * (1.0 / 24 + x2 * (-1.0 / 720 + x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 + x2 * (1.0 / 479001600.0 + x2 * (-1.0 / 87178291200.0)))))));
+    *s = x * (1.0 + x2 * (-1.0 / 6 + x2 * (1.0 / 120 + x2 * (-1.0 / 5040 +
+                                                             x2 * (1.0 / 362880 + x2 * (-1.0 / 39916800 +
+                                                                                        x2 * (1.0 / 6227020800.0)))))));
+    *c = 1.0 +
+         x2 * (-0.5 + x2 * (1.0 / 24 +
+                            x2 * (-1.0 / 720 +
+                                  x2 * (1.0 / 40320 + x2 * (-1.0 / 3628800 +
+                                                            x2 * (1.0 / 479001600.0 + x2 * (-1.0 / 87178291200.0)))))));
 }
 
 // sin(t theta) / sin(theta) as a power series in d = cos(theta) - 1: t * sum_i c_i, c_0 = 1,
@@ -44,7 +50,8 @@ inline void smallSinCos(double x, double* s, double* c) {
 typedef double Pair __attribute__((vector_size(16)));
 template <int M>
 inline Pair sinRatios(Pair t, double d) {
-    static constexpr double inv[9] = {0, 1.0 / 3, 1.0 / 10, 1.0 / 21, 1.0 / 36, 1.0 / 55, 1.0 / 78, 1.0 / 105, 1.0 / 136};
+    static constexpr double inv[9] = {0,        1.0 / 3,  1.0 / 10,  1.0 / 21, 1.0 / 36,
+                                      1.0 / 55, 1.0 / 78, 1.0 / 105, 1.0 / 136};
     const Pair t2 = t * t;
     Pair x[M + 1];
     for (int i = 1; i <= M; ++i) x[i] = d * (t2 - double(i * i)) * inv[i];
@@ -103,7 +110,8 @@ inline Quat slerpAt(const SlerpArc& arc, double u) {
         wb = su * arc.inverseSinTheta;
         wa = cu - arc.cosTheta * wb;
     }
-    return Quat(wa * arc.a.w + wb * arc.b.w, wa * arc.a.x + wb * arc.b.x, wa * arc.a.y + wb * arc.b.y, wa * arc.a.z + wb * arc.b.z);
+    return Quat(wa * arc.a.w + wb * arc.b.w, wa * arc.a.x + wb * arc.b.x, wa * arc.a.y + wb * arc.b.y,
+                wa * arc.a.z + wb * arc.b.z);
 }
 
 // The rotation matrix of a quaternion, normalized first (rotation.hpp's toMatrix3 is this; the pose

@@ -30,8 +30,9 @@ public:
         }
         const long f = faults();
         const double cpu = cpuMs();
-        std::fprintf(stderr, "[trace] %-10s %8.2f ms  cpu %8.2f ms  rss %7.1f MB  peak %7.1f MB  page faults %6ld\n", stage,
-                     std::chrono::duration<double, std::milli>(now - last_).count(), cpu - cpu_, rss / 1024.0, peak / 1024.0, f - faults_);
+        std::fprintf(stderr, "[trace] %-10s %8.2f ms  cpu %8.2f ms  rss %7.1f MB  peak %7.1f MB  page faults %6ld\n",
+                     stage, std::chrono::duration<double, std::milli>(now - last_).count(), cpu - cpu_, rss / 1024.0,
+                     peak / 1024.0, f - faults_);
         faults_ = f, cpu_ = cpu;
         last_ = std::chrono::steady_clock::now();
     }

@@ -27,9 +27,18 @@ public:
     // `player`: a LINEAR rotation interpolated as three.js does (kernels::slerpFlat on the stored keys),
     // its direction compared (see DeviationSearch::out).
     Side(const Track& tr, double shift, double speed, double lo, double hi, bool player = false)
-        : tr_(tr), shift_(shift), speed_(speed), lo_(lo), hi_(hi), nc_(std::size_t(tr.components)),
-          quat_(tr.rotation && tr.components == 4), player_(player && quat_ && tr.interpolation == Interpolation::Linear),
-          dlo_(nc_), dhi_(nc_), vlo_(nc_), vhi_(nc_) {}
+        : tr_(tr),
+          shift_(shift),
+          speed_(speed),
+          lo_(lo),
+          hi_(hi),
+          nc_(std::size_t(tr.components)),
+          quat_(tr.rotation && tr.components == 4),
+          player_(player && quat_ && tr.interpolation == Interpolation::Linear),
+          dlo_(nc_),
+          dhi_(nc_),
+          vlo_(nc_),
+          vhi_(nc_) {}
 
     bool player() const { return player_; }
 
@@ -56,8 +65,10 @@ public:
     }
 
     std::size_t search(double s, bool left) const {
-        auto it = left ? std::lower_bound(tr_.times.begin(), tr_.times.end(), s, [](float key, double v) { return double(key) < v; })
-                       : std::upper_bound(tr_.times.begin(), tr_.times.end(), s, [](double v, float key) { return v < double(key); });
+        auto it = left ? std::lower_bound(tr_.times.begin(), tr_.times.end(), s,
+                                          [](float key, double v) { return double(key) < v; })
+                       : std::upper_bound(tr_.times.begin(), tr_.times.end(), s,
+                                          [](double v, float key) { return v < double(key); });
         std::size_t k = std::size_t(it - tr_.times.begin());
         return intervalFrom(k == 0 ? 0 : k - 1);
     }
@@ -83,7 +94,7 @@ public:
         if (keys() < 2) a = tr_.value(0);
         else if (s <= double(tr_.times[k])) a = tr_.value(k);
         else if (s >= double(tr_.times[k + 1])) a = tr_.value(k + 1);
-        else return kernels::linearInside<NC == 3 ? 3 : 0>(tr_, k, s, out);
+        else return kernels::linearInside < NC == 3 ? 3 : 0 > (tr_, k, s, out);
         for (std::size_t c = 0; c < nc; ++c) out[c] = a[c];
     }
 
@@ -189,7 +200,9 @@ public:
         const float* b0 = v0 + nc_;
         const float* v1 = tr_.value(k + 1);
         const float* a1 = v1 - nc_;
-        auto basis = [](double u, double* h, double* d) { kernels::hermiteBasis(u, h), kernels::hermiteBasisDerivative(u, d); };
+        auto basis = [](double u, double* h, double* d) {
+            kernels::hermiteBasis(u, h), kernels::hermiteBasisDerivative(u, d);
+        };
         double h0[4], d0[4], h1[4], d1[4];
         basis(u0, h0, d0);
         basis(u1, h1, d1);
@@ -215,7 +228,8 @@ public:
         if (quat_) {
             // |d/dt (f / |f|)| <= |f'| / |f|, and |f| >= min_i <P_i, n> for the unit n between the ends;
             // the rotation turns twice as fast as the unit quaternion moves.
-            const double minProjection = nmid > 0 ? std::min({dots[0], dots[1], dots[2], dots[3]}) / std::sqrt(nmid) : 0.0;
+            const double minProjection =
+                nmid > 0 ? std::min({dots[0], dots[1], dots[2], dots[3]}) / std::sqrt(nmid) : 0.0;
             omegaMax_ = minProjection > 1e-9 ? 2.0 * std::sqrt(dmax2) / minProjection : kInf;
         }
     }
@@ -260,7 +274,8 @@ private:
         for (int c = 0; c < 4; ++c) q[c] *= inv;
     }
     const SlerpArc& arcFor(std::size_t k) {
-        if (arcKey_ != k) arc_ = slerp_inline::arcBetween(fromXYZW(tr_.value(k)), fromXYZW(tr_.value(k + 1))), arcKey_ = k;
+        if (arcKey_ != k)
+            arc_ = slerp_inline::arcBetween(fromXYZW(tr_.value(k)), fromXYZW(tr_.value(k + 1))), arcKey_ = k;
         return arc_;
     }
 
@@ -353,12 +368,23 @@ struct Gap {
 // length a reader can check; the steps share the running maximum, which is what makes pruning work.
 struct DeviationSearch {
     DeviationSearch(const Track& s, const Track& o, const TimeMap& m)
-        : source(s), output(o), map(m), metric(metricOf(s).metric), outLo(o.startTime()), outHi(o.endTime()),
-          src(sourceSide(s, m, outLo, outHi)), out(o, 0.0, 1.0, outLo, outHi, o.storage != ValueStorage::Float),
-          nc(std::size_t(s.components)), sv(nc), ov(nc), cubicSides(src.cubic() || out.cubic()),
-          straightChord(!cubicSides && metric == Metric::Chord), arcs(straightChord && !out.player()),
+        : source(s),
+          output(o),
+          map(m),
+          metric(metricOf(s).metric),
+          outLo(o.startTime()),
+          outHi(o.endTime()),
+          src(sourceSide(s, m, outLo, outHi)),
+          out(o, 0.0, 1.0, outLo, outHi, o.storage != ValueStorage::Float),
+          nc(std::size_t(s.components)),
+          sv(nc),
+          ov(nc),
+          cubicSides(src.cubic() || out.cubic()),
+          straightChord(!cubicSides && metric == Metric::Chord),
+          arcs(straightChord && !out.player()),
           speed(std::abs(m.speed) > 0 ? std::abs(m.speed) : 1.0),
-          stepping(s.interpolation == Interpolation::Step || o.interpolation == Interpolation::Step), no(o.keyCount()),
+          stepping(s.interpolation == Interpolation::Step || o.interpolation == Interpolation::Step),
+          no(o.keyCount()),
           nblocks(no > 1 ? no - 1 : 1) {}
 
     // The source as seen from the output timeline, clamped to the source range the output's span maps to.
@@ -393,7 +419,8 @@ struct DeviationSearch {
     double eval(std::size_t ks, std::size_t ko, double t) {
         src.value(ks, t, sv.data());
         out.value(ko, t, ov.data());
-        return straightChord ? scoreOf<Metric::Chord>(4, sv.data(), ov.data()) : score(metric, nc, sv.data(), ov.data());
+        return straightChord ? scoreOf<Metric::Chord>(4, sv.data(), ov.data())
+                             : score(metric, nc, sv.data(), ov.data());
     }
 
     // How far above the best score a gap's bound may stay and still be left unrefined: the figure's
@@ -516,7 +543,9 @@ struct DeviationSearch {
     }
     double eps(double t) const { return stepping ? 4.0 * (ulp(t) + ulp(map.toSource(t)) / speed) : 0.0; }
     // The source interval just after (side > 0) or just before (side < 0) output time t.
-    std::size_t sourceInterval(double t, int side) { return src.intervalAt(src.trackTime(t + side * eps(t)), side < 0); }
+    std::size_t sourceInterval(double t, int side) {
+        return src.intervalAt(src.trackTime(t + side * eps(t)), side < 0);
+    }
 
     // Two straight curves in a metric that peaks at a gap's ends on them: no gap can be refined, so the
     // sweep of sweepBlocks reduces to scoring the gap ends. Here they are scored in its order, at its

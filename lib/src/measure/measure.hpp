@@ -18,7 +18,8 @@ namespace retime {
 // (decoded) are what the channel figures measure from, as they measure angles.
 class PoseSources {
 public:
-    explicit PoseSources(std::size_t channels) : tracks_(channels), asStored_(channels), values_(channels), times_(channels) {}
+    explicit PoseSources(std::size_t channels)
+        : tracks_(channels), asStored_(channels), values_(channels), times_(channels) {}
     // From the channel pass, on any thread. `streamable`: nothing needs the decoded keys later.
     void keep(const Document& doc, std::size_t ai, std::size_t ci, Track&& source, bool streamable, TimesCache& cache,
               std::optional<Track>&& asStored = std::nullopt) {
@@ -26,9 +27,11 @@ public:
         if (asStored_[ci]) streamable = false;
         if (streamable)
             if (std::optional<StoredValues> v = storedValues(doc, ai, ci, source))
-                if ((times_[ci] = cache.find(std::size_t(samplerAccessors(doc, int(ai), source.sourceSampler).input)))) {
+                if ((times_[ci] =
+                         cache.find(std::size_t(samplerAccessors(doc, int(ai), source.sourceSampler).input)))) {
                     values_[ci] = v;
-                    source.times = std::vector<float>(), source.values = std::vector<float>();  // freed, not just emptied
+                    source.times = std::vector<float>(),
+                    source.values = std::vector<float>();  // freed, not just emptied
                 }
         tracks_[ci] = std::move(source);
     }

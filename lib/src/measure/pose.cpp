@@ -45,17 +45,21 @@ static inline void affineColumns(const glm::dmat4& a, Column&& column, glm::dmat
 }
 
 static inline void affineProduct(const glm::dmat4& a, const glm::dmat4& b, glm::dmat4& m) {
-    affineColumns(a, [&](int c, double* v) { v[0] = b[c][0], v[1] = b[c][1], v[2] = b[c][2]; }, m);
+    affineColumns(
+        a, [&](int c, double* v) { v[0] = b[c][0], v[1] = b[c][1], v[2] = b[c][2]; }, m);
 }
 
 // affineProduct(a, composeInline(t, r, s), m) without forming the local matrix: its columns are made as
 // the product takes them.
-static inline void composeUnder(const glm::dmat4& a, const glm::dvec3& t, const Quat& r, const glm::dvec3& s, glm::dmat4& m,
-                                bool asStored = false) {
+static inline void composeUnder(const glm::dmat4& a, const glm::dvec3& t, const Quat& r, const glm::dvec3& s,
+                                glm::dmat4& m, bool asStored = false) {
     const glm::dmat3 rotation = asStored ? slerp_inline::rotationMatrixAsStored(r) : slerp_inline::rotationMatrix(r);
-    affineColumns(a, [&](int c, double* v) {
-        for (int k = 0; k < 3; ++k) v[k] = c < 3 ? rotation[c][k] * s[c] : t[k];
-    }, m);
+    affineColumns(
+        a,
+        [&](int c, double* v) {
+            for (int k = 0; k < 3; ++k) v[k] = c < 3 ? rotation[c][k] * s[c] : t[k];
+        },
+        m);
 }
 
 static inline glm::dmat4 composeInline(const glm::dvec3& t, const Quat& r, const glm::dvec3& s, bool asStored = false) {
@@ -94,11 +98,13 @@ Rig rigOf(const Document& doc, bool tolerateBrokenHierarchy) {
             r.scale = vec3(node.value("scale", Json()), glm::dvec3(1.0));
             if (node.contains("rotation")) {
                 const Json& q = required(node, "rotation");
-                r.rotation = glm::normalize(fromXYZW(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>()));
+                r.rotation = glm::normalize(
+                    fromXYZW(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>()));
             }
         }
         const Json* w = node.contains("weights") ? &required(node, "weights") : nullptr;
-        if (!w && r.mesh >= 0 && required(j, "meshes")[std::size_t(r.mesh)].contains("weights")) w = &required(required(j, "meshes")[std::size_t(r.mesh)], "weights");
+        if (!w && r.mesh >= 0 && required(j, "meshes")[std::size_t(r.mesh)].contains("weights"))
+            w = &required(required(j, "meshes")[std::size_t(r.mesh)], "weights");
         if (w)
             for (const Json& v : *w) r.weights.push_back(v.get<double>());
     }
@@ -129,13 +135,15 @@ std::optional<NodeTarget> nodeTarget(const Track& t) {
     std::smatch m;
     if (!std::regex_match(t.pointer, m, pointer)) return std::nullopt;
     const std::string p = m[2];
-    TargetPath path = p == "translation" ? TargetPath::Translation : p == "rotation" ? TargetPath::Rotation
-                      : p == "scale" ? TargetPath::Scale : TargetPath::Weights;
+    TargetPath path = p == "translation" ? TargetPath::Translation
+                      : p == "rotation"  ? TargetPath::Rotation
+                      : p == "scale"     ? TargetPath::Scale
+                                         : TargetPath::Weights;
     return NodeTarget{std::stoi(m[1]), path};
 }
 
-PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map, double lo, double hi,
-                       const std::vector<StoredChannel>& stored, RotationPlayback rotations)
+PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map, double lo,
+                       double hi, const std::vector<StoredChannel>& stored, RotationPlayback rotations)
     : rig_(rig), map_(map), lo_(lo), hi_(hi) {
     const std::size_t n = rig.nodes.size();
     local_.resize(n), world_.resize(n);
@@ -144,7 +152,9 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
     // A node matrix glTF calls TRS-decomposable has bottom row (0, 0, 0, 1); a file that breaks that still
     // plays, by full products.
     for (const RestNode& r : rig.nodes)
-        if (r.matrix && ((*r.matrix)[0][3] != 0.0 || (*r.matrix)[1][3] != 0.0 || (*r.matrix)[2][3] != 0.0 || (*r.matrix)[3][3] != 1.0)) affine_ = false;
+        if (r.matrix && ((*r.matrix)[0][3] != 0.0 || (*r.matrix)[1][3] != 0.0 || (*r.matrix)[2][3] != 0.0 ||
+                         (*r.matrix)[3][3] != 1.0))
+            affine_ = false;
     auto add = [&](const Track& t, std::size_t keys, const StoredChannel* from) {
         auto target = nodeTarget(t);
         if (!target || target->node < 0 || std::size_t(target->node) >= n || keys == 0) return;
@@ -158,10 +168,12 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
         const Track& played = window ? window->keys : t;
         const bool rotation = target->path == TargetPath::Rotation;
         const bool player = rotation && rotations == RotationPlayback::Player;
-        const bool asStored = player || (rotations == RotationPlayback::QuantizedAsStored && !window && rotation && t.storage != ValueStorage::Float);
+        const bool asStored = player || (rotations == RotationPlayback::QuantizedAsStored && !window && rotation &&
+                                         t.storage != ValueStorage::Float);
         // (a window's keys live as long as the channel: the Window is held by pointer)
         const Track* storedKeys = asStored ? (window ? &window->keys : &t) : nullptr;
-        channels_.push_back({Cursor(played), *target, t.components, width_, std::move(window), storedKeys, player, &played});
+        channels_.push_back(
+            {Cursor(played), *target, t.components, width_, std::move(window), storedKeys, player, &played});
         width_ += std::size_t(t.components);
         animated_[std::size_t(target->node)] = true;
     };
@@ -173,7 +185,10 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
     std::vector<std::array<int, 3>> trs(n, {-1, -1, -1});
     for (std::size_t c = 0; c < channels_.size(); ++c) {
         const NodeTarget& t = channels_[c].target;
-        const int slot = t.path == TargetPath::Translation ? 0 : t.path == TargetPath::Rotation ? 1 : t.path == TargetPath::Scale ? 2 : -1;
+        const int slot = t.path == TargetPath::Translation ? 0
+                         : t.path == TargetPath::Rotation  ? 1
+                         : t.path == TargetPath::Scale     ? 2
+                                                           : -1;
         if (slot >= 0) trs[std::size_t(t.node)][std::size_t(slot)] = int(c);
         else hasOthers_ = true;
     }
@@ -202,9 +217,12 @@ void PosePlayer::cover(Channel& c, double s0, double s1, std::size_t ahead) {
     const std::size_t n = times.size();
     const std::size_t held = w.keys.keyCount();
     // Held already: the window starts at or before s0's key and ends after s1 (or at the last key).
-    if (held && (w.first == 0 || double(times[w.first]) <= s0) && (w.first + held == n || s1 < double(times[w.first + held - 1]))) return;
+    if (held && (w.first == 0 || double(times[w.first]) <= s0) &&
+        (w.first + held == n || s1 < double(times[w.first + held - 1])))
+        return;
     auto interval = [&](double s) {  // the last key at or before s, or key 0
-        const auto it = std::upper_bound(times.begin(), times.end(), s, [](double v, float key) { return v < double(key); });
+        const auto it =
+            std::upper_bound(times.begin(), times.end(), s, [](double v, float key) { return v < double(key); });
         return it == times.begin() ? std::size_t(0) : std::size_t(it - times.begin()) - 1;
     };
     const std::size_t first = interval(s0), last = std::min(n - 1, interval(s1) + 1);
@@ -222,7 +240,8 @@ namespace {
 
 // Whether two tracks have the same key times, bit for bit.
 bool sameTimes(const Track& a, const Track& b) {
-    return a.times.size() == b.times.size() && std::memcmp(a.times.data(), b.times.data(), a.times.size() * sizeof(float)) == 0;
+    return a.times.size() == b.times.size() &&
+           std::memcmp(a.times.data(), b.times.data(), a.times.size() * sizeof(float)) == 0;
 }
 
 constexpr std::size_t kTimeGroupsCompared = 4;  // distinct key times a channel is compared with
@@ -232,7 +251,8 @@ constexpr std::size_t kTimeGroupsCompared = 4;  // distinct key times a channel 
 bool PosePlayer::playsIntervals(const Channel& c) const {
     if (!c.asStored) return c.cursor.playsIntervals();
     const Track& tr = *c.asStored;
-    return c.player && tr.interpolation == Interpolation::Linear && tr.keyCount() >= 2 && double(tr.times.front()) < double(tr.times.back());
+    return c.player && tr.interpolation == Interpolation::Linear && tr.keyCount() >= 2 &&
+           double(tr.times.front()) < double(tr.times.back());
 }
 
 // The channels held decoded, by their key times (a window's change as it moves: prepare groups those).
@@ -288,7 +308,8 @@ void PosePlayer::prepare(const double* times, std::size_t count) {
     constexpr int kLines = 2;               // cache lines of 16 floats
     for (std::size_t i = 0; i < channels_.size(); ++i) {
         if (i + kFetchAhead < channels_.size())
-            if (const float* p = nextKeys_[i + kFetchAhead]) for (int l = 0; l < kLines; ++l) __builtin_prefetch(p + 16 * l);
+            if (const float* p = nextKeys_[i + kFetchAhead])
+                for (int l = 0; l < kLines; ++l) __builtin_prefetch(p + 16 * l);
         Channel& c = channels_[i];
         if (c.window) {
             cover(c, s0, s1, ahead);
@@ -296,11 +317,13 @@ void PosePlayer::prepare(const double* times, std::size_t count) {
             if (c.window->intervals) {
                 const WindowGroup mine{c.window->stored->times.get(), c.window->first, c.window->keys.keyCount(), i};
                 for (std::size_t g = 0; g < windowGroupCount && sameTimes_[i] < 0; ++g)
-                    if (windowGroups[g].times == mine.times && windowGroups[g].first == mine.first && windowGroups[g].keys == mine.keys)
+                    if (windowGroups[g].times == mine.times && windowGroups[g].first == mine.first &&
+                        windowGroups[g].keys == mine.keys)
                         sameTimes_[i] = int(windowGroups[g].channel);
                 if (sameTimes_[i] < 0) {
                     sameTimes_[i] = int(i);
-                    windowGroups[windowGroupCount < kTimeGroupsCompared ? windowGroupCount++ : kTimeGroupsCompared - 1] = mine;
+                    windowGroups[windowGroupCount < kTimeGroupsCompared ? windowGroupCount++
+                                                                        : kTimeGroupsCompared - 1] = mine;
                 }
             }
         }
@@ -316,7 +339,8 @@ void PosePlayer::prepare(const double* times, std::size_t count) {
             c.cursor.evaluate(sourceTimes_.data(), count, out);
         }
         const Track& played = *c.played;
-        const std::size_t last = sameTimes_[i] >= 0 && count ? intervals_[std::size_t(sameTimes_[i])].key[count - 1] : c.cursor.key();
+        const std::size_t last =
+            sameTimes_[i] >= 0 && count ? intervals_[std::size_t(sameTimes_[i])].key[count - 1] : c.cursor.key();
         nextKeys_[i] = last < played.keyCount() ? played.value(last) : nullptr;
     }
 }
@@ -345,7 +369,9 @@ void PosePlayer::evaluateAsStored(Channel& c, std::size_t count, double* out) {
                 const std::size_t k = c.cursor.seek(s);
                 const double t0 = tr.times[k], t1 = tr.times[k + 1];
                 if (tr.interpolation == Interpolation::Step || s == t0) copy(k, out);
-                else kernels::slerpFlat(tr.value(k), tr.value(k + 1), (s - t0) / (t1 - t0), out, kernels::kLerpOnlyUnslerpable);
+                else
+                    kernels::slerpFlat(tr.value(k), tr.value(k + 1), (s - t0) / (t1 - t0), out,
+                                       kernels::kLerpOnlyUnslerpable);
             }
             continue;
         }
@@ -359,7 +385,8 @@ void PosePlayer::evaluateAsStored(Channel& c, std::size_t count, double* out) {
             const std::size_t k = c.cursor.seek(s);
             const double t0 = tr.times[k], t1 = tr.times[k + 1], u = (s - t0) / (t1 - t0);
             if (tr.interpolation == Interpolation::Step) copy(k, out);
-            else if (tr.interpolation == Interpolation::Linear) kernels::slerpFlat(tr.value(k), tr.value(k + 1), u, out);
+            else if (tr.interpolation == Interpolation::Linear)
+                kernels::slerpFlat(tr.value(k), tr.value(k + 1), u, out);
             else {
                 const kernels::CubicSegment seg = kernels::cubicSegment(tr, k);
                 kernels::hermiteValue(4, u, t1 - t0, seg.v0, seg.b0, seg.a1, seg.v1, out);
@@ -421,7 +448,8 @@ std::vector<double> PosePlayer::lerpPeakTimes(double lo, double hi) const {
             const float* a = tr.value(k);
             const float* b = tr.value(k + 1);
             if (kernels::slerpFlatKeepsKeys(a, b)) continue;
-            const double dot = std::abs(double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2] + double(a[3]) * b[3]);
+            const double dot =
+                std::abs(double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2] + double(a[3]) * b[3]);
             if (dot >= 1.0 - 2e-10) continue;  // theta below 2e-5
             lerped[k] = 1;
         }
@@ -466,7 +494,9 @@ std::vector<double> PosePlayer::oneSidedKeyTimes(double lo, double hi, double un
         // Per interval, whether it plays its end keys as stored; outside the keys a player holds them so.
         bool before = true;
         for (std::size_t k = 0; k < n; ++k) {
-            const bool after = k + 1 == n ? true : linear ? kernels::slerpFlatKeepsKeys(tr.value(k), tr.value(k + 1)) : false;
+            const bool after = k + 1 == n ? true
+                               : linear   ? kernels::slerpFlatKeepsKeys(tr.value(k), tr.value(k + 1))
+                                          : false;
             if (before != after && !oneSided[k] && !unit(k)) oneSided[k] = 1;
             before = after;
         }
@@ -486,7 +516,8 @@ void PosePlayer::pose(std::size_t j) {
     if (hasOthers_) {
         for (std::size_t i = 0; i < rig_.nodes.size(); ++i) {
             const RestNode& r = rig_.nodes[i];
-            if (weights_[i].size() != r.weights.size() || (!r.weights.empty() && weights_[i] != r.weights)) weights_[i] = r.weights;
+            if (weights_[i].size() != r.weights.size() || (!r.weights.empty() && weights_[i] != r.weights))
+                weights_[i] = r.weights;
         }
         for (const Channel& c : channels_) {
             const TargetPath p = c.target.path;
@@ -543,7 +574,9 @@ std::vector<double> largestParentScales(const Rig& rig, const std::vector<const 
     }
     for (const Track* t : tracks) {
         const auto target = nodeTarget(*t);
-        if (!target || target->path != TargetPath::Scale || target->node < 0 || std::size_t(target->node) >= n || t->components != 3) continue;
+        if (!target || target->path != TargetPath::Scale || target->node < 0 || std::size_t(target->node) >= n ||
+            t->components != 3)
+            continue;
         double largest = 0.0;
         for (std::size_t k = 0; k < t->keyCount(); ++k)
             for (int c = 0; c < 3; ++c) largest = std::max(largest, double(std::abs(t->value(k)[c])));

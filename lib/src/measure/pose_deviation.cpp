@@ -42,7 +42,8 @@ SkinReach reachOf(const SkinnedMesh& m, const Skin& s, SkinWeights which) {
     for (std::size_t v = 0; v < m.positions.size(); ++v) {
         double sum = 0.0;
         const glm::dvec4 p(m.positions[v], 1.0);
-        for (std::size_t t = 0; t < m.targets.size(); ++t) r.targetReach[t] = std::max(r.targetReach[t], glm::length(m.targets[t][v]));
+        for (std::size_t t = 0; t < m.targets.size(); ++t)
+            r.targetReach[t] = std::max(r.targetReach[t], glm::length(m.targets[t][v]));
         for (int i = 0; i < m.influences; ++i) {
             const double w = weights[v][std::size_t(i)];
             if (w == 0.0) continue;
@@ -62,7 +63,8 @@ SkinReach reachOf(const SkinnedMesh& m, const Skin& s, SkinWeights which) {
     std::vector<std::uint32_t> next(r.jointVertexStart.begin(), r.jointVertexStart.end() - 1);
     for (std::size_t v = 0; v < m.positions.size(); ++v)
         for (int i = 0; i < m.influences; ++i)
-            if (weights[v][std::size_t(i)] != 0.0f) r.jointVertices[next[m.joints[v][std::size_t(i)]]++] = std::uint32_t(v);
+            if (weights[v][std::size_t(i)] != 0.0f)
+                r.jointVertices[next[m.joints[v][std::size_t(i)]]++] = std::uint32_t(v);
     return r;
 }
 
@@ -78,12 +80,12 @@ struct Scene {
     const Skins& skins;
     SkinWeights weights;  // the set skinning uses (PoseModel)
     PosePlayer src, out;
-    std::vector<std::size_t> skinIndex;   // meshes the animation moves
+    std::vector<std::size_t> skinIndex;  // meshes the animation moves
     std::vector<int> propNodes;
     std::vector<SkinReach> reach;
-    std::vector<glm::dmat4> js, jo;       // joint matrices, scratch
+    std::vector<glm::dmat4> js, jo;  // joint matrices, scratch
     std::vector<double> noWeights;
-    std::vector<double> jointTerms;       // skinBound's per joint, scratch
+    std::vector<double> jointTerms;                // skinBound's per joint, scratch
     std::vector<std::uint32_t> stamp, candidates;  // skinExact's vertices to skin, scratch
     std::uint32_t stampNow = 0;
 
@@ -151,14 +153,16 @@ struct Scene {
         const std::array<float, 8>& w = m.weightsAs(weights)[v];
         const std::array<std::uint16_t, 8>& j = m.joints[v];
         double reach = 0.0;
-        for (int i = 0; i < kInfluences; ++i) reach += std::abs(double(w[std::size_t(i)])) * perJoint[j[std::size_t(i)]];
+        for (int i = 0; i < kInfluences; ++i)
+            reach += std::abs(double(w[std::size_t(i)])) * perJoint[j[std::size_t(i)]];
         return reach;
     }
     // The exact largest displacement (and where) at the current time.
     // With `perJoint` (skinBound's terms at this time) and a mesh without morph targets, a vertex whose
     // weighted terms cannot reach `atLeast` is not skinned: the result is exact wherever it reaches
     // `atLeast`, and below it otherwise (where the sweep needs no more).
-    double skinExact(std::size_t which, std::size_t* vertex, const std::vector<double>* perJoint = nullptr, double atLeast = 0.0) {
+    double skinExact(std::size_t which, std::size_t* vertex, const std::vector<double>* perJoint = nullptr,
+                     double atLeast = 0.0) {
         const SkinnedMesh& m = skins.meshes[skinIndex[which]];
         const bool same = sameMorph(m);
         jointMatrices(skins.skins[std::size_t(m.skin)], same);
@@ -194,7 +198,10 @@ struct Scene {
         }
         std::sort(candidates.begin(), candidates.end());
         for (std::uint32_t v : candidates)
-            if (!((m.influences == 4 ? weightedTerms<4>(m, v, *perJoint) : weightedTerms<8>(m, v, *perJoint)) * (1.0 + 1e-9) < atLeast)) consider(v);
+            if (!((m.influences == 4 ? weightedTerms<4>(m, v, *perJoint) : weightedTerms<8>(m, v, *perJoint)) *
+                      (1.0 + 1e-9) <
+                  atLeast))
+                consider(v);
         return std::max(best, 0.0);
     }
     void prop(int node, double r, double* origin, double* shell) {
@@ -265,7 +272,8 @@ void selectMeasured(Scene& sc, const std::vector<double>& shellDistance, PoseDev
         sc.skinIndex.push_back(m);
         sc.reach.push_back(reachOf(mesh, skins.skins[std::size_t(mesh.skin)], sc.weights));
         SkinDeviation d;
-        d.skin = mesh.skin, d.node = mesh.node, d.name = skins.skins[std::size_t(mesh.skin)].name, d.diagonal = mesh.diagonal;
+        d.skin = mesh.skin, d.node = mesh.node, d.name = skins.skins[std::size_t(mesh.skin)].name,
+        d.diagonal = mesh.diagonal;
         result.skins.push_back(d);
     }
     for (std::size_t i = 0; i < n; ++i)
@@ -302,7 +310,8 @@ struct TimeGrid {
         }
         merged.clear();
         std::merge(times.begin(), times.end(), grid.begin(), grid.end(), std::back_inserter(merged));
-        merged.erase(std::unique(merged.begin(), merged.end(), [](double a, double b) { return b - a <= 1e-9 * std::max(1.0, std::abs(b)); }),
+        merged.erase(std::unique(merged.begin(), merged.end(),
+                                 [](double a, double b) { return b - a <= 1e-9 * std::max(1.0, std::abs(b)); }),
                      merged.end());
         times.swap(merged);
     }
@@ -320,7 +329,8 @@ struct TimeGrid {
     // output time the source player maps before the key and the first it maps to the key or after (the
     // map rounds). Sources read from the file a window at a time (long clips, nothing compacting) give
     // neither: their keys are not held, and reading them all again would cost a pass over the file.
-    void addPlayedTimes(const PosePlayer& out, const std::vector<const Track*>& outputs, const PosePlayer& src, const RetimePlan& plan) {
+    void addPlayedTimes(const PosePlayer& out, const std::vector<const Track*>& outputs, const PosePlayer& src,
+                        const RetimePlan& plan) {
         grid = out.lerpPeakTimes(lo, hi);
         for (double t : out.oneSidedKeyTimes(lo, hi)) grid.push_back(std::nextafter(t, -1e300));
         const double slo = std::min(plan.sourceStart, plan.sourceEnd), shi = std::max(plan.sourceStart, plan.sourceEnd);
@@ -331,7 +341,8 @@ struct TimeGrid {
         for (double s : src.oneSidedKeyTimes(slo, shi, kFloatUnit)) {
             double at = map.toOutput(s);
             for (int step = 0; step < 8 && map.toSource(at) < s; ++step) at = std::nextafter(at, 1e300);
-            for (int step = 0; step < 8 && map.toSource(std::nextafter(at, -1e300)) >= s; ++step) at = std::nextafter(at, -1e300);
+            for (int step = 0; step < 8 && map.toSource(std::nextafter(at, -1e300)) >= s; ++step)
+                at = std::nextafter(at, -1e300);
             inside(at);
             inside(std::nextafter(at, -1e300));
         }
@@ -351,7 +362,8 @@ struct TimeGrid {
 
 // The grid over [lo, hi] for both sides' channels; by the played model with both players' one-sided key
 // times and lerp peaks too.
-std::vector<double> timeGrid(double lo, double hi, const Players& players, const PosePlayer& out, const PosePlayer& src, bool played) {
+std::vector<double> timeGrid(double lo, double hi, const Players& players, const PosePlayer& out, const PosePlayer& src,
+                             bool played) {
     TimeGrid g{lo, hi, players.plan.map, {}, {}, {}};
     for (const Track* t : players.outputs) g.add(t->times, false);
     g.last = nullptr;
@@ -374,15 +386,15 @@ struct Chunk {
 // Raises a skin's shared "largest known" figure to v: a lock-free maximum, so chunks on other threads
 // skip skinning at times whose bound cannot reach it.
 void raiseKnown(std::atomic<double>& k, double v) {
-    for (double seen = k.load(std::memory_order_relaxed); v > seen && !k.compare_exchange_weak(seen, v, std::memory_order_relaxed);) {
-    }
+    for (double seen = k.load(std::memory_order_relaxed);
+         v > seen && !k.compare_exchange_weak(seen, v, std::memory_order_relaxed);) {}
 }
 
 // One grid time of a chunk: props are cheap to measure exactly, at every grid time. A skin is skinned
 // exactly only where its bound reaches the largest displacement known, found so far in any chunk. The
 // maximum always reaches it, so it is never skipped: what is skipped depends on timing, the figures do not.
-void measureGridTime(Scene& scene, Chunk& ch, std::vector<std::atomic<double>>& known, const PoseDeviation& result, std::size_t ti,
-                     double t) {
+void measureGridTime(Scene& scene, Chunk& ch, std::vector<std::atomic<double>>& known, const PoseDeviation& result,
+                     std::size_t ti, double t) {
     for (std::size_t w = 0; w < result.skins.size(); ++w) {
         Best& b = ch.skins[w];
         const double toBeat = std::max(b.value, known[w].load(std::memory_order_relaxed));
@@ -416,8 +428,21 @@ public:
                 return s;
             }
         }
-        return std::unique_ptr<Scene>(new Scene{model_.rig, model_.skins, model_.weights, players_.source(), players_.output(), model_.skinIndex,
-                                                model_.propNodes, model_.reach, {}, {}, {}, {}, {}, {}, 0});
+        return std::unique_ptr<Scene>(new Scene{model_.rig,
+                                                model_.skins,
+                                                model_.weights,
+                                                players_.source(),
+                                                players_.output(),
+                                                model_.skinIndex,
+                                                model_.propNodes,
+                                                model_.reach,
+                                                {},
+                                                {},
+                                                {},
+                                                {},
+                                                {},
+                                                {},
+                                                0});
     }
     void give(std::unique_ptr<Scene> s) {
         std::lock_guard<std::mutex> g(lock_);
@@ -433,7 +458,8 @@ private:
 
 // The grid is swept in chunks, each by its own pair of players (a player's cursors are its own), the
 // channels evaluated for a block of grid times in one pass.
-std::vector<Chunk> sweepChunks(ScenePool& pool, const std::vector<double>& times, const PoseDeviation& result, int threads) {
+std::vector<Chunk> sweepChunks(ScenePool& pool, const std::vector<double>& times, const PoseDeviation& result,
+                               int threads) {
     std::vector<std::atomic<double>> known(result.skins.size());
     for (std::atomic<double>& k : known) k.store(-1.0, std::memory_order_relaxed);
     const std::size_t chunkCount = std::min<std::size_t>(times.size(), std::size_t(std::max(threads, 1)) * 4);
@@ -505,8 +531,8 @@ void refineBeside(const std::vector<double>& times, std::size_t ti, F&& f, doubl
 // Every skin's figure refined beside its worst grid time, as refineBeside does (the gap before it, then
 // the one after), the gaps searched at once, each by a pair of players from the pool; then the joint
 // weighing most on its worst vertex, which names where to look.
-void refineSkins(Scene& sc, ScenePool& pool, const std::vector<double>& times, const std::vector<std::size_t>& worstAt, PoseDeviation& result,
-                 int threads) {
+void refineSkins(Scene& sc, ScenePool& pool, const std::vector<double>& times, const std::vector<std::size_t>& worstAt,
+                 PoseDeviation& result, int threads) {
     struct Found {
         bool searched = false;
         double value = 0.0, time = 0.0;
@@ -519,8 +545,13 @@ void refineSkins(Scene& sc, ScenePool& pool, const std::vector<double>& times, c
         std::unique_ptr<Scene> scene = pool.take();
         std::size_t vertex = 0;
         Found& f = found[task];
-        f.time = goldenMax(std::min(times[ti], times[other]), std::max(times[ti], times[other]), 24,
-                           [&](double t) { scene->at(t); return scene->skinExact(w, &vertex); }, &f.value);
+        f.time = goldenMax(
+            std::min(times[ti], times[other]), std::max(times[ti], times[other]), 24,
+            [&](double t) {
+                scene->at(t);
+                return scene->skinExact(w, &vertex);
+            },
+            &f.value);
         f.searched = true;
         pool.give(std::move(scene));
     });
@@ -544,20 +575,25 @@ void refineSkins(Scene& sc, ScenePool& pool, const std::vector<double>& times, c
 }
 
 // Props: the eight worst refined, which are the ones a reader looks at (the others keep their grid maxima).
-void refineProps(Scene& sc, const std::vector<double>& times, const std::vector<std::size_t>& worstAt, PoseDeviation& result) {
+void refineProps(Scene& sc, const std::vector<double>& times, const std::vector<std::size_t>& worstAt,
+                 PoseDeviation& result) {
     std::vector<std::size_t> order(result.nodes.size());
     for (std::size_t p = 0; p < order.size(); ++p) order[p] = p;
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return result.nodes[a].shell > result.nodes[b].shell; });
+    std::sort(order.begin(), order.end(),
+              [&](std::size_t a, std::size_t b) { return result.nodes[a].shell > result.nodes[b].shell; });
     for (std::size_t k = 0; k < order.size() && k < 8; ++k) {
         NodeDeviation& d = result.nodes[order[k]];
         double bestTime = d.atTime, bestValue = d.shell;
-        refineBeside(times, worstAt[order[k]], [&](double t) {
-            sc.at(t);
-            double origin, shell;
-            sc.prop(d.node, d.shellDistance, &origin, &shell);
-            d.origin = std::max(d.origin, origin);
-            return shell;
-        }, &bestValue, &bestTime);
+        refineBeside(
+            times, worstAt[order[k]],
+            [&](double t) {
+                sc.at(t);
+                double origin, shell;
+                sc.prop(d.node, d.shellDistance, &origin, &shell);
+                d.origin = std::max(d.origin, origin);
+                return shell;
+            },
+            &bestValue, &bestTime);
         d.shell = bestValue, d.atTime = bestTime;
     }
 }
@@ -585,7 +621,21 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
                           storedSources,
                           played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored,
                           played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored};
-    Scene sc{rig, skins, played ? SkinWeights::Loaded : SkinWeights::Stored, players.source(), players.output(), {}, {}, {}, {}, {}, {}, {}, {}, {}, 0};
+    Scene sc{rig,
+             skins,
+             played ? SkinWeights::Loaded : SkinWeights::Stored,
+             players.source(),
+             players.output(),
+             {},
+             {},
+             {},
+             {},
+             {},
+             {},
+             {},
+             {},
+             {},
+             0};
     selectMeasured(sc, shellDistance, result);
     if (result.skins.empty() && result.nodes.empty()) return result;
     double lo = 1e300, hi = -1e300;  // the output's span

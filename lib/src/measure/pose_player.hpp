@@ -36,8 +36,8 @@ constexpr double kFloatUnit = 5e-7;
 
 class PosePlayer {
 public:
-    PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map = {},
-               double lo = -1e300, double hi = 1e300, const std::vector<StoredChannel>& stored = {},
+    PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map = {}, double lo = -1e300,
+               double hi = 1e300, const std::vector<StoredChannel>& stored = {},
                RotationPlayback rotations = RotationPlayback::QuantizedAsStored);
     void evaluate(double t);
     void prepare(const double* times, std::size_t count);
@@ -76,7 +76,7 @@ private:
         Cursor cursor;
         NodeTarget target;
         int components;
-        std::size_t offset;  // of its values in a prepared block, in doubles per prepared time
+        std::size_t offset;              // of its values in a prepared block, in doubles per prepared time
         std::unique_ptr<Window> window;  // stored channels: the cursor plays window->keys
         // Rotations played on their stored values (RotationPlayback Player, and QuantizedAsStored's
         // quantized ones): the keys, and whether three.js's interval rules apply (Player) or the
@@ -114,7 +114,7 @@ private:
         bool rotationAsStored;
     };
     std::vector<Step> steps_;
-    bool hasOthers_ = false;              // channels of morph weights (or other node properties)
+    bool hasOthers_ = false;  // channels of morph weights (or other node properties)
     std::vector<std::vector<double>> weights_;
     std::vector<glm::dmat4> local_, world_;  // local_ of a node nothing animates: its rest transform
     std::vector<bool> animated_;

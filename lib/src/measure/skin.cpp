@@ -34,25 +34,28 @@ std::vector<float> attribute(const Document& doc, const PrimitiveSource& p, cons
         const draco::PointAttribute* a = p.mesh->GetAttributeByUniqueId(std::uint32_t(id));
         if (!a) throw InputError(where + ": Draco attribute " + std::to_string(id) + " of " + name + " is missing");
         if (p.mesh->num_points() != count)
-            throw InputError(where + ": the Draco mesh has " + std::to_string(p.mesh->num_points()) + " points, the accessor " +
-                             std::to_string(count));
+            throw InputError(where + ": the Draco mesh has " + std::to_string(p.mesh->num_points()) +
+                             " points, the accessor " + std::to_string(count));
         const Json& acc = required(doc.json, "accessors")[std::size_t(accessor)];
         const bool normalize = acc.value("normalized", false) && !a->normalized();
         const int componentType = required(acc, "componentType").get<int>();
         std::vector<float> out(count * std::size_t(width), 0.0f);
         std::vector<double> v(std::size_t(std::max<int>(width, a->num_components())));
         for (std::size_t i = 0; i < count; ++i) {
-            if (!a->ConvertValue<double>(a->mapped_index(draco::PointIndex(std::uint32_t(i))), std::int8_t(a->num_components()), v.data()))
+            if (!a->ConvertValue<double>(a->mapped_index(draco::PointIndex(std::uint32_t(i))),
+                                         std::int8_t(a->num_components()), v.data()))
                 throw InputError(where + ": cannot read Draco attribute " + name);
             for (int c = 0; c < width && c < a->num_components(); ++c)
-                out[i * std::size_t(width) + std::size_t(c)] = float(normalize ? normalizedValue(v[std::size_t(c)], componentType) : v[std::size_t(c)]);
+                out[i * std::size_t(width) + std::size_t(c)] =
+                    float(normalize ? normalizedValue(v[std::size_t(c)], componentType) : v[std::size_t(c)]);
         }
         return out;
     }
     int components = 0;
     std::vector<float> v = readAccessor(doc, accessor, &components);
     if (components != width || v.size() != count * std::size_t(width))
-        throw InputError(where + ": " + name + " has " + std::to_string(components) + " components or a count that differs from POSITION");
+        throw InputError(where + ": " + name + " has " + std::to_string(components) +
+                         " components or a count that differs from POSITION");
     return v;
 }
 
@@ -65,7 +68,8 @@ void decodeDraco(const Document& doc, PrimitiveSource& p, const std::string& whe
     input.Init(reinterpret_cast<const char*>(data), length);
     draco::Decoder decoder;
     auto decoded = decoder.DecodeMeshFromBuffer(&input);
-    if (!decoded.ok()) throw InputError(where + ": cannot decode the compressed mesh: " + decoded.status().error_msg_string());
+    if (!decoded.ok())
+        throw InputError(where + ": cannot decode the compressed mesh: " + decoded.status().error_msg_string());
     p.mesh = std::move(decoded).value();
 }
 
@@ -102,7 +106,8 @@ std::vector<glm::dmat4> restWorld(const Rig& rig) {
 // Vertices without weight have no place at rest and are left out; with none left, the stored box.
 double bindDiagonal(const SkinnedMesh& m, const Skin& skin, const std::vector<glm::dmat4>& world) {
     std::vector<glm::dmat4> joints(skin.joints.size(), glm::dmat4(1.0));
-    for (std::size_t k = 0; k < skin.joints.size(); ++k) joints[k] = world[std::size_t(skin.joints[k])] * skin.inverseBind[k];
+    for (std::size_t k = 0; k < skin.joints.size(); ++k)
+        joints[k] = world[std::size_t(skin.joints[k])] * skin.inverseBind[k];
     glm::dvec3 lo(INFINITY), hi(-INFINITY);
     for (std::size_t v = 0; v < m.positions.size(); ++v) {
         double total = 0.0;
@@ -158,10 +163,14 @@ Skins decodeSkins(const Document& doc) {
             const Json& attrs = required(*p.prim, "attributes");
             if (!attrs.contains("POSITION")) continue;
             decodeDraco(doc, p, where);
-            const std::size_t count = required(required(j, "accessors")[required(attrs, "POSITION").get<std::size_t>()], "count").get<std::size_t>();
+            const std::size_t count =
+                required(required(j, "accessors")[required(attrs, "POSITION").get<std::size_t>()], "count")
+                    .get<std::size_t>();
             std::vector<float> pos = attribute(doc, p, "POSITION", count, 3, where);
-            std::vector<float> j0 = attribute(doc, p, "JOINTS_0", count, 4, where), w0 = attribute(doc, p, "WEIGHTS_0", count, 4, where);
-            std::vector<float> j1 = attribute(doc, p, "JOINTS_1", count, 4, where), w1 = attribute(doc, p, "WEIGHTS_1", count, 4, where);
+            std::vector<float> j0 = attribute(doc, p, "JOINTS_0", count, 4, where),
+                               w0 = attribute(doc, p, "WEIGHTS_0", count, 4, where);
+            std::vector<float> j1 = attribute(doc, p, "JOINTS_1", count, 4, where),
+                               w1 = attribute(doc, p, "WEIGHTS_1", count, 4, where);
             if (!j1.empty() && !w1.empty()) sm.influences = 8;
             const std::array<double, 2> grid{weightGrid(doc, attrs, "WEIGHTS_0"), weightGrid(doc, attrs, "WEIGHTS_1")};
             const std::size_t base = sm.positions.size();
@@ -177,10 +186,11 @@ Skins decodeSkins(const Document& doc) {
                     const std::vector<float>& ws = c < 4 ? w0 : w1;
                     if (js.empty() || ws.empty()) continue;
                     const float jf = js[4 * v + std::size_t(c % 4)], wf = ws[4 * v + std::size_t(c % 4)];
-                    if (!std::isfinite(wf)) throw InputError(where + ": WEIGHTS of vertex " + std::to_string(v) + " are not finite");
+                    if (!std::isfinite(wf))
+                        throw InputError(where + ": WEIGHTS of vertex " + std::to_string(v) + " are not finite");
                     if (wf != 0.0f && !(jf >= 0 && double(jf) < double(jointCount)))
-                        throw InputError(where + ": vertex " + std::to_string(v) + " names joint " + std::to_string(jf) +
-                                         ", but the skin has " + std::to_string(jointCount));
+                        throw InputError(where + ": vertex " + std::to_string(v) + " names joint " +
+                                         std::to_string(jf) + ", but the skin has " + std::to_string(jointCount));
                     jv[std::size_t(c)] = std::uint16_t(jf >= 0 && double(jf) < double(jointCount) ? jf : 0);
                     wv[std::size_t(c)] = wf;
                 }
@@ -193,14 +203,17 @@ Skins decodeSkins(const Document& doc) {
             // Morph targets: POSITION displacements (primitives of a mesh have the same number of them).
             if (p.prim->contains("targets")) {
                 const Json& targets = required(*p.prim, "targets");
-                if (sm.targets.size() < targets.size()) sm.targets.resize(targets.size(), std::vector<glm::dvec3>(base, glm::dvec3(0.0)));
+                if (sm.targets.size() < targets.size())
+                    sm.targets.resize(targets.size(), std::vector<glm::dvec3>(base, glm::dvec3(0.0)));
                 for (std::size_t t = 0; t < sm.targets.size(); ++t) {
                     std::vector<glm::dvec3>& dst = sm.targets[t];
                     dst.resize(base, glm::dvec3(0.0));
                     if (t < targets.size() && targets[t].contains("POSITION")) {
                         int components = 0;
-                        std::vector<float> d = readAccessor(doc, required(targets[t], "POSITION").get<int>(), &components);
-                        if (components != 3 || d.size() != count * 3) throw InputError(where + ": morph target " + std::to_string(t) + " has the wrong count");
+                        std::vector<float> d =
+                            readAccessor(doc, required(targets[t], "POSITION").get<int>(), &components);
+                        if (components != 3 || d.size() != count * 3)
+                            throw InputError(where + ": morph target " + std::to_string(t) + " has the wrong count");
                         for (std::size_t v = 0; v < count; ++v) dst.emplace_back(d[3 * v], d[3 * v + 1], d[3 * v + 2]);
                     } else {
                         dst.resize(base + count, glm::dvec3(0.0));
@@ -221,7 +234,8 @@ Skins decodeSkins(const Document& doc) {
     return out;
 }
 
-std::array<float, 8> loadedSkinWeights(const std::array<float, 8>& stored, int influences, const std::array<double, 2>& grid) {
+std::array<float, 8> loadedSkinWeights(const std::array<float, 8>& stored, int influences,
+                                       const std::array<double, 2>& grid) {
     // The values three's attribute reads (a normalized integer c as c / N in double: the stored float
     // is that rounded, so c comes back as round(w * N)), summed as Vector4.manhattanLength does.
     std::array<double, 8> w{};
@@ -246,8 +260,8 @@ std::array<float, 8> loadedSkinWeights(const std::array<float, 8>& stored, int i
     return out;
 }
 
-glm::dvec3 skinVertex(const SkinnedMesh& m, std::size_t v, const std::vector<glm::dmat4>& joints, const std::vector<double>& morph,
-                      SkinWeights which) {
+glm::dvec3 skinVertex(const SkinnedMesh& m, std::size_t v, const std::vector<glm::dmat4>& joints,
+                      const std::vector<double>& morph, SkinWeights which) {
     glm::dvec3 p = m.positions[v];
     for (std::size_t t = 0; t < m.targets.size() && t < morph.size(); ++t)
         if (morph[t] != 0.0) p += morph[t] * m.targets[t][v];
@@ -266,15 +280,18 @@ std::vector<glm::dvec3> positionCorners(const Document& doc, int mesh) {
     if (mesh < 0) return corners;
     for (const Json& prim : required(required(doc.json, "meshes")[std::size_t(mesh)], "primitives")) {
         if (!required(prim, "attributes").contains("POSITION")) continue;
-        const Json& a = required(doc.json, "accessors")[required(required(prim, "attributes"), "POSITION").get<std::size_t>()];
-        if (!a.contains("min") || !a.contains("max") || required(a, "min").size() < 3 || required(a, "max").size() < 3) continue;
+        const Json& a =
+            required(doc.json, "accessors")[required(required(prim, "attributes"), "POSITION").get<std::size_t>()];
+        if (!a.contains("min") || !a.contains("max") || required(a, "min").size() < 3 || required(a, "max").size() < 3)
+            continue;
         // min and max hold the stored integers even for a normalized accessor (KHR_mesh_quantization).
         const bool normalized = a.value("normalized", false);
         const int componentType = a.value("componentType", kFloat);
         for (int corner = 0; corner < 8; ++corner) {
             glm::dvec3 c;
             for (int k = 0; k < 3; ++k) {
-                const double raw = (corner >> k & 1 ? required(a, "max") : required(a, "min"))[std::size_t(k)].get<double>();
+                const double raw =
+                    (corner >> k & 1 ? required(a, "max") : required(a, "min"))[std::size_t(k)].get<double>();
                 c[k] = normalized ? normalizedValue(raw, componentType) : raw;
             }
             corners.push_back(c);

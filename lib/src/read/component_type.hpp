@@ -11,9 +11,12 @@ constexpr int kByte = 5120, kUByte = 5121, kShort = 5122, kUShort = 5123, kUInt 
 // Bytes per component; 0 for a code the spec does not have.
 constexpr int componentSize(int type) {
     switch (type) {
-        case kByte: case kUByte: return 1;
-        case kShort: case kUShort: return 2;
-        case kUInt: case kFloat: return 4;
+        case kByte:
+        case kUByte: return 1;
+        case kShort:
+        case kUShort: return 2;
+        case kUInt:
+        case kFloat: return 4;
         default: return 0;
     }
 }

@@ -67,8 +67,8 @@ View viewOf(const Document& doc, std::size_t v) {
     std::string where = name("bufferView", v);
     std::size_t buffer = indexIn(bv, "buffer", doc.buffers.size(), where, "buffer");
     if (buffer < doc.bufferUnavailable.size() && !doc.bufferUnavailable[buffer].empty())
-        throw InputError(where + " lies in buffer " + std::to_string(buffer) + ", which has no data: " +
-                         doc.bufferUnavailable[buffer]);
+        throw InputError(where + " lies in buffer " + std::to_string(buffer) +
+                         ", which has no data: " + doc.bufferUnavailable[buffer]);
     const std::uint64_t off = uintOr(bv, "byteOffset", 0), len = uintOr(bv, "byteLength", 0);
     const auto end = checkedAdd(off, len);
     if (!end || *end > doc.buffers[buffer].size())
@@ -80,12 +80,32 @@ View viewOf(const Document& doc, std::size_t v) {
 
 float decodeComponent(const std::uint8_t* p, int type, bool normalized) {
     switch (type) {
-        case kFloat: { float f; std::memcpy(&f, p, 4); return f; }
-        case kByte: { std::int8_t c; std::memcpy(&c, p, 1); return normalized ? normalizedValue(float(c), type) : float(c); }
+        case kFloat: {
+            float f;
+            std::memcpy(&f, p, 4);
+            return f;
+        }
+        case kByte: {
+            std::int8_t c;
+            std::memcpy(&c, p, 1);
+            return normalized ? normalizedValue(float(c), type) : float(c);
+        }
         case kUByte: return normalized ? normalizedValue(float(p[0]), type) : float(p[0]);
-        case kShort: { std::int16_t c; std::memcpy(&c, p, 2); return normalized ? normalizedValue(float(c), type) : float(c); }
-        case kUShort: { std::uint16_t c; std::memcpy(&c, p, 2); return normalized ? normalizedValue(float(c), type) : float(c); }
-        case kUInt: { std::uint32_t c; std::memcpy(&c, p, 4); return normalized ? float(normalizedValue(double(c), type)) : float(c); }
+        case kShort: {
+            std::int16_t c;
+            std::memcpy(&c, p, 2);
+            return normalized ? normalizedValue(float(c), type) : float(c);
+        }
+        case kUShort: {
+            std::uint16_t c;
+            std::memcpy(&c, p, 2);
+            return normalized ? normalizedValue(float(c), type) : float(c);
+        }
+        case kUInt: {
+            std::uint32_t c;
+            std::memcpy(&c, p, 4);
+            return normalized ? float(normalizedValue(double(c), type)) : float(c);
+        }
     }
     return 0.0f;
 }
@@ -94,7 +114,9 @@ struct AccessorInfo {
     int componentType = 0, components = 0;
     std::uint64_t count = 0;
     bool normalized = false;
-    std::uint64_t elementSize() const { return std::uint64_t(componentSize(componentType)) * std::uint64_t(components); }
+    std::uint64_t elementSize() const {
+        return std::uint64_t(componentSize(componentType)) * std::uint64_t(components);
+    }
 };
 
 // Nothing when the type or component type is not one the spec knows: an unused accessor may carry
@@ -114,7 +136,8 @@ std::optional<AccessorInfo> tryInfoOf(const Json& a) {
 AccessorInfo infoOf(const Json& a, const std::string& where) {
     auto info = tryInfoOf(a);
     if (!info) {
-        if (componentSize(int(uintOr(a, "componentType", 0))) == 0) throw InputError(where + " has an invalid componentType");
+        if (componentSize(int(uintOr(a, "componentType", 0))) == 0)
+            throw InputError(where + " has an invalid componentType");
         throw InputError(where + " has an invalid type");
     }
     return *info;
@@ -143,10 +166,12 @@ void checkAccessor(const Document& doc, std::size_t i, const AccessorInfo& info)
     if (a.contains("bufferView")) {
         std::size_t v = indexIn(a, "bufferView", views, where, "bufferView");
         View view = viewOf(doc, v);
-        checkRange(view, uintOr(a, "byteOffset", 0), info.count, elemSize, view.stride ? view.stride : elemSize, where, v);
+        checkRange(view, uintOr(a, "byteOffset", 0), info.count, elemSize, view.stride ? view.stride : elemSize, where,
+                   v);
     } else if (info.count > kMaxElementsWithoutData) {
         throw InputError(where + " has no bufferView and a count of " + std::to_string(info.count) +
-                         " zero elements, more than the " + std::to_string(kMaxElementsWithoutData) + " gltf-retime allows");
+                         " zero elements, more than the " + std::to_string(kMaxElementsWithoutData) +
+                         " gltf-retime allows");
     }
     if (auto sp = a.find("sparse"); sp != a.end()) {
         const std::uint64_t n = uintOr(*sp, "count", 0);
@@ -156,7 +181,8 @@ void checkAccessor(const Document& doc, std::size_t i, const AccessorInfo& info)
         std::size_t iv = indexIn(idx, "bufferView", views, where + ".sparse.indices", "bufferView");
         std::size_t vv = indexIn(val, "bufferView", views, where + ".sparse.values", "bufferView");
         int it = int(uintOr(idx, "componentType", 0));
-        if (it != kUByte && it != kUShort && it != kUInt) throw InputError(where + ".sparse.indices has an invalid componentType");
+        if (it != kUByte && it != kUShort && it != kUInt)
+            throw InputError(where + ".sparse.indices has an invalid componentType");
         const std::uint64_t is = std::uint64_t(componentSize(it));
         checkRange(viewOf(doc, iv), uintOr(idx, "byteOffset", 0), n, is, is, where + ".sparse.indices", iv);
         checkRange(viewOf(doc, vv), uintOr(val, "byteOffset", 0), n, elemSize, elemSize, where + ".sparse.values", vv);
@@ -164,8 +190,8 @@ void checkAccessor(const Document& doc, std::size_t i, const AccessorInfo& info)
 }
 
 // The common case, tightly packed floats without sparse parts: where they lie in their buffer.
-std::optional<std::pair<const Bytes*, std::uint64_t>> packedFloats(const Document& doc, const Json& a, const AccessorInfo& info,
-                                                                 const std::string& where) {
+std::optional<std::pair<const Bytes*, std::uint64_t>> packedFloats(const Document& doc, const Json& a,
+                                                                   const AccessorInfo& info, const std::string& where) {
     if (!a.contains("bufferView") || info.componentType != kFloat || a.contains("sparse")) return std::nullopt;
     const std::uint64_t nc = std::uint64_t(info.components);
     std::size_t vi = indexIn(a, "bufferView", arraySize(doc.json, "bufferViews"), where, "bufferView");
@@ -178,7 +204,8 @@ std::optional<std::pair<const Bytes*, std::uint64_t>> packedFloats(const Documen
 
 // `n` elements of `elementSize` bytes every `stride` bytes from `at`: copied out of the buffer (a range
 // checkRange has bounded), so the decoders below read plain memory.
-std::vector<std::uint8_t> elementBytes(const View& v, std::uint64_t at, std::size_t n, std::size_t elementSize, std::size_t stride) {
+std::vector<std::uint8_t> elementBytes(const View& v, std::uint64_t at, std::size_t n, std::size_t elementSize,
+                                       std::size_t stride) {
     std::vector<std::uint8_t> bytes(n ? (n - 1) * stride + elementSize : 0);
     v.bytes->copy(std::size_t(v.offset + at), bytes.size(), bytes.data());
     return bytes;
@@ -220,8 +247,11 @@ std::vector<float> readAccessorChecked(const Document& doc, std::size_t accessor
         for (std::size_t s = 0; s < m; ++s) {
             std::uint32_t target = 0;
             if (is == 1) target = ip[s];
-            else if (is == 2) { std::uint16_t t; std::memcpy(&t, ip + 2 * s, 2); target = t; }
-            else std::memcpy(&target, ip + 4 * s, 4);
+            else if (is == 2) {
+                std::uint16_t t;
+                std::memcpy(&t, ip + 2 * s, 2);
+                target = t;
+            } else std::memcpy(&target, ip + 4 * s, 4);
             if (target >= n) throw InputError(where + ".sparse has index " + std::to_string(target) + " past count");
             for (std::size_t c = 0; c < nc; ++c)
                 out[target * nc + c] = decodeComponent(vp + (s * nc + c) * cs, info.componentType, info.normalized);
@@ -241,9 +271,11 @@ struct ChannelJson {
 
 ChannelJson channelJson(const Document& doc, std::size_t ai, std::size_t ci) {
     const Json& anim = required(doc.json, "animations")[ai];
-    std::string name = anim.contains("name") && required(anim, "name").is_string() ? required(anim, "name").get<std::string>() : "";
+    std::string name =
+        anim.contains("name") && required(anim, "name").is_string() ? required(anim, "name").get<std::string>() : "";
     ChannelJson c;
-    c.where = "animation " + std::to_string(ai) + (name.empty() ? "" : " '" + name + "'") + " channel " + std::to_string(ci);
+    c.where =
+        "animation " + std::to_string(ai) + (name.empty() ? "" : " '" + name + "'") + " channel " + std::to_string(ci);
     c.channel = &required(anim, "channels")[ci];
     c.samplerIndex = indexIn(*c.channel, "sampler", arraySize(anim, "samplers"), c.where, "sampler");
     c.sampler = &required(anim, "samplers")[c.samplerIndex];
@@ -295,7 +327,8 @@ bool plainTimes(const std::vector<float>& t) {
     const std::size_t n = t.size();
     const float* times = t.data();
     bool plain = n == 0 || (times[0] >= 0.0f && times[0] <= std::numeric_limits<float>::max());
-    for (std::size_t k = 1; k < n; ++k) plain &= (times[k] > times[k - 1]) & (times[k] <= std::numeric_limits<float>::max());
+    for (std::size_t k = 1; k < n; ++k)
+        plain &= (times[k] > times[k - 1]) & (times[k] <= std::numeric_limits<float>::max());
     return plain;
 }
 
@@ -309,10 +342,12 @@ void checkTimes(Track& t, const std::string& cw, bool keepNegative, Repairs& r) 
     for (std::size_t k = 0; k < n; ++k) {
         const float s = t.times[k];
         if (!std::isfinite(s))
-            throw InputError(cw + ": " + std::to_string(nonFiniteCount(t.times)) + " of its " + std::to_string(n) + " key times are not finite (key " +
-                             std::to_string(k) + " the first); `repair` drops such channels");
+            throw InputError(cw + ": " + std::to_string(nonFiniteCount(t.times)) + " of its " + std::to_string(n) +
+                             " key times are not finite (key " + std::to_string(k) +
+                             " the first); `repair` drops such channels");
         if (s < 0 && !keepNegative)
-            throw InputError(cw + ": key " + std::to_string(k) + " has the negative time " + timeText(s) + "; `repair` moves the clip to start at 0");
+            throw InputError(cw + ": key " + std::to_string(k) + " has the negative time " + timeText(s) +
+                             "; `repair` moves the clip to start at 0");
         if (k && s < t.times[k - 1])
             throw InputError(cw + ": key times decrease at key " + std::to_string(k) + " (" + timeText(t.times[k - 1]) +
                              " then " + timeText(s) + ")");
@@ -326,7 +361,8 @@ void checkTimes(Track& t, const std::string& cw, bool keepNegative, Repairs& r) 
         }
         if (kept != k) {
             t.times[kept] = t.times[k];
-            std::copy_n(t.values.begin() + std::ptrdiff_t(k * stride), stride, t.values.begin() + std::ptrdiff_t(kept * stride));
+            std::copy_n(t.values.begin() + std::ptrdiff_t(k * stride), stride,
+                        t.values.begin() + std::ptrdiff_t(kept * stride));
         }
         ++kept;
     }
@@ -401,8 +437,8 @@ void checkValues(Track& t, const std::string& cw, const DecodeOptions& o, Repair
     }
     if (firstBad < n) {
         if (!o.repair)
-            throw InputError(cw + ": key " + std::to_string(firstBad) + " at " + timeText(t.times[firstBad]) + " s has " + why +
-                             " (`repair` replaces invalid keys by their neighbours)");
+            throw InputError(cw + ": key " + std::to_string(firstBad) + " at " + timeText(t.times[firstBad]) +
+                             " s has " + why + " (`repair` replaces invalid keys by their neighbours)");
         std::size_t valid = n;
         for (std::size_t k = 0; k < n && valid == n; ++k)
             if (!bad[k]) valid = k;
@@ -450,11 +486,13 @@ bool viewReadable(const Document& doc, std::size_t v) {
     if (v >= arraySize(doc.json, "bufferViews")) return false;
     const Json& views = required(doc.json, "bufferViews");
     const std::uint64_t b = uintOr(views[v], "buffer", std::uint64_t(-1));
-    return b < doc.buffers.size() && (b >= doc.bufferUnavailable.size() || doc.bufferUnavailable[std::size_t(b)].empty());
+    return b < doc.buffers.size() &&
+           (b >= doc.bufferUnavailable.size() || doc.bufferUnavailable[std::size_t(b)].empty());
 }
 
 std::pair<const std::uint8_t*, std::size_t> bufferViewBytes(const Document& doc, std::size_t v) {
-    if (v >= arraySize(doc.json, "bufferViews")) throw InputError("bufferView " + std::to_string(v) + " does not exist");
+    if (v >= arraySize(doc.json, "bufferViews"))
+        throw InputError("bufferView " + std::to_string(v) + " does not exist");
     const View view = viewOf(doc, v);
     return {view.bytes->data() + view.offset, std::size_t(view.length)};
 }
@@ -466,7 +504,9 @@ void checkReferences(const Document& doc) {
         if (viewReadable(doc, v)) viewOf(doc, v);
     for (std::size_t a = 0; a < arraySize(j, "accessors"); ++a) {
         bool readable = true;
-        forEachViewOfAccessor(required(j, "accessors")[a], [&](const Json& v) { readable = readable && viewReadable(doc, std::size_t(v.get<std::uint64_t>())); });
+        forEachViewOfAccessor(required(j, "accessors")[a], [&](const Json& v) {
+            readable = readable && viewReadable(doc, std::size_t(v.get<std::uint64_t>()));
+        });
         if (auto info = tryInfoOf(required(j, "accessors")[a]); info && readable) checkAccessor(doc, a, *info);
     }
     // Extension bufferViews (Draco) and every non-animation accessor reference; tinygltf's Draco
@@ -481,7 +521,9 @@ void checkReferences(const Document& doc) {
     forEachExtensionViewRef(j, checkIndex(views, "bufferView"));
     forEachNonAnimationAccessorRef(j, checkIndex(accessors, "accessor"));
     // Accessors that meshes, skins and instancing read must be ones the spec defines.
-    forEachNonAnimationAccessorRef(j, [&](const Json& v) { infoOf(required(j, "accessors")[v.get<std::size_t>()], name("accessor", v.get<std::size_t>())); });
+    forEachNonAnimationAccessorRef(j, [&](const Json& v) {
+        infoOf(required(j, "accessors")[v.get<std::size_t>()], name("accessor", v.get<std::size_t>()));
+    });
 }
 
 std::vector<float> readAccessor(const Document& doc, int accessorIndex, int* componentsOut) {
@@ -494,7 +536,8 @@ std::vector<float> readAccessor(const Document& doc, int accessorIndex, int* com
 }
 
 SamplerAccessors samplerAccessors(const Document& doc, int animation, int sampler) {
-    const Json& s = required(required(doc.json, "animations")[std::size_t(animation)], "samplers")[std::size_t(sampler)];
+    const Json& s =
+        required(required(doc.json, "animations")[std::size_t(animation)], "samplers")[std::size_t(sampler)];
     return {int(uintOr(s, "input", std::uint64_t(-1))), int(uintOr(s, "output", std::uint64_t(-1)))};
 }
 
@@ -516,7 +559,8 @@ std::shared_ptr<const std::vector<float>> TimesCache::find(std::size_t accessor)
     return it == byAccessor.end() ? nullptr : it->second;
 }
 
-Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const DecodeOptions& options, Repairs* repairs) {
+Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const DecodeOptions& options,
+                    Repairs* repairs) {
     return decodeChannel(doc, ai, ci, options, repairs, nullptr);
 }
 
@@ -548,23 +592,26 @@ std::optional<PointerValues> pointerValues(const Document& doc, Track& t, const 
     const Json* items = doc.json.contains(at) ? &doc.json[at] : nullptr;
     const std::size_t index = match->indices.at(0);
     if (!items || !items->is_array() || index >= items->size())
-        throw InputError(cw + ": pointer " + t.pointer + " names " + array.substr(array.rfind('/') + 1) + " " + std::to_string(index) +
-                         ", which the file does not have");
+        throw InputError(cw + ": pointer " + t.pointer + " names " + array.substr(array.rfind('/') + 1) + " " +
+                         std::to_string(index) + ", which the file does not have");
     t.rotation = match->target->kind == ValueKind::Quaternion;
     // A node rotation by pointer is measured and aligned as the node's rotation channel is.
     if (t.rotation && array == "/nodes") t.node = int(index);
     if (match->target->components == 0) {
         const Json* mesh = nullptr;
         if (array == "/meshes") mesh = &(*items)[index];
-        else if (const Json* m = member((*items)[index], "mesh"); m && m->is_number_unsigned() && m->get<std::size_t>() < arraySize(doc.json, "meshes"))
+        else if (const Json* m = member((*items)[index], "mesh");
+                 m && m->is_number_unsigned() && m->get<std::size_t>() < arraySize(doc.json, "meshes"))
             mesh = &required(doc.json, "meshes")[m->get<std::size_t>()];
         if (!mesh) throw InputError(cw + ": pointer " + t.pointer + " animates the weights of a node without a mesh");
         p.weightsPerKey = morphTargets(*mesh);
-        if (p.weightsPerKey == 0) throw InputError(cw + ": pointer " + t.pointer + " animates the weights of a mesh without morph targets");
+        if (p.weightsPerKey == 0)
+            throw InputError(cw + ": pointer " + t.pointer + " animates the weights of a mesh without morph targets");
     } else if (match->indices.size() > 1 && pattern.ends_with("/weights/{}")) {
         const Json* mesh = array == "/meshes" ? &(*items)[index] : nullptr;
         if (!mesh)
-            if (const Json* m = member((*items)[index], "mesh"); m && m->is_number_unsigned() && m->get<std::size_t>() < arraySize(doc.json, "meshes"))
+            if (const Json* m = member((*items)[index], "mesh");
+                m && m->is_number_unsigned() && m->get<std::size_t>() < arraySize(doc.json, "meshes"))
                 mesh = &required(doc.json, "meshes")[m->get<std::size_t>()];
         if (!mesh || match->indices[1] >= morphTargets(*mesh))
             throw InputError(cw + ": pointer " + t.pointer + " names a morph target weight the mesh does not have");
@@ -607,7 +654,8 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
     else if (interp == "CUBICSPLINE") t.interpolation = Interpolation::CubicSpline;
     else throw InputError(cw + " has unknown interpolation '" + interp + "'");
 
-    const std::size_t inIndex = std::size_t(required(s, "input").get<std::uint64_t>()), outIndex = std::size_t(required(s, "output").get<std::uint64_t>());
+    const std::size_t inIndex = std::size_t(required(s, "input").get<std::uint64_t>()),
+                      outIndex = std::size_t(required(s, "output").get<std::uint64_t>());
     const AccessorInfo in = infoOf(required(doc.json, "accessors")[inIndex], name("accessor", inIndex));
     const AccessorInfo out = infoOf(required(doc.json, "accessors")[outIndex], name("accessor", outIndex));
     checkAccessorKinds(t, in, out, cw);
@@ -619,12 +667,14 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
     if (pointed && pointed->weightsPerKey) {
         // a weights array by pointer: SCALAR, one element per morph target per key, as for core weights
         if (out.components != 1)
-            throw InputError(cw + ": pointer " + t.pointer + " is a weights array; its output accessor must be SCALAR, not " +
+            throw InputError(cw + ": pointer " + t.pointer +
+                             " is a weights array; its output accessor must be SCALAR, not " +
                              std::to_string(out.components) + "-component");
         const auto need = checkedMul(keys * perKey, pointed->weightsPerKey);
         if (!need || out.count != *need)
-            throw InputError(cw + ": output has " + std::to_string(out.count) + " elements for " + std::to_string(keys) + " keys of " +
-                             std::to_string(pointed->weightsPerKey) + " morph target weights" + (perKey == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
+            throw InputError(cw + ": output has " + std::to_string(out.count) + " elements for " +
+                             std::to_string(keys) + " keys of " + std::to_string(pointed->weightsPerKey) +
+                             " morph target weights" + (perKey == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
         t.components = int(pointed->weightsPerKey);
     } else if (pointed && pointed->target) {
         if (out.components != pointed->target->components)
@@ -633,21 +683,22 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
                              std::to_string(out.components) + "-component elements");
         t.components = out.components;
         if (out.count != keys * perKey)
-            throw InputError(cw + ": output has " + std::to_string(out.count) + " elements for " + std::to_string(keys) + " keys" +
-                             (perKey == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
+            throw InputError(cw + ": output has " + std::to_string(out.count) + " elements for " +
+                             std::to_string(keys) + " keys" + (perKey == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
     } else if (t.path == TargetPath::Weights) {
         // one SCALAR per morph target per element
         if (out.count == 0 || out.count % (keys * perKey) != 0)
             throw InputError(cw + ": output has " + std::to_string(out.count) + " elements, not a multiple of " +
                              std::to_string(keys * perKey) + " (keys" + (perKey == 3 ? " x 3" : "") + ")");
         const std::uint64_t targets = out.count / (keys * perKey);
-        if (targets > (1u << 16)) throw InputError(cw + ": " + std::to_string(targets) + " morph target weights per key");
+        if (targets > (1u << 16))
+            throw InputError(cw + ": " + std::to_string(targets) + " morph target weights per key");
         t.components = int(targets);
     } else {
         if (t.components == 0) t.components = out.components;
         if (out.count != keys * perKey)
-            throw InputError(cw + ": output has " + std::to_string(out.count) + " elements for " + std::to_string(keys) + " keys" +
-                             (perKey == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
+            throw InputError(cw + ": output has " + std::to_string(out.count) + " elements for " +
+                             std::to_string(keys) + " keys" + (perKey == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
     }
     bool timesPlain = false;
     if (timesCache) {
@@ -705,7 +756,9 @@ std::optional<StoredValues> storedValues(const Document& doc, std::size_t ai, st
     const Json& a = required(doc.json, "accessors")[outIndex];
     const AccessorInfo info = infoOf(a, where);
     const std::size_t keys = decoded.keyCount();
-    if (keys == 0 || info.count * std::uint64_t(info.components) != decoded.values.size() || decoded.values.size() % keys) return std::nullopt;
+    if (keys == 0 || info.count * std::uint64_t(info.components) != decoded.values.size() ||
+        decoded.values.size() % keys)
+        return std::nullopt;
     checkAccessor(doc, outIndex, info);
     const auto packed = packedFloats(doc, a, info, where);
     if (!packed) return std::nullopt;
@@ -744,7 +797,9 @@ std::optional<std::pair<float, float>> storedTimeEnds(const Document& doc, std::
     return std::make_pair(first, last);
 }
 
-bool endsPlain(float first, float last) { return std::isfinite(first) && std::isfinite(last) && first >= 0 && last >= first; }
+bool endsPlain(float first, float last) {
+    return std::isfinite(first) && std::isfinite(last) && first >= 0 && last >= first;
+}
 
 // A channel's times as stored: read whole (through the accessor's own checks, not the channel's).
 std::vector<float> storedTimes(const Document& doc, std::size_t ai, std::size_t ci) {
@@ -754,10 +809,13 @@ std::vector<float> storedTimes(const Document& doc, std::size_t ai, std::size_t 
 
 }  // namespace
 
-std::pair<double, double> channelTimeRange(const Document& doc, std::size_t ai, std::size_t ci, const DecodeOptions& options) {
+std::pair<double, double> channelTimeRange(const Document& doc, std::size_t ai, std::size_t ci,
+                                           const DecodeOptions& options) {
     // Tightly packed float times (the norm): the two ends read in place.
     if (const auto ends = storedTimeEnds(doc, ai, ci); ends && endsPlain(ends->first, ends->second)) {
-        const double shift = !options.repair ? 0.0 : options.timeShift ? *options.timeShift : clipTimes(doc, ai).shift();
+        const double shift = !options.repair     ? 0.0
+                             : options.timeShift ? *options.timeShift
+                                                 : clipTimes(doc, ai).shift();
         if (shift == 0) return {ends->first, ends->second};
         return {float(double(ends->first) + shift), float(double(ends->second) + shift)};
     }
@@ -804,9 +862,11 @@ std::string describeRepairs(const Repairs& r) {
     item(r.duplicateTimes, "keys with a repeated time dropped");
     item(r.invalidValues, "invalid values replaced");
     item(r.normalizedRotations, "rotation keys normalized");
-    item(r.droppedChannels, std::string(r.droppedChannels == 1 ? "channel" : "channels") + " dropped: " + std::to_string(r.nonFiniteTimes) +
-                                " key times not finite");
-    if (r.timeShift != 0) s += std::string(s.empty() ? "" : ", ") + "key times moved " + formatNumber(r.timeShift) + " s later so that the clip starts at 0";
+    item(r.droppedChannels, std::string(r.droppedChannels == 1 ? "channel" : "channels") +
+                                " dropped: " + std::to_string(r.nonFiniteTimes) + " key times not finite");
+    if (r.timeShift != 0)
+        s += std::string(s.empty() ? "" : ", ") + "key times moved " + formatNumber(r.timeShift) +
+             " s later so that the clip starts at 0";
     return s;
 }
 
@@ -816,7 +876,8 @@ std::vector<Clip> decodeAnimations(const Document& doc, const DecodeOptions& opt
         Clip clip;
         clip.sourceIndex = int(ai);
         clip.name = animationName(doc, ai);
-        for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) clip.tracks.push_back(decodeChannel(doc, ai, ci, options));
+        for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci)
+            clip.tracks.push_back(decodeChannel(doc, ai, ci, options));
         clips.push_back(std::move(clip));
     }
     return clips;

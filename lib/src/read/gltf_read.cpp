@@ -45,8 +45,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-
-std::uint32_t le32(const std::uint8_t* p) { return std::uint32_t(p[0]) | p[1] << 8 | p[2] << 16 | std::uint32_t(p[3]) << 24; }
+std::uint32_t le32(const std::uint8_t* p) {
+    return std::uint32_t(p[0]) | p[1] << 8 | p[2] << 16 | std::uint32_t(p[3]) << 24;
+}
 
 // The file's bytes: mapped, or for standard input read into memory. Pages of the mapping arrive as they
 // are touched (the JSON, meshes, images); the bulk of animation data is read with pread (Bytes::copy),
@@ -57,7 +58,7 @@ struct FileBytes {
     PageBuffer bytes;  // standard input
     void* mapped = nullptr;
     std::size_t mappedSize = 0;
-    int fd = -1;       // of the mapped file, for pread
+    int fd = -1;  // of the mapped file, for pread
     int watch = -1;
     const std::uint8_t* data = nullptr;
     std::size_t size = 0;
@@ -168,7 +169,8 @@ GlbChunks splitGlb(const FileBytes& f) {
 void checkTopLevel(const Json& j) {
     if (!j.is_object()) throw InputError("not a glTF file: the JSON is not an object");
     auto asset = j.find("asset");
-    if (asset == j.end() || !asset->is_object() || !asset->contains("version") || !required(*asset, "version").is_string())
+    if (asset == j.end() || !asset->is_object() || !asset->contains("version") ||
+        !required(*asset, "version").is_string())
         throw InputError("not a glTF file: no asset.version");
     std::string version = required(*asset, "version");
     if (version.rfind("2.", 0) != 0) throw InputError("unsupported glTF version " + version + " (need 2.x)");
@@ -179,7 +181,8 @@ void checkTopLevel(const Json& j) {
 // unavailable, which is only an error once a bufferView in it is read. Missing files and short
 // buffers are reported here in plain words; with `problems` (inspect) listed there instead, each such
 // buffer left without bytes.
-void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, const GlbChunks* glb, std::vector<Problem>* problems) {
+void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, const GlbChunks* glb,
+                 std::vector<Problem>* problems) {
     const Json& j = doc.json;
     auto it = j.find("buffers");
     if (it == j.end()) return;
@@ -197,9 +200,10 @@ void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, co
                     return;
                 }
                 if (glb->binSize < len)
-                    throw InputError("GLB BIN chunk (" + std::to_string(glb->binSize) + " bytes) is shorter than " + where +
-                                     ".byteLength " + std::to_string(len));
-                doc.buffers.emplace_back(file, glb->bin, std::size_t(len), file->fd, std::uint64_t(glb->bin - file->data));
+                    throw InputError("GLB BIN chunk (" + std::to_string(glb->binSize) + " bytes) is shorter than " +
+                                     where + ".byteLength " + std::to_string(len));
+                doc.buffers.emplace_back(file, glb->bin, std::size_t(len), file->fd,
+                                         std::uint64_t(glb->bin - file->data));
                 return;
             }
             std::string uri = required(b, "uri");
@@ -208,16 +212,18 @@ void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, co
                 // percent-encoding to at most one byte per character.
                 const std::size_t comma = uri.find(',');
                 const std::uint64_t payload = comma == std::string::npos ? 0 : uri.size() - comma - 1;
-                const bool base64 = comma != std::string::npos && comma >= 7 && uri.compare(comma - 7, 7, ";base64") == 0;
+                const bool base64 =
+                    comma != std::string::npos && comma >= 7 && uri.compare(comma - 7, 7, ";base64") == 0;
                 const std::uint64_t decoded = base64 ? payload / 4 * 3 : payload;
                 if (decoded > doc.roots->maxBytes())
-                    throw InputError(where + " data: URI decodes to about " + std::to_string(decoded) + " bytes, more than the " +
-                                     std::to_string(doc.roots->maxBytes()) + " bytes a resource may have (`read.maxResourceBytes`)");
+                    throw InputError(where + " data: URI decodes to about " + std::to_string(decoded) +
+                                     " bytes, more than the " + std::to_string(doc.roots->maxBytes()) +
+                                     " bytes a resource may have (`read.maxResourceBytes`)");
                 std::vector<std::uint8_t> bytes;
                 if (!decodeDataUri(uri, &bytes)) throw InputError(where + " has a malformed data: URI");
                 if (bytes.size() < len)
-                    throw InputError(where + " data: URI holds " + std::to_string(bytes.size()) + " bytes, fewer than its byteLength " +
-                                     std::to_string(len));
+                    throw InputError(where + " data: URI holds " + std::to_string(bytes.size()) +
+                                     " bytes, fewer than its byteLength " + std::to_string(len));
                 bytes.resize(std::size_t(len));
                 doc.buffers.emplace_back(std::move(bytes));
                 return;
@@ -276,7 +282,8 @@ void checkDracoPrimitives(const Document& doc) {
             const Json* exts = member(prim, "extensions");
             const Json* ext = exts ? member(*exts, "KHR_draco_mesh_compression") : nullptr;
             if (!ext) continue;
-            const std::string where = "mesh " + std::to_string(m) + " primitive " + std::to_string(p) + " KHR_draco_mesh_compression";
+            const std::string where =
+                "mesh " + std::to_string(m) + " primitive " + std::to_string(p) + " KHR_draco_mesh_compression";
             const std::size_t view = required(*ext, "bufferView").get<std::size_t>();
             if (!viewReadable(doc, view)) continue;  // only an error where something reads it (skin.cpp)
             const auto [data, length] = bufferViewBytes(doc, view);
@@ -284,27 +291,34 @@ void checkDracoPrimitives(const Document& doc) {
             input.Init(reinterpret_cast<const char*>(data), length);
             draco::Decoder decoder;
             auto decoded = decoder.DecodeMeshFromBuffer(&input);
-            if (!decoded.ok()) throw InputError(where + ": cannot decode the compressed mesh: " + decoded.status().error_msg_string());
+            if (!decoded.ok())
+                throw InputError(where + ": cannot decode the compressed mesh: " + decoded.status().error_msg_string());
             const auto& dmesh = decoded.value();
             for (auto& [name, id] : required(*ext, "attributes").items()) {
                 if (!required(prim, "attributes").contains(name))
                     throw InputError(where + " compresses attribute " + name + ", which the primitive does not have");
-                const draco::PointAttribute* a = id.get<std::uint64_t>() <= 0x7fffffffu ? dmesh->GetAttributeByUniqueId(id.get<std::uint32_t>()) : nullptr;
+                const draco::PointAttribute* a = id.get<std::uint64_t>() <= 0x7fffffffu
+                                                     ? dmesh->GetAttributeByUniqueId(id.get<std::uint32_t>())
+                                                     : nullptr;
                 if (!a)
                     throw InputError(where + " attribute " + name + " refers to Draco attribute " + id.dump() +
                                      ", which the compressed mesh does not have");
-                const Json& acc = required(j, "accessors")[required(required(prim, "attributes"), name).get<std::size_t>()];
+                const Json& acc =
+                    required(j, "accessors")[required(required(prim, "attributes"), name).get<std::size_t>()];
                 const int components = typeComponents(required(acc, "type").get<std::string>());
                 if (components < 1 || components > 4 || a->num_components() != components)
                     throw InputError(where + " attribute " + name + " has " + std::to_string(a->num_components()) +
-                                     " components in the compressed mesh, its accessor is " + required(acc, "type").get<std::string>());
+                                     " components in the compressed mesh, its accessor is " +
+                                     required(acc, "type").get<std::string>());
             }
             if (const Json* indices = member(prim, "indices")) {
-                const int type = required(required(j, "accessors")[indices->get<std::size_t>()], "componentType").get<int>();
+                const int type =
+                    required(required(j, "accessors")[indices->get<std::size_t>()], "componentType").get<int>();
                 if (type != 5121 && type != 5123 && type != 5125)
                     throw InputError(where + ": the indices accessor has componentType " + std::to_string(type) +
                                      ", not UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
-                if (dmesh->num_faces() == 0) throw InputError(where + ": the compressed mesh has no faces for its indices");
+                if (dmesh->num_faces() == 0)
+                    throw InputError(where + ": the compressed mesh has no faces for its indices");
             }
         }
     }
@@ -354,7 +368,8 @@ void checkWithTinygltf(const Document& doc) {
             const Json* dracoExt = ext ? member(*ext, "KHR_draco_mesh_compression") : nullptr;
             if (!dracoExt) return;
             const bool readable = !unreadable[required(*dracoExt, "bufferView").get<std::size_t>()];
-            forEachValue(member(prim, "attributes"), [&](const Json& ref) { (readable ? draco : lost)[ref.get<std::size_t>()] = true; });
+            forEachValue(member(prim, "attributes"),
+                         [&](const Json& ref) { (readable ? draco : lost)[ref.get<std::size_t>()] = true; });
             if (const Json* i = member(prim, "indices")) (readable ? draco : lost)[i->get<std::size_t>()] = true;
             if (!readable) ext->erase("KHR_draco_mesh_compression");
         });
@@ -363,7 +378,8 @@ void checkWithTinygltf(const Document& doc) {
     j["bufferViews"].push_back(standInView);
     for (std::size_t a = 0; a < used.size(); ++a) {
         Json& acc = j["accessors"][a];
-        if (lost[a]) acc = Json{{"componentType", 5126}, {"count", 1}, {"type", acc["type"]}, {"bufferView", standInIndex}};
+        if (lost[a])
+            acc = Json{{"componentType", 5126}, {"count", 1}, {"type", acc["type"]}, {"bufferView", standInIndex}};
         else if (!used[a]) acc = Json{{"componentType", 5126}, {"count", 1}, {"type", "SCALAR"}};
         else if (!acc.contains("bufferView") && !draco[a]) acc["bufferView"] = standInIndex, acc.erase("byteOffset");
     }
@@ -388,7 +404,8 @@ void checkWithTinygltf(const Document& doc) {
 }
 
 // The JSON of a GLB or .gltf, and where a GLB's chunks lie.
-Document parseDocument(const fs::path& path, const FileBytes& file, const ReadBoundary& boundary, GlbChunks* chunks, bool* glb) {
+Document parseDocument(const fs::path& path, const FileBytes& file, const ReadBoundary& boundary, GlbChunks* chunks,
+                       bool* glb) {
     Document doc;
     doc.roots = std::make_shared<const ReadRoots>(path == "-" ? fs::path(".") : path.parent_path(), boundary);
     doc.baseDir = doc.roots->base();
@@ -408,14 +425,16 @@ Document parseDocument(const fs::path& path, const FileBytes& file, const ReadBo
     return doc;
 }
 
-
 // The hierarchy every command plays: one check, at load, before any command has written anything.
 void checkNodeHierarchy(const Json& j, std::vector<Problem>* problems) {
     const std::optional<HierarchyProblem> p = nodeHierarchyProblem(j);
     if (!p) return;
     if (!problems)
-        throw InputError(p->message + ", which glTF forbids; the file's node hierarchy must be fixed where it was made (which link to drop is not gltf-retime's to guess)");
-    problems->push_back({"error", p->code, p->pointer, p->message + ", which glTF forbids (every other command refuses the file)", ""});
+        throw InputError(p->message +
+                         ", which glTF forbids; the file's node hierarchy must be fixed where it was made (which link "
+                         "to drop is not gltf-retime's to guess)");
+    problems->push_back(
+        {"error", p->code, p->pointer, p->message + ", which glTF forbids (every other command refuses the file)", ""});
 }
 
 Document loadDocument(const fs::path& path, const ReadBoundary& boundary, std::vector<Problem>* problems = nullptr,
@@ -436,7 +455,8 @@ Document loadDocument(const fs::path& path, const ReadBoundary& boundary, std::v
             checkStructure(doc.json);
         } catch (const InputError& e) {
             const std::string message = e.what();  // "/animations/0/channels/1/target/node: expected an index, ..."
-            problems->push_back({"error", "GLTF_STRUCTURE", message.starts_with("/") ? message.substr(0, message.find(": ")) : "", message, ""});
+            problems->push_back({"error", "GLTF_STRUCTURE",
+                                 message.starts_with("/") ? message.substr(0, message.find(": ")) : "", message, ""});
             doc.json = Json{{"asset", doc.json["asset"]}};
             return doc;
         }
@@ -490,10 +510,12 @@ struct Bytes::Pieces {
     mutable std::vector<std::uint8_t> whole;
 };
 
-Bytes::Bytes(std::shared_ptr<const void> owner, std::vector<Piece> pieces, std::size_t size) : owner_(std::move(owner)), size_(size) {
+Bytes::Bytes(std::shared_ptr<const void> owner, std::vector<Piece> pieces, std::size_t size)
+    : owner_(std::move(owner)), size_(size) {
     std::size_t end = 0;
     for (const Piece& p : pieces) {
-        if (p.offset < end || p.size > size || p.offset > size - p.size) throw std::logic_error("Bytes: pieces overlap or lie outside");
+        if (p.offset < end || p.size > size || p.offset > size - p.size)
+            throw std::logic_error("Bytes: pieces overlap or lie outside");
         end = p.offset + p.size;
     }
     auto held = std::make_shared<Pieces>();
@@ -515,7 +537,8 @@ std::vector<Bytes::Run> Bytes::runs(std::size_t offset, std::size_t length) cons
     if (!pieces_) return {Run{0, data_ + offset, length}};
     std::vector<Run> out;
     const std::vector<Piece>& list = pieces_->list;
-    auto it = std::upper_bound(list.begin(), list.end(), offset, [](std::size_t o, const Piece& p) { return o < p.offset + p.size; });
+    auto it = std::upper_bound(list.begin(), list.end(), offset,
+                               [](std::size_t o, const Piece& p) { return o < p.offset + p.size; });
     for (; it != list.end() && it->offset < offset + length; ++it) {
         const std::size_t from = std::max(offset, it->offset), to = std::min(offset + length, it->offset + it->size);
         if (from < to) out.push_back(Run{from - offset, it->data + (from - it->offset), to - from});
@@ -535,7 +558,9 @@ void Bytes::copy(std::size_t offset, std::size_t length, void* to, bool alwaysPr
         const ssize_t n = ::pread(file_, out + done, length - done, off_t(fileOffset_ + offset + done));
         if (n < 0 && errno == EINTR) continue;
         if (n < 0) throw InputError(std::string("cannot read: ") + std::strerror(errno));
-        if (n == 0) throw InputError("input changed while being read (it ended before byte " + std::to_string(fileOffset_ + offset + length) + ")");
+        if (n == 0)
+            throw InputError("input changed while being read (it ended before byte " +
+                             std::to_string(fileOffset_ + offset + length) + ")");
         done += std::size_t(n);
     }
 }
@@ -546,8 +571,7 @@ std::vector<fs::path> referencedFiles(const Document& doc) {
         if (isRemoteUri(r.uri)) continue;
         try {
             files.push_back(doc.roots->target(r.uri));
-        } catch (const InputError&) {
-        }
+        } catch (const InputError&) {}
     }
     return files;
 }
@@ -558,7 +582,8 @@ Document readDocument(const fs::path& path, const ReadBoundary& boundary, std::v
 
 Document readDocument(std::span<const std::byte> bytes, const ReadBoundary& boundary) {
     // Read as standard input is: "-" names the source, and relative URIs resolve from the current folder.
-    return reportingFile("-", [&] { return loadDocument("-", boundary, nullptr, memoryBytes(bytes)); }, "<memory>");
+    return reportingFile(
+        "-", [&] { return loadDocument("-", boundary, nullptr, memoryBytes(bytes)); }, "<memory>");
 }
 
 Document readDocumentJson(const fs::path& path, const ReadBoundary& boundary) {

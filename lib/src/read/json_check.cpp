@@ -14,7 +14,8 @@ std::size_t arraySize(const Json& root, const char* key) {
 }
 
 const Json& required(const Json& object, const std::string& key) {
-    if (!object.is_object()) throw InputError("malformed glTF: expected an object holding \"" + key + "\", got " + jsonTypeName(object));
+    if (!object.is_object())
+        throw InputError("malformed glTF: expected an object holding \"" + key + "\", got " + jsonTypeName(object));
     auto it = object.find(key);
     if (it == object.end()) throw InputError("malformed glTF: the member \"" + key + "\" is missing");
     return *it;
@@ -41,7 +42,6 @@ namespace {
 [[noreturn]] void wrongType(const std::string& path, const char* expected, const Json& got) {
     fail(path, std::string("expected ") + expected + ", got " + jsonTypeName(got));
 }
-
 
 // A number the spec wants as an integer may be written with a fraction part of zero ("byteLength":
 // 4.0; the validator accepts it). Such a value becomes the integer it is, in place, so every later
@@ -97,8 +97,8 @@ struct Checker {
         if (!v.is_number_unsigned()) wrongType(path, "an index (a non-negative integer)", v);
         const std::size_t limit = arraySize(root, target);
         if (v.get<std::uint64_t>() >= limit)
-            fail(path, std::string("refers to ") + target + "[" + v.dump() + "], but the file has " +
-                           std::to_string(limit));
+            fail(path,
+                 std::string("refers to ") + target + "[" + v.dump() + "], but the file has " + std::to_string(limit));
     }
 
     void index(const Json& obj, const char* key, const std::string& path, const char* target, bool required = false) {
@@ -132,13 +132,15 @@ struct Checker {
         if (!v) return;
         const std::string p = path + "/" + key;
         if (!v->is_array()) wrongType(p, "an array of numbers", *v);
-        if (size && v->size() != size) fail(p, "expected " + std::to_string(size) + " numbers, got " + std::to_string(v->size()));
+        if (size && v->size() != size)
+            fail(p, "expected " + std::to_string(size) + " numbers, got " + std::to_string(v->size()));
         for (std::size_t i = 0; i < v->size(); ++i)
             if (!(*v)[i].is_number()) wrongType(p + "/" + std::to_string(i), "a number", (*v)[i]);
     }
 
     // An object whose values are all indices into `target` (mesh attributes, morph targets).
-    void indexMap(const Json& obj, const char* key, const std::string& path, const char* target, bool required = false) {
+    void indexMap(const Json& obj, const char* key, const std::string& path, const char* target,
+                  bool required = false) {
         const Json* m = find(obj, key);
         if (!m) {
             if (required) fail(path, std::string("has no ") + key);
@@ -151,8 +153,12 @@ struct Checker {
 
     void run() {
         object(root, "");
-        array(root, "extensionsUsed", "", [&](const Json& e, const std::string& p) { if (!e.is_string()) wrongType(p, "a string", e); });
-        array(root, "extensionsRequired", "", [&](const Json& e, const std::string& p) { if (!e.is_string()) wrongType(p, "a string", e); });
+        array(root, "extensionsUsed", "", [&](const Json& e, const std::string& p) {
+            if (!e.is_string()) wrongType(p, "a string", e);
+        });
+        array(root, "extensionsRequired", "", [&](const Json& e, const std::string& p) {
+            if (!e.is_string()) wrongType(p, "a string", e);
+        });
         array(root, "buffers", "", [&](const Json& b, const std::string& p) {
             object(b, p);
             string(b, "uri", p);
@@ -219,27 +225,31 @@ struct Checker {
         array(root, "meshes", "", [&](const Json& m, const std::string& p) {
             object(m, p);
             numbers(m, "weights", p);
-            array(m, "primitives", p, [&](const Json& prim, const std::string& pp) {
-                object(prim, pp);
-                indexMap(prim, "attributes", pp, "accessors", true);
-                index(prim, "indices", pp, "accessors");
-                array(prim, "targets", pp, [&](const Json& t, const std::string& tp) {
-                    object(t, tp);
-                    for (auto& [k, v] : t.items()) indexValue(v, tp + "/" + k, "accessors");
-                });
-                objectMember(prim, "extensions", pp);
-                if (const Json* ext = find(prim, "extensions"))
-                    if (const Json* draco = find(*ext, "KHR_draco_mesh_compression")) {
-                        const std::string dp = pp + "/extensions/KHR_draco_mesh_compression";
-                        object(*draco, dp);
-                        index(*draco, "bufferView", dp, "bufferViews", true);
-                        const Json* ids = find(*draco, "attributes");
-                        if (!ids) fail(dp, "has no attributes");
-                        object(*ids, dp + "/attributes");
-                        for (auto& [k, v] : ids->items())
-                            if (integral(const_cast<Json&>(v)); !v.is_number_unsigned()) wrongType(dp + "/attributes/" + k, "a Draco attribute id", v);
-                    }
-            }, true);
+            array(
+                m, "primitives", p,
+                [&](const Json& prim, const std::string& pp) {
+                    object(prim, pp);
+                    indexMap(prim, "attributes", pp, "accessors", true);
+                    index(prim, "indices", pp, "accessors");
+                    array(prim, "targets", pp, [&](const Json& t, const std::string& tp) {
+                        object(t, tp);
+                        for (auto& [k, v] : t.items()) indexValue(v, tp + "/" + k, "accessors");
+                    });
+                    objectMember(prim, "extensions", pp);
+                    if (const Json* ext = find(prim, "extensions"))
+                        if (const Json* draco = find(*ext, "KHR_draco_mesh_compression")) {
+                            const std::string dp = pp + "/extensions/KHR_draco_mesh_compression";
+                            object(*draco, dp);
+                            index(*draco, "bufferView", dp, "bufferViews", true);
+                            const Json* ids = find(*draco, "attributes");
+                            if (!ids) fail(dp, "has no attributes");
+                            object(*ids, dp + "/attributes");
+                            for (auto& [k, v] : ids->items())
+                                if (integral(const_cast<Json&>(v)); !v.is_number_unsigned())
+                                    wrongType(dp + "/attributes/" + k, "a Draco attribute id", v);
+                        }
+                },
+                true);
         });
         array(root, "nodes", "", [&](const Json& n, const std::string& p) {
             object(n, p);
@@ -289,7 +299,8 @@ struct Checker {
             integral(*s);
             if (!s->is_number_unsigned()) wrongType(cp + "/sampler", "an index (a non-negative integer)", *s);
             if (s->get<std::uint64_t>() >= samplers)
-                fail(cp + "/sampler", "refers to sampler " + s->dump() + ", but the animation has " + std::to_string(samplers));
+                fail(cp + "/sampler",
+                     "refers to sampler " + s->dump() + ", but the animation has " + std::to_string(samplers));
             const Json* t = find(c, "target");
             if (!t) fail(cp, "has no target");
             const std::string tp = cp + "/target";

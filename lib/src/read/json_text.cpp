@@ -43,8 +43,8 @@ std::string fromInternal(const std::string& s) {
     std::string out;
     for (std::size_t i = 0; i < s.size();) {
         const auto u = [&](std::size_t k) { return static_cast<unsigned char>(s[k]); };
-        if (i + 6 <= s.size() && u(i) == 0xEF && u(i + 1) == 0xB7 && u(i + 2) >= 0x98 && u(i + 2) <= 0x9F && u(i + 3) == 0xEF &&
-            u(i + 4) == 0xB7 && u(i + 5) >= 0xA0 && u(i + 5) <= 0xAF) {
+        if (i + 6 <= s.size() && u(i) == 0xEF && u(i + 1) == 0xB7 && u(i + 2) >= 0x98 && u(i + 2) <= 0x9F &&
+            u(i + 3) == 0xEF && u(i + 4) == 0xB7 && u(i + 5) >= 0xA0 && u(i + 5) <= 0xAF) {
             out += char((u(i + 2) - 0x90) << 4 | (u(i + 5) - 0xA0));
             i += 6;
         } else {
@@ -89,8 +89,8 @@ std::string dumpJson(const Json& j, int indent) {
     std::string out;
     for (std::size_t i = 0; i < text.size();) {
         const auto u = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
-        if (i + 6 <= text.size() && u(i) == 0xEF && u(i + 1) == 0xB7 && u(i + 2) >= 0x98 && u(i + 2) <= 0x9F && u(i + 3) == 0xEF &&
-            u(i + 4) == 0xB7 && u(i + 5) >= 0xA0 && u(i + 5) <= 0xAF) {
+        if (i + 6 <= text.size() && u(i) == 0xEF && u(i + 1) == 0xB7 && u(i + 2) >= 0x98 && u(i + 2) <= 0x9F &&
+            u(i + 3) == 0xEF && u(i + 4) == 0xB7 && u(i + 5) >= 0xA0 && u(i + 5) <= 0xAF) {
             out += "\\udc";
             out += hex[u(i + 2) - 0x90];
             out += hex[u(i + 5) - 0xA0];
@@ -120,7 +120,8 @@ Json parseJsonText(const std::string& text) {
         } else if (c == '\\' && i + 1 < text.size()) {
             auto lowerAt = [&](std::size_t k) { return char(std::tolower(static_cast<unsigned char>(text[k]))); };
             if (i + 5 < text.size() && text[i + 1] == 'u' && lowerAt(i + 2) == 'd' && lowerAt(i + 3) == 'c' &&
-                std::string("89abcdef").find(lowerAt(i + 4)) != std::string::npos && std::isxdigit(static_cast<unsigned char>(text[i + 5]))) {
+                std::string("89abcdef").find(lowerAt(i + 4)) != std::string::npos &&
+                std::isxdigit(static_cast<unsigned char>(text[i + 5]))) {
                 pre += "\\ufdd";
                 pre += lowerAt(i + 4);
                 pre += "\\ufde";

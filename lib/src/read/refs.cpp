@@ -21,15 +21,19 @@ AnimationOnly animationOnly(const Json& j, const std::set<std::size_t>& animatio
     forEachNonAnimationAccessorRef(j, mark(usedElsewhere));
     if (j.contains("animations"))
         for (std::size_t a = 0; a < required(j, "animations").size(); ++a)
-            forEachSamplerAccessorRef(required(j, "animations")[a], mark(animations.count(a) ? usedByThem : usedElsewhere));
+            forEachSamplerAccessorRef(required(j, "animations")[a],
+                                      mark(animations.count(a) ? usedByThem : usedElsewhere));
     AnimationOnly r;
     r.accessors.resize(accessorCount);
-    for (std::size_t i = 0; i < accessorCount; ++i) r.accessors[i] = usedByThem[i] && !usedElsewhere[i] && !keep.count(i);
+    for (std::size_t i = 0; i < accessorCount; ++i)
+        r.accessors[i] = usedByThem[i] && !usedElsewhere[i] && !keep.count(i);
 
     // bufferViews that only those accessors read (views unused to begin with are not theirs).
     std::vector<bool> viewUsedByThem(viewCount, false), viewUsedElsewhere(viewCount, false);
     std::size_t ai = 0;
-    forEachIn(j, "accessors", [&](const Json& a) { forEachViewOfAccessor(a, mark(r.accessors[ai++] ? viewUsedByThem : viewUsedElsewhere)); });
+    forEachIn(j, "accessors", [&](const Json& a) {
+        forEachViewOfAccessor(a, mark(r.accessors[ai++] ? viewUsedByThem : viewUsedElsewhere));
+    });
     forEachIn(j, "images", [&](const Json& img) {
         if (const Json* v = member(img, "bufferView")) mark(viewUsedElsewhere)(*v);
     });
@@ -44,7 +48,9 @@ namespace {
 std::string nodeLabel(const Json& doc, std::size_t i) {
     const Json& node = required(doc, "nodes")[i];
     const Json* name = member(node, "name");
-    return "node " + std::to_string(i) + (name && name->is_string() && !name->get<std::string>().empty() ? " '" + name->get<std::string>() + "'" : "");
+    return "node " + std::to_string(i) +
+           (name && name->is_string() && !name->get<std::string>().empty() ? " '" + name->get<std::string>() + "'"
+                                                                           : "");
 }
 
 // The children each node lists (checkStructure has made them indices of existing nodes).
@@ -53,7 +59,8 @@ std::vector<std::vector<std::size_t>> childLists(const Json& doc) {
     std::vector<std::vector<std::size_t>> children(n);
     for (std::size_t i = 0; i < n; ++i)
         forEachIn(required(doc, "nodes")[i], "children", [&](const Json& c) {
-            if (c.is_number_unsigned() && c.get<std::uint64_t>() < n) children[i].push_back(std::size_t(c.get<std::uint64_t>()));
+            if (c.is_number_unsigned() && c.get<std::uint64_t>() < n)
+                children[i].push_back(std::size_t(c.get<std::uint64_t>()));
         });
     return children;
 }
@@ -79,15 +86,16 @@ Parents parentsOf(const Json& doc, const std::vector<std::vector<std::size_t>>& 
             p.override = HierarchyProblem{"NODE_PARENT_OVERRIDE", "/nodes/" + std::to_string(i) + "/children",
                                           std::size_t(p.of[c]) == i
                                               ? nodeLabel(doc, i) + " lists " + child + " twice among its children"
-                                              : child + " is a child of both " + nodeLabel(doc, std::size_t(p.of[c])) + " and " + nodeLabel(doc, i) +
-                                                    " (a node has one parent at most)"};
+                                              : child + " is a child of both " + nodeLabel(doc, std::size_t(p.of[c])) +
+                                                    " and " + nodeLabel(doc, i) + " (a node has one parent at most)"};
         }
     return p;
 }
 
 // The nodes a walk down from the roots (nodes without a parent) reaches; those it does not sit on a
 // cycle or under one.
-std::vector<bool> reachedFromRoots(const std::vector<int>& parent, const std::vector<std::vector<std::size_t>>& children) {
+std::vector<bool> reachedFromRoots(const std::vector<int>& parent,
+                                   const std::vector<std::vector<std::size_t>>& children) {
     std::vector<bool> reached(parent.size(), false);
     std::vector<std::size_t> todo;
     for (std::size_t i = 0; i < parent.size(); ++i)
@@ -104,8 +112,11 @@ std::vector<bool> reachedFromRoots(const std::vector<int>& parent, const std::ve
 // The cycle above node `from` (every node not reached from a root has one above it or is on one): its
 // nodes in parent-to-child order, starting at the lowest-numbered. A node that is its own child is a
 // cycle of one.
-std::vector<std::size_t> cycleAbove(std::size_t from, const std::vector<int>& parent, const std::vector<std::vector<std::size_t>>& children) {
-    auto ownChild = [&](std::size_t i) { return std::find(children[i].begin(), children[i].end(), i) != children[i].end(); };
+std::vector<std::size_t> cycleAbove(std::size_t from, const std::vector<int>& parent,
+                                    const std::vector<std::vector<std::size_t>>& children) {
+    auto ownChild = [&](std::size_t i) {
+        return std::find(children[i].begin(), children[i].end(), i) != children[i].end();
+    };
     std::vector<std::size_t> path;
     std::vector<int> seenAt(parent.size(), -1);
     std::size_t at = from;
@@ -129,7 +140,8 @@ std::optional<HierarchyProblem> nodeHierarchyProblem(const Json& doc) {
     for (std::size_t i = 0; i < children.size(); ++i)
         if (std::find(children[i].begin(), children[i].end(), i) != children[i].end())
             return HierarchyProblem{"NODE_LOOP", "/nodes/" + std::to_string(i) + "/children",
-                                    "the node hierarchy has a cycle (" + nodeLabel(doc, i) + " -> " + nodeLabel(doc, i) + ": the node is its own child)"};
+                                    "the node hierarchy has a cycle (" + nodeLabel(doc, i) + " -> " +
+                                        nodeLabel(doc, i) + ": the node is its own child)"};
     if (parents.override) return parents.override;
     const std::vector<bool> reached = reachedFromRoots(parents.of, children);
     const auto unreached = std::find(reached.begin(), reached.end(), false);
@@ -141,7 +153,8 @@ std::optional<HierarchyProblem> nodeHierarchyProblem(const Json& doc) {
     for (std::size_t k = 0; k < cycle.size() && k < kNamed; ++k) path += nodeLabel(doc, cycle[k]) + " -> ";
     if (cycle.size() > kNamed) path += "... (" + std::to_string(cycle.size()) + " nodes) -> ";
     path += nodeLabel(doc, cycle.front());
-    return HierarchyProblem{"NODE_LOOP", "/nodes/" + std::to_string(cycle.front()) + "/children", "the node hierarchy has a cycle (" + path + ")"};
+    return HierarchyProblem{"NODE_LOOP", "/nodes/" + std::to_string(cycle.front()) + "/children",
+                            "the node hierarchy has a cycle (" + path + ")"};
 }
 
 std::vector<int> firstParents(const Json& doc) {

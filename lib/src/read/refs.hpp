@@ -113,7 +113,8 @@ struct AnimationOnly {
     std::vector<bool> accessors, views;
 };
 // `keep` lists accessors that stay although those animations read them (channels written back as stored).
-AnimationOnly animationOnly(const Json& doc, const std::set<std::size_t>& animations, const std::set<std::size_t>& keep = {});
+AnimationOnly animationOnly(const Json& doc, const std::set<std::size_t>& animations,
+                            const std::set<std::size_t>& keep = {});
 
 // What is wrong with the node hierarchy, when glTF forbids it: a node listed as a child of two nodes (or
 // twice by one), or a cycle of children. The one check every command makes at load (gltf_read.cpp), and

@@ -25,8 +25,8 @@ struct TimesCache {
 };
 
 // decodeChannel with the times of shared sampler inputs read once (`times`, shared by threads).
-Track decodeChannel(const Document& doc, std::size_t animation, std::size_t channel, const DecodeOptions& options, Repairs* repairs,
-                    TimesCache* times);
+Track decodeChannel(const Document& doc, std::size_t animation, std::size_t channel, const DecodeOptions& options,
+                    Repairs* repairs, TimesCache* times);
 
 // Where a channel's values lie when they are stored as tightly packed FLOATs (no sparse part, no stride
 // between elements), so that a pass that cannot hold every decoded channel reads a window of keys again:
@@ -41,7 +41,8 @@ struct StoredValues {
 };
 // Nothing for other storage, or when `decoded` (the channel as decodeChannel gave it) is not the stored
 // keys one for one (decoding dropped repeated times).
-std::optional<StoredValues> storedValues(const Document& doc, std::size_t animation, std::size_t channel, const Track& decoded);
+std::optional<StoredValues> storedValues(const Document& doc, std::size_t animation, std::size_t channel,
+                                         const Track& decoded);
 
 // A channel played from the file a window of keys at a time instead of held decoded (a long clip's
 // sources are as large as the file): what it animates (a Track without keys), its key times (shared by

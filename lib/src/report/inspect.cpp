@@ -20,9 +20,9 @@ namespace {
 // Frame rates a key grid is commonly on, coarsest first (NTSC ones as exact ratios).
 const std::vector<FrameRate>& commonRates() {
     static const std::vector<FrameRate> rates = {
-        {1, 1},   {2, 1},   {4, 1},   {5, 1},          {6, 1},   {8, 1},   {10, 1},         {12, 1},  {15, 1},
-        {16, 1},  {20, 1},  {24000, 1001}, {24, 1},    {25, 1},  {30000, 1001}, {30, 1},  {48, 1},  {50, 1},
-        {60000, 1001}, {60, 1}, {72, 1}, {90, 1},      {96, 1},  {100, 1}, {120000, 1001}, {120, 1}, {144, 1}, {240, 1}};
+        {1, 1},  {2, 1},        {4, 1},  {5, 1},   {6, 1},         {8, 1},   {10, 1},  {12, 1}, {15, 1},       {16, 1},
+        {20, 1}, {24000, 1001}, {24, 1}, {25, 1},  {30000, 1001},  {30, 1},  {48, 1},  {50, 1}, {60000, 1001}, {60, 1},
+        {72, 1}, {90, 1},       {96, 1}, {100, 1}, {120000, 1001}, {120, 1}, {144, 1}, {240, 1}};
     return rates;
 }
 
@@ -99,7 +99,8 @@ std::string describeRate(const RateEstimate& r) {
     s += " fps, ";
     if (r.endsOffGrid == 1 && r.lastKeyOffGrid) return s + "last key at the clip's end";
     if (r.endsOffGrid == 1 && r.firstKeyOffGrid) return s + "first key at the clip's start";
-    if (r.endsOffGrid == 2 && r.firstKeyOffGrid && r.lastKeyOffGrid) return s + "first and last keys at the clip's ends";
+    if (r.endsOffGrid == 2 && r.firstKeyOffGrid && r.lastKeyOffGrid)
+        return s + "first and last keys at the clip's ends";
     return s + std::to_string(r.endsOffGrid) + " channel ends off the grid";
 }
 
@@ -114,7 +115,9 @@ void measureRotationKeys(const Track& t, const InspectOptions& options, ChannelF
         if (std::abs(std::abs(middle) - 90.0) <= options.gimbalThresholdDegrees) ++c.gimbal;
         if (k == 0) continue;
         const double dt = double(t.times[k]) - double(t.times[k - 1]);
-        if (dt > 0) c.peakDegreesPerSecond = std::max(c.peakDegreesPerSecond, angleBetween(fromXYZW(t.value(k - 1)), q) * 180.0 / M_PI / dt);
+        if (dt > 0)
+            c.peakDegreesPerSecond =
+                std::max(c.peakDegreesPerSecond, angleBetween(fromXYZW(t.value(k - 1)), q) * 180.0 / M_PI / dt);
     }
 }
 
@@ -125,13 +128,15 @@ bool readsStridedView(const Document& doc, std::size_t ai, const Track& t) {
     const SamplerAccessors sa = samplerAccessors(doc, int(ai), t.sourceSampler);
     for (int acc : {sa.input, sa.output}) {
         const Json& accessor = required(j, "accessors")[std::size_t(acc)];
-        if (accessor.contains("bufferView") && required(j, "bufferViews")[required(accessor, "bufferView").get<std::size_t>()].contains("byteStride")) return true;
+        if (accessor.contains("bufferView") &&
+            required(j, "bufferViews")[required(accessor, "bufferView").get<std::size_t>()].contains("byteStride"))
+            return true;
     }
     return false;
 }
 
-ChannelFacts channelFacts(const Document& doc, std::size_t ai, std::size_t ci, const Track& t, const Repairs& repairs, const Rig& rig,
-                          const InspectOptions& options) {
+ChannelFacts channelFacts(const Document& doc, std::size_t ai, std::size_t ci, const Track& t, const Repairs& repairs,
+                          const Rig& rig, const InspectOptions& options) {
     ChannelFacts c;
     c.channel = int(ci);
     c.node = t.node;
@@ -144,7 +149,8 @@ ChannelFacts channelFacts(const Document& doc, std::size_t ai, std::size_t ci, c
     c.nonUnit = repairs.normalizedRotations;
     c.flips = countHemisphereFlips(t);
     c.constant = true;
-    for (std::size_t k = 1; k < t.keyCount() && c.constant; ++k) c.constant = std::equal(t.value(k), t.value(k) + t.components, t.value(0));
+    for (std::size_t k = 1; k < t.keyCount() && c.constant; ++k)
+        c.constant = std::equal(t.value(k), t.value(k) + t.components, t.value(0));
     if (t.rotation && t.components == 4) measureRotationKeys(t, options, c);
     c.strided = readsStridedView(doc, ai, t);
     return c;
@@ -162,14 +168,18 @@ struct Tally {
 
     void add(const Track& t, const ChannelFacts& c, std::size_t ci) {
         if (t.rotation && t.components == 4 && t.interpolation == Interpolation::CubicSpline) ++cubicRotations;
-        if (t.path == TargetPath::Pointer && !matchPointer(t.pointer)) unknownTargets.push_back(t.pointer.empty() ? "channel " + std::to_string(ci) : t.pointer);
+        if (t.path == TargetPath::Pointer && !matchPointer(t.pointer))
+            unknownTargets.push_back(t.pointer.empty() ? "channel " + std::to_string(ci) : t.pointer);
         interpolations.insert(t.interpolation);
         allTimes.insert(allTimes.end(), t.times.begin(), t.times.end());
         if (!t.times.empty()) channelEnds.push_back(t.times.front()), channelEnds.push_back(t.times.back());
         ranges.insert({c.start, c.end});
-        nonUnit += c.nonUnit, flips += std::size_t(c.flips), flipChannels += c.flips > 0, strided += c.strided, gimbal += c.gimbal;
+        nonUnit += c.nonUnit, flips += std::size_t(c.flips), flipChannels += c.flips > 0, strided += c.strided,
+            gimbal += c.gimbal;
         // the list is for a one-line warning: a few nodes say where to look
-        if (c.gimbal && gimbalNodes.size() < 80) gimbalNodes += (gimbalNodes.empty() ? "" : ", ") + (c.nodeName.empty() ? std::to_string(c.node) : c.nodeName);
+        if (c.gimbal && gimbalNodes.size() < 80)
+            gimbalNodes +=
+                (gimbalNodes.empty() ? "" : ", ") + (c.nodeName.empty() ? std::to_string(c.node) : c.nodeName);
     }
 };
 
@@ -189,10 +199,13 @@ struct Findings {
 void warnAbout(const AnimationFacts& a, const Tally& t, const InspectOptions& options, Findings& found) {
     const std::string who = label(a.index, a.name, "animation");
     const std::string at = "/animations/" + std::to_string(a.index);
-    if (t.nonUnit) found.warn("ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION", at, who + ": " + std::to_string(t.nonUnit) + " rotation keys are not of unit length as stored");
+    if (t.nonUnit)
+        found.warn("ACCESSOR_ANIMATION_SAMPLER_OUTPUT_NON_NORMALIZED_QUATERNION", at,
+                   who + ": " + std::to_string(t.nonUnit) + " rotation keys are not of unit length as stored");
     if (t.flips)
-        found.warn("ROTATION_HEMISPHERE_FLIPS", at, who + ": " + std::to_string(t.flips) + " consecutive rotation keys in opposite hemispheres (in " +
-                           std::to_string(t.flipChannels) + " channels)");
+        found.warn("ROTATION_HEMISPHERE_FLIPS", at,
+                   who + ": " + std::to_string(t.flips) + " consecutive rotation keys in opposite hemispheres (in " +
+                       std::to_string(t.flipChannels) + " channels)");
     if (t.ranges.size() > 1) {
         std::string list;
         for (auto [s, e] : t.ranges) {
@@ -204,21 +217,32 @@ void warnAbout(const AnimationFacts& a, const Tally& t, const InspectOptions& op
         }
         found.warn("CHANNEL_RANGES_DIFFER", at, who + ": its channels cover different ranges (" + list + ")");
     }
-    if (a.channels && a.start != 0.0) found.warn("ANIMATION_START_NOT_ZERO", at, who + " starts at " + formatNumber(a.start) + " s, not 0");
-    if (t.strided) found.warn("ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE", at, who + ": " + std::to_string(t.strided) + " channels read accessors with a byteStride (the spec forbids it for animation data)");
+    if (a.channels && a.start != 0.0)
+        found.warn("ANIMATION_START_NOT_ZERO", at, who + " starts at " + formatNumber(a.start) + " s, not 0");
+    if (t.strided)
+        found.warn("ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE", at,
+                   who + ": " + std::to_string(t.strided) +
+                       " channels read accessors with a byteStride (the spec forbids it for animation data)");
     if (t.cubicRotations)
-        found.warn("CUBICSPLINE_ROTATIONS", at, who + ": " + std::to_string(t.cubicRotations) + " CUBICSPLINE rotation channels (their signs cannot be aligned; --fps makes them LINEAR)", "timing.rate");
+        found.warn("CUBICSPLINE_ROTATIONS", at,
+                   who + ": " + std::to_string(t.cubicRotations) +
+                       " CUBICSPLINE rotation channels (their signs cannot be aligned; --fps makes them LINEAR)",
+                   "timing.rate");
     if (!t.unknownTargets.empty()) {
         std::string list;
-        for (std::size_t i = 0; i < t.unknownTargets.size() && i < 5; ++i) list += (i ? ", " : "") + t.unknownTargets[i];
+        for (std::size_t i = 0; i < t.unknownTargets.size() && i < 5; ++i)
+            list += (i ? ", " : "") + t.unknownTargets[i];
         if (t.unknownTargets.size() > 5) list += ", ...";
-        found.warn("UNKNOWN_ANIMATION_TARGETS", at, who + ": " + std::to_string(t.unknownTargets.size()) +
-                           " channels animate properties that are not animatable glTF properties gltf-retime knows (" + list +
-                           "); convert keeps them as stored, resample retimes their values one by one");
+        found.warn("UNKNOWN_ANIMATION_TARGETS", at,
+                   who + ": " + std::to_string(t.unknownTargets.size()) +
+                       " channels animate properties that are not animatable glTF properties gltf-retime knows (" +
+                       list + "); convert keeps them as stored, resample retimes their values one by one");
     }
     if (t.gimbal)
-        found.warn("ROTATION_GIMBAL_LOCK", at, who + ": " + std::to_string(t.gimbal) + " rotation keys within " + formatNumber(options.gimbalThresholdDegrees) +
-                           " degrees of gimbal lock in " + toString(options.euler) + " (" + t.gimbalNodes + ")");
+        found.warn("ROTATION_GIMBAL_LOCK", at,
+                   who + ": " + std::to_string(t.gimbal) + " rotation keys within " +
+                       formatNumber(options.gimbalThresholdDegrees) + " degrees of gimbal lock in " +
+                       toString(options.euler) + " (" + t.gimbalNodes + ")");
 }
 
 // What breaks glTF's rule for an animation's key times (finite, never negative), once for the clip.
@@ -226,20 +250,27 @@ void clipTimeProblems(const AnimationFacts& a, const ClipTimes& times, Findings&
     const std::string who = label(a.index, a.name, "animation"), at = "/animations/" + std::to_string(a.index);
     if (times.start < 0)
         found.error("ACCESSOR_ANIMATION_INPUT_NEGATIVE", at,
-                    who + " starts at " + formatNumber(times.start) + " s; glTF key times are never negative (`repair` moves the clip to start at 0)", "repair");
+                    who + " starts at " + formatNumber(times.start) +
+                        " s; glTF key times are never negative (`repair` moves the clip to start at 0)",
+                    "repair");
     if (times.nonFiniteChannels.empty()) return;
     std::string list;
-    for (std::size_t i = 0; i < times.nonFiniteChannels.size() && i < 10; ++i) list += (i ? ", " : "") + std::to_string(times.nonFiniteChannels[i]);
+    for (std::size_t i = 0; i < times.nonFiniteChannels.size() && i < 10; ++i)
+        list += (i ? ", " : "") + std::to_string(times.nonFiniteChannels[i]);
     if (times.nonFiniteChannels.size() > 10) list += ", ...";
-    const std::string what = who + ": " + std::to_string(times.nonFiniteChannels.size()) + " of its " + std::to_string(times.channels) +
-                             " channels have key times that are not finite (" + std::to_string(times.nonFiniteKeys) + " keys; channels " + list + ")";
-    if (times.nothingLeft()) found.error("ACCESSOR_INVALID_FLOAT", at, what + "; no channel is left to play: select the other clips with `animations`", "");
+    const std::string what = who + ": " + std::to_string(times.nonFiniteChannels.size()) + " of its " +
+                             std::to_string(times.channels) + " channels have key times that are not finite (" +
+                             std::to_string(times.nonFiniteKeys) + " keys; channels " + list + ")";
+    if (times.nothingLeft())
+        found.error("ACCESSOR_INVALID_FLOAT", at,
+                    what + "; no channel is left to play: select the other clips with `animations`", "");
     else found.error("ACCESSOR_INVALID_FLOAT", at, what + "; `repair` drops those channels", "repair");
 }
 
 // A channel as stored, key times before 0 kept; one that breaks another rule is a problem, and its facts
 // are what `repair` makes of it (none when that cannot).
-std::optional<Track> inspectedChannel(const Document& doc, std::size_t ai, std::size_t ci, Repairs& repairs, Findings& found) {
+std::optional<Track> inspectedChannel(const Document& doc, std::size_t ai, std::size_t ci, Repairs& repairs,
+                                      Findings& found) {
     DecodeOptions asStored;
     asStored.keepNegativeTimes = true;
     try {
@@ -250,16 +281,18 @@ std::optional<Track> inspectedChannel(const Document& doc, std::size_t ai, std::
         std::optional<Track> t;
         try {
             t = decodeChannel(doc, ai, ci, repaired, &repairs);
-        } catch (const InputError&) {
-        }
+        } catch (const InputError&) {}
         if (t && t->dropped) t.reset();
-        found.error("ANIMATION_CHANNEL_INVALID", "/animations/" + std::to_string(ai) + "/channels/" + std::to_string(ci), e.what(), t ? "repair" : "");
+        found.error("ANIMATION_CHANNEL_INVALID",
+                    "/animations/" + std::to_string(ai) + "/channels/" + std::to_string(ci), e.what(),
+                    t ? "repair" : "");
         return t;
     }
 }
 
 // One animation's facts and warnings; `nodes` gets the nodes it animates, for the skins' rows.
-AnimationFacts animationFacts(const Document& doc, std::size_t ai, const Rig& rig, const InspectOptions& options, Findings& found, std::set<int>& nodes) {
+AnimationFacts animationFacts(const Document& doc, std::size_t ai, const Rig& rig, const InspectOptions& options,
+                              Findings& found, std::set<int>& nodes) {
     AnimationFacts a;
     a.index = int(ai);
     a.name = animationName(doc, ai);
@@ -300,7 +333,8 @@ AnimationFacts animationFacts(const Document& doc, std::size_t ai, const Rig& ri
 
 // A skin's row: its joints, its root (the skeleton, else the one joint whose parent is not a joint), and
 // the animations that move it.
-SkinFacts skinFacts(const Json& js, std::size_t index, const Rig& rig, const std::vector<std::set<int>>& animatedNodes) {
+SkinFacts skinFacts(const Json& js, std::size_t index, const Rig& rig,
+                    const std::vector<std::set<int>>& animatedNodes) {
     SkinFacts f;
     f.index = int(index);
     f.name = js.value("name", std::string());
@@ -325,15 +359,18 @@ SkinFacts skinFacts(const Json& js, std::size_t index, const Rig& rig, const std
 
 }  // namespace
 
-DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options, const std::vector<Problem>& loadProblems) {
+DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options,
+                              const std::vector<Problem>& loadProblems) {
     DocumentFacts facts;
     facts.problems = loadProblems;
     Findings found{facts};
     const Rig rig = rigOf(doc, true);  // a broken hierarchy is one of loadProblems
     std::vector<std::set<int>> animatedNodes(animationCount(doc));
-    for (std::size_t ai = 0; ai < animationCount(doc); ++ai) facts.animations.push_back(animationFacts(doc, ai, rig, options, found, animatedNodes[ai]));
+    for (std::size_t ai = 0; ai < animationCount(doc); ++ai)
+        facts.animations.push_back(animationFacts(doc, ai, rig, options, found, animatedNodes[ai]));
     if (doc.json.contains("skins"))
-        for (std::size_t s = 0; s < required(doc.json, "skins").size(); ++s) facts.skins.push_back(skinFacts(required(doc.json, "skins")[s], s, rig, animatedNodes));
+        for (std::size_t s = 0; s < required(doc.json, "skins").size(); ++s)
+            facts.skins.push_back(skinFacts(required(doc.json, "skins")[s], s, rig, animatedNodes));
     return facts;
 }
 
@@ -344,7 +381,9 @@ namespace retime {
 namespace {
 
 Json rateJson(const RateEstimate& r) {
-    return {{"fps", r.rate ? Json(r.rate->toString()) : Json(nullptr)}, {"medianStep", r.medianStep}, {"endsOffGrid", r.endsOffGrid}};
+    return {{"fps", r.rate ? Json(r.rate->toString()) : Json(nullptr)},
+            {"medianStep", r.medianStep},
+            {"endsOffGrid", r.endsOffGrid}};
 }
 
 }  // namespace
@@ -354,9 +393,16 @@ Json toJson(const DocumentFacts& f, bool channels) {
     for (const AnimationFacts& a : f.animations) {
         Json interp = Json::array();
         for (Interpolation i : a.interpolations) interp.push_back(toString(i));
-        Json ja = {{"index", a.index},   {"name", a.name}, {"channels", a.channels},     {"samplers", a.samplers},
-                   {"keys", a.keys},     {"start", a.start}, {"end", a.end},         {"duration", a.end - a.start},
-                   {"interpolations", interp}, {"rate", rateJson(a.rate)}};
+        Json ja = {{"index", a.index},
+                   {"name", a.name},
+                   {"channels", a.channels},
+                   {"samplers", a.samplers},
+                   {"keys", a.keys},
+                   {"start", a.start},
+                   {"end", a.end},
+                   {"duration", a.end - a.start},
+                   {"interpolations", interp},
+                   {"rate", rateJson(a.rate)}};
         if (channels) {
             Json rows = Json::array();
             for (const ChannelFacts& c : a.channelFacts)
@@ -381,11 +427,17 @@ Json toJson(const DocumentFacts& f, bool channels) {
     }
     Json skins = Json::array();
     for (const SkinFacts& s : f.skins)
-        skins.push_back({{"index", s.index}, {"name", s.name}, {"joints", s.joints}, {"root", s.root >= 0 ? Json(s.root) : Json(nullptr)},
+        skins.push_back({{"index", s.index},
+                         {"name", s.name},
+                         {"joints", s.joints},
+                         {"root", s.root >= 0 ? Json(s.root) : Json(nullptr)},
                          {"animations", s.animations}});
     Json problems = Json::array();
     for (const Problem& p : f.problems)
-        problems.push_back({{"severity", p.severity}, {"code", p.code}, {"pointer", p.pointer}, {"message", p.message},
+        problems.push_back({{"severity", p.severity},
+                            {"code", p.code},
+                            {"pointer", p.pointer},
+                            {"message", p.message},
                             {"fix", p.fix.empty() ? Json(nullptr) : Json(p.fix)}});
     return {{"animations", anims}, {"skins", skins}, {"warnings", f.warnings}, {"problems", problems}};
 }

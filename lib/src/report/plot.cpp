@@ -63,8 +63,8 @@ struct Drawing {
     std::vector<ColumnCurve> source, output;  // per component; output only when comparing
     std::optional<ColumnCurve> difference;    // the angle between them, degrees
     std::vector<Marker> markers;
-    std::size_t keys = 0;                     // of the drawn file's channel
-    bool thinned = false;                     // markers for some of those keys only
+    std::size_t keys = 0;  // of the drawn file's channel
+    bool thinned = false;  // markers for some of those keys only
 };
 
 // Where a panel's parts sit and how times and values map to them: the value range padded by 5% so no
@@ -94,24 +94,29 @@ Frame frameOf(const Drawing& d, const Deviation* worst) {
 
 // A curve as the polyline of its pixel-column points, its values placed by `y`.
 template <class Place>
-std::string polyline(const Frame& fr, ColumnCurve& curve, const char* cls, const std::string& stroke, const char* extra, Place&& y) {
+std::string polyline(const Frame& fr, ColumnCurve& curve, const char* cls, const std::string& stroke, const char* extra,
+                     Place&& y) {
     std::string pts;
     for (const Point& p : curve.points()) pts += num(fr.X(p.t)) + "," + num(y(p.v)) + " ";
-    return "<polyline class=\"" + std::string(cls) + "\" fill=\"none\" stroke=\"" + stroke + "\" " + extra + " points=\"" + pts + "\"/>\n";
+    return "<polyline class=\"" + std::string(cls) + "\" fill=\"none\" stroke=\"" + stroke + "\" " + extra +
+           " points=\"" + pts + "\"/>\n";
 }
 
 // The frame, five value ticks with their grid lines, and six time ticks.
 void axesSvg(std::string& s, const Frame& fr) {
-    s += "<rect x=\"" + num(kLeft) + "\" y=\"" + num(kTop) + "\" width=\"" + num(kWidth - kLeft - kRight) + "\" height=\"" + num(kHeight) +
-         "\" fill=\"none\" stroke=\"#888\"/>\n";
+    s += "<rect x=\"" + num(kLeft) + "\" y=\"" + num(kTop) + "\" width=\"" + num(kWidth - kLeft - kRight) +
+         "\" height=\"" + num(kHeight) + "\" fill=\"none\" stroke=\"#888\"/>\n";
     for (int i = 0; i <= 4; ++i) {
         const double v = fr.lo + (fr.hi - fr.lo) * i / 4.0, y = fr.Y(v);
-        s += "<line x1=\"" + num(kLeft) + "\" y1=\"" + num(y) + "\" x2=\"" + num(kWidth - kRight) + "\" y2=\"" + num(y) + "\" stroke=\"#eee\"/>\n";
-        s += "<text x=\"" + num(kLeft - 6) + "\" y=\"" + num(y + 4) + "\" text-anchor=\"end\">" + esc(formatNumber(v, 4)) + "</text>\n";
+        s += "<line x1=\"" + num(kLeft) + "\" y1=\"" + num(y) + "\" x2=\"" + num(kWidth - kRight) + "\" y2=\"" +
+             num(y) + "\" stroke=\"#eee\"/>\n";
+        s += "<text x=\"" + num(kLeft - 6) + "\" y=\"" + num(y + 4) + "\" text-anchor=\"end\">" +
+             esc(formatNumber(v, 4)) + "</text>\n";
     }
     for (int i = 0; i <= 5; ++i) {
         const double t = fr.t0 + (fr.t1 - fr.t0) * i / 5.0;
-        s += "<text x=\"" + num(fr.X(t)) + "\" y=\"" + num(kTop + kHeight + 14) + "\" text-anchor=\"middle\">" + esc(formatNumber(t, 4)) + " s</text>\n";
+        s += "<text x=\"" + num(fr.X(t)) + "\" y=\"" + num(kTop + kHeight + 14) + "\" text-anchor=\"middle\">" +
+             esc(formatNumber(t, 4)) + " s</text>\n";
     }
 }
 
@@ -122,16 +127,22 @@ void curvesSvg(std::string& s, const Frame& fr, const TableFormat& f, Drawing& d
     auto Y = [&](double v) { return fr.Y(v); };
     for (std::size_t c = 0; c < n.size(); ++c) {
         s += polyline(fr, d.source[c], "curve", kColours[c % 4], "stroke-width=\"1.5\"", Y);
-        if (!d.output.empty()) s += polyline(fr, d.output[c], "curve", kColours[c % 4], "stroke-width=\"1.5\" stroke-dasharray=\"5,3\" opacity=\"0.9\"", Y);
+        if (!d.output.empty())
+            s += polyline(fr, d.output[c], "curve", kColours[c % 4],
+                          "stroke-width=\"1.5\" stroke-dasharray=\"5,3\" opacity=\"0.9\"", Y);
         for (const Marker& m : d.markers)
-            s += "<circle class=\"key\" cx=\"" + num(fr.X(m.t)) + "\" cy=\"" + num(fr.Y(m.values[c])) + "\" r=\"2\" fill=\"" + kColours[c % 4] + "\"/>\n";
-        s += "<text x=\"" + num(kWidth - kRight - 40 * double(n.size() - c)) + "\" y=\"18\" fill=\"" + kColours[c % 4] + "\">" + esc(n[c]) + "</text>\n";
+            s += "<circle class=\"key\" cx=\"" + num(fr.X(m.t)) + "\" cy=\"" + num(fr.Y(m.values[c])) +
+                 "\" r=\"2\" fill=\"" + kColours[c % 4] + "\"/>\n";
+        s += "<text x=\"" + num(kWidth - kRight - 40 * double(n.size() - c)) + "\" y=\"18\" fill=\"" + kColours[c % 4] +
+             "\">" + esc(n[c]) + "</text>\n";
     }
     if (d.thinned)
-        s += "<text class=\"thinned\" x=\"" + num(kWidth - kRight) + "\" y=\"" + num(kTop + kHeight + 26) + "\" text-anchor=\"end\" fill=\"#666\">" +
-             std::to_string(d.keys) + " keys, a marker per pixel column</text>\n";
-    s += "<text x=\"12\" y=\"" + num(kTop + kHeight / 2) + "\" transform=\"rotate(-90 12 " + num(kTop + kHeight / 2) + ")\" text-anchor=\"middle\">" +
-         (f.representation == Representation::Euler ? "degrees" : "component") + "</text>\n";
+        s += "<text class=\"thinned\" x=\"" + num(kWidth - kRight) + "\" y=\"" + num(kTop + kHeight + 26) +
+             "\" text-anchor=\"end\" fill=\"#666\">" + std::to_string(d.keys) +
+             " keys, a marker per pixel column</text>\n";
+    s += "<text x=\"12\" y=\"" + num(kTop + kHeight / 2) + "\" transform=\"rotate(-90 12 " + num(kTop + kHeight / 2) +
+         ")\" text-anchor=\"middle\">" + (f.representation == Representation::Euler ? "degrees" : "component") +
+         "</text>\n";
 }
 
 // The strip under the curves: the angle between output and source over time, scaled to its largest
@@ -139,19 +150,22 @@ void curvesSvg(std::string& s, const Frame& fr, const TableFormat& f, Drawing& d
 void stripSvg(std::string& s, const Frame& fr, Drawing& d, const Deviation& worst) {
     const double dmax = std::max({worst.max, 1e-9, d.difference->hi()});
     auto YD = [&](double v) { return fr.stripTop + kStripHeight - v / dmax * kStripHeight; };
-    s += "<rect x=\"" + num(kLeft) + "\" y=\"" + num(fr.stripTop) + "\" width=\"" + num(kWidth - kLeft - kRight) + "\" height=\"" + num(kStripHeight) +
-         "\" fill=\"#fafafa\" stroke=\"#888\"/>\n";
+    s += "<rect x=\"" + num(kLeft) + "\" y=\"" + num(fr.stripTop) + "\" width=\"" + num(kWidth - kLeft - kRight) +
+         "\" height=\"" + num(kStripHeight) + "\" fill=\"#fafafa\" stroke=\"#888\"/>\n";
     s += polyline(fr, *d.difference, "difference", "#444", "stroke-width=\"1.2\"", YD);
-    s += "<circle class=\"worst\" cx=\"" + num(fr.X(worst.atTime)) + "\" cy=\"" + num(YD(worst.max)) + "\" r=\"4\" fill=\"#d62728\"/>\n";
-    s += "<text x=\"" + num(kLeft) + "\" y=\"" + num(fr.stripTop - 6) + "\">angle between output and source, max " + esc(formatNumber(worst.max, 4)) +
-         " deg at " + esc(formatNumber(worst.atTime, 4)) + " s</text>\n";
-    s += "<text x=\"" + num(kLeft - 6) + "\" y=\"" + num(fr.stripTop + 4) + "\" text-anchor=\"end\">" + esc(formatNumber(dmax, 3)) + "</text>\n";
+    s += "<circle class=\"worst\" cx=\"" + num(fr.X(worst.atTime)) + "\" cy=\"" + num(YD(worst.max)) +
+         "\" r=\"4\" fill=\"#d62728\"/>\n";
+    s += "<text x=\"" + num(kLeft) + "\" y=\"" + num(fr.stripTop - 6) + "\">angle between output and source, max " +
+         esc(formatNumber(worst.max, 4)) + " deg at " + esc(formatNumber(worst.atTime, 4)) + " s</text>\n";
+    s += "<text x=\"" + num(kLeft - 6) + "\" y=\"" + num(fr.stripTop + 4) + "\" text-anchor=\"end\">" +
+         esc(formatNumber(dmax, 3)) + "</text>\n";
 }
 
 std::string panel(const std::string& title, const TableFormat& f, Drawing& d, const Deviation* worst) {
     const Frame fr = frameOf(d, worst);
-    std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"panel\" width=\"" + num(kWidth) + "\" height=\"" + num(fr.height) +
-                    "\" viewBox=\"0 0 " + num(kWidth) + " " + num(fr.height) + "\" font-family=\"sans-serif\" font-size=\"11\">\n";
+    std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" class=\"panel\" width=\"" + num(kWidth) +
+                    "\" height=\"" + num(fr.height) + "\" viewBox=\"0 0 " + num(kWidth) + " " + num(fr.height) +
+                    "\" font-family=\"sans-serif\" font-size=\"11\">\n";
     s += "<rect x=\"0\" y=\"0\" width=\"" + num(kWidth) + "\" height=\"" + num(fr.height) + "\" fill=\"white\"/>\n";
     s += "<text x=\"" + num(kLeft) + "\" y=\"18\" font-size=\"13\" font-weight=\"bold\">" + esc(title) + "</text>\n";
     axesSvg(s, fr);
@@ -237,11 +251,14 @@ PlotSelection select(const Document& doc, const PlotOptions& o, const Names& nam
         }
         if (index == kDescribed) sel.found += ", and " + std::to_string(anims.size() - kDescribed) + " more animations";
         if (index >= kDescribed) continue;
-        std::string line = names.animation(a) + " has " + std::to_string(channels.size()) + (channels.size() == 1 ? " channel" : " channels");
-        if (kinds.size() == 1) line += channels.size() == 1 ? " (" + kinds[0].first + ")" : " (all " + kinds[0].first + ")";
+        std::string line = names.animation(a) + " has " + std::to_string(channels.size()) +
+                           (channels.size() == 1 ? " channel" : " channels");
+        if (kinds.size() == 1)
+            line += channels.size() == 1 ? " (" + kinds[0].first + ")" : " (all " + kinds[0].first + ")";
         else if (!kinds.empty()) {
             std::string list;
-            for (const auto& [kind, count] : kinds) list += (list.empty() ? "" : ", ") + std::to_string(count) + " " + kind;
+            for (const auto& [kind, count] : kinds)
+                list += (list.empty() ? "" : ", ") + std::to_string(count) + " " + kind;
             line += " (" + list + ")";
         }
         if (!nodes.empty() && rotations) {
@@ -253,8 +270,9 @@ PlotSelection select(const Document& doc, const PlotOptions& o, const Names& nam
     }
     if (anims.empty()) sel.found = "the file has no animations";
     if (sel.panels > o.maxPanels)
-        throw Error(ExitCode::Usage, "", "the selection has " + std::to_string(sel.panels) + " panels, more than `maxPanels` " +
-                                             std::to_string(o.maxPanels) + "; narrow it with `animation`/`nodes` or raise `maxPanels`");
+        throw Error(ExitCode::Usage, "",
+                    "the selection has " + std::to_string(sel.panels) + " panels, more than `maxPanels` " +
+                        std::to_string(o.maxPanels) + "; narrow it with `animation`/`nodes` or raise `maxPanels`");
     return sel;
 }
 
@@ -294,7 +312,8 @@ Drawing sample(const Track& t, const Track* other, const TimeMap& map, const Tab
         double x = std::numeric_limits<double>::infinity();
         if (grid < std::size_t(samples)) x = std::min(x, gridTime(grid));
         if (key < keyed.keyCount()) x = std::min(x, double(keyed.times[key]));
-        if (other && sourceKey < t.keyCount() && sourceKeyTime(sourceKey) <= hi) x = std::min(x, sourceKeyTime(sourceKey));
+        if (other && sourceKey < t.keyCount() && sourceKeyTime(sourceKey) <= hi)
+            x = std::min(x, sourceKeyTime(sourceKey));
         if (!worstDone) x = std::min(x, worstAt);
         if (x == std::numeric_limits<double>::infinity()) break;
         bool atKey = false, atWorst = false;
@@ -317,7 +336,8 @@ Drawing sample(const Track& t, const Track* other, const TimeMap& map, const Tab
         }
         if (atKey) {
             const int column = pixelColumn(x, d.t0, d.t1, kColumns);
-            if (!d.thinned || column != lastMarkerColumn) d.markers.push_back({x, other ? ov : sv}), lastMarkerColumn = column;
+            if (!d.thinned || column != lastMarkerColumn)
+                d.markers.push_back({x, other ? ov : sv}), lastMarkerColumn = column;
         }
     }
     return d;
@@ -325,9 +345,12 @@ Drawing sample(const Track& t, const Track* other, const TimeMap& map, const Tab
 
 }  // namespace
 
-PlotSelection selectPlot(const Document& doc, const PlotOptions& options) { return select(doc, options, Names(doc), nullptr); }
+PlotSelection selectPlot(const Document& doc, const PlotOptions& options) {
+    return select(doc, options, Names(doc), nullptr);
+}
 
-std::vector<std::string> plotPanels(const Document& doc, const Document* compare, const RetimeOptions* timing, const PlotOptions& o) {
+std::vector<std::string> plotPanels(const Document& doc, const Document* compare, const RetimeOptions* timing,
+                                    const PlotOptions& o) {
     const Names names(doc);
     std::vector<Chosen> chosen;
     select(doc, o, names, &chosen);
@@ -351,16 +374,19 @@ std::vector<std::string> plotPanels(const Document& doc, const Document* compare
         std::optional<Track> other;
         if (compare) {
             if (a >= animationCount(*compare) || c >= channelCount(*compare, a))
-                throw InputError("the compared file has no channel " + std::to_string(c) + " in animation " + std::to_string(a));
+                throw InputError("the compared file has no channel " + std::to_string(c) + " in animation " +
+                                 std::to_string(a));
             other = decodeChannel(*compare, a, c);
             if (other->node != t.node || !other->rotation)
-                throw InputError("channel " + std::to_string(c) + " of animation " + std::to_string(a) + " targets another node in the compared file");
+                throw InputError("channel " + std::to_string(c) + " of animation " + std::to_string(a) +
+                                 " targets another node in the compared file");
         }
         const TimeMap used = other ? map : TimeMap{};
         Deviation worst;
         if (other) worst = measureDeviation(t, *other, used);
         Drawing d = sample(t, other ? &*other : nullptr, used, o.as, other ? &worst : nullptr);
-        const std::string title = names.animation(a) + " - " + names.node(t.node) + " rotation (" + toString(o.as) + ")";
+        const std::string title =
+            names.animation(a) + " - " + names.node(t.node) + " rotation (" + toString(o.as) + ")";
         panels.push_back(panel(title, o.as, d, other ? &worst : nullptr));
     }
     return panels;
@@ -379,8 +405,9 @@ std::string plotSvg(const std::vector<std::string>& panels) {
         size += p.size() + 64;
     }
     const std::string height = num(std::max(total, 1.0));
-    std::string svg = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + num(width) +
-                      "\" height=\"" + height + "\" viewBox=\"0 0 " + num(width) + " " + height + "\" font-family=\"sans-serif\" font-size=\"11\">\n";
+    std::string svg = "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" +
+                      num(width) + "\" height=\"" + height + "\" viewBox=\"0 0 " + num(width) + " " + height +
+                      "\" font-family=\"sans-serif\" font-size=\"11\">\n";
     // Sized once: with thousands of panels, a growing string (or a body copied into the document) would
     // hold the picture two or three times over at the peak.
     svg.reserve(svg.size() + size + 16);
@@ -400,23 +427,28 @@ std::string plotSvg(const std::vector<std::string>& panels) {
 std::string plotHtml(const std::string& title, const std::vector<PageSection>& sections) {
     std::size_t count = 0;
     for (const PageSection& s : sections) count += s.panels.size();
-    std::string h = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + esc(title) +
-                    "</title>\n<style>body{font-family:sans-serif;margin:24px;color:#222}table{border-collapse:collapse;margin:8px 0 16px}"
-                    "td,th{border:1px solid #ccc;padding:3px 8px;text-align:left}th{background:#f2f2f2}.warning{color:#9a5b00}"
-                    ".plot{margin:12px 0}</style></head>\n<body data-plots=\"" +
-                    std::to_string(count) + "\">\n<h1>" + esc(title) + "</h1>\n";
+    std::string h =
+        "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + esc(title) +
+        "</title>\n<style>body{font-family:sans-serif;margin:24px;color:#222}table{border-collapse:collapse;margin:8px "
+        "0 16px}"
+        "td,th{border:1px solid #ccc;padding:3px 8px;text-align:left}th{background:#f2f2f2}.warning{color:#9a5b00}"
+        ".plot{margin:12px 0}</style></head>\n<body data-plots=\"" +
+        std::to_string(count) + "\">\n<h1>" + esc(title) + "</h1>\n";
     for (const PageSection& s : sections) {
-        h += "<section class=\"file\"><h2>" + esc(s.title) + "</h2>\n<table class=\"animations\"><tr><th>#</th><th>name</th><th>channels</th>"
+        h += "<section class=\"file\"><h2>" + esc(s.title) +
+             "</h2>\n<table class=\"animations\"><tr><th>#</th><th>name</th><th>channels</th>"
              "<th>keys</th><th>start</th><th>end</th><th>rate</th></tr>\n";
         for (const AnimationFacts& a : s.facts.animations)
-            h += "<tr><td>" + std::to_string(a.index) + "</td><td>" + esc(a.name) + "</td><td>" + std::to_string(a.channels) + "</td><td>" +
-                 std::to_string(a.keys) + "</td><td>" + esc(formatNumber(a.start)) + "</td><td>" + esc(formatNumber(a.end)) + "</td><td>" +
+            h += "<tr><td>" + std::to_string(a.index) + "</td><td>" + esc(a.name) + "</td><td>" +
+                 std::to_string(a.channels) + "</td><td>" + std::to_string(a.keys) + "</td><td>" +
+                 esc(formatNumber(a.start)) + "</td><td>" + esc(formatNumber(a.end)) + "</td><td>" +
                  esc(a.rate.rate ? a.rate.rate->toString() : "irregular") + "</td></tr>\n";
         h += "</table>\n";
         if (!s.facts.skins.empty()) {
             h += "<table class=\"skins\"><tr><th>#</th><th>skin</th><th>joints</th></tr>\n";
             for (const SkinFacts& k : s.facts.skins)
-                h += "<tr><td>" + std::to_string(k.index) + "</td><td>" + esc(k.name) + "</td><td>" + std::to_string(k.joints) + "</td></tr>\n";
+                h += "<tr><td>" + std::to_string(k.index) + "</td><td>" + esc(k.name) + "</td><td>" +
+                     std::to_string(k.joints) + "</td></tr>\n";
             h += "</table>\n";
         }
         for (const std::string& w : s.facts.warnings) h += "<p class=\"warning\">" + esc(w) + "</p>\n";

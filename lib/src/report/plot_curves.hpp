@@ -20,12 +20,15 @@ constexpr double kDeg = 180.0 / M_PI;
 inline std::vector<double> components(const Quat& qIn, const TableFormat& f, const std::vector<double>* previous) {
     Quat q = qIn;
     if (f.representation != Representation::Euler) {
-        if (previous && previous->size() == 4 && q.x * (*previous)[0] + q.y * (*previous)[1] + q.z * (*previous)[2] + q.w * (*previous)[3] < 0) q = -q;
+        if (previous && previous->size() == 4 &&
+            q.x * (*previous)[0] + q.y * (*previous)[1] + q.z * (*previous)[2] + q.w * (*previous)[3] < 0)
+            q = -q;
         return {q.x, q.y, q.z, q.w};
     }
     const Euler e = toEuler(q, f.order);
     std::array<double, 3> a = e.angles;
-    if (previous && previous->size() == 3) a = nearestEuler(q, e, f.order, {(*previous)[0] / kDeg, (*previous)[1] / kDeg, (*previous)[2] / kDeg});
+    if (previous && previous->size() == 3)
+        a = nearestEuler(q, e, f.order, {(*previous)[0] / kDeg, (*previous)[1] / kDeg, (*previous)[2] / kDeg});
     return {a[0] * kDeg, a[1] * kDeg, a[2] * kDeg};
 }
 
@@ -74,7 +77,8 @@ private:
         const int n = hasPin_ ? 3 : 2;
         std::sort(kept, kept + n, [](const Point& a, const Point& b) { return a.t < b.t; });
         for (int i = 0; i < n; ++i)
-            if (points_.empty() || points_.back().t != kept[i].t || points_.back().v != kept[i].v) points_.push_back(kept[i]);
+            if (points_.empty() || points_.back().t != kept[i].t || points_.back().v != kept[i].v)
+                points_.push_back(kept[i]);
         if (hasPin_) pinnedKept_ = true;
         open_ = -1, hasPin_ = false;
     }

@@ -33,25 +33,32 @@ std::string playerElement(const PreviewData& data) {
     Json j = Json::object();
     Json files = Json::array();
     for (const PreviewFile& f : data.files)
-        files.push_back({{"label", f.label}, {"glb", encodeBase64(reinterpret_cast<const std::uint8_t*>(f.glb.data()), f.glb.size())}});
+        files.push_back({{"label", f.label},
+                         {"glb", encodeBase64(reinterpret_cast<const std::uint8_t*>(f.glb.data()), f.glb.size())}});
     j["files"] = std::move(files);
     Json maps = Json::array();
     for (const TimeMap& m : data.maps) maps.push_back({{"shift", finite(m.shift)}, {"speed", finite(m.speed)}});
     j["maps"] = std::move(maps);
     Json skins = Json::array();
     for (const PreviewSkin& s : data.skins)
-        skins.push_back({{"animation", s.animation}, {"skin", s.skin}, {"name", s.name}, {"max", finite(s.max)},
-                         {"diagonal", finite(s.diagonal)}, {"atTime", finite(s.atTime)}});
+        skins.push_back({{"animation", s.animation},
+                         {"skin", s.skin},
+                         {"name", s.name},
+                         {"max", finite(s.max)},
+                         {"diagonal", finite(s.diagonal)},
+                         {"atTime", finite(s.atTime)}});
     j["skins"] = std::move(skins);
     j["animation"] = data.animation;
     return "<div class=\"retime-player\"><p class=\"retime-status\">The player needs JavaScript and WebGL.</p>"
-           "<script type=\"application/json\" class=\"retime-preview-data\">" + scriptSafe(j) + "</script></div>\n";
+           "<script type=\"application/json\" class=\"retime-preview-data\">" +
+           scriptSafe(j) + "</script></div>\n";
 }
 
 std::string playerStyle() {
     return ".retime-player{margin:8px 0 16px}.retime-view{position:relative;width:100%}"
            ".retime-canvas{display:block;border:1px solid #ccc;background:#f4f4f4}"
-           ".retime-label{position:absolute;top:6px;font:13px sans-serif;background:rgba(255,255,255,.8);padding:1px 4px}"
+           ".retime-label{position:absolute;top:6px;font:13px sans-serif;background:rgba(255,255,255,.8);padding:1px "
+           "4px}"
            ".retime-label.left{left:6px}.retime-label.right{left:calc(50% + 6px)}"
            ".retime-controls{display:flex;flex-wrap:wrap;gap:10px;align-items:center;margin:6px 0}"
            ".retime-time{flex:1 1 240px}.retime-deviation{white-space:pre-line;font:13px monospace}";
@@ -59,8 +66,10 @@ std::string playerStyle() {
 
 std::string previewPage(const std::string& title, const PreviewData& data) {
     std::string page = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + esc(title) +
-                       "</title>\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<style>body{font-family:sans-serif;margin:16px;color:#222}" +
-                       playerStyle() + "</style></head>\n<body>\n<h1>" + esc(title) + "</h1>\n" + playerElement(data) + "<script>";
+                       "</title>\n<meta name=\"viewport\" content=\"width=device-width, "
+                       "initial-scale=1\">\n<style>body{font-family:sans-serif;margin:16px;color:#222}" +
+                       playerStyle() + "</style></head>\n<body>\n<h1>" + esc(title) + "</h1>\n" + playerElement(data) +
+                       "<script>";
     const std::string_view script = playerScript();
     page.reserve(page.size() + script.size() + 32);
     page.append(script);

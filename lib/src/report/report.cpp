@@ -55,11 +55,17 @@ struct PoseTotals {
     }
     void into(Json& j) const {
         if (skin)
-            j["maxVertexDeviation"] = {{"value", number(skin->max)}, {"unit", "units"}, {"relative", number(skin->relative())},
-                                       {"skin", skin->skin}, {"atTime", number(skin->atTime)}};
+            j["maxVertexDeviation"] = {{"value", number(skin->max)},
+                                       {"unit", "units"},
+                                       {"relative", number(skin->relative())},
+                                       {"skin", skin->skin},
+                                       {"atTime", number(skin->atTime)}};
         if (node)
-            j["maxNodeDisplacement"] = {{"shell", number(node->shell)}, {"origin", number(node->origin)}, {"unit", "units"},
-                                        {"node", node->node}, {"atTime", number(node->atTime)}};
+            j["maxNodeDisplacement"] = {{"shell", number(node->shell)},
+                                        {"origin", number(node->origin)},
+                                        {"unit", "units"},
+                                        {"node", node->node},
+                                        {"atTime", number(node->atTime)}};
     }
 };
 
@@ -67,18 +73,30 @@ Json poseJson(const AnimationReport& a, Json& ja) {
     Json skins = Json::array(), nodes = Json::array();
     for (std::size_t i = 0; i < a.pose->skins.size(); ++i) {
         const SkinDeviation& d = a.pose->skins[i];
-        Json j = {{"skin", d.skin}, {"name", d.name}, {"node", d.node},
-                  {"maxDisplacement", {{"value", number(d.max)}, {"unit", "units"}, {"relative", number(d.relative())},
-                                       {"diagonal", number(d.diagonal)}, {"atTime", number(d.atTime)}, {"vertex", d.vertex},
-                                       {"joint", d.joint}}}};
+        Json j = {{"skin", d.skin},
+                  {"name", d.name},
+                  {"node", d.node},
+                  {"maxDisplacement",
+                   {{"value", number(d.max)},
+                    {"unit", "units"},
+                    {"relative", number(d.relative())},
+                    {"diagonal", number(d.diagonal)},
+                    {"atTime", number(d.atTime)},
+                    {"vertex", d.vertex},
+                    {"joint", d.joint}}}};
         if (i < a.skinExceeds.size() && a.skinExceeds[i]) j["exceedsMaxVertexError"] = true;
         skins.push_back(std::move(j));
     }
     for (std::size_t i = 0; i < a.pose->nodes.size(); ++i) {
         const NodeDeviation& d = a.pose->nodes[i];
-        Json j = {{"node", d.node}, {"nodeName", d.name},
-                  {"maxDisplacement", {{"origin", number(d.origin)}, {"shell", number(d.shell)}, {"shellDistance", number(d.shellDistance)},
-                                       {"unit", "units"}, {"atTime", number(d.atTime)}}}};
+        Json j = {{"node", d.node},
+                  {"nodeName", d.name},
+                  {"maxDisplacement",
+                   {{"origin", number(d.origin)},
+                    {"shell", number(d.shell)},
+                    {"shellDistance", number(d.shellDistance)},
+                    {"unit", "units"},
+                    {"atTime", number(d.atTime)}}}};
         if (i < a.nodeExceeds.size() && a.nodeExceeds[i]) j["exceedsMaxVertexError"] = true;
         nodes.push_back(std::move(j));
     }
@@ -103,9 +121,11 @@ Json channelJson(const ChannelReport& c) {
     jc["end"] = {{"in", number(c.endIn)}, {"out", number(c.endOut)}};
     jc["hemisphereFlipsFixed"] = c.flipsFixed;
     if (c.repairs.any())
-        jc["repairs"] = {{"duplicateTimes", c.repairs.duplicateTimes}, {"invalidValues", c.repairs.invalidValues},
+        jc["repairs"] = {{"duplicateTimes", c.repairs.duplicateTimes},
+                         {"invalidValues", c.repairs.invalidValues},
                          {"normalizedRotations", c.repairs.normalizedRotations}};
-    if (c.repairs.droppedChannels) jc["repairs"]["nonFiniteTimes"] = c.repairs.nonFiniteTimes, jc["repairs"]["dropped"] = true;
+    if (c.repairs.droppedChannels)
+        jc["repairs"]["nonFiniteTimes"] = c.repairs.nonFiniteTimes, jc["repairs"]["dropped"] = true;
     if (c.repairs.timeShift != 0) jc["repairs"]["timeShift"] = number(c.repairs.timeShift);
     // Translations in the scene's units (at most the parent's largest scale times the local figure),
     // with the local figure beside them where a parent scales.
@@ -127,8 +147,11 @@ Json fileReportJson(const FileReport& r) {
     Json f = Json::object();
     f["input"] = r.input;
     f["output"] = r.output;
-    f["status"] = r.written ? "written" : r.maxErrorExceeded ? "max-error-exceeded"
-                : r.maxVertexErrorExceeded ? "max-vertex-error-exceeded" : r.toleranceExceeded ? "tolerance-exceeded" : "not-written";
+    f["status"] = r.written                  ? "written"
+                  : r.maxErrorExceeded       ? "max-error-exceeded"
+                  : r.maxVertexErrorExceeded ? "max-vertex-error-exceeded"
+                  : r.toleranceExceeded      ? "tolerance-exceeded"
+                                             : "not-written";
     Json anims = Json::array();
     Totals fileTotals;
     PoseTotals filePose;
@@ -146,8 +169,12 @@ Json fileReportJson(const FileReport& r) {
             // The compacted pose against the unreduced one, per skin: what the vertex bound held it to.
             Json bound = Json::array();
             for (const CompactResult::Skin& s : a.compaction)
-                bound.push_back({{"skin", s.deviation.skin}, {"value", number(s.deviation.max)}, {"limit", number(s.limit)}, {"unit", "units"},
-                                 {"atTime", number(s.deviation.atTime)}, {"vertex", s.deviation.vertex}});
+                bound.push_back({{"skin", s.deviation.skin},
+                                 {"value", number(s.deviation.max)},
+                                 {"limit", number(s.limit)},
+                                 {"unit", "units"},
+                                 {"atTime", number(s.deviation.atTime)},
+                                 {"vertex", s.deviation.vertex}});
             ja["compactionVertexDeviation"] = std::move(bound);
             if (a.vertexToleranceExceeded) ja["exceedsVertexTolerance"] = true;
         }
@@ -161,7 +188,8 @@ Json fileReportJson(const FileReport& r) {
         anims.push_back(std::move(ja));
     }
     f["animations"] = std::move(anims);
-    if (r.written || r.animationBytesOut) f["animationBytes"] = {{"in", r.animationBytesIn}, {"out", r.animationBytesOut}};
+    if (r.written || r.animationBytesOut)
+        f["animationBytes"] = {{"in", r.animationBytesIn}, {"out", r.animationBytesOut}};
     Json ft = fileTotals.json();
     filePose.into(ft);
     f["totals"] = std::move(ft);
@@ -191,7 +219,8 @@ std::string summary(const FileReport& r) {
         for (const ChannelReport& c : a.channels) {
             t.add(c);
             repairs += c.repairs;
-            if (c.deviation && std::string(c.unit()) == "degrees" && (!worst || c.deviation->max > worst->deviation->max))
+            if (c.deviation && std::string(c.unit()) == "degrees" &&
+                (!worst || c.deviation->max > worst->deviation->max))
                 worst = &c, worstAnimation = &a;
         }
         const SkinDeviation* before = pose.skin;
@@ -201,31 +230,40 @@ std::string summary(const FileReport& r) {
     // Names, pointers and paths come from files and the summary goes to a terminal: each is escaped as it
     // is put in, so that none can break the summary's own lines.
     const auto shown = [](const std::string& text) { return escapeForTerminal(text); };
-    std::string s = shown(r.input) + ": " + std::to_string(selected) + " of " + std::to_string(r.animations.size()) + " animations, " +
-                    std::to_string(t.channels) + " channels, " + std::to_string(t.keysIn) + " -> " + std::to_string(t.keysOut) +
-                    " keys, " + std::to_string(t.flips) + " hemisphere flips fixed\n";
+    std::string s = shown(r.input) + ": " + std::to_string(selected) + " of " + std::to_string(r.animations.size()) +
+                    " animations, " + std::to_string(t.channels) + " channels, " + std::to_string(t.keysIn) + " -> " +
+                    std::to_string(t.keysOut) + " keys, " + std::to_string(t.flips) + " hemisphere flips fixed\n";
     std::string figures;
     if (worst && worst->deviation)
         figures = "max rotation deviation " + formatNumber(worst->deviation->max, 3) + " deg (" +
-                  (worstAnimation->name.empty() ? "animation " + std::to_string(worstAnimation->index) : "'" + shown(worstAnimation->name) + "'") +
-                  ", " + (worst->nodeName.empty() ? "node " + std::to_string(worst->node) : shown(worst->nodeName)) + " " +
-                  (worst->pointer.empty() ? toString(worst->path) : shown(worst->pointer)) + ")";
+                  (worstAnimation->name.empty() ? "animation " + std::to_string(worstAnimation->index)
+                                                : "'" + shown(worstAnimation->name) + "'") +
+                  ", " + (worst->nodeName.empty() ? "node " + std::to_string(worst->node) : shown(worst->nodeName)) +
+                  " " + (worst->pointer.empty() ? toString(worst->path) : shown(worst->pointer)) + ")";
     if (pose.skin)
-        figures += (figures.empty() ? "" : "; ") + std::string("max vertex deviation ") + formatNumber(pose.skin->max, 3) + " units (" +
-                   formatNumber(100.0 * pose.skin->relative(), 3) + " % of skin " +
-                   (pose.skin->name.empty() ? std::to_string(pose.skin->skin) : "'" + shown(pose.skin->name) + "'") + ", " +
-                   (skinAnimation->name.empty() ? "animation " + std::to_string(skinAnimation->index) : "'" + shown(skinAnimation->name) + "'") + ")";
+        figures +=
+            (figures.empty() ? "" : "; ") + std::string("max vertex deviation ") + formatNumber(pose.skin->max, 3) +
+            " units (" + formatNumber(100.0 * pose.skin->relative(), 3) + " % of skin " +
+            (pose.skin->name.empty() ? std::to_string(pose.skin->skin) : "'" + shown(pose.skin->name) + "'") + ", " +
+            (skinAnimation->name.empty() ? "animation " + std::to_string(skinAnimation->index)
+                                         : "'" + shown(skinAnimation->name) + "'") +
+            ")";
     else if (pose.node)
-        figures += (figures.empty() ? "" : "; ") + std::string("max node displacement ") + formatNumber(pose.node->shell, 3) +
-                   " units at " + formatNumber(pose.node->shellDistance, 3) + " from " +
+        figures += (figures.empty() ? "" : "; ") + std::string("max node displacement ") +
+                   formatNumber(pose.node->shell, 3) + " units at " + formatNumber(pose.node->shellDistance, 3) +
+                   " from " +
                    (pose.node->name.empty() ? "node " + std::to_string(pose.node->node) : shown(pose.node->name));
     if (!figures.empty()) s += "  " + figures + "\n";
     if (r.animationBytesIn && r.animationBytesOut && r.animationBytesOut != r.animationBytesIn) {
         std::size_t constants = 0, dropped = 0;
         for (const AnimationReport& a : r.animations)
             for (const ChannelReport& c : a.channels) constants += c.constant, dropped += c.dropped;
-        s += "  animation data " + formatBytes(double(r.animationBytesIn)) + " -> " + formatBytes(double(r.animationBytesOut)) +
-             (constants ? ", " + std::to_string(constants) + " constant channels" + (dropped ? " (" + std::to_string(dropped) + " dropped)" : "") : "") + "\n";
+        s += "  animation data " + formatBytes(double(r.animationBytesIn)) + " -> " +
+             formatBytes(double(r.animationBytesOut)) +
+             (constants ? ", " + std::to_string(constants) + " constant channels" +
+                              (dropped ? " (" + std::to_string(dropped) + " dropped)" : "")
+                        : "") +
+             "\n";
     }
     if (repairs.any()) s += "  repaired: " + shown(describeRepairs(repairs)) + "\n";
     s += r.written ? "  wrote " + shown(r.output) + "\n" : "  nothing written\n";

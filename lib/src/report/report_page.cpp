@@ -58,7 +58,8 @@ Ticks niceTicks(double lo, double hi, int want) {
     t.hi = std::ceil(hi / step - 1e-9) * step;
     if (!(t.hi > t.lo)) t.hi = t.lo + step;
     t.decimals = std::max(0, -int(std::floor(std::log10(step) + 1e-9)));
-    for (long k = std::lround(t.lo / step); double(k) * step <= t.hi + step * 1e-6; ++k) t.at.push_back(double(k) * step);
+    for (long k = std::lround(t.lo / step); double(k) * step <= t.hi + step * 1e-6; ++k)
+        t.at.push_back(double(k) * step);
     return t;
 }
 std::string tickLabel(double v, const Ticks& t) {
@@ -99,7 +100,8 @@ std::vector<Pixel> simplify(const std::vector<Pixel>& p, double tolerance) {
         double worst = -1;
         std::size_t at = a;
         for (std::size_t i = a + 1; i < b; ++i) {
-            const double d = len > 0 ? std::abs(dy * (p[i].x - p[a].x) - dx * (p[i].y - p[a].y)) / len : std::hypot(p[i].x - p[a].x, p[i].y - p[a].y);
+            const double d = len > 0 ? std::abs(dy * (p[i].x - p[a].x) - dx * (p[i].y - p[a].y)) / len
+                                     : std::hypot(p[i].x - p[a].x, p[i].y - p[a].y);
             if (d > worst) worst = d, at = i;
         }
         if (worst > tolerance) keep[at] = true, pending.push_back({a, at}), pending.push_back({at, b});
@@ -150,12 +152,12 @@ std::string curvePath(ColumnCurve& curve, double t0, double t1, MapY&& y) {
 // --- one channel's panel ---------------------------------------------------------------------------------
 
 struct Channel {
-    std::string id, title, unit;         // unit of the deviation (ChannelReport::unit)
+    std::string id, title, unit;  // unit of the deviation (ChannelReport::unit)
     const Track* source = nullptr;
-    const Track* output = nullptr;       // null: not in the output (dropped, or the output is unknown)
-    TimeMap map;                         // output time -> source time
+    const Track* output = nullptr;         // null: not in the output (dropped, or the output is unknown)
+    TimeMap map;                           // output time -> source time
     const Deviation* deviation = nullptr;  // the report's
-    std::string note;                    // "dropped: ..."
+    std::string note;                      // "dropped: ..."
 };
 
 bool isRotation(const Track& t) { return t.rotation && t.components == 4; }
@@ -181,7 +183,10 @@ std::vector<std::string> componentNames(const Track& t, const ReportPageOptions&
 }
 
 const char* valueAxis(const Track& t, const ReportPageOptions& o) {
-    if (isRotation(t)) return o.rotationAngle ? "degrees to source" : o.rotations.representation == Representation::Euler ? "degrees" : "component";
+    if (isRotation(t))
+        return o.rotationAngle                                       ? "degrees to source"
+               : o.rotations.representation == Representation::Euler ? "degrees"
+                                                                     : "component";
     if (t.path == TargetPath::Scale) return "scale";
     if (t.path == TargetPath::Weights) return "weight";
     return "units";
@@ -195,12 +200,14 @@ const char* unitShort(const std::string& unit) {
 double distance(const Track& t, const double* s, const double* o) {
     const int n = t.components;
     if (isRotation(t)) {
-        const Quat a = glm::normalize(fromXYZW(s[0], s[1], s[2], s[3])), b = glm::normalize(fromXYZW(o[0], o[1], o[2], o[3]));
+        const Quat a = glm::normalize(fromXYZW(s[0], s[1], s[2], s[3])),
+                   b = glm::normalize(fromXYZW(o[0], o[1], o[2], o[3]));
         return angleBetween(a, b) * kDeg;
     }
     double w = 0;
     if (t.path == TargetPath::Scale) {
-        for (int c = 0; c < n; ++c) w = std::max(w, std::abs(s[c]) > 1e-12 ? std::abs(o[c] / s[c] - 1.0) : std::abs(o[c] - s[c]));
+        for (int c = 0; c < n; ++c)
+            w = std::max(w, std::abs(s[c]) > 1e-12 ? std::abs(o[c] / s[c] - 1.0) : std::abs(o[c] - s[c]));
         return w;
     }
     if (t.path == TargetPath::Weights) {
@@ -215,7 +222,7 @@ struct Drawn {
     std::vector<ColumnCurve> source, output;
     std::optional<ColumnCurve> strip;
     std::vector<std::pair<double, std::vector<double>>> outputKeys;  // (time, drawn values), one per column
-    std::vector<double> sourceKeys;                                   // times on the panel's timeline
+    std::vector<double> sourceKeys;                                  // times on the panel's timeline
     double t0 = 0, t1 = 1;
 };
 
@@ -223,7 +230,8 @@ Drawn sample(const Channel& ch, const ReportPageOptions& o) {
     const Track& s = *ch.source;
     const Track* out = ch.output;
     Drawn d;
-    const double lo = out ? out->startTime() : ch.map.toOutput(s.startTime()), hi = out ? out->endTime() : ch.map.toOutput(s.endTime());
+    const double lo = out ? out->startTime() : ch.map.toOutput(s.startTime()),
+                 hi = out ? out->endTime() : ch.map.toOutput(s.endTime());
     d.t0 = std::min(lo, hi), d.t1 = std::max(lo, hi) > d.t0 ? std::max(lo, hi) : d.t0 + 1;
     const bool angleOnly = isRotation(s) && o.rotationAngle;
     const std::size_t nc = componentNames(s, o).size();
@@ -327,16 +335,22 @@ void legendSvg(std::string& g, const Channel& ch, const Frame& f, const std::vec
         g += mark + "<text x=\"" + at1(lx + 24) + "\" y=\"" + at1(ly + 4) + "\">" + esc(label) + "</text>";
         lx += 30 + 6.2 * double(label.size()) + 14;
     };
-    if (!f.angleOnly) legend("<path d=\"M" + at1(lx) + " " + at1(ly) + "h20\" stroke=\"#333\" stroke-width=\"1.6\"/>", "source (solid)");
+    if (!f.angleOnly)
+        legend("<path d=\"M" + at1(lx) + " " + at1(ly) + "h20\" stroke=\"#333\" stroke-width=\"1.6\"/>",
+               "source (solid)");
     if (ch.output) {
-        legend("<path d=\"M" + at1(lx) + " " + at1(ly) + "h20\" stroke=\"#333\" stroke-width=\"1.6\" stroke-dasharray=\"5 3\"/>",
+        legend("<path d=\"M" + at1(lx) + " " + at1(ly) +
+                   "h20\" stroke=\"#333\" stroke-width=\"1.6\" stroke-dasharray=\"5 3\"/>",
                f.angleOnly ? "angle between output and source (dashed)" : "output (dashed)");
-        legend("<path d=\"M" + at1(lx + 10) + " " + at1(ly) + "h0\" stroke=\"#333\" stroke-width=\"4\" stroke-linecap=\"round\"/>", "output keys");
+        legend("<path d=\"M" + at1(lx + 10) + " " + at1(ly) +
+                   "h0\" stroke=\"#333\" stroke-width=\"4\" stroke-linecap=\"round\"/>",
+               "output keys");
     }
     legend("<path d=\"M" + at1(lx + 10) + " " + at1(ly - 5) + "v10\" stroke=\"#777\"/>", "source keys");
     if (!f.angleOnly)
         for (std::size_t c = 0; c < names.size(); ++c) {
-            g += "<text x=\"" + at1(lx) + "\" y=\"" + at1(ly + 4) + "\" fill=\"" + kColours[c % 8] + "\" font-weight=\"bold\">" + esc(names[c]) + "</text>";
+            g += "<text x=\"" + at1(lx) + "\" y=\"" + at1(ly + 4) + "\" fill=\"" + kColours[c % 8] +
+                 "\" font-weight=\"bold\">" + esc(names[c]) + "</text>";
             lx += 8 + 7 * double(names[c].size());
         }
 }
@@ -347,12 +361,14 @@ void axesSvg(std::string& g, const Track& s, const Frame& f, const ReportPageOpt
     g += "<g stroke=\"#e6e6e6\">";
     for (double v : f.yt.at) g += "<path d=\"M" + at1(kLeft) + " " + at1(f.Y(v)) + "H" + at1(kW - kRight) + "\"/>";
     for (double t : f.xt.at)
-        if (t >= d.t0 - 1e-12 && t <= d.t1 + 1e-12) g += "<path d=\"M" + at1(f.X(t)) + " " + at1(kTop) + "V" + at1(f.axisY) + "\"/>";
-    g += "</g><rect x=\"" + at1(kLeft) + "\" y=\"" + at1(kTop) + "\" width=\"" + at1(kW - kLeft - kRight) + "\" height=\"" + at1(kH) +
-         "\" fill=\"none\" stroke=\"#888\"/><g text-anchor=\"end\">";
-    for (double v : f.yt.at) g += "<text x=\"" + at1(kLeft - 5) + "\" y=\"" + at1(f.Y(v) + 4) + "\">" + tickLabel(v, f.yt) + "</text>";
-    g += "</g><text x=\"12\" y=\"" + at1(kTop + kH / 2) + "\" transform=\"rotate(-90 12 " + at1(kTop + kH / 2) + ")\" text-anchor=\"middle\">" +
-         valueAxis(s, o) + "</text>";
+        if (t >= d.t0 - 1e-12 && t <= d.t1 + 1e-12)
+            g += "<path d=\"M" + at1(f.X(t)) + " " + at1(kTop) + "V" + at1(f.axisY) + "\"/>";
+    g += "</g><rect x=\"" + at1(kLeft) + "\" y=\"" + at1(kTop) + "\" width=\"" + at1(kW - kLeft - kRight) +
+         "\" height=\"" + at1(kH) + "\" fill=\"none\" stroke=\"#888\"/><g text-anchor=\"end\">";
+    for (double v : f.yt.at)
+        g += "<text x=\"" + at1(kLeft - 5) + "\" y=\"" + at1(f.Y(v) + 4) + "\">" + tickLabel(v, f.yt) + "</text>";
+    g += "</g><text x=\"12\" y=\"" + at1(kTop + kH / 2) + "\" transform=\"rotate(-90 12 " + at1(kTop + kH / 2) +
+         ")\" text-anchor=\"middle\">" + valueAxis(s, o) + "</text>";
     // a label that would pass the right edge ends there instead
     for (double t : f.xt.at) {
         if (t < d.t0 - 1e-12 || t > d.t1 + 1e-12) continue;
@@ -360,10 +376,12 @@ void axesSvg(std::string& g, const Track& s, const Frame& f, const ReportPageOpt
         const double half = 3.1 * double(label.size());
         const char* anchor = f.X(t) + half > kW - 2 ? "end" : f.X(t) - half < kLeft - 30 ? "start" : "middle";
         const double x = std::string(anchor) == "end" ? kW - 2 : f.X(t);
-        g += "<text x=\"" + at1(x) + "\" y=\"" + at1(f.axisY + 13) + "\" text-anchor=\"" + anchor + "\">" + label + "</text>";
+        g += "<text x=\"" + at1(x) + "\" y=\"" + at1(f.axisY + 13) + "\" text-anchor=\"" + anchor + "\">" + label +
+             "</text>";
     }
     if (f.xt.at.empty() || f.xt.at.back() + 1e-12 < d.t1 || f.X(f.xt.at.back()) + 40 <= kW - kRight)
-        g += "<text x=\"" + at1(kW - 2) + "\" y=\"" + at1(f.axisY + 13) + "\" text-anchor=\"end\" fill=\"#666\">s</text>";
+        g += "<text x=\"" + at1(kW - 2) + "\" y=\"" + at1(f.axisY + 13) +
+             "\" text-anchor=\"end\" fill=\"#666\">s</text>";
 }
 
 // Source key ticks along the bottom of the plot, the curves, and the output's key markers.
@@ -384,19 +402,21 @@ void curvesSvg(std::string& g, const Channel& ch, Frame& f, const std::vector<st
     for (std::size_t c = 0; c < names.size(); ++c) {
         const std::string colour = f.angleOnly ? "#444" : kColours[c % 8];
         if (c < d.source.size())
-            g += "<path class=\"curve source\" d=\"" + curvePath(d.source[c], d.t0, d.t1, Y) + "\" fill=\"none\" stroke=\"" + colour + "\" stroke-width=\"1.5\"/>";
+            g += "<path class=\"curve source\" d=\"" + curvePath(d.source[c], d.t0, d.t1, Y) +
+                 "\" fill=\"none\" stroke=\"" + colour + "\" stroke-width=\"1.5\"/>";
         if (c < d.output.size())
-            g += "<path class=\"curve output\" d=\"" + curvePath(d.output[c], d.t0, d.t1, Y) + "\" fill=\"none\" stroke=\"" + colour +
-                 "\" stroke-width=\"1.5\" stroke-dasharray=\"5 3\"/>";
+            g += "<path class=\"curve output\" d=\"" + curvePath(d.output[c], d.t0, d.t1, Y) +
+                 "\" fill=\"none\" stroke=\"" + colour + "\" stroke-width=\"1.5\" stroke-dasharray=\"5 3\"/>";
         if (!d.outputKeys.empty()) {
             std::string p;
             for (const auto& [t, v] : d.outputKeys) p += "M" + at1(f.X(t)) + " " + at1(f.Y(v[c])) + "h0";
-            g += "<path class=\"keys\" d=\"" + p + "\" stroke=\"" + colour + "\" stroke-width=\"3.5\" stroke-linecap=\"round\"/>";
+            g += "<path class=\"keys\" d=\"" + p + "\" stroke=\"" + colour +
+                 "\" stroke-width=\"3.5\" stroke-linecap=\"round\"/>";
         }
     }
     if (f.angleOnly && ch.deviation && ch.output) {
-        g += "<circle class=\"worst\" cx=\"" + at1(f.X(std::clamp(ch.deviation->atTime, d.t0, d.t1))) + "\" cy=\"" + at1(f.Y(ch.deviation->max)) +
-             "\" r=\"4\" fill=\"none\" stroke=\"#d62728\" stroke-width=\"2\"/>";
+        g += "<circle class=\"worst\" cx=\"" + at1(f.X(std::clamp(ch.deviation->atTime, d.t0, d.t1))) + "\" cy=\"" +
+             at1(f.Y(ch.deviation->max)) + "\" r=\"4\" fill=\"none\" stroke=\"#d62728\" stroke-width=\"2\"/>";
     }
 }
 
@@ -407,24 +427,29 @@ void stripSvg(std::string& g, const Channel& ch, Frame& f) {
     const double reported = ch.deviation ? ch.deviation->max : 0;
     const Ticks st = niceTicks(0, std::max({reported, d.strip->hi(), 1e-12}), 2);
     auto YS = [&](double v) { return stripTop + kStripH - v / st.hi * kStripH; };
-    g += "<rect x=\"" + at1(kLeft) + "\" y=\"" + at1(stripTop) + "\" width=\"" + at1(kW - kLeft - kRight) + "\" height=\"" + at1(kStripH) +
-         "\" fill=\"#fafafa\" stroke=\"#888\"/>";
+    g += "<rect x=\"" + at1(kLeft) + "\" y=\"" + at1(stripTop) + "\" width=\"" + at1(kW - kLeft - kRight) +
+         "\" height=\"" + at1(kStripH) + "\" fill=\"#fafafa\" stroke=\"#888\"/>";
     g += "<g stroke=\"#e6e6e6\">";
     for (double v : st.at)
         if (v > 0 && v < st.hi) g += "<path d=\"M" + at1(kLeft) + " " + at1(YS(v)) + "H" + at1(kW - kRight) + "\"/>";
-    g += "</g><path class=\"zero\" d=\"M" + at1(kLeft) + " " + at1(YS(0)) + "H" + at1(kW - kRight) + "\" stroke=\"#555\" stroke-width=\"1.2\"/>";
+    g += "</g><path class=\"zero\" d=\"M" + at1(kLeft) + " " + at1(YS(0)) + "H" + at1(kW - kRight) +
+         "\" stroke=\"#555\" stroke-width=\"1.2\"/>";
     g += "<g text-anchor=\"end\">";
-    for (double v : st.at) g += "<text x=\"" + at1(kLeft - 5) + "\" y=\"" + at1(YS(v) + 4) + "\">" + tickLabel(v, st) + "</text>";
-    g += "</g><text x=\"12\" y=\"" + at1(stripTop + kStripH / 2) + "\" transform=\"rotate(-90 12 " + at1(stripTop + kStripH / 2) +
-         ")\" text-anchor=\"middle\">" + unitShort(ch.unit) + "</text>";
-    g += "<path class=\"difference\" d=\"" + curvePath(*d.strip, d.t0, d.t1, YS) + "\" fill=\"none\" stroke=\"#444\" stroke-width=\"1.2\"/>";
+    for (double v : st.at)
+        g += "<text x=\"" + at1(kLeft - 5) + "\" y=\"" + at1(YS(v) + 4) + "\">" + tickLabel(v, st) + "</text>";
+    g += "</g><text x=\"12\" y=\"" + at1(stripTop + kStripH / 2) + "\" transform=\"rotate(-90 12 " +
+         at1(stripTop + kStripH / 2) + ")\" text-anchor=\"middle\">" + unitShort(ch.unit) + "</text>";
+    g += "<path class=\"difference\" d=\"" + curvePath(*d.strip, d.t0, d.t1, YS) +
+         "\" fill=\"none\" stroke=\"#444\" stroke-width=\"1.2\"/>";
     std::string label = "deviation from the source (" + ch.unit + ")";
     if (ch.deviation) {
         const double x = f.X(std::clamp(ch.deviation->atTime, d.t0, d.t1));
-        g += "<circle class=\"worst\" cx=\"" + at1(x) + "\" cy=\"" + at1(YS(reported)) + "\" r=\"4\" fill=\"#d62728\"/>";
+        g +=
+            "<circle class=\"worst\" cx=\"" + at1(x) + "\" cy=\"" + at1(YS(reported)) + "\" r=\"4\" fill=\"#d62728\"/>";
         label += ", max " + fmt(reported) + " " + unitShort(ch.unit) + " at " + fmt(ch.deviation->atTime) + " s";
     }
-    g += "<text class=\"strip-label\" x=\"" + at1(kLeft + 6) + "\" y=\"" + at1(stripTop + 12) + "\" fill=\"#333\">" + esc(label) + "</text>";
+    g += "<text class=\"strip-label\" x=\"" + at1(kLeft + 6) + "\" y=\"" + at1(stripTop + 12) + "\" fill=\"#333\">" +
+         esc(label) + "</text>";
 }
 
 std::string panelSvg(const Channel& ch, const ReportPageOptions& o) {
@@ -478,7 +503,8 @@ Totals totalsOf(const FileReport& r) {
         for (const ChannelReport& c : a.channels) {
             ++t.channels, t.keysIn += c.keysIn, t.keysOut += c.keysOut, t.flips += std::size_t(c.flipsFixed);
             t.repairs += c.repairs;
-            if (c.deviation && std::string(c.unit()) == "degrees" && (!t.worstRotation || c.deviation->max > t.worstRotation->deviation->max))
+            if (c.deviation && std::string(c.unit()) == "degrees" &&
+                (!t.worstRotation || c.deviation->max > t.worstRotation->deviation->max))
                 t.worstRotation = &c, t.worstRotationAnimation = &a;
         }
         if (a.pose)
@@ -517,18 +543,25 @@ const char* kScript =
     "if(e&&e.tagName==='DETAILS'){e.open=true;e.scrollIntoView();}}window.addEventListener('hashchange',open);open();"
     // sortable tables: click a header; numbers sort by data-v
     "document.querySelectorAll('table.sortable th').forEach(function(th,i){th.addEventListener('click',function(){"
-    "var tb=th.closest('table').tBodies[0],rows=Array.prototype.slice.call(tb.rows),d=th.dataset.dir==='desc'?1:-1;th.dataset.dir=d<0?'desc':'asc';"
+    "var "
+    "tb=th.closest('table').tBodies[0],rows=Array.prototype.slice.call(tb.rows),d=th.dataset.dir==='desc'?1:-1;th."
+    "dataset.dir=d<0?'desc':'asc';"
     "rows.sort(function(a,b){var x=a.cells[i],y=b.cells[i],p=parseFloat(x.dataset.v),q=parseFloat(y.dataset.v);"
     "if(!isNaN(p)&&!isNaN(q))return d*(p-q);return d*x.textContent.localeCompare(y.textContent);});"
     "rows.forEach(function(r){tb.appendChild(r);});});});})();</script>\n";
 
 const char* kStyle =
-    "body{font-family:sans-serif;margin:16px 24px;color:#222;max-width:none}h1{font-size:22px}h2{font-size:18px;margin-top:28px}"
-    "h3{font-size:15px}table{border-collapse:collapse;margin:6px 0 14px}td,th{border:1px solid #ccc;padding:3px 8px;text-align:left}"
+    "body{font-family:sans-serif;margin:16px "
+    "24px;color:#222;max-width:none}h1{font-size:22px}h2{font-size:18px;margin-top:28px}"
+    "h3{font-size:15px}table{border-collapse:collapse;margin:6px 0 14px}td,th{border:1px solid #ccc;padding:3px "
+    "8px;text-align:left}"
     "th{background:#f2f2f2}table.sortable th{cursor:pointer}td.n{text-align:right;font-variant-numeric:tabular-nums}"
-    ".verdict{padding:10px 14px;border-radius:6px;margin:8px 0 16px}.verdict h2{margin:0 0 4px}.pass{background:#e8f5e9;border:1px solid #7cb342}"
-    ".fail{background:#fdecea;border:1px solid #e53935}.nogate{background:#f3f3f3;border:1px solid #aaa}.status-fail{color:#b71c1c;font-weight:bold}"
-    ".status-pass{color:#2e7d32;font-weight:bold}.warning{color:#9a5b00}details.channel{margin:4px 0}details.channel>summary{cursor:pointer;padding:2px 0}"
+    ".verdict{padding:10px 14px;border-radius:6px;margin:8px 0 16px}.verdict h2{margin:0 0 "
+    "4px}.pass{background:#e8f5e9;border:1px solid #7cb342}"
+    ".fail{background:#fdecea;border:1px solid #e53935}.nogate{background:#f3f3f3;border:1px solid "
+    "#aaa}.status-fail{color:#b71c1c;font-weight:bold}"
+    ".status-pass{color:#2e7d32;font-weight:bold}.warning{color:#9a5b00}details.channel{margin:4px "
+    "0}details.channel>summary{cursor:pointer;padding:2px 0}"
     "svg.panel{width:100%;height:auto;display:block}.plot{margin:4px 0 10px}";
 
 // --- the page's parts, in page order ----------------------------------------------------------------------
@@ -552,11 +585,13 @@ Run summarize(const std::vector<ReportPageFile>& files) {
         run.totals[i] = totalsOf(*files[i].report);
         for (const AnimationReport& a : files[i].report->animations)
             for (const ChannelReport& c : a.channels)
-                if (c.deviation && std::string(c.unit()) == "degrees") run.ranked.push_back({i, &a, &c, panelId(i, a.index, c.channel)});
+                if (c.deviation && std::string(c.unit()) == "degrees")
+                    run.ranked.push_back({i, &a, &c, panelId(i, a.index, c.channel)});
     }
     // stable: among equal deviations, the order of the files and their channels
-    std::stable_sort(run.ranked.begin(), run.ranked.end(),
-                     [](const Ranked& a, const Ranked& b) { return a.channel->deviation->max > b.channel->deviation->max; });
+    std::stable_sort(run.ranked.begin(), run.ranked.end(), [](const Ranked& a, const Ranked& b) {
+        return a.channel->deviation->max > b.channel->deviation->max;
+    });
     if (run.ranked.size() > 10) run.ranked.resize(10);
     return run;
 }
@@ -566,42 +601,57 @@ std::string verdictSection(const std::vector<ReportPageFile>& files, const Run& 
     const JobOptions* job = o.job;
     const bool gates = job && (job->maxErrorDegrees || job->maxVertexError);
     std::string gateText;
-    if (job && job->maxErrorDegrees) gateText += o.optionName("maxErrorDegrees") + " " + fmt(*job->maxErrorDegrees) + " degrees";
+    if (job && job->maxErrorDegrees)
+        gateText += o.optionName("maxErrorDegrees") + " " + fmt(*job->maxErrorDegrees) + " degrees";
     if (job && job->maxVertexError)
         gateText += (gateText.empty() ? "" : ", ") + o.optionName("maxVertexError") + " " +
-                    (job->maxVertexRelative ? fmt(100.0 * *job->maxVertexError) + " % of the skin" : fmt(*job->maxVertexError) + " units");
+                    (job->maxVertexRelative ? fmt(100.0 * *job->maxVertexError) + " % of the skin"
+                                            : fmt(*job->maxVertexError) + " units");
     if (run.failed) {
-        std::string verdict = "<section id=\"verdict\" class=\"verdict fail\"><h2>Failed</h2><p>" + std::to_string(run.failed) + " of " +
-                              std::to_string(files.size()) + (files.size() == 1 ? " file" : " files") + " failed" +
-                              (run.gateFailed ? " (" + std::to_string(run.gateFailed) + " stopped by a gate: " + esc(gateText) + ")" : "") + ":</p><ul>";
+        std::string verdict =
+            "<section id=\"verdict\" class=\"verdict fail\"><h2>Failed</h2><p>" + std::to_string(run.failed) + " of " +
+            std::to_string(files.size()) + (files.size() == 1 ? " file" : " files") + " failed" +
+            (run.gateFailed ? " (" + std::to_string(run.gateFailed) + " stopped by a gate: " + esc(gateText) + ")"
+                            : "") +
+            ":</p><ul>";
         for (std::size_t i = 0; i < files.size(); ++i)
             if (!files[i].error.empty())
-                verdict += "<li><a href=\"#file-" + std::to_string(i) + "\">" + esc(files[i].input.string()) + "</a>: " +
-                           esc(withOptionNames(files[i].error, o.optionName)) + "</li>";
+                verdict += "<li><a href=\"#file-" + std::to_string(i) + "\">" + esc(files[i].input.string()) +
+                           "</a>: " + esc(withOptionNames(files[i].error, o.optionName)) + "</li>";
         return verdict + "</ul></section>\n";
     }
-    if (gates) return "<section id=\"verdict\" class=\"verdict pass\"><h2>Passed</h2><p>Every file is within " + esc(gateText) + ".</p></section>\n";
-    return "<section id=\"verdict\" class=\"verdict nogate\"><h2>Written, no gate set</h2><p>No " + esc(o.optionName("maxErrorDegrees")) + " or " +
-           esc(o.optionName("maxVertexError")) + " was given; the largest deviations are below.</p></section>\n";
+    if (gates)
+        return "<section id=\"verdict\" class=\"verdict pass\"><h2>Passed</h2><p>Every file is within " +
+               esc(gateText) + ".</p></section>\n";
+    return "<section id=\"verdict\" class=\"verdict nogate\"><h2>Written, no gate set</h2><p>No " +
+           esc(o.optionName("maxErrorDegrees")) + " or " + esc(o.optionName("maxVertexError")) +
+           " was given; the largest deviations are below.</p></section>\n";
 }
 
 // Every file, sortable: data-v holds the number a column sorts by (-1 where there is none).
 std::string filesTable(const std::vector<ReportPageFile>& files, const Run& run) {
-    std::string body = "<h2 id=\"files\">Files</h2>\n<table class=\"sortable files\"><thead><tr><th>file</th><th>status</th><th>max rotation deviation (deg)</th>"
-                       "<th>max vertex deviation (units)</th><th>(% of the skin)</th><th>keys in</th><th>keys out</th></tr></thead><tbody>\n";
+    std::string body =
+        "<h2 id=\"files\">Files</h2>\n<table class=\"sortable files\"><thead><tr><th>file</th><th>status</th><th>max "
+        "rotation deviation (deg)</th>"
+        "<th>max vertex deviation (units)</th><th>(% of the skin)</th><th>keys in</th><th>keys "
+        "out</th></tr></thead><tbody>\n";
     for (std::size_t i = 0; i < files.size(); ++i) {
         const ReportPageFile& f = files[i];
         const Totals& t = run.totals[i];
         const bool ok = f.error.empty();
         const std::string rot = t.worstRotation ? fmt(t.worstRotation->deviation->max) : "";
-        body += "<tr><td><a href=\"#file-" + std::to_string(i) + "\">" + esc(f.input.string()) + "</a></td><td class=\"" +
+        body += "<tr><td><a href=\"#file-" + std::to_string(i) + "\">" + esc(f.input.string()) +
+                "</a></td><td class=\"" +
                 (ok ? "status-pass\" data-v=\"0\">" + std::string(f.report && f.report->written ? "written" : "ok")
                     : "status-fail\" data-v=\"1\">" + std::string(f.gateFailed ? "failed (gate)" : "failed")) +
-                "</td><td class=\"n\" data-v=\"" + (t.worstRotation ? fmt(t.worstRotation->deviation->max, 9) : "-1") + "\">" + rot + "</td>";
-        body += "<td class=\"n\" data-v=\"" + (t.worstSkin ? fmt(t.worstSkin->max, 9) : "-1") + "\">" + (t.worstSkin ? fmt(t.worstSkin->max) : "") +
-                "</td><td class=\"n\" data-v=\"" + (t.worstSkin ? fmt(100 * t.worstSkin->relative(), 9) : "-1") + "\">" +
+                "</td><td class=\"n\" data-v=\"" + (t.worstRotation ? fmt(t.worstRotation->deviation->max, 9) : "-1") +
+                "\">" + rot + "</td>";
+        body += "<td class=\"n\" data-v=\"" + (t.worstSkin ? fmt(t.worstSkin->max, 9) : "-1") + "\">" +
+                (t.worstSkin ? fmt(t.worstSkin->max) : "") + "</td><td class=\"n\" data-v=\"" +
+                (t.worstSkin ? fmt(100 * t.worstSkin->relative(), 9) : "-1") + "\">" +
                 (t.worstSkin ? fmt(100 * t.worstSkin->relative()) : "") + "</td>";
-        body += "<td class=\"n\" data-v=\"" + std::to_string(t.keysIn) + "\">" + (f.report ? std::to_string(t.keysIn) : "") + "</td><td class=\"n\" data-v=\"" +
+        body += "<td class=\"n\" data-v=\"" + std::to_string(t.keysIn) + "\">" +
+                (f.report ? std::to_string(t.keysIn) : "") + "</td><td class=\"n\" data-v=\"" +
                 std::to_string(t.keysOut) + "\">" + (f.report ? std::to_string(t.keysOut) : "") + "</td></tr>\n";
     }
     return body + "</tbody></table>\n";
@@ -611,14 +661,18 @@ std::string filesTable(const std::vector<ReportPageFile>& files, const Run& run)
 std::string worstTable(const std::vector<ReportPageFile>& files, const Run& run, const ReportPageOptions& o) {
     std::string body = "<h2 id=\"worst\">Worst channels</h2>\n";
     if (run.ranked.empty()) return body + "<p>No rotation channel was measured.</p>\n";
-    body += "<p>Rotation channels by their largest angle to the source (what " + esc(o.optionName("maxErrorDegrees")) + " gates). Each links to its panel.</p>\n"
-            "<table class=\"worst\"><thead><tr><th>#</th><th>channel</th><th>max deviation</th><th>at (output time)</th><th>file</th></tr></thead><tbody>\n";
+    body += "<p>Rotation channels by their largest angle to the source (what " + esc(o.optionName("maxErrorDegrees")) +
+            " gates). Each links to its panel.</p>\n"
+            "<table class=\"worst\"><thead><tr><th>#</th><th>channel</th><th>max deviation</th><th>at (output "
+            "time)</th><th>file</th></tr></thead><tbody>\n";
     for (std::size_t k = 0; k < run.ranked.size(); ++k) {
         const Ranked& r = run.ranked[k];
-        body += "<tr><td class=\"n\">" + std::to_string(k + 1) + "</td><td><a class=\"channel-link\" href=\"#" + r.id + "\">" +
-                esc(animationLabel(*r.animation) + ", " + channelLabel(*r.channel)) + "</a></td><td class=\"n\">" + fmt(r.channel->deviation->max) + " deg" +
-                (r.channel->exceedsMaxError ? " (over " + esc(o.optionName("maxErrorDegrees")) + ")" : "") + "</td><td class=\"n\">" +
-                fmt(r.channel->deviation->atTime) + " s</td><td>" + esc(files[r.file].input.string()) + "</td></tr>\n";
+        body += "<tr><td class=\"n\">" + std::to_string(k + 1) + "</td><td><a class=\"channel-link\" href=\"#" + r.id +
+                "\">" + esc(animationLabel(*r.animation) + ", " + channelLabel(*r.channel)) +
+                "</a></td><td class=\"n\">" + fmt(r.channel->deviation->max) + " deg" +
+                (r.channel->exceedsMaxError ? " (over " + esc(o.optionName("maxErrorDegrees")) + ")" : "") +
+                "</td><td class=\"n\">" + fmt(r.channel->deviation->atTime) + " s</td><td>" +
+                esc(files[r.file].input.string()) + "</td></tr>\n";
     }
     return body + "</tbody></table>\n";
 }
@@ -626,24 +680,34 @@ std::string worstTable(const std::vector<ReportPageFile>& files, const Run& run,
 // A file's facts: status, counts, sizes, and its worst deviation of each kind, each in its own unit.
 std::string factsTable(const FileReport& r, const Totals& t, std::size_t bytesOut, const ReportPageFile& f) {
     std::string body = "<table class=\"facts\"><tbody>";
-    auto row = [&](const std::string& k, const std::string& v) { body += "<tr><th>" + k + "</th><td>" + v + "</td></tr>"; };
+    auto row = [&](const std::string& k, const std::string& v) {
+        body += "<tr><th>" + k + "</th><td>" + v + "</td></tr>";
+    };
     row("status", r.written ? "written" : f.gateFailed ? "not written: stopped by a gate" : "not written");
     row("animations", std::to_string(t.selected) + " of " + std::to_string(t.animations) + " retimed");
     row("channels", std::to_string(t.channels));
     row("keys", std::to_string(t.keysIn) + " &rarr; " + std::to_string(t.keysOut));
     if (r.animationBytesIn || bytesOut)
-        row("animation data", formatBytes(double(r.animationBytesIn)) + " &rarr; " + formatBytes(double(bytesOut)) + (r.written ? "" : " (as it would be written)"));
+        row("animation data", formatBytes(double(r.animationBytesIn)) + " &rarr; " + formatBytes(double(bytesOut)) +
+                                  (r.written ? "" : " (as it would be written)"));
     if (t.worstRotation)
-        row("max rotation deviation", fmt(t.worstRotation->deviation->max) + " deg (" + esc(animationLabel(*t.worstRotationAnimation) + ", " + channelLabel(*t.worstRotation)) +
-                                          ", at " + fmt(t.worstRotation->deviation->atTime) + " s)");
+        row("max rotation deviation",
+            fmt(t.worstRotation->deviation->max) + " deg (" +
+                esc(animationLabel(*t.worstRotationAnimation) + ", " + channelLabel(*t.worstRotation)) + ", at " +
+                fmt(t.worstRotation->deviation->atTime) + " s)");
     for (const char* unit : {"units", "ratio", "absolute"}) {
         const ChannelReport* w = nullptr;
         const AnimationReport* wa = nullptr;
         for (const AnimationReport& a : r.animations)
             for (const ChannelReport& c : a.channels)
-                if (c.deviation && std::string(c.unit()) == unit && (!w || c.deviation->max > w->deviation->max)) w = &c, wa = &a;
+                if (c.deviation && std::string(c.unit()) == unit && (!w || c.deviation->max > w->deviation->max))
+                    w = &c, wa = &a;
         if (w)
-            row(std::string("max ") + (std::string(unit) == "units" ? "translation" : std::string(unit) == "ratio" ? "scale" : "weights") + " deviation",
+            row(std::string("max ") +
+                    (std::string(unit) == "units"   ? "translation"
+                     : std::string(unit) == "ratio" ? "scale"
+                                                    : "weights") +
+                    " deviation",
                 fmt(w->deviation->max) + " " + unit + " (" + esc(animationLabel(*wa) + ", " + channelLabel(*w)) + ")");
     }
     row("hemisphere flips fixed", std::to_string(t.flips));
@@ -671,51 +735,66 @@ std::string skinsTable(const FileReport& r, const ReportPageOptions& o) {
         }
     }
     if (skins.empty()) return "";
-    std::string body = "<table class=\"skins\"><thead><tr><th>skin</th><th>max vertex deviation</th><th>% of the skin</th><th>at</th><th>animation</th>"
-                       "<th>vertex</th><th>joint</th></tr></thead><tbody>";
+    std::string body =
+        "<table class=\"skins\"><thead><tr><th>skin</th><th>max vertex deviation</th><th>% of the "
+        "skin</th><th>at</th><th>animation</th>"
+        "<th>vertex</th><th>joint</th></tr></thead><tbody>";
     for (const SkinRow& s : skins)
-        body += "<tr><td>" + std::to_string(s.d->skin) + (s.d->name.empty() ? "" : " '" + esc(s.d->name) + "'") + "</td><td class=\"n\">" + fmt(s.d->max) +
-                " units" + (s.exceeds ? " (over " + esc(o.optionName("maxVertexError")) + ")" : "") + "</td><td class=\"n\">" + fmt(100 * s.d->relative()) + " % of " +
-                fmt(s.d->diagonal) + "</td><td class=\"n\">" + fmt(s.d->atTime) + " s</td><td>" + esc(animationLabel(*s.a)) + "</td><td class=\"n\">" +
-                std::to_string(s.d->vertex) + "</td><td>" + (s.d->joint >= 0 ? "node " + std::to_string(s.d->joint) : "") + "</td></tr>";
+        body += "<tr><td>" + std::to_string(s.d->skin) + (s.d->name.empty() ? "" : " '" + esc(s.d->name) + "'") +
+                "</td><td class=\"n\">" + fmt(s.d->max) + " units" +
+                (s.exceeds ? " (over " + esc(o.optionName("maxVertexError")) + ")" : "") + "</td><td class=\"n\">" +
+                fmt(100 * s.d->relative()) + " % of " + fmt(s.d->diagonal) + "</td><td class=\"n\">" +
+                fmt(s.d->atTime) + " s</td><td>" + esc(animationLabel(*s.a)) + "</td><td class=\"n\">" +
+                std::to_string(s.d->vertex) + "</td><td>" +
+                (s.d->joint >= 0 ? "node " + std::to_string(s.d->joint) : "") + "</td></tr>";
     return body + "</tbody></table>\n";
 }
 
 // The 3D player: source and output side by side, opened at the animation of the worst skin.
-std::string previewDetails(const Document& src, const Document* out, const ReportPageFile& f, const Totals& t, bool only, const ReportPageOptions& o) {
+std::string previewDetails(const Document& src, const Document* out, const ReportPageFile& f, const Totals& t,
+                           bool only, const ReportPageOptions& o) {
     const FileReport& r = *f.report;
     PreviewData pd;
     pd.files.push_back(previewFile(src, "source: " + f.input.filename().string()));
-    if (out) pd.files.push_back(previewFile(*out, (r.written ? "output: " : "output (not written): ") + f.output.filename().string()));
+    if (out)
+        pd.files.push_back(
+            previewFile(*out, (r.written ? "output: " : "output (not written): ") + f.output.filename().string()));
     for (std::size_t a = 0; a < animationCount(src); ++a) pd.maps.push_back(timeMapFor(src, a, o));
     for (const AnimationReport& a : r.animations)
         if (a.pose)
-            for (const SkinDeviation& s : a.pose->skins) pd.skins.push_back({a.index, s.skin, s.name, s.max, s.diagonal, s.atTime});
+            for (const SkinDeviation& s : a.pose->skins)
+                pd.skins.push_back({a.index, s.skin, s.name, s.max, s.diagonal, s.atTime});
     if (t.worstSkin)
         for (const AnimationReport& a : r.animations)
             if (a.pose)
                 for (const SkinDeviation& s : a.pose->skins)
                     if (&s == t.worstSkin) pd.animation = a.index;
-    return std::string("<details class=\"preview\"") + (only ? " open" : "") + "><summary>3D preview</summary>" + playerElement(pd) + "</details>\n";
+    return std::string("<details class=\"preview\"") + (only ? " open" : "") + "><summary>3D preview</summary>" +
+           playerElement(pd) + "</details>\n";
 }
 
 // One channel's collapsible panel; open when it is among the run's worst or over the gate.
-std::string channelDetails(Channel& ch, const ChannelReport& c, const std::vector<std::string>& openIds, const ReportPageOptions& o) {
+std::string channelDetails(Channel& ch, const ChannelReport& c, const std::vector<std::string>& openIds,
+                           const ReportPageOptions& o) {
     const bool open = std::find(openIds.begin(), openIds.end(), ch.id) != openIds.end() || c.exceedsMaxError;
-    std::string summary = esc(channelLabel(c)) + " <small>(" + toString(c.interpolationIn) + ", " + std::to_string(c.keysIn) + " &rarr; " +
-                          std::to_string(c.keysOut) + " keys";
-    if (c.deviation) summary += ", max " + fmt(c.deviation->max) + " " + unitShort(ch.unit) + " at " + fmt(c.deviation->atTime) + " s";
+    std::string summary = esc(channelLabel(c)) + " <small>(" + toString(c.interpolationIn) + ", " +
+                          std::to_string(c.keysIn) + " &rarr; " + std::to_string(c.keysOut) + " keys";
+    if (c.deviation)
+        summary +=
+            ", max " + fmt(c.deviation->max) + " " + unitShort(ch.unit) + " at " + fmt(c.deviation->atTime) + " s";
     if (c.exceedsMaxError) summary += ", over " + esc(o.optionName("maxErrorDegrees"));
     summary += ")</small>";
-    std::string body = "<details class=\"channel\" id=\"" + ch.id + "\"" + (open ? " open" : "") + "><summary>" + summary + "</summary>";
+    std::string body = "<details class=\"channel\" id=\"" + ch.id + "\"" + (open ? " open" : "") + "><summary>" +
+                       summary + "</summary>";
     if (!ch.note.empty()) body += "<p>" + esc(ch.note) + "</p>";
     return body + "<div class=\"plot\">" + panelSvg(ch, o) + "</div></details>\n";
 }
 
 // A panel per channel of each selected animation. Dropped channels are not in the output, so the
 // output's channel index is the report's less the dropped ones before it.
-std::string animationPanels(const Document& src, const Document* out, const FileReport& r, std::size_t file, const std::vector<std::string>& openIds,
-                            const ReportPageOptions& o, std::size_t& panelCount) {
+std::string animationPanels(const Document& src, const Document* out, const FileReport& r, std::size_t file,
+                            const std::vector<std::string>& openIds, const ReportPageOptions& o,
+                            std::size_t& panelCount) {
     std::string body;
     for (const AnimationReport& a : r.animations) {
         if (!a.selected) continue;
@@ -753,11 +832,13 @@ std::string animationPanels(const Document& src, const Document* out, const File
 }
 
 // A file's section: its error, facts, skins, the notes from inspecting it, the player and the panels.
-std::string fileSection(const std::vector<ReportPageFile>& files, std::size_t i, const Run& run, const std::vector<std::string>& openIds,
-                        const ReportPageOptions& o, std::size_t& panelCount, bool& anyPlayer) {
+std::string fileSection(const std::vector<ReportPageFile>& files, std::size_t i, const Run& run,
+                        const std::vector<std::string>& openIds, const ReportPageOptions& o, std::size_t& panelCount,
+                        bool& anyPlayer) {
     const ReadBoundary read = o.job ? o.job->read : ReadBoundary{};
     const ReportPageFile& f = files[i];
-    std::string body = "<section class=\"file\" id=\"file-" + std::to_string(i) + "\"><h2>" + esc(f.input.string()) + " &rarr; " + esc(f.output.string()) + "</h2>\n";
+    std::string body = "<section class=\"file\" id=\"file-" + std::to_string(i) + "\"><h2>" + esc(f.input.string()) +
+                       " &rarr; " + esc(f.output.string()) + "</h2>\n";
     if (!f.error.empty()) body += "<p class=\"status-fail\">" + esc(withOptionNames(f.error, o.optionName)) + "</p>\n";
     if (!f.report) return body + "<p>Nothing was measured for this file.</p></section>\n";
     const FileReport& r = *f.report;
@@ -769,7 +850,8 @@ std::string fileSection(const std::vector<ReportPageFile>& files, std::size_t i,
     body += skinsTable(r, o);
     const DocumentFacts facts = inspectDocument(src);
     if (!facts.warnings.empty()) {
-        body += "<details class=\"inspect\"><summary>" + std::to_string(facts.warnings.size()) + " notes from inspecting the source</summary>";
+        body += "<details class=\"inspect\"><summary>" + std::to_string(facts.warnings.size()) +
+                " notes from inspecting the source</summary>";
         for (const std::string& w : facts.warnings) body += "<p class=\"warning\">" + esc(w) + "</p>";
         body += "</details>\n";
     }
@@ -792,12 +874,13 @@ std::string reportPage(const std::vector<ReportPageFile>& files, const ReportPag
     // the body first: the page's <body> tag carries the number of panels, known once they are drawn
     std::size_t panelCount = 0;
     bool anyPlayer = false;
-    for (std::size_t i = 0; i < files.size(); ++i) body += fileSection(files, i, run, openIds, o, panelCount, anyPlayer);
+    for (std::size_t i = 0; i < files.size(); ++i)
+        body += fileSection(files, i, run, openIds, o, panelCount, anyPlayer);
     std::string h = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>" + esc(o.title) +
-                    "</title>\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<style>" + kStyle +
-                    (o.preview ? playerStyle() : std::string()) + "</style></head>\n";
-    h += "<body data-plots=\"" + std::to_string(panelCount) + "\" data-files=\"" + std::to_string(files.size()) + "\" data-measured=\"" +
-         std::to_string(run.measured) + "\">\n<h1>" + esc(o.title) + "</h1>\n";
+                    "</title>\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<style>" +
+                    kStyle + (o.preview ? playerStyle() : std::string()) + "</style></head>\n";
+    h += "<body data-plots=\"" + std::to_string(panelCount) + "\" data-files=\"" + std::to_string(files.size()) +
+         "\" data-measured=\"" + std::to_string(run.measured) + "\">\n<h1>" + esc(o.title) + "</h1>\n";
     h += body;
     h += kScript;
     if (anyPlayer) {

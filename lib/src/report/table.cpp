@@ -21,7 +21,8 @@ namespace {
 
 constexpr double kDeg = 180.0 / M_PI;
 
-const EulerOrder kOrders[] = {EulerOrder::XYZ, EulerOrder::XZY, EulerOrder::YXZ, EulerOrder::YZX, EulerOrder::ZXY, EulerOrder::ZYX};
+const EulerOrder kOrders[] = {EulerOrder::XYZ, EulerOrder::XZY, EulerOrder::YXZ,
+                              EulerOrder::YZX, EulerOrder::ZXY, EulerOrder::ZYX};
 
 std::string number(double v) {
     if (v == 0.0) v = 0.0;  // no "-0"
@@ -41,11 +42,15 @@ bool isVector(TargetPath p) { return p == TargetPath::Translation || p == Target
 
 // A name cell a spreadsheet would take for a formula when the table is opened in one (CWE-1236): it
 // starts with = + - @, or with a TAB or CR that some strip before looking for those.
-bool startsFormula(std::string_view s) { return !s.empty() && std::string_view("=+-@\t\r").find(s[0]) != std::string_view::npos; }
+bool startsFormula(std::string_view s) {
+    return !s.empty() && std::string_view("=+-@\t\r").find(s[0]) != std::string_view::npos;
+}
 
 // A cell that is the guard apostrophe put before such a name: "'=x", and "''..." for a name that itself
 // starts with an apostrophe followed by what would be read as a guard.
-bool guarded(std::string_view s) { return s.size() > 1 && s[0] == '\'' && (startsFormula(s.substr(1)) || s[1] == '\''); }
+bool guarded(std::string_view s) {
+    return s.size() > 1 && s[0] == '\'' && (startsFormula(s.substr(1)) || s[1] == '\'');
+}
 
 // A name as a CSV cell: guarded with an apostrophe where it would run as a formula (or be read back as a
 // guarded one), and quoted when it holds a comma, a quote, CR or LF; readCsvTable reads it back as it was.
@@ -109,7 +114,8 @@ double parseNumber(const std::string& s, const std::string& where) {
     while (b < e && *b == ' ') ++b;
     while (e > b && e[-1] == ' ') --e;
     auto [p, ec] = std::from_chars(b, e, v);
-    if (ec != std::errc() || p != e || b == e || !std::isfinite(v)) throw InputError(where + ": '" + s + "' is not a finite number");
+    if (ec != std::errc() || p != e || b == e || !std::isfinite(v))
+        throw InputError(where + ": '" + s + "' is not a finite number");
     return v;
 }
 
@@ -164,7 +170,8 @@ std::string rowWhere(const TableChannel& ch, std::size_t k, const char* jsonArra
 std::string valueWhere(const TableChannel& ch, std::size_t k, std::size_t i, const TableFormat& f) {
     const std::string column = ch.path == TargetPath::Rotation ? rotationColumns(f)[i] : std::string(1, char('x' + i));
     if (ch.rows[k].line) return rowWhere(ch, k, "values") + " " + column;
-    if (!ch.where.empty() && ch.where[0] == '/') return rowWhere(ch, k, "values") + "/" + std::to_string(i) + " (" + column + ")";
+    if (!ch.where.empty() && ch.where[0] == '/')
+        return rowWhere(ch, k, "values") + "/" + std::to_string(i) + " (" + column + ")";
     return rowWhere(ch, k, "values") + " " + column;
 }
 
@@ -172,7 +179,9 @@ std::string valueWhere(const TableChannel& ch, std::size_t k, std::size_t i, con
 // after the row before once both are float32 (two keys at one time, or out of order).
 float checkedTime(const TableChannel& ch, std::size_t k) {
     const double t = ch.rows[k].time;
-    auto fail = [&](const std::string& why) { return InputError(rowWhere(ch, k, "times") + ": time " + number(t) + " " + why); };
+    auto fail = [&](const std::string& why) {
+        return InputError(rowWhere(ch, k, "times") + ": time " + number(t) + " " + why);
+    };
     if (!std::isfinite(t)) throw fail("is not a finite number");
     if (t < 0) throw fail("is negative");
     if (!fitsFloat(t)) throw fail("is beyond float32's range (glTF stores times as float32)");
@@ -181,7 +190,8 @@ float checkedTime(const TableChannel& ch, std::size_t k) {
         const double before = ch.rows[k - 1].time;
         if (!(t > before)) throw fail("does not increase (the row before is at " + number(before) + ")");
         if (fitsFloat(before) && !(f > float(before)))
-            throw fail("is the same float32 time as the row before's " + number(before) + " (glTF stores times as float32)");
+            throw fail("is the same float32 time as the row before's " + number(before) +
+                       " (glTF stores times as float32)");
     }
     return f;
 }
@@ -191,8 +201,10 @@ float checkedTime(const TableChannel& ch, std::size_t k) {
 void checkValues(const TableChannel& ch, std::size_t k, const TableFormat& f) {
     const std::vector<double>& v = ch.rows[k].values;
     for (std::size_t i = 0; i < v.size(); ++i) {
-        if (!std::isfinite(v[i])) throw InputError(valueWhere(ch, k, i, f) + ": " + number(v[i]) + " is not a finite number");
-        if (!fitsFloat(v[i])) throw InputError(valueWhere(ch, k, i, f) + ": " + number(v[i]) + " is beyond float32's range");
+        if (!std::isfinite(v[i]))
+            throw InputError(valueWhere(ch, k, i, f) + ": " + number(v[i]) + " is not a finite number");
+        if (!fitsFloat(v[i]))
+            throw InputError(valueWhere(ch, k, i, f) + ": " + number(v[i]) + " is beyond float32's range");
     }
 }
 
@@ -209,7 +221,8 @@ Quat rotationOf(const TableChannel& ch, std::size_t k, const TableFormat& f, boo
         case Representation::Euler: q = fromEuler({v[0] * unit, v[1] * unit, v[2] * unit}, f.order); break;
         case Representation::AxisAngle:
             // fromAxisAngle takes an axis whose length underflows for no turn at all
-            if (!(glm::length(glm::dvec3(v[0], v[1], v[2])) > 0) && v[3] != 0) throw InputError(where() + ": an axis of length 0");
+            if (!(glm::length(glm::dvec3(v[0], v[1], v[2])) > 0) && v[3] != 0)
+                throw InputError(where() + ": an axis of length 0");
             q = fromAxisAngle({v[0], v[1], v[2]}, v[3] * unit);
             break;
         case Representation::Matrix: {
@@ -229,7 +242,8 @@ Quat rotationOf(const TableChannel& ch, std::size_t k, const TableFormat& f, boo
     if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z) || !std::isfinite(q.w) || !std::isfinite(n))
         throw InputError(where() + ": not a rotation (its quaternion is not finite)");
     if (!(n > 1e-9)) throw InputError(where() + ": not a rotation (length " + number(n) + ")");
-    if (nonUnit) *nonUnit = f.representation == Representation::Quaternion && std::abs(n2 - 1.0) > kUnitSquaredTolerance;
+    if (nonUnit)
+        *nonUnit = f.representation == Representation::Quaternion && std::abs(n2 - 1.0) > kUnitSquaredTolerance;
     return q / n;
 }
 
@@ -317,8 +331,9 @@ double rowsOf(const Track& t, const ExportOptions& o) {
 }
 
 [[noreturn]] void tooManyRows(double rows, const ExportOptions& o) {
-    throw Error(ExitCode::Usage, "", "sampling at " + o.at->toString() + " fps would make about " + formatNumber(rows) +
-                                         " rows, more than the limit of " + std::to_string(o.maxRows));
+    throw Error(ExitCode::Usage, "",
+                "sampling at " + o.at->toString() + " fps would make about " + formatNumber(rows) +
+                    " rows, more than the limit of " + std::to_string(o.maxRows));
 }
 
 }  // namespace
@@ -383,7 +398,8 @@ TableChannel exportTrack(const Track& t, const ExportOptions& o) {
 
 std::string writeCsv(const Table& table) {
     bool rotations = false, vectors = false;
-    for (const TableChannel& c : table.channels) rotations |= c.path == TargetPath::Rotation, vectors |= isVector(c.path);
+    for (const TableChannel& c : table.channels)
+        rotations |= c.path == TargetPath::Rotation, vectors |= isVector(c.path);
     const std::vector<std::string> rot = rotations ? rotationColumns(table.format) : std::vector<std::string>{};
     const bool gimbal = rotations && table.format.representation == Representation::Euler;
     std::string out = "time,animation,node,path,interpolation";
@@ -393,7 +409,8 @@ std::string writeCsv(const Table& table) {
     out += "\n";
     for (const TableChannel& c : table.channels)
         for (const TableRow& r : c.rows) {
-            out += timeText(r.time) + "," + csvField(c.animation) + "," + csvField(c.node) + "," + toString(c.path) + "," + toString(c.interpolation);
+            out += timeText(r.time) + "," + csvField(c.animation) + "," + csvField(c.node) + "," + toString(c.path) +
+                   "," + toString(c.interpolation);
             const bool isRot = c.path == TargetPath::Rotation;
             for (std::size_t i = 0; i < rot.size(); ++i) out += "," + (isRot ? number(r.values[i]) : std::string());
             if (vectors)
@@ -408,14 +425,25 @@ std::string writeJson(const Table& table) {
     Json channels = Json::array();
     for (const TableChannel& c : table.channels) {
         Json times = Json::array(), values = Json::array(), gimbal = Json::array();
-        for (const TableRow& r : c.rows) times.push_back(r.time), values.push_back(r.values), gimbal.push_back(r.gimbal);
-        Json ch = {{"animation", c.animation}, {"node", c.node}, {"path", toString(c.path)}, {"interpolation", toString(c.interpolation)},
-                   {"columns", c.path == TargetPath::Rotation ? rotationColumns(table.format) : std::vector<std::string>{"x", "y", "z"}},
-                   {"times", times}, {"values", values}};
-        if (c.path == TargetPath::Rotation && table.format.representation == Representation::Euler) ch["gimbal"] = gimbal;
+        for (const TableRow& r : c.rows)
+            times.push_back(r.time), values.push_back(r.values), gimbal.push_back(r.gimbal);
+        Json ch = {{"animation", c.animation},
+                   {"node", c.node},
+                   {"path", toString(c.path)},
+                   {"interpolation", toString(c.interpolation)},
+                   {"columns", c.path == TargetPath::Rotation ? rotationColumns(table.format)
+                                                              : std::vector<std::string>{"x", "y", "z"}},
+                   {"times", times},
+                   {"values", values}};
+        if (c.path == TargetPath::Rotation && table.format.representation == Representation::Euler)
+            ch["gimbal"] = gimbal;
         channels.push_back(std::move(ch));
     }
-    return Json{{"format", toString(table.format)}, {"units", table.format.degrees ? "degrees" : "radians"}, {"channels", channels}}.dump(1) + "\n";
+    return Json{{"format", toString(table.format)},
+                {"units", table.format.degrees ? "degrees" : "radians"},
+                {"channels", channels}}
+               .dump(1) +
+           "\n";
 }
 
 namespace {
@@ -426,7 +454,10 @@ TableChannel readJsonChannel(const Json& c, const std::string& where, const Tabl
     TableChannel ch;
     ch.where = where;
     // names and numbers alike: a node may be given as 3 or as "3"
-    ch.animation = c.contains("animation") ? (required(c, "animation").is_string() ? required(c, "animation").get<std::string>() : required(c, "animation").dump()) : "0";
+    ch.animation = c.contains("animation")
+                       ? (required(c, "animation").is_string() ? required(c, "animation").get<std::string>()
+                                                               : required(c, "animation").dump())
+                       : "0";
     ch.node = c.at("node").is_string() ? required(c, "node").get<std::string>() : required(c, "node").dump();
     ch.path = parsePath(c.at("path").get<std::string>(), where);
     ch.interpolationStated = c.contains("interpolation");
@@ -435,15 +466,19 @@ TableChannel readJsonChannel(const Json& c, const std::string& where, const Tabl
     const Json& times = c.at("times");
     const Json& values = c.at("values");
     if (!times.is_array() || !values.is_array()) throw InputError(where + ": times and values must be arrays");
-    if (times.size() != values.size()) throw InputError(where + ": " + std::to_string(times.size()) + " times but " + std::to_string(values.size()) + " values");
+    if (times.size() != values.size())
+        throw InputError(where + ": " + std::to_string(times.size()) + " times but " + std::to_string(values.size()) +
+                         " values");
     for (std::size_t k = 0; k < times.size(); ++k) {
         TableRow r;
         if (!times[k].is_number()) throw InputError(where + "/times/" + std::to_string(k) + ": not a number");
         r.time = times[k].get<double>();
         if (!values[k].is_array() || values[k].size() != width)
-            throw InputError(where + "/values/" + std::to_string(k) + ": expected " + std::to_string(width) + " numbers");
+            throw InputError(where + "/values/" + std::to_string(k) + ": expected " + std::to_string(width) +
+                             " numbers");
         for (std::size_t n = 0; n < width; ++n) {
-            if (!values[k][n].is_number()) throw InputError(where + "/values/" + std::to_string(k) + "/" + std::to_string(n) + ": not a number");
+            if (!values[k][n].is_number())
+                throw InputError(where + "/values/" + std::to_string(k) + "/" + std::to_string(n) + ": not a number");
             r.values.push_back(values[k][n].get<double>());
         }
         ch.rows.push_back(std::move(r));
@@ -464,7 +499,9 @@ Table readJsonTable(const std::string& text) {
     // the channel they are in, or the table when they are outside any
     try {
         auto f = parseRepresentation(j.at("format").get<std::string>());
-        if (!f) throw InputError("/format: '" + j["format"].get<std::string>() + "' is not quat, euler:ORDER, axis-angle or matrix");
+        if (!f)
+            throw InputError("/format: '" + j["format"].get<std::string>() +
+                             "' is not quat, euler:ORDER, axis-angle or matrix");
         t.format = *f;
         t.format.degrees = j.value("units", std::string("degrees")) != "radians";
         const Json& chans = j.at("channels");
@@ -505,15 +542,16 @@ CsvHeader readCsvHeader(CsvRecords& records, TableFormat& format) {
         if (!h.has(required)) throw InputError("line 1: no '" + std::string(required) + "' column");
     // The rotation columns are what is left between the known ones: they must name one format.
     for (const std::string& name : h.fields)
-        if (name != "time" && name != "animation" && name != "node" && name != "path" && name != "interpolation" && name != "x" && name != "y" &&
-            name != "z" && name != "gimbal")
+        if (name != "time" && name != "animation" && name != "node" && name != "path" && name != "interpolation" &&
+            name != "x" && name != "y" && name != "z" && name != "gimbal")
             h.rotation.push_back(name);
     if (!h.rotation.empty()) {
         auto f = formatOfColumns(h.rotation);
         if (!f) {
             std::string list;
             for (const std::string& r : h.rotation) list += (list.empty() ? "" : ",") + r;
-            throw InputError("line 1: columns " + list + " are not those of quat, euler:ORDER (X_deg,Y_deg,Z_deg), axis-angle or matrix");
+            throw InputError("line 1: columns " + list +
+                             " are not those of quat, euler:ORDER (X_deg,Y_deg,Z_deg), axis-angle or matrix");
         }
         format = *f;
     }
@@ -526,13 +564,15 @@ CsvHeader readCsvHeader(CsvRecords& records, TableFormat& format) {
 void readCsvRow(const std::vector<std::string>& f, const CsvHeader& h, std::size_t lineNo, Table& t) {
     const std::string where = "line " + std::to_string(lineNo);
     if (f.size() != h.fields.size())
-        throw InputError(where + ": " + std::to_string(f.size()) + " fields, the header has " + std::to_string(h.fields.size()));
+        throw InputError(where + ": " + std::to_string(f.size()) + " fields, the header has " +
+                         std::to_string(h.fields.size()));
     const std::string anim = h.has("animation") ? nameOfCell(f[h["animation"]]) : "0";
     const std::string node = nameOfCell(f[h["node"]]);
     const TargetPath path = parsePath(f[h["path"]], where);
     const std::string interpText = h.has("interpolation") ? f[h["interpolation"]] : "";
     const Interpolation interp = parseInterpolation(interpText, where);
-    if (t.channels.empty() || t.channels.back().animation != anim || t.channels.back().node != node || t.channels.back().path != path) {
+    if (t.channels.empty() || t.channels.back().animation != anim || t.channels.back().node != node ||
+        t.channels.back().path != path) {
         TableChannel ch;
         ch.animation = anim, ch.node = node, ch.path = path, ch.interpolation = interp;
         ch.interpolationStated = !interpText.empty();
@@ -540,7 +580,8 @@ void readCsvRow(const std::vector<std::string>& f, const CsvHeader& h, std::size
         t.channels.push_back(std::move(ch));
     }
     TableChannel& ch = t.channels.back();
-    if (ch.interpolation != interp || ch.interpolationStated != !interpText.empty()) throw InputError(where + ": the interpolation changes inside a channel");
+    if (ch.interpolation != interp || ch.interpolationStated != !interpText.empty())
+        throw InputError(where + ": the interpolation changes inside a channel");
     TableRow r;
     r.line = lineNo;
     r.time = parseNumber(f[h["time"]], where + " time");
@@ -548,7 +589,9 @@ void readCsvRow(const std::vector<std::string>& f, const CsvHeader& h, std::size
         if (h.rotation.empty()) throw InputError(where + ": a rotation row, but the header has no rotation columns");
         for (const std::string& c : h.rotation) r.values.push_back(parseNumber(f[h[c]], where + " " + c));
     } else {
-        if (!h.hasXYZ) throw InputError(where + ": a " + std::string(toString(path)) + " row, but the header has no x,y,z columns");
+        if (!h.hasXYZ)
+            throw InputError(where + ": a " + std::string(toString(path)) +
+                             " row, but the header has no x,y,z columns");
         for (const char* c : {"x", "y", "z"}) r.values.push_back(parseNumber(f[h[c]], where + " " + c));
     }
     ch.rows.push_back(std::move(r));
@@ -573,14 +616,17 @@ Track importChannel(const TableChannel& ch, const TableFormat& format, const Tra
     Track t;
     t.node = kind.node, t.path = kind.path, t.pointer = kind.pointer, t.rotation = kind.rotation;
     t.components = kind.components, t.sourceSampler = kind.sourceSampler;
-    t.interpolation = ch.interpolationStated ? ch.interpolation : kind.interpolation == Interpolation::Step ? Interpolation::Step : Interpolation::Linear;
+    t.interpolation = ch.interpolationStated                      ? ch.interpolation
+                      : kind.interpolation == Interpolation::Step ? Interpolation::Step
+                                                                  : Interpolation::Linear;
     const std::size_t width = t.rotation ? rotationColumns(format).size() : std::size_t(t.components);
     t.times.reserve(ch.rows.size());
     t.values.reserve(ch.rows.size() * std::size_t(t.components));
     std::size_t repaired = 0;
     for (std::size_t k = 0; k < ch.rows.size(); ++k) {
         if (ch.rows[k].values.size() != width)
-            throw InputError(rowWhere(ch, k, "values") + ": " + std::to_string(ch.rows[k].values.size()) + " values, not " + std::to_string(width));
+            throw InputError(rowWhere(ch, k, "values") + ": " + std::to_string(ch.rows[k].values.size()) +
+                             " values, not " + std::to_string(width));
         t.times.push_back(checkedTime(ch, k));
         checkValues(ch, k, format);
         if (t.rotation) {
@@ -599,13 +645,16 @@ Track importChannel(const TableChannel& ch, const TableFormat& format, const Tra
     return t;
 }
 
-Track mergeChannel(const TableChannel& ch, const TableFormat& format, const Track& existing, ImportMode mode, ChannelImport* stats) {
+Track mergeChannel(const TableChannel& ch, const TableFormat& format, const Track& existing, ImportMode mode,
+                   ChannelImport* stats) {
     const std::string where = (ch.where.empty() ? "" : ch.where + ": ") + "channel " + channelName(ch);
     if (mode == ImportMode::Merge && existing.interpolation == Interpolation::CubicSpline)
-        throw InputError(where + " is CUBICSPLINE in the file, and a table has no tangents to merge its rows with"
-                                 " (`replace` makes the channel exactly the table's rows)");
+        throw InputError(where +
+                         " is CUBICSPLINE in the file, and a table has no tangents to merge its rows with"
+                         " (`replace` makes the channel exactly the table's rows)");
     if (mode == ImportMode::Merge && ch.interpolationStated && ch.interpolation != existing.interpolation)
-        throw InputError(where + " is " + toString(existing.interpolation) + " in the file but " + toString(ch.interpolation) +
+        throw InputError(where + " is " + toString(existing.interpolation) + " in the file but " +
+                         toString(ch.interpolation) +
                          " in the table: merging would change the curve between the keys the table leaves out"
                          " (`replace` makes the channel exactly the table's rows)");
     ChannelImport s;
@@ -669,14 +718,18 @@ std::vector<std::string> animationNames(const Document& doc) {
 
 // The label the table writes for an entry: refused, rather than written, when it would import onto
 // another entry.
-const std::string& labelOf(const std::vector<std::string>& labels, const std::vector<std::string>& names, std::size_t i, const char* kind) {
+const std::string& labelOf(const std::vector<std::string>& labels, const std::vector<std::string>& names, std::size_t i,
+                           const char* kind) {
     if (labels[i].empty())
-        throw InputError(std::string(kind) + " " + describeEntry(i, names[i]) + " has no name of its own, and its number is another " + kind +
+        throw InputError(std::string(kind) + " " + describeEntry(i, names[i]) +
+                         " has no name of its own, and its number is another " + kind +
                          "'s name: a table could not tell the two apart");
     return labels[i];
 }
 
-TargetPath tablePath(const Track& t) { return t.path == TargetPath::Pointer && t.rotation ? TargetPath::Rotation : t.path; }
+TargetPath tablePath(const Track& t) {
+    return t.path == TargetPath::Pointer && t.rotation ? TargetPath::Rotation : t.path;
+}
 
 }  // namespace
 
@@ -700,7 +753,8 @@ Table exportTable(const Document& doc, const TableSelection& sel, const ExportOp
             const TargetPath path = tablePath(t);
             if (std::find(sel.paths.begin(), sel.paths.end(), path) == sel.paths.end()) continue;
             if (path == TargetPath::Rotation && !t.rotation) continue;
-            if (!chosenNodes.empty() && std::find(chosenNodes.begin(), chosenNodes.end(), t.node) == chosenNodes.end()) continue;
+            if (!chosenNodes.empty() && std::find(chosenNodes.begin(), chosenNodes.end(), t.node) == chosenNodes.end())
+                continue;
             if (t.node < 0) continue;
             total += rowsOf(t, options);
             if (!(total <= double(options.maxRows))) tooManyRows(total, options);
@@ -742,7 +796,9 @@ ImportSummary applyTable(Document& doc, const Table& table, ImportMode mode) {
         for (std::size_t c = 0; c < clip.tracks.size(); ++c) {
             Track& t = clip.tracks[c];
             if (t.node != n || tablePath(t) != ch.path || (ch.path == TargetPath::Rotation && !t.rotation)) continue;
-            if (imported[{std::size_t(a), c}]) throw InputError(where + "the table holds channel " + ch.animation + "/" + ch.node + "/" + toString(ch.path) + " twice");
+            if (imported[{std::size_t(a), c}])
+                throw InputError(where + "the table holds channel " + ch.animation + "/" + ch.node + "/" +
+                                 toString(ch.path) + " twice");
             ChannelImport stats;
             t = mergeChannel(ch, table.format, t, mode, &stats);
             summary.channels.push_back(std::move(stats));
@@ -751,7 +807,8 @@ ImportSummary applyTable(Document& doc, const Table& table, ImportMode mode) {
             break;
         }
         if (!found)
-            throw InputError(where + "animation '" + ch.animation + "' has no " + std::string(toString(ch.path)) + " channel for node '" + ch.node + "'");
+            throw InputError(where + "animation '" + ch.animation + "' has no " + std::string(toString(ch.path)) +
+                             " channel for node '" + ch.node + "'");
     }
     std::vector<Clip> list;
     for (auto& [a, c] : clips) list.push_back(std::move(c));
@@ -769,10 +826,13 @@ ChannelImport ImportSummary::total() const {
 }
 
 std::string summaryLine(const ImportSummary& summary) {
-    auto count = [](std::size_t n, const char* one, const char* many) { return std::to_string(n) + " " + (n == 1 ? one : many); };
+    auto count = [](std::size_t n, const char* one, const char* many) {
+        return std::to_string(n) + " " + (n == 1 ? one : many);
+    };
     const ChannelImport t = summary.total();
-    std::string line = "imported " + count(summary.channels.size(), "channel", "channels") + ": " + count(t.replaced, "key", "keys") +
-                       " replaced, " + std::to_string(t.added) + " added, " + std::to_string(t.kept) + " kept";
+    std::string line = "imported " + count(summary.channels.size(), "channel", "channels") + ": " +
+                       count(t.replaced, "key", "keys") + " replaced, " + std::to_string(t.added) + " added, " +
+                       std::to_string(t.kept) + " kept";
     if (t.removed) line += ", " + std::to_string(t.removed) + " removed";
     if (t.normalized) line += "; " + count(t.normalized, "quaternion row", "quaternion rows") + " normalized";
     return line;

@@ -35,9 +35,12 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
     if (fromStdin || toStdout) {
         std::error_code ec;
         if (!fromStdin && fs::is_directory(inputs[0], ec))
-            throw Error(ExitCode::Usage, inputs[0].string(), "`output` - (standard output) takes one file, not a folder");
-        if (fromStdin && !output) throw Error(ExitCode::Usage, "", "an output is required: `output` (- for standard output)");
-        if (!fromStdin && !fs::exists(inputs[0], ec)) throw Error(ExitCode::BadInput, inputs[0].string(), "no such file");
+            throw Error(ExitCode::Usage, inputs[0].string(),
+                        "`output` - (standard output) takes one file, not a folder");
+        if (fromStdin && !output)
+            throw Error(ExitCode::Usage, "", "an output is required: `output` (- for standard output)");
+        if (!fromStdin && !fs::exists(inputs[0], ec))
+            throw Error(ExitCode::BadInput, inputs[0].string(), "no such file");
         return {BatchItem{inputs[0], *output}};
     }
     struct Found {
@@ -57,7 +60,9 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
                 if (it->is_regular_file(ec) && isGltfFile(it->path()))
                     here.push_back({it->path(), it->path().lexically_relative(in)});
             if (ec) throw Error(ExitCode::BadInput, in.string(), "cannot list directory: " + ec.message());
-            if (here.empty()) throw Error(ExitCode::BadInput, in.string(), "is a directory with no .gltf, .glb, .vrm or .vrma files in it");
+            if (here.empty())
+                throw Error(ExitCode::BadInput, in.string(),
+                            "is a directory with no .gltf, .glb, .vrm or .vrma files in it");
             std::sort(here.begin(), here.end(), [](const Found& a, const Found& b) { return a.relative < b.relative; });
             found.insert(found.end(), here.begin(), here.end());
         } else if (fs::exists(in, ec)) {
@@ -83,7 +88,8 @@ std::vector<BatchItem> planBatch(const std::vector<fs::path>& inputs, const std:
                 item.output = *output / f.relative;
                 item.root = *output;
                 // A .vrm or .vrma is a GLB already: --format glb keeps its name.
-                if (format && formatOf(item.output) != *format) item.output.replace_extension(*format == FileFormat::Glb ? ".glb" : ".gltf");
+                if (format && formatOf(item.output) != *format)
+                    item.output.replace_extension(*format == FileFormat::Glb ? ".glb" : ".gltf");
             }
         }
         items.push_back(std::move(item));
@@ -181,13 +187,16 @@ std::vector<std::optional<Error>> copyConflicts(const std::vector<BatchItem>& it
             if (rel.empty() || rel.is_absolute() || *rel.begin() == "..") continue;  // the writer refuses those itself
             const std::vector<fs::path> planned = outputFiles(doc, it.output);
             const fs::path dst = absoluteNormal(outDir / rel);
-            if (std::find_if(planned.begin() + 1, planned.end(), [&](const fs::path& p) { return absoluteNormal(p) == dst; }) == planned.end())
+            if (std::find_if(planned.begin() + 1, planned.end(),
+                             [&](const fs::path& p) { return absoluteNormal(p) == dst; }) == planned.end())
                 continue;
             auto [at, fresh] = copies.emplace(dst, Claim{i, doc.roots, r.uri});
-            if (fresh || at->second.item == i || sameContent(*at->second.roots, at->second.uri, *doc.roots, r.uri)) continue;
-            errors[i] = Error(ExitCode::BadInput, it.input.string(),
-                              r.where() + " uri '" + r.uri + "' would be copied to " + dst.string() + ", where the output of " +
-                                  items[at->second.item].input.string() + " puts a different image");
+            if (fresh || at->second.item == i || sameContent(*at->second.roots, at->second.uri, *doc.roots, r.uri))
+                continue;
+            errors[i] =
+                Error(ExitCode::BadInput, it.input.string(),
+                      r.where() + " uri '" + r.uri + "' would be copied to " + dst.string() + ", where the output of " +
+                          items[at->second.item].input.string() + " puts a different image");
             break;
         }
     }
@@ -241,7 +250,8 @@ std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobO
             } catch (const std::bad_alloc&) {
                 r.error = Error(ExitCode::Internal, items[i].input.string(), "out of memory");
             } catch (const std::exception& e) {
-                r.error = Error(ExitCode::Internal, items[i].input.string(), std::string("internal error: ") + e.what());
+                r.error =
+                    Error(ExitCode::Internal, items[i].input.string(), std::string("internal error: ") + e.what());
             } catch (...) {
                 r.error = Error(ExitCode::Internal, items[i].input.string(), "internal error: unknown exception");
             }

@@ -14,7 +14,6 @@ bool exceeds(double value, double reference, const JobOptions& o) {
     return !(value <= limit);
 }
 
-
 std::string animationLabel(const AnimationReport& a) {
     return "animation " + std::to_string(a.index) + (a.name.empty() ? "" : " '" + a.name + "'");
 }
@@ -45,12 +44,15 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
             for (const ChannelReport& c : a.channels)
                 if (c.exceedsMaxError) {
                     ++count;
-                    if (!wc || !(c.deviation->max * c.metric().degreesPerUnit <= wc->deviation->max * wc->metric().degreesPerUnit)) wa = &a, wc = &c;
+                    if (!wc || !(c.deviation->max * c.metric().degreesPerUnit <=
+                                 wc->deviation->max * wc->metric().degreesPerUnit))
+                        wa = &a, wc = &c;
                 }
-        out = "rotation deviation " + formatNumber(wc->deviation->max * wc->metric().degreesPerUnit) + " degrees exceeds `maxErrorDegrees` " +
-              formatNumber(*o.maxErrorDegrees) + ": " + animationLabel(*wa) + ", " + nodeLabel(wc->node, wc->nodeName) + " " +
-              (wc->pointer.empty() ? toString(wc->path) : wc->pointer) + " at " + formatNumber(wc->deviation->atTime) + " s" +
-              (count > 1 ? " (" + std::to_string(count) + " channels exceed)" : "");
+        out = "rotation deviation " + formatNumber(wc->deviation->max * wc->metric().degreesPerUnit) +
+              " degrees exceeds `maxErrorDegrees` " + formatNumber(*o.maxErrorDegrees) + ": " + animationLabel(*wa) +
+              ", " + nodeLabel(wc->node, wc->nodeName) + " " +
+              (wc->pointer.empty() ? toString(wc->path) : wc->pointer) + " at " + formatNumber(wc->deviation->atTime) +
+              " s" + (count > 1 ? " (" + std::to_string(count) + " channels exceed)" : "");
     }
     if (r.toleranceExceeded) {
         // The worst channel past its tolerance, relative to it, and the worst skin past its vertex bound.
@@ -59,26 +61,36 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
         std::size_t count = 0;
         for (const AnimationReport& a : r.animations)
             for (const ChannelReport& c : a.channels)
-                if (c.exceedsTolerance && (++count, !wc || c.reductionDeviation->max * c.worldScale > wc->reductionDeviation->max * wc->worldScale))
+                if (c.exceedsTolerance && (++count, !wc || c.reductionDeviation->max * c.worldScale >
+                                                               wc->reductionDeviation->max * wc->worldScale))
                     wa = &a, wc = &c;
-        static const char* field[] = {"reduce.tolerances.rotationDegrees", "reduce.tolerances.translation", "reduce.tolerances.scale",
-                                      "reduce.tolerances.weights", "reduce.tolerances.rotationDegrees"};
+        static const char* field[] = {"reduce.tolerances.rotationDegrees", "reduce.tolerances.translation",
+                                      "reduce.tolerances.scale", "reduce.tolerances.weights",
+                                      "reduce.tolerances.rotationDegrees"};
         if (wc)
-            out += (out.empty() ? "" : "; ") + std::string("compacted ") + (wc->pointer.empty() ? toString(wc->path) : wc->pointer) + " deviates " +
-                   formatNumber(wc->reductionDeviation->max * wc->worldScale) + " " + wc->unit() + " from the unreduced output, past `" +
-                   field[int(wc->metric().tolerance)] + "`" + (o.reduce.quantizeBits ? " (quantized to " + std::to_string(o.reduce.quantizeBits) + " bits)" : "") +
-                   ": " + animationLabel(*wa) + ", " + nodeLabel(wc->node, wc->nodeName) + " at " + formatNumber(wc->reductionDeviation->atTime) + " s" +
+            out += (out.empty() ? "" : "; ") + std::string("compacted ") +
+                   (wc->pointer.empty() ? toString(wc->path) : wc->pointer) + " deviates " +
+                   formatNumber(wc->reductionDeviation->max * wc->worldScale) + " " + wc->unit() +
+                   " from the unreduced output, past `" + field[int(wc->metric().tolerance)] + "`" +
+                   (o.reduce.quantizeBits ? " (quantized to " + std::to_string(o.reduce.quantizeBits) + " bits)" : "") +
+                   ": " + animationLabel(*wa) + ", " + nodeLabel(wc->node, wc->nodeName) + " at " +
+                   formatNumber(wc->reductionDeviation->atTime) + " s" +
                    (count > 1 ? " (" + std::to_string(count) + " channels exceed)" : "");
         for (const AnimationReport& a : r.animations) {
             if (!a.vertexToleranceExceeded) continue;
             for (const CompactResult::Skin& s : a.compaction)
                 if (!(s.deviation.max <= s.limit * (1.0 + 1e-9))) {
-                    out += (out.empty() ? "" : "; ") + std::string("compacted vertex deviation ") + formatNumber(s.deviation.max) +
-                           " units exceeds " + (o.reduce.vertexTolerance ? std::string("`reduce.vertexTolerance`") : std::string("the default vertex bound of `reduce.enabled`")) +
+                    out += (out.empty() ? "" : "; ") + std::string("compacted vertex deviation ") +
+                           formatNumber(s.deviation.max) + " units exceeds " +
+                           (o.reduce.vertexTolerance ? std::string("`reduce.vertexTolerance`")
+                                                     : std::string("the default vertex bound of `reduce.enabled`")) +
                            " (" + formatNumber(s.limit) + " units for skin " + std::to_string(s.deviation.skin) +
                            (s.deviation.name.empty() ? "" : " '" + s.deviation.name + "'") + ")" +
-                           (o.reduce.quantizeBits ? " with rotations quantized to " + std::to_string(o.reduce.quantizeBits) + " bits" : "") + ": " +
-                           animationLabel(a) + ", vertex " + std::to_string(s.deviation.vertex) + " at " + formatNumber(s.deviation.atTime) + " s";
+                           (o.reduce.quantizeBits
+                                ? " with rotations quantized to " + std::to_string(o.reduce.quantizeBits) + " bits"
+                                : "") +
+                           ": " + animationLabel(a) + ", vertex " + std::to_string(s.deviation.vertex) + " at " +
+                           formatNumber(s.deviation.atTime) + " s";
                     break;
                 }
             break;
@@ -96,11 +108,13 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
                 const SkinDeviation& d = a.pose->skins[i];
                 if (d.max > worstValue)
                     worstValue = d.max,
-                    worst = "vertex deviation " + formatNumber(d.max) + " units (" + formatNumber(100.0 * d.relative()) +
-                            " % of the skin's size) exceeds `maxVertexError` " + formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
-                            (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + ", skin " + std::to_string(d.skin) +
-                            (d.name.empty() ? "" : " '" + d.name + "'") + ", vertex " + std::to_string(d.vertex) + " (joint " +
-                            std::to_string(d.joint) + ") at " + formatNumber(d.atTime) + " s";
+                    worst = "vertex deviation " + formatNumber(d.max) + " units (" +
+                            formatNumber(100.0 * d.relative()) + " % of the skin's size) exceeds `maxVertexError` " +
+                            formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
+                            (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + ", skin " +
+                            std::to_string(d.skin) + (d.name.empty() ? "" : " '" + d.name + "'") + ", vertex " +
+                            std::to_string(d.vertex) + " (joint " + std::to_string(d.joint) + ") at " +
+                            formatNumber(d.atTime) + " s";
             }
             for (std::size_t i = 0; i < a.pose->nodes.size(); ++i) {
                 if (!a.nodeExceeds[i]) continue;
@@ -111,16 +125,18 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
                     worst = "displacement " + formatNumber(d.shell) + " units at " + formatNumber(d.shellDistance) +
                             " from the origin of " + nodeLabel(d.node, d.name) + " exceeds `maxVertexError` " +
                             formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
-                            (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + " at " + formatNumber(d.atTime) + " s";
+                            (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + " at " +
+                            formatNumber(d.atTime) + " s";
             }
         }
-        out += (out.empty() ? "" : "; ") + worst + (count > 1 ? " (" + std::to_string(count) + " skins or nodes exceed)" : "");
+        out += (out.empty() ? "" : "; ") + worst +
+               (count > 1 ? " (" + std::to_string(count) + " skins or nodes exceed)" : "");
     }
     return out;
 }
 
-void checkToleranceGate(ChannelReport& cr, const Track& unreduced, const JobOptions& o, const std::vector<double>& worldScales,
-                        const CompactResult& done) {
+void checkToleranceGate(ChannelReport& cr, const Track& unreduced, const JobOptions& o,
+                        const std::vector<double>& worldScales, const CompactResult& done) {
     const ReduceOptions& r = o.reduce;
     if (!r.enabled || !cr.reductionDeviation) return;
     // Where the vertices bound the reduction (a vertex tolerance, or the default bound of a skinned file),
@@ -145,12 +161,14 @@ void checkVertexToleranceGate(AnimationReport& ar, const CompactResult& done, co
     // it must fit in a rotation tolerance; with 16 bits its limit already includes the rounding's own
     // cost, compact.cpp's quantizationFloor).
     if (!done.vertexGiven && !o.reduce.quantizeBits) return;
-    for (const CompactResult::Skin& s : done.skins) ar.vertexToleranceExceeded |= !(s.deviation.max <= s.limit * (1.0 + 1e-9));
+    for (const CompactResult::Skin& s : done.skins)
+        ar.vertexToleranceExceeded |= !(s.deviation.max <= s.limit * (1.0 + 1e-9));
 }
 
 void applyRotationGate(ChannelReport& cr, const JobOptions& o) {
     const ChannelMetric m = cr.metric();
-    cr.exceedsMaxError = m.angle() && o.maxErrorDegrees && cr.deviation && !(cr.deviation->max * m.degreesPerUnit <= *o.maxErrorDegrees);
+    cr.exceedsMaxError =
+        m.angle() && o.maxErrorDegrees && cr.deviation && !(cr.deviation->max * m.degreesPerUnit <= *o.maxErrorDegrees);
 }
 
 }  // namespace retime

@@ -11,8 +11,8 @@ void applyRotationGate(ChannelReport& channel, const JobOptions& o);
 // Compacted output against the tolerances given (compact.hpp): a channel's reduction deviation where the
 // channel tolerances bound the reduction; a skin's compacted vertex deviation against a given vertex
 // tolerance, or against the default bound when rotations are quantized.
-void checkToleranceGate(ChannelReport& channel, const Track& unreduced, const JobOptions& o, const std::vector<double>& worldScales,
-                        const CompactResult& done);
+void checkToleranceGate(ChannelReport& channel, const Track& unreduced, const JobOptions& o,
+                        const std::vector<double>& worldScales, const CompactResult& done);
 void checkVertexToleranceGate(AnimationReport& animation, const CompactResult& compaction, const JobOptions& o);
 void checkVertexGate(AnimationReport& animation, const JobOptions& o);
 std::string gateMessage(const FileReport& report, const JobOptions& o);

@@ -20,7 +20,8 @@ namespace {
 class Sha256 {
 public:
     Sha256() : ctx_(EVP_MD_CTX_new()) {
-        if (!ctx_ || EVP_DigestInit_ex(ctx_, EVP_sha256(), nullptr) != 1) throw std::runtime_error("SHA-256 is not available from libcrypto");
+        if (!ctx_ || EVP_DigestInit_ex(ctx_, EVP_sha256(), nullptr) != 1)
+            throw std::runtime_error("SHA-256 is not available from libcrypto");
     }
     ~Sha256() { EVP_MD_CTX_free(ctx_); }
     Sha256(const Sha256&) = delete;
@@ -146,7 +147,11 @@ Json jobKey(const JobOptions& o) {
 Json toJson(const ManifestEntry& e) {
     Json outputs = Json::array();
     for (auto& [path, sha] : e.outputs) outputs.push_back({{"path", path}, {"sha256", sha}});
-    Json j = {{"input", e.input}, {"inputSha256", e.inputSha256}, {"options", e.options}, {"outputs", outputs}, {"status", e.status}};
+    Json j = {{"input", e.input},
+              {"inputSha256", e.inputSha256},
+              {"options", e.options},
+              {"outputs", outputs},
+              {"status", e.status}};
     if (!e.outputSha256.empty()) j["outputSha256"] = e.outputSha256;
     return j;
 }
@@ -162,12 +167,12 @@ std::map<std::string, ManifestEntry> readManifest(const fs::path& path) {
             e.input = j.at("input").get<std::string>();
             e.inputSha256 = j.at("inputSha256").get<std::string>();
             e.options = j.at("options");
-            for (const Json& o : j.at("outputs")) e.outputs.emplace_back(o.at("path").get<std::string>(), o.at("sha256").get<std::string>());
+            for (const Json& o : j.at("outputs"))
+                e.outputs.emplace_back(o.at("path").get<std::string>(), o.at("sha256").get<std::string>());
             e.status = j.at("status").get<std::string>();
             e.outputSha256 = j.value("outputSha256", std::string());
             entries[e.input] = std::move(e);
-        } catch (const std::exception&) {
-        }
+        } catch (const std::exception&) {}
     }
     return entries;
 }
@@ -180,7 +185,8 @@ void writeManifest(const fs::path& path, const std::vector<ManifestEntry>& entri
 
 bool unchanged(const ManifestEntry& previous, const std::string& inputSha256, const Json& options) {
     // An input that is what the last run wrote (an in-place rewrite) is as done as one that is unchanged.
-    const bool same = previous.inputSha256 == inputSha256 || (!previous.outputSha256.empty() && previous.outputSha256 == inputSha256);
+    const bool same =
+        previous.inputSha256 == inputSha256 || (!previous.outputSha256.empty() && previous.outputSha256 == inputSha256);
     if (!same || previous.options != options || previous.outputs.empty()) return false;
     if (previous.status != "written" && previous.status != "unchanged") return false;
     for (auto& [path, sha] : previous.outputs) {

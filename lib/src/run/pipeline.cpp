@@ -49,15 +49,16 @@ ChannelReport describe(const Document& doc, const Track& src, const Track& out, 
     return cr;
 }
 
-void measureChannel(ChannelReport& cr, const Track& source, const Track& output, const RetimePlan& plan, const JobOptions& o) {
+void measureChannel(ChannelReport& cr, const Track& source, const Track& output, const RetimePlan& plan,
+                    const JobOptions& o) {
     cr.deviation = measureDeviation(source, output, plan.map);
     applyRotationGate(cr, o);
 }
 
 // Decoded, retimed, aligned (and, when nothing compacts after, measured while both curves are still in
 // cache) one channel at a time, in parallel: each into its own slot, so nothing depends on the thread count.
-void resampleChannels(const Document& doc, std::size_t ai, const RetimePlan& plan, const JobOptions& o, const ClipTimes& clipTimes, Clip& out,
-                      AnimationReport& ar, PoseSources& sources) {
+void resampleChannels(const Document& doc, std::size_t ai, const RetimePlan& plan, const JobOptions& o,
+                      const ClipTimes& clipTimes, Clip& out, AnimationReport& ar, PoseSources& sources) {
     const std::size_t nch = channelCount(doc, ai);
     const bool compacting = o.reduce.active();
     const DecodeOptions decodeOptions{o.repair, clipTimes.shift()};
@@ -90,19 +91,22 @@ void resampleChannels(const Document& doc, std::size_t ai, const RetimePlan& pla
             stored.normalizeRotations = false;
             asStored = decodeChannel(doc, ai, ci, stored, nullptr, &times);
         }
-        if (o.measure) sources.keep(doc, ai, ci, std::move(src), !compacting && !repairs.any(), times, std::move(asStored));
+        if (o.measure)
+            sources.keep(doc, ai, ci, std::move(src), !compacting && !repairs.any(), times, std::move(asStored));
     });
 }
 
 // Compact output (compact.hpp), then each channel measured against its source and against the
 // unreduced output (what reduction itself cost).
-void compactChannels(const Document& doc, const RetimePlan& plan, const JobOptions& o, MeasureScene& scene, const std::vector<double>& worldScales,
-                     Clip& out, AnimationReport& ar, const PoseSources& sources) {
+void compactChannels(const Document& doc, const RetimePlan& plan, const JobOptions& o, MeasureScene& scene,
+                     const std::vector<double>& worldScales, Clip& out, AnimationReport& ar,
+                     const PoseSources& sources) {
     const std::vector<Track> unreduced = std::move(out.tracks);
     const Rig& rig = scene.rig();
     // The vertices bound the reduction when asked to, and when no tolerance was given (compact.hpp).
     const bool byVertex = o.reduce.enabled && (o.reduce.vertexTolerance || !o.reduce.given.any());
-    const CompactScene cs{&rig, byVertex ? &scene.skins() : nullptr, o.reduce.given.translation ? 0.0 : sceneDiagonal(doc, rig), worldScales, compressedBytes};
+    const CompactScene cs{&rig, byVertex ? &scene.skins() : nullptr,
+                          o.reduce.given.translation ? 0.0 : sceneDiagonal(doc, rig), worldScales, compressedBytes};
     const CompactResult done = compactTracks(unreduced, out.tracks, o.reduce, cs, o.threads);
     for (std::size_t ci = 0; ci < done.channels.size(); ++ci)
         ar.channels[ci].constant = done.channels[ci].constant, ar.channels[ci].dropped = done.channels[ci].dropped;
@@ -134,13 +138,14 @@ void measurePose(const RetimePlan& plan, const JobOptions& o, MeasureScene& scen
     std::vector<const Track*> played;
     for (const Track& x : out.tracks)
         if (!x.dropped) played.push_back(&x);
-    ar.pose = measurePoseDeviation(scene.rig(), scene.skins(), scene.shells(), sources.held(), played, plan, o.threads, sources.stored());
+    ar.pose = measurePoseDeviation(scene.rig(), scene.skins(), scene.shells(), sources.held(), played, plan, o.threads,
+                                   sources.stored());
     checkVertexGate(ar, o);
 }
 
 // One selected animation through the stages: resample, compact, measure.
-Clip processAnimation(const Document& doc, std::size_t ai, const JobOptions& o, const ClipTimes& clipTimes, const fs::path& input, MeasureScene& scene,
-                      AnimationReport& ar) {
+Clip processAnimation(const Document& doc, std::size_t ai, const JobOptions& o, const ClipTimes& clipTimes,
+                      const fs::path& input, MeasureScene& scene, AnimationReport& ar) {
     StageTimer timer;
     // Convert plays the source as it is: the identity plan over the clip's range.
     const RetimePlan plan = planFor(doc, ai, o.retime ? o.timing : RetimeOptions{}, input, o.repair);
@@ -158,11 +163,13 @@ Clip processAnimation(const Document& doc, std::size_t ai, const JobOptions& o, 
             if (t.keyCount()) played.push_back(&t);  // (a channel `repair` left out has none)
         worldScales = largestParentScales(scene.rig(), played);
         for (std::size_t ci = 0; ci < out.tracks.size(); ++ci)
-            if (out.tracks[ci].node >= 0 && std::size_t(out.tracks[ci].node) < worldScales.size() && ar.channels[ci].metric().tolerance == ToleranceKind::Translation)
+            if (out.tracks[ci].node >= 0 && std::size_t(out.tracks[ci].node) < worldScales.size() &&
+                ar.channels[ci].metric().tolerance == ToleranceKind::Translation)
                 ar.channels[ci].worldScale = worldScales[std::size_t(out.tracks[ci].node)];
     }
     if (o.reduce.active()) compactChannels(doc, plan, o, scene, worldScales, out, ar, sources);
-    for (std::size_t ci = 0; ci < out.tracks.size(); ++ci) ar.channels[ci].keysOut = out.tracks[ci].dropped ? 0 : out.tracks[ci].keyCount();
+    for (std::size_t ci = 0; ci < out.tracks.size(); ++ci)
+        ar.channels[ci].keysOut = out.tracks[ci].dropped ? 0 : out.tracks[ci].keyCount();
     timer.lap("channels");
     if (o.measure) measurePose(plan, o, scene, out, ar, sources);
     timer.lap("pose");
@@ -194,7 +201,8 @@ void runDocument(Document& doc, const JobOptions& o, const fs::path& input, File
             ar.selected = chosen.count(ai) > 0;
             if (!ar.selected) continue;
             outClips.push_back(processAnimation(doc, ai, o, clipTimes[ai], input, scene, ar));
-            for (const ChannelReport& cr : ar.channels) report.maxErrorExceeded |= cr.exceedsMaxError, report.toleranceExceeded |= cr.exceedsTolerance;
+            for (const ChannelReport& cr : ar.channels)
+                report.maxErrorExceeded |= cr.exceedsMaxError, report.toleranceExceeded |= cr.exceedsTolerance;
             report.toleranceExceeded |= ar.vertexToleranceExceeded;
             report.maxVertexErrorExceeded |= anyOf(ar.skinExceeds) || anyOf(ar.nodeExceeds);
         }
@@ -228,7 +236,8 @@ FileTotals FileReport::totals() const {
         for (const ChannelReport& c : a.channels) {
             t.keysIn += c.keysIn, t.keysOut += c.keysOut;
             if (!c.deviation) continue;
-            if (std::string(c.unit()) == "degrees") t.maxRotationDegrees = std::max(t.maxRotationDegrees, c.deviation->max);
+            if (std::string(c.unit()) == "degrees")
+                t.maxRotationDegrees = std::max(t.maxRotationDegrees, c.deviation->max);
             if (c.path == TargetPath::Weights) raise(t.maxWeightDeviation, c.deviation->max);
         }
         if (a.pose) {
@@ -254,7 +263,8 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
     report.output = output == "-" ? "<stdout>" : output.string();
     if (output != "-" && input != "-" && !o.inPlace && samePath(input, output))
         throw Error(ExitCode::Usage, output.string(), "output is the input file; `inPlace` allows overwriting it");
-    if (output != "-" && !formatOf(output)) throw Error(ExitCode::Usage, output.string(), "output must end in .gltf or .glb");
+    if (output != "-" && !formatOf(output))
+        throw Error(ExitCode::Usage, output.string(), "output must end in .gltf or .glb");
 
     Document doc = readDocument(input, o.read);
     checkOutputPaths(doc, output, o);

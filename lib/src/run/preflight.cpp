@@ -27,7 +27,8 @@ std::set<std::size_t> selectAnimations(const std::vector<std::string>& names, co
     return chosen;
 }
 
-std::vector<ClipTimes> checkClipTimes(const Document& doc, const std::set<std::size_t>& chosen, const JobOptions& o, const fs::path& input) {
+std::vector<ClipTimes> checkClipTimes(const Document& doc, const std::set<std::size_t>& chosen, const JobOptions& o,
+                                      const fs::path& input) {
     std::vector<ClipTimes> times(animationCount(doc));
     std::vector<std::string> names;
     for (std::size_t ai = 0; ai < animationCount(doc); ++ai) names.push_back(animationName(doc, ai));
@@ -40,8 +41,10 @@ std::vector<ClipTimes> checkClipTimes(const Document& doc, const std::set<std::s
         const ClipTimes& c = times[ai];
         if (o.repair && c.nothingLeft())
             throw Error(ExitCode::BadInput, input.string(),
-                        "animation " + describeEntry(ai, names[ai]) + ": the key times of every channel are not finite, so `repair` leaves nothing of it; " +
-                            (o.retime ? "select the other clips with `animations`" : "resample can leave it out (select the other clips with `animations`)"));
+                        "animation " + describeEntry(ai, names[ai]) +
+                            ": the key times of every channel are not finite, so `repair` leaves nothing of it; " +
+                            (o.retime ? "select the other clips with `animations`"
+                                      : "resample can leave it out (select the other clips with `animations`)"));
         if (!c.broken()) {
             fine += (fine.empty() ? " " : ", ") + (labels[ai].empty() ? describeEntry(ai, names[ai]) : labels[ai]);
             continue;
@@ -49,32 +52,39 @@ std::vector<ClipTimes> checkClipTimes(const Document& doc, const std::set<std::s
         std::string what;
         if (c.start < 0) what = " starts at " + formatNumber(c.start) + " s";
         if (!c.nonFiniteChannels.empty())
-            what += std::string(what.empty() ? ": " : ", and ") + std::to_string(c.nonFiniteChannels.size()) + " of its " + std::to_string(c.channels) +
-                    " channels have key times that are not finite (" + std::to_string(c.nonFiniteKeys) + " keys)";
+            what += std::string(what.empty() ? ": " : ", and ") + std::to_string(c.nonFiniteChannels.size()) +
+                    " of its " + std::to_string(c.channels) + " channels have key times that are not finite (" +
+                    std::to_string(c.nonFiniteKeys) + " keys)";
         broken += (broken.empty() ? "" : "; ") + std::string("animation ") + describeEntry(ai, names[ai]) + what;
         ++brokenCount;
     }
     if (brokenCount && !o.repair)
         throw Error(ExitCode::BadInput, input.string(),
-                    broken + "; glTF key times are finite and never negative. `repair` moves a clip that starts before 0 to start at 0 and drops "
-                             "channels whose times are not finite" +
+                    broken +
+                        "; glTF key times are finite and never negative. `repair` moves a clip that starts before 0 to "
+                        "start at 0 and drops "
+                        "channels whose times are not finite" +
                         // (convert, which plays every clip as stored, selects none)
-                        (fine.empty() || !o.retime ? std::string() : ", or select only the other clips with `animations`:" + fine));
+                        (fine.empty() || !o.retime ? std::string()
+                                                   : ", or select only the other clips with `animations`:" + fine));
     return times;
 }
 
-RetimePlan planFor(const Document& doc, std::size_t ai, const RetimeOptions& timing, const fs::path& input, bool repair) {
+RetimePlan planFor(const Document& doc, std::size_t ai, const RetimeOptions& timing, const fs::path& input,
+                   bool repair) {
     const auto [start, end] = clipTimes(doc, ai).range(repair);
     try {
         return planRetime(start, end, timing);
     } catch (const Error& e) {
-        throw Error(ExitCode::Usage, input.string(), "animation " + describeEntry(ai, animationName(doc, ai)) + ": " + e.what());
+        throw Error(ExitCode::Usage, input.string(),
+                    "animation " + describeEntry(ai, animationName(doc, ai)) + ": " + e.what());
     }
 }
 
 // The output's size, estimated from the plan before any work: a request that would write absurdly many
 // keys (huge times, rates or durations) is refused with the estimate instead of running until killed.
-void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, const JobOptions& o, const fs::path& input) {
+void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, const JobOptions& o,
+                     const fs::path& input) {
     if (o.retime && (o.timing.trimStart || o.timing.trimEnd)) {
         // A trim that leaves nothing of some clips: name them all, and the way out.
         std::string missed, kept;
@@ -85,12 +95,16 @@ void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, c
         for (std::size_t ai : chosen) {
             const auto [start, end] = clipTimes(doc, ai).range(o.repair);
             const double a = o.timing.trimStart.value_or(start), b = o.timing.trimEnd.value_or(end);
-            if (a < end && b > start && a < b) kept += (kept.empty() ? " " : ", ") + (labels[ai].empty() ? describeEntry(ai, names[ai]) : labels[ai]);
-            else missed += (missed.empty() ? "" : ", ") + describeEntry(ai, names[ai]) + " (" + formatNumber(start) + " to " + formatNumber(end) + " s)";
+            if (a < end && b > start && a < b)
+                kept += (kept.empty() ? " " : ", ") + (labels[ai].empty() ? describeEntry(ai, names[ai]) : labels[ai]);
+            else
+                missed += (missed.empty() ? "" : ", ") + describeEntry(ai, names[ai]) + " (" + formatNumber(start) +
+                          " to " + formatNumber(end) + " s)";
         }
         if (!missed.empty())
             throw Error(ExitCode::Usage, input.string(),
-                        "`timing.trim` " + (o.timing.trimStart ? formatNumber(*o.timing.trimStart) : std::string()) + ":" + (o.timing.trimEnd ? formatNumber(*o.timing.trimEnd) : std::string()) +
+                        "`timing.trim` " + (o.timing.trimStart ? formatNumber(*o.timing.trimStart) : std::string()) +
+                            ":" + (o.timing.trimEnd ? formatNumber(*o.timing.trimEnd) : std::string()) +
                             " leaves nothing of animation " + missed +
                             (kept.empty() ? "" : "; to retime only the others, select them in `animations`:" + kept));
     }
@@ -106,7 +120,8 @@ void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, c
             double keys = estimateOutputKeys(s, e, channelKeyCount(doc, ai, ci), plan);
             if (!std::isfinite(keys)) {
                 throw Error(ExitCode::Usage, input.string(),
-                            "animation " + describeEntry(ai, animationName(doc, ai)) + ": the output times would not fit in float32 (at most 3.4e38 seconds)");
+                            "animation " + describeEntry(ai, animationName(doc, ai)) +
+                                ": the output times would not fit in float32 (at most 3.4e38 seconds)");
             }
             total += keys;
         }
@@ -128,7 +143,8 @@ void checkOutputPaths(const Document& doc, const fs::path& output, const JobOpti
     for (const fs::path& out : outputFiles(doc, output))
         for (const fs::path& in : inputs)
             if (samePath(in, out))
-                throw Error(ExitCode::Usage, out.string(), "writing it would overwrite a file of the input; `inPlace` allows that");
+                throw Error(ExitCode::Usage, out.string(),
+                            "writing it would overwrite a file of the input; `inPlace` allows that");
 }
 
 // Bytes of the accessors the selected animations' samplers read now (before they are replaced).
@@ -136,7 +152,9 @@ std::size_t animationBytes(const Document& doc, const std::set<std::size_t>& cho
     std::set<std::size_t> accessors;
     for (std::size_t ai : chosen) {
         const Json& anim = required(doc.json, "animations")[ai];
-        for (const Json& s : required(anim, "samplers")) accessors.insert(required(s, "input").get<std::size_t>()), accessors.insert(required(s, "output").get<std::size_t>());
+        for (const Json& s : required(anim, "samplers"))
+            accessors.insert(required(s, "input").get<std::size_t>()),
+                accessors.insert(required(s, "output").get<std::size_t>());
     }
     std::size_t bytes = 0;
     for (std::size_t a : accessors) {
@@ -144,7 +162,11 @@ std::size_t animationBytes(const Document& doc, const std::set<std::size_t>& cho
         const int ct = required(acc, "componentType").get<int>();
         const std::size_t size = std::size_t(componentSize(ct));
         const std::string type = required(acc, "type").get<std::string>();
-        const std::size_t comps = type == "SCALAR" ? 1 : type == "VEC2" ? 2 : type == "VEC3" ? 3 : type == "VEC4" ? 4 : 16;
+        const std::size_t comps = type == "SCALAR" ? 1
+                                  : type == "VEC2" ? 2
+                                  : type == "VEC3" ? 3
+                                  : type == "VEC4" ? 4
+                                                   : 16;
         bytes += required(acc, "count").get<std::size_t>() * size * comps;
     }
     return bytes;

@@ -12,7 +12,8 @@ namespace retime {
 
 // By name or index; Error(Usage) naming the animations there are (and the one meant when only the
 // case differs) for one that does not exist. Empty `wanted`: all.
-std::set<std::size_t> selectAnimations(const std::vector<std::string>& names, const std::vector<std::string>& wanted, const std::string& file);
+std::set<std::size_t> selectAnimations(const std::vector<std::string>& names, const std::vector<std::string>& wanted,
+                                       const std::string& file);
 
 // The selected animations' key times (clipTimes), per animation (those not selected left empty), checked
 // against glTF's rule for them: without `repair`, Error(BadInput) naming every selected clip that breaks
@@ -22,12 +23,13 @@ std::vector<ClipTimes> checkClipTimes(const Document& doc, const std::set<std::s
                                       const std::filesystem::path& input);
 
 // The plan for one animation: its range over every channel (as `repair` leaves it), then the options applied to it.
-RetimePlan planFor(const Document& doc, std::size_t animation, const RetimeOptions& timing, const std::filesystem::path& input,
-                   bool repair = false);
+RetimePlan planFor(const Document& doc, std::size_t animation, const RetimeOptions& timing,
+                   const std::filesystem::path& input, bool repair = false);
 
 // Error(Usage) for a trim that leaves nothing of a selected clip, times beyond float32, or more keys than
 // the job allows, estimated from the plans before any work.
-void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, const JobOptions& o, const std::filesystem::path& input);
+void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, const JobOptions& o,
+                     const std::filesystem::path& input);
 
 // Error(Usage) when a file the output writes (its buffer, copied images) is one the input reads.
 void checkOutputPaths(const Document& doc, const std::filesystem::path& output, const JobOptions& o);

@@ -11,7 +11,8 @@ namespace retime {
 std::vector<BatchItem> shardOf(const std::vector<BatchItem>& items, std::size_t index, std::size_t count) {
     std::vector<std::size_t> order(items.size());
     for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) { return items[a].input.string() < items[b].input.string(); });
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return items[a].input.string() < items[b].input.string(); });
     std::vector<bool> mine(items.size(), false);
     for (std::size_t rank = 0; rank < order.size(); ++rank) mine[order[rank]] = rank % count == index;
     std::vector<BatchItem> out;
@@ -64,14 +65,17 @@ struct Variables {
 };
 
 // The pair index/count of a scheduler that sets exactly two variables; nothing when neither is set.
-std::optional<Shard> pairShard(const std::function<std::optional<std::string>(const char*)>& lookup, const char* scheduler,
-                               const char* indexName, const char* countName, bool oneBased, const char* countHint = nullptr) {
+std::optional<Shard> pairShard(const std::function<std::optional<std::string>(const char*)>& lookup,
+                               const char* scheduler, const char* indexName, const char* countName, bool oneBased,
+                               const char* countHint = nullptr) {
     Variables v{lookup, scheduler, {}};
     const auto index = v.text(indexName);
     const auto count = v.text(countName);
     if (!index && !count) return std::nullopt;
     if (!index) refuse(std::string(scheduler) + ": " + countName + " is set but " + indexName + " is not");
-    if (!count) refuse(std::string(scheduler) + ": " + indexName + " is set but " + countName + " is not" + (countHint ? countHint : ""));
+    if (!count)
+        refuse(std::string(scheduler) + ": " + indexName + " is set but " + countName + " is not" +
+               (countHint ? countHint : ""));
     const std::uint64_t n = v.number(countName, *count);
     std::uint64_t i = v.number(indexName, *index);
     if (n == 0) refuse(std::string(scheduler) + "'s " + countName + " is 0");
@@ -80,7 +84,8 @@ std::optional<Shard> pairShard(const std::function<std::optional<std::string>(co
         --i;
     }
     if (i >= n)
-        refuse(std::string(scheduler) + "'s " + indexName + " (" + *index + ") is past " + countName + " (" + *count + ")");
+        refuse(std::string(scheduler) + "'s " + indexName + " (" + *index + ") is past " + countName + " (" + *count +
+               ")");
     return Shard{std::size_t(i), std::size_t(n), v.source()};
 }
 
@@ -89,9 +94,11 @@ std::optional<Shard> slurmShard(const std::function<std::optional<std::string>(c
     Variables v{lookup, "Slurm", {}};
     const auto id = v.text("SLURM_ARRAY_TASK_ID");
     if (!id) return std::nullopt;
-    const auto min = v.text("SLURM_ARRAY_TASK_MIN"), max = v.text("SLURM_ARRAY_TASK_MAX"), count = v.text("SLURM_ARRAY_TASK_COUNT");
+    const auto min = v.text("SLURM_ARRAY_TASK_MIN"), max = v.text("SLURM_ARRAY_TASK_MAX"),
+               count = v.text("SLURM_ARRAY_TASK_COUNT");
     const auto step = v.text("SLURM_ARRAY_TASK_STEP");
-    for (const auto& [value, name] : {std::pair{min, "SLURM_ARRAY_TASK_MIN"}, {max, "SLURM_ARRAY_TASK_MAX"}, {count, "SLURM_ARRAY_TASK_COUNT"}})
+    for (const auto& [value, name] :
+         {std::pair{min, "SLURM_ARRAY_TASK_MIN"}, {max, "SLURM_ARRAY_TASK_MAX"}, {count, "SLURM_ARRAY_TASK_COUNT"}})
         if (!value) refuse(std::string("Slurm: SLURM_ARRAY_TASK_ID is set but ") + name + " is not");
     const std::uint64_t i = v.number("SLURM_ARRAY_TASK_ID", *id), lo = v.number("SLURM_ARRAY_TASK_MIN", *min),
                         hi = v.number("SLURM_ARRAY_TASK_MAX", *max), n = v.number("SLURM_ARRAY_TASK_COUNT", *count),
@@ -126,14 +133,18 @@ Shard shardFromEnvironment(const std::function<std::optional<std::string>(const 
                     " (Kubernetes sets no count: set it to the Job's completions)")})
         if (s) found.push_back(*s);
     if (found.empty())
-        refuse("no scheduler's shard variables are set (Slurm arrays: SLURM_ARRAY_TASK_ID and its MIN, MAX, COUNT; GitLab: "
-               "CI_NODE_INDEX, CI_NODE_TOTAL; CircleCI: CIRCLE_NODE_INDEX, CIRCLE_NODE_TOTAL; Buildkite: BUILDKITE_PARALLEL_JOB, "
-               "BUILDKITE_PARALLEL_JOB_COUNT; Kubernetes Indexed Jobs: JOB_COMPLETION_INDEX with RETIME_SHARD_COUNT); give --shard I/N");
+        refuse(
+            "no scheduler's shard variables are set (Slurm arrays: SLURM_ARRAY_TASK_ID and its MIN, MAX, COUNT; "
+            "GitLab: "
+            "CI_NODE_INDEX, CI_NODE_TOTAL; CircleCI: CIRCLE_NODE_INDEX, CIRCLE_NODE_TOTAL; Buildkite: "
+            "BUILDKITE_PARALLEL_JOB, "
+            "BUILDKITE_PARALLEL_JOB_COUNT; Kubernetes Indexed Jobs: JOB_COMPLETION_INDEX with RETIME_SHARD_COUNT); "
+            "give --shard I/N");
     for (const Shard& s : found)
         if (s.index != found[0].index || s.count != found[0].count)
             refuse("schedulers disagree: " + found[0].source + " gives shard " + std::to_string(found[0].index) + "/" +
-                   std::to_string(found[0].count) + ", " + s.source + " gives " + std::to_string(s.index) + "/" + std::to_string(s.count) +
-                   "; give --shard I/N");
+                   std::to_string(found[0].count) + ", " + s.source + " gives " + std::to_string(s.index) + "/" +
+                   std::to_string(s.count) + "; give --shard I/N");
     return found[0];
 }
 

@@ -60,10 +60,12 @@ void collapseConstants(std::vector<Track>& tracks, const std::vector<double>& to
     for (const Track& t : tracks)
         if (t.keyCount()) start = std::min(start, t.startTime()), end = std::max(end, t.endTime());
     std::vector<bool> constant(tracks.size(), false);
-    for (std::size_t i = 0; i < tracks.size(); ++i) constant[i] = tracks[i].keyCount() > 1 && isConstant(tracks[i], tolerance[i]);
+    for (std::size_t i = 0; i < tracks.size(); ++i)
+        constant[i] = tracks[i].keyCount() > 1 && isConstant(tracks[i], tolerance[i]);
     auto reachedByOthers = [&](std::size_t self, bool atStart) {
         for (std::size_t i = 0; i < tracks.size(); ++i) {
-            if (i == self || tracks[i].dropped || tracks[i].keyCount() == 0) continue;  // collapsed ones as they are now
+            if (i == self || tracks[i].dropped || tracks[i].keyCount() == 0)
+                continue;  // collapsed ones as they are now
             if (atStart ? tracks[i].startTime() == start : tracks[i].endTime() == end) return true;
         }
         return false;
@@ -134,7 +136,9 @@ std::size_t layoutBytes(const std::vector<Track>& tracks, int bits) {
 void shareTimeGrids(std::vector<Track>& tracks, int bits) {
     std::vector<std::size_t> members;
     for (std::size_t i = 0; i < tracks.size(); ++i)
-        if (storesOwnGrid(tracks[i]) && tracks[i].keyCount() > 1 && tracks[i].interpolation != Interpolation::CubicSpline) members.push_back(i);
+        if (storesOwnGrid(tracks[i]) && tracks[i].keyCount() > 1 &&
+            tracks[i].interpolation != Interpolation::CubicSpline)
+            members.push_back(i);
     if (members.size() < 2) return;
     std::vector<float> all;
     for (std::size_t i : members) all.insert(all.end(), tracks[i].times.begin(), tracks[i].times.end());
@@ -156,7 +160,8 @@ void shareTimeGrids(std::vector<Track>& tracks, int bits) {
         for (Group& g : groups)
             if (tracks[g.tracks.front()].times == t.times) same = &g;
         if (!same) {
-            groups.push_back(Group{std::vector<std::uint64_t>(words, 0), t.keyCount(), 0, {}, true, t.times.front(), t.times.back()});
+            groups.push_back(Group{
+                std::vector<std::uint64_t>(words, 0), t.keyCount(), 0, {}, true, t.times.front(), t.times.back()});
             same = &groups.back();
             for (float time : t.times) {
                 const std::size_t k = std::size_t(std::lower_bound(all.begin(), all.end(), time) - all.begin());
@@ -174,7 +179,8 @@ void shareTimeGrids(std::vector<Track>& tracks, int bits) {
     // bytes saved by merging (negative: it would cost)
     auto saving = [&](const Group& a, const Group& b) {
         if (a.first != b.first || a.last != b.last) return 0.0;
-        const double before = double(a.count * (4 + a.valueBytes) + b.count * (4 + b.valueBytes) + 2 * kTimesAccessorBytes);
+        const double before =
+            double(a.count * (4 + a.valueBytes) + b.count * (4 + b.valueBytes) + 2 * kTimesAccessorBytes);
         const double after = double(unionCount(a, b) * (4 + a.valueBytes + b.valueBytes) + kTimesAccessorBytes);
         return before - after;
     };
@@ -238,7 +244,8 @@ void shareTimeGrids(std::vector<Track>& tracks, int bits) {
             std::vector<double> v(std::size_t(t.components));
             for (std::size_t k = 0; k < times.size(); ++k) {
                 cursor.evaluate(times[k], v.data());
-                for (int c = 0; c < t.components; ++c) shared.values[k * std::size_t(t.components) + std::size_t(c)] = float(v[std::size_t(c)]);
+                for (int c = 0; c < t.components; ++c)
+                    shared.values[k * std::size_t(t.components) + std::size_t(c)] = float(v[std::size_t(c)]);
             }
             t = std::move(shared);
         }
@@ -254,8 +261,9 @@ double worldScaleOf(const Track& t, const std::vector<double>& worldScales) {
 // over the joints that can add up along a chain). `floor`: the kinds' tolerances stay the least a
 // channel gets (the default vertex bound). Translations are world tolerances over the node's world
 // scale. Rotations leave room for quantization.
-std::vector<double> tolerancesFor(const std::vector<Track>& tracks, const Tolerances& base, const std::vector<double>& worldScales,
-                                  const Reach* reach, double vertex, bool floor, double quantization) {
+std::vector<double> tolerancesFor(const std::vector<Track>& tracks, const Tolerances& base,
+                                  const std::vector<double>& worldScales, const Reach* reach, double vertex, bool floor,
+                                  double quantization) {
     std::vector<double> tol(tracks.size());
     for (std::size_t i = 0; i < tracks.size(); ++i) {
         const Track& t = tracks[i];
@@ -282,14 +290,16 @@ double vertexDistance(const ReduceOptions& r, const Skins& skins) {
 }
 
 // How far each skin's vertices stray when `reduced` plays instead of `unreduced`.
-PoseDeviation vertexDeviation(const std::vector<Track>& unreduced, const std::vector<Track>& reduced, const CompactScene& scene, int threads) {
+PoseDeviation vertexDeviation(const std::vector<Track>& unreduced, const std::vector<Track>& reduced,
+                              const CompactScene& scene, int threads) {
     std::vector<const Track*> a, b;
     for (const Track& t : unreduced) a.push_back(&t);
     for (const Track& t : reduced)
         if (!t.dropped) b.push_back(&t);
     RetimePlan identity;
     identity.sourceStart = -1e300, identity.sourceEnd = 1e300;
-    return measurePoseDeviation(*scene.rig, *scene.skins, std::vector<double>(scene.rig->nodes.size(), 1.0), a, b, identity, threads);
+    return measurePoseDeviation(*scene.rig, *scene.skins, std::vector<double>(scene.rig->nodes.size(), 1.0), a, b,
+                                identity, threads);
 }
 
 // Compressed and reducing, the share of a channel's tolerance its filter's rounding may use (what it
@@ -318,8 +328,8 @@ void decodeAsStored(Track& t, const ReduceOptions& r, double tolerance) {
 // quantization's). Only when the quantization fits the rotation tolerance, as 16 bits fit the default 0.01
 // degrees: on a deep chain their rounding alone can pass 1e-4 of the diagonal, while 8 bits, which fit no
 // default, must fit the bound itself. A given vertex tolerance is a bound on everything; nothing is added.
-std::vector<double> quantizationFloor(const std::vector<Track>& unreduced, const ReduceOptions& r, const CompactScene& scene,
-                                      double quantization, bool byVertex, int threads) {
+std::vector<double> quantizationFloor(const std::vector<Track>& unreduced, const ReduceOptions& r,
+                                      const CompactScene& scene, double quantization, bool byVertex, int threads) {
     if (!byVertex || r.vertexTolerance || !r.quantizeBits || quantization > r.tolerances.rotationDegrees) return {};
     std::vector<Track> quantized = unreduced;
     parallelFor(quantized.size(), threads, [&](std::size_t i) { quantizeRotations(quantized[i], r.quantizeBits); });
@@ -344,7 +354,8 @@ double sceneDiagonal(const Document& doc, const Rig& rig) {
     auto add = [&](const glm::dvec3& p) { lo = glm::min(lo, p), hi = glm::max(hi, p); };
     for (std::size_t i = 0; i < rig.nodes.size(); ++i) {
         add(glm::dvec3(world[i][3]));
-        for (const glm::dvec3& c : positionCorners(doc, rig.nodes[i].mesh)) add(glm::dvec3(world[i] * glm::dvec4(c, 1.0)));
+        for (const glm::dvec3& c : positionCorners(doc, rig.nodes[i].mesh))
+            add(glm::dvec3(world[i] * glm::dvec4(c, 1.0)));
     }
     return lo.x <= hi.x ? glm::length(hi - lo) : 0.0;
 }
@@ -384,7 +395,8 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
     if (!r.given.translation) base.translation = std::max(1e-6, 1e-5 * scene.diagonal);
     // The vertices bound the reduction when asked to, and by default when no tolerance was given.
     result.vertexGiven = r.enabled && r.vertexTolerance.has_value();
-    const bool byVertex = r.enabled && scene.skins && !scene.skins->meshes.empty() && (r.vertexTolerance || !r.given.any());
+    const bool byVertex =
+        r.enabled && scene.skins && !scene.skins->meshes.empty() && (r.vertexTolerance || !r.given.any());
     std::optional<Reach> reach;
     ReduceOptions bound = r;
     if (byVertex && !r.vertexTolerance) bound.vertexTolerance = kDefaultVertexTolerance, bound.vertexRelative = true;
@@ -393,9 +405,10 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
         reach = reachOf(*scene.rig, *scene.skins);
         vertex = vertexDistance(bound, *scene.skins);
     }
-    const std::vector<double> quantizationCost = quantizationFloor(unreduced, r, scene, quantization, byVertex, threads);
-    std::vector<double> tol = tolerancesFor(unreduced, base, scene.worldScales, reach ? &*reach : nullptr, vertex, !r.vertexTolerance,
-                                            r.enabled ? quantization : 0.0);
+    const std::vector<double> quantizationCost =
+        quantizationFloor(unreduced, r, scene, quantization, byVertex, threads);
+    std::vector<double> tol = tolerancesFor(unreduced, base, scene.worldScales, reach ? &*reach : nullptr, vertex,
+                                            !r.vertexTolerance, r.enabled ? quantization : 0.0);
     // Reduce, collapse constants, share a grid, quantize, round to what the compressed file decodes;
     // with a vertex bound, the result is played against the unreduced pose (quantization and filters
     // included) and the tolerances halved until every skin is within it (five tries; what it measured is
@@ -434,7 +447,9 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
             if (r.compression == Compression::Meshopt) {
                 asStored(tracks);
                 asStored(plain);
-                if (!scene.compressedBytes) throw std::logic_error("compactTracks: CompactScene::compressedBytes is required to reduce compressed");
+                if (!scene.compressedBytes)
+                    throw std::logic_error(
+                        "compactTracks: CompactScene::compressedBytes is required to reduce compressed");
                 usePlain = scene.compressedBytes(plain) <= scene.compressedBytes(tracks);
             } else {
                 usePlain = layoutBytes(plain, r.quantizeBits) <= layoutBytes(tracks, r.quantizeBits);
@@ -450,7 +465,8 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
         bool within = true;
         for (std::size_t k = 0; k < d.skins.size(); ++k) {
             const SkinDeviation& s = d.skins[k];
-            const double limit = (bound.vertexRelative ? *bound.vertexTolerance * s.diagonal : vertex) + (k < quantizationCost.size() ? quantizationCost[k] : 0.0);
+            const double limit = (bound.vertexRelative ? *bound.vertexTolerance * s.diagonal : vertex) +
+                                 (k < quantizationCost.size() ? quantizationCost[k] : 0.0);
             result.skins.push_back({s, limit});
             within = within && s.max <= limit;
         }

@@ -21,7 +21,7 @@ int countHemisphereFlips(const Track& t) {
 int alignHemispheres(Track& t) {
     if (!alignable(t)) return 0;
     int flips = 0;
-    bool negate = false;  // whether source key k is being negated
+    bool negate = false;           // whether source key k is being negated
     float* cur = t.values.data();  // alignable tracks hold 4 floats a key
     for (std::size_t k = 1; k < t.keyCount(); ++k) {
         // Compare source signs: key k-1 as stored before any change, so a run of alternating keys counts

@@ -91,7 +91,8 @@ bool unitWithinSlack(const float* q) { return std::abs(lengthOf(q) - 1.0) <= kMe
 // at worst over random keys at every bit count); the check keeps it so.
 bool quaternionKey(int bits, const float* key, float* out) {
     std::memcpy(out, key, 16);
-    return fixedPoint(MeshoptFilter::Quaternion, bits, out, 4) && rotationChord(key, out) <= quaternionChord(bits) && unitWithinSlack(out);
+    return fixedPoint(MeshoptFilter::Quaternion, bits, out, 4) && rotationChord(key, out) <= quaternionChord(bits) &&
+           unitWithinSlack(out);
 }
 
 // EXPONENTIAL: the element's components share one exponent (the largest frexp exponent among them, as
@@ -141,7 +142,8 @@ bool exponentialKey(int bits, const float* key, float* out, double maxChord) {
                 for (int c = -r; c <= r; ++c) {
                     if (std::max({std::abs(a), std::abs(b), std::abs(c)}) != r) continue;  // inner shells were searched
                     double m[4];
-                    m[others[0]] = nearest[others[0]] + a, m[others[1]] = nearest[others[1]] + b, m[others[2]] = nearest[others[2]] + c;
+                    m[others[0]] = nearest[others[0]] + a, m[others[1]] = nearest[others[1]] + b,
+                    m[others[2]] = nearest[others[2]] + c;
                     double rest = 0.0;
                     for (int i : others) rest += (m[i] * step) * (m[i] * step);
                     const double ideal = std::sqrt(std::max(0.0, 1.0 - rest)) / step;
@@ -157,11 +159,13 @@ bool exponentialKey(int bits, const float* key, float* out, double maxChord) {
                         for (int i = 0; i < 4; ++i) cand.q[i] = float(std::ldexp(m[i], exponent));  // exact: |m| < 2^24
                         if (!unitWithinSlack(cand.q) || !(rotationChord(key, cand.q) <= maxChord)) continue;
                         cand.distance = 0.0;
-                        for (int i = 0; i < 4; ++i) cand.distance += (double(cand.q[i]) - key[i]) * (double(cand.q[i]) - key[i]);
+                        for (int i = 0; i < 4; ++i)
+                            cand.distance += (double(cand.q[i]) - key[i]) * (double(cand.q[i]) - key[i]);
                         found.push_back(cand);
                     }
                 }
-        std::stable_sort(found.begin(), found.end(), [](const Candidate& x, const Candidate& y) { return x.distance < y.distance; });
+        std::stable_sort(found.begin(), found.end(),
+                         [](const Candidate& x, const Candidate& y) { return x.distance < y.distance; });
         for (const Candidate& cand : found) {
             float back[4];
             roundTrip(MeshoptFilter::Exponential, bits, cand.q, back, 4);
@@ -210,7 +214,8 @@ bool aligned(const Track& t, const std::vector<float>& values) {
 }
 
 [[noreturn]] void internal(const std::string& what) {
-    throw Error(ExitCode::Internal, "", "EXT_meshopt_compression data written by this tool " + what + " (a bug in gltf-retime)");
+    throw Error(ExitCode::Internal, "",
+                "EXT_meshopt_compression data written by this tool " + what + " (a bug in gltf-retime)");
 }
 
 enum class Kind { None, Rotation, Vector, Scalar };
@@ -218,8 +223,10 @@ enum class Kind { None, Rotation, Vector, Scalar };
 Kind kindOf(const Track& t) {
     if (t.dropped || t.keepSource || t.values.empty() || !finite(t.values)) return Kind::None;
     if (t.rotation && t.components == 4)  // tangents are not unit; quantized keys stay the integers they are
-        return t.interpolation == Interpolation::CubicSpline || t.storage != ValueStorage::Float ? Kind::None : Kind::Rotation;
-    if (!t.rotation && (t.path == TargetPath::Translation || t.path == TargetPath::Scale) && t.components == 3) return Kind::Vector;
+        return t.interpolation == Interpolation::CubicSpline || t.storage != ValueStorage::Float ? Kind::None
+                                                                                                 : Kind::Rotation;
+    if (!t.rotation && (t.path == TargetPath::Translation || t.path == TargetPath::Scale) && t.components == 3)
+        return Kind::Vector;
     if (t.path == TargetPath::Weights || isWeightsArray(t.pointer)) return Kind::Scalar;
     return Kind::None;
 }
@@ -241,7 +248,8 @@ bool filterAt(Track& t, Kind kind, MeshoptFilter filter, int bits, double maxDeg
     t.values = std::move(v);
     t.meshoptFilter = filter;
     t.meshoptBits = bits;
-    if (kind == Kind::Rotation) t.storage = filter == MeshoptFilter::Quaternion ? ValueStorage::Short : ValueStorage::Float;
+    if (kind == Kind::Rotation)
+        t.storage = filter == MeshoptFilter::Quaternion ? ValueStorage::Short : ValueStorage::Float;
     return true;
 }
 
@@ -252,13 +260,15 @@ std::vector<std::pair<MeshoptFilter, int>> ladder(Kind kind, bool quaternion) {
     std::vector<std::pair<MeshoptFilter, int>> out;
     if (quaternion)
         for (int b = 4; b <= 16; ++b) out.emplace_back(MeshoptFilter::Quaternion, b);
-    for (int b = quaternion ? 17 : kind == Kind::Rotation ? 5 : 1; b <= 23; ++b) out.emplace_back(MeshoptFilter::Exponential, b);
+    for (int b = quaternion ? 17 : kind == Kind::Rotation ? 5 : 1; b <= 23; ++b)
+        out.emplace_back(MeshoptFilter::Exponential, b);
     return out;
 }
 
 double largestMove(const Track& before, const Track& after) {
     double worst = 0.0;
-    for (std::size_t k = 0; k < before.keyCount(); ++k) worst = std::max(worst, valueDifference(before, before.value(k), after.value(k)));
+    for (std::size_t k = 0; k < before.keyCount(); ++k)
+        worst = std::max(worst, valueDifference(before, before.value(k), after.value(k)));
     return worst;
 }
 
@@ -293,8 +303,7 @@ MeshoptFilter applyMeshoptFilter(Track& t, const MeshoptFilterBits& bits) {
         // and a mantissa of one bit more than the QUATERNION filter's, about as fine a step), or more bits
         // where that grid has no point unit enough near some key.
         if (!filterAt(t, kind, MeshoptFilter::Quaternion, b))
-            for (int e = b + 1; e <= 23 && !filterAt(t, kind, MeshoptFilter::Exponential, e); ++e) {
-            }
+            for (int e = b + 1; e <= 23 && !filterAt(t, kind, MeshoptFilter::Exponential, e); ++e) {}
     } else {
         filterAt(t, kind, MeshoptFilter::Exponential, std::clamp(bits.mantissa, 1, 23));
     }
@@ -326,8 +335,8 @@ MeshoptFilter applyMeshoptFilterWithin(Track& t, double budget) {
     return t.meshoptFilter;
 }
 
-std::vector<std::uint8_t> meshoptFilterEncode(MeshoptFilter filter, int bits, const std::uint8_t* decoded, std::size_t count,
-                                              std::size_t stride) {
+std::vector<std::uint8_t> meshoptFilterEncode(MeshoptFilter filter, int bits, const std::uint8_t* decoded,
+                                              std::size_t count, std::size_t stride) {
     std::vector<std::uint8_t> out(count * stride);
     if (filter == MeshoptFilter::None) {
         if (!out.empty()) std::memcpy(out.data(), decoded, out.size());
@@ -351,22 +360,27 @@ std::vector<std::uint8_t> meshoptFilterEncode(MeshoptFilter filter, int bits, co
     if (filter == MeshoptFilter::Quaternion) meshopt_decodeFilterQuat(back.data(), count, stride);
     else meshopt_decodeFilterExp(back.data(), count, stride);
     if (!back.empty() && std::memcmp(back.data(), decoded, back.size()) != 0)
-        internal("does not decode to the values measured: a " + std::string(meshoptFilterName(filter)) + " value is not a fixed point of its filter");
+        internal("does not decode to the values measured: a " + std::string(meshoptFilterName(filter)) +
+                 " value is not a fixed point of its filter");
     return out;
 }
 
-std::vector<std::uint8_t> meshoptEncodeAttributes(const std::uint8_t* filtered, const std::uint8_t* decoded, std::size_t count,
-                                                  std::size_t stride, MeshoptFilter filter) {
+std::vector<std::uint8_t> meshoptEncodeAttributes(const std::uint8_t* filtered, const std::uint8_t* decoded,
+                                                  std::size_t count, std::size_t stride, MeshoptFilter filter) {
     // Version 0 of the vertex codec, meshoptimizer 0.18's only one (and the one every decoder reads); its
     // encoder's global version setting is left alone, since other threads may be encoding.
     std::vector<std::uint8_t> out(meshopt_encodeVertexBufferBound(count, stride));
     out.resize(meshopt_encodeVertexBuffer(out.data(), out.size(), filtered, count, stride));
-    if (out.empty()) internal("could not be encoded (" + std::to_string(count) + " elements of " + std::to_string(stride) + " bytes)");
+    if (out.empty())
+        internal("could not be encoded (" + std::to_string(count) + " elements of " + std::to_string(stride) +
+                 " bytes)");
     std::vector<std::uint8_t> back(count * stride);
-    if (meshopt_decodeVertexBuffer(back.data(), count, stride, out.data(), out.size()) != 0) internal("does not decode");
+    if (meshopt_decodeVertexBuffer(back.data(), count, stride, out.data(), out.size()) != 0)
+        internal("does not decode");
     if (filter == MeshoptFilter::Quaternion) meshopt_decodeFilterQuat(back.data(), count, stride);
     else if (filter == MeshoptFilter::Exponential) meshopt_decodeFilterExp(back.data(), count, stride);
-    if (!back.empty() && std::memcmp(back.data(), decoded, back.size()) != 0) internal("does not decode to the bytes it was made from");
+    if (!back.empty() && std::memcmp(back.data(), decoded, back.size()) != 0)
+        internal("does not decode to the bytes it was made from");
     return out;
 }
 

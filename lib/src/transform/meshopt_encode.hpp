@@ -26,8 +26,8 @@ namespace retime {
 // The defaults are gltfpack's (-ar 12, -at 16, -as 16): a rotation key within 0.08 degrees, a translation
 // or scale component within 2^-16 of its vector's largest power of two.
 struct MeshoptFilterBits {
-    int rotation = 12;   // QUATERNION: 4..16 bits per stored component (EXPONENTIAL rotations: one more)
-    int mantissa = 16;   // EXPONENTIAL: 1..23 mantissa bits (translations, scales, morph weights)
+    int rotation = 12;  // QUATERNION: 4..16 bits per stored component (EXPONENTIAL rotations: one more)
+    int mantissa = 16;  // EXPONENTIAL: 1..23 mantissa bits (translations, scales, morph weights)
 };
 
 // Replaces the track's values by what EXT_meshopt_compression's filter for them decodes to and records
@@ -74,14 +74,14 @@ bool meshoptRotationKey(MeshoptFilter filter, int bits, const float* key, float*
 
 // The filter's encoded form of `count` decoded elements of `stride` bytes (what the ATTRIBUTES codec
 // compresses). Throws Error(Internal) when it does not decode back to exactly `decoded`.
-std::vector<std::uint8_t> meshoptFilterEncode(MeshoptFilter filter, int bits, const std::uint8_t* decoded, std::size_t count,
-                                              std::size_t stride);
+std::vector<std::uint8_t> meshoptFilterEncode(MeshoptFilter filter, int bits, const std::uint8_t* decoded,
+                                              std::size_t count, std::size_t stride);
 
 // One ATTRIBUTES stream (vertex codec version 0, which every decoder reads) of `count` elements of
 // `stride` bytes, checked by decoding it again (and the filter after it) against `decoded`: a stream
 // that does not give those bytes back is Error(Internal).
-std::vector<std::uint8_t> meshoptEncodeAttributes(const std::uint8_t* filtered, const std::uint8_t* decoded, std::size_t count,
-                                                  std::size_t stride, MeshoptFilter filter);
+std::vector<std::uint8_t> meshoptEncodeAttributes(const std::uint8_t* filtered, const std::uint8_t* decoded,
+                                                  std::size_t count, std::size_t stride, MeshoptFilter filter);
 
 const char* meshoptFilterName(MeshoptFilter filter);  // "NONE", "QUATERNION", "EXPONENTIAL"
 

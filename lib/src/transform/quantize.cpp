@@ -61,10 +61,13 @@ Rounded best(const Quat& q, double scale, int perComponent, Choices&& choice) {
         Rounded r;
         int digits[4];
         for (int i = 0, m = mask; i < 4; ++i, m /= perComponent) digits[i] = m % perComponent;
-        if (!roundWith(q, scale, [&](int i) { return choice(i, digits[i]); }, r)) continue;
+        if (!roundWith(
+                q, scale, [&](int i) { return choice(i, digits[i]); }, r))
+            continue;
         const bool unit = r.lengthError <= kUnitSlack, bestUnit = out.lengthError <= kUnitSlack;
-        if ((unit && !bestUnit) || (unit == bestUnit && (r.angle < out.angle - 1e-15 ||
-                                                         (std::abs(r.angle - out.angle) <= 1e-15 && r.lengthError < out.lengthError))))
+        if ((unit && !bestUnit) ||
+            (unit == bestUnit && (r.angle < out.angle - 1e-15 ||
+                                  (std::abs(r.angle - out.angle) <= 1e-15 && r.lengthError < out.lengthError))))
             out = r;
     }
     return out;
@@ -78,7 +81,9 @@ Rounded nearestToUnit(const Quat& q, const double* in, double scale, double maxC
     Rounded out;
     for (int mask = 0; mask < 16; ++mask) {
         Rounded r;
-        if (!roundWith(q, scale, [&](int i) { return mask >> i & 1 ? std::ceil(in[i]) : std::floor(in[i]); }, r)) continue;
+        if (!roundWith(
+                q, scale, [&](int i) { return mask >> i & 1 ? std::ceil(in[i]) : std::floor(in[i]); }, r))
+            continue;
         if (r.angle > maxChord) continue;
         if (r.lengthError < out.lengthError || (r.lengthError == out.lengthError && r.angle < out.angle)) out = r;
     }

@@ -16,10 +16,13 @@ namespace retime {
 
 static bool positiveFinite(double v) { return std::isfinite(v) && v > 0.0; }
 
-RetimePlan planRetime(const Clip& clip, const RetimeOptions& o) { return planRetime(clip.startTime(), clip.endTime(), o); }
+RetimePlan planRetime(const Clip& clip, const RetimeOptions& o) {
+    return planRetime(clip.startTime(), clip.endTime(), o);
+}
 
 RetimePlan planRetime(double start, double end, const RetimeOptions& o) {
-    if (o.speed && o.duration) throw Error(ExitCode::Usage, "", "`timing.speed` and `timing.duration` exclude each other");
+    if (o.speed && o.duration)
+        throw Error(ExitCode::Usage, "", "`timing.speed` and `timing.duration` exclude each other");
     if (o.speed && !positiveFinite(*o.speed)) throw Error(ExitCode::Usage, "", "speed must be a positive number");
     if (o.duration && !positiveFinite(*o.duration))
         throw Error(ExitCode::Usage, "", "duration must be a positive number of seconds");
@@ -27,11 +30,11 @@ RetimePlan planRetime(double start, double end, const RetimeOptions& o) {
     plan.rate = o.rate;
     double a = o.trimStart.value_or(start), b = o.trimEnd.value_or(end);
     if (o.trimStart || o.trimEnd) {
-        if (!std::isfinite(a) || !std::isfinite(b) || !(a < b))
-            throw Error(ExitCode::Usage, "", "trim range is empty");
+        if (!std::isfinite(a) || !std::isfinite(b) || !(a < b)) throw Error(ExitCode::Usage, "", "trim range is empty");
         if (!(a < end) || !(b > start))
-            throw Error(ExitCode::Usage, "", "trim range " + formatNumber(a) + ":" + formatNumber(b) + " lies outside the clip (" +
-                                        formatNumber(start) + " to " + formatNumber(end) + " s)");
+            throw Error(ExitCode::Usage, "",
+                        "trim range " + formatNumber(a) + ":" + formatNumber(b) + " lies outside the clip (" +
+                            formatNumber(start) + " to " + formatNumber(end) + " s)");
         a = std::max(a, start);
         b = std::min(b, end);
     }
@@ -44,7 +47,8 @@ RetimePlan planRetime(double start, double end, const RetimeOptions& o) {
 }
 
 double estimateOutputKeys(double start, double end, std::size_t sourceKeys, const RetimePlan& plan) {
-    const double lo = std::clamp(start, plan.sourceStart, plan.sourceEnd), hi = std::clamp(end, plan.sourceStart, plan.sourceEnd);
+    const double lo = std::clamp(start, plan.sourceStart, plan.sourceEnd),
+                 hi = std::clamp(end, plan.sourceStart, plan.sourceEnd);
     const double outLo = plan.map.toOutput(lo), outHi = plan.map.toOutput(hi);
     constexpr double kFloatMax = 3.4028234663852886e38;
     if (!std::isfinite(outLo) || !std::isfinite(outHi) || std::abs(outLo) > kFloatMax || std::abs(outHi) > kFloatMax)
@@ -54,8 +58,10 @@ double estimateOutputKeys(double start, double end, std::size_t sourceKeys, cons
 }
 
 std::vector<float> frameGrid(double outStart, double outEnd, const FrameRate& rate) {
-    if (!(std::abs(outEnd * rate.fps()) < 4503599627370496.0) || !(std::abs(outStart * rate.fps()) < 4503599627370496.0))
-        throw Error(ExitCode::Usage, "", "output times reach frame numbers beyond 2^52, where they are no longer exact");
+    if (!(std::abs(outEnd * rate.fps()) < 4503599627370496.0) ||
+        !(std::abs(outStart * rate.fps()) < 4503599627370496.0))
+        throw Error(ExitCode::Usage, "",
+                    "output times reach frame numbers beyond 2^52, where they are no longer exact");
     std::vector<float> times;
     // Room for the whole grid up front (within reason: a huge request is refused by its caller's key limit).
     times.reserve(std::size_t(std::clamp((outEnd - outStart) * rate.fps() + 3.0, 1.0, double(1 << 22))));
@@ -131,7 +137,9 @@ void finishValue(const Track& tr, double* v, float* out) {
 // a tenth of a --no-measure run at 120 -> 30 fps.
 inline std::size_t forwardInterval(const float* times, std::size_t n, std::size_t k, double t) {
     if (t < double(times[k]))
-        k = std::size_t(std::upper_bound(times, times + n, t, [](double v, float key) { return v < double(key); }) - times) - 1;
+        k = std::size_t(std::upper_bound(times, times + n, t, [](double v, float key) { return v < double(key); }) -
+                        times) -
+            1;
     while (k + 2 < n && t >= double(times[k + 1])) ++k;
     return k;
 }
@@ -139,7 +147,8 @@ inline std::size_t forwardInterval(const float* times, std::size_t n, std::size_
 // The walk both LINEAR sweeps share: each output time to its source time; before the first key, from the
 // last key on and at a key, that key copied; inside an interval, `inside` evaluates it.
 template <int N, class CopyKey, class Inside>
-void sweepLinear(const Track& src, const RetimePlan& plan, const Span& span, Track& out, CopyKey&& copyKey, Inside&& inside) {
+void sweepLinear(const Track& src, const RetimePlan& plan, const Span& span, Track& out, CopyKey&& copyKey,
+                 Inside&& inside) {
     const std::size_t n = src.keyCount();
     const float* times = src.times.data();
     const double first = times[0], last = times[n - 1];
@@ -241,7 +250,8 @@ Track sampleOnGrid(const Track& src, const RetimePlan& plan, const Span& span) {
         const std::size_t m = std::min(kBlock, out.times.size() - first);
         for (std::size_t j = 0; j < m; ++j) at[j] = sourceTimeOf(out.times[first + j], span, plan.map);
         cursor.evaluate(at.data(), m, v.data());
-        for (std::size_t j = 0; j < m; ++j) finishValue(src, v.data() + j * std::size_t(nc), out.values.data() + (first + j) * std::size_t(nc));
+        for (std::size_t j = 0; j < m; ++j)
+            finishValue(src, v.data() + j * std::size_t(nc), out.values.data() + (first + j) * std::size_t(nc));
     }
     return out;
 }
@@ -257,18 +267,22 @@ void normalizeCubicCuts(Track& t) {
     bool any = false;
     for (std::size_t k = 0; k < n; ++k) {
         const float* v = t.value(k);
-        const double len = std::sqrt(double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(v[3]) * v[3]);
+        const double len =
+            std::sqrt(double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(v[3]) * v[3]);
         if (len > 0 && std::abs(len - 1.0) > 1e-7) sigma[k] = 1.0 / len, any = true;
     }
     if (!any) return;
     std::vector<float> v = t.values;  // the original Hermite data, read while t.values is rewritten
-    auto at = [&](std::size_t k, int element, int c) { return double(v[(3 * k + std::size_t(element)) * 4 + std::size_t(c)]); };
+    auto at = [&](std::size_t k, int element, int c) {
+        return double(v[(3 * k + std::size_t(element)) * 4 + std::size_t(c)]);
+    };
     for (std::size_t k = 0; k + 1 < n; ++k) {
         if (sigma[k] == 1.0 && sigma[k + 1] == 1.0) continue;
         const double slope = (sigma[k + 1] - sigma[k]) / (double(t.times[k + 1]) - double(t.times[k]));
         for (int c = 0; c < 4; ++c) {
             t.values[(3 * k + 2) * 4 + std::size_t(c)] = float(slope * at(k, 1, c) + sigma[k] * at(k, 2, c));
-            t.values[(3 * (k + 1)) * 4 + std::size_t(c)] = float(slope * at(k + 1, 1, c) + sigma[k + 1] * at(k + 1, 0, c));
+            t.values[(3 * (k + 1)) * 4 + std::size_t(c)] =
+                float(slope * at(k + 1, 1, c) + sigma[k + 1] * at(k + 1, 0, c));
         }
     }
     for (std::size_t k = 0; k < n; ++k)
@@ -297,7 +311,8 @@ Track keepKeys(const Track& src, const RetimePlan& plan, const Span& span) {
     auto pushCut = [&](double srcTime, float outTime) {
         auto it = std::lower_bound(src.times.begin(), src.times.end(), srcTime,
                                    [](float key, double t) { return double(key) < t; });
-        if (it != src.times.end() && double(*it) == srcTime) return pushKey(std::size_t(it - src.times.begin()), outTime);
+        if (it != src.times.end() && double(*it) == srcTime)
+            return pushKey(std::size_t(it - src.times.begin()), outTime);
         if (it == src.times.begin()) return pushKey(0, outTime);  // clamped: outside the track's own keys
         if (it == src.times.end()) return pushKey(src.keyCount() - 1, outTime);
         out.times.push_back(outTime);
@@ -311,7 +326,8 @@ Track keepKeys(const Track& src, const RetimePlan& plan, const Span& span) {
         const std::size_t k = std::size_t(it - src.times.begin()) - 1;  // srcTime is strictly inside [k, k+1]
         const double t0 = src.times[k], td = double(src.times[k + 1]) - t0;
         const kernels::CubicSegment seg = kernels::cubicSegment(src, k);
-        kernels::hermiteValue(std::size_t(nc), (srcTime - t0) / td, td, seg.v0, seg.b0, seg.a1, seg.v1, v.data());  // the raw spline value
+        kernels::hermiteValue(std::size_t(nc), (srcTime - t0) / td, td, seg.v0, seg.b0, seg.a1, seg.v1,
+                              v.data());  // the raw spline value
         float* dst = out.values.data() + at;
         for (int c = 0; c < nc; ++c) {
             dst[c] = float(d[c] * speed);

@@ -26,7 +26,6 @@ namespace {
 
 const Json& animations_(const Json& j, const Clip& c) { return required(j, "animations")[std::size_t(c.sourceIndex)]; }
 
-
 // Drops the entries marked in `remove` and places `added` in the freed slots first (so that indices of
 // kept entries move as little as possible), appending what does not fit. Returns old -> new (-1 removed)
 // and where each added entry landed.
@@ -127,7 +126,8 @@ struct Blob {
     // The bytes appended at `offset` (the start of an append).
     const std::uint8_t* at(std::size_t offset) const {
         if (!pieced) return buffer->data() + offset;
-        auto it = std::lower_bound(pieces.begin(), pieces.end(), offset, [](const Bytes::Piece& p, std::size_t o) { return p.offset < o; });
+        auto it = std::lower_bound(pieces.begin(), pieces.end(), offset,
+                                   [](const Bytes::Piece& p, std::size_t o) { return p.offset < o; });
         if (it == pieces.end() || it->offset != offset) throw std::logic_error("Blob::at: no piece starts there");
         return it->data;
     }
@@ -156,7 +156,7 @@ struct Packer {
         : grouped(grouped), owner(std::move(owner)), groups(grouped ? 0 : 1) {
         if (!grouped) blobs.emplace_back(this->owner != nullptr);
     }
-    bool grouped;             // EXT_meshopt_compression: a blob per group, in the order groups were made
+    bool grouped;  // EXT_meshopt_compression: a blob per group, in the order groups were made
     std::shared_ptr<PieceOwner> owner;
     std::vector<Blob> blobs;
     std::vector<GroupKey> groups;
@@ -178,13 +178,16 @@ struct Packer {
     }
 
     // Collisions only cost a memcmp; the salt keeps arrays of other shapes apart.
-    static std::uint64_t hash(const std::uint8_t* p, std::size_t n, std::uint64_t salt) { return XXH3_64bits_withSeed(p, n, salt); }
+    static std::uint64_t hash(const std::uint8_t* p, std::size_t n, std::uint64_t salt) {
+        return XXH3_64bits_withSeed(p, n, salt);
+    }
 
     // Returns the accessor's position in `accessors`. Floats are stored as FLOAT, or (rotations) as
     // normalized SHORT or BYTE when `storage` says so; every accessor starts 4-byte aligned. With a pieced
     // blob, `values` must be an array the owner keeps (a track of its clips).
-    std::size_t add(const std::vector<float>& values, int components, bool withMinMax, ValueStorage storage = ValueStorage::Float,
-                    MeshoptFilter filter = MeshoptFilter::None, int bits = 0) {
+    std::size_t add(const std::vector<float>& values, int components, bool withMinMax,
+                    ValueStorage storage = ValueStorage::Float, MeshoptFilter filter = MeshoptFilter::None,
+                    int bits = 0) {
         std::vector<std::uint8_t> ints;
         int componentType = kFloat;
         const std::uint8_t* p = reinterpret_cast<const std::uint8_t*>(values.data());
@@ -208,18 +211,22 @@ struct Packer {
             n = ints.size();
         }
         const char* type = typeName(components);
-        const int width = type ? components : 1;  // weights and pointer targets of other widths: scalars, count = values
+        const int width =
+            type ? components : 1;  // weights and pointer targets of other widths: scalars, count = values
         const std::size_t elementBytes = std::size_t(width) * std::size_t(componentSize(componentType));
         const std::size_t g = blobFor(GroupKey{withMinMax, elementBytes, filter});
         Blob& blob = blobs[g];
-        const std::uint64_t h = hash(p, n, std::uint64_t(components) * 4 + (withMinMax ? 1 : 0) + std::uint64_t(componentType) * 64 +
-                                               (grouped ? std::uint64_t(g + 1) << 40 : 0));
+        const std::uint64_t h =
+            hash(p, n,
+                 std::uint64_t(components) * 4 + (withMinMax ? 1 : 0) + std::uint64_t(componentType) * 64 +
+                     (grouped ? std::uint64_t(g + 1) << 40 : 0));
         auto [lo, hi] = seen.equal_range(h);
         for (auto it = lo; it != hi; ++it) {
             auto [off, bytes] = ranges[it->second];
             const Json& a = accessors[it->second];
-            if (bytes == n && groupOf[it->second] == g && required(a, "type") == typeName(components) && required(a, "componentType") == componentType &&
-                a.contains("min") == withMinMax && (n == 0 || std::memcmp(blobs[g].at(off), p, n) == 0))
+            if (bytes == n && groupOf[it->second] == g && required(a, "type") == typeName(components) &&
+                required(a, "componentType") == componentType && a.contains("min") == withMinMax &&
+                (n == 0 || std::memcmp(blobs[g].at(off), p, n) == 0))
                 return it->second;
         }
         if (!type) {
@@ -288,7 +295,8 @@ std::set<std::size_t> keptSourceAccessors(const Json& j, const std::vector<Clip>
         for (const Track& t : c.tracks)
             if (t.keepSource && !t.dropped) {
                 const Json& s = required(animations_(j, c), "samplers")[std::size_t(t.sourceSampler)];
-                kept.insert(required(s, "input").get<std::size_t>()), kept.insert(required(s, "output").get<std::size_t>());
+                kept.insert(required(s, "input").get<std::size_t>()),
+                    kept.insert(required(s, "output").get<std::size_t>());
             }
     return kept;
 }
@@ -301,7 +309,8 @@ struct SamplerKey {
     int source;
     bool stored = false;
     bool operator<(const SamplerKey& o) const {
-        return std::tie(stored, input, output, interp, source) < std::tie(o.stored, o.input, o.output, o.interp, o.source);
+        return std::tie(stored, input, output, interp, source) <
+               std::tie(o.stored, o.input, o.output, o.interp, o.source);
     }
 };
 
@@ -327,7 +336,8 @@ std::pair<std::size_t, std::size_t> packTrack(const Track& t, Packer& packer, bo
 SamplerKey samplerKeyOf(const Track& t, Json& animation, Packer& packer, bool compress) {
     if (t.keepSource) {
         const Json& old = animation["samplers"][std::size_t(t.sourceSampler)];
-        return SamplerKey{required(old, "input").get<std::size_t>(), required(old, "output").get<std::size_t>(), t.interpolation, t.sourceSampler, true};
+        return SamplerKey{required(old, "input").get<std::size_t>(), required(old, "output").get<std::size_t>(),
+                          t.interpolation, t.sourceSampler, true};
     }
     const auto [input, output] = packTrack(t, packer, compress);
     return SamplerKey{input, output, t.interpolation, t.sourceSampler};
@@ -351,7 +361,8 @@ NewSamplers encodeTracks(Json& animations, const std::vector<Clip>& clips, Packe
             if (inserted) {
                 Json s = Json::object();
                 const Json& old = animations[ai]["samplers"];
-                if (t.sourceSampler >= 0 && std::size_t(t.sourceSampler) < old.size()) s = old[std::size_t(t.sourceSampler)];
+                if (t.sourceSampler >= 0 && std::size_t(t.sourceSampler) < old.size())
+                    s = old[std::size_t(t.sourceSampler)];
                 s["input"] = key.input;
                 s["output"] = key.output;
                 if (!key.stored) s["interpolation"] = toString(t.interpolation);
@@ -366,7 +377,8 @@ NewSamplers encodeTracks(Json& animations, const std::vector<Clip>& clips, Packe
 // The accessor references of the animations, once the new accessors have their places: kept animations'
 // samplers renumbered; replaced ones get their new samplers, and their channels (less the dropped ones,
 // the others keeping their JSON: targets, extensions, extras) point at them.
-void rewriteAnimations(Json& animations, const std::set<std::size_t>& replaced, const Renumbering& acc, NewSamplers& ns) {
+void rewriteAnimations(Json& animations, const std::set<std::size_t>& replaced, const Renumbering& acc,
+                       NewSamplers& ns) {
     for (std::size_t a = 0; a < animations.size(); ++a) {
         Json& anim = animations[a];
         if (!replaced.count(a)) {
@@ -393,7 +405,8 @@ void rewriteAnimations(Json& animations, const std::set<std::size_t>& replaced, 
 
 // Uncompressed, the new data becomes a buffer of its own with one bufferView (appended to `addedViews`);
 // the writer lays buffers out anew. Returns the bytes written.
-std::size_t addPlainBuffer(Document& doc, Json& j, Blob& blob, const std::shared_ptr<PieceOwner>& owner, std::vector<Json>& addedViews) {
+std::size_t addPlainBuffer(Document& doc, Json& j, Blob& blob, const std::shared_ptr<PieceOwner>& owner,
+                           std::vector<Json>& addedViews) {
     blob.pad4();
     const std::size_t written = blob.size();
     if (!blob.empty()) {
@@ -412,7 +425,8 @@ std::size_t addPlainBuffer(Document& doc, Json& j, Blob& blob, const std::shared
 
 // One group's bufferView, compressed: its stream appended to `compressed` (data buffer `dataBuffer`),
 // its decoded bytes to `plain` (the fallback buffer without data, `fallback`), which the view covers.
-Json compressGroup(const Packer& packer, std::size_t g, std::size_t dataBuffer, std::size_t fallback, Blob& compressed, Blob& plain) {
+Json compressGroup(const Packer& packer, std::size_t g, std::size_t dataBuffer, std::size_t fallback, Blob& compressed,
+                   Blob& plain) {
     const Blob& b = packer.blobs[g];
     const GroupKey& k = packer.groups[g];
     const std::size_t count = b.size() / k.stride;
@@ -421,10 +435,12 @@ Json compressGroup(const Packer& packer, std::size_t g, std::size_t dataBuffer, 
     for (std::size_t a = 0; a < packer.accessors.size(); ++a) {
         if (packer.groupOf[a] != g) continue;
         const auto [offset, bytes] = packer.ranges[a];
-        const std::vector<std::uint8_t> part = meshoptFilterEncode(k.filter, packer.filterBits[a], b.data() + offset, bytes / k.stride, k.stride);
+        const std::vector<std::uint8_t> part =
+            meshoptFilterEncode(k.filter, packer.filterBits[a], b.data() + offset, bytes / k.stride, k.stride);
         if (!part.empty()) std::memcpy(filtered.data() + offset, part.data(), part.size());
     }
-    const std::vector<std::uint8_t> stream = meshoptEncodeAttributes(filtered.data(), b.data(), count, k.stride, k.filter);
+    const std::vector<std::uint8_t> stream =
+        meshoptEncodeAttributes(filtered.data(), b.data(), count, k.stride, k.filter);
     compressed.pad4();
     Json m = Json::object();
     m["buffer"] = dataBuffer;
@@ -470,7 +486,8 @@ std::size_t addCompressedBuffers(Document& doc, Json& j, const Packer& packer, s
     doc.bufferDecoded[fallback] = true;
     for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
         Json& list = j[key];
-        if (std::find(list.begin(), list.end(), "EXT_meshopt_compression") == list.end()) list.push_back("EXT_meshopt_compression");
+        if (std::find(list.begin(), list.end(), "EXT_meshopt_compression") == list.end())
+            list.push_back("EXT_meshopt_compression");
     }
     return written;
 }
@@ -482,7 +499,8 @@ void placeNewViews(Json& j, const std::vector<bool>& removeView, std::vector<Jso
                    const Packer& packer) {
     Renumbering views = replaceEntries(j["bufferViews"], removeView, std::move(addedViews));
     std::vector<int> groupOfNew(j["accessors"].size(), -1);
-    for (std::size_t i = 0; i < acc.addedAt.size(); ++i) groupOfNew[std::size_t(acc.addedAt[i])] = int(packer.groupOf[i]);
+    for (std::size_t i = 0; i < acc.addedAt.size(); ++i)
+        groupOfNew[std::size_t(acc.addedAt[i])] = int(packer.groupOf[i]);
     forEachBufferViewRef(j, [&](Json& ref) { renumber(ref, views.oldToNew); });
     std::size_t ai = 0;
     forEachIn(j, "accessors", [&](Json& a) {
@@ -506,7 +524,8 @@ std::size_t compressedBytes(const std::vector<Track>& tracks) {
     std::size_t bytes = 0;
     for (const Json& a : packer.accessors) bytes += a.dump().size();
     Blob compressed, plain;
-    for (std::size_t g = 0; g < packer.blobs.size(); ++g) bytes += compressGroup(packer, g, 0, 1, compressed, plain).dump().size();
+    for (std::size_t g = 0; g < packer.blobs.size(); ++g)
+        bytes += compressGroup(packer, g, 0, 1, compressed, plain).dump().size();
     return bytes + compressed.size();
 }
 

@@ -29,7 +29,6 @@ std::string lower(std::string s) {
     return s;
 }
 
-
 std::string mimeFor(const fs::path& p) {
     std::string ext = lower(p.extension().string());
     if (ext == ".png") return "image/png";
@@ -96,7 +95,8 @@ struct Mapping {
     explicit Mapping(const OpenedFile& f) : size(std::size_t(f.size())) {
         if (size == 0) return;
         data = ::mmap(nullptr, size, PROT_READ, MAP_PRIVATE, f.fd(), 0);
-        if (data == MAP_FAILED) data = nullptr, throw InputError(f.path().string() + ": cannot read: " + std::strerror(errno));
+        if (data == MAP_FAILED)
+            data = nullptr, throw InputError(f.path().string() + ": cannot read: " + std::strerror(errno));
         watch = watchInput(f.path());
     }
     Mapping(const Mapping&) = delete;
@@ -126,12 +126,14 @@ std::string reservedBy(const fs::path& dst, const fs::path& output, const Output
     const fs::path d = absoluteNormal(dst), out = absoluteNormal(output);
     const std::string name = d.filename().string();
     if (d == out || samePath(d, out)) return "the output itself";
-    if (d.parent_path() == out.parent_path() && isToolBufferName(name, out.stem().string())) return "the output's own buffer file";
+    if (d.parent_path() == out.parent_path() && isToolBufferName(name, out.stem().string()))
+        return "the output's own buffer file";
     if (isToolTemporaryName(name)) return "a name of the tool's temporary files";
     if (claims) {
         if (claims->files.count(d)) return "a file another input of this run reads or writes";
         for (const auto& [dir, stem] : claims->bufferStems)
-            if (d.parent_path() == dir && isToolBufferName(name, stem)) return "the buffer file of another output of this run";
+            if (d.parent_path() == dir && isToolBufferName(name, stem))
+                return "the buffer file of another output of this run";
     }
     return "";
 }
@@ -166,8 +168,7 @@ std::vector<fs::path> bufferFilesOf(const fs::path& gltf) {
         f.readAt(0, text.data(), text.size());
         for (const ResourceRef& r : uriResources(parseJson(text)))
             if (r.buffer && !isRemoteUri(r.uri)) files.push_back(outputDir(gltf) / fs::path(decodeUri(r.uri)));
-    } catch (const std::exception&) {
-    }
+    } catch (const std::exception&) {}
     return files;
 }
 
@@ -230,7 +231,8 @@ std::vector<fs::path> writeKeepingLayout(const Document& doc, const fs::path& pa
     std::ostream& out = set.create(path);
     if (format == FileFormat::Glb) {
         BinLayout bin;
-        if (buffers > 0 && !required(j, "buffers")[0].contains("uri")) bin.place(doc.buffers.at(0).runs(0, doc.buffers[0].size()), doc.buffers[0].size());
+        if (buffers > 0 && !required(j, "buffers")[0].contains("uri"))
+            bin.place(doc.buffers.at(0).runs(0, doc.buffers[0].size()), doc.buffers[0].size());
         writeGlb(out, j, bin);
     } else {
         out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
@@ -269,7 +271,8 @@ std::vector<std::pair<std::size_t, std::size_t>> placeBufferViews(const Document
         Json& bv = j["bufferViews"][v];
         // Compressed views keep their compressed bytes as stored.
         if (Json* m = meshoptOf(bv)) {
-            const std::size_t at = place((*m)["buffer"].get<std::size_t>(), m->value("byteOffset", std::size_t(0)), (*m)["byteLength"].get<std::size_t>());
+            const std::size_t at = place((*m)["buffer"].get<std::size_t>(), m->value("byteOffset", std::size_t(0)),
+                                         (*m)["byteLength"].get<std::size_t>());
             (*m)["buffer"] = 0;
             if (at != 0 || m->contains("byteOffset")) (*m)["byteOffset"] = at;
         }
@@ -302,8 +305,8 @@ struct Target {
 // External images: embedded in a .glb or a self-contained .gltf, copied beside a .gltf written elsewhere.
 // Every byte of them is read through the boundary (ReadRoots), and every copy lands inside the output's
 // folder under a name no other file of the run has. Returns the copies to make.
-std::vector<Copy> placeImages(const Document& doc, const std::vector<ImageFile>& images, const ReadRoots& roots, const Target& to,
-                              const WriteOptions& options, Json& j, Layout& layout) {
+std::vector<Copy> placeImages(const Document& doc, const std::vector<ImageFile>& images, const ReadRoots& roots,
+                              const Target& to, const WriteOptions& options, Json& j, Layout& layout) {
     std::vector<Copy> copies;
     const bool sameDir = !to.toStdout && sameDirectory(doc, to.outDir);
     // Added before references into j are taken: ordered_json moves its values when a key is added.
@@ -329,7 +332,8 @@ std::vector<Copy> placeImages(const Document& doc, const std::vector<ImageFile>&
             img = std::move(embedded);
         } else if (to.selfContained) {
             const Mapping& m = mapImage(layout, roots, f);
-            img["uri"] = "data:" + img.value("mimeType", mimeFor(f.relative)) + ";base64," + encodeBase64(m.bytes(), m.size);
+            img["uri"] =
+                "data:" + img.value("mimeType", mimeFor(f.relative)) + ";base64," + encodeBase64(m.bytes(), m.size);
         } else if (!sameDir) {
             if (!f.problem.empty()) throw InputError(f.where() + " uri " + f.problem);
             const fs::path dst = (to.outDir / f.relative).lexically_normal();
@@ -337,10 +341,11 @@ std::vector<Copy> placeImages(const Document& doc, const std::vector<ImageFile>&
             // source file from the new place too: nothing to copy or read then.
             if (samePath(f.source, dst)) continue;
             if (f.relative.is_absolute() || f.relative.empty() || *f.relative.begin() == "..")
-                throw InputError(f.where() + " uri '" + f.uri + "' would be copied outside the output folder " + to.outDir.string() +
-                                 "; write a .glb or embed the images instead");
+                throw InputError(f.where() + " uri '" + f.uri + "' would be copied outside the output folder " +
+                                 to.outDir.string() + "; write a .glb or embed the images instead");
             if (const std::string why = reservedBy(dst, to.path, options.claims.get()); !why.empty())
-                throw InputError(f.where() + " uri '" + f.uri + "' would be copied to " + dst.string() + ", which is " + why);
+                throw InputError(f.where() + " uri '" + f.uri + "' would be copied to " + dst.string() + ", which is " +
+                                 why);
             copies.push_back({&f, dst});
         }
     }
@@ -350,7 +355,8 @@ std::vector<Copy> placeImages(const Document& doc, const std::vector<ImageFile>&
 // The buffers list: one data buffer (keeping the first data buffer's own properties: name, extras,
 // extensions) named `binName` or embedded, then the dataless buffers the carried views stay on.
 void assembleBuffers(const Document& doc, const Target& to, const Layout& layout,
-                     const std::vector<std::pair<std::size_t, std::size_t>>& carriedViews, const std::string& binName, Json& j) {
+                     const std::vector<std::pair<std::size_t, std::size_t>>& carriedViews, const std::string& binName,
+                     Json& j) {
     const std::size_t sourceBuffers = j.contains("buffers") ? j["buffers"].size() : 0;
     Json buffer = Json::object();
     for (std::size_t b = 0; b < sourceBuffers; ++b)
@@ -369,7 +375,8 @@ void assembleBuffers(const Document& doc, const Target& to, const Layout& layout
     }
     for (const auto& [v, b] : carriedViews) j["bufferViews"][v]["buffer"] = carriedAt[b];
     forEachBufferRef(j, [&](const Json& ref) {
-        if (!ref.is_number_integer() || ref.get<std::int64_t>() < 0 || ref.get<std::uint64_t>() >= next) throw std::logic_error("buffer reference left unplaced at write time");
+        if (!ref.is_number_integer() || ref.get<std::int64_t>() < 0 || ref.get<std::uint64_t>() >= next)
+            throw std::logic_error("buffer reference left unplaced at write time");
     });
     pruneMeshoptExtensions(j);
     buffer["byteLength"] = layout.size;
@@ -384,7 +391,8 @@ void assembleBuffers(const Document& doc, const Target& to, const Layout& layout
             std::ostringstream bin;
             writeSegments(bin, layout, layout.size);
             const std::string b = bin.str();
-            ordered["uri"] = "data:application/octet-stream;base64," + encodeBase64(reinterpret_cast<const std::uint8_t*>(b.data()), b.size());
+            ordered["uri"] = "data:application/octet-stream;base64," +
+                             encodeBase64(reinterpret_cast<const std::uint8_t*>(b.data()), b.size());
         } else {
             ordered["uri"] = encodeUri(binName);
         }
@@ -400,8 +408,9 @@ void assembleBuffers(const Document& doc, const Target& to, const Layout& layout
 // unless a glTF beside them still names them, the source reads them and is not the file being replaced,
 // or they are not the tool's own (output_files.hpp). So do buffer files this tool named for this output
 // earlier and that a kill left.
-std::vector<fs::path> commitGltfFiles(const Document& doc, const Target& to, const Json& j, const Layout& layout, const std::string& binName,
-                                      const std::vector<Copy>& copies, const ReadRoots& roots, const WriteOptions& options) {
+std::vector<fs::path> commitGltfFiles(const Document& doc, const Target& to, const Json& j, const Layout& layout,
+                                      const std::string& binName, const std::vector<Copy>& copies,
+                                      const ReadRoots& roots, const WriteOptions& options) {
     OutputSet set;
     const fs::path binPath = to.outDir / binName;
     const fs::path* root = batchRoot(options);
@@ -414,7 +423,9 @@ std::vector<fs::path> commitGltfFiles(const Document& doc, const Target& to, con
         const OpenedFile source = roots.open(c.image->uri, c.image->where());
         if (sameBytes(source, c.destination)) continue;  // already there
         std::ostream& out = set.create(c.destination, root ? root : &to.outDir);
-        source.stream([&](const std::uint8_t* p, std::size_t n) { out.write(reinterpret_cast<const char*>(p), std::streamsize(n)); });
+        source.stream([&](const std::uint8_t* p, std::size_t n) {
+            out.write(reinterpret_cast<const char*>(p), std::streamsize(n));
+        });
         set.finish(out);
     }
     {
@@ -425,7 +436,8 @@ std::vector<fs::path> commitGltfFiles(const Document& doc, const Target& to, con
     const std::vector<fs::path> sourceFiles = options.replacesSource ? std::vector<fs::path>{} : referencedFiles(doc);
     set.commit(to.path, [&] {
         std::vector<fs::path> old = bufferFilesOf(to.path), obsolete;
-        for (const std::string& name : toolBufferNamesIn(to.outDir, to.path.stem().string())) old.push_back(to.outDir / name);
+        for (const std::string& name : toolBufferNamesIn(to.outDir, to.path.stem().string()))
+            old.push_back(to.outDir / name);
         for (const fs::path& f : old) {
             bool keep = samePath(f, binPath);
             for (const fs::path& s : sourceFiles) keep = keep || samePath(f, s);
@@ -489,7 +501,8 @@ std::vector<fs::path> outputFiles(const Document& doc, const fs::path& path) {
     if (formatOf(path) != FileFormat::Gltf) return files;
     if (!sameDirectory(doc, outputDir(path)))
         for (const ImageFile& f : externalImages(doc, *rootsOf(doc)))
-            if (f.problem.empty() && !samePath(f.source, outputDir(path) / f.relative)) files.push_back(outputDir(path) / f.relative);
+            if (f.problem.empty() && !samePath(f.source, outputDir(path) / f.relative))
+                files.push_back(outputDir(path) / f.relative);
     return files;
 }
 

@@ -14,8 +14,8 @@ namespace {
 TEST(Evaluate, StepHoldsKeyUntilNext) {
     Track t = vectorTrack(TargetPath::Translation, 1, {0.f, 1.f, 2.f}, {10.f, 20.f, 30.f}, Interpolation::Step);
     float v;
-    for (auto [time, expect] : std::vector<std::pair<double, float>>{
-             {-1, 10}, {0, 10}, {0.999, 10}, {1, 20}, {1.5, 20}, {2, 30}, {9, 30}}) {
+    for (auto [time, expect] :
+         std::vector<std::pair<double, float>>{{-1, 10}, {0, 10}, {0.999, 10}, {1, 20}, {1.5, 20}, {2, 30}, {9, 30}}) {
         evaluate(t, time, &v);
         EXPECT_EQ(v, expect) << time;
     }
@@ -138,7 +138,8 @@ TEST(Cursor, BlockEvaluationMatchesOneTimeAtATime) {
             for (std::size_t j = 0; j < ts->size(); ++j) {
                 double expect[4];
                 evaluate(t, (*ts)[j], expect);
-                for (std::size_t c = 0; c < nc; ++c) ASSERT_EQ(got[j * nc + c], expect[c]) << "time " << (*ts)[j] << " component " << c;
+                for (std::size_t c = 0; c < nc; ++c)
+                    ASSERT_EQ(got[j * nc + c], expect[c]) << "time " << (*ts)[j] << " component " << c;
             }
         }
 }
@@ -155,7 +156,8 @@ TEST(Cursor, SharedIntervalsMatchEachTracksOwnSearch) {
         other.insert(other.end(), {float(std::cos(k)), -float(k), 0.5f});
     }
     std::vector<Track> tracks = {rotationTrack(times, randomQuats(40, 3)), rotationTrack(times, randomQuats(40, 4)),
-                                 vectorTrack(TargetPath::Translation, 3, times, values), vectorTrack(TargetPath::Scale, 3, times, other)};
+                                 vectorTrack(TargetPath::Translation, 3, times, values),
+                                 vectorTrack(TargetPath::Scale, 3, times, other)};
     std::vector<double> at;
     for (float k : times) at.push_back(double(k));
     for (int i = -5; i < 1800; ++i) at.push_back(i / 1000.0);
@@ -177,7 +179,8 @@ TEST(Cursor, SharedIntervalsMatchEachTracksOwnSearch) {
                 std::vector<double> shared(n * nc), own(n * nc);
                 players[i].evaluate(iv, n, shared.data());
                 Cursor(tracks[i]).evaluate(ts->data() + from, n, own.data());
-                for (std::size_t k = 0; k < n * nc; ++k) ASSERT_EQ(shared[k], own[k]) << "track " << i << " time " << (*ts)[from + k / nc];
+                for (std::size_t k = 0; k < n * nc; ++k)
+                    ASSERT_EQ(shared[k], own[k]) << "track " << i << " time " << (*ts)[from + k / nc];
             }
         }
     }

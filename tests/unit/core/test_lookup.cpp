@@ -17,7 +17,8 @@ TEST(Lookup, ANameFirstThenAPlainIndex) {
     EXPECT_EQ(findEntry("2", kClips), 2u);
     EXPECT_EQ(findEntry("0", kClips), 0u);
     // one spelling per index: no sign, no leading zero, no spaces, nothing past the end
-    for (const char* text : {"01", "+1", "-1", " 1", "1 ", "3", "1e0", "0x1", "", "18446744073709551617"}) EXPECT_FALSE(findEntry(text, kClips)) << text;
+    for (const char* text : {"01", "+1", "-1", " 1", "1 ", "3", "1e0", "0x1", "", "18446744073709551617"})
+        EXPECT_FALSE(findEntry(text, kClips)) << text;
     // a name wins over the index it spells
     EXPECT_EQ(findEntry("1", {"a", "b", "1"}), 2u);
     EXPECT_EQ(findEntry("007", {"a", "007"}), 1u);
@@ -36,14 +37,18 @@ TEST(Lookup, ASharedNamePicksNoneOfItsEntries) {
 
 TEST(Lookup, MessagesNameWhatTheFileHasAndTheLikelyMeaning) {
     EXPECT_EQ(noSuchEntry("animation", "WAVE", kClips),
-              "no animation named or numbered 'WAVE'; did you mean 'wave'? (the file has 0 'idle', 1 'wave', 2 'late_start')");
+              "no animation named or numbered 'WAVE'; did you mean 'wave'? (the file has 0 'idle', 1 'wave', 2 "
+              "'late_start')");
     EXPECT_EQ(noSuchEntry("animation", "idel", kClips),
-              "no animation named or numbered 'idel'; did you mean 'idle'? (the file has 0 'idle', 1 'wave', 2 'late_start')");
-    EXPECT_EQ(noSuchEntry("animation", "7", kClips), "no animation named or numbered '7' (the file has 0 'idle', 1 'wave', 2 'late_start')");
+              "no animation named or numbered 'idel'; did you mean 'idle'? (the file has 0 'idle', 1 'wave', 2 "
+              "'late_start')");
+    EXPECT_EQ(noSuchEntry("animation", "7", kClips),
+              "no animation named or numbered '7' (the file has 0 'idle', 1 'wave', 2 'late_start')");
     EXPECT_EQ(noSuchEntry("node", "x", {}), "no node named or numbered 'x' (the file has no nodes)");
     EXPECT_EQ(noSuchEntry("node", "hip", {"", "spine"}), "no node named or numbered 'hip' (the file has 0, 1 'spine')");
     // a shared name is not suggested: it would fail again
-    EXPECT_EQ(noSuchEntry("node", "bone", {"Bone", "Bone"}), "no node named or numbered 'bone' (the file has 0 'Bone', 1 'Bone')");
+    EXPECT_EQ(noSuchEntry("node", "bone", {"Bone", "Bone"}),
+              "no node named or numbered 'bone' (the file has 0 'Bone', 1 'Bone')");
 }
 
 TEST(Lookup, LongListsAndLongNamesAreCut) {

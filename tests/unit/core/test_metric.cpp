@@ -29,7 +29,8 @@ TEST(Metric, EachKindHasItsUnitAndTolerance) {
     // by pointer: a colour is a largest component difference, a texture rotation an angle in radians
     // (gated in degrees), a node's scale a ratio as its plain channel is
     EXPECT_EQ(metricOf(pointerTrack("/materials/0/pbrMetallicRoughness/baseColorFactor", 4)).metric, Metric::MaxAbs);
-    const ChannelMetric uv = metricOf(pointerTrack("/materials/0/pbrMetallicRoughness/baseColorTexture/extensions/KHR_texture_transform/rotation", 1));
+    const ChannelMetric uv = metricOf(pointerTrack(
+        "/materials/0/pbrMetallicRoughness/baseColorTexture/extensions/KHR_texture_transform/rotation", 1));
     EXPECT_EQ(uv.tolerance, ToleranceKind::Radians);
     EXPECT_STRNE(uv.unit, "degrees");
     EXPECT_NEAR(uv.degreesPerUnit, 180.0 / M_PI, 1e-12);

@@ -13,8 +13,8 @@ namespace {
 
 // Angle between rotations in radians (q ~ -q), independent of the library's angleBetween.
 double angleRef(const Quat& a, const Quat& bIn) {
-    long double d = (long double)a.x * bIn.x + (long double)a.y * bIn.y + (long double)a.z * bIn.z +
-                    (long double)a.w * bIn.w;
+    long double d =
+        (long double)a.x * bIn.x + (long double)a.y * bIn.y + (long double)a.z * bIn.z + (long double)a.w * bIn.w;
     long double s = d < 0 ? -1.0L : 1.0L, diff = 0, sum = 0;
     for (int i = 0; i < 4; ++i) {
         long double x = a[i], y = s * bIn[i];
@@ -85,7 +85,8 @@ TEST(Slerp, MatchesLongDoubleDefinitionOnEveryArcWidth) {
         for (double u : {0.0, 0.1, 0.37, 0.5, 0.83, 1.0}) {
             long double th = (long double)turn / 2, s = std::sin(th);
             long double wa = std::sin((1 - u) * th) / s, wb = std::sin(u * th) / s;
-            Quat ref(double(wa * a.w + wb * b.w), double(wa * a.x + wb * b.x), double(wa * a.y + wb * b.y), double(wa * a.z + wb * b.z));
+            Quat ref(double(wa * a.w + wb * b.w), double(wa * a.x + wb * b.x), double(wa * a.y + wb * b.y),
+                     double(wa * a.z + wb * b.z));
             worst = std::max(worst, angleRef(slerp(a, b, u), ref));
         }
     }
@@ -221,7 +222,8 @@ TEST(EulerUnwrap, TurnsPastAHalfTurnWithoutJumping) {
         for (std::size_t k = 0; k < rows.size(); ++k) {
             EXPECT_LT(angleRef(path[k], fromEuler(rows[k], order)), 1e-9) << toString(order) << " row " << k;
             if (k)
-                for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(rows[k][i] - rows[k - 1][i]), 0.04) << toString(order) << " row " << k;
+                for (int i = 0; i < 3; ++i)
+                    EXPECT_LT(std::abs(rows[k][i] - rows[k - 1][i]), 0.04) << toString(order) << " row " << k;
         }
         EXPECT_NEAR(rows[600][0], 600 * 0.0314159, 1e-9) << "the first angle counts its turns";
         EXPECT_NEAR(rows.back()[2], 0.1 - 600 * 0.0314159, 1e-9);
@@ -239,7 +241,8 @@ TEST(EulerUnwrap, GoesThroughTheMiddleAnglesQuarterTurn) {
             // near the quarter turn toEuler's own triple is within 1e-7 of the rotation
             EXPECT_LT(angleRef(path[k], fromEuler(rows[k], order)), 1e-6) << toString(order) << " row " << k;
             if (k)
-                for (int i = 0; i < 3; ++i) EXPECT_LT(std::abs(rows[k][i] - rows[k - 1][i]), 0.02) << toString(order) << " row " << k;
+                for (int i = 0; i < 3; ++i)
+                    EXPECT_LT(std::abs(rows[k][i] - rows[k - 1][i]), 0.02) << toString(order) << " row " << k;
         }
         EXPECT_NEAR(rows.back()[1], 1.0 + 200 * 0.0052, 1e-9);
     }
@@ -248,7 +251,8 @@ TEST(EulerUnwrap, GoesThroughTheMiddleAnglesQuarterTurn) {
 TEST(EulerUnwrap, KeepsToEulersTripleOnATieAndAtGimbalLock) {
     // (0, 0, 0) and (pi, pi, pi) are equally far from (pi/2, pi/2, pi/2): rounding must not pick the other
     const Quat identity(1, 0, 0, 0);
-    const auto tie = nearestEuler(identity, toEuler(identity, EulerOrder::XYZ), EulerOrder::XYZ, {M_PI / 2, M_PI / 2, M_PI / 2});
+    const auto tie =
+        nearestEuler(identity, toEuler(identity, EulerOrder::XYZ), EulerOrder::XYZ, {M_PI / 2, M_PI / 2, M_PI / 2});
     for (double a : tie) EXPECT_NEAR(a, 0.0, 1e-15);
     // within 1e-7 of gimbal lock toEuler's triple is not exactly the rotation, and neither is its twin:
     // the rows stay on toEuler's, even beside a reference at the twin
@@ -258,7 +262,8 @@ TEST(EulerUnwrap, KeepsToEulersTripleOnATieAndAtGimbalLock) {
         ASSERT_TRUE(e.gimbalLock);
         const std::array<double, 3> twin = {e.angles[0] + M_PI, M_PI - e.angles[1], e.angles[2] + M_PI};
         const auto got = nearestEuler(q, e, order, twin);
-        for (int i = 0; i < 3; ++i) EXPECT_NEAR(std::remainder(got[i] - e.angles[i], 2 * M_PI), 0.0, 1e-12) << toString(order);
+        for (int i = 0; i < 3; ++i)
+            EXPECT_NEAR(std::remainder(got[i] - e.angles[i], 2 * M_PI), 0.0, 1e-12) << toString(order);
     }
 }
 

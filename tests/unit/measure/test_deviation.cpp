@@ -34,7 +34,9 @@ void specValue(const Track& t, double s, std::vector<double>& out) {
     const std::size_t n = t.keyCount(), nc = std::size_t(t.components);
     const bool cubic = t.interpolation == Interpolation::CubicSpline, quat = t.rotation && nc == 4;
     const std::size_t per = cubic ? 3 : 1;
-    auto key = [&](std::size_t k, std::size_t element, std::size_t c) { return double(t.values[(k * per + element) * nc + c]); };
+    auto key = [&](std::size_t k, std::size_t element, std::size_t c) {
+        return double(t.values[(k * per + element) * nc + c]);
+    };
     const std::size_t valueAt = cubic ? 1 : 0;
     out.assign(nc, 0.0);
     std::size_t k = 0;
@@ -49,22 +51,24 @@ void specValue(const Track& t, double s, std::vector<double>& out) {
             for (std::size_t c = 0; c < nc; ++c) out[c] = key(k, 0, c);
         } else if (!cubic && quat) {
             double a[4], b[4], dot = 0, na = 0, nb = 0;
-            for (std::size_t c = 0; c < 4; ++c) a[c] = key(k, 0, c), b[c] = key(k + 1, 0, c), na += a[c] * a[c], nb += b[c] * b[c];
+            for (std::size_t c = 0; c < 4; ++c)
+                a[c] = key(k, 0, c), b[c] = key(k + 1, 0, c), na += a[c] * a[c], nb += b[c] * b[c];
             for (std::size_t c = 0; c < 4; ++c) a[c] /= std::sqrt(na), b[c] /= std::sqrt(nb), dot += a[c] * b[c];
             if (dot < 0)
                 for (double& x : b) x = -x;
             dot = std::abs(dot);
             const double theta = std::acos(std::min(1.0, dot));
             for (std::size_t c = 0; c < 4; ++c)
-                out[c] = theta < 1e-9 ? a[c] + (b[c] - a[c]) * u
-                                      : (std::sin((1 - u) * theta) * a[c] + std::sin(u * theta) * b[c]) / std::sin(theta);
+                out[c] = theta < 1e-9
+                             ? a[c] + (b[c] - a[c]) * u
+                             : (std::sin((1 - u) * theta) * a[c] + std::sin(u * theta) * b[c]) / std::sin(theta);
         } else if (!cubic) {
             for (std::size_t c = 0; c < nc; ++c) out[c] = key(k, 0, c) * (1 - u) + key(k + 1, 0, c) * u;
         } else {
             const double u2 = u * u, u3 = u2 * u;
             for (std::size_t c = 0; c < nc; ++c)
-                out[c] = (2 * u3 - 3 * u2 + 1) * key(k, 1, c) + (u3 - 2 * u2 + u) * td * key(k, 2, c) + (-2 * u3 + 3 * u2) * key(k + 1, 1, c) +
-                         (u3 - u2) * td * key(k + 1, 0, c);
+                out[c] = (2 * u3 - 3 * u2 + 1) * key(k, 1, c) + (u3 - 2 * u2 + u) * td * key(k, 2, c) +
+                         (-2 * u3 + 3 * u2) * key(k + 1, 1, c) + (u3 - u2) * td * key(k + 1, 0, c);
         }
     }
     if (quat) {
@@ -87,7 +91,8 @@ double specDifference(const Track& t, const std::vector<double>& s, const std::v
     }
     double w = 0;
     for (std::size_t c = 0; c < s.size(); ++c) {
-        if (t.path == retime::TargetPath::Scale) w = std::max(w, std::abs(s[c]) > 1e-12 ? std::abs(o[c] / s[c] - 1) : std::abs(o[c] - s[c]));
+        if (t.path == retime::TargetPath::Scale)
+            w = std::max(w, std::abs(s[c]) > 1e-12 ? std::abs(o[c] / s[c] - 1) : std::abs(o[c] - s[c]));
         else if (t.path == retime::TargetPath::Weights) w = std::max(w, std::abs(o[c] - s[c]));
         else w += (o[c] - s[c]) * (o[c] - s[c]);
     }
@@ -164,12 +169,14 @@ TEST_P(SweepAgrees, AtEveryRateTrimAndSpeed) {
                     // Rotations: the report's tolerance. Other values: that, or the float32 resolution of the values,
                     // below which two curves that meet at a key within a rounding of its time are equal.
                     const double tol = s.rotation ? std::max(1e-3, 1e-3 * swept.max) : std::max(1e-6, 1e-3 * swept.max);
-                    EXPECT_GE(reported.max, swept.max - tol)
-                        << "animation " << a << " channel " << c << ": sweep finds " << swept.max << " at " << swept.atTime;
+                    EXPECT_GE(reported.max, swept.max - tol) << "animation " << a << " channel " << c
+                                                             << ": sweep finds " << swept.max << " at " << swept.atTime;
                     // The reported maximum is a real value of the difference, where it says.
                     if (s.interpolation != Interpolation::Step && o.interpolation != Interpolation::Step) {
                         const double there = sweep(s, o, map, reported.atTime).max;
-                        EXPECT_NEAR(there, reported.max, s.rotation ? std::max(1e-4, 1e-6 * reported.max) : std::max(1e-6, 1e-6 * reported.max))
+                        EXPECT_NEAR(
+                            there, reported.max,
+                            s.rotation ? std::max(1e-4, 1e-6 * reported.max) : std::max(1e-6, 1e-6 * reported.max))
                             << "animation " << a << " channel " << c << " at " << reported.atTime;
                     }
                 }
@@ -179,7 +186,8 @@ TEST_P(SweepAgrees, AtEveryRateTrimAndSpeed) {
     std::vector<fs::path> all = outputs;
     all.push_back(input);
     Json codes = validationCodes(all);
-    for (const fs::path& out : outputs) EXPECT_EQ(newValidationIssues(codes, input, out), std::vector<std::string>{}) << out;
+    for (const fs::path& out : outputs)
+        EXPECT_EQ(newValidationIssues(codes, input, out), std::vector<std::string>{}) << out;
 }
 
 INSTANTIATE_TEST_SUITE_P(Samples, SweepAgrees, ::testing::ValuesIn(samples()),
@@ -187,7 +195,8 @@ INSTANTIATE_TEST_SUITE_P(Samples, SweepAgrees, ::testing::ValuesIn(samples()),
 
 // --- the defects, one test each -----------------------------------------------------------------------
 
-retime::FileReport run(const fs::path& input, const fs::path& out, const std::function<void(retime::JobOptions&)>& set) {
+retime::FileReport run(const fs::path& input, const fs::path& out,
+                       const std::function<void(retime::JobOptions&)>& set) {
     retime::JobOptions job;
     job.retime = true;
     set(job);
@@ -204,7 +213,8 @@ TEST(Defects, TrimOfACubicRotationStaysValid) {
     // Cut inside CUBICSPLINE segments: the split keys must be unit quaternions.
     fs::path dir = freshDir("defect-trim-cubic");
     const fs::path input = samplesDir() / "splines.gltf", out = dir / "t.gltf";
-    retime::FileReport r = run(input, out, [](retime::JobOptions& j) { j.timing.trimStart = 0.3, j.timing.trimEnd = 1.2; });
+    retime::FileReport r =
+        run(input, out, [](retime::JobOptions& j) { j.timing.trimStart = 0.3, j.timing.trimEnd = 1.2; });
     Json codes = validationCodes({input, out});
     EXPECT_EQ(newValidationIssues(codes, input, out), std::vector<std::string>{});
     retime::Asset a = retime::readAsset(out);
@@ -233,20 +243,24 @@ TEST(Defects, StepEdgesDoNotRaiseFalseAlarms) {
 TEST(Defects, CubicRotationWithAlternatingSignsIsNotUnderstated) {
     fs::path dir = freshDir("defect-cubic-flip");
     const fs::path input = samplesDir() / "splines.gltf";
-    retime::FileReport r = run(input, dir / "c.glb", [](retime::JobOptions& j) { j.timing.rate = retime::parseFrameRate("24"); });
+    retime::FileReport r =
+        run(input, dir / "c.glb", [](retime::JobOptions& j) { j.timing.rate = retime::parseFrameRate("24"); });
     retime::Asset src = retime::readAsset(input), out = retime::readAsset(dir / "c.glb");
     const Sweep swept = sweep(src.clips[0].tracks[1], out.clips[0].tracks[1], retime::TimeMap{});
     const double reported = channelOf(r, "cubic_flip").deviation->max;
-    EXPECT_GE(reported, swept.max - std::max(1e-3, 1e-3 * swept.max)) << "sweep " << swept.max << " at " << swept.atTime;
+    EXPECT_GE(reported, swept.max - std::max(1e-3, 1e-3 * swept.max))
+        << "sweep " << swept.max << " at " << swept.atTime;
 }
 
 TEST(Defects, TheGateNamesTheWorstChannel) {
     fs::path dir = freshDir("defect-gate-message");
-    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "10",
-                         "--max-error", "0.1"});
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps",
+                         "10", "--max-error", "0.1"});
     EXPECT_EQ(r.exitCode, 3);
-    EXPECT_NE(r.err.find("exceeds --max-error 0.1: animation 0 'twist', node 1 'shoulder' rotation at 0.45 s (2 channels exceed)"),
-              std::string::npos)
+    EXPECT_NE(
+        r.err.find(
+            "exceeds --max-error 0.1: animation 0 'twist', node 1 'shoulder' rotation at 0.45 s (2 channels exceed)"),
+        std::string::npos)
         << r.err;
     EXPECT_FALSE(fs::exists(dir / "a.glb"));
 }
@@ -366,7 +380,8 @@ TEST(SkinDeviation, PruningHoldsForScaledInverseBinds) {
     arm.skins.meshes[0].weights = {{1, 0, 0, 0, 0, 0, 0, 0}, {1, 0, 0, 0, 0, 0, 0, 0}, {1, 0, 0, 0, 0, 0, 0, 0}};
     std::vector<float> times;
     std::vector<double> degrees;
-    for (int k = 0; k <= 40; ++k) times.push_back(float(k / 40.0)), degrees.push_back(40.0 * k / 40.0 + 6.0 * std::sin(k * 0.9));
+    for (int k = 0; k <= 40; ++k)
+        times.push_back(float(k / 40.0)), degrees.push_back(40.0 * k / 40.0 + 6.0 * std::sin(k * 0.9));
     Track src = rotationZ(1, times, degrees), out = rotationZ(1, {0, 1}, {0, 0});
     retime::RetimePlan plan;
     plan.sourceStart = 0, plan.sourceEnd = 1;
@@ -385,7 +400,8 @@ TEST(SkinDeviation, PruningHoldsForScaledInverseBinds) {
                 jo.push_back(po.world(skin.joints[j]) * skin.inverseBind[j]);
             }
             for (std::size_t v = 0; v < 3; ++v)
-                reference = std::max(reference, glm::length(retime::skinVertex(arm.skins.meshes[0], v, js, {}) - retime::skinVertex(arm.skins.meshes[0], v, jo, {})));
+                reference = std::max(reference, glm::length(retime::skinVertex(arm.skins.meshes[0], v, js, {}) -
+                                                            retime::skinVertex(arm.skins.meshes[0], v, jo, {})));
         }
         EXPECT_GT(reference, 0.5);
         EXPECT_GE(d.skins[0].max, reference - 1e-9) << threads << " threads";
@@ -414,7 +430,8 @@ TEST(SkinDeviation, PruningCountsAVertexAtItsJointsOrigin) {
     retime::RetimePlan plan;
     plan.sourceStart = 0, plan.sourceEnd = 1;
     for (int threads : {1, 2}) {
-        const retime::PoseDeviation d = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1, 1}, {&turn, &slide}, {&straight, &rest}, plan, threads);
+        const retime::PoseDeviation d = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1, 1}, {&turn, &slide},
+                                                                     {&straight, &rest}, plan, threads);
         ASSERT_EQ(d.skins.size(), 1u);
         EXPECT_NEAR(d.skins[0].max, 0.5, 1e-7) << threads << " threads";
         EXPECT_EQ(d.skins[0].vertex, 1u);
@@ -444,7 +461,8 @@ TEST(SkinDeviation, PruningNeverSkipsTheMaximumOnRandomRigs) {
             n.scale = glm::dvec3(uniform(0.5, 2));
             rig.order.push_back(j);
             skin.joints.push_back(j);
-            skin.inverseBind.push_back(glm::scale(glm::translate(glm::dmat4(1.0), glm::dvec3(0, -uniform(0, 3), 0)), glm::dvec3(uniform(0.01, 1))));
+            skin.inverseBind.push_back(glm::scale(glm::translate(glm::dmat4(1.0), glm::dvec3(0, -uniform(0, 3), 0)),
+                                                  glm::dvec3(uniform(0.01, 1))));
         }
         retime::Skins skins;
         skins.skins.push_back(skin);
@@ -466,9 +484,10 @@ TEST(SkinDeviation, PruningNeverSkipsTheMaximumOnRandomRigs) {
             const retime::Skin& s = skins.skins[0];
             // A third of the vertices sit at the origin of their only joint (|inverseBind * p| = 0).
             const glm::dvec3 p = atOrigin ? glm::dvec3(glm::inverse(s.inverseBind[jv[0]]) * glm::dvec4(0, 0, 0, 1))
-                                            : glm::dvec3(uniform(-3, 3), uniform(-3, 3), uniform(-3, 3));
+                                          : glm::dvec3(uniform(-3, 3), uniform(-3, 3), uniform(-3, 3));
             m.positions.push_back(p), m.joints.push_back(jv), m.weights.push_back(wv);
-            for (auto& target : m.targets) target.push_back({uniform(-0.5, 0.5), uniform(-0.5, 0.5), uniform(-0.5, 0.5)});
+            for (auto& target : m.targets)
+                target.push_back({uniform(-0.5, 0.5), uniform(-0.5, 0.5), uniform(-0.5, 0.5)});
         }
         skins.meshes.push_back(m);
         // Sources with keys every 0.1 on [0, 1]; outputs with keys every 0.25 (other values).
@@ -482,21 +501,26 @@ TEST(SkinDeviation, PruningNeverSkipsTheMaximumOnRandomRigs) {
                 t.times.push_back(float(k * step));
                 if (t.rotation) {
                     float q[4];
-                    retime::toXYZW(retime::fromAxisAngle(glm::normalize(glm::dvec3(uniform(-1, 1), uniform(-1, 1), uniform(0.1, 1))), amplitude * uniform(-1, 1)), q);
+                    retime::toXYZW(retime::fromAxisAngle(
+                                       glm::normalize(glm::dvec3(uniform(-1, 1), uniform(-1, 1), uniform(0.1, 1))),
+                                       amplitude * uniform(-1, 1)),
+                                   q);
                     t.values.insert(t.values.end(), q, q + 4);
                 } else {
                     const retime::RestNode& r = rig.nodes[std::size_t(node)];
                     for (int c = 0; c < t.components; ++c)
-                        t.values.push_back(float(path == retime::TargetPath::Translation ? r.translation[c] + amplitude * uniform(-1, 1)
-                                                 : path == retime::TargetPath::Scale   ? r.scale[c] * (1 + 0.3 * amplitude * uniform(-1, 1))
-                                                                                       : uniform(0, 1)));
+                        t.values.push_back(float(
+                            path == retime::TargetPath::Translation ? r.translation[c] + amplitude * uniform(-1, 1)
+                            : path == retime::TargetPath::Scale ? r.scale[c] * (1 + 0.3 * amplitude * uniform(-1, 1))
+                                                                : uniform(0, 1)));
                 }
             }
             to.push_back(std::move(t));
         };
         for (int j = 1; j <= joints; ++j) {
             const double size = trial % 2 ? 0.05 : 0.5;  // small and large errors
-            for (auto path : {retime::TargetPath::Rotation, retime::TargetPath::Translation, retime::TargetPath::Scale}) {
+            for (auto path :
+                 {retime::TargetPath::Rotation, retime::TargetPath::Translation, retime::TargetPath::Scale}) {
                 if (pick(3) == 0) continue;  // not every joint animates every path
                 add(src, j, path, 0.1, size), add(out, j, path, 0.25, size);
             }
@@ -519,7 +543,8 @@ TEST(SkinDeviation, PruningNeverSkipsTheMaximumOnRandomRigs) {
             }
             double worst = 0.0;
             for (std::size_t v = 0; v < vertices; ++v)
-                worst = std::max(worst, glm::length(retime::skinVertex(m, v, js, ps.weights(0)) - retime::skinVertex(m, v, jo, po.weights(0))));
+                worst = std::max(worst, glm::length(retime::skinVertex(m, v, js, ps.weights(0)) -
+                                                    retime::skinVertex(m, v, jo, po.weights(0))));
             return worst;
         };
         double grid = 0.0, sweep = 0.0;
@@ -528,10 +553,12 @@ TEST(SkinDeviation, PruningNeverSkipsTheMaximumOnRandomRigs) {
                 for (float k : t.times) grid = std::max(grid, exact(k));  // every key time of both sides
         for (int i = 0; i <= 4000; ++i) sweep = std::max(sweep, exact(i / 4000.0));
         for (int threads : {1, 2}) {
-            const retime::PoseDeviation d = retime::measurePoseDeviation(rig, skins, std::vector<double>(rig.nodes.size(), 1.0), sp, op, plan, threads);
+            const retime::PoseDeviation d = retime::measurePoseDeviation(
+                rig, skins, std::vector<double>(rig.nodes.size(), 1.0), sp, op, plan, threads);
             ASSERT_EQ(d.skins.size(), 1u);
             EXPECT_GE(d.skins[0].max, grid * (1 - 1e-12)) << "trial " << trial << ", " << threads << " threads";
-            EXPECT_LE(d.skins[0].max, std::max(sweep, grid) * (1 + 1e-3) + 1e-12) << "trial " << trial << ", " << threads << " threads";
+            EXPECT_LE(d.skins[0].max, std::max(sweep, grid) * (1 + 1e-3) + 1e-12)
+                << "trial " << trial << ", " << threads << " threads";
         }
     }
 }
@@ -557,7 +584,8 @@ TEST(PosePlayer, PreparedBlocksEqualOneTimeAtATime) {
             single.evaluate(grid[begin + j]);
             for (int node = 0; node < int(arm.rig.nodes.size()); ++node)
                 for (int c = 0; c < 4; ++c)
-                    for (int r = 0; r < 4; ++r) ASSERT_EQ(block.world(node)[c][r], single.world(node)[c][r]) << grid[begin + j];
+                    for (int r = 0; r < 4; ++r)
+                        ASSERT_EQ(block.world(node)[c][r], single.world(node)[c][r]) << grid[begin + j];
         }
     }
 }
@@ -569,10 +597,13 @@ TEST(PosePlayer, StoredChannelsPlayAsTheirDecodedTracks) {
     TwoBone arm;
     std::vector<float> times;
     std::vector<double> degrees;
-    for (int k = 0; k < 3000; ++k) times.push_back(float(0.5 + k / 120.0)), degrees.push_back(70.0 * std::sin(k * 0.01) + 5.0 * std::sin(k * 0.37));
+    for (int k = 0; k < 3000; ++k)
+        times.push_back(float(0.5 + k / 120.0)),
+            degrees.push_back(70.0 * std::sin(k * 0.01) + 5.0 * std::sin(k * 0.37));
     Track rot = rotationZ(1, times, degrees);
     Track move;
-    move.node = 2, move.path = retime::TargetPath::Translation, move.components = 3, move.interpolation = retime::Interpolation::CubicSpline;
+    move.node = 2, move.path = retime::TargetPath::Translation, move.components = 3,
+    move.interpolation = retime::Interpolation::CubicSpline;
     for (std::size_t k = 0; k < 1000; ++k) {
         move.times.push_back(float(0.3 + k / 40.0));
         for (int e = 0; e < 9; ++e) move.values.push_back(float(std::sin(0.05 * double(k) + e)));
@@ -618,9 +649,10 @@ TEST(PosePlayer, StoredChannelsPlayAsTheirDecodedTracks) {
     Track out = rotationZ(1, {0, 10, 27}, {0, 40, -30});
     for (int threads : {1, 2}) {
         // (the report's model, which the stored overload plays by unless told otherwise)
-        const retime::PoseDeviation a =
-            retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1, 1}, {&rot, &move}, {&out}, plan, threads, {}, retime::PoseModel::Played);
-        const retime::PoseDeviation b = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1, 1}, {}, {&out}, plan, threads, stored);
+        const retime::PoseDeviation a = retime::measurePoseDeviation(
+            arm.rig, arm.skins, {1, 1, 1}, {&rot, &move}, {&out}, plan, threads, {}, retime::PoseModel::Played);
+        const retime::PoseDeviation b =
+            retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1, 1}, {}, {&out}, plan, threads, stored);
         ASSERT_EQ(a.skins.size(), 1u);
         ASSERT_EQ(b.skins.size(), 1u);
         EXPECT_GT(a.skins[0].max, 0.1);
@@ -666,8 +698,8 @@ TEST(SkinDeviation, PropsReportOriginAndShell) {
 
 TEST(SkinDeviation, VertexGateExitsThreeAndNamesTheSkin) {
     fs::path dir = freshDir("vertex-gate");
-    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "10",
-                         "--max-vertex-error", "0.001"});
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps",
+                         "10", "--max-vertex-error", "0.001"});
     EXPECT_EQ(r.exitCode, 3) << r.err;
     EXPECT_NE(r.err.find("vertex deviation"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("skin 0 'arm_skin'"), std::string::npos) << r.err;
@@ -675,12 +707,15 @@ TEST(SkinDeviation, VertexGateExitsThreeAndNamesTheSkin) {
     r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "10",
                  "--max-vertex-error", "50%", "-q"});
     EXPECT_EQ(r.exitCode, 0) << r.err;
-    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "10", "--report", "-", "-q"});
+    r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps", "10",
+                 "--report", "-", "-q"});
     Json j = Json::parse(r.out);
     const Json& skin = j["files"][0]["animations"][0]["skins"][0];
     EXPECT_EQ(skin["name"], "arm_skin");
     EXPECT_GT(skin["maxDisplacement"]["value"].get<double>(), 0.001);
-    EXPECT_NEAR(skin["maxDisplacement"]["relative"].get<double>(), skin["maxDisplacement"]["value"].get<double>() / skin["maxDisplacement"]["diagonal"].get<double>(), 1e-12);
+    EXPECT_NEAR(skin["maxDisplacement"]["relative"].get<double>(),
+                skin["maxDisplacement"]["value"].get<double>() / skin["maxDisplacement"]["diagonal"].get<double>(),
+                1e-12);
     EXPECT_TRUE(j["files"][0]["totals"].contains("maxVertexDeviation"));
 }
 

@@ -27,7 +27,8 @@ double length4(const double* q) { return std::sqrt(q[0] * q[0] + q[1] * q[1] + q
 
 // The exact slerp of the two keys' rotations (normalized, short arc), as the source plays.
 retime::Quat exact(const std::array<float, 4>& a, const std::array<float, 4>& b, double u) {
-    return retime::slerp_inline::slerpAt(retime::slerp_inline::arcBetween(retime::fromXYZW(a.data()), retime::fromXYZW(b.data())), u);
+    return retime::slerp_inline::slerpAt(
+        retime::slerp_inline::arcBetween(retime::fromXYZW(a.data()), retime::fromXYZW(b.data())), u);
 }
 
 // Values three.js 0.187's Quaternion.slerpFlat returns for these float32 keys (computed in Node.js):
@@ -38,11 +39,11 @@ TEST(SlerpFlat, GivesWhatThreeJsGives) {
         double u, y, w;
     };
     const Case cases[] = {
-        {aboutY(0), aboutY(5), 0.3, 0.013089595371750881, 0.99991432860483775},            // dot < 0.9995: slerp
-        {aboutY(0), aboutY(2), 0.3, 0.0052358891736248633, 0.99998629263833494},           // dot >= 0.9995: lerp
-        {aboutY(10, 0.999), aboutY(40, 1.002), 0.7, 0.26764548414156686, 0.96445148896658095},  // non-unit, slerp
-        {aboutY(10, 0.999), aboutY(12, 1.002), 0.7, 0.099330754880276442, 0.99505447144109382}, // non-unit, lerp
-        {aboutY(10, 0.999), aboutY(12, 1.002), 0.0, 0.087155744598196999, 0.99619469792984439}, // u = 0: a normalized
+        {aboutY(0), aboutY(5), 0.3, 0.013089595371750881, 0.99991432860483775},                  // dot < 0.9995: slerp
+        {aboutY(0), aboutY(2), 0.3, 0.0052358891736248633, 0.99998629263833494},                 // dot >= 0.9995: lerp
+        {aboutY(10, 0.999), aboutY(40, 1.002), 0.7, 0.26764548414156686, 0.96445148896658095},   // non-unit, slerp
+        {aboutY(10, 0.999), aboutY(12, 1.002), 0.7, 0.099330754880276442, 0.99505447144109382},  // non-unit, lerp
+        {aboutY(10, 0.999), aboutY(12, 1.002), 0.0, 0.087155744598196999, 0.99619469792984439},  // u = 0: a normalized
     };
     for (const Case& c : cases) {
         double q[4];
@@ -127,7 +128,9 @@ retime::Rig oneNode() {
 }
 
 // The matrix three.js draws for quaternion q (x, y, z, w) as it is: for q of length L, (1 - L^2) I + L^2 R.
-glm::dmat3 drawn(const double* q) { return retime::slerp_inline::rotationMatrixAsStored(retime::fromXYZW(q[0], q[1], q[2], q[3])); }
+glm::dmat3 drawn(const double* q) {
+    return retime::slerp_inline::rotationMatrixAsStored(retime::fromXYZW(q[0], q[1], q[2], q[3]));
+}
 glm::dmat3 drawn(const std::array<float, 4>& k) {
     const double q[4] = {k[0], k[1], k[2], k[3]};
     return drawn(q);
@@ -160,11 +163,11 @@ TEST(PlayerPlayback, DrawsTheQuaternionAsItIsAndHoldsEndKeysAsStored) {
     };
     double mid[4];
     retime::kernels::slerpFlat(k1.data(), k2.data(), 0.5, mid);
-    EXPECT_LT(largestDifference(at(player, 1.0), drawnNormalized(k1)), 1e-15);   // a lerped interval's first key
-    EXPECT_GT(largestDifference(drawnNormalized(k1), drawn(k1)), 5e-5);          // (which is not the key as stored)
+    EXPECT_LT(largestDifference(at(player, 1.0), drawnNormalized(k1)), 1e-15);  // a lerped interval's first key
+    EXPECT_GT(largestDifference(drawnNormalized(k1), drawn(k1)), 5e-5);         // (which is not the key as stored)
     EXPECT_LT(largestDifference(at(player, std::nextafter(1.0, 0.0)), drawn(k1)), 1e-15);  // just before: slerped
     EXPECT_LT(largestDifference(at(player, 1.5), drawn(mid)), 1e-15);
-    EXPECT_LT(largestDifference(at(player, 2.0), drawn(k2)), 1e-15);             // the last key and after: as stored
+    EXPECT_LT(largestDifference(at(player, 2.0), drawn(k2)), 1e-15);  // the last key and after: as stored
     EXPECT_LT(largestDifference(at(player, 3.0), drawn(k2)), 1e-15);
     EXPECT_LT(largestDifference(at(player, -1.0), drawn(k0)), 1e-15);
     // As authored, a rotation: normalized keys.
@@ -217,7 +220,8 @@ TEST(PlayedPoseModel, MeasuresBothSidesAsAPlayerDrawsThem) {
     out.storage = retime::ValueStorage::Short;
     retime::RetimePlan plan;
     plan.sourceStart = 0, plan.sourceEnd = 1;
-    const retime::PoseDeviation played = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&out}, plan, 1, {}, retime::PoseModel::Played);
+    const retime::PoseDeviation played = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&out}, plan,
+                                                                      1, {}, retime::PoseModel::Played);
     ASSERT_EQ(played.skins.size(), 1u);
     EXPECT_GT(storedOffset(k1), 1e-3);
     EXPECT_NEAR(played.skins[0].max, storedOffset(k1), 1e-6);
@@ -228,10 +232,11 @@ TEST(PlayedPoseModel, MeasuresBothSidesAsAPlayerDrawsThem) {
     // model's (for normalized integers there): against an output of the same rotations, unit, the
     // figure is the keys' own scaling.
     Track quantizedSource = out;
-    const retime::PoseDeviation asPlayed =
-        retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&quantizedSource}, {&src}, plan, 1, {}, retime::PoseModel::Played);
+    const retime::PoseDeviation asPlayed = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&quantizedSource},
+                                                                        {&src}, plan, 1, {}, retime::PoseModel::Played);
     EXPECT_NEAR(asPlayed.skins[0].max, storedOffset(k1), 1e-6);
-    const retime::PoseDeviation asStored = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&quantizedSource}, {&src}, plan, 1);
+    const retime::PoseDeviation asStored =
+        retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&quantizedSource}, {&src}, plan, 1);
     EXPECT_NEAR(asStored.skins[0].max, storedOffset(k1), 1e-6);
 }
 
@@ -266,14 +271,15 @@ TEST(PlayedPoseModel, LooksJustBeforeKeysWhereTheOutputJumps) {
     keys.jumping.storage = retime::ValueStorage::Short;
     retime::RetimePlan plan;
     plan.sourceStart = 0, plan.sourceEnd = 2;
-    const retime::PoseDeviation d =
-        retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&keys.smooth}, {&keys.jumping}, plan, 1, {}, retime::PoseModel::Played);
+    const retime::PoseDeviation d = retime::measurePoseDeviation(
+        arm.rig, arm.skins, {1, 1}, {&keys.smooth}, {&keys.jumping}, plan, 1, {}, retime::PoseModel::Played);
     ASSERT_EQ(d.skins.size(), 1u);
     EXPECT_GT(keys.offset, 1e-4);
     EXPECT_NEAR(d.skins[0].max, keys.offset, 1e-12);
     EXPECT_EQ(d.skins[0].atTime, std::nextafter(1.0, 0.0));
     // The same keys on both sides play alike: nothing.
-    EXPECT_EQ(retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&keys.jumping}, {&keys.jumping}, plan, 1, {}, retime::PoseModel::Played)
+    EXPECT_EQ(retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&keys.jumping}, {&keys.jumping}, plan, 1, {},
+                                           retime::PoseModel::Played)
                   .skins[0]
                   .max,
               0.0);
@@ -295,8 +301,8 @@ TEST(PlayedPoseModel, LooksJustBeforeKeysWhereTheSourceJumps) {
         // the output on its own timeline: the smooth keys where the source has them
         Track out = keys.smooth;
         for (float& t : out.times) t = float(plan.map.toOutput(t));
-        const retime::PoseDeviation d =
-            retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&keys.jumping}, {&out}, plan, 1, {}, retime::PoseModel::Played);
+        const retime::PoseDeviation d = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&keys.jumping},
+                                                                     {&out}, plan, 1, {}, retime::PoseModel::Played);
         ASSERT_EQ(d.skins.size(), 1u);
         SCOPED_TRACE(c.speed);
         EXPECT_NEAR(d.skins[0].max, keys.offset, c.tolerance);
@@ -304,7 +310,8 @@ TEST(PlayedPoseModel, LooksJustBeforeKeysWhereTheSourceJumps) {
         // float32 times, map to either side of it)
         double lastBefore = plan.map.toOutput(1.0);
         while (plan.map.toSource(lastBefore) >= 1.0) lastBefore = std::nextafter(lastBefore, -1e300);
-        while (plan.map.toSource(std::nextafter(lastBefore, 1e300)) < 1.0) lastBefore = std::nextafter(lastBefore, 1e300);
+        while (plan.map.toSource(std::nextafter(lastBefore, 1e300)) < 1.0)
+            lastBefore = std::nextafter(lastBefore, 1e300);
         EXPECT_EQ(d.skins[0].atTime, lastBefore);
     }
 }

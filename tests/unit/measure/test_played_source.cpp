@@ -51,7 +51,9 @@ Quat4 slerpFlat(Quat4 a, Quat4 b, double u) {
 // The interpolant: the first key before the first time, the last from the last time on, else the
 // interval [t_k, t_k+1) that holds t.
 Quat4 played(const std::vector<float>& times, const std::vector<float>& values, double t) {
-    auto key = [&](std::size_t k) { return Quat4{values[4 * k], values[4 * k + 1], values[4 * k + 2], values[4 * k + 3]}; };
+    auto key = [&](std::size_t k) {
+        return Quat4{values[4 * k], values[4 * k + 1], values[4 * k + 2], values[4 * k + 3]};
+    };
     const std::size_t n = times.size();
     if (t < times[0]) return key(0);
     if (t >= times[n - 1]) return key(n - 1);
@@ -76,7 +78,7 @@ std::array<double, 3> rotate(const Quat4& q, const std::array<double, 3>& p) {
 
 struct Vertex {
     std::array<float, 3> position;
-    float bone, root;  // weights on joint 1 (the bone) and joint 0 (the root)
+    float bone, root;    // weights on joint 1 (the bone) and joint 0 (the root)
     int firstJoint = 1;  // JOINTS_0[0], where the bone's weight goes
 };
 
@@ -91,8 +93,8 @@ std::vector<float> keysAboutZ(const std::vector<double>& degrees, const std::vec
 }
 
 // `ubyteWeights`: WEIGHTS_0 as normalized UNSIGNED_BYTE (weights given in 255ths).
-fs::path skinnedFile(const fs::path& path, const std::vector<Vertex>& vertices, const std::vector<float>& times, const std::vector<float>& keys,
-                     bool ubyteWeights = false) {
+fs::path skinnedFile(const fs::path& path, const std::vector<Vertex>& vertices, const std::vector<float>& times,
+                     const std::vector<float>& keys, bool ubyteWeights = false) {
     samples::Builder b;
     b.push("nodes", {{"name", "root"}, {"children", {1, 2}}});
     b.push("nodes", {{"name", "bone"}});
@@ -111,8 +113,10 @@ fs::path skinnedFile(const fs::path& path, const std::vector<Vertex>& vertices, 
         byteWeights.insert(byteWeights.end(), {std::uint8_t(first), std::uint8_t(second), 0, 0});
     }
     Json attributes = {{"POSITION", b.floats(positions, "VEC3", true)}};
-    attributes["JOINTS_0"] = b.accessor(b.view(joints.data(), joints.size()), 0, samples::kUByte, vertices.size(), "VEC4");
-    attributes["WEIGHTS_0"] = ubyteWeights ? b.accessor(b.view(byteWeights.data(), byteWeights.size()), 0, samples::kUByte, vertices.size(), "VEC4", true)
+    attributes["JOINTS_0"] =
+        b.accessor(b.view(joints.data(), joints.size()), 0, samples::kUByte, vertices.size(), "VEC4");
+    attributes["WEIGHTS_0"] = ubyteWeights ? b.accessor(b.view(byteWeights.data(), byteWeights.size()), 0,
+                                                        samples::kUByte, vertices.size(), "VEC4", true)
                                            : b.floats(weights, "VEC4");
     b.push("meshes", {{"primitives", {{{"attributes", attributes}, {"mode", 0}}}}});
     Json anim = {{"name", "turn"}, {"channels", Json::array()}, {"samplers", Json::array()}};
@@ -137,11 +141,13 @@ std::array<double, 2> loaded(const Vertex& v, bool ubyte) {
 // The largest distance three.js shows between a vertex of the source and the same vertex of the output,
 // the bone playing each file's rotation channel, over a dense sweep of the output's range and at every
 // key time of either file and the instant before it (where a player can jump).
-double threeJsDisplacement(const fs::path& source, const fs::path& output, const std::vector<Vertex>& vertices, bool ubyte) {
+double threeJsDisplacement(const fs::path& source, const fs::path& output, const std::vector<Vertex>& vertices,
+                           bool ubyte) {
     auto channel = [](const fs::path& f) {
         const retime::Document d = retime::readDocument(f);
         const Json& s = d.json["animations"][0]["samplers"][0];
-        return std::make_pair(retime::readAccessor(d, s["input"].get<int>()), retime::readAccessor(d, s["output"].get<int>()));
+        return std::make_pair(retime::readAccessor(d, s["input"].get<int>()),
+                              retime::readAccessor(d, s["output"].get<int>()));
     };
     const auto [st, sv] = channel(source);
     const auto [ot, ov] = channel(output);
@@ -178,7 +184,8 @@ Reported run(const std::vector<std::string>& args) {
     const Json j = Json::parse(r.out)["files"][0]["animations"][0];
     if (!j.contains("skins") || j["skins"].empty()) return out;
     out.value = j["skins"][0]["maxDisplacement"]["value"].get<double>();
-    if (j["channels"][0].contains("repairs")) out.normalizedRotations = j["channels"][0]["repairs"]["normalizedRotations"].get<double>();
+    if (j["channels"][0].contains("repairs"))
+        out.normalizedRotations = j["channels"][0]["repairs"]["normalizedRotations"].get<double>();
     return out;
 }
 
@@ -192,9 +199,12 @@ TEST(PlayedSource, NonUnitSourceKeysAreMeasuredAsThreeJsPlaysThem) {
     const fs::path dir = freshDir("played-source-keys");
     const std::vector<Vertex> vertices = {{{2, 0, 0}, 1, 0}, {{0, 1, 0}, 1, 0}, {{0, 0, 0}, 1, 0}};
     const fs::path in = skinnedFile(dir / "in.glb", vertices, kTimes, kKeys);
-    for (const std::vector<std::string>& options : {std::vector<std::string>{"convert"}, {"convert", "--reduce"}, {"resample", "--fps", "10"},
-                                                     {"convert", "--repair"}}) {
-        std::vector<std::string> args = {options[0], in.string(), "-o", (dir / "out.glb").string(), "--report", "-", "-q"};
+    for (const std::vector<std::string>& options : {std::vector<std::string>{"convert"},
+                                                    {"convert", "--reduce"},
+                                                    {"resample", "--fps", "10"},
+                                                    {"convert", "--repair"}}) {
+        std::vector<std::string> args = {options[0], in.string(), "-o", (dir / "out.glb").string(),
+                                         "--report", "-",         "-q"};
         args.insert(args.end(), options.begin() + 1, options.end());
         const Reported r = run(args);
         const double three = threeJsDisplacement(in, dir / "out.glb", vertices, false);
@@ -209,8 +219,9 @@ TEST(PlayedSource, NonUnitSourceKeysAreMeasuredAsThreeJsPlaysThem) {
 TEST(PlayedSource, SkinWeightsAreNormalizedAsGltfLoaderLoadsThem) {
     const fs::path dir = freshDir("played-source-weights");
     // Weights summing to 0.8 and to 1.3, and none (three.js: all on JOINTS_0[0], here the bone).
-    for (const std::vector<Vertex>& vertices : {std::vector<Vertex>{{{2, 0, 0}, 0.5f, 0.3f}}, std::vector<Vertex>{{{2, 0, 0}, 0.9f, 0.4f}},
-                                                 std::vector<Vertex>{{{2, 0, 0}, 0.0f, 0.0f}}}) {
+    for (const std::vector<Vertex>& vertices :
+         {std::vector<Vertex>{{{2, 0, 0}, 0.5f, 0.3f}}, std::vector<Vertex>{{{2, 0, 0}, 0.9f, 0.4f}},
+          std::vector<Vertex>{{{2, 0, 0}, 0.0f, 0.0f}}}) {
         const fs::path in = skinnedFile(dir / "in.glb", vertices, kTimes, kKeys);
         const Reported r = run({"convert", in.string(), "-o", (dir / "out.glb").string(), "--report", "-", "-q"});
         const double three = threeJsDisplacement(in, dir / "out.glb", vertices, false);

@@ -15,7 +15,8 @@ namespace {
 Track swing() {
     std::vector<Quat> q;
     for (int k = 0; k <= 40; ++k)
-        q.push_back(fromAxisAngle(glm::normalize(glm::dvec3(1, 2, 3)), k * 0.15) * fromAxisAngle({0, 1, 0}, 0.4 * std::sin(k * 0.3)));
+        q.push_back(fromAxisAngle(glm::normalize(glm::dvec3(1, 2, 3)), k * 0.15) *
+                    fromAxisAngle({0, 1, 0}, 0.4 * std::sin(k * 0.3)));
     Track t = rotationTrack(frameTimes(41, 24), q);
     t.node = 2;
     return t;
@@ -80,9 +81,9 @@ TEST(Table, MergeKeepsTheKeysNoRowTouches) {
 
 TEST(Table, RowsNoFileCanHoldAreRefusedNamingTheLine) {
     const std::string header = "time,animation,node,path,interpolation,qx,qy,qz,qw\n0,0,2,rotation,LINEAR,0,0,0,1\n";
-    for (const char* bad : {"1e39,0,2,rotation,LINEAR,0,0,0,1\n",   // beyond float32
-                            "1,0,2,rotation,LINEAR,0,0,0,0\n",      // no rotation
-                            "0,0,2,rotation,LINEAR,0,0,0,1\n",      // not after the previous row
+    for (const char* bad : {"1e39,0,2,rotation,LINEAR,0,0,0,1\n",  // beyond float32
+                            "1,0,2,rotation,LINEAR,0,0,0,0\n",     // no rotation
+                            "0,0,2,rotation,LINEAR,0,0,0,1\n",     // not after the previous row
                             "1,0,2,rotation,LINEAR,0,0,1e200,1\n"}) {
         try {
             readTable(header + bad, false);
@@ -97,9 +98,24 @@ TEST(Table, RowsNoFileCanHoldAreRefusedNamingTheLine) {
 // guard against both: each comes back from CSV text exactly as it went in, and no cell of the text
 // starts a formula.
 TEST(Table, NamesOfEveryKindGoBackAsTheyCameOutOfCsv) {
-    const std::vector<std::string> names = {"=HYPERLINK(\"http://x\")", "+1", "-1", "@SUM(A1)", "\tTab", "\rcr", "line\nbreak",
-                                            "cr\rinside", "comma,name", "quote\"name", "'=already", "''", "'", "'plain", "plain'",
-                                            " spaced ", "", "\r\n"};
+    const std::vector<std::string> names = {"=HYPERLINK(\"http://x\")",
+                                            "+1",
+                                            "-1",
+                                            "@SUM(A1)",
+                                            "\tTab",
+                                            "\rcr",
+                                            "line\nbreak",
+                                            "cr\rinside",
+                                            "comma,name",
+                                            "quote\"name",
+                                            "'=already",
+                                            "''",
+                                            "'",
+                                            "'plain",
+                                            "plain'",
+                                            " spaced ",
+                                            "",
+                                            "\r\n"};
     for (const std::string& name : names) {
         Table table;
         TableChannel ch;
@@ -126,8 +142,9 @@ TEST(Table, NamesOfEveryKindGoBackAsTheyCameOutOfCsv) {
 }
 
 TEST(Table, LineNumbersCountTheLinesInsideQuotedNames) {
-    const std::string text = "time,animation,node,path,interpolation,qx,qy,qz,qw\n0,\"a\nb\",2,rotation,LINEAR,0,0,0,1\n"
-                             "1,\"a\nb\",2,rotation,LINEAR,0,0,0,0\n";
+    const std::string text =
+        "time,animation,node,path,interpolation,qx,qy,qz,qw\n0,\"a\nb\",2,rotation,LINEAR,0,0,0,1\n"
+        "1,\"a\nb\",2,rotation,LINEAR,0,0,0,0\n";
     try {
         readTable(text, false);
         ADD_FAILURE() << "accepted a zero rotation";

@@ -13,8 +13,14 @@ TEST(JobKey, EveryOptionThatShapesTheOutputChangesTheKey) {
     const Json key = jobKey(base);
     const std::vector<std::pair<const char*, std::function<void(JobOptions&)>>> changes = {
         {"retime", [](JobOptions& o) { o.retime = true; }},
-        {"rate", [](JobOptions& o) { o.timing.rate = FrameRate{30, 1}; }},
-        {"rate ratio", [](JobOptions& o) { o.timing.rate = FrameRate{30000, 1001}; }},
+        {"rate",
+         [](JobOptions& o) {
+             o.timing.rate = FrameRate{30, 1};
+         }},
+        {"rate ratio",
+         [](JobOptions& o) {
+             o.timing.rate = FrameRate{30000, 1001};
+         }},
         {"speed", [](JobOptions& o) { o.timing.speed = 2.0; }},
         {"duration", [](JobOptions& o) { o.timing.duration = 3.0; }},
         {"trimStart", [](JobOptions& o) { o.timing.trimStart = 0.5; }},
@@ -33,7 +39,8 @@ TEST(JobKey, EveryOptionThatShapesTheOutputChangesTheKey) {
         {"reduce", [](JobOptions& o) { o.reduce.enabled = true; }},
         {"rotationTolerance", [](JobOptions& o) { o.reduce.tolerances.rotationDegrees = 0.1; }},
         {"translationTolerance", [](JobOptions& o) { o.reduce.given.translation = true; }},
-        {"translationTolerance value", [](JobOptions& o) { o.reduce.given.translation = true, o.reduce.tolerances.translation = 0.5; }},
+        {"translationTolerance value",
+         [](JobOptions& o) { o.reduce.given.translation = true, o.reduce.tolerances.translation = 0.5; }},
         {"rotationTolerance given", [](JobOptions& o) { o.reduce.given.rotation = true; }},
         {"scaleTolerance given", [](JobOptions& o) { o.reduce.given.scale = true; }},
         {"weightsTolerance given", [](JobOptions& o) { o.reduce.given.weights = true; }},

@@ -36,14 +36,16 @@ TEST(Compact, ReducesWithinEachTolerance) {
     for (int k = 0; k <= 60; ++k) q.push_back(aboutY(90 * std::sin(k / 60.0 * M_PI)));
     std::vector<float> tv;
     for (int k = 0; k <= 60; ++k) tv.insert(tv.end(), {float(0.1 * std::sin(k * 0.2)), 1.0f, 0.0f});
-    std::vector<Track> unreduced = {rotationTrack(frameTimes(61, 30), q), vectorTrack(TargetPath::Translation, 3, frameTimes(61, 30), tv)};
+    std::vector<Track> unreduced = {rotationTrack(frameTimes(61, 30), q),
+                                    vectorTrack(TargetPath::Translation, 3, frameTimes(61, 30), tv)};
     unreduced[1].node = 1;
     ReduceOptions o;
     o.enabled = true;
     o.given.translation = true;
     o.tolerances.translation = 1e-3;
     std::vector<Track> out;
-    const std::vector<ChannelCompaction> done = compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 0.0}).channels;
+    const std::vector<ChannelCompaction> done =
+        compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 0.0}).channels;
     ASSERT_EQ(out.size(), 2u);
     EXPECT_FALSE(done[0].constant || done[1].constant);
     for (std::size_t i = 0; i < 2; ++i) {
@@ -60,9 +62,9 @@ TEST(Compact, ConstantChannelsCollapseAndRestChannelsGo) {
     std::vector<Quat> swing;
     for (int k = 0; k <= 30; ++k) swing.push_back(aboutY(k));
     std::vector<Track> unreduced = {
-        rotationTrack(times, swing),                                                   // moves: kept
-        vectorTrack(TargetPath::Translation, 3, times, repeat({0, 1, 0}, 31)),        // node 1 at rest: dropped
-        vectorTrack(TargetPath::Scale, 3, times, repeat({2, 2, 2}, 31)),              // constant, not rest: one key
+        rotationTrack(times, swing),                                            // moves: kept
+        vectorTrack(TargetPath::Translation, 3, times, repeat({0, 1, 0}, 31)),  // node 1 at rest: dropped
+        vectorTrack(TargetPath::Scale, 3, times, repeat({2, 2, 2}, 31)),        // constant, not rest: one key
     };
     unreduced[1].node = 1;
     unreduced[2].node = 1;
@@ -71,7 +73,8 @@ TEST(Compact, ConstantChannelsCollapseAndRestChannelsGo) {
         o.enabled = true;
         o.dropRestChannels = dropRest;
         std::vector<Track> out;
-        const std::vector<ChannelCompaction> done = compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 2.0}).channels;
+        const std::vector<ChannelCompaction> done =
+            compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 2.0}).channels;
         EXPECT_FALSE(done[0].constant);
         EXPECT_TRUE(done[1].constant && done[2].constant);
         EXPECT_EQ(done[1].dropped, dropRest);

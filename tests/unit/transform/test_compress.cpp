@@ -37,7 +37,9 @@ retime::Track storedTrack(const retime::Document& doc, std::size_t a, std::size_
     t.values = retime::readAccessor(doc, s.output);
     const Json& acc = doc.json["accessors"][std::size_t(s.output)];
     const int type = acc["componentType"].get<int>();
-    t.storage = type == 5122 ? retime::ValueStorage::Short : type == 5120 ? retime::ValueStorage::Byte : retime::ValueStorage::Float;
+    t.storage = type == 5122   ? retime::ValueStorage::Short
+                : type == 5120 ? retime::ValueStorage::Byte
+                               : retime::ValueStorage::Float;
     return t;
 }
 
@@ -61,14 +63,13 @@ bool fixedPointOfItsFilter(retime::MeshoptFilter filter, const std::vector<std::
         try {
             retime::meshoptFilterEncode(filter, bits, bytes.data(), bytes.size() / stride, stride);
             return true;
-        } catch (const retime::Error&) {
-        }
+        } catch (const retime::Error&) {}
     }
     return false;
 }
 
 retime::MeshoptFilter filterNamed(const std::string& name) {
-    return name == "QUATERNION" ? retime::MeshoptFilter::Quaternion
+    return name == "QUATERNION"    ? retime::MeshoptFilter::Quaternion
            : name == "EXPONENTIAL" ? retime::MeshoptFilter::Exponential
                                    : retime::MeshoptFilter::None;
 }
@@ -92,7 +93,8 @@ void writeTwistingChain(const fs::path& path, int joints) {
         if (j > 0)
             for (int s = 0; s < 4; ++s) {
                 const std::uint16_t a = std::uint16_t((j - 1) * 4 + s), d = std::uint16_t((j - 1) * 4 + (s + 1) % 4);
-                indices.insert(indices.end(), {a, d, std::uint16_t(d + 4), a, std::uint16_t(d + 4), std::uint16_t(a + 4)});
+                indices.insert(indices.end(),
+                               {a, d, std::uint16_t(d + 4), a, std::uint16_t(d + 4), std::uint16_t(a + 4)});
             }
         const float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -float(j), 0, 1};
         ibm.insert(ibm.end(), m, m + 16);
@@ -103,8 +105,10 @@ void writeTwistingChain(const fs::path& path, int joints) {
     const int weightsAccessor = b.floats(weights, "VEC4", false, ::samples::kArrayBuffer);
     const int iv = b.view(indices.data(), indices.size() * 2, ::samples::kElementArrayBuffer);
     const int idx = b.accessor(iv, 0, ::samples::kUShort, indices.size(), "SCALAR");
-    b.push("meshes", {{"primitives", {{{"attributes", {{"POSITION", pos}, {"JOINTS_0", jointsAccessor}, {"WEIGHTS_0", weightsAccessor}}},
-                                       {"indices", idx}}}}});
+    b.push("meshes",
+           {{"primitives",
+             {{{"attributes", {{"POSITION", pos}, {"JOINTS_0", jointsAccessor}, {"WEIGHTS_0", weightsAccessor}}},
+               {"indices", idx}}}}});
     b.push("nodes", {{"name", "chain_mesh"}, {"mesh", 0}, {"skin", 0}});
     Json jointList = Json::array();
     for (int j = 0; j < joints; ++j) {
@@ -128,7 +132,8 @@ void writeTwistingChain(const fs::path& path, int joints) {
         const glm::dvec3 axis = glm::normalize(glm::dvec3(1.0 + 0.3 * j, 0.7 - 0.2 * j, 0.4 * (j % 3) - 0.5));
         std::vector<float> quats;
         for (int k = 0; k <= 120; ++k) {
-            const double s = k / 120.0, angle = (j % 2 ? -1.0 : 1.0) * 5.24 * std::sin(M_PI * s) + 0.03 * std::sin(k * 0.9 + j);
+            const double s = k / 120.0,
+                         angle = (j % 2 ? -1.0 : 1.0) * 5.24 * std::sin(M_PI * s) + 0.03 * std::sin(k * 0.9 + j);
             const glm::dvec3 v = std::sin(angle / 2) * axis;
             quats.insert(quats.end(), {float(v.x), float(v.y), float(v.z), float(std::cos(angle / 2))});
         }
@@ -166,8 +171,10 @@ TEST(Compress, RoundTripGivesTheFilteredValuesWithoutFlips) {
     int n = 0, filtered[3] = {0, 0, 0};
     for (const Sample& sample : support::samples()) {
         for (const auto& [set, reduces] : optionSets) {
-            const std::string what = sample.path.filename().string() + " " + set[0] + (set.size() > 1 ? " " + set[1] : "");
-            const fs::path plain = dir / ("plain" + std::to_string(n) + ".glb"), packed = dir / ("packed" + std::to_string(n) + ".glb");
+            const std::string what =
+                sample.path.filename().string() + " " + set[0] + (set.size() > 1 ? " " + set[1] : "");
+            const fs::path plain = dir / ("plain" + std::to_string(n) + ".glb"),
+                           packed = dir / ("packed" + std::to_string(n) + ".glb");
             ++n;
             std::vector<std::string> args = {set[0], sample.path.string(), "-o", plain.string(), "-q"};
             args.insert(args.end(), set.begin() + 1, set.end());
@@ -186,15 +193,19 @@ TEST(Compress, RoundTripGivesTheFilteredValuesWithoutFlips) {
                 ASSERT_EQ(retime::channelCount(p, a), retime::channelCount(out.document, a)) << what;
                 for (std::size_t c = 0; c < retime::channelCount(p, a); ++c) {
                     const retime::Track got = storedTrack(out.document, a, c);
-                    const retime::SamplerAccessors s = retime::samplerAccessors(out.document, int(a), got.sourceSampler);
-                    const std::string where = what + ": animation " + std::to_string(a) + " channel " + std::to_string(c);
-                    const retime::MeshoptFilter f = filterNamed(meshoptOfAccessor(j, s.output)->value("filter", "NONE"));
+                    const retime::SamplerAccessors s =
+                        retime::samplerAccessors(out.document, int(a), got.sourceSampler);
+                    const std::string where =
+                        what + ": animation " + std::to_string(a) + " channel " + std::to_string(c);
+                    const retime::MeshoptFilter f =
+                        filterNamed(meshoptOfAccessor(j, s.output)->value("filter", "NONE"));
                     ++filtered[int(f)];
                     if (!reduces) {
                         retime::Track expect = storedTrack(p, a, c);
                         EXPECT_EQ(int(retime::applyMeshoptFilter(expect)), int(f)) << where;
                         EXPECT_TRUE(sameBits(got.times, expect.times)) << where;
-                        EXPECT_TRUE(sameBits(got.values, expect.values)) << where << " (" << retime::meshoptFilterName(f) << ")";
+                        EXPECT_TRUE(sameBits(got.values, expect.values))
+                            << where << " (" << retime::meshoptFilterName(f) << ")";
                         EXPECT_EQ(int(got.storage), int(expect.storage)) << where;
                     }
                     for (int accessor : {s.input, s.output}) {
@@ -202,8 +213,11 @@ TEST(Compress, RoundTripGivesTheFilteredValuesWithoutFlips) {
                         ASSERT_NE(m, nullptr) << where << ": accessor " << accessor << " is not compressed";
                         EXPECT_EQ((*m)["mode"], "ATTRIBUTES") << where;
                         EXPECT_EQ((*m)["byteStride"].get<int>() % 4, 0) << where;
-                        const Json& view = j["bufferViews"][j["accessors"][std::size_t(accessor)]["bufferView"].get<std::size_t>()];
-                        EXPECT_EQ(view["byteLength"].get<std::size_t>(), (*m)["count"].get<std::size_t>() * (*m)["byteStride"].get<std::size_t>()) << where;
+                        const Json& view =
+                            j["bufferViews"][j["accessors"][std::size_t(accessor)]["bufferView"].get<std::size_t>()];
+                        EXPECT_EQ(view["byteLength"].get<std::size_t>(),
+                                  (*m)["count"].get<std::size_t>() * (*m)["byteStride"].get<std::size_t>())
+                            << where;
                         EXPECT_FALSE(view.contains("byteStride")) << where;
                     }
                     // each accessor at its own bits: a view holds accessors of one filter at any precision
@@ -211,14 +225,21 @@ TEST(Compress, RoundTripGivesTheFilteredValuesWithoutFlips) {
                     const Json& view = j["bufferViews"][acc["bufferView"].get<std::size_t>()];
                     const std::size_t stride = (*meshoptOfAccessor(j, s.output))["byteStride"].get<std::size_t>();
                     const std::vector<std::uint8_t> all = viewBytes(out.document, acc["bufferView"].get<std::size_t>());
-                    const std::size_t from = acc.value("byteOffset", std::size_t(0)), length = acc["count"].get<std::size_t>() * stride;
+                    const std::size_t from = acc.value("byteOffset", std::size_t(0)),
+                                      length = acc["count"].get<std::size_t>() * stride;
                     ASSERT_LE(from + length, all.size()) << where;
-                    EXPECT_TRUE(fixedPointOfItsFilter(f, std::vector<std::uint8_t>(all.begin() + std::ptrdiff_t(from), all.begin() + std::ptrdiff_t(from + length)), stride))
+                    EXPECT_TRUE(
+                        fixedPointOfItsFilter(f,
+                                              std::vector<std::uint8_t>(all.begin() + std::ptrdiff_t(from),
+                                                                        all.begin() + std::ptrdiff_t(from + length)),
+                                              stride))
                         << where << " (" << retime::meshoptFilterName(f) << ", " << view.dump() << ")";
                     if (got.rotation && got.interpolation != retime::Interpolation::CubicSpline)
                         for (std::size_t k = 1; k < got.keyCount(); ++k) {
                             const float *q0 = got.value(k - 1), *q1 = got.value(k);
-                            EXPECT_GE(double(q0[0]) * q1[0] + double(q0[1]) * q1[1] + double(q0[2]) * q1[2] + double(q0[3]) * q1[3], 0.0)
+                            EXPECT_GE(double(q0[0]) * q1[0] + double(q0[1]) * q1[1] + double(q0[2]) * q1[2] +
+                                          double(q0[3]) * q1[3],
+                                      0.0)
                                 << where << ": hemisphere flip at key " << k;
                         }
                 }
@@ -270,7 +291,11 @@ TEST(Compress, RotationsPastAQuarterTurnKeepTheirHemispheres) {
     EXPECT_LE(q.meshoptBits, 16);
     for (std::size_t k = 0; k < q.keyCount(); ++k) {
         const float* v = q.value(k);
-        EXPECT_LE(std::abs(std::sqrt(double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(v[3]) * v[3]) - 1.0), retime::kMeshoptUnitSlack) << k;
+        EXPECT_LE(
+            std::abs(std::sqrt(double(v[0]) * v[0] + double(v[1]) * v[1] + double(v[2]) * v[2] + double(v[3]) * v[3]) -
+                     1.0),
+            retime::kMeshoptUnitSlack)
+            << k;
     }
     EXPECT_EQ(int(q.storage), int(retime::ValueStorage::Float));
     retime::Track twice = q;
@@ -298,7 +323,8 @@ TEST(Compress, WhatDoesNotDecodeToItsValuesIsAnInternalError) {
     // Shorts that are no fixed point of the filter (not unit length).
     const std::int16_t junk[4] = {1000, 2000, 3000, 20000};
     try {
-        retime::meshoptFilterEncode(retime::MeshoptFilter::Quaternion, 12, reinterpret_cast<const std::uint8_t*>(junk), 1, 8);
+        retime::meshoptFilterEncode(retime::MeshoptFilter::Quaternion, 12, reinterpret_cast<const std::uint8_t*>(junk),
+                                    1, 8);
         ADD_FAILURE() << "no error";
     } catch (const retime::Error& e) {
         EXPECT_EQ(e.code, retime::ExitCode::Internal);
@@ -322,7 +348,8 @@ TEST(Compress, OutputIsTheSameAcrossRunsAndThreads) {
         std::vector<std::vector<std::uint8_t>> bytes;
         for (const char* jobs : {"1", "1", "3"}) {
             const fs::path out = dir / ("o" + std::to_string(bytes.size()) + ".glb");
-            ToolRun r = runTool({"resample", input.string(), "-o", out.string(), "--fps", "30", "--reduce", "--compress", "meshopt", "-j", jobs, "-q"});
+            ToolRun r = runTool({"resample", input.string(), "-o", out.string(), "--fps", "30", "--reduce",
+                                 "--compress", "meshopt", "-j", jobs, "-q"});
             ASSERT_EQ(r.exitCode, 0) << r.err;
             bytes.push_back(readBytes(out));
         }
@@ -338,7 +365,8 @@ TEST(Compress, TheOptionTakesNoneOrMeshopt) {
     const std::string in = (samplesDir() / "arm.gltf").string();
     ToolRun r = runTool({"resample", in, "-o", (dir / "a.glb").string(), "--fps", "30", "--compress", "zip"});
     EXPECT_EQ(r.exitCode, 2) << r.err;
-    r = runTool({"convert", in, "-o", (dir / "b.glb").string(), "--compress", "none", "--report", (dir / "b.json").string(), "-q"});
+    r = runTool({"convert", in, "-o", (dir / "b.glb").string(), "--compress", "none", "--report",
+                 (dir / "b.json").string(), "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const retime::Document plain = retime::readDocument(dir / "b.glb");
     EXPECT_FALSE(plain.json.contains("extensionsUsed")) << "--compress none writes plain accessors";
@@ -346,7 +374,8 @@ TEST(Compress, TheOptionTakesNoneOrMeshopt) {
     const Json report = retime::parseJsonText(std::string(text.begin(), text.end()));
     // the options of a run without compression are those of the versions before it (their manifests' keys)
     EXPECT_FALSE(report["options"].contains("compress")) << report["options"].dump();
-    r = runTool({"convert", in, "-o", (dir / "c.glb").string(), "--compress", "meshopt", "--report", (dir / "c.json").string(), "-q"});
+    r = runTool({"convert", in, "-o", (dir / "c.glb").string(), "--compress", "meshopt", "--report",
+                 (dir / "c.json").string(), "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const std::vector<std::uint8_t> packed = readBytes(dir / "c.json");
     EXPECT_EQ(retime::parseJsonText(std::string(packed.begin(), packed.end()))["options"]["compress"], "meshopt");
@@ -369,8 +398,10 @@ TEST(Compress, TheReportMeasuresTheDecodedValues) {
     for (const char* name : {"arm.gltf", "multi_clip.glb"})
         for (const auto& set : optionSets) {
             const fs::path in = samplesDir() / name, out = dir / ("o" + std::to_string(n++) + ".glb");
-            std::vector<std::string> args = {"resample", in.string(), "-o", out.string(), "--fps", "30", "--compress", "meshopt", "--report",
-                                             (dir / "r.json").string(), "-q"};
+            std::vector<std::string> args = {
+                "resample", in.string(),  "-o",      out.string(), "--fps",
+                "30",       "--compress", "meshopt", "--report",   (dir / "r.json").string(),
+                "-q"};
             args.insert(args.end(), set.begin(), set.end());
             ToolRun r = runTool(args);
             ASSERT_EQ(r.exitCode, 0) << name << ": " << r.err;
@@ -385,7 +416,8 @@ TEST(Compress, TheReportMeasuresTheDecodedValues) {
                     // --fps alone keeps the clip's times: the output plays against the source's own
                     const retime::Deviation d = retime::measureDeviation(s, o, retime::TimeMap{});
                     const double reported = channels[c]["maxDeviation"]["value"].get<double>();
-                    EXPECT_NEAR(reported, d.max, 1e-9 * std::max(1.0, d.max)) << name << " " << set.size() << ": animation " << a << " channel " << c;
+                    EXPECT_NEAR(reported, d.max, 1e-9 * std::max(1.0, d.max))
+                        << name << " " << set.size() << ": animation " << a << " channel " << c;
                 }
             }
         }
@@ -410,8 +442,10 @@ TEST(Compress, CompactionRoundsTracksWithinTheirTolerances) {
         turn.push_back(fromAxisAngle(glm::normalize(glm::dvec3(1, 0.3, 0)), -3.0 * k / 90.0));  // past a quarter turn
     }
     std::vector<float> tv;
-    for (int k = 0; k <= 90; ++k) tv.insert(tv.end(), {float(0.3 * std::sin(k * 0.1)), float(1.0 + 0.05 * k / 90.0), 0.0f});
-    std::vector<Track> unreduced = {rotationTrack(times, swing), rotationTrack(times, turn), vectorTrack(TargetPath::Translation, 3, times, tv)};
+    for (int k = 0; k <= 90; ++k)
+        tv.insert(tv.end(), {float(0.3 * std::sin(k * 0.1)), float(1.0 + 0.05 * k / 90.0), 0.0f});
+    std::vector<Track> unreduced = {rotationTrack(times, swing), rotationTrack(times, turn),
+                                    vectorTrack(TargetPath::Translation, 3, times, tv)};
     for (Track& t : unreduced) alignHemispheres(t);
     int bitsAt[2][3] = {};
     for (int loose = 0; loose < 2; ++loose) {
@@ -428,13 +462,17 @@ TEST(Compress, CompactionRoundsTracksWithinTheirTolerances) {
             const Track& t = out[i];
             const std::string where = std::string(loose ? "loose" : "tight") + " track " + std::to_string(i);
             ASSERT_NE(int(t.meshoptFilter), int(MeshoptFilter::None)) << where;
-            EXPECT_EQ(int(t.meshoptFilter), int(i == 1 ? MeshoptFilter::Exponential : i == 0 ? MeshoptFilter::Quaternion : MeshoptFilter::Exponential))
+            EXPECT_EQ(int(t.meshoptFilter), int(i == 1   ? MeshoptFilter::Exponential
+                                                : i == 0 ? MeshoptFilter::Quaternion
+                                                         : MeshoptFilter::Exponential))
                 << where;
             bitsAt[loose][i] = t.meshoptBits;
             Track again = t;
-            again.meshoptFilter = MeshoptFilter::None;  // as a fresh track: the same filter and bits give the same values
+            again.meshoptFilter =
+                MeshoptFilter::None;  // as a fresh track: the same filter and bits give the same values
             Track twice = again;
-            if (t.meshoptFilter == MeshoptFilter::Quaternion) applyMeshoptFilter(twice, MeshoptFilterBits{t.meshoptBits, 16});
+            if (t.meshoptFilter == MeshoptFilter::Quaternion)
+                applyMeshoptFilter(twice, MeshoptFilterBits{t.meshoptBits, 16});
             else if (t.rotation) applyMeshoptFilter(twice, MeshoptFilterBits{t.meshoptBits - 1, 16});
             else applyMeshoptFilter(twice, MeshoptFilterBits{12, t.meshoptBits});
             EXPECT_TRUE(sameBits(twice.values, t.values)) << where;
@@ -444,7 +482,9 @@ TEST(Compress, CompactionRoundsTracksWithinTheirTolerances) {
             if (t.rotation)
                 for (std::size_t k = 1; k < t.keyCount(); ++k) {
                     const float *a = t.value(k - 1), *b = t.value(k);
-                    EXPECT_GE(double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2] + double(a[3]) * b[3], 0.0) << where << " key " << k;
+                    EXPECT_GE(double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2] + double(a[3]) * b[3],
+                              0.0)
+                        << where << " key " << k;
                 }
         }
     }
@@ -472,7 +512,8 @@ TEST(Compress, NoRotationKeyDecodesOffUnitLength) {
     writeTwistingChain(dir / "chain.glb", 6);
     const std::vector<std::vector<std::string>> optionSets = {
         {"--reduce"}, {}, {"--reduce", "--vertex-tolerance", "1%"}, {"--reduce", "--vertex-tolerance", "0.01%"}};
-    std::vector<fs::path> inputs = {dir / "chain.glb", samplesDir() / "arm.gltf", samplesDir() / "draco_arm.glb", samplesDir() / "multi_clip.glb"};
+    std::vector<fs::path> inputs = {dir / "chain.glb", samplesDir() / "arm.gltf", samplesDir() / "draco_arm.glb",
+                                    samplesDir() / "multi_clip.glb"};
     int n = 0, exponential = 0;
     std::vector<fs::path> outputs;
     for (const fs::path& in : inputs)
@@ -481,7 +522,8 @@ TEST(Compress, NoRotationKeyDecodesOffUnitLength) {
             std::vector<std::string> args = {"convert", in.string(), "-o", out.string(), "-q", "--compress", "meshopt"};
             args.insert(args.end(), set.begin(), set.end());
             const ToolRun r = runTool(args);
-            const std::string what = in.filename().string() + (set.empty() ? "" : " " + set[0]) + (set.size() > 2 ? " " + set[2] : "");
+            const std::string what =
+                in.filename().string() + (set.empty() ? "" : " " + set[0]) + (set.size() > 2 ? " " + set[2] : "");
             ASSERT_EQ(r.exitCode, 0) << what << ": " << r.err;
             outputs.push_back(out);
             const retime::Document doc = retime::readDocument(out);
@@ -494,10 +536,14 @@ TEST(Compress, NoRotationKeyDecodesOffUnitLength) {
                     double worst = 0.0;
                     for (std::size_t k = 0; k < t.keyCount(); ++k) {
                         const float* q = t.value(k);
-                        worst = std::max(worst, std::abs(std::sqrt(double(q[0]) * q[0] + double(q[1]) * q[1] + double(q[2]) * q[2] + double(q[3]) * q[3]) - 1.0));
+                        worst = std::max(worst, std::abs(std::sqrt(double(q[0]) * q[0] + double(q[1]) * q[1] +
+                                                                   double(q[2]) * q[2] + double(q[3]) * q[3]) -
+                                                         1.0));
                         if (k > 0) {
                             const float* p = t.value(k - 1);
-                            EXPECT_GE(double(p[0]) * q[0] + double(p[1]) * q[1] + double(p[2]) * q[2] + double(p[3]) * q[3], 0.0)
+                            EXPECT_GE(
+                                double(p[0]) * q[0] + double(p[1]) * q[1] + double(p[2]) * q[2] + double(p[3]) * q[3],
+                                0.0)
                                 << what << ": channel " << c << " flips at key " << k;
                         }
                     }

@@ -80,11 +80,13 @@ void expectUnitAlignedWithin(const Track& source, const Track& t, double degrees
         worstMove = std::max(worstMove, degreesBetween(source.value(k), t.value(k)));
         if (k > 0) {
             const float *a = t.value(k - 1), *b = t.value(k);
-            EXPECT_GE(double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2] + double(a[3]) * b[3], 0.0) << what << ": flip at key " << k;
+            EXPECT_GE(double(a[0]) * b[0] + double(a[1]) * b[1] + double(a[2]) * b[2] + double(a[3]) * b[3], 0.0)
+                << what << ": flip at key " << k;
         }
         float back[4];
         throughDecoder(t.meshoptFilter, t.meshoptBits, t.value(k), back);
-        EXPECT_EQ(std::memcmp(back, t.value(k), 16), 0) << what << ": key " << k << " is not what the decoder gives back";
+        EXPECT_EQ(std::memcmp(back, t.value(k), 16), 0)
+            << what << ": key " << k << " is not what the decoder gives back";
     }
     EXPECT_LE(worstLength, kMeshoptUnitSlack) << what;
     EXPECT_LE(worstMove, degreesAllowed) << what;
@@ -159,7 +161,8 @@ TEST(MeshoptUnits, SignChangingChannelsDecodeUnitKeys) {
 // A channel that stays in one hemisphere keeps the QUATERNION filter, its keys unit within the slack too.
 TEST(MeshoptUnits, QuaternionChannelsDecodeUnitKeys) {
     std::vector<Quat> q;  // within 60 degrees of rest: w stays the largest component, positive
-    for (int k = 0; k < 200; ++k) q.push_back(fromAxisAngle(glm::normalize(glm::dvec3(1, 2, 3)), 0.3 + 0.7 * std::sin(k * 0.05)));
+    for (int k = 0; k < 200; ++k)
+        q.push_back(fromAxisAngle(glm::normalize(glm::dvec3(1, 2, 3)), 0.3 + 0.7 * std::sin(k * 0.05)));
     const Track source = rotationTrack(frameTimes(200, 30), q);
     for (int bits : {8, 12, 16}) {
         Track t = source;

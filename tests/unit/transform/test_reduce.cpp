@@ -105,7 +105,8 @@ TEST(Reduce, RandomTracksStayWithinToleranceOnTheGrid) {
             v.push_back(float(std::sin(a0 * t) + 0.3 * std::cos(5 * t + a1)));
         }
         const bool rotation = trial % 2 == 0;
-        Track src = rotation ? rotationTrack(frameTimes(keys, 60), q) : vectorTrack(TargetPath::Weights, 1, frameTimes(keys, 60), v);
+        Track src = rotation ? rotationTrack(frameTimes(keys, 60), q)
+                             : vectorTrack(TargetPath::Weights, 1, frameTimes(keys, 60), v);
         RetimeOptions o;
         o.rate = parseFrameRate("30");
         Track grid = retimeTrack(src, planRetime(src.startTime(), src.endTime(), o));
@@ -133,7 +134,8 @@ TEST(Quantize, ErrorStaysWithinTheBound) {
         EXPECT_LE(worst, quantizationBound(bits));
         const double scale = bits == 8 ? 127.0 : 32767.0;
         for (std::size_t k = 0; k < t.keyCount(); ++k) {
-            EXPECT_LE(angleBetween(fromXYZW(before.value(k)), fromXYZW(t.value(k))) * 180 / M_PI, quantizationBound(bits));
+            EXPECT_LE(angleBetween(fromXYZW(before.value(k)), fromXYZW(t.value(k))) * 180 / M_PI,
+                      quantizationBound(bits));
             for (int c = 0; c < 4; ++c) {
                 const double stored = t.value(k)[c] * scale;
                 EXPECT_NEAR(stored, std::round(stored), 1e-3);  // exactly a representable integer

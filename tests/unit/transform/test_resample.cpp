@@ -141,7 +141,8 @@ TEST(Resample, LinearRotationLoopMatchesTheGenericEvaluatorBitForBit) {
                         const double inv = 1.0 / std::sqrt(n2);
                         for (double& c : v) c *= inv;
                     }
-                    for (int c = 0; c < 4; ++c) ASSERT_EQ(out.value(i)[c], float(v[c])) << rate << " variant " << variant << " key " << i;
+                    for (int c = 0; c < 4; ++c)
+                        ASSERT_EQ(out.value(i)[c], float(v[c])) << rate << " variant " << variant << " key " << i;
                     ++compared;
                 }
             }
@@ -164,7 +165,8 @@ TEST(Resample, SourceRateReproducesSourceKeys) {
 
 TEST(Resample, UpByIntegerFactorAndBackDown) {
     std::mt19937 rng(8);
-    for (auto [base, up] : std::vector<std::pair<const char*, const char*>>{{"30", "120"}, {"24", "48"}, {"29.97", "59.94"}}) {
+    for (auto [base, up] :
+         std::vector<std::pair<const char*, const char*>>{{"30", "120"}, {"24", "48"}, {"29.97", "59.94"}}) {
         FrameRate r = *parseFrameRate(base);
         std::vector<Quat> qs;
         std::vector<float> times;
@@ -257,8 +259,8 @@ TEST(Retime, ChannelOutsideTheTrimHoldsItsPose) {
 }
 
 TEST(Retime, CubicSplineTrimSplitsExactly) {
-    Track src = vectorTrack(TargetPath::Translation, 1, {0.f, 1.f, 3.f},
-                            {0, 0, 2, -1, 1, 0.5f, 3, 0, 0}, Interpolation::CubicSpline);
+    Track src = vectorTrack(TargetPath::Translation, 1, {0.f, 1.f, 3.f}, {0, 0, 2, -1, 1, 0.5f, 3, 0, 0},
+                            Interpolation::CubicSpline);
     RetimeOptions o;
     o.trimStart = 0.3;
     o.trimEnd = 2.2;
@@ -319,14 +321,13 @@ TEST(Hemisphere, AlternatingSignsAre90DegreesApart) {
     EXPECT_GT(fixed, 0);
     EXPECT_EQ(countHemisphereFlips(t), 0);
     for (int i = 0; i < 4; ++i) EXPECT_EQ(t.value(0)[i], first[i]);
-    for (std::size_t k = 0; k < 9; ++k)
-        EXPECT_LT(angleBetween(fromXYZW(t.value(k)), qs[k]), 1e-6);  // same rotations
+    for (std::size_t k = 0; k < 9; ++k) EXPECT_LT(angleBetween(fromXYZW(t.value(k)), qs[k]), 1e-6);  // same rotations
 }
 
 TEST(Hemisphere, CubicSplineIsNeverFlipped) {
-    Track t = rotationTrack({0.f, 1.f, 2.f}, {Quat(1, 0, 0, 0), Quat(-1, 0, 0, 0), Quat(1, 0, 0, 0),
-                                              Quat(1, 0, 0, 0), Quat(-1, 0, 0, 0), Quat(1, 0, 0, 0),
-                                              Quat(1, 0, 0, 0), Quat(-1, 0, 0, 0), Quat(1, 0, 0, 0)},
+    Track t = rotationTrack({0.f, 1.f, 2.f},
+                            {Quat(1, 0, 0, 0), Quat(-1, 0, 0, 0), Quat(1, 0, 0, 0), Quat(1, 0, 0, 0), Quat(-1, 0, 0, 0),
+                             Quat(1, 0, 0, 0), Quat(1, 0, 0, 0), Quat(-1, 0, 0, 0), Quat(1, 0, 0, 0)},
                             Interpolation::CubicSpline);
     std::vector<float> before = t.values;
     EXPECT_EQ(alignHemispheres(t), 0);
