@@ -38,9 +38,26 @@ if(RETIME_STATIC_CRYPTO)
 endif()
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 include(GNUInstallDirs)
+# The Python module (python/, docs/python.md), built when pybind11 is found. It is built for Debian's
+# /usr/bin/python3 when that exists (the one Blender embeds and python3-pybind11 serves), whatever python3
+# comes first on PATH; -DPython3_EXECUTABLE=... chooses another.
+if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "Python interpreter for the module and the scripts")
+endif()
+find_package(Python3 COMPONENTS Interpreter Development.Module)
+find_package(pybind11 CONFIG QUIET)
+if(pybind11_FOUND AND Python3_Development.Module_FOUND)
+  set(RETIME_PYTHON_DEFAULT ON)
+else()
+  set(RETIME_PYTHON_DEFAULT OFF)
+endif()
+option(RETIME_BUILD_PYTHON "Build the gltf_retime Python module (pybind11)" ${RETIME_PYTHON_DEFAULT})
 
 add_subdirectory(lib)
 add_subdirectory(cli)
+if(RETIME_BUILD_PYTHON)
+  add_subdirectory(python)
+endif()
 if(RETIME_BUILD_TESTS OR RETIME_BUILD_BENCH)
   add_subdirectory(samples)
 endif()
@@ -75,3 +92,9 @@ install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/gltf-retime FIL
 # The preview player compiled into the tool carries three.js (MIT) and the Draco decoder (Apache-2.0).
 install(FILES ${CMAKE_BINARY_DIR}/viewer/node_modules/three/LICENSE RENAME three.js-LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/gltf-retime)
 install(FILES /usr/share/common-licenses/Apache-2.0 RENAME draco-LICENSE DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/gltf-retime OPTIONAL)
+# The Python package into the interpreter's site folder below the prefix (python/CMakeLists.txt).
+if(RETIME_BUILD_PYTHON)
+  install(TARGETS gltf_retime_core LIBRARY DESTINATION ${RETIME_PYTHON_INSTALL_DIR}/gltf_retime)
+  install(FILES python/gltf_retime/__init__.py python/gltf_retime/__init__.pyi python/gltf_retime/__main__.py python/gltf_retime/py.typed
+          ${CMAKE_BINARY_DIR}/python/install/_tool.py DESTINATION ${RETIME_PYTHON_INSTALL_DIR}/gltf_retime)
+endif()

@@ -69,6 +69,8 @@ add_custom_command(
   COMMENT "Bundling the preview player (npm ci from viewer/package-lock.json, then esbuild)"
   VERBATIM)
 target_sources(retime PRIVATE ${RETIME_PLAYER_SOURCE})
+# The Python module (python/) links the library into a shared object.
+set_target_properties(retime PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_include_directories(retime PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
 target_include_directories(retime PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_include_directories(retime SYSTEM PRIVATE ${TINYGLTF_INCLUDE_DIRS})

@@ -8,6 +8,7 @@ packages=(build-essential cmake ninja-build pkg-config
   nodejs npm)  # node and npm bundle the preview player (viewer/) at build time
 if [[ ${1:-} == --tests ]]; then
   packages+=(libgtest-dev libgmock-dev libbenchmark-dev time clang libclang-rt-14-dev chromium blender python3-numpy
+    pybind11-dev python3-pybind11 python3-dev python3-pytest  # the gltf_retime Python module and its tests (python/)
     slurmctld slurmd slurm-client munge)  # a one-node Slurm cluster runs `--shard auto` (tests/slurm/run.sh)
 fi
 missing=()
