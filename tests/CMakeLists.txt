@@ -127,3 +127,12 @@ set_tests_properties(install_and_consume PROPERTIES PASS_REGULAR_EXPRESSION "wri
 add_test(NAME slurm_shards COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/slurm/run.sh $<TARGET_FILE:gltf-retime> ${PROJECT_SOURCE_DIR}/samples
          ${CMAKE_CURRENT_BINARY_DIR}/tmp/slurm)
 set_tests_properties(slurm_shards PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 400 RUN_SERIAL TRUE)
+
+# The gltf_retime Python module (python/): pytest against the built tool, and in Blender's own Python.
+if(RETIME_BUILD_PYTHON)
+  add_test(NAME python_module COMMAND ${Python3_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/python/tests/test_module.py)
+  set_tests_properties(python_module PROPERTIES TIMEOUT 300 ENVIRONMENT
+    "PYTHONPATH=${CMAKE_BINARY_DIR}/python;RETIME_TOOL=$<TARGET_FILE:gltf-retime>;RETIME_SAMPLES=${PROJECT_SOURCE_DIR}/samples")
+  add_test(NAME python_blender COMMAND bash ${PROJECT_SOURCE_DIR}/python/tests/blender.sh ${CMAKE_BINARY_DIR}/python)
+  set_tests_properties(python_blender PROPERTIES TIMEOUT 120 SKIP_RETURN_CODE 77)
+endif()
