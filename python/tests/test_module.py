@@ -57,13 +57,17 @@ def test_resample_maps_timing_and_compaction_keywords_as_the_flags(tmp_path):
 
 
 def test_convert_writes_what_the_cli_writes(tmp_path):
+    # a .gltf names its buffer file after itself: the same name in two folders
     src = SAMPLES / "strided.glb"
-    report = gltf_retime.convert(src, tmp_path / "ours.gltf")
-    cli("convert", src, "-o", tmp_path / "cli.gltf")
-    assert (tmp_path / "ours.gltf").read_bytes() == (tmp_path / "cli.gltf").read_bytes()
+    (tmp_path / "py").mkdir()
+    (tmp_path / "cli").mkdir()
+    report = gltf_retime.convert(src, tmp_path / "py" / "scene.gltf")
+    cli("convert", src, "-o", tmp_path / "cli" / "scene.gltf")
     assert report.written
-    bins = sorted(p.name for p in tmp_path.glob("*.bin"))
-    assert len(bins) == 1  # the same content-named buffer file for both
+    ours = sorted(p.name for p in (tmp_path / "py").iterdir())
+    assert ours == sorted(p.name for p in (tmp_path / "cli").iterdir()) and len(ours) == 2
+    for name in ours:
+        assert (tmp_path / "py" / name).read_bytes() == (tmp_path / "cli" / name).read_bytes(), name
 
 
 def test_not_measured_figures_are_none(tmp_path):
@@ -85,12 +89,23 @@ def test_resample_bytes_gives_the_cli_glb_byte_for_byte(tmp_path):
     assert gltf_retime.resample_bytes(data, fps=30)[0] == gltf_retime.resample_bytes(bytes(data), fps=30)[0]
 
 
+def cli_facts(*args):
+    """inspect --json from the tool, its problems' fixes named as the module names them (the keyword)."""
+    facts = json.loads(cli("inspect", "--json", *args).stdout)
+    for problem in facts["problems"]:
+        if problem["fix"]:
+            problem["fix"] = problem["fix"].removeprefix("--").replace("-", "_")
+    return facts
+
+
 def test_inspect_is_what_inspect_json_prints():
     for name in ["arm.gltf", "multi_clip.glb", "strided.glb"]:
         path = str(SAMPLES / name)
-        assert gltf_retime.inspect(path) == json.loads(cli("inspect", "--json", path).stdout), name
+        assert gltf_retime.inspect(path) == cli_facts(path), name
     path = str(SAMPLES / "splines.gltf")
-    assert gltf_retime.inspect(path, channels=True) == json.loads(cli("inspect", "--json", "--channels", path).stdout)
+    facts = gltf_retime.inspect(path, channels=True)
+    assert facts == cli_facts("--channels", path)
+    assert "fps" in [p["fix"] for p in facts["problems"]]  # the keyword that fixes it
 
 
 def test_usage_errors(tmp_path):
@@ -102,10 +117,13 @@ def test_usage_errors(tmp_path):
         with pytest.raises(gltf_retime.UsageError) as caught:
             gltf_retime.resample(src, tmp_path / "out.glb", **keywords)
         assert caught.value.code == 2 and isinstance(caught.value, gltf_retime.Error), keywords
-    # the library's own usage error names the keyword, not the C++ field
-    with pytest.raises(gltf_retime.UsageError, match="animations"):
-        gltf_retime.resample(src, tmp_path / "out.glb", fps=30, animations="no such animation")
     assert not (tmp_path / "out.glb").exists()
+    # the library's own messages name the keyword, not the C++ field (`inPlace`)
+    copy = tmp_path / "copy.glb"
+    shutil.copy(SAMPLES / "multi_clip.glb", copy)
+    with pytest.raises(gltf_retime.UsageError, match="in_place allows"):
+        gltf_retime.convert(copy, copy)
+    assert gltf_retime.convert(copy, copy, in_place=True).written
 
 
 def test_gate_failed_carries_the_report_and_writes_nothing(tmp_path):
@@ -139,10 +157,7 @@ def test_output_errors(tmp_path):
     with pytest.raises(gltf_retime.OutputError) as caught:
         gltf_retime.resample(SAMPLES / "multi_clip.glb", blocker / "out.glb", fps=30)
     assert caught.value.code == 5 and isinstance(caught.value, gltf_retime.Error)
-    copy = tmp_path / "copy.glb"
-    shutil.copy(SAMPLES / "multi_clip.glb", copy)
-    with pytest.raises(gltf_retime.OutputError, match="in_place"):
-        gltf_retime.convert(copy, copy)
+    assert str(blocker) in str(caught.value)
 
 
 def test_a_thread_pool_gives_the_cli_outputs(tmp_path):
