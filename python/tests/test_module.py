@@ -8,6 +8,8 @@ import pathlib
 import shutil
 import subprocess
 import sys
+import threading
+import time
 
 import pytest
 
@@ -194,3 +196,29 @@ def test_docstrings_and_stubs():
     stub = pathlib.Path(gltf_retime.__file__).with_name("__init__.pyi").read_text()
     for name in gltf_retime.__all__:
         assert f" {name}" in stub, name
+
+
+def test_the_gil_is_released_while_the_library_works(tmp_path):
+    # A Python thread keeps running while another retimes: with the GIL held it would stall for the whole
+    # call. 60000 fps makes the call last long enough (about half a second) to tell the two apart.
+    src = SAMPLES / "arm.gltf"
+    calls = {"file": lambda: gltf_retime.resample(src, tmp_path / "big.glb", fps=60000, threads=1),
+             "bytes": lambda: gltf_retime.resample_bytes((SAMPLES / "multi_clip.glb").read_bytes(), fps=60000, threads=1)}
+    for name, call in calls.items():
+        spent = {}
+
+        def work():
+            start = time.perf_counter()
+            call()
+            spent["seconds"] = time.perf_counter() - start
+
+        worker = threading.Thread(target=work)
+        last = time.perf_counter()
+        longest_stall = 0.0
+        worker.start()
+        while worker.is_alive():
+            now = time.perf_counter()
+            longest_stall, last = max(longest_stall, now - last), now
+        worker.join()
+        assert "seconds" in spent, name
+        assert longest_stall < spent["seconds"] / 4, (name, longest_stall, spent["seconds"])
