@@ -52,6 +52,11 @@ else()
   set(RETIME_PYTHON_DEFAULT OFF)
 endif()
 option(RETIME_BUILD_PYTHON "Build the gltf_retime Python module (pybind11)" ${RETIME_PYTHON_DEFAULT})
+if(RETIME_BUILD_PYTHON AND NOT RETIME_PYTHON_DEFAULT)
+  message(FATAL_ERROR "RETIME_BUILD_PYTHON needs pybind11 and the Python headers for ${Python3_EXECUTABLE} "
+                      "(Debian: pybind11-dev python3-pybind11 python3-dev, or scripts/install-deps.sh --tests); "
+                      "-DRETIME_BUILD_PYTHON=OFF builds without the module")
+endif()
 
 add_subdirectory(lib)
 add_subdirectory(cli)
