@@ -47,6 +47,12 @@ def _number(value, name, positive):
     return value
 
 
+def _seconds(value, name):
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not _math.isfinite(value):
+        raise _usage(f"{name} must be a finite number of seconds, not {value!r}")
+    return float(value)
+
+
 def _distance_or_percent(value, name, positive):
     """A distance in scene units, or a string "0.5%" of the skin's size: (value, relative), as the CLI reads
     --max-vertex-error and --vertex-tolerance."""
@@ -76,8 +82,9 @@ def _trim(job, trim):
         start, end = trim
     except (TypeError, ValueError):
         raise _usage(f"trim must be (start, end) in seconds, not {trim!r}") from None
-    start = None if start is None else _number(start, "trim start", False)
-    end = None if end is None else _number(end, "trim end", False)
+    # any finite seconds, as --trim takes them: the library says when the range misses a clip
+    start = None if start is None else _seconds(start, "trim start")
+    end = None if end is None else _seconds(end, "trim end")
     if start is None and end is None:
         raise _usage("trim needs a start, an end or both")
     if start is not None and end is not None and not start < end:
