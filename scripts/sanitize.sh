@@ -10,12 +10,14 @@ flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-fr
 cmake -S . -B "$build" -G Ninja -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_C_FLAGS="$flags" -DCMAKE_CXX_FLAGS="$flags" \
   -DCMAKE_EXE_LINKER_FLAGS="-fsanitize=address,undefined" -DCMAKE_MODULE_LINKER_FLAGS="" \
-  -DRETIME_BUILD_TESTS=ON -DRETIME_BUILD_BENCH=OFF -DRETIME_BUILD_FUZZ=ON -DRETIME_CHECK_JSON_LOOKUPS=OFF >/dev/null
+  -DRETIME_BUILD_TESTS=ON -DRETIME_BUILD_BENCH=OFF -DRETIME_BUILD_FUZZ=ON -DRETIME_CHECK_JSON_LOOKUPS=OFF \
+  -DRETIME_BUILD_PYTHON=OFF >/dev/null  # an ASan extension cannot load into a Python built without it
 cmake --build "$build"
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:verify_asan_link_order=0
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # the installed-package test builds a consumer without the sanitizer flags: covered by the main run
-ctest --test-dir "$build" --output-on-failure -j2 -E install_and_consume
+# (the format, layer and docs checks read sources, not the build: the main run has them)
+ctest --test-dir "$build" --output-on-failure -j2 -E 'install_and_consume|^format$|^layers$|^docs_links$' 
 corpus=$(mktemp -d)
 trap 'rm -rf "$corpus"' EXIT
 "$build/bin/make_hostile" "$corpus/hostile" >/dev/null
