@@ -196,9 +196,15 @@ Skins decodeSkins(const Document& doc) {
                 }
                 sm.joints.push_back(jv);
                 sm.weights.push_back(wv);
+                // Held only from the first vertex whose loaded weights differ (the stored ones up to it
+                // copied then), and from there one per vertex, as `weights` is.
                 const std::array<float, 8> loaded = loadedSkinWeights(wv, sm.influences, grid);
-                if (loaded != wv && sm.loadedWeights.empty()) sm.loadedWeights = sm.weights;  // the first that differs
-                if (!sm.loadedWeights.empty()) sm.loadedWeights.back() = loaded;
+                if (!sm.loadedWeights.empty()) {
+                    sm.loadedWeights.push_back(loaded);
+                } else if (loaded != wv) {
+                    sm.loadedWeights = sm.weights;
+                    sm.loadedWeights.back() = loaded;
+                }
             }
             // Morph targets: POSITION displacements (primitives of a mesh have the same number of them).
             if (p.prim->contains("targets")) {

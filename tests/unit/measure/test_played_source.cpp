@@ -221,7 +221,12 @@ TEST(PlayedSource, SkinWeightsAreNormalizedAsGltfLoaderLoadsThem) {
     // Weights summing to 0.8 and to 1.3, and none (three.js: all on JOINTS_0[0], here the bone).
     for (const std::vector<Vertex>& vertices :
          {std::vector<Vertex>{{{2, 0, 0}, 0.5f, 0.3f}}, std::vector<Vertex>{{{2, 0, 0}, 0.9f, 0.4f}},
-          std::vector<Vertex>{{{2, 0, 0}, 0.0f, 0.0f}}}) {
+          std::vector<Vertex>{{{2, 0, 0}, 0.0f, 0.0f}},
+          // several vertices, the first already summing to 1: the loaded weights start at the second
+          std::vector<Vertex>{{{2, 0, 0}, 0.75f, 0.25f},
+                              {{3, 0, 0}, 0.5f, 0.3f},
+                              {{1, 0, 0}, 0.9f, 0.4f},
+                              {{2.5, 0, 0}, 0.6f, 0.6f}}}) {
         const fs::path in = skinnedFile(dir / "in.glb", vertices, kTimes, kKeys);
         const Reported r = run({"convert", in.string(), "-o", (dir / "out.glb").string(), "--report", "-", "-q"});
         const double three = threeJsDisplacement(in, dir / "out.glb", vertices, false);
