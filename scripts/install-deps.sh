@@ -10,6 +10,7 @@ if [[ ${1:-} == --tests ]]; then
   packages+=(libgtest-dev libgmock-dev libbenchmark-dev time clang libclang-rt-14-dev chromium blender python3-numpy
     pybind11-dev python3-pybind11 python3-dev python3-pytest  # the gltf_retime Python module and its tests (python/)
     clang-format  # the format check (scripts/check_format.sh)
+    assimp-utils assimp-testmodels  # the converter corpus: assimp's exporter on Debian's test models (tests/converters/)
     slurmctld slurmd slurm-client munge)  # a one-node Slurm cluster runs `--shard auto` (tests/slurm/run.sh)
 fi
 missing=()
