@@ -59,6 +59,16 @@ set(CORPUS_DIR ${CMAKE_CURRENT_BINARY_DIR}/corpus)
 add_test(NAME corpus_build COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/corpus/build.sh ${CORPUS_DIR})
 set_tests_properties(corpus_build PROPERTIES FIXTURES_SETUP corpus FIXTURES_REQUIRED validator TIMEOUT 600)
 
+# The converter corpus (converters/build.sh): Debian's assimp-testmodels exported by assimp-utils (.glb and .gltf)
+# and opened by Blender's FBX, BVH and Collada importers, then saved as glTF; made at test time, never committed.
+# converter_corpus runs each file through inspect, convert and resample, with and without --repair.
+set(CONVERTERS_DIR ${CMAKE_CURRENT_BINARY_DIR}/converters)
+add_test(NAME converter_corpus_build COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/converters/build.sh ${CONVERTERS_DIR})
+set_tests_properties(converter_corpus_build PROPERTIES FIXTURES_SETUP converters TIMEOUT 300)
+add_test(NAME converter_corpus COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/converters/run.py $<TARGET_FILE:gltf-retime>
+         ${VALIDATOR_DIR}/validate.js ${CONVERTERS_DIR} ${CMAKE_CURRENT_BINARY_DIR}/tmp/converters)
+set_tests_properties(converter_corpus PROPERTIES FIXTURES_REQUIRED "converters;validator" TIMEOUT 600)
+
 add_executable(retime_file_tests support/support.cpp support/hostile.cpp files/test_io.cpp files/test_cli.cpp files/test_resample_files.cpp files/test_batch.cpp
   files/test_safety.cpp files/test_boundary.cpp files/test_hostile.cpp unit/measure/test_deviation.cpp files/test_cli_scripting.cpp files/test_reduce_files.cpp files/test_inspect_tracks.cpp
   files/test_table_import.cpp files/test_formats.cpp unit/transform/test_compress.cpp files/test_output_paths.cpp files/test_memory_entry.cpp

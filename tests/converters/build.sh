@@ -15,7 +15,9 @@ if ! command -v assimp >/dev/null || ! dpkg-query -W -f='${Status}' assimp-testm
   exit 1
 fi
 # Where Debian put the models: the folder holding FBX/ in the package's file list.
-models=$(dpkg -L assimp-testmodels | grep -m1 '/FBX$' | sed 's|/FBX$||')
+# (the listing is read whole first: grep -m1 on the pipe would stop dpkg with SIGPIPE, a failure under pipefail)
+listing=$(dpkg -L assimp-testmodels)
+models=$(grep -m1 '/FBX$' <<<"$listing" | sed 's|/FBX$||')
 [[ -d $models ]] || { echo "build.sh: no FBX/ folder in assimp-testmodels' files" >&2; exit 1; }
 
 # The assimp sources, each with why it is here. Animated and skinned files first; then files whose node layout or
