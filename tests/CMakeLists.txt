@@ -120,15 +120,16 @@ add_dependencies(retime_real_tests gltf-retime fault_shim)
 gtest_discover_tests(retime_real_tests DISCOVERY_TIMEOUT 60 PROPERTIES FIXTURES_REQUIRED corpus)
 
 # What three.js plays against what the report says (threejs/run.mjs): the tool on the skinned samples,
-# generated rigs and the corpus at several option sets, each output played by three's GLTFLoader and
-# AnimationMixer in Node.js (three from the preview player's pinned node_modules) and skinned as its shader
-# does; the report's per-skin vertex maximum must not be below it. Cases known to fail today are listed in
+# generated rigs, the corpus and the converter corpus at several option sets, each output played by three's
+# GLTFLoader and AnimationMixer in Node.js (three from the preview player's pinned node_modules) and skinned as
+# its shader does; the report's per-skin and per-mesh vertex maxima must not be below it, nor above 1.1 times
+# it (+ 1e-6 of the diagonal). Cases known to fail today are listed in
 # threejs/expected_failures.txt. The generated rigs come from the benchmark's generators.
 if(RETIME_BUILD_BENCH)
   add_test(NAME threejs_playback COMMAND node ${CMAKE_CURRENT_SOURCE_DIR}/threejs/run.mjs $<TARGET_FILE:gltf-retime> ${PROJECT_SOURCE_DIR}/samples
            $<TARGET_FILE:make_rigs> $<TARGET_FILE:make_big_animation> ${CMAKE_BINARY_DIR}/viewer/node_modules ${VALIDATOR_DIR}/validate.js
-           ${CMAKE_CURRENT_BINARY_DIR}/tmp/threejs ${CORPUS_DIR})
-  set_tests_properties(threejs_playback PROPERTIES FIXTURES_REQUIRED corpus TIMEOUT 900)
+           ${CMAKE_CURRENT_BINARY_DIR}/tmp/threejs ${CORPUS_DIR} ${CONVERTERS_DIR})
+  set_tests_properties(threejs_playback PROPERTIES FIXTURES_REQUIRED "corpus;converters" TIMEOUT 900)
 endif()
 
 # The installed package: a consumer project built against `cmake --install` into a temporary prefix.

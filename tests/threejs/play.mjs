@@ -4,8 +4,11 @@
 // are not loaded, materials are left plain), plays each animation with three's AnimationMixer at a dense
 // set of times, skins every skinned mesh on the CPU as three's vertex shader does, and prints JSON: per
 // animation and skin, the largest distance between a vertex of the first file and the same vertex of the
-// second, with its time and vertex; and per animation the hemisphere flips each file's decoded rotation
-// keys hold.
+// second, with its time and vertex; the same per glTF node that draws a mesh without a skin (`meshes`: its
+// primitives' vertices, morph targets applied, in world space), so rigid and morphed meshes are measured at
+// their own vertices; each skin's and mesh's rest diagonal (the bounding box of its vertices as loaded, before
+// any clip plays, skinned or in world space: `diagonal`) and whether it has morph targets (`morphed`); and per
+// animation the hemisphere flips each file's decoded rotation keys hold.
 //
 // What three.js 0.187 does, and so what this plays (read from the installed sources):
 // - Rotations: QuaternionLinearInterpolant calls Quaternion.slerpFlat on the two keys as stored (normalized
@@ -169,13 +172,29 @@ async function load(file) {
   // The skinned meshes of each glTF skin, in traversal order (the order of the mesh's primitives):
   // vertices are numbered over them as the tool's report numbers a skin's vertices.
   const skins = skinnedMeshesBySkin(gltf, scene);
+  const meshes = unskinnedMeshesByNode(gltf, scene);
   const byName = new Map();
   scene.traverse((o) => {
     if (!o.name) return;
     byName.set(o.name, byName.has(o.name) ? null : o);  // null: not unique
   });
   const mixer = new THREE.AnimationMixer(scene);
-  return { file, gltf, scene, skins, byName, mixer, clips: gltf.animations };
+  return { file, gltf, scene, skins, meshes, byName, mixer, clips: gltf.animations };
+}
+
+// The meshes without a skin, grouped by the glTF node that draws them (a node's primitives are one Mesh, or a
+// Group's Mesh children), in traversal order: the vertices of a node are numbered over its primitives.
+function unskinnedMeshesByNode(gltf, scene) {
+  const nodes = new Map();
+  scene.traverse((object) => {
+    if (!object.isMesh || object.isSkinnedMesh) return;
+    let node = object, assoc;
+    while (node && !((assoc = gltf.parser.associations.get(node)) && assoc.nodes !== undefined)) node = node.parent;
+    if (!assoc) return;
+    if (!nodes.has(assoc.nodes)) nodes.set(assoc.nodes, { node: assoc.nodes, name: gltf.parser.json.nodes[assoc.nodes].name || '', meshes: [] });
+    nodes.get(assoc.nodes).meshes.push(object);
+  });
+  return nodes;
 }
 
 // What the GPU receives: float32 with --float32, else the values three's JavaScript holds.
@@ -188,10 +207,11 @@ function prepare(mesh) {
   const p = new Float64Array(3 * n), w = new Float64Array(4 * n), j = new Uint32Array(4 * n);
   for (let i = 0; i < n; ++i) {
     p[3 * i] = f(pos.getX(i)), p[3 * i + 1] = f(pos.getY(i)), p[3 * i + 2] = f(pos.getZ(i));
-    for (let c = 0; c < 4; ++c) {
-      w[4 * i + c] = f(g.attributes.skinWeight.getComponent(i, c));
-      j[4 * i + c] = g.attributes.skinIndex.getComponent(i, c);
-    }
+    if (g.attributes.skinWeight)
+      for (let c = 0; c < 4; ++c) {
+        w[4 * i + c] = f(g.attributes.skinWeight.getComponent(i, c));
+        j[4 * i + c] = g.attributes.skinIndex.getComponent(i, c);
+      }
   }
   const targets = (g.morphAttributes.position || []).map((a) => {
     const t = new Float64Array(3 * n);
@@ -245,6 +265,35 @@ function skin(m, boneWorld, influences) {
     out[3 * i + 1] = after[1] * sx + after[5] * sy + after[9] * sz + after[13];
     out[3 * i + 2] = after[2] * sx + after[6] * sy + after[10] * sz + after[14];
   }
+}
+
+// Places every vertex of an unskinned mesh `m` into m.out (world space): morph targets with the played
+// influences, then the mesh's world matrix, as three's vertex shader does for a Mesh.
+function place(m) {
+  const world = Matrix.from(m.mesh.matrixWorld.elements), infl = Matrix.from(m.mesh.morphTargetInfluences || []);
+  const { n, p, targets, out } = m;
+  for (let i = 0; i < n; ++i) {
+    let x = p[3 * i], y = p[3 * i + 1], z = p[3 * i + 2];
+    for (let t = 0; t < targets.length; ++t) {
+      const k = infl[t] || 0;
+      if (k === 0) continue;
+      const T = targets[t];
+      if (m.relative) x += T[3 * i] * k, y += T[3 * i + 1] * k, z += T[3 * i + 2] * k;
+      else x += (T[3 * i] - p[3 * i]) * k, y += (T[3 * i + 1] - p[3 * i + 1]) * k, z += (T[3 * i + 2] - p[3 * i + 2]) * k;
+    }
+    out[3 * i] = world[0] * x + world[4] * y + world[8] * z + world[12];
+    out[3 * i + 1] = world[1] * x + world[5] * y + world[9] * z + world[13];
+    out[3 * i + 2] = world[2] * x + world[6] * y + world[10] * z + world[14];
+  }
+}
+
+// The diagonal of the bounding box of some prepared meshes' `out` vertices.
+function diagonalOf(prepared) {
+  const lo = [Infinity, Infinity, Infinity], hi = [-Infinity, -Infinity, -Infinity];
+  for (const m of prepared)
+    for (let i = 0; i < m.n; ++i)
+      for (let c = 0; c < 3; ++c) lo[c] = Math.min(lo[c], m.out[3 * i + c]), hi[c] = Math.max(hi[c], m.out[3 * i + c]);
+  return lo[0] <= hi[0] ? Math.hypot(hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]) : 0;
 }
 
 function play(asset, clip, time) {
@@ -324,6 +373,20 @@ const [first, second] = [await load(opt.files[0]), await load(opt.files[1])];
 if (!opt.sourceAsThree) for (const clip of first.clips) playAsAuthored(clip);
 const result = { three: threeVersion, first: opt.files[0], second: opt.files[1], speed: opt.speed, shift: opt.shift, hz: opt.hz,
   bonesByName: opt.byName, float32: opt.float32, sourceAsThree: opt.sourceAsThree, animations: [] };
+// Rest diagonals, from the first file as loaded (no clip has played yet): skins skinned with their joints at
+// rest, unskinned meshes in world space.
+const restDiagonal = { skins: new Map(), meshes: new Map() };
+for (const [index, s] of first.skins) {
+  const prepared = s.meshes.map(prepare);
+  for (const m of prepared) skin(m, (b) => m.mesh.skeleton.bones[b].matrixWorld, m.mesh.morphTargetInfluences);
+  restDiagonal.skins.set(index, diagonalOf(prepared));
+}
+for (const [node, g] of first.meshes) {
+  const prepared = g.meshes.map(prepare);
+  prepared.forEach(place);
+  restDiagonal.meshes.set(node, diagonalOf(prepared));
+}
+const hasMorphs = (meshes) => meshes.some((m) => (m.geometry.morphAttributes.position || []).length > 0);
 const count = opt.byName ? first.clips.length : Math.min(first.clips.length, second.clips.length);
 for (let a = 0; a < count; ++a) {
   const clipA = first.clips[a];
@@ -347,6 +410,16 @@ for (let a = 0; a < count; ++a) {
     const meshesA = s.meshes.map(prepare), meshesB = (opt.byName ? s.meshes : other.meshes).map(prepare);
     skins.push({ skin: index, name: s.name, meshesA, meshesB, max: -1, atTime: start, vertex: -1, extent: 0 });
   }
+  // Unskinned meshes by node index (files of one tool's run keep their nodes; optimizers that rebuild the
+  // scene, --bones-by-name, are compared by skin only).
+  const meshes = [];
+  if (!opt.byName)
+    for (const [node, g] of first.meshes) {
+      const other = second.meshes.get(node);
+      if (!other || other.meshes.length !== g.meshes.length) continue;
+      meshes.push({ node, name: g.name, meshesA: g.meshes.map(prepare), meshesB: other.meshes.map(prepare), morphed: hasMorphs(g.meshes),
+        max: -1, atTime: start, vertex: -1 });
+    }
   for (const time of sorted) {
     play(first, clipA, opt.shift + time * opt.speed);
     // The first file's pose is skinned now; the second's joint matrices come after its own play.
@@ -380,8 +453,24 @@ for (let a = 0; a < count; ++a) {
         base += a.n;
       });
     }
+    for (const g of meshes) {
+      let base = 0;
+      g.meshesA.forEach((a, k) => {
+        const m = g.meshesB[k];
+        place(a), place(m);
+        const n = Math.min(a.n, m.n);
+        for (let i = 0; i < n; ++i) {
+          const d = Math.hypot(a.out[3 * i] - m.out[3 * i], a.out[3 * i + 1] - m.out[3 * i + 1], a.out[3 * i + 2] - m.out[3 * i + 2]);
+          if (d > g.max) g.max = d, g.atTime = time, g.vertex = base + i;
+        }
+        base += a.n;
+      });
+    }
   }
   result.animations.push({ index: a, name: clipA.name, start, end, times: sorted.length, flips: { first: flips(clipA), second: flips(clipB) },
-    skins: skins.map((s) => ({ skin: s.skin, name: s.name, maxDisplacement: Math.max(s.max, 0), atTime: s.atTime, vertex: s.vertex, extent: s.extent })) });
+    skins: skins.map((s) => ({ skin: s.skin, name: s.name, maxDisplacement: Math.max(s.max, 0), atTime: s.atTime, vertex: s.vertex, extent: s.extent,
+      diagonal: restDiagonal.skins.get(s.skin), morphed: hasMorphs(s.meshesA.map((m) => m.mesh)) })),
+    meshes: meshes.map((g) => ({ node: g.node, name: g.name, maxDisplacement: Math.max(g.max, 0), atTime: g.atTime, vertex: g.vertex,
+      diagonal: restDiagonal.meshes.get(g.node), morphed: g.morphed })) });
 }
 console.log(JSON.stringify(result, null, 1));

@@ -1,28 +1,36 @@
 #!/usr/bin/env node
-// The report against what three.js plays: runs gltf-retime on the skinned samples, generated rigs and (when
-// built) the real-exporter corpus at several option sets, and for every output compares each animation's
-// per-skin vertex maximum in the --report JSON (files[].animations[].skins[].maxDisplacement.value) with
-// the largest displacement play.mjs measures when three.js plays the source and the output (both through
-// three's own loader and mixer: --source-as-three, the report's model, PoseModel::Played). The report
-// must not be below it:
-//   three <= report * (1 + 1e-6) + 1e-9
+// The report against what three.js plays: runs gltf-retime on the skinned samples, generated rigs, (when
+// built) the real-exporter corpus and the converter corpus (tests/converters/build.sh: assimp and Blender
+// importers' glTF) at several option sets, and for every output compares the report's figures with the
+// largest displacement play.mjs measures when three.js plays the source and the output (both through three's
+// own loader and mixer: --source-as-three, the report's model, PoseModel::Played):
+//   - per animation and skin: files[].animations[].skins[].maxDisplacement.value;
+//   - per animation and node drawing a mesh without a skin (rigid meshes, morphed meshes): the node's entry of
+//     files[].animations[].meshes[] (matched by `node`), its maxDisplacement.value; a skin or node the report
+//     does not list counts as 0 (it says the animation does not move it).
+// For each, with `three` what three.js shows and `diagonal` the rest bounding-box diagonal play.mjs measures:
+//   report >= three * (1 - 1e-6) - 1e-9                (the report never states less than is played)
+//   report <= 1.1 * three + 1e-6 * diagonal            (and not much more: the bound stays tight)
 // play.mjs plays three's JavaScript in double precision, as the tool measures, from the same float32
 // values of the files, so exact figures of the same motion differ by rounding in the order of operations
 // (around 1e-15 relative); 1e-6 relative and 1e-9 units leave room for that and for the tool's search of
 // the worst time ending within a hair of the maximum, while the effects this test is for (unnormalized
-// rotations, filters' rounding, sampling between keys) are 1e-5 to 1e-1 of the figure.
-// Also per output: the validator finds no error and no decoded rotation track has a hemisphere flip.
+// rotations, filters' rounding, sampling between keys) are 1e-5 to 1e-1 of the figure. play.mjs samples at
+// 240 Hz and every key time, so it can miss a little of a peak between its times that the report finds:
+// the 10 % and the 1e-6 of the diagonal are that room.
+// Also per output: the validator finds no error the input did not have and no decoded rotation track has a
+// hemisphere flip.
 // Cases listed in expected_failures.txt fail today for a known reason: they are run and printed as XFAIL;
 // one that passes is an XPASS and fails the test, so that it is taken off the list.
-// Usage: run.mjs TOOL SAMPLES_DIR MAKE_RIGS MAKE_BIG_ANIMATION NODE_MODULES VALIDATOR_JS WORKDIR [CORPUS_DIR]
+// Usage: run.mjs TOOL SAMPLES_DIR MAKE_RIGS MAKE_BIG_ANIMATION NODE_MODULES VALIDATOR_JS WORKDIR [CORPUS_DIR [CONVERTERS_DIR]]
 import fs from 'node:fs';
 import path from 'node:path';
 import { spawnSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
 
-const [tool, samples, makeRigs, makeBig, modules, validator, work, corpus] = process.argv.slice(2);
+const [tool, samples, makeRigs, makeBig, modules, validator, work, corpus, converters] = process.argv.slice(2);
 if (!work) {
-  console.error('usage: run.mjs TOOL SAMPLES_DIR MAKE_RIGS MAKE_BIG_ANIMATION NODE_MODULES VALIDATOR_JS WORKDIR [CORPUS_DIR]');
+  console.error('usage: run.mjs TOOL SAMPLES_DIR MAKE_RIGS MAKE_BIG_ANIMATION NODE_MODULES VALIDATOR_JS WORKDIR [CORPUS_DIR [CONVERTERS_DIR]]');
   process.exit(2);
 }
 const here = path.dirname(fileURLToPath(import.meta.url));
@@ -40,11 +48,25 @@ run(makeRigs, [work, '--skinned'], 'make_rigs');
 run(makeBig, [path.join(work, 'leg8.glb'), '8', '10', '60', '16'], 'make_big_animation');
 const inputs = [path.join(samples, 'arm.gltf'), path.join(samples, 'draco_arm.glb'), path.join(work, 'skinned_walk.glb'),
   path.join(work, 'skinned_quadruped.glb'), path.join(work, 'leg8.glb')];
-for (const f of ['blender_character.glb', 'three_arm.glb']) {
-  const p = corpus ? path.join(corpus, f) : '';
-  if (p && fs.existsSync(p)) inputs.push(p);
-  else console.log(`note: ${f} is not in the corpus (${corpus || 'no corpus given'}): left out`);
+function fromFolder(folder, what, names) {
+  const found = [];
+  for (const f of names) {
+    const p = folder ? path.join(folder, f) : '';
+    if (p && fs.existsSync(p)) found.push(p);
+    else console.log(`note: ${f} is not in the ${what} (${folder || 'none given'}): left out`);
+  }
+  return found;
 }
+inputs.push(...fromFolder(corpus, 'corpus', ['blender_character.glb', 'three_arm.glb']));
+// Morph-only props (an unskinned mesh whose weights are animated; Blender's also moves a camera and a light).
+const morphInputs = fromFolder(corpus, 'corpus', ['blender_prop.glb', 'three_prop.glb']);
+// The converter corpus' animated files with meshes: skins from FBX and DirectX, the 64 rigid boxes on "-Pivot"
+// children from Collada (assimp's .glb; the .gltf twins hold the same data). The BVH takes (bones, no mesh), the
+// still files and Blender's Collada import (its importer keeps the boxes but makes empty actions: no animation)
+// draw nothing an animation moves; converter_corpus covers them.
+const converterInputs = fromFolder(converters, 'converter corpus', ['assimp_animation_with_skeleton_fbx.glb', 'assimp_huesitos_fbx.glb',
+  'assimp_anims_with_full_rotations_between_keys_dae.glb', 'assimp_BCN_Epileptic_x.glb', 'assimp_Testwuson_x.glb',
+  'blender_fbx_animation_with_skeleton.glb', 'blender_fbx_huesitos.glb']);
 // Option sets, and the time mapping play.mjs needs for each (source time = shift + output time * speed).
 const optionSets = [
   { args: ['resample', '--fps', '30'] },
@@ -56,7 +78,23 @@ const optionSets = [
   { args: ['resample', '--fps', '30', '--compress', 'meshopt'] },
   { args: ['resample', '--fps', '30', '--reduce', '--drop-rest-channels', '--compress', 'meshopt'] },
   { args: ['resample', '--speed', '1.5', '--fps', '30'], speed: 1.5 },
+  { args: ['resample', '--fps', '30', '--repair'] },
 ];
+// The converter files and the morph props get one set per option family (resample, --reduce,
+// --quantize-rotations 16 and 8, --compress meshopt, --repair), not every combination above, to keep the run short.
+const familySets = [
+  { args: ['resample', '--fps', '30'] },
+  { args: ['resample', '--fps', '30', '--reduce'] },
+  { args: ['resample', '--fps', '30', '--quantize-rotations', '16'] },
+  { args: ['convert', '--quantize-rotations', '8', '--rotation-tolerance', '1'] },
+  { args: ['convert', '--compress', 'meshopt'] },
+  { args: ['resample', '--fps', '30', '--reduce', '--compress', 'meshopt'] },
+  { args: ['resample', '--fps', '30', '--repair'] },
+  { args: ['convert', '--reduce', '--repair'] },
+];
+const cases = [];
+for (const input of inputs) for (const set of optionSets) cases.push({ input, set });
+for (const input of [...morphInputs, ...converterInputs]) for (const set of familySets) cases.push({ input, set });
 
 const expected = new Map();  // "input options" -> reason
 for (const line of fs.readFileSync(path.join(here, 'expected_failures.txt'), 'utf8').split('\n')) {
@@ -66,76 +104,110 @@ for (const line of fs.readFileSync(path.join(here, 'expected_failures.txt'), 'ut
   expected.set(key, reason || '');
 }
 
+// The validator's error codes per file, all files in one run: {file: {errors: {code: n}, warnings}}.
+function validatorCodes(files) {
+  const v = spawnSync('node', [validator, '--json', ...files], { encoding: 'utf8', maxBuffer: 1 << 26 });
+  if (v.status !== 0 && v.status !== 1) throw new Error(`validator: exit ${v.status}\n${v.stderr}`);
+  return JSON.parse(v.stdout);
+}
+const inputCodes = validatorCodes([...new Set(cases.map((c) => c.input))]);
+
+// One figure: the report's against three's, both bounds checked.
+function compare(what, rep, three, diagonal, figures, problems, extra) {
+  const low = rep >= three * (1 - 1e-6) - 1e-9, high = rep <= 1.1 * three + 1e-6 * diagonal;
+  figures.push({ what, rep, three, diagonal, ok: low && high, ...extra });
+  if (!low) problems.push(`${what}: report ${rep} < three.js ${three} (at ${extra.atTime.toFixed(6)} s, vertex ${extra.vertex})`);
+  if (!high) problems.push(`${what}: report ${rep} > 1.1 x three.js ${three} + 1e-6 x diagonal ${diagonal} (three's worst at ${extra.atTime.toFixed(6)} s)`);
+}
+
 const rows = [], outputs = [];
 let passed = 0, failed = 0, xfail = 0, xpass = 0;
 const seen = new Set();
 let n = 0;
-for (const input of inputs) {
-  for (const set of optionSets) {
-    const [command, ...options] = set.args;
-    const key = `${path.basename(input)} ${command} ${options.join(' ')}`;
-    seen.add(key);
-    const out = path.join(work, `out${n}.glb`), report = path.join(work, `r${n}.json`);
-    ++n;
-    const problems = [];
-    const figures = [];
-    try {
-      run(tool, [command, input, '-o', out, ...options, '--report', report, '-q'], `gltf-retime ${key}`);
-      outputs.push(out);
-      const r = JSON.parse(fs.readFileSync(report, 'utf8')).files[0];
-      const played = JSON.parse(run('node', [path.join(here, 'play.mjs'), '--modules', modules, input, out, '--speed', String(set.speed || 1),
-        '--shift', String(set.shift || 0), '--source-as-three'], `play.mjs ${key}`));
-      for (const a of played.animations) {
-        if (a.flips.second) problems.push(`animation ${a.index}: ${a.flips.second} hemisphere flips in the decoded output`);
-        const ra = r.animations.find((x) => x.index === a.index);
-        for (const s of a.skins) {
-          const rs = ra && ra.skins ? ra.skins.find((x) => x.skin === s.skin) : undefined;
-          // an animation that moves no joint of the skin has no entry: 0
-          const rep = rs ? rs.maxDisplacement.value : 0, three = s.maxDisplacement;
-          const ok = three <= rep * (1 + 1e-6) + 1e-9;
-          figures.push({ anim: a.index, skin: s.skin, rep, three, ok, atTime: s.atTime, vertex: s.vertex });
-          if (!ok) problems.push(`animation ${a.index} skin ${s.skin}: report ${rep} < three.js ${three} (at ${s.atTime.toFixed(6)} s, vertex ${s.vertex})`);
-        }
+for (const { input, set } of cases) {
+  const [command, ...options] = set.args;
+  const key = `${path.basename(input)} ${command} ${options.join(' ')}`;
+  seen.add(key);
+  const out = path.join(work, `out${n}.glb`), report = path.join(work, `r${n}.json`);
+  ++n;
+  const problems = [];
+  const figures = [];
+  let made = false;
+  try {
+    run(tool, [command, input, '-o', out, ...options, '--report', report, '-q'], `gltf-retime ${key}`);
+    made = true;
+    const r = JSON.parse(fs.readFileSync(report, 'utf8')).files[0];
+    const played = JSON.parse(run('node', [path.join(here, 'play.mjs'), '--modules', modules, input, out, '--speed', String(set.speed || 1),
+      '--shift', String(set.shift || 0), '--source-as-three'], `play.mjs ${key}`));
+    for (const a of played.animations) {
+      if (a.flips.second) problems.push(`animation ${a.index}: ${a.flips.second} hemisphere flips in the decoded output`);
+      const ra = r.animations.find((x) => x.index === a.index);
+      for (const s of a.skins) {
+        // the report lists a skin once per mesh node that draws with it; play.mjs measures the skin's meshes together
+        const rs = ra && ra.skins ? ra.skins.filter((x) => x.skin === s.skin) : [];
+        compare(`animation ${a.index} skin ${s.skin}${s.morphed ? ' (morphed)' : ''}`, Math.max(0, ...rs.map((x) => x.maxDisplacement.value)), s.maxDisplacement, s.diagonal,
+          figures, problems, { anim: a.index, kind: 'skin', id: s.skin, atTime: s.atTime, vertex: s.vertex });
       }
-    } catch (e) {
-      problems.push(String(e.message || e).split('\n').slice(0, 3).join(' '));
+      for (const m of a.meshes) {
+        const rm = ra && ra.meshes ? ra.meshes.find((x) => x.node === m.node) : undefined;
+        compare(`animation ${a.index} mesh node ${m.node}${m.morphed ? ' (morphed)' : ''}`, rm ? rm.maxDisplacement.value : 0, m.maxDisplacement, m.diagonal,
+          figures, problems, { anim: a.index, kind: m.morphed ? 'morph' : 'mesh', id: m.node, atTime: m.atTime, vertex: m.vertex });
+      }
     }
-    const isExpected = expected.has(key);
-    const status = problems.length ? (isExpected ? 'XFAIL' : 'FAIL') : isExpected ? 'XPASS' : 'ok';
-    if (status === 'ok') ++passed;
-    else if (status === 'XFAIL') ++xfail;
-    else if (status === 'XPASS') ++xpass;
-    else ++failed;
-    rows.push({ key, status, figures, problems, reason: expected.get(key) });
+  } catch (e) {
+    problems.push(String(e.message || e).split('\n').slice(0, 3).join(' '));
   }
+  if (made) outputs.push({ out, input, problems });
+  rows.push({ key, figures, problems });
+}
+
+// Every output through the validator at once: no error code its input did not have.
+if (outputs.length) {
+  const codes = validatorCodes(outputs.map((o) => o.out));
+  for (const o of outputs) {
+    const had = inputCodes[o.input].errors, got = codes[o.out].errors;
+    const added = Object.keys(got).filter((c) => !(c in had)).sort();
+    if (added.length) o.problems.push(`validator errors the input did not have: ${added.map((c) => `${c} x${got[c]}`).join(', ')}`);
+  }
+}
+for (const row of rows) {
+  const isExpected = expected.has(row.key);
+  row.status = row.problems.length ? (isExpected ? 'XFAIL' : 'FAIL') : isExpected ? 'XPASS' : 'ok';
+  row.reason = expected.get(row.key);
+  if (row.status === 'ok') ++passed;
+  else if (row.status === 'XFAIL') ++xfail;
+  else if (row.status === 'XPASS') ++xpass;
+  else ++failed;
 }
 for (const key of expected.keys()) if (!seen.has(key)) console.log(`note: expected_failures.txt lists '${key}', which is no case`);
 
-// Every output through the validator at once.
-if (outputs.length) {
-  const v = spawnSync('node', [validator, ...outputs], { encoding: 'utf8', maxBuffer: 1 << 26 });
-  if (v.status !== 0) {
-    console.log(v.stdout + v.stderr);
-    console.log('FAIL: the validator found errors in outputs above');
-    ++failed;
-  }
-}
-
 const fmt = (x) => x.toPrecision(6);
-console.log('report vs three.js, largest vertex displacement per animation and skin (scene units)');
-console.log(['status', 'input and options', 'anim', 'skin', 'report', 'three.js', 'three/report'].join(' | '));
+console.log('report vs three.js, largest vertex displacement per animation and skin or mesh node (scene units)');
+console.log(['status', 'input and options', 'anim', 'kind', 'skin/node', 'report', 'three.js', 'report/three'].join(' | '));
 for (const row of rows) {
-  if (!row.figures.length) console.log(`${row.status} | ${row.key} | - | - | - | - | -`);
+  if (!row.figures.length) console.log(`${row.status} | ${row.key} | - | - | - | - | - | -`);
+  // every skin; of the mesh nodes (64 in the Collada boxes) those out of bounds and each animation's largest
+  const largest = new Map();
   for (const f of row.figures)
-    console.log(`${row.status}${f.ok ? '' : '*'} | ${row.key} | ${f.anim} | ${f.skin} | ${fmt(f.rep)} | ${fmt(f.three)} | ${(f.three / f.rep).toFixed(6)}`);
+    if (f.kind !== 'skin' && (!largest.has(f.anim) || f.three > largest.get(f.anim).three)) largest.set(f.anim, f);
+  let hidden = 0;
+  for (const f of row.figures) {
+    if (f.kind !== 'skin' && f.ok && largest.get(f.anim) !== f) {
+      ++hidden;
+      continue;
+    }
+    console.log(`${row.status}${f.ok ? '' : '*'} | ${row.key} | ${f.anim} | ${f.kind} | ${f.id} | ${fmt(f.rep)} | ${fmt(f.three)} | ${f.three > 0 ? (f.rep / f.three).toFixed(6) : '-'}`);
+  }
+  if (hidden) console.log(`${row.status} | ${row.key} | (${hidden} more mesh nodes within bounds)`);
 }
 for (const row of rows) {
   if (row.status === 'ok') continue;
   console.log(`\n${row.status}: ${row.key}${row.reason ? ` (expected: ${row.reason})` : ''}`);
-  for (const p of row.problems) console.log(`  ${p}`);
+  for (const p of row.problems.slice(0, 6)) console.log(`  ${p}`);
+  if (row.problems.length > 6) console.log(`  ... and ${row.problems.length - 6} more`);
   if (row.status === 'XPASS') console.log('  passes now: take it off tests/threejs/expected_failures.txt');
 }
-console.log(`\n(* marks a figure where three.js plays more than the report says)`);
+console.log(`\n(* marks a figure out of bounds: the report below three.js, or above 1.1 x three.js + 1e-6 x diagonal)`);
 console.log(`${xfail} expected failures, ${xpass} unexpected passes`);
 console.log(`${passed} passed, ${failed + xpass} failed`);
 process.exit(failed + xpass ? 1 : 0);
