@@ -186,19 +186,25 @@ console.log('report vs three.js, largest vertex displacement per animation and s
 console.log(['status', 'input and options', 'anim', 'kind', 'skin/node', 'report', 'three.js', 'report/three'].join(' | '));
 for (const row of rows) {
   if (!row.figures.length) console.log(`${row.status} | ${row.key} | - | - | - | - | - | -`);
-  // every skin; of the mesh nodes (64 in the Collada boxes) those out of bounds and each animation's largest
+  // every skin; of the mesh nodes (64 in the Collada boxes) each animation's largest and the first 3 out of bounds
   const largest = new Map();
   for (const f of row.figures)
     if (f.kind !== 'skin' && (!largest.has(f.anim) || f.three > largest.get(f.anim).three)) largest.set(f.anim, f);
-  let hidden = 0;
+  let hiddenOk = 0, hiddenOut = 0, shownOut = 0;
   for (const f of row.figures) {
-    if (f.kind !== 'skin' && f.ok && largest.get(f.anim) !== f) {
-      ++hidden;
-      continue;
+    if (f.kind !== 'skin' && largest.get(f.anim) !== f) {
+      if (f.ok) {
+        ++hiddenOk;
+        continue;
+      }
+      if (++shownOut > 3) {
+        ++hiddenOut;
+        continue;
+      }
     }
     console.log(`${row.status}${f.ok ? '' : '*'} | ${row.key} | ${f.anim} | ${f.kind} | ${f.id} | ${fmt(f.rep)} | ${fmt(f.three)} | ${f.three > 0 ? (f.rep / f.three).toFixed(6) : '-'}`);
   }
-  if (hidden) console.log(`${row.status} | ${row.key} | (${hidden} more mesh nodes within bounds)`);
+  if (hiddenOk || hiddenOut) console.log(`${row.status} | ${row.key} | (${hiddenOk} more mesh nodes within bounds, ${hiddenOut} more out of bounds)`);
 }
 for (const row of rows) {
   if (row.status === 'ok') continue;
