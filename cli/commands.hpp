@@ -40,6 +40,7 @@ struct CommonOptions {
     std::string reportHtml;         // the page of the run (report_page.hpp)
     std::string reportAs;           // its rotation panels: euler:ORDER or angle
     bool reportPreview = false;
+    std::optional<std::size_t> maxPanels;  // the page's cap on panels (default ReportPageOptions's)
     std::uint64_t maxKeys = retime::JobOptions::kDefaultMaxKeys;
     BoundaryOptions boundary;
     bool embedResources = false;

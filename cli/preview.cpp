@@ -37,6 +37,8 @@ Runner addPreview(CLI::App& app) {
                 const retime::Document doc = retime::readDocument(path, read);
                 data.files.push_back(
                     retime::previewFile(doc, role + ": " + std::filesystem::path(path).filename().string()));
+                // the player's "% of the skin" divides by the report's skin size, the source's
+                if (role == "source") data.skinSizes = retime::previewSkinSizes(doc);
             } catch (const retime::Error&) {
                 throw;
             } catch (const std::exception& e) {

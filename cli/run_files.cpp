@@ -91,6 +91,8 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
                    "rotation panels of --report-html: euler:ORDER (default euler:XYZ) or angle (to the source)");
     cmd.add_flag("--preview", o.reportPreview,
                  "with --report-html: a 3D player per file (source and output side by side)");
+    cmd.add_option("--max-panels", o.maxPanels,
+                   "with --report-html: draw at most N channel panels (default 200); the page lists the others");
     cmd.add_flag("--embed-resources", o.embedResources,
                  "a .gltf output holds its buffer and images as data: URIs instead of files beside it");
     addBoundaryOptions(cmd, o.boundary);
@@ -234,6 +236,9 @@ std::vector<retime::BatchItem> planFiles(const CommonOptions& c, retime::JobOpti
         throw retime::Error(ExitCode::Usage, "",
                             std::string(c.reportPreview ? "--preview" : "--report-as") +
                                 " shapes the --report-html page; give --report-html FILE");
+    if (c.maxPanels && c.reportHtml.empty())
+        throw retime::Error(ExitCode::Usage, "", "--max-panels caps the --report-html page; give --report-html FILE");
+    if (c.maxPanels && *c.maxPanels == 0) throw retime::Error(ExitCode::Usage, "", "--max-panels must be at least 1");
     if (!c.reportAs.empty() && c.reportAs != "angle") {
         auto f = retime::parseRepresentation(c.reportAs);
         if (!f || f->representation != retime::Representation::Euler)
@@ -386,6 +391,7 @@ void writeReportPage(const CommonOptions& c, const std::string& command, const r
         po.optionName = flagOf;
         po.job = &job;
         po.preview = c.reportPreview;
+        if (c.maxPanels) po.maxPanels = *c.maxPanels;
         if (c.reportAs == "angle") po.rotationAngle = true;
         else if (!c.reportAs.empty())
             po.rotations = *retime::parseRepresentation(c.reportAs);  // checked before the run

@@ -54,6 +54,7 @@ add_library(retime STATIC
   src/report/plot.cpp
   src/report/report_page.cpp
   src/report/preview.cpp
+  src/report/panel.cpp
 )
 # The preview player (viewer/): three.js, GLTFLoader and the Draco decoder from npm, pinned by the lock file,
 # bundled by esbuild into a generated source, so the tool carries its player and needs no file at run time.

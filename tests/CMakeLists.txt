@@ -25,6 +25,7 @@ add_executable(retime_tests
   unit/boundary/test_base64.cpp
   unit/read/test_json_members.cpp
   unit/transform/test_meshopt_units.cpp
+  unit/report/test_panel.cpp
 )
 target_link_libraries(retime_tests PRIVATE retime GTest::gtest_main)
 gtest_discover_tests(retime_tests DISCOVERY_TIMEOUT 60)
@@ -69,6 +70,8 @@ target_link_libraries(retime_file_tests PRIVATE retime draco::draco meshoptimize
 # player's rotations the report's pose figures play the output by.
 target_sources(retime_file_tests PRIVATE unit/measure/test_played_rotations.cpp)
 target_sources(retime_file_tests PRIVATE unit/measure/test_played_source.cpp)
+# The report page's cap on panels and the preview's skin size, through the built tool.
+target_sources(retime_file_tests PRIVATE unit/report/test_report_page.cpp)
 target_compile_definitions(retime_file_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"

@@ -26,6 +26,30 @@ function pngStats(file) {
   return { pixels: +m[1], nonWhite: +m[2], colours: +m[3] };
 }
 
+// samples/arm.gltf with its mesh in centimetres (POSITION x 100) under a x0.01 skin (each inverse bind
+// matrix scaling by 0.01 first): the same skinned rest pose as the arm, a stored box 100 times larger.
+function centimetreArm(samples, dir) {
+  const json = JSON.parse(fs.readFileSync(path.join(samples, 'arm.gltf'), 'utf8'));
+  const bin = new Uint8Array(fs.readFileSync(path.join(samples, 'arm.bin')));  // its own buffer: floats aligned
+  const floats = (accessor) => {
+    const a = json.accessors[accessor], v = json.bufferViews[a.bufferView];
+    return new Float32Array(bin.buffer, bin.byteOffset + (v.byteOffset || 0) + (a.byteOffset || 0), a.count * (a.type === 'MAT4' ? 16 : 3));
+  };
+  const position = json.meshes[0].primitives[0].attributes.POSITION;
+  const p = floats(position);
+  for (let i = 0; i < p.length; ++i) p[i] *= 100;
+  json.accessors[position].min = json.accessors[position].min.map((v) => Math.fround(v * 100));
+  json.accessors[position].max = json.accessors[position].max.map((v) => Math.fround(v * 100));
+  const m = floats(json.skins[0].inverseBindMatrices);
+  for (let j = 0; j < m.length; j += 16) for (let e = 0; e < 12; ++e) m[j + e] *= 0.01;  // columns 0-2
+  json.buffers[0].uri = 'arm_cm.bin';
+  fs.mkdirSync(dir, { recursive: true });
+  fs.writeFileSync(path.join(dir, 'arm_cm.bin'), Buffer.from(bin.buffer));
+  for (const image of json.images || []) if (image.uri) fs.copyFileSync(path.join(samples, image.uri), path.join(dir, image.uri));
+  fs.writeFileSync(path.join(dir, 'arm_cm.gltf'), JSON.stringify(json));
+  return path.join(dir, 'arm_cm.gltf');
+}
+
 async function open(browser, file, width = 1200) {
   const page = await browser.newPage();
   const problems = [];
@@ -251,6 +275,37 @@ async function reportPage(browser, file, { kinds, budget, expectVerdict }) {
       const s = pngStats(path.join(work, 'draco.png'));
       check(s.colours > 50, 'the Draco mesh is drawn', JSON.stringify(s));
       check(problems.length === 0, 'draco page: no script errors or network requests', problems.join('; '));
+      await page.close();
+    }
+
+    // 6. One skin size: the arm with its mesh in centimetres under a x0.01 skin (its stored POSITION box
+    // 100 times its skinned rest pose). The player's "% of the skin" at the report's worst time is the
+    // report's, in the report's page and in a preview page alike.
+    const cmArm = centimetreArm(samples, assets);
+    const cmOut = path.join(work, 'arm_cm_out.glb'), cmJson = path.join(work, 'arm_cm.json');
+    const cmPage = path.join(work, 'arm_cm_page.html'), cmView = path.join(work, 'arm_cm_view.html');
+    run(['resample', cmArm, '-o', cmOut, '--fps', '7', '--report', cmJson, '--report-html', cmPage, '--preview', '-q']);
+    run(['preview', cmArm, '--compare', cmOut, '-o', cmView]);
+    const cmReport = JSON.parse(fs.readFileSync(cmJson, 'utf8'));
+    let cmWorst = null;
+    for (const a of cmReport.files[0].animations)
+      for (const s of (a.skins || [])) if (!cmWorst || s.maxDisplacement.value > cmWorst.max) cmWorst = { animation: a.index, skin: s.skin, max: s.maxDisplacement.value, at: s.maxDisplacement.atTime, relative: s.maxDisplacement.relative };
+    check(cmWorst && cmWorst.relative > 0, 'the centimetre arm has a relative skin figure', JSON.stringify(cmWorst));
+    for (const file of [cmPage, cmView]) {
+      const { page, problems } = await open(browser, file, 900);
+      await page.waitForFunction(() => { const p = document.querySelector('.retime-player'); return p && p.dataset.ready; }, { timeout: 60000 });
+      if (cmWorst) {
+        const got = await page.evaluate(async (w) => {
+          const p = await window.retimePlayers[0];
+          p.setClip(w.animation);
+          const d = p.setTime(w.at).find((x) => x.skin === w.skin);
+          return { max: d.max, relative: d.relative, text: document.querySelector('.retime-deviation').textContent };
+        }, cmWorst);
+        check(got.relative !== null && Math.abs(got.relative - cmWorst.relative) <= 0.05 * cmWorst.relative,
+          `${path.basename(file)}: the player's % of the skin is the report's`, `player ${got.relative}, report ${cmWorst.relative}`);
+        check(/% of the skin/.test(got.text), `${path.basename(file)}: the player prints the % of the skin`, got.text);
+      }
+      check(problems.length === 0, `${path.basename(file)}: no script errors`, problems.join('; '));
       await page.close();
     }
   } catch (e) {

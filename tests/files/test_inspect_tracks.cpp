@@ -475,7 +475,8 @@ TEST(Plot, MorePanelsThanTheCapAreRefusedBeforeAnyIsDrawn) {
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(occurrences(slurp(dir / "two.svg"), "<g transform="), 2u);
 
-    // The library draws what it is asked for unless told a cap; resample's report page sets none.
+    // The library draws what it is asked for unless told a cap; resample's report page has its own
+    // (--max-panels, 200 by default, tested in tests/unit/report/test_report_page.cpp).
     const retime::Document doc = retime::readDocument(many);
     retime::PlotOptions capped;
     capped.maxPanels = 10;
@@ -489,7 +490,7 @@ TEST(Plot, MorePanelsThanTheCapAreRefusedBeforeAnyIsDrawn) {
     EXPECT_EQ(retime::selectPlot(doc, {}).panels, 300u);
     EXPECT_EQ(retime::plotPanels(doc, nullptr, nullptr, {}).size(), 300u);
     r = runTool({"resample", many.string(), "--fps", "10", "-o", (dir / "out.gltf").string(), "--report-html",
-                 (dir / "report.html").string(), "-q"});
+                 (dir / "report.html").string(), "--max-panels", "300", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_NE(slurp(dir / "report.html").find("data-plots=\"300\""), std::string::npos);
 
@@ -534,15 +535,21 @@ struct Polyline {
     }
 };
 
+// The paths whose class starts with `cls`, as the panel renderer writes them ("M x y l dx dy dx dy ...",
+// a sign standing for a separator), as absolute points.
 std::vector<Polyline> polylines(const std::string& svg, const std::string& cls) {
     std::vector<Polyline> all;
-    const std::regex line("class=\"" + cls + "\"[^>]*points=\"([^\"]*)\"");
+    const std::regex line("<path class=\"" + cls + "[^\"]*\"[^>]* d=\"([^\"]*)\"");
+    const std::regex number("-?(?:[0-9]+\\.?[0-9]*|\\.[0-9]+)");
     for (auto it = std::sregex_iterator(svg.begin(), svg.end(), line); it != std::sregex_iterator(); ++it) {
+        const std::string d = (*it)[1].str();
+        std::vector<double> n;
+        for (auto k = std::sregex_iterator(d.begin(), d.end(), number); k != std::sregex_iterator(); ++k)
+            n.push_back(std::stod(k->str()));
         Polyline p;
-        std::istringstream in((*it)[1].str());
-        double x, y;
-        char comma;
-        while (in >> x >> comma >> y) p.points.push_back({x, y});
+        if (n.size() >= 2) p.points.push_back({n[0], n[1]});
+        for (std::size_t i = 2; i + 1 < n.size(); i += 2)
+            p.points.push_back({p.points.back().first + n[i], p.points.back().second + n[i + 1]});
         all.push_back(std::move(p));
     }
     return all;
@@ -555,11 +562,11 @@ TEST(Plot, AMillionKeysAreDrawnAtThePanelsResolution) {
     std::vector<float> plain, spiked;
     const fs::path source = writeSwing(dir / "swing.glb", kKeys, -1, 0, &plain);
     const fs::path output = writeSwing(dir / "spiked.glb", kKeys, kSpike, kSpikeDeg, &spiked);
-    // The panel spans the keys' times over 810 pixel columns from x = 70.
+    // The panel spans the keys' times over 916 pixel columns from x = 66.
     const double end = double(float((kKeys - 1) / 120.0)), spikeTime = double(float(kSpike / 120.0));
-    const double spikeX = 70 + spikeTime / end * 810;
+    const double spikeX = 66 + spikeTime / end * 916;
     // Budget: a panel, whatever its keys, at most 1 MB; a drawn curve at most three points per column.
-    constexpr std::size_t kPanelBudget = 1 << 20, kPointsPerCurve = 3 * 810;
+    constexpr std::size_t kPanelBudget = 1 << 20, kPointsPerCurve = 3 * 916;
 
     ToolRun r = runTool({"plot", output.string(), "-o", (dir / "alone.svg").string()});
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -570,10 +577,13 @@ TEST(Plot, AMillionKeysAreDrawnAtThePanelsResolution) {
     const std::vector<Polyline> curves = polylines(alone, "curve");
     ASSERT_EQ(curves.size(), 3u);
     for (const Polyline& c : curves) EXPECT_LE(c.points.size(), kPointsPerCurve);
-    // the X angle's highest point is the spike's key, which evenly spaced samples would step over
-    EXPECT_NEAR(curves[0].highest().first, spikeX, 0.01);
-    EXPECT_LE(occurrences(alone, "class=\"key\""), 3u * 810);
-    EXPECT_NE(alone.find("1000000 keys, a marker per pixel column"), std::string::npos);
+    // the X angle's highest point is the spike's key, which evenly spaced samples would step over (the
+    // path's coordinates are in tenths of a unit)
+    EXPECT_NEAR(curves[0].highest().first, spikeX, 0.051);
+    const std::vector<Polyline> keyMarks = polylines(alone, "source-keys");
+    ASSERT_EQ(keyMarks.size(), 1u);
+    EXPECT_LE(occurrences(alone, "v-5"), 916u) << "a key mark per pixel column at most";
+    EXPECT_NE(alone.find("1000000 keys, a mark per pixel column"), std::string::npos);
 
     r = runTool({"plot", source.string(), "--compare", output.string(), "-o", (dir / "compare.svg").string()});
     ASSERT_EQ(r.exitCode, 0) << r.err;
@@ -597,9 +607,9 @@ TEST(Plot, AMillionKeysAreDrawnAtThePanelsResolution) {
     ASSERT_EQ(strip.size(), 1u);
     EXPECT_LE(strip[0].points.size(), kPointsPerCurve);
     ASSERT_TRUE(std::regex_search(compare, m, std::regex("class=\"worst\" cx=\"([0-9.]+)\" cy=\"([0-9.]+)\"")));
-    EXPECT_EQ(strip[0].highest().first, std::stod(m[1]));
-    EXPECT_EQ(strip[0].highest().second, std::stod(m[2]));
-    EXPECT_NEAR(std::stod(m[1]), spikeX, 0.01);
+    EXPECT_NEAR(strip[0].highest().first, std::stod(m[1]), 1e-6);
+    EXPECT_NEAR(strip[0].highest().second, std::stod(m[2]), 1e-6);
+    EXPECT_NEAR(std::stod(m[1]), spikeX, 0.051);
     EXPECT_EQ(polylines(compare, "curve").size(), 6u);
 }
 

@@ -8,7 +8,7 @@ import { GLTFLoader } from 'three/addons/loaders/GLTFLoader.js';
 import createDecoderModule from 'draco3dgltf/draco_decoder_gltf_nodejs.js';
 import dracoWasm from 'draco3dgltf/draco_decoder_gltf.wasm';
 import { decodeDracoGeometry } from './draco_geometry.mjs';
-import { skinnedMeshesBySkin } from './skinned_meshes.mjs';
+import { skinnedMeshesByNode } from './skinned_meshes.mjs';
 
 function bytesOf(base64) {
   const text = atob(base64);
@@ -56,9 +56,9 @@ async function loadAsset(base64) {
     action.clampWhenFinished = true;
     return action;
   });
-  // The skinned meshes by glTF skin, each with where its vertices start among its mesh's primitives
-  // (how the report numbers a skin's vertices).
-  const skins = skinnedMeshesBySkin(gltf, scene);
+  // The skinned meshes by the glTF node holding them, each with where its vertices start among that
+  // node's primitives (how the report measures a skin and numbers its vertices).
+  const skins = skinnedMeshesByNode(gltf, scene);
   for (const s of skins.values()) {
     let first = 0;
     s.firstVertex = s.meshes.map((m) => { const at = first; first += m.geometry.attributes.position.count; return at; });
@@ -86,12 +86,12 @@ function pose(asset, clipIndex, time) {
 
 const scratchA = new THREE.Vector3(), scratchB = new THREE.Vector3();
 
-// Per skin: the largest distance between a vertex of the source and the same vertex of the output, both
-// skinned (and morphed) as drawn, in world units.
+// Per skinned mesh node: the largest distance between a vertex of the source and the same vertex of the
+// output, both skinned (and morphed) as drawn, in world units.
 function deviations(source, output) {
   const result = [];
-  for (const [skin, s] of source.skins) {
-    const o = output.skins.get(skin);
+  for (const [node, s] of source.skins) {
+    const o = output.skins.get(node);
     if (!o || o.meshes.length !== s.meshes.length) continue;
     let max = 0, vertex = -1, where = null;
     s.meshes.forEach((ms, k) => {
@@ -103,18 +103,9 @@ function deviations(source, output) {
         if (d > max || vertex < 0) { max = d; vertex = s.firstVertex[k] + i; where = [scratchA.clone(), scratchB.clone()]; }
       }
     });
-    result.push({ skin, name: s.name, max, vertex, where });
+    result.push({ skin: s.skin, node, name: s.name, max, vertex, where });
   }
   return result;
-}
-
-function restDiagonal(asset, skin) {
-  const box = new THREE.Box3();
-  for (const m of asset.skins.get(skin).meshes) {
-    m.geometry.computeBoundingBox();
-    box.union(m.geometry.boundingBox);
-  }
-  return box.min.distanceTo(box.max);
 }
 
 function element(tag, attributes = {}, text = '') {
@@ -211,6 +202,9 @@ async function mount(root) {
   });
 
   const reported = data.skins || [];
+  // The skin sizes the tool measured (the report's: each mesh's skinned rest pose), never the stored
+  // POSITION box, which can be in any units the skin's inverse binds undo.
+  const skinSizes = new Map((data.skinSizes || []).map((s) => [s.node, s.diagonal]));
   const maps = data.maps || [];
   let clip = Number(clipSelect.value), time = 0, playing = false, last = null, dirty = true;
   const duration = () => {
@@ -236,10 +230,11 @@ async function mount(root) {
     current = compare ? deviations(source, output) : [];
     const lines = [];
     current.forEach((d, i) => {
-      const r = reported.find((x) => x.animation === clip && x.skin === d.skin);
-      const diagonal = r && r.diagonal > 0 ? r.diagonal : restDiagonal(source, d.skin);
-      d.relative = diagonal > 0 ? d.max / diagonal : 0;
-      let line = `skin ${d.skin}${d.name ? " '" + d.name + "'" : ''}: vertex deviation ${format(d.max)} units (${format(100 * d.relative)} % of the skin) at vertex ${d.vertex}`;
+      const r = reported.find((x) => x.animation === clip && x.skin === d.skin && (x.node === undefined || x.node === d.node));
+      const diagonal = skinSizes.get(d.node) || 0;
+      d.relative = diagonal > 0 ? d.max / diagonal : null;
+      const share = d.relative === null ? '' : ` (${format(100 * d.relative)} % of the skin)`;
+      let line = `skin ${d.skin}${d.name ? " '" + d.name + "'" : ''} on node ${d.node}: vertex deviation ${format(d.max)} units${share} at vertex ${d.vertex}`;
       if (r) line += `; the report's maximum: ${format(r.max)} units at ${format(r.atTime)} s`;
       lines.push(line);
       if (i === 0 && d.where) {
@@ -250,7 +245,7 @@ async function mount(root) {
     markers.forEach((m) => { m.visible = current.length > 0; });
     readout.textContent = compare ? (lines.length ? lines.join('\n') : 'no skinned mesh: no vertex deviation to show') : '';
     root.dataset.time = String(time);
-    root.dataset.deviation = JSON.stringify(current.map((d) => ({ skin: d.skin, max: d.max, relative: d.relative, vertex: d.vertex })));
+    root.dataset.deviation = JSON.stringify(current.map((d) => ({ skin: d.skin, node: d.node, max: d.max, relative: d.relative, vertex: d.vertex })));
     clock.textContent = `${time.toFixed(3)} / ${duration().toFixed(3)} s`;
     slider.max = String(duration());
     slider.value = String(time);

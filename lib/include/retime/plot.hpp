@@ -34,14 +34,16 @@ struct PlotSelection {
 };
 PlotSelection selectPlot(const Document& doc, const PlotOptions& options);
 
-// One panel per selected rotation channel of `doc`; with `compare`, that file's matching channels are
-// drawn over them (dashed) and a strip below shows the angle between the two, its largest value marked
-// (measured as deviation.hpp measures). `timing` maps the source's time to the compared file's, as a
-// resample with those options did (identity when absent). Throws Error(Usage) for an animation or node
-// that does not exist or a selection over maxPanels (as selectPlot); InputError when `compare` lacks a
-// channel the source has. Each panel's size is bounded whatever the number of keys: a curve keeps, per
-// pixel column, its lowest and highest point (the strip also its measured maximum, where the marker sits),
-// and at most one key marker per pixel column is drawn when the keys are denser than that.
+// One panel per selected rotation channel of `doc`, drawn as the report page draws its panels (one
+// renderer: a legend, value and time ticks at 1, 2 or 5 times a power of ten); with `compare`, that file's
+// matching channels are drawn over them (dashed) and a strip below shows the angle between the two, its
+// largest value marked (measured as deviation.hpp measures, the strip's curve by the same metric, so it
+// peaks at its label). `timing` maps the source's time to the compared file's, as a resample with those
+// options did (identity when absent). Throws Error(Usage) for an animation or node that does not exist or
+// a selection over maxPanels (as selectPlot); InputError when `compare` lacks a channel the source has.
+// Each panel's size is bounded whatever the number of keys: a curve keeps, per pixel column, its lowest
+// and highest point (the strip also its measured maximum, where the marker sits), and key marks are at
+// most one per pixel column (the panel says so when the keys are denser).
 std::vector<std::string> plotPanels(const Document& doc, const Document* compare, const RetimeOptions* timing,
                                     const PlotOptions& options);
 

@@ -18,19 +18,34 @@ struct PreviewFile {
     std::string glb;  // the file's bytes as one GLB (glbBytes)
 };
 
-// A skin's figure from the report, printed beside the player's own of the current frame.
+// A skin's figure from the report (one per skinned mesh node, as SkinDeviation), printed beside the
+// player's own of the current frame.
 struct PreviewSkin {
-    int animation = 0, skin = 0;
+    int animation = 0, skin = 0, node = -1;
     std::string name;
     double max = 0, diagonal = 0, atTime = 0;
+};
+
+// The size of a skinned mesh node's skin: what the player divides its vertex deviation by for "% of the
+// skin", the report's own (previewSkinSizes).
+struct PreviewSkinSize {
+    int node = -1, skin = -1;
+    double diagonal = 0;
 };
 
 struct PreviewData {
     std::vector<PreviewFile> files;  // the source, then the output (optional)
     std::vector<TimeMap> maps;       // per animation, output time -> source time (identity when missing)
     std::vector<PreviewSkin> skins;
-    int animation = 0;  // shown first
+    std::vector<PreviewSkinSize> skinSizes;  // of the source; the player prints no % for a mesh without one
+    int animation = 0;                       // shown first
 };
+
+// Per skinned mesh node of the source, the diagonal of its skinned rest pose's bounding box: the skin
+// size the report's relative figures and --max-vertex-error N% use (SkinnedMesh::diagonal, decodeSkins),
+// not the stored POSITION box, which a mesh in centimetres under a x0.01 skin makes 100 times larger.
+// Empty when the file's skinning data cannot be measured (decodeSkins refuses it): the player still plays.
+std::vector<PreviewSkinSize> previewSkinSizes(const Document& source);
 
 // The minified player script (three.js, GLTFLoader, the Draco decoder and the player), inlined in pages.
 std::string_view playerScript();

@@ -1,9 +1,11 @@
 #pragma once
 // The HTML page of a resample or convert run (--report-html): first whether it is OK (the verdict, per
 // file what changed and the largest deviations, the worst channels ranked), then a panel per channel of
-// every kind, output over source with the deviation strip below; optionally the 3D player (preview.hpp).
-// Every figure it prints is the FileReport's: the curves are drawn from the files, the numbers are not
-// measured again.
+// every kind (panel.hpp's, as `plot` draws them), output over source with the deviation strip below;
+// optionally the 3D player (preview.hpp). The page holds at most ReportPageOptions::maxPanels panels, so
+// its size and the work of drawing it are bounded whatever the number of channels. Every figure it prints
+// is the FileReport's: the curves are drawn from the files, the numbers are not measured again.
+#include <cstddef>
 #include <filesystem>
 #include <functional>
 #include <string>
@@ -34,6 +36,11 @@ struct ReportPageOptions {
     TableFormat rotations{Representation::Euler, EulerOrder::XYZ, true};
     bool rotationAngle = false;
     bool preview = false;  // a player per file (source and output side by side)
+    // At most this many channel panels (the CLI's --max-panels): those over a gate first, then the run's
+    // worst, then the rest in page order; the others are listed in the page's "Panels" table with their
+    // figures, and are not decoded. The page states its cap.
+    std::size_t maxPanels = kDefaultMaxPanels;
+    static constexpr std::size_t kDefaultMaxPanels = 200;
 };
 
 // The page as one self-contained HTML document. Panels are SVGs scaled to the window, each curve reduced

@@ -1,6 +1,7 @@
 #pragma once
-// Internal: what `plot` panels and the report page share when they turn curves into pictures: rotation
-// components as drawn (Euler unwrapped), and a curve reduced to a panel's pixel columns.
+// Internal: what the panel renderer (panel.cpp, drawn for `plot` and the report page) turns curves into
+// pictures with: rotation components as drawn (Euler unwrapped), and a curve reduced to a panel's pixel
+// columns.
 #include <algorithm>
 #include <array>
 #include <cmath>

@@ -4,7 +4,9 @@
 
 #include <cmath>
 
+#include "retime/error.hpp"
 #include "retime/gltf_write.hpp"
+#include "retime/skin.hpp"
 #include "boundary/uri.hpp"
 
 namespace retime {
@@ -43,11 +45,16 @@ std::string playerElement(const PreviewData& data) {
     for (const PreviewSkin& s : data.skins)
         skins.push_back({{"animation", s.animation},
                          {"skin", s.skin},
+                         {"node", s.node},
                          {"name", s.name},
                          {"max", finite(s.max)},
                          {"diagonal", finite(s.diagonal)},
                          {"atTime", finite(s.atTime)}});
     j["skins"] = std::move(skins);
+    Json sizes = Json::array();
+    for (const PreviewSkinSize& s : data.skinSizes)
+        sizes.push_back({{"node", s.node}, {"skin", s.skin}, {"diagonal", finite(s.diagonal)}});
+    j["skinSizes"] = std::move(sizes);
     j["animation"] = data.animation;
     return "<div class=\"retime-player\"><p class=\"retime-status\">The player needs JavaScript and WebGL.</p>"
            "<script type=\"application/json\" class=\"retime-preview-data\">" +
@@ -75,6 +82,16 @@ std::string previewPage(const std::string& title, const PreviewData& data) {
     page.append(script);
     page += "</script>\n</body></html>\n";
     return page;
+}
+
+std::vector<PreviewSkinSize> previewSkinSizes(const Document& source) {
+    std::vector<PreviewSkinSize> sizes;
+    try {
+        for (const SkinnedMesh& m : decodeSkins(source).meshes) sizes.push_back({m.node, m.skin, m.diagonal});
+    } catch (const InputError&) {
+        sizes.clear();  // a file the report would refuse to measure: no skin size to show
+    }
+    return sizes;
 }
 
 PreviewFile previewFile(const Document& doc, const std::string& label) { return {label, glbBytes(doc)}; }
