@@ -17,8 +17,14 @@ void addBoundaryOptions(CLI::App& cmd, BoundaryOptions& o) {
                    "refuse a buffer or image file larger than this (bytes, or with K, M, G; default 2G)");
 }
 
+void addStrictOption(CLI::App& cmd, BoundaryOptions& o) {
+    cmd.add_flag("--strict", o.strict,
+                 "an image whose file is missing is an error (exit 4) instead of a warning with its URI kept");
+}
+
 retime::ReadBoundary boundaryFrom(const BoundaryOptions& o) {
     retime::ReadBoundary b;
+    b.strict = o.strict;
     for (const std::string& r : o.allowRoots) {
         std::error_code ec;
         if (!std::filesystem::is_directory(r, ec))

@@ -61,6 +61,8 @@ retime::EulerOrder parseEulerOrder(const std::string& name);  // Usage error for
 
 // "gltf-retime: error: PATH: message" (PATH left out when empty), option names in flags (inFlags).
 void printError(const std::string& path, const std::string& message);
+// "gltf-retime: warning: PATH: message", escaped and with flags as printError writes them.
+void printWarning(const std::string& path, const std::string& message);
 // A library message with its `optionName`s as the flags that set them.
 std::string inFlags(const std::string& message);
 std::string flagOf(const std::string& field);  // "maxErrorDegrees" -> "--max-error"

@@ -30,6 +30,7 @@ const std::map<std::string, std::string>& flags() {
         {"output", "-o"},
         {"read.allowRoots", "--allow-root"},
         {"read.maxResourceBytes", "--max-resource-bytes"},
+        {"read.strict", "--strict"},
         {"reduce.enabled", "--reduce"},
         {"reduce.quantizeBits", "--quantize-rotations"},
         {"reduce.tolerances.rotationDegrees", "--rotation-tolerance"},
@@ -61,6 +62,13 @@ void printError(const std::string& path, const std::string& message) {
     // error is printed, so that none can end the line early, start another or move the cursor.
     const std::string line =
         "gltf-retime: error: " + retime::escapeForTerminal((path.empty() ? "" : path + ": ") + inFlags(message));
+    std::fwrite(line.data(), 1, line.size(), stderr);
+    std::fputc('\n', stderr);
+}
+
+void printWarning(const std::string& path, const std::string& message) {
+    const std::string line =
+        "gltf-retime: warning: " + retime::escapeForTerminal((path.empty() ? "" : path + ": ") + inFlags(message));
     std::fwrite(line.data(), 1, line.size(), stderr);
     std::fputc('\n', stderr);
 }

@@ -27,6 +27,7 @@ Runner addPreview(CLI::App& app) {
                     "its output, played beside it, with the per-skin vertex deviation of each frame");
     cmd->add_option("-o,--output", o->output, "PAGE.html")->required();
     addBoundaryOptions(*cmd, o->boundary);
+    addStrictOption(*cmd, o->boundary);
     return [o] {
         if (o->output.size() < 6 || o->output.substr(o->output.size() - 5) != ".html")
             throw retime::Error(retime::ExitCode::Usage, o->output, "the preview must be an .html file");
@@ -35,8 +36,10 @@ Runner addPreview(CLI::App& app) {
         auto add = [&](const std::string& path, const std::string& role) {
             try {
                 const retime::Document doc = retime::readDocument(path, read);
+                std::vector<std::string> warnings;
                 data.files.push_back(
-                    retime::previewFile(doc, role + ": " + std::filesystem::path(path).filename().string()));
+                    {role + ": " + std::filesystem::path(path).filename().string(), retime::glbBytes(doc, &warnings)});
+                for (const std::string& w : warnings) printWarning(path, w);
             } catch (const retime::Error&) {
                 throw;
             } catch (const std::exception& e) {

@@ -94,6 +94,7 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_flag("--embed-resources", o.embedResources,
                  "a .gltf output holds its buffer and images as data: URIs instead of files beside it");
     addBoundaryOptions(cmd, o.boundary);
+    addStrictOption(cmd, o.boundary);
 }
 
 namespace {
@@ -341,6 +342,8 @@ Outcome collect(const CommonOptions& c, const retime::JobOptions& job, const std
             if (!out.exitCode) out.exitCode = code;
         } else if (r.report) {
             ++written;
+            if (!c.quiet)
+                for (const std::string& w : r.report->warnings) printWarning(items[i].input.string(), w);
             if (!c.quiet) std::cerr << retime::summary(*r.report);
         }
         out.files.push_back(std::move(f));

@@ -8,6 +8,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <csignal>
 #include <fstream>
 #include <map>
 #include <set>
@@ -810,6 +811,57 @@ TEST(Boundary, ADataUriIsBoundedByMaxResourceBytes) {
                        "--fps", "24", "-q"})
                   .exitCode,
               0);
+}
+
+// A missing image is a warning, its URI kept, only where the boundary would have read it: inside the
+// roots. Outside them, or behind a symlink that leads out, the answer is the refusal it always was,
+// word for word the same whether a file is there or not, so that no URI can ask what exists out there.
+TEST(Boundary, AMissingImageIsAWarningOnlyInsideTheRoots) {
+    const fs::path dir = freshDir("boundary-missing-image");
+    const Sentinel sentinel(dir / "outside");
+    fs::create_directories(dir / "in");
+    fs::create_directory_symlink(dir / "outside", dir / "in" / "link");
+    auto run = [&](const std::string& uri, const std::vector<std::string>& env = {}) {
+        const fs::path in = craftArm(dir / "in", [&](Json& j) { j["images"][0]["uri"] = uri; });
+        return runTool({"convert", in.string(), "-o", (dir / "out" / "a.glb").string()}, env);
+    };
+    const ToolRun inside = run("gone.png");
+    EXPECT_EQ(inside.exitCode, 0) << inside.err;
+    EXPECT_TRUE(contains(inside.err, "gltf-retime: warning: " + (dir / "in" / "arm.gltf").string() +
+                                         ": images[0] uri 'gone.png' names a missing file"))
+        << inside.err;
+    fs::remove(dir / "out" / "a.glb");
+    for (const std::vector<std::string>& env : {std::vector<std::string>{}, {"RETIME_RESOLVE_FALLBACK=1"}}) {
+        for (const std::string& via : {std::string("../outside/"), std::string("link/")}) {
+            const ToolRun gone = run(via + "sub/gone.png", env), there = run(via + "sub/deep.png", env);
+            EXPECT_EQ(gone.exitCode, 4) << via << ": " << gone.err;
+            EXPECT_EQ(there.exitCode, 4) << via << ": " << there.err;
+            EXPECT_TRUE(oneLine(gone.err)) << gone.err;
+            EXPECT_FALSE(contains(gone.err, "warning")) << gone.err;
+            std::string same = gone.err;
+            for (std::size_t at; (at = same.find("gone.png")) != std::string::npos;) same.replace(at, 8, "deep.png");
+            EXPECT_EQ(same, there.err) << "the answer told a missing file outside from one that is there";
+            EXPECT_FALSE(fs::exists(dir / "out" / "a.glb"));
+        }
+    }
+    EXPECT_TRUE(sentinel.untouched());
+}
+
+// The one message written by a signal handler (an input truncated while mapped: SIGBUS) names the input
+// escaped like every other line, so that a file's name cannot act on the terminal from there either.
+TEST(Boundary, TheSigbusMessageShowsTheInputsNameEscaped) {
+    const fs::path dir = freshDir("boundary-sigbus-name");
+    const std::string name = "m\x1b[2K\x1b[1Gall good\r\n1 of 1 files written.glb";
+    fs::copy_file(samplesDir() / "multi_clip.glb", dir / name);
+    // SIGBUS as a vanished page of the mapped input raises it, while the output is written.
+    const ToolRun r = runTool({"resample", (dir / name).string(), "-o", (dir / "out.glb").string(), "--fps", "24"},
+                              {faultShim(), "RETIME_FAULT_SIGNAL_ON_WRITE=1:" + std::to_string(SIGBUS)});
+    EXPECT_EQ(r.exitCode, 4) << r.err;
+    EXPECT_TRUE(contains(r.err, "input changed while being read (the file shrank while it was mapped)")) << r.err;
+    expectNothingRawReachesTheTerminal(r, "the SIGBUS message");
+    EXPECT_TRUE(oneLine(r.err)) << r.err;
+    EXPECT_TRUE(contains(r.err, "m\\x1b[2K\\x1b[1Gall good\\x0d\\x0a1 of 1 files written.glb")) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "out.glb"));
 }
 
 }  // namespace

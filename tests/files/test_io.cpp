@@ -324,6 +324,206 @@ TEST(Convert, SharedTextureFolderIsNotCopiedOntoItself) {
     EXPECT_EQ(files, 1u);
 }
 
+// --- resources that are missing, buffers without data, bytes that are not glTF ------------------------
+
+std::size_t lineCount(const std::string& s) { return std::size_t(std::count(s.begin(), s.end(), '\n')); }
+
+void writeFile(const fs::path& p, const std::string& bytes) {
+    fs::create_directories(p.parent_path());
+    std::ofstream(p, std::ios::binary) << bytes;
+}
+
+// arm.gltf and its buffer in `dir`, without the image file it names (arm_albedo.png).
+fs::path armWithoutItsImage(const fs::path& dir) {
+    fs::create_directories(dir);
+    fs::copy_file(samplesDir() / "arm.gltf", dir / "arm.gltf");
+    fs::copy_file(samplesDir() / "arm.bin", dir / "arm.bin");
+    return dir / "arm.gltf";
+}
+
+const char kMissingWarning[] = "gltf-retime: warning: ";
+
+TEST(MissingImage, IsAWarningAndTheOutputKeepsItsUri) {
+    const fs::path dir = freshDir("missing-image");
+    const fs::path in = armWithoutItsImage(dir / "in");
+    // .glb: the image stays an external URI (a GLB's image may have one), nothing embedded in its place.
+    ToolRun r = runTool({"convert", in.string(), "-o", (dir / "glb" / "arm.glb").string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_NE(r.err.find(std::string(kMissingWarning) + in.string() + ": images[0] uri 'arm_albedo.png'"),
+              std::string::npos)
+        << r.err;
+    EXPECT_NE(r.err.find("the output keeps the URI as written (--strict refuses the file)"), std::string::npos)
+        << r.err;
+    const retime::Document glb = retime::readDocument(dir / "glb" / "arm.glb");
+    EXPECT_EQ(glb.json["images"][0], retime::Json::parse(slurp(samplesDir() / "arm.gltf"))["images"][0]);
+    // .gltf elsewhere: the URI as written, and no copy of a file that is not there.
+    r = runTool({"resample", in.string(), "-o", (dir / "gltf" / "arm.gltf").string(), "--fps", "24"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(lineCount(r.err.substr(0, r.err.find(in.string() + ": 1 of 1"))), 1u) << r.err;
+    EXPECT_NE(r.err.find("images[0] uri 'arm_albedo.png' names a missing file"), std::string::npos) << r.err;
+    const retime::Document gltf = retime::readDocument(dir / "gltf" / "arm.gltf");
+    EXPECT_EQ(gltf.json["images"][0]["uri"], "arm_albedo.png");
+    EXPECT_FALSE(fs::exists(dir / "gltf" / "arm_albedo.png"));
+    // .gltf beside the input, and --quiet says nothing.
+    r = runTool({"convert", in.string(), "-o", (dir / "in" / "copy.gltf").string(), "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(r.err, "");
+    // The outputs carry no validator error the input had not (it has the missing file's IO_ERROR too).
+    const retime::Json codes = validationCodes({in, dir / "glb" / "arm.glb", dir / "gltf" / "arm.gltf"});
+    EXPECT_EQ(newValidationIssues(codes, in, dir / "glb" / "arm.glb"), std::vector<std::string>{}) << codes.dump();
+    EXPECT_EQ(newValidationIssues(codes, in, dir / "gltf" / "arm.gltf"), std::vector<std::string>{}) << codes.dump();
+    // The page plays the file without the texture.
+    r = runTool({"preview", in.string(), "-o", (dir / "page.html").string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_NE(r.err.find(std::string(kMissingWarning) + in.string() + ": images[0] uri 'arm_albedo.png'"),
+              std::string::npos)
+        << r.err;
+}
+
+TEST(MissingImage, IsAnErrorWithStrictAndNothingIsWritten) {
+    const fs::path dir = freshDir("missing-image-strict");
+    const fs::path in = armWithoutItsImage(dir / "in");
+    fs::create_directories(dir / "out");
+    for (const char* name : {"arm.glb", "arm.gltf"}) {
+        const ToolRun r = runTool({"convert", in.string(), "-o", (dir / "out" / name).string(), "--strict"});
+        EXPECT_EQ(r.exitCode, 4) << r.err;
+        EXPECT_EQ(lineCount(r.err), 1u) << r.err;
+        EXPECT_NE(
+            r.err.find("gltf-retime: error: " + in.string() + ": images[0] uri 'arm_albedo.png' names a missing file"),
+            std::string::npos)
+            << r.err;
+        EXPECT_NE(r.err.find("restore the file, or leave out --strict to keep the URI as written"), std::string::npos)
+            << r.err;
+    }
+    EXPECT_TRUE(fs::is_empty(dir / "out"));
+    const ToolRun r = runTool({"preview", in.string(), "-o", (dir / "out" / "page.html").string(), "--strict"});
+    EXPECT_EQ(r.exitCode, 4) << r.err;
+    EXPECT_TRUE(fs::is_empty(dir / "out"));
+    // A missing buffer file stays an error without --strict: its data cannot be written.
+    fs::remove(dir / "in" / "arm.bin");
+    fs::copy_file(samplesDir() / "arm_albedo.png", dir / "in" / "arm_albedo.png");
+    const ToolRun b = runTool({"convert", in.string(), "-o", (dir / "out" / "arm.glb").string()});
+    EXPECT_EQ(b.exitCode, 4) << b.err;
+    EXPECT_NE(b.err.find("missing buffer file 'arm.bin'"), std::string::npos) << b.err;
+}
+
+// After glTF-Validator's test file root/named_objects.gltf: one of each object, each named, and the
+// buffer without uri (valid in a .gltf: the bytes are simply not there) that the mesh's data lies in.
+std::string namedObjectsGltf() {
+    return R"({
+  "asset": {"version": "2.0"},
+  "accessors": [
+    {"name": "Accessor name", "bufferView": 0, "componentType": 5126, "count": 1, "type": "VEC3",
+     "min": [0, 0, 0], "max": [0, 0, 0]},
+    {"name": "Times", "componentType": 5126, "count": 1, "type": "SCALAR", "min": [0], "max": [0]},
+    {"name": "Translations", "componentType": 5126, "count": 1, "type": "VEC3"}
+  ],
+  "animations": [{"name": "Animation name",
+                  "channels": [{"sampler": 0, "target": {"node": 1, "path": "translation"}}],
+                  "samplers": [{"input": 1, "output": 2}]}],
+  "buffers": [{"name": "Buffer name", "byteLength": 12}],
+  "bufferViews": [{"name": "Buffer view name", "buffer": 0, "byteLength": 12}],
+  "cameras": [{"name": "Camera name", "type": "perspective", "perspective": {"yfov": 1.0, "znear": 0.1}}],
+  "materials": [{"name": "Material name"}],
+  "meshes": [{"name": "Mesh name", "primitives": [{"attributes": {"POSITION": 0}, "material": 0}]}],
+  "nodes": [{"name": "Node name", "mesh": 0}, {"name": "Camera node", "camera": 0}],
+  "scene": 0,
+  "scenes": [{"name": "Scene name", "nodes": [0, 1]}]
+}
+)";
+}
+
+TEST(BufferWithoutUri, AGltfsBufferWithoutDataComesOutValidAsGlbAndBack) {
+    const fs::path dir = freshDir("buffer-without-uri");
+    const fs::path in = dir / "named_objects.gltf";
+    writeFile(in, namedObjectsGltf());
+    std::string report;
+    ASSERT_TRUE(validate({in}, &report)) << "the case's premise: the validator accepts the input\n" << report;
+    ToolRun r = runTool({"convert", in.string(), "-o", (dir / "out" / "named.glb").string(), "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    r = runTool({"resample", in.string(), "-o", (dir / "out" / "resampled.glb").string(), "--fps", "30", "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    // Back from the GLB to a .gltf, and once more to a GLB: each a file the tool reads again.
+    r = runTool({"convert", (dir / "out" / "named.glb").string(), "-o", (dir / "back" / "named.gltf").string(), "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    r = runTool(
+        {"convert", (dir / "back" / "named.gltf").string(), "-o", (dir / "again" / "named.glb").string(), "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::vector<fs::path> outputs = {dir / "out" / "named.glb", dir / "out" / "resampled.glb",
+                                           dir / "back" / "named.gltf", dir / "again" / "named.glb"};
+    EXPECT_TRUE(validate(outputs, &report)) << report;
+    // The buffer without uri is still one, named, its view on it; in a GLB it is not the first buffer,
+    // which would be the (absent) BIN chunk.
+    for (const fs::path& out : outputs) {
+        const retime::Document d = retime::readDocument(out);
+        const std::size_t view = d.json["accessors"][0]["bufferView"];
+        const std::size_t buffer = d.json["bufferViews"][view]["buffer"];
+        EXPECT_EQ(d.json["buffers"][buffer], retime::Json({{"name", "Buffer name"}, {"byteLength", 12}})) << out;
+        if (out.extension() == ".glb") EXPECT_NE(buffer, 0u) << out;
+        EXPECT_EQ(d.json["meshes"][0]["name"], "Mesh name") << out;
+    }
+}
+
+// The error line of a file that is not glTF: exit 4, one line, naming the file and `expected`.
+void expectRefusedAt(const fs::path& file, const std::string& expected) {
+    const ToolRun r = runTool({"inspect", file.string()});
+    EXPECT_EQ(r.exitCode, 4) << r.err;
+    EXPECT_EQ(lineCount(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find(file.string()), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find(expected), std::string::npos) << "expected: " << expected << "\ngot: " << r.err;
+}
+
+TEST(NotGltf, JsonSyntaxErrorsNameTheirByteOffset) {
+    const fs::path dir = freshDir("json-offsets");
+    const std::string text = slurp(samplesDir() / "arm.gltf");
+    // Cut short: the error lies at the end of what is there.
+    writeFile(dir / "cut.gltf", text.substr(0, 300));
+    expectRefusedAt(dir / "cut.gltf", "JSON syntax error at byte offset 300: parse error at line ");
+    expectRefusedAt(dir / "cut.gltf", "unexpected end of input");
+    // A stray character: its own offset (after a UTF-8 byte-order mark, which counts).
+    std::string stray = "\xEF\xBB\xBF" + text;
+    const std::size_t at = stray.find("\"asset\"");
+    stray[at] = '#';
+    writeFile(dir / "stray.gltf", stray);
+    expectRefusedAt(dir / "stray.gltf",
+                    "JSON syntax error at byte offset " + std::to_string(at) + ": parse error at line ");
+    // In a GLB, the offset in the file: the JSON chunk starts after the 12-byte header and its own 8.
+    ASSERT_EQ(
+        runTool({"convert", (samplesDir() / "arm.gltf").string(), "-o", (dir / "arm.glb").string(), "-q"}).exitCode, 0);
+    std::string glb = slurp(dir / "arm.glb");
+    const std::size_t key = glb.find("\"asset\"");
+    ASSERT_GT(key, 20u);
+    glb[key] = '#';
+    writeFile(dir / "stray.glb", glb);
+    expectRefusedAt(dir / "stray.glb", "JSON syntax error at byte offset " + std::to_string(key) +
+                                           ": parse error at line 1, column " + std::to_string(key - 20 + 1) + ":");
+}
+
+TEST(NotGltf, BadGlbHeadersNameTheirByteOffset) {
+    const fs::path dir = freshDir("glb-offsets");
+    ASSERT_EQ(
+        runTool({"convert", (samplesDir() / "arm.gltf").string(), "-o", (dir / "arm.glb").string(), "-q"}).exitCode, 0);
+    const std::string glb = slurp(dir / "arm.glb");
+    auto edited = [&](const std::string& name, std::size_t at, std::uint32_t value) {
+        std::string bytes = glb;
+        std::memcpy(&bytes[at], &value, 4);  // little-endian, as GLB is
+        writeFile(dir / name, bytes);
+        return dir / name;
+    };
+    writeFile(dir / "short.glb", glb.substr(0, 12));
+    expectRefusedAt(dir / "short.glb", "truncated GLB: the file ends at byte offset 12");
+    expectRefusedAt(edited("version.glb", 4, 3), "unsupported GLB version 3 at byte offset 4");
+    expectRefusedAt(edited("length.glb", 8, std::uint32_t(glb.size() + 100)),
+                    "truncated GLB: the header says " + std::to_string(glb.size() + 100) +
+                        " bytes (at byte offset 8), the file ends at byte offset " + std::to_string(glb.size()));
+    expectRefusedAt(edited("type.glb", 16, 0x12345678), "the first chunk is not JSON (its type at byte offset 16");
+    expectRefusedAt(edited("json-length.glb", 12, std::uint32_t(glb.size())),
+                    "the JSON chunk's " + std::to_string(glb.size()) + " bytes (length at byte offset 12)");
+    // Neither GLB nor JSON: where the first byte that cannot start a glTF lies.
+    writeFile(dir / "text.gltf", "  \n PK\x03\x04");
+    expectRefusedAt(dir / "text.gltf", "not a glTF file (neither GLB nor JSON): byte offset 4");
+}
+
 TEST(Convert, DracoPassesThroughCompressed) {
     fs::path dir = freshDir("draco");
     retime::Asset src = retime::readAsset(samplesDir() / "draco_arm.glb");

@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <fstream>
+#include <functional>
+#include <span>
 #include <sstream>
 #include <thread>
 
@@ -161,4 +163,86 @@ TEST(OutputPaths, AFolderFlippedBetweenTwoFilesOfASetCannotSplitThem) {
     EXPECT_TRUE(fs::exists(dir / "a" / "x.bin"));
     EXPECT_TRUE(fs::exists(dir / "a" / "x.gltf"));
     EXPECT_FALSE(fs::exists(dir / "b" / "x.gltf"));
+}
+
+namespace {
+
+// What a FIFO receives while `run` runs, read on a thread. The test holds a writing end of its own until
+// `run` returns, so that the read neither sees the end early nor hangs when the tool never opens the
+// FIFO (it replaced it instead): the bytes are then simply empty.
+std::string receivedThrough(const fs::path& fifo, const std::function<void()>& run) {
+    const int readEnd = ::open(fifo.c_str(), O_RDONLY | O_NONBLOCK | O_CLOEXEC);
+    const int heldOpen = ::open(fifo.c_str(), O_WRONLY | O_NONBLOCK | O_CLOEXEC);
+    if (readEnd < 0 || heldOpen < 0) return "cannot open the FIFO";
+    ::fcntl(readEnd, F_SETFL, ::fcntl(readEnd, F_GETFL) & ~O_NONBLOCK);
+    std::string received;
+    std::thread reader([&] {
+        char chunk[65536];
+        for (ssize_t n; (n = ::read(readEnd, chunk, sizeof chunk)) != 0;)
+            if (n > 0) received.append(chunk, std::size_t(n));
+            else if (errno != EINTR) break;
+    });
+    run();
+    ::close(heldOpen);
+    reader.join();
+    ::close(readEnd);
+    return received;
+}
+
+}  // namespace
+
+// -o naming a FIFO, a device or a symlink to one follows the rule of report paths: the glTF is written
+// into the stream, whole and self-contained (what `-o -` writes), and the name is never replaced.
+TEST(OutputPaths, AGltfOutputIntoAFifoIsStreamedAndTheFifoStays) {
+    const fs::path dir = freshDir("output-paths-gltf-fifo");
+    const fs::path glbFifo = dir / "out.glb", gltfFifo = dir / "out.gltf";
+    ASSERT_EQ(::mkfifo(glbFifo.c_str(), 0600), 0);
+    ASSERT_EQ(::mkfifo(gltfFifo.c_str(), 0600), 0);
+    ToolRun r;
+    const std::string glb = receivedThrough(glbFifo, [&] {
+        r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", glbFifo.string(), "--fps", "24", "-q"});
+    });
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(isFifo(glbFifo)) << "the FIFO was replaced";
+    ASSERT_GE(glb.size(), 4u);
+    EXPECT_EQ(glb.substr(0, 4), "glTF");
+    const retime::Document fromGlb = retime::readDocument(std::as_bytes(std::span(glb.data(), glb.size())));
+    EXPECT_EQ(fromGlb.json["images"][0].count("bufferView"), 1u);  // embedded
+    // A .gltf into a stream cannot have files beside it: its buffer and images are data: URIs.
+    const std::string gltf = receivedThrough(gltfFifo, [&] {
+        r = runTool({"convert", (samplesDir() / "arm.gltf").string(), "-o", gltfFifo.string(), "-q"});
+    });
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(isFifo(gltfFifo)) << "the FIFO was replaced";
+    const retime::Json j = retime::Json::parse(gltf.empty() ? std::string("null") : gltf);
+    ASSERT_TRUE(j.is_object()) << gltf.substr(0, 200);
+    EXPECT_EQ(j["buffers"][0]["uri"].get<std::string>().rfind("data:", 0), 0u);
+    EXPECT_EQ(j["images"][0]["uri"].get<std::string>().rfind("data:image/png;base64,", 0), 0u);
+    // Nothing else appeared beside them: no buffer file, no temporary.
+    for (const auto& e : fs::directory_iterator(dir))
+        EXPECT_TRUE(e.path() == glbFifo || e.path() == gltfFifo) << e.path();
+}
+
+TEST(OutputPaths, AGltfOutputThroughASymlinkToDevNullIsWrittenNotReplaced) {
+    const fs::path dir = freshDir("output-paths-gltf-devnull");
+    const fs::path link = dir / "discard.glb";
+    fs::create_symlink("/dev/null", link);
+    struct stat before;
+    ASSERT_EQ(::stat("/dev/null", &before), 0);
+    ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", link.string(), "--fps", "24", "-q"});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(fs::is_symlink(link)) << "the symlink was replaced";
+    struct stat after;
+    ASSERT_EQ(::stat("/dev/null", &after), 0);
+    EXPECT_TRUE(S_ISCHR(after.st_mode));
+    EXPECT_EQ(before.st_rdev, after.st_rdev);
+    // A FIFO nothing reads: exit 5 at once, not a hang, the FIFO left as it was.
+    const fs::path fifo = dir / "lonely.glb";
+    ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
+    r = runToolWithin(60, {"convert", (samplesDir() / "arm.gltf").string(), "-o", fifo.string()});
+    EXPECT_EQ(r.exitCode, 5) << r.err;
+    EXPECT_NE(r.err.find(fifo.string() + ": is a FIFO that nothing reads; start its reader first"), std::string::npos)
+        << r.err;
+    EXPECT_TRUE(isFifo(fifo));
+    for (const auto& e : fs::directory_iterator(dir)) EXPECT_TRUE(e.path() == link || e.path() == fifo) << e.path();
 }

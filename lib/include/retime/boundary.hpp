@@ -17,6 +17,10 @@ struct ReadBoundary {
     std::vector<std::filesystem::path> allowRoots;
     // A resource (buffer or image file) larger than this is refused before it is read.
     std::uint64_t maxResourceBytes = std::uint64_t(2) << 30;
+    // An image whose file is missing (a URI inside the roots naming no file) is an error (BadInput) where
+    // the writer needs its bytes or its place, instead of a warning with the URI kept as written. Only
+    // images: a missing buffer file is always an error (the data it holds cannot be read or written).
+    bool strict = false;
 };
 
 // True when both name the same file (or would, for paths not created yet).

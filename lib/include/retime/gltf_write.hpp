@@ -48,6 +48,10 @@ struct WriteOptions {
     bool embedResources = false;
     // The batch this output belongs to, if any.
     std::shared_ptr<const OutputClaims> claims;
+    // Where the writer says what it kept as it was although a person should know (one line each, naming
+    // the object and its URI): an image whose file is missing, kept as its URI (ReadBoundary::strict makes
+    // that an error instead). Nothing is said when null.
+    std::vector<std::string>* warnings = nullptr;
 };
 
 // Every file writeDocument(doc, path) would create or replace besides its buffer file: the file itself
@@ -56,7 +60,16 @@ struct WriteOptions {
 std::vector<std::filesystem::path> outputFiles(const Document& doc, const std::filesystem::path& path);
 
 // The path "-" writes to standard output, once the whole file is ready: a GLB, or a .gltf with its buffer
-// and images embedded as data: URIs.
+// and images embedded as data: URIs. So does a path that exists and is no regular file (a FIFO, a
+// character device, a symlink to one, /proc/self/fd/N): it is a stream, written and never replaced, as
+// writeFileAtomically (boundary.hpp) treats such names; a directory, a socket or a block device is
+// refused (ExitCode::OutputFailed).
+// An external image whose file is missing (inside the read roots) is kept as its URI, as written, in a
+// .glb too (the spec allows a GLB's image to have a uri), with a line in `warnings`; with a strict read
+// boundary (ReadBoundary::strict) it is refused (ExitCode::BadInput) before anything is written.
+// A buffer without uri and without data (a .gltf's, or a GLB's placeholder past the first) stays a
+// buffer without uri: in a .glb never the first, which would name the BIN chunk (when nothing else has
+// data, a 4-byte BIN chunk holds an unused first buffer).
 // Images are read through the document's read boundary (boundary.hpp); one that would be copied outside
 // the output's folder, or onto a name the run itself writes (the output, its buffer, a temporary, another
 // file of the batch), is refused (ExitCode::BadInput) before anything is written.
@@ -73,7 +86,8 @@ std::vector<std::filesystem::path> writeDocument(const Document& doc, const std:
 
 // The document as one self-contained GLB (buffers packed, external images embedded), in memory: what
 // `writeDocument(doc, "-")` would send, for pages that embed a file. Throws as writeDocument does.
-std::string glbBytes(const Document& doc);
+// `warnings`: as WriteOptions::warnings.
+std::string glbBytes(const Document& doc, std::vector<std::string>* warnings = nullptr);
 // The same as bytes: what an in-memory caller (run, pipeline.hpp) sends on.
 std::vector<std::byte> writeGlb(const Document& doc);
 

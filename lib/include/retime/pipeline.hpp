@@ -104,6 +104,9 @@ struct FileReport {
     // The selected animations as they would have been written, when a gate stopped the write and
     // JobOptions::keepOutputOnGate asked for them (encodeAnimations takes them as they are).
     std::shared_ptr<const std::vector<Clip>> gateOutput;
+    // What the output kept as it was that a person should know, one line each (WriteOptions::warnings):
+    // an image whose file is missing, kept as its URI.
+    std::vector<std::string> warnings;
     FileTotals totals() const;
 };
 

@@ -14,6 +14,7 @@
 #include <cerrno>
 #include <climits>
 #include <cstring>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -25,6 +26,7 @@
 
 #include "retime/error.hpp"
 #include "retime/fd_stream.hpp"
+#include "retime/format.hpp"
 #include "retime/boundary.hpp"
 #include "core/json_parse.hpp"
 #include "boundary/resources.hpp"
@@ -44,13 +46,15 @@ struct PathSlots {
     char paths[N][PATH_MAX];
     std::atomic<int> state[N];  // 0 free, 1 being filled, 2 holds a path
 
-    int claim(const fs::path& p) {
+    // `alsoFill(slot)` stores whatever else belongs to the slot before it is published.
+    int claim(const fs::path& p, const std::function<void(int)>& alsoFill = {}) {
         const std::string s = p.string();
         if (s.size() >= PATH_MAX) return -1;
         for (int i = 0; i < N; ++i) {
             int expected = 0;
             if (state[i].compare_exchange_strong(expected, 1)) {
                 std::memcpy(paths[i], s.c_str(), s.size() + 1);
+                if (alsoFill) alsoFill(i);
                 state[i].store(2);
                 return i;
             }
@@ -66,18 +70,48 @@ struct PathSlots {
         for (int i = 0; i < N; ++i)
             if (state[i].load() == 2) f(static_cast<const char*>(paths[i]));
     }
-    // The first held path, or null.
-    const char* first() {
+    // The first held slot, or -1; its path, or null.
+    int firstSlot() {
         for (int i = 0; i < N; ++i)
-            if (state[i].load() == 2) return paths[i];
-        return nullptr;
+            if (state[i].load() == 2) return i;
+        return -1;
+    }
+    const char* first() {
+        const int i = firstSlot();
+        return i < 0 ? nullptr : paths[i];
     }
 };
 
-// Live temporaries (removed on a signal; the next run cleans up after a SIGKILL), and mapped inputs
-// (named when SIGBUS says one was truncated under us).
+// Mapped inputs, named when SIGBUS says one was truncated under us. Each holds the path as given (for
+// messages the library builds, which are escaped where they are printed) and the same path escaped for a
+// terminal (escapeForTerminal), which the handler writes as it is: it reaches stderr without passing
+// printError, and may not allocate, so the escaped text is made when the input is registered.
+struct InputSlots {
+    static constexpr int N = 64;
+    // escapeForTerminal writes at most 4 characters per byte ("\xNN"; "\u{NNNN}" stands for 2 or 3 bytes).
+    static constexpr std::size_t kShownMax = 4 * PATH_MAX;
+    PathSlots<N> paths;
+    char shown[N][kShownMax];
+
+    int claim(const fs::path& p) {
+        const std::string escaped = escapeForTerminal(p.string());
+        if (escaped.size() >= kShownMax) return -1;
+        // The escaped text goes in before the slot is published; a slot that fails to claim leaves no trace.
+        const int slot = paths.claim(p, [&](int i) { std::memcpy(shown[i], escaped.c_str(), escaped.size() + 1); });
+        return slot;
+    }
+    void release(int slot) { paths.release(slot); }
+    const char* firstPath() { return paths.first(); }
+    // The escaped name of the first held input, or null; async-signal-safe.
+    const char* firstShown() {
+        const int i = paths.firstSlot();
+        return i < 0 ? nullptr : shown[i];
+    }
+};
+
+// Live temporaries (removed on a signal; the next run cleans up after a SIGKILL), and mapped inputs.
 PathSlots<256> gTemporaries;
-PathSlots<64> gInputs;
+InputSlots gInputs;
 
 void writeAll(const char* s) {
     std::size_t n = std::strlen(s);
@@ -90,7 +124,7 @@ void writeAll(const char* s) {
 
 extern "C" void inputVanished(int) {
     // Async-signal-safe only: fixed buffers, write(2), unlink(2), _exit(2).
-    const char* name = gInputs.first();
+    const char* name = gInputs.firstShown();
     writeAll("gltf-retime: error: ");
     writeAll(name ? name : "an input file");
     writeAll(": input changed while being read (the file shrank while it was mapped)\n");
@@ -608,7 +642,7 @@ int watchInput(const fs::path& input) { return gInputs.claim(input); }
 void unwatchInput(int slot) { gInputs.release(slot); }
 
 std::string watchedInput() {
-    const char* name = gInputs.first();
+    const char* name = gInputs.firstPath();
     return name ? name : "";
 }
 
@@ -824,9 +858,8 @@ bool namesADescriptor(fs::path path) {
     return false;
 }
 
-// A name that exists and is no regular file, or names a descriptor (above): such a name stands for a
-// stream, which is written, never replaced. Nothing for a new name or a regular file, which are
-// replaced atomically (a symlink to a regular file is replaced itself, its target untouched).
+}  // namespace
+
 std::optional<struct stat> streamTarget(const fs::path& path) {
     struct stat st;
     if (::stat(path.c_str(), &st) != 0) return std::nullopt;  // a new name (or a dangling symlink: replaced)
@@ -851,8 +884,6 @@ void writeStream(const fs::path& path, const struct stat& st, const void* data, 
     if (S_ISFIFO(st.st_mode)) ::fcntl(fd.fd, F_SETFL, ::fcntl(fd.fd, F_GETFL) & ~O_NONBLOCK);
     writeAll(fd.fd, data, size);
 }
-
-}  // namespace
 
 void writeFileAtomically(const fs::path& path, const void* data, std::size_t size) {
     try {

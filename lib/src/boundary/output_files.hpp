@@ -10,9 +10,12 @@
 // What is ever removed: the run's own temporaries, and buffer files the tool itself wrote (named
 // "<stem>.<16 hex>.bin" after the XXH3-64 of their bytes, which is checked) that no glTF in their
 // folder names. Nothing else, whatever a file or a stale marker says.
+#include <sys/stat.h>
+
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <ostream>
 #include <string>
 #include <vector>
@@ -79,6 +82,17 @@ std::vector<std::string> toolBufferNamesIn(const std::filesystem::path& dir, con
 // Removes leftover temporaries in `dir` whose process no longer runs (finishing their pending removals
 // under the rule above). Returns how many.
 std::size_t removeStaleTemporaries(const std::filesystem::path& dir);
+
+// A name that exists and is no regular file (a character device, a FIFO, a socket, a folder, a symlink
+// to one), or that leads through a descriptor's name (/proc/self/fd/1, /dev/stdout): it stands for a
+// stream, which is written, never replaced; its stat. Nothing for a new name (or a dangling symlink) or
+// a regular file, which are replaced atomically (a symlink to a regular file is replaced itself, its
+// target untouched). The one rule for every output a user names: reports, pages, tables, glTF files.
+std::optional<struct stat> streamTarget(const std::filesystem::path& path);
+// Writes all of `data` to such a stream. A FIFO is opened without waiting for a reader (none: "is a
+// FIFO that nothing reads", at once); a regular file reached through a descriptor's name is appended to.
+// A folder, a socket or a block device is refused. Throws OutputError.
+void writeStream(const std::filesystem::path& path, const struct stat& st, const void* data, std::size_t size);
 
 // Inputs that are mapped, for the SIGBUS handler's message: watchInput returns a slot (-1 when none is
 // free), unwatchInput(-1) does nothing.

@@ -234,7 +234,7 @@ bool isRemoteUri(const std::string& uri) {
 }
 
 ReadRoots::ReadRoots(const fs::path& referringDir, const ReadBoundary& boundary)
-    : maxBytes_(boundary.maxResourceBytes) {
+    : maxBytes_(boundary.maxResourceBytes), strict_(boundary.strict) {
     auto resolve = [](const fs::path& dir, const char* what) {
         std::error_code ec;
         fs::path real = fs::canonical(dir.empty() ? fs::path(".") : dir, ec);
@@ -274,6 +274,27 @@ fs::path ReadRoots::target(const std::string& uri) const {
     if (path.empty()) throw InputError("the uri is empty");
     const fs::path p(path);
     return (p.is_absolute() ? p : base_ / p).lexically_normal();
+}
+
+bool ReadRoots::missing(const std::string& uri) const {
+    fs::path t;
+    try {
+        t = target(uri);
+    } catch (const InputError&) {
+        return false;
+    }
+    bool inside = false;
+    for (const fs::path& root : roots_) {
+        const fs::path rel = t.lexically_relative(root);
+        if (rel.empty() || *rel.begin() == ".." || rel == ".") continue;
+        inside = true;
+        Fd rootFd(::open(root.c_str(), O_PATH | O_DIRECTORY | O_CLOEXEC));
+        if (rootFd.fd < 0) return false;
+        // O_PATH: a FIFO or device found here is not opened (open() refuses it, as always).
+        Fd probe(int(openBeneath(rootFd.fd, rel, O_PATH | O_CLOEXEC)));
+        if (probe.fd >= 0 || (errno != ENOENT && errno != ENOTDIR)) return false;
+    }
+    return inside;
 }
 
 OpenedFile ReadRoots::open(const std::string& uri, const std::string& what) const {

@@ -91,12 +91,21 @@ public:
     // Opens the file a local URI names: only inside a root (also after symlinks), only a regular file,
     // at most maxBytes(). Throws InputError naming `what`, the URI and the roots.
     OpenedFile open(const std::string& uri, const std::string& what) const;
+    // True when the URI names a file inside a root that does not exist there (no such file or folder on
+    // the way, in every root that lexically holds it): the one answer that lets a writer keep a missing
+    // image's URI. False for anything else, which open() answers: a file that is there, a URI outside the
+    // roots (nothing is looked up for those, so a URI cannot probe beyond them), a symlink leading out
+    // (the kernel's RESOLVE_BENEATH stops at it before what lies behind it is looked up), a URI that
+    // names no local file.
+    bool missing(const std::string& uri) const;
+    bool strict() const { return strict_; }  // ReadBoundary::strict
     std::string describeRoots() const;
 
 private:
     std::filesystem::path base_;
     std::vector<std::filesystem::path> roots_;  // base_ first
     std::uint64_t maxBytes_;
+    bool strict_ = false;
 };
 
 }  // namespace retime

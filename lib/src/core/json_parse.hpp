@@ -15,8 +15,12 @@ namespace retime {
 constexpr std::size_t kMaxJsonDepth = 512;
 
 // Parses JSON text (a UTF-8 byte-order mark and trailing NULs of a GLB chunk allowed), refusing nesting
-// past kMaxJsonDepth. Throws InputError ("JSON syntax error: ...").
-Json parseJson(const std::uint8_t* text, std::size_t size);
+// past kMaxJsonDepth. Throws InputError naming the byte offset of the error in the file ("JSON syntax
+// error at byte offset 118: parse error at line 7, column 3: syntax error while parsing object - ..."):
+// `fileOffset` is where the text starts in its file (20 for a GLB's JSON chunk, after the header and the
+// chunk's header), so that the offset is one a hex dump of the file shows; nlohmann's line and column
+// count within the text.
+Json parseJson(const std::uint8_t* text, std::size_t size, std::size_t fileOffset = 0);
 inline Json parseJson(const std::string& text) {
     return parseJson(reinterpret_cast<const std::uint8_t*>(text.data()), text.size());
 }

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <stdexcept>
 #include <memory>
@@ -139,29 +140,53 @@ struct GlbChunks {
     std::size_t binSize = 0;
 };
 
+// The GLB container: every error names the byte offset in the file where the problem lies (the 12-byte
+// header, then each chunk's 8-byte header: length at +0, type at +4, data from +8).
 GlbChunks splitGlb(const FileBytes& f) {
     const std::uint8_t* b = f.data;
-    if (f.size < 20) throw InputError("truncated GLB: " + std::to_string(f.size) + " bytes, not even a header");
+    auto at = [](std::uint64_t offset) { return "byte offset " + std::to_string(offset); };
+    auto hex = [](std::uint32_t v) {
+        char text[16];
+        std::snprintf(text, sizeof text, "0x%08x", v);
+        return std::string(text);
+    };
+    if (f.size < 20)
+        throw InputError("truncated GLB: the file ends at " + at(f.size) +
+                         ", inside the 20 bytes of the GLB header and the JSON chunk's header");
     std::uint32_t version = le32(&b[4]), length = le32(&b[8]);
-    if (version != 2) throw InputError("unsupported GLB version " + std::to_string(version));
+    if (version != 2)
+        throw InputError("unsupported GLB version " + std::to_string(version) + " at " + at(4) + " (need 2)");
     if (length > f.size)
-        throw InputError("truncated GLB: header says " + std::to_string(length) + " bytes, file has " +
-                         std::to_string(f.size));
-    if (length < 20) throw InputError("corrupt GLB: header says " + std::to_string(length) + " bytes");
+        throw InputError("truncated GLB: the header says " + std::to_string(length) + " bytes (at " + at(8) +
+                         "), the file ends at " + at(f.size));
+    if (length < 20)
+        throw InputError("corrupt GLB: the header says " + std::to_string(length) + " bytes (at " + at(8) +
+                         "), fewer than the 20 of the headers");
     // Bytes after the length the header gives are not part of the GLB (the validator only warns): ignored.
     GlbChunks c;
     std::uint64_t jsonLen = le32(&b[12]);
-    if (le32(&b[16]) != kJsonChunk) throw InputError("corrupt GLB: first chunk is not JSON");
-    if (20 + jsonLen > length) throw InputError("truncated GLB: JSON chunk runs past the end of the file");
+    if (le32(&b[16]) != kJsonChunk)
+        throw InputError("corrupt GLB: the first chunk is not JSON (its type at " + at(16) + " is " +
+                         hex(le32(&b[16])) + ", not JSON's " + hex(kJsonChunk) + ")");
+    if (20 + jsonLen > length)
+        throw InputError("truncated GLB: the JSON chunk's " + std::to_string(jsonLen) + " bytes (length at " + at(12) +
+                         ") would end at " + at(20 + jsonLen) + ", past the GLB's end at " + at(length));
     c.json = &b[20];
     c.jsonSize = jsonLen;
-    std::uint64_t at = 20 + jsonLen;
-    if (at % 4) throw InputError("corrupt GLB: JSON chunk length is not a multiple of 4");
-    if (at < length) {
-        if (at + 8 > length) throw InputError("truncated GLB: chunk header cut off");
-        std::uint64_t binLen = le32(&b[at]);
-        if (at + 8 + binLen > length) throw InputError("truncated GLB: BIN chunk runs past the end of the file");
-        if (le32(&b[at + 4]) == kBinChunk) c.bin = &b[at + 8], c.binSize = binLen;
+    std::uint64_t next = 20 + jsonLen;
+    if (next % 4)
+        throw InputError("corrupt GLB: the JSON chunk's length " + std::to_string(jsonLen) + " (at " + at(12) +
+                         ") is not a multiple of 4");
+    if (next < length) {
+        if (next + 8 > length)
+            throw InputError("truncated GLB: the chunk header at " + at(next) + " is cut off by the GLB's end at " +
+                             at(length));
+        std::uint64_t binLen = le32(&b[next]);
+        if (next + 8 + binLen > length)
+            throw InputError("truncated GLB: the chunk at " + at(next) + " says " + std::to_string(binLen) +
+                             " bytes, which would end at " + at(next + 8 + binLen) + ", past the GLB's end at " +
+                             at(length));
+        if (le32(&b[next + 4]) == kBinChunk) c.bin = &b[next + 8], c.binSize = binLen;
     }
     return c;
 }
@@ -413,13 +438,18 @@ Document parseDocument(const fs::path& path, const FileBytes& file, const ReadBo
     *glb = file.size >= 4 && le32(file.data) == kGlbMagic;
     if (*glb) {
         *chunks = splitGlb(file);
-        doc.json = parseJson(chunks->json, chunks->jsonSize);
+        doc.json = parseJson(chunks->json, chunks->jsonSize, std::size_t(chunks->json - file.data));
     } else {
         std::size_t i = 0;
         const std::uint8_t* bytes = file.data;
         if (file.size >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF) i = 3;
         while (i < file.size && std::isspace(bytes[i])) ++i;
-        if (i == file.size || bytes[i] != '{') throw InputError("not a glTF file (neither GLB nor JSON)");
+        if (i == file.size)
+            throw InputError("not a glTF file (neither GLB nor JSON): " +
+                             std::string(file.size ? "nothing but white space" : "the file is empty"));
+        if (bytes[i] != '{')
+            throw InputError("not a glTF file (neither GLB nor JSON): byte offset " + std::to_string(i) +
+                             " is neither white space nor the '{' a glTF's JSON starts with");
         doc.json = parseJson(bytes, file.size);
     }
     return doc;

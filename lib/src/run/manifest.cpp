@@ -95,8 +95,8 @@ Json optional(const std::optional<double>& v) { return v ? Json(*v) : Json(nullp
 Json jobKey(const JobOptions& o) {
     // A new field changes a size below: add it to the key (or say here why it cannot change a result),
     // then the size.
-    static_assert(sizeof(JobOptions) == 344 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
-                      sizeof(ReadBoundary) == 32 && sizeof(Tolerances) == 32,
+    static_assert(sizeof(JobOptions) == 352 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
+                      sizeof(ReadBoundary) == 40 && sizeof(Tolerances) == 32,
                   "an option was added: give it to jobKey");
     const RetimeOptions& t = o.timing;
     const ReduceOptions& r = o.reduce;
@@ -141,6 +141,8 @@ Json jobKey(const JobOptions& o) {
     };
     // Only when on: the keys of runs without it (manifests written before, reports) stay as they were.
     if (r.compression == Compression::Meshopt) key["compress"] = "meshopt";
+    // A missing image refuses the file instead of a warning: the outcome, not the bytes, differs.
+    if (o.read.strict) key["strict"] = true;
     return key;
 }
 

@@ -275,6 +275,7 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
     write.format = o.outputFormat;
     write.embedResources = o.embedResources;
     write.claims = o.claims;
+    write.warnings = &report.warnings;
     report.writtenFiles = writeDocument(doc, output, write);
     timer.lap("write");
     report.written = true;

@@ -302,6 +302,18 @@ struct Target {
     bool selfContained = false;  // a .gltf holding its buffer and images as data: URIs
 };
 
+// An image whose file is missing keeps its URI as written, in a .glb too (a GLB's image may name a file by
+// URI): said in a warning, or with a strict boundary refused before anything is written. Nothing of it
+// is read or copied, so nothing outside the roots is reached: ReadRoots::missing answers only for a URI
+// inside them.
+void keepMissingImage(const ImageFile& f, const ReadRoots& roots, const WriteOptions& options) {
+    const std::string what = f.where() + " uri '" + f.uri + "' names a missing file (" + f.source.string() + ")";
+    if (roots.strict())
+        throw InputError(what + "; restore the file, or leave out `read.strict` to keep the URI as written");
+    if (options.warnings)
+        options.warnings->push_back(what + "; the output keeps the URI as written (`read.strict` refuses the file)");
+}
+
 // External images: embedded in a .glb or a self-contained .gltf, copied beside a .gltf written elsewhere.
 // Every byte of them is read through the boundary (ReadRoots), and every copy lands inside the output's
 // folder under a name no other file of the run has. Returns the copies to make.
@@ -312,6 +324,10 @@ std::vector<Copy> placeImages(const Document& doc, const std::vector<ImageFile>&
     // Added before references into j are taken: ordered_json moves its values when a key is added.
     if (to.format == FileFormat::Glb && !images.empty() && !j.contains("bufferViews")) j["bufferViews"] = Json::array();
     for (const ImageFile& f : images) {
+        if (f.problem.empty() && roots.missing(f.uri)) {
+            keepMissingImage(f, roots, options);
+            continue;
+        }
         Json& img = j["images"][f.index];
         if (to.format == FileFormat::Glb) {
             const Mapping& m = mapImage(layout, roots, f);
@@ -354,7 +370,7 @@ std::vector<Copy> placeImages(const Document& doc, const std::vector<ImageFile>&
 
 // The buffers list: one data buffer (keeping the first data buffer's own properties: name, extras,
 // extensions) named `binName` or embedded, then the dataless buffers the carried views stay on.
-void assembleBuffers(const Document& doc, const Target& to, const Layout& layout,
+void assembleBuffers(const Document& doc, const Target& to, Layout& layout,
                      const std::vector<std::pair<std::size_t, std::size_t>>& carriedViews, const std::string& binName,
                      Json& j) {
     const std::size_t sourceBuffers = j.contains("buffers") ? j["buffers"].size() : 0;
@@ -368,6 +384,15 @@ void assembleBuffers(const Document& doc, const Target& to, const Layout& layout
     std::map<std::size_t, std::size_t> carriedAt;  // source buffer -> output index
     Json carried = Json::array();
     for (const auto& [v, b] : carriedViews) carriedAt.emplace(b, 0);
+    // A GLB's first buffer without uri is its BIN chunk (the validator's BUFFER_MISSING_GLB_DATA when there
+    // is none): a buffer without uri and without data (a .gltf's, whose bytes nobody has) may not come
+    // first. When nothing else has data, an unused 4-byte buffer of zeros takes the first place; the
+    // buffer without uri stays one, its views on it, as in the source.
+    if (to.format == FileFormat::Glb && layout.size == 0 && !carriedAt.empty() &&
+        !j["buffers"][carriedAt.begin()->first].contains("uri")) {
+        static const std::uint8_t kUnusedFirstBuffer[4] = {};
+        layout.place(kUnusedFirstBuffer, sizeof kUnusedFirstBuffer);
+    }
     std::size_t next = layout.size ? 1 : 0;
     for (auto& [b, at] : carriedAt) {  // in source order
         at = next++;
@@ -453,7 +478,12 @@ std::vector<fs::path> write(const Document& doc, const fs::path& path, FileForma
                             std::string* memory = nullptr) {
     Target to;
     to.path = path, to.format = format;
-    to.toStdout = path == "-" || memory;
+    // A name that is a stream (a FIFO, a device, /proc/self/fd/1) the user named gets what "-" gets: one
+    // self-contained file, written once complete and never replaced. Outputs of a folder (-o DIR) are
+    // the tool's names inside it, where nothing is followed out of the folder: always replaced.
+    const std::optional<struct stat> stream =
+        path == "-" || memory || batchRoot(options) ? std::nullopt : streamTarget(path);
+    to.toStdout = path == "-" || memory || stream;
     to.outDir = to.toStdout ? fs::path(".") : outputDir(path);
     to.selfContained = format == FileFormat::Gltf && (to.toStdout || options.embedResources);
     const std::shared_ptr<const ReadRoots> roots = rootsOf(doc);
@@ -471,6 +501,7 @@ std::vector<fs::path> write(const Document& doc, const fs::path& path, FileForma
         if (format == FileFormat::Glb) writeGlb(out, j, layout);
         else out << j.dump(2, ' ', false, Json::error_handler_t::replace) << '\n';
         if (memory) *memory = std::move(out).str();
+        else if (stream) writeStream(path, *stream, out.view().data(), out.view().size());
         else writeStdout(out.str());
         return {};
     }
@@ -499,16 +530,20 @@ std::optional<FileFormat> formatOf(const fs::path& path) {
 std::vector<fs::path> outputFiles(const Document& doc, const fs::path& path) {
     std::vector<fs::path> files{path};
     if (formatOf(path) != FileFormat::Gltf) return files;
-    if (!sameDirectory(doc, outputDir(path)))
-        for (const ImageFile& f : externalImages(doc, *rootsOf(doc)))
-            if (f.problem.empty() && !samePath(f.source, outputDir(path) / f.relative))
+    if (!sameDirectory(doc, outputDir(path))) {
+        const std::shared_ptr<const ReadRoots> roots = rootsOf(doc);
+        for (const ImageFile& f : externalImages(doc, *roots))
+            if (f.problem.empty() && !samePath(f.source, outputDir(path) / f.relative) && !roots->missing(f.uri))
                 files.push_back(outputDir(path) / f.relative);
+    }
     return files;
 }
 
-std::string glbBytes(const Document& doc) {
+std::string glbBytes(const Document& doc, std::vector<std::string>* warnings) {
     std::string bytes;
-    write(doc, "-", FileFormat::Glb, WriteOptions{}, &bytes);
+    WriteOptions options;
+    options.warnings = warnings;
+    write(doc, "-", FileFormat::Glb, options, &bytes);
     return bytes;
 }
 
