@@ -435,22 +435,32 @@ std::string namedObjectsGltf() {
 
 TEST(BufferWithoutUri, AGltfsBufferWithoutDataComesOutValidAsGlbAndBack) {
     const fs::path dir = freshDir("buffer-without-uri");
-    const fs::path in = dir / "named_objects.gltf";
-    writeFile(in, namedObjectsGltf());
+    // As it is, and without its animation: then nothing of the output has bytes of its own.
+    const fs::path withClip = dir / "named_objects.gltf", still = dir / "still" / "named_objects.gltf";
+    writeFile(withClip, namedObjectsGltf());
+    retime::Json j = retime::Json::parse(namedObjectsGltf());
+    j.erase("animations");
+    writeFile(still, j.dump(2));
     std::string report;
-    ASSERT_TRUE(validate({in}, &report)) << "the case's premise: the validator accepts the input\n" << report;
-    ToolRun r = runTool({"convert", in.string(), "-o", (dir / "out" / "named.glb").string(), "-q"});
-    ASSERT_EQ(r.exitCode, 0) << r.err;
-    r = runTool({"resample", in.string(), "-o", (dir / "out" / "resampled.glb").string(), "--fps", "30", "-q"});
-    ASSERT_EQ(r.exitCode, 0) << r.err;
-    // Back from the GLB to a .gltf, and once more to a GLB: each a file the tool reads again.
-    r = runTool({"convert", (dir / "out" / "named.glb").string(), "-o", (dir / "back" / "named.gltf").string(), "-q"});
-    ASSERT_EQ(r.exitCode, 0) << r.err;
-    r = runTool(
-        {"convert", (dir / "back" / "named.gltf").string(), "-o", (dir / "again" / "named.glb").string(), "-q"});
-    ASSERT_EQ(r.exitCode, 0) << r.err;
-    const std::vector<fs::path> outputs = {dir / "out" / "named.glb", dir / "out" / "resampled.glb",
-                                           dir / "back" / "named.gltf", dir / "again" / "named.glb"};
+    ASSERT_TRUE(validate({withClip, still}, &report)) << "the case's premise: the validator accepts the input\n"
+                                                      << report;
+    std::vector<fs::path> outputs;
+    for (const fs::path& in : {withClip, still}) {
+        const fs::path out = dir / "out" / in.parent_path().filename();
+        ToolRun r = runTool({"convert", in.string(), "-o", (out / "named.glb").string(), "-q"});
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        r = runTool({"resample", in.string(), "-o", (out / "resampled.glb").string(), "--fps", "30", "-q"});
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        // Back from the GLB to a .gltf, and once more to a GLB: each a file the tool reads again.
+        r = runTool({"convert", (out / "named.glb").string(), "-o", (out / "back" / "named.gltf").string(), "-q"});
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        r = runTool(
+            {"convert", (out / "back" / "named.gltf").string(), "-o", (out / "again" / "named.glb").string(), "-q"});
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        for (const fs::path& written :
+             {out / "named.glb", out / "resampled.glb", out / "back" / "named.gltf", out / "again" / "named.glb"})
+            outputs.push_back(written);
+    }
     EXPECT_TRUE(validate(outputs, &report)) << report;
     // The buffer without uri is still one, named, its view on it; in a GLB it is not the first buffer,
     // which would be the (absent) BIN chunk.
