@@ -59,7 +59,7 @@ std::string playerStyle();
 // A whole page: the player and its script.
 std::string previewPage(const std::string& title, const PreviewData& data);
 
-// A document as a PreviewFile.
-PreviewFile previewFile(const Document& doc, const std::string& label);
+// A document as a PreviewFile; what writing it as a GLB warns of (a missing image) goes to `warnings`.
+PreviewFile previewFile(const Document& doc, const std::string& label, std::vector<std::string>* warnings = nullptr);
 
 }  // namespace retime

@@ -94,6 +94,8 @@ std::vector<PreviewSkinSize> previewSkinSizes(const Document& source) {
     return sizes;
 }
 
-PreviewFile previewFile(const Document& doc, const std::string& label) { return {label, glbBytes(doc)}; }
+PreviewFile previewFile(const Document& doc, const std::string& label, std::vector<std::string>* warnings) {
+    return {label, glbBytes(doc, warnings)};
+}
 
 }  // namespace retime
