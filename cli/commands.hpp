@@ -41,6 +41,8 @@ struct CommonOptions {
     std::string reportAs;           // its rotation panels: euler:ORDER or angle
     bool reportPreview = false;
     std::uint64_t maxKeys = retime::JobOptions::kDefaultMaxKeys;
+    std::string maxMemory;  // bytes, with K/M/G; empty: retime::defaultMaxMemory()
+    double maxWork = retime::JobOptions::kDefaultMaxWork;
     BoundaryOptions boundary;
     bool embedResources = false;
 };

@@ -83,6 +83,12 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
                  "replace non-finite keys and zero-length rotations by their neighbours instead of refusing the file");
     cmd.add_option("--max-keys", o.maxKeys,
                    "refuse a job whose output would hold more keys than this (default 50000000)");
+    cmd.add_option("--max-memory", o.maxMemory,
+                   "refuse a file whose run would need more memory than this, estimated before any work (bytes, "
+                   "or with K, M, G; default: 4G or half the physical memory, whichever is smaller)");
+    cmd.add_option("--max-work", o.maxWork,
+                   "refuse a file whose measuring would take more steps (vertices and morph targets played, "
+                   "times the times they are played at) than this (default 2e10)");
     cmd.add_option(
         "--report-html", o.reportHtml,
         "write an HTML page of the run to FILE: the verdict, what changed, the worst channels, a panel per channel "
@@ -187,6 +193,9 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
         job.measure = false;
     }
     job.maxKeys = c.maxKeys;
+    if (!c.maxMemory.empty()) job.maxMemory = byteCount(c.maxMemory, "--max-memory");
+    if (!(c.maxWork > 0)) throw retime::Error(ExitCode::Usage, "", "--max-work must be a positive number");
+    job.maxWork = c.maxWork;
     job.read = boundaryFrom(c.boundary);
     job.embedResources = c.embedResources;
     job.keepOutputOnGate = !c.reportHtml.empty();

@@ -1,5 +1,6 @@
 // `gltf-retime tracks export|import`: rotation (and translation, scale) curves as CSV or JSON tables.
 #include <fstream>
+#include <functional>
 #include <iostream>
 #include <sstream>
 
@@ -44,7 +45,8 @@ Runner addTracks(CLI::App& app) {
         "  gltf-retime tracks import walk.glb --from walk.csv -o walk_edited.glb\n"
         "  gltf-retime tracks import walk.glb --from elbow.json --replace -o walk_edited.glb");
     struct Options {
-        std::string input, output = "-", as = "quat", format, at = "keys", from, animation, path = "rotation";
+        std::string input, output = "-", as = "quat", format, at = "keys", from, animation, path = "rotation",
+                           maxMemory;
         std::vector<std::string> nodes;
         bool degrees = false, radians = false, replace = false;
         double gimbal = 1.0;
@@ -68,6 +70,9 @@ Runner addTracks(CLI::App& app) {
     ex->add_option("--at", o->at, "keys (default: the source keys) or a frame rate to sample at");
     ex->add_option("--gimbal-threshold", o->gimbal,
                    "Euler rows within this many degrees of +-90 (middle angle) are flagged (default 1)");
+    ex->add_option("--max-memory", o->maxMemory,
+                   "refuse a JSON table that would need more memory than this (bytes, or with K, M, G; default: 4G "
+                   "or half the physical memory); CSV is written as it is made");
     addBoundaryOptions(*ex, o->boundary);
     CLI::App* im = cmd->add_subcommand("import", "Write a table's tracks back into a file");
     addBoundaryOptions(*im, o->boundary);
@@ -107,18 +112,37 @@ Runner addTracks(CLI::App& app) {
             if (o->output != "-" && extensionOf(o->output) != format)
                 throw Error(ExitCode::Usage, o->output,
                             "the table is " + format + " but the file is named ." + extensionOf(o->output));
+            if (!o->maxMemory.empty()) options.maxMemory = byteCount(o->maxMemory, "--max-memory");
             retime::Document doc = retime::readDocument(o->input, boundaryFrom(o->boundary));
-            retime::Table table;
-            try {
-                table = retime::exportTable(doc, sel, options);
-            } catch (const retime::InputError& e) {
-                throw Error(ExitCode::BadInput, o->input, e.what());
-            } catch (const Error& e) {
-                throw Error(e.code, o->input, e.what());
+            // The file's faults are bad input, the options' (a rate whose frames overflow) usage; both
+            // name the input.
+            auto aboutInput = [&](const std::function<void()>& step) {
+                try {
+                    step();
+                } catch (const retime::InputError& e) {
+                    throw Error(ExitCode::BadInput, o->input, e.what());
+                } catch (const Error& e) {
+                    if (!e.path.empty()) throw;
+                    throw Error(e.code, o->input, e.what());
+                }
+            };
+            std::vector<retime::TableSource> sources;
+            aboutInput([&] { sources = retime::selectTableChannels(doc, sel, options); });
+            if (format == "json") {
+                // JSON is one document: made whole, within the memory limit
+                std::string text;
+                aboutInput([&] { text = retime::writeJson(retime::exportTable(sources, options)); });
+                if (o->output == "-") std::cout << text;
+                else retime::writeFileAtomically(o->output, text.data(), text.size());
+                return 0;
             }
-            const std::string text = format == "json" ? retime::writeJson(table) : retime::writeCsv(table);
-            if (o->output == "-") std::cout << text;
-            else retime::writeFileAtomically(o->output, text.data(), text.size());
+            // CSV rows go out as they are made: a table of any length in the memory of a piece of it
+            if (o->output == "-") aboutInput([&] { retime::writeCsv(std::cout, sources, options); });
+            else
+                aboutInput([&] {
+                    retime::writeFileAtomically(o->output,
+                                                [&](std::ostream& out) { retime::writeCsv(out, sources, options); });
+                });
             return 0;
         }
         if (im->parsed()) {

@@ -42,6 +42,7 @@ add_library(retime STATIC
   src/write/gltf_write.cpp
   # run
   src/run/preflight.cpp
+  src/run/budget.cpp
   src/run/gates.cpp
   src/run/pipeline.cpp
   src/run/batch.cpp

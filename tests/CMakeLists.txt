@@ -69,6 +69,8 @@ target_link_libraries(retime_file_tests PRIVATE retime draco::draco meshoptimize
 # player's rotations the report's pose figures play the output by.
 target_sources(retime_file_tests PRIVATE unit/measure/test_played_rotations.cpp)
 target_sources(retime_file_tests PRIVATE unit/measure/test_played_source.cpp)
+# The budget of memory and work, end to end under address-space limits (prlimit, from util-linux).
+target_sources(retime_file_tests PRIVATE files/test_budget.cpp)
 target_compile_definitions(retime_file_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"

@@ -18,6 +18,7 @@
 #include "retime/gltf_write.hpp"
 #include "retime/hemisphere.hpp"
 #include "retime/rotation.hpp"
+#include "retime/table.hpp"
 #include "support.hpp"
 
 using namespace support;
@@ -473,6 +474,47 @@ TEST(TableImport, ExportedTablesComeBackAsTheVeryFloats) {
             }
             fs::remove(f.out);
         }
+}
+
+// --- streamed export -----------------------------------------------------------------------------------------
+
+// `tracks export` writes its CSV as the rows are made: the bytes are those of the table held whole
+// (writeCsv of exportTable), names a spreadsheet would run as formulas guarded and names holding a
+// comma, a quote, CR or LF quoted, for every representation, path selection and sampling; to a file and
+// to standard output alike. And every such export imports back.
+TEST(TableImport, StreamedExportIsTheTableHeldWhole) {
+    Fixture f("table-import-streamed");
+    retime::Document doc = retime::readDocument(f.source);
+    doc.json["nodes"][0]["name"] = "=HYPERLINK(\"x\")";
+    doc.json["nodes"][1]["name"] = "knee,\r\nleft";
+    doc.json["animations"][0]["name"] = "+walk";
+    const fs::path source = f.dir / "named.glb";
+    retime::writeDocument(doc, source);
+    doc = retime::readDocument(source);
+    for (const char* rep : {"quat", "euler:ZXY", "axis-angle", "matrix"})
+        for (const char* path : {"rotation", "all"})
+            for (const char* at : {"keys", "30", "7"}) {
+                retime::ExportOptions options;
+                options.format = *retime::parseRepresentation(rep);
+                if (std::string(at) != "keys") options.at = retime::parseFrameRate(at);
+                retime::TableSelection sel;
+                if (std::string(path) == "all") sel.paths = {P::Rotation, P::Translation, P::Scale};
+                const std::string whole = retime::writeCsv(retime::exportTable(doc, sel, options));
+                const fs::path t = f.dir / "streamed.csv";
+                ToolRun r = runTool(
+                    {"tracks", "export", source.string(), "--as", rep, "--path", path, "--at", at, "-o", t.string()});
+                ASSERT_EQ(r.exitCode, 0) << r.err;
+                EXPECT_EQ(slurp(t), whole) << rep << " " << path << " " << at;
+                r = runTool({"tracks", "export", source.string(), "--as", rep, "--path", path, "--at", at});
+                ASSERT_EQ(r.exitCode, 0) << r.err;
+                EXPECT_EQ(r.out, whole) << rep << " " << path << " " << at;
+                EXPECT_NE(whole.find("'=HYPERLINK"), std::string::npos);
+                EXPECT_NE(whole.find("\"knee,\r\nleft\""), std::string::npos);
+                const retime::Table back = retime::readTable(whole, false);
+                ASSERT_FALSE(back.channels.empty());
+                EXPECT_EQ(back.channels[0].animation, "+walk");
+                EXPECT_EQ(back.channels[0].node, "=HYPERLINK(\"x\")");
+            }
 }
 
 }  // namespace

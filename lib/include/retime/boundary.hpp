@@ -6,6 +6,8 @@
 // appear whole or not at all (writeDocument in gltf_write.hpp, and writeFileAtomically below).
 #include <cstdint>
 #include <filesystem>
+#include <functional>
+#include <ostream>
 #include <string>
 #include <vector>
 
@@ -27,6 +29,9 @@ bool samePath(const std::filesystem::path& a, const std::filesystem::path& b);
 // to one, or to /proc/self/fd/N) is a stream: opened and written, never replaced; "-" is standard output.
 // Directories, sockets and block devices are refused. Throws Error(ExitCode::OutputFailed, naming the path).
 void writeFileAtomically(const std::filesystem::path& path, const void* data, std::size_t size);
+// The same for output made as it is written (a table of millions of rows), never held whole: `write`
+// writes it to the stream it is given (a temporary, renamed into place once it returns).
+void writeFileAtomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
 
 // Installs handlers for SIGINT, SIGTERM and SIGHUP that remove this process's temporaries, then die by
 // the signal as before. For programs (the CLI); a library user with its own handlers may skip it.

@@ -43,7 +43,17 @@ struct JobOptions {
     // report page can show what would have been written (they are dropped otherwise).
     bool keepOutputOnGate = false;
     static constexpr std::uint64_t kDefaultMaxKeys = 50'000'000;
+    // Refuse (Usage) a job whose memory, estimated from the file before any work (decoded and output
+    // keys, measured meshes), is over this many bytes; 0: defaultMaxMemory().
+    std::uint64_t maxMemory = 0;
+    // Refuse (Usage) a job whose measuring would take more steps than this: vertices (and morph targets)
+    // evaluated, times the times they are played at.
+    double maxWork = kDefaultMaxWork;
+    static constexpr double kDefaultMaxWork = 2e10;
 };
+
+// The memory a job may use by default: the smaller of 4 GiB and half of the machine's physical memory.
+std::uint64_t defaultMaxMemory();
 
 struct ChannelReport {
     int channel = 0;

@@ -3,6 +3,8 @@
 // angles in one of six orders, axis-angle, matrix), translations and scales as x, y, z; written and read
 // as CSV or JSON whose header says the representation, so a table goes back in as it came out.
 #include <cstdint>
+#include <functional>
+#include <ostream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -60,12 +62,18 @@ struct ExportOptions {
     // Refuse (Error, Usage) a table of more rows than this, estimated before any is made: sampling a
     // clip of absurd length at a rate must not run out of memory (the same default as --max-keys).
     std::uint64_t maxRows = 50'000'000;
+    // Refuse (Error, Usage) a table to be held whole (exportTable, and so JSON) that would need more
+    // memory than this, estimated from its rows; 0: defaultMaxMemory() (pipeline.hpp). writeCsv to a
+    // stream holds no table, so any size is written.
+    std::uint64_t maxMemory = 0;
 };
 
 // One channel's rows. Euler angles are continuous: each row takes, of the two angle triples that give
 // its rotation, the one nearest the previous row's, with every angle unwrapped by whole turns (the
 // curve editors' Euler filter). CUBICSPLINE channels give their key values (or samples), as LINEAR.
 TableChannel exportTrack(const Track& track, const ExportOptions& options);
+// The same rows one at a time, to `row`, none of them kept.
+void exportRows(const Track& track, const ExportOptions& options, const std::function<void(TableRow&&)>& row);
 
 std::string writeCsv(const Table& table);
 std::string writeJson(const Table& table);
@@ -120,9 +128,27 @@ struct TableSelection {
     std::vector<TargetPath> paths{TargetPath::Rotation};
 };
 
+// A selected channel, decoded, with the names a table gives it (its label, unique in the file).
+struct TableSource {
+    std::string animation, node;
+    Track track;
+};
+
+// The selected channels of the document, in file order, before any row is made. Throws Error(Usage) for
+// an animation or node that does not exist, naming the ones that do, and for more rows than maxRows.
+std::vector<TableSource> selectTableChannels(const Document& doc, const TableSelection& selection,
+                                             const ExportOptions& options);
+// The rows they give: keys, or frames at the export rate.
+double tableRows(const std::vector<TableSource>& channels, const ExportOptions& options);
+
 // Every selected channel of the document as a table. Throws Error(Usage) for an animation or node that
-// does not exist, naming the ones that do.
+// does not exist, naming the ones that do, and for a table that would need more than maxMemory.
 Table exportTable(const Document& doc, const TableSelection& selection, const ExportOptions& options);
+Table exportTable(const std::vector<TableSource>& channels, const ExportOptions& options);
+
+// The CSV writeCsv(exportTable(...)) gives, byte for byte, written to `out` a piece at a time as the rows
+// are made: memory does not grow with the table.
+void writeCsv(std::ostream& out, const std::vector<TableSource>& channels, const ExportOptions& options);
 
 struct ImportSummary {
     std::vector<ChannelImport> channels;  // in table order

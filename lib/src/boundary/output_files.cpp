@@ -834,7 +834,7 @@ std::optional<struct stat> streamTarget(const fs::path& path) {
     return st;
 }
 
-void writeStream(const fs::path& path, const struct stat& st, const void* data, std::size_t size) {
+Fd openStream(const fs::path& path, const struct stat& st) {
     if (S_ISDIR(st.st_mode)) throw OutputError("is a directory; give a file name");
     if (S_ISSOCK(st.st_mode))
         throw OutputError("is a socket, which cannot be written as a file; give a file name or '-'");
@@ -849,7 +849,19 @@ void writeStream(const fs::path& path, const struct stat& st, const void* data, 
         throw OutputError(errno == ENXIO ? std::string("is a FIFO that nothing reads; start its reader first")
                                          : std::string("cannot open for writing: ") + std::strerror(errno));
     if (S_ISFIFO(st.st_mode)) ::fcntl(fd.fd, F_SETFL, ::fcntl(fd.fd, F_GETFL) & ~O_NONBLOCK);
+    return fd;
+}
+
+void writeStream(const fs::path& path, const struct stat& st, const void* data, std::size_t size) {
+    Fd fd = openStream(path, st);
     writeAll(fd.fd, data, size);
+}
+
+// Flushes a stream onto `buf`; throws OutputError with the first write's errno.
+void flushStream(std::ostream& out, const FdStreamBuf& buf) {
+    out.flush();
+    const int e = buf.error() ? buf.error() : out ? 0 : EIO;
+    if (e) throw OutputError(std::string("write failed: ") + std::strerror(e));
 }
 
 }  // namespace
@@ -868,6 +880,31 @@ void writeFileAtomically(const fs::path& path, const void* data, std::size_t siz
         if (!path.parent_path().empty()) fs::create_directories(path.parent_path(), ec);
         OutputSet set;
         set.write(path, data, size);
+        set.commit(path);
+    } catch (const OutputError& e) {
+        throw Error(ExitCode::OutputFailed, path.string(), e.what());
+    } catch (const fs::filesystem_error& e) {
+        throw Error(ExitCode::OutputFailed, path.string(), e.what());
+    }
+}
+
+void writeFileAtomically(const fs::path& path, const std::function<void(std::ostream&)>& write) {
+    try {
+        const std::optional<struct stat> st = path == "-" ? std::nullopt : streamTarget(path);
+        if (path == "-" || st) {
+            const Fd fd = st ? openStream(path, *st) : Fd();
+            FdStreamBuf buf(st ? fd.fd : STDOUT_FILENO);
+            std::ostream out(&buf);
+            write(out);
+            flushStream(out, buf);
+            return;
+        }
+        std::error_code ec;
+        if (!path.parent_path().empty()) fs::create_directories(path.parent_path(), ec);
+        OutputSet set;
+        std::ostream& out = set.create(path);
+        write(out);
+        set.finish(out);
         set.commit(path);
     } catch (const OutputError& e) {
         throw Error(ExitCode::OutputFailed, path.string(), e.what());

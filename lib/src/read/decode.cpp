@@ -368,6 +368,7 @@ void checkTimes(Track& t, const std::string& cw, bool keepNegative, Repairs& r) 
     }
     t.times.resize(kept);
     t.values.resize(kept * stride);
+    if (kept < n / 2) t.times.shrink_to_fit(), t.values.shrink_to_fit();  // (all-zero times keep one key of 2^26)
 }
 
 // The common case, in passes compilers vectorize: every float finite (tangents too) and every rotation
@@ -559,6 +560,27 @@ std::shared_ptr<const std::vector<float>> TimesCache::find(std::size_t accessor)
     return it == byAccessor.end() ? nullptr : it->second;
 }
 
+std::shared_ptr<TimesCache::SharedKeys> TimesCache::sharedKeys(const Document& doc, std::size_t ai, std::size_t sampler,
+                                                               const Track& kind) {
+    std::lock_guard<std::mutex> g(lock);
+    if (!usersCounted_) {
+        usersCounted_ = true;
+        const Json& channels = required(required(doc.json, "animations")[ai], "channels");
+        for (const Json& c : channels) {
+            auto& [total, left] = samplerUsers_[std::size_t(uintOr(c, "sampler", std::uint64_t(-1)))];
+            ++total, ++left;
+        }
+    }
+    auto users = samplerUsers_.find(sampler);
+    if (users == samplerUsers_.end() || users->second.first < 2 || users->second.second == 0) return nullptr;
+    const auto key = std::make_tuple(sampler, int(kind.path), kind.components, kind.rotation, kind.pointer);
+    std::shared_ptr<SharedKeys> entry = bySampler_.try_emplace(key, std::make_shared<SharedKeys>()).first->second;
+    if (--users->second.second == 0)  // the last channel naming it: nobody needs the keys after this one
+        for (auto it = bySampler_.begin(); it != bySampler_.end();)
+            it = std::get<0>(it->first) == sampler ? bySampler_.erase(it) : std::next(it);
+    return entry;
+}
+
 Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const DecodeOptions& options,
                     Repairs* repairs) {
     return decodeChannel(doc, ai, ci, options, repairs, nullptr);
@@ -700,6 +722,25 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
             throw InputError(cw + ": output has " + std::to_string(out.count) + " elements for " +
                              std::to_string(keys) + " keys" + (perKey == 3 ? " (CUBICSPLINE needs 3 per key)" : ""));
     }
+    // A sampler other channels play too: decoded once, by the first of them to get here.
+    std::shared_ptr<TimesCache::SharedKeys> shared;
+    std::unique_lock<std::mutex> sharedHold;
+    if (timesCache && options.normalizeRotations) shared = timesCache->sharedKeys(doc, ai, cj.samplerIndex, t);
+    if (shared) {
+        sharedHold = std::unique_lock<std::mutex>(shared->lock);
+        if (shared->done) {
+            t.times = shared->times, t.values = shared->values;
+            t.dropped = shared->dropped, t.keepSource = shared->keepSource;
+            if (repairs) *repairs = shared->repairs;
+            return t;
+        }
+    }
+    auto share = [&](const Repairs& r) {
+        if (!shared) return;
+        shared->times = t.times, shared->values = t.values, shared->repairs = r;
+        shared->dropped = t.dropped, shared->keepSource = t.keepSource;
+        shared->done = true;
+    };
     bool timesPlain = false;
     if (timesCache) {
         // The first channel of an input reads it (the others wait for it); plain times are kept.
@@ -726,6 +767,7 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
             t.times = std::vector<float>();
             t.dropped = true;
             if (repairs) *repairs = r;
+            share(r);
             return t;
         }
     }
@@ -746,6 +788,7 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
     if (!timesPlain) checkTimes(t, described, options.keepNegativeTimes, r);
     checkValues(t, described, options, r);
     if (repairs) *repairs = r;
+    share(r);
     return t;
 }
 
@@ -789,6 +832,8 @@ std::optional<std::pair<float, float>> storedTimeEnds(const Document& doc, std::
     if (info.componentType != kFloat || info.components != 1) return std::nullopt;
     const Json& a = required(doc.json, "accessors")[input];
     if (a.contains("bufferView")) checkAccessor(doc, input, info);
+    // no bufferView and no sparse part: zeros, which need no reading (checked for their count when decoded)
+    else if (!a.contains("sparse") && info.count <= kMaxElementsWithoutData) return std::make_pair(0.0f, 0.0f);
     const auto packed = packedFloats(doc, a, info, where);
     if (!packed) return std::nullopt;
     float first, last;

@@ -6,6 +6,8 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <string>
+#include <tuple>
 #include <vector>
 
 #include "retime/decode.hpp"
@@ -22,6 +24,26 @@ struct TimesCache {
     std::map<std::size_t, std::shared_ptr<const std::vector<float>>> byAccessor;  // null: not plain
     // The plain times of that accessor, once a channel has read them; null otherwise.
     std::shared_ptr<const std::vector<float>> find(std::size_t accessor);
+
+    // A sampler's keys as decodeChannel made them (times and values checked or repaired), for the other
+    // channels that play it as the same kind of value: an accessor of 2^26 zeros that eight channels name
+    // is read once, not eight times. Held until the last channel naming the sampler has taken them.
+    struct SharedKeys {
+        std::mutex lock;  // held by the channel decoding them; the others wait
+        bool done = false;
+        std::vector<float> times, values;
+        Repairs repairs;
+        bool dropped = false, keepSource = false;
+    };
+    // Null for a sampler only one channel names (nothing to share).
+    std::shared_ptr<SharedKeys> sharedKeys(const Document& doc, std::size_t animation, std::size_t sampler,
+                                           const Track& kind);
+
+private:
+    std::map<std::tuple<std::size_t, int, int, bool, std::string>, std::shared_ptr<SharedKeys>> bySampler_;
+    // Per sampler: the channels naming it, and those yet to take its keys.
+    std::map<std::size_t, std::pair<std::size_t, std::size_t>> samplerUsers_;
+    bool usersCounted_ = false;
 };
 
 // decodeChannel with the times of shared sampler inputs read once (`times`, shared by threads).

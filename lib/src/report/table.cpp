@@ -1,6 +1,8 @@
 #include "retime/table.hpp"
 
 #include <charconv>
+#include <functional>
+#include <ostream>
 #include <cmath>
 #include <map>
 #include <stdexcept>
@@ -14,6 +16,7 @@
 #include "retime/hemisphere.hpp"
 #include "retime/resample.hpp"
 #include "core/lookup.hpp"
+#include "retime/pipeline.hpp"
 
 namespace retime {
 
@@ -330,6 +333,13 @@ double rowsOf(const Track& t, const ExportOptions& o) {
     return std::floor((t.endTime() - t.startTime()) * o.at->fps()) + 2.0;
 }
 
+// A row held in a Table and written as JSON: the row (its time, values and flag), the JSON document's
+// time, values array and flag, and its text, for a row of up to 9 values (a matrix); about 300 bytes
+// for a quaternion row.
+constexpr double kTableRowBytes = 640.0;
+
+std::uint64_t tableMemoryLimit(const ExportOptions& o) { return o.maxMemory ? o.maxMemory : defaultMaxMemory(); }
+
 [[noreturn]] void tooManyRows(double rows, const ExportOptions& o) {
     throw Error(ExitCode::Usage, "",
                 "sampling at " + o.at->toString() + " fps would make about " + formatNumber(rows) +
@@ -338,12 +348,9 @@ double rowsOf(const Track& t, const ExportOptions& o) {
 
 }  // namespace
 
-TableChannel exportTrack(const Track& t, const ExportOptions& o) {
+void exportRows(const Track& t, const ExportOptions& o, const std::function<void(TableRow&&)>& emit) {
     const double rows = rowsOf(t, o);
     if (!(rows <= double(o.maxRows))) tooManyRows(rows, o);
-    TableChannel ch;
-    ch.path = t.path == TargetPath::Pointer && t.rotation ? TargetPath::Rotation : t.path;
-    ch.interpolation = t.interpolation == Interpolation::Step ? Interpolation::Step : Interpolation::Linear;
     std::vector<float> times = t.times;
     if (o.at && t.keyCount()) try {
             times = frameGrid(t.startTime(), t.endTime(), *o.at);
@@ -361,7 +368,7 @@ TableChannel exportTrack(const Track& t, const ExportOptions& o) {
         evaluate(t, double(times[k]), v.data());
         if (!quat) {
             row.values.assign(v.begin(), v.begin() + std::min<std::ptrdiff_t>(3, std::ptrdiff_t(v.size())));
-            ch.rows.push_back(std::move(row));
+            emit(std::move(row));
             continue;
         }
         Quat q = glm::normalize(fromXYZW(v[0], v[1], v[2], v[3]));
@@ -391,33 +398,63 @@ TableChannel exportTrack(const Track& t, const ExportOptions& o) {
             }
         }
         previous = q;
-        ch.rows.push_back(std::move(row));
+        emit(std::move(row));
     }
+}
+
+TableChannel exportTrack(const Track& t, const ExportOptions& o) {
+    TableChannel ch;
+    ch.path = t.path == TargetPath::Pointer && t.rotation ? TargetPath::Rotation : t.path;
+    ch.interpolation = t.interpolation == Interpolation::Step ? Interpolation::Step : Interpolation::Linear;
+    exportRows(t, o, [&](TableRow&& row) { ch.rows.push_back(std::move(row)); });
     return ch;
 }
+
+namespace {
+
+// The columns of a CSV table: the rotation ones when it has a rotation channel, x,y,z when it has a
+// translation or scale channel, and gimbal for Euler rotations.
+struct CsvColumns {
+    std::vector<std::string> rotation;
+    bool vectors = false, gimbal = false;
+    CsvColumns(const TableFormat& format, bool rotations, bool anyVectors)
+        : rotation(rotations ? rotationColumns(format) : std::vector<std::string>{}),
+          vectors(anyVectors),
+          gimbal(rotations && format.representation == Representation::Euler) {}
+    std::string header() const {
+        std::string out = "time,animation,node,path,interpolation";
+        for (const std::string& c : rotation) out += "," + c;
+        if (vectors) out += ",x,y,z";
+        if (gimbal) out += ",gimbal";
+        return out + "\n";
+    }
+    // The names and kind of a channel as every one of its rows starts after the time: ",anim,node,path,interp".
+    static std::string channelCells(const std::string& animation, const std::string& node, TargetPath path,
+                                    Interpolation interpolation) {
+        return "," + csvField(animation) + "," + csvField(node) + "," + toString(path) + "," + toString(interpolation);
+    }
+    void appendRow(std::string& out, const std::string& cells, bool isRot, const TableRow& r) const {
+        out += timeText(r.time) + cells;
+        for (std::size_t i = 0; i < rotation.size(); ++i) out += "," + (isRot ? number(r.values[i]) : std::string());
+        if (vectors)
+            for (std::size_t i = 0; i < 3; ++i) out += "," + (!isRot ? number(r.values[i]) : std::string());
+        if (gimbal) out += isRot ? (r.gimbal ? ",1" : ",0") : ",";
+        out += "\n";
+    }
+};
+
+}  // namespace
 
 std::string writeCsv(const Table& table) {
     bool rotations = false, vectors = false;
     for (const TableChannel& c : table.channels)
         rotations |= c.path == TargetPath::Rotation, vectors |= isVector(c.path);
-    const std::vector<std::string> rot = rotations ? rotationColumns(table.format) : std::vector<std::string>{};
-    const bool gimbal = rotations && table.format.representation == Representation::Euler;
-    std::string out = "time,animation,node,path,interpolation";
-    for (const std::string& c : rot) out += "," + c;
-    if (vectors) out += ",x,y,z";
-    if (gimbal) out += ",gimbal";
-    out += "\n";
-    for (const TableChannel& c : table.channels)
-        for (const TableRow& r : c.rows) {
-            out += timeText(r.time) + "," + csvField(c.animation) + "," + csvField(c.node) + "," + toString(c.path) +
-                   "," + toString(c.interpolation);
-            const bool isRot = c.path == TargetPath::Rotation;
-            for (std::size_t i = 0; i < rot.size(); ++i) out += "," + (isRot ? number(r.values[i]) : std::string());
-            if (vectors)
-                for (std::size_t i = 0; i < 3; ++i) out += "," + (!isRot ? number(r.values[i]) : std::string());
-            if (gimbal) out += isRot ? (r.gimbal ? ",1" : ",0") : ",";
-            out += "\n";
-        }
+    const CsvColumns columns(table.format, rotations, vectors);
+    std::string out = columns.header();
+    for (const TableChannel& c : table.channels) {
+        const std::string cells = CsvColumns::channelCells(c.animation, c.node, c.path, c.interpolation);
+        for (const TableRow& r : c.rows) columns.appendRow(out, cells, c.path == TargetPath::Rotation, r);
+    }
     return out;
 }
 
@@ -733,9 +770,9 @@ TargetPath tablePath(const Track& t) {
 
 }  // namespace
 
-Table exportTable(const Document& doc, const TableSelection& sel, const ExportOptions& options) {
-    Table table;
-    table.format = options.format;
+std::vector<TableSource> selectTableChannels(const Document& doc, const TableSelection& sel,
+                                             const ExportOptions& options) {
+    std::vector<TableSource> chosen;
     const std::vector<std::string> anims = animationNames(doc), animLabels = entryLabels(anims);
     const std::vector<std::string> nodes = nodeNames(doc), nodeLabels = entryLabels(nodes);
     std::vector<std::size_t> chosenAnims;
@@ -749,7 +786,7 @@ Table exportTable(const Document& doc, const TableSelection& sel, const ExportOp
     double total = 0.0;
     for (std::size_t a : chosenAnims)
         for (std::size_t c = 0; c < channelCount(doc, a); ++c) {
-            const Track t = decodeChannel(doc, a, c);
+            Track t = decodeChannel(doc, a, c);
             const TargetPath path = tablePath(t);
             if (std::find(sel.paths.begin(), sel.paths.end(), path) == sel.paths.end()) continue;
             if (path == TargetPath::Rotation && !t.rotation) continue;
@@ -758,12 +795,64 @@ Table exportTable(const Document& doc, const TableSelection& sel, const ExportOp
             if (t.node < 0) continue;
             total += rowsOf(t, options);
             if (!(total <= double(options.maxRows))) tooManyRows(total, options);
-            TableChannel ch = exportTrack(t, options);
-            ch.animation = labelOf(animLabels, anims, a, "animation");
-            ch.node = labelOf(nodeLabels, nodes, std::size_t(t.node), "node");
-            table.channels.push_back(std::move(ch));
+            TableSource source;
+            source.animation = labelOf(animLabels, anims, a, "animation");
+            source.node = labelOf(nodeLabels, nodes, std::size_t(t.node), "node");
+            source.track = std::move(t);
+            chosen.push_back(std::move(source));
         }
+    return chosen;
+}
+
+double tableRows(const std::vector<TableSource>& channels, const ExportOptions& options) {
+    double rows = 0.0;
+    for (const TableSource& c : channels) rows += rowsOf(c.track, options);
+    return rows;
+}
+
+Table exportTable(const std::vector<TableSource>& channels, const ExportOptions& options) {
+    // Held whole (and, as JSON, again as its document): refused, with the way out, past the memory limit.
+    const double rows = tableRows(channels, options), limit = double(tableMemoryLimit(options));
+    if (rows * kTableRowBytes > limit)
+        throw Error(ExitCode::Usage, "",
+                    "a table of about " + formatNumber(rows, 3) + " rows needs about " +
+                        formatNumber(rows * kTableRowBytes / double(1 << 20), 3) + " MB of memory, more than the " +
+                        formatNumber(limit / double(1 << 20), 3) +
+                        " MB `maxMemory` allows; CSV is written as it is made (any size), or sample at a lower rate");
+    Table table;
+    table.format = options.format;
+    for (const TableSource& c : channels) {
+        TableChannel ch = exportTrack(c.track, options);
+        ch.animation = c.animation;
+        ch.node = c.node;
+        table.channels.push_back(std::move(ch));
+    }
     return table;
+}
+
+Table exportTable(const Document& doc, const TableSelection& sel, const ExportOptions& options) {
+    return exportTable(selectTableChannels(doc, sel, options), options);
+}
+
+void writeCsv(std::ostream& out, const std::vector<TableSource>& channels, const ExportOptions& options) {
+    bool rotations = false, vectors = false;
+    for (const TableSource& c : channels)
+        rotations |= tablePath(c.track) == TargetPath::Rotation, vectors |= isVector(tablePath(c.track));
+    const CsvColumns columns(options.format, rotations, vectors);
+    std::string text = columns.header();
+    // Rows go out in pieces of about this many bytes: the table is never held, only the piece.
+    constexpr std::size_t kPiece = std::size_t(1) << 16;
+    for (const TableSource& c : channels) {
+        const TargetPath path = tablePath(c.track);
+        const Interpolation interpolation =
+            c.track.interpolation == Interpolation::Step ? Interpolation::Step : Interpolation::Linear;
+        const std::string cells = CsvColumns::channelCells(c.animation, c.node, path, interpolation);
+        exportRows(c.track, options, [&](TableRow&& row) {
+            columns.appendRow(text, cells, path == TargetPath::Rotation, row);
+            if (text.size() >= kPiece) out.write(text.data(), std::streamsize(text.size())), text.clear();
+        });
+    }
+    out.write(text.data(), std::streamsize(text.size()));
 }
 
 ImportSummary applyTable(Document& doc, const Table& table, ImportMode mode) {

@@ -95,7 +95,7 @@ Json optional(const std::optional<double>& v) { return v ? Json(*v) : Json(nullp
 Json jobKey(const JobOptions& o) {
     // A new field changes a size below: add it to the key (or say here why it cannot change a result),
     // then the size.
-    static_assert(sizeof(JobOptions) == 344 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
+    static_assert(sizeof(JobOptions) == 360 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
                       sizeof(ReadBoundary) == 32 && sizeof(Tolerances) == 32,
                   "an option was added: give it to jobKey");
     const RetimeOptions& t = o.timing;
@@ -137,7 +137,8 @@ Json jobKey(const JobOptions& o) {
         {"repair", o.repair},
         {"maxKeys", o.maxKeys},
         // threads: results do not depend on it; claims: the batch's bookkeeping, not this file's job;
-        // keepOutputOnGate: what the report page may show, not what is written.
+        // keepOutputOnGate: what the report page may show, not what is written; maxMemory, maxWork: they
+        // refuse a file before any work (nothing is written or recorded), and never change what is.
     };
     // Only when on: the keys of runs without it (manifests written before, reports) stay as they were.
     if (r.compression == Compression::Meshopt) key["compress"] = "meshopt";

@@ -1,8 +1,11 @@
 #include "retime/pipeline.hpp"
 
 #include <algorithm>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <set>
+#include <tuple>
 
 #include "retime/compact.hpp"
 #include "retime/decode.hpp"
@@ -55,6 +58,38 @@ void measureChannel(ChannelReport& cr, const Track& source, const Track& output,
     applyRotationGate(cr, o);
 }
 
+// Channels that play one sampler as the same kind of value get the same curve out: it is retimed, aligned
+// and measured once, by the first of them to get there (each channel still gets its own copy).
+struct SharedOutputs {
+    struct Entry {
+        std::mutex lock;  // held by the channel making it; the others wait
+        bool done = false;
+        Track out;
+        int flipsFixed = 0;
+        std::optional<Deviation> deviation;
+    };
+    std::mutex lock;
+    std::map<std::tuple<int, int, int, bool, std::string>, std::shared_ptr<Entry>> entries;
+    std::map<int, std::size_t> users;  // channels per sampler
+    SharedOutputs(const Document& doc, std::size_t ai) {
+        for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) ++users[samplerOf(doc, ai, ci)];
+    }
+    // Null for a sampler one channel plays.
+    std::shared_ptr<Entry> find(const Track& src) {
+        const auto n = users.find(src.sourceSampler);  // (not changed after construction: read unlocked)
+        if (n == users.end() || n->second < 2) return nullptr;
+        std::lock_guard<std::mutex> g(lock);
+        const auto key = std::make_tuple(src.sourceSampler, int(src.path), src.components, src.rotation, src.pointer);
+        return entries.try_emplace(key, std::make_shared<Entry>()).first->second;
+    }
+    static int samplerOf(const Document& doc, std::size_t ai, std::size_t ci) {
+        const Json& channel = required(required(doc.json, "animations")[ai], "channels")[ci];
+        const Json* sampler =
+            channel.is_object() && channel.contains("sampler") ? &required(channel, "sampler") : nullptr;
+        return sampler && sampler->is_number_unsigned() ? int(sampler->get<std::size_t>()) : -1;
+    }
+};
+
 // Decoded, retimed, aligned (and, when nothing compacts after, measured while both curves are still in
 // cache) one channel at a time, in parallel: each into its own slot, so nothing depends on the thread count.
 void resampleChannels(const Document& doc, std::size_t ai, const RetimePlan& plan, const JobOptions& o,
@@ -63,6 +98,7 @@ void resampleChannels(const Document& doc, std::size_t ai, const RetimePlan& pla
     const bool compacting = o.reduce.active();
     const DecodeOptions decodeOptions{o.repair, clipTimes.shift()};
     TimesCache times;
+    SharedOutputs shared(doc, ai);
     out.tracks.resize(nch);
     ar.channels.resize(nch);
     parallelFor(nch, o.threads, [&](std::size_t ci) {
@@ -77,11 +113,28 @@ void resampleChannels(const Document& doc, std::size_t ai, const RetimePlan& pla
             out.tracks[ci] = std::move(src);
             return;
         }
-        Track t = o.retime ? retimeTrack(src, plan) : src;
+        const std::shared_ptr<SharedOutputs::Entry> same = shared.find(src);
+        std::unique_lock<std::mutex> sameHold;
+        if (same) sameHold = std::unique_lock<std::mutex>(same->lock);
+        Track t;
+        if (same && same->done) {
+            t = same->out;
+            t.node = src.node;
+        } else {
+            t = o.retime ? retimeTrack(src, plan) : src;
+        }
         ChannelReport cr = describe(doc, src, t, int(ci));
         cr.repairs = repairs;
-        cr.flipsFixed = alignHemispheres(t);
-        if (o.measure && !compacting) measureChannel(cr, src, t, plan, o);
+        if (same && same->done) {
+            cr.flipsFixed = same->flipsFixed;
+            if (o.measure && !compacting) cr.deviation = same->deviation, applyRotationGate(cr, o);
+        } else {
+            cr.flipsFixed = alignHemispheres(t);
+            if (o.measure && !compacting) measureChannel(cr, src, t, plan, o);
+            if (same)
+                same->out = t, same->flipsFixed = cr.flipsFixed, same->deviation = cr.deviation, same->done = true;
+        }
+        if (sameHold) sameHold.unlock();
         ar.channels[ci] = std::move(cr);
         out.tracks[ci] = std::move(t);
         // The pose figures play the source as a player does: rotation keys off unit length as stored.

@@ -11,6 +11,7 @@
 #include "read/component_type.hpp"
 #include "read/json_check.hpp"
 #include "core/lookup.hpp"
+#include "run/budget.hpp"
 
 namespace retime {
 
@@ -133,6 +134,7 @@ void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, c
                     std::string("the output would hold about ") + estimate + " keys, more than `maxKeys` " +
                         std::to_string(o.maxKeys) + " (raise it if that is really wanted)");
     }
+    checkBudget(doc, chosen, o, input);
 }
 
 void checkOutputPaths(const Document& doc, const fs::path& output, const JobOptions& o) {

@@ -1,0 +1,294 @@
+// The budget of memory and work (issue 33), end to end: files of a few kilobytes that declare far more
+// than they hold (accessors of 2^26 zeros without data that many channels share, two keys days apart
+// sampled at 240 fps, thousands of morph targets naming one accessor) are refused before any large
+// allocation, with the estimate, the limit and the way out (exit 2, one line, nothing written), or run
+// within their budget: each run here is held to an address-space limit (prlimit) it must not need to pass.
+// A sampler that many channels share is decoded and retimed once and gives the bytes separate samplers
+// give, and `tracks export` writes its CSV as the rows are made, the same bytes as the table held whole.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+
+#include "retime/gltf_read.hpp"
+#include "retime/table.hpp"
+#include "support.hpp"
+
+using namespace support;
+using retime::Json;
+
+namespace {
+
+constexpr int kFloat = 5126;
+
+std::size_t lines(const std::string& s) { return std::size_t(std::count(s.begin(), s.end(), '\n')); }
+
+// A .gltf of `j`, and its buffer (when `bytes` has any) as "NAME.bin" beside it.
+fs::path writeGltf(const fs::path& dir, const std::string& name, Json j, const std::vector<float>& bytes = {}) {
+    j["asset"] = {{"version", "2.0"}};
+    if (!bytes.empty()) {
+        std::ofstream(dir / (name + ".bin"), std::ios::binary)
+            .write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size() * 4));
+        j["buffers"] = {{{"uri", name + ".bin"}, {"byteLength", bytes.size() * 4}}};
+    }
+    const fs::path path = dir / (name + ".gltf");
+    std::ofstream(path) << j.dump();
+    return path;
+}
+
+// `channels` translation channels sharing one sampler whose input and output are 2^26 zeros without a
+// bufferView (a 1 KB file): every key at time 0, which decoding keeps as one.
+fs::path sharedZeros(const fs::path& dir, int channels) {
+    const std::uint64_t n = std::uint64_t(1) << 26;
+    Json j;
+    j["scene"] = 0;
+    j["scenes"] = {{{"nodes", Json::array()}}};
+    j["nodes"] = Json::array();
+    j["animations"] = {{{"samplers", {{{"input", 0}, {"output", 1}}}}, {"channels", Json::array()}}};
+    for (int i = 0; i < channels; ++i) {
+        j["scenes"][0]["nodes"].push_back(i);
+        j["nodes"].push_back({{"name", "n" + std::to_string(i)}});
+        j["animations"][0]["channels"].push_back({{"sampler", 0}, {"target", {{"node", i}, {"path", "translation"}}}});
+    }
+    j["accessors"] = {{{"componentType", kFloat}, {"type", "SCALAR"}, {"count", n}, {"min", {0}}, {"max", {0}}},
+                      {{"componentType", kFloat}, {"type", "VEC3"}, {"count", n}}};
+    return writeGltf(dir, "shared_zeros", j);
+}
+
+// One node's rotation: two keys `seconds` apart (a quarter turn about Y).
+fs::path longGap(const fs::path& dir, float seconds) {
+    const float h = float(std::sqrt(0.5));
+    const std::vector<float> bytes = {0, seconds, 0, 0, 0, 1, 0, h, 0, h};
+    Json j;
+    j["scene"] = 0;
+    j["scenes"] = {{{"nodes", {0}}}};
+    j["nodes"] = {{{"name", "spinner"}}};
+    j["bufferViews"] = {{{"buffer", 0}, {"byteLength", 8}}, {{"buffer", 0}, {"byteOffset", 8}, {"byteLength", 32}}};
+    j["accessors"] = {{{"bufferView", 0},
+                       {"componentType", kFloat},
+                       {"type", "SCALAR"},
+                       {"count", 2},
+                       {"min", {0}},
+                       {"max", {seconds}}},
+                      {{"bufferView", 1}, {"componentType", kFloat}, {"type", "VEC4"}, {"count", 2}}};
+    j["animations"] = {{{"samplers", {{{"input", 0}, {"output", 1}}}},
+                        {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}}};
+    return writeGltf(dir, "long_gap", j, bytes);
+}
+
+// A skinned mesh of `vertices` vertices with `targets` morph targets that all name one accessor (zeros
+// without a bufferView, as its positions), its weights animated over `keys` keys at 30 fps (a 38 KB file).
+fs::path sharedMorphTargets(const fs::path& dir, int targets, int vertices, int keys) {
+    std::vector<float> times;
+    for (int k = 0; k < keys; ++k) times.push_back(float(k / 30.0));
+    Json j;
+    j["scene"] = 0;
+    j["scenes"] = {{{"nodes", {0, 1}}}};
+    j["nodes"] = {{{"name", "face"}, {"mesh", 0}, {"skin", 0}}, {{"name", "root"}}};
+    j["skins"] = {{{"joints", {1}}}};
+    j["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"targets", Json::array()}}}}}};
+    for (int t = 0; t < targets; ++t) j["meshes"][0]["primitives"][0]["targets"].push_back({{"POSITION", 1}});
+    const Json zeros = {
+        {"componentType", kFloat}, {"type", "VEC3"}, {"count", vertices}, {"min", {0, 0, 0}}, {"max", {0, 0, 0}}};
+    j["bufferViews"] = {{{"buffer", 0}, {"byteLength", keys * 4}}};
+    j["accessors"] = {zeros,
+                      zeros,
+                      {{"bufferView", 0},
+                       {"componentType", kFloat},
+                       {"type", "SCALAR"},
+                       {"count", keys},
+                       {"min", {0}},
+                       {"max", {times.back()}}},
+                      {{"componentType", kFloat}, {"type", "SCALAR"}, {"count", keys * targets}}};
+    j["animations"] = {{{"samplers", {{{"input", 2}, {"output", 3}}}},
+                        {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}}}}};
+    return writeGltf(dir, "morph_targets", j, times);
+}
+
+// The tool under an address-space limit of `bytes` (and a time limit): a run that needs more fails to
+// allocate instead of growing.
+ToolRun runWithin(std::uint64_t bytes, int seconds, const std::vector<std::string>& args) {
+    return runToolUnder("timeout -k 5 " + std::to_string(seconds) + " prlimit --as=" + std::to_string(bytes) + " --",
+                        args);
+}
+
+constexpr std::uint64_t kMiB = std::uint64_t(1) << 20;
+
+// Refused up front: exit 2, one line naming the file and holding each of `parts`, and no output.
+void expectRefused(const ToolRun& r, const fs::path& input, const fs::path& out,
+                   const std::vector<std::string>& parts) {
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    EXPECT_EQ(lines(r.err), 1u) << r.err;
+    EXPECT_NE(r.err.find(input.string() + ": "), std::string::npos) << r.err;
+    for (const std::string& p : parts)
+        EXPECT_NE(r.err.find(p), std::string::npos) << "expected: " << p << "\n" << r.err;
+    EXPECT_FALSE(fs::exists(out));
+}
+
+}  // namespace
+
+// Today's 8.2 GB: every channel decoded the 2^26 zeros for itself (and kept their capacity). Read once,
+// the run fits in a quarter of that.
+TEST(Budget, ZerosSharedByEightChannelsAreDecodedOnce) {
+    const fs::path dir = freshDir("budget-shared-zeros");
+    const fs::path input = sharedZeros(dir, 8), out = dir / "out.glb";
+    const ToolRun r =
+        runWithin(2560 * kMiB, 300, {"resample", input.string(), "--fps", "30", "-o", out.string(), "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const retime::Asset a = retime::readAsset(out);
+    ASSERT_EQ(a.clips.at(0).tracks.size(), 8u);
+    for (const retime::Track& t : a.clips[0].tracks) {
+        EXPECT_EQ(t.times, std::vector<float>{0.0f});
+        EXPECT_EQ(t.values, (std::vector<float>{0, 0, 0}));
+    }
+}
+
+TEST(Budget, ZerosOverTheMemoryLimitAreRefusedWithTheEstimate) {
+    const fs::path dir = freshDir("budget-shared-zeros-limit");
+    const fs::path input = sharedZeros(dir, 32), out = dir / "out.glb";
+    const ToolRun r = runWithin(
+        1024 * kMiB, 60, {"resample", input.string(), "--fps", "30", "-o", out.string(), "--max-memory", "256M"});
+    expectRefused(r, input, out,
+                  {"this run needs about 1 GB of memory", "2^26 keys decoded", "the limit is 256 MB", "(--max-memory)",
+                   "--animation"});
+}
+
+// Two keys 200,000 s apart at 240 fps: 48 million output keys (today 2.6 GB and a 571 MB file). Over a
+// limit of 1 GiB it is refused at once; the estimate names the keys written.
+TEST(Budget, LongGapAtAHighRateIsRefusedOverTheLimit) {
+    const fs::path dir = freshDir("budget-long-gap");
+    const fs::path input = longGap(dir, 200000.0f), out = dir / "out.glb";
+    const ToolRun r = runWithin(512 * kMiB, 60,
+                                {"resample", input.string(), "--fps", "240", "-o", out.string(), "--max-memory", "1G"});
+    expectRefused(r, input, out,
+                  {"this run needs about", "1 channel x 48000003 keys written", "the limit is 1 GB (--max-memory)",
+                   "--trim", "--fps"});
+}
+
+// Under the default limit the same clip a tenth as long runs, and within the memory it was estimated at.
+TEST(Budget, LongGapWithinTheLimitRunsWithinIt) {
+    const fs::path dir = freshDir("budget-long-gap-runs");
+    const fs::path input = longGap(dir, 20000.0f), out = dir / "out.glb";
+    // 4.8 million keys of 20 bytes, estimated at three copies: about 275 MB
+    const ToolRun refused = runWithin(
+        512 * kMiB, 60, {"resample", input.string(), "--fps", "240", "-o", out.string(), "--max-memory", "200M"});
+    expectRefused(refused, input, out, {"this run needs about", "MB of memory", "the limit is 200 MB"});
+    const ToolRun r =
+        runWithin(1024 * kMiB, 300,
+                  {"resample", input.string(), "--fps", "240", "-o", out.string(), "-q", "--max-memory", "400M"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_EQ(retime::readAsset(out).clips.at(0).tracks.at(0).keyCount(), 4800001u);
+}
+
+// 2,000 morph targets naming one accessor of 65,536 vertices, 600 keys: measuring would play 2,000 x
+// 65,536 offsets at some 1,200 times (today over 180 s). Refused at once, naming --no-measure; without
+// measuring it runs, and never decodes a target.
+TEST(Budget, MorphTargetsPastTheWorkLimitAreRefusedAndRunWithoutMeasuring) {
+    const fs::path dir = freshDir("budget-morph");
+    const fs::path input = sharedMorphTargets(dir, 2000, 65536, 600), out = dir / "out.glb";
+    const ToolRun r = runWithin(2048 * kMiB, 60, {"resample", input.string(), "--fps", "30", "-o", out.string()});
+    expectRefused(r, input, out,
+                  {"measuring this run takes about", "2000 morph targets x 2^16 vertices x 1202 times",
+                   "more than --max-work 2e+10", "--no-measure"});
+    const ToolRun plain = runWithin(
+        1024 * kMiB, 120, {"resample", input.string(), "--fps", "30", "-o", out.string(), "--no-measure", "-q"});
+    ASSERT_EQ(plain.exitCode, 0) << plain.err;
+    EXPECT_EQ(retime::readAsset(out).clips.at(0).tracks.at(0).components, 2000);
+}
+
+TEST(Budget, MaxMemoryMustBeAByteCount) {
+    const fs::path dir = freshDir("budget-option");
+    const fs::path input = longGap(dir, 1.0f);
+    for (const char* bad : {"12Q", "0", "-5", "99999999999G"}) {
+        const ToolRun r =
+            runTool({"resample", input.string(), "--fps", "30", "-o", (dir / "out.glb").string(), "--max-memory", bad});
+        EXPECT_EQ(r.exitCode, 2) << bad;
+        EXPECT_NE(r.err.find("--max-memory '" + std::string(bad) + "' is not a positive byte count"), std::string::npos)
+            << r.err;
+    }
+}
+
+// Channels that share a sampler get what separate copies of it give, byte for byte, report included.
+TEST(Budget, ASharedSamplerGivesWhatSeparateSamplersGive) {
+    const fs::path dir = freshDir("budget-shared-sampler");
+    std::vector<float> bytes;
+    for (int k = 0; k < 40; ++k) bytes.push_back(float(k / 24.0));
+    for (int k = 0; k < 40; ++k) {
+        const double a = 0.15 * k;
+        bytes.insert(bytes.end(), {float(std::sin(a) * 0.5), 0.0f, 0.0f, float(std::cos(a) * 0.5 + 0.5)});
+    }
+    auto file = [&](const std::string& name, bool shared) {
+        Json j;
+        j["scene"] = 0;
+        j["scenes"] = {{{"nodes", {0, 1, 2}}}};
+        j["nodes"] = {{{"name", "a"}}, {{"name", "b"}}, {{"name", "c"}}};
+        j["bufferViews"] = {{{"buffer", 0}, {"byteLength", 160}},
+                            {{"buffer", 0}, {"byteOffset", 160}, {"byteLength", 640}}};
+        j["accessors"] = {{{"bufferView", 0},
+                           {"componentType", kFloat},
+                           {"type", "SCALAR"},
+                           {"count", 40},
+                           {"min", {0}},
+                           {"max", {39 / 24.0}}},
+                          {{"bufferView", 1}, {"componentType", kFloat}, {"type", "VEC4"}, {"count", 40}}};
+        Json anim = {{"samplers", Json::array()}, {"channels", Json::array()}};
+        for (int n = 0; n < 3; ++n) {
+            if (shared ? n == 0 : true) anim["samplers"].push_back({{"input", 0}, {"output", 1}});
+            anim["channels"].push_back({{"sampler", shared ? 0 : n}, {"target", {{"node", n}, {"path", "rotation"}}}});
+        }
+        j["animations"] = {anim};
+        return writeGltf(dir, name, j, bytes);
+    };
+    const fs::path sharedIn = file("shared", true), separateIn = file("separate", false);
+    for (const std::vector<std::string>& options : std::vector<std::vector<std::string>>{
+             {"resample", "--fps", "30"}, {"resample", "--fps", "60", "--reduce"}, {"convert"}}) {
+        std::vector<std::string> a = options, b = options;
+        a.insert(a.begin() + 1, {sharedIn.string(), "-o", (dir / "shared.glb").string(), "--report",
+                                 (dir / "shared.json").string(), "-q", "-j", "2"});
+        b.insert(b.begin() + 1, {separateIn.string(), "-o", (dir / "separate.glb").string(), "--report",
+                                 (dir / "separate.json").string(), "-q", "-j", "2"});
+        ASSERT_EQ(runTool(a).exitCode, 0);
+        ASSERT_EQ(runTool(b).exitCode, 0);
+        const retime::Asset x = retime::readAsset(dir / "shared.glb"), y = retime::readAsset(dir / "separate.glb");
+        ASSERT_EQ(x.clips.at(0).tracks.size(), 3u) << options[0];
+        for (std::size_t c = 0; c < 3; ++c) {
+            EXPECT_EQ(x.clips[0].tracks[c].node, int(c));
+            EXPECT_EQ(x.clips[0].tracks[c].times, y.clips[0].tracks[c].times) << c;
+            EXPECT_EQ(x.clips[0].tracks[c].values, y.clips[0].tracks[c].values) << c;
+        }
+        Json rx = Json::parse(slurp(dir / "shared.json")), ry = Json::parse(slurp(dir / "separate.json"));
+        const Json& cx = rx["files"][0]["animations"][0]["channels"];
+        const Json& cy = ry["files"][0]["animations"][0]["channels"];
+        ASSERT_EQ(cx.size(), 3u) << rx.dump();
+        for (std::size_t c = 0; c < 3; ++c) {
+            Json one = cx[c], other = cy[c];
+            EXPECT_EQ(one, other) << options[0] << " channel " << c;
+        }
+    }
+}
+
+// `tracks export --at 240` of two keys 20,000 s apart: 4.8 million rows, 260 MB of CSV, which the table
+// held whole took over a gigabyte for (today's 200,000 s: 5.3 GB). Written as they are made, the rows
+// need no more than the frame grid's times.
+TEST(Budget, TracksExportWritesItsRowsAsTheyAreMade) {
+    const fs::path dir = freshDir("budget-tracks-export");
+    const fs::path input = longGap(dir, 20000.0f), csv = dir / "long.csv";
+    const ToolRun r =
+        runWithin(640 * kMiB, 300, {"tracks", "export", input.string(), "--at", "240", "-o", csv.string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    std::ifstream in(csv, std::ios::binary);
+    std::string line, last;
+    std::getline(in, line);
+    EXPECT_EQ(line, "time,animation,node,path,interpolation,qx,qy,qz,qw");
+    std::size_t rows = 0;
+    while (std::getline(in, line)) last = line, ++rows;
+    EXPECT_EQ(rows, 4800001u);
+    EXPECT_EQ(last.rfind("20000,0,spinner,rotation,LINEAR,0,0.7071067", 0), 0u) << last;
+    // JSON is one document, made whole: past the limit it is refused, naming CSV as the way
+    const fs::path json = dir / "long.json";
+    const ToolRun j =
+        runWithin(1024 * kMiB, 60,
+                  {"tracks", "export", input.string(), "--at", "240", "-o", json.string(), "--max-memory", "256M"});
+    expectRefused(j, input, json, {"a table of about 4.8e+06 rows needs about", "256 MB --max-memory allows", "CSV"});
+}
