@@ -179,6 +179,7 @@ TEST(Budget, LongGapWithinTheLimitRunsWithinIt) {
                   {"resample", input.string(), "--fps", "240", "-o", out.string(), "-q", "--max-memory", "400M"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     EXPECT_EQ(retime::readAsset(out).clips.at(0).tracks.at(0).keyCount(), 4800001u);
+    fs::remove(out);  // (96 MB)
 }
 
 // 2,000 morph targets naming one accessor of 65,536 vertices, 600 keys: measuring would play 2,000 x
@@ -285,6 +286,8 @@ TEST(Budget, TracksExportWritesItsRowsAsTheyAreMade) {
     while (std::getline(in, line)) last = line, ++rows;
     EXPECT_EQ(rows, 4800001u);
     EXPECT_EQ(last.rfind("20000,0,spinner,rotation,LINEAR,0,0.7071067", 0), 0u) << last;
+    in.close();
+    fs::remove(csv);  // (370 MB)
     // JSON is one document, made whole: past the limit it is refused, naming CSV as the way
     const fs::path json = dir / "long.json";
     const ToolRun j =
