@@ -10,7 +10,7 @@ _gltf_retime() {
     return
   fi
   local common="-o --output --in-place -j --jobs --keep-going -q --quiet --format --report --repair --max-keys
-    --no-measure --shard --manifest --skip-unchanged --embed-resources --allow-root --max-resource-bytes --report-html --report-as --preview --help"
+    --max-memory --max-work --no-measure --shard --manifest --skip-unchanged --embed-resources --allow-root --max-resource-bytes --report-html --report-as --preview --help"
   local opts
   case $sub in
     resample) opts="$common --fps --speed --duration --trim --keep-trim-times --animation --max-error --max-vertex-error
@@ -20,7 +20,7 @@ _gltf_retime() {
       --vertex-tolerance --drop-rest-channels --quantize-rotations --compress" ;;
     inspect) opts="--channels --json --euler --gimbal-threshold --allow-root --max-resource-bytes --help" ;;
     tracks) opts="export import -o --animation --node --path --as --degrees --radians --format --at --gimbal-threshold --from --replace
-      --allow-root --max-resource-bytes --help" ;;
+      --max-memory --allow-root --max-resource-bytes --help" ;;
     plot) opts="-o --compare --animation --node --as --max-panels --allow-root --max-resource-bytes --help" ;;
     preview) opts="-o --compare --allow-root --max-resource-bytes --help" ;;
     help) COMPREPLY=($(compgen -W "$subs" -- "$cur")); return ;;
@@ -34,7 +34,7 @@ _gltf_retime() {
     --quantize-rotations) COMPREPLY=($(compgen -W "16 8" -- "$cur")); return ;;
     --compress) COMPREPLY=($(compgen -W "none meshopt" -- "$cur")); return ;;
     --allow-root) compopt -o dirnames 2>/dev/null; COMPREPLY=($(compgen -d -- "$cur")); return ;;
-    --fps|--speed|--duration|--trim|--max-error|--max-vertex-error|-j|--jobs|--max-keys|--shard|--animation|--node|--max-panels|--max-resource-bytes) return ;;
+    --fps|--speed|--duration|--trim|--max-error|--max-vertex-error|-j|--jobs|--max-keys|--max-memory|--max-work|--shard|--animation|--node|--max-panels|--max-resource-bytes) return ;;
   esac
   if [[ $cur == -* ]]; then
     COMPREPLY=($(compgen -W "$opts" -- "$cur"))
