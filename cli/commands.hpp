@@ -42,6 +42,8 @@ struct CommonOptions {
     bool reportPreview = false;
     std::optional<std::size_t> maxPanels;  // the page's cap on panels (default ReportPageOptions's)
     std::uint64_t maxKeys = retime::JobOptions::kDefaultMaxKeys;
+    std::string maxMemory;  // bytes, with K/M/G; empty: retime::defaultMaxMemory()
+    double maxWork = retime::JobOptions::kDefaultMaxWork;
     BoundaryOptions boundary;
     bool embedResources = false;
 };

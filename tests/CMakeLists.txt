@@ -82,6 +82,8 @@ target_sources(retime_file_tests PRIVATE unit/measure/test_played_rotations.cpp)
 target_sources(retime_file_tests PRIVATE unit/measure/test_played_source.cpp)
 # The report page's cap on panels and the preview's skin size, through the built tool.
 target_sources(retime_file_tests PRIVATE unit/report/test_report_page.cpp)
+# The budget of memory and work, end to end under address-space limits (prlimit, from util-linux).
+target_sources(retime_file_tests PRIVATE files/test_budget.cpp)
 target_compile_definitions(retime_file_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"
