@@ -28,6 +28,7 @@ struct CommonOptions {
     std::string format;
     std::string report;
     bool repair = false;
+    std::string repairTimes;  // --repair-times FPS
     bool noMeasure = false;
     std::string shard, manifest;
     bool skipUnchanged = false;

@@ -38,6 +38,7 @@ const std::map<std::string, std::string>& flags() {
         {"reduce.tolerances.weights", "--weights-tolerance"},
         {"reduce.vertexTolerance", "--vertex-tolerance"},
         {"repair", "--repair"},
+        {"repairTimes", "--repair-times"},
         {"replace", "--replace"},
         {"timing.duration", "--duration"},
         {"timing.rate", "--fps"},

@@ -81,6 +81,10 @@ void addCommonOptions(CLI::App& cmd, CommonOptions& o) {
     cmd.add_flag("--no-measure", o.noMeasure, "skip the deviation figures (faster; the report then has none)");
     cmd.add_flag("--repair", o.repair,
                  "replace non-finite keys and zero-length rotations by their neighbours instead of refusing the file");
+    cmd.add_option("--repair-times", o.repairTimes,
+                   "give channels whose key times are not finite (DirectX .x without a frame rate) the times "
+                   "k / FPS, k = 0..keys-1")
+        ->type_name("FPS");
     cmd.add_option("--max-keys", o.maxKeys,
                    "refuse a job whose output would hold more keys than this (default 50000000)");
     cmd.add_option(
@@ -146,6 +150,13 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
     if (c.jobsOption && c.jobsOption->count() && c.jobs < 1)
         throw retime::Error(ExitCode::Usage, "", "-j must be 1 or more");
     job.repair = c.repair;
+    if (!c.repairTimes.empty()) {
+        job.repairTimes = retime::parseFrameRate(c.repairTimes);
+        if (!job.repairTimes)
+            throw retime::Error(
+                ExitCode::Usage, "",
+                "--repair-times '" + c.repairTimes + "' is not a positive rate (try 30, 29.97, 30000/1001)");
+    }
     retime::ReduceOptions& r = job.reduce;
     struct Given {
         const std::optional<double>* value;

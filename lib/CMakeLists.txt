@@ -37,6 +37,7 @@ add_library(retime STATIC
   src/transform/quantize.cpp
   src/transform/meshopt_encode.cpp
   src/transform/compact.cpp
+  src/transform/repair_document.cpp
   # write
   src/write/encode.cpp
   src/write/gltf_write.cpp

@@ -648,3 +648,60 @@ TEST(Plot, NothingToDrawIsRefusedAndNothingWritten) {
 }
 
 }  // namespace
+
+namespace {
+
+// Two clips joined end to end: a rotation about Z at 24 fps that snaps from 0 to 84 degrees between the
+// keys at 1 s and 1 + 1/24 s; a 30 fps grid would spread that over a frame. Turns as fast but over keys
+// further apart, and a STEP channel that snaps as far, are no jump.
+TEST(Inspect, WarnsAtTheTimeOfARotationJump) {
+    const fs::path dir = freshDir("inspect-jump");
+    samples::Builder b;
+    b.push("nodes", {{"name", "spine"}});
+    b.push("nodes", {{"name", "tail"}});
+    b.json["scenes"] = {{{"nodes", {0, 1}}}};
+    auto aboutZ = [](const std::vector<double>& degrees) {
+        std::vector<float> v;
+        for (double d : degrees) {
+            const double half = d * M_PI / 360.0;
+            v.insert(v.end(), {0, 0, float(std::sin(half)), float(std::cos(half))});
+        }
+        return v;
+    };
+    std::vector<float> times;
+    for (int k = 0; k < 48; ++k) times.push_back(float(k / 24.0));
+    std::vector<double> snapping, steady;
+    for (int k = 0; k < 48; ++k) snapping.push_back(k <= 24 ? 0.0 : 84.0), steady.push_back(k * 40.0);
+    const int in = b.floats(times, "SCALAR", true);
+    const int snap = b.floats(aboutZ(snapping), "VEC4"), slow = b.floats(aboutZ(steady), "VEC4");
+    b.push("animations", {{"name", "joined"},
+                          {"samplers",
+                           {{{"input", in}, {"output", snap}},
+                            {{"input", in}, {"output", slow}},
+                            {{"input", in}, {"output", snap}, {"interpolation", "STEP"}}}},
+                          {"channels",
+                           {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}},
+                            {{"sampler", 1}, {"target", {{"node", 1}, {"path", "rotation"}}}}}}});
+    // (the STEP sampler on a node of its own, so the targets do not repeat)
+    b.push("nodes", {{"name", "stepped"}});
+    b.json["scenes"][0]["nodes"].push_back(2);
+    b.json["animations"][0]["channels"].push_back({{"sampler", 2}, {"target", {{"node", 2}, {"path", "rotation"}}}});
+    const fs::path file = dir / "joined.glb";
+    retime::writeDocument(b.finish(""), file, {true});
+    const ToolRun r = runTool({"inspect", file.string(), "--json"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    std::vector<Json> jumps;
+    for (const Json& p : Json::parse(r.out)["problems"])
+        if (p["code"] == "ROTATION_JUMP") jumps.push_back(p);
+    ASSERT_EQ(jumps.size(), 1u) << r.out;
+    EXPECT_EQ(jumps[0]["severity"], "warning");
+    EXPECT_EQ(jumps[0]["pointer"], "/animations/0/channels/0");
+    EXPECT_EQ(jumps[0]["message"],
+              "animation 0 'joined': 1 rotation jumps of more than 45 degrees between keys less than 0.05 s apart "
+              "(spine turns 84 degrees in 0.0417 s at 1.04167 s); resampling spreads each over a frame interval")
+        << jumps[0].dump();
+    const ToolRun table = runTool({"inspect", file.string()});
+    EXPECT_TRUE(table.out.find("spine turns 84 degrees in 0.0417 s at 1.04167 s") != std::string::npos) << table.out;
+}
+
+}  // namespace

@@ -1,17 +1,21 @@
 // What converters write and validators refuse, through the built tool: a node hierarchy with a cycle (or a
 // node with two parents) refused by every command before it writes anything and listed by inspect; clips
 // whose key times start before 0 or are not finite refused with every broken clip named and both ways out,
-// and with --repair moved to start at 0 or rid of the channels whose times say nothing.
+// and with --repair moved to start at 0 or rid of the channels whose times say nothing, or with --repair-times
+// given times k / FPS; skin weights that do not sum to 1, inverse bind matrices off the affine row and
+// animated nodes with a matrix listed by inspect, passed through untouched, and with --repair mended.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <sstream>
 
 #include "../../samples/builder.hpp"
 
+#include "retime/decode.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
 #include "support.hpp"
@@ -315,6 +319,187 @@ TEST(InspectAnswers, EveryFileItCanParseIsListedNotRefused) {
     EXPECT_EQ(r.exitCode, 4);
     EXPECT_EQ(lines(r.err), 1u) << r.err;
     EXPECT_TRUE(has(r.err, "JSON syntax error")) << r.err;
+}
+
+}  // namespace
+
+namespace {
+
+// --repair-times FPS: a channel whose times are not finite gets k / FPS, the other repairs unchanged.
+TEST(RepairTimes, ChannelsWithoutTimesGetKOverTheRateGiven) {
+    const fs::path dir = freshDir("repair-times-rate");
+    const fs::path in = write(clipsFile({{"ticks", {kNaN, kInf, kInf}, {0, 0.5f, 1}}}), dir / "ticks.glb");
+    // the refusal names the way out for users who know the rate
+    ToolRun r = runTool({"convert", in.string(), "-o", (dir / "refused.glb").string()});
+    EXPECT_EQ(r.exitCode, 4) << r.err;
+    EXPECT_TRUE(has(r.err, "--repair-times FPS rebuilds their times as k / FPS")) << r.err;
+    r = runTool({"inspect", in.string()});
+    EXPECT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(has(r.out, "--repair-times FPS rebuilds their times as k / FPS")) << r.out;
+
+    r = runTool({"convert", in.string(), "--repair-times", "24", "-o", (dir / "c.glb").string(), "--report",
+                 (dir / "c.json").string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_TRUE(has(r.err, "repaired: 1 channel of key times that were not finite retimed k / 24 s")) << r.err;
+    const retime::Asset out = retime::readAsset(dir / "c.glb");
+    ASSERT_EQ(out.clips[0].tracks.size(), 2u);
+    EXPECT_EQ(out.clips[0].tracks[0].times, (std::vector<float>{0.0f, float(1.0 / 24), float(2.0 / 24)}));
+    EXPECT_EQ(out.clips[0].tracks[0].values, moves(3));
+    EXPECT_EQ(out.clips[0].tracks[1].times, (std::vector<float>{0, 0.5f, 1}));  // had times: kept
+    const Json report = Json::parse(slurp(dir / "c.json"));
+    EXPECT_EQ(report["files"][0]["animations"][0]["channels"][0]["repairs"]["rebuiltTimesFps"], "24");
+    std::string validation;
+    EXPECT_TRUE(validate({dir / "c.glb"}, &validation)) << validation;
+
+    // an NTSC rate as its exact ratio; with --repair too the channel is rebuilt, not dropped
+    r = runTool({"resample", in.string(), "--repair", "--repair-times", "30000/1001", "--fps", "30", "-o",
+                 (dir / "r.glb").string(), "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const retime::Asset resampled = retime::readAsset(dir / "r.glb");
+    ASSERT_EQ(resampled.clips[0].tracks.size(), 2u);
+    EXPECT_EQ(resampled.clips[0].tracks[0].node, 0);
+    EXPECT_FLOAT_EQ(resampled.clips[0].tracks[0].times.back(), float(2 * 1001.0 / 30000));
+    EXPECT_TRUE(validate({dir / "r.glb"}, &validation)) << validation;
+
+    r = runTool({"convert", in.string(), "--repair-times", "0", "-o", (dir / "bad.glb").string()});
+    EXPECT_EQ(r.exitCode, 2) << r.err;
+    EXPECT_TRUE(has(r.err, "--repair-times '0' is not a positive rate")) << r.err;
+}
+
+// A skinned file as converters write them: weights that do not sum to 1 (float in one primitive,
+// normalized bytes in the other), an inverse bind matrix whose last row ends 1.0000001, and the arm
+// node, which a rotation channel animates, given by a matrix (translate (0, 1, 0), 90 degrees about Z,
+// scale 2).
+const std::vector<float> kFloatWeights = {0.5f, 0.4f, 0, 0, 1, 0, 0, 0, 0.6f, 0.6f, 0, 0};
+const std::vector<std::uint8_t> kByteWeights = {100, 100, 0, 0, 255, 0, 0, 0, 200, 100, 0, 0};
+
+samples::Builder converterSkin() {
+    samples::Builder b = clipsFile({{"wave", {0, 0.5f, 1}, {0, 0.5f, 1}}});
+    b.json["nodes"][1].erase("translation");
+    b.json["nodes"][1]["matrix"] = {0, 2, 0, 0, -2, 0, 0, 0, 0, 0, 2, 0, 0, 1, 0, 1};
+    const std::vector<float> ibm = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0,  0, 1,
+                                    1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, -1, 0, 1.0000001f};
+    const int ibmAccessor = b.floats(ibm, "MAT4");
+    b.push("skins", {{"joints", {0, 1}}, {"inverseBindMatrices", ibmAccessor}});
+    const std::vector<float> positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+    const std::vector<std::uint8_t> joints = {0, 1, 0, 0, 0, 1, 0, 0, 0, 1, 0, 0};
+    Json primitives = Json::array();
+    for (int p = 0; p < 2; ++p) {
+        const int pos = b.floats(positions, "VEC3", true, 34962);
+        const int j = b.accessor(b.view(joints.data(), joints.size(), 34962), 0, 5121, 3, "VEC4");
+        const int w =
+            p == 0 ? b.floats(kFloatWeights, "VEC4", false, 34962)
+                   : b.accessor(b.view(kByteWeights.data(), kByteWeights.size(), 34962), 0, 5121, 3, "VEC4", true);
+        primitives.push_back({{"attributes", {{"POSITION", pos}, {"JOINTS_0", j}, {"WEIGHTS_0", w}}}});
+    }
+    b.push("meshes", {{"primitives", primitives}});
+    b.push("nodes", {{"name", "body"}, {"mesh", 0}, {"skin", 0}});
+    b.json["scenes"][0]["nodes"] = {0, 2};
+    return b;
+}
+
+std::vector<float> accessorValues(const fs::path& file, const char* pointer) {
+    const retime::Document doc = retime::readDocument(file);
+    return retime::readAccessor(doc, doc.json[Json::json_pointer(pointer)].get<int>());
+}
+
+TEST(RepairDocument, InspectListsWeightsBindRowsAndAnimatedMatrices) {
+    const fs::path dir = freshDir("repair-document-inspect");
+    const fs::path in = write(converterSkin(), dir / "skin.glb");
+    const Json codes = validationCodes({in});
+    const Json& errors = codes[in.string()]["errors"];
+    for (const char* code :
+         {"ACCESSOR_WEIGHTS_NON_NORMALIZED", "ACCESSOR_INVALID_IBM", "ANIMATION_CHANNEL_TARGET_NODE_MATRIX"})
+        EXPECT_TRUE(errors.contains(code)) << codes.dump();
+    const ToolRun r = runTool({"inspect", in.string(), "--json"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const Json problems = Json::parse(r.out)["problems"];
+    std::map<std::string, Json> byPointer;
+    for (const Json& p : problems) byPointer[p["pointer"]] = p;
+    const Json& floats = byPointer["/meshes/0/primitives/0/attributes/WEIGHTS_0"];
+    EXPECT_EQ(floats["code"], "ACCESSOR_WEIGHTS_NON_NORMALIZED") << problems.dump();
+    EXPECT_EQ(floats["severity"], "warning");
+    EXPECT_EQ(floats["fix"], "--repair");
+    EXPECT_TRUE(has(floats["message"].get<std::string>(),
+                    "mesh 0 primitive 0: 2 of its 3 vertices have skin weights that do not sum to 1 (vertex 0 the "
+                    "first); players normalize them on load, --repair writes them normalized"))
+        << floats.dump();
+    EXPECT_TRUE(has(byPointer["/meshes/0/primitives/1/attributes/WEIGHTS_0"]["message"].get<std::string>(),
+                    "2 of its 3 vertices"));
+    const Json& ibm = byPointer["/skins/0/inverseBindMatrices"];
+    EXPECT_EQ(ibm["code"], "ACCESSOR_INVALID_IBM");
+    EXPECT_TRUE(has(ibm["message"].get<std::string>(),
+                    "skin 0: 1 inverse bind matrices have a last row that is not exactly (0, 0, 0, 1); --repair "
+                    "writes the exact row"))
+        << ibm.dump();
+    const Json& matrix = byPointer["/nodes/1/matrix"];
+    EXPECT_EQ(matrix["code"], "ANIMATION_CHANNEL_TARGET_NODE_MATRIX");
+    EXPECT_TRUE(has(matrix["message"].get<std::string>(), "node 1 'arm' is animated but has a matrix")) << matrix;
+    EXPECT_EQ(matrix["fix"], "--repair");
+}
+
+TEST(RepairDocument, WithoutRepairMeshDataPassesThroughUntouched) {
+    const fs::path dir = freshDir("repair-document-untouched");
+    const fs::path in = write(converterSkin(), dir / "skin.glb");
+    const ToolRun r = runTool({"convert", in.string(), "-o", (dir / "c.glb").string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_FALSE(has(r.err, "repaired")) << r.err;
+    for (const char* p : {"/meshes/0/primitives/0/attributes/WEIGHTS_0", "/meshes/0/primitives/1/attributes/WEIGHTS_0",
+                          "/skins/0/inverseBindMatrices"})
+        EXPECT_EQ(accessorValues(dir / "c.glb", p), accessorValues(in, p)) << p;
+    EXPECT_TRUE(retime::readDocument(dir / "c.glb").json["nodes"][1].contains("matrix"));
+    EXPECT_EQ(newValidationIssues(validationCodes({in, dir / "c.glb"}), in, dir / "c.glb"), std::vector<std::string>{});
+}
+
+TEST(RepairDocument, RepairNormalizesWeightsFixesBindRowsAndTakesMatricesApart) {
+    const fs::path dir = freshDir("repair-document-repaired");
+    const fs::path in = write(converterSkin(), dir / "skin.glb");
+    for (const char* command : {"convert", "resample"}) {
+        const fs::path out = dir / (std::string(command) + ".glb"), json = dir / (std::string(command) + ".json");
+        std::vector<std::string> args = {command,      in.string(), "--repair",   "-o",
+                                         out.string(), "--report",  json.string()};
+        if (std::string(command) == "resample")
+            args.insert(args.end(), {"--fps", "30", "--report-html", (dir / "page.html").string()});
+        const ToolRun r = runTool(args);
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        const std::string repaired =
+            "repaired: 4 vertices' skin weights normalized to sum to 1, 1 inverse bind matrices given the exact last "
+            "row (0, 0, 0, 1), 1 animated node's matrix replaced by its translation, rotation and scale";
+        EXPECT_TRUE(has(r.err, repaired)) << r.err;
+        std::string validation;
+        EXPECT_TRUE(validate({out}, &validation)) << validation;
+        // float weights scaled by 1 / sum (as GLTFLoader does), the bytes to exactly 255 units
+        const std::vector<float> w0 = accessorValues(out, "/meshes/0/primitives/0/attributes/WEIGHTS_0");
+        const double scale = 1.0 / (0.5 + double(0.4f));
+        EXPECT_EQ(w0, (std::vector<float>{float(0.5 * scale), float(double(0.4f) * scale), 0, 0, 1, 0, 0, 0, 0.5f, 0.5f,
+                                          0, 0}));
+        const retime::Document doc = retime::readDocument(out);
+        const std::vector<float> w1 = accessorValues(out, "/meshes/0/primitives/1/attributes/WEIGHTS_0");
+        ASSERT_EQ(w1.size(), 12u);
+        for (std::size_t v = 0; v < 3; ++v) {
+            long units = 0;
+            for (std::size_t c = 0; c < 4; ++c) units += std::lround(w1[4 * v + c] * 255.0);
+            EXPECT_EQ(units, 255) << v;
+        }
+        EXPECT_EQ(std::lround(w1[8] * 255.0), 170);  // 200 / 300 of 255
+        EXPECT_EQ(std::lround(w1[9] * 255.0), 85);
+        const std::vector<float> ibm = accessorValues(out, "/skins/0/inverseBindMatrices");
+        ASSERT_EQ(ibm.size(), 32u);
+        EXPECT_EQ(ibm[31], 1.0f);
+        EXPECT_EQ(ibm[29], -1.0f);
+        const Json& arm = doc.json["nodes"][1];
+        EXPECT_FALSE(arm.contains("matrix")) << arm.dump();
+        EXPECT_EQ(arm["translation"], (Json{0, 1, 0}));
+        EXPECT_NEAR(arm["rotation"][2].get<double>(), std::sqrt(0.5), 1e-12);
+        EXPECT_NEAR(arm["rotation"][3].get<double>(), std::sqrt(0.5), 1e-12);
+        EXPECT_EQ(arm["scale"], (Json{2, 2, 2}));
+        const Json report = Json::parse(slurp(json));
+        EXPECT_EQ(report["files"][0]["repairs"]["normalizedWeights"], 4) << report.dump();
+        EXPECT_EQ(report["files"][0]["repairs"]["inverseBindRows"], 1);
+        EXPECT_EQ(report["files"][0]["repairs"]["matrixNodes"], 1);
+    }
+    EXPECT_TRUE(has(slurp(dir / "page.html"), "4 vertices&#39; skin weights normalized") ||
+                has(slurp(dir / "page.html"), "4 vertices' skin weights normalized"));
 }
 
 }  // namespace

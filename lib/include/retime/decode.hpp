@@ -13,6 +13,7 @@
 
 #include "retime/document.hpp"
 #include "retime/error.hpp"
+#include "retime/rate.hpp"
 #include "retime/track.hpp"
 
 namespace retime {
@@ -49,6 +50,10 @@ struct DecodeOptions {
     // Rotation keys off unit length normalized (counted in Repairs::normalizedRotations either way). Off:
     // the keys as stored, which a player plays (three.js neither normalizes them nor their interpolation).
     bool normalizeRotations = true;
+    // A channel whose key times are not all finite (a DirectX .x file without a frame rate) gets times
+    // k / rate, k = 0..n-1, as if stored so (before `repair`, which then finds nothing to drop; a clip's
+    // shift moves them with its other channels). For users who know the rate the keys were sampled at.
+    std::optional<FrameRate> rebuildTimes = std::nullopt;
 };
 
 // What decoding changed to make a channel playable; all zero for a clean channel.
@@ -59,15 +64,27 @@ struct Repairs {
     std::size_t nonFiniteTimes = 0;       // key times NaN or infinite (repair only: the channel is dropped)
     std::size_t droppedChannels = 0;      // channels dropped for those (one for such a channel)
     double timeShift = 0;  // seconds added to every key time to start the clip at 0 (repair only); summed: the largest
+    std::size_t rebuiltTimes = 0;          // channels whose times were not finite, rebuilt as k / rate (rebuildTimes)
+    std::optional<FrameRate> rebuildRate;  // that rate
+    // The document's repairs (transform/repair_document.hpp), one entry for the file:
+    std::size_t normalizedWeights = 0;  // vertices whose skin weights were scaled to sum to 1
+    std::size_t unrepairedWeights = 0;  // such vertices left as stored (Draco-compressed: not rewritten)
+    std::size_t inverseBindRows = 0;    // inverse bind matrices given the exact last row (0, 0, 0, 1)
+    std::size_t matrixNodes = 0;        // animated nodes whose matrix was replaced by its TRS decomposition
     bool any() const {
         return duplicateTimes || invalidValues || normalizedRotations || nonFiniteTimes || droppedChannels ||
-               timeShift != 0;
+               timeShift != 0 || rebuiltTimes || normalizedWeights || unrepairedWeights || inverseBindRows ||
+               matrixNodes;
     }
     Repairs& operator+=(const Repairs& o) {
         duplicateTimes += o.duplicateTimes, invalidValues += o.invalidValues,
             normalizedRotations += o.normalizedRotations;
         nonFiniteTimes += o.nonFiniteTimes, droppedChannels += o.droppedChannels,
             timeShift = std::max(timeShift, o.timeShift);
+        rebuiltTimes += o.rebuiltTimes;
+        if (o.rebuildRate) rebuildRate = o.rebuildRate;
+        normalizedWeights += o.normalizedWeights, unrepairedWeights += o.unrepairedWeights,
+            inverseBindRows += o.inverseBindRows, matrixNodes += o.matrixNodes;
         return *this;
     }
 };
@@ -80,11 +97,13 @@ std::string describeRepairs(const Repairs& r);
 // a clip that starts before 0 (assimp writes FBX takes so) and channels whose times are NaN or infinite (a
 // DirectX .x file without a frame rate). Reads the first and last time of each channel, and all of them
 // only where those break the rule; a NaN between finite ends is found when the channel is decoded.
+// With `rebuildTimes` (DecodeOptions::rebuildTimes), such channels count as timed k / rate instead.
 struct ClipTimes {
     std::size_t channels = 0;
     double start = 0, end = 0;                   // as stored, over the channels whose times are finite
     std::vector<std::size_t> nonFiniteChannels;  // channels with a time NaN or infinite, in order
     std::size_t nonFiniteKeys = 0;               // their keys so timed
+    std::vector<std::size_t> rebuiltChannels;    // with `rebuildTimes`: those channels, timed k / rate
     bool broken() const { return start < 0 || !nonFiniteChannels.empty(); }
     bool nothingLeft() const { return channels > 0 && nonFiniteChannels.size() == channels; }  // with `repair`
     bool isNonFinite(std::size_t channel) const;
@@ -96,7 +115,8 @@ struct ClipTimes {
         return {double(float(start + shift())), double(float(end + shift()))};
     }
 };
-ClipTimes clipTimes(const Document& doc, std::size_t animation);
+ClipTimes clipTimes(const Document& doc, std::size_t animation,
+                    const std::optional<FrameRate>& rebuildTimes = std::nullopt);
 
 // Every animation of the document, one Track per channel. Throws InputError on malformed samplers.
 std::vector<Clip> decodeAnimations(const Document& doc, const DecodeOptions& options = {});

@@ -37,6 +37,8 @@ struct JobOptions {
     ReduceOptions reduce;
     bool repair = false;  // replace invalid keys instead of refusing the file (decode.hpp)
     int threads = 1;      // inside the file (channels, measuring); results do not depend on it
+    // Channels whose key times are not finite retimed k / this rate (DecodeOptions::rebuildTimes).
+    std::optional<FrameRate> repairTimes;
     // Refuse (Usage) a job whose output would hold more keys than this, estimated before any work.
     std::uint64_t maxKeys = kDefaultMaxKeys;
     // When a gate stops the write, hand the output curves back in FileReport::gateOutput, so that a
@@ -101,6 +103,9 @@ struct FileReport {
     bool maxErrorExceeded = false;                            // a rotation channel passed maxErrorDegrees
     bool maxVertexErrorExceeded = false;                      // a skin or prop passed maxVertexError
     bool toleranceExceeded = false;                           // compacted output past a tolerance given (ReduceOptions)
+    // With `repair`, what was repaired outside the animations (skin weights, inverse binds, node matrices:
+    // transform/repair_document.hpp); the channels' own repairs are in their reports.
+    Repairs documentRepairs;
     // The selected animations as they would have been written, when a gate stopped the write and
     // JobOptions::keepOutputOnGate asked for them (encodeAnimations takes them as they are).
     std::shared_ptr<const std::vector<Clip>> gateOutput;

@@ -336,6 +336,15 @@ std::size_t nonFiniteCount(const std::vector<float>& times) {
     return std::size_t(std::count_if(times.begin(), times.end(), [](float s) { return !std::isfinite(s); }));
 }
 
+// Times that are not all finite say nothing of when the keys play; a user who knows the rate the keys
+// were sampled at gives it, and key k plays at k / rate (the rate's exact ratio, as the resampler's grid).
+void rebuildTimes(std::vector<float>& times, const FrameRate& rate, Repairs& r) {
+    if (nonFiniteCount(times) == 0) return;
+    for (std::size_t k = 0; k < times.size(); ++k) times[k] = float(rate.frameTime(std::int64_t(k)));
+    r.rebuiltTimes = 1;
+    r.rebuildRate = rate;
+}
+
 void checkTimes(Track& t, const std::string& cw, bool keepNegative, Repairs& r) {
     const std::size_t n = t.keyCount();
     if (plainTimes(t.times)) return;
@@ -344,7 +353,8 @@ void checkTimes(Track& t, const std::string& cw, bool keepNegative, Repairs& r) 
         if (!std::isfinite(s))
             throw InputError(cw + ": " + std::to_string(nonFiniteCount(t.times)) + " of its " + std::to_string(n) +
                              " key times are not finite (key " + std::to_string(k) +
-                             " the first); `repair` drops such channels");
+                             " the first); `repair` drops such channels, `repairTimes` FPS rebuilds their times as k "
+                             "/ FPS");
         if (s < 0 && !keepNegative)
             throw InputError(cw + ": key " + std::to_string(k) + " has the negative time " + timeText(s) +
                              "; `repair` moves the clip to start at 0");
@@ -718,6 +728,7 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
         t.times = readAccessorChecked(doc, inIndex, in, name("accessor", inIndex));
     }
     Repairs r;
+    if (options.rebuildTimes && !timesPlain) rebuildTimes(t.times, *options.rebuildTimes, r);
     if (options.repair && !timesPlain) {
         // Times NaN or infinite say nothing of when the keys play: the channel is left out.
         r.nonFiniteTimes = nonFiniteCount(t.times);
@@ -824,7 +835,7 @@ std::pair<double, double> channelTimeRange(const Document& doc, std::size_t ai, 
     return {t.startTime(), t.endTime()};
 }
 
-ClipTimes clipTimes(const Document& doc, std::size_t ai) {
+ClipTimes clipTimes(const Document& doc, std::size_t ai, const std::optional<FrameRate>& rebuildTimes) {
     ClipTimes c;
     c.channels = channelCount(doc, ai);
     bool any = false;
@@ -835,13 +846,19 @@ ClipTimes clipTimes(const Document& doc, std::size_t ai) {
             first = ends->first, last = ends->second;
         } else {
             const std::vector<float> times = storedTimes(doc, ai, ci);
-            if (const std::size_t bad = nonFiniteCount(times)) {
+            if (const std::size_t bad = nonFiniteCount(times); bad && rebuildTimes) {
+                // timed k / rate, as decodeChannel rebuilds them
+                c.rebuiltChannels.push_back(ci);
+                first = 0.0, last = float(rebuildTimes->frameTime(std::int64_t(times.size()) - 1));
+            } else if (bad) {
                 c.nonFiniteChannels.push_back(ci);
                 c.nonFiniteKeys += bad;
                 continue;
+            } else {
+                // (times that decrease are refused where the channel is decoded)
+                first = *std::min_element(times.begin(), times.end()),
+                last = *std::max_element(times.begin(), times.end());
             }
-            // (times that decrease are refused where the channel is decoded)
-            first = *std::min_element(times.begin(), times.end()), last = *std::max_element(times.begin(), times.end());
         }
         c.start = any ? std::min(c.start, first) : first;
         c.end = any ? std::max(c.end, last) : last;
@@ -867,6 +884,14 @@ std::string describeRepairs(const Repairs& r) {
     if (r.timeShift != 0)
         s += std::string(s.empty() ? "" : ", ") + "key times moved " + formatNumber(r.timeShift) +
              " s later so that the clip starts at 0";
+    item(r.rebuiltTimes, std::string(r.rebuiltTimes == 1 ? "channel" : "channels") +
+                             " of key times that were not finite retimed k / " +
+                             (r.rebuildRate ? r.rebuildRate->toString() : std::string("FPS")) + " s");
+    item(r.normalizedWeights, "vertices' skin weights normalized to sum to 1");
+    item(r.unrepairedWeights, "vertices' skin weights not normalized (Draco-compressed, left as stored)");
+    item(r.inverseBindRows, "inverse bind matrices given the exact last row (0, 0, 0, 1)");
+    item(r.matrixNodes, std::string(r.matrixNodes == 1 ? "animated node's" : "animated nodes'") +
+                            " matrix replaced by its translation, rotation and scale");
     return s;
 }
 

@@ -12,6 +12,7 @@
 #include "retime/pose.hpp"
 #include "read/json_check.hpp"
 #include "core/pointer_targets.hpp"
+#include "transform/repair_document.hpp"
 
 namespace retime {
 
@@ -156,6 +157,33 @@ ChannelFacts channelFacts(const Document& doc, std::size_t ai, std::size_t ci, c
     return c;
 }
 
+// A rotation that turns further than kJumpDegrees between two keys closer than kJumpSeconds is a jump
+// (two clips joined end to end, a cut): a frame grid coarser than the keys spreads it over a whole frame
+// interval, where the source snaps. 45 degrees in 0.05 s is 900 degrees per second, faster than any limb
+// turns in a take, and 0.05 s is shorter than one frame at 20 fps and longer than one at 24 (two keys
+// 1/24 s apart count). STEP channels hold their keys and are not spread.
+constexpr double kJumpDegrees = 45.0, kJumpSeconds = 0.05;
+
+struct Jump {
+    std::size_t channel = 0;
+    std::string node;
+    double time = 0, seconds = 0, degrees = 0;  // at the later key, the keys' interval, the turn
+};
+
+// The first jump of a channel and how many it has.
+std::size_t findJumps(const Track& t, std::size_t ci, const std::string& node, std::optional<Jump>& first) {
+    if (!t.rotation || t.components != 4 || t.interpolation == Interpolation::Step) return 0;
+    std::size_t n = 0;
+    for (std::size_t k = 1; k < t.keyCount(); ++k) {
+        const double dt = double(t.times[k]) - double(t.times[k - 1]);
+        if (!(dt < kJumpSeconds)) continue;
+        const double degrees = angleBetween(fromXYZW(t.value(k - 1)), fromXYZW(t.value(k))) * 180.0 / M_PI;
+        if (!(degrees > kJumpDegrees)) continue;
+        if (!n++) first = Jump{ci, node, double(t.times[k]), dt, degrees};
+    }
+    return n;
+}
+
 // What an animation's channels add up to: its own row's figures, and what its warnings count and list.
 struct Tally {
     std::set<Interpolation> interpolations;
@@ -165,6 +193,8 @@ struct Tally {
     std::size_t nonUnit = 0, flips = 0, flipChannels = 0, strided = 0, cubicRotations = 0, gimbal = 0;
     std::set<std::pair<double, double>> ranges;
     std::string gimbalNodes;
+    std::vector<Jump> jumps;  // the first of each channel that has one
+    std::size_t jumpCount = 0;
 
     void add(const Track& t, const ChannelFacts& c, std::size_t ci) {
         if (t.rotation && t.components == 4 && t.interpolation == Interpolation::CubicSpline) ++cubicRotations;
@@ -177,6 +207,9 @@ struct Tally {
         nonUnit += c.nonUnit, flips += std::size_t(c.flips), flipChannels += c.flips > 0, strided += c.strided,
             gimbal += c.gimbal;
         // the list is for a one-line warning: a few nodes say where to look
+        std::optional<Jump> jump;
+        jumpCount += findJumps(t, ci, c.nodeName.empty() ? "node " + std::to_string(c.node) : c.nodeName, jump);
+        if (jump) jumps.push_back(*jump);
         if (c.gimbal && gimbalNodes.size() < 80)
             gimbalNodes +=
                 (gimbalNodes.empty() ? "" : ", ") + (c.nodeName.empty() ? std::to_string(c.node) : c.nodeName);
@@ -238,6 +271,19 @@ void warnAbout(const AnimationFacts& a, const Tally& t, const InspectOptions& op
                        " channels animate properties that are not animatable glTF properties gltf-retime knows (" +
                        list + "); convert keeps them as stored, resample retimes their values one by one");
     }
+    if (!t.jumps.empty()) {
+        std::string list;
+        for (std::size_t i = 0; i < t.jumps.size() && i < 3; ++i) {
+            const Jump& j = t.jumps[i];
+            list += std::string(i ? "; " : "") + j.node + " turns " + formatNumber(j.degrees, 3) + " degrees in " +
+                    formatNumber(j.seconds, 3) + " s at " + formatNumber(j.time) + " s";
+        }
+        if (t.jumps.size() > 3) list += "; ...";
+        found.warn("ROTATION_JUMP", at + "/channels/" + std::to_string(t.jumps[0].channel),
+                   who + ": " + std::to_string(t.jumpCount) + " rotation jumps of more than " +
+                       formatNumber(kJumpDegrees) + " degrees between keys less than " + formatNumber(kJumpSeconds) +
+                       " s apart (" + list + "); resampling spreads each over a frame interval");
+    }
     if (t.gimbal)
         found.warn("ROTATION_GIMBAL_LOCK", at,
                    who + ": " + std::to_string(t.gimbal) + " rotation keys within " +
@@ -261,10 +307,11 @@ void clipTimeProblems(const AnimationFacts& a, const ClipTimes& times, Findings&
     const std::string what = who + ": " + std::to_string(times.nonFiniteChannels.size()) + " of its " +
                              std::to_string(times.channels) + " channels have key times that are not finite (" +
                              std::to_string(times.nonFiniteKeys) + " keys; channels " + list + ")";
+    const std::string rebuild = "`repairTimes` FPS rebuilds their times as k / FPS for a rate you know";
     if (times.nothingLeft())
         found.error("ACCESSOR_INVALID_FLOAT", at,
-                    what + "; no channel is left to play: select the other clips with `animations`", "");
-    else found.error("ACCESSOR_INVALID_FLOAT", at, what + "; `repair` drops those channels", "repair");
+                    what + "; " + rebuild + ", or select the other clips with `animations`", "repairTimes");
+    else found.error("ACCESSOR_INVALID_FLOAT", at, what + "; `repair` drops those channels, " + rebuild, "repair");
 }
 
 // A channel as stored, key times before 0 kept; one that breaks another rule is a problem, and its facts
@@ -371,6 +418,9 @@ DocumentFacts inspectDocument(const Document& doc, const InspectOptions& options
     if (doc.json.contains("skins"))
         for (std::size_t s = 0; s < required(doc.json, "skins").size(); ++s)
             facts.skins.push_back(skinFacts(required(doc.json, "skins")[s], s, rig, animatedNodes));
+    // what `repair` mends outside the animations (transform/repair_document.hpp)
+    for (const DocumentProblem& p : documentProblems(doc))
+        found.warn(p.code.c_str(), p.pointer, p.message, p.repairable ? "repair" : "");
     return facts;
 }
 

@@ -127,6 +127,7 @@ Json channelJson(const ChannelReport& c) {
     if (c.repairs.droppedChannels)
         jc["repairs"]["nonFiniteTimes"] = c.repairs.nonFiniteTimes, jc["repairs"]["dropped"] = true;
     if (c.repairs.timeShift != 0) jc["repairs"]["timeShift"] = number(c.repairs.timeShift);
+    if (c.repairs.rebuildRate) jc["repairs"]["rebuiltTimesFps"] = c.repairs.rebuildRate->toString();
     // Translations in the scene's units (at most the parent's largest scale times the local figure),
     // with the local figure beside them where a parent scales.
     auto figure = [&](const Deviation& d) {
@@ -188,6 +189,11 @@ Json fileReportJson(const FileReport& r) {
         anims.push_back(std::move(ja));
     }
     f["animations"] = std::move(anims);
+    if (const Repairs& d = r.documentRepairs; d.any())  // the file's own, outside its animations
+        f["repairs"] = {{"normalizedWeights", d.normalizedWeights},
+                        {"unrepairedWeights", d.unrepairedWeights},
+                        {"inverseBindRows", d.inverseBindRows},
+                        {"matrixNodes", d.matrixNodes}};
     if (r.written || r.animationBytesOut)
         f["animationBytes"] = {{"in", r.animationBytesIn}, {"out", r.animationBytesOut}};
     Json ft = fileTotals.json();
@@ -208,7 +214,7 @@ Json runReportJson(const RunInfo& info, const std::vector<Json>& files) {
 
 std::string summary(const FileReport& r) {
     Totals t;
-    Repairs repairs;
+    Repairs repairs = r.documentRepairs;
     std::size_t selected = 0;
     const AnimationReport* worstAnimation = nullptr;
     const ChannelReport* worst = nullptr;

@@ -498,6 +498,7 @@ struct Totals {
 Totals totalsOf(const FileReport& r) {
     Totals t;
     t.animations = r.animations.size();
+    t.repairs += r.documentRepairs;
     for (const AnimationReport& a : r.animations) {
         t.selected += a.selected;
         for (const ChannelReport& c : a.channels) {
@@ -532,7 +533,7 @@ std::optional<Document> outputDocument(const ReportPageFile& f, const ReadBounda
 TimeMap timeMapFor(const Document& src, std::size_t a, const ReportPageOptions& o) {
     if (!o.job || !o.job->retime || channelCount(src, a) == 0) return {};
     // the clip's range over all its channels, as the resample saw it
-    const auto [start, end] = clipTimes(src, a).range(o.job->repair);
+    const auto [start, end] = clipTimes(src, a, o.job->repairTimes).range(o.job->repair);
     return planRetime(start, end, o.job->timing).map;
 }
 
@@ -799,7 +800,9 @@ std::string animationPanels(const Document& src, const Document* out, const File
     for (const AnimationReport& a : r.animations) {
         if (!a.selected) continue;
         const std::size_t ai = std::size_t(a.index);
-        const DecodeOptions decodeOptions{o.job && o.job->repair, clipTimes(src, ai).shift()};
+        DecodeOptions decodeOptions{o.job && o.job->repair,
+                                    clipTimes(src, ai, o.job ? o.job->repairTimes : std::nullopt).shift()};
+        decodeOptions.rebuildTimes = o.job ? o.job->repairTimes : std::nullopt;
         body += "<h3>" + esc(animationLabel(a)) + "</h3>\n";
         const TimeMap map = timeMapFor(src, ai, o);
         std::size_t dropped = 0;

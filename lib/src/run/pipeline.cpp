@@ -17,6 +17,7 @@
 #include "core/parallel.hpp"
 #include "measure/pose_player.hpp"
 #include "run/preflight.hpp"
+#include "transform/repair_document.hpp"
 #include "core/trace.hpp"
 
 namespace retime {
@@ -61,7 +62,8 @@ void resampleChannels(const Document& doc, std::size_t ai, const RetimePlan& pla
                       const ClipTimes& clipTimes, Clip& out, AnimationReport& ar, PoseSources& sources) {
     const std::size_t nch = channelCount(doc, ai);
     const bool compacting = o.reduce.active();
-    const DecodeOptions decodeOptions{o.repair, clipTimes.shift()};
+    DecodeOptions decodeOptions{o.repair, clipTimes.shift()};
+    decodeOptions.rebuildTimes = o.repairTimes;
     TimesCache times;
     out.tracks.resize(nch);
     ar.channels.resize(nch);
@@ -148,7 +150,7 @@ Clip processAnimation(const Document& doc, std::size_t ai, const JobOptions& o, 
                       const fs::path& input, MeasureScene& scene, AnimationReport& ar) {
     StageTimer timer;
     // Convert plays the source as it is: the identity plan over the clip's range.
-    const RetimePlan plan = planFor(doc, ai, o.retime ? o.timing : RetimeOptions{}, input, o.repair);
+    const RetimePlan plan = planFor(doc, ai, o.retime ? o.timing : RetimeOptions{}, input, o.repair, o.repairTimes);
     Clip out;
     out.name = ar.name;
     out.sourceIndex = int(ai);
@@ -190,8 +192,20 @@ void runDocument(Document& doc, const JobOptions& o, const fs::path& input, File
     for (std::size_t ai = 0; ai < animationCount(doc); ++ai) names.push_back(animationName(doc, ai));
     const std::set<std::size_t> chosen = selectAnimations(names, o.animations, input.string());
     std::vector<Clip> outClips;
+    // Repairs outside the animations, before anything is measured: the source is then played as a player
+    // plays it (normalized weights, a matrix taken apart), and so is the output. Undone if the run stops.
+    std::optional<Document> asRead;
+    if (o.repair) asRead = doc;
+    struct Restore {
+        Document& doc;
+        std::optional<Document>& asRead;
+        ~Restore() {
+            if (asRead) doc = std::move(*asRead);
+        }
+    } restore{doc, asRead};
     MeasureScene scene(doc);
     try {
+        if (o.repair) report.documentRepairs = repairDocument(doc);
         const std::vector<ClipTimes> clipTimes = checkClipTimes(doc, chosen, o, input);
         checkOutputSize(doc, chosen, o, input);
         for (std::size_t ai = 0; ai < names.size(); ++ai) {
@@ -224,6 +238,7 @@ void runDocument(Document& doc, const JobOptions& o, const fs::path& input, File
     // (the document's new buffer holds the clips' tracks from here, to the writing)
     report.animationBytesOut = encodeAnimations(doc, std::move(outClips), EncodeOptions{o.reduce.compression});
     timer.lap("encode");
+    asRead.reset();  // done: the document keeps its repairs
 }
 
 }  // namespace

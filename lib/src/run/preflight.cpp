@@ -37,12 +37,13 @@ std::vector<ClipTimes> checkClipTimes(const Document& doc, const std::set<std::s
     std::string broken, fine;
     std::size_t brokenCount = 0;
     for (std::size_t ai : chosen) {
-        times[ai] = clipTimes(doc, ai);
+        times[ai] = clipTimes(doc, ai, o.repairTimes);
         const ClipTimes& c = times[ai];
         if (o.repair && c.nothingLeft())
             throw Error(ExitCode::BadInput, input.string(),
                         "animation " + describeEntry(ai, names[ai]) +
                             ": the key times of every channel are not finite, so `repair` leaves nothing of it; " +
+                            "`repairTimes` FPS rebuilds them as k / FPS, or " +
                             (o.retime ? "select the other clips with `animations`"
                                       : "resample can leave it out (select the other clips with `animations`)"));
         if (!c.broken()) {
@@ -63,16 +64,16 @@ std::vector<ClipTimes> checkClipTimes(const Document& doc, const std::set<std::s
                     broken +
                         "; glTF key times are finite and never negative. `repair` moves a clip that starts before 0 to "
                         "start at 0 and drops "
-                        "channels whose times are not finite" +
+                        "channels whose times are not finite (`repairTimes` FPS rebuilds their times as k / FPS)" +
                         // (convert, which plays every clip as stored, selects none)
                         (fine.empty() || !o.retime ? std::string()
                                                    : ", or select only the other clips with `animations`:" + fine));
     return times;
 }
 
-RetimePlan planFor(const Document& doc, std::size_t ai, const RetimeOptions& timing, const fs::path& input,
-                   bool repair) {
-    const auto [start, end] = clipTimes(doc, ai).range(repair);
+RetimePlan planFor(const Document& doc, std::size_t ai, const RetimeOptions& timing, const fs::path& input, bool repair,
+                   const std::optional<FrameRate>& repairTimes) {
+    const auto [start, end] = clipTimes(doc, ai, repairTimes).range(repair);
     try {
         return planRetime(start, end, timing);
     } catch (const Error& e) {
@@ -93,7 +94,7 @@ void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, c
         // what `animations` takes back: a name another clip shares would select neither
         const std::vector<std::string> labels = entryLabels(names);
         for (std::size_t ai : chosen) {
-            const auto [start, end] = clipTimes(doc, ai).range(o.repair);
+            const auto [start, end] = clipTimes(doc, ai, o.repairTimes).range(o.repair);
             const double a = o.timing.trimStart.value_or(start), b = o.timing.trimEnd.value_or(end);
             if (a < end && b > start && a < b)
                 kept += (kept.empty() ? " " : ", ") + (labels[ai].empty() ? describeEntry(ai, names[ai]) : labels[ai]);
@@ -110,9 +111,10 @@ void checkOutputSize(const Document& doc, const std::set<std::size_t>& chosen, c
     }
     double total = 0.0;
     for (std::size_t ai : chosen) {
-        RetimePlan plan = o.retime ? planFor(doc, ai, o.timing, input, o.repair) : RetimePlan{};
-        const ClipTimes times = clipTimes(doc, ai);
-        const DecodeOptions decode{o.repair, times.shift()};
+        RetimePlan plan = o.retime ? planFor(doc, ai, o.timing, input, o.repair, o.repairTimes) : RetimePlan{};
+        const ClipTimes times = clipTimes(doc, ai, o.repairTimes);
+        DecodeOptions decode{o.repair, times.shift()};
+        decode.rebuildTimes = o.repairTimes;
         for (std::size_t ci = 0; ci < channelCount(doc, ai); ++ci) {
             if (o.repair && times.isNonFinite(ci)) continue;  // dropped
             auto [s, e] = channelTimeRange(doc, ai, ci, decode);

@@ -22,9 +22,10 @@ std::set<std::size_t> selectAnimations(const std::vector<std::string>& names, co
 std::vector<ClipTimes> checkClipTimes(const Document& doc, const std::set<std::size_t>& chosen, const JobOptions& o,
                                       const std::filesystem::path& input);
 
-// The plan for one animation: its range over every channel (as `repair` leaves it), then the options applied to it.
+// The plan for one animation: its range over every channel (as `repair` and `repairTimes` leave it), then the options applied to it.
 RetimePlan planFor(const Document& doc, std::size_t animation, const RetimeOptions& timing,
-                   const std::filesystem::path& input, bool repair = false);
+                   const std::filesystem::path& input, bool repair = false,
+                   const std::optional<FrameRate>& repairTimes = std::nullopt);
 
 // Error(Usage) for a trim that leaves nothing of a selected clip, times beyond float32, or more keys than
 // the job allows, estimated from the plans before any work.
