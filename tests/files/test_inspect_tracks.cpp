@@ -691,7 +691,8 @@ TEST(Inspect, WarnsAtTheTimeOfARotationJump) {
     const ToolRun r = runTool({"inspect", file.string(), "--json"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     std::vector<Json> jumps;
-    for (const Json& p : Json::parse(r.out)["problems"])
+    const Json facts = Json::parse(r.out);
+    for (const Json& p : facts["problems"])
         if (p["code"] == "ROTATION_JUMP") jumps.push_back(p);
     ASSERT_EQ(jumps.size(), 1u) << r.out;
     EXPECT_EQ(jumps[0]["severity"], "warning");

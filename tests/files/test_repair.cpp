@@ -263,7 +263,7 @@ TEST(BrokenKeyTimes, RepairMovesTheClipToZeroAndDropsChannelsWithoutTimes) {
     EXPECT_EQ(r.exitCode, 4) << r.err;
     EXPECT_TRUE(has(r.err,
                     "animation 0 'ticks': the key times of every channel are not finite, so --repair leaves nothing of "
-                    "it; select the other clips with --animation"))
+                    "it; --repair-times FPS rebuilds them as k / FPS, or select the other clips with --animation"))
         << r.err;
     EXPECT_FALSE(fs::exists(dir / "h.glb"));
 }

@@ -728,7 +728,10 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
         t.times = readAccessorChecked(doc, inIndex, in, name("accessor", inIndex));
     }
     Repairs r;
-    if (options.rebuildTimes && !timesPlain) rebuildTimes(t.times, *options.rebuildTimes, r);
+    if (options.rebuildTimes && !timesPlain) {
+        rebuildTimes(t.times, *options.rebuildTimes, r);
+        if (r.rebuiltTimes) t.keepSource = false;  // its stored times are the ones that say nothing
+    }
     if (options.repair && !timesPlain) {
         // Times NaN or infinite say nothing of when the keys play: the channel is left out.
         r.nonFiniteTimes = nonFiniteCount(t.times);

@@ -38,8 +38,8 @@ struct PrimitiveWeights {
     std::vector<int> accessors;
     std::vector<std::vector<float>> values;
     std::size_t count = 0;
-    bool draco = false;                 // the weights are in a Draco stream (the accessors have no data)
-    std::vector<std::size_t> offending; // vertices whose weights break the rule
+    bool draco = false;                  // the weights are in a Draco stream (the accessors have no data)
+    std::vector<std::size_t> offending;  // vertices whose weights break the rule
 };
 
 bool compressedByDraco(const Json& prim) {
@@ -196,7 +196,7 @@ struct NewBuffer {
             std::vector<double> lo(components, INFINITY), hi(components, -INFINITY);
             for (std::size_t i = 0; i < values.size(); ++i)
                 lo[i % components] = std::min(lo[i % components], values[i]),
-                               hi[i % components] = std::max(hi[i % components], values[i]);
+                       hi[i % components] = std::max(hi[i % components], values[i]);
             if (accessor.contains("min")) accessor["min"] = lo;
             if (accessor.contains("max")) accessor["max"] = hi;
         }
@@ -389,13 +389,13 @@ std::vector<DocumentProblem> documentProblems(const Document& doc) {
     }
     for (const BindMatrices& b : bindMatrices(doc)) {
         const Json& skin = required(doc.json, "skins")[b.skin];
-        out.push_back({"ACCESSOR_INVALID_IBM", "/skins/" + std::to_string(b.skin) + "/inverseBindMatrices",
-                       label("skin", b.skin, skin) + ": " + std::to_string(b.offRow) +
-                           " inverse bind matrices have a last row that is not exactly (0, 0, 0, 1)" +
-                           (b.farOff ? " (" + std::to_string(b.farOff) +
-                                           " of them far from it: projective, left as stored)"
-                                     : "; `repair` writes the exact row"),
-                       b.farOff < b.offRow});
+        out.push_back(
+            {"ACCESSOR_INVALID_IBM", "/skins/" + std::to_string(b.skin) + "/inverseBindMatrices",
+             label("skin", b.skin, skin) + ": " + std::to_string(b.offRow) +
+                 " inverse bind matrices have a last row that is not exactly (0, 0, 0, 1)" +
+                 (b.farOff ? " (" + std::to_string(b.farOff) + " of them far from it: projective, left as stored)"
+                           : "; `repair` writes the exact row"),
+             b.farOff < b.offRow});
     }
     const Json* nodes = find(doc.json, "nodes");
     for (std::size_t n : animatedMatrixNodes(doc.json)) {
