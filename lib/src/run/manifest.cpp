@@ -95,7 +95,7 @@ Json optional(const std::optional<double>& v) { return v ? Json(*v) : Json(nullp
 Json jobKey(const JobOptions& o) {
     // A new field changes a size below: add it to the key (or say here why it cannot change a result),
     // then the size.
-    static_assert(sizeof(JobOptions) == 368 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
+    static_assert(sizeof(JobOptions) == 392 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
                       sizeof(ReadBoundary) == 40 && sizeof(Tolerances) == 32,
                   "an option was added: give it to jobKey");
     const RetimeOptions& t = o.timing;
@@ -144,6 +144,7 @@ Json jobKey(const JobOptions& o) {
     if (r.compression == Compression::Meshopt) key["compress"] = "meshopt";
     // A missing image refuses the file instead of a warning: the outcome, not the bytes, differs.
     if (o.read.strict) key["strict"] = true;
+    if (o.repairTimes) key["repairTimes"] = o.repairTimes->toString();
     return key;
 }
 
