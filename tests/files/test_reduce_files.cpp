@@ -133,6 +133,53 @@ TEST(Compact, ConstantChannelsCollapseAndRestChannelsGoOnlyWhenAsked) {
     EXPECT_EQ(d.clips[0].endTime(), 2.5);
 }
 
+// Rebuilt samplers say only what differs from glTF's defaults, and channels whose keys come out equal
+// share one sampler: three nodes hold the same constant scale, a fourth a STEP rotation.
+TEST(Compact, RebuiltSamplersAreSharedAndOmitTheDefaultInterpolation) {
+    fs::path dir = freshDir("compact-samplers");
+    samples::Builder b;
+    for (const char* name : {"a", "b", "c", "d"}) b.push("nodes", {{"name", name}});
+    b.json["scenes"] = {{{"nodes", {0, 1, 2, 3}}}};
+    b.json["scene"] = 0;
+    std::vector<float> t, scale, turn;
+    for (int k = 0; k <= 24; ++k) {
+        t.push_back(float(k / 24.0));
+        scale.insert(scale.end(), {2.0f, 2.0f, 2.0f});
+        const double a = 0.5 * std::sin(k / 24.0 * 3);
+        turn.insert(turn.end(), {float(std::sin(a / 2)), 0.0f, 0.0f, float(std::cos(a / 2))});
+    }
+    const int in = b.floats(t, "SCALAR", true);
+    Json anim = {{"name", "clip"}, {"channels", Json::array()}, {"samplers", Json::array()}};
+    auto channel = [&](int node, const char* path, int output, const char* interpolation) {
+        anim["samplers"].push_back({{"input", in}, {"output", output}, {"interpolation", interpolation}});
+        anim["channels"].push_back(
+            {{"sampler", anim["samplers"].size() - 1}, {"target", {{"node", node}, {"path", path}}}});
+    };
+    for (int node = 0; node < 3; ++node) channel(node, "scale", b.floats(scale, "VEC3"), "LINEAR");
+    channel(3, "rotation", b.floats(turn, "VEC4"), "STEP");
+    b.push("animations", anim);
+    const fs::path in_ = dir / "in.glb";
+    retime::writeDocument(b.finish(""), in_, {true});
+    for (const std::vector<std::string>& how :
+         {std::vector<std::string>{"--reduce"}, std::vector<std::string>{"--reduce", "--compress", "meshopt"}}) {
+        const fs::path out = dir / (how.size() > 1 ? "compressed.glb" : "reduced.glb");
+        std::vector<std::string> args{"convert", in_.string(), "-o", out.string(), "-q"};
+        args.insert(args.end(), how.begin(), how.end());
+        ToolRun r = runTool(args);
+        ASSERT_EQ(r.exitCode, 0) << r.err;
+        const Json j = retime::readDocument(out).json;
+        const Json& samplers = j["animations"][0]["samplers"];
+        ASSERT_EQ(samplers.size(), 2u) << samplers.dump();  // the three scales share one
+        EXPECT_FALSE(samplers[0].contains("interpolation")) << samplers[0].dump();
+        EXPECT_EQ(samplers[1]["interpolation"], "STEP");
+        const Json& channels = j["animations"][0]["channels"];
+        ASSERT_EQ(channels.size(), 4u);
+        for (int c = 0; c < 3; ++c) EXPECT_EQ(channels[std::size_t(c)]["sampler"], 0);
+        std::string report;
+        EXPECT_TRUE(validate({out}, &report)) << report;
+    }
+}
+
 TEST(Compact, EightBitsNeedARoomyTolerance) {
     fs::path dir = freshDir("compact-8bit");
     ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps",

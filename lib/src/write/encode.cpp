@@ -15,6 +15,7 @@
 #include <tuple>
 #include <set>
 #include <stdexcept>
+#include <string>
 #include <string_view>
 #include <unordered_map>
 
@@ -302,15 +303,18 @@ std::set<std::size_t> keptSourceAccessors(const Json& j, const std::vector<Clip>
 }
 
 // A sampler of a replaced animation: its two accessors (new ones, or with `stored` the document's own),
-// interpolation and the sampler it replaces. Channels with equal keys share one sampler.
+// interpolation and what else the sampler it replaces holds. Channels with equal keys share one sampler:
+// a stored one per source sampler; new ones wherever their accessors and interpolation are the same and
+// the samplers they replace hold nothing else (or the same extensions and extras).
 struct SamplerKey {
     std::size_t input, output;  // new accessors, or with `stored` the document's own
     Interpolation interp;
-    int source;
+    int source;         // stored: the sampler kept
+    std::string extra;  // new: the replaced sampler's JSON less input, output and interpolation
     bool stored = false;
     bool operator<(const SamplerKey& o) const {
-        return std::tie(stored, input, output, interp, source) <
-               std::tie(o.stored, o.input, o.output, o.interp, o.source);
+        return std::tie(stored, input, output, interp, source, extra) <
+               std::tie(o.stored, o.input, o.output, o.interp, o.source, o.extra);
     }
 };
 
@@ -336,11 +340,22 @@ std::pair<std::size_t, std::size_t> packTrack(const Track& t, Packer& packer, bo
 SamplerKey samplerKeyOf(const Track& t, Json& animation, Packer& packer, bool compress) {
     if (t.keepSource) {
         const Json& old = animation["samplers"][std::size_t(t.sourceSampler)];
-        return SamplerKey{required(old, "input").get<std::size_t>(), required(old, "output").get<std::size_t>(),
-                          t.interpolation, t.sourceSampler, true};
+        return SamplerKey{required(old, "input").get<std::size_t>(),
+                          required(old, "output").get<std::size_t>(),
+                          t.interpolation,
+                          t.sourceSampler,
+                          {},
+                          true};
     }
     const auto [input, output] = packTrack(t, packer, compress);
-    return SamplerKey{input, output, t.interpolation, t.sourceSampler};
+    std::string extra;
+    const Json& samplers = animation["samplers"];
+    if (t.sourceSampler >= 0 && std::size_t(t.sourceSampler) < samplers.size()) {
+        Json rest = samplers[std::size_t(t.sourceSampler)];
+        for (const char* key : {"input", "output", "interpolation"}) rest.erase(key);
+        if (!rest.empty()) extra = rest.dump();
+    }
+    return SamplerKey{input, output, t.interpolation, -1, std::move(extra)};
 }
 
 // Encodes the tracks: samplers are rebuilt per replaced animation, each new one from the JSON of the
@@ -365,7 +380,9 @@ NewSamplers encodeTracks(Json& animations, const std::vector<Clip>& clips, Packe
                     s = old[std::size_t(t.sourceSampler)];
                 s["input"] = key.input;
                 s["output"] = key.output;
-                if (!key.stored) s["interpolation"] = toString(t.interpolation);
+                // LINEAR is glTF's default: a rebuilt sampler says only what differs from it
+                if (!key.stored && t.interpolation == Interpolation::Linear) s.erase("interpolation");
+                else if (!key.stored) s["interpolation"] = toString(t.interpolation);
                 ns.samplers[ai].emplace_back(key, std::move(s));
             }
             ns.ofChannel[ai].push_back(it->second);
@@ -519,9 +536,17 @@ void dropAddedEmptyArrays(Json& j, const std::map<std::string, bool>& had) {
 
 std::size_t compressedBytes(const std::vector<Track>& tracks) {
     Packer packer(true);
-    for (const Track& t : tracks)
-        if (!t.dropped && !t.keepSource) packTrack(t, packer, true);
+    // the samplers' JSON too: tracks whose accessors come out equal share one (encodeTracks)
+    std::set<std::tuple<std::size_t, std::size_t, Interpolation>> samplers;
     std::size_t bytes = 0;
+    for (const Track& t : tracks)
+        if (!t.dropped && !t.keepSource) {
+            const auto [input, output] = packTrack(t, packer, true);
+            if (!samplers.emplace(input, output, t.interpolation).second) continue;
+            Json s = {{"input", input}, {"output", output}};
+            if (t.interpolation != Interpolation::Linear) s["interpolation"] = toString(t.interpolation);
+            bytes += s.dump().size() + 1;
+        }
     for (const Json& a : packer.accessors) bytes += a.dump().size();
     Blob compressed, plain;
     for (std::size_t g = 0; g < packer.blobs.size(); ++g)
