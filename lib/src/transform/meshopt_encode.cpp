@@ -24,6 +24,35 @@ constexpr int kMaxRounds = 8;  // encode-then-decode rounds before a value must 
 // covers meshoptimizer 0.18's worst case over random unit keys at every bit count).
 double quaternionChord(int bits) { return 1.25 / double((1 << (bits - 1)) - 1) + 2.0 / 32767.0; }
 
+// The EXPONENTIAL filter's encoding of `count` elements of `width` floats at `bits` (with
+// kMeshoptExpNonZero or not): meshoptimizer's own encoder, or the same with the element's exponent taken
+// from its non-zero components only (meshoptimizer 0.18 counts a zero component's frexp exponent, 0, so
+// a small vector with a zero component gets the step of one of length 1). Its decoder reads each
+// component as mantissa * 2^exponent whatever exponent the encoder chose.
+void encodeExponential(std::uint32_t* out, std::size_t count, std::size_t width, int bits, const float* in) {
+    const int mantissa = bits & ~kMeshoptExpNonZero;
+    if (!(bits & kMeshoptExpNonZero)) {
+        meshopt_encodeFilterExp(out, count, width * 4, mantissa, in);
+        return;
+    }
+    for (std::size_t i = 0; i < count; ++i) {
+        const float* v = in + i * width;
+        int top = -1000;
+        for (std::size_t c = 0; c < width; ++c) {
+            if (v[c] == 0.0f) continue;
+            int e = 0;
+            std::frexp(v[c], &e);
+            top = std::max(top, e);
+        }
+        // all zero: any exponent; an exponent below the filter's 8 bits rounds the element to zero
+        const int exponent = std::max(-128, (top == -1000 ? 0 : top) - (mantissa - 1));
+        for (std::size_t c = 0; c < width; ++c) {
+            const int m = int(std::ldexp(v[c], -exponent) + (v[c] >= 0.0f ? 0.5f : -0.5f));
+            out[i * width + c] = (std::uint32_t(m) & 0xffffffu) | (std::uint32_t(exponent) << 24);
+        }
+    }
+}
+
 // One element through the filter and back: `in` -> `out` (`width` floats; 4 for QUATERNION).
 void roundTrip(MeshoptFilter filter, int bits, const float* in, float* out, int width) {
     if (filter == MeshoptFilter::Quaternion) {
@@ -33,7 +62,7 @@ void roundTrip(MeshoptFilter filter, int bits, const float* in, float* out, int 
         for (int i = 0; i < 4; ++i) out[i] = normalizedValue(float(e[i]), kShort);
     } else {
         std::uint32_t e[64];
-        meshopt_encodeFilterExp(e, 1, std::size_t(width) * 4, bits, in);
+        encodeExponential(e, 1, std::size_t(width), bits, in);
         meshopt_decodeFilterExp(e, 1, std::size_t(width) * 4);
         std::memcpy(out, e, std::size_t(width) * 4);
     }
@@ -107,15 +136,11 @@ bool quaternionKey(int bits, const float* key, float* out) {
 // component reaching 1 raises the exponent, and that grid may not hold the others).
 constexpr int kMaxSearchSteps = 3;
 
-bool exponentialKey(int bits, const float* key, float* out, double maxChord) {
-    int top = -1000;
-    for (int i = 0; i < 4; ++i) {
-        int e = 0;
-        std::frexp(key[i], &e);
-        top = std::max(top, e);
-    }
-    const int exponent = top - (bits - 1);
-    const double step = std::ldexp(1.0, exponent);
+// The search itself, over a grid of integers m whose values are valueOf(m) (monotone, about m * step):
+// `nearest` holds each component's nearest integer; `accept` says whether the filter gives a candidate
+// back unchanged.
+template <class ValueOf, class Accept>
+bool unitGridKey(const float* key, float* out, double maxChord, double step, ValueOf&& valueOf, Accept&& accept) {
     int largest = 0;
     for (int i = 1; i < 4; ++i)
         if (std::abs(key[i]) > std::abs(key[largest])) largest = i;
@@ -145,18 +170,18 @@ bool exponentialKey(int bits, const float* key, float* out, double maxChord) {
                     m[others[0]] = nearest[others[0]] + a, m[others[1]] = nearest[others[1]] + b,
                     m[others[2]] = nearest[others[2]] + c;
                     double rest = 0.0;
-                    for (int i : others) rest += (m[i] * step) * (m[i] * step);
+                    for (int i : others) rest += valueOf(m[i]) * valueOf(m[i]);
                     const double ideal = std::sqrt(std::max(0.0, 1.0 - rest)) / step;
                     const double bigs[3] = {sign * std::floor(ideal), sign * std::ceil(ideal), nearest[largest]};
                     for (int j = 0; j < 3; ++j) {
                         if (j == 2 && (bigs[2] == bigs[0] || bigs[2] == bigs[1])) continue;
                         if (j == 1 && bigs[1] == bigs[0]) continue;
-                        // the length first (exact in doubles: the components are m * h), the few that pass on
-                        const double squared = rest + (bigs[j] * step) * (bigs[j] * step);
+                        // the length first (in doubles), the few that pass on
+                        const double squared = rest + valueOf(bigs[j]) * valueOf(bigs[j]);
                         if (!(squared >= kShortest * kShortest && squared <= kLongest * kLongest)) continue;
                         m[largest] = bigs[j];
                         Candidate cand;
-                        for (int i = 0; i < 4; ++i) cand.q[i] = float(std::ldexp(m[i], exponent));  // exact: |m| < 2^24
+                        for (int i = 0; i < 4; ++i) cand.q[i] = float(valueOf(m[i]));
                         if (!unitWithinSlack(cand.q) || !(rotationChord(key, cand.q) <= maxChord)) continue;
                         cand.distance = 0.0;
                         for (int i = 0; i < 4; ++i)
@@ -166,16 +191,46 @@ bool exponentialKey(int bits, const float* key, float* out, double maxChord) {
                 }
         std::stable_sort(found.begin(), found.end(),
                          [](const Candidate& x, const Candidate& y) { return x.distance < y.distance; });
-        for (const Candidate& cand : found) {
-            float back[4];
-            roundTrip(MeshoptFilter::Exponential, bits, cand.q, back, 4);
-            if (sameBits(back, cand.q, 4)) {
+        for (const Candidate& cand : found)
+            if (accept(cand.q)) {
                 std::memcpy(out, cand.q, 16);
                 return true;
             }
-        }
     }
     return false;
+}
+
+bool exponentialKey(int bits, const float* key, float* out, double maxChord) {
+    int top = -1000;
+    for (int i = 0; i < 4; ++i) {
+        int e = 0;
+        std::frexp(key[i], &e);
+        top = std::max(top, e);
+    }
+    const int exponent = top - (bits - 1);
+    // exact: |m| < 2^24
+    return unitGridKey(
+        key, out, maxChord, std::ldexp(1.0, exponent), [&](double m) { return double(float(std::ldexp(m, exponent))); },
+        [&](const float* q) {
+            float back[4];
+            roundTrip(MeshoptFilter::Exponential, bits, q, back, 4);
+            return sameBits(back, q, 4);
+        });
+}
+
+// Plain SHORT (no filter): the components are normalized 16-bit integers c, decoded as c / 32767, here
+// multiples of 2^(16 - bits) (bits 8..16): fewer distinct low bits for the vertex codec, on a grid still
+// searched for a key unit within the slack.
+bool snormKey(int bits, const float* key, float* out, double maxChord) {
+    const double multiple = std::ldexp(1.0, 16 - bits);
+    return unitGridKey(
+        key, out, maxChord, multiple / 32767.0,
+        [&](double m) { return double(normalizedValue(float(std::clamp(m * multiple, -32767.0, 32767.0)), kShort)); },
+        [&](const float* q) {
+            for (int i = 0; i < 4; ++i)  // the integer the writer stores decodes back to the value
+                if (normalizedValue(float(std::lround(double(q[i]) * 32767.0)), kShort) != q[i]) return false;
+            return true;
+        });
 }
 
 // Whether each element rounded by the EXPONENTIAL filter (translations, scales, weights) is as near its
@@ -185,14 +240,18 @@ bool exponentialKey(int bits, const float* key, float* out, double maxChord) {
 // when a round raised the exponent (a component rounded up to a power of two), half of the doubled step
 // on top: within two steps.
 bool nearEnough(int bits, const std::vector<float>& in, const std::vector<float>& out, int width) {
+    const bool nonZero = bits & kMeshoptExpNonZero;
+    const int mantissa = bits & ~kMeshoptExpNonZero;
     for (std::size_t at = 0; at + std::size_t(width) <= in.size(); at += std::size_t(width)) {
         int largest = -1000;
         for (int i = 0; i < width; ++i) {
+            if (nonZero && in[at + std::size_t(i)] == 0.0f) continue;
             int e = 0;
             std::frexp(in[at + std::size_t(i)], &e);
             largest = std::max(largest, e);
         }
-        const double step = std::ldexp(1.0, largest - bits + 2);
+        if (largest == -1000) largest = 0;
+        const double step = std::ldexp(1.0, largest - mantissa + 2);
         for (int i = 0; i < width; ++i)
             if (!(std::abs(double(in[at + std::size_t(i)]) - out[at + std::size_t(i)]) <= step)) return false;
     }
@@ -232,9 +291,10 @@ Kind kindOf(const Track& t) {
 }
 
 // The track's values through `filter` at `bits`, when every key reaches a fixed point near enough its
-// value (and rotations keep their hemispheres); else false and the track as it was.
-// `maxDegrees`: how far an EXPONENTIAL rotation key may move to reach unit length, when more than the
-// filter's own bound (meshoptRotationKey).
+// value (and rotations keep their hemispheres); else false and the track as it was. A rotation with
+// MeshoptFilter::None: plain SHORT components on the grid of snormKey at `bits`.
+// `maxDegrees`: how far an EXPONENTIAL or SHORT rotation key may move to reach unit length, when more
+// than the grid's own bound (meshoptRotationKey).
 bool filterAt(Track& t, Kind kind, MeshoptFilter filter, int bits, double maxDegrees = 0.0) {
     const int width = kind == Kind::Rotation ? 4 : kind == Kind::Vector ? 3 : 1;
     std::vector<float> v = t.values;
@@ -247,21 +307,66 @@ bool filterAt(Track& t, Kind kind, MeshoptFilter filter, int bits, double maxDeg
     }
     t.values = std::move(v);
     t.meshoptFilter = filter;
-    t.meshoptBits = bits;
+    t.meshoptBits = bits;  // (plain SHORT: the grid's, for the record; the writer needs none)
     if (kind == Kind::Rotation)
-        t.storage = filter == MeshoptFilter::Quaternion ? ValueStorage::Short : ValueStorage::Float;
+        t.storage = filter == MeshoptFilter::Exponential ? ValueStorage::Float : ValueStorage::Short;
     return true;
 }
 
-// The filters and bit counts to try, coarsest first: each keeps keys at least as near as the one before.
-// Rotations: QUATERNION, then EXPONENTIAL from 17 bits (finer than the QUATERNION filter's 16-bit output);
-// those whose keys QUATERNION would flip, EXPONENTIAL only.
-std::vector<std::pair<MeshoptFilter, int>> ladder(Kind kind, bool quaternion) {
-    std::vector<std::pair<MeshoptFilter, int>> out;
-    if (quaternion)
-        for (int b = 4; b <= 16; ++b) out.emplace_back(MeshoptFilter::Quaternion, b);
-    for (int b = quaternion ? 17 : kind == Kind::Rotation ? 5 : 1; b <= 23; ++b)
-        out.emplace_back(MeshoptFilter::Exponential, b);
+// The bytes of a filtered track's values as the vertex codec stores them alone: what one way of storing
+// a channel is weighed against another by (the bytes of the group it joins follow them closely).
+std::size_t streamBytes(const Track& t) {
+    const std::size_t width =
+        t.path == TargetPath::Weights || isWeightsArray(t.pointer) ? 1 : std::size_t(t.components);
+    const std::size_t count = t.values.size() / width;
+    std::vector<std::uint8_t> raw;
+    std::size_t stride = width * 4;
+    if (t.storage == ValueStorage::Short) {
+        stride = width * 2;
+        raw.resize(t.values.size() * 2);
+        for (std::size_t i = 0; i < t.values.size(); ++i) {
+            const std::int16_t c = std::int16_t(std::lround(double(t.values[i]) * 32767.0));
+            std::memcpy(&raw[2 * i], &c, 2);
+        }
+    } else {
+        raw.resize(t.values.size() * 4);
+        if (!raw.empty()) std::memcpy(raw.data(), t.values.data(), raw.size());
+    }
+    if (stride % 4) return raw.size();  // (the writer pads such elements; not a filtered kind)
+    const std::vector<std::uint8_t> filtered =
+        meshoptFilterEncode(t.meshoptFilter, t.meshoptBits, raw.data(), count, stride);
+    std::vector<std::uint8_t> out(meshopt_encodeVertexBufferBound(count, stride));
+    return meshopt_encodeVertexBuffer(out.data(), out.size(), filtered.data(), count, stride);
+}
+
+// The ways of storing a kind, each a ladder of bit counts, coarsest first: each keeps keys at least as
+// near as the one before. Rotations: QUATERNION, then EXPONENTIAL from 17 bits (finer than the QUATERNION
+// filter's 16-bit output); those whose keys QUATERNION would flip, plain SHORT on a grid (8..16 bits), or
+// EXPONENTIAL. Vectors: EXPONENTIAL with either exponent rule (encodeExponential). Scalars: EXPONENTIAL.
+using Ladder = std::vector<std::pair<MeshoptFilter, int>>;
+
+std::vector<Ladder> ladders(Kind kind, bool quaternion) {
+    std::vector<Ladder> out;
+    auto exponential = [](int from, int flags) {
+        Ladder l;
+        for (int b = from; b <= 23; ++b) l.emplace_back(MeshoptFilter::Exponential, b | flags);
+        return l;
+    };
+    if (kind == Kind::Rotation && quaternion) {
+        Ladder l;
+        for (int b = 4; b <= 16; ++b) l.emplace_back(MeshoptFilter::Quaternion, b);
+        const Ladder e = exponential(17, 0);
+        l.insert(l.end(), e.begin(), e.end());
+        out.push_back(std::move(l));
+    } else if (kind == Kind::Rotation) {
+        Ladder l;
+        for (int b = 8; b <= 16; ++b) l.emplace_back(MeshoptFilter::None, b);
+        out.push_back(std::move(l));
+        out.push_back(exponential(5, 0));
+    } else {
+        out.push_back(exponential(1, 0));
+        if (kind == Kind::Vector) out.push_back(exponential(1, kMeshoptExpNonZero));
+    }
     return out;
 }
 
@@ -270,6 +375,17 @@ double largestMove(const Track& before, const Track& after) {
     for (std::size_t k = 0; k < before.keyCount(); ++k)
         worst = std::max(worst, valueDifference(before, before.value(k), after.value(k)));
     return worst;
+}
+
+// Of the candidates (each the track through one way of storing it), the one the vertex codec stores in
+// the fewest bytes (the first of equals); false when there is none.
+bool keepSmallest(Track& t, std::vector<Track>& candidates) {
+    if (candidates.empty()) return false;
+    std::size_t best = 0, bestBytes = streamBytes(candidates[0]);
+    for (std::size_t i = 1; i < candidates.size(); ++i)
+        if (const std::size_t b = streamBytes(candidates[i]); b < bestBytes) best = i, bestBytes = b;
+    t = std::move(candidates[best]);
+    return true;
 }
 
 }  // namespace
@@ -289,24 +405,41 @@ double meshoptRotationBound(int bits) { return degreesOfChord(quaternionChord(bi
 
 bool meshoptRotationKey(MeshoptFilter filter, int bits, const float* key, float* decoded, double maxDegrees) {
     if (filter == MeshoptFilter::Quaternion) return bits >= 4 && bits <= 16 && quaternionKey(bits, key, decoded);
-    if (filter != MeshoptFilter::Exponential || bits < 5 || bits > 23) return false;
+    if (filter == MeshoptFilter::None ? bits < 8 || bits > 16
+                                      : filter != MeshoptFilter::Exponential || bits < 5 || bits > 23)
+        return false;
     const double bound = quaternionChord(bits - 1);
-    return exponentialKey(bits, key, decoded, maxDegrees > 0.0 ? std::max(bound, chordOfDegrees(maxDegrees)) : bound);
+    const double chord = maxDegrees > 0.0 ? std::max(bound, chordOfDegrees(maxDegrees)) : bound;
+    return filter == MeshoptFilter::None ? snormKey(bits, key, decoded, chord)
+                                         : exponentialKey(bits, key, decoded, chord);
 }
 
 MeshoptFilter applyMeshoptFilter(Track& t, const MeshoptFilterBits& bits) {
     const Kind kind = kindOf(t);
     if (kind == Kind::None || t.meshoptFilter != MeshoptFilter::None) return t.meshoptFilter;  // again: as it is
+    std::vector<Track> candidates;
+    auto attempt = [&](MeshoptFilter filter, int b) {
+        Track c = t;
+        if (!filterAt(c, kind, filter, b)) return false;
+        candidates.push_back(std::move(c));
+        return true;
+    };
     if (kind == Kind::Rotation) {
         const int b = std::clamp(bits.rotation, 4, 16);
-        // Keys whose largest component changes sign: the EXPONENTIAL filter keeps signs (a shared exponent
-        // and a mantissa of one bit more than the QUATERNION filter's, about as fine a step), or more bits
-        // where that grid has no point unit enough near some key.
-        if (!filterAt(t, kind, MeshoptFilter::Quaternion, b))
-            for (int e = b + 1; e <= 23 && !filterAt(t, kind, MeshoptFilter::Exponential, e); ++e) {}
+        // Keys whose largest component changes sign: kept signs, as plain SHORT components or through the
+        // EXPONENTIAL filter, each on a grid of about the QUATERNION filter's step (one bit more) or finer
+        // where that grid has no point unit enough near some key; whichever the codec stores smaller.
+        if (!attempt(MeshoptFilter::Quaternion, b)) {
+            for (int s = b + 1; s <= 16 && !attempt(MeshoptFilter::None, s); ++s) {}
+            for (int e = b + 1; e <= 23 && !attempt(MeshoptFilter::Exponential, e); ++e) {}
+        }
     } else {
-        filterAt(t, kind, MeshoptFilter::Exponential, std::clamp(bits.mantissa, 1, 23));
+        const int m = std::clamp(bits.mantissa, 1, 23);
+        attempt(MeshoptFilter::Exponential, m);
+        // vectors: the same precision on an exponent that ignores zero components too
+        if (kind == Kind::Vector) attempt(MeshoptFilter::Exponential, m | kMeshoptExpNonZero);
     }
+    keepSmallest(t, candidates);
     return t.meshoptFilter;
 }
 
@@ -315,23 +448,26 @@ MeshoptFilter applyMeshoptFilterWithin(Track& t, double budget) {
     if (kind == Kind::None || t.meshoptFilter != MeshoptFilter::None) return t.meshoptFilter;
     Track probe = t;
     const bool quaternion = kind == Kind::Rotation && filterAt(probe, kind, MeshoptFilter::Quaternion, 16);
-    const std::vector<std::pair<MeshoptFilter, int>> steps = ladder(kind, quaternion);
-    auto attempt = [&](std::size_t i, Track& into) {
-        into = t;
-        return filterAt(into, kind, steps[i].first, steps[i].second, budget) && largestMove(t, into) <= budget;
-    };
-    // The fewest bits that fit, by bisection (the moves shrink with the bits; where rounding makes them
-    // not quite monotone, the step found still fits, perhaps a bit or so above the fewest).
-    Track best, trial;
-    std::size_t hi = steps.size() - 1;
-    if (!attempt(hi, best)) return t.meshoptFilter;  // as they are
-    std::size_t lo = 0;
-    while (lo < hi) {
-        const std::size_t mid = (lo + hi) / 2;
-        if (attempt(mid, trial)) hi = mid, best = std::move(trial);
-        else lo = mid + 1;
+    std::vector<Track> candidates;
+    for (const Ladder& steps : ladders(kind, quaternion)) {
+        auto attempt = [&](std::size_t i, Track& into) {
+            into = t;
+            return filterAt(into, kind, steps[i].first, steps[i].second, budget) && largestMove(t, into) <= budget;
+        };
+        // The fewest bits that fit, by bisection (the moves shrink with the bits; where rounding makes them
+        // not quite monotone, the step found still fits, perhaps a bit or so above the fewest).
+        Track best, trial;
+        std::size_t hi = steps.size() - 1;
+        if (!attempt(hi, best)) continue;
+        std::size_t lo = 0;
+        while (lo < hi) {
+            const std::size_t mid = (lo + hi) / 2;
+            if (attempt(mid, trial)) hi = mid, best = std::move(trial);
+            else lo = mid + 1;
+        }
+        candidates.push_back(std::move(best));
     }
-    t = std::move(best);
+    keepSmallest(t, candidates);  // none: the values as they are
     return t.meshoptFilter;
 }
 
@@ -354,7 +490,7 @@ std::vector<std::uint8_t> meshoptFilterEncode(MeshoptFilter filter, int bits, co
     } else {
         if (stride % 4 || stride > 256) internal("has an EXPONENTIAL stream of stride " + std::to_string(stride));
         if (!floats.empty()) std::memcpy(floats.data(), decoded, floats.size() * 4);
-        meshopt_encodeFilterExp(out.data(), count, stride, bits, floats.data());
+        encodeExponential(reinterpret_cast<std::uint32_t*>(out.data()), count, stride / 4, bits, floats.data());
     }
     std::vector<std::uint8_t> back = out;
     if (filter == MeshoptFilter::Quaternion) meshopt_decodeFilterQuat(back.data(), count, stride);

@@ -59,6 +59,12 @@ bool meshoptFilterApplies(const Track& track);
 // key that moved further.
 double meshoptRotationBound(int bits);
 
+// A flag on an EXPONENTIAL bit count (Track::meshoptBits): each element's exponent is taken from its
+// non-zero components only (meshoptimizer 0.18's encoder counts a zero component as exponent 0, which
+// gives a small vector with a zero component the step of a unit one). The decoder is the same; the
+// filters that write a vector weigh both rules by the vertex codec's bytes and keep the smaller.
+constexpr int kMeshoptExpNonZero = 1 << 8;
+
 // How far off unit length a rotation key written through a filter may decode: what rounding the
 // unit-closest key to 16 bits gives (the QUATERNION filter's output), and the validator's 0.00769 far above.
 constexpr double kMeshoptUnitSlack = 3e-5;

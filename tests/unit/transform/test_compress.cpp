@@ -284,11 +284,15 @@ TEST(Compress, RotationsPastAQuarterTurnKeepTheirHemispheres) {
         t.values.insert(t.values.end(), {float(std::sin(angle / 2)), 0.0f, 0.0f, float(std::cos(angle / 2))});
     }
     retime::Track q = t;
-    EXPECT_EQ(retime::applyMeshoptFilter(q), retime::MeshoptFilter::Exponential);
-    // From 13 bits, as many more as it takes every key to have a grid point unit within the slack near
+    // Signs kept: plain SHORT components or the EXPONENTIAL filter, whichever the codec stores smaller,
+    // from 13 bits, as many more as it takes every key to have a grid point unit within the slack near
     // it: a rotation about x has two zero components, so its grid holds fewer such points than an oblique one's.
-    EXPECT_GE(q.meshoptBits, 13);
-    EXPECT_LE(q.meshoptBits, 16);
+    const retime::MeshoptFilter kept = retime::applyMeshoptFilter(q);
+    EXPECT_NE(kept, retime::MeshoptFilter::Quaternion);
+    if (kept == retime::MeshoptFilter::Exponential) {
+        EXPECT_GE(q.meshoptBits, 13);
+        EXPECT_LE(q.meshoptBits, 16);
+    }
     for (std::size_t k = 0; k < q.keyCount(); ++k) {
         const float* v = q.value(k);
         EXPECT_LE(
@@ -297,9 +301,10 @@ TEST(Compress, RotationsPastAQuarterTurnKeepTheirHemispheres) {
             retime::kMeshoptUnitSlack)
             << k;
     }
-    EXPECT_EQ(int(q.storage), int(retime::ValueStorage::Float));
+    EXPECT_EQ(int(q.storage), int(kept == retime::MeshoptFilter::Exponential ? retime::ValueStorage::Float
+                                                                             : retime::ValueStorage::Short));
     retime::Track twice = q;
-    EXPECT_EQ(retime::applyMeshoptFilter(twice), retime::MeshoptFilter::Exponential);
+    EXPECT_EQ(retime::applyMeshoptFilter(twice), kept);
     EXPECT_TRUE(sameBits(twice.values, q.values));
     for (std::size_t k = 1; k < q.keyCount(); ++k) {
         const float *a = q.value(k - 1), *b = q.value(k);
@@ -461,21 +466,31 @@ TEST(Compress, CompactionRoundsTracksWithinTheirTolerances) {
         for (std::size_t i = 0; i < out.size(); ++i) {
             const Track& t = out[i];
             const std::string where = std::string(loose ? "loose" : "tight") + " track " + std::to_string(i);
-            ASSERT_NE(int(t.meshoptFilter), int(MeshoptFilter::None)) << where;
-            EXPECT_EQ(int(t.meshoptFilter), int(i == 1   ? MeshoptFilter::Exponential
-                                                : i == 0 ? MeshoptFilter::Quaternion
-                                                         : MeshoptFilter::Exponential))
+            // the turn past a quarter turn keeps its signs: plain SHORT or EXPONENTIAL
+            if (i == 1)
+                EXPECT_TRUE(t.meshoptFilter == MeshoptFilter::Exponential ||
+                            (t.meshoptFilter == MeshoptFilter::None && t.storage == ValueStorage::Short))
+                    << where;
+            else
+                EXPECT_EQ(int(t.meshoptFilter), int(i == 0 ? MeshoptFilter::Quaternion : MeshoptFilter::Exponential))
+                    << where;
+            bitsAt[loose][i] = t.meshoptBits & ~kMeshoptExpNonZero;
+            // a fixed point of its filter: encoded as the writer encodes it, it decodes to the same values
+            std::vector<std::uint8_t> raw;
+            std::size_t stride = 4 * std::size_t(t.components);
+            if (t.storage == ValueStorage::Short) {
+                stride /= 2;
+                for (float v : t.values) {
+                    const std::int16_t c = std::int16_t(std::lround(double(v) * 32767.0));
+                    EXPECT_EQ(std::max(float(c) / 32767.0f, -1.0f), v) << where;
+                    raw.insert(raw.end(), {std::uint8_t(c & 0xff), std::uint8_t((c >> 8) & 0xff)});
+                }
+            } else {
+                raw.resize(t.values.size() * 4);
+                std::memcpy(raw.data(), t.values.data(), raw.size());
+            }
+            EXPECT_NO_THROW(meshoptFilterEncode(t.meshoptFilter, t.meshoptBits, raw.data(), t.keyCount(), stride))
                 << where;
-            bitsAt[loose][i] = t.meshoptBits;
-            Track again = t;
-            again.meshoptFilter =
-                MeshoptFilter::None;  // as a fresh track: the same filter and bits give the same values
-            Track twice = again;
-            if (t.meshoptFilter == MeshoptFilter::Quaternion)
-                applyMeshoptFilter(twice, MeshoptFilterBits{t.meshoptBits, 16});
-            else if (t.rotation) applyMeshoptFilter(twice, MeshoptFilterBits{t.meshoptBits - 1, 16});
-            else applyMeshoptFilter(twice, MeshoptFilterBits{12, t.meshoptBits});
-            EXPECT_TRUE(sameBits(twice.values, t.values)) << where;
             const double tolerance = t.rotation ? o.tolerances.rotationDegrees : o.tolerances.translation;
             EXPECT_LE(measureDeviation(unreduced[i], t, TimeMap{}).max, tolerance * 1.0005) << where;
             if (loose) EXPECT_LT(t.keyCount(), unreduced[i].keyCount()) << where;
@@ -497,14 +512,14 @@ TEST(Compress, CompactionRoundsTracksWithinTheirTolerances) {
     EXPECT_EQ(out[0].meshoptBits, 12);
     EXPECT_GE(out[1].meshoptBits, 13);  // 13, or more where its grid has no point unit enough near a key
     EXPECT_LE(out[1].meshoptBits, 16);
-    EXPECT_EQ(out[2].meshoptBits, 16);
+    EXPECT_EQ(out[2].meshoptBits & ~kMeshoptExpNonZero, 16);  // either exponent rule
     for (std::size_t i = 0; i < 3; ++i) EXPECT_EQ(out[i].keyCount(), unreduced[i].keyCount());
 }
 
 // No rotation key of a compressed output decodes off unit length by more than kMeshoptUnitSlack (three.js
 // composes the node matrix from the raw quaternion: a longer key scales its node, down the chain). On a
 // skinned chain whose channels change the sign of their largest component (so they go through the
-// EXPONENTIAL filter), converted with and without reduction, at the default bound and at a loose vertex
+// EXPONENTIAL filter or are stored as plain SHORT), converted with and without reduction, at the default bound and at a loose vertex
 // tolerance (where the fewest bits are coarsest), and on the samples; read back by the tool's own reader
 // (meshoptimizer's decoder), each channel without a hemisphere flip.
 TEST(Compress, NoRotationKeyDecodesOffUnitLength) {
@@ -532,7 +547,10 @@ TEST(Compress, NoRotationKeyDecodesOffUnitLength) {
                     const retime::Track t = storedTrack(doc, a, c);
                     if (!t.rotation || t.interpolation == retime::Interpolation::CubicSpline) continue;
                     const retime::SamplerAccessors s = retime::samplerAccessors(doc, int(a), t.sourceSampler);
-                    exponential += meshoptOfAccessor(doc.json, s.output)->value("filter", "NONE") == "EXPONENTIAL";
+                    // signs kept: through the EXPONENTIAL filter, or as plain SHORT components (no filter)
+                    const std::string filter = meshoptOfAccessor(doc.json, s.output)->value("filter", "NONE");
+                    exponential +=
+                        filter == "EXPONENTIAL" || (filter == "NONE" && t.storage == retime::ValueStorage::Short);
                     double worst = 0.0;
                     for (std::size_t k = 0; k < t.keyCount(); ++k) {
                         const float* q = t.value(k);
@@ -550,7 +568,8 @@ TEST(Compress, NoRotationKeyDecodesOffUnitLength) {
                     EXPECT_LE(worst, retime::kMeshoptUnitSlack) << what << ": animation " << a << " channel " << c;
                 }
         }
-    EXPECT_GE(exponential, 6 * int(optionSets.size())) << "the chain's channels go through the EXPONENTIAL filter";
+    EXPECT_GE(exponential, 6 * int(optionSets.size()))
+        << "the chain's channels go through the EXPONENTIAL filter or are stored as SHORT";
     std::string report;
     EXPECT_TRUE(validate(outputs, &report)) << report;
 }

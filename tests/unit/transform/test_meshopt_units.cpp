@@ -38,10 +38,13 @@ double degreesBetween(const float* a, const float* b) {
 }
 
 // What a reader gets from the stored key: encoded by meshoptimizer at `bits` and decoded by its decoder
-// (the QUATERNION filter's 16-bit output as a normalized SHORT reads). The writer stores exactly that
-// encoding (meshoptFilterEncode), so a key the writer keeps must come back bit for bit.
+// (the QUATERNION filter's 16-bit output as a normalized SHORT reads; no filter: the SHORT the writer
+// rounds the value to). The writer stores exactly that encoding (meshoptFilterEncode), so a key the
+// writer keeps must come back bit for bit.
 void throughDecoder(MeshoptFilter filter, int bits, const float* key, float* out) {
-    if (filter == MeshoptFilter::Quaternion) {
+    if (filter == MeshoptFilter::None) {
+        for (int i = 0; i < 4; ++i) out[i] = std::max(float(std::lround(double(key[i]) * 32767.0)) / 32767.0f, -1.0f);
+    } else if (filter == MeshoptFilter::Quaternion) {
         std::int16_t e[4];
         meshopt_encodeFilterQuat(e, 1, 8, bits, key);
         meshopt_decodeFilterQuat(e, 1, 8);
@@ -106,6 +109,7 @@ TEST(MeshoptUnits, EveryFilterAndBitCountDecodesUnitKeys) {
     std::vector<Case> cases;
     for (int b = 4; b <= 16; ++b) cases.push_back({MeshoptFilter::Quaternion, b});
     for (int b = 5; b <= 23; ++b) cases.push_back({MeshoptFilter::Exponential, b});
+    for (int b = 8; b <= 16; ++b) cases.push_back({MeshoptFilter::None, b});  // plain SHORT on a grid
     for (const Case& c : cases) {
         const std::string what = std::string(meshoptFilterName(c.filter)) + " at " + std::to_string(c.bits) + " bits";
         const double bound = meshoptRotationBound(c.filter == MeshoptFilter::Quaternion ? c.bits : c.bits - 1);
@@ -133,29 +137,69 @@ TEST(MeshoptUnits, EveryFilterAndBitCountDecodesUnitKeys) {
         // EXPONENTIAL grid has a point unit enough near every key from 15 bits, near all but a few in a
         // thousand at 13 and 14 (the writer then takes more bits).
         if (c.filter == MeshoptFilter::Quaternion) EXPECT_GE(taken, kKeys * 95 / 100) << what;
+        else if (c.filter == MeshoptFilter::None) EXPECT_GE(taken, c.bits >= 13 ? kKeys * 99 / 100 : 0) << what;
         else if (c.bits >= 15) EXPECT_EQ(taken, kKeys) << what;
         else if (c.bits >= 13) EXPECT_GE(taken, kKeys * 99 / 100) << what;
     }
 }
 
-// Sign-changing channels through the writer's two entries: at gltfpack's precision (EXPONENTIAL from 13
-// bits, no key further than the 12-bit QUATERNION bound) and within budgets of a reduction's filter share,
-// from loose (where the fewest bits used to leave keys 1e-3 and more off unit) to tight. Every key unit,
-// within its budget of the source, no hemisphere flip, and what meshoptimizer decodes.
+// Sign-changing channels through the writer's two entries: at gltfpack's precision (plain SHORT or
+// EXPONENTIAL from 13 bits, no key further than the 12-bit QUATERNION bound) and within budgets of a
+// reduction's filter, from loose (where the fewest bits used to leave keys 1e-3 and more off unit) to
+// tight. Every key unit, within its budget of the source, no hemisphere flip, and what meshoptimizer
+// decodes; stored the way the vertex codec makes smaller.
 TEST(MeshoptUnits, SignChangingChannelsDecodeUnitKeys) {
+    int shorts = 0, cases = 0;
     for (unsigned seed = 1; seed <= 6; ++seed) {
         const Track source = signChangingTrack(121, seed);
         Track plain = source;
-        ASSERT_EQ(int(applyMeshoptFilter(plain)), int(MeshoptFilter::Exponential)) << "seed " << seed;
-        EXPECT_GE(plain.meshoptBits, 13);
+        const MeshoptFilter f = applyMeshoptFilter(plain);
+        ASSERT_NE(int(f), int(MeshoptFilter::Quaternion)) << "seed " << seed;
+        EXPECT_EQ(int(plain.storage), int(f == MeshoptFilter::None ? ValueStorage::Short : ValueStorage::Float));
+        shorts += f == MeshoptFilter::None;
         expectUnitAlignedWithin(source, plain, meshoptRotationBound(12), "plain, seed " + std::to_string(seed));
         for (double budget : {0.003, 0.02, 0.1, 0.5, 2.0}) {
             Track within = source;
             const std::string what = "within " + std::to_string(budget) + " degrees, seed " + std::to_string(seed);
-            ASSERT_EQ(int(applyMeshoptFilterWithin(within, budget)), int(MeshoptFilter::Exponential)) << what;
+            ASSERT_NE(int(applyMeshoptFilterWithin(within, budget)), int(MeshoptFilter::Quaternion)) << what;
+            EXPECT_TRUE(within.meshoptFilter == MeshoptFilter::Exponential || within.storage == ValueStorage::Short)
+                << what << ": stored through a filter or as SHORT";
+            shorts += within.storage == ValueStorage::Short, ++cases;
             expectUnitAlignedWithin(source, within, budget, what);
         }
     }
+    // each way is the smaller somewhere (8-byte SHORT elements against 16-byte EXPONENTIAL ones)
+    EXPECT_GT(shorts, 0);
+    EXPECT_LT(shorts, cases + 6);
+}
+
+// A small translation with a zero component, (0, 0.0012, 1e-5) and the like (a centimetre rig under a
+// scaled root): meshoptimizer 0.18's encoder gives the element the exponent of a unit vector, 2^-15 steps
+// at 16 bits; the exponent taken from the non-zero components keeps 16 significant bits of each element.
+// Either decodes through meshoptimizer's own decoder to the values measured.
+TEST(MeshoptUnits, SmallVectorsWithAZeroComponentKeepTheirPrecision) {
+    Track t;
+    t.path = TargetPath::Translation;
+    t.components = 3;
+    for (int k = 0; k < 60; ++k) {
+        t.times.push_back(float(k / 30.0));
+        t.values.insert(t.values.end(),
+                        {0.0f, float(0.0012 + 1e-4 * std::sin(k * 0.3)), float(1e-5 * std::cos(k * 0.2))});
+    }
+    Track within = t;
+    ASSERT_EQ(int(applyMeshoptFilterWithin(within, 1e-7)), int(MeshoptFilter::Exponential));
+    double worst = 0.0;
+    for (std::size_t i = 0; i < t.values.size(); ++i)
+        worst = std::max(worst, std::abs(double(t.values[i]) - within.values[i]));
+    EXPECT_LE(worst, 1e-7);
+    // 0.18's rule alone rounds the 1e-5 component to steps of 2^-16 and more: 1e-7 needs the other rule
+    EXPECT_NE(within.meshoptBits & kMeshoptExpNonZero, 0);
+    std::vector<std::uint8_t> raw(within.values.size() * 4);
+    std::memcpy(raw.data(), within.values.data(), raw.size());
+    std::vector<std::uint8_t> encoded =
+        meshoptFilterEncode(MeshoptFilter::Exponential, within.meshoptBits, raw.data(), t.keyCount(), 12);
+    meshopt_decodeFilterExp(encoded.data(), t.keyCount(), 12);
+    EXPECT_EQ(std::memcmp(encoded.data(), raw.data(), raw.size()), 0);
 }
 
 // A channel that stays in one hemisphere keeps the QUATERNION filter, its keys unit within the slack too.
