@@ -296,6 +296,45 @@ TEST_P(Compact, BytesNeverGrowWithTheTolerance) {
     }
 }
 
+// A vertex tolerance means what it says: on every skinned sample, at three tolerances, plain and
+// compressed, the compacted pose strays between half the bound and the bound (the search goes on to 80%
+// where it can), or the report says the output is at its floor (more tolerance would save nothing).
+TEST(Compact, AVertexToleranceIsUsedAndNeverPassed) {
+    int measured = 0, used = 0;
+    for (const Sample& sample : support::samples()) {
+        for (const char* tolerance : {"0.05%", "0.2%", "1%"})
+            for (bool compress : {false, true}) {
+                const fs::path dir = freshDir("compact-used-" + sample.path.stem().string());
+                std::vector<std::string> args{"convert",  sample.path.string(),
+                                              "-o",       (dir / "out.glb").string(),
+                                              "--reduce", "--vertex-tolerance",
+                                              tolerance,  "--report",
+                                              "-",        "-q"};
+                if (compress) args.insert(args.end(), {"--compress", "meshopt"});
+                const std::string what =
+                    sample.path.filename().string() + " at " + tolerance + (compress ? " compressed" : "");
+                ToolRun r = runTool(args);
+                ASSERT_EQ(r.exitCode, 0) << what << ": " << r.err;
+                const Json report = Json::parse(r.out);
+                for (const Json& a : report["files"][0]["animations"]) {
+                    if (!a.contains("compactionVertexDeviation")) continue;
+                    for (const Json& skin : a["compactionVertexDeviation"]) {
+                        const double fraction = skin["fraction"].get<double>();
+                        ++measured;
+                        EXPECT_LE(fraction, 1.0 + 1e-9) << what << ": " << skin.dump();
+                        EXPECT_NEAR(fraction, skin["value"].get<double>() / skin["limit"].get<double>(), 1e-9) << what;
+                        if (!skin["atFloor"].get<bool>()) {
+                            EXPECT_GE(fraction, 0.5) << what << ": " << skin.dump();
+                            ++used;
+                        }
+                    }
+                }
+            }
+    }
+    EXPECT_GT(measured, 0);
+    EXPECT_GT(used, 0);  // not every output at its floor
+}
+
 TEST(Compact, VertexToleranceBoundsTheSkin) {
     fs::path dir = freshDir("compact-vertex");
     ToolRun r = runTool({"resample", (samplesDir() / "arm.gltf").string(), "-o", (dir / "a.glb").string(), "--fps",

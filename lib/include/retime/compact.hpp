@@ -71,9 +71,13 @@ struct CompactResult {
     // With a vertex bound (given, or the default one): each skin's largest vertex deviation of the
     // compacted pose (quantized, played as a player that does not renormalize plays it) from the
     // unreduced one, against the bound's distance for that skin.
+    // The tolerances are searched upward until the largest skin's deviation reaches at least 80% of its
+    // limit or more tolerance saves nothing (`atFloor`: the output gets no smaller, and may then play
+    // less), never past it.
     struct Skin {
         SkinDeviation deviation;
         double limit = 0.0;
+        bool atFloor = false;
     };
     std::vector<Skin> skins;
     bool vertexGiven = false;  // the bound was asked for: a skin past it fails the file

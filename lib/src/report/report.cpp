@@ -172,6 +172,8 @@ Json fileReportJson(const FileReport& r) {
                 bound.push_back({{"skin", s.deviation.skin},
                                  {"value", number(s.deviation.max)},
                                  {"limit", number(s.limit)},
+                                 {"fraction", number(s.limit > 0.0 ? s.deviation.max / s.limit : 0.0)},
+                                 {"atFloor", s.atFloor},
                                  {"unit", "units"},
                                  {"atTime", number(s.deviation.atTime)},
                                  {"vertex", s.deviation.vertex}});

@@ -302,24 +302,21 @@ PoseDeviation vertexDeviation(const std::vector<Track>& unreduced, const std::ve
                                 identity, threads);
 }
 
-// Compressed and reducing, the share of a channel's tolerance its filter's rounding may use (what it
-// moves a key, meshopt_encode.hpp); the reduction gets the rest. The rounding moves each key on its own,
-// and an interpolated value by no more than its keys, so the two add up to at most the tolerance.
-constexpr double kFilterShare = 0.5;
-
 bool filtered(const Track& t, const ReduceOptions& r) {
     return r.compression == Compression::Meshopt && meshoptFilterApplies(t) && !(t.rotation && r.quantizeBits);
 }
 
-double reductionTolerance(const Track& t, const ReduceOptions& r, double tolerance) {
-    return r.enabled && filtered(t, r) ? (1.0 - kFilterShare) * tolerance : tolerance;
-}
+// Compressed and reducing, the share of a channel's tolerance the reduction of its keys is searched
+// with first; the filter's rounding then gets what the reduction did not use, as measured (the rounding
+// moves each key on its own, and an interpolated value by no more than its keys, so the two add up to at
+// most the tolerance).
+constexpr double kReductionShare = 0.5;
 
-// The values a reader of the compressed file decodes: reducing, at the fewest bits within the filter's
-// share of the channel's tolerance; otherwise at gltfpack's precision.
-void decodeAsStored(Track& t, const ReduceOptions& r, double tolerance) {
+// The values a reader of the compressed file decodes: reducing, at the fewest bits within `budget`;
+// otherwise at gltfpack's precision.
+void decodeAsStored(Track& t, const ReduceOptions& r, double budget) {
     if (!filtered(t, r)) return;
-    if (r.enabled) applyMeshoptFilterWithin(t, kFilterShare * tolerance);
+    if (r.enabled) applyMeshoptFilterWithin(t, budget);
     else applyMeshoptFilter(t);
 }
 
@@ -386,6 +383,22 @@ double channelTolerance(const Track& t, const Tolerances& tolerances, const std:
     return scale > 0 ? own / scale : own;
 }
 
+namespace {
+
+// One compaction of the clip at given tolerances: its tracks, what became of each channel, and its bytes
+// (compressed: what the writer stores, JSON included; else the binary layout's estimate).
+struct Trial {
+    std::vector<Track> tracks;
+    std::vector<ChannelCompaction> channels;
+    std::size_t bytes = 0;
+    double ratio = 0.0;  // with a vertex bound: the largest skin's deviation over its limit
+    double scale = 0.0;  // of the tolerances it was made at
+    std::vector<CompactResult::Skin> skins;
+    bool valid = false;
+};
+
+}  // namespace
+
 CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Track>& tracks, const ReduceOptions& r,
                             const CompactScene& scene, int threads) {
     CompactResult result;
@@ -407,72 +420,243 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
     }
     const std::vector<double> quantizationCost =
         quantizationFloor(unreduced, r, scene, quantization, byVertex, threads);
-    std::vector<double> tol = tolerancesFor(unreduced, base, scene.worldScales, reach ? &*reach : nullptr, vertex,
-                                            !r.vertexTolerance, r.enabled ? quantization : 0.0);
-    // Reduce, collapse constants, share a grid, quantize, round to what the compressed file decodes;
-    // with a vertex bound, the result is played against the unreduced pose (quantization and filters
-    // included) and the tolerances halved until every skin is within it (five tries; what it measured is
-    // returned).
-    for (int round = 0;; ++round) {
-        result.channels.assign(unreduced.size(), ChannelCompaction{});
-        std::vector<double> keyTol(tol.size());
-        for (std::size_t i = 0; i < tol.size(); ++i) keyTol[i] = reductionTolerance(unreduced[i], r, tol[i]);
-        parallelFor(tracks.size(), threads, [&](std::size_t i) {
-            Track t = r.enabled ? reduceTrack(unreduced[i], keyTol[i]) : unreduced[i];
-            alignHemispheres(t);
-            tracks[i] = std::move(t);
+    const std::vector<double> tol = tolerancesFor(unreduced, base, scene.worldScales, reach ? &*reach : nullptr, vertex,
+                                                  !r.vertexTolerance, r.enabled ? quantization : 0.0);
+    const bool compressed = r.compression == Compression::Meshopt;
+    if (r.enabled && compressed && !scene.compressedBytes)
+        throw std::logic_error("compactTracks: CompactScene::compressedBytes is required to reduce compressed");
+    auto bytesOf = [&](const std::vector<Track>& ts) {
+        return compressed ? scene.compressedBytes(ts) : layoutBytes(ts, r.quantizeBits);
+    };
+    // Quantized, then (with `budget`, per channel) rounded to what the compressed file decodes.
+    auto asStored = [&](std::vector<Track>& ts, const std::vector<double>* budget) {
+        if (r.quantizeBits)
+            parallelFor(ts.size(), threads, [&](std::size_t i) {
+                if (!ts[i].dropped) quantizeRotations(ts[i], r.quantizeBits);
+            });
+        // (not reducing: at gltfpack's precision, whatever the budget)
+        if (compressed && (budget || !r.enabled))
+            parallelFor(ts.size(), threads,
+                        [&](std::size_t i) { decodeAsStored(ts[i], r, budget ? (*budget)[i] : 0.0); });
+    };
+    // The keys reduced at `keyTol` per channel, constants collapsed, grids shared; hemispheres aligned.
+    auto reduced = [&](const std::vector<double>& keyTol) {
+        Trial t;
+        t.channels.assign(unreduced.size(), ChannelCompaction{});
+        t.tracks.resize(unreduced.size());
+        parallelFor(unreduced.size(), threads, [&](std::size_t i) {
+            Track x = reduceTrack(unreduced[i], keyTol[i]);
+            alignHemispheres(x);
+            t.tracks[i] = std::move(x);
         });
-        // Quantize, round to what the compressed file decodes.
-        auto asStored = [&](std::vector<Track>& ts) {
-            if (r.quantizeBits)
-                parallelFor(ts.size(), threads, [&](std::size_t i) {
-                    if (!ts[i].dropped) quantizeRotations(ts[i], r.quantizeBits);
-                });
-            if (r.compression != Compression::None)
-                parallelFor(ts.size(), threads, [&](std::size_t i) { decodeAsStored(ts[i], r, tol[i]); });
-        };
-        if (r.enabled) {
-            collapseConstants(tracks, keyTol, *scene.rig, r.dropRestChannels, result.channels);
-            shareTimeGrids(tracks, r.quantizeBits);
-            // Reduction must never make the output bigger: the clip's unreduced layout (one grid, its
-            // constant channels collapsed alike) when that is no larger. Compressed, sizes are what the
-            // codec makes of each layout as stored: keys spaced evenly on one grid can cost less than
-            // fewer keys on grids of their own.
-            std::vector<Track> plain = unreduced;
-            std::vector<ChannelCompaction> plainChannels(unreduced.size());
-            collapseConstants(plain, keyTol, *scene.rig, r.dropRestChannels, plainChannels);
-            for (Track& t : tracks) alignHemispheres(t);
-            for (Track& t : plain) alignHemispheres(t);
-            bool usePlain = false;
-            if (r.compression == Compression::Meshopt) {
-                asStored(tracks);
-                asStored(plain);
-                if (!scene.compressedBytes)
-                    throw std::logic_error(
-                        "compactTracks: CompactScene::compressedBytes is required to reduce compressed");
-                usePlain = scene.compressedBytes(plain) <= scene.compressedBytes(tracks);
-            } else {
-                usePlain = layoutBytes(plain, r.quantizeBits) <= layoutBytes(tracks, r.quantizeBits);
-                asStored(usePlain ? plain : tracks);
-            }
-            if (usePlain) tracks = std::move(plain), result.channels = std::move(plainChannels);
-        } else {
-            asStored(tracks);
-        }
-        if (!byVertex) break;
-        const PoseDeviation d = vertexDeviation(unreduced, tracks, scene, threads);
-        result.skins.clear();
-        bool within = true;
+        collapseConstants(t.tracks, keyTol, *scene.rig, r.dropRestChannels, t.channels);
+        shareTimeGrids(t.tracks, r.quantizeBits);
+        for (Track& x : t.tracks) alignHemispheres(x);
+        return t;
+    };
+    // The clip's unreduced layout (one grid, its constant channels collapsed alike): reduction must never
+    // make the output bigger, and compressed, keys spaced evenly on one grid can cost less than fewer keys
+    // on grids of their own.
+    auto plainLayout = [&](const std::vector<double>& keyTol) {
+        Trial t;
+        t.tracks = unreduced;
+        t.channels.assign(unreduced.size(), ChannelCompaction{});
+        collapseConstants(t.tracks, keyTol, *scene.rig, r.dropRestChannels, t.channels);
+        for (Track& x : t.tracks) alignHemispheres(x);
+        return t;
+    };
+    // Of a reduced trial and the plain layout, both stored (filtered at `budget`), the smaller.
+    // Uncompressed, the layout's bytes do not depend on the values: only the smaller one is quantized.
+    auto smaller = [&](Trial a, Trial p, const std::vector<double>* budget) {
+        if (compressed) asStored(a.tracks, budget), asStored(p.tracks, budget);
+        a.bytes = bytesOf(a.tracks);
+        p.bytes = bytesOf(p.tracks);
+        Trial out = p.bytes <= a.bytes ? std::move(p) : std::move(a);
+        if (!compressed) asStored(out.tracks, budget);
+        out.valid = true;
+        return out;
+    };
+    auto measure = [&](Trial& t) {
+        const PoseDeviation d = vertexDeviation(unreduced, t.tracks, scene, threads);
+        t.skins.clear();
+        t.ratio = 0.0;
         for (std::size_t k = 0; k < d.skins.size(); ++k) {
-            const SkinDeviation& s = d.skins[k];
-            const double limit = (bound.vertexRelative ? *bound.vertexTolerance * s.diagonal : vertex) +
+            const SkinDeviation& sd = d.skins[k];
+            const double limit = (bound.vertexRelative ? *bound.vertexTolerance * sd.diagonal : vertex) +
                                  (k < quantizationCost.size() ? quantizationCost[k] : 0.0);
-            result.skins.push_back({s, limit});
-            within = within && s.max <= limit;
+            t.skins.push_back({sd, limit});
+            t.ratio = std::max(t.ratio, limit > 0.0 ? sd.max / limit : sd.max > 0.0 ? 1e300 : 0.0);
         }
-        if (within || round == 4) break;
-        for (double& x : tol) x *= 0.5;
+    };
+    auto scaled = [&](double s) {
+        std::vector<double> x(tol.size());
+        for (std::size_t i = 0; i < tol.size(); ++i) x[i] = s * tol[i];
+        return x;
+    };
+    auto finish = [&](Trial&& t) {
+        tracks = std::move(t.tracks);
+        result.channels = std::move(t.channels);
+        result.skins = std::move(t.skins);
+    };
+
+    if (!r.enabled) {  // quantized or compressed only: every key kept
+        std::vector<Track> ts = unreduced;
+        asStored(ts, nullptr);
+        tracks = std::move(ts);
+        result.channels.assign(unreduced.size(), ChannelCompaction{});
+        return result;
     }
+
+    if (!byVertex) {
+        // Per channel: the keys reduced within its tolerance (compressed: within its reduction share), and
+        // the filter given what the reduction left, measured against the unreduced channel.
+        std::vector<double> keyTol(tol.size());
+        for (std::size_t i = 0; i < tol.size(); ++i)
+            keyTol[i] = filtered(unreduced[i], r) ? kReductionShare * tol[i] : tol[i];
+        Trial a = reduced(keyTol), p = plainLayout(keyTol);
+        auto leftOver = [&](const Trial& t) {
+            std::vector<double> budget(tol.size(), 0.0);
+            parallelFor(tol.size(), threads, [&](std::size_t i) {
+                const Track& x = t.tracks[i];
+                if (x.dropped || !filtered(x, r)) return;
+                const double used = x.keyCount() ? measureDeviation(unreduced[i], x, TimeMap{}).max : 0.0;
+                budget[i] = std::max(0.0, tol[i] - used);
+            });
+            return budget;
+        };
+        if (!compressed) {
+            finish(smaller(std::move(a), std::move(p), nullptr));
+            return result;
+        }
+        const std::vector<double> budgetA = leftOver(a), budgetP = leftOver(p);
+        asStored(a.tracks, &budgetA);
+        asStored(p.tracks, &budgetP);
+        a.bytes = bytesOf(a.tracks), p.bytes = bytesOf(p.tracks);
+        finish(p.bytes <= a.bytes ? std::move(p) : std::move(a));
+        return result;
+    }
+
+    // With a vertex bound: the tolerances searched upward, measured as the player plays the result
+    // (quantization and filters included), until the skins' deviation reaches at least kAimed of the bound
+    // or a larger tolerance saves nothing more, never past it; the smallest trial within the bound is kept.
+    // Compressed, the keys are searched first within kReductionShare of the bound, then the filters within
+    // all of it, on the keys found: they get what the reduction did not use.
+    constexpr double kAimed = 0.8;
+    // The default bound (no tolerance given) is not searched upward: the first trial within it stands
+    // (halved until one is, five tries), so that a default `--reduce` costs about one compaction.
+    const bool growing = r.vertexTolerance.has_value();
+    constexpr std::size_t kRefinedChannels = 48;  // tried one by one after the search (compressed)
+    const int maxTrials = growing ? 10 : 5;
+    // `evaluate(s)` -> a measured trial; returns the best within `target`, and whether more tolerance no
+    // longer saved bytes (the floor).
+    auto search = [&](auto&& evaluate, double target, double start, bool& atFloor) {
+        Trial best;
+        double good = 0.0, bad = 0.0, s = start;
+        std::size_t lastGoodBytes = 0;
+        double lastGoodRatio = 0.0;
+        int stalls = 0;
+        atFloor = false;
+        for (int n = 0; n < maxTrials; ++n) {
+            Trial t = evaluate(s);
+            t.scale = s;
+            const bool within = t.ratio <= target;
+            if (within) {
+                stalls = good > 0.0 && t.bytes >= lastGoodBytes ? stalls + 1 : 0;
+                good = s, lastGoodBytes = t.bytes, lastGoodRatio = t.ratio;
+                const bool aimed = t.ratio >= kAimed * target;
+                if (!best.valid || t.bytes < best.bytes || (t.bytes == best.bytes && t.ratio < best.ratio))
+                    best = std::move(t);
+                if (aimed || !growing) break;
+                if (bad == 0.0 && stalls >= 2) {
+                    atFloor = true;
+                    break;
+                }
+            } else {
+                bad = s;
+            }
+            // growing: about where the deviation, roughly proportional to the tolerances, would reach the aim
+            if (bad == 0.0) s = good * std::clamp(0.9 * target / std::max(1e-12, lastGoodRatio), 1.5, 8.0);
+            else if (good == 0.0) s = bad / 2.0;
+            else s = std::sqrt(good * bad);
+            if (bad > 0.0 && good > 0.0 && bad / good < 1.05) break;
+        }
+        return best;
+    };
+    bool atFloor = false;
+    Trial chosen;
+    // The keys at `keyScale` with the filters at `filterScale` (none: floats), or the plain layout where
+    // that is smaller; measured.
+    auto trial = [&](double keyScale, const double* filterScale) {
+        const std::vector<double> keyTol = scaled(keyScale);
+        std::vector<double> budget;
+        if (filterScale) budget = scaled(*filterScale);
+        Trial t = smaller(reduced(keyTol), plainLayout(keyTol), filterScale ? &budget : nullptr);
+        measure(t);
+        return t;
+    };
+    if (!compressed) {
+        chosen = search([&](double s) { return trial(s, nullptr); }, 1.0, 1.0, atFloor);
+    } else {
+        // The keys alone (filters off), within the reduction's share of the bound.
+        bool keysAtFloor = false;
+        Trial keys = search(
+            [&](double s) {
+                Trial t = reduced(scaled(s));
+                t.valid = true;
+                asStored(t.tracks, nullptr);
+                t.bytes = bytesOf(t.tracks);
+                measure(t);
+                return t;
+            },
+            kReductionShare, 1.0, keysAtFloor);
+        const double keyScale = keys.valid ? keys.scale : 0.0;
+        // The filters on those keys (or on the plain layout where that is smaller): all of the bound.
+        const Trial keysFound = reduced(scaled(keyScale)), plain = plainLayout(scaled(keyScale));
+        bool filtersAtFloor = false;
+        chosen = search(
+            [&](double s) {
+                const std::vector<double> budget = scaled(s);
+                Trial t = smaller(keysFound, plain, &budget);
+                measure(t);
+                return t;
+            },
+            1.0, 1.0, filtersAtFloor);
+        // Then channel by channel (the largest first): a filter given twice its budget, kept where the
+        // output gets smaller and stays within the bound (the deviation peaks on a few channels; the
+        // others can round coarser).
+        if (growing && chosen.valid) {
+            std::vector<double> factor(tol.size(), 1.0);
+            std::vector<std::size_t> order;
+            for (std::size_t i = 0; i < tol.size(); ++i)
+                if (!chosen.tracks[i].dropped && chosen.tracks[i].keyCount() > 1 && filtered(unreduced[i], r))
+                    order.push_back(i);
+            std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+                return chosen.tracks[a].values.size() > chosen.tracks[b].values.size();
+            });
+            if (order.size() > kRefinedChannels) order.resize(kRefinedChannels);
+            const double filterScale = chosen.scale;
+            for (std::size_t i : order) {
+                factor[i] = 2.0;
+                std::vector<double> budget(tol.size());
+                for (std::size_t c = 0; c < tol.size(); ++c) budget[c] = filterScale * factor[c] * tol[c];
+                Trial t = smaller(keysFound, plain, &budget);
+                measure(t);
+                if (t.ratio <= 1.0 && t.bytes < chosen.bytes) t.scale = filterScale, chosen = std::move(t);
+                else factor[i] = 1.0;
+            }
+        }
+        // Where the filters could not use what was left (their finest saving reached), the keys get it.
+        if (chosen.valid && filtersAtFloor && chosen.ratio < kAimed && !keysAtFloor) {
+            const double filterScale = chosen.scale;
+            bool more = false;
+            Trial again = search([&](double s) { return trial(s, &filterScale); }, 1.0, std::max(keyScale, 1e-3), more);
+            if (again.valid && again.bytes < chosen.bytes) chosen = std::move(again), keysAtFloor = more;
+        }
+        atFloor = filtersAtFloor && keysAtFloor;
+    }
+    if (!chosen.valid) chosen = trial(0.0, nullptr);  // nothing within the bound: the finest, as it measured
+    for (CompactResult::Skin& k : chosen.skins) k.atFloor = atFloor;
+    finish(std::move(chosen));
     return result;
 }
 
