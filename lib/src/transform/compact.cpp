@@ -127,6 +127,15 @@ std::size_t layoutBytes(const std::vector<Track>& tracks, int bits) {
     return bytes;
 }
 
+// The set bits of a word, inline (without a popcount instruction in the target, the builtin is a call
+// into libgcc, and the grid merging below counts unions of every pair of groups).
+inline std::size_t bitCount(std::uint64_t x) {
+    x = x - ((x >> 1) & 0x5555555555555555ull);
+    x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+    x = (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0full;
+    return std::size_t((x * 0x0101010101010101ull) >> 56);
+}
+
 // Reduction keeps each channel's own subset of the grid, so each would get its own times accessor.
 // Channels whose kept sets are alike share one instead: the union of their sets, the channel's curve
 // evaluated at the times it did not keep (on a LINEAR or STEP curve an inserted key changes nothing).
@@ -173,7 +182,7 @@ void shareTimeGrids(std::vector<Track>& tracks, int bits) {
     }
     auto unionCount = [&](const Group& a, const Group& b) {
         std::size_t n = 0;
-        for (std::size_t w = 0; w < words; ++w) n += std::size_t(__builtin_popcountll(a.keys[w] | b.keys[w]));
+        for (std::size_t w = 0; w < words; ++w) n += bitCount(a.keys[w] | b.keys[w]);
         return n;
     };
     // bytes saved by merging (negative: it would cost)

@@ -77,13 +77,33 @@ Rounded best(const Quat& q, double scale, int perComponent, Choices&& choice) {
 // those within `maxChord` of the key (rounding to nearest always is). A player that does not renormalize
 // draws a key of length L as (1 - L^2) I + L^2 R, so length error is vertex error there; the angle bound
 // stays the one rounding to nearest gives.
+// The lengths come first (each component's two values and their squares once, the same sums roundWith
+// makes), and a combination's angle only where its length could win: the choice is roundWith's over all
+// 16, at a fraction of the cost (a quantized run rounds every rotation key of the file).
 Rounded nearestToUnit(const Quat& q, const double* in, double scale, double maxChord) {
+    const int type = scale == 127.0 ? kByte : kShort;
+    float value[4][2];
+    double square[4][2];
+    for (int i = 0; i < 4; ++i)
+        for (int up = 0; up < 2; ++up) {
+            const double c = up ? std::ceil(in[i]) : std::floor(in[i]);
+            value[i][up] = normalizedValue(float(std::max(-scale, std::min(scale, c))), type);
+            square[i][up] = double(value[i][up]) * value[i][up];
+        }
     Rounded out;
     for (int mask = 0; mask < 16; ++mask) {
+        double len2 = 0.0;
+        for (int i = 0; i < 4; ++i) len2 += square[i][mask >> i & 1];
+        if (len2 == 0.0) continue;
+        // |sqrt(x) - 1| = |x - 1| / (sqrt(x) + 1) >= 2 |x - 1| / (3 + x), as sqrt(x) <= (1 + x) / 2: a
+        // length that cannot win is known before its square root
+        if (2.0 * std::abs(len2 - 1.0) / (3.0 + len2) * (1.0 - 1e-12) > out.lengthError) continue;
+        const double len = std::sqrt(len2), lengthError = std::abs(len - 1.0);
+        if (lengthError > out.lengthError) continue;  // cannot win, whatever its angle
         Rounded r;
-        if (!roundWith(
-                q, scale, [&](int i) { return mask >> i & 1 ? std::ceil(in[i]) : std::floor(in[i]); }, r))
-            continue;
+        for (int i = 0; i < 4; ++i) r.c[i] = value[i][mask >> i & 1];
+        r.lengthError = lengthError;
+        r.angle = chordTo(q, r.c, len);
         if (r.angle > maxChord) continue;
         if (r.lengthError < out.lengthError || (r.lengthError == out.lengthError && r.angle < out.angle)) out = r;
     }
@@ -95,6 +115,7 @@ Rounded nearestToUnit(const Quat& q, const double* in, double scale, double maxC
 double quantizeRotations(Track& t, int bits) {
     if (!(t.rotation && t.components == 4) || t.interpolation == Interpolation::CubicSpline) return 0.0;
     const double scale = bits == 8 ? 127.0 : 32767.0;
+    const double boundChord = chordOfDegrees(quantizationBound(16));
     double worst = 0.0;
     for (std::size_t k = 0; k < t.keyCount(); ++k) {
         float* v = t.value(k);
@@ -105,7 +126,7 @@ double quantizeRotations(Track& t, int bits) {
         Rounded r;
         if (bits == 16) {
             const Rounded nearest = best(q, scale, 1, [&](int i, int) { return std::round(in[i]); });
-            r = nearestToUnit(q, in, scale, std::max(nearest.angle, chordOfDegrees(quantizationBound(16))));
+            r = nearestToUnit(q, in, scale, std::max(nearest.angle, boundChord));
         } else {
             r = best(q, scale, 2, [&](int i, int up) { return up ? std::ceil(in[i]) : std::floor(in[i]); });
             if (r.lengthError > kUnitSlack)
