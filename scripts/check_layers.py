@@ -1,14 +1,16 @@
 #!/usr/bin/env python3
 """Checks that includes point down the stage order (docs/design.md): a file of lib/src/<stage>/ or a
-public header of that stage includes only headers of its own stage or of a stage below it; public headers
-include no internal one; cli/ includes only public headers. Prints each include that runs back up and
-exits 1 when there is one. Usage: check_layers.py [REPO_ROOT]"""
+header of lib/include/retime/ of that stage includes only headers of its own stage or of a stage below it;
+headers under lib/include/ include no lib/src/ one; cli/ includes only the public headers (retime/NAME.hpp),
+never the internals under retime/impl/ nor lib/src/ ones; at most MAX_PUBLIC_HEADERS headers lie directly
+in lib/include/retime/. Prints each problem and exits 1 when there is one. Usage: check_layers.py [REPO_ROOT]"""
 import os
 import re
 import sys
 
 STAGES = ["core", "boundary", "read", "measure", "transform", "write", "run", "report", "cli"]
-# The stage of each public header (lib/include/retime/): a new header must be placed here.
+# The stage of each public header (lib/include/retime/NAME.hpp): what a program using the library includes.
+# A new header must be placed here or in IMPL.
 PUBLIC = {
     "core": "document error evaluate format memory metric rate rotation suggest timing track",
     "boundary": "boundary fd_stream",
@@ -19,26 +21,50 @@ PUBLIC = {
     "run": "batch manifest pipeline",
     "report": "inspect plot preview report report_page retime table",
 }
+# The stage of each installed internal header (lib/include/retime/impl/NAME.hpp): types and stages the public
+# headers are built from, reachable through them, callable one at a time, but not what a program starts from.
+IMPL = {}
+# The public interface stays small (issue 34): /work/tools/header_split.py moves the internals to impl/ and
+# lowers this to 16.
+MAX_PUBLIC_HEADERS = 36
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
+
+
+def header_stages():
+    """retime/NAME.hpp and retime/impl/NAME.hpp, each with its stage."""
+    out = {}
+    for table, prefix in ((PUBLIC, "retime/"), (IMPL, "retime/impl/")):
+        for stage, names in table.items():
+            for n in names.split():
+                out["%s%s.hpp" % (prefix, n)] = stage
+    return out
 
 
 def main():
     root = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else os.path.join(os.path.dirname(__file__), ".."))
-    public = {}
-    for stage, names in PUBLIC.items():
-        for n in names.split():
-            public["retime/%s.hpp" % n] = stage
+    headers = header_stages()
     problems = []
-    files = []  # (path, stage, is public header)
-    pub_dir = os.path.join(root, "lib/include/retime")
-    for name in sorted(os.listdir(pub_dir)):
-        rel = "retime/" + name
-        if not name.endswith(".hpp"):
+    files = []  # (path, stage, is an installed header)
+    inc_dir = os.path.join(root, "lib/include")
+    public_count = 0
+    for sub, table in (("retime", "PUBLIC"), ("retime/impl", "IMPL")):
+        folder = os.path.join(inc_dir, sub)
+        if not os.path.isdir(folder):
             continue
-        if rel not in public:
-            problems.append("lib/include/%s: a public header without a stage (add it to scripts/check_layers.py)" % rel)
-            continue
-        files.append((os.path.join(pub_dir, name), public[rel], True))
+        for name in sorted(os.listdir(folder)):
+            if not name.endswith(".hpp"):
+                continue
+            rel = "%s/%s" % (sub, name)
+            if sub == "retime":
+                public_count += 1
+            if rel not in headers:
+                problems.append("lib/include/%s: a header without a stage (add it to %s in scripts/check_layers.py)"
+                                % (rel, table))
+                continue
+            files.append((os.path.join(folder, name), headers[rel], True))
+    if public_count > MAX_PUBLIC_HEADERS:
+        problems.append("lib/include/retime/: %d public headers, more than %d (internals belong in retime/impl/ or "
+                        "lib/src/<stage>/)" % (public_count, MAX_PUBLIC_HEADERS))
     src = os.path.join(root, "lib/src")
     for entry in sorted(os.listdir(src)):
         path = os.path.join(src, entry)
@@ -54,16 +80,19 @@ def main():
     for n in sorted(os.listdir(os.path.join(root, "cli"))):
         if n.endswith((".cpp", ".hpp")):
             files.append((os.path.join(root, "cli", n), "cli", False))
-    for path, stage, is_public in files:
+    for path, stage, installed in files:
         text = open(path, encoding="utf-8").read()
         for m in INCLUDE.finditer(text):
             inc = m.group(1)
             rel = os.path.relpath(path, root)
-            if inc in public:
-                target = public[inc]
+            if inc in headers:
+                target = headers[inc]
+                if stage == "cli" and inc.startswith("retime/impl/"):
+                    problems.append("%s: includes the internal %s (cli/ uses public headers only)" % (rel, inc))
+                    continue
             elif "/" in inc and inc.split("/")[0] in STAGES:
                 target = inc.split("/")[0]
-                if is_public:
+                if installed:
                     problems.append("%s: includes the internal %s" % (rel, inc))
                     continue
                 if stage == "cli":
@@ -78,7 +107,8 @@ def main():
                 problems.append("%s (%s) includes %s (%s), a later stage" % (rel, stage, inc, target))
     for p in problems:
         print(p)
-    print("%d files checked, %d includes running back up or misplaced" % (len(files), len(problems)))
+    print("%d files checked, %d public headers, %d includes running back up or misplaced"
+          % (len(files), public_count, len(problems)))
     return 1 if problems else 0
 
 
