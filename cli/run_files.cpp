@@ -188,8 +188,7 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
     }
     job.maxKeys = c.maxKeys;
     job.read = boundaryFrom(c.boundary);
-    job.embedResources = c.embedResources;
-    job.keepOutputOnGate = !c.reportHtml.empty();
+    job.write.embedResources = c.embedResources;
 }
 
 bool fromStdin(const CommonOptions& c) { return c.inputs.size() == 1 && c.inputs[0] == "-"; }
@@ -225,7 +224,7 @@ std::vector<retime::BatchItem> planFiles(const CommonOptions& c, retime::JobOpti
     }
     if (toStdout && c.report == "-")
         throw retime::Error(ExitCode::Usage, "", "-o - and --report - cannot both use standard output");
-    if (toStdout) job.outputFormat = c.format == "gltf" ? retime::FileFormat::Gltf : retime::FileFormat::Glb;
+    if (toStdout) job.write.format = c.format == "gltf" ? retime::FileFormat::Gltf : retime::FileFormat::Glb;
     if (!c.format.empty() && !directoryOutput && !c.inPlace && !toStdout)
         throw retime::Error(ExitCode::Usage, "",
                             "--format chooses the format of files written into a folder; for one file, give -o the "
@@ -252,32 +251,19 @@ std::vector<retime::BatchItem> planFiles(const CommonOptions& c, retime::JobOpti
     return items;
 }
 
-// The manifest's view of each file: its options and input hash; with --skip-unchanged, the files whose
-// input, options and outputs are all as last recorded, which are left alone.
-struct ManifestView {
-    retime::Json options;
-    std::vector<std::string> inputHashes;
-    std::vector<bool> unchanged;
-    std::map<std::string, retime::ManifestEntry> previous;
-};
-
-ManifestView viewOfManifest(const CommonOptions& c, const std::string& command, const retime::JobOptions& job,
-                            const std::vector<retime::BatchItem>& items) {
-    ManifestView m;
-    m.options = {
-        {"tool", std::string("gltf-retime ") + RETIME_VERSION}, {"command", command}, {"options", retime::jobKey(job)}};
-    m.inputHashes.resize(items.size());
-    m.unchanged.assign(items.size(), false);
-    if (c.manifest.empty()) return m;
-    if (c.skipUnchanged) m.previous = retime::readManifest(c.manifest);
-    for (std::size_t i = 0; i < items.size(); ++i) {
-        m.inputHashes[i] = retime::inputHash(items[i].input, job.read).value_or("");
-        auto it = m.previous.find(items[i].input.string());
-        m.unchanged[i] = it != m.previous.end() && !m.inputHashes[i].empty() && !it->second.outputs.empty() &&
-                         it->second.outputs[0].first == items[i].output.string() &&
-                         retime::unchanged(it->second, m.inputHashes[i], m.options);
+// The manifest's view of each file (manifest.hpp): with --skip-unchanged, the files whose input, options and
+// outputs are all as last recorded, which are left alone. Without --manifest nothing is hashed.
+retime::ManifestPlan viewOfManifest(const CommonOptions& c, const std::string& command, const retime::JobOptions& job,
+                                    const std::vector<retime::BatchItem>& items) {
+    if (c.manifest.empty()) {
+        retime::ManifestPlan none;
+        none.unchanged.assign(items.size(), false);
+        return none;
     }
-    return m;
+    const retime::Json options = {
+        {"tool", std::string("gltf-retime ") + RETIME_VERSION}, {"command", command}, {"options", retime::jobKey(job)}};
+    return retime::planManifest(items, job, options,
+                                c.skipUnchanged ? std::optional<fs::path>(c.manifest) : std::nullopt);
 }
 
 // The batch, less the unchanged files, with a progress bar on a terminal; results in input order.
@@ -289,9 +275,12 @@ std::vector<retime::ItemResult> runItems(const CommonOptions& c, const retime::J
         if (!unchanged[i]) work.push_back(items[i]);
     const bool bar = !c.quiet && work.size() > 1 && ::isatty(STDERR_FILENO);
     ProgressBar progress;
-    std::function<void(const retime::Progress&)> onProgress;
-    if (bar) onProgress = [&](const retime::Progress& p) { progress.draw(p); };
-    std::vector<retime::ItemResult> done = retime::runBatch(work, job, c.jobs, c.keepGoing, onProgress);
+    retime::BatchOptions batch;
+    batch.jobs = c.jobs;
+    batch.keepGoing = c.keepGoing;
+    batch.keepOutputOnGate = !c.reportHtml.empty();  // the report page shows what a gate kept from being written
+    if (bar) batch.onProgress = [&](const retime::Progress& p) { progress.draw(p); };
+    std::vector<retime::ItemResult> done = retime::runBatch(work, job, batch);
     if (bar) progress.finish();
     std::vector<retime::ItemResult> results(items.size());
     for (std::size_t i = 0, w = 0; i < items.size(); ++i)
@@ -307,7 +296,7 @@ struct Outcome {
 };
 
 Outcome collect(const CommonOptions& c, const retime::JobOptions& job, const std::vector<retime::BatchItem>& items,
-                const std::vector<retime::ItemResult>& results, const ManifestView& m) {
+                const std::vector<retime::ItemResult>& results, const retime::ManifestPlan& m) {
     Outcome out;
     std::size_t failed = 0, written = 0, skipped = 0, same = 0;
     for (std::size_t i = 0; i < results.size(); ++i) {
@@ -318,21 +307,7 @@ Outcome collect(const CommonOptions& c, const retime::JobOptions& job, const std
         if (!r.report) f["input"] = items[i].input.string(), f["output"] = items[i].output.string();
         if (m.unchanged[i]) f["status"] = "unchanged", ++same;
         if (r.skipped) f["status"] = "skipped", ++skipped;
-        if (!c.manifest.empty()) {
-            retime::ManifestEntry e;
-            e.input = items[i].input.string();
-            e.inputSha256 = m.inputHashes[i];
-            e.options = m.options;
-            e.status = f.value("status", std::string(r.error ? "failed" : "written"));
-            if (m.unchanged[i]) {
-                e.outputs = m.previous.at(e.input).outputs;
-                e.outputSha256 = m.previous.at(e.input).outputSha256;
-            } else if (r.report && r.report->written) {
-                e.outputs = retime::outputHashes(r.report->writtenFiles);
-                e.outputSha256 = retime::inputHash(items[i].output, job.read).value_or("");
-            }
-            out.entries.push_back(std::move(e));
-        }
+        if (!c.manifest.empty()) out.entries.push_back(retime::manifestEntry(m, i, items[i], r, job.read));
         if (r.error) {
             ++failed;
             if (r.error->code != ExitCode::ErrorGate) f["status"] = "failed";
@@ -401,7 +376,7 @@ int runFiles(const std::string& command, const CommonOptions& c, retime::JobOpti
     std::optional<retime::Shard> shard;
     if (!c.shard.empty()) shard = c.shard == "auto" ? retime::shardFromEnvironment() : retime::parseShard(c.shard);
     const std::vector<retime::BatchItem> items = planFiles(c, job, shard);
-    const ManifestView manifest = viewOfManifest(c, command, job, items);
+    const retime::ManifestPlan manifest = viewOfManifest(c, command, job, items);
     const std::vector<retime::ItemResult> results = runItems(c, job, items, manifest.unchanged);
     Outcome out = collect(c, job, items, results, manifest);
     if (!c.reportHtml.empty()) writeReportPage(c, command, job, items, results, out.exitCode);

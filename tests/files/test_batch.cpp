@@ -1,11 +1,14 @@
 // Several files at once: directory recursion, mirrored layout, parallel jobs, --keep-going, reports,
-// determinism whatever -j is, and the progress bar only on a terminal.
+// determinism whatever -j is, and the progress bar only on a terminal; the library's batch options.
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <map>
 
+#include "retime/batch.hpp"
 #include "retime/document.hpp"
+#include "retime/gltf_read.hpp"
+#include "retime/manifest.hpp"
 #include "support.hpp"
 
 using namespace support;
@@ -206,6 +209,130 @@ TEST(Batch, ProgressBarOnlyOnATerminal) {
                           dir / "out2/sub/deeper/draco_arm.glb"},
                          &report))
         << report;
+}
+
+// What a gate kept from being written comes back only when the batch asks for it (a report page does);
+// the job itself has no say, so its key stays the same either way.
+TEST(Batch, OutputKeptOnAGateIsABatchOption) {
+    fs::path dir = freshDir("batch-gate-output");
+    const std::vector<retime::BatchItem> items =
+        retime::planBatch({samplesDir() / "arm.gltf"}, dir / "out.glb", false, std::nullopt);
+    retime::JobOptions job;
+    job.retime = true;
+    job.timing.rate = retime::parseFrameRate("5");
+    job.maxErrorDegrees = 1e-6;
+    for (bool keep : {false, true}) {
+        retime::BatchOptions batch;
+        batch.jobs = 1;
+        batch.keepOutputOnGate = keep;
+        const std::vector<retime::ItemResult> results = retime::runBatch(items, job, batch);
+        ASSERT_EQ(results.size(), 1u);
+        ASSERT_TRUE(results[0].error.has_value());
+        EXPECT_EQ(results[0].error->code, retime::ExitCode::ErrorGate) << results[0].error->what();
+        ASSERT_TRUE(results[0].report.has_value());
+        EXPECT_EQ(results[0].report->gateOutput != nullptr, keep);
+        EXPECT_FALSE(fs::exists(dir / "out.glb"));
+    }
+}
+
+// JobOptions::write is how processFile writes: a .gltf with its resources embedded is one file.
+TEST(Batch, TheJobWritesThroughItsWriteOptions) {
+    fs::path dir = freshDir("batch-write-options");
+    retime::JobOptions job;
+    job.write.embedResources = true;
+    const retime::FileReport report = retime::processFile(samplesDir() / "arm.gltf", dir / "arm.gltf", job);
+    ASSERT_EQ(report.writtenFiles.size(), 1u);
+    EXPECT_EQ(report.writtenFiles[0], dir / "arm.gltf");
+    const retime::Document out = retime::readDocumentJson(dir / "arm.gltf");
+    for (const Json& b : out.json.at("buffers")) EXPECT_EQ(b.at("uri").get<std::string>().rfind("data:", 0), 0u);
+    for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename(), "arm.gltf");
+}
+
+// A message names an animation, node or skin with its name cut at 40 characters (as the lists of what a file
+// has do), so that names of 300 characters cannot stretch a gate's line to hundreds of characters.
+TEST(Batch, GateMessagesCutLongNames) {
+    fs::path dir = freshDir("batch-long-names");
+    Json j = Json::parse(slurp(samplesDir() / "arm.gltf"));
+    const std::string name(300, 'n');
+    j["animations"][0]["name"] = name;
+    for (Json& n : j["nodes"]) n["name"] = name;
+    j["skins"][0]["name"] = name;
+    std::ofstream(dir / "arm.gltf") << j.dump();
+    fs::copy_file(samplesDir() / "arm.bin", dir / "arm.bin");
+    fs::copy_file(samplesDir() / "arm_albedo.png", dir / "arm_albedo.png");
+    const std::string cut = "'" + name.substr(0, 40) + "...'";
+    for (const bool vertex : {false, true}) {
+        retime::JobOptions job;
+        job.retime = true;
+        job.timing.rate = retime::parseFrameRate("5");
+        if (vertex) job.maxVertexError = 1e-9;
+        else job.maxErrorDegrees = 1e-6;
+        try {
+            retime::processFile(dir / "arm.gltf", dir / "out.glb", job);
+            ADD_FAILURE() << "the gate did not stop the file";
+        } catch (const retime::GateError& e) {
+            const std::string message = e.what();
+            EXPECT_NE(message.find("animation 0 " + cut), std::string::npos) << message;
+            const std::size_t second = message.find(vertex ? "skin 0 " : "node ");
+            ASSERT_NE(second, std::string::npos) << message;
+            EXPECT_NE(message.find(cut, second), std::string::npos) << message;
+            EXPECT_EQ(message.find(name), std::string::npos) << message;
+            EXPECT_LT(message.size(), 300u) << message;
+        }
+    }
+}
+
+// The library's batch gives the manifest the command line writes: the same entries, byte for byte, from
+// planManifest, runBatch and manifestEntry; a second run with the first's manifest skips every file.
+TEST(Batch, TheLibrarysManifestIsTheCommandLines) {
+    fs::path dir = freshDir("batch-manifest");
+    fs::path in = makeTree(dir / "in");
+    const fs::path manifest = dir / "cli.jsonl";
+    ToolRun r = runTool({"resample", in.string(), "-o", (dir / "out").string(), "--fps", "30", "-j", "1", "-q",
+                         "--manifest", manifest.string()});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const std::string cli = slurp(manifest);
+    const Json options = Json::parse(cli.substr(0, cli.find('\n'))).at("options");
+
+    retime::JobOptions job;
+    job.retime = true;
+    job.timing.rate = retime::parseFrameRate("30");
+    const std::vector<retime::BatchItem> items = retime::planBatch({in}, dir / "out", false, std::nullopt);
+    const retime::ManifestPlan plan = retime::planManifest(items, job, options);
+    EXPECT_EQ(plan.unchanged, std::vector<bool>(items.size(), false));
+    const std::vector<retime::ItemResult> results = retime::runBatch(items, job, {.jobs = 1});
+    std::vector<retime::ManifestEntry> entries;
+    for (std::size_t i = 0; i < items.size(); ++i)
+        entries.push_back(retime::manifestEntry(plan, i, items[i], results[i]));
+    retime::writeManifest(dir / "lib.jsonl", entries);
+    EXPECT_EQ(slurp(dir / "lib.jsonl"), cli);
+
+    const retime::ManifestPlan again = retime::planManifest(items, job, options, manifest);
+    EXPECT_EQ(again.unchanged, std::vector<bool>(items.size(), true));
+    for (std::size_t i = 0; i < items.size(); ++i)
+        EXPECT_EQ(retime::manifestEntry(again, i, items[i], {}).status, "unchanged");
+}
+
+// A file a gate stopped is recorded as the report names it, whether or not a report is asked for.
+TEST(Batch, AManifestRecordsWhyAGateStoppedAFile) {
+    fs::path dir = freshDir("batch-manifest-gate");
+    for (const bool report : {false, true}) {
+        std::vector<std::string> args = {"resample",
+                                         (samplesDir() / "arm.gltf").string(),
+                                         "-o",
+                                         (dir / "out.glb").string(),
+                                         "--fps",
+                                         "5",
+                                         "--max-error",
+                                         "0.000001",
+                                         "-q",
+                                         "--manifest",
+                                         (dir / "m.jsonl").string()};
+        if (report) args.insert(args.end(), {"--report", (dir / "report.json").string()});
+        ToolRun r = runTool(args);
+        EXPECT_EQ(r.exitCode, 3) << r.err;
+        EXPECT_EQ(Json::parse(slurp(dir / "m.jsonl")).at("status"), "max-error-exceeded") << report;
+    }
 }
 
 }  // namespace

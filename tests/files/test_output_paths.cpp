@@ -137,7 +137,8 @@ TEST(OutputPaths, ASymlinkPlantedInsideTheOutputFolderIsRefusedNotFollowed) {
     ASSERT_EQ(items.size(), 1u);
     EXPECT_EQ(items[0].root, dir / "out");
     fs::create_directory_symlink(dir / "victim", dir / "out" / "b");  // planted between planning and writing
-    const std::vector<retime::ItemResult> results = retime::runBatch(items, retime::JobOptions{}, 1, true);
+    const std::vector<retime::ItemResult> results =
+        retime::runBatch(items, retime::JobOptions{}, {.jobs = 1, .keepGoing = true});
     ASSERT_EQ(results.size(), 1u);
     ASSERT_TRUE(results[0].error.has_value());
     EXPECT_EQ(results[0].error->code, retime::ExitCode::OutputFailed);

@@ -66,9 +66,19 @@ struct Progress {
     std::string current;  // the file just started or finished
 };
 
-// jobs < 1 means one per core. Without keepGoing, a failure stops files not yet started.
-// `onProgress` runs under a lock, from worker threads.
-std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobOptions& options, int jobs,
-                                 bool keepGoing, const std::function<void(const Progress&)>& onProgress = {});
+// How runBatch runs the files, besides the job each one gets.
+struct BatchOptions {
+    int jobs = 0;            // files in parallel; < 1: one per core (threads left over work inside each file)
+    bool keepGoing = false;  // a failure does not stop the files not yet started
+    // When a gate stops a file's write, hand its output curves back in FileReport::gateOutput, so that a
+    // report page can show what would have been written (they are dropped otherwise).
+    bool keepOutputOnGate = false;
+    std::function<void(const Progress&)> onProgress;  // runs under a lock, from worker threads
+};
+
+// Each item through processFile with `job`. No output of one item may overwrite a file another one reads
+// or writes (the batch's claims, gltf_write.hpp).
+std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobOptions& job,
+                                 const BatchOptions& batch = {});
 
 }  // namespace retime

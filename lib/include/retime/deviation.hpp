@@ -62,10 +62,9 @@ struct PoseDeviation {
 };
 
 // Plays every channel of one animation, source (at plan.map.toSource(t), clamped to the plan's source
-// range) against output, over the rig. This overload plays both by the compaction check's model; the
-// report's figures come from the internal one (lib/src/measure/pose_player.hpp), by PoseModel::Played: the source
-// as authored against the output as three.js plays it, which is the meaning of the report's vertex and
-// prop figures. Time grid: every source and output key time of the animation,
+// range) against output, over the rig, by the report's playback model (PoseModel::Played,
+// lib/src/measure/pose_player.hpp): each side as three.js plays it, skinned with the weights as its loader
+// loads them, which is the meaning of the report's vertex and prop figures. Time grid: every source and output key time of the animation,
 // then golden-section refinement in the gaps beside each figure's worst time. A joint whose worst
 // possible contribution at a time (its matrix difference times the reach of its vertices) cannot beat
 // the skin's figure so far is not skinned there. `shellDistance` is per node. `threads` split the time

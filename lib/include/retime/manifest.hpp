@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "retime/batch.hpp"
 #include "retime/boundary.hpp"
 #include "retime/document.hpp"
 #include "retime/pipeline.hpp"
@@ -48,5 +49,31 @@ Json jobKey(const JobOptions& job);
 // True when `previous` recorded this input hash (or wrote a file with this hash in place) and these
 // options, and every output it recorded still has its recorded hash: the file can be skipped.
 bool unchanged(const ManifestEntry& previous, const std::string& inputSha256, const Json& options);
+
+// A file's status as the manifest and the report give it: "written", or why not ("max-error-exceeded",
+// "max-vertex-error-exceeded", "tolerance-exceeded", "not-written").
+std::string fileStatus(const FileReport& report);
+
+// The manifest's view of a batch before it runs: the options every entry records, each input's hash, and
+// with the previous run's manifest the items whose input, options and outputs are all as it recorded
+// (the same output path first among them), which the run leaves alone.
+struct ManifestPlan {
+    Json options;
+    std::vector<std::string> inputHashes;  // "" for an input that cannot be read
+    std::vector<bool> unchanged;
+    std::map<std::string, ManifestEntry> previous;  // by input path
+};
+
+// `options`: what every entry records as its options (the tool, the command, jobKey(job)). `previous`:
+// the manifest to skip unchanged files by; nothing is skipped without one. Inputs are hashed through
+// job.read, as the run reads them.
+ManifestPlan planManifest(const std::vector<BatchItem>& items, const JobOptions& job, const Json& options,
+                          const std::optional<std::filesystem::path>& previous = std::nullopt);
+
+// Item i's entry once the batch ran (`result` is runBatch's for it; ignored for an unchanged item): status
+// "unchanged", "skipped", fileStatus of its report, else "failed"; outputs and their hashes as written
+// (an unchanged item keeps the ones recorded).
+ManifestEntry manifestEntry(const ManifestPlan& plan, std::size_t i, const BatchItem& item, const ItemResult& result,
+                            const ReadBoundary& read = {});
 
 }  // namespace retime

@@ -29,19 +29,16 @@ struct JobOptions {
     // `maxVertexRelative` as a fraction of the skin's rest diagonal (of a prop's shell diameter).
     std::optional<double> maxVertexError;
     bool maxVertexRelative = false;
-    bool inPlace = false;                        // allow output == input
-    ReadBoundary read;                           // where resources may be read from (boundary.hpp)
-    bool embedResources = false;                 // a .gltf output holds its buffer and images as data: URIs
-    std::shared_ptr<const OutputClaims> claims;  // the other files of the batch (set by runBatch)
-    std::optional<FileFormat> outputFormat;      // for the output "-" (standard output); GLB by default
+    bool inPlace = false;  // allow output == input
+    ReadBoundary read;     // where resources may be read from (boundary.hpp)
+    // How the output is written (gltf_write.hpp): `format` for the output "-", `embedResources`, `keepLayout`.
+    // processFile sets `replacesSource` itself (from inPlace) and `claims` (runBatch's other files).
+    WriteOptions write;
     ReduceOptions reduce;
     bool repair = false;  // replace invalid keys instead of refusing the file (decode.hpp)
     int threads = 1;      // inside the file (channels, measuring); results do not depend on it
     // Refuse (Usage) a job whose output would hold more keys than this, estimated before any work.
     std::uint64_t maxKeys = kDefaultMaxKeys;
-    // When a gate stops the write, hand the output curves back in FileReport::gateOutput, so that a
-    // report page can show what would have been written (they are dropped otherwise).
-    bool keepOutputOnGate = false;
     static constexpr std::uint64_t kDefaultMaxKeys = 50'000'000;
 };
 
@@ -102,7 +99,7 @@ struct FileReport {
     bool maxVertexErrorExceeded = false;                      // a skin or prop passed maxVertexError
     bool toleranceExceeded = false;                           // compacted output past a tolerance given (ReduceOptions)
     // The selected animations as they would have been written, when a gate stopped the write and
-    // JobOptions::keepOutputOnGate asked for them (encodeAnimations takes them as they are).
+    // BatchOptions::keepOutputOnGate asked for them (encodeAnimations takes them as they are).
     std::shared_ptr<const std::vector<Clip>> gateOutput;
     FileTotals totals() const;
 };
@@ -118,7 +115,7 @@ FileReport processFile(const std::filesystem::path& input, const std::filesystem
 // animations are replaced as processFile would write them, and nothing is written (writeDocument or
 // writeGlb does that). The report's `input` is the document's source ("<memory>" for bytes), its
 // `output` empty and `written` false. Throws as processFile does, GateError included (the document is then
-// left as it was read). Options about files (inPlace, claims, embedResources, outputFormat) do not apply.
+// left as it was read). Options about files (inPlace, write) do not apply.
 FileReport run(Document& doc, const JobOptions& options);
 
 // A gate failed (ExitCode::ErrorGate): the report says what was measured, and nothing was written.

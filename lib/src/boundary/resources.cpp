@@ -200,6 +200,21 @@ bool isFileScheme(const std::string& uri, std::size_t colon) {
 
 }  // namespace
 
+bool sameBytes(const OpenedFile& a, const OpenedFile& b) {
+    if (a.sameFileAs(b)) return true;
+    if (a.size() != b.size()) return false;
+    std::vector<std::uint8_t> chunk(1 << 16);
+    std::uint64_t at = 0;
+    bool same = true;
+    a.stream([&](const std::uint8_t* p, std::size_t n) {
+        if (!same) return;
+        b.readAt(at, chunk.data(), n);
+        same = std::memcmp(p, chunk.data(), n) == 0;
+        at += n;
+    });
+    return same;
+}
+
 OpenedFile openRegularFile(const fs::path& path, bool noFollow) {
     const int follow = noFollow ? O_NOFOLLOW : 0;
     Fd probe(::open(path.c_str(), O_PATH | O_CLOEXEC | follow));

@@ -62,6 +62,10 @@ void OpenedFile::stream(F&& f) const {
 // `noFollow`: a symlink at the last component is refused (files the tool itself wrote).
 OpenedFile openRegularFile(const std::filesystem::path& path, bool noFollow = false);
 
+// Whether two opened files hold the same bytes: the one byte comparison of the run (an image already at its
+// destination, two images one destination is claimed for). Throws InputError on a read error.
+bool sameBytes(const OpenedFile& a, const OpenedFile& b);
+
 // A buffer or image that names a file by URI (not a data: URI).
 struct ResourceRef {
     bool buffer = true;  // else an image

@@ -105,6 +105,10 @@ std::string describeEntry(std::size_t index, const std::string& name) {
     return std::to_string(index) + (name.empty() ? "" : " " + quoted(name));
 }
 
+std::string entryLabel(const std::string& kind, std::size_t index, const std::string& name) {
+    return kind + " " + describeEntry(index, name);
+}
+
 std::string listEntries(const std::vector<std::string>& names) {
     constexpr std::size_t kListed = 20;
     std::string list;

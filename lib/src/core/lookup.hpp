@@ -31,6 +31,10 @@ std::vector<std::string> entryLabels(const std::vector<std::string>& names);
 // An entry as messages list it: "0 'idle'", or "3" when it has no name.
 std::string describeEntry(std::size_t index, const std::string& name);
 
+// The one way a message names an animation, node, skin or mesh: "animation 0 'idle'", "node 3" when it has no
+// name; the name cut at 40 characters (describeEntry), so that a crafted name cannot stretch the line.
+std::string entryLabel(const std::string& kind, std::size_t index, const std::string& name);
+
 // The entries as messages list them, "0 'idle', 1 'walk'": the first 20, each name cut at 40
 // characters, then how many more there are, so that a file with thousands of nodes still gets a line
 // a person can read.

@@ -603,7 +603,7 @@ void refineProps(Scene& sc, const std::vector<double>& times, const std::vector<
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
                                    const RetimePlan& plan, int threads) {
-    return measurePoseDeviation(rig, skins, shellDistance, sources, outputs, plan, threads, {}, PoseModel::Compaction);
+    return measurePoseDeviation(rig, skins, shellDistance, sources, outputs, plan, threads, {}, PoseModel::Played);
 }
 
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,

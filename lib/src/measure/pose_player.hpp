@@ -142,15 +142,14 @@ private:
 //     sides are
 //     played in double precision, as three's JavaScript does; the GPU's float32 rounding of its inputs is
 //     not modelled.
-//   Compaction: the reducer's own check (compact.cpp, through the public measurePoseDeviation):
+//   Compaction: the reducer's own check (compact.cpp):
 //     both sides as authored but for rotations stored as normalized integers, which play as stored, with
 //     a slerp wherever one can be computed, and the weights as stored. Kept as it was, since what it
 //     decides is the output.
 enum class PoseModel { Played, Compaction };
 
 // measurePoseDeviation with more source channels read from the file a window of keys at a time, by
-// `model`: by default the report's, as the report's figures come from here (the public one without
-// stored channels plays by PoseModel::Compaction).
+// `model`: by default the report's, as the report's figures and the public overload's come from here.
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
                                    const RetimePlan& plan, int threads, const std::vector<StoredChannel>& storedSources,

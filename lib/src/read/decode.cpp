@@ -7,6 +7,7 @@
 #include "read/stored_channels.hpp"
 #include "core/pointer_targets.hpp"
 #include "read/refs.hpp"
+#include "core/lookup.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -274,8 +275,7 @@ ChannelJson channelJson(const Document& doc, std::size_t ai, std::size_t ci) {
     std::string name =
         anim.contains("name") && required(anim, "name").is_string() ? required(anim, "name").get<std::string>() : "";
     ChannelJson c;
-    c.where =
-        "animation " + std::to_string(ai) + (name.empty() ? "" : " '" + name + "'") + " channel " + std::to_string(ci);
+    c.where = entryLabel("animation", ai, name) + " channel " + std::to_string(ci);
     c.channel = &required(anim, "channels")[ci];
     c.samplerIndex = indexIn(*c.channel, "sampler", arraySize(anim, "samplers"), c.where, "sampler");
     c.sampler = &required(anim, "samplers")[c.samplerIndex];

@@ -1,6 +1,7 @@
 #include "read/refs.hpp"
 
 #include "read/json_check.hpp"
+#include "core/lookup.hpp"
 
 #include <algorithm>
 
@@ -48,9 +49,7 @@ namespace {
 std::string nodeLabel(const Json& doc, std::size_t i) {
     const Json& node = required(doc, "nodes")[i];
     const Json* name = member(node, "name");
-    return "node " + std::to_string(i) +
-           (name && name->is_string() && !name->get<std::string>().empty() ? " '" + name->get<std::string>() + "'"
-                                                                           : "");
+    return entryLabel("node", i, name && name->is_string() ? name->get<std::string>() : "");
 }
 
 // The children each node lists (checkStructure has made them indices of existing nodes).

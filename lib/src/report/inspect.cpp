@@ -12,6 +12,7 @@
 #include "retime/pose.hpp"
 #include "read/json_check.hpp"
 #include "core/pointer_targets.hpp"
+#include "core/lookup.hpp"
 
 namespace retime {
 
@@ -40,7 +41,7 @@ bool onGrid(float t, double fps) {
 std::string describePath(const Track& t) { return t.pointer.empty() ? toString(t.path) : t.pointer; }
 
 std::string label(int index, const std::string& name, const char* kind) {
-    return std::string(kind) + " " + std::to_string(index) + (name.empty() ? "" : " '" + name + "'");
+    return entryLabel(kind, std::size_t(index), name);
 }
 
 }  // namespace

@@ -211,12 +211,11 @@ struct Names {
         if (doc.json.contains("nodes"))
             for (const Json& n : required(doc.json, "nodes")) nodes.push_back(n.value("name", std::string()));
     }
-    std::string animation(std::size_t a) const {
-        return "animation " + std::to_string(a) + (animations[a].empty() ? "" : " '" + animations[a] + "'");
-    }
+    std::string animation(std::size_t a) const { return entryLabel("animation", a, animations[a]); }
     std::string node(int i) const {
         const bool named = i >= 0 && std::size_t(i) < nodes.size() && !nodes[std::size_t(i)].empty();
-        return "node " + std::to_string(i) + (named ? " '" + nodes[std::size_t(i)] + "'" : "");
+        return i < 0 ? "node " + std::to_string(i)
+                     : entryLabel("node", std::size_t(i), named ? nodes[std::size_t(i)] : "");
     }
 };
 

@@ -6,6 +6,7 @@
 #include <map>
 
 #include "retime/format.hpp"
+#include "retime/manifest.hpp"
 
 namespace retime {
 
@@ -147,11 +148,7 @@ Json fileReportJson(const FileReport& r) {
     Json f = Json::object();
     f["input"] = r.input;
     f["output"] = r.output;
-    f["status"] = r.written                  ? "written"
-                  : r.maxErrorExceeded       ? "max-error-exceeded"
-                  : r.maxVertexErrorExceeded ? "max-vertex-error-exceeded"
-                  : r.toleranceExceeded      ? "tolerance-exceeded"
-                                             : "not-written";
+    f["status"] = fileStatus(r);
     Json anims = Json::array();
     Totals fileTotals;
     PoseTotals filePose;

@@ -12,6 +12,7 @@
 #include "boundary/output_files.hpp"
 #include "boundary/resources.hpp"
 #include "boundary/uri.hpp"
+#include "run/batch_context.hpp"
 
 namespace retime {
 
@@ -141,19 +142,7 @@ std::shared_ptr<const OutputClaims> claimsOf(const std::vector<BatchItem>& items
 
 bool sameContent(const ReadRoots& a, const std::string& uriA, const ReadRoots& b, const std::string& uriB) {
     try {
-        const OpenedFile x = a.open(uriA, "images"), y = b.open(uriB, "images");
-        if (x.sameFileAs(y)) return true;
-        if (x.size() != y.size()) return false;
-        std::vector<std::uint8_t> chunk(1 << 16);
-        std::uint64_t at = 0;
-        bool same = true;
-        x.stream([&](const std::uint8_t* p, std::size_t n) {
-            if (!same) return;
-            y.readAt(at, chunk.data(), n);
-            same = std::memcmp(p, chunk.data(), n) == 0;
-            at += n;
-        });
-        return same;
+        return sameBytes(a.open(uriA, "images"), b.open(uriB, "images"));
     } catch (const std::exception&) {
         return false;
     }
@@ -164,7 +153,7 @@ bool sameContent(const ReadRoots& a, const std::string& uriA, const ReadRoots& b
 // every run.
 std::vector<std::optional<Error>> copyConflicts(const std::vector<BatchItem>& items, const JobOptions& o) {
     std::vector<std::optional<Error>> errors(items.size());
-    if (o.embedResources || items.size() < 2) return errors;
+    if (o.write.embedResources || items.size() < 2) return errors;
     struct Claim {
         std::size_t item;
         std::shared_ptr<const ReadRoots> roots;
@@ -205,8 +194,11 @@ std::vector<std::optional<Error>> copyConflicts(const std::vector<BatchItem>& it
 
 }  // namespace
 
-std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobOptions& options, int jobs,
-                                 bool keepGoing, const std::function<void(const Progress&)>& onProgress) {
+std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobOptions& options,
+                                 const BatchOptions& batch) {
+    int jobs = batch.jobs;
+    const bool keepGoing = batch.keepGoing;
+    const std::function<void(const Progress&)>& onProgress = batch.onProgress;
     std::vector<ItemResult> results(items.size());
     // Old buffer files are removed once per folder at the end, not folder-wide checks per file.
     DeferredRemovals removals;
@@ -217,7 +209,7 @@ std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobO
     // Threads left over when there are fewer files than jobs work inside each file.
     JobOptions perFile = options;
     perFile.threads = std::max(1, requested / jobs);
-    perFile.claims = claimsOf(items);
+    const BatchContext context{claimsOf(items), batch.keepOutputOnGate};
     std::atomic<std::size_t> next{0};
     std::atomic<bool> stop{false};
     std::mutex lock;
@@ -241,7 +233,7 @@ std::vector<ItemResult> runBatch(const std::vector<BatchItem>& items, const JobO
             ItemResult& r = results[i];
             try {
                 if (conflicts[i]) throw *conflicts[i];
-                r.report = processFile(items[i].input, items[i].output, perFile);
+                r.report = processFile(items[i].input, items[i].output, perFile, context);
             } catch (const GateError& e) {
                 r.report = e.report;
                 r.error = Error(e.code, items[i].input.string(), e.what());

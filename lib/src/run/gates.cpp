@@ -4,6 +4,7 @@
 
 #include "retime/compact.hpp"
 #include "retime/format.hpp"
+#include "core/lookup.hpp"
 
 namespace retime {
 
@@ -14,13 +15,9 @@ bool exceeds(double value, double reference, const JobOptions& o) {
     return !(value <= limit);
 }
 
-std::string animationLabel(const AnimationReport& a) {
-    return "animation " + std::to_string(a.index) + (a.name.empty() ? "" : " '" + a.name + "'");
-}
+std::string animationLabel(const AnimationReport& a) { return entryLabel("animation", std::size_t(a.index), a.name); }
 
-std::string nodeLabel(int node, const std::string& name) {
-    return "node " + std::to_string(node) + (name.empty() ? "" : " '" + name + "'");
-}
+std::string nodeLabel(int node, const std::string& name) { return entryLabel("node", std::size_t(node), name); }
 
 }  // namespace
 
@@ -84,8 +81,8 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
                            formatNumber(s.deviation.max) + " units exceeds " +
                            (o.reduce.vertexTolerance ? std::string("`reduce.vertexTolerance`")
                                                      : std::string("the default vertex bound of `reduce.enabled`")) +
-                           " (" + formatNumber(s.limit) + " units for skin " + std::to_string(s.deviation.skin) +
-                           (s.deviation.name.empty() ? "" : " '" + s.deviation.name + "'") + ")" +
+                           " (" + formatNumber(s.limit) + " units for " +
+                           entryLabel("skin", std::size_t(s.deviation.skin), s.deviation.name) + ")" +
                            (o.reduce.quantizeBits
                                 ? " with rotations quantized to " + std::to_string(o.reduce.quantizeBits) + " bits"
                                 : "") +
@@ -111,10 +108,9 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
                     worst = "vertex deviation " + formatNumber(d.max) + " units (" +
                             formatNumber(100.0 * d.relative()) + " % of the skin's size) exceeds `maxVertexError` " +
                             formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
-                            (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + ", skin " +
-                            std::to_string(d.skin) + (d.name.empty() ? "" : " '" + d.name + "'") + ", vertex " +
-                            std::to_string(d.vertex) + " (joint " + std::to_string(d.joint) + ") at " +
-                            formatNumber(d.atTime) + " s";
+                            (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + ", " +
+                            entryLabel("skin", std::size_t(d.skin), d.name) + ", vertex " + std::to_string(d.vertex) +
+                            " (joint " + std::to_string(d.joint) + ") at " + formatNumber(d.atTime) + " s";
             }
             for (std::size_t i = 0; i < a.pose->nodes.size(); ++i) {
                 if (!a.nodeExceeds[i]) continue;

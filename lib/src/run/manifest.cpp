@@ -95,8 +95,8 @@ Json optional(const std::optional<double>& v) { return v ? Json(*v) : Json(nullp
 Json jobKey(const JobOptions& o) {
     // A new field changes a size below: add it to the key (or say here why it cannot change a result),
     // then the size.
-    static_assert(sizeof(JobOptions) == 344 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
-                      sizeof(ReadBoundary) == 32 && sizeof(Tolerances) == 32,
+    static_assert(sizeof(JobOptions) == 336 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
+                      sizeof(ReadBoundary) == 32 && sizeof(Tolerances) == 32 && sizeof(WriteOptions) == 32,
                   "an option was added: give it to jobKey");
     const RetimeOptions& t = o.timing;
     const ReduceOptions& r = o.reduce;
@@ -118,8 +118,8 @@ Json jobKey(const JobOptions& o) {
         {"inPlace", o.inPlace},
         {"allowRoots", roots},
         {"maxResourceBytes", o.read.maxResourceBytes},
-        {"embedResources", o.embedResources},
-        {"outputFormat", o.outputFormat ? Json(*o.outputFormat == FileFormat::Glb ? "glb" : "gltf") : Json(nullptr)},
+        {"embedResources", o.write.embedResources},
+        {"outputFormat", o.write.format ? Json(*o.write.format == FileFormat::Glb ? "glb" : "gltf") : Json(nullptr)},
         {"reduce",
          {{"enabled", r.enabled},
           // a tolerance given is checked on the output (a gate), a default one is not: both are the key
@@ -136,11 +136,12 @@ Json jobKey(const JobOptions& o) {
           {"quantizeBits", r.quantizeBits}}},
         {"repair", o.repair},
         {"maxKeys", o.maxKeys},
-        // threads: results do not depend on it; claims: the batch's bookkeeping, not this file's job;
-        // keepOutputOnGate: what the report page may show, not what is written.
+        // threads: results do not depend on it; write.replacesSource and write.claims: set by the run itself
+        // (from inPlace, and by the batch).
     };
-    // Only when on: the keys of runs without it (manifests written before, reports) stay as they were.
+    // Only when on: the keys of runs without them (manifests written before, reports) stay as they were.
     if (r.compression == Compression::Meshopt) key["compress"] = "meshopt";
+    if (o.write.keepLayout) key["keepLayout"] = true;
     return key;
 }
 
@@ -194,6 +195,52 @@ bool unchanged(const ManifestEntry& previous, const std::string& inputSha256, co
         if (!now || *now != sha) return false;
     }
     return true;
+}
+
+std::string fileStatus(const FileReport& r) {
+    return r.written                  ? "written"
+           : r.maxErrorExceeded       ? "max-error-exceeded"
+           : r.maxVertexErrorExceeded ? "max-vertex-error-exceeded"
+           : r.toleranceExceeded      ? "tolerance-exceeded"
+                                      : "not-written";
+}
+
+ManifestPlan planManifest(const std::vector<BatchItem>& items, const JobOptions& job, const Json& options,
+                          const std::optional<fs::path>& previous) {
+    ManifestPlan m;
+    m.options = options;
+    m.inputHashes.resize(items.size());
+    m.unchanged.assign(items.size(), false);
+    if (previous) m.previous = readManifest(*previous);
+    for (std::size_t i = 0; i < items.size(); ++i) {
+        m.inputHashes[i] = inputHash(items[i].input, job.read).value_or("");
+        auto it = m.previous.find(items[i].input.string());
+        m.unchanged[i] = it != m.previous.end() && !m.inputHashes[i].empty() && !it->second.outputs.empty() &&
+                         it->second.outputs[0].first == items[i].output.string() &&
+                         unchanged(it->second, m.inputHashes[i], m.options);
+    }
+    return m;
+}
+
+ManifestEntry manifestEntry(const ManifestPlan& plan, std::size_t i, const BatchItem& item, const ItemResult& result,
+                            const ReadBoundary& read) {
+    ManifestEntry e;
+    e.input = item.input.string();
+    e.inputSha256 = plan.inputHashes[i];
+    e.options = plan.options;
+    if (plan.unchanged[i]) {
+        const ManifestEntry& before = plan.previous.at(e.input);
+        e.status = "unchanged";
+        e.outputs = before.outputs;
+        e.outputSha256 = before.outputSha256;
+        return e;
+    }
+    e.status = result.skipped ? "skipped" : result.report ? fileStatus(*result.report) : "failed";
+    if (result.report && result.report->written) {
+        e.outputs = outputHashes(result.report->writtenFiles);
+        e.outputSha256 = inputHash(item.output, read).value_or("");
+    }
+    return e;
 }
 
 }  // namespace retime

@@ -16,6 +16,7 @@
 #include "measure/measure.hpp"
 #include "core/parallel.hpp"
 #include "measure/pose_player.hpp"
+#include "run/batch_context.hpp"
 #include "run/preflight.hpp"
 #include "core/trace.hpp"
 
@@ -185,7 +186,7 @@ namespace {
 // Everything between reading and writing: the selected animations retimed, compacted and measured, the
 // gates checked, and the document's animations replaced by the new ones. `input` names the file in
 // messages.
-void runDocument(Document& doc, const JobOptions& o, const fs::path& input, FileReport& report) {
+void runDocument(Document& doc, const JobOptions& o, const fs::path& input, FileReport& report, bool keepOutputOnGate) {
     std::vector<std::string> names;
     for (std::size_t ai = 0; ai < animationCount(doc); ++ai) names.push_back(animationName(doc, ai));
     const std::set<std::size_t> chosen = selectAnimations(names, o.animations, input.string());
@@ -217,7 +218,7 @@ void runDocument(Document& doc, const JobOptions& o, const fs::path& input, File
     report.animationBytesIn = animationBytes(doc, chosen);
     if (report.maxErrorExceeded || report.maxVertexErrorExceeded || report.toleranceExceeded) {
         std::string message = gateMessage(report, o);
-        if (o.keepOutputOnGate) report.gateOutput = std::make_shared<const std::vector<Clip>>(std::move(outClips));
+        if (keepOutputOnGate) report.gateOutput = std::make_shared<const std::vector<Clip>>(std::move(outClips));
         throw GateError(std::move(message), std::move(report));
     }
     StageTimer timer;
@@ -253,11 +254,15 @@ FileReport run(Document& doc, const JobOptions& o) {
     FileReport report;
     const fs::path label = doc.source.empty() || doc.source == "-" ? fs::path("<memory>") : doc.source;
     report.input = label.string();
-    runDocument(doc, o, label, report);
+    runDocument(doc, o, label, report, false);
     return report;
 }
 
 FileReport processFile(const fs::path& input, const fs::path& output, const JobOptions& o) {
+    return processFile(input, output, o, BatchContext{});
+}
+
+FileReport processFile(const fs::path& input, const fs::path& output, const JobOptions& o, const BatchContext& batch) {
     FileReport report;
     report.input = input == "-" ? "<stdin>" : input.string();
     report.output = output == "-" ? "<stdout>" : output.string();
@@ -268,13 +273,11 @@ FileReport processFile(const fs::path& input, const fs::path& output, const JobO
 
     Document doc = readDocument(input, o.read);
     checkOutputPaths(doc, output, o);
-    runDocument(doc, o, input, report);
+    runDocument(doc, o, input, report, batch.keepOutputOnGate);
     StageTimer timer;
-    WriteOptions write;
+    WriteOptions write = o.write;
     write.replacesSource = o.inPlace && samePath(input, output);
-    write.format = o.outputFormat;
-    write.embedResources = o.embedResources;
-    write.claims = o.claims;
+    write.claims = batch.claims;
     report.writtenFiles = writeDocument(doc, output, write);
     timer.lap("write");
     report.written = true;

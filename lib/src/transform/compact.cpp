@@ -12,6 +12,7 @@
 #include "retime/hemisphere.hpp"
 #include "retime/metric.hpp"
 #include "retime/quantize.hpp"
+#include "measure/pose_player.hpp"
 #include "transform/meshopt_encode.hpp"
 #include "core/parallel.hpp"
 
@@ -299,7 +300,7 @@ PoseDeviation vertexDeviation(const std::vector<Track>& unreduced, const std::ve
     RetimePlan identity;
     identity.sourceStart = -1e300, identity.sourceEnd = 1e300;
     return measurePoseDeviation(*scene.rig, *scene.skins, std::vector<double>(scene.rig->nodes.size(), 1.0), a, b,
-                                identity, threads);
+                                identity, threads, {}, PoseModel::Compaction);
 }
 
 // Compressed and reducing, the share of a channel's tolerance its filter's rounding may use (what it

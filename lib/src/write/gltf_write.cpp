@@ -145,17 +145,7 @@ bool sameBytes(const OpenedFile& a, const fs::path& existing) {
     } catch (const InputError&) {
         return false;
     }
-    if (a.size() != b.size()) return false;
-    std::vector<std::uint8_t> chunk(1 << 16);
-    std::uint64_t at = 0;
-    bool same = true;
-    a.stream([&](const std::uint8_t* p, std::size_t n) {
-        if (!same) return;
-        b.readAt(at, chunk.data(), n);
-        same = std::memcmp(p, chunk.data(), n) == 0;
-        at += n;
-    });
-    return same;
+    return sameBytes(a, b);
 }
 
 // Local buffer files a .gltf on disk refers to, resolved against its folder (nothing if it cannot be read).

@@ -227,7 +227,11 @@ TEST(PlayedPoseModel, MeasuresBothSidesAsAPlayerDrawsThem) {
     EXPECT_NEAR(played.skins[0].max, storedOffset(k1), 1e-6);
     // Float keys equal on both sides: the compaction model slerps both exactly, a zero figure.
     Track same = src;
-    EXPECT_EQ(retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&same}, plan, 1).skins[0].max, 0.0);
+    EXPECT_EQ(retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&same}, plan, 1, {},
+                                           retime::PoseModel::Compaction)
+                  .skins[0]
+                  .max,
+              0.0);
     // A source of length-0.999 keys plays as stored too, in the report's model as in the compaction
     // model's (for normalized integers there): against an output of the same rotations, unit, the
     // figure is the keys' own scaling.
@@ -235,8 +239,8 @@ TEST(PlayedPoseModel, MeasuresBothSidesAsAPlayerDrawsThem) {
     const retime::PoseDeviation asPlayed = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&quantizedSource},
                                                                         {&src}, plan, 1, {}, retime::PoseModel::Played);
     EXPECT_NEAR(asPlayed.skins[0].max, storedOffset(k1), 1e-6);
-    const retime::PoseDeviation asStored =
-        retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&quantizedSource}, {&src}, plan, 1);
+    const retime::PoseDeviation asStored = retime::measurePoseDeviation(
+        arm.rig, arm.skins, {1, 1}, {&quantizedSource}, {&src}, plan, 1, {}, retime::PoseModel::Compaction);
     EXPECT_NEAR(asStored.skins[0].max, storedOffset(k1), 1e-6);
 }
 
@@ -314,6 +318,27 @@ TEST(PlayedPoseModel, LooksJustBeforeKeysWhereTheSourceJumps) {
             lastBefore = std::nextafter(lastBefore, 1e300);
         EXPECT_EQ(d.skins[0].atTime, lastBefore);
     }
+}
+
+// The public measurePoseDeviation plays by the report's model: an output of float keys stored off unit
+// length is drawn as stored, as three.js draws it (the compaction check slerps them normalized: no figure).
+TEST(PlayedPoseModel, ThePublicOverloadIsTheReportsModel) {
+    OneJoint arm;
+    const std::array<float, 4> k1 = aboutY(40, 0.999);
+    Track src = rotationTrack(1, {0, 1}, {aboutY(0), aboutY(40)});
+    Track out = rotationTrack(1, {0, 1}, {aboutY(0, 0.999), k1});
+    retime::RetimePlan plan;
+    plan.sourceStart = 0, plan.sourceEnd = 1;
+    const retime::PoseDeviation publicOne =
+        retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&out}, plan);
+    const retime::PoseDeviation played = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&out}, plan,
+                                                                      1, {}, retime::PoseModel::Played);
+    const retime::PoseDeviation compaction = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&out},
+                                                                          plan, 1, {}, retime::PoseModel::Compaction);
+    ASSERT_EQ(publicOne.skins.size(), 1u);
+    EXPECT_EQ(publicOne.skins[0].max, played.skins[0].max);
+    EXPECT_NEAR(publicOne.skins[0].max, storedOffset(k1), 1e-6);
+    EXPECT_LT(compaction.skins[0].max, 1e-9);
 }
 
 }  // namespace

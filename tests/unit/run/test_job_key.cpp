@@ -34,8 +34,8 @@ TEST(JobKey, EveryOptionThatShapesTheOutputChangesTheKey) {
         {"inPlace", [](JobOptions& o) { o.inPlace = true; }},
         {"allowRoots", [](JobOptions& o) { o.read.allowRoots = {"/textures"}; }},
         {"maxResourceBytes", [](JobOptions& o) { o.read.maxResourceBytes = 1024; }},
-        {"embedResources", [](JobOptions& o) { o.embedResources = true; }},
-        {"outputFormat", [](JobOptions& o) { o.outputFormat = FileFormat::Gltf; }},
+        {"embedResources", [](JobOptions& o) { o.write.embedResources = true; }},
+        {"outputFormat", [](JobOptions& o) { o.write.format = FileFormat::Gltf; }},
         {"reduce", [](JobOptions& o) { o.reduce.enabled = true; }},
         {"rotationTolerance", [](JobOptions& o) { o.reduce.tolerances.rotationDegrees = 0.1; }},
         {"translationTolerance", [](JobOptions& o) { o.reduce.given.translation = true; }},
@@ -53,6 +53,7 @@ TEST(JobKey, EveryOptionThatShapesTheOutputChangesTheKey) {
         {"compression", [](JobOptions& o) { o.reduce.compression = Compression::Meshopt; }},
         {"repair", [](JobOptions& o) { o.repair = true; }},
         {"maxKeys", [](JobOptions& o) { o.maxKeys = 1000; }},
+        {"keepLayout", [](JobOptions& o) { o.write.keepLayout = true; }},
     };
     std::vector<Json> keys{key};
     for (const auto& [name, change] : changes) {
@@ -65,7 +66,7 @@ TEST(JobKey, EveryOptionThatShapesTheOutputChangesTheKey) {
     // What cannot change a file's result leaves the key alone.
     JobOptions o = base;
     o.threads = 8;
-    o.claims = std::make_shared<OutputClaims>();
-    o.keepOutputOnGate = true;
+    o.write.claims = std::make_shared<OutputClaims>();
+    o.write.replacesSource = true;
     EXPECT_EQ(jobKey(o), key);
 }
