@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <optional>
 
 #include "transform/meshopt_encode.hpp"
 #include "retime/compact.hpp"
@@ -14,6 +15,8 @@
 #include "retime/gltf_read.hpp"
 #include "retime/hemisphere.hpp"
 #include "retime/json_text.hpp"
+#include "retime/pipeline.hpp"
+#include "retime/report.hpp"
 #include "support.hpp"
 #include "../../samples/builder.hpp"
 #include "retime/gltf_write.hpp"
@@ -148,128 +151,151 @@ void writeTwistingChain(const fs::path& path, int joints) {
 
 }  // namespace
 
-// Every sample at several option sets: each animation accessor in an ATTRIBUTES view of the extension
+// The option sets of the round trip, as the command line would give them (resample --fps 30, convert,
+// --quantize-rotations 16, --reduce, ...): each a job without compression and the same job with
+// --compress meshopt, run in process (a CLI run per file and option set took 21 s).
+struct CompressCase {
+    const char* name;
+    bool retime;
+    const char* fps;
+    int quantizeBits;
+    bool reduce;
+    std::optional<double> rotationTolerance;
+    bool reduces;  // the keys change: values are compared with the plain output's only without reduction
+};
+void PrintTo(const CompressCase& c, std::ostream* os) { *os << c.name; }
+
+retime::JobOptions jobOf(const CompressCase& c, bool compress) {
+    retime::JobOptions job;
+    job.retime = c.retime;
+    if (c.fps) job.timing.rate = retime::parseFrameRate(c.fps);
+    job.reduce.quantizeBits = c.quantizeBits;
+    job.reduce.enabled = c.reduce;
+    if (c.rotationTolerance)
+        job.reduce.tolerances.rotationDegrees = *c.rotationTolerance, job.reduce.given.rotation = true,
+        job.reduce.enabled = true;
+    if (compress) job.reduce.compression = retime::Compression::Meshopt;
+    return job;
+}
+
+class CompressRoundTrip : public ::testing::TestWithParam<CompressCase> {};
+
+// Every sample at each option set: each animation accessor in an ATTRIBUTES view of the extension
 // whose decoded size is count x byteStride and whose values are a fixed point of its filter, the decoded
 // rotations have no hemisphere flip, mesh data is as it was, and the validator finds nothing. Without
 // reduction the values are exactly what the plain output's tracks get from applyMeshoptFilter (times
-// exactly as written plain; quantized rotations as the plain output has them).
-TEST(Compress, RoundTripGivesTheFilteredValuesWithoutFlips) {
-    const fs::path dir = freshDir("compress-roundtrip");
-    struct OptionSet {
-        std::vector<std::string> args;
-        bool reduces;
-    };
-    const std::vector<OptionSet> optionSets = {
-        {{"resample", "--fps", "30"}, false},
-        {{"convert"}, false},
-        {{"resample", "--fps", "24", "--quantize-rotations", "16"}, false},
-        {{"resample", "--fps", "30", "--reduce"}, true},
-        {{"resample", "--fps", "30", "--reduce", "--quantize-rotations", "16"}, true},
-        {{"convert", "--quantize-rotations", "8", "--rotation-tolerance", "1"}, true},
-    };
+// exactly as written plain; quantized rotations as the plain output has them). Over the samples, rotations
+// go through the QUATERNION filter (where they are not quantized) and translations through EXPONENTIAL.
+TEST_P(CompressRoundTrip, GivesTheFilteredValuesWithoutFlips) {
+    const CompressCase& set = GetParam();
+    const bool reduces = set.reduces;
+    const fs::path dir = freshDir(std::string("compress-roundtrip-") + set.name);
     std::vector<fs::path> outputs;
     int n = 0, filtered[3] = {0, 0, 0};
     for (const Sample& sample : support::samples()) {
-        for (const auto& [set, reduces] : optionSets) {
-            const std::string what =
-                sample.path.filename().string() + " " + set[0] + (set.size() > 1 ? " " + set[1] : "");
-            const fs::path plain = dir / ("plain" + std::to_string(n) + ".glb"),
-                           packed = dir / ("packed" + std::to_string(n) + ".glb");
-            ++n;
-            std::vector<std::string> args = {set[0], sample.path.string(), "-o", plain.string(), "-q"};
-            args.insert(args.end(), set.begin() + 1, set.end());
-            ToolRun r = runTool(args);
-            ASSERT_EQ(r.exitCode, 0) << what << ": " << r.err;
-            args[3] = packed.string();
-            r = runTool(withCompress(args));
-            ASSERT_EQ(r.exitCode, 0) << what << ": " << r.err;
-            outputs.push_back(packed);
-
-            const retime::Asset src = retime::readAsset(sample.path), out = retime::readAsset(packed);
-            const retime::Document p = retime::readDocument(plain);
-            const Json& j = out.document.json;
-            ASSERT_EQ(retime::animationCount(p), retime::animationCount(out.document)) << what;
-            for (std::size_t a = 0; a < retime::animationCount(p); ++a) {
-                ASSERT_EQ(retime::channelCount(p, a), retime::channelCount(out.document, a)) << what;
-                for (std::size_t c = 0; c < retime::channelCount(p, a); ++c) {
-                    const retime::Track got = storedTrack(out.document, a, c);
-                    const retime::SamplerAccessors s =
-                        retime::samplerAccessors(out.document, int(a), got.sourceSampler);
-                    const std::string where =
-                        what + ": animation " + std::to_string(a) + " channel " + std::to_string(c);
-                    const retime::MeshoptFilter f =
-                        filterNamed(meshoptOfAccessor(j, s.output)->value("filter", "NONE"));
-                    ++filtered[int(f)];
-                    if (!reduces) {
-                        retime::Track expect = storedTrack(p, a, c);
-                        EXPECT_EQ(int(retime::applyMeshoptFilter(expect)), int(f)) << where;
-                        EXPECT_TRUE(sameBits(got.times, expect.times)) << where;
-                        EXPECT_TRUE(sameBits(got.values, expect.values))
-                            << where << " (" << retime::meshoptFilterName(f) << ")";
-                        EXPECT_EQ(int(got.storage), int(expect.storage)) << where;
-                    }
-                    for (int accessor : {s.input, s.output}) {
-                        const Json* m = meshoptOfAccessor(j, accessor);
-                        ASSERT_NE(m, nullptr) << where << ": accessor " << accessor << " is not compressed";
-                        EXPECT_EQ((*m)["mode"], "ATTRIBUTES") << where;
-                        EXPECT_EQ((*m)["byteStride"].get<int>() % 4, 0) << where;
-                        const Json& view =
-                            j["bufferViews"][j["accessors"][std::size_t(accessor)]["bufferView"].get<std::size_t>()];
-                        EXPECT_EQ(view["byteLength"].get<std::size_t>(),
-                                  (*m)["count"].get<std::size_t>() * (*m)["byteStride"].get<std::size_t>())
-                            << where;
-                        EXPECT_FALSE(view.contains("byteStride")) << where;
-                    }
-                    // each accessor at its own bits: a view holds accessors of one filter at any precision
-                    const Json& acc = j["accessors"][std::size_t(s.output)];
-                    const Json& view = j["bufferViews"][acc["bufferView"].get<std::size_t>()];
-                    const std::size_t stride = (*meshoptOfAccessor(j, s.output))["byteStride"].get<std::size_t>();
-                    const std::vector<std::uint8_t> all = viewBytes(out.document, acc["bufferView"].get<std::size_t>());
-                    const std::size_t from = acc.value("byteOffset", std::size_t(0)),
-                                      length = acc["count"].get<std::size_t>() * stride;
-                    ASSERT_LE(from + length, all.size()) << where;
-                    EXPECT_TRUE(
-                        fixedPointOfItsFilter(f,
-                                              std::vector<std::uint8_t>(all.begin() + std::ptrdiff_t(from),
-                                                                        all.begin() + std::ptrdiff_t(from + length)),
-                                              stride))
-                        << where << " (" << retime::meshoptFilterName(f) << ", " << view.dump() << ")";
-                    if (got.rotation && got.interpolation != retime::Interpolation::CubicSpline)
-                        for (std::size_t k = 1; k < got.keyCount(); ++k) {
-                            const float *q0 = got.value(k - 1), *q1 = got.value(k);
-                            EXPECT_GE(double(q0[0]) * q1[0] + double(q0[1]) * q1[1] + double(q0[2]) * q1[2] +
-                                          double(q0[3]) * q1[3],
-                                      0.0)
-                                << where << ": hemisphere flip at key " << k;
-                        }
-                }
-            }
-            // The extension is required (its fallback buffer has no data), and everything else is as the source had it.
-            for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
-                ASSERT_TRUE(j.contains(key)) << what;
-                EXPECT_NE(std::find(j[key].begin(), j[key].end(), "EXT_meshopt_compression"), j[key].end()) << what;
-            }
-            bool fallback = false;
-            for (const Json& b : j["buffers"])
-                if (b.contains("extensions") && b["extensions"].contains("EXT_meshopt_compression")) {
-                    EXPECT_TRUE(b["extensions"]["EXT_meshopt_compression"]["fallback"].get<bool>()) << what;
-                    EXPECT_FALSE(b.contains("uri")) << what;
-                    fallback = true;
-                }
-            EXPECT_TRUE(fallback) << what;
-            retime::Asset restored{out.document, out.clips};
-            for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
-                if (src.document.json.contains(key)) restored.document.json[key] = src.document.json[key];
-                else restored.document.json.erase(key);
-            }
-            EXPECT_EQ(fidelityViolations(src, restored), std::vector<std::string>{}) << what;
+        const std::string what = sample.path.filename().string() + " " + set.name;
+        const fs::path plain = dir / ("plain" + std::to_string(n) + ".glb"),
+                       packed = dir / ("packed" + std::to_string(n) + ".glb");
+        ++n;
+        try {
+            retime::processFile(sample.path, plain, jobOf(set, false));
+            retime::processFile(sample.path, packed, jobOf(set, true));
+        } catch (const retime::Error& e) {
+            FAIL() << what << ": " << e.what();
         }
+        outputs.push_back(packed);
+
+        const retime::Asset src = retime::readAsset(sample.path), out = retime::readAsset(packed);
+        const retime::Document p = retime::readDocument(plain);
+        const Json& j = out.document.json;
+        ASSERT_EQ(retime::animationCount(p), retime::animationCount(out.document)) << what;
+        for (std::size_t a = 0; a < retime::animationCount(p); ++a) {
+            ASSERT_EQ(retime::channelCount(p, a), retime::channelCount(out.document, a)) << what;
+            for (std::size_t c = 0; c < retime::channelCount(p, a); ++c) {
+                const retime::Track got = storedTrack(out.document, a, c);
+                const retime::SamplerAccessors s = retime::samplerAccessors(out.document, int(a), got.sourceSampler);
+                const std::string where = what + ": animation " + std::to_string(a) + " channel " + std::to_string(c);
+                const retime::MeshoptFilter f = filterNamed(meshoptOfAccessor(j, s.output)->value("filter", "NONE"));
+                ++filtered[int(f)];
+                if (!reduces) {
+                    retime::Track expect = storedTrack(p, a, c);
+                    EXPECT_EQ(int(retime::applyMeshoptFilter(expect)), int(f)) << where;
+                    EXPECT_TRUE(sameBits(got.times, expect.times)) << where;
+                    EXPECT_TRUE(sameBits(got.values, expect.values))
+                        << where << " (" << retime::meshoptFilterName(f) << ")";
+                    EXPECT_EQ(int(got.storage), int(expect.storage)) << where;
+                }
+                for (int accessor : {s.input, s.output}) {
+                    const Json* m = meshoptOfAccessor(j, accessor);
+                    ASSERT_NE(m, nullptr) << where << ": accessor " << accessor << " is not compressed";
+                    EXPECT_EQ((*m)["mode"], "ATTRIBUTES") << where;
+                    EXPECT_EQ((*m)["byteStride"].get<int>() % 4, 0) << where;
+                    const Json& view =
+                        j["bufferViews"][j["accessors"][std::size_t(accessor)]["bufferView"].get<std::size_t>()];
+                    EXPECT_EQ(view["byteLength"].get<std::size_t>(),
+                              (*m)["count"].get<std::size_t>() * (*m)["byteStride"].get<std::size_t>())
+                        << where;
+                    EXPECT_FALSE(view.contains("byteStride")) << where;
+                }
+                // each accessor at its own bits: a view holds accessors of one filter at any precision
+                const Json& acc = j["accessors"][std::size_t(s.output)];
+                const Json& view = j["bufferViews"][acc["bufferView"].get<std::size_t>()];
+                const std::size_t stride = (*meshoptOfAccessor(j, s.output))["byteStride"].get<std::size_t>();
+                const std::vector<std::uint8_t> all = viewBytes(out.document, acc["bufferView"].get<std::size_t>());
+                const std::size_t from = acc.value("byteOffset", std::size_t(0)),
+                                  length = acc["count"].get<std::size_t>() * stride;
+                ASSERT_LE(from + length, all.size()) << where;
+                EXPECT_TRUE(
+                    fixedPointOfItsFilter(f,
+                                          std::vector<std::uint8_t>(all.begin() + std::ptrdiff_t(from),
+                                                                    all.begin() + std::ptrdiff_t(from + length)),
+                                          stride))
+                    << where << " (" << retime::meshoptFilterName(f) << ", " << view.dump() << ")";
+                if (got.rotation && got.interpolation != retime::Interpolation::CubicSpline)
+                    for (std::size_t k = 1; k < got.keyCount(); ++k) {
+                        const float *q0 = got.value(k - 1), *q1 = got.value(k);
+                        EXPECT_GE(double(q0[0]) * q1[0] + double(q0[1]) * q1[1] + double(q0[2]) * q1[2] +
+                                      double(q0[3]) * q1[3],
+                                  0.0)
+                            << where << ": hemisphere flip at key " << k;
+                    }
+            }
+        }
+        // The extension is required (its fallback buffer has no data), and everything else is as the source had it.
+        for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+            ASSERT_TRUE(j.contains(key)) << what;
+            EXPECT_NE(std::find(j[key].begin(), j[key].end(), "EXT_meshopt_compression"), j[key].end()) << what;
+        }
+        bool fallback = false;
+        for (const Json& b : j["buffers"])
+            if (b.contains("extensions") && b["extensions"].contains("EXT_meshopt_compression")) {
+                EXPECT_TRUE(b["extensions"]["EXT_meshopt_compression"]["fallback"].get<bool>()) << what;
+                EXPECT_FALSE(b.contains("uri")) << what;
+                fallback = true;
+            }
+        EXPECT_TRUE(fallback) << what;
+        retime::Asset restored{out.document, out.clips};
+        for (const char* key : {"extensionsUsed", "extensionsRequired"}) {
+            if (src.document.json.contains(key)) restored.document.json[key] = src.document.json[key];
+            else restored.document.json.erase(key);
+        }
+        EXPECT_EQ(fidelityViolations(src, restored), std::vector<std::string>{}) << what;
     }
-    EXPECT_GT(filtered[int(retime::MeshoptFilter::Quaternion)], 0);
     EXPECT_GT(filtered[int(retime::MeshoptFilter::Exponential)], 0);
+    if (!set.quantizeBits) EXPECT_GT(filtered[int(retime::MeshoptFilter::Quaternion)], 0);
     std::string report;
     EXPECT_TRUE(validate(outputs, &report)) << report;
 }
+
+INSTANTIATE_TEST_SUITE_P(
+    OptionSets, CompressRoundTrip,
+    ::testing::Values(CompressCase{"fps30", true, "30", 0, false, {}, false},
+                      CompressCase{"convert", false, nullptr, 0, false, {}, false},
+                      CompressCase{"fps24_quantize16", true, "24", 16, false, {}, false},
+                      CompressCase{"fps30_reduce", true, "30", 0, true, {}, true},
+                      CompressCase{"fps30_reduce_quantize16", true, "30", 16, true, {}, true},
+                      CompressCase{"convert_quantize8_tolerance1", false, nullptr, 8, false, 1.0, true}),
+    [](const ::testing::TestParamInfo<CompressCase>& info) { return std::string(info.param.name); });
 
 // Rotations whose largest component changes sign would decode with flips through the QUATERNION filter:
 // they go through EXPONENTIAL instead, and still decode without one.
@@ -388,26 +414,35 @@ TEST(Compress, TheOptionTakesNoneOrMeshopt) {
 // compression and compression within tolerances, one of them given (and checked: a gate).
 TEST(Compress, TheReportMeasuresTheDecodedValues) {
     const fs::path dir = freshDir("compress-report");
-    const std::vector<std::vector<std::string>> optionSets = {
-        {},
-        {"--reduce"},
-        {"--reduce", "--rotation-tolerance", "0.05", "--translation-tolerance", "0.0005"},
+    // resample --fps 30 --compress meshopt, alone, with --reduce, and with --reduce --rotation-tolerance 0.05
+    // --translation-tolerance 0.0005, in process; the figures as --report writes them (fileReportJson)
+    struct OptionSet {
+        bool reduce, tolerances;
+        std::size_t size() const { return reduce + tolerances; }
     };
+    const std::vector<OptionSet> optionSets = {{false, false}, {true, false}, {true, true}};
     std::vector<fs::path> outputs;
     int n = 0;
     for (const char* name : {"arm.gltf", "multi_clip.glb"})
-        for (const auto& set : optionSets) {
+        for (const OptionSet& set : optionSets) {
             const fs::path in = samplesDir() / name, out = dir / ("o" + std::to_string(n++) + ".glb");
-            std::vector<std::string> args = {
-                "resample", in.string(),  "-o",      out.string(), "--fps",
-                "30",       "--compress", "meshopt", "--report",   (dir / "r.json").string(),
-                "-q"};
-            args.insert(args.end(), set.begin(), set.end());
-            ToolRun r = runTool(args);
-            ASSERT_EQ(r.exitCode, 0) << name << ": " << r.err;
+            retime::JobOptions job;
+            job.retime = true;
+            job.timing.rate = retime::parseFrameRate("30");
+            job.reduce.compression = retime::Compression::Meshopt;
+            job.reduce.enabled = set.reduce;
+            if (set.tolerances) {
+                job.reduce.tolerances.rotationDegrees = 0.05, job.reduce.given.rotation = true;
+                job.reduce.tolerances.translation = 0.0005, job.reduce.given.translation = true;
+            }
+            retime::FileReport file;
+            try {
+                file = retime::processFile(in, out, job);
+            } catch (const retime::Error& e) {
+                FAIL() << name << ": " << e.what();
+            }
             outputs.push_back(out);
-            const std::vector<std::uint8_t> text = readBytes(dir / "r.json");
-            const Json report = retime::parseJsonText(std::string(text.begin(), text.end()));
+            const Json report = {{"files", Json::array({retime::fileReportJson(file)})}};
             const retime::Document src = retime::readDocument(in), dec = retime::readDocument(out);
             for (std::size_t a = 0; a < retime::animationCount(src); ++a) {
                 const Json& channels = report["files"][0]["animations"][a]["channels"];
@@ -510,21 +545,31 @@ TEST(Compress, CompactionRoundsTracksWithinTheirTolerances) {
 TEST(Compress, NoRotationKeyDecodesOffUnitLength) {
     const fs::path dir = freshDir("compress-unit-keys");
     writeTwistingChain(dir / "chain.glb", 6);
-    const std::vector<std::vector<std::string>> optionSets = {
-        {"--reduce"}, {}, {"--reduce", "--vertex-tolerance", "1%"}, {"--reduce", "--vertex-tolerance", "0.01%"}};
+    // convert --compress meshopt with --reduce, nothing, --reduce --vertex-tolerance 1% and 0.01%, in process
+    struct OptionSet {
+        const char* name;
+        bool reduce;
+        std::optional<double> vertexFraction;
+    };
+    const std::vector<OptionSet> optionSets = {
+        {"--reduce", true, {}}, {"", false, {}}, {"--reduce 1%", true, 0.01}, {"--reduce 0.01%", true, 0.0001}};
     std::vector<fs::path> inputs = {dir / "chain.glb", samplesDir() / "arm.gltf", samplesDir() / "draco_arm.glb",
                                     samplesDir() / "multi_clip.glb"};
     int n = 0, exponential = 0;
     std::vector<fs::path> outputs;
     for (const fs::path& in : inputs)
-        for (const auto& set : optionSets) {
+        for (const OptionSet& set : optionSets) {
             const fs::path out = dir / ("o" + std::to_string(n++) + ".glb");
-            std::vector<std::string> args = {"convert", in.string(), "-o", out.string(), "-q", "--compress", "meshopt"};
-            args.insert(args.end(), set.begin(), set.end());
-            const ToolRun r = runTool(args);
-            const std::string what =
-                in.filename().string() + (set.empty() ? "" : " " + set[0]) + (set.size() > 2 ? " " + set[2] : "");
-            ASSERT_EQ(r.exitCode, 0) << what << ": " << r.err;
+            retime::JobOptions job;
+            job.reduce.compression = retime::Compression::Meshopt;
+            job.reduce.enabled = set.reduce;
+            if (set.vertexFraction) job.reduce.vertexTolerance = set.vertexFraction, job.reduce.vertexRelative = true;
+            const std::string what = in.filename().string() + " " + set.name;
+            try {
+                retime::processFile(in, out, job);
+            } catch (const retime::Error& e) {
+                FAIL() << what << ": " << e.what();
+            }
             outputs.push_back(out);
             const retime::Document doc = retime::readDocument(out);
             for (std::size_t a = 0; a < retime::animationCount(doc); ++a)
