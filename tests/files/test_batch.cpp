@@ -293,6 +293,7 @@ TEST(Batch, TheLibrarysManifestIsTheCommandLines) {
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const std::string cli = slurp(manifest);
     const Json options = Json::parse(cli.substr(0, cli.find('\n'))).at("options");
+    fs::rename(dir / "out", dir / "cli_out");  // the library writes the same files afresh (images copied again)
 
     retime::JobOptions job;
     job.retime = true;

@@ -554,7 +554,8 @@ TEST(SkinDeviation, PruningNeverSkipsTheMaximumOnRandomRigs) {
         for (int i = 0; i <= 4000; ++i) sweep = std::max(sweep, exact(i / 4000.0));
         for (int threads : {1, 2}) {
             const retime::PoseDeviation d = retime::measurePoseDeviation(
-                rig, skins, std::vector<double>(rig.nodes.size(), 1.0), sp, op, plan, threads);
+                rig, skins, std::vector<double>(rig.nodes.size(), 1.0), sp, op, plan, threads, {},
+                retime::PoseModel::Compaction);  // the model `exact` plays by: as authored, weights as stored
             ASSERT_EQ(d.skins.size(), 1u);
             EXPECT_GE(d.skins[0].max, grid * (1 - 1e-12)) << "trial " << trial << ", " << threads << " threads";
             EXPECT_LE(d.skins[0].max, std::max(sweep, grid) * (1 + 1e-3) + 1e-12)
