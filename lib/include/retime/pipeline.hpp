@@ -29,11 +29,11 @@ struct JobOptions {
     // `maxVertexRelative` as a fraction of the skin's rest diagonal (of a prop's shell diameter).
     std::optional<double> maxVertexError;
     bool maxVertexRelative = false;
-    bool inPlace = false;                        // allow output == input
-    ReadBoundary read;                           // where resources may be read from (boundary.hpp)
-    bool embedResources = false;                 // a .gltf output holds its buffer and images as data: URIs
-    std::shared_ptr<const OutputClaims> claims;  // the other files of the batch (set by runBatch)
-    std::optional<FileFormat> outputFormat;      // for the output "-" (standard output); GLB by default
+    bool inPlace = false;  // allow output == input
+    ReadBoundary read;     // where resources may be read from (boundary.hpp)
+    // How the output is written (gltf_write.hpp): `format` for the output "-", `embedResources`, `keepLayout`.
+    // processFile sets `replacesSource` itself (from inPlace) and `claims` (runBatch's other files).
+    WriteOptions write;
     ReduceOptions reduce;
     bool repair = false;  // replace invalid keys instead of refusing the file (decode.hpp)
     int threads = 1;      // inside the file (channels, measuring); results do not depend on it
@@ -41,9 +41,6 @@ struct JobOptions {
     std::optional<FrameRate> repairTimes;
     // Refuse (Usage) a job whose output would hold more keys than this, estimated before any work.
     std::uint64_t maxKeys = kDefaultMaxKeys;
-    // When a gate stops the write, hand the output curves back in FileReport::gateOutput, so that a
-    // report page can show what would have been written (they are dropped otherwise).
-    bool keepOutputOnGate = false;
     static constexpr std::uint64_t kDefaultMaxKeys = 50'000'000;
     // Refuse (Usage) a job whose memory, estimated from the file before any work (decoded and output
     // keys, measured meshes), is over this many bytes; 0: defaultMaxMemory().
@@ -117,7 +114,7 @@ struct FileReport {
     // transform/repair_document.hpp); the channels' own repairs are in their reports.
     Repairs documentRepairs;
     // The selected animations as they would have been written, when a gate stopped the write and
-    // JobOptions::keepOutputOnGate asked for them (encodeAnimations takes them as they are).
+    // BatchOptions::keepOutputOnGate asked for them (encodeAnimations takes them as they are).
     std::shared_ptr<const std::vector<Clip>> gateOutput;
     // What the output kept as it was that a person should know, one line each (WriteOptions::warnings):
     // an image whose file is missing, kept as its URI.
@@ -136,7 +133,7 @@ FileReport processFile(const std::filesystem::path& input, const std::filesystem
 // animations are replaced as processFile would write them, and nothing is written (writeDocument or
 // writeGlb does that). The report's `input` is the document's source ("<memory>" for bytes), its
 // `output` empty and `written` false. Throws as processFile does, GateError included (the document is then
-// left as it was read). Options about files (inPlace, claims, embedResources, outputFormat) do not apply.
+// left as it was read). Options about files (inPlace, write) do not apply.
 FileReport run(Document& doc, const JobOptions& options);
 
 // A gate failed (ExitCode::ErrorGate): the report says what was measured, and nothing was written.
