@@ -27,6 +27,7 @@ const std::map<std::string, std::string>& flags() {
         {"maxKeys", "--max-keys"},
         {"maxPanels", "--max-panels"},
         {"maxVertexError", "--max-vertex-error"},
+        {"maxWeightError", "--max-weight-error"},
         {"output", "-o"},
         {"read.allowRoots", "--allow-root"},
         {"read.maxResourceBytes", "--max-resource-bytes"},

@@ -28,6 +28,7 @@ Runner addResample(CLI::App& app) {
         CommonOptions common;
         std::string fps, trim;
         std::optional<double> speed, duration, maxError;
+        std::optional<double> maxWeightError;
         std::string maxVertexError;
         bool keepTrimTimes = false;
         std::vector<std::string> animations;
@@ -48,6 +49,8 @@ Runner addResample(CLI::App& app) {
     cmd->add_option("--max-vertex-error", o->maxVertexError,
                     "fail (exit 3, nothing written) if a skinned vertex moves further: VALUE scene units, or VALUE% of "
                     "the skin's size");
+    cmd->add_option("--max-weight-error", o->maxWeightError,
+                    "fail (exit 3, nothing written) if a morph weight deviates more (absolute, 0.01)");
     cmd->get_option("--speed")->excludes(cmd->get_option("--duration"));
 
     return [o] {
@@ -91,6 +94,9 @@ Runner addResample(CLI::App& app) {
                 throw Error(ExitCode::Usage, "", "--trim range '" + o->trim + "' is empty");
         }
         job.maxErrorDegrees = o->maxError;
+        if (o->maxWeightError && !(*o->maxWeightError >= 0 && std::isfinite(*o->maxWeightError)))
+            throw Error(ExitCode::Usage, "", "--max-weight-error must be a non-negative number (a weight, 0.01)");
+        job.maxWeightError = o->maxWeightError;
         if (!o->maxVertexError.empty()) {
             std::string v = o->maxVertexError;
             job.maxVertexRelative = v.back() == '%';
@@ -107,6 +113,8 @@ Runner addResample(CLI::App& app) {
             job.maxVertexError = job.maxVertexRelative ? value / 100.0 : value;
         }
 
+        if (job.maxWeightError && o->common.noMeasure)
+            throw Error(ExitCode::Usage, "", "--no-measure leaves --max-weight-error nothing to check");
         return runFiles("resample", o->common, job);
     };
 }

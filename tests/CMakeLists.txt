@@ -69,6 +69,8 @@ target_link_libraries(retime_file_tests PRIVATE retime draco::draco meshoptimize
 # player's rotations the report's pose figures play the output by.
 target_sources(retime_file_tests PRIVATE unit/measure/test_played_rotations.cpp)
 target_sources(retime_file_tests PRIVATE unit/measure/test_played_source.cpp)
+# Meshes without a skin and morph targets in the pose figures: the sampled meshes (white-box) and the CLI.
+target_sources(retime_file_tests PRIVATE unit/measure/test_rigid_meshes.cpp files/test_morph_rigid.cpp)
 target_compile_definitions(retime_file_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"

@@ -44,11 +44,32 @@ struct SkinDeviation {
     double atTime = 0.0;
     std::size_t vertex = 0;  // over the mesh's primitives, in order
     int joint = -1;          // node of the joint weighing most on that vertex
+    bool morphed = false;    // the mesh has morph targets and the animation plays its weights
     double relative() const { return diagonal > 0 ? max / diagonal : 0.0; }
 };
 
-// An animated node outside any skin (a prop, a camera): world displacement of its origin and of the six
-// points at `shellDistance` along its local axes (the larger of 1 and its mesh's radius).
+// A mesh without a skin that the animation moves: on an animated node or below one (as on the "-Pivot"
+// child assimp puts under an animated node), or whose morph weights it plays. The largest displacement
+// of its sampled vertices (RigidMesh, skin.hpp), morph targets applied with the played weights, between
+// the source and the output pose, in scene units.
+struct MeshDeviation {
+    int node = -1, mesh = -1;  // the node carrying the mesh, and the mesh
+    std::string name;          // the node's name
+    int movedBy = -1;          // the nearest node at or above it that the animation animates
+    bool morphed = false;      // the mesh has morph targets and the animation plays the node's weights
+    double max = 0.0;
+    // Of the mesh's bounding box, its diagonal through the node's rest world matrix (scene units);
+    // max / diagonal is the relative figure.
+    double diagonal = 0.0;
+    double atTime = 0.0;
+    std::size_t vertex = 0;  // over the mesh's primitives, in order
+    std::size_t sampledVertices = 0, vertices = 0;
+    double relative() const { return diagonal > 0 ? max / diagonal : 0.0; }
+};
+
+// An animated node outside any skin with no mesh at or below it that is measured as a MeshDeviation (a
+// camera, an empty): world displacement of its origin and of the six points at `shellDistance` along its
+// local axes (the larger of 1 and its mesh's radius).
 struct NodeDeviation {
     int node = -1;
     std::string name;
@@ -57,12 +78,14 @@ struct NodeDeviation {
 };
 
 struct PoseDeviation {
-    std::vector<SkinDeviation> skins;  // skins the animation moves
-    std::vector<NodeDeviation> nodes;  // nodes it animates that are not joints of a skin
+    std::vector<SkinDeviation> skins;   // skins the animation moves
+    std::vector<NodeDeviation> nodes;   // nodes it animates that are not joints of a skin, nothing measured below
+    std::vector<MeshDeviation> meshes;  // meshes without a skin it moves (none by the compaction check's model)
 };
 
 // Plays every channel of one animation, source (at plan.map.toSource(t), clamped to the plan's source
-// range) against output, over the rig. This overload plays both by the compaction check's model; the
+// range) against output, over the rig. This overload plays both by the compaction check's model and
+// measures skins and props (no meshes without a skin); the
 // report's figures come from the internal one (lib/src/measure/pose_player.hpp), by PoseModel::Played: the source
 // as authored against the output as three.js plays it, which is the meaning of the report's vertex and
 // prop figures. Time grid: every source and output key time of the animation,

@@ -29,6 +29,8 @@ struct JobOptions {
     // `maxVertexRelative` as a fraction of the skin's rest diagonal (of a prop's shell diameter).
     std::optional<double> maxVertexError;
     bool maxVertexRelative = false;
+    // Fail the file when a morph weight channel strays further (absolute, the largest component difference).
+    std::optional<double> maxWeightError;
     bool inPlace = false;                        // allow output == input
     ReadBoundary read;                           // where resources may be read from (boundary.hpp)
     bool embedResources = false;                 // a .gltf output holds its buffer and images as data: URIs
@@ -61,7 +63,8 @@ struct ChannelReport {
     Repairs repairs;
     std::optional<Deviation> deviation;
     bool exceedsMaxError = false;
-    bool exceedsTolerance = false;  // its reductionDeviation is past a tolerance given (ReduceOptions::given)
+    bool exceedsMaxWeightError = false;  // a morph weights channel past maxWeightError
+    bool exceedsTolerance = false;       // its reductionDeviation is past a tolerance given (ReduceOptions::given)
     // A translation's node's largest parent scale over the clip: deviations are measured in the
     // channel's local units, and at most this times that in the scene's.
     double worldScale = 1.0;
@@ -76,6 +79,7 @@ struct AnimationReport {
     std::vector<ChannelReport> channels;
     std::optional<PoseDeviation> pose;           // skins and props, when measured
     std::vector<bool> skinExceeds, nodeExceeds;  // against maxVertexError, per pose entry
+    std::vector<bool> meshExceeds;               // against maxVertexError, per mesh of the pose
     // With a vertex bound on compaction: each skin's compacted pose against the unreduced one, and its
     // limit; `vertexToleranceExceeded` when a given bound was not met.
     std::vector<CompactResult::Skin> compaction;
@@ -84,11 +88,14 @@ struct AnimationReport {
 
 // The worst figures and the sizes of a file's run, so that a caller need not walk the channels.
 struct FileTotals {
-    double maxRotationDegrees = 0.0;            // over every rotation channel measured
-    std::optional<double> maxVertexDeviation;   // scene units, over every skin measured
-    std::optional<double> maxNodeDisplacement;  // scene units, over every prop measured (its shell points)
-    std::optional<double> maxWeightDeviation;   // over every morph-weight channel measured
-    std::size_t keysIn = 0, keysOut = 0;        // of the selected animations' channels
+    double maxRotationDegrees = 0.0;               // over every rotation channel measured
+    std::optional<double> maxVertexDeviation;      // scene units, over every skin measured
+    std::optional<double> maxNodeDisplacement;     // scene units, over every prop measured (its shell points)
+    std::optional<double> maxWeightDeviation;      // over every morph-weight channel measured
+    std::optional<double> maxMeshVertexDeviation;  // scene units, over every mesh without a skin measured
+    // scene units, over every mesh (skinned or not) with morph targets whose weights the animation plays
+    std::optional<double> maxMorphedVertexDeviation;
+    std::size_t keysIn = 0, keysOut = 0;  // of the selected animations' channels
     std::size_t animationBytesIn = 0, animationBytesOut = 0;
 };
 
@@ -100,6 +107,7 @@ struct FileReport {
     std::size_t animationBytesIn = 0, animationBytesOut = 0;  // accessors the replaced samplers read / the new ones
     bool maxErrorExceeded = false;                            // a rotation channel passed maxErrorDegrees
     bool maxVertexErrorExceeded = false;                      // a skin or prop passed maxVertexError
+    bool maxWeightErrorExceeded = false;                      // a morph weights channel passed maxWeightError
     bool toleranceExceeded = false;                           // compacted output past a tolerance given (ReduceOptions)
     // The selected animations as they would have been written, when a gate stopped the write and
     // JobOptions::keepOutputOnGate asked for them (encodeAnimations takes them as they are).
@@ -109,7 +117,7 @@ struct FileReport {
 
 // Throws retime::Error: BadInput for the input, Usage for options that do not fit this file (unknown
 // animation, trim outside a clip), OutputFailed for the output; GateError when a deviation passes
-// maxErrorDegrees or maxVertexError (the report is attached: nothing is written), its message naming
+// maxErrorDegrees, maxVertexError or maxWeightError (the report is attached: nothing is written), its message naming
 // the worst channel or skin and how many exceed.
 FileReport processFile(const std::filesystem::path& input, const std::filesystem::path& output,
                        const JobOptions& options);

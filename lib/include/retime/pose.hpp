@@ -52,4 +52,7 @@ std::vector<double> largestParentScales(const Rig& rig, const std::vector<const 
 
 glm::dmat4 composeTRS(const glm::dvec3& t, const Quat& r, const glm::dvec3& s);
 
+// Every node's world matrix at rest (identity for nodes no root reaches).
+std::vector<glm::dmat4> restWorldMatrices(const Rig& rig);
+
 }  // namespace retime

@@ -3,6 +3,8 @@
 // JOINTS_0/1, WEIGHTS_0/1, morph target positions) and linear blend skinning.
 #include <array>
 #include <cstdint>
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -34,13 +36,29 @@ struct SkinnedMesh {
     const std::vector<std::array<float, 8>>& weightsAs(SkinWeights which) const {
         return which == SkinWeights::Loaded && !loadedWeights.empty() ? loadedWeights : weights;
     }
-    std::vector<std::vector<glm::dvec3>> targets;  // POSITION displacement per morph target
-    double diagonal = 0.0;                         // of the rest positions' bounding box
+    // POSITION displacement per morph target, one per vertex. Targets that name the same accessors share
+    // one decoded array (MorphTargetCache): 2,000 targets of one 65,536-vertex accessor hold it once.
+    std::vector<std::shared_ptr<const std::vector<glm::dvec3>>> targets;
+    double diagonal = 0.0;  // of the rest positions' bounding box
 };
 
 struct Skins {
     std::vector<Skin> skins;
     std::vector<SkinnedMesh> meshes;  // every node that has both a mesh and a skin
+};
+
+// Morph target POSITION displacements decoded once per list of accessors (one per primitive of a mesh, -1
+// where a primitive's target has no POSITION), however many targets and meshes name them.
+class MorphTargetCache {
+public:
+    // The displacements of `accessors` one after the other; `counts` are the primitives' vertex counts.
+    // Throws InputError (naming `where`) for an accessor that is not VEC3 of the primitive's count.
+    std::shared_ptr<const std::vector<glm::dvec3>> get(const Document& doc, const std::vector<int>& accessors,
+                                                       const std::vector<std::size_t>& counts,
+                                                       const std::string& where);
+
+private:
+    std::map<std::vector<int>, std::shared_ptr<const std::vector<glm::dvec3>>> decoded_;
 };
 
 // Throws InputError for skinning data that cannot be used (joint indices past the skin's joints, a
@@ -60,6 +78,36 @@ std::array<float, 8> loadedSkinWeights(const std::array<float, 8>& stored, int i
 // then sum of weight * jointMatrix * position, with jointMatrices[i] = world(joint i) * inverseBind[i].
 glm::dvec3 skinVertex(const SkinnedMesh& mesh, std::size_t v, const std::vector<glm::dmat4>& jointMatrices,
                       const std::vector<double>& morphWeights, SkinWeights which = SkinWeights::Stored);
+// The morph weights that are not 0 (of the first `targets`), as (target, weight) in target order, and the
+// same skinning with them: the same value, without a pass over every target per vertex (a mesh may have
+// thousands of targets, few of them weighted at a time).
+using ActiveMorph = std::vector<std::pair<std::size_t, double>>;
+ActiveMorph activeMorph(const std::vector<double>& morphWeights, std::size_t targets);
+glm::dvec3 skinVertex(const SkinnedMesh& mesh, std::size_t v, const std::vector<glm::dmat4>& jointMatrices,
+                      const ActiveMorph& morph, SkinWeights which);
+
+// A mesh on a node without a skin, as the pose figures measure it: at a bounded sample of its vertices, in
+// the mesh's own space (the node's world matrix places them). Every distinct position when the mesh has at
+// most kRigidSampleCap of them; else the vertex farthest along each of kRigidDirections fixed directions
+// (a set of convex-hull vertices: for a rigid motion the largest displacement is at a hull vertex, since
+// |A p - B p| is convex in p), and with morph targets the vertex each target moves farthest (targets by
+// reach, until the cap). Instanced meshes are decoded once and shared by their nodes.
+struct RigidMesh {
+    int mesh = -1;
+    std::size_t vertexCount = 0;      // over the primitives, in order
+    bool everyVertex = false;         // the sample holds every distinct vertex (the figure is exact)
+    std::vector<glm::dvec3> samples;  // sampled positions
+    std::vector<std::size_t> vertex;  // their indices over the primitives
+    // Per morph target, the sampled vertices' POSITION displacements (none: all zero).
+    std::vector<std::vector<glm::dvec3>> targets;
+    glm::dvec3 lo{0.0}, hi{0.0};  // the bounding box of every vertex, mesh space
+};
+constexpr std::size_t kRigidSampleCap = 256;
+constexpr std::size_t kRigidDirections = 128;
+
+// Throws InputError as decodeSkins does. Its morph targets' accessors are decoded once each, held only
+// while the sample is taken.
+RigidMesh decodeRigidMesh(const Document& doc, int mesh);
 
 // The largest distance of a mesh's rest positions from its node's origin (POSITION min/max corners; no
 // decoding): the shell radius used for props. 0 when the mesh has no positions.

@@ -20,4 +20,10 @@ const std::vector<double>& MeasureScene::shells() {
     return shells_;
 }
 
+const RigidMesh& MeasureScene::rigidMesh(int mesh) {
+    auto it = rigidMeshes_.find(mesh);
+    if (it == rigidMeshes_.end()) it = rigidMeshes_.emplace(mesh, decodeRigidMesh(doc_, mesh)).first;
+    return it->second;
+}
+
 }  // namespace retime

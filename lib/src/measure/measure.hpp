@@ -1,6 +1,7 @@
 #pragma once
 // What measuring one animation needs besides its tracks (internal): the sources the pose pass plays,
 // and the file's rig, skinned meshes and prop shells, made on first use.
+#include <map>
 #include <memory>
 #include <optional>
 #include <vector>
@@ -56,14 +57,18 @@ private:
     std::vector<std::shared_ptr<const std::vector<float>>> times_;
 };
 
-// The file's rest hierarchy, skinned meshes and prop shell distances, each made the first time a stage
-// asks (Draco meshes are decoded only then), then shared by the file's animations.
+// The file's rest hierarchy, skinned meshes, sampled meshes without a skin and prop shell distances, each
+// made the first time a stage asks (Draco meshes are decoded only then; a mesh without a skin only when
+// an animation moves a node that carries it), then shared by the file's animations.
 class MeasureScene {
 public:
     explicit MeasureScene(const Document& doc) : doc_(doc) {}
     const Rig& rig();
     const Skins& skins();
     const std::vector<double>& shells();
+    // Mesh `mesh` sampled for measuring (decodeRigidMesh), decoded on first ask. Not thread-safe: the
+    // pose pass asks before its threads start.
+    const RigidMesh& rigidMesh(int mesh);
     const Skins* skinsIfDecoded() const { return skins_ ? &*skins_ : nullptr; }
 
 private:
@@ -71,6 +76,7 @@ private:
     std::optional<Rig> rig_;
     std::optional<Skins> skins_;
     std::vector<double> shells_;
+    std::map<int, RigidMesh> rigidMeshes_;
 };
 
 }  // namespace retime

@@ -71,6 +71,16 @@ static inline glm::dmat4 composeInline(const glm::dvec3& t, const Quat& r, const
 
 glm::dmat4 composeTRS(const glm::dvec3& t, const Quat& r, const glm::dvec3& s) { return composeInline(t, r, s); }
 
+std::vector<glm::dmat4> restWorldMatrices(const Rig& rig) {
+    std::vector<glm::dmat4> world(rig.nodes.size(), glm::dmat4(1.0));
+    for (int i : rig.order) {
+        const RestNode& n = rig.nodes[std::size_t(i)];
+        const glm::dmat4 local = n.matrix ? *n.matrix : composeTRS(n.translation, n.rotation, n.scale);
+        world[std::size_t(i)] = n.parent >= 0 ? world[std::size_t(n.parent)] * local : local;
+    }
+    return world;
+}
+
 Rig rigOf(const Document& doc) { return rigOf(doc, false); }
 
 Rig rigOf(const Document& doc, bool tolerateBrokenHierarchy) {
@@ -149,6 +159,7 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
     local_.resize(n), world_.resize(n);
     for (const RestNode& r : rig.nodes) weights_.push_back(r.weights);  // what plays without weight channels
     animated_.assign(n, false);
+    weighted_.assign(n, false);
     // A node matrix glTF calls TRS-decomposable has bottom row (0, 0, 0, 1); a file that breaks that still
     // plays, by full products.
     for (const RestNode& r : rig.nodes)
@@ -176,6 +187,7 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
             {Cursor(played), *target, t.components, width_, std::move(window), storedKeys, player, &played});
         width_ += std::size_t(t.components);
         animated_[std::size_t(target->node)] = true;
+        if (target->path == TargetPath::Weights) weighted_[std::size_t(target->node)] = true;
     };
     for (const Track* t : tracks) add(*t, t->keyCount(), nullptr);
     for (const StoredChannel& s : stored) add(*s.description, s.times->size(), &s);

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <cstring>
 #include <iterator>
+#include <map>
 #include <memory>
 #include <mutex>
 
@@ -38,12 +39,19 @@ SkinReach reachOf(const SkinnedMesh& m, const Skin& s, SkinWeights which) {
     r.jointReach.assign(s.joints.size(), -1.0);  // no vertex weighted to it
     r.jointScale.assign(s.joints.size(), 0.0);
     r.targetReach.assign(m.targets.size(), 0.0);
+    // (targets sharing one decoded array share its reach, found once)
+    std::map<const std::vector<glm::dvec3>*, double> reachOfArray;
+    for (std::size_t t = 0; t < m.targets.size(); ++t) {
+        const std::vector<glm::dvec3>& d = *m.targets[t];
+        auto [at, added] = reachOfArray.emplace(&d, 0.0);
+        if (added)
+            for (const glm::dvec3& offset : d) at->second = std::max(at->second, glm::length(offset));
+        r.targetReach[t] = at->second;
+    }
     for (std::size_t j = 0; j < s.joints.size(); ++j) r.jointScale[j] = frobenius3(s.inverseBind[j]);
     for (std::size_t v = 0; v < m.positions.size(); ++v) {
         double sum = 0.0;
         const glm::dvec4 p(m.positions[v], 1.0);
-        for (std::size_t t = 0; t < m.targets.size(); ++t)
-            r.targetReach[t] = std::max(r.targetReach[t], glm::length(m.targets[t][v]));
         for (int i = 0; i < m.influences; ++i) {
             const double w = weights[v][std::size_t(i)];
             if (w == 0.0) continue;
@@ -88,6 +96,17 @@ struct Scene {
     std::vector<double> jointTerms;                // skinBound's per joint, scratch
     std::vector<std::uint32_t> stamp, candidates;  // skinExact's vertices to skin, scratch
     std::uint32_t stampNow = 0;
+    // Meshes without a skin the animation moves (PoseDeviation::meshes, in order): the node and sample of
+    // each, and what meshBound needs: the farthest sampled vertex from the mesh's origin and each morph
+    // target's longest sampled offset.
+    struct RigidReach {
+        double samples = 0.0;
+        std::vector<double> targets;
+    };
+    std::vector<int> meshNodes;
+    std::vector<const RigidMesh*> rigid;
+    std::vector<RigidReach> rigidReach;
+    std::vector<glm::dvec3> morphedSource, morphedOutput;  // meshExact's, scratch
 
     void at(double t) {
         src.evaluate(t);
@@ -166,8 +185,8 @@ struct Scene {
         const SkinnedMesh& m = skins.meshes[skinIndex[which]];
         const bool same = sameMorph(m);
         jointMatrices(skins.skins[std::size_t(m.skin)], same);
-        const std::vector<double>& ws = src.weights(m.node);
-        const std::vector<double>& wo = out.weights(m.node);
+        const ActiveMorph ws = activeMorph(src.weights(m.node), m.targets.size());
+        const ActiveMorph wo = activeMorph(out.weights(m.node), m.targets.size());
         const bool prune = perJoint && atLeast > 0.0 && m.targets.empty() && !reach[which].jointVertexStart.empty();
         double best = -1.0;
         auto consider = [&](std::size_t v) {
@@ -202,6 +221,55 @@ struct Scene {
                       (1.0 + 1e-9) <
                   atLeast))
                 consider(v);
+        return std::max(best, 0.0);
+    }
+    // Upper bound on any sampled vertex's displacement at the current time: a vertex moves by
+    // (W_s - W_o) p_s + W_o (p_s - p_o), p_s and p_o its two morphed positions, |p_s| at most its reach
+    // plus the source weights times the targets' reach, |p_s - p_o| the weight differences times it.
+    double meshBound(std::size_t which) const {
+        const int node = meshNodes[which];
+        const RigidReach& r = rigidReach[which];
+        const glm::dmat4& ws = src.world(node);
+        const glm::dmat4& wo = out.world(node);
+        const glm::dmat4 d = ws - wo;
+        double morphed = r.samples, morphDiff = 0.0;
+        if (!r.targets.empty()) {
+            const std::vector<double>& a = src.weights(node);
+            const std::vector<double>& b = out.weights(node);
+            for (std::size_t t = 0; t < r.targets.size(); ++t) {
+                const double x = t < a.size() ? a[t] : 0.0, y = t < b.size() ? b[t] : 0.0;
+                morphed += std::abs(x) * r.targets[t];
+                morphDiff += std::abs(x - y) * r.targets[t];
+            }
+        }
+        return frobenius3(d) * morphed + glm::length(glm::dvec3(d[3])) + frobenius3(wo) * morphDiff;
+    }
+    // The largest displacement of a mesh's sampled vertices at the current time, and which sample (the
+    // first of equal ones): each vertex morphed by each side's weights (missing ones count 0), placed by
+    // each side's world matrix of the node.
+    double meshExact(std::size_t which, std::size_t* sample) {
+        const int node = meshNodes[which];
+        const RigidMesh& m = *rigid[which];
+        const glm::dmat4& ws = src.world(node);
+        const glm::dmat4& wo = out.world(node);
+        morphedSource.assign(m.samples.begin(), m.samples.end());
+        morphedOutput.assign(m.samples.begin(), m.samples.end());
+        const std::vector<double>& a = src.weights(node);
+        const std::vector<double>& b = out.weights(node);
+        for (std::size_t t = 0; t < m.targets.size(); ++t) {
+            const double x = t < a.size() ? a[t] : 0.0, y = t < b.size() ? b[t] : 0.0;
+            const std::vector<glm::dvec3>& offsets = m.targets[t];
+            if (x != 0.0)
+                for (std::size_t k = 0; k < offsets.size(); ++k) morphedSource[k] += x * offsets[k];
+            if (y != 0.0)
+                for (std::size_t k = 0; k < offsets.size(); ++k) morphedOutput[k] += y * offsets[k];
+        }
+        double best = -1.0;
+        for (std::size_t k = 0; k < m.samples.size(); ++k) {
+            const double d = glm::length(glm::dvec3(ws * glm::dvec4(morphedSource[k], 1.0)) -
+                                         glm::dvec3(wo * glm::dvec4(morphedOutput[k], 1.0)));
+            if (d > best) best = d, *sample = k;
+        }
         return std::max(best, 0.0);
     }
     void prop(int node, double r, double* origin, double* shell) {
@@ -250,8 +318,10 @@ struct Players {
 
 // What the animation moves: animated nodes and their descendants. Only what it moves can deviate: the
 // skins it reaches (through a joint, or the mesh's own morph weights) go into the scene and the report,
-// as do the animated nodes outside any skin (props); the rest is left out of both.
-void selectMeasured(Scene& sc, const std::vector<double>& shellDistance, PoseDeviation& result) {
+// as do, given `rigidMeshes`, the meshes without a skin on the nodes it moves, and the animated nodes
+// outside any skin with no such mesh at or below them (props); the rest is left out of both.
+void selectMeasured(Scene& sc, const std::vector<double>& shellDistance, const RigidMeshSource& rigidMeshes,
+                    PoseDeviation& result) {
     const Rig& rig = sc.rig;
     const Skins& skins = sc.skins;
     const std::size_t n = rig.nodes.size();
@@ -274,10 +344,51 @@ void selectMeasured(Scene& sc, const std::vector<double>& shellDistance, PoseDev
         SkinDeviation d;
         d.skin = mesh.skin, d.node = mesh.node, d.name = skins.skins[std::size_t(mesh.skin)].name,
         d.diagonal = mesh.diagonal;
+        d.morphed = !mesh.targets.empty() &&
+                    (sc.src.weighted()[std::size_t(mesh.node)] || sc.out.weighted()[std::size_t(mesh.node)]);
         result.skins.push_back(d);
     }
+    // Meshes without a skin on moved nodes, in node order; `below`: a node with one at or below it.
+    std::vector<bool> below(n, false);
+    if (rigidMeshes) {
+        std::vector<int> movedBy(n, -1);
+        for (int i : rig.order) {
+            const std::size_t k = std::size_t(i);
+            const int parent = rig.nodes[k].parent;
+            movedBy[k] = direct[k] ? i : parent >= 0 ? movedBy[std::size_t(parent)] : -1;
+        }
+        std::vector<glm::dmat4> restWorld;
+        for (std::size_t i = 0; i < n; ++i) {
+            const RestNode& node = rig.nodes[i];
+            if (node.mesh < 0 || node.skin >= 0 || !moved[i]) continue;
+            const RigidMesh& m = rigidMeshes(node.mesh);
+            if (m.samples.empty()) continue;
+            if (restWorld.empty()) restWorld = restWorldMatrices(rig);
+            below[i] = true;
+            sc.meshNodes.push_back(int(i));
+            sc.rigid.push_back(&m);
+            Scene::RigidReach r;
+            for (const glm::dvec3& p : m.samples) r.samples = std::max(r.samples, glm::length(p));
+            for (const std::vector<glm::dvec3>& offsets : m.targets) {
+                double reach = 0.0;
+                for (const glm::dvec3& o : offsets) reach = std::max(reach, glm::length(o));
+                r.targets.push_back(reach);
+            }
+            sc.rigidReach.push_back(std::move(r));
+            MeshDeviation d;
+            d.node = int(i), d.mesh = node.mesh, d.name = node.name, d.movedBy = movedBy[i];
+            d.morphed = !m.targets.empty() && (sc.src.weighted()[i] || sc.out.weighted()[i]);
+            d.diagonal = glm::length(glm::dmat3(restWorld[i]) * (m.hi - m.lo));
+            d.sampledVertices = m.samples.size(), d.vertices = m.vertexCount;
+            result.meshes.push_back(d);
+        }
+        for (auto it = rig.order.rbegin(); it != rig.order.rend(); ++it) {
+            const int parent = rig.nodes[std::size_t(*it)].parent;
+            if (parent >= 0 && below[std::size_t(*it)]) below[std::size_t(parent)] = true;
+        }
+    }
     for (std::size_t i = 0; i < n; ++i)
-        if (direct[i] && !joint[i]) {
+        if (direct[i] && !joint[i] && !below[i]) {
             sc.propNodes.push_back(int(i));
             NodeDeviation d;
             d.node = int(i), d.name = rig.nodes[i].name, d.shellDistance = shellDistance[i];
@@ -380,7 +491,7 @@ struct Best {
     std::size_t at = 0, vertex = 0;
 };
 struct Chunk {
-    std::vector<Best> skins, props;
+    std::vector<Best> skins, props, meshes;
 };
 
 // Raises a skin's shared "largest known" figure to v: a lock-free maximum, so chunks on other threads
@@ -410,6 +521,14 @@ void measureGridTime(Scene& scene, Chunk& ch, std::vector<std::atomic<double>>& 
         b.origin = std::max(b.origin, origin);
         if (shell > b.value) b.value = shell, b.time = t, b.at = ti;
     }
+    // Meshes: each sampled exactly where its bound reaches its largest displacement in this chunk.
+    for (std::size_t m = 0; m < result.meshes.size(); ++m) {
+        Best& b = ch.meshes[m];
+        if (b.value >= 0.0 && scene.meshBound(m) * (1.0 + 1e-9) < b.value) continue;
+        std::size_t sample = 0;
+        const double v = scene.meshExact(m, &sample);
+        if (v > b.value) b.value = v, b.time = t, b.at = ti, b.vertex = sample;
+    }
 }
 
 // Pairs of players for the tasks of one measurement (sweep chunks, refinements). A pair is costly to
@@ -428,21 +547,27 @@ public:
                 return s;
             }
         }
-        return std::unique_ptr<Scene>(new Scene{model_.rig,
-                                                model_.skins,
-                                                model_.weights,
-                                                players_.source(),
-                                                players_.output(),
-                                                model_.skinIndex,
-                                                model_.propNodes,
-                                                model_.reach,
-                                                {},
-                                                {},
-                                                {},
-                                                {},
-                                                {},
-                                                {},
-                                                0});
+        std::unique_ptr<Scene> made(new Scene{model_.rig,
+                                              model_.skins,
+                                              model_.weights,
+                                              players_.source(),
+                                              players_.output(),
+                                              model_.skinIndex,
+                                              model_.propNodes,
+                                              model_.reach,
+                                              {},
+                                              {},
+                                              {},
+                                              {},
+                                              {},
+                                              {},
+                                              0,
+                                              model_.meshNodes,
+                                              model_.rigid,
+                                              model_.rigidReach,
+                                              {},
+                                              {}});
+        return made;
     }
     void give(std::unique_ptr<Scene> s) {
         std::lock_guard<std::mutex> g(lock_);
@@ -470,6 +595,7 @@ std::vector<Chunk> sweepChunks(ScenePool& pool, const std::vector<double>& times
         Chunk& ch = chunks[c];
         ch.skins.assign(result.skins.size(), Best{});
         ch.props.assign(result.nodes.size(), Best{});
+        ch.meshes.assign(result.meshes.size(), Best{});
         const std::size_t begin = times.size() * c / chunkCount, end = times.size() * (c + 1) / chunkCount;
         constexpr std::size_t kBlock = 32;  // grid times each channel is evaluated for in one pass
         for (std::size_t ti = begin; ti < end; ++ti) {
@@ -491,12 +617,14 @@ std::vector<Chunk> sweepChunks(ScenePool& pool, const std::vector<double>& times
 // Chunk results are merged in chunk order keeping the earliest of equal maxima, so the figures do not
 // depend on the thread count. Returns, per skin and per prop, the grid index of its worst time.
 struct WorstAt {
-    std::vector<std::size_t> skins, props;
+    std::vector<std::size_t> skins, props, meshes;
 };
 WorstAt mergeChunks(const std::vector<Chunk>& chunks, const std::vector<double>& times, PoseDeviation& result) {
-    WorstAt at{std::vector<std::size_t>(result.skins.size(), 0), std::vector<std::size_t>(result.nodes.size(), 0)};
+    WorstAt at{std::vector<std::size_t>(result.skins.size(), 0), std::vector<std::size_t>(result.nodes.size(), 0),
+               std::vector<std::size_t>(result.meshes.size(), 0)};
     for (SkinDeviation& d : result.skins) d.max = -1.0, d.atTime = times[0];
     for (NodeDeviation& d : result.nodes) d.shell = -1.0, d.atTime = times[0];
+    for (MeshDeviation& d : result.meshes) d.max = -1.0, d.atTime = times[0];
     for (const Chunk& ch : chunks) {
         for (std::size_t w = 0; w < result.skins.size(); ++w) {
             SkinDeviation& d = result.skins[w];
@@ -509,7 +637,13 @@ WorstAt mergeChunks(const std::vector<Chunk>& chunks, const std::vector<double>&
             d.origin = std::max(d.origin, b.origin);
             if (b.value > d.shell) d.shell = b.value, d.atTime = b.time, at.props[p] = b.at;
         }
+        for (std::size_t m = 0; m < result.meshes.size(); ++m) {
+            MeshDeviation& d = result.meshes[m];
+            const Best& b = ch.meshes[m];
+            if (b.value > d.max) d.max = b.value, d.atTime = b.time, d.vertex = b.vertex, at.meshes[m] = b.at;
+        }
     }
+    for (MeshDeviation& d : result.meshes) d.max = std::max(d.max, 0.0);
     for (SkinDeviation& d : result.skins) d.max = std::max(d.max, 0.0);
     for (NodeDeviation& d : result.nodes) d.shell = std::max(d.shell, 0.0);
     return at;
@@ -598,6 +732,39 @@ void refineProps(Scene& sc, const std::vector<double>& times, const std::vector<
     }
 }
 
+// Meshes: the kRefinedMeshes worst refined as props are (the others keep their grid maxima); then each
+// figure's sample named by its vertex index over the mesh's primitives.
+void refineMeshes(Scene& sc, const std::vector<double>& times, const std::vector<std::size_t>& worstAt,
+                  PoseDeviation& result) {
+    constexpr std::size_t kRefinedMeshes = 64;
+    std::vector<std::size_t> order(result.meshes.size());
+    for (std::size_t m = 0; m < order.size(); ++m) order[m] = m;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return result.meshes[a].max > result.meshes[b].max; });
+    for (std::size_t k = 0; k < order.size() && k < kRefinedMeshes; ++k) {
+        const std::size_t m = order[k];
+        MeshDeviation& d = result.meshes[m];
+        double bestTime = d.atTime, bestValue = d.max;
+        std::size_t sample = 0;
+        refineBeside(
+            times, worstAt[m],
+            [&](double t) {
+                sc.at(t);
+                return sc.meshExact(m, &sample);
+            },
+            &bestValue, &bestTime);
+        if (bestValue > d.max) {
+            d.max = bestValue, d.atTime = bestTime;
+            sc.at(bestTime);
+            sc.meshExact(m, &d.vertex);
+        }
+    }
+    for (std::size_t m = 0; m < result.meshes.size(); ++m) {
+        MeshDeviation& d = result.meshes[m];
+        d.vertex = sc.rigid[m]->vertex[d.vertex];
+    }
+}
+
 }  // namespace
 
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
@@ -609,7 +776,7 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
                                    const RetimePlan& plan, int threads, const std::vector<StoredChannel>& storedSources,
-                                   PoseModel model) {
+                                   PoseModel model, const RigidMeshSource& rigidMeshes) {
     PoseDeviation result;
     // PoseModel (pose_player.hpp): both sides as three.js plays them, skinned with the weights as it loads
     // them (the report's figures), or the compaction check's model on both.
@@ -635,9 +802,14 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
              {},
              {},
              {},
-             0};
-    selectMeasured(sc, shellDistance, result);
-    if (result.skins.empty() && result.nodes.empty()) return result;
+             0,
+             {},
+             {},
+             {},
+             {},
+             {}};
+    selectMeasured(sc, shellDistance, rigidMeshes, result);
+    if (result.skins.empty() && result.nodes.empty() && result.meshes.empty()) return result;
     double lo = 1e300, hi = -1e300;  // the output's span
     for (const Track* t : outputs)
         if (t->keyCount()) lo = std::min(lo, t->startTime()), hi = std::max(hi, t->endTime());
@@ -647,6 +819,7 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
     const WorstAt worst = mergeChunks(sweepChunks(pool, times, result, threads), times, result);
     refineSkins(sc, pool, times, worst.skins, result, threads);
     refineProps(sc, times, worst.props, result);
+    refineMeshes(sc, times, worst.meshes, result);
     return result;
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 // Playing channels over a rig (internal): the pose pass's player, which can read channels from the
 // file a window of keys at a time instead of holding them decoded (read/stored_channels.hpp).
+#include <functional>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -47,6 +48,8 @@ public:
     const std::vector<double>& weights(int node) const { return weights_[std::size_t(node)]; }
     // Nodes some track moves (directly; descendants move with them).
     const std::vector<bool>& animated() const { return animated_; }
+    // Nodes whose morph weights some track plays.
+    const std::vector<bool>& weighted() const { return weighted_; }
     // Times (on the player's timeline, inside [lo, hi]) of keys where a rotation plays one value just
     // before the key and another at it, by RotationPlayback::Player: a key between a slerped and a lerped
     // interval (stored there, normalized here), the first and last keys of lerped or CUBICSPLINE
@@ -117,7 +120,7 @@ private:
     bool hasOthers_ = false;  // channels of morph weights (or other node properties)
     std::vector<std::vector<double>> weights_;
     std::vector<glm::dmat4> local_, world_;  // local_ of a node nothing animates: its rest transform
-    std::vector<bool> animated_;
+    std::vector<bool> animated_, weighted_;
     bool affine_ = true;
     std::vector<double> block_;  // channel c's value at prepared time j: block_[c.offset * count_ + j * components]
     std::vector<double> sourceTimes_;  // of the prepared times
@@ -148,12 +151,18 @@ private:
 //     decides is the output.
 enum class PoseModel { Played, Compaction };
 
+// The sampled vertices of a mesh (by mesh index), decoded on first ask (MeasureScene::rigidMesh).
+using RigidMeshSource = std::function<const RigidMesh&(int mesh)>;
+
 // measurePoseDeviation with more source channels read from the file a window of keys at a time, by
 // `model`: by default the report's, as the report's figures come from here (the public one without
-// stored channels plays by PoseModel::Compaction).
+// stored channels plays by PoseModel::Compaction). With `rigidMeshes`, every node with a mesh and no skin
+// that the animation moves (at or below an animated node, or by its morph weights) is measured at its
+// sampled vertices (PoseDeviation::meshes), and a prop's shell is left to the animated nodes with no such
+// mesh at or below them; without it, as the compaction check measures: skins and props.
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
                                    const RetimePlan& plan, int threads, const std::vector<StoredChannel>& storedSources,
-                                   PoseModel model = PoseModel::Played);
+                                   PoseModel model = PoseModel::Played, const RigidMeshSource& rigidMeshes = {});
 
 }  // namespace retime

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <memory>
 
 #include <draco/compression/decode.h>
@@ -88,17 +89,6 @@ double weightGrid(const Document& doc, const Json& attrs, const char* name) {
     }
 }
 
-// Every node's world matrix at rest, parents before children.
-std::vector<glm::dmat4> restWorld(const Rig& rig) {
-    std::vector<glm::dmat4> world(rig.nodes.size(), glm::dmat4(1.0));
-    for (int i : rig.order) {
-        const RestNode& n = rig.nodes[std::size_t(i)];
-        const glm::dmat4 local = n.matrix ? *n.matrix : composeTRS(n.translation, n.rotation, n.scale);
-        world[std::size_t(i)] = n.parent >= 0 ? world[std::size_t(n.parent)] * local : local;
-    }
-    return world;
-}
-
 // The diagonal of the mesh's bounding box as it stands at rest, in scene units: each vertex skinned with
 // its joints' rest world matrices times their inverse binds. Stored positions alone can be in any space
 // the inverse binds undo: KHR_mesh_quantization files (gltfpack) keep integer positions and fold their
@@ -127,6 +117,7 @@ double bindDiagonal(const SkinnedMesh& m, const Skin& skin, const std::vector<gl
 
 Skins decodeSkins(const Document& doc) {
     Skins out;
+    MorphTargetCache cache;
     const Json& j = doc.json;
     if (j.contains("skins"))
         for (std::size_t s = 0; s < required(j, "skins").size(); ++s) {
@@ -156,6 +147,8 @@ Skins decodeSkins(const Document& doc) {
         const std::size_t jointCount = out.skins[std::size_t(sm.skin)].joints.size();
         const Json& mesh = required(j, "meshes")[std::size_t(sm.mesh)];
         const std::string meshWhere = "mesh " + std::to_string(sm.mesh);
+        std::vector<std::vector<int>> targetAccessors;  // per target, per primitive read (-1: none)
+        std::vector<std::size_t> primitiveCounts;
         for (std::size_t pi = 0; pi < required(mesh, "primitives").size(); ++pi) {
             PrimitiveSource p;
             p.prim = &required(mesh, "primitives")[pi];
@@ -173,7 +166,6 @@ Skins decodeSkins(const Document& doc) {
                                w1 = attribute(doc, p, "WEIGHTS_1", count, 4, where);
             if (!j1.empty() && !w1.empty()) sm.influences = 8;
             const std::array<double, 2> grid{weightGrid(doc, attrs, "WEIGHTS_0"), weightGrid(doc, attrs, "WEIGHTS_1")};
-            const std::size_t base = sm.positions.size();
             for (std::size_t v = 0; v < count; ++v) {
                 glm::dvec3 q(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
                 if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
@@ -206,37 +198,190 @@ Skins decodeSkins(const Document& doc) {
                     sm.loadedWeights.back() = loaded;
                 }
             }
-            // Morph targets: POSITION displacements (primitives of a mesh have the same number of them).
-            if (p.prim->contains("targets")) {
-                const Json& targets = required(*p.prim, "targets");
-                if (sm.targets.size() < targets.size())
-                    sm.targets.resize(targets.size(), std::vector<glm::dvec3>(base, glm::dvec3(0.0)));
-                for (std::size_t t = 0; t < sm.targets.size(); ++t) {
-                    std::vector<glm::dvec3>& dst = sm.targets[t];
-                    dst.resize(base, glm::dvec3(0.0));
-                    if (t < targets.size() && targets[t].contains("POSITION")) {
-                        int components = 0;
-                        std::vector<float> d =
-                            readAccessor(doc, required(targets[t], "POSITION").get<int>(), &components);
-                        if (components != 3 || d.size() != count * 3)
-                            throw InputError(where + ": morph target " + std::to_string(t) + " has the wrong count");
-                        for (std::size_t v = 0; v < count; ++v) dst.emplace_back(d[3 * v], d[3 * v + 1], d[3 * v + 2]);
-                    } else {
-                        dst.resize(base + count, glm::dvec3(0.0));
-                    }
-                }
-            } else {
-                for (auto& dst : sm.targets) dst.resize(base + count, glm::dvec3(0.0));
+            // Morph targets: POSITION displacements (primitives of a mesh have the same number of them),
+            // gathered per target over the primitives and decoded once the mesh is read.
+            const std::size_t targetCount = p.prim->contains("targets") ? required(*p.prim, "targets").size() : 0;
+            if (targetAccessors.size() < targetCount)
+                targetAccessors.resize(targetCount, std::vector<int>(primitiveCounts.size(), -1));
+            for (std::size_t t = 0; t < targetAccessors.size(); ++t) {
+                const Json* target = t < targetCount ? &required(*p.prim, "targets")[t] : nullptr;
+                targetAccessors[t].push_back(
+                    target && target->contains("POSITION") ? required(*target, "POSITION").get<int>() : -1);
             }
+            primitiveCounts.push_back(count);
         }
+        for (std::size_t t = 0; t < targetAccessors.size(); ++t)
+            sm.targets.push_back(
+                cache.get(doc, targetAccessors[t], primitiveCounts, meshWhere + " morph target " + std::to_string(t)));
         if (sm.positions.empty()) continue;
         out.meshes.push_back(std::move(sm));
     }
     if (!out.meshes.empty()) {
         const Rig rig = rigOf(doc);
-        const std::vector<glm::dmat4> world = restWorld(rig);
+        const std::vector<glm::dmat4> world = restWorldMatrices(rig);
         for (SkinnedMesh& sm : out.meshes) sm.diagonal = bindDiagonal(sm, out.skins[std::size_t(sm.skin)], world);
     }
+    return out;
+}
+
+std::shared_ptr<const std::vector<glm::dvec3>> MorphTargetCache::get(const Document& doc,
+                                                                     const std::vector<int>& accessors,
+                                                                     const std::vector<std::size_t>& counts,
+                                                                     const std::string& where) {
+    if (auto it = decoded_.find(accessors); it != decoded_.end()) return it->second;
+    auto out = std::make_shared<std::vector<glm::dvec3>>();
+    std::size_t total = 0;
+    for (std::size_t c : counts) total += c;
+    out->reserve(total);
+    for (std::size_t p = 0; p < accessors.size() && p < counts.size(); ++p) {
+        if (accessors[p] < 0) {
+            out->resize(out->size() + counts[p], glm::dvec3(0.0));
+            continue;
+        }
+        int components = 0;
+        const std::vector<float> d = readAccessor(doc, accessors[p], &components);
+        if (components != 3 || d.size() != counts[p] * 3)
+            throw InputError(where + " has the wrong count (primitive " + std::to_string(p) + ")");
+        for (std::size_t v = 0; v < counts[p]; ++v) out->emplace_back(d[3 * v], d[3 * v + 1], d[3 * v + 2]);
+    }
+    decoded_.emplace(accessors, out);
+    return out;
+}
+
+namespace {
+
+// kRigidDirections directions spread evenly over the sphere (a Fibonacci lattice), the six axes first,
+// so that the sample holds the vertices on every face of the bounding box.
+const std::vector<glm::dvec3>& sampleDirections() {
+    static const std::vector<glm::dvec3> directions = [] {
+        std::vector<glm::dvec3> d = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+        const double golden = 3.14159265358979323846 * (3.0 - std::sqrt(5.0));
+        const std::size_t lattice = kRigidDirections - d.size();
+        for (std::size_t i = 0; i < lattice; ++i) {
+            const double z = 1.0 - (2.0 * double(i) + 1.0) / double(lattice), r = std::sqrt(1.0 - z * z);
+            d.emplace_back(r * std::cos(golden * double(i)), r * std::sin(golden * double(i)), z);
+        }
+        return d;
+    }();
+    return directions;
+}
+
+// The first index of each distinct position, in index order; stops (returning more than `cap`) once there
+// are more than `cap`.
+std::vector<std::size_t> distinctPositions(const std::vector<glm::dvec3>& positions, std::size_t cap) {
+    std::vector<std::size_t> order(positions.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    const auto less = [&](std::size_t a, std::size_t b) {
+        const glm::dvec3 &p = positions[a], &q = positions[b];
+        return p.x != q.x ? p.x < q.x : p.y != q.y ? p.y < q.y : p.z != q.z ? p.z < q.z : a < b;
+    };
+    std::sort(order.begin(), order.end(), less);
+    std::vector<std::size_t> firsts;
+    for (std::size_t k = 0; k < order.size() && firsts.size() <= cap; ++k)
+        if (k == 0 || positions[order[k]] != positions[order[k - 1]]) firsts.push_back(order[k]);
+    std::sort(firsts.begin(), firsts.end());
+    return firsts;
+}
+
+}  // namespace
+
+RigidMesh decodeRigidMesh(const Document& doc, int mesh) {
+    RigidMesh out;
+    out.mesh = mesh;
+    const Json& j = doc.json;
+    const Json& jm = required(j, "meshes")[std::size_t(mesh)];
+    const std::string meshWhere = "mesh " + std::to_string(mesh);
+    std::vector<glm::dvec3> positions;
+    std::vector<std::vector<int>> targetAccessors;  // per target, per primitive read (-1: none)
+    std::vector<std::size_t> primitiveCounts;
+    for (std::size_t pi = 0; pi < required(jm, "primitives").size(); ++pi) {
+        PrimitiveSource p;
+        p.prim = &required(jm, "primitives")[pi];
+        const std::string where = meshWhere + " primitive " + std::to_string(pi);
+        const Json& attrs = required(*p.prim, "attributes");
+        if (!attrs.contains("POSITION")) continue;
+        decodeDraco(doc, p, where);
+        const std::size_t count =
+            required(required(j, "accessors")[required(attrs, "POSITION").get<std::size_t>()], "count")
+                .get<std::size_t>();
+        const std::vector<float> pos = attribute(doc, p, "POSITION", count, 3, where);
+        for (std::size_t v = 0; v < count; ++v) {
+            const glm::dvec3 q(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
+            if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+                throw InputError(where + ": POSITION " + std::to_string(v) + " is not finite");
+            positions.push_back(q);
+        }
+        const std::size_t targetCount = p.prim->contains("targets") ? required(*p.prim, "targets").size() : 0;
+        if (targetAccessors.size() < targetCount)
+            targetAccessors.resize(targetCount, std::vector<int>(primitiveCounts.size(), -1));
+        for (std::size_t t = 0; t < targetAccessors.size(); ++t) {
+            const Json* target = t < targetCount ? &required(*p.prim, "targets")[t] : nullptr;
+            targetAccessors[t].push_back(
+                target && target->contains("POSITION") ? required(*target, "POSITION").get<int>() : -1);
+        }
+        primitiveCounts.push_back(count);
+    }
+    out.vertexCount = positions.size();
+    if (positions.empty()) return out;
+    out.lo = out.hi = positions[0];
+    for (const glm::dvec3& q : positions) out.lo = glm::min(out.lo, q), out.hi = glm::max(out.hi, q);
+
+    // The targets, each decoded once per distinct list of accessors, with the vertex each moves farthest
+    // and how far (found once per distinct array).
+    MorphTargetCache cache;
+    std::vector<std::shared_ptr<const std::vector<glm::dvec3>>> targets;
+    struct Farthest {
+        std::size_t vertex = 0;
+        double reach = 0.0;
+    };
+    std::map<const std::vector<glm::dvec3>*, Farthest> farthest;
+    for (std::size_t t = 0; t < targetAccessors.size(); ++t) {
+        targets.push_back(
+            cache.get(doc, targetAccessors[t], primitiveCounts, meshWhere + " morph target " + std::to_string(t)));
+        const std::vector<glm::dvec3>& d = *targets.back();
+        if (farthest.count(&d)) continue;
+        Farthest f;
+        for (std::size_t v = 0; v < d.size(); ++v)
+            if (const double r = glm::length(d[v]); r > f.reach) f.reach = r, f.vertex = v;
+        farthest[&d] = f;
+    }
+
+    std::vector<std::size_t> chosen;
+    if (targets.empty()) {
+        chosen = distinctPositions(positions, kRigidSampleCap);
+        out.everyVertex = chosen.size() <= kRigidSampleCap;
+    } else if (positions.size() <= kRigidSampleCap) {
+        for (std::size_t v = 0; v < positions.size(); ++v) chosen.push_back(v);
+        out.everyVertex = true;
+    }
+    if (!out.everyVertex) {
+        // The vertex farthest along each direction (the first of equal ones).
+        const std::vector<glm::dvec3>& directions = sampleDirections();
+        std::vector<double> best(directions.size(), -INFINITY);
+        std::vector<std::size_t> at(directions.size(), 0);
+        for (std::size_t v = 0; v < positions.size(); ++v)
+            for (std::size_t k = 0; k < directions.size(); ++k)
+                if (const double e = glm::dot(directions[k], positions[v]); e > best[k]) best[k] = e, at[k] = v;
+        chosen.assign(at.begin(), at.end());
+        // Then the vertex each morph target moves farthest, the farthest-reaching targets first.
+        std::vector<std::size_t> byReach(targets.size());
+        for (std::size_t t = 0; t < byReach.size(); ++t) byReach[t] = t;
+        std::stable_sort(byReach.begin(), byReach.end(), [&](std::size_t a, std::size_t b) {
+            return farthest[targets[a].get()].reach > farthest[targets[b].get()].reach;
+        });
+        std::sort(chosen.begin(), chosen.end());
+        chosen.erase(std::unique(chosen.begin(), chosen.end()), chosen.end());
+        for (std::size_t t : byReach) {
+            if (chosen.size() >= kRigidSampleCap) break;
+            const Farthest& f = farthest[targets[t].get()];
+            if (f.reach > 0.0 && !std::binary_search(chosen.begin(), chosen.end(), f.vertex))
+                chosen.insert(std::lower_bound(chosen.begin(), chosen.end(), f.vertex), f.vertex);
+        }
+    }
+    for (std::size_t v : chosen) out.samples.push_back(positions[v]), out.vertex.push_back(v);
+    out.targets.resize(targets.size());
+    for (std::size_t t = 0; t < targets.size(); ++t)
+        for (std::size_t v : chosen) out.targets[t].push_back((*targets[t])[v]);
     return out;
 }
 
@@ -266,11 +411,10 @@ std::array<float, 8> loadedSkinWeights(const std::array<float, 8>& stored, int i
     return out;
 }
 
-glm::dvec3 skinVertex(const SkinnedMesh& m, std::size_t v, const std::vector<glm::dmat4>& joints,
-                      const std::vector<double>& morph, SkinWeights which) {
-    glm::dvec3 p = m.positions[v];
-    for (std::size_t t = 0; t < m.targets.size() && t < morph.size(); ++t)
-        if (morph[t] != 0.0) p += morph[t] * m.targets[t][v];
+namespace {
+
+glm::dvec3 skinMorphed(const SkinnedMesh& m, std::size_t v, const glm::dvec3& p, const std::vector<glm::dmat4>& joints,
+                       SkinWeights which) {
     const glm::dvec4 h(p, 1.0);
     glm::dvec3 out(0.0);
     const std::array<float, 8>& weights = m.weightsAs(which)[v];
@@ -279,6 +423,30 @@ glm::dvec3 skinVertex(const SkinnedMesh& m, std::size_t v, const std::vector<glm
         if (w != 0.0f) out += double(w) * glm::dvec3(joints[m.joints[v][std::size_t(i)]] * h);
     }
     return out;
+}
+
+}  // namespace
+
+glm::dvec3 skinVertex(const SkinnedMesh& m, std::size_t v, const std::vector<glm::dmat4>& joints,
+                      const std::vector<double>& morph, SkinWeights which) {
+    glm::dvec3 p = m.positions[v];
+    for (std::size_t t = 0; t < m.targets.size() && t < morph.size(); ++t)
+        if (morph[t] != 0.0) p += morph[t] * (*m.targets[t])[v];
+    return skinMorphed(m, v, p, joints, which);
+}
+
+ActiveMorph activeMorph(const std::vector<double>& morph, std::size_t targets) {
+    ActiveMorph active;
+    for (std::size_t t = 0; t < targets && t < morph.size(); ++t)
+        if (morph[t] != 0.0) active.emplace_back(t, morph[t]);
+    return active;
+}
+
+glm::dvec3 skinVertex(const SkinnedMesh& m, std::size_t v, const std::vector<glm::dmat4>& joints,
+                      const ActiveMorph& morph, SkinWeights which) {
+    glm::dvec3 p = m.positions[v];
+    for (const auto& [t, w] : morph) p += w * (*m.targets[t])[v];
+    return skinMorphed(m, v, p, joints, which);
 }
 
 std::vector<glm::dvec3> positionCorners(const Document& doc, int mesh) {

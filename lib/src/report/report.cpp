@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <map>
+#include <optional>
 
 #include "retime/format.hpp"
 
@@ -38,20 +39,35 @@ struct Totals {
     }
 };
 
-// The worst skin and the worst prop of an animation or a file.
+// The worst skin, mesh and prop of an animation or a file, and the worst skin or mesh whose morph weights
+// play (its figure: `morphed`).
 struct PoseTotals {
     const SkinDeviation* skin = nullptr;
     const NodeDeviation* node = nullptr;
+    const MeshDeviation* mesh = nullptr;
+    std::optional<double> morphed;
+    double morphedAt = 0.0;
+    void raiseMorphed(double v, double at) {
+        if (!morphed || v > *morphed) morphed = v, morphedAt = at;
+    }
     void add(const AnimationReport& a) {
         if (!a.pose) return;
-        for (const SkinDeviation& d : a.pose->skins)
+        for (const SkinDeviation& d : a.pose->skins) {
             if (!skin || d.max > skin->max) skin = &d;
+            if (d.morphed) raiseMorphed(d.max, d.atTime);
+        }
         for (const NodeDeviation& d : a.pose->nodes)
             if (!node || d.shell > node->shell) node = &d;
+        for (const MeshDeviation& d : a.pose->meshes) {
+            if (!mesh || d.max > mesh->max) mesh = &d;
+            if (d.morphed) raiseMorphed(d.max, d.atTime);
+        }
     }
     void add(const PoseTotals& t) {
         if (t.skin && (!skin || t.skin->max > skin->max)) skin = t.skin;
         if (t.node && (!node || t.node->shell > node->shell)) node = t.node;
+        if (t.mesh && (!mesh || t.mesh->max > mesh->max)) mesh = t.mesh;
+        if (t.morphed) raiseMorphed(*t.morphed, t.morphedAt);
     }
     void into(Json& j) const {
         if (skin)
@@ -66,6 +82,13 @@ struct PoseTotals {
                                         {"unit", "units"},
                                         {"node", node->node},
                                         {"atTime", number(node->atTime)}};
+        if (mesh)
+            j["maxMeshVertexDeviation"] = {
+                {"value", number(mesh->max)}, {"unit", "units"},    {"relative", number(mesh->relative())},
+                {"node", mesh->node},         {"mesh", mesh->mesh}, {"atTime", number(mesh->atTime)}};
+        if (morphed)
+            j["maxMorphedVertexDeviation"] = {
+                {"value", number(*morphed)}, {"unit", "units"}, {"atTime", number(morphedAt)}};
     }
 };
 
@@ -102,6 +125,30 @@ Json poseJson(const AnimationReport& a, Json& ja) {
     }
     ja["skins"] = std::move(skins);
     ja["props"] = std::move(nodes);
+    // (only where there are some, so that reports of files without them keep their bytes)
+    if (!a.pose->meshes.empty()) {
+        Json meshes = Json::array();
+        for (std::size_t i = 0; i < a.pose->meshes.size(); ++i) {
+            const MeshDeviation& d = a.pose->meshes[i];
+            Json j = {{"node", d.node},
+                      {"nodeName", d.name},
+                      {"mesh", d.mesh},
+                      {"movedBy", d.movedBy >= 0 ? Json(d.movedBy) : Json(nullptr)},
+                      {"maxDisplacement",
+                       {{"value", number(d.max)},
+                        {"unit", "units"},
+                        {"relative", number(d.relative())},
+                        {"diagonal", number(d.diagonal)},
+                        {"atTime", number(d.atTime)},
+                        {"vertex", d.vertex},
+                        {"sampledVertices", d.sampledVertices},
+                        {"vertices", d.vertices}}}};
+            if (d.morphed) j["morphed"] = true;
+            if (i < a.meshExceeds.size() && a.meshExceeds[i]) j["exceedsMaxVertexError"] = true;
+            meshes.push_back(std::move(j));
+        }
+        ja["meshes"] = std::move(meshes);
+    }
     return ja;
 }
 
@@ -137,6 +184,7 @@ Json channelJson(const ChannelReport& c) {
     if (c.deviation) jc["maxDeviation"] = figure(*c.deviation);
     if (c.reductionDeviation) jc["reductionDeviation"] = figure(*c.reductionDeviation);
     if (c.exceedsMaxError) jc["exceedsMaxError"] = true;
+    if (c.exceedsMaxWeightError) jc["exceedsMaxWeightError"] = true;
     if (c.exceedsTolerance) jc["exceedsTolerance"] = true;
     return jc;
 }
@@ -150,6 +198,7 @@ Json fileReportJson(const FileReport& r) {
     f["status"] = r.written                  ? "written"
                   : r.maxErrorExceeded       ? "max-error-exceeded"
                   : r.maxVertexErrorExceeded ? "max-vertex-error-exceeded"
+                  : r.maxWeightErrorExceeded ? "max-weight-error-exceeded"
                   : r.toleranceExceeded      ? "tolerance-exceeded"
                                              : "not-written";
     Json anims = Json::array();
@@ -214,6 +263,7 @@ std::string summary(const FileReport& r) {
     const ChannelReport* worst = nullptr;
     PoseTotals pose;
     const AnimationReport* skinAnimation = nullptr;
+    const AnimationReport* meshAnimation = nullptr;
     for (const AnimationReport& a : r.animations) {
         selected += a.selected;
         for (const ChannelReport& c : a.channels) {
@@ -224,8 +274,10 @@ std::string summary(const FileReport& r) {
                 worst = &c, worstAnimation = &a;
         }
         const SkinDeviation* before = pose.skin;
+        const MeshDeviation* meshBefore = pose.mesh;
         pose.add(a);
         if (pose.skin != before) skinAnimation = &a;
+        if (pose.mesh != meshBefore) meshAnimation = &a;
     }
     // Names, pointers and paths come from files and the summary goes to a terminal: each is escaped as it
     // is put in, so that none can break the summary's own lines.
@@ -240,7 +292,12 @@ std::string summary(const FileReport& r) {
                                                 : "'" + shown(worstAnimation->name) + "'") +
                   ", " + (worst->nodeName.empty() ? "node " + std::to_string(worst->node) : shown(worst->nodeName)) +
                   " " + (worst->pointer.empty() ? toString(worst->path) : shown(worst->pointer)) + ")";
-    if (pose.skin)
+    const auto animationText = [&](const AnimationReport& a) {
+        return a.name.empty() ? "animation " + std::to_string(a.index) : "'" + shown(a.name) + "'";
+    };
+    // The worst vertex: of a skin, or of a mesh without one where that moves further.
+    const bool meshWorst = pose.mesh && (!pose.skin || pose.mesh->max > pose.skin->max);
+    if (pose.skin && !meshWorst)
         figures +=
             (figures.empty() ? "" : "; ") + std::string("max vertex deviation ") + formatNumber(pose.skin->max, 3) +
             " units (" + formatNumber(100.0 * pose.skin->relative(), 3) + " % of skin " +
@@ -248,11 +305,23 @@ std::string summary(const FileReport& r) {
             (skinAnimation->name.empty() ? "animation " + std::to_string(skinAnimation->index)
                                          : "'" + shown(skinAnimation->name) + "'") +
             ")";
+    else if (meshWorst)
+        figures +=
+            (figures.empty() ? "" : "; ") + std::string("max vertex deviation ") + formatNumber(pose.mesh->max, 3) +
+            " units (" + formatNumber(100.0 * pose.mesh->relative(), 3) + " % of mesh " +
+            std::to_string(pose.mesh->mesh) + " on " +
+            (pose.mesh->name.empty() ? "node " + std::to_string(pose.mesh->node) : "'" + shown(pose.mesh->name) + "'") +
+            ", " + animationText(*meshAnimation) + ")";
     else if (pose.node)
         figures += (figures.empty() ? "" : "; ") + std::string("max node displacement ") +
                    formatNumber(pose.node->shell, 3) + " units at " + formatNumber(pose.node->shellDistance, 3) +
                    " from " +
                    (pose.node->name.empty() ? "node " + std::to_string(pose.node->node) : shown(pose.node->name));
+    // Morph weights: the largest weight deviation, and how far the vertices they morph move.
+    if (const FileTotals totals = r.totals(); totals.maxWeightDeviation)
+        figures += (figures.empty() ? "" : "; ") + std::string("max weight deviation ") +
+                   formatNumber(*totals.maxWeightDeviation, 3) +
+                   (pose.morphed ? ", morphed vertices " + formatNumber(*pose.morphed, 3) + " units" : "");
     if (!figures.empty()) s += "  " + figures + "\n";
     if (r.animationBytesIn && r.animationBytesOut && r.animationBytesOut != r.animationBytesIn) {
         std::size_t constants = 0, dropped = 0;

@@ -4,6 +4,7 @@
 
 #include "retime/compact.hpp"
 #include "retime/format.hpp"
+#include "core/pointer_targets.hpp"
 
 namespace retime {
 
@@ -27,7 +28,10 @@ std::string nodeLabel(int node, const std::string& name) {
 void checkVertexGate(AnimationReport& ar, const JobOptions& o) {
     ar.skinExceeds.assign(ar.pose->skins.size(), false);
     ar.nodeExceeds.assign(ar.pose->nodes.size(), false);
+    ar.meshExceeds.assign(ar.pose->meshes.size(), false);
     if (!o.maxVertexError) return;
+    for (std::size_t i = 0; i < ar.pose->meshes.size(); ++i)
+        ar.meshExceeds[i] = exceeds(ar.pose->meshes[i].max, ar.pose->meshes[i].diagonal, o);
     for (std::size_t i = 0; i < ar.pose->skins.size(); ++i)
         ar.skinExceeds[i] = exceeds(ar.pose->skins[i].max, ar.pose->skins[i].diagonal, o);
     for (std::size_t i = 0; i < ar.pose->nodes.size(); ++i)
@@ -36,6 +40,22 @@ void checkVertexGate(AnimationReport& ar, const JobOptions& o) {
 
 std::string gateMessage(const FileReport& r, const JobOptions& o) {
     std::string out;
+    // The weights channel farthest past --max-weight-error, and how many are.
+    auto weightGate = [&] {
+        const AnimationReport* wa = nullptr;
+        const ChannelReport* wc = nullptr;
+        std::size_t count = 0;
+        for (const AnimationReport& a : r.animations)
+            for (const ChannelReport& c : a.channels)
+                if (c.exceedsMaxWeightError && (++count, !wc || c.deviation->max > wc->deviation->max))
+                    wa = &a, wc = &c;
+        if (!wc) return std::string();
+        return "morph weight deviation " + formatNumber(wc->deviation->max) + " exceeds `maxWeightError` " +
+               formatNumber(*o.maxWeightError) + ": " + animationLabel(*wa) + ", " + nodeLabel(wc->node, wc->nodeName) +
+               " " + (wc->pointer.empty() ? toString(wc->path) : wc->pointer) + " at " +
+               formatNumber(wc->deviation->atTime) + " s" +
+               (count > 1 ? " (" + std::to_string(count) + " channels exceed)" : "");
+    };
     if (r.maxErrorExceeded) {
         const AnimationReport* wa = nullptr;
         const ChannelReport* wc = nullptr;
@@ -116,6 +136,19 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
                             std::to_string(d.vertex) + " (joint " + std::to_string(d.joint) + ") at " +
                             formatNumber(d.atTime) + " s";
             }
+            for (std::size_t i = 0; i < a.pose->meshes.size(); ++i) {
+                if (!a.meshExceeds[i]) continue;
+                ++count;
+                const MeshDeviation& d = a.pose->meshes[i];
+                if (d.max > worstValue)
+                    worstValue = d.max,
+                    worst = "vertex deviation " + formatNumber(d.max) + " units (" +
+                            formatNumber(100.0 * d.relative()) + " % of the mesh's size) exceeds `maxVertexError` " +
+                            formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
+                            (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + ", mesh " +
+                            std::to_string(d.mesh) + " on " + nodeLabel(d.node, d.name) + ", vertex " +
+                            std::to_string(d.vertex) + " at " + formatNumber(d.atTime) + " s";
+            }
             for (std::size_t i = 0; i < a.pose->nodes.size(); ++i) {
                 if (!a.nodeExceeds[i]) continue;
                 ++count;
@@ -132,6 +165,7 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
         out += (out.empty() ? "" : "; ") + worst +
                (count > 1 ? " (" + std::to_string(count) + " skins or nodes exceed)" : "");
     }
+    if (r.maxWeightErrorExceeded) out += (out.empty() ? "" : "; ") + weightGate();
     return out;
 }
 
@@ -169,6 +203,8 @@ void applyRotationGate(ChannelReport& cr, const JobOptions& o) {
     const ChannelMetric m = cr.metric();
     cr.exceedsMaxError =
         m.angle() && o.maxErrorDegrees && cr.deviation && !(cr.deviation->max * m.degreesPerUnit <= *o.maxErrorDegrees);
+    const bool weights = cr.path == TargetPath::Weights || (!cr.pointer.empty() && isWeightsArray(cr.pointer));
+    cr.exceedsMaxWeightError = weights && o.maxWeightError && cr.deviation && !(cr.deviation->max <= *o.maxWeightError);
 }
 
 }  // namespace retime

@@ -95,7 +95,7 @@ Json optional(const std::optional<double>& v) { return v ? Json(*v) : Json(nullp
 Json jobKey(const JobOptions& o) {
     // A new field changes a size below: add it to the key (or say here why it cannot change a result),
     // then the size.
-    static_assert(sizeof(JobOptions) == 344 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
+    static_assert(sizeof(JobOptions) == 368 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
                       sizeof(ReadBoundary) == 32 && sizeof(Tolerances) == 32,
                   "an option was added: give it to jobKey");
     const RetimeOptions& t = o.timing;
@@ -141,6 +141,7 @@ Json jobKey(const JobOptions& o) {
     };
     // Only when on: the keys of runs without it (manifests written before, reports) stay as they were.
     if (r.compression == Compression::Meshopt) key["compress"] = "meshopt";
+    if (o.maxWeightError) key["maxWeightError"] = *o.maxWeightError;
     return key;
 }
 

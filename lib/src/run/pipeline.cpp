@@ -139,7 +139,8 @@ void measurePose(const RetimePlan& plan, const JobOptions& o, MeasureScene& scen
     for (const Track& x : out.tracks)
         if (!x.dropped) played.push_back(&x);
     ar.pose = measurePoseDeviation(scene.rig(), scene.skins(), scene.shells(), sources.held(), played, plan, o.threads,
-                                   sources.stored());
+                                   sources.stored(), PoseModel::Played,
+                                   [&scene](int mesh) -> const RigidMesh& { return scene.rigidMesh(mesh); });
     checkVertexGate(ar, o);
 }
 
@@ -203,8 +204,9 @@ void runDocument(Document& doc, const JobOptions& o, const fs::path& input, File
             outClips.push_back(processAnimation(doc, ai, o, clipTimes[ai], input, scene, ar));
             for (const ChannelReport& cr : ar.channels)
                 report.maxErrorExceeded |= cr.exceedsMaxError, report.toleranceExceeded |= cr.exceedsTolerance;
+            for (const ChannelReport& cr : ar.channels) report.maxWeightErrorExceeded |= cr.exceedsMaxWeightError;
             report.toleranceExceeded |= ar.vertexToleranceExceeded;
-            report.maxVertexErrorExceeded |= anyOf(ar.skinExceeds) || anyOf(ar.nodeExceeds);
+            report.maxVertexErrorExceeded |= anyOf(ar.skinExceeds) || anyOf(ar.nodeExceeds) || anyOf(ar.meshExceeds);
         }
     } catch (const InputError& e) {
         throw Error(ExitCode::BadInput, input.string(), e.what());
@@ -215,7 +217,8 @@ void runDocument(Document& doc, const JobOptions& o, const fs::path& input, File
         throw Error(e.code, input.string(), e.what());  // a stage's error, about this file
     }
     report.animationBytesIn = animationBytes(doc, chosen);
-    if (report.maxErrorExceeded || report.maxVertexErrorExceeded || report.toleranceExceeded) {
+    if (report.maxErrorExceeded || report.maxVertexErrorExceeded || report.toleranceExceeded ||
+        report.maxWeightErrorExceeded) {
         std::string message = gateMessage(report, o);
         if (o.keepOutputOnGate) report.gateOutput = std::make_shared<const std::vector<Clip>>(std::move(outClips));
         throw GateError(std::move(message), std::move(report));
@@ -243,6 +246,11 @@ FileTotals FileReport::totals() const {
         if (a.pose) {
             for (const SkinDeviation& s : a.pose->skins) raise(t.maxVertexDeviation, s.max);
             for (const NodeDeviation& n : a.pose->nodes) raise(t.maxNodeDisplacement, n.shell);
+            for (const MeshDeviation& m : a.pose->meshes) raise(t.maxMeshVertexDeviation, m.max);
+            for (const MeshDeviation& m : a.pose->meshes)
+                if (m.morphed) raise(t.maxMorphedVertexDeviation, m.max);
+            for (const SkinDeviation& s : a.pose->skins)
+                if (s.morphed) raise(t.maxMorphedVertexDeviation, s.max);
         }
     }
     t.animationBytesIn = animationBytesIn, t.animationBytesOut = animationBytesOut;

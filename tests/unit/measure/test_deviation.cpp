@@ -470,7 +470,7 @@ TEST(SkinDeviation, PruningNeverSkipsTheMaximumOnRandomRigs) {
         m.node = 0, m.skin = 0, m.influences = 8, m.diagonal = 1.0;
         const bool morph = trial % 3 == 0;
         const std::size_t vertices = 3 + std::size_t(pick(9));
-        if (morph) m.targets.resize(2);
+        std::vector<std::vector<glm::dvec3>> targets(morph ? 2 : 0);
         for (std::size_t v = 0; v < vertices; ++v) {
             std::array<std::uint16_t, 8> jv{};
             std::array<float, 8> wv{};
@@ -486,9 +486,10 @@ TEST(SkinDeviation, PruningNeverSkipsTheMaximumOnRandomRigs) {
             const glm::dvec3 p = atOrigin ? glm::dvec3(glm::inverse(s.inverseBind[jv[0]]) * glm::dvec4(0, 0, 0, 1))
                                           : glm::dvec3(uniform(-3, 3), uniform(-3, 3), uniform(-3, 3));
             m.positions.push_back(p), m.joints.push_back(jv), m.weights.push_back(wv);
-            for (auto& target : m.targets)
-                target.push_back({uniform(-0.5, 0.5), uniform(-0.5, 0.5), uniform(-0.5, 0.5)});
+            for (auto& target : targets) target.push_back({uniform(-0.5, 0.5), uniform(-0.5, 0.5), uniform(-0.5, 0.5)});
         }
+        for (auto& target : targets)
+            m.targets.push_back(std::make_shared<const std::vector<glm::dvec3>>(std::move(target)));
         skins.meshes.push_back(m);
         // Sources with keys every 0.1 on [0, 1]; outputs with keys every 0.25 (other values).
         std::vector<Track> src, out;
@@ -664,7 +665,9 @@ TEST(PosePlayer, StoredChannelsPlayAsTheirDecodedTracks) {
 
 TEST(SkinDeviation, MorphWeightsCount) {
     TwoBone arm;
-    arm.skins.meshes[0].targets = {{{1, 0, 0}, {0, 0, 0}}};  // target 0 moves the tip 1 along +X
+    // target 0 moves the tip 1 along +X
+    arm.skins.meshes[0].targets = {
+        std::make_shared<const std::vector<glm::dvec3>>(std::vector<glm::dvec3>{{1, 0, 0}, {0, 0, 0}})};
     Track w;
     w.node = 0, w.path = retime::TargetPath::Weights, w.components = 1;
     w.times = {0, 1};
