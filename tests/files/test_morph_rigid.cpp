@@ -49,8 +49,7 @@ int cubeMesh(samples::Builder& b) {
 }
 
 // One LINEAR channel of node `node`: keys at 0, 0.5 and 1 s.
-void addChannel(samples::Builder& b, int node, const char* path, const std::vector<float>& values,
-                const char* type) {
+void addChannel(samples::Builder& b, int node, const char* path, const std::vector<float>& values, const char* type) {
     const int in = b.floats({0.0f, 0.5f, 1.0f}, "SCALAR", true), out = b.floats(values, type);
     b.push("animations", {{"name", "clip"},
                           {"samplers", {{{"input", in}, {"output", out}}}},
@@ -110,8 +109,8 @@ TEST(MeshFigures, VertexGateSeesTheLeverArm) {
                                "--max-vertex-error", "2", "--report", (dir / "r.json").string(), "-q"});
     EXPECT_EQ(r.exitCode, 3) << r.err;
     EXPECT_FALSE(fs::exists(dir / "out.glb"));
-    EXPECT_TRUE(has(r.err, "% of the mesh's size) exceeds `--max-vertex-error` 2")) << r.err;
-    EXPECT_TRUE(has(r.err, "mesh 0 on node 1 'Box-Pivot', vertex ")) << r.err;
+    EXPECT_TRUE(has(r.err, "% of the mesh's size) exceeds --max-vertex-error 2: animation 0 'clip', ")) << r.err;
+    EXPECT_TRUE(has(r.err, "mesh 0 on node 1 'Box-Pivot', vertex 4 at 0.5 s")) << r.err;
     const Json f = reportOf(dir / "r.json");
     EXPECT_EQ(f.at("status"), "max-vertex-error-exceeded");
     EXPECT_EQ(f.at("animations").at(0).at("meshes").at(0).at("exceedsMaxVertexError"), true);
@@ -131,10 +130,11 @@ fs::path morphFile(const fs::path& dir) {
     const int position = b.floats({0, 0, 0, 1, 0, 0, 0, 1, 0}, "VEC3", true);
     const int t0 = b.floats({0, 0, 0, 0, 0, 0, 0, 2, 0}, "VEC3", true);
     const int t1 = b.floats({0, 0, 0, 0, 0, 1, 0, 0, 1}, "VEC3", true);
-    b.push("meshes", {{"name", "face"},
-                      {"primitives", {{{"attributes", {{"POSITION", position}}},
-                                       {"targets", {{{"POSITION", t0}}, {{"POSITION", t1}}}}}}},
-                      {"weights", {0, 0}}});
+    b.push("meshes",
+           {{"name", "face"},
+            {"primitives",
+             {{{"attributes", {{"POSITION", position}}}, {"targets", {{{"POSITION", t0}}, {{"POSITION", t1}}}}}}},
+            {"weights", {0, 0}}});
     b.push("nodes", {{"name", "Face"}, {"mesh", 0}});
     b.json["scenes"] = {{{"nodes", {0}}}};
     b.json["scene"] = 0;
@@ -176,18 +176,19 @@ TEST(MorphFigures, MaxWeightErrorGatesTheWeights) {
     const ToolRun over = runTool({"resample", in.string(), "-o", (dir / "out.glb").string(), "--fps", "1",
                                   "--max-weight-error", "0.5", "--report", (dir / "r.json").string(), "-q"});
     EXPECT_EQ(over.exitCode, 3) << over.err;
-    EXPECT_TRUE(has(over.err, "morph weight deviation 1 exceeds `--max-weight-error` 0.5: animation 0 'clip', "
-                              "node 0 'Face' weights at 0.5 s"))
+    EXPECT_TRUE(has(over.err,
+                    "morph weight deviation 1 exceeds --max-weight-error 0.5: animation 0 'clip', "
+                    "node 0 'Face' weights at 0.5 s"))
         << over.err;
     EXPECT_FALSE(fs::exists(dir / "out.glb"));
     const Json f = reportOf(dir / "r.json");
     EXPECT_EQ(f.at("status"), "max-weight-error-exceeded");
     EXPECT_EQ(f.at("animations").at(0).at("channels").at(0).at("exceedsMaxWeightError"), true);
     // At the limit it passes; a bad limit is a usage error, and so is a gate with nothing measured.
-    EXPECT_EQ(
-        runTool({"resample", in.string(), "-o", (dir / "out.glb").string(), "--fps", "1", "--max-weight-error", "1", "-q"})
-            .exitCode,
-        0);
+    EXPECT_EQ(runTool({"resample", in.string(), "-o", (dir / "out.glb").string(), "--fps", "1", "--max-weight-error",
+                       "1", "-q"})
+                  .exitCode,
+              0);
     EXPECT_EQ(runTool({"resample", in.string(), "-o", (dir / "bad.glb").string(), "--fps", "1", "--max-weight-error",
                        "-1", "-q"})
                   .exitCode,
@@ -219,10 +220,12 @@ TEST(MorphFigures, SharedTargetsAreDecodedOnce) {
     Json targets = Json::array();
     for (std::size_t t = 0; t < kTargets; ++t) targets.push_back({{"POSITION", delta}});
     const Json rest(std::vector<double>(kTargets, 0.0));
-    b.push("meshes", {{"primitives", {{{"attributes", {{"POSITION", position}, {"JOINTS_0", joints}, {"WEIGHTS_0", weights}}},
-                                       {"targets", targets}}}},
+    b.push("meshes", {{"primitives",
+                       {{{"attributes", {{"POSITION", position}, {"JOINTS_0", joints}, {"WEIGHTS_0", weights}}},
+                         {"targets", targets}}}},
                       {"weights", rest}});
-    b.push("meshes", {{"primitives", {{{"attributes", {{"POSITION", position}}}, {"targets", targets}}}}, {"weights", rest}});
+    b.push("meshes",
+           {{"primitives", {{{"attributes", {{"POSITION", position}}}, {"targets", targets}}}}, {"weights", rest}});
     b.push("nodes", {{"name", "skinned"}, {"mesh", 0}, {"skin", 0}});
     b.push("nodes", {{"name", "joint"}});
     b.push("nodes", {{"name", "rigid"}, {"mesh", 1}});

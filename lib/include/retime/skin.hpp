@@ -100,6 +100,11 @@ struct RigidMesh {
     std::vector<std::size_t> vertex;  // their indices over the primitives
     // Per morph target, the sampled vertices' POSITION displacements (none: all zero).
     std::vector<std::vector<glm::dvec3>> targets;
+    // Where the sample is not every vertex: all of them and all their targets' displacements (shared with
+    // the targets naming the same accessors), for one pass at a figure's worst time, which makes the figure
+    // the largest displacement of any vertex at that time.
+    std::vector<glm::dvec3> positions;
+    std::vector<std::shared_ptr<const std::vector<glm::dvec3>>> allTargets;
     glm::dvec3 lo{0.0}, hi{0.0};  // the bounding box of every vertex, mesh space
 };
 constexpr std::size_t kRigidSampleCap = 256;

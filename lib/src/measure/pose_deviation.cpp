@@ -272,6 +272,25 @@ struct Scene {
         }
         return std::max(best, 0.0);
     }
+    // The same over every vertex of a mesh whose sample is not all of them (RigidMesh::positions): one
+    // pass, at a figure's worst time. Returns the vertex index over the mesh's primitives.
+    double meshEveryVertex(std::size_t which, std::size_t* vertex) const {
+        const int node = meshNodes[which];
+        const RigidMesh& m = *rigid[which];
+        const glm::dmat4& ws = src.world(node);
+        const glm::dmat4& wo = out.world(node);
+        const ActiveMorph a = activeMorph(src.weights(node), m.allTargets.size());
+        const ActiveMorph b = activeMorph(out.weights(node), m.allTargets.size());
+        double best = -1.0;
+        for (std::size_t v = 0; v < m.positions.size(); ++v) {
+            glm::dvec3 ps = m.positions[v], po = m.positions[v];
+            for (const auto& [t, w] : a) ps += w * (*m.allTargets[t])[v];
+            for (const auto& [t, w] : b) po += w * (*m.allTargets[t])[v];
+            const double d = glm::length(glm::dvec3(ws * glm::dvec4(ps, 1.0)) - glm::dvec3(wo * glm::dvec4(po, 1.0)));
+            if (d > best) best = d, *vertex = v;
+        }
+        return std::max(best, 0.0);
+    }
     void prop(int node, double r, double* origin, double* shell) {
         const glm::dmat4 d = src.world(node) - out.world(node);
         const glm::dvec3 dt(d[3]);
@@ -733,7 +752,8 @@ void refineProps(Scene& sc, const std::vector<double>& times, const std::vector<
 }
 
 // Meshes: the kRefinedMeshes worst refined as props are (the others keep their grid maxima); then each
-// figure's sample named by its vertex index over the mesh's primitives.
+// figure's sample named by its vertex index over the mesh's primitives, and a mesh sampled short of every
+// vertex measured at all of them at its worst time.
 void refineMeshes(Scene& sc, const std::vector<double>& times, const std::vector<std::size_t>& worstAt,
                   PoseDeviation& result) {
     constexpr std::size_t kRefinedMeshes = 64;
@@ -762,6 +782,11 @@ void refineMeshes(Scene& sc, const std::vector<double>& times, const std::vector
     for (std::size_t m = 0; m < result.meshes.size(); ++m) {
         MeshDeviation& d = result.meshes[m];
         d.vertex = sc.rigid[m]->vertex[d.vertex];
+        // A sample short of every vertex: at its worst time, every vertex (only more than the sample).
+        if (sc.rigid[m]->positions.empty()) continue;
+        sc.at(d.atTime);
+        std::size_t vertex = 0;
+        if (const double all = sc.meshEveryVertex(m, &vertex); all > d.max) d.max = all, d.vertex = vertex;
     }
 }
 

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <map>
 #include <memory>
+#include <unordered_set>
 
 #include <draco/compression/decode.h>
 
@@ -266,20 +268,25 @@ const std::vector<glm::dvec3>& sampleDirections() {
     return directions;
 }
 
-// The first index of each distinct position, in index order; stops (returning more than `cap`) once there
-// are more than `cap`.
+// The first index of each distinct position, in index order; stops (returning `cap` + 1 of them) once there
+// are more than `cap`, so that a large mesh costs no more than its first few hundred distinct vertices.
 std::vector<std::size_t> distinctPositions(const std::vector<glm::dvec3>& positions, std::size_t cap) {
-    std::vector<std::size_t> order(positions.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    const auto less = [&](std::size_t a, std::size_t b) {
-        const glm::dvec3 &p = positions[a], &q = positions[b];
-        return p.x != q.x ? p.x < q.x : p.y != q.y ? p.y < q.y : p.z != q.z ? p.z < q.z : a < b;
+    struct Hash {
+        std::size_t operator()(const glm::dvec3& p) const {
+            std::size_t h = 0;
+            for (int k = 0; k < 3; ++k) {
+                std::uint64_t bits = 0;
+                const double c = p[k] == 0.0 ? 0.0 : p[k];  // -0 and 0 are one position
+                std::memcpy(&bits, &c, sizeof bits);
+                h = (h ^ std::size_t(bits)) * 0x100000001b3ull;
+            }
+            return h;
+        }
     };
-    std::sort(order.begin(), order.end(), less);
+    std::unordered_set<glm::dvec3, Hash> seen;
     std::vector<std::size_t> firsts;
-    for (std::size_t k = 0; k < order.size() && firsts.size() <= cap; ++k)
-        if (k == 0 || positions[order[k]] != positions[order[k - 1]]) firsts.push_back(order[k]);
-    std::sort(firsts.begin(), firsts.end());
+    for (std::size_t v = 0; v < positions.size() && firsts.size() <= cap; ++v)
+        if (seen.insert(positions[v]).second) firsts.push_back(v);
     return firsts;
 }
 
@@ -379,6 +386,7 @@ RigidMesh decodeRigidMesh(const Document& doc, int mesh) {
         }
     }
     for (std::size_t v : chosen) out.samples.push_back(positions[v]), out.vertex.push_back(v);
+    if (!out.everyVertex) out.positions = positions, out.allTargets = targets;
     out.targets.resize(targets.size());
     for (std::size_t t = 0; t < targets.size(); ++t)
         for (std::size_t v : chosen) out.targets[t].push_back((*targets[t])[v]);

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 #include <random>
 
 #include <glm/gtc/matrix_transform.hpp>
@@ -10,6 +11,8 @@
 #include "../../samples/builder.hpp"
 
 #include "retime/deviation.hpp"
+#include "retime/gltf_read.hpp"
+#include "retime/gltf_write.hpp"
 #include "retime/pose.hpp"
 #include "retime/skin.hpp"
 #include "measure/pose_player.hpp"
@@ -18,6 +21,13 @@ namespace {
 
 using retime::Json;
 using retime::Track;
+
+// The builder's file as the tool reads it (accessors checked, buffers in place).
+retime::Document loaded(samples::Builder b) {
+    b.json["scenes"] = {{{"nodes", {0}}}};
+    b.json["scene"] = 0;
+    return retime::readDocument(retime::writeGlb(b.finish("")));
+}
 
 // A mesh of the given positions (one primitive) and, per target, its POSITION displacements.
 retime::Document meshDocument(const std::vector<float>& positions,
@@ -31,7 +41,7 @@ retime::Document meshDocument(const std::vector<float>& positions,
     }
     b.push("meshes", {{"primitives", {prim}}});
     b.push("nodes", {{"mesh", 0}});
-    return b.finish("");
+    return loaded(std::move(b));
 }
 
 TEST(RigidMesh, SmallMeshSampledWhole) {
@@ -96,7 +106,55 @@ TEST(RigidMesh, LargeMeshSampledAtExtremes) {
         EXPECT_LE(sampled, all * (1 + 1e-12));
         worstRatio = std::min(worstRatio, sampled / all);
     }
+    std::cout << "sampled / every vertex, worst of 200 trials: " << worstRatio << "\n";
     EXPECT_GT(worstRatio, 0.995);
+}
+
+// The figure of a mesh sampled short of its vertices is every vertex's largest displacement at its time,
+// and not below the largest over every vertex at any of 201 times.
+TEST(RigidMesh, FigureCoversEveryVertexAtItsTime) {
+    std::mt19937 rng(11);
+    const std::vector<float> p = ellipsoid(5000, rng);
+    const retime::Document doc = meshDocument(p);
+    const retime::RigidMesh m = retime::decodeRigidMesh(doc, 0);
+    ASSERT_FALSE(m.everyVertex);
+    retime::Rig rig;
+    rig.nodes.resize(1);
+    rig.nodes[0].mesh = 0;
+    rig.order = {0};
+    // The source turns about a tilted axis through (2, 1, 0) by up to 0.3 rad; the output holds still.
+    const glm::dvec3 axis = glm::normalize(glm::dvec3(0.3, 1, 0.2));
+    Track src, out;
+    src.node = 0, src.path = retime::TargetPath::Rotation, src.components = 4, src.rotation = true;
+    out = src;
+    for (int k = 0; k <= 2; ++k) {
+        const double half = 0.15 * (k == 1);
+        src.times.push_back(0.5f * float(k));
+        src.values.insert(src.values.end(), {float(axis.x * std::sin(half)), float(axis.y * std::sin(half)),
+                                             float(axis.z * std::sin(half)), float(std::cos(half))});
+    }
+    out.times = {0, 1}, out.values = {0, 0, 0, 1, 0, 0, 0, 1};
+    retime::RetimePlan plan;
+    plan.sourceStart = 0, plan.sourceEnd = 1;
+    const retime::PoseDeviation d =
+        retime::measurePoseDeviation(rig, retime::Skins{}, {1}, {&src}, {&out}, plan, 1, {}, retime::PoseModel::Played,
+                                     [&](int) -> const retime::RigidMesh& { return m; });
+    ASSERT_EQ(d.meshes.size(), 1u);
+    // Every vertex through the source's rotation at time t (the output stays at rest).
+    auto everyVertex = [&](double t, std::size_t* at) {
+        retime::PosePlayer player(rig, {&src}, {}, -1e300, 1e300, {}, retime::RotationPlayback::Player);
+        player.evaluate(t);
+        double best = 0.0;
+        for (std::size_t v = 0; v < 5000; ++v) {
+            const glm::dvec4 q(p[3 * v], p[3 * v + 1], p[3 * v + 2], 1.0);
+            if (const double e = glm::length(glm::dvec3(player.world(0) * q - q)); e > best) best = e, *at = v;
+        }
+        return best;
+    };
+    std::size_t vertex = 0;
+    EXPECT_NEAR(d.meshes[0].max, everyVertex(d.meshes[0].atTime, &vertex), 1e-12);
+    EXPECT_EQ(d.meshes[0].vertex, vertex);
+    for (int k = 0; k <= 200; ++k) EXPECT_GE(d.meshes[0].max * (1 + 1e-9), everyVertex(k / 200.0, &vertex)) << k;
 }
 
 TEST(RigidMesh, MorphTargetsSampledWhereTheyReach) {
@@ -133,7 +191,7 @@ TEST(MorphTargetCache, SharedAccessorDecodedOnce) {
     b.push("nodes", {{"mesh", 0}, {"skin", 0}});
     b.push("nodes", Json::object());
     b.push("skins", {{"joints", {1}}});
-    const retime::Document doc = b.finish("");
+    const retime::Document doc = loaded(std::move(b));
     const retime::Skins skins = retime::decodeSkins(doc);
     ASSERT_EQ(skins.meshes.size(), 1u);
     const auto& t = skins.meshes[0].targets;
@@ -176,7 +234,8 @@ TEST(RigidMesh, PivotChildMeasuredInsteadOfTheShell) {
     const retime::MeshDeviation& m = played.meshes[0];
     EXPECT_EQ(m.node, 1);
     EXPECT_EQ(m.movedBy, 0);
-    EXPECT_NEAR(m.max, std::sqrt(2.0) * std::hypot(100.5, 0.5), 1e-9);
+    // (the float32 key of 90 degrees is unit only to float precision, and plays as it is)
+    EXPECT_NEAR(m.max, std::sqrt(2.0) * std::hypot(100.5, 0.5), 1e-6 * 142.0);
     EXPECT_NEAR(m.atTime, 0.5, 1e-6);
     EXPECT_NEAR(m.diagonal, std::sqrt(3.0), 1e-12);
     EXPECT_EQ(m.sampledVertices, 8u);
