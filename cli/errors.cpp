@@ -30,6 +30,7 @@ const std::map<std::string, std::string>& flags() {
         {"measure", "--no-measure"},
         {"maxPanels", "--max-panels"},
         {"maxVertexError", "--max-vertex-error"},
+        {"maxWeightError", "--max-weight-error"},
         {"output", "-o"},
         {"read.allowRoots", "--allow-root"},
         {"read.maxResourceBytes", "--max-resource-bytes"},

@@ -84,6 +84,8 @@ target_sources(retime_file_tests PRIVATE unit/measure/test_played_source.cpp)
 target_sources(retime_file_tests PRIVATE unit/report/test_report_page.cpp)
 # The budget of memory and work, end to end under address-space limits (prlimit, from util-linux).
 target_sources(retime_file_tests PRIVATE files/test_budget.cpp)
+# Meshes without a skin and morph targets in the pose figures: the sampled meshes (white-box) and the CLI.
+target_sources(retime_file_tests PRIVATE unit/measure/test_rigid_meshes.cpp files/test_morph_rigid.cpp)
 target_compile_definitions(retime_file_tests PRIVATE
   RETIME_SAMPLES_DIR="${PROJECT_SOURCE_DIR}/samples"
   RETIME_TOOL_PATH="$<TARGET_FILE:gltf-retime>"

@@ -95,7 +95,7 @@ Json optional(const std::optional<double>& v) { return v ? Json(*v) : Json(nullp
 Json jobKey(const JobOptions& o) {
     // A new field changes a size below: add it to the key (or say here why it cannot change a result),
     // then the size.
-    static_assert(sizeof(JobOptions) == 392 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
+    static_assert(sizeof(JobOptions) == 416 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
                       sizeof(ReadBoundary) == 40 && sizeof(Tolerances) == 32 && sizeof(WriteOptions) == 40,
                   "an option was added: give it to jobKey");
     const RetimeOptions& t = o.timing;
@@ -146,6 +146,7 @@ Json jobKey(const JobOptions& o) {
     if (o.read.strict) key["strict"] = true;
     if (o.repairTimes) key["repairTimes"] = o.repairTimes->toString();
     if (o.write.keepLayout) key["keepLayout"] = true;
+    if (o.maxWeightError) key["maxWeightError"] = *o.maxWeightError;
     return key;
 }
 
@@ -205,6 +206,7 @@ std::string fileStatus(const FileReport& r) {
     return r.written                  ? "written"
            : r.maxErrorExceeded       ? "max-error-exceeded"
            : r.maxVertexErrorExceeded ? "max-vertex-error-exceeded"
+           : r.maxWeightErrorExceeded ? "max-weight-error-exceeded"
            : r.toleranceExceeded      ? "tolerance-exceeded"
                                       : "not-written";
 }
