@@ -3,13 +3,13 @@
 
 #include <random>
 
-#include "retime/deviation.hpp"
+#include "retime/impl/deviation.hpp"
 #include "measure/pose_player.hpp"
-#include "retime/evaluate.hpp"
-#include "retime/hemisphere.hpp"
-#include "retime/pose.hpp"
-#include "retime/resample.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/evaluate.hpp"
+#include "retime/impl/hemisphere.hpp"
+#include "retime/impl/pose.hpp"
+#include "retime/impl/resample.hpp"
+#include "retime/impl/rotation.hpp"
 
 using namespace retime;
 

@@ -11,7 +11,7 @@
 
 #include "../samples/builder.hpp"
 #include "retime/gltf_write.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/rotation.hpp"
 
 using namespace samples;
 

@@ -15,7 +15,7 @@
 
 #include "../samples/builder.hpp"
 #include "retime/gltf_write.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/rotation.hpp"
 
 using namespace samples;
 namespace fs = std::filesystem;

@@ -9,7 +9,7 @@
 
 #include "retime/batch.hpp"
 #include "retime/report.hpp"
-#include "retime/rotation.hpp"
+#include "retime/retime.hpp"
 #include "boundary_options.hpp"
 
 namespace cli {

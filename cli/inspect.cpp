@@ -2,7 +2,7 @@
 #include <iostream>
 
 #include "commands.hpp"
-#include "retime/json_text.hpp"
+#include "retime/retime.hpp"
 #include "retime/error.hpp"
 #include "retime/format.hpp"
 #include "retime/gltf_read.hpp"

@@ -5,8 +5,7 @@
 #include "commands.hpp"
 #include "retime/error.hpp"
 #include "retime/gltf_write.hpp"
-#include "retime/memory.hpp"
-#include "retime/suggest.hpp"
+#include "retime/retime.hpp"
 
 namespace {
 

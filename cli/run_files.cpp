@@ -10,9 +10,8 @@
 #include <map>
 #include <sstream>
 
-#include "retime/fd_stream.hpp"
+#include "retime/retime.hpp"
 #include "retime/format.hpp"
-#include "retime/json_text.hpp"
 #include "retime/manifest.hpp"
 #include "retime/report_page.hpp"
 #include "retime/gltf_read.hpp"

@@ -8,7 +8,7 @@
 #include <span>
 #include <thread>
 
-#include "retime/json_text.hpp"
+#include "retime/impl/json_text.hpp"
 #include "retime/retime.hpp"
 
 namespace py = pybind11;

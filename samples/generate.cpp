@@ -13,7 +13,7 @@
 #include "boundary/base64.hpp"
 #include "builder.hpp"
 #include "retime/gltf_write.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/rotation.hpp"
 
 namespace fs = std::filesystem;
 using namespace samples;

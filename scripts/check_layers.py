@@ -12,21 +12,25 @@ STAGES = ["core", "boundary", "read", "measure", "transform", "write", "run", "r
 # The stage of each public header (lib/include/retime/NAME.hpp): what a program using the library includes.
 # A new header must be placed here or in IMPL.
 PUBLIC = {
-    "core": "document error evaluate format memory metric rate rotation suggest timing track",
-    "boundary": "boundary fd_stream",
-    "read": "decode gltf_read json_text",
-    "measure": "deviation pose skin",
-    "transform": "compact hemisphere quantize reduce resample",
-    "write": "encode gltf_write",
+    "core": "document error format",
+    "boundary": "boundary",
+    "read": "gltf_read",
+    "write": "gltf_write",
     "run": "batch manifest pipeline",
     "report": "inspect plot preview report report_page retime table",
 }
 # The stage of each installed internal header (lib/include/retime/impl/NAME.hpp): types and stages the public
 # headers are built from, reachable through them, callable one at a time, but not what a program starts from.
-IMPL = {}
-# The public interface stays small (issue 34): /work/tools/header_split.py moves the internals to impl/ and
-# lowers this to 16.
-MAX_PUBLIC_HEADERS = 36
+IMPL = {
+    "core": "evaluate memory metric rate rotation suggest timing track",
+    "boundary": "fd_stream",
+    "read": "decode json_text",
+    "measure": "deviation pose skin",
+    "transform": "compact hemisphere quantize reduce resample",
+    "write": "encode",
+}
+# The public interface stays small (issue 34): the internals are under impl/.
+MAX_PUBLIC_HEADERS = 16
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 

@@ -14,7 +14,7 @@
 #include <set>
 
 #include "retime/gltf_read.hpp"
-#include "retime/json_text.hpp"
+#include "retime/impl/json_text.hpp"
 #include "retime/manifest.hpp"
 #include "retime/table.hpp"
 #include "support.hpp"

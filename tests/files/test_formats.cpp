@@ -9,12 +9,12 @@
 
 #include "core/pointer_targets.hpp"
 #include "../../samples/builder.hpp"
-#include "retime/decode.hpp"
-#include "retime/evaluate.hpp"
+#include "retime/impl/decode.hpp"
+#include "retime/impl/evaluate.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
 #include "retime/inspect.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/rotation.hpp"
 #include "support.hpp"
 
 using namespace support;

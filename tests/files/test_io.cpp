@@ -8,7 +8,7 @@
 #include <cstring>
 #include <fstream>
 
-#include "retime/decode.hpp"
+#include "retime/impl/decode.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
 #include "measure/pose_player.hpp"

@@ -5,11 +5,11 @@
 #include <fstream>
 
 #include "../../samples/builder.hpp"
-#include "retime/deviation.hpp"
+#include "retime/impl/deviation.hpp"
 #include "retime/format.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
-#include "retime/quantize.hpp"
+#include "retime/impl/quantize.hpp"
 #include "support.hpp"
 
 using namespace support;

@@ -15,7 +15,7 @@
 
 #include "../../samples/builder.hpp"
 
-#include "retime/decode.hpp"
+#include "retime/impl/decode.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
 #include "support.hpp"

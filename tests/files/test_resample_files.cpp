@@ -5,10 +5,10 @@
 #include <fstream>
 #include <glm/gtc/quaternion.hpp>
 
-#include "retime/evaluate.hpp"
+#include "retime/impl/evaluate.hpp"
 #include "retime/gltf_read.hpp"
-#include "retime/rate.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/rate.hpp"
+#include "retime/impl/rotation.hpp"
 #include "support.hpp"
 
 using namespace support;

@@ -16,8 +16,8 @@
 #include "../../samples/builder.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
-#include "retime/hemisphere.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/hemisphere.hpp"
+#include "retime/impl/rotation.hpp"
 #include "retime/table.hpp"
 #include "support.hpp"
 

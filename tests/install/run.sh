@@ -11,6 +11,7 @@ test -x "$work/prefix/bin/gltf-retime"
 test -f "$work/prefix/share/bash-completion/completions/gltf-retime"
 test -f "$work/prefix/share/man/man1/gltf-retime.1"
 test -f "$work/prefix/include/retime/pipeline.hpp"
+test -f "$work/prefix/include/retime/impl/compact.hpp"  # the internals the public headers include
 "$work/prefix/bin/gltf-retime" --version
 # The preview player is compiled into the installed tool: its page is whole with nothing beside it.
 "$work/prefix/bin/gltf-retime" preview "$sample" -o "$work/preview.html"

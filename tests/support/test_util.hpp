@@ -4,8 +4,8 @@
 #include <random>
 #include <vector>
 
-#include "retime/rotation.hpp"
-#include "retime/track.hpp"
+#include "retime/impl/rotation.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime::test {
 

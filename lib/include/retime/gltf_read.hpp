@@ -10,7 +10,7 @@
 
 #include "retime/boundary.hpp"
 #include "retime/document.hpp"
-#include "retime/track.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

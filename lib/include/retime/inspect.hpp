@@ -7,9 +7,9 @@
 
 #include "retime/document.hpp"
 #include "retime/gltf_read.hpp"
-#include "retime/rate.hpp"
-#include "retime/rotation.hpp"
-#include "retime/track.hpp"
+#include "retime/impl/rate.hpp"
+#include "retime/impl/rotation.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

@@ -8,14 +8,14 @@
 #include <vector>
 
 #include "retime/boundary.hpp"
-#include "retime/compact.hpp"
-#include "retime/decode.hpp"
-#include "retime/deviation.hpp"
+#include "retime/impl/compact.hpp"
+#include "retime/impl/decode.hpp"
+#include "retime/impl/deviation.hpp"
 #include "retime/gltf_write.hpp"
-#include "retime/metric.hpp"
-#include "retime/reduce.hpp"
-#include "retime/resample.hpp"
-#include "retime/track.hpp"
+#include "retime/impl/metric.hpp"
+#include "retime/impl/reduce.hpp"
+#include "retime/impl/resample.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

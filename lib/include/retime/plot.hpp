@@ -10,7 +10,7 @@
 
 #include "retime/document.hpp"
 #include "retime/inspect.hpp"
-#include "retime/resample.hpp"
+#include "retime/impl/resample.hpp"
 #include "retime/table.hpp"
 
 namespace retime {

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "retime/document.hpp"
-#include "retime/resample.hpp"
+#include "retime/impl/resample.hpp"
 
 namespace retime {
 

@@ -17,5 +17,10 @@
 #include "retime/gltf_write.hpp"
 #include "retime/inspect.hpp"
 #include "retime/pipeline.hpp"
-#include "retime/rate.hpp"
+#include "retime/impl/rate.hpp"
 #include "retime/report.hpp"
+// The internals the command line uses besides (cli/ includes public headers only, this one for them).
+#include "retime/impl/fd_stream.hpp"
+#include "retime/impl/json_text.hpp"
+#include "retime/impl/memory.hpp"
+#include "retime/impl/suggest.hpp"

@@ -3,7 +3,7 @@
 // `plot` and the report page draw them, so that a table and the pictures of it agree row for row.
 #include <array>
 
-#include "retime/rotation.hpp"
+#include "retime/impl/rotation.hpp"
 
 namespace retime {
 

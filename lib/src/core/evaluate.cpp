@@ -1,10 +1,10 @@
-#include "retime/evaluate.hpp"
+#include "retime/impl/evaluate.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-#include "retime/rotation.hpp"
+#include "retime/impl/rotation.hpp"
 #include "core/kernels.hpp"
 #include "core/slerp_inline.hpp"
 

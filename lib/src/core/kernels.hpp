@@ -6,8 +6,8 @@
 #include <cmath>
 #include <cstddef>
 
-#include "retime/rotation.hpp"
-#include "retime/track.hpp"
+#include "retime/impl/rotation.hpp"
+#include "retime/impl/track.hpp"
 #include "core/slerp_inline.hpp"
 
 namespace retime::kernels {

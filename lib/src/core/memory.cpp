@@ -1,4 +1,4 @@
-#include "retime/memory.hpp"
+#include "retime/impl/memory.hpp"
 
 #include <malloc.h>
 #include <sys/mman.h>

@@ -1,4 +1,4 @@
-#include "retime/metric.hpp"
+#include "retime/impl/metric.hpp"
 
 #include "core/pointer_targets.hpp"
 

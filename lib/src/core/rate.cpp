@@ -1,4 +1,4 @@
-#include "retime/rate.hpp"
+#include "retime/impl/rate.hpp"
 
 #include <charconv>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "retime/rotation.hpp"
+#include "retime/impl/rotation.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -5,7 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "retime/rotation.hpp"
+#include "retime/impl/rotation.hpp"
 
 namespace retime::slerp_inline {
 

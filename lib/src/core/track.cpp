@@ -1,4 +1,4 @@
-#include "retime/track.hpp"
+#include "retime/impl/track.hpp"
 
 #include <algorithm>
 

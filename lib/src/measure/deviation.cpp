@@ -1,4 +1,4 @@
-#include "retime/deviation.hpp"
+#include "retime/impl/deviation.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,8 +8,8 @@
 #include <type_traits>
 #include <vector>
 
-#include "retime/metric.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/metric.hpp"
+#include "retime/impl/rotation.hpp"
 #include "core/kernels.hpp"
 #include "core/slerp_inline.hpp"
 

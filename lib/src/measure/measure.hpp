@@ -6,7 +6,7 @@
 #include <optional>
 #include <vector>
 
-#include "retime/skin.hpp"
+#include "retime/impl/skin.hpp"
 #include "measure/pose_player.hpp"
 
 namespace retime {

@@ -1,4 +1,4 @@
-#include "retime/pose.hpp"
+#include "retime/impl/pose.hpp"
 
 #include <algorithm>
 #include <cmath>

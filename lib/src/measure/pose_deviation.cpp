@@ -10,7 +10,7 @@
 #include <memory>
 #include <mutex>
 
-#include "retime/deviation.hpp"
+#include "retime/impl/deviation.hpp"
 #include "core/parallel.hpp"
 #include "measure/pose_player.hpp"
 

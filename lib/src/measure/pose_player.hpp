@@ -7,10 +7,10 @@
 #include <mutex>
 
 #include "read/stored_channels.hpp"
-#include "retime/decode.hpp"
-#include "retime/deviation.hpp"
-#include "retime/evaluate.hpp"
-#include "retime/pose.hpp"
+#include "retime/impl/decode.hpp"
+#include "retime/impl/deviation.hpp"
+#include "retime/impl/evaluate.hpp"
+#include "retime/impl/pose.hpp"
 
 namespace retime {
 

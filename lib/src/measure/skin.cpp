@@ -1,4 +1,4 @@
-#include "retime/skin.hpp"
+#include "retime/impl/skin.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,9 +9,9 @@
 
 #include <draco/compression/decode.h>
 
-#include "retime/decode.hpp"
+#include "retime/impl/decode.hpp"
 #include "retime/error.hpp"
-#include "retime/pose.hpp"
+#include "retime/impl/pose.hpp"
 #include "read/component_type.hpp"
 #include "read/json_check.hpp"
 

@@ -1,4 +1,4 @@
-#include "retime/decode.hpp"
+#include "retime/impl/decode.hpp"
 
 #include "core/checked.hpp"
 #include "retime/format.hpp"

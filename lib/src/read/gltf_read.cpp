@@ -17,7 +17,7 @@
 #include <span>
 #include <sstream>
 
-#include "retime/decode.hpp"
+#include "retime/impl/decode.hpp"
 #include "retime/error.hpp"
 #include "read/glb.hpp"
 #include "boundary/output_files.hpp"

@@ -1,4 +1,4 @@
-#include "retime/json_text.hpp"
+#include "retime/impl/json_text.hpp"
 
 #include <vector>
 

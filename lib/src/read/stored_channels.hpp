@@ -10,9 +10,9 @@
 #include <tuple>
 #include <vector>
 
-#include "retime/decode.hpp"
+#include "retime/impl/decode.hpp"
 #include "retime/document.hpp"
-#include "retime/track.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

@@ -5,11 +5,11 @@
 #include <optional>
 #include <set>
 
-#include "retime/decode.hpp"
+#include "retime/impl/decode.hpp"
 #include "retime/error.hpp"
 #include "retime/format.hpp"
-#include "retime/hemisphere.hpp"
-#include "retime/pose.hpp"
+#include "retime/impl/hemisphere.hpp"
+#include "retime/impl/pose.hpp"
 #include "read/json_check.hpp"
 #include "core/pointer_targets.hpp"
 #include "core/lookup.hpp"

@@ -7,9 +7,9 @@
 #include <cstdio>
 #include <optional>
 
-#include "retime/evaluate.hpp"
+#include "retime/impl/evaluate.hpp"
 #include "retime/format.hpp"
-#include "retime/metric.hpp"
+#include "retime/impl/metric.hpp"
 #include "report/plot_curves.hpp"
 
 namespace retime {

@@ -7,10 +7,10 @@
 #include <string>
 #include <vector>
 
-#include "retime/deviation.hpp"
+#include "retime/impl/deviation.hpp"
 #include "retime/table.hpp"
-#include "retime/timing.hpp"
-#include "retime/track.hpp"
+#include "retime/impl/timing.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

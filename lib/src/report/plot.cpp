@@ -8,10 +8,10 @@
 #include <optional>
 #include <regex>
 
-#include "retime/decode.hpp"
-#include "retime/deviation.hpp"
+#include "retime/impl/decode.hpp"
+#include "retime/impl/deviation.hpp"
 #include "retime/error.hpp"
-#include "retime/evaluate.hpp"
+#include "retime/impl/evaluate.hpp"
 #include "retime/format.hpp"
 #include "read/json_check.hpp"
 #include "core/lookup.hpp"

@@ -7,7 +7,7 @@
 #include <cmath>
 #include <vector>
 
-#include "retime/rotation.hpp"
+#include "retime/impl/rotation.hpp"
 #include "retime/table.hpp"
 #include "core/euler_unwrap.hpp"
 

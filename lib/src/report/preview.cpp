@@ -6,7 +6,7 @@
 
 #include "retime/error.hpp"
 #include "retime/gltf_write.hpp"
-#include "retime/skin.hpp"
+#include "retime/impl/skin.hpp"
 #include "boundary/uri.hpp"
 
 namespace retime {

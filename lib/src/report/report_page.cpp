@@ -9,9 +9,9 @@
 #include <optional>
 #include <unordered_set>
 
-#include "retime/decode.hpp"
-#include "retime/encode.hpp"
-#include "retime/evaluate.hpp"
+#include "retime/impl/decode.hpp"
+#include "retime/impl/encode.hpp"
+#include "retime/impl/evaluate.hpp"
 #include "retime/format.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/inspect.hpp"

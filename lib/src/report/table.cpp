@@ -9,12 +9,12 @@
 #include <string_view>
 
 #include "retime/error.hpp"
-#include "retime/evaluate.hpp"
+#include "retime/impl/evaluate.hpp"
 #include "retime/format.hpp"
 #include "core/euler_unwrap.hpp"
 #include "read/json_check.hpp"
-#include "retime/hemisphere.hpp"
-#include "retime/resample.hpp"
+#include "retime/impl/hemisphere.hpp"
+#include "retime/impl/resample.hpp"
 #include "core/lookup.hpp"
 #include "retime/pipeline.hpp"
 
@@ -733,8 +733,8 @@ Track mergeChannel(const TableChannel& ch, const TableFormat& format, const Trac
 
 }  // namespace retime
 
-#include "retime/decode.hpp"
-#include "retime/encode.hpp"
+#include "retime/impl/decode.hpp"
+#include "retime/impl/encode.hpp"
 
 namespace retime {
 

@@ -6,10 +6,10 @@
 #include <cmath>
 #include <map>
 
-#include "retime/decode.hpp"
+#include "retime/impl/decode.hpp"
 #include "retime/error.hpp"
 #include "retime/format.hpp"
-#include "retime/resample.hpp"
+#include "retime/impl/resample.hpp"
 #include "read/json_check.hpp"
 #include "read/refs.hpp"
 #include "run/preflight.hpp"

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "retime/compact.hpp"
+#include "retime/impl/compact.hpp"
 #include "retime/format.hpp"
 #include "core/lookup.hpp"
 #include "core/pointer_targets.hpp"

@@ -7,7 +7,7 @@
 
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
-#include "retime/json_text.hpp"
+#include "retime/impl/json_text.hpp"
 #include "read/json_check.hpp"
 #include "boundary/resources.hpp"
 

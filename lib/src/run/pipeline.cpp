@@ -7,13 +7,13 @@
 #include <set>
 #include <tuple>
 
-#include "retime/compact.hpp"
-#include "retime/decode.hpp"
-#include "retime/encode.hpp"
+#include "retime/impl/compact.hpp"
+#include "retime/impl/decode.hpp"
+#include "retime/impl/encode.hpp"
 #include "retime/error.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
-#include "retime/hemisphere.hpp"
+#include "retime/impl/hemisphere.hpp"
 #include "run/gates.hpp"
 #include "read/json_check.hpp"
 #include "measure/measure.hpp"

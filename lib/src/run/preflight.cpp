@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstdio>
 
-#include "retime/decode.hpp"
+#include "retime/impl/decode.hpp"
 #include "retime/error.hpp"
 #include "retime/format.hpp"
 #include "retime/gltf_read.hpp"

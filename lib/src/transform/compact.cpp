@@ -1,17 +1,17 @@
-#include "retime/compact.hpp"
+#include "retime/impl/compact.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
 
-#include "retime/deviation.hpp"
+#include "retime/impl/deviation.hpp"
 #include "retime/error.hpp"
-#include "retime/evaluate.hpp"
+#include "retime/impl/evaluate.hpp"
 #include "retime/format.hpp"
-#include "retime/hemisphere.hpp"
-#include "retime/metric.hpp"
-#include "retime/quantize.hpp"
+#include "retime/impl/hemisphere.hpp"
+#include "retime/impl/metric.hpp"
+#include "retime/impl/quantize.hpp"
 #include "measure/pose_player.hpp"
 #include "transform/meshopt_encode.hpp"
 #include "core/parallel.hpp"

@@ -1,4 +1,4 @@
-#include "retime/hemisphere.hpp"
+#include "retime/impl/hemisphere.hpp"
 
 namespace retime {
 

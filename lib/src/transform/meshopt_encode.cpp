@@ -10,8 +10,8 @@
 #include "read/component_type.hpp"
 #include "core/pointer_targets.hpp"
 #include "retime/error.hpp"
-#include "retime/metric.hpp"
-#include "retime/reduce.hpp"
+#include "retime/impl/metric.hpp"
+#include "retime/impl/reduce.hpp"
 
 namespace retime {
 

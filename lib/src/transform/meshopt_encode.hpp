@@ -19,7 +19,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "retime/track.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

@@ -1,9 +1,9 @@
-#include "retime/quantize.hpp"
+#include "retime/impl/quantize.hpp"
 
 #include <cmath>
 
-#include "retime/metric.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/metric.hpp"
+#include "retime/impl/rotation.hpp"
 #include "read/component_type.hpp"
 
 namespace retime {

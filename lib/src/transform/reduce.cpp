@@ -1,11 +1,11 @@
-#include "retime/reduce.hpp"
+#include "retime/impl/reduce.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <vector>
 
-#include "retime/metric.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/metric.hpp"
+#include "retime/impl/rotation.hpp"
 
 namespace retime {
 

@@ -8,7 +8,7 @@
 #include <set>
 
 #include "retime/error.hpp"
-#include "retime/skin.hpp"
+#include "retime/impl/skin.hpp"
 #include "read/component_type.hpp"
 #include "read/json_check.hpp"
 

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "retime/decode.hpp"
+#include "retime/impl/decode.hpp"
 #include "retime/document.hpp"
 
 namespace retime {

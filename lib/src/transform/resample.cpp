@@ -1,4 +1,4 @@
-#include "retime/resample.hpp"
+#include "retime/impl/resample.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -6,9 +6,9 @@
 #include <string>
 
 #include "retime/error.hpp"
-#include "retime/evaluate.hpp"
+#include "retime/impl/evaluate.hpp"
 #include "retime/format.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/rotation.hpp"
 #include "core/kernels.hpp"
 #include "core/slerp_inline.hpp"
 

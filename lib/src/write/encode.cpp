@@ -1,4 +1,4 @@
-#include "retime/encode.hpp"
+#include "retime/impl/encode.hpp"
 
 #include "read/component_type.hpp"
 #include "read/json_check.hpp"

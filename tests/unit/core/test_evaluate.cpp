@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "retime/evaluate.hpp"
+#include "retime/impl/evaluate.hpp"
 #include "test_util.hpp"
 
 using namespace retime;

@@ -4,7 +4,7 @@
 
 #include "core/lookup.hpp"
 #include "retime/error.hpp"
-#include "retime/suggest.hpp"
+#include "retime/impl/suggest.hpp"
 
 using namespace retime;
 

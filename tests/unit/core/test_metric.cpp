@@ -1,8 +1,8 @@
 // The metric of each channel kind, and the chord <-> degrees conversions: no file, no CLI.
 #include <gtest/gtest.h>
 
-#include "retime/metric.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/metric.hpp"
+#include "retime/impl/rotation.hpp"
 #include "test_util.hpp"
 
 using namespace retime;

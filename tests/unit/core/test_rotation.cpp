@@ -3,7 +3,7 @@
 #include <random>
 
 #include "core/euler_unwrap.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/rotation.hpp"
 #include "test_util.hpp"
 
 using namespace retime;

@@ -12,12 +12,12 @@
 
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "retime/decode.hpp"
-#include "retime/deviation.hpp"
+#include "retime/impl/decode.hpp"
+#include "retime/impl/deviation.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/pipeline.hpp"
-#include "retime/pose.hpp"
-#include "retime/skin.hpp"
+#include "retime/impl/pose.hpp"
+#include "retime/impl/skin.hpp"
 #include "measure/pose_player.hpp"
 #include "support.hpp"
 

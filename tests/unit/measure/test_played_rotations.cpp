@@ -6,9 +6,9 @@
 #include <cmath>
 #include <glm/gtc/matrix_transform.hpp>
 
-#include "retime/deviation.hpp"
-#include "retime/pose.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/deviation.hpp"
+#include "retime/impl/pose.hpp"
+#include "retime/impl/rotation.hpp"
 #include "core/kernels.hpp"
 #include "measure/pose_player.hpp"
 #include "core/slerp_inline.hpp"

@@ -10,10 +10,10 @@
 #include <vector>
 
 #include "../../../samples/builder.hpp"
-#include "retime/decode.hpp"
+#include "retime/impl/decode.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
-#include "retime/skin.hpp"
+#include "retime/impl/skin.hpp"
 #include "support.hpp"
 
 using namespace support;

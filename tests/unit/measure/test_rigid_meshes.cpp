@@ -10,11 +10,11 @@
 
 #include "../../samples/builder.hpp"
 
-#include "retime/deviation.hpp"
+#include "retime/impl/deviation.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
-#include "retime/pose.hpp"
-#include "retime/skin.hpp"
+#include "retime/impl/pose.hpp"
+#include "retime/impl/skin.hpp"
 #include "measure/pose_player.hpp"
 
 namespace {

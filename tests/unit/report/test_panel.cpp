@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "retime/deviation.hpp"
-#include "retime/metric.hpp"
+#include "retime/impl/deviation.hpp"
+#include "retime/impl/metric.hpp"
 #include "report/panel.hpp"
 
 namespace {

@@ -3,7 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "retime/error.hpp"
-#include "retime/metric.hpp"
+#include "retime/impl/metric.hpp"
 #include "retime/table.hpp"
 #include "test_util.hpp"
 

@@ -1,10 +1,10 @@
 // The compact-output stage on plain tracks and a hand-made rig: no file, no CLI.
 #include <gtest/gtest.h>
 
-#include "retime/compact.hpp"
-#include "retime/deviation.hpp"
+#include "retime/impl/compact.hpp"
+#include "retime/impl/deviation.hpp"
 #include "retime/error.hpp"
-#include "retime/hemisphere.hpp"
+#include "retime/impl/hemisphere.hpp"
 #include "test_util.hpp"
 
 using namespace retime;

@@ -13,8 +13,8 @@
 #include <random>
 #include <sstream>
 
-#include "retime/metric.hpp"
-#include "retime/reduce.hpp"
+#include "retime/impl/metric.hpp"
+#include "retime/impl/reduce.hpp"
 #include "test_util.hpp"
 #include "transform/meshopt_encode.hpp"
 

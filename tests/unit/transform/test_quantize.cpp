@@ -3,7 +3,7 @@
 
 #include <random>
 
-#include "retime/quantize.hpp"
+#include "retime/impl/quantize.hpp"
 #include "test_util.hpp"
 
 using namespace retime;

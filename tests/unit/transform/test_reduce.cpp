@@ -3,12 +3,12 @@
 
 #include <random>
 
-#include "retime/deviation.hpp"
-#include "retime/evaluate.hpp"
-#include "retime/hemisphere.hpp"
-#include "retime/quantize.hpp"
-#include "retime/reduce.hpp"
-#include "retime/resample.hpp"
+#include "retime/impl/deviation.hpp"
+#include "retime/impl/evaluate.hpp"
+#include "retime/impl/hemisphere.hpp"
+#include "retime/impl/quantize.hpp"
+#include "retime/impl/reduce.hpp"
+#include "retime/impl/resample.hpp"
 #include "test_util.hpp"
 
 using namespace retime;

@@ -1,9 +1,9 @@
 #include <gtest/gtest.h>
 
-#include "retime/deviation.hpp"
-#include "retime/evaluate.hpp"
-#include "retime/hemisphere.hpp"
-#include "retime/resample.hpp"
+#include "retime/impl/deviation.hpp"
+#include "retime/impl/evaluate.hpp"
+#include "retime/impl/hemisphere.hpp"
+#include "retime/impl/resample.hpp"
 #include "test_util.hpp"
 
 using namespace retime;

@@ -9,12 +9,12 @@
 #include <optional>
 #include <vector>
 
-#include "retime/deviation.hpp"
+#include "retime/impl/deviation.hpp"
 #include "retime/document.hpp"
-#include "retime/pose.hpp"
-#include "retime/reduce.hpp"
-#include "retime/skin.hpp"
-#include "retime/track.hpp"
+#include "retime/impl/pose.hpp"
+#include "retime/impl/reduce.hpp"
+#include "retime/impl/skin.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

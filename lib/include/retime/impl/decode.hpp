@@ -13,8 +13,8 @@
 
 #include "retime/document.hpp"
 #include "retime/error.hpp"
-#include "retime/rate.hpp"
-#include "retime/track.hpp"
+#include "retime/impl/rate.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

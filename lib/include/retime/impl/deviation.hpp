@@ -4,10 +4,10 @@
 #include <string>
 #include <vector>
 
-#include "retime/pose.hpp"
-#include "retime/timing.hpp"
-#include "retime/skin.hpp"
-#include "retime/track.hpp"
+#include "retime/impl/pose.hpp"
+#include "retime/impl/timing.hpp"
+#include "retime/impl/skin.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

@@ -6,7 +6,7 @@
 #include <vector>
 
 #include "retime/document.hpp"
-#include "retime/track.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

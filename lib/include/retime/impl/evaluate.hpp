@@ -5,8 +5,8 @@
 #include <cstddef>
 #include <vector>
 
-#include "retime/rotation.hpp"
-#include "retime/track.hpp"
+#include "retime/impl/rotation.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

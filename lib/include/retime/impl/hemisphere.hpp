@@ -1,7 +1,7 @@
 #pragma once
 // q and -q are one rotation, but a runtime interpolating component-wise (nlerp) or one that trusts the
 // stored signs goes the long way when consecutive keys sit in opposite hemispheres.
-#include "retime/track.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

@@ -12,7 +12,7 @@
 #include <cstddef>
 #include <string>
 
-#include "retime/track.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

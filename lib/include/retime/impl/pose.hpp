@@ -6,12 +6,12 @@
 #include <optional>
 #include <vector>
 
-#include "retime/decode.hpp"
+#include "retime/impl/decode.hpp"
 #include "retime/document.hpp"
-#include "retime/evaluate.hpp"
-#include "retime/timing.hpp"
-#include "retime/rotation.hpp"
-#include "retime/track.hpp"
+#include "retime/impl/evaluate.hpp"
+#include "retime/impl/timing.hpp"
+#include "retime/impl/rotation.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

@@ -1,6 +1,6 @@
 #pragma once
 // Rotations stored as normalized integers (core glTF 2.0: SHORT or BYTE, normalized), with their error.
-#include "retime/track.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

@@ -1,7 +1,7 @@
 #pragma once
 // Error-bounded key removal: as few keys as possible while the curve through the kept keys, played as the
 // spec plays it (slerp for rotations), stays within a tolerance of the track's own curve.
-#include "retime/track.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

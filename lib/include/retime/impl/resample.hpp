@@ -8,9 +8,9 @@
 // times, so durations never change; without one the source keys are kept (times mapped, cut at the trim).
 #include <optional>
 
-#include "retime/rate.hpp"
-#include "retime/timing.hpp"
-#include "retime/track.hpp"
+#include "retime/impl/rate.hpp"
+#include "retime/impl/timing.hpp"
+#include "retime/impl/track.hpp"
 
 namespace retime {
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "retime/document.hpp"
-#include "retime/rotation.hpp"
+#include "retime/impl/rotation.hpp"
 
 namespace retime {
 

@@ -3,7 +3,7 @@
 // resolves to, and what measuring plays the source by.
 #include <optional>
 
-#include "retime/rate.hpp"
+#include "retime/impl/rate.hpp"
 
 namespace retime {
 
