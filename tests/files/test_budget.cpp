@@ -106,9 +106,24 @@ fs::path sharedMorphTargets(const fs::path& dir, int targets, int vertices, int 
     return writeGltf(dir, "morph_targets", j, times);
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
 // The tool under an address-space limit of `bytes` (and a time limit): a run that needs more fails to
-// allocate instead of growing.
+// allocate instead of growing. An AddressSanitizer build reserves terabytes of shadow address space at start,
+// so no such limit can hold it: there (scripts/sanitize.sh) the runs check the refusals and the results with a
+// longer time limit, and the limits themselves are held by the main build's run of these tests.
 ToolRun runWithin(std::uint64_t bytes, int seconds, const std::vector<std::string>& args) {
+    if (kAddressSanitizer) return runToolUnder("timeout -k 5 " + std::to_string(seconds * 10), args);
     return runToolUnder("timeout -k 5 " + std::to_string(seconds) + " prlimit --as=" + std::to_string(bytes) + " --",
                         args);
 }
