@@ -106,26 +106,10 @@ fs::path sharedMorphTargets(const fs::path& dir, int targets, int vertices, int 
     return writeGltf(dir, "morph_targets", j, times);
 }
 
-#if defined(__SANITIZE_ADDRESS__)
-constexpr bool kAddressSanitizer = true;
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-constexpr bool kAddressSanitizer = true;
-#else
-constexpr bool kAddressSanitizer = false;
-#endif
-#else
-constexpr bool kAddressSanitizer = false;
-#endif
-
 // The tool under an address-space limit of `bytes` (and a time limit): a run that needs more fails to
-// allocate instead of growing. An AddressSanitizer build reserves terabytes of shadow address space at start,
-// so no such limit can hold it: there (scripts/sanitize.sh) the runs check the refusals and the results with a
-// longer time limit, and the limits themselves are held by the main build's run of these tests.
+// allocate instead of growing (addressSpaceLimit says how an AddressSanitizer build runs instead).
 ToolRun runWithin(std::uint64_t bytes, int seconds, const std::vector<std::string>& args) {
-    if (kAddressSanitizer) return runToolUnder("timeout -k 5 " + std::to_string(seconds * 10), args);
-    return runToolUnder("timeout -k 5 " + std::to_string(seconds) + " prlimit --as=" + std::to_string(bytes) + " --",
-                        args);
+    return runToolUnder(addressSpaceLimit(bytes, seconds), args);
 }
 
 constexpr std::uint64_t kMiB = std::uint64_t(1) << 20;
@@ -264,8 +248,9 @@ TEST(Budget, ASharedSamplerGivesWhatSeparateSamplersGive) {
                                  (dir / "shared.json").string(), "-q", "-j", "2"});
         b.insert(b.begin() + 1, {separateIn.string(), "-o", (dir / "separate.glb").string(), "--report",
                                  (dir / "separate.json").string(), "-q", "-j", "2"});
-        ASSERT_EQ(runTool(a).exitCode, 0);
-        ASSERT_EQ(runTool(b).exitCode, 0);
+        const ToolRun ra = runTool(a), rb = runTool(b);
+        ASSERT_EQ(ra.exitCode, 0) << ra.err;
+        ASSERT_EQ(rb.exitCode, 0) << rb.err;
         const retime::Asset x = retime::readAsset(dir / "shared.glb"), y = retime::readAsset(dir / "separate.glb");
         ASSERT_EQ(x.clips.at(0).tracks.size(), 3u) << options[0];
         for (std::size_t c = 0; c < 3; ++c) {

@@ -241,9 +241,9 @@ TEST(MorphFigures, SharedTargetsAreDecodedOnce) {
                            {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}},
                             {{"sampler", 0}, {"target", {{"node", 2}, {"path", "weights"}}}}}}});
     const fs::path file = write(std::move(b), dir / "shared.glb");
-    const ToolRun r = runToolUnder("timeout -k 5 120 prlimit --as=1500000000 --",
-                                   {"resample", file.string(), "-o", (dir / "out.glb").string(), "--fps", "1",
-                                    "--report", (dir / "r.json").string(), "-q"});
+    const ToolRun r =
+        runToolUnder(addressSpaceLimit(1500000000, 120), {"resample", file.string(), "-o", (dir / "out.glb").string(),
+                                                          "--fps", "1", "--report", (dir / "r.json").string(), "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     const Json a = reportOf(dir / "r.json").at("animations").at(0);
     ASSERT_EQ(a.at("skins").size(), 1u);

@@ -73,6 +73,23 @@ ToolRun runToolUnder(const std::string& prefix, const std::vector<std::string>& 
     return run(prefix + " ", args, {}, "");
 }
 
+#if defined(__SANITIZE_ADDRESS__)
+constexpr bool kAddressSanitizer = true;
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+constexpr bool kAddressSanitizer = true;
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+#else
+constexpr bool kAddressSanitizer = false;
+#endif
+
+std::string addressSpaceLimit(std::uint64_t bytes, int seconds) {
+    if (kAddressSanitizer) return "timeout -k 5 " + std::to_string(seconds * 10);
+    return "timeout -k 5 " + std::to_string(seconds) + " prlimit --as=" + std::to_string(bytes) + " --";
+}
+
 ToolRun runToolWithin(int seconds, const std::vector<std::string>& args, const std::vector<std::string>& env,
                       const std::string& stdoutPath) {
     return run("timeout -k 5 " + std::to_string(seconds) + " ", args, env, stdoutPath);

@@ -1,6 +1,7 @@
 #pragma once
 // Shared by the file-level and CLI suites: temp folders, running the executable, the Khronos validator,
 // and the fidelity comparison between a source file and a rewritten one.
+#include <cstdint>
 #include <filesystem>
 #include <ostream>
 #include <string>
@@ -33,6 +34,10 @@ ToolRun runToolWithin(int seconds, const std::vector<std::string>& args, const s
 // The same, the command line prefixed by `prefix` (another program that then runs the tool, such as
 // setpriv to run it as another user).
 ToolRun runToolUnder(const std::string& prefix, const std::vector<std::string>& args);
+// A runToolUnder prefix holding the tool to `bytes` of address space and `seconds`. An AddressSanitizer build
+// reserves terabytes of shadow address space at start, so no such limit can hold it: there (scripts/sanitize.sh)
+// only the time is limited, ten times longer, and the main build's run of the same tests holds the limits.
+std::string addressSpaceLimit(std::uint64_t bytes, int seconds);
 // The fault-injection shim (tests/fault/fault_shim.c) as an LD_PRELOAD environment entry.
 std::string faultShim();
 // The exit status of a process killed by SIGKILL, as runTool (through the shell) reports it.
