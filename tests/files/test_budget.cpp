@@ -237,7 +237,7 @@ TEST(Budget, ASharedSamplerGivesWhatSeparateSamplersGive) {
             if (shared ? n == 0 : true) anim["samplers"].push_back({{"input", 0}, {"output", 1}});
             anim["channels"].push_back({{"sampler", shared ? 0 : n}, {"target", {{"node", n}, {"path", "rotation"}}}});
         }
-        j["animations"] = {anim};
+        j["animations"] = Json::array({anim});  // (not {anim}: clang takes a one-element brace list as a copy)
         return writeGltf(dir, name, j, bytes);
     };
     const fs::path sharedIn = file("shared", true), separateIn = file("separate", false);
