@@ -24,6 +24,7 @@ add_library(retime STATIC
   src/read/refs.cpp
   src/read/glb.cpp
   src/read/json_text.cpp
+  src/read/draco.cpp
   # measure
   src/measure/deviation.cpp
   src/measure/pose.cpp

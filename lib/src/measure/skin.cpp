@@ -5,14 +5,14 @@
 #include <cstring>
 #include <map>
 #include <memory>
+#include <optional>
 #include <unordered_set>
-
-#include <draco/compression/decode.h>
 
 #include "retime/impl/decode.hpp"
 #include "retime/error.hpp"
 #include "retime/impl/pose.hpp"
 #include "read/component_type.hpp"
+#include "read/draco.hpp"
 #include "read/json_check.hpp"
 
 namespace retime {
@@ -24,7 +24,7 @@ namespace {
 struct PrimitiveSource {
     const Json* prim = nullptr;
     const Json* draco = nullptr;  // the KHR_draco_mesh_compression object, if any
-    std::unique_ptr<draco::Mesh> mesh;
+    std::optional<DracoMesh> mesh;
 };
 
 std::vector<float> attribute(const Document& doc, const PrimitiveSource& p, const std::string& name, std::size_t count,
@@ -34,25 +34,8 @@ std::vector<float> attribute(const Document& doc, const PrimitiveSource& p, cons
     const int accessor = required(attrs, name).get<int>();
     if (p.mesh && required(*p.draco, "attributes").contains(name)) {
         const int id = required(required(*p.draco, "attributes"), name).get<int>();
-        const draco::PointAttribute* a = p.mesh->GetAttributeByUniqueId(std::uint32_t(id));
-        if (!a) throw InputError(where + ": Draco attribute " + std::to_string(id) + " of " + name + " is missing");
-        if (p.mesh->num_points() != count)
-            throw InputError(where + ": the Draco mesh has " + std::to_string(p.mesh->num_points()) +
-                             " points, the accessor " + std::to_string(count));
-        const Json& acc = required(doc.json, "accessors")[std::size_t(accessor)];
-        const bool normalize = acc.value("normalized", false) && !a->normalized();
-        const int componentType = required(acc, "componentType").get<int>();
-        std::vector<float> out(count * std::size_t(width), 0.0f);
-        std::vector<double> v(std::size_t(std::max<int>(width, a->num_components())));
-        for (std::size_t i = 0; i < count; ++i) {
-            if (!a->ConvertValue<double>(a->mapped_index(draco::PointIndex(std::uint32_t(i))),
-                                         std::int8_t(a->num_components()), v.data()))
-                throw InputError(where + ": cannot read Draco attribute " + name);
-            for (int c = 0; c < width && c < a->num_components(); ++c)
-                out[i * std::size_t(width) + std::size_t(c)] =
-                    float(normalize ? normalizedValue(v[std::size_t(c)], componentType) : v[std::size_t(c)]);
-        }
-        return out;
+        return p.mesh->attributeFloats(std::uint32_t(id), name, required(doc.json, "accessors")[std::size_t(accessor)],
+                                       count, width, where);
     }
     int components = 0;
     std::vector<float> v = readAccessor(doc, accessor, &components);
@@ -62,19 +45,68 @@ std::vector<float> attribute(const Document& doc, const PrimitiveSource& p, cons
     return v;
 }
 
-void decodeDraco(const Document& doc, PrimitiveSource& p, const std::string& where) {
-    auto ext = (*p.prim).find("extensions");
-    if (ext == p.prim->end() || !ext->contains("KHR_draco_mesh_compression")) return;
-    p.draco = &required(*ext, "KHR_draco_mesh_compression");
-    const auto [data, length] = bufferViewBytes(doc, required(*p.draco, "bufferView").get<std::size_t>());
-    draco::DecoderBuffer input;
-    input.Init(reinterpret_cast<const char*>(data), length);
-    draco::Decoder decoder;
-    auto decoded = decoder.DecodeMeshFromBuffer(&input);
-    if (!decoded.ok())
-        throw InputError(where + ": cannot decode the compressed mesh: " + decoded.status().error_msg_string());
-    p.mesh = std::move(decoded).value();
+// A primitive as decodeSkins and decodeRigidMesh both start reading it: its Draco stream decoded where it
+// has one, its vertex count (POSITION's) and its POSITION floats, checked one vertex at a time as the
+// caller reaches it (so that each vertex's other attributes are checked in the same pass).
+struct PrimitiveRead {
+    PrimitiveSource source;
+    std::string where;
+    std::size_t count = 0;
+    std::vector<float> positions;
+
+    // Vertex v's position; throws InputError for a non-finite one.
+    glm::dvec3 position(std::size_t v) const {
+        const glm::dvec3 q(positions[3 * v], positions[3 * v + 1], positions[3 * v + 2]);
+        if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
+            throw InputError(where + ": POSITION " + std::to_string(v) + " is not finite");
+        return q;
+    }
+};
+
+// Primitive `pi` of a mesh; nullopt for one without POSITION, which neither decoder reads.
+std::optional<PrimitiveRead> readPrimitive(const Document& doc, const Json& mesh, std::size_t pi,
+                                           const std::string& meshWhere) {
+    PrimitiveRead out;
+    PrimitiveSource& p = out.source;
+    p.prim = &required(mesh, "primitives")[pi];
+    out.where = meshWhere + " primitive " + std::to_string(pi);
+    const Json& attrs = required(*p.prim, "attributes");
+    if (!attrs.contains("POSITION")) return std::nullopt;
+    if (auto ext = p.prim->find("extensions"); ext != p.prim->end() && ext->contains("KHR_draco_mesh_compression")) {
+        p.draco = &required(*ext, "KHR_draco_mesh_compression");
+        p.mesh.emplace(doc, required(*p.draco, "bufferView").get<std::size_t>(), out.where);
+    }
+    out.count = required(required(doc.json, "accessors")[required(attrs, "POSITION").get<std::size_t>()], "count")
+                    .get<std::size_t>();
+    out.positions = attribute(doc, p, "POSITION", out.count, 3, out.where);
+    return out;
 }
+
+// A mesh's morph targets: their POSITION displacements gathered per target over the primitives read (primitives
+// of a mesh have the same number of targets), then decoded once the mesh is read.
+struct MorphTargetAccessors {
+    std::vector<std::vector<int>> perTarget;  // per target, per primitive read (-1: none)
+    std::vector<std::size_t> counts;          // per primitive read, its vertices
+
+    void add(const Json& prim, std::size_t count) {
+        const std::size_t targetCount = prim.contains("targets") ? required(prim, "targets").size() : 0;
+        if (perTarget.size() < targetCount) perTarget.resize(targetCount, std::vector<int>(counts.size(), -1));
+        for (std::size_t t = 0; t < perTarget.size(); ++t) {
+            const Json* target = t < targetCount ? &required(prim, "targets")[t] : nullptr;
+            perTarget[t].push_back(target && target->contains("POSITION") ? required(*target, "POSITION").get<int>()
+                                                                          : -1);
+        }
+        counts.push_back(count);
+    }
+
+    std::vector<std::shared_ptr<const std::vector<glm::dvec3>>> decode(const Document& doc, MorphTargetCache& cache,
+                                                                       const std::string& meshWhere) const {
+        std::vector<std::shared_ptr<const std::vector<glm::dvec3>>> out;
+        for (std::size_t t = 0; t < perTarget.size(); ++t)
+            out.push_back(cache.get(doc, perTarget[t], counts, meshWhere + " morph target " + std::to_string(t)));
+        return out;
+    }
+};
 
 // The integer range N of a normalized weights accessor, which reads c as c / N; 0 for floats (and for
 // integers that are not normalized, which the spec does not allow for weights).
@@ -149,30 +181,22 @@ Skins decodeSkins(const Document& doc) {
         const std::size_t jointCount = out.skins[std::size_t(sm.skin)].joints.size();
         const Json& mesh = required(j, "meshes")[std::size_t(sm.mesh)];
         const std::string meshWhere = "mesh " + std::to_string(sm.mesh);
-        std::vector<std::vector<int>> targetAccessors;  // per target, per primitive read (-1: none)
-        std::vector<std::size_t> primitiveCounts;
+        MorphTargetAccessors targets;
         for (std::size_t pi = 0; pi < required(mesh, "primitives").size(); ++pi) {
-            PrimitiveSource p;
-            p.prim = &required(mesh, "primitives")[pi];
-            const std::string where = meshWhere + " primitive " + std::to_string(pi);
-            const Json& attrs = required(*p.prim, "attributes");
-            if (!attrs.contains("POSITION")) continue;
-            decodeDraco(doc, p, where);
-            const std::size_t count =
-                required(required(j, "accessors")[required(attrs, "POSITION").get<std::size_t>()], "count")
-                    .get<std::size_t>();
-            std::vector<float> pos = attribute(doc, p, "POSITION", count, 3, where);
+            const std::optional<PrimitiveRead> read = readPrimitive(doc, mesh, pi, meshWhere);
+            if (!read) continue;
+            const PrimitiveSource& p = read->source;
+            const std::string& where = read->where;
+            const std::size_t count = read->count;
             std::vector<float> j0 = attribute(doc, p, "JOINTS_0", count, 4, where),
                                w0 = attribute(doc, p, "WEIGHTS_0", count, 4, where);
             std::vector<float> j1 = attribute(doc, p, "JOINTS_1", count, 4, where),
                                w1 = attribute(doc, p, "WEIGHTS_1", count, 4, where);
             if (!j1.empty() && !w1.empty()) sm.influences = 8;
+            const Json& attrs = required(*p.prim, "attributes");
             const std::array<double, 2> grid{weightGrid(doc, attrs, "WEIGHTS_0"), weightGrid(doc, attrs, "WEIGHTS_1")};
             for (std::size_t v = 0; v < count; ++v) {
-                glm::dvec3 q(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
-                if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
-                    throw InputError(where + ": POSITION " + std::to_string(v) + " is not finite");
-                sm.positions.push_back(q);
+                sm.positions.push_back(read->position(v));
                 std::array<std::uint16_t, 8> jv{};
                 std::array<float, 8> wv{};
                 for (int c = 0; c < 8; ++c) {
@@ -200,21 +224,9 @@ Skins decodeSkins(const Document& doc) {
                     sm.loadedWeights.back() = loaded;
                 }
             }
-            // Morph targets: POSITION displacements (primitives of a mesh have the same number of them),
-            // gathered per target over the primitives and decoded once the mesh is read.
-            const std::size_t targetCount = p.prim->contains("targets") ? required(*p.prim, "targets").size() : 0;
-            if (targetAccessors.size() < targetCount)
-                targetAccessors.resize(targetCount, std::vector<int>(primitiveCounts.size(), -1));
-            for (std::size_t t = 0; t < targetAccessors.size(); ++t) {
-                const Json* target = t < targetCount ? &required(*p.prim, "targets")[t] : nullptr;
-                targetAccessors[t].push_back(
-                    target && target->contains("POSITION") ? required(*target, "POSITION").get<int>() : -1);
-            }
-            primitiveCounts.push_back(count);
+            targets.add(*p.prim, count);
         }
-        for (std::size_t t = 0; t < targetAccessors.size(); ++t)
-            sm.targets.push_back(
-                cache.get(doc, targetAccessors[t], primitiveCounts, meshWhere + " morph target " + std::to_string(t)));
+        sm.targets = targets.decode(doc, cache, meshWhere);
         if (sm.positions.empty()) continue;
         out.meshes.push_back(std::move(sm));
     }
@@ -299,34 +311,12 @@ RigidMesh decodeRigidMesh(const Document& doc, int mesh) {
     const Json& jm = required(j, "meshes")[std::size_t(mesh)];
     const std::string meshWhere = "mesh " + std::to_string(mesh);
     std::vector<glm::dvec3> positions;
-    std::vector<std::vector<int>> targetAccessors;  // per target, per primitive read (-1: none)
-    std::vector<std::size_t> primitiveCounts;
+    MorphTargetAccessors targetAccessors;
     for (std::size_t pi = 0; pi < required(jm, "primitives").size(); ++pi) {
-        PrimitiveSource p;
-        p.prim = &required(jm, "primitives")[pi];
-        const std::string where = meshWhere + " primitive " + std::to_string(pi);
-        const Json& attrs = required(*p.prim, "attributes");
-        if (!attrs.contains("POSITION")) continue;
-        decodeDraco(doc, p, where);
-        const std::size_t count =
-            required(required(j, "accessors")[required(attrs, "POSITION").get<std::size_t>()], "count")
-                .get<std::size_t>();
-        const std::vector<float> pos = attribute(doc, p, "POSITION", count, 3, where);
-        for (std::size_t v = 0; v < count; ++v) {
-            const glm::dvec3 q(pos[3 * v], pos[3 * v + 1], pos[3 * v + 2]);
-            if (!std::isfinite(q.x) || !std::isfinite(q.y) || !std::isfinite(q.z))
-                throw InputError(where + ": POSITION " + std::to_string(v) + " is not finite");
-            positions.push_back(q);
-        }
-        const std::size_t targetCount = p.prim->contains("targets") ? required(*p.prim, "targets").size() : 0;
-        if (targetAccessors.size() < targetCount)
-            targetAccessors.resize(targetCount, std::vector<int>(primitiveCounts.size(), -1));
-        for (std::size_t t = 0; t < targetAccessors.size(); ++t) {
-            const Json* target = t < targetCount ? &required(*p.prim, "targets")[t] : nullptr;
-            targetAccessors[t].push_back(
-                target && target->contains("POSITION") ? required(*target, "POSITION").get<int>() : -1);
-        }
-        primitiveCounts.push_back(count);
+        const std::optional<PrimitiveRead> read = readPrimitive(doc, jm, pi, meshWhere);
+        if (!read) continue;
+        for (std::size_t v = 0; v < read->count; ++v) positions.push_back(read->position(v));
+        targetAccessors.add(*read->source.prim, read->count);
     }
     out.vertexCount = positions.size();
     if (positions.empty()) return out;
@@ -336,16 +326,15 @@ RigidMesh decodeRigidMesh(const Document& doc, int mesh) {
     // The targets, each decoded once per distinct list of accessors, with the vertex each moves farthest
     // and how far (found once per distinct array).
     MorphTargetCache cache;
-    std::vector<std::shared_ptr<const std::vector<glm::dvec3>>> targets;
+    const std::vector<std::shared_ptr<const std::vector<glm::dvec3>>> targets =
+        targetAccessors.decode(doc, cache, meshWhere);
     struct Farthest {
         std::size_t vertex = 0;
         double reach = 0.0;
     };
     std::map<const std::vector<glm::dvec3>*, Farthest> farthest;
-    for (std::size_t t = 0; t < targetAccessors.size(); ++t) {
-        targets.push_back(
-            cache.get(doc, targetAccessors[t], primitiveCounts, meshWhere + " morph target " + std::to_string(t)));
-        const std::vector<glm::dvec3>& d = *targets.back();
+    for (const auto& target : targets) {
+        const std::vector<glm::dvec3>& d = *target;
         if (farthest.count(&d)) continue;
         Farthest f;
         for (std::size_t v = 0; v < d.size(); ++v)

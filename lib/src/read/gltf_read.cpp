@@ -19,6 +19,7 @@
 
 #include "retime/impl/decode.hpp"
 #include "retime/error.hpp"
+#include "read/draco.hpp"
 #include "read/glb.hpp"
 #include "boundary/output_files.hpp"
 #include "boundary/page_buffer.hpp"
@@ -295,59 +296,8 @@ std::string firstLine(const std::string& s) {
 // and tinygltf 2.7's refusal of channels without target.node (KHR_animation_pointer) never comes up.
 // tinygltf 2.7 trusts the Draco extension: a missing attribute id is a null dereference, an attribute
 // of more than four components overruns a four-value stack array, and an index accessor of another
-// component size copies past its three-index array. So each compressed mesh is decoded once here first
-// and checked against what the primitive's accessors say (which the extension requires anyway).
-void checkDracoPrimitives(const Document& doc) {
-    const Json& j = doc.json;
-    if (!j.contains("meshes")) return;
-    for (std::size_t m = 0; m < required(j, "meshes").size(); ++m) {
-        const Json& mesh = required(j, "meshes")[m];
-        for (std::size_t p = 0; p < required(mesh, "primitives").size(); ++p) {
-            const Json& prim = required(mesh, "primitives")[p];
-            const Json* exts = member(prim, "extensions");
-            const Json* ext = exts ? member(*exts, "KHR_draco_mesh_compression") : nullptr;
-            if (!ext) continue;
-            const std::string where =
-                "mesh " + std::to_string(m) + " primitive " + std::to_string(p) + " KHR_draco_mesh_compression";
-            const std::size_t view = required(*ext, "bufferView").get<std::size_t>();
-            if (!viewReadable(doc, view)) continue;  // only an error where something reads it (skin.cpp)
-            const auto [data, length] = bufferViewBytes(doc, view);
-            draco::DecoderBuffer input;
-            input.Init(reinterpret_cast<const char*>(data), length);
-            draco::Decoder decoder;
-            auto decoded = decoder.DecodeMeshFromBuffer(&input);
-            if (!decoded.ok())
-                throw InputError(where + ": cannot decode the compressed mesh: " + decoded.status().error_msg_string());
-            const auto& dmesh = decoded.value();
-            for (auto& [name, id] : required(*ext, "attributes").items()) {
-                if (!required(prim, "attributes").contains(name))
-                    throw InputError(where + " compresses attribute " + name + ", which the primitive does not have");
-                const draco::PointAttribute* a = id.get<std::uint64_t>() <= 0x7fffffffu
-                                                     ? dmesh->GetAttributeByUniqueId(id.get<std::uint32_t>())
-                                                     : nullptr;
-                if (!a)
-                    throw InputError(where + " attribute " + name + " refers to Draco attribute " + id.dump() +
-                                     ", which the compressed mesh does not have");
-                const Json& acc =
-                    required(j, "accessors")[required(required(prim, "attributes"), name).get<std::size_t>()];
-                const int components = typeComponents(required(acc, "type").get<std::string>());
-                if (components < 1 || components > 4 || a->num_components() != components)
-                    throw InputError(where + " attribute " + name + " has " + std::to_string(a->num_components()) +
-                                     " components in the compressed mesh, its accessor is " +
-                                     required(acc, "type").get<std::string>());
-            }
-            if (const Json* indices = member(prim, "indices")) {
-                const int type =
-                    required(required(j, "accessors")[indices->get<std::size_t>()], "componentType").get<int>();
-                if (type != 5121 && type != 5123 && type != 5125)
-                    throw InputError(where + ": the indices accessor has componentType " + std::to_string(type) +
-                                     ", not UNSIGNED_BYTE, UNSIGNED_SHORT or UNSIGNED_INT");
-                if (dmesh->num_faces() == 0)
-                    throw InputError(where + ": the compressed mesh has no faces for its indices");
-            }
-        }
-    }
-}
+// component size copies past its three-index array. So checkWithTinygltf has each compressed mesh decoded
+// once first and checked against what the primitive's accessors say (checkDracoPrimitives, read/draco.cpp).
 
 void checkWithTinygltf(const Document& doc) {
     checkDracoPrimitives(doc);

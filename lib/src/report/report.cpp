@@ -93,63 +93,56 @@ struct PoseTotals {
     }
 };
 
+// The figure every vertex entry (a skin's, a mesh's) starts its "maxDisplacement" with; the caller adds
+// what is its own after it.
+template <class VertexDeviation>
+Json vertexDisplacement(const VertexDeviation& d) {
+    return {{"value", number(d.max)},           {"unit", "units"},
+            {"relative", number(d.relative())}, {"diagonal", number(d.diagonal)},
+            {"atTime", number(d.atTime)},       {"vertex", d.vertex}};
+}
+
+// One pose list as JSON: `entry` writes each entry, then the gate's mark where it exceeds maxVertexError.
+template <class PoseEntry, class EntryJson>
+Json poseEntries(const std::vector<PoseEntry>& list, const std::vector<bool>& exceeds, EntryJson entry) {
+    Json out = Json::array();
+    for (std::size_t i = 0; i < list.size(); ++i) {
+        Json j = entry(list[i]);
+        if (i < exceeds.size() && exceeds[i]) j["exceedsMaxVertexError"] = true;
+        out.push_back(std::move(j));
+    }
+    return out;
+}
+
 Json poseJson(const AnimationReport& a, Json& ja) {
-    Json skins = Json::array(), nodes = Json::array();
-    for (std::size_t i = 0; i < a.pose->skins.size(); ++i) {
-        const SkinDeviation& d = a.pose->skins[i];
-        Json j = {{"skin", d.skin},
-                  {"name", d.name},
-                  {"node", d.node},
-                  {"maxDisplacement",
-                   {{"value", number(d.max)},
-                    {"unit", "units"},
-                    {"relative", number(d.relative())},
-                    {"diagonal", number(d.diagonal)},
-                    {"atTime", number(d.atTime)},
-                    {"vertex", d.vertex},
-                    {"joint", d.joint}}}};
-        if (i < a.skinExceeds.size() && a.skinExceeds[i]) j["exceedsMaxVertexError"] = true;
-        skins.push_back(std::move(j));
-    }
-    for (std::size_t i = 0; i < a.pose->nodes.size(); ++i) {
-        const NodeDeviation& d = a.pose->nodes[i];
-        Json j = {{"node", d.node},
-                  {"nodeName", d.name},
-                  {"maxDisplacement",
-                   {{"origin", number(d.origin)},
-                    {"shell", number(d.shell)},
-                    {"shellDistance", number(d.shellDistance)},
-                    {"unit", "units"},
-                    {"atTime", number(d.atTime)}}}};
-        if (i < a.nodeExceeds.size() && a.nodeExceeds[i]) j["exceedsMaxVertexError"] = true;
-        nodes.push_back(std::move(j));
-    }
-    ja["skins"] = std::move(skins);
-    ja["props"] = std::move(nodes);
+    ja["skins"] = poseEntries(a.pose->skins, a.skinExceeds, [](const SkinDeviation& d) {
+        Json figure = vertexDisplacement(d);
+        figure["joint"] = d.joint;
+        return Json{{"skin", d.skin}, {"name", d.name}, {"node", d.node}, {"maxDisplacement", std::move(figure)}};
+    });
+    ja["props"] = poseEntries(a.pose->nodes, a.nodeExceeds, [](const NodeDeviation& d) {
+        return Json{{"node", d.node},
+                    {"nodeName", d.name},
+                    {"maxDisplacement",
+                     {{"origin", number(d.origin)},
+                      {"shell", number(d.shell)},
+                      {"shellDistance", number(d.shellDistance)},
+                      {"unit", "units"},
+                      {"atTime", number(d.atTime)}}}};
+    });
     // (only where there are some, so that reports of files without them keep their bytes)
-    if (!a.pose->meshes.empty()) {
-        Json meshes = Json::array();
-        for (std::size_t i = 0; i < a.pose->meshes.size(); ++i) {
-            const MeshDeviation& d = a.pose->meshes[i];
+    if (!a.pose->meshes.empty())
+        ja["meshes"] = poseEntries(a.pose->meshes, a.meshExceeds, [](const MeshDeviation& d) {
+            Json figure = vertexDisplacement(d);
+            figure["sampledVertices"] = d.sampledVertices, figure["vertices"] = d.vertices;
             Json j = {{"node", d.node},
                       {"nodeName", d.name},
                       {"mesh", d.mesh},
                       {"movedBy", d.movedBy >= 0 ? Json(d.movedBy) : Json(nullptr)},
-                      {"maxDisplacement",
-                       {{"value", number(d.max)},
-                        {"unit", "units"},
-                        {"relative", number(d.relative())},
-                        {"diagonal", number(d.diagonal)},
-                        {"atTime", number(d.atTime)},
-                        {"vertex", d.vertex},
-                        {"sampledVertices", d.sampledVertices},
-                        {"vertices", d.vertices}}}};
+                      {"maxDisplacement", std::move(figure)}};
             if (d.morphed) j["morphed"] = true;
-            if (i < a.meshExceeds.size() && a.meshExceeds[i]) j["exceedsMaxVertexError"] = true;
-            meshes.push_back(std::move(j));
-        }
-        ja["meshes"] = std::move(meshes);
-    }
+            return j;
+        });
     return ja;
 }
 
