@@ -1,10 +1,9 @@
 #include "boundary_options.hpp"
 
-#include <cctype>
 #include <filesystem>
-#include <limits>
 
 #include "retime/error.hpp"
+#include "retime/retime.hpp"
 
 namespace cli {
 
@@ -23,21 +22,6 @@ void addStrictOption(CLI::App& cmd, BoundaryOptions& o) {
                  "an image whose file is missing is an error (exit 4) instead of a warning with its URI kept");
 }
 
-std::uint64_t byteCount(const std::string& s, const char* flag) {
-    std::size_t digits = 0;
-    while (digits < s.size() && std::isdigit(static_cast<unsigned char>(s[digits]))) ++digits;
-    const std::string unit = s.substr(digits);
-    const int shift = unit.empty() ? 0 : unit == "K" || unit == "k" ? 10 : unit == "M" ? 20 : unit == "G" ? 30 : -1;
-    std::uint64_t value = 0;
-    bool ok = digits > 0 && digits <= 12 && shift >= 0;
-    if (ok) value = std::stoull(s.substr(0, digits));
-    // (12 digits and a G stay below 2^64 only up to about 1.7e10: beyond that the count would wrap)
-    if (!ok || value == 0 || value > (std::numeric_limits<std::uint64_t>::max() >> shift))
-        throw retime::Error(retime::ExitCode::Usage, "",
-                            std::string(flag) + " '" + s + "' is not a positive byte count (100000, 512M, 2G)");
-    return value << shift;
-}
-
 retime::ReadBoundary boundaryFrom(const BoundaryOptions& o) {
     retime::ReadBoundary b;
     b.strict = o.strict;
@@ -47,7 +31,8 @@ retime::ReadBoundary boundaryFrom(const BoundaryOptions& o) {
             throw retime::Error(retime::ExitCode::Usage, r, "--allow-root must name an existing folder");
         b.allowRoots.push_back(r);
     }
-    if (!o.maxResourceBytes.empty()) b.maxResourceBytes = byteCount(o.maxResourceBytes, "--max-resource-bytes");
+    if (!o.maxResourceBytes.empty())
+        b.maxResourceBytes = retime::parseByteCount(o.maxResourceBytes, "read.maxResourceBytes");
     return b;
 }
 

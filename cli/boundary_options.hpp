@@ -22,8 +22,5 @@ void addBoundaryOptions(CLI::App& cmd, BoundaryOptions& o);
 void addStrictOption(CLI::App& cmd, BoundaryOptions& o);
 // Checked: each root an existing folder, the size a byte count ("2G", "512M", "100000"). Usage error otherwise.
 retime::ReadBoundary boundaryFrom(const BoundaryOptions& o);
-// A byte count as --max-resource-bytes and --max-memory take it ("100000", "512M", "2G", K/M/G powers of
-// 1024); Usage error naming `flag` for anything else.
-std::uint64_t byteCount(const std::string& text, const char* flag);
 
 }  // namespace cli

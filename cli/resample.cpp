@@ -5,18 +5,6 @@
 
 namespace cli {
 
-namespace {
-
-std::optional<double> parseSeconds(const std::string& s) {
-    if (s.empty()) return std::nullopt;
-    std::size_t used = 0;
-    double v = std::stod(s, &used);
-    if (used != s.size() || !std::isfinite(v)) throw std::invalid_argument(s);
-    return v;
-}
-
-}  // namespace
-
 Runner addResample(CLI::App& app) {
     CLI::App* cmd = app.add_subcommand("resample", "Retime animations: new frame rate, speed, duration, trim");
     cmd->footer(
@@ -63,12 +51,7 @@ Runner addResample(CLI::App& app) {
         retime::RetimeOptions& t = job.timing;
         if (o->fps.empty() && !o->speed && !o->duration && o->trim.empty())
             throw Error(ExitCode::Usage, "", "resample needs at least one of --fps, --speed, --duration, --trim");
-        if (!o->fps.empty()) {
-            t.rate = retime::parseFrameRate(o->fps);
-            if (!t.rate)
-                throw Error(ExitCode::Usage, "",
-                            "--fps '" + o->fps + "' is not a positive rate (try 30, 29.97, 30000/1001)");
-        }
+        if (!o->fps.empty()) t.rate = retime::parseRateOption(o->fps, "timing.rate");
         if (o->speed && !(*o->speed > 0 && std::isfinite(*o->speed)))
             throw Error(ExitCode::Usage, "", "--speed must be a positive number");
         if (o->duration && !(*o->duration > 0 && std::isfinite(*o->duration)))
@@ -81,36 +64,16 @@ Runner addResample(CLI::App& app) {
         if (o->keepTrimTimes && o->trim.empty())
             throw Error(ExitCode::Usage, "", "--keep-trim-times only applies with --trim");
         if (!o->trim.empty()) {
-            auto colon = o->trim.find(':');
-            try {
-                if (colon == std::string::npos) throw std::invalid_argument(o->trim);
-                t.trimStart = parseSeconds(o->trim.substr(0, colon));
-                t.trimEnd = parseSeconds(o->trim.substr(colon + 1));
-            } catch (const std::exception&) {
-                throw Error(ExitCode::Usage, "", "--trim '" + o->trim + "' is not START:END in seconds");
-            }
-            if (!t.trimStart && !t.trimEnd) throw Error(ExitCode::Usage, "", "--trim needs START, END or both");
-            if (t.trimStart && t.trimEnd && !(*t.trimStart < *t.trimEnd))
-                throw Error(ExitCode::Usage, "", "--trim range '" + o->trim + "' is empty");
+            const retime::TrimRange range = retime::parseTrimOption(o->trim);
+            t.trimStart = range.start, t.trimEnd = range.end;
         }
         job.maxErrorDegrees = o->maxError;
         if (o->maxWeightError && !(*o->maxWeightError >= 0 && std::isfinite(*o->maxWeightError)))
             throw Error(ExitCode::Usage, "", "--max-weight-error must be a non-negative number (a weight, 0.01)");
         job.maxWeightError = o->maxWeightError;
         if (!o->maxVertexError.empty()) {
-            std::string v = o->maxVertexError;
-            job.maxVertexRelative = v.back() == '%';
-            if (job.maxVertexRelative) v.pop_back();
-            std::size_t used = 0;
-            double value = -1;
-            try {
-                value = std::stod(v, &used);
-            } catch (const std::exception&) {}
-            if (used != v.size() || !(value >= 0) || !std::isfinite(value))
-                throw Error(
-                    ExitCode::Usage, "",
-                    "--max-vertex-error '" + o->maxVertexError + "' is not a distance or a percentage (0.01, 0.5%)");
-            job.maxVertexError = job.maxVertexRelative ? value / 100.0 : value;
+            const retime::VertexDistance bound = retime::parseMaxVertexError(o->maxVertexError);
+            job.maxVertexError = bound.value, job.maxVertexRelative = bound.relative;
         }
 
         if (job.maxWeightError && o->common.noMeasure)

@@ -158,13 +158,7 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
     if (c.jobsOption && c.jobsOption->count() && c.jobs < 1)
         throw retime::Error(ExitCode::Usage, "", "-j must be 1 or more");
     job.repair = c.repair;
-    if (!c.repairTimes.empty()) {
-        job.repairTimes = retime::parseFrameRate(c.repairTimes);
-        if (!job.repairTimes)
-            throw retime::Error(
-                ExitCode::Usage, "",
-                "--repair-times '" + c.repairTimes + "' is not a positive rate (try 30, 29.97, 30000/1001)");
-    }
+    if (!c.repairTimes.empty()) job.repairTimes = retime::parseRateOption(c.repairTimes, "repairTimes");
     retime::ReduceOptions& r = job.reduce;
     struct Given {
         const std::optional<double>* value;
@@ -180,19 +174,8 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
     for (const Given& g : tolerances)
         if (*g.value) *g.into = nonNegative(*g.value, g.flag), *g.given = true, r.enabled = true;
     if (!c.vertexTolerance.empty()) {
-        std::string v = c.vertexTolerance;
-        r.vertexRelative = v.back() == '%';
-        if (r.vertexRelative) v.pop_back();
-        std::size_t used = 0;
-        double value = -1;
-        try {
-            value = std::stod(v, &used);
-        } catch (const std::exception&) {}
-        if (used != v.size() || !(value > 0) || !std::isfinite(value))
-            throw retime::Error(
-                ExitCode::Usage, "",
-                "--vertex-tolerance '" + c.vertexTolerance + "' is not a distance or a percentage (0.001, 0.1%)");
-        r.vertexTolerance = r.vertexRelative ? value / 100.0 : value;
+        const retime::VertexDistance bound = retime::parseVertexTolerance(c.vertexTolerance);
+        r.vertexTolerance = bound.value, r.vertexRelative = bound.relative;
         r.enabled = true;
     }
     if (c.reduce || c.dropRest) r.enabled = true;
@@ -206,7 +189,7 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
         job.measure = false;
     }
     job.maxKeys = c.maxKeys;
-    if (!c.maxMemory.empty()) job.maxMemory = byteCount(c.maxMemory, "--max-memory");
+    if (!c.maxMemory.empty()) job.maxMemory = retime::parseByteCount(c.maxMemory, "maxMemory");
     if (!(c.maxWork > 0)) throw retime::Error(ExitCode::Usage, "", "--max-work must be a positive number");
     job.maxWork = c.maxWork;
     job.read = boundaryFrom(c.boundary);

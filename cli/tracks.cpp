@@ -112,7 +112,7 @@ Runner addTracks(CLI::App& app) {
             if (o->output != "-" && extensionOf(o->output) != format)
                 throw Error(ExitCode::Usage, o->output,
                             "the table is " + format + " but the file is named ." + extensionOf(o->output));
-            if (!o->maxMemory.empty()) options.maxMemory = byteCount(o->maxMemory, "--max-memory");
+            if (!o->maxMemory.empty()) options.maxMemory = retime::parseByteCount(o->maxMemory, "maxMemory");
             retime::Document doc = retime::readDocument(o->input, boundaryFrom(o->boundary));
             // The file's faults are bad input, the options' (a rate whose frames overflow) usage; both
             // name the input.

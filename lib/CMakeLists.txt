@@ -13,6 +13,7 @@ add_library(retime STATIC
   src/core/memory.cpp
   src/core/json_parse.cpp
   src/core/format.cpp
+  src/core/option_text.cpp
   # boundary
   src/boundary/output_files.cpp
   src/boundary/resources.cpp

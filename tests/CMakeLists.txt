@@ -26,6 +26,7 @@ add_executable(retime_tests
   unit/read/test_json_members.cpp
   unit/transform/test_meshopt_units.cpp
   unit/report/test_panel.cpp
+  unit/core/test_option_text.cpp
 )
 target_link_libraries(retime_tests PRIVATE retime GTest::gtest_main)
 gtest_discover_tests(retime_tests DISCOVERY_TIMEOUT 60)
