@@ -35,10 +35,14 @@ std::string keywordOf(const std::string& field) {
         {"inPlace", "in_place"},
         {"maxErrorDegrees", "max_error"},
         {"maxKeys", "max_keys"},
+        {"maxMemory", "max_memory"},
         {"maxVertexError", "max_vertex_error"},
+        {"maxWeightError", "max_weight_error"},
+        {"maxWork", "max_work"},
         {"output", "dst"},
         {"read.allowRoots", "allow_roots"},
         {"read.maxResourceBytes", "max_resource_bytes"},
+        {"read.strict", "strict"},
         {"reduce.enabled", "reduce"},
         {"reduce.quantizeBits", "quantize_rotations"},
         {"reduce.tolerances.rotationDegrees", "rotation_tolerance"},
@@ -47,6 +51,7 @@ std::string keywordOf(const std::string& field) {
         {"reduce.tolerances.weights", "weights_tolerance"},
         {"reduce.vertexTolerance", "vertex_tolerance"},
         {"repair", "repair"},
+        {"repairTimes", "repair_times"},
         {"timing.duration", "duration"},
         {"timing.rate", "fps"},
         {"timing.speed", "speed"},
@@ -193,25 +198,43 @@ PYBIND11_MODULE(_core, m) {
         .def_readwrite("animations", &retime::JobOptions::animations)
         .def_readwrite("measure", &retime::JobOptions::measure)
         .def_readwrite("max_error", &retime::JobOptions::maxErrorDegrees)
-        .def_readwrite("max_vertex_error", &retime::JobOptions::maxVertexError)
-        .def_readwrite("max_vertex_relative", &retime::JobOptions::maxVertexRelative)
+        .def_readwrite("max_weight_error", &retime::JobOptions::maxWeightError)
+        .def_readwrite("max_work", &retime::JobOptions::maxWork)
         .def_readwrite("in_place", &retime::JobOptions::inPlace)
         .def_readwrite("repair", &retime::JobOptions::repair)
         .def_readwrite("threads", &retime::JobOptions::threads)
         .def_readwrite("max_keys", &retime::JobOptions::maxKeys)
-        // the frame rate as the CLI's --fps reads it (retime::parseFrameRate): False when it is not a rate
+        // Values written as text, read by the parsers the CLI's flags use (retime/impl/option_text.hpp): a
+        // refusal is the CLI's message with the keyword for the flag (UsageError).
         .def("set_fps", [](retime::JobOptions& j, const std::string& text) {
-            j.timing.rate = retime::parseFrameRate(text);
-            return bool(j.timing.rate);
+            j.timing.rate = retime::parseRateOption(text, "timing.rate");
+        })
+        .def("set_repair_times", [](retime::JobOptions& j, const std::string& text) {
+            j.repairTimes = retime::parseRateOption(text, "repairTimes");
+        })
+        .def("set_trim", [](retime::JobOptions& j, const std::string& text) {
+            const retime::TrimRange range = retime::parseTrimOption(text);
+            j.timing.trimStart = range.start, j.timing.trimEnd = range.end;
+        })
+        .def("set_max_vertex_error", [](retime::JobOptions& j, const std::string& text) {
+            const retime::VertexDistance bound = retime::parseMaxVertexError(text);
+            j.maxVertexError = bound.value, j.maxVertexRelative = bound.relative;
+        })
+        .def("set_vertex_tolerance", [](retime::JobOptions& j, const std::string& text) {
+            const retime::VertexDistance bound = retime::parseVertexTolerance(text);
+            j.reduce.vertexTolerance = bound.value, j.reduce.vertexRelative = bound.relative;
+            j.reduce.enabled = true;
+        })
+        .def("set_max_memory", [](retime::JobOptions& j, const std::string& text) {
+            j.maxMemory = retime::parseByteCount(text, "maxMemory");
+        })
+        .def("set_max_resource_bytes", [](retime::JobOptions& j, const std::string& text) {
+            j.read.maxResourceBytes = retime::parseByteCount(text, "read.maxResourceBytes");
         })
         .def_property("speed", [](const retime::JobOptions& j) { return j.timing.speed; },
                       [](retime::JobOptions& j, std::optional<double> v) { j.timing.speed = v; })
         .def_property("duration", [](const retime::JobOptions& j) { return j.timing.duration; },
                       [](retime::JobOptions& j, std::optional<double> v) { j.timing.duration = v; })
-        .def_property("trim_start", [](const retime::JobOptions& j) { return j.timing.trimStart; },
-                      [](retime::JobOptions& j, std::optional<double> v) { j.timing.trimStart = v; })
-        .def_property("trim_end", [](const retime::JobOptions& j) { return j.timing.trimEnd; },
-                      [](retime::JobOptions& j, std::optional<double> v) { j.timing.trimEnd = v; })
         .def_property("keep_trim_times", [](const retime::JobOptions& j) { return j.timing.keepTrimTimes; },
                       [](retime::JobOptions& j, bool v) { j.timing.keepTrimTimes = v; })
         .def_property("reduce", [](const retime::JobOptions& j) { return j.reduce.enabled; },
@@ -232,14 +255,9 @@ PYBIND11_MODULE(_core, m) {
             else throw py::value_error("no tolerance '" + kind + "'");
             r.enabled = true;
         })
-        .def("set_vertex_tolerance", [](retime::JobOptions& j, double value, bool relative) {
-            j.reduce.vertexTolerance = value;
-            j.reduce.vertexRelative = relative;
-            j.reduce.enabled = true;
-        })
         .def("add_allowed_root", [](retime::JobOptions& j, const std::string& root) { j.read.allowRoots.push_back(root); })
-        .def_property("max_resource_bytes", [](const retime::JobOptions& j) { return j.read.maxResourceBytes; },
-                      [](retime::JobOptions& j, std::uint64_t v) { j.read.maxResourceBytes = v; });
+        .def_property("strict", [](const retime::JobOptions& j) { return j.read.strict; },
+                      [](retime::JobOptions& j, bool v) { j.read.strict = v; });
 
     py::class_<Report>(m, "Report", "What a run did to one file and how far the result strays from the source.")
         .def_property_readonly("written", [](const Report& r) { return r.file.written; }, "True when the output file was written")

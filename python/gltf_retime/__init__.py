@@ -27,7 +27,8 @@ _TOLERANCES = {
     "weights_tolerance": "weights",          # --weights-tolerance ABS
 }
 _OTHER = {"vertex_tolerance", "drop_rest_channels", "measure", "keep_trim_times", "max_keys",
-          "allow_roots", "max_resource_bytes", "in_place"}
+          "allow_roots", "max_resource_bytes", "in_place", "max_weight_error", "repair_times", "max_memory",
+          "max_work", "strict"}
 
 
 def _usage(message):
@@ -47,49 +48,29 @@ def _number(value, name, positive):
     return value
 
 
-def _seconds(value, name):
-    if isinstance(value, bool) or not isinstance(value, (int, float)) or not _math.isfinite(value):
-        raise _usage(f"{name} must be a finite number of seconds, not {value!r}")
-    return float(value)
-
-
-def _distance_or_percent(value, name, positive):
-    """A distance in scene units, or a string "0.5%" of the skin's size: (value, relative), as the CLI reads
-    --max-vertex-error and --vertex-tolerance."""
+def _text(value, name):
+    """A keyword's value as the CLI's flag would have it written: text as given, a number as its digits
+    (a float's repr, which reads back as the same float). The library's parser then reads it as it reads the
+    flag (retime/impl/option_text.hpp), and refuses it with the flag's message."""
     if isinstance(value, str):
-        text = value.strip()
-        relative = text.endswith("%")
-        try:
-            number = float(text[:-1] if relative else text)
-        except ValueError:
-            raise _usage(f"{name} {value!r} is not a distance or a percentage (0.01, '0.5%')") from None
-        number = _number(number, name, positive)
-        return (number / 100.0 if relative else number), relative
-    return _number(value, name, positive), False
+        return value
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise _usage(f"{name} must be a number or text, not {value!r}")
+    return str(value) if isinstance(value, int) else repr(float(value))
 
 
 def _trim(job, trim):
     """trim=(start, end) in source seconds, either side None; or the CLI's "START:END" text."""
-    if isinstance(trim, str):
-        start, colon, end = trim.partition(":")
-        if not colon:
-            raise _usage(f"trim {trim!r} is not 'START:END' in seconds")
+    if not isinstance(trim, str):
         try:
-            trim = (float(start) if start.strip() else None, float(end) if end.strip() else None)
-        except ValueError:
-            raise _usage(f"trim {trim!r} is not 'START:END' in seconds") from None
-    try:
-        start, end = trim
-    except (TypeError, ValueError):
-        raise _usage(f"trim must be (start, end) in seconds, not {trim!r}") from None
-    # any finite seconds, as --trim takes them: the library says when the range misses a clip
-    start = None if start is None else _seconds(start, "trim start")
-    end = None if end is None else _seconds(end, "trim end")
-    if start is None and end is None:
-        raise _usage("trim needs a start, an end or both")
-    if start is not None and end is not None and not start < end:
-        raise _usage(f"trim range ({start:g}, {end:g}) is empty")
-    job.trim_start, job.trim_end = start, end
+            start, end = trim
+        except (TypeError, ValueError):
+            raise _usage(f"trim must be (start, end) in seconds or 'START:END', not {trim!r}") from None
+        for side in (start, end):
+            if side is not None and (isinstance(side, (bool, str)) or not isinstance(side, (int, float))):
+                raise _usage(f"trim must be (start, end) in seconds, not {trim!r}")
+        trim = ":".join("" if side is None else _text(side, "trim") for side in (start, end))
+    job.set_trim(trim)
 
 
 def _job(retime, fps=None, speed=None, duration=None, trim=None, animations=None, max_error=None,
@@ -102,8 +83,7 @@ def _job(retime, fps=None, speed=None, duration=None, trim=None, animations=None
         if fps is None and speed is None and duration is None and trim is None:
             raise _usage("resample needs at least one of fps, speed, duration, trim")
         if fps is not None:
-            if isinstance(fps, bool) or not job.set_fps(str(fps)):
-                raise _usage(f"fps {fps!r} is not a positive rate (try 30, 29.97, '30000/1001')")
+            job.set_fps(_text(fps, "fps"))
         if speed is not None and duration is not None:
             raise _usage("speed and duration exclude each other")
         if speed is not None:
@@ -119,7 +99,7 @@ def _job(retime, fps=None, speed=None, duration=None, trim=None, animations=None
     if max_error is not None:
         job.max_error = _number(max_error, "max_error", False)
     if max_vertex_error is not None:
-        job.max_vertex_error, job.max_vertex_relative = _distance_or_percent(max_vertex_error, "max_vertex_error", False)
+        job.set_max_vertex_error(_text(max_vertex_error, "max_vertex_error"))
     job.reduce = bool(reduce)
     if quantize_rotations is not None:
         if quantize_rotations not in (8, 16) or isinstance(quantize_rotations, bool):
@@ -139,7 +119,7 @@ def _job(retime, fps=None, speed=None, duration=None, trim=None, animations=None
         if options.get(name) is not None:
             job.set_tolerance(kind, _number(options[name], name, False))
     if options.get("vertex_tolerance") is not None:
-        job.set_vertex_tolerance(*_distance_or_percent(options["vertex_tolerance"], "vertex_tolerance", True))
+        job.set_vertex_tolerance(_text(options["vertex_tolerance"], "vertex_tolerance"))
     if options.get("drop_rest_channels"):
         job.drop_rest_channels = True
         job.reduce = True
@@ -147,10 +127,16 @@ def _job(retime, fps=None, speed=None, duration=None, trim=None, animations=None
         if trim is None:
             raise _usage("keep_trim_times only applies with trim")
         job.keep_trim_times = True
+    if options.get("max_weight_error") is not None:
+        job.max_weight_error = _number(options["max_weight_error"], "max_weight_error", False)
     if options.get("measure", True) is False:
         if max_error is not None or max_vertex_error is not None:
             raise _usage("measure=False leaves max_error and max_vertex_error nothing to check")
+        if options.get("max_weight_error") is not None:
+            raise _usage("measure=False leaves max_weight_error nothing to check")
         job.measure = False
+    if options.get("repair_times") is not None:
+        job.set_repair_times(_text(options["repair_times"], "repair_times"))
     if options.get("max_keys") is not None:
         job.max_keys = int(options["max_keys"])
     for root in options.get("allow_roots") or ():
@@ -158,7 +144,12 @@ def _job(retime, fps=None, speed=None, duration=None, trim=None, animations=None
             raise _usage(f"allow_roots: {root!r} must name an existing folder")
         job.add_allowed_root(_os.fspath(root))
     if options.get("max_resource_bytes") is not None:
-        job.max_resource_bytes = int(options["max_resource_bytes"])
+        job.set_max_resource_bytes(_text(options["max_resource_bytes"], "max_resource_bytes"))
+    if options.get("max_memory") is not None:
+        job.set_max_memory(_text(options["max_memory"], "max_memory"))
+    if options.get("max_work") is not None:
+        job.max_work = _number(options["max_work"], "max_work", True)
+    job.strict = bool(options.get("strict", False))
     job.in_place = bool(options.get("in_place", False))
     return job
 
@@ -175,9 +166,11 @@ def resample(src, dst, fps=None, speed=None, duration=None, trim=None, animation
     stray, else GateFailed and nothing written; max_vertex_error: scene units, or "0.5%" of the skin's
     size. reduce: drop keys within the tolerances; quantize_rotations: 16 or 8; compress: "meshopt";
     repair: replace invalid keys instead of refusing the file; threads: inside the file (0 = one per core).
-    Further keywords: rotation_tolerance, translation_tolerance, scale_tolerance, weights_tolerance,
-    vertex_tolerance, drop_rest_channels, keep_trim_times, measure, max_keys, allow_roots,
-    max_resource_bytes, in_place.
+    Further keywords, each the CLI flag of its name: rotation_tolerance, translation_tolerance,
+    scale_tolerance, weights_tolerance, vertex_tolerance, drop_rest_channels, keep_trim_times, measure (False
+    is --no-measure), max_keys, allow_roots, max_resource_bytes and max_memory (bytes, or "512M"), max_work,
+    max_weight_error (absolute, else GateFailed), repair_times (a rate: key times that are not finite become
+    k / rate), strict (a missing image file is an InputError), in_place.
 
     Returns a Report; raises UsageError, GateFailed, InputError or OutputError.
     """

@@ -7,6 +7,7 @@ _Rate = Union[int, float, str]
 _Trim = Union[str, Tuple[Optional[float], Optional[float]]]
 _Animations = Union[str, int, Sequence[Union[str, int]]]
 _Distance = Union[float, str]  # scene units, or "0.5%" of the skin's size
+_Bytes = Union[int, str]  # a byte count, or with K, M or G: "512M"
 
 __version__: str
 
@@ -53,7 +54,9 @@ def resample(src: _Path, dst: _Path, fps: Optional[_Rate] = None, speed: Optiona
              translation_tolerance: Optional[float] = ..., scale_tolerance: Optional[float] = ...,
              weights_tolerance: Optional[float] = ..., vertex_tolerance: Optional[_Distance] = ...,
              drop_rest_channels: bool = ..., keep_trim_times: bool = ..., measure: bool = ..., max_keys: int = ...,
-             allow_roots: Iterable[_Path] = ..., max_resource_bytes: int = ..., in_place: bool = ...) -> Report: ...
+             allow_roots: Iterable[_Path] = ..., max_resource_bytes: _Bytes = ...,
+             max_memory: _Bytes = ..., max_work: float = ..., max_weight_error: Optional[float] = ...,
+             repair_times: Optional[_Rate] = ..., strict: bool = ..., in_place: bool = ...) -> Report: ...
 
 def convert(src: _Path, dst: _Path, animations: Optional[_Animations] = None, max_error: Optional[float] = None,
             max_vertex_error: Optional[_Distance] = None, reduce: bool = False,
@@ -62,7 +65,9 @@ def convert(src: _Path, dst: _Path, animations: Optional[_Animations] = None, ma
             translation_tolerance: Optional[float] = ..., scale_tolerance: Optional[float] = ...,
             weights_tolerance: Optional[float] = ..., vertex_tolerance: Optional[_Distance] = ...,
             drop_rest_channels: bool = ..., measure: bool = ..., max_keys: int = ...,
-            allow_roots: Iterable[_Path] = ..., max_resource_bytes: int = ..., in_place: bool = ...) -> Report: ...
+            allow_roots: Iterable[_Path] = ..., max_resource_bytes: _Bytes = ...,
+            max_memory: _Bytes = ..., max_work: float = ..., max_weight_error: Optional[float] = ...,
+            repair_times: Optional[_Rate] = ..., strict: bool = ..., in_place: bool = ...) -> Report: ...
 
 def resample_bytes(data: Union[bytes, bytearray, memoryview], fps: Optional[_Rate] = None, speed: Optional[float] = None,
                    duration: Optional[float] = None, trim: Optional[_Trim] = None,
@@ -74,7 +79,9 @@ def resample_bytes(data: Union[bytes, bytearray, memoryview], fps: Optional[_Rat
                    scale_tolerance: Optional[float] = ..., weights_tolerance: Optional[float] = ...,
                    vertex_tolerance: Optional[_Distance] = ..., drop_rest_channels: bool = ...,
                    keep_trim_times: bool = ..., measure: bool = ..., max_keys: int = ...,
-                   allow_roots: Iterable[_Path] = ..., max_resource_bytes: int = ...) -> Tuple[bytes, Report]: ...
+                   allow_roots: Iterable[_Path] = ..., max_resource_bytes: _Bytes = ...,
+                   max_memory: _Bytes = ..., max_work: float = ..., max_weight_error: Optional[float] = ...,
+                   repair_times: Optional[_Rate] = ..., strict: bool = ...) -> Tuple[bytes, Report]: ...
 
 def inspect(path: _Path, channels: bool = False, allow_roots: Optional[Iterable[_Path]] = None,
-            max_resource_bytes: Optional[int] = None) -> dict[str, Any]: ...
+            max_resource_bytes: Optional[_Bytes] = None) -> dict[str, Any]: ...

@@ -1,11 +1,16 @@
 """gltf_retime against the built tool: every function, every exception, bytes in and out, a thread pool.
 Run by ctest (test python_module) with PYTHONPATH at build/python, RETIME_TOOL the built gltf-retime and
 RETIME_SAMPLES the samples folder."""
+import ast
+import base64
 import concurrent.futures
+import inspect
 import json
+import math
 import os
 import pathlib
 import shutil
+import struct
 import subprocess
 import sys
 import threading
@@ -222,3 +227,141 @@ def test_the_gil_is_released_while_the_library_works(tmp_path):
         worker.join()
         assert "seconds" in spent, name
         assert longest_stall < spent["seconds"] / 4, (name, longest_stall, spent["seconds"])
+
+
+def bad_values_through_both(tmp_path, flag, keyword, values, extra=("--fps", "30")):
+    """Each value refused by the CLI's flag and by the keyword with the same message, the flag's name
+    aside: one parser (retime/impl/option_text.hpp) reads both."""
+    src = SAMPLES / "arm.gltf"
+    for value in values:
+        ran = cli("resample", src, "-o", tmp_path / "cli.glb", *extra, flag, value, check=False)
+        assert ran.returncode == 2, (flag, value, ran.stderr)
+        expected = ran.stderr.strip().removeprefix("gltf-retime: error: ").replace(flag, keyword)
+        keywords = {"fps": 30, keyword: value}
+        with pytest.raises(gltf_retime.UsageError) as caught:
+            gltf_retime.resample(src, tmp_path / "py.glb", **keywords)
+        assert str(caught.value) == expected, (keyword, value)
+    assert not (tmp_path / "cli.glb").exists() and not (tmp_path / "py.glb").exists()
+
+
+def test_text_values_are_read_by_the_clis_parsers(tmp_path):
+    bad_values_through_both(tmp_path, "--trim", "trim", ["1", "2:1", ":", "a:b", "inf:"])
+    bad_values_through_both(tmp_path, "--max-vertex-error", "max_vertex_error", ["lots", "-1%", "%", "1%%"])
+    bad_values_through_both(tmp_path, "--vertex-tolerance", "vertex_tolerance", ["0", "0%", "-0.1"])
+    bad_values_through_both(tmp_path, "--max-memory", "max_memory", ["12X", "0", "1.5G"])
+    bad_values_through_both(tmp_path, "--max-resource-bytes", "max_resource_bytes", ["1T", "17179869184G"])
+    bad_values_through_both(tmp_path, "--repair-times", "repair_times", ["0", "fast"])
+    bad_values_through_both(tmp_path, "--fps", "fps", ["fast", "-30", "0"], extra=())
+    # numbers are read as their text: a tuple's seconds, a percentage's number, a count's digits
+    src = SAMPLES / "arm.gltf"
+    with pytest.raises(gltf_retime.UsageError, match=r"^trim range '2.5:1' is empty$"):
+        gltf_retime.resample(src, tmp_path / "py.glb", trim=(2.5, 1))
+    with pytest.raises(gltf_retime.UsageError, match=r"^trim range '0.1:0.1' is empty$"):
+        gltf_retime.resample(src, tmp_path / "py.glb", trim=(0.1, 0.1))
+    with pytest.raises(gltf_retime.UsageError, match="^vertex_tolerance '0' is not a distance"):
+        gltf_retime.resample(src, tmp_path / "py.glb", fps=30, vertex_tolerance=0)
+    for keywords in [dict(trim=("0.5", None)), dict(trim=(True, 2)), dict(fps=True), dict(max_memory=[1])]:
+        with pytest.raises(gltf_retime.UsageError):
+            gltf_retime.resample(src, tmp_path / "py.glb", **keywords)
+    # and what they accept is what the flag accepts
+    cuts = [(dict(trim=(0.25, 1.5)), ["--trim", "0.25:1.5"]), (dict(trim=(None, 1)), ["--trim", ":1"]),
+            (dict(fps=24, vertex_tolerance="0.1%", max_vertex_error=0.05),
+             ["--fps", "24", "--vertex-tolerance", "0.1%", "--max-vertex-error", "0.05"])]
+    for keywords, flags in cuts:
+        gltf_retime.resample(src, tmp_path / "py.glb", **keywords)
+        cli("resample", src, "-o", tmp_path / "cli.glb", *flags)
+        assert (tmp_path / "py.glb").read_bytes() == (tmp_path / "cli.glb").read_bytes(), keywords
+
+
+def gltf_with_times(path, times):
+    """A .gltf (its buffer a data: URI) of one node moved along X by one channel keyed at `times`, which may
+    be NaN or infinite, as the DirectX .x files without a frame rate that converters write have them."""
+    count = len(times)
+    data = struct.pack(f"<{count}f", *times) + struct.pack(f"<{3 * count}f", *[c for k in range(count) for c in (k, 0, 0)])
+    doc = {
+        "asset": {"version": "2.0"}, "scene": 0, "scenes": [{"nodes": [0]}], "nodes": [{"name": "hips"}],
+        "buffers": [{"byteLength": len(data), "uri": "data:application/octet-stream;base64," + base64.b64encode(data).decode()}],
+        "bufferViews": [{"buffer": 0, "byteLength": 4 * count}, {"buffer": 0, "byteOffset": 4 * count, "byteLength": 12 * count}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": count, "type": "SCALAR"},
+                      {"bufferView": 1, "componentType": 5126, "count": count, "type": "VEC3"}],
+        "animations": [{"name": "ticks", "samplers": [{"input": 0, "output": 1}],
+                        "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}]}],
+    }
+    path.write_text(json.dumps(doc))
+    return path
+
+
+def test_repair_times_rebuilds_key_times_that_are_not_finite(tmp_path):
+    src = gltf_with_times(tmp_path / "ticks.gltf", [math.nan, math.inf, math.inf])
+    with pytest.raises(gltf_retime.InputError) as caught:
+        gltf_retime.convert(src, tmp_path / "refused.glb")
+    assert "repair_times FPS rebuilds their times as k / FPS" in str(caught.value)  # the way out, by its keyword
+    assert not (tmp_path / "refused.glb").exists()
+    report = gltf_retime.convert(src, tmp_path / "py.glb", repair_times=24)
+    assert report.written
+    assert report.to_dict()["animations"][0]["channels"][0]["repairs"]["rebuiltTimesFps"] == "24"
+    cli("convert", src, "-o", tmp_path / "cli.glb", "--repair-times", "24")
+    assert (tmp_path / "py.glb").read_bytes() == (tmp_path / "cli.glb").read_bytes()
+    # an NTSC rate as its exact ratio, given as a number; with repair too the channel is rebuilt, not dropped
+    report = gltf_retime.resample(src, tmp_path / "ntsc.glb", fps=30, repair=True, repair_times=29.97)
+    assert report.to_dict()["animations"][0]["channels"][0]["repairs"]["rebuiltTimesFps"] == "30000/1001"
+
+
+def test_max_weight_error_gates_morph_weights(tmp_path):
+    src, out = SAMPLES / "interpolation.gltf", tmp_path / "out.glb"
+    with pytest.raises(gltf_retime.GateFailed) as caught:
+        gltf_retime.resample(src, out, fps=5, max_weight_error=1e-9)
+    gate = caught.value
+    assert gate.code == 3 and "max_weight_error" in str(gate) and not out.exists()
+    assert gate.report.max_weight_deviation > 1e-9
+    assert cli("resample", src, "-o", out, "--fps", "5", "--max-weight-error", "1e-9", check=False).returncode == 3
+    report = gltf_retime.resample(src, out, fps=5, max_weight_error=1.0)
+    assert report.written and report.max_weight_deviation == gate.report.max_weight_deviation
+    for keywords in [dict(max_weight_error=-0.1), dict(max_weight_error="0.1"), dict(max_weight_error=1, measure=False)]:
+        with pytest.raises(gltf_retime.UsageError, match="max_weight_error"):
+            gltf_retime.resample(src, tmp_path / "refused.glb", fps=5, **keywords)
+    assert not (tmp_path / "refused.glb").exists()
+
+
+def test_max_memory_and_max_work_refuse_a_run_before_it_starts(tmp_path):
+    src, out = SAMPLES / "arm.gltf", tmp_path / "out.glb"
+    with pytest.raises(gltf_retime.UsageError) as caught:
+        gltf_retime.resample(src, out, fps=30, max_memory="1K")
+    message = str(caught.value)
+    assert caught.value.code == 2 and "the limit is 1 KB (max_memory); raise max_memory" in message, message
+    with pytest.raises(gltf_retime.UsageError, match=r"more than max_work 1; leave measuring out \(measure\), raise max_work"):
+        gltf_retime.resample(src, out, fps=30, max_work=1)
+    assert not out.exists()
+    # the same runs under limits that hold them, and the work limit only counts measuring
+    assert gltf_retime.resample(src, out, fps=30, max_memory=64 << 20, max_work=2e10).written
+    assert gltf_retime.resample(src, out, fps=30, max_work=1, measure=False).written
+    with pytest.raises(gltf_retime.UsageError, match="^max_work must be a positive number$"):
+        gltf_retime.resample(src, out, fps=30, max_work=0)
+
+
+def test_strict_refuses_a_missing_image_that_is_otherwise_kept_as_its_uri(tmp_path):
+    # arm.gltf without the arm_albedo.png it names
+    for name in ["arm.gltf", "arm.bin"]:
+        shutil.copy(SAMPLES / name, tmp_path / name)
+    src = tmp_path / "arm.gltf"
+    (tmp_path / "kept").mkdir()
+    assert gltf_retime.convert(src, tmp_path / "kept" / "arm.gltf").written
+    assert "arm_albedo.png" in (tmp_path / "kept" / "arm.gltf").read_text()
+    with pytest.raises(gltf_retime.InputError) as caught:
+        gltf_retime.convert(src, tmp_path / "strict.gltf", strict=True)
+    assert caught.value.code == 4 and "arm_albedo.png" in str(caught.value), str(caught.value)
+    assert "leave out strict to keep the URI" in str(caught.value)
+    assert not (tmp_path / "strict.gltf").exists()
+    assert cli("convert", src, "-o", tmp_path / "strict_cli.gltf", "--strict", check=False).returncode == 4
+
+
+def test_the_stubs_list_every_keyword():
+    stub = ast.parse(pathlib.Path(gltf_retime.__file__).with_name("__init__.pyi").read_text())
+    stubbed = {f.name: {a.arg for a in f.args.args + f.args.kwonlyargs} for f in stub.body if isinstance(f, ast.FunctionDef)}
+    further = set(gltf_retime._TOLERANCES) | gltf_retime._OTHER
+    # resample_bytes writes no file to rewrite; convert has no trim for keep_trim_times to keep
+    not_taken = {"resample": set(), "convert": {"keep_trim_times"}, "resample_bytes": {"in_place"}}
+    for name, left_out in not_taken.items():
+        named = set(inspect.signature(getattr(gltf_retime, name)).parameters) - {"tolerances"}
+        assert stubbed[name] == named | further - left_out, name
+    assert stubbed["inspect"] == set(inspect.signature(gltf_retime.inspect).parameters)
