@@ -1,6 +1,8 @@
 // gltf_retime._core: the library's in-memory entry (retime/retime.hpp) for Python. The keyword mapping
-// and checks live in gltf_retime/__init__.py; this file turns a JobOptions into a run, a FileReport into
-// a Report, and retime::Error into the module's exceptions, with the GIL released while the library works.
+// and the checks of types and ranges live in gltf_retime/__init__.py; values written as text (rates, trims,
+// vertex distances, byte counts) are read here by the parsers the CLI's flags use. This file turns a
+// JobOptions into a run, a FileReport into a Report, and retime::Error into the module's exceptions, with
+// the GIL released while the library works.
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
