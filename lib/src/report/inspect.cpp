@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <optional>
 #include <set>
+#include <tuple>
 
 #include "retime/impl/decode.hpp"
 #include "retime/error.hpp"
@@ -11,6 +13,7 @@
 #include "retime/impl/hemisphere.hpp"
 #include "retime/impl/pose.hpp"
 #include "read/json_check.hpp"
+#include "read/refs.hpp"
 #include "core/pointer_targets.hpp"
 #include "core/lookup.hpp"
 #include "transform/repair_document.hpp"
@@ -137,27 +140,6 @@ bool readsStridedView(const Document& doc, std::size_t ai, const Track& t) {
     return false;
 }
 
-ChannelFacts channelFacts(const Document& doc, std::size_t ai, std::size_t ci, const Track& t, const Repairs& repairs,
-                          const Rig& rig, const InspectOptions& options) {
-    ChannelFacts c;
-    c.channel = int(ci);
-    c.node = t.node;
-    if (t.node >= 0 && std::size_t(t.node) < rig.nodes.size()) c.nodeName = rig.nodes[std::size_t(t.node)].name;
-    c.path = describePath(t);
-    c.interpolation = t.interpolation;
-    c.keys = t.keyCount();
-    c.start = t.startTime(), c.end = t.endTime();
-    c.rate = estimateRate(t.times);
-    c.nonUnit = repairs.normalizedRotations;
-    c.flips = countHemisphereFlips(t);
-    c.constant = true;
-    for (std::size_t k = 1; k < t.keyCount() && c.constant; ++k)
-        c.constant = std::equal(t.value(k), t.value(k) + t.components, t.value(0));
-    if (t.rotation && t.components == 4) measureRotationKeys(t, options, c);
-    c.strided = readsStridedView(doc, ai, t);
-    return c;
-}
-
 // A rotation that turns further than kJumpDegrees between two keys closer than kJumpSeconds is a jump
 // (two clips joined end to end, a cut): a frame grid coarser than the keys spreads it over a whole frame
 // interval, where the source snaps. 45 degrees in 0.05 s is 900 degrees per second, faster than any limb
@@ -171,8 +153,9 @@ struct Jump {
     double time = 0, seconds = 0, degrees = 0;  // at the later key, the keys' interval, the turn
 };
 
-// The first jump of a channel and how many it has.
-std::size_t findJumps(const Track& t, std::size_t ci, const std::string& node, std::optional<Jump>& first) {
+// The first jump of a channel's keys (its channel and node left for the channel to fill in) and how many
+// they have.
+std::size_t findJumps(const Track& t, std::optional<Jump>& first) {
     if (!t.rotation || t.components != 4 || t.interpolation == Interpolation::Step) return 0;
     std::size_t n = 0;
     for (std::size_t k = 1; k < t.keyCount(); ++k) {
@@ -180,9 +163,53 @@ std::size_t findJumps(const Track& t, std::size_t ci, const std::string& node, s
         if (!(dt < kJumpSeconds)) continue;
         const double degrees = angleBetween(fromXYZW(t.value(k - 1)), fromXYZW(t.value(k))) * 180.0 / M_PI;
         if (!(degrees > kJumpDegrees)) continue;
-        if (!n++) first = Jump{ci, node, double(t.times[k]), dt, degrees};
+        if (!n++) first = Jump{0, "", double(t.times[k]), dt, degrees};
     }
     return n;
+}
+
+// What a channel's decoded keys say: the same for every channel that plays the same keys, so that it is
+// worked out once for a sampler many channels share. Only the channel's own node differs between them.
+struct KeysFacts {
+    ChannelFacts facts;  // but its channel, node and node name
+    float first = 0, last = 0;
+    bool cubicRotation = false, unknownTarget = false;
+    std::string pointer;
+    std::size_t jumps = 0;
+    std::optional<Jump> firstJump;
+};
+
+KeysFacts keysFacts(const Document& doc, std::size_t ai, const Track& t, const Repairs& repairs,
+                    const InspectOptions& options) {
+    KeysFacts k;
+    ChannelFacts& c = k.facts;
+    c.path = describePath(t);
+    c.interpolation = t.interpolation;
+    c.keys = t.keyCount();
+    c.start = t.startTime(), c.end = t.endTime();
+    c.rate = estimateRate(t.times);
+    c.nonUnit = repairs.normalizedRotations;
+    c.flips = countHemisphereFlips(t);
+    c.constant = true;
+    for (std::size_t key = 1; key < t.keyCount() && c.constant; ++key)
+        c.constant = std::equal(t.value(key), t.value(key) + t.components, t.value(0));
+    if (t.rotation && t.components == 4) measureRotationKeys(t, options, c);
+    c.strided = readsStridedView(doc, ai, t);
+    if (!t.times.empty()) k.first = t.times.front(), k.last = t.times.back();
+    k.cubicRotation = t.rotation && t.components == 4 && t.interpolation == Interpolation::CubicSpline;
+    k.unknownTarget = t.path == TargetPath::Pointer && !matchPointer(t.pointer);
+    k.pointer = t.pointer;
+    k.jumps = findJumps(t, k.firstJump);
+    return k;
+}
+
+// The facts of channel `ci` animating `node` that plays keys `k`.
+ChannelFacts channelFacts(const KeysFacts& k, std::size_t ci, int node, const Rig& rig) {
+    ChannelFacts c = k.facts;
+    c.channel = int(ci);
+    c.node = node;
+    if (node >= 0 && std::size_t(node) < rig.nodes.size()) c.nodeName = rig.nodes[std::size_t(node)].name;
+    return c;
 }
 
 // What an animation's channels add up to: its own row's figures, and what its warnings count and list.
@@ -197,20 +224,24 @@ struct Tally {
     std::vector<Jump> jumps;  // the first of each channel that has one
     std::size_t jumpCount = 0;
 
-    void add(const Track& t, const ChannelFacts& c, std::size_t ci) {
-        if (t.rotation && t.components == 4 && t.interpolation == Interpolation::CubicSpline) ++cubicRotations;
-        if (t.path == TargetPath::Pointer && !matchPointer(t.pointer))
-            unknownTargets.push_back(t.pointer.empty() ? "channel " + std::to_string(ci) : t.pointer);
-        interpolations.insert(t.interpolation);
-        allTimes.insert(allTimes.end(), t.times.begin(), t.times.end());
-        if (!t.times.empty()) channelEnds.push_back(t.times.front()), channelEnds.push_back(t.times.back());
+    // Each key time once is enough: they are sorted and made unique for the clip's rate.
+    void addTimes(const Track& t) { allTimes.insert(allTimes.end(), t.times.begin(), t.times.end()); }
+
+    void add(const KeysFacts& k, const ChannelFacts& c, std::size_t ci) {
+        if (k.cubicRotation) ++cubicRotations;
+        if (k.unknownTarget) unknownTargets.push_back(k.pointer.empty() ? "channel " + std::to_string(ci) : k.pointer);
+        interpolations.insert(c.interpolation);
+        if (c.keys) channelEnds.push_back(k.first), channelEnds.push_back(k.last);
         ranges.insert({c.start, c.end});
         nonUnit += c.nonUnit, flips += std::size_t(c.flips), flipChannels += c.flips > 0, strided += c.strided,
             gimbal += c.gimbal;
+        jumpCount += k.jumps;
+        if (k.firstJump) {
+            Jump jump = *k.firstJump;
+            jump.channel = ci, jump.node = c.nodeName.empty() ? "node " + std::to_string(c.node) : c.nodeName;
+            jumps.push_back(std::move(jump));
+        }
         // the list is for a one-line warning: a few nodes say where to look
-        std::optional<Jump> jump;
-        jumpCount += findJumps(t, ci, c.nodeName.empty() ? "node " + std::to_string(c.node) : c.nodeName, jump);
-        if (jump) jumps.push_back(*jump);
         if (c.gimbal && gimbalNodes.size() < 80)
             gimbalNodes +=
                 (gimbalNodes.empty() ? "" : ", ") + (c.nodeName.empty() ? std::to_string(c.node) : c.nodeName);
@@ -316,15 +347,17 @@ void clipTimeProblems(const AnimationFacts& a, const ClipTimes& times, Findings&
 }
 
 // A channel as stored, key times before 0 kept; one that breaks another rule is a problem, and its facts
-// are what `repair` makes of it (none when that cannot).
+// are what `repair` makes of it (none when that cannot). `asStored` says whether it decoded as stored.
 std::optional<Track> inspectedChannel(const Document& doc, std::size_t ai, std::size_t ci, Repairs& repairs,
-                                      Findings& found) {
-    DecodeOptions asStored;
-    asStored.keepNegativeTimes = true;
+                                      Findings& found, bool& asStored) {
+    DecodeOptions stored;
+    stored.keepNegativeTimes = true;
+    asStored = true;
     try {
-        return decodeChannel(doc, ai, ci, asStored, &repairs);
+        return decodeChannel(doc, ai, ci, stored, &repairs);
     } catch (const InputError& e) {
-        DecodeOptions repaired = asStored;
+        asStored = false;
+        DecodeOptions repaired = stored;
         repaired.repair = true, repaired.timeShift = 0.0;
         std::optional<Track> t;
         try {
@@ -336,6 +369,37 @@ std::optional<Track> inspectedChannel(const Document& doc, std::size_t ai, std::
                     t ? "repair" : "");
         return t;
     }
+}
+
+// The keys a channel plays, as the JSON names them: its sampler's input and output accessors and
+// interpolation, and its target's path. Two channels that name the same decode to the same keys, so
+// those of a sampler many channels share are decoded once. Nothing for a channel whose decoding depends on
+// more (a pointer, which can name the node it rotates) or that is not plainly well-formed: it is decoded
+// on its own, and decoding names what is wrong with it.
+using KeysName = std::tuple<std::uint64_t, std::uint64_t, std::string, std::string>;
+
+std::optional<KeysName> keysNamed(const Json& animation, const Json& channel, std::size_t nodeCount) {
+    const Json* samplers = member(animation, "samplers");
+    const Json* sampler = member(channel, "sampler");
+    const Json* target = member(channel, "target");
+    if (!samplers || !samplers->is_array() || !sampler || !sampler->is_number_unsigned() || !target ||
+        sampler->get<std::uint64_t>() >= samplers->size())
+        return std::nullopt;
+    const Json* path = member(*target, "path");
+    const Json* node = member(*target, "node");
+    if (!path || !path->is_string() || !node || !node->is_number_unsigned() || node->get<std::uint64_t>() >= nodeCount)
+        return std::nullopt;
+    const std::string p = path->get<std::string>();
+    if (p != "translation" && p != "rotation" && p != "scale" && p != "weights") return std::nullopt;
+    const Json& s = (*samplers)[sampler->get<std::size_t>()];
+    const Json* input = member(s, "input");
+    const Json* output = member(s, "output");
+    const Json* interpolation = member(s, "interpolation");
+    if (!input || !input->is_number_unsigned() || !output || !output->is_number_unsigned() ||
+        (interpolation && !interpolation->is_string()))
+        return std::nullopt;
+    return KeysName{input->get<std::uint64_t>(), output->get<std::uint64_t>(),
+                    interpolation ? interpolation->get<std::string>() : "LINEAR", p};
 }
 
 // One animation's facts and warnings; `nodes` gets the nodes it animates, for the skins' rows.
@@ -353,18 +417,37 @@ AnimationFacts animationFacts(const Document& doc, std::size_t ai, const Rig& ri
         // (an unreadable time accessor is the problem of its channel, found below)
     }
     clipTimeProblems(a, times, found);
+    const Json& animation = required(doc.json, "animations")[ai];
+    const Json& channels = required(animation, "channels");
+    const std::size_t nodeCount = arraySize(doc.json, "nodes");
+    // the keys of channels decoded as stored, by what names them (the last channel's node aside)
+    std::map<KeysName, KeysFacts> played;
     Tally tally;
     bool first = true;
     for (std::size_t ci = 0; ci < a.channels; ++ci) {
         if (times.isNonFinite(ci)) continue;  // the clip's problem says so
-        Repairs repairs;
-        const std::optional<Track> decoded = inspectedChannel(doc, ai, ci, repairs, found);
-        if (!decoded) continue;
-        const Track& t = *decoded;
-        ChannelFacts c = channelFacts(doc, ai, ci, t, repairs, rig, options);
-        if (t.node >= 0 && std::size_t(t.node) < rig.nodes.size()) nodes.insert(t.node);
-        tally.add(t, c, ci);
-        a.keys += t.keyCount();
+        const std::optional<KeysName> name = keysNamed(animation, channels[ci], nodeCount);
+        const KeysFacts* keys = nullptr;
+        int node = -1;
+        if (name)
+            if (auto it = played.find(*name); it != played.end())
+                keys = &it->second, node = int(required(required(channels[ci], "target"), "node").get<std::uint64_t>());
+        std::optional<KeysFacts> decodedKeys;
+        if (!keys) {
+            Repairs repairs;
+            bool asStored = false;
+            const std::optional<Track> decoded = inspectedChannel(doc, ai, ci, repairs, found, asStored);
+            if (!decoded) continue;
+            tally.addTimes(*decoded);
+            node = decoded->node;
+            decodedKeys = keysFacts(doc, ai, *decoded, repairs, options);
+            keys = &*decodedKeys;
+            if (name && asStored) keys = &played.emplace(*name, std::move(*decodedKeys)).first->second;
+        }
+        ChannelFacts c = channelFacts(*keys, ci, node, rig);
+        if (node >= 0 && std::size_t(node) < rig.nodes.size()) nodes.insert(node);
+        tally.add(*keys, c, ci);
+        a.keys += c.keys;
         a.start = first ? c.start : std::min(a.start, c.start);
         a.end = first ? c.end : std::max(a.end, c.end);
         first = false;
