@@ -211,6 +211,8 @@ void applyCommonOptions(const CommonOptions& c, retime::JobOptions& job) {
     job.maxWork = c.maxWork;
     job.read = boundaryFrom(c.boundary);
     job.write.embedResources = c.embedResources;
+    // the page's panels count in the memory budget
+    if (!c.reportHtml.empty()) job.pagePanels = c.maxPanels.value_or(retime::ReportPageOptions::kDefaultMaxPanels);
 }
 
 bool fromStdin(const CommonOptions& c) { return c.inputs.size() == 1 && c.inputs[0] == "-"; }

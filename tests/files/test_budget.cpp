@@ -6,6 +6,7 @@
 // A sampler that many channels share is decoded and retimed once and gives the bytes separate samplers
 // give, and `tracks export` writes its CSV as the rows are made, the same bytes as the table held whole.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <cmath>
@@ -104,6 +105,46 @@ fs::path sharedMorphTargets(const fs::path& dir, int targets, int vertices, int 
     j["animations"] = {{{"samplers", {{{"input", 2}, {"output", 3}}}},
                         {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "weights"}}}}}}}};
     return writeGltf(dir, "morph_targets", j, times);
+}
+
+// `channels` nodes' rotations all played by one sampler of `keys` keys at 240 fps (8,000 channels of
+// 20,000 keys: a 1 MB file).
+fs::path sharedRotationSampler(const fs::path& dir, int channels, int keys) {
+    std::vector<float> bytes;
+    for (int k = 0; k < keys; ++k) bytes.push_back(float(k / 240.0));
+    for (int k = 0; k < keys; ++k) {
+        const double a = 0.15 * k;
+        bytes.insert(bytes.end(), {float(std::sin(a) * 0.5), 0.0f, 0.0f, float(std::cos(a) * 0.5 + 0.5)});
+    }
+    Json j;
+    j["scene"] = 0;
+    j["scenes"] = {{{"nodes", Json::array()}}};
+    j["nodes"] = Json::array();
+    Json anim = {{"samplers", Json::array({{{"input", 0}, {"output", 1}}})}, {"channels", Json::array()}};
+    for (int i = 0; i < channels; ++i) {
+        j["scenes"][0]["nodes"].push_back(i);
+        j["nodes"].push_back({{"name", "n" + std::to_string(i)}});
+        anim["channels"].push_back({{"sampler", 0}, {"target", {{"node", i}, {"path", "rotation"}}}});
+    }
+    j["animations"] = Json::array({anim});
+    j["bufferViews"] = {{{"buffer", 0}, {"byteLength", keys * 4}},
+                        {{"buffer", 0}, {"byteOffset", keys * 4}, {"byteLength", keys * 16}}};
+    j["accessors"] = {{{"bufferView", 0},
+                       {"componentType", kFloat},
+                       {"type", "SCALAR"},
+                       {"count", keys},
+                       {"min", {0}},
+                       {"max", {bytes[std::size_t(keys) - 1]}}},
+                      {{"bufferView", 1}, {"componentType", kFloat}, {"type", "VEC4"}, {"count", keys}}};
+    return writeGltf(dir, "shared_rotations", j, bytes);
+}
+
+// The CPU seconds (user and system) of the children waited for so far: the tool's, through the shell and
+// timeout that run it.
+double childrenCpuSeconds() {
+    rusage u{};
+    ::getrusage(RUSAGE_CHILDREN, &u);
+    return double(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * double(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
 }
 
 // The tool under an address-space limit of `bytes` (and a time limit): a run that needs more fails to
@@ -294,4 +335,49 @@ TEST(Budget, TracksExportWritesItsRowsAsTheyAreMade) {
         runWithin(1024 * kMiB, 60,
                   {"tracks", "export", input.string(), "--at", "240", "-o", json.string(), "--max-memory", "256M"});
     expectRefused(j, input, json, {"a table of about 4.8e+06 rows needs about", "256 MB --max-memory allows", "CSV"});
+}
+
+// The report page of 8,000 channels that one 20,000-key sampler plays (a 1 MB file): inspecting the source
+// for the page's notes decoded and measured the sampler once per channel (26 s of CPU, 1.5 GB; 234 s
+// measured), and the budget counted every unmeasured channel's decoded keys as held at once (4.1 GB,
+// refused at the default limit). The sampler decoded once, the run fits in 768 MB of address space and a
+// few seconds of CPU, under the default limit.
+TEST(Budget, TheReportPageOfChannelsSharingASamplerDecodesItOnce) {
+    const fs::path dir = freshDir("budget-shared-page");
+    const fs::path input = sharedRotationSampler(dir, 8000, 20000), out = dir / "out.glb", page = dir / "page.html";
+    constexpr int kCpuSeconds = 20;
+    // (an AddressSanitizer build runs without the address-space limit and with ten times the time)
+    const std::string limit = addressSpaceLimit(768 * kMiB, 120);
+    const double cpu = childrenCpuSeconds();
+    const ToolRun r = runToolUnder(limit, {"resample", input.string(), "--fps", "30", "-o", out.string(),
+                                           "--no-measure", "--report-html", page.string(), "-q", "-j", "2"});
+    const double used = childrenCpuSeconds() - cpu;
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    EXPECT_LT(used, limit.find("prlimit") == std::string::npos ? 10 * kCpuSeconds : kCpuSeconds);
+    const std::string html = slurp(page);
+    EXPECT_NE(html.find("data-plots=\"200\" data-max-panels=\"200\" data-channels=\"8000\""), std::string::npos);
+    EXPECT_EQ(retime::readAsset(out).clips.at(0).tracks.size(), 8000u);
+}
+
+// The page's panels and rows count in the budget: a run that fits without the page is refused with it
+// over the limit, the estimate naming the page and --max-panels; with fewer panels it fits again.
+TEST(Budget, AReportPageOverTheMemoryLimitIsRefusedWithItsPanels) {
+    const fs::path dir = freshDir("budget-page-limit");
+    const fs::path input = sharedRotationSampler(dir, 400, 2000), out = dir / "out.glb", page = dir / "page.html";
+    const std::vector<std::string> run = {"resample", input.string(), "--fps",        "30",  "-o", out.string(),
+                                          "-q",       "--no-measure", "--max-memory", "64M", "-j", "2"};
+    const ToolRun plain = runWithin(1024 * kMiB, 60, run);
+    ASSERT_EQ(plain.exitCode, 0) << plain.err;
+    fs::remove(out);
+    std::vector<std::string> paged = run;
+    paged.insert(paged.end(), {"--report-html", page.string()});
+    const ToolRun refused = runWithin(1024 * kMiB, 60, paged);
+    expectRefused(refused, input, out,
+                  {"this run needs about", "the report page's 200 panels and 200 rows",
+                   "the limit is 64 MB (--max-memory)", "a lower --max-panels"});
+    EXPECT_FALSE(fs::exists(page));
+    paged.insert(paged.end(), {"--max-panels", "20"});
+    const ToolRun fewer = runWithin(1024 * kMiB, 60, paged);
+    ASSERT_EQ(fewer.exitCode, 0) << fewer.err;
+    EXPECT_NE(slurp(page).find("data-plots=\"20\""), std::string::npos);
 }

@@ -51,6 +51,9 @@ struct JobOptions {
     // evaluated, times the times they are played at.
     double maxWork = kDefaultMaxWork;
     static constexpr double kDefaultMaxWork = 2e10;
+    // The report page drawn after the run (ReportPageOptions::maxPanels, the CLI's --report-html): at most
+    // this many channel panels; 0 when no page is made. Its panels and rows count in the memory budget.
+    std::size_t pagePanels = 0;
 };
 
 // The memory a job may use by default: the smaller of 4 GiB and half of the machine's physical memory.

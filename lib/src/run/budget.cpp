@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <map>
 
 #include "retime/impl/decode.hpp"
@@ -29,6 +30,21 @@ constexpr double kVertexBytes = 96.0;
 constexpr double kMorphOffsetBytes = 24.0;
 // Steps to skin one vertex at one time: its (up to) four influences; a morph target adds one.
 constexpr double kInfluences = 4.0;
+
+// The report page (--report-html) draws a channel's panel from both curves decoded again, sampled at every
+// key of either and at each of the panel's pixel columns (916, report/panel.cpp, which this stage cannot
+// include), each drawn component reduced to at most three points a column. Its SVG text is bounded by the
+// columns whatever the keys: a curve's path at most two points a column of some 11 characters each, the
+// key marks one a column; the frame (axes, legend, title) about 8 KB. A panel is held until the page is
+// assembled, and the page twice then (its body, and the document made of it); a channel past the cap is
+// a row of the page's table instead.
+constexpr double kPanelColumns = 916.0;
+constexpr double kPanelCurvePointBytes = 3.0 * 16.0;  // per column: three (time, value) points
+constexpr double kPanelCurveTextBytes = 2.0 * 11.0 * kPanelColumns;
+constexpr double kPanelKeyMarksBytes = 14.0 * kPanelColumns;
+constexpr double kPanelFrameBytes = 8192.0;
+constexpr double kPageRowBytes = 512.0;
+constexpr double kPageCopies = 2.0;
 
 // An accessor as the JSON declares it, read leniently: the decoder refuses what is malformed, with a
 // better message than an estimate could give.
@@ -105,6 +121,11 @@ Budget estimateBudget(const Document& doc, const std::set<std::size_t>& chosen, 
     double sourceBytes = 0, outputBytes = 0, materialized = 0;
     double sourceChannels = 0, outputChannels = 0;
     Largest largestSource, largestOutput, largestSampler, largestWork;
+    // The report page's: each channel's panel text, and the most a panel needs while it is drawn.
+    std::vector<double> panelTexts;
+    double panelDrawing = 0;
+    // Unmeasured, a channel's decoded keys are let go once it is retimed: a thread's channel at a time.
+    std::vector<double> unmeasuredSources;
     // The pose pass plays skinned meshes (a node with a mesh and a skin), morph targets and all.
     const Json* nodes = member(doc.json, "nodes");
     const Json* meshes = member(doc.json, "meshes");
@@ -149,6 +170,7 @@ Budget estimateBudget(const Document& doc, const std::set<std::size_t>& chosen, 
             const double keys = std::min(in.keys, in.count);
             const double source = 4.0 * keys * (1.0 + floatsPerKey) * (o.measure ? kSourceCopies : 1.0);
             sourceBytes += source, ++sourceChannels;
+            if (!o.measure) unmeasuredSources.push_back(source);
             largestSource.offer(keys, plural(keys, "key", "keys"));
             clipSourceKeys = std::max(clipSourceKeys, keys);
             // Its output keys by the plan (the same estimate --max-keys is held to).
@@ -162,6 +184,17 @@ Budget estimateBudget(const Document& doc, const std::set<std::size_t>& chosen, 
             outputBytes += 4.0 * outKeys * (1.0 + outFloats) * copies, ++outputChannels;
             largestOutput.offer(outKeys, plural(outKeys, "key", "keys"));
             clipOutputKeys = std::max(clipOutputKeys, outKeys);
+            if (o.pagePanels) {
+                // its components drawn (a rotation's four quaternion components at most), each as the
+                // source's curve and the output's, and the deviation strip
+                const double drawn = std::max(1.0, floatsPerKey / perKey), curves = 2.0 * drawn + 1.0;
+                panelTexts.push_back(kPanelFrameBytes + curves * kPanelCurveTextBytes +
+                                     (drawn + 1.0) * kPanelKeyMarksBytes);
+                const double decoded = 4.0 * (keys * (1.0 + floatsPerKey) + outKeys * (1.0 + outFloats));
+                const double sampled = 8.0 * (kPanelColumns + 2.0 + 2.0 * keys + outKeys);
+                panelDrawing =
+                    std::max(panelDrawing, decoded + sampled + curves * kPanelColumns * kPanelCurvePointBytes);
+            }
         }
         if (!o.measure || !nodes || !nodes->is_array()) continue;
         // The pose pass plays every measured mesh at every sampled time: the source's keys and the output's.
@@ -192,6 +225,28 @@ Budget estimateBudget(const Document& doc, const std::set<std::size_t>& chosen, 
         }
         if (meshBytes > 0) b.terms.push_back({largestMesh.what, meshBytes});
     }
+    if (!unmeasuredSources.empty()) {
+        const std::size_t held = std::min(unmeasuredSources.size(), std::size_t(std::max(o.threads, 1)));
+        std::partial_sort(unmeasuredSources.begin(), unmeasuredSources.begin() + std::ptrdiff_t(held),
+                          unmeasuredSources.end(), std::greater<>());
+        sourceBytes = 0;
+        for (std::size_t k = 0; k < held; ++k) sourceBytes += unmeasuredSources[k];
+        sourceChannels = double(held);
+    }
+    if (!panelTexts.empty()) {
+        // The panels the page draws (the largest, not knowing which the deviations will pick) and the rows
+        // of those it lists instead.
+        const std::size_t drawn = std::min(panelTexts.size(), o.pagePanels);
+        std::partial_sort(panelTexts.begin(), panelTexts.begin() + std::ptrdiff_t(drawn), panelTexts.end(),
+                          std::greater<>());
+        double text = 0;
+        for (std::size_t k = 0; k < drawn; ++k) text += panelTexts[k];
+        const double listed = double(panelTexts.size() - drawn);
+        b.pageBytes = kPageCopies * (text + listed * kPageRowBytes) + panelDrawing;
+        b.terms.push_back({"the report page's " + plural(double(drawn), "panel", "panels") +
+                               (listed > 0 ? " and " + plural(listed, "row", "rows") : ""),
+                           b.pageBytes});
+    }
     if (materialized > 0) b.terms.push_back({largestSampler.what, materialized});
     if (sourceBytes > 0)
         b.terms.push_back(
@@ -215,8 +270,9 @@ void checkBudget(const Document& doc, const std::set<std::size_t>& chosen, const
                  const std::filesystem::path& input) {
     const Budget b = estimateBudget(doc, chosen, o);
     const double limit = double(o.maxMemory ? o.maxMemory : defaultMaxMemory());
-    const std::string ways = o.retime ? "`animations` or `timing.trim` to retime less, a lower `timing.rate`"
-                                      : "`animations` to convert less";
+    std::string ways = o.retime ? "`animations` or `timing.trim` to retime less, a lower `timing.rate`"
+                                : "`animations` to convert less";
+    if (b.pageBytes > 0 && b.pageBytes >= 0.1 * b.bytes) ways += ", a lower `maxPanels`";
     if (b.bytes > limit) {
         // what takes the memory: the largest part, and the next when it is a good part of the rest
         std::string why = b.terms[0].what;

@@ -25,12 +25,14 @@ struct Budget {
     double bytes = 0.0;             // their sum: the run's estimated peak beyond the document itself
     double work = 0.0;              // measuring steps: vertices (and morph targets) evaluated, times times
     std::string workWhat;           // the largest measuring term, described ("2000 morph targets x ...")
+    double pageBytes = 0.0;         // of `bytes`, the report page's (JobOptions::pagePanels)
 };
 
 // What running `o` on the selected animations of `doc` needs: decoded source keys (each sampler's
 // accessors read once, every channel's decoded keys), output keys (the retime plan's estimate, held as
 // tracks and as the encoded buffer), and, when measuring, the skins' and morph targets' vertices and the
-// work of playing them at every sampled time.
+// work of playing them at every sampled time; with a report page (JobOptions::pagePanels), its panels (the
+// curves decoded again and sampled, the SVG text held) and the rows of the channels past its cap.
 Budget estimateBudget(const Document& doc, const std::set<std::size_t>& chosen, const JobOptions& o);
 
 // Error(Usage) naming the estimate, the limit (`maxMemory`, `maxWork`) and the ways out when the

@@ -95,7 +95,7 @@ Json optional(const std::optional<double>& v) { return v ? Json(*v) : Json(nullp
 Json jobKey(const JobOptions& o) {
     // A new field changes a size below: add it to the key (or say here why it cannot change a result),
     // then the size.
-    static_assert(sizeof(JobOptions) == 416 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
+    static_assert(sizeof(JobOptions) == 424 && sizeof(RetimeOptions) == 96 && sizeof(ReduceOptions) == 80 &&
                       sizeof(ReadBoundary) == 40 && sizeof(Tolerances) == 32 && sizeof(WriteOptions) == 40,
                   "an option was added: give it to jobKey");
     const RetimeOptions& t = o.timing;
@@ -137,8 +137,8 @@ Json jobKey(const JobOptions& o) {
         {"repair", o.repair},
         {"maxKeys", o.maxKeys},
         // threads: results do not depend on it; write.replacesSource, write.claims and write.warnings: set by
-        // the run itself (from inPlace, by the batch, for the report); maxMemory, maxWork: they refuse a file
-        // before any work (nothing is written or recorded), and never change what is.
+        // the run itself (from inPlace, by the batch, for the report); maxMemory, maxWork, pagePanels: they
+        // refuse a file before any work (nothing is written or recorded), and never change what is.
     };
     // Only when on: the keys of runs without them (manifests written before, reports) stay as they were.
     if (r.compression == Compression::Meshopt) key["compress"] = "meshopt";
