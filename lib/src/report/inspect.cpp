@@ -422,6 +422,7 @@ AnimationFacts animationFacts(const Document& doc, std::size_t ai, const Rig& ri
     const std::size_t nodeCount = arraySize(doc.json, "nodes");
     // the keys of channels decoded as stored, by what names them (the last channel's node aside)
     std::map<KeysName, KeysFacts> played;
+    std::set<std::uint64_t> talliedInputs;  // input accessors whose times the tally has
     Tally tally;
     bool first = true;
     for (std::size_t ci = 0; ci < a.channels; ++ci) {
@@ -438,7 +439,9 @@ AnimationFacts animationFacts(const Document& doc, std::size_t ai, const Rig& ri
             bool asStored = false;
             const std::optional<Track> decoded = inspectedChannel(doc, ai, ci, repairs, found, asStored);
             if (!decoded) continue;
-            tally.addTimes(*decoded);
+            // an input's times are the same decoded as stored whatever output they pair with
+            const bool tallied = name && asStored && !talliedInputs.insert(std::get<0>(*name)).second;
+            if (!tallied) tally.addTimes(*decoded);
             node = decoded->node;
             decodedKeys = keysFacts(doc, ai, *decoded, repairs, options);
             keys = &*decodedKeys;
