@@ -241,10 +241,11 @@ Budget estimateBudget(const Document& doc, const std::set<std::size_t>& chosen, 
                           std::greater<>());
         double text = 0;
         for (std::size_t k = 0; k < drawn; ++k) text += panelTexts[k];
-        const double listed = double(panelTexts.size() - drawn);
-        b.pageBytes = kPageCopies * (text + listed * kPageRowBytes) + panelDrawing;
-        b.terms.push_back({"the report page's " + plural(double(drawn), "panel", "panels") +
-                               (listed > 0 ? " and " + plural(listed, "row", "rows") : ""),
+        const std::size_t rows = panelTexts.size() - drawn;
+        b.pageBytes = kPageCopies * (text + double(rows) * kPageRowBytes) + panelDrawing;
+        // (counted plainly: a cap of 1024 panels is not a crafted 2^10)
+        b.terms.push_back({"the report page's " + std::to_string(drawn) + (drawn == 1 ? " panel" : " panels") +
+                               (rows ? " and " + std::to_string(rows) + (rows == 1 ? " row" : " rows") : ""),
                            b.pageBytes});
     }
     if (materialized > 0) b.terms.push_back({largestSampler.what, materialized});
