@@ -420,7 +420,7 @@ AnimationFacts animationFacts(const Document& doc, std::size_t ai, const Rig& ri
     const Json& animation = required(doc.json, "animations")[ai];
     const Json& channels = required(animation, "channels");
     const std::size_t nodeCount = arraySize(doc.json, "nodes");
-    // the keys of channels decoded as stored, by what names them (the last channel's node aside)
+    // what the keys of channels decoded as stored say, by what names them (each channel's own node aside)
     std::map<KeysName, KeysFacts> played;
     std::set<std::uint64_t> talliedInputs;  // input accessors whose times the tally has
     Tally tally;
