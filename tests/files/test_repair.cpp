@@ -361,6 +361,15 @@ TEST(RepairTimes, ChannelsWithoutTimesGetKOverTheRateGiven) {
     EXPECT_FLOAT_EQ(resampled.clips[0].tracks[0].times.back(), float(2 * 1001.0 / 30000));
     EXPECT_TRUE(validate({dir / "r.glb"}, &validation)) << validation;
 
+    // resampled without --repair: the plan and the budget see the rebuilt times, as convert does
+    r = runTool(
+        {"resample", in.string(), "--repair-times", "24", "--fps", "30", "-o", (dir / "r24.glb").string(), "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const retime::Asset rebuilt = retime::readAsset(dir / "r24.glb");
+    ASSERT_EQ(rebuilt.clips[0].tracks.size(), 2u);
+    EXPECT_FLOAT_EQ(rebuilt.clips[0].tracks[0].times.back(), float(2.0 / 24));
+    EXPECT_TRUE(validate({dir / "r24.glb"}, &validation)) << validation;
+
     r = runTool({"convert", in.string(), "--repair-times", "0", "-o", (dir / "bad.glb").string()});
     EXPECT_EQ(r.exitCode, 2) << r.err;
     EXPECT_TRUE(has(r.err, "--repair-times '0' is not a positive rate")) << r.err;

@@ -142,9 +142,11 @@ Budget estimateBudget(const Document& doc, const std::set<std::size_t>& chosen, 
         const Json* samplers = member(anim, "samplers");
         const Json* channels = member(anim, "channels");
         if (!samplers || !samplers->is_array() || !channels || !channels->is_array()) continue;
-        const RetimePlan plan = o.retime ? planFor(doc, ai, o.timing, "", o.repair) : RetimePlan{};
-        const ClipTimes times = clipTimes(doc, ai);
-        const DecodeOptions decode{o.repair, times.shift()};
+        const RetimePlan plan = o.retime ? planFor(doc, ai, o.timing, "", o.repair, o.repairTimes) : RetimePlan{};
+        // With `repairTimes`, channels whose times are not finite play the rebuilt ones, as the run decodes them.
+        const ClipTimes times = clipTimes(doc, ai, o.repairTimes);
+        DecodeOptions decode{o.repair, times.shift()};
+        decode.rebuildTimes = o.repairTimes;
         double clipSourceKeys = 0, clipOutputKeys = 0;
         std::set<double> samplersSeen;
         for (std::size_t ci = 0; ci < channels->size(); ++ci) {
