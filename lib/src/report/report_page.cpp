@@ -52,6 +52,13 @@ struct Totals {
     const ChannelReport* worstRotation = nullptr;
     const AnimationReport* worstRotationAnimation = nullptr;
     const SkinDeviation* worstSkin = nullptr;
+    const MeshDeviation* worstMesh = nullptr;  // of the meshes without a skin
+    // The worst vertex of either, as the summary prints it: a mesh's where it moves further than any skin's.
+    bool meshWorst() const { return worstMesh && (!worstSkin || worstMesh->max > worstSkin->max); }
+    double worstVertex() const { return meshWorst() ? worstMesh->max : worstSkin ? worstSkin->max : -1.0; }
+    double worstVertexRelative() const {
+        return meshWorst() ? worstMesh->relative() : worstSkin ? worstSkin->relative() : -1.0;
+    }
 };
 Totals totalsOf(const FileReport& r) {
     Totals t;
@@ -69,6 +76,9 @@ Totals totalsOf(const FileReport& r) {
         if (a.pose)
             for (const SkinDeviation& s : a.pose->skins)
                 if (!t.worstSkin || s.max > t.worstSkin->max) t.worstSkin = &s;
+        if (a.pose)
+            for (const MeshDeviation& m : a.pose->meshes)
+                if (!t.worstMesh || m.max > t.worstMesh->max) t.worstMesh = &m;
     }
     return t;
 }
@@ -192,7 +202,7 @@ std::string filesTable(const std::vector<ReportPageFile>& files, const Run& run)
     std::string body =
         "<h2 id=\"files\">Files</h2>\n<table class=\"sortable files\"><thead><tr><th>file</th><th>status</th><th>max "
         "rotation deviation (deg)</th>"
-        "<th>max vertex deviation (units)</th><th>(% of the skin)</th><th>keys in</th><th>keys "
+        "<th>max vertex deviation (units)</th><th>(% of the skin or mesh)</th><th>keys in</th><th>keys "
         "out</th></tr></thead><tbody>\n";
     for (std::size_t i = 0; i < files.size(); ++i) {
         const ReportPageFile& f = files[i];
@@ -205,10 +215,11 @@ std::string filesTable(const std::vector<ReportPageFile>& files, const Run& run)
                     : "status-fail\" data-v=\"1\">" + std::string(f.gateFailed ? "failed (gate)" : "failed")) +
                 "</td><td class=\"n\" data-v=\"" + (t.worstRotation ? fmt(t.worstRotation->deviation->max, 9) : "-1") +
                 "\">" + rot + "</td>";
-        body += "<td class=\"n\" data-v=\"" + (t.worstSkin ? fmt(t.worstSkin->max, 9) : "-1") + "\">" +
-                (t.worstSkin ? fmt(t.worstSkin->max) : "") + "</td><td class=\"n\" data-v=\"" +
-                (t.worstSkin ? fmt(100 * t.worstSkin->relative(), 9) : "-1") + "\">" +
-                (t.worstSkin ? fmt(100 * t.worstSkin->relative()) : "") + "</td>";
+        const bool vertex = t.worstSkin || t.worstMesh;
+        body += "<td class=\"n\" data-v=\"" + (vertex ? fmt(t.worstVertex(), 9) : "-1") + "\">" +
+                (vertex ? fmt(t.worstVertex()) : "") + "</td><td class=\"n\" data-v=\"" +
+                (vertex ? fmt(100 * t.worstVertexRelative(), 9) : "-1") + "\">" +
+                (vertex ? fmt(100 * t.worstVertexRelative()) : "") + "</td>";
         body += "<td class=\"n\" data-v=\"" + std::to_string(t.keysIn) + "\">" +
                 (f.report ? std::to_string(t.keysIn) : "") + "</td><td class=\"n\" data-v=\"" +
                 std::to_string(t.keysOut) + "\">" + (f.report ? std::to_string(t.keysOut) : "") + "</td></tr>\n";
@@ -306,6 +317,44 @@ std::string skinsTable(const FileReport& r, const ReportPageOptions& o) {
                 fmt(s.d->atTime) + " s</td><td>" + esc(animationLabel(*s.a)) + "</td><td class=\"n\">" +
                 std::to_string(s.d->vertex) + "</td><td>" +
                 (s.d->joint >= 0 ? "node " + std::to_string(s.d->joint) : "") + "</td></tr>";
+    return body + "</tbody></table>\n";
+}
+
+// Per mesh without a skin (rigid or morphed), its largest vertex deviation over the file's animations, as
+// skinsTable shows a skin's: the node carrying it, the percentage of its own diagonal (through the node's
+// rest world matrix, as the report's `relative`), where, and whether any animation's went over the gate.
+// Instanced meshes are one row per node: each node's instance moves on its own.
+std::string meshesTable(const FileReport& r, const ReportPageOptions& o) {
+    struct MeshRow {
+        const MeshDeviation* d;
+        const AnimationReport* a;
+        bool exceeds;
+    };
+    std::vector<MeshRow> meshes;
+    for (const AnimationReport& a : r.animations) {
+        if (!a.pose) continue;
+        for (std::size_t k = 0; k < a.pose->meshes.size(); ++k) {
+            const MeshDeviation& m = a.pose->meshes[k];
+            const bool exceeds = k < a.meshExceeds.size() && a.meshExceeds[k];
+            auto it = std::find_if(meshes.begin(), meshes.end(), [&](const MeshRow& x) { return x.d->node == m.node; });
+            if (it == meshes.end()) meshes.push_back({&m, &a, exceeds});
+            else if (m.max > it->d->max) *it = {&m, &a, exceeds || it->exceeds};
+            else it->exceeds = it->exceeds || exceeds;
+        }
+    }
+    if (meshes.empty()) return "";
+    std::string body =
+        "<table class=\"meshes\"><thead><tr><th>mesh</th><th>on node</th><th>max vertex deviation</th><th>% of the "
+        "mesh</th><th>at</th><th>animation</th><th>vertex</th><th>moved by</th></tr></thead><tbody>";
+    for (const MeshRow& m : meshes)
+        body += "<tr><td>" + std::to_string(m.d->mesh) + (m.d->morphed ? " (morphed)" : "") + "</td><td>" +
+                std::to_string(m.d->node) + (m.d->name.empty() ? "" : " '" + esc(m.d->name) + "'") +
+                "</td><td class=\"n\">" + fmt(m.d->max) + " units" +
+                (m.exceeds ? " (over " + esc(o.optionName("maxVertexError")) + ")" : "") + "</td><td class=\"n\">" +
+                fmt(100 * m.d->relative()) + " % of " + fmt(m.d->diagonal) + "</td><td class=\"n\">" +
+                fmt(m.d->atTime) + " s</td><td>" + esc(animationLabel(*m.a)) + "</td><td class=\"n\">" +
+                std::to_string(m.d->vertex) + "</td><td>" +
+                (m.d->movedBy >= 0 ? "node " + std::to_string(m.d->movedBy) : "") + "</td></tr>";
     return body + "</tbody></table>\n";
 }
 
@@ -500,6 +549,7 @@ std::string fileSection(const std::vector<ReportPageFile>& files, std::size_t i,
     std::optional<Document> out = outputDocument(f, read, &bytesOut);
     body += factsTable(r, t, bytesOut, f);
     body += skinsTable(r, o);
+    body += meshesTable(r, o);
     const DocumentFacts facts = inspectDocument(src);
     if (!facts.warnings.empty()) {
         body += "<details class=\"inspect\"><summary>" + std::to_string(facts.warnings.size()) +

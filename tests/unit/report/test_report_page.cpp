@@ -254,4 +254,50 @@ TEST(PreviewSkinSize, IsTheReportsForARigInCentimetres) {
     EXPECT_NE(html.find(expected), std::string::npos) << expected;
 }
 
+// A pivot child carrying a box 10 units out from a turning node, as assimp writes FBX and Collada files:
+// the report's `meshes` entry and the page's meshes table show one figure, the node's name escaped.
+TEST(ReportPage, ShowsTheMeshesFiguresTheReportHas) {
+    const fs::path dir = freshDir("page-meshes");
+    samples::Builder b;
+    std::vector<float> box;
+    for (int c = 0; c < 8; ++c)
+        box.insert(box.end(), {c & 1 ? 0.5f : -0.5f, c & 2 ? 0.5f : -0.5f, c & 4 ? 0.5f : -0.5f});
+    b.push("meshes", {{"primitives", {{{"attributes", {{"POSITION", b.floats(box, "VEC3", true)}}}}}}});
+    b.push("nodes", {{"name", "Box"}, {"children", {1}}});
+    b.push("nodes", {{"name", "Box-Pivot <&\"'>"}, {"mesh", 0}, {"translation", {10, 0, 0}}});
+    b.json["scenes"] = {{{"nodes", {0}}}};
+    std::vector<float> times, quats;
+    for (int k = 0; k < 31; ++k) {
+        times.push_back(float(k) / 30.0f);
+        const double a = 0.8 * std::sin(k * 0.9);
+        quats.insert(quats.end(), {0.0f, float(std::sin(a / 2)), 0.0f, float(std::cos(a / 2))});
+    }
+    const int in = b.floats(times, "SCALAR", true), out = b.floats(quats, "VEC4");
+    b.push("animations", {{"samplers", {{{"input", in}, {"output", out}}}},
+                          {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}});
+    const fs::path gltf = dir / "pivot.gltf";
+    retime::writeDocument(b.finish("pivot.bin"), gltf, {true});
+    ToolRun r = runTool({"resample", gltf.string(), "--fps", "7", "-o", (dir / "out.glb").string(), "--report",
+                         (dir / "r.json").string(), "--report-html", (dir / "page.html").string(), "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const Json report = Json::parse(slurp(dir / "r.json"));
+    const Json& mesh = report["files"][0]["animations"][0]["meshes"][0];
+    const Json& d = mesh["maxDisplacement"];
+    ASSERT_GT(d["value"].get<double>(), 0.01);
+    const std::string html = slurp(dir / "page.html");
+    const std::size_t table = html.find("<table class=\"meshes\">");
+    ASSERT_NE(table, std::string::npos);
+    const std::string rows = html.substr(table, html.find("</table>", table) - table);
+    EXPECT_NE(rows.find("<td>1 'Box-Pivot &lt;&amp;&quot;&#39;&gt;'</td>"), std::string::npos) << rows;
+    char expected[160];
+    std::snprintf(expected, sizeof expected, "<td class=\"n\">%.4g units</td><td class=\"n\">%.4g %% of %.4g</td>",
+                  d["value"].get<double>(), 100 * d["relative"].get<double>(), d["diagonal"].get<double>());
+    EXPECT_NE(rows.find(expected), std::string::npos) << expected << "\n" << rows;
+    EXPECT_NE(rows.find("<td>node 0</td>"), std::string::npos) << "moved by the turning node";
+    // the files table's vertex column: the mesh's figure, where the file has no skin
+    std::snprintf(expected, sizeof expected, "data-v=\"%.9g\">%.4g</td>", d["value"].get<double>(),
+                  d["value"].get<double>());
+    EXPECT_NE(html.find(expected), std::string::npos) << expected;
+}
+
 }  // namespace
