@@ -83,6 +83,124 @@ double frobenius3(const glm::dmat4& m) {
     return std::sqrt(f);
 }
 
+// An upper bound on the spectral norm |M|_2 of a 3x3 matrix (the most it stretches a vector): the square
+// root of the largest eigenvalue of M^T M by the closed form for symmetric 3x3 matrices, widened by
+// 1e-12 of the trace for its rounding, and never above the Frobenius norm (also a bound). For a small
+// rotation difference |M|_2 is the Frobenius norm / sqrt(2), which is what the tighter bound buys.
+double spectralNormBound(const glm::dmat3& m) {
+    const glm::dmat3 g = glm::transpose(m) * m;
+    const double trace = g[0][0] + g[1][1] + g[2][2];
+    const double frobenius = std::sqrt(trace);
+    const double off = g[1][0] * g[1][0] + g[2][0] * g[2][0] + g[2][1] * g[2][1];
+    double largest;
+    if (off == 0.0) {
+        largest = std::max({g[0][0], g[1][1], g[2][2]});
+    } else {
+        const double q = trace / 3.0;
+        const double p2 =
+            (g[0][0] - q) * (g[0][0] - q) + (g[1][1] - q) * (g[1][1] - q) + (g[2][2] - q) * (g[2][2] - q) + 2.0 * off;
+        const double p = std::sqrt(p2 / 6.0);
+        const glm::dmat3 b = (g - glm::dmat3(q)) * (1.0 / p);
+        const double r = std::clamp(glm::determinant(b) / 2.0, -1.0, 1.0);
+        largest = q + 2.0 * p * std::cos(std::acos(r) / 3.0);
+    }
+    const double bound = std::sqrt(std::max(largest, 0.0) + 1e-12 * trace);
+    return std::isfinite(bound) ? std::min(bound, frobenius) : frobenius;
+}
+
+// Every vertex of a mesh sampled short of them (RigidMesh::positions), in a bounding-volume tree, so
+// that the largest displacement over all of them at a time is found exactly while only the parts that
+// can beat the sample's are visited. Each node holds the vertices order[begin, end): a center (of their
+// box), the farthest of them from it, and per morph target the center and half-diagonal of the box of
+// their offsets. A vertex's displacement is |F(x)| for one affine F of x = (position, offsets) at a
+// time (A (p + sum a_k d_k) - B (p + sum b_k d_k), A and B the two world matrices, a and b the two
+// sides' weights), so no vertex of a node moves more than |F(centers)| + |A - B|_2 radius +
+// sum_k |a_k A - b_k B| targetRadius_k. Nodes are in pre-order: a node's first child is the next one.
+struct VertexTree {
+    struct Node {
+        glm::dvec3 center{0.0};
+        double radius = 0.0;
+        std::size_t begin = 0, end = 0;
+        std::size_t second = 0;  // the second child's index; 0: a leaf
+    };
+    std::vector<std::size_t> order;  // vertex indices; a leaf's in increasing order
+    std::vector<Node> nodes;
+    std::size_t targets = 0;
+    std::vector<glm::dvec3> targetCenter;  // node n, target k at n * targets + k
+    std::vector<double> targetRadius;
+};
+
+// Leaves of 16 vertices, or more where the per-target boxes of that many nodes would pass 2^19 entries
+// (a mesh with thousands of targets): nodes x targets stays bounded, as do the tree's memory and build.
+std::shared_ptr<const VertexTree> buildVertexTree(const RigidMesh& m) {
+    const std::vector<glm::dvec3>& p = m.positions;
+    const std::size_t targets = m.allTargets.size();
+    auto tree = std::make_shared<VertexTree>();
+    tree->targets = targets;
+    tree->order.resize(p.size());
+    for (std::size_t v = 0; v < p.size(); ++v) tree->order[v] = v;
+    const double wanted = std::ceil(double(p.size()) * double(targets) / double(1u << 18));
+    const std::size_t leaf = std::max<std::size_t>(16, wanted < double(p.size()) ? std::size_t(wanted) : p.size());
+    struct Pending {
+        std::size_t begin, end, parent;
+        bool second;
+    };
+    std::vector<Pending> pending = {{0, p.size(), 0, false}};
+    std::vector<std::size_t>& order = tree->order;
+    while (!pending.empty()) {
+        const Pending at = pending.back();
+        pending.pop_back();
+        const std::size_t index = tree->nodes.size();
+        if (at.second) tree->nodes[at.parent].second = index;
+        VertexTree::Node node;
+        node.begin = at.begin, node.end = at.end;
+        glm::dvec3 lo = p[order[at.begin]], hi = lo;
+        for (std::size_t k = at.begin; k < at.end; ++k) lo = glm::min(lo, p[order[k]]), hi = glm::max(hi, p[order[k]]);
+        node.center = 0.5 * (lo + hi);
+        for (std::size_t k = at.begin; k < at.end; ++k)
+            node.radius = std::max(node.radius, glm::length(p[order[k]] - node.center));
+        tree->nodes.push_back(node);
+        const glm::dvec3 extent = hi - lo;
+        const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : extent.y >= extent.z ? 1 : 2;
+        if (at.end - at.begin <= leaf || !(extent[axis] > 0.0)) {
+            std::sort(order.begin() + std::ptrdiff_t(at.begin), order.begin() + std::ptrdiff_t(at.end));
+            continue;
+        }
+        // split at the median along the box's longest side (ties by index, so the tree is one for a mesh)
+        const std::size_t mid = at.begin + (at.end - at.begin) / 2;
+        std::nth_element(order.begin() + std::ptrdiff_t(at.begin), order.begin() + std::ptrdiff_t(mid),
+                         order.begin() + std::ptrdiff_t(at.end), [&](std::size_t a, std::size_t b) {
+                             return p[a][axis] < p[b][axis] || (p[a][axis] == p[b][axis] && a < b);
+                         });
+        pending.push_back({mid, at.end, index, true});
+        pending.push_back({at.begin, mid, index, false});
+    }
+    if (targets == 0) return tree;
+    // The targets' boxes, children before parents (a child's index is above its parent's).
+    const std::size_t entries = tree->nodes.size() * targets;
+    std::vector<glm::dvec3> lo(entries, glm::dvec3(INFINITY)), hi(entries, glm::dvec3(-INFINITY));
+    for (std::size_t n = tree->nodes.size(); n-- > 0;) {
+        const VertexTree::Node& node = tree->nodes[n];
+        for (std::size_t t = 0; t < targets; ++t) {
+            glm::dvec3& l = lo[n * targets + t];
+            glm::dvec3& h = hi[n * targets + t];
+            if (node.second == 0) {
+                const std::vector<glm::dvec3>& offsets = *m.allTargets[t];
+                for (std::size_t k = node.begin; k < node.end; ++k)
+                    l = glm::min(l, offsets[order[k]]), h = glm::max(h, offsets[order[k]]);
+            } else {
+                for (std::size_t c : {n + 1, node.second})
+                    l = glm::min(l, lo[c * targets + t]), h = glm::max(h, hi[c * targets + t]);
+            }
+        }
+    }
+    tree->targetCenter.resize(entries);
+    tree->targetRadius.resize(entries);
+    for (std::size_t e = 0; e < entries; ++e)
+        tree->targetCenter[e] = 0.5 * (lo[e] + hi[e]), tree->targetRadius[e] = 0.5 * glm::length(hi[e] - lo[e]);
+    return tree;
+}
+
 struct Scene {
     const Rig& rig;
     const Skins& skins;
@@ -97,11 +215,13 @@ struct Scene {
     std::vector<std::uint32_t> stamp, candidates;  // skinExact's vertices to skin, scratch
     std::uint32_t stampNow = 0;
     // Meshes without a skin the animation moves (PoseDeviation::meshes, in order): the node and sample of
-    // each, and what meshBound needs: the farthest sampled vertex from the mesh's origin and each morph
-    // target's longest sampled offset.
+    // each, and what meshBound needs: the farthest vertex from the mesh's origin and each morph target's
+    // longest offset (over every vertex, where the sample is not all of them); and for those, the tree of
+    // every vertex (shared by the nodes instancing the mesh).
     struct RigidReach {
         double samples = 0.0;
         std::vector<double> targets;
+        std::shared_ptr<const VertexTree> tree;
     };
     std::vector<int> meshNodes;
     std::vector<const RigidMesh*> rigid;
@@ -223,7 +343,7 @@ struct Scene {
                 consider(v);
         return std::max(best, 0.0);
     }
-    // Upper bound on any sampled vertex's displacement at the current time: a vertex moves by
+    // Upper bound on any vertex's displacement at the current time: a vertex moves by
     // (W_s - W_o) p_s + W_o (p_s - p_o), p_s and p_o its two morphed positions, |p_s| at most its reach
     // plus the source weights times the targets' reach, |p_s - p_o| the weight differences times it.
     double meshBound(std::size_t which) const {
@@ -272,24 +392,92 @@ struct Scene {
         }
         return std::max(best, 0.0);
     }
-    // The same over every vertex of a mesh whose sample is not all of them (RigidMesh::positions): one
-    // pass, at a figure's worst time. Returns the vertex index over the mesh's primitives.
-    double meshEveryVertex(std::size_t which, std::size_t* vertex) const {
+    // Over every vertex of a mesh sampled short of them (its VertexTree), the largest displacement at the
+    // current time if one is above `floor`, and which vertex (index over the primitives); else -1. Nodes
+    // are visited most promising first, and a node none of whose vertices can move more than the largest
+    // found (or `floor`) is left, up to `slack`: the rounding of a vertex's displacement as computed (1e-14
+    // of the sizes it is made from), so that where every vertex moves alike (a shift alone) the nodes are
+    // not all opened over differences of rounding. A vertex is computed as meshExact computes a sample,
+    // so a sampled vertex gives its sample's value to the bit.
+    double meshAbove(std::size_t which, double floor, std::size_t* vertex) const {
         const int node = meshNodes[which];
         const RigidMesh& m = *rigid[which];
+        const RigidReach& r = rigidReach[which];
+        const VertexTree& tree = *r.tree;
         const glm::dmat4& ws = src.world(node);
         const glm::dmat4& wo = out.world(node);
+        const double stretch = spectralNormBound(glm::dmat3(ws) - glm::dmat3(wo));
         const ActiveMorph a = activeMorph(src.weights(node), m.allTargets.size());
         const ActiveMorph b = activeMorph(out.weights(node), m.allTargets.size());
-        double best = -1.0;
-        for (std::size_t v = 0; v < m.positions.size(); ++v) {
-            glm::dvec3 ps = m.positions[v], po = m.positions[v];
-            for (const auto& [t, w] : a) ps += w * (*m.allTargets[t])[v];
-            for (const auto& [t, w] : b) po += w * (*m.allTargets[t])[v];
-            const double d = glm::length(glm::dvec3(ws * glm::dvec4(ps, 1.0)) - glm::dvec3(wo * glm::dvec4(po, 1.0)));
-            if (d > best) best = d, *vertex = v;
+        // The targets either side weighs, in target order: both weights and |a A - b B| (Frobenius).
+        struct Weighted {
+            std::size_t target;
+            double a, b, norm;
+        };
+        std::vector<Weighted> weighted;
+        double morphReach = 0.0;
+        for (std::size_t i = 0, k = 0; i < a.size() || k < b.size();) {
+            Weighted w{0, 0.0, 0.0, 0.0};
+            if (k == b.size() || (i < a.size() && a[i].first < b[k].first)) w.target = a[i].first, w.a = a[i++].second;
+            else if (i == a.size() || b[k].first < a[i].first) w.target = b[k].first, w.b = b[k++].second;
+            else w.target = a[i].first, w.a = a[i++].second, w.b = b[k++].second;
+            w.norm = frobenius3(glm::dmat4(w.a * glm::dmat3(ws) - w.b * glm::dmat3(wo)));
+            morphReach += (std::abs(w.a) + std::abs(w.b)) * r.targets[w.target];
+            weighted.push_back(w);
         }
-        return std::max(best, 0.0);
+        const double slack = 1e-14 * ((frobenius3(ws) + frobenius3(wo)) * (r.samples + morphReach) +
+                                      glm::length(glm::dvec3(ws[3])) + glm::length(glm::dvec3(wo[3])));
+        auto bound = [&](std::size_t n) {
+            const VertexTree::Node& nd = tree.nodes[n];
+            glm::dvec3 cs = nd.center, co = nd.center;
+            double spread = stretch * nd.radius;
+            for (const Weighted& w : weighted) {
+                const std::size_t e = n * tree.targets + w.target;
+                cs += w.a * tree.targetCenter[e], co += w.b * tree.targetCenter[e];
+                spread += w.norm * tree.targetRadius[e];
+            }
+            return glm::length(glm::dvec3(ws * glm::dvec4(cs, 1.0)) - glm::dvec3(wo * glm::dvec4(co, 1.0))) + spread;
+        };
+        double best = floor, found = -1.0;
+        std::vector<std::pair<std::size_t, double>> open = {{0, bound(0)}};  // node, its bound
+        while (!open.empty()) {
+            const auto [n, reach] = open.back();
+            open.pop_back();
+            if (!(reach > best + slack)) continue;  // (a NaN bound opens the node)
+            const VertexTree::Node& nd = tree.nodes[n];
+            if (nd.second == 0) {
+                for (std::size_t k = nd.begin; k < nd.end; ++k) {
+                    const std::size_t v = tree.order[k];
+                    glm::dvec3 ps = m.positions[v], po = m.positions[v];
+                    for (const auto& [t, w] : a) ps += w * (*m.allTargets[t])[v];
+                    for (const auto& [t, w] : b) po += w * (*m.allTargets[t])[v];
+                    const double d =
+                        glm::length(glm::dvec3(ws * glm::dvec4(ps, 1.0)) - glm::dvec3(wo * glm::dvec4(po, 1.0)));
+                    if (d > best) best = found = d, *vertex = v;
+                }
+                continue;
+            }
+            // the more promising child on top, opened first
+            const double first = bound(n + 1), second = bound(nd.second);
+            if (first >= second) open.push_back({nd.second, second}), open.push_back({n + 1, first});
+            else open.push_back({n + 1, first}), open.push_back({nd.second, second});
+        }
+        return found;
+    }
+    // A mesh's largest vertex displacement at the current time, and which vertex (index over the
+    // primitives): its sample's (meshExact), and for a mesh sampled short of its vertices, any vertex's
+    // above it and above `floor` (which a caller that only needs a value beating `floor` passes: below it
+    // the result may be the sample's alone).
+    double meshAt(std::size_t which, double floor, std::size_t* vertex) {
+        std::size_t sample = 0;
+        double value = meshExact(which, &sample);
+        *vertex = rigid[which]->vertex[sample];
+        if (rigidReach[which].tree) {
+            std::size_t at = 0;
+            if (const double above = meshAbove(which, std::max(value, floor), &at); above > value)
+                value = above, *vertex = at;
+        }
+        return value;
     }
     void prop(int node, double r, double* origin, double* shell) {
         const glm::dmat4 d = src.world(node) - out.world(node);
@@ -377,6 +565,7 @@ void selectMeasured(Scene& sc, const std::vector<double>& shellDistance, const R
             movedBy[k] = direct[k] ? i : parent >= 0 ? movedBy[std::size_t(parent)] : -1;
         }
         std::vector<glm::dmat4> restWorld;
+        std::map<const RigidMesh*, Scene::RigidReach> trees;  // of meshes sampled short of their vertices
         for (std::size_t i = 0; i < n; ++i) {
             const RestNode& node = rig.nodes[i];
             if (node.mesh < 0 || node.skin >= 0 || !moved[i]) continue;
@@ -387,11 +576,30 @@ void selectMeasured(Scene& sc, const std::vector<double>& shellDistance, const R
             sc.meshNodes.push_back(int(i));
             sc.rigid.push_back(&m);
             Scene::RigidReach r;
-            for (const glm::dvec3& p : m.samples) r.samples = std::max(r.samples, glm::length(p));
-            for (const std::vector<glm::dvec3>& offsets : m.targets) {
-                double reach = 0.0;
-                for (const glm::dvec3& o : offsets) reach = std::max(reach, glm::length(o));
-                r.targets.push_back(reach);
+            if (m.positions.empty()) {
+                for (const glm::dvec3& p : m.samples) r.samples = std::max(r.samples, glm::length(p));
+                for (const std::vector<glm::dvec3>& offsets : m.targets) {
+                    double reach = 0.0;
+                    for (const glm::dvec3& o : offsets) reach = std::max(reach, glm::length(o));
+                    r.targets.push_back(reach);
+                }
+            } else {
+                // sampled short of its vertices: the reach of all of them, and their tree (once per mesh)
+                auto [at, added] = trees.emplace(&m, Scene::RigidReach{});
+                if (added) {
+                    Scene::RigidReach& all = at->second;
+                    for (const glm::dvec3& p : m.positions) all.samples = std::max(all.samples, glm::length(p));
+                    std::map<const std::vector<glm::dvec3>*, double> reachOfArray;  // (targets share arrays)
+                    for (const auto& offsets : m.allTargets) {
+                        auto [known, first] = reachOfArray.emplace(offsets.get(), 0.0);
+                        if (first)
+                            for (const glm::dvec3& o : *offsets)
+                                known->second = std::max(known->second, glm::length(o));
+                        all.targets.push_back(known->second);
+                    }
+                    all.tree = buildVertexTree(m);
+                }
+                r = at->second;
             }
             sc.rigidReach.push_back(std::move(r));
             MeshDeviation d;
@@ -544,9 +752,9 @@ void measureGridTime(Scene& scene, Chunk& ch, std::vector<std::atomic<double>>& 
     for (std::size_t m = 0; m < result.meshes.size(); ++m) {
         Best& b = ch.meshes[m];
         if (b.value >= 0.0 && scene.meshBound(m) * (1.0 + 1e-9) < b.value) continue;
-        std::size_t sample = 0;
-        const double v = scene.meshExact(m, &sample);
-        if (v > b.value) b.value = v, b.time = t, b.at = ti, b.vertex = sample;
+        std::size_t vertex = 0;
+        const double v = scene.meshAt(m, b.value, &vertex);
+        if (v > b.value) b.value = v, b.time = t, b.at = ti, b.vertex = vertex;
     }
 }
 
@@ -751,9 +959,9 @@ void refineProps(Scene& sc, const std::vector<double>& times, const std::vector<
     }
 }
 
-// Meshes: the kRefinedMeshes worst refined as props are (the others keep their grid maxima); then each
-// figure's sample named by its vertex index over the mesh's primitives, and a mesh sampled short of every
-// vertex measured at all of them at its worst time.
+// Meshes: the kRefinedMeshes worst refined as props are (the others keep their grid maxima). Every time
+// looked at, on the grid and in the refinement, measures every vertex (meshAt): the figure is the largest
+// displacement of any vertex at any of them.
 void refineMeshes(Scene& sc, const std::vector<double>& times, const std::vector<std::size_t>& worstAt,
                   PoseDeviation& result) {
     constexpr std::size_t kRefinedMeshes = 64;
@@ -765,28 +973,19 @@ void refineMeshes(Scene& sc, const std::vector<double>& times, const std::vector
         const std::size_t m = order[k];
         MeshDeviation& d = result.meshes[m];
         double bestTime = d.atTime, bestValue = d.max;
-        std::size_t sample = 0;
+        std::size_t vertex = 0;
         refineBeside(
             times, worstAt[m],
             [&](double t) {
                 sc.at(t);
-                return sc.meshExact(m, &sample);
+                return sc.meshAt(m, -1.0, &vertex);
             },
             &bestValue, &bestTime);
         if (bestValue > d.max) {
             d.max = bestValue, d.atTime = bestTime;
             sc.at(bestTime);
-            sc.meshExact(m, &d.vertex);
+            sc.meshAt(m, -1.0, &d.vertex);
         }
-    }
-    for (std::size_t m = 0; m < result.meshes.size(); ++m) {
-        MeshDeviation& d = result.meshes[m];
-        d.vertex = sc.rigid[m]->vertex[d.vertex];
-        // A sample short of every vertex: at its worst time, every vertex (only more than the sample).
-        if (sc.rigid[m]->positions.empty()) continue;
-        sc.at(d.atTime);
-        std::size_t vertex = 0;
-        if (const double all = sc.meshEveryVertex(m, &vertex); all > d.max) d.max = all, d.vertex = vertex;
     }
 }
 
