@@ -7,6 +7,7 @@
 #include <random>
 
 #include <glm/gtc/matrix_transform.hpp>
+#include <glm/gtc/quaternion.hpp>
 
 #include "../../samples/builder.hpp"
 
@@ -245,6 +246,206 @@ TEST(RigidMesh, PivotChildMeasuredInsteadOfTheShell) {
     EXPECT_TRUE(compaction.meshes.empty());
     ASSERT_EQ(compaction.nodes.size(), 1u);
     EXPECT_NEAR(compaction.nodes[0].shell, std::sqrt(2.0), 1e-9);
+}
+
+// Every vertex of a mesh on node `node` through both players at time t (morph targets applied with each
+// side's weights), the largest displacement and where: what the figure must not be below at any time it
+// looks at.
+struct BruteForce {
+    const retime::Rig& rig;
+    const std::vector<glm::dvec3>& positions;
+    const std::vector<std::vector<glm::dvec3>>& targets;
+    int node;
+    const Track* const* source;
+    std::size_t sourceCount;
+    const Track* const* output;
+    std::size_t outputCount;
+
+    double at(double t, std::size_t* vertex) const {
+        retime::PosePlayer s(rig, std::vector<const Track*>(source, source + sourceCount), {}, -1e300, 1e300, {},
+                             retime::RotationPlayback::Player);
+        retime::PosePlayer o(rig, std::vector<const Track*>(output, output + outputCount), {}, -1e300, 1e300, {},
+                             retime::RotationPlayback::Player);
+        s.evaluate(t), o.evaluate(t);
+        const std::vector<double>& ws = s.weights(node);
+        const std::vector<double>& wo = o.weights(node);
+        double best = -1.0;
+        for (std::size_t v = 0; v < positions.size(); ++v) {
+            glm::dvec3 ps = positions[v], po = positions[v];
+            for (std::size_t k = 0; k < targets.size(); ++k) {
+                if (k < ws.size()) ps += ws[k] * targets[k][v];
+                if (k < wo.size()) po += wo[k] * targets[k][v];
+            }
+            const double d = glm::length(glm::dvec3(s.world(node) * glm::dvec4(ps, 1.0)) -
+                                         glm::dvec3(o.world(node) * glm::dvec4(po, 1.0)));
+            if (d > best) best = d, *vertex = v;
+        }
+        return best;
+    }
+};
+
+std::vector<glm::dvec3> asPoints(const std::vector<float>& p) {
+    std::vector<glm::dvec3> out;
+    for (std::size_t i = 0; i + 2 < p.size(); i += 3) out.emplace_back(p[i], p[i + 1], p[i + 2]);
+    return out;
+}
+
+// 4000 points on a sphere of radius 1 centred 3 out along w, w the direction of the point farthest from
+// every sampled one (so not sampled itself), on a child turned so that w is its parent's x axis. From 0 to
+// 0.5 s the parent is shifted by `shift` (every vertex moves alike); from 0.5 s to 1 s it is scaled along x
+// by up to 10 % (a vertex moves by 0.1 (x . w), most at w, 4 x 0.1). The sample reaches its largest at
+// 0.25 s, the shift, just above its best at 0.75 s (3 + c) x 0.1, c < 1 the sample's nearest to w; every
+// vertex at 0.25 s moves by the shift alone. The figure is the 0.4 of vertex w at 0.75 s.
+TEST(RigidMesh, FigureFindsTheVertexTheSampleMissesAtItsOwnTime) {
+    std::mt19937 rng(5);
+    std::normal_distribution<double> g;
+    std::vector<glm::dvec3> unit;
+    for (int i = 0; i < 4000; ++i) unit.push_back(glm::normalize(glm::dvec3(g(rng), g(rng), g(rng))));
+    std::vector<float> flat;
+    for (const glm::dvec3& u : unit) flat.insert(flat.end(), {float(u.x), float(u.y), float(u.z)});
+    // the point farthest from the sample (sampling looks at directions only: a shift keeps it)
+    const retime::RigidMesh onOrigin = retime::decodeRigidMesh(meshDocument(flat), 0);
+    ASSERT_FALSE(onOrigin.everyVertex);
+    std::size_t far = 0;
+    double farthest = -1.0;
+    for (std::size_t v = 0; v < unit.size(); ++v) {
+        double nearest = 1e300;
+        for (const glm::dvec3& s : onOrigin.samples) nearest = std::min(nearest, glm::length(s - unit[v]));
+        if (nearest > farthest) farthest = nearest, far = v;
+    }
+    const glm::dvec3 w = glm::dvec3(flat[3 * far], flat[3 * far + 1], flat[3 * far + 2]);
+    for (std::size_t v = 0; v < unit.size(); ++v)
+        for (int c = 0; c < 3; ++c) flat[3 * v + std::size_t(c)] += float(3.0 * w[c]);
+    const retime::RigidMesh m = retime::decodeRigidMesh(meshDocument(flat), 0);
+    ASSERT_EQ(std::find(m.vertex.begin(), m.vertex.end(), far), m.vertex.end()) << "w is not sampled";
+    const std::vector<glm::dvec3> positions = asPoints(flat);
+    double sampleBest = 0.0;  // the sample's largest x . w (after the shift 3 w)
+    for (const glm::dvec3& s : m.samples) sampleBest = std::max(sampleBest, glm::dot(s, glm::normalize(w)));
+    const double full = glm::dot(positions[far], glm::normalize(w));
+    ASSERT_LT(sampleBest, full - 1e-3);
+
+    retime::Rig rig;
+    rig.nodes.resize(2);
+    rig.nodes[1].parent = 0, rig.nodes[1].mesh = 0;
+    const glm::dvec3 axis = glm::cross(glm::normalize(w), glm::dvec3(1, 0, 0));
+    const glm::dquat turn = glm::angleAxis(std::atan2(glm::length(axis), glm::normalize(w).x), glm::normalize(axis));
+    rig.nodes[1].rotation = turn;
+    rig.order = {0, 1};
+    const double shift = 0.1 * (sampleBest + full) / 2;  // between the sample's best and w's
+    Track move, scale, still, unscaled;
+    move.node = 0, move.path = retime::TargetPath::Translation, move.components = 3;
+    move.times = {0, 0.25f, 0.5f, 1}, move.values = {0, 0, 0, 0, float(shift), 0, 0, 0, 0, 0, 0, 0};
+    scale.node = 0, scale.path = retime::TargetPath::Scale, scale.components = 3;
+    scale.times = {0, 0.5f, 0.75f, 1}, scale.values = {1, 1, 1, 1, 1, 1, 1.1f, 1, 1, 1, 1, 1};
+    still = move, still.times = {0, 1}, still.values = {0, 0, 0, 0, 0, 0};
+    unscaled = scale, unscaled.times = {0, 1}, unscaled.values = {1, 1, 1, 1, 1, 1};
+    retime::RetimePlan plan;
+    plan.sourceStart = 0, plan.sourceEnd = 1;
+    const retime::PoseDeviation d =
+        retime::measurePoseDeviation(rig, retime::Skins{}, {1, 1}, {&move, &scale}, {&still, &unscaled}, plan, 1, {},
+                                     retime::PoseModel::Played, [&](int) -> const retime::RigidMesh& { return m; });
+    ASSERT_EQ(d.meshes.size(), 1u);
+    const std::vector<std::vector<glm::dvec3>> none;
+    const Track* sources[] = {&move, &scale};
+    const Track* outputs[] = {&still, &unscaled};
+    const BruteForce brute{rig, positions, none, 1, sources, 2, outputs, 2};
+    std::size_t vertex = 0;
+    const double worst = brute.at(0.75, &vertex);
+    EXPECT_EQ(vertex, far);
+    EXPECT_NEAR(worst, 0.1f * full, 1e-6);
+    EXPECT_GE(d.meshes[0].max, worst * (1 - 1e-12))
+        << "the sample's worst time is 0.25 s, where every vertex moves " << shift;
+    EXPECT_NEAR(d.meshes[0].atTime, 0.75, 1e-9);
+    EXPECT_EQ(d.meshes[0].vertex, far);
+}
+
+// Random meshes (ellipsoid shells, solid boxes, with and without morph targets) on a child of a node whose
+// rotation, translation and scale the output follows with other keys and small errors: at every key time
+// of both sides (all looked at) the figure is at least every vertex's largest displacement, and at its own
+// time it is that of the vertex it names.
+TEST(RigidMesh, FigureIsAtLeastEveryVertexAtEveryKeyTime) {
+    std::mt19937 rng(23);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    int morphed = 0;
+    for (int trial = 0; trial < 24; ++trial) {
+        const std::size_t n = 300 + std::size_t(rng() % 2500);
+        std::vector<float> flat;
+        std::normal_distribution<double> g;
+        for (std::size_t v = 0; v < n; ++v) {
+            glm::dvec3 p = trial % 2 ? glm::dvec3(u(rng), u(rng), u(rng)) * glm::dvec3(2, 0.5, 1)
+                                     : glm::normalize(glm::dvec3(g(rng), g(rng), g(rng))) * glm::dvec3(3, 1, 0.4);
+            p += glm::dvec3(u(rng), u(rng), u(rng)) * 0.3 + glm::dvec3(1.5, 0, 0);
+            flat.insert(flat.end(), {float(p.x), float(p.y), float(p.z)});
+        }
+        const std::size_t targetCount = trial % 3 == 2 ? 2 : 0;
+        std::vector<std::vector<float>> targetFloats(targetCount);
+        for (auto& t : targetFloats)
+            for (std::size_t v = 0; v < n; ++v)
+                for (int c = 0; c < 3; ++c) t.push_back(float(0.2 * u(rng) * (v % 7 == 0 ? 3 : 1)));
+        const retime::RigidMesh m = retime::decodeRigidMesh(meshDocument(flat, targetFloats), 0);
+        ASSERT_FALSE(m.everyVertex);
+        std::vector<std::vector<glm::dvec3>> targets;
+        for (const auto& t : targetFloats) targets.push_back(asPoints(t));
+        retime::Rig rig;
+        rig.nodes.resize(2);
+        rig.nodes[1].parent = 0, rig.nodes[1].mesh = 0, rig.nodes[1].translation = {u(rng), u(rng), u(rng)};
+        rig.nodes[1].rotation = glm::normalize(glm::dquat(u(rng), u(rng), u(rng), u(rng)));
+        rig.order = {0, 1};
+        // The source at 9 keys, the output at 4 (other times), each a few degrees and 1-2 % off the other.
+        auto keyed = [&](retime::TargetPath path, int components, const std::vector<float>& times, double error) {
+            Track t;
+            t.node = path == retime::TargetPath::Weights ? 1 : 0, t.path = path, t.components = components;
+            t.rotation = path == retime::TargetPath::Rotation;
+            t.times = times;
+            for (std::size_t k = 0; k < times.size(); ++k) {
+                const double phase = 6.0 * times[k];
+                if (path == retime::TargetPath::Rotation) {
+                    const glm::dquat q = glm::angleAxis(0.8 * std::sin(phase) + error * u(rng),
+                                                        glm::normalize(glm::dvec3(0.2, 1, 0.3 * std::cos(phase))));
+                    t.values.insert(t.values.end(), {float(q.x), float(q.y), float(q.z), float(q.w)});
+                } else {
+                    for (int c = 0; c < components; ++c)
+                        t.values.push_back(float((path == retime::TargetPath::Scale ? 1.0 : 0.0) +
+                                                 0.5 * std::sin(phase + c) + error * u(rng)));
+                }
+            }
+            return t;
+        };
+        const std::vector<float> sourceTimes = {0, 0.125f, 0.25f, 0.375f, 0.5f, 0.625f, 0.75f, 0.875f, 1};
+        const std::vector<float> outputTimes = {0, 0.3f, 0.7f, 1};
+        std::vector<Track> src, out;
+        for (auto path : {retime::TargetPath::Rotation, retime::TargetPath::Translation, retime::TargetPath::Scale}) {
+            const int components = path == retime::TargetPath::Rotation ? 4 : 3;
+            src.push_back(keyed(path, components, sourceTimes, 0.0));
+            out.push_back(keyed(path, components, outputTimes, 0.03));
+        }
+        if (targetCount) {
+            src.push_back(keyed(retime::TargetPath::Weights, int(targetCount), sourceTimes, 0.0));
+            out.push_back(keyed(retime::TargetPath::Weights, int(targetCount), outputTimes, 0.05));
+            ++morphed;
+        }
+        std::vector<const Track*> sources, outputs;
+        for (const Track& t : src) sources.push_back(&t);
+        for (const Track& t : out) outputs.push_back(&t);
+        retime::RetimePlan plan;
+        plan.sourceStart = 0, plan.sourceEnd = 1;
+        const retime::PoseDeviation d =
+            retime::measurePoseDeviation(rig, retime::Skins{}, {1, 1}, sources, outputs, plan, 2, {},
+                                         retime::PoseModel::Played, [&](int) -> const retime::RigidMesh& { return m; });
+        ASSERT_EQ(d.meshes.size(), 1u);
+        const retime::MeshDeviation& figure = d.meshes[0];
+        const std::vector<glm::dvec3> positions = asPoints(flat);
+        const BruteForce brute{rig,           positions, targets, 1, sources.data(), sources.size(), outputs.data(),
+                               outputs.size()};
+        std::size_t vertex = 0;
+        EXPECT_NEAR(brute.at(figure.atTime, &vertex), figure.max, 1e-12 * figure.max) << "trial " << trial;
+        EXPECT_EQ(vertex, figure.vertex) << "trial " << trial;
+        std::vector<float> keyTimes = sourceTimes;
+        keyTimes.insert(keyTimes.end(), outputTimes.begin(), outputTimes.end());
+        for (float t : keyTimes)
+            EXPECT_GE(figure.max * (1 + 1e-12), brute.at(t, &vertex)) << "trial " << trial << " at " << t;
+    }
+    EXPECT_EQ(morphed, 8);
 }
 
 }  // namespace
