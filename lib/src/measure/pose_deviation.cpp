@@ -123,7 +123,8 @@ struct VertexTree {
         std::size_t begin = 0, end = 0;
         std::size_t second = 0;  // the second child's index; 0: a leaf
     };
-    std::vector<std::size_t> order;  // vertex indices; a leaf's in increasing order
+    std::vector<std::size_t> order;     // vertex indices; a leaf's in increasing order
+    std::vector<glm::dvec3> positions;  // theirs, in that order (a leaf's read in one run)
     std::vector<Node> nodes;
     std::size_t targets = 0;
     std::vector<glm::dvec3> targetCenter;  // node n, target k at n * targets + k
@@ -137,8 +138,13 @@ std::shared_ptr<const VertexTree> buildVertexTree(const RigidMesh& m) {
     const std::size_t targets = m.allTargets.size();
     auto tree = std::make_shared<VertexTree>();
     tree->targets = targets;
-    tree->order.resize(p.size());
-    for (std::size_t v = 0; v < p.size(); ++v) tree->order[v] = v;
+    // (sorted as position and index together: the splits' partitions run over one array)
+    struct Item {
+        glm::dvec3 p;
+        std::size_t v;
+    };
+    std::vector<Item> items(p.size());
+    for (std::size_t v = 0; v < p.size(); ++v) items[v] = {p[v], v};
     const double wanted = std::ceil(double(p.size()) * double(targets) / double(1u << 18));
     const std::size_t leaf = std::max<std::size_t>(16, wanted < double(p.size()) ? std::size_t(wanted) : p.size());
     struct Pending {
@@ -146,7 +152,6 @@ std::shared_ptr<const VertexTree> buildVertexTree(const RigidMesh& m) {
         bool second;
     };
     std::vector<Pending> pending = {{0, p.size(), 0, false}};
-    std::vector<std::size_t>& order = tree->order;
     while (!pending.empty()) {
         const Pending at = pending.back();
         pending.pop_back();
@@ -154,28 +159,46 @@ std::shared_ptr<const VertexTree> buildVertexTree(const RigidMesh& m) {
         if (at.second) tree->nodes[at.parent].second = index;
         VertexTree::Node node;
         node.begin = at.begin, node.end = at.end;
-        glm::dvec3 lo = p[order[at.begin]], hi = lo;
-        for (std::size_t k = at.begin; k < at.end; ++k) lo = glm::min(lo, p[order[k]]), hi = glm::max(hi, p[order[k]]);
+        glm::dvec3 lo = items[at.begin].p, hi = lo;
+        for (std::size_t k = at.begin; k < at.end; ++k) lo = glm::min(lo, items[k].p), hi = glm::max(hi, items[k].p);
         node.center = 0.5 * (lo + hi);
-        for (std::size_t k = at.begin; k < at.end; ++k)
-            node.radius = std::max(node.radius, glm::length(p[order[k]] - node.center));
+        double farthest = 0.0;  // (squared)
+        for (std::size_t k = at.begin; k < at.end; ++k) {
+            const glm::dvec3 d = items[k].p - node.center;
+            farthest = std::max(farthest, glm::dot(d, d));
+        }
+        node.radius = std::sqrt(farthest) * (1.0 + 1e-15);  // (the root rounded up, so no vertex is outside)
         tree->nodes.push_back(node);
         const glm::dvec3 extent = hi - lo;
         const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : extent.y >= extent.z ? 1 : 2;
         if (at.end - at.begin <= leaf || !(extent[axis] > 0.0)) {
-            std::sort(order.begin() + std::ptrdiff_t(at.begin), order.begin() + std::ptrdiff_t(at.end));
+            std::sort(items.begin() + std::ptrdiff_t(at.begin), items.begin() + std::ptrdiff_t(at.end),
+                      [](const Item& a, const Item& b) { return a.v < b.v; });
             continue;
         }
-        // split at the median along the box's longest side (ties by index, so the tree is one for a mesh)
-        const std::size_t mid = at.begin + (at.end - at.begin) / 2;
-        std::nth_element(order.begin() + std::ptrdiff_t(at.begin), order.begin() + std::ptrdiff_t(mid),
-                         order.begin() + std::ptrdiff_t(at.end), [&](std::size_t a, std::size_t b) {
-                             return p[a][axis] < p[b][axis] || (p[a][axis] == p[b][axis] && a < b);
-                         });
+        // Split at the middle of the box's longest side (one pass), or where that leaves less than an eighth
+        // on one side, at the median along it (ties by index), so the depth stays logarithmic.
+        const auto first = items.begin() + std::ptrdiff_t(at.begin), last = items.begin() + std::ptrdiff_t(at.end);
+        const double middle = node.center[axis];
+        std::size_t mid =
+            at.begin +
+            std::size_t(std::partition(first, last, [&](const Item& i) { return i.p[axis] < middle; }) - first);
+        const std::size_t size = at.end - at.begin, smaller = std::min(mid - at.begin, at.end - mid);
+        if (smaller < size / 8) {
+            mid = at.begin + size / 2;
+            std::nth_element(first, items.begin() + std::ptrdiff_t(mid), last, [axis](const Item& a, const Item& b) {
+                return a.p[axis] < b.p[axis] || (a.p[axis] == b.p[axis] && a.v < b.v);
+            });
+        }
         pending.push_back({mid, at.end, index, true});
         pending.push_back({at.begin, mid, index, false});
     }
+    tree->order.resize(items.size());
+    tree->positions.resize(items.size());
+    for (std::size_t k = 0; k < items.size(); ++k) tree->order[k] = items[k].v, tree->positions[k] = items[k].p;
+    items = {};
     if (targets == 0) return tree;
+    const std::vector<std::size_t>& order = tree->order;
     // The targets' boxes, children before parents (a child's index is above its parent's).
     const std::size_t entries = tree->nodes.size() * targets;
     std::vector<glm::dvec3> lo(entries, glm::dvec3(INFINITY)), hi(entries, glm::dvec3(-INFINITY));
@@ -448,7 +471,7 @@ struct Scene {
             if (nd.second == 0) {
                 for (std::size_t k = nd.begin; k < nd.end; ++k) {
                     const std::size_t v = tree.order[k];
-                    glm::dvec3 ps = m.positions[v], po = m.positions[v];
+                    glm::dvec3 ps = tree.positions[k], po = ps;
                     for (const auto& [t, w] : a) ps += w * (*m.allTargets[t])[v];
                     for (const auto& [t, w] : b) po += w * (*m.allTargets[t])[v];
                     const double d =
