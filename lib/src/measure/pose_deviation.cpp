@@ -771,7 +771,8 @@ void measureGridTime(Scene& scene, Chunk& ch, std::vector<std::atomic<double>>& 
         b.origin = std::max(b.origin, origin);
         if (shell > b.value) b.value = shell, b.time = t, b.at = ti;
     }
-    // Meshes: each sampled exactly where its bound reaches its largest displacement in this chunk.
+    // Meshes: each measured exactly (every vertex, meshAt) where its bound over every vertex (meshBound)
+    // reaches its largest displacement in this chunk; a time it skips has no vertex that could.
     for (std::size_t m = 0; m < result.meshes.size(); ++m) {
         Best& b = ch.meshes[m];
         if (b.value >= 0.0 && scene.meshBound(m) * (1.0 + 1e-9) < b.value) continue;
