@@ -115,7 +115,7 @@ double spectralNormBound(const glm::dmat3& m) {
 // their offsets. A vertex's displacement is |F(x)| for one affine F of x = (position, offsets) at a
 // time (A (p + sum a_k d_k) - B (p + sum b_k d_k), A and B the two world matrices, a and b the two
 // sides' weights), so no vertex of a node moves more than |F(centers)| + |A - B|_2 radius +
-// sum_k |a_k A - b_k B| targetRadius_k. Nodes are in pre-order: a node's first child is the next one.
+// sum_k |a_k A - b_k B|_2 targetRadius_k. Nodes are in pre-order: a node's first child is the next one.
 struct VertexTree {
     struct Node {
         glm::dvec3 center{0.0};
@@ -131,8 +131,9 @@ struct VertexTree {
     std::vector<double> targetRadius;
 };
 
-// Leaves of 16 vertices, or more where the per-target boxes of that many nodes would pass 2^19 entries
-// (a mesh with thousands of targets): nodes x targets stays bounded, as do the tree's memory and build.
+// Leaves of up to 16 vertices, or more for a mesh with many morph targets: up to vertices x targets / 2^15,
+// so that the per-target boxes (nodes x targets, nodes at most 16 x vertices / leaf, since a split leaves
+// at least an eighth on each side) stay within 2^19 entries, as do the tree's memory and build.
 std::shared_ptr<const VertexTree> buildVertexTree(const RigidMesh& m) {
     const std::vector<glm::dvec3>& p = m.positions;
     const std::size_t targets = m.allTargets.size();
@@ -145,7 +146,7 @@ std::shared_ptr<const VertexTree> buildVertexTree(const RigidMesh& m) {
     };
     std::vector<Item> items(p.size());
     for (std::size_t v = 0; v < p.size(); ++v) items[v] = {p[v], v};
-    const double wanted = std::ceil(double(p.size()) * double(targets) / double(1u << 18));
+    const double wanted = std::ceil(double(p.size()) * double(targets) / double(1u << 15));
     const std::size_t leaf = std::max<std::size_t>(16, wanted < double(p.size()) ? std::size_t(wanted) : p.size());
     struct Pending {
         std::size_t begin, end, parent;
@@ -167,7 +168,7 @@ std::shared_ptr<const VertexTree> buildVertexTree(const RigidMesh& m) {
             const glm::dvec3 d = items[k].p - node.center;
             farthest = std::max(farthest, glm::dot(d, d));
         }
-        node.radius = std::sqrt(farthest) * (1.0 + 1e-15);  // (the root rounded up, so no vertex is outside)
+        node.radius = std::sqrt(farthest) * (1.0 + 1e-15);  // (the square root rounded up: no vertex outside)
         tree->nodes.push_back(node);
         const glm::dvec3 extent = hi - lo;
         const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : extent.y >= extent.z ? 1 : 2;
@@ -416,7 +417,8 @@ struct Scene {
         return std::max(best, 0.0);
     }
     // Over every vertex of a mesh sampled short of them (its VertexTree), the largest displacement at the
-    // current time if one is above `floor`, and which vertex (index over the primitives); else -1. Nodes
+    // current time if one is above `floor`, and which vertex (index over the primitives); else -1 (or,
+    // past the work cap below, an upper bound on it). Nodes
     // are visited most promising first, and a node none of whose vertices can move more than the largest
     // found (or `floor`) is left, up to `slack`: the rounding of a vertex's displacement as computed (1e-14
     // of the sizes it is made from), so that where every vertex moves alike (a shift alone) the nodes are
@@ -432,7 +434,7 @@ struct Scene {
         const double stretch = spectralNormBound(glm::dmat3(ws) - glm::dmat3(wo));
         const ActiveMorph a = activeMorph(src.weights(node), m.allTargets.size());
         const ActiveMorph b = activeMorph(out.weights(node), m.allTargets.size());
-        // The targets either side weighs, in target order: both weights and |a A - b B| (Frobenius).
+        // The targets either side weighs, in target order: both weights and |a A - b B|_2.
         struct Weighted {
             std::size_t target;
             double a, b, norm;
@@ -444,7 +446,7 @@ struct Scene {
             if (k == b.size() || (i < a.size() && a[i].first < b[k].first)) w.target = a[i].first, w.a = a[i++].second;
             else if (i == a.size() || b[k].first < a[i].first) w.target = b[k].first, w.b = b[k++].second;
             else w.target = a[i].first, w.a = a[i++].second, w.b = b[k++].second;
-            w.norm = frobenius3(glm::dmat4(w.a * glm::dmat3(ws) - w.b * glm::dmat3(wo)));
+            w.norm = spectralNormBound(w.a * glm::dmat3(ws) - w.b * glm::dmat3(wo));
             morphReach += (std::abs(w.a) + std::abs(w.b)) * r.targets[w.target];
             weighted.push_back(w);
         }
@@ -461,6 +463,14 @@ struct Scene {
             }
             return glm::length(glm::dvec3(ws * glm::dvec4(cs, 1.0)) - glm::dvec3(wo * glm::dvec4(co, 1.0))) + spread;
         };
+        // The work cap: vertices times (1 + the targets they are morphed by), at most 16 times the sample's
+        // own work at this time, or 2^16 (a rigid mesh: 2^16 vertices). Past it (where vertices that are
+        // not near each other in space can all beat the sample, as with morph offsets that are noise rather
+        // than a shape), the largest bound of the nodes not yet opened stands in for them: the result is
+        // then an upper bound on every vertex's displacement at this time, not one vertex's.
+        const double perVertex = 1.0 + double(a.size() + b.size());
+        const double cap = std::max(65536.0, 16.0 * double(m.samples.size()) * perVertex);
+        double work = 0.0;
         double best = floor, found = -1.0;
         std::vector<std::pair<std::size_t, double>> open = {{0, bound(0)}};  // node, its bound
         while (!open.empty()) {
@@ -468,7 +478,14 @@ struct Scene {
             open.pop_back();
             if (!(reach > best + slack)) continue;  // (a NaN bound opens the node)
             const VertexTree::Node& nd = tree.nodes[n];
+            if (nd.second == 0 && work + double(nd.end - nd.begin) * perVertex > cap) {
+                double rest = reach;
+                for (const auto& [other, otherReach] : open) rest = std::max(rest, otherReach);
+                if (rest > best) best = found = rest;  // (vertex: the largest found, or the sample's)
+                break;
+            }
             if (nd.second == 0) {
+                work += double(nd.end - nd.begin) * perVertex;
                 for (std::size_t k = nd.begin; k < nd.end; ++k) {
                     const std::size_t v = tree.order[k];
                     glm::dvec3 ps = tree.positions[k], po = ps;

@@ -448,4 +448,56 @@ TEST(RigidMesh, FigureIsAtLeastEveryVertexAtEveryKeyTime) {
     EXPECT_EQ(morphed, 8);
 }
 
+// 20000 vertices with 64 morph targets of noise (no shape: neighbours move apart), their weights played
+// with errors: every vertex could beat the sample, so the tree's work cap is reached and the figure is the
+// bound there: an upper bound on every vertex at every time looked at (here 4.5 times the largest, the
+// triangle inequality over 64 targets of noise).
+TEST(RigidMesh, NoiseMorphTargetsPastTheWorkCapGiveAnUpperBound) {
+    std::mt19937 rng(31);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const std::size_t n = 20000, targetCount = 64;
+    std::vector<float> flat;
+    std::normal_distribution<double> g;
+    for (std::size_t v = 0; v < n; ++v) {
+        const glm::dvec3 p = glm::normalize(glm::dvec3(g(rng), g(rng), g(rng))) * glm::dvec3(3, 1, 0.5);
+        flat.insert(flat.end(), {float(p.x), float(p.y), float(p.z)});
+    }
+    std::vector<std::vector<float>> targetFloats(targetCount);
+    for (auto& t : targetFloats)
+        for (std::size_t c = 0; c < 3 * n; ++c) t.push_back(float(0.05 * u(rng)));
+    const retime::RigidMesh m = retime::decodeRigidMesh(meshDocument(flat, targetFloats), 0);
+    ASSERT_FALSE(m.everyVertex);
+    std::vector<std::vector<glm::dvec3>> targets;
+    for (const auto& t : targetFloats) targets.push_back(asPoints(t));
+    retime::Rig rig;
+    rig.nodes.resize(1);
+    rig.nodes[0].mesh = 0;
+    rig.order = {0};
+    Track src, out;
+    src.node = 0, src.path = retime::TargetPath::Weights, src.components = int(targetCount);
+    out = src;
+    src.times = {0, 0.25f, 0.5f, 0.75f, 1}, out.times = {0, 0.5f, 1};
+    for (std::size_t k = 0; k < src.times.size(); ++k)
+        for (std::size_t t = 0; t < targetCount; ++t) src.values.push_back(float(0.5 + 0.5 * std::sin(3.0 * k + t)));
+    for (std::size_t k = 0; k < out.times.size(); ++k)
+        for (std::size_t t = 0; t < targetCount; ++t) out.values.push_back(src.values[2 * k * targetCount + t]);
+    retime::RetimePlan plan;
+    plan.sourceStart = 0, plan.sourceEnd = 1;
+    const retime::PoseDeviation d =
+        retime::measurePoseDeviation(rig, retime::Skins{}, {1}, {&src}, {&out}, plan, 1, {}, retime::PoseModel::Played,
+                                     [&](int) -> const retime::RigidMesh& { return m; });
+    ASSERT_EQ(d.meshes.size(), 1u);
+    const std::vector<glm::dvec3> positions = asPoints(flat);
+    const Track* sources[] = {&src};
+    const Track* outputs[] = {&out};
+    const BruteForce brute{rig, positions, targets, 0, sources, 1, outputs, 1};
+    std::size_t vertex = 0;
+    double largest = 0.0;
+    for (float t : {0.0f, 0.25f, 0.5f, 0.75f, 1.0f}) largest = std::max(largest, brute.at(t, &vertex));
+    largest = std::max(largest, brute.at(d.meshes[0].atTime, &vertex));
+    EXPECT_GE(d.meshes[0].max, largest);
+    EXPECT_GT(d.meshes[0].max, 1.2 * largest) << "the cap's bound, not a vertex's displacement";
+    std::cout << "bound / every vertex's largest: " << d.meshes[0].max / largest << "\n";
+}
+
 }  // namespace
