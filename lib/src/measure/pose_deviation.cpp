@@ -513,7 +513,7 @@ struct Scene {
         double value = meshExact(which, &sample);
         *vertex = rigid[which]->vertex[sample];
         if (rigidReach[which].tree) {
-            std::size_t at = 0;
+            std::size_t at = *vertex;  // (kept where the work cap's bound comes before any vertex beats it)
             if (const double above = meshAbove(which, std::max(value, floor), &at); above > value)
                 value = above, *vertex = at;
         }
