@@ -101,8 +101,8 @@ struct RigidMesh {
     // Per morph target, the sampled vertices' POSITION displacements (none: all zero).
     std::vector<std::vector<glm::dvec3>> targets;
     // Where the sample is not every vertex: all of them and all their targets' displacements (shared with
-    // the targets naming the same accessors), for one pass at a figure's worst time, which makes the figure
-    // the largest displacement of any vertex at that time.
+    // the targets naming the same accessors), which the pose pass's tree over them searches at every time it
+    // looks at, so the figure is the largest displacement of any vertex (pose_deviation.cpp).
     std::vector<glm::dvec3> positions;
     std::vector<std::shared_ptr<const std::vector<glm::dvec3>>> allTargets;
     glm::dvec3 lo{0.0}, hi{0.0};  // the bounding box of every vertex, mesh space
