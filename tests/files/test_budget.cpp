@@ -80,7 +80,8 @@ fs::path longGap(const fs::path& dir, float seconds) {
 
 // A skinned mesh of `vertices` vertices with `targets` morph targets that all name one accessor (zeros
 // without a bufferView, as its positions), its weights animated over `keys` keys at 30 fps (a 38 KB file).
-fs::path sharedMorphTargets(const fs::path& dir, int targets, int vertices, int keys) {
+// Without `skinned`, the mesh is on the node alone (measured at its own vertices, as a rigid mesh is).
+fs::path sharedMorphTargets(const fs::path& dir, int targets, int vertices, int keys, bool skinned = true) {
     std::vector<float> times;
     for (int k = 0; k < keys; ++k) times.push_back(float(k / 30.0));
     Json j;
@@ -88,6 +89,7 @@ fs::path sharedMorphTargets(const fs::path& dir, int targets, int vertices, int 
     j["scenes"] = {{{"nodes", {0, 1}}}};
     j["nodes"] = {{{"name", "face"}, {"mesh", 0}, {"skin", 0}}, {{"name", "root"}}};
     j["skins"] = {{{"joints", {1}}}};
+    if (!skinned) j["nodes"][0].erase("skin"), j.erase("skins");
     j["meshes"] = {{{"primitives", {{{"attributes", {{"POSITION", 0}}}, {"targets", Json::array()}}}}}};
     for (int t = 0; t < targets; ++t) j["meshes"][0]["primitives"][0]["targets"].push_back({{"POSITION", 1}});
     const Json zeros = {
@@ -236,6 +238,21 @@ TEST(Budget, MorphTargetsPastTheWorkLimitAreRefusedAndRunWithoutMeasuring) {
         1024 * kMiB, 120, {"resample", input.string(), "--fps", "30", "-o", out.string(), "--no-measure", "-q"});
     ASSERT_EQ(plain.exitCode, 0) << plain.err;
     EXPECT_EQ(retime::readAsset(out).clips.at(0).tracks.at(0).components, 2000);
+}
+
+// The same targets on a mesh without a skin: measured at its own vertices, its search held to the pose
+// pass's cap per time, which the estimate counts too.
+TEST(Budget, MorphTargetsOfAMeshWithoutASkinAreInTheWork) {
+    const fs::path dir = freshDir("budget-morph-rigid");
+    const fs::path input = sharedMorphTargets(dir, 2000, 65536, 600, false), out = dir / "out.glb";
+    const ToolRun r = runWithin(2048 * kMiB, 60, {"resample", input.string(), "--fps", "30", "-o", out.string()});
+    expectRefused(r, input, out,
+                  {"measuring this run takes about", "2000 morph targets x 2^16 vertices x 1202 times",
+                   "more than --max-work 2e+10", "--no-measure"});
+    const ToolRun few = runWithin(
+        1024 * kMiB, 120,
+        {"resample", input.string(), "--fps", "30", "-o", out.string(), "-q", "--max-work", "1e12", "--trim", "0:1"});
+    EXPECT_EQ(few.exitCode, 0) << few.err;
 }
 
 TEST(Budget, MaxMemoryMustBeAByteCount) {

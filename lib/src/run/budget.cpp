@@ -6,6 +6,7 @@
 #include <cmath>
 #include <functional>
 #include <map>
+#include <set>
 
 #include "retime/impl/decode.hpp"
 #include "retime/error.hpp"
@@ -30,6 +31,42 @@ constexpr double kVertexBytes = 96.0;
 constexpr double kMorphOffsetBytes = 24.0;
 // Steps to skin one vertex at one time: its (up to) four influences; a morph target adds one.
 constexpr double kInfluences = 4.0;
+
+// A mesh without a skin: up to this many distinct positions measured at every vertex, past it a sample of
+// this many (directions) plus one per morph target, and the search of its vertices' tree, each time, held
+// to 16 times the sample or this many vertices (measure/pose_deviation.cpp); its vertices and target
+// offsets as doubles, and the tree over them: its copy of the positions in its order (and the sort's), and
+// its per-target boxes (nodes x targets held within 2^19 entries, a centre and a radius each).
+constexpr double kRigidSample = 256.0, kRigidSearchFloor = 65536.0;
+constexpr double kRigidTreeVertexBytes = 64.0, kRigidTreeBoxBytes = 524288.0 * 32.0;
+
+// The nodes a clip moves: its channels' target nodes and every node below them (a cycle, which the loader
+// refuses, ends the walk).
+std::vector<bool> movedNodes(const Json& animation, const Json& nodes) {
+    std::vector<bool> moved(nodes.size(), false);
+    std::vector<std::size_t> stack;
+    const Json* channels = member(animation, "channels");
+    if (!channels || !channels->is_array()) return moved;
+    for (const Json& c : *channels) {
+        const Json* target = member(c, "target");
+        const Json* node = target ? member(*target, "node") : nullptr;
+        if (!node || !node->is_number()) continue;
+        const double n = node->get<double>();
+        if (n >= 0 && n < double(nodes.size())) stack.push_back(std::size_t(n));
+    }
+    while (!stack.empty()) {
+        const std::size_t n = stack.back();
+        stack.pop_back();
+        if (moved[n]) continue;
+        moved[n] = true;
+        const Json* children = member(nodes[n], "children");
+        if (!children || !children->is_array()) continue;
+        for (const Json& child : *children)
+            if (child.is_number() && child.get<double>() >= 0 && child.get<double>() < double(nodes.size()))
+                stack.push_back(std::size_t(child.get<double>()));
+    }
+    return moved;
+}
 
 // The report page (--report-html) draws a channel's panel from both curves decoded again, sampled at every
 // key of either and at each of the panel's pixel columns (916, report/panel.cpp, which this stage cannot
@@ -89,6 +126,7 @@ std::string plural(double n, const char* one, const char* many) { return countTe
 // A mesh as the measuring passes hold it: its vertices (over its primitives) and its morph targets.
 struct MeshSize {
     double vertices = 0, targets = 0;
+    double targetAccessors = 0;  // distinct POSITION accessors the targets name (decoded once each)
 };
 
 MeshSize meshSize(const Document& doc, const Json& mesh) {
@@ -100,7 +138,12 @@ MeshSize meshSize(const Document& doc, const Json& mesh) {
         const Json* position = attributes ? member(*attributes, "POSITION") : nullptr;
         if (position && position->is_number()) m.vertices += declared(doc, position->get<double>()).count;
         const Json* targets = member(p, "targets");
-        if (targets && targets->is_array()) m.targets = std::max(m.targets, double(targets->size()));
+        if (!targets || !targets->is_array()) continue;
+        m.targets = std::max(m.targets, double(targets->size()));
+        std::set<double> named;
+        for (const Json& t : *targets)
+            if (const Json* tp = member(t, "POSITION"); tp && tp->is_number()) named.insert(tp->get<double>());
+        m.targetAccessors = std::max(m.targetAccessors, double(named.size()));
     }
     return m;
 }
@@ -126,9 +169,12 @@ Budget estimateBudget(const Document& doc, const std::set<std::size_t>& chosen, 
     double panelDrawing = 0;
     // Unmeasured, a channel's decoded keys are let go once it is retimed: a thread's channel at a time.
     std::vector<double> unmeasuredSources;
-    // The pose pass plays skinned meshes (a node with a mesh and a skin), morph targets and all.
+    // The pose pass plays skinned meshes (a node with a mesh and a skin), morph targets and all, and the
+    // nodes with a mesh and no skin that a chosen clip moves (at or below an animated node, or by its morph
+    // weights), at their own vertices.
     const Json* nodes = member(doc.json, "nodes");
     const Json* meshes = member(doc.json, "meshes");
+    std::vector<bool> rigidMeasured(nodes && nodes->is_array() ? nodes->size() : 0, false);
     auto meshOf = [&](double node) -> std::optional<MeshSize> {
         if (!nodes || !nodes->is_array() || !(node >= 0) || node >= double(nodes->size())) return std::nullopt;
         const Json* mesh = member((*nodes)[std::size_t(node)], "mesh");
@@ -198,14 +244,29 @@ Budget estimateBudget(const Document& doc, const std::set<std::size_t>& chosen, 
                     std::max(panelDrawing, decoded + sampled + curves * kPanelColumns * kPanelCurvePointBytes);
             }
         }
-        if (!o.measure || !nodes || !nodes->is_array()) continue;
+        if (!nodes || !nodes->is_array()) continue;
+        const std::vector<bool> moved = movedNodes(anim, *nodes);
+        for (std::size_t n = 0; n < moved.size(); ++n) rigidMeasured[n] = rigidMeasured[n] || moved[n];
+        if (!o.measure) continue;
         // The pose pass plays every measured mesh at every sampled time: the source's keys and the output's.
         const double sampledTimes = clipSourceKeys + clipOutputKeys;
         for (std::size_t n = 0; n < nodes->size(); ++n) {
-            if (!member((*nodes)[n], "skin")) continue;
             const std::optional<MeshSize> m = meshOf(double(n));
             if (!m) continue;
-            const double work = m->vertices * (kInfluences + m->targets) * sampledTimes;
+            double work = 0;
+            if (member((*nodes)[n], "skin")) {
+                work = m->vertices * (kInfluences + m->targets) * sampledTimes;
+            } else if (moved[n]) {
+                // A mesh without a skin that the clip moves: its sample (every vertex, up to 256) at each time,
+                // the search of its vertices' tree past the sample held to the pose pass's cap, and the tree
+                // built once (pose_deviation.cpp).
+                const double perVertex = 1.0 + m->targets;
+                const double sample = std::min(m->vertices, kRigidSample + m->targets);
+                const double search = m->vertices > kRigidSample ? std::max(kRigidSearchFloor, 16.0 * sample) : 0.0;
+                const double perTime = std::min(m->vertices, sample + search);
+                work = perTime * perVertex * sampledTimes + (search > 0 ? m->vertices * perVertex : 0.0);
+            }
+            if (work == 0) continue;
             b.work += work;
             largestWork.offer(work, (m->targets ? plural(m->targets, "morph target", "morph targets") + " x " : "") +
                                         plural(m->vertices, "vertex", "vertices") + " x " +
@@ -219,8 +280,15 @@ Budget estimateBudget(const Document& doc, const std::set<std::size_t>& chosen, 
         Largest largestMesh;
         for (std::size_t n = 0; n < nodes->size(); ++n) {
             const std::optional<MeshSize> m = meshOf(double(n));
-            if (!m || !member((*nodes)[n], "skin")) continue;
-            const double bytes = m->vertices * (kVertexBytes + m->targets * kMorphOffsetBytes);
+            if (!m) continue;
+            double bytes = 0;
+            if (member((*nodes)[n], "skin")) bytes = m->vertices * (kVertexBytes + m->targets * kMorphOffsetBytes);
+            else if (rigidMeasured[n] && m->vertices > kRigidSample)
+                // where the sample is not every vertex: every position and each target accessor's offsets
+                // (targets naming one accessor share it), and its tree's nodes
+                bytes = m->vertices * ((1.0 + m->targetAccessors) * kMorphOffsetBytes + kRigidTreeVertexBytes) +
+                        kRigidTreeBoxBytes;
+            if (bytes == 0) continue;
             meshBytes += bytes;
             largestMesh.offer(bytes, (m->targets ? plural(m->targets, "morph target", "morph targets") + " x " : "") +
                                          plural(m->vertices, "vertex", "vertices") + " measured");
