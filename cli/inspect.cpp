@@ -6,7 +6,6 @@
 #include "retime/error.hpp"
 #include "retime/format.hpp"
 #include "retime/gltf_read.hpp"
-#include "retime/inspect.hpp"
 #include "table.hpp"
 
 namespace cli {

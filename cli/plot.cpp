@@ -5,7 +5,6 @@
 #include "retime/error.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
-#include "retime/plot.hpp"
 
 namespace cli {
 

@@ -3,7 +3,6 @@
 #include "retime/error.hpp"
 #include "retime/gltf_read.hpp"
 #include "retime/gltf_write.hpp"
-#include "retime/preview.hpp"
 
 namespace cli {
 

@@ -13,9 +13,13 @@ add_library(retime STATIC
   src/core/memory.cpp
   src/core/json_parse.cpp
   src/core/format.cpp
+  src/core/document.cpp
+  src/core/suggest.cpp
   # boundary
   src/boundary/output_files.cpp
   src/boundary/resources.cpp
+  src/boundary/fd_stream.cpp
+  src/boundary/boundary.cpp
   # read
   src/read/gltf_read.cpp
   src/read/decode.cpp

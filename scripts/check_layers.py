@@ -3,7 +3,10 @@
 header of lib/include/retime/ of that stage includes only headers of its own stage or of a stage below it;
 headers under lib/include/ include no lib/src/ one; cli/ includes only the public headers (retime/NAME.hpp),
 never the internals under retime/impl/ nor lib/src/ ones; at most MAX_PUBLIC_HEADERS headers lie directly
-in lib/include/retime/. Prints each problem and exits 1 when there is one. Usage: check_layers.py [REPO_ROOT]"""
+in lib/include/retime/; each installed header is declared beside its definitions: lib/include/retime/[impl/]NAME.hpp
+of stage S is implemented in lib/src/S/NAME.cpp (so the stage a header is given here is the stage its code is
+in), but for the header-only ones of HEADER_ONLY. Prints each problem and exits 1 when there is one.
+Usage: check_layers.py [REPO_ROOT]"""
 import os
 import re
 import sys
@@ -22,13 +25,15 @@ PUBLIC = {
 # The stage of each installed internal header (lib/include/retime/impl/NAME.hpp): types and stages the public
 # headers are built from, reachable through them, callable one at a time, but not what a program starts from.
 IMPL = {
-    "core": "evaluate memory metric rate rotation suggest timing track",
+    "core": "evaluate memory metric rate rotation suggest track",
     "boundary": "fd_stream",
     "read": "decode json_text",
     "measure": "deviation pose skin",
     "transform": "compact hemisphere quantize reduce resample",
     "write": "encode",
 }
+# Installed headers without a NAME.cpp of their own: the one-include entry, which only gathers the others.
+HEADER_ONLY = {"retime/retime.hpp"}
 # The public interface stays small (issue 34): the internals are under impl/.
 MAX_PUBLIC_HEADERS = 16
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
@@ -66,6 +71,10 @@ def main():
                                 % (rel, table))
                 continue
             files.append((os.path.join(folder, name), headers[rel], True))
+            definitions = "lib/src/%s/%s.cpp" % (headers[rel], name[: -len(".hpp")])
+            if rel not in HEADER_ONLY and not os.path.exists(os.path.join(root, definitions)):
+                problems.append("lib/include/%s (%s): no %s beside its declarations (define them there, or give "
+                                "the header the stage its definitions are in)" % (rel, headers[rel], definitions))
     if public_count > MAX_PUBLIC_HEADERS:
         problems.append("lib/include/retime/: %d public headers, more than %d (internals belong in retime/impl/ or "
                         "lib/src/<stage>/)" % (public_count, MAX_PUBLIC_HEADERS))

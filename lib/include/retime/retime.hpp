@@ -17,6 +17,8 @@
 #include "retime/gltf_write.hpp"
 #include "retime/inspect.hpp"
 #include "retime/pipeline.hpp"
+#include "retime/plot.hpp"
+#include "retime/preview.hpp"
 #include "retime/impl/rate.hpp"
 #include "retime/report.hpp"
 // The internals the command line uses besides (cli/ includes public headers only, this one for them).

@@ -11,6 +11,7 @@
 // "<stem>.<16 hex>.bin" after the XXH3-64 of their bytes, which is checked) that no glTF in their
 // folder names. Nothing else, whatever a file or a stale marker says.
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <functional>
@@ -21,6 +22,18 @@
 #include <vector>
 
 namespace retime {
+
+// An open file descriptor, closed when it goes.
+struct Fd {
+    int fd = -1;
+    explicit Fd(int f = -1) : fd(f) {}
+    Fd(Fd&& o) noexcept : fd(o.fd) { o.fd = -1; }
+    Fd(const Fd&) = delete;
+    Fd& operator=(const Fd&) = delete;
+    ~Fd() {
+        if (fd >= 0) ::close(fd);
+    }
+};
 
 struct OutputError : std::runtime_error {
     using std::runtime_error::runtime_error;
@@ -93,6 +106,10 @@ std::optional<struct stat> streamTarget(const std::filesystem::path& path);
 // FIFO that nothing reads", at once); a regular file reached through a descriptor's name is appended to.
 // A folder, a socket or a block device is refused. Throws OutputError.
 void writeStream(const std::filesystem::path& path, const struct stat& st, const void* data, std::size_t size);
+
+// Opens such a stream for writing (a FIFO without waiting for a reader; a regular file reached through a
+// descriptor's name for appending). Throws OutputError.
+Fd openStream(const std::filesystem::path& path, const struct stat& st);
 
 // Inputs that are mapped, for the SIGBUS handler's message: watchInput returns a slot (-1 when none is
 // free), unwatchInput(-1) does nothing.

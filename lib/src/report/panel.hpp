@@ -9,7 +9,7 @@
 
 #include "retime/impl/deviation.hpp"
 #include "retime/table.hpp"
-#include "retime/impl/timing.hpp"
+#include "retime/impl/rate.hpp"
 #include "retime/impl/track.hpp"
 
 namespace retime {

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "retime/impl/pose.hpp"
-#include "retime/impl/timing.hpp"
+#include "retime/impl/rate.hpp"
 #include "retime/impl/skin.hpp"
 #include "retime/impl/track.hpp"
 

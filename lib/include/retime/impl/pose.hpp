@@ -9,7 +9,7 @@
 #include "retime/impl/decode.hpp"
 #include "retime/document.hpp"
 #include "retime/impl/evaluate.hpp"
-#include "retime/impl/timing.hpp"
+#include "retime/impl/rate.hpp"
 #include "retime/impl/rotation.hpp"
 #include "retime/impl/track.hpp"
 

@@ -9,7 +9,6 @@
 #include <optional>
 
 #include "retime/impl/rate.hpp"
-#include "retime/impl/timing.hpp"
 #include "retime/impl/track.hpp"
 
 namespace retime {
