@@ -2,10 +2,12 @@
 // page checked as a person sees it (headless Chromium).
 #include <gtest/gtest.h>
 
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <regex>
 #include <sstream>
+#include <tuple>
 
 #include "../../samples/builder.hpp"
 
@@ -200,56 +202,121 @@ TEST(Tables, EulerCurvesAreUnwrapped) {
     EXPECT_NEAR(ch.rows.back().values[2], 700.0, 1e-4);
 }
 
-// --- export then import through the tool, on the samples ----------------------------------------------------
+// --- export then import, on the samples ---------------------------------------------------------------------
 
-TEST(Tables, ExportThenImportGivesBackTheRotations) {
-    fs::path dir = freshDir("tables-roundtrip");
-    for (const char* sample : {"arm.gltf", "multi_clip.glb", "quantized.gltf", "strided.glb", "pointer.gltf",
-                               "splines.gltf", "draco_arm.glb"}) {
-        const fs::path in = samplesDir() / sample;
-        retime::Asset src = retime::readAsset(in);
-        for (const char* rep : {"quat", "euler:XYZ", "euler:XZY", "euler:YXZ", "euler:YZX", "euler:ZXY", "euler:ZYX",
-                                "axis-angle", "matrix"})
-            for (const char* ext : {"csv", "json"}) {
-                const fs::path table =
-                    dir / (std::string(sample) + "." +
-                           std::string(rep).replace(
-                               std::string(rep).find(':') == std::string::npos ? 0 : std::string(rep).find(':'),
-                               std::string(rep).find(':') == std::string::npos ? 0 : 1, "-") +
-                           "." + ext);
-                ToolRun r = runTool({"tracks", "export", in.string(), "--as", rep, "-o", table.string()});
-                ASSERT_EQ(r.exitCode, 0) << sample << " " << rep << r.err;
-                const fs::path out =
-                    dir / (std::string("back.") + (std::string(sample).ends_with(".glb") ? "glb" : "gltf"));
-                // splines.gltf's rotations are CUBICSPLINE: a table (no tangents) goes back in only as their replacement
-                std::vector<std::string> args = {"tracks",       "import", in.string(), "--from",
-                                                 table.string(), "-o",     out.string()};
-                if (std::string(sample) == "splines.gltf") args.push_back("--replace");
-                r = runTool(args);
-                ASSERT_EQ(r.exitCode, 0) << sample << " " << rep << r.err;
-                retime::Asset back = retime::readAsset(out);
-                for (std::size_t a = 0; a < src.clips.size(); ++a)
-                    for (std::size_t c = 0; c < src.clips[a].tracks.size(); ++c) {
-                        const Track &s = src.clips[a].tracks[c], &b = back.clips[a].tracks[c];
-                        if (!s.rotation) {
-                            EXPECT_EQ(s.values, b.values) << "channels not in the table are unchanged";
-                            continue;
-                        }
-                        ASSERT_EQ(s.times, b.times) << sample << " " << rep;
-                        for (std::size_t k = 0; k < s.keyCount(); ++k)
-                            EXPECT_LT(retime::angleBetween(retime::fromXYZW(s.value(k)), retime::fromXYZW(b.value(k))) *
-                                          180 / M_PI,
-                                      1e-6)
-                                << sample << " " << rep << " channel " << c << " key " << k;
-                    }
+const char* const kRoundTripSamples[] = {"arm.gltf",     "multi_clip.glb", "quantized.gltf", "strided.glb",
+                                         "pointer.gltf", "splines.gltf",   "draco_arm.glb"};
+const char* const kRepresentations[] = {"quat",      "euler:XYZ", "euler:XZY",  "euler:YXZ", "euler:YZX",
+                                        "euler:ZXY", "euler:ZYX", "axis-angle", "matrix"};
+
+// Each sample's rotations exported in one representation and format, then imported back into the sample:
+// what `tracks export` and `tracks import` do (their defaults: rotations only, angles in degrees), called
+// in the test's process. splines.gltf's rotations are CUBICSPLINE: a table (no tangents) goes back in only
+// as their replacement.
+struct RoundTrip {
+    fs::path in;
+    bool json, replace;
+    std::string table;     // the exported text
+    retime::Document out;  // the sample with the table imported
+};
+
+RoundTrip exportAndImport(const std::string& sample, const std::string& rep, const std::string& ext) {
+    RoundTrip r{samplesDir() / sample, ext == "json", sample == "splines.gltf", {}, {}};
+    retime::ExportOptions options;
+    options.format = *retime::parseRepresentation(rep);
+    const retime::Table exported = retime::exportTable(retime::readDocument(r.in), retime::TableSelection{}, options);
+    r.table = r.json ? retime::writeJson(exported) : retime::writeCsv(exported);
+    r.out = retime::readDocument(r.in);
+    retime::applyTable(r.out, retime::readTable(r.table, r.json),
+                       r.replace ? retime::ImportMode::Replace : retime::ImportMode::Merge);
+    return r;
+}
+
+// The rotations of `back` are those of `src` to 1e-6 degrees, at the same times; every other channel holds
+// the very values.
+void expectSameRotations(const retime::Asset& src, const retime::Asset& back, const std::string& what) {
+    ASSERT_EQ(src.clips.size(), back.clips.size()) << what;
+    for (std::size_t a = 0; a < src.clips.size(); ++a)
+        for (std::size_t c = 0; c < src.clips[a].tracks.size(); ++c) {
+            const Track &s = src.clips[a].tracks[c], &b = back.clips[a].tracks[c];
+            if (!s.rotation) {
+                EXPECT_EQ(s.values, b.values) << what << ": channels not in the table are unchanged";
+                continue;
             }
+            ASSERT_EQ(s.times, b.times) << what;
+            for (std::size_t k = 0; k < s.keyCount(); ++k)
+                EXPECT_LT(retime::angleBetween(retime::fromXYZW(s.value(k)), retime::fromXYZW(b.value(k))) * 180 / M_PI,
+                          1e-6)
+                    << what << " channel " << c << " key " << k;
+        }
+}
+
+class TableRoundTrip : public ::testing::TestWithParam<std::tuple<const char*, const char*, const char*>> {};
+
+TEST_P(TableRoundTrip, GivesBackTheRotations) {
+    const auto [sample, rep, ext] = GetParam();
+    const std::string what = std::string(sample) + " " + rep + " " + ext;
+    const RoundTrip r = exportAndImport(sample, rep, ext);
+    // written as the tool writes it, and read back as a file
+    const fs::path dir = freshDir(std::string("tables-roundtrip-") + sample);
+    const fs::path out = dir / (std::string("back.") + (std::string(sample).ends_with(".glb") ? "glb" : "gltf"));
+    retime::writeDocument(r.out, out);
+    expectSameRotations(retime::readAsset(r.in), retime::readAsset(out), what);
+    // the last representation of each sample is also checked by the Khronos validator
+    if (std::string(rep) == "matrix" && std::string(ext) == "json") {
         std::string report;
-        EXPECT_TRUE(validate({dir / (std::string("back.") + (std::string(sample).ends_with(".glb") ? "glb" : "gltf"))},
-                             &report,
+        EXPECT_TRUE(validate({out}, &report,
                              std::string(sample) == "strided.glb"
                                  ? std::vector<std::string>{"ANIMATION_SAMPLER_ACCESSOR_WITH_BYTESTRIDE"}
                                  : std::vector<std::string>{}))
             << report;
+    }
+}
+
+std::string roundTripName(const ::testing::TestParamInfo<TableRoundTrip::ParamType>& info) {
+    std::string name =
+        std::string(std::get<0>(info.param)) + "_" + std::get<1>(info.param) + "_" + std::get<2>(info.param);
+    for (char& c : name)
+        if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+    return name;
+}
+
+INSTANTIATE_TEST_SUITE_P(Samples, TableRoundTrip,
+                         ::testing::Combine(::testing::ValuesIn(kRoundTripSamples),
+                                            ::testing::ValuesIn(kRepresentations), ::testing::Values("csv", "json")),
+                         roundTripName);
+
+// The same through the tool, end to end, for a few: its table is the very text the library makes, and
+// the file it writes holds the source's rotations and the very floats of the library's import.
+TEST(Tables, ExportThenImportThroughTheToolGivesBackTheRotations) {
+    const fs::path dir = freshDir("tables-roundtrip-tool");
+    for (const auto& [sample, rep, ext] :
+         {std::tuple{"arm.gltf", "quat", "csv"}, std::tuple{"splines.gltf", "euler:ZXY", "json"},
+          std::tuple{"draco_arm.glb", "axis-angle", "csv"}}) {
+        const std::string what = std::string(sample) + " " + rep + " " + ext;
+        const RoundTrip expected = exportAndImport(sample, rep, ext);
+        const fs::path table = dir / (std::string(sample) + ".table." + ext);
+        ToolRun r = runTool({"tracks", "export", expected.in.string(), "--as", rep, "-o", table.string()});
+        ASSERT_EQ(r.exitCode, 0) << what << r.err;
+        EXPECT_EQ(slurp(table), expected.table) << what;
+        const fs::path out = dir / (std::string("back.") + (std::string(sample).ends_with(".glb") ? "glb" : "gltf"));
+        std::vector<std::string> args = {"tracks",       "import", expected.in.string(), "--from",
+                                         table.string(), "-o",     out.string()};
+        if (expected.replace) args.push_back("--replace");
+        r = runTool(args);
+        ASSERT_EQ(r.exitCode, 0) << what << r.err;
+        const retime::Asset back = retime::readAsset(out);
+        expectSameRotations(retime::readAsset(expected.in), back, what);
+        const fs::path inProcess = dir / (std::string("in_process.") + out.extension().string().substr(1));
+        retime::writeDocument(expected.out, inProcess);
+        const retime::Asset library = retime::readAsset(inProcess);
+        ASSERT_EQ(library.clips.size(), back.clips.size()) << what;
+        for (std::size_t a = 0; a < back.clips.size(); ++a)
+            for (std::size_t c = 0; c < back.clips[a].tracks.size(); ++c) {
+                EXPECT_EQ(library.clips[a].tracks[c].times, back.clips[a].tracks[c].times) << what << " channel " << c;
+                EXPECT_EQ(library.clips[a].tracks[c].values, back.clips[a].tracks[c].values)
+                    << what << " channel " << c << ": the tool's file holds the library's floats";
+            }
     }
 }
 
