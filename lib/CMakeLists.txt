@@ -14,11 +14,9 @@ add_library(retime STATIC
   src/core/json_parse.cpp
   src/core/format.cpp
   src/core/document.cpp
-  src/core/suggest.cpp
   # boundary
   src/boundary/output_files.cpp
   src/boundary/resources.cpp
-  src/boundary/fd_stream.cpp
   src/boundary/boundary.cpp
   # read
   src/read/gltf_read.cpp

@@ -25,8 +25,7 @@ PUBLIC = {
 # The stage of each installed internal header (lib/include/retime/impl/NAME.hpp): types and stages the public
 # headers are built from, reachable through them, callable one at a time, but not what a program starts from.
 IMPL = {
-    "core": "evaluate memory metric rate rotation suggest track",
-    "boundary": "fd_stream",
+    "core": "evaluate memory metric rate rotation track",
     "read": "decode json_text",
     "measure": "deviation pose skin",
     "transform": "compact hemisphere quantize reduce resample",

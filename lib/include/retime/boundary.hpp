@@ -3,11 +3,13 @@
 // the run was given, nor read anything but regular files: a resource URI is resolved against the
 // referring file's folder and opened beneath one of the read roots (that folder, plus any the caller
 // allows), with symlinks followed only where the kernel keeps them beneath the root. Writes: files
-// appear whole or not at all (writeDocument in gltf_write.hpp, and writeFileAtomically below).
+// appear whole or not at all (writeDocument in gltf_write.hpp, and writeFileAtomically below), and a stream
+// onto a descriptor keeps the cause of a failed write (FdStreamBuf).
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <ostream>
+#include <streambuf>
 #include <string>
 #include <vector>
 
@@ -40,5 +42,35 @@ void writeFileAtomically(const std::filesystem::path& path, const std::function<
 // Installs handlers for SIGINT, SIGTERM and SIGHUP that remove this process's temporaries, then die by
 // the signal as before. For programs (the CLI); a library user with its own handlers may skip it.
 void installTempFileCleanup();
+
+// A std::streambuf onto a file descriptor that keeps the errno of the first failed write, so that a
+// full disk or a closed pipe is reported with its cause (an ostream only knows that it failed).
+class FdStreamBuf : public std::streambuf {
+public:
+    explicit FdStreamBuf(int fd, std::size_t bufferSize = 1 << 16);
+    int error() const { return error_; }  // 0, or the errno of the first failure
+
+    // Runs of bytes (a buffer's pieces), after what is buffered: handed to the kernel a thousand at a
+    // time (writev), not copied through the buffer. False once a write has failed.
+    struct Run {
+        const void* data;
+        std::size_t size;
+    };
+    bool putRuns(const std::vector<Run>& runs);
+
+protected:
+    int_type overflow(int_type c) override;
+    std::streamsize xsputn(const char* s, std::streamsize n) override;
+    int sync() override;
+
+private:
+    bool drain();
+    bool writeAll(const char* p, std::size_t n);
+    void wrote(std::size_t n);
+    int fd_;
+    std::vector<char> buf_;
+    int error_ = 0;
+    std::uint64_t written_ = 0, writingBack_ = 0;  // bytes written; the first not yet sent to writeback
+};
 
 }  // namespace retime

@@ -21,8 +21,9 @@
 #include "retime/preview.hpp"
 #include "retime/impl/rate.hpp"
 #include "retime/report.hpp"
-// The internals the command line uses besides (cli/ includes public headers only, this one for them).
-#include "retime/impl/fd_stream.hpp"
+#include "retime/boundary.hpp"
+#include "retime/format.hpp"
+// Two internals the command line uses besides, which no public header of their stage declares yet
+// (cli/ includes public headers only): the JSON text of reports (dumpJson) and the memory policy.
 #include "retime/impl/json_text.hpp"
 #include "retime/impl/memory.hpp"
-#include "retime/impl/suggest.hpp"

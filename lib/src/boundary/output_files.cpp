@@ -24,7 +24,6 @@
 #include <xxhash.h>
 
 #include "retime/error.hpp"
-#include "retime/impl/fd_stream.hpp"
 #include "retime/format.hpp"
 #include "retime/boundary.hpp"
 #include "core/json_parse.hpp"

@@ -1,5 +1,8 @@
 #include "retime/format.hpp"
 
+#include <algorithm>
+#include <cctype>
+
 #include "core/utf8.hpp"
 
 namespace retime {
@@ -41,6 +44,62 @@ std::string escapeForTerminal(std::string_view text) {
         i += n;
     }
     return out;
+}
+
+// --- did you mean ----------------------------------------------------------------------------------------
+
+namespace {
+
+char folded(char c) { return char(std::tolower(static_cast<unsigned char>(c))); }
+
+bool startsFolded(const std::string& s, const std::string& prefix) {
+    if (prefix.size() > s.size()) return false;
+    for (std::size_t i = 0; i < prefix.size(); ++i)
+        if (folded(s[i]) != folded(prefix[i])) return false;
+    return true;
+}
+
+}  // namespace
+
+std::size_t typoDistance(const std::string& a, const std::string& b) {
+    // Optimal string alignment over three rows: a swap of neighbours looks two rows back.
+    std::vector<std::size_t> before(b.size() + 1), previous(b.size() + 1), row(b.size() + 1);
+    for (std::size_t j = 0; j <= b.size(); ++j) previous[j] = j;
+    for (std::size_t i = 1; i <= a.size(); ++i) {
+        row[0] = i;
+        for (std::size_t j = 1; j <= b.size(); ++j) {
+            const bool same = folded(a[i - 1]) == folded(b[j - 1]);
+            row[j] = std::min({previous[j] + 1, row[j - 1] + 1, previous[j - 1] + (same ? 0 : 1)});
+            if (i > 1 && j > 1 && folded(a[i - 1]) == folded(b[j - 2]) && folded(a[i - 2]) == folded(b[j - 1]))
+                row[j] = std::min(row[j], before[j - 2] + 1);
+        }
+        std::swap(before, previous);
+        std::swap(previous, row);
+    }
+    return previous[b.size()];
+}
+
+std::string closestName(const std::string& word, const std::vector<std::string>& known) {
+    // "-v" for "--version": a one-letter option names the long one it starts.
+    if (word.size() == 2 && word[0] == '-' && word[1] != '-')
+        for (const std::string& k : known)
+            if (k.size() > 3 && k.compare(0, 3, std::string("--") + word[1]) == 0) return k;
+    // A prefix is how people abbreviate ("--rep" for "--repair"); too short a prefix starts everything.
+    if (word.size() >= 3)
+        for (const std::string& k : known)
+            if (k.size() > word.size() + 1 && startsFolded(k, word)) return k;
+    std::string best;
+    std::size_t bestDistance = std::max<std::size_t>(2, word.size() / 3) + 1;
+    for (const std::string& k : known) {
+        const std::size_t d = typoDistance(word, k);
+        if (d < bestDistance && 2 * d < std::max(word.size(), k.size())) bestDistance = d, best = k;
+    }
+    return best;
+}
+
+std::string didYouMean(const std::string& word, const std::vector<std::string>& known) {
+    const std::string c = closestName(word, known);
+    return c.empty() ? "" : "; did you mean '" + c + "'?";
 }
 
 }  // namespace retime

@@ -5,7 +5,7 @@
 #include <unordered_map>
 
 #include "retime/error.hpp"
-#include "retime/impl/suggest.hpp"
+#include "retime/format.hpp"
 
 namespace retime {
 

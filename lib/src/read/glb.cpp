@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-#include "retime/impl/fd_stream.hpp"
+#include "retime/boundary.hpp"
 
 #define XXH_INLINE_ALL
 #include <xxhash.h>

@@ -4,7 +4,7 @@
 
 #include "core/lookup.hpp"
 #include "retime/error.hpp"
-#include "retime/impl/suggest.hpp"
+#include "retime/format.hpp"
 
 using namespace retime;
 
