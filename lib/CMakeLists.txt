@@ -14,9 +14,11 @@ add_library(retime STATIC
   src/core/json_parse.cpp
   src/core/format.cpp
   src/core/option_text.cpp
+  src/core/document.cpp
   # boundary
   src/boundary/output_files.cpp
   src/boundary/resources.cpp
+  src/boundary/boundary.cpp
   # read
   src/read/gltf_read.cpp
   src/read/decode.cpp

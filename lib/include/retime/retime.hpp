@@ -17,11 +17,15 @@
 #include "retime/gltf_write.hpp"
 #include "retime/inspect.hpp"
 #include "retime/pipeline.hpp"
-#include "retime/impl/option_text.hpp"
+#include "retime/plot.hpp"
+#include "retime/preview.hpp"
 #include "retime/impl/rate.hpp"
 #include "retime/report.hpp"
-// The internals the command line uses besides (cli/ includes public headers only, this one for them).
-#include "retime/impl/fd_stream.hpp"
+#include "retime/boundary.hpp"
+#include "retime/format.hpp"
+// Three internals the command line uses besides, which no public header of their stage declares yet
+// (cli/ includes public headers only): the JSON text of reports (dumpJson), the memory policy, and option
+// values parsed from their text (which the Python module parses the same way).
 #include "retime/impl/json_text.hpp"
 #include "retime/impl/memory.hpp"
-#include "retime/impl/suggest.hpp"
+#include "retime/impl/option_text.hpp"
