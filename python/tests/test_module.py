@@ -158,6 +158,19 @@ def test_input_errors(tmp_path):
         gltf_retime.inspect(tmp_path / "missing.glb")
 
 
+def test_backticks_in_names_stay_the_names_and_name_no_keyword(tmp_path):
+    # Messages mark options as `field` (shown as the keyword); a name from the file holding backticks around a
+    # field's name is quoted as it is, never turned into the keyword.
+    doc = json.loads(gltf_with_times(tmp_path / "ticks.gltf", [0, 1]).read_text())
+    doc["animations"][0]["name"] = "`inPlace`"
+    src = tmp_path / "names.gltf"
+    src.write_text(json.dumps(doc))
+    with pytest.raises(gltf_retime.UsageError) as caught:
+        gltf_retime.resample(src, tmp_path / "out.glb", fps=30, animations=["walk"])
+    assert "(the file has 0 '`inPlace`')" in str(caught.value)
+    assert "in_place" not in str(caught.value)
+
+
 def test_output_errors(tmp_path):
     blocker = tmp_path / "a_file"
     blocker.write_text("x")

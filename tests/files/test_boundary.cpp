@@ -667,6 +667,60 @@ TEST(Boundary, AUriCannotEraseOrRewriteItsErrorLine) {
     }
 }
 
+TEST(Boundary, BackticksInNamesAndUrisNeverBecomeFlags) {
+    // The library marks the option to change as `field`, which the CLI shows as its flag; names and URIs from a
+    // file holding backticks around a field's name must be shown as written, never as that flag's advice.
+    const fs::path dir = freshDir("boundary-option-marks");
+    const fs::path named = craftArm(dir / "in", [&](Json& j) {
+        j["animations"][0]["name"] = "`inPlace`";
+        j["nodes"][0]["name"] = "x` and `replace";
+        j["nodes"][1]["name"] = "`replace`";
+    });
+    const fs::path missing = craftArm(
+        dir / "in", [&](Json& j) { j["buffers"][0]["uri"] = "`inPlace`.bin"; }, "uri.gltf");
+    struct Case {
+        std::string what;
+        std::vector<std::string> args;
+        int exitCode;
+        std::string quoted;  // the user's text as the line must show it
+        std::string meant;   // the flag the message does name ("" for none)
+    };
+    const fs::path out = dir / "out";
+    const std::vector<Case> cases = {
+        {"no such animation",
+         {"resample", named.string(), "--fps", "30", "--animation", "nope", "-o", (out / "a.glb").string()},
+         2,
+         "(the file has 0 '`inPlace`')",
+         ""},
+        {"no such node",
+         {"tracks", "export", named.string(), "--node", "nope", "-o", (dir / "t.csv").string()},
+         2,
+         "0 'x` and `replace', 1 '`replace`'",
+         ""},
+        {"a gate message",
+         {"resample", named.string(), "--fps", "5", "--max-error", "1e-9", "-o", (out / "b.glb").string()},
+         3,
+         "animation 0 '`inPlace`', node 1 '`replace`' rotation",
+         "--max-error"},
+        {"a missing buffer",
+         {"resample", missing.string(), "--fps", "24", "-o", (out / "c.glb").string()},
+         4,
+         "'`inPlace`.bin'",
+         ""},
+    };
+    for (const Case& c : cases) {
+        const ToolRun r = runTool(c.args);
+        EXPECT_EQ(r.exitCode, c.exitCode) << c.what << ": " << r.err;
+        EXPECT_TRUE(oneLine(r.err)) << c.what << ": " << r.err;
+        EXPECT_TRUE(contains(r.err, c.quoted)) << c.what << ": " << r.err;
+        for (const char* forged : {"--in-place", "--replace"})
+            EXPECT_FALSE(contains(r.err, forged)) << c.what << ": a name became " << forged << ": " << r.err;
+        if (!c.meant.empty()) EXPECT_TRUE(contains(r.err, c.meant)) << c.what << ": " << r.err;
+        EXPECT_FALSE(contains(r.err, "``")) << c.what << ": " << r.err;
+    }
+    EXPECT_FALSE(fs::exists(out));
+}
+
 TEST(Boundary, TheProgressBarShowsFileNamesEscaped) {
     if (std::system("script --version >/dev/null 2>&1") != 0) GTEST_SKIP() << "no script(1) to give the run a terminal";
     const fs::path dir = freshDir("boundary-terminal-progress");

@@ -407,6 +407,8 @@ TEST(RepairDocument, InspectListsWeightsBindRowsAndAnimatedMatrices) {
     const fs::path dir = freshDir("repair-document-inspect");
     const fs::path in = write(converterSkin(), dir / "skin.glb");
     const Json codes = validationCodes({in});
+    // Without the validator (tests/validator/node_modules) there is no result to index: fail, not crash.
+    ASSERT_TRUE(codes.contains(in.string())) << "the validator did not run: " << codes.dump();
     const Json& errors = codes[in.string()]["errors"];
     for (const char* code :
          {"ACCESSOR_WEIGHTS_NON_NORMALIZED", "ACCESSOR_INVALID_IBM", "ANIMATION_CHANNEL_TARGET_NODE_MATRIX"})

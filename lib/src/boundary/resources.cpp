@@ -271,21 +271,23 @@ fs::path ReadRoots::target(const std::string& uri) const {
     std::size_t colon = 0;
     std::string path;
     if (hasScheme(uri, &colon)) {
-        if (!isFileScheme(uri, colon)) throw InputError("'" + uri + "' is not a local file");
+        if (!isFileScheme(uri, colon)) throw InputError("'" + literalText(uri) + "' is not a local file");
         std::string rest = uri.substr(colon + 1);
         if (rest.rfind("//", 0) == 0) {
             const std::size_t slash = rest.find('/', 2);
             const std::string host = rest.substr(2, slash == std::string::npos ? std::string::npos : slash - 2);
-            if (!host.empty() && host != "localhost") throw InputError("'" + uri + "' names a file on another host");
+            if (!host.empty() && host != "localhost")
+                throw InputError("'" + literalText(uri) + "' names a file on another host");
             rest = slash == std::string::npos ? "" : rest.substr(slash);
         }
         path = decodeUri(rest);
-        if (path.empty() || path[0] != '/') throw InputError("'" + uri + "' is a file: URI without an absolute path");
+        if (path.empty() || path[0] != '/')
+            throw InputError("'" + literalText(uri) + "' is a file: URI without an absolute path");
     } else {
-        if (uri.rfind("//", 0) == 0) throw InputError("'" + uri + "' names another host");
+        if (uri.rfind("//", 0) == 0) throw InputError("'" + literalText(uri) + "' names another host");
         path = decodeUri(uri);
     }
-    if (path.find('\0') != std::string::npos) throw InputError("'" + uri + "' holds a NUL byte");
+    if (path.find('\0') != std::string::npos) throw InputError("'" + literalText(uri) + "' holds a NUL byte");
     if (path.empty()) throw InputError("the uri is empty");
     const fs::path p(path);
     return (p.is_absolute() ? p : base_ / p).lexically_normal();
@@ -319,7 +321,7 @@ OpenedFile ReadRoots::open(const std::string& uri, const std::string& what) cons
     } catch (const InputError& e) {
         throw InputError(what + " uri " + e.what());
     }
-    const std::string named = what + " uri '" + uri + "'";
+    const std::string named = what + " uri '" + literalText(uri) + "'";
     int lastErrno = EXDEV;
     bool inside = false;
     for (const fs::path& root : roots_) {
@@ -337,15 +339,15 @@ OpenedFile ReadRoots::open(const std::string& uri, const std::string& what) cons
         try {
             return openChecked(probe.fd, t, maxBytes_, [&] { return int(openBeneath(rootFd.fd, rel, kReadFlags)); });
         } catch (const InputError& e) {
-            throw InputError(named + " (" + t.string() + ") " + e.what());
+            throw InputError(named + " (" + literalText(t.string()) + ") " + e.what());
         }
     }
     if (!inside)
-        throw InputError(named + " names " + t.string() + ", outside the folders this run may read (" +
+        throw InputError(named + " names " + literalText(t.string()) + ", outside the folders this run may read (" +
                          describeRoots() + ")");
     if (lastErrno == ENOENT || lastErrno == ENOTDIR)
         throw InputError(std::string("missing ") + (what.rfind("buffers", 0) == 0 ? "buffer" : "image") + " file '" +
-                         uri + "' (" + what + ")");
+                         literalText(uri) + "' (" + what + ")");
     if (lastErrno == EXDEV)
         throw InputError(named + " leads through a symlink outside the folders this run may read (" + describeRoots() +
                          ")");

@@ -39,13 +39,14 @@ std::optional<std::size_t> plainIndex(const std::string& text) {
     return v;
 }
 
-// A name as a message quotes it: long ones cut (at a UTF-8 character boundary) so the line stays short.
+// A name as a message quotes it: long ones cut (at a UTF-8 character boundary) so the line stays short, and
+// its backticks made literal (literalText), cut first so that the cut cannot split a doubled one.
 std::string quoted(const std::string& name) {
     constexpr std::size_t kLongest = 40;
-    if (name.size() <= kLongest) return "'" + name + "'";
+    if (name.size() <= kLongest) return "'" + literalText(name) + "'";
     std::size_t cut = kLongest;
     while (cut > 0 && (static_cast<unsigned char>(name[cut]) & 0xC0) == 0x80) --cut;
-    return "'" + name.substr(0, cut) + "...'";
+    return "'" + literalText(name.substr(0, cut)) + "...'";
 }
 
 }  // namespace
@@ -88,7 +89,7 @@ std::string closestName(const std::string& word, const std::vector<std::string>&
 
 std::string didYouMean(const std::string& word, const std::vector<std::string>& known) {
     const std::string c = closestName(word, known);
-    return c.empty() ? "" : "; did you mean '" + c + "'?";
+    return c.empty() ? "" : "; did you mean '" + literalText(c) + "'?";
 }
 
 std::optional<std::size_t> findEntry(const std::string& text, const std::vector<std::string>& names) {
@@ -131,7 +132,7 @@ std::string noSuchEntry(const std::string& kind, const std::string& text, const 
     std::vector<std::string> unique;
     for (const std::string& n : names)
         if (!n.empty() && counts.at(n) == 1) unique.push_back(n);
-    return "no " + kind + " named or numbered '" + text + "'" + didYouMean(text, unique) + has;
+    return "no " + kind + " named or numbered '" + literalText(text) + "'" + didYouMean(text, unique) + has;
 }
 
 std::size_t lookupEntry(const std::string& kind, const std::string& text, const std::vector<std::string>& names,

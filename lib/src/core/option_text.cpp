@@ -13,7 +13,7 @@ namespace retime {
 namespace {
 
 [[noreturn]] void refuse(std::string_view field, std::string_view text, const std::string& problem) {
-    throw Error(ExitCode::Usage, "", "`" + std::string(field) + "` '" + std::string(text) + "' " + problem);
+    throw Error(ExitCode::Usage, "", "`" + std::string(field) + "` '" + literalText(text) + "' " + problem);
 }
 
 // One side of a trim range: empty is no bound; anything but a whole finite number throws.
@@ -64,7 +64,7 @@ TrimRange parseTrimOption(std::string_view text) {
     }
     if (!out.start && !out.end) throw Error(ExitCode::Usage, "", "`timing.trim` needs START, END or both");
     if (out.start && out.end && !(*out.start < *out.end))
-        throw Error(ExitCode::Usage, "", "`timing.trim` range '" + range + "' is empty");
+        throw Error(ExitCode::Usage, "", "`timing.trim` range '" + literalText(range) + "' is empty");
     return out;
 }
 

@@ -684,7 +684,7 @@ Track decodeChannel(const Document& doc, std::size_t ai, std::size_t ci, const D
     if (interp == "LINEAR") t.interpolation = Interpolation::Linear;
     else if (interp == "STEP") t.interpolation = Interpolation::Step;
     else if (interp == "CUBICSPLINE") t.interpolation = Interpolation::CubicSpline;
-    else throw InputError(cw + " has unknown interpolation '" + interp + "'");
+    else throw InputError(cw + " has unknown interpolation '" + literalText(interp) + "'");
 
     const std::size_t inIndex = std::size_t(required(s, "input").get<std::uint64_t>()),
                       outIndex = std::size_t(required(s, "output").get<std::uint64_t>());

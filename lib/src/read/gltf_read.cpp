@@ -256,14 +256,15 @@ void loadBuffers(Document& doc, const std::shared_ptr<const FileBytes>& file, co
             }
             if (isRemoteUri(uri)) {
                 doc.buffers.emplace_back();
-                doc.bufferUnavailable.back() = where + " is remote ('" + uri + "'); gltf-retime reads local files only";
+                doc.bufferUnavailable.back() =
+                    where + " is remote ('" + literalText(uri) + "'); gltf-retime reads local files only";
                 return;
             }
             OpenedFile opened = doc.roots->open(uri, where);
             const fs::path resolved = opened.path();
             std::shared_ptr<const FileBytes> external = mapFile(std::move(opened), resolved);
             if (external->size < len)
-                throw InputError("buffer file '" + uri + "' is shorter than " + where + ".byteLength (" +
+                throw InputError("buffer file '" + literalText(uri) + "' is shorter than " + where + ".byteLength (" +
                                  std::to_string(external->size) + " < " + std::to_string(len) + ")");
             doc.buffers.emplace_back(external, external->data, std::size_t(len), external->fd, 0);
         };

@@ -99,7 +99,7 @@ void decodeView(const Document& doc, std::size_t v, const Json& m, std::vector<s
             throw InputError(where + ": TRIANGLES need a count that is a multiple of 3, not " + std::to_string(count));
         if (filter != "NONE") throw InputError(where + ": " + mode + " take no filter (" + filter + ")");
     } else {
-        throw InputError(where + " has unknown mode '" + mode + "'");
+        throw InputError(where + " has unknown mode '" + literalText(mode) + "'");
     }
     std::vector<std::uint8_t> decoded(static_cast<std::size_t>(*size));
     const unsigned char* data = src.data() + offset;

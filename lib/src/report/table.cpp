@@ -118,7 +118,7 @@ double parseNumber(const std::string& s, const std::string& where) {
     while (e > b && e[-1] == ' ') --e;
     auto [p, ec] = std::from_chars(b, e, v);
     if (ec != std::errc() || p != e || b == e || !std::isfinite(v))
-        throw InputError(where + ": '" + s + "' is not a finite number");
+        throw InputError(where + ": '" + literalText(s) + "' is not a finite number");
     return v;
 }
 
@@ -126,13 +126,13 @@ TargetPath parsePath(const std::string& s, const std::string& where) {
     if (s == "rotation") return TargetPath::Rotation;
     if (s == "translation") return TargetPath::Translation;
     if (s == "scale") return TargetPath::Scale;
-    throw InputError(where + ": path '" + s + "' is not rotation, translation or scale");
+    throw InputError(where + ": path '" + literalText(s) + "' is not rotation, translation or scale");
 }
 
 Interpolation parseInterpolation(const std::string& s, const std::string& where) {
     if (s.empty() || s == "LINEAR") return Interpolation::Linear;
     if (s == "STEP") return Interpolation::Step;
-    throw InputError(where + ": interpolation '" + s + "' is not LINEAR or STEP");
+    throw InputError(where + ": interpolation '" + literalText(s) + "' is not LINEAR or STEP");
 }
 
 // The format a set of rotation columns states, when they are the columns of one.
@@ -537,7 +537,7 @@ Table readJsonTable(const std::string& text) {
     try {
         auto f = parseRepresentation(j.at("format").get<std::string>());
         if (!f)
-            throw InputError("/format: '" + j["format"].get<std::string>() +
+            throw InputError("/format: '" + literalText(j["format"].get<std::string>()) +
                              "' is not quat, euler:ORDER, axis-angle or matrix");
         t.format = *f;
         t.format.degrees = j.value("units", std::string("degrees")) != "radians";
@@ -896,8 +896,8 @@ ImportSummary applyTable(Document& doc, const Table& table, ImportMode mode) {
             break;
         }
         if (!found)
-            throw InputError(where + "animation '" + ch.animation + "' has no " + std::string(toString(ch.path)) +
-                             " channel for node '" + ch.node + "'");
+            throw InputError(where + "animation '" + literalText(ch.animation) + "' has no " +
+                             std::string(toString(ch.path)) + " channel for node '" + literalText(ch.node) + "'");
     }
     std::vector<Clip> list;
     for (auto& [a, c] : clips) list.push_back(std::move(c));

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include "retime/error.hpp"
 #include "retime/gltf_read.hpp"
 #include "core/memory_internal.hpp"
 #include "boundary/output_files.hpp"
@@ -184,8 +185,8 @@ std::vector<std::optional<Error>> copyConflicts(const std::vector<BatchItem>& it
                 continue;
             errors[i] =
                 Error(ExitCode::BadInput, it.input.string(),
-                      r.where() + " uri '" + r.uri + "' would be copied to " + dst.string() + ", where the output of " +
-                          items[at->second.item].input.string() + " puts a different image");
+                      r.where() + " uri '" + literalText(r.uri) + "' would be copied to " + literalText(dst.string()) +
+                          ", where the output of " + items[at->second.item].input.string() + " puts a different image");
             break;
         }
     }

@@ -29,7 +29,7 @@ const Json* find(const Json& object, const char* key) {
 std::string label(const char* kind, std::size_t index, const Json& object) {
     const Json* name = find(object, "name");
     return std::string(kind) + " " + std::to_string(index) +
-           (name && name->is_string() ? " '" + name->get<std::string>() + "'" : "");
+           (name && name->is_string() ? " '" + literalText(name->get<std::string>()) + "'" : "");
 }
 
 // One primitive's weight sets (WEIGHTS_0, WEIGHTS_1, ...), read as floats, 4 per vertex per set.

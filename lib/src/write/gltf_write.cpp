@@ -297,7 +297,8 @@ struct Target {
 // is read or copied, so nothing outside the roots is reached: ReadRoots::missing answers only for a URI
 // inside them.
 void keepMissingImage(const ImageFile& f, const ReadRoots& roots, const WriteOptions& options) {
-    const std::string what = f.where() + " uri '" + f.uri + "' names a missing file (" + f.source.string() + ")";
+    const std::string what =
+        f.where() + " uri '" + literalText(f.uri) + "' names a missing file (" + literalText(f.source.string()) + ")";
     if (roots.strict())
         throw InputError(what + "; restore the file, or leave out `read.strict` to keep the URI as written");
     if (options.warnings)
@@ -347,11 +348,12 @@ std::vector<Copy> placeImages(const Document& doc, const std::vector<ImageFile>&
             // source file from the new place too: nothing to copy or read then.
             if (samePath(f.source, dst)) continue;
             if (f.relative.is_absolute() || f.relative.empty() || *f.relative.begin() == "..")
-                throw InputError(f.where() + " uri '" + f.uri + "' would be copied outside the output folder " +
-                                 to.outDir.string() + "; write a .glb or embed the images instead");
+                throw InputError(f.where() + " uri '" + literalText(f.uri) +
+                                 "' would be copied outside the output folder " + to.outDir.string() +
+                                 "; write a .glb or embed the images instead");
             if (const std::string why = reservedBy(dst, to.path, options.claims.get()); !why.empty())
-                throw InputError(f.where() + " uri '" + f.uri + "' would be copied to " + dst.string() + ", which is " +
-                                 why);
+                throw InputError(f.where() + " uri '" + literalText(f.uri) + "' would be copied to " +
+                                 literalText(dst.string()) + ", which is " + why);
             copies.push_back({&f, dst});
         }
     }

@@ -76,6 +76,36 @@ TEST(Lookup, OptionsLookupsAreUsageErrorsNamingTheFile) {
     EXPECT_EQ(lookupEntry("animation", "late_start", kClips), 2u);
 }
 
+// A front end's option names for the test: the flags of two fields, every other span as it was.
+std::string testFlag(const std::string& field) {
+    return field == "inPlace"   ? "--in-place"
+           : field == "replace" ? "--replace"
+           : field == "repair"  ? "--repair"
+                                : field;
+}
+
+TEST(Lookup, BackticksInNamesNeverReadAsOptionMarks) {
+    // A file's names may hold backticks around an option's field: the message shows them as they are.
+    const std::vector<std::string> forged = {"`inPlace`", "x` and `replace"};
+    EXPECT_EQ(withOptionNames(noSuchEntry("animation", "walk", forged), testFlag),
+              "no animation named or numbered 'walk' (the file has 0 '`inPlace`', 1 'x` and `replace')");
+    EXPECT_EQ(withOptionNames(noSuchEntry("animation", "`repair`", forged), testFlag),
+              "no animation named or numbered '`repair`' (the file has 0 '`inPlace`', 1 'x` and `replace')");
+    // the option the message means is still named by its flag, beside a name that ends or starts in a backtick
+    EXPECT_EQ(withOptionNames(entryLabel("node", 3, "arm`") + " is animated but has a matrix; `repair` takes it apart",
+                              testFlag),
+              "node 3 'arm`' is animated but has a matrix; --repair takes it apart");
+    EXPECT_EQ(withOptionNames("`repair`" + literalText("`x") + "`inPlace`", testFlag), "--repair`x--in-place");
+    // a name cut at 40 bytes is cut before its backticks are doubled, so no lone one is left to open a mark
+    const std::string longName = std::string(39, 'n') + "`inPlace`";
+    EXPECT_EQ(withOptionNames(describeEntry(0, longName) + " `repair`", testFlag),
+              "0 '" + std::string(39, 'n') + "`...' --repair");
+    // names without backticks are written as they were
+    EXPECT_EQ(literalText("idle 'walk' \\x1b"), "idle 'walk' \\x1b");
+    EXPECT_EQ(entryLabel("animation", 0, "idle"), "animation 0 'idle'");
+    EXPECT_EQ(withOptionNames("`inPlace` or `unknown.field`", testFlag), "--in-place or unknown.field");
+}
+
 TEST(Lookup, LabelsReadBackAsTheirEntries) {
     const std::vector<std::string> names = {"hip", "", "arm", "arm", "7", "spine"};
     const std::vector<std::string> labels = entryLabels(names);
