@@ -4,6 +4,7 @@
 #include <cctype>
 
 #include "core/utf8.hpp"
+#include "retime/error.hpp"
 
 namespace retime {
 
@@ -99,7 +100,7 @@ std::string closestName(const std::string& word, const std::vector<std::string>&
 
 std::string didYouMean(const std::string& word, const std::vector<std::string>& known) {
     const std::string c = closestName(word, known);
-    return c.empty() ? "" : "; did you mean '" + c + "'?";
+    return c.empty() ? "" : "; did you mean '" + literalText(c) + "'?";
 }
 
 }  // namespace retime
