@@ -254,4 +254,51 @@ TEST(MorphFigures, SharedTargetsAreDecodedOnce) {
     EXPECT_EQ(a.at("meshes").at(0).at("maxDisplacement").at("vertex"), kVertices - 1);
 }
 
+// --vertex-tolerance bounds the meshes without a skin too (issue 31: one model for compaction's bound and
+// the report): assimp's layout, 'Box' animated with no mesh, the cube on 'Box-Pivot' 100 units out. The
+// clip swings Box about Y by up to 2 degrees over 2 s at 30 fps, with a wiggle that reduction may
+// flatten. `convert` keeps the source's keys, so the report's mesh figure (source against output, as
+// three.js plays them) is what reduction cost: within the bound, while the channels' default 0.01 degrees
+// alone would let the cube move 0.0175 units at that lever arm. Compaction's own check reports the mesh
+// in `compactionMeshDeviation`, within its limit and using at least 80% of it or at its floor.
+TEST(MeshFigures, VertexToleranceBoundsAMeshWithoutASkin) {
+    const fs::path dir = freshDir("mesh_pivot_reduce");
+    samples::Builder b;
+    const int mesh = cubeMesh(b);
+    b.push("nodes", {{"name", "Box"}, {"children", {1}}});
+    b.push("nodes", {{"name", "Box-Pivot"}, {"translation", {100, 0, 0}}, {"mesh", mesh}});
+    b.json["scenes"] = {{{"nodes", {0}}}};
+    b.json["scene"] = 0;
+    std::vector<float> times, values;
+    for (int k = 0; k <= 60; ++k) {
+        const double t = k / 30.0, degrees = 2.0 * std::sin(M_PI * t / 2.0) + 0.002 * std::sin(7.0 * t);
+        const double half = degrees * M_PI / 360.0;
+        times.push_back(float(t));
+        values.insert(values.end(), {0.0f, float(std::sin(half)), 0.0f, float(std::cos(half))});
+    }
+    const int in = b.floats(times, "SCALAR", true), out = b.floats(values, "VEC4");
+    b.push("animations", {{"name", "swing"},
+                          {"samplers", {{{"input", in}, {"output", out}}}},
+                          {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "rotation"}}}}}}});
+    const fs::path file = write(std::move(b), dir / "swing.glb");
+    constexpr double kBound = 0.01;
+    const ToolRun r = runTool({"convert", file.string(), "-o", (dir / "out.glb").string(), "--reduce",
+                               "--vertex-tolerance", "0.01", "--report", (dir / "r.json").string(), "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    const Json f = reportOf(dir / "r.json");
+    const Json& a = f.at("animations").at(0);
+    ASSERT_EQ(a.at("meshes").size(), 1u);
+    const double played = a.at("meshes").at(0).at("maxDisplacement").at("value").get<double>();
+    EXPECT_LE(played, kBound * (1 + 1e-6)) << a.at("meshes").dump();
+    EXPECT_GT(played, 0.0);
+    ASSERT_TRUE(a.contains("compactionMeshDeviation")) << a.dump();
+    ASSERT_EQ(a.at("compactionMeshDeviation").size(), 1u);
+    const Json& bound = a.at("compactionMeshDeviation").at(0);
+    EXPECT_EQ(bound.at("node"), 1);
+    EXPECT_NEAR(bound.at("limit").get<double>(), kBound, 1e-12);
+    EXPECT_LE(bound.at("fraction").get<double>(), 1.0 + 1e-9);
+    if (!bound.at("atFloor").get<bool>()) EXPECT_GE(bound.at("fraction").get<double>(), 0.8) << bound.dump();
+    EXPECT_LT(f.at("totals").at("keysOut").get<std::size_t>(), f.at("totals").at("keysIn").get<std::size_t>());
+}
+
 }  // namespace

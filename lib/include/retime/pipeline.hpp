@@ -92,6 +92,7 @@ struct AnimationReport {
     // With a vertex bound on compaction: each skin's compacted pose against the unreduced one, and its
     // limit; `vertexToleranceExceeded` when a given bound was not met.
     std::vector<CompactResult::Skin> compaction;
+    std::vector<CompactResult::Mesh> compactionMeshes;  // the same per mesh without a skin that it moves
     bool vertexToleranceExceeded = false;
 };
 

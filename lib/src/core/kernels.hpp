@@ -54,16 +54,13 @@ inline void linearInsideAt(const Track& tr, std::size_t k, double u, double* out
 // Quaternion.slerpFlat (the interpolant of its AnimationMixer, which the web's glTF loaders use), on the
 // keys as stored (float32, or decoded normalized integers, neither quite unit length), step for step in
 // its order of operations. Bitwise-equal keys give key a; otherwise b is negated when the dot product is
-// negative, and a dot below `lerpFrom` slerps with theta = acos(dot) and the weights sin((1-u) theta) /
-// sin(theta), sin(u theta) / sin(theta) applied to the keys as they are (not normalized: a key of length L
-// keeps about that length), while a dot at or above it lerps and normalizes. three's threshold is 0.9995
-// (kPlayerLerpFrom); kLerpOnlyUnslerpable lerps only where 1 - dot^2 is below 2^-52, where no slerp can be
-// computed (the compaction check's model, kept so that outputs do not change). u = 0 and u = 1 are not
-// special: at u = 0 a slerp gives a exactly (weights 1 and 0), a lerp gives a normalized. The result is
-// not unit length either; rotationMatrixAsStored of it is what such a player draws.
+// negative, and a dot below three's threshold 0.9995 (kPlayerLerpFrom) slerps with theta = acos(dot) and the
+// weights sin((1-u) theta) / sin(theta), sin(u theta) / sin(theta) applied to the keys as they are (not
+// normalized: a key of length L keeps about that length), while a dot at or above it lerps and normalizes.
+// u = 0 and u = 1 are not special: at u = 0 a slerp gives a exactly (weights 1 and 0), a lerp gives a
+// normalized. The result is not unit length either; rotationMatrixAsStored of it is what such a player draws.
 constexpr double kPlayerLerpFrom = 0.9995;
-constexpr double kLerpOnlyUnslerpable = 0.99999999999999989;  // 1 - 2^-53: 1 - dot^2 <= 2^-52 at and above it
-inline void slerpFlat(const float* a, const float* b, double u, double* out, double lerpFrom = kPlayerLerpFrom) {
+inline void slerpFlat(const float* a, const float* b, double u, double* out) {
     double x0 = a[0], y0 = a[1], z0 = a[2], w0 = a[3];
     double x1 = b[0], y1 = b[1], z1 = b[2], w1 = b[3];
     if (w0 == w1 && x0 == x1 && y0 == y1 && z0 == z1) {
@@ -73,7 +70,7 @@ inline void slerpFlat(const float* a, const float* b, double u, double* out, dou
     double dot = x0 * x1 + y0 * y1 + z0 * z1 + w0 * w1;
     if (dot < 0) x1 = -x1, y1 = -y1, z1 = -z1, w1 = -w1, dot = -dot;
     double s = 1 - u, t = u;
-    if (dot < lerpFrom) {
+    if (dot < kPlayerLerpFrom) {
         const double theta = std::acos(dot), sine = std::sin(theta);
         s = std::sin(s * theta) / sine;
         t = std::sin(t * theta) / sine;

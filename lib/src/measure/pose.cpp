@@ -179,10 +179,8 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
         const Track& played = window ? window->keys : t;
         const bool rotation = target->path == TargetPath::Rotation;
         const bool player = rotation && rotations == RotationPlayback::Player;
-        const bool asStored = player || (rotations == RotationPlayback::QuantizedAsStored && !window && rotation &&
-                                         t.storage != ValueStorage::Float);
         // (a window's keys live as long as the channel: the Window is held by pointer)
-        const Track* storedKeys = asStored ? (window ? &window->keys : &t) : nullptr;
+        const Track* storedKeys = player ? (window ? &window->keys : &t) : nullptr;
         channels_.push_back(
             {Cursor(played), *target, t.components, width_, std::move(window), storedKeys, player, &played});
         width_ += std::size_t(t.components);
@@ -373,20 +371,6 @@ void PosePlayer::evaluateAsStored(Channel& c, std::size_t count, double* out) {
     auto copy = [&](std::size_t key, double* to) { copyKey4(tr, key, to); };
     for (std::size_t j = 0; j < count; ++j, out += 4) {
         const double s = sourceTimes_[j];
-        if (!c.player) {
-            // The compaction check's model: keys as they are at and outside the key times.
-            if (n < 2 || s <= double(tr.times[0])) copy(0, out);
-            else if (s >= double(tr.times[n - 1])) copy(n - 1, out);
-            else {
-                const std::size_t k = c.cursor.seek(s);
-                const double t0 = tr.times[k], t1 = tr.times[k + 1];
-                if (tr.interpolation == Interpolation::Step || s == t0) copy(k, out);
-                else
-                    kernels::slerpFlat(tr.value(k), tr.value(k + 1), (s - t0) / (t1 - t0), out,
-                                       kernels::kLerpOnlyUnslerpable);
-            }
-            continue;
-        }
         // three.js's interpolant: before the first key and from the last key on, the end key as stored;
         // otherwise the interval [t_k, t_k+1) holding s, interpolated even at u = 0 (where a lerp
         // normalizes the key). STEP holds its key as stored; CUBICSPLINE (GLTFLoader's interpolant) is

@@ -86,7 +86,7 @@ double frobenius3(const glm::dmat4& m) {
 struct Scene {
     const Rig& rig;
     const Skins& skins;
-    SkinWeights weights;  // the set skinning uses (PoseModel)
+    SkinWeights weights;  // the set skinning uses (Loaded, the model's)
     PosePlayer src, out;
     std::vector<std::size_t> skinIndex;  // meshes the animation moves
     std::vector<int> propNodes;
@@ -490,16 +490,15 @@ struct TimeGrid {
     }
 };
 
-// The grid over [lo, hi] for both sides' channels; by the played model with both players' one-sided key
-// times and lerp peaks too.
-std::vector<double> timeGrid(double lo, double hi, const Players& players, const PosePlayer& out, const PosePlayer& src,
-                             bool played) {
+// The grid over [lo, hi] for both sides' channels, with both players' one-sided key times and lerp peaks.
+std::vector<double> timeGrid(double lo, double hi, const Players& players, const PosePlayer& out,
+                             const PosePlayer& src) {
     TimeGrid g{lo, hi, players.plan.map, {}, {}, {}};
     for (const Track* t : players.outputs) g.add(t->times, false);
     g.last = nullptr;
     for (const Track* t : players.sources) g.add(t->times, true);
     for (const StoredChannel& c : players.storedSources) g.add(*c.times, true);
-    if (played) g.addPlayedTimes(out, players.outputs, src, players.plan);
+    g.addPlayedTimes(out, players.outputs, src, players.plan);
     return std::move(g.times);
 }
 
@@ -795,27 +794,21 @@ void refineMeshes(Scene& sc, const std::vector<double>& times, const std::vector
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
                                    const RetimePlan& plan, int threads) {
-    return measurePoseDeviation(rig, skins, shellDistance, sources, outputs, plan, threads, {}, PoseModel::Played);
+    return measurePoseDeviation(rig, skins, shellDistance, sources, outputs, plan, threads, {});
 }
 
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
                                    const RetimePlan& plan, int threads, const std::vector<StoredChannel>& storedSources,
-                                   PoseModel model, const RigidMeshSource& rigidMeshes) {
+                                   const RigidMeshSource& rigidMeshes) {
     PoseDeviation result;
-    // PoseModel (pose_player.hpp): both sides as three.js plays them, skinned with the weights as it loads
-    // them (the report's figures), or the compaction check's model on both.
-    const bool played = model == PoseModel::Played;
-    const Players players{rig,
-                          sources,
-                          outputs,
-                          plan,
-                          storedSources,
-                          played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored,
-                          played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored};
+    // The model (pose_player.hpp): both sides as three.js plays them, skinned with the weights as it loads
+    // them.
+    const Players players{
+        rig, sources, outputs, plan, storedSources, RotationPlayback::Player, RotationPlayback::Player};
     Scene sc{rig,
              skins,
-             played ? SkinWeights::Loaded : SkinWeights::Stored,
+             SkinWeights::Loaded,
              players.source(),
              players.output(),
              {},
@@ -839,7 +832,7 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
     for (const Track* t : outputs)
         if (t->keyCount()) lo = std::min(lo, t->startTime()), hi = std::max(hi, t->endTime());
     if (lo > hi) return result;
-    const std::vector<double> times = timeGrid(lo, hi, players, sc.out, sc.src, played);
+    const std::vector<double> times = timeGrid(lo, hi, players, sc.out, sc.src);
     ScenePool pool(sc, players);
     const WorstAt worst = mergeChunks(sweepChunks(pool, times, result, threads), times, result);
     refineSkins(sc, pool, times, worst.skins, result, threads);

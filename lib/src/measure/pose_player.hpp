@@ -23,13 +23,11 @@ namespace retime {
 // decoded to: each holds the keys around the times asked for, and a sweep's block reads the next few
 // hundred at once.
 //
-// `rotations` says how rotation channels play (PoseModel below names the pairs the pose figures use):
-// Authored, as glTF defines them (keys normalized, exact slerp, unit rotations); Player, as three.js
-// plays them (kernels::slerpFlat on the stored values, the matrix made from the quaternion as it is, the
-// stored key outside the keys and at STEP); QuantizedAsStored, Authored but for rotations stored as
-// normalized integers, which play as stored with a slerp wherever one can be computed (the compaction
-// check's model, unchanged so that what it decides does not change).
-enum class RotationPlayback { Authored, Player, QuantizedAsStored };
+// `rotations` says how rotation channels play: Authored, as glTF defines them (keys normalized, exact
+// slerp, unit rotations); Player, as three.js plays them (kernels::slerpFlat on the stored values, the
+// matrix made from the quaternion as it is, the stored key outside the keys and at STEP), which every
+// pose figure and compaction's vertex bound play both sides by (measurePoseDeviation below).
+enum class RotationPlayback { Authored, Player };
 
 // How far from 1 a float32 rotation key's squared length may be for the decoder to leave it as it is:
 // float rounding of a unit quaternion keeps it within about 2.4e-7.
@@ -39,7 +37,7 @@ class PosePlayer {
 public:
     PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map = {}, double lo = -1e300,
                double hi = 1e300, const std::vector<StoredChannel>& stored = {},
-               RotationPlayback rotations = RotationPlayback::QuantizedAsStored);
+               RotationPlayback rotations = RotationPlayback::Authored);
     void evaluate(double t);
     void prepare(const double* times, std::size_t count);
     void pose(std::size_t j);
@@ -81,9 +79,8 @@ private:
         int components;
         std::size_t offset;              // of its values in a prepared block, in doubles per prepared time
         std::unique_ptr<Window> window;  // stored channels: the cursor plays window->keys
-        // Rotations played on their stored values (RotationPlayback Player, and QuantizedAsStored's
-        // quantized ones): the keys, and whether three.js's interval rules apply (Player) or the
-        // compaction model's (keys copied at key times, lerp only where no slerp can be computed).
+        // Rotations played on their stored values by three.js's interval rules (RotationPlayback::Player):
+        // the keys.
         const Track* asStored = nullptr;
         bool player = false;
         const Track* played = nullptr;  // what the cursor plays
@@ -128,40 +125,34 @@ private:
     static constexpr std::size_t kWindowKeys = 512;  // keys a sweep block reads at once per stored channel
 };
 
-// How the pose figures play the two sides' rotations.
-//   Played: what the report's skin and prop figures mean, and what the vertex gates check. The largest
-//     distance between the source and the output, each as three.js plays it: its rotation keys as stored
-//     (float32, or dequantized normalized integers, neither normalized: the decoder is asked to keep a
-//     source's non-unit keys, so that their scaling is in the figure), Quaternion.slerpFlat on them (below
-//     dot 0.9995 a slerp that does not normalize, from it a normalized lerp), the stored key before the
-//     first and from the last key on and at STEP keys, CUBICSPLINE normalized (GLTFLoader's interpolant),
-//     and the joint matrix made from the quaternion as it is (a key of length L draws (1 - L^2) I + L^2 R);
-//     skinned with the weights as GLTFLoader loads them (SkinWeights::Loaded: normalized per vertex).
-//     Times are the output's float32 key times, the source's key times mapped to the output timeline,
-//     refinement between them, the instant before each key where either side plays one value up to the
-//     key and another at it (for the source, keys off unit length by more than float rounding), and the
-//     times inside lerped intervals where a lerp strays farthest from the slerp (neither for sources read
-//     from the file a window at a time), so a figure is not below what a player shows at any time. Both
-//     sides are
-//     played in double precision, as three's JavaScript does; the GPU's float32 rounding of its inputs is
-//     not modelled.
-//   Compaction: the reducer's own check (compact.cpp):
-//     both sides as authored but for rotations stored as normalized integers, which play as stored, with
-//     a slerp wherever one can be computed, and the weights as stored. Kept as it was, since what it
-//     decides is the output.
-enum class PoseModel { Played, Compaction };
+// The pose figures' playback model, the one the report's skin, mesh and prop figures mean, the vertex
+// gates check and compaction's vertex bound holds (compact.cpp): the largest distance between the source
+// and the output, each as three.js plays it: its rotation keys as stored
+// (float32, or dequantized normalized integers, neither normalized: the decoder is asked to keep a
+// source's non-unit keys, so that their scaling is in the figure), Quaternion.slerpFlat on them (below
+// dot 0.9995 a slerp that does not normalize, from it a normalized lerp), the stored key before the
+// first and from the last key on and at STEP keys, CUBICSPLINE normalized (GLTFLoader's interpolant),
+// and the joint matrix made from the quaternion as it is (a key of length L draws (1 - L^2) I + L^2 R);
+// skinned with the weights as GLTFLoader loads them (SkinWeights::Loaded: normalized per vertex).
+// Times are the output's float32 key times, the source's key times mapped to the output timeline,
+// refinement between them, the instant before each key where either side plays one value up to the
+// key and another at it (for the source, keys off unit length by more than float rounding), and the
+// times inside lerped intervals where a lerp strays farthest from the slerp (neither for sources read
+// from the file a window at a time), so a figure is not below what a player shows at any time. Both
+// sides are played in double precision, as three's JavaScript does; the GPU's float32 rounding of its
+// inputs is not modelled.
 
 // The sampled vertices of a mesh (by mesh index), decoded on first ask (MeasureScene::rigidMesh).
 using RigidMeshSource = std::function<const RigidMesh&(int mesh)>;
 
-// measurePoseDeviation with more source channels read from the file a window of keys at a time, by
-// `model`: by default the report's, as the report's figures and the public overload's come from here. With
+// measurePoseDeviation with more source channels read from the file a window of keys at a time, by the
+// model above (the report's figures, the public overload's and compaction's check come from here). With
 // `rigidMeshes`, every node with a mesh and no skin that the animation moves (at or below an animated node, or by
 // its morph weights) is measured at its sampled vertices (PoseDeviation::meshes), and a prop's shell is left to
 // the animated nodes with no such mesh at or below them; without it, skins and props only.
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
                                    const RetimePlan& plan, int threads, const std::vector<StoredChannel>& storedSources,
-                                   PoseModel model = PoseModel::Played, const RigidMeshSource& rigidMeshes = {});
+                                   const RigidMeshSource& rigidMeshes = {});
 
 }  // namespace retime

@@ -224,8 +224,23 @@ Json fileReportJson(const FileReport& r) {
                                  {"atTime", number(s.deviation.atTime)},
                                  {"vertex", s.deviation.vertex}});
             ja["compactionVertexDeviation"] = std::move(bound);
-            if (a.vertexToleranceExceeded) ja["exceedsVertexTolerance"] = true;
         }
+        if (!a.compactionMeshes.empty()) {
+            // The same per mesh without a skin that the animation moves, at its sampled vertices.
+            Json bound = Json::array();
+            for (const CompactResult::Mesh& m : a.compactionMeshes)
+                bound.push_back({{"mesh", m.deviation.mesh},
+                                 {"node", m.deviation.node},
+                                 {"value", number(m.deviation.max)},
+                                 {"limit", number(m.limit)},
+                                 {"fraction", number(m.limit > 0.0 ? m.deviation.max / m.limit : 0.0)},
+                                 {"atFloor", m.atFloor},
+                                 {"unit", "units"},
+                                 {"atTime", number(m.deviation.atTime)},
+                                 {"vertex", m.deviation.vertex}});
+            ja["compactionMeshDeviation"] = std::move(bound);
+        }
+        if (a.vertexToleranceExceeded) ja["exceedsVertexTolerance"] = true;
         Json jt = totals.json();
         PoseTotals pose;
         pose.add(a);

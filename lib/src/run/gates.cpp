@@ -95,6 +95,7 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
                    (count > 1 ? " (" + std::to_string(count) + " channels exceed)" : "");
         for (const AnimationReport& a : r.animations) {
             if (!a.vertexToleranceExceeded) continue;
+            bool named = false;  // the first skin past its limit, else the first mesh
             for (const CompactResult::Skin& s : a.compaction)
                 if (!(s.deviation.max <= s.limit * (1.0 + 1e-9))) {
                     out += (out.empty() ? "" : "; ") + std::string("compacted vertex deviation ") +
@@ -108,6 +109,22 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
                                 : "") +
                            ": " + animationLabel(a) + ", vertex " + std::to_string(s.deviation.vertex) + " at " +
                            formatNumber(s.deviation.atTime) + " s";
+                    named = true;
+                    break;
+                }
+            for (const CompactResult::Mesh& m : a.compactionMeshes)
+                if (!named && !(m.deviation.max <= m.limit * (1.0 + 1e-9))) {
+                    out += (out.empty() ? "" : "; ") + std::string("compacted vertex deviation ") +
+                           formatNumber(m.deviation.max) + " units exceeds " +
+                           (o.reduce.vertexTolerance ? std::string("`reduce.vertexTolerance`")
+                                                     : std::string("the default vertex bound of `reduce.enabled`")) +
+                           " (" + formatNumber(m.limit) + " units for mesh " + std::to_string(m.deviation.mesh) +
+                           " on " + nodeLabel(m.deviation.node, m.deviation.name) + ")" +
+                           (o.reduce.quantizeBits
+                                ? " with rotations quantized to " + std::to_string(o.reduce.quantizeBits) + " bits"
+                                : "") +
+                           ": " + animationLabel(a) + ", vertex " + std::to_string(m.deviation.vertex) + " at " +
+                           formatNumber(m.deviation.atTime) + " s";
                     break;
                 }
             break;
@@ -171,7 +188,7 @@ void checkToleranceGate(ChannelReport& cr, const Track& unreduced, const JobOpti
     if (!r.enabled || !cr.reductionDeviation) return;
     // Where the vertices bound the reduction (a vertex tolerance, or the default bound of a skinned file),
     // the channels' tolerances are only a floor: the skins are checked instead (checkVertexToleranceGate).
-    if (!done.skins.empty()) return;
+    if (!done.skins.empty() || !done.meshes.empty()) return;
     // Rotations that are quantized are held to their tolerance, given or not: quantizing must fit in it.
     bool given = false;
     switch (cr.metric().tolerance) {
@@ -193,6 +210,8 @@ void checkVertexToleranceGate(AnimationReport& ar, const CompactResult& done, co
     if (!done.vertexGiven && !o.reduce.quantizeBits) return;
     for (const CompactResult::Skin& s : done.skins)
         ar.vertexToleranceExceeded |= !(s.deviation.max <= s.limit * (1.0 + 1e-9));
+    for (const CompactResult::Mesh& m : done.meshes)
+        ar.vertexToleranceExceeded |= !(m.deviation.max <= m.limit * (1.0 + 1e-9));
 }
 
 void applyRotationGate(ChannelReport& cr, const JobOptions& o) {

@@ -161,12 +161,17 @@ void compactChannels(const Document& doc, const RetimePlan& plan, const JobOptio
     const Rig& rig = scene.rig();
     // The vertices bound the reduction when asked to, and when no tolerance was given (compact.hpp).
     const bool byVertex = o.reduce.enabled && (o.reduce.vertexTolerance || !o.reduce.given.any());
-    const CompactScene cs{&rig, byVertex ? &scene.skins() : nullptr,
-                          o.reduce.given.translation ? 0.0 : sceneDiagonal(doc, rig), worldScales, compressedBytes};
+    const CompactScene cs{&rig,
+                          byVertex ? &scene.skins() : nullptr,
+                          o.reduce.given.translation ? 0.0 : sceneDiagonal(doc, rig),
+                          worldScales,
+                          compressedBytes,
+                          [&scene](int mesh) -> const RigidMesh& { return scene.rigidMesh(mesh); }};
     const CompactResult done = compactTracks(unreduced, out.tracks, o.reduce, cs, o.threads);
     for (std::size_t ci = 0; ci < done.channels.size(); ++ci)
         ar.channels[ci].constant = done.channels[ci].constant, ar.channels[ci].dropped = done.channels[ci].dropped;
     ar.compaction = done.skins;
+    ar.compactionMeshes = done.meshes;
     checkVertexToleranceGate(ar, done, o);
     if (!o.measure) return;
     parallelFor(out.tracks.size(), o.threads, [&](std::size_t ci) {
@@ -195,7 +200,7 @@ void measurePose(const RetimePlan& plan, const JobOptions& o, MeasureScene& scen
     for (const Track& x : out.tracks)
         if (!x.dropped) played.push_back(&x);
     ar.pose = measurePoseDeviation(scene.rig(), scene.skins(), scene.shells(), sources.held(), played, plan, o.threads,
-                                   sources.stored(), PoseModel::Played,
+                                   sources.stored(),
                                    [&scene](int mesh) -> const RigidMesh& { return scene.rigidMesh(mesh); });
     checkVertexGate(ar, o);
 }

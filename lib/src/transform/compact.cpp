@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <iterator>
 #include <stdexcept>
 
 #include "retime/impl/deviation.hpp"
@@ -27,11 +28,66 @@ struct Reach {
     int depth = 1;
 };
 
-Reach reachOf(const Rig& rig, const Skins& skins) {
+// A mesh without a skin that the animation moves, as the pose figures pick them (pose_deviation.cpp):
+// on a node that a track animates (its transform or its morph weights) or below one, with a sample.
+struct MovedMesh {
+    int node = -1;
+    const RigidMesh* mesh = nullptr;
+    double diagonal = 0.0;  // as MeshDeviation::diagonal: its bounding box through the node's rest world matrix
+};
+
+std::vector<bool> animatedNodes(const std::vector<Track>& tracks, std::size_t nodeCount) {
+    std::vector<bool> animated(nodeCount, false);
+    for (const Track& t : tracks)
+        if (const auto target = nodeTarget(t); target && target->node >= 0 && std::size_t(target->node) < nodeCount)
+            animated[std::size_t(target->node)] = true;
+    return animated;
+}
+
+// (the meshes are decoded here, on the calling thread, before any measurement asks for them)
+std::vector<MovedMesh> movedMeshes(const std::vector<Track>& tracks, const CompactScene& scene,
+                                   const std::vector<glm::dmat4>& restWorld) {
+    const Rig& rig = *scene.rig;
+    const std::vector<bool> animated = animatedNodes(tracks, rig.nodes.size());
+    std::vector<bool> moved(rig.nodes.size(), false);
+    for (int i : rig.order) {
+        const std::size_t k = std::size_t(i);
+        const int parent = rig.nodes[k].parent;
+        moved[k] = animated[k] || (parent >= 0 && moved[std::size_t(parent)]);
+    }
+    std::vector<MovedMesh> out;
+    for (std::size_t i = 0; i < rig.nodes.size(); ++i) {
+        const RestNode& n = rig.nodes[i];
+        if (n.mesh < 0 || n.skin >= 0 || !moved[i]) continue;
+        const RigidMesh& m = scene.rigidMeshes(n.mesh);
+        if (m.samples.empty()) continue;
+        out.push_back({int(i), &m, glm::length(glm::dmat3(restWorld[i]) * (m.hi - m.lo))});
+    }
+    return out;
+}
+
+Reach reachOf(const Rig& rig, const Skins* skins, const std::vector<MovedMesh>& meshes,
+              const std::vector<bool>& animated, const std::vector<glm::dmat4>& restWorld) {
     Reach r;
     r.distance.assign(rig.nodes.size(), 0.0);
-    for (const SkinnedMesh& m : skins.meshes) {
-        const Skin& s = skins.skins[std::size_t(m.skin)];
+    // A mesh without a skin: each animated node at or above it moves its sampled vertices (at rest, in the
+    // world) by up to their distance from it times its rotation; the errors of those nodes add up.
+    for (const MovedMesh& m : meshes) {
+        int depth = 0;
+        for (int n = m.node; n >= 0; n = rig.nodes[std::size_t(n)].parent) {
+            if (!animated[std::size_t(n)]) continue;
+            const glm::dvec3 origin(restWorld[std::size_t(n)][3]);
+            double& reach = r.distance[std::size_t(n)];
+            for (const glm::dvec3& p : m.mesh->samples)
+                reach = std::max(reach,
+                                 glm::length(glm::dvec3(restWorld[std::size_t(m.node)] * glm::dvec4(p, 1.0)) - origin));
+            ++depth;
+        }
+        r.depth = std::max(r.depth, depth);
+    }
+    if (!skins) return r;
+    for (const SkinnedMesh& m : skins->meshes) {
+        const Skin& s = skins->skins[std::size_t(m.skin)];
         std::vector<glm::dvec3> origin(s.joints.size());
         for (std::size_t j = 0; j < s.joints.size(); ++j) origin[j] = glm::dvec3(glm::inverse(s.inverseBind[j])[3]);
         for (std::size_t v = 0; v < m.positions.size(); ++v)
@@ -150,9 +206,27 @@ void shareTimeGrids(std::vector<Track>& tracks, int bits) {
             tracks[i].interpolation != Interpolation::CubicSpline)
             members.push_back(i);
     if (members.size() < 2) return;
-    std::vector<float> all;
-    for (std::size_t i : members) all.insert(all.end(), tracks[i].times.begin(), tracks[i].times.end());
-    std::sort(all.begin(), all.end());
+    // Every time of the members, once: the union of their (sorted) key times, each distinct array taken
+    // once and the arrays merged pairwise, which on a big clip is several times faster than sorting them
+    // all together.
+    std::vector<std::vector<float>> unions;
+    const std::vector<float>* previous = nullptr;
+    for (std::size_t i : members) {
+        if (previous && *previous == tracks[i].times) continue;
+        previous = &tracks[i].times;
+        unions.push_back(tracks[i].times);
+    }
+    while (unions.size() > 1) {
+        std::vector<std::vector<float>> next((unions.size() + 1) / 2);
+        for (std::size_t k = 0; k + 1 < unions.size(); k += 2) {
+            next[k / 2].reserve(unions[k].size() + unions[k + 1].size());
+            std::set_union(unions[k].begin(), unions[k].end(), unions[k + 1].begin(), unions[k + 1].end(),
+                           std::back_inserter(next[k / 2]));
+        }
+        if (unions.size() % 2) next.back() = std::move(unions.back());
+        unions = std::move(next);
+    }
+    std::vector<float> all = std::move(unions.front());
     all.erase(std::unique(all.begin(), all.end()), all.end());
     const std::size_t words = (all.size() + 63) / 64;
     struct Group {
@@ -292,14 +366,21 @@ std::vector<double> tolerancesFor(const std::vector<Track>& tracks, const Tolera
     return tol;
 }
 
-// A vertex tolerance as the distance it allows: with a relative one, of the smallest skin.
-double vertexDistance(const ReduceOptions& r, const Skins& skins) {
+// A vertex tolerance as the distance the per-node tolerances are made from: with a relative one, of the
+// smallest measured mesh (skins and moved meshes without a skin, those of zero size left out; 1 when
+// there is none). Each one's own limit is the fraction of its own diagonal (compactTracks).
+double vertexDistance(const ReduceOptions& r, const Skins* skins, const std::vector<MovedMesh>& meshes) {
     double smallest = 1e300;
-    for (const SkinnedMesh& m : skins.meshes) smallest = std::min(smallest, m.diagonal);
+    if (skins)
+        for (const SkinnedMesh& m : skins->meshes)
+            if (m.diagonal > 0.0) smallest = std::min(smallest, m.diagonal);
+    for (const MovedMesh& m : meshes)
+        if (m.diagonal > 0.0) smallest = std::min(smallest, m.diagonal);
     return r.vertexRelative ? *r.vertexTolerance * (smallest < 1e300 ? smallest : 1.0) : *r.vertexTolerance;
 }
 
-// How far each skin's vertices stray when `reduced` plays instead of `unreduced`.
+// How far the vertices of each skin, and of each mesh without a skin that the animation moves, stray
+// when `reduced` plays instead of `unreduced`, both played as the report plays them (pose_player.hpp).
 PoseDeviation vertexDeviation(const std::vector<Track>& unreduced, const std::vector<Track>& reduced,
                               const CompactScene& scene, int threads) {
     std::vector<const Track*> a, b;
@@ -308,8 +389,10 @@ PoseDeviation vertexDeviation(const std::vector<Track>& unreduced, const std::ve
         if (!t.dropped) b.push_back(&t);
     RetimePlan identity;
     identity.sourceStart = -1e300, identity.sourceEnd = 1e300;
-    return measurePoseDeviation(*scene.rig, *scene.skins, std::vector<double>(scene.rig->nodes.size(), 1.0), a, b,
-                                identity, threads, {}, PoseModel::Compaction);
+    static const Skins noSkins;
+    return measurePoseDeviation(*scene.rig, scene.skins ? *scene.skins : noSkins,
+                                std::vector<double>(scene.rig->nodes.size(), 1.0), a, b, identity, threads, {},
+                                scene.rigidMeshes);
 }
 
 bool filtered(const Track& t, const ReduceOptions& r) {
@@ -335,13 +418,19 @@ void decodeAsStored(Track& t, const ReduceOptions& r, double budget) {
 // quantization's). Only when the quantization fits the rotation tolerance, as 16 bits fit the default 0.01
 // degrees: on a deep chain their rounding alone can pass 1e-4 of the diagonal, while 8 bits, which fit no
 // default, must fit the bound itself. A given vertex tolerance is a bound on everything; nothing is added.
-std::vector<double> quantizationFloor(const std::vector<Track>& unreduced, const ReduceOptions& r,
-                                      const CompactScene& scene, double quantization, bool byVertex, int threads) {
+// Per skin and per mesh without a skin, in vertexDeviation's order.
+struct QuantizationFloor {
+    std::vector<double> skins, meshes;
+};
+QuantizationFloor quantizationFloor(const std::vector<Track>& unreduced, const ReduceOptions& r,
+                                    const CompactScene& scene, double quantization, bool byVertex, int threads) {
     if (!byVertex || r.vertexTolerance || !r.quantizeBits || quantization > r.tolerances.rotationDegrees) return {};
     std::vector<Track> quantized = unreduced;
     parallelFor(quantized.size(), threads, [&](std::size_t i) { quantizeRotations(quantized[i], r.quantizeBits); });
-    std::vector<double> floor;
-    for (const SkinDeviation& s : vertexDeviation(unreduced, quantized, scene, threads).skins) floor.push_back(s.max);
+    QuantizationFloor floor;
+    const PoseDeviation d = vertexDeviation(unreduced, quantized, scene, threads);
+    for (const SkinDeviation& s : d.skins) floor.skins.push_back(s.max);
+    for (const MeshDeviation& m : d.meshes) floor.meshes.push_back(m.max);
     return floor;
 }
 
@@ -401,9 +490,10 @@ struct Trial {
     std::vector<Track> tracks;
     std::vector<ChannelCompaction> channels;
     std::size_t bytes = 0;
-    double ratio = 0.0;  // with a vertex bound: the largest skin's deviation over its limit
+    double ratio = 0.0;  // with a vertex bound: the largest deviation of a skin or mesh over its limit
     double scale = 0.0;  // of the tolerances it was made at
     std::vector<CompactResult::Skin> skins;
+    std::vector<CompactResult::Mesh> meshes;
     bool valid = false;
 };
 
@@ -416,20 +506,26 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
     const double quantization = r.quantizeBits ? quantizationBound(r.quantizeBits) : 0.0;
     Tolerances base = r.tolerances;
     if (!r.given.translation) base.translation = std::max(1e-6, 1e-5 * scene.diagonal);
-    // The vertices bound the reduction when asked to, and by default when no tolerance was given.
+    // The vertices bound the reduction when asked to, and by default when no tolerance was given: those of
+    // the skins, and of the meshes without a skin that the animation moves.
     result.vertexGiven = r.enabled && r.vertexTolerance.has_value();
-    const bool byVertex =
-        r.enabled && scene.skins && !scene.skins->meshes.empty() && (r.vertexTolerance || !r.given.any());
+    const bool vertexBound = r.enabled && (r.vertexTolerance || !r.given.any());
+    std::vector<glm::dmat4> restWorld;
+    std::vector<MovedMesh> meshes;
+    if (vertexBound && scene.rigidMeshes) {
+        restWorld = restWorldMatrices(*scene.rig);
+        meshes = movedMeshes(unreduced, scene, restWorld);
+    }
+    const bool byVertex = vertexBound && ((scene.skins && !scene.skins->meshes.empty()) || !meshes.empty());
     std::optional<Reach> reach;
     ReduceOptions bound = r;
     if (byVertex && !r.vertexTolerance) bound.vertexTolerance = kDefaultVertexTolerance, bound.vertexRelative = true;
     double vertex = 0.0;
     if (byVertex) {
-        reach = reachOf(*scene.rig, *scene.skins);
-        vertex = vertexDistance(bound, *scene.skins);
+        reach = reachOf(*scene.rig, scene.skins, meshes, animatedNodes(unreduced, scene.rig->nodes.size()), restWorld);
+        vertex = vertexDistance(bound, scene.skins, meshes);
     }
-    const std::vector<double> quantizationCost =
-        quantizationFloor(unreduced, r, scene, quantization, byVertex, threads);
+    const QuantizationFloor quantizationCost = quantizationFloor(unreduced, r, scene, quantization, byVertex, threads);
     const std::vector<double> tol = tolerancesFor(unreduced, base, scene.worldScales, reach ? &*reach : nullptr, vertex,
                                                   !r.vertexTolerance, r.enabled ? quantization : 0.0);
     const bool compressed = r.compression == Compression::Meshopt;
@@ -486,16 +582,30 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
         out.valid = true;
         return out;
     };
+    // Each skin's and mesh's limit: the bound's distance (relative: of its own diagonal, as the report's
+    // relative figures are; a mesh of no size gets the smallest one's), plus what quantizing alone moved
+    // it (the default bound with 16 bits).
+    auto limitOf = [&](double diagonal, const std::vector<double>& floor, std::size_t k) {
+        return (bound.vertexRelative && diagonal > 0.0 ? *bound.vertexTolerance * diagonal : vertex) +
+               (k < floor.size() ? floor[k] : 0.0);
+    };
+    auto raise = [](double& ratio, double value, double limit) {
+        ratio = std::max(ratio, limit > 0.0 ? value / limit : value > 0.0 ? 1e300 : 0.0);
+    };
     auto measure = [&](Trial& t) {
         const PoseDeviation d = vertexDeviation(unreduced, t.tracks, scene, threads);
         t.skins.clear();
+        t.meshes.clear();
         t.ratio = 0.0;
         for (std::size_t k = 0; k < d.skins.size(); ++k) {
-            const SkinDeviation& sd = d.skins[k];
-            const double limit = (bound.vertexRelative ? *bound.vertexTolerance * sd.diagonal : vertex) +
-                                 (k < quantizationCost.size() ? quantizationCost[k] : 0.0);
-            t.skins.push_back({sd, limit});
-            t.ratio = std::max(t.ratio, limit > 0.0 ? sd.max / limit : sd.max > 0.0 ? 1e300 : 0.0);
+            const double limit = limitOf(d.skins[k].diagonal, quantizationCost.skins, k);
+            t.skins.push_back({d.skins[k], limit});
+            raise(t.ratio, d.skins[k].max, limit);
+        }
+        for (std::size_t k = 0; k < d.meshes.size(); ++k) {
+            const double limit = limitOf(d.meshes[k].diagonal, quantizationCost.meshes, k);
+            t.meshes.push_back({d.meshes[k], limit});
+            raise(t.ratio, d.meshes[k].max, limit);
         }
     };
     auto scaled = [&](double s) {
@@ -507,6 +617,7 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
         tracks = std::move(t.tracks);
         result.channels = std::move(t.channels);
         result.skins = std::move(t.skins);
+        result.meshes = std::move(t.meshes);
     };
 
     if (!r.enabled) {  // quantized or compressed only: every key kept
@@ -666,6 +777,7 @@ CompactResult compactTracks(const std::vector<Track>& unreduced, std::vector<Tra
     }
     if (!chosen.valid) chosen = trial(0.0, nullptr);  // nothing within the bound: the finest, as it measured
     for (CompactResult::Skin& k : chosen.skins) k.atFloor = atFloor;
+    for (CompactResult::Mesh& k : chosen.meshes) k.atFloor = atFloor;
     finish(std::move(chosen));
     return result;
 }

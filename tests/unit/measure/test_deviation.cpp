@@ -534,7 +534,8 @@ TEST(SkinDeviation, PruningNeverSkipsTheMaximumOnRandomRigs) {
         retime::RetimePlan plan;
         plan.sourceStart = 0, plan.sourceEnd = 1;
         // The exact largest displacement at a time, every vertex skinned.
-        retime::PosePlayer ps(rig, sp), po(rig, op);
+        retime::PosePlayer ps(rig, sp, {}, -1e300, 1e300, {}, retime::RotationPlayback::Player),
+            po(rig, op, {}, -1e300, 1e300, {}, retime::RotationPlayback::Player);
         auto exact = [&](double t) {
             ps.evaluate(t), po.evaluate(t);
             std::vector<glm::dmat4> js, jo;
@@ -555,8 +556,7 @@ TEST(SkinDeviation, PruningNeverSkipsTheMaximumOnRandomRigs) {
         for (int i = 0; i <= 4000; ++i) sweep = std::max(sweep, exact(i / 4000.0));
         for (int threads : {1, 2}) {
             const retime::PoseDeviation d = retime::measurePoseDeviation(
-                rig, skins, std::vector<double>(rig.nodes.size(), 1.0), sp, op, plan, threads, {},
-                retime::PoseModel::Compaction);  // the model `exact` plays by: as authored, weights as stored
+                rig, skins, std::vector<double>(rig.nodes.size(), 1.0), sp, op, plan, threads, {});
             ASSERT_EQ(d.skins.size(), 1u);
             EXPECT_GE(d.skins[0].max, grid * (1 - 1e-12)) << "trial " << trial << ", " << threads << " threads";
             EXPECT_LE(d.skins[0].max, std::max(sweep, grid) * (1 + 1e-3) + 1e-12)
@@ -651,8 +651,8 @@ TEST(PosePlayer, StoredChannelsPlayAsTheirDecodedTracks) {
     Track out = rotationZ(1, {0, 10, 27}, {0, 40, -30});
     for (int threads : {1, 2}) {
         // (the report's model, which the stored overload plays by unless told otherwise)
-        const retime::PoseDeviation a = retime::measurePoseDeviation(
-            arm.rig, arm.skins, {1, 1, 1}, {&rot, &move}, {&out}, plan, threads, {}, retime::PoseModel::Played);
+        const retime::PoseDeviation a =
+            retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1, 1}, {&rot, &move}, {&out}, plan, threads, {});
         const retime::PoseDeviation b =
             retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1, 1}, {}, {&out}, plan, threads, stored);
         ASSERT_EQ(a.skins.size(), 1u);

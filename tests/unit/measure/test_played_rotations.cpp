@@ -1,5 +1,5 @@
 // The report's model of a web player's rotations (kernels::slerpFlat, RotationPlayback::Player,
-// PoseModel::Played): three.js's Quaternion.slerpFlat against the exact slerp, on unit and non-unit keys,
+// lib/src/measure/pose_player.hpp): three.js's Quaternion.slerpFlat against the exact slerp, on unit and non-unit keys,
 // and what the pose figures make of it, on both sides.
 #include <gtest/gtest.h>
 
@@ -220,28 +220,20 @@ TEST(PlayedPoseModel, MeasuresBothSidesAsAPlayerDrawsThem) {
     out.storage = retime::ValueStorage::Short;
     retime::RetimePlan plan;
     plan.sourceStart = 0, plan.sourceEnd = 1;
-    const retime::PoseDeviation played = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&out}, plan,
-                                                                      1, {}, retime::PoseModel::Played);
+    const retime::PoseDeviation played =
+        retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&out}, plan, 1, {});
     ASSERT_EQ(played.skins.size(), 1u);
     EXPECT_GT(storedOffset(k1), 1e-3);
     EXPECT_NEAR(played.skins[0].max, storedOffset(k1), 1e-6);
-    // Float keys equal on both sides: the compaction model slerps both exactly, a zero figure.
+    // Float keys equal on both sides: both play alike, a zero figure.
     Track same = src;
-    EXPECT_EQ(retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&same}, plan, 1, {},
-                                           retime::PoseModel::Compaction)
-                  .skins[0]
-                  .max,
-              0.0);
-    // A source of length-0.999 keys plays as stored too, in the report's model as in the compaction
-    // model's (for normalized integers there): against an output of the same rotations, unit, the
-    // figure is the keys' own scaling.
+    EXPECT_EQ(retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&same}, plan, 1, {}).skins[0].max, 0.0);
+    // A source of length-0.999 keys plays as stored too: against an output of the same rotations, unit,
+    // the figure is the keys' own scaling.
     Track quantizedSource = out;
-    const retime::PoseDeviation asPlayed = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&quantizedSource},
-                                                                        {&src}, plan, 1, {}, retime::PoseModel::Played);
+    const retime::PoseDeviation asPlayed =
+        retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&quantizedSource}, {&src}, plan, 1, {});
     EXPECT_NEAR(asPlayed.skins[0].max, storedOffset(k1), 1e-6);
-    const retime::PoseDeviation asStored = retime::measurePoseDeviation(
-        arm.rig, arm.skins, {1, 1}, {&quantizedSource}, {&src}, plan, 1, {}, retime::PoseModel::Compaction);
-    EXPECT_NEAR(asStored.skins[0].max, storedOffset(k1), 1e-6);
 }
 
 // Keys: the identity, a key of length L, and a unit key 1 degree from it. [0, 1] slerps, so the stored
@@ -275,15 +267,14 @@ TEST(PlayedPoseModel, LooksJustBeforeKeysWhereTheOutputJumps) {
     keys.jumping.storage = retime::ValueStorage::Short;
     retime::RetimePlan plan;
     plan.sourceStart = 0, plan.sourceEnd = 2;
-    const retime::PoseDeviation d = retime::measurePoseDeviation(
-        arm.rig, arm.skins, {1, 1}, {&keys.smooth}, {&keys.jumping}, plan, 1, {}, retime::PoseModel::Played);
+    const retime::PoseDeviation d =
+        retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&keys.smooth}, {&keys.jumping}, plan, 1, {});
     ASSERT_EQ(d.skins.size(), 1u);
     EXPECT_GT(keys.offset, 1e-4);
     EXPECT_NEAR(d.skins[0].max, keys.offset, 1e-12);
     EXPECT_EQ(d.skins[0].atTime, std::nextafter(1.0, 0.0));
     // The same keys on both sides play alike: nothing.
-    EXPECT_EQ(retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&keys.jumping}, {&keys.jumping}, plan, 1, {},
-                                           retime::PoseModel::Played)
+    EXPECT_EQ(retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&keys.jumping}, {&keys.jumping}, plan, 1, {})
                   .skins[0]
                   .max,
               0.0);
@@ -305,8 +296,8 @@ TEST(PlayedPoseModel, LooksJustBeforeKeysWhereTheSourceJumps) {
         // the output on its own timeline: the smooth keys where the source has them
         Track out = keys.smooth;
         for (float& t : out.times) t = float(plan.map.toOutput(t));
-        const retime::PoseDeviation d = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&keys.jumping},
-                                                                     {&out}, plan, 1, {}, retime::PoseModel::Played);
+        const retime::PoseDeviation d =
+            retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&keys.jumping}, {&out}, plan, 1, {});
         ASSERT_EQ(d.skins.size(), 1u);
         SCOPED_TRACE(c.speed);
         EXPECT_NEAR(d.skins[0].max, keys.offset, c.tolerance);
@@ -321,7 +312,7 @@ TEST(PlayedPoseModel, LooksJustBeforeKeysWhereTheSourceJumps) {
 }
 
 // The public measurePoseDeviation plays by the report's model: an output of float keys stored off unit
-// length is drawn as stored, as three.js draws it (the compaction check slerps them normalized: no figure).
+// length is drawn as stored, as three.js draws it.
 TEST(PlayedPoseModel, ThePublicOverloadIsTheReportsModel) {
     OneJoint arm;
     const std::array<float, 4> k1 = aboutY(40, 0.999);
@@ -331,14 +322,11 @@ TEST(PlayedPoseModel, ThePublicOverloadIsTheReportsModel) {
     plan.sourceStart = 0, plan.sourceEnd = 1;
     const retime::PoseDeviation publicOne =
         retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&out}, plan);
-    const retime::PoseDeviation played = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&out}, plan,
-                                                                      1, {}, retime::PoseModel::Played);
-    const retime::PoseDeviation compaction = retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&out},
-                                                                          plan, 1, {}, retime::PoseModel::Compaction);
+    const retime::PoseDeviation played =
+        retime::measurePoseDeviation(arm.rig, arm.skins, {1, 1}, {&src}, {&out}, plan, 1, {});
     ASSERT_EQ(publicOne.skins.size(), 1u);
     EXPECT_EQ(publicOne.skins[0].max, played.skins[0].max);
     EXPECT_NEAR(publicOne.skins[0].max, storedOffset(k1), 1e-6);
-    EXPECT_LT(compaction.skins[0].max, 1e-6);  // float rounding of the scaled keys only
     EXPECT_GT(storedOffset(k1), 1e-3);
 }
 

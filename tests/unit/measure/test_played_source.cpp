@@ -1,4 +1,4 @@
-// The report's vertex figure is what three.js plays of both files (PoseModel::Played): the source's
+// The report's vertex figure is what three.js plays of both files (lib/src/measure/pose_player.hpp): the source's
 // rotation keys as stored, not normalized (a key of length L scales its node by L^2), and the skin
 // weights as GLTFLoader loads them (normalized per vertex), checked end to end through the tool against
 // a model of three.js 0.187 written out again here from its sources (Quaternion.slerpFlat,

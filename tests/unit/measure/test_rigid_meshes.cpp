@@ -136,9 +136,8 @@ TEST(RigidMesh, FigureCoversEveryVertexAtItsTime) {
     out.times = {0, 1}, out.values = {0, 0, 0, 1, 0, 0, 0, 1};
     retime::RetimePlan plan;
     plan.sourceStart = 0, plan.sourceEnd = 1;
-    const retime::PoseDeviation d =
-        retime::measurePoseDeviation(rig, retime::Skins{}, {1}, {&src}, {&out}, plan, 1, {}, retime::PoseModel::Played,
-                                     [&](int) -> const retime::RigidMesh& { return m; });
+    const retime::PoseDeviation d = retime::measurePoseDeviation(rig, retime::Skins{}, {1}, {&src}, {&out}, plan, 1, {},
+                                                                 [&](int) -> const retime::RigidMesh& { return m; });
     ASSERT_EQ(d.meshes.size(), 1u);
     // Every vertex through the source's rotation at time t (the output stays at rest).
     auto everyVertex = [&](double t, std::size_t* at) {
@@ -226,9 +225,8 @@ TEST(RigidMesh, PivotChildMeasuredInsteadOfTheShell) {
     retime::RetimePlan plan;
     plan.sourceStart = 0, plan.sourceEnd = 1;
     const retime::Skins none;
-    const retime::PoseDeviation played =
-        retime::measurePoseDeviation(rig, none, {1, 1}, {&src}, {&out}, plan, 1, {}, retime::PoseModel::Played,
-                                     [&](int) -> const retime::RigidMesh& { return cube; });
+    const retime::PoseDeviation played = retime::measurePoseDeviation(
+        rig, none, {1, 1}, {&src}, {&out}, plan, 1, {}, [&](int) -> const retime::RigidMesh& { return cube; });
     EXPECT_TRUE(played.nodes.empty());
     ASSERT_EQ(played.meshes.size(), 1u);
     const retime::MeshDeviation& m = played.meshes[0];
@@ -239,12 +237,13 @@ TEST(RigidMesh, PivotChildMeasuredInsteadOfTheShell) {
     EXPECT_NEAR(m.atTime, 0.5, 1e-6);
     EXPECT_NEAR(m.diagonal, std::sqrt(3.0), 1e-12);
     EXPECT_EQ(m.sampledVertices, 8u);
-    // Without the meshes (compaction's check): the animated node's shell, played in double precision.
-    const retime::PoseDeviation compaction =
-        retime::measurePoseDeviation(rig, none, {1, 1}, {&src}, {&out}, plan, 1, {}, retime::PoseModel::Compaction);
-    EXPECT_TRUE(compaction.meshes.empty());
-    ASSERT_EQ(compaction.nodes.size(), 1u);
-    EXPECT_NEAR(compaction.nodes[0].shell, std::sqrt(2.0), 1e-9);
+    // Without a mesh source: the animated node's shell (the float32 key, unit to float precision, plays
+    // as it is).
+    const retime::PoseDeviation shellOnly =
+        retime::measurePoseDeviation(rig, none, {1, 1}, {&src}, {&out}, plan, 1, {});
+    EXPECT_TRUE(shellOnly.meshes.empty());
+    ASSERT_EQ(shellOnly.nodes.size(), 1u);
+    EXPECT_NEAR(shellOnly.nodes[0].shell, std::sqrt(2.0), 1e-6);
 }
 
 }  // namespace

@@ -20,9 +20,10 @@ namespace retime {
 
 // Off unless `enabled`, `quantizeBits` or `compression` is set. Tolerances are in world units (a
 // translation under a scaled parent gets the share of it that the parent's largest scale over the clip
-// leaves). Reduction without any tolerance given, on a file with skins, is bound by the vertices:
-// kDefaultVertexTolerance of each skin's rest diagonal, with the channel tolerances as a floor; with
-// rotations quantized at bits that fit the rotation tolerance (16), on top of what the rounding alone moves.
+// leaves). Reduction without any tolerance given, on a file whose animation moves meshes (skinned, or
+// without a skin on or below an animated node), is bound by their vertices: kDefaultVertexTolerance of
+// each one's rest diagonal, with the channel tolerances as a floor; with rotations quantized at bits that
+// fit the rotation tolerance (16), on top of what the rounding alone moves.
 struct ReduceOptions {
     bool enabled = false;
     Tolerances tolerances;
@@ -33,10 +34,12 @@ struct ReduceOptions {
         bool rotation = false, translation = false, scale = false, weights = false;
         bool any() const { return rotation || translation || scale || weights; }
     } given;
-    std::optional<double> vertexTolerance;  // bound by skinned-vertex deviation instead (units, or a fraction)
-    bool vertexRelative = false;            // vertexTolerance is a fraction of each skin's rest diagonal
-    bool dropRestChannels = false;          // remove constant channels equal to their node's rest value
-    int quantizeBits = 0;                   // 16 or 8: rotations as normalized SHORT or BYTE
+    std::optional<double> vertexTolerance;  // bound by vertex deviation instead (units, or a fraction)
+    // vertexTolerance is a fraction of each measured mesh's rest diagonal: a skin's skinned rest pose, a
+    // mesh without a skin its bounding box through its node's rest world matrix (the report's `diagonal`)
+    bool vertexRelative = false;
+    bool dropRestChannels = false;  // remove constant channels equal to their node's rest value
+    int quantizeBits = 0;           // 16 or 8: rotations as normalized SHORT or BYTE
     // Meshopt: the values become what EXT_meshopt_compression's filters decode (meshopt_encode.hpp), so
     // that the vertex bound, the gates and the report see what a reader plays; the encoder stores them
     // through those filters. Reducing, each channel's tolerance is shared between the keys' reduction and
@@ -46,18 +49,22 @@ struct ReduceOptions {
     bool active() const { return enabled || quantizeBits || compression != Compression::None; }
 };
 
-constexpr double kDefaultVertexTolerance = 1e-4;  // of each skin's rest diagonal
+constexpr double kDefaultVertexTolerance = 1e-4;  // of each measured mesh's rest diagonal
 
 // What the stage needs of the file besides the tracks.
 struct CompactScene {
     const Rig* rig = nullptr;      // rest values (constant and rest channels), the hierarchy
-    const Skins* skins = nullptr;  // the meshes whose vertices bound the reduction (a vertex tolerance, or none given)
+    const Skins* skins = nullptr;  // the skins whose vertices bound the reduction (a vertex tolerance, or none given)
     double diagonal = 0.0;         // of the scene at rest: the default translation tolerance's scale
     std::vector<double> worldScales;  // per node, largestParentScales (pose.hpp); empty: 1 everywhere
     // The bytes a layout of one clip's tracks takes as the writer stores it compressed (encode.hpp's
     // compressedBytes, handed down by the caller since the writer is a later stage): reducing with
     // Compression::Meshopt, the clip's layouts are weighed by it. Required there.
     std::function<std::size_t(const std::vector<Track>&)> compressedBytes;
+    // The sampled vertices of a mesh by index (decodeRigidMesh, skin.hpp; the pipeline's MeasureScene):
+    // with it, the meshes without a skin that the animation moves bound the reduction with the skins,
+    // measured as the report measures them. Asked from one thread at a time.
+    std::function<const RigidMesh&(int mesh)> rigidMeshes;
 };
 
 // Per channel, what compaction made of it.
@@ -69,18 +76,25 @@ struct ChannelCompaction {
 struct CompactResult {
     std::vector<ChannelCompaction> channels;
     // With a vertex bound (given, or the default one): each skin's largest vertex deviation of the
-    // compacted pose (quantized, played as a player that does not renormalize plays it) from the
-    // unreduced one, against the bound's distance for that skin.
-    // The tolerances are searched upward until the largest skin's deviation reaches at least 80% of its
-    // limit or more tolerance saves nothing (`atFloor`: the output gets no smaller, and may then play
-    // less), never past it.
+    // compacted pose (quantized and filtered, both sides played by the report's model,
+    // measurePoseDeviation in measure/pose_player.hpp) from the unreduced one, against the bound's distance for that skin; and
+    // the same for each mesh without a skin that the animation moves (at its sampled vertices).
+    // The tolerances are searched upward until the largest deviation over its limit reaches at least 80%
+    // or more tolerance saves nothing (`atFloor`: the output gets no smaller, and may then play less),
+    // never past it.
     struct Skin {
         SkinDeviation deviation;
         double limit = 0.0;
         bool atFloor = false;
     };
     std::vector<Skin> skins;
-    bool vertexGiven = false;  // the bound was asked for: a skin past it fails the file
+    struct Mesh {
+        MeshDeviation deviation;
+        double limit = 0.0;
+        bool atFloor = false;
+    };
+    std::vector<Mesh> meshes;
+    bool vertexGiven = false;  // the bound was asked for: a skin or mesh past it fails the file
 };
 
 // `unreduced` (the output as resampled, hemisphere-aligned) compacted into `tracks`, one per channel.

@@ -80,11 +80,11 @@ struct NodeDeviation {
 struct PoseDeviation {
     std::vector<SkinDeviation> skins;   // skins the animation moves
     std::vector<NodeDeviation> nodes;   // nodes it animates that are not joints of a skin, nothing measured below
-    std::vector<MeshDeviation> meshes;  // meshes without a skin it moves (none by the compaction check's model)
+    std::vector<MeshDeviation> meshes;  // meshes without a skin it moves (given a RigidMeshSource)
 };
 
 // Plays every channel of one animation, source (at plan.map.toSource(t), clamped to the plan's source
-// range) against output, over the rig, by the report's playback model (PoseModel::Played,
+// range) against output, over the rig, by the report's playback model (the one model,
 // lib/src/measure/pose_player.hpp): each side as three.js plays it, skinned with the weights as its loader
 // loads them. This overload measures skins and props (no meshes without a skin: the report's figures come from
 // the internal one, which measures those too). Time grid: every source and output key time of the animation,

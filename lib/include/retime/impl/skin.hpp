@@ -13,8 +13,8 @@
 
 namespace retime {
 
-// Which skin weights skinning uses: as the file stores them (what compaction's check has always used, so
-// that what it decides does not change), or as a player loads them (the report's figures).
+// Which skin weights skinning uses: as the file stores them, or as a player loads them (every pose figure
+// and compaction's check, measure/pose_player.hpp).
 enum class SkinWeights { Stored, Loaded };
 
 struct Skin {
