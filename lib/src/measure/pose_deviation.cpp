@@ -834,7 +834,20 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
     if (lo > hi) return result;
     const std::vector<double> times = timeGrid(lo, hi, players, sc.out, sc.src);
     ScenePool pool(sc, players);
-    const WorstAt worst = mergeChunks(sweepChunks(pool, times, result, threads), times, result);
+    // Both sides the same tracks played the same way (compaction's check of a trial that kept the
+    // unreduced output as it is): every figure is 0, which the sweep finds first at the grid's first time,
+    // at the first vertex or sample; the refinements then name it as they do any figure.
+    const bool sameSides = sources == outputs && storedSources.empty() && plan.map.shift == 0.0 &&
+                           plan.map.speed == 1.0 && plan.sourceStart <= times.front() && plan.sourceEnd >= times.back();
+    std::vector<Chunk> chunks;
+    if (sameSides) {
+        const Best zero{0.0, times.front(), 0.0, 0, 0};
+        chunks.push_back({std::vector<Best>(result.skins.size(), zero), std::vector<Best>(result.nodes.size(), zero),
+                          std::vector<Best>(result.meshes.size(), zero)});
+    } else {
+        chunks = sweepChunks(pool, times, result, threads);
+    }
+    const WorstAt worst = mergeChunks(chunks, times, result);
     refineSkins(sc, pool, times, worst.skins, result, threads);
     refineProps(sc, times, worst.props, result);
     refineMeshes(sc, times, worst.meshes, result);

@@ -387,6 +387,14 @@ PoseDeviation vertexDeviation(const std::vector<Track>& unreduced, const std::ve
     for (const Track& t : unreduced) a.push_back(&t);
     for (const Track& t : reduced)
         if (!t.dropped) b.push_back(&t);
+    // A trial that kept every channel as it was plays as the unreduced output: both sides are then the same
+    // tracks, which measurePoseDeviation knows deviate by nothing without playing them.
+    auto same = [](const Track& x, const Track& y) {
+        return !y.dropped && x.interpolation == y.interpolation && x.storage == y.storage && x.times == y.times &&
+               x.values == y.values;
+    };
+    if (reduced.size() == unreduced.size() && std::equal(unreduced.begin(), unreduced.end(), reduced.begin(), same))
+        b = a;
     RetimePlan identity;
     identity.sourceStart = -1e300, identity.sourceEnd = 1e300;
     static const Skins noSkins;

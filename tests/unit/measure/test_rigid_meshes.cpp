@@ -202,8 +202,8 @@ TEST(MorphTargetCache, SharedAccessorDecodedOnce) {
     EXPECT_EQ((*t[1])[2], glm::dvec3(1, 0, 0));
 }
 
-// In memory: 'Box' animated with no mesh, its child 100 units out carrying a cube. By the report's model
-// with the sampled meshes, the cube is measured and no shell is; by the compaction check's, as before.
+// In memory: 'Box' animated with no mesh, its child 100 units out carrying a cube. With the sampled
+// meshes, the cube is measured and no shell is; without them, the shell.
 TEST(RigidMesh, PivotChildMeasuredInsteadOfTheShell) {
     retime::Rig rig;
     rig.nodes.resize(2);

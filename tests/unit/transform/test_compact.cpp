@@ -6,6 +6,7 @@
 #include "retime/error.hpp"
 #include "retime/impl/hemisphere.hpp"
 #include "test_util.hpp"
+#include "measure/pose_player.hpp"
 
 using namespace retime;
 using namespace retime::test;
@@ -219,4 +220,66 @@ TEST(Compact, TheDefaultVertexBoundComesOnTopOfSixteenBitRounding) {
             EXPECT_GT(s.deviation.max, s.limit);  // the gate refuses it (exit 3 in the CLI)
         }
     }
+}
+
+// Compaction's check of a trial that kept every channel as it was hands measurePoseDeviation the same
+// tracks on both sides, which it knows deviate by nothing without playing them: its figures (0, and where
+// they are named: time, vertex, joint, sample) are those of playing a copy, on a skin, a mesh without a
+// skin below an animated node and a prop.
+TEST(Compact, AKeptTrialMeasuresAsACopyWould) {
+    Rig rig;
+    rig.nodes.resize(4);
+    rig.nodes[1].parent = 0, rig.nodes[1].translation = {0, 1, 0};
+    rig.nodes[2].parent = 0, rig.nodes[2].translation = {5, 0, 0}, rig.nodes[2].mesh = 1;  // a mesh on a child
+    rig.order = {0, 1, 2, 3};
+    Skins skins;
+    skins.skins.push_back({"arm", {0, 1}, {glm::dmat4(1.0), glm::translate(glm::dmat4(1.0), glm::dvec3(0, -1, 0))}});
+    SkinnedMesh arm;
+    arm.node = 3, arm.skin = 0, arm.mesh = 0;
+    arm.positions = {{0.1, 0, 0}, {0.1, 1, 0}, {0.1, 2, 0}};
+    arm.joints = {{0, 0, 0, 0, 0, 0, 0, 0}, {0, 1, 0, 0, 0, 0, 0, 0}, {1, 0, 0, 0, 0, 0, 0, 0}};
+    arm.weights = {{1, 0, 0, 0, 0, 0, 0, 0}, {0.5f, 0.5f, 0, 0, 0, 0, 0, 0}, {1, 0, 0, 0, 0, 0, 0, 0}};
+    arm.diagonal = 2.0;
+    skins.meshes.push_back(arm);
+    RigidMesh cube;
+    cube.mesh = 1, cube.vertexCount = 8, cube.everyVertex = true;
+    for (int c = 0; c < 8; ++c) {
+        cube.samples.emplace_back(c & 1 ? 0.5 : -0.5, c & 2 ? 0.5 : -0.5, c & 4 ? 0.5 : -0.5);
+        cube.vertex.push_back(std::size_t(c));
+    }
+    cube.lo = glm::dvec3(-0.5), cube.hi = glm::dvec3(0.5);
+    std::vector<Quat> q0, q1;
+    for (int k = 0; k <= 30; ++k) q0.push_back(aboutY(20 * std::sin(k / 10.0))), q1.push_back(aboutY(5.0 * k / 30));
+    std::vector<Track> tracks{rotationTrack(frameTimes(31, 30), q0), rotationTrack(frameTimes(31, 30), q1)};
+    tracks[0].node = 0, tracks[1].node = 1;
+    Track prop = tracks[1];
+    prop.node = 3;  // the skinned mesh's node: animated, a prop (no mesh without a skin below it)
+    tracks.push_back(prop);
+    const std::vector<Track> copy = tracks;
+    std::vector<const Track*> same, other;
+    for (const Track& t : tracks) same.push_back(&t);
+    for (const Track& t : copy) other.push_back(&t);
+    RetimePlan identity;
+    identity.sourceStart = -1e300, identity.sourceEnd = 1e300;
+    auto meshes = [&](int) -> const RigidMesh& { return cube; };
+    const PoseDeviation kept = measurePoseDeviation(rig, skins, {1, 1, 1, 1}, same, same, identity, 1, {}, meshes);
+    const PoseDeviation played = measurePoseDeviation(rig, skins, {1, 1, 1, 1}, same, other, identity, 1, {}, meshes);
+    ASSERT_EQ(kept.skins.size(), 1u);
+    ASSERT_EQ(kept.meshes.size(), 1u);
+    ASSERT_EQ(kept.nodes.size(), 1u);
+    ASSERT_EQ(played.skins.size(), 1u);
+    ASSERT_EQ(played.meshes.size(), 1u);
+    ASSERT_EQ(played.nodes.size(), 1u);
+    EXPECT_EQ(played.skins[0].max, 0.0);
+    EXPECT_EQ(kept.skins[0].max, played.skins[0].max);
+    EXPECT_EQ(kept.skins[0].atTime, played.skins[0].atTime);
+    EXPECT_EQ(kept.skins[0].vertex, played.skins[0].vertex);
+    EXPECT_EQ(kept.skins[0].joint, played.skins[0].joint);
+    EXPECT_EQ(played.meshes[0].max, 0.0);
+    EXPECT_EQ(kept.meshes[0].max, played.meshes[0].max);
+    EXPECT_EQ(kept.meshes[0].atTime, played.meshes[0].atTime);
+    EXPECT_EQ(kept.meshes[0].vertex, played.meshes[0].vertex);
+    EXPECT_EQ(kept.nodes[0].shell, played.nodes[0].shell);
+    EXPECT_EQ(kept.nodes[0].origin, played.nodes[0].origin);
+    EXPECT_EQ(kept.nodes[0].atTime, played.nodes[0].atTime);
 }
