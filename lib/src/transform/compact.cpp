@@ -268,6 +268,14 @@ void shareTimeGrids(std::vector<Track>& tracks, int bits) {
         const double after = double(unionCount(a, b) * (4 + a.valueBytes + b.valueBytes) + kTimesAccessorBytes);
         return before - after;
     };
+    // At most what merging saves: the union holds at least the larger group's keys. Where that cannot beat
+    // the best saving found, the union need not be counted.
+    auto savingBound = [&](const Group& a, const Group& b) {
+        if (a.first != b.first || a.last != b.last) return 0.0;
+        const double before =
+            double(a.count * (4 + a.valueBytes) + b.count * (4 + b.valueBytes) + 2 * kTimesAccessorBytes);
+        return before - double(std::max(a.count, b.count) * (4 + a.valueBytes + b.valueBytes) + kTimesAccessorBytes);
+    };
     auto merge = [&](Group& into, Group& from) {
         for (std::size_t w = 0; w < words; ++w) into.keys[w] |= from.keys[w];
         into.count = unionCount(into, into);
@@ -282,7 +290,7 @@ void shareTimeGrids(std::vector<Track>& tracks, int bits) {
         auto findBest = [&](std::size_t g) {
             best[g] = {0.0, g};
             for (std::size_t h = 0; h < groups.size(); ++h)
-                if (h != g && groups[h].live) {
+                if (h != g && groups[h].live && savingBound(groups[g], groups[h]) > best[g].first) {
                     const double s = saving(groups[g], groups[h]);
                     if (s > best[g].first) best[g] = {s, h};
                 }
@@ -299,7 +307,9 @@ void shareTimeGrids(std::vector<Track>& tracks, int bits) {
             for (std::size_t i = 0; i < groups.size(); ++i) {
                 if (!groups[i].live || i == g) continue;
                 if (best[i].second == g || best[i].second == h) findBest(i);
-                else if (const double s = saving(groups[i], groups[g]); s > best[i].first) best[i] = {s, g};
+                else if (savingBound(groups[i], groups[g]) > best[i].first) {
+                    if (const double s = saving(groups[i], groups[g]); s > best[i].first) best[i] = {s, g};
+                }
             }
         }
     } else {
