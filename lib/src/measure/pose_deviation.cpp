@@ -228,7 +228,7 @@ std::shared_ptr<const VertexTree> buildVertexTree(const RigidMesh& m) {
 struct Scene {
     const Rig& rig;
     const Skins& skins;
-    SkinWeights weights;  // the set skinning uses (PoseModel)
+    SkinWeights weights;  // the set skinning uses (Loaded, the model's)
     PosePlayer src, out;
     std::vector<std::size_t> skinIndex;  // meshes the animation moves
     std::vector<int> propNodes;
@@ -738,16 +738,15 @@ struct TimeGrid {
     }
 };
 
-// The grid over [lo, hi] for both sides' channels; by the played model with both players' one-sided key
-// times and lerp peaks too.
-std::vector<double> timeGrid(double lo, double hi, const Players& players, const PosePlayer& out, const PosePlayer& src,
-                             bool played) {
+// The grid over [lo, hi] for both sides' channels, with both players' one-sided key times and lerp peaks.
+std::vector<double> timeGrid(double lo, double hi, const Players& players, const PosePlayer& out,
+                             const PosePlayer& src) {
     TimeGrid g{lo, hi, players.plan.map, {}, {}, {}};
     for (const Track* t : players.outputs) g.add(t->times, false);
     g.last = nullptr;
     for (const Track* t : players.sources) g.add(t->times, true);
     for (const StoredChannel& c : players.storedSources) g.add(*c.times, true);
-    if (played) g.addPlayedTimes(out, players.outputs, src, players.plan);
+    g.addPlayedTimes(out, players.outputs, src, players.plan);
     return std::move(g.times);
 }
 
@@ -1035,27 +1034,21 @@ void refineMeshes(Scene& sc, const std::vector<double>& times, const std::vector
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
                                    const RetimePlan& plan, int threads) {
-    return measurePoseDeviation(rig, skins, shellDistance, sources, outputs, plan, threads, {}, PoseModel::Played);
+    return measurePoseDeviation(rig, skins, shellDistance, sources, outputs, plan, threads, {});
 }
 
 PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std::vector<double>& shellDistance,
                                    const std::vector<const Track*>& sources, const std::vector<const Track*>& outputs,
                                    const RetimePlan& plan, int threads, const std::vector<StoredChannel>& storedSources,
-                                   PoseModel model, const RigidMeshSource& rigidMeshes) {
+                                   const RigidMeshSource& rigidMeshes) {
     PoseDeviation result;
-    // PoseModel (pose_player.hpp): both sides as three.js plays them, skinned with the weights as it loads
-    // them (the report's figures), or the compaction check's model on both.
-    const bool played = model == PoseModel::Played;
-    const Players players{rig,
-                          sources,
-                          outputs,
-                          plan,
-                          storedSources,
-                          played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored,
-                          played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored};
+    // The model (pose_player.hpp): both sides as three.js plays them, skinned with the weights as it loads
+    // them.
+    const Players players{
+        rig, sources, outputs, plan, storedSources, RotationPlayback::Player, RotationPlayback::Player};
     Scene sc{rig,
              skins,
-             played ? SkinWeights::Loaded : SkinWeights::Stored,
+             SkinWeights::Loaded,
              players.source(),
              players.output(),
              {},
@@ -1079,9 +1072,22 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
     for (const Track* t : outputs)
         if (t->keyCount()) lo = std::min(lo, t->startTime()), hi = std::max(hi, t->endTime());
     if (lo > hi) return result;
-    const std::vector<double> times = timeGrid(lo, hi, players, sc.out, sc.src, played);
+    const std::vector<double> times = timeGrid(lo, hi, players, sc.out, sc.src);
     ScenePool pool(sc, players);
-    const WorstAt worst = mergeChunks(sweepChunks(pool, times, result, threads), times, result);
+    // Both sides the same tracks played the same way (compaction's check of a trial that kept the
+    // unreduced output as it is): every figure is 0, which the sweep finds first at the grid's first time,
+    // at the first vertex or sample; the refinements then name it as they do any figure.
+    const bool sameSides = sources == outputs && storedSources.empty() && plan.map.shift == 0.0 &&
+                           plan.map.speed == 1.0 && plan.sourceStart <= times.front() && plan.sourceEnd >= times.back();
+    std::vector<Chunk> chunks;
+    if (sameSides) {
+        const Best zero{0.0, times.front(), 0.0, 0, 0};
+        chunks.push_back({std::vector<Best>(result.skins.size(), zero), std::vector<Best>(result.nodes.size(), zero),
+                          std::vector<Best>(result.meshes.size(), zero)});
+    } else {
+        chunks = sweepChunks(pool, times, result, threads);
+    }
+    const WorstAt worst = mergeChunks(chunks, times, result);
     refineSkins(sc, pool, times, worst.skins, result, threads);
     refineProps(sc, times, worst.props, result);
     refineMeshes(sc, times, worst.meshes, result);
