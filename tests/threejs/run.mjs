@@ -22,7 +22,7 @@
 // hemisphere flip.
 // Cases listed in expected_failures.txt fail today for a known reason: they are run and printed as XFAIL;
 // one that passes is an XPASS and fails the test, so that it is taken off the list.
-// Usage: run.mjs TOOL SAMPLES_DIR MAKE_RIGS MAKE_BIG_ANIMATION NODE_MODULES VALIDATOR_JS WORKDIR [CORPUS_DIR [CONVERTERS_DIR]]
+// Usage (THREEJS_CASES=REGEX: only the cases whose key matches): run.mjs TOOL SAMPLES_DIR MAKE_RIGS MAKE_BIG_ANIMATION NODE_MODULES VALIDATOR_JS WORKDIR [CORPUS_DIR [CONVERTERS_DIR]]
 import fs from 'node:fs';
 import path from 'node:path';
 import { spawnSync } from 'node:child_process';
@@ -95,6 +95,19 @@ const familySets = [
 const cases = [];
 for (const input of inputs) for (const set of optionSets) cases.push({ input, set });
 for (const input of [...morphInputs, ...converterInputs]) for (const set of familySets) cases.push({ input, set });
+// Compaction's own figure (files[].animations[].compactionVertexDeviation[].value, per skin: how far the output
+// strays from the unreduced one, which --vertex-tolerance gates) is held to the same bounds where the unreduced
+// output plays as the source does: `convert` of a generated rig (unit float keys, no resampling), compressed at a
+// vertex tolerance near gltfpack -cc's played error (the walk at 0.027 % played 1.009 of it while the figure said
+// 0.993: the check played the filtered keys copied at key times, where three.js normalizes them).
+const compactionSet = { args: ['convert', '--reduce', '--compress', 'meshopt', '--vertex-tolerance', '0.027%'], compaction: true };
+for (const input of inputs.filter((f) => /^(skinned_walk|skinned_quadruped|leg8)\.glb$/.test(path.basename(f))))
+  for (const tolerance of ['0.02%', '0.027%', '0.05%'])
+    cases.push({ input, set: { ...compactionSet, args: [...compactionSet.args.slice(0, -1), tolerance] } });
+
+// THREEJS_CASES=REGEX runs only the cases whose "input command options" key it matches (by hand, to look at a few).
+const only = process.env.THREEJS_CASES ? new RegExp(process.env.THREEJS_CASES) : null;
+if (only) cases.splice(0, cases.length, ...cases.filter(({ input, set }) => only.test(`${path.basename(input)} ${set.args.join(' ')}`)));
 
 const expected = new Map();  // "input options" -> reason
 for (const line of fs.readFileSync(path.join(here, 'expected_failures.txt'), 'utf8').split('\n')) {
@@ -147,6 +160,12 @@ for (const { input, set } of cases) {
         const rs = ra && ra.skins ? ra.skins.filter((x) => x.skin === s.skin) : [];
         compare(`animation ${a.index} skin ${s.skin}${s.morphed ? ' (morphed)' : ''}`, Math.max(0, ...rs.map((x) => x.maxDisplacement.value)), s.maxDisplacement, s.diagonal,
           figures, problems, { anim: a.index, kind: 'skin', id: s.skin, atTime: s.atTime, vertex: s.vertex });
+        if (set.compaction) {
+          const rc = ra && ra.compactionVertexDeviation ? ra.compactionVertexDeviation.filter((x) => x.skin === s.skin) : [];
+          if (!rc.length) problems.push(`animation ${a.index} skin ${s.skin}: no compactionVertexDeviation in the report`);
+          else compare(`animation ${a.index} skin ${s.skin} compaction`, Math.max(...rc.map((x) => x.value)), s.maxDisplacement, s.diagonal,
+            figures, problems, { anim: a.index, kind: 'compaction', id: s.skin, atTime: s.atTime, vertex: s.vertex });
+        }
       }
       for (const m of a.meshes) {
         const rm = ra && ra.meshes ? ra.meshes.find((x) => x.node === m.node) : undefined;
@@ -179,7 +198,7 @@ for (const row of rows) {
   else if (row.status === 'XPASS') ++xpass;
   else ++failed;
 }
-for (const key of expected.keys()) if (!seen.has(key)) console.log(`note: expected_failures.txt lists '${key}', which is no case`);
+for (const key of expected.keys()) if (!seen.has(key) && !only) console.log(`note: expected_failures.txt lists '${key}', which is no case`);
 
 const fmt = (x) => x.toPrecision(6);
 console.log('report vs three.js, largest vertex displacement per animation and skin or mesh node (scene units)');
@@ -189,10 +208,10 @@ for (const row of rows) {
   // every skin; of the mesh nodes (64 in the Collada boxes) each animation's largest and the first 3 out of bounds
   const largest = new Map();
   for (const f of row.figures)
-    if (f.kind !== 'skin' && (!largest.has(f.anim) || f.three > largest.get(f.anim).three)) largest.set(f.anim, f);
+    if ((f.kind === 'mesh' || f.kind === 'morph') && (!largest.has(f.anim) || f.three > largest.get(f.anim).three)) largest.set(f.anim, f);
   let hiddenOk = 0, hiddenOut = 0, shownOut = 0;
   for (const f of row.figures) {
-    if (f.kind !== 'skin' && largest.get(f.anim) !== f) {
+    if ((f.kind === 'mesh' || f.kind === 'morph') && largest.get(f.anim) !== f) {
       if (f.ok) {
         ++hiddenOk;
         continue;

@@ -490,16 +490,16 @@ struct TimeGrid {
     }
 };
 
-// The grid over [lo, hi] for both sides' channels; by the played model with both players' one-sided key
-// times and lerp peaks too.
-std::vector<double> timeGrid(double lo, double hi, const Players& players, const PosePlayer& out, const PosePlayer& src,
-                             bool played) {
+// The grid over [lo, hi] for both sides' channels, with both players' one-sided key times and lerp peaks
+// (both models play rotations as three.js does).
+std::vector<double> timeGrid(double lo, double hi, const Players& players, const PosePlayer& out,
+                             const PosePlayer& src) {
     TimeGrid g{lo, hi, players.plan.map, {}, {}, {}};
     for (const Track* t : players.outputs) g.add(t->times, false);
     g.last = nullptr;
     for (const Track* t : players.sources) g.add(t->times, true);
     for (const StoredChannel& c : players.storedSources) g.add(*c.times, true);
-    if (played) g.addPlayedTimes(out, players.outputs, src, players.plan);
+    g.addPlayedTimes(out, players.outputs, src, players.plan);
     return std::move(g.times);
 }
 
@@ -803,16 +803,13 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
                                    const RetimePlan& plan, int threads, const std::vector<StoredChannel>& storedSources,
                                    PoseModel model, const RigidMeshSource& rigidMeshes) {
     PoseDeviation result;
-    // PoseModel (pose_player.hpp): both sides as three.js plays them, skinned with the weights as it loads
-    // them (the report's figures), or the compaction check's model on both.
+    // PoseModel (pose_player.hpp): both sides' rotations as three.js plays them, in either model (the
+    // compaction check bounds what a player shows too: a reduced output's stored keys, a few 1e-5 off unit,
+    // play normalized where three.js lerps from them); skinned with the weights as GLTFLoader loads them
+    // (the report's figures) or as stored (the compaction check's).
     const bool played = model == PoseModel::Played;
-    const Players players{rig,
-                          sources,
-                          outputs,
-                          plan,
-                          storedSources,
-                          played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored,
-                          played ? RotationPlayback::Player : RotationPlayback::QuantizedAsStored};
+    const Players players{
+        rig, sources, outputs, plan, storedSources, RotationPlayback::Player, RotationPlayback::Player};
     Scene sc{rig,
              skins,
              played ? SkinWeights::Loaded : SkinWeights::Stored,
@@ -839,7 +836,7 @@ PoseDeviation measurePoseDeviation(const Rig& rig, const Skins& skins, const std
     for (const Track* t : outputs)
         if (t->keyCount()) lo = std::min(lo, t->startTime()), hi = std::max(hi, t->endTime());
     if (lo > hi) return result;
-    const std::vector<double> times = timeGrid(lo, hi, players, sc.out, sc.src, played);
+    const std::vector<double> times = timeGrid(lo, hi, players, sc.out, sc.src);
     ScenePool pool(sc, players);
     const WorstAt worst = mergeChunks(sweepChunks(pool, times, result, threads), times, result);
     refineSkins(sc, pool, times, worst.skins, result, threads);

@@ -27,8 +27,8 @@ namespace retime {
 // Authored, as glTF defines them (keys normalized, exact slerp, unit rotations); Player, as three.js
 // plays them (kernels::slerpFlat on the stored values, the matrix made from the quaternion as it is, the
 // stored key outside the keys and at STEP); QuantizedAsStored, Authored but for rotations stored as
-// normalized integers, which play as stored with a slerp wherever one can be computed (the compaction
-// check's model, unchanged so that what it decides does not change).
+// normalized integers, which play as stored with a slerp wherever one can be computed (PosePlayer's
+// default; the pose figures play Player, PoseModel below).
 enum class RotationPlayback { Authored, Player, QuantizedAsStored };
 
 // How far from 1 a float32 rotation key's squared length may be for the decoder to leave it as it is:
@@ -145,10 +145,10 @@ private:
 //     sides are
 //     played in double precision, as three's JavaScript does; the GPU's float32 rounding of its inputs is
 //     not modelled.
-//   Compaction: the reducer's own check (compact.cpp):
-//     both sides as authored but for rotations stored as normalized integers, which play as stored, with
-//     a slerp wherever one can be computed, and the weights as stored. Kept as it was, since what it
-//     decides is the output.
+//   Compaction: the reducer's own check (compact.cpp): both sides played as in Played (rotations,
+//     times), skinned with the weights as stored. (It played unit float keys as authored and a reduced
+//     output's quantized or filtered keys copied at their key times, where three.js normalizes a key it
+//     lerps from: the check then stated less than three.js shows, and let a --vertex-tolerance pass.)
 enum class PoseModel { Played, Compaction };
 
 // The sampled vertices of a mesh (by mesh index), decoded on first ask (MeasureScene::rigidMesh).

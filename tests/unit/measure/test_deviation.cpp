@@ -533,8 +533,10 @@ TEST(SkinDeviation, PruningNeverSkipsTheMaximumOnRandomRigs) {
         for (const Track& t : out) op.push_back(&t);
         retime::RetimePlan plan;
         plan.sourceStart = 0, plan.sourceEnd = 1;
-        // The exact largest displacement at a time, every vertex skinned.
-        retime::PosePlayer ps(rig, sp), po(rig, op);
+        // The exact largest displacement at a time, every vertex skinned (rotations as three.js plays them,
+        // as both pose models do).
+        retime::PosePlayer ps(rig, sp, {}, -1e300, 1e300, {}, retime::RotationPlayback::Player),
+            po(rig, op, {}, -1e300, 1e300, {}, retime::RotationPlayback::Player);
         auto exact = [&](double t) {
             ps.evaluate(t), po.evaluate(t);
             std::vector<glm::dmat4> js, jo;
@@ -556,7 +558,7 @@ TEST(SkinDeviation, PruningNeverSkipsTheMaximumOnRandomRigs) {
         for (int threads : {1, 2}) {
             const retime::PoseDeviation d = retime::measurePoseDeviation(
                 rig, skins, std::vector<double>(rig.nodes.size(), 1.0), sp, op, plan, threads, {},
-                retime::PoseModel::Compaction);  // the model `exact` plays by: as authored, weights as stored
+                retime::PoseModel::Compaction);  // the model `exact` plays by: the weights as stored
             ASSERT_EQ(d.skins.size(), 1u);
             EXPECT_GE(d.skins[0].max, grid * (1 - 1e-12)) << "trial " << trial << ", " << threads << " threads";
             EXPECT_LE(d.skins[0].max, std::max(sweep, grid) * (1 + 1e-3) + 1e-12)

@@ -338,7 +338,8 @@ TEST(PlayedPoseModel, ThePublicOverloadIsTheReportsModel) {
     ASSERT_EQ(publicOne.skins.size(), 1u);
     EXPECT_EQ(publicOne.skins[0].max, played.skins[0].max);
     EXPECT_NEAR(publicOne.skins[0].max, storedOffset(k1), 1e-6);
-    EXPECT_LT(compaction.skins[0].max, 1e-6);  // float rounding of the scaled keys only
+    // compaction's check plays the stored keys as three.js does too (unit weights: the same figure)
+    EXPECT_EQ(compaction.skins[0].max, played.skins[0].max);
     EXPECT_GT(storedOffset(k1), 1e-3);
 }
 

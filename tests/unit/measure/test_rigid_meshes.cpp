@@ -239,12 +239,13 @@ TEST(RigidMesh, PivotChildMeasuredInsteadOfTheShell) {
     EXPECT_NEAR(m.atTime, 0.5, 1e-6);
     EXPECT_NEAR(m.diagonal, std::sqrt(3.0), 1e-12);
     EXPECT_EQ(m.sampledVertices, 8u);
-    // Without the meshes (compaction's check): the animated node's shell, played in double precision.
+    // Without the meshes (compaction's check): the animated node's shell, played in double precision (the
+    // float32 key as it is, as above).
     const retime::PoseDeviation compaction =
         retime::measurePoseDeviation(rig, none, {1, 1}, {&src}, {&out}, plan, 1, {}, retime::PoseModel::Compaction);
     EXPECT_TRUE(compaction.meshes.empty());
     ASSERT_EQ(compaction.nodes.size(), 1u);
-    EXPECT_NEAR(compaction.nodes[0].shell, std::sqrt(2.0), 1e-9);
+    EXPECT_NEAR(compaction.nodes[0].shell, std::sqrt(2.0), 1e-6);
 }
 
 }  // namespace
