@@ -5,7 +5,10 @@
 //   quadruped.glb three 24 fps clips (walk, trot, idle) on 21 joints x T/R/S = 63 channels
 // With --skinned, the same rigs with a skinned mesh (a square tube of 12 vertices along each bone, its
 // far ring blended with the next joint, and a ring around each leaf joint), as skinned_walk.glb and
-// skinned_quadruped.glb instead: what a player shows of them can then be measured per vertex.
+// skinned_quadruped.glb instead: what a player shows of them can then be measured per vertex; and
+//   skinned_walk_x200.glb  the skinned walk as a centimetre rig brought to metres at its root: its joints
+//                 under a node scaled 200, their offsets and the hips' motion 1/200 of the walk's, the mesh
+//                 and so every skinned vertex where the walk's are (translations small in their own units).
 // Usage: make_rigs OUTPUT_DIR [--skinned]
 #include <cmath>
 #include <cstdio>
@@ -31,8 +34,10 @@ struct Joint {
 // A clip on a rig: every joint gets T, R and S channels on one 24 fps grid; `rotation` gives each
 // joint's rotation at a time (the others hold the rest offset and unit scale, except the root's
 // translation, which `root` moves).
+// `unit`: the joints' translations in their own units are unit x the rig's (1/200 under a root scaled 200).
 void addClip(Builder& b, const std::vector<Joint>& joints, const char* name, double seconds,
-             const std::function<retime::Quat(std::size_t, double)>& rotation, const std::function<glm::dvec3(double)>& root) {
+             const std::function<retime::Quat(std::size_t, double)>& rotation, const std::function<glm::dvec3(double)>& root,
+             double unit = 1.0) {
     const int keys = int(std::lround(seconds * 24)) + 1;
     std::vector<float> times;
     for (int k = 0; k < keys; ++k) times.push_back(float(k / 24.0));
@@ -41,7 +46,7 @@ void addClip(Builder& b, const std::vector<Joint>& joints, const char* name, dou
     for (std::size_t j = 0; j < joints.size(); ++j) {
         std::vector<float> t, r, s;
         for (float time : times) {
-            const glm::dvec3 p = j == 0 ? root(time) : joints[j].offset;
+            const glm::dvec3 p = (j == 0 ? root(time) : joints[j].offset) * unit;
             t.insert(t.end(), {float(p.x), float(p.y), float(p.z)});
             float q[4];
             retime::toXYZW(rotation(j, time), q);
@@ -58,8 +63,9 @@ void addClip(Builder& b, const std::vector<Joint>& joints, const char* name, dou
 
 // A skinned mesh over the rig: per bone (joint -> child) three rings of four vertices at 10, 50 and 90 %
 // of its length, weighted to the joint (the far ring 70/30 with the child), and per leaf joint a ring
-// around it. Inverse binds from the rest pose (translations only).
-void skinMesh(Builder& b, const std::vector<Joint>& joints) {
+// around it. Inverse binds from the rest pose (translations only; under a root scaled 1 / `unit`, that scale
+// undone too).
+void skinMesh(Builder& b, const std::vector<Joint>& joints, double unit = 1.0) {
     std::vector<glm::dvec3> world(joints.size());
     for (std::size_t j = 0; j < joints.size(); ++j) world[j] = joints[j].offset + (joints[j].parent >= 0 ? world[std::size_t(joints[j].parent)] : glm::dvec3(0.0));
     std::vector<float> pos, weights;
@@ -107,7 +113,8 @@ void skinMesh(Builder& b, const std::vector<Joint>& joints) {
     std::vector<float> ibm;
     Json list = Json::array();
     for (std::size_t j = 0; j < joints.size(); ++j) {
-        const float m[16] = {1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, -float(world[j].x), -float(world[j].y), -float(world[j].z), 1};
+        const float u = float(unit);
+        const float m[16] = {u, 0, 0, 0, 0, u, 0, 0, 0, 0, u, 0, -float(world[j].x * unit), -float(world[j].y * unit), -float(world[j].z * unit), 1};
         ibm.insert(ibm.end(), m, m + 16);
         list.push_back(int(j));
     }
@@ -116,16 +123,20 @@ void skinMesh(Builder& b, const std::vector<Joint>& joints) {
     b.json["scenes"][0]["nodes"].push_back(node);
 }
 
-void rig(Builder& b, const std::vector<Joint>& joints) {
+// The joints as nodes 0.. (offsets times `unit`); with unit != 1 under one more node scaled 1 / unit.
+void rig(Builder& b, const std::vector<Joint>& joints, double unit = 1.0) {
     for (std::size_t j = 0; j < joints.size(); ++j) {
-        Json node = {{"name", joints[j].name}, {"translation", {joints[j].offset.x, joints[j].offset.y, joints[j].offset.z}}};
+        const glm::dvec3 t = joints[j].offset * unit;
+        Json node = {{"name", joints[j].name}, {"translation", {t.x, t.y, t.z}}};
         Json children = Json::array();
         for (std::size_t c = 0; c < joints.size(); ++c)
             if (joints[c].parent == int(j)) children.push_back(int(c));
         if (!children.empty()) node["children"] = children;
         b.push("nodes", node);
     }
-    b.json["scenes"] = {{{"nodes", {0}}}};
+    int top = 0;
+    if (unit != 1.0) top = b.push("nodes", {{"name", "centimetres"}, {"scale", {1 / unit, 1 / unit, 1 / unit}}, {"children", {0}}});
+    b.json["scenes"] = {{{"nodes", {top}}}};
     b.json["scene"] = 0;
 }
 
@@ -150,9 +161,11 @@ int main(int argc, char** argv) {
             {"r_shoulder", 2, {-0.15, 0.15, 0}}, {"r_elbow", 8, {-0.25, 0, 0}}, {"r_wrist", 9, {-0.25, 0, 0}}, {"l_hip", 0, {0.1, -0.05, 0}},
             {"l_knee", 11, {0, -0.45, 0}},   {"l_ankle", 12, {0, -0.45, 0}}, {"l_toe", 13, {0, -0.05, 0.12}}, {"r_hip", 0, {-0.1, -0.05, 0}},
             {"r_knee", 15, {0, -0.45, 0}},   {"r_ankle", 16, {0, -0.45, 0}}, {"r_toe", 17, {0, -0.05, 0.12}}};
+        for (const double unit : {1.0, 1.0 / 200}) {
+        if (unit != 1.0 && !skinned) continue;
         Builder b;
-        rig(b, j);
-        if (skinned) skinMesh(b, j);
+        rig(b, j, unit);
+        if (skinned) skinMesh(b, j, unit);
         const double w = 2 * M_PI;  // one stride a second
         addClip(b, j, "walk", 2.0,
                 [&](std::size_t k, double t) {
@@ -167,8 +180,10 @@ int main(int argc, char** argv) {
                     if (k == 0) return swing(0, 1, 0, 4 * std::sin(phase));
                     return swing(0, 0, 1, 2 * std::sin(2 * phase + double(k)));
                 },
-                [&](double t) { return glm::dvec3(0, 1 + 0.03 * std::cos(2 * w * t), 0.8 * t); });
-        retime::writeDocument(b.finish(""), dir / (skinned ? "skinned_walk.glb" : "walk.glb"), {true});
+                [&](double t) { return glm::dvec3(0, 1 + 0.03 * std::cos(2 * w * t), 0.8 * t); }, unit);
+        retime::writeDocument(b.finish(""), dir / (!skinned ? "walk.glb" : unit == 1.0 ? "skinned_walk.glb" : "skinned_walk_x200.glb"),
+                              {true});
+        }
     }
     {
         std::vector<Joint> j = {{"root", -1, {0, 0.8, 0}}, {"spine", 0, {0, 0, 0.3}}, {"neck", 1, {0, 0.1, 0.3}}, {"head", 2, {0, 0.1, 0.2}},

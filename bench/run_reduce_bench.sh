@@ -97,7 +97,7 @@ atError() {  # SOURCE OUT BUDGET
 }
 echo
 printf '  %-44s %11s %11s %11s %6s %9s\n' "" "anim bytes" "+JSON" "three.js" "flips" "ms"
-for f in ${COMPRESSED_CLASS_FILES:-skinned_walk.glb skinned_quadruped.glb leg8.glb big_x1.glb}; do
+for f in ${COMPRESSED_CLASS_FILES-skinned_walk.glb skinned_quadruped.glb leg8.glb big_x1.glb}; do
   in=$work/$f o=$work/cmp
   mkdir -p "$o"
   echo "$f (source: $(animationBytes "$in") bytes)"
@@ -126,3 +126,28 @@ for f in ${COMPRESSED_CLASS_FILES:-skinned_walk.glb skinned_quadruped.glb leg8.g
   rm -rf "$o"
 done
 echo "(three.js: the largest vertex displacement, scene units; ms: one run with --no-measure, against the plain run's)"
+
+# Source keys kept (issue 36's targets): gltfpack -af 0 -kn -cc against `convert --reduce --compress meshopt
+# --vertex-tolerance E`, E = gltfpack's three.js figure. Convert keeps the source's times, so its unreduced output
+# plays as the source does and E bounds what three.js shows against the source (the report's
+# compactionVertexDeviation fraction is that over E). Files: the walk, the quadruped, the walk under a root scaled
+# x200 (make_rigs), the 8-joint leg.
+echo
+echo "source keys kept: gltfpack -af 0 -kn -cc against ours at its played error"
+printf '  %-44s %11s %11s %11s %6s %9s\n' "" "anim bytes" "+JSON" "three.js" "flips" "fraction"
+for f in ${KEPT_CLASS_FILES-skinned_walk.glb skinned_quadruped.glb skinned_walk_x200.glb leg8.glb}; do
+  in=$work/$f o=$work/kept
+  mkdir -p "$o"
+  echo "$f (source: $(animationBytes "$in") bytes)"
+  "$tools/gltfpack" -i "$in" -o "$o/gp.glb" -af 0 -kn -cc >/dev/null
+  row "gltfpack -af 0 -kn -cc" "$o/gp.glb" "$in" "" --bones-by-name
+  gp=$last_err
+  if "$tool" convert "$in" -o "$o/ours.glb" --reduce --compress meshopt --vertex-tolerance "$gp" --report "$o/r.json" -q; then
+    fraction=$(field 'Math.max(...r.files[0].animations.flatMap(a=>a.compactionVertexDeviation||[]).map(c=>c.fraction)).toFixed(4)' <"$o/r.json")
+    row "ours --vertex-tolerance $gp" "$o/ours.glb" "$in" "$fraction"
+  else
+    echo "  ours --vertex-tolerance $gp: refused"
+  fi
+  rm -rf "$o"
+done
+echo "(fraction: the report's largest compactionVertexDeviation value / limit over the skins and clips)"
