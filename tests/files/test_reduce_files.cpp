@@ -72,8 +72,9 @@ INSTANTIATE_TEST_SUITE_P(Samples, Compact, ::testing::ValuesIn(support::samples(
                          [](const auto& i) { return i.param.path.stem().string(); });
 
 // Four nodes: a translation channel holding the rest value, a constant rotation off the rest pose, an
-// animated rotation, and a constant scale that alone reaches the clip's end.
-fs::path constantsFile(const fs::path& dir) {
+// animated rotation, and a constant scale that alone reaches the clip's end. `otherClip`: a second
+// animation moves the first node's translation too.
+fs::path constantsFile(const fs::path& dir, bool otherClip = false) {
     samples::Builder b;
     b.push("nodes", {{"name", "rest"}, {"translation", {1.0, 2.0, 3.0}}});
     b.push("nodes", {{"name", "held"}});
@@ -102,13 +103,39 @@ fs::path constantsFile(const fs::path& dir) {
     channel(2, "rotation", in, b.floats(rm, "VEC4"));
     channel(3, "scale", inLong, b.floats(sl, "VEC3"));
     b.push("animations", anim);
-    retime::writeDocument(b.finish(""), dir / "constants.glb", {true});
-    return dir / "constants.glb";
+    if (otherClip) {
+        std::vector<float> moved;
+        for (int k = 0; k <= 48; ++k) moved.insert(moved.end(), {1.0f, 2.0f + float(k) / 48, 3.0f});
+        Json other = {{"name", "other"},
+                      {"channels", {{{"sampler", 0}, {"target", {{"node", 0}, {"path", "translation"}}}}}},
+                      {"samplers", {{{"input", in}, {"output", b.floats(moved, "VEC3")}}}}};
+        b.push("animations", other);
+    }
+    const fs::path file = dir / (otherClip ? "constants_two_clips.glb" : "constants.glb");
+    retime::writeDocument(b.finish(""), file, {true});
+    return file;
 }
 
-TEST(Compact, ConstantChannelsCollapseAndRestChannelsGoOnlyWhenAsked) {
-    fs::path dir = freshDir("compact-constants");
+// Reducing drops a constant channel holding its node's rest value when no other animation of the file moves
+// that property (a player then shows the rest value whenever the clip does not move it); where another does,
+// only --drop-rest-channels drops it.
+TEST(Compact, RestChannelsGoByDefaultWhereNoOtherAnimationMovesTheProperty) {
+    fs::path dir = freshDir("compact-rest-default");
     const fs::path in = constantsFile(dir);
+    ToolRun r = runTool({"convert", in.string(), "-o", (dir / "a.glb").string(), "--reduce", "--report", "-", "-q"});
+    ASSERT_EQ(r.exitCode, 0) << r.err;
+    retime::Asset a = retime::readAsset(dir / "a.glb");
+    ASSERT_EQ(a.clips[0].tracks.size(), 3u);  // the rest translation is gone
+    EXPECT_EQ(a.clips[0].tracks[0].path, retime::TargetPath::Rotation);
+    EXPECT_EQ(a.clips[0].endTime(), 2.5);  // the scale that alone holds the end stays
+    EXPECT_TRUE(Json::parse(r.out)["files"][0]["animations"][0]["channels"][0]["dropped"].get<bool>());
+    std::string report;
+    EXPECT_TRUE(validate({dir / "a.glb"}, &report)) << report;
+}
+
+TEST(Compact, ConstantChannelsCollapseAndRestChannelsAnotherAnimationMovesGoOnlyWhenAsked) {
+    fs::path dir = freshDir("compact-constants");
+    const fs::path in = constantsFile(dir, true);
     ToolRun r = runTool({"convert", in.string(), "-o", (dir / "kept.glb").string(), "--reduce", "--report", "-", "-q"});
     ASSERT_EQ(r.exitCode, 0) << r.err;
     retime::Asset a = retime::readAsset(dir / "kept.glb");

@@ -118,6 +118,37 @@ Rig rigOf(const Document& doc, bool tolerateBrokenHierarchy) {
         if (w)
             for (const Json& v : *w) r.weights.push_back(v.get<double>());
     }
+    // Which animations move each node property (RestNode::animatedBy), each animation counted once.
+    if (auto anims = j.find("animations"); anims != j.end() && anims->is_array())
+        for (const Json& a : *anims) {
+            auto channels = a.find("channels");
+            if (!a.is_object() || channels == a.end() || !channels->is_array()) continue;
+            std::vector<std::array<bool, 4>> moves(n, {false, false, false, false});
+            for (const Json& c : *channels) {
+                auto target = c.is_object() ? c.find("target") : c.end();
+                if (!c.is_object() || target == c.end() || !target->is_object()) continue;
+                Track t;
+                t.node = target->value("node", -1);
+                const std::string path = target->value("path", std::string());
+                t.path = path == "translation" ? TargetPath::Translation
+                         : path == "rotation"  ? TargetPath::Rotation
+                         : path == "scale"     ? TargetPath::Scale
+                         : path == "weights"   ? TargetPath::Weights
+                                               : TargetPath::Pointer;
+                if (t.path == TargetPath::Pointer) {
+                    auto ext = target->find("extensions");
+                    if (ext == target->end() || !ext->is_object()) continue;
+                    auto ptr = ext->find("KHR_animation_pointer");
+                    if (ptr == ext->end() || !ptr->is_object()) continue;
+                    t.pointer = ptr->value("pointer", std::string());
+                }
+                const std::optional<NodeTarget> moved = nodeTarget(t);
+                if (moved && moved->node >= 0 && std::size_t(moved->node) < n)
+                    moves[std::size_t(moved->node)][std::size_t(moved->path)] = true;
+            }
+            for (std::size_t i = 0; i < n; ++i)
+                for (std::size_t p = 0; p < 4; ++p) rig.nodes[i].animatedBy[p] += moves[i][p];
+        }
     // The one check of the hierarchy (read/refs.hpp), which loading has made already: a rig is only
     // built over a broken one when asked to, as a player builds it (each node under its first parent, the
     // lowest-numbered node of a cycle made a root).

@@ -52,9 +52,11 @@ Reach reachOf(const Rig& rig, const Skins& skins) {
     return r;
 }
 
-// Constant channels become one key, or are dropped when they hold their node's rest value and
-// `dropRest`, except where that would change the clip's range: a channel that alone reaches the clip's
-// first or last time keeps its ends. An animation keeps at least one channel.
+// Constant channels become one key, or are dropped when they hold their node's rest value and either
+// `dropRest` or no other animation of the file moves that property of the node (RestNode::animatedBy): then
+// it shows its rest value whenever this animation does not move it, so a player shows the drop nowhere
+// (gltfpack drops those too). Except where that would change the clip's range: a channel that alone reaches
+// the clip's first or last time keeps its ends. An animation keeps at least one channel.
 void collapseConstants(std::vector<Track>& tracks, const std::vector<double>& tolerance, const Rig& rig, bool dropRest,
                        std::vector<ChannelCompaction>& reports) {
     double start = 1e300, end = -1e300;
@@ -71,6 +73,16 @@ void collapseConstants(std::vector<Track>& tracks, const std::vector<double>& to
         }
         return false;
     };
+    // Whether track `self` is the clip's only channel on its node property (of two, a player shows one).
+    auto onlyChannelOn = [&](std::size_t self) {
+        const std::optional<NodeTarget> own = nodeTarget(tracks[self]);
+        for (std::size_t i = 0; i < tracks.size(); ++i) {
+            if (i == self || !own) continue;
+            const std::optional<NodeTarget> other = nodeTarget(tracks[i]);
+            if (other && other->node == own->node && other->path == own->path) return false;
+        }
+        return true;
+    };
     std::size_t kept = 0;
     for (const Track& t : tracks) kept += !t.dropped;
     for (std::size_t i = 0; i < tracks.size(); ++i) {
@@ -81,8 +93,11 @@ void collapseConstants(std::vector<Track>& tracks, const std::vector<double>& to
         const bool spansEnd = t.endTime() == end && !reachedByOthers(i, false);
         const std::size_t nc = std::size_t(t.components);
         const int node = t.node;
-        if (dropRest && !spansStart && !spansEnd && kept > 1 && node >= 0 && std::size_t(node) < rig.nodes.size() &&
-            t.path != TargetPath::Pointer) {
+        const bool onlyThisAnimation =
+            node >= 0 && std::size_t(node) < rig.nodes.size() && t.path != TargetPath::Pointer &&
+            rig.nodes[std::size_t(node)].animatedBy[std::size_t(t.path)] <= 1 && onlyChannelOn(i);
+        if ((dropRest || onlyThisAnimation) && !spansStart && !spansEnd && kept > 1 && node >= 0 &&
+            std::size_t(node) < rig.nodes.size() && t.path != TargetPath::Pointer) {
             const std::vector<float> rest = restValue(rig.nodes[std::size_t(node)], t);
             if (rest.size() == nc && valueDifference(t, t.value(0), rest.data()) <= tolerance[i]) {
                 t.dropped = true, reports[i].dropped = true, --kept;

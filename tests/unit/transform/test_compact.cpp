@@ -68,29 +68,43 @@ TEST(Compact, ConstantChannelsCollapseAndRestChannelsGo) {
     };
     unreduced[1].node = 1;
     unreduced[2].node = 1;
-    for (const bool dropRest : {false, true}) {
-        ReduceOptions o;
-        o.enabled = true;
-        o.dropRestChannels = dropRest;
-        std::vector<Track> out;
-        const std::vector<ChannelCompaction> done =
-            compactTracks(unreduced, out, o, CompactScene{&rig, nullptr, 2.0}).channels;
-        EXPECT_FALSE(done[0].constant);
-        EXPECT_TRUE(done[1].constant && done[2].constant);
-        EXPECT_EQ(done[1].dropped, dropRest);
-        EXPECT_EQ(out[1].dropped, dropRest);
-        EXPECT_FALSE(done[2].dropped);
-        // The clip's range is kept by the moving channel, so the constant ones need one key each.
-        EXPECT_EQ(out[2].keyCount(), 1u);
-        EXPECT_EQ(out[2].values, (std::vector<float>{2, 2, 2}));
-        if (!dropRest) EXPECT_EQ(out[1].keyCount(), 1u);
-    }
+    // The rest channel goes by default when no other animation of the file moves node 1's translation
+    // (the node then shows its rest value whenever this clip does not move it); when another one does, only
+    // with dropRest.
+    for (const int animations : {1, 2})
+        for (const bool dropRest : {false, true}) {
+            Rig shared = rig;
+            shared.nodes[1].animatedBy[std::size_t(TargetPath::Translation)] = animations;
+            ReduceOptions o;
+            o.enabled = true;
+            o.dropRestChannels = dropRest;
+            std::vector<Track> out;
+            const std::vector<ChannelCompaction> done =
+                compactTracks(unreduced, out, o, CompactScene{&shared, nullptr, 2.0}).channels;
+            const bool drops = dropRest || animations == 1;
+            EXPECT_FALSE(done[0].constant);
+            EXPECT_TRUE(done[1].constant && done[2].constant);
+            EXPECT_EQ(done[1].dropped, drops) << animations << " animations, dropRest " << dropRest;
+            EXPECT_EQ(out[1].dropped, drops);
+            EXPECT_FALSE(done[2].dropped);
+            // The clip's range is kept by the moving channel, so the constant ones need one key each.
+            EXPECT_EQ(out[2].keyCount(), 1u);
+            EXPECT_EQ(out[2].values, (std::vector<float>{2, 2, 2}));
+            if (!drops) EXPECT_EQ(out[1].keyCount(), 1u);
+        }
+    // Of two channels of the clip on one property a player shows one: neither goes by default.
+    std::vector<Track> twice = unreduced;
+    twice.push_back(vectorTrack(TargetPath::Translation, 3, times, repeat({0, 3, 0}, 31)));
+    twice.back().node = 1;
+    ReduceOptions byDefault;
+    byDefault.enabled = true;
+    std::vector<Track> out;
+    EXPECT_FALSE(compactTracks(twice, out, byDefault, CompactScene{&rig, nullptr, 2.0}).channels[1].dropped);
     // A constant channel that alone reaches the clip's end keeps its ends: no duration changes.
     std::vector<Track> alone = {vectorTrack(TargetPath::Scale, 3, times, repeat({2, 2, 2}, 31))};
     ReduceOptions o;
     o.enabled = true;
     o.dropRestChannels = true;
-    std::vector<Track> out;
     compactTracks(alone, out, o, CompactScene{&rig, nullptr, 2.0});
     EXPECT_EQ(out[0].times, (std::vector<float>{times.front(), times.back()}));
     EXPECT_FALSE(out[0].dropped);  // an animation keeps at least one channel
