@@ -118,11 +118,19 @@ Rig rigOf(const Document& doc, bool tolerateBrokenHierarchy) {
         if (w)
             for (const Json& v : *w) r.weights.push_back(v.get<double>());
     }
-    // Which animations move each node property (RestNode::animatedBy), each animation counted once.
+    // Which animations move each node property (RestNode::animatedBy), each animation counted once; of a
+    // property several animations have channels on, whether one of those leaves the rest value (samplers
+    // read only for those: a file of one animation reads none here).
+    struct Moved {
+        std::size_t node, path;
+        const Json* sampler;
+    };
+    std::vector<Moved> shared;
     if (auto anims = j.find("animations"); anims != j.end() && anims->is_array())
         for (const Json& a : *anims) {
             auto channels = a.find("channels");
             if (!a.is_object() || channels == a.end() || !channels->is_array()) continue;
+            auto samplers = a.find("samplers");
             std::vector<std::array<bool, 4>> moves(n, {false, false, false, false});
             for (const Json& c : *channels) {
                 auto target = c.is_object() ? c.find("target") : c.end();
@@ -143,12 +151,51 @@ Rig rigOf(const Document& doc, bool tolerateBrokenHierarchy) {
                     t.pointer = ptr->value("pointer", std::string());
                 }
                 const std::optional<NodeTarget> moved = nodeTarget(t);
-                if (moved && moved->node >= 0 && std::size_t(moved->node) < n)
-                    moves[std::size_t(moved->node)][std::size_t(moved->path)] = true;
+                if (!moved || moved->node < 0 || std::size_t(moved->node) >= n) continue;
+                moves[std::size_t(moved->node)][std::size_t(moved->path)] = true;
+                const std::size_t s = c.value("sampler", std::size_t(-1));
+                const bool has = samplers != a.end() && samplers->is_array() && s < samplers->size();
+                shared.push_back({std::size_t(moved->node), std::size_t(moved->path), has ? &(*samplers)[s] : nullptr});
             }
             for (std::size_t i = 0; i < n; ++i)
                 for (std::size_t p = 0; p < 4; ++p) rig.nodes[i].animatedBy[p] += moves[i][p];
         }
+    // Whether a sampler holds the node's rest value at every key (LINEAR or STEP; float32 rounding of it).
+    auto holdsRest = [&](const Moved& m) {
+        if (!m.sampler || !m.sampler->is_object() || m.sampler->value("interpolation", std::string()) == "CUBICSPLINE")
+            return false;
+        const RestNode& r = rig.nodes[m.node];
+        std::vector<double> rest;
+        if (m.path == std::size_t(TargetPath::Translation)) rest = {r.translation.x, r.translation.y, r.translation.z};
+        else if (m.path == std::size_t(TargetPath::Scale)) rest = {r.scale.x, r.scale.y, r.scale.z};
+        else if (m.path == std::size_t(TargetPath::Rotation))
+            rest = {r.rotation.x, r.rotation.y, r.rotation.z, r.rotation.w};
+        else rest = r.weights;
+        std::vector<float> values;
+        try {
+            values = readAccessor(doc, m.sampler->value("output", -1));
+        } catch (const std::exception&) {
+            return false;  // (a broken accessor: the decoder names it where it matters)
+        }
+        if (rest.empty() || values.size() % rest.size()) return false;
+        for (std::size_t k = 0; k < values.size(); k += rest.size()) {
+            bool same = true, opposite = m.path == std::size_t(TargetPath::Rotation);  // q and -q are one rotation
+            for (std::size_t c = 0; c < rest.size(); ++c) {
+                const double slack = 1e-6 * std::max(1.0, std::abs(rest[c]));
+                same = same && std::abs(values[k + c] - rest[c]) <= slack;
+                opposite = opposite && std::abs(values[k + c] + rest[c]) <= slack;
+            }
+            if (!same && !opposite) return false;
+        }
+        return true;
+    };
+    std::vector<std::array<bool, 4>> leavesRest(n, {false, false, false, false});
+    for (const Moved& m : shared)
+        if (rig.nodes[m.node].animatedBy[m.path] > 1 && !leavesRest[m.node][m.path] && !holdsRest(m))
+            leavesRest[m.node][m.path] = true;
+    for (std::size_t i = 0; i < n; ++i)
+        for (std::size_t p = 0; p < 4; ++p)
+            if (rig.nodes[i].animatedBy[p] > 1 && !leavesRest[i][p]) rig.nodes[i].animatedBy[p] = 0;
     // The one check of the hierarchy (read/refs.hpp), which loading has made already: a rig is only
     // built over a broken one when asked to, as a player builds it (each node under its first parent, the
     // lowest-numbered node of a cycle made a root).

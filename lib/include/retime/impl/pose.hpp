@@ -23,9 +23,10 @@ struct RestNode {
     int mesh = -1, skin = -1;
     std::vector<double> weights;  // morph weights (node's, else its mesh's)
     std::string name;
-    // How many of the file's animations move the node's translation, rotation, scale and weights (indexed by
-    // TargetPath; plain targets and KHR_animation_pointer ones): a property at most one animation moves shows
-    // its rest value whenever that one does not (rigOf; 0 in rigs built by hand).
+    // How many of the file's animations have channels on the node's translation, rotation, scale and weights
+    // (indexed by TargetPath; plain targets and KHR_animation_pointer ones), 0 where every one of them holds
+    // the rest value exactly: a property at most one animation moves shows its rest value whenever that one
+    // does not (rigOf; 0 in rigs built by hand).
     std::array<int, 4> animatedBy{};
 };
 
