@@ -342,7 +342,7 @@ TEST(RigidMesh, FigureFindsTheVertexTheSampleMissesAtItsOwnTime) {
     plan.sourceStart = 0, plan.sourceEnd = 1;
     const retime::PoseDeviation d =
         retime::measurePoseDeviation(rig, retime::Skins{}, {1, 1}, {&move, &scale}, {&still, &unscaled}, plan, 1, {},
-                                     retime::PoseModel::Played, [&](int) -> const retime::RigidMesh& { return m; });
+                                     [&](int) -> const retime::RigidMesh& { return m; });
     ASSERT_EQ(d.meshes.size(), 1u);
     const std::vector<std::vector<glm::dvec3>> none;
     const Track* sources[] = {&move, &scale};
@@ -430,7 +430,7 @@ TEST(RigidMesh, FigureIsAtLeastEveryVertexAtEveryKeyTime) {
         plan.sourceStart = 0, plan.sourceEnd = 1;
         const retime::PoseDeviation d =
             retime::measurePoseDeviation(rig, retime::Skins{}, {1, 1}, sources, outputs, plan, 2, {},
-                                         retime::PoseModel::Played, [&](int) -> const retime::RigidMesh& { return m; });
+                                         [&](int) -> const retime::RigidMesh& { return m; });
         ASSERT_EQ(d.meshes.size(), 1u);
         const retime::MeshDeviation& figure = d.meshes[0];
         const std::vector<glm::dvec3> positions = asPoints(flat);
@@ -482,9 +482,8 @@ TEST(RigidMesh, NoiseMorphTargetsPastTheWorkCapGiveAnUpperBound) {
         for (std::size_t t = 0; t < targetCount; ++t) out.values.push_back(src.values[2 * k * targetCount + t]);
     retime::RetimePlan plan;
     plan.sourceStart = 0, plan.sourceEnd = 1;
-    const retime::PoseDeviation d =
-        retime::measurePoseDeviation(rig, retime::Skins{}, {1}, {&src}, {&out}, plan, 1, {}, retime::PoseModel::Played,
-                                     [&](int) -> const retime::RigidMesh& { return m; });
+    const retime::PoseDeviation d = retime::measurePoseDeviation(rig, retime::Skins{}, {1}, {&src}, {&out}, plan, 1, {},
+                                                                 [&](int) -> const retime::RigidMesh& { return m; });
     ASSERT_EQ(d.meshes.size(), 1u);
     const std::vector<glm::dvec3> positions = asPoints(flat);
     const Track* sources[] = {&src};
