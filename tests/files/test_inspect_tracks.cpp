@@ -257,8 +257,12 @@ TEST_P(TableRoundTrip, GivesBackTheRotations) {
     const auto [sample, rep, ext] = GetParam();
     const std::string what = std::string(sample) + " " + rep + " " + ext;
     const RoundTrip r = exportAndImport(sample, rep, ext);
-    // written as the tool writes it, and read back as a file
-    const fs::path dir = freshDir(std::string("tables-roundtrip-") + sample);
+    // written as the tool writes it, and read back as a file (a folder of its own: ctest runs the cases in
+    // parallel)
+    std::string folder = "tables-roundtrip-" + what;
+    for (char& c : folder)
+        if (!std::isalnum(static_cast<unsigned char>(c)) && c != '-') c = '_';
+    const fs::path dir = freshDir(folder);
     const fs::path out = dir / (std::string("back.") + (std::string(sample).ends_with(".glb") ? "glb" : "gltf"));
     retime::writeDocument(r.out, out);
     expectSameRotations(retime::readAsset(r.in), retime::readAsset(out), what);

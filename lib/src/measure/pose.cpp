@@ -102,14 +102,15 @@ Rig rigOf(const Document& doc, bool tolerateBrokenHierarchy) {
             glm::dvec3 skew;
             glm::dvec4 perspective;
             glm::dquat q;
-            if (glm::decompose(m, r.scale, q, r.translation, skew, perspective)) r.rotation = q;
+            if (glm::decompose(m, r.scale, q, r.translation, skew, perspective)) r.rotation = q, r.storedRotation = q;
         } else {
             r.translation = vec3(node.value("translation", Json()), glm::dvec3(0.0));
             r.scale = vec3(node.value("scale", Json()), glm::dvec3(1.0));
             if (node.contains("rotation")) {
                 const Json& q = required(node, "rotation");
-                r.rotation = glm::normalize(
-                    fromXYZW(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>()));
+                r.storedRotation =
+                    fromXYZW(q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>());
+                r.rotation = glm::normalize(*r.storedRotation);
             }
         }
         const Json* w = node.contains("weights") ? &required(node, "weights") : nullptr;
@@ -232,7 +233,7 @@ std::optional<NodeTarget> nodeTarget(const Track& t) {
 
 PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, const TimeMap& map, double lo,
                        double hi, const std::vector<StoredChannel>& stored, RotationPlayback rotations)
-    : rig_(rig), map_(map), lo_(lo), hi_(hi) {
+    : rig_(rig), map_(map), lo_(lo), hi_(hi), restAsStored_(rotations == RotationPlayback::Player) {
     const std::size_t n = rig.nodes.size();
     local_.resize(n), world_.resize(n);
     for (const RestNode& r : rig.nodes) weights_.push_back(r.weights);  // what plays without weight channels
@@ -282,7 +283,8 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
     }
     for (int i : rig.order) {
         const std::size_t k = std::size_t(i);
-        const bool asStored = trs[k][1] >= 0 && channels_[std::size_t(trs[k][1])].asStored;
+        // (a rotation no channel sets: the rest one, as stored where the player's model plays)
+        const bool asStored = trs[k][1] >= 0 ? channels_[std::size_t(trs[k][1])].asStored != nullptr : restAsStored_;
         std::array<std::size_t, 3> at{0, 0, 0};
         for (std::size_t p = 0; p < 3; ++p)
             if (trs[k][p] >= 0) at[p] = channels_[std::size_t(trs[k][p])].offset;
@@ -291,7 +293,11 @@ PosePlayer::PosePlayer(const Rig& rig, const std::vector<const Track*>& tracks, 
     // What nothing animates stays at rest: composed once.
     for (std::size_t k = 0; k < n; ++k) {
         const RestNode& r = rig.nodes[k];
-        if (!animated_[k]) local_[k] = r.matrix ? *r.matrix : composeInline(r.translation, r.rotation, r.scale);
+        if (!animated_[k])
+            local_[k] = r.matrix ? *r.matrix
+                                 : composeInline(r.translation,
+                                                 restAsStored_ ? r.storedRotation.value_or(r.rotation) : r.rotation,
+                                                 r.scale, restAsStored_);
     }
 }
 
@@ -618,7 +624,8 @@ void PosePlayer::pose(std::size_t j) {
                 const double* v = block + st.at[1] * count_ + j * 4;
                 q = fromXYZW(v[0], v[1], v[2], v[3]);
             } else {
-                q = rig_.nodes[st.node].rotation;
+                const RestNode& rest = rig_.nodes[st.node];
+                q = restAsStored_ ? rest.storedRotation.value_or(rest.rotation) : rest.rotation;
             }
             if (st.channel[2] >= 0) {
                 const double* v = block + st.at[2] * count_ + j * 3;

@@ -119,6 +119,9 @@ private:
     std::vector<glm::dmat4> local_, world_;  // local_ of a node nothing animates: its rest transform
     std::vector<bool> animated_, weighted_;
     bool affine_ = true;
+    // Rest rotations (of nodes no channel rotates) as the file stores them, not normalized: RotationPlayback
+    // Player, since three.js composes a node's matrix from its quaternion as it is.
+    bool restAsStored_ = false;
     std::vector<double> block_;  // channel c's value at prepared time j: block_[c.offset * count_ + j * components]
     std::vector<double> sourceTimes_;  // of the prepared times
     std::size_t width_ = 0, count_ = 0;

@@ -17,7 +17,11 @@ namespace retime {
 
 struct RestNode {
     glm::dvec3 translation{0.0}, scale{1.0};
-    Quat rotation{1.0, 0.0, 0.0, 0.0};
+    Quat rotation{1.0, 0.0, 0.0, 0.0};  // normalized
+    // The rotation as the file stores it (a matrix node's: decomposed), which a player composes as it is:
+    // three.js builds the node's matrix from the raw quaternion, so a key off unit length scales the node.
+    // Unset (rigs built by hand): `rotation`.
+    std::optional<Quat> storedRotation;
     std::optional<glm::dmat4> matrix;  // a node given by a matrix (spec: never animated)
     int parent = -1;
     int mesh = -1, skin = -1;
