@@ -285,25 +285,42 @@ std::string factsTable(const FileReport& r, const Totals& t, std::size_t bytesOu
     return body + "</tbody></table>\n";
 }
 
-// Per skin, its largest vertex deviation over the file's animations (and whether any went over the gate).
-std::string skinsTable(const FileReport& r, const ReportPageOptions& o) {
-    struct SkinRow {
-        const SkinDeviation* d;
-        const AnimationReport* a;
-        bool exceeds;
-    };
-    std::vector<SkinRow> skins;
+// A pose entry (a skin, a mesh's node) at its worst over the file's animations: that animation's figure,
+// and whether any animation's went over the gate.
+template <class Deviation>
+struct WorstRow {
+    const Deviation* d;
+    const AnimationReport* a;
+    bool exceeds;
+};
+
+template <class Deviation, class Key>
+std::vector<WorstRow<Deviation>> worstOverAnimations(const FileReport& r,
+                                                     std::vector<Deviation> PoseDeviation::*entries,
+                                                     std::vector<bool> AnimationReport::*exceeded, Key key) {
+    std::vector<WorstRow<Deviation>> rows;
     for (const AnimationReport& a : r.animations) {
         if (!a.pose) continue;
-        for (std::size_t k = 0; k < a.pose->skins.size(); ++k) {
-            const SkinDeviation& s = a.pose->skins[k];
-            const bool exceeds = k < a.skinExceeds.size() && a.skinExceeds[k];
-            auto it = std::find_if(skins.begin(), skins.end(), [&](const SkinRow& x) { return x.d->skin == s.skin; });
-            if (it == skins.end()) skins.push_back({&s, &a, exceeds});
-            else if (s.max > it->d->max) *it = {&s, &a, exceeds || it->exceeds};
+        const std::vector<Deviation>& list = (*a.pose).*entries;
+        const std::vector<bool>& over = a.*exceeded;
+        for (std::size_t k = 0; k < list.size(); ++k) {
+            const Deviation& e = list[k];
+            const bool exceeds = k < over.size() && over[k];
+            auto it = std::find_if(rows.begin(), rows.end(),
+                                   [&](const WorstRow<Deviation>& x) { return key(*x.d) == key(e); });
+            if (it == rows.end()) rows.push_back({&e, &a, exceeds});
+            else if (e.max > it->d->max) *it = {&e, &a, exceeds || it->exceeds};
             else it->exceeds = it->exceeds || exceeds;
         }
     }
+    return rows;
+}
+
+// Per skin, its largest vertex deviation over the file's animations (and whether any went over the gate).
+std::string skinsTable(const FileReport& r, const ReportPageOptions& o) {
+    using SkinRow = WorstRow<SkinDeviation>;
+    const std::vector<SkinRow> skins = worstOverAnimations(r, &PoseDeviation::skins, &AnimationReport::skinExceeds,
+                                                           [](const SkinDeviation& s) { return s.skin; });
     if (skins.empty()) return "";
     std::string body =
         "<table class=\"skins\"><thead><tr><th>skin</th><th>max vertex deviation</th><th>% of the "
@@ -325,23 +342,9 @@ std::string skinsTable(const FileReport& r, const ReportPageOptions& o) {
 // rest world matrix, as the report's `relative`), where, and whether any animation's went over the gate.
 // Instanced meshes are one row per node: each node's instance moves on its own.
 std::string meshesTable(const FileReport& r, const ReportPageOptions& o) {
-    struct MeshRow {
-        const MeshDeviation* d;
-        const AnimationReport* a;
-        bool exceeds;
-    };
-    std::vector<MeshRow> meshes;
-    for (const AnimationReport& a : r.animations) {
-        if (!a.pose) continue;
-        for (std::size_t k = 0; k < a.pose->meshes.size(); ++k) {
-            const MeshDeviation& m = a.pose->meshes[k];
-            const bool exceeds = k < a.meshExceeds.size() && a.meshExceeds[k];
-            auto it = std::find_if(meshes.begin(), meshes.end(), [&](const MeshRow& x) { return x.d->node == m.node; });
-            if (it == meshes.end()) meshes.push_back({&m, &a, exceeds});
-            else if (m.max > it->d->max) *it = {&m, &a, exceeds || it->exceeds};
-            else it->exceeds = it->exceeds || exceeds;
-        }
-    }
+    using MeshRow = WorstRow<MeshDeviation>;
+    const std::vector<MeshRow> meshes = worstOverAnimations(r, &PoseDeviation::meshes, &AnimationReport::meshExceeds,
+                                                            [](const MeshDeviation& m) { return m.node; });
     if (meshes.empty()) return "";
     std::string body =
         "<table class=\"meshes\"><thead><tr><th>mesh</th><th>on node</th><th>max vertex deviation</th><th>% of the "
