@@ -131,6 +131,9 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
         }
     }
     if (r.maxVertexErrorExceeded) {
+        // the gate's limit as given: units, or a percentage of each skin's or mesh's size
+        const std::string limit = formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
+                                  (o.maxVertexRelative ? "%" : "");
         std::string worst;
         double worstValue = -1;
         std::size_t count = 0;
@@ -144,35 +147,31 @@ std::string gateMessage(const FileReport& r, const JobOptions& o) {
                     worstValue = d.max,
                     worst = "vertex deviation " + formatNumber(d.max) + " units (" +
                             formatNumber(100.0 * d.relative()) + " % of the skin's size) exceeds `maxVertexError` " +
-                            formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
-                            (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + ", " +
-                            entryLabel("skin", std::size_t(d.skin), d.name) + ", vertex " + std::to_string(d.vertex) +
-                            " (joint " + std::to_string(d.joint) + ") at " + formatNumber(d.atTime) + " s";
+                            limit + ": " + animationLabel(a) + ", " + entryLabel("skin", std::size_t(d.skin), d.name) +
+                            ", vertex " + std::to_string(d.vertex) + " (joint " + std::to_string(d.joint) + ") at " +
+                            formatNumber(d.atTime) + " s";
             }
             for (std::size_t i = 0; i < a.pose->meshes.size(); ++i) {
                 if (!a.meshExceeds[i]) continue;
                 ++count;
                 const MeshDeviation& d = a.pose->meshes[i];
                 if (d.max > worstValue)
-                    worstValue = d.max,
-                    worst = "vertex deviation " + formatNumber(d.max) + " units (" +
-                            formatNumber(100.0 * d.relative()) + " % of the mesh's size) exceeds `maxVertexError` " +
-                            formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
-                            (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + ", mesh " +
-                            std::to_string(d.mesh) + " on " + nodeLabel(d.node, d.name) + ", vertex " +
-                            std::to_string(d.vertex) + " at " + formatNumber(d.atTime) + " s";
+                    worstValue = d.max, worst = "vertex deviation " + formatNumber(d.max) + " units (" +
+                                                formatNumber(100.0 * d.relative()) +
+                                                " % of the mesh's size) exceeds `maxVertexError` " + limit + ": " +
+                                                animationLabel(a) + ", mesh " + std::to_string(d.mesh) + " on " +
+                                                nodeLabel(d.node, d.name) + ", vertex " + std::to_string(d.vertex) +
+                                                " at " + formatNumber(d.atTime) + " s";
             }
             for (std::size_t i = 0; i < a.pose->nodes.size(); ++i) {
                 if (!a.nodeExceeds[i]) continue;
                 ++count;
                 const NodeDeviation& d = a.pose->nodes[i];
                 if (d.shell > worstValue)
-                    worstValue = d.shell,
-                    worst = "displacement " + formatNumber(d.shell) + " units at " + formatNumber(d.shellDistance) +
-                            " from the origin of " + nodeLabel(d.node, d.name) + " exceeds `maxVertexError` " +
-                            formatNumber(o.maxVertexRelative ? 100.0 * *o.maxVertexError : *o.maxVertexError) +
-                            (o.maxVertexRelative ? "%" : "") + ": " + animationLabel(a) + " at " +
-                            formatNumber(d.atTime) + " s";
+                    worstValue = d.shell, worst = "displacement " + formatNumber(d.shell) + " units at " +
+                                                  formatNumber(d.shellDistance) + " from the origin of " +
+                                                  nodeLabel(d.node, d.name) + " exceeds `maxVertexError` " + limit +
+                                                  ": " + animationLabel(a) + " at " + formatNumber(d.atTime) + " s";
             }
         }
         out += (out.empty() ? "" : "; ") + worst +
